@@ -1,0 +1,47 @@
+# sera: two commands on a fresh Debian 12 machine, `make demo` and `make test`.
+# Every target installs what it needs first (only the missing Debian packages).
+
+PRESET ?= release
+JOBS ?= $(shell nproc)
+BUILD_DIR := build/$(PRESET)
+
+DEBIAN_PACKAGES := cmake ninja-build g++ make pkg-config \
+  libeigen3-dev libsundials-dev libnlopt-cxx-dev coinor-libipopt-dev libceres-dev \
+  libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libyaml-cpp-dev \
+  nlohmann-json3-dev libpagmo-dev gnuplot-nox
+
+.PHONY: all deps configure build demo test bench clean
+
+all: build
+
+deps:
+	@missing=""; \
+	for p in $(DEBIAN_PACKAGES); do \
+	  dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null | grep -q 'install ok installed' || missing="$$missing $$p"; \
+	done; \
+	if [ -n "$$missing" ]; then \
+	  echo "make deps: installing missing Debian packages:$$missing"; \
+	  if [ "$$(id -u)" -eq 0 ]; then sudo=""; else sudo="sudo"; fi; \
+	  $$sudo apt-get update -q && \
+	  DEBIAN_FRONTEND=noninteractive $$sudo apt-get install -y -q --no-install-recommends $$missing; \
+	else \
+	  echo "make deps: all Debian packages present"; \
+	fi
+
+configure: deps
+	cmake --preset $(PRESET)
+
+build: configure
+	cmake --build --preset $(PRESET) -j $(JOBS)
+
+demo: build
+	./$(BUILD_DIR)/sera simulate --out runs/demo
+
+test: build
+	ctest --preset $(PRESET) -j $(JOBS)
+
+bench: build
+	scripts/run_benchmarks.sh $(BUILD_DIR)
+
+clean:
+	rm -rf build

@@ -1,0 +1,15 @@
+# One GoogleTest executable per library folder, mirroring the source tree.
+include(GoogleTest)
+foreach(folder solvers models tuning learning toolbox)
+  file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*_test.cc)
+  if(NOT test_sources)
+    continue()
+  endif()
+  set(target sera_${folder}_tests)
+  add_executable(${target} ${test_sources})
+  target_link_libraries(${target} PRIVATE sera_toolbox GTest::gtest GTest::gtest_main GTest::gmock)
+  target_compile_definitions(${target} PRIVATE
+    SERA_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SERA_BINARY="$<TARGET_FILE:sera>")
+  add_dependencies(${target} sera)
+  gtest_discover_tests(${target} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
+endforeach()

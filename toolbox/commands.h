@@ -1,0 +1,15 @@
+#pragma once
+// The subcommands of the `sera` executable. Each lives in its own
+// `<name>_command.cc`, adds itself to the CLI11 app and sets its callback.
+//
+// Exit-code contract (main.cc): a callback throws std::invalid_argument for bad
+// usage or bad input (exit 2, the message names the option or field and what is
+// allowed) and any other std::exception for a failure while running (exit 1).
+
+#include <CLI/CLI.hpp>
+
+namespace sera::toolbox {
+
+void AddSimulateCommand(CLI::App& app);
+
+}  // namespace sera::toolbox
