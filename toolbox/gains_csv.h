@@ -1,0 +1,20 @@
+#pragma once
+// Gain sets as CSV: a header naming the 3 (6 + n) gains kp_x, ki_x, kd_x, ...,
+// kd_etan (other columns ignored, in any order), one gain set per row. The
+// tuner writes its Pareto front in this format, so a front row can be flown
+// with `sera simulate --gains pareto.csv --row K`.
+
+#include <string>
+
+#include "tuning/pid_gains.h"
+
+namespace sera::toolbox {
+
+/// Reads data row `row` (0-based, header excluded). Throws std::invalid_argument
+/// naming the file, the line and the missing or malformed column.
+tuning::PidGains ReadGainsCsv(const std::string& path, int row, int num_links);
+
+/// A set name (set1..set6) or a CSV path.
+tuning::PidGains ResolveGains(const std::string& name_or_path, int row, int num_links);
+
+}  // namespace sera::toolbox

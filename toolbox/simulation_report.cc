@@ -1,0 +1,110 @@
+#include "toolbox/simulation_report.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <iomanip>
+#include <sstream>
+#include <stdexcept>
+
+namespace sera::toolbox {
+namespace {
+
+nlohmann::json Optional(const std::optional<double>& v) {
+  return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
+}
+
+std::string Format(const std::optional<double>& v, int precision) {
+  if (!v) return "-";
+  std::ostringstream os;
+  os << std::fixed << std::setprecision(precision) << *v;
+  return os.str();
+}
+
+}  // namespace
+
+nlohmann::json MetricsJson(const tuning::SimulationResult& r) {
+  const tuning::Metrics& m = r.metrics;
+  nlohmann::json settling = nlohmann::json::array();
+  for (const auto& s : m.settling_time_s) settling.push_back(Optional(s));
+  nlohmann::json j;
+  j["status"] = tuning::ToString(r.status);
+  j["diverged_at_s"] = Optional(r.diverged_at_s);
+  if (r.status == tuning::SimulationStatus::kDiverged) j["divergence_reason"] = r.divergence_reason;
+  j["overshoot_deg"] = m.overshoot_deg;
+  j["settling_time_s"] = settling;
+  j["tracking_starts_s"] = Optional(m.tracking_starts_s);
+  j["tracking_phase_found"] = m.tracking_starts_s.has_value();
+  j["max_position_deviation_m"] = Optional(m.max_position_deviation_m);
+  j["max_attitude_deviation_deg"] = Optional(m.max_attitude_deviation_deg);
+  j["g1"] = m.g1;
+  j["g2"] = m.g2;
+  j["samples_completed"] = r.samples_completed;
+  j["derivative_evaluations"] = r.derivative_evaluations;
+  j["wall_time_s"] = r.wall_time_s;
+  return j;
+}
+
+void WriteTrajectoryCsv(const tuning::SimulationResult& r, int n, std::ostream& out) {
+  out << "t,x,y,z,phi,theta,psi";
+  for (int i = 1; i <= n; ++i) out << ",eta" << i;
+  out << ",xd,yd,zd,phid,thetad,psid";
+  for (int i = 1; i <= n; ++i) out << ",eta" << i << "d";
+  out << ",fz,mux,muy,muz";
+  for (int i = 1; i <= n; ++i) out << ",tau" << i;
+  out << ",f1,f2,f3,f4\n";
+  const tuning::Trajectory& tr = r.trajectory;
+  char buffer[32];
+  auto cell = [&](double v) {
+    std::snprintf(buffer, sizeof buffer, ",%.10g", v);
+    out << buffer;
+  };
+  for (int k = 0; k < tr.size(); ++k) {
+    std::snprintf(buffer, sizeof buffer, "%.4f", tr.t[k]);
+    out << buffer;
+    for (int c = 0; c < tr.q.cols(); ++c) cell(tr.q(k, c));
+    for (int c = 0; c < tr.reference.cols(); ++c) cell(tr.reference(k, c));
+    for (int c = 0; c < tr.w.cols(); ++c) cell(tr.w(k, c));
+    for (int c = 0; c < 4; ++c) cell(tr.rotor_forces(k, c));
+    out << "\n";
+  }
+}
+
+void PrintMetricsTable(const tuning::SimulationResult& r, std::ostream& out) {
+  const tuning::Metrics& m = r.metrics;
+  out << "status: " << tuning::ToString(r.status);
+  if (r.diverged_at_s) out << " at t = " << std::fixed << std::setprecision(2) << *r.diverged_at_s << " s (" << r.divergence_reason << ")";
+  out << "\n";
+  out << "link  overshoot_deg  settling_time_s\n";
+  for (size_t i = 0; i < m.overshoot_deg.size(); ++i) {
+    out << std::setw(4) << i + 1 << "  " << std::setw(13) << Format(m.overshoot_deg[i], 2) << "  "
+        << std::setw(15) << Format(m.settling_time_s[i], 2) << "\n";
+  }
+  out << "tracking phase starts:      " << Format(m.tracking_starts_s, 2) << " s\n";
+  out << "max position deviation:     " << Format(m.max_position_deviation_m, 3) << " m (tracking phase)\n";
+  out << "max attitude deviation:     " << Format(m.max_attitude_deviation_deg, 2) << " deg (tracking phase)\n";
+  out << "G1 (tracking error):        " << std::setprecision(6) << std::defaultfloat << m.g1 << "\n";
+  out << "G2 (control rate):          " << m.g2 << "\n";
+}
+
+void WriteFileAtomically(const std::string& path, const std::string& text) {
+  const std::string temporary = path + ".tmp";
+  const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (fd < 0) throw std::runtime_error("cannot write '" + temporary + "'");
+  size_t written = 0;
+  while (written < text.size()) {
+    const ssize_t w = ::write(fd, text.data() + written, text.size() - written);
+    if (w < 0) {
+      ::close(fd);
+      throw std::runtime_error("write failed on '" + temporary + "'");
+    }
+    written += static_cast<size_t>(w);
+  }
+  ::fsync(fd);
+  ::close(fd);
+  if (std::rename(temporary.c_str(), path.c_str()) != 0)
+    throw std::runtime_error("cannot rename '" + temporary + "' to '" + path + "'");
+}
+
+}  // namespace sera::toolbox

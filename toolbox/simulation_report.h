@@ -1,0 +1,29 @@
+#pragma once
+// Reports of one closed-loop run: the metrics as JSON (metrics.json) and as a
+// terminal table, and the trajectory as CSV (trajectory.csv, SI units and
+// radians, one row per control sample from t = 0).
+
+#include <ostream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "tuning/closed_loop_simulator.h"
+
+namespace sera::toolbox {
+
+/// status, diverged_at_s, overshoot_deg, settling_time_s, tracking_starts_s,
+/// max_position_deviation_m, max_attitude_deviation_deg, g1, g2, wall_time_s, ...
+/// Missing values are null, never NaN.
+nlohmann::json MetricsJson(const tuning::SimulationResult& result);
+
+/// Header t,x,y,z,phi,theta,psi,eta1..,xd,...,etand,fz,mux,muy,muz,tau1..,f1..f4.
+void WriteTrajectoryCsv(const tuning::SimulationResult& result, int num_links, std::ostream& out);
+
+/// A short human-readable table of the metrics.
+void PrintMetricsTable(const tuning::SimulationResult& result, std::ostream& out);
+
+/// Writes text to path atomically (temporary file, fsync, rename).
+void WriteFileAtomically(const std::string& path, const std::string& text);
+
+}  // namespace sera::toolbox

@@ -1,0 +1,31 @@
+#pragma once
+// Strict YAML reading: every key is checked against the allowed set and every
+// value against its type and range; errors name the dotted field and its line.
+//
+//   YamlFields::CheckKeys(node, "plant.body", {"mass_kg", "inertia_diag_kgm2"});
+//   double m = YamlFields::Number(node["mass_kg"], "plant.body.mass_kg");
+
+#include <initializer_list>
+#include <string>
+#include <vector>
+
+#include <yaml-cpp/yaml.h>
+
+namespace sera::toolbox {
+
+struct YamlFields {
+  /// " (line L, column C)" for a node from a file; empty otherwise.
+  static std::string Where(const YAML::Node& node);
+  /// Throws std::invalid_argument for a non-map node or a key outside `allowed`.
+  static void CheckKeys(const YAML::Node& map, const std::string& path,
+                        std::initializer_list<const char*> allowed);
+  static double Number(const YAML::Node& node, const std::string& path);
+  static long Integer(const YAML::Node& node, const std::string& path, long min, long max);
+  static bool Boolean(const YAML::Node& node, const std::string& path);
+  static std::string String(const YAML::Node& node, const std::string& path);
+  /// A sequence of numbers; size checked when expected_size >= 0.
+  static std::vector<double> Numbers(const YAML::Node& node, const std::string& path,
+                                     int expected_size = -1);
+};
+
+}  // namespace sera::toolbox

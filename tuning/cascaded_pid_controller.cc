@@ -1,0 +1,130 @@
+#include "tuning/cascaded_pid_controller.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+#include <Eigen/LU>
+
+namespace sera::tuning {
+
+using models::VectorQ;
+using models::VectorW;
+
+bool CascadedPidOptions::IsValid(std::string* why) const {
+  auto fail = [&](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (!(sample_time_s > 0.0)) return fail("controller.sample_time_s: expected > 0");
+  if (!(integral_limit > 0.0))
+    return fail("controller.integral_limit: expected > 0, got " + std::to_string(integral_limit));
+  if (tilt_limit_rad && !(*tilt_limit_rad > 0.0 && *tilt_limit_rad < std::numbers::pi / 2))
+    return fail("controller.tilt_limit_deg: expected 0 < value < 90");
+  return true;
+}
+
+CascadedPidController::CascadedPidController(const PidGains& gains,
+                                             const models::AerialManipulatorParameters& nominal,
+                                             const CascadedPidOptions& options)
+    : gains_(gains), model_(nominal), options_(options) {
+  if (gains_.num_links() != nominal.num_links()) {
+    throw std::invalid_argument("gains: expected " + std::to_string(3 * nominal.dofs()) +
+                                " gains for a " + std::to_string(nominal.num_links()) +
+                                "-link arm, got " + std::to_string(3 * gains_.num_variables()));
+  }
+  gains_.Validate();
+  std::string why;
+  if (!options_.IsValid(&why)) throw std::invalid_argument(why);
+  Reset();
+}
+
+void CascadedPidController::Reset() {
+  integral_ = Eigen::VectorXd::Zero(gains_.num_variables());
+  previous_tilt_reference_.setZero();
+  first_sample_ = true;
+}
+
+double CascadedPidController::Integrate(int variable, double error) {
+  double& i = integral_[variable];
+  i = std::clamp(i + error * options_.sample_time_s, -options_.integral_limit,
+                 options_.integral_limit);
+  return i;
+}
+
+ControlCommand CascadedPidController::Update(const ControllerInput& in) {
+  const int n = model_.num_links();
+  const int dofs = model_.dofs();
+  const double g = model_.parameters().gravity_mps2;
+  const double ts = options_.sample_time_s;
+  const ReferenceSample& ref = in.reference;
+  Eigen::VectorXd sigma(dofs);
+
+  // Position loop: desired translational acceleration.
+  for (int a = 0; a < 3; ++a) {
+    const PidTriple& k = gains_[a];
+    const double e = ref.position[a] - in.q[a];
+    const double e_rate = ref.velocity[a] - in.qd[a];
+    sigma[a] = k.kp * e + k.ki * Integrate(a, e) + k.kd * e_rate;
+    if (options_.reference_acceleration_feedforward) sigma[a] += ref.acceleration[a];
+  }
+
+  // Desired roll and pitch from the thrust direction at the current yaw.
+  const double psi = in.q[5];
+  const double cy = std::cos(psi), sy = std::sin(psi);
+  const Eigen::Vector3d thrust(sigma[0], sigma[1], sigma[2] + g);
+  const double bx = cy * thrust[0] + sy * thrust[1];
+  const double by = -sy * thrust[0] + cy * thrust[1];
+  const double bz = thrust[2];
+  double theta_d = std::atan2(bx, bz);
+  double phi_d = std::atan2(-by, std::sqrt(bx * bx + bz * bz));
+  if (options_.tilt_limit_rad) {
+    theta_d = std::clamp(theta_d, -*options_.tilt_limit_rad, *options_.tilt_limit_rad);
+    phi_d = std::clamp(phi_d, -*options_.tilt_limit_rad, *options_.tilt_limit_rad);
+  }
+  const Eigen::Vector2d tilt(phi_d, theta_d);
+  const Eigen::Vector2d tilt_rate =
+      first_sample_ ? Eigen::Vector2d::Zero() : Eigen::Vector2d((tilt - previous_tilt_reference_) / ts);
+  previous_tilt_reference_ = tilt;
+  first_sample_ = false;
+
+  // Attitude loop.
+  const Eigen::Vector3d attitude_ref(phi_d, theta_d, ref.yaw);
+  const Eigen::Vector3d attitude_rate_ref(tilt_rate[0], tilt_rate[1], ref.yaw_rate);
+  for (int a = 0; a < 3; ++a) {
+    const PidTriple& k = gains_[3 + a];
+    double e = attitude_ref[a] - in.q[3 + a];
+    if (a == 2) e = std::remainder(e, 2.0 * std::numbers::pi);  // shortest way round in yaw
+    const double e_rate = attitude_rate_ref[a] - in.qd[3 + a];
+    sigma[3 + a] = k.kp * e + k.ki * Integrate(3 + a, e) + k.kd * e_rate;
+  }
+
+  // Joint loops.
+  for (int i = 0; i < n; ++i) {
+    const PidTriple& k = gains_[6 + i];
+    const double e = ref.joints[i] - in.q[6 + i];
+    const double e_rate = ref.joint_rates[i] - in.qd[6 + i];
+    sigma[6 + i] = k.kp * e + k.ki * Integrate(6 + i, e) + k.kd * e_rate;
+  }
+
+  // Computed torque (5.22) with the nominal model, then the least-squares fit
+  // of the available inputs.
+  const VectorQ<double> q = in.q, qd = in.qd;
+  models::DynamicsTerms<double> terms;
+  model_.ComputeTerms(q, qd, &terms);
+  const VectorQ<double> force = terms.mass * VectorQ<double>(sigma) + terms.coriolis + terms.gravity;
+  const Eigen::Matrix3d rotation = models::EulerZyxRotation(in.q[3], in.q[4], in.q[5]);
+  const Eigen::Matrix3d euler_to_body = models::EulerRateToBodyRate(in.q[3], in.q[4]);
+
+  ControlCommand command;
+  command.w.resize(4 + n);
+  command.w[0] = rotation.col(2).dot(force.head<3>());
+  command.w.segment<3>(1) = euler_to_body.transpose().partialPivLu().solve(
+      Eigen::Vector3d(force.segment<3>(3)));
+  command.w.tail(n) = force.tail(n);
+  command.attitude_reference = attitude_ref;
+  return command;
+}
+
+}  // namespace sera::tuning

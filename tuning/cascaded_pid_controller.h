@@ -1,0 +1,61 @@
+#pragma once
+// Cascaded parallel PID with computed torque for the underactuated quadrotor
+// with arm (seed §5.4.1, (5.22)–(5.24)).
+//
+// Position loop: a_d = Kp e + Ki int(e) + Kd (p_ref' - p') (+ p_ref'' when
+// feed-forward is on). The quadrotor can only push along body z, so a_d
+// becomes desired roll and pitch by exact inversion of the thrust direction
+// b = Rz(psi)^T (a_d + g e_z): theta_d = atan2(b_x, b_z),
+// phi_d = atan2(-b_y, sqrt(b_x^2 + b_z^2)). Attitude and joint loops give
+// desired angular accelerations Kp e + Ki int(e) + Kd (ref' - actual'), where
+// the rates of phi_d, theta_d are backward differences over one sample.
+// Computed torque with the controller's nominal model: F = M sigma + C q' + G,
+// then w is the least-squares fit of B(q) w = F: f_z = (R e_z) . F_p,
+// mu = Q^-T F_Omega, tau = F_eta. Errors are reference - actual; integrals by
+// the rectangle rule, clamped to +-integral_limit (anti-windup).
+//
+//   CascadedPidController pid(PidGains::Named("set4", 3),
+//                             AerialManipulatorParameters::Seed(), {});
+
+#include <optional>
+
+#include "models/aerial_manipulator.h"
+#include "tuning/controller.h"
+#include "tuning/pid_gains.h"
+
+namespace sera::tuning {
+
+struct CascadedPidOptions {
+  double sample_time_s = 0.02;
+  /// |integral of e| limit per loop (m s or rad s).
+  double integral_limit = 10.0;
+  bool reference_acceleration_feedforward = false;
+  /// Limit on |phi_d| and |theta_d| (rad); none by default.
+  std::optional<double> tilt_limit_rad;
+  bool IsValid(std::string* why) const;
+};
+
+class CascadedPidController final : public Controller {
+ public:
+  /// Throws std::invalid_argument for gains of the wrong size, negative gains,
+  /// invalid options or an invalid nominal model.
+  CascadedPidController(const PidGains& gains,
+                        const models::AerialManipulatorParameters& nominal_model,
+                        const CascadedPidOptions& options);
+
+  void Reset() override;
+  ControlCommand Update(const ControllerInput& input) override;
+  std::string Name() const override { return "cascaded-pid"; }
+
+ private:
+  double Integrate(int variable, double error);
+
+  PidGains gains_;
+  models::AerialManipulator<double> model_;
+  CascadedPidOptions options_;
+  Eigen::VectorXd integral_;
+  Eigen::Vector2d previous_tilt_reference_ = Eigen::Vector2d::Zero();
+  bool first_sample_ = true;
+};
+
+}  // namespace sera::tuning

@@ -1,0 +1,91 @@
+#pragma once
+// Runs a controller against the aerial manipulator plant over a scenario:
+// sample time T_s, zero-order hold. At t_k = k T_s (k = 0..K) the state is
+// measured, u(k) computed and held on [t_k, t_k+1), the plant integrated over
+// that interval by the chosen integrator (re-initialised each sample because
+// the input jumps there). A non-finite state, |phi| or |theta| beyond the tilt
+// limit, a state beyond the configured bounds or an integrator failure stops
+// the run with status kDiverged, the time it happened and the metrics so far.
+//
+// Run() is const and allocates its own integrator, so one simulator can serve
+// many threads at once (NSGA-II evaluates a generation in parallel).
+//
+//   ClosedLoopSimulator sim(AerialManipulatorParameters::Seed(), {}, Scenario::Seed(3), {});
+//   CascadedPidController pid(PidGains::Named("set4", 3), AerialManipulatorParameters::Seed(), {});
+//   SimulationResult r = sim.Run(pid);
+//   if (r.status == SimulationStatus::kCompleted) std::cout << r.metrics.g1;
+
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "models/aerial_manipulator_parameters.h"
+#include "solvers/cvode_integrator.h"
+#include "solvers/rk4_integrator.h"
+#include "tuning/controller.h"
+#include "tuning/metrics.h"
+#include "tuning/plant_dynamics.h"
+#include "tuning/scenario.h"
+
+namespace sera::tuning {
+
+enum class IntegratorKind { kRk4, kCvodeBdf, kCvodeAdams };
+const char* ToString(IntegratorKind kind);
+/// "rk4", "cvode-bdf", "cvode-adams"; throws std::invalid_argument otherwise.
+IntegratorKind ParseIntegratorKind(const std::string& name);
+
+struct DivergenceLimits {
+  double max_tilt_rad = 80.0 * 3.14159265358979323846 / 180.0;  ///< |phi|, |theta|
+  double max_position_m = 100.0;        ///< |p - p(0)|
+  double max_speed_mps = 100.0;         ///< |p'|
+  double max_angular_rate_rad_s = 100.0;  ///< |Omega'|, |eta'| components
+};
+
+struct SimulationOptions {
+  IntegratorKind integrator = IntegratorKind::kRk4;
+  solvers::Rk4Options rk4;
+  solvers::CvodeOptions cvode;
+  DivergenceLimits divergence;
+  MetricsOptions metrics;
+  bool IsValid(std::string* why) const;
+};
+
+enum class SimulationStatus { kCompleted, kDiverged };
+const char* ToString(SimulationStatus status);
+
+struct SimulationResult {
+  SimulationStatus status = SimulationStatus::kCompleted;
+  std::optional<double> diverged_at_s;
+  std::string divergence_reason;
+  int samples_completed = 0;  ///< samples k recorded (K + 1 when completed)
+  Trajectory trajectory;
+  Metrics metrics;
+  long derivative_evaluations = 0;
+  double wall_time_s = 0.0;
+  /// Fraction of the scenario's samples not completed (0 when completed).
+  double fraction_not_completed = 0.0;
+};
+
+class ClosedLoopSimulator {
+ public:
+  /// Validates everything; throws std::invalid_argument naming the bad field.
+  ClosedLoopSimulator(const models::AerialManipulatorParameters& plant,
+                      const PlantOptions& plant_options, const Scenario& scenario,
+                      const SimulationOptions& options);
+
+  SimulationResult Run(Controller& controller) const;
+
+  const models::AerialManipulatorParameters& plant() const { return plant_; }
+  const PlantOptions& plant_options() const { return plant_options_; }
+  const Scenario& scenario() const { return scenario_; }
+  const SimulationOptions& options() const { return options_; }
+  std::unique_ptr<solvers::OdeIntegrator> MakeIntegrator() const;
+
+ private:
+  models::AerialManipulatorParameters plant_;
+  PlantOptions plant_options_;
+  Scenario scenario_;
+  SimulationOptions options_;
+};
+
+}  // namespace sera::tuning

@@ -1,0 +1,57 @@
+#pragma once
+// A discrete-time controller for the aerial manipulator: at each sample time
+// t_k it maps the measured state and the references to the inputs
+// w = [f_z, mu_phi, mu_theta, mu_psi, tau_1 ... tau_n] held on [t_k, t_k+1).
+// It owns its internal state (integrators, previous references); the
+// simulator owns time.
+//
+//   CascadedPidController pid(PidGains::Named("set4", 3), nominal, {});
+//   pid.Reset();
+//   ControlCommand u = pid.Update({k, t, q, qd, reference});
+
+#include <memory>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "tuning/scenario.h"
+
+namespace sera::tuning {
+
+struct ControllerInput {
+  int k = 0;                     ///< sample index
+  double t = 0.0;                ///< t_k (s)
+  const Eigen::VectorXd& q;      ///< measured coordinates (6 + n)
+  const Eigen::VectorXd& qd;     ///< measured rates (6 + n)
+  const ReferenceSample& reference;
+};
+
+struct ControlCommand {
+  Eigen::VectorXd w;  ///< 4 + n inputs (N, N m)
+  /// Attitude references the loop used (rad): the cascade's phi_d, theta_d and
+  /// the scenario's psi_d; G1 measures roll and pitch against them.
+  Eigen::Vector3d attitude_reference = Eigen::Vector3d::Zero();
+};
+
+class Controller {
+ public:
+  virtual ~Controller() = default;
+  /// Clears the internal state before a run.
+  virtual void Reset() = 0;
+  virtual ControlCommand Update(const ControllerInput& input) = 0;
+  virtual std::string Name() const = 0;
+};
+
+/// w = 0 at every sample: free flight and fall.
+class ZeroInputController final : public Controller {
+ public:
+  explicit ZeroInputController(int num_links) : num_links_(num_links) {}
+  void Reset() override {}
+  ControlCommand Update(const ControllerInput& input) override;
+  std::string Name() const override { return "none"; }
+
+ private:
+  int num_links_;
+};
+
+}  // namespace sera::tuning

@@ -1,0 +1,57 @@
+#pragma once
+// Performance figures of one closed-loop run (seed Tables 5.3–5.6) and the
+// tuning objectives G1, G2 of §5.4.2.
+//
+// G1 = sum_k sum_i e_i(k)^2 over k = 1..K and the 6 + n tracking errors
+// (positions in m, angles in degrees; roll and pitch against the cascade's
+// phi_d, theta_d). G2 = sum_k sum_j 1/2 (w_j(k) - w_j(k-1))^2 over the applied
+// inputs (N, N m). Overshoot per link (deg): for a joint that moves, the
+// largest excursion beyond its target in the direction of the move; for one
+// whose reference does not change, the largest |deviation|. Settling time:
+// the first time after which |error| stays inside max(fraction * |step|,
+// min_band). Deviations are taken over the tracking phase, which starts when
+// the position error first falls below tracking_threshold_m.
+
+#include <optional>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace sera::tuning {
+
+struct MetricsOptions {
+  double settling_fraction = 0.02;
+  double settling_min_band_deg = 0.5;
+  double tracking_threshold_m = 0.1;
+  bool IsValid(std::string* why) const;
+};
+
+/// One row per control sample k = 0..K (fewer when a run diverged).
+struct Trajectory {
+  std::vector<double> t;
+  Eigen::MatrixXd q;             ///< samples x (6 + n) measured coordinates (m, rad)
+  Eigen::MatrixXd reference;     ///< samples x (6 + n): p_ref, phi_d, theta_d, psi_d, eta_ref
+  Eigen::MatrixXd w;             ///< samples x (4 + n) applied inputs (N, N m)
+  Eigen::MatrixXd rotor_forces;  ///< samples x 4 (N)
+  int size() const { return static_cast<int>(t.size()); }
+};
+
+struct Metrics {
+  std::vector<double> overshoot_deg;                   ///< per link
+  std::vector<std::optional<double>> settling_time_s;  ///< per link; empty: never settled
+  std::optional<double> tracking_starts_s;             ///< empty: never within the threshold
+  std::optional<double> max_position_deviation_m;      ///< tracking phase
+  std::optional<double> max_attitude_deviation_deg;    ///< tracking phase
+  double g1 = 0.0;
+  double g2 = 0.0;
+};
+
+/// Metrics of a recorded trajectory. initial_joints: eta at t = 0 (rad), to
+/// tell moving joints from held ones.
+Metrics ComputeMetrics(const Trajectory& trajectory, const Eigen::VectorXd& initial_joints,
+                       const MetricsOptions& options);
+
+/// G1 term of one sample: sum of squared errors, positions in m, angles in deg.
+double TrackingCost(const Eigen::VectorXd& q, const Eigen::VectorXd& reference);
+
+}  // namespace sera::tuning

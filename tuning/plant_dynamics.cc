@@ -1,0 +1,95 @@
+#include "tuning/plant_dynamics.h"
+
+#include <stdexcept>
+#include <string>
+
+namespace sera::tuning {
+
+using models::VectorQ;
+using models::VectorW;
+
+void PlantOptions::Validate() const {
+  if (rotor_limits.enabled) {
+    if (!(rotor_limits.min_n >= 0.0))
+      throw std::invalid_argument("plant.rotor_force_limits.min_n: expected >= 0, got " +
+                                  std::to_string(rotor_limits.min_n));
+    if (rotor_limits.max_n && !(*rotor_limits.max_n > rotor_limits.min_n))
+      throw std::invalid_argument("plant.rotor_force_limits.max_n: expected > min_n, got " +
+                                  std::to_string(*rotor_limits.max_n));
+  }
+  if (!(actuator_lag.rotor_time_constant_s >= 0.0 && actuator_lag.rotor_time_constant_s <= 10.0))
+    throw std::invalid_argument("plant.actuator_lag.rotor_time_constant_s: expected 0..10 s");
+  if (!(actuator_lag.joint_time_constant_s >= 0.0 && actuator_lag.joint_time_constant_s <= 10.0))
+    throw std::invalid_argument("plant.actuator_lag.joint_time_constant_s: expected 0..10 s");
+}
+
+PlantDynamics::PlantDynamics(const models::AerialManipulatorParameters& parameters,
+                             const PlantOptions& options)
+    : model_(parameters),
+      mixing_(parameters.rotor_arm_length_m, parameters.drag_thrust_ratio()),
+      options_(options),
+      f_max_(options.rotor_limits.max_n.value_or(parameters.total_mass_kg() * parameters.gravity_mps2)),
+      dofs_(parameters.dofs()) {
+  options_.Validate();
+  SetCommand(Eigen::VectorXd::Zero(model_.num_inputs()));
+}
+
+int PlantDynamics::Dimension() const {
+  return 2 * dofs_ + (options_.actuator_lag.enabled() ? 4 + model_.num_links() : 0);
+}
+
+Eigen::VectorXd PlantDynamics::SetCommand(const Eigen::VectorXd& w) {
+  const int n = model_.num_links();
+  Eigen::Vector4d f = mixing_.RotorForces(w.head<4>());
+  if (options_.rotor_limits.enabled) f = models::RotorMixing::Clip(f, options_.rotor_limits.min_n, f_max_);
+  rotor_forces_ = f;
+  joint_torques_ = w.tail(n);
+  w_applied_.resize(4 + n);
+  w_applied_.head<4>() = options_.rotor_limits.enabled ? mixing_.Wrench(f) : Eigen::Vector4d(w.head<4>());
+  w_applied_.tail(n) = joint_torques_;
+  return w_applied_;
+}
+
+Eigen::VectorXd PlantDynamics::InitialState(const Eigen::VectorXd& q, const Eigen::VectorXd& qd) const {
+  Eigen::VectorXd x(Dimension());
+  x.head(dofs_) = q;
+  x.segment(dofs_, dofs_) = qd;
+  if (options_.actuator_lag.enabled()) {
+    const VectorW<double> hover = model_.HoverInput(VectorQ<double>(q));
+    x.segment<4>(2 * dofs_) = mixing_.RotorForces(hover.head<4>());
+    x.tail(model_.num_links()) = hover.tail(model_.num_links());
+  }
+  return x;
+}
+
+bool PlantDynamics::Derivative(double, const Eigen::VectorXd& x, Eigen::VectorXd& x_dot) {
+  if (!x.allFinite()) return false;
+  const int n = model_.num_links();
+  const VectorQ<double> q = x.head(dofs_);
+  const VectorQ<double> qd = x.segment(dofs_, dofs_);
+  VectorW<double> w(4 + n);
+  if (options_.actuator_lag.enabled()) {
+    const Eigen::Vector4d f = x.segment<4>(2 * dofs_);
+    w.head<4>() = mixing_.Wrench(f);
+    w.tail(n) = x.tail(n);
+    const double tr = options_.actuator_lag.rotor_time_constant_s;
+    const double tj = options_.actuator_lag.joint_time_constant_s;
+    // A zero time constant means that actuator follows its command at once.
+    x_dot.segment<4>(2 * dofs_) =
+        tr > 0.0 ? Eigen::Vector4d((rotor_forces_ - f) / tr) : Eigen::Vector4d::Zero();
+    if (tr == 0.0) w.head<4>() = w_applied_.head<4>();
+    if (tj > 0.0) {
+      x_dot.tail(n) = (joint_torques_ - x.tail(n)) / tj;
+    } else {
+      x_dot.tail(n).setZero();
+      w.tail(n) = joint_torques_;
+    }
+  } else {
+    w = w_applied_;
+  }
+  x_dot.head(dofs_) = qd;
+  x_dot.segment(dofs_, dofs_) = model_.Acceleration(q, qd, w);
+  return x_dot.allFinite();
+}
+
+}  // namespace sera::tuning

@@ -1,0 +1,71 @@
+#pragma once
+// The aerial manipulator as an ODE system for the integrators, with the input
+// held between samples: x = [q, q'] (and, with actuator lag, the four rotor
+// forces and n joint torques as first-order lag states, x = [q, q', f, tau]).
+// Rotor limits clip each commanded rotor force to [f_min, f_max] and the
+// applied w is recomputed from the clipped forces (5.18).
+//
+//   PlantDynamics plant(params, {});
+//   Eigen::VectorXd applied = plant.SetCommand(w_commanded);
+//   integrator.Integrate(plant, t, t + 0.02, x);
+
+#include <optional>
+
+#include <Eigen/Core>
+
+#include "models/aerial_manipulator.h"
+#include "models/rotor_mixing.h"
+#include "solvers/ode_integrator.h"
+
+namespace sera::tuning {
+
+struct RotorForceLimits {
+  bool enabled = false;  ///< off: the seed's idealisation, any thrust and torque
+  double min_n = 0.0;    ///< f_min per rotor (N)
+  /// f_max per rotor (N); unset: the system's total weight (thrust-to-weight 4).
+  std::optional<double> max_n;
+};
+
+struct ActuatorLag {
+  double rotor_time_constant_s = 0.0;  ///< 0: ideal rotors
+  double joint_time_constant_s = 0.0;  ///< 0: ideal joint motors
+  bool enabled() const { return rotor_time_constant_s > 0.0 || joint_time_constant_s > 0.0; }
+};
+
+struct PlantOptions {
+  RotorForceLimits rotor_limits;
+  ActuatorLag actuator_lag;
+  /// Throws std::invalid_argument naming the bad field.
+  void Validate() const;
+};
+
+class PlantDynamics final : public solvers::OdeSystem {
+ public:
+  PlantDynamics(const models::AerialManipulatorParameters& parameters, const PlantOptions& options);
+
+  const models::AerialManipulator<double>& model() const { return model_; }
+  int Dimension() const override;
+  bool Derivative(double t, const Eigen::VectorXd& x, Eigen::VectorXd& x_dot) override;
+
+  /// Holds a commanded w (4 + n) and returns the input that will actually be
+  /// applied (after rotor clipping); with actuator lag that is the lag's target.
+  Eigen::VectorXd SetCommand(const Eigen::VectorXd& w_commanded);
+  /// Rotor forces (N) of the held command.
+  const Eigen::Vector4d& rotor_forces() const { return rotor_forces_; }
+  double rotor_force_max_n() const { return f_max_; }
+
+  /// Initial ODE state from q, q' (lag states start at the hover input).
+  Eigen::VectorXd InitialState(const Eigen::VectorXd& q, const Eigen::VectorXd& qd) const;
+
+ private:
+  models::AerialManipulator<double> model_;
+  models::RotorMixing mixing_;
+  PlantOptions options_;
+  double f_max_;
+  int dofs_;
+  Eigen::VectorXd w_applied_;      // 4 + n, without lag
+  Eigen::Vector4d rotor_forces_;   // target rotor forces
+  Eigen::VectorXd joint_torques_;  // target joint torques
+};
+
+}  // namespace sera::tuning

@@ -1,0 +1,77 @@
+#include "tuning/scenario.h"
+
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+
+namespace sera::tuning {
+namespace {
+constexpr double kDeg = std::numbers::pi / 180.0;
+}
+
+double Sinusoid::Value(double t) const {
+  return offset + amplitude * std::sin(frequency_rad_s * t + phase_rad);
+}
+double Sinusoid::Rate(double t) const {
+  return amplitude * frequency_rad_s * std::cos(frequency_rad_s * t + phase_rad);
+}
+double Sinusoid::Acceleration(double t) const {
+  return -amplitude * frequency_rad_s * frequency_rad_s * std::sin(frequency_rad_s * t + phase_rad);
+}
+
+Scenario Scenario::Seed(int num_links) {
+  Scenario s;
+  const int dofs = 6 + num_links;
+  s.initial_q = Eigen::VectorXd::Zero(dofs);
+  s.initial_qd = Eigen::VectorXd::Zero(dofs);
+  s.initial_q[2] = 3.0;
+  s.joint_reference_rad = Eigen::VectorXd::Constant(num_links, 45.0 * kDeg);
+  for (int i = 0; i < num_links; ++i) s.initial_q[6 + i] = 45.0 * kDeg;
+  s.initial_q[6] = -45.0 * kDeg;
+  s.joint_reference_rad[0] = 0.0;
+  s.position_reference[0] = {0.0, 1.0, 0.2, 0.0};
+  s.position_reference[1] = {0.0, 1.0, 0.2, std::numbers::pi / 2};  // cos(0.2 t)
+  s.position_reference[2] = {1.0, 0.0, 0.0, 0.0};
+  return s;
+}
+
+int Scenario::num_samples() const {
+  return static_cast<int>(std::llround(duration_s / sample_time_s));
+}
+
+ReferenceSample Scenario::Sample(double t) const {
+  ReferenceSample r;
+  for (int a = 0; a < 3; ++a) {
+    r.position[a] = position_reference[a].Value(t);
+    r.velocity[a] = position_reference[a].Rate(t);
+    r.acceleration[a] = position_reference[a].Acceleration(t);
+  }
+  r.yaw = yaw_reference.Value(t);
+  r.yaw_rate = yaw_reference.Rate(t);
+  r.joints = joint_reference_rad;
+  r.joint_rates = Eigen::VectorXd::Zero(joint_reference_rad.size());
+  return r;
+}
+
+void Scenario::Validate(int n) const {
+  auto fail = [](const std::string& m) { throw std::invalid_argument(m); };
+  if (!(std::isfinite(sample_time_s) && sample_time_s > 0.0 && sample_time_s <= 1.0))
+    fail("scenario.sample_time_s: expected 0 < value <= 1, got " + std::to_string(sample_time_s));
+  if (!(std::isfinite(duration_s) && duration_s >= sample_time_s && duration_s <= 3600.0))
+    fail("scenario.duration_s: expected sample_time_s <= value <= 3600, got " +
+         std::to_string(duration_s));
+  if (initial_q.size() != 6 + n || initial_qd.size() != 6 + n)
+    fail("scenario.initial: expected a state for 6 + " + std::to_string(n) + " coordinates");
+  if (joint_reference_rad.size() != n)
+    fail("scenario.reference.joints_deg: expected " + std::to_string(n) + " values, got " +
+         std::to_string(joint_reference_rad.size()));
+  if (!initial_q.allFinite() || !initial_qd.allFinite() || !joint_reference_rad.allFinite())
+    fail("scenario: initial state and references must be finite");
+  for (double angle : {initial_q[3], initial_q[4]}) {
+    if (std::abs(angle) >= 80.0 * kDeg)
+      fail("scenario.initial.attitude_deg: roll and pitch must lie within (-80, 80) deg");
+  }
+}
+
+}  // namespace sera::tuning

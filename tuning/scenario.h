@@ -1,0 +1,58 @@
+#pragma once
+// A flight scenario: initial state, references and duration (seed §5.5 by
+// default). Each quadrotor reference coordinate is a sinusoid
+// offset + amplitude sin(frequency t + phase) with analytic rate and
+// acceleration; the arm references are constant joint angles (a step from the
+// initial configuration at t = 0).
+//
+//   Scenario s = Scenario::Seed(3);   // circle x = sin(0.2t), y = cos(0.2t), z = 1; arm A -> B
+//   ReferenceSample r = s.Sample(1.0);
+
+#include <array>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace sera::tuning {
+
+struct Sinusoid {
+  double offset = 0.0;
+  double amplitude = 0.0;
+  double frequency_rad_s = 0.0;
+  double phase_rad = 0.0;
+  double Value(double t) const;
+  double Rate(double t) const;
+  double Acceleration(double t) const;
+};
+
+/// References at one instant; SI units, radians.
+struct ReferenceSample {
+  Eigen::Vector3d position, velocity, acceleration;
+  double yaw = 0.0, yaw_rate = 0.0;
+  Eigen::VectorXd joints;       ///< eta_ref (n)
+  Eigen::VectorXd joint_rates;  ///< eta_ref' (n), zero for a step
+};
+
+struct Scenario {
+  double duration_s = 32.0;
+  double sample_time_s = 0.02;
+  Eigen::VectorXd initial_q;   ///< [p, Omega, eta] (m, rad), size 6 + n
+  Eigen::VectorXd initial_qd;  ///< its rates, size 6 + n
+  std::array<Sinusoid, 3> position_reference;
+  Sinusoid yaw_reference;
+  Eigen::VectorXd joint_reference_rad;  ///< size n
+
+  /// §5.5: start p = [0,0,3] m, Omega = 0, eta = A = [-45,45,45] deg, at rest;
+  /// references x = sin(0.2t), y = cos(0.2t), z = 1, psi = 0, eta = B = [0,45,45] deg;
+  /// 32 s at 0.02 s. For other arm lengths A and B continue with 45 deg.
+  static Scenario Seed(int num_links);
+
+  int num_links() const { return static_cast<int>(joint_reference_rad.size()); }
+  /// K: samples after t = 0 (1600 for 32 s at 0.02 s).
+  int num_samples() const;
+  ReferenceSample Sample(double t) const;
+  /// Throws std::invalid_argument naming the first bad field.
+  void Validate(int num_links) const;
+};
+
+}  // namespace sera::tuning
