@@ -9,7 +9,9 @@
 namespace sera::solvers {
 
 struct Rk4Options {
-  int steps_per_interval = 2;  ///< equal RK4 steps on each [t0, t1]
+  /// Equal RK4 steps on each [t0, t1]. 4 is the fastest setting that keeps G1
+  /// within 1e-6 of a 100x-finer reference for gain sets 4–6 (bench_simulation).
+  int steps_per_interval = 4;
   bool IsValid(std::string* why) const;
 };
 

@@ -268,17 +268,21 @@ void ApplyArmOverrides(SimulationConfig& c, std::optional<double> length, std::o
 }
 
 std::vector<std::string> ValidateSimulationConfig(const SimulationConfig& c) {
-  c.plant.Validate();
-  c.nominal_model.Validate();
-  c.plant_options.Validate();
-  c.scenario.Validate(c.plant.num_links());
-  std::string why;
-  if (!c.simulation.IsValid(&why)) throw std::invalid_argument(why);
-  if (!c.controller_options.IsValid(&why)) throw std::invalid_argument(why);
-  c.gains.Validate();
+  try {
+    c.plant.Validate();
+    c.nominal_model.Validate();
+    c.plant_options.Validate();
+    c.scenario.Validate(c.plant.num_links());
+    std::string why;
+    if (!c.simulation.IsValid(&why)) throw std::invalid_argument(why);
+    if (!c.controller_options.IsValid(&why)) throw std::invalid_argument(why);
+    c.gains.Validate();
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(c.source + ": " + e.what());
+  }
   auto warnings = c.plant.InertiaWarnings();
   if (c.strict && !warnings.empty())
-    throw std::invalid_argument(warnings.front() + " (refused under --strict)");
+    throw std::invalid_argument(c.source + ": " + warnings.front() + " (refused under --strict)");
   return warnings;
 }
 

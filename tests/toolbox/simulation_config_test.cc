@@ -1,0 +1,142 @@
+// The YAML configuration: defaults, overrides and errors that name the field.
+#include "toolbox/simulation_config.h"
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <numbers>
+
+#include <gtest/gtest.h>
+
+#include "toolbox/gains_csv.h"
+
+namespace sera::toolbox {
+namespace {
+
+std::string ErrorOf(const std::string& yaml) {
+  try {
+    auto config = ParseSimulationConfig(yaml, "test.yaml");
+    ValidateSimulationConfig(config);
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(SimulationConfig, EmptyConfigIsTheSeedCase) {
+  const SimulationConfig c = ParseSimulationConfig("", "empty");
+  EXPECT_EQ(c.plant.num_links(), 3);
+  EXPECT_DOUBLE_EQ(c.plant.body_mass_kg, 2.0);
+  EXPECT_EQ(c.scenario.num_samples(), 1600);
+  EXPECT_EQ(c.gains_name, "set4");
+  EXPECT_NEAR(c.scenario.initial_q[6], -std::numbers::pi / 4, 1e-15);
+}
+
+TEST(SimulationConfig, EveryBadFieldIsNamed) {
+  struct Case {
+    const char* yaml;
+    const char* expected;
+  };
+  const Case cases[] = {
+      {"plant:\n  bdy: {}\n", "unknown key 'plant.bdy' (line 2, column 3)"},
+      {"plant:\n  body:\n    mass_kg: -2\n", "plant.body.mass_kg: expected a finite value > 0"},
+      {"plant:\n  body:\n    mass_kg: heavy\n", "plant.body.mass_kg: expected a number (line 3"},
+      {"plant:\n  body:\n    inertia_diag_kgm2: [1, 2]\n", "plant.body.inertia_diag_kgm2: expected 3 values"},
+      {"plant:\n  links: []\n", "plant.links: expected a list of 1 to 6 links"},
+      {"plant:\n  links:\n    - {length_m: 0}\n", "plant.links[0].length_m: expected a finite value > 0"},
+      {"plant:\n  rotor_force_limits: {enabled: true, min_n: 5, max_n: 1}\n", "plant.rotor_force_limits.max_n"},
+      {"plant:\n  actuator_lag: {rotor_time_constant_s: -1}\n", "plant.actuator_lag.rotor_time_constant_s"},
+      {"controller:\n  type: mpc\n", "controller.type: expected cascaded_pid or none"},
+      {"controller:\n  gains: set9\n", "unknown gain set 'set9'"},
+      {"controller:\n  gains: {kp_x: 1}\n", "controller.gains.ki_x: missing"},
+      {"controller:\n  gains: {kp_q: 1}\n", "unknown key 'controller.gains.kp_q'"},
+      {"controller:\n  integral_limit: 0\n", "controller.integral_limit: expected > 0"},
+      {"controller:\n  tilt_limit_deg: 95\n", "controller.tilt_limit_deg: expected 0 < value < 90"},
+      {"controller:\n  nominal_model: {rotor_force_limits: {}}\n", "unknown key 'controller.nominal_model.rotor_force_limits'"},
+      {"scenario:\n  duration_s: 0\n", "scenario.duration_s"},
+      {"scenario:\n  initial: {joints_deg: [1, 2]}\n", "scenario.initial.joints_deg: expected 3 values"},
+      {"scenario:\n  initial: {attitude_deg: [85, 0, 0]}\n", "scenario.initial.attitude_deg"},
+      {"scenario:\n  reference: {x: {amplitude_deg: 1}}\n", "unknown key 'scenario.reference.x.amplitude_deg'"},
+      {"simulation:\n  integrator: euler\n", "integrator: expected rk4|cvode-bdf|cvode-adams"},
+      {"simulation:\n  rk4_steps_per_sample: 0\n", "simulation.rk4_steps_per_sample: expected 1..100000"},
+      {"simulation:\n  divergence: {max_tilt_deg: 100}\n", "max_tilt_deg: expected 0 < value < 90"},
+      {"strict: true\n", "breaks the triangle inequality"},
+      {"plant: [1, 2\n", "not valid YAML"},
+  };
+  for (const Case& c : cases) {
+    const std::string error = ErrorOf(c.yaml);
+    EXPECT_NE(error.find(c.expected), std::string::npos) << "yaml:\n" << c.yaml << "error: " << error;
+    EXPECT_EQ(error.rfind("test.yaml", 0), 0u) << error;
+  }
+}
+
+TEST(SimulationConfig, KeysSetTheirFields) {
+  const SimulationConfig c = ParseSimulationConfig(R"(
+plant:
+  links:
+    - {length_m: 0.2, mass_kg: 0.05, inertia_diag_kgm2: [1e-6, 2e-4, 2e-4]}
+    - {length_m: 0.2, mass_kg: 0.05, inertia_diag_kgm2: [1e-6, 2e-4, 2e-4]}
+  payload_kg: 0.1
+  rotor_force_limits: {enabled: true, max_n: 9}
+controller:
+  nominal_model: {payload_kg: 0}
+  gains: set2
+  tilt_limit_deg: 30
+scenario:
+  duration_s: 5
+  reference: {z: {offset_m: 2}, joints_deg: [10, 20]}
+simulation: {integrator: cvode-adams, divergence: {max_tilt_deg: 60}}
+)", "inline");
+  EXPECT_EQ(c.plant.num_links(), 2);
+  EXPECT_DOUBLE_EQ(c.plant.payload_kg, 0.1);
+  EXPECT_DOUBLE_EQ(c.nominal_model.payload_kg, 0.0);
+  EXPECT_TRUE(c.plant_options.rotor_limits.enabled);
+  EXPECT_DOUBLE_EQ(*c.plant_options.rotor_limits.max_n, 9.0);
+  EXPECT_EQ(c.gains.num_links(), 2);
+  EXPECT_DOUBLE_EQ(c.gains[6].kp, 15.0);
+  EXPECT_NEAR(*c.controller_options.tilt_limit_rad, std::numbers::pi / 6, 1e-15);
+  EXPECT_EQ(c.scenario.num_samples(), 250);
+  EXPECT_DOUBLE_EQ(c.scenario.position_reference[2].offset, 2.0);
+  EXPECT_NEAR(c.scenario.joint_reference_rad[1], 20 * std::numbers::pi / 180, 1e-15);
+  EXPECT_EQ(c.simulation.integrator, tuning::IntegratorKind::kCvodeAdams);
+  EXPECT_TRUE(ValidateSimulationConfig(c).empty());
+}
+
+TEST(SimulationConfig, PayloadOverrideReachesThePlantOnly) {
+  SimulationConfig c;
+  ApplyArmOverrides(c, 0.05, 0.05, 0.2);
+  EXPECT_DOUBLE_EQ(c.plant.payload_kg, 0.2);
+  EXPECT_DOUBLE_EQ(c.nominal_model.payload_kg, 0.0);
+  EXPECT_DOUBLE_EQ(c.plant.links[2].length_m, 0.05);
+  EXPECT_DOUBLE_EQ(c.nominal_model.links[2].mass_kg, 0.05);
+}
+
+TEST(SimulationConfig, ShippedConfigsLoadAndValidate) {
+  for (const char* name : {"free_fall.yaml", "realistic_airframe.yaml"}) {
+    const auto c = LoadSimulationConfig(std::string(SERA_SOURCE_DIR) + "/examples/configs/" + name);
+    EXPECT_TRUE(ValidateSimulationConfig(c).empty()) << name << ": consistent inertias expected";
+  }
+}
+
+TEST(GainsCsv, ReadsTheNamedColumnsOfARow) {
+  const std::string path = ::testing::TempDir() + "/gains.csv";
+  {
+    std::ofstream out(path);
+    out << "g1,";
+    const auto names = tuning::PidGains::GainNames(3);
+    for (size_t i = 0; i < names.size(); ++i) out << names[i] << (i + 1 < names.size() ? "," : "\n");
+    for (int row = 0; row < 2; ++row) {
+      out << 123;
+      for (size_t i = 0; i < names.size(); ++i) out << "," << row + 0.5 * i;
+      out << "\n";
+    }
+  }
+  const auto gains = ReadGainsCsv(path, 1, 3);
+  EXPECT_DOUBLE_EQ(gains[0].kp, 1.0);
+  EXPECT_DOUBLE_EQ(gains[8].kd, 1.0 + 0.5 * 26);
+  EXPECT_THROW(ReadGainsCsv(path, 2, 3), std::invalid_argument);
+  EXPECT_THROW(ReadGainsCsv(path, 0, 4), std::invalid_argument);  // no kp_eta4 column
+}
+
+}  // namespace
+}  // namespace sera::toolbox
