@@ -22,6 +22,11 @@ find_package(nlohmann_json 3.11 REQUIRED)
 find_package(CLI11 REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+# GCC 12's -Wrestrict fires inside libstdc++'s std::string operator+ at -O3
+# (GCC bug 105329), on code that has no overlap at all.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  add_compile_options(-Wno-restrict)
+endif()
 
 # One library per top-level folder; each folder's CMakeLists lists its sources.
 add_subdirectory(solvers)

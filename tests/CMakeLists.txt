@@ -9,7 +9,8 @@ foreach(folder solvers models tuning learning toolbox)
   add_executable(${target} ${test_sources})
   target_link_libraries(${target} PRIVATE sera_toolbox GTest::gtest GTest::gtest_main GTest::gmock)
   target_compile_definitions(${target} PRIVATE
-    SERA_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SERA_BINARY="$<TARGET_FILE:sera>")
+    SERA_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SERA_BINARY="$<TARGET_FILE:sera>"
+    SERA_EXAMPLES_DIR="${PROJECT_BINARY_DIR}/examples")
   add_dependencies(${target} sera)
   gtest_discover_tests(${target} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
 endforeach()

@@ -1,0 +1,26 @@
+// Runs examples/manual_gain_tables.cc so that it cannot rot, and checks what
+// its tables must show: sets 1 and 2 (Routh-unstable cascade) diverge, 3 and 4 fly.
+#include <array>
+#include <cstdio>
+#include <regex>
+#include <string>
+
+#include <gtest/gtest.h>
+
+TEST(ManualGainTablesExample, RunsAndShowsWhichSetsFly) {
+  const std::string command = std::string(SERA_EXAMPLES_DIR) + "/example_manual_gain_tables 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  std::string output;
+  std::array<char, 4096> buffer{};
+  while (size_t n = fread(buffer.data(), 1, buffer.size(), pipe)) output.append(buffer.data(), n);
+  ASSERT_EQ(WEXITSTATUS(pclose(pipe)), 0) << output;
+  for (const char* set : {"set1", "set2"}) {
+    EXPECT_TRUE(std::regex_search(output, std::regex(std::string("\n") + set + " +diverged"))) << output;
+    EXPECT_TRUE(std::regex_search(output, std::regex(std::string(set) + ":.*unstable"))) << output;
+  }
+  for (const char* set : {"set3", "set4"}) {
+    EXPECT_TRUE(std::regex_search(output, std::regex(std::string("\n") + set + " +completed"))) << output;
+    EXPECT_TRUE(std::regex_search(output, std::regex(std::string(set) + ":.*-> stable"))) << output;
+  }
+}
