@@ -9,26 +9,15 @@ std::string DiscreteEnvironment::StateLabel(int state) const { return std::to_st
 
 std::string DiscreteEnvironment::ActionLabel(int action) const { return std::to_string(action); }
 
-int GoToRecordedState(DiscreteEnvironment& env, std::span<const SafeStep> recorded,
-                      int target_index) {
-  const int n = static_cast<int>(recorded.size());
-  if (target_index < 0 || target_index > n) {
-    throw std::logic_error("GoToRecordedState: target index " + std::to_string(target_index) +
-                           " outside 0.." + std::to_string(n));
+void ThrowCannotStepBack(int index, const SafeStep& step, int state) {
+  if (step.state < 0) {
+    throw std::logic_error("GoToRecordedState: target index " + std::to_string(index) +
+                           " outside the recorded steps");
   }
-  int steps = 0;
-  for (int i = n - 1; i >= target_index; --i) {
-    if (!env.StepBack(recorded[static_cast<std::size_t>(i)])) {
-      throw std::logic_error("GoToRecordedState: recorded step " + std::to_string(i) + " (" +
-                             env.StateLabel(recorded[static_cast<std::size_t>(i)].state) + " --" +
-                             env.ActionLabel(recorded[static_cast<std::size_t>(i)].action) +
-                             "--> " +
-                             env.StateLabel(recorded[static_cast<std::size_t>(i)].next_state) +
-                             ") cannot be undone from state " + env.StateLabel(env.state()));
-    }
-    ++steps;
-  }
-  return steps;
+  throw std::logic_error("GoToRecordedState: recorded step " + std::to_string(index) + " (" +
+                         std::to_string(step.state) + " --" + std::to_string(step.action) +
+                         "--> " + std::to_string(step.next_state) +
+                         ") cannot be undone from state " + std::to_string(state));
 }
 
 std::vector<int> DistancesFromStart(const DiscreteEnvironment& env) {

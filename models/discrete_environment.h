@@ -89,14 +89,29 @@ class DiscreteEnvironment {
   virtual std::string ActionLabel(int action) const;
 };
 
+// Reports a recorded step that the environment cannot undo (a broken
+// invariant of the caller) as std::logic_error.
+[[noreturn]] void ThrowCannotStepBack(int index, const SafeStep& step, int state);
+
 // Goes back through `recorded` (the recorded safe steps in the order they
 // were taken, the last one ending in the current state) by replaying the
 // reverse of each, last first, until the environment is in
-// recorded[target_index].state. Returns the number of steps used
-// (recorded.size() - target_index). Throws std::logic_error if a recorded step
-// does not match the environment (a broken invariant of the caller).
-int GoToRecordedState(DiscreteEnvironment& env, std::span<const SafeStep> recorded,
-                      int target_index);
+// recorded[target_index].state (target_index == recorded.size(): stay).
+// Returns the number of steps used, recorded.size() - target_index. Throws
+// std::logic_error if a recorded step does not match the environment.
+// `Env` is DiscreteEnvironment or any class with its StepBack() and state().
+template <class Env>
+int GoToRecordedState(Env& env, std::span<const SafeStep> recorded, int target_index) {
+  const int n = static_cast<int>(recorded.size());
+  if (target_index < 0 || target_index > n) {
+    ThrowCannotStepBack(target_index, SafeStep{-1, -1, -1}, env.state());
+  }
+  for (int i = n - 1; i >= target_index; --i) {
+    const SafeStep& step = recorded[static_cast<std::size_t>(i)];
+    if (!env.StepBack(step)) ThrowCannotStepBack(i, step, env.state());
+  }
+  return n - target_index;
+}
 
 // Length of a shortest failure-free path from the start state to a goal state
 // by breadth-first search over Simulate(); -1 if no goal is reachable.
