@@ -11,5 +11,6 @@
 namespace sera::toolbox {
 
 void AddSimulateCommand(CLI::App& app);
+void AddLearnCommand(CLI::App& app);
 
 }  // namespace sera::toolbox
