@@ -1,6 +1,7 @@
 // `sera learn`: the learning experiments. `reset` compares the reset
 // strategies of ch. 4 (Tables 4.1-4.4), `reset-sweep` sweeps the recovery
 // limit N and the step limit (Figures 4.6, 4.7).
+#include <algorithm>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
@@ -111,37 +112,59 @@ void RunReset(const ResetArgs& a) {
   }
 }
 
+// One sweep point: mean resets at (N, step limit).
+struct SweepPoint {
+  int recovery_limit;
+  int max_steps;
+  double resets;
+};
+
+// Figures 4.6 and 4.7 as a gnuplot script with the data inline (one block
+// per line, so that each line is drawn through its own points).
 std::string SweepPlotScript(const std::vector<std::string>& envs,
+                            const std::vector<std::vector<SweepPoint>>& points,
                             const std::vector<int>& recovery_limits,
-                            const std::vector<int>& step_limits, const std::string& csv,
-                            const std::string& png) {
+                            const std::vector<int>& step_limits, const std::string& png) {
   std::ostringstream g;
   const int rows = static_cast<int>(envs.size());
   g << "set terminal pngcairo size 1400," << 420 * rows << " font ',10'\n"
     << "set output '" << png << "'\n"
-    << "set datafile separator ','\n"
-    << "set key outside right top\n"
-    << "set grid\n"
-    << "set multiplot layout " << rows << ",2\n";
-  for (const std::string& env : envs) {
+    << "set key outside right top\nset grid\n";
+  for (std::size_t e = 0; e < envs.size(); ++e) {
+    for (int steps : step_limits) {
+      g << "$" << "e" << e << "s" << steps << " << EOD\n";
+      for (const SweepPoint& p : points[e]) {
+        if (p.max_steps == steps) g << p.recovery_limit << " " << FormatDouble(p.resets) << "\n";
+      }
+      g << "EOD\n";
+    }
+    for (int n : recovery_limits) {
+      g << "$" << "e" << e << "n" << n << " << EOD\n";
+      for (const SweepPoint& p : points[e]) {
+        if (p.recovery_limit == n) g << p.max_steps << " " << FormatDouble(p.resets) << "\n";
+      }
+      g << "EOD\n";
+    }
+  }
+  g << "set multiplot layout " << rows << ",2\n";
+  for (std::size_t e = 0; e < envs.size(); ++e) {
+    double top = 0.0;
+    for (const SweepPoint& p : points[e]) top = std::max(top, p.resets);
+    g << "set yrange [0:" << FormatDouble(std::max(1.0, 1.1 * top)) << "]\n";
     // Figure 4.6: resets against N, one line per step limit.
-    g << "set title '" << env << ": resets vs recovery limit N (Figure 4.6)'\n"
-      << "set xlabel 'recovery limit N'\nset ylabel 'resets (mean over runs)'\n"
-      << "plot ";
+    g << "set title '" << envs[e] << ": resets vs recovery limit N (Figure 4.6)'\n"
+      << "set xlabel 'recovery limit N'\nset ylabel 'resets (mean over runs)'\nplot ";
     for (std::size_t k = 0; k < step_limits.size(); ++k) {
-      g << (k ? ", " : "") << "'" << csv << "' using ((strcol(1) eq '" << env
-        << "' && $4 == " << step_limits[k] << ") ? $3 : 1/0):6 with linespoints title '"
-        << step_limits[k] << " steps'";
+      g << (k ? ", " : "") << "$e" << e << "s" << step_limits[k]
+        << " using 1:2 with linespoints title '" << step_limits[k] << " steps'";
     }
     g << "\n";
     // Figure 4.7: resets against the step limit, one line per N.
-    g << "set title '" << env << ": resets vs max steps per episode (Figure 4.7)'\n"
-      << "set xlabel 'max steps per episode'\nset ylabel 'resets (mean over runs)'\n"
-      << "plot ";
+    g << "set title '" << envs[e] << ": resets vs max steps per episode (Figure 4.7)'\n"
+      << "set xlabel 'max steps per episode'\nset ylabel 'resets (mean over runs)'\nplot ";
     for (std::size_t k = 0; k < recovery_limits.size(); ++k) {
-      g << (k ? ", " : "") << "'" << csv << "' using ((strcol(1) eq '" << env
-        << "' && $3 == " << recovery_limits[k] << ") ? $4 : 1/0):6 with linespoints title 'N = "
-        << recovery_limits[k] << "'";
+      g << (k ? ", " : "") << "$e" << e << "n" << recovery_limits[k]
+        << " using 1:2 with linespoints title 'N = " << recovery_limits[k] << "'";
     }
     g << "\n";
   }
@@ -163,7 +186,9 @@ void RunResetSweep(const SweepArgs& a) {
   std::cout << "sera learn reset-sweep: method " << a.method << ", N " << a.recovery_limits.front()
             << ".." << a.recovery_limits.back() << ", max steps " << a.step_limits.front() << ".."
             << a.step_limits.back() << ", seed " << a.common.seed << "\n";
+  std::vector<std::vector<SweepPoint>> points;
   for (const std::string& spec : a.envs) {
+    points.emplace_back();
     LearnEnvironment e = ResolveLearnEnvironment(spec, a.common.boundary == "fail");
     const int runs = a.common.runs.value_or(e.default_runs);
     const int shortest = models::ShortestPathLength(*e.env);
@@ -188,6 +213,7 @@ void RunResetSweep(const SweepArgs& a) {
                       FormatDouble(s.failures.sd), FormatDouble(s.episodes.mean),
                       FormatDouble(s.episodes.sd), FormatDouble(s.total_steps.mean),
                       FormatDouble(s.total_steps.sd), std::to_string(s.converged_runs)});
+        points.back().push_back({n, steps, s.resets.mean});
         std::ostringstream mean;
         mean << std::fixed << std::setprecision(2) << s.resets.mean;
         std::cout << " " << std::setw(6) << mean.str();
@@ -200,8 +226,7 @@ void RunResetSweep(const SweepArgs& a) {
   table.Write(csv);
   std::cout << "wrote " << csv.string() << "\n";
   std::string why;
-  if (RunGnuplot(SweepPlotScript(a.envs, a.recovery_limits, a.step_limits, csv.string(),
-                                 png.string()),
+  if (RunGnuplot(SweepPlotScript(a.envs, points, a.recovery_limits, a.step_limits, png.string()),
                  png, &why)) {
     std::cout << "wrote " << png.string() << "\n";
   } else {

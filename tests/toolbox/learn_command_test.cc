@@ -1,0 +1,144 @@
+// `sera learn reset` and `sera learn reset-sweep` end to end, through the
+// built binary.
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+namespace {
+
+using ::testing::HasSubstr;
+
+struct Result {
+  int code = -1;
+  std::string output;  // stdout and stderr
+};
+
+Result Sera(const std::string& args) {
+  Result r;
+  const std::string command = std::string(SERA_BINARY) + " " + args + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) return r;
+  char buffer[4096];
+  while (std::fgets(buffer, sizeof buffer, pipe) != nullptr) r.output += buffer;
+  const int status = pclose(pipe);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+std::filesystem::path TempDir(const std::string& name) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("sera_learn_test_" + name);
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+std::string Read(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+int Lines(const std::string& text) {
+  int n = 0;
+  for (char c : text) n += c == '\n';
+  return n;
+}
+
+TEST(LearnReset, PrintsEveryMethodAndWritesResults) {
+  const std::filesystem::path out = TempDir("reset");
+  const Result r = Sera("learn reset --env maze4 --runs 5 --seed 3 --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  for (const char* method : {"standard", "fp", "msr", "srr", "reset-policy"}) {
+    EXPECT_THAT(r.output, HasSubstr(method));
+  }
+  EXPECT_THAT(r.output, HasSubstr("6.0 (shortest 6)"));
+  const nlohmann::json json = nlohmann::json::parse(Read(out / "results.json"));
+  ASSERT_TRUE(json["methods"].contains("srr"));
+  const nlohmann::json& srr = json["methods"]["srr"];
+  EXPECT_EQ(srr["shortest_path_length"], 6);
+  EXPECT_EQ(srr["runs"], 5);
+  EXPECT_EQ(srr["settings"]["recovery_limit"], 3);
+  EXPECT_EQ(srr["settings"]["max_steps"], 200);
+  EXPECT_DOUBLE_EQ(srr["resets"]["mean"].get<double>(), 0.0);
+  EXPECT_TRUE(srr["greedy_path_length"].contains("mean"));
+  // Header plus 5 runs for each of 5 methods.
+  EXPECT_EQ(Lines(Read(out / "runs.csv")), 1 + 5 * 5);
+}
+
+TEST(LearnReset, SameSeedSameOutputWhateverTheThreads) {
+  const Result a = Sera("learn reset --env maze11 --method msr --runs 4 --seed 9 --threads 1");
+  const Result b = Sera("learn reset --env maze11 --method msr --runs 4 --seed 9 --threads 2");
+  ASSERT_EQ(a.code, 0) << a.output;
+  EXPECT_EQ(a.output, b.output);
+}
+
+TEST(LearnReset, ReadsAMazeFile) {
+  const std::filesystem::path dir = TempDir("file");
+  std::ofstream(dir / "tiny.txt") << "S..\n.#.\n..G\n";
+  const Result r = Sera("learn reset --env " + (dir / "tiny.txt").string() +
+                        " --method srr --runs 3");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("3x3 maze, 1 walls"));
+  EXPECT_THAT(r.output, HasSubstr("4.0 (shortest 4)"));
+}
+
+TEST(LearnReset, BadInputExitsTwoAndNamesTheProblem) {
+  const std::filesystem::path dir = TempDir("bad");
+  std::ofstream(dir / "bad.txt") << "S..\n.x.\n..G\n";
+  Result r = Sera("learn reset --env " + (dir / "bad.txt").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.output, HasSubstr("bad.txt:2:2: unexpected character 'x'"));
+  r = Sera("learn reset --env nowhere.txt");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.output, HasSubstr("--env"));
+  r = Sera("learn reset --method msrr");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.output, HasSubstr("--method"));
+  r = Sera("learn reset --recovery-limit 0");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.output, HasSubstr("--recovery-limit"));
+  r = Sera("learn reset --epsilon 1.5");
+  EXPECT_EQ(r.code, 2);
+  r = Sera("learn reset --max-episodes 5 --converge-window 10");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.output, HasSubstr("--converge-window: expected 0..max_episodes (5), got 10"));
+  r = Sera("learn reset --env blocks --method reset-policy");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.output, HasSubstr("reset-policy"));
+}
+
+TEST(LearnReset, BlocksSkipTheResetPolicyUnderAll) {
+  const Result r = Sera("learn reset --env blocks --runs 3");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("reset-policy skipped"));
+  EXPECT_THAT(r.output, HasSubstr("4.0 (shortest 4)"));
+}
+
+TEST(LearnResetSweep, WritesOneRowPerPoint) {
+  const std::filesystem::path out = TempDir("sweep");
+  const Result r = Sera("learn reset-sweep --env maze4 --env maze11 --recovery-limits 1 3 "
+                        "--step-limits 100 400 --runs 3 --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const std::string csv = Read(out / "sweep.csv");
+  EXPECT_EQ(Lines(csv), 1 + 2 * 2 * 2);
+  EXPECT_THAT(csv, HasSubstr("maze11,msr,3,400,3,"));
+  // The plot is drawn when gnuplot is installed and skipped with a note otherwise.
+  if (std::system("gnuplot --version > /dev/null 2>&1") == 0) {
+    EXPECT_TRUE(std::filesystem::exists(out / "sweep.png")) << r.output;
+  } else {
+    EXPECT_THAT(r.output, HasSubstr("sweep.png not drawn"));
+  }
+  EXPECT_EQ(Sera("learn reset-sweep --method fp --out " + out.string()).code, 2);
+}
+
+}  // namespace
