@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   app.fallthrough(false);
 
   sera::toolbox::AddSimulateCommand(app);
+  sera::toolbox::AddOptimizeCommand(app);
   sera::toolbox::AddLearnCommand(app);
 
   try {

@@ -1,0 +1,258 @@
+// `sera optimize` end to end: outputs, input errors, thread independence,
+// and the checkpoint guarantees (SIGKILL at any moment, then --resume, gives
+// exactly the front of an uninterrupted run; SIGINT stops cleanly).
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+extern char** environ;
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr
+};
+
+std::string ReadFile(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream content;
+  content << in.rdbuf();
+  return content.str();
+}
+
+fs::path FreshDir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("sera_optimize_test_" + name + "_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+// Starts `sera args...` with stdout and stderr going to log.
+pid_t Spawn(const std::vector<std::string>& args, const fs::path& log) {
+  std::vector<std::string> argv_strings = {SERA_BINARY};
+  argv_strings.insert(argv_strings.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& s : argv_strings) argv.push_back(s.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+  pid_t pid = -1;
+  const int rc = posix_spawn(&pid, SERA_BINARY, &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  EXPECT_EQ(rc, 0) << "cannot start " << SERA_BINARY;
+  return pid;
+}
+
+int WaitStatus(pid_t pid) {
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return status;
+}
+
+Result RunSera(const std::vector<std::string>& args, const fs::path& log) {
+  const int status = WaitStatus(Spawn(args, log));
+  Result result;
+  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  result.output = ReadFile(log);
+  return result;
+}
+
+bool WaitForFile(const fs::path& path, std::chrono::seconds limit) {
+  const auto deadline = std::chrono::steady_clock::now() + limit;
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (fs::exists(path)) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  return false;
+}
+
+// A ZDT1 run long enough (1500 generations, a checkpoint each) to be
+// interrupted well inside.
+std::vector<std::string> LongRun(const fs::path& out, int threads) {
+  return {"optimize", "--problem", "zdt1", "--population", "100", "--generations", "1500",
+          "--seed", "3", "--threads", std::to_string(threads), "--out", out.string()};
+}
+
+std::vector<std::string> With(std::vector<std::string> args, const std::vector<std::string>& more) {
+  args.insert(args.end(), more.begin(), more.end());
+  return args;
+}
+
+// Starts the run, waits for its checkpoint to appear, lets it go on for
+// delay, then sends signal_number. Returns the wait status.
+int InterruptAfter(const std::vector<std::string>& args, const fs::path& checkpoint, const fs::path& log,
+                   std::chrono::milliseconds delay, int signal_number) {
+  const pid_t pid = Spawn(args, log);
+  EXPECT_TRUE(WaitForFile(checkpoint, std::chrono::seconds(60))) << ReadFile(log);
+  std::this_thread::sleep_for(delay);
+  kill(pid, signal_number);
+  return WaitStatus(pid);
+}
+
+TEST(OptimizeCommand, WritesFrontAndSummaryWithHypervolumeAndIgd) {
+  const fs::path dir = FreshDir("outputs");
+  const Result r = RunSera({"optimize", "--problem", "zdt1", "--population", "40", "--generations", "30",
+                        "--seed", "2", "--out", (dir / "zdt1").string()},
+                       dir / "log");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("hypervolume"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("generation 1/"), std::string::npos) << "progress must stay off a non-terminal";
+  const std::string csv = ReadFile(dir / "zdt1" / "front.csv");
+  EXPECT_EQ(csv.substr(0, 6), "f1,f2\n");
+  const auto json = nlohmann::json::parse(ReadFile(dir / "zdt1" / "summary.json"));
+  EXPECT_EQ(json["problem"]["name"], "zdt1");
+  EXPECT_EQ(json["seed"], 2);
+  EXPECT_EQ(json["settings"]["population_size"], 40);
+  EXPECT_EQ(json["evaluations"], 40 * 31);
+  EXPECT_EQ(json["hypervolume"]["reference_point"], nlohmann::json::array({1.1, 1.1}));
+  EXPECT_GT(json["hypervolume"]["value"].get<double>(), 0.0);
+  EXPECT_GT(json["igd"]["value"].get<double>(), 0.0);
+  EXPECT_EQ(json["history"].size(), 31u);
+  EXPECT_EQ(json["history"][30]["hypervolume"], json["hypervolume"]["value"]);
+  const int rows = static_cast<int>(std::count(csv.begin(), csv.end(), '\n')) - 1;
+  EXPECT_EQ(json["front_size"], rows);
+
+  const Result r3 = RunSera({"optimize", "--problem", "dtlz2", "--population", "20", "--generations", "5",
+                         "--out", (dir / "dtlz2").string()},
+                        dir / "log3");
+  ASSERT_EQ(r3.exit_code, 0) << r3.output;
+  EXPECT_EQ(ReadFile(dir / "dtlz2" / "front.csv").substr(0, 9), "f1,f2,f3\n");
+  fs::remove_all(dir);
+}
+
+TEST(OptimizeCommand, BadInputExitsTwoNamingTheOption) {
+  const fs::path dir = FreshDir("errors");
+  struct Case {
+    std::vector<std::string> args;
+    std::string expected;
+  };
+  const std::vector<Case> cases = {
+      {{"--problem", "zdt1", "--population", "2"}, "--population: expected an integer in [4, 1000000], got 2"},
+      {{"--problem", "zdt5"}, "--problem: expected one of zdt1|zdt2|zdt3|zdt4|zdt6|dtlz1|dtlz2"},
+      {{"--problem", "zdt1", "--generations", "-3"}, "--generations"},
+      {{"--problem", "zdt1", "--threads", "-1"}, "--threads"},
+      {{"--problem", "zdt1", "--resume"}, "--resume: needs --checkpoint"},
+      {{"--problem", "zdt1", "--resume", "--checkpoint", (dir / "missing").string()}, "does not exist"},
+      {{"--population", "10"}, "--problem"},
+  };
+  for (const Case& c : cases) {
+    std::vector<std::string> args = {"optimize"};
+    args.insert(args.end(), c.args.begin(), c.args.end());
+    args.insert(args.end(), {"--out", (dir / "out").string()});
+    const Result r = RunSera(args, dir / "log");
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find(c.expected), std::string::npos) << r.output;
+  }
+  // A damaged checkpoint and a checkpoint of another run are bad input too.
+  const fs::path checkpoint = dir / "ckpt";
+  std::ofstream(checkpoint) << "garbage";
+  Result r = RunSera({"optimize", "--problem", "zdt1", "--checkpoint", checkpoint.string(), "--resume",
+                  "--out", (dir / "out").string()},
+                 dir / "log");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("not a sera NSGA-II checkpoint"), std::string::npos) << r.output;
+  ASSERT_EQ(RunSera({"optimize", "--problem", "zdt1", "--population", "8", "--generations", "2",
+                 "--checkpoint", checkpoint.string(), "--out", (dir / "out").string()},
+                dir / "log")
+                .exit_code,
+            0);
+  r = RunSera({"optimize", "--problem", "zdt1", "--population", "8", "--generations", "4", "--seed", "9",
+           "--checkpoint", checkpoint.string(), "--resume", "--out", (dir / "out").string()},
+          dir / "log");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("seed"), std::string::npos) << r.output;
+  fs::remove_all(dir);
+}
+
+TEST(OptimizeCommand, FrontIsByteIdenticalForOneAndTwoThreads) {
+  const fs::path dir = FreshDir("threads");
+  for (const char* threads : {"1", "2"}) {
+    const Result r = RunSera({"optimize", "--problem", "zdt3", "--population", "48", "--generations", "60",
+                          "--threads", threads, "--out", (dir / threads).string()},
+                         dir / "log");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+  }
+  EXPECT_EQ(ReadFile(dir / "1" / "front.csv"), ReadFile(dir / "2" / "front.csv"));
+  fs::remove_all(dir);
+}
+
+TEST(OptimizeCommand, KilledAndResumedRunEndsWithTheUninterruptedFront) {
+  const fs::path dir = FreshDir("kill");
+  const Result reference = RunSera(LongRun(dir / "reference", 1), dir / "reference.log");
+  ASSERT_EQ(reference.exit_code, 0) << reference.output;
+
+  const fs::path checkpoint = dir / "run.ckpt";
+  const auto run = With(LongRun(dir / "resumed", 2), {"--checkpoint", checkpoint.string()});
+  // SIGKILL twice at arbitrary points, resuming in between, then finish.
+  int status = InterruptAfter(run, checkpoint, dir / "first.log", std::chrono::milliseconds(150), SIGKILL);
+  ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL)
+      << "the run ended before it could be killed; make it longer";
+  status = InterruptAfter(With(run, {"--resume"}), checkpoint, dir / "second.log",
+                          std::chrono::milliseconds(200), SIGKILL);
+  ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL)
+      << "the resumed run ended before it could be killed; make it longer";
+  EXPECT_FALSE(fs::exists(dir / "resumed" / "front.csv"));
+  const Result finished = RunSera(With(run, {"--resume"}), dir / "third.log");
+  ASSERT_EQ(finished.exit_code, 0) << finished.output;
+
+  EXPECT_EQ(ReadFile(dir / "resumed" / "front.csv"), ReadFile(dir / "reference" / "front.csv"));
+  const auto json = nlohmann::json::parse(ReadFile(dir / "resumed" / "summary.json"));
+  const int from = json["resumed_from_generation"].get<int>();
+  EXPECT_GT(from, 0);
+  EXPECT_LT(from, 1500);
+  EXPECT_EQ(json["generations_completed"], 1500);
+  EXPECT_EQ(json["evaluations"], 100 * 1501);
+  const auto reference_json = nlohmann::json::parse(ReadFile(dir / "reference" / "summary.json"));
+  EXPECT_EQ(json["hypervolume"]["value"], reference_json["hypervolume"]["value"]);
+  for (int t : {0, from, 1500}) {
+    EXPECT_EQ(json["history"][t]["hypervolume"], reference_json["history"][t]["hypervolume"]) << t;
+  }
+  fs::remove_all(dir);
+}
+
+TEST(OptimizeCommand, SigintStopsCleanlyWithOutputsAndAResumableCheckpoint) {
+  const fs::path dir = FreshDir("sigint");
+  const Result reference = RunSera(LongRun(dir / "reference", 1), dir / "reference.log");
+  ASSERT_EQ(reference.exit_code, 0) << reference.output;
+  const fs::path checkpoint = dir / "run.ckpt";
+  const auto run = With(LongRun(dir / "run", 1), {"--checkpoint", checkpoint.string()});
+  const int status = InterruptAfter(run, checkpoint, dir / "first.log", std::chrono::milliseconds(100), SIGINT);
+  ASSERT_TRUE(WIFEXITED(status)) << ReadFile(dir / "first.log");
+  EXPECT_EQ(WEXITSTATUS(status), 0) << ReadFile(dir / "first.log");
+  EXPECT_NE(ReadFile(dir / "first.log").find("interrupted after generation"), std::string::npos);
+  const auto stopped = nlohmann::json::parse(ReadFile(dir / "run" / "summary.json"));
+  EXPECT_EQ(stopped["termination"], "user_requested");
+  const int at = stopped["generations_completed"].get<int>();
+  EXPECT_LT(at, 1500);
+  EXPECT_TRUE(fs::exists(dir / "run" / "front.csv"));
+
+  const Result finished = RunSera(With(run, {"--resume"}), dir / "second.log");
+  ASSERT_EQ(finished.exit_code, 0) << finished.output;
+  const auto json = nlohmann::json::parse(ReadFile(dir / "run" / "summary.json"));
+  EXPECT_EQ(json["resumed_from_generation"], at);
+  EXPECT_EQ(ReadFile(dir / "run" / "front.csv"), ReadFile(dir / "reference" / "front.csv"));
+  fs::remove_all(dir);
+}
+
+}  // namespace

@@ -1,0 +1,149 @@
+// The toolbox pieces around solvers: atomic files, CSV tables, JSON, NSGA-II
+// checkpoints, progress lines and the interrupt flag.
+
+#include <signal.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "solvers/benchmark_problems.h"
+#include "solvers/nsga2.h"
+#include "solvers/random_stream.h"
+#include "toolbox/atomic_file.h"
+#include "toolbox/checkpoint.h"
+#include "toolbox/csv_table.h"
+#include "toolbox/interrupt.h"
+#include "toolbox/progress.h"
+#include "toolbox/solver_json.h"
+
+namespace sera::toolbox {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path FreshDir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("sera_solver_io_" + name + "_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+TEST(ReplaceFileAtomically, WritesReplacesAndLeavesNoTemporary) {
+  const fs::path dir = FreshDir("atomic");
+  const fs::path file = dir / "state.bin";
+  ReplaceFileAtomically(file, std::string("first\0binary", 12));
+  EXPECT_EQ(ReadWholeFile(file), std::string("first\0binary", 12));
+  ReplaceFileAtomically(file, "second");
+  EXPECT_EQ(ReadWholeFile(file), "second");
+  EXPECT_FALSE(fs::exists(dir / "state.bin.tmp"));
+  try {
+    ReplaceFileAtomically(dir / "no" / "such" / "folder.txt", "x");
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("folder.txt.tmp"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(ReadWholeFile(dir / "missing"), std::runtime_error);
+  fs::remove_all(dir);
+}
+
+TEST(FormatDouble, RoundTripsExactly) {
+  solvers::RandomStream rng(1, 2, 3);
+  for (int k = 0; k < 2000; ++k) {
+    const double v = (rng.Uniform01() - 0.5) * std::pow(10.0, static_cast<int>(rng.UniformInt(40)) - 20);
+    EXPECT_EQ(std::strtod(FormatDouble(v).c_str(), nullptr), v);
+  }
+  EXPECT_EQ(FormatDouble(0.5), "0.5");
+  EXPECT_EQ(FormatDouble(1e-300), "1e-300");
+  EXPECT_EQ(FormatDouble(std::nan("")), "nan");
+  EXPECT_EQ(FormatDouble(-INFINITY), "-inf");
+}
+
+TEST(CsvTable, QuotesWhatNeedsQuotingAndChecksRowWidth) {
+  CsvTable table({"name", "value"});
+  table.AddRow(std::vector<std::string>{"plain", "1"});
+  table.AddRow(std::vector<std::string>{"with,comma", "say \"hi\""});
+  EXPECT_EQ(table.ToString(), "name,value\nplain,1\n\"with,comma\",\"say \"\"hi\"\"\"\n");
+  EXPECT_THROW(table.AddRow(std::vector<std::string>{"one"}), std::invalid_argument);
+  solvers::Solution a;
+  a.f = Eigen::Vector2d(0.25, 1.0 / 3.0);
+  EXPECT_EQ(ObjectivesTable({a}).ToString(), "f1,f2\n0.25,0.3333333333333333\n");
+}
+
+TEST(Nsga2CheckpointWriter, WritesEachGenerationAndReadsBack) {
+  const fs::path dir = FreshDir("checkpoint");
+  const fs::path file = dir / "run.ckpt";
+  const solvers::Zdt zdt1(1);
+  Nsga2CheckpointWriter writer(file);
+  solvers::Nsga2Options options;
+  options.population_size = 16;
+  options.generations = 7;
+  options.observers = {&writer};
+  const solvers::Summary summary = solvers::Nsga2(options).Solve(zdt1);
+  ASSERT_EQ(summary.termination, solvers::TerminationType::kMaxIterations) << summary.message;
+  const solvers::Nsga2State state = ReadNsga2Checkpoint(file);
+  EXPECT_EQ(state.generation, 7);
+  EXPECT_EQ(state.evaluations, 16 * 8);
+  std::string bytes = ReadWholeFile(file);
+  bytes[40] ^= 0x10;
+  std::ofstream(file, std::ios::binary) << bytes;
+  try {
+    ReadNsga2Checkpoint(file);
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("run.ckpt"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("checksum"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
+}
+
+TEST(SolverJson, HistoryAndSummaryCarryTheCountsAndNullForNaN) {
+  const solvers::Zdt zdt1(1);
+  solvers::Nsga2Options options;
+  options.population_size = 8;
+  options.generations = 2;
+  const solvers::Summary summary = solvers::Nsga2(options).Solve(zdt1);
+  const nlohmann::json json = SummaryJson(summary, true);
+  EXPECT_EQ(json["termination"], "max_iterations");
+  EXPECT_EQ(json["evaluations"], 24);
+  EXPECT_EQ(json["history"].size(), 3u);
+  EXPECT_TRUE(json["history"][0]["hypervolume"].is_null());  // no reference point given
+  EXPECT_EQ(Nsga2OptionsJson(options)["mutation_probability"], 0.33);
+}
+
+TEST(FormatProgressLine, ShowsGenerationEvaluationsHypervolumeAndEta) {
+  solvers::IterationSummary it;
+  it.iteration = 12;
+  it.evaluations = 780;
+  it.failed_evaluations = 3;
+  it.hypervolume = 0.8123;
+  EXPECT_EQ(FormatProgressLine(it, 50, 4.2, "diverged 5"),
+            "generation 12/50  evaluations 780  failed 3  hypervolume 0.8123  ETA 5 s  diverged 5");
+  it.hypervolume = std::nan("");
+  EXPECT_EQ(FormatProgressLine(it, 50, -1.0), "generation 12/50  evaluations 780  failed 3");
+}
+
+TEST(InterruptFlag, SignalSetsTheFlagInsteadOfKillingAndHandlersComeBack) {
+  {
+    InterruptFlag interrupt;
+    EXPECT_FALSE(interrupt.requested());
+    raise(SIGINT);
+    EXPECT_TRUE(interrupt.requested());
+    EXPECT_TRUE(interrupt.flag()->load());
+    EXPECT_THROW(InterruptFlag(), std::logic_error);
+  }
+  struct sigaction current {};
+  sigaction(SIGINT, nullptr, &current);
+  EXPECT_EQ(current.sa_handler, SIG_DFL);
+  InterruptFlag again;  // a new one may be made once the first is gone
+  EXPECT_FALSE(again.requested());
+}
+
+}  // namespace
+}  // namespace sera::toolbox

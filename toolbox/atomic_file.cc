@@ -1,0 +1,64 @@
+#include "toolbox/atomic_file.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace sera::toolbox {
+namespace {
+
+[[noreturn]] void Fail(const std::string& what, const std::filesystem::path& path, int error) {
+  throw std::runtime_error(what + " '" + path.string() + "': " + std::strerror(error));
+}
+
+}  // namespace
+
+void ReplaceFileAtomically(const std::filesystem::path& path, std::string_view bytes) {
+  std::filesystem::path temporary = path;
+  temporary += ".tmp";
+  const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) Fail("cannot create", temporary, errno);
+  std::size_t written = 0;
+  while (written < bytes.size()) {
+    const ssize_t count = ::write(fd, bytes.data() + written, bytes.size() - written);
+    if (count < 0) {
+      if (errno == EINTR) continue;
+      const int error = errno;
+      ::close(fd);
+      Fail("cannot write", temporary, error);
+    }
+    written += static_cast<std::size_t>(count);
+  }
+  if (::fsync(fd) != 0) {
+    const int error = errno;
+    ::close(fd);
+    Fail("cannot fsync", temporary, error);
+  }
+  if (::close(fd) != 0) Fail("cannot close", temporary, errno);
+  if (std::rename(temporary.c_str(), path.c_str()) != 0) Fail("cannot rename onto", path, errno);
+  std::filesystem::path folder = path.parent_path();
+  if (folder.empty()) folder = ".";
+  const int dir = ::open(folder.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dir < 0) Fail("cannot open folder", folder, errno);
+  const int sync_result = ::fsync(dir);
+  const int sync_error = errno;
+  ::close(dir);
+  if (sync_result != 0) Fail("cannot fsync folder", folder, sync_error);
+}
+
+std::string ReadWholeFile(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot open '" + path.string() + "' for reading");
+  std::ostringstream content;
+  content << in.rdbuf();
+  if (in.bad()) throw std::runtime_error("cannot read '" + path.string() + "'");
+  return content.str();
+}
+
+}  // namespace sera::toolbox
