@@ -275,6 +275,7 @@ void AddLearnCommand(CLI::App& app) {
   sw->add_option("--out", sweep->out_dir, "output folder (default runs/reset-sweep)");
   sw->callback([sweep]() { RunResetSweep(*sweep); });
 
+  AddResetTuneCommand(learn);
 }
 
 }  // namespace sera::toolbox

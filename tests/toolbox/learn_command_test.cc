@@ -141,4 +141,21 @@ TEST(LearnResetSweep, WritesOneRowPerPoint) {
   EXPECT_EQ(Sera("learn reset-sweep --method fp --out " + out.string()).code, 2);
 }
 
+TEST(LearnResetTune, WritesAFront) {
+  const std::filesystem::path out = TempDir("tune");
+  const Result r = Sera("learn reset-tune --env maze4 --runs 3 --population 8 --generations 2 "
+                        "--out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("front ("));
+  const nlohmann::json json = nlohmann::json::parse(Read(out / "summary.json"));
+  ASSERT_GE(json["front"].size(), 1u);
+  EXPECT_EQ(json["evaluations"], 8 * 3);
+  const int n = json["front"][0]["recovery_limit"];
+  EXPECT_GE(n, 1);
+  EXPECT_LE(n, 7);
+  EXPECT_EQ(Lines(Read(out / "front.csv")), 1 + static_cast<int>(json["front"].size()));
+  EXPECT_EQ(Sera("learn reset-tune --method fp").code, 2);
+  EXPECT_EQ(Sera("learn reset-tune --recovery-limits 5 2 --out " + out.string()).code, 2);
+}
+
 }  // namespace
