@@ -18,13 +18,14 @@ inline constexpr std::string_view kMaze4Text =
     "...G\n";
 
 // 11x11, 43 walls, 78 free cells; S upper-left, G lower-right. Shortest path
-// 24 moves (two of them, differing only around the wall at (1,1)): zig-zag
-// down the left part through the gaps at (5,2) and (8,4), then east along the
-// bottom row. The right half (columns 5-10 above the bottom row) is a region
-// with loops and four dead ends, (0,10), (2,7), (3,4) and (3,8), entered only
-// from the bottom row through (9,6), (9,8) and (9,10), and (10,2) is a dead
-// end beside the route; a robot that turns wrong can be recovered a few cells
-// back instead of being reset to the start.
+// 24 moves, two of them (down column 0, or along row 0 and down column 2,
+// around the walls (1,1)-(3,1)), then zig-zagging down through (5,2), along
+// row 8 and down through (9,4) to the bottom row, east to G. The right part
+// (41 cells in columns 4-10 above the bottom row) is a region with loops and
+// four dead ends, (0,10), (2,7), (3,4) and (3,8), entered only from the
+// bottom row through (9,6), (9,8) and (9,10), and (10,2) is a dead end beside
+// the route; a robot that turns wrong can be recovered a few cells back
+// instead of being reset to the start.
 inline constexpr std::string_view kMaze11Text =
     "S...#......\n"
     ".#..#.###.#\n"
