@@ -6,3 +6,11 @@ foreach(source ${bench_sources})
   target_link_libraries(${name} PRIVATE sera_toolbox benchmark::benchmark)
   target_compile_definitions(${name} PRIVATE SERA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
+
+# pagmo2 is only a reference to compare NSGA-II against: it is linked into
+# bench_nsga2 alone, never into a sera library.
+find_package(pagmo CONFIG QUIET)
+if(pagmo_FOUND AND TARGET bench_nsga2)
+  target_link_libraries(bench_nsga2 PRIVATE Pagmo::pagmo)
+  target_compile_definitions(bench_nsga2 PRIVATE SERA_HAVE_PAGMO=1)
+endif()

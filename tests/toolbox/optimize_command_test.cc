@@ -21,6 +21,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "toolbox/checkpoint.h"
+
 extern char** environ;
 
 namespace {
@@ -78,20 +80,28 @@ Result RunSera(const std::vector<std::string>& args, const fs::path& log) {
   return result;
 }
 
-bool WaitForFile(const fs::path& path, std::chrono::seconds limit) {
+// Waits until the checkpoint at path holds at least `generation` completed
+// generations. Reading it while the run replaces it also checks atomicity:
+// every read must see a whole, valid checkpoint.
+bool WaitForGeneration(const fs::path& path, int generation, std::chrono::seconds limit) {
   const auto deadline = std::chrono::steady_clock::now() + limit;
   while (std::chrono::steady_clock::now() < deadline) {
-    if (fs::exists(path)) return true;
+    if (fs::exists(path)) {
+      int seen = -1;
+      EXPECT_NO_THROW(seen = sera::toolbox::ReadNsga2Checkpoint(path).generation);
+      if (seen >= generation) return true;
+    }
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
   return false;
 }
 
-// A ZDT1 run long enough (1500 generations, a checkpoint each) to be
-// interrupted well inside.
+// A ZDT1 run of 300 generations with a checkpoint after each.
+constexpr int kGenerations = 300;
 std::vector<std::string> LongRun(const fs::path& out, int threads) {
-  return {"optimize", "--problem", "zdt1", "--population", "100", "--generations", "1500",
-          "--seed", "3", "--threads", std::to_string(threads), "--out", out.string()};
+  return {"optimize", "--problem", "zdt1", "--population", "100", "--generations",
+          std::to_string(kGenerations), "--seed", "3", "--threads", std::to_string(threads),
+          "--out", out.string()};
 }
 
 std::vector<std::string> With(std::vector<std::string> args, const std::vector<std::string>& more) {
@@ -99,15 +109,17 @@ std::vector<std::string> With(std::vector<std::string> args, const std::vector<s
   return args;
 }
 
-// Starts the run, waits for its checkpoint to appear, lets it go on for
-// delay, then sends signal_number. Returns the wait status.
-int InterruptAfter(const std::vector<std::string>& args, const fs::path& checkpoint, const fs::path& log,
-                   std::chrono::milliseconds delay, int signal_number) {
+// Starts the run, waits until its checkpoint has reached `generation`, then
+// sends signal_number at once (at whatever point of the next generation or
+// checkpoint write the run is). Returns the wait status.
+int InterruptAt(const std::vector<std::string>& args, const fs::path& checkpoint, const fs::path& log,
+                int generation, int signal_number) {
   const pid_t pid = Spawn(args, log);
-  EXPECT_TRUE(WaitForFile(checkpoint, std::chrono::seconds(60))) << ReadFile(log);
-  std::this_thread::sleep_for(delay);
+  const bool reached = WaitForGeneration(checkpoint, generation, std::chrono::seconds(120));
   kill(pid, signal_number);
-  return WaitStatus(pid);
+  const int status = WaitStatus(pid);
+  EXPECT_TRUE(reached) << ReadFile(log);
+  return status;
 }
 
 TEST(OptimizeCommand, WritesFrontAndSummaryWithHypervolumeAndIgd) {
@@ -205,11 +217,10 @@ TEST(OptimizeCommand, KilledAndResumedRunEndsWithTheUninterruptedFront) {
   const fs::path checkpoint = dir / "run.ckpt";
   const auto run = With(LongRun(dir / "resumed", 2), {"--checkpoint", checkpoint.string()});
   // SIGKILL twice at arbitrary points, resuming in between, then finish.
-  int status = InterruptAfter(run, checkpoint, dir / "first.log", std::chrono::milliseconds(150), SIGKILL);
+  int status = InterruptAt(run, checkpoint, dir / "first.log", 40, SIGKILL);
   ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL)
       << "the run ended before it could be killed; make it longer";
-  status = InterruptAfter(With(run, {"--resume"}), checkpoint, dir / "second.log",
-                          std::chrono::milliseconds(200), SIGKILL);
+  status = InterruptAt(With(run, {"--resume"}), checkpoint, dir / "second.log", 170, SIGKILL);
   ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL)
       << "the resumed run ended before it could be killed; make it longer";
   EXPECT_FALSE(fs::exists(dir / "resumed" / "front.csv"));
@@ -219,13 +230,13 @@ TEST(OptimizeCommand, KilledAndResumedRunEndsWithTheUninterruptedFront) {
   EXPECT_EQ(ReadFile(dir / "resumed" / "front.csv"), ReadFile(dir / "reference" / "front.csv"));
   const auto json = nlohmann::json::parse(ReadFile(dir / "resumed" / "summary.json"));
   const int from = json["resumed_from_generation"].get<int>();
-  EXPECT_GT(from, 0);
-  EXPECT_LT(from, 1500);
-  EXPECT_EQ(json["generations_completed"], 1500);
-  EXPECT_EQ(json["evaluations"], 100 * 1501);
+  EXPECT_GE(from, 170);
+  EXPECT_LT(from, kGenerations);
+  EXPECT_EQ(json["generations_completed"], kGenerations);
+  EXPECT_EQ(json["evaluations"], 100 * (kGenerations + 1));
   const auto reference_json = nlohmann::json::parse(ReadFile(dir / "reference" / "summary.json"));
   EXPECT_EQ(json["hypervolume"]["value"], reference_json["hypervolume"]["value"]);
-  for (int t : {0, from, 1500}) {
+  for (int t : {0, from, kGenerations}) {
     EXPECT_EQ(json["history"][t]["hypervolume"], reference_json["history"][t]["hypervolume"]) << t;
   }
   fs::remove_all(dir);
@@ -237,14 +248,15 @@ TEST(OptimizeCommand, SigintStopsCleanlyWithOutputsAndAResumableCheckpoint) {
   ASSERT_EQ(reference.exit_code, 0) << reference.output;
   const fs::path checkpoint = dir / "run.ckpt";
   const auto run = With(LongRun(dir / "run", 1), {"--checkpoint", checkpoint.string()});
-  const int status = InterruptAfter(run, checkpoint, dir / "first.log", std::chrono::milliseconds(100), SIGINT);
+  const int status = InterruptAt(run, checkpoint, dir / "first.log", 50, SIGINT);
   ASSERT_TRUE(WIFEXITED(status)) << ReadFile(dir / "first.log");
   EXPECT_EQ(WEXITSTATUS(status), 0) << ReadFile(dir / "first.log");
   EXPECT_NE(ReadFile(dir / "first.log").find("interrupted after generation"), std::string::npos);
   const auto stopped = nlohmann::json::parse(ReadFile(dir / "run" / "summary.json"));
   EXPECT_EQ(stopped["termination"], "user_requested");
   const int at = stopped["generations_completed"].get<int>();
-  EXPECT_LT(at, 1500);
+  EXPECT_GE(at, 50);
+  EXPECT_LT(at, kGenerations);
   EXPECT_TRUE(fs::exists(dir / "run" / "front.csv"));
 
   const Result finished = RunSera(With(run, {"--resume"}), dir / "second.log");
