@@ -80,6 +80,9 @@ class AerialManipulator {
   /// Euler rows for mu, identity on the joint rows for tau.
   MatrixQW<T> InputMatrix(const VectorQ<T>& q) const;
 
+  /// B(q) w (size dofs()) without forming B.
+  VectorQ<T> GeneralizedInputForce(const VectorQ<T>& q, const VectorW<T>& w) const;
+
   /// q'' = M^-1 (B w - C q' - G). w: size num_inputs().
   VectorQ<T> Acceleration(const VectorQ<T>& q, const VectorQ<T>& qd, const VectorW<T>& w) const;
 

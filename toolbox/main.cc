@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.fallthrough(false);
 
+  sera::toolbox::AddTuneCommand(app);
   sera::toolbox::AddSimulateCommand(app);
   sera::toolbox::AddOptimizeCommand(app);
   sera::toolbox::AddLearnCommand(app);

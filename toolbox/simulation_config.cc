@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
@@ -182,6 +183,56 @@ void ParseSimulation(const YAML::Node& node, tuning::SimulationOptions& o) {
     o.metrics.tracking_threshold_m = F::Number(node["tracking_threshold_m"], p + ".tracking_threshold_m");
 }
 
+Eigen::VectorXd ParseGainBound(const YAML::Node& node, const std::string& path, int num_links,
+                               double default_value) {
+  const auto names = tuning::PidGains::GainNames(num_links);
+  Eigen::VectorXd bound = Eigen::VectorXd::Constant(names.size(), default_value);
+  if (node.IsScalar()) return Eigen::VectorXd::Constant(names.size(), F::Number(node, path));
+  if (!node.IsMap()) throw std::invalid_argument(path + ": expected a number or a map of gain names" + F::Where(node));
+  for (const auto& entry : node) {
+    const std::string key = entry.first.as<std::string>();
+    const auto it = std::find(names.begin(), names.end(), key);
+    if (it == names.end())
+      throw std::invalid_argument("unknown key '" + path + "." + key + "'" + F::Where(entry.first) +
+                                  "; expected gain names kp_x ... kd_eta" + std::to_string(num_links));
+    bound[it - names.begin()] = F::Number(entry.second, path + "." + key);
+  }
+  return bound;
+}
+
+void ParseTuning(const YAML::Node& node, TuningSettings& t, int num_links) {
+  const std::string p = "tuning";
+  F::CheckKeys(node, p, {"population", "generations", "crossover_probability", "mutation_probability",
+                         "crossover_eta", "mutation_eta", "seed", "objectives", "gain_lower_bound",
+                         "gain_upper_bound"});
+  if (node["population"]) t.population = static_cast<int>(F::Integer(node["population"], p + ".population", 4, 100000));
+  if (node["generations"]) t.generations = static_cast<int>(F::Integer(node["generations"], p + ".generations", 0, 1000000));
+  auto probability = [&](const char* key, double& target) {
+    if (!node[key]) return;
+    target = F::Number(node[key], p + "." + key);
+    if (target < 0.0 || target > 1.0)
+      throw std::invalid_argument(p + "." + key + ": expected 0..1" + F::Where(node[key]));
+  };
+  probability("crossover_probability", t.crossover_probability);
+  probability("mutation_probability", t.mutation_probability);
+  auto eta = [&](const char* key, double& target) {
+    if (!node[key]) return;
+    target = F::Number(node[key], p + "." + key);
+    if (target < 0.0 || target > 1000.0)
+      throw std::invalid_argument(p + "." + key + ": expected 0..1000" + F::Where(node[key]));
+  };
+  eta("crossover_eta", t.crossover_eta);
+  eta("mutation_eta", t.mutation_eta);
+  if (node["seed"]) t.seed = static_cast<std::uint64_t>(F::Integer(node["seed"], p + ".seed", 0, std::numeric_limits<long>::max()));
+  if (node["objectives"]) {
+    t.objectives = F::String(node["objectives"], p + ".objectives");
+    if (t.objectives != "g1,g2" && t.objectives != "g1,g2,overshoot1")
+      throw std::invalid_argument(p + ".objectives: expected g1,g2 or g1,g2,overshoot1" + F::Where(node["objectives"]));
+  }
+  if (node["gain_lower_bound"]) t.gain_lower_bounds = ParseGainBound(node["gain_lower_bound"], p + ".gain_lower_bound", num_links, 0.0);
+  if (node["gain_upper_bound"]) t.gain_upper_bounds = ParseGainBound(node["gain_upper_bound"], p + ".gain_upper_bound", num_links, 50.0);
+}
+
 // Resizes the scenario's arm parts when the arm has another number of links.
 void FitScenarioToArm(tuning::Scenario& s, int n) {
   if (s.num_links() == n) return;
@@ -201,7 +252,7 @@ SimulationConfig ParseSimulationConfig(const std::string& text, const std::strin
   }
   if (root.IsNull()) return c;
   try {
-    F::CheckKeys(root, "", {"plant", "controller", "scenario", "simulation", "strict"});
+    F::CheckKeys(root, "", {"plant", "controller", "scenario", "simulation", "tuning", "strict"});
     if (root["strict"]) c.strict = F::Boolean(root["strict"], "strict");
     if (const auto plant = root["plant"]) {
       ParseModel(plant, "plant", c.plant, true);
@@ -239,6 +290,7 @@ SimulationConfig ParseSimulationConfig(const std::string& text, const std::strin
     }
     if (root["scenario"]) ParseScenario(root["scenario"], c.scenario, n);
     if (root["simulation"]) ParseSimulation(root["simulation"], c.simulation);
+    if (root["tuning"]) ParseTuning(root["tuning"], c.tuning, n);
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(source + ": " + e.what());
   } catch (const YAML::Exception& e) {

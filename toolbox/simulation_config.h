@@ -11,6 +11,7 @@
 //   auto simulator = config.MakeSimulator();
 //   auto controller = config.MakeController();
 
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <ostream>
@@ -24,6 +25,22 @@
 namespace sera::toolbox {
 
 enum class ControllerType { kCascadedPid, kNone };
+
+/// The `tuning:` section: NSGA-II settings (Table 5.2 by default) and the gain
+/// bounds of (5.25) for `sera tune`.
+struct TuningSettings {
+  int population = 60;
+  int generations = 50;
+  double crossover_probability = 0.9;
+  double mutation_probability = 0.33;
+  double crossover_eta = 20.0;
+  double mutation_eta = 20.0;
+  std::uint64_t seed = 1;
+  std::string objectives = "g1,g2";
+  /// Per gain (PidGains::GainNames order); empty: [0, 50] for every gain.
+  Eigen::VectorXd gain_lower_bounds;
+  Eigen::VectorXd gain_upper_bounds;
+};
 
 struct SimulationConfig {
   std::string source = "embedded default";
@@ -39,6 +56,7 @@ struct SimulationConfig {
   tuning::Scenario scenario = tuning::Scenario::Seed(3);
   tuning::SimulationOptions simulation;
   bool strict = false;
+  TuningSettings tuning;
 
   tuning::ClosedLoopSimulator MakeSimulator() const;
   std::unique_ptr<tuning::Controller> MakeController() const;

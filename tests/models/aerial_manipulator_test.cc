@@ -264,3 +264,20 @@ TEST(RotorMixing, ForcesReproduceTheWrenchAndClipStaysInBounds) {
 
 }  // namespace
 }  // namespace sera::models
+
+namespace sera::models {
+namespace {
+
+TEST(AerialManipulator, GeneralizedInputForceEqualsInputMatrixTimesW) {
+  std::mt19937 rng(13);
+  AerialManipulator<double> model(AerialManipulatorParameters::Seed());
+  for (int trial = 0; trial < 20; ++trial) {
+    const VectorQ<double> q = RandomState(rng, 9, 1.2);
+    VectorW<double> w(7);
+    for (int i = 0; i < 7; ++i) w[i] = std::uniform_real_distribution<double>(-5, 5)(rng);
+    EXPECT_LT((model.GeneralizedInputForce(q, w) - model.InputMatrix(q) * w).norm(), 1e-12);
+  }
+}
+
+}  // namespace
+}  // namespace sera::models
