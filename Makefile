@@ -35,7 +35,7 @@ build: configure
 	cmake --build --preset $(PRESET) -j $(JOBS)
 
 demo: build
-	./$(BUILD_DIR)/sera simulate --out runs/demo
+	./$(BUILD_DIR)/sera tune
 
 test: build
 	ctest --preset $(PRESET) -j $(JOBS)
