@@ -1,7 +1,8 @@
 // Seed Tables 4.1-4.4 reproduced beside the seed's own numbers: standard
 // Q-learning, failure prevention (FP), multi-state recovery (MSR), both (SRR)
 // and the reset-policy baseline on the 4x4 and 11x11 mazes (50 seeded runs)
-// and on block stacking (20 runs), then a check of the seed's claims.
+// and on block stacking (20 runs), a step-count analogue of Table 4.5, then
+// a check of the seed's claims.
 //
 //   example_reset_tables                  # the rules (boundary = failure)
 //   example_reset_tables --boundary stay  # running off the grid is a wasted step
@@ -155,6 +156,23 @@ int main(int argc, char** argv) {
          Cell(b[name].total_steps, 0, Seed(t44, "method", key, "total_steps_mean"))});
   }
 
+  // Table 4.5 reports hours on the real robot; the simulation's analogue is
+  // the steps (each a pick-and-place) and the manual resets they needed.
+  // N = 0 keeps no state to recover to: SRR without MSR, i.e. FP.
+  const auto t45 = ReadCsv("table_4_5_training_time.csv");
+  std::printf("\nTable 4.5 analogue: block stacking with SRR, 20 runs (the seed's hours last)\n");
+  Row({"N, max steps", "total steps", "resets", "seed's total time"});
+  for (const auto& row : t45) {
+    learning::ResetExperimentSettings s = sb;
+    const int n = std::stoi(row.at("recovery_limit_n"));
+    s.max_steps = std::stoi(row.at("max_steps_per_episode"));
+    s.recovery_limit = std::max(1, n);
+    const learning::ResetMethodSummary r =
+        Run(blocks, n == 0 ? ResetMethod::kFailurePrevention : ResetMethod::kSelfRecoverableReset, s, 20);
+    Row({std::to_string(n) + ", " + row.at("max_steps_per_episode"), r.total_steps.ToString(0),
+         r.resets.ToString(1), row.at("total_time_hours_mean") + " h"});
+  }
+
   std::printf("\nThe seed's claims (§4.6.2) on our runs:\n");
   Claim(m4["msr"].resets.max == 0 && m4["srr"].resets.max == 0 && b["msr"].resets.max == 0 &&
             b["srr"].resets.max == 0,
@@ -192,7 +210,11 @@ int main(int argc, char** argv) {
       "    below q_min, which after one failure is close to FP's rule; so its resets stay near FP's\n"
       "    rather than at the seed's 55, though above MSR's and SRR's zero.\n"
       "  - Recovery moves count as steps (the seed's §4.5.1), so on blocks MSR/SRR can take more\n"
-      "    total steps than FP although they take fewer episodes.\n");
+      "    total steps than FP although they take fewer episodes.\n"
+      "  - Table 4.5 measures hours on the real robot. Our step counts barely move with N or the\n"
+      "    step limit; the resets fall to zero from N = 2 (N = 1 can get stuck where every action\n"
+      "    is known to fail) and from 20 steps per episode. The seed's hours fall likewise up to\n"
+      "    N = 3 and 50 steps, as they would if a manual reset costs far more time than a move.\n");
   std::printf("\n%s\n", claims_failed == 0 ? "All checked claims hold." : "Some claims do not hold.");
   return claims_failed == 0 ? 0 : 1;
 }
