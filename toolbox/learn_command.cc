@@ -179,6 +179,10 @@ void RunResetSweep(const SweepArgs& a) {
     throw std::invalid_argument("--method: the sweep varies N, so expected msr or srr, got " +
                                 a.method);
   }
+  std::vector<LearnEnvironment> environments;
+  for (const std::string& spec : a.envs) {
+    environments.push_back(ResolveLearnEnvironment(spec, a.common.boundary == "fail"));
+  }
   std::filesystem::create_directories(a.out_dir);
   CsvTable table({"env", "method", "recovery_limit", "max_steps", "runs", "resets_mean",
                   "resets_sd", "failures_mean", "failures_sd", "episodes_mean", "episodes_sd",
@@ -187,9 +191,9 @@ void RunResetSweep(const SweepArgs& a) {
             << ".." << a.recovery_limits.back() << ", max steps " << a.step_limits.front() << ".."
             << a.step_limits.back() << ", seed " << a.common.seed << "\n";
   std::vector<std::vector<SweepPoint>> points;
-  for (const std::string& spec : a.envs) {
+  for (const LearnEnvironment& e : environments) {
+    const std::string& spec = e.spec;
     points.emplace_back();
-    LearnEnvironment e = ResolveLearnEnvironment(spec, a.common.boundary == "fail");
     const int runs = a.common.runs.value_or(e.default_runs);
     const int shortest = models::ShortestPathLength(*e.env);
     std::cout << spec << " (" << e.description << "), " << runs

@@ -46,7 +46,20 @@ struct FrontPoint {
   double total_steps;
 };
 
+// LO HI pairs must be ordered (CLI11 checks each value's range).
+template <class T>
+void CheckPair(const std::vector<T>& pair, const char* option) {
+  if (pair.size() == 2 && !(pair[0] <= pair[1])) {
+    std::ostringstream why;
+    why << option << ": expected LO <= HI, got " << pair[0] << " " << pair[1];
+    throw std::invalid_argument(why.str());
+  }
+}
+
 void RunResetTune(const TuneArgs& a) {
+  CheckPair(a.recovery_limits, "--recovery-limits");
+  CheckPair(a.step_range, "--step-range");
+  CheckPair(a.epsilon_range, "--epsilon-range");
   LearnEnvironment e = ResolveLearnEnvironment(a.common.env, a.common.boundary == "fail");
   learning::ResetTuningOptions o;
   o.method = *learning::ParseResetMethod(a.method);
