@@ -44,10 +44,16 @@ using Clock = std::chrono::steady_clock;
 
 constexpr int kPopulation = 100;
 constexpr int kGenerations = 250;
-constexpr int kSeeds = 5;
+constexpr int kSeeds = 21;
 
 double Seconds(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+double Mean(const std::vector<double>& v) {
+  double total = 0.0;
+  for (double x : v) total += x;
+  return total / static_cast<double>(v.size());
 }
 
 double Median(std::vector<double> v) {
@@ -102,6 +108,7 @@ nlohmann::json CompareWithPagmo() {
         {"reference_point", std::vector<double>(reference.data(), reference.data() + reference.size())},
         {"sera", {{"median_time_per_generation_s", Median(ours_time)},
                   {"median_hypervolume_ratio", Median(ours_hv)},
+                  {"mean_hypervolume_ratio", Mean(ours_hv)},
                   {"hypervolume_ratios", ours_hv}}},
     };
 #ifdef SERA_HAVE_PAGMO
@@ -148,6 +155,7 @@ nlohmann::json CompareWithPagmo() {
     }
     row["pagmo"] = {{"median_time_per_generation_s", Median(their_time)},
                     {"median_hypervolume_ratio", Median(their_hv)},
+                    {"mean_hypervolume_ratio", Mean(their_hv)},
                     {"hypervolume_ratios", their_hv}};
     row["check_max_objective_difference_sera_vs_pagmo_problem"] = max_objective_difference;
     row["check_max_hypervolume_difference_sera_vs_pagmo_hypervolume"] = pagmo_hv_difference;

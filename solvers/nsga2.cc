@@ -25,6 +25,8 @@ constexpr double kInfinity = std::numeric_limits<double>::infinity();
 constexpr char kMagic[16] = {'S', 'E', 'R', 'A', '-', 'N', 'S', 'G',
                              'A', '2', '-', 'S', 'T', 'A', 'T', 'E'};
 constexpr std::uint32_t kFormatVersion = 1;
+// Substream of generation t's selection stream; offspring pairs use 0, 1, ...
+constexpr std::uint64_t kSelectionSubstream = ~0ULL;
 
 template <typename T>
 bool InRange(T value, T low, T high) {
@@ -490,22 +492,36 @@ void Nsga2::DoSolve(const Problem& problem, Summary* summary) {
   const int pairs = (size + 1) / 2;
   while (!stopped && state.generation < options_.generations) {
     const int t = state.generation + 1;
-    // Binary tournament with the crowded-comparison operator: lower rank
-    // wins, then larger crowding distance, then the first drawn.
-    auto tournament = [&state, size](RandomStream* rng) {
-      const int a = static_cast<int>(rng->UniformInt(size));
-      const int b = static_cast<int>((a + 1 + rng->UniformInt(size - 1)) % size);
-      if (state.rank[b] < state.rank[a]) return b;
-      if (state.rank[b] == state.rank[a] && state.crowding[b] > state.crowding[a]) return b;
-      return a;
+    // Mating selection as in Deb's reference code: the contestants are the
+    // population in random order, twice over (so every individual enters
+    // exactly two tournaments when N is even), taken two by two; a binary
+    // tournament uses the crowded-comparison operator (lower rank, then larger
+    // crowding distance) and a fair coin on a tie. One stream per generation
+    // draws the orders and coins; one stream per offspring pair drives its
+    // crossover and mutation, so no draw depends on the thread count.
+    RandomStream selection_rng(options_.seed, static_cast<std::uint64_t>(t), kSelectionSubstream);
+    std::vector<int> contestants;
+    contestants.reserve(4 * pairs + size);
+    std::vector<int> order(size);
+    while (static_cast<int>(contestants.size()) < 4 * pairs) {
+      std::iota(order.begin(), order.end(), 0);
+      for (int i = size - 1; i > 0; --i) {
+        std::swap(order[i], order[selection_rng.UniformInt(static_cast<std::uint64_t>(i) + 1)]);
+      }
+      contestants.insert(contestants.end(), order.begin(), order.end());
+    }
+    auto tournament = [&](int a, int b) {
+      if (state.rank[a] != state.rank[b]) return state.rank[a] < state.rank[b] ? a : b;
+      if (state.crowding[a] != state.crowding[b]) return state.crowding[a] > state.crowding[b] ? a : b;
+      return selection_rng.Uniform01() < 0.5 ? a : b;
     };
+    std::vector<int> parents(2 * pairs);
+    for (int j = 0; j < 2 * pairs; ++j) parents[j] = tournament(contestants[2 * j], contestants[2 * j + 1]);
     Eigen::VectorXd child1(n);
     Eigen::VectorXd child2(n);
     for (int k = 0; k < pairs; ++k) {
       RandomStream rng(options_.seed, static_cast<std::uint64_t>(t), static_cast<std::uint64_t>(k));
-      const int parent1 = tournament(&rng);
-      const int parent2 = tournament(&rng);
-      SbxCrossover(state.x.col(parent1), state.x.col(parent2), lower, upper,
+      SbxCrossover(state.x.col(parents[2 * k]), state.x.col(parents[2 * k + 1]), lower, upper,
                    options_.crossover_probability, options_.crossover_eta, &rng, child1, child2);
       PolynomialMutation(lower, upper, options_.mutation_probability, options_.mutation_eta, &rng,
                          child1);

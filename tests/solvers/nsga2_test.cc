@@ -182,6 +182,39 @@ TEST(Nsga2, SameSeedRepeatsOtherSeedDiffers) {
   EXPECT_NE(a.solutions.front().x, c.solutions.front().x);
 }
 
+// Records every decision vector the population held at generation 0.
+class InitialPopulation final : public Nsga2Observer {
+ public:
+  ObserverAction OnGeneration(const Nsga2State& state) override {
+    if (state.generation == 0) x = state.x;
+    return ObserverAction::kContinue;
+  }
+  Eigen::MatrixXd x;
+};
+
+TEST(Nsga2, CrossoverAndMutationProbabilitiesTakeEffect) {
+  const Zdt zdt1(1);
+  auto count_new = [&](double crossover, double mutation) {
+    InitialPopulation initial;
+    Nsga2Options options = BenchmarkOptions(zdt1, 20, 10, 4);
+    options.crossover_probability = crossover;
+    options.mutation_probability = mutation;
+    options.observers = {&initial};
+    const Summary s = Nsga2(options).Solve(zdt1);
+    int fresh = 0;
+    for (const Solution& solution : s.solutions) {
+      bool seen = false;
+      for (Eigen::Index c = 0; c < initial.x.cols() && !seen; ++c) seen = initial.x.col(c) == solution.x;
+      fresh += seen ? 0 : 1;
+    }
+    return fresh;
+  };
+  // Without variation, selection only reshuffles the initial individuals.
+  EXPECT_EQ(count_new(0.0, 0.0), 0);
+  EXPECT_GT(count_new(1.0, 0.0), 0);
+  EXPECT_GT(count_new(0.0, 0.5), 0);
+}
+
 TEST(Nsga2, HistoryCountsEvaluationsPerGeneration) {
   const Zdt zdt1(1);
   const Summary s = Nsga2(BenchmarkOptions(zdt1, 24, 12, 1)).Solve(zdt1);
