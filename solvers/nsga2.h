@@ -88,8 +88,9 @@ struct Nsga2Options {
 /// the run continues exactly as if it had never stopped. The random generator
 /// state is the pair (seed, generation): generation t draws every random
 /// number from the streams RandomStream(seed, t, k), one per offspring pair k
-/// (generation 0: one per initial individual), so no generator position needs
-/// saving and the draws do not depend on thread count.
+/// plus one (k = 2^64 - 1) for the tournaments (generation 0: one per initial
+/// individual), so no generator position needs saving and the draws do not
+/// depend on thread count.
 struct Nsga2State {
   // --- identity of the run, checked on resume
   std::string problem_name;
@@ -134,8 +135,10 @@ struct Nsga2State {
 
 /// Nsga2 is the elitist non-dominated sorting genetic algorithm of Deb et
 /// al. 2002 for problems with one or more objectives and inequality
-/// constraints on a box. Per generation: binary tournament on (rank,
-/// crowding distance), the crowded-comparison operator of Sec. III-B; SBX
+/// constraints on a box. Per generation: binary tournaments on (rank,
+/// crowding distance), the crowded-comparison operator of Sec. III-B, between
+/// neighbours of two random orderings of the population (so each individual
+/// competes exactly twice, as in Deb's reference code); SBX
 /// crossover and polynomial mutation (solvers/variation.h); evaluation of the
 /// N offspring through Problem::EvaluateBatch on num_threads OpenMP threads;
 /// (mu + lambda) survival: parents and offspring are sorted together under
