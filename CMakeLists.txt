@@ -20,8 +20,13 @@ find_package(SUNDIALS 6.4 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(Ceres REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+# sera parallelises at the level of whole evaluations (OpenMP over a
+# generation, over repeated runs); Eigen's own OpenMP GEMM threads would nest
+# inside those and spin on small matrices, so they are off.
+add_compile_definitions(EIGEN_DONT_PARALLELIZE)
 # GCC 12's -Wrestrict fires inside libstdc++'s std::string operator+ at -O3
 # (GCC bug 105329), on code that has no overlap at all.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
