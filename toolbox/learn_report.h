@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "learning/reset_experiment.h"
+#include "toolbox/gnuplot.h"
 
 namespace sera::toolbox {
 
@@ -45,12 +46,5 @@ void PrintSummaryTable(std::span<const MethodResult> results, std::ostream& out)
 // runs.csv: one row per run and method.
 void WriteRunsCsv(std::span<const MethodResult> results, std::uint64_t seed,
                   const std::filesystem::path& path);
-
-// Whether `gnuplot` can be run (looked up once on PATH).
-bool GnuplotAvailable();
-
-// Runs gnuplot on `script` (written next to `png` as <png stem>.gp); returns
-// false with the reason in *why when gnuplot is missing or fails.
-bool RunGnuplot(const std::string& script, const std::filesystem::path& png, std::string* why);
 
 }  // namespace sera::toolbox

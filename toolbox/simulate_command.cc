@@ -5,6 +5,7 @@
 #include <optional>
 #include <sstream>
 
+#include "toolbox/atomic_file.h"
 #include "toolbox/commands.h"
 #include "toolbox/gains_csv.h"
 #include "toolbox/simulation_config.h"
@@ -48,7 +49,7 @@ void RunSimulate(const SimulateArgs& a) {
     std::filesystem::create_directories(a.out_dir);
     std::ostringstream csv;
     WriteTrajectoryCsv(result, config.plant.num_links(), csv);
-    WriteFileAtomically(a.out_dir + "/trajectory.csv", csv.str());
+    ReplaceFileAtomically(a.out_dir + "/trajectory.csv", csv.str());
     nlohmann::json metrics = MetricsJson(result);
     metrics["config"] = config.source;
     metrics["gains"] = config.controller == ControllerType::kCascadedPid ? config.gains_name : "none";
@@ -56,7 +57,7 @@ void RunSimulate(const SimulateArgs& a) {
     metrics["settling_band"] = {{"fraction_of_step", config.simulation.metrics.settling_fraction},
                                 {"min_deg", config.simulation.metrics.settling_min_band_deg}};
     metrics["tracking_threshold_m"] = config.simulation.metrics.tracking_threshold_m;
-    WriteFileAtomically(a.out_dir + "/metrics.json", metrics.dump(2) + "\n");
+    ReplaceFileAtomically(a.out_dir + "/metrics.json", metrics.dump(2) + "\n");
     std::cout << "wrote " << a.out_dir << "/trajectory.csv and metrics.json\n";
   }
   if (result.status == tuning::SimulationStatus::kDiverged) {

@@ -1,8 +1,5 @@
 #include "toolbox/simulation_report.h"
 
-#include <fcntl.h>
-#include <unistd.h>
-
 #include <cstdio>
 #include <iomanip>
 #include <sstream>
@@ -86,25 +83,6 @@ void PrintMetricsTable(const tuning::SimulationResult& r, std::ostream& out) {
   out << "max attitude deviation:     " << Format(m.max_attitude_deviation_deg, 2) << " deg (tracking phase)\n";
   out << "G1 (tracking error):        " << std::setprecision(6) << std::defaultfloat << m.g1 << "\n";
   out << "G2 (control rate):          " << m.g2 << "\n";
-}
-
-void WriteFileAtomically(const std::string& path, const std::string& text) {
-  const std::string temporary = path + ".tmp";
-  const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  if (fd < 0) throw std::runtime_error("cannot write '" + temporary + "'");
-  size_t written = 0;
-  while (written < text.size()) {
-    const ssize_t w = ::write(fd, text.data() + written, text.size() - written);
-    if (w < 0) {
-      ::close(fd);
-      throw std::runtime_error("write failed on '" + temporary + "'");
-    }
-    written += static_cast<size_t>(w);
-  }
-  ::fsync(fd);
-  ::close(fd);
-  if (std::rename(temporary.c_str(), path.c_str()) != 0)
-    throw std::runtime_error("cannot rename '" + temporary + "' to '" + path + "'");
 }
 
 }  // namespace sera::toolbox

@@ -23,7 +23,4 @@ void WriteTrajectoryCsv(const tuning::SimulationResult& result, int num_links, s
 /// A short human-readable table of the metrics.
 void PrintMetricsTable(const tuning::SimulationResult& result, std::ostream& out);
 
-/// Writes text to path atomically (temporary file, fsync, rename).
-void WriteFileAtomically(const std::string& path, const std::string& text);
-
 }  // namespace sera::toolbox

@@ -15,7 +15,7 @@
 #include "toolbox/commands.h"
 #include "toolbox/csv_table.h"
 #include "toolbox/interrupt.h"
-#include "toolbox/learn_report.h"
+#include "toolbox/gnuplot.h"
 #include "toolbox/progress.h"
 #include "toolbox/simulation_config.h"
 #include "toolbox/simulation_report.h"

@@ -6,7 +6,7 @@
 #include <sstream>
 
 #include "toolbox/atomic_file.h"
-#include "toolbox/learn_report.h"
+#include "toolbox/gnuplot.h"
 
 namespace sera::toolbox {
 
