@@ -11,6 +11,6 @@ foreach(folder solvers models tuning learning toolbox)
   target_compile_definitions(${target} PRIVATE
     SERA_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SERA_BINARY="$<TARGET_FILE:sera>"
     SERA_EXAMPLES_DIR="${PROJECT_BINARY_DIR}/examples")
-  add_dependencies(${target} sera)
+  add_dependencies(${target} sera ${SERA_EXAMPLE_TARGETS})
   gtest_discover_tests(${target} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
 endforeach()
