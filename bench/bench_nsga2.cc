@@ -8,7 +8,8 @@
 //     about as much as a short simulation.
 // Timings are only meaningful on a quiet machine: the JSON records the load.
 //
-// Run: build/release/bench/bench_nsga2 > nsga2.json   (about a minute)
+// Run: build/release/bench/bench_nsga2 [--only pagmo|sort|threads] > nsga2.json
+// (all parts: about a minute)
 
 #include <algorithm>
 #include <chrono>
@@ -277,12 +278,14 @@ nlohmann::json ThreadSpeedUp() {
 
 }  // namespace
 
-int main(int argc, char** /*argv*/) {
-  if (argc > 1) {
-    std::cout << "usage: bench_nsga2 > nsga2.json\n"
+int main(int argc, char** argv) {
+  // No argument: every part. "--only pagmo|sort|threads": one part.
+  const std::string only = argc == 3 && std::string(argv[1]) == "--only" ? argv[2] : "";
+  if ((argc != 1 && only.empty()) || (!only.empty() && only != "pagmo" && only != "sort" && only != "threads")) {
+    std::cout << "usage: bench_nsga2 [--only pagmo|sort|threads] > nsga2.json\n"
                  "Compares sera's NSGA-II with pagmo2's, times the non-dominated sorts and the\n"
                  "1- vs 2-thread speed-up; prints JSON.\n";
-    return 0;
+    return argc == 2 && std::string(argv[1]) == "--help" ? 0 : 2;
   }
   nlohmann::json out;
   out["load_average_before"] = LoadAverage();
@@ -294,12 +297,18 @@ int main(int argc, char** /*argv*/) {
 #else
   out["pagmo"] = "not available at build time: sera's figures only";
 #endif
-  std::cerr << "NSGA-II vs pagmo2\n";
-  out["nsga2_vs_pagmo"] = CompareWithPagmo();
-  std::cerr << "non-dominated sorts\n";
-  out["non_dominated_sort"] = CompareSorts();
-  std::cerr << "thread speed-up\n";
-  out["thread_speed_up"] = ThreadSpeedUp();
+  if (only.empty() || only == "pagmo") {
+    std::cerr << "NSGA-II vs pagmo2\n";
+    out["nsga2_vs_pagmo"] = CompareWithPagmo();
+  }
+  if (only.empty() || only == "sort") {
+    std::cerr << "non-dominated sorts\n";
+    out["non_dominated_sort"] = CompareSorts();
+  }
+  if (only.empty() || only == "threads") {
+    std::cerr << "thread speed-up\n";
+    out["thread_speed_up"] = ThreadSpeedUp();
+  }
   out["load_average_after"] = LoadAverage();
   std::cout << out.dump(2) << "\n";
   return 0;
