@@ -30,7 +30,7 @@ struct OptimizeArgs {
   int population = 100;
   int generations = 250;
   std::uint64_t seed = 1;
-  int threads = 0;
+  int threads = 1;  // benchmark evaluations take microseconds: one thread is fastest
   std::string checkpoint;
   bool resume = false;
   std::string out;
