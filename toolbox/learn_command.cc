@@ -242,7 +242,8 @@ void RunResetSweep(const SweepArgs& a) {
 
 void AddLearnCommand(CLI::App& app) {
   CLI::App* learn = app.add_subcommand(
-      "learn", "Learning experiments: self-recoverable reset strategies (ch. 4)");
+      "learn", "Learning experiments: self-recoverable reset strategies (ch. 4), value of "
+               "learning (ch. 3)");
   learn->require_subcommand(1);
 
   auto reset = std::make_shared<ResetArgs>();
@@ -280,6 +281,7 @@ void AddLearnCommand(CLI::App& app) {
   sw->callback([sweep]() { RunResetSweep(*sweep); });
 
   AddResetTuneCommand(learn);
+  AddVolCommands(learn);
 }
 
 }  // namespace sera::toolbox

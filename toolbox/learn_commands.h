@@ -41,4 +41,7 @@ void CheckSettings(const learning::ResetExperimentSettings& settings);
 // `sera learn reset-tune` (toolbox/learn_tune_command.cc).
 void AddResetTuneCommand(CLI::App* learn);
 
+// `sera learn vol`, `vol-sweep`, `vol-estimate` (toolbox/learn_vol_command.cc).
+void AddVolCommands(CLI::App* learn);
+
 }  // namespace sera::toolbox

@@ -1,0 +1,124 @@
+#pragma once
+// Value of learning (seed §3.5.2-3.5.5): the learning-gain indicator I_G, the
+// learning-cost indicator I_C, each optimistic, realistic or pessimistic, and
+// the decision (3.5) to learn when I_G + I_C >= ε_safety.
+//
+// Equation numbers are the chapter's: the seed prints (3.3)-(3.5) as
+// (2.3)-(2.5).
+
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "learning/q_learning.h"
+#include "models/changing_environment.h"
+
+namespace sera::learning {
+
+// The three attitudes of §3.5.2-3.5.3.
+enum class VolForm { kOptimistic, kRealistic, kPessimistic };
+inline constexpr VolForm kAllVolForms[] = {VolForm::kOptimistic, VolForm::kRealistic,
+                                           VolForm::kPessimistic};
+// "optimistic", "realistic", "pessimistic".
+std::string_view VolFormName(VolForm form);
+
+// What one opponent action m does to the robot's prospects.
+struct ChangeEffect {
+  double reward_new = 0.0;  // R^new_{t,m}: the optimal policy's return after change m
+  double reward_old = 0.0;  // R^old_{t,m}: the current policy's return after change m
+  bool dangerous = false;   // δ(π*_m(s) ∈ a_d): the current policy fails after change m
+};
+
+// Everything I_G and I_C are computed from.
+struct IndicatorInputs {
+  double change_probability = 0.0;  // p_e (the model's estimate), [0, 1]
+  double epsilon = 0.0;             // ε of ε-greedy learning, [0, 1]
+  double failure_reward = -1.0;     // r_f, the (negative) reward of a failure
+  double dangerous_fraction = 0.0;  // |a_d| / |A| in the state s where the robot decides, [0, 1]
+  // The returns if nothing changes. The seed's formulas assume the current
+  // policy is optimal in the robot's believed environment (equal values);
+  // when the robot has seen it is not, the gain of learning includes
+  // (1 - p_e)(reward_new_unchanged - reward_old_unchanged). See LearningGain.
+  double reward_new_unchanged = 0.0;
+  double reward_old_unchanged = 0.0;
+  std::vector<ChangeEffect> changes;  // m = 1..M, M >= 1
+
+  // False with a reason naming the field and its range.
+  bool IsValid(std::string* why) const;
+};
+
+// I_G^t of §3.5.2, with Δ_m = R^new_{t,m} - R^old_{t,m}:
+//   optimistic   max_m p_e Δ_m
+//   realistic    p_e (1/M) Σ_m Δ_m
+//   pessimistic  min_m p_e Δ_m
+// plus (1 - p_e)(R^new_0 - R^old_0) for the case of no change, which is zero
+// whenever the current policy is optimal in the believed environment (the
+// seed's case): the seed's first form p_e R^new + (1 - p_e) R^old - R^old
+// takes the no-change return of learning to be R^old. Throws
+// std::invalid_argument for invalid inputs.
+double LearningGain(const IndicatorInputs& inputs, VolForm form);
+
+// I_C^t of §3.5.3, with δ_m = δ(π*_m(s) ∈ a_d):
+//   optimistic   (|a_d|/|A| ε + min_m p_e δ_m) r_f
+//   realistic    (|a_d|/|A| ε + p_e (1/M) Σ_m δ_m) r_f
+//   pessimistic  (|a_d|/|A| ε + max_m p_e δ_m) r_f
+// (r_f < 0, so I_C <= 0). Throws std::invalid_argument for invalid inputs.
+double LearningCost(const IndicatorInputs& inputs, VolForm form);
+
+// I_G and I_C of all three forms, indexed by VolForm.
+struct Indicators {
+  double gain[3] = {0.0, 0.0, 0.0};
+  double cost[3] = {0.0, 0.0, 0.0};
+
+  double Gain(VolForm f) const { return gain[static_cast<int>(f)]; }
+  double Cost(VolForm f) const { return cost[static_cast<int>(f)]; }
+  double Net(VolForm f) const { return Gain(f) + Cost(f); }
+};
+Indicators ComputeIndicators(const IndicatorInputs& inputs);
+
+// Eq. (3.5) at one moment: learn when I_G + I_C >= ε_safety.
+bool DecideToLearn(double gain, double cost, double safety);
+
+// Eq. (3.5) over a time window: t = argmax_t I_G^t + I_C^t among the moments
+// with I_G^t + I_C^t >= ε_safety (the first on ties); -1 if there is none.
+int BestLearningTime(std::span<const double> net_gains, double safety);
+
+// The failure check of §3.5.5: learning is forced when VOL decided not to
+// learn and the current policy then failed. (When VOL decided to learn, the
+// check only confirms the environment model; nothing is forced.)
+inline bool FailureCheckForcesLearning(bool decided_to_learn, bool failure) {
+  return !decided_to_learn && failure;
+}
+
+// One greedy roll-out of `policy` (lowest index on ties) from the start state
+// with Simulate(), i.e. without changing `env`.
+struct PolicyRollout {
+  double reward = 0.0;  // undiscounted return; a failure adds r_f and ends it
+  bool failure = false;
+  int steps = 0;
+};
+PolicyRollout RollOutGreedy(const models::DiscreteEnvironment& env, const QLearner& policy);
+
+// The undiscounted return of an optimal policy from the start state: value
+// iteration with discount `gamma` (failures and final states end an episode)
+// to a fixed point (at most 10^5 sweeps; γ = 1 is fine on acyclic
+// environments such as block stacking), then a greedy roll-out of it. This
+// is planning in a copy of the environment, with the true rewards: for the
+// dynamic block stacking every change leaves A-B-C-D reachable, so it is 1
+// for every change (§3.6.4).
+double OptimalReturn(const models::DiscreteEnvironment& env, double gamma);
+
+// The inputs of I_G and I_C as the robot can compute them: `believed` is a
+// copy of the environment set to the robot's last observed s^e, `policy` its
+// current Q-table, s the start state (each task starts there).
+//   a_d(s): the actions that fail from s in `believed` (|a_d|/|A| = 3/4 for
+//     blocks at the empty stack: the three positions not holding A);
+//   R^old_{t,m}: RollOutGreedy in `believed` after change m;
+//   R^new_{t,m}: OptimalReturn (planning) in `believed` after change m;
+//   δ_m: the roll-out after change m fails.
+IndicatorInputs EvaluateIndicatorInputs(const models::ChangingEnvironment& believed,
+                                        const QLearner& policy, double change_probability,
+                                        double epsilon, double gamma);
+
+}  // namespace sera::learning
