@@ -319,22 +319,34 @@ void NloptSolver::DoSolve(const Problem& problem, Summary* summary) {
     Check(nlopt_set_population(opt.get(), static_cast<unsigned>(options_.population)), opt.get(),
           "set_population");
   }
-  if (options_.initial_step.size() == n) {
-    Check(nlopt_set_initial_step(opt.get(), options_.initial_step.data()), opt.get(), "set_initial_step");
+  Eigen::VectorXd x = options_.initial_point.size() == n ? options_.initial_point
+                                                         : Eigen::VectorXd(0.5 * (lower + upper));
+  Eigen::VectorXd step = options_.initial_step;
+  if (step.size() != n) {
+    // NLopt's heuristic takes 3/4 of the distance to a nearer bound, which is
+    // next to nothing for a variable resting just above its bound (a gain
+    // that a previous solve drove to 1e-17): derivative-free methods then
+    // never move it. Keep every step at 1% of the box or more.
+    step.resize(n);
+    Check(nlopt_get_initial_step(opt.get(), x.data(), step.data()), opt.get(), "get_initial_step");
+    for (int i = 0; i < n; ++i) {
+      if (std::isfinite(upper[i] - lower[i]) && upper[i] > lower[i]) {
+        step[i] = std::max(step[i], 0.01 * (upper[i] - lower[i]));
+      }
+    }
   }
+  Check(nlopt_set_initial_step(opt.get(), step.data()), opt.get(), "set_initial_step");
   if (!options_.local_algorithm.empty()) {
     const std::string local = ResolveNloptAlgorithm(options_.local_algorithm);
     NloptHandle local_opt(nlopt_create(AlgorithmOf(local), static_cast<unsigned>(n)));
     if (!local_opt) throw std::runtime_error("nlopt_create(" + local + ") failed");
     SetStoppingCriteria(local_opt.get(), options_);
-    if (options_.initial_step.size() == n) nlopt_set_initial_step(local_opt.get(), options_.initial_step.data());
+    nlopt_set_initial_step(local_opt.get(), step.data());
     // NLopt copies the local optimiser; local_opt is freed at the end of scope.
     Check(nlopt_set_local_optimizer(opt.get(), local_opt.get()), opt.get(), "set_local_optimizer");
   }
   nlopt_srand(static_cast<unsigned long>(options_.seed));
 
-  Eigen::VectorXd x = options_.initial_point.size() == n ? options_.initial_point
-                                                         : Eigen::VectorXd(0.5 * (lower + upper));
   double minimum = HUGE_VAL;
   const nlopt_result result = nlopt_optimize(opt.get(), x.data(), &minimum);
   last_result_ = ResultName(result);

@@ -33,7 +33,9 @@ struct NloptOptions {
   /// (finite bounds needed then).
   Eigen::VectorXd initial_point;
   /// Initial step of derivative-free algorithms (dim n, each > 0); empty:
-  /// NLopt's heuristic (a quarter of the box where it is finite).
+  /// NLopt's heuristic (a quarter of the box, or 3/4 of the distance to a
+  /// nearer bound) raised to at least 1% of the box, so that a variable
+  /// resting just above a bound still moves.
   Eigen::VectorXd initial_step;
   /// Stop when an iteration changes f by less than relative_ftol |f|, in [0, 1).
   double relative_ftol = 1e-10;
