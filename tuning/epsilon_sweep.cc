@@ -58,6 +58,14 @@ ScalarSolverFactory IpoptSolverFactory(solvers::IpoptOptions options) {
   };
 }
 
+solvers::IpoptOptions TuningIpoptOptions() {
+  solvers::IpoptOptions options;
+  options.ipopt_options["mu_strategy"] = "monotone";
+  options.ipopt_options["mu_init"] = "1e-3";
+  options.ipopt_options["nlp_scaling_method"] = "none";
+  return options;
+}
+
 bool EpsilonSweepOptions::IsValid(std::string* why) const {
   std::ostringstream out;
   if (num_epsilons < 1 || num_epsilons > 1000) {
@@ -148,8 +156,10 @@ EpsilonSweepResult RunEpsilonSweep(const PidTuningProblem& tuning, const ScalarS
   const EpsilonSweepPoint b = solve(min_g2, start, "min_g2", 0.0);
 
   if (!a.flew || !b.flew) {
-    result.note = std::string("an anchor did not fly (") + (a.flew ? "min_g2" : "min_g1") + ": " +
-                  (a.flew ? b.summary.message : a.summary.message) + "); no epsilon solves";
+    const EpsilonSweepPoint& failed = a.flew ? b : a;
+    result.note = "the " + failed.role + " anchor " +
+                  (failed.gains.size() == 0 ? std::string("returned no point") : std::string("diverges")) +
+                  " (" + failed.summary.message + "); no epsilon solves";
   } else if (!(b.g2 < a.g2)) {
     std::ostringstream note;
     note << "the min_g2 anchor's G2 (" << b.g2 << ") is not below the min_g1 anchor's (" << a.g2

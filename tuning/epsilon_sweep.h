@@ -32,6 +32,19 @@ ScalarSolverFactory NloptSolverFactory(solvers::NloptOptions options);
 /// max_evaluations replaced per solve.
 ScalarSolverFactory IpoptSolverFactory(solvers::IpoptOptions options);
 
+/// The Ipopt settings sera uses on the scalarised tuning problems: Ipopt's
+/// defaults except mu_strategy = monotone with mu_init = 1e-3 and
+/// nlp_scaling_method = none. Why: with a limited-memory Hessian Debian's
+/// Ipopt 3.11 picks the adaptive barrier, whose mu of 1 to 10 outweighs a
+/// normalised objective of order one, so from set 4 (its integral gains on
+/// their lower bound 0) the first step chases the log barrier into a
+/// diverging gain set (measured: F from 1.0 to 17 on the 32 s scenario,
+/// then stuck at the divergence penalty; with these settings F = 0.055
+/// after 385 simulations). Gradient-based scaling would spend a whole
+/// finite-difference gradient (2n simulations) at the unpushed start, and our
+/// normalised gradients are far below its threshold of 100 anyway.
+solvers::IpoptOptions TuningIpoptOptions();
+
 /// Options of RunEpsilonSweep.
 struct EpsilonSweepOptions {
   /// ε-constraint solves between the two anchors, in [1, 1000].

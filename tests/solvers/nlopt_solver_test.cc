@@ -159,6 +159,43 @@ TEST(NloptSolver, EvaluationBudgetIsExactAndUsable) {
   EXPECT_NE(summary.message.find("max_evaluations = 23"), std::string::npos) << summary.message;
 }
 
+// (x - 0.3)^2 + 1 rounded down to multiples of 1e-6, with the gradient of
+// the smooth function: near the minimum the values stop following the
+// gradient, and SLSQP ends "round-off limited" at a point that is as good as
+// the quantisation allows.
+class QuantisedQuadratic final : public GradientProblem {
+ public:
+  std::string Name() const override { return "quantised_quadratic"; }
+  int NumObjectives() const override { return 1; }
+  Eigen::VectorXd LowerBounds() const override { return Eigen::VectorXd::Constant(2, -5.0); }
+  Eigen::VectorXd UpperBounds() const override { return Eigen::VectorXd::Constant(2, 5.0); }
+  bool Evaluate(ConstVectorRef x, VectorRef f, VectorRef) const override {
+    f[0] = std::floor(((x.array() - 0.3).square().sum() + 1.0) / 1e-6) * 1e-6;
+    return true;
+  }
+  bool Gradient(ConstVectorRef x, VectorRef grad_f, MatrixRef) const override {
+    grad_f = 2.0 * (x.array() - 0.3).matrix();
+    return true;
+  }
+};
+
+TEST(NloptSolver, RoundOffStopKeepsItsPoint) {
+  const QuantisedQuadratic problem;
+  NloptOptions options;
+  options.algorithm = "SLSQP";
+  options.initial_point = Eigen::Vector2d(-2.0, 3.0);
+  options.relative_xtol = 0.0;
+  options.relative_ftol = 0.0;
+  NloptSolver solver(options);
+  const Summary summary = solver.Solve(problem);
+  ASSERT_EQ(solver.last_result(), "NLOPT_ROUNDOFF_LIMITED") << summary.BriefReport();
+  EXPECT_EQ(summary.termination, TerminationType::kConverged);
+  EXPECT_NE(summary.message.find("round-off limited"), std::string::npos) << summary.message;
+  ASSERT_TRUE(summary.IsSolutionUsable());
+  EXPECT_LE((summary.solutions[0].x - Eigen::Vector2d(0.3, 0.3)).norm(), 1e-3);
+  EXPECT_NEAR(summary.solutions[0].f[0], 1.0, 1e-12);
+}
+
 TEST(NloptSolver, InfeasibleProblemIsAFailureNotAConvergence) {
   const InfeasibleProblem problem;
   for (const std::string algorithm : {"COBYLA", "SLSQP"}) {
