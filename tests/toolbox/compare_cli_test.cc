@@ -1,0 +1,95 @@
+// `sera compare` end to end on a short scenario: every method, outputs, errors.
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+namespace {
+
+struct CliRun {
+  int exit_code;
+  std::string output;
+};
+
+CliRun Sera(const std::string& args) {
+  const std::string command = std::string(SERA_BINARY) + " " + args + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  std::string output;
+  std::array<char, 4096> buffer{};
+  while (size_t n = fread(buffer.data(), 1, buffer.size(), pipe)) output.append(buffer.data(), n);
+  return {WEXITSTATUS(pclose(pipe)), output};
+}
+
+std::string ShortConfig() {
+  const std::string path = ::testing::TempDir() + "/compare_short.yaml";
+  std::ofstream(path) << "scenario:\n  duration_s: 6\ntuning:\n  population: 8\n  generations: 2\n";
+  return path;
+}
+
+TEST(SeraCompare, EveryMethodRunsAndIsReported) {
+  const std::string out = ::testing::TempDir() + "/compare_all";
+  std::filesystem::remove_all(out);
+  const CliRun run = Sera("compare --config " + ShortConfig() + " --budget 40 --quiet --out " + out);
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  for (const char* method : {"set1", "set4", "nsga2", "nlopt", "ipopt", "mpc"})
+    EXPECT_NE(run.output.find(std::string("\n") + method), std::string::npos) << method << "\n" << run.output;
+  const auto json = nlohmann::json::parse(std::ifstream(out + "/compare.json"));
+  ASSERT_EQ(json["methods"].size(), 6u);
+  EXPECT_EQ(json["methods"]["set1"]["metrics"]["status"], "diverged");
+  EXPECT_TRUE(json["methods"]["mpc"]["solve_time_ms"]["median"].is_number());
+  EXPECT_EQ(json["methods"]["mpc"]["failed_samples"], 0);
+  EXPECT_LE(json["methods"]["nlopt"]["simulations_spent"].get<int>(), 40);
+  EXPECT_LE(json["methods"]["ipopt"]["simulations_spent"].get<int>(), 40);
+  EXPECT_EQ(json["methods"]["nsga2"]["simulations_spent"], 8 * 3);
+  // BOBYQA starts from set 4 and keeps the best point: never worse than set 4.
+  const double ws_set4 = 1.0;  // set 4 scores 0.5 + 0.5 on its own normalisation
+  const auto& nlopt = json["methods"]["nlopt"];
+  const double ws = 0.5 * nlopt["metrics"]["g1"].get<double>() / nlopt["scales"]["g1"].get<double>() +
+                    0.5 * nlopt["metrics"]["g2"].get<double>() / nlopt["scales"]["g2"].get<double>();
+  EXPECT_LE(ws, ws_set4 + 1e-12);
+  std::ifstream csv(out + "/compare.csv");
+  int lines = 0;
+  for (std::string line; std::getline(csv, line);) ++lines;
+  EXPECT_EQ(lines, 7);
+  for (const char* png : {"links.png", "trajectory.png", "bars.png"})
+    EXPECT_TRUE(std::filesystem::exists(out + "/" + png)) << png;
+}
+
+TEST(SeraCompare, FrontsCompareHypervolumeAtEqualSimulations) {
+  const std::string out = ::testing::TempDir() + "/compare_fronts";
+  const CliRun run =
+      Sera("compare --config " + ShortConfig() + " --methods set4 --fronts --budget 80 --quiet --out " + out);
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const auto json = nlohmann::json::parse(std::ifstream(out + "/compare.json"));
+  for (const char* key : {"nsga2", "nlopt_epsilon_sweep", "ipopt_epsilon_sweep"}) {
+    ASSERT_TRUE(json["fronts"].contains(key)) << key;
+    EXPECT_LE(json["fronts"][key]["simulations"].get<int>(), 80) << key;
+    EXPECT_GE(json["fronts"][key]["hypervolume"].get<double>(), 0.0) << key;
+  }
+  EXPECT_TRUE(std::filesystem::exists(out + "/fronts.png"));
+}
+
+TEST(SeraCompare, KneeFromATuneFolderAndBadInput) {
+  const std::string tune = ::testing::TempDir() + "/compare_tune";
+  ASSERT_EQ(Sera("tune --config " + ShortConfig() + " --quiet --out " + tune).exit_code, 0);
+  const std::string out = ::testing::TempDir() + "/compare_knee";
+  const CliRun run = Sera("compare --config " + ShortConfig() + " --front " + tune + " --methods nsga2 --quiet --out " + out);
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const auto json = nlohmann::json::parse(std::ifstream(out + "/compare.json"));
+  const auto summary = nlohmann::json::parse(std::ifstream(tune + "/summary.json"));
+  EXPECT_EQ(json["methods"]["nsga2"]["gains"], summary["knee"]["gains"]);
+  EXPECT_DOUBLE_EQ(json["methods"]["nsga2"]["metrics"]["g1"].get<double>(),
+                   summary["knee"]["metrics"]["g1"].get<double>());
+  CliRun bad = Sera("compare --methods set4,lqr");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.output.find("lqr"), std::string::npos);
+  bad = Sera("compare --front /nonexistent --methods nsga2");
+  EXPECT_EQ(bad.exit_code, 2);
+  bad = Sera("compare --budget 3");
+  EXPECT_EQ(bad.exit_code, 2);
+}
+
+}  // namespace

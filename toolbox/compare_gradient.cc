@@ -1,0 +1,179 @@
+// The gradient-tuner methods of `sera compare` and its `--fronts` study.
+#include <chrono>
+#include <sstream>
+#include <stdexcept>
+
+#include "solvers/indicators.h"
+#include "solvers/ipopt_solver.h"
+#include "solvers/nlopt_solver.h"
+#include "solvers/nsga2.h"
+#include "toolbox/atomic_file.h"
+#include "toolbox/compare_methods.h"
+#include "toolbox/gnuplot.h"
+#include "toolbox/solver_json.h"
+#include "tuning/epsilon_sweep.h"
+#include "tuning/scalarized_tuning_problem.h"
+
+namespace sera::toolbox {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+tuning::PidTuningProblem MakeTwoObjectiveProblem(const SimulationConfig& c) {
+  tuning::PidTuningOptions options;
+  options.lower_bounds = c.tuning.gain_lower_bounds;
+  options.upper_bounds = c.tuning.gain_upper_bounds;
+  return tuning::PidTuningProblem(c.MakeSimulator(), c.nominal_model, c.controller_options, options);
+}
+
+tuning::ObjectiveScales Scales(const tuning::PidTuningProblem& problem) {
+  try {
+    return tuning::ObjectiveScales::FromManualSet4(problem);
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(std::string("the gradient tuners normalise G1 and G2 by manual set 4, which does not "
+                                         "fly this case: ") + e.what());
+  }
+}
+
+solvers::NloptOptions NloptTuner(const CompareContext& c, const Eigen::VectorXd& start, std::int64_t budget) {
+  solvers::NloptOptions o;
+  o.algorithm = "LN_BOBYQA";  // derivative-free local: no gradient stencils to pay for
+  o.initial_point = start;
+  o.max_evaluations = budget;
+  o.finite_difference.num_threads = c.threads;
+  return o;
+}
+
+solvers::IpoptOptions IpoptTuner(const CompareContext& c, const Eigen::VectorXd& start, std::int64_t budget) {
+  solvers::IpoptOptions o;
+  o.initial_point = start;
+  o.max_evaluations = budget;  // central differences: 2n + 1 simulations per gradient
+  o.finite_difference.num_threads = c.threads;
+  return o;
+}
+
+Eigen::VectorXd Set4(const SimulationConfig& c) {
+  return tuning::PidGains::Named("set4", c.plant.num_links()).ToVector();
+}
+
+}  // namespace
+
+MethodOutcome RunGradientTuner(const std::string& name, const CompareContext& c) {
+  const auto start = Clock::now();
+  const tuning::PidTuningProblem tuning_problem = MakeTwoObjectiveProblem(c.config);
+  tuning::WeightedSumTuningOptions ws;
+  ws.scales = Scales(tuning_problem);
+  const tuning::WeightedSumTuningProblem problem(tuning_problem, ws);
+  const std::int64_t budget = c.budget - 1;  // one simulation went into the scales
+  solvers::Summary summary;
+  nlohmann::json settings;
+  if (name == "nlopt") {
+    const auto o = NloptTuner(c, Set4(c.config), budget);
+    summary = solvers::NloptSolver(o).Solve(problem);
+    settings = {{"algorithm", o.algorithm}, {"max_evaluations", o.max_evaluations}};
+  } else if (name == "ipopt") {
+    const auto o = IpoptTuner(c, Set4(c.config), budget);
+    summary = solvers::IpoptSolver(o).Solve(problem);
+    settings = {{"hessian", "limited-memory"}, {"gradient", "central differences"}, {"max_evaluations", o.max_evaluations}};
+  } else {
+    throw std::invalid_argument("--methods: unknown gradient tuner '" + name + "'");
+  }
+  // A budget below one gradient stencil leaves Ipopt without a point: the
+  // method then flies its starting point (set 4) and says so.
+  const bool no_point = summary.solutions.empty();
+  const Eigen::VectorXd gains = no_point ? Set4(c.config) : summary.solutions[0].x;
+  auto controller = c.config.MakeController(tuning::PidGains::FromVector(gains));
+  MethodOutcome o;
+  o.name = name;
+  o.result = c.config.MakeSimulator().Run(*controller);
+  o.simulations_spent = summary.evaluations + 1;
+  o.seconds_spent = std::chrono::duration<double>(Clock::now() - start).count();
+  const auto names = tuning::PidGains::GainNames(c.config.plant.num_links());
+  for (size_t i = 0; i < names.size(); ++i) o.details["gains"][names[i]] = gains[i];
+  if (no_point)
+    o.details["note"] = "no point within the budget (" + summary.message + "); flew the starting point, set 4";
+  o.details["problem"] = "weighted sum 0.5 G1/G1(set4) + 0.5 G2/G2(set4), started from set 4";
+  o.details["scales"] = {{"g1", ws.scales.g1}, {"g2", ws.scales.g2}};
+  o.details["settings"] = settings;
+  o.details["solver"] = SummaryJson(summary, false);
+  return o;
+}
+
+nlohmann::json CompareFronts(const CompareContext& c, const std::filesystem::path& dir) {
+  const tuning::PidTuningProblem problem = MakeTwoObjectiveProblem(c.config);
+  const tuning::ObjectiveScales scales = Scales(problem);
+  // One reference point for every method: 10 x set 4's objectives.
+  const Eigen::Vector2d reference(10.0 * scales.g1, 10.0 * scales.g2);
+  nlohmann::json out;
+  out["budget_simulations"] = c.budget;
+  out["hypervolume_reference_point"] = {reference[0], reference[1]};
+  std::vector<std::pair<std::string, Eigen::MatrixXd>> fronts;
+
+  // NSGA-II with the same budget: population 60 (Table 5.2), as many
+  // generations as the budget pays for.
+  solvers::Nsga2Options nsga;
+  nsga.population_size = std::min(60, c.budget);
+  nsga.generations = std::max(0, c.budget / nsga.population_size - 1);
+  nsga.num_threads = c.threads;
+  nsga.seed = c.config.tuning.seed;
+  nsga.hypervolume_reference = reference;
+  const solvers::Summary ns = solvers::Nsga2(nsga).Solve(problem);
+  Eigen::MatrixXd nf(2, 0);
+  for (const auto& s : ns.solutions)
+    if (s.feasible()) {
+      nf.conservativeResize(2, nf.cols() + 1);
+      nf.col(nf.cols() - 1) = s.f;
+    }
+  nlohmann::json curve = nlohmann::json::array();
+  for (const auto& h : ns.history) curve.push_back({h.evaluations, std::isfinite(h.hypervolume) ? nlohmann::json(h.hypervolume) : nlohmann::json(nullptr)});
+  out["nsga2"] = {{"simulations", ns.evaluations},
+                  {"hypervolume", nf.cols() ? solvers::Hypervolume(nf, reference) : 0.0},
+                  {"hypervolume_against_simulations", curve}};
+  fronts.push_back({"nsga2", nf});
+
+  for (const std::string tuner : {"nlopt", "ipopt"}) {
+    tuning::EpsilonSweepOptions sweep;
+    sweep.simulation_budget = c.budget;
+    sweep.scales = scales;
+    const tuning::ScalarSolverFactory factory =
+        tuner == "nlopt" ? tuning::NloptSolverFactory(NloptTuner(c, Set4(c.config), c.budget))
+                         : tuning::IpoptSolverFactory(IpoptTuner(c, Set4(c.config), c.budget));
+    const tuning::EpsilonSweepResult r = tuning::RunEpsilonSweep(problem, factory, sweep);
+    nlohmann::json tuner_curve = nlohmann::json::array();
+    for (size_t k = 1; k <= r.points.size(); ++k) {
+      const Eigen::MatrixXd f = r.FrontAfter(k);
+      tuner_curve.push_back({r.points[k - 1].simulations_after, f.cols() ? solvers::Hypervolume(f, reference) : 0.0});
+    }
+    out[tuner + "_epsilon_sweep"] = {{"simulations", r.simulations},
+                                     {"solves", r.points.size()},
+                                     {"hypervolume", r.front.cols() ? solvers::Hypervolume(r.front, reference) : 0.0},
+                                     {"hypervolume_against_simulations", tuner_curve},
+                                     {"note", r.note}};
+    fronts.push_back({tuner + " eps-sweep", r.front});
+  }
+
+  std::ostringstream data, script;
+  for (const auto& [label, f] : fronts) {
+    data << "# " << label << "\n";
+    for (int k = 0; k < f.cols(); ++k) data << f(0, k) << " " << f(1, k) << "\n";
+    if (f.cols() == 0) data << "nan nan\n";
+    data << "\n\n";
+  }
+  ReplaceFileAtomically(dir / "fronts_plot.dat", data.str());
+  script << "set terminal pngcairo size 900,650\nset output '" << (dir / "fronts.png").string()
+         << "'\nset logscale xy\nset grid\nset xlabel 'G1'\nset ylabel 'G2'\nset title 'fronts at " << c.budget
+         << " simulations each (hypervolume against 10 x set 4)'\nplot ";
+  const char* keys[] = {"nsga2", "nlopt_epsilon_sweep", "ipopt_epsilon_sweep"};
+  for (size_t b = 0; b < fronts.size(); ++b) {
+    char hv[64];
+    std::snprintf(hv, sizeof hv, "%.4g", out[keys[b]]["hypervolume"].get<double>());
+    script << (b ? ", " : "") << "'" << (dir / "fronts_plot.dat").string() << "' index " << b
+           << " using 1:2 with linespoints pt 7 lw 2 title '" << fronts[b].first << " (HV " << hv << ")'";
+  }
+  script << "\n";
+  std::string why;
+  out["plot"] = RunGnuplot(script.str(), dir / "fronts.png", &why) ? "fronts.png" : "skipped: " + why;
+  return out;
+}
+
+}  // namespace sera::toolbox

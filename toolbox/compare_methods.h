@@ -1,0 +1,52 @@
+#pragma once
+// The methods `sera compare` runs on one scenario: a manual gain set, the
+// NSGA-II knee (from a `sera tune` folder or a fresh run), the gradient
+// tuners (NLopt, Ipopt) on the weighted-sum problem within a simulation
+// budget, and MPC. Each yields the closed-loop result and what obtaining the
+// controller cost (simulations, seconds).
+
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "toolbox/simulation_config.h"
+#include "tuning/closed_loop_simulator.h"
+
+namespace sera::toolbox {
+
+struct CompareContext {
+  const SimulationConfig& config;
+  std::string front_dir;  ///< a `sera tune` output folder, or empty
+  int budget = 600;       ///< simulations per gradient tuner
+  int threads = 0;
+  bool progress = true;
+};
+
+struct SolveTimes {
+  double median = 0, p95 = 0, max = 0;  ///< ms
+};
+
+struct MethodOutcome {
+  std::string name;
+  tuning::SimulationResult result;
+  std::int64_t simulations_spent = 0;
+  double seconds_spent = 0.0;
+  std::optional<SolveTimes> mpc_solve_ms;
+  nlohmann::json details;  ///< gains or MPC weights, solver report
+};
+
+/// Throws std::invalid_argument naming the method and the allowed ones.
+void ValidateMethodName(const std::string& name);
+MethodOutcome RunMethod(const std::string& name, const CompareContext& context);
+
+/// nlopt or ipopt: tune the weighted-sum problem from manual set 4 within the
+/// budget (compare_gradient.cc).
+MethodOutcome RunGradientTuner(const std::string& name, const CompareContext& context);
+
+/// `--fronts`: epsilon-constraint fronts of NLopt and Ipopt beside NSGA-II's at
+/// equal simulations, with hypervolumes; draws fronts.png into dir.
+nlohmann::json CompareFronts(const CompareContext& context, const std::filesystem::path& dir);
+
+}  // namespace sera::toolbox
