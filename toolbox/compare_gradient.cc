@@ -45,7 +45,9 @@ solvers::NloptOptions NloptTuner(const CompareContext& c, const Eigen::VectorXd&
 }
 
 solvers::IpoptOptions IpoptTuner(const CompareContext& c, const Eigen::VectorXd& start, std::int64_t budget) {
-  solvers::IpoptOptions o;
+  // Ipopt's defaults but a monotone barrier and no gradient scaling (see
+  // tuning::TuningIpoptOptions for why).
+  solvers::IpoptOptions o = tuning::TuningIpoptOptions();
   o.initial_point = start;
   o.max_evaluations = budget;  // central differences: 2n + 1 simulations per gradient
   o.finite_difference.num_threads = c.threads;
@@ -74,7 +76,8 @@ MethodOutcome RunGradientTuner(const std::string& name, const CompareContext& c)
   } else if (name == "ipopt") {
     const auto o = IpoptTuner(c, Set4(c.config), budget);
     summary = solvers::IpoptSolver(o).Solve(problem);
-    settings = {{"hessian", "limited-memory"}, {"gradient", "central differences"}, {"max_evaluations", o.max_evaluations}};
+    settings = {{"hessian", "limited-memory"}, {"gradient", "central differences"},
+                {"barrier", "monotone, mu_init 1e-3"}, {"max_evaluations", o.max_evaluations}};
   } else {
     throw std::invalid_argument("--methods: unknown gradient tuner '" + name + "'");
   }
