@@ -1,11 +1,14 @@
 #include "learning/neural_change_model.h"
 
 #include <array>
+#include <algorithm>
 #include <cmath>
+#include <memory>
 #include <stdexcept>
 
 #include <ceres/ceres.h>
 #include <ceres/dynamic_autodiff_cost_function.h>
+#include <ceres/normal_prior.h>
 
 namespace sera::learning {
 namespace {
@@ -22,22 +25,10 @@ struct SampleResidual {
   template <class T>
   bool operator()(T const* const* parameters, T* residuals) const {
     network->Forward(parameters[0], sample->input.data(), residuals);
+    const double scale = std::sqrt(sample->weight);
     for (int k = 0; k < network->num_outputs(); ++k) {
-      residuals[k] -= T(sample->target[static_cast<std::size_t>(k)]);
+      residuals[k] = scale * (residuals[k] - T(sample->target[static_cast<std::size_t>(k)]));
     }
-    return true;
-  }
-};
-
-// sqrt(weight)·(θ - center): the proximal term as residuals.
-struct ProximalResidual {
-  const double* center;
-  double sqrt_weight;
-  int size;
-
-  template <class T>
-  bool operator()(T const* const* parameters, T* residuals) const {
-    for (int i = 0; i < size; ++i) residuals[i] = sqrt_weight * (parameters[0][i] - center[i]);
     return true;
   }
 };
@@ -61,12 +52,12 @@ ChangeNetwork::ChangeNetwork(int num_inputs, int num_hidden, int num_changes)
 
 template <class T>
 void ChangeNetwork::Forward(const T* theta, const double* x, T* out) const {
-  using std::exp;
   using std::tanh;
+  const int outputs = num_outputs();
   const T* w1 = theta;
   const T* b1 = w1 + hidden_ * inputs_;
   const T* w2 = b1 + hidden_;
-  const T* b2 = w2 + changes_ * hidden_;
+  const T* b2 = w2 + outputs * hidden_;
   std::array<T, kMaxHidden> h;
   for (int j = 0; j < hidden_; ++j) {
     T a = b1[j];
@@ -75,23 +66,11 @@ void ChangeNetwork::Forward(const T* theta, const double* x, T* out) const {
     }
     h[static_cast<std::size_t>(j)] = tanh(a);
   }
-  out[0] = T(0.0);  // the pinned logit of "unchanged"
-  for (int m = 0; m < changes_; ++m) {
-    T z = b2[m];
-    for (int j = 0; j < hidden_; ++j) z += w2[m * hidden_ + j] * h[static_cast<std::size_t>(j)];
-    out[m + 1] = z;
+  for (int k = 0; k < outputs; ++k) {
+    T z = b2[k];
+    for (int j = 0; j < hidden_; ++j) z += w2[k * hidden_ + j] * h[static_cast<std::size_t>(j)];
+    out[k] = z;
   }
-  // Softmax, shifted by the largest logit so that exp cannot overflow.
-  T top = out[0];
-  for (int k = 1; k <= changes_; ++k) {
-    if (out[k] > top) top = out[k];
-  }
-  T sum = T(0.0);
-  for (int k = 0; k <= changes_; ++k) {
-    out[k] = exp(out[k] - top);
-    sum += out[k];
-  }
-  for (int k = 0; k <= changes_; ++k) out[k] /= sum;
 }
 
 template void ChangeNetwork::Forward<double>(const double*, const double*, double*) const;
@@ -106,17 +85,42 @@ std::vector<double> ChangeNetwork::InitialParameters(double p0, double scale, Rn
   for (int i = 0; i < hidden_ * inputs_; ++i) {
     theta[static_cast<std::size_t>(i)] = spread * (2.0 * rng.Uniform() - 1.0);
   }
-  // With W2 = 0 each change has logit b: (1 - p0) = 1 / (1 + M e^b).
-  const double b = std::log(p0 / ((1.0 - p0) * changes_));
-  const int b2 = hidden_ * inputs_ + hidden_ + changes_ * hidden_;
-  for (int m = 0; m < changes_; ++m) theta[static_cast<std::size_t>(b2 + m)] = b;
+  const int b2 = output_bias_offset();
+  theta[static_cast<std::size_t>(b2)] = 1.0 - p0;
+  for (int m = 1; m <= changes_; ++m) theta[static_cast<std::size_t>(b2 + m)] = p0 / changes_;
   return theta;
 }
 
+namespace {
+
+void CheckSample(const ChangeNetwork& network, const NetworkSample& s) {
+  if (!(s.weight > 0.0) || !std::isfinite(s.weight)) {
+    throw std::invalid_argument("FitChangeNetwork: a sample weight must be finite and > 0");
+  }
+  if (static_cast<int>(s.input.size()) != network.num_inputs() ||
+      static_cast<int>(s.target.size()) != network.num_outputs()) {
+    throw std::invalid_argument("FitChangeNetwork: a sample has " + std::to_string(s.input.size()) +
+                                " inputs and " + std::to_string(s.target.size()) +
+                                " targets, the network " + std::to_string(network.num_inputs()) +
+                                " and " + std::to_string(network.num_outputs()));
+  }
+}
+
+std::unique_ptr<ceres::DynamicAutoDiffCostFunction<SampleResidual, kStride>> SampleCost(
+    const ChangeNetwork& network, const NetworkSample& sample) {
+  auto cost = std::make_unique<ceres::DynamicAutoDiffCostFunction<SampleResidual, kStride>>(
+      new SampleResidual{&network, &sample});
+  cost->AddParameterBlock(network.num_parameters());
+  cost->SetNumResiduals(network.num_outputs());
+  return cost;
+}
+
+}  // namespace
+
 NetworkFitSummary FitChangeNetwork(const ChangeNetwork& network,
                                    std::span<const NetworkSample> samples,
-                                   const NetworkFitOptions& options,
-                                   std::span<const double> center, std::vector<double>& theta) {
+                                   const NetworkFitOptions& options, const NetworkPrior* prior,
+                                   std::vector<double>& theta) {
   const int p = network.num_parameters();
   if (static_cast<int>(theta.size()) != p) {
     throw std::invalid_argument("FitChangeNetwork: theta has " + std::to_string(theta.size()) +
@@ -125,25 +129,16 @@ NetworkFitSummary FitChangeNetwork(const ChangeNetwork& network,
   if (options.max_iterations < 1) {
     throw std::invalid_argument("FitChangeNetwork: max_iterations must be >= 1");
   }
-  if (!(options.proximal_weight >= 0.0) || !std::isfinite(options.proximal_weight)) {
-    throw std::invalid_argument("FitChangeNetwork: proximal_weight must be finite and >= 0");
+  if (prior != nullptr &&
+      (prior->sqrt_information.rows() != p || prior->sqrt_information.cols() != p ||
+       static_cast<int>(prior->center.size()) != p)) {
+    throw std::invalid_argument("FitChangeNetwork: the prior needs a " + std::to_string(p) + "x" +
+                                std::to_string(p) + " square root of information and a center of " +
+                                std::to_string(p));
   }
-  if (options.proximal_weight > 0.0 && static_cast<int>(center.size()) != p) {
-    throw std::invalid_argument("FitChangeNetwork: the proximal center needs " + std::to_string(p) +
-                                " entries, got " + std::to_string(center.size()));
-  }
-  for (const NetworkSample& s : samples) {
-    if (static_cast<int>(s.input.size()) != network.num_inputs() ||
-        static_cast<int>(s.target.size()) != network.num_outputs()) {
-      throw std::invalid_argument("FitChangeNetwork: a sample has " +
-                                  std::to_string(s.input.size()) + " inputs and " +
-                                  std::to_string(s.target.size()) + " targets, the network " +
-                                  std::to_string(network.num_inputs()) + " and " +
-                                  std::to_string(network.num_outputs()));
-    }
-  }
+  for (const NetworkSample& s : samples) CheckSample(network, s);
   NetworkFitSummary summary;
-  if (samples.empty() && options.proximal_weight == 0.0) {
+  if (samples.empty() && prior == nullptr) {
     summary.usable = true;
     summary.message = "nothing to fit";
     return summary;
@@ -151,18 +146,12 @@ NetworkFitSummary FitChangeNetwork(const ChangeNetwork& network,
   ceres::Problem problem;
   problem.AddParameterBlock(theta.data(), p);
   for (const NetworkSample& s : samples) {
-    auto* cost = new ceres::DynamicAutoDiffCostFunction<SampleResidual, kStride>(
-        new SampleResidual{&network, &s});
-    cost->AddParameterBlock(p);
-    cost->SetNumResiduals(network.num_outputs());
-    problem.AddResidualBlock(cost, nullptr, theta.data());
+    problem.AddResidualBlock(SampleCost(network, s).release(), nullptr, theta.data());
   }
-  if (options.proximal_weight > 0.0) {
-    auto* cost = new ceres::DynamicAutoDiffCostFunction<ProximalResidual, kStride>(
-        new ProximalResidual{center.data(), std::sqrt(options.proximal_weight), p});
-    cost->AddParameterBlock(p);
-    cost->SetNumResiduals(p);
-    problem.AddResidualBlock(cost, nullptr, theta.data());
+  if (prior != nullptr) {
+    const ceres::Matrix a = prior->sqrt_information;
+    const ceres::Vector b = Eigen::Map<const Eigen::VectorXd>(prior->center.data(), p);
+    problem.AddResidualBlock(new ceres::NormalPrior(a, b), nullptr, theta.data());
   }
   ceres::Solver::Options solver;
   solver.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
@@ -196,8 +185,11 @@ bool NeuralChangeModelOptions::IsValid(std::string* why) const {
   if (simulated_samples < 0 || simulated_samples > 10000) {
     return fail("simulated_samples: expected 0..10000, got " + std::to_string(simulated_samples));
   }
-  if (!(memory >= 0.0) || !std::isfinite(memory)) {
-    return fail("memory: expected a finite number >= 0, got " + std::to_string(memory));
+  if (!(memory >= 0.0 && memory <= 1.0)) {
+    return fail("memory: expected [0, 1], got " + std::to_string(memory));
+  }
+  if (!(prior_weight > 0.0) || !std::isfinite(prior_weight)) {
+    return fail("prior_weight: expected a finite number > 0, got " + std::to_string(prior_weight));
   }
   if (!(initial_change_probability > 0.0 && initial_change_probability < 1.0)) {
     return fail("initial_change_probability: expected (0, 1), got " +
@@ -226,7 +218,13 @@ double NeuralChangeModel::PredictedChangeProbability(std::span<const double> x) 
   }
   std::vector<double> mu(static_cast<std::size_t>(network_->num_outputs()));
   network_->Forward(theta_.data(), x.data(), mu.data());
-  return 1.0 - mu[0];
+  return std::clamp(1.0 - mu[0], 0.0, 1.0);
+}
+
+NetworkSample NeuralChangeModel::SampleOf(const EnvironmentTransition& t) const {
+  NetworkSample s{t.features, std::vector<double>(static_cast<std::size_t>(t.num_changes + 1), 0.0)};
+  s.target[static_cast<std::size_t>(t.outcome)] = 1.0;
+  return s;
 }
 
 void NeuralChangeModel::Observe(const EnvironmentTransition& t) {
@@ -248,19 +246,23 @@ void NeuralChangeModel::Observe(const EnvironmentTransition& t) {
   if (static_cast<int>(replay_.size()) > options_.replay) replay_.pop_front();
   ++observations_;
 
-  // 1. Fit (3.4) over the replay buffer, pulled toward θ_{t-1}.
+  // 1. Fit (3.4) over the replay buffer at weight 1/K, pulled toward θ_{t-1}
+  // with λ_t = ρ + memory·(n_t - |buffer|/K).
+  const double k = static_cast<double>(options_.replay);
   std::vector<NetworkSample> samples;
   samples.reserve(replay_.size());
   for (const EnvironmentTransition& r : replay_) {
-    NetworkSample s{r.features, std::vector<double>(static_cast<std::size_t>(r.num_changes + 1), 0.0)};
-    s.target[static_cast<std::size_t>(r.outcome)] = 1.0;
-    samples.push_back(std::move(s));
+    samples.push_back(SampleOf(r));
+    samples.back().weight = 1.0 / k;
   }
-  const std::vector<double> previous = theta_;
+  const int p = network_->num_parameters();
+  const double absorbed = observations_ - static_cast<double>(replay_.size()) / k;
+  const double weight = options_.prior_weight + options_.memory * absorbed;
+  const NetworkPrior prior{std::sqrt(weight) * Eigen::MatrixXd::Identity(p, p), theta_};
   NetworkFitOptions fit;
   fit.max_iterations = options_.max_iterations;
-  fit.proximal_weight = options_.memory * options_.replay * observations_;
-  last_fit_ = FitChangeNetwork(*network_, samples, fit, previous, theta_);
+  const std::vector<double> previous = theta_;
+  last_fit_ = FitChangeNetwork(*network_, samples, fit, &prior, theta_);
   if (!last_fit_.usable) theta_ = previous;  // keep the last good network
 
   // 2.-3. Simulate from μ_θ at the replayed inputs and count with (3.3).
@@ -270,7 +272,7 @@ void NeuralChangeModel::Observe(const EnvironmentTransition& t) {
     changes += r.changed() ? 1 : 0;
     ++total;
     network_->Forward(theta_.data(), r.features.data(), mu.data());
-    const double q = 1.0 - mu[0];
+    const double q = std::clamp(1.0 - mu[0], 0.0, 1.0);
     for (int k = 0; k < options_.simulated_samples; ++k) changes += rng_.Bernoulli(q) ? 1 : 0;
     total += options_.simulated_samples;
   }

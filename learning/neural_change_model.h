@@ -13,28 +13,32 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "learning/environment_model.h"
 #include "learning/random.h"
 
 namespace sera::learning {
 
-// The network: one tanh hidden layer and a softmax over the M + 1 states
-// reachable from s^e_{t-1} (unchanged, or after the opponent's action m):
+// The network: one tanh hidden layer and a linear output for each of the
+// M + 1 states reachable from s^e_{t-1} (unchanged, or after the opponent's
+// action m):
 //
-//   h = tanh(W1 x + b1),   z_0 = 0,   z_m = (W2 h + b2)_m (m = 1..M),
-//   μ_θ(x) = softmax(z),
+//   h = tanh(W1 x + b1),   μ_θ(x) = W2 h + b2   (M + 1 outputs).
 //
-// so μ_θ(x)_0 is the predicted probability that nothing changes and
-// 1 - μ_θ(x)_0 the predicted change probability. z_0 is pinned to 0 because
-// softmax is invariant to a common shift of its logits; with the pin, θ is
-// locally identifiable (a fit can recover a known network's parameters).
 // s^e_t enters (3.4) as the one-hot vector of its index among those M + 1
-// states, so (3.4) is the Brier score, whose minimiser is the true
-// conditional distribution.
+// states, so (3.4) is a least-squares regression of that vector on x: its
+// minimiser is the conditional probability of each next state, μ_θ(x)_0
+// estimates the probability that nothing changes and 1 - μ_θ(x)_0 the change
+// probability (clipped to [0, 1] where it is used as one). The outputs are
+// linear, not a softmax, so that (3.4) stays quadratic in the output layer
+// and its curvature in the output biases is 1 per experience whatever θ is
+// (a softmax saturates, and a saturated network is moved by one experience
+// as much as by a hundred; see NeuralChangeModel).
 //
 // θ is one flat vector: W1 (hidden x inputs, row-major), b1 (hidden),
-// W2 (M x hidden, row-major), b2 (M). Forward() is templated on the scalar
-// so Ceres differentiates it with Jets.
+// W2 ((M+1) x hidden, row-major), b2 (M+1). Forward() is templated on the
+// scalar so Ceres differentiates it with Jets.
 //
 //   ChangeNetwork net(/*inputs=*/16, /*hidden=*/4, /*changes=*/6);
 //   std::vector<double> theta = net.InitialParameters(/*p0=*/0.5, /*scale=*/0.5, rng);
@@ -48,16 +52,21 @@ class ChangeNetwork {
   int num_hidden() const { return hidden_; }
   int num_changes() const { return changes_; }
   int num_outputs() const { return changes_ + 1; }
-  int num_parameters() const { return hidden_ * inputs_ + hidden_ + changes_ * hidden_ + changes_; }
+  int num_parameters() const {
+    return hidden_ * inputs_ + hidden_ + num_outputs() * hidden_ + num_outputs();
+  }
+  // Index in θ of b2, the output biases.
+  int output_bias_offset() const { return hidden_ * inputs_ + hidden_ + num_outputs() * hidden_; }
 
   // μ_θ(x): `theta` of size num_parameters(), `x` of size num_inputs(),
-  // `out` of size num_outputs() (probabilities summing to 1).
+  // `out` of size num_outputs().
   template <class T>
   void Forward(const T* theta, const double* x, T* out) const;
 
-  // W1 uniform in ±scale/sqrt(inputs) (from `rng`), b1 = 0, W2 = 0 and b2 so
-  // that every input gets the same prediction: unchanged with 1 - p0, each
-  // change with p0 / M. The network starts as the prior "p_e = p0".
+  // W1 uniform in ±scale/sqrt(inputs) (from `rng`), b1 = 0, W2 = 0 and
+  // b2 = (1 - p0, p0/M, ..., p0/M): every input gets the prediction
+  // "unchanged with 1 - p0, each change with p0/M". The network starts as
+  // the prior "p_e = p0".
   std::vector<double> InitialParameters(double p0, double scale, Rng& rng) const;
 
  private:
@@ -65,17 +74,24 @@ class ChangeNetwork {
 };
 
 // One training pair of (3.4): input x and target vector (one-hot of the
-// observed outcome, or any distribution for synthetic tests).
+// observed outcome, or any vector for synthetic tests), and its weight in
+// the sum of squares (> 0).
 struct NetworkSample {
   std::vector<double> input;
   std::vector<double> target;
+  double weight = 1.0;
 };
 
 struct NetworkFitOptions {
   int max_iterations = 50;  // Levenberg-Marquardt iterations, >= 1
-  // Proximal pull (weight/2)·||θ - center||², 0 = none: see NeuralChangeModel.
-  double proximal_weight = 0.0;
   double function_tolerance = 1e-12;
+};
+
+// A Gaussian prior on θ as the quadratic (1/2)·||R (θ - center)||²; R is the
+// square root of the information matrix (num_parameters() square).
+struct NetworkPrior {
+  Eigen::MatrixXd sqrt_information;
+  std::vector<double> center;
 };
 
 struct NetworkFitSummary {
@@ -86,31 +102,35 @@ struct NetworkFitSummary {
   std::string message;
 };
 
-// Minimises Σ_k ||μ_θ(x_k) - y_k||² (+ the proximal term around `center`,
-// which must have num_parameters() entries when proximal_weight > 0) over θ,
-// starting from and writing back into `theta`, with Ceres' Levenberg-Marquardt
-// and automatic differentiation (ceres::DynamicAutoDiffCostFunction over
-// Forward<Jet>). Single-threaded, silent. Throws std::invalid_argument for
-// sizes that do not match the network.
+// Minimises (1/2)·Σ_k w_k ||μ_θ(x_k) - y_k||² (+ the prior's quadratic, when
+// `prior` is not null) over θ, starting from and writing back into `theta`,
+// with Ceres' Levenberg-Marquardt. The network's residuals are
+// differentiated automatically (ceres::DynamicAutoDiffCostFunction over
+// Forward<Jet>); the prior is Ceres' own linear ceres::NormalPrior.
+// Single-threaded, silent. Throws std::invalid_argument for sizes that do not
+// match the network.
 NetworkFitSummary FitChangeNetwork(const ChangeNetwork& network,
                                    std::span<const NetworkSample> samples,
-                                   const NetworkFitOptions& options,
-                                   std::span<const double> center, std::vector<double>& theta);
+                                   const NetworkFitOptions& options, const NetworkPrior* prior,
+                                   std::vector<double>& theta);
 
 struct NeuralChangeModelOptions {
-  int replay = 4;              // K, experiences replayed in each fit, 1..1000
-  int hidden = 4;              // hidden units, 1..64
+  int replay = 4;  // K, experiences replayed in each fit, 1..1000
+  int hidden = 4;  // hidden units, 1..64
   // Simulated transitions drawn from μ_θ for each replayed experience,
-  // 0..10000. Their Monte Carlo noise, sd sqrt(p(1-p)/(K(1+S))), is the
-  // estimate's error floor: 256 keeps it near 0.014 for K = 4.
+  // 0..10000. Their Monte Carlo noise, sd sqrt(p(1-p)/(K(1+S))), is part of
+  // the estimate's error: 256 keeps it near 0.014 for K = 4 at p_e 0.3.
   int simulated_samples = 256;
-  // λ0 of the proximal weight λ_t = λ0·K·n_t (n_t = transitions observed so
-  // far), >= 0; 0 fits the last K experiences alone, as (3.4) is written.
-  // See NeuralChangeModel for the default.
-  double memory = 0.04;
+  // How much the experiences that have left the replay buffer count in the
+  // pull toward the previous network, [0, 1] (see NeuralChangeModel): 1 keeps
+  // them all, 0 forgets them at a constant rate.
+  double memory = 1.0;
+  // ρ, the pull's weight before any experience has left the buffer, > 0:
+  // ρ experiences' worth of the initial network (see NeuralChangeModel).
+  double prior_weight = 2.0;
   double initial_change_probability = 0.5;  // p0 of the initial network, in (0, 1)
   double init_scale = 0.5;                  // W1 spread, >= 0
-  int max_iterations = 20;                  // per fit, >= 1
+  int max_iterations = 20;                  // per fit, 1..10000
 
   // False with a reason naming the field and its range.
   bool IsValid(std::string* why) const;
@@ -119,36 +139,36 @@ struct NeuralChangeModelOptions {
 // The neural environment model of (3.4), with p_e estimated as §3.5.1 says.
 //
 // After each observed transition:
-//  1. Fit. θ_t minimises (3.4) summed over the last K experiences (the
-//     replay buffer) plus (λ_t/2)·||θ - θ_{t-1}||², λ_t = λ0·K·n_t,
-//     starting from θ_{t-1}. The proximal term makes each fit a
-//     stochastic-approximation step of size ~1/n_t: the network keeps what
-//     earlier windows taught it and its prediction settles as n_t grows.
-//     Each experience is replayed in K fits, and (3.4)'s curvature per
-//     experience along the direction that moves the predicted change
-//     probability is c ≈ 2(1 + 1/M)·u²(1-u)²(1 + |h|²)/M (u = μ_0); with
-//     λ0 ≈ c every experience ends up with a weight ≈ 1/n_t, so the
-//     prediction tracks the running frequency of changes as (3.3) does.
-//     For the block stacking (M = 6, u ≈ 0.5-0.7) c ≈ 0.035-0.05, hence the
-//     default 0.04; `sera learn vol-estimate --nn-memory` shows that
-//     larger values freeze the network near its start and smaller ones
-//     forget. With λ0 = 0 the fit sees only K experiences and its estimate
-//     never settles (variance ~ p(1-p)/K).
+//  1. Fit. θ_t minimises (3.4) over the last K experiences (the replay
+//     buffer), each weighted 1/K, plus (λ_t/2)·||θ - θ_{t-1}||², starting
+//     from θ_{t-1}, with λ_t = ρ + memory·(n_t - |buffer|/K) (n_t
+//     experiences so far). Each experience is replayed in K fits at weight
+//     1/K, so it counts once in all; the pull toward θ_{t-1} stands for all
+//     that earlier fits absorbed. (3.4) has curvature 1 per unit weight in
+//     each output bias, so with memory 1 the output biases follow the
+//     running mean of the one-hot targets with ρ pseudo-experiences at p0
+//     (the running share of changes with a prior, as Beta-Bernoulli),
+//     exactly for K = 1 and with each experience entering over K steps for
+//     K > 1. The hidden layer gets the same pull, so its steps shrink like
+//     1/n_t too (stochastic approximation) and the network settles. With
+//     memory 0 (λ_t = ρ) it keeps refitting the last K experiences and its
+//     estimate never settles.
 //  2. Simulate. For each replayed input x_k, draw `simulated_samples`
-//     transitions from μ_θ(x_k): "changed" with probability 1 - μ_θ(x_k)_0.
+//     transitions from μ_θ(x_k): "changed" with probability 1 - μ_θ(x_k)_0,
+//     clipped to [0, 1].
 //  3. Count. p̂_e = (changes among the K replayed real transitions + changes
 //     among the simulated ones) / (K + K·simulated_samples), the MLE (3.3)
 //     over the enlarged sample.
 //
 // Why it moves faster than (3.3) early on, and what that costs: the
 // simulated samples outnumber the real ones, so p̂_e follows the network's
-// prediction, and the network starts at p0 and is pulled toward θ_{t-1} by
-// the proximal term: after one observation p̂_e is a blend of p0 and that
-// observation instead of (3.3)'s 0 or 1. That is shrinkage toward a prior,
-// the same mechanism as BayesChangeModel with a prior mean p0, not extra
-// information: the simulated samples carry nothing the K real ones and θ_{t-1}
-// did not. It helps when p0 is near the truth and hurts when it is far.
-// `sera learn vol-estimate` measures it against MLE and Bayes.
+// prediction, and the network starts at p0 and is held near it by ρ: after one observation p̂_e is a blend of p0 and that observation
+// instead of (3.3)'s 0 or 1. That is shrinkage toward a prior, the same
+// mechanism as BayesChangeModel with a prior mean p0, not extra information:
+// the simulated samples carry nothing that the experiences and the prior did
+// not. It helps when p0 is near the truth and hurts when it is far; the Monte
+// Carlo draws add their own noise. `sera learn vol-estimate` measures it
+// against MLE and Bayes.
 //
 // The Monte Carlo draws come from the generator seeded by `seed`; the model
 // is deterministic given its seed and observations.
@@ -165,14 +185,16 @@ class NeuralChangeModel final : public EnvironmentChangeModel {
   }
 
   const NeuralChangeModelOptions& options() const { return options_; }
-  // The network's own predicted change probability 1 - μ_θ(x)_0 at `x`
-  // (p0 before the first observation, whatever x).
+  // The network's own predicted change probability 1 - μ_θ(x)_0 at `x`,
+  // clipped to [0, 1] (p0 before the first observation, whatever x).
   double PredictedChangeProbability(std::span<const double> x) const;
   // The last fit (initial_cost == final_cost == 0 before any).
   const NetworkFitSummary& last_fit() const { return last_fit_; }
   const std::vector<double>& parameters() const { return theta_; }
 
  private:
+  NetworkSample SampleOf(const EnvironmentTransition& t) const;
+
   NeuralChangeModelOptions options_;
   Rng rng_;
   std::optional<ChangeNetwork> network_;  // built at the first observation (sizes)

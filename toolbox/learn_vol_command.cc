@@ -46,7 +46,8 @@ struct VolCommonArgs {
   int nn_replay = 4;
   int nn_hidden = 4;
   int nn_samples = 256;
-  double nn_memory = 0.04;
+  double nn_memory = 1.0;
+  double nn_prior = 2.0;
 };
 
 struct VolArgs {
@@ -89,9 +90,13 @@ void AddVolCommonOptions(CLI::App* cmd, VolCommonArgs& a, const std::string& eps
                   "transitions simulated from the network per replayed experience (default 256)")
       ->check(CLI::Range(0, 10000));
   cmd->add_option("--nn-memory", a.nn_memory,
-                  "lambda0 of the neural model's proximal weight lambda0*K*n_t; 0 fits the last K "
-                  "experiences alone (default 0.04)")
-      ->check(CLI::Range(0.0, 1e6));
+                  "forgetting factor of the experiences older than the replay buffer: 1 keeps "
+                  "them all, 0 fits the last K experiences alone (default 1)")
+      ->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--nn-prior", a.nn_prior,
+                  "rho, the neural model's pull toward its start (p_e 0.5) in experiences "
+                  "(default 2, as Bayes' Beta(1,1))")
+      ->check(CLI::Range(1e-9, 1e9));
   if (epsilon_help.empty()) return;
   cmd->add_option("--epsilon", a.epsilon, epsilon_help)->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--safety", a.safety, "eps_safety of eq. (3.5) (default 0)")
@@ -121,6 +126,7 @@ learning::VolSettings SettingsFrom(const VolCommonArgs& a) {
   s.nn.hidden = a.nn_hidden;
   s.nn.simulated_samples = a.nn_samples;
   s.nn.memory = a.nn_memory;
+  s.nn.prior_weight = a.nn_prior;
   std::string why;
   if (!s.IsValid(&why)) {
     if (why.rfind("converge_window", 0) == 0) {
@@ -260,7 +266,7 @@ void RunVolCommand(const VolArgs& a) {
             << "  models: MLE (3.3); NN (3.4) K=" << k << ", " << settings.nn.hidden
             << " hidden, " << settings.nn.simulated_samples
             << " simulated samples per replayed experience, memory " << settings.nn.memory
-            << "; Bayes Beta(" << settings.bayes_prior_a << "," << settings.bayes_prior_b
+            << ", prior " << settings.nn.prior_weight << "; Bayes Beta(" << settings.bayes_prior_a << "," << settings.bayes_prior_b
             << ") posterior mean\n"
             << "  decisions to learn: the strategy's own decisions (failure-check learnings are "
                "counted apart as forced)\n"
@@ -326,6 +332,7 @@ void RunVolCommand(const VolArgs& a) {
                 {"hidden", settings.nn.hidden},
                 {"simulated_samples", settings.nn.simulated_samples},
                 {"memory", settings.nn.memory},
+                {"prior_weight", settings.nn.prior_weight},
                 {"initial_change_probability", settings.nn.initial_change_probability},
                 {"max_iterations", settings.nn.max_iterations}}},
         {"bayes_prior", {settings.bayes_prior_a, settings.bayes_prior_b}},
@@ -577,7 +584,8 @@ void RunVolEstimate(const EstimateArgs& a) {
             << a.common.runs << " runs, seed " << a.common.seed << "\n"
             << "  NN: " << settings.nn.hidden << " hidden, " << settings.nn.simulated_samples
             << " simulated samples per replayed experience, memory " << settings.nn.memory
-            << "; MLE and NN start at 0.5, Bayes Beta(1,1)\n"
+            << ", prior " << settings.nn.prior_weight
+            << "; MLE, NN and Bayes (Beta(1,1)) all start at 0.5\n"
             << "mean absolute error |estimate - p_e| over the runs after episode:\n  "
             << PadRight("estimator", 12);
   std::vector<int> marks;
