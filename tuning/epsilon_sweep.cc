@@ -153,7 +153,10 @@ EpsilonSweepResult RunEpsilonSweep(const PidTuningProblem& tuning, const ScalarS
   anchor.weight_g1 = 0.0;
   anchor.weight_g2 = 1.0;
   const WeightedSumTuningProblem min_g2(tuning, anchor);
-  const EpsilonSweepPoint b = solve(min_g2, start, "min_g2", 0.0);
+  // From the first anchor: every solver keeps the best point it evaluated,
+  // its start included, so G2_b <= G2_a and the range of ε is never inverted
+  // (from set 4 a budget-starved gradient solve can end above G2_a).
+  const EpsilonSweepPoint b = solve(min_g2, a.gains.size() == n ? a.gains : start, "min_g2", 0.0);
 
   if (!a.flew || !b.flew) {
     const EpsilonSweepPoint& failed = a.flew ? b : a;

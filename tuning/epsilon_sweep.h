@@ -95,8 +95,9 @@ struct EpsilonSweepResult {
 };
 
 /// Runs the ε-constraint method with the solvers that factory makes:
-///  1. anchors: the weighted sum with weights (1, 0), then (0, 1), each
-///     started from initial_point (the payoff table's extremes);
+///  1. anchors (the payoff table's extremes): the weighted sum with weights
+///     (1, 0) started from initial_point, then (0, 1) started from the first
+///     anchor's gains (so that its G2 is at most the first anchor's);
 ///  2. num_epsilons bounds ε_k = G2_b (G2_a / G2_b)^(k / (K + 1)), k = K..1,
 ///     spaced geometrically between the anchors' control rates G2_a (min G1)
 ///     and G2_b (min G2), solved from the loosest to the tightest, each
