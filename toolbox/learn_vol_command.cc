@@ -480,7 +480,9 @@ std::string SweepScript(const std::vector<SweepPoint>& points, bool against_pe,
   const char* what[] = {"learning gain I_G", "learning cost I_C", "decision (1 = learn)"};
   for (int col = 0; col < 3; ++col) {
     g << "set ylabel '" << what[col] << "'\n";
-    g << (col == 2 ? "set yrange [-0.1:1.1]\n" : "set autoscale y\n") << "plot ";
+    g << (col == 2 ? "set yrange [-0.1:1.1]\nset offsets 0, 0, 0, 0\n"
+                   : "set autoscale y\nset offsets 0, 0, graph 0.05, graph 0.05\n")
+      << "plot ";
     int i = 0;
     for (VolForm f : learning::kAllVolForms) {
       g << (i++ ? ", " : "") << "$" << learning::VolFormName(f) << " using 1:" << col + 2

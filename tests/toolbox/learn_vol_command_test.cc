@@ -1,0 +1,186 @@
+// `sera learn vol`, `vol-sweep` and `vol-estimate` end to end, through the
+// built binary.
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+namespace {
+
+using ::testing::HasSubstr;
+
+struct Result {
+  int code = -1;
+  std::string output;  // stdout and stderr
+};
+
+Result Sera(const std::string& args) {
+  Result r;
+  const std::string command = std::string(SERA_BINARY) + " " + args + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) return r;
+  char buffer[4096];
+  while (std::fgets(buffer, sizeof buffer, pipe) != nullptr) r.output += buffer;
+  const int status = pclose(pipe);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+std::filesystem::path TempDir(const std::string& name) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("sera_vol_test_" + name);
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+std::string Read(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+int Lines(const std::string& text) {
+  int n = 0;
+  for (char c : text) n += c == '\n';
+  return n;
+}
+
+bool HaveGnuplot() { return std::system("gnuplot --version > /dev/null 2>&1") == 0; }
+
+TEST(LearnVol, PrintsTheTable31LayoutAndWritesResults) {
+  const std::filesystem::path out = TempDir("vol");
+  const Result r = Sera("learn vol --runs 3 --steps 15 --model mle --seed 2 --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  for (const char* row : {"always learning", "no learning", "optimistic, MLE", "realistic, MLE",
+                          "pessimistic, MLE"}) {
+    EXPECT_THAT(r.output, HasSubstr(row));
+  }
+  EXPECT_THAT(r.output, HasSubstr("decisions to learn"));
+  EXPECT_THAT(r.output, HasSubstr("decision accuracy"));
+  // The label definition is stated.
+  EXPECT_THAT(r.output, HasSubstr("makes the current policy's return lower than the best"));
+  const nlohmann::json json = nlohmann::json::parse(Read(out / "results.json"));
+  ASSERT_EQ(json["rows"].size(), 5u);
+  EXPECT_EQ(json["settings"]["steps"], 15);
+  EXPECT_EQ(json["settings"]["runs"], 3);
+  EXPECT_EQ(json["rows"][0]["strategy"], "always");
+  EXPECT_DOUBLE_EQ(json["rows"][0]["decisions_to_learn"]["mean"].get<double>(), 15.0);
+  EXPECT_DOUBLE_EQ(json["rows"][1]["decisions_to_learn"]["mean"].get<double>(), 0.0);
+  EXPECT_TRUE(json["labels"].contains("decision_accuracy"));
+  EXPECT_EQ(Lines(Read(out / "runs.csv")), 1 + 5 * 3);
+  EXPECT_EQ(Lines(Read(out / "timeline.csv")), 1 + 5 * 15);  // run 0 of every row
+  if (HaveGnuplot()) {
+    EXPECT_GT(std::filesystem::file_size(out / "timeline.png"), 1000u);
+  } else {
+    EXPECT_THAT(r.output, HasSubstr("timeline.png not drawn"));
+  }
+}
+
+TEST(LearnVol, SameSeedSameOutputWhateverTheThreads) {
+  const std::filesystem::path a = TempDir("threads1"), b = TempDir("threads2");
+  const std::string args = "learn vol --runs 3 --steps 12 --model nn --strategy realistic --seed 4 ";
+  const Result one = Sera(args + "--threads 1 --out " + a.string());
+  const Result two = Sera(args + "--threads 2 --out " + b.string());
+  ASSERT_EQ(one.code, 0) << one.output;
+  ASSERT_EQ(two.code, 0) << two.output;
+  EXPECT_EQ(Read(a / "runs.csv"), Read(b / "runs.csv"));
+  EXPECT_EQ(Read(a / "timeline.csv"), Read(b / "timeline.csv"));
+  EXPECT_THAT(one.output, HasSubstr("realistic, NN (K=4)"));
+}
+
+TEST(LearnVol, OptionsTakeEffect) {
+  const std::filesystem::path out = TempDir("options");
+  const Result r = Sera("learn vol --runs 2 --steps 10 --strategy always --epsilon 0.3 --pe 0 "
+                        "--converge-window 3 --relearn fresh --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const nlohmann::json json = nlohmann::json::parse(Read(out / "results.json"));
+  EXPECT_DOUBLE_EQ(json["settings"]["epsilon"].get<double>(), 0.3);
+  EXPECT_EQ(json["settings"]["converge_window"], 3);
+  EXPECT_EQ(json["settings"]["relearn"], "fresh");
+  // p_e 0: nothing ever changes, so learning is never needed.
+  EXPECT_DOUBLE_EQ(json["rows"][0]["needed_steps"]["mean"].get<double>(), 0.0);
+  EXPECT_DOUBLE_EQ(json["rows"][0]["decision_accuracy_pct"]["mean"].get<double>(), 0.0);
+  EXPECT_THAT(r.output, HasSubstr("each from an empty Q-table"));
+  EXPECT_THAT(r.output, HasSubstr("no VOL strategy selected"));
+}
+
+TEST(LearnVol, BadInputIsRejectedByName) {
+  Result r = Sera("learn vol --pe 1.5");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.output, HasSubstr("--pe"));
+  r = Sera("learn vol --model svm");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.output, HasSubstr("--model"));
+  r = Sera("learn vol --strategy sometimes");
+  EXPECT_EQ(r.code, 2);
+  r = Sera("learn vol --converge-window 20 --max-learning-episodes 10");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.output, HasSubstr("--converge-window"));
+  r = Sera("learn vol --nn-replay 0");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.output, HasSubstr("--nn-replay"));
+  r = Sera("learn vol-estimate --episodes 0");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.output, HasSubstr("--episodes"));
+}
+
+TEST(LearnVolSweep, WritesFigures35And36) {
+  const std::filesystem::path out = TempDir("sweep");
+  const Result r = Sera("learn vol-sweep --runs 2 --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("Figure 3.5"));
+  EXPECT_THAT(r.output, HasSubstr("Figure 3.6"));
+  // The p_e sweep at ε 0.1: optimistic learns from 0.1 on, pessimistic never.
+  EXPECT_THAT(r.output,
+              HasSubstr("optimistic decision      0.00   1.00   1.00   1.00   1.00   1.00   1.00"));
+  EXPECT_THAT(r.output,
+              HasSubstr("pessimistic decision     0.00   0.00   0.00   0.00   0.00   0.00   0.00"));
+  const std::string csv = Read(out / "sweep.csv");
+  EXPECT_EQ(Lines(csv), 1 + 2 * 3 * 11);  // header, 2 sweeps x 3 forms x 11 values
+  EXPECT_THAT(csv, HasSubstr("pe,0.3,0.1,realistic,2,"));
+  if (HaveGnuplot()) {
+    EXPECT_TRUE(std::filesystem::exists(out / "sweep_pe.png"));
+    EXPECT_TRUE(std::filesystem::exists(out / "sweep_epsilon.png"));
+  }
+}
+
+TEST(LearnVolEstimate, WritesFigure33) {
+  const std::filesystem::path out = TempDir("estimate");
+  const Result r =
+      Sera("learn vol-estimate --episodes 12 --runs 3 --replays 1 4 --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  for (const char* name : {"MLE", "NN K=1", "NN K=4", "Bayes"}) EXPECT_THAT(r.output, HasSubstr(name));
+  const std::string csv = Read(out / "estimate.csv");
+  EXPECT_EQ(Lines(csv), 1 + 4 * 12);
+  // After one observation MLE is 0 or 1 and Bayes (1 + c) / 3.
+  std::istringstream rows(csv);
+  std::string line;
+  std::getline(rows, line);
+  bool saw_mle = false;
+  while (std::getline(rows, line)) {
+    if (line.rfind("MLE,1,", 0) == 0) {
+      saw_mle = true;
+      const std::string run0 = line.substr(line.rfind(',') + 1);
+      EXPECT_TRUE(run0 == "0" || run0 == "1") << line;
+    }
+    if (line.rfind("Bayes,1,", 0) == 0) {
+      const double run0 = std::stod(line.substr(line.rfind(',') + 1));
+      EXPECT_TRUE(std::abs(run0 - 1.0 / 3) < 1e-12 || std::abs(run0 - 2.0 / 3) < 1e-12) << line;
+    }
+  }
+  EXPECT_TRUE(saw_mle);
+  if (HaveGnuplot()) {
+    EXPECT_TRUE(std::filesystem::exists(out / "estimate.png"));
+  }
+}
+
+}  // namespace
