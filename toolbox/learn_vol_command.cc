@@ -115,6 +115,37 @@ void AddVolCommonOptions(CLI::App* cmd, VolCommonArgs& a, const std::string& eps
       ->check(CLI::IsMember({"warm", "fresh"}));
 }
 
+// Throws std::invalid_argument unless `s` is valid, naming the option
+// rather than the settings field (NaN passes CLI11's range checks).
+void CheckVolSettings(const learning::VolSettings& s) {
+  std::string why;
+  if (s.IsValid(&why)) return;
+  static const std::pair<const char*, const char*> kOptions[] = {
+      {"change_probability", "--pe"},
+      {"epsilon", "--epsilon"},
+      {"safety", "--safety"},
+      {"steps", "--steps"},
+      {"converge_window", "--converge-window"},
+      {"max_learning_episodes", "--max-learning-episodes"},
+      {"nn.replay", "--nn-replay"},
+      {"nn.hidden", "--nn-hidden"},
+      {"nn.simulated_samples", "--nn-samples"},
+      {"nn.memory", "--nn-memory"},
+      {"nn.prior_weight", "--nn-prior"}};
+  for (const auto& [field, option] : kOptions) {
+    const std::string prefix = std::string(field) + ":";
+    if (why.rfind(prefix, 0) == 0) {
+      why = std::string(option) + why.substr(std::string(field).size());
+      break;
+    }
+  }
+  if (why.rfind("--converge-window", 0) == 0) {
+    why = "--converge-window: expected 1..--max-learning-episodes (" +
+          std::to_string(s.max_learning_episodes) + "), got " + std::to_string(s.converge_window);
+  }
+  throw std::invalid_argument(why);
+}
+
 learning::VolSettings SettingsFrom(const VolCommonArgs& a) {
   learning::VolSettings s;
   s.learning.epsilon = a.epsilon;
@@ -127,15 +158,7 @@ learning::VolSettings SettingsFrom(const VolCommonArgs& a) {
   s.nn.simulated_samples = a.nn_samples;
   s.nn.memory = a.nn_memory;
   s.nn.prior_weight = a.nn_prior;
-  std::string why;
-  if (!s.IsValid(&why)) {
-    if (why.rfind("converge_window", 0) == 0) {
-      throw std::invalid_argument("--converge-window: expected 1..--max-learning-episodes (" +
-                                  std::to_string(a.max_learning_episodes) + "), got " +
-                                  std::to_string(a.converge_window));
-    }
-    throw std::invalid_argument(why);
-  }
+  CheckVolSettings(s);
   return s;
 }
 
@@ -234,8 +257,7 @@ void RunVolCommand(const VolArgs& a) {
   learning::VolSettings settings = SettingsFrom(a.common);
   settings.steps = a.steps;
   settings.change_probability = a.pe;
-  std::string why;
-  if (!settings.IsValid(&why)) throw std::invalid_argument(why);
+  CheckVolSettings(settings);
 
   std::vector<VolStrategy> strategies;
   if (a.strategy == "all") {
@@ -496,6 +518,9 @@ std::string SweepScript(const std::vector<SweepPoint>& points, bool against_pe,
 
 void RunVolSweep(const SweepArgs& a) {
   learning::VolSettings settings = SettingsFrom(a.common);
+  if (!(a.pe >= 0.0 && a.pe <= 1.0)) {
+    throw std::invalid_argument("--pe: expected [0, 1], got " + std::to_string(a.pe));
+  }
   const models::DynamicBlockStacking env;
   // The policy is learned with the default ε 0.1; --epsilon and the grid set
   // only the ε of the cost indicator, the exploration the robot would learn with.
@@ -571,8 +596,7 @@ void RunVolSweep(const SweepArgs& a) {
 void RunVolEstimate(const EstimateArgs& a) {
   learning::VolSettings settings = SettingsFrom(a.common);
   settings.change_probability = a.pe;
-  std::string why;
-  if (!settings.IsValid(&why)) throw std::invalid_argument(why);
+  CheckVolSettings(settings);
   std::vector<learning::EstimatorSpec> specs = {{"MLE", ChangeModelKind::kMle, 4}};
   for (int k : a.replays) {
     specs.push_back({"NN K=" + std::to_string(k), ChangeModelKind::kNeural, k});

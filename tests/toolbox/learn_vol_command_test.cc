@@ -128,6 +128,13 @@ TEST(LearnVol, BadInputIsRejectedByName) {
   r = Sera("learn vol --nn-replay 0");
   EXPECT_EQ(r.code, 2);
   EXPECT_THAT(r.output, HasSubstr("--nn-replay"));
+  // NaN passes a range check; the settings catch it, under the option's name.
+  r = Sera("learn vol --runs 1 --steps 2 --safety nan --out " + TempDir("nan").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.output, HasSubstr("--safety"));
+  r = Sera("learn vol-sweep --pe nan --out " + TempDir("nan").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.output, HasSubstr("--pe"));
   r = Sera("learn vol-estimate --episodes 0");
   EXPECT_EQ(r.code, 2);
   EXPECT_THAT(r.output, HasSubstr("--episodes"));
