@@ -14,6 +14,7 @@
 #include "solvers/nsga2.h"
 #include "toolbox/atomic_file.h"
 #include "toolbox/commands.h"
+#include "toolbox/run_folder.h"
 #include "toolbox/compare_methods.h"
 #include "toolbox/csv_table.h"
 #include "toolbox/gnuplot.h"
@@ -35,15 +36,6 @@ struct CompareArgs {
   bool quiet = false;
   std::string out;
 };
-
-std::string Timestamp() {
-  const std::time_t now = std::time(nullptr);
-  std::tm local{};
-  localtime_r(&now, &local);
-  char buffer[32];
-  std::strftime(buffer, sizeof buffer, "%Y%m%d-%H%M%S", &local);
-  return buffer;
-}
 
 std::vector<std::string> Split(const std::string& text) {
   std::vector<std::string> parts;
@@ -178,8 +170,7 @@ void RunCompare(const CompareArgs& a) {
     outcomes.push_back(RunMethod(m, context));
   }
 
-  const std::filesystem::path dir = a.out.empty() ? std::filesystem::path("runs") / ("compare-" + Timestamp())
-                                                  : std::filesystem::path(a.out);
+  const std::filesystem::path dir = OutputFolder(a.out, "compare");
   std::filesystem::create_directories(dir);
   const int links = config.plant.num_links();
   std::vector<std::string> header = {"method", "status"};

@@ -17,6 +17,7 @@
 #include "solvers/nsga2.h"
 #include "toolbox/checkpoint.h"
 #include "toolbox/commands.h"
+#include "toolbox/run_folder.h"
 #include "toolbox/csv_table.h"
 #include "toolbox/interrupt.h"
 #include "toolbox/progress.h"
@@ -37,15 +38,6 @@ struct OptimizeArgs {
 };
 
 constexpr int kTrueFrontSamples = 1000;
-
-std::string Timestamp() {
-  const std::time_t now = std::time(nullptr);
-  std::tm local{};
-  localtime_r(&now, &local);
-  char buffer[32];
-  std::strftime(buffer, sizeof(buffer), "%Y%m%d-%H%M%S", &local);
-  return buffer;
-}
 
 void CheckRange(const char* option, long long value, long long low, long long high) {
   if (value < low || value > high) {
@@ -115,9 +107,7 @@ void RunOptimize(const OptimizeArgs& args) {
     progress = std::make_unique<Nsga2ProgressObserver>(std::cerr, args.generations);
     options.observers.push_back(progress.get());
   }
-  const std::filesystem::path out_dir =
-      args.out.empty() ? std::filesystem::path("runs") / ("optimize-" + args.problem + "-" + Timestamp())
-                       : std::filesystem::path(args.out);
+  const std::filesystem::path out_dir = OutputFolder(args.out, "optimize-" + args.problem);
 
   InterruptFlag interrupt;
   options.stop_requested = interrupt.flag();

@@ -13,6 +13,7 @@
 #include "solvers/nsga2.h"
 #include "toolbox/checkpoint.h"
 #include "toolbox/commands.h"
+#include "toolbox/run_folder.h"
 #include "toolbox/csv_table.h"
 #include "toolbox/interrupt.h"
 #include "toolbox/gnuplot.h"
@@ -38,15 +39,6 @@ struct TuneArgs {
   bool strict = false;
   std::string out;
 };
-
-std::string Timestamp() {
-  const std::time_t now = std::time(nullptr);
-  std::tm local{};
-  localtime_r(&now, &local);
-  char buffer[32];
-  std::strftime(buffer, sizeof buffer, "%Y%m%d-%H%M%S", &local);
-  return buffer;
-}
 
 // A gain set evaluated the way the tuner scores it.
 struct Scored {
@@ -147,8 +139,7 @@ void RunTune(const TuneArgs& a) {
     });
     options.observers.push_back(progress.get());
   }
-  const std::filesystem::path out_dir = a.out.empty() ? std::filesystem::path("runs") / ("tune-" + Timestamp())
-                                                      : std::filesystem::path(a.out);
+  const std::filesystem::path out_dir = OutputFolder(a.out, "tune");
   InterruptFlag interrupt;
   options.stop_requested = interrupt.flag();
   const solvers::Summary summary = solvers::Nsga2(options).Solve(problem);
