@@ -5,23 +5,14 @@
 #include <fstream>
 
 #include <gtest/gtest.h>
+
+#include "cli_run.h"
 #include <nlohmann/json.hpp>
 
 namespace {
 
-struct CliRun {
-  int exit_code;
-  std::string output;
-};
-
-CliRun Sera(const std::string& args) {
-  const std::string command = std::string(SERA_BINARY) + " " + args + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  std::string output;
-  std::array<char, 4096> buffer{};
-  while (size_t n = fread(buffer.data(), 1, buffer.size(), pipe)) output.append(buffer.data(), n);
-  return {WEXITSTATUS(pclose(pipe)), output};
-}
+using sera::testing::CliRun;
+using sera::testing::Sera;
 
 std::string ShortConfig() {
   const std::string path = ::testing::TempDir() + "/compare_short.yaml";

@@ -7,24 +7,14 @@
 #include <sstream>
 
 #include <gtest/gtest.h>
+
+#include "cli_run.h"
 #include <nlohmann/json.hpp>
 
 namespace {
 
-struct CliRun {
-  int exit_code;
-  std::string output;
-};
-
-CliRun Sera(const std::string& args) {
-  const std::string command = std::string(SERA_BINARY) + " " + args + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  std::string output;
-  std::array<char, 4096> buffer{};
-  while (size_t n = fread(buffer.data(), 1, buffer.size(), pipe)) output.append(buffer.data(), n);
-  const int status = pclose(pipe);
-  return {WEXITSTATUS(status), output};
-}
+using sera::testing::CliRun;
+using sera::testing::Sera;
 
 TEST(SeraCli, VersionAndHelp) {
   EXPECT_EQ(Sera("--version").exit_code, 0);
