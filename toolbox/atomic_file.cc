@@ -17,6 +17,13 @@ namespace {
   throw std::runtime_error(what + " '" + path.string() + "': " + std::strerror(error));
 }
 
+// Removes the temporary file on every failure path after it was created.
+[[noreturn]] void FailAndRemove(const std::string& what, const std::filesystem::path& path, int error,
+                                const std::filesystem::path& temporary) {
+  ::unlink(temporary.c_str());
+  Fail(what, path, error);
+}
+
 }  // namespace
 
 void ReplaceFileAtomically(const std::filesystem::path& path, std::string_view bytes) {
@@ -31,17 +38,17 @@ void ReplaceFileAtomically(const std::filesystem::path& path, std::string_view b
       if (errno == EINTR) continue;
       const int error = errno;
       ::close(fd);
-      Fail("cannot write", temporary, error);
+      FailAndRemove("cannot write", temporary, error, temporary);
     }
     written += static_cast<std::size_t>(count);
   }
   if (::fsync(fd) != 0) {
     const int error = errno;
     ::close(fd);
-    Fail("cannot fsync", temporary, error);
+    FailAndRemove("cannot fsync", temporary, error, temporary);
   }
-  if (::close(fd) != 0) Fail("cannot close", temporary, errno);
-  if (std::rename(temporary.c_str(), path.c_str()) != 0) Fail("cannot rename onto", path, errno);
+  if (::close(fd) != 0) FailAndRemove("cannot close", temporary, errno, temporary);
+  if (std::rename(temporary.c_str(), path.c_str()) != 0) FailAndRemove("cannot rename onto", path, errno, temporary);
   std::filesystem::path folder = path.parent_path();
   if (folder.empty()) folder = ".";
   const int dir = ::open(folder.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);

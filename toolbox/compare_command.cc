@@ -1,5 +1,6 @@
 // `sera compare`: the manual sets, NSGA-II's knee, gradient tuners and MPC on
 // one scenario, in the layout of the seed's Table 5.6 and Figures 5.5–5.7.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <ctime>
@@ -98,26 +99,26 @@ bool WritePlots(const std::filesystem::path& dir, const std::vector<MethodOutcom
   ReplaceFileAtomically(dir / "compare_plot.dat", data.str());
   const std::string file = (dir / "compare_plot.dat").string();
   std::ostringstream s;
-  s << "set terminal pngcairo size 1200," << 300 * links << "\nset output '" << (dir / "links.png").string()
-    << "'\nset multiplot layout " << links << ",1\nset grid\nset key outside right\nset yrange [-180:180]\n";
+  s << "set terminal pngcairo size 1200," << 300 * links << "\nset output " << GnuplotString((dir / "links.png").string())
+    << "\nset multiplot layout " << links << ",1\nset grid\nset key outside right\nset yrange [-180:180]\n";
   for (int i = 0; i < links; ++i) {
     s << "set title 'link " << i + 1 << "'\nset xlabel 't (s)'\nset ylabel 'eta_" << i + 1 << " (deg)'\nplot ";
     for (size_t b = 0; b < outcomes.size(); ++b)
-      s << (b ? ", " : "") << "'" << file << "' index " << b << " using 1:" << 2 + i << " with lines lw 2 title '"
-        << outcomes[b].name << "'";
+      s << (b ? ", " : "") << GnuplotString(file) << " index " << b << " using 1:" << 2 + i << " with lines lw 2 title "
+        << GnuplotString(outcomes[b].name);
     s << "\n";
   }
   s << "unset multiplot\n";
   if (!RunGnuplot(s.str(), dir / "links.png", why)) return false;
 
   std::ostringstream t;
-  t << "set terminal pngcairo size 900,800\nset output '" << (dir / "trajectory.png").string()
-    << "'\nset size ratio -1\nset grid\nset xrange [-2.5:2.5]\nset yrange [-2.5:2.5]\n"
+  t << "set terminal pngcairo size 900,800\nset output " << GnuplotString((dir / "trajectory.png").string())
+    << "\nset size ratio -1\nset grid\nset xrange [-2.5:2.5]\nset yrange [-2.5:2.5]\n"
     << "set title 'quadrotor path against the reference circle'\nset xlabel 'x (m)'\nset ylabel 'y (m)'\nplot ";
   for (size_t b = 0; b < outcomes.size(); ++b)
-    t << (b ? ", " : "") << "'" << file << "' index " << b << " using " << 2 + links << ":" << 3 + links
-      << " with lines lw 2 title '" << outcomes[b].name << "'";
-  t << ", '" << file << "' index 0 using " << 4 + links << ":" << 5 + links << " with lines dt 2 lc rgb 'black' title 'reference'\n";
+    t << (b ? ", " : "") << GnuplotString(file) << " index " << b << " using " << 2 + links << ":" << 3 + links
+      << " with lines lw 2 title " << GnuplotString(outcomes[b].name);
+  t << ", " << GnuplotString(file) << " index 0 using " << 4 + links << ":" << 5 + links << " with lines dt 2 lc rgb 'black' title 'reference'\n";
   if (!RunGnuplot(t.str(), dir / "trajectory.png", why)) return false;
 
   // bars.png: each metric in its own panel, one bar per method.
@@ -127,7 +128,7 @@ bool WritePlots(const std::filesystem::path& dir, const std::vector<MethodOutcom
   bars << " pos att\n";
   for (const MethodOutcome& o : outcomes) {
     const auto& m = o.result.metrics;
-    bars << o.name;
+    bars << GnuplotDataLabel(o.name);
     for (int i = 0; i < links; ++i)
       bars << " " << m.overshoot_deg[i] << " " << (m.settling_time_s[i] ? *m.settling_time_s[i] : NAN);
     bars << " " << m.max_position_deviation_m.value_or(NAN) << " " << m.max_attitude_deviation_deg.value_or(NAN) << "\n";
@@ -143,11 +144,11 @@ bool WritePlots(const std::filesystem::path& dir, const std::vector<MethodOutcom
   panels.push_back({3 + 2 * links, "max attitude deviation (deg)"});
   const int cols = 2, rows = (static_cast<int>(panels.size()) + 1) / 2;
   std::ostringstream b;
-  b << "set terminal pngcairo size 1200," << 260 * rows << "\nset output '" << (dir / "bars.png").string()
-    << "'\nset multiplot layout " << rows << "," << cols << "\nset style data histogram\nset style fill solid 0.8\n"
+  b << "set terminal pngcairo size 1200," << 260 * rows << "\nset output " << GnuplotString((dir / "bars.png").string())
+    << "\nset multiplot layout " << rows << "," << cols << "\nset style data histogram\nset style fill solid 0.8\n"
     << "set boxwidth 0.7\nset grid y\nset key off\nset yrange [0:*]\nset xtics rotate by -30\n";
   for (const auto& [column, title] : panels)
-    b << "set title '" << title << "'\nplot '" << bars_file << "' using " << column << ":xtic(1) lc rgb '#3060a0'\n";
+    b << "set title " << GnuplotString(title) << "\nplot " << GnuplotString(bars_file) << " using " << column << ":xtic(1) lc rgb '#3060a0'\n";
   b << "unset multiplot\n";
   return RunGnuplot(b.str(), dir / "bars.png", why);
 }
@@ -162,6 +163,10 @@ void RunCompare(const CompareArgs& a) {
   const std::vector<std::string> methods = Split(a.methods);
   if (methods.empty()) throw std::invalid_argument("--methods: expected a comma-separated list");
   for (const auto& m : methods) ValidateMethodName(m);
+  if (!a.front_dir.empty() && std::find(methods.begin(), methods.end(), "nsga2") == methods.end())
+    throw std::invalid_argument("--front: only the nsga2 method uses it; add nsga2 to --methods or drop --front");
+  const RunFolder folder = ClaimRunFolder(a.out, "compare");  // before any work: no result lost
+  const std::filesystem::path& dir = folder.path();
 
   CompareContext context{config, a.front_dir, a.budget, a.threads, !a.quiet};
   std::vector<MethodOutcome> outcomes;
@@ -170,8 +175,6 @@ void RunCompare(const CompareArgs& a) {
     outcomes.push_back(RunMethod(m, context));
   }
 
-  const std::filesystem::path dir = OutputFolder(a.out, "compare");
-  std::filesystem::create_directories(dir);
   const int links = config.plant.num_links();
   std::vector<std::string> header = {"method", "status"};
   for (int i = 1; i <= links; ++i) {

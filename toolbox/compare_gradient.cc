@@ -163,15 +163,15 @@ nlohmann::json CompareFronts(const CompareContext& c, const std::filesystem::pat
     data << "\n\n";
   }
   ReplaceFileAtomically(dir / "fronts_plot.dat", data.str());
-  script << "set terminal pngcairo size 900,650\nset output '" << (dir / "fronts.png").string()
-         << "'\nset logscale xy\nset grid\nset xlabel 'G1'\nset ylabel 'G2'\nset title 'fronts at " << c.budget
+  script << "set terminal pngcairo size 900,650\nset output " << GnuplotString((dir / "fronts.png").string())
+         << "\nset logscale xy\nset grid\nset xlabel 'G1'\nset ylabel 'G2'\nset title 'fronts at " << c.budget
          << " simulations each (hypervolume against 10 x set 4)'\nplot ";
   const char* keys[] = {"nsga2", "nlopt_epsilon_sweep", "ipopt_epsilon_sweep"};
   for (size_t b = 0; b < fronts.size(); ++b) {
     char hv[64];
     std::snprintf(hv, sizeof hv, "%.4g", out[keys[b]]["hypervolume"].get<double>());
-    script << (b ? ", " : "") << "'" << (dir / "fronts_plot.dat").string() << "' index " << b
-           << " using 1:2 with linespoints pt 7 lw 2 title '" << fronts[b].first << " (HV " << hv << ")'";
+    script << (b ? ", " : "") << GnuplotString((dir / "fronts_plot.dat").string()) << " index " << b
+           << " using 1:2 with linespoints pt 7 lw 2 title " << GnuplotString(fronts[b].first + " (HV " + hv + ")");
   }
   script << "\n";
   std::string why;

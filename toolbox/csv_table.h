@@ -2,7 +2,9 @@
 // Writing result tables (fronts, Pareto sets) as CSV with round-trip numbers.
 
 #include <filesystem>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "solvers/solver.h"
@@ -41,6 +43,23 @@ class CsvTable {
   std::vector<std::string> header_;
   std::vector<std::vector<std::string>> rows_;
 };
+
+/// A CSV text read back the way CsvTable writes it (RFC 4180): an optional
+/// UTF-8 byte-order mark, LF or CRLF line ends, cells in double quotes
+/// (with "" for a quote, commas and line breaks inside), every row exactly
+/// as wide as the header, no duplicate header names, no NUL byte; blank
+/// lines are skipped. Errors are std::invalid_argument "<source>:<line>: ...".
+struct CsvData {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+  std::vector<int> row_lines;  ///< the line each row starts on (1-based)
+};
+CsvData ParseCsv(std::string_view text, const std::string& source);
+
+/// A CSV cell as a finite double, parsed strictly: an optional sign, decimal
+/// digits, point and exponent, nothing else (no hex, no "inf", no trailing
+/// text); spaces around it are allowed. std::nullopt otherwise.
+std::optional<double> ParseCsvNumber(std::string_view cell);
 
 /// The objectives of solutions as a table with columns names (f1..fm when
 /// names is empty), one row per solution, in the given order.

@@ -1,77 +1,91 @@
 #include "toolbox/gains_csv.h"
 
-#include <cmath>
-#include <cstdlib>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <stdexcept>
 #include <vector>
+
+#include "toolbox/atomic_file.h"
+#include "toolbox/csv_table.h"
 
 namespace sera::toolbox {
 namespace {
 
-std::vector<std::string> SplitCsvLine(const std::string& line) {
-  std::vector<std::string> cells;
-  std::string cell;
-  std::stringstream stream(line);
-  while (std::getline(stream, cell, ',')) {
-    while (!cell.empty() && (cell.back() == '\r' || cell.back() == ' ')) cell.pop_back();
-    while (!cell.empty() && cell.front() == ' ') cell.erase(cell.begin());
-    cells.push_back(cell);
+constexpr int kMaxLinks = 32;
+
+// The number of links whose joint gains the header holds (0 when none).
+int LinksInHeader(const std::vector<std::string>& header) {
+  int links = 0;
+  for (int n = 1; n <= kMaxLinks; ++n) {
+    const std::string suffix = "eta" + std::to_string(n);
+    for (const std::string& h : header) {
+      if (h == "kp_" + suffix || h == "ki_" + suffix || h == "kd_" + suffix) links = n;
+    }
   }
-  if (!line.empty() && line.back() == ',') cells.push_back("");
-  return cells;
+  return links;
 }
 
 }  // namespace
 
 tuning::PidGains ReadGainsCsv(const std::string& path, int row, int num_links) {
-  std::ifstream in(path);
-  if (!in) throw std::invalid_argument("--gains: cannot read '" + path + "'");
-  std::string line;
-  if (!std::getline(in, line)) throw std::invalid_argument(path + ": empty file, expected a header line");
-  const auto header = SplitCsvLine(line);
+  if (row < 0) throw std::invalid_argument("--row: expected >= 0, got " + std::to_string(row));
+  std::string text;
+  try {
+    text = ReadWholeFile(path);
+  } catch (const std::runtime_error& e) {
+    throw std::invalid_argument(std::string("--gains: ") + e.what());
+  }
+  const CsvData csv = ParseCsv(text, path);
+  const int links = LinksInHeader(csv.header);
+  if (links != num_links) {
+    throw std::invalid_argument(path + ": holds joint gains for " + std::to_string(links) + " link(s), the arm has " +
+                                std::to_string(num_links));
+  }
   const auto names = tuning::PidGains::GainNames(num_links);
-  std::vector<int> columns;
+  std::vector<std::size_t> columns;
   for (const auto& name : names) {
-    int found = -1;
-    for (size_t c = 0; c < header.size(); ++c)
-      if (header[c] == name) found = static_cast<int>(c);
-    if (found < 0) throw std::invalid_argument(path + ": header lacks the column '" + name + "'");
+    std::size_t found = csv.header.size();
+    for (std::size_t c = 0; c < csv.header.size(); ++c) {
+      if (csv.header[c] == name) found = c;
+    }
+    if (found == csv.header.size()) throw std::invalid_argument(path + ": header lacks the column '" + name + "'");
     columns.push_back(found);
   }
-  if (row < 0) throw std::invalid_argument("--row: expected >= 0, got " + std::to_string(row));
-  int data_row = -1, line_number = 1;
-  while (std::getline(in, line)) {
-    ++line_number;
-    if (line.empty() || line == "\r") continue;
-    if (++data_row < row) continue;
-    const auto cells = SplitCsvLine(line);
-    Eigen::VectorXd v(names.size());
-    for (size_t i = 0; i < names.size(); ++i) {
-      const int c = columns[i];
-      char* end = nullptr;
-      const std::string cell = c < static_cast<int>(cells.size()) ? cells[c] : "";
-      const double value = std::strtod(cell.c_str(), &end);
-      if (cell.empty() || *end != '\0' || !std::isfinite(value))
-        throw std::invalid_argument(path + ":" + std::to_string(line_number) + ": column '" + names[i] +
-                                    "' is not a number ('" + cell + "')");
-      v[i] = value;
-    }
-    auto gains = tuning::PidGains::FromVector(v);
-    gains.Validate();
-    return gains;
+  if (row >= static_cast<int>(csv.rows.size())) {
+    throw std::invalid_argument("--row: " + path + " has " + std::to_string(csv.rows.size()) + " gain rows, row " +
+                                std::to_string(row) + " does not exist");
   }
-  throw std::invalid_argument("--row: " + path + " has " + std::to_string(data_row + 1) +
-                              " gain rows, row " + std::to_string(row) + " does not exist");
+  const auto& cells = csv.rows[static_cast<std::size_t>(row)];
+  const int line = csv.row_lines[static_cast<std::size_t>(row)];
+  Eigen::VectorXd v(static_cast<Eigen::Index>(names.size()));
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    const std::string& cell = cells[columns[i]];
+    const std::optional<double> value = ParseCsvNumber(cell);
+    if (!value) {
+      throw std::invalid_argument(path + ":" + std::to_string(line) + ": column '" + names[i] +
+                                  "' is not a finite decimal number ('" + cell + "')");
+    }
+    v[static_cast<Eigen::Index>(i)] = *value;
+  }
+  auto gains = tuning::PidGains::FromVector(v);
+  gains.Validate();
+  return gains;
 }
 
-tuning::PidGains ResolveGains(const std::string& name_or_path, int row, int num_links) {
-  for (const auto& name : tuning::PidGains::BuiltInNames())
-    if (name == name_or_path) return tuning::PidGains::Named(name, num_links);
-  if (std::filesystem::exists(name_or_path)) return ReadGainsCsv(name_or_path, row, num_links);
-  return tuning::PidGains::Named(name_or_path, num_links);  // throws with the allowed names
+tuning::PidGains ResolveGains(const std::string& name_or_path, std::optional<int> row, int num_links) {
+  for (const auto& name : tuning::PidGains::BuiltInNames()) {
+    if (name == name_or_path) {
+      if (row) throw std::invalid_argument("--row: only with a gains CSV file, not with the named set '" + name + "'");
+      return tuning::PidGains::Named(name, num_links);
+    }
+  }
+  if (std::filesystem::exists(name_or_path)) return ReadGainsCsv(name_or_path, row.value_or(0), num_links);
+  if (name_or_path.find('/') != std::string::npos || name_or_path.find('.') != std::string::npos) {
+    throw std::invalid_argument("--gains: file '" + name_or_path + "' does not exist");
+  }
+  std::string names;
+  for (const auto& name : tuning::PidGains::BuiltInNames()) names += (names.empty() ? "" : "|") + name;
+  throw std::invalid_argument("--gains: '" + name_or_path + "' is neither a gain set (" + names +
+                              ") nor an existing CSV file");
 }
 
 }  // namespace sera::toolbox

@@ -2,19 +2,47 @@
 // Plots through gnuplot (Debian gnuplot-nox, pngcairo terminal). A missing
 // gnuplot is never an error for a run: callers say so and skip the picture.
 //
+// No user text (a path, a gain-set or environment name, a title) is ever
+// pasted into a script as code: it goes through GnuplotString, which turns
+// any bytes into a gnuplot string expression that evaluates to exactly those
+// bytes, and gnuplot runs without a shell.
+//
+//   script << "set output " << GnuplotString((out / "front.png").string()) << "\n"
+//          << "plot " << GnuplotString(data.string()) << " using 1:2 title " << GnuplotString(name) << "\n";
 //   std::string why;
-//   if (!RunGnuplot(script, out / "front.png", &why)) std::cout << "plot skipped: " << why << "\n";
+//   if (!RunGnuplot(script.str(), out / "front.png", &why)) std::cout << "plot skipped: " << why << "\n";
 
 #include <filesystem>
 #include <string>
+#include <string_view>
 
 namespace sera::toolbox {
+
+/// A gnuplot string expression whose value is exactly `text`, safe to place
+/// wherever gnuplot takes a string (set output, plot file names, title,
+/// set title/xlabel/label): printable runs go into single quotes (where
+/// gnuplot expands neither backquotes, `@` macros nor backslashes; a quote
+/// is doubled), control characters and newlines into "\ooo" octal escapes,
+/// joined by the `.` concatenation operator inside parentheses.
+///
+///   GnuplotString("bob's run")  ==  "'bob''s run'"
+///   GnuplotString("a\nb")       ==  "('a'.\"\\012\".'b')"
+std::string GnuplotString(std::string_view text);
+
+/// `text` made safe as one whitespace-free-quoted label field of a data file
+/// or inline data block read with `using ...:n` (e.g. "\"set 4\""): double
+/// quotes, backslashes and control characters become '_' (data, never code;
+/// the label would otherwise end a field or a line early).
+std::string GnuplotDataLabel(std::string_view text);
 
 /// Whether `gnuplot` can be run (looked up once on PATH).
 bool GnuplotAvailable();
 
-/// Runs gnuplot on `script` (written next to `png` as <png stem>.gp); returns
-/// false with the reason in *why when gnuplot is missing or fails.
+/// Runs gnuplot on `script` (written next to `png` as <png stem>.gp) without a
+/// shell; returns false with the reason in *why when gnuplot is missing or
+/// fails, the reason then holding gnuplot's exit status and the end of its
+/// error output. Warnings that gnuplot prints while it succeeds are returned
+/// in *why too (empty when it said nothing).
 bool RunGnuplot(const std::string& script, const std::filesystem::path& png, std::string* why);
 
 }  // namespace sera::toolbox

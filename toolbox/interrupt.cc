@@ -2,6 +2,7 @@
 
 #include <signal.h>
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace sera::toolbox {
@@ -12,6 +13,8 @@ static_assert(std::atomic<bool>::is_always_lock_free,
 
 std::atomic<bool> g_stop_requested{false};
 std::atomic<bool> g_installed{false};
+std::atomic<int> g_signal{0};
+std::atomic<int> g_last_interrupt{0};
 struct sigaction g_previous_int;
 struct sigaction g_previous_term;
 
@@ -25,6 +28,7 @@ extern "C" void HandleStopSignal(int signal_number) {
     raise(signal_number);
     return;
   }
+  g_signal.store(signal_number);
   g_stop_requested.store(true);
 }
 
@@ -35,6 +39,7 @@ InterruptFlag::InterruptFlag() {
     throw std::logic_error("InterruptFlag: only one instance may exist at a time");
   }
   g_stop_requested.store(false);
+  g_signal.store(0);
   struct sigaction action {};
   action.sa_handler = HandleStopSignal;
   sigemptyset(&action.sa_mask);
@@ -46,11 +51,19 @@ InterruptFlag::InterruptFlag() {
 InterruptFlag::~InterruptFlag() {
   sigaction(SIGINT, &g_previous_int, nullptr);
   sigaction(SIGTERM, &g_previous_term, nullptr);
+  if (g_signal.load() != 0) g_last_interrupt.store(g_signal.load());
   g_installed.store(false);
 }
 
 const std::atomic<bool>* InterruptFlag::flag() const { return &g_stop_requested; }
 
 bool InterruptFlag::requested() const { return g_stop_requested.load(); }
+
+int InterruptFlag::signal_number() const { return g_signal.load(); }
+
+int InterruptedExitStatus() {
+  const int last = std::max(g_last_interrupt.load(), g_installed.load() ? g_signal.load() : 0);
+  return last == 0 ? 0 : 128 + last;
+}
 
 }  // namespace sera::toolbox

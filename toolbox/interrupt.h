@@ -1,5 +1,10 @@
 #pragma once
 // SIGINT / SIGTERM as a stop request that solvers check between iterations.
+//
+// Exit status of an interrupted run: a command stopped by SIGINT or SIGTERM
+// writes its checkpoint and results like a finished one and then `sera`
+// exits with 128 + the signal number (130 for SIGINT, 143 for SIGTERM, the
+// shell's convention), so that scripts never mistake it for a finished run.
 
 #include <atomic>
 
@@ -26,6 +31,12 @@ class InterruptFlag {
 
   const std::atomic<bool>* flag() const;
   bool requested() const;
+  /// The signal that requested the stop (SIGINT or SIGTERM), 0 when none.
+  int signal_number() const;
 };
+
+/// 128 + the signal that stopped the last interrupted run of this process
+/// (see above), 0 when no run was interrupted; main() returns it.
+int InterruptedExitStatus();
 
 }  // namespace sera::toolbox

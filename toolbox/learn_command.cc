@@ -128,7 +128,7 @@ std::string SweepPlotScript(const std::vector<std::string>& envs,
   std::ostringstream g;
   const int rows = static_cast<int>(envs.size());
   g << "set terminal pngcairo size 1400," << 420 * rows << " font ',10'\n"
-    << "set output '" << png << "'\n"
+    << "set output " << GnuplotString(png) << "\n"
     << "set key outside right top\nset grid\n";
   for (std::size_t e = 0; e < envs.size(); ++e) {
     for (int steps : step_limits) {
@@ -152,7 +152,7 @@ std::string SweepPlotScript(const std::vector<std::string>& envs,
     for (const SweepPoint& p : points[e]) top = std::max(top, p.resets);
     g << "set yrange [0:" << FormatDouble(std::max(1.0, 1.1 * top)) << "]\n";
     // Figure 4.6: resets against N, one line per step limit.
-    g << "set title '" << envs[e] << ": resets vs recovery limit N (Figure 4.6)'\n"
+    g << "set title " << GnuplotString(envs[e] + ": resets vs recovery limit N (Figure 4.6)") << "\n"
       << "set xlabel 'recovery limit N'\nset ylabel 'resets (mean over runs)'\nplot ";
     for (std::size_t k = 0; k < step_limits.size(); ++k) {
       g << (k ? ", " : "") << "$e" << e << "s" << step_limits[k]
@@ -160,7 +160,7 @@ std::string SweepPlotScript(const std::vector<std::string>& envs,
     }
     g << "\n";
     // Figure 4.7: resets against the step limit, one line per N.
-    g << "set title '" << envs[e] << ": resets vs max steps per episode (Figure 4.7)'\n"
+    g << "set title " << GnuplotString(envs[e] + ": resets vs max steps per episode (Figure 4.7)") << "\n"
       << "set xlabel 'max steps per episode'\nset ylabel 'resets (mean over runs)'\nplot ";
     for (std::size_t k = 0; k < recovery_limits.size(); ++k) {
       g << (k ? ", " : "") << "$e" << e << "n" << recovery_limits[k]

@@ -174,9 +174,9 @@ void RunResetTune(const TuneArgs& a) {
   std::cout << "wrote " << (out / "front.csv").string() << " and summary.json\n";
 
   std::ostringstream g;
-  g << "set terminal pngcairo size 900,600 font ',10'\nset output '" << (out / "front.png").string()
-    << "'\nset grid\nset key off\nset title '" << e.spec << " " << a.method
-    << ": NSGA-II front of (mean resets, mean total steps)'\n"
+  g << "set terminal pngcairo size 900,600 font ',10'\nset output " << GnuplotString((out / "front.png").string())
+    << "\nset grid\nset key off\nset title "
+    << GnuplotString(e.spec + " " + a.method + ": NSGA-II front of (mean resets, mean total steps)") << "\n"
     << "set xlabel 'mean resets'\nset ylabel 'mean total steps'\n"
     << "$front << EOD\n";
   for (const FrontPoint& p : front) {

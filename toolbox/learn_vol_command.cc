@@ -224,7 +224,7 @@ std::string TimelineScript(const std::vector<const VolRow*>& rows, int columns,
   const int panels = static_cast<int>(rows.size());
   const int grid_rows = (panels + columns - 1) / columns;
   g << "set terminal pngcairo size " << 560 * columns << "," << 360 * grid_rows
-    << " font ',9'\nset output '" << png << "'\nset grid\nset key top right font ',8'\n";
+    << " font ',9'\nset output " << GnuplotString(png) << "\nset grid\nset key top right font ',8'\n";
   for (int k = 0; k < panels; ++k) {
     const VolRow& row = *rows[static_cast<std::size_t>(k)];
     const VolForm form = *learning::FormOf(row.strategy);
@@ -241,7 +241,7 @@ std::string TimelineScript(const std::vector<const VolRow*>& rows, int columns,
   g << "set multiplot layout " << grid_rows << "," << columns << "\n";
   for (int k = 0; k < panels; ++k) {
     const VolRow& row = *rows[static_cast<std::size_t>(k)];
-    g << "set title '" << row.label << " (run 0; Figure 3.4)'\n"
+    g << "set title " << GnuplotString(row.label + " (run 0; Figure 3.4)") << "\n"
       << "set xlabel 'time step'\nset ylabel 'indicator'\nset yrange [-1.2:1.2]\n"
       << "plot $d" << k << " using 1:2 with lines lw 2 title 'I_G', "
       << "$d" << k << " using 1:3 with lines lw 2 title 'I_C', "
@@ -486,7 +486,7 @@ SweepPoint Evaluate(std::vector<learning::IndicatorInputs> inputs, double pe, do
 std::string SweepScript(const std::vector<SweepPoint>& points, bool against_pe,
                         const std::string& title, const std::string& png) {
   std::ostringstream g;
-  g << "set terminal pngcairo size 1500,420 font ',10'\nset output '" << png << "'\n"
+  g << "set terminal pngcairo size 1500,420 font ',10'\nset output " << GnuplotString(png) << "\n"
     << "set grid\nset key top left\n";
   for (VolForm f : learning::kAllVolForms) {
     g << "$" << learning::VolFormName(f) << " << EOD\n";
@@ -498,7 +498,7 @@ std::string SweepScript(const std::vector<SweepPoint>& points, bool against_pe,
     g << "EOD\n";
   }
   const std::string x = against_pe ? "environment change probability p_e" : "exploration rate epsilon";
-  g << "set multiplot layout 1,3 title '" << title << "'\nset xlabel '" << x << "'\nset xrange [0:1]\n";
+  g << "set multiplot layout 1,3 title " << GnuplotString(title) << "\nset xlabel " << GnuplotString(x) << "\nset xrange [0:1]\n";
   const char* what[] = {"learning gain I_G", "learning cost I_C", "decision (1 = learn)"};
   for (int col = 0; col < 3; ++col) {
     g << "set ylabel '" << what[col] << "'\n";
@@ -654,7 +654,7 @@ void RunVolEstimate(const EstimateArgs& a) {
   // absolute error over all runs.
   std::ostringstream g;
   const std::string png = (out / "estimate.png").string();
-  g << "set terminal pngcairo size 1400,480 font ',10'\nset output '" << png << "'\n"
+  g << "set terminal pngcairo size 1400,480 font ',10'\nset output " << GnuplotString(png) << "\n"
     << "set grid\nset key top right\n";
   for (std::size_t m = 0; m < specs.size(); ++m) {
     g << "$m" << m << " << EOD\n";
@@ -670,8 +670,8 @@ void RunVolEstimate(const EstimateArgs& a) {
       << "'\nset ylabel '" << (col == 0 ? "estimate" : "mean absolute error") << "'\n"
       << (col == 0 ? "set yrange [0:1]\n" : "set autoscale y\n") << "plot ";
     for (std::size_t m = 0; m < specs.size(); ++m) {
-      g << (m ? ", " : "") << "$m" << m << " using 1:" << col + 2 << " with lines lw 2 title '"
-        << specs[m].label << "'";
+      g << (m ? ", " : "") << "$m" << m << " using 1:" << col + 2 << " with lines lw 2 title "
+        << GnuplotString(specs[m].label);
     }
     if (col == 0) g << ", " << FormatDouble(a.pe) << " with lines dt 2 lc 'black' title 'p_e'";
     g << "\n";

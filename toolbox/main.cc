@@ -1,11 +1,51 @@
 // `sera`: the command-line front of the toolbox.
+//
+// Exit status: 0 done; 2 bad input (an option, a config, a gains file, a
+// damaged or mismatched checkpoint, an output folder that cannot be written
+// or is in use by another run); 1 a failure while running (e.g. a checkpoint
+// write failed: the results are written all the same); 128 + signal after
+// SIGINT (130) or SIGTERM (143): the run stopped early, its checkpoint and
+// results are written.
+#include <cstring>
 #include <exception>
 #include <iostream>
 #include <stdexcept>
+#include <string>
 
 #include <CLI/CLI.hpp>
 
 #include "toolbox/commands.h"
+#include "toolbox/interrupt.h"
+
+namespace {
+
+// CLI11 reports a misspelt subcommand as "A subcommand is required" or as an
+// unexpected argument; name it instead, with the choices.
+bool CheckSubcommandNames(CLI::App& app, int argc, char** argv) {
+  CLI::App* level = &app;
+  for (int k = 1; k < argc; ++k) {
+    const std::string word = argv[k];
+    if (word.empty() || word[0] == '-') return true;
+    const auto subcommands = level->get_subcommands([](CLI::App*) { return true; });
+    if (subcommands.empty()) return true;
+    CLI::App* next = nullptr;
+    std::string names;
+    for (CLI::App* s : subcommands) {
+      names += (names.empty() ? "" : ", ") + s->get_name();
+      if (s->check_name(word)) next = s;
+    }
+    if (next == nullptr) {
+      const std::string where = level == &app ? "sera" : "sera " + level->get_name();
+      std::cerr << where << ": error: unknown subcommand '" << word << "' (expected one of " << names
+                << "; see " << where << " --help)\n";
+      return false;
+    }
+    level = next;
+  }
+  return true;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"sera: robot autonomy as optimization problems (PID auto-tuning, "
@@ -20,6 +60,7 @@ int main(int argc, char** argv) {
   sera::toolbox::AddOptimizeCommand(app);
   sera::toolbox::AddLearnCommand(app);
 
+  if (!CheckSubcommandNames(app, argc, argv)) return 2;
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -33,5 +74,5 @@ int main(int argc, char** argv) {
     std::cerr << "sera: failed: " << e.what() << "\n";
     return 1;
   }
-  return 0;
+  return sera::toolbox::InterruptedExitStatus();
 }

@@ -34,6 +34,7 @@ struct OptimizeArgs {
   int threads = 1;  // benchmark evaluations take microseconds: one thread is fastest
   std::string checkpoint;
   bool resume = false;
+  bool overwrite = false;
   std::string out;
 };
 
@@ -68,12 +69,6 @@ void RunOptimize(const OptimizeArgs& args) {
   CheckRange("--population", args.population, 4, 1000000);
   CheckRange("--generations", args.generations, 0, 10000000);
   CheckRange("--threads", args.threads, 0, 4096);
-  if (args.resume && args.checkpoint.empty()) {
-    throw std::invalid_argument("--resume: needs --checkpoint FILE to resume from");
-  }
-  if (args.resume && !std::filesystem::exists(args.checkpoint)) {
-    throw std::invalid_argument("--resume: checkpoint file '" + args.checkpoint + "' does not exist");
-  }
 
   // Deb et al. 2002's settings for these problems: crossover 0.9, mutation
   // 1/n per variable, eta_c = eta_m = 20.
@@ -88,26 +83,22 @@ void RunOptimize(const OptimizeArgs& args) {
   options.num_threads = args.threads;
   options.hypervolume_reference = problem->ReferencePoint();
 
-  solvers::Nsga2State resume_state;
-  if (args.resume) {
-    try {
-      resume_state = ReadNsga2Checkpoint(args.checkpoint);
-    } catch (const std::runtime_error& e) {
-      throw std::invalid_argument(std::string("--checkpoint: ") + e.what());
-    }
-    options.resume_from = &resume_state;
-  }
-  std::unique_ptr<Nsga2CheckpointWriter> checkpoint;
-  if (!args.checkpoint.empty()) {
-    checkpoint = std::make_unique<Nsga2CheckpointWriter>(args.checkpoint);
-    options.observers.push_back(checkpoint.get());
-  }
+  // Every output path is claimed before the run: a result is never lost to
+  // a folder found unwritable afterwards, or to another run.
+  const CheckpointGuard checkpoint(args.checkpoint, args.resume, args.overwrite,
+                                   {{"command", "optimize"},
+                                    {"problem", problem->Name()},
+                                    {"variables", problem->NumVariables()},
+                                    {"nsga2", Nsga2FingerprintJson(options)}});
+  options.resume_from = checkpoint.resume_state();
+  if (checkpoint.writer() != nullptr) options.observers.push_back(checkpoint.writer());
+  const RunFolder folder = ClaimRunFolder(args.out, "optimize-" + args.problem);
+  const std::filesystem::path& out_dir = folder.path();
   std::unique_ptr<Nsga2ProgressObserver> progress;
   if (StderrIsTerminal()) {
     progress = std::make_unique<Nsga2ProgressObserver>(std::cerr, args.generations);
     options.observers.push_back(progress.get());
   }
-  const std::filesystem::path out_dir = OutputFolder(args.out, "optimize-" + args.problem);
 
   InterruptFlag interrupt;
   options.stop_requested = interrupt.flag();
@@ -120,7 +111,6 @@ void RunOptimize(const OptimizeArgs& args) {
   }
   if (!summary.IsSolutionUsable()) throw std::runtime_error(summary.BriefReport());
 
-  std::filesystem::create_directories(out_dir);
   const int m = problem->NumObjectives();
   ObjectivesTable(summary.solutions).Write(out_dir / "front.csv");
 
@@ -141,7 +131,7 @@ void RunOptimize(const OptimizeArgs& args) {
   json["settings"] = Nsga2OptionsJson(options);
   json["seed"] = args.seed;
   json["resumed_from_generation"] =
-      args.resume ? nlohmann::json(resume_state.generation) : nlohmann::json(nullptr);
+      args.resume ? nlohmann::json(checkpoint.resume_state()->generation) : nlohmann::json(nullptr);
   json["checkpoint"] = args.checkpoint.empty() ? nlohmann::json(nullptr) : nlohmann::json(args.checkpoint);
   json["termination"] = solvers::TerminationTypeName(summary.termination);
   json["message"] = summary.message;
@@ -174,12 +164,13 @@ void RunOptimize(const OptimizeArgs& args) {
                 }
                 return r;
               }().c_str(), 100.0 * hypervolume / true_hypervolume, true_hypervolume, igd);
-  if (summary.termination == solvers::TerminationType::kUserRequested) {
+  if (interrupt.requested()) {
     std::printf("interrupted after generation %d of %d%s\n", summary.iterations, args.generations,
                 args.checkpoint.empty() ? "" : "; continue with the same options and --resume");
   }
   std::printf("wrote %s and %s\n", (out_dir / "front.csv").c_str(), (out_dir / "summary.json").c_str());
   std::fflush(stdout);
+  checkpoint.ThrowIfWriteFailed(out_dir);
 }
 
 }  // namespace
@@ -201,8 +192,9 @@ void AddOptimizeCommand(CLI::App& app) {
       ->capture_default_str();
   command->add_option("--checkpoint", args->checkpoint,
                       "write the full solver state to FILE after every generation (atomically)");
-  command->add_flag("--resume", args->resume, "continue from --checkpoint FILE");
-  command->add_option("--out", args->out, "output folder (default runs/optimize-<problem>-<time>)");
+  command->add_flag("--resume", args->resume, "continue from --checkpoint FILE (same problem and settings)");
+  command->add_flag("--overwrite", args->overwrite, "replace an existing --checkpoint FILE instead of refusing");
+  command->add_option("--out", args->out, "output folder (default: a new runs/optimize-<problem>-<time>)");
   command->callback([args] { RunOptimize(*args); });
 }
 

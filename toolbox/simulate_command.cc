@@ -17,7 +17,7 @@ namespace {
 struct SimulateArgs {
   std::string config_path;
   std::string gains;
-  int row = 0;
+  std::optional<int> row;
   std::optional<double> link_length_m, link_mass_kg, payload_kg;
   std::string integrator;
   std::string out_dir;
@@ -29,6 +29,7 @@ void RunSimulate(const SimulateArgs& a) {
   if (a.strict) config.strict = true;
   ApplyArmOverrides(config, a.link_length_m, a.link_mass_kg, a.payload_kg);
   if (!a.integrator.empty()) config.simulation.integrator = tuning::ParseIntegratorKind(a.integrator);
+  if (a.row && a.gains.empty()) throw std::invalid_argument("--row: only with --gains FILE.csv");
   if (!a.gains.empty()) {
     config.gains = ResolveGains(a.gains, a.row, config.plant.num_links());
     config.gains_name = a.gains;

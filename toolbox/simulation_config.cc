@@ -244,12 +244,7 @@ void FitScenarioToArm(tuning::Scenario& s, int n) {
 SimulationConfig ParseSimulationConfig(const std::string& text, const std::string& source) {
   SimulationConfig c;
   c.source = source;
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw std::invalid_argument(source + ": not valid YAML: " + e.what());
-  }
+  const YAML::Node root = F::LoadDocument(text, source);  // one document, no duplicate keys
   if (root.IsNull()) return c;
   try {
     F::CheckKeys(root, "", {"plant", "controller", "scenario", "simulation", "tuning", "strict"});

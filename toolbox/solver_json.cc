@@ -33,6 +33,14 @@ nlohmann::json Nsga2OptionsJson(const solvers::Nsga2Options& options) {
   };
 }
 
+nlohmann::json Nsga2FingerprintJson(const solvers::Nsga2Options& options) {
+  nlohmann::json json = Nsga2OptionsJson(options);
+  // A resumed run may go on for more generations, on any number of threads.
+  json.erase("generations");
+  json.erase("num_threads");
+  return json;
+}
+
 nlohmann::json HistoryJson(const std::vector<solvers::IterationSummary>& history) {
   nlohmann::json array = nlohmann::json::array();
   for (const solvers::IterationSummary& h : history) {

@@ -20,6 +20,10 @@ nlohmann::json VectorJson(const Eigen::VectorXd& values);
 /// crossover_eta, mutation_eta, seed, num_threads, hypervolume_reference.
 nlohmann::json Nsga2OptionsJson(const solvers::Nsga2Options& options);
 
+/// The settings of an NSGA-II run that a resume must keep (all but
+/// generations and threads), for a checkpoint's fingerprint.
+nlohmann::json Nsga2FingerprintJson(const solvers::Nsga2Options& options);
+
 /// One object per iteration: generation, evaluations, failed_evaluations,
 /// wall_time_s, feasible, front_size, hypervolume, best_objective,
 /// min_constraint_violation (NaN as null).

@@ -21,6 +21,7 @@
 #include "toolbox/simulation_config.h"
 #include "toolbox/simulation_report.h"
 #include "toolbox/solver_json.h"
+#include "toolbox/tuning_fingerprint.h"
 #include "toolbox/tuning_plots.h"
 #include "tuning/pid_tuning_problem.h"
 
@@ -35,6 +36,7 @@ struct TuneArgs {
   std::optional<std::uint64_t> seed;
   std::string checkpoint;
   bool resume = false;
+  bool overwrite = false;
   bool quiet = false;
   bool strict = false;
   std::string out;
@@ -90,9 +92,6 @@ void RunTune(const TuneArgs& a) {
   if (t.generations < 0 || t.generations > 1000000)
     throw std::invalid_argument("--generations: expected 0..1000000, got " + std::to_string(t.generations));
   if (threads < 0 || threads > 4096) throw std::invalid_argument("--threads: expected 0..4096 (0: all cores)");
-  if (a.resume && a.checkpoint.empty()) throw std::invalid_argument("--resume: needs --checkpoint FILE");
-  if (a.resume && !std::filesystem::exists(a.checkpoint))
-    throw std::invalid_argument("--resume: checkpoint file '" + a.checkpoint + "' does not exist");
   if (config.controller != ControllerType::kCascadedPid)
     throw std::invalid_argument("controller.type: sera tune tunes the cascaded PID; 'none' has no gains");
   PrintInertiaWarning(ValidateSimulationConfig(config), std::cerr);
@@ -122,16 +121,16 @@ void RunTune(const TuneArgs& a) {
   options.num_threads = threads;
   options.hypervolume_reference = ReferencePoint(manual);
 
-  solvers::Nsga2State resume_state;
-  if (a.resume) {
-    resume_state = ReadNsga2Checkpoint(a.checkpoint);
-    options.resume_from = &resume_state;
-  }
-  std::unique_ptr<Nsga2CheckpointWriter> checkpoint;
-  if (!a.checkpoint.empty()) {
-    checkpoint = std::make_unique<Nsga2CheckpointWriter>(a.checkpoint);
-    options.observers.push_back(checkpoint.get());
-  }
+  // Output folder and checkpoint claimed before the run (no result lost).
+  std::vector<std::pair<std::string, Eigen::VectorXd>> manual_objectives;
+  for (const Scored& s : manual) manual_objectives.push_back({s.name, s.objectives});
+  const CheckpointGuard checkpoint(a.checkpoint, a.resume, a.overwrite,
+                                   TuningFingerprint(a.config_path, config, problem, Nsga2FingerprintJson(options),
+                                                     manual_objectives));
+  options.resume_from = checkpoint.resume_state();
+  if (checkpoint.writer() != nullptr) options.observers.push_back(checkpoint.writer());
+  const RunFolder folder = ClaimRunFolder(a.out, "tune");
+  const std::filesystem::path& out_dir = folder.path();
   std::unique_ptr<Nsga2ProgressObserver> progress;
   if (!a.quiet && StderrIsTerminal()) {
     progress = std::make_unique<Nsga2ProgressObserver>(std::cerr, t.generations, [&problem](const solvers::Nsga2State&) {
@@ -139,7 +138,6 @@ void RunTune(const TuneArgs& a) {
     });
     options.observers.push_back(progress.get());
   }
-  const std::filesystem::path out_dir = OutputFolder(a.out, "tune");
   InterruptFlag interrupt;
   options.stop_requested = interrupt.flag();
   const solvers::Summary summary = solvers::Nsga2(options).Solve(problem);
@@ -157,7 +155,6 @@ void RunTune(const TuneArgs& a) {
     return s.result.status == tuning::SimulationStatus::kCompleted;
   });
 
-  std::filesystem::create_directories(out_dir);
   std::vector<std::string> header = gain_names;
   for (auto o : objectives) header.push_back(tuning::ObjectiveColumn(o));
   for (int i = 1; i <= n; ++i) header.push_back("overshoot" + std::to_string(i) + "_deg_metric");
@@ -214,7 +211,7 @@ void RunTune(const TuneArgs& a) {
   json["seed"] = t.seed;
   json["threads"] = threads;
   json["gain_bounds"] = {{"lower", VectorJson(problem.LowerBounds())}, {"upper", VectorJson(problem.UpperBounds())}};
-  json["resumed_from_generation"] = a.resume ? nlohmann::json(resume_state.generation) : nlohmann::json(nullptr);
+  json["resumed_from_generation"] = a.resume ? nlohmann::json(checkpoint.resume_state()->generation) : nlohmann::json(nullptr);
   json["termination"] = solvers::TerminationTypeName(summary.termination);
   json["generations_completed"] = summary.iterations;
   json["evaluations"] = summary.evaluations;
@@ -258,12 +255,13 @@ void RunTune(const TuneArgs& a) {
   line("manual set 4", set4);
   line("manual set 1", set1);
   std::printf("  %zu front points dominate manual set 4 in both G1 and G2\n", dominating.size());
-  if (summary.termination == solvers::TerminationType::kUserRequested)
+  if (interrupt.requested())
     std::printf("interrupted after generation %d of %d%s\n", summary.iterations, t.generations,
                 a.checkpoint.empty() ? "" : "; continue with the same options and --resume");
   if (!plotted) std::printf("plots skipped: %s\n", plot_note.c_str());
   std::printf("wrote %s/{pareto.csv,summary.json%s}\n", out_dir.c_str(), plotted ? ",pareto.png,responses.png" : "");
   std::fflush(stdout);
+  checkpoint.ThrowIfWriteFailed(out_dir);
 }
 
 }  // namespace
@@ -285,7 +283,8 @@ void AddTuneCommand(CLI::App& app) {
   cmd->add_option("--threads", a->threads, "OpenMP threads (0: all cores; results do not depend on it)");
   cmd->add_option("--seed", a->seed, "seed of every random choice (1)");
   cmd->add_option("--checkpoint", a->checkpoint, "write the whole state here after each generation");
-  cmd->add_flag("--resume", a->resume, "continue from --checkpoint FILE");
+  cmd->add_flag("--resume", a->resume, "continue from --checkpoint FILE (same problem and settings)");
+  cmd->add_flag("--overwrite", a->overwrite, "replace an existing --checkpoint FILE instead of refusing");
   cmd->add_flag("--quiet", a->quiet, "no progress line");
   cmd->add_flag("--strict", a->strict, "refuse inertias that break the triangle inequality");
   cmd->add_option("--out", a->out, "output folder (runs/tune-<timestamp>)");

@@ -21,19 +21,19 @@ bool WriteTuningPlots(const TuningPlotInput& in, std::string* why) {
   ReplaceFileAtomically(in.out_dir / "pareto_plot.dat", front.str());
 
   std::ostringstream script;
-  script << "set terminal pngcairo size 900,650\nset output '" << (in.out_dir / "pareto.png").string() << "'\n"
+  script << "set terminal pngcairo size 900,650\nset output " << GnuplotString((in.out_dir / "pareto.png").string()) << "\n"
          << "set title 'Pareto front: tracking error G1 vs control rate G2'\n"
          << "set xlabel 'G1 (sum of squared errors, m and deg)'\nset ylabel 'G2 (control rate, N^2, (N m)^2)'\n"
          << "set logscale xy\nset grid\nset key outside right\n$marks << EOD\n";
   auto mark = [&](const std::string& label, double g1, double g2) {
-    script << g1 << " " << g2 << " \"" << label << "\"\n";
+    script << g1 << " " << g2 << " " << GnuplotDataLabel(label) << "\n";
   };
   mark("A (min G1)", in.front(0, in.point_a), in.front(1, in.point_a));
   mark("B (min G2)", in.front(0, in.point_b), in.front(1, in.point_b));
   mark("knee", in.front(0, in.knee), in.front(1, in.knee));
   for (const auto& [label, f] : in.marks) mark(label, f[0], f[1]);
-  script << "EOD\nplot '" << (in.out_dir / "pareto_plot.dat").string()
-         << "' using 1:2 with points pt 7 ps 1 lc rgb '#3060a0' title 'front', "
+  script << "EOD\nplot " << GnuplotString((in.out_dir / "pareto_plot.dat").string())
+         << " using 1:2 with points pt 7 ps 1 lc rgb '#3060a0' title 'front', "
          << "$marks using 1:2 with points pt 5 ps 1.6 lc rgb '#c03020' notitle, "
          << "$marks using 1:2:3 with labels offset 1,1 left notitle\n";
   if (!RunGnuplot(script.str(), in.out_dir / "pareto.png", why)) return false;
@@ -62,24 +62,24 @@ bool WriteTuningPlots(const TuningPlotInput& in, std::string* why) {
   std::ostringstream r;
   const std::string file = (in.out_dir / "responses_plot.dat").string();
   // Joint angles stacked on the left, the path on the right (equal axes).
-  r << "set terminal pngcairo size 1500," << std::max(600, 260 * links) << "\nset output '"
-    << (in.out_dir / "responses.png").string() << "'\nset multiplot\nset grid\nset key top right\n";
+  r << "set terminal pngcairo size 1500," << std::max(600, 260 * links) << "\nset output "
+    << GnuplotString((in.out_dir / "responses.png").string()) << "\nset multiplot\nset grid\nset key top right\n";
   for (int i = 0; i < links; ++i) {
     r << "set origin 0," << 1.0 - (i + 1.0) / links << "\nset size 0.62," << 1.0 / links
       << "\nset title 'link " << i + 1 << " joint angle'\nset xlabel 't (s)'\nset ylabel 'eta_" << i + 1
       << " (deg)'\nset yrange [-180:180]\nplot ";
     for (size_t b = 0; b < in.responses.size(); ++b)
-      r << (b ? ", " : "") << "'" << file << "' index " << b << " using 1:" << 2 + i << " with lines lw 2 title '"
-        << in.responses[b].first << "'";
+      r << (b ? ", " : "") << GnuplotString(file) << " index " << b << " using 1:" << 2 + i << " with lines lw 2 title "
+        << GnuplotString(in.responses[b].first);
     r << "\n";
   }
   r << "set origin 0.62,0.1\nset size 0.38,0.8\nset size ratio -1\nset autoscale y\n"
     << "set xrange [-2.5:2.5]\nset yrange [-2.5:2.5]\n"
     << "set title 'quadrotor path (dashed: reference)'\nset xlabel 'x (m)'\nset ylabel 'y (m)'\nplot ";
   for (size_t b = 0; b < in.responses.size(); ++b)
-    r << (b ? ", " : "") << "'" << file << "' index " << b << " using " << 2 + links << ":" << 3 + links
-      << " with lines lw 2 title '" << in.responses[b].first << "'";
-  r << ", '" << file << "' index " << in.responses.size() << " using " << 2 + links << ":" << 3 + links
+    r << (b ? ", " : "") << GnuplotString(file) << " index " << b << " using " << 2 + links << ":" << 3 + links
+      << " with lines lw 2 title " << GnuplotString(in.responses[b].first);
+  r << ", " << GnuplotString(file) << " index " << in.responses.size() << " using " << 2 + links << ":" << 3 + links
     << " with lines dt 2 lc rgb 'black' title 'reference'\nunset multiplot\n";
   return RunGnuplot(r.str(), in.out_dir / "responses.png", why);
 }

@@ -3,7 +3,86 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <yaml-cpp/depthguard.h>
+
 namespace sera::toolbox {
+namespace {
+
+// A scalar meant as a number or a boolean: plain, or explicitly tagged so.
+bool IsPlainOrTagged(const YAML::Node& node, std::initializer_list<const char*> tags) {
+  const std::string& tag = node.Tag();
+  if (tag == "?") return true;
+  for (const char* t : tags) {
+    if (tag == t) return true;
+  }
+  return false;
+}
+
+void CheckNode(const YAML::Node& node, const std::string& source, int depth) {
+  if (depth > YamlFields::kMaxDepth) {
+    throw std::invalid_argument(source + ": nested deeper than " + std::to_string(YamlFields::kMaxDepth) +
+                                " levels" + YamlFields::Where(node));
+  }
+  if (node.IsMap()) {
+    std::vector<std::string> keys;
+    for (const auto& entry : node) {
+      if (!entry.first.IsScalar()) {
+        throw std::invalid_argument(source + ": a key must be a plain name" + YamlFields::Where(entry.first));
+      }
+      const std::string key = entry.first.Scalar();
+      for (const std::string& k : keys) {
+        if (k == key) {
+          throw std::invalid_argument(source + ": key '" + key + "' given twice in one mapping" +
+                                      YamlFields::Where(entry.first));
+        }
+      }
+      keys.push_back(key);
+      CheckNode(entry.second, source, depth + 1);
+    }
+  } else if (node.IsSequence()) {
+    for (const auto& item : node) CheckNode(item, source, depth + 1);
+  }
+}
+
+}  // namespace
+
+YAML::Node YamlFields::LoadDocument(const std::string& text, const std::string& source) {
+  std::vector<YAML::Node> documents;
+  try {
+    documents = YAML::LoadAll(text);
+  } catch (const YAML::DeepRecursion& e) {
+    throw std::invalid_argument(source + ": nested too deeply for the YAML parser (line " +
+                                std::to_string(e.mark.line + 1) + ")");
+  } catch (const YAML::Exception& e) {
+    throw std::invalid_argument(source + ": not valid YAML: " + e.what());
+  }
+  if (documents.size() > 1) {
+    throw std::invalid_argument(source + ": holds " + std::to_string(documents.size()) +
+                                " YAML documents, expected one (a second '---' starts at" +
+                                Where(documents[1]) + ")");
+  }
+  if (documents.empty()) return YAML::Node();
+  CheckNode(documents[0], source, 0);
+  return documents[0];
+}
+
+nlohmann::json YamlFields::ToJson(const YAML::Node& node) {
+  if (node.IsMap()) {
+    nlohmann::json j = nlohmann::json::object();
+    for (const auto& entry : node) j[entry.first.Scalar()] = ToJson(entry.second);
+    return j;
+  }
+  if (node.IsSequence()) {
+    nlohmann::json j = nlohmann::json::array();
+    for (const auto& item : node) j.push_back(ToJson(item));
+    return j;
+  }
+  if (node.IsScalar()) {
+    return node.Tag() == "?" || node.Tag() == "!" ? nlohmann::json(node.Scalar())
+                                                  : nlohmann::json({{"tag", node.Tag()}, {"value", node.Scalar()}});
+  }
+  return nullptr;
+}
 
 std::string YamlFields::Where(const YAML::Node& node) {
   const YAML::Mark mark = node.Mark();
@@ -28,6 +107,10 @@ void YamlFields::CheckKeys(const YAML::Node& map, const std::string& path,
 }
 
 double YamlFields::Number(const YAML::Node& node, const std::string& path) {
+  if (node.IsScalar() && !IsPlainOrTagged(node, {"tag:yaml.org,2002:float", "tag:yaml.org,2002:int"})) {
+    throw std::invalid_argument(path + ": expected a number, got the string '" + node.Scalar() + "' (quoted or tagged)" +
+                                Where(node));
+  }
   double value = 0.0;
   try {
     value = node.as<double>();
@@ -39,6 +122,17 @@ double YamlFields::Number(const YAML::Node& node, const std::string& path) {
 }
 
 long YamlFields::Integer(const YAML::Node& node, const std::string& path, long min, long max) {
+  if (node.IsScalar() && !IsPlainOrTagged(node, {"tag:yaml.org,2002:int"})) {
+    throw std::invalid_argument(path + ": expected an integer, got the string '" + node.Scalar() + "' (quoted or tagged)" +
+                                Where(node));
+  }
+  if (node.IsScalar()) {
+    const std::string& text = node.Scalar();
+    const std::size_t start = !text.empty() && (text[0] == '-' || text[0] == '+') ? 1 : 0;
+    if (text.size() == start || text.find_first_not_of("0123456789", start) != std::string::npos) {
+      throw std::invalid_argument(path + ": expected a decimal integer, got '" + text + "'" + Where(node));
+    }
+  }
   long value = 0;
   try {
     value = node.as<long>();
@@ -52,6 +146,9 @@ long YamlFields::Integer(const YAML::Node& node, const std::string& path, long m
 }
 
 bool YamlFields::Boolean(const YAML::Node& node, const std::string& path) {
+  if (node.IsScalar() && !IsPlainOrTagged(node, {"tag:yaml.org,2002:bool"})) {
+    throw std::invalid_argument(path + ": expected true or false, got the string '" + node.Scalar() + "'" + Where(node));
+  }
   try {
     return node.as<bool>();
   } catch (const YAML::Exception&) {

@@ -1,19 +1,37 @@
 #pragma once
 // Runs the `sera` executable under test with arguments and collects its exit
 // code and combined stdout/stderr, for the end-to-end CLI tests.
+//
+// Sera("tune --quiet") goes through the shell (arguments split by it);
+// SeraArgv({"tune", "--out", "any 'text'"}) passes each argument as is, no
+// shell; StartSera(...) runs one in the background (a RunningSera) for tests
+// of concurrent runs and signals.
 
+#include <fcntl.h>
+#include <signal.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <array>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 namespace sera::testing {
 
 struct CliRun {
+  /// The exit status, or 128 + the signal when a signal ended it (the
+  /// shell's convention), so a crash never reads as exit 0.
   int exit_code;
   std::string output;
+  bool signaled = false;
 };
+
+inline CliRun FromWaitStatus(int status, std::string output) {
+  if (WIFEXITED(status)) return {WEXITSTATUS(status), std::move(output), false};
+  if (WIFSIGNALED(status)) return {128 + WTERMSIG(status), std::move(output), true};
+  return {-1, std::move(output), false};
+}
 
 inline CliRun Sera(const std::string& args) {
   const std::string command = std::string(SERA_BINARY) + " " + args + " 2>&1";
@@ -21,7 +39,61 @@ inline CliRun Sera(const std::string& args) {
   std::string output;
   std::array<char, 4096> buffer{};
   while (size_t n = fread(buffer.data(), 1, buffer.size(), pipe)) output.append(buffer.data(), n);
-  return {WEXITSTATUS(pclose(pipe)), output};
+  // popen runs a shell, which reports a signal-killed child as 128 + signal.
+  return FromWaitStatus(pclose(pipe), output);
 }
+
+/// A sera process started in the background; Wait() collects it.
+class RunningSera {
+ public:
+  explicit RunningSera(const std::vector<std::string>& args) {
+    std::vector<std::string> argv = {SERA_BINARY};
+    argv.insert(argv.end(), args.begin(), args.end());
+    std::vector<char*> raw;
+    for (std::string& a : argv) raw.push_back(a.data());
+    raw.push_back(nullptr);
+    int fds[2];
+    if (pipe(fds) != 0) return;
+    pid_ = fork();
+    if (pid_ == 0) {
+      dup2(fds[1], 1);
+      dup2(fds[1], 2);
+      close(fds[0]);
+      close(fds[1]);
+      execv(raw[0], raw.data());
+      _exit(127);
+    }
+    close(fds[1]);
+    fd_ = fds[0];
+  }
+  RunningSera(const RunningSera&) = delete;
+  RunningSera& operator=(const RunningSera&) = delete;
+  ~RunningSera() {
+    if (pid_ > 0 && !waited_) {
+      kill(pid_, SIGKILL);
+      Wait();
+    }
+  }
+  void Signal(int signal_number) const { kill(pid_, signal_number); }
+  CliRun Wait() {
+    std::string output;
+    std::array<char, 4096> buffer{};
+    ssize_t n;
+    while ((n = read(fd_, buffer.data(), buffer.size())) > 0) output.append(buffer.data(), static_cast<size_t>(n));
+    close(fd_);
+    int status = 0;
+    waitpid(pid_, &status, 0);
+    waited_ = true;
+    return FromWaitStatus(status, output);
+  }
+
+ private:
+  pid_t pid_ = -1;
+  int fd_ = -1;
+  bool waited_ = false;
+};
+
+/// Runs sera with exactly these arguments (no shell) and waits.
+inline CliRun SeraArgv(const std::vector<std::string>& args) { return RunningSera(args).Wait(); }
 
 }  // namespace sera::testing

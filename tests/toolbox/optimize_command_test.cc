@@ -88,7 +88,7 @@ bool WaitForGeneration(const fs::path& path, int generation, std::chrono::second
   while (std::chrono::steady_clock::now() < deadline) {
     if (fs::exists(path)) {
       int seen = -1;
-      EXPECT_NO_THROW(seen = sera::toolbox::ReadNsga2Checkpoint(path).generation);
+      EXPECT_NO_THROW(seen = sera::toolbox::ReadNsga2Checkpoint(path).state.generation);
       if (seen >= generation) return true;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(1));

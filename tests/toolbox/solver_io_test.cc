@@ -80,23 +80,25 @@ TEST(Nsga2CheckpointWriter, WritesEachGenerationAndReadsBack) {
   const fs::path dir = FreshDir("checkpoint");
   const fs::path file = dir / "run.ckpt";
   const solvers::Zdt zdt1(1);
-  Nsga2CheckpointWriter writer(file);
+  Nsga2CheckpointWriter writer(file, {{"problem", "zdt1"}});
   solvers::Nsga2Options options;
   options.population_size = 16;
   options.generations = 7;
   options.observers = {&writer};
   const solvers::Summary summary = solvers::Nsga2(options).Solve(zdt1);
   ASSERT_EQ(summary.termination, solvers::TerminationType::kMaxIterations) << summary.message;
-  const solvers::Nsga2State state = ReadNsga2Checkpoint(file);
+  const Nsga2Checkpoint checkpoint = ReadNsga2Checkpoint(file);
+  EXPECT_EQ(checkpoint.fingerprint, nlohmann::json({{"problem", "zdt1"}}));
+  const solvers::Nsga2State& state = checkpoint.state;
   EXPECT_EQ(state.generation, 7);
   EXPECT_EQ(state.evaluations, 16 * 8);
   std::string bytes = ReadWholeFile(file);
-  bytes[40] ^= 0x10;
+  bytes[bytes.size() - 40] ^= 0x10;  // inside the solver state
   std::ofstream(file, std::ios::binary) << bytes;
   try {
     ReadNsga2Checkpoint(file);
     FAIL();
-  } catch (const std::runtime_error& e) {
+  } catch (const std::invalid_argument& e) {  // a damaged checkpoint is bad input (exit 2)
     EXPECT_NE(std::string(e.what()).find("run.ckpt"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("checksum"), std::string::npos) << e.what();
   }
