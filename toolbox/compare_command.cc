@@ -13,6 +13,7 @@
 
 #include "solvers/indicators.h"
 #include "solvers/nsga2.h"
+#include "toolbox/cli_checks.h"
 #include "toolbox/atomic_file.h"
 #include "toolbox/commands.h"
 #include "toolbox/run_folder.h"
@@ -235,9 +236,9 @@ void AddCompareCommand(CLI::App& app) {
   cmd->add_option("--config", a->config_path, "YAML configuration")->check(CLI::ExistingFile);
   cmd->add_option("--front", a->front_dir, "a `sera tune` output folder: its knee is the nsga2 method");
   cmd->add_option("--methods", a->methods, "comma-separated: set1..set6, nsga2, nlopt, ipopt, mpc");
-  cmd->add_option("--link-length", a->link_length_m, "every link's length (m)")->check(CLI::PositiveNumber);
-  cmd->add_option("--link-mass", a->link_mass_kg, "every link's mass (kg)")->check(CLI::PositiveNumber);
-  cmd->add_option("--payload", a->payload_kg, "payload, plant only (kg)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--link-length", a->link_length_m, "every link's length (m)")->check(Positive());
+  cmd->add_option("--link-mass", a->link_mass_kg, "every link's mass (kg)")->check(Positive());
+  cmd->add_option("--payload", a->payload_kg, "payload, plant only (kg)")->check(NonNegative());
   cmd->add_option("--budget", a->budget, "simulations for each tuner (600)");
   cmd->add_option("--threads", a->threads, "OpenMP threads (0: all cores)");
   cmd->add_flag("--fronts", a->fronts, "also trace the epsilon-constraint fronts of NLopt and Ipopt beside NSGA-II's");

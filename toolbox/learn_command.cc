@@ -14,6 +14,8 @@
 
 #include "learning/reset_experiment.h"
 #include "models/discrete_environment.h"
+#include "toolbox/run_folder.h"
+#include "toolbox/cli_checks.h"
 #include "toolbox/atomic_file.h"
 #include "toolbox/commands.h"
 #include "toolbox/csv_table.h"
@@ -38,11 +40,14 @@ struct SweepArgs {
   std::string method = "msr";
   std::vector<int> recovery_limits = {1, 2, 3, 4, 5, 6, 7};
   std::vector<int> step_limits = {100, 200, 300, 400, 500, 600, 700, 800, 900, 1000};
-  std::string out_dir = "runs/reset-sweep";
+  std::string out_dir;  // default: a new runs/reset-sweep-<timestamp>
 };
 
 void RunReset(const ResetArgs& a) {
   LearnEnvironment e = ResolveLearnEnvironment(a.common.env, a.common.boundary == "fail");
+  CheckBoundaryApplies(a.common, e);
+  std::optional<RunFolder> folder;  // claimed before any work
+  if (!a.out_dir.empty()) folder = ClaimRunFolder(a.out_dir, "reset");
   learning::ResetExperimentSettings settings = e.defaults;
   ApplyCommonArgs(a.common, settings);
   if (a.recovery_limit) settings.recovery_limit = *a.recovery_limit;
@@ -89,8 +94,7 @@ void RunReset(const ResetArgs& a) {
   PrintSummaryTable(results, std::cout);
   if (!skipped.empty()) std::cout << "note: " << skipped << "\n";
 
-  if (!a.out_dir.empty()) {
-    std::filesystem::create_directories(a.out_dir);
+  if (folder) {
     nlohmann::json json = {{"command", "learn reset"},
                            {"env", {{"spec", e.spec},
                                     {"description", e.description},
@@ -182,8 +186,9 @@ void RunResetSweep(const SweepArgs& a) {
   std::vector<LearnEnvironment> environments;
   for (const std::string& spec : a.envs) {
     environments.push_back(ResolveLearnEnvironment(spec, a.common.boundary == "fail"));
+    CheckBoundaryApplies(a.common, environments.back());
   }
-  std::filesystem::create_directories(a.out_dir);
+  const RunFolder folder = ClaimRunFolder(a.out_dir, "reset-sweep");  // before any work
   CsvTable table({"env", "method", "recovery_limit", "max_steps", "runs", "resets_mean",
                   "resets_sd", "failures_mean", "failures_sd", "episodes_mean", "episodes_sd",
                   "total_steps_mean", "total_steps_sd", "converged_runs"});
@@ -225,8 +230,8 @@ void RunResetSweep(const SweepArgs& a) {
       std::cout << "\n";
     }
   }
-  const std::filesystem::path csv = std::filesystem::path(a.out_dir) / "sweep.csv";
-  const std::filesystem::path png = std::filesystem::path(a.out_dir) / "sweep.png";
+  const std::filesystem::path csv = folder.path() / "sweep.csv";
+  const std::filesystem::path png = folder.path() / "sweep.png";
   table.Write(csv);
   std::cout << "wrote " << csv.string() << "\n";
   std::string why;
@@ -255,11 +260,11 @@ void AddLearnCommand(CLI::App& app) {
       ->check(CLI::IsMember({"standard", "fp", "msr", "srr", "reset-policy", "all"}));
   cmd->add_option("--recovery-limit", reset->recovery_limit,
                   "N, states kept for multi-state recovery (default 3)")
-      ->check(CLI::Range(1, learning::ResetExperimentSettings::kMaxRecoveryLimit));
+      ->check(IntegerWithin(1, learning::ResetExperimentSettings::kMaxRecoveryLimit));
   cmd->add_option("--max-steps", reset->max_steps,
                   "step limit per episode, recovery moves included (default: maze4 and maze "
                   "files 200, maze11 600, blocks 50)")
-      ->check(CLI::Range(1, 10'000'000));
+      ->check(IntegerWithin(1, 10'000'000));
   cmd->add_option("--out", reset->out_dir, "write results.json and runs.csv into this folder");
   cmd->callback([reset]() { RunReset(*reset); });
 
@@ -273,11 +278,11 @@ void AddLearnCommand(CLI::App& app) {
   sw->add_option("--method", sweep->method, "msr|srr (default msr)")
       ->check(CLI::IsMember({"msr", "srr"}));
   sw->add_option("--recovery-limits", sweep->recovery_limits, "values of N (default 1..7)")
-      ->check(CLI::Range(1, learning::ResetExperimentSettings::kMaxRecoveryLimit));
+      ->check(IntegerWithin(1, learning::ResetExperimentSettings::kMaxRecoveryLimit));
   sw->add_option("--step-limits", sweep->step_limits,
                  "values of the step limit (default 100..1000 in steps of 100)")
-      ->check(CLI::Range(1, 10'000'000));
-  sw->add_option("--out", sweep->out_dir, "output folder (default runs/reset-sweep)");
+      ->check(IntegerWithin(1, 10'000'000));
+  sw->add_option("--out", sweep->out_dir, "output folder (default: a new runs/reset-sweep-<timestamp>)");
   sw->callback([sweep]() { RunResetSweep(*sweep); });
 
   AddResetTuneCommand(learn);

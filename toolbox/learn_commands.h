@@ -23,6 +23,7 @@ struct LearnCommonArgs {
   std::optional<double> gamma;
   std::optional<double> q_min;
   std::string boundary = "fail";
+  bool boundary_given = false;  // --boundary on the command line (refused for blocks)
   int threads = 0;
 };
 
@@ -30,6 +31,11 @@ struct LearnCommonArgs {
 // --converge-window, --epsilon, --alpha, --gamma, --q-min, --boundary,
 // --threads, each with its range check.
 void AddCommonOptions(CLI::App* cmd, LearnCommonArgs& args, bool with_env = true);
+
+struct LearnEnvironment;
+// Throws std::invalid_argument when --boundary was given for an environment
+// that is not a maze (it would be ignored).
+void CheckBoundaryApplies(const LearnCommonArgs& args, const LearnEnvironment& environment);
 
 // Copies the options that were given into `settings`.
 void ApplyCommonArgs(const LearnCommonArgs& args, learning::ResetExperimentSettings& settings);

@@ -16,6 +16,8 @@
 
 #include "learning/reset_tuning_problem.h"
 #include "solvers/nsga2.h"
+#include "toolbox/run_folder.h"
+#include "toolbox/cli_checks.h"
 #include "toolbox/atomic_file.h"
 #include "toolbox/csv_table.h"
 #include "toolbox/learn_commands.h"
@@ -34,7 +36,8 @@ struct TuneArgs {
   std::vector<int> step_range;       // {lo, hi}
   std::vector<double> epsilon_range = {0.01, 0.3};
   bool fixed_epsilon = false;
-  std::string out_dir = "runs/reset-tune";
+  std::string out_dir;  // default: a new runs/reset-tune-<timestamp>
+  bool epsilon_range_given = false;
 };
 
 // One decoded point of the front.
@@ -60,7 +63,14 @@ void RunResetTune(const TuneArgs& a) {
   CheckPair(a.recovery_limits, "--recovery-limits");
   CheckPair(a.step_range, "--step-range");
   CheckPair(a.epsilon_range, "--epsilon-range");
+  if (a.fixed_epsilon && a.epsilon_range_given)
+    throw std::invalid_argument("--epsilon-range: not with --fixed-epsilon (epsilon is then not tuned)");
+  if (!a.fixed_epsilon && a.common.epsilon)
+    throw std::invalid_argument("--epsilon: reset-tune tunes epsilon within --epsilon-range; add --fixed-epsilon to "
+                                "keep it at --epsilon");
   LearnEnvironment e = ResolveLearnEnvironment(a.common.env, a.common.boundary == "fail");
+  CheckBoundaryApplies(a.common, e);
+  const RunFolder folder = ClaimRunFolder(a.out_dir, "reset-tune");  // before any work
   learning::ResetTuningOptions o;
   o.method = *learning::ParseResetMethod(a.method);
   o.base = e.defaults;
@@ -141,8 +151,7 @@ void RunResetTune(const TuneArgs& a) {
                   FormatDouble(p.epsilon), FormatDouble(p.resets), FormatDouble(p.total_steps)});
   }
 
-  const std::filesystem::path out(a.out_dir);
-  std::filesystem::create_directories(out);
+  const std::filesystem::path out = folder.path();
   table.Write(out / "front.csv");
   nlohmann::json json = {
       {"command", "learn reset-tune"},
@@ -204,23 +213,24 @@ void AddResetTuneCommand(CLI::App* learn) {
   cmd->add_option("--method", args->method, "msr|srr (default srr)")
       ->check(CLI::IsMember({"msr", "srr"}));
   cmd->add_option("--population", args->population, "NSGA-II population (default 40)")
-      ->check(CLI::Range(4, 100000));
+      ->check(IntegerWithin(4, 100000));
   cmd->add_option("--generations", args->generations, "NSGA-II generations (default 25)")
-      ->check(CLI::Range(0, 100000));
+      ->check(IntegerWithin(0, 100000));
   cmd->add_option("--recovery-limits", args->recovery_limits,
                   "LO HI range of N (default 1 7 for mazes, 1 5 for blocks)")
       ->expected(2)
-      ->check(CLI::Range(1, learning::ResetExperimentSettings::kMaxRecoveryLimit));
+      ->check(IntegerWithin(1, learning::ResetExperimentSettings::kMaxRecoveryLimit));
   cmd->add_option("--step-range", args->step_range,
                   "LO HI range of the step limit (default 100 1000 for mazes, 10 100 for blocks)")
       ->expected(2)
-      ->check(CLI::Range(1, 10'000'000));
+      ->check(IntegerWithin(1, 10'000'000));
   cmd->add_option("--epsilon-range", args->epsilon_range, "LO HI range of epsilon (default 0.01 0.3)")
       ->expected(2)
-      ->check(CLI::Range(0.0, 1.0));
+      ->check(Within(0.0, 1.0))
+      ->each([args](const std::string&) { args->epsilon_range_given = true; });
   cmd->add_flag("--fixed-epsilon", args->fixed_epsilon,
                 "keep epsilon at --epsilon (default 0.1) instead of tuning it");
-  cmd->add_option("--out", args->out_dir, "output folder (default runs/reset-tune)");
+  cmd->add_option("--out", args->out_dir, "output folder (default: a new runs/reset-tune-<timestamp>)");
   cmd->callback([args]() { RunResetTune(*args); });
 }
 

@@ -21,6 +21,8 @@
 #include "learning/statistics.h"
 #include "learning/vol_experiment.h"
 #include "models/dynamic_block_stacking.h"
+#include "toolbox/run_folder.h"
+#include "toolbox/cli_checks.h"
 #include "toolbox/csv_table.h"
 #include "toolbox/learn_commands.h"
 #include "toolbox/learn_report.h"
@@ -56,13 +58,13 @@ struct VolArgs {
   double pe = 0.3;
   std::string model = "all";
   std::string strategy = "all";
-  std::string out_dir = "runs/vol";
+  std::string out_dir;  // default: a new runs/vol-<timestamp>
 };
 
 struct SweepArgs {
   VolCommonArgs common;
   double pe = 0.1;  // p_e of the ε sweep (Figure 3.6)
-  std::string out_dir = "runs/vol-sweep";
+  std::string out_dir;  // default: a new runs/vol-sweep-<timestamp>
 };
 
 struct EstimateArgs {
@@ -70,7 +72,7 @@ struct EstimateArgs {
   int episodes = 50;
   double pe = 0.3;
   std::vector<int> replays = {1, 2, 3, 4};
-  std::string out_dir = "runs/vol-estimate";
+  std::string out_dir;  // default: a new runs/vol-estimate-<timestamp>
 };
 
 // --runs, --seed, --threads, the --nn-* options and, with a non-empty
@@ -78,37 +80,37 @@ struct EstimateArgs {
 // --converge-window and --max-learning-episodes.
 void AddVolCommonOptions(CLI::App* cmd, VolCommonArgs& a, const std::string& epsilon_help) {
   cmd->add_option("--runs", a.runs, "seeded runs (default 20, as Table 3.1)")
-      ->check(CLI::Range(1, 100000));
-  cmd->add_option("--seed", a.seed, "seed of the experiment; run i uses stream i (default 1)");
+      ->check(IntegerWithin(1, 100000));
+  cmd->add_option("--seed", a.seed, "seed of the experiment; run i uses stream i (default 1)")->check(SeedValue());
   cmd->add_option("--threads", a.threads, "OpenMP threads across runs (default: all cores)")
-      ->check(CLI::Range(0, 1024));
+      ->check(IntegerWithin(0, 1024));
   cmd->add_option("--nn-replay", a.nn_replay, "K, experiences the neural model replays (default 4)")
-      ->check(CLI::Range(1, 1000));
+      ->check(IntegerWithin(1, 1000));
   cmd->add_option("--nn-hidden", a.nn_hidden, "hidden units of the neural model (default 4)")
-      ->check(CLI::Range(1, 64));
+      ->check(IntegerWithin(1, 64));
   cmd->add_option("--nn-samples", a.nn_samples,
                   "transitions simulated from the network per replayed experience (default 256)")
-      ->check(CLI::Range(0, 10000));
+      ->check(IntegerWithin(0, 10000));
   cmd->add_option("--nn-memory", a.nn_memory,
                   "forgetting factor of the experiences older than the replay buffer: 1 keeps "
                   "them all, 0 fits the last K experiences alone (default 1)")
-      ->check(CLI::Range(0.0, 1.0));
+      ->check(Within(0.0, 1.0));
   cmd->add_option("--nn-prior", a.nn_prior,
                   "rho, the neural model's pull toward its start (p_e 0.5) in experiences "
                   "(default 2, as Bayes' Beta(1,1))")
-      ->check(CLI::Range(1e-9, 1e9));
+      ->check(Within(0.0, 1e9, Bound::kOpen));
   if (epsilon_help.empty()) return;
-  cmd->add_option("--epsilon", a.epsilon, epsilon_help)->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--epsilon", a.epsilon, epsilon_help)->check(Within(0.0, 1.0));
   cmd->add_option("--safety", a.safety, "eps_safety of eq. (3.5) (default 0)")
-      ->check(CLI::Range(-1e6, 1e6));
+      ->check(Within(-1e6, 1e6));
   cmd->add_option("--converge-window", a.converge_window,
                   "a learning phase ends once the greedy policy has reached the goal along a "
                   "shortest path at the end of this many consecutive episodes (default 10)")
-      ->check(CLI::Range(1, 10'000'000));
+      ->check(IntegerWithin(1, 10'000'000));
   cmd->add_option("--max-learning-episodes", a.max_learning_episodes,
                   "episodes after which a learning phase that has not converged stops "
                   "(default 5000)")
-      ->check(CLI::Range(1, 10'000'000));
+      ->check(IntegerWithin(1, 10'000'000));
   cmd->add_option("--relearn", a.relearn,
                   "warm: a learning phase continues from the current Q-table (default); fresh: "
                   "it starts from an empty one")
@@ -258,6 +260,7 @@ void RunVolCommand(const VolArgs& a) {
   settings.steps = a.steps;
   settings.change_probability = a.pe;
   CheckVolSettings(settings);
+  const RunFolder folder = ClaimRunFolder(a.out_dir, "vol");  // before any work
 
   std::vector<VolStrategy> strategies;
   if (a.strategy == "all") {
@@ -333,8 +336,7 @@ void RunVolCommand(const VolArgs& a) {
               << "without converging\n";
   }
 
-  const std::filesystem::path out(a.out_dir);
-  std::filesystem::create_directories(out);
+  const std::filesystem::path out = folder.path();
   nlohmann::json json = {
       {"command", "learn vol"},
       {"environment", {{"name", env.name()}, {"changes", env.num_changes()},
@@ -521,6 +523,7 @@ void RunVolSweep(const SweepArgs& a) {
   if (!(a.pe >= 0.0 && a.pe <= 1.0)) {
     throw std::invalid_argument("--pe: expected [0, 1], got " + std::to_string(a.pe));
   }
+  const RunFolder folder = ClaimRunFolder(a.out_dir, "vol-sweep");  // before any work
   const models::DynamicBlockStacking env;
   // The policy is learned with the default ε 0.1; --epsilon and the grid set
   // only the ε of the cost indicator, the exploration the robot would learn with.
@@ -543,8 +546,7 @@ void RunVolSweep(const SweepArgs& a) {
 
   CsvTable table({"sweep", "pe", "epsilon", "form", "runs", "gain_mean", "gain_sd", "cost_mean",
                   "cost_sd", "net_mean", "decision_share"});
-  const std::filesystem::path out(a.out_dir);
-  std::filesystem::create_directories(out);
+  const std::filesystem::path out = folder.path();
   for (bool against_pe : {true, false}) {
     std::vector<SweepPoint> points;
     for (VolForm f : learning::kAllVolForms) {
@@ -597,6 +599,7 @@ void RunVolEstimate(const EstimateArgs& a) {
   learning::VolSettings settings = SettingsFrom(a.common);
   settings.change_probability = a.pe;
   CheckVolSettings(settings);
+  const RunFolder folder = ClaimRunFolder(a.out_dir, "vol-estimate");  // before any work
   std::vector<learning::EstimatorSpec> specs = {{"MLE", ChangeModelKind::kMle, 4}};
   for (int k : a.replays) {
     specs.push_back({"NN K=" + std::to_string(k), ChangeModelKind::kNeural, k});
@@ -645,8 +648,7 @@ void RunVolEstimate(const EstimateArgs& a) {
     for (int e : marks) std::cout << std::setw(7) << Fixed(mae[m][static_cast<std::size_t>(e - 1)], 3);
     std::cout << "\n";
   }
-  const std::filesystem::path out(a.out_dir);
-  std::filesystem::create_directories(out);
+  const std::filesystem::path out = folder.path();
   table.Write(out / "estimate.csv");
   std::cout << "wrote " << (out / "estimate.csv").string() << "\n";
 
@@ -689,9 +691,9 @@ void AddVolCommands(CLI::App* learn) {
              "Figure 3.4)");
   AddVolCommonOptions(cmd, vol->common, "exploration rate of learning and of I_C (default 0.1)");
   cmd->add_option("--steps", vol->steps, "time steps per run (default 100)")
-      ->check(CLI::Range(1, 100000));
+      ->check(IntegerWithin(1, 100000));
   cmd->add_option("--pe", vol->pe, "true environment change probability p_e (default 0.3)")
-      ->check(CLI::Range(0.0, 1.0));
+      ->check(Within(0.0, 1.0));
   cmd->add_option("--model", vol->model, "mle|nn|bayes|all (default all)")
       ->check(CLI::IsMember({"mle", "nn", "bayes", "all"}));
   cmd->add_option("--strategy", vol->strategy,
@@ -707,8 +709,8 @@ void AddVolCommands(CLI::App* learn) {
                    "3.5, 3.6) into sweep.csv and plots");
   AddVolCommonOptions(sw, sweep->common, "epsilon of the p_e sweep, Figure 3.5 (default 0.1)");
   sw->add_option("--pe", sweep->pe, "p_e of the epsilon sweep, Figure 3.6 (default 0.1)")
-      ->check(CLI::Range(0.0, 1.0));
-  sw->add_option("--out", sweep->out_dir, "output folder (default runs/vol-sweep)");
+      ->check(Within(0.0, 1.0));
+  sw->add_option("--out", sweep->out_dir, "output folder (default: a new runs/vol-sweep-<timestamp>)");
   sw->callback([sweep]() { RunVolSweep(*sweep); });
 
   auto estimate = std::make_shared<EstimateArgs>();
@@ -717,12 +719,12 @@ void AddVolCommands(CLI::App* learn) {
       "The p_e estimate against episodes for MLE, NN with K = 1..4 and Bayes (seed Figure 3.3)");
   AddVolCommonOptions(es, estimate->common, "");
   es->add_option("--episodes", estimate->episodes, "observed transitions (default 50)")
-      ->check(CLI::Range(1, 100000));
+      ->check(IntegerWithin(1, 100000));
   es->add_option("--pe", estimate->pe, "true change probability (default 0.3)")
-      ->check(CLI::Range(0.0, 1.0));
+      ->check(Within(0.0, 1.0));
   es->add_option("--replays", estimate->replays, "values of K for the NN curves (default 1 2 3 4)")
-      ->check(CLI::Range(1, 1000));
-  es->add_option("--out", estimate->out_dir, "output folder (default runs/vol-estimate)");
+      ->check(IntegerWithin(1, 1000));
+  es->add_option("--out", estimate->out_dir, "output folder (default: a new runs/vol-estimate-<timestamp>)");
   es->callback([estimate]() { RunVolEstimate(*estimate); });
 }
 

@@ -15,6 +15,7 @@
 #include "solvers/benchmark_problems.h"
 #include "solvers/indicators.h"
 #include "solvers/nsga2.h"
+#include "toolbox/cli_checks.h"
 #include "toolbox/checkpoint.h"
 #include "toolbox/commands.h"
 #include "toolbox/run_folder.h"
@@ -186,7 +187,7 @@ void AddOptimizeCommand(CLI::App& app) {
       ->capture_default_str();
   command->add_option("--generations", args->generations, "generations after the initial one")
       ->capture_default_str();
-  command->add_option("--seed", args->seed, "seed of every random choice")->capture_default_str();
+  command->add_option("--seed", args->seed, "seed of every random choice")->capture_default_str()->check(SeedValue());
   command->add_option("--threads", args->threads,
                       "OpenMP threads for evaluation, 0 = all cores (results do not depend on it)")
       ->capture_default_str();

@@ -5,9 +5,11 @@
 #include <optional>
 #include <sstream>
 
+#include "toolbox/cli_checks.h"
 #include "toolbox/atomic_file.h"
 #include "toolbox/commands.h"
 #include "toolbox/gains_csv.h"
+#include "toolbox/run_folder.h"
 #include "toolbox/simulation_config.h"
 #include "toolbox/simulation_report.h"
 
@@ -37,6 +39,8 @@ void RunSimulate(const SimulateArgs& a) {
   }
   PrintInertiaWarning(ValidateSimulationConfig(config), std::cerr);
 
+  std::optional<RunFolder> folder;  // claimed (created, writable, locked) before the run
+  if (!a.out_dir.empty()) folder = ClaimRunFolder(a.out_dir, "simulate");
   const auto simulator = config.MakeSimulator();
   auto controller = config.MakeController();
   const tuning::SimulationResult result = simulator.Run(*controller);
@@ -46,8 +50,7 @@ void RunSimulate(const SimulateArgs& a) {
   std::cout << "; integrator: " << tuning::ToString(config.simulation.integrator) << "\n";
   PrintMetricsTable(result, std::cout);
 
-  if (!a.out_dir.empty()) {
-    std::filesystem::create_directories(a.out_dir);
+  if (folder) {
     std::ostringstream csv;
     WriteTrajectoryCsv(result, config.plant.num_links(), csv);
     ReplaceFileAtomically(a.out_dir + "/trajectory.csv", csv.str());
@@ -74,11 +77,11 @@ void AddSimulateCommand(CLI::App& app) {
   cmd->add_option("--config", args->config_path, "YAML configuration (default: the seed's case)")
       ->check(CLI::ExistingFile);
   cmd->add_option("--gains", args->gains, "set1|set2|set3|set4|set5|set6 or a gains CSV file");
-  cmd->add_option("--row", args->row, "row of the gains CSV (0-based, default 0)")->check(CLI::NonNegativeNumber);
-  cmd->add_option("--link-length", args->link_length_m, "every link's length (m)")->check(CLI::PositiveNumber);
-  cmd->add_option("--link-mass", args->link_mass_kg, "every link's mass (kg)")->check(CLI::PositiveNumber);
+  cmd->add_option("--row", args->row, "row of the gains CSV (0-based, default 0)")->check(NonNegative());
+  cmd->add_option("--link-length", args->link_length_m, "every link's length (m)")->check(Positive());
+  cmd->add_option("--link-mass", args->link_mass_kg, "every link's mass (kg)")->check(Positive());
   cmd->add_option("--payload", args->payload_kg, "payload at the end effector, plant only (kg)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(NonNegative());
   cmd->add_option("--integrator", args->integrator, "rk4|cvode-bdf|cvode-adams")
       ->check(CLI::IsMember({"rk4", "cvode-bdf", "cvode-adams"}));
   cmd->add_option("--out", args->out_dir, "write trajectory.csv and metrics.json here");

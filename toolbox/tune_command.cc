@@ -11,6 +11,7 @@
 
 #include "solvers/indicators.h"
 #include "solvers/nsga2.h"
+#include "toolbox/cli_checks.h"
 #include "toolbox/checkpoint.h"
 #include "toolbox/commands.h"
 #include "toolbox/run_folder.h"
@@ -276,12 +277,12 @@ void AddTuneCommand(CLI::App& app) {
   cmd->add_option("--generations", a->generations, "generations (50)");
   cmd->add_option("--objectives", a->objectives, "g1,g2 or g1,g2,overshoot1")
       ->check(CLI::IsMember({"g1,g2", "g1,g2,overshoot1"}));
-  cmd->add_option("--link-length", a->link_length_m, "every link's length (m)")->check(CLI::PositiveNumber);
-  cmd->add_option("--link-mass", a->link_mass_kg, "every link's mass (kg)")->check(CLI::PositiveNumber);
+  cmd->add_option("--link-length", a->link_length_m, "every link's length (m)")->check(Positive());
+  cmd->add_option("--link-mass", a->link_mass_kg, "every link's mass (kg)")->check(Positive());
   cmd->add_option("--payload", a->payload_kg, "payload at the end effector, plant only (kg)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(NonNegative());
   cmd->add_option("--threads", a->threads, "OpenMP threads (0: all cores; results do not depend on it)");
-  cmd->add_option("--seed", a->seed, "seed of every random choice (1)");
+  cmd->add_option("--seed", a->seed, "seed of every random choice (1)")->check(SeedValue());
   cmd->add_option("--checkpoint", a->checkpoint, "write the whole state here after each generation");
   cmd->add_flag("--resume", a->resume, "continue from --checkpoint FILE (same problem and settings)");
   cmd->add_flag("--overwrite", a->overwrite, "replace an existing --checkpoint FILE instead of refusing");

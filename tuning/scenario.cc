@@ -1,5 +1,7 @@
 #include "tuning/scenario.h"
 
+#include <algorithm>
+#include <cstdio>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
@@ -61,6 +63,22 @@ void Scenario::Validate(int n) const {
   if (!(std::isfinite(duration_s) && duration_s >= sample_time_s && duration_s <= 3600.0))
     fail("scenario.duration_s: expected sample_time_s <= value <= 3600, got " +
          std::to_string(duration_s));
+  // K = duration / sample time must be a whole number of samples (else the
+  // run would silently be longer or shorter than asked) and bounded (the
+  // trajectory holds every sample).
+  const double samples = duration_s / sample_time_s;
+  auto g = [](double v) {
+    char buffer[40];
+    std::snprintf(buffer, sizeof buffer, "%.10g", v);
+    return std::string(buffer);
+  };
+  if (samples > kMaxSamples)
+    fail("scenario: duration_s / sample_time_s = " + g(samples) + " samples, expected at most " +
+         std::to_string(kMaxSamples) + " (raise sample_time_s or shorten duration_s)");
+  if (std::abs(samples - std::round(samples)) > 1e-9 * std::max(1.0, samples))
+    fail("scenario.duration_s: " + g(duration_s) + " s is not a whole number of samples of " + g(sample_time_s) +
+         " s (" + g(samples) + "); use " + g(std::floor(samples) * sample_time_s) + " or " +
+         g(std::ceil(samples) * sample_time_s));
   if (initial_q.size() != 6 + n || initial_qd.size() != 6 + n)
     fail("scenario.initial: expected a state for 6 + " + std::to_string(n) + " coordinates");
   if (joint_reference_rad.size() != n)

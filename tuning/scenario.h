@@ -48,10 +48,15 @@ struct Scenario {
   static Scenario Seed(int num_links);
 
   int num_links() const { return static_cast<int>(joint_reference_rad.size()); }
+  /// The most samples K a scenario may have (Validate refuses more): the
+  /// simulator keeps all of them (3600 s at 0.002 s fits).
+  static constexpr int kMaxSamples = 2'000'000;
   /// K: samples after t = 0 (1600 for 32 s at 0.02 s).
   int num_samples() const;
   ReferenceSample Sample(double t) const;
-  /// Throws std::invalid_argument naming the first bad field.
+  /// Throws std::invalid_argument naming the first bad field; a duration
+  /// that is not a whole number of sample times is refused (with the two
+  /// nearest valid durations), and so is K > kMaxSamples.
   void Validate(int num_links) const;
 };
 
