@@ -129,10 +129,11 @@ bool WritePlots(const std::filesystem::path& dir, const std::vector<MethodOutcom
   bars << " pos att\n";
   for (const MethodOutcome& o : outcomes) {
     const auto& m = o.result.metrics;
+    // "n/a", not NaN: gnuplot then draws no bar and the label says n/a (never a bar of 0).
+    auto cell = [](std::optional<double> v) { return v && std::isfinite(*v) ? FormatDouble(*v) : std::string("n/a"); };
     bars << GnuplotDataLabel(o.name);
-    for (int i = 0; i < links; ++i)
-      bars << " " << m.overshoot_deg[i] << " " << (m.settling_time_s[i] ? *m.settling_time_s[i] : NAN);
-    bars << " " << m.max_position_deviation_m.value_or(NAN) << " " << m.max_attitude_deviation_deg.value_or(NAN) << "\n";
+    for (int i = 0; i < links; ++i) bars << " " << cell(m.overshoot_deg[i]) << " " << cell(m.settling_time_s[i]);
+    bars << " " << cell(m.max_position_deviation_m) << " " << cell(m.max_attitude_deviation_deg) << "\n";
   }
   ReplaceFileAtomically(dir / "bars_plot.dat", bars.str());
   const std::string bars_file = (dir / "bars_plot.dat").string();
@@ -146,10 +147,15 @@ bool WritePlots(const std::filesystem::path& dir, const std::vector<MethodOutcom
   const int cols = 2, rows = (static_cast<int>(panels.size()) + 1) / 2;
   std::ostringstream b;
   b << "set terminal pngcairo size 1200," << 260 * rows << "\nset output " << GnuplotString((dir / "bars.png").string())
-    << "\nset multiplot layout " << rows << "," << cols << "\nset style data histogram\nset style fill solid 0.8\n"
-    << "set boxwidth 0.7\nset grid y\nset key off\nset yrange [0:*]\nset xtics rotate by -30\n";
+    << "\nset multiplot layout " << rows << "," << cols << "\nset style fill solid 0.8\n"
+    << "set boxwidth 0.7\nset grid y\nset key off\nset yrange [0:*]\nset xtics rotate by -30\n"
+    << "set xrange [-0.5:" << outcomes.size() - 0.5 << "]\n";
+  // Boxes at x = row, a method without a value labelled n/a; a panel where
+  // every method is n/a is still drawn (gnuplot warns, the script goes on).
   for (const auto& [column, title] : panels)
-    b << "set title " << GnuplotString(title) << "\nplot " << GnuplotString(bars_file) << " using " << column << ":xtic(1) lc rgb '#3060a0'\n";
+    b << "set title " << GnuplotString(title) << "\nplot " << GnuplotString(bars_file) << " using 0:" << column
+      << ":xtic(1) with boxes lc rgb '#3060a0', '' using 0:(0):(valid(" << column << ") ? \"\" : \"n/a\"):xtic(1)"
+      << " with labels offset 0,1\n";
   b << "unset multiplot\n";
   return RunGnuplot(b.str(), dir / "bars.png", why);
 }
@@ -216,7 +222,15 @@ void RunCompare(const CompareArgs& a) {
     json["methods"][o.name] = entry;
   }
   table.Write(dir / "compare.csv");
-  if (a.fronts) json["fronts"] = CompareFronts(context, dir);
+  if (a.fronts) {
+    const auto nsga2 = std::find_if(outcomes.begin(), outcomes.end(), [](const MethodOutcome& o) { return o.name == "nsga2"; });
+    json["fronts"] = CompareFronts(context, dir, nsga2 == outcomes.end() ? nullptr : &*nsga2);
+    std::cout << "fronts (hypervolume against " << json["fronts"]["hypervolume_reference_point"].dump() << "):\n";
+    PrintFrontsSummary(json["fronts"], std::cout);
+    for (const char* key : {"nlopt_epsilon_sweep", "ipopt_epsilon_sweep"})
+      if (json["fronts"][key].contains("skipped"))
+        std::cerr << "sera compare: warning: " << key << " skipped: " << json["fronts"][key]["skipped"].get<std::string>() << "\n";
+  }
   WriteJsonFile(dir / "compare.json", json);
 
   PrintTable(outcomes, links, std::cout);

@@ -44,6 +44,16 @@ solvers::NloptOptions NloptTuner(const CompareContext& c, const Eigen::VectorXd&
   return o;
 }
 
+// The epsilon-constraint solves need a constraint-capable algorithm:
+// BOBYQA refuses the constraint G2 <= epsilon and spends nothing; COBYLA is
+// NLopt's derivative-free local method with inequality constraints.
+solvers::NloptOptions NloptConstrainedTuner(const CompareContext& c, const Eigen::VectorXd& start,
+                                            std::int64_t budget) {
+  solvers::NloptOptions o = NloptTuner(c, start, budget);
+  o.algorithm = "LN_COBYLA";
+  return o;
+}
+
 solvers::IpoptOptions IpoptTuner(const CompareContext& c, const Eigen::VectorXd& start, std::int64_t budget) {
   // Ipopt's defaults but a monotone barrier and no gradient scaling (see
   // tuning::TuningIpoptOptions for why).
@@ -102,7 +112,7 @@ MethodOutcome RunGradientTuner(const std::string& name, const CompareContext& c)
   return o;
 }
 
-nlohmann::json CompareFronts(const CompareContext& c, const std::filesystem::path& dir) {
+nlohmann::json CompareFronts(const CompareContext& c, const std::filesystem::path& dir, const MethodOutcome* nsga2) {
   const tuning::PidTuningProblem problem = MakeTwoObjectiveProblem(c.config);
   const tuning::ObjectiveScales scales = Scales(problem);
   // One reference point for every method: 10 x set 4's objectives.
@@ -112,34 +122,38 @@ nlohmann::json CompareFronts(const CompareContext& c, const std::filesystem::pat
   out["hypervolume_reference_point"] = {reference[0], reference[1]};
   std::vector<std::pair<std::string, Eigen::MatrixXd>> fronts;
 
-  // NSGA-II with the same budget: population 60 (Table 5.2), as many
-  // generations as the budget pays for.
-  solvers::Nsga2Options nsga;
-  nsga.population_size = std::min(60, c.budget);
-  nsga.generations = std::max(0, c.budget / nsga.population_size - 1);
-  nsga.num_threads = c.threads;
-  nsga.seed = c.config.tuning.seed;
-  nsga.hypervolume_reference = reference;
-  const solvers::Summary ns = solvers::Nsga2(nsga).Solve(problem);
-  Eigen::MatrixXd nf(2, 0);
-  for (const auto& s : ns.solutions)
-    if (s.feasible()) {
-      nf.conservativeResize(2, nf.cols() + 1);
-      nf.col(nf.cols() - 1) = s.f;
-    }
-  nlohmann::json curve = nlohmann::json::array();
-  for (const auto& h : ns.history) curve.push_back({h.evaluations, std::isfinite(h.hypervolume) ? nlohmann::json(h.hypervolume) : nlohmann::json(nullptr)});
-  out["nsga2"] = {{"simulations", ns.evaluations},
-                  {"hypervolume", nf.cols() ? solvers::Hypervolume(nf, reference) : 0.0},
-                  {"hypervolume_against_simulations", curve}};
-  fronts.push_back({"nsga2", nf});
+  // NSGA-II: the table's run itself (same settings, same front), or one
+  // with exactly its settings when the table has no nsga2 row.
+  const MethodOutcome own = nsga2 != nullptr ? MethodOutcome{} : RunMethod("nsga2", c);
+  const MethodOutcome& table_nsga2 = nsga2 != nullptr ? *nsga2 : own;
+  const Eigen::MatrixXd& nf = table_nsga2.front;
+  out["nsga2"] = {{"simulations", table_nsga2.simulations_spent},
+                  {"points", nf.cols()},
+                  {"source", nsga2 != nullptr ? "the nsga2 row of the table" : "a run with the table's nsga2 settings"},
+                  {"settings", table_nsga2.details.value("settings", nlohmann::json(nullptr))},
+                  {"hypervolume", nf.cols() ? solvers::Hypervolume(nf, reference) : 0.0}};
+  fronts.push_back({"nsga2 (" + std::to_string(table_nsga2.simulations_spent) + " simulations)", nf});
 
+  const int n = static_cast<int>(problem.NumVariables());
+  tuning::EpsilonSweepOptions defaults;
+  const std::int64_t share = c.budget / (defaults.num_epsilons + 2) - 1;  // as RunEpsilonSweep splits it
+  const std::int64_t stencil = 2 * n + 1;
   for (const std::string tuner : {"nlopt", "ipopt"}) {
+    if (tuner == "ipopt" && share < stencil) {
+      const std::int64_t needed = (stencil + 1) * (defaults.num_epsilons + 2);
+      out["ipopt_epsilon_sweep"] = {
+          {"skipped", "one solve's share of the budget, " + std::to_string(share) +
+                          " simulations, is below one central-difference gradient stencil (2n + 1 = " +
+                          std::to_string(stencil) + "); --budget " + std::to_string(needed) + " or more runs it"},
+          {"simulations", 0}};
+      fronts.push_back({"ipopt eps-sweep (skipped)", Eigen::MatrixXd(2, 0)});
+      continue;
+    }
     tuning::EpsilonSweepOptions sweep;
     sweep.simulation_budget = c.budget;
     sweep.scales = scales;
     const tuning::ScalarSolverFactory factory =
-        tuner == "nlopt" ? tuning::NloptSolverFactory(NloptTuner(c, Set4(c.config), c.budget))
+        tuner == "nlopt" ? tuning::NloptSolverFactory(NloptConstrainedTuner(c, Set4(c.config), c.budget))
                          : tuning::IpoptSolverFactory(IpoptTuner(c, Set4(c.config), c.budget));
     const tuning::EpsilonSweepResult r = tuning::RunEpsilonSweep(problem, factory, sweep);
     nlohmann::json tuner_curve = nlohmann::json::array();
@@ -148,11 +162,13 @@ nlohmann::json CompareFronts(const CompareContext& c, const std::filesystem::pat
       tuner_curve.push_back({r.points[k - 1].simulations_after, f.cols() ? solvers::Hypervolume(f, reference) : 0.0});
     }
     out[tuner + "_epsilon_sweep"] = {{"simulations", r.simulations},
+                                     {"algorithm", tuner == "nlopt" ? "LN_COBYLA" : "Ipopt, central differences"},
+                                     {"points", r.front.cols()},
                                      {"solves", r.points.size()},
                                      {"hypervolume", r.front.cols() ? solvers::Hypervolume(r.front, reference) : 0.0},
                                      {"hypervolume_against_simulations", tuner_curve},
                                      {"note", r.note}};
-    fronts.push_back({tuner + " eps-sweep", r.front});
+    fronts.push_back({tuner + " eps-sweep (" + std::to_string(r.simulations) + " simulations)", r.front});
   }
 
   std::ostringstream data, script;
@@ -164,12 +180,12 @@ nlohmann::json CompareFronts(const CompareContext& c, const std::filesystem::pat
   }
   ReplaceFileAtomically(dir / "fronts_plot.dat", data.str());
   script << "set terminal pngcairo size 900,650\nset output " << GnuplotString((dir / "fronts.png").string())
-         << "\nset logscale xy\nset grid\nset xlabel 'G1'\nset ylabel 'G2'\nset title 'fronts at " << c.budget
-         << " simulations each (hypervolume against 10 x set 4)'\nplot ";
+         << "\nset logscale xy\nset grid\nset xlabel 'G1'\nset ylabel 'G2'\nset title 'fronts, budget " << c.budget
+         << " simulations per gradient tuner (hypervolume against 10 x set 4)'\nplot ";
   const char* keys[] = {"nsga2", "nlopt_epsilon_sweep", "ipopt_epsilon_sweep"};
   for (size_t b = 0; b < fronts.size(); ++b) {
     char hv[64];
-    std::snprintf(hv, sizeof hv, "%.4g", out[keys[b]]["hypervolume"].get<double>());
+    std::snprintf(hv, sizeof hv, "%.4g", out[keys[b]].value("hypervolume", 0.0));
     script << (b ? ", " : "") << GnuplotString((dir / "fronts_plot.dat").string()) << " index " << b
            << " using 1:2 with linespoints pt 7 lw 2 title " << GnuplotString(fronts[b].first + " (HV " + hv + ")");
   }
@@ -177,6 +193,21 @@ nlohmann::json CompareFronts(const CompareContext& c, const std::filesystem::pat
   std::string why;
   out["plot"] = RunGnuplot(script.str(), dir / "fronts.png", &why) ? "fronts.png" : "skipped: " + why;
   return out;
+}
+
+void PrintFrontsSummary(const nlohmann::json& fronts, std::ostream& out) {
+  for (const char* key : {"nsga2", "nlopt_epsilon_sweep", "ipopt_epsilon_sweep"}) {
+    if (!fronts.contains(key)) continue;
+    const nlohmann::json& f = fronts[key];
+    char line[200];
+    if (f.contains("skipped")) {
+      out << "  " << key << ": skipped: " << f["skipped"].get<std::string>() << "\n";
+      continue;
+    }
+    std::snprintf(line, sizeof line, "  %-20s hypervolume %-12.6g %3d points, %lld simulations\n", key,
+                  f.value("hypervolume", 0.0), f.value("points", 0), f.value("simulations", 0LL));
+    out << line;
+  }
 }
 
 }  // namespace sera::toolbox

@@ -6,6 +6,7 @@
 #include "solvers/indicators.h"
 #include "solvers/nsga2.h"
 #include "toolbox/atomic_file.h"
+#include "toolbox/csv_table.h"
 #include "toolbox/solver_json.h"
 #include "tuning/mpc_controller.h"
 #include "tuning/pid_tuning_problem.h"
@@ -46,7 +47,9 @@ Eigen::VectorXd KneeFromFolder(const std::string& dir, int num_links, nlohmann::
   const std::filesystem::path path = std::filesystem::path(dir) / "summary.json";
   if (!std::filesystem::exists(path))
     throw std::invalid_argument("--front: '" + path.string() + "' does not exist (expected a sera tune output folder)");
-  *summary = nlohmann::json::parse(ReadWholeFile(path));
+  *summary = nlohmann::json::parse(ReadWholeFile(path), nullptr, false);
+  if (summary->is_discarded() || !summary->is_object())
+    throw std::invalid_argument("--front: '" + path.string() + "' is not a JSON object (damaged?)");
   const auto names = tuning::PidGains::GainNames(num_links);
   Eigen::VectorXd gains(names.size());
   for (size_t i = 0; i < names.size(); ++i) {
@@ -58,6 +61,29 @@ Eigen::VectorXd KneeFromFolder(const std::string& dir, int num_links, nlohmann::
   return gains;
 }
 
+// (G1, G2) of every row of a `sera tune` folder's pareto.csv.
+Eigen::MatrixXd FrontFromFolder(const std::string& dir) {
+  const std::filesystem::path path = std::filesystem::path(dir) / "pareto.csv";
+  if (!std::filesystem::exists(path)) return Eigen::MatrixXd(2, 0);
+  const CsvData csv = ParseCsv(ReadWholeFile(path), path.string());
+  std::size_t g1 = csv.header.size(), g2 = csv.header.size();
+  for (std::size_t k = 0; k < csv.header.size(); ++k) {
+    if (csv.header[k] == "g1") g1 = k;
+    if (csv.header[k] == "g2") g2 = k;
+  }
+  if (g1 == csv.header.size() || g2 == csv.header.size())
+    throw std::invalid_argument("--front: " + path.string() + " has no g1 and g2 columns");
+  Eigen::MatrixXd f(2, static_cast<Eigen::Index>(csv.rows.size()));
+  for (std::size_t r = 0; r < csv.rows.size(); ++r) {
+    const auto a = ParseCsvNumber(csv.rows[r][g1]), b = ParseCsvNumber(csv.rows[r][g2]);
+    if (!a || !b) throw std::invalid_argument("--front: " + path.string() + ":" + std::to_string(csv.row_lines[r]) +
+                                              ": g1 or g2 is not a number");
+    f(0, static_cast<Eigen::Index>(r)) = *a;
+    f(1, static_cast<Eigen::Index>(r)) = *b;
+  }
+  return f;
+}
+
 MethodOutcome RunNsga2(const CompareContext& c) {
   const int n = c.config.plant.num_links();
   if (!c.front_dir.empty()) {
@@ -66,6 +92,7 @@ MethodOutcome RunNsga2(const CompareContext& c) {
     o.simulations_spent = summary.value("evaluations", 0);
     o.seconds_spent = summary.value("total_wall_time_s", 0.0);
     o.details["source"] = c.front_dir;
+    o.front = FrontFromFolder(c.front_dir);
     return o;
   }
   const auto start = Clock::now();
@@ -89,6 +116,7 @@ MethodOutcome RunNsga2(const CompareContext& c) {
   o.simulations_spent = summary.evaluations;
   o.seconds_spent = Since(start);
   o.details["source"] = "fresh run";
+  o.front = f;
   o.details["settings"] = Nsga2OptionsJson(options);
   return o;
 }

@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <optional>
+#include <ostream>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -35,6 +36,9 @@ struct MethodOutcome {
   double seconds_spent = 0.0;
   std::optional<SolveTimes> mpc_solve_ms;
   nlohmann::json details;  ///< gains or MPC weights, solver report
+  /// nsga2 only: (G1, G2) of its final front, one column per point (from
+  /// the fresh run, or the --front folder's pareto.csv), for `--fronts`.
+  Eigen::MatrixXd front;
 };
 
 /// Throws std::invalid_argument naming the method and the allowed ones.
@@ -45,8 +49,19 @@ MethodOutcome RunMethod(const std::string& name, const CompareContext& context);
 /// budget (compare_gradient.cc).
 MethodOutcome RunGradientTuner(const std::string& name, const CompareContext& context);
 
-/// `--fronts`: epsilon-constraint fronts of NLopt and Ipopt beside NSGA-II's at
-/// equal simulations, with hypervolumes; draws fronts.png into dir.
-nlohmann::json CompareFronts(const CompareContext& context, const std::filesystem::path& dir);
+/// `--fronts`: epsilon-constraint fronts of NLopt (LN_COBYLA, which takes the
+/// constraint G2 <= epsilon; BOBYQA refuses constraints) and Ipopt within the
+/// budget, beside NSGA-II's front: the table's own nsga2 run when `nsga2` is
+/// given (the same run, not a second one), else a run with the same settings
+/// (the config's tuning section). Ipopt is not run when one solve's share of
+/// the budget is below one central-difference gradient stencil (2n + 1
+/// simulations): the JSON says so under "skipped" and the command warns.
+/// Hypervolumes against one reference point (10 x set 4); draws fronts.png.
+nlohmann::json CompareFronts(const CompareContext& context, const std::filesystem::path& dir,
+                             const MethodOutcome* nsga2);
+
+/// One line per front of CompareFronts' JSON: simulations, points,
+/// hypervolume, or why it was skipped.
+void PrintFrontsSummary(const nlohmann::json& fronts, std::ostream& out);
 
 }  // namespace sera::toolbox
