@@ -70,7 +70,26 @@ TEST(BoxQp, IterationLimitIsReported) {
   options.max_iterations = 1;
   const BoxQpResult r =
       SolveBoxQp(h, Eigen::Vector3d(-5, 5, -5), Eigen::Vector3d(-1, -1, -1), Eigen::Vector3d(1, 1, 1), {}, options);
-  EXPECT_NE(r.status, BoxQpStatus::kFailed);
+  (void)r;  // H = I: one step may land on the solution; the limit must show where it cannot.
+  // A coupled Hessian: one iteration cannot reach the minimiser, so the
+  // result must say kMaxIterations (not converged), and more iterations must
+  // reach -H^-1 g (the bounds are inactive).
+  Eigen::Matrix3d coupled;
+  coupled << 4, 1, 0.5, 1, 3, 1, 0.5, 1, 2;
+  const Eigen::Vector3d g(-1, 0.5, -0.25);
+  const BoxQpResult limited =
+      SolveBoxQp(coupled, g, Eigen::Vector3d(-10, -10, -10), Eigen::Vector3d(10, 10, 10), {}, options);
+  EXPECT_EQ(limited.status, BoxQpStatus::kMaxIterations) << ToString(limited.status);
+  EXPECT_EQ(limited.iterations, 1);
+  EXPECT_GT(limited.projected_gradient_norm, 1e-8);
+  // Given enough iterations, the same problem converges to the interior minimiser -H^-1 g.
+  BoxQpOptions enough;
+  enough.max_iterations = 200;
+  const BoxQpResult solved =
+      SolveBoxQp(coupled, g, Eigen::Vector3d(-10, -10, -10), Eigen::Vector3d(10, 10, 10), {}, enough);
+  EXPECT_EQ(solved.status, BoxQpStatus::kConverged);
+  const Eigen::Vector3d expected = -coupled.ldlt().solve(g);
+  EXPECT_LT((solved.x - expected).norm(), 1e-6);
   EXPECT_THROW(SolveBoxQp(h, Eigen::Vector3d::Zero(), Eigen::Vector3d(1, 1, 1), Eigen::Vector3d(0, 0, 0), {}),
                std::invalid_argument);
 }

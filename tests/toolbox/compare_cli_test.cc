@@ -49,18 +49,45 @@ TEST(SeraCompare, EveryMethodRunsAndIsReported) {
     EXPECT_TRUE(std::filesystem::exists(out + "/" + png)) << png;
 }
 
-TEST(SeraCompare, FrontsCompareHypervolumeAtEqualSimulations) {
+TEST(SeraCompare, FrontsSpendTheBudgetAndSayWhatWasSkipped) {
   const std::string out = ::testing::TempDir() + "/compare_fronts";
+  std::filesystem::remove_all(out);
   const CliRun run =
-      Sera("compare --config " + ShortConfig() + " --methods set4 --fronts --budget 80 --quiet --out " + out);
+      Sera("compare --config " + ShortConfig() + " --methods set4 --fronts --budget 200 --quiet --out " + out);
   ASSERT_EQ(run.exit_code, 0) << run.output;
   const auto json = nlohmann::json::parse(std::ifstream(out + "/compare.json"));
-  for (const char* key : {"nsga2", "nlopt_epsilon_sweep", "ipopt_epsilon_sweep"}) {
-    ASSERT_TRUE(json["fronts"].contains(key)) << key;
-    EXPECT_LE(json["fronts"][key]["simulations"].get<int>(), 80) << key;
-    EXPECT_GE(json["fronts"][key]["hypervolume"].get<double>(), 0.0) << key;
-  }
+  const auto& fronts = json["fronts"];
+  // NLopt's epsilon-solves take the constraint (COBYLA) and spend the budget:
+  // more than the 6 re-simulations of the solves' results alone (BOBYQA
+  // refused the constraint and spent nothing).
+  const auto& nlopt = fronts["nlopt_epsilon_sweep"];
+  EXPECT_EQ(nlopt["algorithm"], "LN_COBYLA");
+  EXPECT_GT(nlopt["simulations"].get<int>(), 100) << nlopt.dump();
+  EXPECT_LE(nlopt["simulations"].get<int>(), 200) << nlopt.dump();
+  // Starting from set 4, inside the reference box (10 x set 4): a point that flies has a positive hypervolume.
+  EXPECT_GE(nlopt["points"].get<int>(), 1) << nlopt.dump();
+  EXPECT_GT(nlopt["hypervolume"].get<double>(), 0.0) << nlopt.dump();
+  // 200 / 6 solves - 1 = 32 simulations per solve, below Ipopt's 2 * 27 + 1 = 55-simulation stencil.
+  const auto& ipopt = fronts["ipopt_epsilon_sweep"];
+  ASSERT_TRUE(ipopt.contains("skipped")) << ipopt.dump();
+  EXPECT_NE(ipopt["skipped"].get<std::string>().find("2n + 1 = 55"), std::string::npos) << ipopt.dump();
+  EXPECT_NE(run.output.find("warning: ipopt_epsilon_sweep skipped"), std::string::npos) << run.output;
+  // NSGA-II with the table's settings (population 8, 2 generations: 24 simulations).
+  EXPECT_EQ(fronts["nsga2"]["simulations"], 24);
+  EXPECT_EQ(fronts["nsga2"]["settings"]["population_size"], 8);
+  EXPECT_NE(run.output.find("hypervolume"), std::string::npos) << run.output;
   EXPECT_TRUE(std::filesystem::exists(out + "/fronts.png"));
+}
+
+// With nsga2 in the table, the fronts reuse that very run.
+TEST(SeraCompare, FrontsReuseTheTablesNsga2Run) {
+  const std::string out = ::testing::TempDir() + "/compare_fronts_table";
+  std::filesystem::remove_all(out);
+  const CliRun run = Sera("compare --config " + ShortConfig() + " --methods nsga2 --fronts --budget 24 --quiet --out " + out);
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const auto json = nlohmann::json::parse(std::ifstream(out + "/compare.json"));
+  EXPECT_EQ(json["fronts"]["nsga2"]["source"], "the nsga2 row of the table");
+  EXPECT_EQ(json["fronts"]["nsga2"]["simulations"], json["methods"]["nsga2"]["simulations_spent"]);
 }
 
 TEST(SeraCompare, KneeFromATuneFolderAndBadInput) {

@@ -97,20 +97,29 @@ TEST(LearnVol, SameSeedSameOutputWhateverTheThreads) {
   EXPECT_THAT(one.output, HasSubstr("realistic, NN (K=4)"));
 }
 
+// Each option changes the outcome, not only the echo: the same seeded
+// experiment run with and without it must differ where the option acts.
 TEST(LearnVol, OptionsTakeEffect) {
-  const std::filesystem::path out = TempDir("options");
-  const Result r = Sera("learn vol --runs 2 --steps 10 --strategy always --epsilon 0.3 --pe 0 "
-                        "--converge-window 3 --relearn fresh --out " + out.string());
-  ASSERT_EQ(r.code, 0) << r.output;
-  const nlohmann::json json = nlohmann::json::parse(Read(out / "results.json"));
-  EXPECT_DOUBLE_EQ(json["settings"]["epsilon"].get<double>(), 0.3);
-  EXPECT_EQ(json["settings"]["converge_window"], 3);
-  EXPECT_EQ(json["settings"]["relearn"], "fresh");
+  const std::string base = "learn vol --runs 2 --steps 10 --strategy always --model mle --seed 3";
+  auto run = [&](const std::string& name, const std::string& extra) {
+    const std::filesystem::path out = TempDir("options_" + name);
+    const Result r = Sera(base + " " + extra + " --out " + out.string());
+    EXPECT_EQ(r.code, 0) << r.output;
+    return nlohmann::json::parse(Read(out / "results.json"))["rows"][0];
+  };
+  const nlohmann::json reference = run("reference", "--pe 0.5");
+  auto learning_episodes = [](const nlohmann::json& row) { return row["learning_episodes"]["mean"].get<double>(); };
+  EXPECT_EQ(learning_episodes(run("reference_again", "--pe 0.5")), learning_episodes(reference));  // seeded: repeatable
+  // Exploration 0.3 instead of 0.1: the learning phases take other episode counts.
+  EXPECT_NE(learning_episodes(run("epsilon", "--pe 0.5 --epsilon 0.3")), learning_episodes(reference));
+  // A phase ends after 3 converged episodes instead of 10: fewer episodes.
+  EXPECT_LT(learning_episodes(run("window", "--pe 0.5 --converge-window 3")), learning_episodes(reference));
+  // Fresh Q-tables relearn from nothing each time: more episodes than warm starts.
+  EXPECT_GT(learning_episodes(run("fresh", "--pe 0.5 --relearn fresh")), learning_episodes(reference));
   // p_e 0: nothing ever changes, so learning is never needed.
-  EXPECT_DOUBLE_EQ(json["rows"][0]["needed_steps"]["mean"].get<double>(), 0.0);
-  EXPECT_DOUBLE_EQ(json["rows"][0]["decision_accuracy_pct"]["mean"].get<double>(), 0.0);
-  EXPECT_THAT(r.output, HasSubstr("each from an empty Q-table"));
-  EXPECT_THAT(r.output, HasSubstr("no VOL strategy selected"));
+  const nlohmann::json still = run("pe0", "--pe 0");
+  EXPECT_DOUBLE_EQ(still["needed_steps"]["mean"].get<double>(), 0.0);
+  EXPECT_GT(reference["needed_steps"]["mean"].get<double>(), 0.0);
 }
 
 TEST(LearnVol, BadInputIsRejectedByName) {

@@ -183,9 +183,10 @@ TEST(OptimizeCommand, BadInputExitsTwoNamingTheOption) {
                   "--out", (dir / "out").string()},
                  dir / "log");
   EXPECT_EQ(r.exit_code, 2) << r.output;
-  EXPECT_NE(r.output.find("not a sera NSGA-II checkpoint"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("not a sera checkpoint"), std::string::npos) << r.output;
+  // The damaged file is someone's: a fresh run replaces it only with --overwrite.
   ASSERT_EQ(RunSera({"optimize", "--problem", "zdt1", "--population", "8", "--generations", "2",
-                 "--checkpoint", checkpoint.string(), "--out", (dir / "out").string()},
+                 "--checkpoint", checkpoint.string(), "--overwrite", "--out", (dir / "out").string()},
                 dir / "log")
                 .exit_code,
             0);
@@ -250,7 +251,8 @@ TEST(OptimizeCommand, SigintStopsCleanlyWithOutputsAndAResumableCheckpoint) {
   const auto run = With(LongRun(dir / "run", 1), {"--checkpoint", checkpoint.string()});
   const int status = InterruptAt(run, checkpoint, dir / "first.log", 50, SIGINT);
   ASSERT_TRUE(WIFEXITED(status)) << ReadFile(dir / "first.log");
-  EXPECT_EQ(WEXITSTATUS(status), 0) << ReadFile(dir / "first.log");
+  // Stopped cleanly, but not finished: 128 + SIGINT, so scripts can tell.
+  EXPECT_EQ(WEXITSTATUS(status), 128 + SIGINT) << ReadFile(dir / "first.log");
   EXPECT_NE(ReadFile(dir / "first.log").find("interrupted after generation"), std::string::npos);
   const auto stopped = nlohmann::json::parse(ReadFile(dir / "run" / "summary.json"));
   EXPECT_EQ(stopped["termination"], "user_requested");
