@@ -8,9 +8,14 @@ BUILD_DIR := build/$(PRESET)
 DEBIAN_PACKAGES := cmake ninja-build g++ make pkg-config \
   libeigen3-dev libsundials-dev libnlopt-cxx-dev coinor-libipopt-dev libceres-dev \
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libyaml-cpp-dev \
-  nlohmann-json3-dev libpagmo-dev gnuplot-nox
+  nlohmann-json3-dev libpagmo-dev gnuplot-nox \
+  clang libfuzzer-14-dev
 
-.PHONY: all deps configure build demo test bench clean
+.PHONY: all deps configure build demo test bench fuzz clean
+
+# libFuzzer harnesses (tests/fuzz/) with ASan + UBSan in build/fuzz, each run
+# FUZZ_RUNS inputs (one at a time) from its committed seed corpus.
+FUZZ_RUNS ?= 1000000
 
 all: build
 
@@ -42,6 +47,10 @@ test: build
 
 bench: build
 	scripts/run_benchmarks.sh $(BUILD_DIR)
+
+fuzz: build
+	scripts/build_fuzzers.sh build/fuzz $(BUILD_DIR)
+	scripts/run_fuzzers.sh build/fuzz $(FUZZ_RUNS)
 
 clean:
 	rm -rf build

@@ -98,18 +98,20 @@ class ByteReader {
     const auto rows = Get<std::int64_t>();
     const auto cols = Get<std::int64_t>();
     if (rows < 0 || cols < 0 || (rows > 0 && cols > (1LL << 40) / rows)) Fail("matrix size");
+    // Check the bytes are there before allocating (a corrupt size must not
+    // ask for terabytes); no memcpy from/to the null data() of an empty one.
+    Need(sizeof(double) * static_cast<std::size_t>(rows * cols));
     Eigen::MatrixXd m(rows, cols);
-    Need(sizeof(double) * m.size());
-    std::memcpy(m.data(), bytes_.data() + pos_, sizeof(double) * m.size());
+    if (m.size() > 0) std::memcpy(m.data(), bytes_.data() + pos_, sizeof(double) * m.size());
     pos_ += sizeof(double) * m.size();
     return m;
   }
   Eigen::VectorXd GetVector() {
     const auto size = Get<std::int64_t>();
     if (size < 0 || size > (1LL << 40)) Fail("vector size");
+    Need(sizeof(double) * static_cast<std::size_t>(size));
     Eigen::VectorXd v(size);
-    Need(sizeof(double) * v.size());
-    std::memcpy(v.data(), bytes_.data() + pos_, sizeof(double) * v.size());
+    if (v.size() > 0) std::memcpy(v.data(), bytes_.data() + pos_, sizeof(double) * v.size());
     pos_ += sizeof(double) * v.size();
     return v;
   }
