@@ -83,9 +83,11 @@ SimulationResult ClosedLoopSimulator::Run(Controller& controller) const {
   Trajectory& tr = result.trajectory;
   tr.t.reserve(samples + 1);
   tr.q.resize(samples + 1, dofs);
+  tr.qd.resize(samples + 1, dofs);
   tr.reference.resize(samples + 1, dofs);
   tr.w.resize(samples + 1, inputs);
   tr.rotor_forces.resize(samples + 1, 4);
+  tr.demanded_rotor_forces.resize(samples + 1, 4);
 
   Eigen::VectorXd x = plant.InitialState(scenario_.initial_q, scenario_.initial_qd);
   const Eigen::Vector3d start_position = scenario_.initial_q.head<3>();
@@ -121,11 +123,13 @@ SimulationResult ClosedLoopSimulator::Run(Controller& controller) const {
     const Eigen::VectorXd applied = plant.SetCommand(command.w);
     tr.t.push_back(t);
     tr.q.row(k) = q.transpose();
+    tr.qd.row(k) = qd.transpose();
     tr.reference.row(k).head<3>() = reference.position.transpose();
     tr.reference.row(k).segment<3>(3) = command.attitude_reference.transpose();
     tr.reference.row(k).tail(n) = reference.joints.transpose();
     tr.w.row(k) = applied.transpose();
     tr.rotor_forces.row(k) = plant.rotor_forces().transpose();
+    tr.demanded_rotor_forces.row(k) = plant.demanded_rotor_forces().transpose();
     if (k == samples) break;
     const auto status = integrator->Integrate(plant, t, t + ts, x);
     if (status != solvers::IntegrationStatus::kSuccess) {
@@ -137,9 +141,11 @@ SimulationResult ClosedLoopSimulator::Run(Controller& controller) const {
   const int recorded = static_cast<int>(tr.t.size());
   result.samples_completed = recorded;
   tr.q.conservativeResize(recorded, dofs);
+  tr.qd.conservativeResize(recorded, dofs);
   tr.reference.conservativeResize(recorded, dofs);
   tr.w.conservativeResize(recorded, inputs);
   tr.rotor_forces.conservativeResize(recorded, 4);
+  tr.demanded_rotor_forces.conservativeResize(recorded, 4);
   result.fraction_not_completed = 1.0 - static_cast<double>(recorded) / (samples + 1);
   result.metrics = ComputeMetrics(tr, scenario_.initial_q.tail(n), options_.metrics);
   result.derivative_evaluations = integrator->derivative_evaluations();

@@ -41,9 +41,29 @@ Metrics ComputeMetrics(const Trajectory& tr, const Eigen::VectorXd& initial_join
   Metrics m;
   const int samples = tr.size();
   const int n = static_cast<int>(initial_joints.size());
+  const int dofs = static_cast<int>(tr.q.cols());
+  const int inputs = static_cast<int>(tr.w.cols());
+  m.squared_error_sum.assign(dofs, 0.0);
+  m.squared_rate_sum.assign(inputs, 0.0);
   for (int k = 1; k < samples; ++k) {
     m.g1 += TrackingCost(tr.q.row(k).transpose(), tr.reference.row(k).transpose());
     m.g2 += 0.5 * (tr.w.row(k) - tr.w.row(k - 1)).squaredNorm();
+    for (int i = 0; i < dofs; ++i) {
+      const double e = i < 3 ? tr.reference(k, i) - tr.q(k, i) : AngleError(tr.reference(k, i), tr.q(k, i));
+      m.squared_error_sum[i] += e * e;
+    }
+    for (int j = 0; j < inputs; ++j) {
+      const double dw = tr.w(k, j) - tr.w(k - 1, j);
+      m.squared_rate_sum[j] += 0.5 * dw * dw;
+    }
+  }
+  m.summed_samples = std::max(samples - 1, 0);
+  for (int k = 0; k < samples; ++k) {
+    m.max_tilt_rad = std::max({m.max_tilt_rad, std::abs(tr.q(k, 3)), std::abs(tr.q(k, 4))});
+  }
+  if (samples > 0 && tr.demanded_rotor_forces.rows() == samples) {
+    m.min_demanded_rotor_force_n = tr.demanded_rotor_forces.minCoeff();
+    m.max_demanded_rotor_force_n = tr.demanded_rotor_forces.maxCoeff();
   }
   for (int i = 0; i < n; ++i) {
     const int col = 6 + i;

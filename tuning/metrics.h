@@ -30,9 +30,13 @@ struct MetricsOptions {
 struct Trajectory {
   std::vector<double> t;
   Eigen::MatrixXd q;             ///< samples x (6 + n) measured coordinates (m, rad)
+  Eigen::MatrixXd qd;            ///< samples x (6 + n) measured rates (m/s, rad/s)
   Eigen::MatrixXd reference;     ///< samples x (6 + n): p_ref, phi_d, theta_d, psi_d, eta_ref
   Eigen::MatrixXd w;             ///< samples x (4 + n) applied inputs (N, N m)
-  Eigen::MatrixXd rotor_forces;  ///< samples x 4 (N)
+  Eigen::MatrixXd rotor_forces;  ///< samples x 4 applied rotor forces (N, after any clipping)
+  /// samples x 4 rotor forces the controller demanded (N, before clipping);
+  /// equal to rotor_forces when the plant has no rotor limits.
+  Eigen::MatrixXd demanded_rotor_forces;
   int size() const { return static_cast<int>(t.size()); }
 };
 
@@ -44,6 +48,21 @@ struct Metrics {
   std::optional<double> max_attitude_deviation_deg;    ///< tracking phase
   double g1 = 0.0;
   double g2 = 0.0;
+
+  // Raw sums behind normalised objectives and tuning goals, in SI units, so
+  // that any per-channel scale can be applied afterwards without re-running.
+  /// sum_{k=1..K} e_i(k)^2 per coordinate i (6 + n; m^2, rad^2), roll and pitch
+  /// against the cascade's phi_d, theta_d (the errors of G1, before its units).
+  std::vector<double> squared_error_sum;
+  /// sum_{k=1..K} 1/2 (w_j(k) - w_j(k-1))^2 per input j (4 + n; N^2, N^2 m^2).
+  std::vector<double> squared_rate_sum;
+  /// K: samples k = 1..K that entered the sums (0 when nothing was flown).
+  int summed_samples = 0;
+  /// max over the run of max(|phi|, |theta|) (rad); 0 without samples.
+  double max_tilt_rad = 0.0;
+  /// Extremes of the demanded rotor forces over the run (N); unset without samples.
+  std::optional<double> min_demanded_rotor_force_n;
+  std::optional<double> max_demanded_rotor_force_n;
 };
 
 /// Metrics of a recorded trajectory. initial_joints: eta at t = 0 (rad), to

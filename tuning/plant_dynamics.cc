@@ -41,6 +41,7 @@ int PlantDynamics::Dimension() const {
 Eigen::VectorXd PlantDynamics::SetCommand(const Eigen::VectorXd& w) {
   const int n = model_.num_links();
   Eigen::Vector4d f = mixing_.RotorForces(w.head<4>());
+  demanded_rotor_forces_ = f;
   if (options_.rotor_limits.enabled) f = models::RotorMixing::Clip(f, options_.rotor_limits.min_n, f_max_);
   rotor_forces_ = f;
   joint_torques_ = w.tail(n);

@@ -50,8 +50,10 @@ class PlantDynamics final : public solvers::OdeSystem {
   /// Holds a commanded w (4 + n) and returns the input that will actually be
   /// applied (after rotor clipping); with actuator lag that is the lag's target.
   Eigen::VectorXd SetCommand(const Eigen::VectorXd& w_commanded);
-  /// Rotor forces (N) of the held command.
+  /// Rotor forces (N) of the held command, after clipping.
   const Eigen::Vector4d& rotor_forces() const { return rotor_forces_; }
+  /// Rotor forces (N) the held command asked for, before clipping.
+  const Eigen::Vector4d& demanded_rotor_forces() const { return demanded_rotor_forces_; }
   double rotor_force_max_n() const { return f_max_; }
 
   /// Initial ODE state from q, q' (lag states start at the hover input).
@@ -65,6 +67,7 @@ class PlantDynamics final : public solvers::OdeSystem {
   int dofs_;
   Eigen::VectorXd w_applied_;      // 4 + n, without lag
   Eigen::Vector4d rotor_forces_;   // target rotor forces
+  Eigen::Vector4d demanded_rotor_forces_;
   Eigen::VectorXd joint_torques_;  // target joint torques
 };
 

@@ -160,6 +160,38 @@ TEST(Metrics, OvershootSettlingAndObjectivesOnAHandTrajectory) {
     g1 += ez * ez + e_eta * e_eta;
   }
   EXPECT_NEAR(m.g1, g1, 1e-9);
+  // The raw per-channel sums in SI units: z in m^2, the joint in rad^2.
+  ASSERT_EQ(m.squared_error_sum.size(), 7u);
+  ASSERT_EQ(m.squared_rate_sum.size(), 5u);
+  double sz = 0.0, s_eta = 0.0;
+  for (int k = 1; k < samples; ++k) {
+    sz += std::pow(tr.reference(k, 2) - tr.q(k, 2), 2);
+    s_eta += std::pow((10 - eta[k]) * kDeg, 2);
+  }
+  EXPECT_NEAR(m.squared_error_sum[2], sz, 1e-12);
+  EXPECT_NEAR(m.squared_error_sum[6], s_eta, 1e-15);
+  EXPECT_EQ(m.squared_error_sum[0], 0.0);
+  EXPECT_NEAR(m.squared_rate_sum[0], 5.0, 1e-12);
+  EXPECT_EQ(m.summed_samples, samples - 1);
+  EXPECT_EQ(m.max_tilt_rad, 0.0);
+  EXPECT_FALSE(m.max_demanded_rotor_force_n.has_value());  // not recorded in this hand trajectory
+}
+
+TEST(Metrics, DemandedRotorForcesAreThoseBeforeClipping) {
+  // With rotor limits on, the applied forces stay inside [f_min, f_max] while
+  // the demanded ones (what a rotor-limit goal checks) may leave it.
+  PlantOptions limited;
+  limited.rotor_limits.enabled = true;
+  limited.rotor_limits.max_n = 6.0;
+  ClosedLoopSimulator sim(models::AerialManipulatorParameters::Seed(), limited, Scenario::Seed(3), {});
+  CascadedPidController pid(PidGains::Named("set4", 3), models::AerialManipulatorParameters::Seed(), {});
+  const SimulationResult r = sim.Run(pid);
+  ASSERT_TRUE(r.metrics.max_demanded_rotor_force_n.has_value());
+  EXPECT_LE(r.trajectory.rotor_forces.maxCoeff(), 6.0 + 1e-12);
+  EXPECT_GT(*r.metrics.max_demanded_rotor_force_n, 6.0);
+  EXPECT_DOUBLE_EQ(*r.metrics.max_demanded_rotor_force_n, r.trajectory.demanded_rotor_forces.maxCoeff());
+  EXPECT_GT(r.metrics.max_tilt_rad, 0.0);
+  EXPECT_EQ(r.trajectory.qd.rows(), r.trajectory.size());
 }
 
 }  // namespace
