@@ -1,0 +1,120 @@
+#pragma once
+// The self-reflective learning strategy (seed ch. 2, Figure 2.1): monitor the
+// current policy in a situation, compute the necessity degree α (2.1); if the
+// situation is new (α > α_th), re-learn for at most (2.6) episodes, evaluating
+// the greedy policy with the termination criterion TC (2.7) as it goes, and
+// stop at the first TC <= TC_th. Otherwise keep the policy: 0 episodes,
+// 0 failures, TC := 0 (L187).
+//
+// Generic over the learner: anything that can run a learning episode, execute
+// its greedy policy and keep one saved copy of its policy implements
+// ReflectiveLearner. The AVI controller of the aerial task (toolbox/
+// reflect_task.h) is one, a re-tuner whose "episodes" are NSGA-II
+// generations is another.
+//
+//   MyLearner learner(...);                 // already in the new situation
+//   learning::SelfReflectionSettings s;     // Table 2.2 defaults
+//   learning::Rng rng(learning::StreamSeed(seed, case_index));
+//   learning::ReflectionReport r = learning::SelfReflect(learner, s, rng);
+//   if (r.status == learning::ReflectionStatus::kFinished) { /* r.tc <= TC_th */ }
+
+#include <string>
+#include <vector>
+
+#include "learning/necessity_degree.h"
+#include "learning/random.h"
+#include "learning/termination_criterion.h"
+
+namespace sera::learning {
+
+// One execution of the greedy policy: what α reads and what TC evaluates.
+struct TaskExecution {
+  SituationReading reading;
+  TaskOutcome outcome;
+};
+
+// One learning episode.
+struct EpisodeResult {
+  bool failed = false;  // the episode ended in a failure (Table 2.4 counts these)
+};
+
+// A learner the strategy can drive. The situation (payload, arm, ...) is set
+// by whoever owns the learner before SelfReflect is called.
+class ReflectiveLearner {
+ public:
+  virtual ~ReflectiveLearner() = default;
+  // Called once before the first learning episode of a reflection (and of
+  // AlwaysRelearn): clears the learner's convergence test, so that a policy
+  // that had converged in the old situation does not stop learning at once.
+  virtual void BeginLearning() = 0;
+  // One learning episode (exploration and update) in the current situation.
+  virtual EpisodeResult RunEpisode(Rng& rng) = 0;
+  // One execution of the current greedy policy, without exploring or
+  // learning. Must be deterministic for a given policy and situation.
+  virtual TaskExecution ExecuteGreedy() = 0;
+  // The learner's own stop (AVI: the value function has converged, L173).
+  virtual bool Converged() const = 0;
+  // Forgets the policy (re-learning from scratch).
+  virtual void ResetPolicy() = 0;
+  // One saved copy of the policy: the best one seen is deployed.
+  virtual void SavePolicy() = 0;
+  virtual void RestorePolicy() = 0;
+};
+
+// Table 2.2 and the choices the seed leaves open.
+struct SelfReflectionSettings {
+  NecessityDegreeParameters necessity;
+  TerminationParameters termination;
+  long long episode_max_init = 10000;  // episode_max^init of (2.6) (L177), >= 1
+  double b = 2.0;                      // b of (2.6), >= 0
+  // TC is evaluated (one greedy execution) after every this many learning
+  // episodes and after the last one, >= 1 (A18).
+  int tc_check_every = 1;
+  // Re-learning starts from the current policy (false, "re-seek", A15) or
+  // from scratch.
+  bool relearn_fresh = false;
+
+  // False with a reason naming the field and its range.
+  bool IsValid(std::string* why) const;
+};
+
+// One TC evaluation during learning.
+struct TcCheck {
+  long long episode = 0;  // learning episodes done when it was taken
+  double tc = 0.0;
+};
+
+// What one reflection did.
+struct ReflectionReport {
+  double alpha = 0.0;  // (2.1) from the monitoring execution
+  bool new_situation = false;
+  long long episode_max = 0;  // (2.6); episode_max^init when not new (Table 2.3's column)
+  long long episodes = 0;     // learning episodes spent (Table 2.4's column)
+  long long failures = 0;     // failed learning episodes
+  // The reported TC: 0 when the situation is not new (L187), otherwise the
+  // deployed policy's.
+  double tc = 0.0;
+  double tc_before = 0.0;  // TC of the current policy in the situation, before any learning
+  ReflectionStatus status = ReflectionStatus::kNotNew;
+  bool converged = false;  // the learner's own test ended learning
+  TaskExecution monitored;  // the execution α was read from
+  TaskExecution deployed;   // the deployed policy's execution (the monitored one when not new)
+  std::vector<TcCheck> tc_history;
+};
+
+// The strategy of Figure 2.1 on a learner already placed in the situation.
+// The deployed policy is the lowest-TC one seen, the policy before learning
+// included (A19); on return the learner holds it. Throws
+// std::invalid_argument for invalid settings.
+ReflectionReport SelfReflect(ReflectiveLearner& learner, const SelfReflectionSettings& settings,
+                             Rng& rng);
+
+// The baseline of Table 2.4: re-learn at every change until the learner has
+// converged or `episode_cap` episodes (30000 in the seed), with no monitor
+// and no TC stop; the final policy is deployed. α and TC are still computed
+// (for reports); status classifies the final TC. Throws
+// std::invalid_argument for invalid settings or episode_cap < 1.
+ReflectionReport AlwaysRelearn(ReflectiveLearner& learner, const SelfReflectionSettings& settings,
+                               long long episode_cap, Rng& rng);
+
+}  // namespace sera::learning
