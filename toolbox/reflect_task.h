@@ -1,0 +1,125 @@
+#pragma once
+// The payload task of seed ch. 2 (§2.4.1, L193-L197) as a learner the
+// self-reflective strategy can drive: hover at p_r = [0, 0, 0.3] m while the
+// arm moves an object of m kg from A = [-45, 45, 45]° to B = [0, 45, 45]°;
+// the MDP controller (learning::LinearFittedQ) chooses, every decision epoch,
+// an operational adjustment of the cascaded PID — the payload feed-forward
+// level m̂ of the controller's nominal model — and the PID executes it
+// (notes A8, §4.4). Failures: |φ| or |θ| > 60° (the simulator stops the
+// flight) or r(s) < -10000 (the altitude floor, A10, or a deviation of
+// about 1 m). A learning episode ends at its first failure; a greedy
+// execution (the monitor, a TC check) flies the whole task unless it tilts
+// beyond 60°, so that α reads the whole flight, and any failure on the way
+// marks it crashed (TC = ∞). Task performance 100 / Σ_dof ITSE_dof (A23).
+//
+//   toolbox::ReflectTaskSettings s;                 // Table 2.2 task, set4 gains
+//   toolbox::PayloadReflectionTask task(s, 0.1);    // designed for 0.1 kg
+//   learning::Rng rng(1);
+//   task.Pretrain(10000, rng);                      // the "designed beforehand" policy
+//   task.SetPayload(0.25);                          // a new task
+//   learning::ReflectionReport r = learning::SelfReflect(task, reflect_settings, rng);
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "learning/linear_fitted_q.h"
+#include "learning/payload_task_reward.h"
+#include "learning/self_reflection.h"
+#include "tuning/closed_loop_simulator.h"
+
+namespace sera::toolbox {
+
+// How ΔE of (2.1), the "end-effector's position change", is read (A4).
+enum class EndEffectorChange {
+  // Effective progress toward p_er in the world frame:
+  // max(0, |p_e(0) - p_er| - |p_e(T) - p_er|); 0.1848 m for a complete move.
+  // "supposed to move effectively with at least a 0.01 m change" (L139).
+  kProgress,
+  // |p_e^body(T) - p_e^body(0)|, the arm's own travel in the body frame
+  // (the notes' default); grows when the arm over-travels under a payload.
+  kBodyTravel,
+};
+
+struct ReflectTaskSettings {
+  std::string gains = "set4";      // built-in PID gain set of the execution layer
+  EndEffectorChange end_effector_change = EndEffectorChange::kProgress;
+  double duration_s = 15.0;        // task duration (A14), > 0
+  int decision_period_samples = 5;  // samples per decision epoch (0.1 s at 0.02 s), >= 1
+  // Payload feed-forward levels m̂ (kg), the actions: strictly increasing, >= 0.
+  std::vector<double> levels = {0.0, 0.05, 0.10, 0.15, 0.20, 0.25, 0.30, 0.35, 0.40};
+  // t_s of (2.7) is the time after which |p - p_r| and |p_e - p_er| both
+  // stay within this band (m), > 0: the task-space reading of
+  // "stabilization time" (A17; set4's joints keep a 1.5° limit cycle that a
+  // joint band of 0.5° never admits, the end effector moves 3 mm with it).
+  double position_band_m = 0.02;
+  bool clear_replay_on_change = true;  // a new situation's learning starts with an empty replay
+  learning::PayloadRewardParameters reward;
+  learning::LinearAviOptions avi;
+
+  // Throws std::invalid_argument naming the option (--levels, --duration,
+  // --decision-period, ...).
+  void Validate() const;
+};
+
+// Time series of one greedy flight, for Figures 2.5-2.6.
+struct FlightSeries {
+  std::vector<double> t;       // s
+  std::vector<double> eta1;    // link 1 angle (rad)
+  std::vector<double> z;       // altitude (m)
+  std::vector<double> level;   // payload feed-forward level in force (kg)
+};
+
+class PayloadReflectionTask final : public learning::ReflectiveLearner {
+ public:
+  // Throws std::invalid_argument for invalid settings or payload.
+  PayloadReflectionTask(const ReflectTaskSettings& settings, double payload_kg);
+  ~PayloadReflectionTask() override;
+
+  // The situation: the plant's true payload (kg, >= 0).
+  void SetPayload(double payload_kg);
+  double payload_kg() const { return payload_kg_; }
+
+  // Learns the initial policy in the current situation: AVI episodes until
+  // the value has converged or `max_episodes`. Returns the episodes run.
+  long long Pretrain(long long max_episodes, learning::Rng& rng);
+
+  // learning::ReflectiveLearner
+  void BeginLearning() override;
+  learning::EpisodeResult RunEpisode(learning::Rng& rng) override;
+  learning::TaskExecution ExecuteGreedy() override;
+  bool Converged() const override { return avi_.Converged(); }
+  void ResetPolicy() override { avi_.Clear(); }
+  void SavePolicy() override { saved_ = avi_.weights(); }
+  void RestorePolicy() override { avi_.SetWeights(saved_); }
+
+  // The greedy flight with its time series.
+  learning::TaskExecution ExecuteGreedy(FlightSeries* series);
+  const learning::LinearFittedQ& avi() const { return avi_; }
+  const Eigen::MatrixXd& policy() const { return avi_.weights(); }
+  void SetPolicy(const Eigen::MatrixXd& weights) { avi_.SetWeights(weights); }
+  const ReflectTaskSettings& settings() const { return settings_; }
+  // The termination parameters matching this task's references.
+  learning::TerminationParameters Termination() const;
+
+  struct Flight;  // the outcome of one flight (reflect_task.cc)
+
+ private:
+  Flight Fly(learning::Rng* explore, bool learn, FlightSeries* series);
+
+  ReflectTaskSettings settings_;
+  double payload_kg_;
+  tuning::Scenario scenario_;
+  std::unique_ptr<tuning::ClosedLoopSimulator> simulator_;
+  learning::LinearFittedQ avi_;
+  Eigen::MatrixXd saved_;
+};
+
+// Position and end-effector references of the task (m): p_r = [0, 0, 0.3],
+// p_e at B over p_r (0.1707, 0, 0.1293).
+Eigen::Vector3d TaskPositionReference();
+Eigen::Vector3d TaskEndEffectorReference();
+
+}  // namespace sera::toolbox
