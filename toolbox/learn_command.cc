@@ -17,6 +17,7 @@
 #include "toolbox/atomic_file.h"
 #include "toolbox/commands.h"
 #include "toolbox/csv_table.h"
+#include "toolbox/learn_reflect_command.h"
 #include "toolbox/learn_commands.h"
 #include "toolbox/learn_environment.h"
 #include "toolbox/learn_report.h"
@@ -282,6 +283,7 @@ void AddLearnCommand(CLI::App& app) {
 
   AddResetTuneCommand(learn);
   AddVolCommands(learn);
+  AddReflectCommand(learn);
 }
 
 }  // namespace sera::toolbox

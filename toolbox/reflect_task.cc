@@ -313,6 +313,18 @@ PayloadReflectionTask::Flight PayloadReflectionTask::Fly(learning::Rng* explore,
 }
 
 long long PayloadReflectionTask::Pretrain(long long max_episodes, learning::Rng& rng) {
+  // "Designed for" the current payload: before any data the greedy policy
+  // holds the level nearest to it (a tie-break of 1e-9 in its bias), and
+  // AVI refines from there.
+  if (settings_.reward.bias_feature && avi_.weights().isZero(0.0)) {
+    int nearest = 0;
+    for (int a = 0; a < static_cast<int>(settings_.levels.size()); ++a) {
+      if (std::abs(settings_.levels[a] - payload_kg_) < std::abs(settings_.levels[nearest] - payload_kg_)) nearest = a;
+    }
+    Eigen::MatrixXd w = avi_.weights();
+    w(nearest, 0) = 1e-9;
+    avi_.SetWeights(w);
+  }
   BeginLearning();
   long long e = 0;
   while (e < max_episodes) {
