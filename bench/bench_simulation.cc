@@ -1,107 +1,281 @@
-// Wall time of one 32 s closed-loop simulation of the seed's case (manual set 4)
-// for each integrator and setting, with derivative evaluations and the G1
-// error against a 100x-finer reference; time per right-hand-side evaluation
-// and per controller update. Prints JSON. Run on a quiet machine, one core.
+// Wall time of one 32 s closed-loop flight of the seed's case (Table 5.1
+// plant, §5.5 scenario) for each integrator setting, with the accuracy of G1
+// and G2 over a panel of gain sets against RK4 at 400 steps per sample:
+// sets 4, 5, 6, the front of a default tuning (NSGA-II, Table 5.2) and random
+// gain sets in the Table 5.2 box that fly; max and median relative errors.
+// Then the per-sample cost: one right-hand side, one controller update, one
+// metrics update, and a whole sample of the default loop. Prints JSON with the
+// load average before and after.
+//
+// Usage: bench_simulation [repeats=15] [random_sets=100] [threads=2]
+//   threads: OpenMP threads for the panel's reference and accuracy runs
+//   (the timed flights always run on one thread).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
+#include <fstream>
 #include <iostream>
+#include <random>
+#include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
+#include <omp.h>
 
+#include "solvers/nsga2.h"
 #include "toolbox/simulation_config.h"
+#include "tuning/cascaded_pid_controller.h"
+#include "tuning/closed_loop_stepper.h"
+#include "tuning/online_metrics.h"
+#include "tuning/pid_tuning_problem.h"
 
 using namespace sera;
+using Clock = std::chrono::steady_clock;
 
 namespace {
 
+std::string LoadAverage() {
+  std::ifstream in("/proc/loadavg");
+  std::string line;
+  std::getline(in, line);
+  return line;
+}
+
 double Median(std::vector<double> v) {
+  if (v.empty()) return NAN;
   std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
+  const size_t m = v.size() / 2;
+  return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
 }
 
 struct Setting {
   std::string name;
   tuning::IntegratorKind kind;
-  int rk4_steps = 2;
-  double rtol = 1e-8;
+  int rk4_steps = 4;
+  double rtol = 1e-7;
+  double atol = 1e-9;
 };
+
+tuning::SimulationOptions OptionsFor(const tuning::SimulationOptions& base, const Setting& s) {
+  tuning::SimulationOptions o = base;
+  o.integrator = s.kind;
+  o.rk4.steps_per_interval = s.rk4_steps;
+  o.cvode.relative_tolerance = s.rtol;
+  o.cvode.absolute_tolerance = s.atol;
+  o.embedded_rk.relative_tolerance = s.rtol;
+  o.embedded_rk.absolute_tolerance = s.atol;
+  o.arkode.relative_tolerance = s.rtol;
+  o.arkode.absolute_tolerance = s.atol;
+  o.record_trajectory = false;
+  return o;
+}
+
+struct Flight {
+  bool completed = false;
+  double g1 = 0.0, g2 = 0.0;
+  long evaluations = 0;
+};
+
+Flight Fly(const toolbox::SimulationConfig& config, const tuning::SimulationOptions& options,
+           const Eigen::VectorXd& gains) {
+  const tuning::ClosedLoopSimulator sim(config.plant, config.plant_options, config.scenario, options);
+  tuning::CascadedPidController pid(tuning::PidGains::FromVector(gains), config.nominal_model,
+                                    config.controller_options);
+  const tuning::SimulationResult r = sim.Run(pid, false);
+  return {r.status == tuning::SimulationStatus::kCompleted, r.metrics.g1, r.metrics.g2, r.derivative_evaluations};
+}
+
+template <typename F>
+double NanosecondsPer(int count, F&& f) {
+  const auto t0 = Clock::now();
+  for (int i = 0; i < count; ++i) f(i);
+  return 1e9 * std::chrono::duration<double>(Clock::now() - t0).count() / count;
+}
 
 }  // namespace
 
 int main(int argc, char** argv) {
   const int repeats = argc > 1 ? std::max(1, std::atoi(argv[1])) : 15;
+  const int random_sets = argc > 2 ? std::max(0, std::atoi(argv[2])) : 100;
+  const int threads = argc > 3 ? std::max(1, std::atoi(argv[3])) : 2;
   toolbox::SimulationConfig config;
   const int n = config.plant.num_links();
+  nlohmann::json out;
+  out["load_average_at_start"] = LoadAverage();
+  out["scenario"] = "seed 5.5, Table 5.1 plant, 32 s at 0.02 s (1600 samples)";
+  out["reference"] = "rk4 with 400 steps per sample";
+  out["default_integrator"] = tuning::ToString(config.simulation.integrator);
 
   const std::vector<Setting> settings = {
-      {"rk4-1", tuning::IntegratorKind::kRk4, 1},   {"rk4-2", tuning::IntegratorKind::kRk4, 2},
-      {"rk4-3", tuning::IntegratorKind::kRk4, 3},   {"rk4-4", tuning::IntegratorKind::kRk4, 4},
-      {"rk4-8", tuning::IntegratorKind::kRk4, 8},
-      {"cvode-bdf-1e-6", tuning::IntegratorKind::kCvodeBdf, 0, 1e-6},
-      {"cvode-bdf-1e-8", tuning::IntegratorKind::kCvodeBdf, 0, 1e-8},
-      {"cvode-adams-1e-6", tuning::IntegratorKind::kCvodeAdams, 0, 1e-6},
-      {"cvode-adams-1e-8", tuning::IntegratorKind::kCvodeAdams, 0, 1e-8},
+      {"rk4-1", tuning::IntegratorKind::kRk4, 1},
+      {"rk4-2", tuning::IntegratorKind::kRk4, 2},
+      {"rk4-4", tuning::IntegratorKind::kRk4, 4},
+      {"dp54-1e-5", tuning::IntegratorKind::kDp54, 0, 1e-5, 1e-7},
+      {"dp54-1e-6", tuning::IntegratorKind::kDp54, 0, 1e-6, 1e-8},
+      {"dp54-1e-7", tuning::IntegratorKind::kDp54, 0, 1e-7, 1e-9},
+      {"dp54-1e-8", tuning::IntegratorKind::kDp54, 0, 1e-8, 1e-10},
+      {"bs32-1e-6", tuning::IntegratorKind::kBs32, 0, 1e-6, 1e-8},
+      {"bs32-1e-7", tuning::IntegratorKind::kBs32, 0, 1e-7, 1e-9},
+      {"arkode-dp745-1e-6", tuning::IntegratorKind::kArkodeDp745, 0, 1e-6, 1e-8},
+      {"arkode-dp745-1e-7", tuning::IntegratorKind::kArkodeDp745, 0, 1e-7, 1e-9},
+      {"arkode-dp745-1e-8", tuning::IntegratorKind::kArkodeDp745, 0, 1e-8, 1e-10},
+      {"arkode-bs423-1e-7", tuning::IntegratorKind::kArkodeBs423, 0, 1e-7, 1e-9},
+      {"cvode-adams-1e-8", tuning::IntegratorKind::kCvodeAdams, 0, 1e-8, 1e-10},
+      {"cvode-bdf-1e-8", tuning::IntegratorKind::kCvodeBdf, 0, 1e-8, 1e-10},
   };
-  nlohmann::json out;
-  out["scenario"] = "seed 5.5, Table 5.1 plant, 32 s at 0.02 s";
-  out["reference"] = "rk4 with 400 steps per sample (100x finer than rk4-4)";
-  // Gain sets 4 (manual expert set) and 5, 6 (the seed's tuned sets, higher gains).
-  for (const std::string gains : {"set4", "set5", "set6"}) {
-    auto base = config;
-    base.gains = tuning::PidGains::Named(gains, n);
-    auto reference_config = base;
-    reference_config.simulation.integrator = tuning::IntegratorKind::kRk4;
-    reference_config.simulation.rk4.steps_per_interval = 400;
-    auto reference_controller = reference_config.MakeController();
-    const double g1_reference = reference_config.MakeSimulator().Run(*reference_controller).metrics.g1;
-    for (const Setting& s : settings) {
-      auto c = base;
-      c.simulation.integrator = s.kind;
-      if (s.rk4_steps > 0) c.simulation.rk4.steps_per_interval = s.rk4_steps;
-      c.simulation.cvode.relative_tolerance = s.rtol;
-      c.simulation.cvode.absolute_tolerance = s.rtol * 1e-2;
-      const auto simulator = c.MakeSimulator();
-      auto controller = c.MakeController();
-      std::vector<double> times;
-      tuning::SimulationResult result;
-      for (int r = 0; r < repeats; ++r) {
-        const auto t0 = std::chrono::steady_clock::now();
-        result = simulator.Run(*controller);
-        times.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+
+  // The panel.
+  struct Member {
+    std::string group;
+    Eigen::VectorXd gains;
+  };
+  std::vector<Member> panel;
+  for (const std::string name : {"set4", "set5", "set6"}) panel.push_back({name, tuning::PidGains::Named(name, n).ToVector()});
+  {
+    const auto t0 = Clock::now();
+    const tuning::PidTuningProblem problem(config.MakeSimulator(), config.nominal_model, config.controller_options, {});
+    solvers::Nsga2Options nsga;
+    nsga.num_threads = threads;
+    const solvers::Summary summary = solvers::Nsga2(nsga).Solve(problem);
+    for (const auto& s : summary.solutions) panel.push_back({"front", s.x});
+    out["panel_front_size"] = summary.solutions.size();
+    out["panel_front_tuning_s"] = std::chrono::duration<double>(Clock::now() - t0).count();
+  }
+  {
+    // Uniform in the Table 5.2 box [0, 50]^27, kept when the default flight completes.
+    std::mt19937_64 rng(20261215);
+    std::uniform_real_distribution<double> gain(0.0, 50.0);
+    tuning::SimulationOptions check = config.simulation;
+    check.record_trajectory = false;
+    int drawn = 0, kept = 0;
+    while (kept < random_sets && drawn < 200000) {
+      Eigen::VectorXd x(3 * (6 + n));
+      for (int i = 0; i < x.size(); ++i) x[i] = gain(rng);
+      ++drawn;
+      if (Fly(config, check, x).completed) {
+        panel.push_back({"random", x});
+        ++kept;
       }
-      out["runs"].push_back({{"gains", gains},
-                             {"integrator", s.name},
-                             {"status", tuning::ToString(result.status)},
-                             {"median_wall_time_ms", 1e3 * Median(times)},
-                             {"derivative_evaluations", result.derivative_evaluations},
-                             {"g1", result.metrics.g1},
-                             {"g1_reference", g1_reference},
-                             {"g1_relative_error", std::abs(result.metrics.g1 - g1_reference) / g1_reference}});
     }
+    out["panel_random_drawn"] = drawn;
+    out["panel_random_flying"] = kept;
+  }
+  const int members = static_cast<int>(panel.size());
+
+  // Reference G1, G2 per member.
+  Setting reference_setting{"rk4-400", tuning::IntegratorKind::kRk4, 400};
+  std::vector<Flight> reference(members);
+  {
+    const auto t0 = Clock::now();
+    const auto options = OptionsFor(config.simulation, reference_setting);
+#pragma omp parallel for schedule(dynamic) num_threads(threads)
+    for (int m = 0; m < members; ++m) reference[m] = Fly(config, options, panel[m].gains);
+    out["reference_s"] = std::chrono::duration<double>(Clock::now() - t0).count();
   }
 
-  // One right-hand-side evaluation and one controller update.
-  tuning::PlantDynamics plant(config.plant, config.plant_options);
-  Eigen::VectorXd x = plant.InitialState(config.scenario.initial_q, config.scenario.initial_qd), xd(x.size());
-  const int evaluations = 200000;
-  auto t0 = std::chrono::steady_clock::now();
-  for (int i = 0; i < evaluations; ++i) {
-    x[0] += 1e-12;
-    plant.Derivative(0.0, x, xd);
+  for (const Setting& s : settings) {
+    const auto options = OptionsFor(config.simulation, s);
+    std::vector<Flight> flights(members);
+#pragma omp parallel for schedule(dynamic) num_threads(threads)
+    for (int m = 0; m < members; ++m) flights[m] = Fly(config, options, panel[m].gains);
+    std::vector<double> e1, e2;
+    int status_mismatch = 0;
+    long evaluations = 0;
+    nlohmann::json per_group;
+    for (int m = 0; m < members; ++m) {
+      if (flights[m].completed != reference[m].completed) ++status_mismatch;
+      if (!(flights[m].completed && reference[m].completed)) continue;
+      e1.push_back(std::abs(flights[m].g1 - reference[m].g1) / reference[m].g1);
+      e2.push_back(std::abs(flights[m].g2 - reference[m].g2) / reference[m].g2);
+      evaluations += flights[m].evaluations;
+      if (panel[m].group.rfind("set", 0) == 0) per_group[panel[m].group] = {{"g1_relative_error", e1.back()}, {"g2_relative_error", e2.back()}};
+    }
+    // Timing: the seed's case (set 4, the default gains) on one thread, and sets 5, 6.
+    nlohmann::json times;
+    for (int m = 0; m < 3; ++m) {
+      std::vector<double> ms;
+      Flight f;
+      for (int r = 0; r < repeats; ++r) {
+        const auto t0 = Clock::now();
+        f = Fly(config, options, panel[m].gains);
+        ms.push_back(1e3 * std::chrono::duration<double>(Clock::now() - t0).count());
+      }
+      times[panel[m].group] = {{"median_ms", Median(ms)}, {"min_ms", *std::min_element(ms.begin(), ms.end())},
+                               {"derivative_evaluations", f.evaluations}};
+    }
+    out["settings"].push_back({{"integrator", s.name},
+                               {"ms_per_flight", times},
+                               {"panel_members_compared", e1.size()},
+                               {"panel_status_mismatches", status_mismatch},
+                               {"g1_relative_error_max", e1.empty() ? NAN : *std::max_element(e1.begin(), e1.end())},
+                               {"g1_relative_error_median", Median(e1)},
+                               {"g2_relative_error_max", e2.empty() ? NAN : *std::max_element(e2.begin(), e2.end())},
+                               {"g2_relative_error_median", Median(e2)},
+                               {"named_sets", per_group},
+                               {"mean_derivative_evaluations_per_sample",
+                                e1.empty() ? NAN : double(evaluations) / e1.size() / (config.scenario.num_samples())}});
+    std::cerr << s.name << " done\n";
   }
-  const double rhs_ns = 1e9 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / evaluations;
-  auto controller = config.MakeController();
-  const auto ref = config.scenario.Sample(0.0);
-  const Eigen::VectorXd q = config.scenario.initial_q, qd = config.scenario.initial_qd;
-  double sink = 0.0;
-  t0 = std::chrono::steady_clock::now();
-  for (int i = 0; i < evaluations; ++i) sink += controller->Update({i, 0.02 * i, q, qd, ref}).w[0];
-  const double update_ns = 1e9 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / evaluations;
-  out["derivative_evaluation_ns"] = rhs_ns;
-  out["controller_update_ns"] = update_ns;
-  out["sink"] = sink + xd[0];
+
+  // Per-sample breakdown with the default settings (seed's case, set 4).
+  {
+    tuning::PlantDynamics plant(config.plant, config.plant_options);
+    Eigen::VectorXd x = plant.InitialState(config.scenario.initial_q, config.scenario.initial_qd), xd(x.size());
+    plant.SetCommand(plant.model().HoverInput(config.scenario.initial_q));
+    const int count = 200000;
+    const double rhs_ns = NanosecondsPer(count, [&](int) {
+      x[0] += 1e-12;
+      plant.Derivative(0.0, x, xd);
+    });
+    tuning::CascadedPidController pid(config.gains, config.nominal_model, config.controller_options);
+    tuning::ReferenceSample ref = config.scenario.Sample(0.0);
+    const Eigen::VectorXd q = config.scenario.initial_q, qd = config.scenario.initial_qd;
+    tuning::ControlCommand command;
+    double sink = 0.0;
+    const double controller_ns = NanosecondsPer(count, [&](int i) {
+      pid.UpdateInto({i, 0.02 * i, 0.02, q, qd, ref}, &command);
+      sink += command.w[0];
+    });
+    tuning::OnlineMetrics metrics(q.tail(n), {});
+    Eigen::VectorXd reference_row = q, w = command.w;
+    const Eigen::Vector4d forces = Eigen::Vector4d::Ones();
+    const double metrics_ns = NanosecondsPer(count, [&](int i) {
+      reference_row[0] = 1e-9 * i;
+      metrics.Add(0.02 * i, q, reference_row, w, &forces);
+    });
+    const double reference_ns = NanosecondsPer(count, [&](int i) {
+      config.scenario.Sample(0.02 * i, &ref);
+      sink += ref.position[0];
+    });
+    const auto sim = config.MakeSimulator();
+    tuning::CascadedPidController flight_pid(config.gains, config.nominal_model, config.controller_options);
+    tuning::ClosedLoopStepper loop(sim, flight_pid, false);
+    loop.RunToEnd();
+    const auto r = loop.Result();
+    const double per_sample_evaluations = double(r.derivative_evaluations) / config.scenario.num_samples();
+    std::vector<double> flight_us;
+    for (int rep = 0; rep < repeats; ++rep) {
+      loop.Reset();
+      const auto t0 = Clock::now();
+      loop.RunToEnd();
+      flight_us.push_back(1e6 * std::chrono::duration<double>(Clock::now() - t0).count());
+    }
+    const double sample_ns = 1e3 * Median(flight_us) / (config.scenario.num_samples() + 1);
+    out["per_sample"] = {{"integrator", tuning::ToString(config.simulation.integrator)},
+                         {"right_hand_side_ns", rhs_ns},
+                         {"derivative_evaluations_per_sample", per_sample_evaluations},
+                         {"right_hand_sides_ns_per_sample", rhs_ns * per_sample_evaluations},
+                         {"controller_update_ns", controller_ns},
+                         {"metrics_update_ns", metrics_ns},
+                         {"reference_sample_ns", reference_ns},
+                         {"whole_sample_ns", sample_ns},
+                         {"rest_ns (integrator arithmetic, checks, stepping)",
+                          sample_ns - rhs_ns * per_sample_evaluations - controller_ns - metrics_ns - reference_ns},
+                         {"flight_ms_default", 1e-3 * Median(flight_us)}};
+    out["sink"] = sink + xd[0];
+  }
   out["links"] = n;
+  out["load_average_at_end"] = LoadAverage();
   std::cout << out.dump(2) << "\n";
 }

@@ -5,6 +5,6 @@ file(GLOB sera_solvers_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.c
 add_library(sera_solvers ${sera_solvers_sources})
 target_include_directories(sera_solvers PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(sera_solvers PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX
-  PRIVATE SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
+  PRIVATE SUNDIALS::cvode_shared SUNDIALS::arkode_shared SUNDIALS::nvecserial_shared
           SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared
           NLopt::nlopt PkgConfig::IPOPT)

@@ -45,6 +45,9 @@ class OdeIntegrator {
   /// The backend's last error message, empty when none.
   const std::string& last_error() const { return last_error_; }
   virtual std::string Name() const = 0;
+  /// Forgets what earlier intervals taught it (e.g. an adaptive method's step
+  /// size guess), so that a new run starts as from construction.
+  virtual void Reset() {}
 
  protected:
   long derivative_evaluations_ = 0;

@@ -296,7 +296,6 @@ SimulationConfig ParseSimulationConfig(const std::string& text, const std::strin
   } catch (const YAML::Exception& e) {
     throw std::invalid_argument(source + ": " + e.what());
   }
-  c.controller_options.sample_time_s = c.scenario.sample_time_s;
   return c;
 }
 
@@ -356,9 +355,7 @@ std::unique_ptr<tuning::Controller> SimulationConfig::MakeController() const {
 std::unique_ptr<tuning::Controller> SimulationConfig::MakeController(const tuning::PidGains& g) const {
   if (controller == ControllerType::kNone)
     return std::make_unique<tuning::ZeroInputController>(plant.num_links());
-  tuning::CascadedPidOptions options = controller_options;
-  options.sample_time_s = scenario.sample_time_s;
-  return std::make_unique<tuning::CascadedPidController>(g, nominal_model, options);
+  return std::make_unique<tuning::CascadedPidController>(g, nominal_model, controller_options);
 }
 
 }  // namespace sera::toolbox

@@ -17,7 +17,6 @@ bool CascadedPidOptions::IsValid(std::string* why) const {
     if (why) *why = m;
     return false;
   };
-  if (!(sample_time_s > 0.0)) return fail("controller.sample_time_s: expected > 0");
   if (!(integral_limit > 0.0))
     return fail("controller.integral_limit: expected > 0, got " + std::to_string(integral_limit));
   if (tilt_limit_rad && !(*tilt_limit_rad > 0.0 && *tilt_limit_rad < std::numbers::pi / 2))
@@ -40,33 +39,58 @@ CascadedPidController::CascadedPidController(const PidGains& gains,
   Reset();
 }
 
+void CascadedPidController::SetGains(const PidGains& gains) {
+  if (gains.num_links() != model_.num_links()) {
+    throw std::invalid_argument("gains: expected " + std::to_string(3 * model_.dofs()) + " gains for a " +
+                                std::to_string(model_.num_links()) + "-link arm, got " +
+                                std::to_string(3 * gains.num_variables()));
+  }
+  gains.Validate();
+  gains_ = gains;
+}
+
+void CascadedPidController::SetNominalPayload(double payload_kg) {
+  if (!(std::isfinite(payload_kg) && payload_kg >= 0.0))
+    throw std::invalid_argument("nominal payload_kg: expected >= 0, got " + std::to_string(payload_kg));
+  models::AerialManipulatorParameters p = model_.parameters();
+  p.payload_kg = payload_kg;
+  model_ = models::AerialManipulator<double>(p);
+}
+
 void CascadedPidController::Reset() {
   integral_ = Eigen::VectorXd::Zero(gains_.num_variables());
   previous_tilt_reference_.setZero();
   first_sample_ = true;
 }
 
-double CascadedPidController::Integrate(int variable, double error) {
+double CascadedPidController::Integrate(int variable, double error, double ts) {
   double& i = integral_[variable];
-  i = std::clamp(i + error * options_.sample_time_s, -options_.integral_limit,
+  i = std::clamp(i + error * ts, -options_.integral_limit,
                  options_.integral_limit);
   return i;
 }
 
 ControlCommand CascadedPidController::Update(const ControllerInput& in) {
+  ControlCommand command;
+  UpdateInto(in, &command);
+  return command;
+}
+
+void CascadedPidController::UpdateInto(const ControllerInput& in, ControlCommand* command) {
   const int n = model_.num_links();
   const int dofs = model_.dofs();
   const double g = model_.parameters().gravity_mps2;
-  const double ts = options_.sample_time_s;
+  const double ts = in.sample_time_s;
+  if (!(ts > 0.0)) throw std::invalid_argument("controller input: sample_time_s must be > 0");
   const ReferenceSample& ref = in.reference;
-  Eigen::VectorXd sigma(dofs);
+  VectorQ<double> sigma(dofs);
 
   // Position loop: desired translational acceleration.
   for (int a = 0; a < 3; ++a) {
     const PidTriple& k = gains_[a];
     const double e = ref.position[a] - in.q[a];
     const double e_rate = ref.velocity[a] - in.qd[a];
-    sigma[a] = k.kp * e + k.ki * Integrate(a, e) + k.kd * e_rate;
+    sigma[a] = k.kp * e + k.ki * Integrate(a, e, ts) + k.kd * e_rate;
     if (options_.reference_acceleration_feedforward) sigma[a] += ref.acceleration[a];
   }
 
@@ -97,7 +121,7 @@ ControlCommand CascadedPidController::Update(const ControllerInput& in) {
     double e = attitude_ref[a] - in.q[3 + a];
     if (a == 2) e = std::remainder(e, 2.0 * std::numbers::pi);  // shortest way round in yaw
     const double e_rate = attitude_rate_ref[a] - in.qd[3 + a];
-    sigma[3 + a] = k.kp * e + k.ki * Integrate(3 + a, e) + k.kd * e_rate;
+    sigma[3 + a] = k.kp * e + k.ki * Integrate(3 + a, e, ts) + k.kd * e_rate;
   }
 
   // Joint loops.
@@ -105,7 +129,7 @@ ControlCommand CascadedPidController::Update(const ControllerInput& in) {
     const PidTriple& k = gains_[6 + i];
     const double e = ref.joints[i] - in.q[6 + i];
     const double e_rate = ref.joint_rates[i] - in.qd[6 + i];
-    sigma[6 + i] = k.kp * e + k.ki * Integrate(6 + i, e) + k.kd * e_rate;
+    sigma[6 + i] = k.kp * e + k.ki * Integrate(6 + i, e, ts) + k.kd * e_rate;
   }
 
   // Computed torque (5.22) with the nominal model, then the least-squares fit
@@ -113,18 +137,16 @@ ControlCommand CascadedPidController::Update(const ControllerInput& in) {
   const VectorQ<double> q = in.q, qd = in.qd;
   models::DynamicsTerms<double> terms;
   model_.ComputeTerms(q, qd, &terms);
-  const VectorQ<double> force = terms.mass * VectorQ<double>(sigma) + terms.coriolis + terms.gravity;
+  const VectorQ<double> force = terms.mass.lazyProduct(sigma) + terms.coriolis + terms.gravity;
   const Eigen::Matrix3d rotation = models::EulerZyxRotation(in.q[3], in.q[4], in.q[5]);
   const Eigen::Matrix3d euler_to_body = models::EulerRateToBodyRate(in.q[3], in.q[4]);
 
-  ControlCommand command;
-  command.w.resize(4 + n);
-  command.w[0] = rotation.col(2).dot(force.head<3>());
-  command.w.segment<3>(1) = euler_to_body.transpose().partialPivLu().solve(
-      Eigen::Vector3d(force.segment<3>(3)));
-  command.w.tail(n) = force.tail(n);
-  command.attitude_reference = attitude_ref;
-  return command;
+  Eigen::VectorXd& w = command->w;
+  w.resize(4 + n);  // no allocation once sized
+  w[0] = rotation.col(2).dot(force.head<3>());
+  w.segment<3>(1) = euler_to_body.transpose().partialPivLu().solve(Eigen::Vector3d(force.segment<3>(3)));
+  w.tail(n) = force.tail(n);
+  command->attitude_reference = attitude_ref;
 }
 
 }  // namespace sera::tuning

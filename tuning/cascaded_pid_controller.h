@@ -12,10 +12,17 @@
 // Computed torque with the controller's nominal model: F = M sigma + C q' + G,
 // then w is the least-squares fit of B(q) w = F: f_z = (R e_z) . F_p,
 // mu = Q^-T F_Omega, tau = F_eta. Errors are reference - actual; integrals by
-// the rectangle rule, clamped to +-integral_limit (anti-windup).
+// the rectangle rule over the sample time the simulator passes in, clamped to
+// +-integral_limit (anti-windup).
+//
+// Gains and the nominal model's payload can be changed between samples
+// (SetGains, SetNominalPayload) without losing the integrators or the
+// previous tilt references: a re-tuned or re-modelled loop continues smoothly.
 //
 //   CascadedPidController pid(PidGains::Named("set4", 3),
 //                             AerialManipulatorParameters::Seed(), {});
+//   ... fly a while, then the arm picks up 0.2 kg and the controller is told:
+//   pid.SetNominalPayload(0.2);
 
 #include <optional>
 
@@ -26,7 +33,6 @@
 namespace sera::tuning {
 
 struct CascadedPidOptions {
-  double sample_time_s = 0.02;
   /// |integral of e| limit per loop (m s or rad s).
   double integral_limit = 10.0;
   bool reference_acceleration_feedforward = false;
@@ -45,10 +51,24 @@ class CascadedPidController final : public Controller {
 
   void Reset() override;
   ControlCommand Update(const ControllerInput& input) override;
+  void UpdateInto(const ControllerInput& input, ControlCommand* command) override;
   std::string Name() const override { return "cascaded-pid"; }
 
+  /// New gains from the next sample on; integrals and the previous tilt
+  /// references are kept. Throws std::invalid_argument (as the constructor)
+  /// and then leaves the controller unchanged.
+  void SetGains(const PidGains& gains);
+  /// The nominal model's payload m_p (kg, >= 0) from the next sample on,
+  /// integrals kept. Throws std::invalid_argument for a negative or
+  /// non-finite mass and then leaves the controller unchanged.
+  void SetNominalPayload(double payload_kg);
+  const PidGains& gains() const { return gains_; }
+  const models::AerialManipulatorParameters& nominal_model() const { return model_.parameters(); }
+  /// Integral of each loop's error (m s or rad s), in PidGains variable order.
+  const Eigen::VectorXd& integrals() const { return integral_; }
+
  private:
-  double Integrate(int variable, double error);
+  double Integrate(int variable, double error, double sample_time_s);
 
   PidGains gains_;
   models::AerialManipulator<double> model_;

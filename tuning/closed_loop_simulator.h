@@ -4,11 +4,15 @@
 // measured, u(k) computed and held on [t_k, t_k+1), the plant integrated over
 // that interval by the chosen integrator (re-initialised each sample because
 // the input jumps there). A non-finite state, |phi| or |theta| beyond the tilt
-// limit, a state beyond the configured bounds or an integrator failure stops
-// the run with status kDiverged, the time it happened and the metrics so far.
+// limit or a state beyond the configured bounds stops the run with status
+// kDiverged; an integrator that gives up (too many steps, an exception from
+// the backend) stops it with kIntegratorFailed and the integrator's message;
+// either way with the time it happened and the metrics so far.
 //
-// Run() is const and allocates its own integrator, so one simulator can serve
-// many threads at once (NSGA-II evaluates a generation in parallel).
+// Run() is a loop over ClosedLoopStepper::Step (closed_loop_stepper.h), which
+// steps the same loop one sample at a time with events. Run() is const and
+// builds its own stepper, so one simulator can serve many threads at once
+// (NSGA-II evaluates a generation in parallel).
 //
 //   ClosedLoopSimulator sim(AerialManipulatorParameters::Seed(), {}, Scenario::Seed(3), {});
 //   CascadedPidController pid(PidGains::Named("set4", 3), AerialManipulatorParameters::Seed(), {});
@@ -20,7 +24,9 @@
 #include <string>
 
 #include "models/aerial_manipulator_parameters.h"
+#include "solvers/arkode_erk_integrator.h"
 #include "solvers/cvode_integrator.h"
+#include "solvers/embedded_rk_integrator.h"
 #include "solvers/rk4_integrator.h"
 #include "tuning/controller.h"
 #include "tuning/metrics.h"
@@ -29,9 +35,14 @@
 
 namespace sera::tuning {
 
-enum class IntegratorKind { kRk4, kCvodeBdf, kCvodeAdams };
+/// rk4: fixed steps (rk4.steps_per_interval per sample); cvode-*: CVODE with
+/// cvode's tolerances; dp54, bs32: our embedded pairs with step control inside
+/// each sample (embedded_rk); arkode-dp745, arkode-bs423: ARKODE ERKStep with
+/// the same pairs and its own control (arkode).
+enum class IntegratorKind { kRk4, kCvodeBdf, kCvodeAdams, kDp54, kBs32, kArkodeDp745, kArkodeBs423 };
 const char* ToString(IntegratorKind kind);
-/// "rk4", "cvode-bdf", "cvode-adams"; throws std::invalid_argument otherwise.
+/// "rk4", "cvode-bdf", "cvode-adams", "dp54", "bs32", "arkode-dp745",
+/// "arkode-bs423"; throws std::invalid_argument otherwise.
 IntegratorKind ParseIntegratorKind(const std::string& name);
 
 struct DivergenceLimits {
@@ -45,20 +56,27 @@ struct SimulationOptions {
   IntegratorKind integrator = IntegratorKind::kRk4;
   solvers::Rk4Options rk4;
   solvers::CvodeOptions cvode;
+  solvers::EmbeddedRkOptions embedded_rk;  ///< method set by the kind
+  solvers::ArkodeErkOptions arkode;        ///< table set by the kind
   DivergenceLimits divergence;
   MetricsOptions metrics;
+  /// Keep every sample in SimulationResult::trajectory (reports, plots);
+  /// off, only the metrics are computed (tuning evaluations).
+  bool record_trajectory = true;
   bool IsValid(std::string* why) const;
 };
 
-enum class SimulationStatus { kCompleted, kDiverged };
+enum class SimulationStatus { kCompleted, kDiverged, kIntegratorFailed };
+/// "completed", "diverged", "integrator_failed".
 const char* ToString(SimulationStatus status);
 
 struct SimulationResult {
   SimulationStatus status = SimulationStatus::kCompleted;
-  std::optional<double> diverged_at_s;
+  std::optional<double> diverged_at_s;  ///< when diverged or the integrator failed (s)
+  /// Why the run stopped early; for kIntegratorFailed the integrator's message.
   std::string divergence_reason;
   int samples_completed = 0;  ///< samples k recorded (K + 1 when completed)
-  Trajectory trajectory;
+  Trajectory trajectory;  ///< empty unless recorded
   Metrics metrics;
   long derivative_evaluations = 0;
   double wall_time_s = 0.0;
@@ -73,7 +91,10 @@ class ClosedLoopSimulator {
                       const PlantOptions& plant_options, const Scenario& scenario,
                       const SimulationOptions& options);
 
+  /// One flight; records the trajectory when options().record_trajectory.
   SimulationResult Run(Controller& controller) const;
+  /// One flight, the trajectory recorded or not whatever the options say.
+  SimulationResult Run(Controller& controller, bool record_trajectory) const;
 
   const models::AerialManipulatorParameters& plant() const { return plant_; }
   const PlantOptions& plant_options() const { return plant_options_; }

@@ -3,11 +3,11 @@
 // t_k it maps the measured state and the references to the inputs
 // w = [f_z, mu_phi, mu_theta, mu_psi, tau_1 ... tau_n] held on [t_k, t_k+1).
 // It owns its internal state (integrators, previous references); the
-// simulator owns time.
+// simulator owns time and passes the sample time T_s with every sample.
 //
 //   CascadedPidController pid(PidGains::Named("set4", 3), nominal, {});
 //   pid.Reset();
-//   ControlCommand u = pid.Update({k, t, q, qd, reference});
+//   ControlCommand u = pid.Update({k, t, 0.02, q, qd, reference});
 
 #include <memory>
 #include <string>
@@ -21,6 +21,7 @@ namespace sera::tuning {
 struct ControllerInput {
   int k = 0;                     ///< sample index
   double t = 0.0;                ///< t_k (s)
+  double sample_time_s = 0.0;    ///< T_s = t_k+1 - t_k (s), owned by the simulator
   const Eigen::VectorXd& q;      ///< measured coordinates (6 + n)
   const Eigen::VectorXd& qd;     ///< measured rates (6 + n)
   const ReferenceSample& reference;
@@ -39,6 +40,12 @@ class Controller {
   /// Clears the internal state before a run.
   virtual void Reset() = 0;
   virtual ControlCommand Update(const ControllerInput& input) = 0;
+  /// Same as Update, writing into *command, whose w keeps its storage: the
+  /// simulator calls this once per sample, so a controller that overrides it
+  /// keeps the hot path free of heap allocation. The default calls Update.
+  virtual void UpdateInto(const ControllerInput& input, ControlCommand* command) {
+    *command = Update(input);
+  }
   virtual std::string Name() const = 0;
 };
 

@@ -40,7 +40,6 @@ PidTuningProblem::PidTuningProblem(ClosedLoopSimulator simulator,
                                   std::to_string(lower_[i]) + ", " + std::to_string(upper_[i]) + "]");
   }
   if (options_.objectives.empty()) throw std::invalid_argument("tuning objectives: none given");
-  controller_options_.sample_time_s = simulator_.scenario().sample_time_s;
   // Fail now, not in a worker thread, when the nominal model is wrong.
   CascadedPidController probe(PidGains::FromVector(lower_), nominal_model_, controller_options_);
 }
@@ -64,10 +63,13 @@ Eigen::VectorXd PidTuningProblem::Objectives(const SimulationResult& r) const {
 
 bool PidTuningProblem::Evaluate(solvers::ConstVectorRef x, solvers::VectorRef f,
                                 solvers::VectorRef g) const {
-  const SimulationResult r = Simulate(x);
+  // Only the metrics: no trajectory is recorded for an evaluation.
+  CascadedPidController controller(PidGains::FromVector(x), nominal_model_, controller_options_);
+  const SimulationResult r = simulator_.Run(controller, /*record_trajectory=*/false);
   f = Objectives(r);
-  // Diverged: infeasible by the fraction of the run it did not complete.
-  const bool diverged = r.status == SimulationStatus::kDiverged;
+  // Diverged, or the integrator gave up on these gains (too stiff to fly at
+  // the set accuracy): infeasible by the fraction of the run not completed.
+  const bool diverged = r.status != SimulationStatus::kCompleted;
   if (diverged) ++diverged_;
   g[0] = diverged ? std::max(r.fraction_not_completed, 1e-9) : 0.0;
   return f.allFinite();

@@ -1,5 +1,6 @@
 #include "tuning/plant_dynamics.h"
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -38,7 +39,15 @@ int PlantDynamics::Dimension() const {
   return 2 * dofs_ + (options_.actuator_lag.enabled() ? 4 + model_.num_links() : 0);
 }
 
-Eigen::VectorXd PlantDynamics::SetCommand(const Eigen::VectorXd& w) {
+void PlantDynamics::SetPayload(double payload_kg) {
+  if (!(std::isfinite(payload_kg) && payload_kg >= 0.0))
+    throw std::invalid_argument("payload_kg: expected >= 0, got " + std::to_string(payload_kg));
+  models::AerialManipulatorParameters p = model_.parameters();
+  p.payload_kg = payload_kg;
+  model_ = models::AerialManipulator<double>(p);
+}
+
+const Eigen::VectorXd& PlantDynamics::SetCommand(const Eigen::VectorXd& w) {
   const int n = model_.num_links();
   Eigen::Vector4d f = mixing_.RotorForces(w.head<4>());
   demanded_rotor_forces_ = f;

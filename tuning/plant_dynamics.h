@@ -49,7 +49,17 @@ class PlantDynamics final : public solvers::OdeSystem {
 
   /// Holds a commanded w (4 + n) and returns the input that will actually be
   /// applied (after rotor clipping); with actuator lag that is the lag's target.
-  Eigen::VectorXd SetCommand(const Eigen::VectorXd& w_commanded);
+  /// The reference stays valid until the next call; no heap allocation.
+  const Eigen::VectorXd& SetCommand(const Eigen::VectorXd& w_commanded);
+  /// Changes the payload m_p (kg, >= 0) at the end effector: picked up
+  /// (> 0) or dropped (0). The state x is untouched, so q and q' stay
+  /// continuous: the payload is taken to move with the end effector at the
+  /// instant of the change (caught or released with zero relative velocity);
+  /// the system's momentum changes by the payload's own. The rotor limit
+  /// f_max keeps its value (the rotors do not change). The held command is
+  /// kept. Throws std::invalid_argument for a negative or non-finite mass.
+  void SetPayload(double payload_kg);
+  double payload_kg() const { return model_.parameters().payload_kg; }
   /// Rotor forces (N) of the held command, after clipping.
   const Eigen::Vector4d& rotor_forces() const { return rotor_forces_; }
   /// Rotor forces (N) the held command asked for, before clipping.

@@ -42,6 +42,12 @@ int Scenario::num_samples() const {
 
 ReferenceSample Scenario::Sample(double t) const {
   ReferenceSample r;
+  Sample(t, &r);
+  return r;
+}
+
+void Scenario::Sample(double t, ReferenceSample* sample) const {
+  ReferenceSample& r = *sample;
   for (int a = 0; a < 3; ++a) {
     r.position[a] = position_reference[a].Value(t);
     r.velocity[a] = position_reference[a].Rate(t);
@@ -50,8 +56,7 @@ ReferenceSample Scenario::Sample(double t) const {
   r.yaw = yaw_reference.Value(t);
   r.yaw_rate = yaw_reference.Rate(t);
   r.joints = joint_reference_rad;
-  r.joint_rates = Eigen::VectorXd::Zero(joint_reference_rad.size());
-  return r;
+  r.joint_rates.setZero(joint_reference_rad.size());
 }
 
 void Scenario::Validate(int n) const {

@@ -51,6 +51,9 @@ struct Scenario {
   /// K: samples after t = 0 (1600 for 32 s at 0.02 s).
   int num_samples() const;
   ReferenceSample Sample(double t) const;
+  /// Same, into *sample, whose vectors keep their storage (no heap allocation
+  /// once sized: the closed loop calls this every sample).
+  void Sample(double t, ReferenceSample* sample) const;
   /// Throws std::invalid_argument naming the first bad field.
   void Validate(int num_links) const;
 };

@@ -1,0 +1,107 @@
+// The closed loop's hot path makes no heap allocation: every sample (measure,
+// reference, controller, plant command, metrics, recording, integration) runs
+// on storage sized at construction. Counted by interposing malloc and its
+// relatives for this test executable (glibc: the __libc_* entry points); the
+// counter is thread-local and counts only while a test asks it to.
+#include <cstddef>
+#include <cstdlib>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "tuning/cascaded_pid_controller.h"
+#include "tuning/closed_loop_stepper.h"
+
+extern "C" {
+void* __libc_malloc(std::size_t size);
+void* __libc_calloc(std::size_t count, std::size_t size);
+void* __libc_realloc(void* pointer, std::size_t size);
+void* __libc_memalign(std::size_t alignment, std::size_t size);
+void __libc_free(void* pointer);
+}
+
+namespace {
+thread_local bool counting = false;
+thread_local long allocations = 0;
+void Count() {
+  if (counting) ++allocations;
+}
+}  // namespace
+
+extern "C" {
+void* malloc(std::size_t size) noexcept {
+  Count();
+  return __libc_malloc(size);
+}
+void* calloc(std::size_t count, std::size_t size) noexcept {
+  Count();
+  return __libc_calloc(count, size);
+}
+void* realloc(void* pointer, std::size_t size) noexcept {
+  Count();
+  return __libc_realloc(pointer, size);
+}
+void free(void* pointer) noexcept { __libc_free(pointer); }
+void* memalign(std::size_t alignment, std::size_t size) noexcept {
+  Count();
+  return __libc_memalign(alignment, size);
+}
+void* aligned_alloc(std::size_t alignment, std::size_t size) noexcept {
+  Count();
+  return __libc_memalign(alignment, size);
+}
+int posix_memalign(void** out, std::size_t alignment, std::size_t size) noexcept {
+  Count();
+  *out = __libc_memalign(alignment, size);
+  return *out ? 0 : 12;  // ENOMEM
+}
+}
+
+namespace sera::tuning {
+namespace {
+
+class AllocationCounter {
+ public:
+  AllocationCounter() {
+    allocations = 0;
+    counting = true;
+  }
+  ~AllocationCounter() { counting = false; }
+  long count() const { return allocations; }
+};
+
+TEST(AllocationCounter, SeesVectorsAndEigen) {
+  long seen = 0;
+  {
+    AllocationCounter counter;
+    std::vector<double> v(100, 1.0);
+    Eigen::VectorXd e = Eigen::VectorXd::Ones(100);
+    seen = counter.count() + static_cast<long>(v[0] + e[0]) * 0;
+  }
+  EXPECT_GE(seen, 2);
+}
+
+long AllocationsPerFlightSegment(IntegratorKind integrator, bool record) {
+  const auto params = models::AerialManipulatorParameters::Seed();
+  SimulationOptions options;
+  options.integrator = integrator;
+  Scenario s = Scenario::Seed(3);
+  s.duration_s = 6.0;
+  const ClosedLoopSimulator sim(params, {}, s, options);
+  CascadedPidController pid(PidGains::Named("set6", 3), params, {});
+  ClosedLoopStepper loop(sim, pid, record);
+  for (int k = 0; k < 3; ++k) loop.Step();  // first samples size the integrator's storage
+  AllocationCounter counter;
+  for (int k = 0; k < 200; ++k) EXPECT_EQ(loop.Step(), StepStatus::kRunning);
+  return counter.count();
+}
+
+TEST(ClosedLoopStepper, StepsWithoutHeapAllocation) {
+  for (IntegratorKind kind : {IntegratorKind::kRk4, IntegratorKind::kDp54, IntegratorKind::kBs32}) {
+    EXPECT_EQ(AllocationsPerFlightSegment(kind, false), 0) << ToString(kind) << ", metrics only";
+    EXPECT_EQ(AllocationsPerFlightSegment(kind, true), 0) << ToString(kind) << ", trajectory recorded";
+  }
+}
+
+}  // namespace
+}  // namespace sera::tuning
