@@ -1,0 +1,93 @@
+// `sera learn reflect` end to end with tiny episode budgets: the files,
+// identical results for one and two threads, and bad input reported under
+// the option's name with exit code 2.
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "tests/toolbox/cli_run.h"
+
+namespace sera {
+namespace {
+
+using testing::Sera;
+
+std::string Read(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::filesystem::path TempDir(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / ("sera_reflect_test_" + name);
+  std::filesystem::remove_all(dir);
+  return dir;
+}
+
+const char* kTiny = " --episode-scale 0.0005 --always-cap 30000 --weights 0.1 0.2 --duration 3 --runs 2 ";
+
+TEST(LearnReflectCommand, WritesTheTablesAndIsIdenticalForAnyThreadCount) {
+  const auto one = TempDir("t1"), two = TempDir("t2");
+  const auto r1 = Sera(std::string("learn reflect --study all") + kTiny + "--threads 1 --out " + one.string());
+  ASSERT_EQ(r1.exit_code, 0) << r1.output;
+  const auto r2 = Sera(std::string("learn reflect --study all") + kTiny + "--threads 2 --out " + two.string());
+  ASSERT_EQ(r2.exit_code, 0) << r2.output;
+  for (const char* f : {"alpha.csv", "termination.csv", "costs.csv", "link1.csv", "performance.csv",
+                        "results.json"}) {
+    ASSERT_TRUE(std::filesystem::exists(one / f)) << f;
+    EXPECT_EQ(Read(one / f), Read(two / f)) << f;
+  }
+  EXPECT_NE(r1.output.find("Table 2.3"), std::string::npos);
+  EXPECT_NE(r1.output.find("Table 2.4"), std::string::npos);
+  // The header of Table 2.4's CSV names both methods.
+  EXPECT_NE(Read(one / "costs.csv").find("always_episodes_mean"), std::string::npos);
+}
+
+TEST(LearnReflectCommand, SituationsThatAreNotNewCostNothing) {
+  const auto dir = TempDir("notnew");
+  // alpha_th 1: nothing is ever new, so no episode and no failure anywhere.
+  const auto r = Sera(std::string("learn reflect --study mission --alpha-th 1") + kTiny + "--out " + dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string json = Read(dir / "results.json");
+  EXPECT_EQ(json.find("\"status\": \"finished\""), std::string::npos);
+  std::ifstream csv(dir / "costs.csv");
+  std::string header, row;
+  std::getline(csv, header);
+  std::getline(csv, row);
+  // reflective_failures_mean and reflective_episodes_mean are columns 9 and 11.
+  std::stringstream cells(row);
+  std::string cell;
+  std::vector<std::string> v;
+  while (std::getline(cells, cell, ',')) v.push_back(cell);
+  ASSERT_GE(v.size(), 12u);
+  EXPECT_EQ(v[8], "0");
+  EXPECT_EQ(v[10], "0");
+}
+
+void ExpectBadOption(const std::string& args, const std::string& option) {
+  const auto r = Sera("learn reflect --study independent --episode-scale 0.0005 --duration 1 --out " +
+                      TempDir("bad").string() + " " + args);
+  EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.output;
+  EXPECT_NE(r.output.find(option), std::string::npos) << args << "\n" << r.output;
+}
+
+TEST(LearnReflectCommand, BadInputNamesTheOption) {
+  ExpectBadOption("--alpha-th 1.5", "--alpha-th");
+  ExpectBadOption("--alpha-th -0.1", "--alpha-th");
+  ExpectBadOption("--tc-th 0.99", "--tc-th");
+  ExpectBadOption("--weights 0.2 0.1", "--weights");
+  ExpectBadOption("--weights -0.1 0.2", "--weights");
+  ExpectBadOption("--levels 0.2 0.1", "--levels");
+  ExpectBadOption("--episode-scale 0", "--episode-scale");
+  ExpectBadOption("--c1 -1", "--c1");
+  ExpectBadOption("--normalisation n3", "--normalisation");
+  ExpectBadOption("--tc-check-every 0", "--tc-check-every");
+  ExpectBadOption("--gains nosuchset", "gains");
+}
+
+}  // namespace
+}  // namespace sera

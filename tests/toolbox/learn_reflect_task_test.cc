@@ -1,0 +1,142 @@
+// The payload task of ch. 2 (toolbox/reflect_task.h): geometry, the α
+// reading of a complete A->B move, the equivalence of a constant-level
+// policy with a plain PID flight, determinism, and the floor failure.
+#include "toolbox/reflect_task.h"
+
+#include <cmath>
+#include <stdexcept>
+
+#include <gtest/gtest.h>
+
+#include "learning/necessity_degree.h"
+#include "tuning/cascaded_pid_controller.h"
+
+namespace sera::toolbox {
+namespace {
+
+ReflectTaskSettings Short() {
+  ReflectTaskSettings s;
+  s.duration_s = 6.0;
+  return s;
+}
+
+// A policy that always picks action `a`: only its bias weight is positive.
+Eigen::MatrixXd Constant(const ReflectTaskSettings& s, int a) {
+  Eigen::MatrixXd w = Eigen::MatrixXd::Zero(static_cast<int>(s.levels.size()), 5);
+  w(a, 0) = 1.0;
+  return w;
+}
+
+TEST(PayloadReflectionTask, EndEffectorReferenceIsTableTwoTwosPoint) {
+  const Eigen::Vector3d p = TaskEndEffectorReference();
+  // 0.1 + 0.1 cos 45° = 0.1707 and 0.3 - 0.1 sin 45° - 0.1 = 0.1293 (L236).
+  EXPECT_NEAR(p[0], 0.1 + 0.1 * std::cos(M_PI / 4), 1e-12);
+  EXPECT_NEAR(p[1], 0.0, 1e-12);
+  EXPECT_NEAR(p[2], 0.3 - 0.1 - 0.1 * std::sin(M_PI / 4), 1e-12);
+}
+
+TEST(PayloadReflectionTask, MatchedLevelCompletesTheMoveAtTheFloorAlpha) {
+  for (EndEffectorChange reading : {EndEffectorChange::kProgress, EndEffectorChange::kBodyTravel}) {
+    ReflectTaskSettings s = Short();
+    s.gains = "set5";
+    s.end_effector_change = reading;
+    PayloadReflectionTask task(s, 0.1);
+    task.SetPolicy(Constant(s, 2));  // level 0.10 kg
+    const learning::TaskExecution e = task.ExecuteGreedy();
+    EXPECT_FALSE(e.outcome.crashed);
+    // |B - A| of the tip: the chord of a 45° turn of link 1 at radius
+    // 0.1 + 0.1 cos 45°... taken here from the two world positions at rest.
+    EXPECT_NEAR(e.reading.end_effector_change_m, 0.1848, 2e-3);
+    EXPECT_NEAR(learning::NecessityDegree(e.reading, {}), 0.05, 3e-3);
+    EXPECT_TRUE(e.outcome.settled);
+    EXPECT_LT(e.outcome.settling_time_s, 5.0);
+  }
+}
+
+TEST(PayloadReflectionTask, AConstantLevelFliesExactlyLikeAPlainPid) {
+  ReflectTaskSettings s = Short();
+  PayloadReflectionTask task(s, 0.2);
+  task.SetPolicy(Constant(s, 4));  // level 0.20 kg
+  const learning::TaskExecution e = task.ExecuteGreedy();
+
+  models::AerialManipulatorParameters plant = models::AerialManipulatorParameters::Seed();
+  plant.payload_kg = 0.2;
+  tuning::Scenario scenario = tuning::Scenario::Seed(3);
+  scenario.duration_s = s.duration_s;
+  scenario.initial_q.head<3>() << 0.0, 0.0, 0.3;
+  for (int a = 0; a < 3; ++a) scenario.position_reference[a] = {a == 2 ? 0.3 : 0.0, 0.0, 0.0, 0.0};
+  const tuning::ClosedLoopSimulator sim(plant, {}, scenario, {});
+  tuning::CascadedPidController pid(tuning::PidGains::Named(s.gains, 3), plant, {});
+  const tuning::SimulationResult r = sim.Run(pid);
+  const Eigen::VectorXd q = r.trajectory.q.bottomRows(1).transpose();
+  for (int a = 0; a < 3; ++a) EXPECT_DOUBLE_EQ(e.outcome.position_m[a], q[a]);
+  for (int a = 0; a < 3; ++a) EXPECT_DOUBLE_EQ(e.outcome.attitude_rad[a], q[3 + a]);
+}
+
+TEST(PayloadReflectionTask, TheChosenLevelActsOnThePlant) {
+  // Same start, and a lighter feed-forward under 0.2 kg ends lower.
+  ReflectTaskSettings s = Short();
+  PayloadReflectionTask task(s, 0.2);
+  task.SetPolicy(Constant(s, 2));
+  FlightSeries a, b;
+  task.ExecuteGreedy(&a);
+  task.SetPolicy(Constant(s, 4));
+  task.ExecuteGreedy(&b);
+  ASSERT_EQ(a.z.size(), b.z.size());
+  EXPECT_EQ(a.z[0], b.z[0]);
+  EXPECT_LT(a.z.back(), b.z.back());  // the lighter feed-forward sags
+  EXPECT_EQ(a.level.front(), 0.1);
+  EXPECT_EQ(b.level.front(), 0.2);
+}
+
+TEST(PayloadReflectionTask, GreedyExecutionsAreDeterministic) {
+  ReflectTaskSettings s = Short();
+  PayloadReflectionTask task(s, 0.15);
+  task.SetPolicy(Constant(s, 1));
+  const learning::TaskExecution x = task.ExecuteGreedy(), y = task.ExecuteGreedy();
+  EXPECT_EQ(x.reading.cog_change_m, y.reading.cog_change_m);
+  EXPECT_EQ(x.outcome.performance, y.outcome.performance);
+  learning::Rng r1(3), r2(3);
+  PayloadReflectionTask t1(s, 0.15), t2(s, 0.15);
+  t1.RunEpisode(r1);
+  t2.RunEpisode(r2);
+  EXPECT_EQ(t1.policy(), t2.policy());
+}
+
+TEST(PayloadReflectionTask, UnderCompensationBreachesTheFloorAndRaisesAlpha) {
+  ReflectTaskSettings s = Short();
+  PayloadReflectionTask task(s, 0.3);
+  task.SetPolicy(Constant(s, 2));  // 0.1 kg feed-forward under 0.3 kg
+  const learning::TaskExecution under = task.ExecuteGreedy();
+  task.SetPolicy(Constant(s, 6));  // matched
+  const learning::TaskExecution matched = task.ExecuteGreedy();
+  EXPECT_TRUE(under.outcome.crashed);
+  EXPECT_FALSE(matched.outcome.crashed);
+  EXPECT_GT(under.reading.cog_change_m, 0.1);
+  EXPECT_GT(learning::NecessityDegree(under.reading, {}), learning::NecessityDegree(matched.reading, {}));
+  EXPECT_GT(matched.outcome.performance, under.outcome.performance);
+}
+
+TEST(ReflectTaskSettings, BadInputNamesTheOption) {
+  ReflectTaskSettings s;
+  s.levels = {0.2, 0.1};
+  try {
+    s.Validate();
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("--levels"), std::string::npos);
+  }
+  s = {};
+  s.levels = {};
+  EXPECT_THROW(s.Validate(), std::invalid_argument);
+  s = {};
+  s.levels = {-0.1, 0.1};
+  EXPECT_THROW(s.Validate(), std::invalid_argument);
+  s = {};
+  s.decision_period_samples = 0;
+  EXPECT_THROW(s.Validate(), std::invalid_argument);
+  EXPECT_THROW(PayloadReflectionTask(ReflectTaskSettings{}, -1.0), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace sera::toolbox
