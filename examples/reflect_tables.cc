@@ -160,8 +160,14 @@ int main(int argc, char** argv) {
     for (double x : v) t += x;
     return t;
   };
-  std::printf("  total       %8.1f  %8.1f          %8.1f  %8.1f                 18400/105783  3208/20336\n",
-              sum(af), sum(ae), sum(rf), sum(re));
+  long seed_af = 0, seed_ae = 0, seed_rf = 0, seed_re = 0;
+  for (const auto& row : seed24) {
+    const bool always = row.at("method") == "always_rl";
+    (always ? seed_af : seed_rf) += std::stol(row.at("failures"));
+    (always ? seed_ae : seed_re) += std::stol(row.at("episodes_for_convergence"));
+  }
+  std::printf("  total       %8.1f  %8.1f          %8.1f  %8.1f                 %ld/%ld  %ld/%ld\n", sum(af),
+              sum(ae), sum(rf), sum(re), seed_af, seed_ae, seed_rf, seed_re);
 
   std::printf("\nClaims of ch. 2 (notes §5) on our runs\n");
   bool mono_l = true, mono_s = true, strict_ge = true;

@@ -119,17 +119,7 @@ ReflectStudySettings SettingsFrom(const ReflectArgs& a) {
   return s;
 }
 
-// A path as a gnuplot single-quoted string ('' stands for a quote inside;
-// nothing else is interpreted there). A path with a newline cannot be
-// written into a script line: refused.
-std::string GnuplotPath(const std::filesystem::path& path) {
-  std::string out = "'";
-  for (char c : path.string()) {
-    if (c == '\n' || c == '\r') throw std::invalid_argument("--out: a path with a line break cannot be plotted");
-    out += c == '\'' ? std::string("''") : std::string(1, c);
-  }
-  return out + "'";
-}
+std::string GnuplotPath(const std::filesystem::path& path) { return GnuplotString(path.string()); }
 
 learning::MeanSd Stat(const std::vector<double>& v) { return learning::Summarize(v); }
 
@@ -484,8 +474,9 @@ void RunReflect(const ReflectArgs& a) {
   studies.independent = a.study == "independent" || a.study == "all";
   studies.mission = a.study == "mission" || a.study == "all";
   studies.max_payload = a.study == "max-payload" || a.study == "all";
-  const std::filesystem::path out = OutputFolder(a.out_dir, "reflect");
-  std::filesystem::create_directories(out);
+  // Claimed before any work: a bad --out fails at once, not after the study.
+  const RunFolder folder = ClaimRunFolder(a.out_dir, "reflect");
+  const std::filesystem::path out = folder.path();
   const bool terminal = StderrIsTerminal();
   ReflectProgress progress = [terminal](const std::string& what, int done, int total) {
     std::cerr << (terminal ? "\r" : "") << "reflect: " << what << " " << done << "/" << total

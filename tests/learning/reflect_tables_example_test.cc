@@ -1,0 +1,39 @@
+// Runs examples/reflect_tables.cc with a tiny episode budget so that it
+// cannot rot: it must print Figure 2.3 and Tables 2.3-2.4 beside the seed's
+// numbers and give a computed verdict for each claim; the claims that follow
+// from the strategy's rules (a stricter dCQ_e never lowers alpha; situations
+// that are not new cost nothing) must hold.
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+namespace {
+
+using ::testing::HasSubstr;
+
+TEST(ReflectTablesExample, PrintsTheSeedsTablesAndChecksItsClaims) {
+  const std::filesystem::path exe = std::filesystem::path(SERA_EXAMPLES_DIR) / "example_reflect_tables";
+  ASSERT_TRUE(std::filesystem::exists(exe)) << exe;
+  FILE* pipe = popen((exe.string() + " 0.001 1 2 2>&1").c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  std::string out;
+  char buffer[4096];
+  while (std::fgets(buffer, sizeof buffer, pipe) != nullptr) out += buffer;
+  const int status = pclose(pipe);
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << out;
+  EXPECT_THAT(out, HasSubstr("Figure 2.3"));
+  EXPECT_THAT(out, HasSubstr("Table 2.3"));
+  EXPECT_THAT(out, HasSubstr("Table 2.4"));
+  EXPECT_THAT(out, HasSubstr("18400/105783"));  // the seed's totals, read from its CSV
+  EXPECT_THAT(out, HasSubstr("[holds] 2."));
+  EXPECT_THAT(out, HasSubstr("[holds] 7."));
+  EXPECT_THAT(out, HasSubstr("[holds] 17."));
+  EXPECT_THAT(out, HasSubstr("claims hold"));
+}
+
+}  // namespace
