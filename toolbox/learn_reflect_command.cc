@@ -476,7 +476,7 @@ void RunReflect(const ReflectArgs& a) {
   studies.max_payload = a.study == "max-payload" || a.study == "all";
   // Claimed before any work: a bad --out fails at once, not after the study.
   const RunFolder folder = ClaimRunFolder(a.out_dir, "reflect");
-  const std::filesystem::path out = folder.path();
+  const std::filesystem::path& out = folder.path();
   const bool terminal = StderrIsTerminal();
   ReflectProgress progress = [terminal](const std::string& what, int done, int total) {
     std::cerr << (terminal ? "\r" : "") << "reflect: " << what << " " << done << "/" << total
