@@ -15,5 +15,6 @@ void AddTuneCommand(CLI::App& app);
 void AddCompareCommand(CLI::App& app);
 void AddOptimizeCommand(CLI::App& app);
 void AddLearnCommand(CLI::App& app);
+void AddStudyCommand(CLI::App& app);
 
 }  // namespace sera::toolbox

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   sera::toolbox::AddCompareCommand(app);
   sera::toolbox::AddOptimizeCommand(app);
   sera::toolbox::AddLearnCommand(app);
+  sera::toolbox::AddStudyCommand(app);
 
   try {
     app.parse(argc, argv);

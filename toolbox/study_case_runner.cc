@@ -1,0 +1,136 @@
+#include "toolbox/study_case_runner.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+#include "solvers/indicators.h"
+#include "solvers/random_stream.h"
+#include "toolbox/compare_methods.h"
+#include "toolbox/solver_json.h"
+#include "tuning/epsilon_sweep.h"
+#include "tuning/pid_gains.h"
+#include "tuning/pid_tuning_problem.h"
+#include "tuning/scalarized_tuning_problem.h"
+
+namespace sera::toolbox {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+tuning::PidTuningProblem MakeProblem(const SimulationConfig& c) {
+  tuning::PidTuningOptions options;
+  options.objectives = tuning::ParseObjectives(c.tuning.objectives);
+  options.lower_bounds = c.tuning.gain_lower_bounds;
+  options.upper_bounds = c.tuning.gain_upper_bounds;
+  return tuning::PidTuningProblem(c.MakeSimulator(), c.nominal_model, c.controller_options, options);
+}
+
+std::vector<std::string> ObjectiveNames(const tuning::PidTuningProblem& p) {
+  std::vector<std::string> names;
+  for (auto o : p.options().objectives) names.push_back(tuning::ObjectiveColumn(o));
+  return names;
+}
+
+CaseOutcome RunSweep(const StudyMethod& m, const StudyCase& c, int threads) {
+  const auto start = Clock::now();
+  const tuning::PidTuningProblem problem = MakeProblem(c.config);
+  tuning::ObjectiveScales scales;
+  try {
+    scales = tuning::ObjectiveScales::FromManualSet4(problem);  // one simulation
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(std::string("the sweep normalises G1 and G2 by manual set 4, which does not fly this case: ") +
+                             e.what());
+  }
+  const std::int64_t budget = c.spec["simulation_budget"].get<std::int64_t>();
+  const Eigen::VectorXd x0 =
+      SweepStart(c.config.plant.num_links(), m.start_spread, c.seed, problem.LowerBounds(), problem.UpperBounds());
+  tuning::EpsilonSweepOptions sweep;
+  sweep.num_epsilons = m.epsilons;
+  sweep.simulation_budget = budget - 1;  // the scales took one
+  sweep.scales = scales;
+  sweep.initial_point = x0;
+  tuning::ScalarSolverFactory factory;
+  nlohmann::json settings;
+  if (m.kind == StudyMethodKind::kNlopt) {
+    solvers::NloptOptions o;
+    o.algorithm = m.algorithm;
+    o.initial_point = x0;
+    o.max_evaluations = budget;
+    o.finite_difference.num_threads = threads;
+    factory = tuning::NloptSolverFactory(o);
+    settings = {{"algorithm", m.algorithm}};
+  } else {
+    solvers::IpoptOptions o = tuning::TuningIpoptOptions();
+    o.initial_point = x0;
+    o.max_evaluations = budget;
+    o.finite_difference.num_threads = threads;
+    factory = tuning::IpoptSolverFactory(o);
+    settings = {{"hessian", "limited-memory"}, {"barrier", "monotone, mu_init 1e-3"}};
+  }
+  const tuning::EpsilonSweepResult r = tuning::RunEpsilonSweep(problem, factory, sweep);
+  CaseOutcome o;
+  o.objective_names = {"g1", "g2"};
+  o.front = r.front;
+  o.evaluations = r.simulations + 1;
+  o.diverged = problem.diverged_evaluations();
+  o.wall_time_s = std::chrono::duration<double>(Clock::now() - start).count();
+  o.details = {{"settings", settings}, {"start_gains", VectorJson(x0)}, {"note", r.note}, {"solves", r.points.size()}};
+  for (const auto& p : r.points)
+    o.details["points"].push_back({{"role", p.role}, {"epsilon_g2", p.epsilon_g2}, {"g1", p.g1}, {"g2", p.g2},
+                                   {"flew", p.flew}, {"termination", solvers::TerminationTypeName(p.summary.termination)},
+                                   {"simulations_after", p.simulations_after}});
+  return o;
+}
+
+CaseOutcome RunMpcCase(const StudyCase& c, int threads) {
+  const auto start = Clock::now();
+  CompareContext context{c.config, "", 1, threads, false};
+  const MethodOutcome mpc = RunMethod("mpc", context);
+  const tuning::PidTuningProblem problem = MakeProblem(c.config);
+  CaseOutcome o;
+  o.objective_names = ObjectiveNames(problem);
+  o.evaluations = 1;
+  const bool flew = mpc.result.status == tuning::SimulationStatus::kCompleted;
+  o.diverged = flew ? 0 : 1;
+  o.front = Eigen::MatrixXd(o.objective_names.size(), flew ? 1 : 0);
+  if (flew) o.front.col(0) = problem.Objectives(mpc.result);
+  o.wall_time_s = std::chrono::duration<double>(Clock::now() - start).count();
+  o.details = mpc.details;
+  o.details["status"] = tuning::ToString(mpc.result.status);
+  return o;
+}
+
+CaseOutcome RunNsga2Case(const StudyCase&, const fs::path&, int, const std::atomic<bool>*) {
+  throw std::runtime_error("NSGA-II cases run through toolbox/tune_case (issue 9), which is not merged yet");
+}
+
+}  // namespace
+
+Eigen::VectorXd SweepStart(int num_links, double spread, std::uint64_t seed, const Eigen::VectorXd& lower,
+                           const Eigen::VectorXd& upper) {
+  Eigen::VectorXd x = tuning::PidGains::Named("set4", num_links).ToVector();
+  if (spread <= 0.0 || seed == 0) return x;
+  solvers::RandomStream rng(seed, 0, 0);
+  for (int i = 0; i < x.size(); ++i) {
+    const double u = 2.0 * rng.Uniform01() - 1.0;
+    x[i] = std::clamp(x[i] * std::exp(spread * u), lower[i], upper[i]);
+  }
+  return x;
+}
+
+CaseOutcome TuningCaseRunner::Run(const Study& study, const StudyCase& c, const fs::path& folder, int threads,
+                                  const std::atomic<bool>* stop) {
+  const StudyMethod& m = study.methods.at(c.method);
+  switch (m.kind) {
+    case StudyMethodKind::kNsga2: return RunNsga2Case(c, folder, threads, stop);
+    case StudyMethodKind::kNlopt:
+    case StudyMethodKind::kIpopt: return RunSweep(m, c, threads);
+    case StudyMethodKind::kMpc: return RunMpcCase(c, threads);
+  }
+  throw std::logic_error("unknown method kind");
+}
+
+}  // namespace sera::toolbox

@@ -1,0 +1,50 @@
+// `sera study study.yaml`: a batch of tuning cases (grid x methods x seeds)
+// run resumably into cases/<id>/, then aggregated into tables, statistics,
+// plots and report.md. The MPI variant is sera-study-mpi (study_mpi_main.cc).
+#include <iostream>
+#include <memory>
+
+#include "toolbox/commands.h"
+#include "toolbox/interrupt.h"
+#include "toolbox/progress.h"
+#include "toolbox/study_aggregate.h"
+#include "toolbox/study_case_runner.h"
+#include "toolbox/study_session.h"
+
+namespace sera::toolbox {
+namespace {
+
+void RunStudyCommand(const StudyArgs& a) {
+  ValidateStudyArgs(a);
+  const Study study = LoadStudy(a.study_path);  // every case validated before any runs
+  const std::filesystem::path out = StudyFolder(a, study);
+  PrepareStudyFolder(study, out, a.resume);
+  TuningCaseRunner runner;
+  StudyProgressPrinter printer(std::cerr, "");
+  InterruptFlag interrupt;
+  StudyRunOptions options;
+  options.out = out;
+  options.threads = a.threads;
+  options.runner = &runner;
+  options.stop = interrupt.flag();
+  if (!a.quiet && (a.progress || StderrIsTerminal())) options.observer = &printer;
+  const StudyRunStats stats = RunStudyCases(study, options);
+  const AggregateResult result = AggregateStudy(study, out);
+  PrintStudyResult(study, out, stats, result, std::cout);
+}
+
+}  // namespace
+
+void AddStudyCommand(CLI::App& app) {
+  auto a = std::make_shared<StudyArgs>();
+  CLI::App* cmd = app.add_subcommand("study", "Run a batch study (grid of settings x methods x seeds) with statistics and a report");
+  cmd->add_option("study", a->study_path, "study file (YAML)")->required();
+  cmd->add_option("--out", a->out, "study folder (runs/<study name>)");
+  cmd->add_flag("--resume", a->resume, "skip finished cases, resume unfinished ones from their checkpoints");
+  cmd->add_option("--threads", a->threads, "OpenMP threads per case (0: all cores; results do not depend on it)");
+  cmd->add_flag("--progress", a->progress, "one line per finished case even when stderr is not a terminal");
+  cmd->add_flag("--quiet", a->quiet, "no progress lines");
+  cmd->callback([a]() { RunStudyCommand(*a); });
+}
+
+}  // namespace sera::toolbox
