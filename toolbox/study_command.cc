@@ -38,12 +38,7 @@ void RunStudyCommand(const StudyArgs& a) {
 void AddStudyCommand(CLI::App& app) {
   auto a = std::make_shared<StudyArgs>();
   CLI::App* cmd = app.add_subcommand("study", "Run a batch study (grid of settings x methods x seeds) with statistics and a report");
-  cmd->add_option("study", a->study_path, "study file (YAML)")->required();
-  cmd->add_option("--out", a->out, "study folder (runs/<study name>)");
-  cmd->add_flag("--resume", a->resume, "skip finished cases, resume unfinished ones from their checkpoints");
-  cmd->add_option("--threads", a->threads, "OpenMP threads per case (0: all cores; results do not depend on it)");
-  cmd->add_flag("--progress", a->progress, "one line per finished case even when stderr is not a terminal");
-  cmd->add_flag("--quiet", a->quiet, "no progress lines");
+  AddStudyOptions(*cmd, *a);
   cmd->callback([a]() { RunStudyCommand(*a); });
 }
 
