@@ -484,8 +484,8 @@ void RunReflect(const ReflectArgs& a) {
   studies.independent = a.study == "independent" || a.study == "all";
   studies.mission = a.study == "mission" || a.study == "all";
   studies.max_payload = a.study == "max-payload" || a.study == "all";
-  const std::filesystem::path out = OutputFolder(a.out_dir, "reflect");
-  std::filesystem::create_directories(out);
+  const RunFolder folder = ClaimRunFolder(a.out_dir, "reflect");
+  const std::filesystem::path out = folder.path();
   const bool terminal = StderrIsTerminal();
   ReflectProgress progress = [terminal](const std::string& what, int done, int total) {
     std::cerr << (terminal ? "\r" : "") << "reflect: " << what << " " << done << "/" << total

@@ -7,6 +7,7 @@
 #include "toolbox/commands.h"
 #include "toolbox/interrupt.h"
 #include "toolbox/progress.h"
+#include "toolbox/run_folder.h"
 #include "toolbox/study_aggregate.h"
 #include "toolbox/study_case_runner.h"
 #include "toolbox/study_session.h"
@@ -18,6 +19,8 @@ void RunStudyCommand(const StudyArgs& a) {
   ValidateStudyArgs(a);
   const Study study = LoadStudy(a.study_path);  // every case validated before any runs
   const std::filesystem::path out = StudyFolder(a, study);
+  std::filesystem::create_directories(out);
+  const FileLock lock(out / kRunFolderLockName, "--out '" + out.string() + "'");  // one sera run per study folder
   PrepareStudyFolder(study, out, a.resume);
   TuningCaseRunner runner;
   StudyProgressPrinter printer(std::cerr, "");

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <fstream>
+#include <memory>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -47,13 +48,18 @@ void SetDotted(YAML::Node root, const std::string& key, const YAML::Node& value,
   node[parts.back()] = YAML::Clone(value);
 }
 
-// A setting keeps its scalar's text only: yaml-cpp nodes have reference
-// semantics (assigning one overwrites the node it refers to), so they are
-// rebuilt from the text where needed.
+// A setting holds its YAML scalar behind a shared_ptr: yaml-cpp nodes have
+// reference semantics (assigning one overwrites the node it refers to), and
+// vectors of settings get assigned and reordered. The node itself (not its
+// text) is kept so that the strict config parser still sees how it was
+// written (plain or quoted).
 struct Setting {
   std::string key, text;
-  YAML::Node value() const { return YAML::Node(text); }
+  std::shared_ptr<const YAML::Node> node;
+  YAML::Node value() const { return node ? YAML::Clone(*node) : YAML::Node(); }
 };
+
+std::shared_ptr<const YAML::Node> Keep(const YAML::Node& n) { return std::make_shared<const YAML::Node>(YAML::Clone(n)); }
 
 StudyMethod ParseMethod(const YAML::Node& item, const std::string& path) {
   StudyMethod m;
@@ -120,7 +126,7 @@ std::vector<std::vector<Setting>> ParseGroups(const YAML::Node& root, std::vecto
       for (const auto& g : groups)
         for (size_t i = 0; i < kv.second.size(); ++i) {
           auto extended = g;
-          extended.push_back({key, ScalarText(kv.second[i], p + "[" + std::to_string(i) + "]")});
+          extended.push_back({key, ScalarText(kv.second[i], p + "[" + std::to_string(i) + "]"), Keep(kv.second[i])});
           next.push_back(extended);
         }
       groups = next;
@@ -135,7 +141,7 @@ std::vector<std::vector<Setting>> ParseGroups(const YAML::Node& root, std::vecto
       for (const auto& kv : cases[i]) {
         const std::string key = kv.first.as<std::string>();
         if (std::find(keys.begin(), keys.end(), key) == keys.end()) keys.push_back(key);
-        g.push_back({key, ScalarText(kv.second, p + "." + key)});
+        g.push_back({key, ScalarText(kv.second, p + "." + key), Keep(kv.second)});
       }
       groups.push_back(g);
     }
@@ -144,7 +150,7 @@ std::vector<std::vector<Setting>> ParseGroups(const YAML::Node& root, std::vecto
       std::vector<Setting> ordered;
       for (const auto& k : keys) {
         auto it = std::find_if(g.begin(), g.end(), [&k](const Setting& s) { return s.key == k; });
-        ordered.push_back(it == g.end() ? Setting{k, ""} : *it);
+        ordered.push_back(it == g.end() ? Setting{k, "", nullptr} : *it);
       }
       g = ordered;
     }
@@ -254,7 +260,7 @@ Study ParseStudy(const std::string& yaml_text, const std::filesystem::path& base
     if (!o.IsMap()) throw std::invalid_argument("overrides: expected a map of key: value" + F::Where(o));
     for (const auto& kv : o) {
       const std::string key = kv.first.as<std::string>();
-      overrides.push_back({key, ScalarText(kv.second, "overrides." + key)});
+      overrides.push_back({key, ScalarText(kv.second, "overrides." + key), Keep(kv.second)});
     }
   }
 

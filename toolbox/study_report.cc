@@ -60,7 +60,7 @@ bool Plot(const std::string& script, const fs::path& png, AggregateResult& resul
 
 std::string Header(const fs::path& png, int width, int height) {
   return "set terminal pngcairo size " + std::to_string(width) + "," + std::to_string(height) +
-         " noenhanced\nset output " + GnuplotLiteral(png.string()) + "\nset grid\n";
+         " noenhanced\nset output " + GnuplotString(png.string()) + "\nset grid\n";
 }
 
 void HypervolumeBoxes(const Study& study, const StudyTables& t, const fs::path& out, AggregateResult& result) {
@@ -91,12 +91,12 @@ void HypervolumeBoxes(const Study& study, const StudyTables& t, const fs::path& 
          << "boxes: quartiles, whiskers: min-max, bar: median)'\nset ylabel 'hypervolume'\nset boxwidth "
          << FormatDouble(0.7 / nm) << "\nset xrange [0.4:" << study.groups.size() + 0.6 << "]\nset xtics rotate by -20 (";
   for (size_t g = 0; g < study.groups.size(); ++g)
-    script << (g ? ", " : "") << GnuplotLiteral(study.groups[g].id) << " " << g + 1;
+    script << (g ? ", " : "") << GnuplotString(study.groups[g].id) << " " << g + 1;
   script << ")\nset key outside bottom\nplot ";
   for (size_t b = 0; b < blocks.size(); ++b)
-    script << (b ? ", " : "") << GnuplotLiteral(dat.string()) << " index " << blocks[b].second
+    script << (b ? ", " : "") << GnuplotString(dat.string()) << " index " << blocks[b].second
            << " using 1:2:3:4:5 with candlesticks whiskerbars lw 2 lc " << b + 1 << " title "
-           << GnuplotLiteral(study.methods[blocks[b].first].label) << ", " << GnuplotLiteral(dat.string()) << " index "
+           << GnuplotString(study.methods[blocks[b].first].label) << ", " << GnuplotString(dat.string()) << " index "
            << blocks[b].second << " using 1:6:6:6:6 with candlesticks lw 3 lc " << b + 1 << " notitle";
   script << "\n";
   Plot(script.str(), png, result);
@@ -141,15 +141,15 @@ void Fronts(const Study& study, const std::vector<CaseIndicators>& ind, const St
   script << Header(png, 480 * cols, 400 * rows) << "set logscale xy\nset xlabel 'G1'\nset ylabel 'G2'\nset key top right font ',8'\n"
          << "set multiplot layout " << rows << "," << cols << "\n";
   for (int g = 0; g < n; ++g) {
-    script << "set title " << GnuplotLiteral(study.groups[g].id) << "\n";
+    script << "set title " << GnuplotString(study.groups[g].id) << "\n";
     if (panels[g].empty()) {
       script << "set label 1 'no front' at graph 0.4, 0.5\nplot [1:10] [1:10] NaN notitle\nunset label 1\n";
       continue;
     }
     script << "plot ";
     for (size_t s = 0; s < panels[g].size(); ++s)
-      script << (s ? ", " : "") << GnuplotLiteral(dat.string()) << " index " << panels[g][s].block << " using 1:2 with "
-             << panels[g][s].style << " title " << GnuplotLiteral(panels[g][s].title);
+      script << (s ? ", " : "") << GnuplotString(dat.string()) << " index " << panels[g][s].block << " using 1:2 with "
+             << panels[g][s].style << " title " << GnuplotString(panels[g][s].title);
     script << "\n";
   }
   script << "unset multiplot\n";
@@ -176,15 +176,15 @@ void IndicatorAgainstKey(const Study& study, const StudyTables& t, const fs::pat
   const std::string name = "hypervolume_vs_" + IdSafe(study.varied_keys[key]);
   const fs::path dat = out / (name + ".dat");
   const fs::path png = out / (name + ".png");
-  script << Header(png, 900, 600) << "set title " << GnuplotLiteral("median hypervolume (bars: quartiles) against " + study.varied_keys[key])
-         << "\nset xlabel " << GnuplotLiteral(study.varied_keys[key]) << "\nset ylabel 'hypervolume'\nset key outside bottom\nplot ";
+  script << Header(png, 900, 600) << "set title " << GnuplotString("median hypervolume (bars: quartiles) against " + study.varied_keys[key])
+         << "\nset xlabel " << GnuplotString(study.varied_keys[key]) << "\nset ylabel 'hypervolume'\nset key outside bottom\nplot ";
   int b = 0;
   for (auto& [k, pts] : series) {
     std::sort(pts.begin(), pts.end());
     for (const auto& p : pts) data << FormatDouble(p[0]) << " " << FormatDouble(p[1]) << " " << FormatDouble(p[2]) << " " << FormatDouble(p[3]) << "\n";
     data << "\n\n";
-    script << (b ? ", " : "") << GnuplotLiteral(dat.string()) << " index " << b << " using 1:2:3:4 with yerrorlines lw 2 pt 7 title "
-           << GnuplotLiteral(study.methods[k.first].label + (k.second.empty() ? "" : ", " + k.second));
+    script << (b ? ", " : "") << GnuplotString(dat.string()) << " index " << b << " using 1:2:3:4 with yerrorlines lw 2 pt 7 title "
+           << GnuplotString(study.methods[k.first].label + (k.second.empty() ? "" : ", " + k.second));
     ++b;
   }
   script << "\n";
@@ -193,17 +193,6 @@ void IndicatorAgainstKey(const Study& study, const StudyTables& t, const fs::pat
 }
 
 }  // namespace
-
-std::string GnuplotLiteral(const std::string& text) {
-  if (text.find('\n') != std::string::npos || text.find('\r') != std::string::npos)
-    throw std::invalid_argument("gnuplot: a path or title holds a line break: '" + text + "'");
-  std::string out = "'";
-  for (char ch : text) {
-    if (ch == '\'') out += '\'';
-    out += ch;
-  }
-  return out + "'";
-}
 
 void WriteStudyPlots(const Study& study, const std::vector<CaseIndicators>& ind, const StudyTables& t, const fs::path& out,
                      AggregateResult& result) {

@@ -10,11 +10,6 @@
 
 namespace sera::toolbox {
 
-/// A gnuplot single-quoted string literal of text: ' doubled (gnuplot does
-/// no other processing inside single quotes). Throws std::invalid_argument
-/// for a newline, which no gnuplot literal can hold.
-std::string GnuplotLiteral(const std::string& text);
-
 /// hypervolume.png (box per group and method), fronts.png (median attainment
 /// fronts, pooled front and MPC per group), and <indicator>_vs_<key>.png for
 /// the first numeric varied key; skipped with a note when gnuplot is missing.

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "toolbox/atomic_file.h"
+#include "toolbox/checkpoint.h"
 #include "toolbox/csv_table.h"
 #include "toolbox/solver_json.h"
 
@@ -18,22 +19,13 @@ using Clock = std::chrono::steady_clock;
 
 fs::path CaseDir(const fs::path& out, const StudyCase& c) { return out / "cases" / c.id; }
 
-// Which top-level (and settings) entries of two specs differ, for the refusal.
+// What changed between two specs, via the checkpoints' fingerprint diff
+// ("/method/generations: was 1, now 2"), long values cut.
 std::string SpecDifference(const nlohmann::json& before, const nlohmann::json& now) {
   std::string d;
-  for (auto it = now.begin(); it != now.end(); ++it) {
-    if (before.contains(it.key()) && before[it.key()] == it.value()) continue;
-    if (it.value().is_object() && before.contains(it.key()) && before[it.key()].is_object()) {
-      for (auto jt = it.value().begin(); jt != it.value().end(); ++jt)
-        if (!before[it.key()].contains(jt.key()) || before[it.key()][jt.key()] != jt.value())
-          d += (d.empty() ? "" : ", ") + it.key() + "." + jt.key() + " " +
-               (before[it.key()].contains(jt.key()) ? before[it.key()][jt.key()].dump() : "(unset)") + " -> " +
-               jt.value().dump();
-      for (auto jt = before[it.key()].begin(); jt != before[it.key()].end(); ++jt)
-        if (!it.value().contains(jt.key())) d += (d.empty() ? "" : ", ") + it.key() + "." + jt.key() + " removed";
-    } else {
-      d += (d.empty() ? "" : ", ") + it.key() + (it.key() == "config_yaml" ? " (the configuration text)" : "");
-    }
+  for (std::string change : FingerprintDifferences(before, now)) {
+    if (change.size() > 160) change = change.substr(0, 157) + "...";
+    d += (d.empty() ? "" : "; ") + change;
   }
   return d.empty() ? "its spec" : d;
 }

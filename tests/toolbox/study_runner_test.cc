@@ -153,7 +153,7 @@ TEST(StudyRunner, ChangedStudyRefusesTheChangedCasesNamingTheChange) {
   } catch (const std::invalid_argument& e) {
     EXPECT_THAT(e.what(), HasSubstr("6 case(s)"));
     EXPECT_THAT(e.what(), HasSubstr("payload_kg=0__b__seed=1"));
-    EXPECT_THAT(e.what(), HasSubstr("method.generations 1 -> 2"));
+    EXPECT_THAT(e.what(), HasSubstr("/method/generations: was 1, now 2"));
     EXPECT_THAT(e.what(), ::testing::Not(HasSubstr("__a__")));
   }
   // Adding a seed leaves the started cases alone: accepted.

@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <iostream>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -19,6 +20,7 @@
 
 #include "toolbox/interrupt.h"
 #include "toolbox/progress.h"
+#include "toolbox/run_folder.h"
 #include "toolbox/study_aggregate.h"
 #include "toolbox/study_case_runner.h"
 #include "toolbox/study_session.h"
@@ -69,8 +71,11 @@ int RunRank(const StudyArgs& a, int rank) {
   const Study study = LoadStudy(a.study_path);
   const std::filesystem::path out = StudyFolder(a, study);
   int code = 0;
+  std::unique_ptr<FileLock> lock;  // rank 0 holds the study folder for the job
   if (rank == 0) {
     try {
+      std::filesystem::create_directories(out);
+      lock = std::make_unique<FileLock>(out / kRunFolderLockName, "--out '" + out.string() + "'");
       PrepareStudyFolder(study, out, a.resume);
     } catch (const std::invalid_argument& e) {
       std::cerr << "sera-study-mpi: error: " << e.what() << "\n";
