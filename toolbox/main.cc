@@ -59,6 +59,7 @@ int main(int argc, char** argv) {
   sera::toolbox::AddCompareCommand(app);
   sera::toolbox::AddOptimizeCommand(app);
   sera::toolbox::AddLearnCommand(app);
+  sera::toolbox::AddStudyCommand(app);
 
   if (!CheckSubcommandNames(app, argc, argv)) return 2;
   try {
