@@ -12,6 +12,13 @@ endif()
 option(SERA_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SERA_BUILD_BENCH "Build the benchmarks" ON)
 option(SERA_BUILD_EXAMPLES "Build the examples" ON)
+option(SERA_BUILD_PYTHON "Build the Python module (pybind11, NumPy)" ON)
+
+# Static libraries with position-independent code, so that the Python module
+# (a shared object) can link them; BUILD_SHARED_LIBS=ON builds shared ones.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
 
 # Every dependency is a Debian 12 package; `make deps` installs the missing ones.
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -36,12 +43,63 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_L
   add_compile_options(-Wno-restrict)
 endif()
 
+# Headers are included as "sera/<folder>/<file>.h", in the build tree as in the
+# install tree: the build tree gets an include root whose sera/<folder> entries
+# are links to the source folders, plus the generated sera/version.h.
+set(SERA_INCLUDE_ROOT ${PROJECT_BINARY_DIR}/include)
+set(SERA_FOLDERS solvers models tuning learning toolbox)
+file(MAKE_DIRECTORY ${SERA_INCLUDE_ROOT}/sera)
+foreach(folder ${SERA_FOLDERS})
+  if(NOT EXISTS ${SERA_INCLUDE_ROOT}/sera/${folder})
+    file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${folder} ${SERA_INCLUDE_ROOT}/sera/${folder} SYMBOLIC)
+  endif()
+endforeach()
+configure_file(scripts/cmake/version.h.in ${SERA_INCLUDE_ROOT}/sera/version.h @ONLY)
+install(FILES ${SERA_INCLUDE_ROOT}/sera/version.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/sera)
+
+# sera_library(<target> <folder>): the include directories, the exported name
+# sera::<folder> (an alias of the same name in the build tree) and the install
+# rules of one folder's library and headers. Headers that include CLI11 belong
+# to the executable and are not installed.
+function(sera_library target folder)
+  add_library(sera::${folder} ALIAS ${target})
+  target_include_directories(${target} PUBLIC
+    $<BUILD_INTERFACE:${SERA_INCLUDE_ROOT}>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  # Transitional: the tree still includes "solvers/..." without the sera/
+  # prefix, in the build tree and in the installed headers. Remove these two
+  # lines once every include reads "sera/<folder>/...".
+  target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/sera>)
+  set_target_properties(${target} PROPERTIES EXPORT_NAME ${folder})
+  install(TARGETS ${target} EXPORT seraTargets
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(DIRECTORY ${PROJECT_SOURCE_DIR}/${folder}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/sera/${folder}
+    FILES_MATCHING PATTERN "*.h" PATTERN "commands.h" EXCLUDE PATTERN "learn_commands.h" EXCLUDE)
+endfunction()
+
 # One library per top-level folder; each folder's CMakeLists lists its sources.
 add_subdirectory(solvers)
 add_subdirectory(models)
 add_subdirectory(tuning)
 add_subdirectory(learning)
 add_subdirectory(toolbox)
+
+# sera::sera: every library at once.
+add_library(sera_all INTERFACE)
+add_library(sera::sera ALIAS sera_all)
+set_target_properties(sera_all PROPERTIES EXPORT_NAME sera)
+target_link_libraries(sera_all INTERFACE sera_solvers sera_models sera_tuning sera_learning sera_toolbox)
+install(TARGETS sera_all EXPORT seraTargets)
+
+set(SERA_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/sera)
+install(EXPORT seraTargets NAMESPACE sera:: DESTINATION ${SERA_CMAKE_DIR})
+configure_package_config_file(scripts/cmake/seraConfig.cmake.in ${PROJECT_BINARY_DIR}/seraConfig.cmake
+  INSTALL_DESTINATION ${SERA_CMAKE_DIR})
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/seraConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/seraConfig.cmake ${PROJECT_BINARY_DIR}/seraConfigVersion.cmake
+  DESTINATION ${SERA_CMAKE_DIR})
 
 if(SERA_BUILD_EXAMPLES)
   add_subdirectory(examples)
@@ -50,6 +108,9 @@ if(SERA_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
+endif()
+if(SERA_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()
 if(SERA_BUILD_BENCH)
   find_package(benchmark REQUIRED)

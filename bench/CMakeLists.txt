@@ -14,3 +14,8 @@ if(pagmo_FOUND AND TARGET bench_nsga2)
   target_link_libraries(bench_nsga2 PRIVATE Pagmo::pagmo)
   target_compile_definitions(bench_nsga2 PRIVATE SERA_HAVE_PAGMO=1)
 endif()
+
+# bench_mpc times the ceres::Jet linearisation itself.
+if(TARGET bench_mpc)
+  target_link_libraries(bench_mpc PRIVATE Ceres::ceres)
+endif()

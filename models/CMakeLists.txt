@@ -1,5 +1,7 @@
-# sera_models: pure models (aerial manipulator dynamics, mazes, block stacking).
+# sera_models (sera::models): pure models (aerial manipulator dynamics, mazes,
+# block stacking). The dynamics are templated on the scalar; a user who
+# instantiates them with ceres::Jet links Ceres there.
 file(GLOB sera_models_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 add_library(sera_models ${sera_models_sources})
-target_include_directories(sera_models PUBLIC ${PROJECT_SOURCE_DIR})
+sera_library(sera_models models)
 target_link_libraries(sera_models PUBLIC Eigen3::Eigen)

@@ -8,9 +8,21 @@ foreach(folder solvers models tuning learning toolbox)
   set(target sera_${folder}_tests)
   add_executable(${target} ${test_sources})
   target_link_libraries(${target} PRIVATE sera_toolbox GTest::gtest GTest::gtest_main GTest::gmock)
+  # Shared fixtures are included as "tests/<folder>/...".
+  target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_definitions(${target} PRIVATE
     SERA_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SERA_BINARY="$<TARGET_FILE:sera>"
     SERA_EXAMPLES_DIR="${PROJECT_BINARY_DIR}/examples")
   add_dependencies(${target} sera ${SERA_EXAMPLE_TARGETS})
   gtest_discover_tests(${target} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
 endforeach()
+
+# The installed package, used by a separate project (tests/package/): install
+# into a prefix under the build tree, configure, build, run.
+add_test(NAME package_consumer
+  COMMAND ${CMAKE_COMMAND} -DSERA_BINARY_DIR=${PROJECT_BINARY_DIR} -DSERA_SOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -DWORK_DIR=${PROJECT_BINARY_DIR}/package-test -DGENERATOR=${CMAKE_GENERATOR}
+          -DCOMPILER_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/package/run_consumer.cmake)
+# It compiles two files; the install copies what the build made.
+set_tests_properties(package_consumer PROPERTIES TIMEOUT 900)

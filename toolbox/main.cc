@@ -5,6 +5,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "sera/version.h"
 #include "toolbox/commands.h"
 
 int main(int argc, char** argv) {

@@ -1,0 +1,420 @@
+// Bindings of the toolbox's library functions: sera.simulate (the library
+// calls under `sera simulate`) and sera.learn (those under `sera learn reset`
+// and `sera learn vol`). Results come back as the JSON the commands write,
+// as Python objects, plus NumPy arrays where the commands write CSV.
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+#include <pybind11/eigen.h>
+#include <pybind11/stl.h>
+
+#include "bindings.h"
+#include "sera/learning/reset_experiment.h"
+#include "sera/learning/vol_experiment.h"
+#include "sera/models/discrete_environment.h"
+#include "sera/models/dynamic_block_stacking.h"
+#include "sera/toolbox/gains_csv.h"
+#include "sera/toolbox/learn_environment.h"
+#include "sera/toolbox/learn_report.h"
+#include "sera/toolbox/simulation_config.h"
+#include "sera/toolbox/simulation_report.h"
+#include "sera/tuning/pid_tuning_problem.h"
+
+namespace py = pybind11;
+
+namespace sera::python {
+namespace {
+
+py::object FromJson(const nlohmann::json& json) {
+  return py::module_::import("json").attr("loads")(json.dump());
+}
+
+// A config given as None (the seed's case), a path (str or os.PathLike) or a
+// dict with the YAML file's layout (sent through JSON, which YAML reads).
+toolbox::SimulationConfig ConfigFrom(const py::object& config) {
+  if (config.is_none()) return toolbox::SimulationConfig{};
+  if (py::isinstance<py::dict>(config)) {
+    const std::string text = py::module_::import("json").attr("dumps")(config).cast<std::string>();
+    return toolbox::ParseSimulationConfig(text, "config dict");
+  }
+  const py::object path = py::module_::import("os").attr("fspath")(config);
+  return toolbox::LoadSimulationConfig(path.cast<std::string>());
+}
+
+// trajectory.csv's header: WriteTrajectoryCsv of a run without samples.
+std::vector<std::string> TrajectoryColumns(int num_links) {
+  std::ostringstream header;
+  toolbox::WriteTrajectoryCsv(tuning::SimulationResult{}, num_links, header);
+  std::vector<std::string> columns;
+  std::string line = header.str();
+  if (!line.empty() && line.back() == '\n') line.pop_back();
+  std::istringstream cells(line);
+  for (std::string cell; std::getline(cells, cell, ',');) columns.push_back(cell);
+  return columns;
+}
+
+// The columns of trajectory.csv at full precision: t, q, reference, w,
+// rotor forces, one row per control sample.
+Eigen::MatrixXd TrajectoryTable(const tuning::Trajectory& tr) {
+  const Eigen::Index k = tr.size();
+  Eigen::MatrixXd table(k, 1 + tr.q.cols() + tr.reference.cols() + tr.w.cols() + 4);
+  if (k == 0) return table;
+  table.col(0) = Eigen::Map<const Eigen::VectorXd>(tr.t.data(), k);
+  table.middleCols(1, tr.q.cols()) = tr.q.topRows(k);
+  Eigen::Index c = 1 + tr.q.cols();
+  table.middleCols(c, tr.reference.cols()) = tr.reference.topRows(k);
+  c += tr.reference.cols();
+  table.middleCols(c, tr.w.cols()) = tr.w.topRows(k);
+  c += tr.w.cols();
+  table.middleCols(c, 4) = tr.rotor_forces.topRows(k);
+  return table;
+}
+
+// The config with the command-line overrides of `sera simulate` / `sera tune`.
+toolbox::SimulationConfig ConfigWithOverrides(const py::object& config_arg,
+                                              std::optional<double> link_length_m,
+                                              std::optional<double> link_mass_kg,
+                                              std::optional<double> payload_kg,
+                                              const std::optional<std::string>& integrator,
+                                              bool strict) {
+  toolbox::SimulationConfig config = ConfigFrom(config_arg);
+  if (strict) config.strict = true;
+  toolbox::ApplyArmOverrides(config, link_length_m, link_mass_kg, payload_kg);
+  if (integrator) config.simulation.integrator = tuning::ParseIntegratorKind(*integrator);
+  return config;
+}
+
+py::dict Simulate(const py::object& config_arg, const py::object& gains, int row,
+                  std::optional<double> link_length_m, std::optional<double> link_mass_kg,
+                  std::optional<double> payload_kg, std::optional<std::string> integrator,
+                  bool strict) {
+  toolbox::SimulationConfig config =
+      ConfigWithOverrides(config_arg, link_length_m, link_mass_kg, payload_kg, integrator, strict);
+  if (!gains.is_none()) {
+    if (py::isinstance<py::str>(gains) || py::hasattr(gains, "__fspath__")) {
+      const std::string name = py::module_::import("os").attr("fspath")(gains).cast<std::string>();
+      config.gains = toolbox::ResolveGains(name, row, config.plant.num_links());
+      config.gains_name = name;
+    } else {
+      config.gains = tuning::PidGains::FromVector(gains.cast<Eigen::VectorXd>());
+      config.gains_name = "array";
+    }
+    config.controller = toolbox::ControllerType::kCascadedPid;
+  }
+  const std::vector<std::string> warnings = toolbox::ValidateSimulationConfig(config);
+
+  tuning::SimulationResult result;
+  {
+    py::gil_scoped_release release;
+    const tuning::ClosedLoopSimulator simulator = config.MakeSimulator();
+    auto controller = config.MakeController();
+    result = simulator.Run(*controller);
+  }
+  const std::vector<std::string> columns = TrajectoryColumns(config.plant.num_links());
+  Eigen::MatrixXd table = TrajectoryTable(result.trajectory);
+  if (static_cast<std::size_t>(table.cols()) != columns.size()) {
+    throw std::logic_error("sera.simulate: trajectory.csv has " + std::to_string(columns.size()) +
+                           " columns, the trajectory " + std::to_string(table.cols()));
+  }
+  py::dict out;
+  out["metrics"] = FromJson(toolbox::MetricsJson(result));
+  out["columns"] = columns;
+  out["trajectory"] = std::move(table);
+  out["config"] = config.source;
+  out["gains"] = config.controller == toolbox::ControllerType::kCascadedPid ? config.gains_name : "none";
+  out["integrator"] = tuning::ToString(config.simulation.integrator);
+  out["warnings"] = warnings;
+  return out;
+}
+
+// The PID tuning problem (5.25) of a configuration, built as `sera tune`
+// builds it: the config's plant, scenario, nominal model and the tuning
+// section's objectives and gain bounds.
+std::unique_ptr<tuning::PidTuningProblem> MakePidTuningProblem(
+    const py::object& config_arg, std::optional<double> link_length_m,
+    std::optional<double> link_mass_kg, std::optional<double> payload_kg,
+    std::optional<std::string> integrator, bool strict, std::optional<std::string> objectives) {
+  toolbox::SimulationConfig config =
+      ConfigWithOverrides(config_arg, link_length_m, link_mass_kg, payload_kg, integrator, strict);
+  if (config.controller != toolbox::ControllerType::kCascadedPid) {
+    throw std::invalid_argument("controller.type: the tuning problem tunes the cascaded PID; 'none' has no gains");
+  }
+  toolbox::ValidateSimulationConfig(config);
+  tuning::PidTuningOptions options;
+  options.objectives = tuning::ParseObjectives(objectives.value_or(config.tuning.objectives));
+  options.lower_bounds = config.tuning.gain_lower_bounds;
+  options.upper_bounds = config.tuning.gain_upper_bounds;
+  return std::make_unique<tuning::PidTuningProblem>(config.MakeSimulator(), config.nominal_model,
+                                                    config.controller_options, options);
+}
+
+// --- sera.learn ---------------------------------------------------------------
+
+// The per-run counts of repeated runs, one NumPy-ready list per field.
+py::dict RunsColumns(const std::vector<learning::RunCounts>& runs) {
+  std::vector<std::int64_t> resets, failures, episodes, total_steps, recovery_steps,
+      episodes_to_converge;
+  std::vector<int> greedy_path_length;
+  std::vector<bool> converged;
+  for (const learning::RunCounts& r : runs) {
+    resets.push_back(r.resets);
+    failures.push_back(r.failures);
+    episodes.push_back(r.episodes);
+    total_steps.push_back(r.total_steps);
+    recovery_steps.push_back(r.recovery_steps);
+    episodes_to_converge.push_back(r.episodes_to_converge);
+    greedy_path_length.push_back(r.greedy_path_length);
+    converged.push_back(r.converged);
+  }
+  py::module_ np = py::module_::import("numpy");
+  py::dict d;
+  d["resets"] = np.attr("array")(resets);
+  d["failures"] = np.attr("array")(failures);
+  d["episodes"] = np.attr("array")(episodes);
+  d["total_steps"] = np.attr("array")(total_steps);
+  d["recovery_steps"] = np.attr("array")(recovery_steps);
+  d["episodes_to_converge"] = np.attr("array")(episodes_to_converge);
+  d["greedy_path_length"] = np.attr("array")(greedy_path_length);
+  d["converged"] = np.attr("array")(converged);
+  return d;
+}
+
+template <class T>
+void SetIf(const std::optional<T>& value, T& field) {
+  if (value) field = *value;
+}
+
+py::dict LearnReset(const std::string& env_spec, const std::string& method_name,
+                    std::optional<int> runs_arg, std::uint64_t seed, int threads,
+                    const std::string& boundary, std::optional<int> recovery_limit,
+                    std::optional<int> max_steps, std::optional<int> max_episodes,
+                    std::optional<int> converge_window, std::optional<double> epsilon,
+                    std::optional<double> alpha, std::optional<double> gamma,
+                    std::optional<double> q_min) {
+  if (boundary != "fail" && boundary != "stay") {
+    throw std::invalid_argument("boundary: expected fail or stay, got " + boundary);
+  }
+  toolbox::LearnEnvironment e = toolbox::ResolveLearnEnvironment(env_spec, boundary == "fail");
+  learning::ResetExperimentSettings settings = e.defaults;
+  SetIf(recovery_limit, settings.recovery_limit);
+  SetIf(max_steps, settings.max_steps);
+  SetIf(max_episodes, settings.max_episodes);
+  SetIf(converge_window, settings.converge_window);
+  SetIf(epsilon, settings.learning.epsilon);
+  SetIf(alpha, settings.learning.alpha);
+  SetIf(gamma, settings.learning.gamma);
+  SetIf(q_min, settings.q_min);
+  std::string why;
+  if (!settings.IsValid(&why)) throw std::invalid_argument(why);
+  const int runs = runs_arg.value_or(e.default_runs);
+  if (runs < 1) throw std::invalid_argument("runs: expected >= 1, got " + std::to_string(runs));
+
+  std::vector<learning::ResetMethod> methods;
+  if (method_name == "all") {
+    for (learning::ResetMethod m : learning::kAllResetMethods) {
+      if (m == learning::ResetMethod::kResetPolicy && !learning::StartReachableFromEverywhere(*e.env)) {
+        continue;  // as `sera learn reset`: no way back to the start (blocks)
+      }
+      methods.push_back(m);
+    }
+  } else if (auto m = learning::ParseResetMethod(method_name)) {
+    methods.push_back(*m);
+  } else {
+    throw std::invalid_argument("method: expected all, standard, fp, msr, srr or reset-policy, got " +
+                                method_name);
+  }
+  const int shortest = models::ShortestPathLength(*e.env);
+  std::vector<toolbox::MethodResult> results;
+  {
+    py::gil_scoped_release release;
+    for (learning::ResetMethod m : methods) {
+      toolbox::MethodResult r{m, learning::RunResetMethodRepeated(*e.env, m, settings, runs, seed, threads), {}};
+      r.summary = learning::SummarizeRuns(m, r.runs, shortest);
+      results.push_back(std::move(r));
+    }
+  }
+  py::dict methods_out;
+  for (const toolbox::MethodResult& r : results) {
+    py::dict d = FromJson(toolbox::MethodJson(r, settings, runs, seed));
+    d["per_run"] = RunsColumns(r.runs);
+    methods_out[py::str(std::string(learning::MethodName(r.method)))] = d;
+  }
+  py::dict out;
+  out["env"] = py::dict(py::arg("spec") = e.spec, py::arg("description") = e.description,
+                        py::arg("states") = e.env->num_states(),
+                        py::arg("actions") = e.env->num_actions(),
+                        py::arg("shortest_path_length") = shortest);
+  out["settings"] = FromJson(toolbox::SettingsJson(settings, runs, seed));
+  out["methods"] = methods_out;
+  return out;
+}
+
+py::dict VolSummaryDict(const learning::VolSummary& s) {
+  py::dict d;
+  d["runs"] = s.runs;
+  d["decisions_to_learn"] = FromJson(toolbox::MeanSdJson(s.decisions_to_learn));
+  d["decision_accuracy_pct"] = FromJson(toolbox::MeanSdJson(s.decision_accuracy_pct));
+  d["failures"] = FromJson(toolbox::MeanSdJson(s.failures));
+  d["forced_learnings"] = FromJson(toolbox::MeanSdJson(s.forced_learnings));
+  d["needed_steps"] = FromJson(toolbox::MeanSdJson(s.needed_steps));
+  d["decision_accuracy_failure_label_pct"] =
+      FromJson(toolbox::MeanSdJson(s.decision_accuracy_failure_label_pct));
+  d["learning_episodes"] = FromJson(toolbox::MeanSdJson(s.learning_episodes));
+  d["unconverged_learning_phases"] = s.unconverged_learning_phases;
+  return d;
+}
+
+py::dict VolRunsColumns(const std::vector<learning::VolRun>& runs) {
+  std::vector<int> decisions, forced, failures, episodes, needed;
+  std::vector<double> accuracy, accuracy_failure;
+  for (const learning::VolRun& r : runs) {
+    decisions.push_back(r.decisions_to_learn);
+    forced.push_back(r.forced_learnings);
+    failures.push_back(r.failures);
+    episodes.push_back(r.learning_episodes);
+    needed.push_back(r.needed_steps);
+    accuracy.push_back(r.decision_accuracy);
+    accuracy_failure.push_back(r.decision_accuracy_failure_label);
+  }
+  py::module_ np = py::module_::import("numpy");
+  py::dict d;
+  d["decisions_to_learn"] = np.attr("array")(decisions);
+  d["forced_learnings"] = np.attr("array")(forced);
+  d["failures"] = np.attr("array")(failures);
+  d["learning_episodes"] = np.attr("array")(episodes);
+  d["needed_steps"] = np.attr("array")(needed);
+  d["decision_accuracy"] = np.attr("array")(accuracy);
+  d["decision_accuracy_failure_label"] = np.attr("array")(accuracy_failure);
+  return d;
+}
+
+py::dict LearnVol(const std::string& strategy_name, const std::string& model_name, int runs,
+                  std::uint64_t seed, int threads, int steps, double change_probability,
+                  std::optional<double> epsilon, std::optional<double> safety,
+                  std::optional<int> converge_window, std::optional<int> max_learning_episodes,
+                  bool relearn_from_scratch) {
+  learning::VolSettings settings;
+  settings.steps = steps;
+  settings.change_probability = change_probability;
+  SetIf(epsilon, settings.learning.epsilon);
+  SetIf(safety, settings.safety);
+  SetIf(converge_window, settings.converge_window);
+  SetIf(max_learning_episodes, settings.max_learning_episodes);
+  settings.relearn_from_scratch = relearn_from_scratch;
+  std::string why;
+  if (!settings.IsValid(&why)) throw std::invalid_argument(why);
+  if (runs < 1) throw std::invalid_argument("runs: expected >= 1, got " + std::to_string(runs));
+  const auto strategy = learning::ParseVolStrategy(strategy_name);
+  if (!strategy) {
+    throw std::invalid_argument(
+        "strategy: expected always, never, optimistic, realistic or pessimistic, got " + strategy_name);
+  }
+  const auto model = learning::ParseChangeModel(model_name);
+  if (!model) throw std::invalid_argument("model: expected mle, nn or bayes, got " + model_name);
+
+  std::vector<learning::VolRun> result;
+  {
+    py::gil_scoped_release release;
+    const models::DynamicBlockStacking env;
+    result = learning::RunVolRepeated(env, *strategy, *model, settings, runs, seed, threads);
+  }
+  py::dict out;
+  out["strategy"] = std::string(learning::VolStrategyName(*strategy));
+  out["model"] = std::string(learning::ChangeModelName(*model));
+  out["summary"] = VolSummaryDict(learning::SummarizeVolRuns(result));
+  out["per_run"] = VolRunsColumns(result);
+  return out;
+}
+
+}  // namespace
+
+void BindSimulate(py::module_& m) {
+  m.def("simulate", &Simulate, py::arg("config") = py::none(), py::arg("gains") = py::none(),
+        py::arg("row") = 0, py::arg("link_length") = py::none(), py::arg("link_mass") = py::none(),
+        py::arg("payload") = py::none(), py::arg("integrator") = py::none(),
+        py::arg("strict") = false,
+        R"(One closed-loop run, as `sera simulate`.
+
+config: None (the seed's case), a YAML path, or a dict with the YAML layout.
+gains: None (the config's), set1..set6, a gains CSV path (row: its row), or
+an array of 3 (6 + n) gains in sera's gain order. link_length (m), link_mass
+(kg): every link, plant and controller model; payload (kg): plant only.
+integrator: rk4, cvode-bdf or cvode-adams. A bad value raises ValueError with
+the command's message (the field and its allowed range).
+
+Returns a dict: metrics (as metrics.json), columns (trajectory.csv's header),
+trajectory (samples x columns, SI units and radians), config, gains,
+integrator, warnings.)");
+}
+
+void BindTuningProblem(py::module_& m) {
+  py::class_<tuning::PidTuningProblem, solvers::Problem>(m, "PidTuningProblem", R"(The PID auto-tuning problem (5.25) of a configuration, a C++ problem
+(evaluated in parallel, without the GIL): 3 (6 + n) gains in, the tuning
+section's objectives (g1, g2[, overshoot1]) out, one constraint (the
+fraction of the run not completed, > 0 when the simulation diverged).
+Arguments as sera.simulate; objectives: "g1,g2" or "g1,g2,overshoot1"
+(default: the config's).
+
+    problem = sera.PidTuningProblem(link_length=0.15)
+    front = sera.Nsga2(population_size=40, generations=20, num_threads=0).solve(problem))")
+      .def(py::init(&MakePidTuningProblem), py::arg("config") = py::none(),
+           py::arg("link_length") = py::none(), py::arg("link_mass") = py::none(),
+           py::arg("payload") = py::none(), py::arg("integrator") = py::none(),
+           py::arg("strict") = false, py::arg("objectives") = py::none())
+      .def("gain_names",
+           [](const tuning::PidTuningProblem& p) {
+             return tuning::PidGains::GainNames(p.simulator().plant().num_links());
+           })
+      .def(
+          "simulate",
+          [](const tuning::PidTuningProblem& p, const Eigen::VectorXd& gains) {
+            tuning::SimulationResult result;
+            {
+              py::gil_scoped_release release;
+              result = p.Simulate(gains);
+            }
+            return FromJson(toolbox::MetricsJson(result));
+          },
+          py::arg("gains"), "The metrics (as metrics.json) of one flight with these gains.")
+      .def_property_readonly("diverged_evaluations", &tuning::PidTuningProblem::diverged_evaluations);
+}
+
+void BindLearn(py::module_& learn) {
+  learn.def("reset", &LearnReset, py::arg("env") = "maze4", py::arg("method") = "all",
+            py::arg("runs") = py::none(), py::arg("seed") = 1, py::arg("threads") = 0,
+            py::arg("boundary") = "fail", py::arg("recovery_limit") = py::none(),
+            py::arg("max_steps") = py::none(), py::arg("max_episodes") = py::none(),
+            py::arg("converge_window") = py::none(), py::arg("epsilon") = py::none(),
+            py::arg("alpha") = py::none(), py::arg("gamma") = py::none(),
+            py::arg("q_min") = py::none(),
+            R"(The reset strategies of seed ch. 4, as `sera learn reset`.
+
+env: maze4, maze11, blocks or a maze file; method: all, standard, fp, msr,
+srr or reset-policy; runs: seeded runs (default 50 mazes, 20 blocks), run i
+seeded with stream i of seed; threads: OpenMP threads (0: all; results do
+not depend on it). Unset settings keep the environment's seed values.
+
+Returns a dict: env, settings, methods (per method: the statistics of
+results.json's entry and per_run, one array per count with one entry per run).)");
+  learn.def("vol", &LearnVol, py::arg("strategy") = "realistic", py::arg("model") = "mle",
+            py::arg("runs") = 20, py::arg("seed") = 1, py::arg("threads") = 0,
+            py::arg("steps") = 100, py::arg("change_probability") = 0.3,
+            py::arg("epsilon") = py::none(), py::arg("safety") = py::none(),
+            py::arg("converge_window") = py::none(), py::arg("max_learning_episodes") = py::none(),
+            py::arg("relearn_from_scratch") = false,
+            R"(Value of learning on the dynamic block stacking (seed ch. 3), one row of
+`sera learn vol`.
+
+strategy: always, never, optimistic, realistic or pessimistic; model: mle,
+nn or bayes (ignored by always/never); change_probability: p_e; steps: T.
+
+Returns a dict: strategy, model, summary (mean, sd, min, max, n per
+statistic, as results.json), per_run (one array per count, one entry per run).)");
+}
+
+}  // namespace sera::python

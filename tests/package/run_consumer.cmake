@@ -1,0 +1,45 @@
+# cmake -DSERA_BINARY_DIR=... -DSERA_SOURCE_DIR=... -DWORK_DIR=... [-DGENERATOR=...]
+#       [-DCOMPILER_LAUNCHER=...] -P run_consumer.cmake
+# Installs the sera build in SERA_BINARY_DIR into WORK_DIR/prefix, configures
+# tests/package against that prefix alone, builds it and runs its programs.
+# Any failing step fails the test with its output.
+foreach(var SERA_BINARY_DIR SERA_SOURCE_DIR WORK_DIR)
+  if(NOT ${var})
+    message(FATAL_ERROR "run_consumer.cmake: ${var} is not set")
+  endif()
+endforeach()
+set(prefix ${WORK_DIR}/prefix)
+set(build ${WORK_DIR}/build)
+file(REMOVE_RECURSE ${prefix})
+
+function(step)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE out)
+  message("${out}")
+  if(NOT rc EQUAL 0)
+    list(JOIN ARGN " " command)
+    message(FATAL_ERROR "failed (${rc}): ${command}")
+  endif()
+endfunction()
+
+step(${CMAKE_COMMAND} --install ${SERA_BINARY_DIR} --prefix ${prefix})
+# The installed headers hold only the sera/ root and the generated version.
+file(GLOB roots RELATIVE ${prefix}/include ${prefix}/include/*)
+if(NOT roots STREQUAL "sera")
+  message(FATAL_ERROR "include/ of the install holds ${roots}, expected only sera")
+endif()
+
+set(configure_args -S ${SERA_SOURCE_DIR}/tests/package -B ${build}
+  -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_BUILD_TYPE=Release -DSERA_SOURCE_DIR=${SERA_SOURCE_DIR})
+if(GENERATOR)
+  list(APPEND configure_args -G ${GENERATOR})
+endif()
+if(COMPILER_LAUNCHER)
+  list(APPEND configure_args -DCMAKE_CXX_COMPILER_LAUNCHER=${COMPILER_LAUNCHER})
+endif()
+step(${CMAKE_COMMAND} ${configure_args})
+step(${CMAKE_COMMAND} --build ${build} -j 2)
+step(${build}/consumer_custom_problem)
+step(${build}/consumer_closed_loop)
+if(EXISTS ${build}/consumer_example_custom_problem)
+  step(${build}/consumer_example_custom_problem)
+endif()
