@@ -57,11 +57,16 @@ endforeach()
 configure_file(scripts/cmake/version.h.in ${SERA_INCLUDE_ROOT}/sera/version.h @ONLY)
 install(FILES ${SERA_INCLUDE_ROOT}/sera/version.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/sera)
 
-# sera_library(<target> <folder>): the include directories, the exported name
-# sera::<folder> (an alias of the same name in the build tree) and the install
-# rules of one folder's library and headers. Headers that include CLI11 belong
-# to the executable and are not installed.
+# sera_library(<target> <folder> [PRIVATE_HEADERS <file>...]): the include
+# directories, the exported name sera::<folder> (an alias of the same name in
+# the build tree) and the install rules of one folder's library and headers;
+# PRIVATE_HEADERS (e.g. the CLI11 command headers) are not installed.
 function(sera_library target folder)
+  cmake_parse_arguments(PARSE_ARGV 2 arg "" "" "PRIVATE_HEADERS")
+  set(exclude "")
+  foreach(header ${arg_PRIVATE_HEADERS})
+    list(APPEND exclude PATTERN ${header} EXCLUDE)
+  endforeach()
   add_library(sera::${folder} ALIAS ${target})
   target_include_directories(${target} PUBLIC
     $<BUILD_INTERFACE:${SERA_INCLUDE_ROOT}>
@@ -75,7 +80,7 @@ function(sera_library target folder)
   install(TARGETS ${target} EXPORT seraTargets
     ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/${folder}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/sera/${folder}
-    FILES_MATCHING PATTERN "*.h" PATTERN "commands.h" EXCLUDE PATTERN "learn_commands.h" EXCLUDE)
+    FILES_MATCHING PATTERN "*.h" ${exclude})
 endfunction()
 
 # One library per top-level folder; each folder's CMakeLists lists its sources.

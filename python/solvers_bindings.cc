@@ -222,6 +222,19 @@ solvers::Summary Solve(solvers::Solver& solver, const Problem& problem,
   return summary;
 }
 
+// Solve on a copy of the solver, copied back under the GIL: the backends keep
+// their last status, and Python threads may share one solver object.
+template <class BackendSolver>
+solvers::Summary SolveCopy(BackendSolver& solver, const Problem& problem) {
+  BackendSolver run = solver;
+  struct CopyBack {
+    BackendSolver& to;
+    BackendSolver& from;
+    ~CopyBack() { to = from; }
+  } copy_back{solver, run};
+  return Solve(run, problem);
+}
+
 // Options from an options object and/or keyword arguments named like its
 // fields, e.g. sera.Nsga2(population_size=100, seed=3); then IsValid.
 template <class Options>
@@ -436,7 +449,7 @@ the fields of sera.NloptOptions.)")
       .def_property_readonly("options", &solvers::NloptSolver::options)
       .def_property_readonly("last_result", &solvers::NloptSolver::last_result)
       .def(
-          "solve", [](solvers::NloptSolver& solver, const Problem& problem) { return Solve(solver, problem); },
+          "solve", [](solvers::NloptSolver& solver, const Problem& problem) { return SolveCopy(solver, problem); },
           py::arg("problem"));
 
   py::class_<solvers::IpoptOptions>(m, "IpoptOptions", "Options of sera.Ipopt.")
@@ -460,7 +473,7 @@ are the fields of sera.IpoptOptions.)")
       .def_property_readonly("options", &solvers::IpoptSolver::options)
       .def_property_readonly("last_status", &solvers::IpoptSolver::last_status)
       .def(
-          "solve", [](solvers::IpoptSolver& solver, const Problem& problem) { return Solve(solver, problem); },
+          "solve", [](solvers::IpoptSolver& solver, const Problem& problem) { return SolveCopy(solver, problem); },
           py::arg("problem"));
 }
 

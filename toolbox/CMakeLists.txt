@@ -1,11 +1,23 @@
 # sera_toolbox (sera::toolbox): configuration, reports, plots and the library
-# functions under the commands. The commands themselves (every file that
-# includes CLI11, directly or through commands.h / learn_commands.h) and
-# main.cc form the `sera` executable, so the library never links CLI11.
+# functions under the commands. The commands themselves form the `sera`
+# executable with main.cc, so the library never links CLI11: a header that
+# includes CLI11 is a command header (not installed), and a .cc file that
+# includes CLI11 or a command header is a command.
+file(GLOB toolbox_headers CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.h)
 file(GLOB toolbox_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+set(cli_headers "")
+foreach(header ${toolbox_headers})
+  file(STRINGS ${header} cli_includes REGEX "#include <CLI/")
+  if(cli_includes)
+    get_filename_component(name ${header} NAME)
+    list(APPEND cli_headers ${name})
+  endif()
+endforeach()
+list(JOIN cli_headers "|" cli_header_names)
+string(REPLACE "." "\\." cli_header_names "${cli_header_names}")
 set(cli_sources "")
 foreach(source ${toolbox_sources})
-  file(STRINGS ${source} cli_includes REGEX "#include [<\"](CLI/|(sera/)?toolbox/(learn_)?commands\\.h)")
+  file(STRINGS ${source} cli_includes REGEX "#include [<\"](CLI/|(sera/)?toolbox/(${cli_header_names})\")")
   if(cli_includes)
     list(APPEND cli_sources ${source})
   endif()
@@ -13,7 +25,7 @@ endforeach()
 list(REMOVE_ITEM toolbox_sources ${cli_sources})
 
 add_library(sera_toolbox ${toolbox_sources})
-sera_library(sera_toolbox toolbox)
+sera_library(sera_toolbox toolbox PRIVATE_HEADERS ${cli_headers})
 target_link_libraries(sera_toolbox PUBLIC sera_tuning sera_learning yaml-cpp
   nlohmann_json::nlohmann_json)
 

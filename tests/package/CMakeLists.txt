@@ -9,6 +9,11 @@ set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 
 find_package(sera 0.1 REQUIRED)
+foreach(target solvers models tuning learning toolbox sera)
+  if(NOT TARGET sera::${target})
+    message(FATAL_ERROR "find_package(sera) did not define sera::${target}")
+  endif()
+endforeach()
 
 # A user-defined problem solved by NSGA-II: the solvers library alone.
 add_executable(consumer_custom_problem custom_problem.cc)
