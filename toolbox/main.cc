@@ -14,6 +14,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "sera/version.h"
 #include "toolbox/commands.h"
 #include "toolbox/interrupt.h"
 
