@@ -98,7 +98,9 @@ py::dict Simulate(const py::object& config_arg, const py::object& gains, int row
   if (!gains.is_none()) {
     if (py::isinstance<py::str>(gains) || py::hasattr(gains, "__fspath__")) {
       const std::string name = py::module_::import("os").attr("fspath")(gains).cast<std::string>();
-      config.gains = toolbox::ResolveGains(name, row, config.plant.num_links());
+      // row 0 is the binding's default: "no row given" (a named set refuses a row).
+      config.gains = toolbox::ResolveGains(name, row == 0 ? std::nullopt : std::optional<int>(row),
+                                           config.plant.num_links());
       config.gains_name = name;
     } else {
       config.gains = tuning::PidGains::FromVector(gains.cast<Eigen::VectorXd>());
