@@ -1,5 +1,5 @@
 // Cost of the self-reflective strategy on the payload task (seed ch. 2): one
-// learning episode (a 15 s flight with AVI, 9 PIDs updated per sample), one
+// learning episode (a 15 s flight with AVI on the stepping closed loop), one
 // greedy execution (a TC check or the monitor) and the default study at
 // episode scale 0.01 (every study, one run, one thread). Run alone on a quiet
 // machine: `make bench`; the load average belongs beside any figure quoted.

@@ -229,10 +229,10 @@ void WriteIndependent(const ReflectStudyResult& r, const std::filesystem::path& 
   alpha.Write(out / "alpha.csv");
   std::cout << "wrote " << (out / "alpha.csv").string() << "\n";
   std::ostringstream gp;
-  gp << "set terminal pngcairo size 1100,450\nset output " << GnuplotPath(out / "alpha.png") << "\n"
+  gp << "set terminal pngcairo size 1100,450 noenhanced\nset output " << GnuplotPath(out / "alpha.png") << "\n"
      << "$d << EOD\n" << blocks << "EOD\nset multiplot layout 1,2\n"
      << "set title 'necessity degree (Fig. 2.3)'\nset xlabel 'payload (kg)'\nset ylabel 'alpha'\n"
-     << "set yrange [0:1.05]\nset key top left\nset grid\n"
+     << "set yrange [0:1.05]\nset key bottom right\nset grid\n"
      << "plot $d u 1:2 w lp pt 7 t 'dCQ_e loose', $d u 1:3 w lp pt 5 t 'dCQ_e strict', "
      << th << " w l dt 2 t 'alpha_th', " << th2 << " w l dt 3 t 'alpha_th aggressive'\n"
      << "set title 'maximum episodes (Fig. 2.4)'\nset ylabel 'episode_max'\nset autoscale y\n"
@@ -356,7 +356,7 @@ void WriteMission(const ReflectStudyResult& r, const std::filesystem::path& out,
   costs.Write(out / "costs.csv");
   std::cout << "wrote " << (out / "costs.csv").string() << "\n";
   std::ostringstream gp;
-  gp << "set terminal pngcairo size 1100,450\nset output " << GnuplotPath(out / "costs.png") << "\n"
+  gp << "set terminal pngcairo size 1100,450 noenhanced\nset output " << GnuplotPath(out / "costs.png") << "\n"
      << "$d << EOD\n" << bars << "EOD\nset multiplot layout 1,2\nset style data histograms\n"
      << "set style fill solid 0.8\nset grid y\nset key top left\nset xtics rotate by -20\n"
      << "set title 'learning episodes per change (Table 2.4)'\n"
@@ -396,11 +396,14 @@ void WriteMission(const ReflectStudyResult& r, const std::filesystem::path& out,
     pts << FormatDouble(s.weights[w]) << " " << FormatDouble(p) << "\n";
   }
   perf.Write(out / "performance.csv");
+  std::string names;
+  for (std::size_t w = 0; w < s.weights.size(); ++w) names += (w ? " " : "") + Fixed(s.weights[w], 2);
   std::ostringstream gl;
-  gl << "set terminal pngcairo size 1100,450\nset output " << GnuplotPath(out / "link1.png") << "\n"
+  gl << "set terminal pngcairo size 1100,450 noenhanced\nset output " << GnuplotPath(out / "link1.png") << "\n"
      << "$l << EOD\n" << lines.str() << "EOD\n$p << EOD\n" << pts.str() << "EOD\nset multiplot layout 1,2\n"
      << "set title 'link 1 in the mission, run 0 (Fig. 2.5)'\nset xlabel 't (s)'\nset ylabel 'eta_1 (deg)'\nset grid\n"
-     << "plot for [i=0:" << r.mission_series.size() - 1 << "] $l index i u 1:2 w l t sprintf('%d', i)\n"
+     << "names = " << GnuplotString(names) << "\n"
+     << "plot for [i=0:" << r.mission_series.size() - 1 << "] $l index i u 1:2 w l t word(names, i + 1).' kg'\n"
      << "set title 'task performance 100/sum ITSE, run 0 (Fig. 2.6)'\nset xlabel 'payload (kg)'\n"
      << "set ylabel 'performance'\nset logscale y\nplot $p u 1:2 w lp pt 7 notitle\nunset multiplot\n";
   Draw(gl.str(), out / "link1.png");

@@ -9,6 +9,7 @@
 
 #include "models/aerial_manipulator.h"
 #include "tuning/cascaded_pid_controller.h"
+#include "tuning/closed_loop_stepper.h"
 #include "tuning/pid_gains.h"
 
 namespace sera::toolbox {
@@ -88,12 +89,9 @@ struct PayloadReflectionTask::Flight {
 namespace {
 
 // The tactical level over the operational one: every decision epoch the MDP
-// picks a level a and the PID with nominal payload levels[a] commands the
-// plant. One PID per level is updated at every sample: a PID's integrals and
-// tilt references depend only on the measured state, the references and the
-// gains, never on the nominal model, so the PIDs stay in the same internal
-// state and switching the output between them is a mid-flight change of the
-// nominal payload that keeps the integrals.
+// picks a level a and the PID's nominal payload becomes levels[a]
+// (CascadedPidController::SetNominalPayload keeps the integrators and the
+// previous tilt references, so the loop continues smoothly).
 class AdjustingController final : public tuning::Controller {
  public:
   AdjustingController(const ReflectTaskSettings& settings, const tuning::Scenario& scenario,
@@ -101,16 +99,14 @@ class AdjustingController final : public tuning::Controller {
                       FlightSeries* series)
       : settings_(settings), scenario_(scenario), avi_(avi), explore_(explore), learn_(learn),
         series_(series), geometry_(WithPayload(0.0)), p_r_(TaskPositionReference()),
-        p_er_(TaskEndEffectorReference()) {
-    const tuning::PidGains gains = tuning::PidGains::Named(settings.gains, kLinks);
-    for (double level : settings.levels) pids_.emplace_back(gains, WithPayload(level), tuning::CascadedPidOptions{});
+        p_er_(TaskEndEffectorReference()),
+        pid_(tuning::PidGains::Named(settings.gains, kLinks), WithPayload(settings.levels[0]),
+             tuning::CascadedPidOptions{}) {
     samples_ = scenario.num_samples();
     ts_ = scenario.sample_time_s;
   }
 
-  void Reset() override {
-    for (auto& pid : pids_) pid.Reset();
-  }
+  void Reset() override { pid_.Reset(); }
   std::string Name() const override { return "avi-adjusted-pid"; }
 
   tuning::ControlCommand Update(const tuning::ControllerInput& in) override {
@@ -145,21 +141,20 @@ class AdjustingController final : public tuning::Controller {
     }
     if (failure) failed_ = true;
     if (tilted) tilted_ = true;
-    if (failure && (learn_ || tilted)) {
-      // Ends the flight: the simulator stops at a non-finite input.
-      tuning::ControlCommand stop;
-      stop.w = Eigen::VectorXd::Constant(4 + kLinks, std::numeric_limits<double>::quiet_NaN());
-      return stop;
-    }
+    // A learning episode ends at its first failure, an execution at a tilt
+    // beyond the limit: the flight loop stops after this sample.
+    if (failure && (learn_ || tilted)) stop_ = true;
+    if (stop_) return pid_.Update(in);
     if (in.k % settings_.decision_period_samples == 0) {
-      action_ = explore_ ? avi_.Act(f, *explore_) : avi_.Greedy(f);
+      const int next = explore_ ? avi_.Act(f, *explore_) : avi_.Greedy(f);
+      if (next != applied_) {
+        pid_.SetNominalPayload(settings_.levels[next]);
+        applied_ = next;
+      }
+      action_ = next;
       previous_features_ = f;
     }
-    tuning::ControlCommand out;
-    for (int a = 0; a < static_cast<int>(pids_.size()); ++a) {
-      tuning::ControlCommand c = pids_[a].Update(in);
-      if (a == action_) out = std::move(c);
-    }
+    tuning::ControlCommand out = pid_.Update(in);
     if (series_) {
       series_->t.push_back(t);
       series_->eta1.push_back(q[6]);
@@ -185,6 +180,7 @@ class AdjustingController final : public tuning::Controller {
   }
 
   bool failed() const { return failed_; }
+  bool stop_requested() const { return stop_; }
 
   learning::TaskExecution Execution() const {
     learning::TaskExecution e;
@@ -251,7 +247,8 @@ class AdjustingController final : public tuning::Controller {
   FlightSeries* series_;
   models::AerialManipulator<double> geometry_;
   Eigen::Vector3d p_r_, p_er_;
-  std::vector<tuning::CascadedPidController> pids_;
+  tuning::CascadedPidController pid_;
+  int applied_ = 0;  // the level the PID's nominal model holds
   int samples_ = 0;
   double ts_ = 0.02;
 
@@ -259,6 +256,7 @@ class AdjustingController final : public tuning::Controller {
   std::vector<double> previous_features_;
   double epoch_reward_ = 0.0;
   bool failed_ = false;
+  bool stop_ = false;
   bool tilted_ = false;  // physically unstable (or the simulator diverged): the flight was cut short
   double max_roll_ = 0.0, max_pitch_ = 0.0, max_displacement_ = 0.0;
   Eigen::Vector3d first_pe_body_ = Eigen::Vector3d::Zero(), last_pe_body_ = Eigen::Vector3d::Zero();
@@ -306,8 +304,11 @@ learning::TerminationParameters PayloadReflectionTask::Termination() const {
 PayloadReflectionTask::Flight PayloadReflectionTask::Fly(learning::Rng* explore, bool learn,
                                                          FlightSeries* series) {
   AdjustingController controller(settings_, scenario_, avi_, explore, learn, series);
-  const tuning::SimulationResult result = simulator_->Run(controller);
-  controller.Finish(result.status != tuning::SimulationStatus::kCompleted);
+  tuning::ClosedLoopStepper loop(*simulator_, controller, /*record_trajectory=*/false);
+  tuning::StepStatus status = tuning::StepStatus::kRunning;
+  while (status == tuning::StepStatus::kRunning && !controller.stop_requested()) status = loop.Step();
+  const bool diverged = status == tuning::StepStatus::kDiverged || status == tuning::StepStatus::kIntegratorFailed;
+  controller.Finish(diverged);
   if (learn) avi_.EndEpisode();
   return {controller.failed(), controller.Execution()};
 }
