@@ -384,14 +384,11 @@ void WriteMission(const ReflectStudyResult& r, const std::filesystem::path& out,
     double p = 0;
     bool reflected = false;
     if (w == 0) {
-      p = r.mission_reflective.empty() || r.mission_reflective[0].empty()
-              ? 0.0 : r.mission_reflective[0][0].report.monitored.outcome.performance;
+      p = r.mission_start[0].outcome.performance;
     } else {
       p = r.mission_reflective[0][w - 1].report.deployed.outcome.performance;
       reflected = r.mission_reflective[0][w - 1].report.new_situation;
     }
-    // Weight 0's performance is the designed policy's in its own situation:
-    // the mission's first monitor flies weights[1], so fly it from the series.
     perf.AddRow({FormatDouble(s.weights[w]), FormatDouble(p), reflected ? "1" : "0"});
     pts << FormatDouble(s.weights[w]) << " " << FormatDouble(p) << "\n";
   }

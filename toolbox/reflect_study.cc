@@ -202,6 +202,7 @@ ReflectStudyResult RunReflectStudy(const ReflectStudySettings& settings, const R
     result.mission_always.assign(runs, std::vector<ReflectCase>(std::max(changes, 0)));
     result.retest.assign(runs, {});
     result.mission_series.assign(weights, {});
+    result.mission_start.assign(runs, {});
     int retest_index = -1;
     for (int w = 0; w < weights; ++w) {
       if (std::abs(settings.weights[w] - settings.retest_after_kg) < 1e-12) retest_index = w;
@@ -214,7 +215,7 @@ ReflectStudyResult RunReflectStudy(const ReflectStudySettings& settings, const R
       task.SetPolicy(designed[run]);
       learning::Rng rng(learning::StreamSeed(settings.seed, CaseStream(run, reflective ? 5 : 6, 0)));
       const learning::SelfReflectionSettings rs = CaseSettings(settings, task);
-      if (reflective && run == 0) task.ExecuteGreedy(&result.mission_series[0]);
+      if (reflective) result.mission_start[run] = task.ExecuteGreedy(run == 0 ? &result.mission_series[0] : nullptr);
       for (int c = 0; c < changes; ++c) {
         task.SetPayload(settings.weights[c + 1]);
         ReflectCase& out = reflective ? result.mission_reflective[run][c] : result.mission_always[run][c];

@@ -85,6 +85,8 @@ struct ReflectStudyResult {
   // Mission, run 0: the link-1 series of the policy in use at each weight
   // (after its reflection, if any), Figure 2.5.
   std::vector<FlightSeries> mission_series;
+  // Mission: [run] the designed policy's execution at weights[0].
+  std::vector<learning::TaskExecution> mission_start;
   // §2.6.6: [run][weight] readings of the policy adapted at retest_after_kg;
   // empty when the mission never reached that weight.
   std::vector<std::vector<learning::TaskExecution>> retest;
