@@ -8,7 +8,7 @@ BUILD_DIR := build/$(PRESET)
 DEBIAN_PACKAGES := cmake ninja-build g++ make pkg-config \
   libeigen3-dev libsundials-dev libnlopt-cxx-dev coinor-libipopt-dev libceres-dev \
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libyaml-cpp-dev \
-  nlohmann-json3-dev libpagmo-dev gnuplot-nox
+  nlohmann-json3-dev libpagmo-dev gnuplot-nox libopenmpi-dev openmpi-bin
 
 .PHONY: all deps configure build demo test bench clean
 

@@ -9,6 +9,9 @@
 #include "solvers/random_stream.h"
 #include "toolbox/compare_methods.h"
 #include "toolbox/solver_json.h"
+#if __has_include("toolbox/tune_case.h")
+#include "toolbox/tune_case.h"
+#endif
 #include "tuning/epsilon_sweep.h"
 #include "tuning/pid_gains.h"
 #include "tuning/pid_tuning_problem.h"
@@ -103,9 +106,47 @@ CaseOutcome RunMpcCase(const StudyCase& c, int threads) {
   return o;
 }
 
-CaseOutcome RunNsga2Case(const StudyCase&, const fs::path&, int, const std::atomic<bool>*) {
-  throw std::runtime_error("NSGA-II cases run through toolbox/tune_case (issue 9), which is not merged yet");
+#if __has_include("toolbox/tune_case.h")
+// NSGA-II through TuneCase, the function under `sera tune`: its run folder
+// is <case>/tune, its checkpoint <case>/nsga2.ckpt, resumed when present.
+CaseOutcome RunNsga2Case(const StudyCase& c, const fs::path& folder, int threads, const std::atomic<bool>* stop) {
+  TuneCaseSettings settings;
+  settings.threads = threads;
+  settings.checkpoint = (folder / "nsga2.ckpt").string();
+  settings.resume = fs::exists(settings.checkpoint);
+  settings.stop_requested = stop;
+  const TuneCaseResult r = TuneCase(c.config, settings, folder / "tune");
+  CaseOutcome o;
+  if (r.summary.termination == solvers::TerminationType::kUserRequested) {
+    o.status = "interrupted";
+    return o;
+  }
+  o.objective_names = r.objective_names;
+  // The front's points that fly and meet every hard goal.
+  std::vector<Eigen::VectorXd> kept;
+  for (const auto& s : r.front)
+    if (s.flies() && s.meets_hard_goals() && s.objectives.allFinite()) kept.push_back(s.objectives);
+  o.front = Eigen::MatrixXd(r.objective_names.size(), kept.size());
+  for (size_t k = 0; k < kept.size(); ++k) o.front.col(k) = kept[k];
+  // Counts and time over every session of the run (the history travels in
+  // the checkpoint), so a resumed case reports what an uninterrupted one would.
+  const auto& h = r.summary.history;
+  o.evaluations = h.empty() ? r.summary.evaluations : h.back().evaluations;
+  o.diverged = r.diverged_evaluations;
+  o.wall_time_s = h.empty() ? r.summary.wall_time_s : h.back().wall_time_s;
+  o.resumed = settings.resume;
+  o.details = {{"termination", solvers::TerminationTypeName(r.summary.termination)},
+               {"generations", r.summary.iterations},
+               {"front_rows", r.front.size()},
+               {"diverged_note", "diverged evaluations of the last session (a resumed case counts from its resume)"},
+               {"tune_folder", "tune"}};
+  return o;
 }
+#else
+CaseOutcome RunNsga2Case(const StudyCase&, const fs::path&, int, const std::atomic<bool>*) {
+  throw std::runtime_error("NSGA-II cases run through toolbox/tune_case (issue 9), which is not in this build");
+}
+#endif
 
 }  // namespace
 

@@ -156,3 +156,19 @@ TEST(StudyCli, BadStudyFileExitsTwoBeforeAnyCaseRuns) {
 
 }  // namespace
 }  // namespace sera::toolbox
+
+namespace sera::toolbox {
+namespace {
+
+TEST(StudyFile, ExampleArmLengthsParses) {
+  // The committed example: 3 lengths x 2 payloads, NSGA-II and the NLopt
+  // sweep at 3 seeds each, MPC once per group, sweeps on NSGA-II's budget.
+  const Study s = LoadStudy(std::string(SERA_SOURCE_DIR) + "/examples/studies/arm_lengths.yaml");
+  EXPECT_EQ(s.groups.size(), 6u);
+  EXPECT_EQ(s.cases.size(), 6u * (3 + 3 + 1));
+  ASSERT_EQ(s.method_budgets.size(), 3u);
+  EXPECT_EQ(s.method_budgets[0], s.method_budgets[1]);
+}
+
+}  // namespace
+}  // namespace sera::toolbox
