@@ -474,6 +474,7 @@ void RunReflect(const ReflectArgs& a) {
   studies.independent = a.study == "independent" || a.study == "all";
   studies.mission = a.study == "mission" || a.study == "all";
   studies.max_payload = a.study == "max-payload" || a.study == "all";
+  // Claimed before any work: a bad --out fails at once, not after the study.
   const RunFolder folder = ClaimRunFolder(a.out_dir, "reflect");
   const std::filesystem::path& out = folder.path();
   const bool terminal = StderrIsTerminal();
