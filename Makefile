@@ -10,7 +10,7 @@ DEBIAN_PACKAGES := cmake ninja-build g++ make pkg-config \
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libyaml-cpp-dev \
   nlohmann-json3-dev libpagmo-dev gnuplot-nox \
   pybind11-dev python3-dev python3-numpy python3-pytest \
-  clang libfuzzer-14-dev
+  clang libfuzzer-14-dev libopenmpi-dev openmpi-bin
 
 .PHONY: all deps configure build demo test bench fuzz clean
 
