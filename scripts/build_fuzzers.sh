@@ -18,10 +18,13 @@ LIBS=$(sed -n '/^build sera:/,/LINK_LIBRARIES/p' "$RELEASE_DIR/build.ninja" | se
 INSTRUMENTED="toolbox/simulation_config.cc toolbox/yaml_fields.cc toolbox/gains_csv.cc toolbox/csv_table.cc
   toolbox/checkpoint.cc toolbox/atomic_file.cc toolbox/run_folder.cc models/maze.cc solvers/nsga2.cc tuning/scenario.cc
   tuning/pid_gains.cc"
+# Objects are rebuilt when their source or any header of the tree is newer
+# (a stale object against new libraries mixes two layouts of one struct).
+NEWEST_HEADER=$(ls -t $(find models solvers tuning learning toolbox -name '*.h') | head -n 1)
 OBJECTS=""
 for source in $INSTRUMENTED; do
   object="$FUZZ_DIR/obj/$(echo "$source" | tr / _).o"
-  if [ ! -f "$object" ] || [ "$source" -nt "$object" ]; then
+  if [ ! -f "$object" ] || [ "$source" -nt "$object" ] || [ "$NEWEST_HEADER" -nt "$object" ]; then
     echo "fuzz: compiling $source"
     $CXX $FLAGS -fsanitize=fuzzer-no-link -c "$source" -o "$object"
   fi
