@@ -7,13 +7,15 @@
 // metrics update, and a whole sample of the default loop. Prints JSON with the
 // load average before and after.
 //
-// Usage: bench_simulation [repeats=15] [random_sets=100] [threads=2]
+// Usage: bench_simulation [repeats=15] [random_sets=100] [threads=2] [front=1]
+//        bench_simulation per-sample [repeats=15]   (only the per-sample costs)
 //   threads: OpenMP threads for the panel's reference and accuracy runs
 //   (the timed flights always run on one thread).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <ctime>
 #include <fstream>
 #include <iostream>
 #include <random>
@@ -24,7 +26,7 @@
 #include <omp.h>
 
 #include "solvers/nsga2.h"
-#include "toolbox/simulation_config.h"
+#include "bench/seed_case.h"
 #include "tuning/cascaded_pid_controller.h"
 #include "tuning/closed_loop_stepper.h"
 #include "tuning/online_metrics.h"
@@ -60,7 +62,7 @@ struct Setting {
 tuning::SimulationOptions OptionsFor(const tuning::SimulationOptions& base, const Setting& s) {
   tuning::SimulationOptions o = base;
   o.integrator = s.kind;
-  o.rk4.steps_per_interval = s.rk4_steps;
+  if (s.kind == tuning::IntegratorKind::kRk4) o.rk4.steps_per_interval = s.rk4_steps;
   o.cvode.relative_tolerance = s.rtol;
   o.cvode.absolute_tolerance = s.atol;
   o.embedded_rk.relative_tolerance = s.rtol;
@@ -77,13 +79,21 @@ struct Flight {
   long evaluations = 0;
 };
 
-Flight Fly(const toolbox::SimulationConfig& config, const tuning::SimulationOptions& options,
+Flight Fly(const bench::SeedCase& config, const tuning::SimulationOptions& options,
            const Eigen::VectorXd& gains) {
   const tuning::ClosedLoopSimulator sim(config.plant, config.plant_options, config.scenario, options);
   tuning::CascadedPidController pid(tuning::PidGains::FromVector(gains), config.nominal_model,
                                     config.controller_options);
   const tuning::SimulationResult r = sim.Run(pid, false);
   return {r.status == tuning::SimulationStatus::kCompleted, r.metrics.g1, r.metrics.g2, r.derivative_evaluations};
+}
+
+// CPU time of the calling thread (s): on a shared machine it counts only the
+// time this thread ran, so it is the steadier figure when the load is high.
+double ThreadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
 template <typename F>
@@ -96,10 +106,21 @@ double NanosecondsPer(int count, F&& f) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc > 1 && std::string(argv[1]) == "--help") {
+    std::cout << "usage: bench_simulation [repeats=15] [random_sets=100] [threads=2] [front=1]\n"
+                 "       bench_simulation per-sample [repeats=15]\n";
+    return 0;
+  }
+  const bool only_per_sample = argc > 1 && std::string(argv[1]) == "per-sample";
+  if (only_per_sample) {
+    --argc;
+    ++argv;
+  }
   const int repeats = argc > 1 ? std::max(1, std::atoi(argv[1])) : 15;
   const int random_sets = argc > 2 ? std::max(0, std::atoi(argv[2])) : 100;
   const int threads = argc > 3 ? std::max(1, std::atoi(argv[3])) : 2;
-  toolbox::SimulationConfig config;
+  const bool with_front = argc > 4 ? std::atoi(argv[4]) != 0 : true;
+  const bench::SeedCase config;
   const int n = config.plant.num_links();
   nlohmann::json out;
   out["load_average_at_start"] = LoadAverage();
@@ -116,23 +137,21 @@ int main(int argc, char** argv) {
       {"dp54-1e-7", tuning::IntegratorKind::kDp54, 0, 1e-7, 1e-9},
       {"dp54-1e-8", tuning::IntegratorKind::kDp54, 0, 1e-8, 1e-10},
       {"bs32-1e-6", tuning::IntegratorKind::kBs32, 0, 1e-6, 1e-8},
-      {"bs32-1e-7", tuning::IntegratorKind::kBs32, 0, 1e-7, 1e-9},
       {"arkode-dp745-1e-6", tuning::IntegratorKind::kArkodeDp745, 0, 1e-6, 1e-8},
       {"arkode-dp745-1e-7", tuning::IntegratorKind::kArkodeDp745, 0, 1e-7, 1e-9},
       {"arkode-dp745-1e-8", tuning::IntegratorKind::kArkodeDp745, 0, 1e-8, 1e-10},
-      {"arkode-bs423-1e-7", tuning::IntegratorKind::kArkodeBs423, 0, 1e-7, 1e-9},
       {"cvode-adams-1e-8", tuning::IntegratorKind::kCvodeAdams, 0, 1e-8, 1e-10},
-      {"cvode-bdf-1e-8", tuning::IntegratorKind::kCvodeBdf, 0, 1e-8, 1e-10},
   };
 
   // The panel.
+  if (!only_per_sample) {
   struct Member {
     std::string group;
     Eigen::VectorXd gains;
   };
   std::vector<Member> panel;
   for (const std::string name : {"set4", "set5", "set6"}) panel.push_back({name, tuning::PidGains::Named(name, n).ToVector()});
-  {
+  if (with_front) {
     const auto t0 = Clock::now();
     const tuning::PidTuningProblem problem(config.MakeSimulator(), config.nominal_model, config.controller_options, {});
     solvers::Nsga2Options nsga;
@@ -194,14 +213,18 @@ int main(int argc, char** argv) {
     // Timing: the seed's case (set 4, the default gains) on one thread, and sets 5, 6.
     nlohmann::json times;
     for (int m = 0; m < 3; ++m) {
-      std::vector<double> ms;
+      std::vector<double> ms, cpu_ms;
       Flight f;
       for (int r = 0; r < repeats; ++r) {
         const auto t0 = Clock::now();
+        const double c0 = ThreadCpuSeconds();
         f = Fly(config, options, panel[m].gains);
+        cpu_ms.push_back(1e3 * (ThreadCpuSeconds() - c0));
         ms.push_back(1e3 * std::chrono::duration<double>(Clock::now() - t0).count());
       }
-      times[panel[m].group] = {{"median_ms", Median(ms)}, {"min_ms", *std::min_element(ms.begin(), ms.end())},
+      times[panel[m].group] = {{"median_ms", Median(ms)},
+                               {"min_ms", *std::min_element(ms.begin(), ms.end())},
+                               {"median_thread_cpu_ms", Median(cpu_ms)},
                                {"derivative_evaluations", f.evaluations}};
     }
     out["settings"].push_back({{"integrator", s.name},
@@ -216,6 +239,7 @@ int main(int argc, char** argv) {
                                {"mean_derivative_evaluations_per_sample",
                                 e1.empty() ? NAN : double(evaluations) / e1.size() / (config.scenario.num_samples())}});
     std::cerr << s.name << " done\n";
+  }
   }
 
   // Per-sample breakdown with the default settings (seed's case, set 4).
@@ -254,11 +278,13 @@ int main(int argc, char** argv) {
     loop.RunToEnd();
     const auto r = loop.Result();
     const double per_sample_evaluations = double(r.derivative_evaluations) / config.scenario.num_samples();
-    std::vector<double> flight_us;
+    std::vector<double> flight_us, flight_cpu_us;
     for (int rep = 0; rep < repeats; ++rep) {
       loop.Reset();
       const auto t0 = Clock::now();
+      const double c0 = ThreadCpuSeconds();
       loop.RunToEnd();
+      flight_cpu_us.push_back(1e6 * (ThreadCpuSeconds() - c0));
       flight_us.push_back(1e6 * std::chrono::duration<double>(Clock::now() - t0).count());
     }
     const double sample_ns = 1e3 * Median(flight_us) / (config.scenario.num_samples() + 1);
@@ -272,7 +298,9 @@ int main(int argc, char** argv) {
                          {"whole_sample_ns", sample_ns},
                          {"rest_ns (integrator arithmetic, checks, stepping)",
                           sample_ns - rhs_ns * per_sample_evaluations - controller_ns - metrics_ns - reference_ns},
-                         {"flight_ms_default", 1e-3 * Median(flight_us)}};
+                         {"flight_ms_default", 1e-3 * Median(flight_us)},
+                         {"flight_thread_cpu_ms_default", 1e-3 * Median(flight_cpu_us)},
+                         {"flight_min_ms_default", 1e-3 * *std::min_element(flight_us.begin(), flight_us.end())}};
     out["sink"] = sink + xd[0];
   }
   out["links"] = n;

@@ -65,13 +65,16 @@ Kinematics<T> ComputeKinematics(const VectorQ<T>& q, const VectorQ<T>& qd, int n
   using std::cos;
   using std::sin;
   Kinematics<T> k;
-  const T& phi = q[3];
-  const T& theta = q[4];
-  k.rotation = EulerZyxRotation(phi, theta, q[5]);
-  k.euler_to_body = EulerRateToBodyRate(phi, theta);
+  // Each sine and cosine once: this runs in every right-hand-side evaluation.
+  const T cf = cos(q[3]), sf = sin(q[3]), ct = cos(q[4]), st = sin(q[4]), cp = cos(q[5]), sp = sin(q[5]);
+  k.rotation << cp * ct, cp * st * sf - sp * cf, cp * st * cf + sp * sf,  //
+      sp * ct, sp * st * sf + cp * cf, sp * st * cf - cp * sf,            //
+      -st, ct * sf, ct * cf;
+  k.euler_to_body << T(1), T(0), -st,  //
+      T(0), cf, sf * ct,               //
+      T(0), -sf, cf * ct;
   const Vector3<T> euler_rate = qd.template segment<3>(3);
   k.body_rate = k.euler_to_body * euler_rate;
-  const T cf = cos(phi), sf = sin(phi), ct = cos(theta), st = sin(theta);
   const T& fd = euler_rate[0];
   const T& td = euler_rate[1];
   Matrix3<T> q_dot;  // dQ/dt
@@ -210,7 +213,7 @@ void AerialManipulator<T>::ComputeTerms(const VectorQ<T>& q, const VectorQ<T>& q
     using std::cos;
     using std::sin;
     const Vector3<T> diag = parameters_.links[i].inertia_diag_kgm2.template cast<T>();
-    const T c = cos(kin.s[i]), sn = sin(kin.s[i]);
+    const T c = kin.u[i][0], sn = -kin.u[i][2];  // cos s_i, sin s_i
     Matrix3<T> ry;  // link frame to body frame: Ry(s_i)
     ry << c, T(0), sn, T(0), T(1), T(0), -sn, T(0), c;
     const Matrix3<T> inertia = ry * diag.asDiagonal() * ry.transpose();
@@ -257,6 +260,8 @@ void AerialManipulator<T>::ComputeTerms(const VectorQ<T>& q, const VectorQ<T>& q
   gravity.template head<3>() = Vector3<T>(T(0), T(0), mass_total * g);
   gravity.template segment<3>(3) = qm.transpose() * g_w;
   gravity.tail(n) = g_eta;
+  terms->rotation = rot;
+  terms->euler_to_body = qm;
 }
 
 template <typename T>
@@ -293,7 +298,12 @@ VectorQ<T> AerialManipulator<T>::Acceleration(const VectorQ<T>& q, const VectorQ
                                               const VectorW<T>& w) const {
   DynamicsTerms<T> terms;
   ComputeTerms(q, qd, &terms);
-  const VectorQ<T> rhs = GeneralizedInputForce(q, w) - terms.coriolis - terms.gravity;
+  // B(q) w from the rotation and Q that ComputeTerms already formed.
+  VectorQ<T> rhs(dofs());
+  rhs.template head<3>() = terms.rotation.col(2) * w[0];
+  rhs.template segment<3>(3) = terms.euler_to_body.transpose() * w.template segment<3>(1);
+  rhs.tail(num_links_) = w.tail(num_links_);
+  rhs -= terms.coriolis + terms.gravity;
   return internal::SolveSymmetricPositiveDefinite<T>(terms.mass, rhs);
 }
 

@@ -52,6 +52,8 @@ struct DynamicsTerms {
   MatrixQ<T> mass;      ///< M(q), symmetric positive definite
   VectorQ<T> coriolis;  ///< C(q, q') q'
   VectorQ<T> gravity;   ///< G(q) = dU/dq
+  Matrix3<T> rotation;       ///< R(q), body to world (formed on the way)
+  Matrix3<T> euler_to_body;  ///< Q(Omega), omega_body = Q Omega'
 };
 
 /// R = Rz(psi) Ry(theta) Rx(phi): body to world.

@@ -14,7 +14,7 @@
 // first step of an interval is the last proposal of the previous one (the
 // whole interval the first time and after Reset), cut to the interval.
 //
-//   EmbeddedRkIntegrator dp({.relative_tolerance = 1e-7});
+//   EmbeddedRkIntegrator dp({.relative_tolerance = 1e-6});
 //   IntegrationStatus status = dp.Integrate(system, 0.0, 0.02, x);
 
 #include "solvers/ode_integrator.h"
@@ -27,8 +27,8 @@ const char* ToString(EmbeddedRkMethod method);
 
 struct EmbeddedRkOptions {
   EmbeddedRkMethod method = EmbeddedRkMethod::kDormandPrince54;
-  double relative_tolerance = 1e-7;
-  double absolute_tolerance = 1e-9;
+  double relative_tolerance = 1e-6;
+  double absolute_tolerance = 1e-8;
   /// Steps (accepted or rejected) allowed in one interval before giving up.
   long max_steps_per_interval = 10000;
   /// > 0: that many equal steps per interval without error control (for

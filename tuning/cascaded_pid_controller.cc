@@ -5,7 +5,6 @@
 #include <numbers>
 #include <stdexcept>
 
-#include <Eigen/LU>
 
 namespace sera::tuning {
 
@@ -138,13 +137,17 @@ void CascadedPidController::UpdateInto(const ControllerInput& in, ControlCommand
   models::DynamicsTerms<double> terms;
   model_.ComputeTerms(q, qd, &terms);
   const VectorQ<double> force = terms.mass.lazyProduct(sigma) + terms.coriolis + terms.gravity;
-  const Eigen::Matrix3d rotation = models::EulerZyxRotation(in.q[3], in.q[4], in.q[5]);
-  const Eigen::Matrix3d euler_to_body = models::EulerRateToBodyRate(in.q[3], in.q[4]);
-
+  // w: f_z = (R e_z) . F_p, tau = F_eta, and mu from Q^T mu = F_Omega, solved
+  // in closed form (Q^T is [1 0 0; 0 cf -sf; -st sf ct cf ct], det = cos theta).
+  const double cf = terms.euler_to_body(1, 1), sf = -terms.euler_to_body(2, 1);
+  const double st = -terms.euler_to_body(0, 2), ct = std::cos(in.q[4]);
+  const double f1 = force[4], r2 = force[5] + st * force[3];
   Eigen::VectorXd& w = command->w;
   w.resize(4 + n);  // no allocation once sized
-  w[0] = rotation.col(2).dot(force.head<3>());
-  w.segment<3>(1) = euler_to_body.transpose().partialPivLu().solve(Eigen::Vector3d(force.segment<3>(3)));
+  w[0] = terms.rotation.col(2).dot(force.head<3>());
+  w[1] = force[3];
+  w[2] = cf * f1 + sf * r2 / ct;
+  w[3] = -sf * f1 + cf * r2 / ct;
   w.tail(n) = force.tail(n);
   command->attitude_reference = attitude_ref;
 }

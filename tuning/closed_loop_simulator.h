@@ -53,7 +53,10 @@ struct DivergenceLimits {
 };
 
 struct SimulationOptions {
-  IntegratorKind integrator = IntegratorKind::kRk4;
+  /// dp54 at rtol 1e-6, atol 1e-8 (embedded_rk): bench_simulation's panel
+  /// keeps G1 and G2 within 1e-6 of RK4 at 400 steps per sample with about
+  /// 7 right-hand sides per sample against fixed RK4-4's 16.
+  IntegratorKind integrator = IntegratorKind::kDp54;
   solvers::Rk4Options rk4;
   solvers::CvodeOptions cvode;
   solvers::EmbeddedRkOptions embedded_rk;  ///< method set by the kind

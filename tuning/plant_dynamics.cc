@@ -27,6 +27,7 @@ void PlantOptions::Validate() const {
 PlantDynamics::PlantDynamics(const models::AerialManipulatorParameters& parameters,
                              const PlantOptions& options)
     : model_(parameters),
+      dynamics_(parameters),
       mixing_(parameters.rotor_arm_length_m, parameters.drag_thrust_ratio()),
       options_(options),
       f_max_(options.rotor_limits.max_n.value_or(parameters.total_mass_kg() * parameters.gravity_mps2)),
@@ -45,6 +46,7 @@ void PlantDynamics::SetPayload(double payload_kg) {
   models::AerialManipulatorParameters p = model_.parameters();
   p.payload_kg = payload_kg;
   model_ = models::AerialManipulator<double>(p);
+  dynamics_ = models::FixedLinkDynamics(p);
 }
 
 const Eigen::VectorXd& PlantDynamics::SetCommand(const Eigen::VectorXd& w) {
@@ -75,8 +77,6 @@ Eigen::VectorXd PlantDynamics::InitialState(const Eigen::VectorXd& q, const Eige
 bool PlantDynamics::Derivative(double, const Eigen::VectorXd& x, Eigen::VectorXd& x_dot) {
   if (!x.allFinite()) return false;
   const int n = model_.num_links();
-  const VectorQ<double> q = x.head(dofs_);
-  const VectorQ<double> qd = x.segment(dofs_, dofs_);
   VectorW<double> w(4 + n);
   if (options_.actuator_lag.enabled()) {
     const Eigen::Vector4d f = x.segment<4>(2 * dofs_);
@@ -97,8 +97,8 @@ bool PlantDynamics::Derivative(double, const Eigen::VectorXd& x, Eigen::VectorXd
   } else {
     w = w_applied_;
   }
-  x_dot.head(dofs_) = qd;
-  x_dot.segment(dofs_, dofs_) = model_.Acceleration(q, qd, w);
+  x_dot.head(dofs_) = x.segment(dofs_, dofs_);
+  dynamics_.Acceleration(x.data(), x.data() + dofs_, w.data(), x_dot.data() + dofs_);
   return x_dot.allFinite();
 }
 

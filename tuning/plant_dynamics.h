@@ -14,6 +14,7 @@
 #include <Eigen/Core>
 
 #include "models/aerial_manipulator.h"
+#include "models/fixed_link_dynamics.h"
 #include "models/rotor_mixing.h"
 #include "solvers/ode_integrator.h"
 
@@ -71,6 +72,7 @@ class PlantDynamics final : public solvers::OdeSystem {
 
  private:
   models::AerialManipulator<double> model_;
+  models::FixedLinkDynamics dynamics_;  // the same q'' with fixed sizes, for Derivative
   models::RotorMixing mixing_;
   PlantOptions options_;
   double f_max_;

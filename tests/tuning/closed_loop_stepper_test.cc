@@ -190,6 +190,7 @@ Eigen::Vector3d ComAcceleration(PlantDynamics& plant, const Eigen::VectorXd& x) 
 TEST(ClosedLoopStepper, PayloadPickedUpMidSampleKeepsTheStateContinuousAndObeysNewton) {
   const auto params = AerialManipulatorParameters::Seed();
   SimulationOptions options;
+  options.integrator = IntegratorKind::kRk4;
   options.rk4.steps_per_interval = 8;
   const ClosedLoopSimulator sim(params, {}, Short(2.0), options);
   CascadedPidController pid(PidGains::Named("set4", 3), params, {});

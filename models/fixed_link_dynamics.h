@@ -1,0 +1,45 @@
+#pragma once
+// q'' of the aerial manipulator with the arm's link count fixed at compile
+// time: the same equations as AerialManipulator<double>::Acceleration
+// (aerial_manipulator-inl.h: quasi-velocity assembly, exact C q' and G,
+// Cholesky solve), written with fixed-size matrices (9 x 9 for the seed's
+// three links) and each sine and cosine taken once. This is the closed loop's
+// right-hand side, evaluated 10^4 times per flight, where the dynamic-size
+// path spends most of its time on size bookkeeping. Links 1..6 are
+// instantiated; the result equals the generic path to round-off (tested).
+//
+//   FixedLinkDynamics dynamics(AerialManipulatorParameters::Seed());
+//   dynamics.Acceleration(q.data(), qd.data(), w.data(), qdd.data());
+
+#include <array>
+
+#include "models/aerial_manipulator_parameters.h"
+
+namespace sera::models {
+
+class FixedLinkDynamics {
+ public:
+  /// Validates the parameters (throws std::invalid_argument naming the field).
+  explicit FixedLinkDynamics(const AerialManipulatorParameters& parameters);
+
+  int num_links() const { return num_links_; }
+  /// qdd = M^-1 (B w - C q' - G). q, qd, qdd: 6 + n values; w: 4 + n (N, N m).
+  void Acceleration(const double* q, const double* qd, const double* w, double* qdd) const;
+
+ private:
+  template <int N>
+  void AccelerationN(const double* q, const double* qd, const double* w, double* qdd) const;
+
+  // A point of the arm at r = sum_j coefficient_j u(s_j), j = 0..last.
+  struct Point {
+    int last_link = 0;
+    std::array<double, kMaxLinks> coefficients{};
+    double mass = 0.0;
+  };
+  AerialManipulatorParameters parameters_;
+  int num_links_;
+  std::array<Point, kMaxLinks + 1> points_;  // link CoGs, then the payload if any
+  int num_points_ = 0;
+};
+
+}  // namespace sera::models
