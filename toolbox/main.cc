@@ -14,6 +14,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "sera/version.h"
 #include "toolbox/commands.h"
 #include "toolbox/interrupt.h"
 
@@ -59,6 +60,7 @@ int main(int argc, char** argv) {
   sera::toolbox::AddCompareCommand(app);
   sera::toolbox::AddOptimizeCommand(app);
   sera::toolbox::AddLearnCommand(app);
+  sera::toolbox::AddStudyCommand(app);
 
   if (!CheckSubcommandNames(app, argc, argv)) return 2;
   try {
