@@ -16,8 +16,7 @@ int main() {
   const sera::tuning::Scenario scenario = sera::tuning::Scenario::Seed(n);
   const sera::tuning::ClosedLoopSimulator simulator(plant, sera::tuning::PlantOptions{}, scenario,
                                                     sera::tuning::SimulationOptions{});
-  sera::tuning::CascadedPidOptions options;
-  options.sample_time_s = scenario.sample_time_s;
+  sera::tuning::CascadedPidOptions options;  // the simulator passes T_s each sample
   sera::tuning::CascadedPidController controller(sera::tuning::PidGains::Named("set4", n), plant,
                                                  options);
   const sera::tuning::SimulationResult result = simulator.Run(controller);
