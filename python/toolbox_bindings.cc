@@ -89,20 +89,21 @@ toolbox::SimulationConfig ConfigWithOverrides(const py::object& config_arg,
   return config;
 }
 
-py::dict Simulate(const py::object& config_arg, const py::object& gains, int row,
+py::dict Simulate(const py::object& config_arg, const py::object& gains, std::optional<int> row,
                   std::optional<double> link_length_m, std::optional<double> link_mass_kg,
                   std::optional<double> payload_kg, std::optional<std::string> integrator,
                   bool strict) {
   toolbox::SimulationConfig config =
       ConfigWithOverrides(config_arg, link_length_m, link_mass_kg, payload_kg, integrator, strict);
+  if (gains.is_none() && row) throw std::invalid_argument("row: only with gains given as a CSV file");
   if (!gains.is_none()) {
     if (py::isinstance<py::str>(gains) || py::hasattr(gains, "__fspath__")) {
       const std::string name = py::module_::import("os").attr("fspath")(gains).cast<std::string>();
-      // row 0 is the binding's default: "no row given" (a named set refuses a row).
-      config.gains = toolbox::ResolveGains(name, row == 0 ? std::nullopt : std::optional<int>(row),
-                                           config.plant.num_links());
+      // row: None unless given (a named set refuses a row, as `sera simulate`).
+      config.gains = toolbox::ResolveGains(name, row, config.plant.num_links());
       config.gains_name = name;
     } else {
+      if (row) throw std::invalid_argument("row: only with a gains CSV file");
       config.gains = tuning::PidGains::FromVector(gains.cast<Eigen::VectorXd>());
       config.gains_name = "array";
     }
@@ -337,14 +338,14 @@ py::dict LearnVol(const std::string& strategy_name, const std::string& model_nam
 
 void BindSimulate(py::module_& m) {
   m.def("simulate", &Simulate, py::arg("config") = py::none(), py::arg("gains") = py::none(),
-        py::arg("row") = 0, py::arg("link_length") = py::none(), py::arg("link_mass") = py::none(),
+        py::arg("row") = py::none(), py::arg("link_length") = py::none(), py::arg("link_mass") = py::none(),
         py::arg("payload") = py::none(), py::arg("integrator") = py::none(),
         py::arg("strict") = false,
         R"(One closed-loop run, as `sera simulate`.
 
 config: None (the seed's case), a YAML path, or a dict with the YAML layout.
-gains: None (the config's), set1..set6, a gains CSV path (row: its row), or
-an array of 3 (6 + n) gains in sera's gain order. link_length (m), link_mass
+gains: None (the config's), set1..set6, a gains CSV path (row: its data row,
+0-based, default 0; refused with a named set), or an array of 3 (6 + n) gains in sera's gain order. link_length (m), link_mass
 (kg): every link, plant and controller model; payload (kg): plant only.
 integrator: rk4, cvode-bdf or cvode-adams. A bad value raises ValueError with
 the command's message (the field and its allowed range).

@@ -81,3 +81,5 @@ def test_bad_config_raises_value_error_with_the_cli_message(tmp_path, run_cli):
         sera.simulate(integrator="euler")
     with pytest.raises(ValueError, match="gains"):
         sera.simulate(gains=np.ones(5))
+    with pytest.raises(ValueError, match="row"):
+        sera.simulate(gains="set2", row=1)
