@@ -41,11 +41,11 @@ install(TARGETS sera RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # tests that run it find it next to `sera`.
 find_package(MPI COMPONENTS CXX QUIET)
 if(MPI_CXX_FOUND)
-  add_executable(sera-study-mpi study_mpi/study_mpi_main.cc)
+  add_executable(sera-study-mpi study_mpi/study_mpi_main.cc study_options.cc)
   # MPI first: Debian's Ipopt links the sequential MUMPS, whose libraries
   # export stub MPI_Init & co.; the real OpenMPI must come first in the
   # lookup order or MPI_Init would bind to a stub.
-  target_link_libraries(sera-study-mpi PRIVATE MPI::MPI_CXX sera_toolbox)
+  target_link_libraries(sera-study-mpi PRIVATE MPI::MPI_CXX sera_toolbox CLI11::CLI11)
   set_target_properties(sera-study-mpi PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
   add_dependencies(sera sera-study-mpi)
 endif()

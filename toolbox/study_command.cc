@@ -10,6 +10,7 @@
 #include "toolbox/run_folder.h"
 #include "toolbox/study_aggregate.h"
 #include "toolbox/study_case_runner.h"
+#include "toolbox/study_options.h"
 #include "toolbox/study_session.h"
 
 namespace sera::toolbox {

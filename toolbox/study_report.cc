@@ -111,11 +111,15 @@ void Fronts(const Study& study, const std::vector<CaseIndicators>& ind, const St
     std::string title, style;
   };
   std::vector<std::vector<Series>> panels(study.groups.size());
-  auto add_block = [&](int g, const Eigen::MatrixXd& f, const std::string& title, const std::string& style) {
+  // A block of points, drawn with style (and again with marks, untitled).
+  auto add_block = [&](int g, const Eigen::MatrixXd& f, const std::string& title, const std::string& style,
+                       const std::string& marks = "") {
     if (f.cols() == 0 || f.rows() != 2) return;
     for (int k = 0; k < f.cols(); ++k) data << FormatDouble(f(0, k)) << " " << FormatDouble(f(1, k)) << "\n";
     data << "\n\n";
-    panels[g].push_back({block++, title, style});
+    panels[g].push_back({block, title, style});
+    if (!marks.empty()) panels[g].push_back({block, "", marks});
+    ++block;
   };
   for (size_t g = 0; g < study.groups.size(); ++g) {
     add_block(static_cast<int>(g), t.pooled[g], "pooled front", "points pt 6 ps 1.2 lc rgb 'gray50'");
@@ -123,7 +127,8 @@ void Fronts(const Study& study, const std::vector<CaseIndicators>& ind, const St
       if (t.attainment_group[a] == static_cast<int>(g))
         add_block(static_cast<int>(g), t.attainment[a].second,
                   study.methods[t.attainment_method[a]].label + " median attainment",
-                  "steps lw 2 lc " + std::to_string(t.attainment_method[a] + 1));
+                  "steps lw 2 lc " + std::to_string(t.attainment_method[a] + 1),
+                  "points pt 7 lc " + std::to_string(t.attainment_method[a] + 1));
     for (size_t i = 0; i < study.cases.size(); ++i) {
       const StudyCase& c = study.cases[i];
       if (c.group == static_cast<int>(g) && study.methods[c.method].kind == StudyMethodKind::kMpc && ind[i].finished &&
@@ -149,7 +154,8 @@ void Fronts(const Study& study, const std::vector<CaseIndicators>& ind, const St
     script << "plot ";
     for (size_t s = 0; s < panels[g].size(); ++s)
       script << (s ? ", " : "") << GnuplotString(dat.string()) << " index " << panels[g][s].block << " using 1:2 with "
-             << panels[g][s].style << " title " << GnuplotString(panels[g][s].title);
+             << panels[g][s].style
+             << (panels[g][s].title.empty() ? std::string(" notitle") : " title " + GnuplotString(panels[g][s].title));
     script << "\n";
   }
   script << "unset multiplot\n";

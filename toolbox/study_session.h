@@ -6,8 +6,6 @@
 #include <ostream>
 #include <string>
 
-#include <CLI/CLI.hpp>
-
 #include "toolbox/study_aggregate.h"
 #include "toolbox/study_file.h"
 #include "toolbox/study_runner.h"
@@ -22,9 +20,6 @@ struct StudyArgs {
   bool progress = false;  ///< progress lines even when stderr is not a terminal
   bool quiet = false;
 };
-
-/// The options of `sera study` and sera-study-mpi, on one CLI11 app.
-void AddStudyOptions(CLI::App& cmd, StudyArgs& args);
 
 /// The study folder: args.out, or runs/<name>.
 std::filesystem::path StudyFolder(const StudyArgs& args, const Study& study);
