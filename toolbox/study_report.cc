@@ -256,9 +256,21 @@ void WriteStudyReport(const Study& study, const std::vector<CaseIndicators>& ind
   if (t.pairs.empty()) {
     r << "No pair of seeded methods with at least two finished runs each in a group: nothing to test.\n";
   } else {
+    // The smallest two-sided p an exact test of these sample sizes can give:
+    // 2 / C(n_a + n_b, n_a).
+    double smallest_p = 1.0;
+    for (const auto& p : t.pairs) {
+      const MethodStats* a = FindStats(t, p.group, p.method_a, p.indicator);
+      const MethodStats* b = FindStats(t, p.group, p.method_b, p.indicator);
+      if (!a || !b) continue;
+      double c = 1.0;
+      for (int k = 1; k <= a->summary.n; ++k) c = c * (b->summary.n + k) / k;
+      smallest_p = std::min(smallest_p, 2.0 / c);
+    }
     r << "Two-sided, between the seeded methods of each group; Holm's step-down correction over the pairs of a group "
-         "and indicator. With 3 seeds per method the smallest possible p is 0.1, so no difference can be significant "
-         "at 0.05: more seeds are needed for a verdict.\n\n"
+         "and indicator. With these numbers of runs the smallest p an exact test can give is "
+      << Num(smallest_p) << (smallest_p > 0.05 ? ", so no difference can be significant at 0.05: more seeds are needed for a verdict" : "")
+      << ".\n\n"
       << "| group | indicator | A | B | U | p | p (Holm) | better at 0.05 |\n|---|---|---|---|---|---|---|---|\n";
     for (const auto& p : t.pairs)
       r << "| " << study.groups[p.group].id << " | " << p.indicator << " | " << study.methods[p.method_a].label << " | "
