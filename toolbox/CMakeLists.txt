@@ -26,8 +26,9 @@ list(REMOVE_ITEM toolbox_sources ${cli_sources})
 
 add_library(sera_toolbox ${toolbox_sources})
 sera_library(sera_toolbox toolbox PRIVATE_HEADERS ${cli_headers})
+# OpenMP (private) for the cases of a reflect study run in parallel.
 target_link_libraries(sera_toolbox PUBLIC sera_tuning sera_learning yaml-cpp
-  nlohmann_json::nlohmann_json)
+  nlohmann_json::nlohmann_json PRIVATE OpenMP::OpenMP_CXX)
 
 add_executable(sera ${cli_sources})
 target_link_libraries(sera PRIVATE sera_toolbox CLI11::CLI11)

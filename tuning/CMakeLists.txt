@@ -4,4 +4,5 @@ add_library(sera_tuning ${sera_tuning_sources})
 sera_library(sera_tuning tuning)
 # Ceres for its automatic-differentiation Jet (exact linearisation for MPC),
 # used in .cc files only.
-target_link_libraries(sera_tuning PUBLIC sera_models sera_solvers PRIVATE Ceres::ceres)
+# OpenMP for the batch evaluation over (gain set, plant) pairs.
+target_link_libraries(sera_tuning PUBLIC sera_models sera_solvers PRIVATE Ceres::ceres OpenMP::OpenMP_CXX)
