@@ -16,10 +16,8 @@ int main() {
   const sera::tuning::Scenario scenario = sera::tuning::Scenario::Seed(n);
   const sera::tuning::ClosedLoopSimulator simulator(plant, sera::tuning::PlantOptions{}, scenario,
                                                     sera::tuning::SimulationOptions{});
-  sera::tuning::CascadedPidOptions options;
-  options.sample_time_s = scenario.sample_time_s;
   sera::tuning::CascadedPidController controller(sera::tuning::PidGains::Named("set4", n), plant,
-                                                 options);
+                                                 sera::tuning::CascadedPidOptions{});
   const sera::tuning::SimulationResult result = simulator.Run(controller);
   std::printf("status %s, %d samples, G1 %.6g, G2 %.6g\n", sera::tuning::ToString(result.status),
               result.samples_completed, result.metrics.g1, result.metrics.g2);
