@@ -279,6 +279,11 @@ bool Nsga2::ValidateOptions(const Problem& problem, std::string* why) const {
   } else if (options_.hypervolume_reference.size() != 0 && options_.hypervolume_reference.size() != m) {
     out << "hypervolume_reference: expected dim " << m << " (one per objective), got dim "
         << options_.hypervolume_reference.size();
+  } else if (options_.initial_population.cols() > 0 &&
+             (options_.initial_population.rows() != lower.size() || !options_.initial_population.allFinite() ||
+              options_.initial_population.cols() > options_.population_size)) {
+    out << "initial_population: expected at most " << options_.population_size << " finite columns of dim "
+        << lower.size() << ", got " << options_.initial_population.rows() << " x " << options_.initial_population.cols();
   } else if (const Nsga2State* s = options_.resume_from; s != nullptr) {
     auto mismatch = [&out](const char* field, auto in_state, auto now) {
       out << "resume: the checkpoint was written with " << field << " " << in_state
@@ -475,6 +480,9 @@ void Nsga2::DoSolve(const Problem& problem, Summary* summary) {
       RandomStream rng(options_.seed, 0, static_cast<std::uint64_t>(i));
       for (int j = 0; j < n; ++j) state.x(j, i) = lower[j] + (upper[j] - lower[j]) * rng.Uniform01();
     }
+    const Eigen::MatrixXd& warm = options_.initial_population;
+    for (int i = 0; i < std::min<int>(size, static_cast<int>(warm.cols())); ++i)
+      state.x.col(i) = warm.col(i).cwiseMax(lower).cwiseMin(upper);
     EvaluateInto(problem, state.x, options_.num_threads, &state.f, &state.g, &state.ok,
                  &state.failed_evaluations);
     state.evaluations = size;

@@ -79,6 +79,10 @@ struct Nsga2Options {
   /// reference; generations may be raised. The result is bit-identical to a
   /// run that was never interrupted.
   const Nsga2State* resume_from = nullptr;
+  /// Warm start: n x k (k <= population_size) individuals that replace the
+  /// first k random ones of the initial population, each clipped to the
+  /// bounds; the rest stay the seeded random draws. Ignored on resume.
+  Eigen::MatrixXd initial_population;
 
   /// Checks every field alone; says which one and its allowed range.
   bool IsValid(std::string* why) const;

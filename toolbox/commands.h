@@ -12,6 +12,7 @@ namespace sera::toolbox {
 
 void AddSimulateCommand(CLI::App& app);
 void AddTuneCommand(CLI::App& app);
+void AddSelectCommand(CLI::App& app);
 void AddCompareCommand(CLI::App& app);
 void AddOptimizeCommand(CLI::App& app);
 void AddLearnCommand(CLI::App& app);

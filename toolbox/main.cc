@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
 
   sera::toolbox::AddTuneCommand(app);
   sera::toolbox::AddSimulateCommand(app);
+  sera::toolbox::AddSelectCommand(app);
   sera::toolbox::AddCompareCommand(app);
   sera::toolbox::AddOptimizeCommand(app);
   sera::toolbox::AddLearnCommand(app);

@@ -183,56 +183,6 @@ void ParseSimulation(const YAML::Node& node, tuning::SimulationOptions& o) {
     o.metrics.tracking_threshold_m = F::Number(node["tracking_threshold_m"], p + ".tracking_threshold_m");
 }
 
-Eigen::VectorXd ParseGainBound(const YAML::Node& node, const std::string& path, int num_links,
-                               double default_value) {
-  const auto names = tuning::PidGains::GainNames(num_links);
-  Eigen::VectorXd bound = Eigen::VectorXd::Constant(names.size(), default_value);
-  if (node.IsScalar()) return Eigen::VectorXd::Constant(names.size(), F::Number(node, path));
-  if (!node.IsMap()) throw std::invalid_argument(path + ": expected a number or a map of gain names" + F::Where(node));
-  for (const auto& entry : node) {
-    const std::string key = entry.first.as<std::string>();
-    const auto it = std::find(names.begin(), names.end(), key);
-    if (it == names.end())
-      throw std::invalid_argument("unknown key '" + path + "." + key + "'" + F::Where(entry.first) +
-                                  "; expected gain names kp_x ... kd_eta" + std::to_string(num_links));
-    bound[it - names.begin()] = F::Number(entry.second, path + "." + key);
-  }
-  return bound;
-}
-
-void ParseTuning(const YAML::Node& node, TuningSettings& t, int num_links) {
-  const std::string p = "tuning";
-  F::CheckKeys(node, p, {"population", "generations", "crossover_probability", "mutation_probability",
-                         "crossover_eta", "mutation_eta", "seed", "objectives", "gain_lower_bound",
-                         "gain_upper_bound"});
-  if (node["population"]) t.population = static_cast<int>(F::Integer(node["population"], p + ".population", 4, 100000));
-  if (node["generations"]) t.generations = static_cast<int>(F::Integer(node["generations"], p + ".generations", 0, 1000000));
-  auto probability = [&](const char* key, double& target) {
-    if (!node[key]) return;
-    target = F::Number(node[key], p + "." + key);
-    if (target < 0.0 || target > 1.0)
-      throw std::invalid_argument(p + "." + key + ": expected 0..1" + F::Where(node[key]));
-  };
-  probability("crossover_probability", t.crossover_probability);
-  probability("mutation_probability", t.mutation_probability);
-  auto eta = [&](const char* key, double& target) {
-    if (!node[key]) return;
-    target = F::Number(node[key], p + "." + key);
-    if (target < 0.0 || target > 1000.0)
-      throw std::invalid_argument(p + "." + key + ": expected 0..1000" + F::Where(node[key]));
-  };
-  eta("crossover_eta", t.crossover_eta);
-  eta("mutation_eta", t.mutation_eta);
-  if (node["seed"]) t.seed = static_cast<std::uint64_t>(F::Integer(node["seed"], p + ".seed", 0, std::numeric_limits<long>::max()));
-  if (node["objectives"]) {
-    t.objectives = F::String(node["objectives"], p + ".objectives");
-    if (t.objectives != "g1,g2" && t.objectives != "g1,g2,overshoot1")
-      throw std::invalid_argument(p + ".objectives: expected g1,g2 or g1,g2,overshoot1" + F::Where(node["objectives"]));
-  }
-  if (node["gain_lower_bound"]) t.gain_lower_bounds = ParseGainBound(node["gain_lower_bound"], p + ".gain_lower_bound", num_links, 0.0);
-  if (node["gain_upper_bound"]) t.gain_upper_bounds = ParseGainBound(node["gain_upper_bound"], p + ".gain_upper_bound", num_links, 50.0);
-}
-
 // Resizes the scenario's arm parts when the arm has another number of links.
 void FitScenarioToArm(tuning::Scenario& s, int n) {
   if (s.num_links() == n) return;
@@ -290,7 +240,7 @@ SimulationConfig ParseSimulationConfig(const std::string& text, const std::strin
     }
     if (root["scenario"]) ParseScenario(root["scenario"], c.scenario, n);
     if (root["simulation"]) ParseSimulation(root["simulation"], c.simulation);
-    if (root["tuning"]) ParseTuning(root["tuning"], c.tuning, n);
+    if (root["tuning"]) ParseTuningSettings(root["tuning"], c.tuning, n);
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(source + ": " + e.what());
   } catch (const YAML::Exception& e) {
@@ -343,6 +293,48 @@ void PrintInertiaWarning(const std::vector<std::string>& warnings, std::ostream&
   out << "sera: warning: ";
   for (size_t i = 0; i < warnings.size(); ++i) out << (i ? "; " : "") << warnings[i];
   out << " (the seed's Table 5.1 link inertia does; use --strict to refuse)\n";
+}
+
+SimulationConfig ApplyPlantOverride(const SimulationConfig& config, const PlantOverride& o) {
+  SimulationConfig c = config;
+  for (auto* model : {&c.plant, &c.nominal_model}) {
+    for (auto& link : model->links) {
+      if (o.link_length_m) link.length_m = *o.link_length_m;
+      if (o.link_mass_kg) link.mass_kg = *o.link_mass_kg;
+    }
+  }
+  if (o.payload_kg) c.plant.payload_kg = *o.payload_kg;
+  if (o.payload_known) c.nominal_model.payload_kg = c.plant.payload_kg;
+  return c;
+}
+
+std::vector<tuning::PlantCase> MakePlantCases(const SimulationConfig& config) {
+  std::vector<tuning::PlantCase> cases;
+  if (config.tuning.plants.empty()) {
+    cases.push_back({"nominal", config.MakeSimulator(), config.nominal_model});
+    return cases;
+  }
+  for (size_t i = 0; i < config.tuning.plants.size(); ++i) {
+    const PlantOverride& o = config.tuning.plants[i];
+    const SimulationConfig c = ApplyPlantOverride(config, o);
+    try {
+      c.plant.Validate();
+      c.nominal_model.Validate();
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument("tuning.plants[" + std::to_string(i) + "]: " + e.what());
+    }
+    cases.push_back({o.name.empty() ? "plant " + std::to_string(i) : o.name, c.MakeSimulator(), c.nominal_model});
+  }
+  return cases;
+}
+
+tuning::PidTuningProblem MakeTuningProblem(const SimulationConfig& config) {
+  tuning::PidTuningOptions options;
+  options.goals = ResolveGoals(config.tuning, config.plant, config.plant_options);
+  options.scales = ResolveScales(config.tuning.scales, config.plant, config.plant_options);
+  options.lower_bounds = config.tuning.gain_lower_bounds;
+  options.upper_bounds = config.tuning.gain_upper_bounds;
+  return tuning::PidTuningProblem(MakePlantCases(config), config.controller_options, options);
 }
 
 tuning::ClosedLoopSimulator SimulationConfig::MakeSimulator() const {

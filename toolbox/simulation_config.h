@@ -20,27 +20,13 @@
 #include "models/aerial_manipulator_parameters.h"
 #include "tuning/cascaded_pid_controller.h"
 #include "tuning/closed_loop_simulator.h"
+#include "toolbox/tuning_settings.h"
 #include "tuning/pid_gains.h"
+#include "tuning/pid_tuning_problem.h"
 
 namespace sera::toolbox {
 
 enum class ControllerType { kCascadedPid, kNone };
-
-/// The `tuning:` section: NSGA-II settings (Table 5.2 by default) and the gain
-/// bounds of (5.25) for `sera tune`.
-struct TuningSettings {
-  int population = 60;
-  int generations = 50;
-  double crossover_probability = 0.9;
-  double mutation_probability = 0.33;
-  double crossover_eta = 20.0;
-  double mutation_eta = 20.0;
-  std::uint64_t seed = 1;
-  std::string objectives = "g1,g2";
-  /// Per gain (PidGains::GainNames order); empty: [0, 50] for every gain.
-  Eigen::VectorXd gain_lower_bounds;
-  Eigen::VectorXd gain_upper_bounds;
-};
 
 struct SimulationConfig {
   std::string source = "embedded default";
@@ -72,6 +58,17 @@ SimulationConfig LoadSimulationConfig(const std::string& path);
 /// model: the arm configuration is known) and a payload (plant only).
 void ApplyArmOverrides(SimulationConfig& config, std::optional<double> link_length_m,
                        std::optional<double> link_mass_kg, std::optional<double> payload_kg);
+
+/// The configuration with one robust-tuning plant override applied: the
+/// payload replaces the plant's (the controller's model keeps its own unless
+/// payload_known), link masses and lengths change plant and model alike.
+SimulationConfig ApplyPlantOverride(const SimulationConfig& config, const PlantOverride& plant);
+/// The plant cases of a tuning: the configured plant alone, or one per
+/// tuning.plants entry.
+std::vector<tuning::PlantCase> MakePlantCases(const SimulationConfig& config);
+/// The tuning problem of a configuration: its goals (ResolveGoals), scales,
+/// bounds and plant cases.
+tuning::PidTuningProblem MakeTuningProblem(const SimulationConfig& config);
 
 /// Validates the whole configuration and returns the inertia warnings; throws
 /// std::invalid_argument when something is out of range or, under strict, when

@@ -1,6 +1,9 @@
 #include "toolbox/simulation_report.h"
 
+#include <cmath>
 #include <cstdio>
+#include <string>
+#include <vector>
 #include <iomanip>
 #include <sstream>
 #include <stdexcept>
@@ -35,6 +38,9 @@ nlohmann::json MetricsJson(const tuning::SimulationResult& r) {
   j["tracking_phase_found"] = m.tracking_starts_s.has_value();
   j["max_position_deviation_m"] = Optional(m.max_position_deviation_m);
   j["max_attitude_deviation_deg"] = Optional(m.max_attitude_deviation_deg);
+  j["max_tilt_deg"] = m.max_tilt_rad * 180.0 / 3.14159265358979323846;
+  j["min_demanded_rotor_force_n"] = Optional(m.min_demanded_rotor_force_n);
+  j["max_demanded_rotor_force_n"] = Optional(m.max_demanded_rotor_force_n);
   j["g1"] = m.g1;
   j["g2"] = m.g2;
   j["samples_completed"] = r.samples_completed;
@@ -44,23 +50,27 @@ nlohmann::json MetricsJson(const tuning::SimulationResult& r) {
 }
 
 void WriteTrajectoryCsv(const tuning::SimulationResult& r, int n, std::ostream& out) {
-  out << "t,x,y,z,phi,theta,psi";
-  for (int i = 1; i <= n; ++i) out << ",eta" << i;
-  out << ",xd,yd,zd,phid,thetad,psid";
-  for (int i = 1; i <= n; ++i) out << ",eta" << i << "d";
+  std::vector<std::string> q = {"x", "y", "z", "phi", "theta", "psi"};
+  for (int i = 1; i <= n; ++i) q.push_back("eta" + std::to_string(i));
+  out << "t";
+  for (const auto& c : q) out << "," << c;
+  for (const auto& c : q) out << "," << c << "_dot";
+  for (const auto& c : q) out << "," << c << "_ref";
   out << ",fz,mux,muy,muz";
   for (int i = 1; i <= n; ++i) out << ",tau" << i;
   out << ",f1,f2,f3,f4\n";
   const tuning::Trajectory& tr = r.trajectory;
-  char buffer[32];
+  char buffer[40];
   auto cell = [&](double v) {
-    std::snprintf(buffer, sizeof buffer, ",%.10g", v);
+    std::snprintf(buffer, sizeof buffer, ",%.17g", v);
     out << buffer;
   };
+  const bool rates = tr.qd.rows() == tr.size();
   for (int k = 0; k < tr.size(); ++k) {
-    std::snprintf(buffer, sizeof buffer, "%.4f", tr.t[k]);
+    std::snprintf(buffer, sizeof buffer, "%.17g", tr.t[k]);
     out << buffer;
     for (int c = 0; c < tr.q.cols(); ++c) cell(tr.q(k, c));
+    for (int c = 0; c < tr.q.cols(); ++c) cell(rates ? tr.qd(k, c) : std::nan(""));
     for (int c = 0; c < tr.reference.cols(); ++c) cell(tr.reference(k, c));
     for (int c = 0; c < tr.w.cols(); ++c) cell(tr.w(k, c));
     for (int c = 0; c < 4; ++c) cell(tr.rotor_forces(k, c));

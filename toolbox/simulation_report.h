@@ -17,7 +17,10 @@ namespace sera::toolbox {
 /// Missing values are null, never NaN.
 nlohmann::json MetricsJson(const tuning::SimulationResult& result);
 
-/// Header t,x,y,z,phi,theta,psi,eta1..,xd,...,etand,fz,mux,muy,muz,tau1..,f1..f4.
+/// Header t, x,y,z,phi,theta,psi,eta1..etan (m, rad), x_dot..etan_dot (m/s,
+/// rad/s), x_ref..etan_ref (references; phi_ref, theta_ref are the cascade's
+/// commanded phi_d, theta_d), fz,mux,muy,muz, tau1..taun (applied inputs, N,
+/// N m), f1..f4 (applied rotor forces, N); 17 significant digits.
 void WriteTrajectoryCsv(const tuning::SimulationResult& result, int num_links, std::ostream& out);
 
 /// A short human-readable table of the metrics.

@@ -1,8 +1,13 @@
 #pragma once
-// The plots of `sera tune`, drawn with gnuplot: pareto.png (the front with
-// the points A, B, the knee and the manual sets marked) and responses.png
-// (link angles over time and the quadrotor's path for chosen gain sets).
-// Without gnuplot nothing is drawn and the reason is returned; the run goes on.
+// The plots of `sera tune`, drawn with gnuplot. pareto.png: the front of the
+// first two objectives (a third one as the points' colour), rows that meet
+// every hard goal filled, the others hollow, diverged rows not drawn; A, B,
+// the knee and the manual sets with their own markers and labels.
+// responses.png: for chosen gain sets, the position error |p_ref - p| over
+// time, z beside its reference, each joint on an axis centred on its target
+// with the reference on top, and the x-y path. The data go inline into the
+// scripts, so no data file path enters them. Without gnuplot nothing is drawn
+// and the reason is returned; the run goes on.
 
 #include <filesystem>
 #include <string>
@@ -15,16 +20,29 @@
 
 namespace sera::toolbox {
 
+struct TuningPlotMark {
+  std::string label;
+  Eigen::VectorXd objectives;
+  bool flies = true;  ///< a diverged set is listed in the key, not drawn
+};
+
 struct TuningPlotInput {
   std::filesystem::path out_dir;
-  Eigen::MatrixXd front;  ///< m x N objectives (G1, G2 first)
-  int point_a = 0, point_b = 0, knee = 0;
-  std::vector<std::pair<std::string, Eigen::VectorXd>> marks;  ///< extra labelled points (objectives)
+  std::vector<std::string> objective_names;
+  std::vector<Eigen::VectorXd> front;  ///< objectives per front row
+  std::vector<bool> front_flies, front_feasible;
+  int point_a = -1, point_b = -1, knee = -1;  ///< front rows; -1: none
+  std::vector<TuningPlotMark> marks;          ///< manual sets
   std::vector<std::pair<std::string, const tuning::SimulationResult*>> responses;
 };
 
-/// Writes the data files and both PNGs; false (with *why) when gnuplot is
-/// missing or fails.
+/// Writes both PNGs; false (with *why) when gnuplot is missing or fails, or
+/// the folder's path holds characters a gnuplot string cannot carry safely.
 bool WriteTuningPlots(const TuningPlotInput& input, std::string* why);
+
+/// responses.png alone (also used by `sera simulate --out`).
+bool WriteResponsesPlot(const std::filesystem::path& png,
+                        const std::vector<std::pair<std::string, const tuning::SimulationResult*>>& responses,
+                        std::string* why);
 
 }  // namespace sera::toolbox

@@ -1,7 +1,12 @@
 #include "tuning/pid_tuning_problem.h"
 
+#include <algorithm>
 #include <cmath>
+#include <exception>
+#include <limits>
 #include <stdexcept>
+
+#include <omp.h>
 
 namespace sera::tuning {
 
@@ -24,53 +29,162 @@ std::vector<TuningObjective> ParseObjectives(const std::string& text) {
 PidTuningProblem::PidTuningProblem(ClosedLoopSimulator simulator,
                                    models::AerialManipulatorParameters nominal_model,
                                    CascadedPidOptions controller_options, PidTuningOptions options)
-    : simulator_(std::move(simulator)),
-      nominal_model_(std::move(nominal_model)),
-      controller_options_(controller_options),
-      options_(std::move(options)) {
-  const int n = 3 * simulator_.plant().dofs();
+    : controller_options_(controller_options), options_(std::move(options)) {
+  plants_.push_back({"nominal", std::move(simulator), std::move(nominal_model)});
+  Initialise();
+}
+
+PidTuningProblem::PidTuningProblem(std::vector<PlantCase> plants, CascadedPidOptions controller_options,
+                                   PidTuningOptions options)
+    : plants_(std::move(plants)), controller_options_(controller_options), options_(std::move(options)) {
+  Initialise();
+}
+
+void PidTuningProblem::Initialise() {
+  if (plants_.empty()) throw std::invalid_argument("tuning.plants: expected at least one plant");
+  const int links = plants_.front().simulator.plant().num_links();
+  for (const PlantCase& p : plants_) {
+    if (p.simulator.plant().num_links() != links || p.nominal_model.num_links() != links)
+      throw std::invalid_argument("tuning.plants: plant '" + p.name + "' has another number of links than the first (" +
+                                  std::to_string(links) + ")");
+  }
+  const int n = 3 * plants_.front().simulator.plant().dofs();
   lower_ = options_.lower_bounds.size() ? options_.lower_bounds : Eigen::VectorXd::Zero(n);
   upper_ = options_.upper_bounds.size() ? options_.upper_bounds : Eigen::VectorXd::Constant(n, 50.0);
   if (lower_.size() != n || upper_.size() != n)
     throw std::invalid_argument("tuning bounds: expected " + std::to_string(n) + " values per bound");
-  const auto names = PidGains::GainNames(simulator_.plant().num_links());
+  const auto names = PidGains::GainNames(links);
   for (int i = 0; i < n; ++i) {
     if (!(std::isfinite(lower_[i]) && std::isfinite(upper_[i]) && lower_[i] >= 0.0 && lower_[i] <= upper_[i]))
       throw std::invalid_argument("tuning bounds of " + names[i] + ": expected 0 <= lower <= upper, got [" +
                                   std::to_string(lower_[i]) + ", " + std::to_string(upper_[i]) + "]");
   }
-  if (options_.objectives.empty()) throw std::invalid_argument("tuning objectives: none given");
-  controller_options_.sample_time_s = simulator_.scenario().sample_time_s;
-  // Fail now, not in a worker thread, when the nominal model is wrong.
-  CascadedPidController probe(PidGains::FromVector(lower_), nominal_model_, controller_options_);
+  goals_ = options_.goals;
+  if (goals_.empty()) {
+    if (options_.objectives.empty()) throw std::invalid_argument("tuning objectives: none given");
+    const bool overshoot = std::find(options_.objectives.begin(), options_.objectives.end(),
+                                     TuningObjective::kOvershootLink1) != options_.objectives.end();
+    for (TuningObjective o : options_.objectives) {
+      if (o == TuningObjective::kG1) goals_.push_back(SeedGoals(false)[0]);
+      if (o == TuningObjective::kG2) goals_.push_back(SeedGoals(false)[1]);
+      if (o == TuningObjective::kOvershootLink1) goals_.push_back(SeedGoals(overshoot).back());
+    }
+  }
+  for (size_t i = 0; i < goals_.size(); ++i) {
+    goals_[i].Validate(links, "tuning.goals[" + std::to_string(i) + "]");
+    (goals_[i].hard ? hard_ : soft_).push_back(static_cast<int>(i));
+  }
+  if (soft_.empty()) throw std::invalid_argument("tuning.goals: expected at least one soft goal (an objective)");
+  context_.scales = options_.scales.error.size() ? options_.scales
+                                                 : NormalisationScales::Default(plants_.front().simulator.plant(),
+                                                                                 plants_.front().simulator.plant_options());
+  std::string why;
+  if (!context_.scales.IsValid(links, &why)) throw std::invalid_argument(why);
+  context_.sample_time_s = plants_.front().simulator.scenario().sample_time_s;
+  controller_options_.sample_time_s = context_.sample_time_s;
+  // Fail now, not in a worker thread, when a nominal model is wrong.
+  for (const PlantCase& p : plants_) CascadedPidController probe(PidGains::FromVector(lower_), p.nominal_model, controller_options_);
 }
 
-SimulationResult PidTuningProblem::Simulate(const Eigen::VectorXd& gains) const {
-  CascadedPidController controller(PidGains::FromVector(gains), nominal_model_, controller_options_);
-  return simulator_.Run(controller);
+SimulationResult PidTuningProblem::Simulate(const Eigen::VectorXd& gains, int plant) const {
+  const PlantCase& p = plants_.at(plant);
+  CascadedPidController controller(PidGains::FromVector(gains), p.nominal_model, controller_options_);
+  return p.simulator.Run(controller);
+}
+
+GoalEvaluation PidTuningProblem::Combine(std::vector<SimulationResult> runs) const {
+  GoalEvaluation e;
+  e.goal_values = Eigen::VectorXd::Zero(goals_.size());
+  for (size_t p = 0; p < runs.size(); ++p) {
+    const SimulationResult& r = runs[p];
+    if (r.status == SimulationStatus::kDiverged) {
+      // At least a sample's worth, so a run that diverged at once still counts.
+      const double fraction = std::max(r.fraction_not_completed, 1e-9);
+      if (!e.diverged || fraction > e.fraction_not_completed) e.worst_plant = static_cast<int>(p);
+      e.diverged = true;
+      e.fraction_not_completed = std::max(e.fraction_not_completed, fraction);
+    }
+    for (size_t i = 0; i < goals_.size(); ++i)
+      e.goal_values[i] = std::max(e.goal_values[i], GoalValue(goals_[i], r.metrics, context_));
+  }
+  e.runs = std::move(runs);
+  return e;
+}
+
+GoalEvaluation PidTuningProblem::EvaluateGoals(const Eigen::VectorXd& gains) const {
+  std::vector<SimulationResult> runs;
+  for (int p = 0; p < num_plants(); ++p) runs.push_back(Simulate(gains, p));
+  return Combine(std::move(runs));
+}
+
+void PidTuningProblem::Score(const GoalEvaluation& e, solvers::VectorRef f, solvers::VectorRef g) const {
+  g.setZero();
+  if (e.diverged) {
+    f.setConstant(kDivergedObjective * (1.0 + e.fraction_not_completed));
+    g[0] = kDivergedViolation * (1.0 + e.fraction_not_completed);
+    return;
+  }
+  for (size_t i = 0; i < soft_.size(); ++i) f[i] = e.goal_values[soft_[i]];
+  for (size_t j = 0; j < hard_.size(); ++j) g[1 + j] = std::min(e.goal_values[hard_[j]] - 1.0, kGoalViolationCap);
 }
 
 Eigen::VectorXd PidTuningProblem::Objectives(const SimulationResult& r) const {
-  Eigen::VectorXd f(NumObjectives());
-  for (int i = 0; i < f.size(); ++i) {
-    switch (options_.objectives[i]) {
-      case TuningObjective::kG1: f[i] = r.metrics.g1; break;
-      case TuningObjective::kG2: f[i] = r.metrics.g2; break;
-      case TuningObjective::kOvershootLink1: f[i] = r.metrics.overshoot_deg.at(0); break;
-    }
-  }
+  std::vector<SimulationResult> runs{r};
+  const GoalEvaluation e = Combine(std::move(runs));
+  Eigen::VectorXd f(NumObjectives()), g(NumInequalityConstraints());
+  Score(e, f, g);
   return f;
 }
 
-bool PidTuningProblem::Evaluate(solvers::ConstVectorRef x, solvers::VectorRef f,
-                                solvers::VectorRef g) const {
-  const SimulationResult r = Simulate(x);
-  f = Objectives(r);
-  // Diverged: infeasible by the fraction of the run it did not complete.
-  const bool diverged = r.status == SimulationStatus::kDiverged;
-  if (diverged) ++diverged_;
-  g[0] = diverged ? std::max(r.fraction_not_completed, 1e-9) : 0.0;
-  return f.allFinite();
+bool PidTuningProblem::Evaluate(solvers::ConstVectorRef x, solvers::VectorRef f, solvers::VectorRef g) const {
+  const GoalEvaluation e = EvaluateGoals(x);
+  if (e.diverged) ++diverged_;
+  Score(e, f, g);
+  return f.allFinite() && g.allFinite();
+}
+
+std::vector<GoalEvaluation> PidTuningProblem::EvaluateGoalsBatch(const Eigen::MatrixXd& x, int num_threads,
+                                                                 bool keep_trajectories) const {
+  const int count = static_cast<int>(x.cols());
+  const int plants = num_plants();
+  std::vector<SimulationResult> runs(static_cast<size_t>(count) * plants);
+  std::vector<std::exception_ptr> errors(runs.size());
+  // One loop over (gain set, plant): each pair writes its own slot, so the
+  // schedule changes timing only.
+#pragma omp parallel for schedule(dynamic, 1) num_threads(num_threads > 0 ? num_threads : omp_get_max_threads()) if (num_threads != 1)
+  for (int item = 0; item < count * plants; ++item) {
+    try {
+      runs[item] = Simulate(x.col(item / plants), item % plants);
+      if (!keep_trajectories) runs[item].trajectory = Trajectory{};
+    } catch (...) {
+      errors[item] = std::current_exception();
+    }
+  }
+  for (const auto& error : errors)
+    if (error) std::rethrow_exception(error);
+  std::vector<GoalEvaluation> evaluations;
+  for (int k = 0; k < count; ++k) {
+    std::vector<SimulationResult> mine(std::make_move_iterator(runs.begin() + k * plants),
+                                       std::make_move_iterator(runs.begin() + (k + 1) * plants));
+    evaluations.push_back(Combine(std::move(mine)));
+  }
+  return evaluations;
+}
+
+void PidTuningProblem::EvaluateBatch(const Eigen::MatrixXd& x, int num_threads, Eigen::MatrixXd* f,
+                                     Eigen::MatrixXd* g, std::vector<std::uint8_t>* ok) const {
+  const int count = static_cast<int>(x.cols());
+  f->resize(NumObjectives(), count);
+  g->resize(NumInequalityConstraints(), count);
+  ok->assign(count, 0);
+  const std::vector<GoalEvaluation> evaluations = EvaluateGoalsBatch(x, num_threads, false);
+  for (int k = 0; k < count; ++k) {
+    if (evaluations[k].diverged) ++diverged_;
+    auto fk = f->col(k);
+    auto gk = g->col(k);
+    Score(evaluations[k], fk, gk);
+    (*ok)[k] = fk.allFinite() && gk.allFinite() ? 1 : 0;
+  }
 }
 
 }  // namespace sera::tuning

@@ -1,12 +1,20 @@
 #pragma once
 // The multi-objective PID auto-tuning problem (5.25): the 3 (6 + n) gains
-// [Kp, Ki, Kd] of x, y, z, phi, theta, psi, eta_1..eta_n within LB <= K <= UB,
-// objectives G1 (tracking error) and G2 (control rate), optionally the
-// overshoot of link 1 (the seed's 3-objective case). Each evaluation is one
-// closed-loop simulation. A diverged simulation is not an error: it is a
-// constraint violation g = fraction of the run not completed (> 0), so that
-// NSGA-II's constraint-domination ranks surviving gain sets first and ranks
-// earlier divergence worse.
+// [Kp, Ki, Kd] of x, y, z, phi, theta, psi, eta_1..eta_n within LB <= K <= UB.
+// Its objectives are the soft tuning goals (tuning/tuning_goals.h; by default
+// the seed's G1 and G2, optionally link 1's overshoot), its constraints
+// divergence first and then one per hard goal, g = v - 1 <= 0.
+//
+// Each evaluation flies every plant case (one by default; several for
+// robust tuning: payloads, link masses, what the controller's model knows)
+// and each goal takes its worst (largest) value over them.
+//
+// A diverged simulation is not an error. Its constraint g_0 is
+// kDivergedViolation (1 + fraction of the run not completed), above any sum
+// of hard-goal violations (each capped at kGoalViolationCap), so NSGA-II's
+// constraint domination ranks every flying gain set first and earlier
+// divergence worse; its objectives are kDivergedObjective (1 + fraction), so a
+// diverged run never holds the best score of anything, even with no samples.
 //
 //   PidTuningProblem problem(simulator, nominal_model, controller_options, {});
 //   Summary summary = solvers::Nsga2(options).Solve(problem);
@@ -21,6 +29,7 @@
 #include "solvers/problem.h"
 #include "tuning/cascaded_pid_controller.h"
 #include "tuning/closed_loop_simulator.h"
+#include "tuning/tuning_goals.h"
 
 namespace sera::tuning {
 
@@ -30,41 +39,105 @@ const char* ObjectiveColumn(TuningObjective objective);
 /// "g1,g2" or "g1,g2,overshoot1"; throws std::invalid_argument otherwise.
 std::vector<TuningObjective> ParseObjectives(const std::string& text);
 
+inline constexpr double kDivergedViolation = 1e6;
+inline constexpr double kGoalViolationCap = 1e3;
+inline constexpr double kDivergedObjective = 1e12;
+
 struct PidTuningOptions {
+  /// The seed's objectives, used when `goals` is empty.
   std::vector<TuningObjective> objectives = {TuningObjective::kG1, TuningObjective::kG2};
+  /// Tuning goals; when not empty they replace `objectives`: the soft ones
+  /// are the objectives (in this order), the hard ones the constraints.
+  std::vector<TuningGoal> goals;
+  /// Bryson tolerances of tracking and smoothness; empty: NormalisationScales::Default
+  /// of the first plant.
+  NormalisationScales scales;
   /// Per-gain bounds in PidGains::GainNames order; empty: Table 5.2's [0, 50].
   Eigen::VectorXd lower_bounds;
   Eigen::VectorXd upper_bounds;
 };
 
+/// One plant the gains must fly: the simulated plant and the model the
+/// controller computes its torques with (they differ by whatever the
+/// controller does not know, e.g. a payload).
+struct PlantCase {
+  std::string name;
+  ClosedLoopSimulator simulator;
+  models::AerialManipulatorParameters nominal_model;
+};
+
+/// One gain set evaluated on every plant case.
+struct GoalEvaluation {
+  std::vector<SimulationResult> runs;  ///< per plant case
+  /// Per goal (options' goal order), the worst normalised value over the
+  /// plants; meaningful only when !diverged.
+  Eigen::VectorXd goal_values;
+  bool diverged = false;
+  /// Largest fraction not completed over the plants (0 when none diverged).
+  double fraction_not_completed = 0.0;
+  int worst_plant = 0;  ///< the plant that diverged earliest, else plant 0
+};
+
 class PidTuningProblem final : public solvers::Problem {
  public:
   /// Throws std::invalid_argument for bounds of the wrong size or with
-  /// lower > upper or a negative lower bound.
+  /// lower > upper or a negative lower bound, invalid goals or scales.
   PidTuningProblem(ClosedLoopSimulator simulator, models::AerialManipulatorParameters nominal_model,
                    CascadedPidOptions controller_options, PidTuningOptions options);
+  /// Robust tuning over plant cases (>= 1, the same number of links).
+  PidTuningProblem(std::vector<PlantCase> plants, CascadedPidOptions controller_options, PidTuningOptions options);
 
   std::string Name() const override { return "pid_tuning"; }
-  int NumObjectives() const override { return static_cast<int>(options_.objectives.size()); }
-  int NumInequalityConstraints() const override { return 1; }
+  int NumObjectives() const override { return static_cast<int>(soft_.size()); }
+  int NumInequalityConstraints() const override { return 1 + static_cast<int>(hard_.size()); }
   Eigen::VectorXd LowerBounds() const override { return lower_; }
   Eigen::VectorXd UpperBounds() const override { return upper_; }
   bool Evaluate(solvers::ConstVectorRef x, solvers::VectorRef f, solvers::VectorRef g) const override;
+  /// Flies every (gain set, plant) pair in one parallel loop; results do
+  /// not depend on num_threads.
+  void EvaluateBatch(const Eigen::MatrixXd& x, int num_threads, Eigen::MatrixXd* f, Eigen::MatrixXd* g,
+                     std::vector<std::uint8_t>* ok) const override;
 
-  /// The full simulation behind one evaluation (for reports).
-  SimulationResult Simulate(const Eigen::VectorXd& gains) const;
-  /// Objectives of a finished simulation, in options().objectives order.
+  /// The simulation of plant case `plant` behind one evaluation (for reports).
+  SimulationResult Simulate(const Eigen::VectorXd& gains, int plant = 0) const;
+  /// Every plant flown and every goal scored (serially).
+  GoalEvaluation EvaluateGoals(const Eigen::VectorXd& gains) const;
+  /// EvaluateGoals for every column of x, all (gain set, plant) pairs in one
+  /// parallel loop; results do not depend on num_threads. Without
+  /// keep_trajectories the runs keep their metrics only.
+  std::vector<GoalEvaluation> EvaluateGoalsBatch(const Eigen::MatrixXd& x, int num_threads,
+                                                 bool keep_trajectories) const;
+  /// Combines per-plant runs into goal values (worst case) and divergence.
+  GoalEvaluation Combine(std::vector<SimulationResult> runs) const;
+  /// Objectives (soft goals) and constraints of an evaluation.
+  void Score(const GoalEvaluation& e, solvers::VectorRef f, solvers::VectorRef g) const;
+  /// Objectives of one finished simulation of plant 0, in objective order
+  /// (kDivergedObjective (1 + fraction) each when it diverged).
   Eigen::VectorXd Objectives(const SimulationResult& result) const;
+
   const PidTuningOptions& options() const { return options_; }
-  /// Evaluations whose simulation diverged since construction (thread-safe).
+  /// Every goal in the order given; objective i is goals()[objective_goals()[i]],
+  /// constraint 1 + j is goals()[constraint_goals()[j]].
+  const std::vector<TuningGoal>& goals() const { return goals_; }
+  const std::vector<int>& objective_goals() const { return soft_; }
+  const std::vector<int>& constraint_goals() const { return hard_; }
+  const GoalContext& goal_context() const { return context_; }
+  int num_plants() const { return static_cast<int>(plants_.size()); }
+  const PlantCase& plant(int i) const { return plants_.at(i); }
+  /// Evaluations whose simulation diverged on some plant since construction (thread-safe).
   std::int64_t diverged_evaluations() const { return diverged_.load(); }
-  const ClosedLoopSimulator& simulator() const { return simulator_; }
+  const ClosedLoopSimulator& simulator() const { return plants_.front().simulator; }
+  const CascadedPidOptions& controller_options() const { return controller_options_; }
 
  private:
-  ClosedLoopSimulator simulator_;
-  models::AerialManipulatorParameters nominal_model_;
+  void Initialise();
+
+  std::vector<PlantCase> plants_;
   CascadedPidOptions controller_options_;
   PidTuningOptions options_;
+  std::vector<TuningGoal> goals_;
+  std::vector<int> soft_, hard_;  ///< indices into goals_
+  GoalContext context_;
   Eigen::VectorXd lower_, upper_;
   mutable std::atomic<std::int64_t> diverged_{0};
 };

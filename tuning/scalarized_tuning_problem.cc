@@ -10,16 +10,33 @@
 namespace sera::tuning {
 namespace {
 
-// Positions of G1 and G2 among the tuning problem's objectives.
+// Positions of the two objectives: G1 and G2 when both are objectives, else
+// the first two (e.g. tracking and smoothness).
 void FindObjectives(const PidTuningProblem& tuning, int* g1, int* g2) {
-  const auto& objectives = tuning.options().objectives;
-  const auto g1_at = std::find(objectives.begin(), objectives.end(), TuningObjective::kG1);
-  const auto g2_at = std::find(objectives.begin(), objectives.end(), TuningObjective::kG2);
-  if (g1_at == objectives.end() || g2_at == objectives.end()) {
-    throw std::invalid_argument("scalarised tuning problem: the tuning problem's objectives must include g1 and g2");
+  const auto& goals = tuning.goals();
+  const auto& objectives = tuning.objective_goals();
+  *g1 = *g2 = -1;
+  for (size_t i = 0; i < objectives.size(); ++i) {
+    if (goals[objectives[i]].type == GoalType::kG1) *g1 = static_cast<int>(i);
+    if (goals[objectives[i]].type == GoalType::kG2) *g2 = static_cast<int>(i);
   }
-  *g1 = static_cast<int>(g1_at - objectives.begin());
-  *g2 = static_cast<int>(g2_at - objectives.begin());
+  if (*g1 >= 0 && *g2 >= 0) return;
+  if (objectives.size() < 2)
+    throw std::invalid_argument("scalarised tuning problem: the tuning problem needs two objectives (g1 and g2, or two soft goals)");
+  *g1 = 0;
+  *g2 = 1;
+}
+
+// One evaluation: the two objectives and the fraction not completed.
+bool EvaluateTwo(const PidTuningProblem& tuning, solvers::ConstVectorRef x, int i1, int i2, double* f1, double* f2,
+                 double* not_completed) {
+  const GoalEvaluation e = tuning.EvaluateGoals(x);
+  Eigen::VectorXd f(tuning.NumObjectives()), g(tuning.NumInequalityConstraints());
+  tuning.Score(e, f, g);
+  *not_completed = e.diverged ? e.fraction_not_completed : 0.0;
+  *f1 = e.diverged ? e.goal_values[tuning.objective_goals()[i1]] : f[i1];
+  *f2 = e.diverged ? e.goal_values[tuning.objective_goals()[i2]] : f[i2];
+  return std::isfinite(*f1) && std::isfinite(*f2);
 }
 
 bool PenaltyIsValid(double penalty, std::ostringstream& out) {
@@ -47,13 +64,16 @@ bool ObjectiveScales::IsValid(std::string* why) const {
 }
 
 ObjectiveScales ObjectiveScales::FromGains(const PidTuningProblem& problem, const Eigen::VectorXd& gains) {
-  const SimulationResult result = problem.Simulate(gains);
-  if (result.status != SimulationStatus::kCompleted) {
+  const GoalEvaluation e = problem.EvaluateGoals(gains);
+  if (e.diverged) {
+    const SimulationResult& result = e.runs[e.worst_plant];
     throw std::invalid_argument("objective scales: the reference gains diverge at t = " +
                                 std::to_string(result.diverged_at_s.value_or(0.0)) + " s (" +
                                 result.divergence_reason + "); pick gains that fly this scenario");
   }
-  ObjectiveScales scales{result.metrics.g1, result.metrics.g2};
+  int i1 = 0, i2 = 1;
+  FindObjectives(problem, &i1, &i2);
+  ObjectiveScales scales{e.goal_values[problem.objective_goals()[i1]], e.goal_values[problem.objective_goals()[i2]]};
   std::string why;
   if (!scales.IsValid(&why)) throw std::invalid_argument("objective scales: " + why);
   return scales;
@@ -61,6 +81,20 @@ ObjectiveScales ObjectiveScales::FromGains(const PidTuningProblem& problem, cons
 
 ObjectiveScales ObjectiveScales::FromManualSet4(const PidTuningProblem& problem) {
   return FromGains(problem, PidGains::Named("set4", problem.simulator().plant().num_links()).ToVector());
+}
+
+ReferenceScales ObjectiveScales::FromReferences(const PidTuningProblem& problem,
+                                                const std::vector<std::pair<std::string, Eigen::VectorXd>>& candidates) {
+  std::string tried;
+  for (const auto& [name, gains] : candidates) {
+    try {
+      return {FromGains(problem, gains), name, ""};
+    } catch (const std::invalid_argument& e) {
+      tried += (tried.empty() ? "" : "; ") + name + ": " + e.what();
+    }
+  }
+  return {ObjectiveScales{1.0, 1.0}, "unit scales (fallback)",
+          "no reference gain set flies this case (" + tried + "); the objectives are used unscaled"};
 }
 
 bool WeightedSumTuningOptions::IsValid(std::string* why) const {
@@ -89,15 +123,12 @@ WeightedSumTuningProblem::WeightedSumTuningProblem(const PidTuningProblem& tunin
 
 bool WeightedSumTuningProblem::Evaluate(solvers::ConstVectorRef x, solvers::VectorRef f,
                                         solvers::VectorRef) const {
-  Eigen::VectorXd objectives(tuning_.NumObjectives());
-  Eigen::VectorXd divergence(1);
-  if (!tuning_.Evaluate(x, objectives, divergence)) return false;
-  const double not_completed = divergence[0];
+  double f1 = 0.0, f2 = 0.0, not_completed = 0.0;
+  if (!EvaluateTwo(tuning_, x, g1_index_, g2_index_, &f1, &f2, &not_completed)) return false;
   if (not_completed > 0.0) {
     f[0] = options_.divergence_penalty * (1.0 + not_completed);
   } else {
-    f[0] = options_.weight_g1 * objectives[g1_index_] / options_.scales.g1 +
-           options_.weight_g2 * objectives[g2_index_] / options_.scales.g2;
+    f[0] = options_.weight_g1 * f1 / options_.scales.g1 + options_.weight_g2 * f2 / options_.scales.g2;
   }
   return std::isfinite(f[0]);
 }
@@ -124,13 +155,10 @@ EpsilonConstraintTuningProblem::EpsilonConstraintTuningProblem(const PidTuningPr
 
 bool EpsilonConstraintTuningProblem::Evaluate(solvers::ConstVectorRef x, solvers::VectorRef f,
                                               solvers::VectorRef g) const {
-  Eigen::VectorXd objectives(tuning_.NumObjectives());
-  Eigen::VectorXd divergence(1);
-  if (!tuning_.Evaluate(x, objectives, divergence)) return false;
-  const double not_completed = divergence[0];
-  f[0] = not_completed > 0.0 ? options_.divergence_penalty * (1.0 + not_completed)
-                             : objectives[g1_index_] / options_.scales.g1;
-  g[0] = (objectives[g2_index_] - options_.epsilon_g2) / options_.scales.g2;
+  double f1 = 0.0, f2 = 0.0, not_completed = 0.0;
+  if (!EvaluateTwo(tuning_, x, g1_index_, g2_index_, &f1, &f2, &not_completed)) return false;
+  f[0] = not_completed > 0.0 ? options_.divergence_penalty * (1.0 + not_completed) : f1 / options_.scales.g1;
+  g[0] = (f2 - options_.epsilon_g2) / options_.scales.g2;
   g[1] = not_completed;
   return std::isfinite(f[0]) && std::isfinite(g[0]);
 }

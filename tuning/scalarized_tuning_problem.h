@@ -12,6 +12,8 @@
 // checks against Richardson extrapolation.
 
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -26,6 +28,8 @@ namespace sera::tuning {
 /// plant and scenario: a normalised objective of 1 means "as good as set 4".
 ///
 ///   ObjectiveScales scales = ObjectiveScales::FromManualSet4(problem);  // one simulation
+struct ReferenceScales;
+
 struct ObjectiveScales {
   double g1 = 0.0;  ///< > 0, finite (G1's units: m^2 and deg^2 summed over samples)
   double g2 = 0.0;  ///< > 0, finite (G2's units: N^2 and (N m)^2 summed over samples)
@@ -37,6 +41,20 @@ struct ObjectiveScales {
   static ObjectiveScales FromGains(const PidTuningProblem& problem, const Eigen::VectorXd& gains);
   /// FromGains with manual set 4 for the problem's arm (one simulation).
   static ObjectiveScales FromManualSet4(const PidTuningProblem& problem);
+  /// The scales of the first candidate (name, gains) that flies with both
+  /// objectives > 0 (`tuning.reference_gains`: the config's gains, then set
+  /// 4, set 3, set 2, set 1). The documented fallback when none flies: unit
+  /// scales (1, 1), i.e. the objectives unscaled, which suits the
+  /// Bryson-normalised tracking and smoothness (already of order one).
+  static ReferenceScales FromReferences(const PidTuningProblem& problem,
+                                        const std::vector<std::pair<std::string, Eigen::VectorXd>>& candidates);
+};
+
+/// Scales and where they came from.
+struct ReferenceScales {
+  ObjectiveScales scales;
+  std::string source;  ///< the candidate's name, or "unit scales (fallback)"
+  std::string note;    ///< why the fallback was used; empty otherwise
 };
 
 /// Options of WeightedSumTuningProblem.

@@ -1,0 +1,82 @@
+// `sera select`: choose a row of a `sera tune` front by specification and
+// write it as selected.yaml, a configuration `sera simulate --config` flies.
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "toolbox/atomic_file.h"
+#include "toolbox/commands.h"
+#include "toolbox/front_selection.h"
+#include "toolbox/resolved_config.h"
+#include "toolbox/simulation_config.h"
+
+namespace sera::toolbox {
+namespace {
+
+struct SelectArgs {
+  std::string run_dir;
+  std::vector<std::string> requirements;
+  std::string minimise;
+  bool knee = false;
+  std::string out;
+};
+
+std::vector<std::string> ObjectiveColumns(const std::filesystem::path& dir) {
+  std::ifstream in(dir / "summary.json");
+  if (!in) throw std::invalid_argument("--run: '" + (dir / "summary.json").string() + "' does not exist");
+  const auto summary = nlohmann::json::parse(in);
+  return summary.at("objectives").get<std::vector<std::string>>();
+}
+
+void RunSelect(const SelectArgs& a) {
+  if (!a.minimise.empty() && a.knee) throw std::invalid_argument("--minimise and --knee: choose one");
+  const std::filesystem::path dir = a.run_dir;
+  if (!std::filesystem::exists(dir / "config.yaml"))
+    throw std::invalid_argument("--run: '" + (dir / "config.yaml").string() + "' does not exist (expected a sera tune folder)");
+  const FrontTable front = ReadFrontTable((dir / "pareto.csv").string());
+  std::vector<Requirement> requirements;
+  for (const auto& text : a.requirements) requirements.push_back(ParseRequirement(text));
+  const std::vector<std::string> objectives = ObjectiveColumns(dir);
+  const FrontSelection s = SelectFrontRow(front, requirements, a.minimise, objectives);
+  if (s.row < 0) {
+    std::ostringstream why;
+    why << "no flying row of " << front.path << " meets every requirement";
+    if (s.nearest_row >= 0) {
+      why << "; the nearest is row " << s.nearest_row << ", which misses";
+      for (const auto& m : s.nearest_misses)
+        why << " " << m.requirement.text << " (it has " << (m.value ? std::to_string(*m.value) : "no value") << ")";
+    }
+    throw std::runtime_error(why.str());
+  }
+  SimulationConfig config = LoadSimulationConfig((dir / "config.yaml").string());
+  config.gains = tuning::PidGains::FromVector(front.Gains(config.plant.num_links()).col(s.row));
+  config.gains_name = "config";
+  config.controller = ControllerType::kCascadedPid;
+  const std::filesystem::path out = a.out.empty() ? dir / "selected.yaml" : std::filesystem::path(a.out);
+  ReplaceFileAtomically(out, "# sera select: row " + std::to_string(s.row) + " of " + front.path + "\n" +
+                                 ResolvedConfigYaml(config));
+  std::cout << "row " << s.row << " (" << s.qualifying_rows.size() << " of " << front.num_rows()
+            << " rows meet the requirements; chosen by " << (a.minimise.empty() ? "the knee of the objectives" : "least " + a.minimise)
+            << ")\n";
+  for (const auto& c : objectives) std::cout << "  " << c << " = " << front.Cell(s.row, c) << "\n";
+  for (const auto& r : requirements) std::cout << "  " << r.column << " = " << front.Cell(s.row, r.column) << "  (" << r.text << ")\n";
+  std::cout << "wrote " << out.string() << "; fly it with: sera simulate --config " << out.string() << "\n";
+}
+
+}  // namespace
+
+void AddSelectCommand(CLI::App& app) {
+  auto a = std::make_shared<SelectArgs>();
+  CLI::App* cmd = app.add_subcommand("select", "Choose a front row of a sera tune folder by requirements");
+  cmd->add_option("--run", a->run_dir, "a sera tune output folder")->required();
+  cmd->add_option("--require", a->requirements, "COLUMN<=VALUE (or >=, <, >) on pareto.csv columns; repeatable");
+  cmd->add_option("--minimise", a->minimise, "among the rows that qualify, the least value of this column");
+  cmd->add_flag("--knee", a->knee, "among the rows that qualify, the knee of the objectives (the default)");
+  cmd->add_option("--out", a->out, "where to write the selection (DIR/selected.yaml)");
+  cmd->callback([a]() { RunSelect(*a); });
+}
+
+}  // namespace sera::toolbox

@@ -1,0 +1,391 @@
+#include "toolbox/tune_case.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <numbers>
+#include <sstream>
+#include <stdexcept>
+
+#include <nlohmann/json.hpp>
+
+#include "solvers/indicators.h"
+#include "toolbox/atomic_file.h"
+#include "toolbox/checkpoint.h"
+#include "toolbox/csv_table.h"
+#include "toolbox/front_table.h"
+#include "toolbox/resolved_config.h"
+#include "toolbox/simulation_report.h"
+#include "toolbox/solver_json.h"
+#include "toolbox/tuning_plots.h"
+
+namespace sera::toolbox {
+namespace {
+
+constexpr double kRadToDeg = 180.0 / std::numbers::pi;
+
+std::string Cell(const std::optional<double>& v) { return v ? FormatDouble(*v) : std::string(""); }
+
+bool IsGoal(const tuning::PidTuningProblem& p, tuning::GoalType type) {
+  for (const auto& g : p.goals())
+    if (g.type == type && g.limit == 1.0) return true;
+  return false;
+}
+
+// Goals in column order: objectives first, then hard goals.
+std::vector<int> GoalOrder(const tuning::PidTuningProblem& p) {
+  std::vector<int> order = p.objective_goals();
+  order.insert(order.end(), p.constraint_goals().begin(), p.constraint_goals().end());
+  return order;
+}
+
+std::string Unit(tuning::GoalType type) {
+  using tuning::GoalType;
+  switch (type) {
+    case GoalType::kOvershoot:
+    case GoalType::kMaxTilt: return "rad";
+    case GoalType::kSettlingTime:
+    case GoalType::kTrackingStart: return "s";
+    case GoalType::kMaxPositionDeviation: return "m";
+    case GoalType::kRotorForces: return "N";
+    default: return "1";
+  }
+}
+
+nlohmann::json GoalsJson(const tuning::PidTuningProblem& p) {
+  nlohmann::json goals = nlohmann::json::array();
+  for (int i : GoalOrder(p)) {
+    const auto& g = p.goals()[i];
+    nlohmann::json j = {{"name", g.Name()}, {"type", tuning::ToString(g.type)}, {"hard", g.hard}};
+    if (g.type == tuning::GoalType::kRotorForces) {
+      j["min_n"] = g.min_n;
+      j["max_n"] = g.max_n;
+    } else {
+      j["limit"] = g.limit;
+      j["limit_unit"] = Unit(g.type);
+    }
+    if (g.link > 0) j["link"] = g.link;
+    goals.push_back(j);
+  }
+  return goals;
+}
+
+nlohmann::json ScoredJson(const tuning::PidTuningProblem& p, const ScoredGains& s, int row) {
+  nlohmann::json gains, objectives, goals;
+  const auto names = tuning::PidGains::GainNames(p.simulator().plant().num_links());
+  for (size_t i = 0; i < names.size(); ++i) gains[names[i]] = s.gains[i];
+  for (size_t i = 0; i < p.objective_goals().size(); ++i)
+    objectives[p.goals()[p.objective_goals()[i]].Name()] =
+        s.flies() ? nlohmann::json(s.objectives[i]) : nlohmann::json(nullptr);
+  for (int i : GoalOrder(p))
+    goals[p.goals()[i].Name()] = s.flies() ? nlohmann::json(s.evaluation.goal_values[i]) : nlohmann::json(nullptr);
+  nlohmann::json j = {{"name", s.name}, {"gains", gains}, {"objectives", objectives}, {"goals", goals},
+                      {"flies", s.flies()}, {"meets_hard_goals", s.meets_hard_goals()},
+                      {"constraint_violation", s.constraint_violation}};
+  if (row >= 0) j["front_row"] = row;
+  j["metrics"] = MetricsJson(s.evaluation.runs[s.evaluation.worst_plant]);
+  if (p.num_plants() > 1) {
+    nlohmann::json per = nlohmann::json::array();
+    for (int k = 0; k < p.num_plants(); ++k)
+      per.push_back({{"plant", p.plant(k).name}, {"metrics", MetricsJson(s.evaluation.runs[k])}});
+    j["per_plant"] = per;
+  }
+  return j;
+}
+
+// Hypervolume reference: 10x the objectives of the first reference set that
+// flies, known before the run, so every generation is measured against one point.
+Eigen::VectorXd ReferencePoint(const tuning::PidTuningProblem& p, const SimulationConfig& c, std::string* source) {
+  const int n = c.plant.num_links();
+  for (const std::string& name : c.tuning.reference_gains) {
+    const Eigen::VectorXd gains = name == "config" ? c.gains.ToVector() : tuning::PidGains::Named(name, n).ToVector();
+    const ScoredGains s = ScoreGains(p, name, gains);
+    if (!s.flies()) continue;
+    Eigen::VectorXd r = 10.0 * s.objectives;
+    for (int i = 0; i < r.size(); ++i) r[i] = std::max(r[i], 1e-6);
+    *source = name == "config" ? "config (" + c.gains_name + ")" : name;
+    return r;
+  }
+  *source = "none: no reference gain set flies this case, so no hypervolume is recorded";
+  return {};
+}
+
+// Indices of the rows A, B and the knee are chosen among.
+std::vector<int> Candidates(const std::vector<ScoredGains>& front, bool* feasible) {
+  std::vector<int> rows;
+  for (size_t k = 0; k < front.size(); ++k)
+    if (front[k].meets_hard_goals()) rows.push_back(static_cast<int>(k));
+  *feasible = !rows.empty();
+  if (rows.empty())
+    for (size_t k = 0; k < front.size(); ++k)
+      if (front[k].flies()) rows.push_back(static_cast<int>(k));
+  return rows;
+}
+
+}  // namespace
+
+tuning::Metrics WorstMetrics(const std::vector<tuning::SimulationResult>& runs) {
+  tuning::Metrics w = runs.front().metrics;
+  auto worst = [](std::optional<double>& a, const std::optional<double>& b) {
+    a = (a && b) ? std::optional<double>(std::max(*a, *b)) : std::nullopt;
+  };
+  for (size_t r = 1; r < runs.size(); ++r) {
+    const tuning::Metrics& m = runs[r].metrics;
+    for (size_t i = 0; i < w.overshoot_deg.size(); ++i) {
+      w.overshoot_deg[i] = std::max(w.overshoot_deg[i], m.overshoot_deg[i]);
+      worst(w.settling_time_s[i], m.settling_time_s[i]);
+    }
+    worst(w.tracking_starts_s, m.tracking_starts_s);
+    worst(w.max_position_deviation_m, m.max_position_deviation_m);
+    worst(w.max_attitude_deviation_deg, m.max_attitude_deviation_deg);
+    w.g1 = std::max(w.g1, m.g1);
+    w.g2 = std::max(w.g2, m.g2);
+    w.max_tilt_rad = std::max(w.max_tilt_rad, m.max_tilt_rad);
+    if (w.min_demanded_rotor_force_n && m.min_demanded_rotor_force_n)
+      w.min_demanded_rotor_force_n = std::min(*w.min_demanded_rotor_force_n, *m.min_demanded_rotor_force_n);
+    if (w.max_demanded_rotor_force_n && m.max_demanded_rotor_force_n)
+      w.max_demanded_rotor_force_n = std::max(*w.max_demanded_rotor_force_n, *m.max_demanded_rotor_force_n);
+  }
+  return w;
+}
+
+ScoredGains ScoreGains(const tuning::PidTuningProblem& p, const std::string& name, const Eigen::VectorXd& gains) {
+  return Scored(p, name, gains, p.EvaluateGoals(gains));
+}
+
+ScoredGains Scored(const tuning::PidTuningProblem& p, const std::string& name, const Eigen::VectorXd& gains,
+                   tuning::GoalEvaluation evaluation) {
+  ScoredGains s;
+  s.name = name;
+  s.gains = gains;
+  s.evaluation = std::move(evaluation);
+  s.objectives.resize(p.NumObjectives());
+  s.constraints.resize(p.NumInequalityConstraints());
+  p.Score(s.evaluation, s.objectives, s.constraints);
+  s.constraint_violation = solvers::ConstraintViolation(s.constraints);
+  return s;
+}
+
+std::vector<std::string> ParetoColumns(const tuning::PidTuningProblem& p) {
+  const int n = p.simulator().plant().num_links();
+  std::vector<std::string> h = tuning::PidGains::GainNames(n);
+  for (int i : GoalOrder(p)) h.push_back(p.goals()[i].Name());
+  for (auto [type, name] : {std::pair{tuning::GoalType::kTracking, "tracking"}, {tuning::GoalType::kSmoothness, "smoothness"},
+                            {tuning::GoalType::kG1, "g1"}, {tuning::GoalType::kG2, "g2"}})
+    if (!IsGoal(p, type)) h.push_back(name);
+  for (int i = 1; i <= n; ++i) h.push_back("overshoot" + std::to_string(i) + "_deg");
+  for (int i = 1; i <= n; ++i) h.push_back("settling" + std::to_string(i) + "_s");
+  for (const char* c : {"tracking_starts_s", "max_position_deviation_m", "max_attitude_deviation_deg", "max_tilt_deg",
+                        "min_demanded_rotor_force_n", "max_demanded_rotor_force_n", "status", "constraint_violation"})
+    h.push_back(c);
+  return h;
+}
+
+std::vector<std::string> ParetoRow(const tuning::PidTuningProblem& p, const ScoredGains& s) {
+  std::vector<std::string> cells;
+  for (int i = 0; i < s.gains.size(); ++i) cells.push_back(FormatDouble(s.gains[i]));
+  // A diverged row has no goal values: its partial metrics would score it best.
+  for (int i : GoalOrder(p)) cells.push_back(s.flies() ? FormatDouble(s.evaluation.goal_values[i]) : "");
+  const tuning::Metrics m = WorstMetrics(s.evaluation.runs);
+  const auto& ctx = p.goal_context();
+  const std::pair<tuning::GoalType, double> raw[] = {
+      {tuning::GoalType::kTracking, tuning::TrackingValue(m, ctx.scales)},
+      {tuning::GoalType::kSmoothness, tuning::SmoothnessValue(m, ctx.scales, ctx.sample_time_s)},
+      {tuning::GoalType::kG1, m.g1},
+      {tuning::GoalType::kG2, m.g2}};
+  for (const auto& [type, value] : raw)
+    if (!IsGoal(p, type)) cells.push_back(s.flies() ? FormatDouble(value) : "");
+  for (double v : m.overshoot_deg) cells.push_back(FormatDouble(v));
+  for (const auto& v : m.settling_time_s) cells.push_back(Cell(v));
+  cells.push_back(Cell(m.tracking_starts_s));
+  cells.push_back(Cell(m.max_position_deviation_m));
+  cells.push_back(Cell(m.max_attitude_deviation_deg));
+  cells.push_back(FormatDouble(m.max_tilt_rad * kRadToDeg));
+  cells.push_back(Cell(m.min_demanded_rotor_force_n));
+  cells.push_back(Cell(m.max_demanded_rotor_force_n));
+  cells.push_back(s.flies() ? "completed" : "diverged");
+  cells.push_back(FormatDouble(s.constraint_violation));
+  return cells;
+}
+
+Eigen::MatrixXd InitialPopulation(const SimulationConfig& config) {
+  const std::string& spec = config.tuning.initial_population;
+  const int n = config.plant.num_links();
+  if (spec.empty()) return {};
+  if (std::filesystem::is_regular_file(spec)) return ReadFrontTable(spec).Gains(n);
+  std::vector<Eigen::VectorXd> sets;
+  std::stringstream list(spec);
+  for (std::string name; std::getline(list, name, ',');) {
+    if (name.empty()) continue;
+    try {
+      sets.push_back(name == "config" ? config.gains.ToVector() : tuning::PidGains::Named(name, n).ToVector());
+    } catch (const std::invalid_argument&) {
+      throw std::invalid_argument("--initial-population: '" + name +
+                                  "' is neither a file nor a gain set (config, set1..set6)");
+    }
+  }
+  Eigen::MatrixXd x(3 * (6 + n), sets.size());
+  for (size_t i = 0; i < sets.size(); ++i) x.col(i) = sets[i];
+  return x;
+}
+
+TuneCaseResult TuneCase(const SimulationConfig& config, const TuneCaseSettings& settings,
+                        const std::filesystem::path& out_dir) {
+  const TuningSettings& t = config.tuning;
+  if (settings.threads < 0 || settings.threads > 4096)
+    throw std::invalid_argument("--threads: expected 0..4096 (0: all cores)");
+  if (settings.resume && settings.checkpoint.empty()) throw std::invalid_argument("--resume: needs --checkpoint FILE");
+  if (settings.resume && !std::filesystem::exists(settings.checkpoint))
+    throw std::invalid_argument("--resume: checkpoint file '" + settings.checkpoint + "' does not exist");
+  if (config.controller != ControllerType::kCascadedPid)
+    throw std::invalid_argument("controller.type: sera tune tunes the cascaded PID; 'none' has no gains");
+  const tuning::PidTuningProblem problem = MakeTuningProblem(config);
+  const int n = config.plant.num_links();
+
+  TuneCaseResult result;
+  result.out_dir = out_dir;
+  for (int i : problem.objective_goals()) result.objective_names.push_back(problem.goals()[i].Name());
+  for (const char* set : {"set4", "set3", "set2", "set1"})
+    result.manual.push_back(ScoreGains(problem, set, tuning::PidGains::Named(set, n).ToVector()));
+
+  solvers::Nsga2Options options;
+  options.population_size = t.population;
+  options.generations = t.generations;
+  options.crossover_probability = t.crossover_probability;
+  options.mutation_probability = t.mutation_probability;
+  options.crossover_eta = t.crossover_eta;
+  options.mutation_eta = t.mutation_eta;
+  options.seed = t.seed;
+  options.num_threads = settings.threads;
+  options.initial_population = InitialPopulation(config);
+  if (options.initial_population.cols() > t.population)
+    throw std::invalid_argument("--initial-population: " + std::to_string(options.initial_population.cols()) +
+                                " gain sets, more than the population of " + std::to_string(t.population));
+  result.hypervolume_reference = ReferencePoint(problem, config, &result.hypervolume_reference_source);
+  options.hypervolume_reference = result.hypervolume_reference;
+  options.stop_requested = settings.stop_requested;
+
+  solvers::Nsga2State resume_state;
+  if (settings.resume) {
+    resume_state = ReadNsga2Checkpoint(settings.checkpoint);
+    options.resume_from = &resume_state;
+  }
+  std::unique_ptr<Nsga2CheckpointWriter> checkpoint;
+  if (!settings.checkpoint.empty()) {
+    checkpoint = std::make_unique<Nsga2CheckpointWriter>(settings.checkpoint);
+    options.observers.push_back(checkpoint.get());
+  }
+  if (settings.make_observers)
+    for (auto* o : settings.make_observers(problem)) options.observers.push_back(o);
+  result.summary = solvers::Nsga2(options).Solve(problem);
+  const solvers::Summary& summary = result.summary;
+  if (summary.termination == solvers::TerminationType::kInvalidInput)
+    throw std::invalid_argument(summary.message + (settings.resume ? " (resume with the options of the interrupted run)" : ""));
+  if (!summary.IsSolutionUsable()) throw std::runtime_error(summary.BriefReport());
+  result.diverged_evaluations = problem.diverged_evaluations();
+
+  // Re-fly each front point for its trajectories (a front is at most one population).
+  Eigen::MatrixXd x(problem.NumVariables(), summary.solutions.size());
+  for (size_t k = 0; k < summary.solutions.size(); ++k) x.col(k) = summary.solutions[k].x;
+  std::vector<tuning::GoalEvaluation> flown = problem.EvaluateGoalsBatch(x, settings.threads, true);
+  for (size_t k = 0; k < flown.size(); ++k) result.front.push_back(Scored(problem, "row " + std::to_string(k), x.col(k), std::move(flown[k])));
+
+  const std::vector<int> rows = Candidates(result.front, &result.chosen_among_feasible);
+  if (!rows.empty()) {
+    Eigen::MatrixXd f(problem.NumObjectives(), rows.size());
+    for (size_t k = 0; k < rows.size(); ++k) f.col(k) = result.front[rows[k]].objectives;
+    int a = 0, b = 0;
+    const int second = f.rows() > 1 ? 1 : 0;
+    for (int k = 0; k < f.cols(); ++k) {
+      if (f(0, k) < f(0, a)) a = k;
+      if (f(second, k) < f(second, b)) b = k;
+    }
+    result.point_a = rows[a];
+    result.point_b = rows[b];
+    result.knee = rows[f.cols() >= 2 ? solvers::KneePointIndex(f) : 0];
+  }
+
+  std::filesystem::create_directories(out_dir);
+  ReplaceFileAtomically(out_dir / "config.yaml", ResolvedConfigYaml(config));
+  CsvTable table(ParetoColumns(problem));
+  for (const ScoredGains& s : result.front) table.AddRow(ParetoRow(problem, s));
+  table.Write(out_dir / "pareto.csv");
+
+  nlohmann::json json;
+  json["command"] = "tune";
+  json["config"] = config.source;
+  json["resolved_config"] = "config.yaml";
+  json["plant"] = {{"links", n},
+                   {"link_length_m", config.plant.links[0].length_m},
+                   {"link_mass_kg", config.plant.links[0].mass_kg},
+                   {"payload_kg", config.plant.payload_kg},
+                   {"rotor_force_limits", config.plant_options.rotor_limits.enabled}};
+  nlohmann::json plants = nlohmann::json::array();
+  for (int k = 0; k < problem.num_plants(); ++k)
+    plants.push_back({{"name", problem.plant(k).name},
+                      {"payload_kg", problem.plant(k).simulator.plant().payload_kg},
+                      {"controller_model_payload_kg", problem.plant(k).nominal_model.payload_kg}});
+  json["plants"] = plants;
+  json["integrator"] = tuning::ToString(config.simulation.integrator);
+  json["objectives"] = result.objective_names;
+  json["goals"] = GoalsJson(problem);
+  json["settings"] = Nsga2OptionsJson(options);
+  json["seed"] = t.seed;
+  json["threads"] = settings.threads;
+  json["initial_population"] = {{"source", t.initial_population}, {"individuals", options.initial_population.cols()}};
+  json["gain_bounds"] = {{"lower", VectorJson(problem.LowerBounds())}, {"upper", VectorJson(problem.UpperBounds())}};
+  json["resumed_from_generation"] = settings.resume ? nlohmann::json(resume_state.generation) : nlohmann::json(nullptr);
+  json["termination"] = solvers::TerminationTypeName(summary.termination);
+  json["generations_completed"] = summary.iterations;
+  json["evaluations"] = summary.evaluations;
+  json["diverged_evaluations"] = result.diverged_evaluations;
+  json["diverged_evaluations_note"] = "evaluations in which some plant diverged, this session (a resumed run counts from its resume)";
+  json["wall_time_s"] = summary.wall_time_s;
+  json["total_wall_time_s"] = summary.history.empty() ? 0.0 : summary.history.back().wall_time_s;
+  json["front_size"] = result.front.size();
+  json["front_rows_meeting_hard_goals"] = std::count_if(result.front.begin(), result.front.end(),
+                                                        [](const ScoredGains& s) { return s.meets_hard_goals(); });
+  json["points_chosen_among"] = result.chosen_among_feasible ? "rows meeting every hard goal" : "rows that fly (none meets every hard goal)";
+  json["hypervolume_reference_point"] = VectorJson(result.hypervolume_reference);
+  json["hypervolume_reference_rule"] = "10 x the objectives of the first of tuning.reference_gains that flies: " +
+                                       result.hypervolume_reference_source;
+  json["history"] = HistoryJson(summary.history);
+  if (result.knee >= 0) {
+    json["point_a"] = ScoredJson(problem, result.front[result.point_a], result.point_a);
+    json["point_b"] = ScoredJson(problem, result.front[result.point_b], result.point_b);
+    json["knee"] = ScoredJson(problem, result.front[result.knee], result.knee);
+    json["knee"]["method"] = "largest normalised distance to the hyperplane through the extreme points (Das 1999)";
+  } else {
+    json["point_a"] = json["point_b"] = json["knee"] = nullptr;
+  }
+  for (const ScoredGains& s : result.manual) json["manual_" + s.name] = ScoredJson(problem, s, -1);
+  nlohmann::json dominating = nlohmann::json::array();
+  const ScoredGains& set4 = result.manual[0];
+  for (size_t k = 0; k < result.front.size(); ++k) {
+    const ScoredGains& s = result.front[k];
+    if (s.flies() && set4.flies() && (s.objectives.array() < set4.objectives.array()).all()) dominating.push_back(k);
+  }
+  json["front_rows_better_than_set4_in_every_objective"] = dominating;
+  WriteJsonFile(out_dir / "summary.json", json);
+
+  TuningPlotInput plot;
+  plot.out_dir = out_dir;
+  plot.objective_names = result.objective_names;
+  for (const ScoredGains& s : result.front) {
+    plot.front.push_back(s.objectives);
+    plot.front_flies.push_back(s.flies());
+    plot.front_feasible.push_back(s.meets_hard_goals());
+  }
+  plot.point_a = result.point_a;
+  plot.point_b = result.point_b;
+  plot.knee = result.knee;
+  for (const ScoredGains& s : result.manual)
+    if (s.name == "set4" || s.name == "set1") plot.marks.push_back({s.name, s.objectives, s.flies()});
+  if (result.knee >= 0) plot.responses.push_back({"knee", &result.front[result.knee].evaluation.runs[0]});
+  plot.responses.push_back({"set 4", &set4.evaluation.runs[0]});
+  plot.responses.push_back({"set 1", &result.manual[3].evaluation.runs[0]});
+  result.plotted = WriteTuningPlots(plot, &result.plot_note);
+  return result;
+}
+
+}  // namespace sera::toolbox

@@ -1,0 +1,97 @@
+#pragma once
+// One tuning case as a library function: NSGA-II over the PID gains of a
+// configuration (its plant or plants, scenario, goals and settings), the
+// front re-flown and scored, and the run folder written: config.yaml (the
+// resolved configuration), pareto.csv, summary.json and the plots. It never
+// prints and never looks at a terminal; progress goes to the observers the
+// caller makes. `sera tune`, the Python module and batch studies call it.
+//
+//   SimulationConfig config = LoadSimulationConfig("examples/configs/two_link_payload.yaml");
+//   TuneCaseSettings settings;
+//   settings.threads = 0;
+//   TuneCaseResult r = TuneCase(config, settings, "runs/two-link");
+//   if (r.knee >= 0) std::cout << r.front[r.knee].objectives.transpose();
+
+#include <atomic>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "solvers/nsga2.h"
+#include "toolbox/simulation_config.h"
+#include "tuning/pid_tuning_problem.h"
+
+namespace sera::toolbox {
+
+struct TuneCaseSettings {
+  int threads = 0;  ///< OpenMP threads (0: all cores); results do not depend on it
+  std::string checkpoint;  ///< write the NSGA-II state here after each generation; empty: none
+  bool resume = false;     ///< continue from `checkpoint`
+  /// Not owned; set to true to stop after the current generation.
+  const std::atomic<bool>* stop_requested = nullptr;
+  /// Called once the problem exists; returns observers (not owned, must
+  /// outlive the call) that see every generation, e.g. a progress line.
+  std::function<std::vector<solvers::Nsga2Observer*>(const tuning::PidTuningProblem&)> make_observers;
+};
+
+/// A gain set scored the way the tuner scores it.
+struct ScoredGains {
+  std::string name;
+  Eigen::VectorXd gains;
+  tuning::GoalEvaluation evaluation;  ///< every plant flown, goal values (worst case)
+  Eigen::VectorXd objectives;         ///< the problem's f
+  Eigen::VectorXd constraints;        ///< the problem's g
+  double constraint_violation = 0.0;  ///< sum of positive g
+  bool flies() const { return !evaluation.diverged; }
+  bool meets_hard_goals() const { return constraint_violation == 0.0; }
+};
+
+struct TuneCaseResult {
+  solvers::Summary summary;
+  std::vector<ScoredGains> front;   ///< the final non-dominated set, as NSGA-II returns it
+  std::vector<ScoredGains> manual;  ///< set4, set3, set2, set1
+  /// Front rows of A (least first objective), B (least second objective) and
+  /// the knee, chosen among the rows that meet every hard goal, else among
+  /// those that fly; -1 when no row flies.
+  int point_a = -1, point_b = -1, knee = -1;
+  bool chosen_among_feasible = false;
+  Eigen::VectorXd hypervolume_reference;  ///< empty when no reference set flies
+  std::string hypervolume_reference_source;
+  std::int64_t diverged_evaluations = 0;
+  std::filesystem::path out_dir;
+  bool plotted = false;
+  std::string plot_note;
+  std::vector<std::string> objective_names;
+};
+
+/// Runs the case and writes out_dir. Throws std::invalid_argument for bad
+/// settings or configuration (naming the field), std::runtime_error when
+/// NSGA-II fails.
+TuneCaseResult TuneCase(const SimulationConfig& config, const TuneCaseSettings& settings,
+                        const std::filesystem::path& out_dir);
+
+/// The warm-start individuals of a configuration's tuning.initial_population
+/// (a gains CSV such as a pareto.csv, or a comma list of set names), as
+/// columns; empty when none is given. Throws std::invalid_argument naming it.
+Eigen::MatrixXd InitialPopulation(const SimulationConfig& config);
+
+/// Scores an evaluation of gains.
+ScoredGains Scored(const tuning::PidTuningProblem& problem, const std::string& name, const Eigen::VectorXd& gains,
+                   tuning::GoalEvaluation evaluation);
+/// Flies and scores one gain set on the problem.
+ScoredGains ScoreGains(const tuning::PidTuningProblem& problem, const std::string& name, const Eigen::VectorXd& gains);
+
+/// Worst-case metrics over the runs of an evaluation (largest overshoot,
+/// settling time, deviations, tilt, G1, G2; an unmeasured value stays unset).
+tuning::Metrics WorstMetrics(const std::vector<tuning::SimulationResult>& runs);
+
+/// The pareto.csv header for a problem: gains, each goal's normalised value
+/// (objectives first), then the raw measures, status and violation.
+std::vector<std::string> ParetoColumns(const tuning::PidTuningProblem& problem);
+/// One pareto.csv row (cells for ParetoColumns).
+std::vector<std::string> ParetoRow(const tuning::PidTuningProblem& problem, const ScoredGains& s);
+
+}  // namespace sera::toolbox

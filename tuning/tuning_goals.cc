@@ -1,0 +1,200 @@
+#include "tuning/tuning_goals.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <sstream>
+#include <stdexcept>
+
+namespace sera::tuning {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+struct GoalName {
+  GoalType type;
+  const char* name;
+};
+constexpr GoalName kGoalNames[] = {
+    {GoalType::kTracking, "tracking"},
+    {GoalType::kSmoothness, "smoothness"},
+    {GoalType::kG1, "g1"},
+    {GoalType::kG2, "g2"},
+    {GoalType::kOvershoot, "overshoot"},
+    {GoalType::kSettlingTime, "settling_time"},
+    {GoalType::kMaxPositionDeviation, "max_position_deviation"},
+    {GoalType::kTrackingStart, "tracking_start"},
+    {GoalType::kMaxTilt, "max_tilt"},
+    {GoalType::kRotorForces, "rotor_forces"},
+};
+
+bool PerLink(GoalType type) { return type == GoalType::kOvershoot || type == GoalType::kSettlingTime; }
+
+double Measured(const std::optional<double>& v) { return v ? *v : kUnmeasuredGoalValue; }
+
+// Worst (largest) per-link value over the goal's links; unmeasured counts as
+// kUnmeasuredGoalValue times the limit so it fails whatever the limit.
+double LinkValue(const TuningGoal& goal, const Metrics& m) {
+  const int links = static_cast<int>(m.overshoot_deg.size());
+  const int first = goal.link > 0 ? goal.link - 1 : 0;
+  const int last = goal.link > 0 ? goal.link : links;
+  double worst = 0.0;
+  for (int i = first; i < last && i < links; ++i) {
+    double v = 0.0;
+    if (goal.type == GoalType::kOvershoot) {
+      v = m.overshoot_deg[i] * kDeg / goal.limit;
+    } else {
+      v = m.settling_time_s[i] ? *m.settling_time_s[i] / goal.limit : kUnmeasuredGoalValue;
+    }
+    worst = std::max(worst, v);
+  }
+  return worst;
+}
+
+}  // namespace
+
+const char* ToString(GoalType type) {
+  for (const auto& g : kGoalNames)
+    if (g.type == type) return g.name;
+  return "unknown";
+}
+
+GoalType ParseGoalType(const std::string& name, const std::string& field) {
+  for (const auto& g : kGoalNames)
+    if (name == g.name) return g.type;
+  std::string allowed;
+  for (const auto& g : kGoalNames) allowed += std::string(allowed.empty() ? "" : ", ") + g.name;
+  throw std::invalid_argument(field + ": unknown goal type '" + name + "'; expected one of " + allowed);
+}
+
+NormalisationScales NormalisationScales::Default(const models::AerialManipulatorParameters& p,
+                                                 const PlantOptions& o) {
+  const int n = p.num_links();
+  NormalisationScales s;
+  s.error.resize(6 + n);
+  s.error << 0.1, 0.1, 0.1, 5 * kDeg, 5 * kDeg, 5 * kDeg, Eigen::VectorXd::Constant(n, 2 * kDeg);
+  const double weight = p.total_mass_kg() * p.gravity_mps2;
+  s.rate.resize(4 + n);
+  s.rate[0] = weight;
+  const double f_min = o.rotor_limits.enabled ? o.rotor_limits.min_n : 0.0;
+  const double f_span = o.rotor_limits.max_n.value_or(weight) - f_min;
+  s.rate[1] = s.rate[2] = p.rotor_arm_length_m * f_span;
+  s.rate[3] = 2.0 * p.drag_thrust_ratio() * f_span;
+  for (int i = 0; i < n; ++i) {
+    // Links i..n-1 and the payload held horizontally about joint i.
+    double torque = 0.0, reach = 0.0;
+    for (int j = i; j < n; ++j) {
+      torque += p.links[j].mass_kg * (reach + 0.5 * p.links[j].length_m);
+      reach += p.links[j].length_m;
+    }
+    torque += p.payload_kg * reach;
+    s.rate[4 + i] = torque * p.gravity_mps2;
+  }
+  return s;
+}
+
+bool NormalisationScales::IsValid(int n, std::string* why) const {
+  std::ostringstream out;
+  if (error.size() != 6 + n) {
+    out << "tuning.scales: expected " << 6 + n << " error tolerances, got " << error.size();
+  } else if (rate.size() != 4 + n) {
+    out << "tuning.scales: expected " << 4 + n << " rate tolerances, got " << rate.size();
+  } else {
+    for (int i = 0; i < error.size() && out.str().empty(); ++i)
+      if (!(error[i] > 0.0 && std::isfinite(error[i]))) out << "tuning.scales: error tolerance " << i << " must be finite and > 0, got " << error[i];
+    for (int j = 0; j < rate.size() && out.str().empty(); ++j)
+      if (!(rate[j] > 0.0 && std::isfinite(rate[j]))) out << "tuning.scales: rate tolerance " << j << " must be finite and > 0, got " << rate[j];
+  }
+  if (out.str().empty()) return true;
+  if (why) *why = out.str();
+  return false;
+}
+
+std::string TuningGoal::Name() const {
+  switch (type) {
+    case GoalType::kOvershoot: return link > 0 ? "overshoot" + std::to_string(link) : "overshoot";
+    case GoalType::kSettlingTime: return link > 0 ? "settling" + std::to_string(link) : "settling";
+    default: return ToString(type);
+  }
+}
+
+void TuningGoal::Validate(int num_links, const std::string& field) const {
+  if (type == GoalType::kRotorForces) {
+    if (!(std::isfinite(min_n) && std::isfinite(max_n) && min_n < max_n))
+      throw std::invalid_argument(field + ": expected finite min_n < max_n, got [" + std::to_string(min_n) + ", " +
+                                  std::to_string(max_n) + "] N");
+    return;
+  }
+  if (!(limit > 0.0 && std::isfinite(limit)))
+    throw std::invalid_argument(field + ": expected a finite limit > 0, got " + std::to_string(limit));
+  if (PerLink(type) && (link < 0 || link > num_links))
+    throw std::invalid_argument(field + ".link: expected 1.." + std::to_string(num_links) +
+                                " (or none for every link), got " + std::to_string(link));
+}
+
+double TrackingValue(const Metrics& m, const NormalisationScales& s) {
+  if (m.summed_samples <= 0) return kUnmeasuredGoalValue;
+  double sum = 0.0;
+  for (size_t i = 0; i < m.squared_error_sum.size(); ++i) sum += m.squared_error_sum[i] / (s.error[i] * s.error[i]);
+  return sum / m.summed_samples;
+}
+
+double SmoothnessValue(const Metrics& m, const NormalisationScales& s, double sample_time_s) {
+  if (m.summed_samples <= 0) return kUnmeasuredGoalValue;
+  double sum = 0.0;
+  for (size_t j = 0; j < m.squared_rate_sum.size(); ++j) {
+    // squared_rate_sum holds 1/2 dw^2 (the seed's G2 terms).
+    const double r = s.rate[j] * sample_time_s;
+    sum += 2.0 * m.squared_rate_sum[j] / (r * r);
+  }
+  return sum / m.summed_samples;
+}
+
+double GoalValue(const TuningGoal& goal, const Metrics& m, const GoalContext& c) {
+  switch (goal.type) {
+    case GoalType::kTracking: return TrackingValue(m, c.scales) / goal.limit;
+    case GoalType::kSmoothness: return SmoothnessValue(m, c.scales, c.sample_time_s) / goal.limit;
+    case GoalType::kG1: return m.g1 / goal.limit;
+    case GoalType::kG2: return m.g2 / goal.limit;
+    case GoalType::kOvershoot:
+    case GoalType::kSettlingTime: return LinkValue(goal, m);
+    case GoalType::kMaxPositionDeviation:
+      return m.max_position_deviation_m ? *m.max_position_deviation_m / goal.limit : kUnmeasuredGoalValue;
+    case GoalType::kTrackingStart:
+      return m.tracking_starts_s ? *m.tracking_starts_s / goal.limit : kUnmeasuredGoalValue;
+    case GoalType::kMaxTilt: return m.max_tilt_rad / goal.limit;
+    case GoalType::kRotorForces: {
+      if (!m.min_demanded_rotor_force_n || !m.max_demanded_rotor_force_n) return kUnmeasuredGoalValue;
+      // Distance from the band's centre in half-widths: 1 at either edge.
+      const double centre = 0.5 * (goal.min_n + goal.max_n), half = 0.5 * (goal.max_n - goal.min_n);
+      return std::max(*m.max_demanded_rotor_force_n - centre, centre - *m.min_demanded_rotor_force_n) / half;
+    }
+  }
+  return Measured(std::nullopt);
+}
+
+std::vector<TuningGoal> DefaultGoals(const models::AerialManipulatorParameters& plant,
+                                     const PlantOptions& plant_options) {
+  TuningGoal rotors{GoalType::kRotorForces, true};
+  rotors.min_n = plant_options.rotor_limits.enabled ? plant_options.rotor_limits.min_n : 0.0;
+  rotors.max_n = plant_options.rotor_limits.max_n.value_or(plant.total_mass_kg() * plant.gravity_mps2);
+  return {
+      {GoalType::kTracking, false, 1.0},
+      {GoalType::kSmoothness, false, 1.0},
+      {GoalType::kMaxPositionDeviation, true, 0.1},
+      {GoalType::kTrackingStart, true, 10.0},
+      {GoalType::kOvershoot, true, 10 * kDeg},
+      {GoalType::kSettlingTime, true, 10.0},
+      {GoalType::kMaxTilt, true, 30 * kDeg},
+      rotors,
+  };
+}
+
+std::vector<TuningGoal> SeedGoals(bool with_overshoot) {
+  std::vector<TuningGoal> goals = {{GoalType::kG1, false, 1.0}, {GoalType::kG2, false, 1.0}};
+  // limit 1 deg: the objective is link 1's overshoot in degrees, as in the seed.
+  if (with_overshoot) goals.push_back({GoalType::kOvershoot, false, kDeg, 1});
+  return goals;
+}
+
+}  // namespace sera::tuning

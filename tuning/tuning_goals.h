@@ -1,0 +1,121 @@
+#pragma once
+// Tuning goals, after the "tuning goals" of MATLAB's Control System Tuner
+// (systune): each requirement on a closed-loop run is one normalised scalar v
+// computed from the run's Metrics alone, with v <= 1 meaning "met". A hard
+// goal becomes an NSGA-II constraint g = v - 1 <= 0; a soft goal is one of
+// the minimised objectives. Because a goal reads only Metrics, goals computed
+// after a run and goals computed online from the same sums agree.
+//
+// The normalised objectives follow Bryson's rule (Bryson & Ho 1975, §5.4):
+// every channel is divided by its largest acceptable size, so that the sum
+// weighs a 0.1 m position error like a 2 deg joint error instead of adding
+// metres to degrees as the seed's G1 does.
+//   tracking   = (1/K) sum_k sum_i (e_i(k) / s_i)^2      (6 + n channels)
+//   smoothness = (1/K) sum_k sum_j (dw_j(k) / (T_s r_j))^2 (4 + n inputs)
+// tracking = 1: the RMS errors lie on the tolerance ellipsoid; smoothness = 1:
+// the RMS input rates lie on theirs.
+//
+//   TuningGoal goal{GoalType::kOvershoot, /*hard=*/true, /*limit=*/10 * kDeg, /*link=*/1};
+//   GoalContext context{NormalisationScales::Default(plant), /*sample_time_s=*/0.02};
+//   double v = GoalValue(goal, metrics, context);   // <= 1: met
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "models/aerial_manipulator_parameters.h"
+#include "tuning/metrics.h"
+#include "tuning/plant_dynamics.h"
+
+namespace sera::tuning {
+
+enum class GoalType {
+  kTracking,              ///< normalised squared tracking error (dimensionless)
+  kSmoothness,            ///< normalised squared input rate (dimensionless)
+  kG1,                    ///< the seed's G1 (m^2 and deg^2 summed)
+  kG2,                    ///< the seed's G2 (N^2 and (N m)^2 summed)
+  kOvershoot,             ///< joint overshoot (rad) of one link or the worst link
+  kSettlingTime,          ///< joint settling time (s) of one link or the worst link
+  kMaxPositionDeviation,  ///< largest position error in the tracking phase (m)
+  kTrackingStart,         ///< time the position error first enters the band (s)
+  kMaxTilt,               ///< largest |phi|, |theta| of the run (rad)
+  kRotorForces,           ///< demanded rotor forces within [min_n, max_n]
+};
+
+/// YAML names: tracking, smoothness, g1, g2, overshoot, settling_time,
+/// max_position_deviation, tracking_start, max_tilt, rotor_forces.
+const char* ToString(GoalType type);
+/// Throws std::invalid_argument naming `field` and the allowed names.
+GoalType ParseGoalType(const std::string& name, const std::string& field);
+
+/// Bryson tolerances of the normalised objectives.
+struct NormalisationScales {
+  /// Largest acceptable error per coordinate (dim 6 + n): x, y, z (m), roll,
+  /// pitch against the commanded phi_d, theta_d, yaw, joints (rad).
+  Eigen::VectorXd error;
+  /// Largest acceptable rate per input (dim 4 + n): fz (N/s), mux, muy, muz,
+  /// tau_1..tau_n (N m/s).
+  Eigen::VectorXd rate;
+
+  /// Defaults for a plant: positions 0.1 m (the tracking band of §5.5),
+  /// roll/pitch/yaw 5 deg, joints 2 deg; rates: each input may sweep its
+  /// natural size within one second: fz its hover value m g; mux, muy the
+  /// largest moment the rotors give, l (f_max - f_min); muz likewise
+  /// 2 (gamma_d / gamma_t) (f_max - f_min); tau_i the gravity torque of the
+  /// links beyond joint i and the payload held horizontally. f_max, f_min:
+  /// the plant's rotor limits (f_max by default the total weight, f_min 0).
+  static NormalisationScales Default(const models::AerialManipulatorParameters& plant,
+                                     const PlantOptions& plant_options = {});
+  /// Every entry finite and > 0, sizes 6 + n and 4 + n.
+  bool IsValid(int num_links, std::string* why) const;
+};
+
+struct TuningGoal {
+  GoalType type = GoalType::kTracking;
+  bool hard = false;
+  /// The goal's bound in SI units (m, s, rad; dimensionless for tracking and
+  /// smoothness; seed units for g1, g2); finite and > 0. Unused by rotor_forces.
+  double limit = 1.0;
+  /// Overshoot and settling time: link 1..n, or 0 for the worst link.
+  int link = 0;
+  /// Rotor forces: the allowed band [min_n, max_n] (N), min_n < max_n.
+  double min_n = 0.0;
+  double max_n = 0.0;
+
+  /// Column name: tracking, smoothness, g1, g2, overshoot1 (or overshoot for
+  /// the worst link), settling1, max_position_deviation, tracking_start,
+  /// max_tilt, rotor_forces.
+  std::string Name() const;
+  /// Throws std::invalid_argument naming `field` when the limit or link is out of range.
+  void Validate(int num_links, const std::string& field) const;
+};
+
+struct GoalContext {
+  NormalisationScales scales;
+  double sample_time_s = 0.02;
+};
+
+/// A goal that cannot be measured on a run (a link that never settles, a
+/// tracking band never entered) scores this value: failed by far, but finite.
+inline constexpr double kUnmeasuredGoalValue = 1000.0;
+
+/// Raw measures behind the goals (unnormalised by any limit).
+double TrackingValue(const Metrics& metrics, const NormalisationScales& scales);
+double SmoothnessValue(const Metrics& metrics, const NormalisationScales& scales, double sample_time_s);
+
+/// The normalised value v of a goal on one run (v <= 1: met). Runs that
+/// diverged must be handled by the caller (their metrics cover part of the run).
+double GoalValue(const TuningGoal& goal, const Metrics& metrics, const GoalContext& context);
+
+/// The default goals of `sera tune`: soft tracking and smoothness; hard: a
+/// position error of at most 0.1 m once the band is entered, entered by
+/// 10 s, every joint's overshoot <= 10 deg and settling <= 10 s, tilt <= 30
+/// deg, demanded rotor forces within [0, f_max] (f_max the plant's rotor
+/// limit, or the total weight when the plant has none).
+std::vector<TuningGoal> DefaultGoals(const models::AerialManipulatorParameters& plant,
+                                     const PlantOptions& plant_options);
+/// The seed's objectives as soft goals: "g1,g2" or "g1,g2,overshoot1".
+std::vector<TuningGoal> SeedGoals(bool with_overshoot);
+
+}  // namespace sera::tuning
