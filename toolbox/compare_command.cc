@@ -10,12 +10,15 @@
 #include <optional>
 #include <sstream>
 
+#include <yaml-cpp/yaml.h>
+
 #include "solvers/indicators.h"
 #include "solvers/nsga2.h"
 #include "toolbox/atomic_file.h"
 #include "toolbox/commands.h"
 #include "toolbox/run_folder.h"
 #include "toolbox/compare_methods.h"
+#include "toolbox/resolved_config.h"
 #include "toolbox/csv_table.h"
 #include "toolbox/gnuplot.h"
 #include "toolbox/simulation_config.h"
@@ -152,6 +155,24 @@ bool WritePlots(const std::filesystem::path& dir, const std::vector<MethodOutcom
   return RunGnuplot(b.str(), dir / "bars.png", why);
 }
 
+// A front tuned for another plant or scenario says nothing about this one:
+// refuse it, naming what differs (the sections of the resolved configurations).
+void CheckFrontMatches(const SimulationConfig& config, const std::string& dir) {
+  const auto path = std::filesystem::path(dir) / "config.yaml";
+  if (!std::filesystem::exists(path))
+    throw std::invalid_argument("--front: '" + path.string() + "' does not exist (expected a sera tune folder)");
+  const SimulationConfig front = LoadSimulationConfig(path.string());
+  const YAML::Node mine = YAML::Load(ResolvedConfigYaml(config));
+  const YAML::Node theirs = YAML::Load(ResolvedConfigYaml(front));
+  for (const char* section : {"plant", "scenario"}) {
+    if (YAML::Dump(mine[section]) != YAML::Dump(theirs[section]))
+      throw std::invalid_argument("--front: " + dir + " was tuned for another " + section + " than " + config.source +
+                                  " (compare its config.yaml section '" + section + "'); tune this case or pass its config");
+  }
+  if (YAML::Dump(mine["controller"]["nominal_model"]) != YAML::Dump(theirs["controller"]["nominal_model"]))
+    throw std::invalid_argument("--front: " + dir + " was tuned with another controller model (controller.nominal_model)");
+}
+
 void RunCompare(const CompareArgs& a) {
   SimulationConfig config = a.config_path.empty() ? SimulationConfig{} : LoadSimulationConfig(a.config_path);
   ApplyArmOverrides(config, a.link_length_m, a.link_mass_kg, a.payload_kg);
@@ -163,6 +184,7 @@ void RunCompare(const CompareArgs& a) {
   if (methods.empty()) throw std::invalid_argument("--methods: expected a comma-separated list");
   for (const auto& m : methods) ValidateMethodName(m);
 
+  if (!a.front_dir.empty()) CheckFrontMatches(config, a.front_dir);
   CompareContext context{config, a.front_dir, a.budget, a.threads, !a.quiet};
   std::vector<MethodOutcome> outcomes;
   for (const auto& m : methods) {

@@ -26,13 +26,13 @@ tuning::PidTuningProblem MakeTwoObjectiveProblem(const SimulationConfig& c) {
   return tuning::PidTuningProblem(c.MakeSimulator(), c.nominal_model, c.controller_options, options);
 }
 
-tuning::ObjectiveScales Scales(const tuning::PidTuningProblem& problem) {
-  try {
-    return tuning::ObjectiveScales::FromManualSet4(problem);
-  } catch (const std::invalid_argument& e) {
-    throw std::runtime_error(std::string("the gradient tuners normalise G1 and G2 by manual set 4, which does not "
-                                         "fly this case: ") + e.what());
-  }
+// tuning.reference_gains (the config's gains, set 4, ...); unit scales when none flies.
+tuning::ObjectiveScales Scales(const tuning::PidTuningProblem& problem, const SimulationConfig& c) {
+  std::vector<std::pair<std::string, Eigen::VectorXd>> candidates;
+  for (const auto& name : c.tuning.reference_gains)
+    candidates.push_back({name, name == "config" ? c.gains.ToVector()
+                                                 : tuning::PidGains::Named(name, c.plant.num_links()).ToVector()});
+  return tuning::ObjectiveScales::FromReferences(problem, candidates).scales;
 }
 
 solvers::NloptOptions NloptTuner(const CompareContext& c, const Eigen::VectorXd& start, std::int64_t budget) {
@@ -64,7 +64,7 @@ MethodOutcome RunGradientTuner(const std::string& name, const CompareContext& c)
   const auto start = Clock::now();
   const tuning::PidTuningProblem tuning_problem = MakeTwoObjectiveProblem(c.config);
   tuning::WeightedSumTuningOptions ws;
-  ws.scales = Scales(tuning_problem);
+  ws.scales = Scales(tuning_problem, c.config);
   const tuning::WeightedSumTuningProblem problem(tuning_problem, ws);
   const std::int64_t budget = c.budget - 1;  // one simulation went into the scales
   solvers::Summary summary;
@@ -104,7 +104,7 @@ MethodOutcome RunGradientTuner(const std::string& name, const CompareContext& c)
 
 nlohmann::json CompareFronts(const CompareContext& c, const std::filesystem::path& dir) {
   const tuning::PidTuningProblem problem = MakeTwoObjectiveProblem(c.config);
-  const tuning::ObjectiveScales scales = Scales(problem);
+  const tuning::ObjectiveScales scales = Scales(problem, c.config);
   // One reference point for every method: 10 x set 4's objectives.
   const Eigen::Vector2d reference(10.0 * scales.g1, 10.0 * scales.g2);
   nlohmann::json out;

@@ -154,7 +154,7 @@ bool WriteResponsesPlot(const std::filesystem::path& png,
     for (size_t b = 0; b < responses.size(); ++b)
       s << (b ? ", " : "") << "$r" << b << " using 1:" << column << " with lines lw 2 title '" << Label(responses[b].first) << "'";
   };
-  s << "set origin 0," << 1 - h << "\nset size 0.62," << h << "\nset title 'position error |p_ref - p|'\n"
+  s << "set origin 0," << 1 - h << "\nset size 0.62," << h << "\nset title 'position error |p_{ref} - p|'\n"
     << "set xlabel 't (s)'\nset ylabel 'm'\nset logscale y\nset yrange [0.001:*]\nplot ";
   curves(2, "m");
   s << ", 0.1 with lines dt 3 lc rgb 'black' title '0.1 m'\nunset logscale y\n";

@@ -175,10 +175,7 @@ double GoalValue(const TuningGoal& goal, const Metrics& m, const GoalContext& c)
 
 std::vector<TuningGoal> DefaultGoals(const models::AerialManipulatorParameters& plant,
                                      const PlantOptions& plant_options) {
-  TuningGoal rotors{GoalType::kRotorForces, true};
-  rotors.min_n = plant_options.rotor_limits.enabled ? plant_options.rotor_limits.min_n : 0.0;
-  rotors.max_n = plant_options.rotor_limits.max_n.value_or(plant.total_mass_kg() * plant.gravity_mps2);
-  return {
+  std::vector<TuningGoal> goals = {
       {GoalType::kTracking, false, 1.0},
       {GoalType::kSmoothness, false, 1.0},
       {GoalType::kMaxPositionDeviation, true, 0.1},
@@ -186,8 +183,17 @@ std::vector<TuningGoal> DefaultGoals(const models::AerialManipulatorParameters& 
       {GoalType::kOvershoot, true, 10 * kDeg},
       {GoalType::kSettlingTime, true, 10.0},
       {GoalType::kMaxTilt, true, 30 * kDeg},
-      rotors,
   };
+  // Only a plant whose rotors saturate makes the band a requirement; the
+  // seed's idealised rotors deliver any force, and its 1.24 kg m^2 body on a
+  // 0.1 m rotor arm needs differential forces beyond [0, m g] to turn.
+  if (plant_options.rotor_limits.enabled) {
+    TuningGoal rotors{GoalType::kRotorForces, true};
+    rotors.min_n = plant_options.rotor_limits.min_n;
+    rotors.max_n = plant_options.rotor_limits.max_n.value_or(plant.total_mass_kg() * plant.gravity_mps2);
+    goals.push_back(rotors);
+  }
+  return goals;
 }
 
 std::vector<TuningGoal> SeedGoals(bool with_overshoot) {

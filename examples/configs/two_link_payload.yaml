@@ -17,7 +17,9 @@ tuning:
   generations: 50
   seed: 1
   # The default goals, spelled out: soft tracking and smoothness (the
-  # objectives), hard requirements a flying arm must meet.
+  # objectives), hard requirements a flying arm must meet. The rotors are
+  # the seed's idealised ones (no limits), so no rotor_forces goal: add
+  # {type: rotor_forces, min_n: 0, max_n: 23.15, hard: true} with limits on.
   goals:
     - {type: tracking}
     - {type: smoothness}
@@ -26,4 +28,3 @@ tuning:
     - {type: overshoot, max_deg: 10, hard: true}
     - {type: settling_time, max_s: 10, hard: true}
     - {type: max_tilt, max_deg: 30, hard: true}
-    - {type: rotor_forces, min_n: 0, max_n: 23.15, hard: true}

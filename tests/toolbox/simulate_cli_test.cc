@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -38,7 +40,9 @@ TEST(SeraSimulate, DefaultRunWarnsOnceAndWritesItsFiles) {
   std::string header;
   std::getline(csv, header);
   EXPECT_EQ(header,
-            "t,x,y,z,phi,theta,psi,eta1,eta2,eta3,xd,yd,zd,phid,thetad,psid,eta1d,eta2d,eta3d,"
+            "t,x,y,z,phi,theta,psi,eta1,eta2,eta3,"
+            "x_dot,y_dot,z_dot,phi_dot,theta_dot,psi_dot,eta1_dot,eta2_dot,eta3_dot,"
+            "x_ref,y_ref,z_ref,phi_ref,theta_ref,psi_ref,eta1_ref,eta2_ref,eta3_ref,"
             "fz,mux,muy,muz,tau1,tau2,tau3,f1,f2,f3,f4");
   int rows = 0;
   for (std::string line; std::getline(csv, line);) ++rows;
@@ -50,6 +54,39 @@ TEST(SeraSimulate, DefaultRunWarnsOnceAndWritesItsFiles) {
   for (const char* key : {"settling_time_s", "tracking_starts_s", "max_position_deviation_m",
                           "max_attitude_deviation_deg", "g1", "g2", "wall_time_s"})
     EXPECT_TRUE(metrics.contains(key)) << key;
+}
+
+// The rates are the integrator's q', not a difference of the logged q: over
+// each sample interval the input is held, so q is smooth there and the
+// trapezoid rule q(k+1) - q(k) = T_s (q'(k) + q'(k+1)) / 2 holds to
+// O(T_s^3 |q'''|); a rate column shifted by one sample misses it by
+// O(T_s^2 |q''|).
+TEST(SeraSimulate, TrajectoryRatesMatchFiniteDifferencesOfPositions) {
+  const std::string out = ::testing::TempDir() + "/simulate_rates";
+  ASSERT_EQ(Sera("simulate --out " + out).exit_code, 0);
+  std::ifstream csv(out + "/trajectory.csv");
+  std::string line;
+  std::getline(csv, line);
+  std::vector<std::vector<double>> rows;
+  while (std::getline(csv, line)) {
+    std::vector<double> row;
+    std::stringstream cells(line);
+    for (std::string cell; std::getline(cells, cell, ',');) row.push_back(std::stod(cell));
+    rows.push_back(row);
+  }
+  ASSERT_EQ(rows.size(), 1601u);
+  const double h = 0.02;
+  double worst = 0.0, shifted = 0.0;
+  for (int c = 0; c < 9; ++c) {
+    for (size_t k = 1; k + 2 < rows.size(); ++k) {
+      const double dq = rows[k + 1][1 + c] - rows[k][1 + c];
+      worst = std::max(worst, std::abs(dq - h * 0.5 * (rows[k][10 + c] + rows[k + 1][10 + c])));
+      shifted = std::max(shifted, std::abs(dq - h * 0.5 * (rows[k + 1][10 + c] + rows[k + 2][10 + c])));
+    }
+  }
+  // T_s^3 / 12 |q'''| with |q'''| up to ~1e2 in the first transient: ~7e-5.
+  EXPECT_LT(worst, 1e-4);
+  EXPECT_GT(shifted, 10 * worst);
 }
 
 TEST(SeraSimulate, DivergedRunIsMarkedNotCrashed) {

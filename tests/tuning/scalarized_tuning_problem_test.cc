@@ -80,7 +80,10 @@ TEST(WeightedSumTuningProblem, DivergenceScoresThePenaltyAndEarlierIsWorse) {
   ASSERT_TRUE(problem.Evaluate(Set("set1"), f, g));  // diverges at about 2.4 s
   ASSERT_TRUE(tuning.Evaluate(Set("set1"), tuning_f, tuning_g));
   ASSERT_GT(tuning_g[0], 0.0);
-  EXPECT_DOUBLE_EQ(f[0], 7.0 * (1.0 + tuning_g[0]));
+  // The tuning problem's g_0 = kDivergedViolation (1 + fraction not completed).
+  const double fraction = tuning_g[0] / kDivergedViolation - 1.0;
+  EXPECT_NEAR(fraction, 0.2, 0.02);  // 3 s run, diverged at about 2.4 s
+  EXPECT_NEAR(f[0], 7.0 * (1.0 + fraction), 1e-9);
   Eigen::VectorXd wild = Eigen::VectorXd::Constant(27, 50.0);
   for (int i = 2; i < 27; i += 3) wild[i] = 0.0;  // no damping: diverges at once
   Eigen::VectorXd f_wild(1);
@@ -111,7 +114,7 @@ TEST(EpsilonConstraintTuningProblem, EvaluatesItsDefinition) {
   Eigen::VectorXd tuning_f(2), tuning_g(1);
   ASSERT_TRUE(tuning.Evaluate(Set("set1"), tuning_f, tuning_g));
   ASSERT_TRUE(problem.Evaluate(Set("set1"), f, g));
-  EXPECT_DOUBLE_EQ(g[1], tuning_g[0]);
+  EXPECT_NEAR(g[1], tuning_g[0] / kDivergedViolation - 1.0, 1e-9);
   EXPECT_GT(g[1], 0.0);
   EXPECT_DOUBLE_EQ(f[0], options.divergence_penalty * (1.0 + g[1]));
 }
