@@ -40,7 +40,7 @@ LimitKey LimitKeyOf(GoalType type) {
 double DefaultLimit(GoalType type) {
   switch (type) {
     case GoalType::kOvershoot: return 10 * kDeg;
-    case GoalType::kMaxTilt: return 30 * kDeg;
+    case GoalType::kMaxTilt: return 45 * kDeg;
     case GoalType::kSettlingTime:
     case GoalType::kTrackingStart: return 10.0;
     case GoalType::kMaxPositionDeviation: return 0.1;

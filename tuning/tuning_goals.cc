@@ -182,7 +182,7 @@ std::vector<TuningGoal> DefaultGoals(const models::AerialManipulatorParameters& 
       {GoalType::kTrackingStart, true, 10.0},
       {GoalType::kOvershoot, true, 10 * kDeg},
       {GoalType::kSettlingTime, true, 10.0},
-      {GoalType::kMaxTilt, true, 30 * kDeg},
+      {GoalType::kMaxTilt, true, 45 * kDeg},
   };
   // Only a plant whose rotors saturate makes the band a requirement; the
   // seed's idealised rotors deliver any force, and its 1.24 kg m^2 body on a

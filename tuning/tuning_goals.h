@@ -110,7 +110,7 @@ double GoalValue(const TuningGoal& goal, const Metrics& metrics, const GoalConte
 
 /// The default goals of `sera tune`: soft tracking and smoothness; hard: a
 /// position error of at most 0.1 m once the band is entered, entered by
-/// 10 s, every joint's overshoot <= 10 deg and settling <= 10 s, tilt <= 30
+/// 10 s, every joint's overshoot <= 10 deg and settling <= 10 s, tilt <= 45
 /// deg; and, when the plant's rotor limits are on, demanded rotor forces
 /// within [f_min, f_max].
 std::vector<TuningGoal> DefaultGoals(const models::AerialManipulatorParameters& plant,

@@ -27,4 +27,4 @@ tuning:
     - {type: tracking_start, max_s: 10, hard: true}
     - {type: overshoot, max_deg: 10, hard: true}
     - {type: settling_time, max_s: 10, hard: true}
-    - {type: max_tilt, max_deg: 30, hard: true}
+    - {type: max_tilt, max_deg: 45, hard: true}

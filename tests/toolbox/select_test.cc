@@ -55,14 +55,16 @@ TEST(FrontSelection, MinimisesAmongTheRowsThatQualify) {
 
 TEST(FrontSelection, NearestRowNamesWhatItMisses) {
   const FrontTable front = ReadFrontTable(MakeFront("select_near") + "/pareto.csv");
-  // tracking <= 1.5 and smoothness <= 3.5: row 0 misses smoothness by 5.5/3.5,
-  // row 2 misses tracking by 1.5/1.5 = 1: row 2 is nearest.
+  // tracking <= 1.5 and smoothness <= 3.5: row 0 misses smoothness by
+  // 5.5/3.5 = 1.57, row 1 both by 0.5/1.5 + 0.5/3.5 = 0.48, row 2 tracking by
+  // 1.5/1.5 = 1: row 1 is nearest, missing both.
   const FrontSelection s =
       SelectFrontRow(front, {ParseRequirement("tracking<=1.5"), ParseRequirement("smoothness<=3.5")}, "", {"tracking", "smoothness"});
   EXPECT_EQ(s.row, -1);
-  EXPECT_EQ(s.nearest_row, 2);
-  ASSERT_EQ(s.nearest_misses.size(), 1u);
+  EXPECT_EQ(s.nearest_row, 1);
+  ASSERT_EQ(s.nearest_misses.size(), 2u);
   EXPECT_EQ(s.nearest_misses[0].requirement.column, "tracking");
+  EXPECT_EQ(*s.nearest_misses[1].value, 4.0);
 }
 
 TEST(FrontSelection, UnknownColumnsAndBadRequirementsThrow) {
@@ -75,7 +77,7 @@ TEST(FrontSelection, UnknownColumnsAndBadRequirementsThrow) {
 
 TEST(SeraSelect, WritesASelectionSimulateFlies) {
   const std::string dir = MakeFront("select_cli");
-  CliRun run = Sera("select --run " + dir + " --require overshoot1_deg<=5 --require 'max_position_deviation_m<=0.1' "
+  CliRun run = Sera("select --run " + dir + " --require 'overshoot1_deg<=5' --require 'max_position_deviation_m<=0.1' "
                     "--minimise smoothness");
   ASSERT_EQ(run.exit_code, 0) << run.output;
   EXPECT_NE(run.output.find("row 2"), std::string::npos) << run.output;
@@ -85,12 +87,12 @@ TEST(SeraSelect, WritesASelectionSimulateFlies) {
   run = Sera("simulate --config " + dir + "/selected.yaml");
   EXPECT_EQ(run.exit_code, 0) << run.output;
   // Nothing qualifies: exit 1 naming the nearest row and what it misses.
-  run = Sera("select --run " + dir + " --require tracking<=1.5 --require smoothness<=3.5");
+  run = Sera("select --run " + dir + " --require 'tracking<=1.5' --require 'smoothness<=3.5'");
   EXPECT_EQ(run.exit_code, 1) << run.output;
-  EXPECT_NE(run.output.find("row 2"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("nearest is row 1"), std::string::npos) << run.output;
   EXPECT_NE(run.output.find("tracking<=1.5"), std::string::npos) << run.output;
   // An unknown column: exit 2 naming it.
-  run = Sera("select --run " + dir + " --require speed_mps<=1");
+  run = Sera("select --run " + dir + " --require 'speed_mps<=1'");
   EXPECT_EQ(run.exit_code, 2) << run.output;
   EXPECT_NE(run.output.find("speed_mps"), std::string::npos) << run.output;
 }
