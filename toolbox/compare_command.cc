@@ -1,5 +1,6 @@
 // `sera compare`: the manual sets, NSGA-II's knee, gradient tuners and MPC on
 // one scenario, in the layout of the seed's Table 5.6 and Figures 5.5–5.7.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <ctime>
@@ -14,6 +15,7 @@
 
 #include "solvers/indicators.h"
 #include "solvers/nsga2.h"
+#include "toolbox/cli_checks.h"
 #include "toolbox/atomic_file.h"
 #include "toolbox/commands.h"
 #include "toolbox/run_folder.h"
@@ -101,26 +103,26 @@ bool WritePlots(const std::filesystem::path& dir, const std::vector<MethodOutcom
   ReplaceFileAtomically(dir / "compare_plot.dat", data.str());
   const std::string file = (dir / "compare_plot.dat").string();
   std::ostringstream s;
-  s << "set terminal pngcairo size 1200," << 300 * links << "\nset output '" << (dir / "links.png").string()
-    << "'\nset multiplot layout " << links << ",1\nset grid\nset key outside right\nset yrange [-180:180]\n";
+  s << "set terminal pngcairo size 1200," << 300 * links << "\nset output " << GnuplotString((dir / "links.png").string())
+    << "\nset multiplot layout " << links << ",1\nset grid\nset key outside right\nset yrange [-180:180]\n";
   for (int i = 0; i < links; ++i) {
     s << "set title 'link " << i + 1 << "'\nset xlabel 't (s)'\nset ylabel 'eta_" << i + 1 << " (deg)'\nplot ";
     for (size_t b = 0; b < outcomes.size(); ++b)
-      s << (b ? ", " : "") << "'" << file << "' index " << b << " using 1:" << 2 + i << " with lines lw 2 title '"
-        << outcomes[b].name << "'";
+      s << (b ? ", " : "") << GnuplotString(file) << " index " << b << " using 1:" << 2 + i << " with lines lw 2 title "
+        << GnuplotString(outcomes[b].name);
     s << "\n";
   }
   s << "unset multiplot\n";
   if (!RunGnuplot(s.str(), dir / "links.png", why)) return false;
 
   std::ostringstream t;
-  t << "set terminal pngcairo size 900,800\nset output '" << (dir / "trajectory.png").string()
-    << "'\nset size ratio -1\nset grid\nset xrange [-2.5:2.5]\nset yrange [-2.5:2.5]\n"
+  t << "set terminal pngcairo size 900,800\nset output " << GnuplotString((dir / "trajectory.png").string())
+    << "\nset size ratio -1\nset grid\nset xrange [-2.5:2.5]\nset yrange [-2.5:2.5]\n"
     << "set title 'quadrotor path against the reference circle'\nset xlabel 'x (m)'\nset ylabel 'y (m)'\nplot ";
   for (size_t b = 0; b < outcomes.size(); ++b)
-    t << (b ? ", " : "") << "'" << file << "' index " << b << " using " << 2 + links << ":" << 3 + links
-      << " with lines lw 2 title '" << outcomes[b].name << "'";
-  t << ", '" << file << "' index 0 using " << 4 + links << ":" << 5 + links << " with lines dt 2 lc rgb 'black' title 'reference'\n";
+    t << (b ? ", " : "") << GnuplotString(file) << " index " << b << " using " << 2 + links << ":" << 3 + links
+      << " with lines lw 2 title " << GnuplotString(outcomes[b].name);
+  t << ", " << GnuplotString(file) << " index 0 using " << 4 + links << ":" << 5 + links << " with lines dt 2 lc rgb 'black' title 'reference'\n";
   if (!RunGnuplot(t.str(), dir / "trajectory.png", why)) return false;
 
   // bars.png: each metric in its own panel, one bar per method.
@@ -130,10 +132,11 @@ bool WritePlots(const std::filesystem::path& dir, const std::vector<MethodOutcom
   bars << " pos att\n";
   for (const MethodOutcome& o : outcomes) {
     const auto& m = o.result.metrics;
-    bars << o.name;
-    for (int i = 0; i < links; ++i)
-      bars << " " << m.overshoot_deg[i] << " " << (m.settling_time_s[i] ? *m.settling_time_s[i] : NAN);
-    bars << " " << m.max_position_deviation_m.value_or(NAN) << " " << m.max_attitude_deviation_deg.value_or(NAN) << "\n";
+    // "n/a", not NaN: gnuplot then draws no bar and the label says n/a (never a bar of 0).
+    auto cell = [](std::optional<double> v) { return v && std::isfinite(*v) ? FormatDouble(*v) : std::string("n/a"); };
+    bars << GnuplotDataLabel(o.name);
+    for (int i = 0; i < links; ++i) bars << " " << cell(m.overshoot_deg[i]) << " " << cell(m.settling_time_s[i]);
+    bars << " " << cell(m.max_position_deviation_m) << " " << cell(m.max_attitude_deviation_deg) << "\n";
   }
   ReplaceFileAtomically(dir / "bars_plot.dat", bars.str());
   const std::string bars_file = (dir / "bars_plot.dat").string();
@@ -146,11 +149,16 @@ bool WritePlots(const std::filesystem::path& dir, const std::vector<MethodOutcom
   panels.push_back({3 + 2 * links, "max attitude deviation (deg)"});
   const int cols = 2, rows = (static_cast<int>(panels.size()) + 1) / 2;
   std::ostringstream b;
-  b << "set terminal pngcairo size 1200," << 260 * rows << "\nset output '" << (dir / "bars.png").string()
-    << "'\nset multiplot layout " << rows << "," << cols << "\nset style data histogram\nset style fill solid 0.8\n"
-    << "set boxwidth 0.7\nset grid y\nset key off\nset yrange [0:*]\nset xtics rotate by -30\n";
+  b << "set terminal pngcairo size 1200," << 260 * rows << "\nset output " << GnuplotString((dir / "bars.png").string())
+    << "\nset multiplot layout " << rows << "," << cols << "\nset style fill solid 0.8\n"
+    << "set boxwidth 0.7\nset grid y\nset key off\nset yrange [0:*]\nset xtics rotate by -30\n"
+    << "set xrange [-0.5:" << outcomes.size() - 0.5 << "]\n";
+  // Boxes at x = row, a method without a value labelled n/a; a panel where
+  // every method is n/a is still drawn (gnuplot warns, the script goes on).
   for (const auto& [column, title] : panels)
-    b << "set title '" << title << "'\nplot '" << bars_file << "' using " << column << ":xtic(1) lc rgb '#3060a0'\n";
+    b << "set title " << GnuplotString(title) << "\nplot " << GnuplotString(bars_file) << " using 0:" << column
+      << ":xtic(1) with boxes lc rgb '#3060a0', '' using 0:(0):(valid(" << column << ") ? \"\" : \"n/a\"):xtic(1)"
+      << " with labels offset 0,1\n";
   b << "unset multiplot\n";
   return RunGnuplot(b.str(), dir / "bars.png", why);
 }
@@ -183,6 +191,10 @@ void RunCompare(const CompareArgs& a) {
   const std::vector<std::string> methods = Split(a.methods);
   if (methods.empty()) throw std::invalid_argument("--methods: expected a comma-separated list");
   for (const auto& m : methods) ValidateMethodName(m);
+  if (!a.front_dir.empty() && std::find(methods.begin(), methods.end(), "nsga2") == methods.end())
+    throw std::invalid_argument("--front: only the nsga2 method uses it; add nsga2 to --methods or drop --front");
+  const RunFolder folder = ClaimRunFolder(a.out, "compare");  // before any work: no result lost
+  const std::filesystem::path& dir = folder.path();
 
   if (!a.front_dir.empty()) CheckFrontMatches(config, a.front_dir);
   CompareContext context{config, a.front_dir, a.budget, a.threads, !a.quiet};
@@ -192,8 +204,6 @@ void RunCompare(const CompareArgs& a) {
     outcomes.push_back(RunMethod(m, context));
   }
 
-  const std::filesystem::path dir = OutputFolder(a.out, "compare");
-  std::filesystem::create_directories(dir);
   const int links = config.plant.num_links();
   std::vector<std::string> header = {"method", "status"};
   for (int i = 1; i <= links; ++i) {
@@ -234,7 +244,15 @@ void RunCompare(const CompareArgs& a) {
     json["methods"][o.name] = entry;
   }
   table.Write(dir / "compare.csv");
-  if (a.fronts) json["fronts"] = CompareFronts(context, dir);
+  if (a.fronts) {
+    const auto nsga2 = std::find_if(outcomes.begin(), outcomes.end(), [](const MethodOutcome& o) { return o.name == "nsga2"; });
+    json["fronts"] = CompareFronts(context, dir, nsga2 == outcomes.end() ? nullptr : &*nsga2);
+    std::cout << "fronts (hypervolume against " << json["fronts"]["hypervolume_reference_point"].dump() << "):\n";
+    PrintFrontsSummary(json["fronts"], std::cout);
+    for (const char* key : {"nlopt_epsilon_sweep", "ipopt_epsilon_sweep"})
+      if (json["fronts"][key].contains("skipped"))
+        std::cerr << "sera compare: warning: " << key << " skipped: " << json["fronts"][key]["skipped"].get<std::string>() << "\n";
+  }
   WriteJsonFile(dir / "compare.json", json);
 
   PrintTable(outcomes, links, std::cout);
@@ -254,9 +272,9 @@ void AddCompareCommand(CLI::App& app) {
   cmd->add_option("--config", a->config_path, "YAML configuration")->check(CLI::ExistingFile);
   cmd->add_option("--front", a->front_dir, "a `sera tune` output folder: its knee is the nsga2 method");
   cmd->add_option("--methods", a->methods, "comma-separated: set1..set6, nsga2, nlopt, ipopt, mpc");
-  cmd->add_option("--link-length", a->link_length_m, "every link's length (m)")->check(CLI::PositiveNumber);
-  cmd->add_option("--link-mass", a->link_mass_kg, "every link's mass (kg)")->check(CLI::PositiveNumber);
-  cmd->add_option("--payload", a->payload_kg, "payload, plant only (kg)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--link-length", a->link_length_m, "every link's length (m)")->check(Positive());
+  cmd->add_option("--link-mass", a->link_mass_kg, "every link's mass (kg)")->check(Positive());
+  cmd->add_option("--payload", a->payload_kg, "payload, plant only (kg)")->check(NonNegative());
   cmd->add_option("--budget", a->budget, "simulations for each tuner (600)");
   cmd->add_option("--threads", a->threads, "OpenMP threads (0: all cores)");
   cmd->add_flag("--fronts", a->fronts, "also trace the epsilon-constraint fronts of NLopt and Ipopt beside NSGA-II's");

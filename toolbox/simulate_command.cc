@@ -11,6 +11,8 @@
 #include <nlohmann/json.hpp>
 
 #include "toolbox/atomic_file.h"
+#include "toolbox/cli_checks.h"
+#include "toolbox/run_folder.h"
 #include "toolbox/commands.h"
 #include "toolbox/csv_table.h"
 #include "toolbox/front_table.h"
@@ -27,7 +29,7 @@ struct SimulateArgs {
   std::string config_path;
   std::string gains;
   std::string run_dir;
-  std::string row = "0";
+  std::optional<std::string> row;
   int plant = 0;
   std::optional<double> link_length_m, link_mass_kg, payload_kg;
   std::string integrator;
@@ -73,7 +75,7 @@ void RunSimulate(const SimulateArgs& a) {
       throw std::invalid_argument("--run: '" + config_path.string() + "' does not exist (expected a sera tune folder)");
     config = LoadSimulationConfig(config_path.string());
     front = ReadFrontTable((std::filesystem::path(a.run_dir) / "pareto.csv").string());
-    row = ResolveRow(a.run_dir, a.row);
+    row = ResolveRow(a.run_dir, a.row.value_or("0"));
     if (row >= front->num_rows())
       throw std::invalid_argument("--row: " + front->path + " has " + std::to_string(front->num_rows()) + " rows, row " +
                                   std::to_string(row) + " does not exist");
@@ -93,12 +95,15 @@ void RunSimulate(const SimulateArgs& a) {
   if (a.strict) config.strict = true;
   ApplyArmOverrides(config, a.link_length_m, a.link_mass_kg, a.payload_kg);
   if (!a.integrator.empty()) config.simulation.integrator = tuning::ParseIntegratorKind(a.integrator);
+  if (a.row && a.gains.empty() && a.run_dir.empty()) throw std::invalid_argument("--row: only with --gains FILE.csv or --run DIR");
   if (!a.gains.empty()) {
-    int csv_row = 0;
-    try {
-      csv_row = std::stoi(a.row);
-    } catch (const std::exception&) {
-      throw std::invalid_argument("--row: with --gains FILE expected a row number, got '" + a.row + "'");
+    std::optional<int> csv_row;
+    if (a.row) {
+      char* end = nullptr;
+      const long v = std::strtol(a.row->c_str(), &end, 10);
+      if (a.row->empty() || *end != '\0' || v < 0)
+        throw std::invalid_argument("--row: with --gains FILE expected a row number >= 0, got '" + *a.row + "'");
+      csv_row = static_cast<int>(v);
     }
     config.gains = ResolveGains(a.gains, csv_row, config.plant.num_links());
     config.gains_name = a.gains;
@@ -106,6 +111,8 @@ void RunSimulate(const SimulateArgs& a) {
   }
   PrintInertiaWarning(ValidateSimulationConfig(config), std::cerr);
 
+  std::optional<RunFolder> folder;  // claimed (created, writable, locked) before the run
+  if (!a.out_dir.empty()) folder = ClaimRunFolder(a.out_dir, "simulate");
   const auto simulator = config.MakeSimulator();
   auto controller = config.MakeController();
   const tuning::SimulationResult result = simulator.Run(*controller);
@@ -136,8 +143,7 @@ void RunSimulate(const SimulateArgs& a) {
     std::cout << std::right;
   }
 
-  if (!a.out_dir.empty()) {
-    std::filesystem::create_directories(a.out_dir);
+  if (folder) {
     std::ostringstream csv;
     WriteTrajectoryCsv(result, config.plant.num_links(), csv);
     ReplaceFileAtomically(a.out_dir + "/trajectory.csv", csv.str());
@@ -172,11 +178,12 @@ void AddSimulateCommand(CLI::App& app) {
   cmd->add_option("--gains", args->gains, "set1|set2|set3|set4|set5|set6 or a gains CSV file");
   cmd->add_option("--run", args->run_dir, "a sera tune folder: fly its --row on its own config.yaml");
   cmd->add_option("--row", args->row, "row of the gains CSV or of --run's pareto.csv (0-based), or knee, A, B");
-  cmd->add_option("--plant", args->plant, "which of the config's tuning.plants to fly (0-based, default 0)");
-  cmd->add_option("--link-length", args->link_length_m, "every link's length (m)")->check(CLI::PositiveNumber);
-  cmd->add_option("--link-mass", args->link_mass_kg, "every link's mass (kg)")->check(CLI::PositiveNumber);
+  cmd->add_option("--plant", args->plant, "which of the config's tuning.plants to fly (0-based, default 0)")
+      ->check(NonNegative());
+  cmd->add_option("--link-length", args->link_length_m, "every link's length (m)")->check(Positive());
+  cmd->add_option("--link-mass", args->link_mass_kg, "every link's mass (kg)")->check(Positive());
   cmd->add_option("--payload", args->payload_kg, "payload at the end effector, plant only (kg)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(NonNegative());
   cmd->add_option("--integrator", args->integrator, "rk4|cvode-bdf|cvode-adams")
       ->check(CLI::IsMember({"rk4", "cvode-bdf", "cvode-adams"}));
   cmd->add_option("--out", args->out_dir, "write trajectory.csv, metrics.json and responses.png here");

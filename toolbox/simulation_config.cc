@@ -194,12 +194,7 @@ void FitScenarioToArm(tuning::Scenario& s, int n) {
 SimulationConfig ParseSimulationConfig(const std::string& text, const std::string& source) {
   SimulationConfig c;
   c.source = source;
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw std::invalid_argument(source + ": not valid YAML: " + e.what());
-  }
+  const YAML::Node root = F::LoadDocument(text, source);  // one document, no duplicate keys
   if (root.IsNull()) return c;
   try {
     F::CheckKeys(root, "", {"plant", "controller", "scenario", "simulation", "tuning", "strict"});
@@ -246,7 +241,6 @@ SimulationConfig ParseSimulationConfig(const std::string& text, const std::strin
   } catch (const YAML::Exception& e) {
     throw std::invalid_argument(source + ": " + e.what());
   }
-  c.controller_options.sample_time_s = c.scenario.sample_time_s;
   return c;
 }
 
@@ -348,9 +342,7 @@ std::unique_ptr<tuning::Controller> SimulationConfig::MakeController() const {
 std::unique_ptr<tuning::Controller> SimulationConfig::MakeController(const tuning::PidGains& g) const {
   if (controller == ControllerType::kNone)
     return std::make_unique<tuning::ZeroInputController>(plant.num_links());
-  tuning::CascadedPidOptions options = controller_options;
-  options.sample_time_s = scenario.sample_time_s;
-  return std::make_unique<tuning::CascadedPidController>(g, nominal_model, options);
+  return std::make_unique<tuning::CascadedPidController>(g, nominal_model, controller_options);
 }
 
 }  // namespace sera::toolbox

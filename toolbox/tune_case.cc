@@ -15,6 +15,8 @@
 #include "toolbox/csv_table.h"
 #include "toolbox/front_table.h"
 #include "toolbox/resolved_config.h"
+#include "toolbox/run_folder.h"
+#include "toolbox/tuning_fingerprint.h"
 #include "toolbox/simulation_report.h"
 #include "toolbox/solver_json.h"
 #include "toolbox/tuning_plots.h"
@@ -229,21 +231,16 @@ Eigen::MatrixXd InitialPopulation(const SimulationConfig& config) {
   return x;
 }
 
-TuneCaseResult TuneCase(const SimulationConfig& config, const TuneCaseSettings& settings,
-                        const std::filesystem::path& out_dir) {
+TuneCaseResult TuneCase(const SimulationConfig& config, const TuneCaseSettings& settings, const std::string& out) {
   const TuningSettings& t = config.tuning;
   if (settings.threads < 0 || settings.threads > 4096)
     throw std::invalid_argument("--threads: expected 0..4096 (0: all cores)");
-  if (settings.resume && settings.checkpoint.empty()) throw std::invalid_argument("--resume: needs --checkpoint FILE");
-  if (settings.resume && !std::filesystem::exists(settings.checkpoint))
-    throw std::invalid_argument("--resume: checkpoint file '" + settings.checkpoint + "' does not exist");
   if (config.controller != ControllerType::kCascadedPid)
     throw std::invalid_argument("controller.type: sera tune tunes the cascaded PID; 'none' has no gains");
   const tuning::PidTuningProblem problem = MakeTuningProblem(config);
   const int n = config.plant.num_links();
 
   TuneCaseResult result;
-  result.out_dir = out_dir;
   for (int i : problem.objective_goals()) result.objective_names.push_back(problem.goals()[i].Name());
   for (const char* set : {"set4", "set3", "set2", "set1"})
     result.manual.push_back(ScoreGains(problem, set, tuning::PidGains::Named(set, n).ToVector()));
@@ -265,16 +262,17 @@ TuneCaseResult TuneCase(const SimulationConfig& config, const TuneCaseSettings& 
   options.hypervolume_reference = result.hypervolume_reference;
   options.stop_requested = settings.stop_requested;
 
-  solvers::Nsga2State resume_state;
-  if (settings.resume) {
-    resume_state = ReadNsga2Checkpoint(settings.checkpoint);
-    options.resume_from = &resume_state;
-  }
-  std::unique_ptr<Nsga2CheckpointWriter> checkpoint;
-  if (!settings.checkpoint.empty()) {
-    checkpoint = std::make_unique<Nsga2CheckpointWriter>(settings.checkpoint);
-    options.observers.push_back(checkpoint.get());
-  }
+  // Checkpoint and output folder claimed before the run (no result lost).
+  std::vector<std::pair<std::string, Eigen::VectorXd>> manual_objectives;
+  for (const ScoredGains& s : result.manual) manual_objectives.push_back({s.name, s.objectives});
+  const CheckpointGuard checkpoint(settings.checkpoint, settings.resume, settings.overwrite,
+                                   TuningFingerprint(settings.config_path, config, problem, Nsga2FingerprintJson(options),
+                                                     manual_objectives));
+  options.resume_from = checkpoint.resume_state();
+  if (checkpoint.writer() != nullptr) options.observers.push_back(checkpoint.writer());
+  const RunFolder folder = ClaimRunFolder(out, "tune");
+  const std::filesystem::path& out_dir = folder.path();
+  result.out_dir = out_dir;
   if (settings.make_observers)
     for (auto* o : settings.make_observers(problem)) options.observers.push_back(o);
   result.summary = solvers::Nsga2(options).Solve(problem);
@@ -305,7 +303,6 @@ TuneCaseResult TuneCase(const SimulationConfig& config, const TuneCaseSettings& 
     result.knee = rows[f.cols() >= 2 ? solvers::KneePointIndex(f) : 0];
   }
 
-  std::filesystem::create_directories(out_dir);
   ReplaceFileAtomically(out_dir / "config.yaml", ResolvedConfigYaml(config));
   CsvTable table(ParetoColumns(problem));
   for (const ScoredGains& s : result.front) table.AddRow(ParetoRow(problem, s));
@@ -334,7 +331,8 @@ TuneCaseResult TuneCase(const SimulationConfig& config, const TuneCaseSettings& 
   json["threads"] = settings.threads;
   json["initial_population"] = {{"source", t.initial_population}, {"individuals", options.initial_population.cols()}};
   json["gain_bounds"] = {{"lower", VectorJson(problem.LowerBounds())}, {"upper", VectorJson(problem.UpperBounds())}};
-  json["resumed_from_generation"] = settings.resume ? nlohmann::json(resume_state.generation) : nlohmann::json(nullptr);
+  json["resumed_from_generation"] =
+      settings.resume ? nlohmann::json(checkpoint.resume_state()->generation) : nlohmann::json(nullptr);
   json["termination"] = solvers::TerminationTypeName(summary.termination);
   json["generations_completed"] = summary.iterations;
   json["evaluations"] = summary.evaluations;
@@ -385,6 +383,11 @@ TuneCaseResult TuneCase(const SimulationConfig& config, const TuneCaseSettings& 
   plot.responses.push_back({"set 4", &set4.evaluation.runs[0]});
   plot.responses.push_back({"set 1", &result.manual[3].evaluation.runs[0]});
   result.plotted = WriteTuningPlots(plot, &result.plot_note);
+  try {
+    checkpoint.ThrowIfWriteFailed(out_dir);
+  } catch (const std::runtime_error& e) {
+    result.checkpoint_error = e.what();
+  }
   return result;
 }
 

@@ -30,6 +30,9 @@ struct TuneCaseSettings {
   int threads = 0;  ///< OpenMP threads (0: all cores); results do not depend on it
   std::string checkpoint;  ///< write the NSGA-II state here after each generation; empty: none
   bool resume = false;     ///< continue from `checkpoint`
+  bool overwrite = false;  ///< replace an existing `checkpoint` instead of refusing
+  /// The configuration file (its content enters the checkpoint's fingerprint); empty: embedded default.
+  std::string config_path;
   /// Not owned; set to true to stop after the current generation.
   const std::atomic<bool>* stop_requested = nullptr;
   /// Called once the problem exists; returns observers (not owned, must
@@ -65,13 +68,15 @@ struct TuneCaseResult {
   bool plotted = false;
   std::string plot_note;
   std::vector<std::string> objective_names;
+  /// Not empty when a checkpoint write failed (the results were written all the same).
+  std::string checkpoint_error;
 };
 
-/// Runs the case and writes out_dir. Throws std::invalid_argument for bad
-/// settings or configuration (naming the field), std::runtime_error when
-/// NSGA-II fails.
-TuneCaseResult TuneCase(const SimulationConfig& config, const TuneCaseSettings& settings,
-                        const std::filesystem::path& out_dir);
+/// Runs the case and writes the folder `out` (empty: a new runs/tune-<timestamp>),
+/// claimed (created, writable, locked) before the solve. Throws
+/// std::invalid_argument for bad settings or configuration (naming the
+/// field), std::runtime_error when NSGA-II fails.
+TuneCaseResult TuneCase(const SimulationConfig& config, const TuneCaseSettings& settings, const std::string& out);
 
 /// The warm-start individuals of a configuration's tuning.initial_population
 /// (a gains CSV such as a pareto.csv, or a comma list of set names), as

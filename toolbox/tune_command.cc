@@ -4,10 +4,10 @@
 #include <iostream>
 #include <optional>
 
+#include "toolbox/cli_checks.h"
 #include "toolbox/commands.h"
 #include "toolbox/interrupt.h"
 #include "toolbox/progress.h"
-#include "toolbox/run_folder.h"
 #include "toolbox/simulation_config.h"
 #include "toolbox/tune_case.h"
 
@@ -22,6 +22,7 @@ struct TuneArgs {
   std::optional<std::uint64_t> seed;
   std::string checkpoint;
   bool resume = false;
+  bool overwrite = false;
   bool quiet = false;
   bool strict = false;
   std::string out;
@@ -78,6 +79,8 @@ void RunTune(const TuneArgs& a) {
   settings.threads = a.threads.value_or(0);
   settings.checkpoint = a.checkpoint;
   settings.resume = a.resume;
+  settings.overwrite = a.overwrite;
+  settings.config_path = a.config_path;
   InterruptFlag interrupt;
   settings.stop_requested = interrupt.flag();
   std::unique_ptr<Nsga2ProgressObserver> progress;
@@ -89,7 +92,7 @@ void RunTune(const TuneArgs& a) {
       return std::vector<solvers::Nsga2Observer*>{progress.get()};
     };
   }
-  const TuneCaseResult r = TuneCase(config, settings, OutputFolder(a.out, "tune"));
+  const TuneCaseResult r = TuneCase(config, settings, a.out);
   if (progress) progress->Finish();
 
   std::printf("NSGA-II on %d gains over %zu plant(s): %zu rows on the front after %d generations, %lld evaluations "
@@ -109,13 +112,14 @@ void RunTune(const TuneArgs& a) {
   for (const ScoredGains& s : r.manual)
     if (s.name == "set4" || s.name == "set1") PrintManual(r, s);
   if (r.knee >= 0) std::printf("fly the knee with: sera simulate --run %s --row knee\n", r.out_dir.c_str());
-  if (r.summary.termination == solvers::TerminationType::kUserRequested)
+  if (interrupt.requested())
     std::printf("interrupted after generation %d of %d%s\n", r.summary.iterations, t.generations,
                 a.checkpoint.empty() ? "" : "; continue with the same options and --resume");
   if (!r.plotted) std::printf("plots skipped: %s\n", r.plot_note.c_str());
   std::printf("wrote %s/{config.yaml,pareto.csv,summary.json%s}\n", r.out_dir.c_str(),
               r.plotted ? ",pareto.png,responses.png" : "");
   std::fflush(stdout);
+  if (!r.checkpoint_error.empty()) throw std::runtime_error(r.checkpoint_error);
 }
 
 }  // namespace
@@ -135,14 +139,15 @@ void AddTuneCommand(CLI::App& app) {
                                              "e.g. 0,0.1,0.2");
   cmd->add_option("--initial-population", a->initial_population,
                   "warm start: a gains CSV (e.g. a pareto.csv) or set names (set4,set5)");
-  cmd->add_option("--link-length", a->link_length_m, "every link's length (m)")->check(CLI::PositiveNumber);
-  cmd->add_option("--link-mass", a->link_mass_kg, "every link's mass (kg)")->check(CLI::PositiveNumber);
+  cmd->add_option("--link-length", a->link_length_m, "every link's length (m)")->check(Positive());
+  cmd->add_option("--link-mass", a->link_mass_kg, "every link's mass (kg)")->check(Positive());
   cmd->add_option("--payload", a->payload_kg, "payload at the end effector, plant only (kg)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(NonNegative());
   cmd->add_option("--threads", a->threads, "OpenMP threads (0: all cores; results do not depend on it)");
-  cmd->add_option("--seed", a->seed, "seed of every random choice (1)");
+  cmd->add_option("--seed", a->seed, "seed of every random choice (1)")->check(SeedValue());
   cmd->add_option("--checkpoint", a->checkpoint, "write the whole state here after each generation");
-  cmd->add_flag("--resume", a->resume, "continue from --checkpoint FILE");
+  cmd->add_flag("--resume", a->resume, "continue from --checkpoint FILE (same problem and settings)");
+  cmd->add_flag("--overwrite", a->overwrite, "replace an existing --checkpoint FILE instead of refusing");
   cmd->add_flag("--quiet", a->quiet, "no progress line");
   cmd->add_flag("--strict", a->strict, "refuse inertias that break the triangle inequality");
   cmd->add_option("--out", a->out, "output folder (runs/tune-<timestamp>)");

@@ -12,32 +12,9 @@ namespace {
 
 constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 
-// The output path as a gnuplot string, or empty when it holds anything but
-// plain path characters: then no plot, rather than an escaped user string.
-std::string OutputLiteral(const std::filesystem::path& png) {
-  const std::string s = png.string();
-  for (char c : s) {
-    const bool plain = std::isalnum(static_cast<unsigned char>(c)) || c == '/' || c == '.' || c == '_' || c == '-' || c == '+';
-    if (!plain) return "";
-  }
-  return "'" + s + "'";
-}
-
-bool Begin(std::ostringstream& script, const std::filesystem::path& png, int width, int height, std::string* why) {
-  const std::string literal = OutputLiteral(png);
-  if (literal.empty()) {
-    if (why) *why = "the output folder's path has characters other than letters, digits and / . _ - +";
-    return false;
-  }
-  script << "set terminal pngcairo size " << width << "," << height << " font ',10'\nset output " << literal << "\n";
-  return true;
-}
-
-std::string Label(const std::string& text) {
-  std::string out;
-  for (char c : text)
-    if (std::isalnum(static_cast<unsigned char>(c)) || c == ' ' || c == '_' || c == '(' || c == ')' || c == '.') out += c;
-  return out;
+void Begin(std::ostringstream& script, const std::filesystem::path& png, int width, int height) {
+  script << "set terminal pngcairo size " << width << "," << height << " font ',10'\nset output "
+         << GnuplotString(png.string()) << "\n";
 }
 
 }  // namespace
@@ -49,14 +26,14 @@ bool WriteTuningPlots(const TuningPlotInput& in, std::string* why) {
   }
   const int m = in.objective_names.size();
   std::ostringstream s;
-  if (!Begin(s, in.out_dir / "pareto.png", 1000, 720, why)) return false;
-  auto name = [&](int i) { return Label(in.objective_names[i]); };
+  Begin(s, in.out_dir / "pareto.png", 1000, 720);
+  auto name = [&](int i) { return in.objective_names[i]; };
   const bool three = m >= 3;
-  s << "set title 'Pareto front: " << name(0) << " vs " << (m > 1 ? name(1) : name(0))
-    << (three ? " (colour: " + name(2) + ")" : "") << "; diverged rows not drawn'\n"
-    << "set xlabel '" << name(0) << "'\nset ylabel '" << (m > 1 ? name(1) : name(0)) << "'\n"
-    << "set logscale xy\nset grid\nset key outside right top\n";
-  if (three) s << "set palette rgbformulae 33,13,10\nset cblabel '" << name(2) << "'\n";
+  s << "set title " << GnuplotString("Pareto front: " + name(0) + " vs " + (m > 1 ? name(1) : name(0)) +
+                                      (three ? " (colour: " + name(2) + ")" : "") + "; diverged rows not drawn")
+    << "\nset xlabel " << GnuplotString(name(0)) << "\nset ylabel " << GnuplotString(m > 1 ? name(1) : name(0))
+    << "\nset logscale xy\nset grid\nset key outside right top\nset termoption noenhanced\n";
+  if (three) s << "set palette rgbformulae 33,13,10\nset cblabel " << GnuplotString(name(2)) << "\n";
   const int y = m > 1 ? 1 : 0;
   auto row = [&](std::ostringstream& d, const Eigen::VectorXd& f) {
     d << f[0] << " " << f[y] << " " << (three ? f[2] : 0.0) << "\n";
@@ -81,10 +58,10 @@ bool WriteTuningPlots(const TuningPlotInput& in, std::string* why) {
   std::vector<std::string> not_drawn;
   for (size_t i = 0; i < in.marks.size(); ++i) {
     if (!in.marks[i].flies) {
-      not_drawn.push_back(Label(in.marks[i].label));
+      not_drawn.push_back(in.marks[i].label);
       continue;
     }
-    markers.push_back({"manual " + Label(in.marks[i].label), manual_types[i % 4], "#806000", &in.marks[i].objectives});
+    markers.push_back({"manual " + in.marks[i].label, manual_types[i % 4], "#806000", &in.marks[i].objectives});
   }
   for (size_t i = 0; i < markers.size(); ++i) {
     s << "$mark" << i << " << EOD\n";
@@ -94,7 +71,7 @@ bool WriteTuningPlots(const TuningPlotInput& in, std::string* why) {
   if (!not_drawn.empty()) {
     std::string list;
     for (const auto& n : not_drawn) list += (list.empty() ? "" : ", ") + n;
-    s << "set label 1 'diverged, not drawn: " << list << "' at graph 0.02, graph 0.04\n";
+    s << "set label 1 " << GnuplotString("diverged, not drawn: " + list) << " at graph 0.02, graph 0.04\n";
   }
   s << "plot ";
   const char* colour = three ? "palette" : "rgb '#3060a0'";
@@ -103,8 +80,8 @@ bool WriteTuningPlots(const TuningPlotInput& in, std::string* why) {
     << "$other using " << using_cols << " with points pt 6 ps 1.1 lc " << colour << " title 'front: misses a hard goal'";
   for (size_t i = 0; i < markers.size(); ++i) {
     s << ", $mark" << i << " using 1:2 with points pt " << markers[i].point_type << " ps 2.2 lc rgb '"
-      << markers[i].colour << "' title '" << markers[i].label << "'";
-    s << ", $mark" << i << " using 1:2:('" << markers[i].label << "') with labels offset 1.2,0.8 left notitle";
+      << markers[i].colour << "' title " << GnuplotString(markers[i].label);
+    s << ", $mark" << i << " using 1:2:(" << GnuplotString(markers[i].label) << ") with labels offset 1.2,0.8 left notitle";
   }
   s << "\n";
   if (!RunGnuplot(s.str(), in.out_dir / "pareto.png", why)) return false;
@@ -146,13 +123,13 @@ bool WriteResponsesPlot(const std::filesystem::path& png,
   }
   const int panels = 2 + links;  // error, z, joints (left); path (right)
   std::ostringstream s;
-  if (!Begin(s, png, 1500, std::max(700, 230 * panels), why)) return false;
+  Begin(s, png, 1500, std::max(700, 230 * panels));
   s << data.str() << "set multiplot\nset grid\nset key top right\n";
   const double h = 1.0 / panels;
   auto curves = [&](int column, const char* unit) {
     (void)unit;
     for (size_t b = 0; b < responses.size(); ++b)
-      s << (b ? ", " : "") << "$r" << b << " using 1:" << column << " with lines lw 2 title '" << Label(responses[b].first) << "'";
+      s << (b ? ", " : "") << "$r" << b << " using 1:" << column << " with lines lw 2 title " << GnuplotString(responses[b].first);
   };
   s << "set origin 0," << 1 - h << "\nset size 0.62," << h << "\nset title 'position error |p_{ref} - p|'\n"
     << "set xlabel 't (s)'\nset ylabel 'm'\nset logscale y\nset yrange [0.001:*]\nplot ";
@@ -172,7 +149,7 @@ bool WriteResponsesPlot(const std::filesystem::path& png,
   s << "set origin 0.62,0.15\nset size 0.38,0.7\nset size ratio -1\nset autoscale xy\n"
     << "set title 'x-y path'\nset xlabel 'x (m)'\nset ylabel 'y (m)'\nplot ";
   for (size_t b = 0; b < responses.size(); ++b)
-    s << (b ? ", " : "") << "$r" << b << " using 5:6 with lines lw 2 title '" << Label(responses[b].first) << "'";
+    s << (b ? ", " : "") << "$r" << b << " using 5:6 with lines lw 2 title " << GnuplotString(responses[b].first);
   s << ", $r0 using 7:8 with lines dt 2 lw 2 lc rgb 'black' title 'reference'\nunset multiplot\n";
   return RunGnuplot(s.str(), png, why);
 }

@@ -81,15 +81,18 @@ void PidTuningProblem::Initialise() {
   std::string why;
   if (!context_.scales.IsValid(links, &why)) throw std::invalid_argument(why);
   context_.sample_time_s = plants_.front().simulator.scenario().sample_time_s;
-  controller_options_.sample_time_s = context_.sample_time_s;
   // Fail now, not in a worker thread, when a nominal model is wrong.
   for (const PlantCase& p : plants_) CascadedPidController probe(PidGains::FromVector(lower_), p.nominal_model, controller_options_);
 }
 
 SimulationResult PidTuningProblem::Simulate(const Eigen::VectorXd& gains, int plant) const {
+  return Simulate(gains, plant, true);
+}
+
+SimulationResult PidTuningProblem::Simulate(const Eigen::VectorXd& gains, int plant, bool record_trajectory) const {
   const PlantCase& p = plants_.at(plant);
   CascadedPidController controller(PidGains::FromVector(gains), p.nominal_model, controller_options_);
-  return p.simulator.Run(controller);
+  return p.simulator.Run(controller, record_trajectory);
 }
 
 GoalEvaluation PidTuningProblem::Combine(std::vector<SimulationResult> runs) const {
@@ -97,8 +100,10 @@ GoalEvaluation PidTuningProblem::Combine(std::vector<SimulationResult> runs) con
   e.goal_values = Eigen::VectorXd::Zero(goals_.size());
   for (size_t p = 0; p < runs.size(); ++p) {
     const SimulationResult& r = runs[p];
-    if (r.status == SimulationStatus::kDiverged) {
-      // At least a sample's worth, so a run that diverged at once still counts.
+    // Diverged, or the integrator gave up on these gains (too stiff to fly at
+    // the set accuracy): both infeasible by the fraction not completed; at
+    // least a sample's worth, so a run that stopped at once still counts.
+    if (r.status != SimulationStatus::kCompleted) {
       const double fraction = std::max(r.fraction_not_completed, 1e-9);
       if (!e.diverged || fraction > e.fraction_not_completed) e.worst_plant = static_cast<int>(p);
       e.diverged = true;
@@ -113,7 +118,7 @@ GoalEvaluation PidTuningProblem::Combine(std::vector<SimulationResult> runs) con
 
 GoalEvaluation PidTuningProblem::EvaluateGoals(const Eigen::VectorXd& gains) const {
   std::vector<SimulationResult> runs;
-  for (int p = 0; p < num_plants(); ++p) runs.push_back(Simulate(gains, p));
+  for (int p = 0; p < num_plants(); ++p) runs.push_back(Simulate(gains, p, true));
   return Combine(std::move(runs));
 }
 
@@ -154,8 +159,7 @@ std::vector<GoalEvaluation> PidTuningProblem::EvaluateGoalsBatch(const Eigen::Ma
 #pragma omp parallel for schedule(dynamic, 1) num_threads(num_threads > 0 ? num_threads : omp_get_max_threads()) if (num_threads != 1)
   for (int item = 0; item < count * plants; ++item) {
     try {
-      runs[item] = Simulate(x.col(item / plants), item % plants);
-      if (!keep_trajectories) runs[item].trajectory = Trajectory{};
+      runs[item] = Simulate(x.col(item / plants), item % plants, keep_trajectories);
     } catch (...) {
       errors[item] = std::current_exception();
     }

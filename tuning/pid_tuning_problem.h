@@ -100,6 +100,8 @@ class PidTuningProblem final : public solvers::Problem {
 
   /// The simulation of plant case `plant` behind one evaluation (for reports).
   SimulationResult Simulate(const Eigen::VectorXd& gains, int plant = 0) const;
+  /// The same, optionally without recording the trajectory (metrics only).
+  SimulationResult Simulate(const Eigen::VectorXd& gains, int plant, bool record_trajectory) const;
   /// Every plant flown and every goal scored (serially).
   GoalEvaluation EvaluateGoals(const Eigen::VectorXd& gains) const;
   /// EvaluateGoals for every column of x, all (gain set, plant) pairs in one

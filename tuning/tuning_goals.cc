@@ -114,6 +114,12 @@ std::string TuningGoal::Name() const {
   switch (type) {
     case GoalType::kOvershoot: return link > 0 ? "overshoot" + std::to_string(link) : "overshoot";
     case GoalType::kSettlingTime: return link > 0 ? "settling" + std::to_string(link) : "settling";
+    case GoalType::kTracking:
+    case GoalType::kSmoothness:
+    case GoalType::kG1:
+    case GoalType::kG2:
+      // A hard bound beside the soft objective of the same measure.
+      return std::string(ToString(type)) + (hard ? "_limit" : "");
     default: return ToString(type);
   }
 }

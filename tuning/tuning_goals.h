@@ -83,7 +83,8 @@ struct TuningGoal {
   double min_n = 0.0;
   double max_n = 0.0;
 
-  /// Column name: tracking, smoothness, g1, g2, overshoot1 (or overshoot for
+  /// Column name: tracking, smoothness, g1, g2 (with _limit when hard, so a
+  /// hard bound can sit beside the objective), overshoot1 (or overshoot for
   /// the worst link), settling1, max_position_deviation, tracking_start,
   /// max_tilt, rotor_forces.
   std::string Name() const;
