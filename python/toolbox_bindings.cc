@@ -58,15 +58,17 @@ std::vector<std::string> TrajectoryColumns(int num_links) {
   return columns;
 }
 
-// The columns of trajectory.csv at full precision: t, q, reference, w,
+// The columns of trajectory.csv at full precision: t, q, q', reference, w,
 // rotor forces, one row per control sample.
 Eigen::MatrixXd TrajectoryTable(const tuning::Trajectory& tr) {
   const Eigen::Index k = tr.size();
-  Eigen::MatrixXd table(k, 1 + tr.q.cols() + tr.reference.cols() + tr.w.cols() + 4);
+  Eigen::MatrixXd table(k, 1 + tr.q.cols() + tr.qd.cols() + tr.reference.cols() + tr.w.cols() + 4);
   if (k == 0) return table;
   table.col(0) = Eigen::Map<const Eigen::VectorXd>(tr.t.data(), k);
   table.middleCols(1, tr.q.cols()) = tr.q.topRows(k);
   Eigen::Index c = 1 + tr.q.cols();
+  table.middleCols(c, tr.qd.cols()) = tr.qd.topRows(k);
+  c += tr.qd.cols();
   table.middleCols(c, tr.reference.cols()) = tr.reference.topRows(k);
   c += tr.reference.cols();
   table.middleCols(c, tr.w.cols()) = tr.w.topRows(k);
@@ -147,13 +149,16 @@ std::unique_ptr<tuning::PidTuningProblem> MakePidTuningProblem(
   if (config.controller != toolbox::ControllerType::kCascadedPid) {
     throw std::invalid_argument("controller.type: the tuning problem tunes the cascaded PID; 'none' has no gains");
   }
+  if (objectives) config.tuning.objectives = *objectives;
   toolbox::ValidateSimulationConfig(config);
+  // As toolbox::MakeTuningProblem builds it (goals, scales, plant cases).
   tuning::PidTuningOptions options;
-  options.objectives = tuning::ParseObjectives(objectives.value_or(config.tuning.objectives));
+  options.goals = toolbox::ResolveGoals(config.tuning, config.plant, config.plant_options);
+  options.scales = toolbox::ResolveScales(config.tuning.scales, config.plant, config.plant_options);
   options.lower_bounds = config.tuning.gain_lower_bounds;
   options.upper_bounds = config.tuning.gain_upper_bounds;
-  return std::make_unique<tuning::PidTuningProblem>(config.MakeSimulator(), config.nominal_model,
-                                                    config.controller_options, options);
+  return std::make_unique<tuning::PidTuningProblem>(toolbox::MakePlantCases(config), config.controller_options,
+                                                    options);
 }
 
 // --- sera.learn ---------------------------------------------------------------

@@ -255,6 +255,10 @@ Study ParseStudy(const std::string& yaml_text, const std::filesystem::path& base
     }
     if (!base.IsMap()) throw std::invalid_argument("config: '" + p.string() + "' is not a configuration map");
   }
+  // A study compares its methods on the seed's (G1, G2) front, which the
+  // epsilon sweeps trace: unless the study's config (or an override or grid
+  // key) says otherwise, its cases tune g1,g2, not sera tune's default goals.
+  if (!base["tuning"] || !base["tuning"]["objectives"]) base["tuning"]["objectives"] = "g1,g2";
   std::vector<Setting> overrides;
   if (const YAML::Node o = root["overrides"]) {
     if (!o.IsMap()) throw std::invalid_argument("overrides: expected a map of key: value" + F::Where(o));

@@ -9,8 +9,9 @@ import sera
 
 
 def physics(metrics):
-    """The metrics without the run's wall time, which no two runs share."""
-    return {k: v for k, v in metrics.items() if k != "wall_time_s"}
+    """The metrics without the run's wall time, which no two runs share, and
+    without the CLI's tuning-goal values (not part of sera.simulate's metrics yet)."""
+    return {k: v for k, v in metrics.items() if k not in ("wall_time_s", "goals")}
 
 
 def test_default_case_matches_the_cli(tmp_path, run_cli, read_json):

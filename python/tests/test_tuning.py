@@ -21,12 +21,13 @@ def test_nsga2_on_the_tuning_problem_matches_sera_tune(tmp_path, run_cli):
     front = sera.Nsga2(population_size=8, generations=2, seed=3, num_threads=2).solve(problem)
     # pareto.csv keeps the shortest decimal that reads back to the same double.
     cli_x = np.array([[float(r[n]) for n in names] for r in rows])
-    cli_f = np.array([[float(r["g1"]), float(r["g2"])] for r in rows])
+    # The default objectives are the soft goals tracking and smoothness.
+    cli_f = np.array([[float(r["tracking"]), float(r["smoothness"])] for r in rows])
     assert np.array_equal(front.x, cli_x)
     assert np.array_equal(front.f, cli_f)
 
     metrics = problem.simulate(front.x[0])
-    assert metrics["g1"] == front.f[0, 0] and metrics["g2"] == front.f[0, 1]
+    assert metrics["g1"] == float(rows[0]["g1"]) and metrics["g2"] == float(rows[0]["g2"])
 
 
 def test_bad_tuning_arguments():

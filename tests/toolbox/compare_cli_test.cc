@@ -92,7 +92,9 @@ TEST(SeraCompare, FrontsReuseTheTablesNsga2Run) {
 
 TEST(SeraCompare, KneeFromATuneFolderAndBadInput) {
   const std::string tune = ::testing::TempDir() + "/compare_tune";
-  ASSERT_EQ(Sera("tune --config " + ShortConfig() + " --quiet --out " + tune).exit_code, 0);
+  // Set 4 opens the population so that the short tune's front has a knee that
+  // flies (8 random gain sets over 2 generations may have none).
+  ASSERT_EQ(Sera("tune --config " + ShortConfig() + " --initial-population set4 --quiet --out " + tune).exit_code, 0);
   const std::string out = ::testing::TempDir() + "/compare_knee";
   const CliRun run = Sera("compare --config " + ShortConfig() + " --front " + tune + " --methods nsga2 --quiet --out " + out);
   ASSERT_EQ(run.exit_code, 0) << run.output;
