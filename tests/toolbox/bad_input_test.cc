@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include "cli_run.h"
@@ -25,7 +27,8 @@ struct Case {
 // The fixture folder with every bad file the cases name.
 const fs::path& Fixtures() {
   static const fs::path dir = [] {
-    const fs::path d = fs::path(::testing::TempDir()) / "bad_input";
+    // One folder per process: ctest -j runs the cases as parallel processes.
+    const fs::path d = fs::path(::testing::TempDir()) / ("bad_input_" + std::to_string(::getpid()));
     fs::remove_all(d);
     fs::create_directories(d);
     auto write = [&](const char* name, const std::string& text) {
