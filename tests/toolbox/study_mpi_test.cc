@@ -106,7 +106,12 @@ TEST(StudyMpi, KilledJobResumesWithoutRedoingFinishedCases) {
                           out.string() + " --threads 1 --quiet > /dev/null 2>&1";
   std::ofstream(dir / "kill.sh") << "setsid sh -c '" << job << "' &\npid=$!\nfor i in $(seq 600); do [ -e '"
                                   << first_done.string() << "' ] && break; sleep 0.05; done\n"
-                                  << "kill -KILL -- -$pid\nwait $pid\nexit 0\n";
+                                  << "kill -KILL -- -$pid\nwait $pid\n"
+                                  // mpirun's ranks may sit in process groups of their own: kill
+                                  // the rest of the job too, and wait until no rank is left.
+                                  << "pkill -KILL -f '" << (dir / "tiny.yaml").string() << "'\n"
+                                  << "for i in $(seq 200); do pgrep -f '" << (dir / "tiny.yaml").string()
+                                  << "' > /dev/null || break; sleep 0.05; done\nexit 0\n";
   ASSERT_EQ(std::system(("bash " + (dir / "kill.sh").string()).c_str()), 0);
   ASSERT_TRUE(fs::exists(first_done));
   const auto stamp = fs::last_write_time(first_done);
