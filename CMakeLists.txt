@@ -71,11 +71,6 @@ function(sera_library target folder)
   target_include_directories(${target} PUBLIC
     $<BUILD_INTERFACE:${SERA_INCLUDE_ROOT}>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-  # Transitional: the tree still includes "solvers/..." without the sera/
-  # prefix, in the build tree and in the installed headers. Remove these two
-  # lines once every include reads "sera/<folder>/...".
-  target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
-    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/sera>)
   set_target_properties(${target} PROPERTIES EXPORT_NAME ${folder})
   install(TARGETS ${target} EXPORT seraTargets
     ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

@@ -13,8 +13,8 @@
 #include <ctime>
 #include <string>
 #include <vector>
-#include "tuning/cascaded_pid_controller.h"
-#include "tuning/closed_loop_simulator.h"
+#include "sera/tuning/cascaded_pid_controller.h"
+#include "sera/tuning/closed_loop_simulator.h"
 using namespace sera;
 static double Cpu() { timespec t{}; clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t); return t.tv_sec + 1e-9 * t.tv_nsec; }
 int main(int argc, char** argv) {

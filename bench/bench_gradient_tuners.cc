@@ -19,15 +19,15 @@
 
 #include <nlohmann/json.hpp>
 
-#include "solvers/indicators.h"
-#include "solvers/ipopt_solver.h"
-#include "solvers/nlopt_solver.h"
-#include "solvers/nsga2.h"
-#include "toolbox/simulation_config.h"
-#include "tuning/epsilon_sweep.h"
-#include "tuning/pid_gains.h"
-#include "tuning/pid_tuning_problem.h"
-#include "tuning/scalarized_tuning_problem.h"
+#include "sera/solvers/indicators.h"
+#include "sera/solvers/ipopt_solver.h"
+#include "sera/solvers/nlopt_solver.h"
+#include "sera/solvers/nsga2.h"
+#include "sera/toolbox/simulation_config.h"
+#include "sera/tuning/epsilon_sweep.h"
+#include "sera/tuning/pid_gains.h"
+#include "sera/tuning/pid_tuning_problem.h"
+#include "sera/tuning/scalarized_tuning_problem.h"
 
 using namespace sera;
 

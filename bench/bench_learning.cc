@@ -6,11 +6,11 @@
 
 #include <cstdint>
 
-#include "learning/reset_experiment.h"
-#include "learning/run_loop.h"
-#include "learning/self_recoverable_learner.h"
-#include "models/maze.h"
-#include "models/maze_designs.h"
+#include "sera/learning/reset_experiment.h"
+#include "sera/learning/run_loop.h"
+#include "sera/learning/self_recoverable_learner.h"
+#include "sera/models/maze.h"
+#include "sera/models/maze_designs.h"
 
 namespace {
 

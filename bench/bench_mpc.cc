@@ -14,9 +14,9 @@
 #include <ceres/ceres.h>
 #include <nlohmann/json.hpp>
 
-#include "toolbox/simulation_config.h"
-#include "tuning/linear_mpc.h"
-#include "tuning/mpc_controller.h"
+#include "sera/toolbox/simulation_config.h"
+#include "sera/tuning/linear_mpc.h"
+#include "sera/tuning/mpc_controller.h"
 
 using namespace sera;
 using Clock = std::chrono::steady_clock;

@@ -23,11 +23,11 @@
 
 #include <nlohmann/json.hpp>
 
-#include "solvers/benchmark_problems.h"
-#include "solvers/dominance.h"
-#include "solvers/indicators.h"
-#include "solvers/nsga2.h"
-#include "solvers/random_stream.h"
+#include "sera/solvers/benchmark_problems.h"
+#include "sera/solvers/dominance.h"
+#include "sera/solvers/indicators.h"
+#include "sera/solvers/nsga2.h"
+#include "sera/solvers/random_stream.h"
 
 #ifdef SERA_HAVE_PAGMO
 #include <pagmo/algorithms/nsga2.hpp>

@@ -5,9 +5,9 @@
 // machine: `make bench`; the load average belongs beside any figure quoted.
 #include <benchmark/benchmark.h>
 
-#include "learning/random.h"
-#include "toolbox/reflect_study.h"
-#include "toolbox/reflect_task.h"
+#include "sera/learning/random.h"
+#include "sera/toolbox/reflect_study.h"
+#include "sera/toolbox/reflect_task.h"
 
 namespace {
 

@@ -25,12 +25,12 @@
 #include <nlohmann/json.hpp>
 #include <omp.h>
 
-#include "solvers/nsga2.h"
+#include "sera/solvers/nsga2.h"
 #include "bench/seed_case.h"
-#include "tuning/cascaded_pid_controller.h"
-#include "tuning/closed_loop_stepper.h"
-#include "tuning/online_metrics.h"
-#include "tuning/pid_tuning_problem.h"
+#include "sera/tuning/cascaded_pid_controller.h"
+#include "sera/tuning/closed_loop_stepper.h"
+#include "sera/tuning/online_metrics.h"
+#include "sera/tuning/pid_tuning_problem.h"
 
 using namespace sera;
 using Clock = std::chrono::steady_clock;

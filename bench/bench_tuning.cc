@@ -13,9 +13,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "solvers/nsga2.h"
+#include "sera/solvers/nsga2.h"
 #include "bench/seed_case.h"
-#include "tuning/pid_tuning_problem.h"
+#include "sera/tuning/pid_tuning_problem.h"
 
 using namespace sera;
 

@@ -7,12 +7,12 @@
 #include <cstdint>
 #include <vector>
 
-#include "learning/environment_model.h"
-#include "learning/neural_change_model.h"
-#include "learning/random.h"
-#include "learning/value_of_learning.h"
-#include "learning/vol_experiment.h"
-#include "models/dynamic_block_stacking.h"
+#include "sera/learning/environment_model.h"
+#include "sera/learning/neural_change_model.h"
+#include "sera/learning/random.h"
+#include "sera/learning/value_of_learning.h"
+#include "sera/learning/vol_experiment.h"
+#include "sera/models/dynamic_block_stacking.h"
 
 namespace {
 

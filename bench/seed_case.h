@@ -3,11 +3,11 @@
 // defaults alone (what toolbox::SimulationConfig holds with no YAML): Table
 // 5.1 plant and nominal model, §5.5 scenario, set 4, default controller and
 // simulation options. Header-only so the benches need only sera_tuning.
-#include "models/aerial_manipulator_parameters.h"
-#include "tuning/cascaded_pid_controller.h"
-#include "tuning/closed_loop_simulator.h"
-#include "tuning/pid_gains.h"
-#include "tuning/scenario.h"
+#include "sera/models/aerial_manipulator_parameters.h"
+#include "sera/tuning/cascaded_pid_controller.h"
+#include "sera/tuning/closed_loop_simulator.h"
+#include "sera/tuning/pid_gains.h"
+#include "sera/tuning/scenario.h"
 
 namespace sera::bench {
 

@@ -9,8 +9,8 @@
 
 #include <cstdio>
 
-#include "solvers/indicators.h"
-#include "solvers/nsga2.h"
+#include "sera/solvers/indicators.h"
+#include "sera/solvers/nsga2.h"
 
 namespace {
 

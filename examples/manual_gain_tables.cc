@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "toolbox/simulation_config.h"
+#include "sera/toolbox/simulation_config.h"
 
 using namespace sera;
 

@@ -15,8 +15,8 @@
 #include <string>
 #include <vector>
 
-#include "learning/statistics.h"
-#include "toolbox/reflect_study.h"
+#include "sera/learning/statistics.h"
+#include "sera/toolbox/reflect_study.h"
 
 using namespace sera;
 using learning::ReflectionStatus;

@@ -14,10 +14,10 @@
 #include <string>
 #include <vector>
 
-#include "learning/reset_experiment.h"
-#include "models/block_stacking.h"
-#include "models/maze.h"
-#include "models/maze_designs.h"
+#include "sera/learning/reset_experiment.h"
+#include "sera/models/block_stacking.h"
+#include "sera/models/maze.h"
+#include "sera/models/maze_designs.h"
 
 using namespace sera;
 using learning::ResetMethod;

@@ -14,8 +14,8 @@
 #include <string>
 #include <vector>
 
-#include "learning/vol_experiment.h"
-#include "models/dynamic_block_stacking.h"
+#include "sera/learning/vol_experiment.h"
+#include "sera/models/dynamic_block_stacking.h"
 
 using namespace sera;
 using learning::ChangeModelKind;

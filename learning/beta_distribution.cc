@@ -1,4 +1,4 @@
-#include "learning/beta_distribution.h"
+#include "sera/learning/beta_distribution.h"
 
 #include <cmath>
 #include <limits>

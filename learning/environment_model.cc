@@ -1,9 +1,9 @@
-#include "learning/environment_model.h"
+#include "sera/learning/environment_model.h"
 
 #include <cmath>
 #include <stdexcept>
 
-#include "learning/beta_distribution.h"
+#include "sera/learning/beta_distribution.h"
 
 namespace sera::learning {
 

@@ -1,4 +1,4 @@
-#include "learning/linear_fitted_q.h"
+#include "sera/learning/linear_fitted_q.h"
 
 #include <Eigen/Cholesky>
 

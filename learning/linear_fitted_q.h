@@ -28,7 +28,7 @@
 
 #include <Eigen/Core>
 
-#include "learning/random.h"
+#include "sera/learning/random.h"
 
 namespace sera::learning {
 

@@ -1,4 +1,4 @@
-#include "learning/necessity_degree.h"
+#include "sera/learning/necessity_degree.h"
 
 #include <cmath>
 #include <limits>

@@ -1,4 +1,4 @@
-#include "learning/neural_change_model.h"
+#include "sera/learning/neural_change_model.h"
 
 #include <array>
 #include <algorithm>

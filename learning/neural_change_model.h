@@ -15,8 +15,8 @@
 
 #include <Eigen/Core>
 
-#include "learning/environment_model.h"
-#include "learning/random.h"
+#include "sera/learning/environment_model.h"
+#include "sera/learning/random.h"
 
 namespace sera::learning {
 

@@ -1,4 +1,4 @@
-#include "learning/payload_task_reward.h"
+#include "sera/learning/payload_task_reward.h"
 
 #include <cmath>
 #include <sstream>

@@ -1,4 +1,4 @@
-#include "learning/q_learning.h"
+#include "sera/learning/q_learning.h"
 
 #include <stdexcept>
 

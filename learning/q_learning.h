@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "learning/random.h"
-#include "models/discrete_environment.h"
+#include "sera/learning/random.h"
+#include "sera/models/discrete_environment.h"
 
 namespace sera::learning {
 

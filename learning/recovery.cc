@@ -1,4 +1,4 @@
-#include "learning/recovery.h"
+#include "sera/learning/recovery.h"
 
 #include <algorithm>
 #include <stdexcept>

@@ -7,7 +7,7 @@
 #include <span>
 #include <vector>
 
-#include "models/discrete_environment.h"
+#include "sera/models/discrete_environment.h"
 
 namespace sera::learning {
 

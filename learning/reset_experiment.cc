@@ -1,4 +1,4 @@
-#include "learning/reset_experiment.h"
+#include "sera/learning/reset_experiment.h"
 
 #include <cmath>
 #include <deque>
@@ -8,10 +8,10 @@
 
 #include <omp.h>
 
-#include "learning/reset_policy_learner.h"
-#include "learning/self_recoverable_learner.h"
-#include "models/block_stacking.h"
-#include "models/maze.h"
+#include "sera/learning/reset_policy_learner.h"
+#include "sera/learning/self_recoverable_learner.h"
+#include "sera/models/block_stacking.h"
+#include "sera/models/maze.h"
 
 namespace sera::learning {
 namespace {

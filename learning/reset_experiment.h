@@ -10,10 +10,10 @@
 #include <string_view>
 #include <vector>
 
-#include "learning/q_learning.h"
-#include "learning/run_loop.h"
-#include "learning/statistics.h"
-#include "models/discrete_environment.h"
+#include "sera/learning/q_learning.h"
+#include "sera/learning/run_loop.h"
+#include "sera/learning/statistics.h"
+#include "sera/models/discrete_environment.h"
 
 namespace sera::learning {
 

@@ -1,4 +1,4 @@
-#include "learning/reset_policy_learner.h"
+#include "sera/learning/reset_policy_learner.h"
 
 #include <cmath>
 #include <stdexcept>

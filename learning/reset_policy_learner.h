@@ -3,10 +3,10 @@
 // "Leave no trace: learning to reset for safe and autonomous reinforcement
 // learning", ICLR 2018, in a tabular form.
 
-#include "learning/q_learning.h"
-#include "learning/random.h"
-#include "learning/run_loop.h"
-#include "models/discrete_environment.h"
+#include "sera/learning/q_learning.h"
+#include "sera/learning/random.h"
+#include "sera/learning/run_loop.h"
+#include "sera/models/discrete_environment.h"
 
 namespace sera::learning {
 

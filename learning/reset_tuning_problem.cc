@@ -1,4 +1,4 @@
-#include "learning/reset_tuning_problem.h"
+#include "sera/learning/reset_tuning_problem.h"
 
 #include <algorithm>
 #include <cmath>

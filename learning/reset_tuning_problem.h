@@ -9,9 +9,9 @@
 
 #include <Eigen/Core>
 
-#include "learning/reset_experiment.h"
-#include "models/discrete_environment.h"
-#include "solvers/problem.h"
+#include "sera/learning/reset_experiment.h"
+#include "sera/models/discrete_environment.h"
+#include "sera/solvers/problem.h"
 
 namespace sera::learning {
 

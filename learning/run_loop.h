@@ -10,8 +10,8 @@
 #include <algorithm>
 #include <cstdint>
 
-#include "learning/random.h"
-#include "models/discrete_environment.h"
+#include "sera/learning/random.h"
+#include "sera/models/discrete_environment.h"
 
 namespace sera::learning {
 

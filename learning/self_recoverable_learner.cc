@@ -1,4 +1,4 @@
-#include "learning/self_recoverable_learner.h"
+#include "sera/learning/self_recoverable_learner.h"
 
 #include <stdexcept>
 

@@ -7,10 +7,10 @@
 #include <string>
 #include <vector>
 
-#include "learning/q_learning.h"
-#include "learning/recovery.h"
-#include "learning/random.h"
-#include "models/discrete_environment.h"
+#include "sera/learning/q_learning.h"
+#include "sera/learning/recovery.h"
+#include "sera/learning/random.h"
+#include "sera/models/discrete_environment.h"
 
 namespace sera::learning {
 

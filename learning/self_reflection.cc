@@ -1,4 +1,4 @@
-#include "learning/self_reflection.h"
+#include "sera/learning/self_reflection.h"
 
 #include <stdexcept>
 

@@ -21,9 +21,9 @@
 #include <string>
 #include <vector>
 
-#include "learning/necessity_degree.h"
-#include "learning/random.h"
-#include "learning/termination_criterion.h"
+#include "sera/learning/necessity_degree.h"
+#include "sera/learning/random.h"
+#include "sera/learning/termination_criterion.h"
 
 namespace sera::learning {
 

@@ -1,4 +1,4 @@
-#include "learning/statistics.h"
+#include "sera/learning/statistics.h"
 
 #include <algorithm>
 #include <cmath>

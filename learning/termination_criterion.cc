@@ -1,4 +1,4 @@
-#include "learning/termination_criterion.h"
+#include "sera/learning/termination_criterion.h"
 
 #include <cmath>
 #include <limits>

@@ -1,4 +1,4 @@
-#include "learning/value_of_learning.h"
+#include "sera/learning/value_of_learning.h"
 
 #include <algorithm>
 #include <bit>

@@ -11,8 +11,8 @@
 #include <string_view>
 #include <vector>
 
-#include "learning/q_learning.h"
-#include "models/changing_environment.h"
+#include "sera/learning/q_learning.h"
+#include "sera/models/changing_environment.h"
 
 namespace sera::learning {
 

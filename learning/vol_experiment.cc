@@ -1,4 +1,4 @@
-#include "learning/vol_experiment.h"
+#include "sera/learning/vol_experiment.h"
 
 #include <cmath>
 #include <exception>
@@ -6,9 +6,9 @@
 
 #include <omp.h>
 
-#include "learning/random.h"
-#include "learning/run_loop.h"
-#include "learning/self_recoverable_learner.h"
+#include "sera/learning/random.h"
+#include "sera/learning/run_loop.h"
+#include "sera/learning/self_recoverable_learner.h"
 
 namespace sera::learning {
 namespace {

@@ -12,12 +12,12 @@
 #include <string_view>
 #include <vector>
 
-#include "learning/environment_model.h"
-#include "learning/neural_change_model.h"
-#include "learning/q_learning.h"
-#include "learning/statistics.h"
-#include "learning/value_of_learning.h"
-#include "models/changing_environment.h"
+#include "sera/learning/environment_model.h"
+#include "sera/learning/neural_change_model.h"
+#include "sera/learning/q_learning.h"
+#include "sera/learning/statistics.h"
+#include "sera/learning/value_of_learning.h"
+#include "sera/models/changing_environment.h"
 
 namespace sera::learning {
 

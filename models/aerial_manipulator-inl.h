@@ -9,7 +9,7 @@
 #include <Eigen/Geometry>
 #include <Eigen/LU>
 
-#include "models/aerial_manipulator.h"
+#include "sera/models/aerial_manipulator.h"
 
 namespace sera::models {
 

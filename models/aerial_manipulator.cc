@@ -1,6 +1,6 @@
-#include "models/aerial_manipulator.h"
+#include "sera/models/aerial_manipulator.h"
 
-#include "models/aerial_manipulator-inl.h"
+#include "sera/models/aerial_manipulator-inl.h"
 
 namespace sera::models {
 

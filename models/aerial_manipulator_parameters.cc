@@ -1,4 +1,4 @@
-#include "models/aerial_manipulator_parameters.h"
+#include "sera/models/aerial_manipulator_parameters.h"
 
 #include <cmath>
 #include <sstream>

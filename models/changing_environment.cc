@@ -1,4 +1,4 @@
-#include "models/changing_environment.h"
+#include "sera/models/changing_environment.h"
 
 namespace sera::models {
 

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "models/discrete_environment.h"
+#include "sera/models/discrete_environment.h"
 
 namespace sera::models {
 

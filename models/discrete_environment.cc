@@ -1,4 +1,4 @@
-#include "models/discrete_environment.h"
+#include "sera/models/discrete_environment.h"
 
 #include <deque>
 #include <stdexcept>

@@ -1,4 +1,4 @@
-#include "models/dynamic_block_stacking.h"
+#include "sera/models/dynamic_block_stacking.h"
 
 #include <algorithm>
 #include <stdexcept>

@@ -7,8 +7,8 @@
 #include <utility>
 #include <vector>
 
-#include "models/block_stacking.h"
-#include "models/changing_environment.h"
+#include "sera/models/block_stacking.h"
+#include "sera/models/changing_environment.h"
 
 namespace sera::models {
 

@@ -1,4 +1,4 @@
-#include "models/fixed_link_dynamics.h"
+#include "sera/models/fixed_link_dynamics.h"
 
 #include <cmath>
 

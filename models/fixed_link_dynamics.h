@@ -13,7 +13,7 @@
 
 #include <array>
 
-#include "models/aerial_manipulator_parameters.h"
+#include "sera/models/aerial_manipulator_parameters.h"
 
 namespace sera::models {
 

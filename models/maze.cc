@@ -1,4 +1,4 @@
-#include "models/maze.h"
+#include "sera/models/maze.h"
 
 #include <algorithm>
 #include <cmath>

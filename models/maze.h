@@ -10,7 +10,7 @@
 #include <string_view>
 #include <vector>
 
-#include "models/discrete_environment.h"
+#include "sera/models/discrete_environment.h"
 
 namespace sera::models {
 

@@ -1,4 +1,4 @@
-#include "models/rotor_mixing.h"
+#include "sera/models/rotor_mixing.h"
 
 #include <Eigen/LU>
 

@@ -1,4 +1,4 @@
-#include "solvers/arkode_erk_integrator.h"
+#include "sera/solvers/arkode_erk_integrator.h"
 
 #include <cmath>
 #include <cstdio>

@@ -1,4 +1,4 @@
-#include "solvers/benchmark_problems.h"
+#include "sera/solvers/benchmark_problems.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,7 +8,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "solvers/indicators.h"
+#include "sera/solvers/indicators.h"
 
 namespace sera::solvers {
 namespace {

@@ -10,7 +10,7 @@
 
 #include <Eigen/Core>
 
-#include "solvers/problem.h"
+#include "sera/solvers/problem.h"
 
 namespace sera::solvers {
 

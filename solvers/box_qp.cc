@@ -1,4 +1,4 @@
-#include "solvers/box_qp.h"
+#include "sera/solvers/box_qp.h"
 
 #include <algorithm>
 #include <cmath>

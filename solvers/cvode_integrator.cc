@@ -1,4 +1,4 @@
-#include "solvers/cvode_integrator.h"
+#include "sera/solvers/cvode_integrator.h"
 
 #include <cmath>
 #include <cstdio>

@@ -14,7 +14,7 @@
 #include <exception>
 #include <memory>
 
-#include "solvers/ode_integrator.h"
+#include "sera/solvers/ode_integrator.h"
 
 namespace sera::solvers {
 

@@ -1,4 +1,4 @@
-#include "solvers/dominance.h"
+#include "sera/solvers/dominance.h"
 
 #include <algorithm>
 #include <cmath>

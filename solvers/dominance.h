@@ -11,7 +11,7 @@
 
 #include <Eigen/Core>
 
-#include "solvers/problem.h"
+#include "sera/solvers/problem.h"
 
 namespace sera::solvers {
 

@@ -1,4 +1,4 @@
-#include "solvers/embedded_rk_integrator.h"
+#include "sera/solvers/embedded_rk_integrator.h"
 
 #include <algorithm>
 #include <cmath>

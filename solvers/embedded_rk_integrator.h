@@ -17,7 +17,7 @@
 //   EmbeddedRkIntegrator dp({.relative_tolerance = 1e-6});
 //   IntegrationStatus status = dp.Integrate(system, 0.0, 0.02, x);
 
-#include "solvers/ode_integrator.h"
+#include "sera/solvers/ode_integrator.h"
 
 namespace sera::solvers {
 

@@ -1,4 +1,4 @@
-#include "solvers/gradient_problem.h"
+#include "sera/solvers/gradient_problem.h"
 
 #include <cmath>
 #include <limits>

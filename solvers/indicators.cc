@@ -1,4 +1,4 @@
-#include "solvers/indicators.h"
+#include "sera/solvers/indicators.h"
 
 #include <algorithm>
 #include <cmath>
@@ -11,7 +11,7 @@
 
 #include <Eigen/LU>
 
-#include "solvers/dominance.h"
+#include "sera/solvers/dominance.h"
 
 namespace sera::solvers {
 namespace {

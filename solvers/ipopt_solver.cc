@@ -1,4 +1,4 @@
-#include "solvers/ipopt_solver.h"
+#include "sera/solvers/ipopt_solver.h"
 
 #include <cmath>
 #include <exception>
@@ -10,7 +10,7 @@
 #include <IpIpoptApplication.hpp>
 #include <IpTNLP.hpp>
 
-#include "solvers/single_objective_recorder.h"
+#include "sera/solvers/single_objective_recorder.h"
 
 namespace sera::solvers {
 namespace {

@@ -1,4 +1,4 @@
-#include "solvers/nlopt_solver.h"
+#include "sera/solvers/nlopt_solver.h"
 
 #include <algorithm>
 #include <cctype>
@@ -12,7 +12,7 @@
 
 #include <nlopt.h>
 
-#include "solvers/single_objective_recorder.h"
+#include "sera/solvers/single_objective_recorder.h"
 
 namespace sera::solvers {
 namespace {

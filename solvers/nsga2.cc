@@ -1,4 +1,4 @@
-#include "solvers/nsga2.h"
+#include "sera/solvers/nsga2.h"
 
 #include <algorithm>
 #include <bit>
@@ -10,10 +10,10 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "solvers/dominance.h"
-#include "solvers/indicators.h"
-#include "solvers/random_stream.h"
-#include "solvers/variation.h"
+#include "sera/solvers/dominance.h"
+#include "sera/solvers/indicators.h"
+#include "sera/solvers/random_stream.h"
+#include "sera/solvers/variation.h"
 
 namespace sera::solvers {
 namespace {

@@ -11,8 +11,8 @@
 
 #include <Eigen/Core>
 
-#include "solvers/problem.h"
-#include "solvers/solver.h"
+#include "sera/solvers/problem.h"
+#include "sera/solvers/solver.h"
 
 namespace sera::solvers {
 

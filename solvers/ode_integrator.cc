@@ -1,4 +1,4 @@
-#include "solvers/ode_integrator.h"
+#include "sera/solvers/ode_integrator.h"
 
 namespace sera::solvers {
 

@@ -1,4 +1,4 @@
-#include "solvers/random_stream.h"
+#include "sera/solvers/random_stream.h"
 
 namespace sera::solvers {
 namespace {

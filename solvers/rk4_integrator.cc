@@ -1,4 +1,4 @@
-#include "solvers/rk4_integrator.h"
+#include "sera/solvers/rk4_integrator.h"
 
 #include <stdexcept>
 

@@ -4,7 +4,7 @@
 //
 //   Rk4Integrator rk4(Rk4Options{.steps_per_interval = 4});
 
-#include "solvers/ode_integrator.h"
+#include "sera/solvers/ode_integrator.h"
 
 namespace sera::solvers {
 

@@ -1,4 +1,4 @@
-#include "solvers/single_objective_problems.h"
+#include "sera/solvers/single_objective_problems.h"
 
 #include <stdexcept>
 

@@ -11,7 +11,7 @@
 
 #include <Eigen/Core>
 
-#include "solvers/gradient_problem.h"
+#include "sera/solvers/gradient_problem.h"
 
 namespace sera::solvers {
 

@@ -1,4 +1,4 @@
-#include "solvers/single_objective_recorder.h"
+#include "sera/solvers/single_objective_recorder.h"
 
 #include <limits>
 #include <sstream>

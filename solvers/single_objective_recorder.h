@@ -15,9 +15,9 @@
 
 #include <Eigen/Core>
 
-#include "solvers/gradient_problem.h"
-#include "solvers/problem.h"
-#include "solvers/solver.h"
+#include "sera/solvers/gradient_problem.h"
+#include "sera/solvers/problem.h"
+#include "sera/solvers/solver.h"
 
 namespace sera::solvers {
 

@@ -1,4 +1,4 @@
-#include "solvers/solver.h"
+#include "sera/solvers/solver.h"
 
 #include <chrono>
 #include <cstdio>

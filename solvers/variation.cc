@@ -1,4 +1,4 @@
-#include "solvers/variation.h"
+#include "sera/solvers/variation.h"
 
 #include <algorithm>
 #include <cmath>

@@ -4,8 +4,8 @@
 
 #include <Eigen/Core>
 
-#include "solvers/problem.h"
-#include "solvers/random_stream.h"
+#include "sera/solvers/problem.h"
+#include "sera/solvers/random_stream.h"
 
 namespace sera::solvers {
 

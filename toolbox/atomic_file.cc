@@ -1,4 +1,4 @@
-#include "toolbox/atomic_file.h"
+#include "sera/toolbox/atomic_file.h"
 
 #include <fcntl.h>
 #include <unistd.h>

@@ -1,10 +1,10 @@
-#include "toolbox/checkpoint.h"
+#include "sera/toolbox/checkpoint.h"
 
 #include <charconv>
 #include <stdexcept>
 #include <string>
 
-#include "toolbox/atomic_file.h"
+#include "sera/toolbox/atomic_file.h"
 
 namespace sera::toolbox {
 namespace {

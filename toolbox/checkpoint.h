@@ -18,8 +18,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "solvers/nsga2.h"
-#include "toolbox/run_folder.h"
+#include "sera/solvers/nsga2.h"
+#include "sera/toolbox/run_folder.h"
 
 namespace sera::toolbox {
 

@@ -1,4 +1,4 @@
-#include "toolbox/cli_checks.h"
+#include "sera/toolbox/cli_checks.h"
 
 #include <charconv>
 #include <cmath>

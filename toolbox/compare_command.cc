@@ -13,19 +13,19 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include "solvers/indicators.h"
-#include "solvers/nsga2.h"
-#include "toolbox/cli_checks.h"
-#include "toolbox/atomic_file.h"
-#include "toolbox/commands.h"
-#include "toolbox/run_folder.h"
-#include "toolbox/compare_methods.h"
-#include "toolbox/resolved_config.h"
-#include "toolbox/csv_table.h"
-#include "toolbox/gnuplot.h"
-#include "toolbox/simulation_config.h"
-#include "toolbox/simulation_report.h"
-#include "toolbox/solver_json.h"
+#include "sera/solvers/indicators.h"
+#include "sera/solvers/nsga2.h"
+#include "sera/toolbox/cli_checks.h"
+#include "sera/toolbox/atomic_file.h"
+#include "sera/toolbox/commands.h"
+#include "sera/toolbox/run_folder.h"
+#include "sera/toolbox/compare_methods.h"
+#include "sera/toolbox/resolved_config.h"
+#include "sera/toolbox/csv_table.h"
+#include "sera/toolbox/gnuplot.h"
+#include "sera/toolbox/simulation_config.h"
+#include "sera/toolbox/simulation_report.h"
+#include "sera/toolbox/solver_json.h"
 
 namespace sera::toolbox {
 namespace {

@@ -3,16 +3,16 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "solvers/indicators.h"
-#include "solvers/ipopt_solver.h"
-#include "solvers/nlopt_solver.h"
-#include "solvers/nsga2.h"
-#include "toolbox/atomic_file.h"
-#include "toolbox/compare_methods.h"
-#include "toolbox/gnuplot.h"
-#include "toolbox/solver_json.h"
-#include "tuning/epsilon_sweep.h"
-#include "tuning/scalarized_tuning_problem.h"
+#include "sera/solvers/indicators.h"
+#include "sera/solvers/ipopt_solver.h"
+#include "sera/solvers/nlopt_solver.h"
+#include "sera/solvers/nsga2.h"
+#include "sera/toolbox/atomic_file.h"
+#include "sera/toolbox/compare_methods.h"
+#include "sera/toolbox/gnuplot.h"
+#include "sera/toolbox/solver_json.h"
+#include "sera/tuning/epsilon_sweep.h"
+#include "sera/tuning/scalarized_tuning_problem.h"
 
 namespace sera::toolbox {
 namespace {

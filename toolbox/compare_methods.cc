@@ -1,15 +1,15 @@
-#include "toolbox/compare_methods.h"
+#include "sera/toolbox/compare_methods.h"
 
 #include <chrono>
 #include <stdexcept>
 
-#include "solvers/indicators.h"
-#include "solvers/nsga2.h"
-#include "toolbox/atomic_file.h"
-#include "toolbox/csv_table.h"
-#include "toolbox/solver_json.h"
-#include "tuning/mpc_controller.h"
-#include "tuning/pid_tuning_problem.h"
+#include "sera/solvers/indicators.h"
+#include "sera/solvers/nsga2.h"
+#include "sera/toolbox/atomic_file.h"
+#include "sera/toolbox/csv_table.h"
+#include "sera/toolbox/solver_json.h"
+#include "sera/tuning/mpc_controller.h"
+#include "sera/tuning/pid_tuning_problem.h"
 
 namespace sera::toolbox {
 namespace {

@@ -12,8 +12,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "toolbox/simulation_config.h"
-#include "tuning/closed_loop_simulator.h"
+#include "sera/toolbox/simulation_config.h"
+#include "sera/tuning/closed_loop_simulator.h"
 
 namespace sera::toolbox {
 

@@ -1,10 +1,10 @@
-#include "toolbox/csv_table.h"
+#include "sera/toolbox/csv_table.h"
 
 #include <charconv>
 #include <cmath>
 #include <stdexcept>
 
-#include "toolbox/atomic_file.h"
+#include "sera/toolbox/atomic_file.h"
 
 namespace sera::toolbox {
 namespace {

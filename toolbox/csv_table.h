@@ -7,7 +7,7 @@
 #include <string_view>
 #include <vector>
 
-#include "solvers/solver.h"
+#include "sera/solvers/solver.h"
 
 namespace sera::toolbox {
 

@@ -1,4 +1,4 @@
-#include "toolbox/front_selection.h"
+#include "sera/toolbox/front_selection.h"
 
 #include <cmath>
 #include <cstdlib>
@@ -7,7 +7,7 @@
 
 #include <Eigen/Core>
 
-#include "solvers/indicators.h"
+#include "sera/solvers/indicators.h"
 
 namespace sera::toolbox {
 namespace {

@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "toolbox/front_table.h"
+#include "sera/toolbox/front_table.h"
 
 namespace sera::toolbox {
 

@@ -1,11 +1,11 @@
-#include "toolbox/front_table.h"
+#include "sera/toolbox/front_table.h"
 
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
 
-#include "tuning/pid_gains.h"
+#include "sera/tuning/pid_gains.h"
 
 namespace sera::toolbox {
 namespace {

@@ -1,11 +1,11 @@
-#include "toolbox/gains_csv.h"
+#include "sera/toolbox/gains_csv.h"
 
 #include <filesystem>
 #include <stdexcept>
 #include <vector>
 
-#include "toolbox/atomic_file.h"
-#include "toolbox/csv_table.h"
+#include "sera/toolbox/atomic_file.h"
+#include "sera/toolbox/csv_table.h"
 
 namespace sera::toolbox {
 namespace {

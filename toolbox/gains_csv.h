@@ -9,7 +9,7 @@
 #include <optional>
 #include <string>
 
-#include "tuning/pid_gains.h"
+#include "sera/tuning/pid_gains.h"
 
 namespace sera::toolbox {
 

@@ -1,4 +1,4 @@
-#include "toolbox/gnuplot.h"
+#include "sera/toolbox/gnuplot.h"
 
 #include <fcntl.h>
 #include <sys/wait.h>
@@ -9,7 +9,7 @@
 #include <cstring>
 #include <vector>
 
-#include "toolbox/atomic_file.h"
+#include "sera/toolbox/atomic_file.h"
 
 namespace sera::toolbox {
 namespace {

@@ -1,4 +1,4 @@
-#include "toolbox/interrupt.h"
+#include "sera/toolbox/interrupt.h"
 
 #include <signal.h>
 

@@ -12,17 +12,17 @@
 #include <string>
 #include <vector>
 
-#include "learning/reset_experiment.h"
-#include "models/discrete_environment.h"
-#include "toolbox/run_folder.h"
-#include "toolbox/cli_checks.h"
-#include "toolbox/atomic_file.h"
-#include "toolbox/commands.h"
-#include "toolbox/csv_table.h"
-#include "toolbox/learn_reflect_command.h"
-#include "toolbox/learn_commands.h"
-#include "toolbox/learn_environment.h"
-#include "toolbox/learn_report.h"
+#include "sera/learning/reset_experiment.h"
+#include "sera/models/discrete_environment.h"
+#include "sera/toolbox/run_folder.h"
+#include "sera/toolbox/cli_checks.h"
+#include "sera/toolbox/atomic_file.h"
+#include "sera/toolbox/commands.h"
+#include "sera/toolbox/csv_table.h"
+#include "sera/toolbox/learn_reflect_command.h"
+#include "sera/toolbox/learn_commands.h"
+#include "sera/toolbox/learn_environment.h"
+#include "sera/toolbox/learn_report.h"
 
 namespace sera::toolbox {
 namespace {

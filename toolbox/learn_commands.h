@@ -8,7 +8,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "learning/reset_experiment.h"
+#include "sera/learning/reset_experiment.h"
 
 namespace sera::toolbox {
 

@@ -1,9 +1,9 @@
 #include <stdexcept>
 #include <string>
 
-#include "toolbox/cli_checks.h"
-#include "toolbox/learn_commands.h"
-#include "toolbox/learn_environment.h"
+#include "sera/toolbox/cli_checks.h"
+#include "sera/toolbox/learn_commands.h"
+#include "sera/toolbox/learn_environment.h"
 
 namespace sera::toolbox {
 

@@ -1,13 +1,13 @@
-#include "toolbox/learn_environment.h"
+#include "sera/toolbox/learn_environment.h"
 
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
 
-#include "models/block_stacking.h"
-#include "models/maze.h"
-#include "models/maze_designs.h"
+#include "sera/models/block_stacking.h"
+#include "sera/models/maze.h"
+#include "sera/models/maze_designs.h"
 
 namespace sera::toolbox {
 namespace {

@@ -5,8 +5,8 @@
 #include <memory>
 #include <string>
 
-#include "learning/reset_experiment.h"
-#include "models/discrete_environment.h"
+#include "sera/learning/reset_experiment.h"
+#include "sera/models/discrete_environment.h"
 
 namespace sera::toolbox {
 

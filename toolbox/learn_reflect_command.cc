@@ -3,7 +3,7 @@
 // alpha.csv (Figures 2.3, 2.4), termination.csv (Table 2.3), costs.csv
 // (Table 2.4), performance.csv and link1.csv (Figures 2.5, 2.6), retest.csv
 // (§2.6.6), results.json (settings, every case of every run) and PNGs.
-#include "toolbox/learn_reflect_command.h"
+#include "sera/toolbox/learn_reflect_command.h"
 
 #include <cmath>
 #include <cstdio>
@@ -19,13 +19,13 @@
 
 #include <nlohmann/json.hpp>
 
-#include "learning/statistics.h"
-#include "toolbox/csv_table.h"
-#include "toolbox/gnuplot.h"
-#include "toolbox/progress.h"
-#include "toolbox/reflect_study.h"
-#include "toolbox/run_folder.h"
-#include "toolbox/solver_json.h"
+#include "sera/learning/statistics.h"
+#include "sera/toolbox/csv_table.h"
+#include "sera/toolbox/gnuplot.h"
+#include "sera/toolbox/progress.h"
+#include "sera/toolbox/reflect_study.h"
+#include "sera/toolbox/run_folder.h"
+#include "sera/toolbox/solver_json.h"
 
 namespace sera::toolbox {
 namespace {

@@ -1,4 +1,4 @@
-#include "toolbox/learn_report.h"
+#include "sera/toolbox/learn_report.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -6,9 +6,9 @@
 #include <iomanip>
 #include <sstream>
 
-#include "learning/random.h"
-#include "toolbox/atomic_file.h"
-#include "toolbox/csv_table.h"
+#include "sera/learning/random.h"
+#include "sera/toolbox/atomic_file.h"
+#include "sera/toolbox/csv_table.h"
 
 namespace sera::toolbox {
 

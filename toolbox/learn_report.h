@@ -10,8 +10,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "learning/reset_experiment.h"
-#include "toolbox/gnuplot.h"
+#include "sera/learning/reset_experiment.h"
+#include "sera/toolbox/gnuplot.h"
 
 namespace sera::toolbox {
 

@@ -14,15 +14,15 @@
 #include <tuple>
 #include <vector>
 
-#include "learning/reset_tuning_problem.h"
-#include "solvers/nsga2.h"
-#include "toolbox/run_folder.h"
-#include "toolbox/cli_checks.h"
-#include "toolbox/atomic_file.h"
-#include "toolbox/csv_table.h"
-#include "toolbox/learn_commands.h"
-#include "toolbox/learn_environment.h"
-#include "toolbox/learn_report.h"
+#include "sera/learning/reset_tuning_problem.h"
+#include "sera/solvers/nsga2.h"
+#include "sera/toolbox/run_folder.h"
+#include "sera/toolbox/cli_checks.h"
+#include "sera/toolbox/atomic_file.h"
+#include "sera/toolbox/csv_table.h"
+#include "sera/toolbox/learn_commands.h"
+#include "sera/toolbox/learn_environment.h"
+#include "sera/toolbox/learn_report.h"
 
 namespace sera::toolbox {
 namespace {

@@ -17,16 +17,16 @@
 
 #include <nlohmann/json.hpp>
 
-#include "learning/random.h"
-#include "learning/statistics.h"
-#include "learning/vol_experiment.h"
-#include "models/dynamic_block_stacking.h"
-#include "toolbox/run_folder.h"
-#include "toolbox/cli_checks.h"
-#include "toolbox/csv_table.h"
-#include "toolbox/learn_commands.h"
-#include "toolbox/learn_report.h"
-#include "toolbox/solver_json.h"
+#include "sera/learning/random.h"
+#include "sera/learning/statistics.h"
+#include "sera/learning/vol_experiment.h"
+#include "sera/models/dynamic_block_stacking.h"
+#include "sera/toolbox/run_folder.h"
+#include "sera/toolbox/cli_checks.h"
+#include "sera/toolbox/csv_table.h"
+#include "sera/toolbox/learn_commands.h"
+#include "sera/toolbox/learn_report.h"
+#include "sera/toolbox/solver_json.h"
 
 namespace sera::toolbox {
 namespace {

@@ -15,8 +15,8 @@
 #include <CLI/CLI.hpp>
 
 #include "sera/version.h"
-#include "toolbox/commands.h"
-#include "toolbox/interrupt.h"
+#include "sera/toolbox/commands.h"
+#include "sera/toolbox/interrupt.h"
 
 namespace {
 

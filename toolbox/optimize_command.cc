@@ -12,17 +12,17 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
-#include "solvers/benchmark_problems.h"
-#include "solvers/indicators.h"
-#include "solvers/nsga2.h"
-#include "toolbox/cli_checks.h"
-#include "toolbox/checkpoint.h"
-#include "toolbox/commands.h"
-#include "toolbox/run_folder.h"
-#include "toolbox/csv_table.h"
-#include "toolbox/interrupt.h"
-#include "toolbox/progress.h"
-#include "toolbox/solver_json.h"
+#include "sera/solvers/benchmark_problems.h"
+#include "sera/solvers/indicators.h"
+#include "sera/solvers/nsga2.h"
+#include "sera/toolbox/cli_checks.h"
+#include "sera/toolbox/checkpoint.h"
+#include "sera/toolbox/commands.h"
+#include "sera/toolbox/run_folder.h"
+#include "sera/toolbox/csv_table.h"
+#include "sera/toolbox/interrupt.h"
+#include "sera/toolbox/progress.h"
+#include "sera/toolbox/solver_json.h"
 
 namespace sera::toolbox {
 namespace {

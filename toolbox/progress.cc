@@ -1,4 +1,4 @@
-#include "toolbox/progress.h"
+#include "sera/toolbox/progress.h"
 
 #include <unistd.h>
 

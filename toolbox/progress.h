@@ -6,8 +6,8 @@
 #include <ostream>
 #include <string>
 
-#include "solvers/nsga2.h"
-#include "solvers/solver.h"
+#include "sera/solvers/nsga2.h"
+#include "sera/solvers/solver.h"
 
 namespace sera::toolbox {
 

@@ -1,4 +1,4 @@
-#include "toolbox/reflect_study.h"
+#include "sera/toolbox/reflect_study.h"
 
 #include <omp.h>
 
@@ -8,7 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "learning/random.h"
+#include "sera/learning/random.h"
 
 namespace sera::toolbox {
 namespace {

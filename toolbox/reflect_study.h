@@ -24,8 +24,8 @@
 
 #include <Eigen/Core>
 
-#include "learning/self_reflection.h"
-#include "toolbox/reflect_task.h"
+#include "sera/learning/self_reflection.h"
+#include "sera/toolbox/reflect_task.h"
 
 namespace sera::toolbox {
 

@@ -1,4 +1,4 @@
-#include "toolbox/reflect_task.h"
+#include "sera/toolbox/reflect_task.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,10 +7,10 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "models/aerial_manipulator.h"
-#include "tuning/cascaded_pid_controller.h"
-#include "tuning/closed_loop_stepper.h"
-#include "tuning/pid_gains.h"
+#include "sera/models/aerial_manipulator.h"
+#include "sera/tuning/cascaded_pid_controller.h"
+#include "sera/tuning/closed_loop_stepper.h"
+#include "sera/tuning/pid_gains.h"
 
 namespace sera::toolbox {
 namespace {

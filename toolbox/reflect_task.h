@@ -25,10 +25,10 @@
 
 #include <Eigen/Core>
 
-#include "learning/linear_fitted_q.h"
-#include "learning/payload_task_reward.h"
-#include "learning/self_reflection.h"
-#include "tuning/closed_loop_simulator.h"
+#include "sera/learning/linear_fitted_q.h"
+#include "sera/learning/payload_task_reward.h"
+#include "sera/learning/self_reflection.h"
+#include "sera/tuning/closed_loop_simulator.h"
 
 namespace sera::toolbox {
 

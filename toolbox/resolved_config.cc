@@ -1,8 +1,8 @@
-#include "toolbox/resolved_config.h"
+#include "sera/toolbox/resolved_config.h"
 
 #include <yaml-cpp/yaml.h>
 
-#include "toolbox/csv_table.h"
+#include "sera/toolbox/csv_table.h"
 
 namespace sera::toolbox {
 namespace {

@@ -11,7 +11,7 @@
 
 #include <string>
 
-#include "toolbox/simulation_config.h"
+#include "sera/toolbox/simulation_config.h"
 
 namespace sera::toolbox {
 

@@ -1,4 +1,4 @@
-#include "toolbox/run_folder.h"
+#include "sera/toolbox/run_folder.h"
 
 #include <fcntl.h>
 #include <sys/file.h>

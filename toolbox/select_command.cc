@@ -7,11 +7,11 @@
 
 #include <nlohmann/json.hpp>
 
-#include "toolbox/atomic_file.h"
-#include "toolbox/commands.h"
-#include "toolbox/front_selection.h"
-#include "toolbox/resolved_config.h"
-#include "toolbox/simulation_config.h"
+#include "sera/toolbox/atomic_file.h"
+#include "sera/toolbox/commands.h"
+#include "sera/toolbox/front_selection.h"
+#include "sera/toolbox/resolved_config.h"
+#include "sera/toolbox/simulation_config.h"
 
 namespace sera::toolbox {
 namespace {

@@ -10,17 +10,17 @@
 
 #include <nlohmann/json.hpp>
 
-#include "toolbox/atomic_file.h"
-#include "toolbox/cli_checks.h"
-#include "toolbox/run_folder.h"
-#include "toolbox/commands.h"
-#include "toolbox/csv_table.h"
-#include "toolbox/front_table.h"
-#include "toolbox/gains_csv.h"
-#include "toolbox/simulation_config.h"
-#include "toolbox/simulation_report.h"
-#include "toolbox/tune_case.h"
-#include "toolbox/tuning_plots.h"
+#include "sera/toolbox/atomic_file.h"
+#include "sera/toolbox/cli_checks.h"
+#include "sera/toolbox/run_folder.h"
+#include "sera/toolbox/commands.h"
+#include "sera/toolbox/csv_table.h"
+#include "sera/toolbox/front_table.h"
+#include "sera/toolbox/gains_csv.h"
+#include "sera/toolbox/simulation_config.h"
+#include "sera/toolbox/simulation_report.h"
+#include "sera/toolbox/tune_case.h"
+#include "sera/toolbox/tuning_plots.h"
 
 namespace sera::toolbox {
 namespace {

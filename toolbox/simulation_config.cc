@@ -1,4 +1,4 @@
-#include "toolbox/simulation_config.h"
+#include "sera/toolbox/simulation_config.h"
 
 #include <algorithm>
 #include <cmath>
@@ -10,7 +10,7 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include "toolbox/yaml_fields.h"
+#include "sera/toolbox/yaml_fields.h"
 
 namespace sera::toolbox {
 namespace {

@@ -17,12 +17,12 @@
 #include <ostream>
 #include <string>
 
-#include "models/aerial_manipulator_parameters.h"
-#include "tuning/cascaded_pid_controller.h"
-#include "tuning/closed_loop_simulator.h"
-#include "toolbox/tuning_settings.h"
-#include "tuning/pid_gains.h"
-#include "tuning/pid_tuning_problem.h"
+#include "sera/models/aerial_manipulator_parameters.h"
+#include "sera/tuning/cascaded_pid_controller.h"
+#include "sera/tuning/closed_loop_simulator.h"
+#include "sera/toolbox/tuning_settings.h"
+#include "sera/tuning/pid_gains.h"
+#include "sera/tuning/pid_tuning_problem.h"
 
 namespace sera::toolbox {
 

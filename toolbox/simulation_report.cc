@@ -1,4 +1,4 @@
-#include "toolbox/simulation_report.h"
+#include "sera/toolbox/simulation_report.h"
 
 #include <cmath>
 #include <cstdio>

@@ -8,7 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "tuning/closed_loop_simulator.h"
+#include "sera/tuning/closed_loop_simulator.h"
 
 namespace sera::toolbox {
 

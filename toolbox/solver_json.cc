@@ -1,8 +1,8 @@
-#include "toolbox/solver_json.h"
+#include "sera/toolbox/solver_json.h"
 
 #include <cmath>
 
-#include "toolbox/atomic_file.h"
+#include "sera/toolbox/atomic_file.h"
 
 namespace sera::toolbox {
 namespace {

@@ -8,8 +8,8 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
-#include "solvers/nsga2.h"
-#include "solvers/solver.h"
+#include "sera/solvers/nsga2.h"
+#include "sera/solvers/solver.h"
 
 namespace sera::toolbox {
 

@@ -1,4 +1,4 @@
-#include "toolbox/study_aggregate.h"
+#include "sera/toolbox/study_aggregate.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,11 +6,11 @@
 #include <map>
 #include <set>
 
-#include "solvers/indicators.h"
-#include "toolbox/csv_table.h"
-#include "toolbox/study_report.h"
-#include "toolbox/study_summary.h"
-#include "toolbox/study_statistics.h"
+#include "sera/solvers/indicators.h"
+#include "sera/toolbox/csv_table.h"
+#include "sera/toolbox/study_report.h"
+#include "sera/toolbox/study_summary.h"
+#include "sera/toolbox/study_statistics.h"
 
 namespace sera::toolbox {
 namespace {

@@ -20,8 +20,8 @@
 
 #include <Eigen/Core>
 
-#include "toolbox/study_file.h"
-#include "toolbox/study_runner.h"
+#include "sera/toolbox/study_file.h"
+#include "sera/toolbox/study_runner.h"
 
 namespace sera::toolbox {
 

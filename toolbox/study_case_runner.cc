@@ -1,21 +1,19 @@
-#include "toolbox/study_case_runner.h"
+#include "sera/toolbox/study_case_runner.h"
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
 
-#include "solvers/indicators.h"
-#include "solvers/random_stream.h"
-#include "toolbox/compare_methods.h"
-#include "toolbox/solver_json.h"
-#if __has_include("toolbox/tune_case.h")
-#include "toolbox/tune_case.h"
-#endif
-#include "tuning/epsilon_sweep.h"
-#include "tuning/pid_gains.h"
-#include "tuning/pid_tuning_problem.h"
-#include "tuning/scalarized_tuning_problem.h"
+#include "sera/solvers/indicators.h"
+#include "sera/solvers/random_stream.h"
+#include "sera/toolbox/compare_methods.h"
+#include "sera/toolbox/solver_json.h"
+#include "sera/toolbox/tune_case.h"
+#include "sera/tuning/epsilon_sweep.h"
+#include "sera/tuning/pid_gains.h"
+#include "sera/tuning/pid_tuning_problem.h"
+#include "sera/tuning/scalarized_tuning_problem.h"
 
 namespace sera::toolbox {
 namespace {
@@ -106,7 +104,6 @@ CaseOutcome RunMpcCase(const StudyCase& c, int threads) {
   return o;
 }
 
-#if __has_include("toolbox/tune_case.h")
 // NSGA-II through TuneCase, the function under `sera tune`: its run folder
 // is <case>/tune, its checkpoint <case>/nsga2.ckpt, resumed when present.
 CaseOutcome RunNsga2Case(const StudyCase& c, const fs::path& folder, int threads, const std::atomic<bool>* stop) {
@@ -142,11 +139,6 @@ CaseOutcome RunNsga2Case(const StudyCase& c, const fs::path& folder, int threads
                {"tune_folder", "tune"}};
   return o;
 }
-#else
-CaseOutcome RunNsga2Case(const StudyCase&, const fs::path&, int, const std::atomic<bool>*) {
-  throw std::runtime_error("NSGA-II cases run through toolbox/tune_case (issue 9), which is not in this build");
-}
-#endif
 
 }  // namespace
 

@@ -6,7 +6,7 @@
 // compare --fronts`) on the case's simulation budget, and MPC through
 // RunMethod("mpc") of `sera compare`, scored with the tuning objectives.
 
-#include "toolbox/study_runner.h"
+#include "sera/toolbox/study_runner.h"
 
 namespace sera::toolbox {
 

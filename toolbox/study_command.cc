@@ -4,14 +4,14 @@
 #include <iostream>
 #include <memory>
 
-#include "toolbox/commands.h"
-#include "toolbox/interrupt.h"
-#include "toolbox/progress.h"
-#include "toolbox/run_folder.h"
-#include "toolbox/study_aggregate.h"
-#include "toolbox/study_case_runner.h"
-#include "toolbox/study_options.h"
-#include "toolbox/study_session.h"
+#include "sera/toolbox/commands.h"
+#include "sera/toolbox/interrupt.h"
+#include "sera/toolbox/progress.h"
+#include "sera/toolbox/run_folder.h"
+#include "sera/toolbox/study_aggregate.h"
+#include "sera/toolbox/study_case_runner.h"
+#include "sera/toolbox/study_options.h"
+#include "sera/toolbox/study_session.h"
 
 namespace sera::toolbox {
 namespace {

@@ -1,4 +1,4 @@
-#include "toolbox/study_file.h"
+#include "sera/toolbox/study_file.h"
 
 #include <algorithm>
 #include <cctype>
@@ -10,8 +10,8 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include "toolbox/yaml_fields.h"
-#include "tuning/pid_tuning_problem.h"
+#include "sera/toolbox/yaml_fields.h"
+#include "sera/tuning/pid_tuning_problem.h"
 
 namespace sera::toolbox {
 namespace {

@@ -30,7 +30,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "toolbox/simulation_config.h"
+#include "sera/toolbox/simulation_config.h"
 
 namespace sera::toolbox {
 

@@ -1,4 +1,4 @@
-#include "toolbox/study_options.h"
+#include "sera/toolbox/study_options.h"
 
 namespace sera::toolbox {
 

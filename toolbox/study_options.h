@@ -4,7 +4,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "toolbox/study_session.h"
+#include "sera/toolbox/study_session.h"
 
 namespace sera::toolbox {
 

@@ -1,4 +1,4 @@
-#include "toolbox/study_report.h"
+#include "sera/toolbox/study_report.h"
 
 #include <algorithm>
 #include <array>
@@ -9,10 +9,10 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "toolbox/atomic_file.h"
-#include "toolbox/csv_table.h"
-#include "toolbox/gnuplot.h"
-#include "toolbox/study_file.h"
+#include "sera/toolbox/atomic_file.h"
+#include "sera/toolbox/csv_table.h"
+#include "sera/toolbox/gnuplot.h"
+#include "sera/toolbox/study_file.h"
 
 namespace sera::toolbox {
 namespace {

@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
-#include "toolbox/study_aggregate.h"
-#include "toolbox/study_summary.h"
+#include "sera/toolbox/study_aggregate.h"
+#include "sera/toolbox/study_summary.h"
 
 namespace sera::toolbox {
 

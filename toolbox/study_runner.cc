@@ -1,4 +1,4 @@
-#include "toolbox/study_runner.h"
+#include "sera/toolbox/study_runner.h"
 
 #include <chrono>
 #include <cstdio>
@@ -6,10 +6,10 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "toolbox/atomic_file.h"
-#include "toolbox/checkpoint.h"
-#include "toolbox/csv_table.h"
-#include "toolbox/solver_json.h"
+#include "sera/toolbox/atomic_file.h"
+#include "sera/toolbox/checkpoint.h"
+#include "sera/toolbox/csv_table.h"
+#include "sera/toolbox/solver_json.h"
 
 namespace sera::toolbox {
 namespace {

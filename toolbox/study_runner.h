@@ -27,7 +27,7 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
-#include "toolbox/study_file.h"
+#include "sera/toolbox/study_file.h"
 
 namespace sera::toolbox {
 

@@ -1,4 +1,4 @@
-#include "toolbox/study_session.h"
+#include "sera/toolbox/study_session.h"
 
 #include <cstdio>
 #include <stdexcept>

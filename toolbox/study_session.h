@@ -6,9 +6,9 @@
 #include <ostream>
 #include <string>
 
-#include "toolbox/study_aggregate.h"
-#include "toolbox/study_file.h"
-#include "toolbox/study_runner.h"
+#include "sera/toolbox/study_aggregate.h"
+#include "sera/toolbox/study_file.h"
+#include "sera/toolbox/study_runner.h"
 
 namespace sera::toolbox {
 

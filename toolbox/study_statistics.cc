@@ -1,4 +1,4 @@
-#include "toolbox/study_statistics.h"
+#include "sera/toolbox/study_statistics.h"
 
 #include <algorithm>
 #include <cmath>

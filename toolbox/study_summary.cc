@@ -1,9 +1,9 @@
-#include "toolbox/study_summary.h"
+#include "sera/toolbox/study_summary.h"
 
 #include <cmath>
 
-#include "toolbox/study_aggregate.h"
-#include "toolbox/study_file.h"
+#include "sera/toolbox/study_aggregate.h"
+#include "sera/toolbox/study_file.h"
 
 namespace sera::toolbox {
 namespace {

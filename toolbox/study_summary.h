@@ -10,8 +10,8 @@
 
 #include <Eigen/Core>
 
-#include "toolbox/csv_table.h"
-#include "toolbox/study_statistics.h"
+#include "sera/toolbox/csv_table.h"
+#include "sera/toolbox/study_statistics.h"
 
 namespace sera::toolbox {
 

@@ -1,4 +1,4 @@
-#include "toolbox/tune_case.h"
+#include "sera/toolbox/tune_case.h"
 
 #include <algorithm>
 #include <cmath>
@@ -9,17 +9,17 @@
 
 #include <nlohmann/json.hpp>
 
-#include "solvers/indicators.h"
-#include "toolbox/atomic_file.h"
-#include "toolbox/checkpoint.h"
-#include "toolbox/csv_table.h"
-#include "toolbox/front_table.h"
-#include "toolbox/resolved_config.h"
-#include "toolbox/run_folder.h"
-#include "toolbox/tuning_fingerprint.h"
-#include "toolbox/simulation_report.h"
-#include "toolbox/solver_json.h"
-#include "toolbox/tuning_plots.h"
+#include "sera/solvers/indicators.h"
+#include "sera/toolbox/atomic_file.h"
+#include "sera/toolbox/checkpoint.h"
+#include "sera/toolbox/csv_table.h"
+#include "sera/toolbox/front_table.h"
+#include "sera/toolbox/resolved_config.h"
+#include "sera/toolbox/run_folder.h"
+#include "sera/toolbox/tuning_fingerprint.h"
+#include "sera/toolbox/simulation_report.h"
+#include "sera/toolbox/solver_json.h"
+#include "sera/toolbox/tuning_plots.h"
 
 namespace sera::toolbox {
 namespace {

@@ -20,9 +20,9 @@
 
 #include <Eigen/Core>
 
-#include "solvers/nsga2.h"
-#include "toolbox/simulation_config.h"
-#include "tuning/pid_tuning_problem.h"
+#include "sera/solvers/nsga2.h"
+#include "sera/toolbox/simulation_config.h"
+#include "sera/tuning/pid_tuning_problem.h"
 
 namespace sera::toolbox {
 

@@ -4,12 +4,12 @@
 #include <iostream>
 #include <optional>
 
-#include "toolbox/cli_checks.h"
-#include "toolbox/commands.h"
-#include "toolbox/interrupt.h"
-#include "toolbox/progress.h"
-#include "toolbox/simulation_config.h"
-#include "toolbox/tune_case.h"
+#include "sera/toolbox/cli_checks.h"
+#include "sera/toolbox/commands.h"
+#include "sera/toolbox/interrupt.h"
+#include "sera/toolbox/progress.h"
+#include "sera/toolbox/simulation_config.h"
+#include "sera/toolbox/tune_case.h"
 
 namespace sera::toolbox {
 namespace {

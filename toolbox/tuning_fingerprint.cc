@@ -1,10 +1,10 @@
-#include "toolbox/tuning_fingerprint.h"
+#include "sera/toolbox/tuning_fingerprint.h"
 
 #include <stdexcept>
 
-#include "toolbox/atomic_file.h"
-#include "toolbox/solver_json.h"
-#include "toolbox/yaml_fields.h"
+#include "sera/toolbox/atomic_file.h"
+#include "sera/toolbox/solver_json.h"
+#include "sera/toolbox/yaml_fields.h"
 
 namespace sera::toolbox {
 namespace {

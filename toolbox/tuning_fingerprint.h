@@ -9,8 +9,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "toolbox/simulation_config.h"
-#include "tuning/pid_tuning_problem.h"
+#include "sera/toolbox/simulation_config.h"
+#include "sera/tuning/pid_tuning_problem.h"
 
 namespace sera::toolbox {
 

@@ -1,11 +1,11 @@
-#include "toolbox/tuning_plots.h"
+#include "sera/toolbox/tuning_plots.h"
 
 #include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <sstream>
 
-#include "toolbox/gnuplot.h"
+#include "sera/toolbox/gnuplot.h"
 
 namespace sera::toolbox {
 namespace {

@@ -16,7 +16,7 @@
 
 #include <Eigen/Core>
 
-#include "tuning/closed_loop_simulator.h"
+#include "sera/tuning/closed_loop_simulator.h"
 
 namespace sera::toolbox {
 

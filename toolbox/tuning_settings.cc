@@ -1,4 +1,4 @@
-#include "toolbox/tuning_settings.h"
+#include "sera/toolbox/tuning_settings.h"
 
 #include <algorithm>
 #include <cmath>
@@ -9,9 +9,9 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "toolbox/csv_table.h"
-#include "toolbox/yaml_fields.h"
-#include "tuning/pid_gains.h"
+#include "sera/toolbox/csv_table.h"
+#include "sera/toolbox/yaml_fields.h"
+#include "sera/tuning/pid_gains.h"
 
 namespace sera::toolbox {
 namespace {

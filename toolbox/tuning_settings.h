@@ -18,9 +18,9 @@
 #include <Eigen/Core>
 #include <yaml-cpp/yaml.h>
 
-#include "models/aerial_manipulator_parameters.h"
-#include "tuning/plant_dynamics.h"
-#include "tuning/tuning_goals.h"
+#include "sera/models/aerial_manipulator_parameters.h"
+#include "sera/tuning/plant_dynamics.h"
+#include "sera/tuning/tuning_goals.h"
 
 namespace sera::toolbox {
 

@@ -1,4 +1,4 @@
-#include "toolbox/yaml_fields.h"
+#include "sera/toolbox/yaml_fields.h"
 
 #include <cmath>
 #include <stdexcept>

@@ -1,4 +1,4 @@
-#include "tuning/cascaded_pid_controller.h"
+#include "sera/tuning/cascaded_pid_controller.h"
 
 #include <algorithm>
 #include <cmath>

@@ -26,9 +26,9 @@
 
 #include <optional>
 
-#include "models/aerial_manipulator.h"
-#include "tuning/controller.h"
-#include "tuning/pid_gains.h"
+#include "sera/models/aerial_manipulator.h"
+#include "sera/tuning/controller.h"
+#include "sera/tuning/pid_gains.h"
 
 namespace sera::tuning {
 

@@ -1,6 +1,6 @@
-#include "tuning/closed_loop_simulator.h"
+#include "sera/tuning/closed_loop_simulator.h"
 
-#include "tuning/closed_loop_stepper.h"
+#include "sera/tuning/closed_loop_stepper.h"
 
 #include <chrono>
 #include <cmath>

@@ -23,15 +23,15 @@
 #include <optional>
 #include <string>
 
-#include "models/aerial_manipulator_parameters.h"
-#include "solvers/arkode_erk_integrator.h"
-#include "solvers/cvode_integrator.h"
-#include "solvers/embedded_rk_integrator.h"
-#include "solvers/rk4_integrator.h"
-#include "tuning/controller.h"
-#include "tuning/metrics.h"
-#include "tuning/plant_dynamics.h"
-#include "tuning/scenario.h"
+#include "sera/models/aerial_manipulator_parameters.h"
+#include "sera/solvers/arkode_erk_integrator.h"
+#include "sera/solvers/cvode_integrator.h"
+#include "sera/solvers/embedded_rk_integrator.h"
+#include "sera/solvers/rk4_integrator.h"
+#include "sera/tuning/controller.h"
+#include "sera/tuning/metrics.h"
+#include "sera/tuning/plant_dynamics.h"
+#include "sera/tuning/scenario.h"
 
 namespace sera::tuning {
 

@@ -1,4 +1,4 @@
-#include "tuning/closed_loop_stepper.h"
+#include "sera/tuning/closed_loop_stepper.h"
 
 #include <algorithm>
 #include <chrono>

@@ -33,8 +33,8 @@
 
 #include <Eigen/Core>
 
-#include "tuning/closed_loop_simulator.h"
-#include "tuning/online_metrics.h"
+#include "sera/tuning/closed_loop_simulator.h"
+#include "sera/tuning/online_metrics.h"
 
 namespace sera::tuning {
 

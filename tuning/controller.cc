@@ -1,4 +1,4 @@
-#include "tuning/controller.h"
+#include "sera/tuning/controller.h"
 
 namespace sera::tuning {
 

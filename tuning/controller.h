@@ -14,7 +14,7 @@
 
 #include <Eigen/Core>
 
-#include "tuning/scenario.h"
+#include "sera/tuning/scenario.h"
 
 namespace sera::tuning {
 

@@ -1,4 +1,4 @@
-#include "tuning/epsilon_sweep.h"
+#include "sera/tuning/epsilon_sweep.h"
 
 #include <algorithm>
 #include <chrono>
@@ -7,8 +7,8 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "solvers/indicators.h"
-#include "tuning/pid_gains.h"
+#include "sera/solvers/indicators.h"
+#include "sera/tuning/pid_gains.h"
 
 namespace sera::tuning {
 namespace {

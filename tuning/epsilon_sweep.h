@@ -12,11 +12,11 @@
 
 #include <Eigen/Core>
 
-#include "solvers/ipopt_solver.h"
-#include "solvers/nlopt_solver.h"
-#include "solvers/solver.h"
-#include "tuning/pid_tuning_problem.h"
-#include "tuning/scalarized_tuning_problem.h"
+#include "sera/solvers/ipopt_solver.h"
+#include "sera/solvers/nlopt_solver.h"
+#include "sera/solvers/solver.h"
+#include "sera/tuning/pid_tuning_problem.h"
+#include "sera/tuning/scalarized_tuning_problem.h"
 
 namespace sera::tuning {
 

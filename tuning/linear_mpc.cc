@@ -1,4 +1,4 @@
-#include "tuning/linear_mpc.h"
+#include "sera/tuning/linear_mpc.h"
 
 #include <algorithm>
 #include <stdexcept>

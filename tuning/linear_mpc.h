@@ -12,8 +12,8 @@
 
 #include <Eigen/Core>
 
-#include "solvers/box_qp.h"
-#include "tuning/linearized_model.h"
+#include "sera/solvers/box_qp.h"
+#include "sera/tuning/linearized_model.h"
 
 namespace sera::tuning {
 

@@ -1,12 +1,12 @@
-#include "tuning/linearized_model.h"
+#include "sera/tuning/linearized_model.h"
 
 #include <cmath>
 
 #include <ceres/jet.h>
 #include <unsupported/Eigen/MatrixFunctions>
 
-#include "models/aerial_manipulator-inl.h"
-#include "models/rotor_mixing.h"
+#include "sera/models/aerial_manipulator-inl.h"
+#include "sera/models/rotor_mixing.h"
 
 namespace sera::tuning {
 namespace {

@@ -13,7 +13,7 @@
 
 #include <Eigen/Core>
 
-#include "models/aerial_manipulator_parameters.h"
+#include "sera/models/aerial_manipulator_parameters.h"
 
 namespace sera::tuning {
 

@@ -1,6 +1,6 @@
-#include "tuning/metrics.h"
+#include "sera/tuning/metrics.h"
 
-#include "tuning/online_metrics.h"
+#include "sera/tuning/online_metrics.h"
 
 #include <algorithm>
 #include <cmath>

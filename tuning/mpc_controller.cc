@@ -1,4 +1,4 @@
-#include "tuning/mpc_controller.h"
+#include "sera/tuning/mpc_controller.h"
 
 #include <algorithm>
 #include <chrono>
@@ -6,9 +6,9 @@
 #include <limits>
 #include <stdexcept>
 
-#include "models/aerial_manipulator.h"
-#include "tuning/linear_mpc.h"
-#include "tuning/riccati.h"
+#include "sera/models/aerial_manipulator.h"
+#include "sera/tuning/linear_mpc.h"
+#include "sera/tuning/riccati.h"
 
 namespace sera::tuning {
 

@@ -24,12 +24,12 @@
 
 #include <vector>
 
-#include "models/aerial_manipulator_parameters.h"
-#include "solvers/box_qp.h"
-#include "tuning/controller.h"
-#include "tuning/linearized_model.h"
-#include "tuning/plant_dynamics.h"
-#include "tuning/scenario.h"
+#include "sera/models/aerial_manipulator_parameters.h"
+#include "sera/solvers/box_qp.h"
+#include "sera/tuning/controller.h"
+#include "sera/tuning/linearized_model.h"
+#include "sera/tuning/plant_dynamics.h"
+#include "sera/tuning/scenario.h"
 
 namespace sera::tuning {
 

@@ -1,4 +1,4 @@
-#include "tuning/online_metrics.h"
+#include "sera/tuning/online_metrics.h"
 
 #include <algorithm>
 #include <cmath>

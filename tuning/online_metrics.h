@@ -14,8 +14,8 @@
 
 #include <Eigen/Core>
 
-#include "models/aerial_manipulator_parameters.h"
-#include "tuning/metrics.h"
+#include "sera/models/aerial_manipulator_parameters.h"
+#include "sera/tuning/metrics.h"
 
 namespace sera::tuning {
 

@@ -1,4 +1,4 @@
-#include "tuning/pid_gains.h"
+#include "sera/tuning/pid_gains.h"
 
 #include <cmath>
 #include <map>

@@ -1,4 +1,4 @@
-#include "tuning/pid_tuning_problem.h"
+#include "sera/tuning/pid_tuning_problem.h"
 
 #include <algorithm>
 #include <cmath>

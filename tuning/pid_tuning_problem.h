@@ -25,11 +25,11 @@
 #include <string>
 #include <vector>
 
-#include "models/aerial_manipulator_parameters.h"
-#include "solvers/problem.h"
-#include "tuning/cascaded_pid_controller.h"
-#include "tuning/closed_loop_simulator.h"
-#include "tuning/tuning_goals.h"
+#include "sera/models/aerial_manipulator_parameters.h"
+#include "sera/solvers/problem.h"
+#include "sera/tuning/cascaded_pid_controller.h"
+#include "sera/tuning/closed_loop_simulator.h"
+#include "sera/tuning/tuning_goals.h"
 
 namespace sera::tuning {
 

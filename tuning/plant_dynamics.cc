@@ -1,4 +1,4 @@
-#include "tuning/plant_dynamics.h"
+#include "sera/tuning/plant_dynamics.h"
 
 #include <cmath>
 #include <stdexcept>

@@ -13,10 +13,10 @@
 
 #include <Eigen/Core>
 
-#include "models/aerial_manipulator.h"
-#include "models/fixed_link_dynamics.h"
-#include "models/rotor_mixing.h"
-#include "solvers/ode_integrator.h"
+#include "sera/models/aerial_manipulator.h"
+#include "sera/models/fixed_link_dynamics.h"
+#include "sera/models/rotor_mixing.h"
+#include "sera/solvers/ode_integrator.h"
 
 namespace sera::tuning {
 

@@ -1,4 +1,4 @@
-#include "tuning/riccati.h"
+#include "sera/tuning/riccati.h"
 
 #include <Eigen/Cholesky>
 #include <Eigen/LU>

@@ -1,11 +1,11 @@
-#include "tuning/scalarized_tuning_problem.h"
+#include "sera/tuning/scalarized_tuning_problem.h"
 
 #include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
 
-#include "tuning/pid_gains.h"
+#include "sera/tuning/pid_gains.h"
 
 namespace sera::tuning {
 namespace {

@@ -17,8 +17,8 @@
 
 #include <Eigen/Core>
 
-#include "solvers/problem.h"
-#include "tuning/pid_tuning_problem.h"
+#include "sera/solvers/problem.h"
+#include "sera/tuning/pid_tuning_problem.h"
 
 namespace sera::tuning {
 

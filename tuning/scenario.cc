@@ -1,4 +1,4 @@
-#include "tuning/scenario.h"
+#include "sera/tuning/scenario.h"
 
 #include <algorithm>
 #include <cstdio>

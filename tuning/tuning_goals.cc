@@ -1,4 +1,4 @@
-#include "tuning/tuning_goals.h"
+#include "sera/tuning/tuning_goals.h"
 
 #include <algorithm>
 #include <cmath>

@@ -24,9 +24,9 @@
 
 #include <Eigen/Core>
 
-#include "models/aerial_manipulator_parameters.h"
-#include "tuning/metrics.h"
-#include "tuning/plant_dynamics.h"
+#include "sera/models/aerial_manipulator_parameters.h"
+#include "sera/tuning/metrics.h"
+#include "sera/tuning/plant_dynamics.h"
 
 namespace sera::tuning {
 

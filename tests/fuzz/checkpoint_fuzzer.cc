@@ -9,7 +9,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "toolbox/checkpoint.h"
+#include "sera/toolbox/checkpoint.h"
 
 namespace {
 

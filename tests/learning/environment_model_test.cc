@@ -1,6 +1,6 @@
 // The change-probability estimators of §3.5.1 against their closed forms,
 // and all three converging to p_e on long runs.
-#include "learning/environment_model.h"
+#include "sera/learning/environment_model.h"
 
 #include <cmath>
 #include <stdexcept>
@@ -8,9 +8,9 @@
 
 #include <gtest/gtest.h>
 
-#include "learning/beta_distribution.h"
-#include "learning/vol_experiment.h"
-#include "models/dynamic_block_stacking.h"
+#include "sera/learning/beta_distribution.h"
+#include "sera/learning/vol_experiment.h"
+#include "sera/models/dynamic_block_stacking.h"
 
 namespace sera::learning {
 namespace {

@@ -1,7 +1,7 @@
 // The AVI (fitted Q-iteration, linear in features) on a small synthetic MDP
 // whose optimal Q is known by hand, in the tabular basis and in a skewed
 // basis where the weights differ but Q is the same.
-#include "learning/linear_fitted_q.h"
+#include "sera/learning/linear_fitted_q.h"
 
 #include <stdexcept>
 #include <string>

@@ -1,6 +1,6 @@
 // The necessity degree (2.1) on hand cases, the new-situation decision and
 // the maximum-episodes rule (2.6).
-#include "learning/necessity_degree.h"
+#include "sera/learning/necessity_degree.h"
 
 #include <cmath>
 #include <limits>

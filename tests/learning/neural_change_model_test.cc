@@ -1,6 +1,6 @@
 // The neural environment model of (3.4): the network, the Ceres fit and the
 // p_e estimate from replayed plus simulated transitions.
-#include "learning/neural_change_model.h"
+#include "sera/learning/neural_change_model.h"
 
 #include <cmath>
 #include <stdexcept>
@@ -8,7 +8,7 @@
 
 #include <gtest/gtest.h>
 
-#include "learning/random.h"
+#include "sera/learning/random.h"
 
 namespace sera::learning {
 namespace {

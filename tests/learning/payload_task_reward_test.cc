@@ -1,5 +1,5 @@
 // The reward, features and failure rule of the payload task's MDP (§2.4.2).
-#include "learning/payload_task_reward.h"
+#include "sera/learning/payload_task_reward.h"
 
 #include <cmath>
 #include <string>

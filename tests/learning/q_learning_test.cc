@@ -1,4 +1,4 @@
-#include "learning/q_learning.h"
+#include "sera/learning/q_learning.h"
 
 #include <array>
 #include <cmath>
@@ -7,10 +7,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "learning/run_loop.h"
-#include "learning/self_recoverable_learner.h"
-#include "models/maze.h"
-#include "models/maze_designs.h"
+#include "sera/learning/run_loop.h"
+#include "sera/learning/self_recoverable_learner.h"
+#include "sera/models/maze.h"
+#include "sera/models/maze_designs.h"
 
 namespace sera::learning {
 namespace {

@@ -1,4 +1,4 @@
-#include "learning/recovery.h"
+#include "sera/learning/recovery.h"
 
 #include <deque>
 #include <set>
@@ -7,11 +7,11 @@
 
 #include <gtest/gtest.h>
 
-#include "learning/run_loop.h"
-#include "learning/self_recoverable_learner.h"
-#include "models/block_stacking.h"
-#include "models/maze.h"
-#include "models/maze_designs.h"
+#include "sera/learning/run_loop.h"
+#include "sera/learning/self_recoverable_learner.h"
+#include "sera/models/block_stacking.h"
+#include "sera/models/maze.h"
+#include "sera/models/maze_designs.h"
 
 namespace sera::learning {
 namespace {

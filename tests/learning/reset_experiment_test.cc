@@ -1,4 +1,4 @@
-#include "learning/reset_experiment.h"
+#include "sera/learning/reset_experiment.h"
 
 #include <string>
 #include <vector>
@@ -6,10 +6,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "learning/statistics.h"
-#include "models/block_stacking.h"
-#include "models/maze.h"
-#include "models/maze_designs.h"
+#include "sera/learning/statistics.h"
+#include "sera/models/block_stacking.h"
+#include "sera/models/maze.h"
+#include "sera/models/maze_designs.h"
 
 namespace sera::learning {
 namespace {

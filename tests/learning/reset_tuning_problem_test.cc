@@ -1,14 +1,14 @@
-#include "learning/reset_tuning_problem.h"
+#include "sera/learning/reset_tuning_problem.h"
 
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 
-#include "models/block_stacking.h"
-#include "models/maze.h"
-#include "models/maze_designs.h"
-#include "solvers/nsga2.h"
+#include "sera/models/block_stacking.h"
+#include "sera/models/maze.h"
+#include "sera/models/maze_designs.h"
+#include "sera/solvers/nsga2.h"
 
 namespace sera::learning {
 namespace {

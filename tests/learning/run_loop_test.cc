@@ -1,12 +1,12 @@
-#include "learning/run_loop.h"
+#include "sera/learning/run_loop.h"
 
 #include <vector>
 
 #include <gtest/gtest.h>
 
-#include "learning/recovery.h"
-#include "models/maze.h"
-#include "models/maze_designs.h"
+#include "sera/learning/recovery.h"
+#include "sera/models/maze.h"
+#include "sera/models/maze_designs.h"
 
 namespace sera::learning {
 namespace {

@@ -1,6 +1,6 @@
 // SelfReflect and AlwaysRelearn on a scripted fake learner: the policy is
 // the number of episodes learned, and its TC is read from a script.
-#include "learning/self_reflection.h"
+#include "sera/learning/self_reflection.h"
 
 #include <algorithm>
 #include <cmath>

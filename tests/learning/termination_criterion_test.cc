@@ -1,6 +1,6 @@
 // The termination criterion (2.7) on hand cases in each time form, and the
 // outcome classes of TC_th <= TC_th_max.
-#include "learning/termination_criterion.h"
+#include "sera/learning/termination_criterion.h"
 
 #include <cmath>
 #include <limits>

@@ -1,7 +1,7 @@
 // The indicators of §3.5.2-3.5.3 on hand-computed cases, the decision rule
 // (3.5), the failure check, and the indicator inputs of the dynamic block
 // stacking.
-#include "learning/value_of_learning.h"
+#include "sera/learning/value_of_learning.h"
 
 #include <cmath>
 #include <limits>
@@ -10,7 +10,7 @@
 
 #include <gtest/gtest.h>
 
-#include "models/dynamic_block_stacking.h"
+#include "sera/models/dynamic_block_stacking.h"
 
 namespace sera::learning {
 namespace {

@@ -1,6 +1,6 @@
 // Value-of-learning runs on scripted timelines (the decision rule and the
 // failure check), the baselines, the labels, and reproducibility.
-#include "learning/vol_experiment.h"
+#include "sera/learning/vol_experiment.h"
 
 #include <stdexcept>
 #include <string>
@@ -8,7 +8,7 @@
 
 #include <gtest/gtest.h>
 
-#include "models/dynamic_block_stacking.h"
+#include "sera/models/dynamic_block_stacking.h"
 
 namespace sera::learning {
 namespace {

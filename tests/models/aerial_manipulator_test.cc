@@ -1,5 +1,5 @@
 // Physics invariants of the aerial manipulator model.
-#include "models/aerial_manipulator.h"
+#include "sera/models/aerial_manipulator.h"
 
 #include <cmath>
 #include <numbers>
@@ -8,9 +8,9 @@
 #include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
 
-#include "models/rotor_mixing.h"
-#include "solvers/cvode_integrator.h"
-#include "solvers/rk4_integrator.h"
+#include "sera/models/rotor_mixing.h"
+#include "sera/solvers/cvode_integrator.h"
+#include "sera/solvers/rk4_integrator.h"
 
 namespace sera::models {
 namespace {

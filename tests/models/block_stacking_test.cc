@@ -1,4 +1,4 @@
-#include "models/block_stacking.h"
+#include "sera/models/block_stacking.h"
 
 #include <stdexcept>
 #include <string>

@@ -1,12 +1,12 @@
 // The fixed-size right-hand side equals the generic AerialManipulator<double>
 // acceleration for every supported link count, with and without a payload.
-#include "models/fixed_link_dynamics.h"
+#include "sera/models/fixed_link_dynamics.h"
 
 #include <random>
 
 #include <gtest/gtest.h>
 
-#include "models/aerial_manipulator.h"
+#include "sera/models/aerial_manipulator.h"
 
 namespace sera::models {
 namespace {

@@ -1,4 +1,4 @@
-#include "models/maze.h"
+#include "sera/models/maze.h"
 
 #include <fstream>
 #include <sstream>
@@ -8,7 +8,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "models/maze_designs.h"
+#include "sera/models/maze_designs.h"
 
 namespace sera::models {
 namespace {

@@ -1,4 +1,4 @@
-#include "solvers/benchmark_problems.h"
+#include "sera/solvers/benchmark_problems.h"
 
 #include <cmath>
 #include <numbers>
@@ -6,7 +6,7 @@
 
 #include <gtest/gtest.h>
 
-#include "solvers/indicators.h"
+#include "sera/solvers/indicators.h"
 
 namespace sera::solvers {
 namespace {

@@ -1,5 +1,5 @@
 // Box-constrained QP: known answers and the KKT conditions on random problems.
-#include "solvers/box_qp.h"
+#include "sera/solvers/box_qp.h"
 
 #include <random>
 

@@ -1,4 +1,4 @@
-#include "solvers/dominance.h"
+#include "sera/solvers/dominance.h"
 
 #include <cmath>
 #include <limits>
@@ -7,7 +7,7 @@
 
 #include <gtest/gtest.h>
 
-#include "solvers/random_stream.h"
+#include "sera/solvers/random_stream.h"
 
 namespace sera::solvers {
 namespace {

@@ -6,8 +6,8 @@
 
 #include <gtest/gtest.h>
 
-#include "solvers/nsga2.h"
-#include "solvers/problem.h"
+#include "sera/solvers/nsga2.h"
+#include "sera/solvers/problem.h"
 
 namespace sera::solvers {
 namespace {

@@ -1,15 +1,15 @@
 // Finite differences against exact gradients (interior points and points on
 // the bounds, where one-sided formulas take over), their evaluation counts,
 // thread-count independence, and GradientProblem's exact path.
-#include "solvers/gradient_problem.h"
+#include "sera/solvers/gradient_problem.h"
 
 #include <cmath>
 #include <string>
 
 #include <gtest/gtest.h>
 
-#include "solvers/random_stream.h"
-#include "solvers/single_objective_problems.h"
+#include "sera/solvers/random_stream.h"
+#include "sera/solvers/single_objective_problems.h"
 #include "tests/solvers/single_objective_test_fixtures.h"
 
 namespace sera::solvers {

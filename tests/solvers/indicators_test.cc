@@ -1,4 +1,4 @@
-#include "solvers/indicators.h"
+#include "sera/solvers/indicators.h"
 
 #include <cmath>
 #include <limits>
@@ -6,8 +6,8 @@
 
 #include <gtest/gtest.h>
 
-#include "solvers/benchmark_problems.h"
-#include "solvers/random_stream.h"
+#include "sera/solvers/benchmark_problems.h"
+#include "sera/solvers/random_stream.h"
 
 namespace sera::solvers {
 namespace {

@@ -2,7 +2,7 @@
 // finite-difference gradients), iteration and evaluation limits, an
 // infeasible problem, exceptions kept across the callbacks, and options by
 // name (unknown, wrong type, out of range, applied).
-#include "solvers/ipopt_solver.h"
+#include "sera/solvers/ipopt_solver.h"
 
 #include <atomic>
 #include <cstdio>
@@ -15,7 +15,7 @@
 
 #include <gtest/gtest.h>
 
-#include "solvers/benchmark_problems.h"
+#include "sera/solvers/benchmark_problems.h"
 #include "tests/solvers/single_objective_test_fixtures.h"
 
 namespace sera::solvers {

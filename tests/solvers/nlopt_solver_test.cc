@@ -2,7 +2,7 @@
 // gradient-based algorithms (exact and finite-difference gradients), NLopt's
 // results mapped to terminations, exact evaluation budgets, exceptions kept
 // across the C callback, and options that take effect.
-#include "solvers/nlopt_solver.h"
+#include "sera/solvers/nlopt_solver.h"
 
 #include <atomic>
 #include <chrono>
@@ -13,7 +13,7 @@
 
 #include <gtest/gtest.h>
 
-#include "solvers/benchmark_problems.h"
+#include "sera/solvers/benchmark_problems.h"
 #include "tests/solvers/single_objective_test_fixtures.h"
 
 namespace sera::solvers {

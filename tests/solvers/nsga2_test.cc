@@ -1,4 +1,4 @@
-#include "solvers/nsga2.h"
+#include "sera/solvers/nsga2.h"
 
 #include <algorithm>
 #include <atomic>
@@ -12,8 +12,8 @@
 
 #include <gtest/gtest.h>
 
-#include "solvers/benchmark_problems.h"
-#include "solvers/indicators.h"
+#include "sera/solvers/benchmark_problems.h"
+#include "sera/solvers/indicators.h"
 
 namespace sera::solvers {
 namespace {

@@ -7,10 +7,10 @@
 
 #include <gtest/gtest.h>
 
-#include "solvers/arkode_erk_integrator.h"
-#include "solvers/cvode_integrator.h"
-#include "solvers/embedded_rk_integrator.h"
-#include "solvers/rk4_integrator.h"
+#include "sera/solvers/arkode_erk_integrator.h"
+#include "sera/solvers/cvode_integrator.h"
+#include "sera/solvers/embedded_rk_integrator.h"
+#include "sera/solvers/rk4_integrator.h"
 
 namespace sera::solvers {
 namespace {

@@ -1,4 +1,4 @@
-#include "solvers/problem.h"
+#include "sera/solvers/problem.h"
 
 #include <cmath>
 #include <limits>

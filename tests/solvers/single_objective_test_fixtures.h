@@ -11,8 +11,8 @@
 #include <Eigen/Core>
 #include <gtest/gtest.h>
 
-#include "solvers/single_objective_problems.h"
-#include "solvers/solver.h"
+#include "sera/solvers/single_objective_problems.h"
+#include "sera/solvers/solver.h"
 
 namespace sera::solvers::fixtures {
 

@@ -1,4 +1,4 @@
-#include "solvers/variation.h"
+#include "sera/solvers/variation.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 
 #include <gtest/gtest.h>
 
-#include "solvers/random_stream.h"
+#include "sera/solvers/random_stream.h"
 
 namespace sera::solvers {
 namespace {

@@ -1,15 +1,15 @@
 // The payload task of ch. 2 (toolbox/reflect_task.h): geometry, the α
 // reading of a complete A->B move, the equivalence of a constant-level
 // policy with a plain PID flight, determinism, and the floor failure.
-#include "toolbox/reflect_task.h"
+#include "sera/toolbox/reflect_task.h"
 
 #include <cmath>
 #include <stdexcept>
 
 #include <gtest/gtest.h>
 
-#include "learning/necessity_degree.h"
-#include "tuning/cascaded_pid_controller.h"
+#include "sera/learning/necessity_degree.h"
+#include "sera/tuning/cascaded_pid_controller.h"
 
 namespace sera::toolbox {
 namespace {

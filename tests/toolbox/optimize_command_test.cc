@@ -21,7 +21,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "toolbox/checkpoint.h"
+#include "sera/toolbox/checkpoint.h"
 
 extern char** environ;
 

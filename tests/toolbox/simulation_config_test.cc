@@ -1,5 +1,5 @@
 // The YAML configuration: defaults, overrides and errors that name the field.
-#include "toolbox/simulation_config.h"
+#include "sera/toolbox/simulation_config.h"
 
 #include <cstdio>
 #include <cstdlib>
@@ -8,7 +8,7 @@
 
 #include <gtest/gtest.h>
 
-#include "toolbox/gains_csv.h"
+#include "sera/toolbox/gains_csv.h"
 
 namespace sera::toolbox {
 namespace {

@@ -13,15 +13,15 @@
 
 #include <gtest/gtest.h>
 
-#include "solvers/benchmark_problems.h"
-#include "solvers/nsga2.h"
-#include "solvers/random_stream.h"
-#include "toolbox/atomic_file.h"
-#include "toolbox/checkpoint.h"
-#include "toolbox/csv_table.h"
-#include "toolbox/interrupt.h"
-#include "toolbox/progress.h"
-#include "toolbox/solver_json.h"
+#include "sera/solvers/benchmark_problems.h"
+#include "sera/solvers/nsga2.h"
+#include "sera/solvers/random_stream.h"
+#include "sera/toolbox/atomic_file.h"
+#include "sera/toolbox/checkpoint.h"
+#include "sera/toolbox/csv_table.h"
+#include "sera/toolbox/interrupt.h"
+#include "sera/toolbox/progress.h"
+#include "sera/toolbox/solver_json.h"
 
 namespace sera::toolbox {
 namespace {

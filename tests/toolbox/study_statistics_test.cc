@@ -1,11 +1,11 @@
 // Statistics of a study against published values and hand computations.
-#include "toolbox/study_statistics.h"
+#include "sera/toolbox/study_statistics.h"
 
 #include <stdexcept>
 
 #include <gtest/gtest.h>
 
-#include "solvers/random_stream.h"
+#include "sera/solvers/random_stream.h"
 
 namespace sera::toolbox {
 namespace {

@@ -9,8 +9,8 @@
 
 #include <gtest/gtest.h>
 
-#include "tuning/cascaded_pid_controller.h"
-#include "tuning/closed_loop_stepper.h"
+#include "sera/tuning/cascaded_pid_controller.h"
+#include "sera/tuning/closed_loop_stepper.h"
 
 extern "C" {
 void* __libc_malloc(std::size_t size);

@@ -2,7 +2,7 @@
 // offline ones, payload events keep q and q' continuous and switch the
 // centre-of-mass acceleration to the new total mass (Newton), controller
 // changes keep the integrators, integrator failures are their own status.
-#include "tuning/closed_loop_stepper.h"
+#include "sera/tuning/closed_loop_stepper.h"
 
 #include <algorithm>
 #include <cmath>
@@ -10,8 +10,8 @@
 
 #include <gtest/gtest.h>
 
-#include "tuning/cascaded_pid_controller.h"
-#include "tuning/pid_tuning_problem.h"
+#include "sera/tuning/cascaded_pid_controller.h"
+#include "sera/tuning/pid_tuning_problem.h"
 
 namespace sera::tuning {
 namespace {

@@ -1,13 +1,13 @@
 // Closed-loop simulation: integrators agree, divergence is reported, the
 // controller holds a hover, rotor limits and actuator lag take effect.
-#include "tuning/closed_loop_simulator.h"
+#include "sera/tuning/closed_loop_simulator.h"
 
 #include <cmath>
 #include <numbers>
 
 #include <gtest/gtest.h>
 
-#include "tuning/cascaded_pid_controller.h"
+#include "sera/tuning/cascaded_pid_controller.h"
 
 namespace sera::tuning {
 namespace {

@@ -2,7 +2,7 @@
 // counts every simulation, its ε are spaced geometrically between the
 // anchors, its front is non-dominated and made of real simulations, and a
 // solver without constraints is reported, not thrown.
-#include "tuning/epsilon_sweep.h"
+#include "sera/tuning/epsilon_sweep.h"
 
 #include <cmath>
 #include <iostream>
@@ -11,8 +11,8 @@
 
 #include <gtest/gtest.h>
 
-#include "solvers/indicators.h"
-#include "tuning/pid_gains.h"
+#include "sera/solvers/indicators.h"
+#include "sera/tuning/pid_gains.h"
 
 namespace sera::tuning {
 namespace {

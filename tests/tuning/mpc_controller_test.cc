@@ -1,15 +1,15 @@
 // MPC: exact linearisation, the condensed QP on a double integrator, hover and
 // a step on the aerial manipulator within its input bounds.
-#include "tuning/mpc_controller.h"
+#include "sera/tuning/mpc_controller.h"
 
 #include <cmath>
 
 #include <gtest/gtest.h>
 
-#include "tuning/closed_loop_simulator.h"
-#include "tuning/linear_mpc.h"
-#include "tuning/linearized_model.h"
-#include "tuning/riccati.h"
+#include "sera/tuning/closed_loop_simulator.h"
+#include "sera/tuning/linear_mpc.h"
+#include "sera/tuning/linearized_model.h"
+#include "sera/tuning/riccati.h"
 
 #include <Eigen/LU>
 

@@ -2,11 +2,11 @@
 // becomes a constraint violation that grows with how early it happened and
 // outranks every hard-goal violation, hard goals become constraints
 // v - 1, robust tuning takes each goal's worst case over the plants.
-#include "tuning/pid_tuning_problem.h"
+#include "sera/tuning/pid_tuning_problem.h"
 
 #include <gtest/gtest.h>
 
-#include "solvers/problem.h"
+#include "sera/solvers/problem.h"
 
 namespace sera::tuning {
 namespace {

@@ -3,7 +3,7 @@
 // (G2 - ε) / s2), reject bad options naming the field, and their central-
 // difference gradient agrees with Richardson extrapolation. A few-second
 // scenario keeps every simulation short.
-#include "tuning/scalarized_tuning_problem.h"
+#include "sera/tuning/scalarized_tuning_problem.h"
 
 #include <cmath>
 #include <iostream>
@@ -12,9 +12,9 @@
 
 #include <gtest/gtest.h>
 
-#include "solvers/gradient_problem.h"
-#include "solvers/nlopt_solver.h"
-#include "tuning/pid_gains.h"
+#include "sera/solvers/gradient_problem.h"
+#include "sera/solvers/nlopt_solver.h"
+#include "sera/tuning/pid_gains.h"
 
 namespace sera::tuning {
 namespace {

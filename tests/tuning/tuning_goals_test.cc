@@ -1,7 +1,7 @@
 // Tuning goals on hand-made metrics: each normalised value against its
 // formula worked by hand, and the default Bryson scales of the seed's plant
 // against Table 5.1's numbers.
-#include "tuning/tuning_goals.h"
+#include "sera/tuning/tuning_goals.h"
 
 #include <cmath>
 #include <numbers>

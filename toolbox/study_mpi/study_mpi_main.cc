@@ -18,13 +18,13 @@
 
 #include <CLI/CLI.hpp>
 
-#include "toolbox/interrupt.h"
-#include "toolbox/progress.h"
-#include "toolbox/run_folder.h"
-#include "toolbox/study_aggregate.h"
-#include "toolbox/study_case_runner.h"
-#include "toolbox/study_options.h"
-#include "toolbox/study_session.h"
+#include "sera/toolbox/interrupt.h"
+#include "sera/toolbox/progress.h"
+#include "sera/toolbox/run_folder.h"
+#include "sera/toolbox/study_aggregate.h"
+#include "sera/toolbox/study_case_runner.h"
+#include "sera/toolbox/study_options.h"
+#include "sera/toolbox/study_session.h"
 
 namespace {
 
