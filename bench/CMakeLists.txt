@@ -4,6 +4,7 @@ foreach(source ${bench_sources})
   get_filename_component(name ${source} NAME_WE)
   add_executable(${name} ${source})
   target_link_libraries(${name} PRIVATE sera_toolbox benchmark::benchmark)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})  # bench/seed_case.h
   target_compile_definitions(${name} PRIVATE SERA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
 
