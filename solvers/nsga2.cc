@@ -24,7 +24,7 @@ static_assert(std::endian::native == std::endian::little,
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 constexpr char kMagic[16] = {'S', 'E', 'R', 'A', '-', 'N', 'S', 'G',
                              'A', '2', '-', 'S', 'T', 'A', 'T', 'E'};
-constexpr std::uint32_t kFormatVersion = 1;
+constexpr std::uint32_t kFormatVersion = 2;  // 2: violating_evaluations
 // Substream of generation t's selection stream; offspring pairs use 0, 1, ...
 constexpr std::uint64_t kSelectionSubstream = ~0ULL;
 
@@ -158,7 +158,7 @@ IterationSummary GetHistory(ByteReader* r) {
 // get +inf objectives so that they can never look good.
 void EvaluateInto(const Problem& problem, const Eigen::MatrixXd& x, int num_threads,
                   Eigen::MatrixXd* f, Eigen::MatrixXd* g, std::vector<std::uint8_t>* ok,
-                  std::int64_t* failed) {
+                  std::int64_t* failed, std::vector<std::int64_t>* violating) {
   problem.EvaluateBatch(x, num_threads, f, g, ok);
   const int m = problem.NumObjectives();
   const int p = problem.NumInequalityConstraints();
@@ -172,7 +172,9 @@ void EvaluateInto(const Problem& problem, const Eigen::MatrixXd& x, int num_thre
       (*ok)[k] = 0;
       f->col(k).setConstant(kInfinity);
       ++*failed;
+      continue;
     }
+    for (int j = 0; j < p; ++j) (*violating)[j] += (*g)(j, k) > 0.0 ? 1 : 0;
   }
 }
 
@@ -319,6 +321,7 @@ bool Nsga2::ValidateOptions(const Problem& problem, std::string* why) const {
              s->f.cols() != s->population_size || s->g.rows() != s->num_constraints ||
              s->g.cols() != s->population_size ||
              s->ok.size() != static_cast<std::size_t>(s->population_size) ||
+             s->violating_evaluations.size() != static_cast<std::size_t>(s->num_constraints) ||
              s->history.size() != static_cast<std::size_t>(s->generation) + 1)
       out << "resume: the checkpoint's population has inconsistent sizes";
   }
@@ -362,6 +365,8 @@ std::string Nsga2State::Serialize() const {
   w.Put<std::int32_t>(target_generations);
   w.Put<std::int64_t>(evaluations);
   w.Put<std::int64_t>(failed_evaluations);
+  w.Put<std::uint64_t>(violating_evaluations.size());
+  for (std::int64_t v : violating_evaluations) w.Put<std::int64_t>(v);
   w.Put<double>(elapsed_wall_time_s);
   w.PutMatrix(x);
   w.PutMatrix(f);
@@ -408,6 +413,10 @@ Nsga2State Nsga2State::Deserialize(std::string_view bytes) {
   s.target_generations = r.Get<std::int32_t>();
   s.evaluations = r.Get<std::int64_t>();
   s.failed_evaluations = r.Get<std::int64_t>();
+  const auto constraints = r.Get<std::uint64_t>();
+  if (constraints > 100000ULL) r.Fail("constraint count");
+  s.violating_evaluations.resize(constraints);
+  for (auto& v : s.violating_evaluations) v = r.Get<std::int64_t>();
   s.elapsed_wall_time_s = r.Get<double>();
   s.x = r.GetMatrix();
   s.f = r.GetMatrix();
@@ -422,7 +431,8 @@ Nsga2State Nsga2State::Deserialize(std::string_view bytes) {
   if (!r.AtEnd()) r.Fail("trailing bytes");
   if (s.population_size < 1 || s.x.cols() != s.population_size || s.f.cols() != s.population_size ||
       s.g.cols() != s.population_size || s.x.rows() != s.num_variables ||
-      s.f.rows() != s.num_objectives || s.g.rows() != s.num_constraints) {
+      s.f.rows() != s.num_objectives || s.g.rows() != s.num_constraints ||
+      s.violating_evaluations.size() != static_cast<std::size_t>(s.num_constraints)) {
     r.Fail("population sizes");
   }
   s.UpdateRanking();
@@ -485,8 +495,9 @@ void Nsga2::DoSolve(const Problem& problem, Summary* summary) {
     const Eigen::MatrixXd& warm = options_.initial_population;
     for (int i = 0; i < std::min<int>(size, static_cast<int>(warm.cols())); ++i)
       state.x.col(i) = warm.col(i).cwiseMax(lower).cwiseMin(upper);
+    state.violating_evaluations.assign(problem.NumInequalityConstraints(), 0);
     EvaluateInto(problem, state.x, options_.num_threads, &state.f, &state.g, &state.ok,
-                 &state.failed_evaluations);
+                 &state.failed_evaluations, &state.violating_evaluations);
     state.evaluations = size;
     state.generation = 0;
     state.UpdateRanking();
@@ -542,7 +553,7 @@ void Nsga2::DoSolve(const Problem& problem, Summary* summary) {
     }
     std::int64_t failed = 0;
     EvaluateInto(problem, offspring, options_.num_threads, &offspring_f, &offspring_g,
-                 &offspring_ok, &failed);
+                 &offspring_ok, &failed, &state.violating_evaluations);
 
     // (mu + lambda) survival over parents (columns 0..N-1) and offspring.
     Eigen::MatrixXd all_x(n, 2 * size);
@@ -590,6 +601,7 @@ void Nsga2::DoSolve(const Problem& problem, Summary* summary) {
   summary->solutions = FirstFront(state);
   summary->evaluations = state.evaluations;
   summary->failed_evaluations = state.failed_evaluations;
+  summary->violating_evaluations = state.violating_evaluations;
   summary->iterations = state.generation;
   summary->history = state.history;
   if (stopped && state.generation < options_.generations) {

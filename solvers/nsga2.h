@@ -115,6 +115,9 @@ struct Nsga2State {
   int target_generations = 0;           ///< The generations option of the run that wrote it.
   std::int64_t evaluations = 0;
   std::int64_t failed_evaluations = 0;
+  /// Per constraint j (dim p): evaluations so far with g_j > 0 (a failed
+  /// evaluation counts for none), kept across resumes.
+  std::vector<std::int64_t> violating_evaluations;
   double elapsed_wall_time_s = 0.0;     ///< Wall time of all sessions so far (s).
   // --- population, one individual per column
   Eigen::MatrixXd x;  ///< n x N decision variables

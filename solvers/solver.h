@@ -74,6 +74,9 @@ struct Summary {
   std::vector<Solution> solutions;
   std::int64_t evaluations = 0;         ///< Total, resumed runs included.
   std::int64_t failed_evaluations = 0;  ///< Evaluations where Evaluate failed.
+  /// Per inequality constraint j: evaluations with g_j > 0, over every
+  /// session of a resumed run (NSGA-II; empty for solvers that do not count).
+  std::vector<std::int64_t> violating_evaluations;
   int iterations = 0;                   ///< Completed iterations (generations), total.
   double wall_time_s = 0.0;             ///< Seconds spent in this Solve() call (s).
   std::vector<IterationSummary> history;  ///< One entry per iteration, 0 first.

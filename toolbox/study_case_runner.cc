@@ -21,30 +21,49 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-tuning::PidTuningProblem MakeProblem(const SimulationConfig& c) {
-  tuning::PidTuningOptions options;
-  options.objectives = tuning::ParseObjectives(c.tuning.objectives);
-  options.lower_bounds = c.tuning.gain_lower_bounds;
-  options.upper_bounds = c.tuning.gain_upper_bounds;
-  return tuning::PidTuningProblem(c.MakeSimulator(), c.nominal_model, c.controller_options, options);
-}
-
+// The objectives' names (the soft goals), as pareto.csv and study.csv name them.
 std::vector<std::string> ObjectiveNames(const tuning::PidTuningProblem& p) {
   std::vector<std::string> names;
-  for (auto o : p.options().objectives) names.push_back(tuning::ObjectiveColumn(o));
+  for (int i : p.objective_goals()) names.push_back(p.goals()[i].Name());
   return names;
+}
+
+// tuning.reference_gains (the config's gains, set 4, ...); unit scales when
+// none flies, the documented fallback.
+tuning::ReferenceScales SweepScales(const tuning::PidTuningProblem& problem, const SimulationConfig& c) {
+  std::vector<std::pair<std::string, Eigen::VectorXd>> candidates;
+  for (const auto& name : c.tuning.reference_gains)
+    candidates.push_back({name, name == "config" ? c.gains.ToVector()
+                                                 : tuning::PidGains::Named(name, c.plant.num_links()).ToVector()});
+  return tuning::ObjectiveScales::FromReferences(problem, candidates);
+}
+
+// The sweep's front scored on every goal: a point is kept, as NSGA-II's are,
+// only when it flies and meets every hard goal.
+struct ScoredFront {
+  Eigen::MatrixXd front;
+  std::int64_t simulations = 0;
+  int dropped = 0;
+};
+ScoredFront KeepPointsMeetingHardGoals(const tuning::PidTuningProblem& problem, const std::vector<Eigen::VectorXd>& gains) {
+  std::vector<Eigen::VectorXd> kept;
+  ScoredFront r;
+  for (size_t k = 0; k < gains.size(); ++k) {
+    const ScoredGains s = ScoreGains(problem, "sweep", gains[k]);
+    r.simulations += problem.num_plants();
+    if (s.flies() && s.meets_hard_goals() && s.objectives.allFinite()) kept.push_back(s.objectives);
+    else ++r.dropped;
+  }
+  r.front = Eigen::MatrixXd(problem.NumObjectives(), kept.size());
+  for (size_t k = 0; k < kept.size(); ++k) r.front.col(k) = kept[k];
+  return r;
 }
 
 CaseOutcome RunSweep(const StudyMethod& m, const StudyCase& c, int threads) {
   const auto start = Clock::now();
-  const tuning::PidTuningProblem problem = MakeProblem(c.config);
-  tuning::ObjectiveScales scales;
-  try {
-    scales = tuning::ObjectiveScales::FromManualSet4(problem);  // one simulation
-  } catch (const std::invalid_argument& e) {
-    throw std::runtime_error(std::string("the sweep normalises G1 and G2 by manual set 4, which does not fly this case: ") +
-                             e.what());
-  }
+  const tuning::PidTuningProblem problem = MakeTuningProblem(c.config);
+  const tuning::ReferenceScales reference = SweepScales(problem, c.config);  // <= one simulation per candidate
+  const tuning::ObjectiveScales& scales = reference.scales;
   const std::int64_t budget = c.spec["simulation_budget"].get<std::int64_t>();
   const Eigen::VectorXd x0 =
       SweepStart(c.config.plant.num_links(), m.start_spread, c.seed, problem.LowerBounds(), problem.UpperBounds());
@@ -72,13 +91,20 @@ CaseOutcome RunSweep(const StudyMethod& m, const StudyCase& c, int threads) {
     settings = {{"hessian", "limited-memory"}, {"barrier", "monotone, mu_init 1e-3"}};
   }
   const tuning::EpsilonSweepResult r = tuning::RunEpsilonSweep(problem, factory, sweep);
+  const ScoredFront scored = KeepPointsMeetingHardGoals(problem, r.front_gains);
   CaseOutcome o;
-  o.objective_names = {"g1", "g2"};
-  o.front = r.front;
-  o.evaluations = r.simulations + 1;
+  o.objective_names = ObjectiveNames(problem);
+  o.front = scored.front;
+  o.evaluations = r.simulations + 1 + scored.simulations;
   o.diverged = problem.diverged_evaluations();
   o.wall_time_s = std::chrono::duration<double>(Clock::now() - start).count();
-  o.details = {{"settings", settings}, {"start_gains", VectorJson(x0)}, {"note", r.note}, {"solves", r.points.size()}};
+  o.details = {{"settings", settings},
+               {"start_gains", VectorJson(x0)},
+               {"note", r.note},
+               {"solves", r.points.size()},
+               {"scales", {{"source", reference.source}, {"note", reference.note}}},
+               {"front_points_missing_hard_goals", scored.dropped},
+               {"scoring_simulations", scored.simulations}};
   for (const auto& p : r.points)
     o.details["points"].push_back({{"role", p.role}, {"epsilon_g2", p.epsilon_g2}, {"g1", p.g1}, {"g2", p.g2},
                                    {"flew", p.flew}, {"termination", solvers::TerminationTypeName(p.summary.termination)},
@@ -90,7 +116,7 @@ CaseOutcome RunMpcCase(const StudyCase& c, int threads) {
   const auto start = Clock::now();
   CompareContext context{c.config, "", 1, threads, false};
   const MethodOutcome mpc = RunMethod("mpc", context);
-  const tuning::PidTuningProblem problem = MakeProblem(c.config);
+  const tuning::PidTuningProblem problem = MakeTuningProblem(c.config);
   CaseOutcome o;
   o.objective_names = ObjectiveNames(problem);
   o.evaluations = 1;
@@ -98,9 +124,15 @@ CaseOutcome RunMpcCase(const StudyCase& c, int threads) {
   o.diverged = flew ? 0 : 1;
   o.front = Eigen::MatrixXd(o.objective_names.size(), flew ? 1 : 0);
   if (flew) o.front.col(0) = problem.Objectives(mpc.result);
+  // The hard goals on the MPC's flight of plant 0 (the reference row flies the nominal plant).
+  const tuning::GoalEvaluation e = problem.Combine({mpc.result});
+  Eigen::VectorXd f(problem.NumObjectives()), g(problem.NumInequalityConstraints());
+  problem.Score(e, f, g);
   o.wall_time_s = std::chrono::duration<double>(Clock::now() - start).count();
   o.details = mpc.details;
   o.details["status"] = tuning::ToString(mpc.result.status);
+  // g[0] is divergence, the rest the hard goals (normalised value - 1).
+  o.details["hard_goal_violation"] = g.size() > 1 ? g.tail(g.size() - 1).cwiseMax(0.0).sum() : 0.0;
   return o;
 }
 
@@ -135,7 +167,6 @@ CaseOutcome RunNsga2Case(const StudyCase& c, const fs::path& folder, int threads
   o.details = {{"termination", solvers::TerminationTypeName(r.summary.termination)},
                {"generations", r.summary.iterations},
                {"front_rows", r.front.size()},
-               {"diverged_note", "diverged evaluations of the last session (a resumed case counts from its resume)"},
                {"tune_folder", "tune"}};
   return o;
 }

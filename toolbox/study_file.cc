@@ -10,6 +10,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "sera/toolbox/tune_case.h"
 #include "sera/toolbox/yaml_fields.h"
 #include "sera/tuning/pid_tuning_problem.h"
 
@@ -82,7 +83,8 @@ StudyMethod ParseMethod(const YAML::Node& item, const std::string& path) {
   m.label = kind;
   if (settings && !settings.IsNull()) {
     switch (m.kind) {
-      case StudyMethodKind::kNsga2: F::CheckKeys(settings, p, {"label", "population", "generations"}); break;
+      case StudyMethodKind::kNsga2: F::CheckKeys(settings, p, {"label", "population", "generations", "initial_population"});
+        break;
       case StudyMethodKind::kNlopt:
         F::CheckKeys(settings, p, {"label", "algorithm", "epsilons", "budget", "start_spread"});
         break;
@@ -96,6 +98,11 @@ StudyMethod ParseMethod(const YAML::Node& item, const std::string& path) {
     }
     if (settings["population"]) m.population = F::Integer(settings["population"], p + ".population", 4, 100000);
     if (settings["generations"]) m.generations = F::Integer(settings["generations"], p + ".generations", 0, 1000000);
+    if (settings["initial_population"]) {
+      m.initial_population = F::String(settings["initial_population"], p + ".initial_population");
+      if (m.initial_population.empty())
+        throw std::invalid_argument(p + ".initial_population: expected set names (e.g. set4) or a gains CSV path, got ''");
+    }
     if (settings["epsilons"]) m.epsilons = F::Integer(settings["epsilons"], p + ".epsilons", 1, 1000);
     if (settings["algorithm"]) m.algorithm = F::String(settings["algorithm"], p + ".algorithm");
     if (settings["budget"]) m.budget = F::Integer(settings["budget"], p + ".budget", 2, 100000000);
@@ -185,6 +192,20 @@ std::optional<double> ArmValue(const std::vector<Setting>& g, const std::string&
   return std::nullopt;
 }
 
+// The warm start is read before any case runs: a missing set or file, or
+// more individuals than the population, fails the study file, not a case.
+void CheckInitialPopulation(const SimulationConfig& c, const std::string& where) {
+  Eigen::MatrixXd x;
+  try {
+    x = InitialPopulation(c);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(where + ": " + e.what());
+  }
+  if (x.cols() > c.tuning.population)
+    throw std::invalid_argument(where + ": " + std::to_string(x.cols()) + " gain sets, more than the population of " +
+                                std::to_string(c.tuning.population));
+}
+
 std::int64_t NsgaBudget(const SimulationConfig& c, const StudyMethod& m) {
   const std::int64_t pop = m.population.value_or(c.tuning.population);
   const std::int64_t gen = m.generations.value_or(c.tuning.generations);
@@ -213,6 +234,7 @@ nlohmann::json StudyMethod::Json() const {
   if (kind == StudyMethodKind::kNsga2) {
     if (population) j["population"] = *population;
     if (generations) j["generations"] = *generations;
+    if (!initial_population.empty()) j["initial_population"] = initial_population;
   }
   if (kind == StudyMethodKind::kNlopt) j["algorithm"] = algorithm;
   if (kind == StudyMethodKind::kNlopt || kind == StudyMethodKind::kIpopt) {
@@ -255,10 +277,8 @@ Study ParseStudy(const std::string& yaml_text, const std::filesystem::path& base
     }
     if (!base.IsMap()) throw std::invalid_argument("config: '" + p.string() + "' is not a configuration map");
   }
-  // A study compares its methods on the seed's (G1, G2) front, which the
-  // epsilon sweeps trace: unless the study's config (or an override or grid
-  // key) says otherwise, its cases tune g1,g2, not sera tune's default goals.
-  if (!base["tuning"] || !base["tuning"]["objectives"]) base["tuning"]["objectives"] = "g1,g2";
+  // A study tunes what sera tune tunes: its config's goals, by default the
+  // soft goals tracking and smoothness under the default hard goals.
   std::vector<Setting> overrides;
   if (const YAML::Node o = root["overrides"]) {
     if (!o.IsMap()) throw std::invalid_argument("overrides: expected a map of key: value" + F::Where(o));
@@ -341,9 +361,10 @@ Study ParseStudy(const std::string& yaml_text, const std::filesystem::path& base
       if (m.kind == StudyMethodKind::kNsga2) budget = NsgaBudget(parsed, m);
       if (m.kind == StudyMethodKind::kNlopt || m.kind == StudyMethodKind::kIpopt) {
         budget = m.budget ? m.budget : NsgaBudget(parsed, *first_nsga);
-        if (parsed.tuning.objectives != "g1,g2")
-          throw std::invalid_argument(where + mp + ": the epsilon sweep traces the (G1, G2) front; tuning.objectives is '" +
-                                      parsed.tuning.objectives + "'");
+        const int objectives = MakeTuningProblem(parsed).NumObjectives();
+        if (objectives != 2)
+          throw std::invalid_argument(where + mp + ": the epsilon sweep traces a two-objective front; the tuning has " +
+                                      std::to_string(objectives) + " soft goals (tuning.objectives / tuning.goals)");
         if (budget < 2 * (m.epsilons + 2))
           throw std::invalid_argument(where + mp + ".budget: expected >= 2 (epsilons + 2) = " +
                                       std::to_string(2 * (m.epsilons + 2)) + " simulations, got " + std::to_string(budget));
@@ -366,6 +387,10 @@ Study ParseStudy(const std::string& yaml_text, const std::filesystem::path& base
         if (seed) c.config.tuning.seed = seed;
         if (m.population) c.config.tuning.population = *m.population;
         if (m.generations) c.config.tuning.generations = *m.generations;
+        if (!m.initial_population.empty()) {
+          c.config.tuning.initial_population = m.initial_population;
+          CheckInitialPopulation(c.config, "methods[" + std::to_string(mi) + "].nsga2.initial_population");
+        }
         nlohmann::json settings = nlohmann::json::object();
         for (const auto& s : group.settings) settings[s.first] = s.second;
         nlohmann::json arm_json = nlohmann::json::object();

@@ -43,6 +43,9 @@ struct StudyMethod {
   StudyMethodKind kind = StudyMethodKind::kNsga2;
   /// NSGA-II: overrides of the config's tuning.population / generations.
   std::optional<int> population, generations;
+  /// NSGA-II: warm-start individuals (tuning.initial_population: set names
+  /// such as "set4", or a gains CSV); empty: a random first generation.
+  std::string initial_population;
   /// ε-sweeps (NLopt, Ipopt): ε-constraint solves between the anchors.
   int epsilons = 3;
   /// NLopt algorithm; it must take inequality constraints.

@@ -20,6 +20,9 @@ double Quantile(const std::vector<double>& sorted, double p) {
   const double h = (sorted.size() - 1) * p;
   const auto lo = static_cast<size_t>(std::floor(h));
   const size_t hi = std::min(lo + 1, sorted.size() - 1);
+  // An exact order statistic or equal neighbours need no interpolation; with
+  // an infinite neighbour (an empty front's IGD) 0 * inf or inf - inf is NaN.
+  if (h == static_cast<double>(lo) || sorted[hi] == sorted[lo]) return sorted[lo];
   return sorted[lo] + (h - lo) * (sorted[hi] - sorted[lo]);
 }
 

@@ -280,7 +280,10 @@ TuneCaseResult TuneCase(const SimulationConfig& config, const TuneCaseSettings& 
   if (summary.termination == solvers::TerminationType::kInvalidInput)
     throw std::invalid_argument(summary.message + (settings.resume ? " (resume with the options of the interrupted run)" : ""));
   if (!summary.IsSolutionUsable()) throw std::runtime_error(summary.BriefReport());
-  result.diverged_evaluations = problem.diverged_evaluations();
+  // Constraint 0 is divergence: NSGA-II's count of g_0 > 0 travels in the
+  // checkpoint, so a resumed run reports what an uninterrupted one would.
+  const auto& violating = result.summary.violating_evaluations;
+  result.diverged_evaluations = violating.empty() ? problem.diverged_evaluations() : violating[0];
 
   // Re-fly each front point for its trajectories (a front is at most one population).
   Eigen::MatrixXd x(problem.NumVariables(), summary.solutions.size());
@@ -337,7 +340,7 @@ TuneCaseResult TuneCase(const SimulationConfig& config, const TuneCaseSettings& 
   json["generations_completed"] = summary.iterations;
   json["evaluations"] = summary.evaluations;
   json["diverged_evaluations"] = result.diverged_evaluations;
-  json["diverged_evaluations_note"] = "evaluations in which some plant diverged, this session (a resumed run counts from its resume)";
+  json["diverged_evaluations_note"] = "evaluations in which some plant diverged, over every session of a resumed run";
   json["wall_time_s"] = summary.wall_time_s;
   json["total_wall_time_s"] = summary.history.empty() ? 0.0 : summary.history.back().wall_time_s;
   json["front_size"] = result.front.size();

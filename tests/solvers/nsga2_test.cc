@@ -68,6 +68,7 @@ void ExpectSameRun(const Summary& a, const Summary& b) {
     }
   }
   EXPECT_EQ(a.evaluations, b.evaluations);
+  EXPECT_EQ(a.violating_evaluations, b.violating_evaluations);
   EXPECT_EQ(a.iterations, b.iterations);
 }
 
@@ -319,6 +320,22 @@ TEST(Nsga2State, SerialisationRoundTripsAndRejectsDamage) {
   EXPECT_THROW(Nsga2State::Deserialize(bytes.substr(0, bytes.size() - 9)), std::runtime_error);
   EXPECT_THROW(Nsga2State::Deserialize("not a checkpoint at all, just text"), std::runtime_error);
   EXPECT_THROW(Nsga2State::Deserialize(""), std::runtime_error);
+}
+
+TEST(Nsga2, CountsEvaluationsViolatingEachConstraint) {
+  // Five given points, no generation: inside the unit circle (g > 0) are
+  // (0.1, 0.1), (0.5, 0.5) and (0.2, 0.9); (0.9, 0.9) is outside; (0.96, 0.1)
+  // fails to evaluate and counts for no constraint.
+  const CircleProblem circle;
+  Nsga2Options options;
+  options.population_size = 5;
+  options.generations = 0;
+  options.initial_population.resize(2, 5);
+  options.initial_population << 0.1, 0.5, 0.2, 0.9, 0.96,  //
+      0.1, 0.5, 0.9, 0.9, 0.1;
+  const Summary s = Nsga2(options).Solve(circle);
+  EXPECT_EQ(s.failed_evaluations, 1);
+  EXPECT_EQ(s.violating_evaluations, (std::vector<std::int64_t>{3}));
 }
 
 TEST(Nsga2, ConstrainedProblemEndsOnTheFeasibleFrontWithFailuresCounted) {

@@ -111,6 +111,28 @@ TEST(StudyFile, ChangedSettingsChangeTheSpec) {
   EXPECT_EQ(a.cases[3].spec, b.cases[3].spec);  // ipopt has its own budget: unchanged
 }
 
+TEST(StudyFile, NsgaWarmStartReachesTheCaseAndItsFingerprint) {
+  const char* warm = "methods:\n  - nsga2: {population: 8, generations: 2, initial_population: 'set4,set3'}\n";
+  const char* cold = "methods:\n  - nsga2: {population: 8, generations: 2}\n";
+  const Study a = Parse(warm), b = Parse(cold);
+  ASSERT_EQ(a.cases.size(), 1u);
+  EXPECT_EQ(a.cases[0].config.tuning.initial_population, "set4,set3");
+  EXPECT_EQ(b.cases[0].config.tuning.initial_population, "");
+  // A warm start changes the case: resuming it against a cold one must refuse.
+  EXPECT_NE(a.cases[0].spec, b.cases[0].spec);
+  EXPECT_EQ(a.cases[0].id, b.cases[0].id);
+}
+
+TEST(StudyFile, BadWarmStartsFailTheFileBeforeAnyCase) {
+  EXPECT_THAT(ErrorOf("methods: [{nsga2: {initial_population: set9}}]\n"),
+              HasSubstr("methods[0].nsga2.initial_population"));
+  EXPECT_THAT(ErrorOf("methods: [{nsga2: {initial_population: ''}}]\n"),
+              HasSubstr("methods[0].nsga2.initial_population"));
+  EXPECT_THAT(ErrorOf("methods: [{nsga2: {population: 4, initial_population: 'set1,set2,set3,set4,set5'}}]\n"),
+              HasSubstr("more than the population of 4"));
+  EXPECT_THAT(ErrorOf("methods: [{nlopt: {initial_population: set4, budget: 50}}]\n"), HasSubstr("initial_population"));
+}
+
 TEST(StudyFile, BadFilesNameTheKey) {
   EXPECT_THAT(ErrorOf("methods: [nsga2]\ngird: {}\n"), HasSubstr("gird"));
   EXPECT_THAT(ErrorOf("grid: {payload_kg: 0.2}\nmethods: [nsga2]\n"), HasSubstr("grid.payload_kg"));

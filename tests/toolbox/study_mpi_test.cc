@@ -1,5 +1,5 @@
 // sera-study-mpi against the serial `sera study` on a tiny study: the same
-// tables (study.csv apart from wall times), and a SIGKILLed MPI job resumed
+// tables (study.csv apart from wall times), NSGA-II and sweep cases alike, and a SIGKILLed MPI job resumed
 // without redoing finished cases. Skipped when OpenMPI is not installed.
 #include <unistd.h>
 
@@ -64,6 +64,7 @@ overrides: {scenario.duration_s: 2}
 grid: {link_length_m: [0.1, 0.15]}
 methods:
   - {nlopt: {epsilons: 1, budget: 16}}
+  - {nsga2: {population: 8, generations: 2, initial_population: set4}}
 seeds: [1, 2, 3]
 )";
 
@@ -86,12 +87,13 @@ TEST(StudyMpi, TwoRanksGiveTheSerialTables) {
                               (dir / "mpi").string() + " --threads 1 --progress > " + (dir / "mpi.log").string() + " 2>&1";
   ASSERT_EQ(std::system(command.c_str()), 0) << ReadWholeFile(dir / "mpi.log");
   const std::string log = ReadWholeFile(dir / "mpi.log");
-  EXPECT_THAT(log, ::testing::HasSubstr("this session ran 6 (0 failed)")) << log;
+  EXPECT_THAT(log, ::testing::HasSubstr("this session ran 12 (0 failed)")) << log;
   // Both ranks took cases (dynamic scheduling hands them out as they free up).
   EXPECT_THAT(log, ::testing::HasSubstr("[rank 0] case")) << log;
   EXPECT_THAT(log, ::testing::HasSubstr("[rank 1] case")) << log;
   EXPECT_EQ(WithoutWallTimes(dir / "serial" / "study.csv"), WithoutWallTimes(dir / "mpi" / "study.csv"));
-  for (const char* f : {"summary.csv", "tests.csv", "attainment/link_length_m=0.15__nlopt.csv"})
+  for (const char* f : {"summary.csv", "tests.csv", "attainment/link_length_m=0.15__nlopt.csv",
+                        "attainment/link_length_m=0.15__nsga2.csv"})
     EXPECT_EQ(ReadWholeFile(dir / "serial" / f), ReadWholeFile(dir / "mpi" / f)) << f;
 }
 
@@ -119,7 +121,7 @@ TEST(StudyMpi, KilledJobResumesWithoutRedoingFinishedCases) {
                              out.string() + " --threads 1 --quiet --resume > " + (dir / "resume.log").string() + " 2>&1";
   ASSERT_EQ(std::system(resume.c_str()), 0) << ReadWholeFile(dir / "resume.log");
   const std::string log = ReadWholeFile(dir / "resume.log");
-  EXPECT_THAT(log, ::testing::HasSubstr("6 ok, 0 failed, 0 not run")) << log;
+  EXPECT_THAT(log, ::testing::HasSubstr("12 ok, 0 failed, 0 not run")) << log;
   EXPECT_THAT(log, ::testing::Not(::testing::HasSubstr("skipped 0 finished"))) << log;
   EXPECT_EQ(fs::last_write_time(first_done), stamp);  // not run again
   const auto serial = testing::Sera("study " + (dir / "tiny.yaml").string() + " --out " + (dir / "serial").string() +

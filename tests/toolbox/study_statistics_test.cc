@@ -1,6 +1,7 @@
 // Statistics of a study against published values and hand computations.
 #include "sera/toolbox/study_statistics.h"
 
+#include <limits>
 #include <stdexcept>
 
 #include <gtest/gtest.h>
@@ -9,6 +10,8 @@
 
 namespace sera::toolbox {
 namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
 
 TEST(SummarizeSample, HandComputedMomentsAndType7Quartiles) {
   // sd: sqrt((9 + 4 + 1 + 0 + 36) / 4); quartiles at order positions 1 and 3.
@@ -26,6 +29,21 @@ TEST(SummarizeSample, HandComputedMomentsAndType7Quartiles) {
   EXPECT_DOUBLE_EQ(e.q3, 3.25);
   EXPECT_DOUBLE_EQ(e.iqr(), 1.5);
   EXPECT_DOUBLE_EQ(SummarizeSample({7}).sd, 0.0);
+}
+
+TEST(SummarizeSample, InfiniteValuesKeepExactOrderStatistics) {
+  // Two of three seeds with an empty front (IGD inf): the median is inf, not NaN.
+  const SampleSummary s = SummarizeSample({0.5, kInf, kInf});
+  EXPECT_EQ(s.median, kInf);
+  EXPECT_EQ(s.q3, kInf);
+  EXPECT_DOUBLE_EQ(s.min, 0.5);
+  // Type 7: q1 = 0.5 + 0.5 (inf - 0.5) = inf.
+  EXPECT_EQ(s.q1, kInf);
+  const SampleSummary t = SummarizeSample({0.5, 0.7, kInf, kInf});
+  EXPECT_DOUBLE_EQ(t.q1, 0.65);  // 0.5 + 0.75 * 0.2
+  EXPECT_EQ(t.median, kInf);     // 0.7 + 0.5 (inf - 0.7)
+  const SampleSummary u = SummarizeSample({0.5, 0.6, kInf});
+  EXPECT_DOUBLE_EQ(u.median, 0.6);  // an order statistic: no 0 * inf
 }
 
 TEST(SummarizeSample, RejectsEmptyAndNaN) {
