@@ -76,7 +76,15 @@ std::vector<CaseIndicators> ComputeIndicators(const Study& study, const fs::path
           ind[i].outcome.status == "ok")
         fronts.push_back(ind[i].outcome.front);
     const Eigen::MatrixXd pooled = PooledFront(fronts);
-    if (pooled.cols() == 0) continue;
+    if (pooled.cols() == 0) {
+      // No case of the group found a usable point: every one scores hypervolume
+      // 0; IGD has no front to measure against and stays undefined.
+      for (size_t i = 0; i < study.cases.size(); ++i)
+        if (study.cases[i].group == static_cast<int>(g) && IsTuning(study, study.cases[i]) && ind[i].finished &&
+            ind[i].outcome.status == "ok")
+          ind[i].hypervolume = 0.0;
+      continue;
+    }
     const Eigen::VectorXd ideal = pooled.rowwise().minCoeff(), nadir = pooled.rowwise().maxCoeff();
     const Eigen::MatrixXd pooled_n = NormalizeObjectives(pooled, ideal, nadir);
     const Eigen::VectorXd reference = Eigen::VectorXd::Constant(pooled.rows(), 1.1);

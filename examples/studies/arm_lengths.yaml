@@ -1,7 +1,7 @@
 # How the arm's link length and an unknown payload change what the tuners
-# find: NSGA-II (population 16, 15 generations = 256 simulations, its first
+# find: NSGA-II (population 24, 20 generations = 504 simulations, its first
 # generation holding manual set 4, the rest random) against the NLopt COBYLA
-# epsilon sweep on the same 256 simulations, started from set 4 with every
+# epsilon sweep on the same 504 simulations, started from set 4 with every
 # gain scaled by exp(0.2 u); 3 seeds each, with the MPC as a reference row.
 # The seed's 32 s scenario (§5.5) and Table 5.1 plant otherwise; the tuners
 # trace the seed's (G1, G2) front.
@@ -15,7 +15,7 @@ grid:
   link_length_m: [0.05, 0.1, 0.15]
   payload_kg: [0, 0.2]
 methods:
-  - nsga2: {population: 16, generations: 15, initial_population: set4}
+  - nsga2: {population: 24, generations: 20, initial_population: set4}
   - nlopt: {algorithm: LN_COBYLA, epsilons: 3}
   - mpc
 seeds: [1, 2, 3]

@@ -26,7 +26,7 @@ using ::testing::HasSubstr;
 // one containing stop_on reports an interruption.
 class FakeRunner final : public CaseRunner {
  public:
-  std::string fail_on = "#", stop_on = "#";
+  std::string fail_on = "#", stop_on = "#", empty_on = "#";
   std::vector<std::string> ran;
   CaseOutcome Run(const Study& study, const StudyCase& c, const fs::path& folder, int, const std::atomic<bool>*) override {
     ran.push_back(c.id);
@@ -39,6 +39,10 @@ class FakeRunner final : public CaseRunner {
       return o;
     }
     o.objective_names = {"g1", "g2"};
+    if (c.id.find(empty_on) != std::string::npos) {  // no point flies and meets the hard goals
+      o.front.resize(2, 0);
+      return o;
+    }
     const double shift = 0.1 * (static_cast<double>(c.seed) - 1.0);
     if (study.methods[c.method].label == "a") {
       o.front.resize(2, 2);
@@ -201,6 +205,27 @@ TEST(StudyAggregate, IndicatorsAgainstHandComputation) {
   EXPECT_THAT(tests, HasSubstr("payload_kg=0,igd,a,b,3,3,0,0.1,exact,0.1,no difference"));
   EXPECT_TRUE(fs::exists(out / "attainment" / "payload_kg=0__a.csv"));
   EXPECT_THAT(ReadWholeFile(out / "report.md"), HasSubstr("Wilcoxon"));
+}
+
+TEST(StudyAggregate, GroupWithoutAnyUsablePointIsReportedNotDropped) {
+  const Study s = ParseStudy(kStudy, ".", "fake.yaml");
+  const fs::path out = FreshDir("empty_group");
+  PrepareStudyFolder(s, out, false);
+  FakeRunner runner;
+  runner.empty_on = "payload_kg=0.2";  // every case of the second group
+  RunCases(s, out, runner);
+  const std::vector<CaseIndicators> ind = ComputeIndicators(s, out);
+  for (size_t i = 0; i < s.cases.size(); ++i) {
+    if (s.cases[i].group != 1) continue;
+    EXPECT_EQ(ind[i].hypervolume, 0.0) << s.cases[i].id;  // nothing usable: no volume
+    EXPECT_TRUE(std::isnan(ind[i].igd)) << s.cases[i].id;  // no pooled front to measure against
+  }
+  AggregateStudy(s, out);
+  const std::string report = ReadWholeFile(out / "report.md");
+  // The group keeps its rows, with all 3 of each method's fronts empty.
+  EXPECT_THAT(report, HasSubstr("| payload_kg=0.2 | a | 3 | 3 | 0 [0] |"));
+  EXPECT_THAT(report, HasSubstr("| payload_kg=0.2 | b | 3 | 3 | 0 [0] |"));
+  EXPECT_THAT(report, HasSubstr("| payload_kg=0 | a | 3 | 0 |"));
 }
 
 // Hands out the cases last first.
