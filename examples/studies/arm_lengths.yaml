@@ -4,7 +4,8 @@
 # epsilon sweep on the same 504 simulations, started from set 4 with every
 # gain scaled by exp(0.2 u); 3 seeds each, with the MPC as a reference row.
 # The seed's 32 s scenario (§5.5) and Table 5.1 plant otherwise; the tuners
-# trace the seed's (G1, G2) front.
+# trace what sera tune traces: the soft goals tracking and smoothness under
+# the default hard goals (a front keeps only points that meet them all).
 #
 #   build/release/sera study examples/studies/arm_lengths.yaml --out runs/arm_lengths --progress
 #   mpirun -np 2 build/release/sera-study-mpi examples/studies/arm_lengths.yaml --out runs/arm_lengths_mpi
