@@ -152,9 +152,14 @@ void Fronts(const Study& study, const std::vector<CaseIndicators>& ind, const St
     for (size_t i = 0; i < study.cases.size(); ++i) {
       const StudyCase& c = study.cases[i];
       if (c.group == static_cast<int>(g) && study.methods[c.method].kind == StudyMethodKind::kMpc && ind[i].finished &&
-          ind[i].outcome.status == "ok")
-        add_block(static_cast<int>(g), ind[i].outcome.front, study.methods[c.method].label,
-                  "points pt 9 ps 2 lc rgb 'black'");
+          ind[i].outcome.status == "ok") {
+        // Filled when the MPC meets every hard goal, hollow when it misses one.
+        const auto& d = ind[i].outcome.details;
+        const bool misses = d.contains("hard_goal_violation") && d["hard_goal_violation"].get<double>() > 0.0;
+        add_block(static_cast<int>(g), ind[i].outcome.front,
+                  study.methods[c.method].label + (misses ? " (misses hard goals)" : ""),
+                  misses ? "points pt 8 ps 2 lc rgb 'black'" : "points pt 9 ps 2 lc rgb 'black'");
+      }
     }
   }
   if (block == 0) return;
