@@ -18,7 +18,13 @@ void BindSimulate(pybind11::module_& m);
 // sera.PidTuningProblem (after BindSolvers: it derives from sera.Problem).
 void BindTuningProblem(pybind11::module_& m);
 
+// sera.tune.
+void BindTune(pybind11::module_& m);
+
 // sera.learn.reset, sera.learn.vol.
 void BindLearn(pybind11::module_& learn);
+
+// sera.learn.reflect.
+void BindReflect(pybind11::module_& learn);
 
 }  // namespace sera::python

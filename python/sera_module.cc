@@ -15,6 +15,8 @@ PYBIND11_MODULE(sera, m) {
   sera::python::BindSolvers(m);
   sera::python::BindSimulate(m);
   sera::python::BindTuningProblem(m);
-  pybind11::module_ learn = m.def_submodule("learn", "The learning experiments of seed ch. 3 and 4.");
+  sera::python::BindTune(m);
+  pybind11::module_ learn = m.def_submodule("learn", "The learning experiments of seed ch. 2, 3 and 4.");
   sera::python::BindLearn(learn);
+  sera::python::BindReflect(learn);
 }

@@ -20,6 +20,7 @@
 #include <pybind11/stl.h>
 
 #include "bindings.h"
+#include "interrupt_observer.h"
 #include "sera/solvers/benchmark_problems.h"
 #include "sera/solvers/gradient_problem.h"
 #include "sera/solvers/indicators.h"
@@ -189,19 +190,6 @@ class PyProblem final : public Problem {
   mutable std::exception_ptr error_;
 };
 
-// Asks NSGA-II to stop after a generation when Python has a pending signal
-// (Ctrl-C), since the C++ loop never returns to the interpreter on its own.
-class InterruptObserver final : public solvers::Nsga2Observer {
- public:
-  solvers::ObserverAction OnGeneration(const solvers::Nsga2State& /*state*/) override {
-    py::gil_scoped_acquire gil;
-    if (PyErr_CheckSignals() == 0) return solvers::ObserverAction::kContinue;
-    error_ = std::make_exception_ptr(py::error_already_set());
-    return solvers::ObserverAction::kStop;
-  }
-  std::exception_ptr error_;
-};
-
 // Runs solver.Solve without the GIL, then raises what Python must see: the
 // problem's own exception, a pending interrupt, or ValueError for invalid
 // options or problem (kInvalidInput). Every other outcome is in the summary.
@@ -215,7 +203,7 @@ solvers::Summary Solve(solvers::Solver& solver, const Problem& problem,
   if (const auto* py_problem = dynamic_cast<const PyProblem*>(&problem)) {
     if (std::exception_ptr error = py_problem->TakeError()) std::rethrow_exception(error);
   }
-  if (interrupt != nullptr && interrupt->error_) std::rethrow_exception(interrupt->error_);
+  if (interrupt != nullptr) interrupt->RethrowIfInterrupted();
   if (summary.termination == solvers::TerminationType::kInvalidInput) {
     throw std::invalid_argument(summary.message);
   }

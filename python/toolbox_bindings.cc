@@ -14,6 +14,7 @@
 #include <pybind11/stl.h>
 
 #include "bindings.h"
+#include "python_config.h"
 #include "sera/learning/reset_experiment.h"
 #include "sera/learning/vol_experiment.h"
 #include "sera/models/discrete_environment.h"
@@ -29,22 +30,6 @@ namespace py = pybind11;
 
 namespace sera::python {
 namespace {
-
-py::object FromJson(const nlohmann::json& json) {
-  return py::module_::import("json").attr("loads")(json.dump());
-}
-
-// A config given as None (the seed's case), a path (str or os.PathLike) or a
-// dict with the YAML file's layout (sent through JSON, which YAML reads).
-toolbox::SimulationConfig ConfigFrom(const py::object& config) {
-  if (config.is_none()) return toolbox::SimulationConfig{};
-  if (py::isinstance<py::dict>(config)) {
-    const std::string text = py::module_::import("json").attr("dumps")(config).cast<std::string>();
-    return toolbox::ParseSimulationConfig(text, "config dict");
-  }
-  const py::object path = py::module_::import("os").attr("fspath")(config);
-  return toolbox::LoadSimulationConfig(path.cast<std::string>());
-}
 
 // trajectory.csv's header: WriteTrajectoryCsv of a run without samples.
 std::vector<std::string> TrajectoryColumns(int num_links) {
@@ -75,20 +60,6 @@ Eigen::MatrixXd TrajectoryTable(const tuning::Trajectory& tr) {
   c += tr.w.cols();
   table.middleCols(c, 4) = tr.rotor_forces.topRows(k);
   return table;
-}
-
-// The config with the command-line overrides of `sera simulate` / `sera tune`.
-toolbox::SimulationConfig ConfigWithOverrides(const py::object& config_arg,
-                                              std::optional<double> link_length_m,
-                                              std::optional<double> link_mass_kg,
-                                              std::optional<double> payload_kg,
-                                              const std::optional<std::string>& integrator,
-                                              bool strict) {
-  toolbox::SimulationConfig config = ConfigFrom(config_arg);
-  if (strict) config.strict = true;
-  toolbox::ApplyArmOverrides(config, link_length_m, link_mass_kg, payload_kg);
-  if (integrator) config.simulation.integrator = tuning::ParseIntegratorKind(*integrator);
-  return config;
 }
 
 py::dict Simulate(const py::object& config_arg, const py::object& gains, std::optional<int> row,
@@ -149,7 +120,9 @@ std::unique_ptr<tuning::PidTuningProblem> MakePidTuningProblem(
   if (config.controller != toolbox::ControllerType::kCascadedPid) {
     throw std::invalid_argument("controller.type: the tuning problem tunes the cascaded PID; 'none' has no gains");
   }
-  if (objectives) config.tuning.objectives = *objectives;
+  TuneOverrides overrides;
+  overrides.objectives = objectives;
+  ApplyTuneOverrides(config, overrides);
   toolbox::ValidateSimulationConfig(config);
   // As toolbox::MakeTuningProblem builds it (goals, scales, plant cases).
   tuning::PidTuningOptions options;

@@ -1,12 +1,15 @@
 #!/usr/bin/env python3
 """Tune the cascaded PID of an aerial manipulator with longer, heavier links
-than the seed's (Table 5.1) and plot the G1-G2 front.
+than the seed's (Table 5.1) and plot the front.
 
-    PYTHONPATH=build/release/python python3 examples/python/tune_new_arm.py \
-        --link-length 0.15 --link-mass 0.08 --population 40 --generations 20
+    PYTHONPATH=build/release/python /usr/bin/python3 examples/python/tune_new_arm.py \\
+        --link-length 0.15 --link-mass 0.08 --population 24 --generations 10
 
-Prints the knee point's gains and metrics; with matplotlib installed, writes
-front.png (the front, the knee and the seed's manual set 4 for comparison).
+sera.tune is the library call under `sera tune`: it writes the same run folder
+(pareto.csv, summary.json, config.yaml, plots) and returns the front. This
+script prints the knee's gains and goals and, with matplotlib installed,
+writes front.png: the front in its two objectives, A, B, the knee and the
+seed's manual set 4 flown on the same arm.
 """
 import argparse
 
@@ -19,30 +22,29 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--link-length", type=float, default=0.15, help="every link's length (m)")
     parser.add_argument("--link-mass", type=float, default=0.08, help="every link's mass (kg)")
-    parser.add_argument("--population", type=int, default=40)
-    parser.add_argument("--generations", type=int, default=20)
+    parser.add_argument("--population", type=int, default=24)
+    parser.add_argument("--generations", type=int, default=10)
     parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--run", default=None, help="run folder (default runs/tune-<timestamp>)")
     parser.add_argument("--out", default="front.png", help="plot file (needs matplotlib)")
     args = parser.parse_args()
 
-    problem = sera.PidTuningProblem(link_length=args.link_length, link_mass=args.link_mass)
-    solver = sera.Nsga2(population_size=args.population, generations=args.generations,
-                        seed=args.seed, num_threads=0)
-    front = solver.solve(problem)
-    print(front.brief_report())
-    feasible = front.g[:, 0] <= 0
-    f, x = front.f[feasible], front.x[feasible]
-    if len(f) == 0:
+    r = sera.tune(link_length=args.link_length, link_mass=args.link_mass, population=args.population,
+                  generations=args.generations, seed=args.seed, out=args.run)
+    print(r["summary"].brief_report())
+    print(f"run folder: {r['out_dir']}")
+    front, names = r["front"], r["objective_names"]
+    if r["knee"] is None:
         raise SystemExit("no gain set kept the arm flying; try more generations")
-
-    knee = sera.knee_point_index(f)
-    metrics = problem.simulate(x[knee])
-    print(f"front: {len(f)} gain sets; knee G1 {f[knee, 0]:.6g}, G2 {f[knee, 1]:.6g}, "
-          f"link overshoot {metrics['overshoot_deg']} deg")
-    for name, value in zip(problem.gain_names(), x[knee]):
+    knee = r["knee"]
+    print(f"front: {len(front['names'])} gain sets; knee (row {knee}) "
+          + ", ".join(f"{n} {v:.4g}" for n, v in zip(names, front["objectives"][knee]))
+          + ("" if front["meets_hard_goals"][knee] else "; misses a hard goal"))
+    for goal, value in zip(r["goal_names"], front["goals"][knee]):
+        print(f"  {goal:>24} {value:10.4g}   (<= 1 meets the goal)")
+    for name, value in zip(r["gain_names"], front["gains"][knee]):
         print(f"  {name:>9} {value:8.3f}")
 
-    manual = sera.simulate(gains="set4", link_length=args.link_length, link_mass=args.link_mass)
     try:
         import matplotlib
         matplotlib.use("Agg")
@@ -50,16 +52,24 @@ def main():
     except ImportError:
         print("matplotlib is not installed: no plot")
         return
+    f = front["objectives"][front["flies"]]
     order = np.argsort(f[:, 0])
-    fig, ax = plt.subplots(figsize=(6, 4.5))
+    fig, ax = plt.subplots(figsize=(6.4, 4.8))
     ax.plot(f[order, 0], f[order, 1], "o-", ms=4, label="NSGA-II front")
-    ax.plot(f[knee, 0], f[knee, 1], "r*", ms=14, label="knee")
-    ax.plot(manual["metrics"]["g1"], manual["metrics"]["g2"], "ks", label="manual set 4")
+    for key, style in (("a", "g^"), ("b", "bv"), ("knee", "r*")):
+        row = r[key]
+        if row is not None:
+            ax.plot(*front["objectives"][row, :2], style, ms=12 if key == "knee" else 9, label=key)
+    manual = r["manual"]
+    set4 = manual["names"].index("set4")
+    if manual["flies"][set4]:
+        ax.plot(*manual["objectives"][set4, :2], "ks", label="manual set 4")
     ax.set_xscale("log")
     ax.set_yscale("log")
-    ax.set_xlabel("G1 (tracking error)")
-    ax.set_ylabel("G2 (control rate)")
-    ax.set_title(f"links {args.link_length} m, {args.link_mass} kg")
+    ax.set_xlabel(names[0])
+    ax.set_ylabel(names[1])
+    ax.set_title(f"links {args.link_length} m, {args.link_mass} kg: "
+                 f"{args.population} x {args.generations} generations")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend()
     fig.tight_layout()

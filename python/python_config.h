@@ -1,0 +1,46 @@
+#pragma once
+// What the `sera` Python module's bindings share: a configuration given from
+// Python (None, a path or a dict, plus the arm overrides every command takes)
+// and JSON handed back as Python objects.
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+#include <pybind11/pybind11.h>
+
+#include "sera/toolbox/simulation_config.h"
+
+namespace sera::python {
+
+/// JSON as the Python object json.loads makes of it.
+pybind11::object FromJson(const nlohmann::json& json);
+
+/// A config given as None (the seed's case), a path (str or os.PathLike) or
+/// a dict with the YAML file's layout (sent through JSON, which YAML reads).
+/// Bad content raises ValueError naming the field, as the commands do.
+toolbox::SimulationConfig ConfigFrom(const pybind11::object& config);
+
+/// The path of a config given as a path, else empty (a dict or None).
+std::string ConfigPath(const pybind11::object& config);
+
+/// ConfigFrom with the command-line overrides of `sera simulate` / `sera
+/// tune`: --strict, --link-length, --link-mass, --payload, --integrator.
+toolbox::SimulationConfig ConfigWithOverrides(const pybind11::object& config, std::optional<double> link_length_m,
+                                              std::optional<double> link_mass_kg, std::optional<double> payload_kg,
+                                              const std::optional<std::string>& integrator, bool strict);
+
+/// The tuning overrides of `sera tune` (its --population, --generations,
+/// --seed, --objectives, --payloads, --initial-population), as keywords.
+struct TuneOverrides {
+  std::optional<int> population, generations;
+  std::optional<std::uint64_t> seed;
+  std::optional<std::string> objectives, payloads, initial_population;
+};
+
+/// Applies them as `sera tune` does (toolbox/tune_command.cc): objectives
+/// replace the soft goals and keep the config's hard goals. Errors name the
+/// keyword and its range.
+void ApplyTuneOverrides(toolbox::SimulationConfig& config, const TuneOverrides& overrides);
+
+}  // namespace sera::python
