@@ -6,12 +6,16 @@ than the seed's (Table 5.1) and plot the front.
         --link-length 0.15 --link-mass 0.08 --population 24 --generations 10
 
 sera.tune is the library call under `sera tune`: it writes the same run folder
-(pareto.csv, summary.json, config.yaml, plots) and returns the front. This
-script prints the knee's gains and goals and, with matplotlib installed,
-writes front.png: the front in its two objectives, A, B, the knee and the
-seed's manual set 4 flown on the same arm.
+(runs/tune-<timestamp>: pareto.csv, summary.json, config.yaml, plots) and
+returns the front. By default this script tunes the two soft goals alone
+(Bryson-normalised tracking and smoothness), warm-started from the seed's set
+4, so that a short run traces a whole front; --default-goals keeps `sera
+tune`'s hard goals too. It prints the knee's goals and gains and, with
+matplotlib installed, writes front.png in the run folder: the front, A, B, the
+knee and the seed's manual set 4 flown on the same arm.
 """
 import argparse
+import os
 
 import numpy as np
 
@@ -25,14 +29,23 @@ def main():
     parser.add_argument("--population", type=int, default=24)
     parser.add_argument("--generations", type=int, default=10)
     parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--initial-population", default="set4",
+                        help="warm start: set names or a gains CSV (the seed's set 4 flies most arms)")
+    parser.add_argument("--default-goals", action="store_true",
+                        help="sera tune's default goals (hard limits on deviation, overshoot, settling, tilt; "
+                             "they take more generations to meet on a new arm) instead of the two soft goals alone")
     parser.add_argument("--run", default=None, help="run folder (default runs/tune-<timestamp>)")
-    parser.add_argument("--out", default="front.png", help="plot file (needs matplotlib)")
+    parser.add_argument("--out", default=None, help="plot file (default: front.png in the run folder; needs matplotlib)")
     args = parser.parse_args()
 
-    r = sera.tune(link_length=args.link_length, link_mass=args.link_mass, population=args.population,
-                  generations=args.generations, seed=args.seed, out=args.run)
+    # The soft goals alone (Bryson-normalised tracking and smoothness, the
+    # defaults' objectives) make a quick run trace a whole front.
+    soft_only = {"tuning": {"goals": [{"type": "tracking"}, {"type": "smoothness"}]}}
+    r = sera.tune(None if args.default_goals else soft_only, link_length=args.link_length,
+                  link_mass=args.link_mass, population=args.population, generations=args.generations,
+                  seed=args.seed, initial_population=args.initial_population, out=args.run)
     print(r["summary"].brief_report())
-    print(f"run folder: {r['out_dir']}")
+    print(f"run folder: {r['out_dir']}; fly the knee with: sera simulate --run {r['out_dir']} --row knee")
     front, names = r["front"], r["objective_names"]
     if r["knee"] is None:
         raise SystemExit("no gain set kept the arm flying; try more generations")
@@ -40,8 +53,9 @@ def main():
     print(f"front: {len(front['names'])} gain sets; knee (row {knee}) "
           + ", ".join(f"{n} {v:.4g}" for n, v in zip(names, front["objectives"][knee]))
           + ("" if front["meets_hard_goals"][knee] else "; misses a hard goal"))
+    hard = {g["name"]: g["hard"] for g in r["report"]["goals"]}
     for goal, value in zip(r["goal_names"], front["goals"][knee]):
-        print(f"  {goal:>24} {value:10.4g}   (<= 1 meets the goal)")
+        print(f"  {goal:>24} {value:10.4g}   " + ("hard goal (met when <= 1)" if hard[goal] else "objective"))
     for name, value in zip(r["gain_names"], front["gains"][knee]):
         print(f"  {name:>9} {value:8.3f}")
 
@@ -59,7 +73,8 @@ def main():
     for key, style in (("a", "g^"), ("b", "bv"), ("knee", "r*")):
         row = r[key]
         if row is not None:
-            ax.plot(*front["objectives"][row, :2], style, ms=12 if key == "knee" else 9, label=key)
+            ax.plot(*front["objectives"][row, :2], style, ms=12 if key == "knee" else 9,
+                    label={"a": "A", "b": "B"}.get(key, key))
     manual = r["manual"]
     set4 = manual["names"].index("set4")
     if manual["flies"][set4]:
@@ -73,8 +88,9 @@ def main():
     ax.grid(True, which="both", alpha=0.3)
     ax.legend()
     fig.tight_layout()
-    fig.savefig(args.out, dpi=120)
-    print(f"wrote {args.out}")
+    png = args.out or os.path.join(r["out_dir"], "front.png")
+    fig.savefig(png, dpi=120)
+    print(f"wrote {png}")
 
 
 if __name__ == "__main__":
