@@ -72,3 +72,36 @@ def test_python_problem_with_parallel_finite_differences():
         assert s.is_solution_usable(), s.message
         np.testing.assert_allclose(s.solutions[0].x, [1.0, 1.0], atol=1e-3)
     assert np.array_equal(results[0].x, results[1].x)
+
+
+def test_tune_releases_the_gil_and_runs_in_threads(tmp_path):
+    # Two sera.tune calls in Python threads give the lone run's front, and a
+    # third Python thread keeps running meanwhile (it would get no tick at all
+    # if a tune held the GIL for its whole run).
+    config = {"scenario": {"duration_s": 3}, "tuning": {"population": 8, "generations": 2}}
+    lone = sera.tune(config, seed=5, threads=1, out=str(tmp_path / "lone"))
+    ticks = [0]
+    stop = threading.Event()
+
+    def tick():
+        while not stop.is_set():
+            ticks[0] += 1
+            stop.wait(0.001)
+
+    ticker = threading.Thread(target=tick)
+    ticker.start()
+    try:
+        before = ticks[0]
+        results = run_in_threads([
+            lambda: sera.tune(config, seed=5, threads=1, out=str(tmp_path / "a")),
+            lambda: sera.tune(config, seed=5, threads=2, out=str(tmp_path / "b")),
+        ])
+        during = ticks[0] - before
+    finally:
+        stop.set()
+        ticker.join()
+    for r in results:
+        assert np.array_equal(r["front"]["gains"], lone["front"]["gains"])
+        assert (tmp_path / r["out_dir"].split("/")[-1] / "pareto.csv").read_bytes() == \
+            (tmp_path / "lone" / "pareto.csv").read_bytes()
+    assert during > 10, f"the ticker thread ran {during} times during two tunes"
