@@ -9,7 +9,7 @@ DEBIAN_PACKAGES := cmake ninja-build g++ make pkg-config \
   libeigen3-dev libsundials-dev libnlopt-cxx-dev coinor-libipopt-dev libceres-dev \
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libyaml-cpp-dev \
   nlohmann-json3-dev libpagmo-dev gnuplot-nox \
-  pybind11-dev python3-dev python3-numpy python3-pytest python3-venv python3-setuptools python3-wheel \
+  pybind11-dev python3-dev python3-numpy python3-pytest python3-pip python3-venv python3-setuptools python3-wheel \
   clang libfuzzer-14-dev libopenmpi-dev openmpi-bin
 
 .PHONY: all deps configure build demo test bench fuzz clean

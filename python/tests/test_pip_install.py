@@ -11,11 +11,12 @@ def test_pip_install_into_a_venv(tmp_path, source_dir):
     build_dir = os.environ.get("SERA_BUILD_DIR")
     assert build_dir, "SERA_BUILD_DIR is not set (run through ctest)"
     venv = tmp_path / "venv"
-    # --system-site-packages: Debian's NumPy (the module's one dependency).
-    subprocess.run([sys.executable, "-m", "venv", "--system-site-packages", str(venv)], check=True)
+    # --system-site-packages: Debian's NumPy (the module's one dependency);
+    # no pip of its own (ensurepip takes seconds): Debian's pip installs into it.
+    subprocess.run([sys.executable, "-m", "venv", "--system-site-packages", "--without-pip", str(venv)], check=True)
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
     env["SERA_CMAKE_BUILD_DIR"] = build_dir
-    pip = subprocess.run([str(venv / "bin" / "pip"), "install", "--no-build-isolation", "--no-deps", "--no-index",
+    pip = subprocess.run([sys.executable, "-m", "pip", "--python", str(venv / "bin" / "python"), "install", "--no-build-isolation", "--no-deps", "--no-index",
                           str(source_dir)], capture_output=True, text=True, env=env, cwd=tmp_path, timeout=600)
     assert pip.returncode == 0, pip.stdout + pip.stderr
     assert "Successfully installed sera-" in pip.stdout
