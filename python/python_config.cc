@@ -14,6 +14,11 @@ py::object FromJson(const nlohmann::json& json) {
   return py::module_::import("json").attr("loads")(json.dump());
 }
 
+std::optional<std::string> OptionalPath(const py::object& path) {
+  if (path.is_none()) return std::nullopt;
+  return py::module_::import("os").attr("fspath")(path).cast<std::string>();
+}
+
 std::string ConfigPath(const py::object& config) {
   if (config.is_none() || py::isinstance<py::dict>(config)) return "";
   return py::module_::import("os").attr("fspath")(config).cast<std::string>();

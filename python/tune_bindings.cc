@@ -150,13 +150,14 @@ py::dict Tune(const py::object& config_arg, const std::optional<std::string>& ou
 void BindTune(py::module_& m) {
   m.def(
       "tune",
-      [](const py::object& config, const std::optional<std::string>& out, std::optional<int> population,
+      [](const py::object& config, const py::object& out, std::optional<int> population,
          std::optional<int> generations, std::optional<std::uint64_t> seed, std::optional<std::string> objectives,
          std::optional<std::string> payloads, std::optional<std::string> initial_population,
          std::optional<double> link_length, std::optional<double> link_mass, std::optional<double> payload,
-         bool strict, int threads, const std::optional<std::string>& checkpoint, bool resume, bool overwrite) {
+         bool strict, int threads, const py::object& checkpoint, bool resume, bool overwrite) {
         const TuneOverrides o{population, generations, seed, objectives, payloads, initial_population};
-        return Tune(config, out, o, link_length, link_mass, payload, strict, threads, checkpoint, resume, overwrite);
+        return Tune(config, OptionalPath(out), o, link_length, link_mass, payload, strict, threads,
+                    OptionalPath(checkpoint), resume, overwrite);
       },
       py::arg("config") = py::none(), py::kw_only(), py::arg("out") = py::none(),
       py::arg("population") = py::none(), py::arg("generations") = py::none(), py::arg("seed") = py::none(),
@@ -169,7 +170,7 @@ void BindTune(py::module_& m) {
 call, the same run folder, the same front for the same seed).
 
 config: None (the seed's case), a YAML path, or a dict with the YAML layout.
-out: the run folder (default runs/tune-<timestamp>); it must not hold an
+out: the run folder (str or path; default runs/tune-<timestamp>); it must not hold an
 earlier run. population, generations, seed, objectives ("tracking,smoothness",
 "g1,g2[,overshoot1]"), payloads ("0,0.1,0.2": robust tuning),
 initial_population (a gains CSV or set names), link_length (m), link_mass (kg),

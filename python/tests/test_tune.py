@@ -60,12 +60,12 @@ def test_tune_gives_the_command_lines_front(tmp_path, short_config, run_cli, rea
 
 
 def test_a_resumed_tune_equals_an_uninterrupted_one(tmp_path, short_config, run_cli):
-    checkpoint = str(tmp_path / "state.json")
-    part = sera.tune(short_config, generations=1, seed=2, checkpoint=checkpoint, out=str(tmp_path / "part"))
+    checkpoint = tmp_path / "state.json"  # paths as os.PathLike or str
+    part = sera.tune(short_config, generations=1, seed=2, checkpoint=checkpoint, out=tmp_path / "part")
     assert part["summary"].iterations == 1
     with pytest.raises(ValueError, match="checkpoint"):  # an existing checkpoint is never replaced silently
         sera.tune(short_config, generations=1, seed=2, checkpoint=checkpoint, out=str(tmp_path / "again"))
-    resumed = sera.tune(short_config, generations=3, seed=2, checkpoint=checkpoint, resume=True,
+    resumed = sera.tune(short_config, generations=3, seed=2, checkpoint=str(checkpoint), resume=True,
                         out=str(tmp_path / "resumed"))
     whole = sera.tune(short_config, generations=3, seed=2, out=str(tmp_path / "whole"))
     assert resumed["report"]["resumed_from_generation"] == 1
