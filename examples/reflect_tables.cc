@@ -15,7 +15,11 @@
 #include <string>
 #include <vector>
 
+#include <chrono>
+#include <filesystem>
+
 #include "sera/learning/statistics.h"
+#include "sera/toolbox/reflect_retune.h"
 #include "sera/toolbox/reflect_study.h"
 
 using namespace sera;
@@ -65,6 +69,79 @@ std::string Set(const std::vector<double>& weights, const std::vector<bool>& in)
     s += b;
   }
   return s + "}";
+}
+
+// Beyond the seed: re-tuning (NSGA-II) as the learner on the timeline
+// 0.1 -> 0.15 -> 0.2 -> 0.25 -> 0.3 -> 0.1 kg, against re-tuning at every
+// change and never re-tuning. The margin is fixed before the run: after
+// every change the self-reflective gains score at least 80 % of the
+// performance of always re-tuning's.
+void RetuneClaims(const toolbox::ReflectStudySettings& study) {
+  constexpr double kMargin = 0.2;
+  toolbox::RetuneStudySettings s;
+  s.retune.task = study.task;
+  s.reflection = study.reflection;
+  s.reflection.episode_max_init = 2;
+  s.reflection.necessity.cog_change_e_m = 0.01;  // the floor tolerance (README)
+  s.always_tunings = 2;
+  s.design_tunings = 3;
+  s.seed = study.seed;
+  s.threads = study.threads;
+  const auto stamp = std::chrono::system_clock::now().time_since_epoch().count();
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("sera-reflect-tables-retune-" + std::to_string(stamp));
+  const std::vector<toolbox::RetuneTimeline> lines = toolbox::RunRetuneStudy(s, dir);
+  const auto& refl = lines[0];
+  const auto& always = lines[1];
+  const auto& never = lines[2];
+  std::printf("\nRe-tuning as the learner (NSGA-II population %d, %d generations per tuning, warm start from the "
+              "front; tunings in %s)\n  designed at %.2f kg in %lld simulations\n"
+              "  change      alpha  new  self-reflective: tunings sims  TC       perf     | always: sims  TC       "
+              "perf     | never: TC     perf\n",
+              s.retune.population, s.retune.generations, dir.string().c_str(), s.timeline[0],
+              refl.design_simulations);
+  auto perf = [](const learning::TaskExecution& e) { return e.outcome.crashed ? 0.0 : e.outcome.performance; };
+  auto text = [](const learning::TaskExecution& e, double v) {
+    char b[32];
+    if (e.outcome.crashed) return std::string("failed");
+    std::snprintf(b, sizeof b, "%.4f", v);
+    return std::string(b);
+  };
+  auto tc = [](double v) {
+    char b[32];
+    if (!std::isfinite(v)) return std::string("failed");
+    std::snprintf(b, sizeof b, "%.3f", v);
+    return std::string(b);
+  };
+  bool within = true, not_new_free = true;
+  int always_failed = 0;
+  for (std::size_t c = 0; c < refl.changes.size(); ++c) {
+    const auto& x = refl.changes[c];
+    const auto& y = always.changes[c];
+    const auto& z = never.changes[c];
+    const double px = perf(x.report.deployed), py = perf(y.report.deployed), pz = perf(z.report.deployed);
+    if (!y.report.deployed.outcome.crashed) {
+      within = within && !x.report.deployed.outcome.crashed && px >= (1.0 - kMargin) * py;
+    } else {
+      ++always_failed;
+    }
+    if (!x.report.new_situation) not_new_free = not_new_free && x.report.episodes == 0 && x.simulations == 1;
+    std::printf("  %.2f->%.2f   %.3f  %-3s  %7lld %9lld  %-8s %-8s | %5lld  %-8s %-8s | %-7s %s\n", x.from_kg, x.to_kg,
+                x.report.alpha, x.report.new_situation ? "yes" : "no", x.report.episodes, x.simulations,
+                tc(x.report.new_situation ? x.report.tc : x.report.tc_before).c_str(), text(x.report.deployed, px).c_str(), y.simulations, tc(y.report.tc).c_str(),
+                text(y.report.deployed, py).c_str(), tc(z.report.tc).c_str(), text(z.report.deployed, pz).c_str());
+  }
+  std::printf("  total simulations: self-reflective %lld, always %lld, never %lld\n", refl.simulations(),
+              always.simulations(), never.simulations());
+  Claim(not_new_free, "R1. re-tuning: a change that is not new costs 0 tunings (one monitoring flight)");
+  Claim(refl.simulations() < always.simulations(),
+        "R2. self-reflective re-tuning spends fewer simulations than re-tuning at every change",
+        "self-reflective " + std::to_string(refl.simulations()) + " vs always " + std::to_string(always.simulations()));
+  Claim(within && always_failed < static_cast<int>(refl.changes.size()),
+        "R3. after every change where always re-tuning's gains fly the task, the self-reflective gains fly it "
+        "too with >= 80 % of its performance (margin 0.2); " + std::to_string(always_failed) +
+            " changes where always's gains fail as well",
+        "see the table: a self-reflective flight failed or scored below the margin where always's flew");
 }
 
 }  // namespace
@@ -269,6 +346,7 @@ int main(int argc, char** argv) {
   } else {
     std::printf("  [info] 22-23 not checked: no run's policy was re-tested after 0.25 kg\n");
   }
+  RetuneClaims(s);
   std::printf("\n%d claims hold, %d do not (reasons above and in README, section 'Self-reflective strategy')\n",
               claims_held, claims_failed);
   return 0;

@@ -97,18 +97,28 @@ void LinearFittedQ::Observe(std::span<const double> features, int action, double
 
 double LinearFittedQ::FitOnce() {
   // Targets from the weights before the sweep (one Bellman backup per sweep).
+  // One product gives every Q(s', a'); the per-action normal equations are
+  // then summed with plain loops, in replay order (no per-row temporaries:
+  // this sweep runs after every episode over up to replay_capacity rows).
   const Eigen::MatrixXd old = theta_;
-  std::vector<Eigen::MatrixXd> gram(num_actions_,
-                                    Eigen::MatrixXd::Zero(num_features_, num_features_));
-  std::vector<Eigen::VectorXd> rhs(num_actions_, Eigen::VectorXd::Zero(num_features_));
+  const int nf = num_features_;
+  const Eigen::MatrixXd next_q = replay_next_.topRows(size_) * old.transpose();  // size_ x actions
+  std::vector<Eigen::MatrixXd> gram(num_actions_, Eigen::MatrixXd::Zero(nf, nf));
+  std::vector<Eigen::VectorXd> rhs(num_actions_, Eigen::VectorXd::Zero(nf));
   std::vector<int> count(num_actions_, 0);
+  std::vector<double> f(nf);
   for (int i = 0; i < size_; ++i) {
-    const Eigen::VectorXd f = replay_features_.row(i).transpose();
+    for (int j = 0; j < nf; ++j) f[j] = replay_features_(i, j);
     double y = replay_reward_[i];
-    if (!replay_end_[i]) y += options_.gamma * (old * replay_next_.row(i).transpose()).maxCoeff();
+    if (!replay_end_[i]) y += options_.gamma * next_q.row(i).maxCoeff();
     const int a = replay_action_[i];
-    gram[a].noalias() += f * f.transpose();
-    rhs[a] += y * f;
+    Eigen::MatrixXd& g = gram[a];
+    Eigen::VectorXd& b = rhs[a];
+    for (int c = 0; c < nf; ++c) {
+      const double fc = f[c];
+      for (int r = 0; r < nf; ++r) g(r, c) += f[r] * fc;
+      b[c] += y * fc;
+    }
     ++count[a];
   }
   for (int a = 0; a < num_actions_; ++a) {

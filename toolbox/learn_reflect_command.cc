@@ -12,6 +12,7 @@
 #include <iostream>
 #include <memory>
 #include <numbers>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -23,6 +24,7 @@
 #include "sera/toolbox/csv_table.h"
 #include "sera/toolbox/gnuplot.h"
 #include "sera/toolbox/progress.h"
+#include "sera/toolbox/reflect_retune.h"
 #include "sera/toolbox/reflect_study.h"
 #include "sera/toolbox/run_folder.h"
 #include "sera/toolbox/solver_json.h"
@@ -61,6 +63,13 @@ struct ReflectArgs {
   int runs = 1;
   std::uint64_t seed = 1;
   int threads = 0;
+  // Re-tuning as the learner (study retune).
+  int retune_population = 16, retune_generations = 2, retune_design = 3, retune_always = 2;
+  long long retune_episode_max_init = 2;
+  std::vector<double> retune_timeline = {0.1, 0.15, 0.2, 0.25, 0.3, 0.1};
+  double retune_margin = 0.2;
+  double retune_dcq_e = 0.01;
+  std::optional<double> retune_alpha_th;  // unset: the critical-CoG threshold
 };
 
 ReflectStudySettings SettingsFrom(const ReflectArgs& a) {
@@ -159,7 +168,7 @@ nlohmann::json CaseJson(const ReflectCase& c) {
 }
 
 std::string Fixed(double v, int digits) {
-  if (!std::isfinite(v)) return "inf";
+  if (!std::isfinite(v)) return "failed";
   std::ostringstream s;
   s << std::fixed << std::setprecision(digits) << v;
   return s.str();
@@ -167,7 +176,12 @@ std::string Fixed(double v, int digits) {
 
 std::string MeanSdText(const std::vector<double>& v, int digits) {
   const learning::MeanSd s = Stat(v);
-  if (!std::isfinite(s.mean)) return "inf";
+  if (!std::isfinite(s.mean)) {
+    // TC is infinite for a greedy flight with a failure: say how many runs failed.
+    int failed = 0;
+    for (double x : v) failed += !std::isfinite(x);
+    return "failed in " + std::to_string(failed) + "/" + std::to_string(v.size());
+  }
   return v.size() > 1 ? Fixed(s.mean, digits) + " ± " + Fixed(s.sd, digits) : Fixed(s.mean, digits);
 }
 
@@ -220,8 +234,12 @@ void WriteIndependent(const ReflectStudyResult& r, const std::filesystem::path& 
     alpha.AddRow({FormatDouble(s.weights[w]), FormatDouble(lm), FormatDouble(Stat(loose).sd), FormatDouble(sm),
                   FormatDouble(Stat(strict).sd), std::to_string(e1), std::to_string(e2), std::to_string(e3),
                   std::to_string(e4), FormatDouble(Stat(perf).mean), FormatDouble(failed)});
-    std::printf("  %5.2f   %-15s  %-15s  %6lld %6lld %6lld %6lld  %.4f\n", s.weights[w],
-                MeanSdText(loose, 3).c_str(), MeanSdText(strict, 3).c_str(), e1, e2, e3, e4, Stat(perf).mean);
+    // A monitored flight with a failure (tilt, floor, divergence) is named, not scored.
+    const std::string failures =
+        failed > 0 ? "  (flight failed in " + std::to_string(static_cast<int>(failed)) + "/" + std::to_string(runs) + ")" : "";
+    std::printf("  %5.2f   %-15s  %-15s  %6lld %6lld %6lld %6lld  %.4f%s\n", s.weights[w],
+                MeanSdText(loose, 3).c_str(), MeanSdText(strict, 3).c_str(), e1, e2, e3, e4, Stat(perf).mean,
+                failures.c_str());
     blocks += FormatDouble(s.weights[w]) + " " + FormatDouble(lm) + " " + FormatDouble(sm) + " " +
               std::to_string(e1) + " " + std::to_string(e2) + " " + std::to_string(e3) + " " +
               std::to_string(e4) + "\n";
@@ -451,6 +469,115 @@ void WriteMaxPayload(const ReflectStudyResult& r, nlohmann::json& json) {
   json["max_payload"] = {{"max_payload_kg", m}, {"search", search}};
 }
 
+RetuneStudySettings RetuneSettingsFrom(const ReflectStudySettings& s, const ReflectArgs& a) {
+  RetuneStudySettings r;
+  r.retune.task = s.task;
+  r.retune.population = a.retune_population;
+  r.retune.generations = a.retune_generations;
+  r.reflection = s.reflection;
+  r.reflection.episode_max_init = a.retune_episode_max_init;
+  if (!(a.retune_dcq_e > 0.0 && std::isfinite(a.retune_dcq_e))) {
+    throw std::invalid_argument("--retune-dcq-e: expected > 0 m, got " + std::to_string(a.retune_dcq_e));
+  }
+  r.reflection.necessity.cog_change_e_m = a.retune_dcq_e;
+  if (a.retune_alpha_th) {
+    if (!(*a.retune_alpha_th >= 0.0 && *a.retune_alpha_th <= 1.0)) {
+      throw std::invalid_argument("--retune-alpha-th: expected [0, 1], got " + std::to_string(*a.retune_alpha_th));
+    }
+    r.critical_cog_threshold = false;
+    r.reflection.necessity.alpha_threshold = *a.retune_alpha_th;
+  }
+  r.timeline = a.retune_timeline;
+  r.design_tunings = a.retune_design;
+  r.always_tunings = a.retune_always;
+  r.seed = a.seed;
+  r.threads = a.threads;
+  r.Validate();
+  if (!(a.retune_margin >= 0.0 && a.retune_margin <= 1.0)) {
+    throw std::invalid_argument("--retune-margin: expected [0, 1], got " + std::to_string(a.retune_margin));
+  }
+  return r;
+}
+
+// TC of the deployed gains: the kept gains' own TC when the change was not
+// new (the seed reports 0 there, L187; a kept gain set can still fail).
+double DeployedTc(const learning::ReflectionReport& r) { return r.new_situation ? r.tc : r.tc_before; }
+
+// What a deployed execution scored: its performance, or that it failed.
+std::string PerformanceText(const learning::TaskExecution& e) {
+  return e.outcome.crashed ? "failed" : Fixed(e.outcome.performance, 4);
+}
+
+void WriteRetune(const std::vector<RetuneTimeline>& lines, double margin, const std::filesystem::path& out,
+                 nlohmann::json& json) {
+  const RetuneTimeline& refl = lines[0];
+  const RetuneTimeline& always = lines[1];
+  const RetuneTimeline& never = lines[2];
+  std::cout << "\nRe-tuning as the learner (NSGA-II, warm-started from the current front), designed at "
+            << Fixed(refl.changes.empty() ? 0.0 : refl.changes[0].from_kg, 2) << " kg in "
+            << refl.design_simulations << " simulations; alpha_th " << Fixed(refl.alpha_threshold, 3) << "\n"
+            << "  change       alpha   self-reflective: tunings sims  TC      perf    | always: tunings sims  TC      perf    "
+               "| never: TC      perf\n";
+  CsvTable csv({"from_kg", "to_kg", "alpha", "new", "reflective_tunings", "reflective_simulations", "reflective_tc",
+                "reflective_performance", "reflective_status", "always_tunings", "always_simulations", "always_tc",
+                "always_performance", "never_tc", "never_performance"});
+  nlohmann::json rows = nlohmann::json::array();
+  bool within = true;
+  int both_failed = 0;
+  for (std::size_t c = 0; c < refl.changes.size(); ++c) {
+    const RetuneChange& x = refl.changes[c];
+    const RetuneChange& y = always.changes[c];
+    const RetuneChange& z = never.changes[c];
+    std::printf("  %.2f->%.2f   %.3f   %-3s %7lld %5lld  %-7s %-7s | %7lld %5lld  %-7s %-7s | %-7s %s\n", x.from_kg,
+                x.to_kg, x.report.alpha, x.report.new_situation ? "new" : "", x.report.episodes, x.simulations,
+                Fixed(DeployedTc(x.report), 3).c_str(), PerformanceText(x.report.deployed).c_str(), y.report.episodes,
+                y.simulations, Fixed(y.report.tc, 3).c_str(), PerformanceText(y.report.deployed).c_str(),
+                Fixed(z.report.tc, 3).c_str(), PerformanceText(z.report.deployed).c_str());
+    const double px = x.report.deployed.outcome.crashed ? 0.0 : x.report.deployed.outcome.performance;
+    const double py = y.report.deployed.outcome.crashed ? 0.0 : y.report.deployed.outcome.performance;
+    // The margin is judged where always re-tuning's gains fly the task; a
+    // failed self-reflective flight there is outside it.
+    if (!y.report.deployed.outcome.crashed) {
+      within = within && !x.report.deployed.outcome.crashed && px >= (1.0 - margin) * py;
+    } else {
+      ++both_failed;
+    }
+    csv.AddRow({FormatDouble(x.from_kg), FormatDouble(x.to_kg), FormatDouble(x.report.alpha),
+                x.report.new_situation ? "1" : "0", std::to_string(x.report.episodes), std::to_string(x.simulations),
+                FormatDouble(DeployedTc(x.report)), FormatDouble(px), std::string(learning::ReflectionStatusName(x.report.status)),
+                std::to_string(y.report.episodes), std::to_string(y.simulations), FormatDouble(y.report.tc),
+                FormatDouble(py), FormatDouble(z.report.tc),
+                FormatDouble(z.report.deployed.outcome.crashed ? 0.0 : z.report.deployed.outcome.performance)});
+    nlohmann::json row = {{"from_kg", x.from_kg}, {"to_kg", x.to_kg}};
+    for (const RetuneTimeline* l : {&refl, &always, &never}) {
+      const RetuneChange& ch = l->changes[c];
+      row[l->strategy] = {{"alpha", ch.report.alpha},
+                          {"new_situation", ch.report.new_situation},
+                          {"tunings", ch.report.episodes},
+                          {"simulations", ch.simulations},
+                          {"tc", Number(ch.report.tc)},
+                          {"status", std::string(learning::ReflectionStatusName(ch.report.status))},
+                          {"deployed", ExecutionJson(ch.report.deployed)}};
+    }
+    rows.push_back(row);
+  }
+  std::printf("  total simulations: self-reflective %lld, always %lld, never %lld (design %lld not included)\n",
+              refl.simulations(), always.simulations(), never.simulations(), refl.design_simulations);
+  std::printf("  self-reflective performance >= (1 - %.2f) x always's after every change where always's gains "
+              "fly the task: %s (%d changes where always's gains fail too)\n",
+              margin, within ? "yes" : "no", both_failed);
+  csv.Write(out / "retune.csv");
+  std::cout << "wrote " << (out / "retune.csv").string() << "\n";
+  json["retune"] = {{"changes", rows},
+                    {"design_simulations", refl.design_simulations},
+                    {"simulations", {{"self-reflective", refl.simulations()},
+                                     {"always", always.simulations()},
+                                     {"never", never.simulations()}}},
+                    {"margin", margin},
+                    {"alpha_threshold", refl.alpha_threshold},
+                    {"within_margin", within}};
+}
+
 nlohmann::json SettingsJson(const ReflectStudySettings& s, const ReflectArgs& a) {
   return {{"study", a.study}, {"gains", s.task.gains}, {"weights", s.weights}, {"levels", s.task.levels},
           {"designed_payload_kg", s.designed_payload_kg}, {"duration_s", s.task.duration_s},
@@ -474,6 +601,8 @@ void RunReflect(const ReflectArgs& a) {
   studies.independent = a.study == "independent" || a.study == "all";
   studies.mission = a.study == "mission" || a.study == "all";
   studies.max_payload = a.study == "max-payload" || a.study == "all";
+  const bool retune = a.study == "retune" || a.study == "all";
+  const RetuneStudySettings retune_settings = RetuneSettingsFrom(s, a);
   // Claimed before any work: a bad --out fails at once, not after the study.
   const RunFolder folder = ClaimRunFolder(a.out_dir, "reflect");
   const std::filesystem::path& out = folder.path();
@@ -482,16 +611,30 @@ void RunReflect(const ReflectArgs& a) {
     std::cerr << (terminal ? "\r" : "") << "reflect: " << what << " " << done << "/" << total
               << (terminal && done < total ? "   " : "\n") << std::flush;
   };
-  const ReflectStudyResult r = RunReflectStudy(s, studies, progress);
+  const ReflectStudyResult r = studies.independent || studies.mission || studies.max_payload
+                                   ? RunReflectStudy(s, studies, progress)
+                                   : ReflectStudyResult{};
+  std::vector<RetuneTimeline> retuned;
+  if (retune) {
+    progress("retune", 0, 1);
+    retuned = RunRetuneStudy(retune_settings, out / "retune");
+    progress("retune", 1, 1);
+  }
   nlohmann::json json;
   json["settings"] = SettingsJson(s, a);
-  json["pretrain"] = {{"episodes", r.pretrain_episodes}, {"converged", r.pretrain_converged}};
-  std::cout << "pre-training at " << s.designed_payload_kg << " kg: "
-            << MeanSdText(std::vector<double>(r.pretrain_episodes.begin(), r.pretrain_episodes.end()), 1)
-            << " episodes\n";
+  if (!r.pretrain_episodes.empty()) {
+    json["greedy_executions"] = {{"flown", r.greedy_flights}, {"reused", r.greedy_reuses}};
+    std::cout << "greedy executions (monitors, TC checks): " << r.greedy_flights << " flown, " << r.greedy_reuses
+              << " reused (the same levels as the last greedy flight)\n";
+    json["pretrain"] = {{"episodes", r.pretrain_episodes}, {"converged", r.pretrain_converged}};
+    std::cout << "pre-training at " << s.designed_payload_kg << " kg: "
+              << MeanSdText(std::vector<double>(r.pretrain_episodes.begin(), r.pretrain_episodes.end()), 1)
+              << " episodes\n";
+  }
   if (studies.independent) WriteIndependent(r, out, json);
   if (studies.mission) WriteMission(r, out, json);
   if (studies.max_payload) WriteMaxPayload(r, json);
+  if (retune) WriteRetune(retuned, a.retune_margin, out, json);
   WriteJsonFile(out / "results.json", json);
   std::cout << "wrote " << (out / "results.json").string() << "\n";
 }
@@ -502,8 +645,8 @@ void AddReflectCommand(CLI::App* learn) {
   auto a = std::make_shared<ReflectArgs>();
   CLI::App* cmd = learn->add_subcommand(
       "reflect", "Self-reflective learning on the payload task (seed ch. 2: Figures 2.3-2.6, Tables 2.3-2.4)");
-  cmd->add_option("--study", a->study, "independent|mission|max-payload|all (default all)")
-      ->check(CLI::IsMember({"independent", "mission", "max-payload", "all"}));
+  cmd->add_option("--study", a->study, "independent|mission|max-payload|retune|all (default all)")
+      ->check(CLI::IsMember({"independent", "mission", "max-payload", "retune", "all"}));
   cmd->add_option("--out", a->out_dir, "output folder (default runs/reflect-<timestamp>)");
   cmd->add_option("--gains", a->gains, "PID gain set of the execution layer (default set4)");
   cmd->add_option("--weights", a->weights, "payloads (kg), strictly increasing (default 0.1 0.15 0.2 0.25 0.3)");
@@ -552,6 +695,20 @@ void AddReflectCommand(CLI::App* learn) {
   cmd->add_option("--runs", a->runs, "seeded runs (default 1)");
   cmd->add_option("--seed", a->seed, "seed; run r, case c use stream (r, c) (default 1)");
   cmd->add_option("--threads", a->threads, "OpenMP threads across cases (default: all cores)");
+  cmd->add_option("--retune-population", a->retune_population, "NSGA-II population of one re-tuning (default 16)");
+  cmd->add_option("--retune-generations", a->retune_generations,
+                  "NSGA-II generations of one re-tuning, the re-tuner's episode (default 2)");
+  cmd->add_option("--retune-episode-max-init", a->retune_episode_max_init,
+                  "episode_max^init of (2.6) in re-tunings (default 2)");
+  cmd->add_option("--retune-always", a->retune_always, "re-tunings of always re-tuning at every change (default 2)");
+  cmd->add_option("--retune-design", a->retune_design, "re-tunings at the first payload before the timeline (default 3)");
+  cmd->add_option("--retune-timeline", a->retune_timeline, "payload timeline (kg, default 0.1 0.15 0.2 0.25 0.3 0.1)");
+  cmd->add_option("--retune-dcq-e", a->retune_dcq_e,
+                  "critical CoG change of the re-tuning study (m, default 0.01 = the floor tolerance)");
+  cmd->add_option("--retune-alpha-th", a->retune_alpha_th,
+                  "alpha_th of the re-tuning study, [0, 1] (default: alpha of level flight at the critical CoG change)");
+  cmd->add_option("--retune-margin", a->retune_margin,
+                  "claimed margin: self-reflective performance >= (1 - margin) x always re-tuning's (default 0.2)");
   cmd->callback([a]() { RunReflect(*a); });
 }
 

@@ -168,32 +168,50 @@ ReflectStudyResult RunReflectStudy(const ReflectStudySettings& settings, const R
     for (int run = 0; run < runs; ++run) result.pretrain_converged[run] = converged[run] != 0;
   }
 
+  // Every case after pre-training is one job of a single pool, longest
+  // first (always-RL chains, then the max-payload searches, the
+  // self-reflective chains and Table 2.3), so that two cores stay busy
+  // until the end; every job draws its own stream, so the pool's order
+  // changes nothing in the results.
+  std::atomic<long long> flights{0}, reuses{0};
+  auto count = [&](const PayloadReflectionTask& task) {
+    flights += task.greedy_flights();
+    reuses += task.greedy_reuses();
+  };
+  std::vector<std::function<void()>> always_jobs, search_jobs, reflective_jobs, table_jobs, monitor_jobs;
+
   if (studies.independent) {
     result.monitor.assign(runs, std::vector<learning::TaskExecution>(weights));
-    ParallelFor(runs * weights, threads, "independent: monitor", progress, [&](int i) {
-      const int run = i / weights, w = i % weights;
-      PayloadReflectionTask task(settings.task, settings.weights[w]);
-      task.SetPolicy(designed[run]);
-      result.monitor[run][w] = task.ExecuteGreedy();
-    });
+    for (int i = 0; i < runs * weights; ++i) {
+      monitor_jobs.push_back([&, i] {
+        const int run = i / weights, w = i % weights;
+        PayloadReflectionTask task(settings.task, settings.weights[w]);
+        task.SetPolicy(designed[run]);
+        result.monitor[run][w] = task.ExecuteGreedy();
+        count(task);
+      });
+    }
     const std::vector<TerminationVariant> variants = Table23Variants();
     const int nv = static_cast<int>(variants.size());
     result.table23.assign(nv, std::vector<std::vector<ReflectCase>>(runs, std::vector<ReflectCase>(weights)));
-    ParallelFor(nv * runs * weights, threads, "independent: Table 2.3", progress, [&](int i) {
-      const int v = i / (runs * weights), run = (i / weights) % runs, w = i % weights;
-      PayloadReflectionTask task(settings.task, settings.weights[w]);
-      task.SetPolicy(designed[run]);
-      learning::SelfReflectionSettings rs = CaseSettings(settings, task);
-      rs.termination.c1 = variants[v].c1;
-      rs.termination.c2 = variants[v].c2;
-      rs.termination.tc_threshold = variants[v].tc_threshold;
-      learning::Rng rng(learning::StreamSeed(settings.seed, CaseStream(run, 1 + v, w)));
-      ReflectCase& c = result.table23[v][run][w];
-      c.run = run;
-      c.weight_kg = settings.weights[w];
-      c.from_kg = settings.designed_payload_kg;
-      c.report = learning::SelfReflect(task, rs, rng);
-    });
+    for (int i = 0; i < nv * runs * weights; ++i) {
+      table_jobs.push_back([&, i, variants] {
+        const int v = i / (runs * weights), run = (i / weights) % runs, w = i % weights;
+        PayloadReflectionTask task(settings.task, settings.weights[w]);
+        task.SetPolicy(designed[run]);
+        learning::SelfReflectionSettings rs = CaseSettings(settings, task);
+        rs.termination.c1 = variants[v].c1;
+        rs.termination.c2 = variants[v].c2;
+        rs.termination.tc_threshold = variants[v].tc_threshold;
+        learning::Rng rng(learning::StreamSeed(settings.seed, CaseStream(run, 1 + v, w)));
+        ReflectCase& c = result.table23[v][run][w];
+        c.run = run;
+        c.weight_kg = settings.weights[w];
+        c.from_kg = settings.designed_payload_kg;
+        c.report = learning::SelfReflect(task, rs, rng);
+        count(task);
+      });
+    }
   }
 
   if (studies.mission) {
@@ -207,65 +225,82 @@ ReflectStudyResult RunReflectStudy(const ReflectStudySettings& settings, const R
     for (int w = 0; w < weights; ++w) {
       if (std::abs(settings.weights[w] - settings.retest_after_kg) < 1e-12) retest_index = w;
     }
-    // Two chains per run: even i self-reflective, odd i always-RL.
-    ParallelFor(2 * runs, threads, "mission", progress, [&](int i) {
+    // Two chains per run: self-reflective and always-RL.
+    for (int i = 0; i < 2 * runs; ++i) {
       const int run = i / 2;
       const bool reflective = i % 2 == 0;
-      PayloadReflectionTask task(settings.task, settings.weights[0]);
-      task.SetPolicy(designed[run]);
-      learning::Rng rng(learning::StreamSeed(settings.seed, CaseStream(run, reflective ? 5 : 6, 0)));
-      const learning::SelfReflectionSettings rs = CaseSettings(settings, task);
-      if (reflective) result.mission_start[run] = task.ExecuteGreedy(run == 0 ? &result.mission_series[0] : nullptr);
-      for (int c = 0; c < changes; ++c) {
-        task.SetPayload(settings.weights[c + 1]);
-        ReflectCase& out = reflective ? result.mission_reflective[run][c] : result.mission_always[run][c];
-        out.run = run;
-        out.weight_kg = settings.weights[c + 1];
-        out.from_kg = settings.weights[c];
-        out.report = reflective ? learning::SelfReflect(task, rs, rng)
-                                : learning::AlwaysRelearn(task, rs, settings.ScaledAlwaysRelearnCap(), rng);
-        if (reflective && run == 0) task.ExecuteGreedy(&result.mission_series[c + 1]);
-        if (reflective && c + 1 == retest_index) {
-          const Eigen::MatrixXd adapted = task.policy();
-          PayloadReflectionTask probe(settings.task, settings.weights[0]);
-          probe.SetPolicy(adapted);
-          for (int w = 0; w < weights; ++w) {
-            probe.SetPayload(settings.weights[w]);
-            result.retest[run].push_back(probe.ExecuteGreedy());
+      (reflective ? reflective_jobs : always_jobs).push_back([&, run, reflective, changes, retest_index] {
+        PayloadReflectionTask task(settings.task, settings.weights[0]);
+        task.SetPolicy(designed[run]);
+        learning::Rng rng(learning::StreamSeed(settings.seed, CaseStream(run, reflective ? 5 : 6, 0)));
+        const learning::SelfReflectionSettings rs = CaseSettings(settings, task);
+        if (reflective) result.mission_start[run] = task.ExecuteGreedy(run == 0 ? &result.mission_series[0] : nullptr);
+        for (int c = 0; c < changes; ++c) {
+          task.SetPayload(settings.weights[c + 1]);
+          ReflectCase& out = reflective ? result.mission_reflective[run][c] : result.mission_always[run][c];
+          out.run = run;
+          out.weight_kg = settings.weights[c + 1];
+          out.from_kg = settings.weights[c];
+          out.report = reflective ? learning::SelfReflect(task, rs, rng)
+                                  : learning::AlwaysRelearn(task, rs, settings.ScaledAlwaysRelearnCap(), rng);
+          if (reflective && run == 0) task.ExecuteGreedy(&result.mission_series[c + 1]);
+          if (reflective && c + 1 == retest_index) {
+            const Eigen::MatrixXd adapted = task.policy();
+            PayloadReflectionTask probe(settings.task, settings.weights[0]);
+            probe.SetPolicy(adapted);
+            for (int w = 0; w < weights; ++w) {
+              probe.SetPayload(settings.weights[w]);
+              result.retest[run].push_back(probe.ExecuteGreedy());
+            }
+            count(probe);
           }
         }
-      }
-    });
+        count(task);
+      });
+    }
   }
 
   if (studies.max_payload) {
     result.max_payload_kg.assign(runs, -1.0);
     result.max_payload_search.assign(runs, {});
-    ParallelFor(runs, threads, "max-payload", progress, [&](int run) {
-      learning::Rng rng(learning::StreamSeed(settings.seed, CaseStream(run, 7, 0)));
-      const double start = settings.weights.back();
-      for (int k = 0;; ++k) {
-        const double m = start + k * settings.max_payload_step_kg;
-        if (m > settings.max_payload_limit_kg + 1e-12) break;
-        PayloadReflectionTask task(settings.task, m);
-        task.SetPolicy(designed[run]);
-        ReflectCase c;
-        c.run = run;
-        c.weight_kg = m;
-        c.from_kg = settings.designed_payload_kg;
-        c.report = learning::SelfReflect(task, CaseSettings(settings, task), rng);
-        // Handled: a finished reflection, or a situation that is not new in
-        // which the kept policy already meets TC_th.
-        const bool handled =
-            c.report.status == learning::ReflectionStatus::kFinished ||
-            (c.report.status == learning::ReflectionStatus::kNotNew &&
-             c.report.tc_before <= settings.reflection.termination.tc_threshold);
-        result.max_payload_search[run].push_back(c);
-        if (!handled) break;
-        result.max_payload_kg[run] = m;
-      }
-    });
+    for (int run = 0; run < runs; ++run) {
+      search_jobs.push_back([&, run] {
+        learning::Rng rng(learning::StreamSeed(settings.seed, CaseStream(run, 7, 0)));
+        const double start = settings.weights.back();
+        for (int k = 0;; ++k) {
+          const double m = start + k * settings.max_payload_step_kg;
+          if (m > settings.max_payload_limit_kg + 1e-12) break;
+          PayloadReflectionTask task(settings.task, m);
+          task.SetPolicy(designed[run]);
+          ReflectCase c;
+          c.run = run;
+          c.weight_kg = m;
+          c.from_kg = settings.designed_payload_kg;
+          c.report = learning::SelfReflect(task, CaseSettings(settings, task), rng);
+          // Handled: a finished reflection, or a situation that is not new in
+          // which the kept policy already meets TC_th.
+          const bool handled =
+              c.report.status == learning::ReflectionStatus::kFinished ||
+              (c.report.status == learning::ReflectionStatus::kNotNew &&
+               c.report.tc_before <= settings.reflection.termination.tc_threshold);
+          result.max_payload_search[run].push_back(c);
+          count(task);
+          if (!handled) break;
+          result.max_payload_kg[run] = m;
+        }
+      });
+    }
   }
+
+  std::vector<std::function<void()>> jobs;
+  for (auto* list : {&always_jobs, &search_jobs, &reflective_jobs, &table_jobs, &monitor_jobs}) {
+    for (auto& job : *list) jobs.push_back(std::move(job));
+  }
+  if (!jobs.empty()) {
+    ParallelFor(static_cast<int>(jobs.size()), threads, "cases", progress, [&](int i) { jobs[i](); });
+  }
+  result.greedy_flights = flights;
+  result.greedy_reuses = reuses;
   return result;
 }
 

@@ -94,6 +94,9 @@ struct ReflectStudyResult {
   // the reflections of the search.
   std::vector<double> max_payload_kg;
   std::vector<std::vector<ReflectCase>> max_payload_search;
+  // Greedy executions (monitors and TC checks) flown, and reused because the
+  // policy chose the same levels as the last greedy flight (the same flight).
+  long long greedy_flights = 0, greedy_reuses = 0;
 };
 
 struct ReflectStudies {

@@ -24,7 +24,14 @@ std::string Got(const char* option, const std::string& expected, double value) {
   return s.str();
 }
 
-// Hover at p_r with Ω_r = 0, arm A -> B, starting at rest at p_r (A14).
+models::AerialManipulatorParameters WithPayload(double payload_kg) {
+  models::AerialManipulatorParameters p = models::AerialManipulatorParameters::Seed();
+  p.payload_kg = payload_kg;
+  return p;
+}
+
+}  // namespace
+
 tuning::Scenario TaskScenario(double duration_s) {
   tuning::Scenario s = tuning::Scenario::Seed(kLinks);
   const Eigen::Vector3d p_r = TaskPositionReference();
@@ -35,13 +42,10 @@ tuning::Scenario TaskScenario(double duration_s) {
   return s;
 }
 
-models::AerialManipulatorParameters WithPayload(double payload_kg) {
-  models::AerialManipulatorParameters p = models::AerialManipulatorParameters::Seed();
-  p.payload_kg = payload_kg;
-  return p;
+tuning::PidGains TaskGains(const ReflectTaskSettings& settings) {
+  if (settings.gain_vector.size() == 0) return tuning::PidGains::Named(settings.gains, kLinks);
+  return tuning::PidGains::FromVector(settings.gain_vector);
 }
-
-}  // namespace
 
 Eigen::Vector3d TaskPositionReference() { return {0.0, 0.0, 0.3}; }
 
@@ -77,7 +81,11 @@ void ReflectTaskSettings::Validate() const {
   std::string why;
   if (!reward.IsValid(&why)) throw std::invalid_argument(why);
   if (!avi.IsValid(&why)) throw std::invalid_argument(why);
-  tuning::PidGains::Named(gains, kLinks);  // throws naming unknown gain sets
+  if (gain_vector.size() == 0) {
+    tuning::PidGains::Named(gains, kLinks);  // throws naming unknown gain sets
+  } else if (gain_vector.size() != 3 * (6 + kLinks) || !gain_vector.allFinite()) {
+    throw std::invalid_argument("gain_vector: expected " + std::to_string(3 * (6 + kLinks)) + " finite gains");
+  }
 }
 
 // What one flight measured.
@@ -100,7 +108,7 @@ class AdjustingController final : public tuning::Controller {
       : settings_(settings), scenario_(scenario), avi_(avi), explore_(explore), learn_(learn),
         series_(series), geometry_(WithPayload(0.0)), p_r_(TaskPositionReference()),
         p_er_(TaskEndEffectorReference()),
-        pid_(tuning::PidGains::Named(settings.gains, kLinks), WithPayload(settings.levels[0]),
+        pid_(TaskGains(settings), WithPayload(settings.levels[0]),
              tuning::CascadedPidOptions{}) {
     samples_ = scenario.num_samples();
     ts_ = scenario.sample_time_s;
@@ -153,6 +161,7 @@ class AdjustingController final : public tuning::Controller {
       }
       action_ = next;
       previous_features_ = f;
+      if (!learn_) decisions_.push_back({f, next});
     }
     tuning::ControlCommand out = pid_.Update(in);
     if (series_) {
@@ -181,6 +190,8 @@ class AdjustingController final : public tuning::Controller {
 
   bool failed() const { return failed_; }
   bool stop_requested() const { return stop_; }
+  // Every decision of a greedy flight: the features it saw and the level it chose.
+  std::vector<GreedyDecision>& decisions() { return decisions_; }
 
   learning::TaskExecution Execution() const {
     learning::TaskExecution e;
@@ -265,6 +276,7 @@ class AdjustingController final : public tuning::Controller {
   double last_violation_ = -1.0;
   bool violating_at_end_ = true;
   double itse_ = 0.0;
+  std::vector<GreedyDecision> decisions_;
 };
 
 }  // namespace
@@ -287,6 +299,7 @@ void PayloadReflectionTask::SetPayload(double payload_kg) {
     throw std::invalid_argument(Got("payload", "[0, 10] kg", payload_kg));
   }
   payload_kg_ = payload_kg;
+  greedy_cache_ = {};
   simulator_ = std::make_unique<tuning::ClosedLoopSimulator>(WithPayload(payload_kg), tuning::PlantOptions{},
                                                              scenario_, tuning::SimulationOptions{});
 }
@@ -310,7 +323,21 @@ PayloadReflectionTask::Flight PayloadReflectionTask::Fly(learning::Rng* explore,
   const bool diverged = status == tuning::StepStatus::kDiverged || status == tuning::StepStatus::kIntegratorFailed;
   controller.Finish(diverged);
   if (learn) avi_.EndEpisode();
-  return {controller.failed(), controller.Execution()};
+  Flight flight{controller.failed(), controller.Execution()};
+  if (!learn) {
+    greedy_cache_.valid = true;
+    greedy_cache_.decisions = std::move(controller.decisions());
+    greedy_cache_.execution = flight.execution;
+  }
+  return flight;
+}
+
+bool PayloadReflectionTask::GreedyCacheHolds() const {
+  if (!greedy_cache_.valid) return false;
+  for (const GreedyDecision& d : greedy_cache_.decisions) {
+    if (avi_.Greedy(d.features) != d.action) return false;
+  }
+  return true;
 }
 
 long long PayloadReflectionTask::Pretrain(long long max_episodes, learning::Rng& rng) {
@@ -348,6 +375,15 @@ learning::EpisodeResult PayloadReflectionTask::RunEpisode(learning::Rng& rng) {
 learning::TaskExecution PayloadReflectionTask::ExecuteGreedy() { return ExecuteGreedy(nullptr); }
 
 learning::TaskExecution PayloadReflectionTask::ExecuteGreedy(FlightSeries* series) {
+  // The greedy flight is a function of its decisions alone: if the current
+  // weights pick the same level at every decision state of the last greedy
+  // flight in this situation, they fly it again sample for sample (by
+  // induction over the epochs), so its execution is reused, not re-flown.
+  if (series == nullptr && GreedyCacheHolds()) {
+    ++greedy_reuses_;
+    return greedy_cache_.execution;
+  }
+  ++greedy_flights_;
   return Fly(nullptr, /*learn=*/false, series).execution;
 }
 

@@ -29,6 +29,8 @@
 #include "sera/learning/payload_task_reward.h"
 #include "sera/learning/self_reflection.h"
 #include "sera/tuning/closed_loop_simulator.h"
+#include "sera/tuning/pid_gains.h"
+#include "sera/tuning/scenario.h"
 
 namespace sera::toolbox {
 
@@ -45,6 +47,9 @@ enum class EndEffectorChange {
 
 struct ReflectTaskSettings {
   std::string gains = "set4";      // built-in PID gain set of the execution layer
+  // Explicit PID gains (PidGains::ToVector order) replacing `gains` when not
+  // empty: the re-tuning learner flies its tuned gains through this task.
+  Eigen::VectorXd gain_vector;
   EndEffectorChange end_effector_change = EndEffectorChange::kProgress;
   double duration_s = 15.0;        // task duration (A14), > 0
   int decision_period_samples = 5;  // samples per decision epoch (0.1 s at 0.02 s), >= 1
@@ -70,6 +75,13 @@ struct FlightSeries {
   std::vector<double> eta1;    // link 1 angle (rad)
   std::vector<double> z;       // altitude (m)
   std::vector<double> level;   // payload feed-forward level in force (kg)
+};
+
+// One decision of a greedy flight: the features at the decision epoch and
+// the level the policy chose there.
+struct GreedyDecision {
+  std::vector<double> features;
+  int action = 0;
 };
 
 class PayloadReflectionTask final : public learning::ReflectiveLearner {
@@ -104,10 +116,22 @@ class PayloadReflectionTask final : public learning::ReflectiveLearner {
   // The termination parameters matching this task's references.
   learning::TerminationParameters Termination() const;
 
+  // Greedy executions flown and reused (the same decisions as the last
+  // greedy flight in this situation, so the same flight).
+  long long greedy_flights() const { return greedy_flights_; }
+  long long greedy_reuses() const { return greedy_reuses_; }
+
   struct Flight;  // the outcome of one flight (reflect_task.cc)
 
  private:
+  struct GreedyCache {
+    bool valid = false;
+    std::vector<GreedyDecision> decisions;
+    learning::TaskExecution execution;
+  };
+
   Flight Fly(learning::Rng* explore, bool learn, FlightSeries* series);
+  bool GreedyCacheHolds() const;
 
   ReflectTaskSettings settings_;
   double payload_kg_;
@@ -115,7 +139,16 @@ class PayloadReflectionTask final : public learning::ReflectiveLearner {
   std::unique_ptr<tuning::ClosedLoopSimulator> simulator_;
   learning::LinearFittedQ avi_;
   Eigen::MatrixXd saved_;
+  GreedyCache greedy_cache_;  // the last greedy flight in the current situation
+  long long greedy_flights_ = 0, greedy_reuses_ = 0;
 };
+
+// The task's flight: hover at p_r with Ω_r = 0, arm A -> B, starting at rest
+// at p_r (A14), for `duration_s`.
+tuning::Scenario TaskScenario(double duration_s);
+
+// The PID gains a task flies: gain_vector when given, else the named set.
+tuning::PidGains TaskGains(const ReflectTaskSettings& settings);
 
 // Position and end-effector references of the task (m): p_r = [0, 0, 0.3],
 // p_e at B over p_r (0.1707, 0, 0.1293).

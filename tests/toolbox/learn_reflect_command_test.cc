@@ -28,7 +28,9 @@ std::filesystem::path TempDir(const std::string& name) {
   return dir;
 }
 
-const char* kTiny = " --episode-scale 0.0005 --always-cap 30000 --weights 0.1 0.2 --duration 3 --runs 2 ";
+const char* kTiny =
+    " --episode-scale 0.0005 --always-cap 30000 --weights 0.1 0.2 --duration 3 --runs 2 --retune-population 4"
+    " --retune-generations 1 --retune-design 1 --retune-always 1 --retune-episode-max-init 1 --retune-timeline 0.1 0.2 ";
 
 TEST(LearnReflectCommand, WritesTheTablesAndIsIdenticalForAnyThreadCount) {
   const auto one = TempDir("t1"), two = TempDir("t2");
@@ -36,13 +38,16 @@ TEST(LearnReflectCommand, WritesTheTablesAndIsIdenticalForAnyThreadCount) {
   ASSERT_EQ(r1.exit_code, 0) << r1.output;
   const auto r2 = Sera(std::string("learn reflect --study all") + kTiny + "--threads 2 --out " + two.string());
   ASSERT_EQ(r2.exit_code, 0) << r2.output;
-  for (const char* f : {"alpha.csv", "termination.csv", "costs.csv", "link1.csv", "performance.csv",
+  for (const char* f : {"alpha.csv", "termination.csv", "costs.csv", "link1.csv", "performance.csv", "retune.csv",
                         "results.json"}) {
     ASSERT_TRUE(std::filesystem::exists(one / f)) << f;
     EXPECT_EQ(Read(one / f), Read(two / f)) << f;
   }
   EXPECT_NE(r1.output.find("Table 2.3"), std::string::npos);
   EXPECT_NE(r1.output.find("Table 2.4"), std::string::npos);
+  EXPECT_NE(r1.output.find("Re-tuning as the learner"), std::string::npos);
+  // A failed flight is named, never printed as an infinite score.
+  EXPECT_EQ(r1.output.find("inf"), std::string::npos) << r1.output;
   // The header of Table 2.4's CSV names both methods.
   EXPECT_NE(Read(one / "costs.csv").find("always_episodes_mean"), std::string::npos);
 }
@@ -87,6 +92,14 @@ TEST(LearnReflectCommand, BadInputNamesTheOption) {
   ExpectBadOption("--normalisation n3", "--normalisation");
   ExpectBadOption("--tc-check-every 0", "--tc-check-every");
   ExpectBadOption("--gains nosuchset", "gains");
+  ExpectBadOption("--weights", "--weights");
+  ExpectBadOption("--tc-th 0.9 --tc-th-max 0.8", "--tc-th");
+  ExpectBadOption("--retune-population 2", "--retune-population");
+  ExpectBadOption("--retune-alpha-th 1.5", "--retune-alpha-th");
+  ExpectBadOption("--retune-timeline 0.1", "--retune-timeline");
+  ExpectBadOption("--retune-timeline 0.1 -0.2", "--retune-timeline");
+  ExpectBadOption("--retune-margin 2", "--retune-margin");
+  ExpectBadOption("--retune-dcq-e 0", "--retune-dcq-e");
 }
 
 }  // namespace

@@ -93,7 +93,11 @@ TEST(PayloadReflectionTask, GreedyExecutionsAreDeterministic) {
   ReflectTaskSettings s = Short();
   PayloadReflectionTask task(s, 0.15);
   task.SetPolicy(Constant(s, 1));
-  const learning::TaskExecution x = task.ExecuteGreedy(), y = task.ExecuteGreedy();
+  const learning::TaskExecution x = task.ExecuteGreedy();
+  PayloadReflectionTask fresh(s, 0.15);  // no earlier flight to reuse: it flies
+  fresh.SetPolicy(Constant(s, 1));
+  const learning::TaskExecution y = fresh.ExecuteGreedy();
+  EXPECT_EQ(fresh.greedy_flights(), 1);
   EXPECT_EQ(x.reading.cog_change_m, y.reading.cog_change_m);
   EXPECT_EQ(x.outcome.performance, y.outcome.performance);
   learning::Rng r1(3), r2(3);
@@ -101,6 +105,49 @@ TEST(PayloadReflectionTask, GreedyExecutionsAreDeterministic) {
   t1.RunEpisode(r1);
   t2.RunEpisode(r2);
   EXPECT_EQ(t1.policy(), t2.policy());
+}
+
+void ExpectSameExecution(const learning::TaskExecution& a, const learning::TaskExecution& b) {
+  EXPECT_EQ(a.reading.max_abs_roll_rad, b.reading.max_abs_roll_rad);
+  EXPECT_EQ(a.reading.max_abs_pitch_rad, b.reading.max_abs_pitch_rad);
+  EXPECT_EQ(a.reading.cog_change_m, b.reading.cog_change_m);
+  EXPECT_EQ(a.reading.end_effector_change_m, b.reading.end_effector_change_m);
+  EXPECT_EQ(a.outcome.performance, b.outcome.performance);
+  EXPECT_EQ(a.outcome.settling_time_s, b.outcome.settling_time_s);
+  EXPECT_EQ(a.outcome.crashed, b.outcome.crashed);
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(a.outcome.end_effector_m[i], b.outcome.end_effector_m[i]);
+}
+
+// The greedy flight is reused only when the policy picks the same level at
+// every decision of the last one, and then it is the flight a fresh task flies.
+TEST(PayloadReflectionTask, AReusedGreedyFlightIsTheFlightAFreshTaskFlies) {
+  ReflectTaskSettings s = Short();
+  PayloadReflectionTask task(s, 0.2);
+  task.SetPolicy(Constant(s, 2));
+  task.ExecuteGreedy();
+  task.SetPolicy(3.0 * Constant(s, 2));  // other weights, the same choices
+  const learning::TaskExecution reused = task.ExecuteGreedy();
+  EXPECT_EQ(task.greedy_flights(), 1);
+  EXPECT_EQ(task.greedy_reuses(), 1);
+  PayloadReflectionTask fresh(s, 0.2);
+  fresh.SetPolicy(3.0 * Constant(s, 2));
+  ExpectSameExecution(reused, fresh.ExecuteGreedy());
+  task.SetPolicy(Constant(s, 4));  // other choices: flown again
+  const learning::TaskExecution other = task.ExecuteGreedy();
+  EXPECT_EQ(task.greedy_flights(), 2);
+  EXPECT_NE(other.outcome.performance, reused.outcome.performance);
+  task.SetPayload(0.25);  // another situation: flown again
+  task.ExecuteGreedy();
+  EXPECT_EQ(task.greedy_flights(), 3);
+  // Along learning: every execution equals a fresh task's with the same weights.
+  learning::Rng rng(5);
+  for (int e = 0; e < 6; ++e) {
+    task.RunEpisode(rng);
+    const learning::TaskExecution x = task.ExecuteGreedy();
+    PayloadReflectionTask probe(s, 0.25);
+    probe.SetPolicy(task.policy());
+    ExpectSameExecution(x, probe.ExecuteGreedy());
+  }
 }
 
 TEST(PayloadReflectionTask, UnderCompensationBreachesTheFloorAndRaisesAlpha) {
