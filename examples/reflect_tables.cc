@@ -253,8 +253,19 @@ int main(int argc, char** argv) {
     mono_s = mono_s && strict[w] >= strict[w - 1];
   }
   for (int w = 0; w < nw; ++w) strict_ge = strict_ge && strict[w] >= loose[w] - 1e-12;
+  std::string falls;
+  for (int w = 1; w < nw; ++w) {
+    char b[160];
+    if (loose[w] < loose[w - 1] || strict[w] < strict[w - 1]) {
+      std::snprintf(b, sizeof b, "%s%.2f -> %.2f kg: loose %.3f -> %.3f, strict %.3f -> %.3f", falls.empty() ? "" : "; ",
+                    s.weights[w - 1], s.weights[w], loose[w - 1], loose[w], strict[w - 1], strict[w]);
+      falls += b;
+    }
+  }
   Claim(mono_l && mono_s, "1. alpha rises with payload against the 0.1 kg policy, both dCQ_e",
-        "alpha is not monotone: see the table (the 0.1 kg policy learned with this budget decides it)");
+        "alpha falls at " + falls +
+            " (the learned 0.1 kg policy holds a heavier feed-forward than its payload, so it flies the next "
+            "heavier payload at least as well: see 13)");
   Claim(strict_ge, "2. the strict dCQ_e = 0.05 never gives a smaller alpha");
   std::vector<bool> new_l(nw), new_l3(nw), new_s(nw);
   for (int w = 0; w < nw; ++w) {
@@ -316,9 +327,25 @@ int main(int argc, char** argv) {
   }
   Claim(perf[0] > perf[1] && perf[1] > perf[2], "13. without reflection performance falls 0.1 -> 0.15 -> 0.2 kg",
         "performance " + std::to_string(perf[0]) + ", " + std::to_string(perf[1]) + ", " + std::to_string(perf[2]));
-  std::vector<double> mp(r.max_payload_kg.begin(), r.max_payload_kg.end());
-  std::printf("  [info] 16. heaviest payload a reflection finishes from the 0.1 kg policy: %.2f kg (seed 0.34)\n",
-              Mean(mp));
+  std::string heaviest;
+  for (int run = 0; run < runs; ++run) {
+    char b[160];
+    const auto& search = r.max_payload_search[run];
+    if (r.max_payload_kg[run] >= 0.0) {
+      std::snprintf(b, sizeof b, "%srun %d: %.2f kg", heaviest.empty() ? "" : "; ", run, r.max_payload_kg[run]);
+    } else {
+      // The search starts at the heaviest weight and stops at the first payload not handled.
+      std::snprintf(b, sizeof b, "%srun %d: none (its first payload, %.2f kg, was %s)", heaviest.empty() ? "" : "; ",
+                    run, search.empty() ? s.weights.back() : search.front().weight_kg,
+                    search.empty() ? "not searched"
+                    : search.front().report.status == ReflectionStatus::kNotNew
+                        ? "not new but its kept policy failed TC_th"
+                        : std::string(learning::ReflectionStatusName(search.front().report.status)).c_str());
+    }
+    heaviest += b;
+  }
+  std::printf("  [info] 16. heaviest payload a reflection finishes from the 0.1 kg policy (seed 0.34 kg): %s\n",
+              heaviest.c_str());
 
   bool c17 = true, c18 = true;
   for (int c = 0; c < nw - 1; ++c) {

@@ -376,7 +376,7 @@ void WriteMission(const ReflectStudyResult& r, const std::filesystem::path& out,
   std::ostringstream gp;
   gp << "set terminal pngcairo size 1100,450 noenhanced\nset output " << GnuplotPath(out / "costs.png") << "\n"
      << "$d << EOD\n" << bars << "EOD\nset multiplot layout 1,2\nset style data histograms\n"
-     << "set style fill solid 0.8\nset grid y\nset key top left\nset xtics rotate by -20\n"
+     << "set style fill solid 0.8\nset grid y\nset key below horizontal\n"
      << "set title 'learning episodes per change (Table 2.4)'\n"
      << "plot $d u 2:xtic(1) t 'always RL', '' u 3 t 'self-reflective'\n"
      << "set title 'failures per change (Table 2.4)'\n"
@@ -459,7 +459,14 @@ void WriteMaxPayload(const ReflectStudyResult& r, nlohmann::json& json) {
     m.push_back(r.max_payload_kg[run]);
     for (const ReflectCase& c : r.max_payload_search[run]) search.push_back(CaseJson(c));
   }
-  std::cout << "\nmax payload (L288, seed 0.34 kg): " << MeanSdText(m, 2) << " kg";
+  // -1 marks a run in which no payload was handled: named, not averaged.
+  std::vector<double> found;
+  for (double x : m) {
+    if (x >= 0.0) found.push_back(x);
+  }
+  std::cout << "\nmax payload (L288, seed 0.34 kg): "
+            << (found.empty() ? std::string("none") : MeanSdText(found, 2) + " kg");
+  if (found.size() < m.size()) std::cout << " (no payload handled in " << m.size() - found.size() << " of " << m.size() << " runs)";
   if (!r.max_payload_search.empty() && !r.max_payload_search[0].empty()) {
     const ReflectCase& last = r.max_payload_search[0].back();
     std::cout << " (run 0 stopped at " << Fixed(last.weight_kg, 2) << " kg: "
