@@ -1,8 +1,9 @@
-// `sera learn reflect --study independent|mission|max-payload|all`: the
+// `sera learn reflect --study independent|mission|max-payload|retune|all`: the
 // self-reflective strategy of seed ch. 2 on the payload task. Writes
 // alpha.csv (Figures 2.3, 2.4), termination.csv (Table 2.3), costs.csv
 // (Table 2.4), performance.csv and link1.csv (Figures 2.5, 2.6), retest.csv
-// (§2.6.6), results.json (settings, every case of every run) and PNGs.
+// (§2.6.6), retune.csv (re-tuning as the learner, toolbox/reflect_retune.h),
+// results.json (settings, every case of every run) and PNGs.
 #include "sera/toolbox/learn_reflect_command.h"
 
 #include <cmath>
