@@ -191,21 +191,64 @@ double OptimalReturn(const models::DiscreteEnvironment& env, double gamma) {
   return total;
 }
 
+std::string_view DangerousShareName(DangerousShare share) {
+  switch (share) {
+    case DangerousShare::kStartState: return "start";
+    case DangerousShare::kPolicyPath: return "path";
+    case DangerousShare::kSingleAction: return "single";
+  }
+  return "start";
+}
+
+std::optional<DangerousShare> ParseDangerousShare(std::string_view name) {
+  for (DangerousShare d : {DangerousShare::kStartState, DangerousShare::kPolicyPath, DangerousShare::kSingleAction}) {
+    if (name == DangerousShareName(d)) return d;
+  }
+  return std::nullopt;
+}
+
+namespace {
+
+// (dangerous, available) actions in state s of env.
+std::pair<int, int> DangerousActions(const models::DiscreteEnvironment& env, int s) {
+  const models::ActionMask available = env.available_actions(s);
+  int dangerous = 0;
+  for (int a = 0; a < env.num_actions(); ++a) {
+    if ((available >> a & 1u) != 0 && env.Simulate(s, a).failure) ++dangerous;
+  }
+  return {dangerous, std::popcount(available)};
+}
+
+double DangerousFraction(const models::DiscreteEnvironment& env, const QLearner& policy, DangerousShare share) {
+  const int start = env.start_state();
+  const auto [dangerous, count] = DangerousActions(env, start);
+  if (share == DangerousShare::kStartState) return count > 0 ? static_cast<double>(dangerous) / count : 0.0;
+  if (share == DangerousShare::kSingleAction) return count > 0 && dangerous > 0 ? 1.0 / count : 0.0;
+  // Pooled along the greedy path (as RollOutGreedy walks it).
+  int d = 0, n = 0, s = start;
+  for (int k = 0; k < env.num_states(); ++k) {
+    const auto [ds, ns] = DangerousActions(env, s);
+    d += ds;
+    n += ns;
+    const int a = policy.GreedyAction(s, env.available_actions(s));
+    if (a < 0) break;
+    const models::StepResult r = env.Simulate(s, a);
+    if (r.failure || r.terminal) break;
+    s = r.next_state;
+  }
+  return n > 0 ? static_cast<double>(d) / n : 0.0;
+}
+
+}  // namespace
+
 IndicatorInputs EvaluateIndicatorInputs(const models::ChangingEnvironment& believed,
                                         const QLearner& policy, double change_probability,
-                                        double epsilon, double gamma) {
+                                        double epsilon, double gamma, DangerousShare share) {
   IndicatorInputs in;
   in.change_probability = change_probability;
   in.epsilon = epsilon;
   in.failure_reward = believed.failure_reward();
-  const int s = believed.start_state();
-  const models::ActionMask available = believed.available_actions(s);
-  int dangerous = 0;
-  for (int a = 0; a < believed.num_actions(); ++a) {
-    if ((available >> a & 1u) != 0 && believed.Simulate(s, a).failure) ++dangerous;
-  }
-  const int count = std::popcount(available);
-  in.dangerous_fraction = count > 0 ? static_cast<double>(dangerous) / count : 0.0;
+  in.dangerous_fraction = DangerousFraction(believed, policy, share);
   in.reward_old_unchanged = RollOutGreedy(believed, policy).reward;
   in.reward_new_unchanged = OptimalReturn(believed, gamma);
   std::unique_ptr<models::ChangingEnvironment> changed = believed.CloneChanging();

@@ -8,6 +8,7 @@
 
 #include <span>
 #include <string>
+#include <optional>
 #include <string_view>
 #include <vector>
 
@@ -109,6 +110,26 @@ PolicyRollout RollOutGreedy(const models::DiscreteEnvironment& env, const QLearn
 // for every change (§3.6.4).
 double OptimalReturn(const models::DiscreteEnvironment& env, double gamma);
 
+// How |a_d|/|A| of I_C is read (issue 11, item 7; Figure 3.6). The seed
+// defines a_d as the dangerous actions "in s" without saying which states;
+// with the gain fixed at 0.2, Figure 3.6's crossing between ε 0.7 and 0.8
+// needs a slope of about 1/4, where the start state's share is 3/4.
+enum class DangerousShare {
+  // |a_d(s)| / |A(s)| at the start state s (3/4 for the blocks: three of the
+  // four first picks fail). The default.
+  kStartState,
+  // Pooled over the states the greedy policy visits from s:
+  // Σ_k |a_d(s_k)| / Σ_k |A(s_k)|, the chance that an exploratory pick along
+  // the policy's path is dangerous (3/10 for the blocks: 3 of 4 + 3 + 2 + 1).
+  kPolicyPath,
+  // One dangerous action: 1/|A(s)| when some action at s fails, else 0
+  // (1/4 for the blocks).
+  kSingleAction,
+};
+// "start", "path", "single".
+std::string_view DangerousShareName(DangerousShare share);
+std::optional<DangerousShare> ParseDangerousShare(std::string_view name);
+
 // The inputs of I_G and I_C as the robot can compute them: `believed` is a
 // copy of the environment set to the robot's last observed s^e, `policy` its
 // current Q-table, s the start state (each task starts there).
@@ -119,6 +140,7 @@ double OptimalReturn(const models::DiscreteEnvironment& env, double gamma);
 //   δ_m: the roll-out after change m fails.
 IndicatorInputs EvaluateIndicatorInputs(const models::ChangingEnvironment& believed,
                                         const QLearner& policy, double change_probability,
-                                        double epsilon, double gamma);
+                                        double epsilon, double gamma,
+                                        DangerousShare share = DangerousShare::kStartState);
 
 }  // namespace sera::learning

@@ -272,7 +272,8 @@ VolRun RunVolWithModel(const models::ChangingEnvironment& env, VolStrategy strat
       st.change_probability = model->ChangeProbability();
       belief->SetEnvironmentState(observed);
       st.indicators = ComputeIndicators(EvaluateIndicatorInputs(
-          *belief, learner.q(), st.change_probability, settings.learning.epsilon, gamma));
+          *belief, learner.q(), st.change_probability, settings.learning.epsilon, gamma,
+          settings.dangerous_share));
     }
     if (strategy == VolStrategy::kAlways) {
       st.decided = true;
@@ -393,7 +394,8 @@ std::vector<IndicatorInputs> InitialPolicyIndicatorInputs(const models::Changing
                                    SrrOptions::Standard());
     LearningPhase(*world, learner, settings, shortest, learn_rng);
     inputs[static_cast<std::size_t>(i)] =
-        EvaluateIndicatorInputs(*world, learner.q(), 0.0, 0.0, settings.learning.gamma);
+        EvaluateIndicatorInputs(*world, learner.q(), 0.0, 0.0, settings.learning.gamma,
+                                settings.dangerous_share);
   });
   return inputs;
 }

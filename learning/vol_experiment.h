@@ -74,6 +74,8 @@ struct VolSettings {
   // Empty: changes drawn with change_probability. Otherwise one entry per
   // time step, 0 (no change) or the change m in 1..M, for scripted timelines.
   std::vector<int> scripted_changes;
+  // How |a_d|/|A| of the cost indicator is read (value_of_learning.h).
+  DangerousShare dangerous_share = DangerousShare::kStartState;
 
   // False with a reason naming the field and its range.
   bool IsValid(std::string* why) const;

@@ -45,6 +45,7 @@ struct VolCommonArgs {
   int converge_window = 10;
   int max_learning_episodes = 5000;
   std::string relearn = "warm";
+  std::string dangerous_share = "start";  // |a_d|/|A| reading (issue 11, item 7)
   int nn_replay = 4;
   int nn_hidden = 4;
   int nn_samples = 256;
@@ -99,6 +100,10 @@ void AddVolCommonOptions(CLI::App* cmd, VolCommonArgs& a, const std::string& eps
                   "rho, the neural model's pull toward its start (p_e 0.5) in experiences "
                   "(default 2, as Bayes' Beta(1,1))")
       ->check(Within(0.0, 1e9, Bound::kOpen));
+  cmd->add_option("--dangerous-share", a.dangerous_share,
+                  "|a_d|/|A| of the cost indicator: start (share at the start state, default), path "
+                  "(pooled over the states the greedy policy visits), single (one dangerous action)")
+      ->check(CLI::IsMember({"start", "path", "single"}));
   if (epsilon_help.empty()) return;
   cmd->add_option("--epsilon", a.epsilon, epsilon_help)->check(Within(0.0, 1.0));
   cmd->add_option("--safety", a.safety, "eps_safety of eq. (3.5) (default 0)")
@@ -155,6 +160,7 @@ learning::VolSettings SettingsFrom(const VolCommonArgs& a) {
   s.converge_window = a.converge_window;
   s.max_learning_episodes = a.max_learning_episodes;
   s.relearn_from_scratch = a.relearn == "fresh";
+  s.dangerous_share = *learning::ParseDangerousShare(a.dangerous_share);
   s.nn.replay = a.nn_replay;
   s.nn.hidden = a.nn_hidden;
   s.nn.simulated_samples = a.nn_samples;
@@ -537,7 +543,8 @@ void RunVolSweep(const SweepArgs& a) {
             << a.common.runs << " seeded runs (seed " << a.common.seed << "), eps_safety "
             << settings.safety << "\n"
             << "  per run: |a_d|/|A| = " << Fixed(inputs.front().dangerous_fraction, 3)
-            << " at the empty stack; per change m: R_new, R_old, delta =";
+            << " (" << learning::DangerousShareName(settings.dangerous_share)
+            << " reading); per change m: R_new, R_old, delta =";
   for (const learning::ChangeEffect& c : inputs.front().changes) {
     std::cout << " (" << FormatDouble(c.reward_new) << ", " << FormatDouble(c.reward_old) << ", "
               << (c.dangerous ? 1 : 0) << ")";

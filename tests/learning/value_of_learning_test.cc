@@ -129,6 +129,24 @@ QLearner OrderedPolicy(const models::DynamicBlockStacking& env) {
   return q;
 }
 
+// The three readings of |a_d|/|A| on the blocks, by hand: only the first
+// pick can fail (A must go at the bottom), so 3 of the 4 first picks fail,
+// and along A-B-C-D 3 of the 4 + 3 + 2 + 1 available picks.
+TEST(EvaluateIndicatorInputs, DangerousShareReadingsByHand) {
+  const models::DynamicBlockStacking env;
+  const QLearner q = OrderedPolicy(env);
+  EXPECT_DOUBLE_EQ(EvaluateIndicatorInputs(env, q, 0.3, 0.1, 0.99, DangerousShare::kStartState).dangerous_fraction,
+                   0.75);
+  EXPECT_DOUBLE_EQ(EvaluateIndicatorInputs(env, q, 0.3, 0.1, 0.99, DangerousShare::kPolicyPath).dangerous_fraction,
+                   0.3);
+  EXPECT_DOUBLE_EQ(EvaluateIndicatorInputs(env, q, 0.3, 0.1, 0.99, DangerousShare::kSingleAction).dangerous_fraction,
+                   0.25);
+  for (DangerousShare d : {DangerousShare::kStartState, DangerousShare::kPolicyPath, DangerousShare::kSingleAction}) {
+    EXPECT_EQ(ParseDangerousShare(DangerousShareName(d)), d);
+  }
+  EXPECT_FALSE(ParseDangerousShare("all").has_value());
+}
+
 TEST(EvaluateIndicatorInputs, BlockStackingByHand) {
   const models::DynamicBlockStacking env;
   const QLearner q = OrderedPolicy(env);
