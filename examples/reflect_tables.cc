@@ -94,12 +94,14 @@ void RetuneClaims(const toolbox::ReflectStudySettings& study) {
   const auto& refl = lines[0];
   const auto& always = lines[1];
   const auto& never = lines[2];
+  // The tunings' run folders are scratch here: removed once the table is printed.
+  std::filesystem::remove_all(dir);
   std::printf("\nRe-tuning as the learner (NSGA-II population %d, %d generations per tuning, warm start from the "
-              "front; tunings in %s)\n  designed at %.2f kg in %lld simulations\n"
+              "front; its tunings are removed after the run, `sera learn reflect --study retune --out DIR` "
+              "keeps them)\n  designed at %.2f kg in %lld simulations\n"
               "  change      alpha  new  self-reflective: tunings sims  TC       perf     | always: sims  TC       "
               "perf     | never: TC     perf\n",
-              s.retune.population, s.retune.generations, dir.string().c_str(), s.timeline[0],
-              refl.design_simulations);
+              s.retune.population, s.retune.generations, s.timeline[0], refl.design_simulations);
   auto perf = [](const learning::TaskExecution& e) { return e.outcome.crashed ? 0.0 : e.outcome.performance; };
   auto text = [](const learning::TaskExecution& e, double v) {
     char b[32];
