@@ -27,12 +27,21 @@ tuning::PidTuningProblem MakeTwoObjectiveProblem(const SimulationConfig& c) {
 }
 
 // tuning.reference_gains (the config's gains, set 4, ...); unit scales when none flies.
-tuning::ObjectiveScales Scales(const tuning::PidTuningProblem& problem, const SimulationConfig& c) {
+tuning::ReferenceScales References(const tuning::PidTuningProblem& problem, const SimulationConfig& c) {
   std::vector<std::pair<std::string, Eigen::VectorXd>> candidates;
   for (const auto& name : c.tuning.reference_gains)
     candidates.push_back({name, name == "config" ? c.gains.ToVector()
                                                  : tuning::PidGains::Named(name, c.plant.num_links()).ToVector()});
-  return tuning::ObjectiveScales::FromReferences(problem, candidates).scales;
+  return tuning::ObjectiveScales::FromReferences(problem, candidates);
+}
+
+tuning::ObjectiveScales Scales(const tuning::PidTuningProblem& problem, const SimulationConfig& c) {
+  return References(problem, c).scales;
+}
+
+// Hypervolume of a front (0 when it is empty).
+double FrontHypervolume(const Eigen::MatrixXd& f, const Eigen::Vector2d& reference) {
+  return f.cols() ? solvers::Hypervolume(f, reference) : 0.0;
 }
 
 solvers::NloptOptions NloptTuner(const CompareContext& c, const Eigen::VectorXd& start, std::int64_t budget) {
@@ -114,12 +123,10 @@ MethodOutcome RunGradientTuner(const std::string& name, const CompareContext& c)
 
 nlohmann::json CompareFronts(const CompareContext& c, const std::filesystem::path& dir, const MethodOutcome* nsga2) {
   const tuning::PidTuningProblem problem = MakeTwoObjectiveProblem(c.config);
-  const tuning::ObjectiveScales scales = Scales(problem, c.config);
-  // One reference point for every method: 10 x set 4's objectives.
-  const Eigen::Vector2d reference(10.0 * scales.g1, 10.0 * scales.g2);
+  const tuning::ReferenceScales references = References(problem, c.config);
+  const tuning::ObjectiveScales& scales = references.scales;
   nlohmann::json out;
   out["budget_simulations"] = c.budget;
-  out["hypervolume_reference_point"] = {reference[0], reference[1]};
   std::vector<std::pair<std::string, Eigen::MatrixXd>> fronts;
 
   // NSGA-II: the table's run itself (same settings, same front), or one
@@ -130,14 +137,14 @@ nlohmann::json CompareFronts(const CompareContext& c, const std::filesystem::pat
   out["nsga2"] = {{"simulations", table_nsga2.simulations_spent},
                   {"points", nf.cols()},
                   {"source", nsga2 != nullptr ? "the nsga2 row of the table" : "a run with the table's nsga2 settings"},
-                  {"settings", table_nsga2.details.value("settings", nlohmann::json(nullptr))},
-                  {"hypervolume", nf.cols() ? solvers::Hypervolume(nf, reference) : 0.0}};
+                  {"settings", table_nsga2.details.value("settings", nlohmann::json(nullptr))}};
   fronts.push_back({"nsga2 (" + std::to_string(table_nsga2.simulations_spent) + " simulations)", nf});
 
   const int n = static_cast<int>(problem.NumVariables());
   tuning::EpsilonSweepOptions defaults;
   const std::int64_t share = c.budget / (defaults.num_epsilons + 2) - 1;  // as RunEpsilonSweep splits it
   const std::int64_t stencil = 2 * n + 1;
+  std::vector<std::pair<std::string, tuning::EpsilonSweepResult>> sweeps;
   for (const std::string tuner : {"nlopt", "ipopt"}) {
     if (tuner == "ipopt" && share < stencil) {
       const std::int64_t needed = (stencil + 1) * (defaults.num_epsilons + 2);
@@ -155,20 +162,37 @@ nlohmann::json CompareFronts(const CompareContext& c, const std::filesystem::pat
     const tuning::ScalarSolverFactory factory =
         tuner == "nlopt" ? tuning::NloptSolverFactory(NloptConstrainedTuner(c, Set4(c.config), c.budget))
                          : tuning::IpoptSolverFactory(IpoptTuner(c, Set4(c.config), c.budget));
-    const tuning::EpsilonSweepResult r = tuning::RunEpsilonSweep(problem, factory, sweep);
+    sweeps.push_back({tuner, tuning::RunEpsilonSweep(problem, factory, sweep)});
+    const tuning::EpsilonSweepResult& r = sweeps.back().second;
+    fronts.push_back({tuner + " eps-sweep (" + std::to_string(r.simulations) + " simulations)", r.front});
+  }
+
+  // One reference point for every method: 10 x the reference set's
+  // objectives; when none flies (unit scales), the documented fallback:
+  // 10 x the component-wise largest (G1, G2) over every front compared.
+  Eigen::Vector2d reference(10.0 * scales.g1, 10.0 * scales.g2);
+  std::string rule = "10 x the objectives of " + references.source;
+  if (!references.note.empty()) {
+    Eigen::Vector2d worst = Eigen::Vector2d::Zero();
+    for (const auto& [label, f] : fronts)
+      for (int k = 0; k < f.cols(); ++k) worst = worst.cwiseMax(f.col(k).head<2>());
+    reference = (10.0 * worst).cwiseMax(1e-6);
+    rule = "fallback: " + references.note + "; 10 x the component-wise largest (G1, G2) over every front compared";
+  }
+  out["hypervolume_reference_point"] = {reference[0], reference[1]};
+  out["hypervolume_reference_rule"] = rule;
+  out["nsga2"]["hypervolume"] = FrontHypervolume(nf, reference);
+  for (const auto& [tuner, r] : sweeps) {
     nlohmann::json tuner_curve = nlohmann::json::array();
-    for (size_t k = 1; k <= r.points.size(); ++k) {
-      const Eigen::MatrixXd f = r.FrontAfter(k);
-      tuner_curve.push_back({r.points[k - 1].simulations_after, f.cols() ? solvers::Hypervolume(f, reference) : 0.0});
-    }
+    for (size_t k = 1; k <= r.points.size(); ++k)
+      tuner_curve.push_back({r.points[k - 1].simulations_after, FrontHypervolume(r.FrontAfter(k), reference)});
     out[tuner + "_epsilon_sweep"] = {{"simulations", r.simulations},
                                      {"algorithm", tuner == "nlopt" ? "LN_COBYLA" : "Ipopt, central differences"},
                                      {"points", r.front.cols()},
                                      {"solves", r.points.size()},
-                                     {"hypervolume", r.front.cols() ? solvers::Hypervolume(r.front, reference) : 0.0},
+                                     {"hypervolume", FrontHypervolume(r.front, reference)},
                                      {"hypervolume_against_simulations", tuner_curve},
                                      {"note", r.note}};
-    fronts.push_back({tuner + " eps-sweep (" + std::to_string(r.simulations) + " simulations)", r.front});
   }
 
   std::ostringstream data, script;
@@ -181,7 +205,7 @@ nlohmann::json CompareFronts(const CompareContext& c, const std::filesystem::pat
   ReplaceFileAtomically(dir / "fronts_plot.dat", data.str());
   script << "set terminal pngcairo size 900,650\nset output " << GnuplotString((dir / "fronts.png").string())
          << "\nset logscale xy\nset grid\nset xlabel 'G1'\nset ylabel 'G2'\nset title 'fronts, budget " << c.budget
-         << " simulations per gradient tuner (hypervolume against 10 x set 4)'\nplot ";
+         << " simulations per gradient tuner (hypervolume against " << (references.note.empty() ? "10 x " + references.source : std::string("the fallback reference")) << ")'\nplot ";
   const char* keys[] = {"nsga2", "nlopt_epsilon_sweep", "ipopt_epsilon_sweep"};
   for (size_t b = 0; b < fronts.size(); ++b) {
     char hv[64];

@@ -50,13 +50,22 @@ Eigen::VectorXd KneeFromFolder(const std::string& dir, int num_links, nlohmann::
   *summary = nlohmann::json::parse(ReadWholeFile(path), nullptr, false);
   if (summary->is_discarded() || !summary->is_object())
     throw std::invalid_argument("--front: '" + path.string() + "' is not a JSON object (damaged?)");
+  const nlohmann::json& knee = summary->contains("knee") ? (*summary)["knee"] : nlohmann::json();
+  if (knee.is_null())
+    throw std::invalid_argument("--front: " + path.string() +
+                                " has no knee (its \"knee\" is null or missing: no row of that run's front flies), so "
+                                "there is nothing to compare; tune again (more generations, a warm start) or drop --front");
+  if (!knee.is_object() || !knee.contains("gains") || !knee["gains"].is_object())
+    throw std::invalid_argument("--front: " + path.string() + ": \"knee\" has no \"gains\" object (damaged?)");
   const auto names = tuning::PidGains::GainNames(num_links);
   Eigen::VectorXd gains(names.size());
   for (size_t i = 0; i < names.size(); ++i) {
-    if (!(*summary)["knee"]["gains"].contains(names[i]))
+    if (!knee["gains"].contains(names[i]))
       throw std::invalid_argument("--front: " + path.string() + " has no knee gain '" + names[i] +
                                   "' (was it tuned for another arm?)");
-    gains[i] = (*summary)["knee"]["gains"][names[i]].get<double>();
+    if (!knee["gains"][names[i]].is_number())
+      throw std::invalid_argument("--front: " + path.string() + ": knee gain '" + names[i] + "' is not a number");
+    gains[i] = knee["gains"][names[i]].get<double>();
   }
   return gains;
 }

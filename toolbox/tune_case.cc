@@ -108,8 +108,32 @@ Eigen::VectorXd ReferencePoint(const tuning::PidTuningProblem& p, const Simulati
     *source = name == "config" ? "config (" + c.gains_name + ")" : name;
     return r;
   }
-  *source = "none: no reference gain set flies this case, so no hypervolume is recorded";
+  *source = "none: no reference gain set flies this case";
   return {};
+}
+
+// The fallback when no reference set flies: 10 x the component-wise largest
+// objective of the final front's flying rows (empty when none flies).
+Eigen::VectorXd FallbackReferencePoint(const std::vector<ScoredGains>& front) {
+  Eigen::VectorXd r;
+  for (const ScoredGains& s : front) {
+    if (!s.flies()) continue;
+    r = r.size() ? Eigen::VectorXd(r.cwiseMax(s.objectives)) : s.objectives;
+  }
+  if (r.size()) r = (10.0 * r).cwiseMax(1e-6);
+  return r;
+}
+
+// Hypervolume of the flying rows against the reference (0 when either is missing).
+double FrontHypervolume(const std::vector<ScoredGains>& front, const Eigen::VectorXd& reference) {
+  if (reference.size() == 0) return 0.0;
+  std::vector<int> flying;
+  for (size_t k = 0; k < front.size(); ++k)
+    if (front[k].flies()) flying.push_back(static_cast<int>(k));
+  if (flying.empty()) return 0.0;
+  Eigen::MatrixXd f(reference.size(), flying.size());
+  for (size_t k = 0; k < flying.size(); ++k) f.col(k) = front[flying[k]].objectives;
+  return solvers::Hypervolume(f, reference);
 }
 
 // Indices of the rows A, B and the knee are chosen among.
@@ -303,6 +327,21 @@ TuneCaseResult TuneCase(const SimulationConfig& config, const TuneCaseSettings& 
     result.knee = rows[f.cols() >= 2 ? solvers::KneePointIndex(f) : 0];
   }
 
+  std::string rule = "10 x the objectives of the first of tuning.reference_gains that flies: " +
+                     result.hypervolume_reference_source;
+  if (result.hypervolume_reference.size() == 0) {
+    // Documented fallback: measured on the final front only (the per-generation
+    // history had no point to measure against).
+    result.hypervolume_reference = FallbackReferencePoint(result.front);
+    result.hypervolume_reference_is_fallback = result.hypervolume_reference.size() > 0;
+    rule = "fallback (no gain set of tuning.reference_gains flies this case): " +
+           std::string(result.hypervolume_reference_is_fallback
+                           ? "10 x the component-wise largest objective of the final front's flying rows; the "
+                             "per-generation history has no hypervolume"
+                           : "no front row flies either, so no hypervolume");
+  }
+  result.hypervolume = FrontHypervolume(result.front, result.hypervolume_reference);
+
   ReplaceFileAtomically(out_dir / "config.yaml", ResolvedConfigYaml(config));
   CsvTable table(ParetoColumns(problem));
   for (const ScoredGains& s : result.front) table.AddRow(ParetoRow(problem, s));
@@ -345,8 +384,9 @@ TuneCaseResult TuneCase(const SimulationConfig& config, const TuneCaseSettings& 
                                                         [](const ScoredGains& s) { return s.meets_hard_goals(); });
   json["points_chosen_among"] = result.chosen_among_feasible ? "rows meeting every hard goal" : "rows that fly (none meets every hard goal)";
   json["hypervolume_reference_point"] = VectorJson(result.hypervolume_reference);
-  json["hypervolume_reference_rule"] = "10 x the objectives of the first of tuning.reference_gains that flies: " +
-                                       result.hypervolume_reference_source;
+  json["hypervolume_reference_rule"] = rule;
+  json["hypervolume_reference_is_fallback"] = result.hypervolume_reference_is_fallback;
+  json["hypervolume"] = result.hypervolume;
   json["history"] = HistoryJson(summary.history);
   if (result.knee >= 0) {
     json["point_a"] = ScoredJson(problem, result.front[result.point_a], result.point_a);

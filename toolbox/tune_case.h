@@ -61,8 +61,15 @@ struct TuneCaseResult {
   /// those that fly; -1 when no row flies.
   int point_a = -1, point_b = -1, knee = -1;
   bool chosen_among_feasible = false;
-  Eigen::VectorXd hypervolume_reference;  ///< empty when no reference set flies
+  /// 10 x the objectives of the first of tuning.reference_gains that flies;
+  /// when none does, the fallback 10 x the component-wise largest objective
+  /// of the final front's flying rows (then the per-generation history has
+  /// no hypervolume); empty when no front row flies either.
+  Eigen::VectorXd hypervolume_reference;
   std::string hypervolume_reference_source;
+  bool hypervolume_reference_is_fallback = false;
+  /// The final front's flying rows against hypervolume_reference (0 when it is empty).
+  double hypervolume = 0.0;
   std::int64_t diverged_evaluations = 0;
   std::filesystem::path out_dir;
   bool plotted = false;

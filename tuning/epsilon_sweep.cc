@@ -18,7 +18,7 @@ namespace {
 std::vector<std::size_t> FrontIndices(const std::vector<EpsilonSweepPoint>& points, std::size_t k) {
   std::vector<std::size_t> flying;
   for (std::size_t i = 0; i < std::min(k, points.size()); ++i) {
-    if (points[i].flew) flying.push_back(i);
+    if (points[i].flew && points[i].meets_hard_goals) flying.push_back(i);
   }
   Eigen::MatrixXd f(2, static_cast<Eigen::Index>(flying.size()));
   for (std::size_t j = 0; j < flying.size(); ++j) {
@@ -112,6 +112,7 @@ EpsilonSweepResult RunEpsilonSweep(const PidTuningProblem& tuning, const ScalarS
                                   std::to_string(start[i]) + " is outside its bounds");
     }
   }
+  const std::pair<int, int> objectives = ScalarisedObjectives(tuning);
   const auto t0 = std::chrono::steady_clock::now();
   EpsilonSweepResult result;
   const int total_solves = options.num_epsilons + 2;
@@ -132,11 +133,15 @@ EpsilonSweepResult RunEpsilonSweep(const PidTuningProblem& tuning, const ScalarS
     result.simulations += point.summary.evaluations;
     if (!point.summary.solutions.empty()) {
       point.gains = point.summary.solutions[0].x;
-      const SimulationResult flown = tuning.Simulate(point.gains);
+      // Scored as the tuning problem scores it (its two objectives, its hard goals).
+      const GoalEvaluation flown = tuning.EvaluateGoals(point.gains);
       ++result.simulations;
-      point.flew = flown.status == SimulationStatus::kCompleted;
-      point.g1 = flown.metrics.g1;
-      point.g2 = flown.metrics.g2;
+      Eigen::VectorXd f(tuning.NumObjectives()), g(tuning.NumInequalityConstraints());
+      tuning.Score(flown, f, g);
+      point.flew = !flown.diverged;
+      point.meets_hard_goals = point.flew && (g.array() <= 0.0).all();
+      point.g1 = flown.goal_values[tuning.objective_goals()[objectives.first]];
+      point.g2 = flown.goal_values[tuning.objective_goals()[objectives.second]];
     }
     point.simulations_after = result.simulations;
     result.points.push_back(std::move(point));

@@ -72,15 +72,19 @@ struct EpsilonSweepPoint {
   double epsilon_g2 = 0.0;  ///< the bound on G2 ("epsilon" only; 0 otherwise)
   solvers::Summary summary;
   Eigen::VectorXd gains;    ///< the solve's best point (dim n); empty if none
-  double g1 = 0.0, g2 = 0.0;  ///< of one simulation of gains
-  bool flew = false;          ///< that simulation completed
+  /// The tuning problem's two objectives (ScalarisedObjectives: G1 and G2,
+  /// or e.g. tracking and smoothness) of one evaluation of gains.
+  double g1 = 0.0, g2 = 0.0;
+  bool flew = false;              ///< that evaluation completed (every plant)
+  bool meets_hard_goals = false;  ///< it flew and met every hard goal of the tuning problem
   std::int64_t simulations_after = 0;  ///< cumulative, this solve included
 };
 
 /// What RunEpsilonSweep returns.
 struct EpsilonSweepResult {
   std::vector<EpsilonSweepPoint> points;  ///< anchors first, then ε from loose to tight
-  /// The non-dominated (G1, G2) of the points that flew, 2 x K, sorted by G1.
+  /// The non-dominated (G1, G2) of the points that flew and met every hard
+  /// goal, 2 x K, sorted by G1.
   Eigen::MatrixXd front;
   std::vector<Eigen::VectorXd> front_gains;  ///< K gain sets, front order
   std::int64_t simulations = 0;  ///< all simulations spent (<= simulation_budget)

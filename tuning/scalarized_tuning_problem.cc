@@ -27,16 +27,27 @@ void FindObjectives(const PidTuningProblem& tuning, int* g1, int* g2) {
   *g2 = 1;
 }
 
-// One evaluation: the two objectives and the fraction not completed.
-bool EvaluateTwo(const PidTuningProblem& tuning, solvers::ConstVectorRef x, int i1, int i2, double* f1, double* f2,
-                 double* not_completed) {
+// One evaluation: the two objectives, the fraction not completed and, per
+// hard goal, min(v - 1, kGoalViolationCap) (the cap when diverged).
+struct TwoObjectives {
+  double f1 = 0.0, f2 = 0.0, not_completed = 0.0;
+  Eigen::VectorXd hard_violation;
+};
+
+bool EvaluateTwo(const PidTuningProblem& tuning, solvers::ConstVectorRef x, int i1, int i2, TwoObjectives* out) {
   const GoalEvaluation e = tuning.EvaluateGoals(x);
   Eigen::VectorXd f(tuning.NumObjectives()), g(tuning.NumInequalityConstraints());
   tuning.Score(e, f, g);
-  *not_completed = e.diverged ? e.fraction_not_completed : 0.0;
-  *f1 = e.diverged ? e.goal_values[tuning.objective_goals()[i1]] : f[i1];
-  *f2 = e.diverged ? e.goal_values[tuning.objective_goals()[i2]] : f[i2];
-  return std::isfinite(*f1) && std::isfinite(*f2);
+  out->not_completed = e.diverged ? e.fraction_not_completed : 0.0;
+  out->f1 = e.diverged ? e.goal_values[tuning.objective_goals()[i1]] : f[i1];
+  out->f2 = e.diverged ? e.goal_values[tuning.objective_goals()[i2]] : f[i2];
+  // Score leaves the goals' constraints at 0 for a diverged run: count them failed.
+  if (e.diverged) {
+    out->hard_violation = Eigen::VectorXd::Constant(g.size() - 1, kGoalViolationCap);
+  } else {
+    out->hard_violation = g.tail(g.size() - 1);
+  }
+  return std::isfinite(out->f1) && std::isfinite(out->f2);
 }
 
 bool PenaltyIsValid(double penalty, std::ostringstream& out) {
@@ -52,6 +63,12 @@ bool Finish(std::ostringstream& out, std::string* why) {
 }
 
 }  // namespace
+
+std::pair<int, int> ScalarisedObjectives(const PidTuningProblem& tuning) {
+  int g1 = 0, g2 = 1;
+  FindObjectives(tuning, &g1, &g2);
+  return {g1, g2};
+}
 
 bool ObjectiveScales::IsValid(std::string* why) const {
   std::ostringstream out;
@@ -107,8 +124,8 @@ bool WeightedSumTuningOptions::IsValid(std::string* why) const {
     out << "weight_g1, weight_g2: expected a positive sum, got both 0";
   } else if (std::string scale_why; !scales.IsValid(&scale_why)) {
     out << scale_why;
-  } else {
-    PenaltyIsValid(divergence_penalty, out);
+  } else if (PenaltyIsValid(divergence_penalty, out) && !(hard_goal_penalty >= 0.0 && std::isfinite(hard_goal_penalty))) {
+    out << "hard_goal_penalty: expected a finite value >= 0, got " << hard_goal_penalty;
   }
   return Finish(out, why);
 }
@@ -123,12 +140,14 @@ WeightedSumTuningProblem::WeightedSumTuningProblem(const PidTuningProblem& tunin
 
 bool WeightedSumTuningProblem::Evaluate(solvers::ConstVectorRef x, solvers::VectorRef f,
                                         solvers::VectorRef) const {
-  double f1 = 0.0, f2 = 0.0, not_completed = 0.0;
-  if (!EvaluateTwo(tuning_, x, g1_index_, g2_index_, &f1, &f2, &not_completed)) return false;
-  if (not_completed > 0.0) {
-    f[0] = options_.divergence_penalty * (1.0 + not_completed);
+  TwoObjectives e;
+  if (!EvaluateTwo(tuning_, x, g1_index_, g2_index_, &e)) return false;
+  // The exact L1 penalty of the hard goals; every one capped when diverged.
+  const double penalty = options_.hard_goal_penalty * e.hard_violation.cwiseMax(0.0).sum();
+  if (e.not_completed > 0.0) {
+    f[0] = options_.divergence_penalty * (1.0 + e.not_completed) + penalty;
   } else {
-    f[0] = options_.weight_g1 * f1 / options_.scales.g1 + options_.weight_g2 * f2 / options_.scales.g2;
+    f[0] = options_.weight_g1 * e.f1 / options_.scales.g1 + options_.weight_g2 * e.f2 / options_.scales.g2 + penalty;
   }
   return std::isfinite(f[0]);
 }
@@ -155,11 +174,12 @@ EpsilonConstraintTuningProblem::EpsilonConstraintTuningProblem(const PidTuningPr
 
 bool EpsilonConstraintTuningProblem::Evaluate(solvers::ConstVectorRef x, solvers::VectorRef f,
                                               solvers::VectorRef g) const {
-  double f1 = 0.0, f2 = 0.0, not_completed = 0.0;
-  if (!EvaluateTwo(tuning_, x, g1_index_, g2_index_, &f1, &f2, &not_completed)) return false;
-  f[0] = not_completed > 0.0 ? options_.divergence_penalty * (1.0 + not_completed) : f1 / options_.scales.g1;
-  g[0] = (f2 - options_.epsilon_g2) / options_.scales.g2;
-  g[1] = not_completed;
+  TwoObjectives e;
+  if (!EvaluateTwo(tuning_, x, g1_index_, g2_index_, &e)) return false;
+  f[0] = e.not_completed > 0.0 ? options_.divergence_penalty * (1.0 + e.not_completed) : e.f1 / options_.scales.g1;
+  g[0] = (e.f2 - options_.epsilon_g2) / options_.scales.g2;
+  g[1] = e.not_completed;
+  g.tail(e.hard_violation.size()) = e.hard_violation;
   return std::isfinite(f[0]) && std::isfinite(g[0]);
 }
 

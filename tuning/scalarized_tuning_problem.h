@@ -2,7 +2,15 @@
 // Single-objective scalarisations of the two-objective PID tuning problem
 // (5.25) for gradient and single-objective tuners (NLopt, Ipopt): a weighted
 // sum of normalised G1 and G2, and the ε-constraint problem min G1 subject to
-// G2 <= ε (Haimes, Lasdon & Wismer 1971; Miettinen 1999, Sec. 3.2).
+// G2 <= ε (Haimes, Lasdon & Wismer 1971; Miettinen 1999, Sec. 3.2). "G1" and
+// "G2" stand for the tuning problem's two objectives (its g1 and g2 goals,
+// else its first two soft goals, e.g. tracking and smoothness).
+//
+// Hard goals of the tuning problem (v_j <= 1) are kept: the ε-constraint
+// problem, already constrained, gets one constraint v_j - 1 <= 0 per hard
+// goal; the weighted sum stays bound-constrained (so BOBYQA runs it) and adds
+// the exact L1 penalty hard_goal_penalty * sum_j max(0, v_j - 1) (Fletcher
+// 1987, §12.3), each term capped at kGoalViolationCap as in NSGA-II.
 //
 // Derivatives: each evaluation is one closed-loop simulation through a
 // non-templated controller and integrator, so automatic differentiation
@@ -21,6 +29,11 @@
 #include "sera/tuning/pid_tuning_problem.h"
 
 namespace sera::tuning {
+
+/// Indices (into the tuning problem's objectives) of "G1" and "G2": its g1
+/// and g2 goals, else its first two soft goals. Throws std::invalid_argument
+/// when it has fewer than two objectives.
+std::pair<int, int> ScalarisedObjectives(const PidTuningProblem& tuning);
 
 /// The values G1 and G2 are divided by, so that both scalarisations work
 /// with numbers of order one whatever the arm and scenario. sera uses the
@@ -68,16 +81,24 @@ struct WeightedSumTuningOptions {
   /// larger the earlier the divergence, so a local tuner started from a
   /// flying gain set never accepts a diverging one.
   double divergence_penalty = 10.0;
+  /// Weight of the hard goals' L1 penalty, >= 0 (0 ignores them): a gain
+  /// set 10 % beyond one hard goal pays 1 by default, what set 4 scores in
+  /// all with the default weights. Unused when the tuning problem has no
+  /// hard goal.
+  double hard_goal_penalty = 10.0;
 
   /// Checks every field; says which one and its allowed range.
   bool IsValid(std::string* why) const;
 };
 
 /// WeightedSumTuningProblem is the single-objective problem
-///   min_K  F(K) = w1 G1(K) / s1 + w2 G2(K) / s2     over LB <= K <= UB
-/// with the 27 gains and bounds of a PidTuningProblem (whose objectives must
-/// include G1 and G2), s = ObjectiveScales, and F = divergence_penalty
-/// (1 + fraction not completed) when the simulation diverges. Unconstrained
+///   min_K  F(K) = w1 G1(K) / s1 + w2 G2(K) / s2 + P sum_j min(max(0, v_j(K) - 1), C)
+/// over LB <= K <= UB, with the 27 gains and bounds of a PidTuningProblem
+/// (whose objectives must include G1 and G2, or two soft goals), s =
+/// ObjectiveScales, v_j its hard goals' values, P = hard_goal_penalty, C =
+/// kGoalViolationCap. When the simulation diverges, F = divergence_penalty
+/// (1 + fraction not completed) + P C (number of hard goals): above the
+/// penalty of any flying gain set. Unconstrained
 /// (bounds only), so every NLopt algorithm runs it, BOBYQA included. Use it
 /// to tune one gain set with a single-objective solver for a fixed
 /// trade-off; weights (1, 0) and (0, 1) give the anchors of the front.
@@ -131,9 +152,11 @@ struct EpsilonConstraintTuningOptions {
 ///   min_K  G1(K) / s1
 ///   s.t.   g0 = (G2(K) - ε) / s2 <= 0          (control rate bounded by ε)
 ///          g1 = fraction of the run not completed <= 0   (the simulation flies)
+///          g(2+j) = min(v_j(K) - 1, kGoalViolationCap) <= 0   (hard goal j met)
 /// over the gains and bounds of a PidTuningProblem; the objective is
 /// divergence_penalty (1 + fraction not completed) when the simulation
-/// diverges (g1 > 0 then too; g0 is computed from the partial run).
+/// diverges (g1 > 0 then too; g0 is computed from the partial run; every
+/// hard goal's constraint is kGoalViolationCap).
 /// Constrained: run it with a solver that takes inequality constraints
 /// (NLopt COBYLA, SLSQP, ISRES, AUGLAG; Ipopt). Solving it for a sequence of
 /// ε traces the Pareto front, its non-convex parts included (RunEpsilonSweep
@@ -154,7 +177,10 @@ class EpsilonConstraintTuningProblem final : public solvers::Problem {
 
   std::string Name() const override { return "pid_tuning_epsilon_constraint"; }
   int NumObjectives() const override { return 1; }
-  int NumInequalityConstraints() const override { return 2; }
+  /// 2 + the tuning problem's hard goals.
+  int NumInequalityConstraints() const override {
+    return 2 + static_cast<int>(tuning_.constraint_goals().size());
+  }
   Eigen::VectorXd LowerBounds() const override { return tuning_.LowerBounds(); }
   Eigen::VectorXd UpperBounds() const override { return tuning_.UpperBounds(); }
   bool Evaluate(solvers::ConstVectorRef x, solvers::VectorRef f, solvers::VectorRef g) const override;

@@ -184,6 +184,8 @@ std::vector<TuningGoal> DefaultGoals(const models::AerialManipulatorParameters& 
   std::vector<TuningGoal> goals = {
       {GoalType::kTracking, false, 1.0},
       {GoalType::kSmoothness, false, 1.0},
+      // No chatter: at most kDefaultSmoothnessLimit (see the header).
+      {GoalType::kSmoothness, true, kDefaultSmoothnessLimit},
       {GoalType::kMaxPositionDeviation, true, 0.1},
       {GoalType::kTrackingStart, true, 10.0},
       {GoalType::kOvershoot, true, 10 * kDeg},

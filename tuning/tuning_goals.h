@@ -109,7 +109,15 @@ double SmoothnessValue(const Metrics& metrics, const NormalisationScales& scales
 /// diverged must be handled by the caller (their metrics cover part of the run).
 double GoalValue(const TuningGoal& goal, const Metrics& metrics, const GoalContext& context);
 
-/// The default goals of `sera tune`: soft tracking and smoothness; hard: a
+/// The default hard bound on smoothness: the RMS input rates within 10
+/// times their tolerance ellipsoid. An input chattering by +-A every sample
+/// alone passes only while A <= 5 T_s r_j (10 % of its natural size r_j at
+/// the seed's T_s = 0.02 s). The seed's hand-tuned set 4 scores 21 on the
+/// seed case; gain sets that chatter score 1e4 to 1e7.
+inline constexpr double kDefaultSmoothnessLimit = 100.0;
+
+/// The default goals of `sera tune`: soft tracking and smoothness; hard:
+/// smoothness <= kDefaultSmoothnessLimit (no chatter), a
 /// position error of at most 0.1 m once the band is entered, entered by
 /// 10 s, every joint's overshoot <= 10 deg and settling <= 10 s, tilt <= 45
 /// deg; and, when the plant's rotor limits are on, demanded rotor forces

@@ -23,6 +23,7 @@ tuning:
   goals:
     - {type: tracking}
     - {type: smoothness}
+    - {type: smoothness, max: 100, hard: true}   # no chatter
     - {type: max_position_deviation, max_m: 0.1, hard: true}
     - {type: tracking_start, max_s: 10, hard: true}
     - {type: overshoot, max_deg: 10, hard: true}

@@ -1,8 +1,12 @@
 // `sera compare` end to end on a short scenario: every method, outputs, errors.
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -90,6 +94,38 @@ TEST(SeraCompare, FrontsReuseTheTablesNsga2Run) {
   EXPECT_EQ(json["fronts"]["nsga2"]["simulations"], json["methods"]["nsga2"]["simulations_spent"]);
 }
 
+// No gain set of tuning.reference_gains flies (set 1 diverges at about
+// 2.4 s): the tuners run on unit scales and the hypervolume reference falls
+// back to 10 x the largest (G1, G2) over the fronts compared, not an exit.
+TEST(SeraCompare, FrontsFallBackWhenNoReferenceFlies) {
+  const std::string config = ::testing::TempDir() + "/compare_no_reference.yaml";
+  std::ofstream(config) << "scenario:\n  duration_s: 3\ntuning:\n  population: 8\n  generations: 2\n"
+                           "  reference_gains: [set1]\n";
+  const std::string out = ::testing::TempDir() + "/compare_no_reference";
+  std::filesystem::remove_all(out);
+  const CliRun run = Sera("compare --config " + config + " --methods nsga2 --fronts --budget 24 --quiet --out " + out);
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const auto fronts = nlohmann::json::parse(std::ifstream(out + "/compare.json"))["fronts"];
+  EXPECT_EQ(fronts["hypervolume_reference_rule"].get<std::string>().rfind("fallback", 0), 0u)
+      << fronts["hypervolume_reference_rule"];
+  // Every front point as plotted (6 significant digits).
+  std::ifstream dat(out + "/fronts_plot.dat");
+  double worst1 = 0.0, worst2 = 0.0;
+  int points = 0;
+  for (std::string line; std::getline(dat, line);) {
+    std::istringstream in(line);
+    double a = 0.0, b = 0.0;
+    if (line.empty() || line[0] == '#' || !(in >> a >> b) || std::isnan(a)) continue;
+    worst1 = std::max(worst1, a);
+    worst2 = std::max(worst2, b);
+    ++points;
+  }
+  ASSERT_GT(points, 0);
+  EXPECT_NEAR(fronts["hypervolume_reference_point"][0].get<double>(), 10.0 * worst1, 1e-5 * 10.0 * worst1);
+  EXPECT_NEAR(fronts["hypervolume_reference_point"][1].get<double>(), 10.0 * worst2, 1e-5 * 10.0 * worst2);
+  EXPECT_GT(fronts["nsga2"]["hypervolume"].get<double>(), 0.0);
+}
+
 TEST(SeraCompare, KneeFromATuneFolderAndBadInput) {
   const std::string tune = ::testing::TempDir() + "/compare_tune";
   // Set 4 opens the population so that the short tune's front has a knee that
@@ -103,6 +139,19 @@ TEST(SeraCompare, KneeFromATuneFolderAndBadInput) {
   EXPECT_EQ(json["methods"]["nsga2"]["gains"], summary["knee"]["gains"]);
   EXPECT_DOUBLE_EQ(json["methods"]["nsga2"]["metrics"]["g1"].get<double>(),
                    summary["knee"]["metrics"]["g1"].get<double>());
+  // A tune folder whose front has no flying row has "knee": null: said so,
+  // not reported as a missing gain.
+  const std::string no_knee = ::testing::TempDir() + "/compare_tune_no_knee";
+  std::filesystem::remove_all(no_knee);
+  std::filesystem::copy(tune, no_knee, std::filesystem::copy_options::recursive);
+  auto nulled = summary;
+  nulled["knee"] = nullptr;
+  std::ofstream(no_knee + "/summary.json") << nulled.dump();
+  const CliRun null_knee = Sera("compare --config " + ShortConfig() + " --front " + no_knee +
+                                " --methods nsga2 --quiet --out " + out + "_null");
+  EXPECT_EQ(null_knee.exit_code, 2) << null_knee.output;
+  EXPECT_NE(null_knee.output.find("has no knee (its \"knee\" is null"), std::string::npos) << null_knee.output;
+  EXPECT_EQ(null_knee.output.find("kp_x"), std::string::npos) << null_knee.output;
   CliRun bad = Sera("compare --methods set4,lqr");
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.output.find("lqr"), std::string::npos);

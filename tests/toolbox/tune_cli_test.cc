@@ -9,6 +9,8 @@
 #include <utility>
 #include <vector>
 #include <algorithm>
+#include <cmath>
+#include <map>
 
 #include <gtest/gtest.h>
 
@@ -43,7 +45,7 @@ TEST(SeraTune, WritesFrontSummaryAndPlots) {
   std::string header;
   std::getline(csv, header);
   EXPECT_EQ(header.rfind("kp_x,ki_x,kd_x,kp_y,", 0), 0u) << header;
-  EXPECT_NE(header.find("kd_eta3,tracking,smoothness,max_position_deviation,tracking_start,overshoot,settling,"
+  EXPECT_NE(header.find("kd_eta3,tracking,smoothness,smoothness_limit,max_position_deviation,tracking_start,overshoot,settling,"
                         "max_tilt,g1,g2,"),
             std::string::npos)
       << header;
@@ -59,7 +61,7 @@ TEST(SeraTune, WritesFrontSummaryAndPlots) {
   EXPECT_EQ(summary["evaluations"], 12 * 5);
   EXPECT_EQ(summary["history"].size(), 5u);
   EXPECT_EQ(summary["manual_set1"]["metrics"]["status"], "diverged");
-  EXPECT_EQ(summary["goals"].size(), 7u);
+  EXPECT_EQ(summary["goals"].size(), 8u);
   EXPECT_TRUE(std::filesystem::exists(out + "/config.yaml"));
   EXPECT_TRUE(std::filesystem::exists(out + "/pareto.png"));
   EXPECT_TRUE(std::filesystem::exists(out + "/responses.png"));
@@ -191,33 +193,133 @@ TEST(SeraTune, WarmStartIsDeterministicAndCounted) {
   EXPECT_EQ(run.exit_code, 0) << run.output;
 }
 
-// The acceptance check on the seed's own case (Table 5.1, §5.5, Table 5.2
-// settings, the default goals): the knee meets every default hard goal, and
-// flown again from the run folder it keeps the position within 0.1 m after
-// t = 10 s. This is the full default run.
-TEST(SeraTune, DefaultCaseKneeMeetsEveryHardGoal) {
-  const std::string out = ::testing::TempDir() + "/tune_default";
-  const CliRun run = Sera("tune --quiet --threads 0 --out " + out);
+// Hypervolume of 2-D points (minimised) against a reference, by sweeping
+// the points in order of the first objective: the textbook formula.
+double Hypervolume2d(std::vector<std::pair<double, double>> p, double r1, double r2) {
+  std::sort(p.begin(), p.end());
+  double area = 0.0, best2 = r2;
+  for (const auto& [a, b] : p) {
+    if (a >= r1 || b >= best2) continue;
+    area += (r1 - a) * (best2 - b);
+    best2 = b;
+  }
+  return area;
+}
+
+// When no gain set of tuning.reference_gains flies (set 1 diverges at about
+// 2.4 s), the hypervolume falls back to 10 x the front's worst flying objectives.
+TEST(SeraTune, HypervolumeFallsBackWhenNoReferenceFlies) {
+  const std::string config = ::testing::TempDir() + "/tune_no_reference.yaml";
+  std::ofstream(config) << "scenario:\n  duration_s: 4\ntuning:\n  population: 8\n  generations: 2\n"
+                           "  reference_gains: [set1]\n";
+  const std::string out = ::testing::TempDir() + "/tune_no_reference";
+  std::filesystem::remove_all(out);
+  const CliRun run = Sera("tune --config " + config + " --initial-population set4 --quiet --out " + out);
   ASSERT_EQ(run.exit_code, 0) << run.output;
+  const auto summary = nlohmann::json::parse(std::ifstream(out + "/summary.json"));
+  EXPECT_TRUE(summary["hypervolume_reference_is_fallback"].get<bool>());
+  EXPECT_NE(summary["hypervolume_reference_rule"].get<std::string>().find("fallback"), std::string::npos);
+  // The flying rows' (tracking, smoothness), read from pareto.csv.
+  std::ifstream csv(out + "/pareto.csv");
+  std::string line, cell;
+  std::getline(csv, line);
+  std::vector<std::string> names;
+  for (std::stringstream c(line); std::getline(c, cell, ',');) names.push_back(cell);
+  const auto column = [&](const std::string& name) {
+    return static_cast<size_t>(std::find(names.begin(), names.end(), name) - names.begin());
+  };
+  std::vector<std::pair<double, double>> flying;
+  double worst1 = 0.0, worst2 = 0.0;
+  while (std::getline(csv, line)) {
+    std::vector<std::string> cells;
+    for (std::stringstream c(line); std::getline(c, cell, ',');) cells.push_back(cell);
+    if (cells[column("status")] != "completed") continue;
+    const double a = std::stod(cells[column("tracking")]), b = std::stod(cells[column("smoothness")]);
+    flying.push_back({a, b});
+    worst1 = std::max(worst1, a);
+    worst2 = std::max(worst2, b);
+  }
+  ASSERT_FALSE(flying.empty()) << "set 4 opened the population and flies";
+  const auto& reference = summary["hypervolume_reference_point"];
+  ASSERT_EQ(reference.size(), 2u);
+  EXPECT_NEAR(reference[0].get<double>(), 10.0 * worst1, 1e-9 * worst1);
+  EXPECT_NEAR(reference[1].get<double>(), 10.0 * worst2, 1e-9 * worst2);
+  const double expected = Hypervolume2d(flying, 10.0 * worst1, 10.0 * worst2);
+  EXPECT_GT(expected, 0.0);
+  EXPECT_NEAR(summary["hypervolume"].get<double>(), expected, 1e-6 * expected);
+  // The per-generation history had no reference to measure against.
+  EXPECT_TRUE(summary["history"].back()["hypervolume"].is_null()) << summary["history"].back().dump();
+}
+
+// A trajectory.csv as columns by name.
+std::map<std::string, std::vector<double>> ReadTrajectory(const std::string& path) {
+  std::ifstream csv(path);
+  std::string line, cell;
+  std::getline(csv, line);
+  std::vector<std::string> names;
+  for (std::stringstream c(line); std::getline(c, cell, ',');) names.push_back(cell);
+  std::map<std::string, std::vector<double>> columns;
+  while (std::getline(csv, line)) {
+    size_t i = 0;
+    for (std::stringstream c(line); std::getline(c, cell, ',') && i < names.size(); ++i) columns[names[i]].push_back(std::stod(cell));
+  }
+  return columns;
+}
+
+// The acceptance check of a tune folder: its knee meets every hard goal
+// (the default set bounds smoothness: no chatter), and flown again from the
+// run folder it keeps the position within 0.1 m and every joint within 2 deg
+// (the joints' Bryson tolerance) of its reference from t = 10 s on.
+void ExpectKneeFliesTheScenario(const std::string& out, const CliRun& run) {
   const auto summary = nlohmann::json::parse(std::ifstream(out + "/summary.json"));
   EXPECT_EQ(summary["evaluations"], 60 * 51);
   ASSERT_FALSE(summary["knee"].is_null()) << run.output;
   EXPECT_TRUE(summary["knee"]["meets_hard_goals"].get<bool>()) << run.output;
-  for (const auto& goal : summary["goals"])
-    if (goal["hard"].get<bool>()) EXPECT_LE(summary["knee"]["goals"][goal["name"].get<std::string>()].get<double>(), 1.0);
+  bool bounds_smoothness = false;
+  for (const auto& goal : summary["goals"]) {
+    if (!goal["hard"].get<bool>()) continue;
+    bounds_smoothness |= goal["type"] == "smoothness";
+    EXPECT_LE(summary["knee"]["goals"][goal["name"].get<std::string>()].get<double>(), 1.0) << goal.dump();
+  }
+  EXPECT_TRUE(bounds_smoothness) << "no hard smoothness goal: " << summary["goals"].dump();
   const std::string fly = out + "/knee";
   ASSERT_EQ(Sera("simulate --run " + out + " --row knee --out " + fly).exit_code, 0);
-  std::ifstream csv(fly + "/trajectory.csv");
-  std::string line;
-  std::getline(csv, line);
-  double worst = 0.0;
-  while (std::getline(csv, line)) {
-    std::vector<double> v;
-    for (std::stringstream c(line); std::getline(c, line, ',');) v.push_back(std::stod(line));
-    if (v[0] < 10.0) continue;
-    worst = std::max(worst, std::hypot(v[1] - v[19], v[2] - v[20], v[3] - v[21]));
+  auto c = ReadTrajectory(fly + "/trajectory.csv");
+  const int links = summary["plant"]["links"].get<int>();
+  ASSERT_EQ(c["t"].size(), 1601u);
+  double worst_position = 0.0;
+  std::vector<double> worst_joint(links, 0.0);
+  for (size_t k = 0; k < c["t"].size(); ++k) {
+    if (c["t"][k] < 10.0) continue;
+    worst_position = std::max(worst_position, std::hypot(c["x"][k] - c["x_ref"][k], c["y"][k] - c["y_ref"][k],
+                                                         c["z"][k] - c["z_ref"][k]));
+    for (int i = 0; i < links; ++i) {
+      const std::string eta = "eta" + std::to_string(i + 1);
+      worst_joint[i] = std::max(worst_joint[i], std::abs(c[eta][k] - c[eta + "_ref"][k]) * 180.0 / M_PI);
+    }
   }
-  EXPECT_LE(worst, 0.1);
+  EXPECT_LE(worst_position, 0.1);
+  for (int i = 0; i < links; ++i) EXPECT_LE(worst_joint[i], 2.0) << "joint " << i + 1;
+}
+
+// The seed's own case (Table 5.1, §5.5, Table 5.2 settings, the default
+// goals). This is the full default run.
+TEST(SeraTune, DefaultCaseKneeMeetsEveryHardGoal) {
+  const std::string out = ::testing::TempDir() + "/tune_default";
+  std::filesystem::remove_all(out);
+  const CliRun run = Sera("tune --quiet --threads 0 --out " + out);
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  ExpectKneeFliesTheScenario(out, run);
+}
+
+// The shipped two-link example with its 0.2 kg payload, full run.
+TEST(SeraTune, TwoLinkPayloadExampleKneeMeetsEveryHardGoal) {
+  const std::string out = ::testing::TempDir() + "/tune_two_link";
+  std::filesystem::remove_all(out);
+  const CliRun run = Sera("tune --quiet --threads 0 --config " + std::string(SERA_SOURCE_DIR) +
+                          "/examples/configs/two_link_payload.yaml --out " + out);
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  ExpectKneeFliesTheScenario(out, run);
 }
 
 }  // namespace

@@ -83,6 +83,38 @@ TEST(RunEpsilonSweep, TracesAFrontWithinItsBudget) {
   EXPECT_DOUBLE_EQ(previous, solvers::Hypervolume(r.front, reference));
 }
 
+TEST(RunEpsilonSweep, FrontHoldsOnlyPointsMeetingTheHardGoals) {
+  // The seed's G1, G2 and a hard G1 bound no gain set meets (a thousandth of
+  // set 4's G1 on a 1 s run, whose first second is the 2 m descent): every
+  // solve flies, none may enter the front.
+  Scenario s = Scenario::Seed(3);
+  s.duration_s = 1.0;
+  const auto params = AerialManipulatorParameters::Seed();
+  const PidTuningProblem plain(ClosedLoopSimulator(params, {}, s, {}), params, {}, {});
+  PidTuningOptions hard;
+  const double g1_set4 = plain.Simulate(PidGains::Named("set4", 3).ToVector()).metrics.g1;
+  hard.goals = {{GoalType::kG1, false, 1.0}, {GoalType::kG2, false, 1.0}, {GoalType::kG1, true, 1e-3 * g1_set4}};
+  const PidTuningProblem tuning(ClosedLoopSimulator(params, {}, s, {}), params, {}, hard);
+  EpsilonSweepOptions options;
+  options.scales = ObjectiveScales::FromManualSet4(tuning);
+  options.num_epsilons = 1;
+  options.simulation_budget = 30;
+  solvers::NloptOptions cobyla;
+  cobyla.algorithm = "COBYLA";
+  const EpsilonSweepResult r = RunEpsilonSweep(tuning, NloptSolverFactory(cobyla), options);
+  ASSERT_GE(r.points.size(), 2u) << r.note;
+  for (const EpsilonSweepPoint& p : r.points) {
+    EXPECT_TRUE(p.flew) << p.role;
+    EXPECT_FALSE(p.meets_hard_goals) << p.role << ": G1 " << p.g1;
+    EXPECT_GT(p.g1, 1e-3 * g1_set4) << p.role;
+  }
+  EXPECT_EQ(r.front.cols(), 0);
+  // The same sweep without the hard goal has a front.
+  const EpsilonSweepResult free = RunEpsilonSweep(plain, NloptSolverFactory(cobyla), options);
+  EXPECT_GT(free.front.cols(), 0) << free.note;
+  for (const EpsilonSweepPoint& p : free.points) EXPECT_EQ(p.meets_hard_goals, p.flew) << p.role;
+}
+
 TEST(RunEpsilonSweep, SolverWithoutConstraintsIsReportedPerPoint) {
   const PidTuningProblem tuning = MakeProblem(1.0);
   EpsilonSweepOptions options;

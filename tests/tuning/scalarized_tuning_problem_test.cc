@@ -30,6 +30,17 @@ PidTuningProblem MakeProblem(double duration_s) {
 
 Eigen::VectorXd Set(const char* name) { return PidGains::Named(name, 3).ToVector(); }
 
+// The seed's soft G1 and G2 plus one hard goal G1 <= g1_limit: its value
+// v = G1 / g1_limit is known from a plain simulation, without the code under test.
+PidTuningProblem MakeHardGoalProblem(double duration_s, double g1_limit) {
+  Scenario s = Scenario::Seed(3);
+  s.duration_s = duration_s;
+  const auto params = AerialManipulatorParameters::Seed();
+  PidTuningOptions options;
+  options.goals = {{GoalType::kG1, false, 1.0}, {GoalType::kG2, false, 1.0}, {GoalType::kG1, true, g1_limit}};
+  return PidTuningProblem(ClosedLoopSimulator(params, {}, s, {}), params, {}, options);
+}
+
 TEST(ObjectiveScales, AreManualSet4sObjectives) {
   const PidTuningProblem tuning = MakeProblem(3.0);
   const ObjectiveScales scales = ObjectiveScales::FromManualSet4(tuning);
@@ -117,6 +128,69 @@ TEST(EpsilonConstraintTuningProblem, EvaluatesItsDefinition) {
   EXPECT_NEAR(g[1], tuning_g[0] / kDivergedViolation - 1.0, 1e-9);
   EXPECT_GT(g[1], 0.0);
   EXPECT_DOUBLE_EQ(f[0], options.divergence_penalty * (1.0 + g[1]));
+}
+
+TEST(WeightedSumTuningProblem, PenalisesEachHardGoalItMisses) {
+  const double g1_set4 = MakeProblem(3.0).Simulate(Set("set4")).metrics.g1;
+  // Hard G1 <= G1(set 4) / 2: set 4 scores v = 2, one unit of violation.
+  const PidTuningProblem missed = MakeHardGoalProblem(3.0, 0.5 * g1_set4);
+  WeightedSumTuningOptions options;
+  options.scales = ObjectiveScales::FromManualSet4(missed);
+  ASSERT_EQ(options.scales.g1, g1_set4);
+  Eigen::VectorXd f(1), g(0);
+  ASSERT_TRUE(WeightedSumTuningProblem(missed, options).Evaluate(Set("set4"), f, g));
+  EXPECT_NEAR(f[0], 1.0 + 10.0 * 1.0, 1e-12);  // w.G/s = 1, penalty 10 x (2 - 1)
+  options.hard_goal_penalty = 3.0;
+  ASSERT_TRUE(WeightedSumTuningProblem(missed, options).Evaluate(Set("set4"), f, g));
+  EXPECT_NEAR(f[0], 1.0 + 3.0, 1e-12);
+  options.hard_goal_penalty = 0.0;  // ignored
+  ASSERT_TRUE(WeightedSumTuningProblem(missed, options).Evaluate(Set("set4"), f, g));
+  EXPECT_NEAR(f[0], 1.0, 1e-12);
+  // Hard G1 <= 2 G1(set 4): met (v = 1/2), no penalty.
+  const PidTuningProblem met = MakeHardGoalProblem(3.0, 2.0 * g1_set4);
+  options.hard_goal_penalty = 10.0;
+  ASSERT_TRUE(WeightedSumTuningProblem(met, options).Evaluate(Set("set4"), f, g));
+  EXPECT_NEAR(f[0], 1.0, 1e-12);
+  // Diverged (set 1 at about 2.4 s): above any flying set's penalty, every
+  // hard goal counted at the cap.
+  Eigen::VectorXd tuning_f(2), tuning_g(2);
+  ASSERT_TRUE(met.Evaluate(Set("set1"), tuning_f, tuning_g));
+  const double fraction = tuning_g[0] / kDivergedViolation - 1.0;
+  ASSERT_GT(fraction, 0.0);
+  ASSERT_TRUE(WeightedSumTuningProblem(met, options).Evaluate(Set("set1"), f, g));
+  EXPECT_NEAR(f[0], 10.0 * (1.0 + fraction) + 10.0 * kGoalViolationCap, 1e-9);
+  options.hard_goal_penalty = -1.0;
+  try {
+    WeightedSumTuningProblem(met, options);
+    FAIL() << "a negative hard_goal_penalty was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("hard_goal_penalty: expected a finite value >= 0"), std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(EpsilonConstraintTuningProblem, EachHardGoalIsAConstraint) {
+  const double g1_set4 = MakeProblem(3.0).Simulate(Set("set4")).metrics.g1;
+  const PidTuningProblem missed = MakeHardGoalProblem(3.0, 0.5 * g1_set4);
+  const PidTuningProblem met = MakeHardGoalProblem(3.0, 2.0 * g1_set4);
+  EpsilonConstraintTuningOptions options;
+  options.scales = ObjectiveScales::FromManualSet4(missed);
+  options.epsilon_g2 = 2.0 * options.scales.g2;
+  const EpsilonConstraintTuningProblem on_missed(missed, options), on_met(met, options);
+  ASSERT_EQ(on_missed.NumInequalityConstraints(), 3);
+  Eigen::VectorXd f(1), g(3);
+  ASSERT_TRUE(on_missed.Evaluate(Set("set4"), f, g));
+  EXPECT_NEAR(f[0], 1.0, 1e-12);
+  EXPECT_NEAR(g[0], -1.0, 1e-12);  // (G2 - 2 G2) / G2
+  EXPECT_EQ(g[1], 0.0);
+  EXPECT_NEAR(g[2], 1.0, 1e-12);   // v - 1 = 2 - 1: violated
+  ASSERT_TRUE(on_met.Evaluate(Set("set4"), f, g));
+  EXPECT_NEAR(g[2], -0.5, 1e-12);  // 1/2 - 1: met
+  ASSERT_TRUE(on_met.Evaluate(Set("set1"), f, g));  // diverges: the goal counts as failed
+  EXPECT_GT(g[1], 0.0);
+  EXPECT_EQ(g[2], kGoalViolationCap);
+  // Without hard goals the problem keeps its two constraints.
+  EXPECT_EQ(EpsilonConstraintTuningProblem(MakeProblem(3.0), options).NumInequalityConstraints(), 2);
 }
 
 TEST(ScalarizedTuningProblems, RejectBadOptionsNamingTheField) {

@@ -3,6 +3,7 @@
 // against Table 5.1's numbers.
 #include "sera/tuning/tuning_goals.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -51,6 +52,26 @@ TEST(TuningGoals, SmoothnessScalesTheRateByTheSampleTime) {
   // 1/2 dw^2 summed = 0.5: dw^2 = 1 over K = 4; rate dw / T_s = 50 N/s per
   // unit step, against a tolerance of 10 N/s: (1 / (0.02 * 10)^2) / 4 = 6.25.
   EXPECT_NEAR(SmoothnessValue(HandMadeMetrics(), UnitScales(1), 0.02), 6.25, 1e-12);
+}
+
+TEST(TuningGoals, DefaultSmoothnessBoundRejectsChatter) {
+  // The default goals bound smoothness at 100, hard.
+  const auto goals = DefaultGoals(models::AerialManipulatorParameters::Seed(), {});
+  const auto bound = std::find_if(goals.begin(), goals.end(),
+                                  [](const TuningGoal& g) { return g.type == GoalType::kSmoothness && g.hard; });
+  ASSERT_NE(bound, goals.end());
+  EXPECT_EQ(bound->limit, 100.0);
+  EXPECT_EQ(bound->Name(), "smoothness_limit");
+  // One input (tolerance r = 10 N/s) alternating by +-A every sample: dw = 2A
+  // in each of the K samples, so smoothness = (2A / (T_s r))^2, and the bound
+  // passes exactly while A <= 5 T_s r (0.1 r at T_s = 0.02 s).
+  const GoalContext c{UnitScales(1), 0.02};
+  for (const double factor : {0.99, 1.01}) {
+    Metrics m = HandMadeMetrics();
+    const double a = factor * 5.0 * 0.02 * 10.0;
+    m.squared_rate_sum = {0.5 * 4 * std::pow(2 * a, 2), 0.0, 0.0, 0.0, 0.0};
+    EXPECT_NEAR(GoalValue(*bound, m, c), factor * factor, 1e-12);
+  }
 }
 
 TEST(TuningGoals, EachGoalIsItsMeasureOverItsLimit) {

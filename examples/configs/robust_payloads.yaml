@@ -1,0 +1,34 @@
+# Robust tuning of the seed's arm (Table 5.1, §5.5) over four payloads that
+# the controller's model does not know: 0, 0.1, 0.2, 0.3 kg (what
+# `sera tune --payloads 0,0.1,0.2,0.3` flies). Each goal takes its worst value
+# over the four plants.
+#
+# The default goals, with one change: joint overshoot <= 40 deg instead of 10.
+# With the default 10 deg no gain set within Table 5.2's bounds [0, 50] meets
+# it at 0.3 kg (measured, README "Robust tuning"): the computed torque uses
+# the nominal model, so the unknown payload's gravity torque (about 0.3 kg x
+# 9.81 x 0.3 m = 0.88 N m at joint 1) is an acceleration disturbance the
+# joint PID must reject; its peak deviation falls roughly as 1/Kp, and
+# raising the joint gains fourfold beyond the bounds still leaves 17 deg
+# while the inputs chatter (smoothness 1.7e5).
+#
+#   sera tune --config examples/configs/robust_payloads.yaml --out runs/robust
+#   sera simulate --run runs/robust --row knee --plant 3     # fly it at 0.3 kg
+tuning:
+  population: 60
+  generations: 50
+  seed: 1
+  plants:
+    - {name: payload 0 kg, payload_kg: 0.0, payload_known: false}
+    - {name: payload 0.1 kg, payload_kg: 0.1, payload_known: false}
+    - {name: payload 0.2 kg, payload_kg: 0.2, payload_known: false}
+    - {name: payload 0.3 kg, payload_kg: 0.3, payload_known: false}
+  goals:
+    - {type: tracking}
+    - {type: smoothness}
+    - {type: smoothness, max: 100, hard: true}   # no chatter
+    - {type: max_position_deviation, max_m: 0.1, hard: true}
+    - {type: tracking_start, max_s: 10, hard: true}
+    - {type: overshoot, max_deg: 40, hard: true}
+    - {type: settling_time, max_s: 10, hard: true}
+    - {type: max_tilt, max_deg: 45, hard: true}
