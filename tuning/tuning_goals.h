@@ -113,7 +113,7 @@ double GoalValue(const TuningGoal& goal, const Metrics& metrics, const GoalConte
 /// times their tolerance ellipsoid. An input chattering by +-A every sample
 /// alone passes only while A <= 5 T_s r_j (10 % of its natural size r_j at
 /// the seed's T_s = 0.02 s). The seed's hand-tuned set 4 scores 21 on the
-/// seed case; gain sets that chatter score 1e4 to 1e7.
+/// seed case; the chattering knee of a run without the bound scored 7.2e6.
 inline constexpr double kDefaultSmoothnessLimit = 100.0;
 
 /// The default goals of `sera tune`: soft tracking and smoothness; hard:

@@ -12,7 +12,13 @@
 # raising the joint gains fourfold beyond the bounds still leaves 17 deg
 # while the inputs chatter (smoothness 1.7e5).
 #
-#   sera tune --config examples/configs/robust_payloads.yaml --out runs/robust
+# A cold 60 x 50 run of this file found no row meeting every hard goal (the
+# least violation was still falling); warm-started from the front of the
+# default-goal robust run, every row of its front meets them (README):
+#
+#   sera tune --payloads 0,0.1,0.2,0.3 --out runs/robust-default
+#   sera tune --config examples/configs/robust_payloads.yaml \
+#       --initial-population runs/robust-default/pareto.csv --out runs/robust
 #   sera simulate --run runs/robust --row knee --plant 3     # fly it at 0.3 kg
 tuning:
   population: 60
