@@ -38,27 +38,6 @@ tuning::ReferenceScales SweepScales(const tuning::PidTuningProblem& problem, con
   return tuning::ObjectiveScales::FromReferences(problem, candidates);
 }
 
-// The sweep's front scored on every goal: a point is kept, as NSGA-II's are,
-// only when it flies and meets every hard goal.
-struct ScoredFront {
-  Eigen::MatrixXd front;
-  std::int64_t simulations = 0;
-  int dropped = 0;
-};
-ScoredFront KeepPointsMeetingHardGoals(const tuning::PidTuningProblem& problem, const std::vector<Eigen::VectorXd>& gains) {
-  std::vector<Eigen::VectorXd> kept;
-  ScoredFront r;
-  for (size_t k = 0; k < gains.size(); ++k) {
-    const ScoredGains s = ScoreGains(problem, "sweep", gains[k]);
-    r.simulations += problem.num_plants();
-    if (s.flies() && s.meets_hard_goals() && s.objectives.allFinite()) kept.push_back(s.objectives);
-    else ++r.dropped;
-  }
-  r.front = Eigen::MatrixXd(problem.NumObjectives(), kept.size());
-  for (size_t k = 0; k < kept.size(); ++k) r.front.col(k) = kept[k];
-  return r;
-}
-
 CaseOutcome RunSweep(const StudyMethod& m, const StudyCase& c, int threads) {
   const auto start = Clock::now();
   const tuning::PidTuningProblem problem = MakeTuningProblem(c.config);
@@ -91,11 +70,11 @@ CaseOutcome RunSweep(const StudyMethod& m, const StudyCase& c, int threads) {
     settings = {{"hessian", "limited-memory"}, {"barrier", "monotone, mu_init 1e-3"}};
   }
   const tuning::EpsilonSweepResult r = tuning::RunEpsilonSweep(problem, factory, sweep);
-  const ScoredFront scored = KeepPointsMeetingHardGoals(problem, r.front_gains);
+  // The sweep's front holds only points that fly and meet every hard goal.
   CaseOutcome o;
   o.objective_names = ObjectiveNames(problem);
-  o.front = scored.front;
-  o.evaluations = r.simulations + 1 + scored.simulations;
+  o.front = r.front;
+  o.evaluations = r.simulations + 1;
   o.diverged = problem.diverged_evaluations();
   o.wall_time_s = std::chrono::duration<double>(Clock::now() - start).count();
   o.details = {{"settings", settings},
@@ -103,11 +82,12 @@ CaseOutcome RunSweep(const StudyMethod& m, const StudyCase& c, int threads) {
                {"note", r.note},
                {"solves", r.points.size()},
                {"scales", {{"source", reference.source}, {"note", reference.note}}},
-               {"front_points_missing_hard_goals", scored.dropped},
-               {"scoring_simulations", scored.simulations}};
+               {"points_missing_hard_goals",
+                std::count_if(r.points.begin(), r.points.end(),
+                              [](const tuning::EpsilonSweepPoint& p) { return p.flew && !p.meets_hard_goals; })}};
   for (const auto& p : r.points)
     o.details["points"].push_back({{"role", p.role}, {"epsilon_g2", p.epsilon_g2}, {"g1", p.g1}, {"g2", p.g2},
-                                   {"flew", p.flew}, {"termination", solvers::TerminationTypeName(p.summary.termination)},
+                                   {"flew", p.flew}, {"meets_hard_goals", p.meets_hard_goals}, {"termination", solvers::TerminationTypeName(p.summary.termination)},
                                    {"simulations_after", p.simulations_after}});
   return o;
 }
