@@ -316,7 +316,8 @@ void WriteStudyReport(const Study& study, const std::vector<CaseIndicators>& ind
     if (!mpc_header) {
       r << "\n## MPC reference\n\nThe MPC's one point is scored against its group's pooled front: a hypervolume "
            "above 1.21 is possible only where it beats the best tuned point of at least one objective, 0 means it lies "
-           "outside the reference box; it meets the hard goals when their summed violation is 0.\n\n| group | "
+           "outside the reference box or misses a hard goal (summed violation > 0), as a tuner's point that misses one "
+           "is not on its front.\n\n| group | "
         << names[0] << " | " << names[1] << " | hypervolume of its point | hard-goal violation | status |\n|---|---|---|---|---|---|\n";
       mpc_header = true;
     }

@@ -39,6 +39,12 @@ class FakeRunner final : public CaseRunner {
       return o;
     }
     o.objective_names = {"g1", "g2"};
+    if (study.methods[c.method].kind == StudyMethodKind::kMpc) {  // one point; misses a hard goal at 0.2 kg
+      o.front.resize(2, 1);
+      o.front << 0.2, 0.2;
+      o.details["hard_goal_violation"] = c.id.find("payload_kg=0.2") != std::string::npos ? 0.5 : 0.0;
+      return o;
+    }
     if (c.id.find(empty_on) != std::string::npos) {  // no point flies and meets the hard goals
       o.front.resize(2, 0);
       return o;
@@ -226,6 +232,32 @@ TEST(StudyAggregate, GroupWithoutAnyUsablePointIsReportedNotDropped) {
   EXPECT_THAT(report, HasSubstr("| payload_kg=0.2 | a | 3 | 3 | 0 [0] |"));
   EXPECT_THAT(report, HasSubstr("| payload_kg=0.2 | b | 3 | 3 | 0 [0] |"));
   EXPECT_THAT(report, HasSubstr("| payload_kg=0 | a | 3 | 0 |"));
+}
+
+TEST(StudyAggregate, MpcMissingAHardGoalCoversNoHypervolume) {
+  const Study with_mpc = ParseStudy(R"(
+name: fake_mpc
+grid: {payload_kg: [0, 0.2]}
+methods:
+  - {nsga2: {label: a, population: 4, generations: 1}}
+  - {nsga2: {label: b, population: 4, generations: 1}}
+  - mpc
+seeds: [1, 2, 3]
+)", ".", "fake.yaml");
+  const fs::path out = FreshDir("mpc_hard_goals");
+  PrepareStudyFolder(with_mpc, out, false);
+  FakeRunner runner;
+  RunCases(with_mpc, out, runner);
+  const std::vector<CaseIndicators> ind = ComputeIndicators(with_mpc, out);
+  int checked = 0;
+  for (size_t i = 0; i < with_mpc.cases.size(); ++i) {
+    if (with_mpc.methods[with_mpc.cases[i].method].kind != StudyMethodKind::kMpc) continue;
+    // Both groups pool {(0,1), (0.5,0.5), (1,0)}: normalisation is the identity,
+    // so (0.2, 0.2) covers (1.1 - 0.2)^2 = 0.81 when it meets the hard goals.
+    EXPECT_NEAR(ind[i].hypervolume, with_mpc.cases[i].group == 0 ? 0.81 : 0.0, 1e-12) << with_mpc.cases[i].id;
+    ++checked;
+  }
+  EXPECT_EQ(checked, 2);
 }
 
 // Hands out the cases last first.
