@@ -31,7 +31,8 @@ nlohmann::json MetricsJson(const tuning::SimulationResult& r) {
   nlohmann::json j;
   j["status"] = tuning::ToString(r.status);
   j["diverged_at_s"] = Optional(r.diverged_at_s);
-  if (r.status == tuning::SimulationStatus::kDiverged) j["divergence_reason"] = r.divergence_reason;
+  // A diverged run says why; a failed integrator gives its own message.
+  if (r.status != tuning::SimulationStatus::kCompleted) j["divergence_reason"] = r.divergence_reason;
   j["overshoot_deg"] = m.overshoot_deg;
   j["settling_time_s"] = settling;
   j["tracking_starts_s"] = Optional(m.tracking_starts_s);
