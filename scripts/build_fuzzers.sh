@@ -10,7 +10,7 @@ RELEASE_DIR=${2:-build/release}
 CXX=${FUZZ_CXX:-clang++}
 mkdir -p "$FUZZ_DIR/obj"
 FLAGS="-std=c++20 -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=undefined \
-  -I. -I/usr/include/eigen3 -DSERA_VERSION=\"fuzz\""
+  -I$RELEASE_DIR/include -I. -I/usr/include/eigen3"
 # The libraries and their dependencies, as CMake links the sera executable.
 LIBS=$(sed -n '/^build sera:/,/LINK_LIBRARIES/p' "$RELEASE_DIR/build.ninja" | sed -n 's/^ *LINK_LIBRARIES = //p' |
   sed "s#\(^\| \)\([a-z]*/libsera_[a-z]*\.a\)#\1$RELEASE_DIR/\2#g")

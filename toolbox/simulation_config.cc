@@ -247,9 +247,11 @@ SimulationConfig ParseSimulationConfig(const std::string& text, const std::strin
 SimulationConfig LoadSimulationConfig(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw std::invalid_argument("--config: cannot read '" + path + "'");
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return ParseSimulationConfig(buffer.str(), path);
+  // One byte past the limit is enough to refuse (and /dev/zero ends here).
+  std::string text(F::kMaxBytes + 1, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  return ParseSimulationConfig(text, path);
 }
 
 void ApplyArmOverrides(SimulationConfig& c, std::optional<double> length, std::optional<double> mass,

@@ -1,9 +1,12 @@
 #include "sera/toolbox/yaml_fields.h"
 
 #include <cmath>
+#include <sstream>
 #include <stdexcept>
 
 #include <yaml-cpp/depthguard.h>
+#include <yaml-cpp/eventhandler.h>
+#include <yaml-cpp/parser.h>
 
 namespace sera::toolbox {
 namespace {
@@ -44,26 +47,68 @@ void CheckNode(const YAML::Node& node, const std::string& source, int depth) {
   }
 }
 
+// Where each document of a stream starts, read without building nodes.
+// yaml-cpp 0.7's LoadAll loops for ever (allocating) when a document starts
+// with a token no node can begin with, such as a lone ',' (yaml-cpp issue
+// 1040): the parser reports an empty document and consumes nothing, so the
+// next "document" starts at the same place. Reading at most two documents,
+// and seeing the second start where the first did, ends that loop.
+class DocumentStarts : public YAML::EventHandler {
+ public:
+  std::vector<YAML::Mark> starts;
+  void OnDocumentStart(const YAML::Mark& mark) override { starts.push_back(mark); }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
+
+std::string LineColumn(const YAML::Mark& mark) {
+  return "line " + std::to_string(mark.line + 1) + ", column " + std::to_string(mark.column + 1);
+}
+
+// Refuses a stuck parser and a second document; at most two are read.
+void CheckSingleDocument(const std::string& text, const std::string& source) {
+  std::istringstream stream(text);
+  YAML::Parser parser(stream);
+  DocumentStarts documents;
+  while (documents.starts.size() < 2 && parser.HandleNextDocument(documents)) {
+  }
+  if (documents.starts.size() < 2) return;
+  const YAML::Mark& first = documents.starts[0];
+  const YAML::Mark& second = documents.starts[1];
+  if (first.pos == second.pos) {
+    const char c = first.pos >= 0 && static_cast<std::size_t>(first.pos) < text.size() ? text[first.pos] : ' ';
+    throw std::invalid_argument(source + ": not valid YAML: no value can start with '" + std::string(1, c) +
+                                "' (" + LineColumn(first) + ")");
+  }
+  throw std::invalid_argument(source + ": holds more than one YAML document, expected one (a second '---' starts at " +
+                              LineColumn(second) + ")");
+}
+
 }  // namespace
 
 YAML::Node YamlFields::LoadDocument(const std::string& text, const std::string& source) {
-  std::vector<YAML::Node> documents;
+  if (text.size() > kMaxBytes) {
+    throw std::invalid_argument(source + ": larger than the " + std::to_string(kMaxBytes) +
+                                " bytes (1 MiB) a configuration may have");
+  }
+  YAML::Node document;
   try {
-    documents = YAML::LoadAll(text);
+    CheckSingleDocument(text, source);
+    document = YAML::Load(text);
   } catch (const YAML::DeepRecursion& e) {
     throw std::invalid_argument(source + ": nested too deeply for the YAML parser (line " +
                                 std::to_string(e.mark.line + 1) + ")");
   } catch (const YAML::Exception& e) {
     throw std::invalid_argument(source + ": not valid YAML: " + e.what());
   }
-  if (documents.size() > 1) {
-    throw std::invalid_argument(source + ": holds " + std::to_string(documents.size()) +
-                                " YAML documents, expected one (a second '---' starts at" +
-                                Where(documents[1]) + ")");
-  }
-  if (documents.empty()) return YAML::Node();
-  CheckNode(documents[0], source, 0);
-  return documents[0];
+  CheckNode(document, source, 0);
+  return document;
 }
 
 nlohmann::json YamlFields::ToJson(const YAML::Node& node) {

@@ -5,6 +5,7 @@
 //   YamlFields::CheckKeys(node, "plant.body", {"mass_kg", "inertia_diag_kgm2"});
 //   double m = YamlFields::Number(node["mass_kg"], "plant.body.mass_kg");
 
+#include <cstddef>
 #include <initializer_list>
 #include <string>
 #include <vector>
@@ -17,7 +18,10 @@ namespace sera::toolbox {
 struct YamlFields {
   /// Deepest nesting of mappings and sequences a configuration may have.
   static constexpr int kMaxDepth = 32;
-  /// Parses one YAML document strictly: a second document, a key given
+  /// Largest configuration text, in bytes (the examples are a few KiB).
+  static constexpr std::size_t kMaxBytes = 1 << 20;
+  /// Parses one YAML document strictly: a text over kMaxBytes, a second
+  /// document, a token no value can start with (a lone ','), a key given
   /// twice in one mapping, or nesting deeper than kMaxDepth is refused with
   /// std::invalid_argument naming `source` and the line. An empty text gives
   /// a null node.

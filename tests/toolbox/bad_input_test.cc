@@ -2,6 +2,7 @@
 // would and checks the exit code and a fragment of the message. Exit 2 for
 // every bad input, with a message naming the field or option; a few valid
 // inputs that used to be refused are here too, with exit 0.
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -51,6 +52,9 @@ const fs::path& Fixtures() {
     write("hexint.yaml", "tuning:\n  population: 0x10\n");
     write("strbool.yaml", "strict: 'true'\n");
     write("emptydoc.yaml", "");
+    write("comma.yaml", "# a comment\n  ,scenario: {duration_s: 4}\n");
+    write("comma2.yaml", "scenario:\n  duration_s: 4\n---\n,\n");
+    write("huge.yaml", "scenario:\n  duration_s: 4\n" + std::string(1 << 20, '#') + "\n");
     const std::string gains_header =
         "kp_x,ki_x,kd_x,kp_y,ki_y,kd_y,kp_z,ki_z,kd_z,kp_phi,ki_phi,kd_phi,kp_theta,ki_theta,kd_theta,kp_psi,ki_psi,"
         "kd_psi,kp_eta1,ki_eta1,kd_eta1,kp_eta2,ki_eta2,kd_eta2,kp_eta3,ki_eta3,kd_eta3";
@@ -131,7 +135,13 @@ const std::vector<Case>& Cases() {
       {"SimulateUnknownIntegrator", "simulate --integrator euler", 2, "euler"},
       // --- YAML configuration
       {"YamlDuplicateKey", "simulate --config @/dup.yaml", 2, "key 'duration_s' given twice"},
-      {"YamlSecondDocument", "simulate --config @/twodoc.yaml", 2, "holds 2 YAML documents"},
+      {"YamlSecondDocument", "simulate --config @/twodoc.yaml", 2,
+       "holds more than one YAML document, expected one (a second '---' starts at line 3, column 1)"},
+      {"YamlLoneCommaAfterComment", "simulate --config @/comma.yaml", 2,
+       "not valid YAML: no value can start with ',' (line 2, column 3)"},
+      {"YamlCommaSecondDocument", "simulate --config @/comma2.yaml", 2, "holds more than one YAML document"},
+      {"YamlLargerThanOneMiB", "simulate --config @/huge.yaml", 2, "larger than the 1048576 bytes (1 MiB)"},
+      {"YamlEndlessFile", "simulate --config /dev/zero", 2, "larger than the 1048576 bytes (1 MiB)"},
       {"YamlStrTagIsNotANumber", "simulate --config @/strtag.yaml", 2, "expected a number, got the string '0.1'"},
       {"YamlQuotedNumber", "simulate --config @/quoted.yaml", 2, "expected a number, got the string '4'"},
       {"YamlTooDeep", "simulate --config @/deep.yaml", 2, "nested deeper than 32 levels"},
@@ -215,6 +225,28 @@ TEST_P(BadInput, ExitCodeAndMessage) {
 
 INSTANTIATE_TEST_SUITE_P(Catalogue, BadInput, ::testing::ValuesIn(Cases()),
                          [](const ::testing::TestParamInfo<Case>& info) { return std::string(info.param.name); });
+
+// The YAML fuzzer's timeout input (tests/fuzz/corpus/yaml_config/): yaml-cpp
+// 0.7's LoadAll looped for ever on a document starting with ',', allocating
+// as it went. Run with a deadline and a memory cap, so a regression fails
+// here instead of hanging the suite or filling the machine's memory.
+TEST(BadInputRegression, YamlFuzzerTimeoutInputIsRefusedQuickly) {
+  const std::string input = std::string(SERA_SOURCE_DIR) + "/tests/fuzz/corpus/yaml_config/timeout_loadall_lone_comma.yaml";
+  ASSERT_TRUE(fs::exists(input)) << input;
+  const fs::path out = Fixtures() / "timeout_out";
+  const std::string command = "ulimit -v 4000000; exec timeout -s KILL 60 " + std::string(SERA_BINARY) +
+                              " simulate --config '" + input + "' --out '" + out.string() + "' 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  std::string output;
+  char buffer[4096];
+  while (size_t n = fread(buffer, 1, sizeof buffer, pipe)) output.append(buffer, n);
+  const sera::testing::CliRun run = sera::testing::FromWaitStatus(pclose(pipe), output);
+  EXPECT_EQ(run.exit_code, 2) << "137 means killed at the 60 s deadline (the hang is back)\n" << run.output;
+  EXPECT_NE(run.output.find("not valid YAML: no value can start with ',' (line 4, column 3)"), std::string::npos)
+      << run.output;
+  EXPECT_FALSE(fs::exists(out)) << "a refused config must not leave an output folder";
+}
 
 TEST(BadInputCatalogue, HoldsAtLeastSixtyCases) { EXPECT_GE(Cases().size(), 60u); }
 
