@@ -4,12 +4,16 @@
 # read only: new inputs go to FUZZ_DIR/corpus/<name>/), and prints libFuzzer's
 # last status line (execs, exec/s) and the wall time of each. Exit non-zero at
 # the first finding (the crashing input is left in FUZZ_DIR).
-#   scripts/run_fuzzers.sh [FUZZ_DIR=build/fuzz] [RUNS=1000000]
+#   scripts/run_fuzzers.sh [FUZZ_DIR=build/fuzz] [RUNS=1000000] [NAME...]
+# NAMEs (yaml_config, gains_csv, maze, checkpoint) pick harnesses; default all.
 set -eu
 FUZZ_DIR=${1:-build/fuzz}
 RUNS=${2:-1000000}
-for fuzzer in "$FUZZ_DIR"/*_fuzzer; do
-  name=$(basename "$fuzzer" _fuzzer)
+[ $# -ge 2 ] && shift 2 || shift $#
+NAMES=${*:-$(for f in "$FUZZ_DIR"/*_fuzzer; do basename "$f" _fuzzer; done)}
+for name in $NAMES; do
+  fuzzer="$FUZZ_DIR/${name}_fuzzer"
+  [ -x "$fuzzer" ] || { echo "fuzz: no harness $fuzzer (run scripts/build_fuzzers.sh)"; exit 1; }
   mkdir -p "$FUZZ_DIR/corpus/$name"
   start=$(date +%s)
   if ! "$fuzzer" -runs="$RUNS" -max_len=4096 -timeout=10 -rss_limit_mb=2048 -artifact_prefix="$FUZZ_DIR/$name-" \
