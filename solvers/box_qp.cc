@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <vector>
 
@@ -42,6 +43,13 @@ BoxQpResult SolveBoxQp(const Eigen::MatrixXd& h, const Eigen::VectorXd& g, const
   auto objective = [&](const Eigen::VectorXd& x) { return 0.5 * x.dot(h * x) + g.dot(x); };
   BoxQpResult r;
   r.x = (x0.size() ? x0 : Eigen::VectorXd::Zero(n)).cwiseMax(lower).cwiseMin(upper);
+  // NaN data would read as a zero projected gradient (max ignores NaN), so
+  // "converged" at the start point: refuse it as failed instead.
+  if (!h.allFinite() || !g.allFinite()) {
+    r.status = BoxQpStatus::kFailed;
+    r.objective = std::numeric_limits<double>::quiet_NaN();
+    return r;
+  }
   double f = objective(r.x);
   std::vector<int> free;
   free.reserve(n);

@@ -94,5 +94,20 @@ TEST(BoxQp, IterationLimitIsReported) {
                std::invalid_argument);
 }
 
+TEST(BoxQp, NonFiniteDataFailsInsteadOfConverging) {
+  // A NaN gradient made every |grad_i| vanish from the max, so the start
+  // point was reported converged; the MPC then flew that input.
+  const Eigen::MatrixXd h = Eigen::MatrixXd::Identity(2, 2);
+  const Eigen::Vector2d lower(-1, -1), upper(1, 1), start(0.5, -0.5);
+  for (const double bad : {std::nan(""), std::numeric_limits<double>::infinity()}) {
+    const BoxQpResult r = SolveBoxQp(h, Eigen::Vector2d(bad, 1.0), lower, upper, start, {});
+    EXPECT_EQ(r.status, BoxQpStatus::kFailed) << bad;
+    Eigen::MatrixXd h_bad = h;
+    h_bad(0, 1) = h_bad(1, 0) = bad;
+    EXPECT_EQ(SolveBoxQp(h_bad, Eigen::Vector2d(1.0, 1.0), lower, upper, start, {}).status, BoxQpStatus::kFailed)
+        << bad;
+  }
+}
+
 }  // namespace
 }  // namespace sera::solvers
