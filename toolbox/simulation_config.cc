@@ -85,7 +85,13 @@ void ParsePlantOptions(const YAML::Node& node, tuning::PlantOptions& o) {
 }
 
 tuning::PidGains ParseGains(const YAML::Node& node, int num_links) {
-  if (node.IsScalar()) return tuning::PidGains::Named(node.as<std::string>(), num_links);
+  if (node.IsScalar()) {
+    try {
+      return tuning::PidGains::Named(node.as<std::string>(), num_links);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument("controller." + std::string(e.what()) + F::Where(node));  // "gains: unknown ..."
+    }
+  }
   const auto names = tuning::PidGains::GainNames(num_links);
   if (!node.IsMap())
     throw std::invalid_argument("controller.gains: expected a set name or a map of gains" + F::Where(node));
