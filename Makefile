@@ -10,9 +10,11 @@ DEBIAN_PACKAGES := cmake ninja-build g++ make pkg-config \
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libyaml-cpp-dev \
   nlohmann-json3-dev libpagmo-dev gnuplot-nox \
   pybind11-dev python3-dev python3-numpy python3-pytest \
-  clang libfuzzer-14-dev libopenmpi-dev openmpi-bin
+  libopenmpi-dev openmpi-bin
+# Only `make fuzz` and `make check-asan` need these (`make test` does not).
+FUZZ_PACKAGES := clang libfuzzer-14-dev
 
-.PHONY: all deps configure build demo test bench fuzz clean
+.PHONY: all deps fuzz-deps install-packages configure build demo test bench fuzz check-asan clean
 
 # libFuzzer harnesses (tests/fuzz/) with ASan + UBSan in build/fuzz, each run
 # FUZZ_RUNS inputs (one at a time) from its committed seed corpus.
@@ -21,17 +23,24 @@ FUZZ_RUNS ?= 1000000
 all: build
 
 deps:
+	@$(MAKE) --no-print-directory install-packages PACKAGES="$(DEBIAN_PACKAGES)"
+
+fuzz-deps:
+	@$(MAKE) --no-print-directory install-packages PACKAGES="$(FUZZ_PACKAGES)"
+
+# Installs the missing ones of $(PACKAGES).
+install-packages:
 	@missing=""; \
-	for p in $(DEBIAN_PACKAGES); do \
+	for p in $(PACKAGES); do \
 	  dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null | grep -q 'install ok installed' || missing="$$missing $$p"; \
 	done; \
 	if [ -n "$$missing" ]; then \
-	  echo "make deps: installing missing Debian packages:$$missing"; \
+	  echo "make: installing missing Debian packages:$$missing"; \
 	  if [ "$$(id -u)" -eq 0 ]; then sudo=""; else sudo="sudo"; fi; \
 	  $$sudo apt-get update -q && \
 	  DEBIAN_FRONTEND=noninteractive $$sudo apt-get install -y -q --no-install-recommends $$missing; \
 	else \
-	  echo "make deps: all Debian packages present"; \
+	  echo "make: all Debian packages present ($(words $(PACKAGES)) checked)"; \
 	fi
 
 configure: deps
@@ -49,9 +58,19 @@ test: build
 bench: build
 	scripts/run_benchmarks.sh $(BUILD_DIR)
 
-fuzz: build
+fuzz: build fuzz-deps
 	scripts/build_fuzzers.sh build/fuzz $(BUILD_DIR)
 	scripts/run_fuzzers.sh build/fuzz $(FUZZ_RUNS)
+
+# The unit tests under ASan + UBSan (the asan preset, build/asan; long on two
+# cores, so not part of `make test`), then each libFuzzer harness over its
+# committed corpus only (a few seconds). Slow tests stay excluded.
+check-asan: build fuzz-deps
+	cmake --preset asan
+	cmake --build --preset asan -j $(JOBS)
+	ctest --preset asan -j $(JOBS) -LE slow
+	scripts/build_fuzzers.sh build/fuzz $(BUILD_DIR)
+	scripts/run_fuzzers.sh build/fuzz 0
 
 clean:
 	rm -rf build
