@@ -32,17 +32,20 @@ nlohmann::json MetricsJson(const tuning::SimulationResult& r) {
   j["status"] = tuning::ToString(r.status);
   j["diverged_at_s"] = Optional(r.diverged_at_s);
   if (r.status == tuning::SimulationStatus::kDiverged) j["divergence_reason"] = r.divergence_reason;
-  j["overshoot_deg"] = m.overshoot_deg;
+  // A run that stopped before its first summed sample has no G1, G2,
+  // overshoot or tilt: null, never the 0 that would read as the best score.
+  const bool flown = m.summed_samples > 0;
+  j["overshoot_deg"] = flown ? nlohmann::json(m.overshoot_deg) : nlohmann::json(std::vector<std::nullptr_t>(m.overshoot_deg.size()));
   j["settling_time_s"] = settling;
   j["tracking_starts_s"] = Optional(m.tracking_starts_s);
   j["tracking_phase_found"] = m.tracking_starts_s.has_value();
   j["max_position_deviation_m"] = Optional(m.max_position_deviation_m);
   j["max_attitude_deviation_deg"] = Optional(m.max_attitude_deviation_deg);
-  j["max_tilt_deg"] = m.max_tilt_rad * 180.0 / 3.14159265358979323846;
+  j["max_tilt_deg"] = flown ? nlohmann::json(m.max_tilt_rad * 180.0 / 3.14159265358979323846) : nlohmann::json();
   j["min_demanded_rotor_force_n"] = Optional(m.min_demanded_rotor_force_n);
   j["max_demanded_rotor_force_n"] = Optional(m.max_demanded_rotor_force_n);
-  j["g1"] = m.g1;
-  j["g2"] = m.g2;
+  j["g1"] = flown ? nlohmann::json(m.g1) : nlohmann::json();
+  j["g2"] = flown ? nlohmann::json(m.g2) : nlohmann::json();
   j["samples_completed"] = r.samples_completed;
   j["derivative_evaluations"] = r.derivative_evaluations;
   j["wall_time_s"] = r.wall_time_s;
@@ -84,13 +87,19 @@ void PrintMetricsTable(const tuning::SimulationResult& r, std::ostream& out) {
   if (r.diverged_at_s) out << " at t = " << std::fixed << std::setprecision(2) << *r.diverged_at_s << " s (" << r.divergence_reason << ")";
   out << "\n";
   out << "link  overshoot_deg  settling_time_s\n";
+  const bool flown = m.summed_samples > 0;  // else no G1, G2 or overshoot: n/a
   for (size_t i = 0; i < m.overshoot_deg.size(); ++i) {
-    out << std::setw(4) << i + 1 << "  " << std::setw(13) << Format(m.overshoot_deg[i], 2) << "  "
+    const std::optional<double> overshoot = flown ? std::optional<double>(m.overshoot_deg[i]) : std::nullopt;
+    out << std::setw(4) << i + 1 << "  " << std::setw(13) << Format(overshoot, 2) << "  "
         << std::setw(15) << Format(m.settling_time_s[i], 2) << "\n";
   }
   out << "tracking phase starts:      " << Format(m.tracking_starts_s, 2) << " s\n";
   out << "max position deviation:     " << Format(m.max_position_deviation_m, 3) << " m (tracking phase)\n";
   out << "max attitude deviation:     " << Format(m.max_attitude_deviation_deg, 2) << " deg (tracking phase)\n";
+  if (!flown) {
+    out << "G1 (tracking error):        n/a (no sample flown)\nG2 (control rate):          n/a (no sample flown)\n";
+    return;
+  }
   out << "G1 (tracking error):        " << std::setprecision(6) << std::defaultfloat << m.g1 << "\n";
   out << "G2 (control rate):          " << m.g2 << "\n";
 }

@@ -99,6 +99,12 @@ bool WriteResponsesPlot(const std::filesystem::path& png,
     if (why) *why = "no response to draw";
     return false;
   }
+  for (const auto& response : responses) {
+    if (response.second->trajectory.size() == 0) {  // stopped before its first sample
+      if (why) *why = "'" + response.first + "' has no sample to draw";
+      return false;
+    }
+  }
   const tuning::Trajectory& first = responses.front().second->trajectory;
   const int links = static_cast<int>(first.q.cols()) - 6;
   // Each block: t |e_p| z z_ref x y eta_1..n eta_ref_1..n (deg).
