@@ -184,8 +184,9 @@ nlohmann::json CompareFronts(const CompareContext& c, const std::filesystem::pat
          << " simulations per gradient tuner (hypervolume against 10 x set 4)'\nplot ";
   const char* keys[] = {"nsga2", "nlopt_epsilon_sweep", "ipopt_epsilon_sweep"};
   for (size_t b = 0; b < fronts.size(); ++b) {
-    char hv[64];
-    std::snprintf(hv, sizeof hv, "%.4g", out[keys[b]].value("hypervolume", 0.0));
+    char hv[64] = "n/a";  // a skipped sweep has no front, so no hypervolume (not 0)
+    if (out[keys[b]].contains("hypervolume") && out[keys[b]]["hypervolume"].is_number())
+      std::snprintf(hv, sizeof hv, "%.4g", out[keys[b]]["hypervolume"].get<double>());
     script << (b ? ", " : "") << GnuplotString((dir / "fronts_plot.dat").string()) << " index " << b
            << " using 1:2 with linespoints pt 7 lw 2 title " << GnuplotString(fronts[b].first + " (HV " + hv + ")");
   }
