@@ -22,7 +22,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   } catch (const std::invalid_argument&) {
   }
   // The file path of the reader, with the first byte choosing the row.
-  static const std::string path = "/tmp/sera_gains_fuzz_" + std::to_string(getpid()) + ".csv";
+  // In memory (tmpfs) where there is one: a disk write per input made the
+  // harness ten times slower.
+  static const std::string path = std::string(access("/dev/shm", W_OK) == 0 ? "/dev/shm" : "/tmp") +
+                                  "/sera_gains_fuzz_" + std::to_string(getpid()) + ".csv";
   std::ofstream(path, std::ios::binary).write(text.data(), static_cast<std::streamsize>(text.size()));
   try {
     (void)sera::toolbox::ReadGainsCsv(path, size ? data[0] % 4 : 0, 3);

@@ -65,7 +65,9 @@ TEST_P(FuzzCorpusReplay, EveryCommittedInputIsHandled) {
   }
   alarm(0);
   // The gains harness reads through a file of its own.
-  std::remove(("/tmp/sera_gains_fuzz_" + std::to_string(getpid()) + ".csv").c_str());
+  for (const char* dir : {"/dev/shm", "/tmp"}) {
+    std::remove((std::string(dir) + "/sera_gains_fuzz_" + std::to_string(getpid()) + ".csv").c_str());
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Harnesses, FuzzCorpusReplay,
