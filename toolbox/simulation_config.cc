@@ -85,7 +85,13 @@ void ParsePlantOptions(const YAML::Node& node, tuning::PlantOptions& o) {
 }
 
 tuning::PidGains ParseGains(const YAML::Node& node, int num_links) {
-  if (node.IsScalar()) return tuning::PidGains::Named(node.as<std::string>(), num_links);
+  if (node.IsScalar()) {
+    try {
+      return tuning::PidGains::Named(node.as<std::string>(), num_links);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument("controller." + std::string(e.what()) + F::Where(node));  // "gains: unknown ..."
+    }
+  }
   const auto names = tuning::PidGains::GainNames(num_links);
   if (!node.IsMap())
     throw std::invalid_argument("controller.gains: expected a set name or a map of gains" + F::Where(node));
@@ -247,9 +253,11 @@ SimulationConfig ParseSimulationConfig(const std::string& text, const std::strin
 SimulationConfig LoadSimulationConfig(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw std::invalid_argument("--config: cannot read '" + path + "'");
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return ParseSimulationConfig(buffer.str(), path);
+  // One byte past the limit is enough to refuse (and /dev/zero ends here).
+  std::string text(F::kMaxBytes + 1, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  return ParseSimulationConfig(text, path);
 }
 
 void ApplyArmOverrides(SimulationConfig& c, std::optional<double> length, std::optional<double> mass,
