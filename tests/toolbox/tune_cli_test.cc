@@ -2,6 +2,8 @@
 // default case's front against the seed's expert set 4.
 #include <array>
 #include <cstdio>
+#include <unistd.h>
+
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -19,6 +21,12 @@
 
 namespace {
 
+// A scratch path of this process: suites running at once (two checkouts, a
+// developer beside CI) never share a run folder or its lock.
+std::string Scratch(const std::string& name) {
+  return ::testing::TempDir() + "/sera" + std::to_string(::getpid()) + "_" + name;
+}
+
 using sera::testing::CliRun;
 using sera::testing::Sera;
 
@@ -31,13 +39,13 @@ std::string ReadFile(const std::string& path) {
 
 // A short scenario keeps these runs to a second or two.
 std::string ShortConfig() {
-  const std::string path = ::testing::TempDir() + "/tune_short.yaml";
+  const std::string path = Scratch("tune_short.yaml");
   std::ofstream(path) << "scenario:\n  duration_s: 4\ntuning:\n  population: 12\n  generations: 4\n";
   return path;
 }
 
 TEST(SeraTune, WritesFrontSummaryAndPlots) {
-  const std::string out = ::testing::TempDir() + "/tune_outputs";
+  const std::string out = Scratch("tune_outputs");
   std::filesystem::remove_all(out);
   const CliRun run = Sera("tune --config " + ShortConfig() + " --quiet --threads 1 --out " + out);
   ASSERT_EQ(run.exit_code, 0) << run.output;
@@ -71,11 +79,11 @@ TEST(SeraTune, WritesFrontSummaryAndPlots) {
 }
 
 TEST(SeraTune, FrontIsIdenticalForOneAndTwoThreads) {
-  const std::string one = ::testing::TempDir() + "/tune_t1", two = ::testing::TempDir() + "/tune_t2";
+  const std::string one = Scratch("tune_t1"), two = Scratch("tune_t2");
   ASSERT_EQ(Sera("tune --config " + ShortConfig() + " --quiet --threads 1 --seed 7 --out " + one).exit_code, 0);
   ASSERT_EQ(Sera("tune --config " + ShortConfig() + " --quiet --threads 2 --seed 7 --out " + two).exit_code, 0);
   EXPECT_EQ(ReadFile(one + "/pareto.csv"), ReadFile(two + "/pareto.csv"));
-  const std::string other = ::testing::TempDir() + "/tune_s8";
+  const std::string other = Scratch("tune_s8");
   ASSERT_EQ(Sera("tune --config " + ShortConfig() + " --quiet --threads 2 --seed 8 --out " + other).exit_code, 0);
   EXPECT_NE(ReadFile(one + "/pareto.csv"), ReadFile(other + "/pareto.csv"));
 }
@@ -103,7 +111,7 @@ TEST(SeraTune, BadInputExitsWithTwo) {
   run = Sera("tune --resume");
   EXPECT_EQ(run.exit_code, 2);
   EXPECT_NE(run.output.find("--checkpoint"), std::string::npos) << run.output;
-  const std::string bad = ::testing::TempDir() + "/tune_bad.yaml";
+  const std::string bad = Scratch("tune_bad.yaml");
   std::ofstream(bad) << "tuning:\n  mutation_probability: 2\n";
   run = Sera("tune --config " + bad);
   EXPECT_EQ(run.exit_code, 2);
@@ -133,7 +141,7 @@ TEST(SeraTune, BadInputExitsWithTwo) {
 
 // The seed's objectives stay available: g1, g2 without hard goals (5.25).
 TEST(SeraTune, SeedObjectivesKeepTheSeedColumns) {
-  const std::string out = ::testing::TempDir() + "/tune_seed_objectives";
+  const std::string out = Scratch("tune_seed_objectives");
   const CliRun run = Sera("tune --config " + ShortConfig() + " --objectives g1,g2 --quiet --threads 1 --out " + out);
   ASSERT_EQ(run.exit_code, 0) << run.output;
   std::ifstream csv(out + "/pareto.csv");
@@ -147,7 +155,7 @@ TEST(SeraTune, SeedObjectivesKeepTheSeedColumns) {
 // A front row flown again from the run folder alone gives that row's goal
 // values bit for bit: config.yaml holds every setting.
 TEST(SeraTune, SimulateRunRowReproducesTheRowsGoals) {
-  const std::string out = ::testing::TempDir() + "/tune_reproduce";
+  const std::string out = Scratch("tune_reproduce");
   ASSERT_EQ(Sera("tune --config " + ShortConfig() + " --quiet --threads 2 --out " + out).exit_code, 0);
   for (const char* row : {"0", "knee"}) {
     const std::string fly = out + "/fly_" + row;
@@ -181,14 +189,14 @@ TEST(SeraTune, SimulateRunRowReproducesTheRowsGoals) {
 }
 
 TEST(SeraTune, WarmStartIsDeterministicAndCounted) {
-  const std::string one = ::testing::TempDir() + "/tune_warm1", two = ::testing::TempDir() + "/tune_warm2";
+  const std::string one = Scratch("tune_warm1"), two = Scratch("tune_warm2");
   for (const auto& out : {one, two})
     ASSERT_EQ(Sera("tune --config " + ShortConfig() + " --quiet --initial-population set4,set3 --out " + out).exit_code, 0);
   EXPECT_EQ(ReadFile(one + "/pareto.csv"), ReadFile(two + "/pareto.csv"));
   const auto summary = nlohmann::json::parse(std::ifstream(one + "/summary.json"));
   EXPECT_EQ(summary["initial_population"]["individuals"], 2);
   // A pareto.csv is a population too.
-  const std::string three = ::testing::TempDir() + "/tune_warm3";
+  const std::string three = Scratch("tune_warm3");
   const CliRun run = Sera("tune --config " + ShortConfig() + " --quiet --initial-population " + one + "/pareto.csv --out " + three);
   EXPECT_EQ(run.exit_code, 0) << run.output;
 }
@@ -209,10 +217,10 @@ double Hypervolume2d(std::vector<std::pair<double, double>> p, double r1, double
 // When no gain set of tuning.reference_gains flies (set 1 diverges at about
 // 2.4 s), the hypervolume falls back to 10 x the front's worst flying objectives.
 TEST(SeraTune, HypervolumeFallsBackWhenNoReferenceFlies) {
-  const std::string config = ::testing::TempDir() + "/tune_no_reference.yaml";
+  const std::string config = Scratch("tune_no_reference.yaml");
   std::ofstream(config) << "scenario:\n  duration_s: 4\ntuning:\n  population: 8\n  generations: 2\n"
                            "  reference_gains: [set1]\n";
-  const std::string out = ::testing::TempDir() + "/tune_no_reference";
+  const std::string out = Scratch("tune_no_reference");
   std::filesystem::remove_all(out);
   const CliRun run = Sera("tune --config " + config + " --initial-population set4 --quiet --out " + out);
   ASSERT_EQ(run.exit_code, 0) << run.output;
@@ -305,7 +313,7 @@ void ExpectKneeFliesTheScenario(const std::string& out, const CliRun& run) {
 // The seed's own case (Table 5.1, §5.5, Table 5.2 settings, the default
 // goals). This is the full default run.
 TEST(SeraTune, DefaultCaseKneeMeetsEveryHardGoal) {
-  const std::string out = ::testing::TempDir() + "/tune_default";
+  const std::string out = Scratch("tune_default");
   std::filesystem::remove_all(out);
   const CliRun run = Sera("tune --quiet --threads 0 --out " + out);
   ASSERT_EQ(run.exit_code, 0) << run.output;
@@ -314,7 +322,7 @@ TEST(SeraTune, DefaultCaseKneeMeetsEveryHardGoal) {
 
 // The shipped two-link example with its 0.2 kg payload, full run.
 TEST(SeraTune, TwoLinkPayloadExampleKneeMeetsEveryHardGoal) {
-  const std::string out = ::testing::TempDir() + "/tune_two_link";
+  const std::string out = Scratch("tune_two_link");
   std::filesystem::remove_all(out);
   const CliRun run = Sera("tune --quiet --threads 0 --config " + std::string(SERA_SOURCE_DIR) +
                           "/examples/configs/two_link_payload.yaml --out " + out);
