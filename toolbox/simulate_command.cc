@@ -184,8 +184,9 @@ void AddSimulateCommand(CLI::App& app) {
   cmd->add_option("--link-mass", args->link_mass_kg, "every link's mass (kg)")->check(Positive());
   cmd->add_option("--payload", args->payload_kg, "payload at the end effector, plant only (kg)")
       ->check(NonNegative());
-  cmd->add_option("--integrator", args->integrator, "rk4|cvode-bdf|cvode-adams")
-      ->check(CLI::IsMember({"rk4", "cvode-bdf", "cvode-adams"}));
+  cmd->add_option("--integrator", args->integrator,
+                  "dp54 (default)|bs32|rk4|cvode-bdf|cvode-adams|arkode-dp745|arkode-bs423")
+      ->check(CLI::IsMember({"dp54", "bs32", "rk4", "cvode-bdf", "cvode-adams", "arkode-dp745", "arkode-bs423"}));
   cmd->add_option("--out", args->out_dir, "write trajectory.csv, metrics.json and responses.png here");
   cmd->add_flag("--strict", args->strict, "refuse inertias that break the triangle inequality");
   cmd->callback([args]() { RunSimulate(*args); });

@@ -1,9 +1,12 @@
 // `sera simulate` end to end: exit codes, outputs, errors.
+#include <unistd.h>
+
 #include <array>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -26,6 +29,31 @@ TEST(SeraCli, VersionAndHelp) {
   EXPECT_NE(help.output.find("--integrator"), std::string::npos);
   EXPECT_EQ(Sera("").exit_code, 2);
   EXPECT_EQ(Sera("fly").exit_code, 2);
+}
+
+// Every integrator kind the library has is selectable from the command line,
+// and they agree on the same 2 s flight (independent methods, one answer).
+TEST(SeraSimulate, EveryIntegratorIsSelectableAndTheyAgree) {
+  const std::string dir = ::testing::TempDir() + "/simulate_integrators_" + std::to_string(::getpid());
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir + "/short.yaml") << "scenario: {duration_s: 2}\n";
+  std::map<std::string, double> g1;
+  for (const char* kind : {"dp54", "bs32", "rk4", "cvode-bdf", "cvode-adams", "arkode-dp745", "arkode-bs423"}) {
+    const std::string out = dir + "/" + kind;
+    const CliRun run = Sera("simulate --config " + dir + "/short.yaml --integrator " + kind + " --out " + out);
+    ASSERT_EQ(run.exit_code, 0) << kind << ": " << run.output;
+    const auto metrics = nlohmann::json::parse(std::ifstream(out + "/metrics.json"));
+    ASSERT_EQ(metrics["status"], "completed") << kind;
+    EXPECT_EQ(metrics["integrator"], kind);  // the option reached the simulator
+    g1[kind] = metrics["g1"].get<double>();
+  }
+  for (const auto& [kind, value] : g1) EXPECT_NEAR(value / g1["rk4"], 1.0, 1e-4) << kind;
+  const CliRun bad = Sera("simulate --config " + dir + "/short.yaml --integrator euler --out " + dir + "/euler");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.output.find("--integrator"), std::string::npos) << bad.output;
+  EXPECT_NE(bad.output.find("arkode-bs423"), std::string::npos) << bad.output;
+  std::filesystem::remove_all(dir);
 }
 
 TEST(SeraSimulate, DefaultRunWarnsOnceAndWritesItsFiles) {
