@@ -43,26 +43,4 @@ toolbox::SimulationConfig ConfigWithOverrides(const py::object& config_arg, std:
   return config;
 }
 
-void ApplyTuneOverrides(toolbox::SimulationConfig& config, const TuneOverrides& o) {
-  toolbox::TuningSettings& t = config.tuning;
-  if (o.population) t.population = *o.population;
-  if (o.generations) t.generations = *o.generations;
-  if (o.objectives) {
-    std::vector<tuning::TuningGoal> goals = toolbox::ParseObjectiveList(*o.objectives, "objectives");
-    t.objectives = *o.objectives;
-    if (t.goals_given) {
-      for (const auto& g : t.goals)
-        if (g.hard) goals.push_back(g);
-      t.goals = goals;
-    }
-  }
-  if (o.payloads) t.plants = toolbox::PayloadPlants(*o.payloads);
-  if (o.initial_population) t.initial_population = *o.initial_population;
-  if (o.seed) t.seed = *o.seed;
-  if (t.population < 4 || t.population > 100000)
-    throw std::invalid_argument("population: expected 4..100000, got " + std::to_string(t.population));
-  if (t.generations < 0 || t.generations > 1000000)
-    throw std::invalid_argument("generations: expected 0..1000000, got " + std::to_string(t.generations));
-}
-
 }  // namespace sera::python

@@ -10,6 +10,7 @@
 #include <pybind11/pybind11.h>
 
 #include "sera/toolbox/simulation_config.h"
+#include "sera/toolbox/tune_case.h"
 
 namespace sera::python {
 
@@ -33,17 +34,12 @@ toolbox::SimulationConfig ConfigWithOverrides(const pybind11::object& config, st
                                               std::optional<double> link_mass_kg, std::optional<double> payload_kg,
                                               const std::optional<std::string>& integrator, bool strict);
 
-/// The tuning overrides of `sera tune` (its --population, --generations,
-/// --seed, --objectives, --payloads, --initial-population), as keywords.
-struct TuneOverrides {
-  std::optional<int> population, generations;
-  std::optional<std::uint64_t> seed;
-  std::optional<std::string> objectives, payloads, initial_population;
-};
+/// The tuning overrides of `sera tune` as keywords (toolbox/tune_case.h).
+using TuneOverrides = toolbox::TuneOverrides;
 
-/// Applies them as `sera tune` does (toolbox/tune_command.cc): objectives
-/// replace the soft goals and keep the config's hard goals. Errors name the
-/// keyword and its range.
-void ApplyTuneOverrides(toolbox::SimulationConfig& config, const TuneOverrides& overrides);
+/// Applies them as `sera tune` does; errors name the keyword and its range.
+inline void ApplyTuneOverrides(toolbox::SimulationConfig& config, const TuneOverrides& overrides) {
+  toolbox::ApplyTuneOverrides(config, overrides, "");
+}
 
 }  // namespace sera::python

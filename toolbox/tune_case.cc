@@ -255,6 +255,30 @@ Eigen::MatrixXd InitialPopulation(const SimulationConfig& config) {
   return x;
 }
 
+void ApplyTuneOverrides(SimulationConfig& config, const TuneOverrides& o, const std::string& option_prefix) {
+  TuningSettings& t = config.tuning;
+  if (o.population) t.population = *o.population;
+  if (o.generations) t.generations = *o.generations;
+  if (o.objectives) {
+    std::vector<tuning::TuningGoal> goals = ParseObjectiveList(*o.objectives, option_prefix + "objectives");
+    t.objectives = *o.objectives;
+    // Soft goals from the overrides; hard goals from the config's list.
+    if (t.goals_given) {
+      for (const auto& g : t.goals)
+        if (g.hard) goals.push_back(g);
+      t.goals = goals;
+    }
+  }
+  if (o.payloads) t.plants = PayloadPlants(*o.payloads);
+  if (o.initial_population) t.initial_population = *o.initial_population;
+  if (o.seed) t.seed = *o.seed;
+  if (t.population < 4 || t.population > 100000)
+    throw std::invalid_argument(option_prefix + "population: expected 4..100000, got " + std::to_string(t.population));
+  if (t.generations < 0 || t.generations > 1000000)
+    throw std::invalid_argument(option_prefix + "generations: expected 0..1000000, got " +
+                                std::to_string(t.generations));
+}
+
 TuneCaseResult TuneCase(const SimulationConfig& config, const TuneCaseSettings& settings, const std::string& out) {
   const TuningSettings& t = config.tuning;
   if (settings.threads < 0 || settings.threads > 4096)

@@ -13,8 +13,10 @@
 //   if (r.knee >= 0) std::cout << r.front[r.knee].objectives.transpose();
 
 #include <atomic>
+#include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -78,6 +80,19 @@ struct TuneCaseResult {
   /// Not empty when a checkpoint write failed (the results were written all the same).
   std::string checkpoint_error;
 };
+
+/// The tuning overrides of `sera tune` (--population, --generations, --seed,
+/// --objectives, --payloads, --initial-population), also sera.tune's keywords.
+struct TuneOverrides {
+  std::optional<int> population, generations;
+  std::optional<std::uint64_t> seed;
+  std::optional<std::string> objectives, payloads, initial_population;
+};
+
+/// Applies them to config.tuning: objectives replace the soft goals and keep
+/// the config's hard goals. Errors name option_prefix + the option and its
+/// range ("--population" on the command line, "population" from Python).
+void ApplyTuneOverrides(SimulationConfig& config, const TuneOverrides& overrides, const std::string& option_prefix);
 
 /// Runs the case and writes the folder `out` (empty: a new runs/tune-<timestamp>),
 /// claimed (created, writable, locked) before the solve. Throws

@@ -52,27 +52,9 @@ void RunTune(const TuneArgs& a) {
   SimulationConfig config = a.config_path.empty() ? SimulationConfig{} : LoadSimulationConfig(a.config_path);
   if (a.strict) config.strict = true;
   ApplyArmOverrides(config, a.link_length_m, a.link_mass_kg, a.payload_kg);
-  TuningSettings& t = config.tuning;
-  if (a.population) t.population = *a.population;
-  if (a.generations) t.generations = *a.generations;
-  if (a.objectives) {
-    ParseObjectiveList(*a.objectives, "--objectives");
-    t.objectives = *a.objectives;
-    // Soft goals from the command line; hard goals from the config's list.
-    if (t.goals_given) {
-      std::vector<tuning::TuningGoal> goals = ParseObjectiveList(*a.objectives, "--objectives");
-      for (const auto& g : t.goals)
-        if (g.hard) goals.push_back(g);
-      t.goals = goals;
-    }
-  }
-  if (a.payloads) t.plants = PayloadPlants(*a.payloads);
-  if (a.initial_population) t.initial_population = *a.initial_population;
-  if (a.seed) t.seed = *a.seed;
-  if (t.population < 4 || t.population > 100000)
-    throw std::invalid_argument("--population: expected 4..100000, got " + std::to_string(t.population));
-  if (t.generations < 0 || t.generations > 1000000)
-    throw std::invalid_argument("--generations: expected 0..1000000, got " + std::to_string(t.generations));
+  ApplyTuneOverrides(config, {a.population, a.generations, a.seed, a.objectives, a.payloads, a.initial_population},
+                     "--");
+  const TuningSettings& t = config.tuning;
   PrintInertiaWarning(ValidateSimulationConfig(config), std::cerr);
 
   TuneCaseSettings settings;
