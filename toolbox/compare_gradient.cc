@@ -11,6 +11,7 @@
 #include "sera/toolbox/compare_methods.h"
 #include "sera/toolbox/gnuplot.h"
 #include "sera/toolbox/solver_json.h"
+#include "sera/toolbox/tune_case.h"
 #include "sera/tuning/epsilon_sweep.h"
 #include "sera/tuning/scalarized_tuning_problem.h"
 
@@ -28,11 +29,7 @@ tuning::PidTuningProblem MakeTwoObjectiveProblem(const SimulationConfig& c) {
 
 // tuning.reference_gains (the config's gains, set 4, ...); unit scales when none flies.
 tuning::ReferenceScales References(const tuning::PidTuningProblem& problem, const SimulationConfig& c) {
-  std::vector<std::pair<std::string, Eigen::VectorXd>> candidates;
-  for (const auto& name : c.tuning.reference_gains)
-    candidates.push_back({name, name == "config" ? c.gains.ToVector()
-                                                 : tuning::PidGains::Named(name, c.plant.num_links()).ToVector()});
-  return tuning::ObjectiveScales::FromReferences(problem, candidates);
+  return ScalarisationScales(problem, c);
 }
 
 tuning::ObjectiveScales Scales(const tuning::PidTuningProblem& problem, const SimulationConfig& c) {

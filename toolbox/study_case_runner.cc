@@ -28,20 +28,10 @@ std::vector<std::string> ObjectiveNames(const tuning::PidTuningProblem& p) {
   return names;
 }
 
-// tuning.reference_gains (the config's gains, set 4, ...); unit scales when
-// none flies, the documented fallback.
-tuning::ReferenceScales SweepScales(const tuning::PidTuningProblem& problem, const SimulationConfig& c) {
-  std::vector<std::pair<std::string, Eigen::VectorXd>> candidates;
-  for (const auto& name : c.tuning.reference_gains)
-    candidates.push_back({name, name == "config" ? c.gains.ToVector()
-                                                 : tuning::PidGains::Named(name, c.plant.num_links()).ToVector()});
-  return tuning::ObjectiveScales::FromReferences(problem, candidates);
-}
-
 CaseOutcome RunSweep(const StudyMethod& m, const StudyCase& c, int threads) {
   const auto start = Clock::now();
   const tuning::PidTuningProblem problem = MakeTuningProblem(c.config);
-  const tuning::ReferenceScales reference = SweepScales(problem, c.config);  // <= one simulation per candidate
+  const tuning::ReferenceScales reference = ScalarisationScales(problem, c.config);  // <= one simulation per candidate
   const tuning::ObjectiveScales& scales = reference.scales;
   const std::int64_t budget = c.spec["simulation_budget"].get<std::int64_t>();
   const Eigen::VectorXd x0 =

@@ -255,6 +255,14 @@ Eigen::MatrixXd InitialPopulation(const SimulationConfig& config) {
   return x;
 }
 
+tuning::ReferenceScales ScalarisationScales(const tuning::PidTuningProblem& problem, const SimulationConfig& c) {
+  std::vector<std::pair<std::string, Eigen::VectorXd>> candidates;
+  for (const auto& name : c.tuning.reference_gains)
+    candidates.push_back({name, name == "config" ? c.gains.ToVector()
+                                                 : tuning::PidGains::Named(name, c.plant.num_links()).ToVector()});
+  return tuning::ObjectiveScales::FromReferences(problem, candidates);
+}
+
 void ApplyTuneOverrides(SimulationConfig& config, const TuneOverrides& o, const std::string& option_prefix) {
   TuningSettings& t = config.tuning;
   if (o.population) t.population = *o.population;

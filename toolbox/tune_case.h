@@ -25,6 +25,7 @@
 #include "sera/solvers/nsga2.h"
 #include "sera/toolbox/simulation_config.h"
 #include "sera/tuning/pid_tuning_problem.h"
+#include "sera/tuning/scalarized_tuning_problem.h"
 
 namespace sera::toolbox {
 
@@ -104,6 +105,11 @@ TuneCaseResult TuneCase(const SimulationConfig& config, const TuneCaseSettings& 
 /// (a gains CSV such as a pareto.csv, or a comma list of set names), as
 /// columns; empty when none is given. Throws std::invalid_argument naming it.
 Eigen::MatrixXd InitialPopulation(const SimulationConfig& config);
+
+/// The scales of the scalarised tuners: those of the first of
+/// tuning.reference_gains (the config's gains, set 4, ...) that flies the
+/// problem, else the documented unit-scale fallback (tuning::ObjectiveScales).
+tuning::ReferenceScales ScalarisationScales(const tuning::PidTuningProblem& problem, const SimulationConfig& config);
 
 /// Scores an evaluation of gains.
 ScoredGains Scored(const tuning::PidTuningProblem& problem, const std::string& name, const Eigen::VectorXd& gains,
