@@ -129,6 +129,10 @@ std::string ResolvedConfigYaml(const SimulationConfig& c) {
   sim["rk4_steps_per_sample"] = o.rk4.steps_per_interval;
   sim["cvode_relative_tolerance"] = Num(o.cvode.relative_tolerance);
   sim["cvode_absolute_tolerance"] = Num(o.cvode.absolute_tolerance);
+  sim["embedded_relative_tolerance"] = Num(o.embedded_rk.relative_tolerance);
+  sim["embedded_absolute_tolerance"] = Num(o.embedded_rk.absolute_tolerance);
+  sim["arkode_relative_tolerance"] = Num(o.arkode.relative_tolerance);
+  sim["arkode_absolute_tolerance"] = Num(o.arkode.absolute_tolerance);
   sim["divergence"]["max_tilt_deg"] = Deg(o.divergence.max_tilt_rad);
   sim["divergence"]["max_position_m"] = Num(o.divergence.max_position_m);
   sim["divergence"]["max_speed_mps"] = Num(o.divergence.max_speed_mps);

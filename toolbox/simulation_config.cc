@@ -164,8 +164,9 @@ void ParseScenario(const YAML::Node& node, tuning::Scenario& s, int n) {
 void ParseSimulation(const YAML::Node& node, tuning::SimulationOptions& o) {
   const std::string p = "simulation";
   F::CheckKeys(node, p, {"integrator", "rk4_steps_per_sample", "cvode_relative_tolerance",
-                         "cvode_absolute_tolerance", "divergence", "settling_fraction",
-                         "settling_min_band_deg", "tracking_threshold_m"});
+                         "cvode_absolute_tolerance", "embedded_relative_tolerance", "embedded_absolute_tolerance",
+                         "arkode_relative_tolerance", "arkode_absolute_tolerance", "divergence",
+                         "settling_fraction", "settling_min_band_deg", "tracking_threshold_m"});
   if (node["integrator"]) o.integrator = tuning::ParseIntegratorKind(F::String(node["integrator"], p + ".integrator"));
   if (node["rk4_steps_per_sample"])
     o.rk4.steps_per_interval = static_cast<int>(F::Integer(node["rk4_steps_per_sample"], p + ".rk4_steps_per_sample", 1, 100000));
@@ -173,6 +174,20 @@ void ParseSimulation(const YAML::Node& node, tuning::SimulationOptions& o) {
     o.cvode.relative_tolerance = F::Number(node["cvode_relative_tolerance"], p + ".cvode_relative_tolerance");
   if (node["cvode_absolute_tolerance"])
     o.cvode.absolute_tolerance = F::Number(node["cvode_absolute_tolerance"], p + ".cvode_absolute_tolerance");
+  // The adaptive integrators' error control (dp54, bs32; arkode-*): a
+  // tolerance outside (0, 0.1] is no error control at all.
+  auto tolerance = [&](const char* key, double& field) {
+    if (!node[key]) return;
+    const double v = F::Number(node[key], p + "." + key);
+    if (!(v > 0.0 && v <= 0.1))
+      throw std::invalid_argument(p + "." + key + ": expected a tolerance in (0, 0.1], got " + node[key].as<std::string>() +
+                                  F::Where(node[key]));
+    field = v;
+  };
+  tolerance("embedded_relative_tolerance", o.embedded_rk.relative_tolerance);
+  tolerance("embedded_absolute_tolerance", o.embedded_rk.absolute_tolerance);
+  tolerance("arkode_relative_tolerance", o.arkode.relative_tolerance);
+  tolerance("arkode_absolute_tolerance", o.arkode.absolute_tolerance);
   if (const auto d = node["divergence"]) {
     const std::string dp = p + ".divergence";
     F::CheckKeys(d, dp, {"max_tilt_deg", "max_position_m", "max_speed_mps", "max_angular_rate_deg_s"});

@@ -59,6 +59,8 @@ TEST(SimulationConfig, EveryBadFieldIsNamed) {
       {"scenario:\n  reference: {x: {amplitude_deg: 1}}\n", "unknown key 'scenario.reference.x.amplitude_deg'"},
       {"simulation:\n  integrator: euler\n", "integrator: expected rk4|cvode-bdf|cvode-adams"},
       {"simulation:\n  rk4_steps_per_sample: 0\n", "simulation.rk4_steps_per_sample: expected 1..100000"},
+      {"simulation:\n  embedded_relative_tolerance: 0\n", "simulation.embedded_relative_tolerance: expected a tolerance in (0, 0.1], got 0"},
+      {"simulation:\n  arkode_absolute_tolerance: 0.5\n", "simulation.arkode_absolute_tolerance: expected a tolerance in (0, 0.1]"},
       {"simulation:\n  divergence: {max_tilt_deg: 100}\n", "max_tilt_deg: expected 0 < value < 90"},
       {"strict: true\n", "breaks the triangle inequality"},
       {"plant: [1, 2\n", "not valid YAML"},
@@ -100,6 +102,34 @@ simulation: {integrator: cvode-adams, divergence: {max_tilt_deg: 60}}
   EXPECT_NEAR(c.scenario.joint_reference_rad[1], 20 * std::numbers::pi / 180, 1e-15);
   EXPECT_EQ(c.simulation.integrator, tuning::IntegratorKind::kCvodeAdams);
   EXPECT_TRUE(ValidateSimulationConfig(c).empty());
+}
+
+// The adaptive integrators' tolerances are configuration keys: they reach the
+// simulator, and a tighter tolerance costs more right-hand sides for a G1
+// that agrees with the default's.
+TEST(SimulationConfig, IntegratorTolerancesReachTheSimulator) {
+  const char* base = "scenario: {duration_s: 2}\n";
+  const SimulationConfig loose = ParseSimulationConfig(base, "inline");
+  const SimulationConfig tight = ParseSimulationConfig(std::string(base) + R"(simulation:
+  embedded_relative_tolerance: 1e-9
+  embedded_absolute_tolerance: 1e-11
+  arkode_relative_tolerance: 1e-8
+  arkode_absolute_tolerance: 1e-10
+)", "inline");
+  EXPECT_DOUBLE_EQ(tight.simulation.embedded_rk.relative_tolerance, 1e-9);
+  EXPECT_DOUBLE_EQ(tight.simulation.embedded_rk.absolute_tolerance, 1e-11);
+  EXPECT_DOUBLE_EQ(tight.simulation.arkode.relative_tolerance, 1e-8);
+  EXPECT_DOUBLE_EQ(tight.simulation.arkode.absolute_tolerance, 1e-10);
+  EXPECT_DOUBLE_EQ(loose.simulation.embedded_rk.relative_tolerance, 1e-6);  // the documented default
+  const auto fly = [](const SimulationConfig& c) {
+    auto controller = c.MakeController();
+    return c.MakeSimulator().Run(*controller);
+  };
+  const tuning::SimulationResult a = fly(loose), b = fly(tight);
+  ASSERT_EQ(a.status, tuning::SimulationStatus::kCompleted);
+  ASSERT_EQ(b.status, tuning::SimulationStatus::kCompleted);
+  EXPECT_GT(b.derivative_evaluations, 2 * a.derivative_evaluations);
+  EXPECT_NEAR(a.metrics.g1 / b.metrics.g1, 1.0, 1e-6);
 }
 
 TEST(SimulationConfig, PayloadOverrideReachesThePlantOnly) {
