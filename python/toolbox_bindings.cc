@@ -137,31 +137,25 @@ std::unique_ptr<tuning::PidTuningProblem> MakePidTuningProblem(
 // --- sera.learn ---------------------------------------------------------------
 
 // The per-run counts of repeated runs, one NumPy-ready list per field.
+// One field of every run as a NumPy array.
+template <class Run, class Field>
+py::object Column(const std::vector<Run>& runs, Field Run::*field) {
+  std::vector<Field> values;
+  for (const Run& r : runs) values.push_back(r.*field);
+  return py::module_::import("numpy").attr("array")(values);
+}
+
 py::dict RunsColumns(const std::vector<learning::RunCounts>& runs) {
-  std::vector<std::int64_t> resets, failures, episodes, total_steps, recovery_steps,
-      episodes_to_converge;
-  std::vector<int> greedy_path_length;
-  std::vector<bool> converged;
-  for (const learning::RunCounts& r : runs) {
-    resets.push_back(r.resets);
-    failures.push_back(r.failures);
-    episodes.push_back(r.episodes);
-    total_steps.push_back(r.total_steps);
-    recovery_steps.push_back(r.recovery_steps);
-    episodes_to_converge.push_back(r.episodes_to_converge);
-    greedy_path_length.push_back(r.greedy_path_length);
-    converged.push_back(r.converged);
-  }
-  py::module_ np = py::module_::import("numpy");
+  using R = learning::RunCounts;
   py::dict d;
-  d["resets"] = np.attr("array")(resets);
-  d["failures"] = np.attr("array")(failures);
-  d["episodes"] = np.attr("array")(episodes);
-  d["total_steps"] = np.attr("array")(total_steps);
-  d["recovery_steps"] = np.attr("array")(recovery_steps);
-  d["episodes_to_converge"] = np.attr("array")(episodes_to_converge);
-  d["greedy_path_length"] = np.attr("array")(greedy_path_length);
-  d["converged"] = np.attr("array")(converged);
+  d["resets"] = Column(runs, &R::resets);
+  d["failures"] = Column(runs, &R::failures);
+  d["episodes"] = Column(runs, &R::episodes);
+  d["total_steps"] = Column(runs, &R::total_steps);
+  d["recovery_steps"] = Column(runs, &R::recovery_steps);
+  d["episodes_to_converge"] = Column(runs, &R::episodes_to_converge);
+  d["greedy_path_length"] = Column(runs, &R::greedy_path_length);
+  d["converged"] = Column(runs, &R::converged);
   return d;
 }
 
@@ -251,26 +245,15 @@ py::dict VolSummaryDict(const learning::VolSummary& s) {
 }
 
 py::dict VolRunsColumns(const std::vector<learning::VolRun>& runs) {
-  std::vector<int> decisions, forced, failures, episodes, needed;
-  std::vector<double> accuracy, accuracy_failure;
-  for (const learning::VolRun& r : runs) {
-    decisions.push_back(r.decisions_to_learn);
-    forced.push_back(r.forced_learnings);
-    failures.push_back(r.failures);
-    episodes.push_back(r.learning_episodes);
-    needed.push_back(r.needed_steps);
-    accuracy.push_back(r.decision_accuracy);
-    accuracy_failure.push_back(r.decision_accuracy_failure_label);
-  }
-  py::module_ np = py::module_::import("numpy");
+  using R = learning::VolRun;
   py::dict d;
-  d["decisions_to_learn"] = np.attr("array")(decisions);
-  d["forced_learnings"] = np.attr("array")(forced);
-  d["failures"] = np.attr("array")(failures);
-  d["learning_episodes"] = np.attr("array")(episodes);
-  d["needed_steps"] = np.attr("array")(needed);
-  d["decision_accuracy"] = np.attr("array")(accuracy);
-  d["decision_accuracy_failure_label"] = np.attr("array")(accuracy_failure);
+  d["decisions_to_learn"] = Column(runs, &R::decisions_to_learn);
+  d["forced_learnings"] = Column(runs, &R::forced_learnings);
+  d["failures"] = Column(runs, &R::failures);
+  d["learning_episodes"] = Column(runs, &R::learning_episodes);
+  d["needed_steps"] = Column(runs, &R::needed_steps);
+  d["decision_accuracy"] = Column(runs, &R::decision_accuracy);
+  d["decision_accuracy_failure_label"] = Column(runs, &R::decision_accuracy_failure_label);
   return d;
 }
 

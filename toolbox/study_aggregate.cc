@@ -99,9 +99,7 @@ std::vector<CaseIndicators> ComputeIndicators(const Study& study, const fs::path
       const Eigen::MatrixXd fn = NormalizeObjectives(f, ideal, nadir);
       // The MPC reference point that misses a hard goal covers nothing, as a
       // tuner's point that misses one is not on its front.
-      const auto& d = ind[i].outcome.details;
-      const bool misses = d.contains("hard_goal_violation") && d["hard_goal_violation"].get<double>() > 0.0;
-      ind[i].hypervolume = misses ? 0.0 : solvers::Hypervolume(fn, reference);
+      ind[i].hypervolume = ind[i].outcome.MissesHardGoals() ? 0.0 : solvers::Hypervolume(fn, reference);
       ind[i].igd = solvers::InvertedGenerationalDistance(fn, pooled_n);
       ind[i].knee = f.cols() >= 2 ? Eigen::VectorXd(f.col(solvers::KneePointIndex(f))) : Eigen::VectorXd(f.col(0));
     }

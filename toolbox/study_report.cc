@@ -154,8 +154,7 @@ void Fronts(const Study& study, const std::vector<CaseIndicators>& ind, const St
       if (c.group == static_cast<int>(g) && study.methods[c.method].kind == StudyMethodKind::kMpc && ind[i].finished &&
           ind[i].outcome.status == "ok") {
         // Filled when the MPC meets every hard goal, hollow when it misses one.
-        const auto& d = ind[i].outcome.details;
-        const bool misses = d.contains("hard_goal_violation") && d["hard_goal_violation"].get<double>() > 0.0;
+        const bool misses = ind[i].outcome.MissesHardGoals();
         add_block(static_cast<int>(g), ind[i].outcome.front,
                   study.methods[c.method].label + (misses ? " (misses hard goals)" : ""),
                   misses ? "points pt 8 ps 2 lc rgb 'black'" : "points pt 9 ps 2 lc rgb 'black'");
@@ -324,7 +323,7 @@ void WriteStudyReport(const Study& study, const std::vector<CaseIndicators>& ind
     const auto& f = ind[i].outcome.front;
     r << "| " << study.groups[c.group].id << " | " << (f.cols() ? Num(f(0, 0)) : "-") << " | "
       << (f.cols() && f.rows() > 1 ? Num(f(1, 0)) : "-") << " | " << Num(ind[i].hypervolume) << " | "
-      << (ind[i].outcome.details.contains("hard_goal_violation") ? Num(ind[i].outcome.details["hard_goal_violation"].get<double>()) : "-")
+      << (ind[i].outcome.HardGoalViolation() ? Num(*ind[i].outcome.HardGoalViolation()) : "-")
       << " | " << ind[i].outcome.status << " |\n";
   }
   r << "\n## Plots\n\n";

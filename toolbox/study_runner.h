@@ -43,6 +43,15 @@ struct CaseOutcome {
   double wall_time_s = 0.0;      ///< (s) all sessions of the case
   bool resumed = false;          ///< continued from a checkpoint
   nlohmann::json details = nlohmann::json::object();
+
+  /// The summed hard-goal violation a reference row (MPC) reports in
+  /// details; unset for a tuning case, whose front holds only points that
+  /// meet every hard goal.
+  std::optional<double> HardGoalViolation() const {
+    if (!details.contains("hard_goal_violation")) return std::nullopt;
+    return details["hard_goal_violation"].get<double>();
+  }
+  bool MissesHardGoals() const { return HardGoalViolation().value_or(0.0) > 0.0; }
 };
 
 /// Runs one case. folder exists and holds case.json and config.yaml; the
