@@ -92,12 +92,12 @@ CaseOutcome RunMpcCase(const StudyCase& c, int threads) {
   o.evaluations = 1;
   const bool flew = mpc.result.status == tuning::SimulationStatus::kCompleted;
   o.diverged = flew ? 0 : 1;
-  o.front = Eigen::MatrixXd(o.objective_names.size(), flew ? 1 : 0);
-  if (flew) o.front.col(0) = problem.Objectives(mpc.result);
-  // The hard goals on the MPC's flight of plant 0 (the reference row flies the nominal plant).
-  const tuning::GoalEvaluation e = problem.Combine({mpc.result});
+  // Its flight of plant 0 (the reference row flies the nominal plant),
+  // scored once: objectives f and hard goals g.
   Eigen::VectorXd f(problem.NumObjectives()), g(problem.NumInequalityConstraints());
-  problem.Score(e, f, g);
+  problem.Score(problem.Combine({mpc.result}), f, g);
+  o.front = Eigen::MatrixXd(o.objective_names.size(), flew ? 1 : 0);
+  if (flew) o.front.col(0) = f;
   o.wall_time_s = std::chrono::duration<double>(Clock::now() - start).count();
   o.details = mpc.details;
   o.details["status"] = tuning::ToString(mpc.result.status);
