@@ -3,7 +3,8 @@ file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 foreach(source ${bench_sources})
   get_filename_component(name ${source} NAME_WE)
   add_executable(${name} ${source})
-  target_link_libraries(${name} PRIVATE sera_toolbox benchmark::benchmark)
+  # OpenMP: bench_simulation flies its accuracy panel in parallel.
+  target_link_libraries(${name} PRIVATE sera_toolbox benchmark::benchmark OpenMP::OpenMP_CXX)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})  # bench/seed_case.h
   target_compile_definitions(${name} PRIVATE SERA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()

@@ -2,10 +2,205 @@
 
 #include <cmath>
 
-#include <Eigen/Core>
-#include <Eigen/Geometry>
-
 namespace sera::models {
+namespace {
+
+// The arm moves in the body's x-z plane (every joint turns about body y), so
+// its points, their rates and their Jacobian columns have no y component, and
+// r x d (the angular part of a Jacobian column) has only a y component. The
+// terms below are the blocks of M_nu, h_nu and G_nu of
+// AerialManipulator::ComputeTerms (aerial_manipulator-inl.h) written with
+// that structure, in the body frame.
+struct Vec3 {
+  double x, y, z;
+};
+inline Vec3 operator+(Vec3 a, Vec3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+inline Vec3 operator-(Vec3 a, Vec3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+inline Vec3 operator*(double s, Vec3 a) { return {s * a.x, s * a.y, s * a.z}; }
+inline Vec3 Cross(Vec3 a, Vec3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
+inline double Dot(Vec3 a, Vec3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+
+// A symmetric inertia with the arm's structure [[xx 0 xz] [0 yy 0] [xz 0 zz]].
+struct PlaneInertia {
+  double xx = 0, yy = 0, zz = 0, xz = 0;
+  Vec3 operator*(Vec3 v) const { return {xx * v.x + xz * v.z, yy * v.y, xz * v.x + zz * v.z}; }
+};
+
+template <int N>
+struct Terms {
+  double rot[3][3];   // R, body to world
+  double qm[3][3];    // Q, omega_body = Q Omega'
+  double mass_total;
+  Vec3 first_moment;  // sum m r (y = 0)
+  PlaneInertia rotational;
+  double v_eta_x[N], v_eta_z[N];  // sum m d_k
+  double w_eta_y[N];              // sum m (r x d_k)_y + link inertias
+  double eta_eta[N][N];
+  Vec3 h_v, h_w;  // velocity-product terms (C q')
+  double h_eta[N];
+  Vec3 g_w;  // gravity, angular part (the linear part is m_total g e_z in the world)
+  double g_eta[N];
+};
+
+template <int N>
+void ComputeTerms(const AerialManipulatorParameters& par, const double* q, const double* qd, Terms<N>& t,
+                  const auto& points, int num_points) {
+  const double cf = std::cos(q[3]), sf = std::sin(q[3]), ct = std::cos(q[4]), st = std::sin(q[4]);
+  const double cp = std::cos(q[5]), sp = std::sin(q[5]);
+  const double rot[3][3] = {{cp * ct, cp * st * sf - sp * cf, cp * st * cf + sp * sf},
+                            {sp * ct, sp * st * sf + cp * cf, sp * st * cf - cp * sf},
+                            {-st, ct * sf, ct * cf}};
+  const double qm[3][3] = {{1.0, 0.0, -st}, {0.0, cf, sf * ct}, {0.0, -sf, cf * ct}};
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) t.rot[i][j] = rot[i][j], t.qm[i][j] = qm[i][j];
+  const double fd = qd[3], td = qd[4], pd = qd[5];
+  const Vec3 w{fd - st * pd, cf * td + sf * ct * pd, -sf * td + cf * ct * pd};
+  // (dQ/dt) Omega': the part of the body's angular acceleration not in Q Omega''.
+  const Vec3 wb{-ct * td * pd, -sf * fd * td + (cf * ct * fd - sf * st * td) * pd,
+                -cf * fd * td + (-sf * ct * fd - cf * st * td) * pd};
+  double c[N], s[N], s_rate[N];
+  double angle = 0.0, angle_rate = 0.0;
+  for (int j = 0; j < N; ++j) {
+    angle += q[kBaseDofs + j];
+    angle_rate += qd[kBaseDofs + j];
+    c[j] = std::cos(angle);
+    s[j] = std::sin(angle);
+    s_rate[j] = angle_rate;
+  }
+  const double g = par.gravity_mps2;
+  const Vec3 gravity_body{-st * g, ct * sf * g, ct * cf * g};  // R^T g e_z
+
+  const auto& body_inertia = par.body_inertia_diag_kgm2;
+  t.mass_total = par.body_mass_kg;
+  t.first_moment = {0, 0, 0};
+  t.rotational = {body_inertia[0], body_inertia[1], body_inertia[2], 0.0};
+  t.h_v = {0, 0, 0};
+  t.h_w = Cross(w, t.rotational * w);
+  for (int k = 0; k < N; ++k) {
+    t.v_eta_x[k] = t.v_eta_z[k] = t.w_eta_y[k] = t.h_eta[k] = 0.0;
+    for (int l = 0; l < N; ++l) t.eta_eta[k][l] = 0.0;
+  }
+  // Point masses: r = sum_j a_j u_j with u_j = (c_j, 0, -s_j), d_k = dr/d eta_k.
+  for (int p = 0; p < num_points; ++p) {
+    const auto& point = points[p];
+    const double m = point.mass;
+    const int last = point.last_link;
+    double rx = 0, rz = 0, vx = 0, vz = 0, ax = 0, az = 0;
+    double dx[N], dz[N];
+    double suffix_x = 0, suffix_z = 0;
+    for (int j = last; j >= 0; --j) {
+      const double a = point.coefficients[j];
+      rx += a * c[j];
+      rz -= a * s[j];
+      vx -= a * s_rate[j] * s[j];
+      vz -= a * s_rate[j] * c[j];
+      ax -= a * s_rate[j] * s_rate[j] * c[j];
+      az += a * s_rate[j] * s_rate[j] * s[j];
+      suffix_x -= a * s[j];
+      suffix_z -= a * c[j];
+      dx[j] = suffix_x;
+      dz[j] = suffix_z;
+    }
+    const Vec3 r{rx, 0.0, rz}, r_rate{vx, 0.0, vz};
+    t.mass_total += m;
+    t.first_moment = t.first_moment + m * r;
+    t.rotational.xx += m * rz * rz;
+    t.rotational.yy += m * (rx * rx + rz * rz);
+    t.rotational.zz += m * rx * rx;
+    t.rotational.xz -= m * rx * rz;
+    const Vec3 bias = Cross(w, Cross(w, r)) + 2.0 * Cross(w, r_rate) + Vec3{ax, 0.0, az};
+    t.h_v = t.h_v + m * bias;
+    t.h_w = t.h_w + m * Cross(r, bias);
+    for (int k = 0; k <= last; ++k) {
+      t.v_eta_x[k] += m * dx[k];
+      t.v_eta_z[k] += m * dz[k];
+      t.w_eta_y[k] += m * (rz * dx[k] - rx * dz[k]);
+      t.h_eta[k] += m * (dx[k] * bias.x + dz[k] * bias.z);
+      for (int l = 0; l <= last; ++l) t.eta_eta[k][l] += m * (dx[k] * dx[l] + dz[k] * dz[l]);
+    }
+  }
+  // Link inertias, rotated by Ry(s_i) about the joint axis.
+  for (int i = 0; i < N; ++i) {
+    const auto& link_inertia = par.links[i].inertia_diag_kgm2;
+    const Vec3 diag{link_inertia[0], link_inertia[1], link_inertia[2]};
+    PlaneInertia inertia;
+    inertia.xx = c[i] * c[i] * diag.x + s[i] * s[i] * diag.z;
+    inertia.zz = s[i] * s[i] * diag.x + c[i] * c[i] * diag.z;
+    inertia.xz = c[i] * s[i] * (diag.z - diag.x);
+    inertia.yy = diag.y;
+    t.rotational.xx += inertia.xx;
+    t.rotational.yy += inertia.yy;
+    t.rotational.zz += inertia.zz;
+    t.rotational.xz += inertia.xz;
+    const Vec3 omega{w.x, w.y + s_rate[i], w.z};
+    const Vec3 torque = s_rate[i] * (inertia * Vec3{-w.z, 0.0, w.x}) + Cross(omega, inertia * omega);
+    t.h_w = t.h_w + torque;
+    for (int k = 0; k <= i; ++k) {
+      t.w_eta_y[k] += diag.y;
+      t.h_eta[k] += torque.y;
+      for (int l = 0; l <= i; ++l) t.eta_eta[k][l] += diag.y;
+    }
+  }
+  t.h_v = t.h_v + Cross(wb, t.first_moment);
+  t.h_w = t.h_w + t.rotational * wb;
+  for (int k = 0; k < N; ++k) {
+    t.h_eta[k] += t.w_eta_y[k] * wb.y;
+    t.g_eta[k] = t.v_eta_x[k] * gravity_body.x + t.v_eta_z[k] * gravity_body.z;
+  }
+  t.g_w = Cross(t.first_moment, gravity_body);
+}
+
+// C = [-S(first moment) Q | v_eta]: M's translational rows are R C (body frame).
+template <int N>
+void CouplingRows(const Terms<N>& t, double cm[3][3 + N]) {
+  const double fx = t.first_moment.x, fz = t.first_moment.z;
+  for (int j = 0; j < 3; ++j) {
+    // -S(f) Q column j with f = (fx, 0, fz): -(f x Q_j) = Q_j x f.
+    const Vec3 qj{t.qm[0][j], t.qm[1][j], t.qm[2][j]};
+    const Vec3 col = Cross(qj, Vec3{fx, 0.0, fz});
+    cm[0][j] = col.x, cm[1][j] = col.y, cm[2][j] = col.z;
+  }
+  for (int k = 0; k < N; ++k) cm[0][3 + k] = t.v_eta_x[k], cm[1][3 + k] = 0.0, cm[2][3 + k] = t.v_eta_z[k];
+}
+
+// B, the lower-right (3 + N) block of M: [Q^T Rot Q, Q^T w_eta; ., eta_eta].
+template <int N>
+void RotationalBlock(const Terms<N>& t, double b[3 + N][3 + N]) {
+  for (int j = 0; j < 3; ++j) {
+    const Vec3 qj{t.qm[0][j], t.qm[1][j], t.qm[2][j]};
+    const Vec3 iq = t.rotational * qj;
+    for (int i = 0; i <= j; ++i) b[i][j] = b[j][i] = t.qm[0][i] * iq.x + t.qm[1][i] * iq.y + t.qm[2][i] * iq.z;
+    for (int k = 0; k < N; ++k) b[j][3 + k] = b[3 + k][j] = t.qm[1][j] * t.w_eta_y[k];
+  }
+  for (int k = 0; k < N; ++k)
+    for (int l = 0; l < N; ++l) b[3 + k][3 + l] = t.eta_eta[k][l];
+}
+
+// Solves the symmetric positive definite a x = b in place (Cholesky).
+template <int D>
+void CholeskySolve(double a[D][D], double b[D]) {
+  double inverse_diagonal[D];
+  for (int j = 0; j < D; ++j) {
+    double diagonal = a[j][j];
+    for (int k = 0; k < j; ++k) diagonal -= a[j][k] * a[j][k];
+    inverse_diagonal[j] = 1.0 / std::sqrt(diagonal);
+    for (int i = j + 1; i < D; ++i) {
+      double sum = a[i][j];
+      for (int k = 0; k < j; ++k) sum -= a[i][k] * a[j][k];
+      a[i][j] = sum * inverse_diagonal[j];
+    }
+  }
+  for (int i = 0; i < D; ++i) {
+    for (int k = 0; k < i; ++k) b[i] -= a[i][k] * b[k];
+    b[i] *= inverse_diagonal[i];
+  }
+  for (int i = D - 1; i >= 0; --i) {
+    for (int k = i + 1; k < D; ++k) b[i] -= a[k][i] * b[k];
+    b[i] *= inverse_diagonal[i];
+  }
+}
+
+}  // namespace
 
 FixedLinkDynamics::FixedLinkDynamics(const AerialManipulatorParameters& parameters)
     : parameters_(parameters), num_links_(parameters.num_links()) {
@@ -36,146 +231,77 @@ void FixedLinkDynamics::Acceleration(const double* q, const double* qd, const do
   }
 }
 
+void FixedLinkDynamics::InverseDynamics(const double* q, const double* qd, const double* qdd, double* force) const {
+  switch (num_links_) {
+    case 1: return InverseDynamicsN<1>(q, qd, qdd, force);
+    case 2: return InverseDynamicsN<2>(q, qd, qdd, force);
+    case 3: return InverseDynamicsN<3>(q, qd, qdd, force);
+    case 4: return InverseDynamicsN<4>(q, qd, qdd, force);
+    case 5: return InverseDynamicsN<5>(q, qd, qdd, force);
+    case 6: return InverseDynamicsN<6>(q, qd, qdd, force);
+  }
+}
+
+// M q'' = B w - C q' - G, solved by the Schur complement of M's m_total I
+// block: with M = [m I, R C; (R C)^T, B], (B - C^T C / m) x_2 = b_2 - C^T R^T b_1 / m
+// and x_1 = R (R^T b_1 - C x_2) / m, a (3 + N) Cholesky instead of (6 + N).
 template <int N>
-void FixedLinkDynamics::AccelerationN(const double* q_ptr, const double* qd_ptr, const double* w_ptr,
-                                      double* qdd_ptr) const {
-  constexpr int D = kBaseDofs + N;
-  using V3 = Eigen::Vector3d;
-  using M3 = Eigen::Matrix3d;
-  const Eigen::Map<const Eigen::Matrix<double, D, 1>> q(q_ptr), qd(qd_ptr);
-  const Eigen::Map<const Eigen::Matrix<double, 4 + N, 1>> input(w_ptr);
-
-  // Kinematics (internal::ComputeKinematics).
-  const double cf = std::cos(q[3]), sf = std::sin(q[3]), ct = std::cos(q[4]), st = std::sin(q[4]);
-  const double cp = std::cos(q[5]), sp = std::sin(q[5]);
-  M3 rot, qm, q_dot;
-  rot << cp * ct, cp * st * sf - sp * cf, cp * st * cf + sp * sf,  //
-      sp * ct, sp * st * sf + cp * cf, sp * st * cf - cp * sf,     //
-      -st, ct * sf, ct * cf;
-  qm << 1.0, 0.0, -st,  //
-      0.0, cf, sf * ct,  //
-      0.0, -sf, cf * ct;
-  const V3 euler_rate = qd.template segment<3>(3);
-  const V3 w = qm * euler_rate;
-  const double fd = euler_rate[0], td = euler_rate[1];
-  q_dot << 0.0, 0.0, -ct * td,  //
-      0.0, -sf * fd, cf * ct * fd - sf * st * td,  //
-      0.0, -cf * fd, -sf * ct * fd - cf * st * td;
-  const V3 wb_bias = q_dot * euler_rate;
-  std::array<double, N> s_rate;
-  std::array<V3, N> u, du;
-  double s = 0.0, sd = 0.0;
-  for (int j = 0; j < N; ++j) {
-    s += q[kBaseDofs + j];
-    sd += qd[kBaseDofs + j];
-    s_rate[j] = sd;
-    const double c = std::cos(s), sn = std::sin(s);
-    u[j] = V3(c, 0.0, -sn);
-    du[j] = V3(-sn, 0.0, -c);
-  }
+void FixedLinkDynamics::AccelerationN(const double* q, const double* qd, const double* input, double* qdd) const {
+  constexpr int D = 3 + N;
+  Terms<N> t;
+  ComputeTerms<N>(parameters_, q, qd, t, points_, num_points_);
+  double cm[3][D], schur[D][D];
+  CouplingRows<N>(t, cm);
+  RotationalBlock<N>(t, schur);
+  const double inverse_mass = 1.0 / t.mass_total;
+  for (int i = 0; i < D; ++i)
+    for (int j = 0; j <= i; ++j)
+      schur[i][j] -= inverse_mass * (cm[0][i] * cm[0][j] + cm[1][i] * cm[1][j] + cm[2][i] * cm[2][j]);
+  // R^T b_1 = f e_z - h_v - m_total R^T g e_z (body frame).
   const double g = parameters_.gravity_mps2;
-  const V3 gravity_body = rot.transpose() * V3(0.0, 0.0, g);
+  const Vec3 gravity_body{t.rot[2][0] * g, t.rot[2][1] * g, t.rot[2][2] * g};
+  const Vec3 b1 = Vec3{0.0, 0.0, input[0]} - t.h_v - t.mass_total * gravity_body;
+  const Vec3 moment = Vec3{input[1], input[2], input[3]} - t.h_w - t.g_w;
+  double x[D];
+  for (int j = 0; j < 3; ++j) x[j] = t.qm[0][j] * moment.x + t.qm[1][j] * moment.y + t.qm[2][j] * moment.z;
+  for (int k = 0; k < N; ++k) x[3 + k] = input[4 + k] - t.h_eta[k] - t.g_eta[k];
+  for (int i = 0; i < D; ++i) x[i] -= inverse_mass * (cm[0][i] * b1.x + cm[1][i] * b1.y + cm[2][i] * b1.z);
+  CholeskySolve<D>(schur, x);
+  Vec3 body = b1;
+  for (int i = 0; i < D; ++i) body = body - x[i] * Vec3{cm[0][i], cm[1][i], cm[2][i]};
+  body = inverse_mass * body;
+  for (int i = 0; i < 3; ++i) qdd[i] = t.rot[i][0] * body.x + t.rot[i][1] * body.y + t.rot[i][2] * body.z;
+  for (int i = 0; i < D; ++i) qdd[3 + i] = x[i];
+}
 
-  // Blocks of M_nu and the pieces of h_nu and G_nu (AerialManipulator::ComputeTerms).
-  double mass_total = parameters_.body_mass_kg;
-  V3 first_moment = V3::Zero();
-  M3 rotational = parameters_.body_inertia_diag_kgm2.asDiagonal();
-  Eigen::Matrix<double, 3, N> v_eta = Eigen::Matrix<double, 3, N>::Zero(), w_eta = v_eta;
-  Eigen::Matrix<double, N, N> eta_eta = Eigen::Matrix<double, N, N>::Zero();
-  V3 h_v = V3::Zero();
-  V3 h_w = w.cross(rotational * w);
-  Eigen::Matrix<double, N, 1> h_eta = Eigen::Matrix<double, N, 1>::Zero(), g_eta = h_eta;
-  V3 g_w = V3::Zero();
-  Eigen::Matrix<double, 3, N> d;
-  for (int p = 0; p < num_points_; ++p) {
-    const Point& point = points_[p];
-    const double m = point.mass;
-    V3 r = V3::Zero(), r_rate = V3::Zero(), r_acc_bias = V3::Zero();
-    d.setZero();
-    for (int j = 0; j <= point.last_link; ++j) {
-      const double c = point.coefficients[j];
-      r += c * u[j];
-      r_rate += (c * s_rate[j]) * du[j];
-      r_acc_bias -= (c * s_rate[j] * s_rate[j]) * u[j];
-      for (int k = 0; k <= j; ++k) d.col(k) += c * du[j];
-    }
-    mass_total += m;
-    first_moment += m * r;
-    rotational += m * (r.squaredNorm() * M3::Identity() - r * r.transpose());
-    v_eta += m * d;
-    for (int k = 0; k <= point.last_link; ++k) w_eta.col(k) += m * r.cross(V3(d.col(k)));
-    eta_eta += m * d.transpose() * d;
-    const V3 bias = w.cross(w.cross(r)) + 2.0 * w.cross(r_rate) + r_acc_bias;
-    h_v += m * bias;
-    h_w += m * r.cross(bias);
-    h_eta += m * d.transpose() * bias;
-    g_w += m * r.cross(gravity_body);
-    g_eta += m * d.transpose() * gravity_body;
-  }
-  const V3 ey(0.0, 1.0, 0.0);
-  for (int i = 0; i < N; ++i) {
-    const V3& diag = parameters_.links[i].inertia_diag_kgm2;
-    const double c = u[i][0], sn = -u[i][2];
-    M3 ry;
-    ry << c, 0.0, sn, 0.0, 1.0, 0.0, -sn, 0.0, c;
-    const M3 inertia = ry * diag.asDiagonal() * ry.transpose();
-    const double iy = diag[1];
-    rotational += inertia;
-    for (int k = 0; k <= i; ++k) w_eta(1, k) += iy;
-    eta_eta.topLeftCorner(i + 1, i + 1).array() += iy;
-    const V3 omega = w + s_rate[i] * ey;
-    const V3 torque = inertia * (s_rate[i] * w.cross(ey)) + omega.cross(inertia * omega);
-    h_w += torque;
-    h_eta.head(i + 1).array() += torque[1];
-  }
-  h_v += wb_bias.cross(first_moment);
-  h_w += rotational * wb_bias;
-  h_eta += w_eta.transpose() * wb_bias;
-
-  // M = T^T M_nu T, the right-hand side B w - C q' - G.
-  Eigen::Matrix<double, D, D> mass;
-  M3 skew;
-  skew << 0.0, -first_moment[2], first_moment[1], first_moment[2], 0.0, -first_moment[0], -first_moment[1],
-      first_moment[0], 0.0;
-  const M3 v_w = -rot * skew;
-  mass.template block<3, 3>(0, 0) = mass_total * M3::Identity();
-  mass.template block<3, 3>(0, 3) = v_w * qm;
-  mass.template block<3, 3>(3, 0) = mass.template block<3, 3>(0, 3).transpose();
-  mass.template block<3, 3>(3, 3) = qm.transpose() * rotational * qm;
-  const Eigen::Matrix<double, 3, N> p_eta = rot * v_eta, euler_eta = qm.transpose() * w_eta;
-  mass.template block<3, N>(0, kBaseDofs) = p_eta;
-  mass.template block<N, 3>(kBaseDofs, 0) = p_eta.transpose();
-  mass.template block<3, N>(3, kBaseDofs) = euler_eta;
-  mass.template block<N, 3>(kBaseDofs, 3) = euler_eta.transpose();
-  mass.template bottomRightCorner<N, N>() = eta_eta;
-
-  Eigen::Matrix<double, D, 1> b;
-  b.template head<3>() = rot.col(2) * input[0] - rot * h_v - V3(0.0, 0.0, mass_total * g);
-  b.template segment<3>(3) = qm.transpose() * (input.template segment<3>(1) - h_w - g_w);
-  b.template tail<N>() = input.template tail<N>() - h_eta - g_eta;
-
-  // Cholesky M = L L^T in place, then the two triangular solves.
-  for (int j = 0; j < D; ++j) {
-    double diagonal = mass(j, j);
-    for (int k = 0; k < j; ++k) diagonal -= mass(j, k) * mass(j, k);
-    const double l_jj = std::sqrt(diagonal);
-    mass(j, j) = l_jj;
-    for (int i = j + 1; i < D; ++i) {
-      double sum = mass(i, j);
-      for (int k = 0; k < j; ++k) sum -= mass(i, k) * mass(j, k);
-      mass(i, j) = sum / l_jj;
-    }
-  }
+// force = M q'' + C q' + G, with M's blocks as in AccelerationN.
+template <int N>
+void FixedLinkDynamics::InverseDynamicsN(const double* q, const double* qd, const double* qdd, double* force) const {
+  constexpr int D = 3 + N;
+  Terms<N> t;
+  ComputeTerms<N>(parameters_, q, qd, t, points_, num_points_);
+  double cm[3][D], b[D][D];
+  CouplingRows<N>(t, cm);
+  RotationalBlock<N>(t, b);
+  // Body-frame translational acceleration R^T p'' and the rest x.
+  const Vec3 p_body{t.rot[0][0] * qdd[0] + t.rot[1][0] * qdd[1] + t.rot[2][0] * qdd[2],
+                    t.rot[0][1] * qdd[0] + t.rot[1][1] * qdd[1] + t.rot[2][1] * qdd[2],
+                    t.rot[0][2] * qdd[0] + t.rot[1][2] * qdd[1] + t.rot[2][2] * qdd[2]};
+  const double* x = qdd + 3;
+  Vec3 translational = t.mass_total * p_body + t.h_v;  // body frame, then R
+  for (int i = 0; i < D; ++i) translational = translational + x[i] * Vec3{cm[0][i], cm[1][i], cm[2][i]};
+  for (int i = 0; i < 3; ++i)
+    force[i] = t.rot[i][0] * translational.x + t.rot[i][1] * translational.y + t.rot[i][2] * translational.z;
+  force[2] += t.mass_total * parameters_.gravity_mps2;
+  const Vec3 angular = t.h_w + t.g_w;
+  double rest[D];
+  for (int j = 0; j < 3; ++j) rest[j] = t.qm[0][j] * angular.x + t.qm[1][j] * angular.y + t.qm[2][j] * angular.z;
+  for (int k = 0; k < N; ++k) rest[3 + k] = t.h_eta[k] + t.g_eta[k];
   for (int i = 0; i < D; ++i) {
-    for (int k = 0; k < i; ++k) b[i] -= mass(i, k) * b[k];
-    b[i] /= mass(i, i);
+    double sum = rest[i] + cm[0][i] * p_body.x + cm[1][i] * p_body.y + cm[2][i] * p_body.z;
+    for (int j = 0; j < D; ++j) sum += b[i][j] * x[j];
+    force[3 + i] = sum;
   }
-  for (int i = D - 1; i >= 0; --i) {
-    for (int k = i + 1; k < D; ++k) b[i] -= mass(k, i) * b[k];
-    b[i] /= mass(i, i);
-  }
-  Eigen::Map<Eigen::Matrix<double, D, 1>> qdd(qdd_ptr);
-  qdd = b;
 }
 
 }  // namespace sera::models

@@ -1,12 +1,14 @@
 #pragma once
 // q'' of the aerial manipulator with the arm's link count fixed at compile
 // time: the same equations as AerialManipulator<double>::Acceleration
-// (aerial_manipulator-inl.h: quasi-velocity assembly, exact C q' and G,
-// Cholesky solve), written with fixed-size matrices (9 x 9 for the seed's
-// three links) and each sine and cosine taken once. This is the closed loop's
-// right-hand side, evaluated 10^4 times per flight, where the dynamic-size
-// path spends most of its time on size bookkeeping. Links 1..6 are
-// instantiated; the result equals the generic path to round-off (tested).
+// (aerial_manipulator-inl.h: quasi-velocity assembly, exact C q' and G),
+// written for the arm's structure: every joint turns about body y, so the
+// arm's points and Jacobian columns lie in the body x-z plane, and M's
+// translational block is m_total I, so q'' comes from a (3 + n) Cholesky of
+// its Schur complement instead of a (6 + n) one. Each sine and cosine is
+// taken once. This is the closed loop's right-hand side, evaluated 10^4 times
+// per flight, and the computed-torque controller's inverse dynamics. Links
+// 1..6 are instantiated; both equal the generic path to round-off (tested).
 //
 //   FixedLinkDynamics dynamics(AerialManipulatorParameters::Seed());
 //   dynamics.Acceleration(q.data(), qd.data(), w.data(), qdd.data());
@@ -25,10 +27,15 @@ class FixedLinkDynamics {
   int num_links() const { return num_links_; }
   /// qdd = M^-1 (B w - C q' - G). q, qd, qdd: 6 + n values; w: 4 + n (N, N m).
   void Acceleration(const double* q, const double* qd, const double* w, double* qdd) const;
+  /// force = M q'' + C q' + G (the generalised forces that give q''), 6 + n values.
+  void InverseDynamics(const double* q, const double* qd, const double* qdd, double* force) const;
+  const AerialManipulatorParameters& parameters() const { return parameters_; }
 
  private:
   template <int N>
   void AccelerationN(const double* q, const double* qd, const double* w, double* qdd) const;
+  template <int N>
+  void InverseDynamicsN(const double* q, const double* qd, const double* qdd, double* force) const;
 
   // A point of the arm at r = sum_j coefficient_j u(s_j), j = 0..last.
   struct Point {

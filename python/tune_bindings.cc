@@ -173,7 +173,7 @@ config: None (the seed's case), a YAML path, or a dict with the YAML layout.
 out: the run folder (str or path; default runs/tune-<timestamp>); it must not hold an
 earlier run. population, generations, seed, objectives ("tracking,smoothness",
 "g1,g2[,overshoot1]"), payloads ("0,0.1,0.2": robust tuning),
-initial_population (a gains CSV or set names), link_length (m), link_mass (kg),
+initial_population (a gains CSV, set names or "none"; default "config", the config's own gains), link_length (m), link_mass (kg),
 payload (kg), strict: as the command's options. threads: OpenMP threads (0:
 all cores; the front does not depend on it). checkpoint: write NSGA-II's state
 there after each generation; resume=True continues from it (same problem and

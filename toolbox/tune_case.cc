@@ -237,7 +237,7 @@ std::vector<std::string> ParetoRow(const tuning::PidTuningProblem& p, const Scor
 Eigen::MatrixXd InitialPopulation(const SimulationConfig& config) {
   const std::string& spec = config.tuning.initial_population;
   const int n = config.plant.num_links();
-  if (spec.empty()) return {};
+  if (spec.empty() || spec == "none") return {};
   if (std::filesystem::is_regular_file(spec)) return ReadFrontTable(spec).Gains(n);
   std::vector<Eigen::VectorXd> sets;
   std::stringstream list(spec);
@@ -247,7 +247,7 @@ Eigen::MatrixXd InitialPopulation(const SimulationConfig& config) {
       sets.push_back(name == "config" ? config.gains.ToVector() : tuning::PidGains::Named(name, n).ToVector());
     } catch (const std::invalid_argument&) {
       throw std::invalid_argument("--initial-population: '" + name +
-                                  "' is neither a file nor a gain set (config, set1..set6)");
+                                  "' is neither a file nor a gain set (config, set1..set6, or none alone)");
     }
   }
   Eigen::MatrixXd x(3 * (6 + n), sets.size());

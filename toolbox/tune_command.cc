@@ -120,7 +120,8 @@ void AddTuneCommand(CLI::App& app) {
   cmd->add_option("--payloads", a->payloads, "robust tuning: one plant per payload (kg), unknown to the controller, "
                                              "e.g. 0,0.1,0.2");
   cmd->add_option("--initial-population", a->initial_population,
-                  "warm start: a gains CSV (e.g. a pareto.csv) or set names (set4,set5)");
+                  "warm start: a gains CSV (e.g. a pareto.csv), set names (set4,set5) or none "
+                  "(default: config, the config's own gains)");
   cmd->add_option("--link-length", a->link_length_m, "every link's length (m)")->check(Positive());
   cmd->add_option("--link-mass", a->link_mass_kg, "every link's mass (kg)")->check(Positive());
   cmd->add_option("--payload", a->payload_kg, "payload at the end effector, plant only (kg)")

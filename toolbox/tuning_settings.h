@@ -61,8 +61,11 @@ struct TuningSettings {
   /// Names ("config", set1..set6) whose objectives normalise the gradient
   /// tuners and set the hypervolume reference; the first that flies is used.
   std::vector<std::string> reference_gains = {"config", "set4", "set3", "set2", "set1"};
-  /// A gains CSV (e.g. a pareto.csv) or a comma list of set names; empty: none.
-  std::string initial_population;
+  /// Warm start: a gains CSV (e.g. a pareto.csv) or a comma list of set names
+  /// ("config", set1..set6); "none" (or empty): every individual random. The
+  /// default opens with the config's own gains, as systune starts from the
+  /// current values: cold runs met every hard goal for one seed in three.
+  std::string initial_population = "config";
   /// Per gain (PidGains::GainNames order); empty: [0, 50] for every gain.
   Eigen::VectorXd gain_lower_bounds;
   Eigen::VectorXd gain_upper_bounds;

@@ -40,7 +40,7 @@ CascadedPidController::CascadedPidController(const PidGains& gains,
 
 void CascadedPidController::SetGains(const PidGains& gains) {
   if (gains.num_links() != model_.num_links()) {
-    throw std::invalid_argument("gains: expected " + std::to_string(3 * model_.dofs()) + " gains for a " +
+    throw std::invalid_argument("gains: expected " + std::to_string(3 * (models::kBaseDofs + model_.num_links())) + " gains for a " +
                                 std::to_string(model_.num_links()) + "-link arm, got " +
                                 std::to_string(3 * gains.num_variables()));
   }
@@ -53,7 +53,7 @@ void CascadedPidController::SetNominalPayload(double payload_kg) {
     throw std::invalid_argument("nominal payload_kg: expected >= 0, got " + std::to_string(payload_kg));
   models::AerialManipulatorParameters p = model_.parameters();
   p.payload_kg = payload_kg;
-  model_ = models::AerialManipulator<double>(p);
+  model_ = models::FixedLinkDynamics(p);
 }
 
 void CascadedPidController::Reset() {
@@ -77,7 +77,7 @@ ControlCommand CascadedPidController::Update(const ControllerInput& in) {
 
 void CascadedPidController::UpdateInto(const ControllerInput& in, ControlCommand* command) {
   const int n = model_.num_links();
-  const int dofs = model_.dofs();
+  const int dofs = models::kBaseDofs + n;
   const double g = model_.parameters().gravity_mps2;
   const double ts = in.sample_time_s;
   if (!(ts > 0.0)) throw std::invalid_argument("controller input: sample_time_s must be > 0");
@@ -133,22 +133,22 @@ void CascadedPidController::UpdateInto(const ControllerInput& in, ControlCommand
 
   // Computed torque (5.22) with the nominal model, then the least-squares fit
   // of the available inputs.
-  const VectorQ<double> q = in.q, qd = in.qd;
-  models::DynamicsTerms<double> terms;
-  model_.ComputeTerms(q, qd, &terms);
-  const VectorQ<double> force = terms.mass.lazyProduct(sigma) + terms.coriolis + terms.gravity;
+  Eigen::Matrix<double, models::kMaxDofs, 1> force;
+  model_.InverseDynamics(in.q.data(), in.qd.data(), sigma.data(), force.data());
   // w: f_z = (R e_z) . F_p, tau = F_eta, and mu from Q^T mu = F_Omega, solved
   // in closed form (Q^T is [1 0 0; 0 cf -sf; -st sf ct cf ct], det = cos theta).
-  const double cf = terms.euler_to_body(1, 1), sf = -terms.euler_to_body(2, 1);
-  const double st = -terms.euler_to_body(0, 2), ct = std::cos(in.q[4]);
+  const double cf = std::cos(in.q[3]), sf = std::sin(in.q[3]);
+  const double ct = std::cos(in.q[4]), st = std::sin(in.q[4]);
+  const double cp = std::cos(in.q[5]), sp = std::sin(in.q[5]);
+  const Eigen::Vector3d body_z(cp * st * cf + sp * sf, sp * st * cf - cp * sf, ct * cf);  // R e_z
   const double f1 = force[4], r2 = force[5] + st * force[3];
   Eigen::VectorXd& w = command->w;
   w.resize(4 + n);  // no allocation once sized
-  w[0] = terms.rotation.col(2).dot(force.head<3>());
+  w[0] = body_z.dot(force.head<3>());
   w[1] = force[3];
   w[2] = cf * f1 + sf * r2 / ct;
   w[3] = -sf * f1 + cf * r2 / ct;
-  w.tail(n) = force.tail(n);
+  w.tail(n) = force.segment(6, n);
   command->attitude_reference = attitude_ref;
 }
 

@@ -27,6 +27,7 @@
 #include <optional>
 
 #include "sera/models/aerial_manipulator.h"
+#include "sera/models/fixed_link_dynamics.h"
 #include "sera/tuning/controller.h"
 #include "sera/tuning/pid_gains.h"
 
@@ -71,7 +72,7 @@ class CascadedPidController final : public Controller {
   double Integrate(int variable, double error, double sample_time_s);
 
   PidGains gains_;
-  models::AerialManipulator<double> model_;
+  models::FixedLinkDynamics model_;  // the nominal model (computed torque)
   CascadedPidOptions options_;
   Eigen::VectorXd integral_;
   Eigen::Vector2d previous_tilt_reference_ = Eigen::Vector2d::Zero();

@@ -76,28 +76,27 @@ Eigen::VectorXd PlantDynamics::InitialState(const Eigen::VectorXd& q, const Eige
 
 bool PlantDynamics::Derivative(double, const Eigen::VectorXd& x, Eigen::VectorXd& x_dot) {
   if (!x.allFinite()) return false;
+  x_dot.head(dofs_) = x.segment(dofs_, dofs_);
+  if (!options_.actuator_lag.enabled()) {
+    dynamics_.Acceleration(x.data(), x.data() + dofs_, w_applied_.data(), x_dot.data() + dofs_);
+    return x_dot.allFinite();
+  }
   const int n = model_.num_links();
   VectorW<double> w(4 + n);
-  if (options_.actuator_lag.enabled()) {
-    const Eigen::Vector4d f = x.segment<4>(2 * dofs_);
-    w.head<4>() = mixing_.Wrench(f);
-    w.tail(n) = x.tail(n);
-    const double tr = options_.actuator_lag.rotor_time_constant_s;
-    const double tj = options_.actuator_lag.joint_time_constant_s;
-    // A zero time constant means that actuator follows its command at once.
-    x_dot.segment<4>(2 * dofs_) =
-        tr > 0.0 ? Eigen::Vector4d((rotor_forces_ - f) / tr) : Eigen::Vector4d::Zero();
-    if (tr == 0.0) w.head<4>() = w_applied_.head<4>();
-    if (tj > 0.0) {
-      x_dot.tail(n) = (joint_torques_ - x.tail(n)) / tj;
-    } else {
-      x_dot.tail(n).setZero();
-      w.tail(n) = joint_torques_;
-    }
+  const Eigen::Vector4d f = x.segment<4>(2 * dofs_);
+  w.head<4>() = mixing_.Wrench(f);
+  w.tail(n) = x.tail(n);
+  const double tr = options_.actuator_lag.rotor_time_constant_s;
+  const double tj = options_.actuator_lag.joint_time_constant_s;
+  // A zero time constant means that actuator follows its command at once.
+  x_dot.segment<4>(2 * dofs_) = tr > 0.0 ? Eigen::Vector4d((rotor_forces_ - f) / tr) : Eigen::Vector4d::Zero();
+  if (tr == 0.0) w.head<4>() = w_applied_.head<4>();
+  if (tj > 0.0) {
+    x_dot.tail(n) = (joint_torques_ - x.tail(n)) / tj;
   } else {
-    w = w_applied_;
+    x_dot.tail(n).setZero();
+    w.tail(n) = joint_torques_;
   }
-  x_dot.head(dofs_) = x.segment(dofs_, dofs_);
   dynamics_.Acceleration(x.data(), x.data() + dofs_, w.data(), x_dot.data() + dofs_);
   return x_dot.allFinite();
 }

@@ -85,11 +85,13 @@ def test_a_resumed_tune_equals_an_uninterrupted_one(tmp_path, short_config, run_
 
 
 def test_a_dict_config_is_the_yaml_file(tmp_path, short_config):
-    from_file = sera.tune(short_config, seed=6, generations=1, out=str(tmp_path / "file"))
+    # Cold starts: a warm start from set 4 can make set 4 the whole short front for any seed.
+    from_file = sera.tune(short_config, seed=6, generations=1, initial_population="none", out=str(tmp_path / "file"))
     from_dict = sera.tune({"scenario": {"duration_s": 3}, "tuning": {"population": 8, "generations": 1}},
-                          seed=6, out=str(tmp_path / "dict"))
+                          seed=6, initial_population="none", out=str(tmp_path / "dict"))
     assert np.array_equal(from_file["front"]["gains"], from_dict["front"]["gains"])
-    other_seed = sera.tune(short_config, seed=7, generations=1, out=str(tmp_path / "seed7"))
+    other_seed = sera.tune(short_config, seed=7, generations=1, initial_population="none",
+                           out=str(tmp_path / "seed7"))
     assert not np.array_equal(from_file["front"]["gains"], other_seed["front"]["gains"])
 
 

@@ -9,7 +9,8 @@ import sera
 
 
 def test_nsga2_on_the_tuning_problem_matches_sera_tune(tmp_path, run_cli):
-    cli = run_cli("tune", "--population", 8, "--generations", 2, "--seed", 3, "--quiet",
+    # A cold start: the bare solver has no warm start (sera tune opens with the config's gains).
+    cli = run_cli("tune", "--population", 8, "--generations", 2, "--seed", 3, "--quiet", "--initial-population", "none",
                   "--link-length", 0.12, "--out", tmp_path)
     assert cli.returncode == 0, cli.stderr
     with open(tmp_path / "pareto.csv", newline="") as f:

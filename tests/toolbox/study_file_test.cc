@@ -117,7 +117,7 @@ TEST(StudyFile, NsgaWarmStartReachesTheCaseAndItsFingerprint) {
   const Study a = Parse(warm), b = Parse(cold);
   ASSERT_EQ(a.cases.size(), 1u);
   EXPECT_EQ(a.cases[0].config.tuning.initial_population, "set4,set3");
-  EXPECT_EQ(b.cases[0].config.tuning.initial_population, "");
+  EXPECT_EQ(b.cases[0].config.tuning.initial_population, "config");  // the default
   // A warm start changes the case: resuming it against a cold one must refuse.
   EXPECT_NE(a.cases[0].spec, b.cases[0].spec);
   EXPECT_EQ(a.cases[0].id, b.cases[0].id);

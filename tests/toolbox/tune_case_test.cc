@@ -36,13 +36,27 @@ TEST(TuneCase, WarmStartIndividualsOpenThePopulation) {
   EXPECT_EQ(first.x.col(0), tuning::PidGains::Named("set4", 3).ToVector());
   EXPECT_EQ(first.x.col(1), tuning::PidGains::Named("set5", 3).ToVector());
   // The rest are the seeded random draws: the same as without a warm start.
-  c.tuning.initial_population.clear();
+  c.tuning.initial_population = "none";
   FirstGeneration cold;
   settings.make_observers = [&](const tuning::PidTuningProblem&) { return std::vector<solvers::Nsga2Observer*>{&cold}; };
   TuneCase(c, settings, dir + "_cold");
   EXPECT_EQ(first.x.rightCols(6), cold.x.rightCols(6));
   EXPECT_NE(first.x.col(0), cold.x.col(0));
   EXPECT_TRUE(std::filesystem::exists(dir + "/config.yaml"));
+  EXPECT_EQ(r.summary.evaluations, 16);
+}
+
+TEST(TuneCase, DefaultPopulationOpensWithTheConfigsGains) {
+  SimulationConfig c = ParseSimulationConfig(
+      "scenario:\n  duration_s: 3\ncontroller:\n  gains: set3\ntuning:\n  population: 8\n  generations: 1\n", "short");
+  FirstGeneration first;
+  TuneCaseSettings settings;
+  settings.threads = 1;
+  settings.make_observers = [&](const tuning::PidTuningProblem&) { return std::vector<solvers::Nsga2Observer*>{&first}; };
+  const TuneCaseResult r = TuneCase(c, settings, ::testing::TempDir() + "/tune_case_default_warm");
+  ASSERT_EQ(first.x.cols(), 8);
+  EXPECT_EQ(first.x.col(0), tuning::PidGains::Named("set3", 3).ToVector());
+  EXPECT_NE(first.x.col(1), tuning::PidGains::Named("set3", 3).ToVector());
   EXPECT_EQ(r.summary.evaluations, 16);
 }
 
