@@ -452,8 +452,8 @@ TuneCaseResult TuneCase(const SimulationConfig& config, const TuneCaseSettings& 
   plot.point_a = result.point_a;
   plot.point_b = result.point_b;
   plot.knee = result.knee;
-  for (const ScoredGains& s : result.manual)
-    if (s.name == "set4" || s.name == "set1") plot.marks.push_back({s.name, s.objectives, s.flies()});
+  // Every manual set: those that fly are drawn, the others named as diverged.
+  for (const ScoredGains& s : result.manual) plot.marks.push_back({s.name, s.objectives, s.flies()});
   if (result.knee >= 0) plot.responses.push_back({"knee", &result.front[result.knee].evaluation.runs[0]});
   plot.responses.push_back({"set 4", &set4.evaluation.runs[0]});
   plot.responses.push_back({"set 1", &result.manual[3].evaluation.runs[0]});

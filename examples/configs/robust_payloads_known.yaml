@@ -1,0 +1,27 @@
+# Robust tuning of the seed's arm (Table 5.1, §5.5) over four payloads that
+# the controller's model knows (payload_known: true: its computed torque
+# includes each plant's payload, as a controller told what it carries): 0,
+# 0.1, 0.2, 0.3 kg, under the default goals unchanged (joint overshoot
+# <= 10 deg). Beside robust_payloads.yaml (the payload unknown, overshoot
+# <= 40 deg), it shows what knowing the payload buys (README "Robust tuning"):
+#
+#   sera tune --config examples/configs/robust_payloads_known.yaml --out runs/robust-known
+#   sera simulate --run runs/robust-known --row knee --plant 3    # fly it at 0.3 kg
+tuning:
+  population: 60
+  generations: 50
+  seed: 1
+  plants:
+    - {name: payload 0 kg, payload_kg: 0.0, payload_known: true}
+    - {name: payload 0.1 kg, payload_kg: 0.1, payload_known: true}
+    - {name: payload 0.2 kg, payload_kg: 0.2, payload_known: true}
+    - {name: payload 0.3 kg, payload_kg: 0.3, payload_known: true}
+  goals:
+    - {type: tracking}
+    - {type: smoothness}
+    - {type: smoothness, max: 100, hard: true}   # no chatter
+    - {type: max_position_deviation, max_m: 0.1, hard: true}
+    - {type: tracking_start, max_s: 10, hard: true}
+    - {type: overshoot, max_deg: 10, hard: true}
+    - {type: settling_time, max_s: 10, hard: true}
+    - {type: max_tilt, max_deg: 45, hard: true}
