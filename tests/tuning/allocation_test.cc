@@ -2,7 +2,9 @@
 // reference, controller, plant command, metrics, recording, integration) runs
 // on storage sized at construction. Counted by interposing malloc and its
 // relatives for this test executable (glibc: the __libc_* entry points); the
-// counter is thread-local and counts only while a test asks it to.
+// counter is thread-local and counts only while a test asks it to. Under
+// AddressSanitizer (the asan preset) the sanitizer owns malloc, so nothing is
+// interposed and the tests are skipped.
 #include <cstddef>
 #include <cstdlib>
 #include <vector>
@@ -12,6 +14,13 @@
 #include "sera/tuning/cascaded_pid_controller.h"
 #include "sera/tuning/closed_loop_stepper.h"
 
+#if defined(__SANITIZE_ADDRESS__)
+#define SERA_CAN_COUNT_ALLOCATIONS 0
+#else
+#define SERA_CAN_COUNT_ALLOCATIONS 1
+#endif
+
+#if SERA_CAN_COUNT_ALLOCATIONS
 extern "C" {
 void* __libc_malloc(std::size_t size);
 void* __libc_calloc(std::size_t count, std::size_t size);
@@ -19,6 +28,7 @@ void* __libc_realloc(void* pointer, std::size_t size);
 void* __libc_memalign(std::size_t alignment, std::size_t size);
 void __libc_free(void* pointer);
 }
+#endif
 
 namespace {
 thread_local bool counting = false;
@@ -28,6 +38,7 @@ void Count() {
 }
 }  // namespace
 
+#if SERA_CAN_COUNT_ALLOCATIONS
 extern "C" {
 void* malloc(std::size_t size) noexcept {
   Count();
@@ -56,6 +67,7 @@ int posix_memalign(void** out, std::size_t alignment, std::size_t size) noexcept
   return *out ? 0 : 12;  // ENOMEM
 }
 }
+#endif  // SERA_CAN_COUNT_ALLOCATIONS
 
 namespace sera::tuning {
 namespace {
@@ -71,6 +83,7 @@ class AllocationCounter {
 };
 
 TEST(AllocationCounter, SeesVectorsAndEigen) {
+  if (!SERA_CAN_COUNT_ALLOCATIONS) GTEST_SKIP() << "AddressSanitizer owns malloc: nothing is interposed";
   long seen = 0;
   {
     AllocationCounter counter;
@@ -97,6 +110,7 @@ long AllocationsPerFlightSegment(IntegratorKind integrator, bool record) {
 }
 
 TEST(ClosedLoopStepper, StepsWithoutHeapAllocation) {
+  if (!SERA_CAN_COUNT_ALLOCATIONS) GTEST_SKIP() << "AddressSanitizer owns malloc: nothing is interposed";
   for (IntegratorKind kind : {IntegratorKind::kRk4, IntegratorKind::kDp54, IntegratorKind::kBs32}) {
     EXPECT_EQ(AllocationsPerFlightSegment(kind, false), 0) << ToString(kind) << ", metrics only";
     EXPECT_EQ(AllocationsPerFlightSegment(kind, true), 0) << ToString(kind) << ", trajectory recorded";
