@@ -12,14 +12,18 @@
 # raising the joint gains fourfold beyond the bounds still leaves 17 deg
 # while the inputs chatter (smoothness 1.7e5).
 #
-# A cold 60 x 50 run of this file found no row meeting every hard goal (the
-# least violation was still falling); warm-started from the front of the
-# default-goal robust run, every row of its front meets them (README):
+# A 60 x 50 run of this file ends just short of a row meeting every hard goal
+# (least violation 0.05 to 0.79 over the starts tried); warm-started from
+# the front of the default-goal robust run with 100 generations, every row
+# of its front meets them (README "Robust tuning"):
 #
 #   sera tune --payloads 0,0.1,0.2,0.3 --out runs/robust-default
 #   sera tune --config examples/configs/robust_payloads.yaml \
-#       --initial-population runs/robust-default/pareto.csv --out runs/robust
+#       --initial-population runs/robust-default/pareto.csv --generations 100 --out runs/robust
 #   sera simulate --run runs/robust --row knee --plant 3     # fly it at 0.3 kg
+#
+# A controller that knows its payload meets the default 10 deg at every
+# payload: robust_payloads_known.yaml.
 tuning:
   population: 60
   generations: 50

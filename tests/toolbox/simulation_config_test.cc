@@ -3,6 +3,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <numbers>
 
@@ -146,6 +147,38 @@ TEST(SimulationConfig, ShippedConfigsLoadAndValidate) {
     const auto c = LoadSimulationConfig(std::string(SERA_SOURCE_DIR) + "/examples/configs/" + name);
     EXPECT_TRUE(ValidateSimulationConfig(c).empty()) << name << ": consistent inertias expected";
   }
+}
+
+TEST(SimulationConfig, EveryShippedConfigLoads) {
+  int loaded = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(std::string(SERA_SOURCE_DIR) + "/examples/configs")) {
+    if (entry.path().extension() != ".yaml") continue;
+    EXPECT_NO_THROW(LoadSimulationConfig(entry.path().string())) << entry.path();
+    ++loaded;
+  }
+  EXPECT_GE(loaded, 5);
+}
+
+TEST(SimulationConfig, RobustPayloadConfigsDifferInWhatTheControllerKnows) {
+  const std::string dir = std::string(SERA_SOURCE_DIR) + "/examples/configs/";
+  const auto unknown = LoadSimulationConfig(dir + "robust_payloads.yaml");
+  const auto known = LoadSimulationConfig(dir + "robust_payloads_known.yaml");
+  ASSERT_EQ(unknown.tuning.plants.size(), 4u);
+  ASSERT_EQ(known.tuning.plants.size(), 4u);
+  for (size_t i = 0; i < 4; ++i) {
+    EXPECT_DOUBLE_EQ(*known.tuning.plants[i].payload_kg, 0.1 * static_cast<double>(i));
+    EXPECT_DOUBLE_EQ(*unknown.tuning.plants[i].payload_kg, 0.1 * static_cast<double>(i));
+    EXPECT_TRUE(known.tuning.plants[i].payload_known);
+    EXPECT_FALSE(unknown.tuning.plants[i].payload_known);
+  }
+  // The known-payload file keeps the default 10 deg overshoot; the unknown one states 40 deg.
+  auto overshoot_limit_deg = [](const SimulationConfig& c) {
+    for (const auto& g : c.tuning.goals)
+      if (g.type == tuning::GoalType::kOvershoot && g.hard) return g.limit * 180.0 / std::numbers::pi;
+    return -1.0;
+  };
+  EXPECT_NEAR(overshoot_limit_deg(known), 10.0, 1e-9);
+  EXPECT_NEAR(overshoot_limit_deg(unknown), 40.0, 1e-9);
 }
 
 TEST(GainsCsv, ReadsTheNamedColumnsOfARow) {
