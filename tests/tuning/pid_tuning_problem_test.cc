@@ -29,14 +29,16 @@ TEST(PidTuningProblem, SizesAndDefaultBoundsAreTable52) {
   EXPECT_EQ(p.UpperBounds(), Eigen::VectorXd::Constant(27, 50.0));
 }
 
-TEST(PidTuningProblem, ObjectivesAreTheSimulationsG1AndG2) {
+// That the objectives are G1 and G2 of the flight is checked against the
+// seed's definitions written out independently in
+// pid_tuning_problem_hardening_test.cc (ObjectivesAreG1AndG2OfTheRecordedFlight).
+
+TEST(PidTuningProblem, AFlyingSetHasNoViolationAndIsNotCountedAsDiverged) {
   const PidTuningProblem p = MakeProblem(6.0);
-  const Eigen::VectorXd set4 = PidGains::Named("set4", 3).ToVector();
   Eigen::VectorXd f(2), g(1);
-  ASSERT_TRUE(p.Evaluate(set4, f, g));
-  const SimulationResult r = p.Simulate(set4);
-  EXPECT_DOUBLE_EQ(f[0], r.metrics.g1);
-  EXPECT_DOUBLE_EQ(f[1], r.metrics.g2);
+  ASSERT_TRUE(p.Evaluate(PidGains::Named("set4", 3).ToVector(), f, g));
+  EXPECT_GT(f[0], 0.0);
+  EXPECT_GT(f[1], 0.0);
   EXPECT_EQ(g[0], 0.0);
   EXPECT_EQ(p.diverged_evaluations(), 0);
 }
