@@ -2,7 +2,9 @@
 // plant, §5.5 scenario) for each integrator setting, with the accuracy of G1
 // and G2 over a panel of gain sets against RK4 at 400 steps per sample:
 // sets 4, 5, 6, the front of a default tuning (NSGA-II, Table 5.2) and random
-// gain sets in the Table 5.2 box that fly; max and median relative errors.
+// gain sets in the Table 5.2 box that fly; max and median relative errors,
+// over every flying member and over those whose G1 and G2 the reference
+// determines (RK4 at 200 and 400 steps per sample agree to 1e-9).
 // Then the per-sample cost: one right-hand side, one controller update, one
 // metrics update, and a whole sample of the default loop. Prints JSON with the
 // load average before and after.
@@ -49,6 +51,12 @@ double Median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   const size_t m = v.size() / 2;
   return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
+}
+
+double Max(const std::vector<double>& v) { return v.empty() ? NAN : *std::max_element(v.begin(), v.end()); }
+
+int CountAbove(const std::vector<double>& v, double bound) {
+  return static_cast<int>(std::count_if(v.begin(), v.end(), [&](double e) { return e > bound; }));
 }
 
 struct Setting {
@@ -192,13 +200,40 @@ int main(int argc, char** argv) {
     for (int m = 0; m < members; ++m) reference[m] = Fly(config, options, panel[m].gains);
     out["reference_s"] = std::chrono::duration<double>(Clock::now() - t0).count();
   }
+  // Is the reference itself converged? RK4 at half the steps has 16x its
+  // error, so a member whose G1 or G2 moves by more than 1e-9 between the two
+  // is not determined to 1e-6 by any integrator here (a flight near a
+  // stability boundary, where round-off-sized differences grow): it is
+  // reported apart instead of counted as an integrator error.
+  std::vector<bool> determined(members);
+  {
+    const auto options = OptionsFor(config.simulation, Setting{"rk4-200", tuning::IntegratorKind::kRk4, 200});
+    std::vector<Flight> half(members);
+#pragma omp parallel for schedule(dynamic) num_threads(threads)
+    for (int m = 0; m < members; ++m) half[m] = Fly(config, options, panel[m].gains);
+    int undetermined = 0;
+    nlohmann::json which;
+    for (int m = 0; m < members; ++m) {
+      const Flight& a = reference[m];
+      const Flight& b = half[m];
+      determined[m] = a.completed && b.completed && std::abs(a.g1 - b.g1) <= 1e-9 * a.g1 &&
+                      std::abs(a.g2 - b.g2) <= 1e-9 * a.g2;
+      if (!determined[m] && a.completed) {
+        ++undetermined;
+        which.push_back({{"member", m}, {"group", panel[m].group}, {"g1_rk4_400", a.g1}, {"g1_rk4_200", b.g1},
+                         {"g2_rk4_400", a.g2}, {"g2_rk4_200", b.g2}});
+      }
+    }
+    out["reference_undetermined_members"] = undetermined;
+    out["reference_undetermined"] = which;
+  }
 
   for (const Setting& s : settings) {
     const auto options = OptionsFor(config.simulation, s);
     std::vector<Flight> flights(members);
 #pragma omp parallel for schedule(dynamic) num_threads(threads)
     for (int m = 0; m < members; ++m) flights[m] = Fly(config, options, panel[m].gains);
-    std::vector<double> e1, e2;
+    std::vector<double> e1, e2, d1, d2;  // every flying member; the determined ones
     int status_mismatch = 0;
     long evaluations = 0;
     nlohmann::json per_group;
@@ -207,6 +242,7 @@ int main(int argc, char** argv) {
       if (!(flights[m].completed && reference[m].completed)) continue;
       e1.push_back(std::abs(flights[m].g1 - reference[m].g1) / reference[m].g1);
       e2.push_back(std::abs(flights[m].g2 - reference[m].g2) / reference[m].g2);
+      if (determined[m]) d1.push_back(e1.back()), d2.push_back(e2.back());
       evaluations += flights[m].evaluations;
       if (panel[m].group.rfind("set", 0) == 0) per_group[panel[m].group] = {{"g1_relative_error", e1.back()}, {"g2_relative_error", e2.back()}};
     }
@@ -235,6 +271,13 @@ int main(int argc, char** argv) {
                                {"g1_relative_error_median", Median(e1)},
                                {"g2_relative_error_max", e2.empty() ? NAN : *std::max_element(e2.begin(), e2.end())},
                                {"g2_relative_error_median", Median(e2)},
+                               {"determined_members", d1.size()},
+                               {"determined_g1_relative_error_max", Max(d1)},
+                               {"determined_g1_relative_error_median", Median(d1)},
+                               {"determined_g1_above_1e-6", CountAbove(d1, 1e-6)},
+                               {"determined_g2_relative_error_max", Max(d2)},
+                               {"determined_g2_relative_error_median", Median(d2)},
+                               {"determined_g2_above_1e-6", CountAbove(d2, 1e-6)},
                                {"named_sets", per_group},
                                {"mean_derivative_evaluations_per_sample",
                                 e1.empty() ? NAN : double(evaluations) / e1.size() / (config.scenario.num_samples())}});
