@@ -234,7 +234,14 @@ TEST(BadInputRegression, YamlFuzzerTimeoutInputIsRefusedQuickly) {
   const std::string input = std::string(SERA_SOURCE_DIR) + "/tests/fuzz/corpus/yaml_config/timeout_loadall_lone_comma.yaml";
   ASSERT_TRUE(fs::exists(input)) << input;
   const fs::path out = Fixtures() / "timeout_out";
-  const std::string command = "ulimit -v 4000000; exec timeout -s KILL 60 " + std::string(SERA_BINARY) +
+  // AddressSanitizer reserves terabytes of address space for its shadow
+  // memory, so under the asan preset only the deadline applies.
+#if defined(__SANITIZE_ADDRESS__)
+  const std::string memory_cap;
+#else
+  const std::string memory_cap = "ulimit -v 4000000; ";
+#endif
+  const std::string command = memory_cap + "exec timeout -s KILL 60 " + std::string(SERA_BINARY) +
                               " simulate --config '" + input + "' --out '" + out.string() + "' 2>&1";
   FILE* pipe = popen(command.c_str(), "r");
   ASSERT_NE(pipe, nullptr);
