@@ -25,7 +25,14 @@ fs::path MpiBinary() { return fs::path(SERA_BINARY).parent_path() / "sera-study-
 std::string Mpirun() {
   // OpenMPI refuses more ranks than cores without --oversubscribe and root
   // without --allow-run-as-root.
-  return std::string("mpirun --oversubscribe") + (geteuid() == 0 ? " --allow-run-as-root" : "") + " -np 2 ";
+  // Under AddressSanitizer the ranks keep every check but the leak check:
+  // OpenMPI's runtime (its dlopen()ed components) leaks at exit.
+#if defined(__SANITIZE_ADDRESS__)
+  const char* sanitizer = " -x ASAN_OPTIONS=detect_leaks=0";
+#else
+  const char* sanitizer = "";
+#endif
+  return std::string("mpirun --oversubscribe") + (geteuid() == 0 ? " --allow-run-as-root" : "") + sanitizer + " -np 2 ";
 }
 
 bool MpiAvailable(std::string* why) {
