@@ -13,6 +13,10 @@ option(SERA_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SERA_BUILD_BENCH "Build the benchmarks" ON)
 option(SERA_BUILD_EXAMPLES "Build the examples" ON)
 option(SERA_BUILD_PYTHON "Build the Python module (pybind11, NumPy)" ON)
+# The -fsanitize= options of a sanitizer build (the asan preset), which the
+# package consumer test and the Python tests need to know about.
+string(REGEX MATCHALL "-fsanitize=[^ ]+" SERA_SANITIZER_FLAGS "${CMAKE_CXX_FLAGS}")
+string(JOIN " " SERA_SANITIZER_FLAGS ${SERA_SANITIZER_FLAGS})
 
 # Static libraries with position-independent code, so that the Python module
 # (a shared object) can link them; BUILD_SHARED_LIBS=ON builds shared ones.

@@ -25,6 +25,15 @@ set_target_properties(sera_python PROPERTIES
   VISIBILITY_INLINES_HIDDEN ON)
 
 if(SERA_BUILD_TESTS)
+  # A sanitizer build's module loads into the system Python only with the
+  # ASan runtime first in the process; Python's own allocations at exit are
+  # not leaks of ours, so the leak check is off there (every other check on).
+  set(sera_python_sanitizer_env "")
+  if(SERA_SANITIZER_FLAGS MATCHES "address")
+    execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
+                    OUTPUT_VARIABLE sera_libasan OUTPUT_STRIP_TRAILING_WHITESPACE)
+    set(sera_python_sanitizer_env ";LD_PRELOAD=${sera_libasan};ASAN_OPTIONS=detect_leaks=0")
+  endif()
   # One ctest test per pytest file, so that ctest's summary counts them.
   file(GLOB sera_python_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_*.py)
   foreach(test_file ${sera_python_tests})
@@ -33,6 +42,6 @@ if(SERA_BUILD_TESTS)
       COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${test_file}
       WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
     set_tests_properties(python.${name} PROPERTIES ENVIRONMENT
-      "PYTHONPATH=${PROJECT_BINARY_DIR}/python;SERA_BINARY=$<TARGET_FILE:sera>;SERA_SOURCE_DIR=${PROJECT_SOURCE_DIR};SERA_BUILD_DIR=${PROJECT_BINARY_DIR}")
+      "PYTHONPATH=${PROJECT_BINARY_DIR}/python;SERA_BINARY=$<TARGET_FILE:sera>;SERA_SOURCE_DIR=${PROJECT_SOURCE_DIR};SERA_BUILD_DIR=${PROJECT_BINARY_DIR}${sera_python_sanitizer_env}")
   endforeach()
 endif()

@@ -22,7 +22,7 @@ endforeach()
 add_test(NAME package_consumer
   COMMAND ${CMAKE_COMMAND} -DSERA_BINARY_DIR=${PROJECT_BINARY_DIR} -DSERA_SOURCE_DIR=${PROJECT_SOURCE_DIR}
           -DWORK_DIR=${PROJECT_BINARY_DIR}/package-test -DGENERATOR=${CMAKE_GENERATOR}
-          -DCOMPILER_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}
+          -DCOMPILER_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER} "-DSANITIZER_FLAGS=${SERA_SANITIZER_FLAGS}"
           -P ${CMAKE_CURRENT_SOURCE_DIR}/package/run_consumer.cmake)
 # It compiles two files; the install copies what the build made.
 set_tests_properties(package_consumer PROPERTIES TIMEOUT 900)

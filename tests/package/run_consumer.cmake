@@ -1,5 +1,5 @@
 # cmake -DSERA_BINARY_DIR=... -DSERA_SOURCE_DIR=... -DWORK_DIR=... [-DGENERATOR=...]
-#       [-DCOMPILER_LAUNCHER=...] -P run_consumer.cmake
+#       [-DCOMPILER_LAUNCHER=...] [-DSANITIZER_FLAGS=...] -P run_consumer.cmake
 # Installs the sera build in SERA_BINARY_DIR into WORK_DIR/prefix, configures
 # tests/package against that prefix alone, builds it and runs its programs.
 # Any failing step fails the test with its output.
@@ -53,6 +53,11 @@ if(GENERATOR)
 endif()
 if(COMPILER_LAUNCHER)
   list(APPEND configure_args -DCMAKE_CXX_COMPILER_LAUNCHER=${COMPILER_LAUNCHER})
+endif()
+# A sanitizer build's static libraries need the sanitizer runtime in the
+# consumer too (the asan preset).
+if(SANITIZER_FLAGS)
+  list(APPEND configure_args "-DCMAKE_CXX_FLAGS=${SANITIZER_FLAGS}" "-DCMAKE_EXE_LINKER_FLAGS=${SANITIZER_FLAGS}")
 endif()
 step(${CMAKE_COMMAND} ${configure_args})
 step(${CMAKE_COMMAND} --build ${build} -j 2)
