@@ -26,13 +26,17 @@ set_target_properties(sera_python PROPERTIES
 
 if(SERA_BUILD_TESTS)
   # A sanitizer build's module loads into the system Python only with the
-  # ASan runtime first in the process; Python's own allocations at exit are
-  # not leaks of ours, so the leak check is off there (every other check on).
+  # ASan runtime first in the process, and libstdc++ with it (else ASan's
+  # __cxa_throw interceptor finds no real one and aborts at the first C++
+  # exception); Python's own allocations at exit are not leaks of ours, so
+  # the leak check is off there (every other check on).
   set(sera_python_sanitizer_env "")
   if(SERA_SANITIZER_FLAGS MATCHES "address")
     execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
                     OUTPUT_VARIABLE sera_libasan OUTPUT_STRIP_TRAILING_WHITESPACE)
-    set(sera_python_sanitizer_env ";LD_PRELOAD=${sera_libasan};ASAN_OPTIONS=detect_leaks=0")
+    execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libstdc++.so
+                    OUTPUT_VARIABLE sera_libstdcxx OUTPUT_STRIP_TRAILING_WHITESPACE)
+    set(sera_python_sanitizer_env ";LD_PRELOAD=${sera_libasan} ${sera_libstdcxx};ASAN_OPTIONS=detect_leaks=0")
   endif()
   # One ctest test per pytest file, so that ctest's summary counts them.
   file(GLOB sera_python_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_*.py)
