@@ -1,6 +1,7 @@
 #include "sera/models/fixed_link_dynamics.h"
 
 #include <cmath>
+#include <type_traits>
 
 namespace sera::models {
 namespace {
@@ -220,26 +221,25 @@ FixedLinkDynamics::FixedLinkDynamics(const AerialManipulatorParameters& paramete
   }
 }
 
-void FixedLinkDynamics::Acceleration(const double* q, const double* qd, const double* w, double* qdd) const {
-  switch (num_links_) {
-    case 1: return AccelerationN<1>(q, qd, w, qdd);
-    case 2: return AccelerationN<2>(q, qd, w, qdd);
-    case 3: return AccelerationN<3>(q, qd, w, qdd);
-    case 4: return AccelerationN<4>(q, qd, w, qdd);
-    case 5: return AccelerationN<5>(q, qd, w, qdd);
-    case 6: return AccelerationN<6>(q, qd, w, qdd);
+// Calls f(std::integral_constant<int, n>) for the run-time link count n (1..6).
+template <typename F>
+void ForLinkCount(int n, F&& f) {
+  switch (n) {
+    case 1: return f(std::integral_constant<int, 1>{});
+    case 2: return f(std::integral_constant<int, 2>{});
+    case 3: return f(std::integral_constant<int, 3>{});
+    case 4: return f(std::integral_constant<int, 4>{});
+    case 5: return f(std::integral_constant<int, 5>{});
+    case 6: return f(std::integral_constant<int, 6>{});
   }
 }
 
+void FixedLinkDynamics::Acceleration(const double* q, const double* qd, const double* w, double* qdd) const {
+  ForLinkCount(num_links_, [&](auto n) { AccelerationN<decltype(n)::value>(q, qd, w, qdd); });
+}
+
 void FixedLinkDynamics::InverseDynamics(const double* q, const double* qd, const double* qdd, double* force) const {
-  switch (num_links_) {
-    case 1: return InverseDynamicsN<1>(q, qd, qdd, force);
-    case 2: return InverseDynamicsN<2>(q, qd, qdd, force);
-    case 3: return InverseDynamicsN<3>(q, qd, qdd, force);
-    case 4: return InverseDynamicsN<4>(q, qd, qdd, force);
-    case 5: return InverseDynamicsN<5>(q, qd, qdd, force);
-    case 6: return InverseDynamicsN<6>(q, qd, qdd, force);
-  }
+  ForLinkCount(num_links_, [&](auto n) { InverseDynamicsN<decltype(n)::value>(q, qd, qdd, force); });
 }
 
 // M q'' = B w - C q' - G, solved by the Schur complement of M's m_total I
