@@ -201,6 +201,22 @@ void CholeskySolve(double a[D][D], double b[D]) {
   }
 }
 
+// M's blocks at (q, q'): the terms, C (M's translational rows are R C) and B.
+template <int N>
+struct Blocks {
+  Terms<N> t;
+  double cm[3][3 + N];
+  double b[3 + N][3 + N];
+};
+
+template <int N>
+void ComputeBlocks(const AerialManipulatorParameters& par, const double* q, const double* qd, const auto& points,
+                   int num_points, Blocks<N>& blocks) {
+  ComputeTerms<N>(par, q, qd, blocks.t, points, num_points);
+  CouplingRows<N>(blocks.t, blocks.cm);
+  RotationalBlock<N>(blocks.t, blocks.b);
+}
+
 }  // namespace
 
 FixedLinkDynamics::FixedLinkDynamics(const AerialManipulatorParameters& parameters)
@@ -248,11 +264,11 @@ void FixedLinkDynamics::InverseDynamics(const double* q, const double* qd, const
 template <int N>
 void FixedLinkDynamics::AccelerationN(const double* q, const double* qd, const double* input, double* qdd) const {
   constexpr int D = 3 + N;
-  Terms<N> t;
-  ComputeTerms<N>(parameters_, q, qd, t, points_, num_points_);
-  double cm[3][D], schur[D][D];
-  CouplingRows<N>(t, cm);
-  RotationalBlock<N>(t, schur);
+  Blocks<N> blocks;
+  ComputeBlocks<N>(parameters_, q, qd, points_, num_points_, blocks);
+  const Terms<N>& t = blocks.t;
+  const auto& cm = blocks.cm;
+  auto& schur = blocks.b;
   const double inverse_mass = 1.0 / t.mass_total;
   for (int i = 0; i < D; ++i)
     for (int j = 0; j <= i; ++j)
@@ -278,11 +294,11 @@ void FixedLinkDynamics::AccelerationN(const double* q, const double* qd, const d
 template <int N>
 void FixedLinkDynamics::InverseDynamicsN(const double* q, const double* qd, const double* qdd, double* force) const {
   constexpr int D = 3 + N;
-  Terms<N> t;
-  ComputeTerms<N>(parameters_, q, qd, t, points_, num_points_);
-  double cm[3][D], b[D][D];
-  CouplingRows<N>(t, cm);
-  RotationalBlock<N>(t, b);
+  Blocks<N> blocks;
+  ComputeBlocks<N>(parameters_, q, qd, points_, num_points_, blocks);
+  const Terms<N>& t = blocks.t;
+  const auto& cm = blocks.cm;
+  const auto& b = blocks.b;
   // Body-frame translational acceleration R^T p'' and the rest x.
   const Vec3 p_body{t.rot[0][0] * qdd[0] + t.rot[1][0] * qdd[1] + t.rot[2][0] * qdd[2],
                     t.rot[0][1] * qdd[0] + t.rot[1][1] * qdd[1] + t.rot[2][1] * qdd[2],
