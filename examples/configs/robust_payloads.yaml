@@ -12,8 +12,8 @@
 # raising the joint gains fourfold beyond the bounds still leaves 17 deg
 # while the inputs chatter (smoothness 1.7e5).
 #
-# A 60 x 50 run of this file ends just short of a row meeting every hard goal
-# (least violation 0.05 to 0.79 over the starts tried); warm-started from
+# A 60 x 50 run of this file ends without a row meeting every hard goal
+# (least violation 0.05 at best over the starts tried); warm-started from
 # the front of the default-goal robust run with 100 generations, every row
 # of its front meets them (README "Robust tuning"):
 #
