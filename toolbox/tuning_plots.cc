@@ -32,7 +32,10 @@ bool WriteTuningPlots(const TuningPlotInput& in, std::string* why) {
   s << "set title " << GnuplotString("Pareto front: " + name(0) + " vs " + (m > 1 ? name(1) : name(0)) +
                                       (three ? " (colour: " + name(2) + ")" : "") + "; diverged rows not drawn")
     << "\nset xlabel " << GnuplotString(name(0)) << "\nset ylabel " << GnuplotString(m > 1 ? name(1) : name(0))
-    << "\nset logscale xy\nset grid\nset key outside right top\nset termoption noenhanced\n";
+    << "\nset logscale xy\nset grid\nset key outside right top\nset termoption noenhanced\n"
+    // A margin inside the axes, so that points at the range's edge (A, B) and
+    // their labels stay clear of the border and the title.
+    << "set offsets graph 0.05, graph 0.05, graph 0.08, graph 0.05\n";
   if (three) s << "set palette rgbformulae 33,13,10\nset cblabel " << GnuplotString(name(2)) << "\n";
   const int y = m > 1 ? 1 : 0;
   auto row = [&](std::ostringstream& d, const Eigen::VectorXd& f) {
