@@ -117,6 +117,8 @@ void RetuneClaims(const toolbox::ReflectStudySettings& study) {
   };
   bool within = true, not_new_free = true;
   int always_failed = 0;
+  std::string spent_more;  // the changes where self-reflective re-tuning spent more than always
+  char change[64];
   for (std::size_t c = 0; c < refl.changes.size(); ++c) {
     const auto& x = refl.changes[c];
     const auto& y = always.changes[c];
@@ -128,6 +130,11 @@ void RetuneClaims(const toolbox::ReflectStudySettings& study) {
       ++always_failed;
     }
     if (!x.report.new_situation) not_new_free = not_new_free && x.report.episodes == 0 && x.simulations == 1;
+    if (x.simulations >= y.simulations) {
+      std::snprintf(change, sizeof change, "%s%.2f->%.2f: %lld vs %lld", spent_more.empty() ? "" : ", ", x.from_kg,
+                    x.to_kg, static_cast<long long>(x.simulations), static_cast<long long>(y.simulations));
+      spent_more += change;
+    }
     std::printf("  %.2f->%.2f   %.3f  %-3s  %7lld %9lld  %-8s %-8s | %5lld  %-8s %-8s | %-7s %s\n", x.from_kg, x.to_kg,
                 x.report.alpha, x.report.new_situation ? "yes" : "no", x.report.episodes, x.simulations,
                 tc(x.report.new_situation ? x.report.tc : x.report.tc_before).c_str(), text(x.report.deployed, px).c_str(), y.simulations, tc(y.report.tc).c_str(),
@@ -136,8 +143,10 @@ void RetuneClaims(const toolbox::ReflectStudySettings& study) {
   std::printf("  total simulations: self-reflective %lld, always %lld, never %lld\n", refl.simulations(),
               always.simulations(), never.simulations());
   Claim(not_new_free, "R1. re-tuning: a change that is not new costs 0 tunings (one monitoring flight)");
-  Claim(refl.simulations() < always.simulations(),
-        "R2. self-reflective re-tuning spends fewer simulations than re-tuning at every change",
+  Claim(spent_more.empty(), "R2. self-reflective re-tuning spends fewer simulations than re-tuning at every change",
+        "not fewer at " + spent_more);
+  Claim(refl.simulations() < always.simulations(), "R2b. ... and in total (" + std::to_string(refl.simulations()) +
+                                                       " against " + std::to_string(always.simulations()) + ")",
         "self-reflective " + std::to_string(refl.simulations()) + " vs always " + std::to_string(always.simulations()));
   Claim(within && always_failed < static_cast<int>(refl.changes.size()),
         "R3. after every change where always re-tuning's gains fly the task, the self-reflective gains fly it "
