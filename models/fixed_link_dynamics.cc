@@ -19,7 +19,6 @@ inline Vec3 operator+(Vec3 a, Vec3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}
 inline Vec3 operator-(Vec3 a, Vec3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
 inline Vec3 operator*(double s, Vec3 a) { return {s * a.x, s * a.y, s * a.z}; }
 inline Vec3 Cross(Vec3 a, Vec3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
-inline double Dot(Vec3 a, Vec3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
 
 // A symmetric inertia with the arm's structure [[xx 0 xz] [0 yy 0] [xz 0 zz]].
 struct PlaneInertia {
@@ -43,6 +42,80 @@ struct Terms {
   double g_eta[N];
 };
 
+// The arm's joint angles s_j = eta_1 + ... + eta_j: cosines, sines, rates.
+template <int N>
+struct ArmAngles {
+  double c[N], s[N], s_rate[N];
+};
+
+// Adds a point mass m at r = sum_j a_j u_j, u_j = (c_j, 0, -s_j), to the terms;
+// d_k = dr/d eta_k, w the body's angular velocity.
+template <int N>
+void AddPointMass(const auto& point, const ArmAngles<N>& arm, Vec3 w, Terms<N>& t) {
+  const double* c = arm.c;
+  const double* s = arm.s;
+  const double* s_rate = arm.s_rate;
+  const double m = point.mass;
+  const int last = point.last_link;
+  double rx = 0, rz = 0, vx = 0, vz = 0, ax = 0, az = 0;
+  double dx[N], dz[N];
+  double suffix_x = 0, suffix_z = 0;
+  for (int j = last; j >= 0; --j) {
+    const double a = point.coefficients[j];
+    rx += a * c[j];
+    rz -= a * s[j];
+    vx -= a * s_rate[j] * s[j];
+    vz -= a * s_rate[j] * c[j];
+    ax -= a * s_rate[j] * s_rate[j] * c[j];
+    az += a * s_rate[j] * s_rate[j] * s[j];
+    suffix_x -= a * s[j];
+    suffix_z -= a * c[j];
+    dx[j] = suffix_x;
+    dz[j] = suffix_z;
+  }
+  const Vec3 r{rx, 0.0, rz}, r_rate{vx, 0.0, vz};
+  t.mass_total += m;
+  t.first_moment = t.first_moment + m * r;
+  t.rotational.xx += m * rz * rz;
+  t.rotational.yy += m * (rx * rx + rz * rz);
+  t.rotational.zz += m * rx * rx;
+  t.rotational.xz -= m * rx * rz;
+  const Vec3 bias = Cross(w, Cross(w, r)) + 2.0 * Cross(w, r_rate) + Vec3{ax, 0.0, az};
+  t.h_v = t.h_v + m * bias;
+  t.h_w = t.h_w + m * Cross(r, bias);
+  for (int k = 0; k <= last; ++k) {
+    t.v_eta_x[k] += m * dx[k];
+    t.v_eta_z[k] += m * dz[k];
+    t.w_eta_y[k] += m * (rz * dx[k] - rx * dz[k]);
+    t.h_eta[k] += m * (dx[k] * bias.x + dz[k] * bias.z);
+    for (int l = 0; l <= last; ++l) t.eta_eta[k][l] += m * (dx[k] * dx[l] + dz[k] * dz[l]);
+  }
+}
+
+// Adds link i's own inertia (principal diagonal, rotated by Ry(s_i) about the
+// joint axis) and its gyroscopic torque.
+template <int N>
+void AddLinkInertia(int i, Vec3 diag, const ArmAngles<N>& arm, Vec3 w, Terms<N>& t) {
+  const double c = arm.c[i], s = arm.s[i], s_rate = arm.s_rate[i];
+  PlaneInertia inertia;
+  inertia.xx = c * c * diag.x + s * s * diag.z;
+  inertia.zz = s * s * diag.x + c * c * diag.z;
+  inertia.xz = c * s * (diag.z - diag.x);
+  inertia.yy = diag.y;
+  t.rotational.xx += inertia.xx;
+  t.rotational.yy += inertia.yy;
+  t.rotational.zz += inertia.zz;
+  t.rotational.xz += inertia.xz;
+  const Vec3 omega{w.x, w.y + s_rate, w.z};
+  const Vec3 torque = s_rate * (inertia * Vec3{-w.z, 0.0, w.x}) + Cross(omega, inertia * omega);
+  t.h_w = t.h_w + torque;
+  for (int k = 0; k <= i; ++k) {
+    t.w_eta_y[k] += diag.y;
+    t.h_eta[k] += torque.y;
+    for (int l = 0; l <= i; ++l) t.eta_eta[k][l] += diag.y;
+  }
+}
+
 template <int N>
 void ComputeTerms(const AerialManipulatorParameters& par, const double* q, const double* qd, Terms<N>& t,
                   const auto& points, int num_points) {
@@ -59,14 +132,14 @@ void ComputeTerms(const AerialManipulatorParameters& par, const double* q, const
   // (dQ/dt) Omega': the part of the body's angular acceleration not in Q Omega''.
   const Vec3 wb{-ct * td * pd, -sf * fd * td + (cf * ct * fd - sf * st * td) * pd,
                 -cf * fd * td + (-sf * ct * fd - cf * st * td) * pd};
-  double c[N], s[N], s_rate[N];
+  ArmAngles<N> arm;
   double angle = 0.0, angle_rate = 0.0;
   for (int j = 0; j < N; ++j) {
     angle += q[kBaseDofs + j];
     angle_rate += qd[kBaseDofs + j];
-    c[j] = std::cos(angle);
-    s[j] = std::sin(angle);
-    s_rate[j] = angle_rate;
+    arm.c[j] = std::cos(angle);
+    arm.s[j] = std::sin(angle);
+    arm.s_rate[j] = angle_rate;
   }
   const double g = par.gravity_mps2;
   const Vec3 gravity_body{-st * g, ct * sf * g, ct * cf * g};  // R^T g e_z
@@ -81,66 +154,10 @@ void ComputeTerms(const AerialManipulatorParameters& par, const double* q, const
     t.v_eta_x[k] = t.v_eta_z[k] = t.w_eta_y[k] = t.h_eta[k] = 0.0;
     for (int l = 0; l < N; ++l) t.eta_eta[k][l] = 0.0;
   }
-  // Point masses: r = sum_j a_j u_j with u_j = (c_j, 0, -s_j), d_k = dr/d eta_k.
-  for (int p = 0; p < num_points; ++p) {
-    const auto& point = points[p];
-    const double m = point.mass;
-    const int last = point.last_link;
-    double rx = 0, rz = 0, vx = 0, vz = 0, ax = 0, az = 0;
-    double dx[N], dz[N];
-    double suffix_x = 0, suffix_z = 0;
-    for (int j = last; j >= 0; --j) {
-      const double a = point.coefficients[j];
-      rx += a * c[j];
-      rz -= a * s[j];
-      vx -= a * s_rate[j] * s[j];
-      vz -= a * s_rate[j] * c[j];
-      ax -= a * s_rate[j] * s_rate[j] * c[j];
-      az += a * s_rate[j] * s_rate[j] * s[j];
-      suffix_x -= a * s[j];
-      suffix_z -= a * c[j];
-      dx[j] = suffix_x;
-      dz[j] = suffix_z;
-    }
-    const Vec3 r{rx, 0.0, rz}, r_rate{vx, 0.0, vz};
-    t.mass_total += m;
-    t.first_moment = t.first_moment + m * r;
-    t.rotational.xx += m * rz * rz;
-    t.rotational.yy += m * (rx * rx + rz * rz);
-    t.rotational.zz += m * rx * rx;
-    t.rotational.xz -= m * rx * rz;
-    const Vec3 bias = Cross(w, Cross(w, r)) + 2.0 * Cross(w, r_rate) + Vec3{ax, 0.0, az};
-    t.h_v = t.h_v + m * bias;
-    t.h_w = t.h_w + m * Cross(r, bias);
-    for (int k = 0; k <= last; ++k) {
-      t.v_eta_x[k] += m * dx[k];
-      t.v_eta_z[k] += m * dz[k];
-      t.w_eta_y[k] += m * (rz * dx[k] - rx * dz[k]);
-      t.h_eta[k] += m * (dx[k] * bias.x + dz[k] * bias.z);
-      for (int l = 0; l <= last; ++l) t.eta_eta[k][l] += m * (dx[k] * dx[l] + dz[k] * dz[l]);
-    }
-  }
-  // Link inertias, rotated by Ry(s_i) about the joint axis.
+  for (int p = 0; p < num_points; ++p) AddPointMass<N>(points[p], arm, w, t);
   for (int i = 0; i < N; ++i) {
-    const auto& link_inertia = par.links[i].inertia_diag_kgm2;
-    const Vec3 diag{link_inertia[0], link_inertia[1], link_inertia[2]};
-    PlaneInertia inertia;
-    inertia.xx = c[i] * c[i] * diag.x + s[i] * s[i] * diag.z;
-    inertia.zz = s[i] * s[i] * diag.x + c[i] * c[i] * diag.z;
-    inertia.xz = c[i] * s[i] * (diag.z - diag.x);
-    inertia.yy = diag.y;
-    t.rotational.xx += inertia.xx;
-    t.rotational.yy += inertia.yy;
-    t.rotational.zz += inertia.zz;
-    t.rotational.xz += inertia.xz;
-    const Vec3 omega{w.x, w.y + s_rate[i], w.z};
-    const Vec3 torque = s_rate[i] * (inertia * Vec3{-w.z, 0.0, w.x}) + Cross(omega, inertia * omega);
-    t.h_w = t.h_w + torque;
-    for (int k = 0; k <= i; ++k) {
-      t.w_eta_y[k] += diag.y;
-      t.h_eta[k] += torque.y;
-      for (int l = 0; l <= i; ++l) t.eta_eta[k][l] += diag.y;
-    }
+    const auto& diag = par.links[i].inertia_diag_kgm2;
+    AddLinkInertia<N>(i, Vec3{diag[0], diag[1], diag[2]}, arm, w, t);
   }
   t.h_v = t.h_v + Cross(wb, t.first_moment);
   t.h_w = t.h_w + t.rotational * wb;
