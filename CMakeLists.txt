@@ -33,6 +33,10 @@ find_package(nlohmann_json 3.11 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Ceres REQUIRED)
 find_package(NLopt REQUIRED)
+# Header-only SIMD batches for the right-hand side in lanes (models/, private;
+# libxsimd-dev puts them on the default include path). Its CMake target would
+# drag xtl into every link line, so only its presence is checked.
+find_path(SERA_XSIMD_INCLUDE_DIR xsimd/xsimd.hpp REQUIRED DOC "xsimd (Debian: libxsimd-dev)")
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 

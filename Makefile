@@ -8,7 +8,7 @@ BUILD_DIR := build/$(PRESET)
 DEBIAN_PACKAGES := cmake ninja-build g++ make pkg-config \
   libeigen3-dev libsundials-dev libnlopt-cxx-dev coinor-libipopt-dev libceres-dev \
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libyaml-cpp-dev \
-  nlohmann-json3-dev libpagmo-dev gnuplot-nox \
+  nlohmann-json3-dev libpagmo-dev gnuplot-nox libxsimd-dev \
   pybind11-dev python3-dev python3-numpy python3-pytest python3-pip python3-venv python3-setuptools python3-wheel \
   libopenmpi-dev openmpi-bin
 # Only `make fuzz` and `make check-asan` need these (`make test` does not).

@@ -27,6 +27,7 @@
 #include <nlohmann/json.hpp>
 #include <omp.h>
 
+#include "sera/models/fixed_link_dynamics.h"
 #include "sera/solvers/nsga2.h"
 #include "bench/seed_case.h"
 #include "sera/tuning/cascaded_pid_controller.h"
@@ -295,6 +296,25 @@ int main(int argc, char** argv) {
       x[0] += 1e-12;
       plant.Derivative(0.0, x, xd);
     });
+    // The bare acceleration, one state at a time and 8 states in SIMD lanes.
+    const models::FixedLinkDynamics dynamics(config.plant);
+    const int dofs = static_cast<int>(config.scenario.initial_q.size()), inputs = dofs - 2;
+    constexpr int kLanes = 8;
+    std::vector<double> lq(dofs * kLanes), lqd(dofs * kLanes, 0.1), lw(inputs * kLanes, 0.0), lqdd(dofs * kLanes);
+    for (int i = 0; i < dofs; ++i)
+      for (int l = 0; l < kLanes; ++l) lq[i * kLanes + l] = config.scenario.initial_q[i] + 1e-3 * l;
+    for (int l = 0; l < kLanes; ++l) lw[l] = 30.0;
+    double one_q[12], one_qd[12], one_w[10], one_qdd[12];
+    for (int i = 0; i < dofs; ++i) one_q[i] = lq[i * kLanes], one_qd[i] = lqd[i * kLanes];
+    for (int i = 0; i < inputs; ++i) one_w[i] = lw[i * kLanes];
+    const double acceleration_ns = NanosecondsPer(count, [&](int) {
+      one_q[0] += 1e-12;
+      dynamics.Acceleration(one_q, one_qd, one_w, one_qdd);
+    });
+    const double lanes_ns = NanosecondsPer(count / kLanes, [&](int) {
+      lq[0] += 1e-12;
+      dynamics.AccelerationLanes(lq.data(), lqd.data(), lw.data(), lqdd.data(), kLanes);
+    }) / kLanes;
     tuning::CascadedPidController pid(config.gains, config.nominal_model, config.controller_options);
     tuning::ReferenceSample ref = config.scenario.Sample(0.0);
     const Eigen::VectorXd q = config.scenario.initial_q, qd = config.scenario.initial_qd;
@@ -333,6 +353,8 @@ int main(int argc, char** argv) {
     const double sample_ns = 1e3 * Median(flight_us) / (config.scenario.num_samples() + 1);
     out["per_sample"] = {{"integrator", tuning::ToString(config.simulation.integrator)},
                          {"right_hand_side_ns", rhs_ns},
+                         {"acceleration_ns", acceleration_ns},
+                         {"acceleration_in_8_simd_lanes_ns_per_state", lanes_ns},
                          {"derivative_evaluations_per_sample", per_sample_evaluations},
                          {"right_hand_sides_ns_per_sample", rhs_ns * per_sample_evaluations},
                          {"controller_update_ns", controller_ns},

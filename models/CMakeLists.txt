@@ -5,3 +5,5 @@ file(GLOB sera_models_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc
 add_library(sera_models ${sera_models_sources})
 sera_library(sera_models models)
 target_link_libraries(sera_models PUBLIC Eigen3::Eigen)
+# xsimd (header-only, default include path) is used in fixed_link_dynamics.cc
+# only: not part of the installed interface.

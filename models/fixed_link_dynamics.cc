@@ -3,8 +3,17 @@
 #include <cmath>
 #include <type_traits>
 
+#include <xsimd/xsimd.hpp>
+
 namespace sera::models {
 namespace {
+
+using std::cos;
+using std::sin;
+using std::sqrt;
+using xsimd::cos;
+using xsimd::sin;
+using xsimd::sqrt;
 
 // The arm moves in the body's x-z plane (every joint turns about body y), so
 // its points, their rates and their Jacobian columns have no y component, and
@@ -12,54 +21,63 @@ namespace {
 // terms below are the blocks of M_nu, h_nu and G_nu of
 // AerialManipulator::ComputeTerms (aerial_manipulator-inl.h) written with
 // that structure, in the body frame.
-struct Vec3 {
-  double x, y, z;
+// T is double, or an xsimd batch of doubles for several states at once (lanes).
+template <typename T>
+struct Vec3T {
+  T x, y, z;
 };
-inline Vec3 operator+(Vec3 a, Vec3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
-inline Vec3 operator-(Vec3 a, Vec3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-inline Vec3 operator*(double s, Vec3 a) { return {s * a.x, s * a.y, s * a.z}; }
-inline Vec3 Cross(Vec3 a, Vec3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
+template <typename T>
+inline Vec3T<T> operator+(const Vec3T<T>& a, const Vec3T<T>& b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+template <typename T>
+inline Vec3T<T> operator-(const Vec3T<T>& a, const Vec3T<T>& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+template <typename T, typename S>
+inline Vec3T<T> operator*(const S& s, const Vec3T<T>& a) { return {s * a.x, s * a.y, s * a.z}; }
+template <typename T>
+inline Vec3T<T> Cross(const Vec3T<T>& a, const Vec3T<T>& b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
 
 // A symmetric inertia with the arm's structure [[xx 0 xz] [0 yy 0] [xz 0 zz]].
-struct PlaneInertia {
-  double xx = 0, yy = 0, zz = 0, xz = 0;
-  Vec3 operator*(Vec3 v) const { return {xx * v.x + xz * v.z, yy * v.y, xz * v.x + zz * v.z}; }
+template <typename T>
+struct PlaneInertiaT {
+  T xx = 0.0, yy = 0.0, zz = 0.0, xz = 0.0;
+  Vec3T<T> operator*(const Vec3T<T>& v) const { return {xx * v.x + xz * v.z, yy * v.y, xz * v.x + zz * v.z}; }
 };
 
-template <int N>
+template <typename T, int N>
 struct Terms {
-  double rot[3][3];   // R, body to world
-  double qm[3][3];    // Q, omega_body = Q Omega'
-  double mass_total;
-  Vec3 first_moment;  // sum m r (y = 0)
-  PlaneInertia rotational;
-  double v_eta_x[N], v_eta_z[N];  // sum m d_k
-  double w_eta_y[N];              // sum m (r x d_k)_y + link inertias
-  double eta_eta[N][N];
-  Vec3 h_v, h_w;  // velocity-product terms (C q')
-  double h_eta[N];
-  Vec3 g_w;  // gravity, angular part (the linear part is m_total g e_z in the world)
-  double g_eta[N];
+  T rot[3][3];   // R, body to world
+  T qm[3][3];    // Q, omega_body = Q Omega'
+  T mass_total;
+  Vec3T<T> first_moment;  // sum m r (y = 0)
+  PlaneInertiaT<T> rotational;
+  T v_eta_x[N], v_eta_z[N];  // sum m d_k
+  T w_eta_y[N];              // sum m (r x d_k)_y + link inertias
+  T eta_eta[N][N];
+  Vec3T<T> h_v, h_w;  // velocity-product terms (C q')
+  T h_eta[N];
+  Vec3T<T> g_w;  // gravity, angular part (the linear part is m_total g e_z in the world)
+  T g_eta[N];
 };
 
 // The arm's joint angles s_j = eta_1 + ... + eta_j: cosines, sines, rates.
-template <int N>
+template <typename T, int N>
 struct ArmAngles {
-  double c[N], s[N], s_rate[N];
+  T c[N], s[N], s_rate[N];
 };
 
 // Adds a point mass m at r = sum_j a_j u_j, u_j = (c_j, 0, -s_j), to the terms;
 // d_k = dr/d eta_k, w the body's angular velocity.
-template <int N>
-void AddPointMass(const auto& point, const ArmAngles<N>& arm, Vec3 w, Terms<N>& t) {
-  const double* c = arm.c;
-  const double* s = arm.s;
-  const double* s_rate = arm.s_rate;
+template <typename T, int N>
+void AddPointMass(const auto& point, const ArmAngles<T, N>& arm, Vec3T<T> w, Terms<T, N>& t) {
+  const T* c = arm.c;
+  const T* s = arm.s;
+  const T* s_rate = arm.s_rate;
   const double m = point.mass;
   const int last = point.last_link;
-  double rx = 0, rz = 0, vx = 0, vz = 0, ax = 0, az = 0;
-  double dx[N], dz[N];
-  double suffix_x = 0, suffix_z = 0;
+  T rx = 0, rz = 0, vx = 0, vz = 0, ax = 0, az = 0;
+  T dx[N], dz[N];
+  T suffix_x = 0, suffix_z = 0;
   for (int j = last; j >= 0; --j) {
     const double a = point.coefficients[j];
     rx += a * c[j];
@@ -73,14 +91,14 @@ void AddPointMass(const auto& point, const ArmAngles<N>& arm, Vec3 w, Terms<N>& 
     dx[j] = suffix_x;
     dz[j] = suffix_z;
   }
-  const Vec3 r{rx, 0.0, rz}, r_rate{vx, 0.0, vz};
+  const Vec3T<T> r{rx, 0.0, rz}, r_rate{vx, 0.0, vz};
   t.mass_total += m;
   t.first_moment = t.first_moment + m * r;
   t.rotational.xx += m * rz * rz;
   t.rotational.yy += m * (rx * rx + rz * rz);
   t.rotational.zz += m * rx * rx;
   t.rotational.xz -= m * rx * rz;
-  const Vec3 bias = Cross(w, Cross(w, r)) + 2.0 * Cross(w, r_rate) + Vec3{ax, 0.0, az};
+  const Vec3T<T> bias = Cross(w, Cross(w, r)) + 2.0 * Cross(w, r_rate) + Vec3T<T>{ax, 0.0, az};
   t.h_v = t.h_v + m * bias;
   t.h_w = t.h_w + m * Cross(r, bias);
   for (int k = 0; k <= last; ++k) {
@@ -94,10 +112,10 @@ void AddPointMass(const auto& point, const ArmAngles<N>& arm, Vec3 w, Terms<N>& 
 
 // Adds link i's own inertia (principal diagonal, rotated by Ry(s_i) about the
 // joint axis) and its gyroscopic torque.
-template <int N>
-void AddLinkInertia(int i, Vec3 diag, const ArmAngles<N>& arm, Vec3 w, Terms<N>& t) {
-  const double c = arm.c[i], s = arm.s[i], s_rate = arm.s_rate[i];
-  PlaneInertia inertia;
+template <typename T, int N>
+void AddLinkInertia(int i, Vec3T<T> diag, const ArmAngles<T, N>& arm, Vec3T<T> w, Terms<T, N>& t) {
+  const T c = arm.c[i], s = arm.s[i], s_rate = arm.s_rate[i];
+  PlaneInertiaT<T> inertia;
   inertia.xx = c * c * diag.x + s * s * diag.z;
   inertia.zz = s * s * diag.x + c * c * diag.z;
   inertia.xz = c * s * (diag.z - diag.x);
@@ -106,8 +124,8 @@ void AddLinkInertia(int i, Vec3 diag, const ArmAngles<N>& arm, Vec3 w, Terms<N>&
   t.rotational.yy += inertia.yy;
   t.rotational.zz += inertia.zz;
   t.rotational.xz += inertia.xz;
-  const Vec3 omega{w.x, w.y + s_rate, w.z};
-  const Vec3 torque = s_rate * (inertia * Vec3{-w.z, 0.0, w.x}) + Cross(omega, inertia * omega);
+  const Vec3T<T> omega{w.x, w.y + s_rate, w.z};
+  const Vec3T<T> torque = s_rate * (inertia * Vec3T<T>{-w.z, 0.0, w.x}) + Cross(omega, inertia * omega);
   t.h_w = t.h_w + torque;
   for (int k = 0; k <= i; ++k) {
     t.w_eta_y[k] += diag.y;
@@ -116,33 +134,33 @@ void AddLinkInertia(int i, Vec3 diag, const ArmAngles<N>& arm, Vec3 w, Terms<N>&
   }
 }
 
-template <int N>
-void ComputeTerms(const AerialManipulatorParameters& par, const double* q, const double* qd, Terms<N>& t,
+template <typename T, int N>
+void ComputeTerms(const AerialManipulatorParameters& par, const T* q, const T* qd, Terms<T, N>& t,
                   const auto& points, int num_points) {
-  const double cf = std::cos(q[3]), sf = std::sin(q[3]), ct = std::cos(q[4]), st = std::sin(q[4]);
-  const double cp = std::cos(q[5]), sp = std::sin(q[5]);
-  const double rot[3][3] = {{cp * ct, cp * st * sf - sp * cf, cp * st * cf + sp * sf},
+  const T cf = cos(q[3]), sf = sin(q[3]), ct = cos(q[4]), st = sin(q[4]);
+  const T cp = cos(q[5]), sp = sin(q[5]);
+  const T rot[3][3] = {{cp * ct, cp * st * sf - sp * cf, cp * st * cf + sp * sf},
                             {sp * ct, sp * st * sf + cp * cf, sp * st * cf - cp * sf},
                             {-st, ct * sf, ct * cf}};
-  const double qm[3][3] = {{1.0, 0.0, -st}, {0.0, cf, sf * ct}, {0.0, -sf, cf * ct}};
+  const T qm[3][3] = {{1.0, 0.0, -st}, {0.0, cf, sf * ct}, {0.0, -sf, cf * ct}};
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) t.rot[i][j] = rot[i][j], t.qm[i][j] = qm[i][j];
-  const double fd = qd[3], td = qd[4], pd = qd[5];
-  const Vec3 w{fd - st * pd, cf * td + sf * ct * pd, -sf * td + cf * ct * pd};
+  const T fd = qd[3], td = qd[4], pd = qd[5];
+  const Vec3T<T> w{fd - st * pd, cf * td + sf * ct * pd, -sf * td + cf * ct * pd};
   // (dQ/dt) Omega': the part of the body's angular acceleration not in Q Omega''.
-  const Vec3 wb{-ct * td * pd, -sf * fd * td + (cf * ct * fd - sf * st * td) * pd,
+  const Vec3T<T> wb{-ct * td * pd, -sf * fd * td + (cf * ct * fd - sf * st * td) * pd,
                 -cf * fd * td + (-sf * ct * fd - cf * st * td) * pd};
-  ArmAngles<N> arm;
-  double angle = 0.0, angle_rate = 0.0;
+  ArmAngles<T, N> arm;
+  T angle = 0.0, angle_rate = 0.0;
   for (int j = 0; j < N; ++j) {
     angle += q[kBaseDofs + j];
     angle_rate += qd[kBaseDofs + j];
-    arm.c[j] = std::cos(angle);
-    arm.s[j] = std::sin(angle);
+    arm.c[j] = cos(angle);
+    arm.s[j] = sin(angle);
     arm.s_rate[j] = angle_rate;
   }
   const double g = par.gravity_mps2;
-  const Vec3 gravity_body{-st * g, ct * sf * g, ct * cf * g};  // R^T g e_z
+  const Vec3T<T> gravity_body{-st * g, ct * sf * g, ct * cf * g};  // R^T g e_z
 
   const auto& body_inertia = par.body_inertia_diag_kgm2;
   t.mass_total = par.body_mass_kg;
@@ -154,10 +172,10 @@ void ComputeTerms(const AerialManipulatorParameters& par, const double* q, const
     t.v_eta_x[k] = t.v_eta_z[k] = t.w_eta_y[k] = t.h_eta[k] = 0.0;
     for (int l = 0; l < N; ++l) t.eta_eta[k][l] = 0.0;
   }
-  for (int p = 0; p < num_points; ++p) AddPointMass<N>(points[p], arm, w, t);
+  for (int p = 0; p < num_points; ++p) AddPointMass<T, N>(points[p], arm, w, t);
   for (int i = 0; i < N; ++i) {
     const auto& diag = par.links[i].inertia_diag_kgm2;
-    AddLinkInertia<N>(i, Vec3{diag[0], diag[1], diag[2]}, arm, w, t);
+    AddLinkInertia<T, N>(i, Vec3T<T>{diag[0], diag[1], diag[2]}, arm, w, t);
   }
   t.h_v = t.h_v + Cross(wb, t.first_moment);
   t.h_w = t.h_w + t.rotational * wb;
@@ -169,24 +187,24 @@ void ComputeTerms(const AerialManipulatorParameters& par, const double* q, const
 }
 
 // C = [-S(first moment) Q | v_eta]: M's translational rows are R C (body frame).
-template <int N>
-void CouplingRows(const Terms<N>& t, double cm[3][3 + N]) {
-  const double fx = t.first_moment.x, fz = t.first_moment.z;
+template <typename T, int N>
+void CouplingRows(const Terms<T, N>& t, T cm[3][3 + N]) {
+  const T fx = t.first_moment.x, fz = t.first_moment.z;
   for (int j = 0; j < 3; ++j) {
     // -S(f) Q column j with f = (fx, 0, fz): -(f x Q_j) = Q_j x f.
-    const Vec3 qj{t.qm[0][j], t.qm[1][j], t.qm[2][j]};
-    const Vec3 col = Cross(qj, Vec3{fx, 0.0, fz});
+    const Vec3T<T> qj{t.qm[0][j], t.qm[1][j], t.qm[2][j]};
+    const Vec3T<T> col = Cross(qj, Vec3T<T>{fx, 0.0, fz});
     cm[0][j] = col.x, cm[1][j] = col.y, cm[2][j] = col.z;
   }
   for (int k = 0; k < N; ++k) cm[0][3 + k] = t.v_eta_x[k], cm[1][3 + k] = 0.0, cm[2][3 + k] = t.v_eta_z[k];
 }
 
 // B, the lower-right (3 + N) block of M: [Q^T Rot Q, Q^T w_eta; ., eta_eta].
-template <int N>
-void RotationalBlock(const Terms<N>& t, double b[3 + N][3 + N]) {
+template <typename T, int N>
+void RotationalBlock(const Terms<T, N>& t, T b[3 + N][3 + N]) {
   for (int j = 0; j < 3; ++j) {
-    const Vec3 qj{t.qm[0][j], t.qm[1][j], t.qm[2][j]};
-    const Vec3 iq = t.rotational * qj;
+    const Vec3T<T> qj{t.qm[0][j], t.qm[1][j], t.qm[2][j]};
+    const Vec3T<T> iq = t.rotational * qj;
     for (int i = 0; i <= j; ++i) b[i][j] = b[j][i] = t.qm[0][i] * iq.x + t.qm[1][i] * iq.y + t.qm[2][i] * iq.z;
     for (int k = 0; k < N; ++k) b[j][3 + k] = b[3 + k][j] = t.qm[1][j] * t.w_eta_y[k];
   }
@@ -195,15 +213,15 @@ void RotationalBlock(const Terms<N>& t, double b[3 + N][3 + N]) {
 }
 
 // Solves the symmetric positive definite a x = b in place (Cholesky).
-template <int D>
-void CholeskySolve(double a[D][D], double b[D]) {
-  double inverse_diagonal[D];
+template <typename T, int D>
+void CholeskySolve(T a[D][D], T b[D]) {
+  T inverse_diagonal[D];
   for (int j = 0; j < D; ++j) {
-    double diagonal = a[j][j];
+    T diagonal = a[j][j];
     for (int k = 0; k < j; ++k) diagonal -= a[j][k] * a[j][k];
-    inverse_diagonal[j] = 1.0 / std::sqrt(diagonal);
+    inverse_diagonal[j] = 1.0 / sqrt(diagonal);
     for (int i = j + 1; i < D; ++i) {
-      double sum = a[i][j];
+      T sum = a[i][j];
       for (int k = 0; k < j; ++k) sum -= a[i][k] * a[j][k];
       a[i][j] = sum * inverse_diagonal[j];
     }
@@ -219,19 +237,52 @@ void CholeskySolve(double a[D][D], double b[D]) {
 }
 
 // M's blocks at (q, q'): the terms, C (M's translational rows are R C) and B.
-template <int N>
+template <typename T, int N>
 struct Blocks {
-  Terms<N> t;
-  double cm[3][3 + N];
-  double b[3 + N][3 + N];
+  Terms<T, N> t;
+  T cm[3][3 + N];
+  T b[3 + N][3 + N];
 };
 
-template <int N>
-void ComputeBlocks(const AerialManipulatorParameters& par, const double* q, const double* qd, const auto& points,
-                   int num_points, Blocks<N>& blocks) {
-  ComputeTerms<N>(par, q, qd, blocks.t, points, num_points);
-  CouplingRows<N>(blocks.t, blocks.cm);
-  RotationalBlock<N>(blocks.t, blocks.b);
+template <typename T, int N>
+void ComputeBlocks(const AerialManipulatorParameters& par, const T* q, const T* qd, const auto& points,
+                   int num_points, Blocks<T, N>& blocks) {
+  ComputeTerms<T, N>(par, q, qd, blocks.t, points, num_points);
+  CouplingRows<T, N>(blocks.t, blocks.cm);
+  RotationalBlock<T, N>(blocks.t, blocks.b);
+}
+
+// M q'' = B w - C q' - G, solved by the Schur complement of M's m_total I
+// block: with M = [m I, R C; (R C)^T, B], (B - C^T C / m) x_2 = b_2 - C^T R^T b_1 / m
+// and x_1 = R (R^T b_1 - C x_2) / m, a (3 + N) Cholesky instead of (6 + N).
+template <typename T, int N>
+void Accelerate(const AerialManipulatorParameters& par, const auto& points, int num_points, const T* q, const T* qd,
+                const T* input, T* qdd) {
+  constexpr int D = 3 + N;
+  Blocks<T, N> blocks;
+  ComputeBlocks<T, N>(par, q, qd, points, num_points, blocks);
+  const Terms<T, N>& t = blocks.t;
+  const auto& cm = blocks.cm;
+  auto& schur = blocks.b;
+  const T inverse_mass = 1.0 / t.mass_total;
+  for (int i = 0; i < D; ++i)
+    for (int j = 0; j <= i; ++j)
+      schur[i][j] -= inverse_mass * (cm[0][i] * cm[0][j] + cm[1][i] * cm[1][j] + cm[2][i] * cm[2][j]);
+  // R^T b_1 = f e_z - h_v - m_total R^T g e_z (body frame).
+  const double g = par.gravity_mps2;
+  const Vec3T<T> gravity_body{t.rot[2][0] * g, t.rot[2][1] * g, t.rot[2][2] * g};
+  const Vec3T<T> b1 = Vec3T<T>{0.0, 0.0, input[0]} - t.h_v - t.mass_total * gravity_body;
+  const Vec3T<T> moment = Vec3T<T>{input[1], input[2], input[3]} - t.h_w - t.g_w;
+  T x[D];
+  for (int j = 0; j < 3; ++j) x[j] = t.qm[0][j] * moment.x + t.qm[1][j] * moment.y + t.qm[2][j] * moment.z;
+  for (int k = 0; k < N; ++k) x[3 + k] = input[4 + k] - t.h_eta[k] - t.g_eta[k];
+  for (int i = 0; i < D; ++i) x[i] -= inverse_mass * (cm[0][i] * b1.x + cm[1][i] * b1.y + cm[2][i] * b1.z);
+  CholeskySolve<T, D>(schur, x);
+  Vec3T<T> body = b1;
+  for (int i = 0; i < D; ++i) body = body - x[i] * Vec3T<T>{cm[0][i], cm[1][i], cm[2][i]};
+  body = inverse_mass * body;
+  for (int i = 0; i < 3; ++i) qdd[i] = t.rot[i][0] * body.x + t.rot[i][1] * body.y + t.rot[i][2] * body.z;
+  for (int i = 0; i < D; ++i) qdd[3 + i] = x[i];
 }
 
 }  // namespace
@@ -271,62 +322,65 @@ void FixedLinkDynamics::Acceleration(const double* q, const double* qd, const do
   ForLinkCount(num_links_, [&](auto n) { AccelerationN<decltype(n)::value>(q, qd, w, qdd); });
 }
 
+void FixedLinkDynamics::AccelerationLanes(const double* q, const double* qd, const double* w, double* qdd,
+                                          int lanes) const {
+  ForLinkCount(num_links_, [&](auto n) { AccelerationLanesN<decltype(n)::value>(q, qd, w, qdd, lanes); });
+}
+
 void FixedLinkDynamics::InverseDynamics(const double* q, const double* qd, const double* qdd, double* force) const {
   ForLinkCount(num_links_, [&](auto n) { InverseDynamicsN<decltype(n)::value>(q, qd, qdd, force); });
 }
 
-// M q'' = B w - C q' - G, solved by the Schur complement of M's m_total I
-// block: with M = [m I, R C; (R C)^T, B], (B - C^T C / m) x_2 = b_2 - C^T R^T b_1 / m
-// and x_1 = R (R^T b_1 - C x_2) / m, a (3 + N) Cholesky instead of (6 + N).
 template <int N>
 void FixedLinkDynamics::AccelerationN(const double* q, const double* qd, const double* input, double* qdd) const {
-  constexpr int D = 3 + N;
-  Blocks<N> blocks;
-  ComputeBlocks<N>(parameters_, q, qd, points_, num_points_, blocks);
-  const Terms<N>& t = blocks.t;
-  const auto& cm = blocks.cm;
-  auto& schur = blocks.b;
-  const double inverse_mass = 1.0 / t.mass_total;
-  for (int i = 0; i < D; ++i)
-    for (int j = 0; j <= i; ++j)
-      schur[i][j] -= inverse_mass * (cm[0][i] * cm[0][j] + cm[1][i] * cm[1][j] + cm[2][i] * cm[2][j]);
-  // R^T b_1 = f e_z - h_v - m_total R^T g e_z (body frame).
-  const double g = parameters_.gravity_mps2;
-  const Vec3 gravity_body{t.rot[2][0] * g, t.rot[2][1] * g, t.rot[2][2] * g};
-  const Vec3 b1 = Vec3{0.0, 0.0, input[0]} - t.h_v - t.mass_total * gravity_body;
-  const Vec3 moment = Vec3{input[1], input[2], input[3]} - t.h_w - t.g_w;
-  double x[D];
-  for (int j = 0; j < 3; ++j) x[j] = t.qm[0][j] * moment.x + t.qm[1][j] * moment.y + t.qm[2][j] * moment.z;
-  for (int k = 0; k < N; ++k) x[3 + k] = input[4 + k] - t.h_eta[k] - t.g_eta[k];
-  for (int i = 0; i < D; ++i) x[i] -= inverse_mass * (cm[0][i] * b1.x + cm[1][i] * b1.y + cm[2][i] * b1.z);
-  CholeskySolve<D>(schur, x);
-  Vec3 body = b1;
-  for (int i = 0; i < D; ++i) body = body - x[i] * Vec3{cm[0][i], cm[1][i], cm[2][i]};
-  body = inverse_mass * body;
-  for (int i = 0; i < 3; ++i) qdd[i] = t.rot[i][0] * body.x + t.rot[i][1] * body.y + t.rot[i][2] * body.z;
-  for (int i = 0; i < D; ++i) qdd[3 + i] = x[i];
+  Accelerate<double, N>(parameters_, points_, num_points_, q, qd, input, qdd);
+}
+
+// Lanes: states side by side (lane l of value i at [i * lanes + l]), a batch
+// of kBatch lanes at a time through the same arithmetic, the rest one by one.
+template <int N>
+void FixedLinkDynamics::AccelerationLanesN(const double* q, const double* qd, const double* input, double* qdd,
+                                           int lanes) const {
+  using Batch = xsimd::batch<double>;
+  constexpr int kBatch = static_cast<int>(Batch::size);
+  constexpr int D = kBaseDofs + N, W = 4 + N;
+  int l = 0;
+  for (; l + kBatch <= lanes; l += kBatch) {
+    Batch bq[D], bqd[D], bw[W], bqdd[D];
+    for (int i = 0; i < D; ++i) bq[i] = Batch::load_unaligned(q + i * lanes + l), bqd[i] = Batch::load_unaligned(qd + i * lanes + l);
+    for (int i = 0; i < W; ++i) bw[i] = Batch::load_unaligned(input + i * lanes + l);
+    Accelerate<Batch, N>(parameters_, points_, num_points_, bq, bqd, bw, bqdd);
+    for (int i = 0; i < D; ++i) bqdd[i].store_unaligned(qdd + i * lanes + l);
+  }
+  for (; l < lanes; ++l) {
+    double sq[D], sqd[D], sw[W], sqdd[D];
+    for (int i = 0; i < D; ++i) sq[i] = q[i * lanes + l], sqd[i] = qd[i * lanes + l];
+    for (int i = 0; i < W; ++i) sw[i] = input[i * lanes + l];
+    Accelerate<double, N>(parameters_, points_, num_points_, sq, sqd, sw, sqdd);
+    for (int i = 0; i < D; ++i) qdd[i * lanes + l] = sqdd[i];
+  }
 }
 
 // force = M q'' + C q' + G, with M's blocks as in AccelerationN.
 template <int N>
 void FixedLinkDynamics::InverseDynamicsN(const double* q, const double* qd, const double* qdd, double* force) const {
   constexpr int D = 3 + N;
-  Blocks<N> blocks;
-  ComputeBlocks<N>(parameters_, q, qd, points_, num_points_, blocks);
-  const Terms<N>& t = blocks.t;
+  Blocks<double, N> blocks;
+  ComputeBlocks<double, N>(parameters_, q, qd, points_, num_points_, blocks);
+  const Terms<double, N>& t = blocks.t;
   const auto& cm = blocks.cm;
   const auto& b = blocks.b;
   // Body-frame translational acceleration R^T p'' and the rest x.
-  const Vec3 p_body{t.rot[0][0] * qdd[0] + t.rot[1][0] * qdd[1] + t.rot[2][0] * qdd[2],
+  const Vec3T<double> p_body{t.rot[0][0] * qdd[0] + t.rot[1][0] * qdd[1] + t.rot[2][0] * qdd[2],
                     t.rot[0][1] * qdd[0] + t.rot[1][1] * qdd[1] + t.rot[2][1] * qdd[2],
                     t.rot[0][2] * qdd[0] + t.rot[1][2] * qdd[1] + t.rot[2][2] * qdd[2]};
   const double* x = qdd + 3;
-  Vec3 translational = t.mass_total * p_body + t.h_v;  // body frame, then R
-  for (int i = 0; i < D; ++i) translational = translational + x[i] * Vec3{cm[0][i], cm[1][i], cm[2][i]};
+  Vec3T<double> translational = t.mass_total * p_body + t.h_v;  // body frame, then R
+  for (int i = 0; i < D; ++i) translational = translational + x[i] * Vec3T<double>{cm[0][i], cm[1][i], cm[2][i]};
   for (int i = 0; i < 3; ++i)
     force[i] = t.rot[i][0] * translational.x + t.rot[i][1] * translational.y + t.rot[i][2] * translational.z;
   force[2] += t.mass_total * parameters_.gravity_mps2;
-  const Vec3 angular = t.h_w + t.g_w;
+  const Vec3T<double> angular = t.h_w + t.g_w;
   double rest[D];
   for (int j = 0; j < 3; ++j) rest[j] = t.qm[0][j] * angular.x + t.qm[1][j] * angular.y + t.qm[2][j] * angular.z;
   for (int k = 0; k < N; ++k) rest[3 + k] = t.h_eta[k] + t.g_eta[k];

@@ -27,6 +27,11 @@ class FixedLinkDynamics {
   int num_links() const { return num_links_; }
   /// qdd = M^-1 (B w - C q' - G). q, qd, qdd: 6 + n values; w: 4 + n (N, N m).
   void Acceleration(const double* q, const double* qd, const double* w, double* qdd) const;
+  /// The same for `lanes` states side by side, value i of lane l at
+  /// [i * lanes + l] in each array; SIMD batches (xsimd) through the same
+  /// arithmetic, so every lane equals Acceleration to round-off and a lane
+  /// with non-finite input leaves the others untouched.
+  void AccelerationLanes(const double* q, const double* qd, const double* w, double* qdd, int lanes) const;
   /// force = M q'' + C q' + G (the generalised forces that give q''), 6 + n values.
   void InverseDynamics(const double* q, const double* qd, const double* qdd, double* force) const;
   const AerialManipulatorParameters& parameters() const { return parameters_; }
@@ -34,6 +39,8 @@ class FixedLinkDynamics {
  private:
   template <int N>
   void AccelerationN(const double* q, const double* qd, const double* w, double* qdd) const;
+  template <int N>
+  void AccelerationLanesN(const double* q, const double* qd, const double* w, double* qdd, int lanes) const;
   template <int N>
   void InverseDynamicsN(const double* q, const double* qd, const double* qdd, double* force) const;
 

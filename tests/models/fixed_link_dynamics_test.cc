@@ -3,7 +3,10 @@
 // with and without a payload, links of different lengths, masses and inertias.
 #include "sera/models/fixed_link_dynamics.h"
 
+#include <cmath>
+#include <limits>
 #include <random>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -75,6 +78,59 @@ TEST(FixedLinkDynamics, InverseDynamicsIsTheGenericMassMatrixCoriolisAndGravity)
       }
     }
   }
+}
+
+// Lanes: several states side by side through SIMD batches equal the one-at-a-
+// time path to round-off, for a lane count that is not a multiple of the batch.
+TEST(FixedLinkDynamics, LanesEqualTheScalarPath) {
+  std::mt19937_64 rng(13);
+  std::uniform_real_distribution<double> angle(-1.2, 1.2), rate(-3.0, 3.0), input(-5.0, 5.0);
+  constexpr int kLanes = 7;
+  for (int n = 1; n <= kMaxLinks; ++n) {
+    AerialManipulatorParameters p = AerialManipulatorParameters::Seed();
+    p.links.resize(n);
+    p.payload_kg = 0.2;
+    const FixedLinkDynamics dynamics(p);
+    const int d = 6 + n, m = 4 + n;
+    std::vector<double> q(d * kLanes), qd(d * kLanes), w(m * kLanes), qdd(d * kLanes);
+    for (auto& v : q) v = angle(rng);
+    for (auto& v : qd) v = rate(rng);
+    for (auto& v : w) v = input(rng);
+    for (int l = 0; l < kLanes; ++l) w[l] += 30.0;  // thrust around hover
+    dynamics.AccelerationLanes(q.data(), qd.data(), w.data(), qdd.data(), kLanes);
+    for (int l = 0; l < kLanes; ++l) {
+      std::vector<double> q1(d), qd1(d), w1(m), qdd1(d);
+      for (int i = 0; i < d; ++i) q1[i] = q[i * kLanes + l], qd1[i] = qd[i * kLanes + l];
+      for (int i = 0; i < m; ++i) w1[i] = w[i * kLanes + l];
+      dynamics.Acceleration(q1.data(), qd1.data(), w1.data(), qdd1.data());
+      double scale = 1.0;
+      for (double v : qdd1) scale = std::max(scale, std::abs(v));
+      for (int i = 0; i < d; ++i)
+        EXPECT_LE(std::abs(qdd[i * kLanes + l] - qdd1[i]), 1e-12 * scale) << n << " links, lane " << l << ", q''" << i;
+    }
+  }
+}
+
+TEST(FixedLinkDynamics, ANonFiniteLaneLeavesTheOthersUntouched) {
+  const FixedLinkDynamics dynamics(AerialManipulatorParameters::Seed());
+  constexpr int kLanes = 4, d = 9, m = 7;
+  std::vector<double> q(d * kLanes, 0.3), qd(d * kLanes, 0.1), w(m * kLanes, 0.0), clean(d * kLanes), dirty(d * kLanes);
+  for (int l = 0; l < kLanes; ++l) w[l] = 30.0;
+  dynamics.AccelerationLanes(q.data(), qd.data(), w.data(), clean.data(), kLanes);
+  q[3 * kLanes + 1] = std::numeric_limits<double>::quiet_NaN();  // lane 1's roll
+  qd[7 * kLanes + 2] = std::numeric_limits<double>::infinity();  // lane 2's joint-2 rate
+  dynamics.AccelerationLanes(q.data(), qd.data(), w.data(), dirty.data(), kLanes);
+  for (int i = 0; i < d; ++i) {
+    EXPECT_EQ(dirty[i * kLanes + 0], clean[i * kLanes + 0]) << i;
+    EXPECT_EQ(dirty[i * kLanes + 3], clean[i * kLanes + 3]) << i;
+  }
+  bool lane1_flagged = false, lane2_flagged = false;
+  for (int i = 0; i < d; ++i) {
+    lane1_flagged = lane1_flagged || !std::isfinite(dirty[i * kLanes + 1]);
+    lane2_flagged = lane2_flagged || !std::isfinite(dirty[i * kLanes + 2]);
+  }
+  EXPECT_TRUE(lane1_flagged);
+  EXPECT_TRUE(lane2_flagged);
 }
 
 }  // namespace
