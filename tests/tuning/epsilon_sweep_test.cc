@@ -13,18 +13,14 @@
 
 #include "sera/solvers/indicators.h"
 #include "sera/tuning/pid_gains.h"
+#include "tests/tuning/seed_tuning_problem.h"
 
 namespace sera::tuning {
 namespace {
 
 using models::AerialManipulatorParameters;
 
-PidTuningProblem MakeProblem(double duration_s) {
-  Scenario s = Scenario::Seed(3);
-  s.duration_s = duration_s;
-  const auto params = AerialManipulatorParameters::Seed();
-  return PidTuningProblem(ClosedLoopSimulator(params, {}, s, {}), params, {}, {});
-}
+using test_fixtures::MakeProblem;
 
 TEST(RunEpsilonSweep, TracesAFrontWithinItsBudget) {
   const PidTuningProblem tuning = MakeProblem(2.0);

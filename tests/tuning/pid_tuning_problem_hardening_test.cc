@@ -9,18 +9,13 @@
 #include <gtest/gtest.h>
 
 #include "sera/tuning/pid_tuning_problem.h"
+#include "tests/tuning/seed_tuning_problem.h"
 
 namespace sera::tuning {
 namespace {
 
-using models::AerialManipulatorParameters;
 
-PidTuningProblem MakeProblem(double duration_s) {
-  Scenario s = Scenario::Seed(3);
-  s.duration_s = duration_s;
-  const auto params = AerialManipulatorParameters::Seed();
-  return PidTuningProblem(ClosedLoopSimulator(params, {}, s, {}), params, {}, {});
-}
+using test_fixtures::MakeProblem;
 
 struct Objectives {
   double g1 = 0.0, g2 = 0.0;

@@ -15,18 +15,14 @@
 #include "sera/solvers/gradient_problem.h"
 #include "sera/solvers/nlopt_solver.h"
 #include "sera/tuning/pid_gains.h"
+#include "tests/tuning/seed_tuning_problem.h"
 
 namespace sera::tuning {
 namespace {
 
 using models::AerialManipulatorParameters;
 
-PidTuningProblem MakeProblem(double duration_s) {
-  Scenario s = Scenario::Seed(3);
-  s.duration_s = duration_s;
-  const auto params = AerialManipulatorParameters::Seed();
-  return PidTuningProblem(ClosedLoopSimulator(params, {}, s, {}), params, {}, {});
-}
+using test_fixtures::MakeProblem;
 
 Eigen::VectorXd Set(const char* name) { return PidGains::Named(name, 3).ToVector(); }
 
