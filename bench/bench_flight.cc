@@ -3,7 +3,7 @@
 // Uses only ClosedLoopSimulator's oldest API unless NEW_API is defined, so the
 // same file compiles against this starting point (commit e811e8e) for
 // the speed-up measured on the same machine in the same run:
-//   g++ -O3 -DNDEBUG -std=c++20 -I<tree> -isystem /usr/include/eigen3 bench/bench_flight.cc \
+//   g++ -O3 -DNDEBUG -std=c++20 -I<tree> -isystem /usr/include/eigen3 bench/bench_flight.cc
 //       <tree>/build/release/{tuning,models,solvers}/lib*.a -lsundials_* -fopenmp
 // Usage (NEW_API): bench_flight [repeats=20] [integrator] [rtol] [rk4_steps]
 #include <algorithm>

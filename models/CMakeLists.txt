@@ -2,8 +2,29 @@
 # block stacking). The dynamics are templated on the scalar; a user who
 # instantiates them with ceres::Jet links Ceres there.
 file(GLOB sera_models_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+# The right-hand side's lane kernels: one translation unit per x86
+# instruction set, chosen at run time (fixed_link_lanes.h); elsewhere only the
+# baseline one.
+set(sera_lanes_x86 0)
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+  set(sera_lanes_x86 1)
+else()
+  list(REMOVE_ITEM sera_models_sources ${CMAKE_CURRENT_SOURCE_DIR}/fixed_link_lanes_avx2.cc
+       ${CMAKE_CURRENT_SOURCE_DIR}/fixed_link_lanes_avx512.cc)
+endif()
 add_library(sera_models ${sera_models_sources})
-sera_library(sera_models models)
+sera_library(sera_models models PRIVATE_HEADERS fixed_link_terms-inl.h fixed_link_lanes.h)
 target_link_libraries(sera_models PUBLIC Eigen3::Eigen)
-# xsimd (header-only, default include path) is used in fixed_link_dynamics.cc
-# only: not part of the installed interface.
+# xsimd (header-only, default include path) is used by the right-hand side's
+# translation units only: not part of the installed interface.
+target_compile_definitions(sera_models PRIVATE SERA_LANES_X86=${sera_lanes_x86})
+# No FMA contraction anywhere in the right-hand side, so that every lane is
+# bit-identical to the scalar path whatever flags a user adds.
+set_source_files_properties(fixed_link_dynamics.cc fixed_link_lanes_baseline.cc
+  PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+if(sera_lanes_x86)
+  set_source_files_properties(fixed_link_lanes_avx2.cc PROPERTIES COMPILE_OPTIONS "-mavx2;-ffp-contract=off")
+  # GCC 12 warns inside its own AVX-512 intrinsics (_mm512_undefined_pd).
+  set_source_files_properties(fixed_link_lanes_avx512.cc PROPERTIES COMPILE_OPTIONS
+    "-mavx512f;-mfma;-ffp-contract=off;-Wno-uninitialized;-Wno-maybe-uninitialized")
+endif()

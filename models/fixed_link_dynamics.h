@@ -14,10 +14,19 @@
 //   dynamics.Acceleration(q.data(), qd.data(), w.data(), qdd.data());
 
 #include <array>
+#include <span>
 
 #include "sera/models/aerial_manipulator_parameters.h"
 
 namespace sera::models {
+
+/// A point mass of the arm at r = sum_j coefficients[j] u(s_j), j = 0..last_link
+/// (a link's centre of gravity or the payload), as FixedLinkDynamics stores it.
+struct ArmPoint {
+  int last_link = 0;
+  std::array<double, kMaxLinks> coefficients{};
+  double mass = 0.0;
+};
 
 class FixedLinkDynamics {
  public:
@@ -28,31 +37,29 @@ class FixedLinkDynamics {
   /// qdd = M^-1 (B w - C q' - G). q, qd, qdd: 6 + n values; w: 4 + n (N, N m).
   void Acceleration(const double* q, const double* qd, const double* w, double* qdd) const;
   /// The same for `lanes` states side by side, value i of lane l at
-  /// [i * lanes + l] in each array; SIMD batches (xsimd) through the same
-  /// arithmetic, so every lane equals Acceleration to round-off and a lane
+  /// [i * lanes + l] in each array: SIMD batches (xsimd) of the widest
+  /// instruction set this CPU runs (LaneInstructionSet()) through the same
+  /// arithmetic, so every lane is bit-identical to Acceleration, and a lane
   /// with non-finite input leaves the others untouched.
   void AccelerationLanes(const double* q, const double* qd, const double* w, double* qdd, int lanes) const;
+  /// "avx512f", "avx2" or the build's baseline (xsimd's name, "sse2" on x86-64).
+  static const char* LaneInstructionSet();
+  /// Doubles per SIMD batch of LaneInstructionSet() (8, 4, 2): lane counts
+  /// that are multiples of it use no scalar remainder.
+  static int LaneWidth();
   /// force = M q'' + C q' + G (the generalised forces that give q''), 6 + n values.
   void InverseDynamics(const double* q, const double* qd, const double* qdd, double* force) const;
   const AerialManipulatorParameters& parameters() const { return parameters_; }
+  /// The arm's point masses (link CoGs, then the payload if any).
+  std::span<const ArmPoint> points() const { return {points_.data(), static_cast<size_t>(num_points_)}; }
 
  private:
   template <int N>
-  void AccelerationN(const double* q, const double* qd, const double* w, double* qdd) const;
-  template <int N>
-  void AccelerationLanesN(const double* q, const double* qd, const double* w, double* qdd, int lanes) const;
-  template <int N>
   void InverseDynamicsN(const double* q, const double* qd, const double* qdd, double* force) const;
 
-  // A point of the arm at r = sum_j coefficient_j u(s_j), j = 0..last.
-  struct Point {
-    int last_link = 0;
-    std::array<double, kMaxLinks> coefficients{};
-    double mass = 0.0;
-  };
   AerialManipulatorParameters parameters_;
   int num_links_;
-  std::array<Point, kMaxLinks + 1> points_;  // link CoGs, then the payload if any
+  std::array<ArmPoint, kMaxLinks + 1> points_;  // link CoGs, then the payload if any
   int num_points_ = 0;
 };
 

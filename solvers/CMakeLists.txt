@@ -10,3 +10,7 @@ target_link_libraries(sera_solvers PUBLIC Eigen3::Eigen
           SUNDIALS::cvode_shared SUNDIALS::arkode_shared SUNDIALS::nvecserial_shared
           SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared
           NLopt::nlopt PkgConfig::IPOPT)
+# The one-at-a-time and the lane Runge–Kutta pairs must round alike (lanes are
+# bit-identical to the scalar path): no FMA contraction whatever flags a user adds.
+set_source_files_properties(embedded_rk_integrator.cc embedded_rk_lanes.cc
+  PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")

@@ -8,16 +8,6 @@
 
 namespace sera::solvers {
 
-// c, A and e = b - b_hat of an FSAL pair: the last row of A is b, so the last
-// stage is evaluated at the propagated solution and is the next step's first.
-struct EmbeddedRkIntegrator::Tableau {
-  int stages;
-  int embedded_order;
-  double c[7];
-  double a[7][7];
-  double e[7];
-};
-
 namespace {
 
 constexpr EmbeddedRkIntegrator::Tableau kDormandPrince54 = {
@@ -42,6 +32,10 @@ constexpr EmbeddedRkIntegrator::Tableau kBogackiShampine32 = {
     {2.0 / 9 - 7.0 / 24, 1.0 / 3 - 1.0 / 4, 4.0 / 9 - 1.0 / 3, -1.0 / 8}};
 
 }  // namespace
+
+const EmbeddedRkIntegrator::Tableau& EmbeddedRkIntegrator::TableauOf(EmbeddedRkMethod method) {
+  return method == EmbeddedRkMethod::kDormandPrince54 ? kDormandPrince54 : kBogackiShampine32;
+}
 
 const char* ToString(EmbeddedRkMethod method) {
   return method == EmbeddedRkMethod::kDormandPrince54 ? "dp54" : "bs32";
@@ -107,7 +101,7 @@ double EmbeddedRkIntegrator::TrialStep(OdeSystem& system, const Tableau& tab, do
 }
 
 IntegrationStatus EmbeddedRkIntegrator::Integrate(OdeSystem& system, double t0, double t1, Eigen::VectorXd& x) {
-  const Tableau& tab = options_.method == EmbeddedRkMethod::kDormandPrince54 ? kDormandPrince54 : kBogackiShampine32;
+  const Tableau& tab = TableauOf(options_.method);
   const int n = system.Dimension();
   const int last = tab.stages - 1;
   for (int s = 0; s < tab.stages; ++s) k_[s].resize(n);  // no allocation once sized

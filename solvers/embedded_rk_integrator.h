@@ -50,8 +50,17 @@ class EmbeddedRkIntegrator final : public OdeIntegrator {
   /// The error estimate of the last step taken (scaled, accepted when <= 1).
   double last_error_estimate() const { return last_error_estimate_; }
 
- /// The Butcher tableau of a pair (defined in the .cc).
-  struct Tableau;
+  /// c, A and e = b - b_hat of an FSAL pair: the last row of A is b, so the
+  /// last stage is evaluated at the propagated solution and is the next
+  /// step's first.
+  struct Tableau {
+    int stages;
+    int embedded_order;
+    double c[7];
+    double a[7][7];
+    double e[7];
+  };
+  static const Tableau& TableauOf(EmbeddedRkMethod method);
 
  private:
   // One step of size h from (t, x) with k[0] = f(t, x) given; writes the

@@ -127,6 +127,7 @@ std::string ResolvedConfigYaml(const SimulationConfig& c) {
   YAML::Node sim;
   sim["integrator"] = tuning::ToString(o.integrator);
   sim["rk4_steps_per_sample"] = o.rk4.steps_per_interval;
+  if (o.lanes >= 0) sim["lanes"] = o.lanes;  // unset: this machine's default
   sim["cvode_relative_tolerance"] = Num(o.cvode.relative_tolerance);
   sim["cvode_absolute_tolerance"] = Num(o.cvode.absolute_tolerance);
   sim["embedded_relative_tolerance"] = Num(o.embedded_rk.relative_tolerance);

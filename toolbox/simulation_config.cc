@@ -166,10 +166,11 @@ void ParseSimulation(const YAML::Node& node, tuning::SimulationOptions& o) {
   F::CheckKeys(node, p, {"integrator", "rk4_steps_per_sample", "cvode_relative_tolerance",
                          "cvode_absolute_tolerance", "embedded_relative_tolerance", "embedded_absolute_tolerance",
                          "arkode_relative_tolerance", "arkode_absolute_tolerance", "divergence",
-                         "settling_fraction", "settling_min_band_deg", "tracking_threshold_m"});
+                         "settling_fraction", "settling_min_band_deg", "tracking_threshold_m", "lanes"});
   if (node["integrator"]) o.integrator = tuning::ParseIntegratorKind(F::String(node["integrator"], p + ".integrator"));
   if (node["rk4_steps_per_sample"])
     o.rk4.steps_per_interval = static_cast<int>(F::Integer(node["rk4_steps_per_sample"], p + ".rk4_steps_per_sample", 1, 100000));
+  if (node["lanes"]) o.lanes = static_cast<int>(F::Integer(node["lanes"], p + ".lanes", 0, 64));
   if (node["cvode_relative_tolerance"])
     o.cvode.relative_tolerance = F::Number(node["cvode_relative_tolerance"], p + ".cvode_relative_tolerance");
   if (node["cvode_absolute_tolerance"])

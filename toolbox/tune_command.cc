@@ -16,7 +16,7 @@ namespace {
 
 struct TuneArgs {
   std::string config_path;
-  std::optional<int> population, generations, threads;
+  std::optional<int> population, generations, threads, lanes;
   std::optional<std::string> objectives, payloads, initial_population;
   std::optional<double> link_length_m, link_mass_kg, payload_kg;
   std::optional<std::uint64_t> seed;
@@ -51,6 +51,7 @@ void PrintManual(const TuneCaseResult& r, const ScoredGains& s) {
 void RunTune(const TuneArgs& a) {
   SimulationConfig config = a.config_path.empty() ? SimulationConfig{} : LoadSimulationConfig(a.config_path);
   if (a.strict) config.strict = true;
+  if (a.lanes) config.simulation.lanes = *a.lanes;
   ApplyArmOverrides(config, a.link_length_m, a.link_mass_kg, a.payload_kg);
   ApplyTuneOverrides(config, {a.population, a.generations, a.seed, a.objectives, a.payloads, a.initial_population},
                      "--");
@@ -127,6 +128,10 @@ void AddTuneCommand(CLI::App& app) {
   cmd->add_option("--payload", a->payload_kg, "payload at the end effector, plant only (kg)")
       ->check(NonNegative());
   cmd->add_option("--threads", a->threads, "OpenMP threads (0: all cores; results do not depend on it)");
+  cmd->add_option("--lanes", a->lanes,
+                  "flights side by side in SIMD lanes (default: two batches of this CPU's widest set; 0: one at a "
+                  "time; results do not depend on it)")
+      ->check(CLI::Range(0, 64));
   cmd->add_option("--seed", a->seed, "seed of every random choice (1)")->check(SeedValue());
   cmd->add_option("--checkpoint", a->checkpoint, "write the whole state here after each generation");
   cmd->add_flag("--resume", a->resume, "continue from --checkpoint FILE (same problem and settings)");

@@ -46,6 +46,10 @@ bool SimulationOptions::IsValid(std::string* why) const {
   if (!rk4.IsValid(why) || !cvode.IsValid(why) || !embedded_rk.IsValid(why) || !arkode.IsValid(why) ||
       !metrics.IsValid(why))
     return false;
+  if (lanes < -1 || lanes > 64) {
+    if (why) *why = "simulation.lanes: expected 0..64 (or unset for the default), got " + std::to_string(lanes);
+    return false;
+  }
   const DivergenceLimits& d = divergence;
   if (!(d.max_tilt_rad > 0 && d.max_tilt_rad < 3.14159265358979323846 / 2)) {
     if (why) *why = "simulation.divergence.max_tilt_deg: expected 0 < value < 90";

@@ -53,16 +53,22 @@ struct DivergenceLimits {
 };
 
 struct SimulationOptions {
-  /// dp54 at rtol 1e-6, atol 1e-8 (embedded_rk): bench_simulation's panel
-  /// keeps G1 and G2 within 1e-6 of RK4 at 400 steps per sample with about
-  /// 7 right-hand sides per sample against fixed RK4-4's 16.
+  /// dp54 at rtol 1e-8, atol 1e-10 (embedded_rk): the loosest rtol of
+  /// bench_simulation's panel (sets 4-6, a G1,G2 front, 100 random flying
+  /// sets) that keeps G1 and G2 within 1e-6 of RK4 at 400 steps per sample on
+  /// every member the reference determines (rtol 1e-6 missed on 9 of 90).
   IntegratorKind integrator = IntegratorKind::kDp54;
   solvers::Rk4Options rk4;
   solvers::CvodeOptions cvode;
-  solvers::EmbeddedRkOptions embedded_rk;  ///< method set by the kind
+  solvers::EmbeddedRkOptions embedded_rk{.relative_tolerance = 1e-8, .absolute_tolerance = 1e-10};  ///< method set by the kind
   solvers::ArkodeErkOptions arkode;        ///< table set by the kind
   DivergenceLimits divergence;
   MetricsOptions metrics;
+  /// Flights flown side by side in SIMD lanes by batch evaluations
+  /// (PidTuningProblem; LaneFlights): -1 = LaneFlights::DefaultLanes(), 0 =
+  /// one at a time (the cross-check), up to 64. Results are bit-identical
+  /// either way; only dp54/bs32 without actuator lag fly in lanes.
+  int lanes = -1;
   /// Keep every sample in SimulationResult::trajectory (reports, plots);
   /// off, only the metrics are computed (tuning evaluations).
   bool record_trajectory = true;

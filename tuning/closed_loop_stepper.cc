@@ -94,19 +94,23 @@ bool ClosedLoopStepper::Integrate(double t0, double t1) {
   try {
     const auto status = integrator_->Integrate(plant_, t0, t1, x_);
     if (status == solvers::IntegrationStatus::kSuccess) return true;
-    // Non-finite states and derivatives are the flight's divergence; a
-    // backend that gives up is the integrator's failure, with its message.
-    if (status == solvers::IntegrationStatus::kSolverFailed) {
-      const std::string& message = integrator_->last_error();
-      Finish(StepStatus::kIntegratorFailed, t0,
-             "integrator " + integrator_->Name() + ": " + (message.empty() ? "solver failed" : message));
-    } else {
-      Finish(StepStatus::kDiverged, t0, std::string("integrator: ") + solvers::ToString(status));
-    }
+    IntegrationFailed(status, t0, integrator_->Name(), integrator_->last_error());
   } catch (const std::exception& e) {
     Finish(StepStatus::kIntegratorFailed, t0, "integrator " + integrator_->Name() + ": " + e.what());
   }
   return false;
+}
+
+void ClosedLoopStepper::IntegrationFailed(solvers::IntegrationStatus status, double t0, const std::string& integrator,
+                                          const std::string& message) {
+  // Non-finite states and derivatives are the flight's divergence; a backend
+  // that gives up is the integrator's failure, with its message.
+  if (status == solvers::IntegrationStatus::kSolverFailed) {
+    Finish(StepStatus::kIntegratorFailed, t0,
+           "integrator " + integrator + ": " + (message.empty() ? "solver failed" : message));
+  } else {
+    Finish(StepStatus::kDiverged, t0, std::string("integrator: ") + solvers::ToString(status));
+  }
 }
 
 void ClosedLoopStepper::Record(double t) {
@@ -127,7 +131,12 @@ void ClosedLoopStepper::Record(double t) {
 }
 
 StepStatus ClosedLoopStepper::Step() {
-  if (finished()) return status_;
+  if (BeginInterval()) IntegrateInterval();
+  return status_;
+}
+
+bool ClosedLoopStepper::BeginInterval() {
+  if (finished()) return false;
   const double t = time();
   const DivergenceLimits& lim = simulator_.options().divergence;
   q_ = x_.head(dofs_);
@@ -144,7 +153,7 @@ StepStatus ClosedLoopStepper::Step() {
   } else if (qd_.tail(dofs_ - 3).cwiseAbs().maxCoeff() > lim.max_angular_rate_rad_s) {
     Finish(StepStatus::kDiverged, t, "angular rate beyond the bound");
   }
-  if (finished()) return status_;
+  if (finished()) return false;
   // Controller events due at this sample (to within round-off of t_k).
   const double due = t + 1e-9 * ts_;
   while (next_controller_ < controller_changes_.size() && controller_changes_[next_controller_].time_s <= due) {
@@ -154,29 +163,29 @@ StepStatus ClosedLoopStepper::Step() {
   controller_.UpdateInto({k_, t, ts_, q_, qd_, reference_}, &command_);
   if (command_.w.size() != inputs_ || !command_.w.allFinite()) {
     Finish(StepStatus::kDiverged, t, "controller produced a non-finite input");
-  } else {
-    applied_ = plant_.SetCommand(command_.w);
-    Record(t);
-    if (k_ == samples_) {
-      Finish(StepStatus::kCompleted, t, "");
-    } else {
-      // Payload events inside [t_k, t_k+1) split the interval at their times.
-      const double t1 = (k_ + 1) * ts_;
-      double t0 = t;
-      bool ok = true;
-      while (ok && next_payload_ < payload_changes_.size() && payload_changes_[next_payload_].time_s < t1) {
-        const PayloadChange& change = payload_changes_[next_payload_++];
-        if (change.time_s > t0) ok = Integrate(t0, change.time_s);
-        if (ok) {
-          plant_.SetPayload(change.payload_kg);
-          t0 = std::max(t0, change.time_s);
-        }
-      }
-      if (ok) ok = Integrate(t0, t1);
-      ++k_;
+    return false;
+  }
+  applied_ = plant_.SetCommand(command_.w);
+  Record(t);
+  if (k_ == samples_) Finish(StepStatus::kCompleted, t, "");
+  return !finished();
+}
+
+void ClosedLoopStepper::IntegrateInterval() {
+  // Payload events inside [t_k, t_k+1) split the interval at their times.
+  const double t1 = (k_ + 1) * ts_;
+  double t0 = time();
+  bool ok = true;
+  while (ok && next_payload_ < payload_changes_.size() && payload_changes_[next_payload_].time_s < t1) {
+    const PayloadChange& change = payload_changes_[next_payload_++];
+    if (change.time_s > t0) ok = Integrate(t0, change.time_s);
+    if (ok) {
+      plant_.SetPayload(change.payload_kg);
+      t0 = std::max(t0, change.time_s);
     }
   }
-  return status_;
+  if (ok) Integrate(t0, t1);
+  ++k_;
 }
 
 StepStatus ClosedLoopStepper::RunToEnd() {

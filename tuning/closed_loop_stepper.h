@@ -89,6 +89,9 @@ class ClosedLoopStepper {
   SimulationResult Result() const;
 
  private:
+  // Flies several steppers' intervals through one lane integrator.
+  friend class LaneFlights;
+
   struct PayloadChange {
     double time_s;
     double payload_kg;
@@ -98,7 +101,14 @@ class ClosedLoopStepper {
     std::function<void(Controller&)> change;
   };
   void Finish(StepStatus status, double t, const std::string& reason);
+  // Step's first half (measure, check, control, record): true when the
+  // interval [t_k, t_k+1) is to be integrated next; its second half.
+  bool BeginInterval();
+  void IntegrateInterval();
   bool Integrate(double t0, double t1);
+  // Stops the flight for an integration from t0 that did not succeed.
+  void IntegrationFailed(solvers::IntegrationStatus status, double t0, const std::string& integrator,
+                         const std::string& message);
   void Record(double t);
 
   const ClosedLoopSimulator& simulator_;

@@ -8,6 +8,8 @@
 
 #include <omp.h>
 
+#include "sera/tuning/lane_flights.h"
+
 namespace sera::tuning {
 
 const char* ObjectiveColumn(TuningObjective objective) {
@@ -40,7 +42,14 @@ PidTuningProblem::PidTuningProblem(std::vector<PlantCase> plants, CascadedPidOpt
   Initialise();
 }
 
+void PidTuningProblem::set_lanes(int lanes) {
+  if (lanes < 0 || lanes > 64) throw std::invalid_argument("lanes: expected 0..64, got " + std::to_string(lanes));
+  lanes_ = lanes;
+}
+
 void PidTuningProblem::Initialise() {
+  const int lanes = plants_.front().simulator.options().lanes;
+  lanes_ = lanes < 0 ? LaneFlights::DefaultLanes() : lanes;
   if (plants_.empty()) throw std::invalid_argument("tuning.plants: expected at least one plant");
   const int links = plants_.front().simulator.plant().num_links();
   for (const PlantCase& p : plants_) {
@@ -148,24 +157,60 @@ bool PidTuningProblem::Evaluate(solvers::ConstVectorRef x, solvers::VectorRef f,
   return f.allFinite() && g.allFinite();
 }
 
-std::vector<GoalEvaluation> PidTuningProblem::EvaluateGoalsBatch(const Eigen::MatrixXd& x, int num_threads,
-                                                                 bool keep_trajectories) const {
+// Flights per task of the lane path: a few times the lane count keeps the
+// lanes full while the last flights of a task run out.
+constexpr int kLaneTaskFlights = 64;
+
+bool PidTuningProblem::FliesInLanes() const {
+  if (lanes_ <= 0) return false;
+  for (const PlantCase& p : plants_)
+    if (!LaneFlights::Supports(p.simulator)) return false;
+  return true;
+}
+
+std::vector<SimulationResult> PidTuningProblem::SimulateBatch(const Eigen::MatrixXd& x, int num_threads,
+                                                              bool keep_trajectories) const {
   const int count = static_cast<int>(x.cols());
   const int plants = num_plants();
+  const bool lanes = FliesInLanes();
+  // Tasks: one (gain set, plant) pair each, or one plant's run of up to
+  // kLaneTaskFlights gain sets in lanes. Each task writes its own slots and
+  // every flight's result is the same either way (lane results are
+  // bit-identical to one-at-a-time ones), so the schedule changes timing only.
+  const int per_task = lanes ? kLaneTaskFlights : 1;
+  const int tasks_per_plant = (count + per_task - 1) / per_task;
   std::vector<SimulationResult> runs(static_cast<size_t>(count) * plants);
-  std::vector<std::exception_ptr> errors(runs.size());
-  // One loop over (gain set, plant): each pair writes its own slot, so the
-  // schedule changes timing only.
+  std::vector<std::exception_ptr> errors(static_cast<size_t>(tasks_per_plant) * plants);
 #pragma omp parallel for schedule(dynamic, 1) num_threads(num_threads > 0 ? num_threads : omp_get_max_threads()) if (num_threads != 1)
-  for (int item = 0; item < count * plants; ++item) {
+  for (int task = 0; task < tasks_per_plant * plants; ++task) {
+    const int plant = task % plants, first = (task / plants) * per_task;
+    const int flights = std::min(per_task, count - first);
     try {
-      runs[item] = Simulate(x.col(item / plants), item % plants, keep_trajectories);
+      if (!lanes) {
+        runs[first * plants + plant] = Simulate(x.col(first), plant, keep_trajectories);
+        continue;
+      }
+      const PlantCase& p = plants_[plant];
+      LaneFlights flier(p.simulator, lanes_, keep_trajectories);
+      std::vector<SimulationResult> flown = flier.Fly(flights, [&](int i) -> std::unique_ptr<Controller> {
+        return std::make_unique<CascadedPidController>(PidGains::FromVector(x.col(first + i)), p.nominal_model,
+                                                       controller_options_);
+      });
+      for (int i = 0; i < flights; ++i) runs[(first + i) * plants + plant] = std::move(flown[i]);
     } catch (...) {
-      errors[item] = std::current_exception();
+      errors[task] = std::current_exception();
     }
   }
   for (const auto& error : errors)
     if (error) std::rethrow_exception(error);
+  return runs;
+}
+
+std::vector<GoalEvaluation> PidTuningProblem::EvaluateGoalsBatch(const Eigen::MatrixXd& x, int num_threads,
+                                                                 bool keep_trajectories) const {
+  const int count = static_cast<int>(x.cols());
+  const int plants = num_plants();
+  std::vector<SimulationResult> runs = SimulateBatch(x, num_threads, keep_trajectories);
   std::vector<GoalEvaluation> evaluations;
   for (int k = 0; k < count; ++k) {
     std::vector<SimulationResult> mine(std::make_move_iterator(runs.begin() + k * plants),

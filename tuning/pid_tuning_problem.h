@@ -109,6 +109,17 @@ class PidTuningProblem final : public solvers::Problem {
   /// keep_trajectories the runs keep their metrics only.
   std::vector<GoalEvaluation> EvaluateGoalsBatch(const Eigen::MatrixXd& x, int num_threads,
                                                  bool keep_trajectories) const;
+  /// Flies every (gain set, plant) pair in one parallel loop, result
+  /// [k * num_plants() + p]; in SIMD lanes (LaneFlights) where the plants
+  /// support it and lanes() > 0, else one at a time, with the same results.
+  std::vector<SimulationResult> SimulateBatch(const Eigen::MatrixXd& x, int num_threads,
+                                              bool keep_trajectories) const;
+  /// Lanes per batch flight: the first plant's simulation.lanes, where -1 is
+  /// LaneFlights::DefaultLanes(); 0 flies one at a time (the cross-check;
+  /// the results are the same).
+  int lanes() const { return lanes_; }
+  /// Throws std::invalid_argument outside 0..64.
+  void set_lanes(int lanes);
   /// Combines per-plant runs into goal values (worst case) and divergence.
   GoalEvaluation Combine(std::vector<SimulationResult> runs) const;
   /// Objectives (soft goals) and constraints of an evaluation.
@@ -133,6 +144,7 @@ class PidTuningProblem final : public solvers::Problem {
 
  private:
   void Initialise();
+  bool FliesInLanes() const;
 
   std::vector<PlantCase> plants_;
   CascadedPidOptions controller_options_;
@@ -141,6 +153,7 @@ class PidTuningProblem final : public solvers::Problem {
   std::vector<int> soft_, hard_;  ///< indices into goals_
   GoalContext context_;
   Eigen::VectorXd lower_, upper_;
+  int lanes_;
   mutable std::atomic<std::int64_t> diverged_{0};
 };
 

@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "sera/models/aerial_manipulator.h"
+#include "sera/models/fixed_link_lanes.h"
 
 namespace sera::models {
 namespace {
@@ -80,15 +81,20 @@ TEST(FixedLinkDynamics, InverseDynamicsIsTheGenericMassMatrixCoriolisAndGravity)
   }
 }
 
-// Lanes: several states side by side through SIMD batches equal the one-at-a-
-// time path to round-off, for a lane count that is not a multiple of the batch.
-TEST(FixedLinkDynamics, LanesEqualTheScalarPath) {
+// Lanes: several states side by side through SIMD batches are bit-identical
+// to the one-at-a-time path, in every instruction set this CPU runs, for a
+// lane count that is not a multiple of any batch (so a scalar remainder too).
+TEST(FixedLinkDynamics, LanesAreBitIdenticalToTheScalarPathInEveryInstructionSet) {
   std::mt19937_64 rng(13);
   std::uniform_real_distribution<double> angle(-1.2, 1.2), rate(-3.0, 3.0), input(-5.0, 5.0);
-  constexpr int kLanes = 7;
+  constexpr int kLanes = 19;
+  const std::vector<lanes::InstructionSet> sets = lanes::Available();
+  ASSERT_FALSE(sets.empty());
+  EXPECT_STREQ(FixedLinkDynamics::LaneInstructionSet(), sets.back().name);
   for (int n = 1; n <= kMaxLinks; ++n) {
     AerialManipulatorParameters p = AerialManipulatorParameters::Seed();
     p.links.resize(n);
+    p.links.back().length_m *= 1.3;
     p.payload_kg = 0.2;
     const FixedLinkDynamics dynamics(p);
     const int d = 6 + n, m = 4 + n;
@@ -97,16 +103,18 @@ TEST(FixedLinkDynamics, LanesEqualTheScalarPath) {
     for (auto& v : qd) v = rate(rng);
     for (auto& v : w) v = input(rng);
     for (int l = 0; l < kLanes; ++l) w[l] += 30.0;  // thrust around hover
-    dynamics.AccelerationLanes(q.data(), qd.data(), w.data(), qdd.data(), kLanes);
-    for (int l = 0; l < kLanes; ++l) {
-      std::vector<double> q1(d), qd1(d), w1(m), qdd1(d);
-      for (int i = 0; i < d; ++i) q1[i] = q[i * kLanes + l], qd1[i] = qd[i * kLanes + l];
-      for (int i = 0; i < m; ++i) w1[i] = w[i * kLanes + l];
-      dynamics.Acceleration(q1.data(), qd1.data(), w1.data(), qdd1.data());
-      double scale = 1.0;
-      for (double v : qdd1) scale = std::max(scale, std::abs(v));
-      for (int i = 0; i < d; ++i)
-        EXPECT_LE(std::abs(qdd[i * kLanes + l] - qdd1[i]), 1e-12 * scale) << n << " links, lane " << l << ", q''" << i;
+    for (const lanes::InstructionSet& set : sets) {
+      std::fill(qdd.begin(), qdd.end(), 0.0);
+      set.kernel(p, dynamics.points().data(), static_cast<int>(dynamics.points().size()), q.data(), qd.data(),
+                 w.data(), qdd.data(), kLanes);
+      for (int l = 0; l < kLanes; ++l) {
+        std::vector<double> q1(d), qd1(d), w1(m), qdd1(d);
+        for (int i = 0; i < d; ++i) q1[i] = q[i * kLanes + l], qd1[i] = qd[i * kLanes + l];
+        for (int i = 0; i < m; ++i) w1[i] = w[i * kLanes + l];
+        dynamics.Acceleration(q1.data(), qd1.data(), w1.data(), qdd1.data());
+        for (int i = 0; i < d; ++i)
+          ASSERT_EQ(qdd[i * kLanes + l], qdd1[i]) << set.name << ", " << n << " links, lane " << l << ", q''" << i;
+      }
     }
   }
 }

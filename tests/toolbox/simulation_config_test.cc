@@ -110,7 +110,11 @@ simulation: {integrator: cvode-adams, divergence: {max_tilt_deg: 60}}
 // that agrees with the default's.
 TEST(SimulationConfig, IntegratorTolerancesReachTheSimulator) {
   const char* base = "scenario: {duration_s: 2}\n";
-  const SimulationConfig loose = ParseSimulationConfig(base, "inline");
+  const SimulationConfig defaults = ParseSimulationConfig(base, "inline");
+  const SimulationConfig loose = ParseSimulationConfig(std::string(base) + R"(simulation:
+  embedded_relative_tolerance: 1e-5
+  embedded_absolute_tolerance: 1e-7
+)", "inline");
   const SimulationConfig tight = ParseSimulationConfig(std::string(base) + R"(simulation:
   embedded_relative_tolerance: 1e-9
   embedded_absolute_tolerance: 1e-11
@@ -121,16 +125,20 @@ TEST(SimulationConfig, IntegratorTolerancesReachTheSimulator) {
   EXPECT_DOUBLE_EQ(tight.simulation.embedded_rk.absolute_tolerance, 1e-11);
   EXPECT_DOUBLE_EQ(tight.simulation.arkode.relative_tolerance, 1e-8);
   EXPECT_DOUBLE_EQ(tight.simulation.arkode.absolute_tolerance, 1e-10);
-  EXPECT_DOUBLE_EQ(loose.simulation.embedded_rk.relative_tolerance, 1e-6);  // the documented default
+  // The documented default (README, Integration).
+  EXPECT_DOUBLE_EQ(defaults.simulation.embedded_rk.relative_tolerance, 1e-8);
+  EXPECT_DOUBLE_EQ(defaults.simulation.embedded_rk.absolute_tolerance, 1e-10);
   const auto fly = [](const SimulationConfig& c) {
     auto controller = c.MakeController();
     return c.MakeSimulator().Run(*controller);
   };
-  const tuning::SimulationResult a = fly(loose), b = fly(tight);
+  const tuning::SimulationResult a = fly(loose), b = fly(tight), d = fly(defaults);
   ASSERT_EQ(a.status, tuning::SimulationStatus::kCompleted);
   ASSERT_EQ(b.status, tuning::SimulationStatus::kCompleted);
+  ASSERT_EQ(d.status, tuning::SimulationStatus::kCompleted);
   EXPECT_GT(b.derivative_evaluations, 2 * a.derivative_evaluations);
-  EXPECT_NEAR(a.metrics.g1 / b.metrics.g1, 1.0, 1e-6);
+  EXPECT_NEAR(a.metrics.g1 / b.metrics.g1, 1.0, 1e-4);
+  EXPECT_NEAR(d.metrics.g1 / b.metrics.g1, 1.0, 1e-6);
 }
 
 TEST(SimulationConfig, PayloadOverrideReachesThePlantOnly) {

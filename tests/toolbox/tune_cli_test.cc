@@ -88,6 +88,17 @@ TEST(SeraTune, FrontIsIdenticalForOneAndTwoThreads) {
   EXPECT_NE(ReadFile(one + "/pareto.csv"), ReadFile(other + "/pareto.csv"));
 }
 
+TEST(SeraTune, FrontIsIdenticalInLanesAndOneAtATime) {
+  const std::string lanes = Scratch("tune_lanes"), five = Scratch("tune_lanes5"), alone = Scratch("tune_alone");
+  ASSERT_EQ(Sera("tune --config " + ShortConfig() + " --quiet --threads 2 --out " + lanes).exit_code, 0);
+  ASSERT_EQ(Sera("tune --config " + ShortConfig() + " --quiet --threads 1 --lanes 5 --out " + five).exit_code, 0);
+  ASSERT_EQ(Sera("tune --config " + ShortConfig() + " --quiet --threads 2 --lanes 0 --out " + alone).exit_code, 0);
+  EXPECT_EQ(ReadFile(lanes + "/pareto.csv"), ReadFile(alone + "/pareto.csv"));
+  EXPECT_EQ(ReadFile(five + "/pareto.csv"), ReadFile(alone + "/pareto.csv"));
+  const CliRun bad = Sera("tune --config " + ShortConfig() + " --quiet --lanes 65 --out " + Scratch("tune_lanes65"));
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+}
+
 TEST(SeraTune, ResumedRunEndsWithTheUninterruptedFront) {
   const std::string dir = ::testing::TempDir();
   const std::string checkpoint = dir + "/tune.ckpt";

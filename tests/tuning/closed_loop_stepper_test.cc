@@ -12,9 +12,12 @@
 
 #include "sera/tuning/cascaded_pid_controller.h"
 #include "sera/tuning/pid_tuning_problem.h"
+#include "tests/tuning/expect_same_results.h"
 
 namespace sera::tuning {
 namespace {
+
+using test_fixtures::ExpectSameMetrics;
 
 using models::AerialManipulatorParameters;
 
@@ -34,22 +37,6 @@ Scenario Hover(double duration_s) {
   s.position_reference[1] = {0.0, 0.0, 0.0, 0.0};
   s.position_reference[2] = {1.0, 0.0, 0.0, 0.0};
   return s;
-}
-
-void ExpectSameMetrics(const Metrics& a, const Metrics& b) {
-  EXPECT_EQ(a.g1, b.g1);
-  EXPECT_EQ(a.g2, b.g2);
-  EXPECT_EQ(a.squared_error_sum, b.squared_error_sum);
-  EXPECT_EQ(a.squared_rate_sum, b.squared_rate_sum);
-  EXPECT_EQ(a.summed_samples, b.summed_samples);
-  EXPECT_EQ(a.max_tilt_rad, b.max_tilt_rad);
-  EXPECT_EQ(a.min_demanded_rotor_force_n, b.min_demanded_rotor_force_n);
-  EXPECT_EQ(a.max_demanded_rotor_force_n, b.max_demanded_rotor_force_n);
-  EXPECT_EQ(a.overshoot_deg, b.overshoot_deg);
-  EXPECT_EQ(a.settling_time_s, b.settling_time_s);
-  EXPECT_EQ(a.tracking_starts_s, b.tracking_starts_s);
-  EXPECT_EQ(a.max_position_deviation_m, b.max_position_deviation_m);
-  EXPECT_EQ(a.max_attitude_deviation_deg, b.max_attitude_deviation_deg);
 }
 
 // The offline metrics as they were computed before the online accumulator

@@ -1,0 +1,35 @@
+#pragma once
+// FixedLinkDynamics' lane kernels, one per instruction set, each in its own
+// translation unit compiled with that set's flags (fixed_link_lanes_<isa>.cc),
+// and the run-time choice of the widest one this CPU and its OS run. Private
+// to models/ (not installed); tests and benches compare the kernels.
+
+#include <vector>
+
+#include "sera/models/fixed_link_dynamics.h"
+
+namespace sera::models::lanes {
+
+using Kernel = void (*)(const AerialManipulatorParameters& parameters, const ArmPoint* points, int num_points,
+                        const double* q, const double* qd, const double* w, double* qdd, int lanes);
+
+/// Sines and cosines of n values, in batches.
+using SinCos = void (*)(const double* x, double* s, double* c, int n);
+
+struct InstructionSet {
+  const char* name;  ///< "sse2", "avx2", "avx512f" (xsimd's names)
+  int width;         ///< doubles per batch
+  Kernel kernel;
+  /// The kernel's sine and cosine; the scalar path uses Widest()'s, so that
+  /// it rounds as the lanes do whichever set runs.
+  SinCos sincos;
+};
+
+/// The build's baseline (SSE2 on x86-64, xsimd's default elsewhere).
+InstructionSet Baseline();
+/// Those this CPU and OS run, narrowest first (the baseline always).
+std::vector<InstructionSet> Available();
+/// The widest of Available(), chosen once.
+const InstructionSet& Widest();
+
+}  // namespace sera::models::lanes

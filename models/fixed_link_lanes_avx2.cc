@@ -1,0 +1,13 @@
+// The lane kernel in AVX2 (4 doubles per batch); compiled with -mavx2 and
+// -ffp-contract=off (models/CMakeLists.txt), called only where the CPU runs it.
+#include "sera/models/fixed_link_lanes.h"
+#include "sera/models/fixed_link_terms-inl.h"
+
+namespace sera::models::lanes {
+
+InstructionSet Avx2() {
+  return {xsimd::default_arch::name(), static_cast<int>(xsimd::batch<double>::size), &AccelerationLanesKernel,
+          &SinCosValues};
+}
+
+}  // namespace sera::models::lanes

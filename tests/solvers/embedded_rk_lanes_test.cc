@@ -1,0 +1,164 @@
+// The lane Runge–Kutta pairs: each lane is bit-identical to
+// EmbeddedRkIntegrator on the same system (states, step-size memory across
+// intervals, derivative counts, failure statuses and messages), a failing lane
+// leaves the others untouched, inactive lanes are not touched at all.
+#include "sera/solvers/embedded_rk_lanes.h"
+
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+namespace sera::solvers {
+namespace {
+
+// Van der Pol, x0' = x1, x1' = mu (1 - x0^2) x1 - x0: stiffer as mu grows;
+// f fails where x0 < floor (a stand-in for a diverged plant).
+struct VanDerPol {
+  double mu = 1.0, floor = -std::numeric_limits<double>::infinity();
+  bool operator()(const double* x, double* x_dot) const {
+    x_dot[0] = x[1];
+    x_dot[1] = mu * (1.0 - x[0] * x[0]) * x[1] - x[0];
+    return x[0] >= floor && std::isfinite(x_dot[0]) && std::isfinite(x_dot[1]);
+  }
+};
+
+class OneVanDerPol final : public OdeSystem {
+ public:
+  explicit OneVanDerPol(VanDerPol f) : f_(f) {}
+  int Dimension() const override { return 2; }
+  bool Derivative(double, const Eigen::VectorXd& x, Eigen::VectorXd& x_dot) override {
+    return x.allFinite() && f_(x.data(), x_dot.data());
+  }
+
+ private:
+  VanDerPol f_;
+};
+
+class VanDerPolLanes final : public LaneOdeSystem {
+ public:
+  explicit VanDerPolLanes(std::vector<VanDerPol> f) : f_(std::move(f)) {}
+  int Dimension() const override { return 2; }
+  int Lanes() const override { return static_cast<int>(f_.size()); }
+  void Derivative(const double*, const double* x, double* x_dot, std::uint8_t* ok) override {
+    const int L = Lanes();
+    for (int l = 0; l < L; ++l) {
+      double xl[2] = {x[l], x[L + l]}, dl[2];
+      ok[l] = std::isfinite(xl[0]) && std::isfinite(xl[1]) && f_[l](xl, dl);
+      x_dot[l] = dl[0], x_dot[L + l] = dl[1];
+    }
+  }
+
+ private:
+  std::vector<VanDerPol> f_;
+};
+
+struct LaneRun {
+  std::vector<std::vector<double>> x;  // per interval end: 2 values per lane
+  std::vector<std::vector<IntegrationStatus>> status;
+  std::vector<long> evaluations;
+  std::vector<std::string> errors;
+};
+
+constexpr int kIntervals = 60;
+constexpr double kSample = 0.02;
+
+// Every lane from (2, 0) over kIntervals samples; lane l's interval is
+// shifted by l * 0.1 s (the lanes need not share times).
+LaneRun FlyLanes(const std::vector<VanDerPol>& f, const EmbeddedRkOptions& o, std::vector<std::uint8_t> active) {
+  const int L = static_cast<int>(f.size());
+  VanDerPolLanes system(f);
+  EmbeddedRkLanes lanes(o, L, 2);
+  std::vector<double> x(2 * L), t0(L), t1(L);
+  for (int l = 0; l < L; ++l) x[l] = 2.0, x[L + l] = 0.0;
+  std::vector<IntegrationStatus> status(L, IntegrationStatus::kSuccess);
+  LaneRun run;
+  for (int k = 0; k < kIntervals; ++k) {
+    for (int l = 0; l < L; ++l) t0[l] = 0.1 * l + k * kSample, t1[l] = 0.1 * l + (k + 1) * kSample;
+    lanes.Integrate(system, t0.data(), t1.data(), x.data(), active.data(), status.data());
+    run.x.push_back(x);
+    run.status.push_back(status);
+    for (int l = 0; l < L; ++l)
+      if (active[l] && status[l] != IntegrationStatus::kSuccess) active[l] = 0;  // that lane's flight ends
+  }
+  for (int l = 0; l < L; ++l) run.evaluations.push_back(lanes.derivative_evaluations(l)), run.errors.push_back(lanes.last_error(l));
+  return run;
+}
+
+// The same lane alone through EmbeddedRkIntegrator; stops at its first failure.
+void ExpectLaneEqualsAlone(const LaneRun& run, int lane, int lanes, VanDerPol f, const EmbeddedRkOptions& o) {
+  OneVanDerPol system(f);
+  EmbeddedRkIntegrator alone(o);
+  Eigen::VectorXd x(2);
+  x << 2.0, 0.0;
+  for (int k = 0; k < kIntervals; ++k) {
+    const double t0 = 0.1 * lane + k * kSample, t1 = 0.1 * lane + (k + 1) * kSample;
+    const IntegrationStatus status = alone.Integrate(system, t0, t1, x);
+    ASSERT_EQ(run.status[k][lane], status) << "lane " << lane << ", interval " << k;
+    if (status != IntegrationStatus::kSuccess) {
+      EXPECT_EQ(run.errors[lane], alone.last_error());
+      break;
+    }
+    ASSERT_EQ(run.x[k][lane], x[0]) << "lane " << lane << ", interval " << k;
+    ASSERT_EQ(run.x[k][lanes + lane], x[1]) << "lane " << lane << ", interval " << k;
+  }
+  EXPECT_EQ(run.evaluations[lane], alone.derivative_evaluations()) << "lane " << lane;
+}
+
+TEST(EmbeddedRkLanes, EachLaneIsBitIdenticalToIntegratingItAlone) {
+  // From smooth to stiff: the lanes take different numbers of steps and
+  // rejections in the same interval.
+  const std::vector<VanDerPol> f = {{0.5}, {3.0}, {20.0}, {1.0}, {60.0}};
+  for (EmbeddedRkMethod method : {EmbeddedRkMethod::kDormandPrince54, EmbeddedRkMethod::kBogackiShampine32}) {
+    const EmbeddedRkOptions o{.method = method, .relative_tolerance = 1e-8, .absolute_tolerance = 1e-10};
+    const LaneRun run = FlyLanes(f, o, std::vector<std::uint8_t>(f.size(), 1));
+    for (int l = 0; l < static_cast<int>(f.size()); ++l) ExpectLaneEqualsAlone(run, l, static_cast<int>(f.size()), f[l], o);
+  }
+}
+
+TEST(EmbeddedRkLanes, AFailingLaneLeavesTheOthersUntouched) {
+  // Lane 1's f fails once x0 falls below 1.9, within the run; lane 3 is not
+  // active at all.
+  std::vector<VanDerPol> f = {{2.0}, {2.0, 1.9}, {8.0}, {2.0}};
+  const EmbeddedRkOptions o{.relative_tolerance = 1e-8, .absolute_tolerance = 1e-10};
+  const LaneRun run = FlyLanes(f, o, {1, 1, 1, 0});
+  const LaneRun clean = FlyLanes({f[0], f[0], f[2], f[3]}, o, {1, 1, 1, 0});
+  bool failed = false;
+  for (int k = 0; k < kIntervals; ++k) {
+    failed = failed || run.status[k][1] == IntegrationStatus::kDerivativeFailed;
+    for (int l : {0, 2}) {
+      EXPECT_EQ(run.x[k][l], clean.x[k][l]);
+      EXPECT_EQ(run.x[k][4 + l], clean.x[k][4 + l]);
+    }
+    EXPECT_EQ(run.x[k][3], 2.0);  // inactive: never written
+    EXPECT_EQ(run.x[k][7], 0.0);
+  }
+  EXPECT_TRUE(failed);
+  ExpectLaneEqualsAlone(run, 1, 4, f[1], o);
+  EXPECT_EQ(run.evaluations[3], 0);
+}
+
+TEST(EmbeddedRkLanes, TooManyStepsIsTheSolversFailureWithTheScalarMessage) {
+  // Two steps per interval allowed: the stiff lane runs out, the smooth one not.
+  const std::vector<VanDerPol> f = {{0.5}, {1000.0}};
+  const EmbeddedRkOptions o{.relative_tolerance = 1e-8, .absolute_tolerance = 1e-10, .max_steps_per_interval = 2};
+  const LaneRun run = FlyLanes(f, o, {1, 1});
+  EXPECT_EQ(run.status.back()[0], IntegrationStatus::kSuccess);
+  bool failed = false;
+  for (const auto& s : run.status) failed = failed || s[1] == IntegrationStatus::kSolverFailed;
+  EXPECT_TRUE(failed);
+  EXPECT_NE(run.errors[1].find("2 steps taken in"), std::string::npos) << run.errors[1];
+  for (int l = 0; l < 2; ++l) ExpectLaneEqualsAlone(run, l, 2, f[l], o);
+}
+
+TEST(EmbeddedRkLanes, RejectsFixedStepsAndBadSizes) {
+  EXPECT_THROW(EmbeddedRkLanes({.fixed_steps_per_interval = 4}, 4, 2), std::invalid_argument);
+  EXPECT_THROW(EmbeddedRkLanes({}, 0, 2), std::invalid_argument);
+  EXPECT_THROW(EmbeddedRkLanes({}, 4, 0), std::invalid_argument);
+  EXPECT_EQ(EmbeddedRkLanes({.relative_tolerance = 1e-8}, 4, 2).Name(),
+            EmbeddedRkIntegrator({.relative_tolerance = 1e-8}).Name());
+}
+
+}  // namespace
+}  // namespace sera::solvers

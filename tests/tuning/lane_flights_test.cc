@@ -1,0 +1,165 @@
+// Flights in SIMD lanes (LaneFlights) are bit-identical to flying each alone
+// (ClosedLoopSimulator::Run): manual and seed sets, random sets from the
+// Table 5.2 box of which many diverge, with and without payload, 1 and 3
+// links, rotor limits, recorded trajectories and a lane count that is not a
+// multiple of any SIMD batch; a diverging flight leaves its neighbours
+// untouched; an integrator that gives up in a lane is the integrator's
+// failure with the one-at-a-time message; the tuning problem's batch gives
+// the same objectives with lanes and without.
+#include "sera/tuning/lane_flights.h"
+
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "sera/tuning/cascaded_pid_controller.h"
+#include "sera/tuning/pid_gains.h"
+#include "tests/tuning/expect_same_results.h"
+#include "tests/tuning/seed_tuning_problem.h"
+
+namespace sera::tuning {
+namespace {
+
+using models::AerialManipulatorParameters;
+using test_fixtures::ExpectSameResult;
+
+struct Case {
+  AerialManipulatorParameters params;
+  ClosedLoopSimulator simulator;
+};
+
+Case MakeCase(int links, double payload_kg, double duration_s, PlantOptions plant = {}, SimulationOptions o = {}) {
+  AerialManipulatorParameters params = AerialManipulatorParameters::Seed();
+  params.links.resize(links);
+  params.payload_kg = payload_kg;
+  Scenario s = Scenario::Seed(links);
+  s.duration_s = duration_s;
+  return {params, ClosedLoopSimulator(params, plant, s, o)};
+}
+
+// Sets 4, 5, 6 and random sets uniform in [0, 50] per gain (most diverge).
+std::vector<Eigen::VectorXd> GainPanel(int links, int random_sets) {
+  std::vector<Eigen::VectorXd> panel;
+  for (const char* name : {"set4", "set5", "set6"}) panel.push_back(PidGains::Named(name, links).ToVector());
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> gain(0.0, 50.0);
+  for (int i = 0; i < random_sets; ++i) {
+    Eigen::VectorXd g(3 * (6 + links));
+    for (auto& v : g) v = gain(rng);
+    panel.push_back(g);
+  }
+  return panel;
+}
+
+void ExpectLanesEqualAlone(const Case& c, const std::vector<Eigen::VectorXd>& panel, int lanes, bool record) {
+  LaneFlights flier(c.simulator, lanes, record);
+  const std::vector<SimulationResult> flown = flier.Fly(static_cast<int>(panel.size()), [&](int i) {
+    return std::make_unique<CascadedPidController>(PidGains::FromVector(panel[i]), c.params, CascadedPidOptions{});
+  });
+  ASSERT_EQ(flown.size(), panel.size());
+  int diverged = 0;
+  for (size_t i = 0; i < panel.size(); ++i) {
+    CascadedPidController alone(PidGains::FromVector(panel[i]), c.params, {});
+    SCOPED_TRACE("flight " + std::to_string(i));
+    ExpectSameResult(flown[i], c.simulator.Run(alone, record));
+    diverged += flown[i].status != SimulationStatus::kCompleted;
+  }
+  // The panel exercises lanes that end early and are refilled.
+  EXPECT_GT(diverged, 0);
+  EXPECT_LT(diverged, static_cast<int>(panel.size()));
+}
+
+TEST(LaneFlights, EveryFlightIsBitIdenticalToFlyingItAlone) {
+  const Case seed = MakeCase(3, 0.0, 6.0);
+  ExpectLanesEqualAlone(seed, GainPanel(3, 21), 5, false);
+  ExpectLanesEqualAlone(seed, GainPanel(3, 21), LaneFlights::DefaultLanes(), false);
+}
+
+TEST(LaneFlights, BitIdenticalWithPayloadOneLinkRotorLimitsAndTrajectories) {
+  {
+    SCOPED_TRACE("payload, trajectories");
+    ExpectLanesEqualAlone(MakeCase(3, 0.2, 4.0), GainPanel(3, 9), 3, true);
+  }
+  {
+    SCOPED_TRACE("one link");
+    ExpectLanesEqualAlone(MakeCase(1, 0.1, 4.0), GainPanel(1, 9), 4, false);
+  }
+  SCOPED_TRACE("rotor limits");
+  PlantOptions limited;
+  limited.rotor_limits.enabled = true;
+  limited.rotor_limits.max_n = 7.0;  // hover needs 5.6 N per rotor: clips in the manoeuvres
+  ExpectLanesEqualAlone(MakeCase(3, 0.0, 4.0, limited), GainPanel(3, 9), 6, false);
+}
+
+TEST(LaneFlights, ADivergingFlightLeavesItsNeighboursUntouched) {
+  const Case c = MakeCase(3, 0.0, 4.0);
+  const Eigen::VectorXd set4 = PidGains::Named("set4", 3).ToVector(), set6 = PidGains::Named("set6", 3).ToVector();
+  Eigen::VectorXd wild = Eigen::VectorXd::Constant(set4.size(), 50.0);
+  auto fly = [&](const std::vector<Eigen::VectorXd>& gains) {
+    LaneFlights flier(c.simulator, 4, false);
+    return flier.Fly(static_cast<int>(gains.size()), [&](int i) {
+      return std::make_unique<CascadedPidController>(PidGains::FromVector(gains[i]), c.params, CascadedPidOptions{});
+    });
+  };
+  const auto mixed = fly({set4, wild, set6, set4});
+  const auto clean = fly({set4, set4, set6, set4});
+  EXPECT_NE(mixed[1].status, SimulationStatus::kCompleted);
+  for (int i : {0, 2, 3}) {
+    SCOPED_TRACE("flight " + std::to_string(i));
+    ExpectSameResult(mixed[i], clean[i]);
+  }
+}
+
+TEST(LaneFlights, AnIntegratorThatGivesUpIsItsOwnStatusWithTheScalarMessage) {
+  SimulationOptions o;
+  o.embedded_rk.max_steps_per_interval = 1;
+  o.embedded_rk.relative_tolerance = 1e-12;
+  o.embedded_rk.absolute_tolerance = 1e-14;
+  const Case c = MakeCase(3, 0.0, 2.0, {}, o);
+  const std::vector<Eigen::VectorXd> panel = {PidGains::Named("set6", 3).ToVector()};
+  LaneFlights flier(c.simulator, 2, false);
+  const auto flown = flier.Fly(1, [&](int) {
+    return std::make_unique<CascadedPidController>(PidGains::FromVector(panel[0]), c.params, CascadedPidOptions{});
+  });
+  CascadedPidController alone(PidGains::FromVector(panel[0]), c.params, {});
+  const SimulationResult r = c.simulator.Run(alone, false);
+  ASSERT_EQ(r.status, SimulationStatus::kIntegratorFailed);
+  EXPECT_NE(r.divergence_reason.find("1 steps taken in"), std::string::npos) << r.divergence_reason;
+  ExpectSameResult(flown[0], r);
+}
+
+TEST(LaneFlights, SupportsOnlyAdaptiveEmbeddedPairsWithoutActuatorLag) {
+  EXPECT_TRUE(LaneFlights::Supports(MakeCase(3, 0.0, 1.0).simulator));
+  SimulationOptions rk4;
+  rk4.integrator = IntegratorKind::kRk4;
+  EXPECT_FALSE(LaneFlights::Supports(MakeCase(3, 0.0, 1.0, {}, rk4).simulator));
+  SimulationOptions fixed;
+  fixed.embedded_rk.fixed_steps_per_interval = 2;
+  EXPECT_FALSE(LaneFlights::Supports(MakeCase(3, 0.0, 1.0, {}, fixed).simulator));
+  PlantOptions lag;
+  lag.actuator_lag.rotor_time_constant_s = 0.02;
+  EXPECT_FALSE(LaneFlights::Supports(MakeCase(3, 0.0, 1.0, lag).simulator));
+  EXPECT_THROW(LaneFlights(MakeCase(3, 0.0, 1.0, {}, rk4).simulator, 4, false), std::invalid_argument);
+  EXPECT_THROW(LaneFlights(MakeCase(3, 0.0, 1.0).simulator, 0, false), std::invalid_argument);
+  EXPECT_GE(LaneFlights::DefaultLanes(), 2);
+}
+
+TEST(LaneFlights, TheTuningBatchGivesTheSameObjectivesWithLanesAndWithout) {
+  PidTuningProblem problem = test_fixtures::MakeProblem(4.0);
+  const std::vector<Eigen::VectorXd> panel = GainPanel(3, 13);
+  Eigen::MatrixXd x(panel.front().size(), panel.size());
+  for (size_t i = 0; i < panel.size(); ++i) x.col(i) = panel[i];
+  ASSERT_GT(problem.lanes(), 0);
+  Eigen::MatrixXd f_lanes, g_lanes, f_alone, g_alone;
+  std::vector<std::uint8_t> ok_lanes, ok_alone;
+  problem.EvaluateBatch(x, 2, &f_lanes, &g_lanes, &ok_lanes);
+  problem.set_lanes(0);
+  problem.EvaluateBatch(x, 1, &f_alone, &g_alone, &ok_alone);
+  EXPECT_TRUE(f_lanes == f_alone);
+  EXPECT_TRUE(g_lanes == g_alone);
+  EXPECT_EQ(ok_lanes, ok_alone);
+  EXPECT_THROW(problem.set_lanes(65), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace sera::tuning

@@ -1,0 +1,151 @@
+#include "sera/tuning/lane_flights.h"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "sera/models/fixed_link_dynamics.h"
+#include "sera/solvers/embedded_rk_lanes.h"
+#include "sera/tuning/closed_loop_stepper.h"
+
+namespace sera::tuning {
+namespace {
+
+// The plant without actuator lag for all lanes: x = [q, q'], x' = [q', q''],
+// each lane with its own held input; f fails where PlantDynamics::Derivative
+// would (a non-finite state or derivative).
+class PlantLanes final : public solvers::LaneOdeSystem {
+ public:
+  PlantLanes(const models::AerialManipulatorParameters& plant, int lanes)
+      : dynamics_(plant), dofs_(plant.dofs()), lanes_(lanes), w_(static_cast<size_t>(plant.num_inputs()) * lanes) {}
+  int Dimension() const override { return 2 * dofs_; }
+  int Lanes() const override { return lanes_; }
+  double* inputs() { return w_.data(); }
+
+  void Derivative(const double*, const double* x, double* x_dot, std::uint8_t* ok) override {
+    const size_t half = static_cast<size_t>(dofs_) * lanes_;
+    std::copy(x + half, x + 2 * half, x_dot);
+    dynamics_.AccelerationLanes(x, x + half, w_.data(), x_dot + half, lanes_);
+    // v * 0 is 0 for a finite v and NaN otherwise: one sum per lane tells
+    // whether all its values are finite, in a loop the compiler vectorises.
+    double nonfinite[64] = {};
+    for (int i = 0; i < 2 * dofs_; ++i)
+      for (int l = 0; l < lanes_; ++l) nonfinite[l] += x[i * lanes_ + l] * 0.0 + x_dot[i * lanes_ + l] * 0.0;
+    for (int l = 0; l < lanes_; ++l) ok[l] = nonfinite[l] == 0.0 ? 1 : 0;
+  }
+
+ private:
+  models::FixedLinkDynamics dynamics_;
+  int dofs_, lanes_;
+  std::vector<double> w_;  // 4 + n inputs per lane
+};
+
+solvers::EmbeddedRkOptions LaneOptions(const ClosedLoopSimulator& simulator) {
+  solvers::EmbeddedRkOptions o = simulator.options().embedded_rk;
+  o.method = simulator.options().integrator == IntegratorKind::kDp54 ? solvers::EmbeddedRkMethod::kDormandPrince54
+                                                                      : solvers::EmbeddedRkMethod::kBogackiShampine32;
+  return o;
+}
+
+}  // namespace
+
+struct LaneFlights::Lanes {
+  struct Slot {
+    int flight = -1;
+    std::unique_ptr<Controller> controller;
+    std::unique_ptr<ClosedLoopStepper> stepper;
+    long evaluations_at_start = 0;
+  };
+  Lanes(const ClosedLoopSimulator& simulator, int lanes)
+      : plant(simulator.plant(), lanes),
+        integrator(LaneOptions(simulator), lanes, plant.Dimension()),
+        slots(lanes),
+        x(static_cast<size_t>(plant.Dimension()) * lanes),
+        t0(lanes),
+        t1(lanes),
+        active(lanes),
+        status(lanes) {}
+  PlantLanes plant;
+  solvers::EmbeddedRkLanes integrator;
+  std::vector<Slot> slots;
+  std::vector<double> x, t0, t1;
+  std::vector<std::uint8_t> active;
+  std::vector<solvers::IntegrationStatus> status;
+};
+
+bool LaneFlights::Supports(const ClosedLoopSimulator& simulator) {
+  const SimulationOptions& o = simulator.options();
+  const bool embedded = o.integrator == IntegratorKind::kDp54 || o.integrator == IntegratorKind::kBs32;
+  return embedded && o.embedded_rk.fixed_steps_per_interval == 0 && !simulator.plant_options().actuator_lag.enabled();
+}
+
+int LaneFlights::DefaultLanes() { return 2 * models::FixedLinkDynamics::LaneWidth(); }
+
+LaneFlights::LaneFlights(const ClosedLoopSimulator& simulator, int lanes, bool record_trajectory)
+    : simulator_(simulator), record_(record_trajectory) {
+  if (!Supports(simulator))
+    throw std::invalid_argument("lane flights: need an embedded pair (dp54, bs32) with error control and no actuator lag");
+  if (lanes < 1 || lanes > 64)
+    throw std::invalid_argument("lane flights: expected 1..64 lanes, got " + std::to_string(lanes));
+  lanes_ = std::make_unique<Lanes>(simulator, lanes);
+}
+
+LaneFlights::~LaneFlights() = default;
+
+std::vector<SimulationResult> LaneFlights::Fly(int count, const ControllerFactory& make_controller) {
+  std::vector<SimulationResult> results(count);
+  Lanes& z = *lanes_;
+  const int L = static_cast<int>(z.slots.size()), dim = z.plant.Dimension();
+  const int inputs = simulator_.plant().num_inputs();
+  const double ts = simulator_.scenario().sample_time_s;
+  int next = 0;
+  auto assign = [&](int l) {  // lane l takes the next waiting flight, if any
+    Lanes::Slot& slot = z.slots[l];
+    slot.stepper.reset();
+    slot.controller.reset();
+    slot.flight = -1;
+    if (next >= count) return;
+    slot.flight = next++;
+    slot.controller = make_controller(slot.flight);
+    slot.stepper = std::make_unique<ClosedLoopStepper>(simulator_, *slot.controller, record_);
+    z.integrator.Reset(l);
+    slot.evaluations_at_start = z.integrator.derivative_evaluations(l);
+  };
+  auto harvest = [&](int l) {
+    Lanes::Slot& slot = z.slots[l];
+    SimulationResult& r = results[slot.flight];
+    r = slot.stepper->Result();
+    r.derivative_evaluations = z.integrator.derivative_evaluations(l) - slot.evaluations_at_start;
+  };
+  for (int l = 0; l < L; ++l) assign(l);
+  for (;;) {
+    bool any = false;
+    for (int l = 0; l < L; ++l) {
+      Lanes::Slot& slot = z.slots[l];
+      while (slot.flight >= 0 && !slot.stepper->BeginInterval()) {
+        harvest(l);
+        assign(l);
+      }
+      z.active[l] = slot.flight >= 0 ? 1 : 0;
+      if (!z.active[l]) continue;
+      any = true;
+      const ClosedLoopStepper& s = *slot.stepper;
+      for (int i = 0; i < dim; ++i) z.x[i * L + l] = s.x_[i];
+      for (int i = 0; i < inputs; ++i) z.plant.inputs()[i * L + l] = s.applied_[i];
+      z.t0[l] = s.k_ * ts;
+      z.t1[l] = (s.k_ + 1) * ts;
+    }
+    if (!any) break;
+    z.integrator.Integrate(z.plant, z.t0.data(), z.t1.data(), z.x.data(), z.active.data(), z.status.data());
+    for (int l = 0; l < L; ++l) {
+      if (!z.active[l]) continue;
+      ClosedLoopStepper& s = *z.slots[l].stepper;
+      for (int i = 0; i < dim; ++i) s.x_[i] = z.x[i * L + l];
+      if (z.status[l] != solvers::IntegrationStatus::kSuccess)
+        s.IntegrationFailed(z.status[l], z.t0[l], z.integrator.Name(), z.integrator.last_error(l));
+      ++s.k_;
+    }
+  }
+  return results;
+}
+
+}  // namespace sera::tuning

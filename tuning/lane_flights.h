@@ -1,0 +1,60 @@
+#pragma once
+// Many flights of one closed loop side by side in SIMD lanes: each lane holds
+// one flight (its own controller, stepper, metrics and step-size memory);
+// every control sample, the lanes' controllers run one by one and the plant's
+// right-hand side is integrated for all lanes together
+// (solvers::EmbeddedRkLanes over FixedLinkDynamics::AccelerationLanes). A
+// lane whose flight ends (completed, diverged, integrator failure) is masked
+// and takes the next flight waiting, so lanes stay full.
+//
+// Every flight's result is bit-identical to ClosedLoopSimulator::Run with the
+// same controller (the same arithmetic, lane by lane; tested), except
+// wall_time_s, which counts the time the flight spent in its lane. So
+// results depend neither on the lane count, nor on which flights share a
+// batch, nor on the thread count of whoever calls.
+//
+// Supported: the embedded pairs (dp54, bs32) with error control and a plant
+// without actuator lag, no payload events; otherwise Supports() is false and
+// callers fly one at a time.
+//
+//   if (LaneFlights::Supports(simulator)) {
+//     LaneFlights lanes(simulator, LaneFlights::DefaultLanes(), false);
+//     auto results = lanes.Fly(count, [&](int i) { return MakeController(i); });
+//   }
+
+#include <functional>
+#include <memory>
+#include <vector>
+
+#include "sera/tuning/closed_loop_simulator.h"
+
+namespace sera::tuning {
+
+class LaneFlights {
+ public:
+  using ControllerFactory = std::function<std::unique_ptr<Controller>(int flight)>;
+
+  /// Whether the simulator's integrator and plant can fly in lanes.
+  static bool Supports(const ClosedLoopSimulator& simulator);
+  /// Two SIMD batches of the widest instruction set this CPU runs (16 with
+  /// AVX-512, 8 with AVX2, 4 with SSE2).
+  static int DefaultLanes();
+
+  /// simulator must outlive this and Supports(simulator); lanes in 1..64.
+  /// Throws std::invalid_argument otherwise.
+  LaneFlights(const ClosedLoopSimulator& simulator, int lanes, bool record_trajectory);
+  ~LaneFlights();
+
+  /// Flies flights 0..count-1, flight i with make_controller(i) (called from
+  /// this thread, when a lane takes the flight); result i is flight i's.
+  /// An exception from a controller propagates.
+  std::vector<SimulationResult> Fly(int count, const ControllerFactory& make_controller);
+
+ private:
+  struct Lanes;
+  const ClosedLoopSimulator& simulator_;
+  bool record_;
+  std::unique_ptr<Lanes> lanes_;
+};
+
+}  // namespace sera::tuning
