@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <stdexcept>
 
 namespace sera::solvers {
@@ -36,13 +37,91 @@ void EmbeddedRkLanes::Fail(int l, IntegrationStatus why, IntegrationStatus* stat
   running_[l] = 0;
 }
 
+namespace {
+
+// The lanes' arithmetic loops, compiled for AVX-512F and AVX2 beside the
+// baseline and picked at load time (GCC function multi-versioning). The
+// same IEEE operations in the same order on every path (no FMA contraction
+// in this file), so the choice changes speed only.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define SERA_LANE_LOOP __attribute__((target_clones("avx512f", "avx2", "default")))
+#else
+#define SERA_LANE_LOOP
+#endif
+
+// stage = x + c_0 k_0 + c_1 k_1 + ..., terms added one after another per
+// value, c_j per lane (L values each). Eight lanes at a time are kept in a
+// vector register across the terms (GCC vector extension: one zmm with
+// AVX-512, split into narrower registers elsewhere).
+typedef double Lanes8 __attribute__((vector_size(64)));
+typedef long long Bits8 __attribute__((vector_size(64)));
+
+SERA_LANE_LOOP void StageValues(int n, int L, const double* x, int terms, const double* const* k,
+                                const double* coefficient, double* stage) {
+  const int L8 = L - L % 8;
+  for (int i = 0; i < n; ++i) {
+    for (int l = 0; l < L8; l += 8) {
+      Lanes8 v, c, kj;
+      std::memcpy(&v, x + i * L + l, sizeof v);
+      for (int j = 0; j < terms; ++j) {
+        std::memcpy(&c, coefficient + j * L + l, sizeof c);
+        std::memcpy(&kj, k[j] + i * L + l, sizeof kj);
+        v += c * kj;
+      }
+      std::memcpy(stage + i * L + l, &v, sizeof v);
+    }
+    for (int l = L8; l < L; ++l) {
+      double v = x[i * L + l];
+      for (int j = 0; j < terms; ++j) v += coefficient[j * L + l] * k[j][i * L + l];
+      stage[i * L + l] = v;
+    }
+  }
+}
+
+// sum_i (h e_i / (atol + rtol max(|x_i|, |x_new_i|)))^2 per lane, e_i =
+// sum_j e_j k_j,i, in i order.
+SERA_LANE_LOOP void SquaredErrors(int n, int L, int stages, const double* e, const double* const* k, const double* x,
+                                  const double* x_new, const double* h, double atol, double rtol, double* sum) {
+  for (int l = 0; l < L; ++l) sum[l] = 0.0;
+  const int L8 = L - L % 8;
+  const Bits8 magnitude = {~(1LL << 63), ~(1LL << 63), ~(1LL << 63), ~(1LL << 63),
+                           ~(1LL << 63), ~(1LL << 63), ~(1LL << 63), ~(1LL << 63)};
+  for (int i = 0; i < n; ++i) {
+    for (int l = 0; l < L8; l += 8) {
+      Lanes8 ei = {}, kj, xi, xn, hl, acc;
+      for (int j = 0; j < stages; ++j) {
+        std::memcpy(&kj, k[j] + i * L + l, sizeof kj);
+        ei += e[j] * kj;
+      }
+      std::memcpy(&xi, x + i * L + l, sizeof xi);
+      std::memcpy(&xn, x_new + i * L + l, sizeof xn);
+      std::memcpy(&hl, h + l, sizeof hl);
+      // |v| clears the sign bit, as std::abs; max(a, b) is (a < b) ? b : a, as std::max.
+      const Lanes8 ax = (Lanes8)((Bits8)xi & magnitude), an = (Lanes8)((Bits8)xn & magnitude);
+      const Lanes8 scale = atol + rtol * (ax < an ? an : ax);
+      const Lanes8 r = hl * ei / scale;
+      std::memcpy(&acc, sum + l, sizeof acc);
+      acc += r * r;
+      std::memcpy(sum + l, &acc, sizeof acc);
+    }
+    for (int l = L8; l < L; ++l) {
+      double ei = 0.0;
+      for (int j = 0; j < stages; ++j) ei += e[j] * k[j][i * L + l];
+      const double scale = atol + rtol * std::max(std::abs(x[i * L + l]), std::abs(x_new[i * L + l]));
+      const double r = h[l] * ei / scale;
+      sum[l] += r * r;
+    }
+  }
+}
+
+}  // namespace
+
 // stage = x + sum_j (h a_sj) k_j in EmbeddedRkIntegrator::TrialStep's order,
 // then k_s = f(stage) for every lane; lanes whose f fails stop.
 void EmbeddedRkLanes::EvaluateStage(LaneOdeSystem& system, const double* x, int s, IntegrationStatus* status) {
   const auto& tab = *tableau_;
   const int L = lanes_;
-  // The stage's nonzero terms, added to x one after another per value.
-  int terms = 0;
+  int terms = 0;  // the stage's nonzero terms
   const double* k[7];
   double* coefficient = coefficient_.data();
   for (int j = 0; j < s; ++j) {
@@ -50,13 +129,7 @@ void EmbeddedRkLanes::EvaluateStage(LaneOdeSystem& system, const double* x, int 
     for (int l = 0; l < L; ++l) coefficient[terms * L + l] = h_step_[l] * tab.a[s][j];
     k[terms++] = k_[j].data();
   }
-  for (int i = 0; i < n_; ++i) {
-    for (int l = 0; l < L; ++l) {
-      double v = x[i * L + l];
-      for (int j = 0; j < terms; ++j) v += coefficient[j * L + l] * k[j][i * L + l];
-      stage_[i * L + l] = v;
-    }
-  }
+  StageValues(n_, L, x, terms, k, coefficient, stage_.data());
   for (int l = 0; l < L; ++l) {
     stage_time_[l] = t_[l] + tab.c[s] * h_step_[l];
     if (running_[l]) ++evaluations_[l];
@@ -66,21 +139,13 @@ void EmbeddedRkLanes::EvaluateStage(LaneOdeSystem& system, const double* x, int 
     if (running_[l] && !ok_[l]) Fail(l, IntegrationStatus::kDerivativeFailed, status);
 }
 
-// err_l = RMS_i(h e_i / (atol + rtol max(|x_i|, |x_new_i|))), summed in i order.
+// err_l^2 n = sum_i (h e_i / (atol + rtol max(|x_i|, |x_new_i|)))^2.
 void EmbeddedRkLanes::ErrorEstimates(const double* x) {
   const auto& tab = *tableau_;
-  const int L = lanes_, last = tab.stages - 1;
-  const double atol = options_.absolute_tolerance, rtol = options_.relative_tolerance;
-  std::fill(error_.begin(), error_.end(), 0.0);
-  for (int i = 0; i < n_; ++i) {
-    for (int l = 0; l < L; ++l) {
-      double e = 0.0;
-      for (int j = 0; j <= last; ++j) e += tab.e[j] * k_[j][i * L + l];
-      const double scale = atol + rtol * std::max(std::abs(x[i * L + l]), std::abs(stage_[i * L + l]));
-      const double r = h_step_[l] * e / scale;
-      error_[l] += r * r;
-    }
-  }
+  const double* k[7];
+  for (int j = 0; j < tab.stages; ++j) k[j] = k_[j].data();
+  SquaredErrors(n_, lanes_, tab.stages, tab.e, k, x, stage_.data(), h_step_.data(), options_.absolute_tolerance,
+                options_.relative_tolerance, error_.data());
 }
 
 // The first step of every active lane: its state must be finite and f(x)

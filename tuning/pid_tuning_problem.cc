@@ -157,8 +157,8 @@ bool PidTuningProblem::Evaluate(solvers::ConstVectorRef x, solvers::VectorRef f,
   return f.allFinite() && g.allFinite();
 }
 
-// Flights per task of the lane path: a few times the lane count keeps the
-// lanes full while the last flights of a task run out.
+// Most flights per task of the lane path (a few times the lane count keeps
+// the lanes full while a task's last flights run out).
 constexpr int kLaneTaskFlights = 64;
 
 bool PidTuningProblem::FliesInLanes() const {
@@ -177,11 +177,13 @@ std::vector<SimulationResult> PidTuningProblem::SimulateBatch(const Eigen::Matri
   // kLaneTaskFlights gain sets in lanes. Each task writes its own slots and
   // every flight's result is the same either way (lane results are
   // bit-identical to one-at-a-time ones), so the schedule changes timing only.
-  const int per_task = lanes ? kLaneTaskFlights : 1;
+  const int threads = num_threads > 0 ? num_threads : omp_get_max_threads();
+  // In lanes, every thread gets a share of each plant's flights.
+  const int per_task = lanes ? std::clamp((count + threads - 1) / threads, 1, kLaneTaskFlights) : 1;
   const int tasks_per_plant = (count + per_task - 1) / per_task;
   std::vector<SimulationResult> runs(static_cast<size_t>(count) * plants);
   std::vector<std::exception_ptr> errors(static_cast<size_t>(tasks_per_plant) * plants);
-#pragma omp parallel for schedule(dynamic, 1) num_threads(num_threads > 0 ? num_threads : omp_get_max_threads()) if (num_threads != 1)
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads) if (threads != 1)
   for (int task = 0; task < tasks_per_plant * plants; ++task) {
     const int plant = task % plants, first = (task / plants) * per_task;
     const int flights = std::min(per_task, count - first);

@@ -44,7 +44,7 @@ class VanDerPolLanes final : public LaneOdeSystem {
   void Derivative(const double*, const double* x, double* x_dot, std::uint8_t* ok) override {
     const int L = Lanes();
     for (int l = 0; l < L; ++l) {
-      double xl[2] = {x[l], x[L + l]}, dl[2];
+      double xl[2] = {x[l], x[L + l]}, dl[2] = {};
       ok[l] = std::isfinite(xl[0]) && std::isfinite(xl[1]) && f_[l](xl, dl);
       x_dot[l] = dl[0], x_dot[L + l] = dl[1];
     }
@@ -109,7 +109,9 @@ void ExpectLaneEqualsAlone(const LaneRun& run, int lane, int lanes, VanDerPol f,
 TEST(EmbeddedRkLanes, EachLaneIsBitIdenticalToIntegratingItAlone) {
   // From smooth to stiff: the lanes take different numbers of steps and
   // rejections in the same interval.
-  const std::vector<VanDerPol> f = {{0.5}, {3.0}, {20.0}, {1.0}, {60.0}};
+  // Eleven lanes: a vectorised block of eight and a remainder of three.
+  const std::vector<VanDerPol> f = {{0.5}, {3.0}, {20.0}, {1.0}, {60.0}, {0.1},
+                                    {8.0}, {2.0}, {40.0}, {5.0}, {0.7}};
   for (EmbeddedRkMethod method : {EmbeddedRkMethod::kDormandPrince54, EmbeddedRkMethod::kBogackiShampine32}) {
     const EmbeddedRkOptions o{.method = method, .relative_tolerance = 1e-8, .absolute_tolerance = 1e-10};
     const LaneRun run = FlyLanes(f, o, std::vector<std::uint8_t>(f.size(), 1));
