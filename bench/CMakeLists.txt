@@ -21,3 +21,9 @@ endif()
 if(TARGET bench_mpc)
   target_link_libraries(bench_mpc PRIVATE Ceres::ceres)
 endif()
+
+# bench_flight's integrator arguments (the file also compiles against the
+# speed work's starting point without them; see its header).
+if(TARGET bench_flight)
+  target_compile_definitions(bench_flight PRIVATE NEW_API=1)
+endif()

@@ -1,11 +1,12 @@
 // Times one 32 s flight of the seed's case (set 4 and sets 5, 6): median and
 // minimum wall and thread-CPU ms over repeats, G1 and the right-hand sides.
-// Uses only ClosedLoopSimulator's oldest API unless NEW_API is defined, so the
-// same file compiles against this starting point (commit e811e8e) for
-// the speed-up measured on the same machine in the same run:
+// Uses only ClosedLoopSimulator's oldest API unless NEW_API is defined (the
+// CMake build defines it, for the arguments), so the same file compiles
+// against this starting point (commit e811e8e) for the speed-up
+// measured on the same machine in the same run (both record the trajectory):
 //   g++ -O3 -DNDEBUG -std=c++20 -I<tree> -isystem /usr/include/eigen3 bench/bench_flight.cc
 //       <tree>/build/release/{tuning,models,solvers}/lib*.a -lsundials_* -fopenmp
-// Usage (NEW_API): bench_flight [repeats=20] [integrator] [rtol] [rk4_steps]
+// Usage (NEW_API): bench_flight [repeats=20] [integrator] [rtol (atol = rtol / 100)] [rk4_steps]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -35,11 +36,7 @@ int main(int argc, char** argv) {
       tuning::CascadedPidController pid(tuning::PidGains::Named(set, 3), params, {});
       const auto t0 = std::chrono::steady_clock::now();
       const double c0 = Cpu();
-#ifdef NEW_API
-      const auto res = sim.Run(pid, false);
-#else
-      const auto res = sim.Run(pid);
-#endif
+      const auto res = sim.Run(pid);  // records the trajectory, as the oldest API always did
       cpu.push_back(1e3 * (Cpu() - c0));
       wall.push_back(1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
       g1 = res.metrics.g1; evals = res.derivative_evaluations;

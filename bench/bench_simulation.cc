@@ -32,6 +32,7 @@
 #include "bench/seed_case.h"
 #include "sera/tuning/cascaded_pid_controller.h"
 #include "sera/tuning/closed_loop_stepper.h"
+#include "sera/tuning/lane_flights.h"
 #include "sera/tuning/online_metrics.h"
 #include "sera/tuning/pid_tuning_problem.h"
 
@@ -296,10 +297,10 @@ int main(int argc, char** argv) {
       x[0] += 1e-12;
       plant.Derivative(0.0, x, xd);
     });
-    // The bare acceleration, one state at a time and 8 states in SIMD lanes.
+    // The bare acceleration, one state at a time and kLanes states in SIMD lanes.
     const models::FixedLinkDynamics dynamics(config.plant);
     const int dofs = static_cast<int>(config.scenario.initial_q.size()), inputs = dofs - 2;
-    constexpr int kLanes = 8;
+    constexpr int kLanes = 16;
     std::vector<double> lq(dofs * kLanes), lqd(dofs * kLanes, 0.1), lw(inputs * kLanes, 0.0), lqdd(dofs * kLanes);
     for (int i = 0; i < dofs; ++i)
       for (int l = 0; l < kLanes; ++l) lq[i * kLanes + l] = config.scenario.initial_q[i] + 1e-3 * l;
@@ -351,10 +352,30 @@ int main(int argc, char** argv) {
       flight_us.push_back(1e6 * std::chrono::duration<double>(Clock::now() - t0).count());
     }
     const double sample_ns = 1e3 * Median(flight_us) / (config.scenario.num_samples() + 1);
+    // Whole flights in SIMD lanes (LaneFlights, as the tuner flies a
+    // population) against one at a time: 48 flights cycling through sets 4,
+    // 5, 6, on this thread; the results are bit-identical (tested).
+    const int lane_flights = 48, lanes = tuning::LaneFlights::DefaultLanes();
+    const std::vector<tuning::PidGains> sets = {tuning::PidGains::Named("set4", n), tuning::PidGains::Named("set5", n),
+                                                tuning::PidGains::Named("set6", n)};
+    auto make = [&](int i) {
+      return std::make_unique<tuning::CascadedPidController>(sets[i % 3], config.nominal_model, config.controller_options);
+    };
+    std::vector<double> in_lanes_ms, alone_ms;
+    for (int rep = 0; rep < std::max(3, repeats / 5); ++rep) {
+      double c0 = ThreadCpuSeconds();
+      tuning::LaneFlights flier(sim, lanes, false);
+      const auto flown = flier.Fly(lane_flights, make);
+      in_lanes_ms.push_back(1e3 * (ThreadCpuSeconds() - c0) / lane_flights);
+      c0 = ThreadCpuSeconds();
+      for (int i = 0; i < lane_flights; ++i) sink += sim.Run(*make(i), false).metrics.g1;
+      alone_ms.push_back(1e3 * (ThreadCpuSeconds() - c0) / lane_flights);
+      sink += flown[0].metrics.g1;
+    }
     out["per_sample"] = {{"integrator", tuning::ToString(config.simulation.integrator)},
                          {"right_hand_side_ns", rhs_ns},
                          {"acceleration_ns", acceleration_ns},
-                         {"acceleration_in_8_simd_lanes_ns_per_state", lanes_ns},
+                         {"acceleration_in_16_simd_lanes_ns_per_state", lanes_ns},
                          {"derivative_evaluations_per_sample", per_sample_evaluations},
                          {"right_hand_sides_ns_per_sample", rhs_ns * per_sample_evaluations},
                          {"controller_update_ns", controller_ns},
@@ -365,7 +386,12 @@ int main(int argc, char** argv) {
                           sample_ns - rhs_ns * per_sample_evaluations - controller_ns - metrics_ns - reference_ns},
                          {"flight_ms_default", 1e-3 * Median(flight_us)},
                          {"flight_thread_cpu_ms_default", 1e-3 * Median(flight_cpu_us)},
-                         {"flight_min_ms_default", 1e-3 * *std::min_element(flight_us.begin(), flight_us.end())}};
+                         {"flight_min_ms_default", 1e-3 * *std::min_element(flight_us.begin(), flight_us.end())},
+                         {"lane_instruction_set", models::FixedLinkDynamics::LaneInstructionSet()},
+                         {"lanes", lanes},
+                         {"sets_4_5_6_thread_cpu_ms_per_flight_in_lanes", Median(in_lanes_ms)},
+                         {"sets_4_5_6_thread_cpu_ms_per_flight_one_at_a_time", Median(alone_ms)},
+                         {"lanes_speed_up", Median(alone_ms) / Median(in_lanes_ms)}};
     out["sink"] = sink + xd[0];
   }
   out["links"] = n;

@@ -10,6 +10,19 @@
 namespace sera::tuning {
 namespace {
 
+// ok[l] = 1 where lane l's n values of a and of b are all finite. v * 0 is 0
+// for a finite v and NaN otherwise, so one sum per lane tells, in a loop
+// that vectorises (compiled for AVX-512F and AVX2 beside the baseline).
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+__attribute__((target_clones("avx512f", "avx2", "default")))
+#endif
+void FiniteLanes(int n, int lanes, const double* a, const double* b, std::uint8_t* ok) {
+  double nonfinite[64] = {};
+  for (int i = 0; i < n; ++i)
+    for (int l = 0; l < lanes; ++l) nonfinite[l] += a[i * lanes + l] * 0.0 + b[i * lanes + l] * 0.0;
+  for (int l = 0; l < lanes; ++l) ok[l] = nonfinite[l] == 0.0 ? 1 : 0;
+}
+
 // The plant without actuator lag for all lanes: x = [q, q'], x' = [q', q''],
 // each lane with its own held input; f fails where PlantDynamics::Derivative
 // would (a non-finite state or derivative).
@@ -25,12 +38,7 @@ class PlantLanes final : public solvers::LaneOdeSystem {
     const size_t half = static_cast<size_t>(dofs_) * lanes_;
     std::copy(x + half, x + 2 * half, x_dot);
     dynamics_.AccelerationLanes(x, x + half, w_.data(), x_dot + half, lanes_);
-    // v * 0 is 0 for a finite v and NaN otherwise: one sum per lane tells
-    // whether all its values are finite, in a loop the compiler vectorises.
-    double nonfinite[64] = {};
-    for (int i = 0; i < 2 * dofs_; ++i)
-      for (int l = 0; l < lanes_; ++l) nonfinite[l] += x[i * lanes_ + l] * 0.0 + x_dot[i * lanes_ + l] * 0.0;
-    for (int l = 0; l < lanes_; ++l) ok[l] = nonfinite[l] == 0.0 ? 1 : 0;
+    FiniteLanes(2 * dofs_, lanes_, x, x_dot, ok);
   }
 
  private:
