@@ -13,6 +13,7 @@
 
 #include "sera/tuning/cascaded_pid_controller.h"
 #include "sera/tuning/closed_loop_stepper.h"
+#include "sera/tuning/lane_flights.h"
 
 #if defined(__SANITIZE_ADDRESS__)
 #define SERA_CAN_COUNT_ALLOCATIONS 0
@@ -115,6 +116,34 @@ TEST(ClosedLoopStepper, StepsWithoutHeapAllocation) {
     EXPECT_EQ(AllocationsPerFlightSegment(kind, false), 0) << ToString(kind) << ", metrics only";
     EXPECT_EQ(AllocationsPerFlightSegment(kind, true), 0) << ToString(kind) << ", trajectory recorded";
   }
+}
+
+// Flights in lanes allocate per flight (its controller, stepper and result),
+// never per sample: 8 flights of 2 s and of 6 s in 3 lanes make the same
+// number of allocations although the longer ones fly three times the samples.
+long AllocationsOfLaneFlights(double duration_s) {
+  const auto params = models::AerialManipulatorParameters::Seed();
+  Scenario s = Scenario::Seed(3);
+  s.duration_s = duration_s;
+  const ClosedLoopSimulator sim(params, {}, s, {});
+  const std::vector<std::string> sets = {"set4", "set5", "set6"};
+  std::vector<PidGains> gains;
+  for (const auto& name : sets) gains.push_back(PidGains::Named(name, 3));
+  LaneFlights flier(sim, 3, false);
+  AllocationCounter counter;
+  const auto results = flier.Fly(8, [&](int i) {
+    return std::make_unique<CascadedPidController>(gains[i % 3], params, CascadedPidOptions{});
+  });
+  const long count = counter.count();
+  for (const auto& r : results) EXPECT_EQ(r.status, SimulationStatus::kCompleted);
+  return count;
+}
+
+TEST(LaneFlights, AllocatePerFlightNotPerSample) {
+  if (!SERA_CAN_COUNT_ALLOCATIONS) GTEST_SKIP() << "AddressSanitizer owns malloc: nothing is interposed";
+  const long short_flights = AllocationsOfLaneFlights(2.0), long_flights = AllocationsOfLaneFlights(6.0);
+  EXPECT_GT(short_flights, 0);
+  EXPECT_EQ(long_flights, short_flights);
 }
 
 }  // namespace
