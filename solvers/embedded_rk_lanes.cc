@@ -25,7 +25,6 @@ EmbeddedRkLanes::EmbeddedRkLanes(const EmbeddedRkOptions& options, int lanes, in
   steps_.assign(lanes, 0);
   evaluations_.assign(lanes, 0);
   last_error_.assign(lanes, std::string());
-  last_error_.front().reserve(160);
   for (int s = 0; s < tableau_->stages; ++s) k_[s].assign(static_cast<size_t>(n_) * lanes, 0.0);
   stage_.assign(static_cast<size_t>(n_) * lanes, 0.0);
 }
