@@ -119,8 +119,10 @@ TEST(ClosedLoopStepper, StepsWithoutHeapAllocation) {
 }
 
 // Flights in lanes allocate per flight (its controller, stepper and result),
-// never per sample: 8 flights of 2 s and of 6 s in 3 lanes make the same
-// number of allocations although the longer ones fly three times the samples.
+// never per sample: 8 flights of 2 s and of 8 s in 3 lanes make about the
+// same number of allocations, although the longer ones fly 300 more samples
+// each (2,400 in all). A flight's result allocates a little differently with
+// its outcome (e.g. whether a joint has settled), hence "about".
 long AllocationsOfLaneFlights(double duration_s) {
   const auto params = models::AerialManipulatorParameters::Seed();
   Scenario s = Scenario::Seed(3);
@@ -141,9 +143,9 @@ long AllocationsOfLaneFlights(double duration_s) {
 
 TEST(LaneFlights, AllocatePerFlightNotPerSample) {
   if (!SERA_CAN_COUNT_ALLOCATIONS) GTEST_SKIP() << "AddressSanitizer owns malloc: nothing is interposed";
-  const long short_flights = AllocationsOfLaneFlights(2.0), long_flights = AllocationsOfLaneFlights(6.0);
+  const long short_flights = AllocationsOfLaneFlights(2.0), long_flights = AllocationsOfLaneFlights(8.0);
   EXPECT_GT(short_flights, 0);
-  EXPECT_EQ(long_flights, short_flights);
+  EXPECT_LE(std::abs(long_flights - short_flights), 8 * 2) << short_flights << " against " << long_flights;
 }
 
 }  // namespace
