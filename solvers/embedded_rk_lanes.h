@@ -43,6 +43,24 @@ class EmbeddedRkLanes {
   /// allocation.
   void Integrate(LaneOdeSystem& system, const double* t0, const double* t1, double* x, const std::uint8_t* active,
                  IntegrationStatus* status);
+
+  // The same, one derivative evaluation at a time, each lane on its own
+  // schedule: a lane that reaches the end of its interval need not wait for
+  // the others (Integrate is Begin for each active lane, then Tick until no
+  // lane runs). Each lane's arithmetic is the same either way.
+  /// Lane l starts integrating [t0, t1] from x_l (n values); a non-finite
+  /// x_l ends it at once with kNonFinite.
+  void Begin(int l, double t0, double t1, const double* x_l);
+  /// One derivative evaluation for every running lane, each at its own
+  /// stage; a lane may finish its interval (or fail) in it.
+  void Tick(LaneOdeSystem& system);
+  /// Whether lane l is integrating an interval.
+  bool running(int l) const { return running_[l] != 0; }
+  /// Whether any lane is.
+  bool any_running() const;
+  /// Lane l's status and state (n values at [i * lanes + l]) once it is not running.
+  IntegrationStatus status(int l) const { return status_[l]; }
+  const double* states() const { return x_.data(); }
   /// Lane l forgets its step-size memory (a new flight in that lane).
   void Reset(int lane);
 
@@ -54,26 +72,31 @@ class EmbeddedRkLanes {
   const std::string& Name() const { return name_; }
 
  private:
-  void Start(LaneOdeSystem& system, const double* t0, const double* t1, const double* x, const std::uint8_t* active,
-             IntegrationStatus* status);
-  bool ProposeSteps(const double* t0, const double* t1, IntegrationStatus* status);
-  void EvaluateStage(LaneOdeSystem& system, const double* x, int s, IntegrationStatus* status);
-  void ErrorEstimates(const double* x);
-  void AcceptOrReject(int l, const double* t1, double* x, IntegrationStatus* status);
-  void Fail(int l, IntegrationStatus why, IntegrationStatus* status);
-  bool LaneFinite(const double* x, int l) const;
+  void StageInputs();
+  void StoreDerivatives();
+  void ProposeStep(int l);
+  void EndTrialStep(int l);
+  void Fail(int l, IntegrationStatus why);
 
   EmbeddedRkOptions options_;
   const EmbeddedRkIntegrator::Tableau* tableau_;
   int lanes_, n_;
   std::string name_;
-  // Per lane.
-  std::vector<double> t_, h_, h_step_, h_next_, error_, coefficient_, stage_time_;
+  // Per lane: interval, step, stage (0: f(x) pending, 1..stages-1: that
+  // stage of the trial step pending).
+  std::vector<double> t_, t0_, t1_, h_, h_step_, h_next_, stage_time_;
+  std::vector<int> stage_;
   std::vector<std::uint8_t> running_, to_end_, rejected_last_, ok_;
   std::vector<long> steps_, evaluations_;
+  std::vector<IntegrationStatus> status_;
   std::vector<std::string> last_error_;
-  // Per value and lane.
-  std::vector<double> k_[7], stage_;
+  // Per value and lane: state, stage derivatives, the stage point, the
+  // derivative just evaluated, the error sum e_i = sum_j e_j k_j so far.
+  std::vector<double> x_, k_[7], point_, f_, error_sum_;
+  // Per term j < 6 and lane: the pending stage's coefficient h a_sj and
+  // whether that term is in it.
+  std::vector<double> coefficient_;
+  std::vector<long long> present_;
   double exponent_;
 };
 

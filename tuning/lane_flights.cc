@@ -66,18 +66,10 @@ struct LaneFlights::Lanes {
   Lanes(const ClosedLoopSimulator& simulator, int lanes)
       : plant(simulator.plant(), lanes),
         integrator(LaneOptions(simulator), lanes, plant.Dimension()),
-        slots(lanes),
-        x(static_cast<size_t>(plant.Dimension()) * lanes),
-        t0(lanes),
-        t1(lanes),
-        active(lanes),
-        status(lanes) {}
+        slots(lanes) {}
   PlantLanes plant;
   solvers::EmbeddedRkLanes integrator;
   std::vector<Slot> slots;
-  std::vector<double> x, t0, t1;
-  std::vector<std::uint8_t> active;
-  std::vector<solvers::IntegrationStatus> status;
 };
 
 bool LaneFlights::Supports(const ClosedLoopSimulator& simulator) {
@@ -124,33 +116,44 @@ std::vector<SimulationResult> LaneFlights::Fly(int count, const ControllerFactor
     r = slot.stepper->Result();
     r.derivative_evaluations = z.integrator.derivative_evaluations(l) - slot.evaluations_at_start;
   };
-  for (int l = 0; l < L; ++l) assign(l);
-  for (;;) {
-    bool any = false;
-    for (int l = 0; l < L; ++l) {
-      Lanes::Slot& slot = z.slots[l];
+  // Lane l's flight ends the interval the integrator has just finished.
+  auto end_interval = [&](int l) {
+    ClosedLoopStepper& s = *z.slots[l].stepper;
+    for (int i = 0; i < dim; ++i) s.x_[i] = z.integrator.states()[i * L + l];
+    if (z.integrator.status(l) != solvers::IntegrationStatus::kSuccess)
+      s.IntegrationFailed(z.integrator.status(l), s.k_ * ts, z.integrator.Name(), z.integrator.last_error(l));
+    ++s.k_;
+  };
+  // Lane l's flight measures, controls and records its next sample and
+  // starts integrating the interval after it; a lane whose flight has ended
+  // takes the next waiting flight.
+  auto launch = [&](int l) {
+    Lanes::Slot& slot = z.slots[l];
+    for (;;) {
       while (slot.flight >= 0 && !slot.stepper->BeginInterval()) {
         harvest(l);
         assign(l);
       }
-      z.active[l] = slot.flight >= 0 ? 1 : 0;
-      if (!z.active[l]) continue;
-      any = true;
+      if (slot.flight < 0) return;
       const ClosedLoopStepper& s = *slot.stepper;
-      for (int i = 0; i < dim; ++i) z.x[i * L + l] = s.x_[i];
       for (int i = 0; i < inputs; ++i) z.plant.inputs()[i * L + l] = s.applied_[i];
-      z.t0[l] = s.k_ * ts;
-      z.t1[l] = (s.k_ + 1) * ts;
+      z.integrator.Begin(l, s.k_ * ts, (s.k_ + 1) * ts, s.x_.data());
+      if (z.integrator.running(l)) return;
+      end_interval(l);
     }
-    if (!any) break;
-    z.integrator.Integrate(z.plant, z.t0.data(), z.t1.data(), z.x.data(), z.active.data(), z.status.data());
+  };
+  // Each lane runs on its own schedule: one that ends its interval controls
+  // its next sample at once instead of waiting for the slowest lane.
+  for (int l = 0; l < L; ++l) {
+    assign(l);
+    launch(l);
+  }
+  while (z.integrator.any_running()) {
+    z.integrator.Tick(z.plant);
     for (int l = 0; l < L; ++l) {
-      if (!z.active[l]) continue;
-      ClosedLoopStepper& s = *z.slots[l].stepper;
-      for (int i = 0; i < dim; ++i) s.x_[i] = z.x[i * L + l];
-      if (z.status[l] != solvers::IntegrationStatus::kSuccess)
-        s.IntegrationFailed(z.status[l], z.t0[l], z.integrator.Name(), z.integrator.last_error(l));
-      ++s.k_;
+      if (z.slots[l].flight < 0 || z.integrator.running(l)) continue;
+      end_interval(l);
+      launch(l);
     }
   }
   return results;
