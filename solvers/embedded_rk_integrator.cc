@@ -1,5 +1,7 @@
 #include "sera/solvers/embedded_rk_integrator.h"
 
+#include "sera/solvers/embedded_rk_step_control.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -132,35 +134,30 @@ IntegrationStatus EmbeddedRkIntegrator::Integrate(OdeSystem& system, double t0, 
   long steps = 0;
   while (t < t1) {
     if (steps++ >= options_.max_steps_per_interval) {
-      char buffer[160];
-      std::snprintf(buffer, sizeof buffer, "%ld steps taken in [%.6g, %.6g] s before reaching its end (t = %.9g s)",
-                    options_.max_steps_per_interval, t0, t1, t);
-      last_error_ = buffer;
+      last_error_ = embedded_rk::TooManyStepsMessage(options_.max_steps_per_interval, t0, t1, t);
       return IntegrationStatus::kSolverFailed;
     }
     const double remaining = t1 - t;
-    // Within 5% of the end: stretch to it rather than leave a sliver.
-    const bool to_end = 1.05 * h >= remaining;
+    const bool to_end = embedded_rk::StretchesToEnd(h, remaining);
     const double h_step = to_end ? remaining : h;
     double err = TrialStep(system, tab, t, h_step, x);
     if (err < 0.0) return IntegrationStatus::kDerivativeFailed;
-    if (!std::isfinite(err)) err = 1e10;  // overflow in a stage: reject hard
+    err = embedded_rk::FiniteError(err);
     last_error_estimate_ = err;
-    const double factor = 0.9 * std::pow(err, exponent);
+    const double factor = embedded_rk::StepFactor(err, exponent);
     if (err <= 1.0) {
       ++accepted_;
       t = to_end ? t1 : t + h_step;
       x.swap(x_new_);
       std::swap(k_[0], k_[last]);
-      const double h_new = h_step * std::clamp(factor, 0.2, rejected_last ? 1.0 : 5.0);
-      h = to_end ? std::max(h_new, h) : h_new;
+      h = embedded_rk::StepAfterAccept(h_step, h, factor, rejected_last, to_end);
       rejected_last = false;
     } else {
       ++rejected_;
-      h = h_step * std::clamp(factor, 0.2, 0.9);
+      h = embedded_rk::StepAfterReject(h_step, factor);
       rejected_last = true;
-      if (h < 1e-14 * std::max(1.0, std::abs(t))) {
-        last_error_ = "step size underflow at t = " + std::to_string(t) + " s";
+      if (embedded_rk::StepUnderflows(h, t)) {
+        last_error_ = embedded_rk::StepUnderflowMessage(t);
         return IntegrationStatus::kSolverFailed;
       }
     }

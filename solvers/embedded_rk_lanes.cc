@@ -1,8 +1,9 @@
 #include "sera/solvers/embedded_rk_lanes.h"
 
+#include "sera/solvers/embedded_rk_step_control.h"
+
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <cstring>
 #include <stdexcept>
 
@@ -181,16 +182,12 @@ void EmbeddedRkLanes::StoreDerivatives() {
 // starts one: the step budget, then a step cut to the interval's end.
 void EmbeddedRkLanes::ProposeStep(int l) {
   if (steps_[l]++ >= options_.max_steps_per_interval) {
-    char buffer[160];
-    std::snprintf(buffer, sizeof buffer, "%ld steps taken in [%.6g, %.6g] s before reaching its end (t = %.9g s)",
-                  options_.max_steps_per_interval, t0_[l], t1_[l], t_[l]);
-    last_error_[l] = buffer;
+    last_error_[l] = embedded_rk::TooManyStepsMessage(options_.max_steps_per_interval, t0_[l], t1_[l], t_[l]);
     Fail(l, IntegrationStatus::kSolverFailed);
     return;
   }
   const double remaining = t1_[l] - t_[l];
-  // Within 5% of the end: stretch to it rather than leave a sliver.
-  to_end_[l] = 1.05 * h_[l] >= remaining;
+  to_end_[l] = embedded_rk::StretchesToEnd(h_[l], remaining);
   h_step_[l] = to_end_[l] ? remaining : h_[l];
   stage_[l] = 1;
 }
@@ -206,14 +203,13 @@ void EmbeddedRkLanes::EndTrialStep(int l) {
     const double r = h_step_[l] * error_sum_[i * L + l] / scale;
     sum += r * r;
   }
-  double err = std::sqrt(sum / n_);
-  if (!std::isfinite(err)) err = 1e10;  // overflow in a stage: reject hard
-  const double factor = 0.9 * std::pow(err, exponent_);
+  const double err = embedded_rk::FiniteError(std::sqrt(sum / n_));
+  const double factor = embedded_rk::StepFactor(err, exponent_);
   if (err > 1.0) {
-    h_[l] = h_step_[l] * std::clamp(factor, 0.2, 0.9);
+    h_[l] = embedded_rk::StepAfterReject(h_step_[l], factor);
     rejected_last_[l] = 1;
-    if (h_[l] < 1e-14 * std::max(1.0, std::abs(t_[l]))) {
-      last_error_[l] = "step size underflow at t = " + std::to_string(t_[l]) + " s";
+    if (embedded_rk::StepUnderflows(h_[l], t_[l])) {
+      last_error_[l] = embedded_rk::StepUnderflowMessage(t_[l]);
       Fail(l, IntegrationStatus::kSolverFailed);
       return;
     }
@@ -227,8 +223,7 @@ void EmbeddedRkLanes::EndTrialStep(int l) {
     k_[0][i * L + l] = k_[last][i * L + l];
     finite = finite && std::isfinite(x_[i * L + l]);
   }
-  const double h_new = h_step_[l] * std::clamp(factor, 0.2, rejected_last_[l] ? 1.0 : 5.0);
-  h_[l] = to_end_[l] ? std::max(h_new, h_[l]) : h_new;
+  h_[l] = embedded_rk::StepAfterAccept(h_step_[l], h_[l], factor, rejected_last_[l], to_end_[l]);
   rejected_last_[l] = 0;
   if (t_[l] < t1_[l]) {
     ProposeStep(l);

@@ -48,9 +48,9 @@ void PidTuningProblem::set_lanes(int lanes) {
 }
 
 void PidTuningProblem::Initialise() {
+  if (plants_.empty()) throw std::invalid_argument("tuning.plants: expected at least one plant");
   const int lanes = plants_.front().simulator.options().lanes;
   lanes_ = lanes < 0 ? LaneFlights::DefaultLanes() : lanes;
-  if (plants_.empty()) throw std::invalid_argument("tuning.plants: expected at least one plant");
   const int links = plants_.front().simulator.plant().num_links();
   for (const PlantCase& p : plants_) {
     if (p.simulator.plant().num_links() != links || p.nominal_model.num_links() != links)
@@ -98,10 +98,14 @@ SimulationResult PidTuningProblem::Simulate(const Eigen::VectorXd& gains, int pl
   return Simulate(gains, plant, true);
 }
 
+std::unique_ptr<CascadedPidController> PidTuningProblem::MakeController(const Eigen::VectorXd& gains,
+                                                                       int plant) const {
+  return std::make_unique<CascadedPidController>(PidGains::FromVector(gains), plants_.at(plant).nominal_model,
+                                                 controller_options_);
+}
+
 SimulationResult PidTuningProblem::Simulate(const Eigen::VectorXd& gains, int plant, bool record_trajectory) const {
-  const PlantCase& p = plants_.at(plant);
-  CascadedPidController controller(PidGains::FromVector(gains), p.nominal_model, controller_options_);
-  return p.simulator.Run(controller, record_trajectory);
+  return plants_.at(plant).simulator.Run(*MakeController(gains, plant), record_trajectory);
 }
 
 GoalEvaluation PidTuningProblem::Combine(std::vector<SimulationResult> runs) const {
@@ -192,12 +196,9 @@ std::vector<SimulationResult> PidTuningProblem::SimulateBatch(const Eigen::Matri
         runs[first * plants + plant] = Simulate(x.col(first), plant, keep_trajectories);
         continue;
       }
-      const PlantCase& p = plants_[plant];
-      LaneFlights flier(p.simulator, lanes_, keep_trajectories);
-      std::vector<SimulationResult> flown = flier.Fly(flights, [&](int i) -> std::unique_ptr<Controller> {
-        return std::make_unique<CascadedPidController>(PidGains::FromVector(x.col(first + i)), p.nominal_model,
-                                                       controller_options_);
-      });
+      LaneFlights flier(plants_[plant].simulator, lanes_, keep_trajectories);
+      std::vector<SimulationResult> flown = flier.Fly(
+          flights, [&](int i) -> std::unique_ptr<Controller> { return MakeController(x.col(first + i), plant); });
       for (int i = 0; i < flights; ++i) runs[(first + i) * plants + plant] = std::move(flown[i]);
     } catch (...) {
       errors[task] = std::current_exception();

@@ -22,6 +22,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -145,6 +146,8 @@ class PidTuningProblem final : public solvers::Problem {
  private:
   void Initialise();
   bool FliesInLanes() const;
+  // The controller of one evaluation on plant case `plant`.
+  std::unique_ptr<CascadedPidController> MakeController(const Eigen::VectorXd& gains, int plant) const;
 
   std::vector<PlantCase> plants_;
   CascadedPidOptions controller_options_;
