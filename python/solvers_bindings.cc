@@ -207,6 +207,15 @@ solvers::Summary Solve(solvers::Solver& solver, const Problem& problem,
   if (summary.termination == solvers::TerminationType::kInvalidInput) {
     throw std::invalid_argument(summary.message);
   }
+  if (summary.failed_evaluations > 0) {
+    // A NaN objective is a failed evaluation, not a value: say so, since the
+    // front it leaves looks like any other.
+    const std::string warning = std::to_string(summary.failed_evaluations) + " of " +
+                                std::to_string(summary.evaluations) +
+                                " evaluations failed (None, NaN or infinity in f or g): they count as infeasible "
+                                "with infinite constraint violation";
+    if (PyErr_WarnEx(PyExc_RuntimeWarning, warning.c_str(), 1) != 0) throw py::error_already_set();
+  }
   return summary;
 }
 

@@ -92,6 +92,8 @@ py::dict Tune(const py::object& config_arg, const std::optional<std::string>& ou
               std::optional<double> link_length_m, std::optional<double> link_mass_kg,
               std::optional<double> payload_kg, bool strict, int threads, const std::optional<std::string>& checkpoint,
               bool resume, bool overwrite) {
+  if (overrides.payloads && payload_kg)
+    throw std::invalid_argument("payload: payloads= already sets one payload per plant; give one of them");
   toolbox::SimulationConfig config =
       ConfigWithOverrides(config_arg, link_length_m, link_mass_kg, payload_kg, std::nullopt, strict);
   ApplyTuneOverrides(config, overrides);
@@ -171,13 +173,14 @@ call, the same run folder, the same front for the same seed).
 
 config: None (the seed's case), a YAML path, or a dict with the YAML layout.
 out: the run folder (str or path; default runs/tune-<timestamp>); it must not hold an
-earlier run. population, generations, seed, objectives ("tracking,smoothness",
+earlier run unless overwrite=True (then files of the same name are replaced). population, generations, seed, objectives ("tracking,smoothness",
 "g1,g2[,overshoot1]"), payloads ("0,0.1,0.2": robust tuning),
 initial_population (a gains CSV, set names or "none"; default "config", the config's own gains), link_length (m), link_mass (kg),
 payload (kg), strict: as the command's options. threads: OpenMP threads (0:
 all cores; the front does not depend on it). checkpoint: write NSGA-II's state
 there after each generation; resume=True continues from it (same problem and
-settings, generations may grow); overwrite=True replaces an existing one.
+settings, generations may grow); overwrite=True replaces an existing one
+and writes into a non-empty out.
 The GIL is released while it runs; Ctrl-C stops after the current generation
 (the folder and checkpoint are written) and raises KeyboardInterrupt. A bad
 value raises ValueError naming the field.

@@ -10,6 +10,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "sera/solvers/checksum.h"
 #include "sera/solvers/dominance.h"
 #include "sera/solvers/indicators.h"
 #include "sera/solvers/random_stream.h"
@@ -39,15 +40,6 @@ std::string RangeMessage(const char* field, const std::string& range, double val
   return out.str();
 }
 
-// FNV-1a, 64 bit: detects torn or edited checkpoints.
-std::uint64_t Fnv1a(std::string_view bytes) {
-  std::uint64_t hash = 0xcbf29ce484222325ULL;
-  for (unsigned char c : bytes) {
-    hash ^= c;
-    hash *= 0x100000001b3ULL;
-  }
-  return hash;
-}
 
 class ByteWriter {
  public:
@@ -240,6 +232,34 @@ std::vector<Solution> FirstFront(const Nsga2State& s) {
   return front;
 }
 
+void CheckStoredPopulation(const Nsga2State& s, std::ostream& out) {
+  // A checksum proves the file is as written, not that its values are sane:
+  // a crafted image would otherwise put gains outside the bounds, or a NaN
+  // objective, on the final front.
+  for (int i = 0; i < s.x.cols(); ++i) {
+    for (int j = 0; j < s.x.rows(); ++j) {
+      const double v = s.x(j, i);
+      if (!(v >= s.lower_bounds[j] && v <= s.upper_bounds[j])) {
+        out << "resume: the checkpoint's individual " << i << " has variable " << j << " = " << v
+            << ", outside its bounds [" << s.lower_bounds[j] << ", " << s.upper_bounds[j] << "]";
+        return;
+      }
+    }
+    if (!s.ok[i]) continue;  // a failed evaluation is stored as +inf: marked, not a value
+    for (int k = 0; k < s.f.rows(); ++k)
+      if (!std::isfinite(s.f(k, i))) {
+        out << "resume: the checkpoint's individual " << i << " has objective " << k << " = " << s.f(k, i)
+            << " although its evaluation succeeded (expected a finite value)";
+        return;
+      }
+    for (int k = 0; k < s.g.rows(); ++k)
+      if (std::isnan(s.g(k, i))) {
+        out << "resume: the checkpoint's individual " << i << " has constraint " << k << " = nan";
+        return;
+      }
+  }
+}
+
 }  // namespace
 
 // ------------------------------------------------------------ options
@@ -324,6 +344,8 @@ bool Nsga2::ValidateOptions(const Problem& problem, std::string* why) const {
              s->violating_evaluations.size() != static_cast<std::size_t>(s->num_constraints) ||
              s->history.size() != static_cast<std::size_t>(s->generation) + 1)
       out << "resume: the checkpoint's population has inconsistent sizes";
+    else
+      CheckStoredPopulation(*s, out);
   }
   const std::string message = out.str();
   if (message.empty()) return true;
@@ -332,6 +354,7 @@ bool Nsga2::ValidateOptions(const Problem& problem, std::string* why) const {
 }
 
 // ------------------------------------------------------------ state
+
 
 void Nsga2State::UpdateRanking() {
   constraint_violation = Violations(g, ok);
@@ -375,7 +398,7 @@ std::string Nsga2State::Serialize() const {
   w.bytes().append(reinterpret_cast<const char*>(ok.data()), ok.size());
   w.Put<std::uint64_t>(history.size());
   for (const IterationSummary& h : history) PutHistory(&w, h);
-  const std::uint64_t checksum = Fnv1a(w.bytes());
+  const std::uint64_t checksum = Fnv1a64(w.bytes());
   w.Put<std::uint64_t>(checksum);
   return std::move(w.bytes());
 }
@@ -388,7 +411,7 @@ Nsga2State Nsga2State::Deserialize(std::string_view bytes) {
   const std::string_view body = bytes.substr(0, bytes.size() - sizeof(std::uint64_t));
   std::uint64_t stored = 0;
   std::memcpy(&stored, bytes.data() + body.size(), sizeof(stored));
-  if (Fnv1a(body) != stored) throw std::runtime_error("NSGA-II state: checksum mismatch (corrupt file)");
+  if (Fnv1a64(body) != stored) throw std::runtime_error("NSGA-II state: checksum mismatch (corrupt file)");
   ByteReader r(body.substr(sizeof(kMagic)));
   const auto version = r.Get<std::uint32_t>();
   if (version != kFormatVersion) {
@@ -443,6 +466,12 @@ Nsga2State Nsga2State::Deserialize(std::string_view bytes) {
 
 void Nsga2::DoSolve(const Problem& problem, Summary* summary) {
   const auto start = std::chrono::steady_clock::now();
+  // The stop flag reaches the problem's batches too (cleared on every exit).
+  struct StopFlagScope {
+    const Problem& problem;
+    ~StopFlagScope() { problem.SetStopFlag(nullptr); }
+  } stop_flag_scope{problem};
+  problem.SetStopFlag(options_.stop_requested);
   const int n = problem.NumVariables();
   const int m = problem.NumObjectives();
   const int p = problem.NumInequalityConstraints();
@@ -496,8 +525,14 @@ void Nsga2::DoSolve(const Problem& problem, Summary* summary) {
     for (int i = 0; i < std::min<int>(size, static_cast<int>(warm.cols())); ++i)
       state.x.col(i) = warm.col(i).cwiseMax(lower).cwiseMin(upper);
     state.violating_evaluations.assign(problem.NumInequalityConstraints(), 0);
-    EvaluateInto(problem, state.x, options_.num_threads, &state.f, &state.g, &state.ok,
-                 &state.failed_evaluations, &state.violating_evaluations);
+    try {
+      EvaluateInto(problem, state.x, options_.num_threads, &state.f, &state.g, &state.ok,
+                   &state.failed_evaluations, &state.violating_evaluations);
+    } catch (const EvaluationStopped&) {
+      summary->termination = TerminationType::kUserRequested;
+      summary->message = "stopped on request during generation 0, before any result";
+      return;
+    }
     state.evaluations = size;
     state.generation = 0;
     state.UpdateRanking();
@@ -552,8 +587,15 @@ void Nsga2::DoSolve(const Problem& problem, Summary* summary) {
       if (2 * k + 1 < size) offspring.col(2 * k + 1) = child2;
     }
     std::int64_t failed = 0;
-    EvaluateInto(problem, offspring, options_.num_threads, &offspring_f, &offspring_g,
-                 &offspring_ok, &failed, &state.violating_evaluations);
+    std::vector<std::int64_t> violating = state.violating_evaluations;
+    try {
+      EvaluateInto(problem, offspring, options_.num_threads, &offspring_f, &offspring_g, &offspring_ok, &failed,
+                   &violating);
+    } catch (const EvaluationStopped&) {
+      stopped = true;  // this generation's offspring are incomplete: the state stays at generation t - 1
+      break;
+    }
+    state.violating_evaluations = violating;
 
     // (mu + lambda) survival over parents (columns 0..N-1) and offspring.
     Eigen::MatrixXd all_x(n, 2 * size);

@@ -24,6 +24,7 @@ void Problem::EvaluateBatch(const Eigen::MatrixXd& x, int num_threads, Eigen::Ma
   // schedule changes only timing, never values.
 #pragma omp parallel for schedule(dynamic, 1) num_threads(num_threads > 0 ? num_threads : omp_get_max_threads()) if (num_threads != 1)
   for (int k = 0; k < count; ++k) {
+    if (StopRequested()) continue;  // reported after the loop
     try {
       auto fk = f->col(k);
       auto gk = g->col(k);
@@ -38,6 +39,7 @@ void Problem::EvaluateBatch(const Eigen::MatrixXd& x, int num_threads, Eigen::Ma
   for (const auto& error : errors) {
     if (error) std::rethrow_exception(error);
   }
+  if (StopRequested()) throw EvaluationStopped();
 }
 
 bool CheckProblem(const Problem& problem, std::string* why) {

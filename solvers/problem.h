@@ -2,6 +2,8 @@
 // The optimisation problem every sera solver runs: bounds, objectives,
 // inequality constraints and evaluation of one point or of a batch.
 
+#include <atomic>
+#include <stdexcept>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -76,6 +78,24 @@ class Problem {
   /// num_threads.
   virtual void EvaluateBatch(const Eigen::MatrixXd& x, int num_threads, Eigen::MatrixXd* f,
                              Eigen::MatrixXd* g, std::vector<std::uint8_t>* ok) const;
+
+  /// A stop request (SIGINT, SIGTERM) that a long EvaluateBatch polls between
+  /// its points, so that a generation of thousands of flights need not
+  /// finish first; a solver sets it for the time of a Solve (null: never).
+  /// When it is set mid-batch, EvaluateBatch throws EvaluationStopped and
+  /// the batch's results are discarded.
+  void SetStopFlag(const std::atomic<bool>* flag) const { stop_flag_ = flag; }
+  bool StopRequested() const { return stop_flag_ != nullptr && stop_flag_->load(std::memory_order_relaxed); }
+
+ private:
+  mutable const std::atomic<bool>* stop_flag_ = nullptr;
+};
+
+/// What EvaluateBatch throws when Problem::StopRequested() became true
+/// before every point was evaluated.
+class EvaluationStopped : public std::runtime_error {
+ public:
+  EvaluationStopped() : std::runtime_error("evaluation stopped on request before the batch was complete") {}
 };
 
 /// Checks what every solver needs of a problem: m >= 1, p >= 0, n >= 1, bounds

@@ -1,6 +1,7 @@
 #include "sera/toolbox/atomic_file.h"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -59,13 +60,53 @@ void ReplaceFileAtomically(const std::filesystem::path& path, std::string_view b
   if (sync_result != 0) Fail("cannot fsync folder", folder, sync_error);
 }
 
-std::string ReadWholeFile(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot open '" + path.string() + "' for reading");
-  std::ostringstream content;
-  content << in.rdbuf();
-  if (in.bad()) throw std::runtime_error("cannot read '" + path.string() + "'");
-  return content.str();
+std::string ReadWholeFile(const std::filesystem::path& path, std::size_t max_bytes) {
+  // O_NONBLOCK: opening a FIFO with no writer must not wait for one.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) Fail("cannot open", path, errno);
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd);
+    throw std::invalid_argument("'" + path.string() + "' is not a regular file (a folder, FIFO or device); expected a file");
+  }
+  if (static_cast<std::uintmax_t>(st.st_size) > max_bytes) {
+    ::close(fd);
+    throw std::invalid_argument("'" + path.string() + "' is " + std::to_string(st.st_size) +
+                                " bytes, more than the limit of " + std::to_string(max_bytes) + " bytes");
+  }
+  std::string content;
+  char buffer[1 << 16];
+  for (;;) {
+    const ssize_t n = ::read(fd, buffer, sizeof buffer);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      const int error = errno;
+      ::close(fd);
+      Fail("cannot read", path, error);
+    }
+    if (n == 0) break;
+    content.append(buffer, static_cast<std::size_t>(n));
+    if (content.size() > max_bytes) {  // a file that grows while read
+      ::close(fd);
+      throw std::invalid_argument("'" + path.string() + "' grew past the limit of " + std::to_string(max_bytes) + " bytes");
+    }
+  }
+  ::close(fd);
+  return content;
+}
+
+nlohmann::json ReadJsonFile(const std::filesystem::path& path) {
+  std::string text;
+  try {
+    text = ReadWholeFile(path);
+  } catch (const std::runtime_error& e) {
+    throw std::invalid_argument(e.what());
+  }
+  try {
+    return nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    throw std::invalid_argument("'" + path.string() + "': not valid JSON (" + e.what() + ")");
+  }
 }
 
 }  // namespace sera::toolbox

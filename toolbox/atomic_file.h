@@ -6,6 +6,8 @@
 #include <string>
 #include <string_view>
 
+#include <nlohmann/json.hpp>
+
 namespace sera::toolbox {
 
 /// Replaces the file at path with bytes so that, whatever happens (SIGKILL,
@@ -18,8 +20,19 @@ namespace sera::toolbox {
 ///   ReplaceFileAtomically("run/checkpoint.bin", state.Serialize());
 void ReplaceFileAtomically(const std::filesystem::path& path, std::string_view bytes);
 
-/// The whole content of a file. Throws std::runtime_error naming the file
-/// when it cannot be read.
-std::string ReadWholeFile(const std::filesystem::path& path);
+/// The most bytes ReadWholeFile reads by default (configs, gains, front
+/// tables, JSON results); a checkpoint may be larger (kMaxCheckpointBytes).
+inline constexpr std::size_t kMaxInputFileBytes = std::size_t{64} << 20;
+inline constexpr std::size_t kMaxCheckpointBytes = std::size_t{4} << 30;
+
+/// The whole content of a regular file of at most `max_bytes`. Throws
+/// std::invalid_argument naming the file when it is not a regular file (a
+/// FIFO would block forever, /dev/zero never ends) or is larger, and
+/// std::runtime_error naming it when it cannot be opened or read.
+std::string ReadWholeFile(const std::filesystem::path& path, std::size_t max_bytes = kMaxInputFileBytes);
+
+/// A JSON file read with ReadWholeFile; throws std::invalid_argument
+/// "'<path>': not valid JSON (...)" naming the file and the place.
+nlohmann::json ReadJsonFile(const std::filesystem::path& path);
 
 }  // namespace sera::toolbox

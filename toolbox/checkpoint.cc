@@ -85,8 +85,8 @@ Nsga2Checkpoint ParseNsga2Checkpoint(std::string_view bytes) {
 Nsga2Checkpoint ReadNsga2Checkpoint(const std::filesystem::path& path) {
   std::string bytes;
   try {
-    bytes = ReadWholeFile(path);
-  } catch (const std::runtime_error& e) {
+    bytes = ReadWholeFile(path, kMaxCheckpointBytes);
+  } catch (const std::exception& e) {
     throw std::invalid_argument(std::string("--checkpoint: ") + e.what());
   }
   try {
@@ -115,7 +115,6 @@ solvers::ObserverAction Nsga2CheckpointWriter::OnGeneration(const solvers::Nsga2
 CheckpointGuard::CheckpointGuard(const std::string& path, bool resume, bool overwrite, nlohmann::json fingerprint) {
   if (path.empty()) {
     if (resume) throw std::invalid_argument("--resume: needs --checkpoint FILE to resume from");
-    if (overwrite) throw std::invalid_argument("--overwrite: only with --checkpoint FILE (it allows replacing FILE)");
     return;
   }
   if (resume && overwrite) {

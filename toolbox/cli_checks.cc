@@ -49,6 +49,28 @@ CLI::Validator IntegerWithin(long long low, long long high) {
       "in " + range);
 }
 
+std::string ShellWord(const std::string& text) {
+  const bool plain = !text.empty() && text.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                                             "0123456789_./-+=:,@%") == std::string::npos;
+  if (plain) return text;
+  std::string quoted = "'";
+  for (const char c : text) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return quoted + "'";
+}
+
+CLI::Validator NonEmpty() {
+  return CLI::Validator(
+      [](std::string& input) -> std::string { return input.empty() ? "expected a value, got an empty string" : ""; },
+      "");
+}
+
+void AddOutputOptions(CLI::App* cmd, std::string* out, bool* overwrite, const std::string& help) {
+  cmd->add_option("--out", *out, help)->check(NonEmpty());
+  cmd->add_flag("--overwrite", *overwrite,
+                "write into an existing, non-empty --out (files of the same name are replaced; without it such a "
+                "folder is refused)");
+}
+
 CLI::Validator Positive() {
   return CLI::Validator(
       [](std::string& input) -> std::string {

@@ -8,6 +8,7 @@
 //   cmd->add_option("--seed", a.seed, "seed")->check(SeedValue());
 
 #include <string>
+#include <string_view>
 
 #include <CLI/CLI.hpp>
 
@@ -23,6 +24,22 @@ CLI::Validator IntegerWithin(long long low, long long high);
 CLI::Validator Positive();
 /// A finite number >= 0.
 CLI::Validator NonNegative();
+/// A value that is not empty ("--out ''" would otherwise fall back to the
+/// default folder, "--minimise ''" to the knee, without a word).
+CLI::Validator NonEmpty();
+
+/// The one rule for a command's output: `--out` (never empty; `help` says
+/// what goes there and the default) and `--overwrite`, without which an
+/// existing, non-empty folder (or file) is refused (ClaimRunFolder).
+///
+///   AddOutputOptions(cmd, &a->out, &a->overwrite, "output folder (runs/tune-<timestamp>)");
+void AddOutputOptions(CLI::App* cmd, std::string* out, bool* overwrite, const std::string& help);
+
+/// `text` as one POSIX shell word, for the commands sera prints for a user
+/// to copy ("fly the knee with: sera simulate --run 'my run' ..."): plain
+/// words as they are, anything else in single quotes ('\'' for a quote).
+std::string ShellWord(const std::string& text);
+
 /// A seed: decimal digits only, 0 .. 18446744073709551615 (no sign: "-1"
 /// would otherwise wrap around).
 CLI::Validator SeedValue();

@@ -40,6 +40,7 @@ struct CompareArgs {
   bool fronts = false;
   bool quiet = false;
   std::string out;
+  bool overwrite = false;
 };
 
 std::vector<std::string> Split(const std::string& text) {
@@ -103,12 +104,12 @@ bool WritePlots(const std::filesystem::path& dir, const std::vector<MethodOutcom
   ReplaceFileAtomically(dir / "compare_plot.dat", data.str());
   const std::string file = (dir / "compare_plot.dat").string();
   std::ostringstream s;
-  s << "set terminal pngcairo size 1200," << 300 * links << "\nset output " << GnuplotString((dir / "links.png").string())
+  s << "set terminal pngcairo size 1200," << 300 * links << "\nset output " << GnuplotPath(dir / "links.png")
     << "\nset multiplot layout " << links << ",1\nset grid\nset key outside right\nset yrange [-180:180]\n";
   for (int i = 0; i < links; ++i) {
     s << "set title 'link " << i + 1 << "'\nset xlabel 't (s)'\nset ylabel 'eta_" << i + 1 << " (deg)'\nplot ";
     for (size_t b = 0; b < outcomes.size(); ++b)
-      s << (b ? ", " : "") << GnuplotString(file) << " index " << b << " using 1:" << 2 + i << " with lines lw 2 title "
+      s << (b ? ", " : "") << GnuplotPath(file) << " index " << b << " using 1:" << 2 + i << " with lines lw 2 title "
         << GnuplotString(outcomes[b].name);
     s << "\n";
   }
@@ -116,13 +117,13 @@ bool WritePlots(const std::filesystem::path& dir, const std::vector<MethodOutcom
   if (!RunGnuplot(s.str(), dir / "links.png", why)) return false;
 
   std::ostringstream t;
-  t << "set terminal pngcairo size 900,800\nset output " << GnuplotString((dir / "trajectory.png").string())
+  t << "set terminal pngcairo size 900,800\nset output " << GnuplotPath(dir / "trajectory.png")
     << "\nset size ratio -1\nset grid\nset xrange [-2.5:2.5]\nset yrange [-2.5:2.5]\n"
     << "set title 'quadrotor path against the reference circle'\nset xlabel 'x (m)'\nset ylabel 'y (m)'\nplot ";
   for (size_t b = 0; b < outcomes.size(); ++b)
-    t << (b ? ", " : "") << GnuplotString(file) << " index " << b << " using " << 2 + links << ":" << 3 + links
+    t << (b ? ", " : "") << GnuplotPath(file) << " index " << b << " using " << 2 + links << ":" << 3 + links
       << " with lines lw 2 title " << GnuplotString(outcomes[b].name);
-  t << ", " << GnuplotString(file) << " index 0 using " << 4 + links << ":" << 5 + links << " with lines dt 2 lc rgb 'black' title 'reference'\n";
+  t << ", " << GnuplotPath(file) << " index 0 using " << 4 + links << ":" << 5 + links << " with lines dt 2 lc rgb 'black' title 'reference'\n";
   if (!RunGnuplot(t.str(), dir / "trajectory.png", why)) return false;
 
   // bars.png: each metric in its own panel, one bar per method.
@@ -149,14 +150,14 @@ bool WritePlots(const std::filesystem::path& dir, const std::vector<MethodOutcom
   panels.push_back({3 + 2 * links, "max attitude deviation (deg)"});
   const int cols = 2, rows = (static_cast<int>(panels.size()) + 1) / 2;
   std::ostringstream b;
-  b << "set terminal pngcairo size 1200," << 260 * rows << "\nset output " << GnuplotString((dir / "bars.png").string())
+  b << "set terminal pngcairo size 1200," << 260 * rows << "\nset output " << GnuplotPath(dir / "bars.png")
     << "\nset multiplot layout " << rows << "," << cols << "\nset style fill solid 0.8\n"
     << "set boxwidth 0.7\nset grid y\nset key off\nset yrange [0:*]\nset xtics rotate by -30\n"
     << "set xrange [-0.5:" << outcomes.size() - 0.5 << "]\n";
   // Boxes at x = row, a method without a value labelled n/a; a panel where
   // every method is n/a is still drawn (gnuplot warns, the script goes on).
   for (const auto& [column, title] : panels)
-    b << "set title " << GnuplotString(title) << "\nplot " << GnuplotString(bars_file) << " using 0:" << column
+    b << "set title " << GnuplotString(title) << "\nplot " << GnuplotPath(bars_file) << " using 0:" << column
       << ":xtic(1) with boxes lc rgb '#3060a0', '' using 0:(0):(valid(" << column << ") ? \"\" : \"n/a\"):xtic(1)"
       << " with labels offset 0,1\n";
   b << "unset multiplot\n";
@@ -190,10 +191,14 @@ void RunCompare(const CompareArgs& a) {
   PrintInertiaWarning(ValidateSimulationConfig(config), std::cerr);
   const std::vector<std::string> methods = Split(a.methods);
   if (methods.empty()) throw std::invalid_argument("--methods: expected a comma-separated list");
-  for (const auto& m : methods) ValidateMethodName(m);
+  for (size_t k = 0; k < methods.size(); ++k) {
+    ValidateMethodName(methods[k]);
+    if (std::find(methods.begin(), methods.begin() + k, methods[k]) != methods.begin() + k)
+      throw std::invalid_argument("--methods: '" + methods[k] + "' is listed twice in '" + a.methods + "'; list each method once");
+  }
   if (!a.front_dir.empty() && std::find(methods.begin(), methods.end(), "nsga2") == methods.end())
     throw std::invalid_argument("--front: only the nsga2 method uses it; add nsga2 to --methods or drop --front");
-  const RunFolder folder = ClaimRunFolder(a.out, "compare");  // before any work: no result lost
+  const RunFolder folder = ClaimRunFolder(a.out, "compare", "--out", ExistingOutputFor(a.overwrite));  // before any work: no result lost
   const std::filesystem::path& dir = folder.path();
 
   if (!a.front_dir.empty()) CheckFrontMatches(config, a.front_dir);
@@ -279,7 +284,7 @@ void AddCompareCommand(CLI::App& app) {
   cmd->add_option("--threads", a->threads, "OpenMP threads (0: all cores)");
   cmd->add_flag("--fronts", a->fronts, "also trace the epsilon-constraint fronts of NLopt and Ipopt beside NSGA-II's");
   cmd->add_flag("--quiet", a->quiet, "no progress on stderr");
-  cmd->add_option("--out", a->out, "output folder (runs/compare-<timestamp>)");
+  AddOutputOptions(cmd, &a->out, &a->overwrite, "output folder (runs/compare-<timestamp>)");
   cmd->callback([a]() { RunCompare(*a); });
 }
 

@@ -200,7 +200,7 @@ nlohmann::json CompareFronts(const CompareContext& c, const std::filesystem::pat
     data << "\n\n";
   }
   ReplaceFileAtomically(dir / "fronts_plot.dat", data.str());
-  script << "set terminal pngcairo size 900,650\nset output " << GnuplotString((dir / "fronts.png").string())
+  script << "set terminal pngcairo size 900,650\nset output " << GnuplotPath(dir / "fronts.png")
          << "\nset logscale xy\nset grid\nset xlabel 'G1'\nset ylabel 'G2'\nset title 'fronts, budget " << c.budget
          << " simulations per gradient tuner (hypervolume against " << (references.note.empty() ? "10 x " + references.source : std::string("the fallback reference")) << ")'\nplot ";
   const char* keys[] = {"nsga2", "nlopt_epsilon_sweep", "ipopt_epsilon_sweep"};
@@ -208,7 +208,7 @@ nlohmann::json CompareFronts(const CompareContext& c, const std::filesystem::pat
     char hv[64] = "n/a";  // a skipped sweep has no front, so no hypervolume (not 0)
     if (out[keys[b]].contains("hypervolume") && out[keys[b]]["hypervolume"].is_number())
       std::snprintf(hv, sizeof hv, "%.4g", out[keys[b]]["hypervolume"].get<double>());
-    script << (b ? ", " : "") << GnuplotString((dir / "fronts_plot.dat").string()) << " index " << b
+    script << (b ? ", " : "") << GnuplotPath(dir / "fronts_plot.dat") << " index " << b
            << " using 1:2 with linespoints pt 7 lw 2 title " << GnuplotString(fronts[b].first + " (HV " + hv + ")");
   }
   script << "\n";

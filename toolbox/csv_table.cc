@@ -147,6 +147,13 @@ CsvData ParseCsv(std::string_view text, const std::string& source) {
   if (!cell.empty() || !record.empty() || quoted_cell) end_record();
   if (records.empty()) throw std::invalid_argument(source + ": empty file, expected a header line");
   data.header = std::move(records[0]);
+  // Column names without the blanks of a ", "-separated header (numbers are
+  // trimmed the same way by ParseCsvNumber).
+  for (std::string& name : data.header) {
+    const std::size_t first = name.find_first_not_of(" \t");
+    const std::size_t last = name.find_last_not_of(" \t");
+    name = first == std::string::npos ? std::string() : name.substr(first, last - first + 1);
+  }
   for (std::size_t a = 0; a < data.header.size(); ++a) {
     for (std::size_t b = 0; b < a; ++b) {
       if (data.header[a] == data.header[b]) fail(lines[0], "column '" + data.header[a] + "' appears twice in the header");

@@ -61,6 +61,19 @@ FrontSelection SelectFrontRow(const FrontTable& front, const std::vector<Require
     if (!Flies(front, k)) continue;
     double shortfall = 0.0;
     std::vector<RequirementMiss> misses;
+    // A row whose objective is not a number cannot be ranked: it never
+    // qualifies (a NaN would otherwise win every comparison it is not in).
+    std::vector<std::string> ranked = knee_columns;
+    if (!minimise.empty()) ranked.push_back(minimise);
+    bool rankable = true;
+    for (const auto& c : ranked) {
+      const auto v = front.Number(k, c);
+      rankable = rankable && v && std::isfinite(*v);
+    }
+    if (!rankable) {
+      ++s.unrankable_rows;
+      continue;
+    }
     for (const auto& r : requirements) {
       const auto v = front.Number(k, r.column);
       if (v && Meets(r, *v)) continue;

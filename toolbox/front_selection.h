@@ -37,6 +37,9 @@ struct FrontSelection {
   std::vector<int> qualifying_rows;
   int nearest_row = -1;  ///< when row < 0: the row closest to meeting them
   std::vector<RequirementMiss> nearest_misses;
+  /// Flying rows passed over because an objective (or the minimised column)
+  /// is not a finite number.
+  int unrankable_rows = 0;
 };
 
 /// Throws std::invalid_argument naming a requirement's or minimise's unknown

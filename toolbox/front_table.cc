@@ -1,10 +1,12 @@
 #include "sera/toolbox/front_table.h"
 
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
 
+#include "sera/toolbox/atomic_file.h"
 #include "sera/tuning/pid_gains.h"
 
 namespace sera::toolbox {
@@ -64,7 +66,8 @@ Eigen::MatrixXd FrontTable::Gains(int num_links) const {
       throw std::invalid_argument(path + ": no gain column '" + names[i] + "' (was it written for another arm?)");
     for (int r = 0; r < num_rows(); ++r) {
       const auto v = Number(r, names[i]);
-      if (!v) throw std::invalid_argument(path + ": row " + std::to_string(r) + " has no value for '" + names[i] + "'");
+      if (!v || !std::isfinite(*v))
+        throw std::invalid_argument(path + ": row " + std::to_string(r) + " has no finite value for '" + names[i] + "'");
       gains(i, r) = *v;
     }
   }
@@ -72,8 +75,12 @@ Eigen::MatrixXd FrontTable::Gains(int num_links) const {
 }
 
 FrontTable ReadFrontTable(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::invalid_argument("cannot read '" + path + "'");
+  std::istringstream in;
+  try {
+    in.str(ReadWholeFile(path));
+  } catch (const std::exception& e) {
+    throw std::invalid_argument(std::string("--run: ") + e.what());
+  }
   FrontTable t;
   t.path = path;
   std::string line;

@@ -31,7 +31,7 @@ tuning::PidGains ReadGainsCsv(const std::string& path, int row, int num_links) {
   std::string text;
   try {
     text = ReadWholeFile(path);
-  } catch (const std::runtime_error& e) {
+  } catch (const std::exception& e) {
     throw std::invalid_argument(std::string("--gains: ") + e.what());
   }
   const CsvData csv = ParseCsv(text, path);

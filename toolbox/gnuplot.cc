@@ -96,6 +96,10 @@ std::string GnuplotString(std::string_view text) {
   return joined + ")";
 }
 
+std::string GnuplotPath(const std::filesystem::path& path) {
+  return GnuplotString(std::filesystem::absolute(path).lexically_normal().string());
+}
+
 std::string GnuplotDataLabel(std::string_view text) {
   std::string label = "\"";
   for (const char ch : text) {

@@ -3,12 +3,15 @@
 // gnuplot is never an error for a run: callers say so and skip the picture.
 //
 // No user text (a path, a gain-set or environment name, a title) is ever
-// pasted into a script as code: it goes through GnuplotString, which turns
+// pasted into a script as code: text goes through GnuplotString, which turns
 // any bytes into a gnuplot string expression that evaluates to exactly those
-// bytes, and gnuplot runs without a shell.
+// bytes, and gnuplot runs without a shell. A file name is more than text to
+// gnuplot: one that begins with '|' (set output, set print, set table) or
+// '<' (plot) is a command it hands to a shell. So every file name goes
+// through GnuplotPath, which makes it absolute: it then begins with '/'.
 //
-//   script << "set output " << GnuplotString((out / "front.png").string()) << "\n"
-//          << "plot " << GnuplotString(data.string()) << " using 1:2 title " << GnuplotString(name) << "\n";
+//   script << "set output " << GnuplotPath(out / "front.png") << "\n"
+//          << "plot " << GnuplotPath(data) << " using 1:2 title " << GnuplotString(name) << "\n";
 //   std::string why;
 //   if (!RunGnuplot(script.str(), out / "front.png", &why)) std::cout << "plot skipped: " << why << "\n";
 
@@ -28,6 +31,14 @@ namespace sera::toolbox {
 ///   GnuplotString("bob's run")  ==  "'bob''s run'"
 ///   GnuplotString("a\nb")       ==  "('a'.\"\\012\".'b')"
 std::string GnuplotString(std::string_view text);
+
+/// A gnuplot string expression for the file `path`, never readable as a
+/// command: the path is made absolute and lexically normal, so its value
+/// begins with '/', never with '|' or '<' (whatever the user's --out was:
+/// "|touch X" becomes "/cwd/|touch X", a file name).
+///
+///   GnuplotPath("|x/a.png")  ==  "'/<cwd>/|x/a.png'"
+std::string GnuplotPath(const std::filesystem::path& path);
 
 /// `text` made safe as one whitespace-free-quoted label field of a data file
 /// or inline data block read with `using ...:n` (e.g. "\"set 4\""): double

@@ -33,6 +33,7 @@ struct ResetArgs {
   std::optional<int> recovery_limit;
   std::optional<int> max_steps;
   std::string out_dir;
+  bool overwrite = false;
 };
 
 struct SweepArgs {
@@ -42,13 +43,14 @@ struct SweepArgs {
   std::vector<int> recovery_limits = {1, 2, 3, 4, 5, 6, 7};
   std::vector<int> step_limits = {100, 200, 300, 400, 500, 600, 700, 800, 900, 1000};
   std::string out_dir;  // default: a new runs/reset-sweep-<timestamp>
+  bool overwrite = false;
 };
 
 void RunReset(const ResetArgs& a) {
   LearnEnvironment e = ResolveLearnEnvironment(a.common.env, a.common.boundary == "fail");
   CheckBoundaryApplies(a.common, e);
   std::optional<RunFolder> folder;  // claimed before any work
-  if (!a.out_dir.empty()) folder = ClaimRunFolder(a.out_dir, "reset");
+  if (!a.out_dir.empty()) folder = ClaimRunFolder(a.out_dir, "reset", "--out", ExistingOutputFor(a.overwrite));
   learning::ResetExperimentSettings settings = e.defaults;
   ApplyCommonArgs(a.common, settings);
   if (a.recovery_limit) settings.recovery_limit = *a.recovery_limit;
@@ -133,7 +135,7 @@ std::string SweepPlotScript(const std::vector<std::string>& envs,
   std::ostringstream g;
   const int rows = static_cast<int>(envs.size());
   g << "set terminal pngcairo size 1400," << 420 * rows << " font ',10'\n"
-    << "set output " << GnuplotString(png) << "\n"
+    << "set output " << GnuplotPath(png) << "\n"
     << "set key outside right top\nset grid\n";
   for (std::size_t e = 0; e < envs.size(); ++e) {
     for (int steps : step_limits) {
@@ -189,7 +191,7 @@ void RunResetSweep(const SweepArgs& a) {
     environments.push_back(ResolveLearnEnvironment(spec, a.common.boundary == "fail"));
     CheckBoundaryApplies(a.common, environments.back());
   }
-  const RunFolder folder = ClaimRunFolder(a.out_dir, "reset-sweep");  // before any work
+  const RunFolder folder = ClaimRunFolder(a.out_dir, "reset-sweep", "--out", ExistingOutputFor(a.overwrite));  // before any work
   CsvTable table({"env", "method", "recovery_limit", "max_steps", "runs", "resets_mean",
                   "resets_sd", "failures_mean", "failures_sd", "episodes_mean", "episodes_sd",
                   "total_steps_mean", "total_steps_sd", "converged_runs"});
@@ -266,7 +268,7 @@ void AddLearnCommand(CLI::App& app) {
                   "step limit per episode, recovery moves included (default: maze4 and maze "
                   "files 200, maze11 600, blocks 50)")
       ->check(IntegerWithin(1, 10'000'000));
-  cmd->add_option("--out", reset->out_dir, "write results.json and runs.csv into this folder");
+  AddOutputOptions(cmd, &reset->out_dir, &reset->overwrite, "write results.json and runs.csv into this folder");
   cmd->callback([reset]() { RunReset(*reset); });
 
   auto sweep = std::make_shared<SweepArgs>();
@@ -283,7 +285,7 @@ void AddLearnCommand(CLI::App& app) {
   sw->add_option("--step-limits", sweep->step_limits,
                  "values of the step limit (default 100..1000 in steps of 100)")
       ->check(IntegerWithin(1, 10'000'000));
-  sw->add_option("--out", sweep->out_dir, "output folder (default: a new runs/reset-sweep-<timestamp>)");
+  AddOutputOptions(sw, &sweep->out_dir, &sweep->overwrite, "output folder (default: a new runs/reset-sweep-<timestamp>)");
   sw->callback([sweep]() { RunResetSweep(*sweep); });
 
   AddResetTuneCommand(learn);

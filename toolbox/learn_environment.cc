@@ -7,6 +7,7 @@
 
 #include "sera/models/block_stacking.h"
 #include "sera/models/maze.h"
+#include "sera/toolbox/atomic_file.h"
 #include "sera/models/maze_designs.h"
 
 namespace sera::toolbox {
@@ -49,11 +50,13 @@ LearnEnvironment ResolveLearnEnvironment(const std::string& spec, bool boundary_
     throw std::invalid_argument("--env: '" + spec +
                                 "' is neither maze4, maze11, blocks nor a readable maze file");
   }
-  std::ifstream in(spec, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (!in && !in.eof()) throw std::invalid_argument("--env: cannot read maze file " + spec);
-  return FromMaze(models::Maze::Parse(text.str(), spec, rules), spec, 200);
+  std::string text;
+  try {
+    text = ReadWholeFile(spec);
+  } catch (const std::exception& e) {
+    throw std::invalid_argument(std::string("--env: ") + e.what());
+  }
+  return FromMaze(models::Maze::Parse(text, spec, rules), spec, 200);
 }
 
 }  // namespace sera::toolbox

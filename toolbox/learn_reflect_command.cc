@@ -22,6 +22,7 @@
 #include <nlohmann/json.hpp>
 
 #include "sera/learning/statistics.h"
+#include "sera/toolbox/cli_checks.h"
 #include "sera/toolbox/csv_table.h"
 #include "sera/toolbox/gnuplot.h"
 #include "sera/toolbox/progress.h"
@@ -38,6 +39,7 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 struct ReflectArgs {
   std::string study = "all";
   std::string out_dir;
+  bool overwrite = false;
   std::string gains = "set4";
   std::vector<double> weights = {0.1, 0.15, 0.2, 0.25, 0.3};
   std::vector<double> levels = {0.0, 0.05, 0.10, 0.15, 0.20, 0.25, 0.30, 0.35, 0.40};
@@ -128,8 +130,6 @@ ReflectStudySettings SettingsFrom(const ReflectArgs& a) {
   s.Validate();
   return s;
 }
-
-std::string GnuplotPath(const std::filesystem::path& path) { return GnuplotString(path.string()); }
 
 learning::MeanSd Stat(const std::vector<double>& v) { return learning::Summarize(v); }
 
@@ -612,7 +612,7 @@ void RunReflect(const ReflectArgs& a) {
   const bool retune = a.study == "retune" || a.study == "all";
   const RetuneStudySettings retune_settings = RetuneSettingsFrom(s, a);
   // Claimed before any work: a bad --out fails at once, not after the study.
-  const RunFolder folder = ClaimRunFolder(a.out_dir, "reflect");
+  const RunFolder folder = ClaimRunFolder(a.out_dir, "reflect", "--out", ExistingOutputFor(a.overwrite));
   const std::filesystem::path& out = folder.path();
   const bool terminal = StderrIsTerminal();
   ReflectProgress progress = [terminal](const std::string& what, int done, int total) {
@@ -655,9 +655,10 @@ void AddReflectCommand(CLI::App* learn) {
       "reflect", "Self-reflective learning on the payload task (seed ch. 2: Figures 2.3-2.6, Tables 2.3-2.4)");
   cmd->add_option("--study", a->study, "independent|mission|max-payload|retune|all (default all)")
       ->check(CLI::IsMember({"independent", "mission", "max-payload", "retune", "all"}));
-  cmd->add_option("--out", a->out_dir, "output folder (default runs/reflect-<timestamp>)");
+  AddOutputOptions(cmd, &a->out_dir, &a->overwrite, "output folder (default runs/reflect-<timestamp>)");
   cmd->add_option("--gains", a->gains, "PID gain set of the execution layer (default set4)");
-  cmd->add_option("--weights", a->weights, "payloads (kg), strictly increasing (default 0.1 0.15 0.2 0.25 0.3)");
+  cmd->add_option("--weights", a->weights, "payloads (kg), strictly increasing (default 0.1 0.15 0.2 0.25 0.3)")
+      ->check(NonEmpty());
   cmd->add_option("--levels", a->levels,
                   "payload feed-forward levels (kg), the MDP's actions, strictly increasing (default 0 0.05 .. 0.4)");
   cmd->add_option("--designed-payload", a->designed, "payload the first policy is learned for (default 0.1 kg)");
@@ -701,7 +702,7 @@ void AddReflectCommand(CLI::App* learn) {
   cmd->add_option("--max-payload-step", a->max_payload_step, "step of the max-payload search (kg, default 0.01)");
   cmd->add_option("--max-payload-limit", a->max_payload_limit, "heaviest payload searched (kg, default 0.5)");
   cmd->add_option("--runs", a->runs, "seeded runs (default 1)");
-  cmd->add_option("--seed", a->seed, "seed; run r, case c use stream (r, c) (default 1)");
+  cmd->add_option("--seed", a->seed, "seed; run r, case c use stream (r, c) (default 1)")->check(SeedValue());
   cmd->add_option("--threads", a->threads, "OpenMP threads across cases (default: all cores)");
   cmd->add_option("--retune-population", a->retune_population, "NSGA-II population of one re-tuning (default 16)");
   cmd->add_option("--retune-generations", a->retune_generations,

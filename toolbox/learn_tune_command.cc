@@ -37,6 +37,7 @@ struct TuneArgs {
   std::vector<double> epsilon_range = {0.01, 0.3};
   bool fixed_epsilon = false;
   std::string out_dir;  // default: a new runs/reset-tune-<timestamp>
+  bool overwrite = false;
   bool epsilon_range_given = false;
 };
 
@@ -70,7 +71,7 @@ void RunResetTune(const TuneArgs& a) {
                                 "keep it at --epsilon");
   LearnEnvironment e = ResolveLearnEnvironment(a.common.env, a.common.boundary == "fail");
   CheckBoundaryApplies(a.common, e);
-  const RunFolder folder = ClaimRunFolder(a.out_dir, "reset-tune");  // before any work
+  const RunFolder folder = ClaimRunFolder(a.out_dir, "reset-tune", "--out", ExistingOutputFor(a.overwrite));  // before any work
   learning::ResetTuningOptions o;
   o.method = *learning::ParseResetMethod(a.method);
   o.base = e.defaults;
@@ -183,7 +184,7 @@ void RunResetTune(const TuneArgs& a) {
   std::cout << "wrote " << (out / "front.csv").string() << " and summary.json\n";
 
   std::ostringstream g;
-  g << "set terminal pngcairo size 900,600 font ',10'\nset output " << GnuplotString((out / "front.png").string())
+  g << "set terminal pngcairo size 900,600 font ',10'\nset output " << GnuplotPath(out / "front.png")
     << "\nset grid\nset key off\nset title "
     << GnuplotString(e.spec + " " + a.method + ": NSGA-II front of (mean resets, mean total steps)") << "\n"
     << "set xlabel 'mean resets'\nset ylabel 'mean total steps'\n"
@@ -230,7 +231,7 @@ void AddResetTuneCommand(CLI::App* learn) {
       ->each([args](const std::string&) { args->epsilon_range_given = true; });
   cmd->add_flag("--fixed-epsilon", args->fixed_epsilon,
                 "keep epsilon at --epsilon (default 0.1) instead of tuning it");
-  cmd->add_option("--out", args->out_dir, "output folder (default: a new runs/reset-tune-<timestamp>)");
+  AddOutputOptions(cmd, &args->out_dir, &args->overwrite, "output folder (default: a new runs/reset-tune-<timestamp>)");
   cmd->callback([args]() { RunResetTune(*args); });
 }
 

@@ -60,12 +60,14 @@ struct VolArgs {
   std::string model = "all";
   std::string strategy = "all";
   std::string out_dir;  // default: a new runs/vol-<timestamp>
+  bool overwrite = false;
 };
 
 struct SweepArgs {
   VolCommonArgs common;
   double pe = 0.1;  // p_e of the ε sweep (Figure 3.6)
   std::string out_dir;  // default: a new runs/vol-sweep-<timestamp>
+  bool overwrite = false;
 };
 
 struct EstimateArgs {
@@ -74,6 +76,7 @@ struct EstimateArgs {
   double pe = 0.3;
   std::vector<int> replays = {1, 2, 3, 4};
   std::string out_dir;  // default: a new runs/vol-estimate-<timestamp>
+  bool overwrite = false;
 };
 
 // --runs, --seed, --threads, the --nn-* options and, with a non-empty
@@ -232,7 +235,7 @@ std::string TimelineScript(const std::vector<const VolRow*>& rows, int columns,
   const int panels = static_cast<int>(rows.size());
   const int grid_rows = (panels + columns - 1) / columns;
   g << "set terminal pngcairo size " << 560 * columns << "," << 360 * grid_rows
-    << " font ',9'\nset output " << GnuplotString(png) << "\nset grid\nset key top right font ',8'\n";
+    << " font ',9'\nset output " << GnuplotPath(png) << "\nset grid\nset key top right font ',8'\n";
   for (int k = 0; k < panels; ++k) {
     const VolRow& row = *rows[static_cast<std::size_t>(k)];
     const VolForm form = *learning::FormOf(row.strategy);
@@ -266,7 +269,7 @@ void RunVolCommand(const VolArgs& a) {
   settings.steps = a.steps;
   settings.change_probability = a.pe;
   CheckVolSettings(settings);
-  const RunFolder folder = ClaimRunFolder(a.out_dir, "vol");  // before any work
+  const RunFolder folder = ClaimRunFolder(a.out_dir, "vol", "--out", ExistingOutputFor(a.overwrite));  // before any work
 
   std::vector<VolStrategy> strategies;
   if (a.strategy == "all") {
@@ -494,7 +497,7 @@ SweepPoint Evaluate(std::vector<learning::IndicatorInputs> inputs, double pe, do
 std::string SweepScript(const std::vector<SweepPoint>& points, bool against_pe,
                         const std::string& title, const std::string& png) {
   std::ostringstream g;
-  g << "set terminal pngcairo size 1500,420 font ',10'\nset output " << GnuplotString(png) << "\n"
+  g << "set terminal pngcairo size 1500,420 font ',10'\nset output " << GnuplotPath(png) << "\n"
     << "set grid\nset key top left\n";
   for (VolForm f : learning::kAllVolForms) {
     g << "$" << learning::VolFormName(f) << " << EOD\n";
@@ -529,7 +532,7 @@ void RunVolSweep(const SweepArgs& a) {
   if (!(a.pe >= 0.0 && a.pe <= 1.0)) {
     throw std::invalid_argument("--pe: expected [0, 1], got " + std::to_string(a.pe));
   }
-  const RunFolder folder = ClaimRunFolder(a.out_dir, "vol-sweep");  // before any work
+  const RunFolder folder = ClaimRunFolder(a.out_dir, "vol-sweep", "--out", ExistingOutputFor(a.overwrite));  // before any work
   const models::DynamicBlockStacking env;
   // The policy is learned with the default ε 0.1; --epsilon and the grid set
   // only the ε of the cost indicator, the exploration the robot would learn with.
@@ -606,7 +609,7 @@ void RunVolEstimate(const EstimateArgs& a) {
   learning::VolSettings settings = SettingsFrom(a.common);
   settings.change_probability = a.pe;
   CheckVolSettings(settings);
-  const RunFolder folder = ClaimRunFolder(a.out_dir, "vol-estimate");  // before any work
+  const RunFolder folder = ClaimRunFolder(a.out_dir, "vol-estimate", "--out", ExistingOutputFor(a.overwrite));  // before any work
   std::vector<learning::EstimatorSpec> specs = {{"MLE", ChangeModelKind::kMle, 4}};
   for (int k : a.replays) {
     specs.push_back({"NN K=" + std::to_string(k), ChangeModelKind::kNeural, k});
@@ -663,7 +666,7 @@ void RunVolEstimate(const EstimateArgs& a) {
   // absolute error over all runs.
   std::ostringstream g;
   const std::string png = (out / "estimate.png").string();
-  g << "set terminal pngcairo size 1400,480 font ',10'\nset output " << GnuplotString(png) << "\n"
+  g << "set terminal pngcairo size 1400,480 font ',10'\nset output " << GnuplotPath(png) << "\n"
     << "set grid\nset key top right\n";
   for (std::size_t m = 0; m < specs.size(); ++m) {
     g << "$m" << m << " << EOD\n";
@@ -706,8 +709,8 @@ void AddVolCommands(CLI::App* learn) {
   cmd->add_option("--strategy", vol->strategy,
                   "always|never|optimistic|realistic|pessimistic|all (default all)")
       ->check(CLI::IsMember({"always", "never", "optimistic", "realistic", "pessimistic", "all"}));
-  cmd->add_option("--out", vol->out_dir,
-                  "output folder for results.json, runs.csv, timeline.csv/png (default runs/vol)");
+  AddOutputOptions(cmd, &vol->out_dir, &vol->overwrite,
+                   "output folder for results.json, runs.csv, timeline.csv/png (default: a new runs/vol-<timestamp>)");
   cmd->callback([vol]() { RunVolCommand(*vol); });
 
   auto sweep = std::make_shared<SweepArgs>();
@@ -717,7 +720,7 @@ void AddVolCommands(CLI::App* learn) {
   AddVolCommonOptions(sw, sweep->common, "epsilon of the p_e sweep, Figure 3.5 (default 0.1)");
   sw->add_option("--pe", sweep->pe, "p_e of the epsilon sweep, Figure 3.6 (default 0.1)")
       ->check(Within(0.0, 1.0));
-  sw->add_option("--out", sweep->out_dir, "output folder (default: a new runs/vol-sweep-<timestamp>)");
+  AddOutputOptions(sw, &sweep->out_dir, &sweep->overwrite, "output folder (default: a new runs/vol-sweep-<timestamp>)");
   sw->callback([sweep]() { RunVolSweep(*sweep); });
 
   auto estimate = std::make_shared<EstimateArgs>();
@@ -731,7 +734,7 @@ void AddVolCommands(CLI::App* learn) {
       ->check(Within(0.0, 1.0));
   es->add_option("--replays", estimate->replays, "values of K for the NN curves (default 1 2 3 4)")
       ->check(IntegerWithin(1, 1000));
-  es->add_option("--out", estimate->out_dir, "output folder (default: a new runs/vol-estimate-<timestamp>)");
+  AddOutputOptions(es, &estimate->out_dir, &estimate->overwrite, "output folder (default: a new runs/vol-estimate-<timestamp>)");
   es->callback([estimate]() { RunVolEstimate(*estimate); });
 }
 

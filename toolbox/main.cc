@@ -74,8 +74,9 @@ int main(int argc, char** argv) {
     std::cerr << "sera: error: " << e.what() << "\n";
     return 2;
   } catch (const std::exception& e) {
-    std::cerr << "sera: failed: " << e.what() << "\n";
-    return 1;
+    const int interrupted = sera::toolbox::InterruptedExitStatus();
+    std::cerr << "sera: " << (interrupted ? "stopped: " : "failed: ") << e.what() << "\n";
+    return interrupted ? interrupted : 1;
   }
   return sera::toolbox::InterruptedExitStatus();
 }

@@ -93,7 +93,8 @@ void RunOptimize(const OptimizeArgs& args) {
                                     {"nsga2", Nsga2FingerprintJson(options)}});
   options.resume_from = checkpoint.resume_state();
   if (checkpoint.writer() != nullptr) options.observers.push_back(checkpoint.writer());
-  const RunFolder folder = ClaimRunFolder(args.out, "optimize-" + args.problem);
+  const RunFolder folder = ClaimRunFolder(args.out, "optimize-" + args.problem, "--out",
+                                          ExistingOutputFor(args.overwrite, args.resume));
   const std::filesystem::path& out_dir = folder.path();
   std::unique_ptr<Nsga2ProgressObserver> progress;
   if (StderrIsTerminal()) {
@@ -194,8 +195,9 @@ void AddOptimizeCommand(CLI::App& app) {
   command->add_option("--checkpoint", args->checkpoint,
                       "write the full solver state to FILE after every generation (atomically)");
   command->add_flag("--resume", args->resume, "continue from --checkpoint FILE (same problem and settings)");
-  command->add_flag("--overwrite", args->overwrite, "replace an existing --checkpoint FILE instead of refusing");
-  command->add_option("--out", args->out, "output folder (default: a new runs/optimize-<problem>-<time>)");
+  command->add_flag("--overwrite", args->overwrite, "replace an existing --checkpoint FILE and write into a non-empty --out");
+  command->add_option("--out", args->out, "output folder (default: a new runs/optimize-<problem>-<time>)")
+      ->check(NonEmpty());
   command->callback([args] { RunOptimize(*args); });
 }
 

@@ -99,7 +99,11 @@ long long ReflectStudySettings::ScaledAlwaysRelearnCap() const {
 }
 
 void ReflectStudySettings::Validate() const {
-  task.Validate();
+  try {
+    task.Validate();  // the reward's and the learner's fields, named as the options a user wrote
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(AsOption(e.what()));
+  }
   std::string why;
   if (!reflection.IsValid(&why)) throw std::invalid_argument(AsOption(why));
   if (weights.empty()) throw std::invalid_argument("--weights: expected at least one payload (kg)");

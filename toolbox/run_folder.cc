@@ -6,9 +6,15 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <ctime>
 #include <stdexcept>
+
+#include <nlohmann/json.hpp>
+
+#include "sera/solvers/checksum.h"
+#include "sera/toolbox/atomic_file.h"
 
 namespace sera::toolbox {
 namespace {
@@ -110,7 +116,66 @@ void CheckWritableFile(const std::filesystem::path& file, const std::string& opt
   }
 }
 
-RunFolder ClaimRunFolder(const std::string& out, const std::string& prefix, const std::string& option) {
+std::string FileDigest(std::string_view bytes) {
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(solvers::Fnv1a64(bytes)));
+  return std::string("fnv1a64:") + hex;
+}
+
+void CheckRunFolderDigests(const std::filesystem::path& dir, bool accept, const std::string& accept_option,
+                           std::ostream& warnings) {
+  const nlohmann::json summary = ReadJsonFile(dir / "summary.json");
+  if (!summary.is_object() || !summary.contains("digests") || !summary["digests"].is_object()) {
+    warnings << "warning: " << (dir / "summary.json").string()
+             << " records no digests (written by an older sera): its files are not checked\n";
+    return;
+  }
+  for (const auto& [name, digest] : summary["digests"].items()) {
+    const std::filesystem::path file = dir / name;
+    std::string why;
+    if (!digest.is_string()) {
+      why = "its digest in summary.json is not a string";
+    } else {
+      try {
+        if (FileDigest(ReadWholeFile(file)) != digest.get<std::string>())
+          why = "it was changed after sera wrote it (its digest differs from summary.json's)";
+      } catch (const std::exception& e) {
+        why = e.what();
+      }
+    }
+    if (why.empty()) continue;
+    if (!accept)
+      throw std::invalid_argument("--run: '" + file.string() + "': " + why + "; pass " + accept_option +
+                                  " to use it anyway");
+    warnings << "warning: --run: '" << file.string() << "': " << why << " (used as it is: " << accept_option << ")\n";
+  }
+}
+
+void CheckNewFile(const std::filesystem::path& file, const std::string& option, bool overwrite) {
+  std::error_code ec;
+  if (!overwrite && std::filesystem::exists(std::filesystem::symlink_status(file, ec))) {
+    throw std::invalid_argument(option + ": '" + file.string() +
+                                "' exists; pass --overwrite to replace it, or choose another file");
+  }
+  CheckWritableFile(file, option);
+}
+
+namespace {
+
+// The entries of `folder` other than a lock file (a stale one is harmless).
+int CountEntries(const std::filesystem::path& folder) {
+  int n = 0;
+  std::error_code ec;
+  for (std::filesystem::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec)) {
+    if (it->path().filename() != kRunFolderLockName) ++n;
+  }
+  return n;
+}
+
+}  // namespace
+
+RunFolder ClaimRunFolder(const std::string& out, const std::string& prefix, const std::string& option,
+                         ExistingOutput existing) {
   RunFolder folder;
   std::error_code ec;
   if (out.empty()) {
@@ -141,6 +206,15 @@ RunFolder ClaimRunFolder(const std::string& out, const std::string& prefix, cons
   }
   folder.lock_ = std::make_shared<FileLock>(folder.path_ / kRunFolderLockName,
                                             option + " folder '" + folder.path_.string() + "'");
+  // Checked under the lock, so that two runs racing for a new folder cannot
+  // both find it empty.
+  if (existing == ExistingOutput::kRefuse && !out.empty()) {
+    const int n = CountEntries(folder.path_);
+    if (n > 0) {
+      throw std::invalid_argument(option + ": folder '" + out + "' already holds " + std::to_string(n) +
+                                  " file(s) of another run; pass --overwrite to replace them, or choose another folder");
+    }
+  }
   return folder;
 }
 

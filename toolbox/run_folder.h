@@ -13,7 +13,9 @@
 
 #include <filesystem>
 #include <memory>
+#include <ostream>
 #include <string>
+#include <string_view>
 
 namespace sera::toolbox {
 
@@ -45,13 +47,24 @@ class FileLock {
 /// The name of the lock file FileLock puts in a claimed output folder.
 inline constexpr const char* kRunFolderLockName = ".sera.lock";
 
+/// What ClaimRunFolder does with a given --out that already holds files:
+/// refuse it (the default: no run replaces another without being asked),
+/// write into it (--overwrite: the files this run writes replace those of
+/// the same name), or continue the run it holds (--resume).
+enum class ExistingOutput { kRefuse, kOverwrite, kResume };
+
+/// The policy for a command's --overwrite and --resume flags.
+inline ExistingOutput ExistingOutputFor(bool overwrite, bool resume = false) {
+  return resume ? ExistingOutput::kResume : overwrite ? ExistingOutput::kOverwrite : ExistingOutput::kRefuse;
+}
+
 /// An output folder claimed by ClaimRunFolder: created, writable, locked.
 class RunFolder {
  public:
   const std::filesystem::path& path() const { return path_; }
 
  private:
-  friend RunFolder ClaimRunFolder(const std::string&, const std::string&, const std::string&);
+  friend RunFolder ClaimRunFolder(const std::string&, const std::string&, const std::string&, ExistingOutput);
   std::filesystem::path path_;
   std::shared_ptr<FileLock> lock_;
 };
@@ -60,8 +73,27 @@ class RunFolder {
 /// (with -2, -3, ... appended when that name exists): creates it, checks that
 /// a file can be created in it, and locks it. Throws std::invalid_argument
 /// naming `option` when the folder cannot be created or written (an existing
-/// file, a read-only parent) or is locked by another run.
-RunFolder ClaimRunFolder(const std::string& out, const std::string& prefix, const std::string& option = "--out");
+/// file, a read-only parent), is locked by another run, or already holds
+/// files and `existing` is kRefuse ("... pass --overwrite to replace ...").
+RunFolder ClaimRunFolder(const std::string& out, const std::string& prefix, const std::string& option = "--out",
+                         ExistingOutput existing = ExistingOutput::kRefuse);
+
+/// "fnv1a64:<16 hex digits>" of `bytes`: what summary.json records of the
+/// files a run wrote, so that a later command can tell they were changed.
+std::string FileDigest(std::string_view bytes);
+
+/// Checks the files of run folder `dir` against the digests its
+/// summary.json records ("digests": {"config.yaml": ..., "pareto.csv": ...}).
+/// A changed or missing file throws std::invalid_argument naming it and
+/// `accept_option`, unless `accept` is true: then a "warning:" line goes to
+/// `warnings` instead. A summary.json without digests (an older sera) gives
+/// a warning only.
+void CheckRunFolderDigests(const std::filesystem::path& dir, bool accept, const std::string& accept_option,
+                           std::ostream& warnings);
+
+/// Refuses (std::invalid_argument naming `option`) an existing `file` unless
+/// `overwrite`, then checks that it can be written (CheckWritableFile).
+void CheckNewFile(const std::filesystem::path& file, const std::string& option, bool overwrite);
 
 /// Checks, before any work, that a file can be created at `file` (its folder
 /// exists and is writable, and `file` is not a folder); throws

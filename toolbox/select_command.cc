@@ -8,9 +8,11 @@
 #include <nlohmann/json.hpp>
 
 #include "sera/toolbox/atomic_file.h"
+#include "sera/toolbox/cli_checks.h"
 #include "sera/toolbox/commands.h"
 #include "sera/toolbox/front_selection.h"
 #include "sera/toolbox/resolved_config.h"
+#include "sera/toolbox/run_folder.h"
 #include "sera/toolbox/simulation_config.h"
 
 namespace sera::toolbox {
@@ -22,13 +24,22 @@ struct SelectArgs {
   std::string minimise;
   bool knee = false;
   std::string out;
+  bool overwrite = false;
+  bool accept_modified = false;
 };
 
 std::vector<std::string> ObjectiveColumns(const std::filesystem::path& dir) {
-  std::ifstream in(dir / "summary.json");
-  if (!in) throw std::invalid_argument("--run: '" + (dir / "summary.json").string() + "' does not exist");
-  const auto summary = nlohmann::json::parse(in);
-  return summary.at("objectives").get<std::vector<std::string>>();
+  const auto path = dir / "summary.json";
+  if (!std::filesystem::exists(path)) throw std::invalid_argument("--run: '" + path.string() + "' does not exist");
+  const nlohmann::json summary = ReadJsonFile(path);
+  if (!summary.contains("objectives") || !summary["objectives"].is_array())
+    throw std::invalid_argument("--run: '" + path.string() + "' has no list 'objectives'");
+  std::vector<std::string> names;
+  for (const auto& o : summary["objectives"]) {
+    if (!o.is_string()) throw std::invalid_argument("--run: '" + path.string() + "': 'objectives' holds a non-string");
+    names.push_back(o.get<std::string>());
+  }
+  return names;
 }
 
 void RunSelect(const SelectArgs& a) {
@@ -36,11 +47,16 @@ void RunSelect(const SelectArgs& a) {
   const std::filesystem::path dir = a.run_dir;
   if (!std::filesystem::exists(dir / "config.yaml"))
     throw std::invalid_argument("--run: '" + (dir / "config.yaml").string() + "' does not exist (expected a sera tune folder)");
+  CheckRunFolderDigests(dir, a.accept_modified, "--accept-modified", std::cerr);
   const FrontTable front = ReadFrontTable((dir / "pareto.csv").string());
   std::vector<Requirement> requirements;
   for (const auto& text : a.requirements) requirements.push_back(ParseRequirement(text));
   const std::vector<std::string> objectives = ObjectiveColumns(dir);
   const FrontSelection s = SelectFrontRow(front, requirements, a.minimise, objectives);
+  if (s.unrankable_rows > 0)
+    std::cerr << "warning: " << s.unrankable_rows << " flying row(s) of " << front.path
+              << " were passed over: an objective" << (a.minimise.empty() ? "" : " or " + a.minimise)
+              << " is not a finite number\n";
   if (s.row < 0) {
     std::ostringstream why;
     why << "no flying row of " << front.path << " meets every requirement";
@@ -56,6 +72,7 @@ void RunSelect(const SelectArgs& a) {
   config.gains_name = "config";
   config.controller = ControllerType::kCascadedPid;
   const std::filesystem::path out = a.out.empty() ? dir / "selected.yaml" : std::filesystem::path(a.out);
+  CheckNewFile(out, "--out", a.overwrite);
   ReplaceFileAtomically(out, "# sera select: row " + std::to_string(s.row) + " of " + front.path + "\n" +
                                  ResolvedConfigYaml(config));
   std::cout << "row " << s.row << " (" << s.qualifying_rows.size() << " of " << front.num_rows()
@@ -63,7 +80,7 @@ void RunSelect(const SelectArgs& a) {
             << ")\n";
   for (const auto& c : objectives) std::cout << "  " << c << " = " << front.Cell(s.row, c) << "\n";
   for (const auto& r : requirements) std::cout << "  " << r.column << " = " << front.Cell(s.row, r.column) << "  (" << r.text << ")\n";
-  std::cout << "wrote " << out.string() << "; fly it with: sera simulate --config " << out.string() << "\n";
+  std::cout << "wrote " << out.string() << "; fly it with: sera simulate --config " << ShellWord(out.string()) << "\n";
 }
 
 }  // namespace
@@ -73,9 +90,14 @@ void AddSelectCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("select", "Choose a front row of a sera tune folder by requirements");
   cmd->add_option("--run", a->run_dir, "a sera tune output folder")->required();
   cmd->add_option("--require", a->requirements, "COLUMN<=VALUE (or >=, <, >) on pareto.csv columns; repeatable");
-  cmd->add_option("--minimise", a->minimise, "among the rows that qualify, the least value of this column");
+  cmd->add_option("--minimise", a->minimise, "among the rows that qualify, the least value of this column")
+      ->check(NonEmpty());
   cmd->add_flag("--knee", a->knee, "among the rows that qualify, the knee of the objectives (the default)");
-  cmd->add_option("--out", a->out, "where to write the selection (DIR/selected.yaml)");
+  cmd->add_option("--out", a->out, "where to write the selection (default: the run's selected.yaml)")
+      ->check(NonEmpty());
+  cmd->add_flag("--accept-modified", a->accept_modified,
+                "choose from a folder whose config.yaml or pareto.csv changed after sera tune wrote them (warns)");
+  cmd->add_flag("--overwrite", a->overwrite, "replace an existing selection file (without it, it is refused)");
   cmd->callback([a]() { RunSelect(*a); });
 }
 

@@ -34,15 +34,10 @@ struct SimulateArgs {
   std::optional<double> link_length_m, link_mass_kg, payload_kg;
   std::string integrator;
   std::string out_dir;
+  bool overwrite = false;
+  bool accept_modified = false;
   bool strict = false;
 };
-
-std::string ReadText(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 // The front row named by --row: a number, or knee / A / B from summary.json.
 int ResolveRow(const std::string& dir, const std::string& row) {
@@ -51,10 +46,13 @@ int ResolveRow(const std::string& dir, const std::string& row) {
     if (row != name) continue;
     const auto path = std::filesystem::path(dir) / "summary.json";
     if (!std::filesystem::exists(path)) throw std::invalid_argument("--run: '" + path.string() + "' does not exist");
-    const auto summary = nlohmann::json::parse(ReadText(path));
+    const nlohmann::json summary = ReadJsonFile(path);
     if (!summary.contains(key) || summary[key].is_null())
       throw std::invalid_argument("--row " + row + ": " + path.string() + " has no " + key + " (no front row flies)");
-    return summary[key]["front_row"].get<int>();
+    const nlohmann::json& point = summary[key];
+    if (!point.is_object() || !point.contains("front_row") || !point["front_row"].is_number_integer())
+      throw std::invalid_argument("--row " + row + ": " + path.string() + ": " + key + ".front_row is not a row number");
+    return point["front_row"].get<int>();
   }
   char* end = nullptr;
   const long v = std::strtol(row.c_str(), &end, 10);
@@ -73,6 +71,12 @@ void RunSimulate(const SimulateArgs& a) {
     const auto config_path = std::filesystem::path(a.run_dir) / "config.yaml";
     if (!std::filesystem::exists(config_path))
       throw std::invalid_argument("--run: '" + config_path.string() + "' does not exist (expected a sera tune folder)");
+    CheckRunFolderDigests(a.run_dir, a.accept_modified, "--accept-modified", std::cerr);
+    if (a.link_length_m || a.link_mass_kg || a.payload_kg)
+      throw std::invalid_argument(std::string(a.link_length_m ? "--link-length" : a.link_mass_kg ? "--link-mass" : "--payload") +
+                                  ": --run flies the run's own plant; change the plant with --config " +
+                                  (std::filesystem::path(a.run_dir) / "selected.yaml").string() +
+                                  " (from sera select) instead");
     config = LoadSimulationConfig(config_path.string());
     front = ReadFrontTable((std::filesystem::path(a.run_dir) / "pareto.csv").string());
     row = ResolveRow(a.run_dir, a.row.value_or("0"));
@@ -112,7 +116,7 @@ void RunSimulate(const SimulateArgs& a) {
   PrintInertiaWarning(ValidateSimulationConfig(config), std::cerr);
 
   std::optional<RunFolder> folder;  // claimed (created, writable, locked) before the run
-  if (!a.out_dir.empty()) folder = ClaimRunFolder(a.out_dir, "simulate");
+  if (!a.out_dir.empty()) folder = ClaimRunFolder(a.out_dir, "simulate", "--out", ExistingOutputFor(a.overwrite));
   const auto simulator = config.MakeSimulator();
   auto controller = config.MakeController();
   const tuning::SimulationResult result = simulator.Run(*controller);
@@ -124,8 +128,18 @@ void RunSimulate(const SimulateArgs& a) {
 
   // Every tuning goal of the configuration on this run (v <= 1: met).
   nlohmann::json goals;
+  std::optional<tuning::PidTuningProblem> scored;
   if (config.controller == ControllerType::kCascadedPid) {
-    const tuning::PidTuningProblem problem = MakeTuningProblem(config);
+    // The goals' normalisation comes from the plant (hover thrust, ...): a
+    // plant that flies but has none (gravity 0) is flown, its goals not scored.
+    try {
+      scored.emplace(MakeTuningProblem(config));
+    } catch (const std::invalid_argument& e) {
+      std::cout << "goals not scored: " << e.what() << "\n";
+    }
+  }
+  if (scored) {
+    const tuning::PidTuningProblem& problem = *scored;
     const tuning::GoalEvaluation e = problem.Combine({result});
     std::cout << "goal                       value     " << (front ? "front row  " : "") << "met\n";
     for (size_t i = 0; i < problem.goals().size(); ++i) {
@@ -187,7 +201,9 @@ void AddSimulateCommand(CLI::App& app) {
   cmd->add_option("--integrator", args->integrator,
                   "dp54 (default)|bs32|rk4|cvode-bdf|cvode-adams|arkode-dp745|arkode-bs423")
       ->check(CLI::IsMember({"dp54", "bs32", "rk4", "cvode-bdf", "cvode-adams", "arkode-dp745", "arkode-bs423"}));
-  cmd->add_option("--out", args->out_dir, "write trajectory.csv, metrics.json and responses.png here");
+  AddOutputOptions(cmd, &args->out_dir, &args->overwrite, "write trajectory.csv, metrics.json and responses.png here");
+  cmd->add_flag("--accept-modified", args->accept_modified,
+                "with --run: fly a folder whose config.yaml or pareto.csv changed after sera tune wrote them (warns)");
   cmd->add_flag("--strict", args->strict, "refuse inertias that break the triangle inequality");
   cmd->callback([args]() { RunSimulate(*args); });
 }

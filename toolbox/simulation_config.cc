@@ -10,6 +10,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "sera/toolbox/atomic_file.h"
+#include "sera/toolbox/csv_table.h"
 #include "sera/toolbox/yaml_fields.h"
 
 namespace sera::toolbox {
@@ -267,12 +269,12 @@ SimulationConfig ParseSimulationConfig(const std::string& text, const std::strin
 }
 
 SimulationConfig LoadSimulationConfig(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::invalid_argument("--config: cannot read '" + path + "'");
-  // One byte past the limit is enough to refuse (and /dev/zero ends here).
-  std::string text(F::kMaxBytes + 1, '\0');
-  in.read(text.data(), static_cast<std::streamsize>(text.size()));
-  text.resize(static_cast<std::size_t>(in.gcount()));
+  std::string text;
+  try {
+    text = ReadWholeFile(path, F::kMaxBytes);  // a regular file only: a FIFO would block
+  } catch (const std::exception& e) {
+    throw std::invalid_argument(std::string("--config: ") + e.what());
+  }
   return ParseSimulationConfig(text, path);
 }
 
@@ -297,6 +299,14 @@ std::vector<std::string> ValidateSimulationConfig(const SimulationConfig& c) {
     if (!c.simulation.IsValid(&why)) throw std::invalid_argument(why);
     if (!c.controller_options.IsValid(&why)) throw std::invalid_argument(why);
     c.gains.Validate();
+    for (size_t i = 0; i < c.tuning.goals.size(); ++i) {
+      const tuning::TuningGoal& g = c.tuning.goals[i];
+      if (g.type == tuning::GoalType::kMaxTilt && g.limit >= c.simulation.divergence.max_tilt_rad)
+        throw std::invalid_argument("tuning.goals[" + std::to_string(i) + "].max_deg: " + FormatDouble(g.limit / kDeg) +
+                                    " is not below the divergence limit simulation.divergence.max_tilt_deg = " +
+                                    FormatDouble(c.simulation.divergence.max_tilt_rad / kDeg) +
+                                    " (a flight that tilts so far ends as diverged); choose a smaller limit");
+    }
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(c.source + ": " + e.what());
   }

@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <memory>
 #include <set>
@@ -61,6 +64,31 @@ struct Setting {
 };
 
 std::shared_ptr<const YAML::Node> Keep(const YAML::Node& n) { return std::make_shared<const YAML::Node>(YAML::Clone(n)); }
+
+// The value a setting's text stands for: a number by its value (0.1 and
+// 0.10 are one case), anything else by its text.
+std::string Canonical(const std::string& text) {
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (!text.empty() && *end == '\0' && std::isfinite(v)) {
+    char buffer[32];
+    std::snprintf(buffer, sizeof buffer, "%.17g", v);
+    return buffer;
+  }
+  return text;
+}
+
+// Refuses a group of settings that another group already has (by value).
+void CheckDistinctGroups(const std::vector<std::vector<Setting>>& groups, const std::string& where) {
+  std::set<std::vector<std::string>> seen;
+  for (size_t g = 0; g < groups.size(); ++g) {
+    std::vector<std::string> key;
+    for (const auto& s : groups[g]) key.push_back(s.key + "=" + Canonical(s.text));
+    if (!seen.insert(key).second)
+      throw std::invalid_argument(where + ": case " + std::to_string(g) + " repeats the values of an earlier one (" +
+                                  key.front() + (key.size() > 1 ? ", ..." : "") + "): each value once");
+  }
+}
 
 StudyMethod ParseMethod(const YAML::Node& item, const std::string& path) {
   StudyMethod m;
@@ -129,6 +157,9 @@ std::vector<std::vector<Setting>> ParseGroups(const YAML::Node& root, std::vecto
       if (!kv.second.IsSequence() || kv.second.size() == 0)
         throw std::invalid_argument(p + ": expected a non-empty list of values" + F::Where(kv.second));
       keys.push_back(key);
+      if (groups.size() * kv.second.size() > kMaxStudyCases)
+        throw std::invalid_argument(p + ": the grid has more than " + std::to_string(kMaxStudyCases) +
+                                    " groups of settings (the limit of a study); split it into several studies");
       std::vector<std::vector<Setting>> next;
       for (const auto& g : groups)
         for (size_t i = 0; i < kv.second.size(); ++i) {
@@ -141,6 +172,9 @@ std::vector<std::vector<Setting>> ParseGroups(const YAML::Node& root, std::vecto
   } else if (const YAML::Node cases = root["cases"]) {
     if (!cases.IsSequence() || cases.size() == 0)
       throw std::invalid_argument("cases: expected a non-empty list of {key: value} maps" + F::Where(cases));
+    if (cases.size() > kMaxStudyCases)
+      throw std::invalid_argument("cases: " + std::to_string(cases.size()) + " entries, more than the limit of " +
+                                  std::to_string(kMaxStudyCases) + "; split it into several studies");
     for (size_t i = 0; i < cases.size(); ++i) {
       const std::string p = "cases[" + std::to_string(i) + "]";
       if (!cases[i].IsMap()) throw std::invalid_argument(p + ": expected a map of key: value" + F::Where(cases[i]));
@@ -164,6 +198,7 @@ std::vector<std::vector<Setting>> ParseGroups(const YAML::Node& root, std::vecto
   } else {
     groups.push_back({});  // one group: the base configuration
   }
+  CheckDistinctGroups(groups, root["grid"] ? "grid" : "cases");
   for (const auto& k : keys)
     if (k == "tuning.seed" || k == "tuning.population" || k == "tuning.generations")
       throw std::invalid_argument((root["grid"] ? "grid." : "cases: ") + k +
@@ -264,8 +299,10 @@ Study ParseStudy(const std::string& yaml_text, const std::filesystem::path& base
   Study study;
   study.source = source;
   study.name = root["name"] ? F::String(root["name"], "name") : std::filesystem::path(source).stem().string();
-  if (study.name.empty() || IdSafe(study.name) != study.name)
-    throw std::invalid_argument("name: expected letters, digits and . + - only, got '" + study.name + "'");
+  // One safe path segment: runs/<name> must stay inside runs/.
+  if (study.name.empty() || IdSafe(study.name) != study.name || study.name == "." || study.name == "..")
+    throw std::invalid_argument("name: expected one folder name of letters, digits and . + - _ (not '.' or '..'), got '" +
+                                study.name + "'");
 
   YAML::Node base(YAML::NodeType::Map);
   if (root["config"]) {
@@ -323,6 +360,16 @@ Study ParseStudy(const std::string& yaml_text, const std::filesystem::path& base
   }
 
   const auto groups = ParseGroups(root, study.varied_keys);
+  for (const auto& o : overrides)
+    if (std::find(study.varied_keys.begin(), study.varied_keys.end(), o.key) != study.varied_keys.end())
+      throw std::invalid_argument("overrides." + o.key + ": the key is also varied by " +
+                                  (root["grid"] ? "grid" : "cases") + ", which would set it anyway; drop one of them");
+  const std::size_t seeded = std::count_if(study.methods.begin(), study.methods.end(), [](const StudyMethod& m) { return m.Seeded(); });
+  const std::size_t per_group = seeded * study.seeds.size() + (study.methods.size() - seeded);
+  if (groups.size() * per_group > kMaxStudyCases)
+    throw std::invalid_argument("study: " + std::to_string(groups.size()) + " groups x " + std::to_string(per_group) +
+                                " cases per group, more than the limit of " + std::to_string(kMaxStudyCases) +
+                                " cases; split it into several studies");
   std::set<std::string> ids;
   for (size_t g = 0; g < groups.size(); ++g) {
     StudyGroup group{GroupId(groups[g]), {}};

@@ -109,4 +109,8 @@ Study LoadStudy(const std::filesystem::path& path);
 /// with characters outside [A-Za-z0-9._+-] replaced by '-'.
 std::string IdSafe(const std::string& text);
 
+/// The most cases one study may hold (groups x methods x seeds): a larger
+/// grid is refused before it is expanded.
+inline constexpr std::size_t kMaxStudyCases = 10000;
+
 }  // namespace sera::toolbox

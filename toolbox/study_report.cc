@@ -80,7 +80,7 @@ bool Plot(const std::string& script, const fs::path& png, AggregateResult& resul
 
 std::string Header(const fs::path& png, int width, int height) {
   return "set terminal pngcairo size " + std::to_string(width) + "," + std::to_string(height) +
-         " noenhanced\nset output " + GnuplotString(png.string()) + "\nset grid\n";
+         " noenhanced\nset output " + GnuplotPath(png) + "\nset grid\n";
 }
 
 void HypervolumeBoxes(const Study& study, const StudyTables& t, const fs::path& out, AggregateResult& result) {
@@ -114,9 +114,9 @@ void HypervolumeBoxes(const Study& study, const StudyTables& t, const fs::path& 
     script << (g ? ", " : "") << GnuplotString(study.groups[g].id) << " " << g + 1;
   script << ")\nset key outside bottom\nplot ";
   for (size_t b = 0; b < blocks.size(); ++b)
-    script << (b ? ", " : "") << GnuplotString(dat.string()) << " index " << blocks[b].second
+    script << (b ? ", " : "") << GnuplotPath(dat) << " index " << blocks[b].second
            << " using 1:2:3:4:5 with candlesticks whiskerbars lw 2 lc " << b + 1 << " title "
-           << GnuplotString(study.methods[blocks[b].first].label) << ", " << GnuplotString(dat.string()) << " index "
+           << GnuplotString(study.methods[blocks[b].first].label) << ", " << GnuplotPath(dat) << " index "
            << blocks[b].second << " using 1:6:6:6:6 with candlesticks lw 3 lc " << b + 1 << " notitle";
   script << "\n";
   Plot(script.str(), png, result);
@@ -179,7 +179,7 @@ void Fronts(const Study& study, const std::vector<CaseIndicators>& ind, const St
     }
     script << "plot ";
     for (size_t s = 0; s < panels[g].size(); ++s)
-      script << (s ? ", " : "") << GnuplotString(dat.string()) << " index " << panels[g][s].block << " using 1:2 with "
+      script << (s ? ", " : "") << GnuplotPath(dat) << " index " << panels[g][s].block << " using 1:2 with "
              << panels[g][s].style
              << (panels[g][s].title.empty() ? std::string(" notitle") : " title " + GnuplotString(panels[g][s].title));
     script << "\n";
@@ -215,7 +215,7 @@ void IndicatorAgainstKey(const Study& study, const StudyTables& t, const fs::pat
     std::sort(pts.begin(), pts.end());
     for (const auto& p : pts) data << FormatDouble(p[0]) << " " << FormatDouble(p[1]) << " " << FormatDouble(p[2]) << " " << FormatDouble(p[3]) << "\n";
     data << "\n\n";
-    script << (b ? ", " : "") << GnuplotString(dat.string()) << " index " << b << " using 1:2:3:4 with yerrorlines lw 2 pt 7 title "
+    script << (b ? ", " : "") << GnuplotPath(dat) << " index " << b << " using 1:2:3:4 with yerrorlines lw 2 pt 7 title "
            << GnuplotString(study.methods[k.first].label + (k.second.empty() ? "" : ", " + k.second));
     ++b;
   }

@@ -44,18 +44,22 @@ void WriteFront(const fs::path& path, const CaseOutcome& o) {
   table.Write(path);
 }
 
+// The objective columns of a case's front.csv: every cell a finite number.
 Eigen::MatrixXd ReadFront(const fs::path& path, int m) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("cannot read '" + path.string() + "'");
-  std::string line;
-  std::getline(in, line);  // header
+  const CsvData csv = ParseCsv(ReadWholeFile(path), path.string());
+  if (static_cast<int>(csv.header.size()) < m)
+    throw std::invalid_argument(path.string() + ": " + std::to_string(csv.header.size()) + " columns, expected at least " +
+                                std::to_string(m) + " objectives");
   std::vector<std::vector<double>> rows;
-  while (std::getline(in, line)) {
-    if (line.empty()) continue;
+  for (std::size_t r = 0; r < csv.rows.size(); ++r) {
     std::vector<double> row;
-    std::stringstream ss(line);
-    for (std::string cell; std::getline(ss, cell, ',');) row.push_back(std::stod(cell));
-    if (static_cast<int>(row.size()) != m) throw std::runtime_error("'" + path.string() + "': a row without " + std::to_string(m) + " values");
+    for (int i = 0; i < m; ++i) {
+      const auto v = ParseCsvNumber(csv.rows[r][i]);
+      if (!v)
+        throw std::invalid_argument(path.string() + ":" + std::to_string(csv.row_lines[r]) + ": column '" + csv.header[i] +
+                                    "' is not a finite number ('" + csv.rows[r][i] + "')");
+      row.push_back(*v);
+    }
     rows.push_back(row);
   }
   Eigen::MatrixXd f(m, rows.size());
@@ -100,6 +104,12 @@ void PrepareStudyFolder(const Study& study, const fs::path& out, bool resume) {
   const bool has_study = fs::exists(out / "study.json") || fs::exists(out / "cases");
   if (has_study && !resume)
     throw std::invalid_argument("--out: '" + out.string() + "' already holds a study; continue it with --resume or choose another folder");
+  if (resume && fs::exists(out / "study.json")) {
+    const nlohmann::json stored = ReadJsonFile(out / "study.json");  // refuses a damaged file, naming it
+    if (!stored.is_object() || stored.value("name", std::string()) != study.name)
+      throw std::invalid_argument("--resume: '" + (out / "study.json").string() + "' is not the record of study '" +
+                                  study.name + "'; choose another --out or restore the file");
+  }
   if (resume && fs::exists(out / "cases")) {
     std::string refused;
     int count = 0;
@@ -188,9 +198,10 @@ StudyRunStats RunStudyCases(const Study& study, const StudyRunOptions& options) 
   return stats;
 }
 
-CaseOutcome ReadCaseOutcome(const fs::path& out, const StudyCase& c) {
-  const fs::path dir = CaseDir(out, c);
-  const nlohmann::json j = nlohmann::json::parse(ReadWholeFile(dir / "result.json"));
+namespace {
+
+CaseOutcome ReadStoredOutcome(const fs::path& dir) {
+  const nlohmann::json j = ReadJsonFile(dir / "result.json");
   CaseOutcome o;
   o.status = j.at("status").get<std::string>();
   o.error = j.at("error").get<std::string>();
@@ -203,6 +214,20 @@ CaseOutcome ReadCaseOutcome(const fs::path& out, const StudyCase& c) {
   const int m = o.objective_names.empty() ? 0 : static_cast<int>(o.objective_names.size());
   o.front = m ? ReadFront(dir / "front.csv", m) : Eigen::MatrixXd(0, 0);
   return o;
+}
+
+}  // namespace
+
+CaseOutcome ReadCaseOutcome(const fs::path& out, const StudyCase& c) {
+  // A stored file that cannot be read back names itself and its case: a
+  // study never reports a result it cannot check.
+  const fs::path dir = CaseDir(out, c);
+  try {
+    return ReadStoredOutcome(dir);
+  } catch (const std::exception& e) {
+    throw std::invalid_argument("case " + c.id + " in '" + dir.string() + "': " + e.what() +
+                                "; move the case folder away to rerun it");
+  }
 }
 
 }  // namespace sera::toolbox

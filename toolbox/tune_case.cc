@@ -237,8 +237,16 @@ std::vector<std::string> ParetoRow(const tuning::PidTuningProblem& p, const Scor
 Eigen::MatrixXd InitialPopulation(const SimulationConfig& config) {
   const std::string& spec = config.tuning.initial_population;
   const int n = config.plant.num_links();
-  if (spec.empty() || spec == "none") return {};
-  if (std::filesystem::is_regular_file(spec)) return ReadFrontTable(spec).Gains(n);
+  if (spec.empty())
+    throw std::invalid_argument("--initial-population: expected a gains CSV, set names (set4,set5), config or none, got ''");
+  if (spec == "none") return {};
+  if (std::filesystem::exists(spec)) {
+    const Eigen::MatrixXd x = ReadFrontTable(spec).Gains(n);
+    if (x.cols() == 0)
+      throw std::invalid_argument("--initial-population: '" + spec + "' has a header but no gain rows; give a file "
+                                  "with at least one row, or none");
+    return x;
+  }
   std::vector<Eigen::VectorXd> sets;
   std::stringstream list(spec);
   for (std::string name; std::getline(list, name, ',');) {
@@ -268,16 +276,19 @@ void ApplyTuneOverrides(SimulationConfig& config, const TuneOverrides& o, const 
   if (o.population) t.population = *o.population;
   if (o.generations) t.generations = *o.generations;
   if (o.objectives) {
-    std::vector<tuning::TuningGoal> goals = ParseObjectiveList(*o.objectives, option_prefix + "objectives");
+    // Two lists of soft goals would leave one silently unused.
+    if (t.goals_given)
+      throw std::invalid_argument(option_prefix + "objectives: the config lists its goals in tuning.goals; change the "
+                                  "soft goals there (hard: false), or drop " + option_prefix + "objectives");
+    ParseObjectiveList(*o.objectives, option_prefix + "objectives");
     t.objectives = *o.objectives;
-    // Soft goals from the overrides; hard goals from the config's list.
-    if (t.goals_given) {
-      for (const auto& g : t.goals)
-        if (g.hard) goals.push_back(g);
-      t.goals = goals;
-    }
   }
-  if (o.payloads) t.plants = PayloadPlants(*o.payloads);
+  if (o.payloads) {
+    if (!t.plants.empty())
+      throw std::invalid_argument(option_prefix + "payloads: the config already lists tuning.plants (" +
+                                  std::to_string(t.plants.size()) + "); give the plants in one place");
+    t.plants = PayloadPlants(*o.payloads);
+  }
   if (o.initial_population) t.initial_population = *o.initial_population;
   if (o.seed) t.seed = *o.seed;
   if (t.population < 4 || t.population > 100000)
@@ -326,7 +337,7 @@ TuneCaseResult TuneCase(const SimulationConfig& config, const TuneCaseSettings& 
                                                      manual_objectives));
   options.resume_from = checkpoint.resume_state();
   if (checkpoint.writer() != nullptr) options.observers.push_back(checkpoint.writer());
-  const RunFolder folder = ClaimRunFolder(out, "tune");
+  const RunFolder folder = ClaimRunFolder(out, "tune", "--out", ExistingOutputFor(settings.overwrite, settings.resume));
   const std::filesystem::path& out_dir = folder.path();
   result.out_dir = out_dir;
   if (settings.make_observers)
@@ -335,6 +346,8 @@ TuneCaseResult TuneCase(const SimulationConfig& config, const TuneCaseSettings& 
   const solvers::Summary& summary = result.summary;
   if (summary.termination == solvers::TerminationType::kInvalidInput)
     throw std::invalid_argument(summary.message + (settings.resume ? " (resume with the options of the interrupted run)" : ""));
+  if (summary.termination == solvers::TerminationType::kUserRequested && summary.solutions.empty())
+    throw std::runtime_error("interrupted during generation 0, before any result: nothing written to " + out_dir.string());
   if (!summary.IsSolutionUsable()) throw std::runtime_error(summary.BriefReport());
   // Constraint 0 is divergence: NSGA-II's count of g_0 > 0 travels in the
   // checkpoint, so a resumed run reports what an uninterrupted one would.
@@ -377,12 +390,16 @@ TuneCaseResult TuneCase(const SimulationConfig& config, const TuneCaseSettings& 
   }
   result.hypervolume = FrontHypervolume(result.front, result.hypervolume_reference);
 
-  ReplaceFileAtomically(out_dir / "config.yaml", ResolvedConfigYaml(config));
+  const std::string config_yaml = ResolvedConfigYaml(config);
+  ReplaceFileAtomically(out_dir / "config.yaml", config_yaml);
   CsvTable table(ParetoColumns(problem));
   for (const ScoredGains& s : result.front) table.AddRow(ParetoRow(problem, s));
-  table.Write(out_dir / "pareto.csv");
+  const std::string pareto_csv = table.ToString();
+  ReplaceFileAtomically(out_dir / "pareto.csv", pareto_csv);
 
   nlohmann::json json;
+  // simulate --run and select refuse a folder whose files were changed since.
+  json["digests"] = {{"config.yaml", FileDigest(config_yaml)}, {"pareto.csv", FileDigest(pareto_csv)}};
   json["command"] = "tune";
   json["config"] = config.source;
   json["resolved_config"] = "config.yaml";

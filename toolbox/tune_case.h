@@ -33,7 +33,7 @@ struct TuneCaseSettings {
   int threads = 0;  ///< OpenMP threads (0: all cores); results do not depend on it
   std::string checkpoint;  ///< write the NSGA-II state here after each generation; empty: none
   bool resume = false;     ///< continue from `checkpoint`
-  bool overwrite = false;  ///< replace an existing `checkpoint` instead of refusing
+  bool overwrite = false;  ///< replace an existing `checkpoint` and write into a non-empty `out`
   /// The configuration file (its content enters the checkpoint's fingerprint); empty: embedded default.
   std::string config_path;
   /// Not owned; set to true to stop after the current generation.

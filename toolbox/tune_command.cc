@@ -1,5 +1,6 @@
 // `sera tune`: NSGA-II auto-tuning of the 3 (6 + n) PID gains (seed §5.4–5.5),
 // a thin wrapper over TuneCase (toolbox/tune_case.h).
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 #include <optional>
@@ -52,11 +53,19 @@ void RunTune(const TuneArgs& a) {
   SimulationConfig config = a.config_path.empty() ? SimulationConfig{} : LoadSimulationConfig(a.config_path);
   if (a.strict) config.strict = true;
   if (a.lanes) config.simulation.lanes = *a.lanes;
+  if (a.payloads && a.payload_kg)
+    throw std::invalid_argument("--payload: --payloads already sets one payload per plant; give one of them");
   ApplyArmOverrides(config, a.link_length_m, a.link_mass_kg, a.payload_kg);
   ApplyTuneOverrides(config, {a.population, a.generations, a.seed, a.objectives, a.payloads, a.initial_population},
                      "--");
   const TuningSettings& t = config.tuning;
   PrintInertiaWarning(ValidateSimulationConfig(config), std::cerr);
+  if (!a.quiet) {
+    const long long plants = std::max<long long>(1, static_cast<long long>(t.plants.size()));
+    std::fprintf(stderr, "sera tune: %lld flights to fly (population %d x %d generations x %lld plant(s))\n",
+                 static_cast<long long>(t.population) * (t.generations + 1) * plants, t.population, t.generations + 1,
+                 plants);
+  }
 
   TuneCaseSettings settings;
   settings.threads = a.threads.value_or(0);
@@ -94,7 +103,7 @@ void RunTune(const TuneArgs& a) {
   }
   for (const ScoredGains& s : r.manual)
     if (s.name == "set4" || s.name == "set1") PrintManual(r, s);
-  if (r.knee >= 0) std::printf("fly the knee with: sera simulate --run %s --row knee\n", r.out_dir.c_str());
+  if (r.knee >= 0) std::printf("fly the knee with: sera simulate --run %s --row knee\n", ShellWord(r.out_dir).c_str());
   if (interrupt.requested())
     std::printf("interrupted after generation %d of %d%s\n", r.summary.iterations, t.generations,
                 a.checkpoint.empty() ? "" : "; continue with the same options and --resume");
@@ -135,10 +144,10 @@ void AddTuneCommand(CLI::App& app) {
   cmd->add_option("--seed", a->seed, "seed of every random choice (1)")->check(SeedValue());
   cmd->add_option("--checkpoint", a->checkpoint, "write the whole state here after each generation");
   cmd->add_flag("--resume", a->resume, "continue from --checkpoint FILE (same problem and settings)");
-  cmd->add_flag("--overwrite", a->overwrite, "replace an existing --checkpoint FILE instead of refusing");
+  cmd->add_flag("--overwrite", a->overwrite, "replace an existing --checkpoint FILE and write into a non-empty --out");
   cmd->add_flag("--quiet", a->quiet, "no progress line");
   cmd->add_flag("--strict", a->strict, "refuse inertias that break the triangle inequality");
-  cmd->add_option("--out", a->out, "output folder (runs/tune-<timestamp>)");
+  cmd->add_option("--out", a->out, "output folder (runs/tune-<timestamp>)")->check(NonEmpty());
   cmd->callback([a]() { RunTune(*a); });
 }
 

@@ -30,7 +30,7 @@ nlohmann::json TuningFingerprint(const std::string& config_path, const Simulatio
     std::string text;
     try {
       text = ReadWholeFile(config_path);
-    } catch (const std::runtime_error& e) {
+    } catch (const std::exception& e) {
       throw std::invalid_argument(std::string("--config: ") + e.what());
     }
     config_json = YamlFields::ToJson(YamlFields::LoadDocument(text, config_path));

@@ -14,7 +14,7 @@ constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 
 void Begin(std::ostringstream& script, const std::filesystem::path& png, int width, int height) {
   script << "set terminal pngcairo size " << width << "," << height << " font ',10'\nset output "
-         << GnuplotString(png.string()) << "\n";
+         << GnuplotPath(png) << "\n";
 }
 
 }  // namespace

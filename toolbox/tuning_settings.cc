@@ -182,11 +182,29 @@ PlantOverride ParsePlantOverride(const YAML::Node& node, const std::string& path
 
 std::vector<PlantOverride> PayloadPlants(const std::string& list) {
   std::vector<PlantOverride> plants;
-  for (const std::string& part : Split(list)) {
+  // Every field counts: "0,0.1," has an empty third payload, not two.
+  std::vector<std::string> parts;
+  for (std::size_t begin = 0;;) {
+    const std::size_t comma = list.find(',', begin);
+    std::string part = list.substr(begin, comma == std::string::npos ? std::string::npos : comma - begin);
+    part.erase(0, part.find_first_not_of(" \t"));
+    part.erase(part.find_last_not_of(" \t") + 1);
+    parts.push_back(part);
+    if (comma == std::string::npos) break;
+    begin = comma + 1;
+  }
+  if (parts.size() > kMaxPlants)
+    throw std::invalid_argument("--payloads: " + std::to_string(parts.size()) + " payloads, more than the limit of " +
+                                std::to_string(kMaxPlants) + " plants");
+  for (const std::string& part : parts) {
     char* end = nullptr;
     const double v = std::strtod(part.c_str(), &end);
-    if (end == part.c_str() || *end != '\0' || !std::isfinite(v) || v < 0.0)
-      throw std::invalid_argument("--payloads: expected comma-separated payloads >= 0 (kg), got '" + part + "'");
+    if (part.empty() || end == part.c_str() || *end != '\0' || !std::isfinite(v) || v < 0.0)
+      throw std::invalid_argument("--payloads: expected comma-separated payloads >= 0 (kg), got '" + part + "' in '" +
+                                  list + "'");
+    for (const PlantOverride& earlier : plants)
+      if (*earlier.payload_kg == v)
+        throw std::invalid_argument("--payloads: " + part + " kg is listed twice in '" + list + "'; list each payload once");
     PlantOverride o;
     o.name = "payload " + part + " kg";
     o.payload_kg = v;
@@ -225,7 +243,14 @@ void ParseTuningSettings(const YAML::Node& node, TuningSettings& t, int num_link
     if (!goals.IsSequence() || goals.size() == 0)
       throw std::invalid_argument(p + ".goals: expected a list of goals" + F::Where(goals));
     t.goals.clear();
-    for (size_t i = 0; i < goals.size(); ++i) t.goals.push_back(ParseGoal(goals[i], p + ".goals[" + std::to_string(i) + "]", num_links));
+    for (size_t i = 0; i < goals.size(); ++i) {
+      const std::string gp = p + ".goals[" + std::to_string(i) + "]";
+      t.goals.push_back(ParseGoal(goals[i], gp, num_links));
+      for (size_t j = 0; j + 1 < t.goals.size(); ++j)
+        if (t.goals[j].Name() == t.goals.back().Name() && t.goals[j].hard == t.goals.back().hard)
+          throw std::invalid_argument(gp + ": goal '" + t.goals.back().Name() + "' is listed twice (also goals[" +
+                                      std::to_string(j) + "]); keep one" + F::Where(goals[i]));
+    }
     t.goals_given = true;
     if (std::none_of(t.goals.begin(), t.goals.end(), [](const tuning::TuningGoal& g) { return !g.hard; }))
       throw std::invalid_argument(p + ".goals: expected at least one soft goal (hard: false), the objectives");
@@ -234,8 +259,18 @@ void ParseTuningSettings(const YAML::Node& node, TuningSettings& t, int num_link
   if (const auto plants = node["plants"]) {
     if (!plants.IsSequence() || plants.size() == 0)
       throw std::invalid_argument(p + ".plants: expected a list of plant overrides" + F::Where(plants));
+    if (plants.size() > kMaxPlants)
+      throw std::invalid_argument(p + ".plants: " + std::to_string(plants.size()) + " plants, more than the limit of " +
+                                  std::to_string(kMaxPlants) + F::Where(plants));
     t.plants.clear();
-    for (size_t i = 0; i < plants.size(); ++i) t.plants.push_back(ParsePlantOverride(plants[i], p + ".plants[" + std::to_string(i) + "]"));
+    for (size_t i = 0; i < plants.size(); ++i) {
+      const std::string pp = p + ".plants[" + std::to_string(i) + "]";
+      t.plants.push_back(ParsePlantOverride(plants[i], pp));
+      for (size_t j = 0; j + 1 < t.plants.size(); ++j)
+        if (!t.plants.back().name.empty() && t.plants[j].name == t.plants.back().name)
+          throw std::invalid_argument(pp + ".name: '" + t.plants.back().name + "' is also the name of plants[" +
+                                      std::to_string(j) + "]; give each plant its own name" + F::Where(plants[i]));
+    }
   }
   if (const auto refs = node["reference_gains"]) {
     t.reference_gains = refs.IsSequence() ? std::vector<std::string>{} : Split(F::String(refs, p + ".reference_gains"));

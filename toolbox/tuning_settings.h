@@ -75,6 +75,10 @@ struct TuningSettings {
 void ParseTuningSettings(const YAML::Node& node, TuningSettings& settings, int num_links);
 /// One plant override from YAML (`path` names it in errors).
 PlantOverride ParsePlantOverride(const YAML::Node& node, const std::string& path);
+
+/// The most plants one tuning flies each candidate on (tuning.plants,
+/// --payloads): each multiplies the cost of every generation.
+inline constexpr std::size_t kMaxPlants = 64;
 /// "0,0.1,0.2" -> one override per payload (unknown to the controller).
 std::vector<PlantOverride> PayloadPlants(const std::string& list);
 

@@ -191,6 +191,7 @@ std::vector<SimulationResult> PidTuningProblem::SimulateBatch(const Eigen::Matri
   for (int task = 0; task < tasks_per_plant * plants; ++task) {
     const int plant = task % plants, first = (task / plants) * per_task;
     const int flights = std::min(per_task, count - first);
+    if (StopRequested()) continue;  // the batch is thrown away below
     try {
       if (!lanes) {
         runs[first * plants + plant] = Simulate(x.col(first), plant, keep_trajectories);
@@ -206,6 +207,7 @@ std::vector<SimulationResult> PidTuningProblem::SimulateBatch(const Eigen::Matri
   }
   for (const auto& error : errors)
     if (error) std::rethrow_exception(error);
+  if (StopRequested()) throw solvers::EvaluationStopped();
   return runs;
 }
 

@@ -87,6 +87,37 @@ const fs::path& Fixtures() {
     write("badjson.ckpt", "sera-checkpoint 1\nfingerprint 5\n{abc}\nSERA");
     write("existing.ckpt", "sera-checkpoint 1\nfingerprint 2\n{}\n");
     fs::create_directories(d / "a_folder");
+    // --- round 2 (issue 24): silent acceptances and unclear errors
+    write("spaced_header.csv", [&] {
+      std::string spaced;
+      for (char c : gains_header) spaced += c == ',' ? std::string(", ") : std::string(1, c);
+      return spaced + "\n" + row + "\n";
+    }());
+    write("goal_twice.yaml", "tuning:\n  goals:\n    - {type: tracking}\n    - {type: tracking}\n");
+    write("tilt_goal_80.yaml", "tuning:\n  goals:\n    - {type: tracking}\n    - {type: max_tilt, max_deg: 85, hard: true}\n");
+    write("goals_list.yaml", "tuning:\n  goals:\n    - {type: tracking}\n    - {type: smoothness}\n");
+    write("plants_twice.yaml", "tuning:\n  plants:\n    - {name: a, payload_kg: 0}\n    - {name: a, payload_kg: 0.1}\n");
+    write("plants_list.yaml", "tuning:\n  plants:\n    - {payload_kg: 0}\n");
+    std::string many_plants = "tuning:\n  plants:\n";
+    for (int k = 0; k < 65; ++k) many_plants += "    - {payload_kg: " + std::to_string(k * 0.001) + "}\n";
+    write("plants_65.yaml", many_plants);
+    write("gravity0.yaml", "plant:\n  gravity_mps2: 0\nscenario:\n  duration_s: 2\n");
+    write("study_dot.yaml", "name: '.'\nmethods: [mpc]\n");
+    write("study_dotdot.yaml", "name: '..'\nmethods: [mpc]\n");
+    write("study_same_value.yaml", "name: s\ngrid:\n  link_length_m: [0.1, 0.10]\nmethods: [mpc]\n");
+    write("study_override_and_grid.yaml",
+          "name: s\noverrides:\n  scenario.duration_s: 4\ngrid:\n  scenario.duration_s: [2, 4]\nmethods: [mpc]\n");
+    std::string grid = "name: s\ngrid:\n";
+    for (const char* key : {"a", "b", "c"}) {
+      grid += std::string("  scenario.") + key + ": [";
+      for (int k = 0; k < 100; ++k) grid += (k ? ", " : "") + std::to_string(k);
+      grid += "]\n";
+    }
+    write("study_million.yaml", grid + "methods: [mpc]\n");
+    fs::create_directories(d / "bad_summary");
+    write("bad_summary/config.yaml", "scenario:\n  duration_s: 2\n");
+    write("bad_summary/pareto.csv", gains_header + "\n" + row + "\n");
+    write("bad_summary/summary.json", "{\"objectives\": [\"tracking\",");
     return d;
   }();
   return dir;
@@ -141,7 +172,7 @@ const std::vector<Case>& Cases() {
        "not valid YAML: no value can start with ',' (line 2, column 3)"},
       {"YamlCommaSecondDocument", "simulate --config @/comma2.yaml", 2, "holds more than one YAML document"},
       {"YamlLargerThanOneMiB", "simulate --config @/huge.yaml", 2, "larger than the 1048576 bytes (1 MiB)"},
-      {"YamlEndlessFile", "simulate --config /dev/zero", 2, "larger than the 1048576 bytes (1 MiB)"},
+      {"YamlEndlessFile", "simulate --config /dev/zero", 2, "is not a regular file"},
       {"YamlStrTagIsNotANumber", "simulate --config @/strtag.yaml", 2, "expected a number, got the string '0.1'"},
       {"YamlQuotedNumber", "simulate --config @/quoted.yaml", 2, "expected a number, got the string '4'"},
       {"YamlTooDeep", "simulate --config @/deep.yaml", 2, "nested deeper than 32 levels"},
@@ -170,6 +201,8 @@ const std::vector<Case>& Cases() {
       {"GainsOneLinkOnThreeLinkArm", "simulate --gains @/onelink.csv", 2,
        "holds joint gains for 1 link(s), the arm has 3"},
       {"GainsNoGainColumns", "simulate --gains @/nogainscol.csv", 2, "holds joint gains for 0 link(s)"},
+      {"GainsEndlessFile", "simulate --gains /dev/zero", 2, "--gains: '/dev/zero' is not a regular file"},
+      {"GainsCommaSpaceHeaderIsAccepted", "simulate --config @/short.yaml --gains @/spaced_header.csv", 0, "gains"},
       {"GainsHeaderOnly", "simulate --gains @/headeronly.csv", 2, "has 0 gain rows"},
       {"GainsRowOutOfRange", "simulate --config @/short.yaml --gains @/rfc.csv --row 3", 2, "row 3 does not exist"},
       {"GainsMissingFile", "simulate --gains @/missing.csv", 2, "file '"},
@@ -192,7 +225,6 @@ const std::vector<Case>& Cases() {
       {"ResetSweepOutIsAFile", "learn reset-sweep --runs 1 --out @/a_file", 2, "exists and is not a folder"},
       {"ResetOutUnderAFile", "learn reset --runs 1 --out @/a_file/sub", 2, "--out: cannot create folder"},
       {"ResumeWithoutCheckpoint", "optimize --problem zdt1 --resume", 2, "--resume: needs --checkpoint"},
-      {"OverwriteWithoutCheckpoint", "optimize --problem zdt1 --overwrite", 2, "--overwrite: only with --checkpoint"},
       {"ResumeAndOverwrite", "optimize --problem zdt1 --checkpoint @/existing.ckpt --resume --overwrite", 2,
        "cannot be combined with --resume"},
       {"CheckpointExists", "optimize --problem zdt1 --checkpoint @/existing.ckpt", 2, "already exists"},
@@ -208,6 +240,44 @@ const std::vector<Case>& Cases() {
        "damaged checkpoint"},
       {"TuneResumeDamagedCheckpoint", "tune --checkpoint @/truncated.ckpt --resume --population 8", 2,
        "damaged checkpoint"},
+      {"TuneOutEmpty", "tune --out ''", 2, "--out: expected a value, got an empty string"},
+      {"SimulateOutEmpty", "simulate --out ''", 2, "--out: expected a value"},
+      {"LearnVolOutEmpty", "learn vol --out ''", 2, "--out: expected a value"},
+      {"SelectOutEmpty", "select --run @/a_folder --out ''", 2, "--out: expected a value"},
+      // --- goals, plants, warm starts (round 2)
+      {"GoalListedTwice", "tune --config @/goal_twice.yaml", 2, "goal 'tracking' is listed twice"},
+      {"TiltGoalBeyondDivergence", "tune --config @/tilt_goal_80.yaml", 2,
+       "is not below the divergence limit simulation.divergence.max_tilt_deg = 80"},
+      {"ObjectivesBesideGoals", "tune --config @/goals_list.yaml --objectives g1,g2", 2,
+       "--objectives: the config lists its goals in tuning.goals"},
+      {"PlantNamesTwice", "tune --config @/plants_twice.yaml", 2, "'a' is also the name of plants[0]"},
+      {"PlantsAboveLimit", "tune --config @/plants_65.yaml", 2, "65 plants, more than the limit of 64"},
+      {"PayloadsTrailingComma", "tune --payloads 0,0.1,", 2, "--payloads: expected comma-separated payloads >= 0 (kg), got ''"},
+      {"PayloadsTwice", "tune --payloads 0,0.1,0.10", 2, "0.10 kg is listed twice"},
+      {"PayloadsAboveLimit", "tune --payloads $(seq -s, 0 0.001 0.999)", 2, "1000 payloads, more than the limit of 64"},
+      {"PayloadsBesidePlants", "tune --config @/plants_list.yaml --payloads 0,0.1", 2,
+       "--payloads: the config already lists tuning.plants"},
+      {"PayloadsBesidePayload", "tune --payloads 0,0.1 --payload 0.2", 2, "--payload: --payloads already sets"},
+      {"WarmStartHeaderOnly", "tune --initial-population @/headeronly.csv", 2, "has a header but no gain rows"},
+      {"WarmStartEmpty", "tune --initial-population ''", 2, "--initial-population: expected a gains CSV"},
+      {"WarmStartEndlessFile", "tune --initial-population /dev/zero", 2, "is not a regular file"},
+      // --- studies, select, compare, reflect, simulate (round 2)
+      {"StudyNamedDot", "study @/study_dot.yaml", 2, "name: expected one folder name"},
+      {"StudyNamedDotDot", "study @/study_dotdot.yaml", 2, "name: expected one folder name"},
+      {"StudySameValueTwice", "study @/study_same_value.yaml", 2, "repeats the values of an earlier one"},
+      {"StudyOverrideAlsoInGrid", "study @/study_override_and_grid.yaml", 2,
+       "overrides.scenario.duration_s: the key is also varied by grid"},
+      {"StudyMillionCases", "study @/study_million.yaml", 2, "more than 10000 groups of settings"},
+      {"SelectMinimiseEmpty", "select --run @/a_folder --minimise ''", 2, "--minimise: expected a value"},
+      {"SelectBadSummaryJson", "select --run @/bad_summary --accept-modified", 2, "summary.json': not valid JSON"},
+      {"SimulateRunBadSummaryJson", "simulate --run @/bad_summary --row knee --accept-modified", 2,
+       "summary.json': not valid JSON"},
+      {"CompareMethodTwice", "compare --methods set4,set4", 2, "'set4' is listed twice"},
+      {"ReflectWeightsEmpty", "learn reflect --weights ''", 2, "--weights: expected a value"},
+      {"ReflectSeedMinusOne", "learn reflect --seed -1", 2, "expected a seed"},
+      {"ReflectBetaNamedAsOption", "learn reflect --beta -1 1 1", 2, "--beta: expected"},
+      {"ReflectGammaNamedAsOption", "learn reflect --gamma 2", 2, "--gamma: expected"},
+      {"SimulateGravityZeroFlies", "simulate --config @/gravity0.yaml", 0, "goals not scored"},
   };
   return cases;
 }
