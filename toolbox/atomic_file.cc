@@ -71,8 +71,8 @@ std::string ReadWholeFile(const std::filesystem::path& path, std::size_t max_byt
   }
   if (static_cast<std::uintmax_t>(st.st_size) > max_bytes) {
     ::close(fd);
-    throw std::invalid_argument("'" + path.string() + "' is " + std::to_string(st.st_size) +
-                                " bytes, more than the limit of " + std::to_string(max_bytes) + " bytes");
+    throw std::invalid_argument("'" + path.string() + "' is larger than the " + std::to_string(max_bytes) + " bytes (" +
+                                std::to_string(max_bytes >> 20) + " MiB) sera reads of such a file");
   }
   std::string content;
   char buffer[1 << 16];

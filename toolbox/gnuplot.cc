@@ -76,10 +76,16 @@ std::string GnuplotString(std::string_view text) {
   bool in_run = false;
   for (const char ch : text) {
     const auto c = static_cast<unsigned char>(ch);
-    if (IsControl(c)) {
+    // A single quote is a part of its own, "'": gnuplot reads a doubled
+    // quote that opens a run as an empty string and a stray quote.
+    if (IsControl(c) || ch == '\'') {
       if (in_run) parts.push_back("'" + run + "'");
       run.clear();
       in_run = false;
+      if (ch == '\'') {
+        parts.push_back("\"'\"");
+        continue;
+      }
       char escape[8];
       std::snprintf(escape, sizeof escape, "\"\\%03o\"", c);
       parts.push_back(escape);
@@ -87,7 +93,6 @@ std::string GnuplotString(std::string_view text) {
     }
     in_run = true;
     run += ch;
-    if (ch == '\'') run += '\'';
   }
   if (in_run || parts.empty()) parts.push_back("'" + run + "'");
   if (parts.size() == 1) return parts[0];

@@ -24,11 +24,11 @@ namespace sera::toolbox {
 /// A gnuplot string expression whose value is exactly `text`, safe to place
 /// wherever gnuplot takes a string (set output, plot file names, title,
 /// set title/xlabel/label): printable runs go into single quotes (where
-/// gnuplot expands neither backquotes, `@` macros nor backslashes; a quote
-/// is doubled), control characters and newlines into "\ooo" octal escapes,
-/// joined by the `.` concatenation operator inside parentheses.
+/// gnuplot expands neither backquotes, `@` macros nor backslashes), a single
+/// quote into "'", control characters and newlines into "\ooo" octal
+/// escapes, joined by the `.` concatenation operator inside parentheses.
 ///
-///   GnuplotString("bob's run")  ==  "'bob''s run'"
+///   GnuplotString("bob's run")  ==  "('bob'.\"'\".'s run')"
 ///   GnuplotString("a\nb")       ==  "('a'.\"\\012\".'b')"
 std::string GnuplotString(std::string_view text);
 

@@ -61,6 +61,29 @@ int ResolveRow(const std::string& dir, const std::string& row) {
   return static_cast<int>(v);
 }
 
+// Every tuning goal of the configuration on this run (v <= 1: met), beside
+// the front row's stored value when there is one; returns them as JSON.
+nlohmann::json PrintGoals(const tuning::PidTuningProblem& problem, const tuning::SimulationResult& result,
+                          const FrontTable* front, int row) {
+  nlohmann::json goals;
+  const tuning::GoalEvaluation e = problem.Combine({result});
+  std::cout << "goal                       value     " << (front ? "front row  " : "") << "met\n";
+  for (size_t i = 0; i < problem.goals().size(); ++i) {
+    const auto& g = problem.goals()[i];
+    const std::string name = g.Name();
+    goals[name] = e.diverged ? nlohmann::json(nullptr) : nlohmann::json(e.goal_values[i]);
+    std::cout << std::left << std::setw(26) << name << " " << std::setw(9) << std::setprecision(4)
+              << (e.diverged ? std::string("-") : FormatDouble(e.goal_values[i]).substr(0, 9)) << " ";
+    if (front) {
+      const int c = front->Column(name);
+      std::cout << std::setw(10) << (c >= 0 ? front->rows[row][c].substr(0, 10) : std::string("")) << " ";
+    }
+    std::cout << (e.diverged ? "-" : e.goal_values[i] <= 1.0 ? "yes" : "NO") << (g.hard ? " (hard)" : " (soft)") << "\n";
+  }
+  std::cout << std::right;
+  return goals;
+}
+
 void RunSimulate(const SimulateArgs& a) {
   if (!a.run_dir.empty() && (!a.config_path.empty() || !a.gains.empty()))
     throw std::invalid_argument("--run: flies a row of a tune folder with its own config.yaml; drop --config and --gains");
@@ -126,35 +149,15 @@ void RunSimulate(const SimulateArgs& a) {
   std::cout << "; integrator: " << tuning::ToString(config.simulation.integrator) << "\n";
   PrintMetricsTable(result, std::cout);
 
-  // Every tuning goal of the configuration on this run (v <= 1: met).
   nlohmann::json goals;
-  std::optional<tuning::PidTuningProblem> scored;
   if (config.controller == ControllerType::kCascadedPid) {
     // The goals' normalisation comes from the plant (hover thrust, ...): a
     // plant that flies but has none (gravity 0) is flown, its goals not scored.
     try {
-      scored.emplace(MakeTuningProblem(config));
+      goals = PrintGoals(MakeTuningProblem(config), result, front ? &*front : nullptr, row);
     } catch (const std::invalid_argument& e) {
       std::cout << "goals not scored: " << e.what() << "\n";
     }
-  }
-  if (scored) {
-    const tuning::PidTuningProblem& problem = *scored;
-    const tuning::GoalEvaluation e = problem.Combine({result});
-    std::cout << "goal                       value     " << (front ? "front row  " : "") << "met\n";
-    for (size_t i = 0; i < problem.goals().size(); ++i) {
-      const auto& g = problem.goals()[i];
-      const std::string name = g.Name();
-      goals[name] = e.diverged ? nlohmann::json(nullptr) : nlohmann::json(e.goal_values[i]);
-      std::cout << std::left << std::setw(26) << name << " " << std::setw(9) << std::setprecision(4)
-                << (e.diverged ? std::string("-") : FormatDouble(e.goal_values[i]).substr(0, 9)) << " ";
-      if (front) {
-        const int c = front->Column(name);
-        std::cout << std::setw(10) << (c >= 0 ? front->rows[row][c].substr(0, 10) : std::string("")) << " ";
-      }
-      std::cout << (e.diverged ? "-" : e.goal_values[i] <= 1.0 ? "yes" : "NO") << (g.hard ? " (hard)" : " (soft)") << "\n";
-    }
-    std::cout << std::right;
   }
 
   if (folder) {

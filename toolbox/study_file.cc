@@ -360,10 +360,12 @@ Study ParseStudy(const std::string& yaml_text, const std::filesystem::path& base
   }
 
   const auto groups = ParseGroups(root, study.varied_keys);
+  // Every grid group sets each grid key, so an override of one is dead (a
+  // `cases:` entry that omits a key keeps the override: its documented use).
   for (const auto& o : overrides)
-    if (std::find(study.varied_keys.begin(), study.varied_keys.end(), o.key) != study.varied_keys.end())
-      throw std::invalid_argument("overrides." + o.key + ": the key is also varied by " +
-                                  (root["grid"] ? "grid" : "cases") + ", which would set it anyway; drop one of them");
+    if (root["grid"] && std::find(study.varied_keys.begin(), study.varied_keys.end(), o.key) != study.varied_keys.end())
+      throw std::invalid_argument("overrides." + o.key + ": the key is also varied by grid, which sets it in every "
+                                  "case; drop one of them");
   const std::size_t seeded = std::count_if(study.methods.begin(), study.methods.end(), [](const StudyMethod& m) { return m.Seeded(); });
   const std::size_t per_group = seeded * study.seeds.size() + (study.methods.size() - seeded);
   if (groups.size() * per_group > kMaxStudyCases)

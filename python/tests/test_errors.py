@@ -78,3 +78,26 @@ def test_unknown_names():
         sera.learn.reset(max_episodes=0, runs=1)
     with pytest.raises(ValueError, match="strategy"):
         sera.learn.vol(strategy="sometimes")
+
+
+def test_out_is_a_folder_never_a_command_and_never_replaced(tmp_path, monkeypatch):
+    # gnuplot reads a file name that begins with '|' as a pipe to a shell.
+    monkeypatch.chdir(tmp_path)
+    settings = {"scenario": {"duration_s": 2}, "tuning": {"population": 8, "generations": 1}}
+    out = "|touch PWNED_PY #"
+    sera.tune(settings, out=out, threads=1)
+    assert not (tmp_path / "PWNED_PY").exists()
+    assert (tmp_path / out / "pareto.csv").is_file()
+    with pytest.raises(ValueError, match="already holds .* pass --overwrite"):
+        sera.tune(settings, out=out, threads=1)
+    sera.tune(settings, out=out, threads=1, overwrite=True)
+
+
+def test_failed_evaluations_are_warned_about():
+    class HalfNan(PyZdt1):
+        def evaluate(self, x):
+            f = super().evaluate(x)
+            return [float("nan"), f[1]] if x[0] > 0.5 else f
+
+    with pytest.warns(RuntimeWarning, match=r"evaluations failed \(None, NaN or infinity"):
+        sera.Nsga2(population_size=8, generations=2).solve(HalfNan())

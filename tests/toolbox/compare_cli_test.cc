@@ -128,10 +128,12 @@ TEST(SeraCompare, FrontsFallBackWhenNoReferenceFlies) {
 
 TEST(SeraCompare, KneeFromATuneFolderAndBadInput) {
   const std::string tune = ::testing::TempDir() + "/compare_tune";
+  std::filesystem::remove_all(tune);
   // Set 4 opens the population so that the short tune's front has a knee that
   // flies (8 random gain sets over 2 generations may have none).
   ASSERT_EQ(Sera("tune --config " + ShortConfig() + " --initial-population set4 --quiet --out " + tune).exit_code, 0);
   const std::string out = ::testing::TempDir() + "/compare_knee";
+  std::filesystem::remove_all(out);  // a run of an earlier suite would be refused
   const CliRun run = Sera("compare --config " + ShortConfig() + " --front " + tune + " --methods nsga2 --quiet --out " + out);
   ASSERT_EQ(run.exit_code, 0) << run.output;
   const auto json = nlohmann::json::parse(std::ifstream(out + "/compare.json"));

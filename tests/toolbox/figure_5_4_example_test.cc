@@ -1,6 +1,7 @@
 // Runs examples/figure_5_4.cc on a small budget so that it cannot rot, and
 // checks what Figure 5.4 shows: a trade-off front of flying gain sets from A
 // (least G1) to B (least G2), against a front read back from its pareto.csv.
+#include <filesystem>
 #include <algorithm>
 #include <array>
 #include <cstdio>
@@ -14,6 +15,7 @@
 
 TEST(Figure54Example, FrontRunsFromAToB) {
   const std::string out = ::testing::TempDir() + "/figure_5_4";
+  std::filesystem::remove_all(out);  // a run of an earlier suite would be refused
   const std::string command = std::string(SERA_EXAMPLES_DIR) + "/example_figure_5_4 16 6 " + out + " 2>&1";
   FILE* pipe = popen(command.c_str(), "r");
   ASSERT_NE(pipe, nullptr);

@@ -37,10 +37,17 @@ const char* const kHostile[] = {
     "@macro \\n \\ back\\slash",
     "line one\nline two\r\n\ttab",
     "",
+    // A quote that opens a run (after a newline, or first): gnuplot read a
+    // doubled quote there as an empty string and a stray quote.
+    "'lead",
+    "a\n'b",
+    "'",
+    "''",
 };
 
 TEST(GnuplotString, KnownForms) {
-  EXPECT_EQ(GnuplotString("bob's run"), "'bob''s run'");
+  EXPECT_EQ(GnuplotString("bob's run"), "('bob'.\"'\".'s run')");
+  EXPECT_EQ(GnuplotString("'"), "\"'\"");
   EXPECT_EQ(GnuplotString(""), "''");
   EXPECT_EQ(GnuplotString("a\nb"), "('a'.\"\\012\".'b')");
   EXPECT_EQ(GnuplotString("\n"), "\"\\012\"");

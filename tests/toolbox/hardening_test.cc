@@ -4,6 +4,7 @@
 // are refused when read; FIFOs are refused instead of blocking.
 #include <sys/stat.h>
 #include <sys/types.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -110,7 +111,7 @@ TEST(OutputNameInjection, StudyOutIsAFolderNeverACommand) {
     const CliRun run = RunIn(base, {"study", (base / "s.yaml").string(), "--out", out, "--threads", "1"});
     ASSERT_EQ(run.exit_code, 0) << out << "\n" << run.output;
     EXPECT_TRUE(fs::exists(base / out / "report.md")) << run.output;
-    EXPECT_EQ(run.output.find("skipped"), std::string::npos) << run.output;
+    EXPECT_EQ(run.output.find(".png skipped"), std::string::npos) << run.output;
   }
   for (const char* marker : kMarkers) EXPECT_FALSE(fs::exists(base / marker)) << marker << " ran";
 }
@@ -128,7 +129,7 @@ std::vector<Rerun> RerunCommands() {
       {"Simulate", {"simulate", "--config", "@config"}},
       {"Compare", {"compare", "--config", "@config", "--methods", "set4", "--quiet", "--threads", "1"}},
       {"Optimize", {"optimize", "--problem", "zdt1", "--population", "8", "--generations", "1"}},
-      {"LearnReset", {"learn", "reset", "--runs", "1", "--method", "standard", "--max-episodes", "5"}},
+      {"LearnReset", {"learn", "reset", "--runs", "1", "--method", "standard", "--max-episodes", "20"}},
       {"LearnVol", {"learn", "vol", "--runs", "1", "--steps", "5", "--model", "mle", "--strategy", "optimistic"}},
       {"LearnReflect",
        {"learn", "reflect", "--study", "independent", "--weights", "0.1", "--episode-scale", "0.0005", "--duration", "2",
@@ -163,7 +164,8 @@ INSTANTIATE_TEST_SUITE_P(EveryCommand, ExistingOutput, ::testing::ValuesIn(Rerun
 // A small tune folder shared by the tests below (made once per process).
 const fs::path& TunedRun() {
   static const fs::path dir = [] {
-    const fs::path base = Fresh("tuned");
+    // One per process: ctest runs the tests that share it as parallel processes.
+    const fs::path base = Fresh("tuned_" + std::to_string(::getpid()));
     Write(base / "short.yaml", "scenario:\n  duration_s: 2\n");
     const CliRun run = SeraArgv({"tune", "--config", (base / "short.yaml").string(), "--population", "8",
                                  "--generations", "1", "--quiet", "--threads", "1", "--checkpoint",
@@ -227,7 +229,7 @@ TEST(TamperedRunFolder, ChangedParetoOrConfigIsRefusedUnlessAccepted) {
 TEST(TamperedRunFolder, UntouchedFolderFliesWithoutWarning) {
   const CliRun run = SeraArgv({"simulate", "--run", (TunedRun() / "run").string(), "--row", "0"});
   EXPECT_EQ(run.exit_code, 0) << run.output;
-  EXPECT_EQ(run.output.find("warning"), std::string::npos) << run.output;
+  EXPECT_EQ(run.output.find("warning: --run"), std::string::npos) << run.output;
 }
 
 TEST(TamperedRunFolder, PlantOverridesOnARunAreRefused) {

@@ -24,6 +24,7 @@ using sera::testing::Sera;
 //   row 4: 0.1, 0.1, 0.0, 0.00   diverged    (never qualifies)
 std::string MakeFront(const std::string& name) {
   const std::string dir = ::testing::TempDir() + "/" + name;
+  std::filesystem::remove_all(dir);  // a run of an earlier suite would be refused
   std::filesystem::create_directories(dir);
   std::ofstream csv(dir + "/pareto.csv");
   for (const auto& g : tuning::PidGains::GainNames(3)) csv << g << ",";

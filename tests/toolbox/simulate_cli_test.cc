@@ -91,6 +91,7 @@ TEST(SeraSimulate, DefaultRunWarnsOnceAndWritesItsFiles) {
 // O(T_s^2 |q''|).
 TEST(SeraSimulate, TrajectoryRatesMatchFiniteDifferencesOfPositions) {
   const std::string out = ::testing::TempDir() + "/simulate_rates";
+  std::filesystem::remove_all(out);  // a run of an earlier suite would be refused
   ASSERT_EQ(Sera("simulate --out " + out).exit_code, 0);
   std::ifstream csv(out + "/trajectory.csv");
   std::string line;
@@ -119,6 +120,7 @@ TEST(SeraSimulate, TrajectoryRatesMatchFiniteDifferencesOfPositions) {
 
 TEST(SeraSimulate, DivergedRunIsMarkedNotCrashed) {
   const std::string out = ::testing::TempDir() + "/simulate_set1";
+  std::filesystem::remove_all(out);  // a run of an earlier suite would be refused
   const CliRun run = Sera("simulate --gains set1 --out " + out);
   EXPECT_EQ(run.exit_code, 0) << run.output;
   const auto metrics = nlohmann::json::parse(std::ifstream(out + "/metrics.json"));
@@ -148,6 +150,7 @@ TEST(SeraSimulate, BadInputExitsWithTwoAndNamesTheField) {
 TEST(SeraSimulate, FreeFallConfigFallsAndRealisticAirframeFlies) {
   const std::string root = SERA_SOURCE_DIR;
   const std::string out = ::testing::TempDir() + "/free_fall";
+  std::filesystem::remove_all(out);  // a run of an earlier suite would be refused
   CliRun run = Sera("simulate --config " + root + "/examples/configs/free_fall.yaml --out " + out);
   ASSERT_EQ(run.exit_code, 0) << run.output;
   EXPECT_EQ(run.output.find("warning"), std::string::npos) << run.output;
@@ -163,6 +166,7 @@ TEST(SeraSimulate, FreeFallConfigFallsAndRealisticAirframeFlies) {
   std::getline(cells, z, ',');
   EXPECT_LT(std::stod(z), 0.0);  // fell from 10 m for 2 s, tossed upwards at 1 m/s
   const std::string realistic = ::testing::TempDir() + "/realistic";
+  std::filesystem::remove_all(realistic);  // a run of an earlier suite would be refused
   run = Sera("simulate --config " + root + "/examples/configs/realistic_airframe.yaml --out " + realistic);
   ASSERT_EQ(run.exit_code, 0) << run.output;
   const auto metrics = nlohmann::json::parse(std::ifstream(realistic + "/metrics.json"));

@@ -10,6 +10,13 @@
 namespace sera::toolbox {
 namespace {
 
+// A folder of the temporary tree, emptied: an earlier suite's run would be refused.
+std::string Fresh(const std::string& name) {
+  const std::string dir = ::testing::TempDir() + "/" + name;
+  std::filesystem::remove_all(dir);
+  return dir;
+}
+
 class FirstGeneration final : public solvers::Nsga2Observer {
  public:
   solvers::ObserverAction OnGeneration(const solvers::Nsga2State& state) override {
@@ -31,6 +38,7 @@ TEST(TuneCase, WarmStartIndividualsOpenThePopulation) {
   settings.threads = 1;
   settings.make_observers = [&](const tuning::PidTuningProblem&) { return std::vector<solvers::Nsga2Observer*>{&first}; };
   const std::string dir = ::testing::TempDir() + "/tune_case_warm";
+  std::filesystem::remove_all(dir);  // a run of an earlier suite would be refused
   const TuneCaseResult r = TuneCase(c, settings, dir);
   ASSERT_EQ(first.x.cols(), 8);
   EXPECT_EQ(first.x.col(0), tuning::PidGains::Named("set4", 3).ToVector());
@@ -39,7 +47,7 @@ TEST(TuneCase, WarmStartIndividualsOpenThePopulation) {
   c.tuning.initial_population = "none";
   FirstGeneration cold;
   settings.make_observers = [&](const tuning::PidTuningProblem&) { return std::vector<solvers::Nsga2Observer*>{&cold}; };
-  TuneCase(c, settings, dir + "_cold");
+  TuneCase(c, settings, Fresh("tune_case_warm_cold"));
   EXPECT_EQ(first.x.rightCols(6), cold.x.rightCols(6));
   EXPECT_NE(first.x.col(0), cold.x.col(0));
   EXPECT_TRUE(std::filesystem::exists(dir + "/config.yaml"));
@@ -53,7 +61,7 @@ TEST(TuneCase, DefaultPopulationOpensWithTheConfigsGains) {
   TuneCaseSettings settings;
   settings.threads = 1;
   settings.make_observers = [&](const tuning::PidTuningProblem&) { return std::vector<solvers::Nsga2Observer*>{&first}; };
-  const TuneCaseResult r = TuneCase(c, settings, ::testing::TempDir() + "/tune_case_default_warm");
+  const TuneCaseResult r = TuneCase(c, settings, Fresh("tune_case_default_warm"));
   ASSERT_EQ(first.x.cols(), 8);
   EXPECT_EQ(first.x.col(0), tuning::PidGains::Named("set3", 3).ToVector());
   EXPECT_NE(first.x.col(1), tuning::PidGains::Named("set3", 3).ToVector());
@@ -65,7 +73,7 @@ TEST(TuneCase, RobustCaseFliesEveryPlant) {
   c.tuning.plants = PayloadPlants("0,0.2");
   TuneCaseSettings settings;
   settings.threads = 2;
-  const TuneCaseResult r = TuneCase(c, settings, ::testing::TempDir() + "/tune_case_robust");
+  const TuneCaseResult r = TuneCase(c, settings, Fresh("tune_case_robust"));
   ASSERT_FALSE(r.front.empty());
   EXPECT_EQ(r.front[0].evaluation.runs.size(), 2u);
   EXPECT_EQ(r.manual[0].evaluation.runs[1].trajectory.size(), r.manual[0].evaluation.runs[0].trajectory.size());

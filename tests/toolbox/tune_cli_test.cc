@@ -103,6 +103,7 @@ TEST(SeraTune, ResumedRunEndsWithTheUninterruptedFront) {
   const std::string dir = ::testing::TempDir();
   const std::string checkpoint = dir + "/tune.ckpt";
   std::filesystem::remove(checkpoint);
+  for (const char* run : {"/tune_part", "/tune_resumed", "/tune_whole"}) std::filesystem::remove_all(dir + run);
   ASSERT_EQ(Sera("tune --config " + ShortConfig() + " --quiet --generations 2 --checkpoint " + checkpoint +
                  " --out " + dir + "/tune_part").exit_code, 0);
   const CliRun resumed = Sera("tune --config " + ShortConfig() + " --quiet --generations 4 --checkpoint " +
