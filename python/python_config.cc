@@ -14,14 +14,32 @@ py::object FromJson(const nlohmann::json& json) {
   return py::module_::import("json").attr("loads")(json.dump());
 }
 
-std::optional<std::string> OptionalPath(const py::object& path) {
+namespace {
+
+std::string TypeName(const py::handle& value) {
+  return py::str(py::type::handle_of(value).attr("__name__")).cast<std::string>();
+}
+
+// A str or os.PathLike as text; a TypeError naming `keyword` otherwise.
+std::string Path(const py::object& path, const char* keyword, const char* expected) {
+  if (!py::isinstance<py::str>(path) && !py::isinstance<py::bytes>(path) && !py::hasattr(path, "__fspath__"))
+    throw py::type_error(std::string(keyword) + ": expected " + expected + ", got " + TypeName(path));
+  const py::object text = py::module_::import("os").attr("fspath")(path);
+  if (!py::isinstance<py::str>(text) && !py::isinstance<py::bytes>(text))
+    throw py::type_error(std::string(keyword) + ": its __fspath__ returned " + TypeName(text) + ", expected str");
+  return text.cast<std::string>();
+}
+
+}  // namespace
+
+std::optional<std::string> OptionalPath(const py::object& path, const char* keyword) {
   if (path.is_none()) return std::nullopt;
-  return py::module_::import("os").attr("fspath")(path).cast<std::string>();
+  return Path(path, keyword, "a path (str or os.PathLike) or None");
 }
 
 std::string ConfigPath(const py::object& config) {
   if (config.is_none() || py::isinstance<py::dict>(config)) return "";
-  return py::module_::import("os").attr("fspath")(config).cast<std::string>();
+  return Path(config, "config", "None, a dict or a path (str or os.PathLike)");
 }
 
 toolbox::SimulationConfig ConfigFrom(const py::object& config) {

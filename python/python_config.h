@@ -22,8 +22,9 @@ pybind11::object FromJson(const nlohmann::json& json);
 /// Bad content raises ValueError naming the field, as the commands do.
 toolbox::SimulationConfig ConfigFrom(const pybind11::object& config);
 
-/// A path argument given as str, os.PathLike or None (then nullopt).
-std::optional<std::string> OptionalPath(const pybind11::object& path);
+/// A path argument given as str, os.PathLike or None (then nullopt); any
+/// other type raises TypeError naming `keyword`.
+std::optional<std::string> OptionalPath(const pybind11::object& path, const char* keyword);
 
 /// The path of a config given as a path, else empty (a dict or None).
 std::string ConfigPath(const pybind11::object& config);

@@ -13,6 +13,7 @@
 #include <pybind11/stl.h>
 
 #include "bindings.h"
+#include "keyword_arg.h"
 #include "sera/learning/necessity_degree.h"
 #include "sera/learning/termination_criterion.h"
 #include "sera/toolbox/reflect_study.h"
@@ -183,31 +184,35 @@ py::dict Reflect(const ReflectArgs& a) {
 void BindReflect(py::module_& learn) {
   learn.def(
       "reflect",
-      [](const std::string& study, std::optional<std::vector<double>> weights,
-         std::optional<std::vector<double>> levels, std::optional<double> designed_payload,
-         std::optional<double> duration, std::optional<double> episode_scale, std::optional<double> alpha_th,
-         std::optional<double> tc_th, std::optional<std::string> gains, std::optional<std::string> relearn,
-         std::optional<long long> episode_max_init, std::optional<long long> always_cap,
-         std::optional<double> max_payload_step, std::optional<double> max_payload_limit, int runs,
-         std::uint64_t seed, int threads) {
+      [](Keyword<std::string, "study"> study, Keyword<std::optional<std::vector<double>>, "weights"> weights,
+         Keyword<std::optional<std::vector<double>>, "levels"> levels,
+         Keyword<std::optional<double>, "designed_payload"> designed_payload,
+         Keyword<std::optional<double>, "duration"> duration, Keyword<std::optional<double>, "episode_scale"> episode_scale,
+         Keyword<std::optional<double>, "alpha_th"> alpha_th, Keyword<std::optional<double>, "tc_th"> tc_th,
+         Keyword<std::optional<std::string>, "gains"> gains, Keyword<std::optional<std::string>, "relearn"> relearn,
+         Keyword<std::optional<long long>, "episode_max_init"> episode_max_init,
+         Keyword<std::optional<long long>, "always_cap"> always_cap,
+         Keyword<std::optional<double>, "max_payload_step"> max_payload_step,
+         Keyword<std::optional<double>, "max_payload_limit"> max_payload_limit, Keyword<int, "runs"> runs,
+         Keyword<std::uint64_t, "seed"> seed, Keyword<int, "threads"> threads) {
         ReflectArgs a;
-        a.study = study;
-        a.weights = weights;
-        a.levels = levels;
-        a.designed_payload = designed_payload;
-        a.duration = duration;
-        a.episode_scale = episode_scale;
-        a.alpha_th = alpha_th;
-        a.tc_th = tc_th;
-        a.gains = gains;
-        a.relearn = relearn;
-        a.episode_max_init = episode_max_init;
-        a.always_cap = always_cap;
-        a.max_payload_step = max_payload_step;
-        a.max_payload_limit = max_payload_limit;
-        a.runs = runs;
-        a.seed = seed;
-        a.threads = threads;
+        a.study = study.value;
+        a.weights = weights.value;
+        a.levels = levels.value;
+        a.designed_payload = designed_payload.value;
+        a.duration = duration.value;
+        a.episode_scale = episode_scale.value;
+        a.alpha_th = alpha_th.value;
+        a.tc_th = tc_th.value;
+        a.gains = gains.value;
+        a.relearn = relearn.value;
+        a.episode_max_init = episode_max_init.value;
+        a.always_cap = always_cap.value;
+        a.max_payload_step = max_payload_step.value;
+        a.max_payload_limit = max_payload_limit.value;
+        a.runs = runs.value;
+        a.seed = seed.value;
+        a.threads = threads.value;
         return Reflect(a);
       },
       py::arg("study") = "all", py::kw_only(), py::arg("weights") = py::none(), py::arg("levels") = py::none(),

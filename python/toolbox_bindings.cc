@@ -14,6 +14,7 @@
 #include <pybind11/stl.h>
 
 #include "bindings.h"
+#include "keyword_arg.h"
 #include "python_config.h"
 #include "sera/learning/reset_experiment.h"
 #include "sera/learning/vol_experiment.h"
@@ -298,7 +299,15 @@ py::dict LearnVol(const std::string& strategy_name, const std::string& model_nam
 }  // namespace
 
 void BindSimulate(py::module_& m) {
-  m.def("simulate", &Simulate, py::arg("config") = py::none(), py::arg("gains") = py::none(),
+  m.def("simulate",
+        [](const py::object& config, const py::object& gains, Keyword<std::optional<int>, "row"> row,
+           Keyword<std::optional<double>, "link_length"> link_length, Keyword<std::optional<double>, "link_mass"> link_mass,
+           Keyword<std::optional<double>, "payload"> payload, Keyword<std::optional<std::string>, "integrator"> integrator,
+           Keyword<bool, "strict"> strict) {
+          return Simulate(config, gains, row.value, link_length.value, link_mass.value, payload.value, integrator.value,
+                          strict.value);
+        },
+        py::arg("config") = py::none(), py::arg("gains") = py::none(),
         py::arg("row") = py::none(), py::arg("link_length") = py::none(), py::arg("link_mass") = py::none(),
         py::arg("payload") = py::none(), py::arg("integrator") = py::none(),
         py::arg("strict") = false,
@@ -349,7 +358,20 @@ Arguments as sera.simulate; objectives: "g1,g2" or "g1,g2,overshoot1"
 }
 
 void BindLearn(py::module_& learn) {
-  learn.def("reset", &LearnReset, py::arg("env") = "maze4", py::arg("method") = "all",
+  learn.def("reset",
+            [](Keyword<std::string, "env"> env, Keyword<std::string, "method"> method,
+               Keyword<std::optional<int>, "runs"> runs, Keyword<std::uint64_t, "seed"> seed,
+               Keyword<int, "threads"> threads, Keyword<std::string, "boundary"> boundary,
+               Keyword<std::optional<int>, "recovery_limit"> recovery_limit,
+               Keyword<std::optional<int>, "max_steps"> max_steps, Keyword<std::optional<int>, "max_episodes"> max_episodes,
+               Keyword<std::optional<int>, "converge_window"> converge_window,
+               Keyword<std::optional<double>, "epsilon"> epsilon, Keyword<std::optional<double>, "alpha"> alpha,
+               Keyword<std::optional<double>, "gamma"> gamma, Keyword<std::optional<double>, "q_min"> q_min) {
+              return LearnReset(env.value, method.value, runs.value, seed.value, threads.value, boundary.value,
+                                recovery_limit.value, max_steps.value, max_episodes.value, converge_window.value,
+                                epsilon.value, alpha.value, gamma.value, q_min.value);
+            },
+            py::arg("env") = "maze4", py::arg("method") = "all",
             py::arg("runs") = py::none(), py::arg("seed") = 1, py::arg("threads") = 0,
             py::arg("boundary") = "fail", py::arg("recovery_limit") = py::none(),
             py::arg("max_steps") = py::none(), py::arg("max_episodes") = py::none(),
@@ -365,7 +387,19 @@ not depend on it). Unset settings keep the environment's seed values.
 
 Returns a dict: env, settings, methods (per method: the statistics of
 results.json's entry and per_run, one array per count with one entry per run).)");
-  learn.def("vol", &LearnVol, py::arg("strategy") = "realistic", py::arg("model") = "mle",
+  learn.def("vol",
+            [](Keyword<std::string, "strategy"> strategy, Keyword<std::string, "model"> model, Keyword<int, "runs"> runs,
+               Keyword<std::uint64_t, "seed"> seed, Keyword<int, "threads"> threads, Keyword<int, "steps"> steps,
+               Keyword<double, "change_probability"> change_probability,
+               Keyword<std::optional<double>, "epsilon"> epsilon, Keyword<std::optional<double>, "safety"> safety,
+               Keyword<std::optional<int>, "converge_window"> converge_window,
+               Keyword<std::optional<int>, "max_learning_episodes"> max_learning_episodes,
+               Keyword<bool, "relearn_from_scratch"> relearn_from_scratch) {
+              return LearnVol(strategy.value, model.value, runs.value, seed.value, threads.value, steps.value,
+                              change_probability.value, epsilon.value, safety.value, converge_window.value,
+                              max_learning_episodes.value, relearn_from_scratch.value);
+            },
+            py::arg("strategy") = "realistic", py::arg("model") = "mle",
             py::arg("runs") = 20, py::arg("seed") = 1, py::arg("threads") = 0,
             py::arg("steps") = 100, py::arg("change_probability") = 0.3,
             py::arg("epsilon") = py::none(), py::arg("safety") = py::none(),

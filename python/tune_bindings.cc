@@ -16,6 +16,7 @@
 #include <pybind11/stl.h>
 
 #include "bindings.h"
+#include "keyword_arg.h"
 #include "interrupt_observer.h"
 #include "python_config.h"
 #include "sera/toolbox/tune_case.h"
@@ -152,14 +153,19 @@ py::dict Tune(const py::object& config_arg, const std::optional<std::string>& ou
 void BindTune(py::module_& m) {
   m.def(
       "tune",
-      [](const py::object& config, const py::object& out, std::optional<int> population,
-         std::optional<int> generations, std::optional<std::uint64_t> seed, std::optional<std::string> objectives,
-         std::optional<std::string> payloads, std::optional<std::string> initial_population,
-         std::optional<double> link_length, std::optional<double> link_mass, std::optional<double> payload,
-         bool strict, int threads, const py::object& checkpoint, bool resume, bool overwrite) {
-        const TuneOverrides o{population, generations, seed, objectives, payloads, initial_population};
-        return Tune(config, OptionalPath(out), o, link_length, link_mass, payload, strict, threads,
-                    OptionalPath(checkpoint), resume, overwrite);
+      [](const py::object& config, const py::object& out, Keyword<std::optional<int>, "population"> population,
+         Keyword<std::optional<int>, "generations"> generations, Keyword<std::optional<std::uint64_t>, "seed"> seed,
+         Keyword<std::optional<std::string>, "objectives"> objectives,
+         Keyword<std::optional<std::string>, "payloads"> payloads,
+         Keyword<std::optional<std::string>, "initial_population"> initial_population,
+         Keyword<std::optional<double>, "link_length"> link_length, Keyword<std::optional<double>, "link_mass"> link_mass,
+         Keyword<std::optional<double>, "payload"> payload, Keyword<bool, "strict"> strict,
+         Keyword<int, "threads"> threads, const py::object& checkpoint, Keyword<bool, "resume"> resume,
+         Keyword<bool, "overwrite"> overwrite) {
+        const TuneOverrides o{population.value, generations.value, seed.value, objectives.value, payloads.value,
+                              initial_population.value};
+        return Tune(config, OptionalPath(out, "out"), o, link_length.value, link_mass.value, payload.value, strict.value,
+                    threads.value, OptionalPath(checkpoint, "checkpoint"), resume.value, overwrite.value);
       },
       py::arg("config") = py::none(), py::kw_only(), py::arg("out") = py::none(),
       py::arg("population") = py::none(), py::arg("generations") = py::none(), py::arg("seed") = py::none(),

@@ -101,3 +101,20 @@ def test_failed_evaluations_are_warned_about():
 
     with pytest.warns(RuntimeWarning, match=r"evaluations failed \(None, NaN or infinity"):
         sera.Nsga2(population_size=8, generations=2).solve(HalfNan())
+
+
+def test_type_errors_name_the_keyword():
+    with pytest.raises(TypeError, match=r"population: expected Optional\[int\], got str \('ten'\)"):
+        sera.tune(population="ten")
+    with pytest.raises(TypeError, match=r"out: expected a path \(str or os.PathLike\) or None, got int"):
+        sera.tune(out=5)
+    with pytest.raises(TypeError, match=r"config: expected None, a dict or a path"):
+        sera.simulate(config=3.5)
+    with pytest.raises(TypeError, match=r"row: expected Optional\[int\], got float"):
+        sera.simulate(gains="set4", row=1.5)
+    with pytest.raises(TypeError, match=r"seed: expected an integer in \[0, 18446744073709551615\], got int \(-1\)"):
+        sera.learn.reflect(seed=-1)
+    with pytest.raises(TypeError, match=r"change_probability: expected float, got str"):
+        sera.learn.vol(change_probability="high")
+    with pytest.raises(TypeError, match=r"max_steps: expected Optional\[int\], got str"):
+        sera.learn.reset(max_steps="many")
