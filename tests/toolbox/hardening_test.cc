@@ -2,6 +2,7 @@
 // as a command in any plotting command; no command replaces an existing
 // output without --overwrite; tampered run folders and crafted checkpoints
 // are refused when read; FIFOs are refused instead of blocking.
+#include <signal.h>
 #include <sys/stat.h>
 #include <sys/types.h>
 #include <unistd.h>
@@ -293,6 +294,39 @@ TEST(NonRegularFiles, FifosAreRefusedNotWaitedOn) {
     EXPECT_EQ(run.exit_code, 2) << args[0] << " " << args[1] << "\n" << run.output;
     EXPECT_NE(run.output.find("not a regular file"), std::string::npos) << args[1] << "\n" << run.output;
   }
+}
+
+}  // namespace
+
+namespace {
+
+bool WaitFor(const fs::path& path, double seconds) {
+  for (int k = 0; k < seconds * 50 && !fs::exists(path); ++k) ::usleep(20000);
+  return fs::exists(path);
+}
+
+// SIGTERM in the middle of a generation's batch: the batch is discarded, the
+// checkpoint keeps the last finished generation and resumes.
+TEST(StopWithinABatch, CheckpointStaysIntactAndResumes) {
+  const fs::path base = Fresh("stop_in_batch");
+  Write(base / "short.yaml", "scenario:\n  duration_s: 4\n");
+  const std::string payloads = "0,0.01,0.02,0.03,0.04,0.05,0.06,0.07,0.08,0.09,0.1,0.11,0.12,0.13,0.14,0.15";
+  const fs::path ckpt = base / "run.ckpt";
+  sera::testing::RunningSera tune({"tune", "--config", (base / "short.yaml").string(), "--payloads", payloads,
+                                   "--population", "8", "--generations", "1000", "--quiet", "--threads", "1",
+                                   "--checkpoint", ckpt.string(), "--out", (base / "run").string()});
+  ASSERT_TRUE(WaitFor(ckpt, 120)) << "no checkpoint after generation 0";
+  tune.Signal(SIGTERM);
+  const CliRun stopped = tune.Wait();
+  EXPECT_EQ(stopped.exit_code, 143) << stopped.output;
+  const auto checkpoint = sera::toolbox::ReadNsga2Checkpoint(ckpt);
+  const int done = checkpoint.state.generation;
+  EXPECT_LT(done, 1000);
+  const CliRun resumed = SeraArgv({"tune", "--config", (base / "short.yaml").string(), "--payloads", payloads,
+                                   "--population", "8", "--generations", std::to_string(done + 1), "--quiet",
+                                   "--threads", "1", "--checkpoint", ckpt.string(), "--resume", "--out",
+                                   (base / "resumed").string()});
+  EXPECT_EQ(resumed.exit_code, 0) << resumed.output;
 }
 
 }  // namespace
