@@ -23,7 +23,7 @@
 #include "sera/solvers/ipopt_solver.h"
 #include "sera/solvers/nlopt_solver.h"
 #include "sera/solvers/nsga2.h"
-#include "sera/toolbox/simulation_config.h"
+#include "sera/toolbox/config/simulation_config.h"
 #include "sera/tuning/epsilon_sweep.h"
 #include "sera/tuning/pid_gains.h"
 #include "sera/tuning/pid_tuning_problem.h"

@@ -14,7 +14,7 @@
 #include <ceres/ceres.h>
 #include <nlohmann/json.hpp>
 
-#include "sera/toolbox/simulation_config.h"
+#include "sera/toolbox/config/simulation_config.h"
 #include "sera/tuning/linear_mpc.h"
 #include "sera/tuning/mpc_controller.h"
 

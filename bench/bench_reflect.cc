@@ -13,9 +13,9 @@
 
 #include "sera/learning/linear_fitted_q.h"
 #include "sera/learning/random.h"
-#include "sera/toolbox/reflect_retune.h"
-#include "sera/toolbox/reflect_study.h"
-#include "sera/toolbox/reflect_task.h"
+#include "sera/toolbox/jobs/reflect_retune.h"
+#include "sera/toolbox/jobs/reflect_study.h"
+#include "sera/toolbox/jobs/reflect_task.h"
 
 namespace {
 

@@ -11,8 +11,8 @@
 #include <string>
 #include <utility>
 
-#include "sera/toolbox/simulation_config.h"
-#include "sera/toolbox/tune_case.h"
+#include "sera/toolbox/config/simulation_config.h"
+#include "sera/toolbox/jobs/tune_case.h"
 
 int main(int argc, char** argv) {
   using namespace sera::toolbox;

@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "sera/toolbox/simulation_config.h"
+#include "sera/toolbox/config/simulation_config.h"
 
 using namespace sera;
 

@@ -19,8 +19,8 @@
 #include <filesystem>
 
 #include "sera/learning/statistics.h"
-#include "sera/toolbox/reflect_retune.h"
-#include "sera/toolbox/reflect_study.h"
+#include "sera/toolbox/jobs/reflect_retune.h"
+#include "sera/toolbox/jobs/reflect_study.h"
 
 using namespace sera;
 using learning::ReflectionStatus;

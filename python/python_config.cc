@@ -3,7 +3,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "sera/toolbox/tuning_settings.h"
+#include "sera/toolbox/config/tuning_settings.h"
 #include "sera/tuning/closed_loop_simulator.h"
 
 namespace py = pybind11;

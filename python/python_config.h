@@ -9,8 +9,8 @@
 #include <nlohmann/json.hpp>
 #include <pybind11/pybind11.h>
 
-#include "sera/toolbox/simulation_config.h"
-#include "sera/toolbox/tune_case.h"
+#include "sera/toolbox/config/simulation_config.h"
+#include "sera/toolbox/jobs/tune_case.h"
 
 namespace sera::python {
 
@@ -35,7 +35,7 @@ toolbox::SimulationConfig ConfigWithOverrides(const pybind11::object& config, st
                                               std::optional<double> link_mass_kg, std::optional<double> payload_kg,
                                               const std::optional<std::string>& integrator, bool strict);
 
-/// The tuning overrides of `sera tune` as keywords (toolbox/tune_case.h).
+/// The tuning overrides of `sera tune` as keywords (toolbox/jobs/tune_case.h).
 using TuneOverrides = toolbox::TuneOverrides;
 
 /// Applies them as `sera tune` does; errors name the keyword and its range.

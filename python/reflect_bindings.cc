@@ -16,7 +16,7 @@
 #include "keyword_arg.h"
 #include "sera/learning/necessity_degree.h"
 #include "sera/learning/termination_criterion.h"
-#include "sera/toolbox/reflect_study.h"
+#include "sera/toolbox/jobs/reflect_study.h"
 
 namespace py = pybind11;
 

@@ -20,11 +20,11 @@
 #include "sera/learning/vol_experiment.h"
 #include "sera/models/discrete_environment.h"
 #include "sera/models/dynamic_block_stacking.h"
-#include "sera/toolbox/gains_csv.h"
-#include "sera/toolbox/learn_environment.h"
-#include "sera/toolbox/learn_report.h"
-#include "sera/toolbox/simulation_config.h"
-#include "sera/toolbox/simulation_report.h"
+#include "sera/toolbox/io/gains_csv.h"
+#include "sera/toolbox/jobs/learn_environment.h"
+#include "sera/toolbox/io/learn_report.h"
+#include "sera/toolbox/config/simulation_config.h"
+#include "sera/toolbox/io/simulation_report.h"
 #include "sera/tuning/pid_tuning_problem.h"
 
 namespace py = pybind11;

@@ -19,7 +19,7 @@
 #include "keyword_arg.h"
 #include "interrupt_observer.h"
 #include "python_config.h"
-#include "sera/toolbox/tune_case.h"
+#include "sera/toolbox/jobs/tune_case.h"
 
 namespace py = pybind11;
 

@@ -13,10 +13,10 @@ FLAGS="-std=c++20 -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -f
   -I$RELEASE_DIR/include -I. -I/usr/include/eigen3"
 # The libraries and their dependencies, as CMake links the sera executable.
 LIBS=$(sed -n '/^build sera:/,/LINK_LIBRARIES/p' "$RELEASE_DIR/build.ninja" | sed -n 's/^ *LINK_LIBRARIES = //p' |
-  sed "s#\(^\| \)\([a-z]*/libsera_[a-z]*\.a\)#\1$RELEASE_DIR/\2#g")
+  sed "s#\(^\| \)\([a-z]*/libsera_[a-z_]*\.a\)#\1$RELEASE_DIR/\2#g")
 [ -n "$LIBS" ] || { echo "build_fuzzers.sh: no sera link line in $RELEASE_DIR/build.ninja (run make build first)"; exit 1; }
-INSTRUMENTED="toolbox/simulation_config.cc toolbox/yaml_fields.cc toolbox/gains_csv.cc toolbox/csv_table.cc
-  toolbox/checkpoint.cc toolbox/atomic_file.cc toolbox/run_folder.cc models/maze.cc solvers/nsga2.cc tuning/scenario.cc
+INSTRUMENTED="toolbox/config/simulation_config.cc toolbox/io/yaml_fields.cc toolbox/io/gains_csv.cc toolbox/io/csv_table.cc
+  toolbox/io/checkpoint.cc toolbox/io/atomic_file.cc toolbox/io/run_folder.cc models/maze.cc solvers/nsga2.cc tuning/scenario.cc
   tuning/pid_gains.cc"
 # Objects are rebuilt when their source or any header of the tree is newer
 # (a stale object against new libraries mixes two layouts of one struct).

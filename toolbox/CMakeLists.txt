@@ -1,35 +1,46 @@
-# sera_toolbox (sera::toolbox): configuration, reports, plots and the library
-# functions under the commands. The commands themselves form the `sera`
-# executable with main.cc, so the library never links CLI11: a header that
-# includes CLI11 is a command header (not installed), and a .cc file that
-# includes CLI11 or a command header is a command.
-file(GLOB toolbox_headers CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.h)
-file(GLOB toolbox_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
-set(cli_headers "")
-foreach(header ${toolbox_headers})
-  file(STRINGS ${header} cli_includes REGEX "#include <CLI/")
-  if(cli_includes)
-    get_filename_component(name ${header} NAME)
-    list(APPEND cli_headers ${name})
-  endif()
-endforeach()
-list(JOIN cli_headers "|" cli_header_names)
-string(REPLACE "." "\\." cli_header_names "${cli_header_names}")
-set(cli_sources "")
-foreach(source ${toolbox_sources})
-  file(STRINGS ${source} cli_includes REGEX "#include [<\"](CLI/|(sera/)?toolbox/(${cli_header_names})\")")
-  if(cli_includes)
-    list(APPEND cli_sources ${source})
-  endif()
-endforeach()
-list(REMOVE_ITEM toolbox_sources ${cli_sources})
+# toolbox/ in layers, each a library of its own, so that an include against
+# the flow (a lower layer calling up) fails to link:
+#   cli (the `sera` executable)  ->  jobs, study  ->  config  ->  io
+# io: file formats (CSV, YAML fields, gnuplot, checkpoints, run folders,
+# reports); config: the simulation and tuning configuration; jobs: the
+# library functions under the commands (tune, compare, select, learn tasks);
+# study: batch studies over jobs. cli parses, calls and prints; it is the only
+# layer that links CLI11, and its headers are not installed.
+#
+# sera_toolbox (sera::toolbox) is every library layer at once.
+function(sera_toolbox_layer layer)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/*.cc)
+  set(target sera_toolbox_${layer})
+  add_library(${target} ${sources})
+  add_library(sera::toolbox_${layer} ALIAS ${target})
+  target_include_directories(${target} PUBLIC
+    $<BUILD_INTERFACE:${SERA_INCLUDE_ROOT}>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  set_target_properties(${target} PROPERTIES EXPORT_NAME toolbox_${layer})
+  install(TARGETS ${target} EXPORT seraTargets
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+endfunction()
 
-add_library(sera_toolbox ${toolbox_sources})
-sera_library(sera_toolbox toolbox PRIVATE_HEADERS ${cli_headers})
+sera_toolbox_layer(io)
+target_link_libraries(sera_toolbox_io PUBLIC sera_tuning sera_learning yaml-cpp nlohmann_json::nlohmann_json)
+sera_toolbox_layer(config)
+target_link_libraries(sera_toolbox_config PUBLIC sera_toolbox_io)
+sera_toolbox_layer(jobs)
 # OpenMP (private) for the cases of a reflect study run in parallel.
-target_link_libraries(sera_toolbox PUBLIC sera_tuning sera_learning yaml-cpp
-  nlohmann_json::nlohmann_json PRIVATE OpenMP::OpenMP_CXX)
+target_link_libraries(sera_toolbox_jobs PUBLIC sera_toolbox_config PRIVATE OpenMP::OpenMP_CXX)
+sera_toolbox_layer(study)
+target_link_libraries(sera_toolbox_study PUBLIC sera_toolbox_jobs)
 
+add_library(sera_toolbox INTERFACE)
+add_library(sera::toolbox ALIAS sera_toolbox)
+set_target_properties(sera_toolbox PROPERTIES EXPORT_NAME toolbox)
+target_link_libraries(sera_toolbox INTERFACE sera_toolbox_io sera_toolbox_config sera_toolbox_jobs sera_toolbox_study)
+install(TARGETS sera_toolbox EXPORT seraTargets)
+install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/sera/toolbox
+  FILES_MATCHING PATTERN "*.h" PATTERN cli EXCLUDE)
+
+# The commands: the `sera` executable (cli/), the only code that links CLI11.
+file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cc)
 add_executable(sera ${cli_sources})
 target_link_libraries(sera PRIVATE sera_toolbox CLI11::CLI11)
 # The binary lives at build/<preset>/sera.
@@ -42,7 +53,7 @@ install(TARGETS sera RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # tests that run it find it next to `sera`.
 find_package(MPI COMPONENTS CXX QUIET)
 if(MPI_CXX_FOUND)
-  add_executable(sera-study-mpi study_mpi/study_mpi_main.cc study_options.cc)
+  add_executable(sera-study-mpi cli/study_mpi/study_mpi_main.cc cli/study_options.cc)
   # MPI first: Debian's Ipopt links the sequential MUMPS, whose libraries
   # export stub MPI_Init & co.; the real OpenMPI must come first in the
   # lookup order or MPI_Init would bind to a stub.

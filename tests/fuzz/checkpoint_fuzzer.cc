@@ -9,7 +9,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "sera/toolbox/checkpoint.h"
+#include "sera/toolbox/io/checkpoint.h"
 
 namespace {
 

@@ -8,8 +8,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "sera/toolbox/csv_table.h"
-#include "sera/toolbox/gains_csv.h"
+#include "sera/toolbox/io/csv_table.h"
+#include "sera/toolbox/io/gains_csv.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);

@@ -5,7 +5,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "sera/toolbox/simulation_config.h"
+#include "sera/toolbox/config/simulation_config.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);

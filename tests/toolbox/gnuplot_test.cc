@@ -1,6 +1,6 @@
 // No user text becomes gnuplot code: GnuplotString round-trips any bytes
 // through gnuplot itself, and a hostile --out reaches the plots as data.
-#include "sera/toolbox/gnuplot.h"
+#include "sera/toolbox/io/gnuplot.h"
 
 #include <filesystem>
 #include <fstream>

@@ -16,8 +16,8 @@
 #include <gtest/gtest.h>
 
 #include "cli_run.h"
-#include "sera/toolbox/atomic_file.h"
-#include "sera/toolbox/checkpoint.h"
+#include "sera/toolbox/io/atomic_file.h"
+#include "sera/toolbox/io/checkpoint.h"
 
 namespace {
 
@@ -57,7 +57,7 @@ std::vector<Plotting> PlottingCommands() {
   return {
       {"Tune", {"tune", "--config", "@config", "--population", "8", "--generations", "1", "--quiet", "--threads", "1"},
        {"pareto.png", "responses.png"}},
-      {"Simulate", {"simulate", "--config", "@config"}, {"responses.png"}},
+      {"Simulate", {"simulate", "--config", "@config", "--gains", "@gains", "--row", "3"}, {"responses.png"}},
       {"Compare", {"compare", "--config", "@config", "--methods", "set4,set3", "--quiet", "--threads", "1"},
        {"links.png", "trajectory.png", "bars.png"}},
       {"LearnVol", {"learn", "vol", "--runs", "2", "--steps", "10", "--threads", "1", "--model", "mle", "--strategy", "optimistic"},
@@ -76,8 +76,9 @@ std::vector<Plotting> PlottingCommands() {
 
 // Each name would be read by gnuplot as a command (|, <) or an option (-),
 // or breaks a naive script (newline, quotes, $(), !, a leading space).
-const char* const kHostileOuts[] = {"|touch PWNED_PIPE #", "<touch PWNED_READ", "-x !touch PWNED_BANG\n'\"$(touch PWNED_SUB) "};
-const char* const kMarkers[] = {"PWNED_PIPE", "PWNED_READ", "PWNED_BANG", "PWNED_SUB"};
+const char* const kHostileOuts[] = {"|touch PWNED_PIPE #", "<touch PWNED_READ",
+                                    "-x !touch PWNED_BANG\n'\"$(touch PWNED_SUB) ", " leading space"};
+const char* const kMarkers[] = {"PWNED_PIPE", "PWNED_READ", "PWNED_BANG", "PWNED_SUB", "PWNED_CSV"};
 
 class OutputNameInjection : public ::testing::TestWithParam<Plotting> {};
 
@@ -86,9 +87,13 @@ TEST_P(OutputNameInjection, RelativeOutIsAFolderNeverACommand) {
   const Plotting& c = GetParam();
   const fs::path base = Fresh(std::string("inject_") + c.name);
   Write(base / "short.yaml", "scenario:\n  duration_s: 2\n");
+  // A gains CSV whose name would be a pipe, and a title, to a careless script.
+  const fs::path gains = base / "|touch PWNED_CSV #'.csv";
+  fs::copy_file(fs::path(SERA_SOURCE_DIR) / "examples/seed_tables/gain_sets.csv", gains);
   for (const char* out : kHostileOuts) {
     std::vector<std::string> args;
-    for (const std::string& a : c.args) args.push_back(a == "@config" ? (base / "short.yaml").string() : a);
+    for (const std::string& a : c.args)
+      args.push_back(a == "@config" ? (base / "short.yaml").string() : a == "@gains" ? gains.filename().string() : a);
     args.insert(args.end(), {"--out", out});
     const CliRun run = RunIn(base, args);
     ASSERT_EQ(run.exit_code, 0) << c.name << " --out " << out << "\n" << run.output;

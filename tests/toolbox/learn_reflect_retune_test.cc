@@ -1,9 +1,9 @@
 // Re-tuning as the learner of the self-reflective strategy
-// (toolbox/reflect_retune.h) with tiny NSGA-II budgets: the flights a tuning
+// (toolbox/jobs/reflect_retune.h) with tiny NSGA-II budgets: the flights a tuning
 // spends, the warm start from the previous front, a situation that is not new
 // costing only the monitor, the (2.6) budget, and the study's independence
 // from the thread count.
-#include "sera/toolbox/reflect_retune.h"
+#include "sera/toolbox/jobs/reflect_retune.h"
 
 #include <filesystem>
 #include <fstream>

@@ -1,7 +1,7 @@
-// The payload task of ch. 2 (toolbox/reflect_task.h): geometry, the α
+// The payload task of ch. 2 (toolbox/jobs/reflect_task.h): geometry, the α
 // reading of a complete A->B move, the equivalence of a constant-level
 // policy with a plain PID flight, determinism, and the floor failure.
-#include "sera/toolbox/reflect_task.h"
+#include "sera/toolbox/jobs/reflect_task.h"
 
 #include <cmath>
 #include <stdexcept>

@@ -21,7 +21,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "sera/toolbox/checkpoint.h"
+#include "sera/toolbox/io/checkpoint.h"
 
 extern char** environ;
 

@@ -1,6 +1,6 @@
 // config.yaml of a run folder reads back to the same configuration: written
 // again, it is the same text, and every number round-trips exactly.
-#include "sera/toolbox/resolved_config.h"
+#include "sera/toolbox/config/resolved_config.h"
 
 #include <gtest/gtest.h>
 

@@ -16,9 +16,9 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_run.h"
-#include "sera/toolbox/atomic_file.h"
-#include "sera/toolbox/checkpoint.h"
-#include "sera/toolbox/run_folder.h"
+#include "sera/toolbox/io/atomic_file.h"
+#include "sera/toolbox/io/checkpoint.h"
+#include "sera/toolbox/io/run_folder.h"
 
 namespace {
 

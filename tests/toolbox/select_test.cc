@@ -7,8 +7,8 @@
 #include <gtest/gtest.h>
 
 #include "cli_run.h"
-#include "sera/toolbox/front_selection.h"
-#include "sera/toolbox/simulation_config.h"
+#include "sera/toolbox/jobs/front_selection.h"
+#include "sera/toolbox/config/simulation_config.h"
 
 namespace sera::toolbox {
 namespace {

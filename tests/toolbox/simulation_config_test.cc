@@ -1,5 +1,5 @@
 // The YAML configuration: defaults, overrides and errors that name the field.
-#include "sera/toolbox/simulation_config.h"
+#include "sera/toolbox/config/simulation_config.h"
 
 #include <cstdio>
 #include <cstdlib>
@@ -9,7 +9,7 @@
 
 #include <gtest/gtest.h>
 
-#include "sera/toolbox/gains_csv.h"
+#include "sera/toolbox/io/gains_csv.h"
 
 namespace sera::toolbox {
 namespace {

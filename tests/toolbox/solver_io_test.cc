@@ -16,12 +16,12 @@
 #include "sera/solvers/benchmark_problems.h"
 #include "sera/solvers/nsga2.h"
 #include "sera/solvers/random_stream.h"
-#include "sera/toolbox/atomic_file.h"
-#include "sera/toolbox/checkpoint.h"
-#include "sera/toolbox/csv_table.h"
-#include "sera/toolbox/interrupt.h"
-#include "sera/toolbox/progress.h"
-#include "sera/toolbox/solver_json.h"
+#include "sera/toolbox/io/atomic_file.h"
+#include "sera/toolbox/io/checkpoint.h"
+#include "sera/toolbox/io/csv_table.h"
+#include "sera/toolbox/io/interrupt.h"
+#include "sera/toolbox/io/progress.h"
+#include "sera/toolbox/io/solver_json.h"
 
 namespace sera::toolbox {
 namespace {

@@ -1,6 +1,6 @@
 // Study files: grid and list expansion, case ids, resolved configurations,
 // and bad files refused with the key named.
-#include "sera/toolbox/study_file.h"
+#include "sera/toolbox/study/study_file.h"
 
 #include <filesystem>
 #include <fstream>

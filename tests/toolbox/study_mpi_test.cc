@@ -13,7 +13,7 @@
 #include <gtest/gtest.h>
 
 #include "cli_run.h"
-#include "sera/toolbox/atomic_file.h"
+#include "sera/toolbox/io/atomic_file.h"
 
 namespace sera::toolbox {
 namespace {

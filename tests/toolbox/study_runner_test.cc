@@ -1,7 +1,7 @@
 // Running and aggregating a study with a fake case runner: folders and
 // completion markers, resume skipping, failures recorded, refusal of changed
 // cases, indicators against hand computations, order independence.
-#include "sera/toolbox/study_runner.h"
+#include "sera/toolbox/study/study_runner.h"
 
 #include <filesystem>
 #include <fstream>
@@ -12,8 +12,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "sera/toolbox/atomic_file.h"
-#include "sera/toolbox/study_aggregate.h"
+#include "sera/toolbox/io/atomic_file.h"
+#include "sera/toolbox/study/study_aggregate.h"
 
 namespace sera::toolbox {
 namespace {

@@ -1,5 +1,5 @@
 // Statistics of a study against published values and hand computations.
-#include "sera/toolbox/study_statistics.h"
+#include "sera/toolbox/study/study_statistics.h"
 
 #include <limits>
 #include <stdexcept>

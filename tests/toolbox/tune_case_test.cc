@@ -1,7 +1,7 @@
 // TuneCase as a library: the warm-start individuals are the first of the
 // initial population, the folder holds the resolved configuration, robust
 // cases fly every plant.
-#include "sera/toolbox/tune_case.h"
+#include "sera/toolbox/jobs/tune_case.h"
 
 #include <filesystem>
 

@@ -1,0 +1,82 @@
+// `sera`: the command-line front of the toolbox.
+//
+// Exit status: 0 done; 2 bad input (an option, a config, a gains file, a
+// damaged or mismatched checkpoint, an output folder that cannot be written
+// or is in use by another run); 1 a failure while running (e.g. a checkpoint
+// write failed: the results are written all the same); 128 + signal after
+// SIGINT (130) or SIGTERM (143): the run stopped early, its checkpoint and
+// results are written.
+#include <cstring>
+#include <exception>
+#include <iostream>
+#include <stdexcept>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "sera/version.h"
+#include "sera/toolbox/cli/commands.h"
+#include "sera/toolbox/io/interrupt.h"
+
+namespace {
+
+// CLI11 reports a misspelt subcommand as "A subcommand is required" or as an
+// unexpected argument; name it instead, with the choices.
+bool CheckSubcommandNames(CLI::App& app, int argc, char** argv) {
+  CLI::App* level = &app;
+  for (int k = 1; k < argc; ++k) {
+    const std::string word = argv[k];
+    if (word.empty() || word[0] == '-') return true;
+    const auto subcommands = level->get_subcommands([](CLI::App*) { return true; });
+    if (subcommands.empty()) return true;
+    CLI::App* next = nullptr;
+    std::string names;
+    for (CLI::App* s : subcommands) {
+      names += (names.empty() ? "" : ", ") + s->get_name();
+      if (s->check_name(word)) next = s;
+    }
+    if (next == nullptr) {
+      const std::string where = level == &app ? "sera" : "sera " + level->get_name();
+      std::cerr << where << ": error: unknown subcommand '" << word << "' (expected one of " << names
+                << "; see " << where << " --help)\n";
+      return false;
+    }
+    level = next;
+  }
+  return true;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"sera: robot autonomy as optimization problems (PID auto-tuning, "
+               "self-recoverable Q-learning, value of learning)"};
+  app.set_version_flag("--version", "sera " SERA_VERSION);
+  app.require_subcommand(1);
+  app.fallthrough(false);
+
+  sera::toolbox::AddTuneCommand(app);
+  sera::toolbox::AddSimulateCommand(app);
+  sera::toolbox::AddSelectCommand(app);
+  sera::toolbox::AddCompareCommand(app);
+  sera::toolbox::AddOptimizeCommand(app);
+  sera::toolbox::AddLearnCommand(app);
+  sera::toolbox::AddStudyCommand(app);
+
+  if (!CheckSubcommandNames(app, argc, argv)) return 2;
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help and --version arrive here as "errors" with exit code 0.
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "sera: error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    const int interrupted = sera::toolbox::InterruptedExitStatus();
+    std::cerr << "sera: " << (interrupted ? "stopped: " : "failed: ") << e.what() << "\n";
+    return interrupted ? interrupted : 1;
+  }
+  return sera::toolbox::InterruptedExitStatus();
+}

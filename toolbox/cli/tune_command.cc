@@ -1,0 +1,154 @@
+// `sera tune`: NSGA-II auto-tuning of the 3 (6 + n) PID gains (seed §5.4–5.5),
+// a thin wrapper over TuneCase (toolbox/jobs/tune_case.h).
+#include <algorithm>
+#include <cstdio>
+#include <iostream>
+#include <optional>
+
+#include "sera/toolbox/cli/cli_checks.h"
+#include "sera/toolbox/cli/commands.h"
+#include "sera/toolbox/io/interrupt.h"
+#include "sera/toolbox/io/progress.h"
+#include "sera/toolbox/config/simulation_config.h"
+#include "sera/toolbox/jobs/tune_case.h"
+
+namespace sera::toolbox {
+namespace {
+
+struct TuneArgs {
+  std::string config_path;
+  std::optional<int> population, generations, threads, lanes;
+  std::optional<std::string> objectives, payloads, initial_population;
+  std::optional<double> link_length_m, link_mass_kg, payload_kg;
+  std::optional<std::uint64_t> seed;
+  std::string checkpoint;
+  bool resume = false;
+  bool overwrite = false;
+  bool quiet = false;
+  bool strict = false;
+  std::string out;
+};
+
+void PrintPoint(const char* label, const TuneCaseResult& r, int row) {
+  if (row < 0) return;
+  const ScoredGains& s = r.front[row];
+  std::printf("  %-12s row %-3d", label, row);
+  for (size_t i = 0; i < r.objective_names.size(); ++i)
+    std::printf(" %s %-11.5g", r.objective_names[i].c_str(), s.objectives[i]);
+  std::printf(" %s\n", s.meets_hard_goals() ? "meets every hard goal" : "misses a hard goal");
+}
+
+void PrintManual(const TuneCaseResult& r, const ScoredGains& s) {
+  std::printf("  %-12s        ", ("manual " + s.name).c_str());
+  if (!s.flies()) {
+    std::printf(" diverged\n");
+    return;
+  }
+  for (size_t i = 0; i < r.objective_names.size(); ++i)
+    std::printf(" %s %-11.5g", r.objective_names[i].c_str(), s.objectives[i]);
+  std::printf(" %s\n", s.meets_hard_goals() ? "meets every hard goal" : "misses a hard goal");
+}
+
+void RunTune(const TuneArgs& a) {
+  SimulationConfig config = a.config_path.empty() ? SimulationConfig{} : LoadSimulationConfig(a.config_path);
+  if (a.strict) config.strict = true;
+  if (a.lanes) config.simulation.lanes = *a.lanes;
+  if (a.payloads && a.payload_kg)
+    throw std::invalid_argument("--payload: --payloads already sets one payload per plant; give one of them");
+  ApplyArmOverrides(config, a.link_length_m, a.link_mass_kg, a.payload_kg);
+  ApplyTuneOverrides(config, {a.population, a.generations, a.seed, a.objectives, a.payloads, a.initial_population},
+                     "--");
+  const TuningSettings& t = config.tuning;
+  PrintInertiaWarning(ValidateSimulationConfig(config), std::cerr);
+  if (!a.quiet) {
+    const long long plants = std::max<long long>(1, static_cast<long long>(t.plants.size()));
+    std::fprintf(stderr, "sera tune: %lld flights to fly (population %d x %d generations x %lld plant(s))\n",
+                 static_cast<long long>(t.population) * (t.generations + 1) * plants, t.population, t.generations + 1,
+                 plants);
+  }
+
+  TuneCaseSettings settings;
+  settings.threads = a.threads.value_or(0);
+  settings.checkpoint = a.checkpoint;
+  settings.resume = a.resume;
+  settings.overwrite = a.overwrite;
+  settings.config_path = a.config_path;
+  InterruptFlag interrupt;
+  settings.stop_requested = interrupt.flag();
+  std::unique_ptr<Nsga2ProgressObserver> progress;
+  if (!a.quiet && StderrIsTerminal()) {
+    settings.make_observers = [&](const tuning::PidTuningProblem& problem) {
+      progress = std::make_unique<Nsga2ProgressObserver>(std::cerr, t.generations, [&problem](const solvers::Nsga2State&) {
+        return "diverged " + std::to_string(problem.diverged_evaluations());
+      });
+      return std::vector<solvers::Nsga2Observer*>{progress.get()};
+    };
+  }
+  const TuneCaseResult r = TuneCase(config, settings, a.out);
+  if (progress) progress->Finish();
+
+  std::printf("NSGA-II on %d gains over %zu plant(s): %zu rows on the front after %d generations, %lld evaluations "
+              "(%lld with a diverged plant), %.2f s\n",
+              static_cast<int>(r.front.empty() ? 0 : r.front[0].gains.size()), r.front.empty() ? 0 : r.front[0].evaluation.runs.size(),
+              r.front.size(), r.summary.iterations, static_cast<long long>(r.summary.evaluations),
+              static_cast<long long>(r.diverged_evaluations), r.summary.wall_time_s);
+  if (r.knee < 0) {
+    std::printf("  no front row flies: every gain set diverged; widen the gain bounds or change the goals\n");
+  } else {
+    if (!r.chosen_among_feasible)
+      std::printf("  no front row meets every hard goal; A, B and the knee are chosen among the rows that fly\n");
+    PrintPoint("A", r, r.point_a);
+    PrintPoint("B", r, r.point_b);
+    PrintPoint("knee", r, r.knee);
+  }
+  for (const ScoredGains& s : r.manual)
+    if (s.name == "set4" || s.name == "set1") PrintManual(r, s);
+  if (r.knee >= 0) std::printf("fly the knee with: sera simulate --run %s --row knee\n", ShellWord(r.out_dir).c_str());
+  if (interrupt.requested())
+    std::printf("interrupted after generation %d of %d%s\n", r.summary.iterations, t.generations,
+                a.checkpoint.empty() ? "" : "; continue with the same options and --resume");
+  if (!r.plotted) std::printf("plots skipped: %s\n", r.plot_note.c_str());
+  std::printf("wrote %s/{config.yaml,pareto.csv,summary.json%s}\n", r.out_dir.c_str(),
+              r.plotted ? ",pareto.png,responses.png" : "");
+  std::fflush(stdout);
+  if (!r.checkpoint_error.empty()) throw std::runtime_error(r.checkpoint_error);
+}
+
+}  // namespace
+
+void AddTuneCommand(CLI::App& app) {
+  auto a = std::make_shared<TuneArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "tune", "Auto-tune the PID gains with NSGA-II against tuning goals (seed ch. 5); no arguments: the seed's case");
+  cmd->add_option("--config", a->config_path, "YAML configuration (plant, scenario, tuning: goals, plants, ...)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--population", a->population, "individuals per generation (60)");
+  cmd->add_option("--generations", a->generations, "generations (50)");
+  cmd->add_option("--objectives", a->objectives,
+                  "soft goals: tracking,smoothness (default, with the default hard goals) or the seed's g1,g2 "
+                  "[,overshoot1] (no hard goals)");
+  cmd->add_option("--payloads", a->payloads, "robust tuning: one plant per payload (kg), unknown to the controller, "
+                                             "e.g. 0,0.1,0.2");
+  cmd->add_option("--initial-population", a->initial_population,
+                  "warm start: a gains CSV (e.g. a pareto.csv), set names (set4,set5) or none "
+                  "(default: config, the config's own gains)");
+  cmd->add_option("--link-length", a->link_length_m, "every link's length (m)")->check(Positive());
+  cmd->add_option("--link-mass", a->link_mass_kg, "every link's mass (kg)")->check(Positive());
+  cmd->add_option("--payload", a->payload_kg, "payload at the end effector, plant only (kg)")
+      ->check(NonNegative());
+  cmd->add_option("--threads", a->threads, "OpenMP threads (0: all cores; results do not depend on it)");
+  cmd->add_option("--lanes", a->lanes,
+                  "flights side by side in SIMD lanes (default: two batches of this CPU's widest set; 0: one at a "
+                  "time; results do not depend on it)")
+      ->check(CLI::Range(0, 64));
+  cmd->add_option("--seed", a->seed, "seed of every random choice (1)")->check(SeedValue());
+  cmd->add_option("--checkpoint", a->checkpoint, "write the whole state here after each generation");
+  cmd->add_flag("--resume", a->resume, "continue from --checkpoint FILE (same problem and settings)");
+  cmd->add_flag("--overwrite", a->overwrite, "replace an existing --checkpoint FILE and write into a non-empty --out");
+  cmd->add_flag("--quiet", a->quiet, "no progress line");
+  cmd->add_flag("--strict", a->strict, "refuse inertias that break the triangle inequality");
+  cmd->add_option("--out", a->out, "output folder (runs/tune-<timestamp>)")->check(NonEmpty());
+  cmd->callback([a]() { RunTune(*a); });
+}
+
+}  // namespace sera::toolbox

@@ -1,0 +1,382 @@
+#include "sera/toolbox/config/simulation_config.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <numbers>
+#include <sstream>
+#include <stdexcept>
+
+#include <yaml-cpp/yaml.h>
+
+#include "sera/toolbox/io/atomic_file.h"
+#include "sera/toolbox/io/csv_table.h"
+#include "sera/toolbox/io/yaml_fields.h"
+
+namespace sera::toolbox {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+using F = YamlFields;
+
+Eigen::Vector3d Vector3(const YAML::Node& node, const std::string& path) {
+  const auto v = F::Numbers(node, path, 3);
+  return {v[0], v[1], v[2]};
+}
+
+void ParseLink(const YAML::Node& node, const std::string& path, models::ArmLink& link) {
+  F::CheckKeys(node, path, {"length_m", "mass_kg", "inertia_diag_kgm2"});
+  if (node["length_m"]) link.length_m = F::Number(node["length_m"], path + ".length_m");
+  if (node["mass_kg"]) link.mass_kg = F::Number(node["mass_kg"], path + ".mass_kg");
+  if (node["inertia_diag_kgm2"])
+    link.inertia_diag_kgm2 = Vector3(node["inertia_diag_kgm2"], path + ".inertia_diag_kgm2");
+}
+
+// The physical model: shared by `plant` and `controller.nominal_model`.
+void ParseModel(const YAML::Node& node, const std::string& path,
+                models::AerialManipulatorParameters& p, bool allow_plant_only_keys) {
+  if (allow_plant_only_keys) {
+    F::CheckKeys(node, path, {"body", "links", "payload_kg", "gravity_mps2", "rotor_force_limits",
+                              "actuator_lag"});
+  } else {
+    F::CheckKeys(node, path, {"body", "links", "payload_kg", "gravity_mps2"});
+  }
+  if (const auto body = node["body"]) {
+    const std::string b = path + ".body";
+    F::CheckKeys(body, b, {"mass_kg", "inertia_diag_kgm2", "rotor_arm_length_m", "thrust_factor",
+                           "drag_factor"});
+    if (body["mass_kg"]) p.body_mass_kg = F::Number(body["mass_kg"], b + ".mass_kg");
+    if (body["inertia_diag_kgm2"])
+      p.body_inertia_diag_kgm2 = Vector3(body["inertia_diag_kgm2"], b + ".inertia_diag_kgm2");
+    if (body["rotor_arm_length_m"])
+      p.rotor_arm_length_m = F::Number(body["rotor_arm_length_m"], b + ".rotor_arm_length_m");
+    if (body["thrust_factor"]) p.thrust_factor = F::Number(body["thrust_factor"], b + ".thrust_factor");
+    if (body["drag_factor"]) p.drag_factor = F::Number(body["drag_factor"], b + ".drag_factor");
+  }
+  if (const auto links = node["links"]) {
+    const std::string l = path + ".links";
+    if (!links.IsSequence() || links.size() < 1 || links.size() > models::kMaxLinks)
+      throw std::invalid_argument(l + ": expected a list of 1 to 6 links" + F::Where(links));
+    std::vector<models::ArmLink> parsed(links.size());
+    for (size_t i = 0; i < links.size(); ++i) ParseLink(links[i], l + "[" + std::to_string(i) + "]", parsed[i]);
+    p.links = parsed;
+  }
+  if (node["payload_kg"]) p.payload_kg = F::Number(node["payload_kg"], path + ".payload_kg");
+  if (node["gravity_mps2"]) p.gravity_mps2 = F::Number(node["gravity_mps2"], path + ".gravity_mps2");
+}
+
+void ParsePlantOptions(const YAML::Node& node, tuning::PlantOptions& o) {
+  if (const auto r = node["rotor_force_limits"]) {
+    const std::string path = "plant.rotor_force_limits";
+    F::CheckKeys(r, path, {"enabled", "min_n", "max_n"});
+    if (r["enabled"]) o.rotor_limits.enabled = F::Boolean(r["enabled"], path + ".enabled");
+    if (r["min_n"]) o.rotor_limits.min_n = F::Number(r["min_n"], path + ".min_n");
+    if (r["max_n"]) o.rotor_limits.max_n = F::Number(r["max_n"], path + ".max_n");
+  }
+  if (const auto lag = node["actuator_lag"]) {
+    const std::string path = "plant.actuator_lag";
+    F::CheckKeys(lag, path, {"rotor_time_constant_s", "joint_time_constant_s"});
+    if (lag["rotor_time_constant_s"])
+      o.actuator_lag.rotor_time_constant_s =
+          F::Number(lag["rotor_time_constant_s"], path + ".rotor_time_constant_s");
+    if (lag["joint_time_constant_s"])
+      o.actuator_lag.joint_time_constant_s =
+          F::Number(lag["joint_time_constant_s"], path + ".joint_time_constant_s");
+  }
+}
+
+tuning::PidGains ParseGains(const YAML::Node& node, int num_links) {
+  if (node.IsScalar()) {
+    try {
+      return tuning::PidGains::Named(node.as<std::string>(), num_links);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument("controller." + std::string(e.what()) + F::Where(node));  // "gains: unknown ..."
+    }
+  }
+  const auto names = tuning::PidGains::GainNames(num_links);
+  if (!node.IsMap())
+    throw std::invalid_argument("controller.gains: expected a set name or a map of gains" + F::Where(node));
+  for (const auto& entry : node) {
+    const std::string key = entry.first.as<std::string>();
+    if (std::find(names.begin(), names.end(), key) == names.end())
+      throw std::invalid_argument("unknown key 'controller.gains." + key + "'" + F::Where(entry.first) +
+                                  "; expected the gain names kp_x, ki_x, kd_x, ..., kd_eta" +
+                                  std::to_string(num_links));
+  }
+  Eigen::VectorXd v(names.size());
+  for (size_t i = 0; i < names.size(); ++i) {
+    if (!node[names[i]])
+      throw std::invalid_argument("controller.gains." + names[i] + ": missing (every gain must be given)" +
+                                  F::Where(node));
+    v[i] = F::Number(node[names[i]], "controller.gains." + names[i]);
+  }
+  return tuning::PidGains::FromVector(v);
+}
+
+tuning::Sinusoid ParseSinusoid(const YAML::Node& node, const std::string& path, bool angle,
+                               tuning::Sinusoid s) {
+  const char* offset_key = angle ? "offset_deg" : "offset_m";
+  const char* amplitude_key = angle ? "amplitude_deg" : "amplitude_m";
+  F::CheckKeys(node, path, {offset_key, amplitude_key, "frequency_rad_s", "phase_deg"});
+  const double scale = angle ? kDeg : 1.0;
+  if (node[offset_key]) s.offset = scale * F::Number(node[offset_key], path + "." + offset_key);
+  if (node[amplitude_key]) s.amplitude = scale * F::Number(node[amplitude_key], path + "." + amplitude_key);
+  if (node["frequency_rad_s"]) s.frequency_rad_s = F::Number(node["frequency_rad_s"], path + ".frequency_rad_s");
+  if (node["phase_deg"]) s.phase_rad = kDeg * F::Number(node["phase_deg"], path + ".phase_deg");
+  return s;
+}
+
+void ParseScenario(const YAML::Node& node, tuning::Scenario& s, int n) {
+  F::CheckKeys(node, "scenario", {"duration_s", "sample_time_s", "initial", "reference"});
+  if (node["duration_s"]) s.duration_s = F::Number(node["duration_s"], "scenario.duration_s");
+  if (node["sample_time_s"]) s.sample_time_s = F::Number(node["sample_time_s"], "scenario.sample_time_s");
+  if (const auto init = node["initial"]) {
+    const std::string p = "scenario.initial";
+    F::CheckKeys(init, p, {"position_m", "attitude_deg", "joints_deg", "velocity_mps",
+                           "attitude_rate_deg_s", "joint_rates_deg_s"});
+    auto set = [&](const char* key, int offset, int size, double scale, Eigen::VectorXd& target) {
+      if (!init[key]) return;
+      const auto v = F::Numbers(init[key], p + "." + key, size);
+      for (int i = 0; i < size; ++i) target[offset + i] = scale * v[i];
+    };
+    set("position_m", 0, 3, 1.0, s.initial_q);
+    set("attitude_deg", 3, 3, kDeg, s.initial_q);
+    set("joints_deg", 6, n, kDeg, s.initial_q);
+    set("velocity_mps", 0, 3, 1.0, s.initial_qd);
+    set("attitude_rate_deg_s", 3, 3, kDeg, s.initial_qd);
+    set("joint_rates_deg_s", 6, n, kDeg, s.initial_qd);
+  }
+  if (const auto ref = node["reference"]) {
+    const std::string p = "scenario.reference";
+    F::CheckKeys(ref, p, {"x", "y", "z", "yaw", "joints_deg"});
+    const char* axes[] = {"x", "y", "z"};
+    for (int a = 0; a < 3; ++a) {
+      if (ref[axes[a]])
+        s.position_reference[a] = ParseSinusoid(ref[axes[a]], p + "." + axes[a], false, s.position_reference[a]);
+    }
+    if (ref["yaw"]) s.yaw_reference = ParseSinusoid(ref["yaw"], p + ".yaw", true, s.yaw_reference);
+    if (ref["joints_deg"]) {
+      const auto v = F::Numbers(ref["joints_deg"], p + ".joints_deg", n);
+      for (int i = 0; i < n; ++i) s.joint_reference_rad[i] = kDeg * v[i];
+    }
+  }
+}
+
+void ParseSimulation(const YAML::Node& node, tuning::SimulationOptions& o) {
+  const std::string p = "simulation";
+  F::CheckKeys(node, p, {"integrator", "rk4_steps_per_sample", "cvode_relative_tolerance",
+                         "cvode_absolute_tolerance", "embedded_relative_tolerance", "embedded_absolute_tolerance",
+                         "arkode_relative_tolerance", "arkode_absolute_tolerance", "divergence",
+                         "settling_fraction", "settling_min_band_deg", "tracking_threshold_m", "lanes"});
+  if (node["integrator"]) o.integrator = tuning::ParseIntegratorKind(F::String(node["integrator"], p + ".integrator"));
+  if (node["rk4_steps_per_sample"])
+    o.rk4.steps_per_interval = static_cast<int>(F::Integer(node["rk4_steps_per_sample"], p + ".rk4_steps_per_sample", 1, 100000));
+  if (node["lanes"]) o.lanes = static_cast<int>(F::Integer(node["lanes"], p + ".lanes", 0, 64));
+  if (node["cvode_relative_tolerance"])
+    o.cvode.relative_tolerance = F::Number(node["cvode_relative_tolerance"], p + ".cvode_relative_tolerance");
+  if (node["cvode_absolute_tolerance"])
+    o.cvode.absolute_tolerance = F::Number(node["cvode_absolute_tolerance"], p + ".cvode_absolute_tolerance");
+  // The adaptive integrators' error control (dp54, bs32; arkode-*): a
+  // tolerance outside (0, 0.1] is no error control at all.
+  auto tolerance = [&](const char* key, double& field) {
+    if (!node[key]) return;
+    const double v = F::Number(node[key], p + "." + key);
+    if (!(v > 0.0 && v <= 0.1))
+      throw std::invalid_argument(p + "." + key + ": expected a tolerance in (0, 0.1], got " + node[key].as<std::string>() +
+                                  F::Where(node[key]));
+    field = v;
+  };
+  tolerance("embedded_relative_tolerance", o.embedded_rk.relative_tolerance);
+  tolerance("embedded_absolute_tolerance", o.embedded_rk.absolute_tolerance);
+  tolerance("arkode_relative_tolerance", o.arkode.relative_tolerance);
+  tolerance("arkode_absolute_tolerance", o.arkode.absolute_tolerance);
+  if (const auto d = node["divergence"]) {
+    const std::string dp = p + ".divergence";
+    F::CheckKeys(d, dp, {"max_tilt_deg", "max_position_m", "max_speed_mps", "max_angular_rate_deg_s"});
+    if (d["max_tilt_deg"]) o.divergence.max_tilt_rad = kDeg * F::Number(d["max_tilt_deg"], dp + ".max_tilt_deg");
+    if (d["max_position_m"]) o.divergence.max_position_m = F::Number(d["max_position_m"], dp + ".max_position_m");
+    if (d["max_speed_mps"]) o.divergence.max_speed_mps = F::Number(d["max_speed_mps"], dp + ".max_speed_mps");
+    if (d["max_angular_rate_deg_s"])
+      o.divergence.max_angular_rate_rad_s = kDeg * F::Number(d["max_angular_rate_deg_s"], dp + ".max_angular_rate_deg_s");
+  }
+  if (node["settling_fraction"]) o.metrics.settling_fraction = F::Number(node["settling_fraction"], p + ".settling_fraction");
+  if (node["settling_min_band_deg"])
+    o.metrics.settling_min_band_deg = F::Number(node["settling_min_band_deg"], p + ".settling_min_band_deg");
+  if (node["tracking_threshold_m"])
+    o.metrics.tracking_threshold_m = F::Number(node["tracking_threshold_m"], p + ".tracking_threshold_m");
+}
+
+// Resizes the scenario's arm parts when the arm has another number of links.
+void FitScenarioToArm(tuning::Scenario& s, int n) {
+  if (s.num_links() == n) return;
+  s = tuning::Scenario::Seed(n);
+}
+
+}  // namespace
+
+SimulationConfig ParseSimulationConfig(const std::string& text, const std::string& source) {
+  SimulationConfig c;
+  c.source = source;
+  const YAML::Node root = F::LoadDocument(text, source);  // one document, no duplicate keys
+  if (root.IsNull()) return c;
+  try {
+    F::CheckKeys(root, "", {"plant", "controller", "scenario", "simulation", "tuning", "strict"});
+    if (root["strict"]) c.strict = F::Boolean(root["strict"], "strict");
+    if (const auto plant = root["plant"]) {
+      ParseModel(plant, "plant", c.plant, true);
+      ParsePlantOptions(plant, c.plant_options);
+    }
+    const int n = c.plant.num_links();
+    c.nominal_model = c.plant;
+    c.gains = tuning::PidGains::Named(c.gains_name, n);
+    FitScenarioToArm(c.scenario, n);
+    if (const auto ctl = root["controller"]) {
+      const std::string p = "controller";
+      F::CheckKeys(ctl, p, {"type", "gains", "nominal_model", "integral_limit",
+                            "reference_acceleration_feedforward", "tilt_limit_deg"});
+      if (ctl["type"]) {
+        const std::string type = F::String(ctl["type"], p + ".type");
+        if (type == "cascaded_pid") c.controller = ControllerType::kCascadedPid;
+        else if (type == "none") c.controller = ControllerType::kNone;
+        else throw std::invalid_argument("controller.type: expected cascaded_pid or none, got '" + type + "'" + F::Where(ctl["type"]));
+      }
+      if (ctl["gains"]) {
+        c.gains = ParseGains(ctl["gains"], n);
+        c.gains_name = ctl["gains"].IsScalar() ? ctl["gains"].as<std::string>() : "config";
+      }
+      if (ctl["nominal_model"]) {
+        ParseModel(ctl["nominal_model"], "controller.nominal_model", c.nominal_model, false);
+        if (c.nominal_model.num_links() != n)
+          throw std::invalid_argument("controller.nominal_model.links: expected " + std::to_string(n) + " links like the plant");
+      }
+      if (ctl["integral_limit"]) c.controller_options.integral_limit = F::Number(ctl["integral_limit"], p + ".integral_limit");
+      if (ctl["reference_acceleration_feedforward"])
+        c.controller_options.reference_acceleration_feedforward =
+            F::Boolean(ctl["reference_acceleration_feedforward"], p + ".reference_acceleration_feedforward");
+      if (ctl["tilt_limit_deg"] && !ctl["tilt_limit_deg"].IsNull())
+        c.controller_options.tilt_limit_rad = kDeg * F::Number(ctl["tilt_limit_deg"], p + ".tilt_limit_deg");
+    }
+    if (root["scenario"]) ParseScenario(root["scenario"], c.scenario, n);
+    if (root["simulation"]) ParseSimulation(root["simulation"], c.simulation);
+    if (root["tuning"]) ParseTuningSettings(root["tuning"], c.tuning, n);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(source + ": " + e.what());
+  } catch (const YAML::Exception& e) {
+    throw std::invalid_argument(source + ": " + e.what());
+  }
+  return c;
+}
+
+SimulationConfig LoadSimulationConfig(const std::string& path) {
+  std::string text;
+  try {
+    text = ReadWholeFile(path, F::kMaxBytes);  // a regular file only: a FIFO would block
+  } catch (const std::exception& e) {
+    throw std::invalid_argument(std::string("--config: ") + e.what());
+  }
+  return ParseSimulationConfig(text, path);
+}
+
+void ApplyArmOverrides(SimulationConfig& c, std::optional<double> length, std::optional<double> mass,
+                       std::optional<double> payload) {
+  for (auto* model : {&c.plant, &c.nominal_model}) {
+    for (auto& link : model->links) {
+      if (length) link.length_m = *length;
+      if (mass) link.mass_kg = *mass;
+    }
+  }
+  if (payload) c.plant.payload_kg += *payload;
+}
+
+std::vector<std::string> ValidateSimulationConfig(const SimulationConfig& c) {
+  try {
+    c.plant.Validate();
+    c.nominal_model.Validate();
+    c.plant_options.Validate();
+    c.scenario.Validate(c.plant.num_links());
+    std::string why;
+    if (!c.simulation.IsValid(&why)) throw std::invalid_argument(why);
+    if (!c.controller_options.IsValid(&why)) throw std::invalid_argument(why);
+    c.gains.Validate();
+    for (size_t i = 0; i < c.tuning.goals.size(); ++i) {
+      const tuning::TuningGoal& g = c.tuning.goals[i];
+      if (g.type == tuning::GoalType::kMaxTilt && g.limit >= c.simulation.divergence.max_tilt_rad)
+        throw std::invalid_argument("tuning.goals[" + std::to_string(i) + "].max_deg: " + FormatDouble(g.limit / kDeg) +
+                                    " is not below the divergence limit simulation.divergence.max_tilt_deg = " +
+                                    FormatDouble(c.simulation.divergence.max_tilt_rad / kDeg) +
+                                    " (a flight that tilts so far ends as diverged); choose a smaller limit");
+    }
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(c.source + ": " + e.what());
+  }
+  auto warnings = c.plant.InertiaWarnings();
+  if (c.strict && !warnings.empty())
+    throw std::invalid_argument(c.source + ": " + warnings.front() + " (refused under --strict)");
+  return warnings;
+}
+
+void PrintInertiaWarning(const std::vector<std::string>& warnings, std::ostream& out) {
+  if (warnings.empty()) return;
+  out << "sera: warning: ";
+  for (size_t i = 0; i < warnings.size(); ++i) out << (i ? "; " : "") << warnings[i];
+  out << " (the seed's Table 5.1 link inertia does; use --strict to refuse)\n";
+}
+
+SimulationConfig ApplyPlantOverride(const SimulationConfig& config, const PlantOverride& o) {
+  SimulationConfig c = config;
+  for (auto* model : {&c.plant, &c.nominal_model}) {
+    for (auto& link : model->links) {
+      if (o.link_length_m) link.length_m = *o.link_length_m;
+      if (o.link_mass_kg) link.mass_kg = *o.link_mass_kg;
+    }
+  }
+  if (o.payload_kg) c.plant.payload_kg = *o.payload_kg;
+  if (o.payload_known) c.nominal_model.payload_kg = c.plant.payload_kg;
+  return c;
+}
+
+std::vector<tuning::PlantCase> MakePlantCases(const SimulationConfig& config) {
+  std::vector<tuning::PlantCase> cases;
+  if (config.tuning.plants.empty()) {
+    cases.push_back({"nominal", config.MakeSimulator(), config.nominal_model});
+    return cases;
+  }
+  for (size_t i = 0; i < config.tuning.plants.size(); ++i) {
+    const PlantOverride& o = config.tuning.plants[i];
+    const SimulationConfig c = ApplyPlantOverride(config, o);
+    try {
+      c.plant.Validate();
+      c.nominal_model.Validate();
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument("tuning.plants[" + std::to_string(i) + "]: " + e.what());
+    }
+    cases.push_back({o.name.empty() ? "plant " + std::to_string(i) : o.name, c.MakeSimulator(), c.nominal_model});
+  }
+  return cases;
+}
+
+tuning::PidTuningProblem MakeTuningProblem(const SimulationConfig& config) {
+  tuning::PidTuningOptions options;
+  options.goals = ResolveGoals(config.tuning, config.plant, config.plant_options);
+  options.scales = ResolveScales(config.tuning.scales, config.plant, config.plant_options);
+  options.lower_bounds = config.tuning.gain_lower_bounds;
+  options.upper_bounds = config.tuning.gain_upper_bounds;
+  return tuning::PidTuningProblem(MakePlantCases(config), config.controller_options, options);
+}
+
+tuning::ClosedLoopSimulator SimulationConfig::MakeSimulator() const {
+  return tuning::ClosedLoopSimulator(plant, plant_options, scenario, simulation);
+}
+
+std::unique_ptr<tuning::Controller> SimulationConfig::MakeController() const {
+  return MakeController(gains);
+}
+
+std::unique_ptr<tuning::Controller> SimulationConfig::MakeController(const tuning::PidGains& g) const {
+  if (controller == ControllerType::kNone)
+    return std::make_unique<tuning::ZeroInputController>(plant.num_links());
+  return std::make_unique<tuning::CascadedPidController>(g, nominal_model, controller_options);
+}
+
+}  // namespace sera::toolbox

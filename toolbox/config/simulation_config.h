@@ -1,0 +1,82 @@
+#pragma once
+// The YAML configuration of a closed-loop experiment (plant, controller,
+// scenario, simulation), shared by `sera simulate` and the tuning commands.
+// Every key is optional; a missing one keeps the seed's default (Table 5.1
+// plant, §5.5 scenario, manual gain set 4). Unknown keys are errors naming the
+// key and its line. Angles are given in degrees (keys ending in _deg) and
+// converted to radians here.
+//
+//   SimulationConfig config = LoadSimulationConfig("examples/configs/free_fall.yaml");
+//   ApplyArmOverrides(config, /*link_length_m=*/0.05, /*link_mass_kg=*/0.05, /*payload_kg=*/0.0);
+//   auto simulator = config.MakeSimulator();
+//   auto controller = config.MakeController();
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <ostream>
+#include <string>
+
+#include "sera/models/aerial_manipulator_parameters.h"
+#include "sera/tuning/cascaded_pid_controller.h"
+#include "sera/tuning/closed_loop_simulator.h"
+#include "sera/toolbox/config/tuning_settings.h"
+#include "sera/tuning/pid_gains.h"
+#include "sera/tuning/pid_tuning_problem.h"
+
+namespace sera::toolbox {
+
+enum class ControllerType { kCascadedPid, kNone };
+
+struct SimulationConfig {
+  std::string source = "embedded default";
+  models::AerialManipulatorParameters plant = models::AerialManipulatorParameters::Seed();
+  tuning::PlantOptions plant_options;
+  /// The controller's own model; by default the plant as configured, without
+  /// any payload added on the command line (the unknown-payload situation).
+  models::AerialManipulatorParameters nominal_model = models::AerialManipulatorParameters::Seed();
+  ControllerType controller = ControllerType::kCascadedPid;
+  std::string gains_name = "set4";
+  tuning::PidGains gains = tuning::PidGains::Named("set4", 3);
+  tuning::CascadedPidOptions controller_options;
+  tuning::Scenario scenario = tuning::Scenario::Seed(3);
+  tuning::SimulationOptions simulation;
+  bool strict = false;
+  TuningSettings tuning;
+
+  tuning::ClosedLoopSimulator MakeSimulator() const;
+  std::unique_ptr<tuning::Controller> MakeController() const;
+  std::unique_ptr<tuning::Controller> MakeController(const tuning::PidGains& gains) const;
+};
+
+/// Parses YAML text; `source` names it in errors. Throws std::invalid_argument.
+SimulationConfig ParseSimulationConfig(const std::string& yaml_text, const std::string& source);
+/// Reads and parses a file. Throws std::invalid_argument (bad content or missing file).
+SimulationConfig LoadSimulationConfig(const std::string& path);
+
+/// Command-line overrides: every link's length and mass (plant and nominal
+/// model: the arm configuration is known) and a payload (plant only).
+void ApplyArmOverrides(SimulationConfig& config, std::optional<double> link_length_m,
+                       std::optional<double> link_mass_kg, std::optional<double> payload_kg);
+
+/// The configuration with one robust-tuning plant override applied: the
+/// payload replaces the plant's (the controller's model keeps its own unless
+/// payload_known), link masses and lengths change plant and model alike.
+SimulationConfig ApplyPlantOverride(const SimulationConfig& config, const PlantOverride& plant);
+/// The plant cases of a tuning: the configured plant alone, or one per
+/// tuning.plants entry.
+std::vector<tuning::PlantCase> MakePlantCases(const SimulationConfig& config);
+/// The tuning problem of a configuration: its goals (ResolveGoals), scales,
+/// bounds and plant cases.
+tuning::PidTuningProblem MakeTuningProblem(const SimulationConfig& config);
+
+/// Validates the whole configuration and returns the inertia warnings; throws
+/// std::invalid_argument when something is out of range or, under strict, when
+/// an inertia breaks the triangle inequality.
+std::vector<std::string> ValidateSimulationConfig(const SimulationConfig& config);
+
+/// Prints the inertia warnings as one warning line (nothing when none): the
+/// seed's default links all break the triangle inequality, and one line says so.
+void PrintInertiaWarning(const std::vector<std::string>& warnings, std::ostream& out);
+
+}  // namespace sera::toolbox

@@ -1,0 +1,166 @@
+#include "sera/toolbox/io/tuning_plots.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <sstream>
+
+#include "sera/toolbox/io/gnuplot.h"
+
+namespace sera::toolbox {
+namespace {
+
+constexpr double kRadToDeg = 180.0 / std::numbers::pi;
+
+void Begin(std::ostringstream& script, const std::filesystem::path& png, int width, int height) {
+  script << "set terminal pngcairo size " << width << "," << height << " font ',10'\nset output "
+         << GnuplotPath(png) << "\n";
+}
+
+}  // namespace
+
+bool WriteTuningPlots(const TuningPlotInput& in, std::string* why) {
+  if (!GnuplotAvailable()) {
+    if (why) *why = "gnuplot is not installed (apt-get install gnuplot-nox)";
+    return false;
+  }
+  const int m = in.objective_names.size();
+  std::ostringstream s;
+  Begin(s, in.out_dir / "pareto.png", 1000, 720);
+  auto name = [&](int i) { return in.objective_names[i]; };
+  const bool three = m >= 3;
+  s << "set title " << GnuplotString("Pareto front: " + name(0) + " vs " + (m > 1 ? name(1) : name(0)) +
+                                      (three ? " (colour: " + name(2) + ")" : "") + "; diverged rows not drawn")
+    << "\nset xlabel " << GnuplotString(name(0)) << "\nset ylabel " << GnuplotString(m > 1 ? name(1) : name(0))
+    << "\nset logscale xy\nset grid\nset key outside right top\nset termoption noenhanced\n"
+    // A margin inside the axes, so that points at the range's edge (A, B) and
+    // their labels stay clear of the border and the title.
+    << "set offsets graph 0.05, graph 0.05, graph 0.08, graph 0.05\n";
+  if (three) s << "set palette rgbformulae 33,13,10\nset cblabel " << GnuplotString(name(2)) << "\n";
+  const int y = m > 1 ? 1 : 0;
+  auto row = [&](std::ostringstream& d, const Eigen::VectorXd& f) {
+    d << f[0] << " " << f[y] << " " << (three ? f[2] : 0.0) << "\n";
+  };
+  std::ostringstream feasible, other;
+  for (size_t k = 0; k < in.front.size(); ++k) {
+    if (!in.front_flies[k]) continue;
+    row(in.front_feasible[k] ? feasible : other, in.front[k]);
+  }
+  s << "$feasible << EOD\n" << feasible.str() << "EOD\n$other << EOD\n" << other.str() << "EOD\n";
+  struct Marker {
+    std::string label;
+    int point_type;
+    const char* colour;
+    const Eigen::VectorXd* f;
+  };
+  std::vector<Marker> markers;
+  if (in.point_a >= 0) markers.push_back({"A (least " + name(0) + ")", 9, "#c03020", &in.front[in.point_a]});
+  if (in.point_b >= 0 && m > 1) markers.push_back({"B (least " + name(1) + ")", 11, "#208020", &in.front[in.point_b]});
+  if (in.knee >= 0) markers.push_back({"knee", 5, "#000000", &in.front[in.knee]});
+  const int manual_types[] = {13, 15, 3, 1};
+  std::vector<std::string> not_drawn;
+  for (size_t i = 0; i < in.marks.size(); ++i) {
+    if (!in.marks[i].flies) {
+      not_drawn.push_back(in.marks[i].label);
+      continue;
+    }
+    markers.push_back({"manual " + in.marks[i].label, manual_types[i % 4], "#806000", &in.marks[i].objectives});
+  }
+  for (size_t i = 0; i < markers.size(); ++i) {
+    s << "$mark" << i << " << EOD\n";
+    row(s, *markers[i].f);
+    s << "EOD\n";
+  }
+  if (!not_drawn.empty()) {
+    std::string list;
+    for (const auto& n : not_drawn) list += (list.empty() ? "" : ", ") + n;
+    s << "set label 1 " << GnuplotString("diverged, not drawn: " + list) << " at graph 0.02, graph 0.04\n";
+  }
+  s << "plot ";
+  const char* colour = three ? "palette" : "rgb '#3060a0'";
+  const char* using_cols = three ? "1:2:3" : "1:2";
+  s << "$feasible using " << using_cols << " with points pt 7 ps 1.1 lc " << colour << " title 'front: meets every hard goal', "
+    << "$other using " << using_cols << " with points pt 6 ps 1.1 lc " << colour << " title 'front: misses a hard goal'";
+  for (size_t i = 0; i < markers.size(); ++i) {
+    s << ", $mark" << i << " using 1:2 with points pt " << markers[i].point_type << " ps 2.2 lc rgb '"
+      << markers[i].colour << "' title " << GnuplotString(markers[i].label);
+    s << ", $mark" << i << " using 1:2:(" << GnuplotString(markers[i].label) << ") with labels offset 1.2,0.8 left notitle";
+  }
+  s << "\n";
+  if (!RunGnuplot(s.str(), in.out_dir / "pareto.png", why)) return false;
+  return WriteResponsesPlot(in.out_dir / "responses.png", in.responses, why);
+}
+
+bool WriteResponsesPlot(const std::filesystem::path& png,
+                        const std::vector<std::pair<std::string, const tuning::SimulationResult*>>& responses,
+                        std::string* why) {
+  if (!GnuplotAvailable()) {
+    if (why) *why = "gnuplot is not installed (apt-get install gnuplot-nox)";
+    return false;
+  }
+  if (responses.empty()) {
+    if (why) *why = "no response to draw";
+    return false;
+  }
+  for (const auto& response : responses) {
+    if (response.second->trajectory.size() == 0) {  // stopped before its first sample
+      if (why) *why = "'" + response.first + "' has no sample to draw";
+      return false;
+    }
+  }
+  const tuning::Trajectory& first = responses.front().second->trajectory;
+  const int links = static_cast<int>(first.q.cols()) - 6;
+  // Each block: t |e_p| z z_ref x y eta_1..n eta_ref_1..n (deg).
+  std::ostringstream data;
+  std::vector<double> spread(links, 5.0);  // deg either side of the target
+  for (size_t b = 0; b < responses.size(); ++b) {
+    const tuning::Trajectory& tr = responses[b].second->trajectory;
+    data << "$r" << b << " << EOD\n";
+    for (int k = 0; k < tr.size(); ++k) {
+      const double error = (tr.reference.row(k).head<3>() - tr.q.row(k).head<3>()).norm();
+      data << tr.t[k] << " " << error << " " << tr.q(k, 2) << " " << tr.reference(k, 2) << " " << tr.q(k, 0) << " "
+           << tr.q(k, 1) << " " << tr.reference(k, 0) << " " << tr.reference(k, 1);
+      for (int i = 0; i < links; ++i) data << " " << tr.q(k, 6 + i) * kRadToDeg;
+      for (int i = 0; i < links; ++i) data << " " << tr.reference(k, 6 + i) * kRadToDeg;
+      data << "\n";
+      // Axes centred on the target, wide enough for what happens after the first 5 s.
+      if (tr.t[k] >= 5.0)
+        for (int i = 0; i < links; ++i)
+          spread[i] = std::min(90.0, std::max(spread[i], 1.2 * std::abs(tr.q(k, 6 + i) - tr.reference(k, 6 + i)) * kRadToDeg));
+    }
+    data << "EOD\n";
+  }
+  const int panels = 2 + links;  // error, z, joints (left); path (right)
+  std::ostringstream s;
+  Begin(s, png, 1500, std::max(700, 230 * panels));
+  s << data.str() << "set multiplot\nset grid\nset key top right\n";
+  const double h = 1.0 / panels;
+  auto curves = [&](int column, const char* unit) {
+    (void)unit;
+    for (size_t b = 0; b < responses.size(); ++b)
+      s << (b ? ", " : "") << "$r" << b << " using 1:" << column << " with lines lw 2 title " << GnuplotString(responses[b].first);
+  };
+  s << "set origin 0," << 1 - h << "\nset size 0.62," << h << "\nset title 'position error |p_{ref} - p|'\n"
+    << "set xlabel 't (s)'\nset ylabel 'm'\nset logscale y\nset yrange [0.001:*]\nplot ";
+  curves(2, "m");
+  s << ", 0.1 with lines dt 3 lc rgb 'black' title '0.1 m'\nunset logscale y\n";
+  s << "set origin 0," << 1 - 2 * h << "\nset size 0.62," << h << "\nset title 'altitude z'\nset ylabel 'z (m)'\nset autoscale y\nplot ";
+  curves(3, "m");
+  s << ", $r0 using 1:4 with lines dt 2 lw 2 lc rgb 'black' title 'reference'\n";
+  for (int i = 0; i < links; ++i) {
+    const double target = first.reference(first.size() - 1, 6 + i) * kRadToDeg;
+    s << "set origin 0," << 1 - (3 + i) * h << "\nset size 0.62," << h << "\nset title 'joint " << i + 1
+      << " (axis: target +- " << std::lround(spread[i]) << " deg)'\nset ylabel 'eta_" << i + 1 << " (deg)'\nset yrange ["
+      << target - spread[i] << ":" << target + spread[i] << "]\nplot ";
+    curves(9 + i, "deg");
+    s << ", $r0 using 1:" << 9 + links + i << " with lines dt 2 lw 2 lc rgb 'black' title 'reference'\n";
+  }
+  s << "set origin 0.62,0.15\nset size 0.38,0.7\nset size ratio -1\nset autoscale xy\n"
+    << "set title 'x-y path'\nset xlabel 'x (m)'\nset ylabel 'y (m)'\nplot ";
+  for (size_t b = 0; b < responses.size(); ++b)
+    s << (b ? ", " : "") << "$r" << b << " using 5:6 with lines lw 2 title " << GnuplotString(responses[b].first);
+  s << ", $r0 using 7:8 with lines dt 2 lw 2 lc rgb 'black' title 'reference'\nunset multiplot\n";
+  return RunGnuplot(s.str(), png, why);
+}
+
+}  // namespace sera::toolbox

@@ -1,0 +1,235 @@
+// The gradient-tuner methods of `sera compare` and its `--fronts` study.
+#include <chrono>
+#include <sstream>
+#include <stdexcept>
+
+#include "sera/solvers/indicators.h"
+#include "sera/solvers/ipopt_solver.h"
+#include "sera/solvers/nlopt_solver.h"
+#include "sera/solvers/nsga2.h"
+#include "sera/toolbox/io/atomic_file.h"
+#include "sera/toolbox/jobs/compare_methods.h"
+#include "sera/toolbox/io/gnuplot.h"
+#include "sera/toolbox/io/solver_json.h"
+#include "sera/toolbox/jobs/tune_case.h"
+#include "sera/tuning/epsilon_sweep.h"
+#include "sera/tuning/scalarized_tuning_problem.h"
+
+namespace sera::toolbox {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+tuning::PidTuningProblem MakeTwoObjectiveProblem(const SimulationConfig& c) {
+  tuning::PidTuningOptions options;
+  options.lower_bounds = c.tuning.gain_lower_bounds;
+  options.upper_bounds = c.tuning.gain_upper_bounds;
+  return tuning::PidTuningProblem(c.MakeSimulator(), c.nominal_model, c.controller_options, options);
+}
+
+// tuning.reference_gains (the config's gains, set 4, ...); unit scales when none flies.
+tuning::ReferenceScales References(const tuning::PidTuningProblem& problem, const SimulationConfig& c) {
+  return ScalarisationScales(problem, c);
+}
+
+tuning::ObjectiveScales Scales(const tuning::PidTuningProblem& problem, const SimulationConfig& c) {
+  return References(problem, c).scales;
+}
+
+// Hypervolume of a front (0 when it is empty).
+double FrontHypervolume(const Eigen::MatrixXd& f, const Eigen::Vector2d& reference) {
+  return f.cols() ? solvers::Hypervolume(f, reference) : 0.0;
+}
+
+solvers::NloptOptions NloptTuner(const CompareContext& c, const Eigen::VectorXd& start, std::int64_t budget) {
+  solvers::NloptOptions o;
+  o.algorithm = "LN_BOBYQA";  // derivative-free local: no gradient stencils to pay for
+  o.initial_point = start;
+  o.max_evaluations = budget;
+  o.finite_difference.num_threads = c.threads;
+  return o;
+}
+
+// The epsilon-constraint solves need a constraint-capable algorithm:
+// BOBYQA refuses the constraint G2 <= epsilon and spends nothing; COBYLA is
+// NLopt's derivative-free local method with inequality constraints.
+solvers::NloptOptions NloptConstrainedTuner(const CompareContext& c, const Eigen::VectorXd& start,
+                                            std::int64_t budget) {
+  solvers::NloptOptions o = NloptTuner(c, start, budget);
+  o.algorithm = "LN_COBYLA";
+  return o;
+}
+
+solvers::IpoptOptions IpoptTuner(const CompareContext& c, const Eigen::VectorXd& start, std::int64_t budget) {
+  // Ipopt's defaults but a monotone barrier and no gradient scaling (see
+  // tuning::TuningIpoptOptions for why).
+  solvers::IpoptOptions o = tuning::TuningIpoptOptions();
+  o.initial_point = start;
+  o.max_evaluations = budget;  // central differences: 2n + 1 simulations per gradient
+  o.finite_difference.num_threads = c.threads;
+  return o;
+}
+
+Eigen::VectorXd Set4(const SimulationConfig& c) {
+  return tuning::PidGains::Named("set4", c.plant.num_links()).ToVector();
+}
+
+}  // namespace
+
+MethodOutcome RunGradientTuner(const std::string& name, const CompareContext& c) {
+  const auto start = Clock::now();
+  const tuning::PidTuningProblem tuning_problem = MakeTwoObjectiveProblem(c.config);
+  tuning::WeightedSumTuningOptions ws;
+  ws.scales = Scales(tuning_problem, c.config);
+  const tuning::WeightedSumTuningProblem problem(tuning_problem, ws);
+  const std::int64_t budget = c.budget - 1;  // one simulation went into the scales
+  solvers::Summary summary;
+  nlohmann::json settings;
+  if (name == "nlopt") {
+    const auto o = NloptTuner(c, Set4(c.config), budget);
+    summary = solvers::NloptSolver(o).Solve(problem);
+    settings = {{"algorithm", o.algorithm}, {"max_evaluations", o.max_evaluations}};
+  } else if (name == "ipopt") {
+    const auto o = IpoptTuner(c, Set4(c.config), budget);
+    summary = solvers::IpoptSolver(o).Solve(problem);
+    settings = {{"hessian", "limited-memory"}, {"gradient", "central differences"},
+                {"barrier", "monotone, mu_init 1e-3"}, {"max_evaluations", o.max_evaluations}};
+  } else {
+    throw std::invalid_argument("--methods: unknown gradient tuner '" + name + "'");
+  }
+  // A budget below one gradient stencil leaves Ipopt without a point: the
+  // method then flies its starting point (set 4) and says so.
+  const bool no_point = summary.solutions.empty();
+  const Eigen::VectorXd gains = no_point ? Set4(c.config) : summary.solutions[0].x;
+  auto controller = c.config.MakeController(tuning::PidGains::FromVector(gains));
+  MethodOutcome o;
+  o.name = name;
+  o.result = c.config.MakeSimulator().Run(*controller);
+  o.simulations_spent = summary.evaluations + 1;
+  o.seconds_spent = std::chrono::duration<double>(Clock::now() - start).count();
+  const auto names = tuning::PidGains::GainNames(c.config.plant.num_links());
+  for (size_t i = 0; i < names.size(); ++i) o.details["gains"][names[i]] = gains[i];
+  if (no_point)
+    o.details["note"] = "no point within the budget (" + summary.message + "); flew the starting point, set 4";
+  o.details["problem"] = "weighted sum 0.5 G1/G1(set4) + 0.5 G2/G2(set4), started from set 4";
+  o.details["scales"] = {{"g1", ws.scales.g1}, {"g2", ws.scales.g2}};
+  o.details["settings"] = settings;
+  o.details["solver"] = SummaryJson(summary, false);
+  return o;
+}
+
+nlohmann::json CompareFronts(const CompareContext& c, const std::filesystem::path& dir, const MethodOutcome* nsga2) {
+  const tuning::PidTuningProblem problem = MakeTwoObjectiveProblem(c.config);
+  const tuning::ReferenceScales references = References(problem, c.config);
+  const tuning::ObjectiveScales& scales = references.scales;
+  nlohmann::json out;
+  out["budget_simulations"] = c.budget;
+  std::vector<std::pair<std::string, Eigen::MatrixXd>> fronts;
+
+  // NSGA-II: the table's run itself (same settings, same front), or one
+  // with exactly its settings when the table has no nsga2 row.
+  const MethodOutcome own = nsga2 != nullptr ? MethodOutcome{} : RunMethod("nsga2", c);
+  const MethodOutcome& table_nsga2 = nsga2 != nullptr ? *nsga2 : own;
+  const Eigen::MatrixXd& nf = table_nsga2.front;
+  out["nsga2"] = {{"simulations", table_nsga2.simulations_spent},
+                  {"points", nf.cols()},
+                  {"source", nsga2 != nullptr ? "the nsga2 row of the table" : "a run with the table's nsga2 settings"},
+                  {"settings", table_nsga2.details.value("settings", nlohmann::json(nullptr))}};
+  fronts.push_back({"nsga2 (" + std::to_string(table_nsga2.simulations_spent) + " simulations)", nf});
+
+  const int n = static_cast<int>(problem.NumVariables());
+  tuning::EpsilonSweepOptions defaults;
+  const std::int64_t share = c.budget / (defaults.num_epsilons + 2) - 1;  // as RunEpsilonSweep splits it
+  const std::int64_t stencil = 2 * n + 1;
+  std::vector<std::pair<std::string, tuning::EpsilonSweepResult>> sweeps;
+  for (const std::string tuner : {"nlopt", "ipopt"}) {
+    if (tuner == "ipopt" && share < stencil) {
+      const std::int64_t needed = (stencil + 1) * (defaults.num_epsilons + 2);
+      out["ipopt_epsilon_sweep"] = {
+          {"skipped", "one solve's share of the budget, " + std::to_string(share) +
+                          " simulations, is below one central-difference gradient stencil (2n + 1 = " +
+                          std::to_string(stencil) + "); --budget " + std::to_string(needed) + " or more runs it"},
+          {"simulations", 0}};
+      fronts.push_back({"ipopt eps-sweep (skipped)", Eigen::MatrixXd(2, 0)});
+      continue;
+    }
+    tuning::EpsilonSweepOptions sweep;
+    sweep.simulation_budget = c.budget;
+    sweep.scales = scales;
+    const tuning::ScalarSolverFactory factory =
+        tuner == "nlopt" ? tuning::NloptSolverFactory(NloptConstrainedTuner(c, Set4(c.config), c.budget))
+                         : tuning::IpoptSolverFactory(IpoptTuner(c, Set4(c.config), c.budget));
+    sweeps.push_back({tuner, tuning::RunEpsilonSweep(problem, factory, sweep)});
+    const tuning::EpsilonSweepResult& r = sweeps.back().second;
+    fronts.push_back({tuner + " eps-sweep (" + std::to_string(r.simulations) + " simulations)", r.front});
+  }
+
+  // One reference point for every method: 10 x the reference set's
+  // objectives; when none flies (unit scales), the documented fallback:
+  // 10 x the component-wise largest (G1, G2) over every front compared.
+  Eigen::Vector2d reference(10.0 * scales.g1, 10.0 * scales.g2);
+  std::string rule = "10 x the objectives of " + references.source;
+  if (!references.note.empty()) {
+    Eigen::Vector2d worst = Eigen::Vector2d::Zero();
+    for (const auto& [label, f] : fronts)
+      for (int k = 0; k < f.cols(); ++k) worst = worst.cwiseMax(f.col(k).head<2>());
+    reference = (10.0 * worst).cwiseMax(1e-6);
+    rule = "fallback: " + references.note + "; 10 x the component-wise largest (G1, G2) over every front compared";
+  }
+  out["hypervolume_reference_point"] = {reference[0], reference[1]};
+  out["hypervolume_reference_rule"] = rule;
+  out["nsga2"]["hypervolume"] = FrontHypervolume(nf, reference);
+  for (const auto& [tuner, r] : sweeps) {
+    nlohmann::json tuner_curve = nlohmann::json::array();
+    for (size_t k = 1; k <= r.points.size(); ++k)
+      tuner_curve.push_back({r.points[k - 1].simulations_after, FrontHypervolume(r.FrontAfter(k), reference)});
+    out[tuner + "_epsilon_sweep"] = {{"simulations", r.simulations},
+                                     {"algorithm", tuner == "nlopt" ? "LN_COBYLA" : "Ipopt, central differences"},
+                                     {"points", r.front.cols()},
+                                     {"solves", r.points.size()},
+                                     {"hypervolume", FrontHypervolume(r.front, reference)},
+                                     {"hypervolume_against_simulations", tuner_curve},
+                                     {"note", r.note}};
+  }
+
+  std::ostringstream data, script;
+  for (const auto& [label, f] : fronts) {
+    data << "# " << label << "\n";
+    for (int k = 0; k < f.cols(); ++k) data << f(0, k) << " " << f(1, k) << "\n";
+    if (f.cols() == 0) data << "nan nan\n";
+    data << "\n\n";
+  }
+  ReplaceFileAtomically(dir / "fronts_plot.dat", data.str());
+  script << "set terminal pngcairo size 900,650\nset output " << GnuplotPath(dir / "fronts.png")
+         << "\nset logscale xy\nset grid\nset xlabel 'G1'\nset ylabel 'G2'\nset title 'fronts, budget " << c.budget
+         << " simulations per gradient tuner (hypervolume against " << (references.note.empty() ? "10 x " + references.source : std::string("the fallback reference")) << ")'\nplot ";
+  const char* keys[] = {"nsga2", "nlopt_epsilon_sweep", "ipopt_epsilon_sweep"};
+  for (size_t b = 0; b < fronts.size(); ++b) {
+    char hv[64] = "n/a";  // a skipped sweep has no front, so no hypervolume (not 0)
+    if (out[keys[b]].contains("hypervolume") && out[keys[b]]["hypervolume"].is_number())
+      std::snprintf(hv, sizeof hv, "%.4g", out[keys[b]]["hypervolume"].get<double>());
+    script << (b ? ", " : "") << GnuplotPath(dir / "fronts_plot.dat") << " index " << b
+           << " using 1:2 with linespoints pt 7 lw 2 title " << GnuplotString(fronts[b].first + " (HV " + hv + ")");
+  }
+  script << "\n";
+  std::string why;
+  out["plot"] = RunGnuplot(script.str(), dir / "fronts.png", &why) ? "fronts.png" : "skipped: " + why;
+  return out;
+}
+
+void PrintFrontsSummary(const nlohmann::json& fronts, std::ostream& out) {
+  for (const char* key : {"nsga2", "nlopt_epsilon_sweep", "ipopt_epsilon_sweep"}) {
+    if (!fronts.contains(key)) continue;
+    const nlohmann::json& f = fronts[key];
+    char line[200];
+    if (f.contains("skipped")) {
+      out << "  " << key << ": skipped: " << f["skipped"].get<std::string>() << "\n";
+      continue;
+    }
+    std::snprintf(line, sizeof line, "  %-20s hypervolume %-12.6g %3d points, %lld simulations\n", key,
+                  f.value("hypervolume", 0.0), f.value("points", 0), f.value("simulations", 0LL));
+    out << line;
+  }
+}
+
+}  // namespace sera::toolbox

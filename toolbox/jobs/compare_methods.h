@@ -1,0 +1,67 @@
+#pragma once
+// The methods `sera compare` runs on one scenario: a manual gain set, the
+// NSGA-II knee (from a `sera tune` folder or a fresh run), the gradient
+// tuners (NLopt, Ipopt) on the weighted-sum problem within a simulation
+// budget, and MPC. Each yields the closed-loop result and what obtaining the
+// controller cost (simulations, seconds).
+
+#include <filesystem>
+#include <optional>
+#include <ostream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "sera/toolbox/config/simulation_config.h"
+#include "sera/tuning/closed_loop_simulator.h"
+
+namespace sera::toolbox {
+
+struct CompareContext {
+  const SimulationConfig& config;
+  std::string front_dir;  ///< a `sera tune` output folder, or empty
+  int budget = 600;       ///< simulations per gradient tuner
+  int threads = 0;
+  bool progress = true;
+};
+
+struct SolveTimes {
+  double median = 0, p95 = 0, max = 0;  ///< ms
+};
+
+struct MethodOutcome {
+  std::string name;
+  tuning::SimulationResult result;
+  std::int64_t simulations_spent = 0;
+  double seconds_spent = 0.0;
+  std::optional<SolveTimes> mpc_solve_ms;
+  nlohmann::json details;  ///< gains or MPC weights, solver report
+  /// nsga2 only: (G1, G2) of its final front, one column per point (from
+  /// the fresh run, or the --front folder's pareto.csv), for `--fronts`.
+  Eigen::MatrixXd front;
+};
+
+/// Throws std::invalid_argument naming the method and the allowed ones.
+void ValidateMethodName(const std::string& name);
+MethodOutcome RunMethod(const std::string& name, const CompareContext& context);
+
+/// nlopt or ipopt: tune the weighted-sum problem from manual set 4 within the
+/// budget (compare_gradient.cc).
+MethodOutcome RunGradientTuner(const std::string& name, const CompareContext& context);
+
+/// `--fronts`: epsilon-constraint fronts of NLopt (LN_COBYLA, which takes the
+/// constraint G2 <= epsilon; BOBYQA refuses constraints) and Ipopt within the
+/// budget, beside NSGA-II's front: the table's own nsga2 run when `nsga2` is
+/// given (the same run, not a second one), else a run with the same settings
+/// (the config's tuning section). Ipopt is not run when one solve's share of
+/// the budget is below one central-difference gradient stencil (2n + 1
+/// simulations): the JSON says so under "skipped" and the command warns.
+/// Hypervolumes against one reference point (10 x set 4); draws fronts.png.
+nlohmann::json CompareFronts(const CompareContext& context, const std::filesystem::path& dir,
+                             const MethodOutcome* nsga2);
+
+/// One line per front of CompareFronts' JSON: simulations, points,
+/// hypervolume, or why it was skipped.
+void PrintFrontsSummary(const nlohmann::json& fronts, std::ostream& out);
+
+}  // namespace sera::toolbox

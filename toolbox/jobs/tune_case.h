@@ -1,0 +1,130 @@
+#pragma once
+// One tuning case as a library function: NSGA-II over the PID gains of a
+// configuration (its plant or plants, scenario, goals and settings), the
+// front re-flown and scored, and the run folder written: config.yaml (the
+// resolved configuration), pareto.csv, summary.json and the plots. It never
+// prints and never looks at a terminal; progress goes to the observers the
+// caller makes. `sera tune`, the Python module and batch studies call it.
+//
+//   SimulationConfig config = LoadSimulationConfig("examples/configs/two_link_payload.yaml");
+//   TuneCaseSettings settings;
+//   settings.threads = 0;
+//   TuneCaseResult r = TuneCase(config, settings, "runs/two-link");
+//   if (r.knee >= 0) std::cout << r.front[r.knee].objectives.transpose();
+
+#include <atomic>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "sera/solvers/nsga2.h"
+#include "sera/toolbox/config/simulation_config.h"
+#include "sera/tuning/pid_tuning_problem.h"
+#include "sera/tuning/scalarized_tuning_problem.h"
+
+namespace sera::toolbox {
+
+struct TuneCaseSettings {
+  int threads = 0;  ///< OpenMP threads (0: all cores); results do not depend on it
+  std::string checkpoint;  ///< write the NSGA-II state here after each generation; empty: none
+  bool resume = false;     ///< continue from `checkpoint`
+  bool overwrite = false;  ///< replace an existing `checkpoint` and write into a non-empty `out`
+  /// The configuration file (its content enters the checkpoint's fingerprint); empty: embedded default.
+  std::string config_path;
+  /// Not owned; set to true to stop after the current generation.
+  const std::atomic<bool>* stop_requested = nullptr;
+  /// Called once the problem exists; returns observers (not owned, must
+  /// outlive the call) that see every generation, e.g. a progress line.
+  std::function<std::vector<solvers::Nsga2Observer*>(const tuning::PidTuningProblem&)> make_observers;
+};
+
+/// A gain set scored the way the tuner scores it.
+struct ScoredGains {
+  std::string name;
+  Eigen::VectorXd gains;
+  tuning::GoalEvaluation evaluation;  ///< every plant flown, goal values (worst case)
+  Eigen::VectorXd objectives;         ///< the problem's f
+  Eigen::VectorXd constraints;        ///< the problem's g
+  double constraint_violation = 0.0;  ///< sum of positive g
+  bool flies() const { return !evaluation.diverged; }
+  bool meets_hard_goals() const { return constraint_violation == 0.0; }
+};
+
+struct TuneCaseResult {
+  solvers::Summary summary;
+  std::vector<ScoredGains> front;   ///< the final non-dominated set, as NSGA-II returns it
+  std::vector<ScoredGains> manual;  ///< set4, set3, set2, set1
+  /// Front rows of A (least first objective), B (least second objective) and
+  /// the knee, chosen among the rows that meet every hard goal, else among
+  /// those that fly; -1 when no row flies.
+  int point_a = -1, point_b = -1, knee = -1;
+  bool chosen_among_feasible = false;
+  /// 10 x the objectives of the first of tuning.reference_gains that flies;
+  /// when none does, the fallback 10 x the component-wise largest objective
+  /// of the final front's flying rows (then the per-generation history has
+  /// no hypervolume); empty when no front row flies either.
+  Eigen::VectorXd hypervolume_reference;
+  std::string hypervolume_reference_source;
+  bool hypervolume_reference_is_fallback = false;
+  /// The final front's flying rows against hypervolume_reference (0 when it is empty).
+  double hypervolume = 0.0;
+  std::int64_t diverged_evaluations = 0;
+  std::filesystem::path out_dir;
+  bool plotted = false;
+  std::string plot_note;
+  std::vector<std::string> objective_names;
+  /// Not empty when a checkpoint write failed (the results were written all the same).
+  std::string checkpoint_error;
+};
+
+/// The tuning overrides of `sera tune` (--population, --generations, --seed,
+/// --objectives, --payloads, --initial-population), also sera.tune's keywords.
+struct TuneOverrides {
+  std::optional<int> population, generations;
+  std::optional<std::uint64_t> seed;
+  std::optional<std::string> objectives, payloads, initial_population;
+};
+
+/// Applies them to config.tuning: objectives replace the soft goals and keep
+/// the config's hard goals. Errors name option_prefix + the option and its
+/// range ("--population" on the command line, "population" from Python).
+void ApplyTuneOverrides(SimulationConfig& config, const TuneOverrides& overrides, const std::string& option_prefix);
+
+/// Runs the case and writes the folder `out` (empty: a new runs/tune-<timestamp>),
+/// claimed (created, writable, locked) before the solve. Throws
+/// std::invalid_argument for bad settings or configuration (naming the
+/// field), std::runtime_error when NSGA-II fails.
+TuneCaseResult TuneCase(const SimulationConfig& config, const TuneCaseSettings& settings, const std::string& out);
+
+/// The warm-start individuals of a configuration's tuning.initial_population
+/// (a gains CSV such as a pareto.csv, or a comma list of set names), as
+/// columns; empty when none is given. Throws std::invalid_argument naming it.
+Eigen::MatrixXd InitialPopulation(const SimulationConfig& config);
+
+/// The scales of the scalarised tuners: those of the first of
+/// tuning.reference_gains (the config's gains, set 4, ...) that flies the
+/// problem, else the documented unit-scale fallback (tuning::ObjectiveScales).
+tuning::ReferenceScales ScalarisationScales(const tuning::PidTuningProblem& problem, const SimulationConfig& config);
+
+/// Scores an evaluation of gains.
+ScoredGains Scored(const tuning::PidTuningProblem& problem, const std::string& name, const Eigen::VectorXd& gains,
+                   tuning::GoalEvaluation evaluation);
+/// Flies and scores one gain set on the problem.
+ScoredGains ScoreGains(const tuning::PidTuningProblem& problem, const std::string& name, const Eigen::VectorXd& gains);
+
+/// Worst-case metrics over the runs of an evaluation (largest overshoot,
+/// settling time, deviations, tilt, G1, G2; an unmeasured value stays unset).
+tuning::Metrics WorstMetrics(const std::vector<tuning::SimulationResult>& runs);
+
+/// The pareto.csv header for a problem: gains, each goal's normalised value
+/// (objectives first), then the raw measures, status and violation.
+std::vector<std::string> ParetoColumns(const tuning::PidTuningProblem& problem);
+/// One pareto.csv row (cells for ParetoColumns).
+std::vector<std::string> ParetoRow(const tuning::PidTuningProblem& problem, const ScoredGains& s);
+
+}  // namespace sera::toolbox
