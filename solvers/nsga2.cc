@@ -40,7 +40,6 @@ std::string RangeMessage(const char* field, const std::string& range, double val
   return out.str();
 }
 
-
 class ByteWriter {
  public:
   template <typename T>
@@ -354,7 +353,6 @@ bool Nsga2::ValidateOptions(const Problem& problem, std::string* why) const {
 }
 
 // ------------------------------------------------------------ state
-
 
 void Nsga2State::UpdateRanking() {
   constraint_violation = Violations(g, ok);

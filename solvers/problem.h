@@ -39,6 +39,10 @@ using VectorRef = Eigen::Ref<Eigen::VectorXd>;
 /// a complete constrained problem.
 class Problem {
  public:
+  Problem() = default;
+  // A copy starts without a stop flag (it belongs to the Solve in progress).
+  Problem(const Problem&) {}
+  Problem& operator=(const Problem&) { return *this; }
   virtual ~Problem() = default;
 
   /// Short name used in reports and checkpoints, e.g. "zdt1".
@@ -84,11 +88,15 @@ class Problem {
   /// finish first; a solver sets it for the time of a Solve (null: never).
   /// When it is set mid-batch, EvaluateBatch throws EvaluationStopped and
   /// the batch's results are discarded.
-  void SetStopFlag(const std::atomic<bool>* flag) const { stop_flag_ = flag; }
-  bool StopRequested() const { return stop_flag_ != nullptr && stop_flag_->load(std::memory_order_relaxed); }
+  void SetStopFlag(const std::atomic<bool>* flag) const { stop_flag_.store(flag, std::memory_order_relaxed); }
+  bool StopRequested() const {
+    const std::atomic<bool>* flag = stop_flag_.load(std::memory_order_relaxed);
+    return flag != nullptr && flag->load(std::memory_order_relaxed);
+  }
 
  private:
-  mutable const std::atomic<bool>* stop_flag_ = nullptr;
+  // Atomic: Python threads may solve on one problem object at once.
+  mutable std::atomic<const std::atomic<bool>*> stop_flag_{nullptr};
 };
 
 /// What EvaluateBatch throws when Problem::StopRequested() became true

@@ -53,7 +53,7 @@ install(TARGETS sera RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # tests that run it find it next to `sera`.
 find_package(MPI COMPONENTS CXX QUIET)
 if(MPI_CXX_FOUND)
-  add_executable(sera-study-mpi cli/study_mpi/study_mpi_main.cc cli/study_options.cc)
+  add_executable(sera-study-mpi cli/study_mpi/study_mpi_main.cc cli/study_options.cc cli/cli_checks.cc)
   # MPI first: Debian's Ipopt links the sequential MUMPS, whose libraries
   # export stub MPI_Init & co.; the real OpenMPI must come first in the
   # lookup order or MPI_Init would bind to a stub.

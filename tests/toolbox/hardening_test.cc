@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <set>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -102,6 +103,11 @@ TEST_P(OutputNameInjection, RelativeOutIsAFolderNeverACommand) {
     for (const char* plot : c.plots) EXPECT_TRUE(fs::exists(base / out / plot)) << c.name << ": " << plot << "\n" << run.output;
   }
   for (const char* marker : kMarkers) EXPECT_FALSE(fs::exists(base / marker)) << c.name << ": " << marker << " ran";
+  // Nothing but the inputs and the --out folders appears beside them.
+  std::set<std::string> expected = {"short.yaml", gains.filename().string()};
+  for (const char* out : kHostileOuts) expected.insert(out);
+  for (const auto& entry : fs::directory_iterator(base))
+    EXPECT_TRUE(expected.count(entry.path().filename().string())) << c.name << " wrote " << entry.path();
 }
 
 INSTANTIATE_TEST_SUITE_P(EveryPlottingCommand, OutputNameInjection, ::testing::ValuesIn(PlottingCommands()),
@@ -332,6 +338,22 @@ TEST(StopWithinABatch, CheckpointStaysIntactAndResumes) {
                                    "--threads", "1", "--checkpoint", ckpt.string(), "--resume", "--out",
                                    (base / "resumed").string()});
   EXPECT_EQ(resumed.exit_code, 0) << resumed.output;
+}
+
+}  // namespace
+
+namespace {
+
+TEST(ExistingOutput, StudyNeverWritesIntoAFolderOfOtherFiles) {
+  const fs::path base = Fresh("study_foreign_out");
+  Write(base / "s.yaml", "name: s\nmethods: [mpc]\noverrides:\n  scenario.duration_s: 2\n");
+  fs::create_directories(base / "mine");
+  Write(base / "mine" / "report.md", "the user's own report\n");
+  const CliRun run = SeraArgv({"study", (base / "s.yaml").string(), "--out", (base / "mine").string()});
+  EXPECT_EQ(run.exit_code, 2) << run.output;
+  EXPECT_NE(run.output.find("holds files that are not a sera study"), std::string::npos) << run.output;
+  std::ifstream in(base / "mine" / "report.md");
+  EXPECT_EQ(std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>()), "the user's own report\n");
 }
 
 }  // namespace

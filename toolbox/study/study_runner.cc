@@ -8,6 +8,7 @@
 
 #include "sera/toolbox/io/atomic_file.h"
 #include "sera/toolbox/io/checkpoint.h"
+#include "sera/toolbox/io/run_folder.h"
 #include "sera/toolbox/io/csv_table.h"
 #include "sera/toolbox/io/solver_json.h"
 
@@ -104,6 +105,16 @@ void PrepareStudyFolder(const Study& study, const fs::path& out, bool resume) {
   const bool has_study = fs::exists(out / "study.json") || fs::exists(out / "cases");
   if (has_study && !resume)
     throw std::invalid_argument("--out: '" + out.string() + "' already holds a study; continue it with --resume or choose another folder");
+  // A folder of the user's own files is never written into: report.md or
+  // study.csv there would be replaced.
+  std::error_code ec;
+  bool foreign = false;  // an entry other than the lock file the command holds
+  for (fs::directory_iterator it(out, ec), end; !has_study && !ec && it != end; it.increment(ec))
+    foreign = foreign || it->path().filename() != kRunFolderLockName;
+  if (foreign)
+    throw std::invalid_argument("--out: folder '" + out.string() +
+                                "' holds files that are not a sera study; choose another folder (a study writes only "
+                                "into a new or empty one, or continues its own with --resume)");
   if (resume && fs::exists(out / "study.json")) {
     const nlohmann::json stored = ReadJsonFile(out / "study.json");  // refuses a damaged file, naming it
     if (!stored.is_object() || stored.value("name", std::string()) != study.name)
