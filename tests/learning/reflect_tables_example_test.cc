@@ -11,6 +11,7 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include "tests/common/cli_run.h"
 
 namespace {
 
@@ -19,13 +20,9 @@ using ::testing::HasSubstr;
 TEST(ReflectTablesExample, PrintsTheSeedsTablesAndChecksItsClaims) {
   const std::filesystem::path exe = std::filesystem::path(SERA_EXAMPLES_DIR) / "example_reflect_tables";
   ASSERT_TRUE(std::filesystem::exists(exe)) << exe;
-  FILE* pipe = popen((exe.string() + " 0.001 1 2 2>&1").c_str(), "r");
-  ASSERT_NE(pipe, nullptr);
-  std::string out;
-  char buffer[4096];
-  while (std::fgets(buffer, sizeof buffer, pipe) != nullptr) out += buffer;
-  const int status = pclose(pipe);
-  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << out;
+  const sera::testing::CliRun run = sera::testing::RunShell(exe.string() + " 0.001 1 2");
+  const std::string& out = run.output;
+  ASSERT_EQ(run.exit_code, 0) << out;
   EXPECT_THAT(out, HasSubstr("Figure 2.3"));
   EXPECT_THAT(out, HasSubstr("Table 2.3"));
   EXPECT_THAT(out, HasSubstr("Table 2.4"));

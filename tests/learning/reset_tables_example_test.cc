@@ -15,32 +15,18 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include "tests/common/cli_run.h"
 
 namespace {
 
 using ::testing::HasSubstr;
 
-struct Result {
-  int code = -1;
-  std::string output;
-};
-
-Result RunExample(const std::string& args) {
+sera::testing::CliRun RunExample(const std::string& args) {
   // Examples are built into <build>/examples/, next to <build>/sera.
   const std::filesystem::path exe =
       std::filesystem::path(SERA_BINARY).parent_path() / "examples" / "example_reset_tables";
-  Result r;
-  if (!std::filesystem::exists(exe)) {
-    r.output = "missing " + exe.string() + " (build the example_reset_tables target)";
-    return r;
-  }
-  FILE* pipe = popen((exe.string() + " " + args + " 2>&1").c_str(), "r");
-  if (pipe == nullptr) return r;
-  char buffer[4096];
-  while (std::fgets(buffer, sizeof buffer, pipe) != nullptr) r.output += buffer;
-  const int status = pclose(pipe);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  if (!std::filesystem::exists(exe)) return {-1, "missing " + exe.string() + " (build the example_reset_tables target)"};
+  return sera::testing::RunShell(exe.string() + " " + args);
 }
 
 // One printed table: method -> the means of its cells, in column order.
@@ -136,8 +122,8 @@ void CheckTables(const std::string& output) {
 }
 
 TEST(ResetTablesExample, TablesKeepTheMethodsInvariantsAndVerdictsFollowTheNumbers) {
-  const Result r = RunExample("");
-  ASSERT_EQ(r.code, 0) << r.output;
+  const sera::testing::CliRun r = RunExample("");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
   CheckTables(r.output);
   // The seed's means (dissertation Tables 4.1, 4.2 and 4.4) in brackets.
   EXPECT_THAT(r.output, HasSubstr("(6200)"));
@@ -145,14 +131,14 @@ TEST(ResetTablesExample, TablesKeepTheMethodsInvariantsAndVerdictsFollowTheNumbe
   EXPECT_THAT(r.output, HasSubstr("(2294)"));
   // Seeded: a second run prints the same text.
   EXPECT_EQ(RunExample("").output, r.output);
-  EXPECT_EQ(RunExample("--bogus").code, 2);
+  EXPECT_EQ(RunExample("--bogus").exit_code, 2);
 }
 
 TEST(ResetTablesExample, BoundaryAsAWastedStepActsOnTheMazesOnly) {
-  const Result failure = RunExample("");
-  const Result stay = RunExample("--boundary stay");
-  ASSERT_EQ(failure.code, 0) << failure.output;
-  ASSERT_EQ(stay.code, 0) << stay.output;
+  const sera::testing::CliRun failure = RunExample("");
+  const sera::testing::CliRun stay = RunExample("--boundary stay");
+  ASSERT_EQ(failure.exit_code, 0) << failure.output;
+  ASSERT_EQ(stay.exit_code, 0) << stay.output;
   CheckTables(stay.output);
   // Fewer moves fail when the boundary is a wall no more, so standard Q-learning fails less.
   for (const char* title : {"Tables 4.2 and 4.3: 4x4", "Tables 4.2 and 4.3: 11x11"}) {

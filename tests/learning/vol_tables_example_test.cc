@@ -17,30 +17,16 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include "tests/common/cli_run.h"
 
 namespace {
 
 using ::testing::HasSubstr;
 
-struct Result {
-  int code = -1;
-  std::string output;
-};
-
-Result RunExample(const std::string& args) {
+sera::testing::CliRun RunExample(const std::string& args) {
   const std::filesystem::path exe = std::filesystem::path(SERA_EXAMPLES_DIR) / "example_vol_tables";
-  Result r;
-  if (!std::filesystem::exists(exe)) {
-    r.output = "missing " + exe.string() + " (build the example_vol_tables target)";
-    return r;
-  }
-  FILE* pipe = popen((exe.string() + " " + args + " 2>&1").c_str(), "r");
-  if (pipe == nullptr) return r;
-  char buffer[4096];
-  while (std::fgets(buffer, sizeof buffer, pipe) != nullptr) r.output += buffer;
-  const int status = pclose(pipe);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  if (!std::filesystem::exists(exe)) return {-1, "missing " + exe.string() + " (build the example_vol_tables target)"};
+  return sera::testing::RunShell(exe.string() + " " + args);
 }
 
 struct MeanSd {
@@ -95,8 +81,8 @@ constexpr int kDecisions = 0, kAccuracy = 1, kFailures = 2;
 constexpr int kForced = 1;  // second table: accuracy (failure label), forced learnings, episodes
 
 TEST(VolTablesExample, Table31KeepsTheBaselinesInvariantsAndVerdictsFollowTheNumbers) {
-  const Result r = RunExample("");
-  ASSERT_EQ(r.code, 0) << r.output;
+  const sera::testing::CliRun r = RunExample("");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto table = ParseTable(r.output, "Table 3.1");
   const auto second = ParseTable(r.output, "The same runs with the other label");
   ASSERT_EQ(table.size(), 11u) << r.output;
@@ -166,7 +152,7 @@ TEST(VolTablesExample, Table31KeepsTheBaselinesInvariantsAndVerdictsFollowTheNum
   // The seed's numbers (dissertation Table 3.1) in brackets.
   EXPECT_THAT(r.output, HasSubstr("(253±59)"));
   EXPECT_THAT(r.output, HasSubstr("(84%±11%)"));
-  EXPECT_EQ(RunExample("--bogus").code, 2);
+  EXPECT_EQ(RunExample("--bogus").exit_code, 2);
 }
 
 }  // namespace

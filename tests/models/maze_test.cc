@@ -9,18 +9,14 @@
 #include <gtest/gtest.h>
 
 #include "sera/models/maze_designs.h"
+#include "tests/common/test_files.h"
 
 namespace sera::models {
 namespace {
 
-using ::testing::HasSubstr;
+using sera::testing::ReadText;
 
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
+using ::testing::HasSubstr;
 
 std::string ParseError(std::string_view text) {
   try {
@@ -48,8 +44,8 @@ TEST(Maze, ShippedDesignsHaveTheSeedsSizesAndWallCounts) {
 }
 
 TEST(Maze, ShippedFilesMatchTheEmbeddedDesigns) {
-  EXPECT_EQ(ReadFile(std::string(SERA_SOURCE_DIR) + "/examples/mazes/maze4.txt"), kMaze4Text);
-  EXPECT_EQ(ReadFile(std::string(SERA_SOURCE_DIR) + "/examples/mazes/maze11.txt"), kMaze11Text);
+  EXPECT_EQ(ReadText(std::string(SERA_SOURCE_DIR) + "/examples/mazes/maze4.txt"), kMaze4Text);
+  EXPECT_EQ(ReadText(std::string(SERA_SOURCE_DIR) + "/examples/mazes/maze11.txt"), kMaze11Text);
 }
 
 TEST(Maze, ShortestPathsAreTheHandCountedOnes) {

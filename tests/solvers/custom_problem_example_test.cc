@@ -6,6 +6,7 @@
 #include <string>
 
 #include <gtest/gtest.h>
+#include "tests/common/cli_run.h"
 
 namespace {
 
@@ -16,13 +17,9 @@ std::string ExampleBinary(const std::string& name) {
 TEST(CustomProblemExample, RunsAndFindsAFeasibleFront) {
   const std::string binary = ExampleBinary("custom_problem");
   ASSERT_TRUE(std::filesystem::exists(binary)) << binary << " is missing: build the example_custom_problem target";
-  FILE* pipe = popen((binary + " 2>&1").c_str(), "r");
-  ASSERT_NE(pipe, nullptr);
-  std::string output;
-  char buffer[512];
-  while (fgets(buffer, sizeof(buffer), pipe) != nullptr) output += buffer;
-  const int status = pclose(pipe);
-  EXPECT_EQ(status, 0) << output;
+  const sera::testing::CliRun run = sera::testing::RunShell(binary);
+  const std::string& output = run.output;
+  EXPECT_EQ(run.exit_code, 0) << output;
   EXPECT_NE(output.find("nsga2 on bnh: max_iterations"), std::string::npos) << output;
   EXPECT_NE(output.find("knee: x = ("), std::string::npos) << output;
   // Every point of the final front is feasible, and there are many.

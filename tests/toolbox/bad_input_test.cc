@@ -12,7 +12,7 @@
 
 #include <gtest/gtest.h>
 
-#include "cli_run.h"
+#include "tests/common/cli_run.h"
 
 namespace {
 
@@ -312,13 +312,8 @@ TEST(BadInputRegression, YamlFuzzerTimeoutInputIsRefusedQuickly) {
   const std::string memory_cap = "ulimit -v 4000000; ";
 #endif
   const std::string command = memory_cap + "exec timeout -s KILL 60 " + std::string(SERA_BINARY) +
-                              " simulate --config '" + input + "' --out '" + out.string() + "' 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  ASSERT_NE(pipe, nullptr);
-  std::string output;
-  char buffer[4096];
-  while (size_t n = fread(buffer, 1, sizeof buffer, pipe)) output.append(buffer, n);
-  const sera::testing::CliRun run = sera::testing::FromWaitStatus(pclose(pipe), output);
+                              " simulate --config '" + input + "' --out '" + out.string() + "'";
+  const sera::testing::CliRun run = sera::testing::RunShell(command);
   EXPECT_EQ(run.exit_code, 2) << "137 means killed at the 60 s deadline (the hang is back)\n" << run.output;
   EXPECT_NE(run.output.find("not valid YAML: no value can start with ',' (line 4, column 3)"), std::string::npos)
       << run.output;

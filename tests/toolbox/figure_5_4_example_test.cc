@@ -12,17 +12,15 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include "tests/common/cli_run.h"
 
 TEST(Figure54Example, FrontRunsFromAToB) {
   const std::string out = ::testing::TempDir() + "/figure_5_4";
   std::filesystem::remove_all(out);  // a run of an earlier suite would be refused
-  const std::string command = std::string(SERA_EXAMPLES_DIR) + "/example_figure_5_4 16 6 " + out + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  ASSERT_NE(pipe, nullptr);
-  std::string output;
-  std::array<char, 4096> buffer{};
-  while (size_t n = fread(buffer.data(), 1, buffer.size(), pipe)) output.append(buffer.data(), n);
-  ASSERT_EQ(WEXITSTATUS(pclose(pipe)), 0) << output;
+  const sera::testing::CliRun run =
+      sera::testing::RunShell(std::string(SERA_EXAMPLES_DIR) + "/example_figure_5_4 16 6 " + out);
+  const std::string& output = run.output;
+  ASSERT_EQ(run.exit_code, 0) << output;
   EXPECT_NE(output.find("every row flying: yes"), std::string::npos) << output;
   std::smatch a, b;
   ASSERT_TRUE(std::regex_search(output, a, std::regex("\nA +([0-9.e+]+) +([0-9.e+-]+)"))) << output;

@@ -9,21 +9,17 @@
 
 #include <gtest/gtest.h>
 
-#include "cli_run.h"
+#include "tests/common/cli_run.h"
+#include "tests/common/test_files.h"
 
 namespace {
+
+using sera::testing::ReadText;
 
 using sera::toolbox::GnuplotAvailable;
 using sera::toolbox::GnuplotDataLabel;
 using sera::toolbox::GnuplotString;
 using sera::toolbox::RunGnuplot;
-
-std::string ReadFile(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 // Hostile texts: quotes of both kinds, a statement separator, shell and
 // gnuplot command substitution, a macro, backslashes, spaces, newlines.
@@ -73,7 +69,7 @@ TEST(GnuplotString, GnuplotReadsBackExactlyTheText) {
     const std::string script = "set print " + GnuplotString(printed.string()) + "\nprint " + GnuplotString(text) + "\n";
     std::string why;
     ASSERT_TRUE(RunGnuplot(script, dir / ("literal" + std::to_string(k) + ".png"), &why)) << text << ": " << why;
-    EXPECT_EQ(ReadFile(printed), std::string(text) + "\n") << "literal " << GnuplotString(text);
+    EXPECT_EQ(ReadText(printed), std::string(text) + "\n") << "literal " << GnuplotString(text);
     ++k;
   }
   for (const char* marker : {"PWNED_G1", "PWNED_G2", "PWNED_G3", "PWNED_G4"}) {

@@ -16,7 +16,8 @@
 
 #include <gtest/gtest.h>
 
-#include "cli_run.h"
+#include "tests/common/cli_run.h"
+#include "tests/common/test_files.h"
 #include "sera/toolbox/io/atomic_file.h"
 #include "sera/toolbox/io/checkpoint.h"
 
@@ -26,14 +27,7 @@ namespace fs = std::filesystem;
 using sera::testing::CliRun;
 using sera::testing::SeraArgv;
 
-bool GnuplotAvailable() { return std::system("gnuplot --version > /dev/null 2>&1") == 0; }
-
-fs::path Fresh(const std::string& name) {
-  const fs::path dir = fs::path(::testing::TempDir()) / ("hardening_" + name);
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+fs::path Fresh(const std::string& name) { return sera::testing::FreshDir("hardening_" + name); }
 
 void Write(const fs::path& path, const std::string& text) { std::ofstream(path, std::ios::binary) << text; }
 
@@ -84,7 +78,7 @@ const char* const kMarkers[] = {"PWNED_PIPE", "PWNED_READ", "PWNED_BANG", "PWNED
 class OutputNameInjection : public ::testing::TestWithParam<Plotting> {};
 
 TEST_P(OutputNameInjection, RelativeOutIsAFolderNeverACommand) {
-  if (!GnuplotAvailable()) GTEST_SKIP() << "gnuplot not installed";
+  if (!sera::testing::GnuplotInstalled()) GTEST_SKIP() << "gnuplot not installed";
   const Plotting& c = GetParam();
   const fs::path base = Fresh(std::string("inject_") + c.name);
   Write(base / "short.yaml", "scenario:\n  duration_s: 2\n");
@@ -114,7 +108,7 @@ INSTANTIATE_TEST_SUITE_P(EveryPlottingCommand, OutputNameInjection, ::testing::V
                          [](const ::testing::TestParamInfo<Plotting>& info) { return std::string(info.param.name); });
 
 TEST(OutputNameInjection, StudyOutIsAFolderNeverACommand) {
-  if (!GnuplotAvailable()) GTEST_SKIP() << "gnuplot not installed";
+  if (!sera::testing::GnuplotInstalled()) GTEST_SKIP() << "gnuplot not installed";
   const fs::path base = Fresh("inject_study");
   Write(base / "s.yaml",
         "name: s\noverrides:\n  scenario.duration_s: 2\ngrid:\n  link_length_m: [0.1, 0.12]\n"

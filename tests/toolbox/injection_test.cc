@@ -11,7 +11,8 @@
 
 #include <gtest/gtest.h>
 
-#include "cli_run.h"
+#include "tests/common/cli_run.h"
+#include "tests/common/test_files.h"
 
 namespace {
 
@@ -20,8 +21,6 @@ namespace fs = std::filesystem;
 // Each piece would run `touch PWNED...` if pasted into gnuplot or a shell.
 const std::string kHostile = "o';system 'touch PWNED1';' \"q\" ; $(touch PWNED2) `touch PWNED3` bob's\nrun";
 const char* const kMarkers[] = {"PWNED1", "PWNED2", "PWNED3", "PWNED4"};
-
-bool GnuplotAvailable() { return std::system("gnuplot --version > /dev/null 2>&1") == 0; }
 
 struct Command {
   const char* name;
@@ -49,7 +48,7 @@ std::vector<Command> Commands() {
 class Injection : public ::testing::TestWithParam<Command> {};
 
 TEST_P(Injection, HostileNamesAreData) {
-  if (!GnuplotAvailable()) GTEST_SKIP() << "gnuplot not installed";
+  if (!sera::testing::GnuplotInstalled()) GTEST_SKIP() << "gnuplot not installed";
   const Command& c = GetParam();
   const fs::path base = fs::path(::testing::TempDir()) / (std::string("injection_") + c.name);
   fs::remove_all(base);

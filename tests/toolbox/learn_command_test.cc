@@ -11,42 +11,18 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include "tests/common/cli_run.h"
+#include "tests/common/test_files.h"
 
 namespace {
 
 using ::testing::HasSubstr;
+using sera::testing::Sera;
 
-struct Result {
-  int code = -1;
-  std::string output;  // stdout and stderr
-};
 
-Result Sera(const std::string& args) {
-  Result r;
-  const std::string command = std::string(SERA_BINARY) + " " + args + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) return r;
-  char buffer[4096];
-  while (std::fgets(buffer, sizeof buffer, pipe) != nullptr) r.output += buffer;
-  const int status = pclose(pipe);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
 
-std::filesystem::path TempDir(const std::string& name) {
-  const std::filesystem::path dir =
-      std::filesystem::temp_directory_path() / ("sera_learn_test_" + name);
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
-}
+std::filesystem::path TempDir(const std::string& name) { return sera::testing::FreshDir("sera_learn_test_" + name); }
 
-std::string Read(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
 
 int Lines(const std::string& text) {
   int n = 0;
@@ -56,13 +32,13 @@ int Lines(const std::string& text) {
 
 TEST(LearnReset, PrintsEveryMethodAndWritesResults) {
   const std::filesystem::path out = TempDir("reset");
-  const Result r = Sera("learn reset --env maze4 --runs 5 --seed 3 --out " + out.string());
-  ASSERT_EQ(r.code, 0) << r.output;
+  const sera::testing::CliRun r = Sera("learn reset --env maze4 --runs 5 --seed 3 --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
   for (const char* method : {"standard", "fp", "msr", "srr", "reset-policy"}) {
     EXPECT_THAT(r.output, HasSubstr(method));
   }
   EXPECT_THAT(r.output, HasSubstr("6.0 (shortest 6)"));
-  const nlohmann::json json = nlohmann::json::parse(Read(out / "results.json"));
+  const nlohmann::json json = nlohmann::json::parse(sera::testing::ReadText(out / "results.json"));
   ASSERT_TRUE(json["methods"].contains("srr"));
   const nlohmann::json& srr = json["methods"]["srr"];
   EXPECT_EQ(srr["shortest_path_length"], 6);
@@ -72,22 +48,22 @@ TEST(LearnReset, PrintsEveryMethodAndWritesResults) {
   EXPECT_DOUBLE_EQ(srr["resets"]["mean"].get<double>(), 0.0);
   EXPECT_TRUE(srr["greedy_path_length"].contains("mean"));
   // Header plus 5 runs for each of 5 methods.
-  EXPECT_EQ(Lines(Read(out / "runs.csv")), 1 + 5 * 5);
+  EXPECT_EQ(Lines(sera::testing::ReadText(out / "runs.csv")), 1 + 5 * 5);
 }
 
 TEST(LearnReset, SameSeedSameOutputWhateverTheThreads) {
-  const Result a = Sera("learn reset --env maze11 --method msr --runs 4 --seed 9 --threads 1");
-  const Result b = Sera("learn reset --env maze11 --method msr --runs 4 --seed 9 --threads 2");
-  ASSERT_EQ(a.code, 0) << a.output;
+  const sera::testing::CliRun a = Sera("learn reset --env maze11 --method msr --runs 4 --seed 9 --threads 1");
+  const sera::testing::CliRun b = Sera("learn reset --env maze11 --method msr --runs 4 --seed 9 --threads 2");
+  ASSERT_EQ(a.exit_code, 0) << a.output;
   EXPECT_EQ(a.output, b.output);
 }
 
 TEST(LearnReset, ReadsAMazeFile) {
   const std::filesystem::path dir = TempDir("file");
   std::ofstream(dir / "tiny.txt") << "S..\n.#.\n..G\n";
-  const Result r = Sera("learn reset --env " + (dir / "tiny.txt").string() +
+  const sera::testing::CliRun r = Sera("learn reset --env " + (dir / "tiny.txt").string() +
                         " --method srr --runs 3");
-  ASSERT_EQ(r.code, 0) << r.output;
+  ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_THAT(r.output, HasSubstr("3x3 maze, 1 walls"));
   EXPECT_THAT(r.output, HasSubstr("4.0 (shortest 4)"));
 }
@@ -95,41 +71,41 @@ TEST(LearnReset, ReadsAMazeFile) {
 TEST(LearnReset, BadInputExitsTwoAndNamesTheProblem) {
   const std::filesystem::path dir = TempDir("bad");
   std::ofstream(dir / "bad.txt") << "S..\n.x.\n..G\n";
-  Result r = Sera("learn reset --env " + (dir / "bad.txt").string());
-  EXPECT_EQ(r.code, 2);
+  sera::testing::CliRun r = Sera("learn reset --env " + (dir / "bad.txt").string());
+  EXPECT_EQ(r.exit_code, 2);
   EXPECT_THAT(r.output, HasSubstr("bad.txt:2:2: unexpected character 'x'"));
   r = Sera("learn reset --env nowhere.txt");
-  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.exit_code, 2);
   EXPECT_THAT(r.output, HasSubstr("--env"));
   r = Sera("learn reset --method msrr");
-  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.exit_code, 2);
   EXPECT_THAT(r.output, HasSubstr("--method"));
   r = Sera("learn reset --recovery-limit 0");
-  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.exit_code, 2);
   EXPECT_THAT(r.output, HasSubstr("--recovery-limit"));
   r = Sera("learn reset --epsilon 1.5");
-  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.exit_code, 2);
   r = Sera("learn reset --max-episodes 5 --converge-window 10");
-  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.exit_code, 2);
   EXPECT_THAT(r.output, HasSubstr("--converge-window: expected 0..max_episodes (5), got 10"));
   r = Sera("learn reset --env blocks --method reset-policy");
-  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.exit_code, 2);
   EXPECT_THAT(r.output, HasSubstr("reset-policy"));
 }
 
 TEST(LearnReset, BlocksSkipTheResetPolicyUnderAll) {
-  const Result r = Sera("learn reset --env blocks --runs 3");
-  ASSERT_EQ(r.code, 0) << r.output;
+  const sera::testing::CliRun r = Sera("learn reset --env blocks --runs 3");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_THAT(r.output, HasSubstr("reset-policy skipped"));
   EXPECT_THAT(r.output, HasSubstr("4.0 (shortest 4)"));
 }
 
 TEST(LearnResetSweep, WritesOneRowPerPoint) {
   const std::filesystem::path out = TempDir("sweep");
-  const Result r = Sera("learn reset-sweep --env maze4 --env maze11 --recovery-limits 1 3 "
+  const sera::testing::CliRun r = Sera("learn reset-sweep --env maze4 --env maze11 --recovery-limits 1 3 "
                         "--step-limits 100 400 --runs 3 --out " + out.string());
-  ASSERT_EQ(r.code, 0) << r.output;
-  const std::string csv = Read(out / "sweep.csv");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string csv = sera::testing::ReadText(out / "sweep.csv");
   EXPECT_EQ(Lines(csv), 1 + 2 * 2 * 2);
   EXPECT_THAT(csv, HasSubstr("maze11,msr,3,400,3,"));
   // The plot is drawn when gnuplot is installed and skipped with a note otherwise.
@@ -138,24 +114,24 @@ TEST(LearnResetSweep, WritesOneRowPerPoint) {
   } else {
     EXPECT_THAT(r.output, HasSubstr("sweep.png not drawn"));
   }
-  EXPECT_EQ(Sera("learn reset-sweep --method fp --out " + out.string()).code, 2);
+  EXPECT_EQ(Sera("learn reset-sweep --method fp --out " + out.string()).exit_code, 2);
 }
 
 TEST(LearnResetTune, WritesAFront) {
   const std::filesystem::path out = TempDir("tune");
-  const Result r = Sera("learn reset-tune --env maze4 --runs 3 --population 8 --generations 2 "
+  const sera::testing::CliRun r = Sera("learn reset-tune --env maze4 --runs 3 --population 8 --generations 2 "
                         "--out " + out.string());
-  ASSERT_EQ(r.code, 0) << r.output;
+  ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_THAT(r.output, HasSubstr("front ("));
-  const nlohmann::json json = nlohmann::json::parse(Read(out / "summary.json"));
+  const nlohmann::json json = nlohmann::json::parse(sera::testing::ReadText(out / "summary.json"));
   ASSERT_GE(json["front"].size(), 1u);
   EXPECT_EQ(json["evaluations"], 8 * 3);
   const int n = json["front"][0]["recovery_limit"];
   EXPECT_GE(n, 1);
   EXPECT_LE(n, 7);
-  EXPECT_EQ(Lines(Read(out / "front.csv")), 1 + static_cast<int>(json["front"].size()));
-  EXPECT_EQ(Sera("learn reset-tune --method fp").code, 2);
-  EXPECT_EQ(Sera("learn reset-tune --recovery-limits 5 2 --out " + out.string()).code, 2);
+  EXPECT_EQ(Lines(sera::testing::ReadText(out / "front.csv")), 1 + static_cast<int>(json["front"].size()));
+  EXPECT_EQ(Sera("learn reset-tune --method fp").exit_code, 2);
+  EXPECT_EQ(Sera("learn reset-tune --recovery-limits 5 2 --out " + out.string()).exit_code, 2);
 }
 
 }  // namespace

@@ -8,19 +8,15 @@
 
 #include <gtest/gtest.h>
 
-#include "tests/toolbox/cli_run.h"
+#include "tests/common/cli_run.h"
+#include "tests/common/test_files.h"
 
 namespace sera {
 namespace {
 
-using testing::Sera;
+using sera::testing::ReadText;
 
-std::string Read(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using testing::Sera;
 
 std::filesystem::path TempDir(const std::string& name) {
   const auto dir = std::filesystem::temp_directory_path() / ("sera_reflect_test_" + name);
@@ -41,7 +37,7 @@ TEST(LearnReflectCommand, WritesTheTablesAndIsIdenticalForAnyThreadCount) {
   for (const char* f : {"alpha.csv", "termination.csv", "costs.csv", "link1.csv", "performance.csv", "retune.csv",
                         "results.json"}) {
     ASSERT_TRUE(std::filesystem::exists(one / f)) << f;
-    EXPECT_EQ(Read(one / f), Read(two / f)) << f;
+    EXPECT_EQ(ReadText(one / f), ReadText(two / f)) << f;
   }
   EXPECT_NE(r1.output.find("Table 2.3"), std::string::npos);
   EXPECT_NE(r1.output.find("Table 2.4"), std::string::npos);
@@ -49,7 +45,7 @@ TEST(LearnReflectCommand, WritesTheTablesAndIsIdenticalForAnyThreadCount) {
   // A failed flight is named, never printed as an infinite score.
   EXPECT_EQ(r1.output.find("inf"), std::string::npos) << r1.output;
   // The header of Table 2.4's CSV names both methods.
-  EXPECT_NE(Read(one / "costs.csv").find("always_episodes_mean"), std::string::npos);
+  EXPECT_NE(ReadText(one / "costs.csv").find("always_episodes_mean"), std::string::npos);
 }
 
 TEST(LearnReflectCommand, SituationsThatAreNotNewCostNothing) {
@@ -57,7 +53,7 @@ TEST(LearnReflectCommand, SituationsThatAreNotNewCostNothing) {
   // alpha_th 1: nothing is ever new, so no episode and no failure anywhere.
   const auto r = Sera(std::string("learn reflect --study mission --alpha-th 1") + kTiny + "--out " + dir.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  const std::string json = Read(dir / "results.json");
+  const std::string json = ReadText(dir / "results.json");
   EXPECT_EQ(json.find("\"status\": \"finished\""), std::string::npos);
   std::ifstream csv(dir / "costs.csv");
   std::string header, row;

@@ -11,42 +11,18 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include "tests/common/cli_run.h"
+#include "tests/common/test_files.h"
 
 namespace {
 
 using ::testing::HasSubstr;
+using sera::testing::Sera;
 
-struct Result {
-  int code = -1;
-  std::string output;  // stdout and stderr
-};
 
-Result Sera(const std::string& args) {
-  Result r;
-  const std::string command = std::string(SERA_BINARY) + " " + args + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) return r;
-  char buffer[4096];
-  while (std::fgets(buffer, sizeof buffer, pipe) != nullptr) r.output += buffer;
-  const int status = pclose(pipe);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
 
-std::filesystem::path TempDir(const std::string& name) {
-  const std::filesystem::path dir =
-      std::filesystem::temp_directory_path() / ("sera_vol_test_" + name);
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
-}
+std::filesystem::path TempDir(const std::string& name) { return sera::testing::FreshDir("sera_vol_test_" + name); }
 
-std::string Read(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
 
 int Lines(const std::string& text) {
   int n = 0;
@@ -54,12 +30,11 @@ int Lines(const std::string& text) {
   return n;
 }
 
-bool HaveGnuplot() { return std::system("gnuplot --version > /dev/null 2>&1") == 0; }
 
 TEST(LearnVol, PrintsTheTable31LayoutAndWritesResults) {
   const std::filesystem::path out = TempDir("vol");
-  const Result r = Sera("learn vol --runs 3 --steps 15 --model mle --seed 2 --out " + out.string());
-  ASSERT_EQ(r.code, 0) << r.output;
+  const sera::testing::CliRun r = Sera("learn vol --runs 3 --steps 15 --model mle --seed 2 --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
   for (const char* row : {"always learning", "no learning", "optimistic, MLE", "realistic, MLE",
                           "pessimistic, MLE"}) {
     EXPECT_THAT(r.output, HasSubstr(row));
@@ -68,7 +43,7 @@ TEST(LearnVol, PrintsTheTable31LayoutAndWritesResults) {
   EXPECT_THAT(r.output, HasSubstr("decision accuracy"));
   // The label definition is stated.
   EXPECT_THAT(r.output, HasSubstr("makes the current policy's return lower than the best"));
-  const nlohmann::json json = nlohmann::json::parse(Read(out / "results.json"));
+  const nlohmann::json json = nlohmann::json::parse(sera::testing::ReadText(out / "results.json"));
   ASSERT_EQ(json["rows"].size(), 5u);
   EXPECT_EQ(json["settings"]["steps"], 15);
   EXPECT_EQ(json["settings"]["runs"], 3);
@@ -76,9 +51,9 @@ TEST(LearnVol, PrintsTheTable31LayoutAndWritesResults) {
   EXPECT_DOUBLE_EQ(json["rows"][0]["decisions_to_learn"]["mean"].get<double>(), 15.0);
   EXPECT_DOUBLE_EQ(json["rows"][1]["decisions_to_learn"]["mean"].get<double>(), 0.0);
   EXPECT_TRUE(json["labels"].contains("decision_accuracy"));
-  EXPECT_EQ(Lines(Read(out / "runs.csv")), 1 + 5 * 3);
-  EXPECT_EQ(Lines(Read(out / "timeline.csv")), 1 + 5 * 15);  // run 0 of every row
-  if (HaveGnuplot()) {
+  EXPECT_EQ(Lines(sera::testing::ReadText(out / "runs.csv")), 1 + 5 * 3);
+  EXPECT_EQ(Lines(sera::testing::ReadText(out / "timeline.csv")), 1 + 5 * 15);  // run 0 of every row
+  if (sera::testing::GnuplotInstalled()) {
     EXPECT_GT(std::filesystem::file_size(out / "timeline.png"), 1000u);
   } else {
     EXPECT_THAT(r.output, HasSubstr("timeline.png not drawn"));
@@ -88,12 +63,12 @@ TEST(LearnVol, PrintsTheTable31LayoutAndWritesResults) {
 TEST(LearnVol, SameSeedSameOutputWhateverTheThreads) {
   const std::filesystem::path a = TempDir("threads1"), b = TempDir("threads2");
   const std::string args = "learn vol --runs 3 --steps 12 --model nn --strategy realistic --seed 4 ";
-  const Result one = Sera(args + "--threads 1 --out " + a.string());
-  const Result two = Sera(args + "--threads 2 --out " + b.string());
-  ASSERT_EQ(one.code, 0) << one.output;
-  ASSERT_EQ(two.code, 0) << two.output;
-  EXPECT_EQ(Read(a / "runs.csv"), Read(b / "runs.csv"));
-  EXPECT_EQ(Read(a / "timeline.csv"), Read(b / "timeline.csv"));
+  const sera::testing::CliRun one = Sera(args + "--threads 1 --out " + a.string());
+  const sera::testing::CliRun two = Sera(args + "--threads 2 --out " + b.string());
+  ASSERT_EQ(one.exit_code, 0) << one.output;
+  ASSERT_EQ(two.exit_code, 0) << two.output;
+  EXPECT_EQ(sera::testing::ReadText(a / "runs.csv"), sera::testing::ReadText(b / "runs.csv"));
+  EXPECT_EQ(sera::testing::ReadText(a / "timeline.csv"), sera::testing::ReadText(b / "timeline.csv"));
   EXPECT_THAT(one.output, HasSubstr("realistic, NN (K=4)"));
 }
 
@@ -103,9 +78,9 @@ TEST(LearnVol, OptionsTakeEffect) {
   const std::string base = "learn vol --runs 2 --steps 10 --strategy always --model mle --seed 3";
   auto run = [&](const std::string& name, const std::string& extra) {
     const std::filesystem::path out = TempDir("options_" + name);
-    const Result r = Sera(base + " " + extra + " --out " + out.string());
-    EXPECT_EQ(r.code, 0) << r.output;
-    return nlohmann::json::parse(Read(out / "results.json"))["rows"][0];
+    const sera::testing::CliRun r = Sera(base + " " + extra + " --out " + out.string());
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    return nlohmann::json::parse(sera::testing::ReadText(out / "results.json"))["rows"][0];
   };
   const nlohmann::json reference = run("reference", "--pe 0.5");
   auto learning_episodes = [](const nlohmann::json& row) { return row["learning_episodes"]["mean"].get<double>(); };
@@ -123,36 +98,36 @@ TEST(LearnVol, OptionsTakeEffect) {
 }
 
 TEST(LearnVol, BadInputIsRejectedByName) {
-  Result r = Sera("learn vol --pe 1.5");
-  EXPECT_EQ(r.code, 2);
+  sera::testing::CliRun r = Sera("learn vol --pe 1.5");
+  EXPECT_EQ(r.exit_code, 2);
   EXPECT_THAT(r.output, HasSubstr("--pe"));
   r = Sera("learn vol --model svm");
-  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.exit_code, 2);
   EXPECT_THAT(r.output, HasSubstr("--model"));
   r = Sera("learn vol --strategy sometimes");
-  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.exit_code, 2);
   r = Sera("learn vol --converge-window 20 --max-learning-episodes 10");
-  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.exit_code, 2);
   EXPECT_THAT(r.output, HasSubstr("--converge-window"));
   r = Sera("learn vol --nn-replay 0");
-  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.exit_code, 2);
   EXPECT_THAT(r.output, HasSubstr("--nn-replay"));
   // NaN passes a range check; the settings catch it, under the option's name.
   r = Sera("learn vol --runs 1 --steps 2 --safety nan --out " + TempDir("nan").string());
-  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.exit_code, 2);
   EXPECT_THAT(r.output, HasSubstr("--safety"));
   r = Sera("learn vol-sweep --pe nan --out " + TempDir("nan").string());
-  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.exit_code, 2);
   EXPECT_THAT(r.output, HasSubstr("--pe"));
   r = Sera("learn vol-estimate --episodes 0");
-  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.exit_code, 2);
   EXPECT_THAT(r.output, HasSubstr("--episodes"));
 }
 
 TEST(LearnVolSweep, WritesFigures35And36) {
   const std::filesystem::path out = TempDir("sweep");
-  const Result r = Sera("learn vol-sweep --runs 2 --out " + out.string());
-  ASSERT_EQ(r.code, 0) << r.output;
+  const sera::testing::CliRun r = Sera("learn vol-sweep --runs 2 --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_THAT(r.output, HasSubstr("Figure 3.5"));
   EXPECT_THAT(r.output, HasSubstr("Figure 3.6"));
   // The p_e sweep at ε 0.1: optimistic learns from 0.1 on, pessimistic never.
@@ -160,22 +135,22 @@ TEST(LearnVolSweep, WritesFigures35And36) {
               HasSubstr("optimistic decision      0.00   1.00   1.00   1.00   1.00   1.00   1.00"));
   EXPECT_THAT(r.output,
               HasSubstr("pessimistic decision     0.00   0.00   0.00   0.00   0.00   0.00   0.00"));
-  const std::string csv = Read(out / "sweep.csv");
+  const std::string csv = sera::testing::ReadText(out / "sweep.csv");
   EXPECT_EQ(Lines(csv), 1 + 2 * 3 * 11);  // header, 2 sweeps x 3 forms x 11 values
   EXPECT_THAT(csv, HasSubstr("pe,0.3,0.1,realistic,2,"));
-  if (HaveGnuplot()) {
-    EXPECT_TRUE(std::filesystem::exists(out / "sweep_pe.png"));
-    EXPECT_TRUE(std::filesystem::exists(out / "sweep_epsilon.png"));
-  }
+  // Last: without gnuplot the test reports itself skipped, not passed.
+  if (!sera::testing::GnuplotInstalled()) GTEST_SKIP() << "gnuplot not installed: the plots are not checked";
+  EXPECT_TRUE(std::filesystem::exists(out / "sweep_pe.png"));
+  EXPECT_TRUE(std::filesystem::exists(out / "sweep_epsilon.png"));
 }
 
 TEST(LearnVolEstimate, WritesFigure33) {
   const std::filesystem::path out = TempDir("estimate");
-  const Result r =
+  const sera::testing::CliRun r =
       Sera("learn vol-estimate --episodes 12 --runs 3 --replays 1 4 --out " + out.string());
-  ASSERT_EQ(r.code, 0) << r.output;
+  ASSERT_EQ(r.exit_code, 0) << r.output;
   for (const char* name : {"MLE", "NN K=1", "NN K=4", "Bayes"}) EXPECT_THAT(r.output, HasSubstr(name));
-  const std::string csv = Read(out / "estimate.csv");
+  const std::string csv = sera::testing::ReadText(out / "estimate.csv");
   EXPECT_EQ(Lines(csv), 1 + 4 * 12);
   // After one observation MLE is 0 or 1 and Bayes (1 + c) / 3.
   std::istringstream rows(csv);
@@ -194,9 +169,8 @@ TEST(LearnVolEstimate, WritesFigure33) {
     }
   }
   EXPECT_TRUE(saw_mle);
-  if (HaveGnuplot()) {
-    EXPECT_TRUE(std::filesystem::exists(out / "estimate.png"));
-  }
+  if (!sera::testing::GnuplotInstalled()) GTEST_SKIP() << "gnuplot not installed: the plot is not checked";
+  EXPECT_TRUE(std::filesystem::exists(out / "estimate.png"));
 }
 
 }  // namespace

@@ -6,15 +6,12 @@
 #include <string>
 
 #include <gtest/gtest.h>
+#include "tests/common/cli_run.h"
 
 TEST(ManualGainTablesExample, RunsAndShowsWhichSetsFly) {
-  const std::string command = std::string(SERA_EXAMPLES_DIR) + "/example_manual_gain_tables 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  ASSERT_NE(pipe, nullptr);
-  std::string output;
-  std::array<char, 4096> buffer{};
-  while (size_t n = fread(buffer.data(), 1, buffer.size(), pipe)) output.append(buffer.data(), n);
-  ASSERT_EQ(WEXITSTATUS(pclose(pipe)), 0) << output;
+  const sera::testing::CliRun run = sera::testing::RunShell(std::string(SERA_EXAMPLES_DIR) + "/example_manual_gain_tables");
+  const std::string& output = run.output;
+  ASSERT_EQ(run.exit_code, 0) << output;
   for (const char* set : {"set1", "set2"}) {
     EXPECT_TRUE(std::regex_search(output, std::regex(std::string("\n") + set + " +diverged"))) << output;
     EXPECT_TRUE(std::regex_search(output, std::regex(std::string(set) + ":.*unstable"))) << output;

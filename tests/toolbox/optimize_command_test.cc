@@ -22,10 +22,13 @@
 #include <nlohmann/json.hpp>
 
 #include "sera/toolbox/io/checkpoint.h"
+#include "tests/common/test_files.h"
 
 extern char** environ;
 
 namespace {
+
+using sera::testing::ReadText;
 
 namespace fs = std::filesystem;
 
@@ -33,13 +36,6 @@ struct Result {
   int exit_code = -1;
   std::string output;  // stdout and stderr
 };
-
-std::string ReadFile(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream content;
-  content << in.rdbuf();
-  return content.str();
-}
 
 fs::path FreshDir(const std::string& name) {
   const fs::path dir = fs::temp_directory_path() / ("sera_optimize_test_" + name + "_" + std::to_string(getpid()));
@@ -76,7 +72,7 @@ Result RunSera(const std::vector<std::string>& args, const fs::path& log) {
   const int status = WaitStatus(Spawn(args, log));
   Result result;
   result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  result.output = ReadFile(log);
+  result.output = ReadText(log);
   return result;
 }
 
@@ -118,7 +114,7 @@ int InterruptAt(const std::vector<std::string>& args, const fs::path& checkpoint
   const bool reached = WaitForGeneration(checkpoint, generation, std::chrono::seconds(120));
   kill(pid, signal_number);
   const int status = WaitStatus(pid);
-  EXPECT_TRUE(reached) << ReadFile(log);
+  EXPECT_TRUE(reached) << ReadText(log);
   return status;
 }
 
@@ -130,9 +126,9 @@ TEST(OptimizeCommand, WritesFrontAndSummaryWithHypervolumeAndIgd) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("hypervolume"), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("generation 1/"), std::string::npos) << "progress must stay off a non-terminal";
-  const std::string csv = ReadFile(dir / "zdt1" / "front.csv");
+  const std::string csv = ReadText(dir / "zdt1" / "front.csv");
   EXPECT_EQ(csv.substr(0, 6), "f1,f2\n");
-  const auto json = nlohmann::json::parse(ReadFile(dir / "zdt1" / "summary.json"));
+  const auto json = nlohmann::json::parse(ReadText(dir / "zdt1" / "summary.json"));
   EXPECT_EQ(json["problem"]["name"], "zdt1");
   EXPECT_EQ(json["seed"], 2);
   EXPECT_EQ(json["settings"]["population_size"], 40);
@@ -149,7 +145,7 @@ TEST(OptimizeCommand, WritesFrontAndSummaryWithHypervolumeAndIgd) {
                          "--out", (dir / "dtlz2").string()},
                         dir / "log3");
   ASSERT_EQ(r3.exit_code, 0) << r3.output;
-  EXPECT_EQ(ReadFile(dir / "dtlz2" / "front.csv").substr(0, 9), "f1,f2,f3\n");
+  EXPECT_EQ(ReadText(dir / "dtlz2" / "front.csv").substr(0, 9), "f1,f2,f3\n");
   fs::remove_all(dir);
 }
 
@@ -206,7 +202,7 @@ TEST(OptimizeCommand, FrontIsByteIdenticalForOneAndTwoThreads) {
                          dir / "log");
     ASSERT_EQ(r.exit_code, 0) << r.output;
   }
-  EXPECT_EQ(ReadFile(dir / "1" / "front.csv"), ReadFile(dir / "2" / "front.csv"));
+  EXPECT_EQ(ReadText(dir / "1" / "front.csv"), ReadText(dir / "2" / "front.csv"));
   fs::remove_all(dir);
 }
 
@@ -228,14 +224,14 @@ TEST(OptimizeCommand, KilledAndResumedRunEndsWithTheUninterruptedFront) {
   const Result finished = RunSera(With(run, {"--resume"}), dir / "third.log");
   ASSERT_EQ(finished.exit_code, 0) << finished.output;
 
-  EXPECT_EQ(ReadFile(dir / "resumed" / "front.csv"), ReadFile(dir / "reference" / "front.csv"));
-  const auto json = nlohmann::json::parse(ReadFile(dir / "resumed" / "summary.json"));
+  EXPECT_EQ(ReadText(dir / "resumed" / "front.csv"), ReadText(dir / "reference" / "front.csv"));
+  const auto json = nlohmann::json::parse(ReadText(dir / "resumed" / "summary.json"));
   const int from = json["resumed_from_generation"].get<int>();
   EXPECT_GE(from, 170);
   EXPECT_LT(from, kGenerations);
   EXPECT_EQ(json["generations_completed"], kGenerations);
   EXPECT_EQ(json["evaluations"], 100 * (kGenerations + 1));
-  const auto reference_json = nlohmann::json::parse(ReadFile(dir / "reference" / "summary.json"));
+  const auto reference_json = nlohmann::json::parse(ReadText(dir / "reference" / "summary.json"));
   EXPECT_EQ(json["hypervolume"]["value"], reference_json["hypervolume"]["value"]);
   for (int t : {0, from, kGenerations}) {
     EXPECT_EQ(json["history"][t]["hypervolume"], reference_json["history"][t]["hypervolume"]) << t;
@@ -250,11 +246,11 @@ TEST(OptimizeCommand, SigintStopsCleanlyWithOutputsAndAResumableCheckpoint) {
   const fs::path checkpoint = dir / "run.ckpt";
   const auto run = With(LongRun(dir / "run", 1), {"--checkpoint", checkpoint.string()});
   const int status = InterruptAt(run, checkpoint, dir / "first.log", 50, SIGINT);
-  ASSERT_TRUE(WIFEXITED(status)) << ReadFile(dir / "first.log");
+  ASSERT_TRUE(WIFEXITED(status)) << ReadText(dir / "first.log");
   // Stopped cleanly, but not finished: 128 + SIGINT, so scripts can tell.
-  EXPECT_EQ(WEXITSTATUS(status), 128 + SIGINT) << ReadFile(dir / "first.log");
-  EXPECT_NE(ReadFile(dir / "first.log").find("interrupted after generation"), std::string::npos);
-  const auto stopped = nlohmann::json::parse(ReadFile(dir / "run" / "summary.json"));
+  EXPECT_EQ(WEXITSTATUS(status), 128 + SIGINT) << ReadText(dir / "first.log");
+  EXPECT_NE(ReadText(dir / "first.log").find("interrupted after generation"), std::string::npos);
+  const auto stopped = nlohmann::json::parse(ReadText(dir / "run" / "summary.json"));
   EXPECT_EQ(stopped["termination"], "user_requested");
   const int at = stopped["generations_completed"].get<int>();
   EXPECT_GE(at, 50);
@@ -263,9 +259,9 @@ TEST(OptimizeCommand, SigintStopsCleanlyWithOutputsAndAResumableCheckpoint) {
 
   const Result finished = RunSera(With(run, {"--resume"}), dir / "second.log");
   ASSERT_EQ(finished.exit_code, 0) << finished.output;
-  const auto json = nlohmann::json::parse(ReadFile(dir / "run" / "summary.json"));
+  const auto json = nlohmann::json::parse(ReadText(dir / "run" / "summary.json"));
   EXPECT_EQ(json["resumed_from_generation"], at);
-  EXPECT_EQ(ReadFile(dir / "run" / "front.csv"), ReadFile(dir / "reference" / "front.csv"));
+  EXPECT_EQ(ReadText(dir / "run" / "front.csv"), ReadText(dir / "reference" / "front.csv"));
   fs::remove_all(dir);
 }
 

@@ -15,7 +15,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "cli_run.h"
+#include "tests/common/cli_run.h"
 #include "sera/toolbox/io/atomic_file.h"
 #include "sera/toolbox/io/checkpoint.h"
 #include "sera/toolbox/io/run_folder.h"

@@ -6,7 +6,7 @@
 
 #include <gtest/gtest.h>
 
-#include "cli_run.h"
+#include "tests/common/cli_run.h"
 #include "sera/toolbox/jobs/front_selection.h"
 #include "sera/toolbox/config/simulation_config.h"
 

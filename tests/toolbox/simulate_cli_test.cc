@@ -13,7 +13,7 @@
 
 #include <gtest/gtest.h>
 
-#include "cli_run.h"
+#include "tests/common/cli_run.h"
 #include <nlohmann/json.hpp>
 
 namespace {

@@ -9,7 +9,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "cli_run.h"
+#include "tests/common/cli_run.h"
 
 namespace sera::toolbox {
 namespace {

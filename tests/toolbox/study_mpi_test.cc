@@ -12,7 +12,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "cli_run.h"
+#include "tests/common/cli_run.h"
 #include "sera/toolbox/io/atomic_file.h"
 
 namespace sera::toolbox {

@@ -7,15 +7,12 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/common/test_files.h"
+
 namespace sera::toolbox {
 namespace {
 
-// A folder of the temporary tree, emptied: an earlier suite's run would be refused.
-std::string Fresh(const std::string& name) {
-  const std::string dir = ::testing::TempDir() + "/" + name;
-  std::filesystem::remove_all(dir);
-  return dir;
-}
+std::string Fresh(const std::string& name) { return sera::testing::FreshDir(name).string(); }
 
 class FirstGeneration final : public solvers::Nsga2Observer {
  public:

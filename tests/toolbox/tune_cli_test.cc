@@ -16,10 +16,13 @@
 
 #include <gtest/gtest.h>
 
-#include "cli_run.h"
+#include "tests/common/cli_run.h"
 #include <nlohmann/json.hpp>
+#include "tests/common/test_files.h"
 
 namespace {
+
+using sera::testing::ReadText;
 
 // A scratch path of this process: suites running at once (two checkouts, a
 // developer beside CI) never share a run folder or its lock.
@@ -29,13 +32,6 @@ std::string Scratch(const std::string& name) {
 
 using sera::testing::CliRun;
 using sera::testing::Sera;
-
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 // A short scenario keeps these runs to a second or two.
 std::string ShortConfig() {
@@ -82,10 +78,10 @@ TEST(SeraTune, FrontIsIdenticalForOneAndTwoThreads) {
   const std::string one = Scratch("tune_t1"), two = Scratch("tune_t2");
   ASSERT_EQ(Sera("tune --config " + ShortConfig() + " --quiet --threads 1 --seed 7 --out " + one).exit_code, 0);
   ASSERT_EQ(Sera("tune --config " + ShortConfig() + " --quiet --threads 2 --seed 7 --out " + two).exit_code, 0);
-  EXPECT_EQ(ReadFile(one + "/pareto.csv"), ReadFile(two + "/pareto.csv"));
+  EXPECT_EQ(ReadText(one + "/pareto.csv"), ReadText(two + "/pareto.csv"));
   const std::string other = Scratch("tune_s8");
   ASSERT_EQ(Sera("tune --config " + ShortConfig() + " --quiet --threads 2 --seed 8 --out " + other).exit_code, 0);
-  EXPECT_NE(ReadFile(one + "/pareto.csv"), ReadFile(other + "/pareto.csv"));
+  EXPECT_NE(ReadText(one + "/pareto.csv"), ReadText(other + "/pareto.csv"));
 }
 
 TEST(SeraTune, FrontIsIdenticalInLanesAndOneAtATime) {
@@ -93,8 +89,8 @@ TEST(SeraTune, FrontIsIdenticalInLanesAndOneAtATime) {
   ASSERT_EQ(Sera("tune --config " + ShortConfig() + " --quiet --threads 2 --out " + lanes).exit_code, 0);
   ASSERT_EQ(Sera("tune --config " + ShortConfig() + " --quiet --threads 1 --lanes 5 --out " + five).exit_code, 0);
   ASSERT_EQ(Sera("tune --config " + ShortConfig() + " --quiet --threads 2 --lanes 0 --out " + alone).exit_code, 0);
-  EXPECT_EQ(ReadFile(lanes + "/pareto.csv"), ReadFile(alone + "/pareto.csv"));
-  EXPECT_EQ(ReadFile(five + "/pareto.csv"), ReadFile(alone + "/pareto.csv"));
+  EXPECT_EQ(ReadText(lanes + "/pareto.csv"), ReadText(alone + "/pareto.csv"));
+  EXPECT_EQ(ReadText(five + "/pareto.csv"), ReadText(alone + "/pareto.csv"));
   const CliRun bad = Sera("tune --config " + ShortConfig() + " --quiet --lanes 65 --out " + Scratch("tune_lanes65"));
   EXPECT_EQ(bad.exit_code, 2) << bad.output;
 }
@@ -110,7 +106,7 @@ TEST(SeraTune, ResumedRunEndsWithTheUninterruptedFront) {
                               checkpoint + " --resume --out " + dir + "/tune_resumed");
   ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
   ASSERT_EQ(Sera("tune --config " + ShortConfig() + " --quiet --generations 4 --out " + dir + "/tune_whole").exit_code, 0);
-  EXPECT_EQ(ReadFile(dir + "/tune_resumed/pareto.csv"), ReadFile(dir + "/tune_whole/pareto.csv"));
+  EXPECT_EQ(ReadText(dir + "/tune_resumed/pareto.csv"), ReadText(dir + "/tune_whole/pareto.csv"));
 }
 
 TEST(SeraTune, BadInputExitsWithTwo) {
@@ -204,7 +200,7 @@ TEST(SeraTune, WarmStartIsDeterministicAndCounted) {
   const std::string one = Scratch("tune_warm1"), two = Scratch("tune_warm2");
   for (const auto& out : {one, two})
     ASSERT_EQ(Sera("tune --config " + ShortConfig() + " --quiet --initial-population set4,set3 --out " + out).exit_code, 0);
-  EXPECT_EQ(ReadFile(one + "/pareto.csv"), ReadFile(two + "/pareto.csv"));
+  EXPECT_EQ(ReadText(one + "/pareto.csv"), ReadText(two + "/pareto.csv"));
   const auto summary = nlohmann::json::parse(std::ifstream(one + "/summary.json"));
   EXPECT_EQ(summary["initial_population"]["individuals"], 2);
   // A pareto.csv is a population too.

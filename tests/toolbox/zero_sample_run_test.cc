@@ -9,7 +9,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "cli_run.h"
+#include "tests/common/cli_run.h"
 
 namespace {
 

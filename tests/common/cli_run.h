@@ -1,8 +1,10 @@
 #pragma once
-// Runs the `sera` executable under test with arguments and collects its exit
-// code and combined stdout/stderr, for the end-to-end CLI tests.
+// Runs the `sera` executable under test (or an example program) with
+// arguments and collects its exit code and combined stdout/stderr, for the
+// end-to-end tests.
 //
-// Sera("tune --quiet") goes through the shell (arguments split by it);
+// RunShell("prog args") runs a command line through the shell;
+// Sera("tune --quiet") runs sera through the shell (arguments split by it);
 // SeraArgv({"tune", "--out", "any 'text'"}) passes each argument as is, no
 // shell; StartSera(...) runs one in the background (a RunningSera) for tests
 // of concurrent runs and signals.
@@ -33,15 +35,19 @@ inline CliRun FromWaitStatus(int status, std::string output) {
   return {-1, std::move(output), false};
 }
 
-inline CliRun Sera(const std::string& args) {
-  const std::string command = std::string(SERA_BINARY) + " " + args + " 2>&1";
+/// A command line run through the shell, stderr joined to stdout.
+inline CliRun RunShell(const std::string& command_line) {
+  const std::string command = command_line + " 2>&1";
   FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) return {-1, "popen failed: " + command, false};
   std::string output;
   std::array<char, 4096> buffer{};
   while (size_t n = fread(buffer.data(), 1, buffer.size(), pipe)) output.append(buffer.data(), n);
   // popen runs a shell, which reports a signal-killed child as 128 + signal.
   return FromWaitStatus(pclose(pipe), output);
 }
+
+inline CliRun Sera(const std::string& args) { return RunShell(std::string(SERA_BINARY) + " " + args); }
 
 /// A sera process started in the background; Wait() collects it.
 class RunningSera {

@@ -1,0 +1,41 @@
+#pragma once
+// Files for the tests: a fresh folder of the temporary tree, a whole file as
+// text, and whether gnuplot is installed (a test that needs it skips
+// without it, never passing silently).
+//
+//   const std::filesystem::path dir = sera::testing::FreshDir("my_test");
+//   if (!sera::testing::GnuplotInstalled()) GTEST_SKIP() << "gnuplot not installed";
+//   EXPECT_THAT(sera::testing::ReadText(dir / "report.md"), HasSubstr("..."));
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+
+#include <gtest/gtest.h>
+
+namespace sera::testing {
+
+/// TempDir()/name, emptied and created: a run of an earlier suite left there
+/// would otherwise be refused by the output rule (or mixed in).
+inline std::filesystem::path FreshDir(const std::string& name) {
+  const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) / name;
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+/// The whole file as text ("" when it cannot be read).
+inline std::string ReadText(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+/// Whether `gnuplot` runs (looked up once).
+inline bool GnuplotInstalled() {
+  static const bool installed = std::system("gnuplot --version > /dev/null 2>&1") == 0;
+  return installed;
+}
+
+}  // namespace sera::testing
