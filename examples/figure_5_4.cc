@@ -3,18 +3,22 @@
 // case, with the points A (least G1) and B (least G2) beside the seed's.
 //
 //   build/release/examples/example_figure_5_4 [population generations out_dir]
-//   (defaults: Table 5.2's 60 and 50, runs/figure-5-4)
+//   (defaults: Table 5.2's 60 and 50, a new runs/tune-<timestamp>; an
+//   existing, non-empty out_dir is refused, as by sera tune)
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <stdexcept>
 #include <string>
 #include <utility>
 
 #include "sera/toolbox/config/simulation_config.h"
 #include "sera/toolbox/jobs/tune_case.h"
 
-int main(int argc, char** argv) {
+namespace {
+
+int Run(int argc, char** argv) {
   using namespace sera::toolbox;
   SimulationConfig config;  // Table 5.1 plant, §5.5 scenario, Table 5.2 settings
   config.tuning.objectives = "g1,g2";  // the seed's problem (5.25): no hard goals
@@ -22,7 +26,7 @@ int main(int argc, char** argv) {
     config.tuning.population = std::atoi(argv[1]);
     config.tuning.generations = std::atoi(argv[2]);
   }
-  const std::string out = argc > 3 ? argv[3] : "runs/figure-5-4";
+  const std::string out = argc > 3 ? argv[3] : "";
   TuneCaseSettings settings;
   settings.threads = 0;
   const TuneCaseResult r = TuneCase(config, settings, out);
@@ -47,6 +51,20 @@ int main(int argc, char** argv) {
   const ScoredGains& set4 = r.manual[0];
   std::printf("knee    %-12.6g  %-12.6g\nset 4   %-12.6g  %-12.6g\n", knee.objectives[0], knee.objectives[1],
               set4.objectives[0], set4.objectives[1]);
-  std::printf("wrote %s (pareto.csv, summary.json, pareto.png)\n", out.c_str());
+  std::printf("wrote %s (pareto.csv, summary.json, pareto.png)\n", r.out_dir.c_str());
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return Run(argc, argv);
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "example_figure_5_4: error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "example_figure_5_4: failed: %s\n", e.what());
+    return 1;
+  }
 }
