@@ -269,13 +269,7 @@ SimulationConfig ParseSimulationConfig(const std::string& text, const std::strin
 }
 
 SimulationConfig LoadSimulationConfig(const std::string& path) {
-  std::string text;
-  try {
-    text = ReadWholeFile(path, F::kMaxBytes);  // a regular file only: a FIFO would block
-  } catch (const std::exception& e) {
-    throw std::invalid_argument(std::string("--config: ") + e.what());
-  }
-  return ParseSimulationConfig(text, path);
+  return ParseSimulationConfig(ReadInputFile(path, "--config", F::kMaxBytes), path);
 }
 
 void ApplyArmOverrides(SimulationConfig& c, std::optional<double> length, std::optional<double> mass,

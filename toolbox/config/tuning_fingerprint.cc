@@ -27,12 +27,7 @@ nlohmann::json TuningFingerprint(const std::string& config_path, const Simulatio
                                  const std::vector<std::pair<std::string, Eigen::VectorXd>>& manual_objectives) {
   nlohmann::json config_json = "embedded default";
   if (!config_path.empty()) {
-    std::string text;
-    try {
-      text = ReadWholeFile(config_path);
-    } catch (const std::exception& e) {
-      throw std::invalid_argument(std::string("--config: ") + e.what());
-    }
+    const std::string text = ReadInputFile(config_path, "--config");
     config_json = YamlFields::ToJson(YamlFields::LoadDocument(text, config_path));
   }
   const auto& d = config.simulation.divergence;

@@ -95,13 +95,16 @@ std::string ReadWholeFile(const std::filesystem::path& path, std::size_t max_byt
   return content;
 }
 
-nlohmann::json ReadJsonFile(const std::filesystem::path& path) {
-  std::string text;
+std::string ReadInputFile(const std::filesystem::path& path, const std::string& option, std::size_t max_bytes) {
   try {
-    text = ReadWholeFile(path);
-  } catch (const std::runtime_error& e) {
-    throw std::invalid_argument(e.what());
+    return ReadWholeFile(path, max_bytes);
+  } catch (const std::exception& e) {
+    throw std::invalid_argument((option.empty() ? std::string() : option + ": ") + e.what());
   }
+}
+
+nlohmann::json ReadJsonFile(const std::filesystem::path& path) {
+  const std::string text = ReadInputFile(path, "");
   try {
     return nlohmann::json::parse(text);
   } catch (const nlohmann::json::exception& e) {

@@ -31,6 +31,14 @@ inline constexpr std::size_t kMaxCheckpointBytes = std::size_t{4} << 30;
 /// std::runtime_error naming it when it cannot be opened or read.
 std::string ReadWholeFile(const std::filesystem::path& path, std::size_t max_bytes = kMaxInputFileBytes);
 
+/// ReadWholeFile for a file the user named: every failure (missing,
+/// unreadable, not a regular file, too large) is bad input, thrown as
+/// std::invalid_argument "<option>: <why>" (no prefix when `option` is empty).
+///
+///   const std::string text = ReadInputFile(path, "--gains");
+std::string ReadInputFile(const std::filesystem::path& path, const std::string& option,
+                          std::size_t max_bytes = kMaxInputFileBytes);
+
 /// A JSON file read with ReadWholeFile; throws std::invalid_argument
 /// "'<path>': not valid JSON (...)" naming the file and the place.
 nlohmann::json ReadJsonFile(const std::filesystem::path& path);

@@ -83,12 +83,7 @@ Nsga2Checkpoint ParseNsga2Checkpoint(std::string_view bytes) {
 }
 
 Nsga2Checkpoint ReadNsga2Checkpoint(const std::filesystem::path& path) {
-  std::string bytes;
-  try {
-    bytes = ReadWholeFile(path, kMaxCheckpointBytes);
-  } catch (const std::exception& e) {
-    throw std::invalid_argument(std::string("--checkpoint: ") + e.what());
-  }
+  const std::string bytes = ReadInputFile(path, "--checkpoint", kMaxCheckpointBytes);
   try {
     return ParseNsga2Checkpoint(bytes);
   } catch (const std::invalid_argument& e) {

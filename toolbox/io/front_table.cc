@@ -75,12 +75,7 @@ Eigen::MatrixXd FrontTable::Gains(int num_links) const {
 }
 
 FrontTable ReadFrontTable(const std::string& path) {
-  std::istringstream in;
-  try {
-    in.str(ReadWholeFile(path));
-  } catch (const std::runtime_error& e) {
-    throw std::invalid_argument(e.what());  // a missing or unreadable table is bad input; the message names it
-  }
+  std::istringstream in(ReadInputFile(path, ""));
   FrontTable t;
   t.path = path;
   std::string line;

@@ -28,12 +28,7 @@ int LinksInHeader(const std::vector<std::string>& header) {
 
 tuning::PidGains ReadGainsCsv(const std::string& path, int row, int num_links) {
   if (row < 0) throw std::invalid_argument("--row: expected >= 0, got " + std::to_string(row));
-  std::string text;
-  try {
-    text = ReadWholeFile(path);
-  } catch (const std::exception& e) {
-    throw std::invalid_argument(std::string("--gains: ") + e.what());
-  }
+  const std::string text = ReadInputFile(path, "--gains");
   const CsvData csv = ParseCsv(text, path);
   const int links = LinksInHeader(csv.header);
   if (links != num_links) {

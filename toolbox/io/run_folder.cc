@@ -174,6 +174,8 @@ int CountEntries(const std::filesystem::path& folder) {
 
 }  // namespace
 
+bool HoldsFiles(const std::filesystem::path& folder) { return CountEntries(folder) > 0; }
+
 RunFolder ClaimRunFolder(const std::string& out, const std::string& prefix, const std::string& option,
                          ExistingOutput existing) {
   RunFolder folder;

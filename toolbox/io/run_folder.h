@@ -91,6 +91,10 @@ std::string FileDigest(std::string_view bytes);
 void CheckRunFolderDigests(const std::filesystem::path& dir, bool accept, const std::string& accept_option,
                            std::ostream& warnings);
 
+/// Whether `folder` holds any entry but sera's lock file (a missing folder
+/// holds none).
+bool HoldsFiles(const std::filesystem::path& folder);
+
 /// Refuses (std::invalid_argument naming `option`) an existing `file` unless
 /// `overwrite`, then checks that it can be written (CheckWritableFile).
 void CheckNewFile(const std::filesystem::path& file, const std::string& option, bool overwrite);

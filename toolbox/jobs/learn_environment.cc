@@ -50,13 +50,7 @@ LearnEnvironment ResolveLearnEnvironment(const std::string& spec, bool boundary_
     throw std::invalid_argument("--env: '" + spec +
                                 "' is neither maze4, maze11, blocks nor a readable maze file");
   }
-  std::string text;
-  try {
-    text = ReadWholeFile(spec);
-  } catch (const std::exception& e) {
-    throw std::invalid_argument(std::string("--env: ") + e.what());
-  }
-  return FromMaze(models::Maze::Parse(text, spec, rules), spec, 200);
+  return FromMaze(models::Maze::Parse(ReadInputFile(spec, "--env"), spec, rules), spec, 200);
 }
 
 }  // namespace sera::toolbox

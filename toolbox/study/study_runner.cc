@@ -107,11 +107,7 @@ void PrepareStudyFolder(const Study& study, const fs::path& out, bool resume) {
     throw std::invalid_argument("--out: '" + out.string() + "' already holds a study; continue it with --resume or choose another folder");
   // A folder of the user's own files is never written into: report.md or
   // study.csv there would be replaced.
-  std::error_code ec;
-  bool foreign = false;  // an entry other than the lock file the command holds
-  for (fs::directory_iterator it(out, ec), end; !has_study && !ec && it != end; it.increment(ec))
-    foreign = foreign || it->path().filename() != kRunFolderLockName;
-  if (foreign)
+  if (!has_study && HoldsFiles(out))
     throw std::invalid_argument("--out: folder '" + out.string() +
                                 "' holds files that are not a sera study; choose another folder (a study writes only "
                                 "into a new or empty one, or continues its own with --resume)");
