@@ -43,7 +43,7 @@ std::string ConfigPath(const py::object& config) {
 }
 
 toolbox::SimulationConfig ConfigFrom(const py::object& config) {
-  if (config.is_none()) return toolbox::SimulationConfig{};
+  if (config.is_none()) return toolbox::DefaultSimulationConfig();
   if (py::isinstance<py::dict>(config)) {
     const std::string text = py::module_::import("json").attr("dumps")(config).cast<std::string>();
     return toolbox::ParseSimulationConfig(text, "config dict");

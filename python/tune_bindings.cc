@@ -35,8 +35,8 @@ Eigen::VectorXd GoalRow(const toolbox::ScoredGains& s, const std::vector<int>& o
   return v;
 }
 
-// pareto.csv's cells as Python values: numbers as float (empty: None), the
-// status as str.
+// pareto.csv's cells as Python values: numbers as float (empty: None),
+// within_rotor_limits as bool, the status and the misses as str.
 py::list Records(const tuning::PidTuningProblem& problem, const std::vector<toolbox::ScoredGains>& rows) {
   const std::vector<std::string> columns = toolbox::ParetoColumns(problem);
   py::list records;
@@ -44,8 +44,10 @@ py::list Records(const tuning::PidTuningProblem& problem, const std::vector<tool
     const std::vector<std::string> cells = toolbox::ParetoRow(problem, s);
     py::dict record;
     for (size_t c = 0; c < columns.size() && c < cells.size(); ++c) {
-      if (columns[c] == "status") {
+      if (columns[c] == "status" || columns[c] == "hard_goals_missed") {
         record[py::str(columns[c])] = cells[c];
+      } else if (columns[c] == "within_rotor_limits") {
+        record[py::str(columns[c])] = cells[c].empty() ? py::object(py::none()) : py::bool_(cells[c] == "true");
       } else {
         record[py::str(columns[c])] = cells[c].empty() ? py::object(py::none()) : py::float_(std::stod(cells[c]));
       }
@@ -57,7 +59,7 @@ py::list Records(const tuning::PidTuningProblem& problem, const std::vector<tool
 
 // Rows as arrays (one row per gain set).
 py::dict Table(const tuning::PidTuningProblem& problem, const std::vector<toolbox::ScoredGains>& rows,
-               const std::vector<int>& order) {
+               const std::vector<int>& order, const std::vector<std::vector<std::string>>& misses) {
   const Eigen::Index k = static_cast<Eigen::Index>(rows.size());
   Eigen::MatrixXd gains(k, problem.NumVariables()), objectives(k, problem.NumObjectives()),
       goals(k, static_cast<Eigen::Index>(order.size()));
@@ -84,6 +86,7 @@ py::dict Table(const tuning::PidTuningProblem& problem, const std::vector<toolbo
   d["flies"] = np.attr("array")(flies, py::arg("dtype") = "bool");
   d["meets_hard_goals"] = np.attr("array")(meets, py::arg("dtype") = "bool");
   d["records"] = Records(problem, rows);
+  d["hard_goals_missed"] = misses;  // per row, each miss in words with its numbers
   return d;
 }
 
@@ -132,8 +135,8 @@ py::dict Tune(const py::object& config_arg, const std::optional<std::string>& ou
   result["objective_names"] = r.objective_names;
   result["goal_names"] = goal_names;
   result["columns"] = toolbox::ParetoColumns(problem);
-  result["front"] = Table(problem, r.front, order);
-  result["manual"] = Table(problem, r.manual, order);
+  result["front"] = Table(problem, r.front, order, r.front_misses);
+  result["manual"] = Table(problem, r.manual, order, r.manual_misses);
   result["a"] = Row(r.point_a);
   result["b"] = Row(r.point_b);
   result["knee"] = Row(r.knee);
@@ -144,7 +147,9 @@ py::dict Tune(const py::object& config_arg, const std::optional<std::string>& ou
   std::ifstream summary_json(r.out_dir / "summary.json");
   result["report"] = FromJson(nlohmann::json::parse(summary_json));
   result["plot_note"] = r.plotted ? std::string() : r.plot_note;
-  result["warnings"] = warnings;
+  std::vector<std::string> all_warnings = warnings;  // the config's, then the rows' rotor warnings
+  all_warnings.insert(all_warnings.end(), r.warnings.begin(), r.warnings.end());
+  result["warnings"] = all_warnings;
   return result;
 }
 
@@ -194,8 +199,9 @@ value raises ValueError naming the field.
 Returns a dict: out_dir; gain_names, objective_names, goal_names, columns
 (pareto.csv's header); front and manual (set4, set3, set2, set1), each with
 names, gains (rows x gains), objectives, goals (NaN where a row diverged),
-constraint_violation, flies, meets_hard_goals and records (pareto.csv's rows
-as dicts); a, b, knee (front rows, None when no row flies);
+constraint_violation, flies, meets_hard_goals, hard_goals_missed (per row, a
+list of the hard goals missed in words with their numbers) and records
+(pareto.csv's rows as dicts); a, b, knee (front rows, None when no row flies);
 chosen_among_feasible; hypervolume_reference; diverged_evaluations; summary
 (sera.Summary); report (summary.json); plot_note; warnings.)");
 }

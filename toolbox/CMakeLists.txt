@@ -25,6 +25,11 @@ sera_toolbox_layer(io)
 target_link_libraries(sera_toolbox_io PUBLIC sera_tuning sera_learning yaml-cpp nlohmann_json::nlohmann_json)
 sera_toolbox_layer(config)
 target_link_libraries(sera_toolbox_config PUBLIC sera_toolbox_io)
+# The embedded default configuration, compiled in from its YAML file.
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/config/default_config.yaml SERA_DEFAULT_CONFIG_YAML)
+configure_file(config/default_config_text.cc.in ${CMAKE_CURRENT_BINARY_DIR}/default_config_text.cc @ONLY)
+target_sources(sera_toolbox_config PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/default_config_text.cc)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS config/default_config.yaml)
 sera_toolbox_layer(jobs)
 # OpenMP (private) for the cases of a reflect study run in parallel.
 target_link_libraries(sera_toolbox_jobs PUBLIC sera_toolbox_config PRIVATE OpenMP::OpenMP_CXX)

@@ -20,6 +20,13 @@ bool CascadedPidOptions::IsValid(std::string* why) const {
     return fail("controller.integral_limit: expected > 0, got " + std::to_string(integral_limit));
   if (tilt_limit_rad && !(*tilt_limit_rad > 0.0 && *tilt_limit_rad < std::numbers::pi / 2))
     return fail("controller.tilt_limit_deg: expected 0 < value < 90");
+  if (rotor_band) {
+    try {
+      rotor_band->Validate("plant.rotor_force_limits");
+    } catch (const std::invalid_argument& e) {
+      return fail(e.what());
+    }
+  }
   return true;
 }
 
@@ -35,6 +42,9 @@ CascadedPidController::CascadedPidController(const PidGains& gains,
   gains_.Validate();
   std::string why;
   if (!options_.IsValid(&why)) throw std::invalid_argument(why);
+  if (options_.rotor_band)
+    allocator_.emplace(models::RotorMixing(nominal.rotor_arm_length_m, nominal.drag_thrust_ratio()),
+                       *options_.rotor_band, options_.allocation);
   Reset();
 }
 
@@ -60,12 +70,13 @@ void CascadedPidController::Reset() {
   integral_ = Eigen::VectorXd::Zero(gains_.num_variables());
   previous_tilt_reference_.setZero();
   first_sample_ = true;
+  saturated_ = tilt_clipped_ = false;
 }
 
-double CascadedPidController::Integrate(int variable, double error, double ts) {
+double CascadedPidController::Integrate(int variable, double error, double ts, bool hold) {
   double& i = integral_[variable];
-  i = std::clamp(i + error * ts, -options_.integral_limit,
-                 options_.integral_limit);
+  const double next = std::clamp(i + error * ts, -options_.integral_limit, options_.integral_limit);
+  if (!hold || std::abs(next) <= std::abs(i)) i = next;
   return i;
 }
 
@@ -89,7 +100,7 @@ void CascadedPidController::UpdateInto(const ControllerInput& in, ControlCommand
     const PidTriple& k = gains_[a];
     const double e = ref.position[a] - in.q[a];
     const double e_rate = ref.velocity[a] - in.qd[a];
-    sigma[a] = k.kp * e + k.ki * Integrate(a, e, ts) + k.kd * e_rate;
+    sigma[a] = k.kp * e + k.ki * Integrate(a, e, ts, saturated_ || (a < 2 && tilt_clipped_)) + k.kd * e_rate;
     if (options_.reference_acceleration_feedforward) sigma[a] += ref.acceleration[a];
   }
 
@@ -103,8 +114,10 @@ void CascadedPidController::UpdateInto(const ControllerInput& in, ControlCommand
   double theta_d = std::atan2(bx, bz);
   double phi_d = std::atan2(-by, std::sqrt(bx * bx + bz * bz));
   if (options_.tilt_limit_rad) {
-    theta_d = std::clamp(theta_d, -*options_.tilt_limit_rad, *options_.tilt_limit_rad);
-    phi_d = std::clamp(phi_d, -*options_.tilt_limit_rad, *options_.tilt_limit_rad);
+    const double limit = *options_.tilt_limit_rad;
+    tilt_clipped_ = std::abs(theta_d) > limit || std::abs(phi_d) > limit;
+    theta_d = std::clamp(theta_d, -limit, limit);
+    phi_d = std::clamp(phi_d, -limit, limit);
   }
   const Eigen::Vector2d tilt(phi_d, theta_d);
   const Eigen::Vector2d tilt_rate =
@@ -120,7 +133,7 @@ void CascadedPidController::UpdateInto(const ControllerInput& in, ControlCommand
     double e = attitude_ref[a] - in.q[3 + a];
     if (a == 2) e = std::remainder(e, 2.0 * std::numbers::pi);  // shortest way round in yaw
     const double e_rate = attitude_rate_ref[a] - in.qd[3 + a];
-    sigma[3 + a] = k.kp * e + k.ki * Integrate(3 + a, e, ts) + k.kd * e_rate;
+    sigma[3 + a] = k.kp * e + k.ki * Integrate(3 + a, e, ts, saturated_) + k.kd * e_rate;
   }
 
   // Joint loops.
@@ -150,6 +163,19 @@ void CascadedPidController::UpdateInto(const ControllerInput& in, ControlCommand
   w[3] = -sf * f1 + cf * r2 / ct;
   w.tail(n) = force.segment(6, n);
   command->attitude_reference = attitude_ref;
+  Allocate(command);
+}
+
+void CascadedPidController::Allocate(ControlCommand* command) {
+  command->demand_known = allocator_.has_value();
+  command->saturated = false;
+  if (!allocator_) return;
+  Eigen::VectorXd& w = command->w;
+  const models::Allocation a = allocator_->Allocate(w.head<4>());
+  command->demanded_rotor_forces = a.demanded_forces;
+  command->saturated = saturated_ = a.saturated;
+  // A demand inside the band stays bit-for-bit the loop's own wrench.
+  if (a.saturated) w.head<4>() = allocator_->mixing().Wrench(a.forces);
 }
 
 }  // namespace sera::tuning

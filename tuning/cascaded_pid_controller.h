@@ -13,7 +13,15 @@
 // then w is the least-squares fit of B(q) w = F: f_z = (R e_z) . F_p,
 // mu = Q^-T F_Omega, tau = F_eta. Errors are reference - actual; integrals by
 // the rectangle rule over the sample time the simulator passes in, clamped to
-// +-integral_limit (anti-windup).
+// +-integral_limit.
+//
+// With a rotor band (the airframe's rotor limits), the demanded [f_z, mu] is
+// allocated to four rotor forces inside [f_min, f_max] (ControlAllocator,
+// priority or clip) and the allocated wrench is what the loop commands.
+// Anti-windup by conditional integration: while the previous sample's
+// allocation saturated, the position and attitude integrators may shrink but
+// not grow; while the tilt limit clips phi_d or theta_d, the x and y
+// integrators likewise (the tilt is the position loop's actuator).
 //
 // Gains and the nominal model's payload can be changed between samples
 // (SetGains, SetNominalPayload) without losing the integrators or the
@@ -27,6 +35,7 @@
 #include <optional>
 
 #include "sera/models/aerial_manipulator.h"
+#include "sera/models/control_allocation.h"
 #include "sera/models/fixed_link_dynamics.h"
 #include "sera/tuning/controller.h"
 #include "sera/tuning/pid_gains.h"
@@ -37,8 +46,13 @@ struct CascadedPidOptions {
   /// |integral of e| limit per loop (m s or rad s).
   double integral_limit = 10.0;
   bool reference_acceleration_feedforward = false;
-  /// Limit on |phi_d| and |theta_d| (rad); none by default.
+  /// Limit on |phi_d| and |theta_d| (rad); none by default (the seed's
+  /// loop). The embedded default airframe sets 30 deg (see its config).
   std::optional<double> tilt_limit_rad;
+  /// The rotors' force band; unset: no allocation (the seed's idealised
+  /// rotors give any wrench), and the loop commands the demand itself.
+  std::optional<models::RotorBand> rotor_band;
+  models::AllocationMode allocation = models::AllocationMode::kPriority;
   bool IsValid(std::string* why) const;
 };
 
@@ -67,9 +81,13 @@ class CascadedPidController final : public Controller {
   const models::AerialManipulatorParameters& nominal_model() const { return model_.parameters(); }
   /// Integral of each loop's error (m s or rad s), in PidGains variable order.
   const Eigen::VectorXd& integrals() const { return integral_; }
+  /// Whether the last sample's allocation saturated (false without a band).
+  bool saturated() const { return saturated_; }
 
  private:
-  double Integrate(int variable, double error, double sample_time_s);
+  // hold: conditional integration, the integral may shrink but not grow.
+  double Integrate(int variable, double error, double sample_time_s, bool hold = false);
+  void Allocate(ControlCommand* command);
 
   PidGains gains_;
   models::FixedLinkDynamics model_;  // the nominal model (computed torque)
@@ -77,6 +95,9 @@ class CascadedPidController final : public Controller {
   Eigen::VectorXd integral_;
   Eigen::Vector2d previous_tilt_reference_ = Eigen::Vector2d::Zero();
   bool first_sample_ = true;
+  std::optional<models::ControlAllocator> allocator_;
+  bool saturated_ = false;       // the last allocation saturated
+  bool tilt_clipped_ = false;    // the last tilt reference was clipped
 };
 
 }  // namespace sera::tuning

@@ -7,6 +7,20 @@
 #include <stdexcept>
 
 namespace sera::tuning {
+namespace {
+
+// The run's metric options: the tracking phase starts no earlier than the
+// approach ends, and feasibility is measured against the airframe's rotor
+// band whether or not the plant clips.
+MetricsOptions RunMetricsOptions(const ClosedLoopSimulator& simulator, const PlantDynamics& plant) {
+  MetricsOptions o = simulator.options().metrics;
+  o.tracking_from_s = simulator.scenario().approach_s;
+  o.rotor_band_min_n = simulator.plant_options().rotor_limits.min_n;
+  o.rotor_band_max_n = plant.rotor_force_max_n();
+  return o;
+}
+
+}  // namespace
 
 ClosedLoopStepper::ClosedLoopStepper(const ClosedLoopSimulator& simulator, Controller& controller)
     : ClosedLoopStepper(simulator, controller, simulator.options().record_trajectory) {}
@@ -18,7 +32,7 @@ ClosedLoopStepper::ClosedLoopStepper(const ClosedLoopSimulator& simulator, Contr
       record_(record_trajectory),
       plant_(simulator.plant(), simulator.plant_options()),
       integrator_(simulator.MakeIntegrator()),
-      metrics_(simulator.scenario().initial_q.tail(simulator.plant().num_links()), simulator.options().metrics),
+      metrics_(simulator.scenario().initial_q.tail(simulator.plant().num_links()), RunMetricsOptions(simulator, plant_)),
       dofs_(simulator.plant().dofs()),
       inputs_(simulator.plant().num_inputs()),
       samples_(simulator.scenario().num_samples()),
@@ -118,7 +132,9 @@ void ClosedLoopStepper::Record(double t) {
   reference_row_.head<3>() = reference_.position;
   reference_row_.segment<3>(3) = command_.attitude_reference;
   reference_row_.tail(dofs_ - 6) = reference_.joints;
-  metrics_.Add(t, q_, reference_row_, applied_, &plant_.demanded_rotor_forces());
+  const Eigen::Vector4d& demanded =
+      command_.demand_known ? command_.demanded_rotor_forces : plant_.demanded_rotor_forces();
+  metrics_.Add(t, q_, reference_row_, applied_, &demanded, &plant_.rotor_forces());
   if (!record_) return;
   const int k = k_;
   trajectory_.t.push_back(t);
@@ -127,7 +143,7 @@ void ClosedLoopStepper::Record(double t) {
   trajectory_.reference.row(k) = reference_row_.transpose();
   trajectory_.w.row(k) = applied_.transpose();
   trajectory_.rotor_forces.row(k) = plant_.rotor_forces().transpose();
-  trajectory_.demanded_rotor_forces.row(k) = plant_.demanded_rotor_forces().transpose();
+  trajectory_.demanded_rotor_forces.row(k) = demanded.transpose();
 }
 
 StepStatus ClosedLoopStepper::Step() {

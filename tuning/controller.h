@@ -32,6 +32,12 @@ struct ControlCommand {
   /// Attitude references the loop used (rad): the cascade's phi_d, theta_d and
   /// the scenario's psi_d; G1 measures roll and pitch against them.
   Eigen::Vector3d attitude_reference = Eigen::Vector3d::Zero();
+  /// Set by a controller that allocates its wrench to rotor forces: the rotor
+  /// forces its control law demanded before allocation (N), and whether the
+  /// allocation had to give something up. w then holds the allocated wrench.
+  bool demand_known = false;
+  Eigen::Vector4d demanded_rotor_forces = Eigen::Vector4d::Zero();
+  bool saturated = false;
 };
 
 class Controller {

@@ -43,12 +43,15 @@ Metrics ComputeMetrics(const Trajectory& tr, const Eigen::VectorXd& initial_join
   // The same accumulator the closed loop runs online, fed row by row.
   OnlineMetrics metrics(initial_joints, options);
   const bool demanded = tr.demanded_rotor_forces.rows() == tr.size();
+  const bool applied = tr.rotor_forces.rows() == tr.size();
   for (int k = 0; k < tr.size(); ++k) {
     const Eigen::VectorXd q = tr.q.row(k).transpose(), reference = tr.reference.row(k).transpose();
     const Eigen::VectorXd w = tr.w.row(k).transpose();
     const Eigen::Vector4d forces = demanded ? Eigen::Vector4d(tr.demanded_rotor_forces.row(k).transpose())
                                             : Eigen::Vector4d::Zero();
-    metrics.Add(tr.t[k], q, reference, w, demanded ? &forces : nullptr);
+    const Eigen::Vector4d applied_forces =
+        applied ? Eigen::Vector4d(tr.rotor_forces.row(k).transpose()) : Eigen::Vector4d::Zero();
+    metrics.Add(tr.t[k], q, reference, w, demanded ? &forces : nullptr, applied ? &applied_forces : nullptr);
   }
   return metrics.Result();
 }

@@ -30,15 +30,18 @@ class OnlineMetrics {
   /// Sample k at time t (s): q and reference (6 + n; m, rad, reference as in
   /// Trajectory::reference), the applied input w (4 + n; N, N m) and the
   /// demanded rotor forces (N), or nullptr when not known (then the demanded
-  /// extremes stay unset).
+  /// extremes stay unset); the applied rotor forces likewise.
   void Add(double t, const Eigen::Ref<const Eigen::VectorXd>& q,
            const Eigen::Ref<const Eigen::VectorXd>& reference, const Eigen::Ref<const Eigen::VectorXd>& w,
-           const Eigen::Vector4d* demanded_rotor_forces);
+           const Eigen::Vector4d* demanded_rotor_forces, const Eigen::Vector4d* applied_rotor_forces = nullptr);
   int samples() const { return samples_; }
   /// The metrics of the samples so far.
   Metrics Result() const;
 
  private:
+  void AddActuators(double t, const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& w,
+                    const Eigen::Vector4d* demanded, const Eigen::Vector4d* applied);
+
   static constexpr int kMaxDofs = models::kMaxDofs;
   static constexpr int kMaxInputs = 4 + models::kMaxLinks;
   Eigen::VectorXd initial_joints_;
@@ -51,8 +54,13 @@ class OnlineMetrics {
   std::array<double, kMaxInputs> squared_rate_sum_{};
   std::array<double, kMaxInputs> previous_w_{};
   double max_tilt_rad_ = 0.0;
-  bool demanded_all_ = true;
+  bool demanded_all_ = true, applied_all_ = true;
   double min_demanded_ = 0.0, max_demanded_ = 0.0;
+  double min_applied_ = 0.0, max_applied_ = 0.0;
+  bool within_band_ = true, previous_saturated_ = false;
+  double saturation_time_s_ = 0.0, previous_t_ = 0.0;
+  std::array<double, models::kMaxLinks> peak_torque_{}, residual_{};
+  double min_altitude_m_ = 0.0, min_position_error_m_ = 0.0;
   // Per link: target, step, band (deg), overshoot (rad) and the settling candidate.
   std::array<double, models::kMaxLinks> target_{}, step_{}, band_deg_{}, overshoot_{};
   std::array<double, models::kMaxLinks> settled_at_{};

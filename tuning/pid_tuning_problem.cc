@@ -90,6 +90,7 @@ void PidTuningProblem::Initialise() {
   std::string why;
   if (!context_.scales.IsValid(links, &why)) throw std::invalid_argument(why);
   context_.sample_time_s = plants_.front().simulator.scenario().sample_time_s;
+  context_.tracking_threshold_m = plants_.front().simulator.options().metrics.tracking_threshold_m;
   // Fail now, not in a worker thread, when a nominal model is wrong.
   for (const PlantCase& p : plants_) CascadedPidController probe(PidGains::FromVector(lower_), p.nominal_model, controller_options_);
 }

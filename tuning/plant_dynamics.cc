@@ -10,18 +10,21 @@ using models::VectorQ;
 using models::VectorW;
 
 void PlantOptions::Validate() const {
-  if (rotor_limits.enabled) {
-    if (!(rotor_limits.min_n >= 0.0))
-      throw std::invalid_argument("plant.rotor_force_limits.min_n: expected >= 0, got " +
-                                  std::to_string(rotor_limits.min_n));
-    if (rotor_limits.max_n && !(*rotor_limits.max_n > rotor_limits.min_n))
-      throw std::invalid_argument("plant.rotor_force_limits.max_n: expected > min_n, got " +
-                                  std::to_string(*rotor_limits.max_n));
-  }
+  // Checked also when off: the band is what feasibility is measured against.
+  if (!(std::isfinite(rotor_limits.min_n) && rotor_limits.min_n >= 0.0))
+    throw std::invalid_argument("plant.rotor_force_limits.min_n: expected a finite value >= 0 N, got " +
+                                std::to_string(rotor_limits.min_n));
+  if (rotor_limits.max_n && !(std::isfinite(*rotor_limits.max_n) && *rotor_limits.max_n > rotor_limits.min_n))
+    throw std::invalid_argument("plant.rotor_force_limits.max_n: expected a finite value > min_n (" +
+                                std::to_string(rotor_limits.min_n) + " N), got " + std::to_string(*rotor_limits.max_n));
   if (!(actuator_lag.rotor_time_constant_s >= 0.0 && actuator_lag.rotor_time_constant_s <= 10.0))
     throw std::invalid_argument("plant.actuator_lag.rotor_time_constant_s: expected 0..10 s");
   if (!(actuator_lag.joint_time_constant_s >= 0.0 && actuator_lag.joint_time_constant_s <= 10.0))
     throw std::invalid_argument("plant.actuator_lag.joint_time_constant_s: expected 0..10 s");
+}
+
+models::RotorBand AirframeRotorBand(const models::AerialManipulatorParameters& p, const PlantOptions& o) {
+  return {o.rotor_limits.min_n, o.rotor_limits.max_n.value_or(p.total_mass_kg() * p.gravity_mps2)};
 }
 
 PlantDynamics::PlantDynamics(const models::AerialManipulatorParameters& parameters,

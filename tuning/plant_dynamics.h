@@ -14,6 +14,7 @@
 #include <Eigen/Core>
 
 #include "sera/models/aerial_manipulator.h"
+#include "sera/models/control_allocation.h"
 #include "sera/models/fixed_link_dynamics.h"
 #include "sera/models/rotor_mixing.h"
 #include "sera/solvers/ode_integrator.h"
@@ -39,6 +40,10 @@ struct PlantOptions {
   /// Throws std::invalid_argument naming the bad field.
   void Validate() const;
 };
+
+/// The airframe's rotor band [min_n, max_n or the total weight] (N), whether
+/// or not the plant clips: what feasibility is measured against.
+models::RotorBand AirframeRotorBand(const models::AerialManipulatorParameters& plant, const PlantOptions& options);
 
 class PlantDynamics final : public solvers::OdeSystem {
  public:

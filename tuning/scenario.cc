@@ -59,6 +59,25 @@ void Scenario::Sample(double t, ReferenceSample* sample) const {
   r.yaw_rate = yaw_reference.Rate(t);
   r.joints = joint_reference_rad;
   r.joint_rates.setZero(joint_reference_rad.size());
+  if (t < approach_s) BlendApproach(t, &r);
+}
+
+void Scenario::BlendApproach(double t, ReferenceSample* sample) const {
+  ReferenceSample& r = *sample;
+  const double T = approach_s, tau = t / T;
+  const double s = tau * tau * tau * (10.0 + tau * (-15.0 + 6.0 * tau));
+  const double ds = 30.0 * tau * tau * (1.0 - tau) * (1.0 - tau) / T;
+  const double dds = 60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau) / (T * T);
+  // p = (1 - s) p0 + s P: p' = s' (P - p0) + s P', p'' = s'' (P - p0) + 2 s' P' + s P''.
+  for (int a = 0; a < 3; ++a) {
+    const double gap = r.position[a] - initial_q[a];
+    r.acceleration[a] = dds * gap + 2.0 * ds * r.velocity[a] + s * r.acceleration[a];
+    r.velocity[a] = ds * gap + s * r.velocity[a];
+    r.position[a] = initial_q[a] + s * gap;
+  }
+  const double yaw_gap = r.yaw - initial_q[5];
+  r.yaw_rate = ds * yaw_gap + s * r.yaw_rate;
+  r.yaw = initial_q[5] + s * yaw_gap;
 }
 
 void Scenario::Validate(int n) const {
@@ -84,6 +103,9 @@ void Scenario::Validate(int n) const {
     fail("scenario.duration_s: " + g(duration_s) + " s is not a whole number of samples of " + g(sample_time_s) +
          " s (" + g(samples) + "); use " + g(std::floor(samples) * sample_time_s) + " or " +
          g(std::ceil(samples) * sample_time_s));
+  if (!(std::isfinite(approach_s) && approach_s >= 0.0 && approach_s <= duration_s))
+    fail("scenario.reference.approach_s: expected 0 <= value <= scenario.duration_s (" + g(duration_s) + " s), got " +
+         g(approach_s));
   if (initial_q.size() != 6 + n || initial_qd.size() != 6 + n)
     fail("scenario.initial: expected a state for 6 + " + std::to_string(n) + " coordinates");
   if (joint_reference_rad.size() != n)

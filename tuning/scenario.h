@@ -5,6 +5,15 @@
 // acceleration; the arm references are constant joint angles (a step from the
 // initial configuration at t = 0).
 //
+// An approach (approach_s > 0) makes the start feasible: over [0, T_a] the
+// position and yaw references blend from the initial state into the task
+// path with the minimum-jerk weight s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5,
+// tau = t / T_a: p_ref = (1 - s) p_0 + s P(t). Because s, s' and s'' are 0
+// at tau = 0 and s = 1, s' = s'' = 0 at tau = 1, the reference starts at p_0
+// at rest (zero rate and acceleration) and joins the path at T_a with the
+// path's own position, rate and acceleration: C^2 continuous. The arm keeps
+// its step (the seed's A -> B maneuver, which the joint goals measure).
+//
 //   Scenario s = Scenario::Seed(3);   // circle x = sin(0.2t), y = cos(0.2t), z = 1; arm A -> B
 //   ReferenceSample r = s.Sample(1.0);
 
@@ -41,6 +50,9 @@ struct Scenario {
   std::array<Sinusoid, 3> position_reference;
   Sinusoid yaw_reference;
   Eigen::VectorXd joint_reference_rad;  ///< size n
+  /// T_a (s): the minimum-jerk approach from the initial state onto the
+  /// path; 0: the reference is the path from t = 0 (the seed's step).
+  double approach_s = 0.0;
 
   /// §5.5: start p = [0,0,3] m, Omega = 0, eta = A = [-45,45,45] deg, at rest;
   /// references x = sin(0.2t), y = cos(0.2t), z = 1, psi = 0, eta = B = [0,45,45] deg;
@@ -59,8 +71,12 @@ struct Scenario {
   void Sample(double t, ReferenceSample* sample) const;
   /// Throws std::invalid_argument naming the first bad field; a duration
   /// that is not a whole number of sample times is refused (with the two
-  /// nearest valid durations), and so is K > kMaxSamples.
+  /// nearest valid durations), and so is K > kMaxSamples; approach_s must
+  /// lie in [0, duration_s].
   void Validate(int num_links) const;
+
+ private:
+  void BlendApproach(double t, ReferenceSample* sample) const;
 };
 
 }  // namespace sera::tuning

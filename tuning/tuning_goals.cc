@@ -26,14 +26,22 @@ constexpr GoalName kGoalNames[] = {
     {GoalType::kTrackingStart, "tracking_start"},
     {GoalType::kMaxTilt, "max_tilt"},
     {GoalType::kRotorForces, "rotor_forces"},
+    {GoalType::kSaturationTime, "saturation_time"},
+    {GoalType::kMinAltitude, "min_altitude"},
 };
 
 bool PerLink(GoalType type) { return type == GoalType::kOvershoot || type == GoalType::kSettlingTime; }
 
 double Measured(const std::optional<double>& v) { return v ? *v : kUnmeasuredGoalValue; }
 
-// Worst (largest) per-link value over the goal's links; unmeasured counts as
-// kUnmeasuredGoalValue times the limit so it fails whatever the limit.
+// A time goal that was never reached: at least the whole run over the limit
+// (and at least 1), times 1 + how far the run stayed from reaching it.
+double NeverReached(double limit_s, const Metrics& m, double distance) {
+  return std::max(1.0, m.last_time_s / limit_s) * (1.0 + distance);
+}
+
+// Worst (largest) per-link value over the goal's links; a link that never
+// settles is graded by its final error (NeverReached).
 double LinkValue(const TuningGoal& goal, const Metrics& m) {
   const int links = static_cast<int>(m.overshoot_deg.size());
   const int first = goal.link > 0 ? goal.link - 1 : 0;
@@ -44,7 +52,8 @@ double LinkValue(const TuningGoal& goal, const Metrics& m) {
     if (goal.type == GoalType::kOvershoot) {
       v = m.overshoot_deg[i] * kDeg / goal.limit;
     } else {
-      v = m.settling_time_s[i] ? *m.settling_time_s[i] / goal.limit : kUnmeasuredGoalValue;
+      const double residual = i < static_cast<int>(m.settling_residual.size()) ? m.settling_residual[i] : 1.0;
+      v = m.settling_time_s[i] ? *m.settling_time_s[i] / goal.limit : NeverReached(goal.limit, m, residual);
     }
     worst = std::max(worst, v);
   }
@@ -165,9 +174,12 @@ double GoalValue(const TuningGoal& goal, const Metrics& m, const GoalContext& c)
     case GoalType::kOvershoot:
     case GoalType::kSettlingTime: return LinkValue(goal, m);
     case GoalType::kMaxPositionDeviation:
-      return m.max_position_deviation_m ? *m.max_position_deviation_m / goal.limit : kUnmeasuredGoalValue;
+      if (m.max_position_deviation_m) return *m.max_position_deviation_m / goal.limit;
+      return m.min_position_error_m ? 1.0 + *m.min_position_error_m / goal.limit : kUnmeasuredGoalValue;
     case GoalType::kTrackingStart:
-      return m.tracking_starts_s ? *m.tracking_starts_s / goal.limit : kUnmeasuredGoalValue;
+      if (m.tracking_starts_s) return *m.tracking_starts_s / goal.limit;
+      return m.min_position_error_m ? NeverReached(goal.limit, m, *m.min_position_error_m / c.tracking_threshold_m)
+                                    : kUnmeasuredGoalValue;
     case GoalType::kMaxTilt: return m.max_tilt_rad / goal.limit;
     case GoalType::kRotorForces: {
       if (!m.min_demanded_rotor_force_n || !m.max_demanded_rotor_force_n) return kUnmeasuredGoalValue;
@@ -175,8 +187,70 @@ double GoalValue(const TuningGoal& goal, const Metrics& m, const GoalContext& c)
       const double centre = 0.5 * (goal.min_n + goal.max_n), half = 0.5 * (goal.max_n - goal.min_n);
       return std::max(*m.max_demanded_rotor_force_n - centre, centre - *m.min_demanded_rotor_force_n) / half;
     }
+    case GoalType::kSaturationTime:
+      if (!(m.last_time_s > 0.0)) return kUnmeasuredGoalValue;
+      return m.saturation_time_s / (m.last_time_s * goal.limit);
+    case GoalType::kMinAltitude:
+      // 1 at the bound, 0 at twice the bound, 2 on the ground: graded both ways.
+      return m.min_altitude_m ? (2.0 * goal.limit - *m.min_altitude_m) / goal.limit : kUnmeasuredGoalValue;
   }
   return Measured(std::nullopt);
+}
+
+namespace {
+
+std::string Figure(double v) {
+  std::ostringstream out;
+  out.precision(3);
+  out << v;
+  return out.str();
+}
+
+// The worst link of a per-link goal that never settled, or -1.
+int UnsettledLink(const TuningGoal& goal, const Metrics& m) {
+  const int links = static_cast<int>(m.settling_time_s.size());
+  for (int i = goal.link > 0 ? goal.link - 1 : 0; i < (goal.link > 0 ? goal.link : links) && i < links; ++i)
+    if (!m.settling_time_s[i]) return i;
+  return -1;
+}
+
+}  // namespace
+
+std::string DescribeMiss(const TuningGoal& goal, const Metrics& m, const GoalContext& c) {
+  const double v = GoalValue(goal, m, c);
+  if (v <= 1.0) return "";
+  const std::string name = goal.Name();
+  switch (goal.type) {
+    case GoalType::kOvershoot:
+      return name + " " + Figure(v * goal.limit / kDeg) + " deg > " + Figure(goal.limit / kDeg) + " deg";
+    case GoalType::kMaxTilt:
+      return name + " " + Figure(m.max_tilt_rad / kDeg) + " deg > " + Figure(goal.limit / kDeg) + " deg";
+    case GoalType::kSettlingTime: {
+      const int i = UnsettledLink(goal, m);
+      if (i >= 0)
+        return name + ": link " + std::to_string(i + 1) + " never settles (ends " +
+               Figure(i < static_cast<int>(m.settling_residual.size()) ? m.settling_residual[i] : 0.0) +
+               " x its band off)";
+      return name + " " + Figure(v * goal.limit) + " s > " + Figure(goal.limit) + " s";
+    }
+    case GoalType::kMaxPositionDeviation:
+    case GoalType::kTrackingStart:
+      if (!m.tracking_starts_s)
+        return name + ": never within " + Figure(c.tracking_threshold_m) + " m of the reference (closest " +
+               Figure(m.min_position_error_m.value_or(NAN)) + " m)";
+      return goal.type == GoalType::kTrackingStart
+                 ? name + " " + Figure(*m.tracking_starts_s) + " s > " + Figure(goal.limit) + " s"
+                 : name + " " + Figure(*m.max_position_deviation_m) + " m > " + Figure(goal.limit) + " m";
+    case GoalType::kRotorForces:
+      return name + ": demanded " + Figure(m.min_demanded_rotor_force_n.value_or(NAN)) + " ... " +
+             Figure(m.max_demanded_rotor_force_n.value_or(NAN)) + " N, outside [" + Figure(goal.min_n) + ", " +
+             Figure(goal.max_n) + "] N";
+    case GoalType::kSaturationTime:
+      return name + " " + Figure(100.0 * v * goal.limit) + " % > " + Figure(100.0 * goal.limit) + " % of the flight";
+    case GoalType::kMinAltitude:
+      return name + " " + Figure(m.min_altitude_m.value_or(NAN)) + " m < " + Figure(goal.limit) + " m";
+    default: return name + " " + Figure(v * goal.limit) + " > " + Figure(goal.limit);
+  }
 }
 
 std::vector<TuningGoal> DefaultGoals(const models::AerialManipulatorParameters& plant,
@@ -191,16 +265,18 @@ std::vector<TuningGoal> DefaultGoals(const models::AerialManipulatorParameters& 
       {GoalType::kOvershoot, true, 10 * kDeg},
       {GoalType::kSettlingTime, true, 10.0},
       {GoalType::kMaxTilt, true, 45 * kDeg},
+      {GoalType::kSaturationTime, true, kDefaultSaturationShare},
+      {GoalType::kMinAltitude, true, kDefaultMinAltitudeM},
   };
-  // Only a plant whose rotors saturate makes the band a requirement; the
-  // seed's idealised rotors deliver any force, and its 1.24 kg m^2 body on a
-  // 0.1 m rotor arm needs differential forces beyond [0, m g] to turn.
-  if (plant_options.rotor_limits.enabled) {
-    TuningGoal rotors{GoalType::kRotorForces, true};
-    rotors.min_n = plant_options.rotor_limits.min_n;
-    rotors.max_n = plant_options.rotor_limits.max_n.value_or(plant.total_mass_kg() * plant.gravity_mps2);
-    goals.push_back(rotors);
-  }
+  // Rotors only push, and only so hard: the band is a requirement also for
+  // an idealised plant that delivers any force, so that gains tuned on it
+  // are gains a real airframe can fly. (The seed's 1.24 kg m^2 body on a
+  // 0.1 m rotor arm cannot: its set 4 demands -18.5 ... 33.5 N.)
+  TuningGoal rotors{GoalType::kRotorForces, true};
+  const models::RotorBand band = AirframeRotorBand(plant, plant_options);
+  rotors.min_n = band.min_n;
+  rotors.max_n = band.max_n;
+  goals.push_back(rotors);
   return goals;
 }
 

@@ -41,10 +41,13 @@ enum class GoalType {
   kTrackingStart,         ///< time the position error first enters the band (s)
   kMaxTilt,               ///< largest |phi|, |theta| of the run (rad)
   kRotorForces,           ///< demanded rotor forces within [min_n, max_n]
+  kSaturationTime,        ///< share of the flight with the demand outside the rotor band
+  kMinAltitude,           ///< lowest altitude z of the body (m), at least the limit
 };
 
 /// YAML names: tracking, smoothness, g1, g2, overshoot, settling_time,
-/// max_position_deviation, tracking_start, max_tilt, rotor_forces.
+/// max_position_deviation, tracking_start, max_tilt, rotor_forces,
+/// saturation_time, min_altitude.
 const char* ToString(GoalType type);
 /// Throws std::invalid_argument naming `field` and the allowed names.
 GoalType ParseGoalType(const std::string& name, const std::string& field);
@@ -95,11 +98,23 @@ struct TuningGoal {
 struct GoalContext {
   NormalisationScales scales;
   double sample_time_s = 0.02;
+  double tracking_threshold_m = 0.1;  ///< the band tracking_start waits for (m)
 };
 
-/// A goal that cannot be measured on a run (a link that never settles, a
-/// tracking band never entered) scores this value: failed by far, but finite.
+/// A goal that cannot be measured at all (no samples) scores this value.
+/// Goals that can be graded are: a link that never settles scores
+/// max(1, T_end / limit) (1 + r), r its final error over its settling band
+/// (r > 1 when it ends outside); a tracking band never entered scores
+/// max(1, T_end / limit) (1 + e_min / threshold) for tracking_start and
+/// 1 + e_min / limit for max_position_deviation, e_min the closest approach.
+/// Each is above 1 (failed) and falls as the run gets closer, so the search
+/// sees a slope instead of a plateau.
 inline constexpr double kUnmeasuredGoalValue = 1000.0;
+
+/// Default bounds: saturation at most 2 % of the flight, the body at least
+/// 0.3 m above the ground.
+inline constexpr double kDefaultSaturationShare = 0.02;
+inline constexpr double kDefaultMinAltitudeM = 0.3;
 
 /// Raw measures behind the goals (unnormalised by any limit).
 double TrackingValue(const Metrics& metrics, const NormalisationScales& scales);
@@ -108,6 +123,10 @@ double SmoothnessValue(const Metrics& metrics, const NormalisationScales& scales
 /// The normalised value v of a goal on one run (v <= 1: met). Runs that
 /// diverged must be handled by the caller (their metrics cover part of the run).
 double GoalValue(const TuningGoal& goal, const Metrics& metrics, const GoalContext& context);
+
+/// A hard goal's miss in words with its measured value and bound, e.g.
+/// "max_position_deviation 0.231 m > 0.1 m"; empty when met (v <= 1).
+std::string DescribeMiss(const TuningGoal& goal, const Metrics& metrics, const GoalContext& context);
 
 /// The default hard bound on smoothness: the RMS input rates within 10
 /// times their tolerance ellipsoid. An input chattering by +-A every sample
@@ -120,8 +139,10 @@ inline constexpr double kDefaultSmoothnessLimit = 100.0;
 /// smoothness <= kDefaultSmoothnessLimit (no chatter), a
 /// position error of at most 0.1 m once the band is entered, entered by
 /// 10 s, every joint's overshoot <= 10 deg and settling <= 10 s, tilt <= 45
-/// deg; and, when the plant's rotor limits are on, demanded rotor forces
-/// within [f_min, f_max].
+/// deg; demanded rotor forces within the airframe's band [f_min, f_max]
+/// (also when the plant does not clip: f_max defaults to the weight), the
+/// demand outside that band for at most kDefaultSaturationShare of the
+/// flight, and the body at least kDefaultMinAltitudeM above the ground.
 std::vector<TuningGoal> DefaultGoals(const models::AerialManipulatorParameters& plant,
                                      const PlantOptions& plant_options);
 /// The seed's objectives as soft goals: "g1,g2" or "g1,g2,overshoot1".

@@ -1,4 +1,5 @@
-# Robust tuning of the seed's arm (Table 5.1, §5.5) over four payloads that
+# Robust tuning of the default airframe's arm (the embedded default: PX4
+# x500 body, rotor limits on, the seed's §5.5 task with its approach) over four payloads that
 # the controller's model knows (payload_known: true: its computed torque
 # includes each plant's payload, as a controller told what it carries): 0,
 # 0.1, 0.2, 0.3 kg, under the default goals unchanged (joint overshoot
@@ -25,3 +26,6 @@ tuning:
     - {type: overshoot, max_deg: 10, hard: true}
     - {type: settling_time, max_s: 10, hard: true}
     - {type: max_tilt, max_deg: 45, hard: true}
+    - {type: saturation_time, max_share: 0.02, hard: true}
+    - {type: min_altitude, min_m: 0.3, hard: true}
+    - {type: rotor_forces, min_n: 0, max_n: 8.54858, hard: true}   # the x500's rotors push only, <= 8.55 N

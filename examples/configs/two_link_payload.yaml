@@ -2,8 +2,10 @@
 # Links: 0.15 m, 0.08 kg, slender rods of radius 5 mm: about their CoG
 # I_x = m r^2 / 2 = 1.0e-6 kg m^2, I_y = I_z = m L^2 / 12 = 1.5e-4 kg m^2.
 # Payload: 0.2 kg at the end effector, known to the controller's model (the
-# plant's payload is copied into it). Body and scenario: the seed's (Table 5.1,
-# §5.5 with the arm A = [-45, 45] deg -> B = [0, 45] deg).
+# plant's payload is copied into it). Body, rotors, controller and scenario:
+# the embedded default's (the PX4 x500 airframe with its rotor limits, the
+# §5.5 task with its 5 s approach, the arm A = [-45, 45] deg -> B = [0, 45]
+# deg).
 #
 #   sera tune --config examples/configs/two_link_payload.yaml --out runs/two-link
 #   sera simulate --run runs/two-link --row knee
@@ -17,9 +19,8 @@ tuning:
   generations: 50
   seed: 1
   # The default goals, spelled out: soft tracking and smoothness (the
-  # objectives), hard requirements a flying arm must meet. The rotors are
-  # the seed's idealised ones (no limits), so no rotor_forces goal: add
-  # {type: rotor_forces, min_n: 0, max_n: 23.15, hard: true} with limits on.
+  # objectives), hard requirements a flying arm must meet, the rotors' band
+  # among them.
   goals:
     - {type: tracking}
     - {type: smoothness}
@@ -29,3 +30,6 @@ tuning:
     - {type: overshoot, max_deg: 10, hard: true}
     - {type: settling_time, max_s: 10, hard: true}
     - {type: max_tilt, max_deg: 45, hard: true}
+    - {type: saturation_time, max_share: 0.02, hard: true}
+    - {type: min_altitude, min_m: 0.3, hard: true}
+    - {type: rotor_forces, min_n: 0, max_n: 8.54858, hard: true}   # the x500's rotors push only, <= 8.55 N

@@ -23,8 +23,9 @@ def test_default_case_matches_the_cli(tmp_path, run_cli, read_json):
     for key in ("config", "gains", "integrator", "settling_band", "tracking_threshold_m"):
         metrics.pop(key, None)
     assert physics(result["metrics"]) == physics(metrics)
-    assert result["gains"] == "set4"
+    assert result["gains"] == "config"  # the embedded default's own gains
     assert result["metrics"]["status"] == "completed"
+    assert result["metrics"]["within_rotor_limits"] is True
 
     with open(tmp_path / "trajectory.csv", newline="") as f:
         rows = list(csv.reader(f))

@@ -38,4 +38,16 @@ inline bool GnuplotInstalled() {
   return installed;
 }
 
+/// The seed's idealised case as config text: examples/configs/seed_case.yaml
+/// up to its scenario block, then `scenario:` with no approach and
+/// scenario_lines (indented two spaces, e.g. "  duration_s: 4\n"), then rest
+/// (more top-level blocks, e.g. "tuning:\n  population: 8\n"). For tests
+/// whose premise is the seed's airframe (set 1 diverges, Table 5.1's links).
+inline std::string SeedCaseYaml(const std::string& scenario_lines = "", const std::string& rest = "") {
+  const std::string seed = ReadText(SERA_SOURCE_DIR "/examples/configs/seed_case.yaml");
+  const std::size_t scenario = seed.find("\nscenario:");
+  if (scenario == std::string::npos) ADD_FAILURE() << "seed_case.yaml has no scenario block";
+  return seed.substr(0, scenario + 1) + "scenario:\n  reference: {approach_s: 0}\n" + scenario_lines + rest;
+}
+
 }  // namespace sera::testing

@@ -36,6 +36,11 @@ const fs::path& Fixtures() {
       std::ofstream(d / name, std::ios::binary) << text;
     };
     write("short.yaml", "scenario:\n  duration_s: 2\n");
+    write("alloc.yaml", "controller:\n  allocation: mix\n");
+    write("band.yaml", "plant:\n  rotor_force_limits: {min_n: 8, max_n: 2}\n");
+    write("approach.yaml", "scenario:\n  reference: {approach_s: 99}\n");
+    write("altitude.yaml", "tuning:\n  goals: [{type: tracking}, {type: min_altitude, min_m: .nan}]\n");
+    write("payload.yaml", "plant:\n  payload_kg: 0.1\n");
     write("dup.yaml", "scenario:\n  duration_s: 4\n  duration_s: 8\n");
     write("twodoc.yaml", "scenario:\n  duration_s: 4\n---\nscenario:\n  duration_s: 8\n");
     write("strtag.yaml", "scenario:\n  sample_time_s: !!str 0.1\n");
@@ -166,6 +171,12 @@ const std::vector<Case>& Cases() {
       {"SimulateUnknownIntegrator", "simulate --integrator euler", 2, "euler"},
       // --- YAML configuration
       {"YamlDuplicateKey", "simulate --config @/dup.yaml", 2, "key 'duration_s' given twice"},
+      {"UnknownAllocation", "simulate --config @/alloc.yaml", 2, "controller.allocation: unknown allocation 'mix'"},
+      {"RotorBandInverted", "simulate --config @/band.yaml", 2, "plant.rotor_force_limits.max_n"},
+      {"ApproachLongerThanFlight", "simulate --config @/approach.yaml", 2, "scenario.reference.approach_s"},
+      {"MinAltitudeNaN", "tune --config @/altitude.yaml --generations 0", 2, "tuning.goals[1].min_m"},
+      {"PayloadsOverKnownPayload", "tune --config @/payload.yaml --payloads 0,0.1 --generations 0", 2,
+       "--payloads: the config's plant.payload_kg (0.1 kg) is in the controller's model"},
       {"YamlSecondDocument", "simulate --config @/twodoc.yaml", 2,
        "holds more than one YAML document, expected one (a second '---' starts at line 3, column 1)"},
       {"YamlLoneCommaAfterComment", "simulate --config @/comma.yaml", 2,

@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "tests/common/cli_run.h"
+#include "tests/common/test_files.h"
 #include <nlohmann/json.hpp>
 
 namespace {
@@ -18,9 +19,10 @@ namespace {
 using sera::testing::CliRun;
 using sera::testing::Sera;
 
+// The seed's case, where set 1 diverges.
 std::string ShortConfig() {
   const std::string path = ::testing::TempDir() + "/compare_short.yaml";
-  std::ofstream(path) << "scenario:\n  duration_s: 6\ntuning:\n  population: 8\n  generations: 2\n";
+  std::ofstream(path) << sera::testing::SeedCaseYaml("  duration_s: 6\n", "tuning:\n  population: 8\n  generations: 2\n");
   return path;
 }
 
@@ -99,8 +101,8 @@ TEST(SeraCompare, FrontsReuseTheTablesNsga2Run) {
 // back to 10 x the largest (G1, G2) over the fronts compared, not an exit.
 TEST(SeraCompare, FrontsFallBackWhenNoReferenceFlies) {
   const std::string config = ::testing::TempDir() + "/compare_no_reference.yaml";
-  std::ofstream(config) << "scenario:\n  duration_s: 3\ntuning:\n  population: 8\n  generations: 2\n"
-                           "  reference_gains: [set1]\n";
+  std::ofstream(config) << sera::testing::SeedCaseYaml(
+      "  duration_s: 3\n", "tuning:\n  population: 8\n  generations: 2\n  reference_gains: [set1]\n");
   const std::string out = ::testing::TempDir() + "/compare_no_reference";
   std::filesystem::remove_all(out);
   const CliRun run = Sera("compare --config " + config + " --methods nsga2 --fronts --budget 24 --quiet --out " + out);

@@ -56,14 +56,29 @@ TEST(SeraSimulate, EveryIntegratorIsSelectableAndTheyAgree) {
   std::filesystem::remove_all(dir);
 }
 
-TEST(SeraSimulate, DefaultRunWarnsOnceAndWritesItsFiles) {
+size_t Warnings(const std::string& output) {
+  size_t warnings = 0;
+  for (size_t pos = output.find("warning:"); pos != std::string::npos; pos = output.find("warning:", pos + 1)) ++warnings;
+  return warnings;
+}
+
+TEST(SeraSimulate, SeedCaseWarnsOfItsLinksAndItsRotorDemand) {
+  const CliRun run = Sera("simulate --config " SERA_SOURCE_DIR "/examples/configs/seed_case.yaml --gains set4");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_EQ(Warnings(run.output), 2u) << run.output;
+  EXPECT_NE(run.output.find("triangle inequality"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("warning: set4 demanded rotor forces -18.5 ... 33.5 N, outside the band [0, 22.6] N"),
+            std::string::npos)
+      << run.output;
+}
+
+TEST(SeraSimulate, DefaultRunHasNoWarningAndWritesItsFiles) {
   const std::string out = ::testing::TempDir() + "/simulate_default";
   std::filesystem::remove_all(out);
   const CliRun run = Sera("simulate --out " + out);
   ASSERT_EQ(run.exit_code, 0) << run.output;
-  size_t warnings = 0;
-  for (size_t pos = run.output.find("warning:"); pos != std::string::npos; pos = run.output.find("warning:", pos + 1)) ++warnings;
-  EXPECT_EQ(warnings, 1u) << run.output;
+  EXPECT_EQ(Warnings(run.output), 0u) << run.output;
+  EXPECT_NE(run.output.find("(within the rotor band)"), std::string::npos) << run.output;
   std::ifstream csv(out + "/trajectory.csv");
   std::string header;
   std::getline(csv, header);
@@ -92,7 +107,8 @@ TEST(SeraSimulate, DefaultRunWarnsOnceAndWritesItsFiles) {
 TEST(SeraSimulate, TrajectoryRatesMatchFiniteDifferencesOfPositions) {
   const std::string out = ::testing::TempDir() + "/simulate_rates";
   std::filesystem::remove_all(out);  // a run of an earlier suite would be refused
-  ASSERT_EQ(Sera("simulate --out " + out).exit_code, 0);
+  // The seed case: its slow body keeps the third derivative small.
+  ASSERT_EQ(Sera("simulate --config " SERA_SOURCE_DIR "/examples/configs/seed_case.yaml --out " + out).exit_code, 0);
   std::ifstream csv(out + "/trajectory.csv");
   std::string line;
   std::getline(csv, line);
@@ -142,7 +158,7 @@ TEST(SeraSimulate, BadInputExitsWithTwoAndNamesTheField) {
   EXPECT_EQ(run.exit_code, 2);
   EXPECT_NE(run.output.find("plant.body.mas_kg"), std::string::npos);
   EXPECT_NE(run.output.find("line 3"), std::string::npos);
-  run = Sera("simulate --strict");
+  run = Sera("simulate --strict --config " SERA_SOURCE_DIR "/examples/configs/seed_case.yaml");
   EXPECT_EQ(run.exit_code, 2);
   EXPECT_NE(run.output.find("triangle inequality"), std::string::npos);
 }

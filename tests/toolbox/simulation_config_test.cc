@@ -24,13 +24,75 @@ std::string ErrorOf(const std::string& yaml) {
   return "";
 }
 
-TEST(SimulationConfig, EmptyConfigIsTheSeedCase) {
+TEST(SimulationConfig, EmptyConfigIsTheEmbeddedPhysicalDefault) {
   const SimulationConfig c = ParseSimulationConfig("", "empty");
   EXPECT_EQ(c.plant.num_links(), 3);
-  EXPECT_DOUBLE_EQ(c.plant.body_mass_kg, 2.0);
+  EXPECT_DOUBLE_EQ(c.plant.body_mass_kg, 2.0);                 // PX4 x500, the seed's m_b
+  EXPECT_DOUBLE_EQ(c.plant.body_inertia_diag_kgm2[0], 0.021667);
+  EXPECT_DOUBLE_EQ(c.plant.rotor_arm_length_m, 0.246);
+  EXPECT_TRUE(c.plant_options.rotor_limits.enabled);
+  EXPECT_DOUBLE_EQ(*c.plant_options.rotor_limits.max_n, 8.54858);
+  EXPECT_TRUE(c.plant.InertiaWarnings().empty());              // every body a rigid body can be
+  ASSERT_TRUE(c.controller_options.rotor_band.has_value());    // the controller allocates to that band
+  EXPECT_DOUBLE_EQ(c.controller_options.rotor_band->max_n, 8.54858);
+  EXPECT_EQ(c.controller_options.allocation, models::AllocationMode::kPriority);
+  EXPECT_NEAR(*c.controller_options.tilt_limit_rad, 25 * std::numbers::pi / 180, 1e-15);
+  EXPECT_DOUBLE_EQ(c.scenario.approach_s, 5.0);
   EXPECT_EQ(c.scenario.num_samples(), 1600);
-  EXPECT_EQ(c.gains_name, "set4");
-  EXPECT_NEAR(c.scenario.initial_q[6], -std::numbers::pi / 4, 1e-15);
+  EXPECT_NEAR(c.scenario.initial_q[6], -std::numbers::pi / 4, 1e-15);  // the seed's task
+  EXPECT_EQ(c.gains_name, "config");
+  EXPECT_EQ(ParseSimulationConfig("", "x").gains.ToVector(), DefaultSimulationConfig().gains.ToVector());
+}
+
+TEST(SimulationConfig, SeedCaseFileIsTheBuiltInSeedCase) {
+  const SimulationConfig file = LoadSimulationConfig(SERA_SOURCE_DIR "/examples/configs/seed_case.yaml");
+  const SimulationConfig seed = SeedCaseConfig();
+  const auto& a = file.plant;
+  const auto& b = seed.plant;
+  EXPECT_EQ(a.body_mass_kg, b.body_mass_kg);
+  EXPECT_EQ(a.body_inertia_diag_kgm2, b.body_inertia_diag_kgm2);
+  EXPECT_EQ(a.rotor_arm_length_m, b.rotor_arm_length_m);
+  EXPECT_EQ(a.thrust_factor, b.thrust_factor);
+  EXPECT_EQ(a.drag_factor, b.drag_factor);
+  ASSERT_EQ(a.num_links(), b.num_links());
+  for (int i = 0; i < a.num_links(); ++i) {
+    EXPECT_EQ(a.links[i].length_m, b.links[i].length_m);
+    EXPECT_EQ(a.links[i].mass_kg, b.links[i].mass_kg);
+    EXPECT_EQ(a.links[i].inertia_diag_kgm2, b.links[i].inertia_diag_kgm2);
+  }
+  EXPECT_EQ(a.payload_kg, 0.0);
+  EXPECT_FALSE(file.plant_options.rotor_limits.enabled);
+  EXPECT_FALSE(file.plant_options.rotor_limits.max_n.has_value());
+  EXPECT_FALSE(file.controller_options.rotor_band.has_value());
+  EXPECT_FALSE(file.controller_options.tilt_limit_rad.has_value());
+  EXPECT_FALSE(file.controller_options.reference_acceleration_feedforward);
+  EXPECT_EQ(file.scenario.approach_s, 0.0);
+  EXPECT_EQ(file.gains.ToVector(), seed.gains.ToVector());
+  EXPECT_EQ(file.scenario.initial_q, seed.scenario.initial_q);
+}
+
+TEST(SimulationConfig, SeedCaseSet4DemandsForcesNoRotorGives) {
+  // The seed's own figures (G1, G2 of set 4) come from the seed case; the
+  // band [0, m g] is not met, and the run says so.
+  const SimulationConfig c = LoadSimulationConfig(SERA_SOURCE_DIR "/examples/configs/seed_case.yaml");
+  auto controller = c.MakeController();
+  const tuning::SimulationResult r = c.MakeSimulator().Run(*controller);
+  ASSERT_TRUE(r.metrics.within_rotor_limits.has_value());
+  EXPECT_FALSE(*r.metrics.within_rotor_limits);
+  EXPECT_LT(*r.metrics.min_demanded_rotor_force_n, -18.0);
+  EXPECT_GT(*r.metrics.max_demanded_rotor_force_n, 33.0);
+}
+
+TEST(SimulationConfig, DefaultGainsFlyTheDefaultInsideTheRotorBand) {
+  const SimulationConfig c = DefaultSimulationConfig();
+  auto controller = c.MakeController();
+  const tuning::SimulationResult r = c.MakeSimulator().Run(*controller);
+  ASSERT_EQ(r.status, tuning::SimulationStatus::kCompleted);
+  EXPECT_TRUE(*r.metrics.within_rotor_limits);
+  EXPECT_GT(*r.metrics.min_demanded_rotor_force_n, 0.0);
+  EXPECT_LT(*r.metrics.max_demanded_rotor_force_n, 8.54858);
+  EXPECT_GT(*r.metrics.min_altitude_m, 0.3);
+  EXPECT_LT(*r.metrics.max_position_deviation_m, 0.1);
 }
 
 TEST(SimulationConfig, EveryBadFieldIsNamed) {
@@ -53,6 +115,13 @@ TEST(SimulationConfig, EveryBadFieldIsNamed) {
       {"controller:\n  gains: {kp_q: 1}\n", "unknown key 'controller.gains.kp_q'"},
       {"controller:\n  integral_limit: 0\n", "controller.integral_limit: expected > 0"},
       {"controller:\n  tilt_limit_deg: 95\n", "controller.tilt_limit_deg: expected 0 < value < 90"},
+      {"controller:\n  allocation: mixer\n", "controller.allocation: unknown allocation 'mixer'; expected priority or clip"},
+      {"plant:\n  rotor_force_limits: {min_n: 9, max_n: 9}\n", "plant.rotor_force_limits.max_n: expected a finite value > min_n"},
+      {"plant:\n  rotor_force_limits: {min_n: -1}\n", "plant.rotor_force_limits.min_n: expected a finite value >= 0"},
+      {"plant:\n  rotor_force_limits: {max_n: .nan}\n", "plant.rotor_force_limits.max_n"},
+      {"scenario:\n  reference: {approach_s: -1}\n", "scenario.reference.approach_s: expected 0 <= value <= scenario.duration_s"},
+      {"scenario:\n  reference: {approach_s: 40}\n", "scenario.reference.approach_s: expected 0 <= value <= scenario.duration_s"},
+      {"tuning:\n  goals: [{type: tracking}, {type: min_altitude, min_m: .nan}]\n", "tuning.goals[1].min_m"},
       {"controller:\n  nominal_model: {rotor_force_limits: {}}\n", "unknown key 'controller.nominal_model.rotor_force_limits'"},
       {"scenario:\n  duration_s: 0\n", "scenario.duration_s"},
       {"scenario:\n  initial: {joints_deg: [1, 2]}\n", "scenario.initial.joints_deg: expected 3 values"},
@@ -63,7 +132,7 @@ TEST(SimulationConfig, EveryBadFieldIsNamed) {
       {"simulation:\n  embedded_relative_tolerance: 0\n", "simulation.embedded_relative_tolerance: expected a tolerance in (0, 0.1], got 0"},
       {"simulation:\n  arkode_absolute_tolerance: 0.5\n", "simulation.arkode_absolute_tolerance: expected a tolerance in (0, 0.1]"},
       {"simulation:\n  divergence: {max_tilt_deg: 100}\n", "max_tilt_deg: expected 0 < value < 90"},
-      {"strict: true\n", "breaks the triangle inequality"},
+      {"strict: true\nplant:\n  links: [{}]\n", "breaks the triangle inequality"},  // Table 5.1's link
       {"plant: [1, 2\n", "not valid YAML"},
   };
   for (const Case& c : cases) {

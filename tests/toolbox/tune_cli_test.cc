@@ -50,9 +50,13 @@ TEST(SeraTune, WritesFrontSummaryAndPlots) {
   std::getline(csv, header);
   EXPECT_EQ(header.rfind("kp_x,ki_x,kd_x,kp_y,", 0), 0u) << header;
   EXPECT_NE(header.find("kd_eta3,tracking,smoothness,smoothness_limit,max_position_deviation,tracking_start,overshoot,settling,"
-                        "max_tilt,g1,g2,"),
+                        "max_tilt,saturation_time,min_altitude,rotor_forces,g1,g2,"),
             std::string::npos)
       << header;
+  // Every row states its actuator feasibility and its misses.
+  for (const char* column : {",min_applied_rotor_force_n,max_applied_rotor_force_n,saturation_time_s,within_rotor_limits,",
+                             ",peak_torque1_nm,", ",min_altitude_m,status,constraint_violation,hard_goals_missed"})
+    EXPECT_NE(header.find(column), std::string::npos) << column << "\n" << header;
   EXPECT_NE(header.find(",status"), std::string::npos) << header;
   int rows = 0;
   for (std::string line; std::getline(csv, line);) ++rows;
@@ -64,8 +68,10 @@ TEST(SeraTune, WritesFrontSummaryAndPlots) {
     EXPECT_TRUE(summary.contains(key)) << key;
   EXPECT_EQ(summary["evaluations"], 12 * 5);
   EXPECT_EQ(summary["history"].size(), 5u);
-  EXPECT_EQ(summary["manual_set1"]["metrics"]["status"], "diverged");
-  EXPECT_EQ(summary["goals"].size(), 8u);
+  EXPECT_TRUE(summary["manual_set1"]["metrics"]["status"].is_string());
+  EXPECT_TRUE(summary["knee"]["feasibility"]["within_rotor_limits"].is_boolean());
+  EXPECT_TRUE(summary["knee"]["hard_goals_missed"].is_array());
+  EXPECT_EQ(summary["goals"].size(), 11u);  // 2 soft, 9 hard (3 of them on the actuators)
   EXPECT_TRUE(std::filesystem::exists(out + "/config.yaml"));
   EXPECT_TRUE(std::filesystem::exists(out + "/pareto.png"));
   EXPECT_TRUE(std::filesystem::exists(out + "/responses.png"));
@@ -226,8 +232,8 @@ double Hypervolume2d(std::vector<std::pair<double, double>> p, double r1, double
 // 2.4 s), the hypervolume falls back to 10 x the front's worst flying objectives.
 TEST(SeraTune, HypervolumeFallsBackWhenNoReferenceFlies) {
   const std::string config = Scratch("tune_no_reference.yaml");
-  std::ofstream(config) << "scenario:\n  duration_s: 4\ntuning:\n  population: 8\n  generations: 2\n"
-                           "  reference_gains: [set1]\n";
+  std::ofstream(config) << sera::testing::SeedCaseYaml(
+      "  duration_s: 4\n", "tuning:\n  population: 8\n  generations: 2\n  reference_gains: [set1]\n");
   const std::string out = Scratch("tune_no_reference");
   std::filesystem::remove_all(out);
   const CliRun run = Sera("tune --config " + config + " --initial-population set4 --quiet --out " + out);

@@ -29,7 +29,7 @@ TEST(ZeroSampleRun, SimulateReportsNoFiguresAndDoesNotCrash) {
   EXPECT_EQ(run.exit_code, 0) << run.output;
   EXPECT_NE(run.output.find("diverged at t = 0.00 s"), std::string::npos) << run.output;
   EXPECT_NE(run.output.find("G1 (tracking error):        n/a (no sample flown)"), std::string::npos) << run.output;
-  EXPECT_NE(run.output.find("plot skipped: 'set 4' has no sample to draw"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("plot skipped: 'config gains' has no sample to draw"), std::string::npos) << run.output;
   std::ifstream in(out / "metrics.json");
   const nlohmann::json metrics = nlohmann::json::parse(in);
   EXPECT_EQ(metrics["status"], "diverged");

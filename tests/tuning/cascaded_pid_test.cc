@@ -153,3 +153,72 @@ TEST(CascadedPid, HoverNeedsTheWeightAndNothingElse) {
 
 }  // namespace
 }  // namespace sera::tuning
+
+namespace sera::tuning {
+namespace {
+
+// A 1 m altitude error asks for f_z = m (g + 10) = 45 N; the band [0, 6] N
+// per rotor gives at most 24 N, so the allocation saturates every sample.
+CascadedPidOptions TightBand() {
+  CascadedPidOptions o;
+  o.rotor_band = models::RotorBand{0.0, 6.0};
+  return o;
+}
+
+TEST(CascadedPidAntiWindup, IntegratorHoldsWhileTheAllocationSaturates) {
+  CascadedPidController pid(Only(2, {10.0, 1.0, 0.0}), AerialManipulatorParameters::Seed(), TightBand());
+  Sample s;
+  s.reference.position[2] = 1.0;
+  const double ts = 0.02;
+  const ControlCommand first = s.Fly(pid, ts, 0);
+  ASSERT_TRUE(first.saturated);
+  ASSERT_TRUE(first.demand_known);
+  EXPECT_GT(first.demanded_rotor_forces.maxCoeff(), 6.0);
+  EXPECT_LE(pid.integrals()[2], 1.0 * ts + 1e-15);  // the first sample did not know yet
+  const double after_first = pid.integrals()[2];
+  for (int k = 1; k < 50; ++k) EXPECT_TRUE(s.Fly(pid, ts, k).saturated);
+  EXPECT_EQ(pid.integrals()[2], after_first);  // no growth while saturated
+  // The same loop without a band winds up: 50 samples x 1 m x 0.02 s.
+  CascadedPidController free(Only(2, {10.0, 1.0, 0.0}), AerialManipulatorParameters::Seed(), {});
+  for (int k = 0; k < 50; ++k) s.Fly(free, ts, k);
+  EXPECT_NEAR(free.integrals()[2], 1.0, 1e-12);
+}
+
+TEST(CascadedPidAntiWindup, SaturatedIntegratorMayShrink) {
+  CascadedPidController pid(Only(2, {10.0, 1.0, 0.0}), AerialManipulatorParameters::Seed(), TightBand());
+  Sample s;
+  s.reference.position[2] = 1.0;
+  for (int k = 0; k < 5; ++k) s.Fly(pid, 0.5, k);
+  const double held = pid.integrals()[2];
+  EXPECT_NEAR(held, 0.5, 1e-12);  // the first sample's 1 m x 0.5 s, then held
+  // Saturated again (now by too little thrust: f_z < 0), but the error has
+  // reversed, so the integral moves towards zero: 0.5 - 3 m x 0.02 s.
+  s.reference.position[2] = -3.0;
+  EXPECT_TRUE(s.Fly(pid, 0.02, 5).saturated);
+  EXPECT_NEAR(pid.integrals()[2], 0.44, 1e-12);
+}
+
+TEST(CascadedPidAntiWindup, TiltLimitHoldsThePositionIntegrator) {
+  CascadedPidOptions o;
+  o.tilt_limit_rad = 5 * kDeg;
+  CascadedPidController pid(Only(0, {10.0, 1.0, 0.0}), AerialManipulatorParameters::Seed(), o);
+  Sample s;
+  s.reference.position[0] = 2.0;  // asks for atan(20 / 9.81) = 64 deg of pitch
+  for (int k = 0; k < 20; ++k) s.Fly(pid, 0.02, k);
+  EXPECT_NEAR(pid.integrals()[0], 2.0 * 0.02, 1e-15);  // only the first sample integrated
+}
+
+TEST(CascadedPidAllocation, DemandInsideTheBandLeavesTheWrenchUntouched) {
+  CascadedPidOptions banded;
+  banded.rotor_band = models::RotorBand{0.0, 100.0};
+  CascadedPidController with(PidGains::Named("set4", kLinks), AerialManipulatorParameters::Seed(), banded);
+  CascadedPidController without(PidGains::Named("set4", kLinks), AerialManipulatorParameters::Seed(), {});
+  Sample s;
+  s.reference.position << 0.1, -0.2, 0.05;
+  const ControlCommand a = s.Fly(with, 0.02), b = s.Fly(without, 0.02);
+  EXPECT_FALSE(a.saturated);
+  EXPECT_EQ(a.w, b.w);
+}
+
+}  // namespace
+}  // namespace sera::tuning

@@ -84,8 +84,12 @@ TEST(TuningGoals, EachGoalIsItsMeasureOverItsLimit) {
   EXPECT_NEAR(GoalValue({GoalType::kMaxTilt, true, 30 * kDeg}, m, c), 0.5, 1e-12);
   EXPECT_NEAR(GoalValue({GoalType::kG1, false, 1.0}, m, c), 1234.0, 1e-9);
   EXPECT_NEAR(GoalValue({GoalType::kG2, false, 2.0}, m, c), 28.0, 1e-12);
-  // Never settled: unmeasured, failed by far.
-  EXPECT_EQ(GoalValue({GoalType::kSettlingTime, true, 10.0, 1}, m, c), kUnmeasuredGoalValue);
+  // Never settled: graded by how far off it ends, max(1, T_end / limit) (1 + r):
+  // a 32 s run ending 3 bands off scores 3.2 x 4.
+  Metrics late = m;
+  late.last_time_s = 32.0;
+  late.settling_residual.assign(late.settling_time_s.size(), 3.0);
+  EXPECT_NEAR(GoalValue({GoalType::kSettlingTime, true, 10.0, 1}, late, c), 12.8, 1e-12);
 }
 
 TEST(TuningGoals, RotorForcesAreMetInsideTheBandOnly) {

@@ -66,7 +66,8 @@ void PrintTable(const std::vector<MethodOutcome>& outcomes, int links, std::ostr
     std::snprintf(line, sizeof line, " os%d_deg ts%d_s ", i, i);
     out << line;
   }
-  out << " pos_dev_m att_dev_deg  G1          G2         sims   time_s   mpc_solve_ms(med/p95/max)\n";
+  out << " pos_dev_m att_dev_deg  rotor_demand_N      z_min_m  G1          G2         sims   time_s   "
+         "mpc_solve_ms(med/p95/max)\n";
   for (const MethodOutcome& o : outcomes) {
     const auto& m = o.result.metrics;
     std::snprintf(line, sizeof line, "%-8s %-10s", o.name.c_str(), tuning::ToString(o.result.status));
@@ -75,9 +76,13 @@ void PrintTable(const std::vector<MethodOutcome>& outcomes, int links, std::ostr
       std::snprintf(line, sizeof line, " %7s %6s", Cell(m.overshoot_deg[i], 2).c_str(), Cell(m.settling_time_s[i], 2).c_str());
       out << line;
     }
-    std::snprintf(line, sizeof line, "  %9s %11s  %-11.5g %-10.4g %-6lld %-8.2f", Cell(m.max_position_deviation_m, 3).c_str(),
-                  Cell(m.max_attitude_deviation_deg, 2).c_str(), m.g1, m.g2, static_cast<long long>(o.simulations_spent),
-                  o.seconds_spent);
+    // The demanded rotor-force range, marked when it leaves the rotor band.
+    const std::string rotors = Cell(m.min_demanded_rotor_force_n, 1) + ".." + Cell(m.max_demanded_rotor_force_n, 1) +
+                               (m.within_rotor_limits && !*m.within_rotor_limits ? " OUT" : "");
+    std::snprintf(line, sizeof line, "  %9s %11s  %-18s %-8s %-11.5g %-10.4g %-6lld %-8.2f",
+                  Cell(m.max_position_deviation_m, 3).c_str(), Cell(m.max_attitude_deviation_deg, 2).c_str(),
+                  rotors.c_str(), Cell(m.min_altitude_m, 2).c_str(), m.g1, m.g2,
+                  static_cast<long long>(o.simulations_spent), o.seconds_spent);
     out << line;
     if (o.mpc_solve_ms) {
       std::snprintf(line, sizeof line, " %.2f/%.2f/%.2f", o.mpc_solve_ms->median, o.mpc_solve_ms->p95, o.mpc_solve_ms->max);
@@ -183,7 +188,7 @@ void CheckFrontMatches(const SimulationConfig& config, const std::string& dir) {
 }
 
 void RunCompare(const CompareArgs& a) {
-  SimulationConfig config = a.config_path.empty() ? SimulationConfig{} : LoadSimulationConfig(a.config_path);
+  SimulationConfig config = a.config_path.empty() ? DefaultSimulationConfig() : LoadSimulationConfig(a.config_path);
   ApplyArmOverrides(config, a.link_length_m, a.link_mass_kg, a.payload_kg);
   if (a.budget < 10 || a.budget > 1000000)
     throw std::invalid_argument("--budget: expected 10..1000000 simulations, got " + std::to_string(a.budget));

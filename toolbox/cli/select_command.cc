@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "sera/toolbox/io/csv_table.h"
 #include "sera/toolbox/io/atomic_file.h"
 #include "sera/toolbox/cli/cli_checks.h"
 #include "sera/toolbox/cli/commands.h"
@@ -40,6 +41,26 @@ std::vector<std::string> ObjectiveColumns(const std::filesystem::path& dir) {
     names.push_back(o.get<std::string>());
   }
   return names;
+}
+
+// The chosen row's actuator feasibility and hard-goal misses, as pareto.csv
+// holds them (folders written before these columns say nothing).
+void PrintRowFeasibility(const FrontTable& front, int row, const SimulationConfig& config) {
+  auto cell = [&](const char* name) { return front.Column(name) >= 0 ? front.Cell(row, name) : std::string(); };
+  if (front.Column("within_rotor_limits") < 0) return;
+  std::cout << "  rotor forces demanded " << cell("min_demanded_rotor_force_n") << " ... "
+            << cell("max_demanded_rotor_force_n") << " N (within the rotor band: " << cell("within_rotor_limits")
+            << "), saturated " << cell("saturation_time_s") << " s, lowest altitude " << cell("min_altitude_m") << " m\n";
+  const std::string missed = cell("hard_goals_missed");
+  std::cout << "  hard goals: " << (missed.empty() ? "all met" : "missed: " + missed) << "\n";
+  if (cell("within_rotor_limits") == "false") {
+    const models::RotorBand band = tuning::AirframeRotorBand(config.plant, config.plant_options);
+    std::cerr << "sera select: warning: row " << row << " demands rotor forces " << cell("min_demanded_rotor_force_n")
+              << " ... " << cell("max_demanded_rotor_force_n") << " N, outside the band [" << FormatDouble(band.min_n)
+              << ", " << FormatDouble(band.max_n) << "] N"
+              << (config.plant_options.rotor_limits.enabled ? "" : ": the plant's rotors are idealised, a real airframe cannot fly these gains")
+              << "\n";
+  }
 }
 
 void RunSelect(const SelectArgs& a) {
@@ -80,6 +101,7 @@ void RunSelect(const SelectArgs& a) {
             << ")\n";
   for (const auto& c : objectives) std::cout << "  " << c << " = " << front.Cell(s.row, c) << "\n";
   for (const auto& r : requirements) std::cout << "  " << r.column << " = " << front.Cell(s.row, r.column) << "  (" << r.text << ")\n";
+  PrintRowFeasibility(front, s.row, config);
   std::cout << "wrote " << out.string() << "; fly it with: sera simulate --config " << ShellWord(out.string()) << "\n";
 }
 

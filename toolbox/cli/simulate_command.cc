@@ -110,7 +110,7 @@ void RunSimulate(const SimulateArgs& a) {
     config.gains_name = a.run_dir + " row " + std::to_string(row);
     config.controller = ControllerType::kCascadedPid;
   } else {
-    config = a.config_path.empty() ? SimulationConfig{} : LoadSimulationConfig(a.config_path);
+    config = a.config_path.empty() ? DefaultSimulationConfig() : LoadSimulationConfig(a.config_path);
   }
   if (a.plant < 0 || (a.plant > 0 && a.plant >= static_cast<int>(config.tuning.plants.size())))
     throw std::invalid_argument("--plant: expected 0.." + std::to_string(std::max<int>(0, config.tuning.plants.size() - 1)) +
@@ -148,6 +148,14 @@ void RunSimulate(const SimulateArgs& a) {
   if (config.controller == ControllerType::kCascadedPid) std::cout << " (gains " << config.gains_name << ")";
   std::cout << "; integrator: " << tuning::ToString(config.simulation.integrator) << "\n";
   PrintMetricsTable(result, std::cout);
+  if (!config.plant_options.rotor_limits.enabled) {
+    const models::RotorBand band = tuning::AirframeRotorBand(config.plant, config.plant_options);
+    const std::string violation = RotorBandViolation(result.metrics, band.min_n, band.max_n);
+    if (!violation.empty())
+      std::cerr << "sera simulate: warning: " << (a.run_dir.empty() ? config.gains_name : "row " + std::to_string(row))
+                << " " << violation << ": the plant's rotors are idealised (plant.rotor_force_limits.enabled: "
+                << "false), a real airframe cannot fly these gains\n";
+  }
 
   nlohmann::json goals;
   if (config.controller == ControllerType::kCascadedPid) {
@@ -175,8 +183,10 @@ void RunSimulate(const SimulateArgs& a) {
     metrics["tracking_threshold_m"] = config.simulation.metrics.tracking_threshold_m;
     ReplaceFileAtomically(a.out_dir + "/metrics.json", metrics.dump(2) + "\n");
     std::string why;
+    const models::RotorBand band = tuning::AirframeRotorBand(config.plant, config.plant_options);
     const bool plotted = WriteResponsesPlot(std::filesystem::path(a.out_dir) / "responses.png",
-                                            {{config.gains_name == "set4" ? "set 4" : "flown", &result}}, &why);
+                                            {{config.gains_name == "set4" ? "set 4" : config.gains_name == "config" ? "config gains" : "flown", &result}}, &why,
+                                            std::pair{band.min_n, band.max_n});
     std::cout << "wrote " << a.out_dir << "/trajectory.csv, metrics.json" << (plotted ? ", responses.png" : "") << "\n";
     if (!plotted) std::cout << "plot skipped: " << why << "\n";
   }

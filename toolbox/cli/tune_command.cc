@@ -29,16 +29,27 @@ struct TuneArgs {
   std::string out;
 };
 
+// "meets every hard goal", or the goals missed in words on the next lines.
+void PrintVerdict(const ScoredGains& s, const std::vector<std::string>& misses) {
+  if (s.meets_hard_goals() || misses.empty()) {
+    std::printf(" %s\n", s.meets_hard_goals() ? "meets every hard goal" : "misses a hard goal");
+    return;
+  }
+  std::printf(" misses %zu hard goal%s:\n", misses.size(), misses.size() == 1 ? "" : "s");
+  for (const std::string& m : misses) std::printf("      - %s\n", m.c_str());
+}
+
 void PrintPoint(const char* label, const TuneCaseResult& r, int row) {
   if (row < 0) return;
   const ScoredGains& s = r.front[row];
   std::printf("  %-12s row %-3d", label, row);
   for (size_t i = 0; i < r.objective_names.size(); ++i)
     std::printf(" %s %-11.5g", r.objective_names[i].c_str(), s.objectives[i]);
-  std::printf(" %s\n", s.meets_hard_goals() ? "meets every hard goal" : "misses a hard goal");
+  PrintVerdict(s, r.front_misses[row]);
 }
 
-void PrintManual(const TuneCaseResult& r, const ScoredGains& s) {
+void PrintManual(const TuneCaseResult& r, size_t k) {
+  const ScoredGains& s = r.manual[k];
   std::printf("  %-12s        ", ("manual " + s.name).c_str());
   if (!s.flies()) {
     std::printf(" diverged\n");
@@ -46,11 +57,20 @@ void PrintManual(const TuneCaseResult& r, const ScoredGains& s) {
   }
   for (size_t i = 0; i < r.objective_names.size(); ++i)
     std::printf(" %s %-11.5g", r.objective_names[i].c_str(), s.objectives[i]);
-  std::printf(" %s\n", s.meets_hard_goals() ? "meets every hard goal" : "misses a hard goal");
+  PrintVerdict(s, r.manual_misses[k]);
+}
+
+void PrintBindingGoals(const TuneCaseResult& r) {
+  if (r.binding_goals.empty()) return;
+  std::printf("  binding hard goals (flying front rows that miss each):");
+  for (const auto& [goal, rows] : r.binding_goals) std::printf(" %s %d/%zu", goal.c_str(), rows, r.front.size());
+  std::printf("\n  remedies (docs/tuning.md, \"When no row meets every hard goal\"): tell the controller a known "
+              "payload (tuning.plants: payload_known), relax a limit (tuning.goals), or run more generations "
+              "(--generations)\n");
 }
 
 void RunTune(const TuneArgs& a) {
-  SimulationConfig config = a.config_path.empty() ? SimulationConfig{} : LoadSimulationConfig(a.config_path);
+  SimulationConfig config = a.config_path.empty() ? DefaultSimulationConfig() : LoadSimulationConfig(a.config_path);
   if (a.strict) config.strict = true;
   if (a.lanes) config.simulation.lanes = *a.lanes;
   if (a.payloads && a.payload_kg)
@@ -97,12 +117,14 @@ void RunTune(const TuneArgs& a) {
   } else {
     if (!r.chosen_among_feasible)
       std::printf("  no front row meets every hard goal; A, B and the knee are chosen among the rows that fly\n");
+    PrintBindingGoals(r);
     PrintPoint("A", r, r.point_a);
     PrintPoint("B", r, r.point_b);
     PrintPoint("knee", r, r.knee);
   }
-  for (const ScoredGains& s : r.manual)
-    if (s.name == "set4" || s.name == "set1") PrintManual(r, s);
+  for (size_t k = 0; k < r.manual.size(); ++k)
+    if (r.manual[k].name == "set4" || r.manual[k].name == "set1") PrintManual(r, k);
+  for (const std::string& w : r.warnings) std::fprintf(stderr, "sera tune: warning: %s\n", w.c_str());
   if (r.knee >= 0) std::printf("fly the knee with: sera simulate --run %s --row knee\n", ShellWord(r.out_dir).c_str());
   if (interrupt.requested())
     std::printf("interrupted after generation %d of %d%s\n", r.summary.iterations, t.generations,

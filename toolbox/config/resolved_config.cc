@@ -90,7 +90,9 @@ std::string ResolvedConfigYaml(const SimulationConfig& c) {
   const auto& limits = c.plant_options.rotor_limits;
   plant["rotor_force_limits"]["enabled"] = limits.enabled;
   plant["rotor_force_limits"]["min_n"] = Num(limits.min_n);
+  // null: the total weight (written, so that the default's value cannot return).
   if (limits.max_n) plant["rotor_force_limits"]["max_n"] = Num(*limits.max_n);
+  else plant["rotor_force_limits"]["max_n"] = YAML::Node(YAML::NodeType::Null);
   plant["actuator_lag"]["rotor_time_constant_s"] = Num(c.plant_options.actuator_lag.rotor_time_constant_s);
   plant["actuator_lag"]["joint_time_constant_s"] = Num(c.plant_options.actuator_lag.joint_time_constant_s);
   root["plant"] = plant;
@@ -103,7 +105,11 @@ std::string ResolvedConfigYaml(const SimulationConfig& c) {
   ctl["nominal_model"] = Model(c.nominal_model);
   ctl["integral_limit"] = Num(c.controller_options.integral_limit);
   ctl["reference_acceleration_feedforward"] = c.controller_options.reference_acceleration_feedforward;
+  // Explicit null: a resolved file is read over the embedded default, whose
+  // tilt limit must not come back.
   if (c.controller_options.tilt_limit_rad) ctl["tilt_limit_deg"] = Deg(*c.controller_options.tilt_limit_rad);
+  else ctl["tilt_limit_deg"] = YAML::Node(YAML::NodeType::Null);
+  ctl["allocation"] = models::ToString(c.controller_options.allocation);
   root["controller"] = ctl;
 
   const tuning::Scenario& s = c.scenario;
@@ -121,6 +127,7 @@ std::string ResolvedConfigYaml(const SimulationConfig& c) {
   for (int a = 0; a < 3; ++a) scenario["reference"][axes[a]] = Sinusoid(s.position_reference[a], false);
   scenario["reference"]["yaw"] = Sinusoid(s.yaw_reference, true);
   scenario["reference"]["joints_deg"] = Vector(s.joint_reference_rad, true);
+  scenario["reference"]["approach_s"] = Num(s.approach_s);
   root["scenario"] = scenario;
 
   const tuning::SimulationOptions& o = c.simulation;

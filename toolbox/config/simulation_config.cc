@@ -1,5 +1,7 @@
 #include "sera/toolbox/config/simulation_config.h"
 
+#include "sera/toolbox/config/default_config.h"
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -72,7 +74,10 @@ void ParsePlantOptions(const YAML::Node& node, tuning::PlantOptions& o) {
     F::CheckKeys(r, path, {"enabled", "min_n", "max_n"});
     if (r["enabled"]) o.rotor_limits.enabled = F::Boolean(r["enabled"], path + ".enabled");
     if (r["min_n"]) o.rotor_limits.min_n = F::Number(r["min_n"], path + ".min_n");
-    if (r["max_n"]) o.rotor_limits.max_n = F::Number(r["max_n"], path + ".max_n");
+    if (r["max_n"]) {
+      if (r["max_n"].IsNull()) o.rotor_limits.max_n.reset();  // null: the total weight
+      else o.rotor_limits.max_n = F::Number(r["max_n"], path + ".max_n");
+    }
   }
   if (const auto lag = node["actuator_lag"]) {
     const std::string path = "plant.actuator_lag";
@@ -149,7 +154,8 @@ void ParseScenario(const YAML::Node& node, tuning::Scenario& s, int n) {
   }
   if (const auto ref = node["reference"]) {
     const std::string p = "scenario.reference";
-    F::CheckKeys(ref, p, {"x", "y", "z", "yaw", "joints_deg"});
+    F::CheckKeys(ref, p, {"x", "y", "z", "yaw", "joints_deg", "approach_s"});
+    if (ref["approach_s"]) s.approach_s = F::Number(ref["approach_s"], p + ".approach_s");
     const char* axes[] = {"x", "y", "z"};
     for (int a = 0; a < 3; ++a) {
       if (ref[axes[a]])
@@ -207,16 +213,62 @@ void ParseSimulation(const YAML::Node& node, tuning::SimulationOptions& o) {
     o.metrics.tracking_threshold_m = F::Number(node["tracking_threshold_m"], p + ".tracking_threshold_m");
 }
 
-// Resizes the scenario's arm parts when the arm has another number of links.
+// Resizes the scenario's arm parts when the arm has another number of links
+// (the approach is kept).
 void FitScenarioToArm(tuning::Scenario& s, int n) {
   if (s.num_links() == n) return;
+  const double approach_s = s.approach_s;
   s = tuning::Scenario::Seed(n);
+  s.approach_s = approach_s;
 }
+
+// The base's gains for an arm of n links: the same body loops, and every
+// joint loop like the base's first joint.
+tuning::PidGains FitGainsToArm(const tuning::PidGains& base, int n) {
+  if (base.num_links() == n) return base;
+  const Eigen::VectorXd b = base.ToVector();
+  Eigen::VectorXd v(3 * (6 + n));
+  v.head(18) = b.head(18);
+  for (int i = 0; i < n; ++i) v.segment<3>(18 + 3 * i) = b.segment<3>(18);
+  return tuning::PidGains::FromVector(v);
+}
+
+// The controller allocates to the rotors the plant has: their band when the
+// plant's limits are on (f_max by default the total weight, as the plant's).
+void ResolveRotorBand(SimulationConfig& c) {
+  const auto& limits = c.plant_options.rotor_limits;
+  c.controller_options.rotor_band.reset();
+  if (!limits.enabled) return;
+  c.controller_options.rotor_band =
+      models::RotorBand{limits.min_n, limits.max_n.value_or(c.plant.total_mass_kg() * c.plant.gravity_mps2)};
+}
+
+SimulationConfig ParseOver(const std::string& text, const std::string& source, SimulationConfig c);
 
 }  // namespace
 
-SimulationConfig ParseSimulationConfig(const std::string& text, const std::string& source) {
+SimulationConfig SeedCaseConfig() {
   SimulationConfig c;
+  c.source = "seed case (Table 5.1, built in)";
+  return c;
+}
+
+SimulationConfig DefaultSimulationConfig() {
+  static const SimulationConfig embedded = [] {
+    SimulationConfig c = ParseOver(DefaultConfigYaml(), "embedded default", SeedCaseConfig());
+    ValidateSimulationConfig(c);
+    return c;
+  }();
+  return embedded;
+}
+
+SimulationConfig ParseSimulationConfig(const std::string& text, const std::string& source) {
+  return ParseOver(text, source, DefaultSimulationConfig());
+}
+
+namespace {
+
+SimulationConfig ParseOver(const std::string& text, const std::string& source, SimulationConfig c) {
   c.source = source;
   const YAML::Node root = F::LoadDocument(text, source);  // one document, no duplicate keys
   if (root.IsNull()) return c;
@@ -229,12 +281,15 @@ SimulationConfig ParseSimulationConfig(const std::string& text, const std::strin
     }
     const int n = c.plant.num_links();
     c.nominal_model = c.plant;
-    c.gains = tuning::PidGains::Named(c.gains_name, n);
+    c.gains = FitGainsToArm(c.gains, n);
     FitScenarioToArm(c.scenario, n);
     if (const auto ctl = root["controller"]) {
       const std::string p = "controller";
       F::CheckKeys(ctl, p, {"type", "gains", "nominal_model", "integral_limit",
-                            "reference_acceleration_feedforward", "tilt_limit_deg"});
+                            "reference_acceleration_feedforward", "tilt_limit_deg", "allocation"});
+      if (ctl["allocation"])
+        c.controller_options.allocation =
+            models::ParseAllocationMode(F::String(ctl["allocation"], p + ".allocation"), p + ".allocation");
       if (ctl["type"]) {
         const std::string type = F::String(ctl["type"], p + ".type");
         if (type == "cascaded_pid") c.controller = ControllerType::kCascadedPid;
@@ -254,12 +309,22 @@ SimulationConfig ParseSimulationConfig(const std::string& text, const std::strin
       if (ctl["reference_acceleration_feedforward"])
         c.controller_options.reference_acceleration_feedforward =
             F::Boolean(ctl["reference_acceleration_feedforward"], p + ".reference_acceleration_feedforward");
-      if (ctl["tilt_limit_deg"] && !ctl["tilt_limit_deg"].IsNull())
-        c.controller_options.tilt_limit_rad = kDeg * F::Number(ctl["tilt_limit_deg"], p + ".tilt_limit_deg");
+      if (ctl["tilt_limit_deg"]) {
+        if (ctl["tilt_limit_deg"].IsNull()) c.controller_options.tilt_limit_rad.reset();  // null: no limit
+        else c.controller_options.tilt_limit_rad = kDeg * F::Number(ctl["tilt_limit_deg"], p + ".tilt_limit_deg");
+      }
     }
+    const double inherited_approach_s = c.scenario.approach_s;
     if (root["scenario"]) ParseScenario(root["scenario"], c.scenario, n);
+    // An approach the file does not set is the base's, shortened to a
+    // shorter flight (an explicit approach_s beyond the flight is an error).
+    const bool approach_given = root["scenario"] && root["scenario"]["reference"] &&
+                                root["scenario"]["reference"]["approach_s"];
+    if (!approach_given && std::isfinite(c.scenario.duration_s) && c.scenario.duration_s > 0.0)
+      c.scenario.approach_s = std::min(inherited_approach_s, c.scenario.duration_s);
     if (root["simulation"]) ParseSimulation(root["simulation"], c.simulation);
     if (root["tuning"]) ParseTuningSettings(root["tuning"], c.tuning, n);
+    ResolveRotorBand(c);
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(source + ": " + e.what());
   } catch (const YAML::Exception& e) {
@@ -267,6 +332,8 @@ SimulationConfig ParseSimulationConfig(const std::string& text, const std::strin
   }
   return c;
 }
+
+}  // namespace
 
 SimulationConfig LoadSimulationConfig(const std::string& path) {
   return ParseSimulationConfig(ReadInputFile(path, "--config", F::kMaxBytes), path);

@@ -1,10 +1,13 @@
 #pragma once
 // The YAML configuration of a closed-loop experiment (plant, controller,
 // scenario, simulation), shared by `sera simulate` and the tuning commands.
-// Every key is optional; a missing one keeps the seed's default (Table 5.1
-// plant, §5.5 scenario, manual gain set 4). Unknown keys are errors naming the
-// key and its line. Angles are given in degrees (keys ending in _deg) and
-// converted to radians here.
+// Every key is optional; a missing one keeps the embedded default's
+// (DefaultSimulationConfig: a physical airframe with rotor limits, see
+// toolbox/config/default_config.yaml). SimulationConfig{} itself is the
+// seed's idealised case (Table 5.1 plant, unlimited rotors, §5.5 scenario
+// without approach, manual gain set 4), as examples/configs/seed_case.yaml.
+// Unknown keys are errors naming the key and its line. Angles are given in
+// degrees (keys ending in _deg) and converted to radians here.
 //
 //   SimulationConfig config = LoadSimulationConfig("examples/configs/free_fall.yaml");
 //   ApplyArmOverrides(config, /*link_length_m=*/0.05, /*link_mass_kg=*/0.05, /*payload_kg=*/0.0);
@@ -29,7 +32,7 @@ namespace sera::toolbox {
 enum class ControllerType { kCascadedPid, kNone };
 
 struct SimulationConfig {
-  std::string source = "embedded default";
+  std::string source = "seed case (Table 5.1, built in)";
   models::AerialManipulatorParameters plant = models::AerialManipulatorParameters::Seed();
   tuning::PlantOptions plant_options;
   /// The controller's own model; by default the plant as configured, without
@@ -49,7 +52,13 @@ struct SimulationConfig {
   std::unique_ptr<tuning::Controller> MakeController(const tuning::PidGains& gains) const;
 };
 
-/// Parses YAML text; `source` names it in errors. Throws std::invalid_argument.
+/// The seed's idealised case: SimulationConfig{} with its source named.
+SimulationConfig SeedCaseConfig();
+/// The embedded default (toolbox/config/default_config.yaml), validated.
+SimulationConfig DefaultSimulationConfig();
+
+/// Parses YAML text over the embedded default; `source` names it in errors.
+/// Throws std::invalid_argument.
 SimulationConfig ParseSimulationConfig(const std::string& yaml_text, const std::string& source);
 /// Reads and parses a file. Throws std::invalid_argument (bad content or missing file).
 SimulationConfig LoadSimulationConfig(const std::string& path);

@@ -33,6 +33,8 @@ LimitKey LimitKeyOf(GoalType type) {
     case GoalType::kTrackingStart: return {"max_s", 1.0};
     case GoalType::kMaxPositionDeviation: return {"max_m", 1.0};
     case GoalType::kRotorForces: return {"", 1.0};
+    case GoalType::kSaturationTime: return {"max_share", 1.0};
+    case GoalType::kMinAltitude: return {"min_m", 1.0};
     default: return {"max", 1.0};
   }
 }
@@ -44,6 +46,8 @@ double DefaultLimit(GoalType type) {
     case GoalType::kSettlingTime:
     case GoalType::kTrackingStart: return 10.0;
     case GoalType::kMaxPositionDeviation: return 0.1;
+    case GoalType::kSaturationTime: return tuning::kDefaultSaturationShare;
+    case GoalType::kMinAltitude: return tuning::kDefaultMinAltitudeM;
     default: return 1.0;
   }
 }

@@ -43,14 +43,36 @@ nlohmann::json MetricsJson(const tuning::SimulationResult& r) {
   j["max_position_deviation_m"] = Optional(m.max_position_deviation_m);
   j["max_attitude_deviation_deg"] = Optional(m.max_attitude_deviation_deg);
   j["max_tilt_deg"] = flown ? nlohmann::json(m.max_tilt_rad * 180.0 / 3.14159265358979323846) : nlohmann::json();
-  j["min_demanded_rotor_force_n"] = Optional(m.min_demanded_rotor_force_n);
-  j["max_demanded_rotor_force_n"] = Optional(m.max_demanded_rotor_force_n);
+  j.update(FeasibilityJson(m));
   j["g1"] = flown ? nlohmann::json(m.g1) : nlohmann::json();
   j["g2"] = flown ? nlohmann::json(m.g2) : nlohmann::json();
   j["samples_completed"] = r.samples_completed;
   j["derivative_evaluations"] = r.derivative_evaluations;
   j["wall_time_s"] = r.wall_time_s;
   return j;
+}
+
+nlohmann::json FeasibilityJson(const tuning::Metrics& m) {
+  nlohmann::json j;
+  j["min_demanded_rotor_force_n"] = Optional(m.min_demanded_rotor_force_n);
+  j["max_demanded_rotor_force_n"] = Optional(m.max_demanded_rotor_force_n);
+  j["min_applied_rotor_force_n"] = Optional(m.min_applied_rotor_force_n);
+  j["max_applied_rotor_force_n"] = Optional(m.max_applied_rotor_force_n);
+  j["saturation_time_s"] = m.saturation_time_s;
+  j["within_rotor_limits"] = m.within_rotor_limits ? nlohmann::json(*m.within_rotor_limits) : nlohmann::json();
+  j["peak_joint_torque_nm"] = m.peak_joint_torque_nm;
+  j["min_altitude_m"] = Optional(m.min_altitude_m);
+  return j;
+}
+
+std::string RotorBandViolation(const tuning::Metrics& m, double lo, double hi) {
+  if (!m.min_demanded_rotor_force_n || !m.max_demanded_rotor_force_n) return "";
+  if (*m.min_demanded_rotor_force_n >= lo && *m.max_demanded_rotor_force_n <= hi) return "";
+  std::ostringstream out;
+  out.precision(3);
+  out << "demanded rotor forces " << *m.min_demanded_rotor_force_n << " ... " << *m.max_demanded_rotor_force_n
+      << " N, outside the band [" << lo << ", " << hi << "] N";
+  return out.str();
 }
 
 void WriteTrajectoryCsv(const tuning::SimulationResult& r, int n, std::ostream& out) {
@@ -97,6 +119,16 @@ void PrintMetricsTable(const tuning::SimulationResult& r, std::ostream& out) {
   out << "tracking phase starts:      " << Format(m.tracking_starts_s, 2) << " s\n";
   out << "max position deviation:     " << Format(m.max_position_deviation_m, 3) << " m (tracking phase)\n";
   out << "max attitude deviation:     " << Format(m.max_attitude_deviation_deg, 2) << " deg (tracking phase)\n";
+  out << "rotor forces demanded:      " << Format(m.min_demanded_rotor_force_n, 2) << " ... "
+      << Format(m.max_demanded_rotor_force_n, 2) << " N";
+  if (m.within_rotor_limits) out << (*m.within_rotor_limits ? " (within the rotor band)" : " (OUTSIDE the rotor band)");
+  out << "\nrotor forces applied:       " << Format(m.min_applied_rotor_force_n, 2) << " ... "
+      << Format(m.max_applied_rotor_force_n, 2) << " N; saturated " << std::fixed << std::setprecision(2)
+      << m.saturation_time_s << " s\n";
+  out << "lowest altitude:            " << Format(m.min_altitude_m, 3) << " m\n";
+  out << "peak joint torques:        ";
+  for (double t : m.peak_joint_torque_nm) out << " " << std::setprecision(3) << t;
+  out << " N m\n" << std::defaultfloat;
   if (!flown) {
     out << "G1 (tracking error):        n/a (no sample flown)\nG2 (control rate):          n/a (no sample flown)\n";
     return;

@@ -88,12 +88,12 @@ bool WriteTuningPlots(const TuningPlotInput& in, std::string* why) {
   }
   s << "\n";
   if (!RunGnuplot(s.str(), in.out_dir / "pareto.png", why)) return false;
-  return WriteResponsesPlot(in.out_dir / "responses.png", in.responses, why);
+  return WriteResponsesPlot(in.out_dir / "responses.png", in.responses, why, in.rotor_band);
 }
 
 bool WriteResponsesPlot(const std::filesystem::path& png,
                         const std::vector<std::pair<std::string, const tuning::SimulationResult*>>& responses,
-                        std::string* why) {
+                        std::string* why, std::optional<std::pair<double, double>> band) {
   if (!GnuplotAvailable()) {
     if (why) *why = "gnuplot is not installed (apt-get install gnuplot-nox)";
     return false;
@@ -122,6 +122,10 @@ bool WriteResponsesPlot(const std::filesystem::path& png,
            << tr.q(k, 1) << " " << tr.reference(k, 0) << " " << tr.reference(k, 1);
       for (int i = 0; i < links; ++i) data << " " << tr.q(k, 6 + i) * kRadToDeg;
       for (int i = 0; i < links; ++i) data << " " << tr.reference(k, 6 + i) * kRadToDeg;
+      const bool demanded = tr.demanded_rotor_forces.rows() == tr.size();
+      const Eigen::Vector4d f = demanded ? Eigen::Vector4d(tr.demanded_rotor_forces.row(k).transpose())
+                                         : Eigen::Vector4d(tr.rotor_forces.row(k).transpose());
+      data << " " << f.minCoeff() << " " << f.maxCoeff();
       data << "\n";
       // Axes centred on the target, wide enough for what happens after the first 5 s.
       if (tr.t[k] >= 5.0)
@@ -155,7 +159,19 @@ bool WriteResponsesPlot(const std::filesystem::path& png,
     curves(9 + i, "deg");
     s << ", $r0 using 1:" << 9 + links + i << " with lines dt 2 lw 2 lc rgb 'black' title 'reference'\n";
   }
-  s << "set origin 0.62,0.15\nset size 0.38,0.7\nset size ratio -1\nset autoscale xy\n"
+  // Right: the demanded rotor forces (lowest and highest of the four at each
+  // sample) against the band, then the path.
+  const int fmin = 9 + 2 * links, fmax = 10 + 2 * links;
+  s << "set origin 0.62,0.62\nset size 0.38,0.36\nset title 'demanded rotor forces (lowest, highest of 4)'\n"
+    << "set xlabel 't (s)'\nset ylabel 'N'\nset autoscale y\nplot ";
+  for (size_t b = 0; b < responses.size(); ++b)
+    s << (b ? ", " : "") << "$r" << b << " using 1:" << fmin << ":" << fmax << " with filledcurves fs transparent solid 0.3 title "
+      << GnuplotString(responses[b].first);
+  if (band)
+    s << ", " << band->first << " with lines dt 3 lw 2 lc rgb 'red' title 'f_{min}', " << band->second
+      << " with lines dt 3 lw 2 lc rgb 'red' title 'f_{max}'";
+  s << "\n";
+  s << "set origin 0.62,0.0\nset size 0.38,0.6\nset size ratio -1\nset autoscale xy\n"
     << "set title 'x-y path'\nset xlabel 'x (m)'\nset ylabel 'y (m)'\nplot ";
   for (size_t b = 0; b < responses.size(); ++b)
     s << (b ? ", " : "") << "$r" << b << " using 5:6 with lines lw 2 title " << GnuplotString(responses[b].first);

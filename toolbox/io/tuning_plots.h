@@ -10,6 +10,7 @@
 // and the reason is returned; the run goes on.
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -34,15 +35,18 @@ struct TuningPlotInput {
   int point_a = -1, point_b = -1, knee = -1;  ///< front rows; -1: none
   std::vector<TuningPlotMark> marks;          ///< manual sets
   std::vector<std::pair<std::string, const tuning::SimulationResult*>> responses;
+  /// The airframe's rotor band [f_min, f_max] (N), drawn under the forces.
+  std::optional<std::pair<double, double>> rotor_band;
 };
 
 /// Writes both PNGs; false (with *why) when gnuplot is missing or fails, or
 /// the folder's path holds characters a gnuplot string cannot carry safely.
 bool WriteTuningPlots(const TuningPlotInput& input, std::string* why);
 
-/// responses.png alone (also used by `sera simulate --out`).
+/// responses.png alone (also used by `sera simulate --out`): position
+/// error, altitude, joints, the demanded rotor forces against band, the path.
 bool WriteResponsesPlot(const std::filesystem::path& png,
                         const std::vector<std::pair<std::string, const tuning::SimulationResult*>>& responses,
-                        std::string* why);
+                        std::string* why, std::optional<std::pair<double, double>> band = std::nullopt);
 
 }  // namespace sera::toolbox

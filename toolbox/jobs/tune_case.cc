@@ -85,6 +85,8 @@ nlohmann::json ScoredJson(const tuning::PidTuningProblem& p, const ScoredGains& 
                       {"flies", s.flies()}, {"meets_hard_goals", s.meets_hard_goals()},
                       {"constraint_violation", s.constraint_violation}};
   if (row >= 0) j["front_row"] = row;
+  j["hard_goals_missed"] = HardGoalMisses(p, s);
+  j["feasibility"] = FeasibilityJson(WorstMetrics(s.evaluation.runs));
   j["metrics"] = MetricsJson(s.evaluation.runs[s.evaluation.worst_plant]);
   if (p.num_plants() > 1) {
     nlohmann::json per = nlohmann::json::array();
@@ -150,6 +152,80 @@ std::vector<int> Candidates(const std::vector<ScoredGains>& front, bool* feasibl
 
 }  // namespace
 
+// The feasibility figures' worst case over two plants' runs.
+void AccumulateWorstFeasibility(tuning::Metrics& w, const tuning::Metrics& m) {
+  auto lower = [](std::optional<double>& a, const std::optional<double>& b) {
+    a = (a && b) ? std::optional<double>(std::min(*a, *b)) : std::nullopt;
+  };
+  auto upper = [](std::optional<double>& a, const std::optional<double>& b) {
+    a = (a && b) ? std::optional<double>(std::max(*a, *b)) : std::nullopt;
+  };
+  lower(w.min_applied_rotor_force_n, m.min_applied_rotor_force_n);
+  upper(w.max_applied_rotor_force_n, m.max_applied_rotor_force_n);
+  lower(w.min_altitude_m, m.min_altitude_m);
+  w.saturation_time_s = std::max(w.saturation_time_s, m.saturation_time_s);
+  if (w.within_rotor_limits && m.within_rotor_limits) *w.within_rotor_limits = *w.within_rotor_limits && *m.within_rotor_limits;
+  else w.within_rotor_limits.reset();
+  for (size_t i = 0; i < w.peak_joint_torque_nm.size() && i < m.peak_joint_torque_nm.size(); ++i)
+    w.peak_joint_torque_nm[i] = std::max(w.peak_joint_torque_nm[i], m.peak_joint_torque_nm[i]);
+}
+
+std::vector<std::string> HardGoalMisses(const tuning::PidTuningProblem& p, const ScoredGains& s) {
+  std::vector<std::string> misses;
+  const auto& runs = s.evaluation.runs;
+  if (s.evaluation.diverged) {
+    const auto& r = runs[s.evaluation.worst_plant];
+    std::ostringstream out;
+    out.precision(3);
+    out << "diverged at " << r.diverged_at_s.value_or(0.0) << " s (" << r.divergence_reason << ")";
+    if (runs.size() > 1) out << " on " << p.plant(s.evaluation.worst_plant).name;
+    return {out.str()};
+  }
+  for (int goal : p.constraint_goals()) {
+    // Described on the plant where the goal is worst.
+    int worst = 0;
+    double value = -INFINITY;
+    for (size_t r = 0; r < runs.size(); ++r) {
+      const double v = tuning::GoalValue(p.goals()[goal], runs[r].metrics, p.goal_context());
+      if (v > value) value = v, worst = static_cast<int>(r);
+    }
+    std::string miss = tuning::DescribeMiss(p.goals()[goal], runs[worst].metrics, p.goal_context());
+    if (miss.empty()) continue;
+    if (runs.size() > 1) miss += " on " + p.plant(worst).name;
+    misses.push_back(miss);
+  }
+  return misses;
+}
+
+std::string IdealisedRotorWarning(const tuning::PidTuningProblem& p, const ScoredGains& s, const std::string& label) {
+  const tuning::ClosedLoopSimulator& sim = p.simulator();
+  if (sim.plant_options().rotor_limits.enabled || !s.flies()) return "";
+  const models::RotorBand band = tuning::AirframeRotorBand(sim.plant(), sim.plant_options());
+  const std::string violation = RotorBandViolation(WorstMetrics(s.evaluation.runs), band.min_n, band.max_n);
+  if (violation.empty()) return "";
+  return label + " " + violation + ": the plant's rotors are idealised (plant.rotor_force_limits.enabled: false), "
+         "a real airframe cannot fly these gains";
+}
+
+std::vector<std::pair<std::string, int>> BindingGoals(const tuning::PidTuningProblem& p,
+                                                      const std::vector<ScoredGains>& rows) {
+  std::vector<std::pair<std::string, int>> binding;
+  for (int goal : p.constraint_goals()) {
+    int missed = 0;
+    for (const ScoredGains& s : rows)
+      if (s.flies() && s.evaluation.goal_values[goal] > 1.0) ++missed;
+    if (missed > 0) binding.push_back({p.goals()[goal].Name(), missed});
+  }
+  std::stable_sort(binding.begin(), binding.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
+  return binding;
+}
+
+std::string HardGoalsMissed(const tuning::PidTuningProblem& p, const ScoredGains& s, const std::string& separator) {
+  std::string text;
+  for (const std::string& m : HardGoalMisses(p, s)) text += (text.empty() ? "" : separator) + m;
+  return text;
+}
+
 tuning::Metrics WorstMetrics(const std::vector<tuning::SimulationResult>& runs) {
   tuning::Metrics w = runs.front().metrics;
   auto worst = [](std::optional<double>& a, const std::optional<double>& b) {
@@ -171,6 +247,7 @@ tuning::Metrics WorstMetrics(const std::vector<tuning::SimulationResult>& runs) 
       w.min_demanded_rotor_force_n = std::min(*w.min_demanded_rotor_force_n, *m.min_demanded_rotor_force_n);
     if (w.max_demanded_rotor_force_n && m.max_demanded_rotor_force_n)
       w.max_demanded_rotor_force_n = std::max(*w.max_demanded_rotor_force_n, *m.max_demanded_rotor_force_n);
+    AccumulateWorstFeasibility(w, m);
   }
   return w;
 }
@@ -202,8 +279,11 @@ std::vector<std::string> ParetoColumns(const tuning::PidTuningProblem& p) {
   for (int i = 1; i <= n; ++i) h.push_back("overshoot" + std::to_string(i) + "_deg");
   for (int i = 1; i <= n; ++i) h.push_back("settling" + std::to_string(i) + "_s");
   for (const char* c : {"tracking_starts_s", "max_position_deviation_m", "max_attitude_deviation_deg", "max_tilt_deg",
-                        "min_demanded_rotor_force_n", "max_demanded_rotor_force_n", "status", "constraint_violation"})
+                        "min_demanded_rotor_force_n", "max_demanded_rotor_force_n", "min_applied_rotor_force_n",
+                        "max_applied_rotor_force_n", "saturation_time_s", "within_rotor_limits"})
     h.push_back(c);
+  for (int i = 1; i <= n; ++i) h.push_back("peak_torque" + std::to_string(i) + "_nm");
+  for (const char* c : {"min_altitude_m", "status", "constraint_violation", "hard_goals_missed"}) h.push_back(c);
   return h;
 }
 
@@ -229,8 +309,15 @@ std::vector<std::string> ParetoRow(const tuning::PidTuningProblem& p, const Scor
   cells.push_back(FormatDouble(m.max_tilt_rad * kRadToDeg));
   cells.push_back(Cell(m.min_demanded_rotor_force_n));
   cells.push_back(Cell(m.max_demanded_rotor_force_n));
+  cells.push_back(Cell(m.min_applied_rotor_force_n));
+  cells.push_back(Cell(m.max_applied_rotor_force_n));
+  cells.push_back(FormatDouble(m.saturation_time_s));
+  cells.push_back(m.within_rotor_limits ? (*m.within_rotor_limits ? "true" : "false") : "");
+  for (double v : m.peak_joint_torque_nm) cells.push_back(FormatDouble(v));
+  cells.push_back(Cell(m.min_altitude_m));
   cells.push_back(s.flies() ? "completed" : "diverged");
   cells.push_back(FormatDouble(s.constraint_violation));
+  cells.push_back(HardGoalsMissed(p, s, "; "));
   return cells;
 }
 
@@ -292,6 +379,14 @@ void ApplyTuneOverrides(SimulationConfig& config, const TuneOverrides& o, const 
     if (!t.plants.empty())
       throw std::invalid_argument(option_prefix + "payloads: the config already lists tuning.plants (" +
                                   std::to_string(t.plants.size()) + "); give the plants in one place");
+    // The config's payload would stay in the controller's model while each
+    // plant carries another: a tuning against a model nobody asked for.
+    if (config.nominal_model.payload_kg != 0.0)
+      throw std::invalid_argument(option_prefix + "payloads: the config's plant.payload_kg (" +
+                                  FormatDouble(config.nominal_model.payload_kg) +
+                                  " kg) is in the controller's model, and each --payloads plant would replace the "
+                                  "plant's payload but keep that model; set plant.payload_kg: 0 (payloads unknown "
+                                  "to the controller) or list tuning.plants with payload_known: true");
     t.plants = PayloadPlants(*o.payloads);
   }
   if (o.initial_population) t.initial_population = *o.initial_population;
@@ -379,6 +474,14 @@ TuneCaseResult TuneCase(const SimulationConfig& config, const TuneCaseSettings& 
     result.point_b = rows[b];
     result.knee = rows[f.cols() >= 2 ? solvers::KneePointIndex(f) : 0];
   }
+  for (const ScoredGains& s : result.front) result.front_misses.push_back(HardGoalMisses(problem, s));
+  for (const ScoredGains& s : result.manual) result.manual_misses.push_back(HardGoalMisses(problem, s));
+  for (auto [label, row] : {std::pair{"A", result.point_a}, {"B", result.point_b}, {"knee", result.knee}}) {
+    if (row < 0) continue;
+    const std::string w = IdealisedRotorWarning(problem, result.front[row], "row " + std::to_string(row) + " (" + label + ")");
+    if (!w.empty()) result.warnings.push_back(w);
+  }
+  if (!result.chosen_among_feasible) result.binding_goals = BindingGoals(problem, result.front);
 
   std::string rule = "10 x the objectives of the first of tuning.reference_gains that flies: " +
                      result.hypervolume_reference_source;
@@ -445,6 +548,10 @@ TuneCaseResult TuneCase(const SimulationConfig& config, const TuneCaseSettings& 
   json["hypervolume_reference_is_fallback"] = result.hypervolume_reference_is_fallback;
   json["hypervolume"] = result.hypervolume;
   json["history"] = HistoryJson(summary.history);
+  json["warnings"] = result.warnings;
+  nlohmann::json binding = nlohmann::json::array();
+  for (const auto& [goal, rows_missing] : result.binding_goals) binding.push_back({{"goal", goal}, {"rows_missing", rows_missing}});
+  json["binding_goals"] = binding;
   if (result.knee >= 0) {
     json["point_a"] = ScoredJson(problem, result.front[result.point_a], result.point_a);
     json["point_b"] = ScoredJson(problem, result.front[result.point_b], result.point_b);
@@ -479,7 +586,15 @@ TuneCaseResult TuneCase(const SimulationConfig& config, const TuneCaseSettings& 
   if (result.knee >= 0) plot.responses.push_back({"knee", &result.front[result.knee].evaluation.runs[0]});
   plot.responses.push_back({"set 4", &set4.evaluation.runs[0]});
   plot.responses.push_back({"set 1", &result.manual[3].evaluation.runs[0]});
-  result.plotted = WriteTuningPlots(plot, &result.plot_note);
+  const models::RotorBand band = tuning::AirframeRotorBand(problem.simulator().plant(), problem.simulator().plant_options());
+  plot.rotor_band = std::pair{band.min_n, band.max_n};
+  if (result.knee < 0) {
+    // Nothing to draw: say so instead of handing gnuplot an empty range.
+    result.plot_note = "no front row flies (every evaluation diverged), so there is no front to draw";
+    ReplaceFileAtomically(out_dir / "plots_skipped.txt", result.plot_note + "\n");
+  } else {
+    result.plotted = WriteTuningPlots(plot, &result.plot_note);
+  }
   try {
     checkpoint.ThrowIfWriteFailed(out_dir);
   } catch (const std::runtime_error& e) {

@@ -59,6 +59,12 @@ struct TuneCaseResult {
   solvers::Summary summary;
   std::vector<ScoredGains> front;   ///< the final non-dominated set, as NSGA-II returns it
   std::vector<ScoredGains> manual;  ///< set4, set3, set2, set1
+  /// HardGoalMisses of each front row and each manual set (same order).
+  std::vector<std::vector<std::string>> front_misses, manual_misses;
+  /// IdealisedRotorWarning of A, B and the knee, where not empty.
+  std::vector<std::string> warnings;
+  /// When no front row meets every hard goal: BindingGoals of the front.
+  std::vector<std::pair<std::string, int>> binding_goals;
   /// Front rows of A (least first objective), B (least second objective) and
   /// the knee, chosen among the rows that meet every hard goal, else among
   /// those that fly; -1 when no row flies.
@@ -120,6 +126,19 @@ ScoredGains ScoreGains(const tuning::PidTuningProblem& problem, const std::strin
 /// Worst-case metrics over the runs of an evaluation (largest overshoot,
 /// settling time, deviations, tilt, G1, G2; an unmeasured value stays unset).
 tuning::Metrics WorstMetrics(const std::vector<tuning::SimulationResult>& runs);
+/// The hard goals a scored gain set misses, each in words with its measured
+/// value and bound ("max_position_deviation 0.231 m > 0.1 m", on the plant
+/// where it is worst), or how it diverged; empty when it meets them all.
+std::vector<std::string> HardGoalMisses(const tuning::PidTuningProblem& problem, const ScoredGains& s);
+/// On an idealised plant (rotor limits off): "<label> demanded rotor forces
+/// ... N, outside the band [0, f_max] N: ..." when the row's demand leaves
+/// [0, f_max]; else empty.
+std::string IdealisedRotorWarning(const tuning::PidTuningProblem& problem, const ScoredGains& s, const std::string& label);
+/// The hard goals that flying rows miss, with how many rows miss each, most first.
+std::vector<std::pair<std::string, int>> BindingGoals(const tuning::PidTuningProblem& problem,
+                                                      const std::vector<ScoredGains>& rows);
+/// The same joined by separator.
+std::string HardGoalsMissed(const tuning::PidTuningProblem& problem, const ScoredGains& s, const std::string& separator);
 
 /// The pareto.csv header for a problem: gains, each goal's normalised value
 /// (objectives first), then the raw measures, status and violation.

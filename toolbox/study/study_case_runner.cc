@@ -1,5 +1,7 @@
 #include "sera/toolbox/study/study_case_runner.h"
 
+#include "sera/toolbox/io/simulation_report.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -103,6 +105,7 @@ CaseOutcome RunMpcCase(const StudyCase& c, int threads) {
   o.details["status"] = tuning::ToString(mpc.result.status);
   // g[0] is divergence, the rest the hard goals (normalised value - 1).
   o.details["hard_goal_violation"] = g.size() > 1 ? g.tail(g.size() - 1).cwiseMax(0.0).sum() : 0.0;
+  o.details["feasibility"] = FeasibilityJson(mpc.result.metrics);
   return o;
 }
 
@@ -138,6 +141,16 @@ CaseOutcome RunNsga2Case(const StudyCase& c, const fs::path& folder, int threads
                {"generations", r.summary.iterations},
                {"front_rows", r.front.size()},
                {"tune_folder", "tune"}};
+  int within = 0;
+  for (const auto& s : r.front) {
+    const auto w = WorstMetrics(s.evaluation.runs).within_rotor_limits;
+    within += s.flies() && w && *w ? 1 : 0;
+  }
+  o.details["front_rows_within_rotor_limits"] = within;
+  if (r.knee >= 0)
+    o.details["knee"] = {{"row", r.knee},
+                         {"hard_goals_missed", r.front_misses[r.knee]},
+                         {"feasibility", FeasibilityJson(WorstMetrics(r.front[r.knee].evaluation.runs))}};
   return o;
 }
 

@@ -1,0 +1,113 @@
+// Control allocation: known answers worked by hand for the "+" mixing (5.18)
+// with l = 0.25 m, c = 0.02 m and the band [0, 10] N, where
+//   f1 = fz/4 - mu_theta/(2l) + mu_psi/(4c)    f2 = fz/4 + mu_phi/(2l) - mu_psi/(4c)
+//   f3 = fz/4 + mu_theta/(2l) + mu_psi/(4c)    f4 = fz/4 - mu_phi/(2l) - mu_psi/(4c),
+// and invariants on random demands.
+#include "sera/models/control_allocation.h"
+
+#include <random>
+
+#include <gtest/gtest.h>
+
+namespace sera::models {
+namespace {
+
+constexpr double kL = 0.25, kC = 0.02;
+
+ControlAllocator Priority() { return ControlAllocator(RotorMixing(kL, kC), {0.0, 10.0}, AllocationMode::kPriority); }
+ControlAllocator Clip() { return ControlAllocator(RotorMixing(kL, kC), {0.0, 10.0}, AllocationMode::kClip); }
+
+void ExpectForces(const Eigen::Vector4d& f, const Eigen::Vector4d& expected) {
+  for (int i = 0; i < 4; ++i) EXPECT_NEAR(f[i], expected[i], 1e-9) << "rotor " << i + 1;
+}
+
+TEST(ControlAllocation, DemandInsideTheBandIsReproducedExactly) {
+  const Eigen::Vector4d w(20.0, 0.3, -0.2, 0.01);  // f = [5.525, 5.475, 4.725, 4.275]
+  for (const ControlAllocator& a : {Priority(), Clip()}) {
+    const Allocation out = a.Allocate(w);
+    EXPECT_FALSE(out.saturated);
+    EXPECT_EQ(out.forces, a.mixing().RotorForces(w));  // bit for bit
+    ExpectForces(out.forces, {5.525, 5.475, 4.725, 4.275});
+  }
+}
+
+TEST(ControlAllocation, TooMuchThrustGivesUpThrustAndKeepsRoll) {
+  // fz 38, mu_phi 0.5: f* = [9.5, 10.5, 9.5, 8.5]. Roll needs f2 - f4 = 2, so
+  // the collective drops to 9: f = [9, 10, 9, 8], fz 36, mu_phi kept.
+  const Eigen::Vector4d w(38.0, 0.5, 0.0, 0.0);
+  const Allocation p = Priority().Allocate(w);
+  EXPECT_TRUE(p.saturated);
+  ExpectForces(p.forces, {9.0, 10.0, 9.0, 8.0});
+  const Eigen::Vector4d produced = Priority().mixing().Wrench(p.forces);
+  EXPECT_NEAR(produced[1], 0.5, 1e-9);
+  EXPECT_NEAR(produced[0], 36.0, 1e-9);
+  // Clipping each rotor loses a quarter of the roll instead: f2 - f4 = 1.5.
+  const Allocation c = Clip().Allocate(w);
+  ExpectForces(c.forces, {9.5, 10.0, 9.5, 8.5});
+  EXPECT_NEAR(Clip().mixing().Wrench(c.forces)[1], 0.375, 1e-9);
+}
+
+TEST(ControlAllocation, YawIsGivenUpBeforeThrust) {
+  // fz 36 (9 per rotor), mu_psi 0.16 (y = 2): f* = [11, 7, 11, 7]. Thrust
+  // stays; yaw is halved: f = [10, 8, 10, 8], mu_psi 0.08.
+  const Allocation p = Priority().Allocate({36.0, 0.0, 0.0, 0.16});
+  ExpectForces(p.forces, {10.0, 8.0, 10.0, 8.0});
+  EXPECT_NEAR(p.yaw_fraction, 0.5, 1e-9);
+  const Eigen::Vector4d produced = Priority().mixing().Wrench(p.forces);
+  EXPECT_NEAR(produced[0], 36.0, 1e-9);
+  EXPECT_NEAR(produced[3], 0.08, 1e-9);
+}
+
+TEST(ControlAllocation, YawAloneBeyondTheBandKeepsThrust) {
+  // fz 20, mu_psi 0.48 (y = 6): f* = [11, -1, 11, -1]; k = 5/6 gives [10, 0, 10, 0].
+  const Allocation p = Priority().Allocate({20.0, 0.0, 0.0, 0.48});
+  ExpectForces(p.forces, {10.0, 0.0, 10.0, 0.0});
+  EXPECT_NEAR(p.yaw_fraction, 5.0 / 6.0, 1e-9);
+}
+
+TEST(ControlAllocation, RollBeyondTheBandIsScaledAndThrustCentred) {
+  // mu_phi 3 needs f2 - f4 = 12 > 10: roll scaled by s = 10/12, and the
+  // collective must then be 5 whatever was asked (16 N here): [5, 10, 5, 0].
+  const Allocation p = Priority().Allocate({16.0, 3.0, 0.0, 0.0});
+  EXPECT_NEAR(p.roll_pitch_fraction, 10.0 / 12.0, 1e-9);
+  ExpectForces(p.forces, {5.0, 10.0, 5.0, 0.0});
+  EXPECT_NEAR(Priority().mixing().Wrench(p.forces)[1], 2.5, 1e-9);
+}
+
+TEST(ControlAllocation, RandomDemandsStayInTheBandAndKeepTheirPriorities) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> fz(-10.0, 60.0), mu(-3.0, 3.0), yaw(-0.5, 0.5);
+  const ControlAllocator a = Priority();
+  for (int trial = 0; trial < 20000; ++trial) {
+    const Eigen::Vector4d w(fz(rng), mu(rng), mu(rng), yaw(rng));
+    const Allocation out = a.Allocate(w);
+    ASSERT_GE(out.forces.minCoeff(), 0.0) << trial;
+    ASSERT_LE(out.forces.maxCoeff(), 10.0) << trial;
+    const Eigen::Vector4d produced = a.mixing().Wrench(out.forces);
+    // Roll and pitch in the demanded direction, scaled by s; yaw by k in [0, 1].
+    EXPECT_NEAR(produced[1], out.roll_pitch_fraction * w[1], 1e-7) << trial;
+    EXPECT_NEAR(produced[2], out.roll_pitch_fraction * w[2], 1e-7) << trial;
+    EXPECT_GE(out.yaw_fraction, -1e-12);
+    EXPECT_LE(out.yaw_fraction, 1.0 + 1e-12);
+    // When roll and pitch fit (s = 1) and the thrust is met, only yaw was given up.
+    if (out.roll_pitch_fraction == 1.0 && std::abs(produced[0] - w[0]) < 1e-9)
+      EXPECT_LE(std::abs(produced[3]), std::abs(w[3]) + 1e-12);
+  }
+}
+
+TEST(ControlAllocation, NamesAndBandAreChecked) {
+  EXPECT_EQ(ParseAllocationMode("priority", "controller.allocation"), AllocationMode::kPriority);
+  EXPECT_EQ(ParseAllocationMode("clip", "controller.allocation"), AllocationMode::kClip);
+  try {
+    ParseAllocationMode("mix", "controller.allocation");
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("controller.allocation: unknown allocation 'mix'"), std::string::npos);
+  }
+  EXPECT_THROW(ControlAllocator(RotorMixing(kL, kC), {5.0, 5.0}, AllocationMode::kPriority), std::invalid_argument);
+  EXPECT_THROW(ControlAllocator(RotorMixing(kL, kC), {-1.0, 5.0}, AllocationMode::kPriority), std::invalid_argument);
+  EXPECT_THROW(ControlAllocator(RotorMixing(kL, kC), {0.0, NAN}, AllocationMode::kPriority), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace sera::models
