@@ -5,26 +5,18 @@
 # over the four plants.
 #
 # The default goals, with one change: joint overshoot <= 40 deg instead of 10.
-# With the default 10 deg no gain set within Table 5.2's bounds [0, 50] meets
-# it at 0.3 kg (measured, README "Robust tuning"): the computed torque uses
-# the nominal model, so the unknown payload's gravity torque (about 0.3 kg x
-# 9.81 x 0.3 m = 0.88 N m at joint 1) is an acceleration disturbance the
-# joint PID must reject; its peak deviation falls roughly as 1/Kp, and
-# raising the joint gains fourfold beyond the bounds still leaves 17 deg
-# while the inputs chatter (smoothness 1.7e5).
+# The computed torque uses the nominal model, so the unknown payload's
+# gravity torque (about 0.3 kg x 9.81 x 0.3 m = 0.88 N m at joint 1) is an
+# acceleration disturbance the joint PID must reject.
 #
-# A 60 x 50 run of this file ends without a row meeting every hard goal
-# (least violation 0.05 at best over the starts tried); warm-started from
-# the front of the default-goal robust run with 100 generations, every row
-# of its front meets them (README "Robust tuning"):
+# Measured on the default airframe (60 x 50, seed 1, 2 threads, 36.7 s): no
+# row meets every hard goal; the report names the binding ones, overshoot
+# 55.5 deg > 40 deg and settling 27.6 s > 10 s, both at 0.3 kg. A controller
+# that knows its payload meets the default 10 deg at 0, 0.1 and 0.2 kg:
+# robust_payloads_known.yaml.
 #
-#   sera tune --payloads 0,0.1,0.2,0.3 --out runs/robust-default
-#   sera tune --config examples/configs/robust_payloads.yaml \
-#       --initial-population runs/robust-default/pareto.csv --generations 100 --out runs/robust
+#   sera tune --config examples/configs/robust_payloads.yaml --out runs/robust
 #   sera simulate --run runs/robust --row knee --plant 3     # fly it at 0.3 kg
-#
-# A controller that knows its payload meets the default 10 deg at every
-# payload: robust_payloads_known.yaml.
 tuning:
   population: 60
   generations: 50

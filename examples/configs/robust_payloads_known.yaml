@@ -1,13 +1,17 @@
 # Robust tuning of the default airframe's arm (the embedded default: PX4
-# x500 body, rotor limits on, the seed's §5.5 task with its approach) over four payloads that
-# the controller's model knows (payload_known: true: its computed torque
-# includes each plant's payload, as a controller told what it carries): 0,
-# 0.1, 0.2, 0.3 kg, under the default goals unchanged (joint overshoot
-# <= 10 deg). Beside robust_payloads.yaml (the payload unknown, overshoot
-# <= 40 deg), it shows what knowing the payload buys (README "Robust tuning"):
+# x500 body, rotor limits on, the seed's §5.5 task with its approach) over
+# three payloads that the controller's model knows (payload_known: true: its
+# computed torque includes each plant's payload, as a controller told what
+# it carries): 0, 0.1, 0.2 kg (thrust-to-weight 1.39 at 0.2 kg), under the
+# default goals spelled out. Beside robust_payloads.yaml (the payload
+# unknown), it shows what knowing the payload buys.
+#
+# Measured (60 x 50, seed 1, 2 threads, 21.3 s): all 60 front rows meet
+# every hard goal; the knee at 0.2 kg demands 4.26 ... 7.86 N of the 8.55 N
+# and tracks within 0.0098 m after 10 s (README "Measured").
 #
 #   sera tune --config examples/configs/robust_payloads_known.yaml --out runs/robust-known
-#   sera simulate --run runs/robust-known --row knee --plant 3    # fly it at 0.3 kg
+#   sera simulate --run runs/robust-known --row knee --plant 2    # fly it at 0.2 kg
 tuning:
   population: 60
   generations: 50
@@ -16,7 +20,6 @@ tuning:
     - {name: payload 0 kg, payload_kg: 0.0, payload_known: true}
     - {name: payload 0.1 kg, payload_kg: 0.1, payload_known: true}
     - {name: payload 0.2 kg, payload_kg: 0.2, payload_known: true}
-    - {name: payload 0.3 kg, payload_kg: 0.3, payload_known: true}
   goals:
     - {type: tracking}
     - {type: smoothness}

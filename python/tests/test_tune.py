@@ -167,4 +167,4 @@ def test_rows_name_their_missed_hard_goals_and_idealised_rotors_warn(tmp_path, s
     assert any(m.startswith("rotor_forces: demanded ") for m in set4), set4
     assert all(rec["within_rotor_limits"] in (True, False, None) for rec in r["front"]["records"])
     if r["knee"] is not None and not r["front"]["records"][r["knee"]]["within_rotor_limits"]:
-        assert any("(knee) demanded rotor forces" in w for w in r["warnings"]), r["warnings"]
+        assert any("knee) demanded rotor forces" in w for w in r["warnings"]), r["warnings"]

@@ -2,6 +2,12 @@
 // again, it is the same text, and every number round-trips exactly.
 #include "sera/toolbox/config/resolved_config.h"
 
+#include <cstdio>
+#include <fstream>
+#include <string>
+
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 namespace sera::toolbox {
@@ -29,7 +35,32 @@ void ExpectRoundTrip(const SimulationConfig& c) {
   EXPECT_EQ(s.rate, s_again.rate);
 }
 
-TEST(ResolvedConfig, DefaultConfigurationRoundTrips) { ExpectRoundTrip(SimulationConfig{}); }
+TEST(ResolvedConfig, SeedCaseRoundTrips) { ExpectRoundTrip(SeedCaseConfig()); }
+TEST(ResolvedConfig, EmbeddedDefaultRoundTrips) { ExpectRoundTrip(DefaultSimulationConfig()); }
+
+// A run folder's file sets every key, so it reads the same over either base;
+// a file from before the physical default (no approach, tilt or allocation
+// keys) gets the seed case's values it was written under.
+TEST(ResolvedConfig, RunFolderFilesReadOverTheSeedCase) {
+  const std::string path = ::testing::TempDir() + "/resolved_" + std::to_string(::getpid()) + ".yaml";
+  std::ofstream(path) << ResolvedConfigYaml(DefaultSimulationConfig());
+  const SimulationConfig now = LoadResolvedConfig(path);
+  EXPECT_EQ(now.scenario.approach_s, 5.0);
+  EXPECT_TRUE(now.controller_options.tilt_limit_rad.has_value());
+  EXPECT_TRUE(now.controller_options.rotor_band.has_value());
+  EXPECT_TRUE(now.controller_options.reference_acceleration_feedforward);
+  EXPECT_EQ(ResolvedConfigYaml(now), ResolvedConfigYaml(DefaultSimulationConfig()));
+  std::ofstream(path) << ResolvedConfigYaml(SeedCaseConfig());
+  EXPECT_EQ(ResolvedConfigYaml(LoadResolvedConfig(path)), ResolvedConfigYaml(SeedCaseConfig()));
+  // An older file: no approach_s, tilt_limit_deg or allocation keys, no max_n.
+  std::ofstream(path) << "plant:\n  rotor_force_limits: {enabled: false, min_n: 0}\ncontroller:\n  gains: set4\n";
+  const SimulationConfig old = LoadResolvedConfig(path);
+  EXPECT_EQ(old.scenario.approach_s, 0.0);
+  EXPECT_FALSE(old.controller_options.tilt_limit_rad.has_value());
+  EXPECT_FALSE(old.plant_options.rotor_limits.max_n.has_value());
+  EXPECT_DOUBLE_EQ(old.plant.body_inertia_diag_kgm2[0], 1.24);
+  std::remove(path.c_str());
+}
 
 TEST(ResolvedConfig, ExampleConfigurationsRoundTrip) {
   for (const char* path : {SERA_SOURCE_DIR "/examples/configs/two_link_payload.yaml",

@@ -241,12 +241,13 @@ TEST(SimulationConfig, RobustPayloadConfigsDifferInWhatTheControllerKnows) {
   const auto unknown = LoadSimulationConfig(dir + "robust_payloads.yaml");
   const auto known = LoadSimulationConfig(dir + "robust_payloads_known.yaml");
   ASSERT_EQ(unknown.tuning.plants.size(), 4u);
-  ASSERT_EQ(known.tuning.plants.size(), 4u);
+  ASSERT_EQ(known.tuning.plants.size(), 3u);  // 0 ... 0.2 kg: the x500 lifts 0.2 kg with T/W 1.39
   for (size_t i = 0; i < 4; ++i) {
-    EXPECT_DOUBLE_EQ(*known.tuning.plants[i].payload_kg, 0.1 * static_cast<double>(i));
     EXPECT_DOUBLE_EQ(*unknown.tuning.plants[i].payload_kg, 0.1 * static_cast<double>(i));
-    EXPECT_TRUE(known.tuning.plants[i].payload_known);
     EXPECT_FALSE(unknown.tuning.plants[i].payload_known);
+    if (i >= 3) continue;
+    EXPECT_DOUBLE_EQ(*known.tuning.plants[i].payload_kg, 0.1 * static_cast<double>(i));
+    EXPECT_TRUE(known.tuning.plants[i].payload_known);
   }
   // The known-payload file keeps the default 10 deg overshoot; the unknown one states 40 deg.
   auto overshoot_limit_deg = [](const SimulationConfig& c) {

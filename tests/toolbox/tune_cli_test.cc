@@ -345,3 +345,49 @@ TEST(SeraTune, TwoLinkPayloadExampleKneeMeetsEveryHardGoal) {
 }
 
 }  // namespace
+
+namespace {
+
+// The seed's idealised rotors: the reported rows' demand leaves [0, m g],
+// and tune and select say so on a warning line naming the row and forces.
+TEST(SeraTune, IdealisedRotorsWarnNamingTheRowAndItsForces) {
+  const std::string config = Scratch("tune_idealised.yaml");
+  std::ofstream(config) << sera::testing::SeedCaseYaml("  duration_s: 4\n", "tuning:\n  population: 8\n  generations: 1\n");
+  const std::string out = Scratch("tune_idealised");
+  std::filesystem::remove_all(out);
+  const CliRun run = Sera("tune --config " + config + " --quiet --threads 1 --out " + out);
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const auto summary = nlohmann::json::parse(std::ifstream(out + "/summary.json"));
+  ASSERT_TRUE(summary["knee"].is_object()) << run.output;
+  const bool knee_outside = !summary["knee"]["feasibility"]["within_rotor_limits"].get<bool>();
+  ASSERT_TRUE(knee_outside) << "the seed case's knee was expected to leave the band";
+  const std::string row = std::to_string(summary["knee"]["front_row"].get<int>());
+  EXPECT_NE(run.output.find("sera tune: warning: row " + row + " ("), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("knee) demanded rotor forces "), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("a real airframe cannot fly these gains"), std::string::npos) << run.output;
+  // Its misses are named in the report, with their numbers.
+  EXPECT_NE(run.output.find("- rotor_forces: demanded "), std::string::npos) << run.output;
+  const CliRun select = Sera("select --run " + out);
+  ASSERT_EQ(select.exit_code, 0) << select.output;
+  EXPECT_NE(select.output.find("sera select: warning: row "), std::string::npos) << select.output;
+  EXPECT_NE(select.output.find("(within the rotor band: false)"), std::string::npos) << select.output;
+}
+
+// Every evaluation diverges (a 1 cm position bound against a 2 m approach):
+// no plot, no gnuplot message, a note in its place.
+TEST(SeraTune, AllDivergedRunWritesANoteInsteadOfPlots) {
+  const std::string config = Scratch("tune_all_diverged.yaml");
+  std::ofstream(config) << "scenario:\n  duration_s: 4\nsimulation:\n  divergence: {max_position_m: 0.01}\n"
+                           "tuning:\n  population: 8\n  generations: 1\n";
+  const std::string out = Scratch("tune_all_diverged");
+  std::filesystem::remove_all(out);
+  const CliRun run = Sera("tune --config " + config + " --quiet --threads 1 --out " + out);
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find("no front row flies"), std::string::npos) << run.output;
+  EXPECT_EQ(run.output.find("range is invalid"), std::string::npos) << run.output;
+  EXPECT_EQ(run.output.find("gnuplot"), std::string::npos) << run.output;
+  EXPECT_FALSE(std::filesystem::exists(out + "/pareto.png"));
+  EXPECT_NE(ReadText(out + "/plots_skipped.txt").find("every evaluation diverged"), std::string::npos);
+}
+
+}  // namespace

@@ -175,7 +175,7 @@ void CheckFrontMatches(const SimulationConfig& config, const std::string& dir) {
   const auto path = std::filesystem::path(dir) / "config.yaml";
   if (!std::filesystem::exists(path))
     throw std::invalid_argument("--front: '" + path.string() + "' does not exist (expected a sera tune folder)");
-  const SimulationConfig front = LoadSimulationConfig(path.string());
+  const SimulationConfig front = LoadResolvedConfig(path.string());
   const YAML::Node mine = YAML::Load(ResolvedConfigYaml(config));
   const YAML::Node theirs = YAML::Load(ResolvedConfigYaml(front));
   for (const char* section : {"plant", "scenario"}) {

@@ -88,7 +88,7 @@ void RunSelect(const SelectArgs& a) {
     }
     throw std::runtime_error(why.str());
   }
-  SimulationConfig config = LoadSimulationConfig((dir / "config.yaml").string());
+  SimulationConfig config = LoadResolvedConfig((dir / "config.yaml").string());
   config.gains = tuning::PidGains::FromVector(front.Gains(config.plant.num_links()).col(s.row));
   config.gains_name = "config";
   config.controller = ControllerType::kCascadedPid;

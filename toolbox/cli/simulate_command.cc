@@ -100,7 +100,7 @@ void RunSimulate(const SimulateArgs& a) {
                                   ": --run flies the run's own plant; change the plant with --config " +
                                   (std::filesystem::path(a.run_dir) / "selected.yaml").string() +
                                   " (from sera select) instead");
-    config = LoadSimulationConfig(config_path.string());
+    config = LoadResolvedConfig(config_path.string());
     front = ReadFrontTable((std::filesystem::path(a.run_dir) / "pareto.csv").string());
     row = ResolveRow(a.run_dir, a.row.value_or("0"));
     if (row >= front->num_rows())

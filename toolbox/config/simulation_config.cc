@@ -339,6 +339,10 @@ SimulationConfig LoadSimulationConfig(const std::string& path) {
   return ParseSimulationConfig(ReadInputFile(path, "--config", F::kMaxBytes), path);
 }
 
+SimulationConfig LoadResolvedConfig(const std::string& path) {
+  return ParseOver(ReadInputFile(path, "--run", F::kMaxBytes), path, SeedCaseConfig());
+}
+
 void ApplyArmOverrides(SimulationConfig& c, std::optional<double> length, std::optional<double> mass,
                        std::optional<double> payload) {
   for (auto* model : {&c.plant, &c.nominal_model}) {

@@ -62,6 +62,11 @@ SimulationConfig DefaultSimulationConfig();
 SimulationConfig ParseSimulationConfig(const std::string& yaml_text, const std::string& source);
 /// Reads and parses a file. Throws std::invalid_argument (bad content or missing file).
 SimulationConfig LoadSimulationConfig(const std::string& path);
+/// A run folder's config.yaml (ResolvedConfigYaml), read over the seed case
+/// instead of the embedded default: a file written now sets every key, and
+/// one written before the physical default became the default gets the
+/// defaults it was written under, never today's.
+SimulationConfig LoadResolvedConfig(const std::string& path);
 
 /// Command-line overrides: every link's length and mass (plant and nominal
 /// model: the arm configuration is known) and a payload (plant only).

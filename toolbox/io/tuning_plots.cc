@@ -163,7 +163,16 @@ bool WriteResponsesPlot(const std::filesystem::path& png,
   // sample) against the band, then the path.
   const int fmin = 9 + 2 * links, fmax = 10 + 2 * links;
   s << "set origin 0.62,0.62\nset size 0.38,0.36\nset title 'demanded rotor forces (lowest, highest of 4)'\n"
-    << "set xlabel 't (s)'\nset ylabel 'N'\nset autoscale y\nplot ";
+    << "set xlabel 't (s)'\nset ylabel 'N'\n";
+  // The band with half its width either side: a diverging response leaves
+  // the window instead of squeezing the others into a line.
+  if (band) {
+    const double span = band->second - band->first;
+    s << "set yrange [" << band->first - 0.5 * span << ":" << band->second + 0.5 * span << "]\n";
+  } else {
+    s << "set autoscale y\n";
+  }
+  s << "plot ";
   for (size_t b = 0; b < responses.size(); ++b)
     s << (b ? ", " : "") << "$r" << b << " using 1:" << fmin << ":" << fmax << " with filledcurves fs transparent solid 0.3 title "
       << GnuplotString(responses[b].first);

@@ -476,9 +476,16 @@ TuneCaseResult TuneCase(const SimulationConfig& config, const TuneCaseSettings& 
   }
   for (const ScoredGains& s : result.front) result.front_misses.push_back(HardGoalMisses(problem, s));
   for (const ScoredGains& s : result.manual) result.manual_misses.push_back(HardGoalMisses(problem, s));
+  // One warning per reported row, naming every role it plays (A, B, knee).
+  std::vector<std::pair<int, std::string>> reported;
   for (auto [label, row] : {std::pair{"A", result.point_a}, {"B", result.point_b}, {"knee", result.knee}}) {
     if (row < 0) continue;
-    const std::string w = IdealisedRotorWarning(problem, result.front[row], "row " + std::to_string(row) + " (" + label + ")");
+    auto same = std::find_if(reported.begin(), reported.end(), [row = row](const auto& r) { return r.first == row; });
+    if (same == reported.end()) reported.push_back({row, label});
+    else same->second += std::string(", ") + label;
+  }
+  for (const auto& [row, labels] : reported) {
+    const std::string w = IdealisedRotorWarning(problem, result.front[row], "row " + std::to_string(row) + " (" + labels + ")");
     if (!w.empty()) result.warnings.push_back(w);
   }
   if (!result.chosen_among_feasible) result.binding_goals = BindingGoals(problem, result.front);
