@@ -20,7 +20,9 @@ namespace {
 
 int Run(int argc, char** argv) {
   using namespace sera::toolbox;
-  SimulationConfig config;  // Table 5.1 plant, §5.5 scenario, Table 5.2 settings
+  // The seed case (examples/configs/seed_case.yaml): Table 5.1 plant with its
+  // idealised rotors, §5.5 scenario, Table 5.2 settings.
+  SimulationConfig config = SeedCaseConfig();
   config.tuning.objectives = "g1,g2";  // the seed's problem (5.25): no hard goals
   if (argc > 2) {
     config.tuning.population = std::atoi(argv[1]);
@@ -34,7 +36,7 @@ int Run(int argc, char** argv) {
     std::printf("no front row flies\n");
     return 1;
   }
-  std::printf("front of %zu rows (population %d, %d generations), every row flying: %s\n", r.front.size(),
+  std::printf("seed case (examples/configs/seed_case.yaml): front of %zu rows (population %d, %d generations), every row flying: %s\n", r.front.size(),
               config.tuning.population, config.tuning.generations,
               std::all_of(r.front.begin(), r.front.end(), [](const ScoredGains& s) { return s.flies(); }) ? "yes" : "no");
   std::printf("point   G1 (ours)     G2 (ours)     G1 (seed)  G2 (seed)\n");

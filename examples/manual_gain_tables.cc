@@ -79,11 +79,12 @@ int main(int argc, char** argv) {
             << "overshoot (deg) and settling time (s) per link; deviations over the tracking phase\n"
             << "(from the first time the position error is below 0.1 m)\n\n";
   for (const double arm : {0.1, 0.05}) {
-    std::printf("== arm links %.2f m, %.2f kg (Table %s)\n", arm, arm, arm == 0.1 ? "5.3" : "5.4");
+    std::printf("== seed case, arm links %.2f m, %.2f kg (Table %s)\n", arm, arm, arm == 0.1 ? "5.3" : "5.4");
     std::printf("%-5s %-9s %-13s %-13s %-13s %-13s %-13s %-13s %-12s %-12s %s\n", "set", "status",
                 "os1", "ts1", "os2", "ts2", "os3", "ts3", "pos_dev_m", "att_dev_deg", "G1 / G2");
     for (const std::string set : {"set1", "set2", "set3", "set4"}) {
-      toolbox::SimulationConfig config;
+      // The seed case (examples/configs/seed_case.yaml), as Tables 5.3-5.4 fly it.
+      toolbox::SimulationConfig config = toolbox::SeedCaseConfig();
       toolbox::ApplyArmOverrides(config, arm, arm, std::nullopt);
       config.gains = tuning::PidGains::Named(set, 3);
       const auto simulator = config.MakeSimulator();

@@ -55,6 +55,8 @@ MpcController::MpcController(const models::AerialManipulatorParameters& nominal,
   if (limits.enabled) {
     u_lower_.head<4>().setConstant(limits.min_n);
     u_upper_.head<4>().setConstant(limits.max_n.value_or(nominal_.total_mass_kg() * nominal_.gravity_mps2));
+    allocator_.emplace(models::RotorMixing(nominal_.rotor_arm_length_m, nominal_.drag_thrust_ratio()),
+                       models::RotorBand{u_lower_[0], u_upper_[0]}, models::AllocationMode::kPriority);
   }
   u_lower_.tail(n).setConstant(-options_.joint_torque_limit_nm);
   u_upper_.tail(n).setConstant(options_.joint_torque_limit_nm);
@@ -139,6 +141,15 @@ ControlCommand MpcController::Update(const ControllerInput& in) {
   ControlCommand command;
   command.w = model_.InputsToWrench(u0);
   command.attitude_reference = {0.0, 0.0, in.reference.yaw};
+  if (allocator_) {
+    // The QP's rotor forces are the demand; the same allocation as the PID's
+    // keeps them in the band (exact when the QP's box already does).
+    const models::Allocation a = allocator_->Allocate(command.w.head<4>());
+    command.demand_known = true;
+    command.demanded_rotor_forces = u0.head<4>();
+    command.saturated = a.saturated;
+    if (a.saturated) command.w.head<4>() = allocator_->mixing().Wrench(a.forces);
+  }
   return command;
 }
 

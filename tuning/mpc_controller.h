@@ -22,10 +22,12 @@
 //   SimulationResult r = simulator.Run(mpc);
 //   auto stats = mpc.statistics();   // per-sample solve times
 
+#include <optional>
 #include <vector>
 
 #include "sera/models/aerial_manipulator_parameters.h"
 #include "sera/solvers/box_qp.h"
+#include "sera/models/control_allocation.h"
 #include "sera/tuning/controller.h"
 #include "sera/tuning/linearized_model.h"
 #include "sera/tuning/plant_dynamics.h"
@@ -91,6 +93,7 @@ class MpcController final : public Controller {
   Eigen::VectorXd u_previous_;
   Eigen::VectorXd warm_start_;
   MpcStatistics statistics_;
+  std::optional<models::ControlAllocator> allocator_;  // with rotor limits
 };
 
 }  // namespace sera::tuning

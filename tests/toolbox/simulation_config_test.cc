@@ -44,6 +44,17 @@ TEST(SimulationConfig, EmptyConfigIsTheEmbeddedPhysicalDefault) {
   EXPECT_EQ(ParseSimulationConfig("", "x").gains.ToVector(), DefaultSimulationConfig().gains.ToVector());
 }
 
+TEST(SimulationConfig, LinkWithoutInertiaIsARodOfItsOwnSize) {
+  // 0.18 m, 0.12 kg, radius 1 cm: I_x = 0.12 * 1e-4 / 2, I_y = I_z = 0.12 (3e-4 + 0.0324) / 12.
+  const SimulationConfig c =
+      ParseSimulationConfig("plant:\n  links:\n    - {length_m: 0.18, mass_kg: 0.12}\n    - {length_m: 0.1}\n", "t");
+  EXPECT_NEAR(c.plant.links[0].inertia_diag_kgm2[0], 6.0e-6, 1e-18);
+  EXPECT_NEAR(c.plant.links[0].inertia_diag_kgm2[1], 3.27e-4, 1e-15);
+  EXPECT_NEAR(c.plant.links[0].inertia_diag_kgm2[2], 3.27e-4, 1e-15);
+  EXPECT_TRUE(c.plant.InertiaWarnings().empty());
+  EXPECT_EQ(c.nominal_model.links[0].inertia_diag_kgm2, c.plant.links[0].inertia_diag_kgm2);
+}
+
 TEST(SimulationConfig, SeedCaseFileIsTheBuiltInSeedCase) {
   const SimulationConfig file = LoadSimulationConfig(SERA_SOURCE_DIR "/examples/configs/seed_case.yaml");
   const SimulationConfig seed = SeedCaseConfig();
@@ -132,7 +143,8 @@ TEST(SimulationConfig, EveryBadFieldIsNamed) {
       {"simulation:\n  embedded_relative_tolerance: 0\n", "simulation.embedded_relative_tolerance: expected a tolerance in (0, 0.1], got 0"},
       {"simulation:\n  arkode_absolute_tolerance: 0.5\n", "simulation.arkode_absolute_tolerance: expected a tolerance in (0, 0.1]"},
       {"simulation:\n  divergence: {max_tilt_deg: 100}\n", "max_tilt_deg: expected 0 < value < 90"},
-      {"strict: true\nplant:\n  links: [{}]\n", "breaks the triangle inequality"},  // Table 5.1's link
+      {"strict: true\nplant:\n  links: [{inertia_diag_kgm2: [0.0025, 0.0025, 0.0075]}]\n",
+       "breaks the triangle inequality"},  // Table 5.1's link
       {"plant: [1, 2\n", "not valid YAML"},
   };
   for (const Case& c : cases) {

@@ -127,6 +127,11 @@ TEST(MpcController, TracksAStepOnTheAerialManipulatorWithinRotorLimits) {
   EXPECT_LE(r.trajectory.rotor_forces.maxCoeff(), 9.0 + 1e-9);
   EXPECT_EQ(mpc.statistics().failed_samples, 0);
   EXPECT_EQ(static_cast<int>(mpc.statistics().solve_time_s.size()), r.samples_completed);
+  // Its QP forces are its demand, inside the band: measured as such.
+  ASSERT_TRUE(r.metrics.within_rotor_limits.has_value());
+  EXPECT_TRUE(*r.metrics.within_rotor_limits);
+  EXPECT_LE(*r.metrics.max_demanded_rotor_force_n, 9.0 + 1e-9);
+  EXPECT_EQ(r.metrics.saturation_time_s, 0.0);
 }
 
 }  // namespace

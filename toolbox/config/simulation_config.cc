@@ -27,12 +27,22 @@ Eigen::Vector3d Vector3(const YAML::Node& node, const std::string& path) {
   return {v[0], v[1], v[2]};
 }
 
+// A link without inertia_diag_kgm2 is a solid rod of radius kRodRadiusM about
+// its centre, from its own length and mass (never another link's inertia):
+// I_x = m r^2 / 2, I_y = I_z = m (3 r^2 + L^2) / 12.
+constexpr double kRodRadiusM = 0.01;
+
 void ParseLink(const YAML::Node& node, const std::string& path, models::ArmLink& link) {
   F::CheckKeys(node, path, {"length_m", "mass_kg", "inertia_diag_kgm2"});
   if (node["length_m"]) link.length_m = F::Number(node["length_m"], path + ".length_m");
   if (node["mass_kg"]) link.mass_kg = F::Number(node["mass_kg"], path + ".mass_kg");
-  if (node["inertia_diag_kgm2"])
+  if (node["inertia_diag_kgm2"]) {
     link.inertia_diag_kgm2 = Vector3(node["inertia_diag_kgm2"], path + ".inertia_diag_kgm2");
+  } else {
+    const double m = link.mass_kg, r = kRodRadiusM, l = link.length_m;
+    const double across = m * (3.0 * r * r + l * l) / 12.0;
+    link.inertia_diag_kgm2 = {0.5 * m * r * r, across, across};
+  }
 }
 
 // The physical model: shared by `plant` and `controller.nominal_model`.
