@@ -3,7 +3,8 @@
 # generation holding manual set 4, the rest random) against the NLopt COBYLA
 # epsilon sweep on the same 504 simulations, started from set 4 with every
 # gain scaled by exp(0.2 u); 3 seeds each, with the MPC as a reference row.
-# The seed's 32 s scenario (§5.5) and Table 5.1 plant otherwise; the tuners
+# The embedded default otherwise (the x500 airframe with its rotor limits,
+# the seed's 32 s §5.5 task with its approach); the tuners
 # trace what sera tune traces: the soft goals tracking and smoothness under
 # the default hard goals (a front keeps only points that meet them all).
 #
