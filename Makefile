@@ -49,7 +49,10 @@ configure: deps
 build: configure
 	cmake --build --preset $(PRESET) -j $(JOBS)
 
-demo: build
+# The demo builds only what it runs (the `sera` executable and its
+# libraries); `make test` builds the rest (tests, benches, examples, Python).
+demo: configure
+	cmake --build --preset $(PRESET) --target sera -j $(JOBS)
 	./$(BUILD_DIR)/sera tune
 
 test: build

@@ -82,7 +82,7 @@ void RetuneClaims(const toolbox::ReflectStudySettings& study) {
   s.retune.task = study.task;
   s.reflection = study.reflection;
   s.reflection.episode_max_init = 2;
-  s.reflection.necessity.cog_change_e_m = 0.01;  // the floor tolerance (README)
+  s.reflection.necessity.cog_change_e_m = 0.01;  // the floor tolerance (docs/learning.md)
   s.always_tunings = 2;
   s.design_tunings = 3;
   s.seed = study.seed;
@@ -385,7 +385,7 @@ int main(int argc, char** argv) {
     std::printf("  [info] 22-23 not checked: no run's policy was re-tested after 0.25 kg\n");
   }
   RetuneClaims(s);
-  std::printf("\n%d claims hold, %d do not (reasons above and in README, section 'Self-reflective strategy')\n",
+  std::printf("\n%d claims hold, %d do not (reasons above and in docs/learning.md, section 'Self-reflective strategy')\n",
               claims_held, claims_failed);
   return 0;
 }

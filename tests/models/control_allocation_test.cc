@@ -90,8 +90,9 @@ TEST(ControlAllocation, RandomDemandsStayInTheBandAndKeepTheirPriorities) {
     EXPECT_GE(out.yaw_fraction, -1e-12);
     EXPECT_LE(out.yaw_fraction, 1.0 + 1e-12);
     // When roll and pitch fit (s = 1) and the thrust is met, only yaw was given up.
-    if (out.roll_pitch_fraction == 1.0 && std::abs(produced[0] - w[0]) < 1e-9)
+    if (out.roll_pitch_fraction == 1.0 && std::abs(produced[0] - w[0]) < 1e-9) {
       EXPECT_LE(std::abs(produced[3]), std::abs(w[3]) + 1e-12);
+    }
   }
 }
 

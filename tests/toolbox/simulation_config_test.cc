@@ -126,6 +126,7 @@ TEST(SimulationConfig, EveryBadFieldIsNamed) {
       {"controller:\n  gains: {kp_q: 1}\n", "unknown key 'controller.gains.kp_q'"},
       {"controller:\n  integral_limit: 0\n", "controller.integral_limit: expected > 0"},
       {"controller:\n  tilt_limit_deg: 95\n", "controller.tilt_limit_deg: expected 0 < value < 90"},
+      {"plant:\n  rotor_force_limits: {max_n: 5}\n", "plant.rotor_force_limits.max_n: 4 x 5 N cannot lift the"},
       {"controller:\n  allocation: mixer\n", "controller.allocation: unknown allocation 'mixer'; expected priority or clip"},
       {"plant:\n  rotor_force_limits: {min_n: 9, max_n: 9}\n", "plant.rotor_force_limits.max_n: expected a finite value > min_n"},
       {"plant:\n  rotor_force_limits: {min_n: -1}\n", "plant.rotor_force_limits.min_n: expected a finite value >= 0"},
@@ -206,7 +207,7 @@ TEST(SimulationConfig, IntegratorTolerancesReachTheSimulator) {
   EXPECT_DOUBLE_EQ(tight.simulation.embedded_rk.absolute_tolerance, 1e-11);
   EXPECT_DOUBLE_EQ(tight.simulation.arkode.relative_tolerance, 1e-8);
   EXPECT_DOUBLE_EQ(tight.simulation.arkode.absolute_tolerance, 1e-10);
-  // The documented default (README, Integration).
+  // The documented default (docs/simulation.md, Integration).
   EXPECT_DOUBLE_EQ(defaults.simulation.embedded_rk.relative_tolerance, 1e-8);
   EXPECT_DOUBLE_EQ(defaults.simulation.embedded_rk.absolute_tolerance, 1e-10);
   const auto fly = [](const SimulationConfig& c) {

@@ -142,7 +142,9 @@ TEST(GradedGoals, MinAltitudeIsOneAtTheBoundAndGraded) {
     const double v = GoalValue(goal, m, Context());
     EXPECT_GT(v, previous) << z;  // lower is worse, everywhere
     previous = v;
-    if (z == 0.3) EXPECT_DOUBLE_EQ(v, 1.0);
+    if (z == 0.3) {
+      EXPECT_DOUBLE_EQ(v, 1.0);
+    }
   }
 }
 

@@ -200,7 +200,7 @@ void RunSimulate(const SimulateArgs& a) {
 void AddSimulateCommand(CLI::App& app) {
   auto args = std::make_shared<SimulateArgs>();
   CLI::App* cmd = app.add_subcommand("simulate", "Fly one closed-loop run and print its metrics and goals");
-  cmd->add_option("--config", args->config_path, "YAML configuration (default: the seed's case; a selected.yaml)")
+  cmd->add_option("--config", args->config_path, "YAML configuration, read over the embedded default (the x500 airframe; the seed's: examples/configs/seed_case.yaml; a selected.yaml)")
       ->check(CLI::ExistingFile);
   cmd->add_option("--gains", args->gains, "set1|set2|set3|set4|set5|set6 or a gains CSV file");
   cmd->add_option("--run", args->run_dir, "a sera tune folder: fly its --row on its own config.yaml");

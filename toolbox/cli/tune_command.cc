@@ -48,16 +48,16 @@ void PrintPoint(const char* label, const TuneCaseResult& r, int row) {
   PrintVerdict(s, r.front_misses[row]);
 }
 
-void PrintManual(const TuneCaseResult& r, size_t k) {
-  const ScoredGains& s = r.manual[k];
-  std::printf("  %-12s        ", ("manual " + s.name).c_str());
+void PrintScored(const TuneCaseResult& r, const ScoredGains& s, const std::string& label,
+                 const std::vector<std::string>& misses) {
+  std::printf("  %-19s", label.c_str());
   if (!s.flies()) {
     std::printf(" diverged\n");
     return;
   }
   for (size_t i = 0; i < r.objective_names.size(); ++i)
     std::printf(" %s %-11.5g", r.objective_names[i].c_str(), s.objectives[i]);
-  PrintVerdict(s, r.manual_misses[k]);
+  PrintVerdict(s, misses);
 }
 
 void PrintBindingGoals(const TuneCaseResult& r) {
@@ -122,8 +122,9 @@ void RunTune(const TuneArgs& a) {
     PrintPoint("B", r, r.point_b);
     PrintPoint("knee", r, r.knee);
   }
-  for (size_t k = 0; k < r.manual.size(); ++k)
-    if (r.manual[k].name == "set4" || r.manual[k].name == "set1") PrintManual(r, k);
+  // What tuning gained over the gains it started from, then the seed's sets.
+  if (r.config_gains) PrintScored(r, *r.config_gains, "config gains", r.config_misses);
+  for (size_t k = 0; k < r.manual.size(); ++k) PrintScored(r, r.manual[k], "manual " + r.manual[k].name, r.manual_misses[k]);
   for (const std::string& w : r.warnings) std::fprintf(stderr, "sera tune: warning: %s\n", w.c_str());
   if (r.knee >= 0) std::printf("fly the knee with: sera simulate --run %s --row knee\n", ShellWord(r.out_dir).c_str());
   if (interrupt.requested())
@@ -141,7 +142,7 @@ void RunTune(const TuneArgs& a) {
 void AddTuneCommand(CLI::App& app) {
   auto a = std::make_shared<TuneArgs>();
   CLI::App* cmd = app.add_subcommand(
-      "tune", "Auto-tune the PID gains with NSGA-II against tuning goals (seed ch. 5); no arguments: the seed's case");
+      "tune", "Auto-tune the PID gains with NSGA-II against tuning goals (seed ch. 5); no arguments: the embedded default (the x500 airframe with rotor limits; the seed's: --config examples/configs/seed_case.yaml)");
   cmd->add_option("--config", a->config_path, "YAML configuration (plant, scenario, tuning: goals, plants, ...)")
       ->check(CLI::ExistingFile);
   cmd->add_option("--population", a->population, "individuals per generation (60)");

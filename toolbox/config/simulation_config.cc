@@ -369,6 +369,13 @@ std::vector<std::string> ValidateSimulationConfig(const SimulationConfig& c) {
     c.plant.Validate();
     c.nominal_model.Validate();
     c.plant_options.Validate();
+    // Rotors that cannot lift the vehicle make every flight a fall.
+    const auto& limits = c.plant_options.rotor_limits;
+    const double weight = c.plant.total_mass_kg() * c.plant.gravity_mps2;
+    if (limits.enabled && limits.max_n && 4.0 * *limits.max_n <= weight)
+      throw std::invalid_argument("plant.rotor_force_limits.max_n: 4 x " + FormatDouble(*limits.max_n) + " N cannot lift the " +
+                                  FormatDouble(weight) + " N the vehicle weighs (" + FormatDouble(c.plant.total_mass_kg()) +
+                                  " kg with arm and payload); expected max_n > " + FormatDouble(weight / 4.0) + " N");
     c.scenario.Validate(c.plant.num_links());
     std::string why;
     if (!c.simulation.IsValid(&why)) throw std::invalid_argument(why);

@@ -123,8 +123,8 @@ void PrintMetricsTable(const tuning::SimulationResult& r, std::ostream& out) {
       << Format(m.max_demanded_rotor_force_n, 2) << " N";
   if (m.within_rotor_limits) out << (*m.within_rotor_limits ? " (within the rotor band)" : " (OUTSIDE the rotor band)");
   out << "\nrotor forces applied:       " << Format(m.min_applied_rotor_force_n, 2) << " ... "
-      << Format(m.max_applied_rotor_force_n, 2) << " N; saturated " << std::fixed << std::setprecision(2)
-      << m.saturation_time_s << " s\n";
+      << Format(m.max_applied_rotor_force_n, 2) << " N; demand outside the band for " << std::fixed
+      << std::setprecision(2) << m.saturation_time_s << " s\n";
   out << "lowest altitude:            " << Format(m.min_altitude_m, 3) << " m\n";
   out << "peak joint torques:        ";
   for (double t : m.peak_joint_torque_nm) out << " " << std::setprecision(3) << t;

@@ -64,7 +64,10 @@ bool WriteTuningPlots(const TuningPlotInput& in, std::string* why) {
       not_drawn.push_back(in.marks[i].label);
       continue;
     }
-    markers.push_back({"manual " + in.marks[i].label, manual_types[i % 4], "#806000", &in.marks[i].objectives});
+    if (in.marks[i].label == "config gains")  // the gains the run started from
+      markers.push_back({"config gains (start)", 12, "#8000a0", &in.marks[i].objectives});
+    else
+      markers.push_back({"manual " + in.marks[i].label, manual_types[i % 4], "#806000", &in.marks[i].objectives});
   }
   for (size_t i = 0; i < markers.size(); ++i) {
     s << "$mark" << i << " << EOD\n";
@@ -145,7 +148,7 @@ bool WriteResponsesPlot(const std::filesystem::path& png,
       s << (b ? ", " : "") << "$r" << b << " using 1:" << column << " with lines lw 2 title " << GnuplotString(responses[b].first);
   };
   s << "set origin 0," << 1 - h << "\nset size 0.62," << h << "\nset title 'position error |p_{ref} - p|'\n"
-    << "set xlabel 't (s)'\nset ylabel 'm'\nset logscale y\nset yrange [0.001:*]\nplot ";
+    << "set xlabel 't (s)'\nset ylabel 'm'\nset logscale y\nset yrange [0.0001:*]\nplot ";
   curves(2, "m");
   s << ", 0.1 with lines dt 3 lc rgb 'black' title '0.1 m'\nunset logscale y\n";
   s << "set origin 0," << 1 - 2 * h << "\nset size 0.62," << h << "\nset title 'altitude z'\nset ylabel 'z (m)'\nset autoscale y\nplot ";
@@ -167,18 +170,27 @@ bool WriteResponsesPlot(const std::filesystem::path& png,
   // The band with half its width either side: a diverging response leaves
   // the window instead of squeezing the others into a line.
   if (band) {
+    // Wide enough for every response that completed its flight.
     const double span = band->second - band->first;
-    s << "set yrange [" << band->first - 0.5 * span << ":" << band->second + 0.5 * span << "]\n";
+    double lo = band->first - 0.5 * span, hi = band->second + 0.5 * span;
+    for (const auto& response : responses) {
+      const tuning::SimulationResult& r = *response.second;
+      if (r.status != tuning::SimulationStatus::kCompleted) continue;
+      if (r.metrics.min_demanded_rotor_force_n) lo = std::min(lo, *r.metrics.min_demanded_rotor_force_n - 0.05 * span);
+      if (r.metrics.max_demanded_rotor_force_n) hi = std::max(hi, *r.metrics.max_demanded_rotor_force_n + 0.05 * span);
+    }
+    s << "set yrange [" << lo << ":" << hi << "]\n";
   } else {
     s << "set autoscale y\n";
   }
   s << "plot ";
-  for (size_t b = 0; b < responses.size(); ++b)
-    s << (b ? ", " : "") << "$r" << b << " using 1:" << fmin << ":" << fmax << " with filledcurves fs transparent solid 0.3 title "
-      << GnuplotString(responses[b].first);
+  // The first response (the knee) drawn last, on top of the others.
+  for (size_t b = responses.size(); b-- > 0;)
+    s << (b + 1 < responses.size() ? ", " : "") << "$r" << b << " using 1:" << fmin << ":" << fmax
+      << " with filledcurves fs transparent solid 0.3 lc " << b + 1 << " title " << GnuplotString(responses[b].first);
   if (band)
-    s << ", " << band->first << " with lines dt 3 lw 2 lc rgb 'red' title 'f_{min}', " << band->second
-      << " with lines dt 3 lw 2 lc rgb 'red' title 'f_{max}'";
+    s << ", " << band->first << " with lines dt 3 lw 2 lc rgb 'red' title 'rotor band', " << band->second
+      << " with lines dt 3 lw 2 lc rgb 'red' notitle";
   s << "\n";
   s << "set origin 0.62,0.0\nset size 0.38,0.6\nset size ratio -1\nset autoscale xy\n"
     << "set title 'x-y path'\nset xlabel 'x (m)'\nset ylabel 'y (m)'\nplot ";

@@ -13,7 +13,7 @@ namespace sera::toolbox {
 // An environment of the ch. 4 experiments with the settings the seed uses
 // for it (§4.6.1, Tables 4.1-4.4): mazes α 0.5, blocks α 0.2, both ε 0.1 and
 // γ 0.9, N = 3; step limits 200 (4x4 maze and maze files), 600 (11x11 maze;
-// the seed does not state it, see README) and 50 (blocks); 50 runs for
+// the seed does not state it, see docs/learning.md) and 50 (blocks); 50 runs for
 // mazes, 20 for blocks.
 //
 //   LearnEnvironment e = ResolveLearnEnvironment("maze4", true);

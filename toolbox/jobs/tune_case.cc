@@ -411,6 +411,8 @@ TuneCaseResult TuneCase(const SimulationConfig& config, const TuneCaseSettings& 
   for (int i : problem.objective_goals()) result.objective_names.push_back(problem.goals()[i].Name());
   for (const char* set : {"set4", "set3", "set2", "set1"})
     result.manual.push_back(ScoreGains(problem, set, tuning::PidGains::Named(set, n).ToVector()));
+  const bool config_is_a_set = config.gains_name.rfind("set", 0) == 0 && config.gains_name.size() == 4;
+  if (!config_is_a_set) result.config_gains = ScoreGains(problem, "config", config.gains.ToVector());
 
   solvers::Nsga2Options options;
   options.population_size = t.population;
@@ -476,6 +478,7 @@ TuneCaseResult TuneCase(const SimulationConfig& config, const TuneCaseSettings& 
   }
   for (const ScoredGains& s : result.front) result.front_misses.push_back(HardGoalMisses(problem, s));
   for (const ScoredGains& s : result.manual) result.manual_misses.push_back(HardGoalMisses(problem, s));
+  if (result.config_gains) result.config_misses = HardGoalMisses(problem, *result.config_gains);
   // One warning per reported row, naming every role it plays (A, B, knee).
   std::vector<std::pair<int, std::string>> reported;
   for (auto [label, row] : {std::pair{"A", result.point_a}, {"B", result.point_b}, {"knee", result.knee}}) {
@@ -568,6 +571,7 @@ TuneCaseResult TuneCase(const SimulationConfig& config, const TuneCaseSettings& 
     json["point_a"] = json["point_b"] = json["knee"] = nullptr;
   }
   for (const ScoredGains& s : result.manual) json["manual_" + s.name] = ScoredJson(problem, s, -1);
+  json["config_gains"] = result.config_gains ? ScoredJson(problem, *result.config_gains, -1) : nlohmann::json();
   nlohmann::json dominating = nlohmann::json::array();
   const ScoredGains& set4 = result.manual[0];
   for (size_t k = 0; k < result.front.size(); ++k) {
@@ -590,6 +594,8 @@ TuneCaseResult TuneCase(const SimulationConfig& config, const TuneCaseSettings& 
   plot.knee = result.knee;
   // Every manual set: those that fly are drawn, the others named as diverged.
   for (const ScoredGains& s : result.manual) plot.marks.push_back({s.name, s.objectives, s.flies()});
+  if (result.config_gains)
+    plot.marks.push_back({"config gains", result.config_gains->objectives, result.config_gains->flies()});
   if (result.knee >= 0) plot.responses.push_back({"knee", &result.front[result.knee].evaluation.runs[0]});
   plot.responses.push_back({"set 4", &set4.evaluation.runs[0]});
   plot.responses.push_back({"set 1", &result.manual[3].evaluation.runs[0]});

@@ -59,8 +59,12 @@ struct TuneCaseResult {
   solvers::Summary summary;
   std::vector<ScoredGains> front;   ///< the final non-dominated set, as NSGA-II returns it
   std::vector<ScoredGains> manual;  ///< set4, set3, set2, set1
+  /// The config's own gains (the warm start), scored like the rest; unset
+  /// when they are one of the manual sets.
+  std::optional<ScoredGains> config_gains;
   /// HardGoalMisses of each front row and each manual set (same order).
   std::vector<std::vector<std::string>> front_misses, manual_misses;
+  std::vector<std::string> config_misses;
   /// IdealisedRotorWarning of A, B and the knee, where not empty.
   std::vector<std::string> warnings;
   /// When no front row meets every hard goal: BindingGoals of the front.
