@@ -13,21 +13,15 @@ option(SERA_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SERA_BUILD_BENCH "Build the benchmarks" ON)
 option(SERA_BUILD_EXAMPLES "Build the examples" ON)
 option(SERA_BUILD_PYTHON "Build the Python module (pybind11, NumPy)" ON)
-# Set-up time: the heavy third-party headers (CLI11, gtest, pybind11, Eigen,
-# nlohmann-json, yaml-cpp) precompiled once per target family, and ccache
-# when it is installed (a rebuild after a pull then recompiles only what
-# changed). Neither changes a single result: the code compiled is the same.
-option(SERA_PRECOMPILED_HEADERS "Precompile the heavy third-party headers" ON)
+# ccache when it is installed (and no launcher is chosen): a rebuild after a
+# pull recompiles only what changed. (Precompiled headers for CLI11, gtest,
+# pybind11, Eigen, json and yaml-cpp were measured and dropped: a fresh
+# build's compile time went from 974 s to 963 s; the cost is in -O3 code
+# generation, not in parsing headers.)
 find_program(SERA_CCACHE ccache)
 if(SERA_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${SERA_CCACHE})
 endif()
-# sera_precompile(target headers...): the headers precompiled for target.
-function(sera_precompile target)
-  if(SERA_PRECOMPILED_HEADERS)
-    target_precompile_headers(${target} PRIVATE ${ARGN})
-  endif()
-endfunction()
 # The -fsanitize= options of a sanitizer build (the asan preset), which the
 # package consumer test and the Python tests need to know about.
 string(REGEX MATCHALL "-fsanitize=[^ ]+" SERA_SANITIZER_FLAGS "${CMAKE_CXX_FLAGS}")

@@ -18,8 +18,6 @@ file(GLOB sera_python_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc
 # for nothing measurable); hidden visibility is set by hand below.
 pybind11_add_module(sera_python MODULE NO_EXTRAS ${sera_python_sources})
 target_link_libraries(sera_python PRIVATE sera_toolbox)
-sera_precompile(sera_python <pybind11/pybind11.h> <pybind11/eigen.h> <pybind11/numpy.h> <pybind11/stl.h>
-                <nlohmann/json.hpp> <Eigen/Dense>)
 set_target_properties(sera_python PROPERTIES
   OUTPUT_NAME sera
   LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python

@@ -8,7 +8,6 @@ foreach(folder solvers models tuning learning toolbox)
   set(target sera_${folder}_tests)
   add_executable(${target} ${test_sources})
   target_link_libraries(${target} PRIVATE sera_toolbox GTest::gtest GTest::gtest_main GTest::gmock)
-  sera_precompile(${target} <gtest/gtest.h> <gmock/gmock.h> <Eigen/Dense> <nlohmann/json.hpp> <string> <vector>)
   # Shared fixtures are included as "tests/<folder>/...".
   target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_definitions(${target} PRIVATE

@@ -35,9 +35,6 @@ sera_toolbox_layer(jobs)
 target_link_libraries(sera_toolbox_jobs PUBLIC sera_toolbox_config PRIVATE OpenMP::OpenMP_CXX)
 sera_toolbox_layer(study)
 target_link_libraries(sera_toolbox_study PUBLIC sera_toolbox_jobs)
-foreach(layer io config jobs study)
-  sera_precompile(sera_toolbox_${layer} <nlohmann/json.hpp> <yaml-cpp/yaml.h> <Eigen/Dense> <string> <vector>)
-endforeach()
 
 add_library(sera_toolbox INTERFACE)
 add_library(sera::toolbox ALIAS sera_toolbox)
@@ -51,7 +48,6 @@ install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/ DESTINATION ${CMAKE_INSTALL_INCLU
 file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cc)
 add_executable(sera ${cli_sources})
 target_link_libraries(sera PRIVATE sera_toolbox CLI11::CLI11)
-sera_precompile(sera <CLI/CLI.hpp> <nlohmann/json.hpp> <Eigen/Dense> <string> <vector>)
 # The binary lives at build/<preset>/sera.
 set_target_properties(sera PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 install(TARGETS sera RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
@@ -67,7 +63,6 @@ if(MPI_CXX_FOUND)
   # export stub MPI_Init & co.; the real OpenMPI must come first in the
   # lookup order or MPI_Init would bind to a stub.
   target_link_libraries(sera-study-mpi PRIVATE MPI::MPI_CXX sera_toolbox CLI11::CLI11)
-  sera_precompile(sera-study-mpi <CLI/CLI.hpp> <nlohmann/json.hpp> <Eigen/Dense>)
   set_target_properties(sera-study-mpi PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
   add_dependencies(sera sera-study-mpi)
 endif()

@@ -187,6 +187,13 @@ bool ClosedLoopStepper::BeginInterval() {
   return !finished();
 }
 
+void ClosedLoopStepper::EndInterval(const double* x, int stride, solvers::IntegrationStatus status,
+                                    const std::string& integrator, const std::string& message) {
+  for (Eigen::Index i = 0; i < x_.size(); ++i) x_[i] = x[i * stride];
+  if (status != solvers::IntegrationStatus::kSuccess) IntegrationFailed(status, time(), integrator, message);
+  ++k_;
+}
+
 void ClosedLoopStepper::IntegrateInterval() {
   // Payload events inside [t_k, t_k+1) split the interval at their times.
   const double t1 = (k_ + 1) * ts_;

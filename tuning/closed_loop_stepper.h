@@ -69,6 +69,18 @@ class ClosedLoopStepper {
   /// Steps until finished; returns the final status.
   StepStatus RunToEnd();
 
+  /// Step in two halves, for a caller that integrates the interval itself
+  /// (LaneFlights, which flies many steppers' intervals in one lane
+  /// integrator). BeginInterval measures, checks, controls and records
+  /// sample k; true when [t_k, t_k+1) is to be integrated next, from state()
+  /// with applied_input() held. EndInterval takes the state the integration
+  /// reached (dimension state().size(), element i at x[i * stride]) and how
+  /// it ended (a failure finishes the flight with its message), and moves to
+  /// sample k + 1. Payload events need Step (they split the interval).
+  bool BeginInterval();
+  void EndInterval(const double* x, int stride, solvers::IntegrationStatus status, const std::string& integrator,
+                   const std::string& message);
+
   StepStatus status() const { return status_; }
   bool finished() const { return status_ != StepStatus::kRunning; }
   /// Time of the current state (s): t_k before sample k is stepped.
@@ -89,9 +101,6 @@ class ClosedLoopStepper {
   SimulationResult Result() const;
 
  private:
-  // Flies several steppers' intervals through one lane integrator.
-  friend class LaneFlights;
-
   struct PayloadChange {
     double time_s;
     double payload_kg;
@@ -101,9 +110,7 @@ class ClosedLoopStepper {
     std::function<void(Controller&)> change;
   };
   void Finish(StepStatus status, double t, const std::string& reason);
-  // Step's first half (measure, check, control, record): true when the
-  // interval [t_k, t_k+1) is to be integrated next; its second half.
-  bool BeginInterval();
+  // Step's second half: integrates [t_k, t_k+1) here, payload events included.
   void IntegrateInterval();
   bool Integrate(double t0, double t1);
   // Stops the flight for an integration from t0 that did not succeed.

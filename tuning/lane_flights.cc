@@ -94,7 +94,7 @@ LaneFlights::~LaneFlights() = default;
 std::vector<SimulationResult> LaneFlights::Fly(int count, const ControllerFactory& make_controller) {
   std::vector<SimulationResult> results(count);
   Lanes& z = *lanes_;
-  const int L = static_cast<int>(z.slots.size()), dim = z.plant.Dimension();
+  const int L = static_cast<int>(z.slots.size());
   const int inputs = simulator_.plant().num_inputs();
   const double ts = simulator_.scenario().sample_time_s;
   int next = 0;
@@ -118,11 +118,8 @@ std::vector<SimulationResult> LaneFlights::Fly(int count, const ControllerFactor
   };
   // Lane l's flight ends the interval the integrator has just finished.
   auto end_interval = [&](int l) {
-    ClosedLoopStepper& s = *z.slots[l].stepper;
-    for (int i = 0; i < dim; ++i) s.x_[i] = z.integrator.states()[i * L + l];
-    if (z.integrator.status(l) != solvers::IntegrationStatus::kSuccess)
-      s.IntegrationFailed(z.integrator.status(l), s.k_ * ts, z.integrator.Name(), z.integrator.last_error(l));
-    ++s.k_;
+    z.slots[l].stepper->EndInterval(z.integrator.states() + l, L, z.integrator.status(l), z.integrator.Name(),
+                                    z.integrator.last_error(l));
   };
   // Lane l's flight measures, controls and records its next sample and
   // starts integrating the interval after it; a lane whose flight has ended
@@ -136,8 +133,8 @@ std::vector<SimulationResult> LaneFlights::Fly(int count, const ControllerFactor
       }
       if (slot.flight < 0) return;
       const ClosedLoopStepper& s = *slot.stepper;
-      for (int i = 0; i < inputs; ++i) z.plant.inputs()[i * L + l] = s.applied_[i];
-      z.integrator.Begin(l, s.k_ * ts, (s.k_ + 1) * ts, s.x_.data());
+      for (int i = 0; i < inputs; ++i) z.plant.inputs()[i * L + l] = s.applied_input()[i];
+      z.integrator.Begin(l, s.time(), (s.sample_index() + 1) * ts, s.state().data());
       if (z.integrator.running(l)) return;
       end_interval(l);
     }

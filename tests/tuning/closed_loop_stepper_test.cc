@@ -1,4 +1,5 @@
-// The stepping closed loop: stepping equals Run, metrics online equal the
+// The stepping closed loop: stepping equals a loop written out in the test
+// (and Run, which is the stepper), metrics online equal the
 // offline ones, payload events keep q and q' continuous and switch the
 // centre-of-mass acceleration to the new total mass (Newton), controller
 // changes keep the integrators, integrator failures are their own status.
@@ -79,31 +80,109 @@ Metrics OfflineReference(const Trajectory& tr, const Eigen::VectorXd& initial_jo
   return m;
 }
 
-TEST(ClosedLoopStepper, SteppingEqualsRun) {
+// The loop written out here, independently of the stepper: measure, ask the
+// controller, hold its input through PlantDynamics, and integrate each sample
+// interval with classic RK4 in `steps` equal steps coded in this test.
+Trajectory ReferenceLoop(const ClosedLoopSimulator& sim, Controller& controller, int steps) {
+  PlantDynamics plant(sim.plant(), sim.plant_options());
+  const Scenario& sc = sim.scenario();
+  const int dofs = sim.plant().dofs(), K = sc.num_samples();
+  const double ts = sc.sample_time_s, h = ts / steps;
+  Eigen::VectorXd x = plant.InitialState(sc.initial_q, sc.initial_qd), k1, k2, k3, k4;
+  for (Eigen::VectorXd* v : {&k1, &k2, &k3, &k4}) v->resize(x.size());
+  Trajectory tr;
+  tr.q.resize(K + 1, dofs);
+  tr.w.resize(K + 1, sim.plant().num_inputs());
+  controller.Reset();
+  ReferenceSample reference;
+  for (int k = 0; k <= K; ++k) {
+    const double t = k * ts;
+    const Eigen::VectorXd q = x.head(dofs), qd = x.segment(dofs, dofs);
+    tr.t.push_back(t);
+    tr.q.row(k) = q.transpose();
+    sc.Sample(t, &reference);
+    const ControlCommand u = controller.Update({k, t, ts, q, qd, reference});
+    tr.w.row(k) = plant.SetCommand(u.w).transpose();
+    if (k == K) break;
+    for (int i = 0; i < steps; ++i) {
+      const double s = t + i * h;
+      plant.Derivative(s, x, k1);
+      plant.Derivative(s + h / 2, x + h / 2 * k1, k2);
+      plant.Derivative(s + h / 2, x + h / 2 * k2, k3);
+      plant.Derivative(s + h, x + h * k3, k4);
+      x += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+    }
+  }
+  return tr;
+}
+
+TEST(ClosedLoopStepper, SteppingMatchesALoopWrittenOutInTheTest) {
   const auto params = AerialManipulatorParameters::Seed();
-  const ClosedLoopSimulator sim(params, {}, Short(3.0), {});
+  SimulationOptions rk4;
+  rk4.integrator = IntegratorKind::kRk4;
+  rk4.rk4.steps_per_interval = 8;
+  const ClosedLoopSimulator sim(params, {}, Short(3.0), rk4);
   CascadedPidController pid(PidGains::Named("set4", 3), params, {});
-  const SimulationResult run = sim.Run(pid);
+  const Trajectory reference = ReferenceLoop(sim, pid, 8);
   ClosedLoopStepper loop(sim, pid);
   int steps = 0;
-  Eigen::VectorXd previous_q = loop.q();
   while (loop.Step() == StepStatus::kRunning) {
     ++steps;
-    // Between steps the state is the trajectory's next sample.
-    ASSERT_EQ(loop.q(), Eigen::VectorXd(run.trajectory.q.row(steps).transpose()));
-    EXPECT_DOUBLE_EQ(loop.time(), run.trajectory.t[steps]);
-    previous_q = loop.q();
+    // Between steps the state is the reference loop's next sample (the same
+    // scheme, whatever order the integrator sums in: to round-off).
+    const Eigen::VectorXd expected = reference.q.row(steps).transpose();
+    ASSERT_LT((loop.q() - expected).cwiseAbs().maxCoeff(), 1e-10) << "sample " << steps;
+    EXPECT_DOUBLE_EQ(loop.time(), reference.t[steps]);
   }
   EXPECT_EQ(steps, sim.scenario().num_samples());
   const SimulationResult stepped = loop.Result();
   EXPECT_EQ(stepped.status, SimulationStatus::kCompleted);
-  EXPECT_EQ(stepped.samples_completed, run.samples_completed);
+  EXPECT_EQ(stepped.samples_completed, static_cast<int>(reference.t.size()));
+  EXPECT_LT((stepped.trajectory.w - reference.w).cwiseAbs().maxCoeff(), 1e-8);
+  // Run is the stepper: the same numbers bit for bit.
+  const SimulationResult run = sim.Run(pid);
   EXPECT_EQ(stepped.trajectory.q, run.trajectory.q);
-  EXPECT_EQ(stepped.trajectory.w, run.trajectory.w);
   ExpectSameMetrics(stepped.metrics, run.metrics);
   // A finished loop stays finished.
   EXPECT_EQ(loop.Step(), StepStatus::kCompleted);
   EXPECT_EQ(loop.Result().samples_completed, run.samples_completed);
+}
+
+TEST(ClosedLoopStepper, HalvesIntegratedOutsideEqualStep) {
+  // BeginInterval / EndInterval with the test's own RK4 give the reference
+  // loop's flight: the two halves LaneFlights uses.
+  const auto params = AerialManipulatorParameters::Seed();
+  SimulationOptions rk4;
+  rk4.integrator = IntegratorKind::kRk4;
+  rk4.rk4.steps_per_interval = 8;
+  const ClosedLoopSimulator sim(params, {}, Short(1.0), rk4);
+  CascadedPidController pid(PidGains::Named("set4", 3), params, {});
+  const Trajectory reference = ReferenceLoop(sim, pid, 8);
+  ClosedLoopStepper loop(sim, pid);
+  PlantDynamics plant(params, {});
+  const double ts = sim.scenario().sample_time_s, h = ts / 8;
+  while (loop.BeginInterval()) {
+    Eigen::VectorXd x = loop.state(), k1(x.size()), k2(x.size()), k3(x.size()), k4(x.size());
+    plant.SetCommand(loop.applied_input());
+    for (int i = 0; i < 8; ++i) {
+      const double s = loop.time() + i * h;
+      plant.Derivative(s, x, k1);
+      plant.Derivative(s + h / 2, x + h / 2 * k1, k2);
+      plant.Derivative(s + h / 2, x + h / 2 * k2, k3);
+      plant.Derivative(s + h, x + h * k3, k4);
+      x += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+    }
+    loop.EndInterval(x.data(), 1, solvers::IntegrationStatus::kSuccess, "test rk4", "");
+  }
+  const SimulationResult r = loop.Result();
+  EXPECT_EQ(r.status, SimulationStatus::kCompleted);
+  EXPECT_EQ(r.trajectory.q, reference.q);  // the same arithmetic, so bit for bit
+  // A failed interval finishes the flight with its status and message.
+  ClosedLoopStepper failing(sim, pid);
+  ASSERT_TRUE(failing.BeginInterval());
+  failing.EndInterval(failing.state().data(), 1, solvers::IntegrationStatus::kSolverFailed, "test rk4", "gave up");
+  EXPECT_EQ(failing.status(), StepStatus::kIntegratorFailed);
+  EXPECT_NE(failing.Result().divergence_reason.find("gave up"), std::string::npos);
 }
 
 TEST(ClosedLoopStepper, ResetStartsTheSameFlightAgain) {

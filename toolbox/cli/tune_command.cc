@@ -39,13 +39,25 @@ void PrintVerdict(const ScoredGains& s, const std::vector<std::string>& misses) 
   for (const std::string& m : misses) std::printf("      - %s\n", m.c_str());
 }
 
-void PrintPoint(const char* label, const TuneCaseResult& r, int row) {
+// The row's actuator feasibility in one line (worst case over the plants).
+void PrintFeasibility(const ScoredGains& s, const models::RotorBand& band) {
+  if (!s.flies()) return;
+  const tuning::Metrics m = WorstMetrics(s.evaluation.runs);
+  if (!m.min_demanded_rotor_force_n || !m.max_demanded_rotor_force_n || !m.min_altitude_m) return;
+  std::printf("      rotors %.2f ... %.2f N in [%.3g, %.3g] N%s, outside for %.2f s; lowest z %.2f m\n",
+              *m.min_demanded_rotor_force_n, *m.max_demanded_rotor_force_n, band.min_n, band.max_n,
+              m.within_rotor_limits && !*m.within_rotor_limits ? " (LEAVES the band)" : "", m.saturation_time_s,
+              *m.min_altitude_m);
+}
+
+void PrintPoint(const char* label, const TuneCaseResult& r, int row, const models::RotorBand& band) {
   if (row < 0) return;
   const ScoredGains& s = r.front[row];
   std::printf("  %-12s row %-3d", label, row);
   for (size_t i = 0; i < r.objective_names.size(); ++i)
     std::printf(" %s %-11.5g", r.objective_names[i].c_str(), s.objectives[i]);
   PrintVerdict(s, r.front_misses[row]);
+  PrintFeasibility(s, band);
 }
 
 void PrintScored(const TuneCaseResult& r, const ScoredGains& s, const std::string& label,
@@ -118,9 +130,10 @@ void RunTune(const TuneArgs& a) {
     if (!r.chosen_among_feasible)
       std::printf("  no front row meets every hard goal; A, B and the knee are chosen among the rows that fly\n");
     PrintBindingGoals(r);
-    PrintPoint("A", r, r.point_a);
-    PrintPoint("B", r, r.point_b);
-    PrintPoint("knee", r, r.knee);
+    const models::RotorBand band = tuning::AirframeRotorBand(config.plant, config.plant_options);
+    PrintPoint("A", r, r.point_a, band);
+    PrintPoint("B", r, r.point_b, band);
+    PrintPoint("knee", r, r.knee, band);
   }
   // What tuning gained over the gains it started from, then the seed's sets.
   if (r.config_gains) PrintScored(r, *r.config_gains, "config gains", r.config_misses);
