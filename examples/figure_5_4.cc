@@ -25,8 +25,8 @@ int Run(int argc, char** argv) {
   SimulationConfig config = SeedCaseConfig();
   config.tuning.objectives = "g1,g2";  // the seed's problem (5.25): no hard goals
   if (argc > 2) {
-    config.tuning.population = std::atoi(argv[1]);
-    config.tuning.generations = std::atoi(argv[2]);
+    config.tuning.nsga2.population_size = std::atoi(argv[1]);
+    config.tuning.nsga2.generations = std::atoi(argv[2]);
   }
   const std::string out = argc > 3 ? argv[3] : "";
   TuneCaseSettings settings;
@@ -37,7 +37,7 @@ int Run(int argc, char** argv) {
     return 1;
   }
   std::printf("seed case (examples/configs/seed_case.yaml): front of %zu rows (population %d, %d generations), every row flying: %s\n", r.front.size(),
-              config.tuning.population, config.tuning.generations,
+              config.tuning.nsga2.population_size, config.tuning.nsga2.generations,
               std::all_of(r.front.begin(), r.front.end(), [](const ScoredGains& s) { return s.flies(); }) ? "yes" : "no");
   std::printf("point   G1 (ours)     G2 (ours)     G1 (seed)  G2 (seed)\n");
   std::ifstream seed(SERA_SOURCE_DIR "/examples/seed_tables/figure_5_4_pareto_points.csv");

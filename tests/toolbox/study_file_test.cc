@@ -58,9 +58,9 @@ TEST(StudyFile, GridExpandsSettingsTimesMethodsTimesSeeds) {
   EXPECT_EQ(s.cases[5].id, "link_length_m=0.05__payload_kg=0__mpc");
   EXPECT_EQ(s.cases[0].seed, 1u);
   EXPECT_EQ(s.cases[2].seed, 0u);
-  EXPECT_EQ(s.cases[1].config.tuning.seed, 2u);
-  EXPECT_EQ(s.cases[0].config.tuning.population, 8);
-  EXPECT_EQ(s.cases[0].config.tuning.generations, 2);
+  EXPECT_EQ(s.cases[1].config.tuning.nsga2.seed, 2u);
+  EXPECT_EQ(s.cases[0].config.tuning.nsga2.population_size, 8);
+  EXPECT_EQ(s.cases[0].config.tuning.nsga2.generations, 2);
   // Budgets: NSGA-II 8 x 3, nlopt equal to it, ipopt its own, MPC one flight.
   EXPECT_EQ(s.method_budgets, (std::vector<std::int64_t>{24, 24, 40, 1}));
   EXPECT_EQ(s.cases[2].spec["simulation_budget"], 24);

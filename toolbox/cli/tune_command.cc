@@ -95,7 +95,7 @@ void RunTune(const TuneArgs& a) {
   if (!a.quiet) {
     const long long plants = std::max<long long>(1, static_cast<long long>(t.plants.size()));
     std::fprintf(stderr, "sera tune: %lld flights to fly (population %d x %d generations x %lld plant(s))\n",
-                 static_cast<long long>(t.population) * (t.generations + 1) * plants, t.population, t.generations + 1,
+                 static_cast<long long>(t.nsga2.population_size) * (t.nsga2.generations + 1) * plants, t.nsga2.population_size, t.nsga2.generations + 1,
                  plants);
   }
 
@@ -110,7 +110,7 @@ void RunTune(const TuneArgs& a) {
   std::unique_ptr<Nsga2ProgressObserver> progress;
   if (!a.quiet && StderrIsTerminal()) {
     settings.make_observers = [&](const tuning::PidTuningProblem& problem) {
-      progress = std::make_unique<Nsga2ProgressObserver>(std::cerr, t.generations, [&problem](const solvers::Nsga2State&) {
+      progress = std::make_unique<Nsga2ProgressObserver>(std::cerr, t.nsga2.generations, [&problem](const solvers::Nsga2State&) {
         return "diverged " + std::to_string(problem.diverged_evaluations());
       });
       return std::vector<solvers::Nsga2Observer*>{progress.get()};
@@ -141,7 +141,7 @@ void RunTune(const TuneArgs& a) {
   for (const std::string& w : r.warnings) std::fprintf(stderr, "sera tune: warning: %s\n", w.c_str());
   if (r.knee >= 0) std::printf("fly the knee with: sera simulate --run %s --row knee\n", ShellWord(r.out_dir).c_str());
   if (interrupt.requested())
-    std::printf("interrupted after generation %d of %d%s\n", r.summary.iterations, t.generations,
+    std::printf("interrupted after generation %d of %d%s\n", r.summary.iterations, t.nsga2.generations,
                 a.checkpoint.empty() ? "" : "; continue with the same options and --resume");
   if (!r.plotted) std::printf("plots skipped: %s\n", r.plot_note.c_str());
   std::printf("wrote %s/{config.yaml,pareto.csv,summary.json%s}\n", r.out_dir.c_str(),

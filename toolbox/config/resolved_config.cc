@@ -50,13 +50,13 @@ YAML::Node Sinusoid(const tuning::Sinusoid& s, bool angle) {
 YAML::Node Tuning(const SimulationConfig& c) {
   const TuningSettings& t = c.tuning;
   YAML::Node node;
-  node["population"] = t.population;
-  node["generations"] = t.generations;
-  node["crossover_probability"] = Num(t.crossover_probability);
-  node["mutation_probability"] = Num(t.mutation_probability);
-  node["crossover_eta"] = Num(t.crossover_eta);
-  node["mutation_eta"] = Num(t.mutation_eta);
-  node["seed"] = t.seed;
+  node["population"] = t.nsga2.population_size;
+  node["generations"] = t.nsga2.generations;
+  node["crossover_probability"] = Num(t.nsga2.crossover_probability);
+  node["mutation_probability"] = Num(t.nsga2.mutation_probability);
+  node["crossover_eta"] = Num(t.nsga2.crossover_eta);
+  node["mutation_eta"] = Num(t.nsga2.mutation_eta);
+  node["seed"] = t.nsga2.seed;
   node["objectives"] = t.objectives;
   const auto names = tuning::PidGains::GainNames(c.plant.num_links());
   const Eigen::VectorXd lower = t.gain_lower_bounds.size() ? t.gain_lower_bounds : Eigen::VectorXd::Zero(names.size());

@@ -224,19 +224,19 @@ void ParseTuningSettings(const YAML::Node& node, TuningSettings& t, int num_link
                          "crossover_eta", "mutation_eta", "seed", "objectives", "gain_lower_bound",
                          "gain_upper_bound", "goals", "scales", "plants", "reference_gains",
                          "initial_population"});
-  if (node["population"]) t.population = static_cast<int>(F::Integer(node["population"], p + ".population", 4, 100000));
-  if (node["generations"]) t.generations = static_cast<int>(F::Integer(node["generations"], p + ".generations", 0, 1000000));
+  if (node["population"]) t.nsga2.population_size = static_cast<int>(F::Integer(node["population"], p + ".population", 4, 100000));
+  if (node["generations"]) t.nsga2.generations = static_cast<int>(F::Integer(node["generations"], p + ".generations", 0, 1000000));
   auto bounded = [&](const char* key, double& target, double max) {
     if (!node[key]) return;
     target = F::Number(node[key], p + "." + key);
     if (target < 0.0 || target > max)
       throw std::invalid_argument(p + "." + key + ": expected 0.." + FormatDouble(max) + F::Where(node[key]));
   };
-  bounded("crossover_probability", t.crossover_probability, 1.0);
-  bounded("mutation_probability", t.mutation_probability, 1.0);
-  bounded("crossover_eta", t.crossover_eta, 1000.0);
-  bounded("mutation_eta", t.mutation_eta, 1000.0);
-  if (node["seed"]) t.seed = static_cast<std::uint64_t>(F::Integer(node["seed"], p + ".seed", 0, std::numeric_limits<long>::max()));
+  bounded("crossover_probability", t.nsga2.crossover_probability, 1.0);
+  bounded("mutation_probability", t.nsga2.mutation_probability, 1.0);
+  bounded("crossover_eta", t.nsga2.crossover_eta, 1000.0);
+  bounded("mutation_eta", t.nsga2.mutation_eta, 1000.0);
+  if (node["seed"]) t.nsga2.seed = static_cast<std::uint64_t>(F::Integer(node["seed"], p + ".seed", 0, std::numeric_limits<long>::max()));
   if (node["objectives"]) {
     t.objectives = F::String(node["objectives"], p + ".objectives");
     ParseObjectiveList(t.objectives, p + ".objectives");

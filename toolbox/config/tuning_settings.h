@@ -18,6 +18,8 @@
 #include <Eigen/Core>
 #include <yaml-cpp/yaml.h>
 
+#include "sera/solvers/nsga2.h"
+
 #include "sera/models/aerial_manipulator_parameters.h"
 #include "sera/tuning/plant_dynamics.h"
 #include "sera/tuning/tuning_goals.h"
@@ -43,13 +45,13 @@ struct ScaleOverrides {
 };
 
 struct TuningSettings {
-  int population = 60;
-  int generations = 50;
-  double crossover_probability = 0.9;
-  double mutation_probability = 0.33;
-  double crossover_eta = 20.0;
-  double mutation_eta = 20.0;
-  std::uint64_t seed = 1;
+  /// NSGA-II's settings (Table 5.2 by default: population 60, 50
+  /// generations, crossover 0.9, mutation 0.33, eta 20 / 20, seed 1). The
+  /// YAML keys are tuning.population (population_size), generations,
+  /// crossover_probability, mutation_probability, crossover_eta,
+  /// mutation_eta and seed; the runner sets threads, observers, the warm
+  /// start and the hypervolume reference.
+  solvers::Nsga2Options nsga2;
   /// The soft goals as a comma list of goal types ("tracking,smoothness",
   /// the seed's "g1,g2" or "g1,g2,overshoot1").
   std::string objectives = "tracking,smoothness";

@@ -106,15 +106,8 @@ MethodOutcome RunNsga2(const CompareContext& c) {
   }
   const auto start = Clock::now();
   const tuning::PidTuningProblem problem = MakeProblem(c.config);
-  solvers::Nsga2Options options;
-  const TuningSettings& t = c.config.tuning;
-  options.population_size = t.population;
-  options.generations = t.generations;
-  options.crossover_probability = t.crossover_probability;
-  options.mutation_probability = t.mutation_probability;
-  options.crossover_eta = t.crossover_eta;
-  options.mutation_eta = t.mutation_eta;
-  options.seed = t.seed;
+  // The tuning: section's NSGA-II settings, whole (no hand copy to lose a field).
+  solvers::Nsga2Options options = c.config.tuning.nsga2;
   options.num_threads = c.threads;
   const solvers::Summary summary = solvers::Nsga2(options).Solve(problem);
   if (!summary.IsSolutionUsable()) throw std::runtime_error("nsga2: " + summary.BriefReport());

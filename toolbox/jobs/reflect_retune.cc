@@ -35,9 +35,9 @@ SimulationConfig RetuneConfig(const RetuneSettings& s, double payload_kg, const 
   c.scenario = TaskScenario(s.task.duration_s);
   c.gains = tuning::PidGains::FromVector(gains);
   c.gains_name = "current";
-  c.tuning.population = s.population;
-  c.tuning.generations = s.generations;
-  c.tuning.seed = seed;
+  c.tuning.nsga2.population_size = s.population;
+  c.tuning.nsga2.generations = s.generations;
+  c.tuning.nsga2.seed = seed;
   c.tuning.reference_gains = {"config"};
   c.tuning.initial_population = front_csv.empty() ? "config" : front_csv;
   // The default goals, with the largest position deviation held to the

@@ -365,8 +365,8 @@ tuning::ReferenceScales ScalarisationScales(const tuning::PidTuningProblem& prob
 
 void ApplyTuneOverrides(SimulationConfig& config, const TuneOverrides& o, const std::string& option_prefix) {
   TuningSettings& t = config.tuning;
-  if (o.population) t.population = *o.population;
-  if (o.generations) t.generations = *o.generations;
+  if (o.population) t.nsga2.population_size = *o.population;
+  if (o.generations) t.nsga2.generations = *o.generations;
   if (o.objectives) {
     // Two lists of soft goals would leave one silently unused.
     if (t.goals_given)
@@ -390,12 +390,12 @@ void ApplyTuneOverrides(SimulationConfig& config, const TuneOverrides& o, const 
     t.plants = PayloadPlants(*o.payloads);
   }
   if (o.initial_population) t.initial_population = *o.initial_population;
-  if (o.seed) t.seed = *o.seed;
-  if (t.population < 4 || t.population > 100000)
-    throw std::invalid_argument(option_prefix + "population: expected 4..100000, got " + std::to_string(t.population));
-  if (t.generations < 0 || t.generations > 1000000)
+  if (o.seed) t.nsga2.seed = *o.seed;
+  if (t.nsga2.population_size < 4 || t.nsga2.population_size > 100000)
+    throw std::invalid_argument(option_prefix + "population: expected 4..100000, got " + std::to_string(t.nsga2.population_size));
+  if (t.nsga2.generations < 0 || t.nsga2.generations > 1000000)
     throw std::invalid_argument(option_prefix + "generations: expected 0..1000000, got " +
-                                std::to_string(t.generations));
+                                std::to_string(t.nsga2.generations));
 }
 
 TuneCaseResult TuneCase(const SimulationConfig& config, const TuneCaseSettings& settings, const std::string& out) {
@@ -414,19 +414,12 @@ TuneCaseResult TuneCase(const SimulationConfig& config, const TuneCaseSettings& 
   const bool config_is_a_set = config.gains_name.rfind("set", 0) == 0 && config.gains_name.size() == 4;
   if (!config_is_a_set) result.config_gains = ScoreGains(problem, "config", config.gains.ToVector());
 
-  solvers::Nsga2Options options;
-  options.population_size = t.population;
-  options.generations = t.generations;
-  options.crossover_probability = t.crossover_probability;
-  options.mutation_probability = t.mutation_probability;
-  options.crossover_eta = t.crossover_eta;
-  options.mutation_eta = t.mutation_eta;
-  options.seed = t.seed;
+  solvers::Nsga2Options options = t.nsga2;  // the tuning: section's settings, whole
   options.num_threads = settings.threads;
   options.initial_population = InitialPopulation(config);
-  if (options.initial_population.cols() > t.population)
+  if (options.initial_population.cols() > t.nsga2.population_size)
     throw std::invalid_argument("--initial-population: " + std::to_string(options.initial_population.cols()) +
-                                " gain sets, more than the population of " + std::to_string(t.population));
+                                " gain sets, more than the population of " + std::to_string(t.nsga2.population_size));
   result.hypervolume_reference = ReferencePoint(problem, config, &result.hypervolume_reference_source);
   options.hypervolume_reference = result.hypervolume_reference;
   options.stop_requested = settings.stop_requested;
@@ -536,7 +529,7 @@ TuneCaseResult TuneCase(const SimulationConfig& config, const TuneCaseSettings& 
   json["objectives"] = result.objective_names;
   json["goals"] = GoalsJson(problem);
   json["settings"] = Nsga2OptionsJson(options);
-  json["seed"] = t.seed;
+  json["seed"] = t.nsga2.seed;
   json["threads"] = settings.threads;
   json["initial_population"] = {{"source", t.initial_population}, {"individuals", options.initial_population.cols()}};
   json["gain_bounds"] = {{"lower", VectorJson(problem.LowerBounds())}, {"upper", VectorJson(problem.UpperBounds())}};

@@ -236,14 +236,14 @@ void CheckInitialPopulation(const SimulationConfig& c, const std::string& where)
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(where + ": " + e.what());
   }
-  if (x.cols() > c.tuning.population)
+  if (x.cols() > c.tuning.nsga2.population_size)
     throw std::invalid_argument(where + ": " + std::to_string(x.cols()) + " gain sets, more than the population of " +
-                                std::to_string(c.tuning.population));
+                                std::to_string(c.tuning.nsga2.population_size));
 }
 
 std::int64_t NsgaBudget(const SimulationConfig& c, const StudyMethod& m) {
-  const std::int64_t pop = m.population.value_or(c.tuning.population);
-  const std::int64_t gen = m.generations.value_or(c.tuning.generations);
+  const std::int64_t pop = m.population.value_or(c.tuning.nsga2.population_size);
+  const std::int64_t gen = m.generations.value_or(c.tuning.nsga2.generations);
   return pop * (gen + 1);
 }
 
@@ -433,9 +433,9 @@ Study ParseStudy(const std::string& yaml_text, const std::filesystem::path& base
         c.link_mass_kg = mass;
         c.payload_kg = payload;
         c.config = parsed;
-        if (seed) c.config.tuning.seed = seed;
-        if (m.population) c.config.tuning.population = *m.population;
-        if (m.generations) c.config.tuning.generations = *m.generations;
+        if (seed) c.config.tuning.nsga2.seed = seed;
+        if (m.population) c.config.tuning.nsga2.population_size = *m.population;
+        if (m.generations) c.config.tuning.nsga2.generations = *m.generations;
         if (!m.initial_population.empty()) {
           c.config.tuning.initial_population = m.initial_population;
           CheckInitialPopulation(c.config, "methods[" + std::to_string(mi) + "].nsga2.initial_population");
