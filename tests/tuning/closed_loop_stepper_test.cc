@@ -80,6 +80,19 @@ Metrics OfflineReference(const Trajectory& tr, const Eigen::VectorXd& initial_jo
   return m;
 }
 
+// Classic RK4 over [t, t + steps h) with the plant's held input, coded here.
+void Rk4Interval(PlantDynamics& plant, double t, double h, int steps, Eigen::VectorXd& x) {
+  Eigen::VectorXd k1(x.size()), k2(x.size()), k3(x.size()), k4(x.size());
+  for (int i = 0; i < steps; ++i) {
+    const double s = t + i * h;
+    plant.Derivative(s, x, k1);
+    plant.Derivative(s + h / 2, x + h / 2 * k1, k2);
+    plant.Derivative(s + h / 2, x + h / 2 * k2, k3);
+    plant.Derivative(s + h, x + h * k3, k4);
+    x += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+  }
+}
+
 // The loop written out here, independently of the stepper: measure, ask the
 // controller, hold its input through PlantDynamics, and integrate each sample
 // interval with classic RK4 in `steps` equal steps coded in this test.
@@ -88,8 +101,7 @@ Trajectory ReferenceLoop(const ClosedLoopSimulator& sim, Controller& controller,
   const Scenario& sc = sim.scenario();
   const int dofs = sim.plant().dofs(), K = sc.num_samples();
   const double ts = sc.sample_time_s, h = ts / steps;
-  Eigen::VectorXd x = plant.InitialState(sc.initial_q, sc.initial_qd), k1, k2, k3, k4;
-  for (Eigen::VectorXd* v : {&k1, &k2, &k3, &k4}) v->resize(x.size());
+  Eigen::VectorXd x = plant.InitialState(sc.initial_q, sc.initial_qd);
   Trajectory tr;
   tr.q.resize(K + 1, dofs);
   tr.w.resize(K + 1, sim.plant().num_inputs());
@@ -104,24 +116,22 @@ Trajectory ReferenceLoop(const ClosedLoopSimulator& sim, Controller& controller,
     const ControlCommand u = controller.Update({k, t, ts, q, qd, reference});
     tr.w.row(k) = plant.SetCommand(u.w).transpose();
     if (k == K) break;
-    for (int i = 0; i < steps; ++i) {
-      const double s = t + i * h;
-      plant.Derivative(s, x, k1);
-      plant.Derivative(s + h / 2, x + h / 2 * k1, k2);
-      plant.Derivative(s + h / 2, x + h / 2 * k2, k3);
-      plant.Derivative(s + h, x + h * k3, k4);
-      x += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
-    }
+    Rk4Interval(plant, t, h, steps, x);
   }
   return tr;
 }
 
-TEST(ClosedLoopStepper, SteppingMatchesALoopWrittenOutInTheTest) {
-  const auto params = AerialManipulatorParameters::Seed();
+// The seed's plant flown with RK4 at 8 steps per sample.
+ClosedLoopSimulator Rk4Simulator(double duration_s) {
   SimulationOptions rk4;
   rk4.integrator = IntegratorKind::kRk4;
   rk4.rk4.steps_per_interval = 8;
-  const ClosedLoopSimulator sim(params, {}, Short(3.0), rk4);
+  return ClosedLoopSimulator(AerialManipulatorParameters::Seed(), {}, Short(duration_s), rk4);
+}
+
+TEST(ClosedLoopStepper, SteppingMatchesALoopWrittenOutInTheTest) {
+  const auto params = AerialManipulatorParameters::Seed();
+  const ClosedLoopSimulator sim = Rk4Simulator(3.0);
   CascadedPidController pid(PidGains::Named("set4", 3), params, {});
   const Trajectory reference = ReferenceLoop(sim, pid, 8);
   ClosedLoopStepper loop(sim, pid);
@@ -152,26 +162,16 @@ TEST(ClosedLoopStepper, HalvesIntegratedOutsideEqualStep) {
   // BeginInterval / EndInterval with the test's own RK4 give the reference
   // loop's flight: the two halves LaneFlights uses.
   const auto params = AerialManipulatorParameters::Seed();
-  SimulationOptions rk4;
-  rk4.integrator = IntegratorKind::kRk4;
-  rk4.rk4.steps_per_interval = 8;
-  const ClosedLoopSimulator sim(params, {}, Short(1.0), rk4);
+  const ClosedLoopSimulator sim = Rk4Simulator(1.0);
   CascadedPidController pid(PidGains::Named("set4", 3), params, {});
   const Trajectory reference = ReferenceLoop(sim, pid, 8);
   ClosedLoopStepper loop(sim, pid);
   PlantDynamics plant(params, {});
   const double ts = sim.scenario().sample_time_s, h = ts / 8;
   while (loop.BeginInterval()) {
-    Eigen::VectorXd x = loop.state(), k1(x.size()), k2(x.size()), k3(x.size()), k4(x.size());
+    Eigen::VectorXd x = loop.state();
     plant.SetCommand(loop.applied_input());
-    for (int i = 0; i < 8; ++i) {
-      const double s = loop.time() + i * h;
-      plant.Derivative(s, x, k1);
-      plant.Derivative(s + h / 2, x + h / 2 * k1, k2);
-      plant.Derivative(s + h / 2, x + h / 2 * k2, k3);
-      plant.Derivative(s + h, x + h * k3, k4);
-      x += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
-    }
+    Rk4Interval(plant, loop.time(), h, 8, x);
     loop.EndInterval(x.data(), 1, solvers::IntegrationStatus::kSuccess, "test rk4", "");
   }
   const SimulationResult r = loop.Result();
