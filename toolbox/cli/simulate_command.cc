@@ -1,6 +1,7 @@
 // `sera simulate`: one closed-loop run, a metrics table, optional files; with
 // --run DIR --row K|knee|A|B, a front row of a `sera tune` folder flown on
 // that run's own plant and scenario (its config.yaml).
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -72,11 +73,18 @@ nlohmann::json PrintGoals(const tuning::PidTuningProblem& problem, const tuning:
     const auto& g = problem.goals()[i];
     const std::string name = g.Name();
     goals[name] = e.diverged ? nlohmann::json(nullptr) : nlohmann::json(e.goal_values[i]);
-    std::cout << std::left << std::setw(26) << name << " " << std::setw(9) << std::setprecision(4)
-              << (e.diverged ? std::string("-") : FormatDouble(e.goal_values[i]).substr(0, 9)) << " ";
+    // Rounded to 4 significant digits (never cut off mid-number).
+    auto rounded = [](double v) {
+      char text[32];
+      std::snprintf(text, sizeof text, "%.4g", v);
+      return std::string(text);
+    };
+    std::cout << std::left << std::setw(26) << name << " " << std::setw(9)
+              << (e.diverged ? std::string("-") : rounded(e.goal_values[i])) << " ";
     if (front) {
       const int c = front->Column(name);
-      std::cout << std::setw(10) << (c >= 0 ? front->rows[row][c].substr(0, 10) : std::string("")) << " ";
+      const auto stored = c >= 0 ? ParseCsvNumber(front->rows[row][c]) : std::nullopt;
+      std::cout << std::setw(10) << (stored ? rounded(*stored) : std::string("")) << " ";
     }
     std::cout << (e.diverged ? "-" : e.goal_values[i] <= 1.0 ? "yes" : "NO") << (g.hard ? " (hard)" : " (soft)") << "\n";
   }
