@@ -93,18 +93,27 @@ LaneFlights::~LaneFlights() = default;
 
 std::vector<SimulationResult> LaneFlights::Fly(int count, const ControllerFactory& make_controller) {
   std::vector<SimulationResult> results(count);
+  int next = 0;
+  FlyPool([&] { return next < count ? next++ : -1; }, make_controller, &results);
+  return results;
+}
+
+void LaneFlights::FlyPool(const std::function<int()>& next_flight, const ControllerFactory& make_controller,
+                          std::vector<SimulationResult>* results_out) {
+  std::vector<SimulationResult>& results = *results_out;
+  const int count = static_cast<int>(results.size());
   Lanes& z = *lanes_;
   const int L = static_cast<int>(z.slots.size());
   const int inputs = simulator_.plant().num_inputs();
   const double ts = simulator_.scenario().sample_time_s;
-  int next = 0;
   auto assign = [&](int l) {  // lane l takes the next waiting flight, if any
     Lanes::Slot& slot = z.slots[l];
     slot.stepper.reset();
     slot.controller.reset();
     slot.flight = -1;
-    if (next >= count) return;
-    slot.flight = next++;
+    const int flight = next_flight();
+    if (flight < 0 || flight >= count) return;
+    slot.flight = flight;
     slot.controller = make_controller(slot.flight);
     slot.stepper = std::make_unique<ClosedLoopStepper>(simulator_, *slot.controller, record_);
     z.integrator.Reset(l);
@@ -153,7 +162,6 @@ std::vector<SimulationResult> LaneFlights::Fly(int count, const ControllerFactor
       launch(l);
     }
   }
-  return results;
 }
 
 }  // namespace sera::tuning

@@ -49,6 +49,13 @@ class LaneFlights {
   /// this thread, when a lane takes the flight); result i is flight i's.
   /// An exception from a controller propagates.
   std::vector<SimulationResult> Fly(int count, const ControllerFactory& make_controller);
+  /// One pool shared by several fliers (one per thread): whenever a lane is
+  /// free it takes the flight next_flight() returns (each index once over
+  /// all fliers; -1 or beyond the count when none is left) and writes its
+  /// result to (*results)[flight], which the caller sized. So no lane waits
+  /// for another thread's share, and the tail is one flight long.
+  void FlyPool(const std::function<int()>& next_flight, const ControllerFactory& make_controller,
+               std::vector<SimulationResult>* results);
 
  private:
   struct Lanes;

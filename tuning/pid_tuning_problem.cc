@@ -8,6 +8,8 @@
 
 #include <omp.h>
 
+#include <atomic>
+
 #include "sera/tuning/lane_flights.h"
 
 namespace sera::tuning {
@@ -162,10 +164,6 @@ bool PidTuningProblem::Evaluate(solvers::ConstVectorRef x, solvers::VectorRef f,
   return f.allFinite() && g.allFinite();
 }
 
-// Most flights per task of the lane path (a few times the lane count keeps
-// the lanes full while a task's last flights run out).
-constexpr int kLaneTaskFlights = 64;
-
 bool PidTuningProblem::FliesInLanes() const {
   if (lanes_ <= 0) return false;
   for (const PlantCase& p : plants_)
@@ -177,39 +175,60 @@ std::vector<SimulationResult> PidTuningProblem::SimulateBatch(const Eigen::Matri
                                                               bool keep_trajectories) const {
   const int count = static_cast<int>(x.cols());
   const int plants = num_plants();
-  const bool lanes = FliesInLanes();
-  // Tasks: one (gain set, plant) pair each, or one plant's run of up to
-  // kLaneTaskFlights gain sets in lanes. Each task writes its own slots and
-  // every flight's result is the same either way (lane results are
-  // bit-identical to one-at-a-time ones), so the schedule changes timing only.
   const int threads = num_threads > 0 ? num_threads : omp_get_max_threads();
-  // In lanes, every thread gets a share of each plant's flights.
-  const int per_task = lanes ? std::clamp((count + threads - 1) / threads, 1, kLaneTaskFlights) : 1;
-  const int tasks_per_plant = (count + per_task - 1) / per_task;
   std::vector<SimulationResult> runs(static_cast<size_t>(count) * plants);
-  std::vector<std::exception_ptr> errors(static_cast<size_t>(tasks_per_plant) * plants);
+  if (FliesInLanes()) {
+    SimulatePool(x, threads, keep_trajectories, &runs);
+  } else {
+    // One (gain set, plant) flight per task.
+    std::vector<std::exception_ptr> errors(runs.size());
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads) if (threads != 1)
-  for (int task = 0; task < tasks_per_plant * plants; ++task) {
-    const int plant = task % plants, first = (task / plants) * per_task;
-    const int flights = std::min(per_task, count - first);
-    if (StopRequested()) continue;  // the batch is thrown away below
-    try {
-      if (!lanes) {
-        runs[first * plants + plant] = Simulate(x.col(first), plant, keep_trajectories);
-        continue;
+    for (int task = 0; task < count * plants; ++task) {
+      if (StopRequested()) continue;  // the batch is thrown away below
+      try {
+        runs[task] = Simulate(x.col(task / plants), task % plants, keep_trajectories);
+      } catch (...) {
+        errors[task] = std::current_exception();
       }
-      LaneFlights flier(plants_[plant].simulator, lanes_, keep_trajectories);
-      std::vector<SimulationResult> flown = flier.Fly(
-          flights, [&](int i) -> std::unique_ptr<Controller> { return MakeController(x.col(first + i), plant); });
-      for (int i = 0; i < flights; ++i) runs[(first + i) * plants + plant] = std::move(flown[i]);
+    }
+    for (const auto& error : errors)
+      if (error) std::rethrow_exception(error);
+  }
+  if (StopRequested()) throw solvers::EvaluationStopped();
+  return runs;
+}
+
+void PidTuningProblem::SimulatePool(const Eigen::MatrixXd& x, int threads, bool keep_trajectories,
+                                    std::vector<SimulationResult>* runs) const {
+  // One pool per plant, drained plant after plant by every thread's lanes:
+  // a lane that frees takes the next waiting flight, whichever thread it
+  // belongs to. Every flight's result is the same in any lane and batch
+  // (bit-identical to one at a time), so the schedule changes timing only.
+  const int count = static_cast<int>(x.cols());
+  const int plants = num_plants();
+  std::vector<std::vector<SimulationResult>> flown(plants, std::vector<SimulationResult>(count));
+  std::vector<std::atomic<int>> next(plants);
+  for (auto& n : next) n.store(0);
+  std::vector<std::exception_ptr> errors(threads);
+#pragma omp parallel num_threads(threads) if (threads != 1)
+  {
+    const int me = omp_get_thread_num();
+    try {
+      for (int plant = 0; plant < plants; ++plant) {
+        LaneFlights flier(plants_[plant].simulator, lanes_, keep_trajectories);
+        flier.FlyPool([&] { return StopRequested() ? -1 : next[plant].fetch_add(1); },
+                      [&](int i) -> std::unique_ptr<Controller> { return MakeController(x.col(i), plant); },
+                      &flown[plant]);
+      }
     } catch (...) {
-      errors[task] = std::current_exception();
+      errors[me] = std::current_exception();
+      for (auto& n : next) n.store(count);  // the others stop taking flights
     }
   }
   for (const auto& error : errors)
     if (error) std::rethrow_exception(error);
-  if (StopRequested()) throw solvers::EvaluationStopped();
-  return runs;
+  for (int plant = 0; plant < plants; ++plant)
+    for (int k = 0; k < count; ++k) (*runs)[static_cast<size_t>(k) * plants + plant] = std::move(flown[plant][k]);
 }
 
 std::vector<GoalEvaluation> PidTuningProblem::EvaluateGoalsBatch(const Eigen::MatrixXd& x, int num_threads,

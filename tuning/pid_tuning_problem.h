@@ -146,6 +146,9 @@ class PidTuningProblem final : public solvers::Problem {
  private:
   void Initialise();
   bool FliesInLanes() const;
+  // SimulateBatch in SIMD lanes: every thread's lanes fed from one pool per plant.
+  void SimulatePool(const Eigen::MatrixXd& x, int threads, bool keep_trajectories,
+                    std::vector<SimulationResult>* runs) const;
   // The controller of one evaluation on plant case `plant`.
   std::unique_ptr<CascadedPidController> MakeController(const Eigen::VectorXd& gains, int plant) const;
 
