@@ -12,11 +12,12 @@ namespace {
 // The run's metric options: the tracking phase starts no earlier than the
 // approach ends, and feasibility is measured against the airframe's rotor
 // band whether or not the plant clips.
-MetricsOptions RunMetricsOptions(const ClosedLoopSimulator& simulator, const PlantDynamics& plant) {
+MetricsOptions RunMetricsOptions(const ClosedLoopSimulator& simulator) {
   MetricsOptions o = simulator.options().metrics;
   o.tracking_from_s = simulator.scenario().approach_s;
-  o.rotor_band_min_n = simulator.plant_options().rotor_limits.min_n;
-  o.rotor_band_max_n = plant.rotor_force_max_n();
+  const models::RotorBand band = AirframeRotorBand(simulator.plant(), simulator.plant_options());
+  o.rotor_band_min_n = band.min_n;
+  o.rotor_band_max_n = band.max_n;
   return o;
 }
 
@@ -32,7 +33,7 @@ ClosedLoopStepper::ClosedLoopStepper(const ClosedLoopSimulator& simulator, Contr
       record_(record_trajectory),
       plant_(simulator.plant(), simulator.plant_options()),
       integrator_(simulator.MakeIntegrator()),
-      metrics_(simulator.scenario().initial_q.tail(simulator.plant().num_links()), RunMetricsOptions(simulator, plant_)),
+      metrics_(simulator.scenario().initial_q.tail(simulator.plant().num_links()), RunMetricsOptions(simulator)),
       dofs_(simulator.plant().dofs()),
       inputs_(simulator.plant().num_inputs()),
       samples_(simulator.scenario().num_samples()),

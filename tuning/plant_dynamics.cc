@@ -33,7 +33,7 @@ PlantDynamics::PlantDynamics(const models::AerialManipulatorParameters& paramete
       dynamics_(parameters),
       mixing_(parameters.rotor_arm_length_m, parameters.drag_thrust_ratio()),
       options_(options),
-      f_max_(options.rotor_limits.max_n.value_or(parameters.total_mass_kg() * parameters.gravity_mps2)),
+      f_max_(AirframeRotorBand(parameters, options).max_n),
       dofs_(parameters.dofs()) {
   options_.Validate();
   SetCommand(Eigen::VectorXd::Zero(model_.num_inputs()));

@@ -249,8 +249,7 @@ void ResolveRotorBand(SimulationConfig& c) {
   const auto& limits = c.plant_options.rotor_limits;
   c.controller_options.rotor_band.reset();
   if (!limits.enabled) return;
-  c.controller_options.rotor_band =
-      models::RotorBand{limits.min_n, limits.max_n.value_or(c.plant.total_mass_kg() * c.plant.gravity_mps2)};
+  c.controller_options.rotor_band = tuning::AirframeRotorBand(c.plant, c.plant_options);
 }
 
 SimulationConfig ParseOver(const std::string& text, const std::string& source, SimulationConfig c);

@@ -411,8 +411,10 @@ TuneCaseResult TuneCase(const SimulationConfig& config, const TuneCaseSettings& 
   for (int i : problem.objective_goals()) result.objective_names.push_back(problem.goals()[i].Name());
   for (const char* set : {"set4", "set3", "set2", "set1"})
     result.manual.push_back(ScoreGains(problem, set, tuning::PidGains::Named(set, n).ToVector()));
-  const bool config_is_a_set = config.gains_name.rfind("set", 0) == 0 && config.gains_name.size() == 4;
-  if (!config_is_a_set) result.config_gains = ScoreGains(problem, "config", config.gains.ToVector());
+  // The config's own gains, unless they are one of the manual sets already flown.
+  const Eigen::VectorXd own = config.gains.ToVector();
+  if (std::none_of(result.manual.begin(), result.manual.end(), [&](const ScoredGains& m) { return m.gains == own; }))
+    result.config_gains = ScoreGains(problem, "config", own);
 
   solvers::Nsga2Options options = t.nsga2;  // the tuning: section's settings, whole
   options.num_threads = settings.threads;
