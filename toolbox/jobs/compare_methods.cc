@@ -5,6 +5,7 @@
 
 #include "sera/solvers/indicators.h"
 #include "sera/solvers/nsga2.h"
+#include "sera/toolbox/jobs/nsga2_run.h"
 #include "sera/toolbox/io/atomic_file.h"
 #include "sera/toolbox/io/csv_table.h"
 #include "sera/toolbox/io/solver_json.h"
@@ -93,6 +94,15 @@ Eigen::MatrixXd FrontFromFolder(const std::string& dir) {
   return f;
 }
 
+// The run's summary; its errors name the method.
+solvers::Summary SolveOrSay(const std::string& method, Nsga2Run& run, const solvers::Problem& problem) {
+  try {
+    return run.Solve(problem);
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(method + ": " + e.what());
+  }
+}
+
 MethodOutcome RunNsga2(const CompareContext& c) {
   const int n = c.config.plant.num_links();
   if (!c.front_dir.empty()) {
@@ -107,10 +117,12 @@ MethodOutcome RunNsga2(const CompareContext& c) {
   const auto start = Clock::now();
   const tuning::PidTuningProblem problem = MakeProblem(c.config);
   // The tuning: section's NSGA-II settings, whole (no hand copy to lose a field).
-  solvers::Nsga2Options options = c.config.tuning.nsga2;
-  options.num_threads = c.threads;
-  const solvers::Summary summary = solvers::Nsga2(options).Solve(problem);
-  if (!summary.IsSolutionUsable()) throw std::runtime_error("nsga2: " + summary.BriefReport());
+  Nsga2RunSpec spec;  // no checkpoint, no folder of its own: compare writes the outcome
+  spec.options = c.config.tuning.nsga2;
+  spec.options.num_threads = c.threads;
+  Nsga2Run run(std::move(spec));
+  const solvers::Summary summary = SolveOrSay("nsga2", run, problem);
+  const solvers::Nsga2Options& options = run.options();
   Eigen::MatrixXd f(2, summary.solutions.size());
   for (size_t k = 0; k < summary.solutions.size(); ++k) f.col(k) = summary.solutions[k].f;
   const int knee = f.cols() >= 2 ? solvers::KneePointIndex(f) : 0;

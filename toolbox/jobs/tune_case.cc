@@ -14,88 +14,13 @@
 #include "sera/toolbox/io/checkpoint.h"
 #include "sera/toolbox/io/csv_table.h"
 #include "sera/toolbox/io/front_table.h"
-#include "sera/toolbox/config/resolved_config.h"
 #include "sera/toolbox/io/run_folder.h"
 #include "sera/toolbox/config/tuning_fingerprint.h"
 #include "sera/toolbox/io/simulation_report.h"
 #include "sera/toolbox/io/solver_json.h"
-#include "sera/toolbox/io/tuning_plots.h"
 
 namespace sera::toolbox {
 namespace {
-
-constexpr double kRadToDeg = 180.0 / std::numbers::pi;
-
-std::string Cell(const std::optional<double>& v) { return v ? FormatDouble(*v) : std::string(""); }
-
-bool IsGoal(const tuning::PidTuningProblem& p, tuning::GoalType type) {
-  for (const auto& g : p.goals())
-    if (g.type == type && g.limit == 1.0) return true;
-  return false;
-}
-
-// Goals in column order: objectives first, then hard goals.
-std::vector<int> GoalOrder(const tuning::PidTuningProblem& p) {
-  std::vector<int> order = p.objective_goals();
-  order.insert(order.end(), p.constraint_goals().begin(), p.constraint_goals().end());
-  return order;
-}
-
-std::string Unit(tuning::GoalType type) {
-  using tuning::GoalType;
-  switch (type) {
-    case GoalType::kOvershoot:
-    case GoalType::kMaxTilt: return "rad";
-    case GoalType::kSettlingTime:
-    case GoalType::kTrackingStart: return "s";
-    case GoalType::kMaxPositionDeviation: return "m";
-    case GoalType::kRotorForces: return "N";
-    default: return "1";
-  }
-}
-
-nlohmann::json GoalsJson(const tuning::PidTuningProblem& p) {
-  nlohmann::json goals = nlohmann::json::array();
-  for (int i : GoalOrder(p)) {
-    const auto& g = p.goals()[i];
-    nlohmann::json j = {{"name", g.Name()}, {"type", tuning::ToString(g.type)}, {"hard", g.hard}};
-    if (g.type == tuning::GoalType::kRotorForces) {
-      j["min_n"] = g.min_n;
-      j["max_n"] = g.max_n;
-    } else {
-      j["limit"] = g.limit;
-      j["limit_unit"] = Unit(g.type);
-    }
-    if (g.link > 0) j["link"] = g.link;
-    goals.push_back(j);
-  }
-  return goals;
-}
-
-nlohmann::json ScoredJson(const tuning::PidTuningProblem& p, const ScoredGains& s, int row) {
-  nlohmann::json gains, objectives, goals;
-  const auto names = tuning::PidGains::GainNames(p.simulator().plant().num_links());
-  for (size_t i = 0; i < names.size(); ++i) gains[names[i]] = s.gains[i];
-  for (size_t i = 0; i < p.objective_goals().size(); ++i)
-    objectives[p.goals()[p.objective_goals()[i]].Name()] =
-        s.flies() ? nlohmann::json(s.objectives[i]) : nlohmann::json(nullptr);
-  for (int i : GoalOrder(p))
-    goals[p.goals()[i].Name()] = s.flies() ? nlohmann::json(s.evaluation.goal_values[i]) : nlohmann::json(nullptr);
-  nlohmann::json j = {{"name", s.name}, {"gains", gains}, {"objectives", objectives}, {"goals", goals},
-                      {"flies", s.flies()}, {"meets_hard_goals", s.meets_hard_goals()},
-                      {"constraint_violation", s.constraint_violation}};
-  if (row >= 0) j["front_row"] = row;
-  j["hard_goals_missed"] = HardGoalMisses(p, s);
-  j["feasibility"] = FeasibilityJson(WorstMetrics(s.evaluation.runs));
-  j["metrics"] = MetricsJson(s.evaluation.runs[s.evaluation.worst_plant]);
-  if (p.num_plants() > 1) {
-    nlohmann::json per = nlohmann::json::array();
-    for (int k = 0; k < p.num_plants(); ++k)
-      per.push_back({{"plant", p.plant(k).name}, {"metrics", MetricsJson(s.evaluation.runs[k])}});
-    j["per_plant"] = per;
-  }
-  return j;
-}
 
 // Hypervolume reference: 10x the objectives of the first reference set that
 // flies, known before the run, so every generation is measured against one point.
@@ -269,58 +194,6 @@ ScoredGains Scored(const tuning::PidTuningProblem& p, const std::string& name, c
   return s;
 }
 
-std::vector<std::string> ParetoColumns(const tuning::PidTuningProblem& p) {
-  const int n = p.simulator().plant().num_links();
-  std::vector<std::string> h = tuning::PidGains::GainNames(n);
-  for (int i : GoalOrder(p)) h.push_back(p.goals()[i].Name());
-  for (auto [type, name] : {std::pair{tuning::GoalType::kTracking, "tracking"}, {tuning::GoalType::kSmoothness, "smoothness"},
-                            {tuning::GoalType::kG1, "g1"}, {tuning::GoalType::kG2, "g2"}})
-    if (!IsGoal(p, type)) h.push_back(name);
-  for (int i = 1; i <= n; ++i) h.push_back("overshoot" + std::to_string(i) + "_deg");
-  for (int i = 1; i <= n; ++i) h.push_back("settling" + std::to_string(i) + "_s");
-  for (const char* c : {"tracking_starts_s", "max_position_deviation_m", "max_attitude_deviation_deg", "max_tilt_deg",
-                        "min_demanded_rotor_force_n", "max_demanded_rotor_force_n", "min_applied_rotor_force_n",
-                        "max_applied_rotor_force_n", "saturation_time_s", "within_rotor_limits"})
-    h.push_back(c);
-  for (int i = 1; i <= n; ++i) h.push_back("peak_torque" + std::to_string(i) + "_nm");
-  for (const char* c : {"min_altitude_m", "status", "constraint_violation", "hard_goals_missed"}) h.push_back(c);
-  return h;
-}
-
-std::vector<std::string> ParetoRow(const tuning::PidTuningProblem& p, const ScoredGains& s) {
-  std::vector<std::string> cells;
-  for (int i = 0; i < s.gains.size(); ++i) cells.push_back(FormatDouble(s.gains[i]));
-  // A diverged row has no goal values: its partial metrics would score it best.
-  for (int i : GoalOrder(p)) cells.push_back(s.flies() ? FormatDouble(s.evaluation.goal_values[i]) : "");
-  const tuning::Metrics m = WorstMetrics(s.evaluation.runs);
-  const auto& ctx = p.goal_context();
-  const std::pair<tuning::GoalType, double> raw[] = {
-      {tuning::GoalType::kTracking, tuning::TrackingValue(m, ctx.scales)},
-      {tuning::GoalType::kSmoothness, tuning::SmoothnessValue(m, ctx.scales, ctx.sample_time_s)},
-      {tuning::GoalType::kG1, m.g1},
-      {tuning::GoalType::kG2, m.g2}};
-  for (const auto& [type, value] : raw)
-    if (!IsGoal(p, type)) cells.push_back(s.flies() ? FormatDouble(value) : "");
-  for (double v : m.overshoot_deg) cells.push_back(FormatDouble(v));
-  for (const auto& v : m.settling_time_s) cells.push_back(Cell(v));
-  cells.push_back(Cell(m.tracking_starts_s));
-  cells.push_back(Cell(m.max_position_deviation_m));
-  cells.push_back(Cell(m.max_attitude_deviation_deg));
-  cells.push_back(FormatDouble(m.max_tilt_rad * kRadToDeg));
-  cells.push_back(Cell(m.min_demanded_rotor_force_n));
-  cells.push_back(Cell(m.max_demanded_rotor_force_n));
-  cells.push_back(Cell(m.min_applied_rotor_force_n));
-  cells.push_back(Cell(m.max_applied_rotor_force_n));
-  cells.push_back(FormatDouble(m.saturation_time_s));
-  cells.push_back(m.within_rotor_limits ? (*m.within_rotor_limits ? "true" : "false") : "");
-  for (double v : m.peak_joint_torque_nm) cells.push_back(FormatDouble(v));
-  cells.push_back(Cell(m.min_altitude_m));
-  cells.push_back(s.flies() ? "completed" : "diverged");
-  cells.push_back(FormatDouble(s.constraint_violation));
-  cells.push_back(HardGoalsMissed(p, s, "; "));
-  return cells;
-}
-
 Eigen::MatrixXd InitialPopulation(const SimulationConfig& config) {
   const std::string& spec = config.tuning.initial_population;
   const int n = config.plant.num_links();
@@ -398,83 +271,103 @@ void ApplyTuneOverrides(SimulationConfig& config, const TuneOverrides& o, const 
                                 std::to_string(t.nsga2.generations));
 }
 
-TuneCaseResult TuneCase(const SimulationConfig& config, const TuneCaseSettings& settings, const std::string& out) {
-  const TuningSettings& t = config.tuning;
+namespace {
+
+// The problem on the heap (it is not movable: it counts its evaluations
+// atomically), made in place from MakeTuningProblem's prvalue.
+std::shared_ptr<const tuning::PidTuningProblem> SharedTuningProblem(const SimulationConfig& config) {
+  struct Holder {
+    explicit Holder(const SimulationConfig& c) : problem(MakeTuningProblem(c)) {}
+    tuning::PidTuningProblem problem;
+  };
+  auto holder = std::make_shared<const Holder>(config);
+  return {holder, &holder->problem};
+}
+
+void CheckTuneCase(const SimulationConfig& config, const TuneCaseSettings& settings) {
   if (settings.threads < 0 || settings.threads > 4096)
     throw std::invalid_argument("--threads: expected 0..4096 (0: all cores)");
   if (config.controller != ControllerType::kCascadedPid)
     throw std::invalid_argument("controller.type: sera tune tunes the cascaded PID; 'none' has no gains");
-  const tuning::PidTuningProblem problem = MakeTuningProblem(config);
-  const int n = config.plant.num_links();
+}
 
-  TuneCaseResult result;
+// The gain sets the front is measured against: the manual sets, and the
+// config's own gains unless they are one of them.
+void ScoreReferenceSets(const SimulationConfig& config, TuneCaseResult& result) {
+  const tuning::PidTuningProblem& problem = *result.problem;
+  const int n = config.plant.num_links();
   for (int i : problem.objective_goals()) result.objective_names.push_back(problem.goals()[i].Name());
   for (const char* set : {"set4", "set3", "set2", "set1"})
     result.manual.push_back(ScoreGains(problem, set, tuning::PidGains::Named(set, n).ToVector()));
-  // The config's own gains, unless they are one of the manual sets already flown.
   const Eigen::VectorXd own = config.gains.ToVector();
   if (std::none_of(result.manual.begin(), result.manual.end(), [&](const ScoredGains& m) { return m.gains == own; }))
     result.config_gains = ScoreGains(problem, "config", own);
-
-  solvers::Nsga2Options options = t.nsga2;  // the tuning: section's settings, whole
-  options.num_threads = settings.threads;
-  options.initial_population = InitialPopulation(config);
-  if (options.initial_population.cols() > t.nsga2.population_size)
-    throw std::invalid_argument("--initial-population: " + std::to_string(options.initial_population.cols()) +
-                                " gain sets, more than the population of " + std::to_string(t.nsga2.population_size));
   result.hypervolume_reference = ReferencePoint(problem, config, &result.hypervolume_reference_source);
-  options.hypervolume_reference = result.hypervolume_reference;
-  options.stop_requested = settings.stop_requested;
+}
 
-  // Checkpoint and output folder claimed before the run (no result lost).
+}  // namespace
+
+Nsga2RunSpec TuneRunSpec(const SimulationConfig& config, const TuneCaseSettings& settings,
+                         const TuneCaseResult& result, const std::string& out) {
+  Nsga2RunSpec spec;
+  spec.options = config.tuning.nsga2;
+  spec.options.num_threads = settings.threads;
+  spec.options.initial_population = InitialPopulation(config);
+  if (spec.options.initial_population.cols() > config.tuning.nsga2.population_size)
+    throw std::invalid_argument("--initial-population: " + std::to_string(spec.options.initial_population.cols()) +
+                                " gain sets, more than the population of " +
+                                std::to_string(config.tuning.nsga2.population_size));
+  spec.options.hypervolume_reference = result.hypervolume_reference;
+  spec.options.stop_requested = settings.stop_requested;
   std::vector<std::pair<std::string, Eigen::VectorXd>> manual_objectives;
   for (const ScoredGains& s : result.manual) manual_objectives.push_back({s.name, s.objectives});
-  const CheckpointGuard checkpoint(settings.checkpoint, settings.resume, settings.overwrite,
-                                   TuningFingerprint(settings.config_path, config, problem, Nsga2FingerprintJson(options),
-                                                     manual_objectives));
-  options.resume_from = checkpoint.resume_state();
-  if (checkpoint.writer() != nullptr) options.observers.push_back(checkpoint.writer());
-  const RunFolder folder = ClaimRunFolder(out, "tune", "--out", ExistingOutputFor(settings.overwrite, settings.resume));
-  const std::filesystem::path& out_dir = folder.path();
-  result.out_dir = out_dir;
-  if (settings.make_observers)
-    for (auto* o : settings.make_observers(problem)) options.observers.push_back(o);
-  result.summary = solvers::Nsga2(options).Solve(problem);
-  const solvers::Summary& summary = result.summary;
-  if (summary.termination == solvers::TerminationType::kInvalidInput)
-    throw std::invalid_argument(summary.message + (settings.resume ? " (resume with the options of the interrupted run)" : ""));
-  if (summary.termination == solvers::TerminationType::kUserRequested && summary.solutions.empty())
-    throw std::runtime_error("interrupted during generation 0, before any result: nothing written to " + out_dir.string());
-  if (!summary.IsSolutionUsable()) throw std::runtime_error(summary.BriefReport());
-  // Constraint 0 is divergence: NSGA-II's count of g_0 > 0 travels in the
-  // checkpoint, so a resumed run reports what an uninterrupted one would.
-  const auto& violating = result.summary.violating_evaluations;
-  result.diverged_evaluations = violating.empty() ? problem.diverged_evaluations() : violating[0];
+  spec.fingerprint = TuningFingerprint(settings.config_path, config, *result.problem,
+                                       Nsga2FingerprintJson(spec.options), manual_objectives);
+  spec.checkpoint = settings.checkpoint;
+  spec.resume = settings.resume;
+  spec.overwrite = settings.overwrite;
+  spec.out = out;
+  spec.out_prefix = "tune";
+  return spec;
+}
 
-  // Re-fly each front point for its trajectories (a front is at most one population).
-  Eigen::MatrixXd x(problem.NumVariables(), summary.solutions.size());
-  for (size_t k = 0; k < summary.solutions.size(); ++k) x.col(k) = summary.solutions[k].x;
+namespace {
+
+// Every front row re-flown for its trajectories (a front is at most one population).
+void FlyFront(const TuneCaseSettings& settings, TuneCaseResult& result) {
+  const tuning::PidTuningProblem& problem = *result.problem;
+  const std::vector<solvers::Solution>& solutions = result.summary.solutions;
+  Eigen::MatrixXd x(problem.NumVariables(), solutions.size());
+  for (size_t k = 0; k < solutions.size(); ++k) x.col(k) = solutions[k].x;
   std::vector<tuning::GoalEvaluation> flown = problem.EvaluateGoalsBatch(x, settings.threads, true);
-  for (size_t k = 0; k < flown.size(); ++k) result.front.push_back(Scored(problem, "row " + std::to_string(k), x.col(k), std::move(flown[k])));
+  for (size_t k = 0; k < flown.size(); ++k)
+    result.front.push_back(Scored(problem, "row " + std::to_string(k), x.col(k), std::move(flown[k])));
+}
 
+// A (least first objective), B (least second) and the knee.
+void ChoosePoints(TuneCaseResult& result) {
   const std::vector<int> rows = Candidates(result.front, &result.chosen_among_feasible);
-  if (!rows.empty()) {
-    Eigen::MatrixXd f(problem.NumObjectives(), rows.size());
-    for (size_t k = 0; k < rows.size(); ++k) f.col(k) = result.front[rows[k]].objectives;
-    int a = 0, b = 0;
-    const int second = f.rows() > 1 ? 1 : 0;
-    for (int k = 0; k < f.cols(); ++k) {
-      if (f(0, k) < f(0, a)) a = k;
-      if (f(second, k) < f(second, b)) b = k;
-    }
-    result.point_a = rows[a];
-    result.point_b = rows[b];
-    result.knee = rows[f.cols() >= 2 ? solvers::KneePointIndex(f) : 0];
+  if (rows.empty()) return;
+  Eigen::MatrixXd f(result.problem->NumObjectives(), rows.size());
+  for (size_t k = 0; k < rows.size(); ++k) f.col(k) = result.front[rows[k]].objectives;
+  int a = 0, b = 0;
+  const int second = f.rows() > 1 ? 1 : 0;
+  for (int k = 0; k < f.cols(); ++k) {
+    if (f(0, k) < f(0, a)) a = k;
+    if (f(second, k) < f(second, b)) b = k;
   }
+  result.point_a = rows[a];
+  result.point_b = rows[b];
+  result.knee = rows[f.cols() >= 2 ? solvers::KneePointIndex(f) : 0];
+}
+
+// The misses in words, one idealised-rotor warning per reported row (naming
+// every role it plays), and the binding goals when no row meets them all.
+void DescribeRows(TuneCaseResult& result) {
+  const tuning::PidTuningProblem& problem = *result.problem;
   for (const ScoredGains& s : result.front) result.front_misses.push_back(HardGoalMisses(problem, s));
   for (const ScoredGains& s : result.manual) result.manual_misses.push_back(HardGoalMisses(problem, s));
   if (result.config_gains) result.config_misses = HardGoalMisses(problem, *result.config_gains);
-  // One warning per reported row, naming every role it plays (A, B, knee).
   std::vector<std::pair<int, std::string>> reported;
   for (auto [label, row] : {std::pair{"A", result.point_a}, {"B", result.point_b}, {"knee", result.knee}}) {
     if (row < 0) continue;
@@ -487,127 +380,60 @@ TuneCaseResult TuneCase(const SimulationConfig& config, const TuneCaseSettings& 
     if (!w.empty()) result.warnings.push_back(w);
   }
   if (!result.chosen_among_feasible) result.binding_goals = BindingGoals(problem, result.front);
+}
 
-  std::string rule = "10 x the objectives of the first of tuning.reference_gains that flies: " +
-                     result.hypervolume_reference_source;
+void MeasureHypervolume(TuneCaseResult& result) {
+  result.hypervolume_reference_rule = "10 x the objectives of the first of tuning.reference_gains that flies: " +
+                                      result.hypervolume_reference_source;
   if (result.hypervolume_reference.size() == 0) {
     // Documented fallback: measured on the final front only (the per-generation
     // history had no point to measure against).
     result.hypervolume_reference = FallbackReferencePoint(result.front);
     result.hypervolume_reference_is_fallback = result.hypervolume_reference.size() > 0;
-    rule = "fallback (no gain set of tuning.reference_gains flies this case): " +
-           std::string(result.hypervolume_reference_is_fallback
-                           ? "10 x the component-wise largest objective of the final front's flying rows; the "
-                             "per-generation history has no hypervolume"
-                           : "no front row flies either, so no hypervolume");
+    result.hypervolume_reference_rule =
+        "fallback (no gain set of tuning.reference_gains flies this case): " +
+        std::string(result.hypervolume_reference_is_fallback
+                        ? "10 x the component-wise largest objective of the final front's flying rows; the "
+                          "per-generation history has no hypervolume"
+                        : "no front row flies either, so no hypervolume");
   }
   result.hypervolume = FrontHypervolume(result.front, result.hypervolume_reference);
+}
 
-  const std::string config_yaml = ResolvedConfigYaml(config);
-  ReplaceFileAtomically(out_dir / "config.yaml", config_yaml);
-  CsvTable table(ParetoColumns(problem));
-  for (const ScoredGains& s : result.front) table.AddRow(ParetoRow(problem, s));
-  const std::string pareto_csv = table.ToString();
-  ReplaceFileAtomically(out_dir / "pareto.csv", pareto_csv);
+}  // namespace
 
-  nlohmann::json json;
-  // simulate --run and select refuse a folder whose files were changed since.
-  json["digests"] = {{"config.yaml", FileDigest(config_yaml)}, {"pareto.csv", FileDigest(pareto_csv)}};
-  json["command"] = "tune";
-  json["config"] = config.source;
-  json["resolved_config"] = "config.yaml";
-  json["plant"] = {{"links", n},
-                   {"link_length_m", config.plant.links[0].length_m},
-                   {"link_mass_kg", config.plant.links[0].mass_kg},
-                   {"payload_kg", config.plant.payload_kg},
-                   {"rotor_force_limits", config.plant_options.rotor_limits.enabled}};
-  nlohmann::json plants = nlohmann::json::array();
-  for (int k = 0; k < problem.num_plants(); ++k)
-    plants.push_back({{"name", problem.plant(k).name},
-                      {"payload_kg", problem.plant(k).simulator.plant().payload_kg},
-                      {"controller_model_payload_kg", problem.plant(k).nominal_model.payload_kg}});
-  json["plants"] = plants;
-  json["integrator"] = tuning::ToString(config.simulation.integrator);
-  json["objectives"] = result.objective_names;
-  json["goals"] = GoalsJson(problem);
-  json["settings"] = Nsga2OptionsJson(options);
-  json["seed"] = t.nsga2.seed;
-  json["threads"] = settings.threads;
-  json["initial_population"] = {{"source", t.initial_population}, {"individuals", options.initial_population.cols()}};
-  json["gain_bounds"] = {{"lower", VectorJson(problem.LowerBounds())}, {"upper", VectorJson(problem.UpperBounds())}};
-  json["resumed_from_generation"] =
-      settings.resume ? nlohmann::json(checkpoint.resume_state()->generation) : nlohmann::json(nullptr);
-  json["termination"] = solvers::TerminationTypeName(summary.termination);
-  json["generations_completed"] = summary.iterations;
-  json["evaluations"] = summary.evaluations;
-  json["diverged_evaluations"] = result.diverged_evaluations;
-  json["diverged_evaluations_note"] = "evaluations in which some plant diverged, over every session of a resumed run";
-  json["wall_time_s"] = summary.wall_time_s;
-  json["total_wall_time_s"] = summary.history.empty() ? 0.0 : summary.history.back().wall_time_s;
-  json["front_size"] = result.front.size();
-  json["front_rows_meeting_hard_goals"] = std::count_if(result.front.begin(), result.front.end(),
-                                                        [](const ScoredGains& s) { return s.meets_hard_goals(); });
-  json["points_chosen_among"] = result.chosen_among_feasible ? "rows meeting every hard goal" : "rows that fly (none meets every hard goal)";
-  json["hypervolume_reference_point"] = VectorJson(result.hypervolume_reference);
-  json["hypervolume_reference_rule"] = rule;
-  json["hypervolume_reference_is_fallback"] = result.hypervolume_reference_is_fallback;
-  json["hypervolume"] = result.hypervolume;
-  json["history"] = HistoryJson(summary.history);
-  json["warnings"] = result.warnings;
-  nlohmann::json binding = nlohmann::json::array();
-  for (const auto& [goal, rows_missing] : result.binding_goals) binding.push_back({{"goal", goal}, {"rows_missing", rows_missing}});
-  json["binding_goals"] = binding;
-  if (result.knee >= 0) {
-    json["point_a"] = ScoredJson(problem, result.front[result.point_a], result.point_a);
-    json["point_b"] = ScoredJson(problem, result.front[result.point_b], result.point_b);
-    json["knee"] = ScoredJson(problem, result.front[result.knee], result.knee);
-    json["knee"]["method"] = "largest normalised distance to the hyperplane through the extreme points (Das 1999)";
-  } else {
-    json["point_a"] = json["point_b"] = json["knee"] = nullptr;
-  }
-  for (const ScoredGains& s : result.manual) json["manual_" + s.name] = ScoredJson(problem, s, -1);
-  json["config_gains"] = result.config_gains ? ScoredJson(problem, *result.config_gains, -1) : nlohmann::json();
-  nlohmann::json dominating = nlohmann::json::array();
-  const ScoredGains& set4 = result.manual[0];
-  for (size_t k = 0; k < result.front.size(); ++k) {
-    const ScoredGains& s = result.front[k];
-    if (s.flies() && set4.flies() && (s.objectives.array() < set4.objectives.array()).all()) dominating.push_back(k);
-  }
-  json["front_rows_better_than_set4_in_every_objective"] = dominating;
-  WriteJsonFile(out_dir / "summary.json", json);
+TuneCaseResult PrepareTuneCase(const SimulationConfig& config, const TuneCaseSettings& settings) {
+  CheckTuneCase(config, settings);
+  TuneCaseResult result;
+  result.problem = SharedTuningProblem(config);
+  ScoreReferenceSets(config, result);
+  return result;
+}
 
-  TuningPlotInput plot;
-  plot.out_dir = out_dir;
-  plot.objective_names = result.objective_names;
-  for (const ScoredGains& s : result.front) {
-    plot.front.push_back(s.objectives);
-    plot.front_flies.push_back(s.flies());
-    plot.front_feasible.push_back(s.meets_hard_goals());
-  }
-  plot.point_a = result.point_a;
-  plot.point_b = result.point_b;
-  plot.knee = result.knee;
-  // Every manual set: those that fly are drawn, the others named as diverged.
-  for (const ScoredGains& s : result.manual) plot.marks.push_back({s.name, s.objectives, s.flies()});
-  if (result.config_gains)
-    plot.marks.push_back({"config gains", result.config_gains->objectives, result.config_gains->flies()});
-  if (result.knee >= 0) plot.responses.push_back({"knee", &result.front[result.knee].evaluation.runs[0]});
-  plot.responses.push_back({"set 4", &set4.evaluation.runs[0]});
-  plot.responses.push_back({"set 1", &result.manual[3].evaluation.runs[0]});
-  const models::RotorBand band = tuning::AirframeRotorBand(problem.simulator().plant(), problem.simulator().plant_options());
-  plot.rotor_band = std::pair{band.min_n, band.max_n};
-  if (result.knee < 0) {
-    // Nothing to draw: say so instead of handing gnuplot an empty range.
-    result.plot_note = "no front row flies (every evaluation diverged), so there is no front to draw";
-    ReplaceFileAtomically(out_dir / "plots_skipped.txt", result.plot_note + "\n");
-  } else {
-    result.plotted = WriteTuningPlots(plot, &result.plot_note);
-  }
-  try {
-    checkpoint.ThrowIfWriteFailed(out_dir);
-  } catch (const std::runtime_error& e) {
-    result.checkpoint_error = e.what();
-  }
+void ComputeTuneCase(const TuneCaseSettings& settings, Nsga2Run& run, TuneCaseResult& result) {
+  std::vector<solvers::Nsga2Observer*> observers;
+  if (settings.make_observers) observers = settings.make_observers(*result.problem);
+  result.summary = run.Solve(*result.problem, observers);
+  // Constraint 0 is divergence: NSGA-II's count of g_0 > 0 travels in the
+  // checkpoint, so a resumed run reports what an uninterrupted one would.
+  const auto& violating = result.summary.violating_evaluations;
+  result.diverged_evaluations = violating.empty() ? result.problem->diverged_evaluations() : violating[0];
+  FlyFront(settings, result);
+  ChoosePoints(result);
+  DescribeRows(result);
+  MeasureHypervolume(result);
+  result.nsga2 = run.options();
+  result.threads = settings.threads;
+  result.resumed_from_generation = run.resumed_from_generation();
+  result.out_dir = run.out_dir();
+}
+
+TuneCaseResult TuneCase(const SimulationConfig& config, const TuneCaseSettings& settings, const std::string& out) {
+  TuneCaseResult result = PrepareTuneCase(config, settings);
+  Nsga2Run run(TuneRunSpec(config, settings, result, out));  // checkpoint and folder claimed before the run
+  ComputeTuneCase(settings, run, result);
+  WriteTuneCase(config, result);
+  result.checkpoint_error = run.CheckpointError();
   return result;
 }
 

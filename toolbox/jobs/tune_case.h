@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -24,6 +25,7 @@
 
 #include "sera/solvers/nsga2.h"
 #include "sera/toolbox/config/simulation_config.h"
+#include "sera/toolbox/jobs/nsga2_run.h"
 #include "sera/tuning/pid_tuning_problem.h"
 #include "sera/tuning/scalarized_tuning_problem.h"
 
@@ -56,6 +58,11 @@ struct ScoredGains {
 };
 
 struct TuneCaseResult {
+  /// The problem tuned (plants, scenario, goals, bounds), shared with whoever writes the result.
+  std::shared_ptr<const tuning::PidTuningProblem> problem;
+  solvers::Nsga2Options nsga2;  ///< the options NSGA-II ran with (warm start and reference included)
+  int threads = 0;
+  std::optional<int> resumed_from_generation;
   solvers::Summary summary;
   std::vector<ScoredGains> front;   ///< the final non-dominated set, as NSGA-II returns it
   std::vector<ScoredGains> manual;  ///< set4, set3, set2, set1
@@ -80,6 +87,7 @@ struct TuneCaseResult {
   /// no hypervolume); empty when no front row flies either.
   Eigen::VectorXd hypervolume_reference;
   std::string hypervolume_reference_source;
+  std::string hypervolume_reference_rule;  ///< how the reference point was chosen, in words
   bool hypervolume_reference_is_fallback = false;
   /// The final front's flying rows against hypervolume_reference (0 when it is empty).
   double hypervolume = 0.0;
@@ -108,8 +116,22 @@ void ApplyTuneOverrides(SimulationConfig& config, const TuneOverrides& overrides
 /// Runs the case and writes the folder `out` (empty: a new runs/tune-<timestamp>),
 /// claimed (created, writable, locked) before the solve. Throws
 /// std::invalid_argument for bad settings or configuration (naming the
-/// field), std::runtime_error when NSGA-II fails.
+/// field), std::runtime_error when NSGA-II fails. It is the four steps below.
 TuneCaseResult TuneCase(const SimulationConfig& config, const TuneCaseSettings& settings, const std::string& out);
+
+/// Step 1: checks the settings, makes the problem and scores the reference
+/// gain sets (manual sets, the config's gains, the hypervolume reference).
+TuneCaseResult PrepareTuneCase(const SimulationConfig& config, const TuneCaseSettings& settings);
+/// Step 2: the NSGA-II run of the case (warm start, fingerprint, checkpoint,
+/// folder `out` with prefix "tune"); constructing the Nsga2Run claims both.
+Nsga2RunSpec TuneRunSpec(const SimulationConfig& config, const TuneCaseSettings& settings,
+                         const TuneCaseResult& prepared, const std::string& out);
+/// Step 3: runs NSGA-II, re-flies the front, picks A, B and the knee and
+/// describes the rows; writes nothing but the run's checkpoint.
+void ComputeTuneCase(const TuneCaseSettings& settings, Nsga2Run& run, TuneCaseResult& result);
+/// Step 4: writes config.yaml, pareto.csv, summary.json and the plots into
+/// result.out_dir; records in result whether the plots were drawn.
+void WriteTuneCase(const SimulationConfig& config, TuneCaseResult& result);
 
 /// The warm-start individuals of a configuration's tuning.initial_population
 /// (a gains CSV such as a pareto.csv, or a comma list of set names), as
@@ -144,6 +166,8 @@ std::vector<std::pair<std::string, int>> BindingGoals(const tuning::PidTuningPro
 /// The same joined by separator.
 std::string HardGoalsMissed(const tuning::PidTuningProblem& problem, const ScoredGains& s, const std::string& separator);
 
+/// The goals in pareto.csv's column order: objectives first, then hard goals.
+std::vector<int> GoalColumnOrder(const tuning::PidTuningProblem& problem);
 /// The pareto.csv header for a problem: gains, each goal's normalised value
 /// (objectives first), then the raw measures, status and violation.
 std::vector<std::string> ParetoColumns(const tuning::PidTuningProblem& problem);
