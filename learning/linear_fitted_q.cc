@@ -1,5 +1,6 @@
 #include "sera/learning/linear_fitted_q.h"
 
+#include "sera/models/field_error.h"
 #include <Eigen/Cholesky>
 
 #include <algorithm>
@@ -11,27 +12,21 @@
 namespace sera::learning {
 namespace {
 
-bool Fail(std::string* why, const char* field, const char* expected, double value) {
-  if (why) {
-    std::ostringstream s;
-    s << field << ": expected " << expected << ", got " << value;
-    *why = s.str();
-  }
-  return false;
-}
+using models::FailWith;
+using models::FieldGot;
 
 }  // namespace
 
 bool LinearAviOptions::IsValid(std::string* why) const {
-  if (!(gamma >= 0.0 && gamma <= 1.0)) return Fail(why, "gamma", "[0, 1]", gamma);
-  if (!(epsilon >= 0.0 && epsilon <= 1.0)) return Fail(why, "epsilon", "[0, 1]", epsilon);
-  if (!std::isfinite(ridge) || ridge < 0.0) return Fail(why, "ridge", "a finite value >= 0", ridge);
-  if (replay_capacity < 1) return Fail(why, "replay_capacity", ">= 1", replay_capacity);
-  if (fits_per_episode < 1) return Fail(why, "fits_per_episode", ">= 1", fits_per_episode);
+  if (!(gamma >= 0.0 && gamma <= 1.0)) return FailWith(why, "gamma", "[0, 1]", gamma);
+  if (!(epsilon >= 0.0 && epsilon <= 1.0)) return FailWith(why, "epsilon", "[0, 1]", epsilon);
+  if (!std::isfinite(ridge) || ridge < 0.0) return FailWith(why, "ridge", "a finite value >= 0", ridge);
+  if (replay_capacity < 1) return FailWith(why, "replay_capacity", ">= 1", replay_capacity);
+  if (fits_per_episode < 1) return FailWith(why, "fits_per_episode", ">= 1", fits_per_episode);
   if (!std::isfinite(convergence_tolerance) || convergence_tolerance <= 0.0) {
-    return Fail(why, "convergence_tolerance", "> 0", convergence_tolerance);
+    return FailWith(why, "convergence_tolerance", "> 0", convergence_tolerance);
   }
-  if (convergence_window < 1) return Fail(why, "convergence_window", ">= 1", convergence_window);
+  if (convergence_window < 1) return FailWith(why, "convergence_window", ">= 1", convergence_window);
   return true;
 }
 

@@ -1,5 +1,6 @@
 #include "sera/learning/necessity_degree.h"
 
+#include "sera/models/field_error.h"
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -8,20 +9,12 @@
 namespace sera::learning {
 namespace {
 
-bool Fail(std::string* why, const std::string& text) {
-  if (why) *why = text;
-  return false;
-}
-
-std::string Got(const char* field, const char* expected, double value) {
-  std::ostringstream s;
-  s << field << ": expected " << expected << ", got " << value;
-  return s.str();
-}
+using models::FailWith;
+using models::FieldGot;
 
 void CheckReadingField(const char* field, double value) {
   if (!std::isfinite(value) || value < 0.0) {
-    throw std::invalid_argument(Got(field, "a finite value >= 0", value));
+    throw std::invalid_argument(FieldGot(field, "a finite value >= 0", value));
   }
 }
 
@@ -42,20 +35,20 @@ NecessityNormalisation ParseNecessityNormalisation(std::string_view name,
 bool NecessityDegreeParameters::IsValid(std::string* why) const {
   static const char* kNames[4] = {"a1", "a2", "a3", "a4"};
   for (int i = 0; i < 4; ++i) {
-    if (!std::isfinite(a[i]) || a[i] < 0.0) return Fail(why, Got(kNames[i], "a finite weight >= 0", a[i]));
+    if (!std::isfinite(a[i]) || a[i] < 0.0) return FailWith(why, FieldGot(kNames[i], "a finite weight >= 0", a[i]));
   }
-  if (!std::isfinite(phi_e_rad) || phi_e_rad <= 0.0) return Fail(why, Got("phi_e", "> 0", phi_e_rad));
+  if (!std::isfinite(phi_e_rad) || phi_e_rad <= 0.0) return FailWith(why, FieldGot("phi_e", "> 0", phi_e_rad));
   if (!std::isfinite(theta_e_rad) || theta_e_rad <= 0.0) {
-    return Fail(why, Got("theta_e", "> 0", theta_e_rad));
+    return FailWith(why, FieldGot("theta_e", "> 0", theta_e_rad));
   }
   if (!std::isfinite(cog_change_e_m) || cog_change_e_m <= 0.0) {
-    return Fail(why, Got("cog_change_e", "> 0 (m)", cog_change_e_m));
+    return FailWith(why, FieldGot("cog_change_e", "> 0 (m)", cog_change_e_m));
   }
   if (!std::isfinite(end_effector_change_e_m) || end_effector_change_e_m <= 0.0) {
-    return Fail(why, Got("end_effector_change_e", "> 0 (m)", end_effector_change_e_m));
+    return FailWith(why, FieldGot("end_effector_change_e", "> 0 (m)", end_effector_change_e_m));
   }
   if (!(alpha_threshold >= 0.0 && alpha_threshold <= 1.0)) {
-    return Fail(why, Got("alpha_threshold", "[0, 1]", alpha_threshold));
+    return FailWith(why, FieldGot("alpha_threshold", "[0, 1]", alpha_threshold));
   }
   return true;
 }
@@ -91,10 +84,10 @@ long long MaxEpisodes(double alpha, long long episode_max_init, double b, double
     throw std::invalid_argument("episode_max_init: expected >= 1, got " +
                                 std::to_string(episode_max_init));
   }
-  if (!std::isfinite(b) || b < 0.0) throw std::invalid_argument(Got("b", "a finite value >= 0", b));
-  if (!(alpha >= 0.0 && alpha <= 1.0)) throw std::invalid_argument(Got("alpha", "[0, 1]", alpha));
+  if (!std::isfinite(b) || b < 0.0) throw std::invalid_argument(FieldGot("b", "a finite value >= 0", b));
+  if (!(alpha >= 0.0 && alpha <= 1.0)) throw std::invalid_argument(FieldGot("alpha", "[0, 1]", alpha));
   if (!(alpha_threshold >= 0.0 && alpha_threshold <= 1.0)) {
-    throw std::invalid_argument(Got("alpha_threshold", "[0, 1]", alpha_threshold));
+    throw std::invalid_argument(FieldGot("alpha_threshold", "[0, 1]", alpha_threshold));
   }
   if (!IsNewSituation(alpha, alpha_threshold)) return episode_max_init;
   return std::llround(static_cast<double>(episode_max_init) * (1.0 + b * alpha));

@@ -1,36 +1,31 @@
 #include "sera/learning/payload_task_reward.h"
 
+#include "sera/models/field_error.h"
 #include <cmath>
 #include <sstream>
 
 namespace sera::learning {
 namespace {
 
-double SquaredNorm(const std::array<double, 3>& x) { return x[0] * x[0] + x[1] * x[1] + x[2] * x[2]; }
+using models::FailWith;
+using models::FieldGot;
 
-bool Fail(std::string* why, const char* field, const char* expected, double value) {
-  if (why) {
-    std::ostringstream s;
-    s << field << ": expected " << expected << ", got " << value;
-    *why = s.str();
-  }
-  return false;
-}
+double SquaredNorm(const std::array<double, 3>& x) { return x[0] * x[0] + x[1] * x[1] + x[2] * x[2]; }
 
 }  // namespace
 
 bool PayloadRewardParameters::IsValid(std::string* why) const {
-  if (!std::isfinite(beta1) || beta1 < 0.0) return Fail(why, "beta1", "a finite value >= 0", beta1);
-  if (!std::isfinite(beta2) || beta2 < 0.0) return Fail(why, "beta2", "a finite value >= 0", beta2);
-  if (!std::isfinite(beta3) || beta3 < 0.0) return Fail(why, "beta3", "a finite value >= 0", beta3);
-  if (!std::isfinite(r3_value) || r3_value > 0.0) return Fail(why, "r3_value", "a finite value <= 0", r3_value);
-  if (!std::isfinite(altitude_floor_m)) return Fail(why, "altitude_floor", "a finite value", altitude_floor_m);
+  if (!std::isfinite(beta1) || beta1 < 0.0) return FailWith(why, "beta1", "a finite value >= 0", beta1);
+  if (!std::isfinite(beta2) || beta2 < 0.0) return FailWith(why, "beta2", "a finite value >= 0", beta2);
+  if (!std::isfinite(beta3) || beta3 < 0.0) return FailWith(why, "beta3", "a finite value >= 0", beta3);
+  if (!std::isfinite(r3_value) || r3_value > 0.0) return FailWith(why, "r3_value", "a finite value <= 0", r3_value);
+  if (!std::isfinite(altitude_floor_m)) return FailWith(why, "altitude_floor", "a finite value", altitude_floor_m);
   if (!std::isfinite(floor_tolerance_m) || floor_tolerance_m < 0.0) {
-    return Fail(why, "floor_tolerance", "a finite value >= 0 (m)", floor_tolerance_m);
+    return FailWith(why, "floor_tolerance", "a finite value >= 0 (m)", floor_tolerance_m);
   }
-  if (!std::isfinite(failure_reward)) return Fail(why, "failure_reward", "a finite value", failure_reward);
+  if (!std::isfinite(failure_reward)) return FailWith(why, "failure_reward", "a finite value", failure_reward);
   if (!(max_tilt_rad > 0.0 && max_tilt_rad <= 3.14159265358979323846)) {
-    return Fail(why, "max_tilt", "(0, pi] rad", max_tilt_rad);
+    return FailWith(why, "max_tilt", "(0, pi] rad", max_tilt_rad);
   }
   return true;
 }

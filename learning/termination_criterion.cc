@@ -1,5 +1,6 @@
 #include "sera/learning/termination_criterion.h"
 
+#include "sera/models/field_error.h"
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -8,16 +9,8 @@
 namespace sera::learning {
 namespace {
 
-bool Fail(std::string* why, const std::string& text) {
-  if (why) *why = text;
-  return false;
-}
-
-std::string Got(const char* field, const std::string& expected, double value) {
-  std::ostringstream s;
-  s << field << ": expected " << expected << ", got " << value;
-  return s.str();
-}
+using models::FailWith;
+using models::FieldGot;
 
 double SquaredDistance(const std::array<double, 3>& x, const std::array<double, 3>& y) {
   double sum = 0.0;
@@ -53,26 +46,26 @@ TimePenaltyForm ParseTimePenaltyForm(std::string_view name, std::string_view fie
 }
 
 bool TerminationParameters::IsValid(std::string* why) const {
-  if (!std::isfinite(c1) || c1 < 0.0) return Fail(why, Got("c1", "a finite value >= 0", c1));
-  if (!std::isfinite(c2) || c2 < 0.0) return Fail(why, Got("c2", "a finite value >= 0", c2));
+  if (!std::isfinite(c1) || c1 < 0.0) return FailWith(why, FieldGot("c1", "a finite value >= 0", c1));
+  if (!std::isfinite(c2) || c2 < 0.0) return FailWith(why, FieldGot("c2", "a finite value >= 0", c2));
   if (!std::isfinite(tc_threshold) || tc_threshold < 0.0) {
-    return Fail(why, Got("tc_threshold", "a finite value >= 0", tc_threshold));
+    return FailWith(why, FieldGot("tc_threshold", "a finite value >= 0", tc_threshold));
   }
   if (!std::isfinite(tc_threshold_max)) {
-    return Fail(why, Got("tc_threshold_max", "a finite value", tc_threshold_max));
+    return FailWith(why, FieldGot("tc_threshold_max", "a finite value", tc_threshold_max));
   }
   if (tc_threshold > tc_threshold_max) {
     std::ostringstream max;
     max << "<= tc_threshold_max (" << tc_threshold_max << ")";
-    return Fail(why, Got("tc_threshold", max.str(), tc_threshold));
+    return FailWith(why, FieldGot("tc_threshold", max.str(), tc_threshold));
   }
-  if (!AllFinite(position_ref_m)) return Fail(why, "position_ref: expected finite values");
-  if (!AllFinite(attitude_ref_rad)) return Fail(why, "attitude_ref: expected finite values");
-  if (!AllFinite(end_effector_ref_m)) return Fail(why, "end_effector_ref: expected finite values");
+  if (!AllFinite(position_ref_m)) return FailWith(why, "position_ref: expected finite values");
+  if (!AllFinite(attitude_ref_rad)) return FailWith(why, "attitude_ref: expected finite values");
+  if (!AllFinite(end_effector_ref_m)) return FailWith(why, "end_effector_ref: expected finite values");
   const bool relative = time_form == TimePenaltyForm::kRelative;
   if (!std::isfinite(settling_time_ref_s) || settling_time_ref_s < 0.0 ||
       (relative && settling_time_ref_s == 0.0)) {
-    return Fail(why, Got("settling_time_ref", relative ? "> 0 (s) for the relative form" : ">= 0 (s)",
+    return FailWith(why, FieldGot("settling_time_ref", relative ? "> 0 (s) for the relative form" : ">= 0 (s)",
                          settling_time_ref_s));
   }
   return true;

@@ -55,6 +55,12 @@ std::string Expected(pybind11::handle source, const char* type_name) {
   return type_name;
 }
 
+/// Copies an optional keyword's value into its setting when it was given.
+template <class T>
+void SetIf(const std::optional<T>& value, T& field) {
+  if (value) field = *value;
+}
+
 }  // namespace sera::python
 
 namespace pybind11::detail {

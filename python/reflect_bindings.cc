@@ -4,6 +4,7 @@
 // the keys of the command's results.json (angles in degrees there, as the
 // file; every other quantity SI), so the two can be read side by side.
 #include <cmath>
+#include "sera/models/angles.h"
 #include <numbers>
 #include <optional>
 #include <stdexcept>
@@ -22,8 +23,8 @@ namespace py = pybind11;
 
 namespace sera::python {
 namespace {
+using models::kRadToDeg;
 
-constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 
 // A crashed execution's TC is +infinity; kept as float('inf') here.
 py::dict Execution(const learning::TaskExecution& e) {
@@ -92,11 +93,6 @@ py::dict Series(const toolbox::FlightSeries& f) {
   d["z_m"] = np.attr("array")(f.z);
   d["level_kg"] = np.attr("array")(f.level);
   return d;
-}
-
-template <class T>
-void SetIf(const std::optional<T>& value, T& field) {
-  if (value) field = *value;
 }
 
 struct ReflectArgs {

@@ -160,11 +160,6 @@ py::dict RunsColumns(const std::vector<learning::RunCounts>& runs) {
   return d;
 }
 
-template <class T>
-void SetIf(const std::optional<T>& value, T& field) {
-  if (value) field = *value;
-}
-
 py::dict LearnReset(const std::string& env_spec, const std::string& method_name,
                     std::optional<int> runs_arg, std::uint64_t seed, int threads,
                     const std::string& boundary, std::optional<int> recovery_limit,

@@ -11,7 +11,7 @@
 namespace sera::solvers {
 namespace {
 
-int RightHandSide(realtype t, N_Vector y, N_Vector y_dot, void* user_data) {
+int ArkodeRightHandSide(realtype t, N_Vector y, N_Vector y_dot, void* user_data) {
   auto* data = static_cast<ArkodeErkIntegrator::CallbackData*>(user_data);
   const long n = N_VGetLength_Serial(y);
   const double* y_ptr = N_VGetArrayPointer(y);
@@ -88,7 +88,7 @@ void ArkodeErkIntegrator::Allocate(int n, double t0, const Eigen::VectorXd& x) {
   h->y = N_VNew_Serial(n, h->context);
   check(h->y != nullptr, "N_VNew_Serial");
   for (int i = 0; i < n; ++i) NV_Ith_S(h->y, i) = x[i];
-  h->arkode = ERKStepCreate(RightHandSide, t0, h->y, h->context);
+  h->arkode = ERKStepCreate(ArkodeRightHandSide, t0, h->y, h->context);
   check(h->arkode != nullptr, "ERKStepCreate");
   check(ERKStepSetErrHandlerFn(h->arkode, KeepMessage, &last_error_) == ARK_SUCCESS, "ERKStepSetErrHandlerFn");
   check(ERKStepSStolerances(h->arkode, options_.relative_tolerance, options_.absolute_tolerance) == ARK_SUCCESS,

@@ -14,7 +14,7 @@
 namespace sera::solvers {
 namespace {
 
-int RightHandSide(realtype t, N_Vector y, N_Vector y_dot, void* user_data) {
+int CvodeRightHandSide(realtype t, N_Vector y, N_Vector y_dot, void* user_data) {
   auto* data = static_cast<CvodeIntegrator::CallbackData*>(user_data);
   const long n = N_VGetLength_Serial(y);
   const double* y_ptr = N_VGetArrayPointer(y);
@@ -106,7 +106,7 @@ void CvodeIntegrator::Allocate(int n, double t0, const Eigen::VectorXd& x) {
   const int lmm = options_.method == CvodeMethod::kBdf ? CV_BDF : CV_ADAMS;
   h->cvode = CVodeCreate(lmm, h->context);
   check(h->cvode != nullptr, "CVodeCreate");
-  check(CVodeInit(h->cvode, RightHandSide, t0, h->y) == CV_SUCCESS, "CVodeInit");
+  check(CVodeInit(h->cvode, CvodeRightHandSide, t0, h->y) == CV_SUCCESS, "CVodeInit");
   check(CVodeSetErrHandlerFn(h->cvode, SilentErrorHandler, &last_error_) == CV_SUCCESS,
         "CVodeSetErrHandlerFn");
   check(CVodeSStolerances(h->cvode, options_.relative_tolerance, options_.absolute_tolerance) ==

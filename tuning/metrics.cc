@@ -1,5 +1,6 @@
 #include "sera/tuning/metrics.h"
 
+#include "sera/models/angles.h"
 #include "sera/tuning/online_metrics.h"
 
 #include <algorithm>
@@ -9,11 +10,9 @@
 
 namespace sera::tuning {
 namespace {
-constexpr double kRadToDeg = 180.0 / std::numbers::pi;
+using models::kRadToDeg;
+using models::AngleError;
 
-double AngleError(double reference, double actual) {
-  return std::remainder(reference - actual, 2.0 * std::numbers::pi);
-}
 }  // namespace
 
 bool MetricsOptions::IsValid(std::string* why) const {

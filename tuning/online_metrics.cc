@@ -1,5 +1,6 @@
 #include "sera/tuning/online_metrics.h"
 
+#include "sera/models/angles.h"
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -8,11 +9,9 @@
 
 namespace sera::tuning {
 namespace {
-constexpr double kRadToDeg = 180.0 / std::numbers::pi;
+using models::kRadToDeg;
+using models::AngleError;
 
-double AngleError(double reference, double actual) {
-  return std::remainder(reference - actual, 2.0 * std::numbers::pi);
-}
 }  // namespace
 
 OnlineMetrics::OnlineMetrics(const Eigen::VectorXd& initial_joints, const MetricsOptions& options)

@@ -1,5 +1,6 @@
 #include "sera/tuning/scenario.h"
 
+#include "sera/models/angles.h"
 #include <algorithm>
 #include <cstdio>
 #include <cmath>
@@ -9,7 +10,7 @@
 
 namespace sera::tuning {
 namespace {
-constexpr double kDeg = std::numbers::pi / 180.0;
+using models::kDeg;
 }
 
 double Sinusoid::Value(double t) const {

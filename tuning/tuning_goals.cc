@@ -1,5 +1,6 @@
 #include "sera/tuning/tuning_goals.h"
 
+#include "sera/models/angles.h"
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -8,8 +9,8 @@
 
 namespace sera::tuning {
 namespace {
+using models::kDeg;
 
-constexpr double kDeg = std::numbers::pi / 180.0;
 
 struct GoalName {
   GoalType type;

@@ -1,5 +1,6 @@
 #include "sera/toolbox/config/simulation_config.h"
 
+#include "sera/models/angles.h"
 #include "sera/toolbox/config/default_config.h"
 
 #include <algorithm>
@@ -18,8 +19,8 @@
 
 namespace sera::toolbox {
 namespace {
+using models::kDeg;
 
-constexpr double kDeg = std::numbers::pi / 180.0;
 using F = YamlFields;
 
 Eigen::Vector3d Vector3(const YAML::Node& node, const std::string& path) {

@@ -1,5 +1,6 @@
 #include "sera/toolbox/config/tuning_settings.h"
 
+#include "sera/models/angles.h"
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -15,8 +16,8 @@
 
 namespace sera::toolbox {
 namespace {
+using models::kDeg;
 
-constexpr double kDeg = std::numbers::pi / 180.0;
 using F = YamlFields;
 using tuning::GoalType;
 

@@ -1,5 +1,6 @@
 #include "sera/toolbox/io/tuning_plots.h"
 
+#include "sera/models/angles.h"
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -9,8 +10,8 @@
 
 namespace sera::toolbox {
 namespace {
+using models::kRadToDeg;
 
-constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 
 void Begin(std::ostringstream& script, const std::filesystem::path& png, int width, int height) {
   script << "set terminal pngcairo size " << width << "," << height << " font ',10'\nset output "

@@ -1,5 +1,6 @@
 #include "sera/toolbox/jobs/reflect_retune.h"
 
+#include "sera/models/field_error.h"
 #include <omp.h>
 
 #include <algorithm>
@@ -16,13 +17,10 @@
 namespace sera::toolbox {
 namespace {
 
-constexpr int kLinks = 3;
+using models::FailWith;
+using models::FieldGot;
 
-std::string Got(const char* option, const std::string& expected, double value) {
-  std::ostringstream s;
-  s << option << ": expected " << expected << ", got " << value;
-  return s.str();
-}
+constexpr int kLinks = 3;
 
 // The tuning case of one re-tuning: the task's flight on the current plant
 // (payload unknown to the controller's model), the default goals, a small
@@ -56,10 +54,10 @@ SimulationConfig RetuneConfig(const RetuneSettings& s, double payload_kg, const 
 void RetuneSettings::Validate() const {
   task.Validate();
   if (population < 4 || population > 100000) {
-    throw std::invalid_argument(Got("--retune-population", "4..100000", population));
+    throw std::invalid_argument(FieldGot("--retune-population", "4..100000", population));
   }
   if (generations < 1 || generations > 100000) {
-    throw std::invalid_argument(Got("--retune-generations", "1..100000", generations));
+    throw std::invalid_argument(FieldGot("--retune-generations", "1..100000", generations));
   }
 }
 
@@ -74,7 +72,7 @@ RetuningLearner::RetuningLearner(const RetuneSettings& settings, double payload_
 
 void RetuningLearner::SetPayload(double payload_kg) {
   if (!(std::isfinite(payload_kg) && payload_kg >= 0.0 && payload_kg <= 10.0)) {
-    throw std::invalid_argument(Got("payload", "[0, 10] kg", payload_kg));
+    throw std::invalid_argument(FieldGot("payload", "[0, 10] kg", payload_kg));
   }
   payload_kg_ = payload_kg;
 }
@@ -138,16 +136,16 @@ void RetuneStudySettings::Validate() const {
   if (timeline.size() < 2) throw std::invalid_argument("--retune-timeline: expected at least 2 payloads (kg)");
   for (double m : timeline) {
     if (!std::isfinite(m) || m < 0.0 || m > 10.0) {
-      throw std::invalid_argument(Got("--retune-timeline", "payloads in [0, 10] kg", m));
+      throw std::invalid_argument(FieldGot("--retune-timeline", "payloads in [0, 10] kg", m));
     }
   }
   if (design_tunings < 1 || design_tunings > 10000) {
-    throw std::invalid_argument(Got("--retune-design", "1..10000 tunings", design_tunings));
+    throw std::invalid_argument(FieldGot("--retune-design", "1..10000 tunings", design_tunings));
   }
   if (always_tunings < 1 || always_tunings > 10000) {
-    throw std::invalid_argument(Got("--retune-always", "1..10000 tunings", always_tunings));
+    throw std::invalid_argument(FieldGot("--retune-always", "1..10000 tunings", always_tunings));
   }
-  if (threads < 0) throw std::invalid_argument(Got("--threads", ">= 0", threads));
+  if (threads < 0) throw std::invalid_argument(FieldGot("--threads", ">= 0", threads));
 }
 
 std::vector<RetuneTimeline> RunRetuneStudy(const RetuneStudySettings& settings,

@@ -1,5 +1,6 @@
 #include "sera/toolbox/jobs/reflect_study.h"
 
+#include "sera/models/field_error.h"
 #include <omp.h>
 
 #include <atomic>
@@ -13,11 +14,8 @@
 namespace sera::toolbox {
 namespace {
 
-std::string Got(const char* option, const std::string& expected, double value) {
-  std::ostringstream s;
-  s << option << ": expected " << expected << ", got " << value;
-  return s.str();
-}
+using models::FailWith;
+using models::FieldGot;
 
 // The CLI option of a settings field named in a learning-layer message.
 std::string AsOption(std::string why) {
@@ -109,35 +107,35 @@ void ReflectStudySettings::Validate() const {
   if (weights.empty()) throw std::invalid_argument("--weights: expected at least one payload (kg)");
   for (std::size_t i = 0; i < weights.size(); ++i) {
     if (!std::isfinite(weights[i]) || weights[i] < 0.0 || weights[i] > 10.0) {
-      throw std::invalid_argument(Got("--weights", "payloads in [0, 10] kg", weights[i]));
+      throw std::invalid_argument(FieldGot("--weights", "payloads in [0, 10] kg", weights[i]));
     }
     if (i > 0 && !(weights[i] > weights[i - 1])) {
-      throw std::invalid_argument(Got("--weights", "strictly increasing payloads, but " +
+      throw std::invalid_argument(FieldGot("--weights", "strictly increasing payloads, but " +
                                                        std::to_string(weights[i - 1]) + " is followed by",
                                       weights[i]));
     }
   }
   if (!(episode_scale > 0.0 && episode_scale <= 1.0)) {
-    throw std::invalid_argument(Got("--episode-scale", "(0, 1]", episode_scale));
+    throw std::invalid_argument(FieldGot("--episode-scale", "(0, 1]", episode_scale));
   }
-  if (always_relearn_cap < 1) throw std::invalid_argument(Got("--always-cap", ">= 1", always_relearn_cap));
+  if (always_relearn_cap < 1) throw std::invalid_argument(FieldGot("--always-cap", ">= 1", always_relearn_cap));
   if (!(strict_cog_change_e_m > 0.0 && std::isfinite(strict_cog_change_e_m))) {
-    throw std::invalid_argument(Got("--dcq-e-strict", "> 0 m", strict_cog_change_e_m));
+    throw std::invalid_argument(FieldGot("--dcq-e-strict", "> 0 m", strict_cog_change_e_m));
   }
   if (!(aggressive_alpha_threshold >= 0.0 && aggressive_alpha_threshold <= 1.0)) {
-    throw std::invalid_argument(Got("--alpha-th-aggressive", "[0, 1]", aggressive_alpha_threshold));
+    throw std::invalid_argument(FieldGot("--alpha-th-aggressive", "[0, 1]", aggressive_alpha_threshold));
   }
   if (!(designed_payload_kg >= 0.0 && designed_payload_kg <= 10.0)) {
-    throw std::invalid_argument(Got("--designed-payload", "[0, 10] kg", designed_payload_kg));
+    throw std::invalid_argument(FieldGot("--designed-payload", "[0, 10] kg", designed_payload_kg));
   }
   if (!(max_payload_step_kg > 0.0 && max_payload_step_kg <= 1.0)) {
-    throw std::invalid_argument(Got("--max-payload-step", "(0, 1] kg", max_payload_step_kg));
+    throw std::invalid_argument(FieldGot("--max-payload-step", "(0, 1] kg", max_payload_step_kg));
   }
   if (!(max_payload_limit_kg >= 0.0 && max_payload_limit_kg <= 10.0)) {
-    throw std::invalid_argument(Got("--max-payload-limit", "[0, 10] kg", max_payload_limit_kg));
+    throw std::invalid_argument(FieldGot("--max-payload-limit", "[0, 10] kg", max_payload_limit_kg));
   }
-  if (runs < 1 || runs > 10000) throw std::invalid_argument(Got("--runs", "1..10000", runs));
-  if (threads < 0) throw std::invalid_argument(Got("--threads", ">= 0", threads));
+  if (runs < 1 || runs > 10000) throw std::invalid_argument(FieldGot("--runs", "1..10000", runs));
+  if (threads < 0) throw std::invalid_argument(FieldGot("--threads", ">= 0", threads));
 }
 
 double AlphaWith(const ReflectStudySettings& s, const learning::SituationReading& reading,

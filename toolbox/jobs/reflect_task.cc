@@ -1,5 +1,7 @@
 #include "sera/toolbox/jobs/reflect_task.h"
 
+#include "sera/models/angles.h"
+#include "sera/models/field_error.h"
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -14,15 +16,12 @@
 
 namespace sera::toolbox {
 namespace {
+using models::kDeg;
 
-constexpr double kDeg = std::numbers::pi / 180.0;
+using models::FailWith;
+using models::FieldGot;
+
 constexpr int kLinks = 3;
-
-std::string Got(const char* option, const std::string& expected, double value) {
-  std::ostringstream s;
-  s << option << ": expected " << expected << ", got " << value;
-  return s.str();
-}
 
 models::AerialManipulatorParameters WithPayload(double payload_kg) {
   models::AerialManipulatorParameters p = models::AerialManipulatorParameters::Seed();
@@ -59,24 +58,24 @@ Eigen::Vector3d TaskEndEffectorReference() {
 
 void ReflectTaskSettings::Validate() const {
   if (!(duration_s > 0.0 && duration_s <= 3600.0)) {
-    throw std::invalid_argument(Got("--duration", "(0, 3600] s", duration_s));
+    throw std::invalid_argument(FieldGot("--duration", "(0, 3600] s", duration_s));
   }
   if (decision_period_samples < 1 || decision_period_samples > 100000) {
-    throw std::invalid_argument(Got("--decision-period", "1..100000 samples", decision_period_samples));
+    throw std::invalid_argument(FieldGot("--decision-period", "1..100000 samples", decision_period_samples));
   }
   if (levels.empty()) throw std::invalid_argument("--levels: expected at least one level (kg)");
   for (std::size_t i = 0; i < levels.size(); ++i) {
     if (!std::isfinite(levels[i]) || levels[i] < 0.0 || levels[i] > 10.0) {
-      throw std::invalid_argument(Got("--levels", "levels in [0, 10] kg", levels[i]));
+      throw std::invalid_argument(FieldGot("--levels", "levels in [0, 10] kg", levels[i]));
     }
     if (i > 0 && !(levels[i] > levels[i - 1])) {
-      throw std::invalid_argument(Got("--levels", "strictly increasing levels, but " +
+      throw std::invalid_argument(FieldGot("--levels", "strictly increasing levels, but " +
                                                       std::to_string(levels[i - 1]) + " is followed by",
                                       levels[i]));
     }
   }
   if (!(position_band_m > 0.0 && std::isfinite(position_band_m))) {
-    throw std::invalid_argument(Got("--position-band", "> 0 m", position_band_m));
+    throw std::invalid_argument(FieldGot("--position-band", "> 0 m", position_band_m));
   }
   std::string why;
   if (!reward.IsValid(&why)) throw std::invalid_argument(why);
@@ -296,7 +295,7 @@ PayloadReflectionTask::~PayloadReflectionTask() = default;
 
 void PayloadReflectionTask::SetPayload(double payload_kg) {
   if (!(std::isfinite(payload_kg) && payload_kg >= 0.0 && payload_kg <= 10.0)) {
-    throw std::invalid_argument(Got("payload", "[0, 10] kg", payload_kg));
+    throw std::invalid_argument(FieldGot("payload", "[0, 10] kg", payload_kg));
   }
   payload_kg_ = payload_kg;
   greedy_cache_ = {};

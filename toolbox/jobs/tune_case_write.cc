@@ -3,6 +3,7 @@
 // The writing half of a tuning case: config.yaml, pareto.csv, summary.json
 // and the plots of a computed TuneCaseResult.
 
+#include "sera/models/angles.h"
 #include <algorithm>
 #include <numbers>
 
@@ -19,8 +20,8 @@
 
 namespace sera::toolbox {
 namespace {
+using models::kRadToDeg;
 
-constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 
 std::string Cell(const std::optional<double>& v) { return v ? FormatDouble(*v) : std::string(""); }
 
