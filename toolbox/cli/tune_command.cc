@@ -81,7 +81,8 @@ void PrintBindingGoals(const TuneCaseResult& r) {
               "(--generations)\n");
 }
 
-void RunTune(const TuneArgs& a) {
+// The configuration with the command line's overrides over it.
+SimulationConfig TuneConfig(const TuneArgs& a) {
   SimulationConfig config = a.config_path.empty() ? DefaultSimulationConfig() : LoadSimulationConfig(a.config_path);
   if (a.strict) config.strict = true;
   if (a.lanes) config.simulation.lanes = *a.lanes;
@@ -90,35 +91,19 @@ void RunTune(const TuneArgs& a) {
   ApplyArmOverrides(config, a.link_length_m, a.link_mass_kg, a.payload_kg);
   ApplyTuneOverrides(config, {a.population, a.generations, a.seed, a.objectives, a.payloads, a.initial_population},
                      "--");
-  const TuningSettings& t = config.tuning;
   PrintInertiaWarning(ValidateSimulationConfig(config), std::cerr);
-  if (!a.quiet) {
-    const long long plants = std::max<long long>(1, static_cast<long long>(t.plants.size()));
-    std::fprintf(stderr, "sera tune: %lld flights to fly (population %d x %d generations x %lld plant(s))\n",
-                 static_cast<long long>(t.nsga2.population_size) * (t.nsga2.generations + 1) * plants, t.nsga2.population_size, t.nsga2.generations + 1,
-                 plants);
-  }
+  return config;
+}
 
-  TuneCaseSettings settings;
-  settings.threads = a.threads.value_or(0);
-  settings.checkpoint = a.checkpoint;
-  settings.resume = a.resume;
-  settings.overwrite = a.overwrite;
-  settings.config_path = a.config_path;
-  InterruptFlag interrupt;
-  settings.stop_requested = interrupt.flag();
-  std::unique_ptr<Nsga2ProgressObserver> progress;
-  if (!a.quiet && StderrIsTerminal()) {
-    settings.make_observers = [&](const tuning::PidTuningProblem& problem) {
-      progress = std::make_unique<Nsga2ProgressObserver>(std::cerr, t.nsga2.generations, [&problem](const solvers::Nsga2State&) {
-        return "diverged " + std::to_string(problem.diverged_evaluations());
-      });
-      return std::vector<solvers::Nsga2Observer*>{progress.get()};
-    };
-  }
-  const TuneCaseResult r = TuneCase(config, settings, a.out);
-  if (progress) progress->Finish();
+void PrintFlightCount(const TuningSettings& t) {
+  const long long plants = std::max<long long>(1, static_cast<long long>(t.plants.size()));
+  std::fprintf(stderr, "sera tune: %lld flights to fly (population %d x %d generations x %lld plant(s))\n",
+               static_cast<long long>(t.nsga2.population_size) * (t.nsga2.generations + 1) * plants,
+               t.nsga2.population_size, t.nsga2.generations + 1, plants);
+}
 
+// The front, A, B, the knee and the gain sets it is measured against.
+void PrintTuneResult(const SimulationConfig& config, const TuneCaseResult& r) {
   std::printf("NSGA-II on %d gains over %zu plant(s): %zu rows on the front after %d generations, %lld evaluations "
               "(%lld with a diverged plant), %.2f s\n",
               static_cast<int>(r.front.empty() ? 0 : r.front[0].gains.size()), r.front.empty() ? 0 : r.front[0].evaluation.runs.size(),
@@ -139,14 +124,44 @@ void RunTune(const TuneArgs& a) {
   if (r.config_gains) PrintScored(r, *r.config_gains, "config gains", r.config_misses);
   for (size_t k = 0; k < r.manual.size(); ++k) PrintScored(r, r.manual[k], "manual " + r.manual[k].name, r.manual_misses[k]);
   for (const std::string& w : r.warnings) std::fprintf(stderr, "sera tune: warning: %s\n", w.c_str());
+}
+
+void PrintWhatNext(const TuneCaseResult& r, const TuneArgs& a, bool interrupted, int generations) {
   if (r.knee >= 0) std::printf("fly the knee with: sera simulate --run %s --row knee\n", ShellWord(r.out_dir).c_str());
-  if (interrupt.requested())
-    std::printf("interrupted after generation %d of %d%s\n", r.summary.iterations, t.nsga2.generations,
+  if (interrupted)
+    std::printf("interrupted after generation %d of %d%s\n", r.summary.iterations, generations,
                 a.checkpoint.empty() ? "" : "; continue with the same options and --resume");
   if (!r.plotted) std::printf("plots skipped: %s\n", r.plot_note.c_str());
   std::printf("wrote %s/{config.yaml,pareto.csv,summary.json%s}\n", r.out_dir.c_str(),
               r.plotted ? ",pareto.png,responses.png" : "");
   std::fflush(stdout);
+}
+
+void RunTune(const TuneArgs& a) {
+  const SimulationConfig config = TuneConfig(a);
+  const TuningSettings& t = config.tuning;
+  if (!a.quiet) PrintFlightCount(t);
+  TuneCaseSettings settings;
+  settings.threads = a.threads.value_or(0);
+  settings.checkpoint = a.checkpoint;
+  settings.resume = a.resume;
+  settings.overwrite = a.overwrite;
+  settings.config_path = a.config_path;
+  InterruptFlag interrupt;
+  settings.stop_requested = interrupt.flag();
+  std::unique_ptr<Nsga2ProgressObserver> progress;
+  if (!a.quiet && StderrIsTerminal()) {
+    settings.make_observers = [&](const tuning::PidTuningProblem& problem) {
+      progress = std::make_unique<Nsga2ProgressObserver>(std::cerr, t.nsga2.generations, [&problem](const solvers::Nsga2State&) {
+        return "diverged " + std::to_string(problem.diverged_evaluations());
+      });
+      return std::vector<solvers::Nsga2Observer*>{progress.get()};
+    };
+  }
+  const TuneCaseResult r = TuneCase(config, settings, a.out);
+  if (progress) progress->Finish();
+  PrintTuneResult(config, r);
+  PrintWhatNext(r, a, interrupt.requested(), t.nsga2.generations);
   if (!r.checkpoint_error.empty()) throw std::runtime_error(r.checkpoint_error);
 }
 
