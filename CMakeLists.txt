@@ -14,10 +14,13 @@ option(SERA_BUILD_BENCH "Build the benchmarks" ON)
 option(SERA_BUILD_EXAMPLES "Build the examples" ON)
 option(SERA_BUILD_PYTHON "Build the Python module (pybind11, NumPy)" ON)
 # ccache when it is installed (and no launcher is chosen): a rebuild after a
-# pull recompiles only what changed. (Precompiled headers for CLI11, gtest,
-# pybind11, Eigen, json and yaml-cpp were measured and dropped: a fresh
-# build's compile time went from 974 s to 963 s; the cost is in -O3 code
-# generation, not in parsing headers.)
+# pull recompiles only what changed. The release preset (make demo, make
+# test) builds in unity batches (CMAKE_UNITY_BUILD): the cost of a fresh
+# build is -O3 code for the same Eigen, JSON and gtest templates instantiated
+# in every file, which a batch generates once (docs/building.md has the
+# measurement). Precompiled headers were measured and dropped: 974 s -> 963 s.
+# Symbols in a file's anonymous namespace must therefore not collide with
+# another file's of the same library; shared ones live in a header.
 find_program(SERA_CCACHE ccache)
 if(SERA_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${SERA_CCACHE})
