@@ -1,8 +1,6 @@
 // `sera learn`: the learning experiments. `reset` compares the reset
 // strategies of ch. 4 (Tables 4.1-4.4), `reset-sweep` sweeps the recovery
 // limit N and the step limit (Figures 4.6, 4.7).
-#include <algorithm>
-#include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <memory>
@@ -13,16 +11,15 @@
 #include <vector>
 
 #include "sera/learning/reset_experiment.h"
-#include "sera/models/discrete_environment.h"
-#include "sera/toolbox/io/run_folder.h"
 #include "sera/toolbox/cli/cli_checks.h"
-#include "sera/toolbox/io/atomic_file.h"
 #include "sera/toolbox/cli/commands.h"
-#include "sera/toolbox/io/csv_table.h"
-#include "sera/toolbox/cli/learn_reflect_command.h"
 #include "sera/toolbox/cli/learn_commands.h"
-#include "sera/toolbox/jobs/learn_environment.h"
+#include "sera/toolbox/cli/learn_reflect_command.h"
 #include "sera/toolbox/io/learn_report.h"
+#include "sera/toolbox/io/run_folder.h"
+#include "sera/toolbox/jobs/learn_environment.h"
+#include "sera/toolbox/jobs/learn_reset.h"
+#include "sera/toolbox/jobs/learn_reset_sweep.h"
 
 namespace sera::toolbox {
 namespace {
@@ -46,6 +43,19 @@ struct SweepArgs {
   bool overwrite = false;
 };
 
+void PrintResetHeader(const ResetComparison& c, const LearnEnvironment& e, const std::string& boundary) {
+  const learning::ResetExperimentSettings& settings = c.settings;
+  std::cout << "sera learn reset: " << e.spec << " (" << e.description << "), " << c.runs
+            << " runs, seed " << c.seed << "\n"
+            << "  epsilon " << settings.learning.epsilon << ", gamma " << settings.learning.gamma
+            << ", alpha " << settings.learning.alpha << ", N " << settings.recovery_limit
+            << ", max steps per episode " << settings.max_steps << ", max episodes "
+            << settings.max_episodes << (e.is_maze ? ", boundary " + boundary : "")
+            << "\n"
+            << "  converged: the greedy policy follows a shortest path (" << c.shortest_path_length
+            << " steps) at the end of " << settings.converge_window << " consecutive episodes\n";
+}
+
 void RunReset(const ResetArgs& a) {
   LearnEnvironment e = ResolveLearnEnvironment(a.common.env, a.common.boundary == "fail");
   CheckBoundaryApplies(a.common, e);
@@ -56,135 +66,48 @@ void RunReset(const ResetArgs& a) {
   if (a.recovery_limit) settings.recovery_limit = *a.recovery_limit;
   if (a.max_steps) settings.max_steps = *a.max_steps;
   const int runs = a.common.runs.value_or(e.default_runs);
-  CheckSettings(settings);
+  CheckResetSettings(settings);
 
-  std::vector<learning::ResetMethod> methods;
-  std::string skipped;
-  if (a.method == "all") {
-    for (learning::ResetMethod m : learning::kAllResetMethods) {
-      if (m == learning::ResetMethod::kResetPolicy &&
-          !learning::StartReachableFromEverywhere(*e.env)) {
-        skipped = "reset-policy skipped: " + e.env->name() +
-                  " has no action that brings the robot back to the start";
-        continue;
-      }
-      methods.push_back(m);
-    }
-  } else {
-    methods.push_back(*learning::ParseResetMethod(a.method));
-  }
-
-  const int shortest = models::ShortestPathLength(*e.env);
-  std::cout << "sera learn reset: " << e.spec << " (" << e.description << "), " << runs
-            << " runs, seed " << a.common.seed << "\n"
-            << "  epsilon " << settings.learning.epsilon << ", gamma " << settings.learning.gamma
-            << ", alpha " << settings.learning.alpha << ", N " << settings.recovery_limit
-            << ", max steps per episode " << settings.max_steps << ", max episodes "
-            << settings.max_episodes << (e.is_maze ? ", boundary " + a.common.boundary : "")
-            << "\n"
-            << "  converged: the greedy policy follows a shortest path (" << shortest
-            << " steps) at the end of " << settings.converge_window << " consecutive episodes\n";
-
-  std::vector<MethodResult> results;
-  for (learning::ResetMethod m : methods) {
-    MethodResult r{m, learning::RunResetMethodRepeated(*e.env, m, settings, runs, a.common.seed,
-                                                       a.common.threads),
-                   {}};
-    r.summary = learning::SummarizeRuns(m, r.runs, shortest);
-    results.push_back(std::move(r));
-  }
+  ResetComparison c = PrepareResetComparison(e, settings, a.method, runs, a.common.seed, a.common.threads);
+  PrintResetHeader(c, e, a.common.boundary);
+  ComputeResetComparison(e, c);
   std::cout << "mean ± sd over " << runs << " runs:\n";
-  PrintSummaryTable(results, std::cout);
-  if (!skipped.empty()) std::cout << "note: " << skipped << "\n";
-
+  PrintSummaryTable(c.results, std::cout);
+  if (!c.skipped.empty()) std::cout << "note: " << c.skipped << "\n";
   if (folder) {
-    nlohmann::json json = {{"command", "learn reset"},
-                           {"env", {{"spec", e.spec},
-                                    {"description", e.description},
-                                    {"states", e.env->num_states()},
-                                    {"actions", e.env->num_actions()},
-                                    {"shortest_path_length", shortest}}},
-                           {"boundary", e.is_maze ? a.common.boundary : "n/a"},
-                           {"convergence",
-                            "greedy policy on a shortest path, unique argmax in every state on "
-                            "the way, at the end of converge_window consecutive episodes"},
-                           {"methods", nlohmann::json::object()}};
-    for (const MethodResult& r : results) {
-      json["methods"][std::string(learning::MethodName(r.method))] =
-          MethodJson(r, settings, runs, a.common.seed);
-    }
-    ReplaceFileAtomically(std::filesystem::path(a.out_dir) / "results.json", json.dump(2) + "\n");
-    WriteRunsCsv(results, a.common.seed, std::filesystem::path(a.out_dir) / "runs.csv");
+    WriteResetComparison(c, e, a.common.boundary, folder->path());
     std::cout << "wrote " << a.out_dir << "/results.json and runs.csv\n";
   }
 }
 
-// One sweep point: mean resets at (N, step limit).
-struct SweepPoint {
-  int recovery_limit;
-  int max_steps;
-  double resets;
+// The table of mean resets, N by N, as the sweep reaches each point.
+class SweepTablePrinter : public ResetSweepObserver {
+ public:
+  explicit SweepTablePrinter(const std::vector<int>& step_limits) : step_limits_(step_limits) {}
+  void OnEnvironment(const ResetSweepCase& c) override {
+    std::cout << c.environment->spec << " (" << c.environment->description << "), " << c.runs
+              << " runs per point; mean resets:\n  N \\ steps";
+    for (int steps : step_limits_) std::cout << " " << std::setw(6) << steps;
+    std::cout << "\n";
+  }
+  void OnRecoveryLimit(int n) override { std::cout << "  " << std::left << std::setw(9) << n << std::right; }
+  void OnPoint(const ResetSweepPoint& p) override {
+    std::ostringstream mean;
+    mean << std::fixed << std::setprecision(2) << p.summary.resets.mean;
+    std::cout << " " << std::setw(6) << mean.str();
+  }
+  void OnRecoveryLimitDone(int) override { std::cout << "\n"; }
+
+ private:
+  const std::vector<int>& step_limits_;
 };
 
-// Figures 4.6 and 4.7 as a gnuplot script with the data inline (one block
-// per line, so that each line is drawn through its own points).
-std::string SweepPlotScript(const std::vector<std::string>& envs,
-                            const std::vector<std::vector<SweepPoint>>& points,
-                            const std::vector<int>& recovery_limits,
-                            const std::vector<int>& step_limits, const std::string& png) {
-  std::ostringstream g;
-  const int rows = static_cast<int>(envs.size());
-  g << "set terminal pngcairo size 1400," << 420 * rows << " font ',10'\n"
-    << "set output " << GnuplotPath(png) << "\n"
-    << "set key outside right top\nset grid\n";
-  for (std::size_t e = 0; e < envs.size(); ++e) {
-    for (int steps : step_limits) {
-      g << "$" << "e" << e << "s" << steps << " << EOD\n";
-      for (const SweepPoint& p : points[e]) {
-        if (p.max_steps == steps) g << p.recovery_limit << " " << FormatDouble(p.resets) << "\n";
-      }
-      g << "EOD\n";
-    }
-    for (int n : recovery_limits) {
-      g << "$" << "e" << e << "n" << n << " << EOD\n";
-      for (const SweepPoint& p : points[e]) {
-        if (p.recovery_limit == n) g << p.max_steps << " " << FormatDouble(p.resets) << "\n";
-      }
-      g << "EOD\n";
-    }
-  }
-  g << "set multiplot layout " << rows << ",2\n";
-  for (std::size_t e = 0; e < envs.size(); ++e) {
-    double top = 0.0;
-    for (const SweepPoint& p : points[e]) top = std::max(top, p.resets);
-    g << "set yrange [0:" << FormatDouble(std::max(1.0, 1.1 * top)) << "]\n";
-    // Figure 4.6: resets against N, one line per step limit.
-    g << "set title " << GnuplotString(envs[e] + ": resets vs recovery limit N (Figure 4.6)") << "\n"
-      << "set xlabel 'recovery limit N'\nset ylabel 'resets (mean over runs)'\nplot ";
-    for (std::size_t k = 0; k < step_limits.size(); ++k) {
-      g << (k ? ", " : "") << "$e" << e << "s" << step_limits[k]
-        << " using 1:2 with linespoints title '" << step_limits[k] << " steps'";
-    }
-    g << "\n";
-    // Figure 4.7: resets against the step limit, one line per N.
-    g << "set title " << GnuplotString(envs[e] + ": resets vs max steps per episode (Figure 4.7)") << "\n"
-      << "set xlabel 'max steps per episode'\nset ylabel 'resets (mean over runs)'\nplot ";
-    for (std::size_t k = 0; k < recovery_limits.size(); ++k) {
-      g << (k ? ", " : "") << "$e" << e << "n" << recovery_limits[k]
-        << " using 1:2 with linespoints title 'N = " << recovery_limits[k] << "'";
-    }
-    g << "\n";
-  }
-  g << "unset multiplot\n";
-  return g.str();
-}
-
 void RunResetSweep(const SweepArgs& a) {
-  const learning::ResetMethod method = *learning::ParseResetMethod(a.method);
-  if (method != learning::ResetMethod::kMultiStateRecovery &&
-      method != learning::ResetMethod::kSelfRecoverableReset) {
-    throw std::invalid_argument("--method: the sweep varies N, so expected msr or srr, got " +
-                                a.method);
+  ResetSweepSettings settings;
+  settings.method = *learning::ParseResetMethod(a.method);
+  if (settings.method != learning::ResetMethod::kMultiStateRecovery &&
+      settings.method != learning::ResetMethod::kSelfRecoverableReset) {
+    throw std::invalid_argument("--method: the sweep varies N, so expected msr or srr, got " + a.method);
   }
   std::vector<LearnEnvironment> environments;
   for (const std::string& spec : a.envs) {
@@ -192,58 +115,23 @@ void RunResetSweep(const SweepArgs& a) {
     CheckBoundaryApplies(a.common, environments.back());
   }
   const RunFolder folder = ClaimRunFolder(a.out_dir, "reset-sweep", "--out", ExistingOutputFor(a.overwrite));  // before any work
-  CsvTable table({"env", "method", "recovery_limit", "max_steps", "runs", "resets_mean",
-                  "resets_sd", "failures_mean", "failures_sd", "episodes_mean", "episodes_sd",
-                  "total_steps_mean", "total_steps_sd", "converged_runs"});
+  settings.recovery_limits = a.recovery_limits;
+  settings.step_limits = a.step_limits;
+  settings.seed = a.common.seed;
+  settings.threads = a.common.threads;
+  std::vector<ResetSweepCase> cases;
+  for (const LearnEnvironment& e : environments) {
+    cases.push_back({&e, e.defaults, a.common.runs.value_or(e.default_runs)});
+    ApplyCommonArgs(a.common, cases.back().base);
+  }
   std::cout << "sera learn reset-sweep: method " << a.method << ", N " << a.recovery_limits.front()
             << ".." << a.recovery_limits.back() << ", max steps " << a.step_limits.front() << ".."
             << a.step_limits.back() << ", seed " << a.common.seed << "\n";
-  std::vector<std::vector<SweepPoint>> points;
-  for (const LearnEnvironment& e : environments) {
-    const std::string& spec = e.spec;
-    points.emplace_back();
-    const int runs = a.common.runs.value_or(e.default_runs);
-    const int shortest = models::ShortestPathLength(*e.env);
-    std::cout << spec << " (" << e.description << "), " << runs
-              << " runs per point; mean resets:\n  N \\ steps";
-    for (int steps : a.step_limits) std::cout << " " << std::setw(6) << steps;
-    std::cout << "\n";
-    for (int n : a.recovery_limits) {
-      std::cout << "  " << std::left << std::setw(9) << n << std::right;
-      for (int steps : a.step_limits) {
-        learning::ResetExperimentSettings settings = e.defaults;
-        ApplyCommonArgs(a.common, settings);
-        settings.recovery_limit = n;
-        settings.max_steps = steps;
-        CheckSettings(settings);
-        const std::vector<learning::RunCounts> result = learning::RunResetMethodRepeated(
-            *e.env, method, settings, runs, a.common.seed, a.common.threads);
-        const learning::ResetMethodSummary s = learning::SummarizeRuns(method, result, shortest);
-        table.AddRow({spec, a.method, std::to_string(n), std::to_string(steps),
-                      std::to_string(runs), FormatDouble(s.resets.mean),
-                      FormatDouble(s.resets.sd), FormatDouble(s.failures.mean),
-                      FormatDouble(s.failures.sd), FormatDouble(s.episodes.mean),
-                      FormatDouble(s.episodes.sd), FormatDouble(s.total_steps.mean),
-                      FormatDouble(s.total_steps.sd), std::to_string(s.converged_runs)});
-        points.back().push_back({n, steps, s.resets.mean});
-        std::ostringstream mean;
-        mean << std::fixed << std::setprecision(2) << s.resets.mean;
-        std::cout << " " << std::setw(6) << mean.str();
-      }
-      std::cout << "\n";
-    }
-  }
-  const std::filesystem::path csv = folder.path() / "sweep.csv";
-  const std::filesystem::path png = folder.path() / "sweep.png";
-  table.Write(csv);
-  std::cout << "wrote " << csv.string() << "\n";
-  std::string why;
-  if (RunGnuplot(SweepPlotScript(a.envs, points, a.recovery_limits, a.step_limits, png.string()),
-                 png, &why)) {
-    std::cout << "wrote " << png.string() << "\n";
-  } else {
-    std::cout << "note: sweep.png not drawn: " << why << "\n";
-  }
+  SweepTablePrinter printer(a.step_limits);
+  const ResetSweep sweep = SweepReset(settings, cases, &printer);
+  const PlotOutcome plot = WriteResetSweep(sweep, folder.path());
+  std::cout << "wrote " << (folder.path() / "sweep.csv").string() << "\n";
+  PrintPlot(plot);
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include <CLI/CLI.hpp>
 
 #include "sera/learning/reset_experiment.h"
+#include "sera/toolbox/jobs/plot_outcome.h"
 
 namespace sera::toolbox {
 
@@ -40,9 +41,8 @@ void CheckBoundaryApplies(const LearnCommonArgs& args, const LearnEnvironment& e
 // Copies the options that were given into `settings`.
 void ApplyCommonArgs(const LearnCommonArgs& args, learning::ResetExperimentSettings& settings);
 
-// Throws std::invalid_argument naming the option when `settings` is invalid
-// (e.g. --converge-window larger than --max-episodes).
-void CheckSettings(const learning::ResetExperimentSettings& settings);
+// "wrote <png>", or "note: <name> not drawn: <why>".
+void PrintPlot(const PlotOutcome& plot);
 
 // `sera learn reset-tune` (toolbox/cli/learn_tune_command.cc).
 void AddResetTuneCommand(CLI::App* learn);

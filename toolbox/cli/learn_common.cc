@@ -1,3 +1,4 @@
+#include <iostream>
 #include <stdexcept>
 #include <string>
 
@@ -52,23 +53,12 @@ void ApplyCommonArgs(const LearnCommonArgs& a, learning::ResetExperimentSettings
   if (a.q_min) s.q_min = *a.q_min;
 }
 
-void CheckSettings(const learning::ResetExperimentSettings& s) {
-  std::string why;
-  if (s.IsValid(&why)) return;
-  // IsValid names the settings field; the user knows the option.
-  static const std::pair<const char*, const char*> kOptions[] = {
-      {"converge_window", "--converge-window"}, {"max_episodes", "--max-episodes"},
-      {"max_steps", "--max-steps"},             {"recovery_limit", "--recovery-limit"},
-      {"alpha", "--alpha"},                     {"gamma", "--gamma"},
-      {"epsilon", "--epsilon"},                 {"q_min", "--q-min"}};
-  for (const auto& [field, option] : kOptions) {
-    const std::string prefix = std::string(field) + ":";
-    if (why.rfind(prefix, 0) == 0) {
-      why = std::string(option) + why.substr(std::string(field).size());
-      break;
-    }
+void PrintPlot(const PlotOutcome& plot) {
+  if (plot.drawn) {
+    std::cout << "wrote " << plot.png.string() << "\n";
+  } else {
+    std::cout << "note: " << plot.png.filename().string() << " not drawn: " << plot.why_not << "\n";
   }
-  throw std::invalid_argument(why);
 }
 
 }  // namespace sera::toolbox

@@ -3,37 +3,27 @@
 // block stacking (Table 3.1, Figure 3.4), `vol-sweep` shows the indicators
 // and the decision against p_e and ε (Figures 3.5, 3.6), `vol-estimate` the
 // change-probability estimators against episodes (Figure 3.3).
-#include <algorithm>
-#include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <memory>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
-#include "sera/learning/random.h"
 #include "sera/learning/statistics.h"
 #include "sera/learning/vol_experiment.h"
-#include "sera/models/dynamic_block_stacking.h"
-#include "sera/toolbox/io/run_folder.h"
 #include "sera/toolbox/cli/cli_checks.h"
-#include "sera/toolbox/io/csv_table.h"
 #include "sera/toolbox/cli/learn_commands.h"
+#include "sera/toolbox/io/csv_table.h"
 #include "sera/toolbox/io/learn_report.h"
-#include "sera/toolbox/io/solver_json.h"
+#include "sera/toolbox/io/run_folder.h"
+#include "sera/toolbox/jobs/learn_vol.h"
+#include "sera/toolbox/jobs/learn_vol_estimate.h"
+#include "sera/toolbox/jobs/learn_vol_sweep.h"
 
 namespace sera::toolbox {
 namespace {
-
-using learning::ChangeModelKind;
-using learning::VolForm;
-using learning::VolStrategy;
 
 // Options every VOL subcommand shares.
 struct VolCommonArgs {
@@ -173,119 +163,15 @@ learning::VolSettings SettingsFrom(const VolCommonArgs& a) {
   return s;
 }
 
-std::string ModelLabel(ChangeModelKind kind, int replay) {
-  switch (kind) {
-    case ChangeModelKind::kMle:
-      return "MLE";
-    case ChangeModelKind::kNeural:
-      return "NN (K=" + std::to_string(replay) + ")";
-    case ChangeModelKind::kBayes:
-      return "Bayes";
-  }
-  return "?";
-}
-
-std::string RowLabel(VolStrategy strategy, ChangeModelKind kind, int replay) {
-  switch (strategy) {
-    case VolStrategy::kAlways:
-      return "always learning";
-    case VolStrategy::kNever:
-      return "no learning";
-    default:
-      return std::string(learning::VolStrategyName(strategy)) + ", " + ModelLabel(kind, replay);
-  }
-}
-
 std::string Percent(const learning::MeanSd& s) {
   char buffer[64];
   std::snprintf(buffer, sizeof buffer, "%.1f%% \u00b1 %.1f%%", s.mean, s.sd);
   return buffer;
 }
 
-std::string Fixed(double v, int digits) {
-  std::ostringstream out;
-  out << std::fixed << std::setprecision(digits) << v;
-  return out.str();
-}
-
-void DrawOrNote(const std::string& script, const std::filesystem::path& png) {
-  std::string why;
-  if (RunGnuplot(script, png, &why)) {
-    std::cout << "wrote " << png.string() << "\n";
-  } else {
-    std::cout << "note: " << png.filename().string() << " not drawn: " << why << "\n";
-  }
-}
-
 // ---------------------------------------------------------------- vol
 
-struct VolRow {
-  VolStrategy strategy;
-  ChangeModelKind model;
-  std::string label;
-  std::vector<learning::VolRun> runs;
-  learning::VolSummary summary;
-};
-
-// Figure 3.4: per VOL row (strategy x model), run 0's indicators of its own
-// form and its decisions over time; one panel per row, models side by side.
-std::string TimelineScript(const std::vector<const VolRow*>& rows, int columns,
-                           const std::string& png) {
-  std::ostringstream g;
-  const int panels = static_cast<int>(rows.size());
-  const int grid_rows = (panels + columns - 1) / columns;
-  g << "set terminal pngcairo size " << 560 * columns << "," << 360 * grid_rows
-    << " font ',9'\nset output " << GnuplotPath(png) << "\nset grid\nset key top right font ',8'\n";
-  for (int k = 0; k < panels; ++k) {
-    const VolRow& row = *rows[static_cast<std::size_t>(k)];
-    const VolForm form = *learning::FormOf(row.strategy);
-    g << "$d" << k << " << EOD\n";
-    const learning::VolRun& run = row.runs.front();
-    for (std::size_t t = 0; t < run.steps.size(); ++t) {
-      const learning::VolStep& st = run.steps[t];
-      g << t << " " << FormatDouble(st.indicators.Gain(form)) << " "
-        << FormatDouble(st.indicators.Cost(form)) << " " << FormatDouble(st.change_probability)
-        << " " << (st.decided ? 1 : 0) << " " << (st.learning_needed ? 1 : 0) << "\n";
-    }
-    g << "EOD\n";
-  }
-  g << "set multiplot layout " << grid_rows << "," << columns << "\n";
-  for (int k = 0; k < panels; ++k) {
-    const VolRow& row = *rows[static_cast<std::size_t>(k)];
-    g << "set title " << GnuplotString(row.label + " (run 0; Figure 3.4)") << "\n"
-      << "set xlabel 'time step'\nset ylabel 'indicator'\nset yrange [-1.2:1.2]\n"
-      << "plot $d" << k << " using 1:2 with lines lw 2 title 'I_G', "
-      << "$d" << k << " using 1:3 with lines lw 2 title 'I_C', "
-      << "$d" << k << " using 1:4 with lines dt 2 title 'p_e estimate', "
-      << "$d" << k << " using 1:($5 > 0 ? 1.05 : 1/0) with points pt 7 ps 0.5 title 'decide to learn', "
-      << "$d" << k << " using 1:($6 > 0 ? -1.05 : 1/0) with points pt 2 ps 0.5 title 'learning needed (truth)'\n";
-  }
-  g << "unset multiplot\n";
-  return g.str();
-}
-
-void RunVolCommand(const VolArgs& a) {
-  learning::VolSettings settings = SettingsFrom(a.common);
-  settings.steps = a.steps;
-  settings.change_probability = a.pe;
-  CheckVolSettings(settings);
-  const RunFolder folder = ClaimRunFolder(a.out_dir, "vol", "--out", ExistingOutputFor(a.overwrite));  // before any work
-
-  std::vector<VolStrategy> strategies;
-  if (a.strategy == "all") {
-    strategies.assign(std::begin(learning::kAllVolStrategies), std::end(learning::kAllVolStrategies));
-  } else {
-    strategies.push_back(*learning::ParseVolStrategy(a.strategy));
-  }
-  std::vector<ChangeModelKind> models;
-  if (a.model == "all") {
-    models.assign(std::begin(learning::kAllChangeModels), std::end(learning::kAllChangeModels));
-  } else {
-    models.push_back(*learning::ParseChangeModel(a.model));
-  }
-  const models::DynamicBlockStacking env;
-  const int k = settings.nn.replay;
-
+void PrintVolHeader(const VolArgs& a, const learning::VolSettings& settings) {
   std::cout << "sera learn vol: dynamic block stacking (seed §3.6.1), p_e " << a.pe << ", "
             << a.steps << " time steps, " << a.common.runs << " runs, seed " << a.common.seed
             << "\n"
@@ -297,7 +183,7 @@ void RunVolCommand(const VolArgs& a) {
             << (settings.relearn_from_scratch ? "each from an empty Q-table"
                                               : "each continuing from the current Q-table")
             << "\n"
-            << "  models: MLE (3.3); NN (3.4) K=" << k << ", " << settings.nn.hidden
+            << "  models: MLE (3.3); NN (3.4) K=" << settings.nn.replay << ", " << settings.nn.hidden
             << " hidden, " << settings.nn.simulated_samples
             << " simulated samples per replayed experience, memory " << settings.nn.memory
             << ", prior " << settings.nn.prior_weight << "; Bayes Beta(" << settings.bayes_prior_a << "," << settings.bayes_prior_b
@@ -308,26 +194,14 @@ void RunVolCommand(const VolArgs& a) {
             << learning::kDecisionLabelDefinition << "\n"
             << "  accuracy (failure label): the same with: " << learning::kFailureLabelDefinition
             << "\n";
+}
 
-  std::vector<VolRow> rows;
-  for (VolStrategy s : strategies) {
-    if (!learning::FormOf(s)) {
-      rows.push_back({s, models.front(), RowLabel(s, models.front(), k), {}, {}});
-      continue;
-    }
-    for (ChangeModelKind m : models) rows.push_back({s, m, RowLabel(s, m, k), {}, {}});
-  }
-  for (VolRow& row : rows) {
-    row.runs = learning::RunVolRepeated(env, row.strategy, row.model, settings, a.common.runs,
-                                        a.common.seed, a.common.threads);
-    row.summary = learning::SummarizeVolRuns(row.runs);
-  }
-
-  std::cout << "mean ± sd over " << a.common.runs << " runs:\n"
+void PrintVolTable(const VolComparison& c) {
+  std::cout << "mean ± sd over " << c.settings.runs << " runs:\n"
             << PadRight("strategy", 26) << PadRight("decisions to learn", 21)
             << PadRight("decision accuracy", 20) << PadRight("failures", 17)
             << PadRight("forced learnings", 18) << "accuracy (failure label)\n";
-  for (const VolRow& row : rows) {
+  for (const VolRow& row : c.rows) {
     const learning::VolSummary& s = row.summary;
     std::cout << PadRight(row.label, 26) << PadRight(s.decisions_to_learn.ToString(1), 21)
               << PadRight(Percent(s.decision_accuracy_pct), 20)
@@ -335,361 +209,151 @@ void RunVolCommand(const VolArgs& a) {
               << PadRight(s.forced_learnings.ToString(1), 18)
               << Percent(s.decision_accuracy_failure_label_pct) << "\n";
   }
-  const learning::VolSummary& first = rows.front().summary;
   std::cout << "steps where learning was needed (label), first row: "
-            << first.needed_steps.ToString(1) << " of " << a.steps << "\n";
+            << c.rows.front().summary.needed_steps.ToString(1) << " of " << c.settings.vol.steps << "\n";
   int unconverged = 0;
-  for (const VolRow& row : rows) unconverged += row.summary.unconverged_learning_phases;
+  for (const VolRow& row : c.rows) unconverged += row.summary.unconverged_learning_phases;
   if (unconverged > 0) {
     std::cout << "note: " << unconverged << " learning phases stopped at --max-learning-episodes "
               << "without converging\n";
   }
+}
 
-  const std::filesystem::path out = folder.path();
-  nlohmann::json json = {
-      {"command", "learn vol"},
-      {"environment", {{"name", env.name()}, {"changes", env.num_changes()},
-                       {"description", "dynamic block stacking of seed §3.6.1"}}},
-      {"settings",
-       {{"steps", settings.steps},
-        {"change_probability", settings.change_probability},
-        {"alpha", settings.learning.alpha},
-        {"gamma", settings.learning.gamma},
-        {"epsilon", settings.learning.epsilon},
-        {"safety", settings.safety},
-        {"converge_window", settings.converge_window},
-        {"max_learning_episodes", settings.max_learning_episodes},
-        {"max_steps_per_episode", settings.max_steps_per_episode},
-        {"relearn", settings.relearn_from_scratch ? "fresh" : "warm"},
-        {"nn", {{"replay", settings.nn.replay},
-                {"hidden", settings.nn.hidden},
-                {"simulated_samples", settings.nn.simulated_samples},
-                {"memory", settings.nn.memory},
-                {"prior_weight", settings.nn.prior_weight},
-                {"initial_change_probability", settings.nn.initial_change_probability},
-                {"max_iterations", settings.nn.max_iterations}}},
-        {"bayes_prior", {settings.bayes_prior_a, settings.bayes_prior_b}},
-        {"mle_no_data_estimate", settings.mle_no_data_estimate},
-        {"runs", a.common.runs},
-        {"seed", a.common.seed}}},
-      {"labels", {{"decision_accuracy", learning::kDecisionLabelDefinition},
-                  {"decision_accuracy_failure_label", learning::kFailureLabelDefinition}}},
-      {"rows", nlohmann::json::array()}};
-  for (const VolRow& row : rows) {
-    const learning::VolSummary& s = row.summary;
-    json["rows"].push_back(
-        {{"label", row.label},
-         {"strategy", std::string(learning::VolStrategyName(row.strategy))},
-         {"model", learning::FormOf(row.strategy)
-                       ? std::string(learning::ChangeModelName(row.model))
-                       : std::string("none")},
-         {"runs", s.runs},
-         {"decisions_to_learn", MeanSdJson(s.decisions_to_learn)},
-         {"decision_accuracy_pct", MeanSdJson(s.decision_accuracy_pct)},
-         {"failures", MeanSdJson(s.failures)},
-         {"forced_learnings", MeanSdJson(s.forced_learnings)},
-         {"needed_steps", MeanSdJson(s.needed_steps)},
-         {"decision_accuracy_failure_label_pct", MeanSdJson(s.decision_accuracy_failure_label_pct)},
-         {"learning_episodes", MeanSdJson(s.learning_episodes)},
-         {"unconverged_learning_phases", s.unconverged_learning_phases}});
-  }
-  WriteJsonFile(out / "results.json", json);
-
-  CsvTable runs_csv({"strategy", "model", "run", "run_seed", "decisions_to_learn",
-                     "decision_accuracy", "failures", "execution_failures", "forced_learnings",
-                     "needed_steps", "decision_accuracy_failure_label", "learning_episodes",
-                     "unconverged_learning_phases", "best_learning_step",
-                     "initial_learning_episodes", "initial_learning_failures"});
-  CsvTable timeline({"strategy", "model", "run", "step", "change", "p_hat", "gain_optimistic",
-                     "gain_realistic", "gain_pessimistic", "cost_optimistic", "cost_realistic",
-                     "cost_pessimistic", "decided", "execution_failure", "forced", "failures",
-                     "learning_episodes", "learning_needed", "policy_would_fail"});
-  for (const VolRow& row : rows) {
-    const std::string strategy(learning::VolStrategyName(row.strategy));
-    const std::string model = learning::FormOf(row.strategy)
-                                  ? std::string(learning::ChangeModelName(row.model))
-                                  : std::string("none");
-    for (std::size_t i = 0; i < row.runs.size(); ++i) {
-      const learning::VolRun& r = row.runs[i];
-      runs_csv.AddRow({strategy, model, std::to_string(i),
-                       std::to_string(learning::StreamSeed(a.common.seed, i)),
-                       std::to_string(r.decisions_to_learn), FormatDouble(r.decision_accuracy),
-                       std::to_string(r.failures), std::to_string(r.execution_failures),
-                       std::to_string(r.forced_learnings), std::to_string(r.needed_steps),
-                       FormatDouble(r.decision_accuracy_failure_label),
-                       std::to_string(r.learning_episodes),
-                       std::to_string(r.unconverged_learning_phases),
-                       std::to_string(r.best_learning_step),
-                       std::to_string(r.initial_learning_episodes),
-                       std::to_string(r.initial_learning_failures)});
-    }
-    const learning::VolRun& r0 = row.runs.front();
-    for (std::size_t t = 0; t < r0.steps.size(); ++t) {
-      const learning::VolStep& st = r0.steps[t];
-      std::vector<std::string> cells = {strategy, model, "0", std::to_string(t),
-                                        std::to_string(st.change),
-                                        FormatDouble(st.change_probability)};
-      for (VolForm f : learning::kAllVolForms) cells.push_back(FormatDouble(st.indicators.Gain(f)));
-      for (VolForm f : learning::kAllVolForms) cells.push_back(FormatDouble(st.indicators.Cost(f)));
-      for (bool b : {st.decided, st.execution_failure, st.forced}) cells.push_back(b ? "1" : "0");
-      cells.push_back(std::to_string(st.failures));
-      cells.push_back(std::to_string(st.learning_episodes));
-      cells.push_back(st.learning_needed ? "1" : "0");
-      cells.push_back(st.policy_would_fail ? "1" : "0");
-      timeline.AddRow(std::move(cells));
-    }
-  }
-  runs_csv.Write(out / "runs.csv");
-  timeline.Write(out / "timeline.csv");
-  std::cout << "wrote " << (out / "results.json").string() << ", runs.csv and timeline.csv\n";
-
-  std::vector<const VolRow*> vol_rows;
-  for (const VolRow& row : rows) {
-    if (learning::FormOf(row.strategy)) vol_rows.push_back(&row);
-  }
-  if (vol_rows.empty()) {
-    std::cout << "note: timeline.png not drawn: no VOL strategy selected (always and never "
-                 "compute no indicators)\n";
+void RunVolCommand(const VolArgs& a) {
+  VolComparisonSettings s;
+  s.vol = SettingsFrom(a.common);
+  s.vol.steps = a.steps;
+  s.vol.change_probability = a.pe;
+  CheckVolSettings(s.vol);
+  const RunFolder folder = ClaimRunFolder(a.out_dir, "vol", "--out", ExistingOutputFor(a.overwrite));  // before any work
+  if (a.strategy == "all") {
+    s.strategies.assign(std::begin(learning::kAllVolStrategies), std::end(learning::kAllVolStrategies));
   } else {
-    DrawOrNote(TimelineScript(vol_rows, static_cast<int>(models.size()),
-                              (out / "timeline.png").string()),
-               out / "timeline.png");
+    s.strategies.push_back(*learning::ParseVolStrategy(a.strategy));
   }
+  if (a.model == "all") {
+    s.models.assign(std::begin(learning::kAllChangeModels), std::end(learning::kAllChangeModels));
+  } else {
+    s.models.push_back(*learning::ParseChangeModel(a.model));
+  }
+  s.runs = a.common.runs;
+  s.seed = a.common.seed;
+  s.threads = a.common.threads;
+  PrintVolHeader(a, s.vol);
+  const VolComparison comparison = CompareVolStrategies(s);
+  PrintVolTable(comparison);
+  const PlotOutcome timeline = WriteVolComparison(comparison, folder.path());
+  std::cout << "wrote " << (folder.path() / "results.json").string() << ", runs.csv and timeline.csv\n";
+  PrintPlot(timeline);
 }
 
 // ---------------------------------------------------------------- vol-sweep
 
-struct SweepPoint {
-  double pe = 0.0;
-  double epsilon = 0.0;
-  VolForm form = VolForm::kOptimistic;
-  learning::MeanSd gain, cost;
-  double decision = 0.0;  // share of the policies for which (3.5) says learn
-};
-
-std::vector<double> Grid() {
-  std::vector<double> g;
-  for (int i = 0; i <= 10; ++i) g.push_back(i / 10.0);
-  return g;
-}
-
-SweepPoint Evaluate(std::vector<learning::IndicatorInputs> inputs, double pe, double epsilon,
-                    VolForm form, double safety) {
-  SweepPoint p{pe, epsilon, form, {}, {}, 0.0};
-  std::vector<double> gains, costs;
-  int learn = 0;
-  for (learning::IndicatorInputs& in : inputs) {
-    in.change_probability = pe;
-    in.epsilon = epsilon;
-    const double g = learning::LearningGain(in, form);
-    const double c = learning::LearningCost(in, form);
-    gains.push_back(g);
-    costs.push_back(c);
-    learn += learning::DecideToLearn(g, c, safety) ? 1 : 0;
-  }
-  p.gain = learning::Summarize(gains);
-  p.cost = learning::Summarize(costs);
-  p.decision = static_cast<double>(learn) / static_cast<double>(inputs.size());
-  return p;
-}
-
-// Figures 3.5 / 3.6: gains, costs and the decision against x, one line per form.
-std::string SweepScript(const std::vector<SweepPoint>& points, bool against_pe,
-                        const std::string& title, const std::string& png) {
-  std::ostringstream g;
-  g << "set terminal pngcairo size 1500,420 font ',10'\nset output " << GnuplotPath(png) << "\n"
-    << "set grid\nset key top left\n";
-  for (VolForm f : learning::kAllVolForms) {
-    g << "$" << learning::VolFormName(f) << " << EOD\n";
-    for (const SweepPoint& p : points) {
-      if (p.form != f) continue;
-      g << FormatDouble(against_pe ? p.pe : p.epsilon) << " " << FormatDouble(p.gain.mean) << " "
-        << FormatDouble(p.cost.mean) << " " << FormatDouble(p.decision) << "\n";
-    }
-    g << "EOD\n";
-  }
-  const std::string x = against_pe ? "environment change probability p_e" : "exploration rate epsilon";
-  g << "set multiplot layout 1,3 title " << GnuplotString(title) << "\nset xlabel " << GnuplotString(x) << "\nset xrange [0:1]\n";
-  const char* what[] = {"learning gain I_G", "learning cost I_C", "decision (1 = learn)"};
-  for (int col = 0; col < 3; ++col) {
-    g << "set ylabel '" << what[col] << "'\n";
-    g << (col == 2 ? "set yrange [-0.1:1.1]\nset offsets 0, 0, 0, 0\n"
-                   : "set autoscale y\nset offsets 0, 0, graph 0.05, graph 0.05\n")
-      << "plot ";
-    int i = 0;
-    for (VolForm f : learning::kAllVolForms) {
-      g << (i++ ? ", " : "") << "$" << learning::VolFormName(f) << " using 1:" << col + 2
-        << " with linespoints title '" << learning::VolFormName(f) << "'";
-    }
-    g << "\n";
-  }
-  g << "unset multiplot\n";
-  return g.str();
-}
-
-void RunVolSweep(const SweepArgs& a) {
-  learning::VolSettings settings = SettingsFrom(a.common);
-  if (!(a.pe >= 0.0 && a.pe <= 1.0)) {
-    throw std::invalid_argument("--pe: expected [0, 1], got " + std::to_string(a.pe));
-  }
-  const RunFolder folder = ClaimRunFolder(a.out_dir, "vol-sweep", "--out", ExistingOutputFor(a.overwrite));  // before any work
-  const models::DynamicBlockStacking env;
-  // The policy is learned with the default ε 0.1; --epsilon and the grid set
-  // only the ε of the cost indicator, the exploration the robot would learn with.
-  learning::VolSettings learn_settings = settings;
-  learn_settings.learning.epsilon = 0.1;
-  const std::vector<learning::IndicatorInputs> inputs = learning::InitialPolicyIndicatorInputs(
-      env, learn_settings, a.common.runs, a.common.seed, a.common.threads);
-
+void PrintVolSweepHeader(const VolSweep& sweep) {
+  const VolSweepSettings& s = sweep.settings;
   std::cout << "sera learn vol-sweep: dynamic block stacking, p_e known (seed §3.6.1), the "
                "policy learned in the initial environment by "
-            << a.common.runs << " seeded runs (seed " << a.common.seed << "), eps_safety "
-            << settings.safety << "\n"
-            << "  per run: |a_d|/|A| = " << Fixed(inputs.front().dangerous_fraction, 3)
-            << " (" << learning::DangerousShareName(settings.dangerous_share)
+            << s.runs << " seeded runs (seed " << s.seed << "), eps_safety " << s.vol.safety << "\n"
+            << "  per run: |a_d|/|A| = " << FormatFixed(sweep.inputs.front().dangerous_fraction, 3)
+            << " (" << learning::DangerousShareName(s.vol.dangerous_share)
             << " reading); per change m: R_new, R_old, delta =";
-  for (const learning::ChangeEffect& c : inputs.front().changes) {
+  for (const learning::ChangeEffect& c : sweep.inputs.front().changes) {
     std::cout << " (" << FormatDouble(c.reward_new) << ", " << FormatDouble(c.reward_old) << ", "
               << (c.dangerous ? 1 : 0) << ")";
   }
   std::cout << " (run 0)\n";
+}
 
-  CsvTable table({"sweep", "pe", "epsilon", "form", "runs", "gain_mean", "gain_sd", "cost_mean",
-                  "cost_sd", "net_mean", "decision_share"});
-  const std::filesystem::path out = folder.path();
-  for (bool against_pe : {true, false}) {
-    std::vector<SweepPoint> points;
-    for (VolForm f : learning::kAllVolForms) {
-      for (double x : Grid()) {
-        points.push_back(Evaluate(inputs, against_pe ? x : a.pe, against_pe ? a.common.epsilon : x,
-                                  f, settings.safety));
-      }
-    }
-    const std::string sweep = against_pe ? "pe" : "epsilon";
-    if (against_pe) {
-      std::cout << "Figure 3.5: against p_e, epsilon " << a.common.epsilon << "\n";
-    } else {
-      std::cout << "Figure 3.6: against epsilon, p_e " << a.pe << "\n";
-    }
-    std::cout << "  " << PadRight(against_pe ? "p_e" : "epsilon", 22);
-    for (double x : Grid()) std::cout << std::setw(7) << Fixed(x, 1);
-    std::cout << "\n";
-    for (VolForm f : learning::kAllVolForms) {
-      for (int what = 0; what < 3; ++what) {
-        const char* name[] = {" gain", " cost", " decision"};
-        std::cout << "  " << PadRight(std::string(learning::VolFormName(f)) + name[what], 22);
-        for (const SweepPoint& p : points) {
-          if (p.form != f) continue;
-          const double v = what == 0 ? p.gain.mean : what == 1 ? p.cost.mean : p.decision;
-          std::cout << std::setw(7) << Fixed(v, what == 2 ? 2 : 3);
-        }
-        std::cout << "\n";
-      }
-    }
-    for (const SweepPoint& p : points) {
-      table.AddRow({sweep, FormatDouble(p.pe), FormatDouble(p.epsilon),
-                    std::string(learning::VolFormName(p.form)), std::to_string(a.common.runs),
-                    FormatDouble(p.gain.mean), FormatDouble(p.gain.sd), FormatDouble(p.cost.mean),
-                    FormatDouble(p.cost.sd), FormatDouble(p.gain.mean + p.cost.mean),
-                    FormatDouble(p.decision)});
-    }
-    const std::filesystem::path png = out / (against_pe ? "sweep_pe.png" : "sweep_epsilon.png");
-    const std::string title =
-        against_pe ? "Figure 3.5: epsilon " + Fixed(a.common.epsilon, 2)
-                   : "Figure 3.6: p_e " + Fixed(a.pe, 2);
-    DrawOrNote(SweepScript(points, against_pe, title, png.string()), png);
+// Figure 3.5 or 3.6 as a table: gain, cost and decision of each form over the grid.
+void PrintVolSweepTable(const VolSweep& sweep, VolSweepAxis axis) {
+  const bool against_pe = axis == VolSweepAxis::kChangeProbability;
+  if (against_pe) {
+    std::cout << "Figure 3.5: against p_e, epsilon " << sweep.settings.vol.learning.epsilon << "\n";
+  } else {
+    std::cout << "Figure 3.6: against epsilon, p_e " << sweep.settings.pe << "\n";
   }
-  table.Write(out / "sweep.csv");
-  std::cout << "wrote " << (out / "sweep.csv").string() << "\n";
+  std::cout << "  " << PadRight(against_pe ? "p_e" : "epsilon", 22);
+  for (double x : VolSweepGrid()) std::cout << std::setw(7) << FormatFixed(x, 1);
+  std::cout << "\n";
+  for (learning::VolForm f : learning::kAllVolForms) {
+    for (int what = 0; what < 3; ++what) {
+      const char* name[] = {" gain", " cost", " decision"};
+      std::cout << "  " << PadRight(std::string(learning::VolFormName(f)) + name[what], 22);
+      for (const VolSweepPoint& p : sweep.points(axis)) {
+        if (p.form != f) continue;
+        const double v = what == 0 ? p.gain.mean : what == 1 ? p.cost.mean : p.decision;
+        std::cout << std::setw(7) << FormatFixed(v, what == 2 ? 2 : 3);
+      }
+      std::cout << "\n";
+    }
+  }
+}
+
+void RunVolSweep(const SweepArgs& a) {
+  VolSweepSettings s;
+  s.vol = SettingsFrom(a.common);
+  if (!(a.pe >= 0.0 && a.pe <= 1.0)) {
+    throw std::invalid_argument("--pe: expected [0, 1], got " + std::to_string(a.pe));
+  }
+  const RunFolder folder = ClaimRunFolder(a.out_dir, "vol-sweep", "--out", ExistingOutputFor(a.overwrite));  // before any work
+  s.pe = a.pe;
+  s.runs = a.common.runs;
+  s.seed = a.common.seed;
+  s.threads = a.common.threads;
+  const VolSweep sweep = SweepVolIndicators(s);
+  PrintVolSweepHeader(sweep);
+  for (VolSweepAxis axis : kAllVolSweepAxes) {
+    PrintVolSweepTable(sweep, axis);
+    PrintPlot(WriteVolSweepPlot(sweep, axis, folder.path()));
+  }
+  WriteVolSweepCsv(sweep, folder.path());
+  std::cout << "wrote " << (folder.path() / "sweep.csv").string() << "\n";
 }
 
 // ---------------------------------------------------------------- vol-estimate
 
-void RunVolEstimate(const EstimateArgs& a) {
-  learning::VolSettings settings = SettingsFrom(a.common);
-  settings.change_probability = a.pe;
-  CheckVolSettings(settings);
-  const RunFolder folder = ClaimRunFolder(a.out_dir, "vol-estimate", "--out", ExistingOutputFor(a.overwrite));  // before any work
-  std::vector<learning::EstimatorSpec> specs = {{"MLE", ChangeModelKind::kMle, 4}};
-  for (int k : a.replays) {
-    specs.push_back({"NN K=" + std::to_string(k), ChangeModelKind::kNeural, k});
-  }
-  specs.push_back({"Bayes", ChangeModelKind::kBayes, 4});
-  const models::DynamicBlockStacking env;
-  const auto estimates = learning::RunEstimation(env, specs, settings, a.episodes, a.common.runs,
-                                                 a.common.seed, a.common.threads);
-
-  std::cout << "sera learn vol-estimate: p_e " << a.pe << ", " << a.episodes << " episodes, "
-            << a.common.runs << " runs, seed " << a.common.seed << "\n"
-            << "  NN: " << settings.nn.hidden << " hidden, " << settings.nn.simulated_samples
-            << " simulated samples per replayed experience, memory " << settings.nn.memory
-            << ", prior " << settings.nn.prior_weight
+void PrintVolEstimate(const VolEstimate& e) {
+  const VolEstimateSettings& s = e.settings;
+  std::cout << "sera learn vol-estimate: p_e " << s.vol.change_probability << ", " << s.episodes << " episodes, "
+            << s.runs << " runs, seed " << s.seed << "\n"
+            << "  NN: " << s.vol.nn.hidden << " hidden, " << s.vol.nn.simulated_samples
+            << " simulated samples per replayed experience, memory " << s.vol.nn.memory
+            << ", prior " << s.vol.nn.prior_weight
             << "; MLE, NN and Bayes (Beta(1,1)) all start at 0.5\n"
             << "mean absolute error |estimate - p_e| over the runs after episode:\n  "
             << PadRight("estimator", 12);
   std::vector<int> marks;
-  for (int e : {1, 2, 3, 4, 5, 10, 20, 40, 50, 100, 200}) {
-    if (e <= a.episodes) marks.push_back(e);
+  for (int k : {1, 2, 3, 4, 5, 10, 20, 40, 50, 100, 200}) {
+    if (k <= s.episodes) marks.push_back(k);
   }
-  if (marks.empty() || marks.back() != a.episodes) marks.push_back(a.episodes);
-  for (int e : marks) std::cout << std::setw(7) << e;
+  if (marks.empty() || marks.back() != s.episodes) marks.push_back(s.episodes);
+  for (int k : marks) std::cout << std::setw(7) << k;
   std::cout << "\n";
-
-  CsvTable table({"estimator", "episode", "runs", "mean", "sd", "mean_abs_error", "rmse", "run0"});
-  std::vector<std::vector<double>> mae(specs.size());
-  for (std::size_t m = 0; m < specs.size(); ++m) {
-    for (int e = 0; e < a.episodes; ++e) {
-      std::vector<double> values;
-      double abs_sum = 0.0, sq_sum = 0.0;
-      for (const std::vector<double>& run : estimates[m]) {
-        const double v = run[static_cast<std::size_t>(e)];
-        values.push_back(v);
-        abs_sum += std::abs(v - a.pe);
-        sq_sum += (v - a.pe) * (v - a.pe);
-      }
-      const learning::MeanSd s = learning::Summarize(values);
-      const double n = static_cast<double>(values.size());
-      mae[m].push_back(abs_sum / n);
-      table.AddRow({specs[m].label, std::to_string(e + 1), std::to_string(a.common.runs),
-                    FormatDouble(s.mean), FormatDouble(s.sd), FormatDouble(abs_sum / n),
-                    FormatDouble(std::sqrt(sq_sum / n)), FormatDouble(values.front())});
+  for (std::size_t m = 0; m < e.estimators.size(); ++m) {
+    std::cout << "  " << PadRight(e.estimators[m].label, 12);
+    for (int k : marks) {
+      std::cout << std::setw(7) << FormatFixed(e.points[m][static_cast<std::size_t>(k - 1)].mean_abs_error, 3);
     }
-    std::cout << "  " << PadRight(specs[m].label, 12);
-    for (int e : marks) std::cout << std::setw(7) << Fixed(mae[m][static_cast<std::size_t>(e - 1)], 3);
     std::cout << "\n";
   }
-  const std::filesystem::path out = folder.path();
-  table.Write(out / "estimate.csv");
-  std::cout << "wrote " << (out / "estimate.csv").string() << "\n";
+}
 
-  // Figure 3.3: run 0's estimates (as the seed's single run) and the mean
-  // absolute error over all runs.
-  std::ostringstream g;
-  const std::string png = (out / "estimate.png").string();
-  g << "set terminal pngcairo size 1400,480 font ',10'\nset output " << GnuplotPath(png) << "\n"
-    << "set grid\nset key top right\n";
-  for (std::size_t m = 0; m < specs.size(); ++m) {
-    g << "$m" << m << " << EOD\n";
-    for (int e = 0; e < a.episodes; ++e) {
-      g << e + 1 << " " << FormatDouble(estimates[m].front()[static_cast<std::size_t>(e)]) << " "
-        << FormatDouble(mae[m][static_cast<std::size_t>(e)]) << "\n";
-    }
-    g << "EOD\n";
-  }
-  g << "set multiplot layout 1,2\nset xlabel 'episode'\n";
-  for (int col = 0; col < 2; ++col) {
-    g << "set title '" << (col == 0 ? "p_e estimate, run 0 (Figure 3.3)" : "mean |estimate - p_e| over the runs")
-      << "'\nset ylabel '" << (col == 0 ? "estimate" : "mean absolute error") << "'\n"
-      << (col == 0 ? "set yrange [0:1]\n" : "set autoscale y\n") << "plot ";
-    for (std::size_t m = 0; m < specs.size(); ++m) {
-      g << (m ? ", " : "") << "$m" << m << " using 1:" << col + 2 << " with lines lw 2 title "
-        << GnuplotString(specs[m].label);
-    }
-    if (col == 0) g << ", " << FormatDouble(a.pe) << " with lines dt 2 lc 'black' title 'p_e'";
-    g << "\n";
-  }
-  g << "unset multiplot\n";
-  DrawOrNote(g.str(), out / "estimate.png");
+void RunVolEstimate(const EstimateArgs& a) {
+  VolEstimateSettings s;
+  s.vol = SettingsFrom(a.common);
+  s.vol.change_probability = a.pe;
+  CheckVolSettings(s.vol);
+  const RunFolder folder = ClaimRunFolder(a.out_dir, "vol-estimate", "--out", ExistingOutputFor(a.overwrite));  // before any work
+  s.episodes = a.episodes;
+  s.replays = a.replays;
+  s.runs = a.common.runs;
+  s.seed = a.common.seed;
+  s.threads = a.common.threads;
+  const VolEstimate estimate = EstimateChangeProbability(s);
+  PrintVolEstimate(estimate);
+  const PlotOutcome plot = WriteVolEstimate(estimate, folder.path());
+  std::cout << "wrote " << (folder.path() / "estimate.csv").string() << "\n";
+  PrintPlot(plot);
 }
 
 }  // namespace

@@ -50,6 +50,12 @@ nlohmann::json MethodJson(const MethodResult& r, const learning::ResetExperiment
           {"settings", SettingsJson(settings, runs, seed)}};
 }
 
+std::string FormatFixed(double value, int digits) {
+  std::ostringstream out;
+  out << std::fixed << std::setprecision(digits) << value;
+  return out.str();
+}
+
 std::string PadRight(const std::string& text, int width) {
   // Count code points, not bytes, so that "±" takes one column.
   int columns = 0;

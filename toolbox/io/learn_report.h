@@ -36,6 +36,9 @@ nlohmann::json MethodJson(const MethodResult& result,
                           const learning::ResetExperimentSettings& settings, int runs,
                           std::uint64_t seed);
 
+// `value` in fixed notation with `digits` decimals ("0.250").
+std::string FormatFixed(double value, int digits);
+
 // `text` followed by spaces up to `width` columns (UTF-8 aware), at least one.
 std::string PadRight(const std::string& text, int width);
 

@@ -53,4 +53,23 @@ LearnEnvironment ResolveLearnEnvironment(const std::string& spec, bool boundary_
   return FromMaze(models::Maze::Parse(ReadInputFile(spec, "--env"), spec, rules), spec, 200);
 }
 
+void CheckResetSettings(const learning::ResetExperimentSettings& s) {
+  std::string why;
+  if (s.IsValid(&why)) return;
+  // IsValid names the settings field; the user knows the option.
+  static const std::pair<const char*, const char*> kOptions[] = {
+      {"converge_window", "--converge-window"}, {"max_episodes", "--max-episodes"},
+      {"max_steps", "--max-steps"},             {"recovery_limit", "--recovery-limit"},
+      {"alpha", "--alpha"},                     {"gamma", "--gamma"},
+      {"epsilon", "--epsilon"},                 {"q_min", "--q-min"}};
+  for (const auto& [field, option] : kOptions) {
+    const std::string prefix = std::string(field) + ":";
+    if (why.rfind(prefix, 0) == 0) {
+      why = std::string(option) + why.substr(std::string(field).size());
+      break;
+    }
+  }
+  throw std::invalid_argument(why);
+}
+
 }  // namespace sera::toolbox

@@ -32,4 +32,8 @@ struct LearnEnvironment {
 // std::invalid_argument naming --env, or the file with line and column.
 LearnEnvironment ResolveLearnEnvironment(const std::string& spec, bool boundary_is_failure);
 
+// Throws std::invalid_argument naming the option of `sera learn` when
+// `settings` is invalid (e.g. --converge-window larger than --max-episodes).
+void CheckResetSettings(const learning::ResetExperimentSettings& settings);
+
 }  // namespace sera::toolbox
