@@ -1,0 +1,117 @@
+#pragma once
+// What `sera learn reflect` writes from the studies of seed ch. 2
+// (toolbox/jobs/reflect_study.h, reflect_retune.h): the tables of every
+// study computed from the results (Tabulate...), their CSV files and plots
+// (Write...), and results.json with every case of every run. The command
+// prints each table before writing its files, so each table is its own step.
+//
+//   const ReflectStudyResult r = RunReflectStudy(s, {true, false, false}, nullptr);
+//   const IndependentTables t = TabulateIndependent(r);
+//   const PlotOutcome alpha = WriteAlpha(t, r.settings, out);    // alpha.csv, alpha.png
+//   WriteTermination(t, out);                                    // termination.csv
+//   WriteReflectResults(settings_json, r, {true, false, false}, {}, std::nullopt, out);
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "sera/learning/statistics.h"
+#include "sera/toolbox/jobs/plot_outcome.h"
+#include "sera/toolbox/jobs/reflect_retune.h"
+#include "sera/toolbox/jobs/reflect_study.h"
+
+namespace sera::toolbox {
+
+/// Figures 2.3, 2.4 at one payload: α against the designed policy for the
+/// loose and the strict critical CoG change, per run, and (2.6) at their
+/// mean α for both thresholds.
+struct AlphaRow {
+  double weight_kg = 0.0;
+  std::vector<double> loose, strict, performance;  ///< per run
+  int failed_runs = 0;                             ///< monitored flights with a failure
+  /// episode_max for (loose, alpha_th), (loose, aggressive), (strict, alpha_th), (strict, aggressive).
+  long long episode_max[4] = {0, 0, 0, 0};
+};
+
+/// Table 2.3 at one variant and payload, per run.
+struct TerminationRow {
+  TerminationVariant variant{};
+  double weight_kg = 0.0;
+  std::vector<double> alpha, episode_max, episodes, failures, tc;
+  int new_runs = 0;
+  int finished = 0, stable = 0, unstable = 0, not_new = 0;
+};
+
+struct IndependentTables {
+  std::vector<AlphaRow> alpha;               ///< per payload
+  std::vector<TerminationRow> termination;  ///< per variant, per payload
+};
+
+IndependentTables TabulateIndependent(const ReflectStudyResult& result);
+/// alpha.csv, then alpha.png (Figures 2.3, 2.4), in `out_dir`.
+PlotOutcome WriteAlpha(const IndependentTables& tables, const ReflectStudySettings& settings,
+                       const std::filesystem::path& out_dir);
+/// termination.csv (Table 2.3) in `out_dir`.
+void WriteTermination(const IndependentTables& tables, const std::filesystem::path& out_dir);
+
+/// Table 2.4 at one change of the mission, per run.
+struct MissionChangeRow {
+  double from_kg = 0.0, to_kg = 0.0;
+  std::vector<double> alpha;
+  std::vector<double> always_failures, always_episodes, always_tc, always_performance;
+  std::vector<double> reflective_failures, reflective_episodes, reflective_tc;
+  std::vector<double> performance_before, performance_after;  ///< of the self-reflective policy
+  int new_runs = 0;
+  int finished = 0;  ///< reflections that finished or found nothing new
+};
+
+/// §2.6.6 at one payload: α of the policy adapted at retest_after_kg, per run that reached it.
+struct RetestRow {
+  double weight_kg = 0.0;
+  std::vector<double> alpha;
+  int new_runs = 0;
+};
+
+struct MissionTables {
+  std::vector<MissionChangeRow> changes;
+  /// Per run, summed over the changes.
+  std::vector<double> total_always_failures, total_always_episodes;
+  std::vector<double> total_reflective_failures, total_reflective_episodes;
+  std::vector<RetestRow> retest;  ///< empty when run 0 never reached retest_after_kg
+};
+
+MissionTables TabulateMission(const ReflectStudyResult& result);
+/// costs.csv, then costs.png (Table 2.4), in `out_dir`.
+PlotOutcome WriteCosts(const MissionTables& tables, const std::filesystem::path& out_dir);
+/// link1.csv, performance.csv, then link1.png (Figures 2.5, 2.6, run 0), in `out_dir`.
+PlotOutcome WriteLink1(const ReflectStudyResult& result, const std::filesystem::path& out_dir);
+/// retest.csv (§2.6.6) in `out_dir`; nothing when tables.retest is empty.
+void WriteRetest(const MissionTables& tables, const std::filesystem::path& out_dir);
+
+/// Whether self-reflective re-tuning flies within `margin` of always
+/// re-tuning's performance after every change where always's gains fly.
+struct RetuneVerdict {
+  double margin = 0.0;
+  bool within = true;
+  int both_failed = 0;  ///< changes where always's gains fail too (not judged)
+};
+
+/// `timelines` are self-reflective, always and never (RunRetuneStudy's order).
+RetuneVerdict JudgeRetune(const std::vector<RetuneTimeline>& timelines, double margin);
+/// retune.csv in `out_dir`.
+void WriteRetuneCsv(const std::vector<RetuneTimeline>& timelines, const std::filesystem::path& out_dir);
+
+/// TC of the deployed gains: the kept gains' own TC when the change was not
+/// new (the seed reports 0 there, L187; a kept gain set can still fail).
+double DeployedTc(const learning::ReflectionReport& report);
+
+/// results.json in `out_dir`: `settings` (the options as given), then every
+/// case of the studies run; `retune` is set when the re-tuning study ran.
+void WriteReflectResults(const nlohmann::json& settings, const ReflectStudyResult& result,
+                         const ReflectStudies& studies, const std::vector<RetuneTimeline>& timelines,
+                         const std::optional<RetuneVerdict>& retune, const std::filesystem::path& out_dir);
+
+}  // namespace sera::toolbox
