@@ -1,6 +1,7 @@
 #pragma once
 // Options shared by the `sera learn` subcommands (reset, reset-sweep,
-// reset-tune); internal to toolbox/learn_*.cc.
+// reset-tune) and how they all report a plot; internal to
+// toolbox/cli/learn_*.cc.
 
 #include <cstdint>
 #include <optional>

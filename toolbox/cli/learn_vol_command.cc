@@ -163,6 +163,14 @@ learning::VolSettings SettingsFrom(const VolCommonArgs& a) {
   return s;
 }
 
+// --runs, --seed and --threads into any VOL job's settings.
+template <class Settings>
+void SetRuns(const VolCommonArgs& a, Settings& s) {
+  s.runs = a.runs;
+  s.seed = a.seed;
+  s.threads = a.threads;
+}
+
 std::string Percent(const learning::MeanSd& s) {
   char buffer[64];
   std::snprintf(buffer, sizeof buffer, "%.1f%% \u00b1 %.1f%%", s.mean, s.sd);
@@ -236,9 +244,7 @@ void RunVolCommand(const VolArgs& a) {
   } else {
     s.models.push_back(*learning::ParseChangeModel(a.model));
   }
-  s.runs = a.common.runs;
-  s.seed = a.common.seed;
-  s.threads = a.common.threads;
+  SetRuns(a.common, s);
   PrintVolHeader(a, s.vol);
   const VolComparison comparison = CompareVolStrategies(s);
   PrintVolTable(comparison);
@@ -297,9 +303,7 @@ void RunVolSweep(const SweepArgs& a) {
   }
   const RunFolder folder = ClaimRunFolder(a.out_dir, "vol-sweep", "--out", ExistingOutputFor(a.overwrite));  // before any work
   s.pe = a.pe;
-  s.runs = a.common.runs;
-  s.seed = a.common.seed;
-  s.threads = a.common.threads;
+  SetRuns(a.common, s);
   const VolSweep sweep = SweepVolIndicators(s);
   PrintVolSweepHeader(sweep);
   for (VolSweepAxis axis : kAllVolSweepAxes) {
@@ -346,9 +350,7 @@ void RunVolEstimate(const EstimateArgs& a) {
   const RunFolder folder = ClaimRunFolder(a.out_dir, "vol-estimate", "--out", ExistingOutputFor(a.overwrite));  // before any work
   s.episodes = a.episodes;
   s.replays = a.replays;
-  s.runs = a.common.runs;
-  s.seed = a.common.seed;
-  s.threads = a.common.threads;
+  SetRuns(a.common, s);
   const VolEstimate estimate = EstimateChangeProbability(s);
   PrintVolEstimate(estimate);
   const PlotOutcome plot = WriteVolEstimate(estimate, folder.path());

@@ -12,24 +12,32 @@ namespace {
 
 double Resets(const ResetSweepPoint& p) { return p.summary.resets.mean; }
 
-// One inline data block per line of a figure, so that each line is drawn
-// through its own points: per step limit (resets against N) and per N
-// (resets against the step limit).
+// One inline data block $<name>: resets against x(p) for the points `selected` picks.
+template <class Select, class X>
+void DataBlock(std::ostringstream& g, const std::string& name, const std::vector<ResetSweepPoint>& points,
+               Select selected, X x) {
+  g << "$" << name << " << EOD\n";
+  for (const ResetSweepPoint& p : points) {
+    if (selected(p)) g << x(p) << " " << FormatDouble(Resets(p)) << "\n";
+  }
+  g << "EOD\n";
+}
+
+// One block per line of a figure, so that each line is drawn through its
+// own points: per step limit (resets against N) and per N (resets against
+// the step limit).
 void SweepDataBlocks(const ResetSweep& sweep, std::ostringstream& g) {
   for (std::size_t e = 0; e < sweep.specs.size(); ++e) {
+    const std::string prefix = "e" + std::to_string(e);
     for (int steps : sweep.settings.step_limits) {
-      g << "$" << "e" << e << "s" << steps << " << EOD\n";
-      for (const ResetSweepPoint& p : sweep.points[e]) {
-        if (p.max_steps == steps) g << p.recovery_limit << " " << FormatDouble(Resets(p)) << "\n";
-      }
-      g << "EOD\n";
+      DataBlock(g, prefix + "s" + std::to_string(steps), sweep.points[e],
+                [steps](const ResetSweepPoint& p) { return p.max_steps == steps; },
+                [](const ResetSweepPoint& p) { return p.recovery_limit; });
     }
     for (int n : sweep.settings.recovery_limits) {
-      g << "$" << "e" << e << "n" << n << " << EOD\n";
-      for (const ResetSweepPoint& p : sweep.points[e]) {
-        if (p.recovery_limit == n) g << p.max_steps << " " << FormatDouble(Resets(p)) << "\n";
-      }
-      g << "EOD\n";
+      DataBlock(g, prefix + "n" + std::to_string(n), sweep.points[e],
+                [n](const ResetSweepPoint& p) { return p.recovery_limit == n; },
+                [](const ResetSweepPoint& p) { return p.max_steps; });
     }
   }
 }
