@@ -14,9 +14,9 @@ namespace {
 // A learner of the run loop's shape that plays a script: actions in order
 // (-1 = "no allowed action") and, on a failure, recovers to a fixed index of
 // its history when recovering at all.
-class ScriptedLearner {
+class ScriptedLoopLearner {
  public:
-  ScriptedLearner(std::vector<int> actions, bool recovers, int recovery_target = -1)
+  ScriptedLoopLearner(std::vector<int> actions, bool recovers, int recovery_target = -1)
       : actions_(std::move(actions)), recovers_(recovers), target_(recovery_target), history_(8) {}
 
   void BeginEpisode(int s, ActionMask available) { history_.Begin(s, available); }
@@ -49,7 +49,7 @@ struct Outcome {
 Outcome Play(std::string_view maze_text, std::vector<int> actions, bool recovers,
              int max_steps = 100, int target = -1) {
   models::Maze maze = models::Maze::Parse(maze_text);
-  ScriptedLearner learner(std::move(actions), recovers, target);
+  ScriptedLoopLearner learner(std::move(actions), recovers, target);
   Rng rng(1);
   RunCounts counts;
   maze.Reset();

@@ -12,10 +12,10 @@
 namespace sera::models {
 namespace {
 
-constexpr double kL = 0.25, kC = 0.02;
+constexpr double kArmM = 0.25, kMomentM = 0.02;
 
-ControlAllocator Priority() { return ControlAllocator(RotorMixing(kL, kC), {0.0, 10.0}, AllocationMode::kPriority); }
-ControlAllocator Clip() { return ControlAllocator(RotorMixing(kL, kC), {0.0, 10.0}, AllocationMode::kClip); }
+ControlAllocator Priority() { return ControlAllocator(RotorMixing(kArmM, kMomentM), {0.0, 10.0}, AllocationMode::kPriority); }
+ControlAllocator Clip() { return ControlAllocator(RotorMixing(kArmM, kMomentM), {0.0, 10.0}, AllocationMode::kClip); }
 
 void ExpectForces(const Eigen::Vector4d& f, const Eigen::Vector4d& expected) {
   for (int i = 0; i < 4; ++i) EXPECT_NEAR(f[i], expected[i], 1e-9) << "rotor " << i + 1;
@@ -105,9 +105,9 @@ TEST(ControlAllocation, NamesAndBandAreChecked) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("controller.allocation: unknown allocation 'mix'"), std::string::npos);
   }
-  EXPECT_THROW(ControlAllocator(RotorMixing(kL, kC), {5.0, 5.0}, AllocationMode::kPriority), std::invalid_argument);
-  EXPECT_THROW(ControlAllocator(RotorMixing(kL, kC), {-1.0, 5.0}, AllocationMode::kPriority), std::invalid_argument);
-  EXPECT_THROW(ControlAllocator(RotorMixing(kL, kC), {0.0, NAN}, AllocationMode::kPriority), std::invalid_argument);
+  EXPECT_THROW(ControlAllocator(RotorMixing(kArmM, kMomentM), {5.0, 5.0}, AllocationMode::kPriority), std::invalid_argument);
+  EXPECT_THROW(ControlAllocator(RotorMixing(kArmM, kMomentM), {-1.0, 5.0}, AllocationMode::kPriority), std::invalid_argument);
+  EXPECT_THROW(ControlAllocator(RotorMixing(kArmM, kMomentM), {0.0, NAN}, AllocationMode::kPriority), std::invalid_argument);
 }
 
 }  // namespace

@@ -8,7 +8,7 @@
 namespace sera::models {
 namespace {
 
-constexpr int kA = 0, kB = 1, kC = 2, kD = 3;
+constexpr int kBlockA = 0, kBlockB = 1, kBlockC = 2, kBlockD = 3;
 
 // Picks positions in order from the start; returns the last step's result.
 StepResult Pick(DynamicBlockStacking& env, std::initializer_list<int> positions) {
@@ -29,7 +29,7 @@ TEST(DynamicBlockStacking, TheOpponentsActionsAreTheSixSwaps) {
   EXPECT_EQ(env.ChangeLabel(6), "swap positions 3 and 4");
   EXPECT_THROW(env.swapped_positions(0), std::invalid_argument);
   EXPECT_THROW(env.swapped_positions(7), std::invalid_argument);
-  EXPECT_EQ(env.environment_state(), (std::vector<int>{kA, kB, kC, kD}));
+  EXPECT_EQ(env.environment_state(), (std::vector<int>{kBlockA, kBlockB, kBlockC, kBlockD}));
 }
 
 TEST(DynamicBlockStacking, RewardsOfSection361) {
@@ -50,7 +50,7 @@ TEST(DynamicBlockStacking, RewardsOfSection361) {
 TEST(DynamicBlockStacking, ASwapChangesWhatTheSamePicksStack) {
   DynamicBlockStacking env;
   env.ApplyChange(4);  // positions 2 and 3: B <-> C
-  EXPECT_EQ(env.environment_state(), (std::vector<int>{kA, kC, kB, kD}));
+  EXPECT_EQ(env.environment_state(), (std::vector<int>{kBlockA, kBlockC, kBlockB, kBlockD}));
   EXPECT_DOUBLE_EQ(Pick(env, {0, 1, 2, 3}).reward, 0.6);  // now A-C-B-D
   env.ApplyChange(1);  // positions 1 and 2: A <-> C
   EXPECT_TRUE(Pick(env, {0}).failure);                     // C first
@@ -60,19 +60,19 @@ TEST(DynamicBlockStacking, ASwapChangesWhatTheSamePicksStack) {
 
 TEST(DynamicBlockStacking, SetsAndEncodesTheEnvironmentState) {
   DynamicBlockStacking env;
-  env.SetEnvironmentState({kD, kC, kA, kB});
-  EXPECT_EQ(env.environment_state(), (std::vector<int>{kD, kC, kA, kB}));
-  EXPECT_EQ(env.blocks().BlockAt(2), kA);
-  EXPECT_THROW(env.SetEnvironmentState({kA, kA, kB, kC}), std::invalid_argument);
-  EXPECT_THROW(env.SetEnvironmentState({kA, kB, kC}), std::invalid_argument);
-  const std::vector<double> f = env.EnvironmentFeatures({kB, kA, kC, kD});
+  env.SetEnvironmentState({kBlockD, kBlockC, kBlockA, kBlockB});
+  EXPECT_EQ(env.environment_state(), (std::vector<int>{kBlockD, kBlockC, kBlockA, kBlockB}));
+  EXPECT_EQ(env.blocks().BlockAt(2), kBlockA);
+  EXPECT_THROW(env.SetEnvironmentState({kBlockA, kBlockA, kBlockB, kBlockC}), std::invalid_argument);
+  EXPECT_THROW(env.SetEnvironmentState({kBlockA, kBlockB, kBlockC}), std::invalid_argument);
+  const std::vector<double> f = env.EnvironmentFeatures({kBlockB, kBlockA, kBlockC, kBlockD});
   ASSERT_EQ(f.size(), 16u);
   double sum = 0.0;
   for (double v : f) sum += v;
   EXPECT_DOUBLE_EQ(sum, 4.0);
-  EXPECT_DOUBLE_EQ(f[0 * 4 + kB], 1.0);
-  EXPECT_DOUBLE_EQ(f[1 * 4 + kA], 1.0);
-  EXPECT_DOUBLE_EQ(f[3 * 4 + kD], 1.0);
+  EXPECT_DOUBLE_EQ(f[0 * 4 + kBlockB], 1.0);
+  EXPECT_DOUBLE_EQ(f[1 * 4 + kBlockA], 1.0);
+  EXPECT_DOUBLE_EQ(f[3 * 4 + kBlockD], 1.0);
 }
 
 TEST(DynamicBlockStacking, IdentifiesTheChangeBetweenTwoStates) {
@@ -85,7 +85,7 @@ TEST(DynamicBlockStacking, IdentifiesTheChangeBetweenTwoStates) {
     EXPECT_EQ(IdentifyChange(env, start, copy.environment_state()), m);
   }
   // Two swaps are not one change.
-  EXPECT_EQ(IdentifyChange(env, start, {kB, kA, kD, kC}), -1);
+  EXPECT_EQ(IdentifyChange(env, start, {kBlockB, kBlockA, kBlockD, kBlockC}), -1);
   EXPECT_EQ(env.environment_state(), start);  // untouched
 }
 

@@ -376,7 +376,7 @@ TEST(Nsga2, StopFlagEndsTheRunAfterTheCurrentGeneration) {
   EXPECT_TRUE(s.IsSolutionUsable());
 }
 
-class ThrowingProblem final : public Problem {
+class ThrowingBiObjectiveProblem final : public Problem {
  public:
   int NumObjectives() const override { return 2; }
   Eigen::VectorXd LowerBounds() const override { return Eigen::VectorXd::Zero(3); }
@@ -391,7 +391,7 @@ class ThrowingProblem final : public Problem {
 TEST(Nsga2, AnExceptionInEvaluateBecomesAFailureSummary) {
   Nsga2Options options;
   options.num_threads = 2;
-  const Summary s = Nsga2(options).Solve(ThrowingProblem());
+  const Summary s = Nsga2(options).Solve(ThrowingBiObjectiveProblem());
   EXPECT_EQ(s.termination, TerminationType::kFailure);
   EXPECT_NE(s.message.find("model blew up"), std::string::npos);
   EXPECT_FALSE(s.IsSolutionUsable());

@@ -23,7 +23,7 @@ using sera::toolbox::RunGnuplot;
 
 // Hostile texts: quotes of both kinds, a statement separator, shell and
 // gnuplot command substitution, a macro, backslashes, spaces, newlines.
-const char* const kHostile[] = {
+const char* const kHostileNames[] = {
     "plain",
     "bob's run",
     "o';system 'touch PWNED_G1';'",
@@ -64,7 +64,7 @@ TEST(GnuplotString, GnuplotReadsBackExactlyTheText) {
   const std::filesystem::path cwd = std::filesystem::current_path();
   std::filesystem::current_path(dir);
   int k = 0;
-  for (const char* text : kHostile) {
+  for (const char* text : kHostileNames) {
     const std::filesystem::path printed = dir / ("printed" + std::to_string(k) + ".txt");
     const std::string script = "set print " + GnuplotString(printed.string()) + "\nprint " + GnuplotString(text) + "\n";
     std::string why;

@@ -73,7 +73,7 @@ std::vector<Plotting> PlottingCommands() {
 // or breaks a naive script (newline, quotes, $(), !, a leading space).
 const char* const kHostileOuts[] = {"|touch PWNED_PIPE #", "<touch PWNED_READ",
                                     "-x !touch PWNED_BANG\n'\"$(touch PWNED_SUB) ", " leading space"};
-const char* const kMarkers[] = {"PWNED_PIPE", "PWNED_READ", "PWNED_BANG", "PWNED_SUB", "PWNED_CSV"};
+const char* const kHardeningMarkers[] = {"PWNED_PIPE", "PWNED_READ", "PWNED_BANG", "PWNED_SUB", "PWNED_CSV"};
 
 class OutputNameInjection : public ::testing::TestWithParam<Plotting> {};
 
@@ -96,7 +96,7 @@ TEST_P(OutputNameInjection, RelativeOutIsAFolderNeverACommand) {
     EXPECT_EQ(run.output.find("plots skipped"), std::string::npos) << run.output;
     for (const char* plot : c.plots) EXPECT_TRUE(fs::exists(base / out / plot)) << c.name << ": " << plot << "\n" << run.output;
   }
-  for (const char* marker : kMarkers) EXPECT_FALSE(fs::exists(base / marker)) << c.name << ": " << marker << " ran";
+  for (const char* marker : kHardeningMarkers) EXPECT_FALSE(fs::exists(base / marker)) << c.name << ": " << marker << " ran";
   // Nothing but the inputs and the --out folders appears beside them.
   std::set<std::string> expected = {"short.yaml", gains.filename().string()};
   for (const char* out : kHostileOuts) expected.insert(out);
@@ -119,7 +119,7 @@ TEST(OutputNameInjection, StudyOutIsAFolderNeverACommand) {
     EXPECT_TRUE(fs::exists(base / out / "report.md")) << run.output;
     EXPECT_EQ(run.output.find(".png skipped"), std::string::npos) << run.output;
   }
-  for (const char* marker : kMarkers) EXPECT_FALSE(fs::exists(base / marker)) << marker << " ran";
+  for (const char* marker : kHardeningMarkers) EXPECT_FALSE(fs::exists(base / marker)) << marker << " ran";
 }
 
 // --- one rule for output folders

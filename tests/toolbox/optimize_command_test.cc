@@ -37,7 +37,7 @@ struct Result {
   std::string output;  // stdout and stderr
 };
 
-fs::path FreshDir(const std::string& name) {
+fs::path FreshOptimizeDir(const std::string& name) {
   const fs::path dir = fs::temp_directory_path() / ("sera_optimize_test_" + name + "_" + std::to_string(getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
@@ -119,7 +119,7 @@ int InterruptAt(const std::vector<std::string>& args, const fs::path& checkpoint
 }
 
 TEST(OptimizeCommand, WritesFrontAndSummaryWithHypervolumeAndIgd) {
-  const fs::path dir = FreshDir("outputs");
+  const fs::path dir = FreshOptimizeDir("outputs");
   const Result r = RunSera({"optimize", "--problem", "zdt1", "--population", "40", "--generations", "30",
                         "--seed", "2", "--out", (dir / "zdt1").string()},
                        dir / "log");
@@ -150,7 +150,7 @@ TEST(OptimizeCommand, WritesFrontAndSummaryWithHypervolumeAndIgd) {
 }
 
 TEST(OptimizeCommand, BadInputExitsTwoNamingTheOption) {
-  const fs::path dir = FreshDir("errors");
+  const fs::path dir = FreshOptimizeDir("errors");
   struct Case {
     std::vector<std::string> args;
     std::string expected;
@@ -195,7 +195,7 @@ TEST(OptimizeCommand, BadInputExitsTwoNamingTheOption) {
 }
 
 TEST(OptimizeCommand, FrontIsByteIdenticalForOneAndTwoThreads) {
-  const fs::path dir = FreshDir("threads");
+  const fs::path dir = FreshOptimizeDir("threads");
   for (const char* threads : {"1", "2"}) {
     const Result r = RunSera({"optimize", "--problem", "zdt3", "--population", "48", "--generations", "60",
                           "--threads", threads, "--out", (dir / threads).string()},
@@ -207,7 +207,7 @@ TEST(OptimizeCommand, FrontIsByteIdenticalForOneAndTwoThreads) {
 }
 
 TEST(OptimizeCommand, KilledAndResumedRunEndsWithTheUninterruptedFront) {
-  const fs::path dir = FreshDir("kill");
+  const fs::path dir = FreshOptimizeDir("kill");
   const Result reference = RunSera(LongRun(dir / "reference", 1), dir / "reference.log");
   ASSERT_EQ(reference.exit_code, 0) << reference.output;
 
@@ -240,7 +240,7 @@ TEST(OptimizeCommand, KilledAndResumedRunEndsWithTheUninterruptedFront) {
 }
 
 TEST(OptimizeCommand, SigintStopsCleanlyWithOutputsAndAResumableCheckpoint) {
-  const fs::path dir = FreshDir("sigint");
+  const fs::path dir = FreshOptimizeDir("sigint");
   const Result reference = RunSera(LongRun(dir / "reference", 1), dir / "reference.log");
   ASSERT_EQ(reference.exit_code, 0) << reference.output;
   const fs::path checkpoint = dir / "run.ckpt";

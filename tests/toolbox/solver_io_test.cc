@@ -28,7 +28,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path FreshDir(const std::string& name) {
+fs::path FreshSolverIoDir(const std::string& name) {
   const fs::path dir = fs::temp_directory_path() / ("sera_solver_io_" + name + "_" + std::to_string(getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
@@ -36,7 +36,7 @@ fs::path FreshDir(const std::string& name) {
 }
 
 TEST(ReplaceFileAtomically, WritesReplacesAndLeavesNoTemporary) {
-  const fs::path dir = FreshDir("atomic");
+  const fs::path dir = FreshSolverIoDir("atomic");
   const fs::path file = dir / "state.bin";
   ReplaceFileAtomically(file, std::string("first\0binary", 12));
   EXPECT_EQ(ReadWholeFile(file), std::string("first\0binary", 12));
@@ -77,7 +77,7 @@ TEST(CsvTable, QuotesWhatNeedsQuotingAndChecksRowWidth) {
 }
 
 TEST(Nsga2CheckpointWriter, WritesEachGenerationAndReadsBack) {
-  const fs::path dir = FreshDir("checkpoint");
+  const fs::path dir = FreshSolverIoDir("checkpoint");
   const fs::path file = dir / "run.ckpt";
   const solvers::Zdt zdt1(1);
   Nsga2CheckpointWriter writer(file, {{"problem", "zdt1"}});

@@ -18,7 +18,7 @@ using ::testing::HasSubstr;
 
 Study Parse(const std::string& text) { return ParseStudy(text, ".", "test.yaml"); }
 
-std::string ErrorOf(const std::string& text) {
+std::string StudyErrorOf(const std::string& text) {
   try {
     Parse(text);
   } catch (const std::invalid_argument& e) {
@@ -124,39 +124,39 @@ TEST(StudyFile, NsgaWarmStartReachesTheCaseAndItsFingerprint) {
 }
 
 TEST(StudyFile, BadWarmStartsFailTheFileBeforeAnyCase) {
-  EXPECT_THAT(ErrorOf("methods: [{nsga2: {initial_population: set9}}]\n"),
+  EXPECT_THAT(StudyErrorOf("methods: [{nsga2: {initial_population: set9}}]\n"),
               HasSubstr("methods[0].nsga2.initial_population"));
-  EXPECT_THAT(ErrorOf("methods: [{nsga2: {initial_population: ''}}]\n"),
+  EXPECT_THAT(StudyErrorOf("methods: [{nsga2: {initial_population: ''}}]\n"),
               HasSubstr("methods[0].nsga2.initial_population"));
-  EXPECT_THAT(ErrorOf("methods: [{nsga2: {population: 4, initial_population: 'set1,set2,set3,set4,set5'}}]\n"),
+  EXPECT_THAT(StudyErrorOf("methods: [{nsga2: {population: 4, initial_population: 'set1,set2,set3,set4,set5'}}]\n"),
               HasSubstr("more than the population of 4"));
-  EXPECT_THAT(ErrorOf("methods: [{nlopt: {initial_population: set4, budget: 50}}]\n"), HasSubstr("initial_population"));
+  EXPECT_THAT(StudyErrorOf("methods: [{nlopt: {initial_population: set4, budget: 50}}]\n"), HasSubstr("initial_population"));
 }
 
 TEST(StudyFile, BadFilesNameTheKey) {
-  EXPECT_THAT(ErrorOf("methods: [nsga2]\ngird: {}\n"), HasSubstr("gird"));
-  EXPECT_THAT(ErrorOf("grid: {payload_kg: 0.2}\nmethods: [nsga2]\n"), HasSubstr("grid.payload_kg"));
-  EXPECT_THAT(ErrorOf("grid: {link_length_m: [-0.1]}\nmethods: [nsga2]\n"), HasSubstr("link_length_m"));
-  EXPECT_THAT(ErrorOf("grid: {plant.foo: [1]}\nmethods: [nsga2]\n"), HasSubstr("foo"));
-  EXPECT_THAT(ErrorOf("grid: {scenario.duration_s: [-1]}\nmethods: [nsga2]\n"), HasSubstr("duration_s"));
-  EXPECT_THAT(ErrorOf("methods: [pso]\n"), HasSubstr("methods[0]"));
-  EXPECT_THAT(ErrorOf("seeds: [1]\n"), HasSubstr("methods"));
-  EXPECT_THAT(ErrorOf("methods: [nsga2]\nseeds: [1, 1]\n"), HasSubstr("seeds[1]"));
-  EXPECT_THAT(ErrorOf("methods: [nsga2]\nseeds: [0]\n"), HasSubstr("seeds[0]"));
-  EXPECT_THAT(ErrorOf("methods: [nlopt]\n"), HasSubstr("methods[0].nlopt.budget"));
-  EXPECT_THAT(ErrorOf("methods: [{nlopt: {budget: 5, epsilons: 3}}]\n"), HasSubstr("budget"));
-  EXPECT_THAT(ErrorOf("methods: [{nsga2: {population: 2}}]\n"), HasSubstr("methods[0].nsga2.population"));
-  EXPECT_THAT(ErrorOf("methods: [{nsga2: {popsize: 20}}]\n"), HasSubstr("popsize"));
-  EXPECT_THAT(ErrorOf("methods: [nsga2, nsga2]\n"), HasSubstr("label"));
-  EXPECT_THAT(ErrorOf("methods: [{nlopt: {start_spread: -1, budget: 50}}]\n"), HasSubstr("start_spread"));
-  EXPECT_THAT(ErrorOf("grid: {tuning.seed: [1, 2]}\nmethods: [nsga2]\n"), HasSubstr("seeds:"));
-  EXPECT_THAT(ErrorOf("grid: {tuning.objectives: ['g1,g2,overshoot1']}\nmethods: [nsga2, nlopt]\n"),
+  EXPECT_THAT(StudyErrorOf("methods: [nsga2]\ngird: {}\n"), HasSubstr("gird"));
+  EXPECT_THAT(StudyErrorOf("grid: {payload_kg: 0.2}\nmethods: [nsga2]\n"), HasSubstr("grid.payload_kg"));
+  EXPECT_THAT(StudyErrorOf("grid: {link_length_m: [-0.1]}\nmethods: [nsga2]\n"), HasSubstr("link_length_m"));
+  EXPECT_THAT(StudyErrorOf("grid: {plant.foo: [1]}\nmethods: [nsga2]\n"), HasSubstr("foo"));
+  EXPECT_THAT(StudyErrorOf("grid: {scenario.duration_s: [-1]}\nmethods: [nsga2]\n"), HasSubstr("duration_s"));
+  EXPECT_THAT(StudyErrorOf("methods: [pso]\n"), HasSubstr("methods[0]"));
+  EXPECT_THAT(StudyErrorOf("seeds: [1]\n"), HasSubstr("methods"));
+  EXPECT_THAT(StudyErrorOf("methods: [nsga2]\nseeds: [1, 1]\n"), HasSubstr("seeds[1]"));
+  EXPECT_THAT(StudyErrorOf("methods: [nsga2]\nseeds: [0]\n"), HasSubstr("seeds[0]"));
+  EXPECT_THAT(StudyErrorOf("methods: [nlopt]\n"), HasSubstr("methods[0].nlopt.budget"));
+  EXPECT_THAT(StudyErrorOf("methods: [{nlopt: {budget: 5, epsilons: 3}}]\n"), HasSubstr("budget"));
+  EXPECT_THAT(StudyErrorOf("methods: [{nsga2: {population: 2}}]\n"), HasSubstr("methods[0].nsga2.population"));
+  EXPECT_THAT(StudyErrorOf("methods: [{nsga2: {popsize: 20}}]\n"), HasSubstr("popsize"));
+  EXPECT_THAT(StudyErrorOf("methods: [nsga2, nsga2]\n"), HasSubstr("label"));
+  EXPECT_THAT(StudyErrorOf("methods: [{nlopt: {start_spread: -1, budget: 50}}]\n"), HasSubstr("start_spread"));
+  EXPECT_THAT(StudyErrorOf("grid: {tuning.seed: [1, 2]}\nmethods: [nsga2]\n"), HasSubstr("seeds:"));
+  EXPECT_THAT(StudyErrorOf("grid: {tuning.objectives: ['g1,g2,overshoot1']}\nmethods: [nsga2, nlopt]\n"),
               HasSubstr("epsilon sweep"));
-  EXPECT_THAT(ErrorOf("name: 'a b'\nmethods: [nsga2]\n"), HasSubstr("name"));
-  EXPECT_THAT(ErrorOf("grid: {payload_kg: ['0.1', '0_1']}\nmethods: [mpc]\n"), HasSubstr("payload_kg"));
-  EXPECT_THAT(ErrorOf("grid: {tuning.objectives: ['g1,g2', 'g1;g2']}\nmethods: [mpc]\n"), HasSubstr("tuning.objectives"));
-  EXPECT_THAT(ErrorOf("methods: [nsga2]\nconfig: no_such_file.yaml\n"), HasSubstr("config"));
-  EXPECT_THAT(ErrorOf("methods: [nsga2\n"), HasSubstr("YAML"));
+  EXPECT_THAT(StudyErrorOf("name: 'a b'\nmethods: [nsga2]\n"), HasSubstr("name"));
+  EXPECT_THAT(StudyErrorOf("grid: {payload_kg: ['0.1', '0_1']}\nmethods: [mpc]\n"), HasSubstr("payload_kg"));
+  EXPECT_THAT(StudyErrorOf("grid: {tuning.objectives: ['g1,g2', 'g1;g2']}\nmethods: [mpc]\n"), HasSubstr("tuning.objectives"));
+  EXPECT_THAT(StudyErrorOf("methods: [nsga2]\nconfig: no_such_file.yaml\n"), HasSubstr("config"));
+  EXPECT_THAT(StudyErrorOf("methods: [nsga2\n"), HasSubstr("YAML"));
 }
 
 TEST(StudyCli, BadStudyFileExitsTwoBeforeAnyCaseRuns) {

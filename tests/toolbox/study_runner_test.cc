@@ -72,7 +72,7 @@ methods:
 seeds: [1, 2, 3]
 )";
 
-fs::path FreshDir(const std::string& name) {
+fs::path AbsentStudyDir(const std::string& name) {
   const fs::path dir = fs::temp_directory_path() / ("sera_study_" + name);
   fs::remove_all(dir);
   return dir;
@@ -88,7 +88,7 @@ StudyRunStats RunCases(const Study& s, const fs::path& out, CaseRunner& runner, 
 
 TEST(StudyRunner, WritesCaseFoldersWithMarkerLast) {
   const Study s = ParseStudy(kStudy, ".", "fake.yaml");
-  const fs::path out = FreshDir("folders");
+  const fs::path out = AbsentStudyDir("folders");
   PrepareStudyFolder(s, out, false);
   FakeRunner runner;
   const StudyRunStats stats = RunCases(s, out, runner);
@@ -106,7 +106,7 @@ TEST(StudyRunner, WritesCaseFoldersWithMarkerLast) {
 
 TEST(StudyRunner, ResumeSkipsFinishedAndRerunsUnfinished) {
   const Study s = ParseStudy(kStudy, ".", "fake.yaml");
-  const fs::path out = FreshDir("resume");
+  const fs::path out = AbsentStudyDir("resume");
   PrepareStudyFolder(s, out, false);
   FakeRunner first;
   first.stop_on = "payload_kg=0.2__a__seed=2";  // interrupted in the middle
@@ -130,7 +130,7 @@ TEST(StudyRunner, ResumeSkipsFinishedAndRerunsUnfinished) {
 
 TEST(StudyRunner, FailedCaseIsRecordedAndTheStudyGoesOn) {
   const Study s = ParseStudy(kStudy, ".", "fake.yaml");
-  const fs::path out = FreshDir("failed");
+  const fs::path out = AbsentStudyDir("failed");
   PrepareStudyFolder(s, out, false);
   FakeRunner runner;
   runner.fail_on = "payload_kg=0__b__seed=1";
@@ -149,7 +149,7 @@ TEST(StudyRunner, FailedCaseIsRecordedAndTheStudyGoesOn) {
 
 TEST(StudyRunner, ChangedStudyRefusesTheChangedCasesNamingTheChange) {
   const Study s = ParseStudy(kStudy, ".", "fake.yaml");
-  const fs::path out = FreshDir("changed");
+  const fs::path out = AbsentStudyDir("changed");
   PrepareStudyFolder(s, out, false);
   FakeRunner runner;
   RunCases(s, out, runner);
@@ -174,7 +174,7 @@ TEST(StudyRunner, ChangedStudyRefusesTheChangedCasesNamingTheChange) {
 
 TEST(StudyAggregate, IndicatorsAgainstHandComputation) {
   const Study s = ParseStudy(kStudy, ".", "fake.yaml");
-  const fs::path out = FreshDir("indicators");
+  const fs::path out = AbsentStudyDir("indicators");
   PrepareStudyFolder(s, out, false);
   FakeRunner runner;
   RunCases(s, out, runner);
@@ -215,7 +215,7 @@ TEST(StudyAggregate, IndicatorsAgainstHandComputation) {
 
 TEST(StudyAggregate, GroupWithoutAnyUsablePointIsReportedNotDropped) {
   const Study s = ParseStudy(kStudy, ".", "fake.yaml");
-  const fs::path out = FreshDir("empty_group");
+  const fs::path out = AbsentStudyDir("empty_group");
   PrepareStudyFolder(s, out, false);
   FakeRunner runner;
   runner.empty_on = "payload_kg=0.2";  // every case of the second group
@@ -244,7 +244,7 @@ methods:
   - mpc
 seeds: [1, 2, 3]
 )", ".", "fake.yaml");
-  const fs::path out = FreshDir("mpc_hard_goals");
+  const fs::path out = AbsentStudyDir("mpc_hard_goals");
   PrepareStudyFolder(with_mpc, out, false);
   FakeRunner runner;
   RunCases(with_mpc, out, runner);
@@ -273,7 +273,7 @@ class ReverseScheduler final : public CaseScheduler {
 
 TEST(StudyAggregate, TablesDoNotDependOnTheOrderCasesRan) {
   const Study s = ParseStudy(kStudy, ".", "fake.yaml");
-  const fs::path a = FreshDir("order_a"), b = FreshDir("order_b");
+  const fs::path a = AbsentStudyDir("order_a"), b = AbsentStudyDir("order_b");
   PrepareStudyFolder(s, a, false);
   PrepareStudyFolder(s, b, false);
   FakeRunner ra, rb;

@@ -13,7 +13,7 @@ namespace {
 
 using models::AerialManipulatorParameters;
 
-PidTuningProblem MakeProblem(double duration_s, PidTuningOptions options = {}) {
+PidTuningProblem MakeProblemWith(double duration_s, PidTuningOptions options = {}) {
   Scenario s = Scenario::Seed(3);
   s.duration_s = duration_s;
   const auto params = AerialManipulatorParameters::Seed();
@@ -21,7 +21,7 @@ PidTuningProblem MakeProblem(double duration_s, PidTuningOptions options = {}) {
 }
 
 TEST(PidTuningProblem, SizesAndDefaultBoundsAreTable52) {
-  const PidTuningProblem p = MakeProblem(2.0);
+  const PidTuningProblem p = MakeProblemWith(2.0);
   EXPECT_EQ(p.NumVariables(), 27);
   EXPECT_EQ(p.NumObjectives(), 2);
   EXPECT_EQ(p.NumInequalityConstraints(), 1);
@@ -34,7 +34,7 @@ TEST(PidTuningProblem, SizesAndDefaultBoundsAreTable52) {
 // pid_tuning_problem_hardening_test.cc (ObjectivesAreG1AndG2OfTheRecordedFlight).
 
 TEST(PidTuningProblem, AFlyingSetHasNoViolationAndIsNotCountedAsDiverged) {
-  const PidTuningProblem p = MakeProblem(6.0);
+  const PidTuningProblem p = MakeProblemWith(6.0);
   Eigen::VectorXd f(2), g(1);
   ASSERT_TRUE(p.Evaluate(PidGains::Named("set4", 3).ToVector(), f, g));
   EXPECT_GT(f[0], 0.0);
@@ -44,7 +44,7 @@ TEST(PidTuningProblem, AFlyingSetHasNoViolationAndIsNotCountedAsDiverged) {
 }
 
 TEST(PidTuningProblem, EarlierDivergenceIsAWorseViolation) {
-  const PidTuningProblem p = MakeProblem(8.0);
+  const PidTuningProblem p = MakeProblemWith(8.0);
   Eigen::VectorXd f(2), g_set1(1), g_wild(1);
   ASSERT_TRUE(p.Evaluate(PidGains::Named("set1", 3).ToVector(), f, g_set1));  // diverges at ~2.4 s
   Eigen::VectorXd wild = Eigen::VectorXd::Constant(27, 50.0);
@@ -75,7 +75,7 @@ TEST(PidTuningProblem, ADivergedRunNeverScoresBest) {
   Eigen::VectorXd f_none(2), f_set4(2), g(1);
   ASSERT_TRUE(at_once.Evaluate(set4, f_none, g));
   EXPECT_GT(g[0], kDivergedViolation);
-  ASSERT_TRUE(MakeProblem(4.0).Evaluate(set4, f_set4, g));
+  ASSERT_TRUE(MakeProblemWith(4.0).Evaluate(set4, f_set4, g));
   ASSERT_EQ(g[0], 0.0);
   EXPECT_GT(f_none[0], f_set4[0]);
   EXPECT_GT(f_none[1], f_set4[1]);
@@ -93,7 +93,7 @@ PidTuningOptions HardGoals() {
 }
 
 TEST(PidTuningProblem, HardGoalsAreConstraintsVMinusOne) {
-  const PidTuningProblem p = MakeProblem(6.0, HardGoals());
+  const PidTuningProblem p = MakeProblemWith(6.0, HardGoals());
   EXPECT_EQ(p.NumObjectives(), 2);
   EXPECT_EQ(p.NumInequalityConstraints(), 3);
   const Eigen::VectorXd set3 = PidGains::Named("set3", 3).ToVector();
@@ -112,7 +112,7 @@ TEST(PidTuningProblem, HardGoalsAreConstraintsVMinusOne) {
 
 TEST(PidTuningProblem, ViolationsRankAsNsga2Expects) {
   // Deb's ranking: feasible < small violation < large violation < any divergence.
-  const PidTuningProblem p = MakeProblem(6.0, HardGoals());
+  const PidTuningProblem p = MakeProblemWith(6.0, HardGoals());
   auto violation = [&](const Eigen::VectorXd& x) {
     Eigen::VectorXd f(2), g(3);
     p.Evaluate(x, f, g);
@@ -164,7 +164,7 @@ TEST(PidTuningProblem, RobustGoalsTakeTheWorstPlant) {
 TEST(PidTuningProblem, ThirdObjectiveIsLinkOneOvershoot) {
   PidTuningOptions options;
   options.objectives = ParseObjectives("g1,g2,overshoot1");
-  const PidTuningProblem p = MakeProblem(6.0, options);
+  const PidTuningProblem p = MakeProblemWith(6.0, options);
   Eigen::VectorXd f(3), g(1);
   const Eigen::VectorXd set3 = PidGains::Named("set3", 3).ToVector();
   ASSERT_TRUE(p.Evaluate(set3, f, g));
@@ -178,7 +178,7 @@ TEST(PidTuningProblem, BadBoundsAreRejectedNamingTheGain) {
   options.upper_bounds = Eigen::VectorXd::Constant(27, 50.0);
   options.upper_bounds[4] = -1.0;
   try {
-    MakeProblem(2.0, options);
+    MakeProblemWith(2.0, options);
     FAIL();
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("ki_y"), std::string::npos);

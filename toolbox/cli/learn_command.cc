@@ -33,7 +33,7 @@ struct ResetArgs {
   bool overwrite = false;
 };
 
-struct SweepArgs {
+struct ResetSweepArgs {
   LearnCommonArgs common;
   std::vector<std::string> envs = {"maze4", "maze11"};
   std::string method = "msr";
@@ -102,7 +102,7 @@ class SweepTablePrinter : public ResetSweepObserver {
   const std::vector<int>& step_limits_;
 };
 
-void RunResetSweep(const SweepArgs& a) {
+void RunResetSweep(const ResetSweepArgs& a) {
   ResetSweepSettings settings;
   settings.method = *learning::ParseResetMethod(a.method);
   if (settings.method != learning::ResetMethod::kMultiStateRecovery &&
@@ -159,7 +159,7 @@ void AddLearnCommand(CLI::App& app) {
   AddOutputOptions(cmd, &reset->out_dir, &reset->overwrite, "write results.json and runs.csv into this folder");
   cmd->callback([reset]() { RunReset(*reset); });
 
-  auto sweep = std::make_shared<SweepArgs>();
+  auto sweep = std::make_shared<ResetSweepArgs>();
   CLI::App* sw = learn->add_subcommand(
       "reset-sweep",
       "Sweep the recovery limit N and the step limit (seed Figures 4.6, 4.7) into sweep.csv "

@@ -53,7 +53,7 @@ struct VolArgs {
   bool overwrite = false;
 };
 
-struct SweepArgs {
+struct VolSweepArgs {
   VolCommonArgs common;
   double pe = 0.1;  // p_e of the ε sweep (Figure 3.6)
   std::string out_dir;  // default: a new runs/vol-sweep-<timestamp>
@@ -295,7 +295,7 @@ void PrintVolSweepTable(const VolSweep& sweep, VolSweepAxis axis) {
   }
 }
 
-void RunVolSweep(const SweepArgs& a) {
+void RunVolSweep(const VolSweepArgs& a) {
   VolSweepSettings s;
   s.vol = SettingsFrom(a.common);
   if (!(a.pe >= 0.0 && a.pe <= 1.0)) {
@@ -379,7 +379,7 @@ void AddVolCommands(CLI::App* learn) {
                    "output folder for results.json, runs.csv, timeline.csv/png (default: a new runs/vol-<timestamp>)");
   cmd->callback([vol]() { RunVolCommand(*vol); });
 
-  auto sweep = std::make_shared<SweepArgs>();
+  auto sweep = std::make_shared<VolSweepArgs>();
   CLI::App* sw = learn->add_subcommand(
       "vol-sweep", "Indicators and decisions against p_e and epsilon, 0..1 by 0.1 (seed Figures "
                    "3.5, 3.6) into sweep.csv and plots");
