@@ -43,8 +43,8 @@ void BM_AviFitFullReplay(benchmark::State& state) {
   learning::Rng rng(2);
   std::vector<double> f(5), g(5);
   for (int i = 0; i < o.replay_capacity; ++i) {
-    for (int j = 0; j < 5; ++j) f[j] = rng.Uniform(), g[j] = rng.Uniform();
-    q.Observe(f, rng.UniformInt(9), -rng.Uniform(), g, i % 150 == 149);
+    for (int j = 0; j < 5; ++j) f[j] = rng.Uniform01(), g[j] = rng.Uniform01();
+    q.Observe(f, rng.UniformInt(9), -rng.Uniform01(), g, i % 150 == 149);
   }
   for (auto _ : state) benchmark::DoNotOptimize(q.EndEpisode());
 }

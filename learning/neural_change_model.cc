@@ -83,7 +83,7 @@ std::vector<double> ChangeNetwork::InitialParameters(double p0, double scale, Rn
   std::vector<double> theta(static_cast<std::size_t>(num_parameters()), 0.0);
   const double spread = scale / std::sqrt(static_cast<double>(inputs_));
   for (int i = 0; i < hidden_ * inputs_; ++i) {
-    theta[static_cast<std::size_t>(i)] = spread * (2.0 * rng.Uniform() - 1.0);
+    theta[static_cast<std::size_t>(i)] = spread * (2.0 * rng.Uniform01() - 1.0);
   }
   const int b2 = output_bias_offset();
   theta[static_cast<std::size_t>(b2)] = 1.0 - p0;

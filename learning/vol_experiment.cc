@@ -255,7 +255,7 @@ VolRun RunVolWithModel(const models::ChangingEnvironment& env, VolStrategy strat
     VolStep& st = run.steps[static_cast<std::size_t>(t)];
     // 1. The opponent. Both numbers are drawn every step so that the change
     // sequence is the same for every strategy, whatever the robot does.
-    const double u = change_rng.Uniform();
+    const double u = change_rng.Uniform01();
     const int m = change_rng.UniformInt(num_changes) + 1;
     st.change = settings.scripted_changes.empty()
                     ? (u < settings.change_probability ? m : 0)
@@ -429,7 +429,7 @@ std::vector<std::vector<std::vector<double>>> RunEstimation(
     }
     std::unique_ptr<models::ChangingEnvironment> world = env.CloneChanging();
     for (int e = 0; e < episodes; ++e) {
-      const double u = change_rng.Uniform();
+      const double u = change_rng.Uniform01();
       const int m = change_rng.UniformInt(num_changes) + 1;
       const std::vector<int> before = world->environment_state();
       const int change = u < settings.change_probability ? m : 0;

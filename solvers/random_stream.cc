@@ -17,6 +17,12 @@ __extension__ typedef unsigned __int128 Uint128;
 
 }  // namespace
 
+std::uint64_t StreamSeed(std::uint64_t seed, std::uint64_t stream) {
+  std::uint64_t x = seed ^ (0xD1B54A32D192ED03ULL * (stream + 1));
+  SplitMix64(&x);
+  return SplitMix64(&x);
+}
+
 RandomStream::RandomStream(std::uint64_t seed, std::uint64_t stream, std::uint64_t substream) {
   // Each id passes through a full SplitMix64 round before the next is mixed
   // in, so nearby (stream, substream) pairs give unrelated starting states.
@@ -45,6 +51,7 @@ std::uint64_t RandomStream::Next() {
 double RandomStream::Uniform01() { return static_cast<double>(Next() >> 11) * 0x1.0p-53; }
 
 std::uint64_t RandomStream::UniformInt(std::uint64_t n) {
+  if (n == 0) throw std::invalid_argument("RandomStream::UniformInt: expected n >= 1");
   // Lemire, "Fast random integer generation in an interval", ACM TOMACS 2019.
   Uint128 product = static_cast<Uint128>(Next()) * n;
   std::uint64_t low = static_cast<std::uint64_t>(product);

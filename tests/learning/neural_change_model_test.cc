@@ -35,16 +35,16 @@ TEST(FitChangeNetwork, RecoversAKnownNetworksParameters) {
   const ChangeNetwork net(3, 3, 4);
   Rng rng(11);
   std::vector<double> teacher(static_cast<std::size_t>(net.num_parameters()));
-  for (double& v : teacher) v = 2.0 * rng.Uniform() - 1.0;
+  for (double& v : teacher) v = 2.0 * rng.Uniform01() - 1.0;
   std::vector<NetworkSample> samples;
   for (int k = 0; k < 300; ++k) {
     NetworkSample s{{0.0, 0.0, 0.0}, std::vector<double>(5)};  // M + 1 = 5 outputs
-    for (double& v : s.input) v = 4.0 * rng.Uniform() - 2.0;
+    for (double& v : s.input) v = 4.0 * rng.Uniform01() - 2.0;
     net.Forward(teacher.data(), s.input.data(), s.target.data());
     samples.push_back(s);
   }
   std::vector<double> theta = teacher;
-  for (double& v : theta) v += 0.2 * (2.0 * rng.Uniform() - 1.0);
+  for (double& v : theta) v += 0.2 * (2.0 * rng.Uniform01() - 1.0);
   NetworkFitOptions options;
   options.max_iterations = 200;
   options.function_tolerance = 1e-16;

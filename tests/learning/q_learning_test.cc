@@ -91,9 +91,10 @@ void ExpectLearnsAShortestPath(std::string_view text, std::uint64_t seed) {
     maze.Reset();
     CountEpisodeEnd(RunEpisode(maze, learner, 1000, rng, counts), counts);
   }
-  EXPECT_EQ(GreedyPathLength(maze, learner, maze.num_states(), true),
-            models::ShortestPathLength(maze))
-      << text;
+  // Greedy with the lowest index on ties, not strict: where two routes are
+  // equally short (maze4, the third maze) their values converge to the same
+  // gamma^k, and a strict policy would refuse the tie that both answers share.
+  EXPECT_EQ(GreedyPathLength(maze, learner, maze.num_states()), models::ShortestPathLength(maze)) << text;
   // ε = 0.1 keeps exploring into walls (on maze11 about 70% of the episodes
   // end in a failure even after learning), but the goal is reached often.
   EXPECT_GT(counts.goals, 500) << text;
