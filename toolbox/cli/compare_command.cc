@@ -117,13 +117,14 @@ void RunCompare(const CompareArgs& a) {
     if (!a.quiet) std::cerr << "sera compare: " << m << "...\n";
     outcomes.push_back(RunMethod(m, context));
   }
-  std::optional<nlohmann::json> fronts;
+  std::optional<ComparedFronts> fronts;
   if (a.fronts) {
     const auto nsga2 = std::find_if(outcomes.begin(), outcomes.end(), [](const MethodOutcome& o) { return o.name == "nsga2"; });
-    fronts = CompareFronts(context, dir, nsga2 == outcomes.end() ? nullptr : &*nsga2);
-    PrintFronts(*fronts);
+    fronts = CompareFronts(context, nsga2 == outcomes.end() ? nullptr : &*nsga2);
+    WriteFrontsPlot(*fronts, dir);
+    PrintFronts(fronts->json);
   }
-  WriteCompareTables(context, outcomes, fronts ? &*fronts : nullptr, dir);
+  WriteCompareTables(context, outcomes, fronts ? &fronts->json : nullptr, dir);
   const int links = config.plant.num_links();
   PrintTable(outcomes, links, std::cout);
   std::string why;

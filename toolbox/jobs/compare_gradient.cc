@@ -118,30 +118,20 @@ MethodOutcome RunGradientTuner(const std::string& name, const CompareContext& c)
   return o;
 }
 
-nlohmann::json CompareFronts(const CompareContext& c, const std::filesystem::path& dir, const MethodOutcome* nsga2) {
-  const tuning::PidTuningProblem problem = MakeTwoObjectiveProblem(c.config);
-  const tuning::ReferenceScales references = References(problem, c.config);
-  const tuning::ObjectiveScales& scales = references.scales;
-  nlohmann::json out;
-  out["budget_simulations"] = c.budget;
-  std::vector<std::pair<std::string, Eigen::MatrixXd>> fronts;
+namespace {
 
-  // NSGA-II: the table's run itself (same settings, same front), or one
-  // with exactly its settings when the table has no nsga2 row.
-  const MethodOutcome own = nsga2 != nullptr ? MethodOutcome{} : RunMethod("nsga2", c);
-  const MethodOutcome& table_nsga2 = nsga2 != nullptr ? *nsga2 : own;
-  const Eigen::MatrixXd& nf = table_nsga2.front;
-  out["nsga2"] = {{"simulations", table_nsga2.simulations_spent},
-                  {"points", nf.cols()},
-                  {"source", nsga2 != nullptr ? "the nsga2 row of the table" : "a run with the table's nsga2 settings"},
-                  {"settings", table_nsga2.details.value("settings", nlohmann::json(nullptr))}};
-  fronts.push_back({"nsga2 (" + std::to_string(table_nsga2.simulations_spent) + " simulations)", nf});
+using LabelledFronts = std::vector<std::pair<std::string, Eigen::MatrixXd>>;
+using Sweeps = std::vector<std::pair<std::string, tuning::EpsilonSweepResult>>;
 
+// NLopt's and Ipopt's epsilon-constraint sweeps within the budget; Ipopt is
+// skipped (and says why) when one solve's share is below a gradient stencil.
+Sweeps SweepFronts(const CompareContext& c, const tuning::PidTuningProblem& problem, const tuning::ObjectiveScales& scales,
+                   nlohmann::json& out, LabelledFronts& fronts) {
   const int n = static_cast<int>(problem.NumVariables());
   tuning::EpsilonSweepOptions defaults;
   const std::int64_t share = c.budget / (defaults.num_epsilons + 2) - 1;  // as RunEpsilonSweep splits it
   const std::int64_t stencil = 2 * n + 1;
-  std::vector<std::pair<std::string, tuning::EpsilonSweepResult>> sweeps;
+  Sweeps sweeps;
   for (const std::string tuner : {"nlopt", "ipopt"}) {
     if (tuner == "ipopt" && share < stencil) {
       const std::int64_t needed = (stencil + 1) * (defaults.num_epsilons + 2);
@@ -163,22 +153,25 @@ nlohmann::json CompareFronts(const CompareContext& c, const std::filesystem::pat
     const tuning::EpsilonSweepResult& r = sweeps.back().second;
     fronts.push_back({tuner + " eps-sweep (" + std::to_string(r.simulations) + " simulations)", r.front});
   }
+  return sweeps;
+}
 
-  // One reference point for every method: 10 x the reference set's
-  // objectives; when none flies (unit scales), the documented fallback:
-  // 10 x the component-wise largest (G1, G2) over every front compared.
-  Eigen::Vector2d reference(10.0 * scales.g1, 10.0 * scales.g2);
-  std::string rule = "10 x the objectives of " + references.source;
-  if (!references.note.empty()) {
-    Eigen::Vector2d worst = Eigen::Vector2d::Zero();
-    for (const auto& [label, f] : fronts)
-      for (int k = 0; k < f.cols(); ++k) worst = worst.cwiseMax(f.col(k).head<2>());
-    reference = (10.0 * worst).cwiseMax(1e-6);
-    rule = "fallback: " + references.note + "; 10 x the component-wise largest (G1, G2) over every front compared";
-  }
-  out["hypervolume_reference_point"] = {reference[0], reference[1]};
-  out["hypervolume_reference_rule"] = rule;
-  out["nsga2"]["hypervolume"] = FrontHypervolume(nf, reference);
+// One reference point for every method: 10 x the reference set's
+// objectives; when none flies (unit scales), the documented fallback:
+// 10 x the component-wise largest (G1, G2) over every front compared.
+Eigen::Vector2d FrontsReference(const tuning::ReferenceScales& references, const LabelledFronts& fronts,
+                                std::string* rule) {
+  const tuning::ObjectiveScales& scales = references.scales;
+  *rule = "10 x the objectives of " + references.source;
+  if (references.note.empty()) return {10.0 * scales.g1, 10.0 * scales.g2};
+  Eigen::Vector2d worst = Eigen::Vector2d::Zero();
+  for (const auto& [label, f] : fronts)
+    for (int k = 0; k < f.cols(); ++k) worst = worst.cwiseMax(f.col(k).head<2>());
+  *rule = "fallback: " + references.note + "; 10 x the component-wise largest (G1, G2) over every front compared";
+  return (10.0 * worst).cwiseMax(1e-6);
+}
+
+void MeasureSweeps(const Sweeps& sweeps, const Eigen::Vector2d& reference, nlohmann::json& out) {
   for (const auto& [tuner, r] : sweeps) {
     nlohmann::json tuner_curve = nlohmann::json::array();
     for (size_t k = 1; k <= r.points.size(); ++k)
@@ -191,9 +184,42 @@ nlohmann::json CompareFronts(const CompareContext& c, const std::filesystem::pat
                                      {"hypervolume_against_simulations", tuner_curve},
                                      {"note", r.note}};
   }
+}
 
+}  // namespace
+
+ComparedFronts CompareFronts(const CompareContext& c, const MethodOutcome* nsga2) {
+  const tuning::PidTuningProblem problem = MakeTwoObjectiveProblem(c.config);
+  const tuning::ReferenceScales references = References(problem, c.config);
+  ComparedFronts result;
+  nlohmann::json& out = result.json;
+  out["budget_simulations"] = c.budget;
+  // NSGA-II: the table's run itself (same settings, same front), or one
+  // with exactly its settings when the table has no nsga2 row.
+  const MethodOutcome own = nsga2 != nullptr ? MethodOutcome{} : RunMethod("nsga2", c);
+  const MethodOutcome& table_nsga2 = nsga2 != nullptr ? *nsga2 : own;
+  const Eigen::MatrixXd& nf = table_nsga2.front;
+  out["nsga2"] = {{"simulations", table_nsga2.simulations_spent},
+                  {"points", nf.cols()},
+                  {"source", nsga2 != nullptr ? "the nsga2 row of the table" : "a run with the table's nsga2 settings"},
+                  {"settings", table_nsga2.details.value("settings", nlohmann::json(nullptr))}};
+  result.fronts.push_back({"nsga2 (" + std::to_string(table_nsga2.simulations_spent) + " simulations)", nf});
+  const Sweeps sweeps = SweepFronts(c, problem, references.scales, out, result.fronts);
+  std::string rule;
+  const Eigen::Vector2d reference = FrontsReference(references, result.fronts, &rule);
+  out["hypervolume_reference_point"] = {reference[0], reference[1]};
+  out["hypervolume_reference_rule"] = rule;
+  out["nsga2"]["hypervolume"] = FrontHypervolume(nf, reference);
+  MeasureSweeps(sweeps, reference, out);
+  result.plot_title = "fronts, budget " + std::to_string(c.budget) + " simulations per gradient tuner (hypervolume against " +
+                      (references.note.empty() ? "10 x " + references.source : std::string("the fallback reference")) + ")";
+  return result;
+}
+
+void WriteFrontsPlot(ComparedFronts& fronts, const std::filesystem::path& dir) {
+  nlohmann::json& out = fronts.json;
   std::ostringstream data, script;
-  for (const auto& [label, f] : fronts) {
+  for (const auto& [label, f] : fronts.fronts) {
     data << "# " << label << "\n";
     for (int k = 0; k < f.cols(); ++k) data << f(0, k) << " " << f(1, k) << "\n";
     if (f.cols() == 0) data << "nan nan\n";
@@ -201,20 +227,18 @@ nlohmann::json CompareFronts(const CompareContext& c, const std::filesystem::pat
   }
   ReplaceFileAtomically(dir / "fronts_plot.dat", data.str());
   script << "set terminal pngcairo size 900,650\nset output " << GnuplotPath(dir / "fronts.png")
-         << "\nset logscale xy\nset grid\nset xlabel 'G1'\nset ylabel 'G2'\nset title 'fronts, budget " << c.budget
-         << " simulations per gradient tuner (hypervolume against " << (references.note.empty() ? "10 x " + references.source : std::string("the fallback reference")) << ")'\nplot ";
+         << "\nset logscale xy\nset grid\nset xlabel 'G1'\nset ylabel 'G2'\nset title " << GnuplotString(fronts.plot_title) << "\nplot ";
   const char* keys[] = {"nsga2", "nlopt_epsilon_sweep", "ipopt_epsilon_sweep"};
-  for (size_t b = 0; b < fronts.size(); ++b) {
+  for (size_t b = 0; b < fronts.fronts.size(); ++b) {
     char hv[64] = "n/a";  // a skipped sweep has no front, so no hypervolume (not 0)
     if (out[keys[b]].contains("hypervolume") && out[keys[b]]["hypervolume"].is_number())
       std::snprintf(hv, sizeof hv, "%.4g", out[keys[b]]["hypervolume"].get<double>());
     script << (b ? ", " : "") << GnuplotPath(dir / "fronts_plot.dat") << " index " << b
-           << " using 1:2 with linespoints pt 7 lw 2 title " << GnuplotString(fronts[b].first + " (HV " + hv + ")");
+           << " using 1:2 with linespoints pt 7 lw 2 title " << GnuplotString(fronts.fronts[b].first + " (HV " + hv + ")");
   }
   script << "\n";
   std::string why;
   out["plot"] = RunGnuplot(script.str(), dir / "fronts.png", &why) ? "fronts.png" : "skipped: " + why;
-  return out;
 }
 
 void PrintFrontsSummary(const nlohmann::json& fronts, std::ostream& out) {

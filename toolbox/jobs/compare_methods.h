@@ -56,9 +56,15 @@ MethodOutcome RunGradientTuner(const std::string& name, const CompareContext& co
 /// (the config's tuning section). Ipopt is not run when one solve's share of
 /// the budget is below one central-difference gradient stencil (2n + 1
 /// simulations): the JSON says so under "skipped" and the command warns.
-/// Hypervolumes against one reference point (10 x set 4); draws fronts.png.
-nlohmann::json CompareFronts(const CompareContext& context, const std::filesystem::path& dir,
-                             const MethodOutcome* nsga2);
+/// Hypervolumes against one reference point (10 x set 4); writes nothing.
+struct ComparedFronts {
+  nlohmann::json json;  ///< compare.json's "fronts": each front's simulations, points, hypervolume
+  std::vector<std::pair<std::string, Eigen::MatrixXd>> fronts;  ///< label, (G1, G2) per point, in json's order
+  std::string plot_title;
+};
+ComparedFronts CompareFronts(const CompareContext& context, const MethodOutcome* nsga2);
+/// fronts_plot.dat and fronts.png in `dir`; records json["plot"] (the file, or why it was skipped).
+void WriteFrontsPlot(ComparedFronts& fronts, const std::filesystem::path& dir);
 
 /// One line per front of CompareFronts' JSON: simulations, points,
 /// hypervolume, or why it was skipped.
