@@ -80,6 +80,21 @@ TEST(SeraTune, WritesFrontSummaryAndPlots) {
   EXPECT_EQ(fly.exit_code, 0) << fly.output;
 }
 
+// An arm of unequal links is recorded link by link, not as its first link.
+TEST(SeraTune, SummaryRecordsEveryLinkOfTheArm) {
+  const std::string config = Scratch("tune_links.yaml"), out = Scratch("tune_links");
+  std::filesystem::remove_all(out);
+  std::ofstream(config) << "scenario:\n  duration_s: 2\ntuning:\n  population: 4\n  generations: 0\nplant:\n  links:\n"
+                           "    - {length_m: 0.1, mass_kg: 0.1}\n    - {length_m: 0.15, mass_kg: 0.12}\n"
+                           "    - {length_m: 0.2, mass_kg: 0.14}\n";
+  const CliRun run = Sera("tune --config " + config + " --quiet --threads 1 --out " + out);
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const auto plant = nlohmann::json::parse(std::ifstream(out + "/summary.json"))["plant"];
+  EXPECT_EQ(plant["links"], 3);
+  EXPECT_EQ(plant["link_lengths_m"], nlohmann::json({0.1, 0.15, 0.2}));
+  EXPECT_EQ(plant["link_masses_kg"], nlohmann::json({0.1, 0.12, 0.14}));
+}
+
 TEST(SeraTune, FrontIsIdenticalForOneAndTwoThreads) {
   const std::string one = Scratch("tune_t1"), two = Scratch("tune_t2");
   ASSERT_EQ(Sera("tune --config " + ShortConfig() + " --quiet --threads 1 --seed 7 --out " + one).exit_code, 0);

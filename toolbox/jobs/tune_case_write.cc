@@ -159,9 +159,14 @@ nlohmann::json SummaryJson(const SimulationConfig& config, const TuneCaseResult&
   json["command"] = "tune";
   json["config"] = config.source;
   json["resolved_config"] = "config.yaml";
+  nlohmann::json lengths = nlohmann::json::array(), masses = nlohmann::json::array();
+  for (const auto& link : config.plant.links) {
+    lengths.push_back(link.length_m);
+    masses.push_back(link.mass_kg);
+  }
   json["plant"] = {{"links", config.plant.num_links()},
-                   {"link_length_m", config.plant.links[0].length_m},
-                   {"link_mass_kg", config.plant.links[0].mass_kg},
+                   {"link_lengths_m", lengths},
+                   {"link_masses_kg", masses},
                    {"payload_kg", config.plant.payload_kg},
                    {"rotor_force_limits", config.plant_options.rotor_limits.enabled}};
   nlohmann::json plants = nlohmann::json::array();
