@@ -107,16 +107,20 @@ std::vector<CaseIndicators> ComputeIndicators(const Study& study, const fs::path
   return ind;
 }
 
-AggregateResult AggregateStudy(const Study& study, const fs::path& out) {
-  const std::vector<CaseIndicators> ind = ComputeIndicators(study, out);
-  AggregateResult result;
-  std::vector<std::string> objective_names;  // union over cases, first-seen order
+namespace {
+
+// The objectives of every case, in first-seen order.
+std::vector<std::string> ObjectivesOfCases(const std::vector<CaseIndicators>& ind) {
+  std::vector<std::string> names;
   for (const auto& x : ind)
     for (const auto& n : x.outcome.objective_names)
-      if (std::find(objective_names.begin(), objective_names.end(), n) == objective_names.end())
-        objective_names.push_back(n);
+      if (std::find(names.begin(), names.end(), n) == names.end()) names.push_back(n);
+  return names;
+}
 
-  // study.csv: one row per case.
+// study.csv: one row per case; counts the cases finished, failed and missing.
+CsvTable CaseTable(const Study& study, const std::vector<CaseIndicators>& ind,
+                   const std::vector<std::string>& objective_names, AggregateResult& result) {
   std::vector<std::string> header{"case", "group"};
   for (const auto& k : study.varied_keys) header.push_back(k);
   for (const char* h : {"method", "seed", "status", "front_size", "hypervolume", "igd"}) header.push_back(h);
@@ -148,6 +152,16 @@ AggregateResult AggregateStudy(const Study& study, const fs::path& out) {
     else if (x.outcome.status == "ok") ++result.finished;
     else ++result.failed;
   }
+  return table;
+}
+
+}  // namespace
+
+AggregateResult AggregateStudy(const Study& study, const fs::path& out) {
+  const std::vector<CaseIndicators> ind = ComputeIndicators(study, out);
+  AggregateResult result;
+  const std::vector<std::string> objective_names = ObjectivesOfCases(ind);
+  const CsvTable table = CaseTable(study, ind, objective_names, result);
   table.Write(out / "study.csv");
   result.files.push_back("study.csv");
 
