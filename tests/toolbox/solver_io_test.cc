@@ -131,6 +131,19 @@ TEST(FormatProgressLine, ShowsGenerationEvaluationsHypervolumeAndEta) {
   EXPECT_EQ(FormatProgressLine(it, 50, -1.0), "generation 12/50  evaluations 780  failed 3");
 }
 
+TEST(FeasibilityText, CountsFeasibleIndividualsAndTheLeastViolationWhileNoneIs) {
+  solvers::Nsga2State state;
+  EXPECT_EQ(FeasibilityText(state), "");  // no constraints: nothing to say
+  state.num_constraints = 2;
+  state.constraint_violation.resize(4);
+  state.constraint_violation << 0.0, 1.5, 0.0, INFINITY;  // a failed evaluation is +inf
+  EXPECT_EQ(FeasibilityText(state), "feasible 2/4");
+  state.constraint_violation << 3.25, 1.5, 7.0, INFINITY;
+  EXPECT_EQ(FeasibilityText(state), "feasible 0/4, least violation 1.5");
+  state.constraint_violation.setConstant(INFINITY);
+  EXPECT_EQ(FeasibilityText(state), "feasible 0/4");
+}
+
 TEST(InterruptFlag, SignalSetsTheFlagInsteadOfKillingAndHandlersComeBack) {
   {
     InterruptFlag interrupt;

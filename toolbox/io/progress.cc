@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -29,6 +30,25 @@ std::string FormatProgressLine(const solvers::IterationSummary& iteration, int t
   return line;
 }
 
+std::string FeasibilityText(const solvers::Nsga2State& state) {
+  const Eigen::VectorXd& cv = state.constraint_violation;
+  if (state.num_constraints == 0 || cv.size() == 0) return "";
+  const long feasible = (cv.array() == 0.0).count();
+  char buffer[96];
+  std::snprintf(buffer, sizeof(buffer), "feasible %ld/%ld", feasible, static_cast<long>(cv.size()));
+  std::string text = buffer;
+  if (feasible == 0) {
+    double least = INFINITY;
+    for (Eigen::Index k = 0; k < cv.size(); ++k)
+      if (std::isfinite(cv[k])) least = std::min(least, cv[k]);
+    if (std::isfinite(least)) {
+      std::snprintf(buffer, sizeof(buffer), ", least violation %.3g", least);
+      text += buffer;
+    }
+  }
+  return text;
+}
+
 Nsga2ProgressObserver::Nsga2ProgressObserver(
     std::ostream& out, int total_generations,
     std::function<std::string(const solvers::Nsga2State&)> extra)
@@ -51,7 +71,8 @@ solvers::ObserverAction Nsga2ProgressObserver::OnGeneration(const solvers::Nsga2
     const double per_generation = std::chrono::duration<double>(now - first_time_).count() / done;
     eta = per_generation * (total_generations_ - state.generation);
   }
-  const std::string extra = extra_ ? extra_(state) : std::string();
+  std::string extra = FeasibilityText(state);
+  if (extra_) extra += (extra.empty() ? "" : "  ") + extra_(state);
   // \033[K clears what a longer previous line left behind.
   out_ << '\r' << FormatProgressLine(state.history.back(), total_generations_, eta, extra) << "\033[K"
        << std::flush;

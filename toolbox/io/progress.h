@@ -22,6 +22,13 @@ bool StderrIsTerminal();
 std::string FormatProgressLine(const solvers::IterationSummary& iteration, int total_iterations,
                                double eta_s, const std::string& extra = "");
 
+/// The population's feasibility for the progress line of a constrained
+/// problem: "feasible K/N", and while no individual is feasible, the least
+/// constraint violation ("feasible 0/60, least violation 3.2"), so that a
+/// run that has not met its hard goals yet shows whether it is getting
+/// closer; empty without constraints.
+std::string FeasibilityText(const solvers::Nsga2State& state);
+
 /// Nsga2ProgressObserver redraws one progress line (carriage return, no
 /// newline) after each generation, at most ten times a second and always
 /// for the last generation. The ETA extrapolates the time per generation
