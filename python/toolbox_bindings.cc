@@ -308,11 +308,13 @@ void BindSimulate(py::module_& m) {
         py::arg("strict") = false,
         R"(One closed-loop run, as `sera simulate`.
 
-config: None (the seed's case), a YAML path, or a dict with the YAML layout.
+config: None (the embedded default: the x500 airframe with rotor limits; the seed's case is
+examples/configs/seed_case.yaml), a YAML path, or a dict with the YAML layout, read over the default.
 gains: None (the config's), set1..set6, a gains CSV path (row: its data row,
 0-based, default 0; refused with a named set), or an array of 3 (6 + n) gains in sera's gain order. link_length (m), link_mass
 (kg): every link, plant and controller model; payload (kg): plant only.
-integrator: rk4, cvode-bdf or cvode-adams. A bad value raises ValueError with
+integrator: dp54 (default), bs32, rk4, cvode-bdf, cvode-adams, arkode-dp745 or
+arkode-bs423. A bad value raises ValueError with
 the command's message (the field and its allowed range).
 
 Returns a dict: metrics (as metrics.json), columns (trajectory.csv's header),

@@ -182,7 +182,8 @@ void BindTune(py::module_& m) {
       R"(NSGA-II auto-tuning of the PID gains, as `sera tune` (the same library
 call, the same run folder, the same front for the same seed).
 
-config: None (the seed's case), a YAML path, or a dict with the YAML layout.
+config: None (the embedded default: the x500 airframe with rotor limits; the seed's case is
+examples/configs/seed_case.yaml), a YAML path, or a dict with the YAML layout, read over the default.
 out: the run folder (str or path; default runs/tune-<timestamp>); it must not hold an
 earlier run unless overwrite=True (then files of the same name are replaced). population, generations, seed, objectives ("tracking,smoothness",
 "g1,g2[,overshoot1]"), payloads ("0,0.1,0.2": robust tuning),

@@ -58,6 +58,36 @@ TEST(Nsga2Run, WritesIntoItWithOverwriteAndClaimsNothingWithoutAFolder) {
   EXPECT_TRUE(run.CheckpointError().empty());
 }
 
+// --resume continues into the folder of the run it continues, not into another run's.
+TEST(Nsga2Run, AResumeWritesOnlyIntoItsOwnRunsFolder) {
+  const auto dir = sera::testing::FreshDir("nsga2_run_resume_folder");
+  const auto problem = solvers::MakeBenchmarkProblem("zdt1");
+  Nsga2RunSpec first = SmallRun(dir / "mine");
+  first.checkpoint = (dir / "run.ckpt").string();
+  first.fingerprint = {{"problem", "zdt1"}};
+  Nsga2Run(first).Solve(*problem);
+  std::ofstream(dir / "mine" / "front.csv") << "mine\n";
+
+  Nsga2RunSpec resume = first;
+  resume.resume = true;
+  resume.out = (dir / "theirs").string();
+  std::filesystem::create_directories(dir / "theirs");
+  std::ofstream(dir / "theirs" / "pareto.csv") << "theirs\n";
+  try {
+    Nsga2Run run(resume);
+    FAIL() << "a resume wrote into another run's folder";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_THAT(e.what(), HasSubstr("--out"));
+    EXPECT_THAT(e.what(), HasSubstr("not the run of --checkpoint"));
+  }
+  EXPECT_EQ(sera::testing::ReadText(dir / "theirs" / "pareto.csv"), "theirs\n");
+
+  resume.out = (dir / "mine").string();  // its own folder: continues
+  EXPECT_NO_THROW(Nsga2Run{resume});
+  resume.out = (dir / "empty").string();  // an empty one: fine too
+  EXPECT_NO_THROW(Nsga2Run{resume});
+}
+
 TEST(Nsga2Run, BadOptionsAreBadInputNotAFailedRun) {
   Nsga2RunSpec spec = SmallRun("");
   spec.out_prefix.clear();

@@ -1,5 +1,8 @@
 #include "sera/toolbox/io/run_folder.h"
 
+#include <fstream>
+#include <iterator>
+
 #include <fcntl.h>
 #include <sys/file.h>
 #include <sys/stat.h>
@@ -162,12 +165,14 @@ void CheckNewFile(const std::filesystem::path& file, const std::string& option, 
 
 namespace {
 
-// The entries of `folder` other than a lock file (a stale one is harmless).
+// The entries of `folder` other than a lock file (a stale one is harmless)
+// and a checkpoint mark (alone, it is a run that wrote nothing).
 int CountEntries(const std::filesystem::path& folder) {
   int n = 0;
   std::error_code ec;
   for (std::filesystem::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec)) {
-    if (it->path().filename() != kRunFolderLockName) ++n;
+    const auto name = it->path().filename();
+    if (name != kRunFolderLockName && name != kCheckpointMarkName) ++n;
   }
   return n;
 }
@@ -175,6 +180,22 @@ int CountEntries(const std::filesystem::path& folder) {
 }  // namespace
 
 bool HoldsFiles(const std::filesystem::path& folder) { return CountEntries(folder) > 0; }
+
+void MarkCheckpointRun(const std::filesystem::path& folder, const std::string& checkpoint, bool resume,
+                       const std::string& option) {
+  std::error_code ec;
+  const std::string mark = std::filesystem::weakly_canonical(std::filesystem::absolute(checkpoint), ec).string() + "\n";
+  const std::filesystem::path mark_path = folder / kCheckpointMarkName;
+  if (resume && HoldsFiles(folder)) {
+    std::ifstream in(mark_path, std::ios::binary);
+    const std::string stored((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (stored != mark)
+      throw std::invalid_argument(option + ": folder '" + folder.string() + "' holds files that are not the run of --checkpoint " +
+                                  checkpoint + (stored.empty() ? "" : " (they belong to " + stored.substr(0, stored.size() - 1) + ")") +
+                                  "; resume into the folder that run wrote, or into an empty one");
+  }
+  ReplaceFileAtomically(mark_path, mark);
+}
 
 RunFolder ClaimRunFolder(const std::string& out, const std::string& prefix, const std::string& option,
                          ExistingOutput existing) {

@@ -95,6 +95,18 @@ void CheckRunFolderDigests(const std::filesystem::path& dir, bool accept, const 
 /// holds none).
 bool HoldsFiles(const std::filesystem::path& folder);
 
+/// The mark a checkpointed run leaves in its output folder: the absolute
+/// path of its checkpoint. --resume writes into a folder that holds files
+/// only when its mark names the same checkpoint, so that resuming can
+/// continue the run it continues and overwrite no other.
+inline constexpr const char* kCheckpointMarkName = ".sera-checkpoint";
+
+/// For a run with a checkpoint, after ClaimRunFolder: with `resume`, throws
+/// std::invalid_argument naming `option` when `folder` holds files but no
+/// mark of `checkpoint` (another run's folder); then writes the mark.
+void MarkCheckpointRun(const std::filesystem::path& folder, const std::string& checkpoint, bool resume,
+                       const std::string& option = "--out");
+
 /// Refuses (std::invalid_argument naming `option`) an existing `file` unless
 /// `overwrite`, then checks that it can be written (CheckWritableFile).
 void CheckNewFile(const std::filesystem::path& file, const std::string& option, bool overwrite);

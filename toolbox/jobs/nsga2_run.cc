@@ -12,6 +12,8 @@ Nsga2Run::Nsga2Run(Nsga2RunSpec spec)
   if (!spec_.out.empty() || !spec_.out_prefix.empty()) {
     folder_ = ClaimRunFolder(spec_.out, spec_.out_prefix, "--out", ExistingOutputFor(spec_.overwrite, spec_.resume));
     out_dir_ = folder_->path();
+    // A resume continues its own run's folder, never another's.
+    if (!spec_.checkpoint.empty()) MarkCheckpointRun(out_dir_, spec_.checkpoint, spec_.resume);
   }
   spec_.options.resume_from = checkpoint_.resume_state();
   if (checkpoint_.writer() != nullptr) spec_.options.observers.push_back(checkpoint_.writer());
