@@ -163,6 +163,11 @@ TEST(SeraCompare, KneeFromATuneFolderAndBadInput) {
   EXPECT_EQ(bad.exit_code, 2);
   bad = Sera("compare --budget 3");
   EXPECT_EQ(bad.exit_code, 2);
+  for (const char* list : {"set1,,set4", "set1,", ",set4"}) {
+    bad = Sera(std::string("compare --methods ") + list);
+    EXPECT_EQ(bad.exit_code, 2) << list;
+    EXPECT_NE(bad.output.find("--methods: an empty entry"), std::string::npos) << bad.output;
+  }
 }
 
 }  // namespace

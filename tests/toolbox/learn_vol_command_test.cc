@@ -144,6 +144,16 @@ TEST(LearnVolSweep, WritesFigures35And36) {
   EXPECT_TRUE(std::filesystem::exists(out / "sweep_epsilon.png"));
 }
 
+// The estimator takes K from --replays and decides nothing: the decision
+// options are refused there, never accepted and ignored.
+TEST(LearnVolEstimate, RefusesOptionsThatWouldDoNothing) {
+  for (const char* option : {"--nn-replay 2", "--dangerous-share single"}) {
+    const sera::testing::CliRun r = Sera(std::string("learn vol-estimate --episodes 3 --runs 1 ") + option);
+    EXPECT_EQ(r.exit_code, 2) << option << "\n" << r.output;
+  }
+  EXPECT_EQ(Sera("learn vol --help").output.find("--nn-replay") != std::string::npos, true);
+}
+
 TEST(LearnVolEstimate, WritesFigure33) {
   const std::filesystem::path out = TempDir("estimate");
   const sera::testing::CliRun r =

@@ -78,8 +78,12 @@ void AddVolCommonOptions(CLI::App* cmd, VolCommonArgs& a, const std::string& eps
   cmd->add_option("--seed", a.seed, "seed of the experiment; run i uses stream i (default 1)")->check(SeedValue());
   cmd->add_option("--threads", a.threads, "OpenMP threads across runs (default: all cores)")
       ->check(IntegerWithin(0, 1024));
-  cmd->add_option("--nn-replay", a.nn_replay, "K, experiences the neural model replays (default 4)")
-      ->check(IntegerWithin(1, 1000));
+  // vol-estimate (no epsilon) takes its K values from --replays and decides
+  // nothing, so --nn-replay and --dangerous-share would do nothing there.
+  const bool decides = !epsilon_help.empty();
+  if (decides)
+    cmd->add_option("--nn-replay", a.nn_replay, "K, experiences the neural model replays (default 4)")
+        ->check(IntegerWithin(1, 1000));
   cmd->add_option("--nn-hidden", a.nn_hidden, "hidden units of the neural model (default 4)")
       ->check(IntegerWithin(1, 64));
   cmd->add_option("--nn-samples", a.nn_samples,
@@ -93,11 +97,11 @@ void AddVolCommonOptions(CLI::App* cmd, VolCommonArgs& a, const std::string& eps
                   "rho, the neural model's pull toward its start (p_e 0.5) in experiences "
                   "(default 2, as Bayes' Beta(1,1))")
       ->check(Within(0.0, 1e9, Bound::kOpen));
+  if (!decides) return;
   cmd->add_option("--dangerous-share", a.dangerous_share,
                   "|a_d|/|A| of the cost indicator: start (share at the start state, default), path "
                   "(pooled over the states the greedy policy visits), single (one dangerous action)")
       ->check(CLI::IsMember({"start", "path", "single"}));
-  if (epsilon_help.empty()) return;
   cmd->add_option("--epsilon", a.epsilon, epsilon_help)->check(Within(0.0, 1.0));
   cmd->add_option("--safety", a.safety, "eps_safety of eq. (3.5) (default 0)")
       ->check(Within(-1e6, 1e6));

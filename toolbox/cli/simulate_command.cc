@@ -51,6 +51,9 @@ void PrintFlight(const Flight& f, const FlightResult& r) {
               << r.rotor_violation << ": the plant's rotors are idealised (plant.rotor_force_limits.enabled: "
               << "false), a real airframe cannot fly these gains\n";
   if (r.goals_scored) PrintGoals(r.goals, f.front.has_value());
+  if (r.goals_scored && f.front && f.plants > 1)
+    std::cout << "(front row: the worst case over the run's " << f.plants << " plants; this flight is plant " << f.plant
+              << ", --plant K flies another)\n";
   else if (!r.goals_error.empty()) std::cout << "goals not scored: " << r.goals_error << "\n";
 }
 

@@ -18,11 +18,18 @@
 namespace sera::toolbox {
 namespace {
 
+// The comma-separated entries, an empty one refused (a doubled comma is a
+// typo, not a method).
 std::vector<std::string> Split(const std::string& text) {
   std::vector<std::string> parts;
   std::stringstream s(text);
-  for (std::string part; std::getline(s, part, ',');)
-    if (!part.empty()) parts.push_back(part);
+  for (std::string part; std::getline(s, part, ',');) {
+    if (part.empty())
+      throw std::invalid_argument("--methods: an empty entry in '" + text + "'; separate the methods by single commas");
+    parts.push_back(part);
+  }
+  if (!text.empty() && text.back() == ',')
+    throw std::invalid_argument("--methods: an empty entry in '" + text + "'; separate the methods by single commas");
   return parts;
 }
 

@@ -1,6 +1,7 @@
 #include "sera/toolbox/jobs/reflect_study.h"
 
 #include "sera/models/field_error.h"
+#include "sera/toolbox/io/csv_table.h"
 #include <omp.h>
 
 #include <atomic>
@@ -110,8 +111,7 @@ void ReflectStudySettings::Validate() const {
       throw std::invalid_argument(FieldGot("--weights", "payloads in [0, 10] kg", weights[i]));
     }
     if (i > 0 && !(weights[i] > weights[i - 1])) {
-      throw std::invalid_argument(FieldGot("--weights", "strictly increasing payloads, but " +
-                                                       std::to_string(weights[i - 1]) + " is followed by",
+      throw std::invalid_argument(FieldGot("--weights", "strictly increasing payloads (above the previous " + FormatDouble(weights[i - 1]) + ")",
                                       weights[i]));
     }
   }

@@ -2,6 +2,7 @@
 
 #include "sera/models/angles.h"
 #include "sera/models/field_error.h"
+#include "sera/toolbox/io/csv_table.h"
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -69,8 +70,7 @@ void ReflectTaskSettings::Validate() const {
       throw std::invalid_argument(FieldGot("--levels", "levels in [0, 10] kg", levels[i]));
     }
     if (i > 0 && !(levels[i] > levels[i - 1])) {
-      throw std::invalid_argument(FieldGot("--levels", "strictly increasing levels, but " +
-                                                      std::to_string(levels[i - 1]) + " is followed by",
+      throw std::invalid_argument(FieldGot("--levels", "strictly increasing levels (above the previous " + FormatDouble(levels[i - 1]) + ")",
                                       levels[i]));
     }
   }
@@ -81,7 +81,11 @@ void ReflectTaskSettings::Validate() const {
   if (!reward.IsValid(&why)) throw std::invalid_argument(why);
   if (!avi.IsValid(&why)) throw std::invalid_argument(why);
   if (gain_vector.size() == 0) {
-    tuning::PidGains::Named(gains, kLinks);  // throws naming unknown gain sets
+    try {
+      tuning::PidGains::Named(gains, kLinks);
+    } catch (const std::invalid_argument& e) {  // it names the YAML key; here the option is --gains
+      throw std::invalid_argument("--" + std::string(e.what()));
+    }
   } else if (gain_vector.size() != 3 * (6 + kLinks) || !gain_vector.allFinite()) {
     throw std::invalid_argument("gain_vector: expected " + std::to_string(3 * (6 + kLinks)) + " finite gains");
   }

@@ -120,6 +120,8 @@ Flight ResolveFlight(const FlightRequest& a, std::ostream& warnings) {
   Flight f;
   if (!a.run_dir.empty()) f = FlightFromRun(a, warnings);
   else f.config = a.config_path.empty() ? DefaultSimulationConfig() : LoadSimulationConfig(a.config_path);
+  f.plants = std::max<int>(1, f.config.tuning.plants.size());
+  f.plant = a.plant;
   ApplyOverrides(a, f.config);
   if (a.row && a.gains.empty() && a.run_dir.empty()) throw std::invalid_argument("--row: only with --gains FILE.csv or --run DIR");
   if (!a.gains.empty()) ApplyGains(a, f.config);

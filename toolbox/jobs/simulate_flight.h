@@ -45,6 +45,8 @@ struct Flight {
   std::optional<FrontTable> front;
   int row = 0;
   bool from_run = false;
+  int plants = 1;  ///< the configuration's tuning.plants (1 when it lists none)
+  int plant = 0;   ///< the one flown
 };
 
 /// One goal of the configuration on the flight.
