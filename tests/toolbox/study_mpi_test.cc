@@ -76,7 +76,9 @@ seeds: [1, 2, 3]
 )";
 
 fs::path MakeStudyDir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("sera_study_mpi_" + name);
+  // Of this process: two suites at once (a checkout beside CI) never share
+  // it, nor the pkill pattern of the killed-job test.
+  const fs::path dir = fs::temp_directory_path() / ("sera_study_mpi_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   std::ofstream(dir / "tiny.yaml") << kTiny;

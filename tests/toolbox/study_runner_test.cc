@@ -202,10 +202,11 @@ TEST(StudyAggregate, IndicatorsAgainstHandComputation) {
   EXPECT_THAT(summary, HasSubstr("payload_kg=0,b,hypervolume,3,0.256666666666666"));
   const std::string tests = ReadWholeFile(out / "tests.csv");
   // Hypervolume: A's 0.21, 0, 0 against B's 0.36, 0.25, 0.16 has a tie:
-  // mid-ranks 1.5, 1.5, 4 for A, U = 7 - 6 = 1, Var U = (9/12)(7 - 6/30) =
-  // 5.1, z = (1 - 4.5 + 0.5) / sqrt(5.1) = -1.32842, p = 2 Phi(z) = 0.18404.
-  EXPECT_THAT(tests, HasSubstr("payload_kg=0,hypervolume,a,b,3,3,1,0.18403"));
-  EXPECT_THAT(tests, HasSubstr(",normal,"));
+  // mid-ranks 1.5, 1.5, 4 for A, U = 7 - 6 = 1. Of the C(6, 3) = 20 ways to
+  // give A three of the mid-ranks 1.5, 1.5, 3, 4, 5, 6, two have U <= 1
+  // (1.5 + 1.5 + 3 and 1.5 + 1.5 + 4), so the exact p = 2 * 2 / 20 = 0.2
+  // (the normal approximation would say 0.184, below what 3 seeds allow).
+  EXPECT_THAT(tests, HasSubstr("payload_kg=0,hypervolume,a,b,3,3,1,0.2,exact,"));
   // IGD: every A below every B, U = 0, exact two-sided p = 2 / C(6, 3) = 0.1;
   // one pair per family, so Holm leaves it.
   EXPECT_THAT(tests, HasSubstr("payload_kg=0,igd,a,b,3,3,0,0.1,exact,0.1,no difference"));

@@ -4,6 +4,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 #include "sera/solvers/random_stream.h"
@@ -80,16 +82,34 @@ TEST(WilcoxonRankSum, ExactSmallestCaseByHand) {
   EXPECT_NEAR(WilcoxonRankSum({1, 2, 3}, {4, 5, 6}).p_value, 0.1, 1e-15);
 }
 
-TEST(WilcoxonRankSum, NormalApproximationWithTiesByHand) {
+TEST(WilcoxonRankSum, ExactWithTiesCountsTheMidRankAssignments) {
   // Pooled 1 2 2 | 2 | 3 | 3 4 5 5 with mid-ranks 1, 3, 3, 3, 5.5, 5.5, 7,
-  // 8.5, 8.5: R_x = 1 + 3 + 3 + 5.5 = 12.5, U = 12.5 - 10 = 2.5, E U = 10,
-  // Var U = (20/12)(10 - (24 + 6 + 6) / 72) = 15.8333, z = (2.5 - 10 + 0.5) /
-  // 3.97911 = -1.75919, p = 2 Phi(z) = 0.078546 (R: W = 2.5, p-value = 0.07855).
+  // 8.5, 8.5: R_x = 12.5, U = 2.5. Of the C(9, 4) = 126 ways to give x four
+  // of these mid-ranks, 7 have U <= 2.5 (counted by enumeration, outside
+  // sera), so p = 2 * 7 / 126 = 1/9. The normal approximation R's
+  // wilcox.test uses here gives 0.07855, below what 4 against 5 can give
+  // exactly.
   const RankSumTest t = WilcoxonRankSum({1, 2, 2, 3}, {2, 3, 4, 5, 5});
-  EXPECT_FALSE(t.exact);
+  EXPECT_TRUE(t.exact);
   EXPECT_DOUBLE_EQ(t.u, 2.5);
-  EXPECT_NEAR(t.z, -1.759186414825121, 1e-12);
-  EXPECT_NEAR(t.p_value, 0.0785458509511907, 1e-12);
+  EXPECT_NEAR(t.p_value, 1.0 / 9.0, 1e-12);
+  // Fully separated with a tie inside one sample: still 2 / C(6, 3) = 0.1.
+  EXPECT_NEAR(WilcoxonRankSum({1, 2, 3}, {4, 4, 5}).p_value, 0.1, 1e-15);
+}
+
+TEST(WilcoxonRankSum, LargeSamplesUseTheNormalApproximation) {
+  // 51 against 51, fully separated, no ties: U = 0, E U = 51 * 51 / 2,
+  // Var U = 51 * 51 * 103 / 12, z = (0 - E U + 1/2) / sd.
+  std::vector<double> x, y;
+  for (int k = 0; k < 51; ++k) {
+    x.push_back(k);
+    y.push_back(100 + k);
+  }
+  const RankSumTest t = WilcoxonRankSum(x, y);
+  EXPECT_FALSE(t.exact);
+  EXPECT_DOUBLE_EQ(t.u, 0.0);
+  EXPECT_NEAR(t.z, (0.5 - 51.0 * 51.0 / 2.0) / std::sqrt(51.0 * 51.0 * 103.0 / 12.0), 1e-12);
+  EXPECT_NEAR(t.p_value, std::erfc(-t.z / std::sqrt(2.0)), 1e-30);
 }
 
 TEST(WilcoxonRankSum, IdenticalSamplesGiveOne) {

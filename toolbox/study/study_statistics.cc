@@ -26,24 +26,30 @@ double Quantile(const std::vector<double>& sorted, double p) {
   return sorted[lo] + (h - lo) * (sorted[hi] - sorted[lo]);
 }
 
-// P(U <= u) and P(U >= u) under the null without ties: the number of
-// nx-subsets of the ranks 1..N with each rank sum, by dynamic programming.
-std::pair<double, double> ExactTails(int nx, int ny, double u) {
-  const int n = nx + ny;
-  const int max_sum = n * (n + 1) / 2;
-  // ways[j][s]: subsets of size j of the ranks seen so far with sum s.
+// P(U <= u) and P(U >= u) under the null, given the pooled sample's
+// mid-ranks (ties included: the exact conditional test): the number of
+// nx-subsets of the N items with each doubled rank sum, by dynamic
+// programming. Doubled mid-ranks are integers.
+std::pair<double, double> ExactTails(const std::vector<int>& doubled_ranks, int nx, double u) {
+  int max_sum = 0;
+  for (int r : doubled_ranks) max_sum += r;
+  // ways[j][s]: subsets of size j of the items seen so far with doubled sum s.
   std::vector<std::vector<double>> ways(nx + 1, std::vector<double>(max_sum + 1, 0.0));
   ways[0][0] = 1.0;
-  for (int r = 1; r <= n; ++r)
-    for (int j = std::min(r, nx); j >= 1; --j)
+  int seen = 0;
+  for (int r : doubled_ranks) {
+    ++seen;
+    for (int j = std::min(seen, nx); j >= 1; --j)
       for (int s = max_sum; s >= r; --s) ways[j][s] += ways[j - 1][s - r];
-  const int offset = nx * (nx + 1) / 2;  // rank sum = U + offset
+  }
+  const double offset = nx * (nx + 1);  // doubled rank sum = 2 U + offset
   double total = 0, below = 0, above = 0;
-  for (int s = offset; s <= max_sum; ++s) {
+  for (int s = 0; s <= max_sum; ++s) {
     const double w = ways[nx][s];
+    if (w == 0.0) continue;
     total += w;
-    if (s - offset <= u + 1e-9) below += w;
-    if (s - offset >= u - 1e-9) above += w;
+    if (s <= 2 * u + offset + 1e-9) below += w;
+    if (s >= 2 * u + offset - 1e-9) above += w;
   }
   return {below / total, above / total};
 }
@@ -79,22 +85,23 @@ RankSumTest WilcoxonRankSum(const std::vector<double>& x, const std::vector<doub
   for (double v : y) pooled.push_back({v, 0});
   std::sort(pooled.begin(), pooled.end());
   double rank_sum_x = 0, tie_term = 0;
-  bool ties = false;
+  std::vector<int> doubled_ranks;
   for (int i = 0; i < n;) {
     int j = i;
     while (j < n && pooled[j].first == pooled[i].first) ++j;
     const double t = j - i, mid_rank = (i + 1 + j) / 2.0;
-    for (int k = i; k < j; ++k)
+    for (int k = i; k < j; ++k) {
       if (pooled[k].second) rank_sum_x += mid_rank;
-    if (t > 1) ties = true;
+      doubled_ranks.push_back(i + 1 + j);
+    }
     tie_term += t * t * t - t;
     i = j;
   }
   RankSumTest r;
   r.rank_sum_x = rank_sum_x;
   r.u = rank_sum_x - nx * (nx + 1) / 2.0;
-  if (!ties && nx <= 50 && ny <= 50) {
-    const auto [below, above] = ExactTails(nx, ny, r.u);
+  if (nx <= 50 && ny <= 50) {
+    const auto [below, above] = ExactTails(doubled_ranks, nx, r.u);
     r.exact = true;
     r.p_value = std::min(1.0, 2.0 * std::min(below, above));
     return r;

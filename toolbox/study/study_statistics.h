@@ -32,10 +32,13 @@ SampleSummary SummarizeSample(std::vector<double> sample);
 /// two-sided (Wilcoxon 1945; Mann & Whitney 1947; Hollander & Wolfe 1999,
 /// ch. 4). u is the Mann-Whitney statistic of x, the number of pairs with
 /// x_i > y_j plus half the ties (R's W); rank_sum_x = u + n_x (n_x + 1) / 2.
-/// Without ties and with n_x, n_y <= 50 the p-value is exact (the null
-/// distribution of u counted over all C(n_x + n_y, n_x) rank assignments);
-/// otherwise it is the normal approximation with the tie correction of the
-/// variance and a continuity correction of 1/2, as R's wilcox.test does.
+/// With n_x, n_y <= 50 the p-value is exact, ties included: the null
+/// distribution of u counted over all C(n_x + n_y, n_x) assignments of the
+/// pooled mid-ranks (the conditional test of Hollander & Wolfe ch. 4; R's
+/// coin::wilcox_test(distribution = "exact")), so no p falls below what the
+/// sample sizes allow. Larger samples get the normal approximation with the
+/// tie correction of the variance and a continuity correction of 1/2, as R's
+/// wilcox.test does.
 /// p_value = min(1, 2 min(P(U <= u), P(U >= u))).
 struct RankSumTest {
   double u = 0.0;
