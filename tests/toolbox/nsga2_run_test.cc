@@ -88,6 +88,18 @@ TEST(Nsga2Run, AResumeWritesOnlyIntoItsOwnRunsFolder) {
   EXPECT_NO_THROW(Nsga2Run{resume});
 }
 
+// A run killed before it wrote a result (its mark, or the mark's temporary
+// file if the kill came while writing it) leaves a folder a new run may use,
+// as a study does when it re-runs an unfinished case.
+TEST(Nsga2Run, AFolderHoldingOnlyBookkeepingIsEmpty) {
+  const auto dir = sera::testing::FreshDir("nsga2_run_bookkeeping");
+  for (const std::string name : {".sera.lock", ".sera-checkpoint", ".sera-checkpoint.tmp"})
+    std::ofstream(dir / name) << "/elsewhere/run.ckpt\n";
+  EXPECT_NO_THROW(Nsga2Run{SmallRun(dir)});
+  std::ofstream(dir / "pareto.csv.tmp") << "half a result\n";  // a result being written is not bookkeeping
+  EXPECT_THROW(Nsga2Run{SmallRun(dir)}, std::invalid_argument);
+}
+
 TEST(Nsga2Run, BadOptionsAreBadInputNotAFailedRun) {
   Nsga2RunSpec spec = SmallRun("");
   spec.out_prefix.clear();

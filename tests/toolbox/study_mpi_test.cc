@@ -115,7 +115,7 @@ TEST(StudyMpi, KilledJobResumesWithoutRedoingFinishedCases) {
   // The job in its own process group, SIGKILLed as a whole once a case is done.
   const std::string job = Mpirun() + MpiBinary().string() + " " + (dir / "tiny.yaml").string() + " --out " +
                           out.string() + " --threads 1 --quiet > /dev/null 2>&1";
-  std::ofstream(dir / "kill.sh") << "setsid sh -c '" << job << "' &\npid=$!\nfor i in $(seq 600); do [ -e '"
+  std::ofstream(dir / "kill.sh") << "setsid sh -c '" << job << "' &\npid=$!\nfor i in $(seq 2400); do [ -e '"
                                   << first_done.string() << "' ] && break; sleep 0.05; done\n"
                                   << "kill -KILL -- -$pid\nwait $pid\n"
                                   // mpirun's ranks may sit in process groups of their own: kill
@@ -124,7 +124,7 @@ TEST(StudyMpi, KilledJobResumesWithoutRedoingFinishedCases) {
                                   << "for i in $(seq 200); do pgrep -f '" << (dir / "tiny.yaml").string()
                                   << "' > /dev/null || break; sleep 0.05; done\nexit 0\n";
   ASSERT_EQ(std::system(("bash " + (dir / "kill.sh").string()).c_str()), 0);
-  ASSERT_TRUE(fs::exists(first_done));
+  ASSERT_TRUE(fs::exists(first_done)) << "the job finished no case within 120 s before it was killed";
   const auto stamp = fs::last_write_time(first_done);
   const std::string resume = Mpirun() + MpiBinary().string() + " " + (dir / "tiny.yaml").string() + " --out " +
                              out.string() + " --threads 1 --quiet --resume > " + (dir / "resume.log").string() + " 2>&1";

@@ -165,14 +165,20 @@ void CheckNewFile(const std::filesystem::path& file, const std::string& option, 
 
 namespace {
 
-// The entries of `folder` other than a lock file (a stale one is harmless)
-// and a checkpoint mark (alone, it is a run that wrote nothing).
+// sera's own bookkeeping in a run folder: the lock file (a stale one is
+// harmless) and the checkpoint mark, or the temporary file of a mark whose
+// writing was killed (alone, they are a run that wrote nothing).
+bool IsBookkeeping(const std::filesystem::path& name) {
+  return name == kRunFolderLockName || name == kCheckpointMarkName ||
+         name == std::string(kCheckpointMarkName) + ".tmp";
+}
+
+// The entries of `folder` other than sera's bookkeeping.
 int CountEntries(const std::filesystem::path& folder) {
   int n = 0;
   std::error_code ec;
   for (std::filesystem::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec)) {
-    const auto name = it->path().filename();
-    if (name != kRunFolderLockName && name != kCheckpointMarkName) ++n;
+    if (!IsBookkeeping(it->path().filename())) ++n;
   }
   return n;
 }
