@@ -42,6 +42,10 @@ double MpcStatistics::Max() const {
                               : *std::max_element(solve_time_s.begin(), solve_time_s.end());
 }
 
+int MpcStatistics::SolvesOver(double seconds) const {
+  return static_cast<int>(std::count_if(solve_time_s.begin(), solve_time_s.end(), [&](double s) { return s > seconds; }));
+}
+
 MpcController::MpcController(const models::AerialManipulatorParameters& nominal, const Scenario& scenario,
                              const RotorForceLimits& limits, const MpcOptions& options)
     : nominal_(nominal), scenario_(scenario), options_(options), model_(nominal) {

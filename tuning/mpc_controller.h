@@ -68,6 +68,9 @@ struct MpcStatistics {
   double Median() const;
   double Percentile(double p) const;
   double Max() const;
+  /// Solves that took longer than `seconds` (the sample time: those would
+  /// not finish before the next sample on a vehicle).
+  int SolvesOver(double seconds) const;
 };
 
 class MpcController final : public Controller {

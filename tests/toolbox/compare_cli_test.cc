@@ -26,6 +26,24 @@ std::string ShortConfig() {
   return path;
 }
 
+// A sample time of 10 us leaves no solve of the MPC (about a millisecond
+// each) in real time: every solve is counted over it, and the run says so.
+TEST(SeraCompare, AnMpcSolveOverTheSampleTimeIsFlagged) {
+  const std::string config = ::testing::TempDir() + "/compare_fast_sampling.yaml";
+  const std::string out = ::testing::TempDir() + "/compare_fast_sampling";
+  std::filesystem::remove_all(out);
+  std::ofstream(config) << "scenario:\n  duration_s: 0.002\n  sample_time_s: 0.00001\n";
+  const CliRun run = Sera("compare --config " + config + " --methods mpc --quiet --out " + out);
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find("OVER T_s"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("solves took longer than the 0.01 ms sample time"), std::string::npos) << run.output;
+  const auto real_time = nlohmann::json::parse(std::ifstream(out + "/compare.json"))["methods"]["mpc"]["real_time"];
+  EXPECT_EQ(real_time["real_time"], false);
+  EXPECT_GT(real_time["solves"].get<int>(), 0);
+  EXPECT_EQ(real_time["solves_over_sample_time"], real_time["solves"]);
+  EXPECT_NE(sera::testing::ReadText(out + "/compare.csv").find(",mpc_solves_over_sample_time"), std::string::npos);
+}
+
 TEST(SeraCompare, EveryMethodRunsAndIsReported) {
   const std::string out = ::testing::TempDir() + "/compare_all";
   std::filesystem::remove_all(out);

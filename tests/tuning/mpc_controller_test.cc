@@ -134,5 +134,13 @@ TEST(MpcController, TracksAStepOnTheAerialManipulatorWithinRotorLimits) {
   EXPECT_EQ(r.metrics.saturation_time_s, 0.0);
 }
 
+TEST(MpcStatistics, CountsTheSolvesSlowerThanTheSampleTime) {
+  MpcStatistics stats;
+  stats.solve_time_s = {0.001, 0.02, 0.0201, 0.05};
+  EXPECT_EQ(stats.SolvesOver(0.02), 2);  // equal to the sample time still fits
+  EXPECT_EQ(stats.SolvesOver(0.1), 0);
+  EXPECT_EQ(MpcStatistics{}.SolvesOver(0.02), 0);
+}
+
 }  // namespace
 }  // namespace sera::tuning

@@ -78,10 +78,23 @@ void PrintTable(const std::vector<MethodOutcome>& outcomes, int links, std::ostr
                   static_cast<long long>(o.simulations_spent), o.seconds_spent);
     out << line;
     if (o.mpc_solve_ms) {
-      std::snprintf(line, sizeof line, " %.2f/%.2f/%.2f", o.mpc_solve_ms->median, o.mpc_solve_ms->p95, o.mpc_solve_ms->max);
+      const SolveTimes& t = *o.mpc_solve_ms;
+      std::snprintf(line, sizeof line, " %.2f/%.2f/%.2f%s", t.median, t.p95, t.max,
+                    t.over_sample_time > 0 ? " OVER T_s" : "");
       out << line;
     }
     out << "\n";
+  }
+}
+
+// A method whose solves do not fit the sample time could not run on the vehicle at this rate.
+void PrintRealTimeWarnings(const std::vector<MethodOutcome>& outcomes) {
+  for (const MethodOutcome& o : outcomes) {
+    if (!o.mpc_solve_ms || o.mpc_solve_ms->over_sample_time == 0) continue;
+    const SolveTimes& t = *o.mpc_solve_ms;
+    std::cerr << "sera compare: warning: " << o.name << ": " << t.over_sample_time << " of " << t.solves
+              << " solves took longer than the " << FormatDouble(t.sample_time_ms) << " ms sample time (worst "
+              << FormatDouble(t.max) << " ms, on this machine under its load): it would not run in real time here\n";
   }
 }
 
@@ -127,6 +140,7 @@ void RunCompare(const CompareArgs& a) {
   WriteCompareTables(context, outcomes, fronts ? &fronts->json : nullptr, dir);
   const int links = config.plant.num_links();
   PrintTable(outcomes, links, std::cout);
+  PrintRealTimeWarnings(outcomes);
   std::string why;
   const bool plotted = WriteComparePlots(dir, outcomes, links, &why);
   if (!plotted) std::cout << "plots skipped: " << why << "\n";

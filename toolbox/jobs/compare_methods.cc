@@ -144,7 +144,10 @@ MethodOutcome RunMpc(const CompareContext& c) {
   o.result = c.config.MakeSimulator().Run(mpc);
   o.seconds_spent = Since(start);
   const auto& stats = mpc.statistics();
-  o.mpc_solve_ms = SolveTimes{1e3 * stats.Median(), 1e3 * stats.Percentile(0.95), 1e3 * stats.Max()};
+  const double sample_time_s = c.config.scenario.sample_time_s;
+  o.mpc_solve_ms = SolveTimes{1e3 * stats.Median(), 1e3 * stats.Percentile(0.95), 1e3 * stats.Max(),
+                              1e3 * sample_time_s, static_cast<int>(stats.solve_time_s.size()),
+                              stats.SolvesOver(sample_time_s)};
   const tuning::MpcWeights& w = options.weights;
   o.details["horizons"] = {{"prediction", options.prediction_horizon}, {"control", options.control_horizon}};
   o.details["weights"] = {{"position", w.position}, {"tilt", w.tilt}, {"yaw", w.yaw}, {"joint", w.joint},
@@ -157,6 +160,12 @@ MethodOutcome RunMpc(const CompareContext& c) {
   o.details["terminal_cost_failures"] = stats.terminal_cost_failures;
   o.details["solve_time_ms"] = {{"median", o.mpc_solve_ms->median}, {"p95", o.mpc_solve_ms->p95},
                                 {"max", o.mpc_solve_ms->max}};
+  // Measured on this machine, under its load: a solve slower than the
+  // sample time would not be done before the next sample on a vehicle.
+  o.details["real_time"] = {{"sample_time_ms", o.mpc_solve_ms->sample_time_ms},
+                            {"solves", o.mpc_solve_ms->solves},
+                            {"solves_over_sample_time", o.mpc_solve_ms->over_sample_time},
+                            {"real_time", o.mpc_solve_ms->over_sample_time == 0}};
   return o;
 }
 

@@ -27,6 +27,9 @@ struct CompareContext {
 
 struct SolveTimes {
   double median = 0, p95 = 0, max = 0;  ///< ms
+  double sample_time_ms = 0;            ///< the budget of one solve in real time
+  int solves = 0;
+  int over_sample_time = 0;             ///< solves slower than the sample time
 };
 
 struct MethodOutcome {

@@ -151,7 +151,8 @@ void WriteCompareTables(const CompareContext& c, const std::vector<MethodOutcome
     header.push_back("settling" + std::to_string(i) + "_s");
   }
   for (const char* c : {"max_position_deviation_m", "max_attitude_deviation_deg", "g1", "g2", "simulations_spent",
-                        "seconds_spent", "mpc_median_solve_ms", "mpc_p95_solve_ms", "mpc_max_solve_ms"})
+                        "seconds_spent", "mpc_median_solve_ms", "mpc_p95_solve_ms", "mpc_max_solve_ms",
+                        "mpc_solves_over_sample_time"})
     header.push_back(c);
   CsvTable table(header);
   nlohmann::json json;
@@ -176,6 +177,7 @@ void WriteCompareTables(const CompareContext& c, const std::vector<MethodOutcome
     row.push_back(o.mpc_solve_ms ? FormatDouble(o.mpc_solve_ms->median) : "");
     row.push_back(o.mpc_solve_ms ? FormatDouble(o.mpc_solve_ms->p95) : "");
     row.push_back(o.mpc_solve_ms ? FormatDouble(o.mpc_solve_ms->max) : "");
+    row.push_back(o.mpc_solve_ms ? std::to_string(o.mpc_solve_ms->over_sample_time) : "");
     table.AddRow(row);
     nlohmann::json entry = o.details;
     entry["metrics"] = MetricsJson(o.result);
