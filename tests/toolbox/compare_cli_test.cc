@@ -44,6 +44,24 @@ TEST(SeraCompare, AnMpcSolveOverTheSampleTimeIsFlagged) {
   EXPECT_NE(sera::testing::ReadText(out + "/compare.csv").find(",mpc_solves_over_sample_time"), std::string::npos);
 }
 
+// A missed goal is shown as missed, never as a blank: on the default
+// airframe set 4's joints keep oscillating and never settle, so its
+// settling times read "never" in the table and label bars.png's panels.
+TEST(SeraCompare, AJointThatNeverSettlesIsShownAsNever) {
+  const std::string out = ::testing::TempDir() + "/compare_never";
+  std::filesystem::remove_all(out);
+  const CliRun run = Sera("compare --methods set4 --quiet --out " + out);
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const auto metrics = nlohmann::json::parse(std::ifstream(out + "/compare.json"))["methods"]["set4"]["metrics"];
+  ASSERT_EQ(metrics["status"], "completed") << metrics.dump();
+  ASSERT_TRUE(metrics["settling_time_s"][0].is_null()) << metrics.dump();  // the premise
+  EXPECT_NE(run.output.find("never"), std::string::npos) << run.output;
+  const std::string bars = sera::testing::ReadText(out + "/bars_plot.dat");
+  EXPECT_NE(bars.find("\"set4\""), std::string::npos) << bars;
+  EXPECT_NE(bars.find(" never "), std::string::npos) << bars;
+  EXPECT_EQ(bars.find(" n/a"), std::string::npos) << bars;  // n/a is for a flight that diverged
+}
+
 TEST(SeraCompare, EveryMethodRunsAndIsReported) {
   const std::string out = ::testing::TempDir() + "/compare_all";
   std::filesystem::remove_all(out);

@@ -65,15 +65,22 @@ void PrintTable(const std::vector<MethodOutcome>& outcomes, int links, std::ostr
     const auto& m = o.result.metrics;
     std::snprintf(line, sizeof line, "%-8s %-10s", o.name.c_str(), tuning::ToString(o.result.status));
     out << line;
+    // A completed flight without the event missed it: a joint that never
+    // settled, deviations never measured because it never entered the
+    // tracking band; a diverged one has no value ("-").
+    const bool completed = o.result.status != tuning::SimulationStatus::kDiverged;
+    auto missed = [&](const std::optional<double>& v, int precision, const char* word) {
+      return !v && completed ? std::string(word) : Cell(v, precision);
+    };
     for (int i = 0; i < links; ++i) {
-      std::snprintf(line, sizeof line, " %7s %6s", Cell(m.overshoot_deg[i], 2).c_str(), Cell(m.settling_time_s[i], 2).c_str());
+      std::snprintf(line, sizeof line, " %7s %6s", Cell(m.overshoot_deg[i], 2).c_str(), missed(m.settling_time_s[i], 2, "never").c_str());
       out << line;
     }
     // The demanded rotor-force range, marked when it leaves the rotor band.
     const std::string rotors = Cell(m.min_demanded_rotor_force_n, 1) + ".." + Cell(m.max_demanded_rotor_force_n, 1) +
                                (m.within_rotor_limits && !*m.within_rotor_limits ? " OUT" : "");
     std::snprintf(line, sizeof line, "  %9s %11s  %-18s %-8s %-11.5g %-10.4g %-6lld %-8.2f",
-                  Cell(m.max_position_deviation_m, 3).c_str(), Cell(m.max_attitude_deviation_deg, 2).c_str(),
+                  missed(m.max_position_deviation_m, 3, "untracked").c_str(), missed(m.max_attitude_deviation_deg, 2, "untracked").c_str(),
                   rotors.c_str(), Cell(m.min_altitude_m, 2).c_str(), m.g1, m.g2,
                   static_cast<long long>(o.simulations_spent), o.seconds_spent);
     out << line;

@@ -82,11 +82,19 @@ bool WriteBarsPlot(const std::filesystem::path& dir, const std::vector<MethodOut
   bars << " pos att\n";
   for (const MethodOutcome& o : outcomes) {
     const auto& m = o.result.metrics;
-    // "n/a", not NaN: gnuplot then draws no bar and the label says n/a (never a bar of 0).
-    auto cell = [](std::optional<double> v) { return v && std::isfinite(*v) ? FormatDouble(*v) : std::string("n/a"); };
+    // A word, not NaN: gnuplot then draws no bar and the label is the word
+    // (never a bar of 0). A flight that completed without the event missed
+    // it: a joint that never settled, deviations never measured because it
+    // never entered the tracking band ("untracked"); a diverged one: "n/a".
+    const bool diverged = o.result.status == tuning::SimulationStatus::kDiverged;
+    auto cell = [&](std::optional<double> v, const char* missed) {
+      return v && std::isfinite(*v) ? FormatDouble(*v) : std::string(diverged ? "n/a" : missed);
+    };
     bars << GnuplotDataLabel(o.name);
-    for (int i = 0; i < links; ++i) bars << " " << cell(m.overshoot_deg[i]) << " " << cell(m.settling_time_s[i]);
-    bars << " " << cell(m.max_position_deviation_m) << " " << cell(m.max_attitude_deviation_deg) << "\n";
+    for (int i = 0; i < links; ++i)
+      bars << " " << cell(m.overshoot_deg[i], "n/a") << " " << cell(m.settling_time_s[i], "never");
+    bars << " " << cell(m.max_position_deviation_m, "untracked") << " " << cell(m.max_attitude_deviation_deg, "untracked")
+         << "\n";
   }
   ReplaceFileAtomically(dir / "bars_plot.dat", bars.str());
   const std::string bars_file = (dir / "bars_plot.dat").string();
@@ -103,11 +111,12 @@ bool WriteBarsPlot(const std::filesystem::path& dir, const std::vector<MethodOut
     << "\nset multiplot layout " << rows << "," << cols << "\nset style fill solid 0.8\n"
     << "set boxwidth 0.7\nset grid y\nset key off\nset yrange [0:*]\nset xtics rotate by -30\n"
     << "set xrange [-0.5:" << outcomes.size() - 0.5 << "]\n";
-  // Boxes at x = row, a method without a value labelled n/a; a panel where
-  // every method is n/a is still drawn (gnuplot warns, the script goes on).
+  // Boxes at x = row, a method without a value labelled with its word
+  // ("never" or "n/a"); a panel where no method has a value is still drawn
+  // (gnuplot warns, the script goes on).
   for (const auto& [column, title] : panels)
     b << "set title " << GnuplotString(title) << "\nplot " << GnuplotPath(bars_file) << " using 0:" << column
-      << ":xtic(1) with boxes lc rgb '#3060a0', '' using 0:(0):(valid(" << column << ") ? \"\" : \"n/a\"):xtic(1)"
+      << ":xtic(1) with boxes lc rgb '#3060a0', '' using 0:(0):(valid(" << column << ") ? \"\" : stringcolumn(" << column << ")):xtic(1)"
       << " with labels offset 0,1\n";
   b << "unset multiplot\n";
   return RunGnuplot(b.str(), dir / "bars.png", why);
