@@ -11,22 +11,14 @@
 #include <optional>
 #include <sstream>
 
-#include <yaml-cpp/yaml.h>
-
-#include "sera/solvers/indicators.h"
-#include "sera/solvers/nsga2.h"
 #include "sera/toolbox/cli/cli_checks.h"
-#include "sera/toolbox/io/atomic_file.h"
 #include "sera/toolbox/cli/commands.h"
 #include "sera/toolbox/io/run_folder.h"
 #include "sera/toolbox/jobs/compare_methods.h"
 #include "sera/toolbox/jobs/compare_write.h"
-#include "sera/toolbox/config/resolved_config.h"
 #include "sera/toolbox/io/csv_table.h"
-#include "sera/toolbox/io/gnuplot.h"
 #include "sera/toolbox/config/simulation_config.h"
 #include "sera/toolbox/io/simulation_report.h"
-#include "sera/toolbox/io/solver_json.h"
 
 namespace sera::toolbox {
 namespace {

@@ -10,11 +10,8 @@
 #include <nlohmann/json.hpp>
 
 #include "sera/solvers/indicators.h"
-#include "sera/toolbox/io/atomic_file.h"
-#include "sera/toolbox/io/checkpoint.h"
 #include "sera/toolbox/io/csv_table.h"
 #include "sera/toolbox/io/front_table.h"
-#include "sera/toolbox/io/run_folder.h"
 #include "sera/toolbox/config/tuning_fingerprint.h"
 #include "sera/toolbox/io/simulation_report.h"
 #include "sera/toolbox/io/solver_json.h"
