@@ -1,5 +1,7 @@
 #include "sera/models/fixed_link_dynamics.h"
 
+#include <algorithm>
+
 #include "sera/models/fixed_link_lanes.h"
 #include "sera/models/fixed_link_terms-inl.h"
 
@@ -31,7 +33,12 @@ void FixedLinkDynamics::Acceleration(const double* q, const double* qd, const do
 
 void FixedLinkDynamics::AccelerationLanes(const double* q, const double* qd, const double* w, double* qdd,
                                           int lanes) const {
-  lanes::Widest().kernel(parameters_, points_.data(), num_points_, q, qd, w, qdd, lanes);
+  AccelerationLanes(q, qd, w, qdd, lanes, lanes);
+}
+
+void FixedLinkDynamics::AccelerationLanes(const double* q, const double* qd, const double* w, double* qdd, int lanes,
+                                          int count) const {
+  lanes::Widest().kernel(parameters_, points_.data(), num_points_, q, qd, w, qdd, lanes, std::min(count, lanes));
 }
 
 const char* FixedLinkDynamics::LaneInstructionSet() { return lanes::Widest().name; }

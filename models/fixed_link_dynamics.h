@@ -42,6 +42,10 @@ class FixedLinkDynamics {
   /// arithmetic, so every lane is bit-identical to Acceleration, and a lane
   /// with non-finite input leaves the others untouched.
   void AccelerationLanes(const double* q, const double* qd, const double* w, double* qdd, int lanes) const;
+  /// The same for lanes [0, count) of `lanes` only (the layout's stride is
+  /// still `lanes`), rounded up to whole batches; the rest of qdd is left as
+  /// it is.
+  void AccelerationLanes(const double* q, const double* qd, const double* w, double* qdd, int lanes, int count) const;
   /// "avx512f", "avx2" or the build's baseline (xsimd's name, "sse2" on x86-64).
   static const char* LaneInstructionSet();
   /// Doubles per SIMD batch of LaneInstructionSet() (8, 4, 2): lane counts

@@ -10,8 +10,9 @@
 
 namespace sera::models::lanes {
 
+/// Lanes [0, count) of `lanes` side by side (count rounded up to whole batches).
 using Kernel = void (*)(const AerialManipulatorParameters& parameters, const ArmPoint* points, int num_points,
-                        const double* q, const double* qd, const double* w, double* qdd, int lanes);
+                        const double* q, const double* qd, const double* w, double* qdd, int lanes, int count);
 
 /// Sines and cosines of n values, in batches.
 using SinCos = void (*)(const double* x, double* s, double* c, int n);

@@ -349,14 +349,14 @@ void Accelerate(const AerialManipulatorParameters& par, const ArmPoint* points, 
 
 // Lanes: states side by side (lane l of value i at [i * lanes + l]), a batch
 // of Batch::size lanes at a time through the same arithmetic, the rest one by
-// one.
+// one; only the batches that hold one of the first `count` lanes.
 template <typename Batch, int N>
 void AccelerateLanes(const AerialManipulatorParameters& par, const ArmPoint* points, int num_points, const double* q,
-                     const double* qd, const double* input, double* qdd, int lanes) {
+                     const double* qd, const double* input, double* qdd, int lanes, int count) {
   constexpr int kBatch = static_cast<int>(Batch::size);
   constexpr int D = kBaseDofs + N, W = 4 + N;
   int l = 0;
-  for (; l + kBatch <= lanes; l += kBatch) {
+  for (; l + kBatch <= lanes && l < count; l += kBatch) {
     Batch bq[D], bqd[D], bw[W], bqdd[D];
     for (int i = 0; i < D; ++i)
       bq[i] = Batch::load_unaligned(q + i * lanes + l), bqd[i] = Batch::load_unaligned(qd + i * lanes + l);
@@ -364,7 +364,7 @@ void AccelerateLanes(const AerialManipulatorParameters& par, const ArmPoint* poi
     Accelerate<Batch, N>(par, points, num_points, bq, bqd, bw, bqdd);
     for (int i = 0; i < D; ++i) bqdd[i].store_unaligned(qdd + i * lanes + l);
   }
-  for (; l < lanes; ++l) {
+  for (; l < lanes && l < count; ++l) {
     double sq[D], sqd[D], sw[W], sqdd[D];
     for (int i = 0; i < D; ++i) sq[i] = q[i * lanes + l], sqd[i] = qd[i * lanes + l];
     for (int i = 0; i < W; ++i) sw[i] = input[i * lanes + l];
@@ -388,9 +388,10 @@ void ForLinkCount(int n, F&& f) {
 
 // The lane kernel of this translation unit's instruction set.
 inline void AccelerationLanesKernel(const AerialManipulatorParameters& par, const ArmPoint* points, int num_points,
-                                    const double* q, const double* qd, const double* w, double* qdd, int lanes) {
+                                    const double* q, const double* qd, const double* w, double* qdd, int lanes,
+                                    int count) {
   ForLinkCount(par.num_links(), [&](auto n) {
-    AccelerateLanes<xsimd::batch<double>, decltype(n)::value>(par, points, num_points, q, qd, w, qdd, lanes);
+    AccelerateLanes<xsimd::batch<double>, decltype(n)::value>(par, points, num_points, q, qd, w, qdd, lanes, count);
   });
 }
 

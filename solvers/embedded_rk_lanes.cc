@@ -32,9 +32,39 @@ EmbeddedRkLanes::EmbeddedRkLanes(const EmbeddedRkOptions& options, int lanes, in
   for (auto* v : {&x_, &point_, &f_, &error_sum_}) v->assign(values, 0.0);
   coefficient_.assign(6 * static_cast<size_t>(lanes), 0.0);
   present_.assign(6 * static_cast<size_t>(lanes), 0);
+  error_terms_.assign(lanes, 0);
+  error_starts_.assign(lanes, 0);
+  error_weight_.assign(lanes, 0.0);
+  for (int s = 0; s < 7; ++s)
+    for (int j = 0; j < 6; ++j) {
+      const bool term = s < tableau_->stages && j < s && tableau_->a[s][j] != 0.0;
+      stage_terms_[s][j] = term ? -1 : 0;
+      stage_a_[s][j] = term ? tableau_->a[s][j] : 0.0;
+    }
 }
 
 void EmbeddedRkLanes::Reset(int lane) { h_next_.at(lane) = 0.0; }
+
+void EmbeddedRkLanes::MoveLane(int from, int to) {
+  if (from < 0 || from >= lanes_ || to < 0 || to >= lanes_ || running_[to])
+    throw std::invalid_argument("embedded rk lanes: MoveLane needs two lanes, the target not running");
+  if (from == to) return;
+  for (auto* v : {&t_, &t0_, &t1_, &h_, &h_step_, &h_next_, &stage_time_}) (*v)[to] = (*v)[from];
+  for (auto* v : {&running_, &to_end_, &rejected_last_, &ok_}) (*v)[to] = (*v)[from];
+  stage_[to] = stage_[from];
+  steps_[to] = steps_[from];
+  evaluations_[to] = evaluations_[from];
+  status_[to] = status_[from];
+  last_error_[to] = std::move(last_error_[from]);
+  last_error_[from].clear();
+  const int L = lanes_;
+  auto move_values = [&](std::vector<double>& v) {
+    for (int i = 0; i < n_; ++i) v[i * L + to] = v[i * L + from];
+  };
+  for (auto* v : {&x_, &point_, &f_, &error_sum_}) move_values(*v);
+  for (int s = 0; s < tableau_->stages; ++s) move_values(k_[s]);
+  running_[from] = 0;
+}
 
 bool EmbeddedRkLanes::any_running() const {
   for (int l = 0; l < lanes_; ++l)
@@ -66,9 +96,9 @@ typedef long long Mask8 __attribute__((vector_size(64)));
 // in that lane's stage (present[j * L + l]), one after another; eight lanes
 // at a time stay in a vector register across the terms (GCC vector
 // extension: one zmm with AVX-512, narrower registers elsewhere).
-SERA_LANE_LOOP void StagePoints(int n, int L, const double* x, const double* const* k, const double* coefficient,
-                                const long long* present, double* point) {
-  const int L8 = L - L % 8;
+SERA_LANE_LOOP void StagePoints(int n, int L, int count, const double* x, const double* const* k,
+                                const double* coefficient, const long long* present, double* point) {
+  const int L8 = std::min(L - L % 8, (count + 7) / 8 * 8);  // whole groups of eight up to count
   for (int l = 0; l < L8; l += 8) {
     Lanes8 c[6];
     Mask8 m[6];
@@ -87,13 +117,45 @@ SERA_LANE_LOOP void StagePoints(int n, int L, const double* x, const double* con
     }
   }
   for (int i = 0; i < n; ++i) {
-    for (int l = L8; l < L; ++l) {
+    for (int l = L8; l < count; ++l) {
       double v = x[i * L + l];
       for (int j = 0; j < 6; ++j)
         if (present[j * L + l]) v += coefficient[j * L + l] * k[j][i * L + l];
       point[i * L + l] = v;
     }
   }
+}
+
+// The error sum e_i = sum_j e_j k_j,i grown by the stage just stored, in the
+// scalar integrator's order: (0 + e_0 k_0) + e_1 k_1 at stage 1, e += e_s k_s
+// after; only in the lanes that store a stage >= 1 (terms[l]).
+SERA_LANE_LOOP void GrowErrorSums(int n, int L, int count, double e0, const double* k0, const double* f,
+                                  const long long* terms, const long long* starts, const double* weight,
+                                  double* error_sum) {
+  const int L8 = std::min(L - L % 8, (count + 7) / 8 * 8);
+  for (int l = 0; l < L8; l += 8) {
+    Mask8 term, start;
+    Lanes8 w;
+    std::memcpy(&term, terms + l, sizeof term);
+    std::memcpy(&start, starts + l, sizeof start);
+    std::memcpy(&w, weight + l, sizeof w);
+    for (int i = 0; i < n; ++i) {
+      Lanes8 v, first, fi, sum;
+      std::memcpy(&fi, f + i * L + l, sizeof fi);
+      std::memcpy(&first, k0 + i * L + l, sizeof first);
+      std::memcpy(&sum, error_sum + i * L + l, sizeof sum);
+      first = 0.0 + e0 * first;
+      v = (start ? first : sum) + w * fi;
+      sum = term ? v : sum;
+      std::memcpy(error_sum + i * L + l, &sum, sizeof sum);
+    }
+  }
+  for (int i = 0; i < n; ++i)
+    for (int l = L8; l < count; ++l) {
+      if (!terms[l]) continue;
+      const double base = starts[l] ? 0.0 + e0 * k0[i * L + l] : error_sum[i * L + l];
+      error_sum[i * L + l] = base + weight[l] * f[i * L + l];
+    }
 }
 
 }  // namespace
@@ -119,38 +181,58 @@ void EmbeddedRkLanes::Begin(int l, double t0, double t1, const double* x_l) {
 
 // Each lane's point for its pending stage: x for f(x) (stage 0), else
 // x + sum_j (h a_sj) k_j in EmbeddedRkIntegrator::TrialStep's order.
-void EmbeddedRkLanes::StageInputs() {
+void EmbeddedRkLanes::StageInputs(int count) {
   const auto& tab = *tableau_;
   const int L = lanes_;
-  for (int l = 0; l < L; ++l) {
+  for (int l = 0; l < count; ++l) {  // from per-stage tables: no branch on the stage
     const int s = running_[l] ? stage_[l] : 0;
+    const double h = h_step_[l];
     for (int j = 0; j < 6; ++j) {
-      const bool term = j < s && tab.a[s][j] != 0.0;
-      present_[j * L + l] = term ? -1 : 0;
-      coefficient_[j * L + l] = term ? h_step_[l] * tab.a[s][j] : 0.0;
+      present_[j * L + l] = stage_terms_[s][j];
+      coefficient_[j * L + l] = h * stage_a_[s][j];  // h a_sj where the term is present
     }
-    stage_time_[l] = t_[l] + tab.c[s] * h_step_[l];
+    stage_time_[l] = t_[l] + tab.c[s] * h;
   }
   const double* k[6];
   for (int j = 0; j < 6; ++j) k[j] = k_[std::min(j, tab.stages - 1)].data();
-  StagePoints(n_, L, x_.data(), k, coefficient_.data(), present_.data(), point_.data());
+  StagePoints(n_, L, count, x_.data(), k, coefficient_.data(), present_.data(), point_.data());
 }
 
 void EmbeddedRkLanes::Tick(LaneOdeSystem& system) {
   if (system.Dimension() != n_ || system.Lanes() != lanes_)
     throw std::invalid_argument("embedded rk lanes: the system's dimension or lanes differ from the integrator's");
-  StageInputs();
-  system.Derivative(stage_time_.data(), point_.data(), f_.data(), ok_.data());
-  StoreDerivatives();
+  int count = 0, running = 0;  // lanes up to the last running one; running among them
+  for (int l = 0; l < lanes_; ++l)
+    if (running_[l]) count = l + 1, ++running;
+  ++ticks_;
+  lanes_evaluated_ += count;
+  lanes_running_ += running;
+  StageInputs(count);
+  system.DerivativeOfFirst(count, stage_time_.data(), point_.data(), f_.data(), ok_.data());
+  StoreDerivatives(count);
 }
 
 // k_s = f for each running lane at its stage s, the error sum e_i = sum_j
 // e_j k_j,i grown in j order as the scalar integrator sums it, and the
 // lane's next move.
-void EmbeddedRkLanes::StoreDerivatives() {
+void EmbeddedRkLanes::StoreDerivatives(int count) {
   const auto& tab = *tableau_;
   const int L = lanes_, last = tab.stages - 1;
-  for (int l = 0; l < L; ++l) {
+  // k_s = f in each lane that evaluated stage s, and the error sum's term.
+  for (int l = 0; l < count; ++l) {
+    const bool stores = running_[l] && ok_[l];
+    const int s = stage_[l];
+    if (stores) {
+      double* ks = k_[s].data();
+      for (int i = 0; i < n_; ++i) ks[i * L + l] = f_[i * L + l];
+    }
+    error_terms_[l] = stores && s >= 1 ? -1 : 0;
+    error_starts_[l] = s == 1 ? -1 : 0;
+    error_weight_[l] = tab.e[s];
+  }
+  GrowErrorSums(n_, L, count, tab.e[0], k_[0].data(), f_.data(), error_terms_.data(), error_starts_.data(),
+                error_weight_.data(), error_sum_.data());
+  for (int l = 0; l < count; ++l) {
     if (!running_[l]) continue;
     ++evaluations_[l];
     if (!ok_[l]) {
@@ -158,19 +240,9 @@ void EmbeddedRkLanes::StoreDerivatives() {
       continue;
     }
     const int s = stage_[l];
-    double* ks = k_[s].data();
-    for (int i = 0; i < n_; ++i) ks[i * L + l] = f_[i * L + l];
     if (s == 0) {  // f(x) of the interval's start
       ProposeStep(l);
-      continue;
-    }
-    const double* k0 = k_[0].data();
-    if (s == 1) {
-      for (int i = 0; i < n_; ++i) error_sum_[i * L + l] = (0.0 + tab.e[0] * k0[i * L + l]) + tab.e[1] * ks[i * L + l];
-    } else {
-      for (int i = 0; i < n_; ++i) error_sum_[i * L + l] += tab.e[s] * ks[i * L + l];
-    }
-    if (s < last) {
+    } else if (s < last) {
       stage_[l] = s + 1;
     } else {
       EndTrialStep(l);

@@ -30,6 +30,12 @@ class LaneOdeSystem {
   /// Writes f(t[l], x_l) for every lane; ok[l] = 0 where lane l's f cannot
   /// be evaluated (non-finite state or derivative), else 1.
   virtual void Derivative(const double* t, const double* x, double* x_dot, std::uint8_t* ok) = 0;
+  /// The same where only lanes [0, count) need f and ok (the others are not
+  /// integrating); a system may skip the rest. By default it evaluates all.
+  virtual void DerivativeOfFirst(int count, const double* t, const double* x, double* x_dot, std::uint8_t* ok) {
+    (void)count;
+    Derivative(t, x, x_dot, ok);
+  }
 };
 
 class EmbeddedRkLanes {
@@ -63,17 +69,30 @@ class EmbeddedRkLanes {
   const double* states() const { return x_.data(); }
   /// Lane l forgets its step-size memory (a new flight in that lane).
   void Reset(int lane);
+  /// Lane `from`'s whole integration (state, stages, step, memory, counts)
+  /// moves to lane `to`, which must not be running; `from` then is not. The
+  /// arithmetic is lane by lane, so the move changes no result; it lets a
+  /// caller pack its running lanes at the front, where Tick evaluates only
+  /// lanes up to the last running one.
+  void MoveLane(int from, int to);
 
   int lanes() const { return lanes_; }
   long derivative_evaluations(int lane) const { return evaluations_[lane]; }
+  /// Tick() calls so far: ticks() * lanes() lane evaluations were paid for,
+  /// the sum of derivative_evaluations of them did work.
+  long ticks() const { return ticks_; }
+  /// Over all ticks: lanes handed to the system (up to the last running
+  /// one) and lanes running (doing work) among them.
+  long lanes_evaluated() const { return lanes_evaluated_; }
+  long lanes_running() const { return lanes_running_; }
   /// The message of lane l's last kSolverFailed, empty otherwise.
   const std::string& last_error(int lane) const { return last_error_[lane]; }
   /// As EmbeddedRkIntegrator::Name() for the same options.
   const std::string& Name() const { return name_; }
 
  private:
-  void StageInputs();
-  void StoreDerivatives();
+  void StageInputs(int count);
+  void StoreDerivatives(int count);
   void ProposeStep(int l);
   void EndTrialStep(int l);
   void Fail(int l, IntegrationStatus why);
@@ -97,7 +116,15 @@ class EmbeddedRkLanes {
   // whether that term is in it.
   std::vector<double> coefficient_;
   std::vector<long long> present_;
+  // Per stage s and term j: whether stage s has term j (-1, else 0), a_sj.
+  long long stage_terms_[7][6];
+  double stage_a_[7][6];
+  // Per lane: whether it grows its error sum this tick, whether from the
+  // start (stage 1), with which weight e_s.
+  std::vector<long long> error_terms_, error_starts_;
+  std::vector<double> error_weight_;
   double exponent_;
+  long ticks_ = 0, lanes_evaluated_ = 0, lanes_running_ = 0;
 };
 
 }  // namespace sera::solvers

@@ -5,6 +5,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "sera/models/angles.h"
 
 namespace sera::tuning {
 
@@ -131,7 +132,7 @@ void CascadedPidController::UpdateInto(const ControllerInput& in, ControlCommand
   for (int a = 0; a < 3; ++a) {
     const PidTriple& k = gains_[3 + a];
     double e = attitude_ref[a] - in.q[3 + a];
-    if (a == 2) e = std::remainder(e, 2.0 * std::numbers::pi);  // shortest way round in yaw
+    if (a == 2) e = models::WrapToPi(e);  // shortest way round in yaw
     const double e_rate = attitude_rate_ref[a] - in.qd[3 + a];
     sigma[3 + a] = k.kp * e + k.ki * Integrate(3 + a, e, ts, saturated_) + k.kd * e_rate;
   }

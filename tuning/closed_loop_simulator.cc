@@ -69,6 +69,7 @@ ClosedLoopSimulator::ClosedLoopSimulator(const models::AerialManipulatorParamete
   plant_.Validate();
   plant_options_.Validate();
   scenario_.Validate(plant_.num_links());
+  references_ = std::make_shared<const ReferenceTable>(scenario_);
   std::string why;
   if (!options_.IsValid(&why)) throw std::invalid_argument(why);
 }

@@ -31,6 +31,7 @@
 #include "sera/tuning/controller.h"
 #include "sera/tuning/metrics.h"
 #include "sera/tuning/plant_dynamics.h"
+#include "sera/tuning/reference_table.h"
 #include "sera/tuning/scenario.h"
 
 namespace sera::tuning {
@@ -108,6 +109,8 @@ class ClosedLoopSimulator {
   const models::AerialManipulatorParameters& plant() const { return plant_; }
   const PlantOptions& plant_options() const { return plant_options_; }
   const Scenario& scenario() const { return scenario_; }
+  /// The scenario's references at every sample, shared by copies of this simulator.
+  const ReferenceTable& references() const { return *references_; }
   const SimulationOptions& options() const { return options_; }
   std::unique_ptr<solvers::OdeIntegrator> MakeIntegrator() const;
 
@@ -115,6 +118,7 @@ class ClosedLoopSimulator {
   models::AerialManipulatorParameters plant_;
   PlantOptions plant_options_;
   Scenario scenario_;
+  std::shared_ptr<const ReferenceTable> references_;
   SimulationOptions options_;
 };
 

@@ -176,7 +176,7 @@ bool ClosedLoopStepper::BeginInterval() {
   while (next_controller_ < controller_changes_.size() && controller_changes_[next_controller_].time_s <= due) {
     controller_changes_[next_controller_++].change(controller_);
   }
-  simulator_.scenario().Sample(t, &reference_);
+  simulator_.references().Sample(k_, &reference_);  // the scenario's reference at t = k T_s
   controller_.UpdateInto({k_, t, ts_, q_, qd_, reference_}, &command_);
   if (command_.w.size() != inputs_ || !command_.w.allFinite()) {
     Finish(StepStatus::kDiverged, t, "controller produced a non-finite input");

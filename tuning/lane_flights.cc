@@ -16,11 +16,11 @@ namespace {
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
 __attribute__((target_clones("avx512f", "avx2", "default")))
 #endif
-void FiniteLanes(int n, int lanes, const double* a, const double* b, std::uint8_t* ok) {
+void FiniteLanes(int n, int lanes, int count, const double* a, const double* b, std::uint8_t* ok) {
   double nonfinite[64] = {};
   for (int i = 0; i < n; ++i)
-    for (int l = 0; l < lanes; ++l) nonfinite[l] += a[i * lanes + l] * 0.0 + b[i * lanes + l] * 0.0;
-  for (int l = 0; l < lanes; ++l) ok[l] = nonfinite[l] == 0.0 ? 1 : 0;
+    for (int l = 0; l < count; ++l) nonfinite[l] += a[i * lanes + l] * 0.0 + b[i * lanes + l] * 0.0;
+  for (int l = 0; l < count; ++l) ok[l] = nonfinite[l] == 0.0 ? 1 : 0;
 }
 
 // The plant without actuator lag for all lanes: x = [q, q'], x' = [q', q''],
@@ -34,11 +34,14 @@ class PlantLanes final : public solvers::LaneOdeSystem {
   int Lanes() const override { return lanes_; }
   double* inputs() { return w_.data(); }
 
-  void Derivative(const double*, const double* x, double* x_dot, std::uint8_t* ok) override {
+  void Derivative(const double* t, const double* x, double* x_dot, std::uint8_t* ok) override {
+    DerivativeOfFirst(lanes_, t, x, x_dot, ok);
+  }
+  void DerivativeOfFirst(int count, const double*, const double* x, double* x_dot, std::uint8_t* ok) override {
     const size_t half = static_cast<size_t>(dofs_) * lanes_;
-    std::copy(x + half, x + 2 * half, x_dot);
-    dynamics_.AccelerationLanes(x, x + half, w_.data(), x_dot + half, lanes_);
-    FiniteLanes(2 * dofs_, lanes_, x, x_dot, ok);
+    for (int i = 0; i < dofs_; ++i) std::copy_n(x + half + i * lanes_, count, x_dot + i * lanes_);
+    dynamics_.AccelerationLanes(x, x + half, w_.data(), x_dot + half, lanes_, count);
+    FiniteLanes(2 * dofs_, lanes_, count, x, x_dot, ok);
   }
 
  private:
@@ -80,6 +83,11 @@ bool LaneFlights::Supports(const ClosedLoopSimulator& simulator) {
 
 int LaneFlights::DefaultLanes() { return 2 * models::FixedLinkDynamics::LaneWidth(); }
 
+LaneFlights::Usage LaneFlights::usage() const {
+  const solvers::EmbeddedRkLanes& i = lanes_->integrator;
+  return {i.ticks(), i.ticks() * static_cast<long>(lanes_->slots.size()), i.lanes_evaluated(), i.lanes_running()};
+}
+
 LaneFlights::LaneFlights(const ClosedLoopSimulator& simulator, int lanes, bool record_trajectory)
     : simulator_(simulator), record_(record_trajectory) {
   if (!Supports(simulator))
@@ -106,13 +114,17 @@ void LaneFlights::FlyPool(const std::function<int()>& next_flight, const Control
   const int L = static_cast<int>(z.slots.size());
   const int inputs = simulator_.plant().num_inputs();
   const double ts = simulator_.scenario().sample_time_s;
+  bool drained = false;
   auto assign = [&](int l) {  // lane l takes the next waiting flight, if any
     Lanes::Slot& slot = z.slots[l];
     slot.stepper.reset();
     slot.controller.reset();
     slot.flight = -1;
     const int flight = next_flight();
-    if (flight < 0 || flight >= count) return;
+    if (flight < 0 || flight >= count) {
+      drained = true;  // the pool hands out each flight once: none will follow
+      return;
+    }
     slot.flight = flight;
     slot.controller = make_controller(slot.flight);
     slot.stepper = std::make_unique<ClosedLoopStepper>(simulator_, *slot.controller, record_);
@@ -148,6 +160,21 @@ void LaneFlights::FlyPool(const std::function<int()>& next_flight, const Control
       end_interval(l);
     }
   };
+  // Once the pool is empty, flights move down into the lanes that freed, so
+  // the running lanes stay at the front and the integrator evaluates only the
+  // batches that hold one (the tail of a generation costs what it flies).
+  auto pack = [&] {
+    int free = 0;
+    for (int from = L - 1; from > free; --from) {
+      if (z.slots[from].flight < 0) continue;
+      while (free < from && z.slots[free].flight >= 0) ++free;
+      if (free == from) break;
+      z.integrator.MoveLane(from, free);
+      for (int i = 0; i < inputs; ++i) z.plant.inputs()[i * L + free] = z.plant.inputs()[i * L + from];
+      z.slots[free] = std::move(z.slots[from]);
+      z.slots[from] = Lanes::Slot{};
+    }
+  };
   // Each lane runs on its own schedule: one that ends its interval controls
   // its next sample at once instead of waiting for the slowest lane.
   for (int l = 0; l < L; ++l) {
@@ -155,6 +182,7 @@ void LaneFlights::FlyPool(const std::function<int()>& next_flight, const Control
     launch(l);
   }
   while (z.integrator.any_running()) {
+    if (drained) pack();  // every lane with a flight is running here
     z.integrator.Tick(z.plant);
     for (int l = 0; l < L; ++l) {
       if (z.slots[l].flight < 0 || z.integrator.running(l)) continue;

@@ -57,6 +57,18 @@ class LaneFlights {
   void FlyPool(const std::function<int()>& next_flight, const ControllerFactory& make_controller,
                std::vector<SimulationResult>* results);
 
+  /// Work of the right-hand side so far, in lane evaluations: once the pool
+  /// is empty, flights move down into freed lanes and only lanes up to the
+  /// last running one are evaluated (the system rounds that up to whole
+  /// SIMD batches), so evaluated falls below offered.
+  struct Usage {
+    long ticks = 0;      ///< one derivative evaluation of the lanes each
+    long offered = 0;    ///< ticks x lanes
+    long evaluated = 0;  ///< lanes handed to the right-hand side
+    long running = 0;    ///< of those, lanes whose flight used the result
+  };
+  Usage usage() const;
+
  private:
   struct Lanes;
   const ClosedLoopSimulator& simulator_;

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "sera/models/aerial_manipulator.h"
+#include "sera/models/angles.h"
 #include "sera/tuning/linear_mpc.h"
 #include "sera/tuning/riccati.h"
 
@@ -117,7 +118,7 @@ ControlCommand MpcController::Update(const ControllerInput& in) {
   for (int i = 0; i < horizon; ++i) {
     references.row(i) = ReferenceState(in.t + (i + 1) * ts).transpose();
     for (int a = 3; a < dofs; ++a)
-      references(i, a) = x0[a] + std::remainder(references(i, a) - x0[a], 2 * M_PI);
+      references(i, a) = x0[a] + models::WrapToPi(references(i, a) - x0[a]);
   }
   // Terminal cost: the LQR cost-to-go of the current linearisation, so that the
   // 0.2 s horizon does not make the controller myopic (and unstable).

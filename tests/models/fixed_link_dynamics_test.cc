@@ -106,7 +106,7 @@ TEST(FixedLinkDynamics, LanesAreBitIdenticalToTheScalarPathInEveryInstructionSet
     for (const lanes::InstructionSet& set : sets) {
       std::fill(qdd.begin(), qdd.end(), 0.0);
       set.kernel(p, dynamics.points().data(), static_cast<int>(dynamics.points().size()), q.data(), qd.data(),
-                 w.data(), qdd.data(), kLanes);
+                 w.data(), qdd.data(), kLanes, kLanes);
       for (int l = 0; l < kLanes; ++l) {
         std::vector<double> q1(d), qd1(d), w1(m), qdd1(d);
         for (int i = 0; i < d; ++i) q1[i] = q[i * kLanes + l], qd1[i] = qd[i * kLanes + l];
@@ -116,6 +116,27 @@ TEST(FixedLinkDynamics, LanesAreBitIdenticalToTheScalarPathInEveryInstructionSet
           ASSERT_EQ(qdd[i * kLanes + l], qdd1[i]) << set.name << ", " << n << " links, lane " << l << ", q''" << i;
       }
     }
+  }
+}
+
+TEST(FixedLinkDynamics, TheFirstLanesOnlyAreEvaluatedInWholeBatches) {
+  const FixedLinkDynamics dynamics(AerialManipulatorParameters::Seed());
+  constexpr int kLanes = 21, d = 9, m = 7;  // batches of 8, 4 or 2 and a remainder
+  std::vector<double> q(d * kLanes), qd(d * kLanes), w(m * kLanes, 0.0), all(d * kLanes);
+  for (int i = 0; i < d * kLanes; ++i) q[i] = 0.01 * (i % 17), qd[i] = 0.02 * (i % 11) - 0.1;
+  for (int l = 0; l < kLanes; ++l) w[l] = 30.0 + 0.1 * l;
+  dynamics.AccelerationLanes(q.data(), qd.data(), w.data(), all.data(), kLanes);
+  const int width = FixedLinkDynamics::LaneWidth();
+  for (int count : {1, 3, width, width + 1, kLanes - 1, kLanes}) {
+    constexpr double kUntouched = 12345.0;
+    std::vector<double> first(d * kLanes, kUntouched);
+    dynamics.AccelerationLanes(q.data(), qd.data(), w.data(), first.data(), kLanes, count);
+    const int batches = (kLanes / width) * width;  // lanes in whole batches
+    const int evaluated = count <= batches ? (count + width - 1) / width * width : count;
+    for (int l = 0; l < kLanes; ++l)
+      for (int i = 0; i < d; ++i)
+        ASSERT_EQ(first[i * kLanes + l], l < evaluated ? all[i * kLanes + l] : kUntouched)
+            << "count " << count << ", lane " << l << ", q''" << i;
   }
 }
 

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <limits>
+#include <tuple>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -152,6 +153,51 @@ TEST(EmbeddedRkLanes, TooManyStepsIsTheSolversFailureWithTheScalarMessage) {
   EXPECT_TRUE(failed);
   EXPECT_NE(run.errors[1].find("2 steps taken in"), std::string::npos) << run.errors[1];
   for (int l = 0; l < 2; ++l) ExpectLaneEqualsAlone(run, l, 2, f[l], o);
+}
+
+TEST(EmbeddedRkLanes, AMovedLaneCarriesOnBitForBitAndOnlyLanesUpToTheLastRunningOneAreEvaluated) {
+  // One system in every lane (a lane's f must not depend on its index for a
+  // move to keep it); lanes 3 and 5 start at different states, lane 5 moves
+  // to lane 1 in the middle of a trial step.
+  constexpr int L = 8;
+  const VanDerPol f{8.0};
+  VanDerPolLanes system(std::vector<VanDerPol>(L, f));
+  const EmbeddedRkOptions o{.relative_tolerance = 1e-8, .absolute_tolerance = 1e-10};
+  EmbeddedRkLanes lanes(o, L, 2);
+  const double x3[2] = {2.0, 0.0}, x5[2] = {1.5, -0.5};
+  lanes.Begin(3, 0.0, 0.2, x3);
+  lanes.Begin(5, 0.0, 0.5, x5);
+  constexpr int kBeforeMove = 17;  // not a whole number of DP5(4) steps
+  for (int t = 0; t < kBeforeMove; ++t) lanes.Tick(system);
+  ASSERT_TRUE(lanes.running(5));
+  EXPECT_THROW(lanes.MoveLane(5, 3), std::invalid_argument);  // lane 3 is running
+  lanes.MoveLane(5, 1);
+  EXPECT_FALSE(lanes.running(5));
+  EXPECT_TRUE(lanes.running(1));
+  long after_move = 0, lanes_evaluated_after = 0;
+  while (lanes.any_running()) {
+    const long before = lanes.lanes_evaluated();
+    lanes.Tick(system);
+    ++after_move;
+    lanes_evaluated_after += lanes.lanes_evaluated() - before;
+  }
+  // Lanes 0..5 before the move (the last running one is 5); after it, 0..3
+  // while lane 3 runs, then 0..1.
+  EXPECT_EQ(lanes.lanes_evaluated() - lanes_evaluated_after, kBeforeMove * 6);
+  EXPECT_LE(lanes_evaluated_after, after_move * 4);
+  EXPECT_EQ(lanes.ticks(), kBeforeMove + after_move);
+
+  OneVanDerPol one(f);
+  for (auto [lane, start, end] : {std::tuple{3, x3, 0.2}, std::tuple{1, x5, 0.5}}) {
+    EmbeddedRkIntegrator alone(o);
+    Eigen::VectorXd x(2);
+    x << start[0], start[1];
+    ASSERT_EQ(alone.Integrate(one, 0.0, end, x), IntegrationStatus::kSuccess);
+    EXPECT_EQ(lanes.status(lane), IntegrationStatus::kSuccess);
+    EXPECT_EQ(lanes.states()[lane], x[0]) << "lane " << lane;
+    EXPECT_EQ(lanes.states()[L + lane], x[1]) << "lane " << lane;
+    EXPECT_EQ(lanes.derivative_evaluations(lane), alone.derivative_evaluations()) << "lane " << lane;
+  }
 }
 
 TEST(EmbeddedRkLanes, RejectsFixedStepsAndBadSizes) {

@@ -75,6 +75,27 @@ TEST(LaneFlights, EveryFlightIsBitIdenticalToFlyingItAlone) {
   ExpectLanesEqualAlone(seed, GainPanel(3, 21), LaneFlights::DefaultLanes(), false);
 }
 
+TEST(LaneFlights, TheTailOfThePoolIsPackedIntoTheFirstLanes) {
+  // 24 flights of different lengths (most diverge) in 16 lanes: once the
+  // pool is empty, flights move down into freed lanes and the right-hand
+  // side is evaluated only up to the last running lane; every evaluation a
+  // flight used is counted once.
+  const Case seed = MakeCase(3, 0.0, 6.0);
+  const std::vector<Eigen::VectorXd> panel = GainPanel(3, 21);
+  LaneFlights flier(seed.simulator, 16, false);
+  const std::vector<SimulationResult> flown = flier.Fly(static_cast<int>(panel.size()), [&](int i) {
+    return std::make_unique<CascadedPidController>(PidGains::FromVector(panel[i]), seed.params, CascadedPidOptions{});
+  });
+  long used = 0;
+  for (const SimulationResult& r : flown) used += r.derivative_evaluations;
+  const LaneFlights::Usage u = flier.usage();
+  EXPECT_EQ(u.running, used);
+  EXPECT_EQ(u.offered, u.ticks * 16);
+  // Packed: every lane up to the last running one is running, on every tick.
+  EXPECT_EQ(u.evaluated, u.running);
+  EXPECT_LT(u.evaluated, u.offered);
+}
+
 TEST(LaneFlights, BitIdenticalWithPayloadOneLinkRotorLimitsAndTrajectories) {
   {
     SCOPED_TRACE("payload, trajectories");
