@@ -35,6 +35,7 @@ EmbeddedRkLanes::EmbeddedRkLanes(const EmbeddedRkOptions& options, int lanes, in
   error_terms_.assign(lanes, 0);
   error_starts_.assign(lanes, 0);
   error_weight_.assign(lanes, 0.0);
+  group_terms_.assign((lanes + 7) / 8, 0);
   for (int s = 0; s < 7; ++s)
     for (int j = 0; j < 6; ++j) {
       const bool term = s < tableau_->stages && j < s && tableau_->a[s][j] != 0.0;
@@ -95,21 +96,24 @@ typedef long long Mask8 __attribute__((vector_size(64)));
 // point = x + c_0 k_0 + c_1 k_1 + ... per lane, adding only the terms present
 // in that lane's stage (present[j * L + l]), one after another; eight lanes
 // at a time stay in a vector register across the terms (GCC vector
-// extension: one zmm with AVX-512, narrower registers elsewhere).
+// extension: one zmm with AVX-512, narrower registers elsewhere), up to the
+// last term any of the eight has (terms[g] for group g).
 SERA_LANE_LOOP void StagePoints(int n, int L, int count, const double* x, const double* const* k,
-                                const double* coefficient, const long long* present, double* point) {
+                                const double* coefficient, const long long* present, const int* terms,
+                                double* point) {
   const int L8 = std::min(L - L % 8, (count + 7) / 8 * 8);  // whole groups of eight up to count
   for (int l = 0; l < L8; l += 8) {
+    const int used = terms[l / 8];
     Lanes8 c[6];
     Mask8 m[6];
-    for (int j = 0; j < 6; ++j) {
+    for (int j = 0; j < used; ++j) {
       std::memcpy(&m[j], present + j * L + l, sizeof m[j]);
       std::memcpy(&c[j], coefficient + j * L + l, sizeof c[j]);
     }
     for (int i = 0; i < n; ++i) {
       Lanes8 v, kj;
       std::memcpy(&v, x + i * L + l, sizeof v);
-      for (int j = 0; j < 6; ++j) {
+      for (int j = 0; j < used; ++j) {
         std::memcpy(&kj, k[j] + i * L + l, sizeof kj);
         v = m[j] ? v + c[j] * kj : v;
       }
@@ -184,8 +188,10 @@ void EmbeddedRkLanes::Begin(int l, double t0, double t1, const double* x_l) {
 void EmbeddedRkLanes::StageInputs(int count) {
   const auto& tab = *tableau_;
   const int L = lanes_;
+  for (int g = 0; g < (count + 7) / 8; ++g) group_terms_[g] = 0;
   for (int l = 0; l < count; ++l) {  // from per-stage tables: no branch on the stage
     const int s = running_[l] ? stage_[l] : 0;
+    group_terms_[l / 8] = std::max(group_terms_[l / 8], std::min(s, 6));  // stage s has terms j < s
     const double h = h_step_[l];
     for (int j = 0; j < 6; ++j) {
       present_[j * L + l] = stage_terms_[s][j];
@@ -195,7 +201,7 @@ void EmbeddedRkLanes::StageInputs(int count) {
   }
   const double* k[6];
   for (int j = 0; j < 6; ++j) k[j] = k_[std::min(j, tab.stages - 1)].data();
-  StagePoints(n_, L, count, x_.data(), k, coefficient_.data(), present_.data(), point_.data());
+  StagePoints(n_, L, count, x_.data(), k, coefficient_.data(), present_.data(), group_terms_.data(), point_.data());
 }
 
 void EmbeddedRkLanes::Tick(LaneOdeSystem& system) {

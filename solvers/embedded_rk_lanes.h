@@ -123,6 +123,8 @@ class EmbeddedRkLanes {
   // start (stage 1), with which weight e_s.
   std::vector<long long> error_terms_, error_starts_;
   std::vector<double> error_weight_;
+  // Per group of eight lanes: the stage-point terms its lanes use this tick.
+  std::vector<int> group_terms_;
   double exponent_;
   long ticks_ = 0, lanes_evaluated_ = 0, lanes_running_ = 0;
 };

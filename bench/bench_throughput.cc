@@ -1,0 +1,261 @@
+// Flights per second per core of the default tune's workload, in one run:
+// the embedded default's (x500, rotor limits) generation-0 population, its
+// warm start plus gain sets drawn uniformly in its bounds (many diverge, so
+// flights end at different times, as in a tuning), flown
+//   - one at a time (PidTuningProblem with lanes 0), on 1 thread;
+//   - the pool in SIMD lanes on 1 and 2 threads (PidTuningProblem::SimulateBatch,
+//     as the tuner flies a generation), with the lanes' use on 1 thread;
+//   - by an independent reference: the same controller and rotor-limited
+//     input (PlantDynamics::SetCommand), integrated by classic RK4 over the
+//     generic model AerialManipulator<double> (not the fixed-link kernels),
+//     with no stepper, lanes or metrics, at rk4_steps steps per sample, on 1
+//     thread; its right-hand sides per sample are printed beside sera's.
+// sera's flights run at the default tolerance (dp54, rtol 1e-8), the one the
+// accuracy panel validates (docs/speed.md). The three sera modes give
+// bit-identical results (tested); this checks their completed-flight counts
+// agree. Prints JSON with the load average before and after; quote ratios
+// from one run on a quiet machine.
+//
+// Usage: bench_throughput [repeats=3] [population=120] [rk4_steps=4] [seed=1]
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "sera/models/aerial_manipulator.h"
+#include "sera/solvers/random_stream.h"
+#include "sera/toolbox/config/simulation_config.h"
+#include "sera/toolbox/jobs/tune_case.h"
+#include "sera/tuning/cascaded_pid_controller.h"
+#include "sera/tuning/lane_flights.h"
+#include "sera/tuning/pid_tuning_problem.h"
+#include "sera/tuning/plant_dynamics.h"
+
+using namespace sera;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+std::string LoadAverage() {
+  std::ifstream in("/proc/loadavg");
+  std::string line;
+  std::getline(in, line);
+  return line;
+}
+
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const size_t m = v.size() / 2;
+  return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
+}
+
+template <typename F>
+double Seconds(F&& f) {
+  const auto t0 = Clock::now();
+  f();
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// The warm start, then uniform draws in the bounds up to `population`.
+Eigen::MatrixXd Population(const toolbox::SimulationConfig& config, const tuning::PidTuningProblem& problem,
+                           int population, std::uint64_t seed) {
+  const Eigen::MatrixXd warm = toolbox::InitialPopulation(config);
+  const Eigen::VectorXd lo = problem.LowerBounds(), hi = problem.UpperBounds();
+  Eigen::MatrixXd x(problem.NumVariables(), population);
+  for (int i = 0; i < population; ++i) {
+    if (i < warm.cols()) {
+      x.col(i) = warm.col(i).cwiseMax(lo).cwiseMin(hi);
+      continue;
+    }
+    solvers::RandomStream rng(seed, 0, static_cast<std::uint64_t>(i));
+    for (int j = 0; j < x.rows(); ++j) x(j, i) = lo[j] + (hi[j] - lo[j]) * rng.Uniform01();
+  }
+  return x;
+}
+
+// One flight of the reference loop: hold the controller's input over each
+// sample, RK4 at `steps` steps; stops where the state leaves the stepper's
+// bounds (tilt, position, non-finite), as sera's flights do.
+struct ReferenceFlight {
+  bool completed = false;
+  long samples = 0;
+};
+
+ReferenceFlight FlyReference(const toolbox::SimulationConfig& config, const Eigen::VectorXd& gains, int steps) {
+  const models::AerialManipulator<double> model(config.plant);
+  tuning::PlantDynamics plant(config.plant, config.plant_options);
+  tuning::CascadedPidController controller(tuning::PidGains::FromVector(gains), config.nominal_model,
+                                           config.controller_options);
+  const tuning::Scenario& s = config.scenario;
+  const tuning::DivergenceLimits& lim = config.simulation.divergence;
+  const int dofs = static_cast<int>(s.initial_q.size());
+  Eigen::VectorXd q = s.initial_q, qd = s.initial_qd;
+  tuning::ReferenceSample reference;
+  tuning::ControlCommand command;
+  auto derivative = [&](const Eigen::VectorXd& x, const Eigen::VectorXd& w, Eigen::VectorXd& dx) {
+    dx.head(dofs) = x.tail(dofs);
+    dx.tail(dofs) = model.Acceleration(x.head(dofs), x.tail(dofs), w);
+  };
+  Eigen::VectorXd x(2 * dofs), k1(2 * dofs), k2(2 * dofs), k3(2 * dofs), k4(2 * dofs);
+  ReferenceFlight flight;
+  const int samples = s.num_samples();
+  const double ts = s.sample_time_s, h = ts / steps;
+  for (int k = 0; k <= samples; ++k) {
+    const double t = k * ts;
+    const bool out = !q.allFinite() || !qd.allFinite() || std::abs(q[3]) > lim.max_tilt_rad ||
+                     std::abs(q[4]) > lim.max_tilt_rad ||
+                     (q.head<3>() - s.initial_q.head<3>()).norm() > lim.max_position_m;
+    if (out) return flight;
+    ++flight.samples;
+    if (k == samples) break;
+    s.Sample(t, &reference);
+    controller.UpdateInto({k, t, ts, q, qd, reference}, &command);
+    const Eigen::VectorXd w = plant.SetCommand(command.w);
+    x << q, qd;
+    for (int i = 0; i < steps; ++i) {
+      derivative(x, w, k1);
+      derivative(x + 0.5 * h * k1, w, k2);
+      derivative(x + 0.5 * h * k2, w, k3);
+      derivative(x + h * k3, w, k4);
+      x += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    }
+    q = x.head(dofs);
+    qd = x.tail(dofs);
+  }
+  flight.completed = true;
+  return flight;
+}
+
+int Completed(const std::vector<tuning::SimulationResult>& runs) {
+  return static_cast<int>(std::count_if(runs.begin(), runs.end(), [](const tuning::SimulationResult& r) {
+    return r.status == tuning::SimulationStatus::kCompleted;
+  }));
+}
+
+long DerivativeEvaluations(const std::vector<tuning::SimulationResult>& runs) {
+  long sum = 0;
+  for (const auto& r : runs) sum += r.derivative_evaluations;
+  return sum;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc > 1 && std::string(argv[1]) == "--help") {
+    std::cout << "usage: bench_throughput [repeats=3] [population=120] [rk4_steps=4] [seed=1]\n";
+    return 0;
+  }
+  auto arg = [&](int i, long fallback, long lo, long hi) {
+    const long v = argc > i ? std::atol(argv[i]) : fallback;
+    if (v < lo || v > hi) {
+      std::cerr << "argument " << i << ": expected " << lo << ".." << hi << ", got " << v << "\n";
+      std::exit(2);
+    }
+    return v;
+  };
+  const int repeats = static_cast<int>(arg(1, 3, 1, 100));
+  const int population = static_cast<int>(arg(2, 120, 2, 10000));
+  const int rk4_steps = static_cast<int>(arg(3, 4, 1, 1000));
+  const std::uint64_t seed = static_cast<std::uint64_t>(arg(4, 1, 0, 1L << 40));
+
+  nlohmann::json out;
+  out["load_average_at_start"] = LoadAverage();
+  out["cpus"] = std::thread::hardware_concurrency();
+  out["lanes"] = tuning::LaneFlights::DefaultLanes();
+  out["population"] = population;
+  const toolbox::SimulationConfig config = toolbox::DefaultSimulationConfig();
+  tuning::PidTuningProblem problem = toolbox::MakeTuningProblem(config);
+  const Eigen::MatrixXd x = Population(config, problem, population, seed);
+  const int lanes = problem.lanes();
+
+  struct Mode {
+    std::string name;
+    int threads;
+    int lanes;
+  };
+  const std::vector<Mode> modes = {
+      {"one_at_a_time_1_thread", 1, 0}, {"pool_1_thread", 1, lanes}, {"pool_2_threads", 2, lanes}};
+  nlohmann::json results;
+  std::vector<double> medians;
+  int completed = -1;
+  for (const Mode& m : modes) {
+    problem.set_lanes(m.lanes);
+    std::vector<double> wall;
+    std::vector<tuning::SimulationResult> runs;
+    for (int r = 0; r < repeats; ++r) wall.push_back(Seconds([&] { runs = problem.SimulateBatch(x, m.threads, false); }));
+    const double median = Median(wall);
+    medians.push_back(median);
+    if (completed >= 0 && Completed(runs) != completed) {
+      std::cerr << m.name << ": " << Completed(runs) << " flights completed, the first mode " << completed << "\n";
+      return 1;
+    }
+    completed = Completed(runs);
+    results[m.name] = {{"threads", m.threads},
+                       {"lanes", m.lanes},
+                       {"wall_s", wall},
+                       {"median_wall_s", median},
+                       {"flights_per_s", population / median},
+                       {"flights_per_s_per_core", population / median / m.threads},
+                       {"right_hand_sides_per_sample",
+                        double(DerivativeEvaluations(runs)) / (population * (config.scenario.num_samples() + 1.0))}};
+    std::cerr << m.name << " done\n";
+  }
+  // The lanes' use once the pool empties, from one flier on this thread.
+  {
+    const tuning::ClosedLoopSimulator& simulator = problem.plant(0).simulator;
+    tuning::LaneFlights flier(simulator, lanes, false);
+    flier.Fly(population, [&](int i) {
+      return std::make_unique<tuning::CascadedPidController>(tuning::PidGains::FromVector(x.col(i)),
+                                                             config.nominal_model, config.controller_options);
+    });
+    const tuning::LaneFlights::Usage u = flier.usage();
+    results["pool_1_thread"]["lane_use"] = {{"ticks", u.ticks},
+                                             {"offered", u.offered},
+                                             {"evaluated", u.evaluated},
+                                             {"running", u.running},
+                                             {"running_of_offered", double(u.running) / u.offered}};
+  }
+  // The independent reference.
+  {
+    std::vector<double> wall;
+    long samples = 0;
+    int reference_completed = 0;
+    for (int r = 0; r < repeats; ++r) {
+      samples = 0;
+      reference_completed = 0;
+      wall.push_back(Seconds([&] {
+        for (int i = 0; i < population; ++i) {
+          const ReferenceFlight f = FlyReference(config, x.col(i), rk4_steps);
+          samples += f.samples;
+          reference_completed += f.completed;
+        }
+      }));
+    }
+    const double median = Median(wall);
+    results["independent_rk4_1_thread"] = {{"rk4_steps_per_sample", rk4_steps},
+                                           {"right_hand_sides_per_sample", 4 * rk4_steps},
+                                           {"wall_s", wall},
+                                           {"median_wall_s", median},
+                                           {"flights_per_s", population / median},
+                                           {"flights_per_s_per_core", population / median},
+                                           {"completed_flights", reference_completed},
+                                           {"samples_flown", samples}};
+    medians.push_back(median);
+  }
+  out["results"] = results;
+  out["completed_flights"] = completed;
+  out["ratios"] = {{"pool_1_thread_over_one_at_a_time", medians[0] / medians[1]},
+                   {"pool_2_threads_over_pool_1_thread", medians[1] / medians[2]},
+                   {"pool_1_thread_over_independent_rk4", medians[3] / medians[1]},
+                   {"pool_2_threads_over_independent_rk4", medians[3] / medians[2]}};
+  out["load_average_at_end"] = LoadAverage();
+  std::cout << out.dump(2) << "\n";
+  return 0;
+}
