@@ -483,14 +483,27 @@ void Nsga2::DoSolve(const Problem& problem, Summary* summary) {
   };
 
   Nsga2State state;
+  // Where this session's wall time goes: evaluating, and the observers
+  // (progress, checkpoints); the rest is selection, sorting and variation.
+  double evaluating_s = 0.0, observing_s = 0.0;
+  auto timed = [](double& total, auto&& work) {
+    struct Lap {  // adds the time on every exit, an interrupted evaluation's too
+      double& total;
+      std::chrono::steady_clock::time_point t0 = std::chrono::steady_clock::now();
+      ~Lap() { total += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); }
+    } lap{total};
+    work();
+  };
   // Returns true when an observer or the stop flag asks to stop.
   auto finish_generation = [&]() {
     state.elapsed_wall_time_s = now();
     state.history.push_back(Record(state));
     bool stop = false;
-    for (Nsga2Observer* observer : options_.observers) {
-      if (observer->OnGeneration(state) == ObserverAction::kStop) stop = true;
-    }
+    timed(observing_s, [&] {
+      for (Nsga2Observer* observer : options_.observers) {
+        if (observer->OnGeneration(state) == ObserverAction::kStop) stop = true;
+      }
+    });
     if (options_.stop_requested != nullptr && options_.stop_requested->load()) stop = true;
     return stop;
   };
@@ -524,11 +537,14 @@ void Nsga2::DoSolve(const Problem& problem, Summary* summary) {
       state.x.col(i) = warm.col(i).cwiseMax(lower).cwiseMin(upper);
     state.violating_evaluations.assign(problem.NumInequalityConstraints(), 0);
     try {
-      EvaluateInto(problem, state.x, options_.num_threads, &state.f, &state.g, &state.ok,
-                   &state.failed_evaluations, &state.violating_evaluations);
+      timed(evaluating_s, [&] {
+        EvaluateInto(problem, state.x, options_.num_threads, &state.f, &state.g, &state.ok,
+                     &state.failed_evaluations, &state.violating_evaluations);
+      });
     } catch (const EvaluationStopped&) {
       summary->termination = TerminationType::kUserRequested;
       summary->message = "stopped on request during generation 0, before any result";
+      summary->evaluation_wall_time_s = evaluating_s;
       return;
     }
     state.evaluations = size;
@@ -587,8 +603,10 @@ void Nsga2::DoSolve(const Problem& problem, Summary* summary) {
     std::int64_t failed = 0;
     std::vector<std::int64_t> violating = state.violating_evaluations;
     try {
-      EvaluateInto(problem, offspring, options_.num_threads, &offspring_f, &offspring_g, &offspring_ok, &failed,
-                   &violating);
+      timed(evaluating_s, [&] {
+        EvaluateInto(problem, offspring, options_.num_threads, &offspring_f, &offspring_g, &offspring_ok, &failed,
+                     &violating);
+      });
     } catch (const EvaluationStopped&) {
       stopped = true;  // this generation's offspring are incomplete: the state stays at generation t - 1
       break;
@@ -644,6 +662,8 @@ void Nsga2::DoSolve(const Problem& problem, Summary* summary) {
   summary->violating_evaluations = state.violating_evaluations;
   summary->iterations = state.generation;
   summary->history = state.history;
+  summary->evaluation_wall_time_s = evaluating_s;
+  summary->observer_wall_time_s = observing_s;
   if (stopped && state.generation < options_.generations) {
     summary->termination = TerminationType::kUserRequested;
     summary->message = "stopped on request after generation " + std::to_string(state.generation) +

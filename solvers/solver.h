@@ -79,6 +79,11 @@ struct Summary {
   std::vector<std::int64_t> violating_evaluations;
   int iterations = 0;                   ///< Completed iterations (generations), total.
   double wall_time_s = 0.0;             ///< Seconds spent in this Solve() call (s).
+  /// Of wall_time_s: inside the problem's evaluations, and in the observers
+  /// (progress, checkpoints); the rest is the solver's own work. Solvers
+  /// that do not measure it leave both 0 (NSGA-II measures).
+  double evaluation_wall_time_s = 0.0;
+  double observer_wall_time_s = 0.0;
   std::vector<IterationSummary> history;  ///< One entry per iteration, 0 first.
 
   /// True when the run ended normally (budget, convergence or a stop request)

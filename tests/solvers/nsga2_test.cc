@@ -2,12 +2,14 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <iostream>
 #include <limits>
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -229,6 +231,53 @@ TEST(Nsga2, HistoryCountsEvaluationsPerGeneration) {
   EXPECT_EQ(s.iterations, 12);
   EXPECT_NEAR(s.history.back().hypervolume, Hypervolume(FrontObjectives(s), zdt1.ReferencePoint()), 1e-15);
   EXPECT_NE(s.BriefReport().find("nsga2 on zdt1: max_iterations"), std::string::npos) << s.BriefReport();
+}
+
+// Sleeps in every observer call and in every batch of evaluations, so that
+// where the wall time went is known from the outside.
+class SleepingObserver final : public Nsga2Observer {
+ public:
+  ObserverAction OnGeneration(const Nsga2State&) override {
+    std::this_thread::sleep_for(std::chrono::milliseconds(4));
+    ++calls;
+    return ObserverAction::kContinue;
+  }
+  int calls = 0;
+};
+
+class SleepingZdt1 final : public Problem {
+ public:
+  std::string Name() const override { return "sleeping zdt1"; }
+  int NumObjectives() const override { return 2; }
+  int NumInequalityConstraints() const override { return 0; }
+  Eigen::VectorXd LowerBounds() const override { return zdt1_.LowerBounds(); }
+  Eigen::VectorXd UpperBounds() const override { return zdt1_.UpperBounds(); }
+  bool Evaluate(ConstVectorRef x, VectorRef f, VectorRef g) const override { return zdt1_.Evaluate(x, f, g); }
+  void EvaluateBatch(const Eigen::MatrixXd& x, int threads, Eigen::MatrixXd* f, Eigen::MatrixXd* g,
+                     std::vector<std::uint8_t>* ok) const override {
+    std::this_thread::sleep_for(std::chrono::milliseconds(6));
+    ++batches;
+    Problem::EvaluateBatch(x, threads, f, g, ok);
+  }
+  mutable int batches = 0;
+
+ private:
+  Zdt zdt1_{1};
+};
+
+TEST(Nsga2, SummaryTellsEvaluationAndObserverTimeApart) {
+  SleepingZdt1 problem;
+  SleepingObserver observer;
+  Nsga2Options options = BenchmarkOptions(Zdt(1), 12, 5, 1);
+  options.observers = {&observer};
+  const Summary s = Nsga2(options).Solve(problem);
+  ASSERT_EQ(s.termination, TerminationType::kMaxIterations) << s.message;
+  EXPECT_EQ(problem.batches, 6);
+  EXPECT_EQ(observer.calls, 6);
+  // At least the time slept in each; together never more than the run.
+  EXPECT_GE(s.evaluation_wall_time_s, 6 * 0.006);
+  EXPECT_GE(s.observer_wall_time_s, 6 * 0.004);
+  EXPECT_LE(s.evaluation_wall_time_s + s.observer_wall_time_s, s.wall_time_s);
 }
 
 // Captures the serialised state at one generation and stops there.

@@ -3,6 +3,7 @@
 #include "sera/models/angles.h"
 #include <algorithm>
 #include <cmath>
+#include <future>
 #include <numbers>
 #include <sstream>
 
@@ -91,8 +92,17 @@ bool WriteTuningPlots(const TuningPlotInput& in, std::string* why) {
     s << ", $mark" << i << " using 1:2:(" << GnuplotString(markers[i].label) << ") with labels offset 1.2,0.8 left notitle";
   }
   s << "\n";
-  if (!RunGnuplot(s.str(), in.out_dir / "pareto.png", why)) return false;
-  return WriteResponsesPlot(in.out_dir / "responses.png", in.responses, why, in.rotor_band);
+  // The two pictures are drawn by two gnuplot processes at once (the last
+  // serial part of a tune); each reports its own failure.
+  std::string responses_why;
+  auto responses = std::async(std::launch::async, [&] {
+    return WriteResponsesPlot(in.out_dir / "responses.png", in.responses, &responses_why, in.rotor_band);
+  });
+  const bool front_drawn = RunGnuplot(s.str(), in.out_dir / "pareto.png", why);
+  const bool responses_drawn = responses.get();
+  if (!front_drawn) return false;
+  if (why) *why = responses_why.empty() ? *why : (why->empty() ? responses_why : *why + "; " + responses_why);
+  return responses_drawn;
 }
 
 bool WriteResponsesPlot(const std::filesystem::path& png,

@@ -1,6 +1,7 @@
 #include "sera/toolbox/jobs/tune_case.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <numbers>
@@ -288,6 +289,13 @@ void CheckTuneCase(const SimulationConfig& config, const TuneCaseSettings& setti
     throw std::invalid_argument("controller.type: sera tune tunes the cascaded PID; 'none' has no gains");
 }
 
+template <typename F>
+double WallSeconds(F&& work) {
+  const auto t0 = std::chrono::steady_clock::now();
+  work();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
 // The gain sets the front is measured against: the manual sets, and the
 // config's own gains unless they are one of them.
 void ScoreReferenceSets(const SimulationConfig& config, TuneCaseResult& result) {
@@ -403,7 +411,7 @@ TuneCaseResult PrepareTuneCase(const SimulationConfig& config, const TuneCaseSet
   CheckTuneCase(config, settings);
   TuneCaseResult result;
   result.problem = SharedTuningProblem(config);
-  ScoreReferenceSets(config, result);
+  result.reference_flights_wall_time_s = WallSeconds([&] { ScoreReferenceSets(config, result); });
   return result;
 }
 
@@ -415,7 +423,7 @@ void ComputeTuneCase(const TuneCaseSettings& settings, Nsga2Run& run, TuneCaseRe
   // checkpoint, so a resumed run reports what an uninterrupted one would.
   const auto& violating = result.summary.violating_evaluations;
   result.diverged_evaluations = violating.empty() ? result.problem->diverged_evaluations() : violating[0];
-  FlyFront(settings, result);
+  result.front_flights_wall_time_s = WallSeconds([&] { FlyFront(settings, result); });
   ChoosePoints(result);
   DescribeRows(result);
   MeasureHypervolume(result);

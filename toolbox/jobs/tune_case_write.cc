@@ -193,6 +193,14 @@ nlohmann::json SummaryJson(const SimulationConfig& config, const TuneCaseResult&
   json["diverged_evaluations_note"] = "evaluations in which some plant diverged, over every session of a resumed run";
   json["wall_time_s"] = summary.wall_time_s;
   json["total_wall_time_s"] = summary.history.empty() ? 0.0 : summary.history.back().wall_time_s;
+  const double selection_s = summary.wall_time_s - summary.evaluation_wall_time_s - summary.observer_wall_time_s;
+  json["wall_time_breakdown_s"] = {
+      {"reference_and_manual_set_flights", result.reference_flights_wall_time_s},
+      {"nsga2_evaluations", summary.evaluation_wall_time_s},
+      {"nsga2_selection_sorting_variation", selection_s},
+      {"nsga2_observers_progress_checkpoints", summary.observer_wall_time_s},
+      {"front_reflight", result.front_flights_wall_time_s},
+      {"note", "this session; writing the files and drawing the plots come after summary.json"}};
   json["front_size"] = result.front.size();
   json["front_rows_meeting_hard_goals"] = std::count_if(result.front.begin(), result.front.end(),
                                                         [](const ScoredGains& s) { return s.meets_hard_goals(); });
