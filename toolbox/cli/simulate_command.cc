@@ -1,6 +1,7 @@
 // `sera simulate`: one closed-loop run, a metrics table, optional files; with
-// --run DIR --row K|knee|A|B, a front row of a `sera tune` folder flown on
-// that run's own plant and scenario (its config.yaml).
+// --run DIR --row K|knee|A|B, a front row of a `sera tune` folder (or of a
+// study's case folder) flown on that run's own plant and scenario (its
+// config.yaml).
 #include <cstdio>
 #include <filesystem>
 #include <iomanip>
@@ -81,8 +82,8 @@ void AddSimulateCommand(CLI::App& app) {
   cmd->add_option("--config", args->request.config_path, "YAML configuration, read over the embedded default (the x500 airframe; the seed's: examples/configs/seed_case.yaml; a selected.yaml)")
       ->check(CLI::ExistingFile);
   cmd->add_option("--gains", args->request.gains, "set1|set2|set3|set4|set5|set6 or a gains CSV file");
-  cmd->add_option("--run", args->request.run_dir, "a sera tune folder: fly its --row on its own config.yaml");
-  cmd->add_option("--row", args->request.row, "row of the gains CSV or of --run's pareto.csv (0-based), or knee, A, B");
+  cmd->add_option("--run", args->request.run_dir, "a sera tune folder or a study's case folder (runs/STUDY/cases/ID): fly its --row on its own config.yaml");
+  cmd->add_option("--row", args->request.row, "row of the gains CSV or of --run's pareto.csv (a case: front.csv; 0-based), or knee, A, B");
   cmd->add_option("--plant", args->request.plant, "which of the config's tuning.plants to fly (0-based, default 0)")
       ->check(NonNegative());
   cmd->add_option("--link-length", args->request.link_length_m, "every link's length (m)")->check(Positive());

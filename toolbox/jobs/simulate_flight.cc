@@ -1,11 +1,13 @@
 #include "sera/toolbox/jobs/simulate_flight.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <ostream>
 #include <sstream>
 #include <stdexcept>
 
+#include "sera/solvers/indicators.h"
 #include "sera/toolbox/io/atomic_file.h"
 #include "sera/toolbox/io/csv_table.h"
 #include "sera/toolbox/io/gains_csv.h"
@@ -39,28 +41,115 @@ int ResolveRow(const std::string& dir, const std::string& row) {
   return static_cast<int>(v);
 }
 
+// --run flies the folder's own plant: the arm options are refused.
+void RefuseArmOptions(const FlightRequest& a) {
+  if (a.link_length_m || a.link_mass_kg || a.payload_kg)
+    throw std::invalid_argument(std::string(a.link_length_m ? "--link-length" : a.link_mass_kg ? "--link-mass" : "--payload") +
+                                ": --run flies the run's own plant; change the plant with --config " +
+                                (std::filesystem::path(a.run_dir) / "selected.yaml").string() +
+                                " (from sera select) instead");
+}
+
+// Row f.row of the folder's front on its configuration, as the cascaded PID.
+void UseFrontRow(Flight& f, const std::string& dir) {
+  if (f.row >= f.front->num_rows())
+    throw std::invalid_argument("--row: " + f.front->path + " has " + std::to_string(f.front->num_rows()) + " rows, row " +
+                                std::to_string(f.row) + " does not exist");
+  f.config.gains = tuning::PidGains::FromVector(f.front->Gains(f.config.plant.num_links()).col(f.row));
+  f.config.gains_name = dir + " row " + std::to_string(f.row);
+  f.config.controller = ControllerType::kCascadedPid;
+}
+
 // A row of a tune folder on that run's own config.yaml.
 Flight FlightFromRun(const FlightRequest& a, std::ostream& warnings) {
   Flight f;
   f.from_run = true;
   const auto config_path = std::filesystem::path(a.run_dir) / "config.yaml";
   if (!std::filesystem::exists(config_path))
-    throw std::invalid_argument("--run: '" + config_path.string() + "' does not exist (expected a sera tune folder)");
+    throw std::invalid_argument("--run: '" + config_path.string() +
+                                "' does not exist (expected a sera tune folder or a study's case folder)");
   CheckRunFolderDigests(a.run_dir, a.accept_modified, "--accept-modified", warnings);
-  if (a.link_length_m || a.link_mass_kg || a.payload_kg)
-    throw std::invalid_argument(std::string(a.link_length_m ? "--link-length" : a.link_mass_kg ? "--link-mass" : "--payload") +
-                                ": --run flies the run's own plant; change the plant with --config " +
-                                (std::filesystem::path(a.run_dir) / "selected.yaml").string() +
-                                " (from sera select) instead");
+  RefuseArmOptions(a);
   f.config = LoadResolvedConfig(config_path.string());
   f.front = ReadFrontTable((std::filesystem::path(a.run_dir) / "pareto.csv").string());
   f.row = ResolveRow(a.run_dir, a.row.value_or("0"));
-  if (f.row >= f.front->num_rows())
-    throw std::invalid_argument("--row: " + f.front->path + " has " + std::to_string(f.front->num_rows()) + " rows, row " +
-                                std::to_string(f.row) + " does not exist");
-  f.config.gains = tuning::PidGains::FromVector(f.front->Gains(f.config.plant.num_links()).col(f.row));
-  f.config.gains_name = a.run_dir + " row " + std::to_string(f.row);
-  f.config.controller = ControllerType::kCascadedPid;
+  UseFrontRow(f, a.run_dir);
+  return f;
+}
+
+// The files of a case folder against the digests its result.json records.
+void CheckCaseDigests(const std::filesystem::path& dir, const nlohmann::json& digests, bool accept,
+                      std::ostream& warnings) {
+  for (const char* name : {"config.yaml", "front.csv"}) {
+    const std::filesystem::path file = dir / name;
+    std::string why;
+    if (!digests.contains(name) || !digests[name].is_string()) why = "result.json records no digest of it";
+    else if (!std::filesystem::exists(file)) why = "it does not exist";
+    else if (FileDigest(ReadWholeFile(file)) != digests[name].get<std::string>())
+      why = "it was changed after sera wrote it (its digest differs from result.json's)";
+    if (why.empty()) continue;
+    if (!accept) throw std::invalid_argument("--run: '" + file.string() + "': " + why + "; pass --accept-modified to use it anyway");
+    warnings << "warning: --run: '" << file.string() << "': " << why << " (used as it is: --accept-modified)\n";
+  }
+}
+
+// --row of a case's front: a number, or knee / A / B of its objectives (the
+// knee as study.csv's: solvers::KneePointIndex; A and B: least first and
+// second objective).
+int ResolveCaseRow(const FrontTable& front, const std::vector<std::string>& objectives, const std::string& row) {
+  if (row != "knee" && row != "A" && row != "B") return ResolveRow("", row);
+  Eigen::MatrixXd f(objectives.size(), front.num_rows());
+  for (size_t i = 0; i < objectives.size(); ++i)
+    for (int k = 0; k < front.num_rows(); ++k) f(i, k) = front.Number(k, objectives[i]).value_or(NAN);
+  if (row == "knee") return f.cols() >= 2 ? solvers::KneePointIndex(f) : 0;
+  Eigen::Index best = 0;
+  f.row(row == "A" ? 0 : std::min<int>(1, f.rows() - 1)).minCoeff(&best);
+  return static_cast<int>(best);
+}
+
+// A finished case's result.json, its files checked against the digests it records.
+nlohmann::json CheckedCaseResult(const std::filesystem::path& dir, bool accept_modified, std::ostream& warnings) {
+  if (!std::filesystem::exists(dir / "done"))
+    throw std::invalid_argument("--run: '" + dir.string() +
+                                "' is a study case that has not finished (no 'done'); run or --resume its study first");
+  const nlohmann::json result = ReadJsonFile(dir / "result.json");
+  if (!result.is_object() || !result.contains("digests") || !result["digests"].is_object())
+    throw std::invalid_argument("--run: '" + (dir / "result.json").string() +
+                                "' records no digests: the case was written by an older sera, whose front.csv keeps no "
+                                "gains; move the case folder away and --resume its study to rerun it");
+  CheckCaseDigests(dir, result["digests"], accept_modified, warnings);
+  return result;
+}
+
+// The objectives' names of a case that keeps gains; throws for one that keeps none.
+std::vector<std::string> CaseObjectives(const std::filesystem::path& dir, const nlohmann::json& result) {
+  const nlohmann::json gains = result.value("gains", nlohmann::json::array());
+  if (!gains.is_array() || gains.empty())
+    throw std::invalid_argument("--run: '" + (dir / "front.csv").string() + "' has no gain columns: case '" +
+                                dir.filename().string() +
+                                "' keeps no PID gains (an MPC case, or a failed one), so it has nothing to fly");
+  const nlohmann::json objectives = result.value("objectives", nlohmann::json::array());
+  if (!objectives.is_array() || !std::all_of(objectives.begin(), objectives.end(), [](const auto& o) { return o.is_string(); }))
+    throw std::invalid_argument("--run: '" + (dir / "result.json").string() + "': 'objectives' is not a list of names");
+  return objectives.get<std::vector<std::string>>();
+}
+
+// A row of a study case's front.csv on the case's config.yaml (its resolved
+// configuration), as a tune folder's pareto.csv row.
+Flight FlightFromCase(const FlightRequest& a, std::ostream& warnings) {
+  const std::filesystem::path dir = a.run_dir;
+  const nlohmann::json result = CheckedCaseResult(dir, a.accept_modified, warnings);
+  RefuseArmOptions(a);
+  const std::vector<std::string> objectives = CaseObjectives(dir, result);
+  Flight f;
+  f.from_run = true;
+  f.config = LoadResolvedConfig((dir / "config.yaml").string());
+  f.front = ReadFrontTable((dir / "front.csv").string());
+  if (f.front->num_rows() == 0)
+    throw std::invalid_argument("--run: '" + f.front->path +
+                                "' has no rows: the case kept no point that flies and meets every hard goal");
+  f.row = ResolveCaseRow(*f.front, objectives, a.row.value_or("0"));
+  UseFrontRow(f, a.run_dir);
   return f;
 }
 
@@ -118,7 +207,10 @@ Flight ResolveFlight(const FlightRequest& a, std::ostream& warnings) {
   if (!a.run_dir.empty() && (!a.config_path.empty() || !a.gains.empty()))
     throw std::invalid_argument("--run: flies a row of a tune folder with its own config.yaml; drop --config and --gains");
   Flight f;
-  if (!a.run_dir.empty()) f = FlightFromRun(a, warnings);
+  const bool study_case = !a.run_dir.empty() && std::filesystem::exists(std::filesystem::path(a.run_dir) / "case.json") &&
+                          !std::filesystem::exists(std::filesystem::path(a.run_dir) / "pareto.csv");
+  if (study_case) f = FlightFromCase(a, warnings);
+  else if (!a.run_dir.empty()) f = FlightFromRun(a, warnings);
   else f.config = a.config_path.empty() ? DefaultSimulationConfig() : LoadSimulationConfig(a.config_path);
   f.plants = std::max<int>(1, f.config.tuning.plants.size());
   f.plant = a.plant;

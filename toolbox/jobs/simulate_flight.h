@@ -1,8 +1,9 @@
 #pragma once
 // `sera simulate` as a library job: the configuration a flight uses (a
 // config file or the embedded default, a gain set, or a row of a tune
-// folder flown on that run's own config.yaml), the flight and its goals,
-// then trajectory.csv, metrics.json and responses.png.
+// folder's pareto.csv or of a study case's front.csv, flown on that folder's
+// own config.yaml), the flight and its goals, then trajectory.csv,
+// metrics.json and responses.png.
 //
 //   FlightRequest request;
 //   request.run_dir = "runs/tune-1";
@@ -29,8 +30,9 @@ namespace sera::toolbox {
 struct FlightRequest {
   std::string config_path;          ///< empty: the embedded default
   std::string gains;                ///< a set name or a gains CSV; empty: the config's
-  std::string run_dir;              ///< a sera tune folder; excludes config_path and gains
-  std::optional<std::string> row;   ///< row of `gains` or of run_dir's pareto.csv, or knee / A / B
+  std::string run_dir;              ///< a sera tune folder or a study's case folder; excludes config_path and gains
+  /// Row of `gains`, of run_dir's pareto.csv (a case: its front.csv), or knee / A / B.
+  std::optional<std::string> row;
   int plant = 0;                    ///< which of the config's tuning.plants
   std::optional<double> link_length_m, link_mass_kg, payload_kg;
   std::string integrator;           ///< empty: the config's
@@ -39,7 +41,7 @@ struct FlightRequest {
 };
 
 /// The resolved flight: its configuration, and where it comes from a tune
-/// folder, that folder's front and the row flown.
+/// or case folder, that folder's front and the row flown.
 struct Flight {
   SimulationConfig config;
   std::optional<FrontTable> front;

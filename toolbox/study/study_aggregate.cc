@@ -61,6 +61,75 @@ Eigen::MatrixXd PooledFront(const std::vector<Eigen::MatrixXd>& fronts) {
   return p;
 }
 
+Eigen::VectorXd StudyReference::Point() const {
+  const Eigen::ArrayXd range = (nadir - ideal).array();
+  return ideal.array() + 1.1 * (range > 0.0).select(range, 1.0);
+}
+
+namespace {
+
+bool UsableTuningCase(const Study& study, const std::vector<CaseIndicators>& ind, size_t i, int g) {
+  return study.cases[i].group == g && IsTuning(study, study.cases[i]) && ind[i].finished && ind[i].outcome.status == "ok";
+}
+
+// The pooled front of group g (raw objectives), and the objectives its cases tune.
+Eigen::MatrixXd GroupPooledFront(const Study& study, const std::vector<CaseIndicators>& ind, int g,
+                                 std::vector<std::string>* objectives = nullptr) {
+  std::vector<Eigen::MatrixXd> fronts;
+  for (size_t i = 0; i < study.cases.size(); ++i)
+    if (UsableTuningCase(study, ind, i, g)) {
+      fronts.push_back(ind[i].outcome.front);
+      if (objectives) *objectives = ind[i].outcome.objective_names;
+    }
+  return PooledFront(fronts);
+}
+
+const StudyReference* ReferenceFor(const std::vector<StudyReference>& references, const std::vector<std::string>& names) {
+  for (const auto& r : references)
+    if (r.objectives == names) return &r;
+  return nullptr;
+}
+
+// A finished case's hypervolume on the study's reference, IGD against its
+// group's pooled front, and its knee.
+void ScoreCase(CaseIndicators& x, const Eigen::MatrixXd& pooled, const StudyReference* reference) {
+  const Eigen::MatrixXd& f = x.outcome.front;
+  if (f.cols() == 0) {
+    // Nothing usable: no volume; no distance either when the group has no front.
+    x.hypervolume = 0.0;
+    x.igd = pooled.cols() ? std::numeric_limits<double>::infinity() : kNaN;
+    return;
+  }
+  x.knee = f.cols() >= 2 ? Eigen::VectorXd(f.col(solvers::KneePointIndex(f))) : Eigen::VectorXd(f.col(0));
+  if (!reference) return;  // an MPC point whose objectives no tuner of the study shares
+  const Eigen::MatrixXd fn = NormalizeObjectives(f, reference->ideal, reference->nadir);
+  // The MPC reference point that misses a hard goal covers nothing, as a
+  // tuner's point that misses one is not on its front.
+  x.hypervolume = x.outcome.MissesHardGoals() ? 0.0 : solvers::Hypervolume(fn, Eigen::VectorXd::Constant(f.rows(), 1.1));
+  if (pooled.cols() && pooled.rows() == f.rows())
+    x.igd = solvers::InvertedGenerationalDistance(fn, NormalizeObjectives(pooled, reference->ideal, reference->nadir));
+}
+
+}  // namespace
+
+std::vector<StudyReference> StudyReferences(const Study& study, const std::vector<CaseIndicators>& ind) {
+  std::vector<StudyReference> references;
+  for (int g = 0; g < static_cast<int>(study.groups.size()); ++g) {
+    std::vector<std::string> names;
+    const Eigen::MatrixXd pooled = GroupPooledFront(study, ind, g, &names);
+    if (pooled.cols() == 0) continue;
+    const Eigen::VectorXd low = pooled.rowwise().minCoeff(), high = pooled.rowwise().maxCoeff();
+    auto it = std::find_if(references.begin(), references.end(), [&](const StudyReference& r) { return r.objectives == names; });
+    if (it == references.end()) {
+      references.push_back({names, low, high});
+    } else {
+      it->ideal = it->ideal.cwiseMin(low);
+      it->nadir = it->nadir.cwiseMax(high);
+    }
+  }
+  return references;
+}
+
 std::vector<CaseIndicators> ComputeIndicators(const Study& study, const fs::path& out) {
   std::vector<CaseIndicators> ind(study.cases.size());
   for (size_t i = 0; i < study.cases.size(); ++i) {
@@ -69,40 +138,12 @@ std::vector<CaseIndicators> ComputeIndicators(const Study& study, const fs::path
     ind[i].finished = true;
     ind[i].outcome = ReadCaseOutcome(out, study.cases[i]);
   }
-  for (size_t g = 0; g < study.groups.size(); ++g) {
-    std::vector<Eigen::MatrixXd> fronts;
+  const std::vector<StudyReference> references = StudyReferences(study, ind);
+  for (int g = 0; g < static_cast<int>(study.groups.size()); ++g) {
+    const Eigen::MatrixXd pooled = GroupPooledFront(study, ind, g);
     for (size_t i = 0; i < study.cases.size(); ++i)
-      if (study.cases[i].group == static_cast<int>(g) && IsTuning(study, study.cases[i]) && ind[i].finished &&
-          ind[i].outcome.status == "ok")
-        fronts.push_back(ind[i].outcome.front);
-    const Eigen::MatrixXd pooled = PooledFront(fronts);
-    if (pooled.cols() == 0) {
-      // No case of the group found a usable point: every one scores hypervolume
-      // 0; IGD has no front to measure against and stays undefined.
-      for (size_t i = 0; i < study.cases.size(); ++i)
-        if (study.cases[i].group == static_cast<int>(g) && IsTuning(study, study.cases[i]) && ind[i].finished &&
-            ind[i].outcome.status == "ok")
-          ind[i].hypervolume = 0.0;
-      continue;
-    }
-    const Eigen::VectorXd ideal = pooled.rowwise().minCoeff(), nadir = pooled.rowwise().maxCoeff();
-    const Eigen::MatrixXd pooled_n = NormalizeObjectives(pooled, ideal, nadir);
-    const Eigen::VectorXd reference = Eigen::VectorXd::Constant(pooled.rows(), 1.1);
-    for (size_t i = 0; i < study.cases.size(); ++i) {
-      if (study.cases[i].group != static_cast<int>(g) || !ind[i].finished || ind[i].outcome.status != "ok") continue;
-      const Eigen::MatrixXd& f = ind[i].outcome.front;
-      if (f.cols() == 0 || f.rows() != pooled.rows()) {
-        ind[i].hypervolume = 0.0;
-        ind[i].igd = std::numeric_limits<double>::infinity();
-        continue;
-      }
-      const Eigen::MatrixXd fn = NormalizeObjectives(f, ideal, nadir);
-      // The MPC reference point that misses a hard goal covers nothing, as a
-      // tuner's point that misses one is not on its front.
-      ind[i].hypervolume = ind[i].outcome.MissesHardGoals() ? 0.0 : solvers::Hypervolume(fn, reference);
-      ind[i].igd = solvers::InvertedGenerationalDistance(fn, pooled_n);
-      ind[i].knee = f.cols() >= 2 ? Eigen::VectorXd(f.col(solvers::KneePointIndex(f))) : Eigen::VectorXd(f.col(0));
-    }
+      if (study.cases[i].group == g && ind[i].finished && ind[i].outcome.status == "ok")
+        ScoreCase(ind[i], pooled, ReferenceFor(references, ind[i].outcome.objective_names));
   }
   return ind;
 }

@@ -30,6 +30,13 @@ std::vector<std::string> ObjectiveNames(const tuning::PidTuningProblem& p) {
   return names;
 }
 
+// Gain sets (each dim n) as the columns of an n x K matrix.
+Eigen::MatrixXd GainColumns(const std::vector<Eigen::VectorXd>& gains, int n) {
+  Eigen::MatrixXd m(n, gains.size());
+  for (size_t k = 0; k < gains.size(); ++k) m.col(k) = gains[k];
+  return m;
+}
+
 CaseOutcome RunSweep(const StudyMethod& m, const StudyCase& c, int threads) {
   const auto start = Clock::now();
   const tuning::PidTuningProblem problem = MakeTuningProblem(c.config);
@@ -66,6 +73,8 @@ CaseOutcome RunSweep(const StudyMethod& m, const StudyCase& c, int threads) {
   CaseOutcome o;
   o.objective_names = ObjectiveNames(problem);
   o.front = r.front;
+  o.gain_names = tuning::PidGains::GainNames(c.config.plant.num_links());
+  o.front_gains = GainColumns(r.front_gains, problem.NumVariables());
   o.evaluations = r.simulations + 1;
   o.diverged = problem.diverged_evaluations();
   o.wall_time_s = std::chrono::duration<double>(Clock::now() - start).count();
@@ -124,12 +133,17 @@ CaseOutcome RunNsga2Case(const StudyCase& c, const fs::path& folder, int threads
     return o;
   }
   o.objective_names = r.objective_names;
-  // The front's points that fly and meet every hard goal.
-  std::vector<Eigen::VectorXd> kept;
+  // The front's points that fly and meet every hard goal, with their gains.
+  std::vector<Eigen::VectorXd> kept, gains;
   for (const auto& s : r.front)
-    if (s.flies() && s.meets_hard_goals() && s.objectives.allFinite()) kept.push_back(s.objectives);
+    if (s.flies() && s.meets_hard_goals() && s.objectives.allFinite()) {
+      kept.push_back(s.objectives);
+      gains.push_back(s.gains);
+    }
   o.front = Eigen::MatrixXd(r.objective_names.size(), kept.size());
   for (size_t k = 0; k < kept.size(); ++k) o.front.col(k) = kept[k];
+  o.gain_names = tuning::PidGains::GainNames(c.config.plant.num_links());
+  o.front_gains = GainColumns(gains, r.problem->NumVariables());
   // Counts and time over every session of the run (the history travels in
   // the checkpoint), so a resumed case reports what an uninterrupted one would.
   const auto& h = r.summary.history;

@@ -1,11 +1,13 @@
 #include "sera/toolbox/study/study_runner.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
 
+#include "sera/toolbox/config/resolved_config.h"
 #include "sera/toolbox/io/atomic_file.h"
 #include "sera/toolbox/io/checkpoint.h"
 #include "sera/toolbox/io/run_folder.h"
@@ -31,59 +33,75 @@ std::string SpecDifference(const nlohmann::json& before, const nlohmann::json& n
   return d.empty() ? "its spec" : d;
 }
 
-void WriteFront(const fs::path& path, const CaseOutcome& o) {
+// front.csv: per front point its gains (named as pareto.csv names them)
+// and its objectives; returns the text written.
+std::string WriteFront(const fs::path& path, const CaseOutcome& o) {
   if (o.objective_names.empty()) {  // a failed case has no front
     ReplaceFileAtomically(path, "");
-    return;
+    return "";
   }
-  CsvTable table(o.objective_names);
+  if (!o.gain_names.empty() && (o.front_gains.rows() != static_cast<int>(o.gain_names.size()) ||
+                                o.front_gains.cols() != o.front.cols()))
+    throw std::logic_error("case outcome: front_gains is not gains x front points");
+  std::vector<std::string> header = o.gain_names;
+  header.insert(header.end(), o.objective_names.begin(), o.objective_names.end());
+  CsvTable table(header);
   for (int k = 0; k < o.front.cols(); ++k) {
-    std::vector<double> row(o.front.rows());
-    for (int i = 0; i < o.front.rows(); ++i) row[i] = o.front(i, k);
+    std::vector<double> row;
+    for (int i = 0; i < static_cast<int>(o.gain_names.size()); ++i) row.push_back(o.front_gains(i, k));
+    for (int i = 0; i < o.front.rows(); ++i) row.push_back(o.front(i, k));
     table.AddRow(row);
   }
-  table.Write(path);
+  const std::string text = table.ToString();
+  ReplaceFileAtomically(path, text);
+  return text;
 }
 
-// The objective columns of a case's front.csv: every cell a finite number.
-Eigen::MatrixXd ReadFront(const fs::path& path, int m) {
-  const CsvData csv = ParseCsv(ReadWholeFile(path), path.string());
-  if (static_cast<int>(csv.header.size()) < m)
-    throw std::invalid_argument(path.string() + ": " + std::to_string(csv.header.size()) + " columns, expected at least " +
-                                std::to_string(m) + " objectives");
-  std::vector<std::vector<double>> rows;
-  for (std::size_t r = 0; r < csv.rows.size(); ++r) {
-    std::vector<double> row;
-    for (int i = 0; i < m; ++i) {
-      const auto v = ParseCsvNumber(csv.rows[r][i]);
+// The columns `names` of a case's front.csv, one row of the result per name:
+// every cell a finite number.
+Eigen::MatrixXd ReadFrontColumns(const CsvData& csv, const fs::path& path, const std::vector<std::string>& names) {
+  Eigen::MatrixXd f(names.size(), csv.rows.size());
+  for (size_t i = 0; i < names.size(); ++i) {
+    const auto at = std::find(csv.header.begin(), csv.header.end(), names[i]);
+    if (at == csv.header.end()) throw std::invalid_argument(path.string() + ": no column '" + names[i] + "'");
+    const size_t column = at - csv.header.begin();
+    for (size_t r = 0; r < csv.rows.size(); ++r) {
+      const auto v = ParseCsvNumber(csv.rows[r][column]);
       if (!v)
-        throw std::invalid_argument(path.string() + ":" + std::to_string(csv.row_lines[r]) + ": column '" + csv.header[i] +
-                                    "' is not a finite number ('" + csv.rows[r][i] + "')");
-      row.push_back(*v);
+        throw std::invalid_argument(path.string() + ":" + std::to_string(csv.row_lines[r]) + ": column '" + names[i] +
+                                    "' is not a finite number ('" + csv.rows[r][column] + "')");
+      f(i, r) = *v;
     }
-    rows.push_back(row);
   }
-  Eigen::MatrixXd f(m, rows.size());
-  for (size_t k = 0; k < rows.size(); ++k)
-    for (int i = 0; i < m; ++i) f(i, k) = rows[k][i];
   return f;
 }
 
 void RecordOutcome(const fs::path& dir, const StudyCase& c, const CaseOutcome& o) {
-  WriteFront(dir / "front.csv", o);
+  const std::string front_csv = WriteFront(dir / "front.csv", o);
   nlohmann::json j{{"id", c.id},
                    {"status", o.status},
                    {"error", o.error},
                    {"objectives", o.objective_names},
+                   {"gains", o.gain_names},
                    {"front_size", o.front.cols()},
                    {"evaluations", o.evaluations},
                    {"diverged", o.diverged},
                    {"wall_time_s", o.wall_time_s},
                    {"resumed", o.resumed},
                    {"details", o.details}};
+  // sera simulate --run refuses a case whose files changed since, as a tune folder's.
+  j["digests"] = {{"config.yaml", FileDigest(ReadWholeFile(dir / "config.yaml"))}, {"front.csv", FileDigest(front_csv)}};
   WriteJsonFile(dir / "result.json", j);
   // Last: the case counts as finished only once its results are whole.
   ReplaceFileAtomically(dir / "done", SpecFingerprint(c.spec) + "\n");
+}
+
+// config.yaml: the case's configuration resolved (arm overrides applied, every
+// default filled in), so that the folder alone flies its front's gains.
+std::string CaseConfigYaml(const Study& study, const StudyCase& c) {
+  return "# sera study " + study.name + ", case " + c.id +
+         ": its resolved configuration (the study's configuration text with the arm overrides " +
+         c.spec["arm_overrides"].dump() + " applied)\n" + ResolvedConfigYaml(c.config);
 }
 
 }  // namespace
@@ -170,9 +188,7 @@ StudyRunStats RunStudyCases(const Study& study, const StudyRunOptions& options) 
     }
     fs::create_directories(dir);
     WriteJsonFile(dir / "case.json", {{"id", c.id}, {"spec", c.spec}});
-    ReplaceFileAtomically(dir / "config.yaml", "# sera study " + study.name + ", case " + c.id +
-                                                   "\n# arm overrides applied after parsing: " +
-                                                   c.spec["arm_overrides"].dump() + "\n" + c.config_yaml);
+    ReplaceFileAtomically(dir / "config.yaml", CaseConfigYaml(study, c));
     const auto case_start = Clock::now();
     CaseOutcome outcome;
     try {
@@ -218,8 +234,12 @@ CaseOutcome ReadStoredOutcome(const fs::path& dir) {
   o.wall_time_s = j.at("wall_time_s").get<double>();
   o.resumed = j.at("resumed").get<bool>();
   o.details = j.at("details");
-  const int m = o.objective_names.empty() ? 0 : static_cast<int>(o.objective_names.size());
-  o.front = m ? ReadFront(dir / "front.csv", m) : Eigen::MatrixXd(0, 0);
+  o.gain_names = j.value("gains", std::vector<std::string>{});  // none before sera kept them
+  if (o.objective_names.empty()) return o;  // a failed case
+  const fs::path front = dir / "front.csv";
+  const CsvData csv = ParseCsv(ReadWholeFile(front), front.string());
+  o.front = ReadFrontColumns(csv, front, o.objective_names);
+  if (!o.gain_names.empty()) o.front_gains = ReadFrontColumns(csv, front, o.gain_names);
   return o;
 }
 

@@ -13,9 +13,11 @@
 //   AggregateStudy(study, "runs/arm_lengths");
 //
 // The folder: <out>/study.json (the parsed study), <out>/cases/<id>/ with
-// case.json (the case's spec, first), config.yaml, the runner's outputs and
-// checkpoint, result.json and front.csv, and `done` (written last: a case is
-// finished exactly when its `done` exists).
+// case.json (the case's spec, first), config.yaml (the case's resolved
+// configuration), the runner's outputs and checkpoint, result.json and
+// front.csv (each front point's gains, named as in pareto.csv, and its
+// objectives), and `done` (written last: a case is finished exactly when its
+// `done` exists). `sera simulate --run <case folder> --row K` flies row K.
 
 #include <atomic>
 #include <cstdint>
@@ -38,6 +40,11 @@ struct CaseOutcome {
   std::vector<std::string> objective_names;  ///< e.g. g1, g2
   /// The flown non-dominated objective vectors, m x K (K = 1 for MPC).
   Eigen::MatrixXd front;
+  /// The PID gains' names (tuning::PidGains::GainNames, pareto.csv's gain
+  /// columns); empty for a controller without PID gains (MPC).
+  std::vector<std::string> gain_names;
+  /// The gains of each front point, n x K: column k flies to front.col(k).
+  Eigen::MatrixXd front_gains;
   std::int64_t evaluations = 0;  ///< simulations spent
   std::int64_t diverged = 0;     ///< of which diverged
   double wall_time_s = 0.0;      ///< (s) all sessions of the case
@@ -129,7 +136,8 @@ struct StudyRunStats {
 /// study goes on. Throws std::invalid_argument without a runner.
 StudyRunStats RunStudyCases(const Study& study, const StudyRunOptions& options);
 
-/// Reads cases/<id>/result.json and front.csv of a finished case.
+/// Reads cases/<id>/result.json and front.csv of a finished case (the
+/// objective and gain columns by name).
 CaseOutcome ReadCaseOutcome(const std::filesystem::path& out, const StudyCase& c);
 
 /// A 64-bit FNV-1a fingerprint of a case's spec, as 16 hex digits.
