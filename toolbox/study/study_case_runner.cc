@@ -30,10 +30,10 @@ std::vector<std::string> ObjectiveNames(const tuning::PidTuningProblem& p) {
   return names;
 }
 
-// Gain sets (each dim n) as the columns of an n x K matrix.
-Eigen::MatrixXd GainColumns(const std::vector<Eigen::VectorXd>& gains, int n) {
-  Eigen::MatrixXd m(n, gains.size());
-  for (size_t k = 0; k < gains.size(); ++k) m.col(k) = gains[k];
+// Vectors (each dim n: gains or objectives) as the columns of an n x K matrix.
+Eigen::MatrixXd Columns(const std::vector<Eigen::VectorXd>& vectors, int n) {
+  Eigen::MatrixXd m(n, vectors.size());
+  for (size_t k = 0; k < vectors.size(); ++k) m.col(k) = vectors[k];
   return m;
 }
 
@@ -74,7 +74,7 @@ CaseOutcome RunSweep(const StudyMethod& m, const StudyCase& c, int threads) {
   o.objective_names = ObjectiveNames(problem);
   o.front = r.front;
   o.gain_names = tuning::PidGains::GainNames(c.config.plant.num_links());
-  o.front_gains = GainColumns(r.front_gains, problem.NumVariables());
+  o.front_gains = Columns(r.front_gains, problem.NumVariables());
   o.evaluations = r.simulations + 1;
   o.diverged = problem.diverged_evaluations();
   o.wall_time_s = std::chrono::duration<double>(Clock::now() - start).count();
@@ -118,6 +118,19 @@ CaseOutcome RunMpcCase(const StudyCase& c, int threads) {
   return o;
 }
 
+// The front's points that fly and meet every hard goal, with their gains.
+void KeepUsableFront(const TuneCaseResult& r, int num_links, CaseOutcome& o) {
+  std::vector<Eigen::VectorXd> kept, gains;
+  for (const auto& s : r.front)
+    if (s.flies() && s.meets_hard_goals() && s.objectives.allFinite()) {
+      kept.push_back(s.objectives);
+      gains.push_back(s.gains);
+    }
+  o.front = Columns(kept, static_cast<int>(r.objective_names.size()));
+  o.gain_names = tuning::PidGains::GainNames(num_links);
+  o.front_gains = Columns(gains, r.problem->NumVariables());
+}
+
 // NSGA-II through TuneCase, the function under `sera tune`: its run folder
 // is <case>/tune, its checkpoint <case>/nsga2.ckpt, resumed when present.
 CaseOutcome RunNsga2Case(const StudyCase& c, const fs::path& folder, int threads, const std::atomic<bool>* stop) {
@@ -133,17 +146,7 @@ CaseOutcome RunNsga2Case(const StudyCase& c, const fs::path& folder, int threads
     return o;
   }
   o.objective_names = r.objective_names;
-  // The front's points that fly and meet every hard goal, with their gains.
-  std::vector<Eigen::VectorXd> kept, gains;
-  for (const auto& s : r.front)
-    if (s.flies() && s.meets_hard_goals() && s.objectives.allFinite()) {
-      kept.push_back(s.objectives);
-      gains.push_back(s.gains);
-    }
-  o.front = Eigen::MatrixXd(r.objective_names.size(), kept.size());
-  for (size_t k = 0; k < kept.size(); ++k) o.front.col(k) = kept[k];
-  o.gain_names = tuning::PidGains::GainNames(c.config.plant.num_links());
-  o.front_gains = GainColumns(gains, r.problem->NumVariables());
+  KeepUsableFront(r, c.config.plant.num_links(), o);
   // Counts and time over every session of the run (the history travels in
   // the checkpoint), so a resumed case reports what an uninterrupted one would.
   const auto& h = r.summary.history;
