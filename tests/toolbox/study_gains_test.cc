@@ -20,6 +20,7 @@
 #include "tests/common/cli_run.h"
 #include "sera/toolbox/io/atomic_file.h"
 #include "sera/toolbox/io/front_table.h"
+#include "sera/toolbox/io/solver_json.h"
 #include "sera/toolbox/jobs/simulate_flight.h"
 #include "sera/toolbox/study/study_case_runner.h"
 #include "sera/toolbox/study/study_runner.h"
@@ -230,6 +231,33 @@ seeds: [1]
   run = Sera("simulate --run " + (out / "cases" / study.cases[1].id).string());
   EXPECT_EQ(run.exit_code, 2) << run.output;
   EXPECT_THAT(run.output, HasSubstr("has no gain columns"));
+  fs::remove_all(out);
+}
+
+// A case folder as sera wrote it before the gains were kept (objectives only,
+// no gain names, no digests): the study still reads it, simulate says why not.
+TEST(StudyCaseFolder, CaseWrittenBeforeTheGainsStillAggregatesAndIsRefusedToFly) {
+  const Study study = ParseStudy("name: old_case\nmethods:\n  - {nsga2: {population: 4, generations: 1}}\nseeds: [1]\n",
+                                 ".", "old.yaml");
+  const fs::path out = fs::temp_directory_path() / ("sera_study_old_case_" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  PrepareStudyFolder(study, out, false);
+  const fs::path dir = out / "cases" / study.cases[0].id;
+  fs::create_directories(dir);
+  WriteJsonFile(dir / "case.json", {{"id", study.cases[0].id}, {"spec", study.cases[0].spec}});
+  ReplaceFileAtomically(dir / "config.yaml", "# arm overrides applied after parsing: {}\n" + study.cases[0].config_yaml);
+  ReplaceFileAtomically(dir / "front.csv", "tracking,smoothness\n2.5,0.05\n3,0.04\n");
+  WriteJsonFile(dir / "result.json", {{"id", study.cases[0].id}, {"status", "ok"}, {"error", ""},
+                                      {"objectives", {"tracking", "smoothness"}}, {"front_size", 2},
+                                      {"evaluations", 8}, {"diverged", 0}, {"wall_time_s", 1.0},
+                                      {"resumed", false}, {"details", nlohmann::json::object()}});
+  ReplaceFileAtomically(dir / "done", SpecFingerprint(study.cases[0].spec) + "\n");
+  const CaseOutcome o = ReadCaseOutcome(out, study.cases[0]);
+  EXPECT_EQ(o.front, (Eigen::MatrixXd(2, 2) << 2.5, 3, 0.05, 0.04).finished());
+  EXPECT_TRUE(o.gain_names.empty());
+  const sera::testing::CliRun run = Sera("simulate --run " + dir.string());
+  EXPECT_EQ(run.exit_code, 2) << run.output;
+  EXPECT_THAT(run.output, HasSubstr("written by an older sera"));
   fs::remove_all(out);
 }
 
