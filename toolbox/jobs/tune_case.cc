@@ -21,12 +21,14 @@ namespace sera::toolbox {
 namespace {
 
 // Hypervolume reference: 10x the objectives of the first reference set that
-// flies, known before the run, so every generation is measured against one point.
-Eigen::VectorXd ReferencePoint(const tuning::PidTuningProblem& p, const SimulationConfig& c, std::string* source) {
+// flies, known before the run, so every generation is measured against one
+// point; `scored(name, gains)` is that set flown.
+template <typename Scored>
+Eigen::VectorXd ReferencePoint(const SimulationConfig& c, const Scored& scored, std::string* source) {
   const int n = c.plant.num_links();
   for (const std::string& name : c.tuning.reference_gains) {
     const Eigen::VectorXd gains = name == "config" ? c.gains.ToVector() : tuning::PidGains::Named(name, n).ToVector();
-    const ScoredGains s = ScoreGains(p, name, gains);
+    const ScoredGains s = scored(name, gains);
     if (!s.flies()) continue;
     Eigen::VectorXd r = 10.0 * s.objectives;
     for (int i = 0; i < r.size(); ++i) r[i] = std::max(r[i], 1e-6);
@@ -296,18 +298,55 @@ double WallSeconds(F&& work) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+// The named gain sets a case flies before its run, each distinct set once
+// and all in one batch (in lanes, on every thread; the same results as one
+// at a time).
+class NamedFlights {
+ public:
+  void Add(const Eigen::VectorXd& gains) {
+    if (Find(gains) < 0) gains_.push_back(gains);
+  }
+  void Fly(const tuning::PidTuningProblem& problem, int threads) {
+    Eigen::MatrixXd x(problem.NumVariables(), static_cast<Eigen::Index>(gains_.size()));
+    for (size_t k = 0; k < gains_.size(); ++k) x.col(k) = gains_[k];
+    flown_ = problem.EvaluateGoalsBatch(x, threads, true);
+  }
+  ScoredGains Get(const tuning::PidTuningProblem& problem, const std::string& name, const Eigen::VectorXd& gains) const {
+    return Scored(problem, name, gains, flown_.at(Find(gains)));
+  }
+
+ private:
+  int Find(const Eigen::VectorXd& gains) const {
+    for (size_t k = 0; k < gains_.size(); ++k)
+      if (gains_[k] == gains) return static_cast<int>(k);
+    return -1;
+  }
+  std::vector<Eigen::VectorXd> gains_;
+  std::vector<tuning::GoalEvaluation> flown_;
+};
+
 // The gain sets the front is measured against: the manual sets, and the
-// config's own gains unless they are one of them.
-void ScoreReferenceSets(const SimulationConfig& config, TuneCaseResult& result) {
+// config's own gains unless they are one of them; and the hypervolume's
+// reference point from tuning.reference_gains.
+void ScoreReferenceSets(const SimulationConfig& config, int threads, TuneCaseResult& result) {
   const tuning::PidTuningProblem& problem = *result.problem;
   const int n = config.plant.num_links();
   for (int i : problem.objective_goals()) result.objective_names.push_back(problem.goals()[i].Name());
-  for (const char* set : {"set4", "set3", "set2", "set1"})
-    result.manual.push_back(ScoreGains(problem, set, tuning::PidGains::Named(set, n).ToVector()));
+  const std::vector<std::string> manual = {"set4", "set3", "set2", "set1"};
+  auto named = [&](const std::string& name) {
+    return name == "config" ? config.gains.ToVector() : tuning::PidGains::Named(name, n).ToVector();
+  };
+  NamedFlights flights;
+  for (const std::string& set : manual) flights.Add(named(set));
+  flights.Add(config.gains.ToVector());
+  for (const std::string& name : config.tuning.reference_gains) flights.Add(named(name));
+  flights.Fly(problem, threads);
+  for (const std::string& set : manual) result.manual.push_back(flights.Get(problem, set, named(set)));
   const Eigen::VectorXd own = config.gains.ToVector();
   if (std::none_of(result.manual.begin(), result.manual.end(), [&](const ScoredGains& m) { return m.gains == own; }))
-    result.config_gains = ScoreGains(problem, "config", own);
-  result.hypervolume_reference = ReferencePoint(problem, config, &result.hypervolume_reference_source);
+    result.config_gains = flights.Get(problem, "config", own);
+  auto scored = [&](const std::string& name, const Eigen::VectorXd& gains) { return flights.Get(problem, name, gains); };
+  result.hypervolume_reference = ReferencePoint(config, scored, &result.hypervolume_reference_source);
 }
 
 }  // namespace
@@ -411,7 +450,7 @@ TuneCaseResult PrepareTuneCase(const SimulationConfig& config, const TuneCaseSet
   CheckTuneCase(config, settings);
   TuneCaseResult result;
   result.problem = SharedTuningProblem(config);
-  result.reference_flights_wall_time_s = WallSeconds([&] { ScoreReferenceSets(config, result); });
+  result.reference_flights_wall_time_s = WallSeconds([&] { ScoreReferenceSets(config, settings.threads, result); });
   return result;
 }
 
