@@ -201,9 +201,9 @@ TEST(Checkpoint, FingerprintDifferencesNameEachLeaf) {
   EXPECT_TRUE(sera::toolbox::FingerprintDifferences(a, a).empty());
 }
 
-// A checkpoint that cannot be written stops the run after that generation
-// but keeps its results: front.csv and summary.json written, exit 1, the
-// message says where they are.
+// A checkpoint that cannot be written (on the writer's own thread) stops
+// the run at the next generation but keeps its results: front.csv and
+// summary.json written, exit 1, the message says where they are.
 TEST(Checkpoint, FailedWriteKeepsTheResults) {
   const fs::path dir = Fresh("checkpoint_write_fails");
   const fs::path ckpt_dir = dir / "ckpt";
@@ -216,6 +216,8 @@ TEST(Checkpoint, FailedWriteKeepsTheResults) {
   EXPECT_NE(run.output.find("results were written to"), std::string::npos) << run.output;
   EXPECT_TRUE(fs::exists(dir / "out" / "front.csv"));
   EXPECT_TRUE(fs::exists(dir / "out" / "summary.json"));
+  const auto summary = nlohmann::json::parse(std::ifstream(dir / "out" / "summary.json"));
+  EXPECT_EQ(summary["generations_completed"], 1);  // generation 0's write failed, seen after generation 1
 }
 
 // Two runs on one checkpoint: the second exits 2 naming the first; SIGTERM

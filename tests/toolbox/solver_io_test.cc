@@ -87,6 +87,7 @@ TEST(Nsga2CheckpointWriter, WritesEachGenerationAndReadsBack) {
   options.observers = {&writer};
   const solvers::Summary summary = solvers::Nsga2(options).Solve(zdt1);
   ASSERT_EQ(summary.termination, solvers::TerminationType::kMaxIterations) << summary.message;
+  EXPECT_EQ(writer.failure(), "");  // waits for the last write, in flight on the writer's thread
   const Nsga2Checkpoint checkpoint = ReadNsga2Checkpoint(file);
   EXPECT_EQ(checkpoint.fingerprint, nlohmann::json({{"problem", "zdt1"}}));
   const solvers::Nsga2State& state = checkpoint.state;

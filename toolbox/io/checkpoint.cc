@@ -1,6 +1,7 @@
 #include "sera/toolbox/io/checkpoint.h"
 
 #include <charconv>
+#include <future>
 #include <stdexcept>
 #include <string>
 
@@ -97,14 +98,33 @@ std::vector<std::string> FingerprintDifferences(const nlohmann::json& stored, co
   return out;
 }
 
+Nsga2CheckpointWriter::~Nsga2CheckpointWriter() { FinishWrite(); }
+
 solvers::ObserverAction Nsga2CheckpointWriter::OnGeneration(const solvers::Nsga2State& state) {
-  try {
-    ReplaceFileAtomically(path_, SerializeNsga2Checkpoint(fingerprint_, state));
-  } catch (const std::exception& e) {
-    failure_ = "checkpoint not written after generation " + std::to_string(state.generation) + ": " + e.what();
-    return solvers::ObserverAction::kStop;
-  }
+  std::string bytes = SerializeNsga2Checkpoint(fingerprint_, state);  // the state is the solver's: read it here
+  if (!FinishWrite()) return solvers::ObserverAction::kStop;
+  in_flight_ = std::async(std::launch::async, [this, bytes = std::move(bytes), generation = state.generation] {
+    try {
+      ReplaceFileAtomically(path_, bytes);
+    } catch (const std::exception& e) {
+      return "checkpoint not written after generation " + std::to_string(generation) + ": " + e.what();
+    }
+    return std::string();
+  });
   return solvers::ObserverAction::kContinue;
+}
+
+bool Nsga2CheckpointWriter::FinishWrite() const {
+  if (in_flight_.valid()) {
+    const std::string error = in_flight_.get();
+    if (failure_.empty()) failure_ = error;
+  }
+  return failure_.empty();
+}
+
+const std::string& Nsga2CheckpointWriter::failure() const {
+  FinishWrite();
+  return failure_;
 }
 
 CheckpointGuard::CheckpointGuard(const std::string& path, bool resume, bool overwrite, nlohmann::json fingerprint) {
@@ -139,8 +159,8 @@ CheckpointGuard::CheckpointGuard(const std::string& path, bool resume, bool over
 
 void CheckpointGuard::ThrowIfWriteFailed(const std::filesystem::path& results) const {
   if (writer_ && !writer_->failure().empty()) {
-    throw std::runtime_error(writer_->failure() + "; the run stopped there and its results were written to " +
-                             results.string());
+    throw std::runtime_error(writer_->failure() + "; the run stopped at the next generation (or had ended) and its "
+                             "results were written to " + results.string());
   }
 }
 

@@ -12,6 +12,7 @@
 // with the keys that changed, so a resumed run is always the same run.
 
 #include <filesystem>
+#include <future>
 #include <memory>
 #include <optional>
 #include <string>
@@ -48,25 +49,38 @@ Nsga2Checkpoint ReadNsga2Checkpoint(const std::filesystem::path& path);
 std::vector<std::string> FingerprintDifferences(const nlohmann::json& stored, const nlohmann::json& current);
 
 /// Nsga2CheckpointWriter is the Nsga2Observer behind `--checkpoint FILE`:
-/// after each generation it replaces FILE with the fingerprint and
-/// Nsga2State::Serialize() through ReplaceFileAtomically, so a run killed at
-/// any moment (SIGKILL included) leaves the last completed generation on
-/// disk, whole. A failed write does not end the process or lose the run: the
-/// writer records the error and asks the solver to stop (kStop), the command
-/// writes the results it has and then reports the failure (failure()).
+/// after each generation it serialises the fingerprint and
+/// Nsga2State::Serialize() on the solver's thread and replaces FILE with
+/// those bytes through ReplaceFileAtomically on a thread of its own, off the
+/// solver's path (an fsync'd write per generation; slow on a network file
+/// system). One write is in flight at a time, in generation order: the next
+/// generation first waits for it. So a run killed at any moment (SIGKILL
+/// included) leaves a whole checkpoint on disk, of the last completed
+/// generation or, while that one is being written, of the one before; a run
+/// that ends (finished, interrupted, failed) leaves the last one, because
+/// failure() and the destructor wait for the write in flight. A failed write
+/// does not end the process or lose the run: the writer records the error
+/// and asks the solver to stop at the next generation (kStop), the command
+/// writes the results it has and then reports the failure.
 class Nsga2CheckpointWriter final : public solvers::Nsga2Observer {
  public:
   Nsga2CheckpointWriter(std::filesystem::path path, nlohmann::json fingerprint)
       : path_(std::move(path)), fingerprint_(std::move(fingerprint)) {}
+  ~Nsga2CheckpointWriter() override;
   solvers::ObserverAction OnGeneration(const solvers::Nsga2State& state) override;
   const std::filesystem::path& path() const { return path_; }
-  /// Empty while every write succeeded, else what went wrong and after which generation.
-  const std::string& failure() const { return failure_; }
+  /// Waits for the write in flight; then empty while every write succeeded,
+  /// else what went wrong and after which generation.
+  const std::string& failure() const;
 
  private:
+  /// Waits for the write in flight and keeps its error; true while none failed.
+  bool FinishWrite() const;
+
   std::filesystem::path path_;
   nlohmann::json fingerprint_;
-  std::string failure_;
+  mutable std::string failure_;
+  mutable std::future<std::string> in_flight_;  // the write in flight: its error, empty when it succeeded
 };
 
 /// The `--checkpoint FILE [--resume] [--overwrite]` contract of a command,
