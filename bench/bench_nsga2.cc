@@ -23,6 +23,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "bench/bench_common.h"
 #include "sera/solvers/benchmark_problems.h"
 #include "sera/solvers/dominance.h"
 #include "sera/solvers/indicators.h"
@@ -37,6 +38,9 @@
 #include <pagmo/problems/zdt.hpp>
 #include <pagmo/utils/hypervolume.hpp>
 #endif
+
+using sera::bench::LoadAverage;
+using sera::bench::Median;
 
 namespace {
 
@@ -55,19 +59,6 @@ double Mean(const std::vector<double>& v) {
   double total = 0.0;
   for (double x : v) total += x;
   return total / static_cast<double>(v.size());
-}
-
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-std::string LoadAverage() {
-  std::ifstream in("/proc/loadavg");
-  std::string line;
-  std::getline(in, line);
-  return line;
 }
 
 // Hypervolume of the non-dominated points of a final population (m x N).

@@ -29,6 +29,7 @@
 
 #include "sera/models/fixed_link_dynamics.h"
 #include "sera/solvers/nsga2.h"
+#include "bench/bench_common.h"
 #include "bench/seed_case.h"
 #include "sera/tuning/cascaded_pid_controller.h"
 #include "sera/tuning/closed_loop_stepper.h"
@@ -39,21 +40,10 @@
 using namespace sera;
 using Clock = std::chrono::steady_clock;
 
+using sera::bench::LoadAverage;
+using sera::bench::Median;
+
 namespace {
-
-std::string LoadAverage() {
-  std::ifstream in("/proc/loadavg");
-  std::string line;
-  std::getline(in, line);
-  return line;
-}
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  const size_t m = v.size() / 2;
-  return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
-}
 
 double Max(const std::vector<double>& v) { return v.empty() ? NAN : *std::max_element(v.begin(), v.end()); }
 

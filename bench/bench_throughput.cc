@@ -29,6 +29,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "bench/bench_common.h"
 #include "sera/models/aerial_manipulator.h"
 #include "sera/solvers/random_stream.h"
 #include "sera/toolbox/config/simulation_config.h"
@@ -41,20 +42,10 @@
 using namespace sera;
 using Clock = std::chrono::steady_clock;
 
+using sera::bench::LoadAverage;
+using sera::bench::Median;
+
 namespace {
-
-std::string LoadAverage() {
-  std::ifstream in("/proc/loadavg");
-  std::string line;
-  std::getline(in, line);
-  return line;
-}
-
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t m = v.size() / 2;
-  return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
-}
 
 template <typename F>
 double Seconds(F&& f) {

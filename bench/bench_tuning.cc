@@ -14,19 +14,13 @@
 #include <nlohmann/json.hpp>
 
 #include "sera/solvers/nsga2.h"
+#include "bench/bench_common.h"
 #include "bench/seed_case.h"
 #include "sera/tuning/pid_tuning_problem.h"
 
 using namespace sera;
 
-namespace {
-std::string LoadAverage() {
-  std::ifstream in("/proc/loadavg");
-  std::string line;
-  std::getline(in, line);
-  return line;
-}
-}  // namespace
+using sera::bench::LoadAverage;
 
 int main(int argc, char** argv) {
   if (argc > 1 && std::string(argv[1]) == "--help") {
