@@ -10,6 +10,7 @@
 
 #include <atomic>
 
+#include "sera/models/fixed_link_dynamics.h"
 #include "sera/tuning/lane_flights.h"
 
 namespace sera::tuning {
@@ -198,6 +199,16 @@ std::vector<SimulationResult> PidTuningProblem::SimulateBatch(const Eigen::Matri
   return runs;
 }
 
+int PidTuningProblem::LanesPerThread(int flights, int threads) const {
+  // Every thread should get a share of a small pool: 16 flights on two
+  // threads fly in 8 lanes each, not 16 in one thread's lanes while the
+  // other waits. Whole SIMD batches (a lane count below the batch width runs
+  // scalar code), and never more than lanes().
+  const int width = models::FixedLinkDynamics::LaneWidth();
+  const int share = (flights + threads - 1) / std::max(1, threads);
+  return std::min(lanes_, std::max(width, share - share % width));
+}
+
 void PidTuningProblem::SimulatePool(const Eigen::MatrixXd& x, int threads, bool keep_trajectories,
                                     std::vector<SimulationResult>* runs) const {
   // One pool per plant, drained plant after plant by every thread's lanes:
@@ -206,6 +217,7 @@ void PidTuningProblem::SimulatePool(const Eigen::MatrixXd& x, int threads, bool 
   // (bit-identical to one at a time), so the schedule changes timing only.
   const int count = static_cast<int>(x.cols());
   const int plants = num_plants();
+  const int lanes = LanesPerThread(count, threads);
   std::vector<std::vector<SimulationResult>> flown(plants, std::vector<SimulationResult>(count));
   std::vector<std::atomic<int>> next(plants);
   for (auto& n : next) n.store(0);
@@ -215,7 +227,7 @@ void PidTuningProblem::SimulatePool(const Eigen::MatrixXd& x, int threads, bool 
     const int me = omp_get_thread_num();
     try {
       for (int plant = 0; plant < plants; ++plant) {
-        LaneFlights flier(plants_[plant].simulator, lanes_, keep_trajectories);
+        LaneFlights flier(plants_[plant].simulator, lanes, keep_trajectories);
         flier.FlyPool([&] { return StopRequested() ? -1 : next[plant].fetch_add(1); },
                       [&](int i) -> std::unique_ptr<Controller> { return MakeController(x.col(i), plant); },
                       &flown[plant]);

@@ -121,6 +121,10 @@ class PidTuningProblem final : public solvers::Problem {
   int lanes() const { return lanes_; }
   /// Throws std::invalid_argument outside 0..64.
   void set_lanes(int lanes);
+  /// The lanes each thread flies a pool of `flights` in: lanes(), or fewer
+  /// (whole SIMD batches, at least one) when the pool is too small to give
+  /// every thread lanes() flights.
+  int LanesPerThread(int flights, int threads) const;
   /// Combines per-plant runs into goal values (worst case) and divergence.
   GoalEvaluation Combine(std::vector<SimulationResult> runs) const;
   /// Objectives (soft goals) and constraints of an evaluation.

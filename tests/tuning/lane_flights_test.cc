@@ -12,6 +12,7 @@
 
 #include <gtest/gtest.h>
 
+#include "sera/models/fixed_link_dynamics.h"
 #include "sera/tuning/cascaded_pid_controller.h"
 #include "sera/tuning/pid_gains.h"
 #include "tests/tuning/expect_same_results.h"
@@ -180,6 +181,19 @@ TEST(LaneFlights, TheTuningBatchGivesTheSameObjectivesWithLanesAndWithout) {
   EXPECT_TRUE(g_lanes == g_alone);
   EXPECT_EQ(ok_lanes, ok_alone);
   EXPECT_THROW(problem.set_lanes(65), std::invalid_argument);
+}
+
+TEST(LaneFlights, ASmallPoolIsSharedBetweenThreadsInWholeBatches) {
+  PidTuningProblem problem = test_fixtures::MakeProblem(1.0);
+  const int w = models::FixedLinkDynamics::LaneWidth();
+  problem.set_lanes(4 * w);
+  EXPECT_EQ(problem.LanesPerThread(100 * w, 2), 4 * w);  // a large pool: every lane
+  EXPECT_EQ(problem.LanesPerThread(4 * w, 2), 2 * w);    // half each
+  EXPECT_EQ(problem.LanesPerThread(3 * w, 2), w);        // 1.5 batches each: one whole batch
+  EXPECT_EQ(problem.LanesPerThread(3, 2), w);            // never below one batch (scalar code)
+  EXPECT_EQ(problem.LanesPerThread(8 * w, 1), 4 * w);
+  problem.set_lanes(5);
+  EXPECT_EQ(problem.LanesPerThread(100, 2), 5);  // the user's count is the most
 }
 
 }  // namespace
