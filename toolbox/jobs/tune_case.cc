@@ -377,15 +377,24 @@ Nsga2RunSpec TuneRunSpec(const SimulationConfig& config, const TuneCaseSettings&
 
 namespace {
 
-// Every front row re-flown for its trajectories (a front is at most one population).
+// Every front row re-flown for its metrics (a front is at most one
+// population), without trajectories: only the knee's are drawn (FlyKnee).
 void FlyFront(const TuneCaseSettings& settings, TuneCaseResult& result) {
   const tuning::PidTuningProblem& problem = *result.problem;
   const std::vector<solvers::Solution>& solutions = result.summary.solutions;
   Eigen::MatrixXd x(problem.NumVariables(), solutions.size());
   for (size_t k = 0; k < solutions.size(); ++k) x.col(k) = solutions[k].x;
-  std::vector<tuning::GoalEvaluation> flown = problem.EvaluateGoalsBatch(x, settings.threads, true);
+  std::vector<tuning::GoalEvaluation> flown = problem.EvaluateGoalsBatch(x, settings.threads, false);
   for (size_t k = 0; k < flown.size(); ++k)
     result.front.push_back(Scored(problem, "row " + std::to_string(k), x.col(k), std::move(flown[k])));
+}
+
+// The knee once more, with its trajectories, for responses.png (the same
+// flights: the metrics do not change).
+void FlyKnee(TuneCaseResult& result) {
+  if (result.knee < 0) return;
+  ScoredGains& knee = result.front[result.knee];
+  knee.evaluation = result.problem->EvaluateGoals(knee.gains);
 }
 
 // A (least first objective), B (least second) and the knee.
@@ -462,8 +471,11 @@ void ComputeTuneCase(const TuneCaseSettings& settings, Nsga2Run& run, TuneCaseRe
   // checkpoint, so a resumed run reports what an uninterrupted one would.
   const auto& violating = result.summary.violating_evaluations;
   result.diverged_evaluations = violating.empty() ? result.problem->diverged_evaluations() : violating[0];
-  result.front_flights_wall_time_s = WallSeconds([&] { FlyFront(settings, result); });
-  ChoosePoints(result);
+  result.front_flights_wall_time_s = WallSeconds([&] {
+    FlyFront(settings, result);
+    ChoosePoints(result);
+    FlyKnee(result);
+  });
   DescribeRows(result);
   MeasureHypervolume(result);
   result.nsga2 = run.options();
