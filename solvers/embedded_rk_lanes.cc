@@ -36,6 +36,7 @@ EmbeddedRkLanes::EmbeddedRkLanes(const EmbeddedRkOptions& options, int lanes, in
   error_starts_.assign(lanes, 0);
   error_weight_.assign(lanes, 0.0);
   group_terms_.assign((lanes + 7) / 8, 0);
+  error_norm_sums_.assign(lanes, 0.0);
   for (int s = 0; s < 7; ++s)
     for (int j = 0; j < 6; ++j) {
       const bool term = s < tableau_->stages && j < s && tableau_->a[s][j] != 0.0;
@@ -162,6 +163,42 @@ SERA_LANE_LOOP void GrowErrorSums(int n, int L, int count, double e0, const doub
     }
 }
 
+// The scaled error sums of a trial step, sum_i (h e_i / (atol + rtol
+// max(|x_i|, |x_new,i|)))^2, for every lane up to count, in the scalar
+// integrator's order per lane (only the lanes that end a trial step use
+// theirs); eight lanes at a time, the rest one by one.
+SERA_LANE_LOOP void ErrorNormSums(int n, int L, int count, double atol, double rtol, const double* x,
+                                  const double* point, const double* error_sum, const double* h, double* sums) {
+  const int L8 = std::min(L - L % 8, (count + 7) / 8 * 8);
+  const Mask8 magnitude = {0x7fffffffffffffffLL, 0x7fffffffffffffffLL, 0x7fffffffffffffffLL, 0x7fffffffffffffffLL,
+                           0x7fffffffffffffffLL, 0x7fffffffffffffffLL, 0x7fffffffffffffffLL, 0x7fffffffffffffffLL};
+  for (int l = 0; l < L8; l += 8) {
+    Lanes8 step, sum = {};
+    std::memcpy(&step, h + l, sizeof step);
+    for (int i = 0; i < n; ++i) {
+      Lanes8 xi, pi, ei;
+      std::memcpy(&xi, x + i * L + l, sizeof xi);
+      std::memcpy(&pi, point + i * L + l, sizeof pi);
+      std::memcpy(&ei, error_sum + i * L + l, sizeof ei);
+      const Lanes8 ax = (Lanes8)((Mask8)xi & magnitude), ap = (Lanes8)((Mask8)pi & magnitude);  // fabs
+      const Lanes8 larger = ax < ap ? ap : ax;  // std::max(ax, ap)
+      const Lanes8 scale = atol + rtol * larger;
+      const Lanes8 r = step * ei / scale;
+      sum += r * r;
+    }
+    std::memcpy(sums + l, &sum, sizeof sum);
+  }
+  for (int l = L8; l < count; ++l) {
+    double sum = 0.0;
+    for (int i = 0; i < n; ++i) {
+      const double scale = atol + rtol * std::max(std::abs(x[i * L + l]), std::abs(point[i * L + l]));
+      const double r = h[l] * error_sum[i * L + l] / scale;
+      sum += r * r;
+    }
+    sums[l] = sum;
+  }
+}
+
 }  // namespace
 
 void EmbeddedRkLanes::Begin(int l, double t0, double t1, const double* x_l) {
@@ -238,6 +275,11 @@ void EmbeddedRkLanes::StoreDerivatives(int count) {
   }
   GrowErrorSums(n_, L, count, tab.e[0], k_[0].data(), f_.data(), error_terms_.data(), error_starts_.data(),
                 error_weight_.data(), error_sum_.data());
+  bool any_ends = false;
+  for (int l = 0; l < count; ++l) any_ends = any_ends || (running_[l] && ok_[l] && stage_[l] == last);
+  if (any_ends)
+    ErrorNormSums(n_, L, count, options_.absolute_tolerance, options_.relative_tolerance, x_.data(), point_.data(),
+                  error_sum_.data(), h_step_.data(), error_norm_sums_.data());
   for (int l = 0; l < count; ++l) {
     if (!running_[l]) continue;
     ++evaluations_[l];
@@ -274,14 +316,7 @@ void EmbeddedRkLanes::ProposeStep(int l) {
 // EmbeddedRkIntegrator::Integrate's step-size control.
 void EmbeddedRkLanes::EndTrialStep(int l) {
   const int L = lanes_, last = tableau_->stages - 1;
-  const double atol = options_.absolute_tolerance, rtol = options_.relative_tolerance;
-  double sum = 0.0;
-  for (int i = 0; i < n_; ++i) {
-    const double scale = atol + rtol * std::max(std::abs(x_[i * L + l]), std::abs(point_[i * L + l]));
-    const double r = h_step_[l] * error_sum_[i * L + l] / scale;
-    sum += r * r;
-  }
-  const double err = embedded_rk::FiniteError(std::sqrt(sum / n_));
+  const double err = embedded_rk::FiniteError(std::sqrt(error_norm_sums_[l] / n_));  // ErrorNormSums
   const double factor = embedded_rk::StepFactor(err, exponent_);
   if (err > 1.0) {
     h_[l] = embedded_rk::StepAfterReject(h_step_[l], factor);

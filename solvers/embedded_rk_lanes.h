@@ -125,6 +125,8 @@ class EmbeddedRkLanes {
   std::vector<double> error_weight_;
   // Per group of eight lanes: the stage-point terms its lanes use this tick.
   std::vector<int> group_terms_;
+  // Per lane: the scaled error's sum of squares of the trial step it ends this tick.
+  std::vector<double> error_norm_sums_;
   double exponent_;
   long ticks_ = 0, lanes_evaluated_ = 0, lanes_running_ = 0;
 };

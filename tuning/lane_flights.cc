@@ -8,7 +8,8 @@
 #include "sera/tuning/closed_loop_stepper.h"
 
 namespace sera::tuning {
-namespace {
+// Not anonymous: LaneFlights::Lanes (declared in the header) holds a PlantLanes.
+namespace lane_flights_detail {
 
 // ok[l] = 1 where lane l's n values of a and of b are all finite. v * 0 is 0
 // for a finite v and NaN otherwise, so one sum per lane tells, in a loop
@@ -57,7 +58,10 @@ solvers::EmbeddedRkOptions LaneOptions(const ClosedLoopSimulator& simulator) {
   return o;
 }
 
-}  // namespace
+}  // namespace lane_flights_detail
+
+using lane_flights_detail::LaneOptions;
+using lane_flights_detail::PlantLanes;
 
 struct LaneFlights::Lanes {
   struct Slot {
