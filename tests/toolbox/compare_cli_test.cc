@@ -1,15 +1,23 @@
-// `sera compare` end to end on a short scenario: every method, outputs, errors.
+// `sera compare` end to end on a short scenario: every method, outputs,
+// errors; and its budget: NSGA-II's size fitted to it, simulations counted at
+// the problem, every method within it, a budget below a method's minimum
+// refused naming it.
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 
 #include <gtest/gtest.h>
 
+#include "sera/solvers/nlopt_solver.h"
+#include "sera/solvers/nsga2.h"
+#include "sera/toolbox/jobs/compare_budget.h"
 #include "tests/common/cli_run.h"
 #include "tests/common/test_files.h"
 #include <nlohmann/json.hpp>
@@ -65,7 +73,8 @@ TEST(SeraCompare, AJointThatNeverSettlesIsShownAsNever) {
 TEST(SeraCompare, EveryMethodRunsAndIsReported) {
   const std::string out = ::testing::TempDir() + "/compare_all";
   std::filesystem::remove_all(out);
-  const CliRun run = Sera("compare --config " + ShortConfig() + " --budget 40 --quiet --out " + out);
+  // 80: above Ipopt's minimum (5 reference flights, a 55-simulation stencil, its result's flight).
+  const CliRun run = Sera("compare --config " + ShortConfig() + " --budget 80 --quiet --out " + out);
   ASSERT_EQ(run.exit_code, 0) << run.output;
   for (const char* method : {"set1", "set4", "nsga2", "nlopt", "ipopt", "mpc"})
     EXPECT_NE(run.output.find(std::string("\n") + method), std::string::npos) << method << "\n" << run.output;
@@ -74,9 +83,8 @@ TEST(SeraCompare, EveryMethodRunsAndIsReported) {
   EXPECT_EQ(json["methods"]["set1"]["metrics"]["status"], "diverged");
   EXPECT_TRUE(json["methods"]["mpc"]["solve_time_ms"]["median"].is_number());
   EXPECT_EQ(json["methods"]["mpc"]["failed_samples"], 0);
-  EXPECT_LE(json["methods"]["nlopt"]["simulations_spent"].get<int>(), 40);
-  EXPECT_LE(json["methods"]["ipopt"]["simulations_spent"].get<int>(), 40);
-  EXPECT_EQ(json["methods"]["nsga2"]["simulations_spent"], 8 * 3);
+  for (const char* method : {"nsga2", "nlopt", "ipopt"})
+    EXPECT_LE(json["methods"][method]["simulations_spent"].get<int>(), 80) << method;
   // BOBYQA starts from set 4 and keeps the best point: never worse than set 4.
   const double ws_set4 = 1.0;  // set 4 scores 0.5 + 0.5 on its own normalisation
   const auto& nlopt = json["methods"]["nlopt"];
@@ -109,14 +117,17 @@ TEST(SeraCompare, FrontsSpendTheBudgetAndSayWhatWasSkipped) {
   // Starting from set 4, inside the reference box (10 x set 4): a point that flies has a positive hypervolume.
   EXPECT_GE(nlopt["points"].get<int>(), 1) << nlopt.dump();
   EXPECT_GT(nlopt["hypervolume"].get<double>(), 0.0) << nlopt.dump();
-  // 200 / 6 solves - 1 = 32 simulations per solve, below Ipopt's 2 * 27 + 1 = 55-simulation stencil.
+  // (200 - 1 reference flight) / 6 solves - 1 = 32 simulations per solve, below Ipopt's 2 * 27 + 1 = 55-simulation stencil.
   const auto& ipopt = fronts["ipopt_epsilon_sweep"];
   ASSERT_TRUE(ipopt.contains("skipped")) << ipopt.dump();
   EXPECT_NE(ipopt["skipped"].get<std::string>().find("2n + 1 = 55"), std::string::npos) << ipopt.dump();
   EXPECT_NE(run.output.find("warning: ipopt_epsilon_sweep skipped"), std::string::npos) << run.output;
-  // NSGA-II with the table's settings (population 8, 2 generations: 24 simulations).
-  EXPECT_EQ(fronts["nsga2"]["simulations"], 24);
+  // NSGA-II with the table's settings fitted to the budget: population 8
+  // (8 x 11 <= 199 evaluations), floor(199 / 8) - 1 = 23 generations, 8 x 24
+  // evaluations and the knee's flight.
+  EXPECT_EQ(fronts["nsga2"]["simulations"], 8 * 24 + 1);
   EXPECT_EQ(fronts["nsga2"]["settings"]["population_size"], 8);
+  EXPECT_EQ(fronts["nsga2"]["settings"]["generations"], 23);
   EXPECT_NE(run.output.find("hypervolume"), std::string::npos) << run.output;
   EXPECT_TRUE(std::filesystem::exists(out + "/fronts.png"));
 }
@@ -204,6 +215,195 @@ TEST(SeraCompare, KneeFromATuneFolderAndBadInput) {
     EXPECT_EQ(bad.exit_code, 2) << list;
     EXPECT_NE(bad.output.find("--methods: an empty entry"), std::string::npos) << bad.output;
   }
+}
+
+using sera::toolbox::CountedProblem;
+using sera::toolbox::FitNsga2ToBudget;
+using sera::toolbox::Nsga2BudgetFit;
+
+// Two objectives on [0, 1]^3 that count their own evaluations, so that the
+// wrapper's count is checked against one it does not make.
+class SelfCountingProblem final : public sera::solvers::Problem {
+ public:
+  explicit SelfCountingProblem(int objectives) : objectives_(objectives) {}
+  int NumObjectives() const override { return objectives_; }
+  Eigen::VectorXd LowerBounds() const override { return Eigen::VectorXd::Zero(3); }
+  Eigen::VectorXd UpperBounds() const override { return Eigen::VectorXd::Ones(3); }
+  bool Evaluate(sera::solvers::ConstVectorRef x, sera::solvers::VectorRef f, sera::solvers::VectorRef) const override {
+    ++evaluations_;
+    f[0] = x.squaredNorm();
+    if (objectives_ > 1) f[1] = (x.array() - 1.0).square().sum();
+    return true;
+  }
+  std::int64_t evaluations() const { return evaluations_.load(); }
+
+ private:
+  int objectives_;
+  mutable std::atomic<std::int64_t> evaluations_{0};
+};
+
+sera::solvers::Nsga2Options TableFivePointTwo() {
+  sera::solvers::Nsga2Options options;  // population 60, 50 generations
+  options.population_size = 60;
+  options.generations = 50;
+  return options;
+}
+
+TEST(CountedProblem, CountsEveryEvaluationNsga2AsksForTimesThePlants) {
+  const SelfCountingProblem inner(2);
+  const CountedProblem counted(inner, 3);  // three plant cases per evaluation
+  sera::solvers::Nsga2Options options;
+  options.population_size = 8;
+  options.generations = 3;
+  const sera::solvers::Summary summary = sera::solvers::Nsga2(options).Solve(counted);
+  EXPECT_EQ(inner.evaluations(), 8 * 4);  // N (generations + 1)
+  EXPECT_EQ(counted.simulations(), 3 * inner.evaluations());
+  EXPECT_EQ(summary.evaluations, inner.evaluations());
+}
+
+TEST(CountedProblem, CountsSingleEvaluationsOfALocalTuner) {
+  const SelfCountingProblem inner(1);
+  const CountedProblem counted(inner, 1);
+  sera::solvers::NloptOptions options;
+  options.algorithm = "LN_BOBYQA";
+  options.initial_point = Eigen::VectorXd::Constant(3, 0.7);
+  options.max_evaluations = 25;
+  sera::solvers::NloptSolver(options).Solve(counted);
+  EXPECT_GT(inner.evaluations(), 0);
+  EXPECT_LE(inner.evaluations(), 25);
+  EXPECT_EQ(counted.simulations(), inner.evaluations());
+}
+
+TEST(CountedProblem, RefusesLessThanOneSimulationPerEvaluation) {
+  const SelfCountingProblem inner(1);
+  EXPECT_THROW(CountedProblem(inner, 0), std::invalid_argument);
+}
+
+// Worked by hand from the rule: the configured 60 while it gets 10
+// generations out of budget - 1 evaluations, else floor((budget - 1) / 11),
+// at least 4; then generations = floor((budget - 1) / population) - 1.
+TEST(CompareBudget, Nsga2SizeIsFittedToTheBudget) {
+  struct Case {
+    int budget, population, generations;
+  };
+  for (const Case c : {Case{600, 54, 10}, Case{200, 18, 10}, Case{3060, 60, 49}, Case{44, 4, 9}, Case{5, 4, 0},
+                       Case{100000, 60, 1665}}) {
+    const Nsga2BudgetFit fit = FitNsga2ToBudget(c.budget, TableFivePointTwo());
+    EXPECT_EQ(fit.population, c.population) << c.budget;
+    EXPECT_EQ(fit.generations, c.generations) << c.budget;
+    EXPECT_LE(fit.simulations(), c.budget);
+  }
+  const Nsga2BudgetFit fit = FitNsga2ToBudget(600, TableFivePointTwo());
+  EXPECT_EQ(fit.evaluations(), 594);
+  EXPECT_EQ(fit.simulations(), 595);  // + the knee's flight
+  EXPECT_EQ(fit.configured_population, 60);
+  EXPECT_EQ(fit.configured_generations, 50);
+}
+
+TEST(CompareBudget, Nsga2FitNeverExceedsTheBudgetAndLeavesLessThanAGeneration) {
+  for (int budget = 5; budget <= 4000; ++budget) {
+    const Nsga2BudgetFit fit = FitNsga2ToBudget(budget, TableFivePointTwo());
+    ASSERT_LE(fit.simulations(), budget) << budget;
+    ASSERT_GE(fit.population, 4) << budget;
+    ASSERT_LE(fit.population, 60) << budget;
+    ASSERT_TRUE(fit.generations >= 10 || fit.population == 4) << budget;
+    // One more generation would not fit: the budget is used.
+    ASSERT_GT(fit.simulations() + fit.population, budget) << budget;
+  }
+}
+
+TEST(CompareBudget, BelowNsga2sMinimumIsRefusedNamingIt) {
+  try {
+    FitNsga2ToBudget(4, TableFivePointTwo());
+    FAIL() << "a budget of 4 was accepted";
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("--budget: nsga2 needs at least 5 simulations"), std::string::npos) << what;
+    EXPECT_NE(what.find("population of 4 x 0 generations"), std::string::npos) << what;
+  }
+  // A warm start of 6 individuals needs a population of 6.
+  sera::solvers::Nsga2Options warm = TableFivePointTwo();
+  warm.initial_population = Eigen::MatrixXd::Zero(27, 6);
+  EXPECT_EQ(FitNsga2ToBudget(7, warm).population, 6);
+  EXPECT_THROW(FitNsga2ToBudget(6, warm), std::invalid_argument);
+}
+
+// Flights FromReferences makes before the scales are set: the default
+// tuning.reference_gains in order, up to the one that flew.
+int ExpectedReferenceFlights(const std::string& source) {
+  const std::string order[] = {"config", "set4", "set3", "set2", "set1"};
+  for (int k = 0; k < 5; ++k)
+    if (order[k] == source) return k + 1;
+  return 5;  // the unit-scale fallback flew them all
+}
+
+TEST(SeraCompare, EveryMethodStaysWithinItsBudget) {
+  const std::string out = ::testing::TempDir() + "/compare_budget_all";
+  std::filesystem::remove_all(out);
+  const CliRun run = Sera("compare --config " + ShortConfig() + " --budget 80 --quiet --out " + out);
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const auto json = nlohmann::json::parse(std::ifstream(out + "/compare.json"));
+  ASSERT_EQ(json["methods"].size(), 6u);
+  for (const auto& [name, method] : json["methods"].items())
+    EXPECT_LE(method["simulations_spent"].get<int>(), 80) << name;
+  // A manual set and the MPC fly once.
+  for (const char* name : {"set1", "set4", "mpc"}) EXPECT_EQ(json["methods"][name]["simulations_spent"], 1) << name;
+  // NSGA-II: 79 evaluations left after the knee's flight, 8 x 11 = 88 > 79,
+  // so floor(79 / 11) = 7 individuals and floor(79 / 7) - 1 = 10 generations.
+  const auto& nsga2 = json["methods"]["nsga2"];
+  EXPECT_EQ(nsga2["budget_fit"]["population"], 7);
+  EXPECT_EQ(nsga2["budget_fit"]["generations"], 10);
+  EXPECT_EQ(nsga2["settings"]["population_size"], 7);
+  EXPECT_EQ(nsga2["settings"]["generations"], 10);
+  EXPECT_EQ(nsga2["simulations"]["tuner"], 7 * 11);
+  EXPECT_EQ(nsga2["solver_evaluations"], 7 * 11);  // the solver's own report agrees with the count
+  EXPECT_EQ(nsga2["simulations_spent"], 7 * 11 + 1);
+  EXPECT_NE(run.output.find("nsga2: population 7 x 10 generations = 77 evaluations + 1 flight of the knee = 78 of "
+                            "--budget 80"),
+            std::string::npos)
+      << run.output;
+  EXPECT_NE(run.output.find("sims_spent"), std::string::npos) << run.output;
+  // The gradient tuners: the reference flights, the evaluations counted at the
+  // problem (equal to the solver's own count) and the result's flight.
+  for (const char* name : {"nlopt", "ipopt"}) {
+    const auto& tuner = json["methods"][name];
+    const int references = ExpectedReferenceFlights(tuner["scales"]["source"].get<std::string>());
+    EXPECT_EQ(tuner["simulations"]["reference_flights"], references) << name;
+    EXPECT_EQ(tuner["simulations"]["tuner"], tuner["solver"]["evaluations"]) << name;
+    EXPECT_EQ(tuner["simulations_spent"].get<int>(), references + tuner["solver"]["evaluations"].get<int>() + 1) << name;
+    EXPECT_LE(tuner["solver"]["evaluations"].get<int>(), 80 - references - 1) << name;
+  }
+  // BOBYQA asks for a point at a time and stops at its limit: it spends the budget whole.
+  EXPECT_EQ(json["methods"]["nlopt"]["simulations_spent"], 80);
+  std::ifstream csv(out + "/compare.csv");
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_NE(header.find(",simulations_spent,"), std::string::npos) << header;
+}
+
+TEST(SeraCompare, ABudgetBelowAMethodsMinimumExits2NamingTheMinimum) {
+  const std::string out = ::testing::TempDir() + "/compare_budget_small";
+  std::filesystem::remove_all(out);
+  struct Case {
+    const char *methods, *budget, *expected;
+  };
+  for (const Case c : {Case{"nsga2", "4", "--budget: nsga2 needs at least 5 simulations"},
+                       // 5 reference gain sets, 2 x 27 + 1 = 55 evaluations, 1 flight.
+                       Case{"ipopt", "60", "--budget: ipopt needs at least 61 simulations"},
+                       Case{"set4,nlopt", "6", "--budget: nlopt needs at least 7 simulations"},
+                       // 5 reference gain sets and 2 (4 + 2) = 12 sweep simulations.
+                       Case{"set4 --fronts", "16", "--budget: --fronts needs at least 17 simulations"}}) {
+    const CliRun run = Sera("compare --config " + ShortConfig() + " --methods " + c.methods + " --budget " + c.budget +
+                            " --quiet --out " + out);
+    EXPECT_EQ(run.exit_code, 2) << c.methods << "\n" << run.output;
+    EXPECT_NE(run.output.find(c.expected), std::string::npos) << run.output;
+    EXPECT_FALSE(std::filesystem::exists(out)) << "refused before its folder was made";
+  }
+  const CliRun enough = Sera("compare --config " + ShortConfig() + " --methods set4 --budget 1 --quiet --out " + out);
+  EXPECT_EQ(enough.exit_code, 0) << enough.output;
+  const CliRun zero = Sera("compare --methods set4 --budget 0");
+  EXPECT_EQ(zero.exit_code, 2) << zero.output;
+  EXPECT_NE(zero.output.find("--budget: expected 1..1000000 simulations, got 0"), std::string::npos) << zero.output;
 }
 
 }  // namespace

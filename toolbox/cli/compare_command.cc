@@ -14,6 +14,7 @@
 #include "sera/toolbox/cli/cli_checks.h"
 #include "sera/toolbox/cli/commands.h"
 #include "sera/toolbox/io/run_folder.h"
+#include "sera/toolbox/jobs/compare_budget.h"
 #include "sera/toolbox/jobs/compare_methods.h"
 #include "sera/toolbox/jobs/compare_write.h"
 #include "sera/toolbox/io/csv_table.h"
@@ -51,7 +52,7 @@ void PrintTable(const std::vector<MethodOutcome>& outcomes, int links, std::ostr
     std::snprintf(line, sizeof line, " os%d_deg ts%d_s ", i, i);
     out << line;
   }
-  out << " pos_dev_m att_dev_deg  rotor_demand_N      z_min_m  G1          G2         sims   time_s   "
+  out << " pos_dev_m att_dev_deg  rotor_demand_N      z_min_m  G1          G2         sims_spent time_s   "
          "mpc_solve_ms(med/p95/max)\n";
   for (const MethodOutcome& o : outcomes) {
     const auto& m = o.result.metrics;
@@ -71,7 +72,7 @@ void PrintTable(const std::vector<MethodOutcome>& outcomes, int links, std::ostr
     // The demanded rotor-force range, marked when it leaves the rotor band.
     const std::string rotors = Cell(m.min_demanded_rotor_force_n, 1) + ".." + Cell(m.max_demanded_rotor_force_n, 1) +
                                (m.within_rotor_limits && !*m.within_rotor_limits ? " OUT" : "");
-    std::snprintf(line, sizeof line, "  %9s %11s  %-18s %-8s %-11.5g %-10.4g %-6lld %-8.2f",
+    std::snprintf(line, sizeof line, "  %9s %11s  %-18s %-8s %-11.5g %-10.4g %-10lld %-8.2f",
                   missed(m.max_position_deviation_m, 3, "untracked").c_str(), missed(m.max_attitude_deviation_deg, 2, "untracked").c_str(),
                   rotors.c_str(), Cell(m.min_altitude_m, 2).c_str(), m.g1, m.g2,
                   static_cast<long long>(o.simulations_spent), o.seconds_spent);
@@ -84,6 +85,14 @@ void PrintTable(const std::vector<MethodOutcome>& outcomes, int links, std::ostr
     }
     out << "\n";
   }
+}
+
+// A --front folder's knee was paid for by its own tune, outside this budget.
+void PrintBudgetWarnings(const std::vector<MethodOutcome>& outcomes, int budget) {
+  for (const MethodOutcome& o : outcomes)
+    if (o.simulations_spent > budget)
+      std::cerr << "sera compare: warning: " << o.name << " spent " << o.simulations_spent
+                << " simulations, above --budget " << budget << " (the sera tune run of --front had its own)\n";
 }
 
 // A method whose solves do not fit the sample time could not run on the vehicle at this rate.
@@ -100,8 +109,8 @@ void PrintRealTimeWarnings(const std::vector<MethodOutcome>& outcomes) {
 SimulationConfig CompareConfig(const CompareArgs& a) {
   SimulationConfig config = a.config_path.empty() ? DefaultSimulationConfig() : LoadSimulationConfig(a.config_path);
   ApplyArmOverrides(config, a.link_length_m, a.link_mass_kg, a.payload_kg);
-  if (a.budget < 10 || a.budget > 1000000)
-    throw std::invalid_argument("--budget: expected 10..1000000 simulations, got " + std::to_string(a.budget));
+  if (a.budget < 1 || a.budget > 1000000)
+    throw std::invalid_argument("--budget: expected 1..1000000 simulations, got " + std::to_string(a.budget));
   if (a.threads < 0 || a.threads > 4096) throw std::invalid_argument("--threads: expected 0..4096");
   PrintInertiaWarning(ValidateSimulationConfig(config), std::cerr);
   return config;
@@ -115,15 +124,27 @@ void PrintFronts(const nlohmann::json& fronts) {
       std::cerr << "sera compare: warning: " << key << " skipped: " << fronts[key]["skipped"].get<std::string>() << "\n";
 }
 
+// What the budget holds for, and NSGA-II's size when a fresh run is made
+// (for the table's nsga2 or for --fronts).
+void PrintBudget(const CompareArgs& a, const SimulationConfig& config, const std::vector<std::string>& methods) {
+  std::cout << "budget: " << a.budget << " simulations per method, every flight counted (the reference flights "
+               "that set a tuner's scales, its evaluations, the flight of its result)\n";
+  const bool nsga2 = std::find(methods.begin(), methods.end(), "nsga2") != methods.end();
+  if ((nsga2 || a.fronts) && a.front_dir.empty())
+    std::cout << DescribeNsga2Fit(FitNsga2ToBudget(a.budget, config.tuning.nsga2)) << "\n";
+}
+
 void RunCompare(const CompareArgs& a) {
   const SimulationConfig config = CompareConfig(a);
   const std::vector<std::string> methods = CompareMethodList(a.methods);
   if (!a.front_dir.empty() && std::find(methods.begin(), methods.end(), "nsga2") == methods.end())
     throw std::invalid_argument("--front: only the nsga2 method uses it; add nsga2 to --methods or drop --front");
+  CheckCompareBudget(methods, a.budget, config, a.fronts, !a.front_dir.empty());
   const RunFolder folder = ClaimRunFolder(a.out, "compare", "--out", ExistingOutputFor(a.overwrite));  // before any work: no result lost
   const std::filesystem::path& dir = folder.path();
   if (!a.front_dir.empty()) CheckFrontMatches(config, a.front_dir);
   CompareContext context{config, a.front_dir, a.budget, a.threads, !a.quiet};
+  PrintBudget(a, config, methods);
   std::vector<MethodOutcome> outcomes;
   for (const auto& m : methods) {
     if (!a.quiet) std::cerr << "sera compare: " << m << "...\n";
@@ -140,6 +161,7 @@ void RunCompare(const CompareArgs& a) {
   const int links = config.plant.num_links();
   PrintTable(outcomes, links, std::cout);
   PrintRealTimeWarnings(outcomes);
+  PrintBudgetWarnings(outcomes, a.budget);
   std::string why;
   const bool plotted = WriteComparePlots(dir, outcomes, links, &why);
   if (!plotted) std::cout << "plots skipped: " << why << "\n";
@@ -159,7 +181,7 @@ void AddCompareCommand(CLI::App& app) {
   cmd->add_option("--link-length", a->link_length_m, "every link's length (m)")->check(Positive());
   cmd->add_option("--link-mass", a->link_mass_kg, "every link's mass (kg)")->check(Positive());
   cmd->add_option("--payload", a->payload_kg, "payload, plant only (kg)")->check(NonNegative());
-  cmd->add_option("--budget", a->budget, "simulations for each tuner (600)");
+  cmd->add_option("--budget", a->budget, "simulations for each method, every flight counted; NSGA-II's population x generations is fitted to it (600)");
   cmd->add_option("--threads", a->threads, "OpenMP threads (0: all cores)");
   cmd->add_flag("--fronts", a->fronts, "also trace the epsilon-constraint fronts of NLopt and Ipopt beside NSGA-II's");
   cmd->add_flag("--quiet", a->quiet, "no progress on stderr");

@@ -8,6 +8,7 @@
 #include "sera/solvers/nlopt_solver.h"
 #include "sera/solvers/nsga2.h"
 #include "sera/toolbox/io/atomic_file.h"
+#include "sera/toolbox/jobs/compare_budget.h"
 #include "sera/toolbox/jobs/compare_methods.h"
 #include "sera/toolbox/io/gnuplot.h"
 #include "sera/toolbox/io/solver_json.h"
@@ -30,10 +31,6 @@ tuning::PidTuningProblem MakeTwoObjectiveProblem(const SimulationConfig& c) {
 // tuning.reference_gains (the config's gains, set 4, ...); unit scales when none flies.
 tuning::ReferenceScales References(const tuning::PidTuningProblem& problem, const SimulationConfig& c) {
   return ScalarisationScales(problem, c);
-}
-
-tuning::ObjectiveScales Scales(const tuning::PidTuningProblem& problem, const SimulationConfig& c) {
-  return References(problem, c).scales;
 }
 
 // Hypervolume of a front (0 when it is empty).
@@ -74,47 +71,60 @@ Eigen::VectorXd Set4(const SimulationConfig& c) {
   return tuning::PidGains::Named("set4", c.plant.num_links()).ToVector();
 }
 
+// The tuner's solve of the weighted-sum problem within max_evaluations; its
+// settings go to `settings`.
+solvers::Summary SolveWeightedSum(const std::string& name, const CompareContext& c, const solvers::Problem& problem,
+                                  std::int64_t max_evaluations, nlohmann::json* settings) {
+  if (name == "nlopt") {
+    const auto o = NloptTuner(c, Set4(c.config), max_evaluations);
+    *settings = {{"algorithm", o.algorithm}, {"max_evaluations", o.max_evaluations}};
+    return solvers::NloptSolver(o).Solve(problem);
+  }
+  if (name == "ipopt") {
+    const auto o = IpoptTuner(c, Set4(c.config), max_evaluations);
+    *settings = {{"hessian", "limited-memory"}, {"gradient", "central differences"},
+                 {"barrier", "monotone, mu_init 1e-3"}, {"max_evaluations", o.max_evaluations}};
+    return solvers::IpoptSolver(o).Solve(problem);
+  }
+  throw std::invalid_argument("--methods: unknown gradient tuner '" + name + "'");
+}
+
 }  // namespace
 
 MethodOutcome RunGradientTuner(const std::string& name, const CompareContext& c) {
+  CheckCompareBudget({name}, c.budget, c.config, false, false);  // for callers other than the command, too
   const auto start = Clock::now();
   const tuning::PidTuningProblem tuning_problem = MakeTwoObjectiveProblem(c.config);
+  const int plants = tuning_problem.num_plants();
+  const tuning::ReferenceScales references = References(tuning_problem, c.config);
+  const std::int64_t reference_flights = ReferenceFlights(references, c.config, plants);
   tuning::WeightedSumTuningOptions ws;
-  ws.scales = Scales(tuning_problem, c.config);
+  ws.scales = references.scales;
   const tuning::WeightedSumTuningProblem problem(tuning_problem, ws);
-  const std::int64_t budget = c.budget - 1;  // one simulation went into the scales
-  solvers::Summary summary;
+  const CountedProblem counted(problem, plants);
+  // What is left once the scales are set and the result's flight is kept aside
+  // (CheckCompareBudget made sure it is at least the tuner's minimum).
+  const std::int64_t max_evaluations = (c.budget - reference_flights - 1) / plants;
   nlohmann::json settings;
-  if (name == "nlopt") {
-    const auto o = NloptTuner(c, Set4(c.config), budget);
-    summary = solvers::NloptSolver(o).Solve(problem);
-    settings = {{"algorithm", o.algorithm}, {"max_evaluations", o.max_evaluations}};
-  } else if (name == "ipopt") {
-    const auto o = IpoptTuner(c, Set4(c.config), budget);
-    summary = solvers::IpoptSolver(o).Solve(problem);
-    settings = {{"hessian", "limited-memory"}, {"gradient", "central differences"},
-                {"barrier", "monotone, mu_init 1e-3"}, {"max_evaluations", o.max_evaluations}};
-  } else {
-    throw std::invalid_argument("--methods: unknown gradient tuner '" + name + "'");
-  }
-  // A budget below one gradient stencil leaves Ipopt without a point: the
-  // method then flies its starting point (set 4) and says so.
+  const solvers::Summary summary = SolveWeightedSum(name, c, counted, max_evaluations, &settings);
+  // With no point within the budget the method flies its starting point (set 4) and says so.
   const bool no_point = summary.solutions.empty();
   const Eigen::VectorXd gains = no_point ? Set4(c.config) : summary.solutions[0].x;
   auto controller = c.config.MakeController(tuning::PidGains::FromVector(gains));
   MethodOutcome o;
   o.name = name;
   o.result = c.config.MakeSimulator().Run(*controller);
-  o.simulations_spent = summary.evaluations + 1;
+  o.simulations_spent = reference_flights + counted.simulations() + 1;
   o.seconds_spent = std::chrono::duration<double>(Clock::now() - start).count();
   const auto names = tuning::PidGains::GainNames(c.config.plant.num_links());
   for (size_t i = 0; i < names.size(); ++i) o.details["gains"][names[i]] = gains[i];
   if (no_point)
     o.details["note"] = "no point within the budget (" + summary.message + "); flew the starting point, set 4";
-  o.details["problem"] = "weighted sum 0.5 G1/G1(set4) + 0.5 G2/G2(set4), started from set 4";
-  o.details["scales"] = {{"g1", ws.scales.g1}, {"g2", ws.scales.g2}};
+  o.details["problem"] = "weighted sum 0.5 G1/G1(ref) + 0.5 G2/G2(ref), started from set 4";
+  o.details["scales"] = {{"g1", ws.scales.g1}, {"g2", ws.scales.g2}, {"source", references.source}};
   o.details["settings"] = settings;
   o.details["solver"] = SummaryJson(summary, false);
+  o.details["simulations"] = SpendJson(reference_flights, counted.simulations(), 1);
   return o;
 }
 
@@ -125,16 +135,18 @@ using Sweeps = std::vector<std::pair<std::string, tuning::EpsilonSweepResult>>;
 
 // NLopt's and Ipopt's epsilon-constraint sweeps within the budget; Ipopt is
 // skipped (and says why) when one solve's share is below a gradient stencil.
+// Each sweep spends the budget less the flights that set the scales.
 Sweeps SweepFronts(const CompareContext& c, const tuning::PidTuningProblem& problem, const tuning::ObjectiveScales& scales,
-                   nlohmann::json& out, LabelledFronts& fronts) {
+                   std::int64_t reference_flights, nlohmann::json& out, LabelledFronts& fronts) {
   const int n = static_cast<int>(problem.NumVariables());
   tuning::EpsilonSweepOptions defaults;
-  const std::int64_t share = c.budget / (defaults.num_epsilons + 2) - 1;  // as RunEpsilonSweep splits it
+  const std::int64_t sweep_budget = c.budget - reference_flights;
+  const std::int64_t share = sweep_budget / (defaults.num_epsilons + 2) - 1;  // as RunEpsilonSweep splits it
   const std::int64_t stencil = 2 * n + 1;
   Sweeps sweeps;
   for (const std::string tuner : {"nlopt", "ipopt"}) {
     if (tuner == "ipopt" && share < stencil) {
-      const std::int64_t needed = (stencil + 1) * (defaults.num_epsilons + 2);
+      const std::int64_t needed = (stencil + 1) * (defaults.num_epsilons + 2) + reference_flights;
       out["ipopt_epsilon_sweep"] = {
           {"skipped", "one solve's share of the budget, " + std::to_string(share) +
                           " simulations, is below one central-difference gradient stencil (2n + 1 = " +
@@ -144,14 +156,15 @@ Sweeps SweepFronts(const CompareContext& c, const tuning::PidTuningProblem& prob
       continue;
     }
     tuning::EpsilonSweepOptions sweep;
-    sweep.simulation_budget = c.budget;
+    sweep.simulation_budget = sweep_budget;
     sweep.scales = scales;
     const tuning::ScalarSolverFactory factory =
         tuner == "nlopt" ? tuning::NloptSolverFactory(NloptConstrainedTuner(c, Set4(c.config), c.budget))
                          : tuning::IpoptSolverFactory(IpoptTuner(c, Set4(c.config), c.budget));
     sweeps.push_back({tuner, tuning::RunEpsilonSweep(problem, factory, sweep)});
     const tuning::EpsilonSweepResult& r = sweeps.back().second;
-    fronts.push_back({tuner + " eps-sweep (" + std::to_string(r.simulations) + " simulations)", r.front});
+    fronts.push_back({tuner + " eps-sweep (" + std::to_string(r.simulations + reference_flights) + " simulations)",
+                      r.front});
   }
   return sweeps;
 }
@@ -171,12 +184,16 @@ Eigen::Vector2d FrontsReference(const tuning::ReferenceScales& references, const
   return (10.0 * worst).cwiseMax(1e-6);
 }
 
-void MeasureSweeps(const Sweeps& sweeps, const Eigen::Vector2d& reference, nlohmann::json& out) {
+// Simulations counted as every method counts them: the scales' flights first.
+void MeasureSweeps(const Sweeps& sweeps, const Eigen::Vector2d& reference, std::int64_t reference_flights,
+                   nlohmann::json& out) {
   for (const auto& [tuner, r] : sweeps) {
     nlohmann::json tuner_curve = nlohmann::json::array();
     for (size_t k = 1; k <= r.points.size(); ++k)
-      tuner_curve.push_back({r.points[k - 1].simulations_after, FrontHypervolume(r.FrontAfter(k), reference)});
-    out[tuner + "_epsilon_sweep"] = {{"simulations", r.simulations},
+      tuner_curve.push_back({reference_flights + r.points[k - 1].simulations_after,
+                             FrontHypervolume(r.FrontAfter(k), reference)});
+    out[tuner + "_epsilon_sweep"] = {{"simulations", reference_flights + r.simulations},
+                                     {"reference_flights", reference_flights},
                                      {"algorithm", tuner == "nlopt" ? "LN_COBYLA" : "Ipopt, central differences"},
                                      {"points", r.front.cols()},
                                      {"solves", r.points.size()},
@@ -191,6 +208,7 @@ void MeasureSweeps(const Sweeps& sweeps, const Eigen::Vector2d& reference, nlohm
 ComparedFronts CompareFronts(const CompareContext& c, const MethodOutcome* nsga2) {
   const tuning::PidTuningProblem problem = MakeTwoObjectiveProblem(c.config);
   const tuning::ReferenceScales references = References(problem, c.config);
+  const std::int64_t reference_flights = ReferenceFlights(references, c.config, problem.num_plants());
   ComparedFronts result;
   nlohmann::json& out = result.json;
   out["budget_simulations"] = c.budget;
@@ -204,14 +222,14 @@ ComparedFronts CompareFronts(const CompareContext& c, const MethodOutcome* nsga2
                   {"source", nsga2 != nullptr ? "the nsga2 row of the table" : "a run with the table's nsga2 settings"},
                   {"settings", table_nsga2.details.value("settings", nlohmann::json(nullptr))}};
   result.fronts.push_back({"nsga2 (" + std::to_string(table_nsga2.simulations_spent) + " simulations)", nf});
-  const Sweeps sweeps = SweepFronts(c, problem, references.scales, out, result.fronts);
+  const Sweeps sweeps = SweepFronts(c, problem, references.scales, reference_flights, out, result.fronts);
   std::string rule;
   const Eigen::Vector2d reference = FrontsReference(references, result.fronts, &rule);
   out["hypervolume_reference_point"] = {reference[0], reference[1]};
   out["hypervolume_reference_rule"] = rule;
   out["nsga2"]["hypervolume"] = FrontHypervolume(nf, reference);
-  MeasureSweeps(sweeps, reference, out);
-  result.plot_title = "fronts, budget " + std::to_string(c.budget) + " simulations per gradient tuner (hypervolume against " +
+  MeasureSweeps(sweeps, reference, reference_flights, out);
+  result.plot_title = "fronts, budget " + std::to_string(c.budget) + " simulations per method (hypervolume against " +
                       (references.note.empty() ? "10 x " + references.source : std::string("the fallback reference")) + ")";
   return result;
 }

@@ -1,15 +1,19 @@
 #include "sera/toolbox/jobs/compare_methods.h"
 
+#include <algorithm>
 #include <chrono>
 #include <stdexcept>
 
 #include "sera/solvers/indicators.h"
 #include "sera/solvers/nsga2.h"
+#include "sera/toolbox/jobs/compare_budget.h"
 #include "sera/toolbox/jobs/nsga2_run.h"
 #include "sera/toolbox/io/atomic_file.h"
 #include "sera/toolbox/io/csv_table.h"
 #include "sera/toolbox/io/solver_json.h"
+#include "sera/tuning/epsilon_sweep.h"
 #include "sera/tuning/mpc_controller.h"
+#include "sera/tuning/pid_gains.h"
 #include "sera/tuning/pid_tuning_problem.h"
 
 namespace sera::toolbox {
@@ -39,6 +43,7 @@ MethodOutcome FlyGains(const std::string& name, const Eigen::VectorXd& gains, co
   o.name = name;
   auto controller = c.config.MakeController(tuning::PidGains::FromVector(gains));
   o.result = c.config.MakeSimulator().Run(*controller);
+  o.simulations_spent = 1;  // the flight in the table; a tuner adds what found the gains
   o.details["gains"] = GainsJson(gains, c.config.plant.num_links());
   return o;
 }
@@ -103,35 +108,48 @@ solvers::Summary SolveOrSay(const std::string& method, Nsga2Run& run, const solv
   }
 }
 
+// The knee of a `sera tune` folder: its simulations were spent by that run
+// (its own budget), and the knee's flight here.
+MethodOutcome KneeOfFolder(const CompareContext& c) {
+  nlohmann::json summary;
+  MethodOutcome o = FlyGains("nsga2", KneeFromFolder(c.front_dir, c.config.plant.num_links(), &summary), c);
+  const std::int64_t tune_evaluations = summary.value("evaluations", 0);
+  o.simulations_spent += tune_evaluations;
+  o.seconds_spent = summary.value("total_wall_time_s", 0.0);
+  o.details["source"] = c.front_dir;
+  o.details["simulations"] = SpendJson(0, tune_evaluations, 1);
+  o.details["simulations"]["note"] = "the tuner's simulations were spent by the sera tune run in --front, not within --budget";
+  o.front = FrontFromFolder(c.front_dir);
+  return o;
+}
+
 MethodOutcome RunNsga2(const CompareContext& c) {
-  const int n = c.config.plant.num_links();
-  if (!c.front_dir.empty()) {
-    nlohmann::json summary;
-    MethodOutcome o = FlyGains("nsga2", KneeFromFolder(c.front_dir, n, &summary), c);
-    o.simulations_spent = summary.value("evaluations", 0);
-    o.seconds_spent = summary.value("total_wall_time_s", 0.0);
-    o.details["source"] = c.front_dir;
-    o.front = FrontFromFolder(c.front_dir);
-    return o;
-  }
+  if (!c.front_dir.empty()) return KneeOfFolder(c);
   const auto start = Clock::now();
   const tuning::PidTuningProblem problem = MakeProblem(c.config);
-  // The tuning: section's NSGA-II settings, whole (no hand copy to lose a field).
+  // The tuning: section's NSGA-II settings, whole (no hand copy to lose a
+  // field), sized to the budget.
+  const Nsga2BudgetFit fit = FitNsga2ToBudget(c.budget, c.config.tuning.nsga2);
   Nsga2RunSpec spec;  // no checkpoint, no folder of its own: compare writes the outcome
   spec.options = c.config.tuning.nsga2;
+  spec.options.population_size = fit.population;
+  spec.options.generations = fit.generations;
   spec.options.num_threads = c.threads;
   Nsga2Run run(std::move(spec));
-  const solvers::Summary summary = SolveOrSay("nsga2", run, problem);
-  const solvers::Nsga2Options& options = run.options();
+  const CountedProblem counted(problem, problem.num_plants());
+  const solvers::Summary summary = SolveOrSay("nsga2", run, counted);
   Eigen::MatrixXd f(2, summary.solutions.size());
   for (size_t k = 0; k < summary.solutions.size(); ++k) f.col(k) = summary.solutions[k].f;
   const int knee = f.cols() >= 2 ? solvers::KneePointIndex(f) : 0;
   MethodOutcome o = FlyGains("nsga2", summary.solutions[knee].x, c);
-  o.simulations_spent = summary.evaluations;
+  o.simulations_spent += counted.simulations();
   o.seconds_spent = Since(start);
   o.details["source"] = "fresh run";
   o.front = f;
-  o.details["settings"] = Nsga2OptionsJson(options);
+  o.details["settings"] = Nsga2OptionsJson(run.options());
+  o.details["budget_fit"] = Nsga2FitJson(fit);
+  o.details["simulations"] = SpendJson(0, counted.simulations(), 1);
+  o.details["solver_evaluations"] = summary.evaluations;  // its own report, beside the count
   return o;
 }
 
@@ -142,6 +160,7 @@ MethodOutcome RunMpc(const CompareContext& c) {
   tuning::MpcOptions options;
   tuning::MpcController mpc(c.config.nominal_model, c.config.scenario, c.config.plant_options.rotor_limits, options);
   o.result = c.config.MakeSimulator().Run(mpc);
+  o.simulations_spent = 1;  // its flight: nothing is tuned
   o.seconds_spent = Since(start);
   const auto& stats = mpc.statistics();
   const double sample_time_s = c.config.scenario.sample_time_s;
@@ -185,6 +204,151 @@ MethodOutcome RunMethod(const std::string& name, const CompareContext& c) {
   if (name == "nsga2") return RunNsga2(c);
   if (name == "mpc") return RunMpc(c);
   return RunGradientTuner(name, c);
+}
+
+// --- The budget (compare_budget.h). Defined here rather than in a file of
+// its own: one more file in toolbox/jobs/ regroups the unity build and puts
+// reflect_retune.cc and reflect_task.cc (each with its own kLinks) in one unit.
+
+CountedProblem::CountedProblem(const solvers::Problem& inner, int simulations_per_evaluation)
+    : inner_(inner), simulations_per_evaluation_(simulations_per_evaluation) {
+  if (simulations_per_evaluation < 1)
+    throw std::invalid_argument("CountedProblem: expected simulations_per_evaluation >= 1, got " +
+                                std::to_string(simulations_per_evaluation));
+}
+
+bool CountedProblem::Evaluate(solvers::ConstVectorRef x, solvers::VectorRef f, solvers::VectorRef g) const {
+  simulations_ += simulations_per_evaluation_;
+  return inner_.Evaluate(x, f, g);
+}
+
+void CountedProblem::EvaluateBatch(const Eigen::MatrixXd& x, int num_threads, Eigen::MatrixXd* f, Eigen::MatrixXd* g,
+                                   std::vector<std::uint8_t>* ok) const {
+  if (StopRequested()) throw solvers::EvaluationStopped();
+  simulations_ += static_cast<std::int64_t>(x.cols()) * simulations_per_evaluation_;
+  inner_.EvaluateBatch(x, num_threads, f, g, ok);
+}
+
+namespace {
+
+// The fewest individuals NSGA-II may start with: its minimum, or the warm start's size.
+int SmallestPopulation(const solvers::Nsga2Options& configured) {
+  return std::max<int>(kMinNsga2Population, static_cast<int>(configured.initial_population.cols()));
+}
+
+std::string Nsga2MinimumText(int population) {
+  return "a population of " + std::to_string(population) + " x 0 generations (" + std::to_string(population) +
+         " evaluations) and the flight of its knee";
+}
+
+}  // namespace
+
+Nsga2BudgetFit FitNsga2ToBudget(std::int64_t budget, const solvers::Nsga2Options& configured) {
+  const int smallest = SmallestPopulation(configured);
+  const std::int64_t evaluations = budget - 1;  // the knee's flight comes last
+  if (evaluations < smallest)
+    throw std::invalid_argument("--budget: nsga2 needs at least " + std::to_string(smallest + 1) + " simulations (" +
+                                Nsga2MinimumText(smallest) + "), got " + std::to_string(budget));
+  Nsga2BudgetFit fit;
+  fit.configured_population = configured.population_size;
+  fit.configured_generations = configured.generations;
+  fit.budget = budget;
+  const std::int64_t keeps_generations = evaluations / (kMinFittedGenerations + 1);
+  fit.population = static_cast<int>(std::clamp<std::int64_t>(keeps_generations, smallest,
+                                                             std::max(smallest, configured.population_size)));
+  fit.generations = static_cast<int>(std::min<std::int64_t>(evaluations / fit.population - 1, 10000000));
+  return fit;
+}
+
+std::string DescribeNsga2Fit(const Nsga2BudgetFit& fit) {
+  return "nsga2: population " + std::to_string(fit.population) + " x " + std::to_string(fit.generations) +
+         " generations = " + std::to_string(fit.evaluations()) + " evaluations + 1 flight of the knee = " +
+         std::to_string(fit.simulations()) + " of --budget " + std::to_string(fit.budget) +
+         " simulations (tuning: population " + std::to_string(fit.configured_population) + " x " +
+         std::to_string(fit.configured_generations) + " generations)";
+}
+
+nlohmann::json Nsga2FitJson(const Nsga2BudgetFit& fit) {
+  return {{"population", fit.population},
+          {"generations", fit.generations},
+          {"evaluations", fit.evaluations()},
+          {"simulations", fit.simulations()},
+          {"budget_simulations", fit.budget},
+          {"configured_population", fit.configured_population},
+          {"configured_generations", fit.configured_generations},
+          {"rule", "the configured population with the generations the budget less the knee's flight allows; a "
+                   "smaller population (at least " + std::to_string(kMinNsga2Population) + ") when that leaves fewer than " +
+                   std::to_string(kMinFittedGenerations) + " generations"}};
+}
+
+namespace {
+
+std::int64_t WorstReferenceFlights(const SimulationConfig& config) {
+  return static_cast<std::int64_t>(config.tuning.reference_gains.size());  // compare flies one plant
+}
+
+std::string ReferenceFlightsText(const SimulationConfig& config) {
+  return "up to " + std::to_string(WorstReferenceFlights(config)) + " flights of tuning.reference_gains for its scales";
+}
+
+MethodMinimum TunerMinimum(const std::string& method, const SimulationConfig& config) {
+  const std::int64_t references = WorstReferenceFlights(config);
+  if (method == "nlopt")
+    return {references + 2, ReferenceFlightsText(config) + ", 1 evaluation (its start, set 4) and the flight of its result"};
+  const std::int64_t stencil = 2 * static_cast<std::int64_t>(tuning::PidGains::GainNames(config.plant.num_links()).size()) + 1;
+  return {references + stencil + 1, ReferenceFlightsText(config) + ", one central-difference gradient at its start (2n + 1 = " +
+                                        std::to_string(stencil) + " evaluations) and the flight of its result"};
+}
+
+MethodMinimum FrontsMinimum(const SimulationConfig& config) {
+  const std::int64_t sweep = 2 * (tuning::EpsilonSweepOptions().num_epsilons + 2);
+  return {WorstReferenceFlights(config) + sweep,
+          ReferenceFlightsText(config) + " and 2 (num_epsilons + 2) = " + std::to_string(sweep) + " for the epsilon sweep"};
+}
+
+}  // namespace
+
+MethodMinimum MinimumBudget(const std::string& method, const SimulationConfig& config, bool knee_from_folder) {
+  if (method == "nsga2") {
+    if (knee_from_folder) return {1, "the flight of the --front folder's knee"};
+    const int smallest = SmallestPopulation(config.tuning.nsga2);
+    return {smallest + 1, Nsga2MinimumText(smallest)};
+  }
+  if (method == "nlopt" || method == "ipopt") return TunerMinimum(method, config);
+  if (method == "fronts") return FrontsMinimum(config);
+  return {1, "its flight"};
+}
+
+void CheckCompareBudget(const std::vector<std::string>& methods, std::int64_t budget, const SimulationConfig& config,
+                        bool fronts, bool knee_from_folder) {
+  std::vector<std::string> checked = methods;
+  if (fronts) {
+    checked.push_back("fronts");
+    if (std::find(methods.begin(), methods.end(), "nsga2") == methods.end()) checked.push_back("nsga2");
+  }
+  for (const std::string& method : checked) {
+    const MethodMinimum minimum = MinimumBudget(method, config, knee_from_folder && method == "nsga2");
+    if (budget >= minimum.simulations) continue;
+    const std::string who = method == "fronts" ? "--fronts" : method;
+    throw std::invalid_argument("--budget: " + who + " needs at least " + std::to_string(minimum.simulations) +
+                                " simulations (" + minimum.what + "), got " + std::to_string(budget));
+  }
+}
+
+std::int64_t ReferenceFlights(const tuning::ReferenceScales& references, const SimulationConfig& config, int plants) {
+  const auto& names = config.tuning.reference_gains;
+  const auto flown = std::find(names.begin(), names.end(), references.source);
+  // FromReferences flies the candidates in order until one flies; on its fallback it flew them all.
+  const std::int64_t candidates = references.note.empty() && flown != names.end() ? (flown - names.begin()) + 1
+                                                                                  : static_cast<std::int64_t>(names.size());
+  return candidates * plants;
+}
+
+nlohmann::json SpendJson(std::int64_t reference_flights, std::int64_t tuner_simulations, std::int64_t result_flights) {
+  return {{"reference_flights", reference_flights},
+          {"tuner", tuner_simulations},
+          {"result_flight", result_flights},
+          {"total", reference_flights + tuner_simulations + result_flights}};
 }
 
 }  // namespace sera::toolbox

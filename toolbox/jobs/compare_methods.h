@@ -1,9 +1,10 @@
 #pragma once
 // The methods `sera compare` runs on one scenario: a manual gain set, the
-// NSGA-II knee (from a `sera tune` folder or a fresh run), the gradient
-// tuners (NLopt, Ipopt) on the weighted-sum problem within a simulation
-// budget, and MPC. Each yields the closed-loop result and what obtaining the
-// controller cost (simulations, seconds).
+// NSGA-II knee (from a `sera tune` folder or a fresh run sized to the
+// budget), the gradient tuners (NLopt, Ipopt) on the weighted-sum problem,
+// and MPC, each within one simulation budget. Each yields the closed-loop
+// result and what obtaining and flying the controller cost (simulations,
+// counted as compare_budget.h says, and seconds).
 
 #include <filesystem>
 #include <optional>
@@ -20,7 +21,7 @@ namespace sera::toolbox {
 struct CompareContext {
   const SimulationConfig& config;
   std::string front_dir;  ///< a `sera tune` output folder, or empty
-  int budget = 600;       ///< simulations per gradient tuner
+  int budget = 600;       ///< simulations per method, every flight counted (compare_budget.h)
   int threads = 0;
   bool progress = true;
 };
@@ -35,6 +36,8 @@ struct SolveTimes {
 struct MethodOutcome {
   std::string name;
   tuning::SimulationResult result;
+  /// Every closed-loop simulation run for the method: reference flights for
+  /// its scales, its tuner's evaluations, the flight of its result.
   std::int64_t simulations_spent = 0;
   double seconds_spent = 0.0;
   std::optional<SolveTimes> mpc_solve_ms;

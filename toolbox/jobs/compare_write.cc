@@ -167,6 +167,9 @@ void WriteCompareTables(const CompareContext& c, const std::vector<MethodOutcome
   nlohmann::json json;
   json["config"] = c.config.source;
   json["budget_simulations"] = c.budget;
+  json["simulations_counted"] = "per method, every closed-loop simulation run for it: the flights of "
+                                "tuning.reference_gains that set a tuner's scales, the tuner's evaluations (counted at "
+                                "the problem) and the flight of its result";
   json["scenario_duration_s"] = c.config.scenario.duration_s;
   json["note"] = "G1 for MPC measures roll and pitch against level flight (it has no cascade phi_d, theta_d)";
   for (const MethodOutcome& o : outcomes) {
