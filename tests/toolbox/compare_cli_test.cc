@@ -190,6 +190,16 @@ TEST(SeraCompare, KneeFromATuneFolderAndBadInput) {
   EXPECT_EQ(json["methods"]["nsga2"]["gains"], summary["knee"]["gains"]);
   EXPECT_DOUBLE_EQ(json["methods"]["nsga2"]["metrics"]["g1"].get<double>(),
                    summary["knee"]["metrics"]["g1"].get<double>());
+  // The tune's evaluations (8 x 3) were spent by that run; the knee's flight here.
+  EXPECT_EQ(summary["evaluations"], 8 * 3);
+  EXPECT_EQ(json["methods"]["nsga2"]["simulations_spent"], 8 * 3 + 1);
+  EXPECT_EQ(run.output.find("above --budget"), std::string::npos) << run.output;
+  std::filesystem::remove_all(out + "_over");
+  const CliRun over = Sera("compare --config " + ShortConfig() + " --front " + tune +
+                           " --methods nsga2 --budget 10 --out " + out + "_over");
+  EXPECT_EQ(over.exit_code, 0) << over.output;
+  EXPECT_NE(over.output.find("warning: nsga2 spent 25 simulations, above --budget 10"), std::string::npos)
+      << over.output;
   // A tune folder whose front has no flying row has "knee": null: said so,
   // not reported as a missing gain.
   const std::string no_knee = ::testing::TempDir() + "/compare_tune_no_knee";
