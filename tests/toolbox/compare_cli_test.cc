@@ -114,6 +114,10 @@ TEST(SeraCompare, FrontsSpendTheBudgetAndSayWhatWasSkipped) {
   EXPECT_EQ(nlopt["algorithm"], "LN_COBYLA");
   EXPECT_GT(nlopt["simulations"].get<int>(), 100) << nlopt.dump();
   EXPECT_LE(nlopt["simulations"].get<int>(), 200) << nlopt.dump();
+  // Counted at the problem (reference flights, the solvers' evaluations, the
+  // flights scoring each solve), the sweep's own tally of its solvers' reports agrees.
+  EXPECT_EQ(nlopt["counted"]["total"], nlopt["simulations"]) << nlopt.dump();
+  EXPECT_EQ(nlopt["counted"]["reference_flights"], 1) << nlopt.dump();  // the config's gains, set 4, fly
   // Starting from set 4, inside the reference box (10 x set 4): a point that flies has a positive hypervolume.
   EXPECT_GE(nlopt["points"].get<int>(), 1) << nlopt.dump();
   EXPECT_GT(nlopt["hypervolume"].get<double>(), 0.0) << nlopt.dump();

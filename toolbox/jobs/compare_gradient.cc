@@ -1,5 +1,6 @@
 // The gradient-tuner methods of `sera compare` and its `--fronts` study.
 #include <chrono>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 
@@ -131,7 +132,48 @@ MethodOutcome RunGradientTuner(const std::string& name, const CompareContext& c)
 namespace {
 
 using LabelledFronts = std::vector<std::pair<std::string, Eigen::MatrixXd>>;
-using Sweeps = std::vector<std::pair<std::string, tuning::EpsilonSweepResult>>;
+// One sweep, and the evaluations its solvers asked for, counted at the problem.
+struct SweepRun {
+  std::string tuner;
+  tuning::EpsilonSweepResult result;
+  std::int64_t counted = 0;
+};
+using Sweeps = std::vector<SweepRun>;
+
+// A solver whose evaluations are counted at the problem: the sweep's own
+// tally adds up its solvers' reports, and this is the count to check it by.
+class CountedSolver final : public solvers::Solver {
+ public:
+  CountedSolver(std::unique_ptr<solvers::Solver> inner, int plants, std::int64_t* simulations)
+      : inner_(std::move(inner)), plants_(plants), simulations_(simulations) {}
+  std::string Name() const override { return inner_->Name(); }
+
+ private:
+  bool ValidateOptions(const solvers::Problem&, std::string*) const override { return true; }  // inner_ checks its own
+  void DoSolve(const solvers::Problem& problem, solvers::Summary* summary) override {
+    const CountedProblem counted(problem, plants_);
+    *summary = inner_->Solve(counted);
+    *simulations_ += counted.simulations();
+  }
+
+  std::unique_ptr<solvers::Solver> inner_;
+  int plants_;
+  std::int64_t* simulations_;
+};
+
+tuning::ScalarSolverFactory Counted(tuning::ScalarSolverFactory factory, int plants, std::int64_t* simulations) {
+  return [factory = std::move(factory), plants, simulations](const Eigen::VectorXd& from, std::int64_t share) {
+    return std::unique_ptr<solvers::Solver>(std::make_unique<CountedSolver>(factory(from, share), plants, simulations));
+  };
+}
+
+// The flights that score each solve's result: one per solve that gave a
+// point (compare's problem flies one plant).
+std::int64_t ScoringFlights(const tuning::EpsilonSweepResult& r) {
+  std::int64_t flights = 0;
+  for (const auto& point : r.points) flights += point.summary.solutions.empty() ? 0 : 1;
+  return flights;
+}
 
 // NLopt's and Ipopt's epsilon-constraint sweeps within the budget; Ipopt is
 // skipped (and says why) when one solve's share is below a gradient stencil.
@@ -161,8 +203,10 @@ Sweeps SweepFronts(const CompareContext& c, const tuning::PidTuningProblem& prob
     const tuning::ScalarSolverFactory factory =
         tuner == "nlopt" ? tuning::NloptSolverFactory(NloptConstrainedTuner(c, Set4(c.config), c.budget))
                          : tuning::IpoptSolverFactory(IpoptTuner(c, Set4(c.config), c.budget));
-    sweeps.push_back({tuner, tuning::RunEpsilonSweep(problem, factory, sweep)});
-    const tuning::EpsilonSweepResult& r = sweeps.back().second;
+    SweepRun run{tuner, {}, 0};
+    run.result = tuning::RunEpsilonSweep(problem, Counted(factory, problem.num_plants(), &run.counted), sweep);
+    sweeps.push_back(std::move(run));
+    const tuning::EpsilonSweepResult& r = sweeps.back().result;
     fronts.push_back({tuner + " eps-sweep (" + std::to_string(r.simulations + reference_flights) + " simulations)",
                       r.front});
   }
@@ -187,13 +231,14 @@ Eigen::Vector2d FrontsReference(const tuning::ReferenceScales& references, const
 // Simulations counted as every method counts them: the scales' flights first.
 void MeasureSweeps(const Sweeps& sweeps, const Eigen::Vector2d& reference, std::int64_t reference_flights,
                    nlohmann::json& out) {
-  for (const auto& [tuner, r] : sweeps) {
+  for (const auto& [tuner, r, counted] : sweeps) {
     nlohmann::json tuner_curve = nlohmann::json::array();
     for (size_t k = 1; k <= r.points.size(); ++k)
       tuner_curve.push_back({reference_flights + r.points[k - 1].simulations_after,
                              FrontHypervolume(r.FrontAfter(k), reference)});
     out[tuner + "_epsilon_sweep"] = {{"simulations", reference_flights + r.simulations},
                                      {"reference_flights", reference_flights},
+                                     {"counted", SpendJson(reference_flights, counted, ScoringFlights(r))},
                                      {"algorithm", tuner == "nlopt" ? "LN_COBYLA" : "Ipopt, central differences"},
                                      {"points", r.front.cols()},
                                      {"solves", r.points.size()},
