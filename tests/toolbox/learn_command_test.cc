@@ -21,17 +21,17 @@ using sera::testing::Sera;
 
 
 
-std::filesystem::path TempDir(const std::string& name) { return sera::testing::FreshDir("sera_learn_test_" + name); }
+std::filesystem::path LearnTempDir(const std::string& name) { return sera::testing::FreshDir("sera_learn_test_" + name); }
 
 
-int Lines(const std::string& text) {
+int LearnLines(const std::string& text) {
   int n = 0;
   for (char c : text) n += c == '\n';
   return n;
 }
 
 TEST(LearnReset, PrintsEveryMethodAndWritesResults) {
-  const std::filesystem::path out = TempDir("reset");
+  const std::filesystem::path out = LearnTempDir("reset");
   const sera::testing::CliRun r = Sera("learn reset --env maze4 --runs 5 --seed 3 --out " + out.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   for (const char* method : {"standard", "fp", "msr", "srr", "reset-policy"}) {
@@ -48,7 +48,7 @@ TEST(LearnReset, PrintsEveryMethodAndWritesResults) {
   EXPECT_DOUBLE_EQ(srr["resets"]["mean"].get<double>(), 0.0);
   EXPECT_TRUE(srr["greedy_path_length"].contains("mean"));
   // Header plus 5 runs for each of 5 methods.
-  EXPECT_EQ(Lines(sera::testing::ReadText(out / "runs.csv")), 1 + 5 * 5);
+  EXPECT_EQ(LearnLines(sera::testing::ReadText(out / "runs.csv")), 1 + 5 * 5);
 }
 
 TEST(LearnReset, SameSeedSameOutputWhateverTheThreads) {
@@ -59,7 +59,7 @@ TEST(LearnReset, SameSeedSameOutputWhateverTheThreads) {
 }
 
 TEST(LearnReset, ReadsAMazeFile) {
-  const std::filesystem::path dir = TempDir("file");
+  const std::filesystem::path dir = LearnTempDir("file");
   std::ofstream(dir / "tiny.txt") << "S..\n.#.\n..G\n";
   const sera::testing::CliRun r = Sera("learn reset --env " + (dir / "tiny.txt").string() +
                         " --method srr --runs 3");
@@ -69,7 +69,7 @@ TEST(LearnReset, ReadsAMazeFile) {
 }
 
 TEST(LearnReset, BadInputExitsTwoAndNamesTheProblem) {
-  const std::filesystem::path dir = TempDir("bad");
+  const std::filesystem::path dir = LearnTempDir("bad");
   std::ofstream(dir / "bad.txt") << "S..\n.x.\n..G\n";
   sera::testing::CliRun r = Sera("learn reset --env " + (dir / "bad.txt").string());
   EXPECT_EQ(r.exit_code, 2);
@@ -101,12 +101,12 @@ TEST(LearnReset, BlocksSkipTheResetPolicyUnderAll) {
 }
 
 TEST(LearnResetSweep, WritesOneRowPerPoint) {
-  const std::filesystem::path out = TempDir("sweep");
+  const std::filesystem::path out = LearnTempDir("sweep");
   const sera::testing::CliRun r = Sera("learn reset-sweep --env maze4 --env maze11 --recovery-limits 1 3 "
                         "--step-limits 100 400 --runs 3 --out " + out.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const std::string csv = sera::testing::ReadText(out / "sweep.csv");
-  EXPECT_EQ(Lines(csv), 1 + 2 * 2 * 2);
+  EXPECT_EQ(LearnLines(csv), 1 + 2 * 2 * 2);
   EXPECT_THAT(csv, HasSubstr("maze11,msr,3,400,3,"));
   // The plot is drawn when gnuplot is installed and skipped with a note otherwise.
   if (std::system("gnuplot --version > /dev/null 2>&1") == 0) {
@@ -118,7 +118,7 @@ TEST(LearnResetSweep, WritesOneRowPerPoint) {
 }
 
 TEST(LearnResetTune, WritesAFront) {
-  const std::filesystem::path out = TempDir("tune");
+  const std::filesystem::path out = LearnTempDir("tune");
   const sera::testing::CliRun r = Sera("learn reset-tune --env maze4 --runs 3 --population 8 --generations 2 "
                         "--out " + out.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
@@ -129,7 +129,7 @@ TEST(LearnResetTune, WritesAFront) {
   const int n = json["front"][0]["recovery_limit"];
   EXPECT_GE(n, 1);
   EXPECT_LE(n, 7);
-  EXPECT_EQ(Lines(sera::testing::ReadText(out / "front.csv")), 1 + static_cast<int>(json["front"].size()));
+  EXPECT_EQ(LearnLines(sera::testing::ReadText(out / "front.csv")), 1 + static_cast<int>(json["front"].size()));
   EXPECT_EQ(Sera("learn reset-tune --method fp").exit_code, 2);
   EXPECT_EQ(Sera("learn reset-tune --recovery-limits 5 2 --out " + out.string()).exit_code, 2);
 }

@@ -18,7 +18,7 @@ using sera::testing::ReadText;
 
 using testing::Sera;
 
-std::filesystem::path TempDir(const std::string& name) {
+std::filesystem::path ReflectTempDir(const std::string& name) {
   const auto dir = std::filesystem::temp_directory_path() / ("sera_reflect_test_" + name);
   std::filesystem::remove_all(dir);
   return dir;
@@ -29,7 +29,7 @@ const char* kTiny =
     " --retune-generations 1 --retune-design 1 --retune-always 1 --retune-episode-max-init 1 --retune-timeline 0.1 0.2 ";
 
 TEST(LearnReflectCommand, WritesTheTablesAndIsIdenticalForAnyThreadCount) {
-  const auto one = TempDir("t1"), two = TempDir("t2");
+  const auto one = ReflectTempDir("t1"), two = ReflectTempDir("t2");
   const auto r1 = Sera(std::string("learn reflect --study all") + kTiny + "--threads 1 --out " + one.string());
   ASSERT_EQ(r1.exit_code, 0) << r1.output;
   const auto r2 = Sera(std::string("learn reflect --study all") + kTiny + "--threads 2 --out " + two.string());
@@ -49,7 +49,7 @@ TEST(LearnReflectCommand, WritesTheTablesAndIsIdenticalForAnyThreadCount) {
 }
 
 TEST(LearnReflectCommand, SituationsThatAreNotNewCostNothing) {
-  const auto dir = TempDir("notnew");
+  const auto dir = ReflectTempDir("notnew");
   // alpha_th 1: nothing is ever new, so no episode and no failure anywhere.
   const auto r = Sera(std::string("learn reflect --study mission --alpha-th 1") + kTiny + "--out " + dir.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
@@ -71,7 +71,7 @@ TEST(LearnReflectCommand, SituationsThatAreNotNewCostNothing) {
 
 void ExpectBadOption(const std::string& args, const std::string& option) {
   const auto r = Sera("learn reflect --study independent --episode-scale 0.0005 --duration 1 --out " +
-                      TempDir("bad").string() + " " + args);
+                      ReflectTempDir("bad").string() + " " + args);
   EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.output;
   EXPECT_NE(r.output.find(option), std::string::npos) << args << "\n" << r.output;
 }

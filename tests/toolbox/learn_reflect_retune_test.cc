@@ -16,7 +16,7 @@
 namespace sera::toolbox {
 namespace {
 
-std::filesystem::path TempDir(const std::string& name) {
+std::filesystem::path RetuneTempDir(const std::string& name) {
   const auto dir = std::filesystem::temp_directory_path() / ("sera_retune_test_" + name);
   std::filesystem::remove_all(dir);
   return dir;
@@ -36,7 +36,7 @@ nlohmann::json ReadJson(const std::filesystem::path& p) {
 }
 
 TEST(RetuningLearner, OneTuningSpendsTheFlightsItCounts) {
-  const auto dir = TempDir("count");
+  const auto dir = RetuneTempDir("count");
   RetuningLearner learner(Tiny(), 0.2, dir);
   learning::Rng rng(1);
   EXPECT_FALSE(learner.RunEpisode(rng).failed);
@@ -51,7 +51,7 @@ TEST(RetuningLearner, OneTuningSpendsTheFlightsItCounts) {
 }
 
 TEST(RetuningLearner, TheNextTuningStartsFromThePreviousFront) {
-  const auto dir = TempDir("warm");
+  const auto dir = RetuneTempDir("warm");
   RetuningLearner learner(Tiny(), 0.2, dir);
   learning::Rng rng(2);
   learner.RunEpisode(rng);
@@ -65,7 +65,7 @@ TEST(RetuningLearner, TheNextTuningStartsFromThePreviousFront) {
 }
 
 TEST(RetuningLearner, ASituationThatIsNotNewCostsOnlyTheMonitor) {
-  RetuningLearner learner(Tiny(), 0.2, TempDir("notnew"));
+  RetuningLearner learner(Tiny(), 0.2, RetuneTempDir("notnew"));
   learning::SelfReflectionSettings rs;
   rs.necessity.alpha_threshold = 1.0;  // nothing is new
   learning::Rng rng(3);
@@ -77,7 +77,7 @@ TEST(RetuningLearner, ASituationThatIsNotNewCostsOnlyTheMonitor) {
 }
 
 TEST(RetuningLearner, ANewSituationTunesWithinTheBudgetOfTwoSix) {
-  RetuningLearner learner(Tiny(), 0.2, TempDir("budget"));
+  RetuningLearner learner(Tiny(), 0.2, RetuneTempDir("budget"));
   learning::SelfReflectionSettings rs;
   rs.necessity.alpha_threshold = 0.0;  // everything with α > 0 is new
   rs.episode_max_init = 1;
@@ -101,9 +101,9 @@ TEST(RetuneStudy, IsIdenticalForOneAndTwoThreads) {
   s.always_tunings = 1;
   s.reflection.episode_max_init = 1;
   s.threads = 1;
-  const std::vector<RetuneTimeline> one = RunRetuneStudy(s, TempDir("threads1"));
+  const std::vector<RetuneTimeline> one = RunRetuneStudy(s, RetuneTempDir("threads1"));
   s.threads = 2;
-  const std::vector<RetuneTimeline> two = RunRetuneStudy(s, TempDir("threads2"));
+  const std::vector<RetuneTimeline> two = RunRetuneStudy(s, RetuneTempDir("threads2"));
   ASSERT_EQ(one.size(), 3u);
   for (int k = 0; k < 3; ++k) {
     EXPECT_EQ(one[k].strategy, two[k].strategy);

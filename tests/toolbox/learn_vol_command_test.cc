@@ -21,10 +21,10 @@ using sera::testing::Sera;
 
 
 
-std::filesystem::path TempDir(const std::string& name) { return sera::testing::FreshDir("sera_vol_test_" + name); }
+std::filesystem::path VolTempDir(const std::string& name) { return sera::testing::FreshDir("sera_vol_test_" + name); }
 
 
-int Lines(const std::string& text) {
+int VolLines(const std::string& text) {
   int n = 0;
   for (char c : text) n += c == '\n';
   return n;
@@ -32,7 +32,7 @@ int Lines(const std::string& text) {
 
 
 TEST(LearnVol, PrintsTheTable31LayoutAndWritesResults) {
-  const std::filesystem::path out = TempDir("vol");
+  const std::filesystem::path out = VolTempDir("vol");
   const sera::testing::CliRun r = Sera("learn vol --runs 3 --steps 15 --model mle --seed 2 --out " + out.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   for (const char* row : {"always learning", "no learning", "optimistic, MLE", "realistic, MLE",
@@ -51,8 +51,8 @@ TEST(LearnVol, PrintsTheTable31LayoutAndWritesResults) {
   EXPECT_DOUBLE_EQ(json["rows"][0]["decisions_to_learn"]["mean"].get<double>(), 15.0);
   EXPECT_DOUBLE_EQ(json["rows"][1]["decisions_to_learn"]["mean"].get<double>(), 0.0);
   EXPECT_TRUE(json["labels"].contains("decision_accuracy"));
-  EXPECT_EQ(Lines(sera::testing::ReadText(out / "runs.csv")), 1 + 5 * 3);
-  EXPECT_EQ(Lines(sera::testing::ReadText(out / "timeline.csv")), 1 + 5 * 15);  // run 0 of every row
+  EXPECT_EQ(VolLines(sera::testing::ReadText(out / "runs.csv")), 1 + 5 * 3);
+  EXPECT_EQ(VolLines(sera::testing::ReadText(out / "timeline.csv")), 1 + 5 * 15);  // run 0 of every row
   if (sera::testing::GnuplotInstalled()) {
     EXPECT_GT(std::filesystem::file_size(out / "timeline.png"), 1000u);
   } else {
@@ -61,7 +61,7 @@ TEST(LearnVol, PrintsTheTable31LayoutAndWritesResults) {
 }
 
 TEST(LearnVol, SameSeedSameOutputWhateverTheThreads) {
-  const std::filesystem::path a = TempDir("threads1"), b = TempDir("threads2");
+  const std::filesystem::path a = VolTempDir("threads1"), b = VolTempDir("threads2");
   const std::string args = "learn vol --runs 3 --steps 12 --model nn --strategy realistic --seed 4 ";
   const sera::testing::CliRun one = Sera(args + "--threads 1 --out " + a.string());
   const sera::testing::CliRun two = Sera(args + "--threads 2 --out " + b.string());
@@ -77,7 +77,7 @@ TEST(LearnVol, SameSeedSameOutputWhateverTheThreads) {
 TEST(LearnVol, OptionsTakeEffect) {
   const std::string base = "learn vol --runs 2 --steps 10 --strategy always --model mle --seed 3";
   auto run = [&](const std::string& name, const std::string& extra) {
-    const std::filesystem::path out = TempDir("options_" + name);
+    const std::filesystem::path out = VolTempDir("options_" + name);
     const sera::testing::CliRun r = Sera(base + " " + extra + " --out " + out.string());
     EXPECT_EQ(r.exit_code, 0) << r.output;
     return nlohmann::json::parse(sera::testing::ReadText(out / "results.json"))["rows"][0];
@@ -113,10 +113,10 @@ TEST(LearnVol, BadInputIsRejectedByName) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_THAT(r.output, HasSubstr("--nn-replay"));
   // NaN passes a range check; the settings catch it, under the option's name.
-  r = Sera("learn vol --runs 1 --steps 2 --safety nan --out " + TempDir("nan").string());
+  r = Sera("learn vol --runs 1 --steps 2 --safety nan --out " + VolTempDir("nan").string());
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_THAT(r.output, HasSubstr("--safety"));
-  r = Sera("learn vol-sweep --pe nan --out " + TempDir("nan").string());
+  r = Sera("learn vol-sweep --pe nan --out " + VolTempDir("nan").string());
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_THAT(r.output, HasSubstr("--pe"));
   r = Sera("learn vol-estimate --episodes 0");
@@ -125,7 +125,7 @@ TEST(LearnVol, BadInputIsRejectedByName) {
 }
 
 TEST(LearnVolSweep, WritesFigures35And36) {
-  const std::filesystem::path out = TempDir("sweep");
+  const std::filesystem::path out = VolTempDir("sweep");
   const sera::testing::CliRun r = Sera("learn vol-sweep --runs 2 --out " + out.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_THAT(r.output, HasSubstr("Figure 3.5"));
@@ -136,7 +136,7 @@ TEST(LearnVolSweep, WritesFigures35And36) {
   EXPECT_THAT(r.output,
               HasSubstr("pessimistic decision     0.00   0.00   0.00   0.00   0.00   0.00   0.00"));
   const std::string csv = sera::testing::ReadText(out / "sweep.csv");
-  EXPECT_EQ(Lines(csv), 1 + 2 * 3 * 11);  // header, 2 sweeps x 3 forms x 11 values
+  EXPECT_EQ(VolLines(csv), 1 + 2 * 3 * 11);  // header, 2 sweeps x 3 forms x 11 values
   EXPECT_THAT(csv, HasSubstr("pe,0.3,0.1,realistic,2,"));
   // Last: without gnuplot the test reports itself skipped, not passed.
   if (!sera::testing::GnuplotInstalled()) GTEST_SKIP() << "gnuplot not installed: the plots are not checked";
@@ -155,13 +155,13 @@ TEST(LearnVolEstimate, RefusesOptionsThatWouldDoNothing) {
 }
 
 TEST(LearnVolEstimate, WritesFigure33) {
-  const std::filesystem::path out = TempDir("estimate");
+  const std::filesystem::path out = VolTempDir("estimate");
   const sera::testing::CliRun r =
       Sera("learn vol-estimate --episodes 12 --runs 3 --replays 1 4 --out " + out.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   for (const char* name : {"MLE", "NN K=1", "NN K=4", "Bayes"}) EXPECT_THAT(r.output, HasSubstr(name));
   const std::string csv = sera::testing::ReadText(out / "estimate.csv");
-  EXPECT_EQ(Lines(csv), 1 + 4 * 12);
+  EXPECT_EQ(VolLines(csv), 1 + 4 * 12);
   // After one observation MLE is 0 or 1 and Bayes (1 + c) / 3.
   std::istringstream rows(csv);
   std::string line;

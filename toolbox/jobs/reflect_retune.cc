@@ -20,7 +20,7 @@ namespace {
 using models::FailWith;
 using models::FieldGot;
 
-constexpr int kLinks = 3;
+constexpr int kRetuneLinks = 3;
 
 // The tuning case of one re-tuning: the task's flight on the current plant
 // (payload unknown to the controller's model), the default goals, a small
@@ -88,7 +88,7 @@ void RetuningLearner::RestorePolicy() {
 }
 
 void RetuningLearner::SetPolicy(const Eigen::VectorXd& gains, const std::string& front_csv) {
-  if (gains.size() != 3 * (6 + kLinks)) throw std::invalid_argument("gains: expected 27 values");
+  if (gains.size() != 3 * (6 + kRetuneLinks)) throw std::invalid_argument("gains: expected 27 values");
   gains_ = gains;
   front_csv_ = front_csv;
 }

@@ -22,7 +22,7 @@ using models::kDeg;
 using models::FailWith;
 using models::FieldGot;
 
-constexpr int kLinks = 3;
+constexpr int kTaskLinks = 3;
 
 models::AerialManipulatorParameters WithPayload(double payload_kg) {
   models::AerialManipulatorParameters p = models::AerialManipulatorParameters::Seed();
@@ -33,7 +33,7 @@ models::AerialManipulatorParameters WithPayload(double payload_kg) {
 }  // namespace
 
 tuning::Scenario TaskScenario(double duration_s) {
-  tuning::Scenario s = tuning::Scenario::Seed(kLinks);
+  tuning::Scenario s = tuning::Scenario::Seed(kTaskLinks);
   const Eigen::Vector3d p_r = TaskPositionReference();
   s.duration_s = duration_s;
   s.initial_q.head<3>() = p_r;
@@ -43,7 +43,7 @@ tuning::Scenario TaskScenario(double duration_s) {
 }
 
 tuning::PidGains TaskGains(const ReflectTaskSettings& settings) {
-  if (settings.gain_vector.size() == 0) return tuning::PidGains::Named(settings.gains, kLinks);
+  if (settings.gain_vector.size() == 0) return tuning::PidGains::Named(settings.gains, kTaskLinks);
   return tuning::PidGains::FromVector(settings.gain_vector);
 }
 
@@ -53,7 +53,7 @@ Eigen::Vector3d TaskEndEffectorReference() {
   const models::AerialManipulator<double> geometry(WithPayload(0.0));
   const tuning::Scenario s = TaskScenario(1.0);
   Eigen::VectorXd q = s.initial_q;
-  q.tail(kLinks) = s.joint_reference_rad;
+  q.tail(kTaskLinks) = s.joint_reference_rad;
   return geometry.EndEffectorPosition(q);
 }
 
@@ -82,12 +82,12 @@ void ReflectTaskSettings::Validate() const {
   if (!avi.IsValid(&why)) throw std::invalid_argument(why);
   if (gain_vector.size() == 0) {
     try {
-      tuning::PidGains::Named(gains, kLinks);
+      tuning::PidGains::Named(gains, kTaskLinks);
     } catch (const std::invalid_argument& e) {  // it names the YAML key; here the option is --gains
       throw std::invalid_argument("--" + std::string(e.what()));
     }
-  } else if (gain_vector.size() != 3 * (6 + kLinks) || !gain_vector.allFinite()) {
-    throw std::invalid_argument("gain_vector: expected " + std::to_string(3 * (6 + kLinks)) + " finite gains");
+  } else if (gain_vector.size() != 3 * (6 + kTaskLinks) || !gain_vector.allFinite()) {
+    throw std::invalid_argument("gain_vector: expected " + std::to_string(3 * (6 + kTaskLinks)) + " finite gains");
   }
 }
 
@@ -246,7 +246,7 @@ class AdjustingController final : public tuning::Controller {
     if (failure && learn_) return;
     double e2 = (p - p_r_).squaredNorm();
     for (int a = 3; a < 6; ++a) e2 += (q[a] / kDeg) * (q[a] / kDeg);
-    for (int i = 0; i < kLinks; ++i) {
+    for (int i = 0; i < kTaskLinks; ++i) {
       const double e = (scenario_.joint_reference_rad[i] - q[6 + i]) / kDeg;
       e2 += e * e;
     }
