@@ -73,7 +73,8 @@ Eigen::MatrixXd Population(const toolbox::SimulationConfig& config, const tuning
 
 // One flight of the reference loop: hold the controller's input over each
 // sample, RK4 at `steps` steps; stops where the state leaves the stepper's
-// bounds (tilt, position, non-finite), as sera's flights do.
+// tilt and position bounds or is non-finite (not its speed and rate bounds,
+// so a few flights sera ends may fly on here).
 struct ReferenceFlight {
   bool completed = false;
   long samples = 0;
@@ -161,6 +162,16 @@ int main(int argc, char** argv) {
   out["cpus"] = std::thread::hardware_concurrency();
   out["lanes"] = tuning::LaneFlights::DefaultLanes();
   out["population"] = population;
+  out["repeats"] = repeats;
+  out["notes"] = {
+      {"lanes", "0: one at a time; else the SIMD lanes per thread"},
+      {"lane_use", "pool_1_thread's lane evaluations: offered = ticks x lanes, evaluated = handed to the right-hand "
+                   "side (up to the last running lane), running = used by a flight; running_of_offered is the share "
+                   "that did work"},
+      {"ratios", "quotients of median wall times in this run (a speed-up), not of flights per second per core"},
+      {"independent_rk4_1_thread.completed_flights",
+       "may differ from sera's count: the reference stops a flight only for tilt, position and non-finite states, "
+       "not for speed or angular rate"}};
   const toolbox::SimulationConfig config = toolbox::DefaultSimulationConfig();
   tuning::PidTuningProblem problem = toolbox::MakeTuningProblem(config);
   const Eigen::MatrixXd x = Population(config, problem, population, seed);

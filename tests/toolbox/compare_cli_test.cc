@@ -372,7 +372,7 @@ TEST(SeraCompare, EveryMethodStaysWithinItsBudget) {
   EXPECT_EQ(nsga2["simulations"]["tuner"], 7 * 11);
   EXPECT_EQ(nsga2["solver_evaluations"], 7 * 11);  // the solver's own report agrees with the count
   EXPECT_EQ(nsga2["simulations_spent"], 7 * 11 + 1);
-  EXPECT_NE(run.output.find("nsga2: population 7 x 10 generations = 77 evaluations + 1 flight of the knee = 78 of "
+  EXPECT_NE(run.output.find("nsga2: population 7 x (10 generations + the initial one) = 77 evaluations + 1 flight of the knee = 78 of "
                             "--budget 80"),
             std::string::npos)
       << run.output;

@@ -250,6 +250,8 @@ TEST(OptimizeCommand, SigintStopsCleanlyWithOutputsAndAResumableCheckpoint) {
   // Stopped cleanly, but not finished: 128 + SIGINT, so scripts can tell.
   EXPECT_EQ(WEXITSTATUS(status), 128 + SIGINT) << ReadText(dir / "first.log");
   EXPECT_NE(ReadText(dir / "first.log").find("interrupted after generation"), std::string::npos);
+  // The hint names the folder: a resume without --out would start a new one.
+  EXPECT_NE(ReadText(dir / "first.log").find("--resume and --out "), std::string::npos) << ReadText(dir / "first.log");
   const auto stopped = nlohmann::json::parse(ReadText(dir / "run" / "summary.json"));
   EXPECT_EQ(stopped["termination"], "user_requested");
   const int at = stopped["generations_completed"].get<int>();

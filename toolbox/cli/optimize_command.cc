@@ -31,9 +31,13 @@ void PrintOptimize(const OptimizeResult& r, const OptimizeSettings& s, bool inte
               r.summary.wall_time_s);
   std::printf("hypervolume %.6f against (%s), %.2f%% of the true front's %.6f; IGD %.3g\n", r.hypervolume,
               Point(r.reference).c_str(), 100.0 * r.hypervolume / r.true_hypervolume, r.true_hypervolume, r.igd);
+  // The folder is named: without --out a resumed run would pick a new one.
   if (interrupted)
     std::printf("interrupted after generation %d of %d%s\n", r.summary.iterations, s.generations,
-                s.checkpoint.empty() ? "" : "; continue with the same options and --resume");
+                s.checkpoint.empty() ? ""
+                                     : ("; continue with the same options, --resume and --out " +
+                                        ShellWord(out_dir.string()))
+                                           .c_str());
   std::printf("wrote %s and %s\n", (out_dir / "front.csv").c_str(), (out_dir / "summary.json").c_str());
   std::fflush(stdout);
 }

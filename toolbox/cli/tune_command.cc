@@ -128,9 +128,13 @@ void PrintTuneResult(const SimulationConfig& config, const TuneCaseResult& r) {
 
 void PrintWhatNext(const TuneCaseResult& r, const TuneArgs& a, bool interrupted, int generations) {
   if (r.knee >= 0) std::printf("fly the knee with: sera simulate --run %s --row knee\n", ShellWord(r.out_dir).c_str());
+  // The folder is named: without --out a resumed run would pick a new one.
   if (interrupted)
     std::printf("interrupted after generation %d of %d%s\n", r.summary.iterations, generations,
-                a.checkpoint.empty() ? "" : "; continue with the same options and --resume");
+                a.checkpoint.empty() ? ""
+                                     : ("; continue with the same options, --resume and --out " +
+                                        ShellWord(r.out_dir.string()))
+                                           .c_str());
   if (!r.plotted) std::printf("plots skipped: %s\n", r.plot_note.c_str());
   std::printf("wrote %s/{config.yaml,pareto.csv,summary.json%s}\n", r.out_dir.c_str(),
               r.plotted ? ",pareto.png,responses.png" : "");

@@ -261,8 +261,9 @@ Nsga2BudgetFit FitNsga2ToBudget(std::int64_t budget, const solvers::Nsga2Options
 }
 
 std::string DescribeNsga2Fit(const Nsga2BudgetFit& fit) {
-  return "nsga2: population " + std::to_string(fit.population) + " x " + std::to_string(fit.generations) +
-         " generations = " + std::to_string(fit.evaluations()) + " evaluations + 1 flight of the knee = " +
+  return "nsga2: population " + std::to_string(fit.population) + " x (" + std::to_string(fit.generations) +
+         " generations + the initial one) = " + std::to_string(fit.evaluations()) +
+         " evaluations + 1 flight of the knee = " +
          std::to_string(fit.simulations()) + " of --budget " + std::to_string(fit.budget) +
          " simulations (tuning: population " + std::to_string(fit.configured_population) + " x " +
          std::to_string(fit.configured_generations) + " generations)";
