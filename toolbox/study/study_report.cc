@@ -257,7 +257,7 @@ void OverviewSection(const Study& study, const AggregateResult& result, std::ost
     for (const auto& k : study.varied_keys) r << " `" << k << "`";
     r << ".\n\n";
   }
-  r << "## Methods\n\n| method | kind | settings | simulations per case |\n|---|---|---|---|\n";
+  r << "## Methods\n\n| method | kind | settings | budget per case (simulations) |\n|---|---|---|---|\n";
   for (size_t m = 0; m < study.methods.size(); ++m) {
     nlohmann::json j = study.methods[m].Json();
     j.erase("label");
@@ -265,7 +265,9 @@ void OverviewSection(const Study& study, const AggregateResult& result, std::ost
     r << "| " << study.methods[m].label << " | " << ToString(study.methods[m].kind) << " | `" << j.dump() << "` | "
       << (m < study.method_budgets.size() ? std::to_string(study.method_budgets[m]) : "") << " |\n";
   }
-  r << "\nThe ε-sweeps (NLopt, Ipopt) get the NSGA-II method's simulations unless a budget is given; a seeded sweep "
+  r << "\nThe ε-sweeps (NLopt, Ipopt) get the NSGA-II method's simulations unless a budget is given. A sweep may "
+       "spend less: it stops where its two anchors leave no range of ε to sweep (the case's result.json says so), "
+       "and the tables below give what each case spent. A seeded sweep "
        "starts from manual set 4 with every gain scaled by exp(start_spread u), u uniform in [-1, 1). MPC is a "
        "reference row: one controller, not a front, so it is neither pooled nor tested. Every case's `front.csv` "
        "holds each front point's gains (named as in `pareto.csv`) beside its objectives: `sera simulate --run "
