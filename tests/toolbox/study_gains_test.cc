@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "tests/common/cli_run.h"
+#include "tests/toolbox/study_fixture.h"
 #include "sera/toolbox/io/atomic_file.h"
 #include "sera/toolbox/io/front_table.h"
 #include "sera/toolbox/io/solver_json.h"
@@ -218,13 +219,8 @@ seeds: [1]
       return o;
     }
   } runner;
-  const fs::path out = fs::temp_directory_path() / ("sera_study_nothing_" + std::to_string(::getpid()));
-  fs::remove_all(out);
-  PrepareStudyFolder(study, out, false);
-  StudyRunOptions options;
-  options.out = out;
-  options.runner = &runner;
-  RunStudyCases(study, options);
+  const fs::path out =
+      test_fixtures::RunStudyWith(study, "sera_study_nothing_" + std::to_string(::getpid()), runner);
   sera::testing::CliRun run = Sera("simulate --run " + (out / "cases" / study.cases[0].id).string() + " --row knee");
   EXPECT_EQ(run.exit_code, 2) << run.output;
   EXPECT_THAT(run.output, HasSubstr("has no rows: the case kept no point"));

@@ -10,6 +10,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "tests/toolbox/study_fixture.h"
 #include "sera/toolbox/io/atomic_file.h"
 #include "sera/toolbox/study/study_aggregate.h"
 #include "sera/toolbox/study/study_pick.h"
@@ -40,14 +41,7 @@ class FrontRunner final : public CaseRunner {
 };
 
 fs::path RunFakeStudy(const Study& study, const std::string& name, CaseRunner& runner) {
-  const fs::path out = fs::temp_directory_path() / ("sera_study_report_" + name);
-  fs::remove_all(out);
-  PrepareStudyFolder(study, out, false);
-  StudyRunOptions options;
-  options.out = out;
-  options.runner = &runner;
-  RunStudyCases(study, options);
-  return out;
+  return test_fixtures::RunStudyWith(study, "sera_study_report_" + name, runner);
 }
 
 Eigen::MatrixXd Points(std::initializer_list<std::pair<double, double>> points) {
