@@ -132,9 +132,13 @@ TEST(SeraTune, ResumedRunEndsWithTheUninterruptedFront) {
   for (const char* run : {"/tune_part", "/tune_resumed", "/tune_whole"}) std::filesystem::remove_all(dir + run);
   ASSERT_EQ(Sera("tune --config " + ShortConfig() + " --quiet --generations 2 --checkpoint " + checkpoint +
                  " --out " + dir + "/tune_part").exit_code, 0);
-  const CliRun resumed = Sera("tune --config " + ShortConfig() + " --quiet --generations 4 --checkpoint " +
+  const CliRun resumed = Sera("tune --config " + ShortConfig() + " --quiet --threads 2 --generations 4 --checkpoint " +
                               checkpoint + " --resume --out " + dir + "/tune_resumed");
   ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
+  EXPECT_NE(resumed.output.find("resumed from generation 2 of the checkpoint"), std::string::npos) << resumed.output;
+  const auto summary = nlohmann::json::parse(std::ifstream(dir + "/tune_resumed/summary.json"));
+  EXPECT_EQ(summary["resumed_from_generation"], 2);
+  EXPECT_EQ(summary["threads"], 2);  // the threads it flew on
   ASSERT_EQ(Sera("tune --config " + ShortConfig() + " --quiet --generations 4 --out " + dir + "/tune_whole").exit_code, 0);
   EXPECT_EQ(ReadText(dir + "/tune_resumed/pareto.csv"), ReadText(dir + "/tune_whole/pareto.csv"));
 }

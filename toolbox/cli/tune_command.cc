@@ -95,11 +95,12 @@ SimulationConfig TuneConfig(const TuneArgs& a) {
   return config;
 }
 
-void PrintFlightCount(const TuningSettings& t) {
+void PrintFlightCount(const TuningSettings& t, bool resume) {
   const long long plants = std::max<long long>(1, static_cast<long long>(t.plants.size()));
-  std::fprintf(stderr, "sera tune: %lld flights to fly (population %d x %d generations x %lld plant(s))\n",
+  std::fprintf(stderr, "sera tune: %lld flights %s (population %d x %d generations x %lld plant(s))%s\n",
                static_cast<long long>(t.nsga2.population_size) * (t.nsga2.generations + 1) * plants,
-               t.nsga2.population_size, t.nsga2.generations + 1, plants);
+               resume ? "in the whole run" : "to fly", t.nsga2.population_size, t.nsga2.generations + 1, plants,
+               resume ? "; the resumed run flies those of the generations left" : "");
 }
 
 // The front, A, B, the knee and the gain sets it is measured against.
@@ -109,6 +110,9 @@ void PrintTuneResult(const SimulationConfig& config, const TuneCaseResult& r) {
               static_cast<int>(r.front.empty() ? 0 : r.front[0].gains.size()), r.front.empty() ? 0 : r.front[0].evaluation.runs.size(),
               r.front.size(), r.summary.iterations, static_cast<long long>(r.summary.evaluations),
               static_cast<long long>(r.diverged_evaluations), r.summary.wall_time_s);
+  if (r.resumed_from_generation)
+    std::printf("  resumed from generation %d of the checkpoint; the counts are the whole run's\n",
+                *r.resumed_from_generation);
   if (r.knee < 0) {
     std::printf("  no front row flies: every gain set diverged; widen the gain bounds or change the goals\n");
   } else {
@@ -144,7 +148,7 @@ void PrintWhatNext(const TuneCaseResult& r, const TuneArgs& a, bool interrupted,
 void RunTune(const TuneArgs& a) {
   const SimulationConfig config = TuneConfig(a);
   const TuningSettings& t = config.tuning;
-  if (!a.quiet) PrintFlightCount(t);
+  if (!a.quiet) PrintFlightCount(t, a.resume);
   TuneCaseSettings settings;
   settings.threads = a.threads.value_or(0);
   settings.checkpoint = a.checkpoint;

@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
+#include <omp.h>
 
 #include "sera/solvers/indicators.h"
 #include "sera/toolbox/io/csv_table.h"
@@ -479,7 +480,7 @@ void ComputeTuneCase(const TuneCaseSettings& settings, Nsga2Run& run, TuneCaseRe
   DescribeRows(result);
   MeasureHypervolume(result);
   result.nsga2 = run.options();
-  result.threads = settings.threads;
+  result.threads = settings.threads > 0 ? settings.threads : omp_get_max_threads();  // 0: all cores, as flown
   result.resumed_from_generation = run.resumed_from_generation();
   result.out_dir = run.out_dir();
 }
