@@ -68,15 +68,16 @@ TEST(SeraTune, WritesFrontSummaryAndPlots) {
     EXPECT_TRUE(summary.contains(key)) << key;
   EXPECT_EQ(summary["evaluations"], 12 * 5);
   EXPECT_EQ(summary["history"].size(), 5u);
-  // Where the session's time went: the solver's three parts add up to its wall time.
+  // Where the session's time went. The selection part is the solver's wall
+  // time less the two measured parts, so the check that can fail is that
+  // those two, timed inside the run, fit in the run's own time.
   const auto& spent = summary["wall_time_breakdown_s"];
   EXPECT_GT(spent["nsga2_evaluations"].get<double>(), 0.0);
   EXPECT_GT(spent["reference_and_manual_set_flights"].get<double>(), 0.0);
   EXPECT_GT(spent["front_reflight"].get<double>(), 0.0);
+  EXPECT_LE(spent["nsga2_evaluations"].get<double>() + spent["nsga2_observers_progress_checkpoints"].get<double>(),
+            summary["wall_time_s"].get<double>());
   EXPECT_GE(spent["nsga2_selection_sorting_variation"].get<double>(), 0.0);
-  EXPECT_NEAR(spent["nsga2_evaluations"].get<double>() + spent["nsga2_selection_sorting_variation"].get<double>() +
-                  spent["nsga2_observers_progress_checkpoints"].get<double>(),
-              summary["wall_time_s"].get<double>(), 1e-9);
   EXPECT_TRUE(summary["manual_set1"]["metrics"]["status"].is_string());
   EXPECT_TRUE(summary["knee"]["feasibility"]["within_rotor_limits"].is_boolean());
   EXPECT_TRUE(summary["knee"]["hard_goals_missed"].is_array());
