@@ -88,15 +88,41 @@ ControlCommand CascadedPidController::Update(const ControllerInput& in) {
 }
 
 void CascadedPidController::UpdateInto(const ControllerInput& in, ControlCommand* command) {
-  const int n = model_.num_links();
-  const int dofs = models::kBaseDofs + n;
+  VectorQ<double> sigma(models::kBaseDofs + model_.num_links());
+  const Eigen::Vector2d tilt = PositionLoop(in, sigma.data());
+  InnerLoops(in, tilt, sigma.data(), command);
+}
+
+Eigen::Vector2d CascadedPidController::UpdateWithTilt(const ControllerInput& in, const Eigen::Vector2d& tilt,
+                                                      ControlCommand* command) {
+  VectorQ<double> sigma(models::kBaseDofs + model_.num_links());
+  const Eigen::Vector2d asked = PositionLoop(in, sigma.data());
+  InnerLoops(in, tilt, sigma.data(), command);
+  return asked;
+}
+
+Eigen::VectorXd CascadedPidController::LinearState() const {
+  Eigen::VectorXd z(integral_.size() + 2);
+  z << integral_, previous_tilt_reference_;
+  return z;
+}
+
+void CascadedPidController::SetLinearState(const Eigen::VectorXd& z) {
+  if (z.size() != integral_.size() + 2)
+    throw std::invalid_argument("controller state: expected " + std::to_string(integral_.size() + 2) + " entries");
+  integral_ = z.head(integral_.size());
+  previous_tilt_reference_ = z.tail<2>();
+  first_sample_ = false;
+  saturated_ = tilt_clipped_ = false;
+}
+
+Eigen::Vector2d CascadedPidController::PositionLoop(const ControllerInput& in, double* sigma) {
   const double g = model_.parameters().gravity_mps2;
   const double ts = in.sample_time_s;
   if (!(ts > 0.0)) throw std::invalid_argument("controller input: sample_time_s must be > 0");
   const ReferenceSample& ref = in.reference;
-  VectorQ<double> sigma(dofs);
 
-  // Position loop: desired translational acceleration.
+  // Desired translational acceleration.
   for (int a = 0; a < 3; ++a) {
     const PidTriple& k = gains_[a];
     const double e = ref.position[a] - in.q[a];
@@ -120,14 +146,21 @@ void CascadedPidController::UpdateInto(const ControllerInput& in, ControlCommand
     theta_d = std::clamp(theta_d, -limit, limit);
     phi_d = std::clamp(phi_d, -limit, limit);
   }
-  const Eigen::Vector2d tilt(phi_d, theta_d);
+  return Eigen::Vector2d(phi_d, theta_d);
+}
+
+void CascadedPidController::InnerLoops(const ControllerInput& in, const Eigen::Vector2d& tilt, double* sigma,
+                                       ControlCommand* command) {
+  const int n = model_.num_links();
+  const double ts = in.sample_time_s;
+  const ReferenceSample& ref = in.reference;
   const Eigen::Vector2d tilt_rate =
       first_sample_ ? Eigen::Vector2d::Zero() : Eigen::Vector2d((tilt - previous_tilt_reference_) / ts);
   previous_tilt_reference_ = tilt;
   first_sample_ = false;
 
   // Attitude loop.
-  const Eigen::Vector3d attitude_ref(phi_d, theta_d, ref.yaw);
+  const Eigen::Vector3d attitude_ref(tilt[0], tilt[1], ref.yaw);
   const Eigen::Vector3d attitude_rate_ref(tilt_rate[0], tilt_rate[1], ref.yaw_rate);
   for (int a = 0; a < 3; ++a) {
     const PidTriple& k = gains_[3 + a];
@@ -148,7 +181,7 @@ void CascadedPidController::UpdateInto(const ControllerInput& in, ControlCommand
   // Computed torque (5.22) with the nominal model, then the least-squares fit
   // of the available inputs.
   Eigen::Matrix<double, models::kMaxDofs, 1> force;
-  model_.InverseDynamics(in.q.data(), in.qd.data(), sigma.data(), force.data());
+  model_.InverseDynamics(in.q.data(), in.qd.data(), sigma, force.data());
   // w: f_z = (R e_z) . F_p, tau = F_eta, and mu from Q^T mu = F_Omega, solved
   // in closed form (Q^T is [1 0 0; 0 cf -sf; -st sf ct cf ct], det = cos theta).
   const double cf = std::cos(in.q[3]), sf = std::sin(in.q[3]);

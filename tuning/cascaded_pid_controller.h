@@ -84,10 +84,26 @@ class CascadedPidController final : public Controller {
   /// Whether the last sample's allocation saturated (false without a band).
   bool saturated() const { return saturated_; }
 
+  // For linear analysis (tuning/closed_loop_linearization.h).
+  /// One sample with the loop broken at the tilt references: the position
+  /// loop computes phi_d, theta_d (returned) while the attitude loop follows
+  /// `tilt` instead. UpdateInto is this with tilt = the returned value.
+  Eigen::Vector2d UpdateWithTilt(const ControllerInput& input, const Eigen::Vector2d& tilt, ControlCommand* command);
+  /// The controller's state z as one vector: the integrals (PidGains variable
+  /// order), then the previous sample's tilt references phi_d, theta_d.
+  Eigen::VectorXd LinearState() const;
+  /// Sets z (size num_variables + 2); the controller then runs on (not its
+  /// first sample), unsaturated and with the tilt unclipped.
+  void SetLinearState(const Eigen::VectorXd& z);
+
  private:
   // hold: conditional integration, the integral may shrink but not grow.
   double Integrate(int variable, double error, double sample_time_s, bool hold = false);
   void Allocate(ControlCommand* command);
+  // The position loop: sigma[0..2] and the tilt references (clipped) it asks for.
+  Eigen::Vector2d PositionLoop(const ControllerInput& input, double* sigma);
+  // Attitude and joint loops following `tilt`, computed torque, allocation.
+  void InnerLoops(const ControllerInput& input, const Eigen::Vector2d& tilt, double* sigma, ControlCommand* command);
 
   PidGains gains_;
   models::FixedLinkDynamics model_;  // the nominal model (computed torque)

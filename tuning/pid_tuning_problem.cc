@@ -1,5 +1,7 @@
 #include "sera/tuning/pid_tuning_problem.h"
 
+#include "sera/tuning/loop_goals.h"
+
 #include <algorithm>
 #include <cmath>
 #include <exception>
@@ -96,6 +98,35 @@ void PidTuningProblem::Initialise() {
   context_.tracking_threshold_m = plants_.front().simulator.options().metrics.tracking_threshold_m;
   // Fail now, not in a worker thread, when a nominal model is wrong.
   for (const PlantCase& p : plants_) CascadedPidController probe(PidGains::FromVector(lower_), p.nominal_model, controller_options_);
+  if (std::any_of(goals_.begin(), goals_.end(), [](const TuningGoal& g) { return IsLoopGoal(g.type); }))
+    for (const PlantCase& p : plants_)
+      analysers_.emplace_back(p.simulator.plant(), p.simulator.plant_options(), p.nominal_model, controller_options_,
+                              p.simulator.scenario());
+}
+
+void PidTuningProblem::ScoreLoopGoals(const Eigen::VectorXd& gains, GoalEvaluation* e) const {
+  if (analysers_.empty() || e->diverged) return;
+  const bool margins = std::any_of(goals_.begin(), goals_.end(), [](const TuningGoal& g) { return NeedsMargins(g); });
+  for (const ClosedLoopAnalyser& analyser : analysers_) {
+    std::vector<PointAnalysis> points;
+    try {
+      points = analyser.Analyse(PidGains::FromVector(gains), margins);
+    } catch (const std::exception&) {  // an eigenvalue iteration that failed: the goal is unmeasured
+      for (size_t i = 0; i < goals_.size(); ++i)
+        if (IsLoopGoal(goals_[i].type)) e->goal_values[i] = kUnmeasuredGoalValue;
+      return;
+    }
+    for (size_t i = 0; i < goals_.size(); ++i)
+      if (IsLoopGoal(goals_[i].type)) e->goal_values[i] = std::max(e->goal_values[i], LoopGoalValue(goals_[i], points));
+  }
+}
+
+std::string PidTuningProblem::DescribeLoopGoalMiss(const Eigen::VectorXd& gains, int goal) const {
+  for (size_t p = 0; p < analysers_.size(); ++p) {
+    const std::string miss = DescribeLoopMiss(goals_.at(goal), analysers_[p].Analyse(PidGains::FromVector(gains)));
+    if (!miss.empty()) return analysers_.size() > 1 ? miss + " on " + plants_[p].name : miss;
+  }
+  return "";
 }
 
 SimulationResult PidTuningProblem::Simulate(const Eigen::VectorXd& gains, int plant) const {
@@ -127,7 +158,8 @@ GoalEvaluation PidTuningProblem::Combine(std::vector<SimulationResult> runs) con
       e.fraction_not_completed = std::max(e.fraction_not_completed, fraction);
     }
     for (size_t i = 0; i < goals_.size(); ++i)
-      e.goal_values[i] = std::max(e.goal_values[i], GoalValue(goals_[i], r.metrics, context_));
+      if (!IsLoopGoal(goals_[i].type))  // scored by ScoreLoopGoals on the gains
+        e.goal_values[i] = std::max(e.goal_values[i], GoalValue(goals_[i], r.metrics, context_));
   }
   e.runs = std::move(runs);
   return e;
@@ -136,7 +168,9 @@ GoalEvaluation PidTuningProblem::Combine(std::vector<SimulationResult> runs) con
 GoalEvaluation PidTuningProblem::EvaluateGoals(const Eigen::VectorXd& gains) const {
   std::vector<SimulationResult> runs;
   for (int p = 0; p < num_plants(); ++p) runs.push_back(Simulate(gains, p, true));
-  return Combine(std::move(runs));
+  GoalEvaluation e = Combine(std::move(runs));
+  ScoreLoopGoals(gains, &e);
+  return e;
 }
 
 void PidTuningProblem::Score(const GoalEvaluation& e, solvers::VectorRef f, solvers::VectorRef g) const {
@@ -253,6 +287,11 @@ std::vector<GoalEvaluation> PidTuningProblem::EvaluateGoalsBatch(const Eigen::Ma
     std::vector<SimulationResult> mine(std::make_move_iterator(runs.begin() + k * plants),
                                        std::make_move_iterator(runs.begin() + (k + 1) * plants));
     evaluations.push_back(Combine(std::move(mine)));
+  }
+  if (!analysers_.empty()) {
+    const int threads = num_threads > 0 ? num_threads : omp_get_max_threads();
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads) if (threads != 1)
+    for (int k = 0; k < count; ++k) ScoreLoopGoals(x.col(k), &evaluations[k]);
   }
   return evaluations;
 }

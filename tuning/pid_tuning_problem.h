@@ -29,6 +29,7 @@
 #include "sera/models/aerial_manipulator_parameters.h"
 #include "sera/solvers/problem.h"
 #include "sera/tuning/cascaded_pid_controller.h"
+#include "sera/tuning/closed_loop_analysis.h"
 #include "sera/tuning/closed_loop_simulator.h"
 #include "sera/tuning/tuning_goals.h"
 
@@ -125,8 +126,15 @@ class PidTuningProblem final : public solvers::Problem {
   /// (whole SIMD batches, at least one) when the pool is too small to give
   /// every thread lanes() flights.
   int LanesPerThread(int flights, int threads) const;
-  /// Combines per-plant runs into goal values (worst case) and divergence.
+  /// Combines per-plant runs into goal values (worst case) and divergence;
+  /// loop goals (margins, poles) stay 0 there: ScoreLoopGoals scores them.
   GoalEvaluation Combine(std::vector<SimulationResult> runs) const;
+  /// Scores the loop goals of `gains` on each plant's linearised loop (the
+  /// worst over plants) into e->goal_values; nothing when the evaluation
+  /// diverged or there are no loop goals.
+  void ScoreLoopGoals(const Eigen::VectorXd& gains, GoalEvaluation* e) const;
+  /// A loop goal's miss in words (empty when met), on the first plant that misses it.
+  std::string DescribeLoopGoalMiss(const Eigen::VectorXd& gains, int goal) const;
   /// Objectives (soft goals) and constraints of an evaluation.
   void Score(const GoalEvaluation& e, solvers::VectorRef f, solvers::VectorRef g) const;
   /// Objectives of one finished simulation of plant 0, in objective order
@@ -157,6 +165,7 @@ class PidTuningProblem final : public solvers::Problem {
   std::unique_ptr<CascadedPidController> MakeController(const Eigen::VectorXd& gains, int plant) const;
 
   std::vector<PlantCase> plants_;
+  std::vector<ClosedLoopAnalyser> analysers_;  // per plant, when a goal is a loop goal
   CascadedPidOptions controller_options_;
   PidTuningOptions options_;
   std::vector<TuningGoal> goals_;

@@ -29,7 +29,16 @@ constexpr GoalName kGoalNames[] = {
     {GoalType::kRotorForces, "rotor_forces"},
     {GoalType::kSaturationTime, "saturation_time"},
     {GoalType::kMinAltitude, "min_altitude"},
+    {GoalType::kMargins, "margins"},
+    {GoalType::kPoles, "poles"},
 };
+
+std::string Figure(double v) {
+  std::ostringstream out;
+  out.precision(3);
+  out << v;
+  return out.str();
+}
 
 bool PerLink(GoalType type) { return type == GoalType::kOvershoot || type == GoalType::kSettlingTime; }
 
@@ -135,6 +144,26 @@ std::string TuningGoal::Name() const {
 }
 
 void TuningGoal::Validate(int num_links, const std::string& field) const {
+  if (type == GoalType::kMargins) {
+    // The disk margin alpha < 2 of a finite gain margin and a phase margin below 90 deg.
+    if (!(gain_margin_db >= 0.0 && gain_margin_db <= 40.0))
+      throw std::invalid_argument(field + ".gain_db: expected 0 < gain_db <= 40 dB, got " + Figure(gain_margin_db));
+    if (!(phase_margin_rad >= 0.0 && phase_margin_rad < std::numbers::pi / 2.0))
+      throw std::invalid_argument(field + ".phase_deg: expected 0 < phase_deg < 90 deg, got " +
+                                  Figure(phase_margin_rad * 180.0 / std::numbers::pi));
+    if (gain_margin_db == 0.0 && phase_margin_rad == 0.0)
+      throw std::invalid_argument(field + ": a margins goal needs gain_db, phase_deg or both");
+    return;
+  }
+  if (type == GoalType::kPoles) {
+    if (!(max_spectral_radius >= 0.0 && max_spectral_radius < 1.0))
+      throw std::invalid_argument(field + ".max_spectral_radius: expected 0 < value < 1, got " + Figure(max_spectral_radius));
+    if (!(min_damping >= 0.0 && min_damping < 1.0))
+      throw std::invalid_argument(field + ".min_damping: expected 0 < value < 1, got " + Figure(min_damping));
+    if (max_spectral_radius == 0.0 && min_damping == 0.0)
+      throw std::invalid_argument(field + ": a poles goal needs max_spectral_radius, min_damping or both");
+    return;
+  }
   if (type == GoalType::kRotorForces) {
     if (!(std::isfinite(min_n) && std::isfinite(max_n) && min_n < max_n))
       throw std::invalid_argument(field + ": expected finite min_n < max_n, got [" + std::to_string(min_n) + ", " +
@@ -194,18 +223,17 @@ double GoalValue(const TuningGoal& goal, const Metrics& m, const GoalContext& c)
     case GoalType::kMinAltitude:
       // 1 at the bound, 0 at twice the bound, 2 on the ground: graded both ways.
       return m.min_altitude_m ? (2.0 * goal.limit - *m.min_altitude_m) / goal.limit : kUnmeasuredGoalValue;
+    case GoalType::kMargins:
+    case GoalType::kPoles:
+      throw std::logic_error(std::string("goal ") + ToString(goal.type) +
+                             " is scored on the linearised loop (LoopGoalValue), not on a flight's metrics");
   }
   return Measured(std::nullopt);
 }
 
-namespace {
+bool IsLoopGoal(GoalType type) { return type == GoalType::kMargins || type == GoalType::kPoles; }
 
-std::string Figure(double v) {
-  std::ostringstream out;
-  out.precision(3);
-  out << v;
-  return out.str();
-}
+namespace {
 
 // The worst link of a per-link goal that never settled, or -1.
 int UnsettledLink(const TuningGoal& goal, const Metrics& m) {

@@ -43,11 +43,19 @@ enum class GoalType {
   kRotorForces,           ///< demanded rotor forces within [min_n, max_n]
   kSaturationTime,        ///< share of the flight with the demand outside the rotor band
   kMinAltitude,           ///< lowest altitude z of the body (m), at least the limit
+  /// Disk-based gain and phase margins of the linearised loop (tuning/loop_goals.h).
+  kMargins,
+  /// Spectral radius and damping of the linearised closed loop (tuning/loop_goals.h).
+  kPoles,
 };
+
+/// Goals scored on the linearised closed loop of the gains, not on a flight:
+/// margins and poles (tuning/loop_goals.h); GoalValue refuses them.
+bool IsLoopGoal(GoalType type);
 
 /// YAML names: tracking, smoothness, g1, g2, overshoot, settling_time,
 /// max_position_deviation, tracking_start, max_tilt, rotor_forces,
-/// saturation_time, min_altitude.
+/// saturation_time, min_altitude, margins, poles.
 const char* ToString(GoalType type);
 /// Throws std::invalid_argument naming `field` and the allowed names.
 GoalType ParseGoalType(const std::string& name, const std::string& field);
@@ -85,11 +93,21 @@ struct TuningGoal {
   /// Rotor forces: the allowed band [min_n, max_n] (N), min_n < max_n.
   double min_n = 0.0;
   double max_n = 0.0;
+  /// Margins: the disk-based gain (dB) and phase (rad) margins every listed
+  /// loop keeps at every operating point (0: no requirement of that kind),
+  /// and the loops (LoopNames; empty: every loop).
+  double gain_margin_db = 0.0;
+  double phase_margin_rad = 0.0;
+  std::vector<std::string> loops{};
+  /// Poles: the closed loop's spectral radius at most this (0: none) and
+  /// every mode's damping ratio at least min_damping (0: none).
+  double max_spectral_radius = 0.0;
+  double min_damping = 0.0;
 
   /// Column name: tracking, smoothness, g1, g2 (with _limit when hard, so a
   /// hard bound can sit beside the objective), overshoot1 (or overshoot for
   /// the worst link), settling1, max_position_deviation, tracking_start,
-  /// max_tilt, rotor_forces.
+  /// max_tilt, rotor_forces, margins, poles.
   std::string Name() const;
   /// Throws std::invalid_argument naming `field` when the limit or link is out of range.
   void Validate(int num_links, const std::string& field) const;

@@ -52,8 +52,10 @@ inline CliRun Sera(const std::string& args) { return RunShell(std::string(SERA_B
 /// A sera process started in the background; Wait() collects it.
 class RunningSera {
  public:
-  explicit RunningSera(const std::vector<std::string>& args) {
-    std::vector<std::string> argv = {SERA_BINARY};
+  explicit RunningSera(const std::vector<std::string>& args) : RunningSera(SERA_BINARY, args) {}
+  /// Any program (found on PATH when it names no folder), no shell.
+  RunningSera(const std::string& program, const std::vector<std::string>& args) {
+    std::vector<std::string> argv = {program};
     argv.insert(argv.end(), args.begin(), args.end());
     std::vector<char*> raw;
     for (std::string& a : argv) raw.push_back(a.data());
@@ -66,7 +68,7 @@ class RunningSera {
       dup2(fds[1], 2);
       close(fds[0]);
       close(fds[1]);
-      execv(raw[0], raw.data());
+      execvp(raw[0], raw.data());
       _exit(127);
     }
     close(fds[1]);
@@ -101,5 +103,10 @@ class RunningSera {
 
 /// Runs sera with exactly these arguments (no shell) and waits.
 inline CliRun SeraArgv(const std::vector<std::string>& args) { return RunningSera(args).Wait(); }
+
+/// Runs any program with exactly these arguments (no shell) and waits.
+inline CliRun ProgramArgv(const std::string& program, const std::vector<std::string>& args) {
+  return RunningSera(program, args).Wait();
+}
 
 }  // namespace sera::testing

@@ -1,5 +1,7 @@
 #include "sera/toolbox/config/tuning_settings.h"
 
+#include "sera/tuning/closed_loop_linearization.h"
+
 #include "sera/models/angles.h"
 #include <algorithm>
 #include <cmath>
@@ -55,6 +57,43 @@ double DefaultLimit(GoalType type) {
 
 YAML::Node Number(double v) { return YAML::Node(FormatDouble(v)); }
 
+// A value that must be given > 0 (and below `below`, when not 0).
+double PositiveField(const YAML::Node& node, const std::string& key, const std::string& path, double below) {
+  const double v = F::Number(node[key], path + "." + key);
+  if (!(v > 0.0) || (below > 0.0 && !(v < below)))
+    throw std::invalid_argument(path + "." + key + ": expected 0 < " + key + (below > 0.0 ? " < " + FormatDouble(below) : "") +
+                                ", got " + FormatDouble(v) + F::Where(node[key]));
+  return v;
+}
+
+// margins: gain_db, phase_deg, loops; poles: max_spectral_radius, min_damping.
+void ParseLoopGoal(const YAML::Node& node, const std::string& path, int num_links, tuning::TuningGoal* goal) {
+  if (goal->type == GoalType::kMargins) {
+    F::CheckKeys(node, path, {"type", "hard", "gain_db", "phase_deg", "loops"});
+    if (node["gain_db"]) goal->gain_margin_db = PositiveField(node, "gain_db", path, 40.0 + 1e-9);
+    if (node["phase_deg"]) goal->phase_margin_rad = PositiveField(node, "phase_deg", path, 90.0) * kDeg;
+    if (const YAML::Node loops = node["loops"]) {
+      const std::vector<std::string> names = tuning::LoopNames(num_links);
+      if (!loops.IsSequence() || loops.size() == 0)
+        throw std::invalid_argument(path + ".loops: expected a list of loop names" + F::Where(loops));
+      for (size_t i = 0; i < loops.size(); ++i) {
+        const std::string field = path + ".loops[" + std::to_string(i) + "]";
+        const std::string name = F::String(loops[i], field);
+        if (std::find(names.begin(), names.end(), name) == names.end()) {
+          std::string allowed;
+          for (const std::string& n : names) allowed += (allowed.empty() ? "" : ", ") + n;
+          throw std::invalid_argument(field + ": unknown loop '" + name + "'; expected one of " + allowed + F::Where(loops[i]));
+        }
+        goal->loops.push_back(name);
+      }
+    }
+  } else {
+    F::CheckKeys(node, path, {"type", "hard", "max_spectral_radius", "min_damping"});
+    if (node["max_spectral_radius"]) goal->max_spectral_radius = PositiveField(node, "max_spectral_radius", path, 1.0);
+    if (node["min_damping"]) goal->min_damping = PositiveField(node, "min_damping", path, 1.0);
+  }
+}
+
 tuning::TuningGoal ParseGoal(const YAML::Node& node, const std::string& path, int num_links) {
   if (!node.IsMap()) throw std::invalid_argument(path + ": expected a mapping with a type" + F::Where(node));
   if (!node["type"]) throw std::invalid_argument(path + ".type: missing; every goal needs a type" + F::Where(node));
@@ -68,6 +107,8 @@ tuning::TuningGoal ParseGoal(const YAML::Node& node, const std::string& path, in
       throw std::invalid_argument(path + ": rotor_forces needs min_n and max_n (N)" + F::Where(node));
     goal.min_n = F::Number(node["min_n"], path + ".min_n");
     goal.max_n = F::Number(node["max_n"], path + ".max_n");
+  } else if (goal.type == GoalType::kMargins || goal.type == GoalType::kPoles) {
+    ParseLoopGoal(node, path, num_links, &goal);
   } else if (goal.type == GoalType::kOvershoot || goal.type == GoalType::kSettlingTime) {
     F::CheckKeys(node, path, {"type", "hard", "link", limit.key});
     if (node["link"]) goal.link = static_cast<int>(F::Integer(node["link"], path + ".link", 1, num_links));
@@ -349,6 +390,17 @@ YAML::Node GoalYaml(const tuning::TuningGoal& g) {
   if (g.type == GoalType::kRotorForces) {
     node["min_n"] = Number(g.min_n);
     node["max_n"] = Number(g.max_n);
+    return node;
+  }
+  if (g.type == GoalType::kMargins) {
+    if (g.gain_margin_db > 0.0) node["gain_db"] = Number(g.gain_margin_db);
+    if (g.phase_margin_rad > 0.0) node["phase_deg"] = ExactDegrees(g.phase_margin_rad);
+    for (const std::string& l : g.loops) node["loops"].push_back(l);
+    return node;
+  }
+  if (g.type == GoalType::kPoles) {
+    if (g.max_spectral_radius > 0.0) node["max_spectral_radius"] = Number(g.max_spectral_radius);
+    if (g.min_damping > 0.0) node["min_damping"] = Number(g.min_damping);
     return node;
   }
   if (g.link > 0) node["link"] = g.link;

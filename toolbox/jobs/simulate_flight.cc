@@ -186,7 +186,8 @@ void ApplyOverrides(const FlightRequest& a, SimulationConfig& config) {
 // row's stored value when there is one.
 std::vector<FlightGoal> ScoreGoals(const Flight& f, const tuning::SimulationResult& result) {
   const tuning::PidTuningProblem problem = MakeTuningProblem(f.config);
-  const tuning::GoalEvaluation e = problem.Combine({result});
+  tuning::GoalEvaluation e = problem.Combine({result});
+  problem.ScoreLoopGoals(f.config.gains.ToVector(), &e);
   std::vector<FlightGoal> goals;
   for (size_t i = 0; i < problem.goals().size(); ++i) {
     const auto& g = problem.goals()[i];

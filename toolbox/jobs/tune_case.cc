@@ -108,6 +108,10 @@ std::vector<std::string> HardGoalMisses(const tuning::PidTuningProblem& p, const
     return {out.str()};
   }
   for (int goal : p.constraint_goals()) {
+    if (tuning::IsLoopGoal(p.goals()[goal].type)) {
+      if (s.evaluation.goal_values[goal] > 1.0) misses.push_back(p.DescribeLoopGoalMiss(s.gains, goal));
+      continue;
+    }
     // Described on the plant where the goal is worst.
     int worst = 0;
     double value = -INFINITY;
