@@ -55,7 +55,21 @@ struct PointAnalysis {
   std::vector<LoopAnalysis> loops;  ///< empty when margins were not asked for
 };
 
-PointAnalysis AnalysePoint(const ClosedLoopModel& model, bool with_margins, const MarginOptions& options = {});
+/// kNone: the modes only; kDisk: also every loop's disk margin (all the
+/// margins goal needs; DiskMargins); kFull: every margin (ComputeMargins).
+enum class MarginDetail { kNone, kDisk, kFull };
+
+PointAnalysis AnalysePoint(const ClosedLoopModel& model, MarginDetail detail, const MarginOptions& options = {});
+
+/// Every loop's disk margin at once from the closed loop: breaking loop i,
+/// L_i = c_i (zI - A_i)^-1 b_i with A_i - b_i c_i = A, so its sensitivity is
+/// S_i = 1 / (1 + L_i) = 1 - c_i (zI - A)^-1 b_i (the matrix inversion
+/// lemma), evaluated in A's eigenbasis in O(n) per frequency. The peak of
+/// |S_i - 1/2| is sought on a logarithmic grid plus the closed-loop poles'
+/// frequencies, refined around the largest values. Falls back to
+/// ComputeMargins where A's eigenvectors are ill-conditioned. Same order as
+/// model.loops; agrees with ComputeMargins(loop).disk_margin.
+std::vector<double> DiskMargins(const ClosedLoopModel& model);
 
 class ClosedLoopAnalyser {
  public:
@@ -63,7 +77,7 @@ class ClosedLoopAnalyser {
   ClosedLoopAnalyser(const models::AerialManipulatorParameters& plant, const PlantOptions& plant_options,
                      const models::AerialManipulatorParameters& nominal, const CascadedPidOptions& controller_options,
                      const Scenario& scenario);
-  std::vector<PointAnalysis> Analyse(const PidGains& gains, bool with_margins = true,
+  std::vector<PointAnalysis> Analyse(const PidGains& gains, MarginDetail detail = MarginDetail::kFull,
                                      const MarginOptions& options = {}) const;
   const std::vector<ClosedLoopLinearizer>& linearizers() const { return linearizers_; }
 

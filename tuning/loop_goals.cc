@@ -82,7 +82,7 @@ double LoopGoalValue(const TuningGoal& goal, const std::vector<PointAnalysis>& p
 std::string DescribeLoopMiss(const TuningGoal& goal, const std::vector<PointAnalysis>& points) {
   std::string where;
   if (const double rho = UnstableRadius(points, &where); rho > 0.0)
-    return goal.Name() + ": the closed loop is unstable at " + where + " (spectral radius " + LoopFigure(rho) + ")";
+    return goal.Name() + ": the closed loop is unstable at " + where + " (spectral radius " + std::to_string(rho) + ")";
   if (goal.type == GoalType::kMargins) {
     const WorstLoopGoal w = WorstMargins(goal, points);
     if (w.value <= 1.0) return "";

@@ -110,7 +110,7 @@ void PidTuningProblem::ScoreLoopGoals(const Eigen::VectorXd& gains, GoalEvaluati
   for (const ClosedLoopAnalyser& analyser : analysers_) {
     std::vector<PointAnalysis> points;
     try {
-      points = analyser.Analyse(PidGains::FromVector(gains), margins);
+      points = analyser.Analyse(PidGains::FromVector(gains), margins ? MarginDetail::kDisk : MarginDetail::kNone);
     } catch (const std::exception&) {  // an eigenvalue iteration that failed: the goal is unmeasured
       for (size_t i = 0; i < goals_.size(); ++i)
         if (IsLoopGoal(goals_[i].type)) e->goal_values[i] = kUnmeasuredGoalValue;
@@ -123,7 +123,8 @@ void PidTuningProblem::ScoreLoopGoals(const Eigen::VectorXd& gains, GoalEvaluati
 
 std::string PidTuningProblem::DescribeLoopGoalMiss(const Eigen::VectorXd& gains, int goal) const {
   for (size_t p = 0; p < analysers_.size(); ++p) {
-    const std::string miss = DescribeLoopMiss(goals_.at(goal), analysers_[p].Analyse(PidGains::FromVector(gains)));
+    const std::string miss =
+        DescribeLoopMiss(goals_.at(goal), analysers_[p].Analyse(PidGains::FromVector(gains), MarginDetail::kDisk));
     if (!miss.empty()) return analysers_.size() > 1 ? miss + " on " + plants_[p].name : miss;
   }
   return "";

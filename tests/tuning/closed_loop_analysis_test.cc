@@ -7,6 +7,7 @@
 #include <complex>
 #include <filesystem>
 #include <functional>
+#include <random>
 #include <sstream>
 
 #include <gtest/gtest.h>
@@ -255,6 +256,34 @@ TEST(ClosedLoopAnalysis, MarginsAgreeWithOctave) {
   }
   std::filesystem::remove_all(dir);
   EXPECT_GE(checked, 2);
+}
+
+}  // namespace
+}  // namespace sera::tuning
+
+namespace sera::tuning {
+namespace {
+
+// The fast disk margins (from the closed loop's eigenbasis) agree with the
+// broken loops' own frequency sweeps, on the default gains and on gains drawn
+// at random inside the bounds (seeded).
+TEST(ClosedLoopAnalysis, DiskMarginsFromTheClosedLoopAgreeWithEachLoop) {
+  std::vector<Loop> loops;
+  loops.push_back(DefaultLoop());
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> gain(0.5, 50.0);
+  for (int k = 0; k < 4; ++k) {
+    Eigen::VectorXd g(27);
+    for (int i = 0; i < 27; ++i) g[i] = i % 3 == 1 ? 0.0 : gain(rng);
+    loops.emplace_back(toolbox::DefaultSimulationConfig(), PidGains::FromVector(g), 0.02);
+  }
+  for (const Loop& loop : loops) {
+    const std::vector<double> fast = DiskMargins(loop.model);
+    for (size_t i = 0; i < loop.model.loops.size(); ++i) {
+      const double reference = ComputeMargins(loop.model.loops[i].loop).disk_margin;
+      EXPECT_NEAR(fast[i], reference, 1e-6 * std::max(1.0, reference)) << loop.model.loops[i].name;
+    }
+  }
 }
 
 }  // namespace
