@@ -26,8 +26,13 @@ FixedLinkDynamics::FixedLinkDynamics(const AerialManipulatorParameters& paramete
 }
 
 void FixedLinkDynamics::Acceleration(const double* q, const double* qd, const double* w, double* qdd) const {
+  Acceleration(q, qd, w, qdd, nullptr);
+}
+
+void FixedLinkDynamics::Acceleration(const double* q, const double* qd, const double* w, double* qdd,
+                                     const double* external) const {
   ForLinkCount(num_links_, [&](auto n) {
-    Accelerate<double, decltype(n)::value>(parameters_, points_.data(), num_points_, q, qd, w, qdd);
+    Accelerate<double, decltype(n)::value>(parameters_, points_.data(), num_points_, q, qd, w, qdd, external);
   });
 }
 
@@ -38,7 +43,13 @@ void FixedLinkDynamics::AccelerationLanes(const double* q, const double* qd, con
 
 void FixedLinkDynamics::AccelerationLanes(const double* q, const double* qd, const double* w, double* qdd, int lanes,
                                           int count) const {
-  lanes::Widest().kernel(parameters_, points_.data(), num_points_, q, qd, w, qdd, lanes, std::min(count, lanes));
+  AccelerationLanes(q, qd, w, qdd, lanes, count, nullptr);
+}
+
+void FixedLinkDynamics::AccelerationLanes(const double* q, const double* qd, const double* w, double* qdd, int lanes,
+                                          int count, const double* external) const {
+  lanes::Widest().kernel(parameters_, points_.data(), num_points_, q, qd, w, qdd, lanes, std::min(count, lanes),
+                         external);
 }
 
 const char* FixedLinkDynamics::LaneInstructionSet() { return lanes::Widest().name; }

@@ -36,6 +36,13 @@ class FixedLinkDynamics {
   int num_links() const { return num_links_; }
   /// qdd = M^-1 (B w - C q' - G). q, qd, qdd: 6 + n values; w: 4 + n (N, N m).
   void Acceleration(const double* q, const double* qd, const double* w, double* qdd) const;
+  /// The same with an external generalised force on the body (a disturbance):
+  /// qdd = M^-1 (B w - C q' - G + [F; Q^T tau; 0]), external = [F, tau] (6
+  /// values): F a world-frame force (N) on the position coordinates, tau a
+  /// body-frame torque (N m), mapped to the Euler coordinates by Q^T, the
+  /// transpose of the angular-rate map omega_body = Q(Omega) Omega'. Null:
+  /// exactly Acceleration above.
+  void Acceleration(const double* q, const double* qd, const double* w, double* qdd, const double* external) const;
   /// The same for `lanes` states side by side, value i of lane l at
   /// [i * lanes + l] in each array: SIMD batches (xsimd) of the widest
   /// instruction set this CPU runs (LaneInstructionSet()) through the same
@@ -46,6 +53,11 @@ class FixedLinkDynamics {
   /// still `lanes`), rounded up to whole batches; the rest of qdd is left as
   /// it is.
   void AccelerationLanes(const double* q, const double* qd, const double* w, double* qdd, int lanes, int count) const;
+  /// The same with external generalised forces (null: none), 6 values per
+  /// lane in the same layout, bit-identical lane by lane to the scalar
+  /// Acceleration with external.
+  void AccelerationLanes(const double* q, const double* qd, const double* w, double* qdd, int lanes, int count,
+                         const double* external) const;
   /// "avx512f", "avx2" or the build's baseline (xsimd's name, "sse2" on x86-64).
   static const char* LaneInstructionSet();
   /// Doubles per SIMD batch of LaneInstructionSet() (8, 4, 2): lane counts

@@ -10,9 +10,12 @@
 
 namespace sera::models::lanes {
 
-/// Lanes [0, count) of `lanes` side by side (count rounded up to whole batches).
+/// Lanes [0, count) of `lanes` side by side (count rounded up to whole batches);
+/// external: null, or 6 external generalised-force values per lane (see
+/// FixedLinkDynamics::Acceleration).
 using Kernel = void (*)(const AerialManipulatorParameters& parameters, const ArmPoint* points, int num_points,
-                        const double* q, const double* qd, const double* w, double* qdd, int lanes, int count);
+                        const double* q, const double* qd, const double* w, double* qdd, int lanes, int count,
+                        const double* external);
 
 /// Sines and cosines of n values, in batches.
 using SinCos = void (*)(const double* x, double* s, double* c, int n);

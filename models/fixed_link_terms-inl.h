@@ -316,9 +316,16 @@ void ComputeBlocks(const AerialManipulatorParameters& par, const T* q, const T* 
 // M q'' = B w - C q' - G, solved by the Schur complement of M's m_total I
 // block: with M = [m I, R C; (R C)^T, B], (B - C^T C / m) x_2 = b_2 - C^T R^T b_1 / m
 // and x_1 = R (R^T b_1 - C x_2) / m, a (3 + N) Cholesky instead of (6 + N).
+// external, when not null, is an external generalised force on the body
+// (6 values): a world-frame force (N) on the position coordinates, which
+// enters the body-frame translational row as R^T F, and a body-frame torque
+// (N m), which enters beside the body moment mu and so reaches the Euler
+// coordinates as Q^T tau (Q^T is the transpose of the angular-rate map
+// omega_body = Q Omega'). Null adds nothing, not even a zero, so a flight
+// without a disturbance rounds exactly as before.
 template <typename T, int N>
 void Accelerate(const AerialManipulatorParameters& par, const ArmPoint* points, int num_points, const T* q, const T* qd,
-                const T* input, T* qdd) {
+                const T* input, T* qdd, const T* external = nullptr) {
   constexpr int D = 3 + N;
   Blocks<T, N> blocks;
   ComputeBlocks<T, N>(par, q, qd, points, num_points, blocks);
@@ -332,8 +339,16 @@ void Accelerate(const AerialManipulatorParameters& par, const ArmPoint* points, 
   // R^T b_1 = f e_z - h_v - m_total R^T g e_z (body frame).
   const double g = par.gravity_mps2;
   const Vec3T<T> gravity_body{t.rot[2][0] * g, t.rot[2][1] * g, t.rot[2][2] * g};
-  const Vec3T<T> b1 = Vec3T<T>{0.0, 0.0, input[0]} - t.h_v - t.mass_total * gravity_body;
-  const Vec3T<T> moment = Vec3T<T>{input[1], input[2], input[3]} - t.h_w - t.g_w;
+  Vec3T<T> b1 = Vec3T<T>{0.0, 0.0, input[0]} - t.h_v - t.mass_total * gravity_body;
+  Vec3T<T> moment_input{input[1], input[2], input[3]};
+  if (external) {
+    // R^T F: the world force in the body frame.
+    b1 = b1 + Vec3T<T>{t.rot[0][0] * external[0] + t.rot[1][0] * external[1] + t.rot[2][0] * external[2],
+                       t.rot[0][1] * external[0] + t.rot[1][1] * external[1] + t.rot[2][1] * external[2],
+                       t.rot[0][2] * external[0] + t.rot[1][2] * external[1] + t.rot[2][2] * external[2]};
+    moment_input = moment_input + Vec3T<T>{external[3], external[4], external[5]};
+  }
+  const Vec3T<T> moment = moment_input - t.h_w - t.g_w;
   T x[D];
   for (int j = 0; j < 3; ++j) x[j] = t.qm[0][j] * moment.x + t.qm[1][j] * moment.y + t.qm[2][j] * moment.z;
   for (int k = 0; k < N; ++k) x[3 + k] = input[4 + k] - t.h_eta[k] - t.g_eta[k];
@@ -350,25 +365,31 @@ void Accelerate(const AerialManipulatorParameters& par, const ArmPoint* points, 
 // Lanes: states side by side (lane l of value i at [i * lanes + l]), a batch
 // of Batch::size lanes at a time through the same arithmetic, the rest one by
 // one; only the batches that hold one of the first `count` lanes.
+// external: null, or 6 values per lane in the same layout (Accelerate's).
 template <typename Batch, int N>
 void AccelerateLanes(const AerialManipulatorParameters& par, const ArmPoint* points, int num_points, const double* q,
-                     const double* qd, const double* input, double* qdd, int lanes, int count) {
+                     const double* qd, const double* input, double* qdd, int lanes, int count,
+                     const double* external) {
   constexpr int kBatch = static_cast<int>(Batch::size);
   constexpr int D = kBaseDofs + N, W = 4 + N;
   int l = 0;
   for (; l + kBatch <= lanes && l < count; l += kBatch) {
-    Batch bq[D], bqd[D], bw[W], bqdd[D];
+    Batch bq[D], bqd[D], bw[W], bqdd[D], bext[6];
     for (int i = 0; i < D; ++i)
       bq[i] = Batch::load_unaligned(q + i * lanes + l), bqd[i] = Batch::load_unaligned(qd + i * lanes + l);
     for (int i = 0; i < W; ++i) bw[i] = Batch::load_unaligned(input + i * lanes + l);
-    Accelerate<Batch, N>(par, points, num_points, bq, bqd, bw, bqdd);
+    if (external)
+      for (int i = 0; i < 6; ++i) bext[i] = Batch::load_unaligned(external + i * lanes + l);
+    Accelerate<Batch, N>(par, points, num_points, bq, bqd, bw, bqdd, external ? bext : nullptr);
     for (int i = 0; i < D; ++i) bqdd[i].store_unaligned(qdd + i * lanes + l);
   }
   for (; l < lanes && l < count; ++l) {
-    double sq[D], sqd[D], sw[W], sqdd[D];
+    double sq[D], sqd[D], sw[W], sqdd[D], sext[6];
     for (int i = 0; i < D; ++i) sq[i] = q[i * lanes + l], sqd[i] = qd[i * lanes + l];
     for (int i = 0; i < W; ++i) sw[i] = input[i * lanes + l];
-    Accelerate<double, N>(par, points, num_points, sq, sqd, sw, sqdd);
+    if (external)
+      for (int i = 0; i < 6; ++i) sext[i] = external[i * lanes + l];
+    Accelerate<double, N>(par, points, num_points, sq, sqd, sw, sqdd, external ? sext : nullptr);
     for (int i = 0; i < D; ++i) qdd[i * lanes + l] = sqdd[i];
   }
 }
@@ -389,9 +410,10 @@ void ForLinkCount(int n, F&& f) {
 // The lane kernel of this translation unit's instruction set.
 inline void AccelerationLanesKernel(const AerialManipulatorParameters& par, const ArmPoint* points, int num_points,
                                     const double* q, const double* qd, const double* w, double* qdd, int lanes,
-                                    int count) {
+                                    int count, const double* external) {
   ForLinkCount(par.num_links(), [&](auto n) {
-    AccelerateLanes<xsimd::batch<double>, decltype(n)::value>(par, points, num_points, q, qd, w, qdd, lanes, count);
+    AccelerateLanes<xsimd::batch<double>, decltype(n)::value>(par, points, num_points, q, qd, w, qdd, lanes, count,
+                                                              external);
   });
 }
 

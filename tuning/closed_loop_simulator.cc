@@ -105,6 +105,12 @@ std::unique_ptr<solvers::OdeIntegrator> ClosedLoopSimulator::MakeIntegrator() co
   throw std::logic_error("unknown integrator");
 }
 
+ClosedLoopSimulator ClosedLoopSimulator::WithSeed(std::uint64_t seed) const {
+  ClosedLoopSimulator copy = *this;
+  copy.scenario_.seed = seed;
+  return copy;
+}
+
 SimulationResult ClosedLoopSimulator::Run(Controller& controller) const {
   return Run(controller, options_.record_trajectory);
 }

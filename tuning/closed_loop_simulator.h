@@ -113,6 +113,9 @@ class ClosedLoopSimulator {
   const ReferenceTable& references() const { return *references_; }
   const SimulationOptions& options() const { return options_; }
   std::unique_ptr<solvers::OdeIntegrator> MakeIntegrator() const;
+  /// A copy whose scenario has another seed (its gust and noise streams; the
+  /// reference table is shared): one noise realisation of this flight.
+  ClosedLoopSimulator WithSeed(std::uint64_t seed) const;
 
  private:
   models::AerialManipulatorParameters plant_;

@@ -37,7 +37,11 @@ ClosedLoopStepper::ClosedLoopStepper(const ClosedLoopSimulator& simulator, Contr
       dofs_(simulator.plant().dofs()),
       inputs_(simulator.plant().num_inputs()),
       samples_(simulator.scenario().num_samples()),
-      ts_(simulator.scenario().sample_time_s) {
+      ts_(simulator.scenario().sample_time_s),
+      disturbance_(simulator.scenario().disturbance, simulator.scenario().sample_time_s, simulator.scenario().seed),
+      noise_(simulator.scenario().sensor_noise, simulator.plant().num_links(), simulator.scenario().seed),
+      disturbed_(simulator.scenario().disturbance.active()),
+      noisy_(simulator.scenario().sensor_noise.active()) {
   q_.resize(dofs_);
   qd_.resize(dofs_);
   applied_ = Eigen::VectorXd::Zero(inputs_);
@@ -72,6 +76,10 @@ void ClosedLoopStepper::Reset(const Eigen::VectorXd& q, const Eigen::VectorXd& q
   payload_changes_.clear();
   controller_changes_.clear();
   next_payload_ = next_controller_ = 0;
+  for (const PayloadEvent& e : simulator_.scenario().payload_events) payload_changes_.push_back({e.time_s, e.payload_kg});
+  plant_.SetDisturbance(nullptr);
+  disturbance_.Reset();
+  noise_.Reset();
   integrator_->Reset();
   derivative_evaluations_at_reset_ = integrator_->derivative_evaluations();
   reset_at_ = std::chrono::steady_clock::now();
@@ -177,7 +185,16 @@ bool ClosedLoopStepper::BeginInterval() {
     controller_changes_[next_controller_++].change(controller_);
   }
   simulator_.references().Sample(k_, &reference_);  // the scenario's reference at t = k T_s
-  controller_.UpdateInto({k_, t, ts_, q_, qd_, reference_}, &command_);
+  if (disturbed_) {
+    disturbance_.Sample(k_, t, wrench_);
+    plant_.SetDisturbance(wrench_);
+  }
+  if (noisy_) {
+    noise_.Apply(q_, qd_, &q_measured_, &qd_measured_);
+    controller_.UpdateInto({k_, t, ts_, q_measured_, qd_measured_, reference_}, &command_);
+  } else {
+    controller_.UpdateInto({k_, t, ts_, q_, qd_, reference_}, &command_);
+  }
   if (command_.w.size() != inputs_ || !command_.w.allFinite()) {
     Finish(StepStatus::kDiverged, t, "controller produced a non-finite input");
     return false;

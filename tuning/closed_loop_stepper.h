@@ -14,6 +14,14 @@
 // zero velocity relative to the end effector), so the momentum jumps by the
 // payload's own and the accelerations switch to the new total mass at once.
 //
+// The scenario's own perturbations come with it: its payload events are
+// scheduled at every Reset, its disturbance (an external force and torque,
+// held over each interval at its value at t_k) acts on the plant, and its
+// sensor noise is added to what the controller measures (the checks and the
+// metrics see the true state). Both draw from streams of the scenario's
+// seed, restarted at every Reset, so a flight is the same however often and
+// wherever it is flown.
+//
 // One stepper serves one flight at a time; it holds its own plant, integrator
 // and storage, sized once, so that a Step makes no heap allocation (with the
 // built-in controllers and integrators other than CVODE's set-up).
@@ -51,7 +59,9 @@ class ClosedLoopStepper {
 
   /// Back to the scenario's initial state at t = 0 (or the given q, q', each
   /// of size 6 + n), the simulator's plant (payload included), the
-  /// controller reset, metrics and trajectory cleared, events dropped.
+  /// controller reset, metrics and trajectory cleared, events dropped but
+  /// the scenario's payload events scheduled again, the disturbance and
+  /// noise streams restarted.
   void Reset();
   void Reset(const Eigen::VectorXd& q, const Eigen::VectorXd& qd);
 
@@ -135,6 +145,11 @@ class ClosedLoopStepper {
   Eigen::VectorXd x_, q_, qd_, applied_, reference_row_;
   ReferenceSample reference_;
   ControlCommand command_;
+  DisturbanceGenerator disturbance_;
+  SensorNoiseGenerator noise_;
+  bool disturbed_, noisy_;
+  double wrench_[6] = {};
+  Eigen::VectorXd q_measured_, qd_measured_;
   std::vector<PayloadChange> payload_changes_;      // sorted by time
   std::vector<ControllerChange> controller_changes_;  // sorted by time
   std::size_t next_payload_ = 0, next_controller_ = 0;

@@ -29,11 +29,18 @@ void FiniteLanes(int n, int lanes, int count, const double* a, const double* b, 
 // would (a non-finite state or derivative).
 class PlantLanes final : public solvers::LaneOdeSystem {
  public:
-  PlantLanes(const models::AerialManipulatorParameters& plant, int lanes)
-      : dynamics_(plant), dofs_(plant.dofs()), lanes_(lanes), w_(static_cast<size_t>(plant.num_inputs()) * lanes) {}
+  // disturbed: every lane carries an external wrench (the scenario's
+  // disturbance), 6 values per lane; else none is passed at all.
+  PlantLanes(const models::AerialManipulatorParameters& plant, int lanes, bool disturbed)
+      : dynamics_(plant),
+        dofs_(plant.dofs()),
+        lanes_(lanes),
+        w_(static_cast<size_t>(plant.num_inputs()) * lanes),
+        external_(disturbed ? static_cast<size_t>(6) * lanes : 0) {}
   int Dimension() const override { return 2 * dofs_; }
   int Lanes() const override { return lanes_; }
   double* inputs() { return w_.data(); }
+  double* external() { return external_.empty() ? nullptr : external_.data(); }
 
   void Derivative(const double* t, const double* x, double* x_dot, std::uint8_t* ok) override {
     DerivativeOfFirst(lanes_, t, x, x_dot, ok);
@@ -41,14 +48,16 @@ class PlantLanes final : public solvers::LaneOdeSystem {
   void DerivativeOfFirst(int count, const double*, const double* x, double* x_dot, std::uint8_t* ok) override {
     const size_t half = static_cast<size_t>(dofs_) * lanes_;
     for (int i = 0; i < dofs_; ++i) std::copy_n(x + half + i * lanes_, count, x_dot + i * lanes_);
-    dynamics_.AccelerationLanes(x, x + half, w_.data(), x_dot + half, lanes_, count);
+    dynamics_.AccelerationLanes(x, x + half, w_.data(), x_dot + half, lanes_, count,
+                                external_.empty() ? nullptr : external_.data());
     FiniteLanes(2 * dofs_, lanes_, count, x, x_dot, ok);
   }
 
  private:
   models::FixedLinkDynamics dynamics_;
   int dofs_, lanes_;
-  std::vector<double> w_;  // 4 + n inputs per lane
+  std::vector<double> w_;         // 4 + n inputs per lane
+  std::vector<double> external_;  // 6 per lane when disturbed, else empty
 };
 
 solvers::EmbeddedRkOptions LaneOptions(const ClosedLoopSimulator& simulator) {
@@ -71,7 +80,7 @@ struct LaneFlights::Lanes {
     long evaluations_at_start = 0;
   };
   Lanes(const ClosedLoopSimulator& simulator, int lanes)
-      : plant(simulator.plant(), lanes),
+      : plant(simulator.plant(), lanes, simulator.scenario().disturbance.active()),
         integrator(LaneOptions(simulator), lanes, plant.Dimension()),
         slots(lanes) {}
   PlantLanes plant;
@@ -82,7 +91,10 @@ struct LaneFlights::Lanes {
 bool LaneFlights::Supports(const ClosedLoopSimulator& simulator) {
   const SimulationOptions& o = simulator.options();
   const bool embedded = o.integrator == IntegratorKind::kDp54 || o.integrator == IntegratorKind::kBs32;
-  return embedded && o.embedded_rk.fixed_steps_per_interval == 0 && !simulator.plant_options().actuator_lag.enabled();
+  // Payload events split an interval and change one lane's plant: those
+  // flights fly one at a time.
+  return embedded && o.embedded_rk.fixed_steps_per_interval == 0 && !simulator.plant_options().actuator_lag.enabled() &&
+         simulator.scenario().payload_events.empty();
 }
 
 int LaneFlights::DefaultLanes() { return 2 * models::FixedLinkDynamics::LaneWidth(); }
@@ -159,6 +171,8 @@ void LaneFlights::FlyPool(const std::function<int()>& next_flight, const Control
       if (slot.flight < 0) return;
       const ClosedLoopStepper& s = *slot.stepper;
       for (int i = 0; i < inputs; ++i) z.plant.inputs()[i * L + l] = s.applied_input()[i];
+      if (double* external = z.plant.external())
+        for (int i = 0; i < 6; ++i) external[i * L + l] = s.plant().disturbance()[i];
       z.integrator.Begin(l, s.time(), (s.sample_index() + 1) * ts, s.state().data());
       if (z.integrator.running(l)) return;
       end_interval(l);
@@ -175,6 +189,8 @@ void LaneFlights::FlyPool(const std::function<int()>& next_flight, const Control
       if (free == from) break;
       z.integrator.MoveLane(from, free);
       for (int i = 0; i < inputs; ++i) z.plant.inputs()[i * L + free] = z.plant.inputs()[i * L + from];
+      if (double* external = z.plant.external())
+        for (int i = 0; i < 6; ++i) external[i * L + free] = external[i * L + from];
       z.slots[free] = std::move(z.slots[from]);
       z.slots[from] = Lanes::Slot{};
     }

@@ -14,8 +14,9 @@
 // batch, nor on the thread count of whoever calls.
 //
 // Supported: the embedded pairs (dp54, bs32) with error control and a plant
-// without actuator lag, no payload events; otherwise Supports() is false and
-// callers fly one at a time.
+// without actuator lag, no payload events (the scenario's included); otherwise
+// Supports() is false and callers fly one at a time. A scenario's disturbance
+// (held per interval) and sensor noise fly in lanes, bit-identical too.
 //
 //   if (LaneFlights::Supports(simulator)) {
 //     LaneFlights lanes(simulator, LaneFlights::DefaultLanes(), false);

@@ -31,6 +31,41 @@ std::vector<TuningObjective> ParseObjectives(const std::string& text) {
   throw std::invalid_argument("--objectives: expected g1,g2 or g1,g2,overshoot1, got '" + text + "'");
 }
 
+const char* ToString(NoiseStatistic statistic) {
+  switch (statistic) {
+    case NoiseStatistic::kMean: return "mean";
+    case NoiseStatistic::kP90: return "p90";
+    case NoiseStatistic::kMax: return "max";
+  }
+  return "unknown";
+}
+
+NoiseStatistic ParseNoiseStatistic(const std::string& name, const std::string& field) {
+  if (name == "mean") return NoiseStatistic::kMean;
+  if (name == "p90") return NoiseStatistic::kP90;
+  if (name == "max") return NoiseStatistic::kMax;
+  throw std::invalid_argument(field + ": expected mean, p90 or max, got '" + name + "'");
+}
+
+double ApplyNoiseStatistic(NoiseStatistic statistic, std::vector<double> values) {
+  if (values.empty()) throw std::invalid_argument("noise statistic: no values");
+  switch (statistic) {
+    case NoiseStatistic::kMean: {
+      double sum = 0.0;
+      for (double v : values) sum += v;
+      return sum / static_cast<double>(values.size());
+    }
+    case NoiseStatistic::kP90: {
+      std::sort(values.begin(), values.end());
+      // Nearest rank: the smallest value with at least 90 % of them at or below it.
+      const size_t rank = (9 * values.size() + 9) / 10;  // ceil(0.9 N)
+      return values[rank - 1];
+    }
+    case NoiseStatistic::kMax: return *std::max_element(values.begin(), values.end());
+  }
+  return values.front();
+}
+
 PidTuningProblem::PidTuningProblem(ClosedLoopSimulator simulator,
                                    models::AerialManipulatorParameters nominal_model,
                                    CascadedPidOptions controller_options, PidTuningOptions options)
@@ -60,6 +95,13 @@ void PidTuningProblem::Initialise() {
       throw std::invalid_argument("tuning.plants: plant '" + p.name + "' has another number of links than the first (" +
                                   std::to_string(links) + ")");
   }
+  const int realisations = options_.noise_realisations;
+  if (realisations < 1 || realisations > kMaxNoiseRealisations)
+    throw std::invalid_argument("tuning.noise_realisations: expected 1.." + std::to_string(kMaxNoiseRealisations) +
+                                ", got " + std::to_string(realisations));
+  if (plants_.size() % realisations != 0)
+    throw std::invalid_argument("tuning.noise_realisations: " + std::to_string(plants_.size()) +
+                                " plant cases are not whole blocks of " + std::to_string(realisations));
   const int n = 3 * plants_.front().simulator.plant().dofs();
   lower_ = options_.lower_bounds.size() ? options_.lower_bounds : Eigen::VectorXd::Zero(n);
   upper_ = options_.upper_bounds.size() ? options_.upper_bounds : Eigen::VectorXd::Constant(n, 50.0);
@@ -126,8 +168,19 @@ GoalEvaluation PidTuningProblem::Combine(std::vector<SimulationResult> runs) con
       e.diverged = true;
       e.fraction_not_completed = std::max(e.fraction_not_completed, fraction);
     }
+    if (options_.noise_realisations > 1) continue;  // reduced per block below
     for (size_t i = 0; i < goals_.size(); ++i)
       e.goal_values[i] = std::max(e.goal_values[i], GoalValue(goals_[i], r.metrics, context_));
+  }
+  const size_t block = static_cast<size_t>(options_.noise_realisations);
+  if (block > 1) {
+    std::vector<double> values(block);
+    for (size_t first = 0; first + block <= runs.size(); first += block) {
+      for (size_t i = 0; i < goals_.size(); ++i) {
+        for (size_t r = 0; r < block; ++r) values[r] = GoalValue(goals_[i], runs[first + r].metrics, context_);
+        e.goal_values[i] = std::max(e.goal_values[i], ApplyNoiseStatistic(options_.noise_statistic, values));
+      }
+    }
   }
   e.runs = std::move(runs);
   return e;
@@ -165,11 +218,8 @@ bool PidTuningProblem::Evaluate(solvers::ConstVectorRef x, solvers::VectorRef f,
   return f.allFinite() && g.allFinite();
 }
 
-bool PidTuningProblem::FliesInLanes() const {
-  if (lanes_ <= 0) return false;
-  for (const PlantCase& p : plants_)
-    if (!LaneFlights::Supports(p.simulator)) return false;
-  return true;
+bool PidTuningProblem::FliesInLanes(int plant) const {
+  return lanes_ > 0 && LaneFlights::Supports(plants_[plant].simulator);
 }
 
 std::vector<SimulationResult> PidTuningProblem::SimulateBatch(const Eigen::MatrixXd& x, int num_threads,
@@ -178,16 +228,22 @@ std::vector<SimulationResult> PidTuningProblem::SimulateBatch(const Eigen::Matri
   const int plants = num_plants();
   const int threads = num_threads > 0 ? num_threads : omp_get_max_threads();
   std::vector<SimulationResult> runs(static_cast<size_t>(count) * plants);
-  if (FliesInLanes()) {
-    SimulatePool(x, threads, keep_trajectories, &runs);
-  } else {
+  // The cases that fly in lanes share the lane pool; the others (payload
+  // events, actuator lag, other integrators, or lanes() == 0) fly one at a
+  // time. Each flight's result is the same either way.
+  std::vector<int> in_lanes, single;
+  for (int p = 0; p < plants; ++p) (FliesInLanes(p) ? in_lanes : single).push_back(p);
+  if (!in_lanes.empty()) SimulatePool(x, threads, keep_trajectories, in_lanes, &runs);
+  if (!single.empty()) {
     // One (gain set, plant) flight per task.
-    std::vector<std::exception_ptr> errors(runs.size());
+    const int cases = static_cast<int>(single.size());
+    std::vector<std::exception_ptr> errors(static_cast<size_t>(count) * cases);
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads) if (threads != 1)
-    for (int task = 0; task < count * plants; ++task) {
+    for (int task = 0; task < count * cases; ++task) {
       if (StopRequested()) continue;  // the batch is thrown away below
+      const int k = task / cases, p = single[task % cases];
       try {
-        runs[task] = Simulate(x.col(task / plants), task % plants, keep_trajectories);
+        runs[static_cast<size_t>(k) * plants + p] = Simulate(x.col(k), p, keep_trajectories);
       } catch (...) {
         errors[task] = std::current_exception();
       }
@@ -210,13 +266,13 @@ int PidTuningProblem::LanesPerThread(int flights, int threads) const {
 }
 
 void PidTuningProblem::SimulatePool(const Eigen::MatrixXd& x, int threads, bool keep_trajectories,
-                                    std::vector<SimulationResult>* runs) const {
+                                    const std::vector<int>& cases, std::vector<SimulationResult>* runs) const {
   // One pool per plant, drained plant after plant by every thread's lanes:
   // a lane that frees takes the next waiting flight, whichever thread it
   // belongs to. Every flight's result is the same in any lane and batch
   // (bit-identical to one at a time), so the schedule changes timing only.
   const int count = static_cast<int>(x.cols());
-  const int plants = num_plants();
+  const int plants = static_cast<int>(cases.size());
   const int lanes = LanesPerThread(count, threads);
   std::vector<std::vector<SimulationResult>> flown(plants, std::vector<SimulationResult>(count));
   std::vector<std::atomic<int>> next(plants);
@@ -226,11 +282,12 @@ void PidTuningProblem::SimulatePool(const Eigen::MatrixXd& x, int threads, bool 
   {
     const int me = omp_get_thread_num();
     try {
-      for (int plant = 0; plant < plants; ++plant) {
+      for (int c = 0; c < plants; ++c) {
+        const int plant = cases[c];
         LaneFlights flier(plants_[plant].simulator, lanes, keep_trajectories);
-        flier.FlyPool([&] { return StopRequested() ? -1 : next[plant].fetch_add(1); },
+        flier.FlyPool([&] { return StopRequested() ? -1 : next[c].fetch_add(1); },
                       [&](int i) -> std::unique_ptr<Controller> { return MakeController(x.col(i), plant); },
-                      &flown[plant]);
+                      &flown[c]);
       }
     } catch (...) {
       errors[me] = std::current_exception();
@@ -239,8 +296,9 @@ void PidTuningProblem::SimulatePool(const Eigen::MatrixXd& x, int threads, bool 
   }
   for (const auto& error : errors)
     if (error) std::rethrow_exception(error);
-  for (int plant = 0; plant < plants; ++plant)
-    for (int k = 0; k < count; ++k) (*runs)[static_cast<size_t>(k) * plants + plant] = std::move(flown[plant][k]);
+  const size_t all = static_cast<size_t>(num_plants());
+  for (int c = 0; c < plants; ++c)
+    for (int k = 0; k < count; ++k) (*runs)[static_cast<size_t>(k) * all + cases[c]] = std::move(flown[c][k]);
 }
 
 std::vector<GoalEvaluation> PidTuningProblem::EvaluateGoalsBatch(const Eigen::MatrixXd& x, int num_threads,

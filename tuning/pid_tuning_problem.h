@@ -6,8 +6,15 @@
 // divergence first and then one per hard goal, g = v - 1 <= 0.
 //
 // Each evaluation flies every plant case (one by default; several for
-// robust tuning: payloads, link masses, what the controller's model knows)
-// and each goal takes its worst (largest) value over them.
+// robust tuning: payloads, link masses, what the controller's model knows,
+// and maneuvers: a case is a plant flown on one scenario) and each goal
+// takes its worst (largest) value over them. With noise realisations
+// (options.noise_realisations = N > 1) the cases come in blocks of N
+// consecutive ones, the same plant and scenario under N seeded noise and
+// gust realisations; each goal is first reduced to options.noise_statistic
+// over its block (mean, p90 or max), then to the worst over the blocks. A
+// realisation that diverges makes the evaluation diverged (no statistic
+// forgives a crash).
 //
 // A diverged simulation is not an error. Its constraint g_0 is
 // kDivergedViolation (1 + fraction of the run not completed), above any sum
@@ -44,6 +51,18 @@ inline constexpr double kDivergedViolation = 1e6;
 inline constexpr double kGoalViolationCap = 1e3;
 inline constexpr double kDivergedObjective = 1e12;
 
+/// How a goal is reduced over the noise realisations of one (plant, scenario).
+enum class NoiseStatistic { kMean, kP90, kMax };
+/// "mean", "p90", "max".
+const char* ToString(NoiseStatistic statistic);
+/// Throws std::invalid_argument naming `field` otherwise.
+NoiseStatistic ParseNoiseStatistic(const std::string& name, const std::string& field);
+/// The statistic of values (not empty): the mean; p90, the nearest-rank 90th
+/// percentile (the ceil(0.9 N)-th smallest, so the largest for N < 10); the largest.
+double ApplyNoiseStatistic(NoiseStatistic statistic, std::vector<double> values);
+/// The most noise realisations one tuning flies per (plant, scenario).
+inline constexpr int kMaxNoiseRealisations = 100;
+
 struct PidTuningOptions {
   /// The seed's objectives, used when `goals` is empty.
   std::vector<TuningObjective> objectives = {TuningObjective::kG1, TuningObjective::kG2};
@@ -56,6 +75,10 @@ struct PidTuningOptions {
   /// Per-gain bounds in PidGains::GainNames order; empty: Table 5.2's [0, 50].
   Eigen::VectorXd lower_bounds;
   Eigen::VectorXd upper_bounds;
+  /// N in 1..kMaxNoiseRealisations: the plant cases come in blocks of N
+  /// realisations (their count a multiple of N); 1: every case its own.
+  int noise_realisations = 1;
+  NoiseStatistic noise_statistic = NoiseStatistic::kMean;
 };
 
 /// One plant the gains must fly: the simulated plant and the model the
@@ -149,9 +172,10 @@ class PidTuningProblem final : public solvers::Problem {
 
  private:
   void Initialise();
-  bool FliesInLanes() const;
+  // Whether plant case p flies in lanes (lanes() > 0 and LaneFlights supports it).
+  bool FliesInLanes(int plant) const;
   // SimulateBatch in SIMD lanes: every thread's lanes fed from one pool per plant.
-  void SimulatePool(const Eigen::MatrixXd& x, int threads, bool keep_trajectories,
+  void SimulatePool(const Eigen::MatrixXd& x, int threads, bool keep_trajectories, const std::vector<int>& cases,
                     std::vector<SimulationResult>* runs) const;
   // The controller of one evaluation on plant case `plant`.
   std::unique_ptr<CascadedPidController> MakeController(const Eigen::VectorXd& gains, int plant) const;

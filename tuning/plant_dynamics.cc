@@ -65,6 +65,11 @@ const Eigen::VectorXd& PlantDynamics::SetCommand(const Eigen::VectorXd& w) {
   return w_applied_;
 }
 
+void PlantDynamics::SetDisturbance(const double* wrench) {
+  disturbed_ = wrench != nullptr;
+  for (int i = 0; i < 6; ++i) external_[i] = wrench ? wrench[i] : 0.0;
+}
+
 Eigen::VectorXd PlantDynamics::InitialState(const Eigen::VectorXd& q, const Eigen::VectorXd& qd) const {
   Eigen::VectorXd x(Dimension());
   x.head(dofs_) = q;
@@ -81,7 +86,8 @@ bool PlantDynamics::Derivative(double, const Eigen::VectorXd& x, Eigen::VectorXd
   if (!x.allFinite()) return false;
   x_dot.head(dofs_) = x.segment(dofs_, dofs_);
   if (!options_.actuator_lag.enabled()) {
-    dynamics_.Acceleration(x.data(), x.data() + dofs_, w_applied_.data(), x_dot.data() + dofs_);
+    dynamics_.Acceleration(x.data(), x.data() + dofs_, w_applied_.data(), x_dot.data() + dofs_,
+                           disturbed_ ? external_ : nullptr);
     return x_dot.allFinite();
   }
   const int n = model_.num_links();
@@ -100,7 +106,7 @@ bool PlantDynamics::Derivative(double, const Eigen::VectorXd& x, Eigen::VectorXd
     x_dot.tail(n).setZero();
     w.tail(n) = joint_torques_;
   }
-  dynamics_.Acceleration(x.data(), x.data() + dofs_, w.data(), x_dot.data() + dofs_);
+  dynamics_.Acceleration(x.data(), x.data() + dofs_, w.data(), x_dot.data() + dofs_, disturbed_ ? external_ : nullptr);
   return x_dot.allFinite();
 }
 

@@ -66,6 +66,15 @@ class PlantDynamics final : public solvers::OdeSystem {
   /// kept. Throws std::invalid_argument for a negative or non-finite mass.
   void SetPayload(double payload_kg);
   double payload_kg() const { return model_.parameters().payload_kg; }
+  /// Holds an external wrench on the body until the next call, like the
+  /// command: wrench = [F (world, N), tau (body, N m)] (6 values), entering
+  /// q'' as the generalised force [F; Q^T tau; 0]
+  /// (models::FixedLinkDynamics::Acceleration with external). Null removes it
+  /// (the default: nothing is added, exactly the undisturbed plant).
+  void SetDisturbance(const double* wrench);
+  /// The held wrench (zeros when none).
+  const double* disturbance() const { return external_; }
+  bool disturbed() const { return disturbed_; }
   /// Rotor forces (N) of the held command, after clipping.
   const Eigen::Vector4d& rotor_forces() const { return rotor_forces_; }
   /// Rotor forces (N) the held command asked for, before clipping.
@@ -86,6 +95,8 @@ class PlantDynamics final : public solvers::OdeSystem {
   Eigen::Vector4d rotor_forces_;   // target rotor forces
   Eigen::Vector4d demanded_rotor_forces_;
   Eigen::VectorXd joint_torques_;  // target joint torques
+  double external_[6] = {};        // held external wrench
+  bool disturbed_ = false;
 };
 
 }  // namespace sera::tuning

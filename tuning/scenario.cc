@@ -81,8 +81,15 @@ void Scenario::BlendApproach(double t, ReferenceSample* sample) const {
   r.yaw = initial_q[5] + s * yaw_gap;
 }
 
-void Scenario::Validate(int n) const {
-  auto fail = [](const std::string& m) { throw std::invalid_argument(m); };
+void Scenario::Validate(int n) const { Validate(n, "scenario"); }
+
+void Scenario::Validate(int n, const std::string& path) const {
+  // The messages below were written for the base scenario; another path
+  // (a tuning.scenarios entry) replaces their leading "scenario".
+  auto fail = [&](const std::string& m) {
+    if (path != "scenario" && m.rfind("scenario", 0) == 0) throw std::invalid_argument(path + m.substr(8));
+    throw std::invalid_argument(m);
+  };
   if (!(std::isfinite(sample_time_s) && sample_time_s > 0.0 && sample_time_s <= 1.0))
     fail("scenario.sample_time_s: expected 0 < value <= 1, got " + std::to_string(sample_time_s));
   if (!(std::isfinite(duration_s) && duration_s >= sample_time_s && duration_s <= 3600.0))
@@ -117,6 +124,20 @@ void Scenario::Validate(int n) const {
   for (double angle : {initial_q[3], initial_q[4]}) {
     if (std::abs(angle) >= 80.0 * kDeg)
       fail("scenario.initial.attitude_deg: roll and pitch must lie within (-80, 80) deg");
+  }
+  disturbance.Validate(path + ".disturbance");
+  sensor_noise.Validate(path + ".sensor_noise");
+  double previous = 0.0;
+  for (size_t i = 0; i < payload_events.size(); ++i) {
+    const PayloadEvent& e = payload_events[i];
+    const std::string at = path + ".payload_events[" + std::to_string(i) + "]";
+    if (!(std::isfinite(e.time_s) && e.time_s > previous && e.time_s <= duration_s))
+      throw std::invalid_argument(at + ".time_s: expected a time after " +
+                                  (i ? "the previous event's (" + g(previous) + " s)" : std::string("0 s")) +
+                                  " and at most duration_s (" + g(duration_s) + " s), got " + g(e.time_s));
+    if (!(std::isfinite(e.payload_kg) && e.payload_kg >= 0.0 && e.payload_kg <= 100.0))
+      throw std::invalid_argument(at + ".payload_kg: expected 0..100 kg, got " + g(e.payload_kg));
+    previous = e.time_s;
   }
 }
 

@@ -14,13 +14,24 @@
 // path's own position, rate and acceleration: C^2 continuous. The arm keeps
 // its step (the seed's A -> B maneuver, which the joint goals measure).
 //
+// A scenario may also carry what perturbs the flight: an external force and
+// torque on the body (disturbance.h), noise on what the controller measures
+// (sensor_noise.h), both drawn from streams of `seed`, and payload events
+// (the arm picks up or drops a mass at given times; ClosedLoopStepper applies
+// them at their exact times). None of them by default.
+//
 //   Scenario s = Scenario::Seed(3);   // circle x = sin(0.2t), y = cos(0.2t), z = 1; arm A -> B
 //   ReferenceSample r = s.Sample(1.0);
 
 #include <array>
+#include <cstdint>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
+
+#include "sera/tuning/disturbance.h"
+#include "sera/tuning/sensor_noise.h"
 
 namespace sera::tuning {
 
@@ -42,7 +53,16 @@ struct ReferenceSample {
   Eigen::VectorXd joint_rates;  ///< eta_ref' (n), zero for a step
 };
 
+/// The plant's payload becomes payload_kg (>= 0) at time_s (the arm picks a
+/// mass up, or drops it with 0).
+struct PayloadEvent {
+  double time_s = 0.0;
+  double payload_kg = 0.0;
+};
+
 struct Scenario {
+  /// What the scenario is called in reports (tuning.scenarios[i].name).
+  std::string name;
   double duration_s = 32.0;
   double sample_time_s = 0.02;
   Eigen::VectorXd initial_q;   ///< [p, Omega, eta] (m, rad), size 6 + n
@@ -53,6 +73,17 @@ struct Scenario {
   /// T_a (s): the minimum-jerk approach from the initial state onto the
   /// path; 0: the reference is the path from t = 0 (the seed's step).
   double approach_s = 0.0;
+  /// An external force and torque on the body; none by default.
+  Disturbance disturbance;
+  /// Noise on the controller's measurements; none by default.
+  SensorNoise sensor_noise;
+  /// The seed of this flight's gust and noise streams (a tuning derives one
+  /// per noise realisation from tuning.noise_seed, never from a thread).
+  std::uint64_t seed = 1;
+  /// Payload changes at their times, in time order, each within (0, duration_s].
+  std::vector<PayloadEvent> payload_events;
+  /// Whether a disturbance, noise or payload events perturb the flight.
+  bool perturbed() const { return disturbance.active() || sensor_noise.active() || !payload_events.empty(); }
 
   /// §5.5: start p = [0,0,3] m, Omega = 0, eta = A = [-45,45,45] deg, at rest;
   /// references x = sin(0.2t), y = cos(0.2t), z = 1, psi = 0, eta = B = [0,45,45] deg;
@@ -72,8 +103,11 @@ struct Scenario {
   /// Throws std::invalid_argument naming the first bad field; a duration
   /// that is not a whole number of sample times is refused (with the two
   /// nearest valid durations), and so is K > kMaxSamples; approach_s must
-  /// lie in [0, duration_s].
+  /// lie in [0, duration_s]; the disturbance, the noise and the payload
+  /// events are checked too (`path` names the scenario in the messages:
+  /// "scenario", or "tuning.scenarios[2]").
   void Validate(int num_links) const;
+  void Validate(int num_links, const std::string& path) const;
 
  private:
   void BlendApproach(double t, ReferenceSample* sample) const;

@@ -106,12 +106,85 @@ TEST(FixedLinkDynamics, LanesAreBitIdenticalToTheScalarPathInEveryInstructionSet
     for (const lanes::InstructionSet& set : sets) {
       std::fill(qdd.begin(), qdd.end(), 0.0);
       set.kernel(p, dynamics.points().data(), static_cast<int>(dynamics.points().size()), q.data(), qd.data(),
-                 w.data(), qdd.data(), kLanes, kLanes);
+                 w.data(), qdd.data(), kLanes, kLanes, nullptr);
       for (int l = 0; l < kLanes; ++l) {
         std::vector<double> q1(d), qd1(d), w1(m), qdd1(d);
         for (int i = 0; i < d; ++i) q1[i] = q[i * kLanes + l], qd1[i] = qd[i * kLanes + l];
         for (int i = 0; i < m; ++i) w1[i] = w[i * kLanes + l];
         dynamics.Acceleration(q1.data(), qd1.data(), w1.data(), qdd1.data());
+        for (int i = 0; i < d; ++i)
+          ASSERT_EQ(qdd[i * kLanes + l], qdd1[i]) << set.name << ", " << n << " links, lane " << l << ", q''" << i;
+      }
+    }
+  }
+}
+
+// An external generalised force: a world force F on the position coordinates
+// and a body torque tau mapped to the Euler coordinates by Q^T, checked
+// against the generic model's dense M, C q', G (q'' = M^-1 (B w - C q' - G +
+// [F; Q^T tau; 0])), an independent path (its own Q and a (6 + n) solve).
+TEST(FixedLinkDynamics, AnExternalForceAndTorqueEnterAsAGeneralisedForce) {
+  std::mt19937_64 rng(17);
+  std::uniform_real_distribution<double> angle(-1.2, 1.2), rate(-3.0, 3.0), input(-5.0, 5.0), push(-2.0, 2.0);
+  for (int n : {1, 3, 6}) {
+    AerialManipulatorParameters p = AerialManipulatorParameters::Seed();
+    p.links.resize(n);
+    p.payload_kg = 0.1;
+    const AerialManipulator<double> generic(p);
+    const FixedLinkDynamics fixed(p);
+    for (int trial = 0; trial < 20; ++trial) {
+      VectorQ<double> q(6 + n), qd(6 + n);
+      VectorW<double> w(4 + n);
+      for (int i = 0; i < 6 + n; ++i) q[i] = angle(rng), qd[i] = rate(rng);
+      for (int i = 0; i < 4 + n; ++i) w[i] = input(rng);
+      w[0] += 30.0;
+      double external[6];
+      for (double& e : external) e = push(rng);
+      DynamicsTerms<double> terms;
+      generic.ComputeTerms(q, qd, &terms);
+      VectorQ<double> force = generic.InputMatrix(q) * w - terms.coriolis - terms.gravity;
+      const Eigen::Vector3d f_world(external[0], external[1], external[2]);
+      const Eigen::Vector3d tau_body(external[3], external[4], external[5]);
+      force.head<3>() += f_world;
+      force.segment<3>(3) += EulerRateToBodyRate(q[3], q[4]).transpose() * tau_body;
+      const VectorQ<double> expected = terms.mass.ldlt().solve(force);
+      VectorQ<double> got(6 + n), without(6 + n);
+      fixed.Acceleration(q.data(), qd.data(), w.data(), got.data(), external);
+      fixed.Acceleration(q.data(), qd.data(), w.data(), without.data());
+      EXPECT_LE((got - expected).cwiseAbs().maxCoeff(), 1e-10 * std::max(1.0, expected.cwiseAbs().maxCoeff()))
+          << n << " links";
+      EXPECT_GT((got - without).cwiseAbs().maxCoeff(), 1e-3) << "the push must change q''";
+    }
+  }
+}
+
+// With no external force the null pointer path and a zero external force
+// agree, and with one the lanes stay bit-identical to the scalar path in
+// every instruction set (a scalar remainder too).
+TEST(FixedLinkDynamics, LanesWithAnExternalForceAreBitIdenticalToTheScalarPath) {
+  std::mt19937_64 rng(19);
+  std::uniform_real_distribution<double> angle(-1.2, 1.2), rate(-3.0, 3.0), input(-5.0, 5.0), push(-2.0, 2.0);
+  constexpr int kLanes = 11;
+  for (int n : {2, 3}) {
+    AerialManipulatorParameters p = AerialManipulatorParameters::Seed();
+    p.links.resize(n);
+    const FixedLinkDynamics dynamics(p);
+    const int d = 6 + n, m = 4 + n;
+    std::vector<double> q(d * kLanes), qd(d * kLanes), w(m * kLanes), ext(6 * kLanes), qdd(d * kLanes);
+    for (auto& v : q) v = angle(rng);
+    for (auto& v : qd) v = rate(rng);
+    for (auto& v : w) v = input(rng);
+    for (auto& v : ext) v = push(rng);
+    for (int l = 0; l < kLanes; ++l) w[l] += 30.0;
+    for (const lanes::InstructionSet& set : lanes::Available()) {
+      set.kernel(p, dynamics.points().data(), static_cast<int>(dynamics.points().size()), q.data(), qd.data(),
+                 w.data(), qdd.data(), kLanes, kLanes, ext.data());
+      for (int l = 0; l < kLanes; ++l) {
+        std::vector<double> q1(d), qd1(d), w1(m), e1(6), qdd1(d);
+        for (int i = 0; i < d; ++i) q1[i] = q[i * kLanes + l], qd1[i] = qd[i * kLanes + l];
+        for (int i = 0; i < m; ++i) w1[i] = w[i * kLanes + l];
+        for (int i = 0; i < 6; ++i) e1[i] = ext[i * kLanes + l];
+        dynamics.Acceleration(q1.data(), qd1.data(), w1.data(), qdd1.data(), e1.data());
         for (int i = 0; i < d; ++i)
           ASSERT_EQ(qdd[i * kLanes + l], qdd1[i]) << set.name << ", " << n << " links, lane " << l << ", q''" << i;
       }
