@@ -155,6 +155,10 @@ SimulationResult PidTuningProblem::Simulate(const Eigen::VectorXd& gains, int pl
 }
 
 GoalEvaluation PidTuningProblem::Combine(std::vector<SimulationResult> runs) const {
+  // Whole blocks of realisations are reduced by the statistic; anything else
+  // (one run, as Objectives passes) by the worst case alone.
+  const size_t block = static_cast<size_t>(options_.noise_realisations);
+  const bool by_blocks = block > 1 && !runs.empty() && runs.size() % block == 0;
   GoalEvaluation e;
   e.goal_values = Eigen::VectorXd::Zero(goals_.size());
   for (size_t p = 0; p < runs.size(); ++p) {
@@ -168,12 +172,11 @@ GoalEvaluation PidTuningProblem::Combine(std::vector<SimulationResult> runs) con
       e.diverged = true;
       e.fraction_not_completed = std::max(e.fraction_not_completed, fraction);
     }
-    if (options_.noise_realisations > 1) continue;  // reduced per block below
+    if (by_blocks) continue;  // reduced per block below
     for (size_t i = 0; i < goals_.size(); ++i)
       e.goal_values[i] = std::max(e.goal_values[i], GoalValue(goals_[i], r.metrics, context_));
   }
-  const size_t block = static_cast<size_t>(options_.noise_realisations);
-  if (block > 1) {
+  if (by_blocks) {
     std::vector<double> values(block);
     for (size_t first = 0; first + block <= runs.size(); first += block) {
       for (size_t i = 0; i < goals_.size(); ++i) {

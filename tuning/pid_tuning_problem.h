@@ -148,7 +148,9 @@ class PidTuningProblem final : public solvers::Problem {
   /// (whole SIMD batches, at least one) when the pool is too small to give
   /// every thread lanes() flights.
   int LanesPerThread(int flights, int threads) const;
-  /// Combines per-plant runs into goal values (worst case) and divergence.
+  /// Combines per-plant runs into goal values (worst case; with noise
+  /// realisations and whole blocks of them, the statistic per block first)
+  /// and divergence.
   GoalEvaluation Combine(std::vector<SimulationResult> runs) const;
   /// Objectives (soft goals) and constraints of an evaluation.
   void Score(const GoalEvaluation& e, solvers::VectorRef f, solvers::VectorRef g) const;

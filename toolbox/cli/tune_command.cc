@@ -96,10 +96,14 @@ SimulationConfig TuneConfig(const TuneArgs& a) {
 }
 
 void PrintFlightCount(const TuningSettings& t, bool resume) {
-  const long long plants = std::max<long long>(1, static_cast<long long>(t.plants.size()));
-  std::fprintf(stderr, "sera tune: %lld flights %s (population %d x %d generations x %lld plant(s))%s\n",
+  // Flight cases: plants x scenarios x noise realisations (MakePlantCases).
+  const long long plants = std::max<long long>(1, static_cast<long long>(t.plants.size())) *
+                           std::max<long long>(1, static_cast<long long>(t.scenarios.size())) * t.noise_realisations;
+  const bool cases = !t.scenarios.empty() || t.noise_realisations > 1;
+  std::fprintf(stderr, "sera tune: %lld flights %s (population %d x %d generations x %lld %s)%s\n",
                static_cast<long long>(t.nsga2.population_size) * (t.nsga2.generations + 1) * plants,
                resume ? "in the whole run" : "to fly", t.nsga2.population_size, t.nsga2.generations + 1, plants,
+               cases ? "flight case(s): plants x scenarios x noise realisations" : "plant(s)",
                resume ? "; the resumed run flies those of the generations left" : "");
 }
 
@@ -131,6 +135,10 @@ void PrintTuneResult(const SimulationConfig& config, const TuneCaseResult& r) {
 }
 
 void PrintWhatNext(const TuneCaseResult& r, const TuneArgs& a, bool interrupted, int generations) {
+  if (r.held_out_holding_up >= 0)
+    std::printf("held out: %d of %d front rows meet every hard goal on all %d built-in held-out maneuvers "
+                "(sera validate --run %s)\n",
+                r.held_out_holding_up, r.held_out_rows, r.held_out_scenarios, ShellWord(r.out_dir).c_str());
   if (r.knee >= 0) std::printf("fly the knee with: sera simulate --run %s --row knee\n", ShellWord(r.out_dir).c_str());
   // The folder is named: without --out a resumed run would pick a new one.
   if (interrupted)
@@ -155,6 +163,7 @@ void RunTune(const TuneArgs& a) {
   settings.resume = a.resume;
   settings.overwrite = a.overwrite;
   settings.config_path = a.config_path;
+  settings.validate_held_out = true;
   InterruptFlag interrupt;
   settings.stop_requested = interrupt.flag();
   std::unique_ptr<Nsga2ProgressObserver> progress;

@@ -1,5 +1,7 @@
 #include "sera/toolbox/config/resolved_config.h"
 
+#include <cmath>
+
 #include <yaml-cpp/yaml.h>
 
 #include "sera/toolbox/io/csv_table.h"
@@ -47,6 +49,66 @@ YAML::Node Sinusoid(const tuning::Sinusoid& s, bool angle) {
   return node;
 }
 
+YAML::Node Vector3Node(const Eigen::Vector3d& v) { return Vector(Eigen::VectorXd(v)); }
+
+// A scenario block, every key; its perturbations only where it has them (so
+// that a configuration without them writes what it wrote before), or always
+// (every_key: a tuning.scenarios entry, read back over the base scenario,
+// must not inherit the base's).
+YAML::Node ScenarioYaml(const tuning::Scenario& s, int n, bool every_key) {
+  YAML::Node scenario;
+  if (!s.name.empty()) scenario["name"] = s.name;
+  scenario["duration_s"] = Num(s.duration_s);
+  scenario["sample_time_s"] = Num(s.sample_time_s);
+  scenario["initial"]["position_m"] = Vector(s.initial_q.head<3>());
+  scenario["initial"]["attitude_deg"] = Vector(s.initial_q.segment<3>(3), true);
+  scenario["initial"]["joints_deg"] = Vector(s.initial_q.tail(n), true);
+  scenario["initial"]["velocity_mps"] = Vector(s.initial_qd.head<3>());
+  scenario["initial"]["attitude_rate_deg_s"] = Vector(s.initial_qd.segment<3>(3), true);
+  scenario["initial"]["joint_rates_deg_s"] = Vector(s.initial_qd.tail(n), true);
+  const char* axes[] = {"x", "y", "z"};
+  for (int a = 0; a < 3; ++a) scenario["reference"][axes[a]] = Sinusoid(s.position_reference[a], false);
+  scenario["reference"]["yaw"] = Sinusoid(s.yaw_reference, true);
+  scenario["reference"]["joints_deg"] = Vector(s.joint_reference_rad, true);
+  scenario["reference"]["approach_s"] = Num(s.approach_s);
+  const tuning::Disturbance& d = s.disturbance;
+  if (d.active() || every_key) {
+    YAML::Node node;
+    node["type"] = tuning::ToString(d.type);
+    node["force_n"] = Vector3Node(d.force_n);
+    node["torque_nm"] = Vector3Node(d.torque_nm);
+    node["start_s"] = Num(d.start_s);
+    if (std::isfinite(d.end_s)) node["end_s"] = Num(d.end_s);
+    else node["end_s"] = YAML::Node(YAML::NodeType::Null);
+    node["frequency_rad_s"] = Num(d.frequency_rad_s);
+    node["phase_deg"] = Deg(d.phase_rad);
+    node["gust_force_std_n"] = Vector3Node(d.gust_force_std_n);
+    node["gust_torque_std_nm"] = Vector3Node(d.gust_torque_std_nm);
+    node["gust_time_constant_s"] = Num(d.gust_time_constant_s);
+    scenario["disturbance"] = node;
+  }
+  const tuning::SensorNoise& noise = s.sensor_noise;
+  if (noise.active() || every_key) {
+    scenario["sensor_noise"]["position_m"] = Num(noise.position_m);
+    scenario["sensor_noise"]["attitude_deg"] = Deg(noise.attitude_rad);
+    scenario["sensor_noise"]["joints_deg"] = Deg(noise.joints_rad);
+    scenario["sensor_noise"]["velocity_mps"] = Num(noise.velocity_mps);
+    scenario["sensor_noise"]["attitude_rate_deg_s"] = Deg(noise.attitude_rate_rad_s);
+    scenario["sensor_noise"]["joint_rates_deg_s"] = Deg(noise.joint_rates_rad_s);
+  }
+  if (every_key) scenario["payload_events"] = YAML::Node(YAML::NodeType::Sequence);
+  if (!s.payload_events.empty()) {
+    for (const tuning::PayloadEvent& e : s.payload_events) {
+      YAML::Node event;
+      event.SetStyle(YAML::EmitterStyle::Flow);
+      event["time_s"] = Num(e.time_s);
+      event["payload_kg"] = Num(e.payload_kg);
+      scenario["payload_events"].push_back(event);
+    }
+  }
+  return scenario;
+}
+
 YAML::Node Tuning(const SimulationConfig& c) {
   const TuningSettings& t = c.tuning;
   YAML::Node node;
@@ -79,6 +141,15 @@ YAML::Node Tuning(const SimulationConfig& c) {
   }
   for (const auto& r : t.reference_gains) node["reference_gains"].push_back(r);
   if (!t.initial_population.empty()) node["initial_population"] = t.initial_population;
+  for (const auto& s : t.scenarios) node["scenarios"].push_back(ScenarioYaml(s, c.plant.num_links(), true));
+  // Written where they differ from the defaults (as the scenarios' perturbations).
+  const TuningSettings defaults;
+  if (t.noise_realisations != defaults.noise_realisations || t.noise_statistic != defaults.noise_statistic ||
+      t.noise_seed != defaults.noise_seed) {
+    node["noise_realisations"] = t.noise_realisations;
+    node["noise_statistic"] = tuning::ToString(t.noise_statistic);
+    node["noise_seed"] = t.noise_seed;
+  }
   return node;
 }
 
@@ -112,23 +183,7 @@ std::string ResolvedConfigYaml(const SimulationConfig& c) {
   ctl["allocation"] = models::ToString(c.controller_options.allocation);
   root["controller"] = ctl;
 
-  const tuning::Scenario& s = c.scenario;
-  const int n = c.plant.num_links();
-  YAML::Node scenario;
-  scenario["duration_s"] = Num(s.duration_s);
-  scenario["sample_time_s"] = Num(s.sample_time_s);
-  scenario["initial"]["position_m"] = Vector(s.initial_q.head<3>());
-  scenario["initial"]["attitude_deg"] = Vector(s.initial_q.segment<3>(3), true);
-  scenario["initial"]["joints_deg"] = Vector(s.initial_q.tail(n), true);
-  scenario["initial"]["velocity_mps"] = Vector(s.initial_qd.head<3>());
-  scenario["initial"]["attitude_rate_deg_s"] = Vector(s.initial_qd.segment<3>(3), true);
-  scenario["initial"]["joint_rates_deg_s"] = Vector(s.initial_qd.tail(n), true);
-  const char* axes[] = {"x", "y", "z"};
-  for (int a = 0; a < 3; ++a) scenario["reference"][axes[a]] = Sinusoid(s.position_reference[a], false);
-  scenario["reference"]["yaw"] = Sinusoid(s.yaw_reference, true);
-  scenario["reference"]["joints_deg"] = Vector(s.joint_reference_rad, true);
-  scenario["reference"]["approach_s"] = Num(s.approach_s);
-  root["scenario"] = scenario;
+  root["scenario"] = ScenarioYaml(c.scenario, c.plant.num_links(), false);
 
   const tuning::SimulationOptions& o = c.simulation;
   YAML::Node sim;

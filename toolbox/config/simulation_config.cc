@@ -13,6 +13,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "sera/solvers/random_stream.h"
 #include "sera/toolbox/io/atomic_file.h"
 #include "sera/toolbox/io/csv_table.h"
 #include "sera/toolbox/io/yaml_fields.h"
@@ -143,12 +144,74 @@ tuning::Sinusoid ParseSinusoid(const YAML::Node& node, const std::string& path, 
   return s;
 }
 
-void ParseScenario(const YAML::Node& node, tuning::Scenario& s, int n) {
-  F::CheckKeys(node, "scenario", {"duration_s", "sample_time_s", "initial", "reference"});
-  if (node["duration_s"]) s.duration_s = F::Number(node["duration_s"], "scenario.duration_s");
-  if (node["sample_time_s"]) s.sample_time_s = F::Number(node["sample_time_s"], "scenario.sample_time_s");
+// scenario.disturbance: a force (world, N) and torque (body, N m) on the body.
+void ParseDisturbance(const YAML::Node& node, const std::string& path, tuning::Disturbance& d) {
+  F::CheckKeys(node, path, {"type", "force_n", "torque_nm", "start_s", "end_s", "frequency_rad_s", "phase_deg",
+                            "gust_force_std_n", "gust_torque_std_nm", "gust_time_constant_s"});
+  if (!node["type"]) throw std::invalid_argument(path + ".type: missing; expected none, step, sinusoid or gust" + F::Where(node));
+  d.type = tuning::ParseDisturbanceType(F::String(node["type"], path + ".type"), path + ".type");
+  if (node["force_n"]) d.force_n = Vector3(node["force_n"], path + ".force_n");
+  if (node["torque_nm"]) d.torque_nm = Vector3(node["torque_nm"], path + ".torque_nm");
+  if (node["start_s"]) d.start_s = F::Number(node["start_s"], path + ".start_s");
+  if (node["end_s"]) {
+    if (node["end_s"].IsNull()) d.end_s = std::numeric_limits<double>::infinity();  // null: to the end
+    else d.end_s = F::Number(node["end_s"], path + ".end_s");
+  }
+  if (node["frequency_rad_s"]) d.frequency_rad_s = F::Number(node["frequency_rad_s"], path + ".frequency_rad_s");
+  if (node["phase_deg"]) d.phase_rad = kDeg * F::Number(node["phase_deg"], path + ".phase_deg");
+  if (node["gust_force_std_n"]) d.gust_force_std_n = Vector3(node["gust_force_std_n"], path + ".gust_force_std_n");
+  if (node["gust_torque_std_nm"])
+    d.gust_torque_std_nm = Vector3(node["gust_torque_std_nm"], path + ".gust_torque_std_nm");
+  if (node["gust_time_constant_s"])
+    d.gust_time_constant_s = F::Number(node["gust_time_constant_s"], path + ".gust_time_constant_s");
+  d.Validate(path);
+}
+
+// scenario.sensor_noise: standard deviations, angles in degrees.
+void ParseSensorNoise(const YAML::Node& node, const std::string& path, tuning::SensorNoise& noise) {
+  F::CheckKeys(node, path, {"position_m", "attitude_deg", "joints_deg", "velocity_mps", "attitude_rate_deg_s",
+                            "joint_rates_deg_s"});
+  auto set = [&](const char* key, double scale, double& field) {
+    if (node[key]) field = scale * F::Number(node[key], path + "." + key);
+  };
+  set("position_m", 1.0, noise.position_m);
+  set("attitude_deg", kDeg, noise.attitude_rad);
+  set("joints_deg", kDeg, noise.joints_rad);
+  set("velocity_mps", 1.0, noise.velocity_mps);
+  set("attitude_rate_deg_s", kDeg, noise.attitude_rate_rad_s);
+  set("joint_rates_deg_s", kDeg, noise.joint_rates_rad_s);
+  noise.Validate(path);
+}
+
+void ParseScenario(const YAML::Node& node, tuning::Scenario& s, int n, const std::string& path = "scenario") {
+  F::CheckKeys(node, path, {"name", "duration_s", "sample_time_s", "initial", "reference", "disturbance",
+                            "sensor_noise", "payload_events"});
+  if (node["name"]) {
+    s.name = F::String(node["name"], path + ".name");
+    if (s.name.empty() || s.name.size() > 64 || s.name.find_first_of(",\n\r\"") != std::string::npos)
+      throw std::invalid_argument(path + ".name: expected 1 to 64 characters without commas, quotes or line breaks" +
+                                  F::Where(node["name"]));
+  }
+  if (node["duration_s"]) s.duration_s = F::Number(node["duration_s"], path + ".duration_s");
+  if (node["sample_time_s"]) s.sample_time_s = F::Number(node["sample_time_s"], path + ".sample_time_s");
+  if (node["disturbance"]) ParseDisturbance(node["disturbance"], path + ".disturbance", s.disturbance);
+  if (node["sensor_noise"]) ParseSensorNoise(node["sensor_noise"], path + ".sensor_noise", s.sensor_noise);
+  if (const auto events = node["payload_events"]) {
+    const std::string ep = path + ".payload_events";
+    if (!events.IsSequence() || events.size() > 100)
+      throw std::invalid_argument(ep + ": expected a list of at most 100 {time_s, payload_kg}" + F::Where(events));
+    s.payload_events.clear();
+    for (size_t i = 0; i < events.size(); ++i) {
+      const std::string e = ep + "[" + std::to_string(i) + "]";
+      F::CheckKeys(events[i], e, {"time_s", "payload_kg"});
+      if (!events[i]["time_s"] || !events[i]["payload_kg"])
+        throw std::invalid_argument(e + ": expected time_s and payload_kg" + F::Where(events[i]));
+      s.payload_events.push_back({F::Number(events[i]["time_s"], e + ".time_s"),
+                                  F::Number(events[i]["payload_kg"], e + ".payload_kg")});
+    }
+  }
   if (const auto init = node["initial"]) {
-    const std::string p = "scenario.initial";
+    const std::string p = path + ".initial";
     F::CheckKeys(init, p, {"position_m", "attitude_deg", "joints_deg", "velocity_mps",
                            "attitude_rate_deg_s", "joint_rates_deg_s"});
     auto set = [&](const char* key, int offset, int size, double scale, Eigen::VectorXd& target) {
@@ -164,7 +227,7 @@ void ParseScenario(const YAML::Node& node, tuning::Scenario& s, int n) {
     set("joint_rates_deg_s", 6, n, kDeg, s.initial_qd);
   }
   if (const auto ref = node["reference"]) {
-    const std::string p = "scenario.reference";
+    const std::string p = path + ".reference";
     F::CheckKeys(ref, p, {"x", "y", "z", "yaw", "joints_deg", "approach_s"});
     if (ref["approach_s"]) s.approach_s = F::Number(ref["approach_s"], p + ".approach_s");
     const char* axes[] = {"x", "y", "z"};
@@ -255,6 +318,38 @@ void ResolveRotorBand(SimulationConfig& c) {
 
 SimulationConfig ParseOver(const std::string& text, const std::string& source, SimulationConfig c);
 
+// A list of scenario blocks (`p` names it), each over the base scenario, named.
+std::vector<tuning::Scenario> ParseScenarioBlocks(const YAML::Node& list, const tuning::Scenario& base, int n,
+                                                  const std::string& p) {
+  if (!list.IsSequence() || list.size() == 0)
+    throw std::invalid_argument(p + ": expected a list of scenario blocks, each with a name" + F::Where(list));
+  if (list.size() > kMaxScenarios)
+    throw std::invalid_argument(p + ": " + std::to_string(list.size()) + " scenarios, more than the limit of " +
+                                std::to_string(kMaxScenarios) + F::Where(list));
+  std::vector<tuning::Scenario> scenarios;
+  for (size_t i = 0; i < list.size(); ++i) {
+    const std::string path = p + "[" + std::to_string(i) + "]";
+    if (!list[i].IsMap()) throw std::invalid_argument(path + ": expected a scenario block" + F::Where(list[i]));
+    if (!list[i]["name"]) throw std::invalid_argument(path + ".name: missing; every scenario needs a name" + F::Where(list[i]));
+    tuning::Scenario s = base;  // the block applies over the base, perturbations included
+    ParseScenario(list[i], s, n, path);
+    const bool approach_given = list[i]["reference"] && list[i]["reference"]["approach_s"];
+    if (!approach_given && std::isfinite(s.duration_s) && s.duration_s > 0.0)
+      s.approach_s = std::min(base.approach_s, s.duration_s);
+    for (size_t j = 0; j < scenarios.size(); ++j)
+      if (scenarios[j].name == s.name)
+        throw std::invalid_argument(path + ".name: '" + s.name + "' is also the name of scenarios[" + std::to_string(j) +
+                                    "]; give each scenario its own name" + F::Where(list[i]["name"]));
+    scenarios.push_back(s);
+  }
+  return scenarios;
+}
+
+// tuning.scenarios: each entry a scenario block over the base scenario, named.
+void ParseScenarioList(const YAML::Node& list, SimulationConfig& c, int n) {
+  c.tuning.scenarios = ParseScenarioBlocks(list, c.scenario, n, "tuning.scenarios");
+}
+
 }  // namespace
 
 SimulationConfig SeedCaseConfig() {
@@ -334,6 +429,7 @@ SimulationConfig ParseOver(const std::string& text, const std::string& source, S
       c.scenario.approach_s = std::min(inherited_approach_s, c.scenario.duration_s);
     if (root["simulation"]) ParseSimulation(root["simulation"], c.simulation);
     if (root["tuning"]) ParseTuningSettings(root["tuning"], c.tuning, n);
+    if (root["tuning"] && root["tuning"]["scenarios"]) ParseScenarioList(root["tuning"]["scenarios"], c, n);
     ResolveRotorBand(c);
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(source + ": " + e.what());
@@ -347,6 +443,35 @@ SimulationConfig ParseOver(const std::string& text, const std::string& source, S
 
 SimulationConfig LoadSimulationConfig(const std::string& path) {
   return ParseSimulationConfig(ReadInputFile(path, "--config", F::kMaxBytes), path);
+}
+
+std::vector<tuning::Scenario> LoadScenarioFile(const std::string& path, const SimulationConfig& config) {
+  const std::string text = ReadInputFile(path, "--scenarios", F::kMaxBytes);
+  try {
+    const YAML::Node root = F::LoadDocument(text, path);
+    // A configuration (maneuvers.yaml) lends its tuning.scenarios.
+    const bool from_config = root.IsMap() && !root["scenarios"] && root["tuning"] && root["tuning"].IsMap() &&
+                             root["tuning"]["scenarios"];
+    if (!from_config && (root.IsNull() || !root.IsMap() || !root["scenarios"]))
+      throw std::invalid_argument("scenarios: missing; expected a list of scenario blocks, each with a name "
+                                  "(or a configuration with tuning.scenarios)");
+    if (!from_config) F::CheckKeys(root, "", {"scenarios"});
+    const std::string prefix = from_config ? "tuning.scenarios" : "scenarios";
+    std::vector<tuning::Scenario> scenarios = ParseScenarioBlocks(
+        from_config ? root["tuning"]["scenarios"] : root["scenarios"], config.scenario, config.plant.num_links(), prefix);
+    for (size_t i = 0; i < scenarios.size(); ++i) {
+      const std::string at = prefix + "[" + std::to_string(i) + "]";
+      scenarios[i].Validate(config.plant.num_links(), at);
+      if (scenarios[i].sample_time_s != config.scenario.sample_time_s)
+        throw std::invalid_argument(at + ".sample_time_s: expected the run's " + FormatDouble(config.scenario.sample_time_s) +
+                                    " s, got " + FormatDouble(scenarios[i].sample_time_s));
+    }
+    return scenarios;
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(path + ": " + e.what());
+  } catch (const YAML::Exception& e) {
+    throw std::invalid_argument(path + ": " + e.what());
+  }
 }
 
 SimulationConfig LoadResolvedConfig(const std::string& path) {
@@ -377,6 +502,23 @@ std::vector<std::string> ValidateSimulationConfig(const SimulationConfig& c) {
                                   FormatDouble(weight) + " N the vehicle weighs (" + FormatDouble(c.plant.total_mass_kg()) +
                                   " kg with arm and payload); expected max_n > " + FormatDouble(weight / 4.0) + " N");
     c.scenario.Validate(c.plant.num_links());
+    for (size_t i = 0; i < c.tuning.scenarios.size(); ++i) {
+      const tuning::Scenario& s = c.tuning.scenarios[i];
+      const std::string path = "tuning.scenarios[" + std::to_string(i) + "]";
+      s.Validate(c.plant.num_links(), path);
+      // The goals are scored at one sample time (settling, rates).
+      if (s.sample_time_s != c.scenario.sample_time_s)
+        throw std::invalid_argument(path + ".sample_time_s: expected the base scenario's " +
+                                    FormatDouble(c.scenario.sample_time_s) + " s (every maneuver is scored at one "
+                                    "sample time), got " + FormatDouble(s.sample_time_s));
+    }
+    const std::size_t cases = std::max<std::size_t>(1, c.tuning.plants.size()) *
+                              std::max<std::size_t>(1, c.tuning.scenarios.size()) *
+                              static_cast<std::size_t>(c.tuning.noise_realisations);
+    if (cases > kMaxFlightCases)
+      throw std::invalid_argument("tuning: plants x scenarios x noise_realisations = " + std::to_string(cases) +
+                                  " flights per candidate, more than the limit of " + std::to_string(kMaxFlightCases) +
+                                  "; use fewer plants, scenarios or realisations");
     std::string why;
     if (!c.simulation.IsValid(&why)) throw std::invalid_argument(why);
     if (!c.controller_options.IsValid(&why)) throw std::invalid_argument(why);
@@ -418,22 +560,55 @@ SimulationConfig ApplyPlantOverride(const SimulationConfig& config, const PlantO
   return c;
 }
 
+std::uint64_t FlightSeed(std::uint64_t noise_seed, int scenario, int realisation) {
+  return solvers::StreamSeed(solvers::StreamSeed(noise_seed, static_cast<std::uint64_t>(scenario)),
+                             static_cast<std::uint64_t>(realisation));
+}
+
+std::vector<tuning::Scenario> FlightScenarios(const SimulationConfig& config) {
+  if (config.tuning.scenarios.empty()) return {config.scenario};
+  return config.tuning.scenarios;
+}
+
 std::vector<tuning::PlantCase> MakePlantCases(const SimulationConfig& config) {
-  std::vector<tuning::PlantCase> cases;
+  // Plant i, scenario s, realisation r is case (i S + s) N + r: each
+  // (plant, scenario)'s N realisations side by side, as PidTuningProblem
+  // reduces them.
+  std::vector<SimulationConfig> plants;
+  std::vector<std::string> plant_names;
   if (config.tuning.plants.empty()) {
-    cases.push_back({"nominal", config.MakeSimulator(), config.nominal_model});
-    return cases;
+    plants.push_back(config);
+    plant_names.push_back("nominal");
   }
   for (size_t i = 0; i < config.tuning.plants.size(); ++i) {
     const PlantOverride& o = config.tuning.plants[i];
-    const SimulationConfig c = ApplyPlantOverride(config, o);
+    SimulationConfig c = ApplyPlantOverride(config, o);
     try {
       c.plant.Validate();
       c.nominal_model.Validate();
     } catch (const std::invalid_argument& e) {
       throw std::invalid_argument("tuning.plants[" + std::to_string(i) + "]: " + e.what());
     }
-    cases.push_back({o.name.empty() ? "plant " + std::to_string(i) : o.name, c.MakeSimulator(), c.nominal_model});
+    plants.push_back(std::move(c));
+    plant_names.push_back(o.name.empty() ? "plant " + std::to_string(i) : o.name);
+  }
+  const std::vector<tuning::Scenario> scenarios = FlightScenarios(config);
+  const bool named_scenarios = !config.tuning.scenarios.empty();
+  const int realisations = config.tuning.noise_realisations;
+  std::vector<tuning::PlantCase> cases;
+  for (size_t i = 0; i < plants.size(); ++i) {
+    for (size_t s = 0; s < scenarios.size(); ++s) {
+      // One simulator per (plant, scenario); its realisations are copies
+      // that differ in the seed only and share the reference table.
+      tuning::ClosedLoopSimulator base(plants[i].plant, plants[i].plant_options, scenarios[s], plants[i].simulation);
+      for (int r = 0; r < realisations; ++r) {
+        std::string name = plant_names[i];
+        if (named_scenarios) name += " on " + scenarios[s].name;
+        if (realisations > 1) name += ", realisation " + std::to_string(r);
+        cases.push_back({name, base.WithSeed(FlightSeed(config.tuning.noise_seed, static_cast<int>(s), r)),
+                         plants[i].nominal_model});
+      }
+    }
   }
   return cases;
 }
@@ -444,11 +619,16 @@ tuning::PidTuningProblem MakeTuningProblem(const SimulationConfig& config) {
   options.scales = ResolveScales(config.tuning.scales, config.plant, config.plant_options);
   options.lower_bounds = config.tuning.gain_lower_bounds;
   options.upper_bounds = config.tuning.gain_upper_bounds;
+  options.noise_realisations = config.tuning.noise_realisations;
+  options.noise_statistic = config.tuning.noise_statistic;
   return tuning::PidTuningProblem(MakePlantCases(config), config.controller_options, options);
 }
 
 tuning::ClosedLoopSimulator SimulationConfig::MakeSimulator() const {
-  return tuning::ClosedLoopSimulator(plant, plant_options, scenario, simulation);
+  // The base scenario's realisation 0, as a tuning flies it first.
+  tuning::Scenario s = scenario;
+  s.seed = FlightSeed(tuning.noise_seed, 0, 0);
+  return tuning::ClosedLoopSimulator(plant, plant_options, s, simulation);
 }
 
 std::unique_ptr<tuning::Controller> SimulationConfig::MakeController() const {

@@ -68,6 +68,14 @@ SimulationConfig LoadSimulationConfig(const std::string& path);
 /// defaults it was written under, never today's.
 SimulationConfig LoadResolvedConfig(const std::string& path);
 
+/// A scenarios file (`sera validate --scenarios`): one key, `scenarios:`, a
+/// list of named scenario blocks as tuning.scenarios, each over the
+/// configuration's base scenario and at its sample time; or a configuration
+/// file (such as examples/configs/maneuvers.yaml) whose tuning.scenarios are
+/// read the same way (its other keys are not used). Throws
+/// std::invalid_argument naming the file and the field.
+std::vector<tuning::Scenario> LoadScenarioFile(const std::string& path, const SimulationConfig& config);
+
 /// Command-line overrides: every link's length and mass (plant and nominal
 /// model: the arm configuration is known) and a payload (plant only).
 void ApplyArmOverrides(SimulationConfig& config, std::optional<double> link_length_m,
@@ -77,9 +85,17 @@ void ApplyArmOverrides(SimulationConfig& config, std::optional<double> link_leng
 /// payload replaces the plant's (the controller's model keeps its own unless
 /// payload_known), link masses and lengths change plant and model alike.
 SimulationConfig ApplyPlantOverride(const SimulationConfig& config, const PlantOverride& plant);
-/// The plant cases of a tuning: the configured plant alone, or one per
-/// tuning.plants entry.
+/// The plant cases of a tuning: every plant (the configured one alone, or
+/// one per tuning.plants entry) on every scenario (the base one alone, or one
+/// per tuning.scenarios entry) under every noise realisation; plant i,
+/// scenario s, realisation r is case (i S + s) N + r.
 std::vector<tuning::PlantCase> MakePlantCases(const SimulationConfig& config);
+/// The scenarios a tuning flies: tuning.scenarios, else the base scenario alone.
+std::vector<tuning::Scenario> FlightScenarios(const SimulationConfig& config);
+/// The seed of realisation r of scenario s (its gust and noise streams):
+/// from tuning.noise_seed, s and r alone (common random numbers: every
+/// candidate's realisation r is flown under the same draws).
+std::uint64_t FlightSeed(std::uint64_t noise_seed, int scenario, int realisation);
 /// The tuning problem of a configuration: its goals (ResolveGoals), scales,
 /// bounds and plant cases.
 tuning::PidTuningProblem MakeTuningProblem(const SimulationConfig& config);

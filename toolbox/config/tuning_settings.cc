@@ -224,7 +224,8 @@ void ParseTuningSettings(const YAML::Node& node, TuningSettings& t, int num_link
   F::CheckKeys(node, p, {"population", "generations", "crossover_probability", "mutation_probability",
                          "crossover_eta", "mutation_eta", "seed", "objectives", "gain_lower_bound",
                          "gain_upper_bound", "goals", "scales", "plants", "reference_gains",
-                         "initial_population"});
+                         "initial_population", "scenarios", "noise_realisations", "noise_statistic",
+                         "noise_seed"});
   if (node["population"]) t.nsga2.population_size = static_cast<int>(F::Integer(node["population"], p + ".population", 4, 100000));
   if (node["generations"]) t.nsga2.generations = static_cast<int>(F::Integer(node["generations"], p + ".generations", 0, 1000000));
   auto bounded = [&](const char* key, double& target, double max) {
@@ -290,6 +291,16 @@ void ParseTuningSettings(const YAML::Node& node, TuningSettings& t, int num_link
     }
   }
   if (node["initial_population"]) t.initial_population = F::String(node["initial_population"], p + ".initial_population");
+  // tuning.scenarios is parsed with the configuration (over its base scenario).
+  if (node["noise_realisations"])
+    t.noise_realisations = static_cast<int>(
+        F::Integer(node["noise_realisations"], p + ".noise_realisations", 1, tuning::kMaxNoiseRealisations));
+  if (node["noise_statistic"])
+    t.noise_statistic = tuning::ParseNoiseStatistic(F::String(node["noise_statistic"], p + ".noise_statistic"),
+                                                    p + ".noise_statistic");
+  if (node["noise_seed"])
+    t.noise_seed = static_cast<std::uint64_t>(
+        F::Integer(node["noise_seed"], p + ".noise_seed", 0, std::numeric_limits<long>::max()));
 }
 
 std::vector<tuning::TuningGoal> ParseObjectiveList(const std::string& list, const std::string& field) {

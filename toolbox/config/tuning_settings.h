@@ -21,7 +21,9 @@
 #include "sera/solvers/nsga2.h"
 
 #include "sera/models/aerial_manipulator_parameters.h"
+#include "sera/tuning/pid_tuning_problem.h"
 #include "sera/tuning/plant_dynamics.h"
+#include "sera/tuning/scenario.h"
 #include "sera/tuning/tuning_goals.h"
 
 namespace sera::toolbox {
@@ -71,7 +73,23 @@ struct TuningSettings {
   /// Per gain (PidGains::GainNames order); empty: [0, 50] for every gain.
   Eigen::VectorXd gain_lower_bounds;
   Eigen::VectorXd gain_upper_bounds;
+  /// tuning.scenarios: the maneuvers every candidate flies, each a scenario
+  /// block over the base scenario with a name (parsed with the configuration,
+  /// which knows the base); empty: the base scenario alone.
+  std::vector<tuning::Scenario> scenarios;
+  /// tuning.noise_realisations (1..tuning::kMaxNoiseRealisations): seeded
+  /// realisations of the scenarios' noise and gusts per (plant, scenario);
+  /// each goal is noise_statistic over them.
+  int noise_realisations = 1;
+  tuning::NoiseStatistic noise_statistic = tuning::NoiseStatistic::kMean;
+  /// tuning.noise_seed: the realisations' seeds derive from it (FlightSeed).
+  std::uint64_t noise_seed = 1;
 };
+
+/// The most scenarios in tuning.scenarios.
+inline constexpr std::size_t kMaxScenarios = 16;
+/// The most flights per candidate: plants x scenarios x noise realisations.
+inline constexpr std::size_t kMaxFlightCases = 2048;
 
 /// Parses `tuning:`; throws std::invalid_argument naming the field.
 void ParseTuningSettings(const YAML::Node& node, TuningSettings& settings, int num_links);

@@ -1,5 +1,7 @@
 #include "sera/toolbox/jobs/tune_case.h"
 
+#include "sera/toolbox/jobs/validate_front.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -108,6 +110,9 @@ std::vector<std::string> HardGoalMisses(const tuning::PidTuningProblem& p, const
     return {out.str()};
   }
   for (int goal : p.constraint_goals()) {
+    // Under noise realisations a goal is a statistic over them: one that
+    // meets its bound is no miss even where one realisation exceeds it.
+    if (p.options().noise_realisations > 1 && s.evaluation.goal_values[goal] <= 1.0) continue;
     // Described on the plant where the goal is worst.
     int worst = 0;
     double value = -INFINITY;
@@ -489,6 +494,19 @@ TuneCaseResult TuneCase(const SimulationConfig& config, const TuneCaseSettings& 
   TuneCaseResult result = PrepareTuneCase(config, settings);
   Nsga2Run run(TuneRunSpec(config, settings, result, out));  // checkpoint and folder claimed before the run
   ComputeTuneCase(settings, run, result);
+  if (settings.validate_held_out && !result.front.empty() && !(settings.stop_requested && settings.stop_requested->load())) {
+    const std::vector<tuning::Scenario> held_out = HeldOutScenarios(config);
+    Eigen::MatrixXd gains(result.front.front().gains.size(), static_cast<Eigen::Index>(result.front.size()));
+    std::vector<int> rows;
+    for (size_t k = 0; k < result.front.size(); ++k) {
+      gains.col(static_cast<Eigen::Index>(k)) = result.front[k].gains;
+      rows.push_back(static_cast<int>(k));
+    }
+    const ValidationResult v = ValidateFront(config, gains, rows, held_out, settings.threads);
+    result.held_out_holding_up = v.rows_holding_up;
+    result.held_out_rows = static_cast<int>(rows.size());
+    result.held_out_scenarios = static_cast<int>(held_out.size());
+  }
   WriteTuneCase(config, result);
   result.checkpoint_error = run.CheckpointError();
   return result;

@@ -40,6 +40,10 @@ struct TuneCaseSettings {
   std::string config_path;
   /// Not owned; set to true to stop after the current generation.
   const std::atomic<bool>* stop_requested = nullptr;
+  /// After tuning, fly every front row on the built-in held-out maneuvers
+  /// (HeldOutScenarios, validate_front.h) and count the rows that hold up
+  /// (TuneCaseResult::held_out_*); off by default (it costs a few flights per row).
+  bool validate_held_out = false;
   /// Called once the problem exists; returns observers (not owned, must
   /// outlive the call) that see every generation, e.g. a progress line.
   std::function<std::vector<solvers::Nsga2Observer*>(const tuning::PidTuningProblem&)> make_observers;
@@ -101,6 +105,12 @@ struct TuneCaseResult {
   bool plotted = false;
   std::string plot_note;
   std::vector<std::string> objective_names;
+  /// With TuneCaseSettings::validate_held_out: the front rows that meet
+  /// every hard goal on every built-in held-out maneuver, of held_out_rows,
+  /// over held_out_scenarios scenarios; -1 when not validated.
+  int held_out_holding_up = -1;
+  int held_out_rows = 0;
+  int held_out_scenarios = 0;
   /// Not empty when a checkpoint write failed (the results were written all the same).
   std::string checkpoint_error;
 };

@@ -1,0 +1,171 @@
+// `sera tune` over several maneuvers with gusts, noise and noise
+// realisations gives a byte-identical front on 1 and 2 threads and in lanes
+// and one at a time; `sera validate` flies a run's rows on held-out
+// maneuvers, writes validation.csv with one line per (row, scenario), and
+// refuses bad input with exit 2 naming the option or field; `sera tune` says
+// how many rows hold up on the built-in held-out set.
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "tests/common/cli_run.h"
+#include "tests/common/test_files.h"
+
+namespace {
+
+using sera::testing::CliRun;
+using sera::testing::ReadText;
+using sera::testing::Sera;
+
+std::string ValidateScratch(const std::string& name) {
+  return ::testing::TempDir() + "/sera" + std::to_string(::getpid()) + "_" + name;
+}
+
+// Two short maneuvers, one with a gust and noise, 3 realisations, a small NSGA-II.
+std::string NoisyManeuversConfig() {
+  const std::string path = ValidateScratch("maneuvers_short.yaml");
+  std::ofstream(path) << R"(scenario:
+  duration_s: 4
+tuning:
+  population: 8
+  generations: 2
+  noise_realisations: 3
+  noise_statistic: p90
+  scenarios:
+    - name: circle
+    - name: gusty fast circle
+      reference:
+        x: {frequency_rad_s: 0.6}
+        y: {frequency_rad_s: 0.6}
+      disturbance: {type: gust, gust_force_std_n: [0.3, 0.3, 0.1], gust_time_constant_s: 0.5}
+      sensor_noise: {position_m: 0.005, attitude_deg: 0.3, joint_rates_deg_s: 1}
+)";
+  return path;
+}
+
+TEST(SeraManeuvers, NoisyMultiScenarioFrontIsTheSameOnAnyThreadAndLaneCount) {
+  const std::string one = ValidateScratch("man_t1"), two = ValidateScratch("man_t2"), alone = ValidateScratch("man_l0");
+  const std::string config = NoisyManeuversConfig();
+  const CliRun a = Sera("tune --config " + config + " --quiet --threads 1 --out " + one);
+  ASSERT_EQ(a.exit_code, 0) << a.output;
+  ASSERT_EQ(Sera("tune --config " + config + " --quiet --threads 2 --out " + two).exit_code, 0);
+  ASSERT_EQ(Sera("tune --config " + config + " --quiet --threads 2 --lanes 0 --out " + alone).exit_code, 0);
+  const std::string front = ReadText(one + "/pareto.csv");
+  EXPECT_FALSE(front.empty());
+  EXPECT_EQ(front, ReadText(two + "/pareto.csv"));
+  EXPECT_EQ(front, ReadText(alone + "/pareto.csv"));
+  // Another noise seed draws other realisations: another front.
+  const std::string other_config = ValidateScratch("maneuvers_seed2.yaml");
+  std::ofstream(other_config) << ReadText(config) << "  noise_seed: 2\n";
+  const std::string other = ValidateScratch("man_seed2");
+  ASSERT_EQ(Sera("tune --config " + other_config + " --quiet --threads 2 --out " + other).exit_code, 0);
+  EXPECT_NE(front, ReadText(other + "/pareto.csv"));
+  // The tune reports the held-out check in one line.
+  EXPECT_NE(a.output.find("held out: "), std::string::npos) << a.output;
+  EXPECT_NE(a.output.find("built-in held-out maneuvers"), std::string::npos) << a.output;
+}
+
+// A small tuned run to validate (made once per process).
+const std::string& ValidatedRun() {
+  static const std::string run = [] {
+    const std::string dir = ValidateScratch("validate_run");
+    const std::string config = ValidateScratch("validate_run.yaml");
+    std::ofstream(config) << "scenario:\n  duration_s: 4\ntuning:\n  population: 8\n  generations: 1\n";
+    const CliRun r = Sera("tune --config " + config + " --quiet --threads 2 --out " + dir);
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    return dir;
+  }();
+  return run;
+}
+
+int CountLines(const std::string& text) {
+  int lines = 0;
+  for (char c : text) lines += c == '\n';
+  return lines;
+}
+
+TEST(SeraValidate, FliesEveryRowOnEveryHeldOutScenario) {
+  const std::string out = ValidateScratch("validate_all");
+  const CliRun r = Sera("validate --run " + ValidatedRun() + " --threads 2 --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string csv = ReadText(out + "/validation.csv");
+  std::istringstream lines(csv);
+  std::string header;
+  std::getline(lines, header);
+  EXPECT_EQ(header.rfind("row,scenario,goal_", 0), 0u) << header;
+  EXPECT_NE(header.find(",meets_hard_goals,within_rotor_limits"), std::string::npos) << header;
+  const std::string front = ReadText(ValidatedRun() + "/pareto.csv");
+  const int rows = CountLines(front) - 1;
+  ASSERT_GT(rows, 0);
+  EXPECT_EQ(CountLines(csv) - 1, rows * 6) << csv;  // six built-in held-out scenarios
+  for (const char* name : {"diagonal step", "figure eight", "yawed circle 0.4", "sideways push", "pick-up 0.05 kg",
+                           "noisy circle"})
+    EXPECT_NE(csv.find(name), std::string::npos) << name;
+  EXPECT_NE(r.output.find("rows meet every hard goal on all 6 held-out scenarios"), std::string::npos) << r.output;
+  // The same run validated on 1 thread: the same file.
+  const std::string again = ValidateScratch("validate_all_t1");
+  ASSERT_EQ(Sera("validate --run " + ValidatedRun() + " --threads 1 --out " + again).exit_code, 0);
+  EXPECT_EQ(csv, ReadText(again + "/validation.csv"));
+}
+
+TEST(SeraValidate, FliesTheScenariosOfAFileAndOneRow) {
+  const std::string file = ValidateScratch("held_out.yaml");
+  std::ofstream(file) << "scenarios:\n  - name: slow circle\n    reference:\n      x: {frequency_rad_s: 0.1}\n"
+                         "      y: {frequency_rad_s: 0.1}\n";
+  const std::string out = ValidateScratch("validate_file");
+  const CliRun r = Sera("validate --run " + ValidatedRun() + " --scenarios " + file + " --rows knee --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string csv = ReadText(out + "/validation.csv");
+  EXPECT_EQ(CountLines(csv), 2) << csv;
+  EXPECT_NE(csv.find("slow circle"), std::string::npos);
+}
+
+TEST(SeraValidate, BadInputExitsWithTwoNamingTheField) {
+  const std::string front = ReadText(ValidatedRun() + "/pareto.csv");
+  const int rows = CountLines(front) - 1;
+  struct Case {
+    std::string args;
+    std::string fragment;
+  };
+  const std::string unknown = ValidateScratch("held_out_unknown.yaml");
+  std::ofstream(unknown) << "scenarios:\n  - {name: a, duraton_s: 4}\n";
+  const std::string negative = ValidateScratch("held_out_negative.yaml");
+  std::ofstream(negative) << "scenarios:\n  - {name: a, sensor_noise: {position_m: -1}}\n";
+  const Case cases[] = {
+      {"--rows 99", "--rows: the front has " + std::to_string(rows) + " rows"},
+      {"--rows -1", "--rows: expected all, knee, A, B or a row number"},
+      {"--rows first", "--rows: expected all, knee, A, B or a row number"},
+      {"--scenarios " + unknown, "unknown key 'scenarios[0].duraton_s'"},
+      {"--scenarios " + negative, "scenarios[0].sensor_noise.position_m: expected a standard deviation 0..1 m"},
+  };
+  int k = 0;
+  for (const Case& c : cases) {
+    const CliRun r = Sera("validate --run " + ValidatedRun() + " " + c.args + " --out " +
+                          ValidateScratch("validate_bad" + std::to_string(k++)));
+    EXPECT_EQ(r.exit_code, 2) << c.args << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.fragment), std::string::npos) << c.args << "\n" << r.output;
+  }
+  const CliRun missing = Sera("validate --run " + ValidateScratch("no_such_run") + " --out " + ValidateScratch("v_none"));
+  EXPECT_EQ(missing.exit_code, 2) << missing.output;
+  // The tuning's own bad input: realisations 0 and beyond the limit, a negative noise level.
+  for (const std::string& yaml : {std::string("tuning:\n  noise_realisations: 0\n"),
+                                  std::string("tuning:\n  noise_realisations: 101\n"),
+                                  std::string("scenario:\n  sensor_noise: {joints_deg: -0.5}\n"),
+                                  std::string("tuning:\n  scenarios:\n    - {name: a, refrence: {}}\n")}) {
+    const std::string path = ValidateScratch("bad_tune" + std::to_string(k++) + ".yaml");
+    std::ofstream(path) << yaml;
+    const CliRun r = Sera("tune --quiet --config " + path + " --out " + ValidateScratch("bad_tune_out" + std::to_string(k)));
+    EXPECT_EQ(r.exit_code, 2) << yaml << r.output;
+    EXPECT_TRUE(r.output.find("noise_realisations") != std::string::npos ||
+                r.output.find("sensor_noise.joints_deg") != std::string::npos ||
+                r.output.find("tuning.scenarios[0].refrence") != std::string::npos)
+        << yaml << r.output;
+  }
+}
+
+}  // namespace

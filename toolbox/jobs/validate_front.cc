@@ -1,0 +1,237 @@
+#include "sera/toolbox/jobs/validate_front.h"
+
+#include <algorithm>
+#include <cstdlib>
+#include <sstream>
+#include <stdexcept>
+
+#include <nlohmann/json.hpp>
+
+#include "sera/models/angles.h"
+#include "sera/solvers/random_stream.h"
+#include "sera/toolbox/io/atomic_file.h"
+#include "sera/toolbox/io/csv_table.h"
+#include "sera/toolbox/io/gnuplot.h"
+#include "sera/toolbox/io/solver_json.h"
+#include "sera/toolbox/jobs/tune_case.h"
+
+namespace sera::toolbox {
+namespace {
+
+using models::kDeg;
+
+// Hover at (0, 0, 1) m with the arm at its reference, every reference constant.
+tuning::Scenario HeldOutHover(const tuning::Scenario& base, double duration_s) {
+  tuning::Scenario s = base;
+  s.duration_s = duration_s;
+  s.approach_s = 0.0;
+  s.initial_q.setZero();
+  s.initial_q[2] = 1.0;
+  s.initial_q.tail(s.num_links()) = s.joint_reference_rad;
+  s.initial_qd.setZero();
+  s.position_reference[0] = {0.0, 0.0, 0.0, 0.0};
+  s.position_reference[1] = {0.0, 0.0, 0.0, 0.0};
+  s.position_reference[2] = {1.0, 0.0, 0.0, 0.0};
+  s.yaw_reference = {};
+  return s;
+}
+
+// A cell of validation.csv: a goal value as the front writes numbers, empty when diverged.
+std::string ValidationNumber(const ValidationCell& c, double v) { return c.diverged ? "" : FormatDouble(v); }
+
+}  // namespace
+
+std::vector<tuning::Scenario> HeldOutScenarios(const SimulationConfig& config) {
+  const tuning::Scenario& base = config.scenario;
+  const double duration = base.duration_s;
+  std::vector<tuning::Scenario> set;
+  {  // A diagonal step from hover at 1 m to (-0.5, 1, 0.8) m.
+    tuning::Scenario s = HeldOutHover(base, std::min(duration, 20.0));
+    s.name = "diagonal step";
+    s.approach_s = std::min(base.approach_s, s.duration_s);  // through the base's approach, if any
+    s.position_reference[0].offset = -0.5;
+    s.position_reference[1].offset = 1.0;
+    s.position_reference[2].offset = 0.8;
+    set.push_back(s);
+  }
+  {  // A figure eight: x = sin(0.3 t), y = 0.5 sin(0.6 t), z = 1 m.
+    tuning::Scenario s = base;
+    s.name = "figure eight";
+    s.position_reference[0] = {0.0, 1.0, 0.3, 0.0};
+    s.position_reference[1] = {0.0, 0.5, 0.6, 0.0};
+    set.push_back(s);
+  }
+  {  // The circle at 0.4 rad/s with a 45 deg yaw reference.
+    tuning::Scenario s = base;
+    s.name = "yawed circle 0.4";
+    s.position_reference[0].frequency_rad_s = s.position_reference[1].frequency_rad_s = 0.4;
+    s.yaw_reference.offset = 45.0 * kDeg;
+    set.push_back(s);
+  }
+  {  // Hover under a 0.3 N sideways push from 5 s on.
+    tuning::Scenario s = HeldOutHover(base, std::min(duration, 20.0));
+    s.name = "sideways push";
+    s.disturbance.type = tuning::DisturbanceType::kStep;
+    s.disturbance.force_n = {0.0, 0.3, 0.0};
+    s.disturbance.start_s = std::min(5.0, 0.5 * s.duration_s);
+    set.push_back(s);
+  }
+  {  // The circle with 0.05 kg picked up at 5 s, unknown to the controller
+    // (early enough for the joints to settle by 10 s, as the goal asks).
+    tuning::Scenario s = base;
+    s.name = "pick-up 0.05 kg";
+    s.payload_events = {{std::min(5.0, 0.5 * duration), 0.05}};
+    set.push_back(s);
+  }
+  {  // The circle under sensor noise: 5 mm, 0.2 deg, 0.02 m/s, 1 deg/s.
+    tuning::Scenario s = base;
+    s.name = "noisy circle";
+    s.sensor_noise.position_m = 0.005;
+    s.sensor_noise.attitude_rad = 0.2 * kDeg;
+    s.sensor_noise.joints_rad = 0.2 * kDeg;
+    s.sensor_noise.velocity_mps = 0.02;
+    s.sensor_noise.attitude_rate_rad_s = 1.0 * kDeg;
+    s.sensor_noise.joint_rates_rad_s = 1.0 * kDeg;
+    set.push_back(s);
+  }
+  return set;
+}
+
+std::uint64_t HeldOutNoiseSeed(std::uint64_t noise_seed) {
+  // Tunings key their realisations by (scenario, realisation) under the
+  // seed itself; this stream id is never a scenario index (at most 16).
+  return solvers::StreamSeed(noise_seed, 0x48454c444f5554ULL);  // "HELDOUT"
+}
+
+std::vector<int> ValidationRows(const std::string& rows, int num_rows, const std::filesystem::path& run_dir) {
+  if (num_rows <= 0) throw std::invalid_argument("--rows: the run's pareto.csv has no rows");
+  if (rows == "all") {
+    std::vector<int> all(num_rows);
+    for (int k = 0; k < num_rows; ++k) all[k] = k;
+    return all;
+  }
+  const char* keys[][2] = {{"knee", "knee"}, {"A", "point_a"}, {"B", "point_b"}};
+  for (const auto& [name, key] : keys) {
+    if (rows != name) continue;
+    const auto path = run_dir / "summary.json";
+    if (!std::filesystem::exists(path)) throw std::invalid_argument("--rows " + rows + ": '" + path.string() + "' does not exist");
+    const nlohmann::json summary = ReadJsonFile(path);
+    if (!summary.contains(key) || !summary[key].is_object() || !summary[key].contains("front_row") ||
+        !summary[key]["front_row"].is_number_integer())
+      throw std::invalid_argument("--rows " + rows + ": " + path.string() + " has no " + key + " row (no front row flies)");
+    const int row = summary[key]["front_row"].get<int>();
+    if (row < 0 || row >= num_rows)
+      throw std::invalid_argument("--rows " + rows + ": " + path.string() + " names row " + std::to_string(row) +
+                                  ", outside the front's 0.." + std::to_string(num_rows - 1));
+    return {row};
+  }
+  char* end = nullptr;
+  const long v = std::strtol(rows.c_str(), &end, 10);
+  if (rows.empty() || *end != '\0' || v < 0)
+    throw std::invalid_argument("--rows: expected all, knee, A, B or a row number 0.." + std::to_string(num_rows - 1) +
+                                ", got '" + rows + "'");
+  if (v >= num_rows)
+    throw std::invalid_argument("--rows: the front has " + std::to_string(num_rows) + " rows (0.." +
+                                std::to_string(num_rows - 1) + "), row " + rows + " does not exist");
+  return {static_cast<int>(v)};
+}
+
+ValidationResult ValidateFront(const SimulationConfig& config, const Eigen::MatrixXd& gains, const std::vector<int>& rows,
+                               const std::vector<tuning::Scenario>& scenarios, int threads) {
+  if (scenarios.empty()) throw std::invalid_argument("validate: no scenarios to fly");
+  ValidationResult v;
+  v.rows = rows;
+  Eigen::MatrixXd x(gains.rows(), static_cast<Eigen::Index>(rows.size()));
+  for (size_t k = 0; k < rows.size(); ++k) {
+    if (rows[k] < 0 || rows[k] >= gains.cols())
+      throw std::invalid_argument("--rows: row " + std::to_string(rows[k]) + " does not exist");
+    x.col(static_cast<Eigen::Index>(k)) = gains.col(rows[k]);
+  }
+  std::vector<int> holds(rows.size(), 1);
+  v.cells.resize(rows.size() * scenarios.size());
+  for (size_t s = 0; s < scenarios.size(); ++s) {
+    v.scenario_names.push_back(scenarios[s].name.empty() ? "scenario " + std::to_string(s) : scenarios[s].name);
+    // The run's plants and noise settings on this scenario alone, with held-out seeds.
+    SimulationConfig c = config;
+    c.tuning.scenarios = {scenarios[s]};
+    c.tuning.scenarios.front().name = v.scenario_names.back();
+    c.tuning.noise_seed = HeldOutNoiseSeed(config.tuning.noise_seed);
+    const tuning::PidTuningProblem problem = MakeTuningProblem(c);
+    if (s == 0) {
+      for (const auto& g : problem.goals()) {
+        v.goal_names.push_back(g.Name());
+        v.goal_hard.push_back(g.hard);
+      }
+    }
+    const std::vector<tuning::GoalEvaluation> evaluations = problem.EvaluateGoalsBatch(x, threads, false);
+    for (size_t k = 0; k < rows.size(); ++k) {
+      const tuning::GoalEvaluation& e = evaluations[k];
+      ValidationCell& cell = v.cells[k * scenarios.size() + s];
+      cell.row = rows[k];
+      cell.scenario = static_cast<int>(s);
+      cell.goal_values = e.goal_values;
+      cell.diverged = e.diverged;
+      bool meets = !e.diverged;
+      for (int j : problem.constraint_goals()) meets = meets && e.goal_values[j] <= 1.0;
+      cell.meets_hard_goals = meets;
+      cell.within_rotor_limits = !e.diverged && WorstMetrics(e.runs).within_rotor_limits.value_or(false);
+      if (!meets) holds[k] = 0;
+    }
+  }
+  v.rows_holding_up = static_cast<int>(std::count(holds.begin(), holds.end(), 1));
+  return v;
+}
+
+bool WriteValidation(const ValidationResult& v, const std::filesystem::path& out_dir, std::string* why) {
+  std::vector<std::string> header = {"row", "scenario"};
+  for (const auto& g : v.goal_names) header.push_back("goal_" + g);
+  for (const char* c : {"diverged", "meets_hard_goals", "within_rotor_limits"}) header.push_back(c);
+  CsvTable table(header);
+  for (const ValidationCell& c : v.cells) {
+    std::vector<std::string> cells = {std::to_string(c.row), v.scenario_names[c.scenario]};
+    for (Eigen::Index i = 0; i < c.goal_values.size(); ++i) cells.push_back(ValidationNumber(c, c.goal_values[i]));
+    cells.push_back(c.diverged ? "true" : "false");
+    cells.push_back(c.meets_hard_goals ? "true" : "false");
+    cells.push_back(c.within_rotor_limits ? "true" : "false");
+    table.AddRow(cells);
+  }
+  table.Write(out_dir / "validation.csv");
+
+  // The picture: front rows (y) against scenarios (x), each cell coloured by
+  // its worst hard goal value (v <= 1 met; diverged drawn at the top of the scale).
+  constexpr double kScaleTop = 3.0;
+  std::ostringstream data;
+  for (size_t k = 0; k < v.rows.size(); ++k) {
+    for (size_t s = 0; s < v.scenario_names.size(); ++s) {
+      const ValidationCell& c = v.cell(static_cast<int>(k), static_cast<int>(s));
+      double worst = 0.0;
+      for (size_t j = 0; j < v.goal_hard.size(); ++j)
+        if (v.goal_hard[j]) worst = std::max(worst, c.goal_values[static_cast<Eigen::Index>(j)]);
+      data << s << " " << k << " " << FormatDouble(c.diverged ? kScaleTop : std::min(worst, kScaleTop)) << "\n";
+    }
+    data << "\n";
+  }
+  const std::filesystem::path data_file = out_dir / "validation.dat";
+  ReplaceFileAtomically(data_file, data.str());
+  std::ostringstream script;
+  script << "set terminal pngcairo size 1000," << std::max(400, 120 + 18 * static_cast<int>(v.rows.size()))
+         << " font 'sans,9'\n"
+         << "set output " << GnuplotPath(out_dir / "validation.png") << "\n"
+         << "set title " << GnuplotString("worst hard goal per front row and held-out scenario (v <= 1: met)") << "\n"
+         << "set xlabel " << GnuplotString("held-out scenario") << "\nset ylabel " << GnuplotString("front row") << "\n"
+         << "set cbrange [0:" << kScaleTop << "]\nset cblabel " << GnuplotString("worst hard goal v (3: diverged or beyond)")
+         << "\n"
+         << "set palette defined (0 '#1a9850', 1 '#fee08b', 1.0001 '#fdae61', 3 '#d73027')\n"
+         << "set xrange [-0.5:" << v.scenario_names.size() - 0.5 << "]\nset yrange [-0.5:" << v.rows.size() - 0.5
+         << "]\n";
+  script << "set xtics (";
+  for (size_t s = 0; s < v.scenario_names.size(); ++s)
+    script << (s ? ", " : "") << GnuplotString(v.scenario_names[s]) << " " << s;
+  script << ") rotate by -20\nset ytics (";
+  for (size_t k = 0; k < v.rows.size(); ++k)
+    script << (k ? ", " : "") << GnuplotString(std::to_string(v.rows[k])) << " " << k;
+  script << ")\nplot " << GnuplotPath(data_file) << " using 1:2:3 with image notitle\n";
+  return RunGnuplot(script.str(), out_dir / "validation.png", why);
+}
+
+}  // namespace sera::toolbox
