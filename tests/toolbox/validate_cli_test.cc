@@ -107,6 +107,9 @@ TEST(SeraValidate, FliesEveryRowOnEveryHeldOutScenario) {
                            "noisy circle"})
     EXPECT_NE(csv.find(name), std::string::npos) << name;
   EXPECT_NE(r.output.find("rows meet every hard goal on all 6 held-out scenarios"), std::string::npos) << r.output;
+  // The picture, where gnuplot runs (the run says when it skipped it).
+  if (r.output.find("plot skipped") == std::string::npos)
+    EXPECT_GT(std::filesystem::file_size(out + "/validation.png"), 1000u) << r.output;
   // The same run validated on 1 thread: the same file.
   const std::string again = ValidateScratch("validate_all_t1");
   ASSERT_EQ(Sera("validate --run " + ValidatedRun() + " --threads 1 --out " + again).exit_code, 0);

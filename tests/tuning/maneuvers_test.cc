@@ -161,6 +161,18 @@ TEST(Maneuvers, AScenariosPayloadEventsAreTheSteppersOwn) {
   test_fixtures::ExpectSameResult(scheduled_by_scenario, again.Result());
 }
 
+TEST(Maneuvers, OneRunAloneIsScoredByItsOwnGoalsUnderRealisations) {
+  // Objectives(one run) is no whole block: the run's own goal values, not zeros.
+  PidTuningOptions o;
+  o.noise_realisations = 2;
+  const PidTuningProblem problem(ManeuverCases(2, false), {}, o);
+  const SimulationResult r = problem.Simulate(PidGains::Named("set5", 3).ToVector(), 0, false);
+  const Eigen::VectorXd f = problem.Objectives(r);
+  for (int i = 0; i < problem.NumObjectives(); ++i)
+    EXPECT_EQ(f[i], GoalValue(problem.goals()[problem.objective_goals()[i]], r.metrics, problem.goal_context()));
+  EXPECT_GT(f[0], 0.0);
+}
+
 TEST(Maneuvers, RefusesRealisationCountsOutsideTheLimitOrNotInWholeBlocks) {
   PidTuningOptions o;
   o.noise_realisations = 0;

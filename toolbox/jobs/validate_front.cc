@@ -230,7 +230,9 @@ bool WriteValidation(const ValidationResult& v, const std::filesystem::path& out
   script << ") rotate by -20\nset ytics (";
   for (size_t k = 0; k < v.rows.size(); ++k)
     script << (k ? ", " : "") << GnuplotString(std::to_string(v.rows[k])) << " " << k;
-  script << ")\nplot " << GnuplotPath(data_file) << " using 1:2:3 with image notitle\n";
+  // Filled boxes, not `with image`: an image needs two rows and two columns.
+  script << ")\nplot " << GnuplotPath(data_file)
+         << " using 1:2:(0.48):(0.48):3 with boxxyerror fillstyle solid noborder linecolor palette notitle\n";
   return RunGnuplot(script.str(), out_dir / "validation.png", why);
 }
 
