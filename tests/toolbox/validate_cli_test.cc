@@ -128,6 +128,30 @@ TEST(SeraValidate, FliesTheScenariosOfAFileAndOneRow) {
   EXPECT_NE(csv.find("slow circle"), std::string::npos);
 }
 
+TEST(SeraValidate, HostileScenarioNamesAndFoldersAreData) {
+  // A scenario name and an --out folder that would run `touch` if pasted into
+  // gnuplot or a shell: the picture is drawn, nothing is run.
+  const std::filesystem::path base = ValidateScratch("validate_hostile");
+  std::filesystem::remove_all(base);
+  std::filesystem::create_directories(base);
+  const std::filesystem::path file = base / "held_out.yaml";
+  std::ofstream(file) << "scenarios:\n  - name: \"o';system 'touch PWNED1';' `touch PWNED3` $(touch PWNED2)\"\n";
+  const std::filesystem::path out = base / "v';system 'touch PWNED4';'";
+  const std::filesystem::path cwd = std::filesystem::current_path();
+  std::filesystem::current_path(base);
+  const CliRun r = sera::testing::SeraArgv({"validate", "--run", ValidatedRun(), "--scenarios", file.string(), "--rows",
+                                            "0", "--out", out.string()});
+  std::filesystem::current_path(cwd);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  if (r.output.find("plot skipped") == std::string::npos)
+    EXPECT_GT(std::filesystem::file_size(out / "validation.png"), 1000u) << r.output;
+  for (const char* marker : {"PWNED1", "PWNED2", "PWNED3", "PWNED4"}) {
+    EXPECT_FALSE(std::filesystem::exists(base / marker)) << marker;
+    EXPECT_FALSE(std::filesystem::exists(out / marker)) << marker;
+  }
+  EXPECT_NE(ReadText(out / "validation.csv").find("touch PWNED3"), std::string::npos);  // the name, as data
+}
+
 TEST(SeraValidate, BadInputExitsWithTwoNamingTheField) {
   const std::string front = ReadText(ValidatedRun() + "/pareto.csv");
   const int rows = CountLines(front) - 1;
