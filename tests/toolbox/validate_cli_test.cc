@@ -108,8 +108,9 @@ TEST(SeraValidate, FliesEveryRowOnEveryHeldOutScenario) {
     EXPECT_NE(csv.find(name), std::string::npos) << name;
   EXPECT_NE(r.output.find("rows meet every hard goal on all 6 held-out scenarios"), std::string::npos) << r.output;
   // The picture, where gnuplot runs (the run says when it skipped it).
-  if (r.output.find("plot skipped") == std::string::npos)
+  if (r.output.find("plot skipped") == std::string::npos) {
     EXPECT_GT(std::filesystem::file_size(out + "/validation.png"), 1000u) << r.output;
+  }
   // The same run validated on 1 thread: the same file.
   const std::string again = ValidateScratch("validate_all_t1");
   ASSERT_EQ(Sera("validate --run " + ValidatedRun() + " --threads 1 --out " + again).exit_code, 0);
@@ -128,6 +129,39 @@ TEST(SeraValidate, FliesTheScenariosOfAFileAndOneRow) {
   EXPECT_NE(csv.find("slow circle"), std::string::npos);
 }
 
+// The noisy circle's tracking cell of a one-row validation.csv.
+double NoisyTracking(const std::string& csv) {
+  std::istringstream lines(csv);
+  std::string line;
+  while (std::getline(lines, line)) {
+    if (line.find(",noisy circle,") == std::string::npos) continue;
+    const size_t start = line.find(",noisy circle,") + 14;
+    const std::string cell = line.substr(start, line.find(',', start) - start);
+    if (cell.empty()) ADD_FAILURE() << "the noisy circle diverged:\n" << line;
+    return cell.empty() ? 0.0 : std::stod(cell);
+  }
+  ADD_FAILURE() << "no noisy circle in\n" << csv;
+  return 0.0;
+}
+
+TEST(SeraValidate, NoiseRealisationsAndTheirStatisticTakeEffect) {
+  double tracking[3] = {};
+  const char* options[3] = {"", "--noise-realisations 4 --noise-statistic mean",
+                            "--noise-realisations 4 --noise-statistic max"};
+  // Mild noise, which the short run's gains fly.
+  const std::string file = ValidateScratch("held_out_noise.yaml");
+  std::ofstream(file) << "scenarios:\n  - name: noisy circle\n    sensor_noise: {position_m: 0.002}\n";
+  for (int i = 0; i < 3; ++i) {
+    const std::string out = ValidateScratch("validate_noise" + std::to_string(i));
+    const CliRun r =
+        Sera("validate --run " + ValidatedRun() + " --rows knee --scenarios " + file + " " + options[i] + " --out " + out);
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    tracking[i] = NoisyTracking(ReadText(out + "/validation.csv"));
+  }
+  EXPECT_NE(tracking[0], tracking[1]);  // the mean of four is not the first realisation
+  EXPECT_GT(tracking[2], tracking[1]);  // the worst of four above their mean
+}
+
 TEST(SeraValidate, HostileScenarioNamesAndFoldersAreData) {
   // A scenario name and an --out folder that would run `touch` if pasted into
   // gnuplot or a shell: the picture is drawn, nothing is run.
@@ -143,8 +177,9 @@ TEST(SeraValidate, HostileScenarioNamesAndFoldersAreData) {
                                             "0", "--out", out.string()});
   std::filesystem::current_path(cwd);
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  if (r.output.find("plot skipped") == std::string::npos)
+  if (r.output.find("plot skipped") == std::string::npos) {
     EXPECT_GT(std::filesystem::file_size(out / "validation.png"), 1000u) << r.output;
+  }
   for (const char* marker : {"PWNED1", "PWNED2", "PWNED3", "PWNED4"}) {
     EXPECT_FALSE(std::filesystem::exists(base / marker)) << marker;
     EXPECT_FALSE(std::filesystem::exists(out / marker)) << marker;
@@ -169,6 +204,9 @@ TEST(SeraValidate, BadInputExitsWithTwoNamingTheField) {
       {"--rows first", "--rows: expected all, knee, A, B or a row number"},
       {"--scenarios " + unknown, "unknown key 'scenarios[0].duraton_s'"},
       {"--scenarios " + negative, "scenarios[0].sensor_noise.position_m: expected a standard deviation 0..1 m"},
+      {"--noise-realisations 0", "--noise-realisations"},
+      {"--noise-realisations 101", "--noise-realisations"},
+      {"--noise-statistic median", "--noise-statistic"},
   };
   int k = 0;
   for (const Case& c : cases) {

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 #include "sera/toolbox/cli/cli_checks.h"
@@ -26,6 +27,8 @@ struct ValidateArgs {
   bool overwrite = false;
   bool accept_modified = false;
   int threads = 0;
+  std::optional<int> realisations;
+  std::string statistic;
 };
 
 // Three significant digits, for the table (validation.csv keeps every digit).
@@ -65,7 +68,9 @@ void RunValidate(const ValidateArgs& a) {
   if (!std::filesystem::exists(dir / "config.yaml"))
     throw std::invalid_argument("--run: '" + (dir / "config.yaml").string() + "' does not exist (expected a sera tune folder)");
   CheckRunFolderDigests(dir, a.accept_modified, "--accept-modified", std::cerr);
-  const SimulationConfig config = LoadResolvedConfig((dir / "config.yaml").string());
+  SimulationConfig config = LoadResolvedConfig((dir / "config.yaml").string());
+  if (a.realisations) config.tuning.noise_realisations = *a.realisations;
+  if (!a.statistic.empty()) config.tuning.noise_statistic = tuning::ParseNoiseStatistic(a.statistic, "--noise-statistic");
   const FrontTable front = ReadFrontTable((dir / "pareto.csv").string());
   const std::vector<int> rows = ValidationRows(a.rows, front.num_rows(), dir);
   const std::vector<tuning::Scenario> scenarios =
@@ -91,6 +96,11 @@ void AddValidateCommand(CLI::App& app) {
   cmd->add_option("--rows", a->rows, "all (default), knee, A, B or a row number K of the run's pareto.csv")->check(NonEmpty());
   cmd->add_option("--threads", a->threads, "OpenMP threads (0: all cores; results do not depend on it)")
       ->check(IntegerWithin(0, 4096));
+  cmd->add_option("--noise-realisations", a->realisations,
+                  "noise realisations per scenario (1..100; default: the run's tuning.noise_realisations)")
+      ->check(IntegerWithin(1, tuning::kMaxNoiseRealisations));
+  cmd->add_option("--noise-statistic", a->statistic, "mean|p90|max over the realisations (default: the run's)")
+      ->check(CLI::IsMember({"mean", "p90", "max"}));
   AddOutputOptions(cmd, &a->out, &a->overwrite, "write validation.csv and validation.png here (runs/validate-<timestamp>)");
   cmd->add_flag("--accept-modified", a->accept_modified,
                 "validate a folder whose config.yaml or pareto.csv changed after sera tune wrote them (warns)");
