@@ -110,6 +110,10 @@ std::vector<std::string> HardGoalMisses(const tuning::PidTuningProblem& p, const
     return {out.str()};
   }
   for (int goal : p.constraint_goals()) {
+    if (tuning::IsLoopGoal(p.goals()[goal].type)) {
+      if (s.evaluation.goal_values[goal] > 1.0) misses.push_back(p.DescribeLoopGoalMiss(s.gains, goal));
+      continue;
+    }
     // Under noise realisations a goal is a statistic over them: one that
     // meets its bound is no miss even where one realisation exceeds it.
     if (p.options().noise_realisations > 1 && s.evaluation.goal_values[goal] <= 1.0) continue;
