@@ -18,5 +18,6 @@ void AddOptimizeCommand(CLI::App& app);
 void AddLearnCommand(CLI::App& app);
 void AddStudyCommand(CLI::App& app);
 void AddAnalyzeCommand(CLI::App& app);
+void AddValidateCommand(CLI::App& app);
 
 }  // namespace sera::toolbox

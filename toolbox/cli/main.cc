@@ -63,6 +63,7 @@ int main(int argc, char** argv) {
   sera::toolbox::AddLearnCommand(app);
   sera::toolbox::AddStudyCommand(app);
   sera::toolbox::AddAnalyzeCommand(app);
+  sera::toolbox::AddValidateCommand(app);
 
   if (!CheckSubcommandNames(app, argc, argv)) return 2;
   try {
