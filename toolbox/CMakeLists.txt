@@ -1,6 +1,6 @@
 # toolbox/ in layers, each a library of its own, so that an include against
 # the flow (a lower layer calling up) fails to link:
-#   cli (the `sera` executable)  ->  jobs, study  ->  config  ->  io
+#   cli (the `sera` executable)  ->  report  ->  jobs, study  ->  config  ->  io
 # io: file formats (CSV, YAML fields, gnuplot, checkpoints, run folders,
 # reports); config: the simulation and tuning configuration; jobs: the
 # library functions under the commands (tune, compare, select, learn tasks);
@@ -35,11 +35,21 @@ sera_toolbox_layer(jobs)
 target_link_libraries(sera_toolbox_jobs PUBLIC sera_toolbox_config PRIVATE OpenMP::OpenMP_CXX)
 sera_toolbox_layer(study)
 target_link_libraries(sera_toolbox_study PUBLIC sera_toolbox_jobs)
+# report: `sera report`'s self-contained HTML pages of run folders, on top of
+# jobs and study; its script and styles (report.js, report.css) are compiled in.
+sera_toolbox_layer(report)
+target_link_libraries(sera_toolbox_report PUBLIC sera_toolbox_study PRIVATE OpenMP::OpenMP_CXX)
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/report/report.js SERA_REPORT_JS)
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/report/report.css SERA_REPORT_CSS)
+configure_file(report/report_assets.cc.in ${CMAKE_CURRENT_BINARY_DIR}/report_assets.cc @ONLY)
+target_sources(sera_toolbox_report PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/report_assets.cc)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS report/report.js report/report.css)
 
 add_library(sera_toolbox INTERFACE)
 add_library(sera::toolbox ALIAS sera_toolbox)
 set_target_properties(sera_toolbox PROPERTIES EXPORT_NAME toolbox)
-target_link_libraries(sera_toolbox INTERFACE sera_toolbox_io sera_toolbox_config sera_toolbox_jobs sera_toolbox_study)
+target_link_libraries(sera_toolbox INTERFACE sera_toolbox_io sera_toolbox_config sera_toolbox_jobs sera_toolbox_study
+  sera_toolbox_report)
 install(TARGETS sera_toolbox EXPORT seraTargets)
 install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/sera/toolbox
   FILES_MATCHING PATTERN "*.h" PATTERN cli EXCLUDE)

@@ -17,5 +17,6 @@ void AddCompareCommand(CLI::App& app);
 void AddOptimizeCommand(CLI::App& app);
 void AddLearnCommand(CLI::App& app);
 void AddStudyCommand(CLI::App& app);
+void AddReportCommand(CLI::App& app);
 
 }  // namespace sera::toolbox

@@ -62,6 +62,7 @@ int main(int argc, char** argv) {
   sera::toolbox::AddOptimizeCommand(app);
   sera::toolbox::AddLearnCommand(app);
   sera::toolbox::AddStudyCommand(app);
+  sera::toolbox::AddReportCommand(app);
 
   if (!CheckSubcommandNames(app, argc, argv)) return 2;
   try {
