@@ -26,3 +26,19 @@ add_test(NAME package_consumer
           -P ${CMAKE_CURRENT_SOURCE_DIR}/package/run_consumer.cmake)
 # It compiles two files; the install copies what the build made.
 set_tests_properties(package_consumer PROPERTIES TIMEOUT 900)
+
+# --- sera report in a real browser (issue 27, owned by the report work) ----
+# Headless Chromium over the DevTools pipe (tests/browser/, Python's standard
+# library only): a small tune's page loads with no console error and no
+# request, its front points are pareto.csv's rows, a click on the knee shows
+# its gains; the same for a run whose names hold markup, and for analysis and
+# validation folders. Skipped (exit 77) with a message when chromium is not
+# installed (`make deps` installs it). Screenshots: build/<preset>/browser-artifacts/.
+find_package(Python3 COMPONENTS Interpreter QUIET)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME report_browser
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/browser/report_browser_test.py
+            --sera $<TARGET_FILE:sera> --artifacts ${PROJECT_BINARY_DIR}/browser-artifacts)
+  set_tests_properties(report_browser PROPERTIES LABELS browser SKIP_RETURN_CODE 77 TIMEOUT 300)
+endif()
+# --- end sera report in a real browser ---------------------------------------

@@ -1,5 +1,5 @@
 // The script of a `sera report` page: draws every plot as inline SVG from
-// the JSON in <script id="sera-data" type="application/json">, with no
+// the JSON of the page's sera-data block (type application/json), with no
 // library and no request. Every text that came from a run folder enters the
 // page through textContent or setAttribute, never through innerHTML, so a
 // name that holds markup shows as text.
@@ -40,7 +40,7 @@
     if (typeof v !== 'number') return String(v);
     if (v === 0) return '0';
     var a = Math.abs(v);
-    if (a >= 1e5 || a < 1e-3) return v.toExponential(3);
+    if (a >= 1e5 || a < 1e-3) return Number(v.toPrecision(3)).toExponential();
     return String(Number(v.toPrecision(4)));
   }
   function section(title, id) {
@@ -339,7 +339,7 @@
           { points: (x) + ',' + (y - d) + ' ' + (x + d) + ',' + y + ' ' + x + ',' + (y + d) + ' ' + (x - d) + ',' + y, fill: 'none',
             stroke: shapes[name], 'stroke-width': 2, 'class': 'mark', 'data-mark': name }, over);
         var flip = x > f.W * 0.7;
-        stext(over, flip ? x - 12 : x + 12, y - 10, name === 'knee' ? 'knee' : name + ' (least ' + soft[i] + ')',
+        stext(over, flip ? x - 12 : x + 12, name === 'knee' ? y + 20 : y - 10, name === 'knee' ? 'knee' : name + ' (least ' + soft[i] + ')',
               { fill: shapes[name], 'class': 'marklabel', 'text-anchor': flip ? 'end' : 'start' });
       });
       marks.forEach(function (m) {
