@@ -89,15 +89,24 @@ def tune_page(browser, binary, folder, artifacts, name):
     check(len(page.evaluate("Array.prototype.slice.call(document.querySelectorAll('#rowtable tbody tr')).map(function(r){return 1;})")) == len(rows),
           name + ": the table lists every row")
     with open(os.path.join(folder, "summary.json")) as f:
-        knee = json.load(f)["knee"]["front_row"]
+        summary = json.load(f)
+    knee = summary["knee"]["front_row"]
+    gain_names = [c for c in header if c.startswith(("kp_", "ki_", "kd_"))]
+    gains_shown = "(function(){var o={}; document.querySelectorAll('#gains td[data-gain]').forEach(function(td){o[td.getAttribute('data-gain')]=td.textContent;}); return o;})()"
+    # The page opens on the knee; click another row first, so that the knee's gains below come from the click.
+    other = next((k for k in flying if k != knee), None)
+    if other is not None:
+        xy = center_of(page, "#front-plot circle.pt[data-row='%d']" % other)
+        page.click(xy[0], xy[1])
+        shown = page.evaluate(gains_shown)
+        check(shown == {g: rows[other][header.index(g)] for g in gain_names}, "%s: clicking row %d shows its gains" % (name, other))
     xy = center_of(page, "#front-plot circle.pt[data-row='%d']" % knee)
     page.hover(xy[0], xy[1])
     tip = page.evaluate("document.getElementById('tip').textContent")
     check(tip.startswith("row %d (" % knee) and "knee" in tip.split("\n")[0] and "hard goals" in tip and "lowest altitude" in tip,
           name + ": hovering the knee names its row, hard goals and feasibility: " + tip.replace("\n", " | "))
     page.click(xy[0], xy[1])
-    shown = page.evaluate("(function(){var o={}; document.querySelectorAll('#gains td[data-gain]').forEach(function(td){o[td.getAttribute('data-gain')]=td.textContent;}); return o;})()")
-    gain_names = [c for c in header if c.startswith(("kp_", "ki_", "kd_"))]
+    shown = page.evaluate(gains_shown)
     expected = {g: rows[knee][header.index(g)] for g in gain_names}
     check(len(shown) == len(gain_names) and shown == expected,
           "%s: clicking the knee (row %d) shows its %d gains as pareto.csv holds them" % (name, knee, len(gain_names)))

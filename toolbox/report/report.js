@@ -142,7 +142,9 @@
   function linePlot(parent, o) {
     var wrap = add(parent, h('div', { 'class': 'plotbox' }));
     var xs = [], ys = [];
-    o.series.forEach(function (se) { xs = xs.concat(se.x); ys = ys.concat(se.y); });
+    // A series marked noFit (a diverged flight) is drawn but sets no range.
+    o.series.forEach(function (se) { if (!se.noFit) { xs = xs.concat(se.x); ys = ys.concat(se.y); } });
+    if (!ys.length) o.series.forEach(function (se) { xs = xs.concat(se.x); ys = ys.concat(se.y); });
     (o.hlines || []).forEach(function (l) { ys.push(l.y); });
     var f = frame(wrap, { title: o.title, xlabel: o.xlabel, ylabel: o.ylabel, x: o.xrange || extent(xs), y: o.yrange || extent(ys, o.ylog),
                           ylog: o.ylog, width: o.width, height: o.height });
@@ -472,16 +474,34 @@
       image(det, 'responses.png', 'responses.png');
     }
     drawFront();
-    window.seraSelectRow = select;
+    // The knee is what a colleague asks about first: shown from the start.
+    if (T.points.knee !== undefined && T.points.knee !== null) select(T.points.knee);
   }
 
   // --- a compare ------------------------------------------------------------
   function renderCompare() {
     var C = D.compare;
+    var mc = C.table.columns.indexOf('method'), sc = C.table.columns.indexOf('status');
+    var status = {};
+    C.table.rows.forEach(function (r) { status[r[mc]] = sc >= 0 ? r[sc] : ''; });
     var sec = section('Verdict', 'verdict');
     if (C.verdict) para(sec, typeof C.verdict === 'string' ? C.verdict : JSON.stringify(C.verdict));
-    else para(sec, 'compare.json states no verdict; the table below holds each method\'s outcome on the same scenario (' +
-              C.methods.length + ' methods, budget ' + fmt(C.budget) + ' simulations per tuner).');
+    else {
+      para(sec, 'compare.json states no verdict of its own. On the same scenario (' + C.methods.length + ' methods, a budget of ' +
+           fmt(C.budget) + ' simulations per tuner), the least of each measure among the methods that completed:');
+      var ul = add(sec, h('ul', { id: 'bests' }));
+      C.table.columns.forEach(function (c, i) {
+        if (i === mc || i === sc || /spent|mpc_/.test(c)) return;
+        var best = null;
+        C.table.rows.forEach(function (r) {
+          var v = num(r[i]);
+          if (status[r[mc]] === 'completed' && isFinite(v) && (best === null || v < best.v)) best = { v: v, m: r[mc] };
+        });
+        if (best) add(ul, h('li', null, c + ': ' + best.m + ' (' + fmt(best.v) + ')'));
+      });
+      var failed = Object.keys(status).filter(function (m) { return status[m] !== 'completed'; });
+      if (failed.length) para(sec, 'Not completed (left out of the ranges of the plots, drawn dashed): ' + failed.map(function (m) { return m + ' (' + status[m] + ')'; }).join(', ') + '.');
+    }
     var tsec = section('Methods', 'methods');
     csvTable(tsec, C.table, { id: 'methodtable' });
     if (C.note) para(tsec, C.note, 'note');
@@ -489,12 +509,13 @@
     var box = add(psec, h('div', { 'class': 'plots' }));
     if (!C.traj.length) para(psec, 'no compare_plot.dat in the folder: no trajectories to draw', 'note');
     if (C.traj.length) {
-      var series = C.traj.map(function (m, i) { return { x: m.x, y: m.y, colour: COLOURS[i % COLOURS.length], name: m.name }; });
+      var bad = function (m) { return status[m.name] !== undefined && status[m.name] !== 'completed'; };
+      var series = C.traj.map(function (m, i) { return { x: m.x, y: m.y, colour: COLOURS[i % COLOURS.length], name: m.name + (bad(m) ? ' (' + status[m.name] + ')' : ''), dash: bad(m), noFit: bad(m) }; });
       series.push({ x: C.traj[0].rx, y: C.traj[0].ry, colour: '#000', dash: true, name: 'reference' });
       linePlot(box, { title: 'x-y path', xlabel: 'x (m)', ylabel: 'y (m)', series: series, width: 460, height: 420 });
       for (var j = 0; j < C.traj[0].links.length; ++j) {
         linePlot(box, { title: 'link ' + (j + 1), xlabel: 't (s)', ylabel: 'η' + (j + 1) + ' (deg)',
-                        series: C.traj.map(function (m, i) { return { x: m.t, y: m.links[j], colour: COLOURS[i % COLOURS.length], name: m.name }; }) });
+                        series: C.traj.map(function (m, i) { return { x: m.t, y: m.links[j], colour: COLOURS[i % COLOURS.length], name: m.name + (bad(m) ? ' (' + status[m.name] + ')' : ''), dash: bad(m), noFit: bad(m) }; }) });
       }
     }
     if (D.images) {
