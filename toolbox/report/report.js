@@ -5,7 +5,9 @@
 // name that holds markup shows as text.
 (function () {
   'use strict';
+  var started = performance.now();
   var D = JSON.parse(document.getElementById('sera-data').textContent);
+  var parsed = performance.now();
   var SVG = 'http://www.w3.org/2000/svg';
   var COLOURS = ['#1f77b4', '#d62728', '#2ca02c', '#9467bd', '#ff7f0e', '#8c564b', '#e377c2', '#17becf', '#7f7f7f', '#bcbd22'];
 
@@ -110,7 +112,7 @@
     var sy = function (v) { return tr(v, y0, y1, H - B, T, o.ylog); };
     var g = s('g', { 'class': 'axes' }, svg);
     s('rect', { x: L, y: T, width: W - L - R, height: H - T - B, 'class': 'frame' }, g);
-    (o.xlog ? logTicks(x0, x1) : niceTicks(x0, x1, 6)).forEach(function (v) {
+    (o.noXTicks ? [] : o.xlog ? logTicks(x0, x1) : niceTicks(x0, x1, 6)).forEach(function (v) {
       var x = sx(v);
       s('line', { x1: x, x2: x, y1: T, y2: H - B, 'class': 'grid' }, g);
       stext(g, x, H - B + 14, fmt(v), { 'text-anchor': 'middle' });
@@ -565,12 +567,12 @@
     // groups: [{label, values}]
     var all = [];
     groups.forEach(function (g) { all = all.concat(g.values); });
-    var W = Math.max(460, 70 * groups.length + 80);
-    var f = frame(add(parent, h('div', { 'class': 'plotbox' })), { title: title, x: [0, groups.length], y: extent(all), width: W, height: 320, ylabel: ylabel });
+    var W = Math.max(300, 70 * groups.length + 80);
+    var f = frame(add(parent, h('div', { 'class': 'plotbox' })), { title: title, x: [0, groups.length], y: extent(all), width: W, height: 260, ylabel: ylabel, noXTicks: true });
     groups.forEach(function (g, i) {
       var v = g.values.filter(isFinite).sort(function (a, b) { return a - b; });
       var cx = f.sx(i + 0.5), w = Math.min(40, (f.sx(1) - f.sx(0)) * 0.6);
-      stext(f.svg, cx, f.H - f.B + 28, g.label, { 'text-anchor': 'middle', 'class': 'small' });
+      stext(f.svg, cx, f.H - f.B + 16, g.label, { 'text-anchor': 'middle' });
       if (!v.length) return;
       var q1 = quantile(v, 0.25), q2 = quantile(v, 0.5), q3 = quantile(v, 0.75);
       var colour = COLOURS[g.colour % COLOURS.length];
@@ -587,15 +589,22 @@
     var csvCol = function (name) { return S.cases.columns.indexOf(name); };
     var gi = csvCol('group'), mi = csvCol('method'), hi = csvCol('hypervolume'), ii = csvCol('case');
     var bsec = section('Hypervolume per group and method (study.csv)', 'boxes');
+    var pretty = function (g) { return String(g).split('__').join(', '); };
     if (hi >= 0 && mi >= 0) {
-      var keys = {}, methods = [];
+      var byGroup = {}, methods = [];
       S.cases.rows.forEach(function (r) {
-        var key = (gi >= 0 ? r[gi] + ' · ' : '') + r[mi];
+        var g = gi >= 0 ? r[gi] : 'all';
         if (methods.indexOf(r[mi]) < 0) methods.push(r[mi]);
-        (keys[key] = keys[key] || { label: key, values: [], colour: methods.indexOf(r[mi]) }).values.push(num(r[hi]));
+        var G = (byGroup[g] = byGroup[g] || {});
+        (G[r[mi]] = G[r[mi]] || []).push(num(r[hi]));
       });
-      boxPlot(bsec, 'hypervolume (the study\'s one reference)', Object.keys(keys).map(function (k) { return keys[k]; }), 'hypervolume');
-      legend(bsec, methods.map(function (m, i) { return { name: m, colour: COLOURS[i % COLOURS.length] }; }));
+      para(bsec, 'One panel per group, one box per method over its seeds (median, quartiles, range; the dots are the runs), on the study\'s one hypervolume reference. An empty case (no point meets every hard goal) counts 0.');
+      var bbox = add(bsec, h('div', { 'class': 'plots' }));
+      Object.keys(byGroup).forEach(function (g) {
+        boxPlot(bbox, pretty(g), methods.filter(function (m) { return byGroup[g][m]; }).map(function (m) {
+          return { label: m, values: byGroup[g][m], colour: methods.indexOf(m) };
+        }), 'hypervolume');
+      });
     } else para(bsec, 'study.csv has no hypervolume or method column', 'note');
     var asec = section('Median attainment fronts (attainment/)', 'attainment');
     var groups = {};
@@ -609,7 +618,7 @@
       series.forEach(function (se) { xs = xs.concat(se.x); ys = ys.concat(se.y); });
       var xlog = wantsLog(xs), ylog = wantsLog(ys);
       var box = add(abox, h('div', { 'class': 'plotbox' }));
-      var f = frame(box, { title: g, x: extent(xs, xlog), y: extent(ys, ylog), xlog: xlog, ylog: ylog, xlabel: S.objectives[0] || 'objective 1', ylabel: S.objectives[1] || 'objective 2' });
+      var f = frame(box, { title: pretty(g), x: extent(xs, xlog), y: extent(ys, ylog), xlog: xlog, ylog: ylog, xlabel: S.objectives[0] || 'objective 1', ylabel: S.objectives[1] || 'objective 2' });
       series.forEach(function (se) {
         var order = se.x.map(function (_, k) { return k; }).sort(function (a, b) { return se.x[a] - se.x[b]; });
         var d = '';
@@ -709,5 +718,8 @@
 
   header();
   ({ tune: renderTune, compare: renderCompare, study: renderStudy, analysis: renderAnalysis, validation: renderValidation })[D.kind]();
+  // When the script started, parsed its data and finished drawing (ms after
+  // navigation start), for the load-time measurement of the browser test.
+  window.seraTiming = { started: started, parsed: parsed, drawn: performance.now() };
   document.body.setAttribute('data-ready', 'true');
 })();
