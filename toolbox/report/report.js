@@ -553,6 +553,14 @@
         continue;
       }
       if (l.trim() === '') { ++i; continue; }
+      // ![alt](file.png): the picture, inline, when the folder had it.
+      var im = l.trim().match(/^!\[([^\]]*)\]\(([^)]+)\)$/);
+      if (im) {
+        if (D.images && D.images[im[2]]) image(parent, im[2], im[1]);
+        else para(parent, '(' + im[2] + ': not in the folder)', 'note');
+        ++i;
+        continue;
+      }
       var buf = [];
       while (i < lines.length && lines[i].trim() !== '' && !/^(#|\s*\||\s*[-*] )/.test(lines[i])) { buf.push(lines[i]); ++i; }
       add(parent, inline(h('p'), buf.join(' ')));
@@ -588,17 +596,25 @@
     markdown(sec, S.report_md || 'no report.md in the folder');
     var csvCol = function (name) { return S.cases.columns.indexOf(name); };
     var gi = csvCol('group'), mi = csvCol('method'), hi = csvCol('hypervolume'), ii = csvCol('case');
+    // One colour per method on every plot of the page; groups in study.csv's order.
+    var methodOrder = [], groupOrder = [];
+    S.cases.rows.forEach(function (r) {
+      if (mi >= 0 && methodOrder.indexOf(r[mi]) < 0) methodOrder.push(r[mi]);
+      if (gi >= 0 && groupOrder.indexOf(r[gi]) < 0) groupOrder.push(r[gi]);
+    });
+    var methodColour = function (m) { var k = methodOrder.indexOf(m); return COLOURS[(k < 0 ? methodOrder.length : k) % COLOURS.length]; };
     var bsec = section('Hypervolume per group and method (study.csv)', 'boxes');
     var pretty = function (g) { return String(g).split('__').join(', '); };
     if (hi >= 0 && mi >= 0) {
-      var byGroup = {}, methods = [];
+      var byGroup = {}, methods = methodOrder;
       S.cases.rows.forEach(function (r) {
         var g = gi >= 0 ? r[gi] : 'all';
-        if (methods.indexOf(r[mi]) < 0) methods.push(r[mi]);
+        if (S.reference_methods.indexOf(r[mi]) >= 0) return;
         var G = (byGroup[g] = byGroup[g] || {});
         (G[r[mi]] = G[r[mi]] || []).push(num(r[hi]));
       });
-      para(bsec, 'One panel per group, one box per method over its seeds (median, quartiles, range; the dots are the runs), on the study\'s one hypervolume reference. An empty case (no point meets every hard goal) counts 0.');
+      para(bsec, 'One panel per group, one box per tuner over its seeds (median, quartiles, range; the dots are the runs), on the study\'s one hypervolume reference. An empty case (no point meets every hard goal) counts 0.' +
+           (S.reference_methods.length ? ' ' + S.reference_methods.join(', ') + ': a reference row, not a front; not drawn.' : ''));
       var bbox = add(bsec, h('div', { 'class': 'plots' }));
       Object.keys(byGroup).forEach(function (g) {
         boxPlot(bbox, pretty(g), methods.filter(function (m) { return byGroup[g][m]; }).map(function (m) {
@@ -610,9 +626,12 @@
     var groups = {};
     S.attainment.forEach(function (a) { (groups[a.group] = groups[a.group] || []).push(a); });
     var abox = add(asec, h('div', { 'class': 'plots' }));
-    Object.keys(groups).forEach(function (g) {
-      var series = groups[g].map(function (a, i) {
-        return { x: a.points.map(function (p) { return p[0]; }), y: a.points.map(function (p) { return p[1]; }), colour: COLOURS[i % COLOURS.length], name: a.method };
+    var order = groupOrder.filter(function (g) { return groups[g]; }).concat(Object.keys(groups).filter(function (g) { return groupOrder.indexOf(g) < 0; }));
+    var emptyGroups = [];
+    order.forEach(function (g) {
+      if (groups[g].every(function (a) { return !a.points.length; })) { emptyGroups.push(pretty(g)); return; }
+      var series = groups[g].filter(function (a) { return a.points.length; }).map(function (a) {
+        return { x: a.points.map(function (p) { return p[0]; }), y: a.points.map(function (p) { return p[1]; }), colour: methodColour(a.method), name: a.method };
       });
       var xs = [], ys = [];
       series.forEach(function (se) { xs = xs.concat(se.x); ys = ys.concat(se.y); });
@@ -633,42 +652,50 @@
       legend(box, series.map(function (se) { return { name: se.name, colour: se.colour }; }));
     });
     if (!S.attainment.length) para(asec, 'no attainment files', 'note');
+    if (emptyGroups.length) para(asec, 'No attainment front (no run kept a point meeting every hard goal): ' + emptyGroups.join('; ') + '.', 'note');
     var csec = section('Cases (study.csv): click a case for its front and gains', 'cases');
     var detail = h('div', { id: 'case-detail' });
     csvTable(csec, S.cases, { id: 'casetable', onclick: function (k, r) { showCase(detail, ii >= 0 ? r[ii] : String(k)); } });
     csec.appendChild(detail);
-    if (D.images) {
-      var isec = section('The study\'s own plots', 'pngs');
-      var det = add(isec, h('details'));
-      add(det, h('summary', null, 'the PNGs sera study drew'));
-      Object.keys(D.images).forEach(function (n) { image(det, n); });
-    }
   }
   function showCase(parent, id) {
     while (parent.firstChild) parent.removeChild(parent.firstChild);
     var c = D.study.case_fronts[id];
     add(parent, h('h3', null, 'case ' + id));
-    if (!c) { para(parent, 'no front.csv for this case (an MPC reference, a failed or unfinished case)', 'note'); return; }
-    var cols = c.columns, obj = D.study.objectives;
-    var xi = cols.indexOf(obj[0]), yi = cols.indexOf(obj[1]);
-    var gainsBox = h('div');
+    if (!c) { para(parent, 'no front.csv for this case (a failed or unfinished case)', 'note'); return; }
+    var obj = D.study.objectives;
+    var xi = c.columns.indexOf(obj[0]), yi = c.columns.indexOf(obj[1]);
+    // The table: row, the objectives, then the gains.
+    var first = [xi, yi].filter(function (i) { return i >= 0; });
+    var order = first.concat(c.columns.map(function (_, i) { return i; }).filter(function (i) { return first.indexOf(i) < 0; }));
+    var view = { columns: ['row'].concat(order.map(function (i) { return c.columns[i]; })),
+                 rows: c.rows.map(function (r, k) { return [String(k)].concat(order.map(function (i) { return r[i]; })); }) };
+    var grid = add(parent, h('div', { 'class': 'cols' }));
+    var left = add(grid, h('div'));
+    var gainsBox = add(grid, h('div', { id: 'case-gains' }));
+    var pick = function (k) {
+      Array.prototype.forEach.call(left.querySelectorAll('circle.pt'), function (p) { p.classList.toggle('sel', Number(p.getAttribute('data-row')) === k); });
+      showGains(gainsBox, c, k, id);
+    };
     if (xi >= 0 && yi >= 0 && c.rows.length) {
       var xs = c.rows.map(function (r) { return num(r[xi]); }), ys = c.rows.map(function (r) { return num(r[yi]); });
       var xlog = wantsLog(xs), ylog = wantsLog(ys);
-      var f = frame(add(parent, h('div', { 'class': 'plotbox' })), { title: 'front of ' + id, x: extent(xs, xlog), y: extent(ys, ylog), xlog: xlog, ylog: ylog, xlabel: obj[0], ylabel: obj[1] });
+      var f = frame(add(left, h('div', { 'class': 'plotbox' })), { title: 'front of the case', x: extent(xs, xlog), y: extent(ys, ylog), xlog: xlog, ylog: ylog, xlabel: obj[0], ylabel: obj[1] });
       c.rows.forEach(function (r, k) {
+        if (!isFinite(xs[k]) || !isFinite(ys[k])) return;
         var p = s('circle', { cx: f.sx(xs[k]), cy: f.sy(ys[k]), r: 5, 'class': 'pt ok', 'data-row': k }, f.svg);
-        p.addEventListener('click', function () { showGains(gainsBox, c, k); });
+        p.addEventListener('click', function () { pick(k); });
       });
     }
-    para(parent, c.rows.length + ' front row(s); click a point or a row for its gains.', 'note');
-    csvTable(parent, c, { onclick: function (k) { showGains(gainsBox, c, k); } });
-    parent.appendChild(gainsBox);
+    para(left, c.rows.length + ' front row(s); click a point or a row for its gains.', 'note');
+    csvTable(parent, view, { onclick: function (k) { pick(k); } });
+    if (c.rows.length) pick(0);
   }
-  function showGains(parent, c, k) {
+  function showGains(parent, c, k, id) {
     while (parent.firstChild) parent.removeChild(parent.firstChild);
     add(parent, h('h4', null, 'row ' + k));
     kv(parent, c.columns.map(function (name, i) { return [name, c.rows[k][i]]; }), 'gains');
+    para(parent, 'fly it: sera simulate --run ' + D.meta.run_dir + '/cases/' + id + ' --row ' + k, 'note');
   }
 
   // --- analysis and validation (generic) -----------------------------------

@@ -263,6 +263,13 @@ RunReport StudyReport(const std::filesystem::path& dir, const RunReportSettings&
   }
   S["attainment"] = attainment;
   S["objectives"] = objectives;
+  // The MPC is a reference row (one controller, not a front): not boxed.
+  nlohmann::json reference_methods = nlohmann::json::array();
+  if (study.contains("methods") && study["methods"].is_array())
+    for (const auto& m : study["methods"])
+      if (m.is_object() && m.value("kind", std::string()) == "mpc" && m.contains("label") && m["label"].is_string())
+        reference_methods.push_back(m["label"]);
+  S["reference_methods"] = reference_methods;
   nlohmann::json data;
   data["kind"] = "study";
   const std::string name = study.contains("name") && study["name"].is_string() ? study["name"].get<std::string>()
