@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "sera/toolbox/io/front_table.h"
 #include "sera/toolbox/report/report_html.h"
 #include "sera/toolbox/report/run_report.h"
 #include "tests/common/cli_run.h"
@@ -230,6 +231,70 @@ TEST(SeraReport, AnalysisAndValidationFoldersGetTheirPages) {
   EXPECT_NE(run.output.find("validation.csv': line 2, column 'meets_hard_goals': expected true or false, got 'yes'"),
             std::string::npos)
       << run.output;
+}
+
+}  // namespace
+
+namespace {
+
+TEST(SeraReport, ComparePageHoldsEveryMethodAndItsPath) {
+  const std::string out = ReportScratch("compare");
+  std::filesystem::remove_all(out);
+  const std::string config = ReportScratch("compare.yaml");
+  WriteText(config, "scenario:\n  duration_s: 3\n");
+  CliRun run = SeraArgv({"compare", "--config", config, "--methods", "set4,set1,mpc", "--quiet", "--threads", "1", "--out", out});
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  run = SeraArgv({"report", out, "--quiet"});
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const nlohmann::json data = DataBlock(ReadText(out + "/report.html"));
+  EXPECT_EQ(data["kind"], "compare");
+  EXPECT_EQ(data["compare"]["table"]["rows"].size(), 3u);
+  ASSERT_EQ(data["compare"]["traj"].size(), 3u);
+  EXPECT_EQ(data["compare"]["traj"][0]["links"].size(), 3u);
+  // A damaged compare.csv is named.
+  WriteText(out + "/compare.csv", ReadText(out + "/compare.csv") + "mpc,completed,1\n");
+  run = SeraArgv({"report", out, "--overwrite"});
+  EXPECT_EQ(run.exit_code, 2) << run.output;
+  EXPECT_NE(run.output.find("compare.csv"), std::string::npos) << run.output;
+}
+
+TEST(SeraReport, StudyPageLinksEveryCaseToItsFront) {
+  // Study names are folder names; the study file's and the output's paths may hold anything.
+  const std::string evil_dir = ReportScratch("study " + kEvil);
+  std::filesystem::remove_all(ReportScratch("study ev'il\" ; $(touch pwned) | <b>x<"));
+  std::filesystem::create_directories(evil_dir);
+  const std::string out = evil_dir + "/out";
+  const std::string file = evil_dir + "/study.yaml";
+  WriteText(file, "name: tiny"
+                      "\noverrides:\n  scenario.duration_s: 3\ngrid:\n  link_length_m: [0.05, 0.1]\nmethods:\n"
+                      "  - nsga2: {population: 6, generations: 2}\n  - mpc\nseeds: [1]\n");
+  CliRun run = SeraArgv({"study", file, "--quiet", "--threads", "1", "--out", out});
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  run = SeraArgv({"report", out, "--quiet"});
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const std::string html = ReadText(out + "/report.html");
+  EXPECT_EQ(html.find("<script>alert"), std::string::npos);
+  const nlohmann::json data = DataBlock(html);
+  EXPECT_EQ(data["kind"], "study");
+  EXPECT_EQ(data["meta"]["title"], "sera study: tiny");
+  EXPECT_EQ(data["meta"]["run_dir"], out);
+  EXPECT_EQ(data["study"]["cases"]["rows"].size(), 4u);
+  EXPECT_EQ(data["study"]["reference_methods"], nlohmann::json::array({"mpc"}));
+  EXPECT_EQ(data["study"]["objectives"], nlohmann::json::array({"tracking", "smoothness"}));
+  for (const auto& [id, front] : data["study"]["case_fronts"].items())
+    EXPECT_EQ(front["rows"], nlohmann::json(sera::toolbox::ReadFrontTable(out + "/cases/" + id + "/front.csv").rows)) << id;
+  EXPECT_GE(data["study"]["case_fronts"].size(), 2u);
+  EXPECT_NE(data["study"]["report_md"].get<std::string>().find("Which method to pick"), std::string::npos);
+  // A case of the study opens its tune/ page.
+  const std::string nsga2_case = data["study"]["cases"]["rows"][0][0];
+  run = SeraArgv({"report", out + "/cases/" + nsga2_case, "--quiet", "--threads", "1"});
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_EQ(DataBlock(ReadText(out + "/cases/" + nsga2_case + "/report.html"))["kind"], "tune");
+  // A damaged study.csv is named.
+  WriteText(out + "/study.csv", ReadText(out + "/study.csv") + "x,y\n");
+  run = SeraArgv({"report", out, "--overwrite"});
+  EXPECT_EQ(run.exit_code, 2) << run.output;
+  EXPECT_NE(run.output.find("study.csv"), std::string::npos) << run.output;
 }
 
 }  // namespace
