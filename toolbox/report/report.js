@@ -201,7 +201,8 @@
         var tr = add(body, h('tr', r.attrs));
         columns.forEach(function (c) {
           var v = r.cells[c.key];
-          add(tr, h('td', c.num ? { 'class': 'n', title: v === undefined ? null : String(v) } : null,
+          // false (a hard goal missed, a rotor band left) and diverged in red.
+          add(tr, h('td', c.num ? { 'class': 'n', title: v === undefined ? null : String(v) } : (v === 'false' || v === 'diverged' ? { 'class': 'bad' } : null),
                     c.num && v !== '' && v !== undefined && !isNaN(num(v)) && !c.exact ? fmt(num(v)) : (v === undefined ? '' : v)));
         });
         if (r.onclick) { tr.className += ' clickable'; tr.addEventListener('click', r.onclick); }
@@ -704,7 +705,7 @@
     if ('closed_loop_stable' in A) pairs.push(['closed loop stable', String(A.closed_loop_stable), A.closed_loop_stable === false ? 'bad' : '']);
     if ('spectral_radius' in A) pairs.push(['spectral radius', fmt(A.spectral_radius), A.spectral_radius >= 1 ? 'bad' : '']);
     Object.keys(A).forEach(function (k) {
-      if (['closed_loop_stable', 'spectral_radius', 'loops', 'modes'].indexOf(k) < 0 && (typeof A[k] !== 'object' || A[k] === null))
+      if (['closed_loop_stable', 'spectral_radius', 'loops', 'modes', 'command'].indexOf(k) < 0 && (typeof A[k] !== 'object' || A[k] === null))
         pairs.push([k, typeof A[k] === 'number' ? fmt(A[k]) : String(A[k])]);
     });
     kv(parent, pairs);
@@ -714,9 +715,10 @@
       A.loops.forEach(function (l) { Object.keys(l).forEach(function (k) { if (keys.indexOf(k) < 0) keys.push(k); }); });
       table(parent, keys.map(function (k) { return { key: k, label: k, num: k !== 'name' }; }), A.loops.map(function (l) {
         var c = {};
-        keys.forEach(function (k) { c[k] = l[k] === null || l[k] === undefined ? '' : (typeof l[k] === 'object' ? JSON.stringify(l[k]) : String(l[k])); });
+        keys.forEach(function (k) { c[k] = l[k] === undefined ? '' : l[k] === null ? 'none' : (typeof l[k] === 'object' ? JSON.stringify(l[k]) : String(l[k])); });
         return { cells: c };
       }), { id: 'looptable' });
+      para(parent, 'none: the margin does not exist for this loop (e.g. no phase crossover: an unbounded gain margin).', 'note');
     }
     if (A.modes !== undefined) {
       add(parent, h('h3', null, 'modes'));
@@ -739,6 +741,17 @@
     var hc = V.columns.indexOf('meets_hard_goals'), rc = V.columns.indexOf('within_rotor_limits');
     var meet = V.rows.filter(function (r) { return r[hc] === 'true'; }).length, band = V.rows.filter(function (r) { return r[rc] === 'true'; }).length;
     para(sec, V.rows.length + ' flights: ' + meet + ' meet every hard goal, ' + band + ' stay within the rotor limits.');
+    var per = {}, order = [], ri = V.columns.indexOf('row');
+    V.rows.forEach(function (r) {
+      if (!per[r[ri]]) { per[r[ri]] = { n: 0, meet: 0, band: 0 }; order.push(r[ri]); }
+      per[r[ri]].n++; if (r[hc] === 'true') per[r[ri]].meet++; if (r[rc] === 'true') per[r[ri]].band++;
+    });
+    var ul = add(sec, h('ul', { id: 'validation-rows' }));
+    order.forEach(function (k) {
+      var p = per[k];
+      add(ul, h('li', p.meet < p.n || p.band < p.n ? { 'class': 'bad' } : null,
+                'row ' + k + ': ' + p.meet + ' of ' + p.n + ' scenario(s) meet every hard goal, ' + p.band + ' of ' + p.n + ' stay within the rotor limits'));
+    });
     csvTable(sec, V, { id: 'validationtable' });
     image(sec, 'validation.png');
   }
