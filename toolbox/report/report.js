@@ -285,6 +285,11 @@
     selY.value = soft.length > 1 ? soft[1] : (plotCols[1] || soft[0]);
     controls.insertBefore(document.createTextNode('x: '), selX);
     controls.insertBefore(document.createTextNode(' y: '), selY);
+    // The manual sets can lie far from the front; this zooms to the front alone.
+    var fitLabel = add(controls, h('label', null));
+    var fitFront = add(fitLabel, h('input', { type: 'checkbox', id: 'fit-front' }));
+    fitLabel.appendChild(document.createTextNode(' axes fit the front only'));
+    fitLabel.style.marginLeft = '16px';
     var plotDiv = add(sec, h('div', { id: 'front-plot', 'class': 'frontbox' }));
     var tip = add(document.body, h('div', { 'class': 'tip', id: 'tip' }));
     tip.style.display = 'none';
@@ -315,10 +320,16 @@
       var marks = [];
       T.manual.forEach(function (m) {
         var x = m.goals ? m.goals[xn] : null, y = m.goals ? m.goals[yn] : null;
-        if (m.flies && typeof x === 'number' && typeof y === 'number') { marks.push({ name: m.name, x: x, y: y }); mx.push(x); my.push(y); }
+        if (m.flies && typeof x === 'number' && typeof y === 'number') {
+          marks.push({ name: m.name, x: x, y: y });
+          if (!fitFront.checked) { mx.push(x); my.push(y); }
+        }
       });
       var xlog = wantsLog(mx), ylog = wantsLog(my);
-      var f = frame(plotDiv, { x: extent(mx, xlog), y: extent(my, ylog), xlog: xlog, ylog: ylog, xlabel: xn, ylabel: yn,
+      var xr = extent(mx, xlog), yr = extent(my, ylog);
+      var outside = marks.filter(function (m) { return m.x < xr[0] || m.x > xr[1] || m.y < yr[0] || m.y > yr[1]; });
+      marks = marks.filter(function (m) { return outside.indexOf(m) < 0; });
+      var f = frame(plotDiv, { x: xr, y: yr, xlog: xlog, ylog: ylog, xlabel: xn, ylabel: yn,
                                width: 720, height: 440, title: 'front: ' + xn + ' against ' + yn });
       var layer = s('g', { 'class': 'points' }, f.svg);
       pts.forEach(function (p) {
@@ -356,12 +367,14 @@
       });
       legend(plotDiv, [{ name: 'meets every hard goal (filled)', colour: '#1f77b4' }, { name: 'misses a hard goal (hollow)', colour: '#1f77b4', dash: true },
                        { name: 'A, B: diamonds; knee: square', colour: '#000' }, { name: 'manual sets: crosses', colour: '#806000' }]);
+      if (outside.length) para(plotDiv, 'outside these axes: ' + outside.map(function (m) { return 'manual ' + m.name; }).join(', '), 'note');
       var hidden = T.rows.length - pts.length;
       if (hidden > 0) para(plotDiv, hidden + ' row(s) not drawn: diverged, or no value for an axis.', 'note');
     }
     function moveTip(ev) { tip.style.left = (ev.pageX + 14) + 'px'; tip.style.top = (ev.pageY + 10) + 'px'; }
     selX.addEventListener('change', drawFront);
     selY.addEventListener('change', drawFront);
+    fitFront.addEventListener('change', drawFront);
 
     function select(r) {
       selected = r;
