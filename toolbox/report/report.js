@@ -51,8 +51,19 @@
     return sec;
   }
   function para(parent, text, cls) { return add(parent, h('p', cls ? { 'class': cls } : null, text)); }
+  // A picture inside a folded <details> is made when it is first opened, so
+  // that decoding it never holds up the page's load.
   function image(parent, name, caption) {
     if (!D.images || !D.images[name]) return;
+    if (parent.tagName === 'DETAILS' && !parent.open) {
+      var later = function () {
+        if (!parent.open) return;
+        parent.removeEventListener('toggle', later);
+        image(parent, name, caption);
+      };
+      parent.addEventListener('toggle', later);
+      return;
+    }
     var fig = add(parent, h('figure'));
     add(fig, h('img', { src: D.images[name], alt: name }));
     add(fig, h('figcaption', null, caption || name));
