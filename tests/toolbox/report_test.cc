@@ -298,3 +298,22 @@ TEST(SeraReport, StudyPageLinksEveryCaseToItsFront) {
 }
 
 }  // namespace
+
+namespace {
+
+// A tune folder that sera analyze and sera validate wrote into: the page
+// carries the margins and each row's validations.
+TEST(SeraReport, TunePageCarriesTheFoldersAnalysisAndValidation) {
+  const std::string dir = CopyOf(SmallTune(), "with_analysis");
+  const nlohmann::json a = {{"closed_loop_stable", false}, {"spectral_radius", 1.02}, {"loops", nlohmann::json::array()}};
+  WriteText(dir + "/analysis.json", a.dump());
+  WriteText(dir + "/validation.csv", "row,scenario,tracking,meets_hard_goals,within_rotor_limits\n0,gust,3.1,false,true\n");
+  const CliRun run = SeraArgv({"report", dir, "--quiet", "--threads", "1"});
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const nlohmann::json data = DataBlock(ReadText(dir + "/report.html"));
+  EXPECT_EQ(data["kind"], "tune");
+  EXPECT_EQ(data["tune"]["analysis"], a);
+  EXPECT_EQ(data["tune"]["validation"]["rows"], nlohmann::json::array({{"0", "gust", "3.1", "false", "true"}}));
+}
+
+}  // namespace

@@ -158,7 +158,11 @@ RunReport TuneReport(const std::filesystem::path& dir, const RunReportSettings& 
     const tuning::GoalEvaluation e = problem.Combine(mine);
     const int shown = e.worst_plant;
     nlohmann::json row = TuneResponse(runs[k * plants + shown], bucket, links);
-    row["plant"] = "plant " + problem.plant(shown).name + (plants > 1 ? " (its worst of " + std::to_string(plants) + ")" : "");
+    // Of a robust tuning's plants, the one that diverged first, else the first.
+    row["plant"] = "plant " + problem.plant(shown).name +
+                   (plants == 1 ? std::string()
+                    : e.diverged ? " (the first of its " + std::to_string(plants) + " plants to diverge)"
+                                 : " (the first of " + std::to_string(plants) + " plants; the others are not drawn)");
     rows.push_back(row);
     if (!reference_run || runs[k * plants].trajectory.size() > reference_run->trajectory.size()) reference_run = &runs[k * plants];
     if (front.Cell(k, "status") == "completed" && front.Cell(k, "hard_goals_missed").empty()) ++meeting;
