@@ -455,6 +455,9 @@
                         series: ghost.map(function (q) { return grey(q, 'j', j); }).concat([{ x: t, y: jv, colour: COLOURS[0], name: 'row ' + r },
                                  { x: R.t, y: R.ref.j[j], colour: '#000', dash: true, name: 'reference' }]) });
       });
+      linePlot(box, { title: 'x-y path', xlabel: 'x (m)', ylabel: 'y (m)', width: 300,
+                      series: ghost.map(function (q) { var g = grey(q, 'y'); g.x = R.rows[q].x; return g; }).concat([{ x: row.x, y: row.y, colour: COLOURS[0], name: 'row ' + r },
+                               { x: R.ref.x, y: R.ref.y, colour: '#000', dash: true, name: 'reference' }]) });
       var band = T.rotor_band ? [{ y: T.rotor_band[0], name: 'rotor band ' + fmt(T.rotor_band[0]) + ' … ' + fmt(T.rotor_band[1]) + ' N', colour: '#d62728' },
                                  { y: T.rotor_band[1], colour: '#d62728' }] : [];
       linePlot(box, { title: 'demanded rotor forces (envelope of the 4 rotors)', xlabel: 't (s)', ylabel: 'N', hlines: band,

@@ -25,7 +25,7 @@ namespace sera::toolbox {
 struct RunReportSettings {
   int threads = 0;  ///< OpenMP threads for the tune's re-flight (0: all cores)
   /// Points kept per response curve (the flights are downsampled to it).
-  int max_samples = 250;
+  int max_samples = 200;
   /// Report a tune folder whose config.yaml or pareto.csv changed after sera
   /// tune wrote them (a warning instead of a refusal).
   bool accept_modified = false;

@@ -71,7 +71,7 @@ int TunePointRow(const nlohmann::json& summary, const char* key, int rows, const
 // bucket's lowest and highest of the four rotors.
 nlohmann::json TuneResponse(const tuning::SimulationResult& run, int bucket, int links) {
   const tuning::Trajectory& tr = run.trajectory;
-  nlohmann::json e = nlohmann::json::array(), z = e, fmin = e, fmax = e, joints = nlohmann::json::array();
+  nlohmann::json e = nlohmann::json::array(), x = e, y = e, z = e, fmin = e, fmax = e, joints = nlohmann::json::array();
   for (int j = 0; j < links; ++j) joints.push_back(nlohmann::json::array());
   const bool forces = tr.demanded_rotor_forces.rows() == tr.size() && tr.demanded_rotor_forces.cols() == 4;
   for (int k0 = 0; k0 < tr.size(); k0 += bucket) {
@@ -85,12 +85,14 @@ nlohmann::json TuneResponse(const tuning::SimulationResult& run, int bucket, int
       }
     }
     e.push_back(Decimate(err));
+    x.push_back(Decimate(tr.q(k0, 0)));
+    y.push_back(Decimate(tr.q(k0, 1)));
     z.push_back(Decimate(tr.q(k0, 2)));
     for (int j = 0; j < links; ++j) joints[j].push_back(Decimate(tr.q(k0, 6 + j) * models::kRadToDeg));
     fmin.push_back(forces ? nlohmann::json(Decimate(lo)) : nlohmann::json(nullptr));
     fmax.push_back(forces ? nlohmann::json(Decimate(hi)) : nlohmann::json(nullptr));
   }
-  return {{"e", e}, {"z", z}, {"j", joints}, {"fmin", fmin}, {"fmax", fmax}, {"status", tuning::ToString(run.status)}};
+  return {{"e", e}, {"x", x}, {"y", y}, {"z", z}, {"j", joints}, {"fmin", fmin}, {"fmax", fmax}, {"status", tuning::ToString(run.status)}};
 }
 
 }  // namespace
@@ -175,12 +177,14 @@ RunReport TuneReport(const std::filesystem::path& dir, const RunReportSettings& 
       }
   }
   // The references (the same scenario for every row) at the bucket starts.
-  nlohmann::json t = nlohmann::json::array(), zr = t, jr = nlohmann::json::array();
+  nlohmann::json t = nlohmann::json::array(), xr = t, yr = t, zr = t, jr = nlohmann::json::array();
   for (int j = 0; j < links; ++j) jr.push_back(nlohmann::json::array());
   if (reference_run)
     for (int k = 0; k < reference_run->trajectory.size(); k += bucket) {
       const auto& tr = reference_run->trajectory;
       t.push_back(Decimate(tr.t[k]));
+      xr.push_back(Decimate(tr.reference(k, 0)));
+      yr.push_back(Decimate(tr.reference(k, 1)));
       zr.push_back(Decimate(tr.reference(k, 2)));
       for (int j = 0; j < links; ++j) jr[j].push_back(Decimate(tr.reference(k, 6 + j) * models::kRadToDeg));
     }
@@ -199,7 +203,7 @@ RunReport TuneReport(const std::filesystem::path& dir, const RunReportSettings& 
        << (max_difference == 0.0 ? " (the flights reproduce the tune exactly)" : " (relative)") << ". "
        << "The curves keep one point per " << bucket << " control sample(s) (" << bucket * sample_s
        << " s): the position error as the largest in each, the rotor forces as the envelope (lowest and highest of the four "
-          "rotors) in each, z and the joints at the first sample of each; values to 4 significant digits.";
+          "rotors) in each, the path, z and the joints at the first sample of each; values to 4 significant digits.";
 
   nlohmann::json manual = nlohmann::json::array();
   for (const char* name : {"manual_set4", "manual_set3", "manual_set2", "manual_set1"}) {
@@ -232,7 +236,7 @@ RunReport TuneReport(const std::filesystem::path& dir, const RunReportSettings& 
   T["manual"] = manual;
   const models::RotorBand band = tuning::AirframeRotorBand(config.plant, config.plant_options);
   T["rotor_band"] = band.max_n > band.min_n ? nlohmann::json::array({band.min_n, band.max_n}) : nlohmann::json(nullptr);
-  T["responses"] = {{"t", t}, {"ref", {{"z", zr}, {"j", jr}}}, {"rows", rows}, {"bucket_s", bucket * sample_s},
+  T["responses"] = {{"t", t}, {"ref", {{"x", xr}, {"y", yr}, {"z", zr}, {"j", jr}}}, {"rows", rows}, {"bucket_s", bucket * sample_s},
                     {"tracking_threshold_m", problem.goal_context().tracking_threshold_m}, {"cost", cost.str()}};
   // Margins and validations of this folder, where sera analyze or validate wrote them here.
   if (std::filesystem::exists(dir / "analysis.json")) T["analysis"] = ReadAnalysisJson(dir / "analysis.json");
