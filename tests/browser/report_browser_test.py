@@ -6,8 +6,8 @@ network request; the drawn front points are pareto.csv's flying rows;
 hovering a point shows its row; clicking the knee shows gains equal to
 pareto.csv's knee row and draws its response plots. The same for a run whose
 folder, config path and plant name hold markup, quotes and shell words (no
-script of theirs runs, the text shows as written), and for hand-made
-analysis and validation folders. Screenshots are kept under --artifacts.
+script of theirs runs, the text shows as written), and for a `sera analyze`
+folder and hand-made analysis and validation folders. Screenshots are kept under --artifacts.
 
 Exit status 0 passed, 1 failed, 77 skipped (no chromium: ctest's
 SKIP_RETURN_CODE).
@@ -179,6 +179,19 @@ def main():
         page.screenshot(os.path.join(artifacts, "analysis.png"))
         page.collect()
         check(not page.errors and not page.requests and not page.dialogs, "analysis: no error, request or dialog %s %s" % (page.errors, page.requests))
+
+        # A real sera analyze folder (the knee of the small tune).
+        real = os.path.join(work, "analyze")
+        sera(args.sera, "analyze", "--run", tune, "--row", "knee", "--out", real)
+        with open(os.path.join(real, "analysis.json")) as f:
+            real_loops = json.load(f).get("loops", [])
+        sera(args.sera, "report", real)
+        page = browser.open("file://" + os.path.join(real, "report.html"))
+        n = page.evaluate("document.querySelectorAll('#looptable tbody tr').length")
+        check(n == len(real_loops) and n > 0, "sera analyze's folder: the loops table has analysis.json's %d loops" % n)
+        page.screenshot(os.path.join(artifacts, "analyze.png"))
+        page.collect()
+        check(not page.errors and not page.requests and not page.dialogs, "sera analyze's folder: no error, request or dialog %s %s" % (page.errors, page.requests))
 
         sera(args.sera, "report", validation)
         page = browser.open("file://" + os.path.join(validation, "report.html"))

@@ -317,3 +317,21 @@ TEST(SeraReport, TunePageCarriesTheFoldersAnalysisAndValidation) {
 }
 
 }  // namespace
+
+namespace {
+
+// The folder sera analyze writes (analysis.json, analysis.png, loops/) gets its page.
+TEST(SeraReport, AnalyzeFolderGetsItsPage) {
+  const std::string out = ReportScratch("analyze");
+  std::filesystem::remove_all(out);
+  CliRun run = SeraArgv({"analyze", "--run", SmallTune(), "--row", "knee", "--out", out});
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  run = SeraArgv({"report", out, "--quiet"});
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const nlohmann::json data = DataBlock(ReadText(out + "/report.html"));
+  EXPECT_EQ(data["kind"], "analysis");
+  EXPECT_EQ(data["analysis"], nlohmann::json::parse(ReadText(out + "/analysis.json")));
+  EXPECT_GT(data["analysis"]["loops"].size(), 0u);
+}
+
+}  // namespace

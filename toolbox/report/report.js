@@ -727,25 +727,41 @@
   }
 
   // --- analysis and validation (generic) -----------------------------------
+  function scalarText(v) {
+    if (v === null) return 'none';
+    if (typeof v === 'number') return fmt(v);
+    if (typeof v === 'object') return JSON.stringify(v);
+    return String(v);
+  }
+  function loopTable(parent, loops, id) {
+    var keys = ['name', 'gain_margin_db', 'phase_margin_deg', 'delay_margin_s', 'disk_margin', 'crossover_rad_s'];
+    loops.forEach(function (l) { Object.keys(l).forEach(function (k) { if (keys.indexOf(k) < 0) keys.push(k); }); });
+    table(parent, keys.map(function (k) { return { key: k, label: k, num: k !== 'name' }; }), loops.map(function (l) {
+      var c = {};
+      keys.forEach(function (k) { c[k] = l[k] === undefined ? '' : l[k] === null ? 'none' : (typeof l[k] === 'object' ? JSON.stringify(l[k]) : String(l[k])); });
+      return { cells: c };
+    }), { id: id });
+  }
+  // analysis.json as sera analyze writes it: the stability verdict, the
+  // loops' margins, then whatever else it holds (modes, points, notes), each
+  // drawn by its shape: scalars as a list, objects as key-value tables,
+  // lists of objects as tables.
   function renderAnalysisInto(parent, A) {
     var pairs = [];
     if ('closed_loop_stable' in A) pairs.push(['closed loop stable', String(A.closed_loop_stable), A.closed_loop_stable === false ? 'bad' : '']);
-    if ('spectral_radius' in A) pairs.push(['spectral radius', fmt(A.spectral_radius), A.spectral_radius >= 1 ? 'bad' : '']);
+    // Six digits: a radius of 0.99991 is stable and must not read as 1.
+    if ('spectral_radius' in A) pairs.push(['spectral radius', typeof A.spectral_radius === 'number' ? String(Number(A.spectral_radius.toPrecision(6))) : scalarText(A.spectral_radius),
+                                            A.spectral_radius >= 1 ? 'bad' : '']);
+    var skip = ['closed_loop_stable', 'spectral_radius', 'loops', 'modes', 'command'];
     Object.keys(A).forEach(function (k) {
-      if (['closed_loop_stable', 'spectral_radius', 'loops', 'modes', 'command'].indexOf(k) < 0 && (typeof A[k] !== 'object' || A[k] === null))
-        pairs.push([k, typeof A[k] === 'number' ? fmt(A[k]) : String(A[k])]);
+      if (skip.indexOf(k) < 0 && (typeof A[k] !== 'object' || A[k] === null)) pairs.push([k, scalarText(A[k])]);
     });
     kv(parent, pairs);
+    if (A.closed_loop_stable === false) para(parent, 'The closed loop is unstable: the margins below do not apply.', 'note');
     if (Array.isArray(A.loops)) {
       add(parent, h('h3', null, 'loops'));
-      var keys = ['name', 'gain_margin_db', 'phase_margin_deg', 'delay_margin_s', 'disk_margin', 'crossover_rad_s'];
-      A.loops.forEach(function (l) { Object.keys(l).forEach(function (k) { if (keys.indexOf(k) < 0) keys.push(k); }); });
-      table(parent, keys.map(function (k) { return { key: k, label: k, num: k !== 'name' }; }), A.loops.map(function (l) {
-        var c = {};
-        keys.forEach(function (k) { c[k] = l[k] === undefined ? '' : l[k] === null ? 'none' : (typeof l[k] === 'object' ? JSON.stringify(l[k]) : String(l[k])); });
-        return { cells: c };
-      }), { id: 'looptable' });
-      para(parent, 'none: the margin does not exist for this loop (e.g. no phase crossover: an unbounded gain margin).', 'note');
+      loopTable(parent, A.loops, 'looptable');
+      para(parent, 'none: the margin does not exist for this loop (no crossover of that kind: an unbounded margin).', 'note');
     }
     if (A.modes !== undefined) {
       add(parent, h('h3', null, 'modes'));
@@ -759,6 +775,35 @@
         }));
       } else add(parent, h('pre', null, JSON.stringify(A.modes, null, 1)));
     }
+    Object.keys(A).forEach(function (k) {
+      var v = A[k];
+      if (skip.indexOf(k) >= 0 || v === null || typeof v !== 'object') return;
+      add(parent, h('h3', null, k.replace(/_/g, ' ')));
+      if (!Array.isArray(v)) { kv(parent, Object.keys(v).map(function (q) { return [q, scalarText(v[q])]; })); return; }
+      if (!v.length || typeof v[0] !== 'object' || v[0] === null || Array.isArray(v[0])) { add(parent, h('pre', null, JSON.stringify(v))); return; }
+      // A list of objects (e.g. the operating points): their scalars as a
+      // table, a nested list of loops folded under each.
+      // Nested objects (a point's modes) flattened one level: mode.damping.
+      var flat = v.map(function (o) {
+        var f = {};
+        Object.keys(o).forEach(function (q) {
+          if (Array.isArray(o[q])) return;
+          if (o[q] !== null && typeof o[q] === 'object') Object.keys(o[q]).forEach(function (r) { f[q + '.' + r] = o[q][r]; });
+          else f[q] = o[q];
+        });
+        return f;
+      });
+      var cols = ['name', 't_s'].filter(function (q) { return flat.some(function (f) { return q in f; }); });
+      flat.forEach(function (f) { Object.keys(f).forEach(function (q) { if (cols.indexOf(q) < 0) cols.push(q); }); });
+      table(parent, cols.map(function (q) { return { key: q, label: q, num: flat.every(function (f) { return f[q] === undefined || f[q] === null || typeof f[q] === 'number'; }) }; }),
+            flat.map(function (f) { var c = {}; cols.forEach(function (q) { c[q] = f[q] === undefined ? '' : scalarText(f[q]); }); return { cells: c }; }));
+      v.forEach(function (o, i) {
+        if (!Array.isArray(o.loops)) return;
+        var det = add(parent, h('details'));
+        add(det, h('summary', null, 'loops at ' + (o.name !== undefined ? o.name : k + ' ' + i)));
+        loopTable(det, o.loops);
+      });
+    });
     image(parent, 'analysis.png', 'analysis.png');
   }
   function renderAnalysis() { renderAnalysisInto(section('Stability and margins (analysis.json)', 'analysis'), D.analysis); }
