@@ -19,5 +19,6 @@ void AddLearnCommand(CLI::App& app);
 void AddStudyCommand(CLI::App& app);
 void AddAnalyzeCommand(CLI::App& app);
 void AddValidateCommand(CLI::App& app);
+void AddReportCommand(CLI::App& app);
 
 }  // namespace sera::toolbox

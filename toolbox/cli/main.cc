@@ -64,6 +64,7 @@ int main(int argc, char** argv) {
   sera::toolbox::AddStudyCommand(app);
   sera::toolbox::AddAnalyzeCommand(app);
   sera::toolbox::AddValidateCommand(app);
+  sera::toolbox::AddReportCommand(app);
 
   if (!CheckSubcommandNames(app, argc, argv)) return 2;
   try {
