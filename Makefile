@@ -11,10 +11,13 @@ DEBIAN_PACKAGES := cmake ninja-build g++ make pkg-config \
   nlohmann-json3-dev libpagmo-dev gnuplot-nox libxsimd-dev \
   pybind11-dev python3-dev python3-numpy python3-pytest python3-pip python3-venv python3-setuptools python3-wheel \
   libopenmpi-dev openmpi-bin \
-  chromium
+  chromium octave octave-control
 # chromium: the browser tests of `sera report` (ctest -L browser; skipped
 # without it). Measured on Debian 12 with --no-install-recommends: 15 packages,
 # 122 MB downloaded, 411 MB on disk, 27 s for apt-get update + install.
+# octave, octave-control: the cross-check of sera analyze's margins and
+# eigenvalues (ClosedLoopAnalysis.MarginsAgreeWithOctave; skipped without
+# them). Measured the same way: 61 packages, 48.7 MB, 149 MB on disk, 20 s.
 
 # Only `make fuzz` and `make check-asan` need these (`make test` does not).
 FUZZ_PACKAGES := clang libfuzzer-14-dev
