@@ -1,13 +1,39 @@
 #pragma once
 // What every bench reports beside its timings: the machine's load and the
-// median of repeated runs. Header-only, for the bench programs alone.
+// median of repeated runs, and a tuning's generation-0 population.
+// Header-only, for the bench programs alone.
 #include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
+
+#include "sera/solvers/random_stream.h"
+#include "sera/toolbox/config/simulation_config.h"
+#include "sera/toolbox/jobs/tune_case.h"
+#include "sera/tuning/pid_tuning_problem.h"
+
 namespace sera::bench {
+
+/// A tuning's generation-0 population: the warm start, then uniform draws in
+/// the bounds (seeded per member) up to `population`.
+inline Eigen::MatrixXd Population(const toolbox::SimulationConfig& config, const tuning::PidTuningProblem& problem,
+                                  int population, std::uint64_t seed) {
+  const Eigen::MatrixXd warm = toolbox::InitialPopulation(config);
+  const Eigen::VectorXd lo = problem.LowerBounds(), hi = problem.UpperBounds();
+  Eigen::MatrixXd x(problem.NumVariables(), population);
+  for (int i = 0; i < population; ++i) {
+    if (i < warm.cols()) {
+      x.col(i) = warm.col(i).cwiseMax(lo).cwiseMin(hi);
+      continue;
+    }
+    solvers::RandomStream rng(seed, 0, static_cast<std::uint64_t>(i));
+    for (int j = 0; j < x.rows(); ++j) x(j, i) = lo[j] + (hi[j] - lo[j]) * rng.Uniform01();
+  }
+  return x;
+}
 
 /// /proc/loadavg as it reads now (the 1, 5 and 15 min loads, tasks, last pid).
 inline std::string LoadAverage() {

@@ -44,6 +44,7 @@ using Clock = std::chrono::steady_clock;
 
 using sera::bench::LoadAverage;
 using sera::bench::Median;
+using sera::bench::Population;
 
 namespace {
 
@@ -52,23 +53,6 @@ double Seconds(F&& f) {
   const auto t0 = Clock::now();
   f();
   return std::chrono::duration<double>(Clock::now() - t0).count();
-}
-
-// The warm start, then uniform draws in the bounds up to `population`.
-Eigen::MatrixXd Population(const toolbox::SimulationConfig& config, const tuning::PidTuningProblem& problem,
-                           int population, std::uint64_t seed) {
-  const Eigen::MatrixXd warm = toolbox::InitialPopulation(config);
-  const Eigen::VectorXd lo = problem.LowerBounds(), hi = problem.UpperBounds();
-  Eigen::MatrixXd x(problem.NumVariables(), population);
-  for (int i = 0; i < population; ++i) {
-    if (i < warm.cols()) {
-      x.col(i) = warm.col(i).cwiseMax(lo).cwiseMin(hi);
-      continue;
-    }
-    solvers::RandomStream rng(seed, 0, static_cast<std::uint64_t>(i));
-    for (int j = 0; j < x.rows(); ++j) x(j, i) = lo[j] + (hi[j] - lo[j]) * rng.Uniform01();
-  }
-  return x;
 }
 
 // One flight of the reference loop: hold the controller's input over each
