@@ -4,6 +4,8 @@
 // Header-only, for the bench programs alone.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -16,6 +18,17 @@
 #include "sera/tuning/pid_tuning_problem.h"
 
 namespace sera::bench {
+
+/// Positional argument i as an integer in [lo, hi], `fallback` when absent;
+/// exits 2 naming it when out of range.
+inline long Argument(int argc, char** argv, int i, long fallback, long lo, long hi) {
+  const long v = argc > i ? std::atol(argv[i]) : fallback;
+  if (v < lo || v > hi) {
+    std::fprintf(stderr, "argument %d: expected %ld..%ld, got %ld\n", i, lo, hi, v);
+    std::exit(2);
+  }
+  return v;
+}
 
 /// A tuning's generation-0 population: the warm start, then uniform draws in
 /// the bounds (seeded per member) up to `population`.

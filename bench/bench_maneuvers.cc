@@ -62,14 +62,7 @@ int main(int argc, char** argv) {
     std::cout << "usage: bench_maneuvers [repeats=3] [population=60] [seed=1]\n";
     return 0;
   }
-  auto arg = [&](int i, long fallback, long lo, long hi) {
-    const long v = argc > i ? std::atol(argv[i]) : fallback;
-    if (v < lo || v > hi) {
-      std::cerr << "argument " << i << ": expected " << lo << ".." << hi << ", got " << v << "\n";
-      std::exit(2);
-    }
-    return v;
-  };
+  auto arg = [&](int i, long fallback, long lo, long hi) { return bench::Argument(argc, argv, i, fallback, lo, hi); };
   const int repeats = static_cast<int>(arg(1, 3, 1, 100));
   const int population = static_cast<int>(arg(2, 60, 2, 10000));
   const std::uint64_t seed = static_cast<std::uint64_t>(arg(3, 1, 0, 1L << 40));

@@ -11,6 +11,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/tuning/hover_scenario.h"
+
 #include "sera/tuning/cascaded_pid_controller.h"
 #include "sera/tuning/pid_tuning_problem.h"
 #include "tests/tuning/expect_same_results.h"
@@ -28,17 +30,7 @@ Scenario Short(double duration_s) {
   return s;
 }
 
-Scenario Hover(double duration_s) {
-  Scenario s = Scenario::Seed(3);
-  s.duration_s = duration_s;
-  s.initial_q.setZero();
-  s.initial_q[2] = 1.0;
-  s.initial_q.tail(3) = s.joint_reference_rad;
-  s.position_reference[0] = {0.0, 0.0, 0.0, 0.0};
-  s.position_reference[1] = {0.0, 0.0, 0.0, 0.0};
-  s.position_reference[2] = {1.0, 0.0, 0.0, 0.0};
-  return s;
-}
+Scenario Hover(double duration_s) { return test_fixtures::HoverScenario(duration_s); }
 
 // The offline metrics as they were computed before the online accumulator
 // (a whole-trajectory pass per quantity), kept here as an independent reference.

@@ -16,6 +16,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/tuning/hover_scenario.h"
+
 #include "sera/tuning/cascaded_pid_controller.h"
 #include "sera/tuning/closed_loop_stepper.h"
 #include "sera/tuning/lane_flights.h"
@@ -30,17 +32,7 @@ using models::AerialManipulatorParameters;
 using test_fixtures::ExpectSameResult;
 
 // Hover at (0, 0, 1) m with the arm held at its start: every reference constant.
-Scenario PushHover(double duration_s) {
-  Scenario s = Scenario::Seed(3);
-  s.duration_s = duration_s;
-  s.initial_q.setZero();
-  s.initial_q[2] = 1.0;
-  s.initial_q.tail(3) = s.joint_reference_rad;
-  s.position_reference[0] = {0.0, 0.0, 0.0, 0.0};
-  s.position_reference[1] = {0.0, 0.0, 0.0, 0.0};
-  s.position_reference[2] = {1.0, 0.0, 0.0, 0.0};
-  return s;
-}
+Scenario PushHover(double duration_s) { return test_fixtures::HoverScenario(duration_s); }
 
 // The embedded default's gains (well damped: the attitude loops at zeta = 1)
 // without integral action, optionally with ki on x. GainNames order: kp_x,

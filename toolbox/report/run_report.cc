@@ -162,6 +162,15 @@ nlohmann::json ComparePaths(const std::filesystem::path& file, int max_samples) 
   return out;
 }
 
+
+// A report of `kind` whose page shows `data`.
+RunReport PageOf(const std::string& kind, const nlohmann::json& data) {
+  RunReport r;
+  r.kind = kind;
+  r.html = ReportPageHtml(data["meta"]["title"], data);
+  return r;
+}
+
 RunReport CompareReport(const std::filesystem::path& dir, const RunReportSettings& settings, std::ostream& warnings) {
   const nlohmann::json compare = ReadRequiredJson(dir / "compare.json");
   if (!compare.contains("methods") || !compare["methods"].is_object())
@@ -190,10 +199,7 @@ RunReport CompareReport(const std::filesystem::path& dir, const RunReportSetting
   nlohmann::json images = nlohmann::json::object();
   for (const char* png : {"links.png", "trajectory.png", "bars.png"}) AddImage(images, dir / png, warnings);
   if (!images.empty()) data["images"] = images;
-  RunReport r;
-  r.kind = "compare";
-  r.html = ReportPageHtml(data["meta"]["title"], data);
-  return r;
+  return PageOf("compare", data);
 }
 
 // The objectives of a study: the columns of its fronts that are not gains.
@@ -280,10 +286,7 @@ RunReport StudyReport(const std::filesystem::path& dir, const RunReportSettings&
   for (const auto& e : std::filesystem::directory_iterator(dir))
     if (e.path().extension() == ".png") AddImage(images, e.path(), warnings);
   if (!images.empty()) data["images"] = images;
-  RunReport r;
-  r.kind = "study";
-  r.html = ReportPageHtml(data["meta"]["title"], data);
-  return r;
+  return PageOf("study", data);
 }
 
 RunReport AnalysisReport(const std::filesystem::path& dir, const RunReportSettings& settings, std::ostream& warnings) {
@@ -296,10 +299,7 @@ RunReport AnalysisReport(const std::filesystem::path& dir, const RunReportSettin
   nlohmann::json images = nlohmann::json::object();
   AddImage(images, dir / "analysis.png", warnings);
   if (!images.empty()) data["images"] = images;
-  RunReport r;
-  r.kind = "analysis";
-  r.html = ReportPageHtml(data["meta"]["title"], data);
-  return r;
+  return PageOf("analysis", data);
 }
 
 RunReport ValidationReport(const std::filesystem::path& dir, const RunReportSettings& settings, std::ostream& warnings) {
@@ -312,10 +312,7 @@ RunReport ValidationReport(const std::filesystem::path& dir, const RunReportSett
   nlohmann::json images = nlohmann::json::object();
   AddImage(images, dir / "validation.png", warnings);
   if (!images.empty()) data["images"] = images;
-  RunReport r;
-  r.kind = "validation";
-  r.html = ReportPageHtml(data["meta"]["title"], data);
-  return r;
+  return PageOf("validation", data);
 }
 
 // What summary.json (or a manifest) says wrote the folder, "" when none.
