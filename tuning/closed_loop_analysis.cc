@@ -16,13 +16,14 @@ Mode MakeMode(std::complex<double> z, double sample_time_s) {
   m.z = z;
   m.magnitude = std::abs(z);
   if (m.magnitude < 1e-300) {  // deadbeat: infinitely fast
-    m.damping = 1.0, m.natural_frequency_rad_s = kInf, m.time_constant_s = 0.0;
+    m.damping = 1.0, m.natural_frequency_rad_s = kInf, m.time_constant_s = 0.0, m.doubling_time_s = kInf;
     return m;
   }
   const std::complex<double> s = std::log(z) / sample_time_s;
   m.natural_frequency_rad_s = std::abs(s);
   m.damping = m.natural_frequency_rad_s > 0.0 ? -s.real() / m.natural_frequency_rad_s : -1.0;  // z = 1: not damped
   m.time_constant_s = m.magnitude < 1.0 ? -sample_time_s / std::log(m.magnitude) : kInf;
+  m.doubling_time_s = m.magnitude > 1.0 ? sample_time_s * std::log(2.0) / std::log(m.magnitude) : kInf;
   return m;
 }
 

@@ -30,6 +30,7 @@ struct Mode {
   double damping = 1.0;                  ///< zeta; 1 for z = 0
   double natural_frequency_rad_s = 0.0;  ///< omega_n; inf for z = 0
   double time_constant_s = 0.0;          ///< -T_s / ln|z|; inf for |z| >= 1
+  double doubling_time_s = 0.0;          ///< T_s ln 2 / ln|z| for |z| > 1 (it grows); inf otherwise
 };
 
 struct ModeSummary {

@@ -69,6 +69,9 @@ TEST(SeraAnalyze, LoopGoalsRefuseBadValuesNamingTheField) {
   ExpectGoalRefused("{type: margins}", "tuning.goals[1]");
   ExpectGoalRefused("{type: margins, gain_db: 6, loops: [tau_9]}", "tuning.goals[1].loops[0]");
   ExpectGoalRefused("{type: margins, gain_db: 6, loop: [f_z]}", "loop");
+  ExpectGoalRefused("{type: margins, gain_db: 41}", "tuning.goals[1].gain_db: expected 0 < gain_db <= 40");
+  ExpectGoalRefused("{type: margins, gain_db: 6, loops: []}", "tuning.goals[1].loops: expected a non-empty list");
+  ExpectGoalRefused("{type: margins, gain_db: 6, loops: [tau_1, tau_1]}", "tuning.goals[1].loops[1]");
   ExpectGoalRefused("{type: poles, max_spectral_radius: 1.2}", "tuning.goals[1].max_spectral_radius");
   ExpectGoalRefused("{type: poles, min_damping: .inf}", "tuning.goals[1].min_damping");
 }
@@ -92,6 +95,31 @@ TEST(SeraAnalyze, TuneWithMarginsGoalThenAnalyzeARow) {
   const CliRun bad = SeraArgv({"analyze", "--run", (dir / "t").string(), "--row", "99"});
   EXPECT_EQ(bad.exit_code, 2) << bad.output;
   EXPECT_NE(bad.output.find("--row"), std::string::npos) << bad.output;
+  // A real validation folder, then its report (its true/false columns are not numbers).
+  const CliRun validate = SeraArgv({"validate", "--run", (dir / "t").string(), "--rows", "knee", "--out", (dir / "v").string()});
+  ASSERT_EQ(validate.exit_code, 0) << validate.output;
+  const CliRun report = SeraArgv({"report", (dir / "v").string()});
+  EXPECT_EQ(report.exit_code, 0) << report.output;
+  EXPECT_TRUE(std::filesystem::exists(dir / "v" / "report.html"));
+}
+
+// sera tune says which front rows are unstable as linearised, and
+// summary.json records each reported row's spectral radius.
+TEST(SeraAnalyze, TuneReportsTheLinearisedStabilityOfItsRows) {
+  const auto dir = FreshDir("analyze_tune_stability");
+  std::ofstream(dir / "c.yaml") << "scenario: {duration_s: 4}\n";
+  const CliRun tune = SeraArgv({"tune", "--config", (dir / "c.yaml").string(), "--population", "8", "--generations", "2",
+                                "--out", (dir / "t").string()});
+  ASSERT_EQ(tune.exit_code, 0) << tune.output;
+  EXPECT_NE(tune.output.find("linearised loop"), std::string::npos) << tune.output;
+  const auto summary = nlohmann::json::parse(ReadText(dir / "t" / "summary.json"));
+  bool found = false;
+  for (const auto& [key, value] : summary.items())
+    if (value.is_object() && value.contains("linearised_spectral_radius") && value["linearised_spectral_radius"].is_number()) {
+      found = true;
+      EXPECT_EQ(value["linearised_stable"].get<bool>(), value["linearised_spectral_radius"].get<double>() < 1.0) << key;
+    }
+  EXPECT_TRUE(found) << summary.dump().substr(0, 2000);
 }
 
 }  // namespace

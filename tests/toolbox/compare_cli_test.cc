@@ -2,6 +2,8 @@
 // errors; and its budget: NSGA-II's size fitted to it, simulations counted at
 // the problem, every method within it, a budget below a method's minimum
 // refused naming it.
+#include <unistd.h>
+
 #include <algorithm>
 #include <array>
 #include <atomic>
@@ -180,7 +182,7 @@ TEST(SeraCompare, FrontsFallBackWhenNoReferenceFlies) {
 }
 
 TEST(SeraCompare, KneeFromATuneFolderAndBadInput) {
-  const std::string tune = ::testing::TempDir() + "/compare_tune";
+  const std::string tune = ::testing::TempDir() + "/compare_tune_" + std::to_string(::getpid());
   std::filesystem::remove_all(tune);
   // Set 4 opens the population so that the short tune's front has a knee that
   // flies (8 random gain sets over 2 generations may have none).
@@ -206,7 +208,7 @@ TEST(SeraCompare, KneeFromATuneFolderAndBadInput) {
       << over.output;
   // A tune folder whose front has no flying row has "knee": null: said so,
   // not reported as a missing gain.
-  const std::string no_knee = ::testing::TempDir() + "/compare_tune_no_knee";
+  const std::string no_knee = ::testing::TempDir() + "/compare_tune_no_knee_" + std::to_string(::getpid());
   std::filesystem::remove_all(no_knee);
   std::filesystem::copy(tune, no_knee, std::filesystem::copy_options::recursive);
   auto nulled = summary;

@@ -1,6 +1,8 @@
 // `sera learn reflect` end to end with tiny episode budgets: the files,
 // identical results for one and two threads, and bad input reported under
 // the option's name with exit code 2.
+#include <unistd.h>
+
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -19,7 +21,7 @@ using sera::testing::ReadText;
 using testing::Sera;
 
 std::filesystem::path ReflectTempDir(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("sera_reflect_test_" + name);
+  const auto dir = std::filesystem::temp_directory_path() / ("sera_reflect_test_" + name + "_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   return dir;
 }

@@ -172,9 +172,8 @@ TEST(ClosedLoopAnalysis, ContinuousLimitMatchesTheSeedsRouthAnalysis) {
   }
 }
 
-// At the seed's own 20 ms the hold's lag takes sets 3 and 4's last 0.025 1/s
-// of damping: they grow slowly (|z| about 1.0008 per sample), sets 1 and 2
-// fast. The nonlinear flight grows at the predicted rate.
+// At the seed's own 20 ms the hold's lag takes sets 3 and 4's last damping:
+// they grow slowly (|z| 1.0010 and 1.0008 per sample), sets 1 and 2 fast. The nonlinear flight grows at the predicted rate.
 TEST(ClosedLoopAnalysis, SeedSetsAtTheSeedsSampleTime) {
   EXPECT_GT(AnalyseModes(SeedLoop("set1").model.a, 0.02).spectral_radius, 1.01);
   EXPECT_GT(AnalyseModes(SeedLoop("set2").model.a, 0.02).spectral_radius, 1.01);

@@ -36,7 +36,9 @@ void PrintGoals(const std::vector<FlightGoal>& goals, bool from_run) {
   for (const FlightGoal& g : goals) {
     std::cout << std::left << std::setw(26) << g.name << " " << std::setw(9) << (g.value ? Rounded(*g.value) : "-") << " ";
     if (from_run) std::cout << std::setw(10) << (g.stored ? Rounded(*g.stored) : std::string("")) << " ";
-    std::cout << (!g.value ? "-" : *g.value <= 1.0 ? "yes" : "NO") << (g.hard ? " (hard)" : " (soft)") << "\n";
+    // A soft goal is an objective, minimised: it has no pass mark to miss.
+    if (!g.hard) std::cout << "- (soft: minimised)\n";
+    else std::cout << (!g.value ? "-" : *g.value <= 1.0 ? "yes" : "NO") << " (hard)\n";
   }
   std::cout << std::right;
 }

@@ -1,6 +1,7 @@
 // `sera tune`: NSGA-II auto-tuning of the 3 (6 + n) PID gains (seed §5.4–5.5),
 // a thin wrapper over TuneCase (toolbox/jobs/tune_case.h).
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <optional>
@@ -29,6 +30,12 @@ struct TuneArgs {
   std::string out;
 };
 
+std::string Rounded3(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.3g", v);
+  return text;
+}
+
 // "meets every hard goal", or the goals missed in words on the next lines.
 void PrintVerdict(const ScoredGains& s, const std::vector<std::string>& misses) {
   if (s.meets_hard_goals() || misses.empty()) {
@@ -50,6 +57,34 @@ void PrintFeasibility(const ScoredGains& s, const models::RotorBand& band) {
               *m.min_altitude_m);
 }
 
+// The linearised loop's stability in one line (sera analyze has the rest).
+void PrintStability(const TuneCaseResult& r, const ScoredGains& s, int row) {
+  if (!s.spectral_radius) return;
+  const double rho = *s.spectral_radius, ts = r.problem->simulator().scenario().sample_time_s;
+  if (rho < 1.0) {
+    std::printf("      linearised loop stable: spectral radius %.6f (slowest time constant %.3g s)\n", rho,
+                -ts / std::log(rho));
+    return;
+  }
+  std::printf("      linearised loop UNSTABLE: spectral radius %.6f, grows %s; it meets the goals on this task "
+              "only; sera analyze --run %s --row %d\n",
+              rho, rho > 1.0 ? ("x2 every " + Rounded3(ts * std::log(2.0) / std::log(rho)) + " s").c_str() : "not",
+              ShellWord(r.out_dir).c_str(), row);
+}
+
+// How many front rows are unstable as linearised, and the remedy.
+void PrintUnstableRows(const TuneCaseResult& r) {
+  std::string rows;
+  int unstable = 0;
+  for (size_t k = 0; k < r.front.size(); ++k)
+    if (r.front[k].linearly_unstable()) rows += (unstable++ ? ", " : "") + std::to_string(k);
+  if (unstable == 0) return;
+  std::printf("linearised loop: %d of %zu front rows are UNSTABLE (rows %s): they meet the goals on this task but "
+              "grow in a longer flight; a goal {type: poles, hard: true, max_spectral_radius: 0.999999} keeps them "
+              "off the front (examples/configs/stable_front.yaml, docs/analysis.md)\n",
+              unstable, r.front.size(), rows.c_str());
+}
+
 void PrintPoint(const char* label, const TuneCaseResult& r, int row, const models::RotorBand& band) {
   if (row < 0) return;
   const ScoredGains& s = r.front[row];
@@ -58,6 +93,7 @@ void PrintPoint(const char* label, const TuneCaseResult& r, int row, const model
     std::printf(" %s %-11.5g", r.objective_names[i].c_str(), s.objectives[i]);
   PrintVerdict(s, r.front_misses[row]);
   PrintFeasibility(s, band);
+  PrintStability(r, s, row);
 }
 
 void PrintScored(const TuneCaseResult& r, const ScoredGains& s, const std::string& label,
@@ -109,11 +145,12 @@ void PrintFlightCount(const TuningSettings& t, bool resume) {
 
 // The front, A, B, the knee and the gain sets it is measured against.
 void PrintTuneResult(const SimulationConfig& config, const TuneCaseResult& r) {
-  std::printf("NSGA-II on %d gains over %zu plant(s): %zu rows on the front after %d generations, %lld evaluations "
-              "(%lld with a diverged plant), %.2f s\n",
+  const bool cases = !config.tuning.scenarios.empty() || config.tuning.noise_realisations > 1;
+  std::printf("NSGA-II on %d gains over %zu %s: %zu rows on the front after %d generations, %lld evaluations "
+              "(%lld with a diverged %s), %.2f s\n",
               static_cast<int>(r.front.empty() ? 0 : r.front[0].gains.size()), r.front.empty() ? 0 : r.front[0].evaluation.runs.size(),
-              r.front.size(), r.summary.iterations, static_cast<long long>(r.summary.evaluations),
-              static_cast<long long>(r.diverged_evaluations), r.summary.wall_time_s);
+              cases ? "flight case(s) (plants x scenarios x noise realisations)" : "plant(s)", r.front.size(), r.summary.iterations, static_cast<long long>(r.summary.evaluations),
+              static_cast<long long>(r.diverged_evaluations), cases ? "flight" : "plant", r.summary.wall_time_s);
   if (r.resumed_from_generation)
     std::printf("  resumed from generation %d of the checkpoint; the counts are the whole run's\n",
                 *r.resumed_from_generation);
@@ -135,6 +172,7 @@ void PrintTuneResult(const SimulationConfig& config, const TuneCaseResult& r) {
 }
 
 void PrintWhatNext(const TuneCaseResult& r, const TuneArgs& a, bool interrupted, int generations) {
+  PrintUnstableRows(r);
   if (r.held_out_holding_up >= 0)
     std::printf("held out: %d of %d front rows meet every hard goal on all %d built-in held-out maneuvers "
                 "(sera validate --run %s)\n",

@@ -70,12 +70,18 @@ double PositiveField(const YAML::Node& node, const std::string& key, const std::
 void ParseLoopGoal(const YAML::Node& node, const std::string& path, int num_links, tuning::TuningGoal* goal) {
   if (goal->type == GoalType::kMargins) {
     F::CheckKeys(node, path, {"type", "hard", "gain_db", "phase_deg", "loops"});
-    if (node["gain_db"]) goal->gain_margin_db = PositiveField(node, "gain_db", path, 40.0 + 1e-9);
+    if (node["gain_db"]) {
+      goal->gain_margin_db = F::Number(node["gain_db"], path + ".gain_db");
+      if (!(goal->gain_margin_db > 0.0 && goal->gain_margin_db <= 40.0))
+        throw std::invalid_argument(path + ".gain_db: expected 0 < gain_db <= 40 (dB), got " +
+                                    FormatDouble(goal->gain_margin_db) + F::Where(node["gain_db"]));
+    }
     if (node["phase_deg"]) goal->phase_margin_rad = PositiveField(node, "phase_deg", path, 90.0) * kDeg;
     if (const YAML::Node loops = node["loops"]) {
       const std::vector<std::string> names = tuning::LoopNames(num_links);
       if (!loops.IsSequence() || loops.size() == 0)
-        throw std::invalid_argument(path + ".loops: expected a list of loop names" + F::Where(loops));
+        throw std::invalid_argument(path + ".loops: expected a non-empty list of loop names (omit it for every loop)" +
+                                    F::Where(loops));
       for (size_t i = 0; i < loops.size(); ++i) {
         const std::string field = path + ".loops[" + std::to_string(i) + "]";
         const std::string name = F::String(loops[i], field);
@@ -84,6 +90,8 @@ void ParseLoopGoal(const YAML::Node& node, const std::string& path, int num_link
           for (const std::string& n : names) allowed += (allowed.empty() ? "" : ", ") + n;
           throw std::invalid_argument(field + ": unknown loop '" + name + "'; expected one of " + allowed + F::Where(loops[i]));
         }
+        if (std::find(goal->loops.begin(), goal->loops.end(), name) != goal->loops.end())
+          throw std::invalid_argument(field + ": loop '" + name + "' is listed twice" + F::Where(loops[i]));
         goal->loops.push_back(name);
       }
     }

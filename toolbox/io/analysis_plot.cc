@@ -56,7 +56,8 @@ bool PlotAnalysis(const tuning::ClosedLoopModel& model, const tuning::PointAnaly
     << "set terminal pngcairo size 1600,1200 font ',10'\nset output " << GnuplotPath(png) << "\n"
     << "set multiplot layout 2,2 title " << GnuplotString("loop transfers L at hover, each loop broken in turn (" +
                                                             model.point + "); closed-loop poles")
-    << "\nset grid\nset key outside right top\nset logscale x\nset xlabel 'frequency (rad/s)'\n"
+    << "\nset linetype 9 lc rgb '#8c564b'\nset linetype 10 lc rgb '#17becf'\n"  // 9 loops: no colour twice
+    << "set grid\nset key outside right top\nset logscale x\nset xlabel 'frequency (rad/s)'\n"
     << "set ylabel '|L| (dB)'\nset title 'Bode magnitude (0 dB: gain crossover)'\n"
     << PlotAll(model, 1, 2, ", 0 with lines dt 2 lc 'black' notitle")
     << "set ylabel 'phase of L (deg)'\nset title 'Bode phase (-180 deg + 360 k: phase crossover)'\n"

@@ -43,7 +43,8 @@ nlohmann::json ModeJson(const Mode& m) {
           {"magnitude", m.magnitude},
           {"damping", m.damping},
           {"natural_frequency_rad_s", JsonMargin(m.natural_frequency_rad_s)},
-          {"time_constant_s", JsonMargin(m.time_constant_s)}};
+          {"time_constant_s", JsonMargin(m.time_constant_s)},
+          {"doubling_time_s", JsonMargin(m.doubling_time_s)}};
 }
 
 nlohmann::json LoopsJson(const std::vector<LoopAnalysis>& loops) {
@@ -73,6 +74,26 @@ std::string AnalysisCell(const char* format, double v) {
 std::string PadCell(std::string s, size_t width) {
   if (s.size() < width) s.append(width - s.size(), ' ');
   return s;
+}
+
+// One line a pilot can act on: stability, the weakest loop, and how many
+// loops fall short of the common 6 dB / 40 deg (disk) requirement.
+std::string Verdict(const LoopAnalysisResult& r) {
+  if (!r.closed_loop_stable)
+    return "verdict: UNSTABLE (spectral radius " + AnalysisCell("%.6f", r.spectral_radius) +
+           "): do not fly; the margins above do not apply";
+  const LoopAnalysis* weakest = &r.worst_loops.front();
+  int short_of = 0;
+  constexpr double kCommonDiskMargin = 0.728;  // 2 tan(20 deg): 40 deg and 6.6 dB at once
+  for (const LoopAnalysis& l : r.worst_loops) {
+    if (l.margins.disk_margin < weakest->margins.disk_margin) weakest = &l;
+    if (l.margins.disk_margin < kCommonDiskMargin) ++short_of;
+  }
+  return "verdict: stable at every point; weakest loop " + weakest->name + " (disk margin " +
+         AnalysisCell("%.3f", weakest->margins.disk_margin) + ": " +
+         AnalysisCell("%.2f dB", weakest->margins.disk_gain_margin_db) + ", " +
+         AnalysisCell("%.1f deg", weakest->margins.disk_phase_margin_deg) + "); " + std::to_string(short_of) + " of " +
+         std::to_string(r.worst_loops.size()) + " loops below 6 dB / 40 deg (tuning goal margins: docs/analysis.md)";
 }
 
 }  // namespace
@@ -132,7 +153,10 @@ std::string FormatAnalysisTable(const LoopAnalysisResult& r) {
   s << "point    t (s)   stable  spectral radius  slowest: tau (s)  zeta    least damped: zeta  wn (rad/s)\n";
   for (const tuning::PointAnalysis& p : r.points) {
     s << PadCell(p.point, 9) << PadCell(AnalysisCell("%.2f", p.t_s), 8) << PadCell(p.modes.stable ? "yes" : "NO", 8)
-      << PadCell(AnalysisCell("%.6f", p.modes.spectral_radius), 17) << PadCell(AnalysisCell("%.3g", p.modes.slowest.time_constant_s), 18)
+      << PadCell(AnalysisCell("%.6f", p.modes.spectral_radius), 17)
+      << PadCell(p.modes.stable ? AnalysisCell("%.3g", p.modes.slowest.time_constant_s)
+                                : "x2 in " + AnalysisCell("%.3g", p.modes.slowest.doubling_time_s) + " s",
+                 18)
       << PadCell(AnalysisCell("%.3f", p.modes.slowest.damping), 8) << PadCell(AnalysisCell("%.3f", p.modes.least_damped.damping), 20)
       << AnalysisCell("%.3g", p.modes.least_damped.natural_frequency_rad_s) << (p.trim_saturated ? "  (trim saturates)" : "")
       << "\n";
@@ -145,8 +169,9 @@ std::string FormatAnalysisTable(const LoopAnalysisResult& r) {
       << PadCell(AnalysisCell("%.3g s", m.delay_margin_s), 14) << AnalysisCell("%.3f", m.disk_margin) << " ("
       << AnalysisCell("%.2f dB", m.disk_gain_margin_db) << ", " << AnalysisCell("%.1f deg", m.disk_phase_margin_deg) << ")\n";
   }
-  s << "(frequencies in rad/s; the smallest margin of each kind over the points; " << (r.closed_loop_stable ? "" : "the closed loop is UNSTABLE: margins do not apply; ")
-    << "docs/analysis.md explains each loop)\n";
+  s << "(frequencies in rad/s; the smallest margin of each kind over the points; the delay margin is the smallest "
+       "over every gain crossover; docs/analysis.md explains each loop)\n";
+  s << Verdict(r) << "\n";
   return s.str();
 }
 

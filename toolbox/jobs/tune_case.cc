@@ -1,5 +1,7 @@
 #include "sera/toolbox/jobs/tune_case.h"
 
+#include "sera/tuning/closed_loop_analysis.h"
+
 #include "sera/toolbox/jobs/validate_front.h"
 
 #include <algorithm>
@@ -494,6 +496,31 @@ void ComputeTuneCase(const TuneCaseSettings& settings, Nsga2Run& run, TuneCaseRe
   result.out_dir = run.out_dir();
 }
 
+void ScoreLinearStability(TuneCaseResult& result) {
+  const tuning::PidTuningProblem& problem = *result.problem;
+  std::vector<tuning::ClosedLoopAnalyser> analysers;
+  try {
+    for (int p = 0; p < std::min(problem.num_plants(), kStabilityCases); ++p) {
+      const tuning::PlantCase& c = problem.plant(p);
+      analysers.emplace_back(c.simulator.plant(), c.simulator.plant_options(), c.nominal_model,
+                             problem.controller_options(), c.simulator.scenario());
+    }
+  } catch (const std::invalid_argument&) {
+    return;  // actuator lag: not in the linear model, stability unknown
+  }
+  for (ScoredGains& s : result.front) {
+    double rho = 0.0;
+    try {
+      for (const tuning::ClosedLoopAnalyser& a : analysers)
+        for (const tuning::PointAnalysis& p : a.Analyse(tuning::PidGains::FromVector(s.gains), tuning::MarginDetail::kNone))
+          rho = std::max(rho, p.modes.spectral_radius);
+    } catch (const std::exception&) {
+      continue;  // an eigenvalue iteration that failed: unknown
+    }
+    s.spectral_radius = rho;
+  }
+}
+
 TuneCaseResult TuneCase(const SimulationConfig& config, const TuneCaseSettings& settings, const std::string& out) {
   TuneCaseResult result = PrepareTuneCase(config, settings);
   Nsga2Run run(TuneRunSpec(config, settings, result, out));  // checkpoint and folder claimed before the run
@@ -511,6 +538,7 @@ TuneCaseResult TuneCase(const SimulationConfig& config, const TuneCaseSettings& 
     result.held_out_rows = static_cast<int>(rows.size());
     result.held_out_scenarios = static_cast<int>(held_out.size());
   }
+  if (!(settings.stop_requested && settings.stop_requested->load())) ScoreLinearStability(result);
   WriteTuneCase(config, result);
   result.checkpoint_error = run.CheckpointError();
   return result;

@@ -57,7 +57,14 @@ struct ScoredGains {
   Eigen::VectorXd objectives;         ///< the problem's f
   Eigen::VectorXd constraints;        ///< the problem's g
   double constraint_violation = 0.0;  ///< sum of positive g
+  /// The linearised closed loop's largest spectral radius over the operating
+  /// points and the first kStabilityCases flight cases (sera analyze's);
+  /// unset where it cannot be linearised (actuator lag) or was not asked for.
+  std::optional<double> spectral_radius;
   bool flies() const { return !evaluation.diverged; }
+  /// Known to be unstable as linearised (>= 1): it may meet every goal on a
+  /// short task and still diverge in a longer flight.
+  bool linearly_unstable() const { return spectral_radius && *spectral_radius >= 1.0; }
   bool meets_hard_goals() const { return constraint_violation == 0.0; }
 };
 
@@ -144,6 +151,10 @@ Nsga2RunSpec TuneRunSpec(const SimulationConfig& config, const TuneCaseSettings&
 /// Step 3: runs NSGA-II, re-flies the front, picks A, B and the knee and
 /// describes the rows; writes nothing but the run's checkpoint.
 void ComputeTuneCase(const TuneCaseSettings& settings, Nsga2Run& run, TuneCaseResult& result);
+/// The flight cases whose linearised loop ScoreLinearStability analyses.
+inline constexpr int kStabilityCases = 8;
+/// Sets every front row's spectral_radius (sera analyze's linearisation).
+void ScoreLinearStability(TuneCaseResult& result);
 /// Step 4: writes config.yaml, pareto.csv, summary.json and the plots into
 /// result.out_dir; records in result whether the plots were drawn.
 void WriteTuneCase(const SimulationConfig& config, TuneCaseResult& result);

@@ -75,6 +75,9 @@ nlohmann::json ScoredJson(const tuning::PidTuningProblem& p, const ScoredGains& 
                       {"flies", s.flies()}, {"meets_hard_goals", s.meets_hard_goals()},
                       {"constraint_violation", s.constraint_violation}};
   if (row >= 0) j["front_row"] = row;
+  // sera analyze's linearised loop: null where it was not linearised.
+  j["linearised_spectral_radius"] = s.spectral_radius ? nlohmann::json(*s.spectral_radius) : nlohmann::json(nullptr);
+  j["linearised_stable"] = s.spectral_radius ? nlohmann::json(*s.spectral_radius < 1.0) : nlohmann::json(nullptr);
   j["hard_goals_missed"] = HardGoalMisses(p, s);
   j["feasibility"] = FeasibilityJson(WorstMetrics(s.evaluation.runs));
   j["metrics"] = MetricsJson(s.evaluation.runs[s.evaluation.worst_plant]);

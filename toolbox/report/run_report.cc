@@ -353,17 +353,21 @@ nlohmann::json ReadAnalysisJson(const std::filesystem::path& path) {
 
 FrontTable ReadValidationCsv(const std::filesystem::path& path) {
   FrontTable v = ReadCheckedCsv(path, {"row", "scenario", "meets_hard_goals", "within_rotor_limits"});
+  // sera validate's true/false columns; every other column but the scenario is a number.
+  const std::vector<std::string> flags = {"diverged", "meets_hard_goals", "within_rotor_limits"};
   std::vector<std::string> numeric;
   for (const auto& c : v.header)
-    if (c != "scenario" && c != "meets_hard_goals" && c != "within_rotor_limits") numeric.push_back(c);
+    if (c != "scenario" && std::find(flags.begin(), flags.end(), c) == flags.end()) numeric.push_back(c);
   CheckNumbers(v, numeric, true);
-  for (const char* c : {"meets_hard_goals", "within_rotor_limits"})
+  for (const std::string& c : flags) {
+    if (v.Column(c) < 0) continue;  // diverged: written by sera validate, optional here
     for (int r = 0; r < v.num_rows(); ++r) {
       const std::string& cell = v.Cell(r, c);
       if (cell != "true" && cell != "false" && !cell.empty())
         throw std::invalid_argument("'" + v.path + "': line " + std::to_string(r + 2) + ", column '" + c +
                                     "': expected true or false, got '" + cell + "'");
     }
+  }
   return v;
 }
 
