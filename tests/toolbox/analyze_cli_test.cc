@@ -27,6 +27,9 @@ TEST(SeraAnalyze, DefaultGainsAnalysisAndFiles) {
   EXPECT_LT(json["spectral_radius"].get<double>(), 1.0);
   ASSERT_EQ(json["loops"].size(), 9u);
   ASSERT_EQ(json["points"].size(), 4u);
+  // The gains analysed are in the file: the embedded default's hand-tuned kp_x and kp_eta3.
+  EXPECT_EQ(json["gain_values"]["kp_x"].get<double>(), 2.0);
+  EXPECT_EQ(json["gain_values"]["kp_eta3"].get<double>(), 16.0);
   for (const auto& loop : json["loops"]) {
     // The disk margin guarantees gain and phase at once: never more than the classical ones.
     if (!loop["gain_margin_db"].is_null()) {

@@ -38,10 +38,14 @@ void RunAnalyze(const AnalyzeArgs& a) {
 void AddAnalyzeCommand(CLI::App& app) {
   auto args = std::make_shared<AnalyzeArgs>();
   CLI::App* cmd = app.add_subcommand(
-      "analyze", "Linearise the sampled closed loop: eigenvalues, gain/phase/delay/disk margins of every loop");
+      "analyze",
+      "Linearise the sampled closed loop at hover and at 3 points of the path: eigenvalues, and the gain, phase, "
+      "delay and disk margins of every loop broken in turn (f_z, mu_x, mu_y, mu_z, tau_i, phi_d, theta_d); an "
+      "unstable loop is reported (exit 0), bad input exits 2 (docs/analysis.md)");
   cmd->add_option("--config", args->request.config_path, "YAML configuration, read over the embedded default")
       ->check(CLI::ExistingFile);
-  cmd->add_option("--gains", args->request.gains, "set1|set2|set3|set4|set5|set6 or a gains CSV file");
+  cmd->add_option("--gains", args->request.gains,
+                  "set1|set2|set3|set4|set5|set6 or a gains CSV file (default: the config's controller.gains)");
   cmd->add_option("--run", args->request.run_dir, "a sera tune folder or a study's case folder: analyse its --row on its own config.yaml");
   cmd->add_option("--row", args->request.row, "row of the gains CSV or of --run's pareto.csv (0-based), or knee, A, B");
   cmd->add_option("--plant", args->request.plant, "which of the config's tuning.plants (0-based, default 0)")

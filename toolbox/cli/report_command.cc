@@ -28,7 +28,7 @@ void RunReportCommand(const ReportArgs& a) {
   const std::filesystem::path dir = a.run_dir;
   const std::filesystem::path out = a.out.empty() ? DefaultReportPath(dir) : std::filesystem::path(a.out);
   // Refused before any work: no report replaces a file without being asked.
-  CheckNewFile(out, "--out", a.overwrite);
+  CheckNewFile(out, a.out.empty() ? "report" : "--out", a.overwrite);  // the default file is not an --out the user gave
   RunReportSettings settings;
   settings.threads = a.threads;
   settings.max_samples = a.samples;

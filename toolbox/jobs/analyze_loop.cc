@@ -131,7 +131,12 @@ nlohmann::json AnalysisJson(const LoopAnalysisResult& r) {
                       {"least_damped_mode", ModeJson(p.modes.least_damped)},
                       {"loops", LoopsJson(p.loops)}});
   const tuning::PointAnalysis& hover = r.points.front();
+  nlohmann::json gains;  // the values analysed, so the file stands on its own
+  const Eigen::VectorXd values = r.gains.ToVector();
+  const std::vector<std::string> names = tuning::PidGains::GainNames(r.gains.num_links());
+  for (size_t i = 0; i < names.size(); ++i) gains[names[i]] = values[static_cast<Eigen::Index>(i)];
   return {{"gains", r.gains_label},
+          {"gain_values", gains},
           {"config", r.config_source},
           {"sample_time_s", r.sample_time_s},
           {"closed_loop_stable", r.closed_loop_stable},
