@@ -40,7 +40,7 @@ std::string ShortNumber(double v) {
 
 // One line per row: the scenarios it passes, and for the others the hard goals it misses.
 void PrintValidation(const ValidationResult& v) {
-  std::printf("%-5s %-22s %s\n", "row", "scenario", "hard goals");
+  std::printf("%-5s %-22s %s\n", "row", "scenario", "hard goals (a miss shows its goal value: x its limit)");
   for (size_t k = 0; k < v.rows.size(); ++k) {
     for (size_t s = 0; s < v.scenario_names.size(); ++s) {
       const ValidationCell& c = v.cell(static_cast<int>(k), static_cast<int>(s));
@@ -53,7 +53,7 @@ void PrintValidation(const ValidationResult& v) {
         what << "missed:";
         for (size_t j = 0; j < v.goal_names.size(); ++j)
           if (v.goal_hard[j] && c.goal_values[static_cast<Eigen::Index>(j)] > 1.0)
-            what << " " << v.goal_names[j] << " " << ShortNumber(c.goal_values[static_cast<Eigen::Index>(j)]);
+            what << " " << v.goal_names[j] << " x" << ShortNumber(c.goal_values[static_cast<Eigen::Index>(j)]);
       }
       if (!c.diverged && !c.within_rotor_limits) what << " (demands rotor forces outside the band)";
       std::printf("%-5d %-22s %s\n", c.row, v.scenario_names[s].c_str(), what.str().c_str());
