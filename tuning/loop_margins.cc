@@ -187,7 +187,11 @@ LoopMargins ComputeMargins(const DiscreteSiso& loop, const MarginOptions& option
   double best_gm = LoopMargins::kInf;
   auto take_phase_crossover = [&](double omega, Complex li) {
     const double gm_db = -20.0 * std::log10(std::abs(li));
+    // |L| above 1e6 (a gain cut of over 120 dB): at a pole of L, not a margin anyone can use.
+    if (gm_db < -120.0) return;
     if (std::abs(gm_db) < std::abs(best_gm)) best_gm = gm_db, m.gain_margin_db = gm_db, m.phase_crossover_rad_s = omega;
+    if (gm_db > 0.0) m.upper_gain_margin_db = std::min(m.upper_gain_margin_db, gm_db);
+    if (gm_db < 0.0) m.lower_gain_margin_db = std::max(m.lower_gain_margin_db, gm_db);
   };
   for (size_t i = 0; i + 1 < w.size(); ++i) {
     const Complex a = l[i], b = l[i + 1];

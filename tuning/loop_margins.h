@@ -52,6 +52,12 @@ struct MarginOptions {
 struct LoopMargins {
   static constexpr double kInf = std::numeric_limits<double>::infinity();
   double gain_margin_db = kInf;  ///< +inf: no phase crossover
+  /// As allmargin lists them: the smallest gain increase (dB > 0, +inf when
+  /// none) and the smallest decrease (dB < 0, -inf when none) that reach a
+  /// phase crossover; gain_margin_db is the one of the two nearer 0 dB.
+  /// Crossovers where |L| > 1e6 (below -120 dB) are not counted.
+  double upper_gain_margin_db = kInf;
+  double lower_gain_margin_db = -kInf;
   double phase_crossover_rad_s = std::numeric_limits<double>::quiet_NaN();
   double phase_margin_deg = kInf;  ///< +inf: no gain crossover
   double crossover_rad_s = std::numeric_limits<double>::quiet_NaN();  ///< gain crossover of the phase margin

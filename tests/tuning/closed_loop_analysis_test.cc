@@ -185,24 +185,31 @@ TEST(ClosedLoopAnalysis, SeedSetsAtTheSeedsSampleTime) {
   ExpectSlowestModeRate(SeedLoop("set4"), 1500, 0.05);
 }
 
-// Every loop with an upper gain margin k_m: scaled by 0.9 k_m the loop is
-// stable, by 1.1 k_m unstable, in the linear model and in the nonlinear flight.
-TEST(ClosedLoopAnalysis, LoopScaledByItsGainMarginCrossesStability) {
+// Every loop's gain margins as allmargin lists them: scaled by 0.9 x its
+// upper margin k_u the loop is stable, by 1.1 x k_u unstable; scaled by
+// 1.1 x its lower margin k_l stable, by 0.9 x k_l unstable. Checked in the
+// linear model, and in the nonlinear flight near hover for the upper ones.
+TEST(ClosedLoopAnalysis, LoopScaledByItsGainMarginsCrossesStability) {
   const Loop loop = DefaultLoop();
   const int nw = 4 + loop.config.plant.num_links();
-  int checked = 0;
+  int upper_checked = 0, lower_checked = 0;
   for (size_t i = 0; i < loop.model.loops.size(); ++i) {
     const LoopModel& l = loop.model.loops[i];
     const LoopMargins m = ComputeMargins(l.loop);
-    if (!(m.gain_margin_db > 0.0 && std::isfinite(m.gain_margin_db))) continue;
-    ++checked;
-    const double k_m = std::pow(10.0, m.gain_margin_db / 20.0);
+    // Closing u = k y: A_open - k b c (L = c (zI - A_open)^-1 b).
+    auto stable_at = [&](double k) { return AnalyseModes(l.loop.a - k * l.loop.b * l.loop.c, 0.02).stable; };
+    if (std::isfinite(m.lower_gain_margin_db)) {
+      ++lower_checked;
+      const double k_l = std::pow(10.0, m.lower_gain_margin_db / 20.0);
+      EXPECT_TRUE(stable_at(1.1 * k_l)) << l.name << " lower " << m.lower_gain_margin_db;
+      EXPECT_FALSE(stable_at(0.9 * k_l)) << l.name << " lower " << m.lower_gain_margin_db;
+    }
+    if (!std::isfinite(m.upper_gain_margin_db)) continue;
+    ++upper_checked;
+    const double k_m = std::pow(10.0, m.upper_gain_margin_db / 20.0);
     for (const double f : {0.9, 1.1}) {
       const double k = f * k_m;
-      // Closing u = k y: A_open - k b c (L = c (zI - A_open)^-1 b).
-      const Eigen::MatrixXd a = l.loop.a - k * l.loop.b * l.loop.c;
-      const bool stable = AnalyseModes(a, 0.02).stable;
-      EXPECT_EQ(stable, f < 1.0) << l.name << " x" << f;
+      EXPECT_EQ(stable_at(k), f < 1.0) << l.name << " x" << f;
       const Eigen::VectorXd trim = loop.linearizer.trim_w();
       const Eigen::Vector2d tilt0 = loop.linearizer.point().q.segment<2>(3);
       const Alter scale = [&](const Eigen::Vector2d& asked, Eigen::Vector2d* tilt, ControlCommand* c) {
@@ -210,14 +217,15 @@ TEST(ClosedLoopAnalysis, LoopScaledByItsGainMarginCrossesStability) {
         if (tilt && j >= nw) (*tilt)[j - nw] = tilt0[j - nw] + k * (asked[j - nw] - tilt0[j - nw]);
         if (c && j < nw) c->w[j] = trim[j] + k * (c->w[j] - trim[j]);
       };
-      Eigen::VectorXd dx = Eigen::VectorXd::Zero(a.rows());
+      Eigen::VectorXd dx = Eigen::VectorXd::Zero(l.loop.a.rows());
       dx.head(loop.config.plant.dofs()).setConstant(1e-5);
       const std::vector<Eigen::VectorXd> xs = Fly(loop, dx, 2500, scale);
       const double late = xs.back().norm(), early = xs[xs.size() / 10].norm();
       EXPECT_EQ(late < early, f < 1.0) << l.name << " x" << f << ": " << early << " -> " << late;
     }
   }
-  EXPECT_GE(checked, 3);
+  EXPECT_GE(upper_checked, 3);
+  EXPECT_GE(lower_checked, 2);
 }
 
 // Octave (Debian octave + octave-control) on sera's own exported loops: its

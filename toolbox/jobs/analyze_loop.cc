@@ -25,6 +25,8 @@ std::vector<LoopAnalysis> WorstLoops(const std::vector<tuning::PointAnalysis>& p
       LoopMargins& w = worst[i].margins;
       if (std::abs(m.gain_margin_db) < std::abs(w.gain_margin_db))
         w.gain_margin_db = m.gain_margin_db, w.phase_crossover_rad_s = m.phase_crossover_rad_s;
+      w.upper_gain_margin_db = std::min(w.upper_gain_margin_db, m.upper_gain_margin_db);
+      w.lower_gain_margin_db = std::max(w.lower_gain_margin_db, m.lower_gain_margin_db);
       if (std::abs(m.phase_margin_deg) < std::abs(w.phase_margin_deg))
         w.phase_margin_deg = m.phase_margin_deg, w.crossover_rad_s = m.crossover_rad_s;
       w.delay_margin_s = std::min(w.delay_margin_s, m.delay_margin_s);
@@ -53,6 +55,8 @@ nlohmann::json LoopsJson(const std::vector<LoopAnalysis>& loops) {
     const LoopMargins& m = l.margins;
     out.push_back({{"name", l.name},
                    {"gain_margin_db", JsonMargin(m.gain_margin_db)},
+                   {"upper_gain_margin_db", JsonMargin(m.upper_gain_margin_db)},
+                   {"lower_gain_margin_db", JsonMargin(m.lower_gain_margin_db)},
                    {"phase_crossover_rad_s", JsonMargin(m.phase_crossover_rad_s)},
                    {"phase_margin_deg", JsonMargin(m.phase_margin_deg)},
                    {"crossover_rad_s", JsonMargin(m.crossover_rad_s)},
@@ -166,10 +170,11 @@ std::string FormatAnalysisTable(const LoopAnalysisResult& r) {
       << AnalysisCell("%.3g", p.modes.least_damped.natural_frequency_rad_s) << (p.trim_saturated ? "  (trim saturates)" : "")
       << "\n";
   }
-  s << "loop (broken)  gain margin            phase margin            delay margin  disk margin (gain, phase)\n";
+  s << "loop (broken)  gain margin            lower / upper   phase margin            delay margin  disk margin (gain, phase)\n";
   for (const LoopAnalysis& l : r.worst_loops) {
     const LoopMargins& m = l.margins;
     s << PadCell(l.name, 15) << PadCell(AnalysisCell("%.2f dB", m.gain_margin_db) + " at " + AnalysisCell("%.3g", m.phase_crossover_rad_s), 23)
+      << PadCell(AnalysisCell("%.1f", m.lower_gain_margin_db) + " / " + AnalysisCell("%+.1f", m.upper_gain_margin_db), 16)
       << PadCell(AnalysisCell("%.1f deg", m.phase_margin_deg) + " at " + AnalysisCell("%.3g", m.crossover_rad_s), 24)
       << PadCell(AnalysisCell("%.3g s", m.delay_margin_s), 14) << AnalysisCell("%.3f", m.disk_margin) << " ("
       << AnalysisCell("%.2f dB", m.disk_gain_margin_db) << ", " << AnalysisCell("%.1f deg", m.disk_phase_margin_deg) << ")\n";
