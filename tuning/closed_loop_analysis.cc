@@ -45,11 +45,30 @@ ModeSummary AnalyseModes(const Eigen::MatrixXd& a, double sample_time_s) {
   return s;
 }
 
+namespace {
+
+// Names the slowest and the least damped mode by their eigenvectors' largest entries.
+void NameDominantStates(const ClosedLoopModel& model, ModeSummary* s) {
+  const Eigen::EigenSolver<Eigen::MatrixXd> es(model.a);
+  if (es.info() != Eigen::Success) return;
+  for (Mode* m : {&s->slowest, &s->least_damped}) {
+    Eigen::Index nearest = 0;
+    for (Eigen::Index i = 1; i < es.eigenvalues().size(); ++i)
+      if (std::abs(es.eigenvalues()[i] - m->z) < std::abs(es.eigenvalues()[nearest] - m->z)) nearest = i;
+    Eigen::Index largest = 0;
+    es.eigenvectors().col(nearest).cwiseAbs().maxCoeff(&largest);
+    if (largest < static_cast<Eigen::Index>(model.states.size())) m->dominant_state = model.states[largest];
+  }
+}
+
+}  // namespace
+
 PointAnalysis AnalysePoint(const ClosedLoopModel& model, MarginDetail detail, const MarginOptions& options) {
   PointAnalysis p;
   p.point = model.point;
   p.trim_saturated = model.trim_saturated;
   p.modes = AnalyseModes(model.a, model.sample_time_s);
+  if (detail == MarginDetail::kFull) NameDominantStates(model, &p.modes);
   if (detail == MarginDetail::kFull)
     for (const LoopModel& loop : model.loops) p.loops.push_back({loop.name, ComputeMargins(loop.loop, options)});
   if (detail == MarginDetail::kDisk) {

@@ -31,6 +31,10 @@ struct Mode {
   double natural_frequency_rad_s = 0.0;  ///< omega_n; inf for z = 0
   double time_constant_s = 0.0;          ///< -T_s / ln|z|; inf for |z| >= 1
   double doubling_time_s = 0.0;          ///< T_s ln 2 / ln|z| for |z| > 1 (it grows); inf otherwise
+  /// With MarginDetail::kFull: the state with the largest entry of the mode's
+  /// eigenvector (ClosedLoopModel::states; units differ between states, so a
+  /// pointer to where the mode lives, not a measure); empty otherwise.
+  std::string dominant_state;
 };
 
 struct ModeSummary {

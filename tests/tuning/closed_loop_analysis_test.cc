@@ -136,6 +136,22 @@ TEST(ClosedLoopAnalysis, OneSampleMatchesTheNonlinearLoop) {
   }
 }
 
+// The embedded default's hand gains: the altitude PID (kp 4, ki 0.5, kd 4)
+// on a double integrator has its slowest pole near -ki/kp = -0.125 1/s,
+// lagging the integral of the altitude error; the roll/y oscillation of
+// seed set 4 lives in the y and roll rates (tests above).
+TEST(ClosedLoopAnalysis, ModesNameTheStateTheyLiveIn) {
+  const Loop loop = DefaultLoop();
+  const PointAnalysis p = AnalysePoint(loop.model, MarginDetail::kFull);
+  EXPECT_EQ(p.modes.slowest.dominant_state, "int_z");
+  EXPECT_NEAR(p.modes.slowest.natural_frequency_rad_s, 0.125, 0.03);
+  const PointAnalysis seed = AnalysePoint(SeedLoop("set4").model, MarginDetail::kFull);
+  EXPECT_TRUE(seed.modes.slowest.dominant_state == "y_rate" || seed.modes.slowest.dominant_state == "phi_rate" ||
+              seed.modes.slowest.dominant_state == "eta2_rate")
+      << seed.modes.slowest.dominant_state;
+  EXPECT_TRUE(AnalysePoint(loop.model, MarginDetail::kNone).modes.slowest.dominant_state.empty());
+}
+
 TEST(ClosedLoopAnalysis, SlowestModeDecaysInTheNonlinearFlightAtItsRate) {
   const Loop loop = DefaultLoop();
   ASSERT_TRUE(AnalyseModes(loop.model.a, 0.02).stable);

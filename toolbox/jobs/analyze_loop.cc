@@ -46,7 +46,8 @@ nlohmann::json ModeJson(const Mode& m) {
           {"damping", m.damping},
           {"natural_frequency_rad_s", JsonMargin(m.natural_frequency_rad_s)},
           {"time_constant_s", JsonMargin(m.time_constant_s)},
-          {"doubling_time_s", JsonMargin(m.doubling_time_s)}};
+          {"doubling_time_s", JsonMargin(m.doubling_time_s)},
+          {"dominant_state", m.dominant_state}};
 }
 
 nlohmann::json LoopsJson(const std::vector<LoopAnalysis>& loops) {
@@ -170,6 +171,10 @@ std::string FormatAnalysisTable(const LoopAnalysisResult& r) {
       << AnalysisCell("%.3g", p.modes.least_damped.natural_frequency_rad_s) << (p.trim_saturated ? "  (trim saturates)" : "")
       << "\n";
   }
+  const tuning::ModeSummary& hover = r.points.front().modes;
+  if (!hover.slowest.dominant_state.empty())
+    s << "(at hover the slowest mode lives mostly in " << hover.slowest.dominant_state << ", the least damped in "
+      << hover.least_damped.dominant_state << ": the largest entries of their eigenvectors)\n";
   s << "loop (broken)  gain margin            lower / upper   phase margin            delay margin  disk margin (gain, phase)\n";
   for (const LoopAnalysis& l : r.worst_loops) {
     const LoopMargins& m = l.margins;
