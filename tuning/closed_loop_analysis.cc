@@ -27,15 +27,20 @@ Mode MakeMode(std::complex<double> z, double sample_time_s) {
   return m;
 }
 
-}  // namespace
-
-ModeSummary AnalyseModes(const Eigen::MatrixXd& a, double sample_time_s) {
+// The closed loop's eigen-decomposition, with the eigenvectors when asked
+// (the disk margins and the dominant states need them): one per point.
+Eigen::EigenSolver<Eigen::MatrixXd> Decompose(const Eigen::MatrixXd& a, bool with_vectors) {
   if (a.rows() != a.cols() || a.rows() == 0) throw std::invalid_argument("modes: expected a non-empty square matrix");
   if (!a.allFinite()) throw std::invalid_argument("modes: the closed-loop matrix has a non-finite entry");
-  const Eigen::EigenSolver<Eigen::MatrixXd> solver(a, false);
+  Eigen::EigenSolver<Eigen::MatrixXd> solver(a, with_vectors);
   if (solver.info() != Eigen::Success) throw std::runtime_error("modes: the eigenvalue iteration did not converge");
+  return solver;
+}
+
+ModeSummary ModesOf(const Eigen::EigenSolver<Eigen::MatrixXd>& solver, double sample_time_s) {
   ModeSummary s;
-  for (int i = 0; i < a.rows(); ++i) s.modes.push_back(MakeMode(solver.eigenvalues()[i], sample_time_s));
+  for (Eigen::Index i = 0; i < solver.eigenvalues().size(); ++i)
+    s.modes.push_back(MakeMode(solver.eigenvalues()[i], sample_time_s));
   std::stable_sort(s.modes.begin(), s.modes.end(), [](const Mode& x, const Mode& y) { return x.magnitude > y.magnitude; });
   s.slowest = s.modes.front();
   s.spectral_radius = s.slowest.magnitude;
@@ -45,12 +50,16 @@ ModeSummary AnalyseModes(const Eigen::MatrixXd& a, double sample_time_s) {
   return s;
 }
 
+}  // namespace
+
+ModeSummary AnalyseModes(const Eigen::MatrixXd& a, double sample_time_s) {
+  return ModesOf(Decompose(a, false), sample_time_s);
+}
+
 namespace {
 
 // Names the slowest and the least damped mode by their eigenvectors' largest entries.
-void NameDominantStates(const ClosedLoopModel& model, ModeSummary* s) {
-  const Eigen::EigenSolver<Eigen::MatrixXd> es(model.a);
-  if (es.info() != Eigen::Success) return;
+void NameDominantStates(const ClosedLoopModel& model, const Eigen::EigenSolver<Eigen::MatrixXd>& es, ModeSummary* s) {
   for (Mode* m : {&s->slowest, &s->least_damped}) {
     Eigen::Index nearest = 0;
     for (Eigen::Index i = 1; i < es.eigenvalues().size(); ++i)
@@ -67,12 +76,13 @@ PointAnalysis AnalysePoint(const ClosedLoopModel& model, MarginDetail detail, co
   PointAnalysis p;
   p.point = model.point;
   p.trim_saturated = model.trim_saturated;
-  p.modes = AnalyseModes(model.a, model.sample_time_s);
-  if (detail == MarginDetail::kFull) NameDominantStates(model, &p.modes);
+  const Eigen::EigenSolver<Eigen::MatrixXd> es = Decompose(model.a, detail != MarginDetail::kNone);
+  p.modes = ModesOf(es, model.sample_time_s);
+  if (detail == MarginDetail::kFull) NameDominantStates(model, es, &p.modes);
   if (detail == MarginDetail::kFull)
     for (const LoopModel& loop : model.loops) p.loops.push_back({loop.name, ComputeMargins(loop.loop, options)});
   if (detail == MarginDetail::kDisk) {
-    const std::vector<double> alpha = DiskMargins(model);
+    const std::vector<double> alpha = DiskMargins(model, es);
     for (size_t i = 0; i < model.loops.size(); ++i) {
       LoopMargins m;
       m.disk_margin = alpha[i];
@@ -127,8 +137,9 @@ double PeakNear(const ModalSensitivity& s, int loop, double lo, double hi) {
 
 }  // namespace
 
-std::vector<double> DiskMargins(const ClosedLoopModel& model) {
-  const Eigen::EigenSolver<Eigen::MatrixXd> es(model.a);
+std::vector<double> DiskMargins(const ClosedLoopModel& model) { return DiskMargins(model, Decompose(model.a, true)); }
+
+std::vector<double> DiskMargins(const ClosedLoopModel& model, const Eigen::EigenSolver<Eigen::MatrixXd>& es) {
   const ModalSensitivity sensitivity(model, es);
   std::vector<double> alpha;
   if (es.info() != Eigen::Success || !(sensitivity.conditioning() < 1e8)) {

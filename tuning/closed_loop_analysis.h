@@ -18,6 +18,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Eigenvalues>
 
 #include "sera/tuning/closed_loop_linearization.h"
 #include "sera/tuning/loop_margins.h"
@@ -75,6 +76,8 @@ PointAnalysis AnalysePoint(const ClosedLoopModel& model, MarginDetail detail, co
 /// ComputeMargins where A's eigenvectors are ill-conditioned. Same order as
 /// model.loops; agrees with ComputeMargins(loop).disk_margin.
 std::vector<double> DiskMargins(const ClosedLoopModel& model);
+/// The same with the closed loop's decomposition already made (with its eigenvectors).
+std::vector<double> DiskMargins(const ClosedLoopModel& model, const Eigen::EigenSolver<Eigen::MatrixXd>& eigen);
 
 class ClosedLoopAnalyser {
  public:

@@ -141,9 +141,13 @@ void PidTuningProblem::Initialise() {
   // Fail now, not in a worker thread, when a nominal model is wrong.
   for (const PlantCase& p : plants_) CascadedPidController probe(PidGains::FromVector(lower_), p.nominal_model, controller_options_);
   if (std::any_of(goals_.begin(), goals_.end(), [](const TuningGoal& g) { return IsLoopGoal(g.type); }))
-    for (const PlantCase& p : plants_)
-      analysers_.emplace_back(p.simulator.plant(), p.simulator.plant_options(), p.nominal_model, controller_options_,
-                              p.simulator.scenario());
+    for (int p = 0; p < num_plants(); ++p) analysers_.push_back(MakeAnalyser(p));
+}
+
+ClosedLoopAnalyser PidTuningProblem::MakeAnalyser(int plant) const {
+  const PlantCase& p = plants_.at(plant);
+  return ClosedLoopAnalyser(p.simulator.plant(), p.simulator.plant_options(), p.nominal_model, controller_options_,
+                            p.simulator.scenario());
 }
 
 void PidTuningProblem::ScoreLoopGoals(const Eigen::VectorXd& gains, GoalEvaluation* e) const {

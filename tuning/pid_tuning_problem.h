@@ -158,6 +158,9 @@ class PidTuningProblem final : public solvers::Problem {
   /// worst over plants) into e->goal_values; nothing when the evaluation
   /// diverged or there are no loop goals.
   void ScoreLoopGoals(const Eigen::VectorXd& gains, GoalEvaluation* e) const;
+  /// The linearised loop of plant case `plant` (sera analyze's); throws
+  /// std::invalid_argument where it cannot be linearised (actuator lag).
+  ClosedLoopAnalyser MakeAnalyser(int plant) const;
   /// A loop goal's miss in words (empty when met), on the first plant that misses it.
   std::string DescribeLoopGoalMiss(const Eigen::VectorXd& gains, int goal) const;
   /// Objectives (soft goals) and constraints of an evaluation.

@@ -500,11 +500,7 @@ void ScoreLinearStability(TuneCaseResult& result) {
   const tuning::PidTuningProblem& problem = *result.problem;
   std::vector<tuning::ClosedLoopAnalyser> analysers;
   try {
-    for (int p = 0; p < std::min(problem.num_plants(), kStabilityCases); ++p) {
-      const tuning::PlantCase& c = problem.plant(p);
-      analysers.emplace_back(c.simulator.plant(), c.simulator.plant_options(), c.nominal_model,
-                             problem.controller_options(), c.simulator.scenario());
-    }
+    for (int p = 0; p < std::min(problem.num_plants(), kStabilityCases); ++p) analysers.push_back(problem.MakeAnalyser(p));
   } catch (const std::invalid_argument&) {
     return;  // actuator lag: not in the linear model, stability unknown
   }
