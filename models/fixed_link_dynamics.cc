@@ -56,12 +56,18 @@ const char* FixedLinkDynamics::LaneInstructionSet() { return lanes::Widest().nam
 int FixedLinkDynamics::LaneWidth() { return lanes::Widest().width; }
 
 void FixedLinkDynamics::InverseDynamics(const double* q, const double* qd, const double* qdd, double* force) const {
-  ForLinkCount(num_links_, [&](auto n) { InverseDynamicsN<decltype(n)::value>(q, qd, qdd, force); });
+  InverseDynamics(q, qd, qdd, force, nullptr);
+}
+
+void FixedLinkDynamics::InverseDynamics(const double* q, const double* qd, const double* qdd, double* force,
+                                        EulerSinCos* euler) const {
+  ForLinkCount(num_links_, [&](auto n) { InverseDynamicsN<decltype(n)::value>(q, qd, qdd, force, euler); });
 }
 
 // force = M q'' + C q' + G, with M's blocks as in AccelerationN.
 template <int N>
-void FixedLinkDynamics::InverseDynamicsN(const double* q, const double* qd, const double* qdd, double* force) const {
+void FixedLinkDynamics::InverseDynamicsN(const double* q, const double* qd, const double* qdd, double* force,
+                                         EulerSinCos* euler) const {
   constexpr int D = 3 + N;
   Blocks<double, N> blocks;
   ComputeBlocks<double, N>(parameters_, q, qd, points_.data(), num_points_, blocks);
@@ -78,6 +84,9 @@ void FixedLinkDynamics::InverseDynamicsN(const double* q, const double* qd, cons
   for (int i = 0; i < 3; ++i)
     force[i] = t.rot[i][0] * translational.x + t.rot[i][1] * translational.y + t.rot[i][2] * translational.z;
   force[2] += t.mass_total * parameters_.gravity_mps2;
+  if (euler) {
+    for (int i = 0; i < 3; ++i) euler->sin[i] = t.euler_sin[i], euler->cos[i] = t.euler_cos[i];
+  }
   const Vec3T<double> angular = t.h_w + t.g_w;
   double rest[D];
   for (int j = 0; j < 3; ++j) rest[j] = t.qm[0][j] * angular.x + t.qm[1][j] * angular.y + t.qm[2][j] * angular.z;

@@ -65,13 +65,22 @@ class FixedLinkDynamics {
   static int LaneWidth();
   /// force = M q'' + C q' + G (the generalised forces that give q''), 6 + n values.
   void InverseDynamics(const double* q, const double* qd, const double* qdd, double* force) const;
+  /// The sines and cosines of the Euler angles (phi, theta, psi) the inverse
+  /// dynamics took, for a caller that needs them too (the computed-torque
+  /// controller): taken once, and rounded as the model rounds them.
+  struct EulerSinCos {
+    double sin[3], cos[3];
+  };
+  void InverseDynamics(const double* q, const double* qd, const double* qdd, double* force,
+                       EulerSinCos* euler) const;
   const AerialManipulatorParameters& parameters() const { return parameters_; }
   /// The arm's point masses (link CoGs, then the payload if any).
   std::span<const ArmPoint> points() const { return {points_.data(), static_cast<size_t>(num_points_)}; }
 
  private:
   template <int N>
-  void InverseDynamicsN(const double* q, const double* qd, const double* qdd, double* force) const;
+  void InverseDynamicsN(const double* q, const double* qd, const double* qdd, double* force,
+                        EulerSinCos* euler) const;
 
   AerialManipulatorParameters parameters_;
   int num_links_;

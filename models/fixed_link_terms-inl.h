@@ -105,6 +105,7 @@ struct PlaneInertiaT {
 
 template <typename T, int N>
 struct Terms {
+  T euler_sin[3], euler_cos[3];  // of phi, theta, psi
   T rot[3][3];   // R, body to world
   T qm[3][3];    // Q, omega_body = Q Omega'
   T mass_total;
@@ -202,6 +203,7 @@ void ComputeTerms(const AerialManipulatorParameters& par, const T* q, const T* q
   for (int j = 0; j < N; ++j) angles[3 + j] = angle += q[kBaseDofs + j];
   SinCosAll<T, 3 + N>(angles, sines, cosines);
   const T sf = sines[0], cf = cosines[0], st = sines[1], ct = cosines[1], sp = sines[2], cp = cosines[2];
+  for (int i = 0; i < 3; ++i) t.euler_sin[i] = sines[i], t.euler_cos[i] = cosines[i];
   const T rot[3][3] = {{cp * ct, cp * st * sf - sp * cf, cp * st * cf + sp * sf},
                             {sp * ct, sp * st * sf + cp * cf, sp * st * cf - cp * sf},
                             {-st, ct * sf, ct * cf}};

@@ -181,12 +181,14 @@ void CascadedPidController::InnerLoops(const ControllerInput& in, const Eigen::V
   // Computed torque (5.22) with the nominal model, then the least-squares fit
   // of the available inputs.
   Eigen::Matrix<double, models::kMaxDofs, 1> force;
-  model_.InverseDynamics(in.q.data(), in.qd.data(), sigma, force.data());
+  models::FixedLinkDynamics::EulerSinCos euler;
+  model_.InverseDynamics(in.q.data(), in.qd.data(), sigma, force.data(), &euler);
   // w: f_z = (R e_z) . F_p, tau = F_eta, and mu from Q^T mu = F_Omega, solved
-  // in closed form (Q^T is [1 0 0; 0 cf -sf; -st sf ct cf ct], det = cos theta).
-  const double cf = std::cos(in.q[3]), sf = std::sin(in.q[3]);
-  const double ct = std::cos(in.q[4]), st = std::sin(in.q[4]);
-  const double cp = std::cos(in.q[5]), sp = std::sin(in.q[5]);
+  // in closed form (Q^T is [1 0 0; 0 cf -sf; -st sf ct cf ct], det = cos theta),
+  // with the sines and cosines the inverse dynamics took.
+  const double cf = euler.cos[0], sf = euler.sin[0];
+  const double ct = euler.cos[1], st = euler.sin[1];
+  const double cp = euler.cos[2], sp = euler.sin[2];
   const Eigen::Vector3d body_z(cp * st * cf + sp * sf, sp * st * cf - cp * sf, ct * cf);  // R e_z
   const double f1 = force[4], r2 = force[5] + st * force[3];
   Eigen::VectorXd& w = command->w;
