@@ -306,6 +306,12 @@ std::vector<TuningGoal> DefaultGoals(const models::AerialManipulatorParameters& 
   rotors.min_n = band.min_n;
   rotors.max_n = band.max_n;
   goals.push_back(rotors);
+  // A front row that meets every goal on the task can still be unstable as
+  // linearised, growing slowly beyond the task's length: require stability
+  // at hover and along the path.
+  TuningGoal poles{GoalType::kPoles, true};
+  poles.max_spectral_radius = kDefaultMaxSpectralRadius;
+  goals.push_back(poles);
   return goals;
 }
 

@@ -153,6 +153,12 @@ std::string DescribeMiss(const TuningGoal& goal, const Metrics& metrics, const G
 /// seed case; the chattering knee of a run without the bound scored 7.2e6.
 inline constexpr double kDefaultSmoothnessLimit = 100.0;
 
+/// The default poles goal's bound on the linearised closed loop's spectral
+/// radius: every mode decays, the slowest within 20,000 s at the seed's
+/// T_s = 0.02 s (-T_s / ln rho). Without it, the front keeps rows that meet
+/// every goal on the 32 s task but grow in a longer flight.
+inline constexpr double kDefaultMaxSpectralRadius = 0.999999;
+
 /// The default goals of `sera tune`: soft tracking and smoothness; hard:
 /// smoothness <= kDefaultSmoothnessLimit (no chatter), a
 /// position error of at most 0.1 m once the band is entered, entered by
@@ -160,7 +166,8 @@ inline constexpr double kDefaultSmoothnessLimit = 100.0;
 /// deg; demanded rotor forces within the airframe's band [f_min, f_max]
 /// (also when the plant does not clip: f_max defaults to the weight), the
 /// demand outside that band for at most kDefaultSaturationShare of the
-/// flight, and the body at least kDefaultMinAltitudeM above the ground.
+/// flight, the body at least kDefaultMinAltitudeM above the ground, and the
+/// linearised closed loop stable (spectral radius <= kDefaultMaxSpectralRadius).
 std::vector<TuningGoal> DefaultGoals(const models::AerialManipulatorParameters& plant,
                                      const PlantOptions& plant_options);
 /// The seed's objectives as soft goals: "g1,g2" or "g1,g2,overshoot1".

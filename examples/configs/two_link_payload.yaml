@@ -33,3 +33,4 @@ tuning:
     - {type: saturation_time, max_share: 0.02, hard: true}
     - {type: min_altitude, min_m: 0.3, hard: true}
     - {type: rotor_forces, min_n: 0, max_n: 8.54858, hard: true}   # the x500's rotors push only, <= 8.55 N
+    - {type: poles, max_spectral_radius: 0.999999, hard: true}   # stable as linearised, at hover and along the path

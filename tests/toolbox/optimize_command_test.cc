@@ -2,94 +2,42 @@
 // and the checkpoint guarantees (SIGKILL at any moment, then --resume, gives
 // exactly the front of an uninterrupted run; SIGINT stops cleanly).
 
-#include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include "sera/toolbox/io/checkpoint.h"
+#include "tests/common/spawned_run.h"
 #include "tests/common/test_files.h"
-
-extern char** environ;
 
 namespace {
 
 using sera::testing::ReadText;
+using sera::testing::InterruptAt;
+using Result = sera::testing::SpawnedResult;
+
+Result RunSera(const std::vector<std::string>& args, const std::filesystem::path& log) {
+  return sera::testing::RunSeraLogged(args, log);
+}
 
 namespace fs = std::filesystem;
-
-struct Result {
-  int exit_code = -1;
-  std::string output;  // stdout and stderr
-};
 
 fs::path FreshOptimizeDir(const std::string& name) {
   const fs::path dir = fs::temp_directory_path() / ("sera_optimize_test_" + name + "_" + std::to_string(getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;
-}
-
-// Starts `sera args...` with stdout and stderr going to log.
-pid_t Spawn(const std::vector<std::string>& args, const fs::path& log) {
-  std::vector<std::string> argv_strings = {SERA_BINARY};
-  argv_strings.insert(argv_strings.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (auto& s : argv_strings) argv.push_back(s.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
-  pid_t pid = -1;
-  const int rc = posix_spawn(&pid, SERA_BINARY, &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  EXPECT_EQ(rc, 0) << "cannot start " << SERA_BINARY;
-  return pid;
-}
-
-int WaitStatus(pid_t pid) {
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return status;
-}
-
-Result RunSera(const std::vector<std::string>& args, const fs::path& log) {
-  const int status = WaitStatus(Spawn(args, log));
-  Result result;
-  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  result.output = ReadText(log);
-  return result;
-}
-
-// Waits until the checkpoint at path holds at least `generation` completed
-// generations. Reading it while the run replaces it also checks atomicity:
-// every read must see a whole, valid checkpoint.
-bool WaitForGeneration(const fs::path& path, int generation, std::chrono::seconds limit) {
-  const auto deadline = std::chrono::steady_clock::now() + limit;
-  while (std::chrono::steady_clock::now() < deadline) {
-    if (fs::exists(path)) {
-      int seen = -1;
-      EXPECT_NO_THROW(seen = sera::toolbox::ReadNsga2Checkpoint(path).state.generation);
-      if (seen >= generation) return true;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  }
-  return false;
 }
 
 // A ZDT1 run of 300 generations with a checkpoint after each.
@@ -103,19 +51,6 @@ std::vector<std::string> LongRun(const fs::path& out, int threads) {
 std::vector<std::string> With(std::vector<std::string> args, const std::vector<std::string>& more) {
   args.insert(args.end(), more.begin(), more.end());
   return args;
-}
-
-// Starts the run, waits until its checkpoint has reached `generation`, then
-// sends signal_number at once (at whatever point of the next generation or
-// checkpoint write the run is). Returns the wait status.
-int InterruptAt(const std::vector<std::string>& args, const fs::path& checkpoint, const fs::path& log,
-                int generation, int signal_number) {
-  const pid_t pid = Spawn(args, log);
-  const bool reached = WaitForGeneration(checkpoint, generation, std::chrono::seconds(120));
-  kill(pid, signal_number);
-  const int status = WaitStatus(pid);
-  EXPECT_TRUE(reached) << ReadText(log);
-  return status;
 }
 
 TEST(OptimizeCommand, WritesFrontAndSummaryWithHypervolumeAndIgd) {

@@ -50,7 +50,7 @@ TEST(SeraTune, WritesFrontSummaryAndPlots) {
   std::getline(csv, header);
   EXPECT_EQ(header.rfind("kp_x,ki_x,kd_x,kp_y,", 0), 0u) << header;
   EXPECT_NE(header.find("kd_eta3,tracking,smoothness,smoothness_limit,max_position_deviation,tracking_start,overshoot,settling,"
-                        "max_tilt,saturation_time,min_altitude,rotor_forces,g1,g2,"),
+                        "max_tilt,saturation_time,min_altitude,rotor_forces,poles,g1,g2,"),
             std::string::npos)
       << header;
   // Every row states its actuator feasibility and its misses.
@@ -81,7 +81,7 @@ TEST(SeraTune, WritesFrontSummaryAndPlots) {
   EXPECT_TRUE(summary["manual_set1"]["metrics"]["status"].is_string());
   EXPECT_TRUE(summary["knee"]["feasibility"]["within_rotor_limits"].is_boolean());
   EXPECT_TRUE(summary["knee"]["hard_goals_missed"].is_array());
-  EXPECT_EQ(summary["goals"].size(), 11u);  // 2 soft, 9 hard (3 of them on the actuators)
+  EXPECT_EQ(summary["goals"].size(), 12u);  // 2 soft, 10 hard (3 on the actuators, 1 on the linearised loop)
   EXPECT_TRUE(std::filesystem::exists(out + "/config.yaml"));
   EXPECT_TRUE(std::filesystem::exists(out + "/pareto.png"));
   EXPECT_TRUE(std::filesystem::exists(out + "/responses.png"));

@@ -8,6 +8,7 @@
 // the same objectives with lanes and without.
 #include "sera/tuning/lane_flights.h"
 
+#include <algorithm>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -181,6 +182,34 @@ TEST(LaneFlights, TheTuningBatchGivesTheSameObjectivesWithLanesAndWithout) {
   EXPECT_TRUE(g_lanes == g_alone);
   EXPECT_EQ(ok_lanes, ok_alone);
   EXPECT_THROW(problem.set_lanes(65), std::invalid_argument);
+}
+
+TEST(LaneFlights, ThePoolGivesOneAtATimesResultsForAnyLaneAndThreadCount) {
+  // One generation's pool: sets 4-6 and random sets (most diverge), flown
+  // from one queue by every thread's lanes, against each flown alone on one
+  // thread: bit-identical results in 1, 5 and 16 lanes on 1 and 2 threads.
+  PidTuningProblem problem = test_fixtures::MakeProblem(4.0);
+  const std::vector<Eigen::VectorXd> panel = GainPanel(3, 21);
+  Eigen::MatrixXd x(panel.front().size(), panel.size());
+  for (size_t i = 0; i < panel.size(); ++i) x.col(i) = panel[i];
+  problem.set_lanes(0);
+  const std::vector<SimulationResult> alone = problem.SimulateBatch(x, 1, false);
+  const long diverged = std::count_if(alone.begin(), alone.end(),
+                                      [](const SimulationResult& r) { return r.status != SimulationStatus::kCompleted; });
+  EXPECT_GT(diverged, 0);  // the panel ends lanes early
+  EXPECT_LT(diverged, static_cast<long>(panel.size()));
+  for (const int lanes : {1, 5, 16}) {
+    for (const int threads : {1, 2}) {
+      problem.set_lanes(lanes);
+      const std::vector<SimulationResult> pooled = problem.SimulateBatch(x, threads, false);
+      ASSERT_EQ(pooled.size(), alone.size());
+      for (size_t i = 0; i < alone.size(); ++i) {
+        SCOPED_TRACE(std::to_string(lanes) + " lanes, " + std::to_string(threads) + " threads, flight " +
+                     std::to_string(i));
+        ExpectSameResult(pooled[i], alone[i]);
+      }
+    }
+  }
 }
 
 TEST(LaneFlights, ASmallPoolIsSharedBetweenThreadsInWholeBatches) {

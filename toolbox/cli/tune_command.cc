@@ -80,8 +80,8 @@ void PrintUnstableRows(const TuneCaseResult& r) {
     if (r.front[k].linearly_unstable()) rows += (unstable++ ? ", " : "") + std::to_string(k);
   if (unstable == 0) return;
   std::printf("linearised loop: %d of %zu front rows are UNSTABLE (rows %s): they meet the goals on this task but "
-              "grow in a longer flight; a goal {type: poles, hard: true, max_spectral_radius: 0.999999} keeps them "
-              "off the front (examples/configs/stable_front.yaml, docs/analysis.md)\n",
+              "grow in a longer flight; the default goals' {type: poles, hard: true, max_spectral_radius: 0.999999} "
+              "keeps them off the front (docs/analysis.md)\n",
               unstable, r.front.size(), rows.c_str());
 }
 
