@@ -3,6 +3,7 @@
 // median of repeated runs, and a tuning's generation-0 population.
 // Header-only, for the bench programs alone.
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -62,6 +63,14 @@ inline double Median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   const size_t m = v.size() / 2;
   return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
+}
+
+/// Wall nanoseconds per call of f(i), over count calls.
+template <typename F>
+double NanosecondsPer(int count, F&& f) {
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int i = 0; i < count; ++i) f(i);
+  return 1e9 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / count;
 }
 
 }  // namespace sera::bench

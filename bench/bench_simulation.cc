@@ -42,6 +42,7 @@ using Clock = std::chrono::steady_clock;
 
 using sera::bench::LoadAverage;
 using sera::bench::Median;
+using sera::bench::NanosecondsPer;
 
 namespace {
 
@@ -96,12 +97,6 @@ double ThreadCpuSeconds() {
   return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
-template <typename F>
-double NanosecondsPer(int count, F&& f) {
-  const auto t0 = Clock::now();
-  for (int i = 0; i < count; ++i) f(i);
-  return 1e9 * std::chrono::duration<double>(Clock::now() - t0).count() / count;
-}
 
 }  // namespace
 

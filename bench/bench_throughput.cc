@@ -31,6 +31,7 @@
 
 #include "bench/bench_common.h"
 #include "sera/models/aerial_manipulator.h"
+#include "sera/models/fixed_link_dynamics.h"
 #include "sera/solvers/random_stream.h"
 #include "sera/toolbox/config/simulation_config.h"
 #include "sera/toolbox/jobs/tune_case.h"
@@ -44,6 +45,7 @@ using Clock = std::chrono::steady_clock;
 
 using sera::bench::LoadAverage;
 using sera::bench::Median;
+using sera::bench::NanosecondsPer;
 using sera::bench::Population;
 
 namespace {
@@ -121,6 +123,24 @@ long DerivativeEvaluations(const std::vector<tuning::SimulationResult>& runs) {
   return sum;
 }
 
+// Nanoseconds per state of the bare right-hand side in `lanes` SIMD lanes
+// (FixedLinkDynamics::AccelerationLanes, all lanes running) at states near
+// the default's initial hover: the arithmetic a flight cannot do without.
+double LaneRightHandSideNs(const toolbox::SimulationConfig& config, int lanes) {
+  const models::FixedLinkDynamics dynamics(config.plant);
+  const int dofs = static_cast<int>(config.scenario.initial_q.size()), inputs = dofs - 2;
+  std::vector<double> q(dofs * lanes), qd(dofs * lanes, 0.1), w(inputs * lanes, 0.0), qdd(dofs * lanes);
+  for (int i = 0; i < dofs; ++i)
+    for (int l = 0; l < lanes; ++l) q[i * lanes + l] = config.scenario.initial_q[i] + 1e-3 * l;
+  for (int l = 0; l < lanes; ++l) w[l] = config.plant.total_mass_kg() * config.plant.gravity_mps2;  // f_z of hover
+  const int calls = 200000 / lanes;
+  return NanosecondsPer(calls, [&](int) {
+           q[0] += 1e-12;
+           dynamics.AccelerationLanes(q.data(), qd.data(), w.data(), qdd.data(), lanes);
+         }) /
+         lanes;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -145,6 +165,9 @@ int main(int argc, char** argv) {
       {"lane_use", "pool_1_thread's lane evaluations: offered = ticks x lanes, evaluated = handed to the right-hand "
                    "side (up to the last running lane), running = used by a flight; running_of_offered is the share "
                    "that did work"},
+      {"arithmetic_limit", "the pool_1_thread lane evaluations (lane_use.running) at the bare right-hand side's "
+                           "cost in as many lanes, measured in this run: the most flights per second per core "
+                           "an integrator with free stages, controller and metrics could reach"},
       {"ratios", "quotients of median wall times in this run (a speed-up), not of flights per second per core"},
       {"independent_rk4_1_thread.completed_flights",
        "may differ from sera's count: the reference stops a flight only for tilt, position and non-finite states, "
@@ -200,6 +223,16 @@ int main(int argc, char** argv) {
                                              {"evaluated", u.evaluated},
                                              {"running", u.running},
                                              {"running_of_offered", double(u.running) / u.offered}};
+    // The arithmetic limit: the pool's lane evaluations at the bare right-hand
+    // side's cost, nothing else (no integrator, controller or metrics).
+    const double ns = LaneRightHandSideNs(config, lanes);
+    const double limit_s = 1e-9 * ns * double(u.running);
+    const double measured = results["pool_1_thread"]["flights_per_s_per_core"].get<double>();
+    results["arithmetic_limit"] = {{"right_hand_side_ns_per_state", ns},
+                                   {"lane_evaluations", u.running},
+                                   {"seconds", limit_s},
+                                   {"flights_per_s_per_core", population / limit_s},
+                                   {"limit_over_pool_1_thread", population / limit_s / measured}};
   }
   // The independent reference.
   {
