@@ -54,11 +54,15 @@ bool WriteTuningPlots(const TuningPlotInput& in, std::string* why) {
     int point_type;
     const char* colour;
     const Eigen::VectorXd* f;
+    // Where the label sits: up and right, or down and left for the knee, in
+    // the empty region below the front, clear of the start gains and the
+    // manual sets, which lie above it.
+    const char* label_offset = "offset 1.2,0.8 left";
   };
   std::vector<Marker> markers;
   if (in.point_a >= 0) markers.push_back({"A (least " + name(0) + ")", 9, "#c03020", &in.front[in.point_a]});
   if (in.point_b >= 0 && m > 1) markers.push_back({"B (least " + name(1) + ")", 11, "#208020", &in.front[in.point_b]});
-  if (in.knee >= 0) markers.push_back({"knee", 5, "#000000", &in.front[in.knee]});
+  if (in.knee >= 0) markers.push_back({"knee", 5, "#000000", &in.front[in.knee], "offset -1.2,-0.8 right"});
   const int manual_types[] = {13, 15, 3, 1};
   std::vector<std::string> not_drawn;
   for (size_t i = 0; i < in.marks.size(); ++i) {
@@ -89,7 +93,7 @@ bool WriteTuningPlots(const TuningPlotInput& in, std::string* why) {
   for (size_t i = 0; i < markers.size(); ++i) {
     s << ", $mark" << i << " using 1:2 with points pt " << markers[i].point_type << " ps 2.2 lc rgb '"
       << markers[i].colour << "' title " << GnuplotString(markers[i].label);
-    s << ", $mark" << i << " using 1:2:(" << GnuplotString(markers[i].label) << ") with labels offset 1.2,0.8 left notitle";
+    s << ", $mark" << i << " using 1:2:(" << GnuplotString(markers[i].label) << ") with labels " << markers[i].label_offset << " notitle";
   }
   s << "\n";
   // The two pictures are drawn by two gnuplot processes at once (the last
