@@ -10,8 +10,10 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "tests/common/cli_run.h"
 #include "tests/common/test_files.h"
@@ -129,6 +131,30 @@ TEST(SeraValidate, FliesTheScenariosOfAFileAndOneRow) {
   EXPECT_NE(csv.find("slow circle"), std::string::npos);
 }
 
+TEST(SeraValidate, RowsTakeACommaListInItsOrder) {
+  const std::string run = ValidateScratch("validate_list_run"), config = ValidateScratch("validate_list_run.yaml");
+  std::ofstream(config) << "scenario:\n  duration_s: 4\ntuning:\n  population: 16\n  generations: 4\n";
+  ASSERT_EQ(Sera("tune --config " + config + " --quiet --threads 2 --out " + run).exit_code, 0);
+  ASSERT_GE(CountLines(ReadText(run + "/pareto.csv")) - 1, 2) << "the run's front needs two rows";
+  const int knee = nlohmann::json::parse(ReadText(run + "/summary.json"))["knee"]["front_row"].get<int>();
+  const int other = knee == 0 ? 1 : 0;
+  // Listed larger first, so a sorted list would read the other way round.
+  const std::vector<int> listed = other > knee ? std::vector<int>{other, knee} : std::vector<int>{knee, other};
+  const std::string names = listed[0] == knee ? "knee," + std::to_string(other) : std::to_string(other) + ",knee";
+  const std::string file = ValidateScratch("held_out_list.yaml");
+  std::ofstream(file) << "scenarios:\n  - name: slow circle\n    reference:\n      x: {frequency_rad_s: 0.1}\n"
+                         "      y: {frequency_rad_s: 0.1}\n";
+  const std::string out = ValidateScratch("validate_list");
+  const CliRun r = Sera("validate --run " + run + " --scenarios " + file + " --rows " + names + " --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::istringstream lines(ReadText(out + "/validation.csv"));
+  std::string line;
+  std::getline(lines, line);  // the header
+  std::vector<std::string> rows;
+  while (std::getline(lines, line)) rows.push_back(line.substr(0, line.find(',')));
+  EXPECT_EQ(rows, (std::vector<std::string>{std::to_string(listed[0]), std::to_string(listed[1])}));
+}
+
 // The noisy circle's tracking cell of a one-row validation.csv.
 double NoisyTracking(const std::string& csv) {
   std::istringstream lines(csv);
@@ -200,8 +226,10 @@ TEST(SeraValidate, BadInputExitsWithTwoNamingTheField) {
   std::ofstream(negative) << "scenarios:\n  - {name: a, sensor_noise: {position_m: -1}}\n";
   const Case cases[] = {
       {"--rows 99", "--rows: the front has " + std::to_string(rows) + " rows"},
-      {"--rows -1", "--rows: expected all, knee, A, B or a row number"},
-      {"--rows first", "--rows: expected all, knee, A, B or a row number"},
+      {"--rows -1", "--rows: expected all or a comma list of knee, A, B and row numbers"},
+      {"--rows first", "--rows: expected all or a comma list of knee, A, B and row numbers"},
+      {"--rows knee,", "--rows: expected all or a comma list"},
+      {"--rows 0,0", "--rows: row 0 is named twice"},
       {"--scenarios " + unknown, "unknown key 'scenarios[0].duraton_s'"},
       {"--scenarios " + negative, "scenarios[0].sensor_noise.position_m: expected a standard deviation 0..1 m"},
       {"--noise-realisations 0", "--noise-realisations"},

@@ -1,4 +1,4 @@
-// `sera validate --run DIR [--scenarios FILE] [--rows all|knee|A|B|K] --out DIR`:
+// `sera validate --run DIR [--scenarios FILE] [--rows all|LIST of knee,A,B,K] --out DIR`:
 // flies front rows of a `sera tune` folder on held-out maneuvers (the
 // built-in set, or a scenarios file) and prints, per row and scenario,
 // whether every hard goal holds; writes validation.csv and validation.png.
@@ -93,7 +93,7 @@ void AddValidateCommand(CLI::App& app) {
   cmd->add_option("--scenarios", a->scenarios_path,
                   "YAML file with `scenarios:`, named scenario blocks over the run's base scenario (default: the built-in held-out set)")
       ->check(CLI::ExistingFile);
-  cmd->add_option("--rows", a->rows, "all (default), knee, A, B or a row number K of the run's pareto.csv")->check(NonEmpty());
+  cmd->add_option("--rows", a->rows, "all (default), or a comma list of knee, A, B and row numbers K of the run's pareto.csv (knee,A,12)")->check(NonEmpty());
   cmd->add_option("--threads", a->threads, "OpenMP threads (0: all cores; results do not depend on it)")
       ->check(IntegerWithin(0, 4096));
   cmd->add_option("--noise-realisations", a->realisations,

@@ -103,13 +103,10 @@ std::uint64_t HeldOutNoiseSeed(std::uint64_t noise_seed) {
   return solvers::StreamSeed(noise_seed, 0x48454c444f5554ULL);  // "HELDOUT"
 }
 
-std::vector<int> ValidationRows(const std::string& rows, int num_rows, const std::filesystem::path& run_dir) {
-  if (num_rows <= 0) throw std::invalid_argument("--rows: the run's pareto.csv has no rows");
-  if (rows == "all") {
-    std::vector<int> all(num_rows);
-    for (int k = 0; k < num_rows; ++k) all[k] = k;
-    return all;
-  }
+namespace {
+
+// One entry of --rows: knee, A, B (from summary.json) or a row number.
+int ValidationRow(const std::string& rows, int num_rows, const std::filesystem::path& run_dir) {
   const char* keys[][2] = {{"knee", "knee"}, {"A", "point_a"}, {"B", "point_b"}};
   for (const auto& [name, key] : keys) {
     if (rows != name) continue;
@@ -123,17 +120,41 @@ std::vector<int> ValidationRows(const std::string& rows, int num_rows, const std
     if (row < 0 || row >= num_rows)
       throw std::invalid_argument("--rows " + rows + ": " + path.string() + " names row " + std::to_string(row) +
                                   ", outside the front's 0.." + std::to_string(num_rows - 1));
-    return {row};
+    return row;
   }
   char* end = nullptr;
   const long v = std::strtol(rows.c_str(), &end, 10);
   if (rows.empty() || *end != '\0' || v < 0)
-    throw std::invalid_argument("--rows: expected all, knee, A, B or a row number 0.." + std::to_string(num_rows - 1) +
-                                ", got '" + rows + "'");
+    throw std::invalid_argument("--rows: expected all or a comma list of knee, A, B and row numbers 0.." +
+                                std::to_string(num_rows - 1) + ", got '" + rows + "'");
   if (v >= num_rows)
     throw std::invalid_argument("--rows: the front has " + std::to_string(num_rows) + " rows (0.." +
                                 std::to_string(num_rows - 1) + "), row " + rows + " does not exist");
-  return {static_cast<int>(v)};
+  return static_cast<int>(v);
+}
+
+}  // namespace
+
+std::vector<int> ValidationRows(const std::string& rows, int num_rows, const std::filesystem::path& run_dir) {
+  if (num_rows <= 0) throw std::invalid_argument("--rows: the run's pareto.csv has no rows");
+  if (rows == "all") {
+    std::vector<int> all(num_rows);
+    for (int k = 0; k < num_rows; ++k) all[k] = k;
+    return all;
+  }
+  std::vector<int> chosen;
+  size_t start = 0;
+  while (true) {
+    const size_t comma = rows.find(',', start);
+    const std::string entry = rows.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    const int row = ValidationRow(entry, num_rows, run_dir);
+    if (std::find(chosen.begin(), chosen.end(), row) != chosen.end())
+      throw std::invalid_argument("--rows: row " + std::to_string(row) + " is named twice ('" + entry + "' in '" +
+                                  rows + "')");
+    chosen.push_back(row);
+    if (comma == std::string::npos) return chosen;
+    start = comma + 1;
+  }
 }
 
 ValidationResult ValidateFront(const SimulationConfig& config, const Eigen::MatrixXd& gains, const std::vector<int>& rows,

@@ -60,9 +60,10 @@ std::vector<tuning::Scenario> HeldOutScenarios(const SimulationConfig& config);
 /// on a stream no tuning uses, so held-out realisations are new draws.
 std::uint64_t HeldOutNoiseSeed(std::uint64_t noise_seed);
 
-/// The rows `--rows` names in a front of `num_rows` rows: "all", "knee",
-/// "A", "B" (from the run's summary.json) or a row number K. Throws
-/// std::invalid_argument naming --rows (and the row count) otherwise.
+/// The rows `--rows` names in a front of `num_rows` rows: "all", or a comma
+/// list of "knee", "A", "B" (from the run's summary.json) and row numbers K,
+/// in the order given. Throws std::invalid_argument naming --rows (and the
+/// row count) for an unknown entry, and for a row named twice.
 std::vector<int> ValidationRows(const std::string& rows, int num_rows, const std::filesystem::path& run_dir);
 
 /// Flies gains.col(k) for every k in rows on every scenario (all at once,
