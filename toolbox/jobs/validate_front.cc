@@ -1,6 +1,7 @@
 #include "sera/toolbox/jobs/validate_front.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <cstdlib>
 #include <sstream>
 #include <stdexcept>
@@ -38,6 +39,14 @@ tuning::Scenario HeldOutHover(const tuning::Scenario& base, double duration_s) {
 
 // A cell of validation.csv: a goal value as the front writes numbers, empty when diverged.
 std::string ValidationNumber(const ValidationCell& c, double v) { return c.diverged ? "" : FormatDouble(v); }
+
+// A cell's text in validation.png: its worst hard goal v, or "diverged".
+std::string CellLabel(bool diverged, double worst) {
+  if (diverged) return "diverged";
+  char text[32];
+  std::snprintf(text, sizeof text, worst < 10.0 ? "%.2f" : "%.0f", worst);
+  return text;
+}
 
 }  // namespace
 
@@ -221,6 +230,7 @@ bool WriteValidation(const ValidationResult& v, const std::filesystem::path& out
   // The picture: front rows (y) against scenarios (x), each cell coloured by
   // its worst hard goal value (v <= 1 met; diverged drawn at the top of the scale).
   constexpr double kScaleTop = 3.0;
+  constexpr size_t kLabelledRows = 20;
   std::ostringstream data;
   for (size_t k = 0; k < v.rows.size(); ++k) {
     for (size_t s = 0; s < v.scenario_names.size(); ++s) {
@@ -228,7 +238,8 @@ bool WriteValidation(const ValidationResult& v, const std::filesystem::path& out
       double worst = 0.0;
       for (size_t j = 0; j < v.goal_hard.size(); ++j)
         if (v.goal_hard[j]) worst = std::max(worst, c.goal_values[static_cast<Eigen::Index>(j)]);
-      data << s << " " << k << " " << FormatDouble(c.diverged ? kScaleTop : std::min(worst, kScaleTop)) << "\n";
+      data << s << " " << k << " " << FormatDouble(c.diverged ? kScaleTop : std::min(worst, kScaleTop)) << " "
+           << CellLabel(c.diverged, worst) << "\n";
     }
     data << "\n";
   }
@@ -252,8 +263,12 @@ bool WriteValidation(const ValidationResult& v, const std::filesystem::path& out
   for (size_t k = 0; k < v.rows.size(); ++k)
     script << (k ? ", " : "") << GnuplotString(std::to_string(v.rows[k])) << " " << k;
   // Filled boxes, not `with image`: an image needs two rows and two columns.
+  // Each cell is labelled with its value while the rows leave room for text,
+  // so a miss by 31 times reads apart from one by 3 (the colours stop at 3).
   script << ")\nplot " << GnuplotPath(data_file)
-         << " using 1:2:(0.48):(0.48):3 with boxxyerror fillstyle solid noborder linecolor palette notitle\n";
+         << " using 1:2:(0.48):(0.48):3 with boxxyerror fillstyle solid noborder linecolor palette notitle";
+  if (v.rows.size() <= kLabelledRows) script << ", '' using 1:2:4 with labels textcolor rgb '#000000' notitle";
+  script << "\n";
   return RunGnuplot(script.str(), out_dir / "validation.png", why);
 }
 
