@@ -7,8 +7,8 @@
 # unknown), it shows what knowing the payload buys.
 #
 # Measured (60 x 50, seed 1, 2 threads, 21.3 s): all 60 front rows meet
-# every hard goal; the knee at 0.2 kg demands 4.26 ... 7.86 N of the 8.55 N
-# and tracks within 0.0098 m after 10 s (docs/tuning.md, "Measured").
+# every hard goal; the knee at 0.2 kg demands 4.26 ... 7.88 N of the 8.55 N
+# and tracks within 0.0055 m after 10 s (docs/tuning.md, "Measured").
 #
 #   sera tune --config examples/configs/robust_payloads_known.yaml --out runs/robust-known
 #   sera simulate --run runs/robust-known --row knee --plant 2    # fly it at 0.2 kg
