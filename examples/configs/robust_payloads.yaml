@@ -11,7 +11,7 @@
 #
 # Measured on the default airframe (60 x 50, seed 1, 2 threads, 36.7 s): no
 # row meets every hard goal; the report names the binding ones, overshoot
-# 55.5 deg > 40 deg and settling 27.6 s > 10 s, both at 0.3 kg. A controller
+# 62.2 deg > 40 deg and settling 31 s > 10 s, both at 0.3 kg. A controller
 # that knows its payload meets the default 10 deg at 0, 0.1 and 0.2 kg:
 # robust_payloads_known.yaml.
 #
