@@ -8,18 +8,19 @@
 #   sera simulate --run runs/maneuvers --row knee      # flies the base scenario
 #
 # Measured (60 x 50, seed 1, 2 threads on a shared machine, 124 s; 18360
-# flights): 6 rows on the front, all meeting every hard goal on all six
-# maneuvers; the knee (row 2) scores tracking 4.31, smoothness 0.436 (its
-# worst, on the position step); on the circle alone 2.71 and 0.267, beside
-# the default single-scenario knee's 3.74 and 0.029: it tracks better and is
-# nine times rougher. That default knee, flown on these six (sera validate
+# flights): 5 rows on the front, all meeting every hard goal on all six
+# maneuvers; the knee (row 1) scores tracking 3.99, smoothness 0.371 (its
+# worst, on the position step); on the circle alone 2.49 and 0.225, beside
+# the default single-scenario knee's 3.60 and 0.031: it tracks better and is
+# seven times rougher. That default knee, flown on these six (sera validate
 # --scenarios this file), meets the circle, position step, yaw step and
-# fast circle, and misses the pick-up (overshoot 24 deg > 10, link 1 never
-# settles) and the gust (overshoot 12 deg > 10). The gust is one seeded
-# realisation: validate flies another (held-out seeds), on which the
-# maneuvers knee misses overshoot by 9 % (10.9 deg); tuning.noise_realisations
-# tunes against several. With a 0.03 kg pick-up instead, no row meets every
-# hard goal (the binding one: overshoot 11.6 deg on the pick-up).
+# fast circle, and misses the pick-up (overshoot 69 deg > 10, links 1 and 2
+# never settle) and the gust (position deviation 0.111 m > 0.1, settling
+# 10.9 s > 10). The gust is one seeded realisation: validate flies another
+# (held-out seeds), on which the maneuvers knee misses overshoot by 41 %
+# (14.1 deg); tuning.noise_realisations tunes against several. With a
+# 0.03 kg pick-up instead, no row meets every hard goal (the binding one:
+# overshoot 11.7 deg on the pick-up).
 #
 # The goals are the default ones (tracking and smoothness soft; overshoot,
 # settling, tracking start, position deviation, tilt, rotor band hard).
