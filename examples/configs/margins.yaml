@@ -3,7 +3,8 @@
 # theta_d), keeps a disk-based gain margin of 6 dB and phase margin of 40 deg
 # at hover and along the path (sera analyze shows them; docs/analysis.md).
 # tuning.goals replaces the default goals, so they are all listed: the
-# default's (toolbox/config/default_config.yaml), then the margins goal.
+# default's (tuning::DefaultGoals) but its poles goal, then the margins goal,
+# which fails an unstable loop as the poles goal would (it scores 10 rho).
 #
 # The joints need more than Table 5.2's [0, 50]: under computed torque a
 # joint's stiffness is kp times its (small) inertia, while the nominal

@@ -123,6 +123,15 @@ TEST(SeraAnalyze, TuneReportsTheLinearisedStabilityOfItsRows) {
       EXPECT_EQ(value["linearised_stable"].get<bool>(), value["linearised_spectral_radius"].get<double>() < 1.0) << key;
     }
   EXPECT_TRUE(found) << summary.dump().substr(0, 2000);
+  // The unstable rows summary.json lists are the ones sera tune prints.
+  const auto& unstable = summary["linearised_unstable_rows"];
+  ASSERT_TRUE(unstable.is_array());
+  std::string listed;
+  for (const auto& k : unstable) listed += (listed.empty() ? "" : ", ") + std::to_string(k.get<int>());
+  if (unstable.empty())
+    EXPECT_EQ(tune.output.find("front rows are UNSTABLE"), std::string::npos) << tune.output;
+  else
+    EXPECT_NE(tune.output.find("front rows are UNSTABLE (rows " + listed + ")"), std::string::npos) << tune.output;
 }
 
 }  // namespace

@@ -208,6 +208,10 @@ nlohmann::json SummaryJson(const SimulationConfig& config, const TuneCaseResult&
   json["front_size"] = result.front.size();
   json["front_rows_meeting_hard_goals"] = std::count_if(result.front.begin(), result.front.end(),
                                                         [](const ScoredGains& s) { return s.meets_hard_goals(); });
+  nlohmann::json unstable = nlohmann::json::array();  // as sera tune prints them
+  for (size_t k = 0; k < result.front.size(); ++k)
+    if (result.front[k].linearly_unstable()) unstable.push_back(k);
+  json["linearised_unstable_rows"] = unstable;
   json["points_chosen_among"] = result.chosen_among_feasible ? "rows meeting every hard goal" : "rows that fly (none meets every hard goal)";
   json["hypervolume_reference_point"] = VectorJson(result.hypervolume_reference);
   json["hypervolume_reference_rule"] = result.hypervolume_reference_rule;
