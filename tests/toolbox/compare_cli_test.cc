@@ -20,6 +20,7 @@
 #include "sera/solvers/nlopt_solver.h"
 #include "sera/solvers/nsga2.h"
 #include "sera/toolbox/jobs/compare_budget.h"
+#include "sera/toolbox/io/csv_table.h"
 #include "tests/common/cli_run.h"
 #include "tests/common/test_files.h"
 #include <nlohmann/json.hpp>
@@ -29,10 +30,23 @@ namespace {
 using sera::testing::CliRun;
 using sera::testing::Sera;
 
-// The seed's case, where set 1 diverges.
+// The seed's case, where set 1 diverges, tuned on the seed's G1 and G2
+// (no hard goals: a 6 s flight cannot meet the default ones, which ask for
+// settling within 10 s).
 std::string ShortConfig() {
   const std::string path = ::testing::TempDir() + "/compare_short.yaml";
-  std::ofstream(path) << sera::testing::SeedCaseYaml("  duration_s: 6\n", "tuning:\n  population: 8\n  generations: 2\n");
+  std::ofstream(path) << sera::testing::SeedCaseYaml("  duration_s: 6\n",
+                                                     "tuning:\n  population: 8\n  generations: 2\n  objectives: g1,g2\n");
+  return path;
+}
+
+// The same flight under the default goals (tracking and smoothness, the
+// hard goals, which it misses) and with seed 0, where the gradient tuners
+// start from set 4 itself.
+std::string ShortConfigWithHardGoals(const std::string& more = "") {
+  const std::string path = ::testing::TempDir() + "/compare_short_goals.yaml";
+  std::ofstream(path) << sera::testing::SeedCaseYaml("  duration_s: 6\n",
+                                                     "tuning:\n  population: 8\n  generations: 2\n" + more);
   return path;
 }
 
@@ -87,12 +101,11 @@ TEST(SeraCompare, EveryMethodRunsAndIsReported) {
   EXPECT_EQ(json["methods"]["mpc"]["failed_samples"], 0);
   for (const char* method : {"nsga2", "nlopt", "ipopt"})
     EXPECT_LE(json["methods"][method]["simulations_spent"].get<int>(), 80) << method;
-  // BOBYQA starts from set 4 and keeps the best point: never worse than set 4.
-  const double ws_set4 = 1.0;  // set 4 scores 0.5 + 0.5 on its own normalisation
-  const auto& nlopt = json["methods"]["nlopt"];
-  const double ws = 0.5 * nlopt["metrics"]["g1"].get<double>() / nlopt["scales"]["g1"].get<double>() +
-                    0.5 * nlopt["metrics"]["g2"].get<double>() / nlopt["scales"]["g2"].get<double>();
-  EXPECT_LE(ws, ws_set4 + 1e-12);
+  // Every method is scored on sera tune's goals: here G1 and G2, no hard goal.
+  for (const auto& run : json["runs"]) {
+    EXPECT_TRUE(run["soft_goals"].contains("g1")) << run.dump();
+    EXPECT_EQ(run["meets_hard_goals"], run["flies"]) << run.dump();
+  }
   std::ifstream csv(out + "/compare.csv");
   int lines = 0;
   for (std::string line; std::getline(csv, line);) ++lines;
@@ -155,7 +168,7 @@ TEST(SeraCompare, FrontsReuseTheTablesNsga2Run) {
 TEST(SeraCompare, FrontsFallBackWhenNoReferenceFlies) {
   const std::string config = ::testing::TempDir() + "/compare_no_reference.yaml";
   std::ofstream(config) << sera::testing::SeedCaseYaml(
-      "  duration_s: 3\n", "tuning:\n  population: 8\n  generations: 2\n  reference_gains: [set1]\n");
+      "  duration_s: 3\n", "tuning:\n  population: 8\n  generations: 2\n  objectives: g1,g2\n  reference_gains: [set1]\n");
   const std::string out = ::testing::TempDir() + "/compare_no_reference";
   std::filesystem::remove_all(out);
   const CliRun run = Sera("compare --config " + config + " --methods nsga2 --fronts --budget 24 --quiet --out " + out);
@@ -226,6 +239,11 @@ TEST(SeraCompare, KneeFromATuneFolderAndBadInput) {
   EXPECT_EQ(bad.exit_code, 2);
   bad = Sera("compare --budget 3");
   EXPECT_EQ(bad.exit_code, 2);
+  bad = Sera("compare --methods set4 --seeds 0");
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("--seeds: expected 1..100 runs of every seeded method"), std::string::npos) << bad.output;
+  bad = Sera("compare --methods set4 --seeds 101");
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
   for (const char* list : {"set1,,set4", "set1,", ",set4"}) {
     bad = Sera(std::string("compare --methods ") + list);
     EXPECT_EQ(bad.exit_code, 2) << list;
@@ -422,4 +440,96 @@ TEST(SeraCompare, ABudgetBelowAMethodsMinimumExits2NamingTheMinimum) {
   EXPECT_NE(zero.output.find("--budget: expected 1..1000000 simulations, got 0"), std::string::npos) << zero.output;
 }
 
+// compare's NSGA-II is sera tune's: the same problem, warm start and
+// options through the one runner give the same final front, cell for cell.
+// 8 x (10 generations + 1) + the knee's flight = 89 simulations: the budget
+// keeps the configured population and 10 generations.
+TEST(SeraCompare, Nsga2FrontIsSeraTunesFront) {
+  const std::string config = ::testing::TempDir() + "/compare_same_front.yaml";
+  std::ofstream(config) << sera::testing::SeedCaseYaml("  duration_s: 6\n", "tuning:\n  population: 8\n  generations: 10\n");
+  const std::string tune = ::testing::TempDir() + "/compare_same_front_tune_" + std::to_string(::getpid());
+  const std::string out = ::testing::TempDir() + "/compare_same_front_" + std::to_string(::getpid());
+  std::filesystem::remove_all(tune);
+  std::filesystem::remove_all(out);
+  const CliRun tuned = Sera("tune --config " + config + " --threads 2 --quiet --out " + tune);
+  ASSERT_EQ(tuned.exit_code, 0) << tuned.output;
+  const CliRun run = Sera("compare --config " + config + " --methods nsga2 --budget 89 --threads 1 --quiet --out " + out);
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const auto json = nlohmann::json::parse(std::ifstream(out + "/compare.json"));
+  ASSERT_EQ(json["methods"]["nsga2"]["budget_fit"]["population"], 8);
+  ASSERT_EQ(json["methods"]["nsga2"]["budget_fit"]["generations"], 10);
+  const sera::toolbox::CsvData mine = sera::toolbox::ParseCsv(sera::testing::ReadText(out + "/nsga2_front_seed1.csv"), "mine");
+  const sera::toolbox::CsvData theirs = sera::toolbox::ParseCsv(sera::testing::ReadText(tune + "/pareto.csv"), "theirs");
+  ASSERT_EQ(mine.rows.size(), theirs.rows.size());
+  ASSERT_GT(mine.rows.size(), 0u);
+  for (std::size_t c = 0; c < mine.header.size(); ++c) {
+    const auto at = std::find(theirs.header.begin(), theirs.header.end(), mine.header[c]);
+    ASSERT_NE(at, theirs.header.end()) << mine.header[c];
+    const std::size_t t = static_cast<std::size_t>(at - theirs.header.begin());
+    for (std::size_t r = 0; r < mine.rows.size(); ++r)
+      EXPECT_EQ(mine.rows[r][c], theirs.rows[r][t]) << mine.header[c] << " row " << r;
+  }
+  EXPECT_EQ(mine.header.back(), "constraint_violation");
+  // The knee the table flies is the tune's knee.
+  const auto summary = nlohmann::json::parse(std::ifstream(tune + "/summary.json"));
+  EXPECT_EQ(json["methods"]["nsga2"]["gains"], summary["knee"]["gains"]);
+  EXPECT_EQ(json["methods"]["nsga2"]["warm_start"], "config");
+}
+
+// --seeds 2: each seeded method twice (seeds tuning.seed + 0, + 1), a
+// manual set once; every run scored on sera tune's goals, with the hard
+// goal it misses and by how much; the same for one thread and for two.
+TEST(SeraCompare, SeedsRunEverySeededMethodAndGiveAVerdict) {
+  const std::string config = ShortConfigWithHardGoals("  seed: 0\n");
+  auto run_with = [&](int threads) {
+    const std::string out = ::testing::TempDir() + "/compare_seeds_" + std::to_string(threads) + "_" + std::to_string(::getpid());
+    std::filesystem::remove_all(out);
+    const CliRun run = Sera("compare --config " + config + " --methods set4,nsga2,nlopt --seeds 2 --budget 60 --threads " +
+                            std::to_string(threads) + " --out " + out);
+    EXPECT_EQ(run.exit_code, 0) << run.output;
+    return std::pair{run, nlohmann::json::parse(std::ifstream(out + "/compare.json"))};
+  };
+  const auto [run, json] = run_with(1);
+  const auto& runs = json["runs"];
+  ASSERT_EQ(runs.size(), 5u) << runs.dump();
+  std::vector<std::string> seen;
+  for (const auto& r : runs) seen.push_back(r["method"].get<std::string>() + ":" + r["seed"].dump());
+  EXPECT_EQ(seen, (std::vector<std::string>{"set4:null", "nsga2:0", "nsga2:1", "nlopt:0", "nlopt:1"}));
+  for (const auto& r : runs) {
+    EXPECT_TRUE(r["soft_goals"].contains("tracking")) << r.dump();
+    EXPECT_TRUE(r["soft_goals"].contains("smoothness")) << r.dump();
+    EXPECT_LE(r["simulations_spent"].get<int>(), 60) << r.dump();
+    // A 6 s flight cannot settle within the default 10 s goal's terms for
+    // every joint and also track: whatever it misses is named with its value.
+    if (!r["meets_hard_goals"].get<bool>()) {
+      ASSERT_FALSE(r["missed"].empty()) << r.dump();
+      for (const auto& m : r["missed"]) {
+        EXPECT_FALSE(m["text"].get<std::string>().empty()) << r.dump();
+        if (m["normalised"].is_number()) EXPECT_GT(m["normalised"].get<double>(), 1.0) << r.dump();
+      }
+      EXPECT_EQ(r["hypervolume"], 0.0) << r.dump();
+    }
+  }
+  // The two NSGA-II seeds are different runs.
+  const std::string out1 = ::testing::TempDir() + "/compare_seeds_1_" + std::to_string(::getpid());
+  EXPECT_NE(sera::testing::ReadText(out1 + "/nsga2_front_seed0.csv"), sera::testing::ReadText(out1 + "/nsga2_front_seed1.csv"));
+  const auto& verdict = json["verdict"];
+  EXPECT_EQ(verdict["seeds"], 2);
+  EXPECT_EQ(verdict["seeded_methods"], (nlohmann::json{"nsga2", "nlopt"}));
+  EXPECT_EQ(verdict["reference_rows"], (nlohmann::json{"set4"}));
+  ASSERT_EQ(verdict["criteria"].size(), 4u);  // hard goals met, tracking, smoothness, hypervolume
+  // Two seeds: no p can fall below 2 / C(4, 2) = 1/3, so no winner.
+  for (const auto& c : verdict["criteria"]) EXPECT_TRUE(c["winner"].is_null()) << c.dump();
+  EXPECT_NE(run.output.find("verdict (2 seeds per seeded method"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("per method and seed"), std::string::npos) << run.output;
+  EXPECT_EQ(run.output.find(" n/a"), std::string::npos) << run.output;
+  // The same runs on two threads.
+  const auto [run2, json2] = run_with(2);
+  auto strip = [](nlohmann::json j) {
+    for (auto& r : j) r.erase("seconds_spent");
+    return j;
+  };
+  EXPECT_EQ(strip(json["runs"]), strip(json2["runs"]));
+  EXPECT_EQ(json["verdict"], json2["verdict"]);
+}
 }  // namespace

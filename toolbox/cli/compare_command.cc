@@ -20,9 +20,13 @@
 #include "sera/toolbox/io/csv_table.h"
 #include "sera/toolbox/config/simulation_config.h"
 #include "sera/toolbox/io/simulation_report.h"
+#include "sera/toolbox/study/compare_verdict.h"
 
 namespace sera::toolbox {
 namespace {
+
+// More runs than this of a 600-simulation method are a study: `sera study`.
+constexpr int kMaxCompareSeeds = 100;
 
 struct CompareArgs {
   std::string config_path;
@@ -30,6 +34,7 @@ struct CompareArgs {
   std::string methods = "set1,set4,nsga2,nlopt,ipopt,mpc";
   std::optional<double> link_length_m, link_mass_kg, payload_kg;
   int budget = 600;
+  int seeds = 1;
   int threads = 0;
   bool fronts = false;
   bool quiet = false;
@@ -37,8 +42,9 @@ struct CompareArgs {
   bool overwrite = false;
 };
 
-std::string Cell(const std::optional<double>& v, int precision) {
-  if (!v) return "-";
+// A value of a flight, or why it has none: a diverged flight says so, never a dash.
+std::string Cell(const std::optional<double>& v, int precision, const char* none = "diverged") {
+  if (!v) return none;
   char b[32];
   std::snprintf(b, sizeof b, "%.*f", precision, *v);
   return b;
@@ -49,7 +55,7 @@ void PrintTable(const std::vector<MethodOutcome>& outcomes, int links, std::ostr
   std::snprintf(line, sizeof line, "%-8s %-10s", "method", "status");
   out << line;
   for (int i = 1; i <= links; ++i) {
-    std::snprintf(line, sizeof line, " os%d_deg ts%d_s ", i, i);
+    std::snprintf(line, sizeof line, " os%d_deg  ts%d_s   ", i, i);
     out << line;
   }
   out << " pos_dev_m att_dev_deg  rotor_demand_N      z_min_m  G1          G2         sims_spent time_s   "
@@ -60,13 +66,14 @@ void PrintTable(const std::vector<MethodOutcome>& outcomes, int links, std::ostr
     out << line;
     // A completed flight without the event missed it: a joint that never
     // settled, deviations never measured because it never entered the
-    // tracking band; a diverged one has no value ("-").
+    // tracking band; a diverged one has no value and says "diverged".
     const bool completed = o.result.status != tuning::SimulationStatus::kDiverged;
     auto missed = [&](const std::optional<double>& v, int precision, const char* word) {
       return !v && completed ? std::string(word) : Cell(v, precision);
     };
     for (int i = 0; i < links; ++i) {
-      std::snprintf(line, sizeof line, " %7s %6s", Cell(m.overshoot_deg[i], 2).c_str(), missed(m.settling_time_s[i], 2, "never").c_str());
+      std::snprintf(line, sizeof line, " %8s %8s", (completed ? Cell(m.overshoot_deg[i], 2) : "diverged").c_str(),
+                    missed(m.settling_time_s[i], 2, "never").c_str());
       out << line;
     }
     // The demanded rotor-force range, marked when it leaves the rotor band.
@@ -112,6 +119,9 @@ SimulationConfig CompareConfig(const CompareArgs& a) {
   if (a.budget < 1 || a.budget > 1000000)
     throw std::invalid_argument("--budget: expected 1..1000000 simulations, got " + std::to_string(a.budget));
   if (a.threads < 0 || a.threads > 4096) throw std::invalid_argument("--threads: expected 0..4096");
+  if (a.seeds < 1 || a.seeds > kMaxCompareSeeds)
+    throw std::invalid_argument("--seeds: expected 1.." + std::to_string(kMaxCompareSeeds) +
+                                " runs of every seeded method (nsga2, nlopt, ipopt), got " + std::to_string(a.seeds));
   PrintInertiaWarning(ValidateSimulationConfig(config), std::cerr);
   return config;
 }
@@ -134,6 +144,45 @@ void PrintBudget(const CompareArgs& a, const SimulationConfig& config, const std
     std::cout << DescribeNsga2Fit(FitNsga2ToBudget(a.budget, config.tuning.nsga2)) << "\n";
 }
 
+// Every method's runs: a seeded one (nsga2, nlopt, ipopt) at seeds
+// tuning.seed + 0 .. K - 1, one after another (each seed its own generator,
+// so the runs do not depend on the threads), the others once.
+std::vector<MethodOutcome> RunEveryMethod(const CompareArgs& a, const std::vector<std::string>& methods,
+                                          CompareContext context) {
+  std::vector<MethodOutcome> runs;
+  const std::uint64_t base = context.config.tuning.nsga2.seed;
+  for (const auto& m : methods) {
+    const bool seeded = IsSeededMethod(m) && !(m == "nsga2" && !a.front_dir.empty());
+    for (int k = 0; k < (seeded ? a.seeds : 1); ++k) {
+      context.seed = base + static_cast<std::uint64_t>(k);
+      if (!a.quiet) std::cerr << "sera compare: " << m << (seeded ? " seed " + std::to_string(base + k) : "") << "...\n";
+      runs.push_back(RunMethod(m, context));
+    }
+  }
+  return runs;
+}
+
+// The first run of each method: the table, the plots and compare.csv.
+std::vector<MethodOutcome> FirstRuns(const std::vector<MethodOutcome>& runs) {
+  std::vector<MethodOutcome> first;
+  for (const MethodOutcome& o : runs)
+    if (std::none_of(first.begin(), first.end(), [&](const MethodOutcome& f) { return f.name == o.name; }))
+      first.push_back(o);
+  return first;
+}
+
+// compare.json's runs per seed, their common hypervolume reference and the
+// verdict, printed; each fresh NSGA-II run's front beside them.
+nlohmann::json JudgeAndPrint(const std::vector<MethodOutcome>& outcomes, const tuning::PidTuningProblem& problem,
+                             const std::filesystem::path& dir) {
+  for (const MethodOutcome& o : outcomes)
+    if (!o.final_front.empty()) WriteNsga2Front(o, problem, dir / ("nsga2_front_seed" + std::to_string(o.seed) + ".csv"));
+  const CompareJudgement judged = JudgeCompareRuns(outcomes, problem);
+  PrintCompareRuns(judged.runs, SoftGoalNames(problem), std::cout);
+  PrintCompareVerdict(judged.verdict, std::cout);
+  return judged.json;
+}
+
 void RunCompare(const CompareArgs& a) {
   const SimulationConfig config = CompareConfig(a);
   const std::vector<std::string> methods = CompareMethodList(a.methods);
@@ -145,11 +194,8 @@ void RunCompare(const CompareArgs& a) {
   if (!a.front_dir.empty()) CheckFrontMatches(config, a.front_dir);
   CompareContext context{config, a.front_dir, a.budget, a.threads, !a.quiet};
   PrintBudget(a, config, methods);
-  std::vector<MethodOutcome> outcomes;
-  for (const auto& m : methods) {
-    if (!a.quiet) std::cerr << "sera compare: " << m << "...\n";
-    outcomes.push_back(RunMethod(m, context));
-  }
+  const std::vector<MethodOutcome> runs = RunEveryMethod(a, methods, context);
+  const std::vector<MethodOutcome> outcomes = FirstRuns(runs);
   std::optional<ComparedFronts> fronts;
   if (a.fronts) {
     const auto nsga2 = std::find_if(outcomes.begin(), outcomes.end(), [](const MethodOutcome& o) { return o.name == "nsga2"; });
@@ -157,13 +203,15 @@ void RunCompare(const CompareArgs& a) {
     WriteFrontsPlot(*fronts, dir);
     PrintFronts(fronts->json);
   }
-  WriteCompareTables(context, outcomes, fronts ? &fronts->json : nullptr, dir);
+  const auto problem = CompareProblem(config);
   const int links = config.plant.num_links();
   PrintTable(outcomes, links, std::cout);
+  const nlohmann::json judged = JudgeAndPrint(runs, *problem, dir);
+  WriteCompareTables(context, outcomes, fronts ? &fronts->json : nullptr, judged, dir);
   PrintRealTimeWarnings(outcomes);
   PrintBudgetWarnings(outcomes, a.budget);
   std::string why;
-  const bool plotted = WriteComparePlots(dir, outcomes, links, &why);
+  const bool plotted = WriteComparePlots(dir, outcomes, links, *problem, &why);
   if (!plotted) std::cout << "plots skipped: " << why << "\n";
   std::cout << "wrote " << dir.string() << "/{compare.csv,compare.json" << (plotted ? ",links.png,trajectory.png,bars.png" : "")
             << (a.fronts && plotted ? ",fronts.png" : "") << "}\n";
@@ -182,7 +230,9 @@ void AddCompareCommand(CLI::App& app) {
   cmd->add_option("--link-mass", a->link_mass_kg, "every link's mass (kg)")->check(Positive());
   cmd->add_option("--payload", a->payload_kg, "payload, plant only (kg)")->check(NonNegative());
   cmd->add_option("--budget", a->budget, "simulations for each method, every flight counted; NSGA-II's population x generations is fitted to it (600)");
-  cmd->add_option("--threads", a->threads, "OpenMP threads (0: all cores)");
+  cmd->add_option("--seeds", a->seeds,
+                  "runs of every seeded method (nsga2, nlopt, ipopt) at seeds tuning.seed + 0..K-1, for the verdict (1)");
+  cmd->add_option("--threads", a->threads, "OpenMP threads (0: all cores); results do not depend on it");
   cmd->add_flag("--fronts", a->fronts, "also trace the epsilon-constraint fronts of NLopt and Ipopt beside NSGA-II's");
   cmd->add_flag("--quiet", a->quiet, "no progress on stderr");
   AddOutputOptions(cmd, &a->out, &a->overwrite, "output folder (runs/compare-<timestamp>)");

@@ -1,5 +1,7 @@
 // The gradient-tuner methods of `sera compare` and its `--fronts` study.
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <memory>
 #include <sstream>
 #include <stdexcept>
@@ -8,7 +10,9 @@
 #include "sera/solvers/ipopt_solver.h"
 #include "sera/solvers/nlopt_solver.h"
 #include "sera/solvers/nsga2.h"
+#include "sera/solvers/random_stream.h"
 #include "sera/toolbox/io/atomic_file.h"
+#include "sera/toolbox/io/csv_table.h"
 #include "sera/toolbox/jobs/compare_budget.h"
 #include "sera/toolbox/jobs/compare_methods.h"
 #include "sera/toolbox/io/gnuplot.h"
@@ -21,13 +25,6 @@ namespace sera::toolbox {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-tuning::PidTuningProblem MakeTwoObjectiveProblem(const SimulationConfig& c) {
-  tuning::PidTuningOptions options;
-  options.lower_bounds = c.tuning.gain_lower_bounds;
-  options.upper_bounds = c.tuning.gain_upper_bounds;
-  return tuning::PidTuningProblem(c.MakeSimulator(), c.nominal_model, c.controller_options, options);
-}
 
 // tuning.reference_gains (the config's gains, set 4, ...); unit scales when none flies.
 tuning::ReferenceScales References(const tuning::PidTuningProblem& problem, const SimulationConfig& c) {
@@ -68,21 +65,23 @@ solvers::IpoptOptions IpoptTuner(const CompareContext& c, const Eigen::VectorXd&
   return o;
 }
 
-Eigen::VectorXd Set4(const SimulationConfig& c) {
-  return tuning::PidGains::Named("set4", c.plant.num_links()).ToVector();
+// Where a seeded run's tuners start: set 4 spread by the run's seed.
+Eigen::VectorXd SeededStart(const CompareContext& c, const solvers::Problem& problem) {
+  return GradientTunerStart(c.config.plant.num_links(), kGradientStartSpread, c.RunSeed(), problem.LowerBounds(),
+                            problem.UpperBounds());
 }
 
-// The tuner's solve of the weighted-sum problem within max_evaluations; its
-// settings go to `settings`.
+// The tuner's solve of the weighted-sum problem from `start` within
+// max_evaluations; its settings go to `settings`.
 solvers::Summary SolveWeightedSum(const std::string& name, const CompareContext& c, const solvers::Problem& problem,
-                                  std::int64_t max_evaluations, nlohmann::json* settings) {
+                                  const Eigen::VectorXd& start, std::int64_t max_evaluations, nlohmann::json* settings) {
   if (name == "nlopt") {
-    const auto o = NloptTuner(c, Set4(c.config), max_evaluations);
+    const auto o = NloptTuner(c, start, max_evaluations);
     *settings = {{"algorithm", o.algorithm}, {"max_evaluations", o.max_evaluations}};
     return solvers::NloptSolver(o).Solve(problem);
   }
   if (name == "ipopt") {
-    const auto o = IpoptTuner(c, Set4(c.config), max_evaluations);
+    const auto o = IpoptTuner(c, start, max_evaluations);
     *settings = {{"hessian", "limited-memory"}, {"gradient", "central differences"},
                  {"barrier", "monotone, mu_init 1e-3"}, {"max_evaluations", o.max_evaluations}};
     return solvers::IpoptSolver(o).Solve(problem);
@@ -92,40 +91,57 @@ solvers::Summary SolveWeightedSum(const std::string& name, const CompareContext&
 
 }  // namespace
 
+Eigen::VectorXd GradientTunerStart(int num_links, double spread, std::uint64_t seed, const Eigen::VectorXd& lower,
+                                   const Eigen::VectorXd& upper) {
+  Eigen::VectorXd x = tuning::PidGains::Named("set4", num_links).ToVector();
+  if (spread <= 0.0 || seed == 0) return x;
+  solvers::RandomStream rng(seed, 0, 0);
+  for (int i = 0; i < x.size(); ++i) {
+    const double u = 2.0 * rng.Uniform01() - 1.0;
+    x[i] = std::clamp(x[i] * std::exp(spread * u), lower[i], upper[i]);
+  }
+  return x;
+}
+
 MethodOutcome RunGradientTuner(const std::string& name, const CompareContext& c) {
   CheckCompareBudget({name}, c.budget, c.config, false, false);  // for callers other than the command, too
   const auto start = Clock::now();
-  const tuning::PidTuningProblem tuning_problem = MakeTwoObjectiveProblem(c.config);
-  const int plants = tuning_problem.num_plants();
-  const tuning::ReferenceScales references = References(tuning_problem, c.config);
+  const auto tuning_problem = CompareProblem(c.config);  // sera tune's goals
+  const int plants = tuning_problem->num_plants();
+  const tuning::ReferenceScales references = References(*tuning_problem, c.config);
   const std::int64_t reference_flights = ReferenceFlights(references, c.config, plants);
-  tuning::WeightedSumTuningOptions ws;
+  tuning::WeightedSumTuningOptions ws;  // the hard goals as an exact L1 penalty
   ws.scales = references.scales;
-  const tuning::WeightedSumTuningProblem problem(tuning_problem, ws);
+  const tuning::WeightedSumTuningProblem problem(*tuning_problem, ws);
   const CountedProblem counted(problem, plants);
-  // What is left once the scales are set and the result's flight is kept aside
-  // (CheckCompareBudget made sure it is at least the tuner's minimum).
-  const std::int64_t max_evaluations = (c.budget - reference_flights - 1) / plants;
+  // What is left once the scales are set and the result's flights are kept
+  // aside (CheckCompareBudget made sure it is at least the tuner's minimum).
+  const std::int64_t max_evaluations = (c.budget - reference_flights - plants) / plants;
+  const Eigen::VectorXd x0 = SeededStart(c, problem);
   nlohmann::json settings;
-  const solvers::Summary summary = SolveWeightedSum(name, c, counted, max_evaluations, &settings);
-  // With no point within the budget the method flies its starting point (set 4) and says so.
+  const solvers::Summary summary = SolveWeightedSum(name, c, counted, x0, max_evaluations, &settings);
+  // With no point within the budget the method flies its starting point and says so.
   const bool no_point = summary.solutions.empty();
-  const Eigen::VectorXd gains = no_point ? Set4(c.config) : summary.solutions[0].x;
-  auto controller = c.config.MakeController(tuning::PidGains::FromVector(gains));
-  MethodOutcome o;
-  o.name = name;
-  o.result = c.config.MakeSimulator().Run(*controller);
-  o.simulations_spent = reference_flights + counted.simulations() + 1;
+  const Eigen::VectorXd gains = no_point ? x0 : summary.solutions[0].x;
+  MethodOutcome o = FlyScoredGains(name, gains, c, *tuning_problem);
+  const std::int64_t flights = o.simulations_spent;
+  o.simulations_spent = reference_flights + counted.simulations() + flights;
   o.seconds_spent = std::chrono::duration<double>(Clock::now() - start).count();
-  const auto names = tuning::PidGains::GainNames(c.config.plant.num_links());
-  for (size_t i = 0; i < names.size(); ++i) o.details["gains"][names[i]] = gains[i];
   if (no_point)
-    o.details["note"] = "no point within the budget (" + summary.message + "); flew the starting point, set 4";
-  o.details["problem"] = "weighted sum 0.5 G1/G1(ref) + 0.5 G2/G2(ref), started from set 4";
-  o.details["scales"] = {{"g1", ws.scales.g1}, {"g2", ws.scales.g2}, {"source", references.source}};
+    o.details["note"] = "no point within the budget (" + summary.message + "); flew its starting point";
+  const auto [i1, i2] = tuning::ScalarisedObjectives(*tuning_problem);
+  const auto& goals = tuning_problem->goals();
+  const auto& soft = tuning_problem->objective_goals();
+  o.details["problem"] = "weighted sum 0.5 " + goals[soft[i1]].Name() + "/ref + 0.5 " + goals[soft[i2]].Name() +
+                         "/ref + " + FormatDouble(ws.hard_goal_penalty) +
+                         " x the hard goals' violations (L1 penalty), from set 4 spread by the seed";
+  o.details["start_gains"] = VectorJson(x0);
+  o.details["scales"] = {{"g1", ws.scales.g1}, {"g2", ws.scales.g2}, {"source", references.source},
+                         {"objectives", {goals[soft[i1]].Name(), goals[soft[i2]].Name()}}};
+  o.details["weighted_sum"] = summary.solutions.empty() ? nlohmann::json(nullptr) : nlohmann::json(summary.solutions[0].f[0]);
   o.details["settings"] = settings;
   o.details["solver"] = SummaryJson(summary, false);
-  o.details["simulations"] = SpendJson(reference_flights, counted.simulations(), 1);
+  o.details["simulations"] = SpendJson(reference_flights, counted.simulations(), flights);
   return o;
 }
 
@@ -200,9 +216,10 @@ Sweeps SweepFronts(const CompareContext& c, const tuning::PidTuningProblem& prob
     tuning::EpsilonSweepOptions sweep;
     sweep.simulation_budget = sweep_budget;
     sweep.scales = scales;
+    sweep.initial_point = SeededStart(c, problem);  // each seed an independent restart
     const tuning::ScalarSolverFactory factory =
-        tuner == "nlopt" ? tuning::NloptSolverFactory(NloptConstrainedTuner(c, Set4(c.config), c.budget))
-                         : tuning::IpoptSolverFactory(IpoptTuner(c, Set4(c.config), c.budget));
+        tuner == "nlopt" ? tuning::NloptSolverFactory(NloptConstrainedTuner(c, sweep.initial_point, c.budget))
+                         : tuning::IpoptSolverFactory(IpoptTuner(c, sweep.initial_point, c.budget));
     SweepRun run{tuner, {}, 0};
     run.result = tuning::RunEpsilonSweep(problem, Counted(factory, problem.num_plants(), &run.counted), sweep);
     sweeps.push_back(std::move(run));
@@ -215,7 +232,7 @@ Sweeps SweepFronts(const CompareContext& c, const tuning::PidTuningProblem& prob
 
 // One reference point for every method: 10 x the reference set's
 // objectives; when none flies (unit scales), the documented fallback:
-// 10 x the component-wise largest (G1, G2) over every front compared.
+// 10 x the component-wise largest objectives over every front compared.
 Eigen::Vector2d FrontsReference(const tuning::ReferenceScales& references, const LabelledFronts& fronts,
                                 std::string* rule) {
   const tuning::ObjectiveScales& scales = references.scales;
@@ -224,7 +241,7 @@ Eigen::Vector2d FrontsReference(const tuning::ReferenceScales& references, const
   Eigen::Vector2d worst = Eigen::Vector2d::Zero();
   for (const auto& [label, f] : fronts)
     for (int k = 0; k < f.cols(); ++k) worst = worst.cwiseMax(f.col(k).head<2>());
-  *rule = "fallback: " + references.note + "; 10 x the component-wise largest (G1, G2) over every front compared";
+  *rule = "fallback: " + references.note + "; 10 x the component-wise largest objectives over every front compared";
   return (10.0 * worst).cwiseMax(1e-6);
 }
 
@@ -251,12 +268,17 @@ void MeasureSweeps(const Sweeps& sweeps, const Eigen::Vector2d& reference, std::
 }  // namespace
 
 ComparedFronts CompareFronts(const CompareContext& c, const MethodOutcome* nsga2) {
-  const tuning::PidTuningProblem problem = MakeTwoObjectiveProblem(c.config);
+  const auto shared = CompareProblem(c.config);  // sera tune's goals: its hard goals are the sweeps' constraints
+  const tuning::PidTuningProblem& problem = *shared;
+  if (problem.NumObjectives() != 2)
+    throw std::invalid_argument("--fronts: the epsilon-constraint fronts need two objectives (soft goals), the config "
+                                "tunes " + std::to_string(problem.NumObjectives()) + "; drop --fronts or tune two");
   const tuning::ReferenceScales references = References(problem, c.config);
   const std::int64_t reference_flights = ReferenceFlights(references, c.config, problem.num_plants());
   ComparedFronts result;
   nlohmann::json& out = result.json;
   out["budget_simulations"] = c.budget;
+  for (int i : problem.objective_goals()) out["objectives"].push_back(problem.goals()[i].Name());
   // NSGA-II: the table's run itself (same settings, same front), or one
   // with exactly its settings when the table has no nsga2 row.
   const MethodOutcome own = nsga2 != nullptr ? MethodOutcome{} : RunMethod("nsga2", c);
@@ -290,7 +312,8 @@ void WriteFrontsPlot(ComparedFronts& fronts, const std::filesystem::path& dir) {
   }
   ReplaceFileAtomically(dir / "fronts_plot.dat", data.str());
   script << "set terminal pngcairo size 900,650\nset output " << GnuplotPath(dir / "fronts.png")
-         << "\nset logscale xy\nset grid\nset xlabel 'G1'\nset ylabel 'G2'\nset title " << GnuplotString(fronts.plot_title) << "\nplot ";
+         << "\nset logscale xy\nset grid\nset xlabel " << GnuplotString(out["objectives"][0].get<std::string>())
+         << "\nset ylabel " << GnuplotString(out["objectives"][1].get<std::string>()) << "\nset title " << GnuplotString(fronts.plot_title) << "\nplot ";
   const char* keys[] = {"nsga2", "nlopt_epsilon_sweep", "ipopt_epsilon_sweep"};
   for (size_t b = 0; b < fronts.fronts.size(); ++b) {
     char hv[64] = "n/a";  // a skipped sweep has no front, so no hypervolume (not 0)

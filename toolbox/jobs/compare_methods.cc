@@ -23,14 +23,6 @@ using Clock = std::chrono::steady_clock;
 
 double Since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
-tuning::PidTuningProblem MakeProblem(const SimulationConfig& c) {
-  tuning::PidTuningOptions options;
-  options.objectives = tuning::ParseObjectives("g1,g2");
-  options.lower_bounds = c.tuning.gain_lower_bounds;
-  options.upper_bounds = c.tuning.gain_upper_bounds;
-  return tuning::PidTuningProblem(c.MakeSimulator(), c.nominal_model, c.controller_options, options);
-}
-
 nlohmann::json GainsJson(const Eigen::VectorXd& gains, int num_links) {
   nlohmann::json j;
   const auto names = tuning::PidGains::GainNames(num_links);
@@ -38,14 +30,12 @@ nlohmann::json GainsJson(const Eigen::VectorXd& gains, int num_links) {
   return j;
 }
 
-MethodOutcome FlyGains(const std::string& name, const Eigen::VectorXd& gains, const CompareContext& c) {
-  MethodOutcome o;
-  o.name = name;
-  auto controller = c.config.MakeController(tuning::PidGains::FromVector(gains));
-  o.result = c.config.MakeSimulator().Run(*controller);
-  o.simulations_spent = 1;  // the flight in the table; a tuner adds what found the gains
-  o.details["gains"] = GainsJson(gains, c.config.plant.num_links());
-  return o;
+// The result's objectives as its front: one point when it flies and meets
+// every hard goal, none otherwise (as a study keeps a front).
+Eigen::MatrixXd OwnPoint(const ScoredGains& s) {
+  Eigen::MatrixXd f(s.objectives.size(), s.flies() && s.meets_hard_goals() ? 1 : 0);
+  if (f.cols()) f.col(0) = s.objectives;
+  return f;
 }
 
 // The knee of a `sera tune` folder's summary.json.
@@ -76,26 +66,61 @@ Eigen::VectorXd KneeFromFolder(const std::string& dir, int num_links, nlohmann::
   return gains;
 }
 
-// (G1, G2) of every row of a `sera tune` folder's pareto.csv.
-Eigen::MatrixXd FrontFromFolder(const std::string& dir) {
+// The objectives of the rows of a `sera tune` folder's pareto.csv that fly
+// and meet every hard goal (constraint_violation 0).
+Eigen::MatrixXd FrontFromFolder(const std::string& dir, const tuning::PidTuningProblem& problem) {
   const std::filesystem::path path = std::filesystem::path(dir) / "pareto.csv";
-  if (!std::filesystem::exists(path)) return Eigen::MatrixXd(2, 0);
+  if (!std::filesystem::exists(path)) return Eigen::MatrixXd(problem.NumObjectives(), 0);
   const CsvData csv = ParseCsv(ReadWholeFile(path), path.string());
-  std::size_t g1 = csv.header.size(), g2 = csv.header.size();
-  for (std::size_t k = 0; k < csv.header.size(); ++k) {
-    if (csv.header[k] == "g1") g1 = k;
-    if (csv.header[k] == "g2") g2 = k;
+  std::vector<std::string> wanted;
+  for (int i : problem.objective_goals()) wanted.push_back(problem.goals()[i].Name());
+  wanted.push_back("constraint_violation");
+  std::vector<std::size_t> column;
+  for (const std::string& name : wanted) {
+    const auto at = std::find(csv.header.begin(), csv.header.end(), name);
+    if (at == csv.header.end())
+      throw std::invalid_argument("--front: " + path.string() + " has no column '" + name + "' (tuned for other goals?)");
+    column.push_back(static_cast<std::size_t>(at - csv.header.begin()));
   }
-  if (g1 == csv.header.size() || g2 == csv.header.size())
-    throw std::invalid_argument("--front: " + path.string() + " has no g1 and g2 columns");
-  Eigen::MatrixXd f(2, static_cast<Eigen::Index>(csv.rows.size()));
+  std::vector<Eigen::VectorXd> kept;
   for (std::size_t r = 0; r < csv.rows.size(); ++r) {
-    const auto a = ParseCsvNumber(csv.rows[r][g1]), b = ParseCsvNumber(csv.rows[r][g2]);
-    if (!a || !b) throw std::invalid_argument("--front: " + path.string() + ":" + std::to_string(csv.row_lines[r]) +
-                                              ": g1 or g2 is not a number");
-    f(0, static_cast<Eigen::Index>(r)) = *a;
-    f(1, static_cast<Eigen::Index>(r)) = *b;
+    Eigen::VectorXd v(static_cast<Eigen::Index>(wanted.size()));
+    bool numbers = true;
+    for (std::size_t k = 0; k < wanted.size(); ++k) {
+      const auto cell = ParseCsvNumber(csv.rows[r][column[k]]);
+      numbers = numbers && cell.has_value();
+      if (cell) v[static_cast<Eigen::Index>(k)] = *cell;
+    }
+    if (numbers && v[v.size() - 1] == 0.0) kept.push_back(v.head(v.size() - 1));  // a diverged row has no goal values
   }
+  Eigen::MatrixXd f(problem.NumObjectives(), static_cast<Eigen::Index>(kept.size()));
+  for (std::size_t k = 0; k < kept.size(); ++k) f.col(static_cast<Eigen::Index>(k)) = kept[k];
+  return f;
+}
+
+// The knee of a final front by sera tune's rule: among the rows that meet
+// every hard goal, else among those that fly (constraint 0 is divergence),
+// the knee of their objectives; row 0 when none flies.
+int KneeRow(const std::vector<solvers::Solution>& rows) {
+  std::vector<int> candidates;
+  for (size_t k = 0; k < rows.size(); ++k)
+    if (rows[k].feasible()) candidates.push_back(static_cast<int>(k));
+  if (candidates.empty())
+    for (size_t k = 0; k < rows.size(); ++k)
+      if (rows[k].evaluated_ok && rows[k].g[0] <= 0.0) candidates.push_back(static_cast<int>(k));
+  if (candidates.empty()) return 0;
+  Eigen::MatrixXd f(rows[candidates[0]].f.size(), static_cast<Eigen::Index>(candidates.size()));
+  for (size_t k = 0; k < candidates.size(); ++k) f.col(static_cast<Eigen::Index>(k)) = rows[candidates[k]].f;
+  return candidates[f.cols() >= 2 ? solvers::KneePointIndex(f) : 0];
+}
+
+// The objectives of the rows that fly and meet every hard goal.
+Eigen::MatrixXd FeasibleObjectives(const std::vector<solvers::Solution>& rows, int objectives) {
+  std::vector<int> kept;
+  for (size_t k = 0; k < rows.size(); ++k)
+    if (rows[k].feasible() && rows[k].f.allFinite()) kept.push_back(static_cast<int>(k));
+  Eigen::MatrixXd f(objectives, static_cast<Eigen::Index>(kept.size()));
+  for (size_t k = 0; k < kept.size(); ++k) f.col(static_cast<Eigen::Index>(k)) = rows[kept[k]].f;
   return f;
 }
 
@@ -112,43 +137,50 @@ solvers::Summary SolveOrSay(const std::string& method, Nsga2Run& run, const solv
 // (its own budget), and the knee's flight here.
 MethodOutcome KneeOfFolder(const CompareContext& c) {
   nlohmann::json summary;
-  MethodOutcome o = FlyGains("nsga2", KneeFromFolder(c.front_dir, c.config.plant.num_links(), &summary), c);
+  const auto problem = CompareProblem(c.config);
+  MethodOutcome o =
+      FlyScoredGains("nsga2", KneeFromFolder(c.front_dir, c.config.plant.num_links(), &summary), c, *problem);
   const std::int64_t tune_evaluations = summary.value("evaluations", 0);
+  const std::int64_t flights = o.simulations_spent;
   o.simulations_spent += tune_evaluations;
   o.seconds_spent = summary.value("total_wall_time_s", 0.0);
   o.details["source"] = c.front_dir;
-  o.details["simulations"] = SpendJson(0, tune_evaluations, 1);
+  o.details["simulations"] = SpendJson(0, tune_evaluations, flights);
   o.details["simulations"]["note"] = "the tuner's simulations were spent by the sera tune run in --front, not within --budget";
-  o.front = FrontFromFolder(c.front_dir);
+  o.front = FrontFromFolder(c.front_dir, *problem);
   return o;
 }
 
+// A fresh run: `sera tune`'s problem and NSGA-II options (its warm start
+// included, no hand copy to lose a field), sized to the budget, with the
+// run's seed, through the one runner; so for the same settings its final
+// front is `sera tune`'s.
 MethodOutcome RunNsga2(const CompareContext& c) {
   if (!c.front_dir.empty()) return KneeOfFolder(c);
   const auto start = Clock::now();
-  const tuning::PidTuningProblem problem = MakeProblem(c.config);
-  // The tuning: section's NSGA-II settings, whole (no hand copy to lose a
-  // field), sized to the budget.
-  const Nsga2BudgetFit fit = FitNsga2ToBudget(c.budget, c.config.tuning.nsga2);
+  const auto problem = CompareProblem(c.config);
   Nsga2RunSpec spec;  // no checkpoint, no folder of its own: compare writes the outcome
-  spec.options = c.config.tuning.nsga2;
+  spec.options = TuneNsga2Options(c.config, c.threads);
+  const Nsga2BudgetFit fit = FitNsga2ToBudget(c.budget, spec.options);
   spec.options.population_size = fit.population;
   spec.options.generations = fit.generations;
-  spec.options.num_threads = c.threads;
+  spec.options.seed = c.RunSeed();
   Nsga2Run run(std::move(spec));
-  const CountedProblem counted(problem, problem.num_plants());
+  const CountedProblem counted(*problem, problem->num_plants());
   const solvers::Summary summary = SolveOrSay("nsga2", run, counted);
-  Eigen::MatrixXd f(2, summary.solutions.size());
-  for (size_t k = 0; k < summary.solutions.size(); ++k) f.col(k) = summary.solutions[k].f;
-  const int knee = f.cols() >= 2 ? solvers::KneePointIndex(f) : 0;
-  MethodOutcome o = FlyGains("nsga2", summary.solutions[knee].x, c);
+  const int knee = KneeRow(summary.solutions);
+  MethodOutcome o = FlyScoredGains("nsga2", summary.solutions[knee].x, c, *problem);
+  const std::int64_t flights = o.simulations_spent;
   o.simulations_spent += counted.simulations();
   o.seconds_spent = Since(start);
   o.details["source"] = "fresh run";
-  o.front = f;
+  o.details["knee_row"] = knee;
+  o.details["warm_start"] = c.config.tuning.initial_population;
+  o.front = FeasibleObjectives(summary.solutions, problem->NumObjectives());
+  o.final_front = summary.solutions;
   o.details["settings"] = Nsga2OptionsJson(run.options());
   o.details["budget_fit"] = Nsga2FitJson(fit);
-  o.details["simulations"] = SpendJson(0, counted.simulations(), 1);
+  o.details["simulations"] = SpendJson(0, counted.simulations(), flights);
   o.details["solver_evaluations"] = summary.evaluations;  // its own report, beside the count
   return o;
 }
@@ -190,6 +222,29 @@ MethodOutcome RunMpc(const CompareContext& c) {
 
 }  // namespace
 
+bool IsSeededMethod(const std::string& name) { return name == "nsga2" || name == "nlopt" || name == "ipopt"; }
+
+std::shared_ptr<const tuning::PidTuningProblem> CompareProblem(const SimulationConfig& config) {
+  struct Holder {
+    explicit Holder(const SimulationConfig& c) : problem(MakeTuningProblem(c)) {}
+    tuning::PidTuningProblem problem;
+  };
+  auto holder = std::make_shared<const Holder>(config);
+  return {holder, &holder->problem};
+}
+
+MethodOutcome FlyScoredGains(const std::string& name, const Eigen::VectorXd& gains, const CompareContext& c,
+                             const tuning::PidTuningProblem& problem) {
+  MethodOutcome o;
+  o.name = name;
+  o.scored = ScoreGains(problem, name, gains);  // every plant case, trajectories kept
+  o.result = o.scored->evaluation.runs.front();
+  o.simulations_spent = problem.num_plants();  // the flight in the table; a tuner adds what found the gains
+  o.details["gains"] = GainsJson(gains, c.config.plant.num_links());
+  o.front = OwnPoint(*o.scored);
+  return o;
+}
+
 void ValidateMethodName(const std::string& name) {
   for (const auto& set : tuning::PidGains::BuiltInNames())
     if (name == set) return;
@@ -197,13 +252,41 @@ void ValidateMethodName(const std::string& name) {
   throw std::invalid_argument("--methods: unknown method '" + name + "', expected set1..set6, nsga2, nlopt, ipopt or mpc");
 }
 
+namespace {
+
+// The MPC's one flight scored on sera tune's goals (its loop goals, margins
+// and poles of a PID, stay unscored: 0).
+void ScoreMpc(const SimulationConfig& config, MethodOutcome& o) {
+  const auto problem = CompareProblem(config);
+  ScoredGains s = Scored(*problem, o.name, Eigen::VectorXd(), problem->Combine({o.result}));
+  o.front = OwnPoint(s);
+  o.scored = std::move(s);
+}
+
+}  // namespace
+
 MethodOutcome RunMethod(const std::string& name, const CompareContext& c) {
+  MethodOutcome o;
+  bool known = false;
   for (const auto& set : tuning::PidGains::BuiltInNames()) {
-    if (name == set) return FlyGains(name, tuning::PidGains::Named(set, c.config.plant.num_links()).ToVector(), c);
+    if (name != set) continue;
+    const auto problem = CompareProblem(c.config);
+    o = FlyScoredGains(name, tuning::PidGains::Named(set, c.config.plant.num_links()).ToVector(), c, *problem);
+    known = true;
   }
-  if (name == "nsga2") return RunNsga2(c);
-  if (name == "mpc") return RunMpc(c);
-  return RunGradientTuner(name, c);
+  if (!known && name == "nsga2") o = RunNsga2(c);
+  else if (!known && name == "mpc") {
+    o = RunMpc(c);
+    ScoreMpc(c.config, o);
+  } else if (!known) {
+    o = RunGradientTuner(name, c);
+  }
+  // A --front folder's knee was tuned once, elsewhere: no seed of its own.
+  if (IsSeededMethod(name) && !(name == "nsga2" && !c.front_dir.empty())) {
+    o.seeded = true;
+    o.seed = c.RunSeed();
+  }
+  return o;
 }
 
 // --- The budget (compare_budget.h). Defined here rather than in a file of

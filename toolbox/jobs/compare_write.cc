@@ -73,30 +73,56 @@ bool WritePathPlots(const std::filesystem::path& dir, const std::vector<MethodOu
   return RunGnuplot(t.str(), dir / "trajectory.png", why);
 }
 
-// bars.png: each metric in its own panel, one bar per method.
-bool WriteBarsPlot(const std::filesystem::path& dir, const std::vector<MethodOutcome>& outcomes, int links,
-                   std::string* why) {
+// The worst hard goal of a scored outcome: its value over its limit and
+// its name; {0, ""} when it has none or was not scored.
+std::pair<double, std::string> WorstHardGoal(const MethodOutcome& o, const tuning::PidTuningProblem& problem) {
+  std::pair<double, std::string> worst{0.0, ""};
+  if (!o.scored) return worst;
+  for (int goal : problem.constraint_goals())
+    if (o.scored->evaluation.goal_values[goal] > worst.first)
+      worst = {o.scored->evaluation.goal_values[goal], problem.goals()[goal].Name()};
+  return worst;
+}
+
+// bars_plot.dat: one row per method, every cell a number or a word. A word,
+// not NaN: gnuplot then draws no bar and the label is the word (never a bar
+// of 0). A flight that diverged reads "diverged"; one that completed
+// without the event missed it: a joint that never settled ("never"),
+// deviations never measured because it never entered the tracking band
+// ("untracked"). The hard-goal column holds the worst value over its limit
+// (drawn up to 5) and its label: "met", or the goal missed and by how much.
+std::string BarsData(const std::vector<MethodOutcome>& outcomes, int links, const tuning::PidTuningProblem& problem) {
   std::ostringstream bars;
   bars << "# method";
   for (int i = 1; i <= links; ++i) bars << " os" << i << " ts" << i;
-  bars << " pos att\n";
+  bars << " pos att hard hard_label";
+  for (int i : problem.objective_goals()) bars << " " << problem.goals()[i].Name();
+  bars << "\n";
   for (const MethodOutcome& o : outcomes) {
     const auto& m = o.result.metrics;
-    // A word, not NaN: gnuplot then draws no bar and the label is the word
-    // (never a bar of 0). A flight that completed without the event missed
-    // it: a joint that never settled, deviations never measured because it
-    // never entered the tracking band ("untracked"); a diverged one: "n/a".
     const bool diverged = o.result.status == tuning::SimulationStatus::kDiverged;
     auto cell = [&](std::optional<double> v, const char* missed) {
-      return v && std::isfinite(*v) ? FormatDouble(*v) : std::string(diverged ? "n/a" : missed);
+      return diverged ? std::string("diverged") : v && std::isfinite(*v) ? FormatDouble(*v) : std::string(missed);
     };
     bars << GnuplotDataLabel(o.name);
     for (int i = 0; i < links; ++i)
-      bars << " " << cell(m.overshoot_deg[i], "n/a") << " " << cell(m.settling_time_s[i], "never");
-    bars << " " << cell(m.max_position_deviation_m, "untracked") << " " << cell(m.max_attitude_deviation_deg, "untracked")
-         << "\n";
+      bars << " " << cell(m.overshoot_deg[i], "unmeasured") << " " << cell(m.settling_time_s[i], "never");
+    bars << " " << cell(m.max_position_deviation_m, "untracked") << " " << cell(m.max_attitude_deviation_deg, "untracked");
+    const auto [worst, goal] = WorstHardGoal(o, problem);
+    const std::string label = diverged ? "diverged" : worst > 1.0 ? "missed " + goal + " x" + FormatDouble(std::round(worst * 100) / 100) : "met";
+    bars << " " << (diverged || !o.scored ? std::string("diverged") : FormatDouble(std::min(worst, 5.0))) << " "
+         << GnuplotDataLabel(label);
+    for (int k = 0; k < static_cast<int>(problem.objective_goals().size()); ++k)
+      bars << " " << (o.scored && o.scored->flies() ? FormatDouble(o.scored->objectives[k]) : std::string("diverged"));
+    bars << "\n";
   }
-  ReplaceFileAtomically(dir / "bars_plot.dat", bars.str());
+  return bars.str();
+}
+
+// bars.png: each metric in its own panel, one bar per method.
+bool WriteBarsPlot(const std::filesystem::path& dir, const std::vector<MethodOutcome>& outcomes, int links,
+                   const tuning::PidTuningProblem& problem, std::string* why) {
+  ReplaceFileAtomically(dir / "bars_plot.dat", BarsData(outcomes, links, problem));
   const std::string bars_file = (dir / "bars_plot.dat").string();
   std::vector<std::pair<int, std::string>> panels;
   for (int i = 0; i < links; ++i) {
@@ -105,15 +131,25 @@ bool WriteBarsPlot(const std::filesystem::path& dir, const std::vector<MethodOut
   }
   panels.push_back({2 + 2 * links, "max position deviation (m)"});
   panels.push_back({3 + 2 * links, "max attitude deviation (deg)"});
-  const int cols = 2, rows = (static_cast<int>(panels.size()) + 1) / 2;
+  const int hard_column = 4 + 2 * links;
+  for (size_t k = 0; k < problem.objective_goals().size(); ++k)
+    panels.push_back({hard_column + 2 + static_cast<int>(k),
+                      "soft goal " + problem.goals()[problem.objective_goals()[k]].Name() + " (smaller is better)"});
+  const int cols = 2, rows = (static_cast<int>(panels.size()) + 2) / 2;
   std::ostringstream b;
   b << "set terminal pngcairo size 1200," << 260 * rows << "\nset output " << GnuplotPath(dir / "bars.png")
     << "\nset multiplot layout " << rows << "," << cols << "\nset style fill solid 0.8\n"
     << "set boxwidth 0.7\nset grid y\nset key off\nset yrange [0:*]\nset xtics rotate by -30\n"
     << "set xrange [-0.5:" << outcomes.size() - 0.5 << "]\n";
+  // The hard goals first: a bar above the dashed line at 1 misses a goal,
+  // drawn red and labelled with the goal; a diverged flight says so.
+  b << "set title 'worst hard goal: value / limit (> 1 missed; drawn up to 5)'\nset yrange [0:6]\nplot " << GnuplotPath(bars_file)
+    << " using 0:" << hard_column << ":(valid(" << hard_column << ") && column(" << hard_column
+    << ") > 1 ? 0xc03030 : 0x30a040):xtic(1) with boxes lc rgb variable, '' using 0:(valid(" << hard_column << ") ? column("
+    << hard_column << ") : 0):" << hard_column + 1 << " with labels offset 0,1 font ',9', 1 with lines dt 2 lc rgb 'black'\nset yrange [0:*]\n";
   // Boxes at x = row, a method without a value labelled with its word
-  // ("never" or "n/a"); a panel where no method has a value is still drawn
-  // (gnuplot warns, the script goes on).
+  // ("never", "untracked", "diverged"); a panel where no method has a value
+  // is still drawn (gnuplot warns, the script goes on).
   for (const auto& [column, title] : panels)
     b << "set title " << GnuplotString(title) << "\nplot " << GnuplotPath(bars_file) << " using 0:" << column
       << ":xtic(1) with boxes lc rgb '#3060a0', '' using 0:(0):(valid(" << column << ") ? \"\" : stringcolumn(" << column << ")):xtic(1)"
@@ -152,7 +188,7 @@ void CheckFrontMatches(const SimulationConfig& config, const std::string& dir) {
 }
 
 void WriteCompareTables(const CompareContext& c, const std::vector<MethodOutcome>& outcomes,
-                        const nlohmann::json* fronts, const std::filesystem::path& dir) {
+                        const nlohmann::json* fronts, const nlohmann::json& more, const std::filesystem::path& dir) {
   const int links = c.config.plant.num_links();
   std::vector<std::string> header = {"method", "status"};
   for (int i = 1; i <= links; ++i) {
@@ -171,7 +207,8 @@ void WriteCompareTables(const CompareContext& c, const std::vector<MethodOutcome
                                 "tuning.reference_gains that set a tuner's scales, the tuner's evaluations (counted at "
                                 "the problem) and the flight of its result";
   json["scenario_duration_s"] = c.config.scenario.duration_s;
-  json["note"] = "G1 for MPC measures roll and pitch against level flight (it has no cascade phi_d, theta_d)";
+  json["note"] = "G1 for MPC measures roll and pitch against level flight (it has no cascade phi_d, theta_d); the MPC "
+                 "is scored on sera tune's goals from its one flight, its loop goals (margins, poles of a PID) unscored";
   for (const MethodOutcome& o : outcomes) {
     const auto& m = o.result.metrics;
     auto opt = [](const std::optional<double>& v) { return v ? FormatDouble(*v) : std::string(""); };
@@ -199,12 +236,31 @@ void WriteCompareTables(const CompareContext& c, const std::vector<MethodOutcome
   }
   table.Write(dir / "compare.csv");
   if (fronts) json["fronts"] = *fronts;
+  for (const auto& [key, value] : more.items()) json[key] = value;
   WriteJsonFile(dir / "compare.json", json);
 }
 
 bool WriteComparePlots(const std::filesystem::path& dir, const std::vector<MethodOutcome>& outcomes, int links,
-                       std::string* why) {
-  return WritePathPlots(dir, outcomes, links, why) && WriteBarsPlot(dir, outcomes, links, why);
+                       const tuning::PidTuningProblem& problem, std::string* why) {
+  return WritePathPlots(dir, outcomes, links, why) && WriteBarsPlot(dir, outcomes, links, problem, why);
+}
+
+void WriteNsga2Front(const MethodOutcome& o, const tuning::PidTuningProblem& problem, const std::filesystem::path& file) {
+  if (o.final_front.empty()) return;
+  std::vector<std::string> header = tuning::PidGains::GainNames(problem.simulator().plant().num_links());
+  for (int i : problem.objective_goals()) header.push_back(problem.goals()[i].Name());
+  header.push_back("constraint_violation");
+  CsvTable table(header);
+  for (const solvers::Solution& s : o.final_front) {
+    std::vector<std::string> row;
+    for (int i = 0; i < s.x.size(); ++i) row.push_back(FormatDouble(s.x[i]));
+    // As pareto.csv: a diverged row (constraint 0, divergence) has no goal values.
+    const bool flies = s.evaluated_ok && s.g[0] <= 0.0;
+    for (int i = 0; i < s.f.size(); ++i) row.push_back(flies ? FormatDouble(s.f[i]) : "");
+    row.push_back(FormatDouble(s.constraint_violation));
+    table.AddRow(row);
+  }
+  table.Write(file);
 }
 
 }  // namespace sera::toolbox

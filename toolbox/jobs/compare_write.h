@@ -21,13 +21,24 @@ std::vector<std::string> CompareMethodList(const std::string& list);
 /// throws std::invalid_argument naming --front and the section that differs.
 void CheckFrontMatches(const SimulationConfig& config, const std::string& dir);
 
-/// compare.csv and compare.json (with `fronts` when not null) in `dir`.
+/// compare.csv and compare.json (with `fronts` when not null) in `dir`;
+/// the keys of `more` (the runs per seed, their common reference, the
+/// verdict) are added to compare.json as they are.
 void WriteCompareTables(const CompareContext& c, const std::vector<MethodOutcome>& outcomes,
-                        const nlohmann::json* fronts, const std::filesystem::path& dir);
+                        const nlohmann::json* fronts, const nlohmann::json& more, const std::filesystem::path& dir);
+
+/// A fresh NSGA-II run's final front (MethodOutcome::final_front) as
+/// `sera tune`'s pareto.csv holds it: the gains, the soft goals' values
+/// (empty for a diverged row) and constraint_violation, row for row, the
+/// same cells; nothing when the outcome has none.
+void WriteNsga2Front(const MethodOutcome& nsga2, const tuning::PidTuningProblem& problem,
+                     const std::filesystem::path& file);
 
 /// links.png, trajectory.png and bars.png; false with the reason in `why`
-/// when gnuplot is missing or fails.
+/// when gnuplot is missing or fails. bars.png has a panel of each method's
+/// worst hard goal (its value over its limit; above 1, labelled with the
+/// goal it misses) and one per soft goal of `problem`.
 bool WriteComparePlots(const std::filesystem::path& dir, const std::vector<MethodOutcome>& outcomes, int links,
-                       std::string* why);
+                       const tuning::PidTuningProblem& problem, std::string* why);
 
 }  // namespace sera::toolbox

@@ -112,26 +112,30 @@ std::vector<std::string> HardGoalMisses(const tuning::PidTuningProblem& p, const
     return {out.str()};
   }
   for (int goal : p.constraint_goals()) {
-    if (tuning::IsLoopGoal(p.goals()[goal].type)) {
-      if (s.evaluation.goal_values[goal] > 1.0) misses.push_back(p.DescribeLoopGoalMiss(s.gains, goal));
-      continue;
-    }
-    // Under noise realisations a goal is a statistic over them: one that
-    // meets its bound is no miss even where one realisation exceeds it.
-    if (p.options().noise_realisations > 1 && s.evaluation.goal_values[goal] <= 1.0) continue;
-    // Described on the plant where the goal is worst.
-    int worst = 0;
-    double value = -INFINITY;
-    for (size_t r = 0; r < runs.size(); ++r) {
-      const double v = tuning::GoalValue(p.goals()[goal], runs[r].metrics, p.goal_context());
-      if (v > value) value = v, worst = static_cast<int>(r);
-    }
-    std::string miss = tuning::DescribeMiss(p.goals()[goal], runs[worst].metrics, p.goal_context());
-    if (miss.empty()) continue;
-    if (runs.size() > 1) miss += " on " + p.plant(worst).name;
-    misses.push_back(miss);
+    std::string miss = HardGoalMiss(p, s, goal);
+    if (!miss.empty()) misses.push_back(std::move(miss));
   }
   return misses;
+}
+
+std::string HardGoalMiss(const tuning::PidTuningProblem& p, const ScoredGains& s, int goal) {
+  const auto& runs = s.evaluation.runs;
+  if (s.evaluation.diverged) return "";
+  if (tuning::IsLoopGoal(p.goals()[goal].type))
+    return s.evaluation.goal_values[goal] > 1.0 ? p.DescribeLoopGoalMiss(s.gains, goal) : "";
+  // Under noise realisations a goal is a statistic over them: one that
+  // meets its bound is no miss even where one realisation exceeds it.
+  if (p.options().noise_realisations > 1 && s.evaluation.goal_values[goal] <= 1.0) return "";
+  // Described on the plant where the goal is worst.
+  int worst = 0;
+  double value = -INFINITY;
+  for (size_t r = 0; r < runs.size(); ++r) {
+    const double v = tuning::GoalValue(p.goals()[goal], runs[r].metrics, p.goal_context());
+    if (v > value) value = v, worst = static_cast<int>(r);
+  }
+  std::string miss = tuning::DescribeMiss(p.goals()[goal], runs[worst].metrics, p.goal_context());
+  if (!miss.empty() && runs.size() > 1) miss += " on " + p.plant(worst).name;
+  return miss;
 }
 
 std::string IdealisedRotorWarning(const tuning::PidTuningProblem& p, const ScoredGains& s, const std::string& label) {
@@ -363,16 +367,21 @@ void ScoreReferenceSets(const SimulationConfig& config, int threads, TuneCaseRes
 
 }  // namespace
 
+solvers::Nsga2Options TuneNsga2Options(const SimulationConfig& config, int threads) {
+  solvers::Nsga2Options options = config.tuning.nsga2;
+  options.num_threads = threads;
+  options.initial_population = InitialPopulation(config);
+  if (options.initial_population.cols() > config.tuning.nsga2.population_size)
+    throw std::invalid_argument("--initial-population: " + std::to_string(options.initial_population.cols()) +
+                                " gain sets, more than the population of " +
+                                std::to_string(config.tuning.nsga2.population_size));
+  return options;
+}
+
 Nsga2RunSpec TuneRunSpec(const SimulationConfig& config, const TuneCaseSettings& settings,
                          const TuneCaseResult& result, const std::string& out) {
   Nsga2RunSpec spec;
-  spec.options = config.tuning.nsga2;
-  spec.options.num_threads = settings.threads;
-  spec.options.initial_population = InitialPopulation(config);
-  if (spec.options.initial_population.cols() > config.tuning.nsga2.population_size)
-    throw std::invalid_argument("--initial-population: " + std::to_string(spec.options.initial_population.cols()) +
-                                " gain sets, more than the population of " +
-                                std::to_string(config.tuning.nsga2.population_size));
+  spec.options = TuneNsga2Options(config, settings.threads);
   spec.options.hypervolume_reference = result.hypervolume_reference;
   spec.options.stop_requested = settings.stop_requested;
   std::vector<std::pair<std::string, Eigen::VectorXd>> manual_objectives;

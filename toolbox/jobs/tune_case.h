@@ -144,6 +144,11 @@ TuneCaseResult TuneCase(const SimulationConfig& config, const TuneCaseSettings& 
 /// Step 1: checks the settings, makes the problem and scores the reference
 /// gain sets (manual sets, the config's gains, the hypervolume reference).
 TuneCaseResult PrepareTuneCase(const SimulationConfig& config, const TuneCaseSettings& settings);
+/// The NSGA-II options of a case: the tuning: section's, with `threads` and
+/// the warm start (tuning.initial_population) resolved; what `sera tune` and
+/// `sera compare` both run. Throws std::invalid_argument naming
+/// --initial-population when it holds more gain sets than the population.
+solvers::Nsga2Options TuneNsga2Options(const SimulationConfig& config, int threads);
 /// Step 2: the NSGA-II run of the case (warm start, fingerprint, checkpoint,
 /// folder `out` with prefix "tune"); constructing the Nsga2Run claims both.
 Nsga2RunSpec TuneRunSpec(const SimulationConfig& config, const TuneCaseSettings& settings,
@@ -182,6 +187,9 @@ tuning::Metrics WorstMetrics(const std::vector<tuning::SimulationResult>& runs);
 /// value and bound ("max_position_deviation 0.231 m > 0.1 m", on the plant
 /// where it is worst), or how it diverged; empty when it meets them all.
 std::vector<std::string> HardGoalMisses(const tuning::PidTuningProblem& problem, const ScoredGains& s);
+/// HardGoalMisses' entry for one hard goal (an index into problem.goals()):
+/// empty when it is met or the gain set diverged.
+std::string HardGoalMiss(const tuning::PidTuningProblem& problem, const ScoredGains& s, int goal);
 /// On an idealised plant (rotor limits off): "<label> demanded rotor forces
 /// ... N, outside the band [0, f_max] N: ..." when the row's demand leaves
 /// [0, f_max]; else empty.

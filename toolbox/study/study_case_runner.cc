@@ -175,14 +175,7 @@ CaseOutcome RunNsga2Case(const StudyCase& c, const fs::path& folder, int threads
 
 Eigen::VectorXd SweepStart(int num_links, double spread, std::uint64_t seed, const Eigen::VectorXd& lower,
                            const Eigen::VectorXd& upper) {
-  Eigen::VectorXd x = tuning::PidGains::Named("set4", num_links).ToVector();
-  if (spread <= 0.0 || seed == 0) return x;
-  solvers::RandomStream rng(seed, 0, 0);
-  for (int i = 0; i < x.size(); ++i) {
-    const double u = 2.0 * rng.Uniform01() - 1.0;
-    x[i] = std::clamp(x[i] * std::exp(spread * u), lower[i], upper[i]);
-  }
-  return x;
+  return GradientTunerStart(num_links, spread, seed, lower, upper);  // the starts of sera compare's seeded tuners
 }
 
 CaseOutcome TuningCaseRunner::Run(const Study& study, const StudyCase& c, const fs::path& folder, int threads,
