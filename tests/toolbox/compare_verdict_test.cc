@@ -15,7 +15,7 @@
 namespace sera::toolbox {
 namespace {
 
-CompareRun Run(const std::string& method, std::uint64_t seed, std::vector<double> soft, bool met = true) {
+CompareRun VerdictRun(const std::string& method, std::uint64_t seed, std::vector<double> soft, bool met = true) {
   CompareRun r;
   r.method = method;
   r.seeded = true;
@@ -27,7 +27,7 @@ CompareRun Run(const std::string& method, std::uint64_t seed, std::vector<double
   return r;
 }
 
-const CriterionVerdict& Criterion(const CompareVerdict& v, const std::string& name) {
+const CriterionVerdict& VerdictCriterion(const CompareVerdict& v, const std::string& name) {
   for (const CriterionVerdict& c : v.criteria)
     if (c.criterion == name) return c;
   throw std::runtime_error("no criterion " + name);
@@ -43,8 +43,8 @@ TEST(CompareVerdict, OneGoalSignificantAndOneNot) {
   const std::vector<std::vector<double>> smoothness = {{1, 4, 7, 10, 13}, {2, 5, 8, 11, 14}, {3, 6, 9, 12, 15}};
   const std::vector<std::string> methods = {"nsga2", "nlopt", "ipopt"};
   for (size_t m = 0; m < methods.size(); ++m)
-    for (int k = 0; k < 5; ++k) runs.push_back(Run(methods[m], 1 + k, {tracking[m][k], smoothness[m][k]}));
-  CompareRun set4 = Run("set4", 0, {0.5, 0.5});  // better than all, but a reference row: never ranked
+    for (int k = 0; k < 5; ++k) runs.push_back(VerdictRun(methods[m], 1 + k, {tracking[m][k], smoothness[m][k]}));
+  CompareRun set4 = VerdictRun("set4", 0, {0.5, 0.5});  // better than all, but a reference row: never ranked
   set4.seeded = false;
   runs.push_back(set4);
   const CompareVerdict v = DecideCompareVerdict(runs, {"tracking", "smoothness"});
@@ -52,7 +52,7 @@ TEST(CompareVerdict, OneGoalSignificantAndOneNot) {
   EXPECT_EQ(v.seeded, methods);
   EXPECT_EQ(v.reference_rows, std::vector<std::string>{"set4"});
 
-  const CriterionVerdict& t = Criterion(v, "tracking");
+  const CriterionVerdict& t = VerdictCriterion(v, "tracking");
   EXPECT_EQ(t.leader, "nsga2");
   EXPECT_EQ(t.winner, "nsga2");
   ASSERT_EQ(t.pairs.size(), 3u);
@@ -64,14 +64,14 @@ TEST(CompareVerdict, OneGoalSignificantAndOneNot) {
   EXPECT_NE(t.text.find("nsga2 wins"), std::string::npos) << t.text;
   EXPECT_NE(t.text.find("median nsga2 3, nlopt 8, ipopt 13"), std::string::npos) << t.text;
 
-  const CriterionVerdict& s = Criterion(v, "smoothness");
+  const CriterionVerdict& s = VerdictCriterion(v, "smoothness");
   EXPECT_EQ(s.leader, "nsga2");
   EXPECT_TRUE(s.winner.empty());
   EXPECT_NE(s.text.find("no difference is significant at this number of seeds"), std::string::npos) << s.text;
   for (const VerdictPair& p : s.pairs) EXPECT_GT(p.p_holm, 0.05) << p.a << " " << p.b;
 
   // Every run met every hard goal: a tie, no leader.
-  const CriterionVerdict& h = Criterion(v, "hard_goals_met");
+  const CriterionVerdict& h = VerdictCriterion(v, "hard_goals_met");
   EXPECT_TRUE(h.leader.empty());
   EXPECT_TRUE(h.winner.empty());
 }
@@ -81,15 +81,15 @@ TEST(CompareVerdict, OneGoalSignificantAndOneNot) {
 // pair's exact p is 2 / C(8, 4) = 2 / 70 = 0.0286 <= 0.05.
 TEST(CompareVerdict, AMissedHardGoalNeverWins) {
   std::vector<CompareRun> runs;
-  for (int k = 0; k < 4; ++k) runs.push_back(Run("nsga2", 1 + k, {5.0}));
-  for (int k = 0; k < 4; ++k) runs.push_back(Run("nlopt", 1 + k, {1.0}, false));
+  for (int k = 0; k < 4; ++k) runs.push_back(VerdictRun("nsga2", 1 + k, {5.0}));
+  for (int k = 0; k < 4; ++k) runs.push_back(VerdictRun("nlopt", 1 + k, {1.0}, false));
   const CompareVerdict v = DecideCompareVerdict(runs, {"tracking"});
-  const CriterionVerdict& t = Criterion(v, "tracking");
+  const CriterionVerdict& t = VerdictCriterion(v, "tracking");
   EXPECT_EQ(t.winner, "nsga2");
   ASSERT_EQ(t.pairs.size(), 1u);
   EXPECT_NEAR(t.pairs[0].p_holm, 2.0 / 70.0, 1e-12);
   EXPECT_NE(t.text.find("nlopt missed"), std::string::npos) << t.text;
-  const CriterionVerdict& h = Criterion(v, "hard_goals_met");
+  const CriterionVerdict& h = VerdictCriterion(v, "hard_goals_met");
   EXPECT_EQ(h.winner, "nsga2");
   EXPECT_DOUBLE_EQ(h.pairs[0].effect_a, 1.0);
   const nlohmann::json j = CompareVerdictJson(v);
@@ -103,15 +103,16 @@ TEST(CompareVerdict, AMissedHardGoalNeverWins) {
 // One seed: no exact two-sided p can fall below 2 / C(2, 1) = 1; the
 // verdict says so rather than naming the leader as the winner.
 TEST(CompareVerdict, OneSeedCannotTell) {
-  const std::vector<CompareRun> runs = {Run("nsga2", 1, {1.0}), Run("nlopt", 1, {2.0})};
-  const CriterionVerdict& t = Criterion(DecideCompareVerdict(runs, {"tracking"}), "tracking");
+  const std::vector<CompareRun> runs = {VerdictRun("nsga2", 1, {1.0}), VerdictRun("nlopt", 1, {2.0})};
+  const CompareVerdict v = DecideCompareVerdict(runs, {"tracking"});
+  const CriterionVerdict& t = VerdictCriterion(v, "tracking");
   EXPECT_EQ(t.leader, "nsga2");
   EXPECT_TRUE(t.winner.empty());
   EXPECT_NE(t.text.find("with 1 seed per method no two-sided p can fall below 1"), std::string::npos) << t.text;
 }
 
 TEST(CompareVerdict, RefusesRunsWhoseSoftGoalsDoNotMatch) {
-  const std::vector<CompareRun> runs = {Run("nsga2", 1, {1.0, 2.0})};
+  const std::vector<CompareRun> runs = {VerdictRun("nsga2", 1, {1.0, 2.0})};
   EXPECT_THROW(DecideCompareVerdict(runs, {"tracking"}), std::invalid_argument);
 }
 
@@ -120,7 +121,7 @@ TEST(CompareVerdict, RefusesRunsWhoseSoftGoalsDoNotMatch) {
 // dominating 1.1 x 0.1 = 0.11 of the box up to (1.1, 1.1); a run without a
 // point scores 0.
 TEST(CompareVerdict, HypervolumesShareOneReference) {
-  std::vector<CompareRun> runs = {Run("nsga2", 1, {1, 3}), Run("nlopt", 1, {3, 1}), Run("ipopt", 1, {9, 9}, false)};
+  std::vector<CompareRun> runs = {VerdictRun("nsga2", 1, {1, 3}), VerdictRun("nlopt", 1, {3, 1}), VerdictRun("ipopt", 1, {9, 9}, false)};
   runs[0].front = Eigen::MatrixXd(2, 1);
   runs[0].front << 1, 3;
   runs[1].front = Eigen::MatrixXd(2, 1);

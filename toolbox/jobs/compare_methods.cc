@@ -225,12 +225,7 @@ MethodOutcome RunMpc(const CompareContext& c) {
 bool IsSeededMethod(const std::string& name) { return name == "nsga2" || name == "nlopt" || name == "ipopt"; }
 
 std::shared_ptr<const tuning::PidTuningProblem> CompareProblem(const SimulationConfig& config) {
-  struct Holder {
-    explicit Holder(const SimulationConfig& c) : problem(MakeTuningProblem(c)) {}
-    tuning::PidTuningProblem problem;
-  };
-  auto holder = std::make_shared<const Holder>(config);
-  return {holder, &holder->problem};
+  return SharedTuningProblem(config);
 }
 
 MethodOutcome FlyScoredGains(const std::string& name, const Eigen::VectorXd& gains, const CompareContext& c,
@@ -395,7 +390,7 @@ MethodMinimum FrontsMinimum(const SimulationConfig& config) {
 MethodMinimum MinimumBudget(const std::string& method, const SimulationConfig& config, bool knee_from_folder) {
   if (method == "nsga2") {
     if (knee_from_folder) return {1, "the flight of the --front folder's knee"};
-    const int smallest = SmallestPopulation(config.tuning.nsga2);
+    const int smallest = SmallestPopulation(TuneNsga2Options(config, 1));  // with its warm start
     return {smallest + 1, Nsga2MinimumText(smallest)};
   }
   if (method == "nlopt" || method == "ipopt") return TunerMinimum(method, config);

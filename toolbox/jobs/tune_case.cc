@@ -252,6 +252,17 @@ tuning::ReferenceScales ScalarisationScales(const tuning::PidTuningProblem& prob
   return tuning::ObjectiveScales::FromReferences(problem, candidates);
 }
 
+std::shared_ptr<const tuning::PidTuningProblem> SharedTuningProblem(const SimulationConfig& config) {
+  // Made in place from MakeTuningProblem's prvalue: the problem is not
+  // movable (it counts its evaluations atomically).
+  struct Holder {
+    explicit Holder(const SimulationConfig& c) : problem(MakeTuningProblem(c)) {}
+    tuning::PidTuningProblem problem;
+  };
+  auto holder = std::make_shared<const Holder>(config);
+  return {holder, &holder->problem};
+}
+
 void ApplyTuneOverrides(SimulationConfig& config, const TuneOverrides& o, const std::string& option_prefix) {
   TuningSettings& t = config.tuning;
   if (o.population) t.nsga2.population_size = *o.population;
@@ -288,17 +299,6 @@ void ApplyTuneOverrides(SimulationConfig& config, const TuneOverrides& o, const 
 }
 
 namespace {
-
-// The problem on the heap (it is not movable: it counts its evaluations
-// atomically), made in place from MakeTuningProblem's prvalue.
-std::shared_ptr<const tuning::PidTuningProblem> SharedTuningProblem(const SimulationConfig& config) {
-  struct Holder {
-    explicit Holder(const SimulationConfig& c) : problem(MakeTuningProblem(c)) {}
-    tuning::PidTuningProblem problem;
-  };
-  auto holder = std::make_shared<const Holder>(config);
-  return {holder, &holder->problem};
-}
 
 void CheckTuneCase(const SimulationConfig& config, const TuneCaseSettings& settings) {
   if (settings.threads < 0 || settings.threads > 4096)

@@ -144,6 +144,9 @@ TuneCaseResult TuneCase(const SimulationConfig& config, const TuneCaseSettings& 
 /// Step 1: checks the settings, makes the problem and scores the reference
 /// gain sets (manual sets, the config's gains, the hypervolume reference).
 TuneCaseResult PrepareTuneCase(const SimulationConfig& config, const TuneCaseSettings& settings);
+/// The configuration's tuning problem (MakeTuningProblem) on the heap, the
+/// one `sera tune` and `sera compare` score on.
+std::shared_ptr<const tuning::PidTuningProblem> SharedTuningProblem(const SimulationConfig& config);
 /// The NSGA-II options of a case: the tuning: section's, with `threads` and
 /// the warm start (tuning.initial_population) resolved; what `sera tune` and
 /// `sera compare` both run. Throws std::invalid_argument naming
