@@ -251,6 +251,9 @@ TEST(SeraReport, ComparePageHoldsEveryMethodAndItsPath) {
   EXPECT_EQ(data["compare"]["table"]["rows"].size(), 3u);
   ASSERT_EQ(data["compare"]["traj"].size(), 3u);
   EXPECT_EQ(data["compare"]["traj"][0]["links"].size(), 3u);
+  // compare.json's verdict as words, one sentence per criterion.
+  EXPECT_NE(data["compare"]["verdict"].get<std::string>().find("hard_goals_met: no seeded method ran"), std::string::npos)
+      << data["compare"]["verdict"];
   // A damaged compare.csv is named.
   WriteText(out + "/compare.csv", ReadText(out + "/compare.csv") + "mpc,completed,1\n");
   run = SeraArgv({"report", out, "--overwrite"});

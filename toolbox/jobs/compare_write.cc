@@ -146,14 +146,20 @@ bool WriteBarsPlot(const std::filesystem::path& dir, const std::vector<MethodOut
   b << "set title 'worst hard goal: value / limit (> 1 missed; drawn up to 5)'\nset yrange [0:6]\nplot " << GnuplotPath(bars_file)
     << " using 0:" << hard_column << ":(valid(" << hard_column << ") && column(" << hard_column
     << ") > 1 ? 0xc03030 : 0x30a040):xtic(1) with boxes lc rgb variable, '' using 0:(valid(" << hard_column << ") ? column("
-    << hard_column << ") : 0):" << hard_column + 1 << " with labels offset 0,1 font ',9', 1 with lines dt 2 lc rgb 'black'\nset yrange [0:*]\n";
+    << hard_column << ") : 0):" << hard_column + 1 << ":xtic(1) with labels offset 0,1 font ',9', 1 with lines dt 2 lc rgb 'black'\nset yrange [0:*]\n";
   // Boxes at x = row, a method without a value labelled with its word
   // ("never", "untracked", "diverged"); a panel where no method has a value
   // is still drawn (gnuplot warns, the script goes on).
-  for (const auto& [column, title] : panels)
+  // A soft goal's bars carry their values: one method's can dwarf the rest.
+  for (const auto& [column, title] : panels) {
     b << "set title " << GnuplotString(title) << "\nplot " << GnuplotPath(bars_file) << " using 0:" << column
       << ":xtic(1) with boxes lc rgb '#3060a0', '' using 0:(0):(valid(" << column << ") ? \"\" : stringcolumn(" << column << ")):xtic(1)"
-      << " with labels offset 0,1\n";
+      << " with labels offset 0,1";
+    if (column > hard_column)
+      b << ", '' using 0:(valid(" << column << ") ? column(" << column << ") : 0):(valid(" << column
+        << ") ? sprintf('%.3g', column(" << column << ")) : '') with labels offset 0,0.7 font ',9'";
+    b << "\n";
+  }
   b << "unset multiplot\n";
   return RunGnuplot(b.str(), dir / "bars.png", why);
 }

@@ -163,6 +163,16 @@ nlohmann::json ComparePaths(const std::filesystem::path& file, int max_samples) 
 }
 
 
+// sera compare's verdict as the page shows it: one line per criterion
+// (its text), or the verdict as it is when it has no criteria.
+nlohmann::json CompareVerdictText(const nlohmann::json& verdict) {
+  if (!verdict.is_object() || !verdict.contains("criteria") || !verdict["criteria"].is_array()) return verdict;
+  std::string text;
+  for (const auto& c : verdict["criteria"])
+    if (c.is_object() && c.contains("text") && c["text"].is_string()) text += (text.empty() ? "" : " ") + c["text"].get<std::string>() + ".";
+  return text;
+}
+
 // A report of `kind` whose page shows `data`.
 RunReport PageOf(const std::string& kind, const nlohmann::json& data) {
   RunReport r;
@@ -192,7 +202,7 @@ RunReport CompareReport(const std::filesystem::path& dir, const RunReportSetting
   c["table"] = CsvJson(table);
   c["methods"] = methods;
   c["budget"] = compare.value("budget_simulations", nlohmann::json());
-  if (compare.contains("verdict")) c["verdict"] = compare["verdict"];
+  if (compare.contains("verdict")) c["verdict"] = CompareVerdictText(compare["verdict"]);
   c["note"] = compare.value("note", std::string());
   c["traj"] = ComparePaths(dir / "compare_plot.dat", settings.max_samples);
   data["compare"] = c;

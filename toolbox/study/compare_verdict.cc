@@ -97,20 +97,30 @@ std::vector<LeaderTest> LeaderTests(const CriterionVerdict& v) {
   return tests;
 }
 
+// The medians; for hard goals met, how many runs met them (the median of
+// 0s and 1s hides 2 of 3 against 3 of 3).
 std::string MediansText(const CriterionVerdict& v) {
   std::string text;
-  for (const VerdictSample& s : v.samples)
-    text += (text.empty() ? "" : ", ") + s.method + " " + VerdictNumber(s.median);
-  return "median " + text;
+  const bool counts = v.criterion == kHardGoalsMet;
+  for (const VerdictSample& s : v.samples) {
+    int met = 0;
+    for (double x : s.values) met += x > 0.5 ? 1 : 0;
+    text += (text.empty() ? "" : ", ") + s.method + " " +
+            (counts ? std::to_string(met) + " of " + std::to_string(s.values.size()) : VerdictNumber(s.median));
+  }
+  return (counts ? "met in " : "median ") + text;
 }
 
 // The verdict in words: who wins and by how much, or why no one does.
 void WriteVerdictText(CriterionVerdict& v, double alpha) {
   std::ostringstream out;
   out << v.criterion << ": ";
+  if (v.samples.empty()) {
+    v.text = out.str() + "no seeded method ran (nsga2, nlopt or ipopt): nothing to rank";
+    return;
+  }
   if (v.samples.size() < 2) {
-    out << (v.samples.empty() ? "no seeded method ran" : v.samples[0].method + " is the only seeded method: nothing to compare")
-        << " (" << MediansText(v) << ")";
+    out << v.samples[0].method << " is the only seeded method: nothing to compare (" << MediansText(v) << ")";
     v.text = out.str();
     return;
   }
