@@ -499,8 +499,7 @@ TEST(SeraCompare, SeedsRunEverySeededMethodAndGiveAVerdict) {
     EXPECT_TRUE(r["soft_goals"].contains("tracking")) << r.dump();
     EXPECT_TRUE(r["soft_goals"].contains("smoothness")) << r.dump();
     EXPECT_LE(r["simulations_spent"].get<int>(), 60) << r.dump();
-    // A 6 s flight cannot settle within the default 10 s goal's terms for
-    // every joint and also track: whatever it misses is named with its value.
+    // Whatever a run misses is named, with its value over its limit.
     if (!r["meets_hard_goals"].get<bool>()) {
       ASSERT_FALSE(r["missed"].empty()) << r.dump();
       for (const auto& m : r["missed"]) {
