@@ -531,4 +531,33 @@ TEST(SeraCompare, SeedsRunEverySeededMethodAndGiveAVerdict) {
   EXPECT_EQ(strip(json["runs"]), strip(json2["runs"]));
   EXPECT_EQ(json["verdict"], json2["verdict"]);
 }
+// Two plant cases: every evaluation flies both, and the budget counts both.
+// NSGA-II: 100 / 2 = 50 evaluations' worth, less the knee's: 49 / 11 = 4
+// individuals (NSGA-II's minimum), 49 / 4 - 1 = 11 generations, (4 x 12 +
+// 1) x 2 = 98 simulations.
+TEST(SeraCompare, EveryPlantCaseIsCountedInTheBudget) {
+  const std::string config = ::testing::TempDir() + "/compare_two_plants.yaml";
+  std::ofstream(config) << sera::testing::SeedCaseYaml(
+      "  duration_s: 3\n", "tuning:\n  population: 8\n  generations: 2\n  objectives: g1,g2\n"
+                           "  plants:\n    - {payload_kg: 0}\n    - {payload_kg: 0.05}\n");
+  const std::string out = ::testing::TempDir() + "/compare_two_plants_" + std::to_string(::getpid());
+  std::filesystem::remove_all(out);
+  const CliRun run = Sera("compare --config " + config + " --methods set4,nsga2,nlopt --budget 100 --quiet --out " + out);
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const auto json = nlohmann::json::parse(std::ifstream(out + "/compare.json"));
+  for (const auto& [name, method] : json["methods"].items()) EXPECT_LE(method["simulations_spent"].get<int>(), 100) << name;
+  EXPECT_EQ(json["methods"]["set4"]["simulations_spent"], 2);
+  const auto& nsga2 = json["methods"]["nsga2"];
+  EXPECT_EQ(nsga2["budget_fit"]["plants"], 2);
+  EXPECT_EQ(nsga2["budget_fit"]["population"], 4);
+  EXPECT_EQ(nsga2["budget_fit"]["generations"], 11);
+  EXPECT_EQ(nsga2["simulations_spent"], (4 * 12 + 1) * 2);
+  EXPECT_EQ(nsga2["simulations"]["tuner"], 4 * 12 * 2);
+  EXPECT_EQ(nsga2["solver_evaluations"], 4 * 12);
+  const auto& nlopt = json["methods"]["nlopt"];
+  EXPECT_EQ(nlopt["simulations"]["tuner"].get<int>(), 2 * nlopt["solver"]["evaluations"].get<int>());
+  EXPECT_EQ(nlopt["simulations"]["result_flight"], 2);
+  EXPECT_NE(run.output.find("each on 2 plant cases"), std::string::npos) << run.output;
+}
+
 }  // namespace

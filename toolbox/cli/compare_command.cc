@@ -141,7 +141,9 @@ void PrintBudget(const CompareArgs& a, const SimulationConfig& config, const std
                "that set a tuner's scales, its evaluations, the flight of its result)\n";
   const bool nsga2 = std::find(methods.begin(), methods.end(), "nsga2") != methods.end();
   if ((nsga2 || a.fronts) && a.front_dir.empty())
-    std::cout << DescribeNsga2Fit(FitNsga2ToBudget(a.budget, TuneNsga2Options(config, a.threads))) << "\n";
+    std::cout << DescribeNsga2Fit(FitNsga2ToBudget(a.budget, TuneNsga2Options(config, a.threads),
+                                                   static_cast<int>(MakePlantCases(config).size())))
+              << "\n";
 }
 
 // Every method's runs: a seeded one (nsga2, nlopt, ipopt) at seeds

@@ -63,25 +63,27 @@ inline constexpr int kMinFittedGenerations = 10;
 inline constexpr int kMinNsga2Population = 4;
 
 /// NSGA-II's size within a budget. It spends population x (generations + 1)
-/// evaluations and one flight of its knee.
+/// evaluations and one flight of its knee, each on every plant case.
 struct Nsga2BudgetFit {
   int population = 0;
   int generations = 0;
   int configured_population = 0;   ///< tuning.population
   int configured_generations = 0;  ///< tuning.generations
   std::int64_t budget = 0;         ///< --budget, simulations
+  int plants = 1;                  ///< plant cases one evaluation flies (tuning.plants, scenarios)
 
   std::int64_t evaluations() const { return static_cast<std::int64_t>(population) * (generations + 1); }
-  std::int64_t simulations() const { return evaluations() + 1; }
+  std::int64_t simulations() const { return (evaluations() + 1) * plants; }
 };
 
 /// The configured population (never more) with as many generations as the
 /// budget less the knee's flight allows; when that leaves fewer than
 /// kMinFittedGenerations, the largest population that gets them (at least
 /// kMinNsga2Population, and at least the warm start's individuals), with the
-/// generations the rest allows. Throws std::invalid_argument naming --budget,
+/// generations the rest allows; with several plant cases, of the budget's
+/// budget / plants evaluations. Throws std::invalid_argument naming --budget,
 /// nsga2 and its minimum when even that population's one generation does not fit.
-Nsga2BudgetFit FitNsga2ToBudget(std::int64_t budget, const solvers::Nsga2Options& configured);
+Nsga2BudgetFit FitNsga2ToBudget(std::int64_t budget, const solvers::Nsga2Options& configured, int plants = 1);
 /// "nsga2: population 54 x 10 generations = 594 evaluations + 1 flight of the knee = 595 of --budget 600 ...".
 std::string DescribeNsga2Fit(const Nsga2BudgetFit& fit);
 /// compare.json's methods.nsga2.budget_fit.

@@ -183,8 +183,8 @@ tuning::ScalarSolverFactory Counted(tuning::ScalarSolverFactory factory, int pla
   };
 }
 
-// The flights that score each solve's result: one per solve that gave a
-// point (compare's problem flies one plant).
+// The evaluations that score each solve's result: one per solve that gave
+// a point (each flies every plant case).
 std::int64_t ScoringFlights(const tuning::EpsilonSweepResult& r) {
   std::int64_t flights = 0;
   for (const auto& point : r.points) flights += point.summary.solutions.empty() ? 0 : 1;
@@ -198,7 +198,9 @@ Sweeps SweepFronts(const CompareContext& c, const tuning::PidTuningProblem& prob
                    std::int64_t reference_flights, nlohmann::json& out, LabelledFronts& fronts) {
   const int n = static_cast<int>(problem.NumVariables());
   tuning::EpsilonSweepOptions defaults;
-  const std::int64_t sweep_budget = c.budget - reference_flights;
+  const int plants = problem.num_plants();
+  // The sweep counts evaluations; each flies every plant case.
+  const std::int64_t sweep_budget = (c.budget - reference_flights) / plants;
   const std::int64_t share = sweep_budget / (defaults.num_epsilons + 2) - 1;  // as RunEpsilonSweep splits it
   const std::int64_t stencil = 2 * n + 1;
   Sweeps sweeps;
@@ -224,7 +226,7 @@ Sweeps SweepFronts(const CompareContext& c, const tuning::PidTuningProblem& prob
     run.result = tuning::RunEpsilonSweep(problem, Counted(factory, problem.num_plants(), &run.counted), sweep);
     sweeps.push_back(std::move(run));
     const tuning::EpsilonSweepResult& r = sweeps.back().result;
-    fronts.push_back({tuner + " eps-sweep (" + std::to_string(r.simulations + reference_flights) + " simulations)",
+    fronts.push_back({tuner + " eps-sweep (" + std::to_string(r.simulations * plants + reference_flights) + " simulations)",
                       r.front});
   }
   return sweeps;
@@ -246,16 +248,16 @@ Eigen::Vector2d FrontsReference(const tuning::ReferenceScales& references, const
 }
 
 // Simulations counted as every method counts them: the scales' flights first.
-void MeasureSweeps(const Sweeps& sweeps, const Eigen::Vector2d& reference, std::int64_t reference_flights,
+void MeasureSweeps(const Sweeps& sweeps, const Eigen::Vector2d& reference, std::int64_t reference_flights, int plants,
                    nlohmann::json& out) {
   for (const auto& [tuner, r, counted] : sweeps) {
     nlohmann::json tuner_curve = nlohmann::json::array();
     for (size_t k = 1; k <= r.points.size(); ++k)
-      tuner_curve.push_back({reference_flights + r.points[k - 1].simulations_after,
+      tuner_curve.push_back({reference_flights + plants * r.points[k - 1].simulations_after,
                              FrontHypervolume(r.FrontAfter(k), reference)});
-    out[tuner + "_epsilon_sweep"] = {{"simulations", reference_flights + r.simulations},
+    out[tuner + "_epsilon_sweep"] = {{"simulations", reference_flights + plants * r.simulations},
                                      {"reference_flights", reference_flights},
-                                     {"counted", SpendJson(reference_flights, counted, ScoringFlights(r))},
+                                     {"counted", SpendJson(reference_flights, counted, plants * ScoringFlights(r))},
                                      {"algorithm", tuner == "nlopt" ? "LN_COBYLA" : "Ipopt, central differences"},
                                      {"points", r.front.cols()},
                                      {"solves", r.points.size()},
@@ -295,7 +297,7 @@ ComparedFronts CompareFronts(const CompareContext& c, const MethodOutcome* nsga2
   out["hypervolume_reference_point"] = {reference[0], reference[1]};
   out["hypervolume_reference_rule"] = rule;
   out["nsga2"]["hypervolume"] = FrontHypervolume(nf, reference);
-  MeasureSweeps(sweeps, reference, reference_flights, out);
+  MeasureSweeps(sweeps, reference, reference_flights, problem.num_plants(), out);
   result.plot_title = "fronts, budget " + std::to_string(c.budget) + " simulations per method (hypervolume against " +
                       (references.note.empty() ? "10 x " + references.source : std::string("the fallback reference")) + ")";
   return result;

@@ -161,7 +161,7 @@ MethodOutcome RunNsga2(const CompareContext& c) {
   const auto problem = CompareProblem(c.config);
   Nsga2RunSpec spec;  // no checkpoint, no folder of its own: compare writes the outcome
   spec.options = TuneNsga2Options(c.config, c.threads);
-  const Nsga2BudgetFit fit = FitNsga2ToBudget(c.budget, spec.options);
+  const Nsga2BudgetFit fit = FitNsga2ToBudget(c.budget, spec.options, problem->num_plants());
   spec.options.population_size = fit.population;
   spec.options.generations = fit.generations;
   spec.options.seed = c.RunSeed();
@@ -314,23 +314,28 @@ int SmallestPopulation(const solvers::Nsga2Options& configured) {
   return std::max<int>(kMinNsga2Population, static_cast<int>(configured.initial_population.cols()));
 }
 
-std::string Nsga2MinimumText(int population) {
+std::string Nsga2MinimumText(int population, int plants) {
   return "a population of " + std::to_string(population) + " x 0 generations (" + std::to_string(population) +
-         " evaluations) and the flight of its knee";
+         " evaluations) and the flight of its knee" +
+         (plants > 1 ? ", each on " + std::to_string(plants) + " plant cases" : std::string());
 }
+
+// The plant cases one evaluation flies.
+int PlantCases(const SimulationConfig& config) { return static_cast<int>(MakePlantCases(config).size()); }
 
 }  // namespace
 
-Nsga2BudgetFit FitNsga2ToBudget(std::int64_t budget, const solvers::Nsga2Options& configured) {
+Nsga2BudgetFit FitNsga2ToBudget(std::int64_t budget, const solvers::Nsga2Options& configured, int plants) {
   const int smallest = SmallestPopulation(configured);
-  const std::int64_t evaluations = budget - 1;  // the knee's flight comes last
+  const std::int64_t evaluations = budget / plants - 1;  // the knee's flight comes last
   if (evaluations < smallest)
-    throw std::invalid_argument("--budget: nsga2 needs at least " + std::to_string(smallest + 1) + " simulations (" +
-                                Nsga2MinimumText(smallest) + "), got " + std::to_string(budget));
+    throw std::invalid_argument("--budget: nsga2 needs at least " + std::to_string((smallest + 1) * plants) +
+                                " simulations (" + Nsga2MinimumText(smallest, plants) + "), got " + std::to_string(budget));
   Nsga2BudgetFit fit;
   fit.configured_population = configured.population_size;
   fit.configured_generations = configured.generations;
   fit.budget = budget;
+  fit.plants = plants;
   const std::int64_t keeps_generations = evaluations / (kMinFittedGenerations + 1);
   fit.population = static_cast<int>(std::clamp<std::int64_t>(keeps_generations, smallest,
                                                              std::max(smallest, configured.population_size)));
@@ -341,7 +346,8 @@ Nsga2BudgetFit FitNsga2ToBudget(std::int64_t budget, const solvers::Nsga2Options
 std::string DescribeNsga2Fit(const Nsga2BudgetFit& fit) {
   return "nsga2: population " + std::to_string(fit.population) + " x (" + std::to_string(fit.generations) +
          " generations + the initial one) = " + std::to_string(fit.evaluations()) +
-         " evaluations + 1 flight of the knee = " +
+         " evaluations + 1 flight of the knee" +
+         (fit.plants > 1 ? ", each on " + std::to_string(fit.plants) + " plant cases," : std::string()) + " = " +
          std::to_string(fit.simulations()) + " of --budget " + std::to_string(fit.budget) +
          " simulations (tuning: population " + std::to_string(fit.configured_population) + " x " +
          std::to_string(fit.configured_generations) + " generations)";
@@ -353,6 +359,7 @@ nlohmann::json Nsga2FitJson(const Nsga2BudgetFit& fit) {
           {"evaluations", fit.evaluations()},
           {"simulations", fit.simulations()},
           {"budget_simulations", fit.budget},
+          {"plants", fit.plants},
           {"configured_population", fit.configured_population},
           {"configured_generations", fit.configured_generations},
           {"rule", "the configured population with the generations the budget less the knee's flight allows; a "
@@ -363,7 +370,7 @@ nlohmann::json Nsga2FitJson(const Nsga2BudgetFit& fit) {
 namespace {
 
 std::int64_t WorstReferenceFlights(const SimulationConfig& config) {
-  return static_cast<std::int64_t>(config.tuning.reference_gains.size());  // compare flies one plant
+  return static_cast<std::int64_t>(config.tuning.reference_gains.size()) * PlantCases(config);
 }
 
 std::string ReferenceFlightsText(const SimulationConfig& config) {
@@ -372,17 +379,22 @@ std::string ReferenceFlightsText(const SimulationConfig& config) {
 
 MethodMinimum TunerMinimum(const std::string& method, const SimulationConfig& config) {
   const std::int64_t references = WorstReferenceFlights(config);
+  const int plants = PlantCases(config);
+  const std::string each = plants > 1 ? ", each on " + std::to_string(plants) + " plant cases" : "";
   if (method == "nlopt")
-    return {references + 2, ReferenceFlightsText(config) + ", 1 evaluation (its start, set 4) and the flight of its result"};
+    return {references + 2 * plants,
+            ReferenceFlightsText(config) + ", 1 evaluation (its start) and the flight of its result" + each};
   const std::int64_t stencil = 2 * static_cast<std::int64_t>(tuning::PidGains::GainNames(config.plant.num_links()).size()) + 1;
-  return {references + stencil + 1, ReferenceFlightsText(config) + ", one central-difference gradient at its start (2n + 1 = " +
-                                        std::to_string(stencil) + " evaluations) and the flight of its result"};
+  return {references + (stencil + 1) * plants, ReferenceFlightsText(config) + ", one central-difference gradient at its start (2n + 1 = " +
+                                                   std::to_string(stencil) + " evaluations) and the flight of its result" + each};
 }
 
 MethodMinimum FrontsMinimum(const SimulationConfig& config) {
   const std::int64_t sweep = 2 * (tuning::EpsilonSweepOptions().num_epsilons + 2);
-  return {WorstReferenceFlights(config) + sweep,
-          ReferenceFlightsText(config) + " and 2 (num_epsilons + 2) = " + std::to_string(sweep) + " for the epsilon sweep"};
+  const int plants = PlantCases(config);
+  return {WorstReferenceFlights(config) + sweep * plants,
+          ReferenceFlightsText(config) + " and 2 (num_epsilons + 2) = " + std::to_string(sweep) + " for the epsilon sweep" +
+              (plants > 1 ? ", each on " + std::to_string(plants) + " plant cases" : std::string())};
 }
 
 }  // namespace
@@ -391,7 +403,8 @@ MethodMinimum MinimumBudget(const std::string& method, const SimulationConfig& c
   if (method == "nsga2") {
     if (knee_from_folder) return {1, "the flight of the --front folder's knee"};
     const int smallest = SmallestPopulation(TuneNsga2Options(config, 1));  // with its warm start
-    return {smallest + 1, Nsga2MinimumText(smallest)};
+    const int plants = PlantCases(config);
+    return {(smallest + 1) * plants, Nsga2MinimumText(smallest, plants)};
   }
   if (method == "nlopt" || method == "ipopt") return TunerMinimum(method, config);
   if (method == "fronts") return FrontsMinimum(config);
