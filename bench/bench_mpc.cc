@@ -2,11 +2,19 @@
 // linearisation (ceres::Jet), the ZOH discretisation (matrix exponential),
 // the condensing and the box-QP solve, timed separately; then a closed-loop
 // MPC run of the seed's 5.5 scenario with its per-sample solve time
-// (median, p95, max). Prints JSON. Usage: bench_mpc [seconds of scenario]
+// (median, p95, max). Then, on the embedded default case (the x500 with rotor
+// limits, sera tune's goals), one whole flight per MPC variant: linearised
+// every sample or only when an angle moved by 1, 2 or 5 deg, offset-free
+// on or off, with a 0.2 kg payload the MPC does not know: the flight's wall
+// time, the solve times, tune's objectives and hard-goal verdict, lowest
+// altitude and rotor forces. Prints JSON.
+// Usage: bench_mpc [seconds of the seed scenario] [variants: all | every,2deg,...]
 #include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <iostream>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include <Eigen/Cholesky>
@@ -15,6 +23,7 @@
 #include <nlohmann/json.hpp>
 
 #include "sera/toolbox/config/simulation_config.h"
+#include "sera/toolbox/jobs/compare_mpc.h"
 #include "sera/tuning/linear_mpc.h"
 #include "sera/tuning/mpc_controller.h"
 
@@ -48,10 +57,64 @@ class LinearResiduals final : public ceres::CostFunction {
   Eigen::VectorXd b_;
 };
 
+// One flight of the default case per MPC variant (see the header).
+nlohmann::json DefaultCaseVariants(const std::string& which) {
+  struct Variant {
+    std::string name;
+    double relinearise_deg;
+    bool offset_free;
+    double payload_kg;
+  };
+  const std::vector<Variant> variants = {{"every_sample", 0.0, true, 0.0},  {"every_sample_no_offset_free", 0.0, false, 0.0},
+                                         {"relinearise_1deg", 1.0, true, 0.0}, {"relinearise_2deg", 2.0, true, 0.0},
+                                         {"relinearise_5deg", 5.0, true, 0.0}, {"every_sample_payload", 0.0, true, 0.2},
+                                         {"every_sample_payload_no_offset_free", 0.0, false, 0.2},
+                                         {"relinearise_2deg_payload", 2.0, true, 0.2}};
+  nlohmann::json out = nlohmann::json::array();
+  for (const Variant& v : variants) {
+    if (which != "all" && which.find(v.name) == std::string::npos) continue;
+    toolbox::SimulationConfig c = toolbox::DefaultSimulationConfig();
+    toolbox::ApplyArmOverrides(c, std::nullopt, std::nullopt, v.payload_kg);
+    c.mpc.options.relinearise_rad = v.relinearise_deg * 3.14159265358979323846 / 180.0;
+    c.mpc.options.offset_free = v.offset_free;
+    const auto t0 = Clock::now();
+    const toolbox::MethodOutcome o = toolbox::RunMpcMethod({c, "", 1, 1, false});
+    const double wall = Seconds(t0, Clock::now());
+    const auto& m = o.result.metrics;
+    const auto& t = o.result.trajectory;
+    nlohmann::json j = {{"variant", v.name},
+                        {"payload_kg", v.payload_kg},
+                        {"status", tuning::ToString(o.result.status)},
+                        {"flight_wall_time_s", wall},
+                        {"linearisations", o.details["linearisations"]},
+                        {"real_time", o.details["real_time"]},
+                        {"goals", o.details["goals"]},
+                        {"min_altitude_m", m.min_altitude_m ? nlohmann::json(*m.min_altitude_m) : nlohmann::json(nullptr)},
+                        {"max_position_deviation_m", m.max_position_deviation_m ? nlohmann::json(*m.max_position_deviation_m) : nlohmann::json(nullptr)}};
+    if (t.size() > 0) {
+      j["rotor_force_min_n"] = t.rotor_forces.topRows(t.size()).minCoeff();
+      j["rotor_force_max_n"] = t.rotor_forces.topRows(t.size()).maxCoeff();
+      // The largest position error over the last 2 s, on the circle.
+      const int last = static_cast<int>(t.size()) - 1;
+      double worst = 0.0;
+      for (int k = std::max(0, last - 100); k <= last; ++k)
+        worst = std::max(worst, (t.q.row(k).head<3>() - t.reference.row(k).head<3>()).norm());
+      j["max_position_error_last_2s_m"] = worst;
+    }
+    out.push_back(j);
+  }
+  return out;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   const double duration = argc > 1 ? std::atof(argv[1]) : 32.0;
+  const std::string variants = argc > 2 ? argv[2] : "";
+  if (!variants.empty() && duration <= 0.0) {
+    std::cout << nlohmann::json{{"default_case", DefaultCaseVariants(variants)}}.dump(2) << "\n";
+    return 0;
+  }
   toolbox::SimulationConfig config;
   config.scenario.duration_s = duration;
   const tuning::LinearizedModel model(config.nominal_model);
@@ -136,7 +199,8 @@ int main(int argc, char** argv) {
   out["median_condense_and_qp_ms"] = 1e3 * Median(solve);
 
   const auto simulator = config.MakeSimulator();
-  tuning::MpcController mpc(config.nominal_model, config.scenario, config.plant_options.rotor_limits, {});
+  tuning::MpcController mpc(config.nominal_model, config.scenario, config.controller_options.rotor_band,
+                           config.controller_options.allocation, {});
   const auto t0 = Clock::now();
   const auto result = simulator.Run(mpc);
   out["closed_loop"] = {{"scenario_s", duration},
@@ -152,5 +216,6 @@ int main(int argc, char** argv) {
                         {"failed_samples", mpc.statistics().failed_samples},
                         {"g1", result.metrics.g1},
                         {"g2", result.metrics.g2}};
+  if (!variants.empty()) out["default_case"] = DefaultCaseVariants(variants);
   std::cout << out.dump(2) << "\n";
 }

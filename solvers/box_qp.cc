@@ -1,6 +1,7 @@
 #include "sera/solvers/box_qp.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -19,6 +20,10 @@ bool BoxQpOptions::IsValid(std::string* why) const {
     if (why) *why = "box QP gradient_tolerance: expected > 0";
     return false;
   }
+  if (!(max_time_s >= 0.0) || !std::isfinite(max_time_s)) {
+    if (why) *why = "box QP max_time_s: expected >= 0 (0: no cap)";
+    return false;
+  }
   return true;
 }
 
@@ -26,6 +31,7 @@ const char* ToString(BoxQpStatus status) {
   switch (status) {
     case BoxQpStatus::kConverged: return "converged";
     case BoxQpStatus::kMaxIterations: return "max_iterations";
+    case BoxQpStatus::kTimeLimit: return "time_limit";
     case BoxQpStatus::kFailed: return "failed";
   }
   return "unknown";
@@ -53,6 +59,7 @@ BoxQpResult SolveBoxQp(const Eigen::MatrixXd& h, const Eigen::VectorXd& g, const
   double f = objective(r.x);
   std::vector<int> free;
   free.reserve(n);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(options.max_time_s);
   for (r.iterations = 0; r.iterations < options.max_iterations; ++r.iterations) {
     const Eigen::VectorXd grad = h * r.x + g;
     // Projected gradient: zero where a bound blocks the descent direction.
@@ -70,6 +77,11 @@ BoxQpResult SolveBoxQp(const Eigen::MatrixXd& h, const Eigen::VectorXd& g, const
     r.active_bounds = n - static_cast<int>(free.size());
     if (pg < options.gradient_tolerance) {
       r.status = BoxQpStatus::kConverged;
+      r.objective = f;
+      return r;
+    }
+    if (options.max_time_s > 0.0 && std::chrono::steady_clock::now() >= deadline) {
+      r.status = BoxQpStatus::kTimeLimit;  // the iterate so far: the best, and feasible
       r.objective = f;
       return r;
     }

@@ -25,10 +25,16 @@ struct BoxQpOptions {
   int max_iterations = 50;
   /// Stop when the projected gradient's infinity norm is below this.
   double gradient_tolerance = 1e-8;
+  /// Wall-clock cap on one solve (s); 0: none. When it is reached the
+  /// iterate so far is returned with kTimeLimit: projected Newton only
+  /// accepts decreasing, feasible steps, so that iterate is the best one
+  /// found and inside the box. (A cap makes the result depend on the
+  /// machine's speed: a tuning that must be reproducible leaves it at 0.)
+  double max_time_s = 0.0;
   bool IsValid(std::string* why) const;
 };
 
-enum class BoxQpStatus { kConverged, kMaxIterations, kFailed };
+enum class BoxQpStatus { kConverged, kMaxIterations, kTimeLimit, kFailed };
 const char* ToString(BoxQpStatus status);
 
 struct BoxQpResult {

@@ -31,6 +31,9 @@ configure_file(config/default_config_text.cc.in ${CMAKE_CURRENT_BINARY_DIR}/defa
 target_sources(sera_toolbox_config PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/default_config_text.cc)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS config/default_config.yaml)
 sera_toolbox_layer(jobs)
+# compare_mpc.cc is compiled on its own so that adding it leaves the unity
+# batches of the other jobs as they were (see compare_methods.cc's note).
+set_source_files_properties(jobs/compare_mpc.cc PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 # OpenMP (private) for the cases of a reflect study run in parallel.
 target_link_libraries(sera_toolbox_jobs PUBLIC sera_toolbox_config PRIVATE OpenMP::OpenMP_CXX)
 sera_toolbox_layer(study)

@@ -8,10 +8,26 @@
 
 #include "sera/models/aerial_manipulator.h"
 #include "sera/models/angles.h"
-#include "sera/tuning/linear_mpc.h"
 #include "sera/tuning/riccati.h"
 
 namespace sera::tuning {
+
+const std::vector<std::string>& MpcWeightNames() {
+  static const std::vector<std::string> names = {"position", "tilt",     "yaw",  "joint", "velocity",
+                                                 "rate",     "rotor_force_change", "joint_torque_change"};
+  return names;
+}
+
+Eigen::VectorXd MpcWeightsVector(const MpcWeights& w) {
+  Eigen::VectorXd v(8);
+  v << w.position, w.tilt, w.yaw, w.joint, w.velocity, w.rate, w.rotor_force_change, w.joint_torque_change;
+  return v;
+}
+
+MpcWeights MpcWeightsFromVector(const Eigen::VectorXd& v) {
+  if (v.size() != 8) throw std::invalid_argument("MPC weights: expected 8 values, got " + std::to_string(v.size()));
+  return {v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7]};
+}
 
 bool MpcOptions::IsValid(std::string* why) const {
   auto fail = [&](const std::string& m) {
@@ -22,11 +38,19 @@ bool MpcOptions::IsValid(std::string* why) const {
   if (control_horizon < 1 || control_horizon > prediction_horizon)
     return fail("mpc.control_horizon: expected 1..prediction_horizon");
   if (!(joint_torque_limit_nm > 0.0)) return fail("mpc.joint_torque_limit_nm: expected > 0");
-  const MpcWeights& w = weights;
-  for (double v : {w.position, w.tilt, w.yaw, w.joint, w.velocity, w.rate})
-    if (!(v >= 0.0)) return fail("mpc.weights: state weights must be >= 0");
-  if (!(w.rotor_force_change > 0.0 && w.joint_torque_change > 0.0))
-    return fail("mpc.weights: input-change weights must be > 0 (they keep the QP strictly convex)");
+  const Eigen::VectorXd w = MpcWeightsVector(weights);
+  for (int i = 0; i < 6; ++i)
+    if (!(w[i] >= 0.0) || !std::isfinite(w[i]))
+      return fail("mpc.weights." + MpcWeightNames()[i] + ": expected a finite weight >= 0");
+  for (int i = 6; i < 8; ++i)
+    if (!(w[i] > 0.0) || !std::isfinite(w[i]))
+      return fail("mpc.weights." + MpcWeightNames()[i] +
+                  ": expected a finite weight > 0 (input-change weights keep the QP strictly convex)");
+  if (!(disturbance_time_constant_s >= 0.0) || !std::isfinite(disturbance_time_constant_s))
+    return fail("mpc.disturbance_time_constant_s: expected >= 0 (s)");
+  if (!(relinearise_rad >= 0.0) || !std::isfinite(relinearise_rad))
+    return fail("mpc.relinearise_deg: expected >= 0 (0: every sample)");
+  if (!(max_solve_s >= 0.0) || !std::isfinite(max_solve_s)) return fail("mpc.max_solve_ms: expected >= 0 (0: no cap)");
   return qp.IsValid(why);
 }
 
@@ -48,8 +72,13 @@ int MpcStatistics::SolvesOver(double seconds) const {
 }
 
 MpcController::MpcController(const models::AerialManipulatorParameters& nominal, const Scenario& scenario,
-                             const RotorForceLimits& limits, const MpcOptions& options)
-    : nominal_(nominal), scenario_(scenario), options_(options), model_(nominal) {
+                             const std::optional<models::RotorBand>& rotor_band, models::AllocationMode allocation,
+                             const MpcOptions& options)
+    : nominal_(nominal),
+      scenario_(scenario),
+      options_(options),
+      model_(nominal),
+      observer_(options.disturbance_time_constant_s, scenario.sample_time_s) {
   std::string why;
   if (!options_.IsValid(&why)) throw std::invalid_argument(why);
   const int n = nominal_.num_links();
@@ -57,14 +86,16 @@ MpcController::MpcController(const models::AerialManipulatorParameters& nominal,
   const double big = 1e6;  // "unbounded" without infinities in the QP arithmetic
   u_lower_ = Eigen::VectorXd::Constant(nu, -big);
   u_upper_ = Eigen::VectorXd::Constant(nu, big);
-  if (limits.enabled) {
-    u_lower_.head<4>().setConstant(limits.min_n);
-    u_upper_.head<4>().setConstant(limits.max_n.value_or(nominal_.total_mass_kg() * nominal_.gravity_mps2));
-    allocator_.emplace(models::RotorMixing(nominal_.rotor_arm_length_m, nominal_.drag_thrust_ratio()),
-                       models::RotorBand{u_lower_[0], u_upper_[0]}, models::AllocationMode::kPriority);
+  if (rotor_band) {
+    rotor_band->Validate("plant.rotor_force_limits");
+    u_lower_.head<4>().setConstant(rotor_band->min_n);
+    u_upper_.head<4>().setConstant(rotor_band->max_n);
+    allocator_.emplace(models::RotorMixing(nominal_.rotor_arm_length_m, nominal_.drag_thrust_ratio()), *rotor_band,
+                       allocation);
   }
   u_lower_.tail(n).setConstant(-options_.joint_torque_limit_nm);
   u_upper_.tail(n).setConstant(options_.joint_torque_limit_nm);
+  if (options_.max_solve_s > 0.0) options_.qp.max_time_s = options_.max_solve_s;
   const int dofs = nominal_.dofs();
   const MpcWeights& w = options_.weights;
   q_diag_ = Eigen::VectorXd::Zero(2 * dofs);
@@ -81,13 +112,14 @@ MpcController::MpcController(const models::AerialManipulatorParameters& nominal,
 }
 
 void MpcController::Reset() {
-  const int nu = model_.input_size();
   const models::AerialManipulator<double> plant(nominal_);
   const models::VectorW<double> hover = plant.HoverInput(models::VectorQ<double>(scenario_.initial_q));
-  u_previous_ = model_.WrenchToInputs(hover).cwiseMax(u_lower_).cwiseMin(u_upper_);
+  u_previous_ = model_.model().WrenchToInputs(hover).cwiseMax(u_lower_).cwiseMin(u_upper_);
   warm_start_ = u_previous_.replicate(options_.control_horizon, 1);
   statistics_ = {};
-  (void)nu;
+  observer_.Reset();
+  linearisation_.reset();
+  condensed_.reset();
 }
 
 Eigen::VectorXd MpcController::ReferenceState(double t) const {
@@ -103,55 +135,96 @@ Eigen::VectorXd MpcController::ReferenceState(double t) const {
   return x;
 }
 
-ControlCommand MpcController::Update(const ControllerInput& in) {
-  const auto started = std::chrono::steady_clock::now();
-  const int dofs = nominal_.dofs();
-  const int nx = 2 * dofs, nu = model_.input_size();
-  const int horizon = options_.prediction_horizon, m = options_.control_horizon;
+Eigen::MatrixXd MpcController::References(double t, const Eigen::VectorXd& x0) const {
+  const int dofs = nominal_.dofs(), horizon = options_.prediction_horizon;
   const double ts = scenario_.sample_time_s;
-  Eigen::VectorXd x0(nx);
-  x0 << in.q, in.qd;
-
-  const DiscreteAffineModel d = model_.Discretise(x0, u_previous_, ts);
-  // References over the horizon; angles follow them the short way round.
-  Eigen::MatrixXd references(horizon, nx);
+  Eigen::MatrixXd references(horizon, 2 * dofs);
   for (int i = 0; i < horizon; ++i) {
-    references.row(i) = ReferenceState(in.t + (i + 1) * ts).transpose();
-    for (int a = 3; a < dofs; ++a)
-      references(i, a) = x0[a] + models::WrapToPi(references(i, a) - x0[a]);
+    references.row(i) = ReferenceState(t + (i + 1) * ts).transpose();
+    // Angles follow their references the short way round.
+    for (int a = 3; a < dofs; ++a) references(i, a) = x0[a] + models::WrapToPi(references(i, a) - x0[a]);
   }
-  // Terminal cost: the LQR cost-to-go of the current linearisation, so that the
+  return references;
+}
+
+bool MpcController::NeedsLinearisation(const Eigen::VectorXd& x) const {
+  if (!linearisation_ || !condensed_) return true;
+  if (options_.relinearise_rad <= 0.0) return true;
+  const int dofs = nominal_.dofs();
+  for (int a = 3; a < dofs; ++a)
+    if (!(std::abs(models::WrapToPi(x[a] - linearisation_->x[a])) <= options_.relinearise_rad)) return true;
+  return false;
+}
+
+void MpcController::Linearise(const Eigen::VectorXd& x0) {
+  linearisation_ = model_.Linearise(x0, u_previous_, scenario_.sample_time_s);
+  ++statistics_.linearisations;
+  // Terminal cost: the LQR cost-to-go of the linearisation, so that the
   // 0.2 s horizon does not make the controller myopic (and unstable).
   Eigen::MatrixXd terminal;
   if (options_.terminal_cost) {
-    if (auto p = SolveDare(d.a, d.b, q_diag_.asDiagonal(), r_diag_.asDiagonal())) terminal = *p;
-    else ++statistics_.terminal_cost_failures;
+    if (auto p = SolveDare(linearisation_->a, linearisation_->b, q_diag_.asDiagonal(), r_diag_.asDiagonal()))
+      terminal = *p;
+    else
+      ++statistics_.terminal_cost_failures;
   }
-  const LinearMpcStep step = SolveLinearMpc(d, x0, u_previous_, references, q_diag_, r_diag_, u_lower_,
-                                            u_upper_, m, warm_start_, options_.qp, terminal);
-  const solvers::BoxQpResult& qp = step.qp;
+  condensed_ = CondenseMpc(linearisation_->a, linearisation_->b, q_diag_, r_diag_, options_.prediction_horizon,
+                           options_.control_horizon, terminal);
+}
+
+ControlCommand MpcController::Update(const ControllerInput& in) {
+  const auto started = std::chrono::steady_clock::now();
+  const int dofs = nominal_.dofs();
+  const int nx = 2 * dofs, nu = model_.model().input_size();
+  const int m = options_.control_horizon;
+  Eigen::VectorXd x0(nx);
+  x0 << in.q, in.qd;
+
+  solvers::BoxQpResult qp;
+  bool solved = false;
+  if (x0.allFinite()) {
+    if (options_.offset_free) observer_.Correct(x0);
+    if (NeedsLinearisation(x0)) Linearise(x0);
+    Eigen::VectorXd c = model_.Affine(*linearisation_, x0, u_previous_);
+    if (options_.offset_free) c += linearisation_->b_d * observer_.EstimateOrZero(dofs);
+    const LinearMpcStep step =
+        condensed_->Solve(x0, c, u_previous_, References(in.t, x0), u_lower_, u_upper_, warm_start_, options_.qp);
+    qp = step.qp;
+    solved = qp.status != solvers::BoxQpStatus::kFailed && qp.x.allFinite();
+    if (solved && options_.offset_free)
+      observer_.Predict(linearisation_->a * x0 + linearisation_->b * qp.x.head(nu) + c, linearisation_->b_d);
+  }
   Eigen::VectorXd u0 = u_previous_;
-  if (qp.status != solvers::BoxQpStatus::kFailed && qp.x.allFinite()) {
+  if (solved) {
     u0 = qp.x.head(nu);
     warm_start_.head((m - 1) * nu) = qp.x.tail((m - 1) * nu);
     warm_start_.tail(nu) = qp.x.tail(nu);
+    if (qp.status == solvers::BoxQpStatus::kTimeLimit) ++statistics_.capped_solves;
   } else {
     ++statistics_.failed_samples;
+    // A poisoned linearisation is not kept for the next sample.
+    if (!x0.allFinite()) {
+      linearisation_.reset();
+      condensed_.reset();
+    }
   }
   u_previous_ = u0;
   statistics_.qp_iterations.push_back(qp.iterations);
   statistics_.solve_time_s.push_back(
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
+  return Command(u0, in);
+}
 
+ControlCommand MpcController::Command(const Eigen::VectorXd& u0, const ControllerInput& in) const {
   ControlCommand command;
-  command.w = model_.InputsToWrench(u0);
+  command.w = model_.model().InputsToWrench(u0);
   command.attitude_reference = {0.0, 0.0, in.reference.yaw};
   if (allocator_) {
-    // The QP's rotor forces are the demand; the same allocation as the PID's
-    // keeps them in the band (exact when the QP's box already does).
+    // The PID's allocation: the QP's rotor forces are the demand, inside the
+    // band already (its box), so the allocation reproduces them exactly.
     const models::Allocation a = allocator_->Allocate(command.w.head<4>());
     command.demand_known = true;
-    command.demanded_rotor_forces = u0.head<4>();
+    command.demanded_rotor_forces = a.demanded_forces;
     command.saturated = a.saturated;
     if (a.saturated) command.w.head<4>() = allocator_->mixing().Wrench(a.forces);
   }

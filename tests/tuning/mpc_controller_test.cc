@@ -101,7 +101,7 @@ TEST(MpcController, HoldsAHover) {
   const auto params = AerialManipulatorParameters::Seed();
   const Scenario s = HoverScenario(2.0, 1.0);
   ClosedLoopSimulator sim(params, {}, s, {});
-  MpcController mpc(params, s, {}, {});
+  MpcController mpc(params, s, std::nullopt, models::AllocationMode::kPriority, {});
   const SimulationResult r = sim.Run(mpc);
   ASSERT_EQ(r.status, SimulationStatus::kCompleted);
   const Eigen::VectorXd last = r.trajectory.q.row(r.trajectory.size() - 1);
@@ -118,7 +118,7 @@ TEST(MpcController, TracksAStepOnTheAerialManipulatorWithinRotorLimits) {
   plant.rotor_limits.enabled = true;
   plant.rotor_limits.max_n = 9.0;  // hover needs 22.6 N / 4 = 5.6 N per rotor
   ClosedLoopSimulator sim(params, plant, s, {});
-  MpcController mpc(params, s, plant.rotor_limits, {});
+  MpcController mpc(params, s, AirframeRotorBand(params, plant), models::AllocationMode::kPriority, {});
   const SimulationResult r = sim.Run(mpc);
   ASSERT_EQ(r.status, SimulationStatus::kCompleted);
   const Eigen::VectorXd last = r.trajectory.q.row(r.trajectory.size() - 1);

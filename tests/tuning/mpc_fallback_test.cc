@@ -101,7 +101,7 @@ Scenario LevelHover() {
 TEST(MpcFallback, AFailedSolveHoldsThePreviousInputAndIsCounted) {
   const auto params = AerialManipulatorParameters::Seed();
   const Scenario s = LevelHover();
-  MpcController mpc(params, s, {}, {});
+  MpcController mpc(params, s, std::nullopt, models::AllocationMode::kPriority, {});
   const double ts = s.sample_time_s;
   const Eigen::VectorXd qd = Eigen::VectorXd::Zero(9);
   Eigen::VectorXd q = s.initial_q;
@@ -130,7 +130,7 @@ TEST(MpcFallback, AFailedFirstSolveHoldsTheHoverInput) {
   // level and at rest, the thrust equals the whole weight.
   const auto params = AerialManipulatorParameters::Seed();
   const Scenario s = LevelHover();
-  MpcController mpc(params, s, {}, {});
+  MpcController mpc(params, s, std::nullopt, models::AllocationMode::kPriority, {});
   Eigen::VectorXd broken = s.initial_q;
   broken[0] = std::numeric_limits<double>::quiet_NaN();
   const Eigen::VectorXd qd = Eigen::VectorXd::Zero(9);

@@ -83,3 +83,37 @@ scenario:
     # flight shorter than 5 s that does not set approach_s approaches over
     # its whole duration.
     approach_s: 5
+# The MPC comparator of `sera compare` (docs/mpc.md: formulation, ranges).
+mpc:
+  prediction_horizon: 10   # N samples of 0.02 s, 1..200
+  control_horizon: 10      # M, 1..N; inputs after M repeat the last
+  # Bryson's rule, 1 / acceptable deviation^2, SI units: 5 cm of position,
+  # 0.52 rad (30 deg) of roll and pitch (free to serve the position), 3 deg
+  # of yaw, 2 deg of joint angle, 0.5 m/s, 1 rad/s of the rates; an input
+  # change per sample of 0.5 N per rotor, 0.05 N m per joint. State weights
+  # >= 0, input-change weights > 0.
+  weights:
+    position: 400
+    tilt: 3.7
+    yaw: 370
+    joint: 816
+    velocity: 4
+    rate: 1
+    rotor_force_change: 4
+    joint_torque_change: 400
+  terminal_cost: true      # the LQR cost-to-go of the linearisation on the last state
+  joint_torque_limit_nm: 10
+  # A constant disturbance on every generalised acceleration, estimated from
+  # the one-step prediction error with this time constant: an unknown
+  # payload leaves no steady error.
+  offset_free: true
+  disturbance_time_constant_s: 0.2
+  # Linearise anew when an angle (roll, pitch, yaw, a joint) has moved more
+  # than this since the last linearisation (0: every sample, the exact LTV
+  # MPC). At 2 deg the default task flies the same objectives to 1e-4 at a
+  # twelfth of the cost; the disturbance observer takes up the difference.
+  relinearise_deg: 2
+  max_solve_ms: 0          # cap on one QP's wall time; 0: none
+  qp_max_iterations: 50
+  tune: false              # true: sera compare tunes the weights with NSGA-II within --budget
+  tune_decades: 2          # each tuned weight within 10^(+-2) of the value above

@@ -205,6 +205,7 @@ std::string ResolvedConfigYaml(const SimulationConfig& c) {
   sim["tracking_threshold_m"] = Num(o.metrics.tracking_threshold_m);
   root["simulation"] = sim;
   root["tuning"] = Tuning(c);
+  root["mpc"] = MpcSettingsYaml(c.mpc);
   root["strict"] = c.strict;
 
   YAML::Emitter out;

@@ -378,7 +378,7 @@ SimulationConfig ParseOver(const std::string& text, const std::string& source, S
   const YAML::Node root = F::LoadDocument(text, source);  // one document, no duplicate keys
   if (root.IsNull()) return c;
   try {
-    F::CheckKeys(root, "", {"plant", "controller", "scenario", "simulation", "tuning", "strict"});
+    F::CheckKeys(root, "", {"plant", "controller", "scenario", "simulation", "tuning", "mpc", "strict"});
     if (root["strict"]) c.strict = F::Boolean(root["strict"], "strict");
     if (const auto plant = root["plant"]) {
       ParseModel(plant, "plant", c.plant, true);
@@ -430,6 +430,7 @@ SimulationConfig ParseOver(const std::string& text, const std::string& source, S
     if (root["simulation"]) ParseSimulation(root["simulation"], c.simulation);
     if (root["tuning"]) ParseTuningSettings(root["tuning"], c.tuning, n);
     if (root["tuning"] && root["tuning"]["scenarios"]) ParseScenarioList(root["tuning"]["scenarios"], c, n);
+    if (root["mpc"]) ParseMpcSettings(root["mpc"], c.mpc);
     ResolveRotorBand(c);
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(source + ": " + e.what());

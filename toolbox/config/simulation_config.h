@@ -23,6 +23,7 @@
 #include "sera/models/aerial_manipulator_parameters.h"
 #include "sera/tuning/cascaded_pid_controller.h"
 #include "sera/tuning/closed_loop_simulator.h"
+#include "sera/toolbox/config/mpc_settings.h"
 #include "sera/toolbox/config/tuning_settings.h"
 #include "sera/tuning/pid_gains.h"
 #include "sera/tuning/pid_tuning_problem.h"
@@ -46,6 +47,7 @@ struct SimulationConfig {
   tuning::SimulationOptions simulation;
   bool strict = false;
   TuningSettings tuning;
+  MpcSettings mpc;  ///< the MPC comparator (`mpc:`)
 
   tuning::ClosedLoopSimulator MakeSimulator() const;
   std::unique_ptr<tuning::Controller> MakeController() const;

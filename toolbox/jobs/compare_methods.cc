@@ -7,12 +7,12 @@
 #include "sera/solvers/indicators.h"
 #include "sera/solvers/nsga2.h"
 #include "sera/toolbox/jobs/compare_budget.h"
+#include "sera/toolbox/jobs/compare_mpc.h"
 #include "sera/toolbox/jobs/nsga2_run.h"
 #include "sera/toolbox/io/atomic_file.h"
 #include "sera/toolbox/io/csv_table.h"
 #include "sera/toolbox/io/solver_json.h"
 #include "sera/tuning/epsilon_sweep.h"
-#include "sera/tuning/mpc_controller.h"
 #include "sera/tuning/pid_gains.h"
 #include "sera/tuning/pid_tuning_problem.h"
 
@@ -153,41 +153,6 @@ MethodOutcome RunNsga2(const CompareContext& c) {
   return o;
 }
 
-MethodOutcome RunMpc(const CompareContext& c) {
-  MethodOutcome o;
-  o.name = "mpc";
-  const auto start = Clock::now();
-  tuning::MpcOptions options;
-  tuning::MpcController mpc(c.config.nominal_model, c.config.scenario, c.config.plant_options.rotor_limits, options);
-  o.result = c.config.MakeSimulator().Run(mpc);
-  o.simulations_spent = 1;  // its flight: nothing is tuned
-  o.seconds_spent = Since(start);
-  const auto& stats = mpc.statistics();
-  const double sample_time_s = c.config.scenario.sample_time_s;
-  o.mpc_solve_ms = SolveTimes{1e3 * stats.Median(), 1e3 * stats.Percentile(0.95), 1e3 * stats.Max(),
-                              1e3 * sample_time_s, static_cast<int>(stats.solve_time_s.size()),
-                              stats.SolvesOver(sample_time_s)};
-  const tuning::MpcWeights& w = options.weights;
-  o.details["horizons"] = {{"prediction", options.prediction_horizon}, {"control", options.control_horizon}};
-  o.details["weights"] = {{"position", w.position}, {"tilt", w.tilt}, {"yaw", w.yaw}, {"joint", w.joint},
-                          {"velocity", w.velocity}, {"rate", w.rate}, {"rotor_force_change", w.rotor_force_change},
-                          {"joint_torque_change", w.joint_torque_change}};
-  o.details["terminal_cost"] = options.terminal_cost ? "discrete Riccati (LQR cost-to-go)" : "none";
-  o.details["joint_torque_limit_nm"] = options.joint_torque_limit_nm;
-  o.details["failed_samples"] = stats.failed_samples;
-  o.details["failure_action"] = stats.failure_action;
-  o.details["terminal_cost_failures"] = stats.terminal_cost_failures;
-  o.details["solve_time_ms"] = {{"median", o.mpc_solve_ms->median}, {"p95", o.mpc_solve_ms->p95},
-                                {"max", o.mpc_solve_ms->max}};
-  // Measured on this machine, under its load: a solve slower than the
-  // sample time would not be done before the next sample on a vehicle.
-  o.details["real_time"] = {{"sample_time_ms", o.mpc_solve_ms->sample_time_ms},
-                            {"solves", o.mpc_solve_ms->solves},
-                            {"solves_over_sample_time", o.mpc_solve_ms->over_sample_time},
-                            {"real_time", o.mpc_solve_ms->over_sample_time == 0}};
-  return o;
-}
-
 }  // namespace
 
 void ValidateMethodName(const std::string& name) {
@@ -202,7 +167,7 @@ MethodOutcome RunMethod(const std::string& name, const CompareContext& c) {
     if (name == set) return FlyGains(name, tuning::PidGains::Named(set, c.config.plant.num_links()).ToVector(), c);
   }
   if (name == "nsga2") return RunNsga2(c);
-  if (name == "mpc") return RunMpc(c);
+  if (name == "mpc") return RunMpcMethod(c);  // compare_mpc.cc
   return RunGradientTuner(name, c);
 }
 
@@ -317,6 +282,7 @@ MethodMinimum MinimumBudget(const std::string& method, const SimulationConfig& c
   }
   if (method == "nlopt" || method == "ipopt") return TunerMinimum(method, config);
   if (method == "fronts") return FrontsMinimum(config);
+  if (method == "mpc") return MpcMinimumBudget(config);  // compare_mpc.cc
   return {1, "its flight"};
 }
 
