@@ -11,6 +11,7 @@
 // Usage: bench_mpc [seconds of the seed scenario] [variants: all | every,2deg,...]
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cstdlib>
 #include <iostream>
 #include <optional>
@@ -78,7 +79,9 @@ nlohmann::json DefaultCaseVariants(const std::string& which) {
     c.mpc.options.relinearise_rad = v.relinearise_deg * 3.14159265358979323846 / 180.0;
     c.mpc.options.offset_free = v.offset_free;
     const auto t0 = Clock::now();
+    const std::clock_t cpu0 = std::clock();
     const toolbox::MethodOutcome o = toolbox::RunMpcMethod({c, "", 1, 1, false});
+    const double cpu = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
     const double wall = Seconds(t0, Clock::now());
     const auto& m = o.result.metrics;
     const auto& t = o.result.trajectory;
@@ -86,6 +89,7 @@ nlohmann::json DefaultCaseVariants(const std::string& which) {
                         {"payload_kg", v.payload_kg},
                         {"status", tuning::ToString(o.result.status)},
                         {"flight_wall_time_s", wall},
+                        {"flight_cpu_time_s", cpu},  // the process's CPU time: robust to a loaded machine
                         {"linearisations", o.details["linearisations"]},
                         {"real_time", o.details["real_time"]},
                         {"goals", o.details["goals"]},

@@ -44,7 +44,6 @@
 #include <vector>
 
 #include "sera/models/aerial_manipulator_parameters.h"
-#include "sera/models/angles.h"
 #include "sera/models/control_allocation.h"
 #include "sera/solvers/box_qp.h"
 #include "sera/tuning/controller.h"
@@ -87,11 +86,11 @@ struct MpcOptions {
   bool offset_free = true;
   /// The observer's time constant tau (s), >= 0 (mpc_disturbance_observer.h).
   double disturbance_time_constant_s = 0.2;
-  /// 0: linearise every sample; > 0: only when an angle moved further (rad).
-  /// 2 deg by default: on the default case it flies the objectives of the
-  /// every-sample MPC to 1e-4 (smoothness 10.785 against 10.786, tracking
-  /// 0.7544 both) at a twelfth of the cost (bench_mpc, docs/mpc.md).
-  double relinearise_rad = 2.0 * models::kDeg;
+  /// 0 (the default): linearise every sample; > 0: only when an angle moved
+  /// further (rad). At 2 deg the default case flies the every-sample MPC's
+  /// objectives to 1e-4 (smoothness 10.785 against 10.786, tracking 0.7544
+  /// both) at about a tenth of the cost (bench_mpc, docs/mpc.md).
+  double relinearise_rad = 0.0;
   /// Wall-clock cap on one QP (s); 0: none (then qp.max_time_s is used).
   double max_solve_s = 0.0;
   solvers::BoxQpOptions qp;

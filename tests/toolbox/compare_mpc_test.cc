@@ -126,10 +126,13 @@ TEST(CompareMpc, RotorForcesStayInThePidsBand) {
 
 TEST(CompareMpc, ASolveForcedOverTheSampleTimeIsFlagged) {
   SimulationConfig c = ShortDefault(1.0);
-  c.scenario.sample_time_s = 1e-5;  // 10 us: no solve (about a millisecond) fits
+  c.scenario.sample_time_s = 1e-5;  // 10 us
   c.scenario.duration_s = 2e-4;
   c.scenario.approach_s = 2e-4;
-  c.mpc.options.max_solve_s = 1e-12;  // and every QP capped
+  // Linearised every sample, no solve fits 10 us (the linearisation alone
+  // takes tenths of a millisecond), and every QP is capped on top.
+  c.mpc.options.relinearise_rad = 0.0;
+  c.mpc.options.max_solve_s = 1e-12;
   const MethodOutcome o = RunMpcMethod({c, "", 1, 1, false});
   const nlohmann::json& rt = o.details["real_time"];
   ASSERT_GT(rt["solves"].get<int>(), 0);

@@ -3,6 +3,7 @@
 // no steady error with the observer, a clear one without, and the estimate
 // equal to what the nominal model gets wrong at rest (from the models alone).
 #include <cmath>
+#include <cstdio>
 
 #include <gtest/gtest.h>
 
@@ -93,8 +94,11 @@ TEST(MpcOffsetFree, AnUnknownPayloadLeavesNoSteadyErrorWithTheObserver) {
   ASSERT_EQ(with.result.status, SimulationStatus::kCompleted) << with.result.divergence_reason;
   ASSERT_EQ(without.result.status, SimulationStatus::kCompleted) << without.result.divergence_reason;
   const double e_with = SteadyError(with.result, s), e_without = SteadyError(without.result, s);
-  RecordProperty("steady_error_offset_free_m", std::to_string(e_with));
-  RecordProperty("steady_error_without_m", std::to_string(e_without));
+  char text[64];
+  std::snprintf(text, sizeof text, "%.3g", e_with);
+  RecordProperty("steady_error_offset_free_m", text);
+  std::snprintf(text, sizeof text, "%.3g", e_without);
+  RecordProperty("steady_error_without_m", text);
   EXPECT_LT(e_with, kSteadyTolerance);
   EXPECT_GT(e_without, 10.0 * kSteadyTolerance) << "without the observer the payload must leave an offset";
 }
@@ -110,9 +114,11 @@ TEST(MpcOffsetFree, TheEstimateIsWhatTheNominalModelGetsWrongAtRest) {
   const models::VectorQ<double> qd = models::VectorQ<double>::Zero(q.size());
   const Eigen::VectorXd a_n = nominal.Acceleration(q, qd, models::VectorW<double>(h.last_input));
   ASSERT_EQ(h.disturbance.size(), a_n.size());
-  // The payload is 0.2 kg on a 2.3 kg system: about -0.2 g / 2.3 on z.
-  EXPECT_NEAR(a_n[2], 0.2 * 9.81 / 2.3, 0.15 * 0.2 * 9.81 / 2.3);
+  EXPECT_GT(a_n.norm(), 0.1) << "the nominal model must be wrong here: the payload is 0.2 kg";
   EXPECT_LT((h.disturbance + a_n).norm(), 1e-3 * a_n.norm());
+  // At rest and level the thrust carries the whole real weight, payload included.
+  const AerialManipulatorParameters p = AerialManipulatorParameters::Seed();
+  EXPECT_NEAR(h.last_input[0], (p.total_mass_kg() + 0.2) * p.gravity_mps2, 1e-4 * p.total_mass_kg() * p.gravity_mps2);
 }
 
 }  // namespace

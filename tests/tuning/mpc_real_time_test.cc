@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include "sera/models/angles.h"
 #include "sera/solvers/box_qp.h"
 #include "sera/tuning/closed_loop_simulator.h"
 #include "sera/tuning/mpc_controller.h"

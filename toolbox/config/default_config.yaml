@@ -108,11 +108,11 @@ mpc:
   # payload leaves no steady error.
   offset_free: true
   disturbance_time_constant_s: 0.2
-  # Linearise anew when an angle (roll, pitch, yaw, a joint) has moved more
-  # than this since the last linearisation (0: every sample, the exact LTV
-  # MPC). At 2 deg the default task flies the same objectives to 1e-4 at a
-  # twelfth of the cost; the disturbance observer takes up the difference.
-  relinearise_deg: 2
+  # 0: linearise every sample (the exact LTV MPC); > 0: only when an angle
+  # (roll, pitch, yaw, a joint) has moved more than this since the last
+  # linearisation. At 2 the default task flies the same objectives to 1e-4
+  # at about a tenth of the cost (docs/mpc.md): set it for mpc.tune.
+  relinearise_deg: 0
   max_solve_ms: 0          # cap on one QP's wall time; 0: none
   qp_max_iterations: 50
   tune: false              # true: sera compare tunes the weights with NSGA-II within --budget

@@ -93,6 +93,9 @@ TunedMpc TuneMpcWeights(const CompareContext& c, const tuning::PidTuningProblem&
   d["budget_fit"] = Nsga2FitJson(fit);
   d["budget_fit"]["simulations_per_evaluation"] = goals.num_plants();
   d["front_points"] = summary.solutions.size();
+  nlohmann::json front = nlohmann::json::array();  // every final point's objectives, for the trade-off
+  for (const solvers::Solution& s : summary.solutions) front.push_back(VectorJson(s.f));
+  d["front_objectives"] = front;
   d["chosen"] = how;
   d["chosen_objectives"] = VectorJson(summary.solutions[row].f);
   d["solver_evaluations"] = summary.evaluations;
