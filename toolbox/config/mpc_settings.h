@@ -14,7 +14,7 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include "sera/tuning/mpc_controller.h"
+#include "sera/tuning/mpc_options.h"
 
 namespace sera::toolbox {
 
