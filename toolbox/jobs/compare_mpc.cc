@@ -123,6 +123,33 @@ nlohmann::json GoalsJson(const tuning::PidTuningProblem& goals, const tuning::Si
           {"meets_hard_goals", met}};
 }
 
+// The flown MPC's settings, actuation and real-time figures into *details.
+void DescribeMpcFlight(const CompareContext& c, const tuning::MpcOptions& options, const tuning::MpcStatistics& stats,
+                       nlohmann::json* details) {
+  nlohmann::json& d = *details;
+  const double sample_time_s = c.config.scenario.sample_time_s;
+  const SolveTimes times = MpcSolveTimes(stats, sample_time_s);
+  const auto& actuation = c.config.controller_options;
+  d["horizons"] = {{"prediction", options.prediction_horizon}, {"control", options.control_horizon}};
+  d["weights"] = MpcWeightsJson(options.weights);
+  d["weights_source"] = c.config.mpc.tune ? "tuned (mpc.tune)" : "mpc.weights";
+  d["terminal_cost"] = options.terminal_cost ? "discrete Riccati (LQR cost-to-go)" : "none";
+  d["joint_torque_limit_nm"] = options.joint_torque_limit_nm;
+  d["offset_free"] = {{"on", options.offset_free}, {"disturbance_time_constant_s", options.disturbance_time_constant_s}};
+  d["relinearise_deg"] = options.relinearise_rad / models::kDeg;
+  d["linearisations"] = stats.linearisations;
+  d["actuation"] = {
+      {"rotor_band_n", actuation.rotor_band ? nlohmann::json({actuation.rotor_band->min_n, actuation.rotor_band->max_n})
+                                            : nlohmann::json(nullptr)},
+      {"allocation", models::ToString(actuation.allocation)},
+      {"same_as", "the PID's (controller.allocation, plant.rotor_force_limits)"}};
+  d["failed_samples"] = stats.failed_samples;
+  d["failure_action"] = stats.failure_action;
+  d["terminal_cost_failures"] = stats.terminal_cost_failures;
+  d["solve_time_ms"] = {{"median", times.median}, {"p95", times.p95}, {"max", times.max}};
+  d["real_time"] = MpcRealTimeJson(stats, options, sample_time_s);
+}
+
 }  // namespace
 
 SolveTimes MpcSolveTimes(const tuning::MpcStatistics& stats, double sample_time_s) {
@@ -174,29 +201,8 @@ MethodOutcome RunMpcMethod(const CompareContext& c) {
   o.result = c.config.MakeSimulator().Run(mpc);
   o.simulations_spent = tuner_simulations + 1;  // the tuner's, and its flight
   o.seconds_spent = std::chrono::duration<double>(MpcClock::now() - start).count();
-  const tuning::MpcStatistics& stats = mpc.statistics();
-  const double sample_time_s = c.config.scenario.sample_time_s;
-  o.mpc_solve_ms = MpcSolveTimes(stats, sample_time_s);
-  o.details["horizons"] = {{"prediction", options.prediction_horizon}, {"control", options.control_horizon}};
-  o.details["weights"] = MpcWeightsJson(options.weights);
-  o.details["weights_source"] = c.config.mpc.tune ? "tuned (mpc.tune)" : "mpc.weights";
-  o.details["terminal_cost"] = options.terminal_cost ? "discrete Riccati (LQR cost-to-go)" : "none";
-  o.details["joint_torque_limit_nm"] = options.joint_torque_limit_nm;
-  o.details["offset_free"] = {{"on", options.offset_free},
-                              {"disturbance_time_constant_s", options.disturbance_time_constant_s}};
-  o.details["relinearise_deg"] = options.relinearise_rad / models::kDeg;
-  o.details["linearisations"] = stats.linearisations;
-  o.details["actuation"] = {
-      {"rotor_band_n", actuation.rotor_band ? nlohmann::json({actuation.rotor_band->min_n, actuation.rotor_band->max_n})
-                                            : nlohmann::json(nullptr)},
-      {"allocation", models::ToString(actuation.allocation)},
-      {"same_as", "the PID's (controller.allocation, plant.rotor_force_limits)"}};
-  o.details["failed_samples"] = stats.failed_samples;
-  o.details["failure_action"] = stats.failure_action;
-  o.details["terminal_cost_failures"] = stats.terminal_cost_failures;
-  o.details["solve_time_ms"] = {{"median", o.mpc_solve_ms->median}, {"p95", o.mpc_solve_ms->p95},
-                                {"max", o.mpc_solve_ms->max}};
-  o.details["real_time"] = MpcRealTimeJson(stats, options, sample_time_s);
+  o.mpc_solve_ms = MpcSolveTimes(mpc.statistics(), c.config.scenario.sample_time_s);
+  DescribeMpcFlight(c, options, mpc.statistics(), &o.details);
   o.details["goals"] = GoalsJson(goals, o.result);
   o.details["simulations"] = SpendJson(0, tuner_simulations, 1);
   return o;
