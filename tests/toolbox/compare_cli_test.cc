@@ -68,6 +68,24 @@ TEST(SeraCompare, AnMpcSolveOverTheSampleTimeIsFlagged) {
   EXPECT_NE(sera::testing::ReadText(out + "/compare.csv").find(",mpc_solves_over_sample_time"), std::string::npos);
 }
 
+// The default goals' poles goal is a PID's: not scored for the MPC, and the
+// table says so beside its "met"; a manual set's is scored.
+TEST(SeraCompare, TheMpcsLoopGoalsAreNotScoredAndSaySo) {
+  const std::string config = ::testing::TempDir() + "/compare_mpc_loop_goals.yaml";
+  const std::string out = ::testing::TempDir() + "/compare_mpc_loop_goals";
+  std::filesystem::remove_all(out);
+  std::ofstream(config) << "scenario:\n  duration_s: 4\n";
+  const CliRun run = Sera("compare --config " + config + " --methods set4,mpc --quiet --out " + out);
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const auto runs = nlohmann::json::parse(std::ifstream(out + "/compare.json"))["runs"];
+  ASSERT_EQ(runs.size(), 2u);
+  EXPECT_EQ(runs[0]["method"], "set4");
+  EXPECT_TRUE(runs[0]["unscored_goals"].empty()) << runs[0].dump();
+  EXPECT_EQ(runs[1]["method"], "mpc");
+  EXPECT_EQ(runs[1]["unscored_goals"], nlohmann::json::array({"poles"})) << runs[1].dump();
+  EXPECT_NE(run.output.find("poles not scored (a goal on a PID's linearised loop)"), std::string::npos) << run.output;
+}
+
 // A missed goal is shown as missed, never as a blank: on the default
 // airframe set 4's joints keep oscillating and never settle, so its
 // settling times read "never" in the table and label bars.png's panels.
@@ -77,6 +95,9 @@ TEST(SeraCompare, AJointThatNeverSettlesIsShownAsNever) {
   const CliRun run = Sera("compare --methods set4 --quiet --out " + out);
   ASSERT_EQ(run.exit_code, 0) << run.output;
   const auto metrics = nlohmann::json::parse(std::ifstream(out + "/compare.json"))["methods"]["set4"]["metrics"];
+  // A PID's poles goal is scored: set 4 is unstable as linearised.
+  const auto set4 = nlohmann::json::parse(std::ifstream(out + "/compare.json"))["runs"][0];
+  EXPECT_TRUE(set4["unscored_goals"].empty()) << set4.dump();
   ASSERT_EQ(metrics["status"], "completed") << metrics.dump();
   ASSERT_TRUE(metrics["settling_time_s"][0].is_null()) << metrics.dump();  // the premise
   EXPECT_NE(run.output.find("never"), std::string::npos) << run.output;

@@ -221,6 +221,7 @@ void ScoreMpc(const SimulationConfig& config, MethodOutcome& o) {
   ScoredGains s = Scored(*problem, o.name, Eigen::VectorXd(), problem->Combine({o.result}));
   o.front = OwnPoint(s);
   o.scored = std::move(s);
+  o.loop_goals_unscored = true;
 }
 
 }  // namespace

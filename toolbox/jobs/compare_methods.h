@@ -60,6 +60,9 @@ struct MethodOutcome {
   /// The result scored on `sera tune`'s goals (its flight of every plant
   /// case; for the MPC its one flight, loop goals unscored).
   std::optional<ScoredGains> scored;
+  /// The MPC: the goals on a PID's linearised loop (margins, poles) were not
+  /// scored, so its "met" covers the flight's goals only.
+  bool loop_goals_unscored = false;
   bool seeded = false;     ///< a seeded method (nsga2, nlopt, ipopt): `seed` applies
   std::uint64_t seed = 0;  ///< the seed it ran with (seeded methods)
   /// The objectives (sera tune's soft goals) of every point of its front

@@ -200,6 +200,10 @@ CompareRun CompareRunOf(const MethodOutcome& o, const tuning::PidTuningProblem& 
     return r;
   }
   for (int goal : problem.constraint_goals()) {
+    if (o.loop_goals_unscored && tuning::IsLoopGoal(problem.goals()[goal].type)) {
+      r.unscored.push_back(problem.goals()[goal].Name());
+      continue;
+    }
     const double v = s.evaluation.goal_values[goal];
     if (!(v > 1.0)) continue;
     const std::string text = HardGoalMiss(problem, s, goal);
@@ -262,6 +266,7 @@ nlohmann::json CompareRunJson(const CompareRun& r, const std::vector<std::string
     j["missed"].push_back({{"goal", m.goal},
                            {"normalised", std::isinf(m.normalised) ? nlohmann::json(nullptr) : nlohmann::json(m.normalised)},
                            {"text", m.text}});
+  j["unscored_goals"] = r.unscored;
   for (size_t k = 0; k < names.size(); ++k)
     j["soft_goals"][names[k]] = std::isnan(r.soft[k]) ? nlohmann::json(nullptr) : nlohmann::json(r.soft[k]);
   return j;
@@ -335,6 +340,8 @@ void PrintCompareRuns(const std::vector<CompareRun>& runs, const std::vector<std
       out << (k ? "; " : " ") << r.missed[k].text;
       if (!std::isinf(r.missed[k].normalised)) out << " (x" << VerdictNumber(r.missed[k].normalised) << ")";
     }
+    for (size_t k = 0; k < r.unscored.size(); ++k)
+      out << (k || !r.missed.empty() ? "; " : " ") << r.unscored[k] << " not scored (a goal on a PID's linearised loop)";
     out << "\n";
   }
 }

@@ -62,6 +62,8 @@ struct CompareRun {
   bool meets_hard_goals = false;
   /// The hard goals missed; a diverged run has one entry, goal "diverged".
   std::vector<GoalMiss> missed;
+  /// Hard goals not scored for this method (the MPC: the loop goals of a PID).
+  std::vector<std::string> unscored;
   /// Soft-goal values in objective order; NaN where the run diverged.
   std::vector<double> soft;
   /// Objectives of its points that fly and meet every hard goal (m x K).
