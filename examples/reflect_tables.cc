@@ -19,6 +19,8 @@
 #include <filesystem>
 
 #include "sera/learning/statistics.h"
+#include "sera/toolbox/io/csv_table.h"
+#include "sera/toolbox/jobs/reflect_claims.h"
 #include "sera/toolbox/jobs/reflect_retune.h"
 #include "sera/toolbox/jobs/reflect_study.h"
 
@@ -47,36 +49,14 @@ std::vector<std::map<std::string, std::string>> ReadCsv(const std::string& name)
   return rows;
 }
 
-int claims_failed = 0, claims_held = 0;
-void Claim(bool holds, const std::string& text, const std::string& why_not = "") {
-  std::printf("  [%s] %s\n", holds ? "holds" : "DOES NOT HOLD", text.c_str());
-  if (holds) {
-    ++claims_held;
-  } else {
-    ++claims_failed;
-    if (!why_not.empty()) std::printf("      why: %s\n", why_not.c_str());
-  }
-}
-
 double Mean(const std::vector<double>& v) { return learning::Summarize(v).mean; }
-
-std::string Set(const std::vector<double>& weights, const std::vector<bool>& in) {
-  std::string s = "{";
-  for (std::size_t i = 0; i < weights.size(); ++i) {
-    if (!in[i]) continue;
-    char b[16];
-    std::snprintf(b, sizeof b, "%s%.2f", s.size() > 1 ? ", " : "", weights[i]);
-    s += b;
-  }
-  return s + "}";
-}
 
 // Beyond the seed: re-tuning (NSGA-II) as the learner on the timeline
 // 0.1 -> 0.15 -> 0.2 -> 0.25 -> 0.3 -> 0.1 kg, against re-tuning at every
 // change and never re-tuning. The margin is fixed before the run: after
 // every change the self-reflective gains score at least 80 % of the
 // performance of always re-tuning's.
-void RetuneClaims(const toolbox::ReflectStudySettings& study) {
+std::vector<toolbox::RetuneTimeline> RetuneTable(const toolbox::ReflectStudySettings& study) {
   constexpr double kMargin = 0.2;
   toolbox::RetuneStudySettings s;
   s.retune.task = study.task;
@@ -142,17 +122,9 @@ void RetuneClaims(const toolbox::ReflectStudySettings& study) {
   }
   std::printf("  total simulations: self-reflective %lld, always %lld, never %lld\n", refl.simulations(),
               always.simulations(), never.simulations());
-  Claim(not_new_free, "R1. re-tuning: a change that is not new costs 0 tunings (one monitoring flight)");
-  Claim(spent_more.empty(), "R2. self-reflective re-tuning spends fewer simulations than re-tuning at every change",
-        "not fewer at " + spent_more);
-  Claim(refl.simulations() < always.simulations(), "R2b. ... and in total (" + std::to_string(refl.simulations()) +
-                                                       " against " + std::to_string(always.simulations()) + ")",
-        "self-reflective " + std::to_string(refl.simulations()) + " vs always " + std::to_string(always.simulations()));
-  Claim(within && always_failed < static_cast<int>(refl.changes.size()),
-        "R3. after every change where always re-tuning's gains fly the task, the self-reflective gains fly it "
-        "too with >= 80 % of its performance (margin 0.2); " + std::to_string(always_failed) +
-            " changes where always's gains fail as well",
-        "see the table: a self-reflective flight failed or scored below the margin where always's flew");
+  (void)within;
+  (void)not_new_free;
+  return lines;
 }
 
 }  // namespace
@@ -257,135 +229,22 @@ int main(int argc, char** argv) {
   std::printf("  total       %8.1f  %8.1f          %8.1f  %8.1f                 %ld/%ld  %ld/%ld\n", sum(af),
               sum(ae), sum(rf), sum(re), seed_af, seed_ae, seed_rf, seed_re);
 
-  std::printf("\nClaims of ch. 2 (notes §5) on our runs\n");
-  bool mono_l = true, mono_s = true, strict_ge = true;
-  for (int w = 1; w < nw; ++w) {
-    mono_l = mono_l && loose[w] >= loose[w - 1];
-    mono_s = mono_s && strict[w] >= strict[w - 1];
+  const std::vector<toolbox::RetuneTimeline> lines = RetuneTable(s);
+  // Every claim with its verdict and the numbers it was computed from
+  // (toolbox/jobs/reflect_claims.h; `sera learn reflect --out` writes them to claims.csv).
+  std::printf("\nClaims of ch. 2 (notes §5) and of re-tuning on our runs: verdict, rule, numbers\n");
+  std::map<std::string, int> counts;
+  for (const toolbox::Claim& c : toolbox::ReflectClaims(r, {true, true, true}, &lines)) {
+    const std::string verdict(toolbox::ClaimVerdictName(c.verdict));
+    ++counts[verdict];
+    std::string lhs, rhs;
+    for (double x : c.lhs) lhs += (lhs.empty() ? "" : " ") + toolbox::FormatDouble(x);
+    for (double x : c.rhs) rhs += (rhs.empty() ? "" : " ") + toolbox::FormatDouble(x);
+    std::printf("  [%s] %s. %s\n      %s: lhs {%s} %s {%s}\n", verdict.c_str(), c.id.c_str(), c.text.c_str(),
+                c.numbers.c_str(), lhs.c_str(), std::string(toolbox::ClaimRuleName(c.rule)).c_str(), rhs.c_str());
   }
-  for (int w = 0; w < nw; ++w) strict_ge = strict_ge && strict[w] >= loose[w] - 1e-12;
-  std::string falls;
-  for (int w = 1; w < nw; ++w) {
-    char b[160];
-    if (loose[w] < loose[w - 1] || strict[w] < strict[w - 1]) {
-      std::snprintf(b, sizeof b, "%s%.2f -> %.2f kg: loose %.3f -> %.3f, strict %.3f -> %.3f", falls.empty() ? "" : "; ",
-                    s.weights[w - 1], s.weights[w], loose[w - 1], loose[w], strict[w - 1], strict[w]);
-      falls += b;
-    }
-  }
-  Claim(mono_l && mono_s, "1. alpha rises with payload against the 0.1 kg policy, both dCQ_e",
-        "alpha falls at " + falls +
-            " (the learned 0.1 kg policy holds a heavier feed-forward than its payload, so it flies the next "
-            "heavier payload at least as well: see 13)");
-  Claim(strict_ge, "2. the strict dCQ_e = 0.05 never gives a smaller alpha");
-  std::vector<bool> new_l(nw), new_l3(nw), new_s(nw);
-  for (int w = 0; w < nw; ++w) {
-    new_l[w] = learning::IsNewSituation(loose[w], th);
-    new_l3[w] = learning::IsNewSituation(loose[w], s.aggressive_alpha_threshold);
-    new_s[w] = learning::IsNewSituation(strict[w], th);
-  }
-  const bool c3 = Set(s.weights, new_l) == "{0.25, 0.30}" && Set(s.weights, new_l3) == "{0.20, 0.25, 0.30}" &&
-                  Set(s.weights, new_s) == "{0.20, 0.25, 0.30}";
-  Claim(c3, "3. new situations: loose/0.5 {0.25, 0.30}, loose/0.3 and strict/0.5 {0.20, 0.25, 0.30}",
-        "ours: loose/0.5 " + Set(s.weights, new_l) + ", loose/0.3 " + Set(s.weights, new_l3) + ", strict/0.5 " +
-            Set(s.weights, new_s));
-  Claim(loose[0] < 0.07, "4. the 0.1 kg policy in its own situation has a near-floor alpha (seed 0.06)",
-        "alpha(0.1 | 0.1 policy) = " + std::to_string(loose[0]));
-  Claim(loose[nw - 1] == 1.0, "5. 0.3 kg under the 0.1 kg policy gives alpha = 1 (episode_max = 3 x init)",
-        "alpha(0.3) = " + std::to_string(loose[nw - 1]));
-
-  bool c7 = true, c8 = true, c12 = true, any_finished = false, any_failed = false;
-  for (int v = 0; v < 3; ++v) {
-    for (int run = 0; run < runs; ++run) {
-      for (int w = 0; w < nw; ++w) {
-        const auto& c = r.table23[v][run][w].report;
-        if (c.status == ReflectionStatus::kNotNew) c7 = c7 && c.tc == 0.0 && c.episodes == 0 && c.failures == 0;
-        if (c.status == ReflectionStatus::kFinished) {
-          any_finished = true;
-          c8 = c8 && c.tc <= variants[v].tc_threshold;
-        }
-        if (c.status == ReflectionStatus::kStable || c.status == ReflectionStatus::kUnstable) {
-          any_failed = true;
-          c12 = c12 && c.tc <= s.reflection.termination.tc_threshold_max;
-        }
-      }
-    }
-  }
-  Claim(c7, "7. situations that are not new have TC = 0, 0 episodes and 0 failures");
-  Claim(c8 && any_finished, "8. every finished reflection ends with TC <= TC_th",
-        any_finished ? "a finished case above TC_th" : "no reflection finished with this budget");
-  auto episodes = [&](int v, double m) {
-    std::vector<double> e;
-    for (int run = 0; run < runs; ++run) {
-      for (int w = 0; w < nw; ++w) {
-        if (std::abs(s.weights[w] - m) < 1e-9) e.push_back(static_cast<double>(r.table23[v][run][w].report.episodes));
-      }
-    }
-    return Mean(e);
-  };
-  Claim(episodes(0, 0.3) > episodes(0, 0.25), "9. 0.3 kg needs more episodes than 0.25 kg",
-        "ours " + std::to_string(episodes(0, 0.3)) + " vs " + std::to_string(episodes(0, 0.25)));
-  Claim(episodes(1, 0.25) >= episodes(0, 0.25), "10. TC_th 0.6 needs at least as many episodes at 0.25 kg as 0.7");
-  Claim(episodes(2, 0.25) >= episodes(0, 0.25), "11. c1, c2 = 20, 80 needs at least as many episodes at 0.25 kg");
-  Claim(!any_failed || c12, "12. a reflection that does not finish still has TC <= TC_th_max (no crash)",
-        "some unfinished reflections ended above TC_th_max (unstable)");
-
-  std::vector<double> perf(nw);
-  for (int w = 0; w < nw; ++w) {
-    std::vector<double> p;
-    for (int run = 0; run < runs; ++run) p.push_back(r.monitor[run][w].outcome.performance);
-    perf[w] = Mean(p);
-  }
-  Claim(perf[0] > perf[1] && perf[1] > perf[2], "13. without reflection performance falls 0.1 -> 0.15 -> 0.2 kg",
-        "performance " + std::to_string(perf[0]) + ", " + std::to_string(perf[1]) + ", " + std::to_string(perf[2]));
-  std::string heaviest;
-  for (int run = 0; run < runs; ++run) {
-    char b[160];
-    const auto& search = r.max_payload_search[run];
-    if (r.max_payload_kg[run] >= 0.0) {
-      std::snprintf(b, sizeof b, "%srun %d: %.2f kg", heaviest.empty() ? "" : "; ", run, r.max_payload_kg[run]);
-    } else {
-      // The search starts at the heaviest weight and stops at the first payload not handled.
-      std::snprintf(b, sizeof b, "%srun %d: none (its first payload, %.2f kg, was %s)", heaviest.empty() ? "" : "; ",
-                    run, search.empty() ? s.weights.back() : search.front().weight_kg,
-                    search.empty() ? "not searched"
-                    : search.front().report.status == ReflectionStatus::kNotNew
-                        ? "not new but its kept policy failed TC_th"
-                        : std::string(learning::ReflectionStatusName(search.front().report.status)).c_str());
-    }
-    heaviest += b;
-  }
-  std::printf("  [info] 16. heaviest payload a reflection finishes from the 0.1 kg policy (seed 0.34 kg): %s\n",
-              heaviest.c_str());
-
-  bool c17 = true, c18 = true;
-  for (int c = 0; c < nw - 1; ++c) {
-    for (int run = 0; run < runs; ++run) {
-      const auto& x = r.mission_reflective[run][c].report;
-      if (!x.new_situation) c17 = c17 && x.failures == 0 && x.episodes == 0;
-    }
-    c18 = c18 && rf[c] <= af[c] && re[c] <= ae[c];
-  }
-  Claim(c17, "17. the self-reflective method spends 0 episodes and 0 failures where alpha <= alpha_th");
-  Claim(c18 && sum(rf) < sum(af) && sum(re) < sum(ae),
-        "18. self-reflective failures and episodes <= always-RL at every change, fewer in total",
-        "see Table 2.4 above");
-  bool c20 = true;
-  for (int c = 1; c < nw - 1; ++c) c20 = c20 && af[c] >= af[c - 1];
-  Claim(c20, "20. always-RL failures grow along the timeline",
-        "our always-RL failures per change do not grow monotonically");
-  if (retest[0] >= 0) {
-    std::vector<bool> nr(nw);
-    for (int w = 0; w < nw; ++w) nr[w] = learning::IsNewSituation(retest[w], th);
-    Claim(Set(s.weights, nr) == "{0.10}", "22. after adapting to 0.25 kg only 0.1 kg is new",
-          "ours: " + Set(s.weights, nr));
-    Claim(retest[2] > retest[4], "23. a decrease (0.25 -> 0.2) has a larger alpha than the same increase (-> 0.3)",
-          "alpha(0.2) = " + std::to_string(retest[2]) + ", alpha(0.3) = " + std::to_string(retest[4]));
-  } else {
-    std::printf("  [info] 22-23 not checked: no run's policy was re-tested after 0.25 kg\n");
-  }
-  RetuneClaims(s);
-  std::printf("\n%d claims hold, %d do not (reasons above and in docs/learning.md, section 'Self-reflective strategy')\n",
-              claims_held, claims_failed);
+  std::printf("\nverdicts:");
+  for (const auto& [verdict, n] : counts) std::printf(" %s %d;", verdict.c_str(), n);
+  std::printf(" (reasons in docs/learning.md, section 'Self-reflective strategy')\n");
   return 0;
 }

@@ -210,7 +210,7 @@ std::optional<DangerousShare> ParseDangerousShare(std::string_view name) {
 namespace {
 
 // (dangerous, available) actions in state s of env.
-std::pair<int, int> DangerousActions(const models::DiscreteEnvironment& env, int s) {
+std::pair<int, int> CountDangerousActions(const models::DiscreteEnvironment& env, int s) {
   const models::ActionMask available = env.available_actions(s);
   int dangerous = 0;
   for (int a = 0; a < env.num_actions(); ++a) {
@@ -221,13 +221,13 @@ std::pair<int, int> DangerousActions(const models::DiscreteEnvironment& env, int
 
 double DangerousFraction(const models::DiscreteEnvironment& env, const QLearner& policy, DangerousShare share) {
   const int start = env.start_state();
-  const auto [dangerous, count] = DangerousActions(env, start);
+  const auto [dangerous, count] = CountDangerousActions(env, start);
   if (share == DangerousShare::kStartState) return count > 0 ? static_cast<double>(dangerous) / count : 0.0;
   if (share == DangerousShare::kSingleAction) return count > 0 && dangerous > 0 ? 1.0 / count : 0.0;
   // Pooled along the greedy path (as RollOutGreedy walks it).
   int d = 0, n = 0, s = start;
   for (int k = 0; k < env.num_states(); ++k) {
-    const auto [ds, ns] = DangerousActions(env, s);
+    const auto [ds, ns] = CountDangerousActions(env, s);
     d += ds;
     n += ns;
     const int a = policy.GreedyAction(s, env.available_actions(s));

@@ -27,10 +27,19 @@ TEST(ReflectTablesExample, PrintsTheSeedsTablesAndChecksItsClaims) {
   EXPECT_THAT(out, HasSubstr("Table 2.3"));
   EXPECT_THAT(out, HasSubstr("Table 2.4"));
   EXPECT_THAT(out, HasSubstr("18400/105783"));  // the seed's totals, read from its CSV
-  EXPECT_THAT(out, HasSubstr("[holds] 2."));
-  EXPECT_THAT(out, HasSubstr("[holds] 7."));
-  EXPECT_THAT(out, HasSubstr("[holds] 17."));
-  EXPECT_THAT(out, HasSubstr("claims hold"));
+  // The rules' own consequences are reported as such, never as findings.
+  EXPECT_THAT(out, HasSubstr("[by construction] 2."));
+  EXPECT_THAT(out, HasSubstr("[by construction] 7."));
+  EXPECT_THAT(out, HasSubstr("[by construction] 17."));
+  EXPECT_THAT(out, ::testing::Not(HasSubstr("[holds] 2.")));
+  // Every claim of notes §5 and R1-R3 gets one of the four verdicts, with its numbers.
+  for (const char* id : {"1a", "1b", "3a", "4", "5", "6", "8b", "9", "12", "13", "16", "18", "20", "21", "22", "23",
+                         "24", "R2", "R3"}) {
+    EXPECT_THAT(out, ::testing::ContainsRegex(std::string("\\[(holds|does not hold|not checked|by construction)\\] ") +
+                                                 id + "\\."))
+        << id;
+  }
+  EXPECT_THAT(out, HasSubstr("verdicts:"));
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include <string>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "tests/common/cli_run.h"
 #include "tests/common/test_files.h"
@@ -55,8 +56,13 @@ TEST(LearnReflectCommand, SituationsThatAreNotNewCostNothing) {
   // alpha_th 1: nothing is ever new, so no episode and no failure anywhere.
   const auto r = Sera(std::string("learn reflect --study mission --alpha-th 1") + kTiny + "--out " + dir.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  const std::string json = ReadText(dir / "results.json");
-  EXPECT_EQ(json.find("\"status\": \"finished\""), std::string::npos);
+  // Every self-reflective change keeps its policy (always-RL learns and may finish).
+  const nlohmann::json json = nlohmann::json::parse(ReadText(dir / "results.json"));
+  ASSERT_FALSE(json["mission"]["changes"].empty());
+  for (const auto& change : json["mission"]["changes"]) {
+    EXPECT_EQ(change["reflective"]["status"], "not-new");
+    EXPECT_EQ(change["reflective"]["episodes"], 0);
+  }
   std::ifstream csv(dir / "costs.csv");
   std::string header, row;
   std::getline(csv, header);
@@ -86,6 +92,15 @@ TEST(LearnReflectCommand, BadInputNamesTheOption) {
   ExpectBadOption("--weights -0.1 0.2", "--weights");
   ExpectBadOption("--levels 0.2 0.1", "--levels");
   ExpectBadOption("--episode-scale 0", "--episode-scale");
+  ExpectBadOption("--episode-scale -0.5", "--episode-scale");
+  ExpectBadOption("--episode-scale nan", "--episode-scale");
+  ExpectBadOption("--runs 0", "--runs");
+  ExpectBadOption("--weights 0.1 -0.2", "--weights");
+  ExpectBadOption("--levels -0.1 0.1", "--levels");
+  ExpectBadOption("--settle-ramp -1", "--settle-ramp");
+  const auto survey = Sera("learn reflect --study tc-survey --flights 0 --out " + ReflectTempDir("bad").string());
+  EXPECT_EQ(survey.exit_code, 2) << survey.output;
+  EXPECT_NE(survey.output.find("--flights"), std::string::npos) << survey.output;
   ExpectBadOption("--c1 -1", "--c1");
   ExpectBadOption("--normalisation n3", "--normalisation");
   ExpectBadOption("--tc-check-every 0", "--tc-check-every");

@@ -4,11 +4,14 @@
 #include "sera/toolbox/jobs/reflect_task.h"
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include <gtest/gtest.h>
 
+#include "sera/learning/learning_curve.h"
 #include "sera/learning/necessity_degree.h"
+#include "sera/toolbox/jobs/reflect_study.h"
 #include "sera/tuning/cascaded_pid_controller.h"
 
 namespace sera::toolbox {
@@ -164,6 +167,53 @@ TEST(PayloadReflectionTask, UnderCompensationBreachesTheFloorAndRaisesAlpha) {
   EXPECT_GT(matched.outcome.performance, under.outcome.performance);
 }
 
+// Issue 23, item 1: on a small fixed task (0.2 kg, from scratch, seeded) the
+// learner reaches the TC of the best fixed policy. The known answer comes
+// from flights that do not learn: every fixed feed-forward level flown on
+// its own (FixedLevelFlight), the best of them by TC; physics says it is
+// the level at the true payload (computed torque then models the payload
+// exactly), which the test checks too.
+TEST(PayloadReflectionTask, LearnerReachesTheBestFixedPolicysTc) {
+  ReflectTaskSettings s;  // the full 15 s task, one decision per task
+  const double payload = 0.2;
+  PayloadReflectionTask task(s, payload);
+  const learning::TerminationParameters tp = task.Termination();
+  double best = std::numeric_limits<double>::infinity();
+  double best_level = -1.0;
+  for (double level : s.levels) {
+    const double tc = learning::TerminationCriterion(FixedLevelFlight(s, payload, level).outcome, tp);
+    if (tc < best) {
+      best = tc;
+      best_level = level;
+    }
+  }
+  EXPECT_NEAR(best_level, payload, 1e-12);
+  ASSERT_LE(best, tp.tc_threshold);
+  learning::Rng rng(learning::StreamSeed(7, 0));
+  const learning::LearningCurve curve = learning::LearnAndCheck(task, tp, 60, 1, rng);
+  EXPECT_NEAR(curve.checks.back().tc, best, 1e-12);
+  EXPECT_DOUBLE_EQ(learning::SettledFraction(curve, tp.tc_threshold, 0.5), 1.0);
+  // The fixed 0.1 kg feed-forward, the designed policy's level, does not settle here.
+  EXPECT_GT(learning::TerminationCriterion(FixedLevelFlight(s, payload, 0.1).outcome, tp), tp.tc_threshold_max);
+}
+
+// With one decision per task a learning flight is replayed, not re-flown,
+// once its action has been flown in this situation; the policy learned is
+// exactly the one learned when every episode is flown.
+TEST(PayloadReflectionTask, ReplayedLearningFlightsLearnWhatFlownOnesDo) {
+  ReflectTaskSettings s = Short();
+  ReflectTaskSettings flown_settings = s;
+  flown_settings.replay_single_decision_flights = false;
+  PayloadReflectionTask replayed(s, 0.15), flown(flown_settings, 0.15);
+  learning::Rng r1(learning::StreamSeed(3, 1)), r2(learning::StreamSeed(3, 1));
+  for (int e = 0; e < 30; ++e) {
+    EXPECT_EQ(replayed.RunEpisode(r1).failed, flown.RunEpisode(r2).failed) << e;
+  }
+  EXPECT_EQ(replayed.policy(), flown.policy());
+  EXPECT_GE(replayed.episode_reuses(), 30 - static_cast<long long>(s.levels.size()));
+  EXPECT_EQ(flown.episode_reuses(), 0);
+}
+
 TEST(ReflectTaskSettings, BadInputNamesTheOption) {
   ReflectTaskSettings s;
   s.levels = {0.2, 0.1};
@@ -180,7 +230,10 @@ TEST(ReflectTaskSettings, BadInputNamesTheOption) {
   s.levels = {-0.1, 0.1};
   EXPECT_THROW(s.Validate(), std::invalid_argument);
   s = {};
-  s.decision_period_samples = 0;
+  s.decision_period_samples = -1;
+  EXPECT_THROW(s.Validate(), std::invalid_argument);
+  s = {};
+  s.settle_ramp = -0.5;
   EXPECT_THROW(s.Validate(), std::invalid_argument);
   EXPECT_THROW(PayloadReflectionTask(ReflectTaskSettings{}, -1.0), std::invalid_argument);
 }

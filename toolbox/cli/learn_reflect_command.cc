@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <numbers>
 #include <optional>
@@ -26,8 +27,13 @@
 #include "sera/toolbox/io/progress.h"
 #include "sera/toolbox/io/run_folder.h"
 #include "sera/toolbox/jobs/learn_reflect_write.h"
+#include "sera/toolbox/jobs/reflect_claims.h"
 #include "sera/toolbox/jobs/reflect_retune.h"
 #include "sera/toolbox/jobs/reflect_study.h"
+#include "sera/toolbox/jobs/reflect_tc_survey.h"
+#include "sera/toolbox/jobs/learn_reflect_write_roc.h"
+#include "sera/toolbox/jobs/learn_reflect_write_tc.h"
+#include "sera/toolbox/jobs/reflect_alpha_roc.h"
 
 namespace sera::toolbox {
 namespace {
@@ -43,7 +49,7 @@ struct ReflectArgs {
   std::vector<double> levels = {0.0, 0.05, 0.10, 0.15, 0.20, 0.25, 0.30, 0.35, 0.40};
   double designed = 0.1;
   double duration = 15.0;
-  int decision_period = 5;
+  int decision_period = 0;
   std::string de_reading = "progress";
   std::string normalisation = "relative";
   std::vector<double> a = {1, 1, 1, 1};
@@ -53,7 +59,11 @@ struct ReflectArgs {
   std::string tc_time = "one-sided";
   std::vector<double> beta = {10000, 800, 50};
   double floor_tolerance = 0.01;
-  double settle_band = 0.02;
+  double settle_band = 0.015;
+  double settle_ramp = 0.5;
+  int flights = 300;
+  int roc_calibration_runs = 0;  // 0: the first half of --runs
+  double spec_band = 0.02;
   double gamma = 0.99, epsilon = 0.1, ridge = 1e-6, converge_tol = 1e-3;
   int replay = 50000, fits = 1, converge_window = 10;
   long long episode_max_init = 10000, always_cap = 30000;
@@ -80,6 +90,7 @@ void ApplyTaskArgs(const ReflectArgs& a, ReflectTaskSettings& t) {
   t.decision_period_samples = a.decision_period;
   t.levels = a.levels;
   t.position_band_m = a.settle_band;
+  t.settle_ramp = a.settle_ramp;
   t.end_effector_change =
       a.de_reading == "body" ? EndEffectorChange::kBodyTravel : EndEffectorChange::kProgress;
   if (a.beta.size() != 3) throw std::invalid_argument("--beta: expected 3 values (beta1 beta2 beta3)");
@@ -183,8 +194,23 @@ void PrintTerminationTable(const IndependentTables& t, const ReflectStudySetting
   }
 }
 
+void PrintLearningTable(const IndependentTables& t, const ReflectStudySettings& s) {
+  std::cout << "\nDoes the learner learn the task? From the " << s.designed_payload_kg
+            << " kg policy, (2.6) budget, no TC stop; share of greedy checks in the second half with TC <= "
+            << s.reflection.termination.tc_threshold << "\n"
+            << "  weight  settled (mean ± sd over runs)  pooled     last TC (mean)   fixed at payload: TC   fixed at "
+            << s.designed_payload_kg << " kg: TC\n";
+  for (const LearningRow& row : t.learning) {
+    std::printf("  %5.2f   %-28s  %4d/%-4d  %-15s  %-20s  %s\n", row.weight_kg,
+                MeanSdText(row.settled_fraction, 3).c_str(), row.settled_checks, row.checks,
+                MeanSdText(row.final_tc, 4).c_str(), Fixed(row.fixed_true_tc, 4).c_str(),
+                Fixed(row.fixed_designed_tc, 4).c_str());
+  }
+}
+
 void ReportIndependent(const ReflectStudyResult& r, const std::filesystem::path& out) {
   const IndependentTables t = TabulateIndependent(r);
+  PrintLearningTable(t, r.settings);
   PrintAlphaTable(t, r.settings);
   const PlotOutcome alpha = WriteAlpha(t, r.settings, out);
   std::cout << "wrote " << (out / "alpha.csv").string() << "\n";
@@ -327,7 +353,7 @@ nlohmann::json SettingsJson(const ReflectStudySettings& s, const ReflectArgs& a)
           {"alpha_th", a.alpha_th}, {"alpha_th_aggressive", a.alpha_th_aggressive}, {"b", a.b}, {"c1", a.c1},
           {"c2", a.c2}, {"tc_th", a.tc_th}, {"tc_th_max", a.tc_th_max}, {"ts_ref", a.ts_ref},
           {"tc_time", a.tc_time}, {"beta", a.beta}, {"floor_tolerance_m", a.floor_tolerance},
-          {"settle_band_m", a.settle_band}, {"gamma", a.gamma}, {"epsilon", a.epsilon}, {"ridge", a.ridge},
+          {"settle_band_m", a.settle_band}, {"settle_ramp", a.settle_ramp}, {"gamma", a.gamma}, {"epsilon", a.epsilon}, {"ridge", a.ridge},
           {"replay", a.replay}, {"fits", a.fits}, {"converge_tol", a.converge_tol},
           {"converge_window", a.converge_window}, {"episode_max_init", a.episode_max_init},
           {"episode_scale", a.episode_scale}, {"episode_max_init_scaled", s.ScaledEpisodeMaxInit()},
@@ -335,8 +361,82 @@ nlohmann::json SettingsJson(const ReflectStudySettings& s, const ReflectArgs& a)
           {"relearn", a.relearn}, {"runs", a.runs}, {"seed", a.seed}};
 }
 
+void PrintSeparation(const std::string& name, const TcSeparation& x) {
+  std::printf("  %-16s  %6d  %6d  %6d  %6d  %7d  %6.3f  %8d\n", name.c_str(), x.good_below, x.good_above, x.bad_below,
+              x.bad_above, x.crashed, x.accuracy(), x.distinct_finite);
+}
+
+// The TC survey (issue 23, item 2): TC on seeded flights against the task's
+// own requirement, for the task's band and every candidate.
+void RunTcSurveyStudy(const ReflectStudySettings& s, const ReflectArgs& a, const std::filesystem::path& out) {
+  TcSurveySettings t;
+  t.task = s.task;
+  t.termination = s.reflection.termination;
+  t.flights = a.flights;
+  t.spec_band_m = a.spec_band;
+  t.seed = a.seed;
+  t.threads = a.threads;
+  const TcSurveyResult r = RunTcSurvey(t);
+  const double th = t.termination.tc_threshold;
+  std::cout << "\nTC survey: " << t.flights << " flights, payloads " << t.payload_min_kg << ".." << t.payload_max_kg
+            << " kg, random level schedules; good = no failure and max(|p - p_r|, |p_e - p_er|) <= " << t.spec_band_m
+            << " m from t_sr on\n  TC <= TC_th (" << th << ") against good:\n"
+            << "  band, ramp        good<=  good>   bad<=   bad>    crashed  agree   distinct\n";
+  PrintSeparation("task (" + FormatDouble(t.task.position_band_m) + ", " + FormatDouble(t.task.settle_ramp) + ")",
+                  SeparateByThreshold(r.flights, th));
+  int c = 0;
+  for (double b : t.bands_m) {
+    for (double ramp : t.ramps) PrintSeparation(FormatDouble(b) + ", " + FormatDouble(ramp), SeparateByThreshold(r.flights, th, c++));
+  }
+  WriteTcSurveyCsv(r, out);
+  std::cout << "wrote " << (out / "tc_survey.csv").string() << "\n";
+  PrintPlot(WriteTcDistribution(r, out));
+}
+
+void PrintConfusion(const std::string& what, const Confusion& c) {
+  std::printf("  %-34s dCQ_e %-5s alpha_th %-5s  fails: predicted %3d, missed %3d | succeeds: false alarm %3d, kept %3d"
+              "  (TPR %.3f, FPR %.3f)\n",
+              what.c_str(), FormatDouble(c.cog_change_e_m).c_str(), FormatDouble(c.alpha_threshold).c_str(),
+              c.true_positive, c.false_negative, c.false_positive, c.true_negative, c.tpr(), c.fpr());
+}
+
+// alpha against failure (issue 23, item 3).
+void RunAlphaRocStudy(const ReflectStudySettings& s, const ReflectArgs& a, const std::filesystem::path& out) {
+  AlphaRocSettings t;
+  t.task = s.task;
+  t.reflection = s.reflection;
+  t.pretrain_episodes = s.ScaledEpisodeMaxInit();
+  t.runs = a.runs;
+  t.calibration_runs = a.roc_calibration_runs > 0 ? a.roc_calibration_runs : a.runs / 2;
+  t.seed = a.seed;
+  t.threads = a.threads;
+  const AlphaRocResult r = RunAlphaRoc(t);
+  int fails = 0;
+  for (const AlphaSample& x : r.samples) fails += x.fails;
+  std::cout << "\nalpha against failure: policies learned at each of " << t.payloads.size()
+            << " payloads (0..0.35 kg) flown at " << t.flown_payloads.size() << " (0..0.35 kg by 0.01), " << t.runs << " runs (" << t.calibration_runs
+            << " choose, " << t.runs - t.calibration_runs << " held out); " << fails << " of " << r.samples.size()
+            << " flights fail (a failure limit, or TC > TC_th)\n";
+  PrintConfusion("chosen on the calibration runs", r.chosen);
+  PrintConfusion("chosen, on the held-out runs", r.chosen_held_out);
+  PrintConfusion("seed defaults, on the held-out runs", r.seed_held_out);
+  WriteAlphaRocCsv(r, out);
+  std::cout << "wrote " << (out / "alpha_roc.csv").string() << ", " << (out / "alpha_samples.csv").string() << "\n";
+  PrintPlot(WriteAlphaRocPlot(r, out));
+}
+
 void RunReflect(const ReflectArgs& a) {
   const ReflectStudySettings s = SettingsFrom(a);
+  if (a.study == "alpha-roc") {
+    const RunFolder folder = ClaimRunFolder(a.out_dir, "reflect", "--out", ExistingOutputFor(a.overwrite));
+    RunAlphaRocStudy(s, a, folder.path());
+    return;
+  }
+  if (a.study == "tc-survey") {
+    const RunFolder folder = ClaimRunFolder(a.out_dir, "reflect", "--out", ExistingOutputFor(a.overwrite));
+    RunTcSurveyStudy(s, a, folder.path());
+    return;
+  }
   ReflectStudies studies;
   studies.independent = a.study == "independent" || a.study == "all";
   studies.mission = a.study == "mission" || a.study == "all";
@@ -362,7 +462,8 @@ void RunReflect(const ReflectArgs& a) {
   }
   if (!r.pretrain_episodes.empty()) {
     std::cout << "greedy executions (monitors, TC checks): " << r.greedy_flights << " flown, " << r.greedy_reuses
-              << " reused (the same levels as the last greedy flight)\n";
+              << " reused (the same levels as the last greedy flight); learning episodes replayed: "
+              << r.episode_reuses << "\n";
     std::cout << "pre-training at " << s.designed_payload_kg << " kg: "
               << MeanSdText(std::vector<double>(r.pretrain_episodes.begin(), r.pretrain_episodes.end()), 1)
               << " episodes\n";
@@ -374,12 +475,26 @@ void RunReflect(const ReflectArgs& a) {
   if (retune) verdict = ReportRetune(retuned, a.retune_margin, out);
   WriteReflectResults(SettingsJson(s, a), r, studies, retuned, verdict, out);
   std::cout << "wrote " << (out / "results.json").string() << "\n";
+  const std::vector<Claim> claims = ReflectClaims(r, studies, retune ? &retuned : nullptr);
+  std::map<std::string, int> counts;
+  std::cout << "\nclaims (notes §5, re-tuning R1-R3):";
+  for (const Claim& c : claims) {
+    const std::string v(ClaimVerdictName(c.verdict));
+    ++counts[v];
+    std::cout << " " << c.id << " " << (v == "holds" ? "+" : v == "does not hold" ? "-" : v == "by construction" ? "c" : "?");
+  }
+  std::cout << "\n ";
+  for (const auto& [v, n] : counts) std::cout << " " << v << " " << n << ";";
+  std::cout << " (+ holds, - does not hold, c by construction, ? not checked)\n";
+  WriteClaimsCsv(claims, out);
+  std::cout << "wrote " << (out / "claims.csv").string() << "\n";
 }
 
 // The study, its folder and the payload task (ch. 2 §2.6.1).
 void AddTaskOptions(CLI::App* cmd, ReflectArgs& a) {
-  cmd->add_option("--study", a.study, "independent|mission|max-payload|retune|all (default all)")
-      ->check(CLI::IsMember({"independent", "mission", "max-payload", "retune", "all"}));
+  cmd->add_option("--study", a.study, "independent|mission|max-payload|retune|tc-survey|alpha-roc|all (default all; all includes neither tc-survey "
+                  "nor alpha-roc)")
+      ->check(CLI::IsMember({"independent", "mission", "max-payload", "retune", "tc-survey", "alpha-roc", "all"}));
   AddOutputOptions(cmd, &a.out_dir, &a.overwrite, "output folder (default runs/reflect-<timestamp>)");
   cmd->add_option("--gains", a.gains, "PID gain set of the execution layer (default set4)");
   cmd->add_option("--weights", a.weights, "payloads (kg), strictly increasing (default 0.1 0.15 0.2 0.25 0.3)")
@@ -388,7 +503,7 @@ void AddTaskOptions(CLI::App* cmd, ReflectArgs& a) {
                   "payload feed-forward levels (kg), the MDP's actions, strictly increasing (default 0 0.05 .. 0.4)");
   cmd->add_option("--designed-payload", a.designed, "payload the first policy is learned for (default 0.1 kg)");
   cmd->add_option("--duration", a.duration, "task duration (s, default 15)");
-  cmd->add_option("--decision-period", a.decision_period, "control samples per decision epoch (default 5 = 0.1 s)");
+  cmd->add_option("--decision-period", a.decision_period, "control samples per decision epoch; 0 (default): one decision per task, the level held throughout; 5 = 0.1 s epochs");
   cmd->add_option("--de-reading", a.de_reading,
                   "Delta E of (2.1): progress toward p_er (default) or body (the arm's travel in the body frame)")
       ->check(CLI::IsMember({"progress", "body"}));
@@ -418,7 +533,14 @@ void AddTerminationOptions(CLI::App* cmd, ReflectArgs& a) {
   cmd->add_option("--tc-time", a.tc_time, "time term of (2.7): one-sided (default), symmetric, relative");
   cmd->add_option("--beta", a.beta, "beta1 beta2 beta3 of the reward (default 10000 800 50)");
   cmd->add_option("--floor-tolerance", a.floor_tolerance, "altitude floor tolerance below 0.3 m (m, default 0.01)");
-  cmd->add_option("--settle-band", a.settle_band, "|p - p_r|, |p_e - p_er| band of t_s (m, default 0.02)");
+  cmd->add_option("--settle-band", a.settle_band, "|p - p_r|, |p_e - p_er| band of t_s (m, default 0.015, calibrated by --study tc-survey)");
+  cmd->add_option("--settle-ramp", a.settle_ramp,
+                  "the band's edge is graded over [band, band (1 + ramp)]; 0: the hard band (default 0.5)");
+  cmd->add_option("--roc-calibration-runs", a.roc_calibration_runs,
+                  "alpha-roc: runs that choose dCQ_e and alpha_th; the rest are held out (default: half of --runs)");
+  cmd->add_option("--flights", a.flights, "flights of the TC survey (study tc-survey, default 300)");
+  cmd->add_option("--spec-band", a.spec_band,
+                  "tolerance of the task requirement the TC survey labels flights by (m, default 0.02)");
 }
 
 // The AVI learner, its budgets, the max-payload search and the runs.

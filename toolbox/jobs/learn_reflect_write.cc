@@ -182,6 +182,30 @@ std::string Link1PlotScript(const ReflectStudyResult& r, const std::string& line
   return gl.str();
 }
 
+std::vector<LearningRow> TabulateLearning(const ReflectStudyResult& r) {
+  const ReflectStudySettings& s = r.settings;
+  const double th = s.reflection.termination.tc_threshold;
+  std::vector<LearningRow> rows;
+  for (std::size_t w = 0; w < s.weights.size(); ++w) {
+    LearningRow row;
+    row.weight_kg = s.weights[w];
+    for (int run = 0; run < s.runs; ++run) {
+      const LearningCheck& c = r.learning_checks[run][w];
+      row.settled_fraction.push_back(c.settled_fraction);
+      row.final_tc.push_back(c.curve.checks.empty() ? 0.0 : c.curve.checks.back().tc);
+      for (const learning::TcCheck& h : c.curve.checks) {
+        if (2 * h.episode <= c.curve.episodes) continue;  // the second half, as SettledFraction
+        ++row.checks;
+        row.settled_checks += h.tc <= th;
+      }
+    }
+    row.fixed_true_tc = r.fixed_true_tc[w];
+    row.fixed_designed_tc = r.fixed_designed_tc[w];
+    rows.push_back(row);
+  }
+  return rows;
+}
+
 nlohmann::json IndependentJson(const ReflectStudyResult& r) {
   const ReflectStudySettings& s = r.settings;
   const int runs = s.runs, nw = static_cast<int>(s.weights.size());
@@ -208,7 +232,31 @@ nlohmann::json IndependentJson(const ReflectStudyResult& r) {
       monitor.push_back(m);
     }
   }
-  return {{"monitor", monitor}, {"table_2_3", table}};
+  nlohmann::json checks = nlohmann::json::array();
+  for (int run = 0; run < runs; ++run) {
+    for (int w = 0; w < nw; ++w) {
+      const LearningCheck& c = r.learning_checks[run][w];
+      nlohmann::json episodes = nlohmann::json::array(), tc = nlohmann::json::array();
+      for (const learning::TcCheck& h : c.curve.checks) {
+        episodes.push_back(h.episode);
+        tc.push_back(Number(h.tc));
+      }
+      long long failures = 0;
+      for (char f : c.curve.episode_failed) failures += f;
+      checks.push_back({{"run", run}, {"weight_kg", c.weight_kg}, {"alpha", c.alpha}, {"budget", c.budget},
+                        {"failures", failures}, {"settled_fraction", c.settled_fraction}, {"episode", episodes},
+                        {"tc", tc}});
+    }
+  }
+  nlohmann::json settled = nlohmann::json::array();
+  for (const LearningRow& row : TabulateLearning(r)) {
+    settled.push_back({{"weight_kg", row.weight_kg}, {"per_run", row.settled_fraction},
+                       {"mean", Stat(row.settled_fraction).mean}, {"sd", Stat(row.settled_fraction).sd},
+                       {"pooled", row.checks ? static_cast<double>(row.settled_checks) / row.checks : 0.0},
+                       {"checks", row.checks}, {"fixed_true_payload_tc", Number(row.fixed_true_tc)},
+                       {"fixed_designed_payload_tc", Number(row.fixed_designed_tc)}});
+  }
+  return {{"monitor", monitor}, {"table_2_3", table}, {"settled_fraction", settled}, {"learning_checks", checks}};
 }
 
 nlohmann::json MissionJson(const ReflectStudyResult& r) {
@@ -281,6 +329,7 @@ IndependentTables TabulateIndependent(const ReflectStudyResult& r) {
   for (std::size_t v = 0; v < variants.size(); ++v) {
     for (int w = 0; w < nw; ++w) t.termination.push_back(TabulateTermination(r, variants[v], r.table23[v], w));
   }
+  t.learning = TabulateLearning(r);
   return t;
 }
 

@@ -45,9 +45,21 @@ struct TerminationRow {
   int finished = 0, stable = 0, unstable = 0, not_new = 0;
 };
 
+/// Does the learner learn the task at one payload (issue 23, item 1): the
+/// share of greedy checks in the second half of each run's budget with
+/// TC <= TC_th, per run, beside the fixed feed-forward baselines.
+struct LearningRow {
+  double weight_kg = 0.0;
+  std::vector<double> settled_fraction;  ///< per run
+  std::vector<double> final_tc;          ///< per run, the last check's TC
+  int checks = 0, settled_checks = 0;    ///< pooled over runs (second halves)
+  double fixed_true_tc = 0.0, fixed_designed_tc = 0.0;
+};
+
 struct IndependentTables {
   std::vector<AlphaRow> alpha;               ///< per payload
   std::vector<TerminationRow> termination;  ///< per variant, per payload
+  std::vector<LearningRow> learning;         ///< per payload
 };
 
 IndependentTables TabulateIndependent(const ReflectStudyResult& result);

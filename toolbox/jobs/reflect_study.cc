@@ -176,9 +176,11 @@ ReflectStudyResult RunReflectStudy(const ReflectStudySettings& settings, const R
   // until the end; every job draws its own stream, so the pool's order
   // changes nothing in the results.
   std::atomic<long long> flights{0}, reuses{0};
+  std::atomic<long long> episode_reuses{0};
   auto count = [&](const PayloadReflectionTask& task) {
     flights += task.greedy_flights();
     reuses += task.greedy_reuses();
+    episode_reuses += task.episode_reuses();
   };
   std::vector<std::function<void()>> always_jobs, search_jobs, reflective_jobs, table_jobs, monitor_jobs;
 
@@ -191,6 +193,39 @@ ReflectStudyResult RunReflectStudy(const ReflectStudySettings& settings, const R
         task.SetPolicy(designed[run]);
         result.monitor[run][w] = task.ExecuteGreedy();
         count(task);
+      });
+    }
+    result.learning_checks.assign(runs, std::vector<LearningCheck>(weights));
+    for (int i = 0; i < runs * weights; ++i) {
+      table_jobs.push_back([&, i] {
+        const int run = i / weights, w = i % weights;
+        PayloadReflectionTask task(settings.task, settings.weights[w]);
+        task.SetPolicy(designed[run]);
+        const learning::SelfReflectionSettings rs = CaseSettings(settings, task);
+        LearningCheck& c = result.learning_checks[run][w];
+        c.run = run;
+        c.weight_kg = settings.weights[w];
+        c.alpha = learning::NecessityDegree(task.ExecuteGreedy().reading, rs.necessity);
+        c.budget = learning::MaxEpisodes(c.alpha, rs.episode_max_init, rs.b, rs.necessity.alpha_threshold);
+        learning::Rng rng(learning::StreamSeed(settings.seed, CaseStream(run, 8, w)));
+        c.curve = learning::LearnAndCheck(task, rs.termination, c.budget, rs.tc_check_every, rng);
+        c.settled_fraction = learning::SettledFraction(c.curve, rs.termination.tc_threshold, 0.5);
+        count(task);
+      });
+    }
+    result.fixed_true.resize(weights);
+    result.fixed_designed.resize(weights);
+    result.fixed_true_tc.resize(weights);
+    result.fixed_designed_tc.resize(weights);
+    for (int w = 0; w < weights; ++w) {
+      monitor_jobs.push_back([&, w] {
+        const double m = settings.weights[w];
+        const PayloadReflectionTask refs(settings.task, m);
+        const learning::SelfReflectionSettings rs = CaseSettings(settings, refs);
+        result.fixed_true[w] = FixedLevelFlight(settings.task, m, m);
+        result.fixed_designed[w] = FixedLevelFlight(settings.task, m, settings.designed_payload_kg);
+        result.fixed_true_tc[w] = learning::TerminationCriterion(result.fixed_true[w].outcome, rs.termination);
+        result.fixed_designed_tc[w] = learning::TerminationCriterion(result.fixed_designed[w].outcome, rs.termination);
       });
     }
     const std::vector<TerminationVariant> variants = Table23Variants();
@@ -303,7 +338,15 @@ ReflectStudyResult RunReflectStudy(const ReflectStudySettings& settings, const R
   }
   result.greedy_flights = flights;
   result.greedy_reuses = reuses;
+  result.episode_reuses = episode_reuses;
   return result;
+}
+
+learning::TaskExecution FixedLevelFlight(const ReflectTaskSettings& task, double payload_kg, double level_kg) {
+  ReflectTaskSettings fixed = task;
+  fixed.levels = {level_kg};  // exactly this level, on the levels grid or not
+  PayloadReflectionTask flight(fixed, payload_kg);
+  return flight.ExecuteSchedule({0}, nullptr);
 }
 
 }  // namespace sera::toolbox

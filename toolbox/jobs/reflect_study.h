@@ -24,6 +24,7 @@
 
 #include <Eigen/Core>
 
+#include "sera/learning/learning_curve.h"
 #include "sera/learning/self_reflection.h"
 #include "sera/toolbox/jobs/reflect_task.h"
 
@@ -63,6 +64,18 @@ struct ReflectCase {
   learning::ReflectionReport report;
 };
 
+// Does the learner learn the task? (issue 23, item 1): from the designed
+// policy, learn at one weight for its (2.6) budget with no TC stop, checking
+// the greedy TC every tc_check_every episodes.
+struct LearningCheck {
+  int run = 0;
+  double weight_kg = 0.0;
+  double alpha = 0.0;       // of the designed policy at this weight (sets the budget)
+  long long budget = 0;     // (2.6): episode_max_init, or more when new
+  learning::LearningCurve curve;
+  double settled_fraction = 0.0;  // checks in the second half of the budget with TC <= TC_th
+};
+
 // Table 2.3's parameter variants.
 struct TerminationVariant {
   double c1, c2, tc_threshold;
@@ -76,6 +89,12 @@ struct ReflectStudyResult {
   std::vector<bool> pretrain_converged;
   // Independent: [run][weight] monitoring readings against the 0.1 kg policy.
   std::vector<std::vector<learning::TaskExecution>> monitor;
+  // Independent: [run][weight] learning checks, and the fixed feed-forward
+  // baselines per weight (no learning, the same flights in every run): the
+  // level at the true payload (the best fixed policy) and at the designed one.
+  std::vector<std::vector<LearningCheck>> learning_checks;
+  std::vector<learning::TaskExecution> fixed_true, fixed_designed;
+  std::vector<double> fixed_true_tc, fixed_designed_tc;
   // Independent: [variant][run][weight] reflections from the 0.1 kg policy.
   std::vector<std::vector<std::vector<ReflectCase>>> table23;
   // Mission: [run][change] self-reflective and always-RL, change i is
@@ -97,6 +116,7 @@ struct ReflectStudyResult {
   // Greedy executions (monitors and TC checks) flown, and reused because the
   // policy chose the same levels as the last greedy flight (the same flight).
   long long greedy_flights = 0, greedy_reuses = 0;
+  long long episode_reuses = 0;  // single-decision learning flights replayed
 };
 
 struct ReflectStudies {
@@ -111,6 +131,9 @@ using ReflectProgress = std::function<void(const std::string&, int, int)>;
 // Runs the selected studies. Throws std::invalid_argument for invalid settings.
 ReflectStudyResult RunReflectStudy(const ReflectStudySettings& settings, const ReflectStudies& studies,
                                    const ReflectProgress& progress);
+
+// The flight of a fixed feed-forward at `level_kg` (no learning) at `payload_kg`.
+learning::TaskExecution FixedLevelFlight(const ReflectTaskSettings& task, double payload_kg, double level_kg);
 
 // α of `reading` with the study's necessity parameters but ΔC_Qe replaced.
 double AlphaWith(const ReflectStudySettings& s, const learning::SituationReading& reading,

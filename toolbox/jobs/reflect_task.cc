@@ -10,6 +10,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "sera/learning/settling_time.h"
 #include "sera/models/aerial_manipulator.h"
 #include "sera/tuning/cascaded_pid_controller.h"
 #include "sera/tuning/closed_loop_stepper.h"
@@ -61,8 +62,9 @@ void ReflectTaskSettings::Validate() const {
   if (!(duration_s > 0.0 && duration_s <= 3600.0)) {
     throw std::invalid_argument(FieldGot("--duration", "(0, 3600] s", duration_s));
   }
-  if (decision_period_samples < 1 || decision_period_samples > 100000) {
-    throw std::invalid_argument(FieldGot("--decision-period", "1..100000 samples", decision_period_samples));
+  if (decision_period_samples < 0 || decision_period_samples > 100000) {
+    throw std::invalid_argument(FieldGot("--decision-period", "0..100000 samples (0: one decision per task)",
+                                         decision_period_samples));
   }
   if (levels.empty()) throw std::invalid_argument("--levels: expected at least one level (kg)");
   for (std::size_t i = 0; i < levels.size(); ++i) {
@@ -75,7 +77,10 @@ void ReflectTaskSettings::Validate() const {
     }
   }
   if (!(position_band_m > 0.0 && std::isfinite(position_band_m))) {
-    throw std::invalid_argument(FieldGot("--position-band", "> 0 m", position_band_m));
+    throw std::invalid_argument(FieldGot("--settle-band", "> 0 m", position_band_m));
+  }
+  if (!(settle_ramp >= 0.0 && std::isfinite(settle_ramp))) {
+    throw std::invalid_argument(FieldGot("--settle-ramp", ">= 0 (a multiple of the band)", settle_ramp));
   }
   std::string why;
   if (!reward.IsValid(&why)) throw std::invalid_argument(why);
@@ -95,9 +100,30 @@ void ReflectTaskSettings::Validate() const {
 struct PayloadReflectionTask::Flight {
   bool failed = false;
   learning::TaskExecution execution;
+  std::vector<ObservedTransition> observed;  // what a learning flight taught the AVI
 };
 
 namespace {
+
+// One sample of the task relative to its goal, from the measured state.
+learning::PayloadTaskState TaskState(const models::AerialManipulator<double>& geometry, const Eigen::VectorXd& q,
+                                     const Eigen::VectorXd& qd, const Eigen::Vector3d& p_r,
+                                     const Eigen::Vector3d& p_er) {
+  const Eigen::Vector3d p = q.head<3>();
+  const Eigen::Vector3d pe = geometry.EndEffectorPosition(q);
+  const Eigen::Vector3d ped = geometry.EndEffectorVelocity(q, qd);
+  learning::PayloadTaskState s;
+  for (int a = 0; a < 3; ++a) {
+    s.position_error_m[a] = p[a] - p_r[a];
+    s.velocity_mps[a] = qd[a];
+    s.end_effector_error_m[a] = pe[a] - p_er[a];
+    s.end_effector_velocity_mps[a] = ped[a];
+  }
+  s.altitude_m = p[2];
+  s.roll_rad = q[3];
+  s.pitch_rad = q[4];
+  return s;
+}
 
 // The tactical level over the operational one: every decision epoch the MDP
 // picks a level a and the PID's nominal payload becomes levels[a]
@@ -107,14 +133,16 @@ class AdjustingController final : public tuning::Controller {
  public:
   AdjustingController(const ReflectTaskSettings& settings, const tuning::Scenario& scenario,
                       learning::LinearFittedQ& avi, learning::Rng* explore, bool learn,
-                      FlightSeries* series)
+                      FlightSeries* series, const std::vector<int>* schedule)
       : settings_(settings), scenario_(scenario), avi_(avi), explore_(explore), learn_(learn),
-        series_(series), geometry_(WithPayload(0.0)), p_r_(TaskPositionReference()),
+        series_(series), schedule_(schedule), settling_(settings.position_band_m, settings.settle_ramp),
+        geometry_(WithPayload(0.0)), p_r_(TaskPositionReference()),
         p_er_(TaskEndEffectorReference()),
         pid_(TaskGains(settings), WithPayload(settings.levels[0]),
              tuning::CascadedPidOptions{}) {
     samples_ = scenario.num_samples();
     ts_ = scenario.sample_time_s;
+    period_ = settings.DecisionPeriod(samples_);
   }
 
   void Reset() override { pid_.Reset(); }
@@ -126,17 +154,7 @@ class AdjustingController final : public tuning::Controller {
     const double t = in.t;
     const Eigen::Vector3d p = q.head<3>();
     const Eigen::Vector3d pe = geometry_.EndEffectorPosition(q);
-    learning::PayloadTaskState s;
-    for (int a = 0; a < 3; ++a) {
-      s.position_error_m[a] = p[a] - p_r_[a];
-      s.velocity_mps[a] = qd[a];
-      s.end_effector_error_m[a] = pe[a] - p_er_[a];
-    }
-    const Eigen::Vector3d ped = geometry_.EndEffectorVelocity(q, qd);
-    for (int a = 0; a < 3; ++a) s.end_effector_velocity_mps[a] = ped[a];
-    s.altitude_m = p[2];
-    s.roll_rad = q[3];
-    s.pitch_rad = q[4];
+    const learning::PayloadTaskState s = TaskState(geometry_, q, qd, p_r_, p_er_);
     const double r = learning::PayloadReward(s, settings_.reward);
     const bool failure = learning::IsPayloadFailure(s, r, settings_.reward);
     const bool tilted = std::abs(s.roll_rad) > settings_.reward.max_tilt_rad ||
@@ -146,8 +164,8 @@ class AdjustingController final : public tuning::Controller {
     const std::vector<double> f = learning::PayloadFeatures(s, settings_.reward);
     const bool last = in.k >= samples_;
     if (in.k > 0) epoch_reward_ += r;
-    if (in.k > 0 && (failure || last || in.k % settings_.decision_period_samples == 0)) {
-      if (learn_ && !previous_features_.empty()) avi_.Observe(previous_features_, action_, epoch_reward_, f, failure || last);
+    if (in.k > 0 && (failure || last || in.k % period_ == 0)) {
+      if (learn_ && !previous_features_.empty()) Learn(previous_features_, action_, epoch_reward_, f, failure || last);
       epoch_reward_ = 0.0;
     }
     if (failure) failed_ = true;
@@ -156,8 +174,9 @@ class AdjustingController final : public tuning::Controller {
     // beyond the limit: the flight loop stops after this sample.
     if (failure && (learn_ || tilted)) stop_ = true;
     if (stop_) return pid_.Update(in);
-    if (in.k % settings_.decision_period_samples == 0) {
-      const int next = explore_ ? avi_.Act(f, *explore_) : avi_.Greedy(f);
+    if (in.k % period_ == 0) {
+      const int next = schedule_ ? ScheduledLevel(in.k / period_)
+                       : explore_ ? avi_.Act(f, *explore_) : avi_.Greedy(f);
       if (next != applied_) {
         pid_.SetNominalPayload(settings_.levels[next]);
         applied_ = next;
@@ -172,6 +191,7 @@ class AdjustingController final : public tuning::Controller {
       series_->eta1.push_back(q[6]);
       series_->z.push_back(p[2]);
       series_->level.push_back(settings_.levels[action_]);
+      series_->error.push_back(std::max((p - p_r_).norm(), (pe - p_er_).norm()));
     }
     return out;
   }
@@ -184,9 +204,8 @@ class AdjustingController final : public tuning::Controller {
       failed_ = true;
       tilted_ = true;
       if (learn_ && !previous_features_.empty()) {
-        avi_.Observe(previous_features_, action_,
-                     epoch_reward_ + settings_.reward.beta3 * settings_.reward.r3_value,
-                     previous_features_, true);
+        Learn(previous_features_, action_, epoch_reward_ + settings_.reward.beta3 * settings_.reward.r3_value,
+              previous_features_, true);
       }
     }
   }
@@ -212,16 +231,28 @@ class AdjustingController final : public tuning::Controller {
       e.outcome.position_m[a] = last_p_[a];
       e.outcome.attitude_rad[a] = last_attitude_[a];
     }
-    e.outcome.settled = !failed_ && !violating_at_end_;
-    e.outcome.settling_time_s = e.outcome.settled ? (last_violation_ < 0.0 ? 0.0 : last_violation_ + ts_)
-                                                  : scenario_.duration_s;
+    e.outcome.settled = !failed_ && settling_.InBandAtEnd();
+    e.outcome.settling_time_s = settling_.GradedTime();
     e.outcome.crashed = failed_;
     // A flight cut short has a smaller ITSE: it scores 0, never more.
     e.outcome.performance = tilted_ || (failed_ && learn_) || itse_ <= 0.0 ? 0.0 : 100.0 / itse_;
     return e;
   }
 
+  // Every transition the flight taught the AVI, in order.
+  std::vector<ObservedTransition>& observed() { return observed_; }
+
  private:
+  void Learn(const std::vector<double>& f, int a, double reward, const std::vector<double>& next, bool end) {
+    avi_.Observe(f, a, reward, next, end);
+    observed_.push_back({f, a, reward, next, end});
+  }
+
+  int ScheduledLevel(int epoch) const {
+    const std::vector<int>& s = *schedule_;
+    return s[std::min<std::size_t>(static_cast<std::size_t>(epoch), s.size() - 1)];
+  }
+
   // Extremes, settling and ITSE (positions in m, angles in degrees, A23).
   void Measure(const tuning::ControllerInput& in, const Eigen::Vector3d& p, const Eigen::Vector3d& pe,
                bool failure) {
@@ -239,10 +270,7 @@ class AdjustingController final : public tuning::Controller {
     last_pe_ = pe;
     last_p_ = p;
     last_attitude_ = q.segment<3>(3);
-    const bool violating = (p - p_r_).norm() > settings_.position_band_m ||
-                           (pe - p_er_).norm() > settings_.position_band_m;
-    if (violating) last_violation_ = in.t;
-    violating_at_end_ = violating;
+    settling_.Add(in.t, std::max((p - p_r_).norm(), (pe - p_er_).norm()));
     if (failure && learn_) return;
     double e2 = (p - p_r_).squaredNorm();
     for (int a = 3; a < 6; ++a) e2 += (q[a] / kDeg) * (q[a] / kDeg);
@@ -259,12 +287,16 @@ class AdjustingController final : public tuning::Controller {
   learning::Rng* explore_;
   bool learn_;
   FlightSeries* series_;
+  const std::vector<int>* schedule_;
+  learning::SettlingMeter settling_;
   models::AerialManipulator<double> geometry_;
   Eigen::Vector3d p_r_, p_er_;
   tuning::CascadedPidController pid_;
   int applied_ = 0;  // the level the PID's nominal model holds
   int samples_ = 0;
+  int period_ = 5;
   double ts_ = 0.02;
+  std::vector<ObservedTransition> observed_;
 
   int action_ = 0;
   std::vector<double> previous_features_;
@@ -276,8 +308,6 @@ class AdjustingController final : public tuning::Controller {
   Eigen::Vector3d first_pe_body_ = Eigen::Vector3d::Zero(), last_pe_body_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d first_pe_ = Eigen::Vector3d::Zero(), last_pe_ = Eigen::Vector3d::Zero(), last_p_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d last_attitude_ = Eigen::Vector3d::Zero();
-  double last_violation_ = -1.0;
-  bool violating_at_end_ = true;
   double itse_ = 0.0;
   std::vector<GreedyDecision> decisions_;
 };
@@ -303,6 +333,7 @@ void PayloadReflectionTask::SetPayload(double payload_kg) {
   }
   payload_kg_ = payload_kg;
   greedy_cache_ = {};
+  episode_memo_.assign(settings_.levels.size(), EpisodeMemo{});
   simulator_ = std::make_unique<tuning::ClosedLoopSimulator>(WithPayload(payload_kg), tuning::PlantOptions{},
                                                              scenario_, tuning::SimulationOptions{});
 }
@@ -318,16 +349,17 @@ learning::TerminationParameters PayloadReflectionTask::Termination() const {
 }
 
 PayloadReflectionTask::Flight PayloadReflectionTask::Fly(learning::Rng* explore, bool learn,
-                                                         FlightSeries* series) {
-  AdjustingController controller(settings_, scenario_, avi_, explore, learn, series);
+                                                         FlightSeries* series,
+                                                         const std::vector<int>* schedule) {
+  AdjustingController controller(settings_, scenario_, avi_, explore, learn, series, schedule);
   tuning::ClosedLoopStepper loop(*simulator_, controller, /*record_trajectory=*/false);
   tuning::StepStatus status = tuning::StepStatus::kRunning;
   while (status == tuning::StepStatus::kRunning && !controller.stop_requested()) status = loop.Step();
   const bool diverged = status == tuning::StepStatus::kDiverged || status == tuning::StepStatus::kIntegratorFailed;
   controller.Finish(diverged);
   if (learn) avi_.EndEpisode();
-  Flight flight{controller.failed(), controller.Execution()};
-  if (!learn) {
+  Flight flight{controller.failed(), controller.Execution(), std::move(controller.observed())};
+  if (!learn && schedule == nullptr) {
     greedy_cache_.valid = true;
     greedy_cache_.decisions = std::move(controller.decisions());
     greedy_cache_.execution = flight.execution;
@@ -360,7 +392,7 @@ long long PayloadReflectionTask::Pretrain(long long max_episodes, learning::Rng&
   long long e = 0;
   while (e < max_episodes) {
     ++e;
-    Fly(&rng, /*learn=*/true, nullptr);
+    RunEpisode(rng);
     if (avi_.Converged()) break;
   }
   return e;
@@ -368,11 +400,55 @@ long long PayloadReflectionTask::Pretrain(long long max_episodes, learning::Rng&
 
 void PayloadReflectionTask::BeginLearning() {
   avi_.ResetConvergence();
-  if (settings_.clear_replay_on_change) avi_.ClearReplay();
+  if (!settings_.clear_replay_on_change) return;
+  avi_.ClearReplay();
+  if (SingleDecision()) ReseekOptimistically();
+}
+
+void PayloadReflectionTask::ReseekOptimistically() {
+  // The old situation's values do not hold in the new one: an untried level
+  // kept its old value, which could stay below the value of a level that
+  // never settles here, and then it was tried only by ε (issue 23: 1 run
+  // in 3 at 0.3 kg found the matched level after 241 of 300 episodes).
+  // Every level is re-valued from 0, which is optimistic (r(s) <= 0), so
+  // each is flown once before the greedy policy settles on the best; a tie
+  // of 1e-9 per level of distance makes the search start at the current
+  // level and move outward.
+  const int current = avi_.Greedy(InitialFeatures());
+  Eigen::MatrixXd w = Eigen::MatrixXd::Zero(avi_.num_actions(), avi_.num_features());
+  if (settings_.reward.bias_feature) {
+    for (int a = 0; a < avi_.num_actions(); ++a) w(a, 0) = -1e-9 * std::abs(a - current);
+  }
+  avi_.SetWeights(w);
+}
+
+bool PayloadReflectionTask::SingleDecision() const {
+  return settings_.DecisionPeriod(scenario_.num_samples()) > scenario_.num_samples();
+}
+
+std::vector<double> PayloadReflectionTask::InitialFeatures() const {
+  const models::AerialManipulator<double> geometry(WithPayload(0.0));
+  const Eigen::VectorXd& qd = scenario_.initial_qd;
+  return learning::PayloadFeatures(
+      TaskState(geometry, scenario_.initial_q, qd, TaskPositionReference(), TaskEndEffectorReference()),
+      settings_.reward);
 }
 
 learning::EpisodeResult PayloadReflectionTask::RunEpisode(learning::Rng& rng) {
-  return {Fly(&rng, /*learn=*/true, nullptr).failed};
+  if (!SingleDecision()) return {Fly(&rng, /*learn=*/true, nullptr).failed};
+  // The one decision, drawn exactly as the flight's controller would draw it at k = 0.
+  const int a = avi_.Act(InitialFeatures(), rng);
+  EpisodeMemo& memo = episode_memo_[a];
+  if (memo.valid && settings_.replay_single_decision_flights) {
+    for (const ObservedTransition& t : memo.observed) avi_.Observe(t.features, t.action, t.reward, t.next_features, t.end);
+    avi_.EndEpisode();
+    ++episode_reuses_;
+    return {memo.failed};
+  }
+  const std::vector<int> schedule = {a};
+  Flight flight = Fly(nullptr, /*learn=*/true, nullptr, &schedule);
+  memo = {true, flight.failed, std::move(flight.observed)};
+  return {memo.failed};
 }
 
 learning::TaskExecution PayloadReflectionTask::ExecuteGreedy() { return ExecuteGreedy(nullptr); }
@@ -388,6 +464,18 @@ learning::TaskExecution PayloadReflectionTask::ExecuteGreedy(FlightSeries* serie
   }
   ++greedy_flights_;
   return Fly(nullptr, /*learn=*/false, series).execution;
+}
+
+learning::TaskExecution PayloadReflectionTask::ExecuteSchedule(const std::vector<int>& schedule,
+                                                               FlightSeries* series) {
+  if (schedule.empty()) throw std::invalid_argument("schedule: expected at least one level index");
+  for (int a : schedule) {
+    if (a < 0 || a >= static_cast<int>(settings_.levels.size())) {
+      throw std::invalid_argument("schedule: level index " + std::to_string(a) + " outside [0, " +
+                                  std::to_string(settings_.levels.size() - 1) + "]");
+    }
+  }
+  return Fly(nullptr, /*learn=*/false, series, &schedule).execution;
 }
 
 }  // namespace sera::toolbox

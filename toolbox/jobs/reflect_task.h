@@ -52,18 +52,39 @@ struct ReflectTaskSettings {
   Eigen::VectorXd gain_vector;
   EndEffectorChange end_effector_change = EndEffectorChange::kProgress;
   double duration_s = 15.0;        // task duration (A14), > 0
-  int decision_period_samples = 5;  // samples per decision epoch (0.1 s at 0.02 s), >= 1
+  // Samples per decision epoch, >= 0; 0: one decision for the whole task
+  // (the level is held from the start to the end; docs/learning.md says why).
+  int decision_period_samples = 0;
   // Payload feed-forward levels m̂ (kg), the actions: strictly increasing, >= 0.
   std::vector<double> levels = {0.0, 0.05, 0.10, 0.15, 0.20, 0.25, 0.30, 0.35, 0.40};
   // t_s of (2.7) is the time after which |p - p_r| and |p_e - p_er| both
   // stay within this band (m), > 0: the task-space reading of
   // "stabilization time" (A17; set4's joints keep a 1.5° limit cycle that a
   // joint band of 0.5° never admits, the end effector moves 3 mm with it).
-  double position_band_m = 0.02;
-  bool clear_replay_on_change = true;  // a new situation's learning starts with an empty replay
+  // Calibrated on 400 seeded survey flights (`--study tc-survey --seed 1`,
+  // docs/learning.md): flights at the matched level keep up to 9 mm of
+  // error after t_sr (set4's limit cycle), so a band below 1 cm never
+  // admits the best policy; (1.5 cm, ramp 0.5) is the graded pair whose
+  // TC <= TC_th agreed best with the task requirement (2 cm from t_sr on),
+  // 99.3 % of the flights (97.8 % on seed 2, not used to choose).
+  double position_band_m = 0.015;
+  // The band's edge is graded over [band, band (1 + settle_ramp)] so that
+  // t_s, and TC with it, is continuous in the flight (learning/
+  // settling_time.h); 0 is the hard band. >= 0.
+  double settle_ramp = 0.5;
+  bool clear_replay_on_change = true;
+  // With one decision per task, fly each action once per situation and
+  // replay its transitions after that (the same flight: the plant is
+  // deterministic). false flies every episode (tests compare the two).
+  bool replay_single_decision_flights = true;  // a new situation's learning starts with an empty replay
   learning::PayloadRewardParameters reward;
   learning::LinearAviOptions avi;
 
+  // The epoch length in samples for a task of `samples` samples (0 gives
+  // samples + 1: the only decision is at the start).
+  int DecisionPeriod(int samples) const {
+    return decision_period_samples == 0 ? samples + 1 : decision_period_samples;
+  }
   // Throws std::invalid_argument naming the option (--levels, --duration,
   // --decision-period, ...).
   void Validate() const;
@@ -75,6 +96,17 @@ struct FlightSeries {
   std::vector<double> eta1;    // link 1 angle (rad)
   std::vector<double> z;       // altitude (m)
   std::vector<double> level;   // payload feed-forward level in force (kg)
+  // max(|p - p_r|, |p_e - p_er|) (m), the error t_s is measured on.
+  std::vector<double> error;
+};
+
+// One transition a learning flight gave the AVI (LinearFittedQ::Observe's arguments).
+struct ObservedTransition {
+  std::vector<double> features;
+  int action = 0;
+  double reward = 0.0;
+  std::vector<double> next_features;
+  bool end = false;
 };
 
 // One decision of a greedy flight: the features at the decision epoch and
@@ -109,6 +141,11 @@ class PayloadReflectionTask final : public learning::ReflectiveLearner {
 
   // The greedy flight with its time series.
   learning::TaskExecution ExecuteGreedy(FlightSeries* series);
+  // A flight that holds level index schedule[j] during decision epoch j
+  // (the last entry for the rest of the flight), without learning: the
+  // fixed feed-forward baselines and the TC survey. Throws
+  // std::invalid_argument for an empty schedule or an index out of range.
+  learning::TaskExecution ExecuteSchedule(const std::vector<int>& schedule, FlightSeries* series);
   const learning::LinearFittedQ& avi() const { return avi_; }
   const Eigen::MatrixXd& policy() const { return avi_.weights(); }
   void SetPolicy(const Eigen::MatrixXd& weights) { avi_.SetWeights(weights); }
@@ -120,6 +157,11 @@ class PayloadReflectionTask final : public learning::ReflectiveLearner {
   // greedy flight in this situation, so the same flight).
   long long greedy_flights() const { return greedy_flights_; }
   long long greedy_reuses() const { return greedy_reuses_; }
+  // Learning episodes replayed: with one decision per task a learning flight
+  // is a function of its one action, so each action is flown once per
+  // situation and its transitions replayed after that (the same flight, the
+  // same random draws).
+  long long episode_reuses() const { return episode_reuses_; }
 
   struct Flight;  // the outcome of one flight (reflect_task.cc)
 
@@ -130,7 +172,8 @@ class PayloadReflectionTask final : public learning::ReflectiveLearner {
     learning::TaskExecution execution;
   };
 
-  Flight Fly(learning::Rng* explore, bool learn, FlightSeries* series);
+  Flight Fly(learning::Rng* explore, bool learn, FlightSeries* series,
+             const std::vector<int>* schedule = nullptr);
   bool GreedyCacheHolds() const;
 
   ReflectTaskSettings settings_;
@@ -139,8 +182,18 @@ class PayloadReflectionTask final : public learning::ReflectiveLearner {
   std::unique_ptr<tuning::ClosedLoopSimulator> simulator_;
   learning::LinearFittedQ avi_;
   Eigen::MatrixXd saved_;
+  struct EpisodeMemo {
+    bool valid = false;
+    bool failed = false;
+    std::vector<ObservedTransition> observed;
+  };
+  bool SingleDecision() const;
+  void ReseekOptimistically();
+  std::vector<double> InitialFeatures() const;
+
   GreedyCache greedy_cache_;  // the last greedy flight in the current situation
-  long long greedy_flights_ = 0, greedy_reuses_ = 0;
+  std::vector<EpisodeMemo> episode_memo_;  // per action, single-decision learning flights in this situation
+  long long greedy_flights_ = 0, greedy_reuses_ = 0, episode_reuses_ = 0;
 };
 
 // The task's flight: hover at p_r with Ω_r = 0, arm A -> B, starting at rest
