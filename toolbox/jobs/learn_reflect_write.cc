@@ -131,8 +131,13 @@ MissionChangeRow TabulateMissionChange(const ReflectStudyResult& r, int c) {
     const learning::ReflectionReport& y = r.mission_always[run][c].report;
     row.alpha.push_back(x.alpha);
     row.new_runs += x.new_situation;
+    // A kept policy counts as finished only when its own flight meets TC_th
+    // (the seed reports TC := 0 there, L187, but the kept flight can crash).
+    const double th = s.reflection.termination.tc_threshold;
     row.finished += x.status == learning::ReflectionStatus::kFinished ||
-                    x.status == learning::ReflectionStatus::kNotNew;
+                    (x.status == learning::ReflectionStatus::kNotNew && x.tc_before <= th);
+    row.reflective_deployed_failures += x.deployed.outcome.crashed;
+    row.always_deployed_failures += y.deployed.outcome.crashed;
     row.always_failures.push_back(static_cast<double>(y.failures));
     row.always_episodes.push_back(static_cast<double>(y.episodes));
     row.reflective_failures.push_back(static_cast<double>(x.failures));
@@ -281,7 +286,20 @@ nlohmann::json MissionJson(const ReflectStudyResult& r) {
       }
     }
   }
-  return {{"changes", rows}, {"retest", retest}};
+  // Deployed (or kept) policies whose flight failed, per change, summed over the runs.
+  nlohmann::json deployed_reflective = nlohmann::json::array(), deployed_always = nlohmann::json::array();
+  for (int c = 0; c < changes; ++c) {
+    int a = 0, b = 0;
+    for (int run = 0; run < s.runs; ++run) {
+      a += r.mission_reflective[run][c].report.deployed.outcome.crashed;
+      b += r.mission_always[run][c].report.deployed.outcome.crashed;
+    }
+    deployed_reflective.push_back(a);
+    deployed_always.push_back(b);
+  }
+  return {{"changes", rows},
+          {"retest", retest},
+          {"deployed_failures", {{"reflective", deployed_reflective}, {"always", deployed_always}}}};
 }
 
 nlohmann::json MaxPayloadJson(const ReflectStudyResult& r) {
@@ -387,7 +405,8 @@ PlotOutcome WriteCosts(const MissionTables& t, const std::filesystem::path& out)
   CsvTable costs({"from_kg", "to_kg", "alpha_mean", "new_runs", "always_failures_mean", "always_failures_sd",
                   "always_episodes_mean", "always_episodes_sd", "reflective_failures_mean",
                   "reflective_failures_sd", "reflective_episodes_mean", "reflective_episodes_sd",
-                  "reflective_tc_mean", "always_tc_mean", "reflective_finished", "performance_before_mean",
+                  "reflective_tc_mean", "always_tc_mean", "reflective_finished", "reflective_deployed_failures",
+                  "always_deployed_failures", "performance_before_mean",
                   "performance_after_mean", "always_performance_mean"});
   std::string bars;
   for (const MissionChangeRow& c : t.changes) {
@@ -398,6 +417,7 @@ PlotOutcome WriteCosts(const MissionTables& t, const std::filesystem::path& out)
                   FormatDouble(Stat(c.reflective_failures).sd), FormatDouble(Stat(c.reflective_episodes).mean),
                   FormatDouble(Stat(c.reflective_episodes).sd), FormatDouble(Stat(c.reflective_tc).mean),
                   FormatDouble(Stat(c.always_tc).mean), std::to_string(c.finished),
+                  std::to_string(c.reflective_deployed_failures), std::to_string(c.always_deployed_failures),
                   FormatDouble(Stat(c.performance_before).mean), FormatDouble(Stat(c.performance_after).mean),
                   FormatDouble(Stat(c.always_performance).mean)});
     bars += "\"" + FormatFixed(c.from_kg, 2) + "-" + FormatFixed(c.to_kg, 2) + "\" " +

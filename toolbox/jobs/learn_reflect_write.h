@@ -77,7 +77,11 @@ struct MissionChangeRow {
   std::vector<double> reflective_failures, reflective_episodes, reflective_tc;
   std::vector<double> performance_before, performance_after;  ///< of the self-reflective policy
   int new_runs = 0;
-  int finished = 0;  ///< reflections that finished or found nothing new
+  /// Runs whose self-reflective policy finished the task: a finished
+  /// reflection, or a kept policy whose own flight meets TC_th.
+  int finished = 0;
+  /// Runs whose deployed (or kept) policy's flight failed, per strategy.
+  int reflective_deployed_failures = 0, always_deployed_failures = 0;
 };
 
 /// §2.6.6 at one payload: α of the policy adapted at retest_after_kg, per run that reached it.
