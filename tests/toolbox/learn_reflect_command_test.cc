@@ -38,7 +38,7 @@ TEST(LearnReflectCommand, WritesTheTablesAndIsIdenticalForAnyThreadCount) {
   const auto r2 = Sera(std::string("learn reflect --study all") + kTiny + "--threads 2 --out " + two.string());
   ASSERT_EQ(r2.exit_code, 0) << r2.output;
   for (const char* f : {"alpha.csv", "termination.csv", "costs.csv", "link1.csv", "performance.csv", "retune.csv",
-                        "results.json"}) {
+                        "results.json", "learning.csv", "claims.csv"}) {
     ASSERT_TRUE(std::filesystem::exists(one / f)) << f;
     EXPECT_EQ(ReadText(one / f), ReadText(two / f)) << f;
   }
@@ -49,6 +49,24 @@ TEST(LearnReflectCommand, WritesTheTablesAndIsIdenticalForAnyThreadCount) {
   EXPECT_EQ(r1.output.find("inf"), std::string::npos) << r1.output;
   // The header of Table 2.4's CSV names both methods.
   EXPECT_NE(ReadText(one / "costs.csv").find("always_episodes_mean"), std::string::npos);
+}
+
+// The TC survey and alpha against failure: their files, identical for any thread count.
+TEST(LearnReflectCommand, SurveyAndRocAreIdenticalForAnyThreadCount) {
+  for (const std::string study : {"tc-survey", "alpha-roc"}) {
+    const auto one = ReflectTempDir(study + "1"), two = ReflectTempDir(study + "2");
+    const std::string args = "learn reflect --study " + study +
+                             " --flights 6 --runs 2 --episode-scale 0.0005 --duration 11 --out ";
+    const auto r1 = Sera(args + one.string() + " --threads 1");
+    ASSERT_EQ(r1.exit_code, 0) << r1.output;
+    const auto r2 = Sera(args + two.string() + " --threads 2");
+    ASSERT_EQ(r2.exit_code, 0) << r2.output;
+    for (const char* f : {"tc_survey.csv", "alpha_roc.csv", "alpha_samples.csv"}) {
+      if (!std::filesystem::exists(one / f)) continue;  // the other study's file
+      EXPECT_EQ(ReadText(one / f), ReadText(two / f)) << study << " " << f;
+    }
+    EXPECT_TRUE(std::filesystem::exists(one / (study == "tc-survey" ? "tc_survey.csv" : "alpha_roc.csv"))) << study;
+  }
 }
 
 TEST(LearnReflectCommand, SituationsThatAreNotNewCostNothing) {

@@ -211,6 +211,9 @@ void PrintLearningTable(const IndependentTables& t, const ReflectStudySettings& 
 void ReportIndependent(const ReflectStudyResult& r, const std::filesystem::path& out) {
   const IndependentTables t = TabulateIndependent(r);
   PrintLearningTable(t, r.settings);
+  const PlotOutcome curves = WriteLearningCurves(r, out);
+  std::cout << "wrote " << (out / "learning.csv").string() << "\n";
+  PrintPlot(curves);
   PrintAlphaTable(t, r.settings);
   const PlotOutcome alpha = WriteAlpha(t, r.settings, out);
   std::cout << "wrote " << (out / "alpha.csv").string() << "\n";

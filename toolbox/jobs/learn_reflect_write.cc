@@ -351,6 +351,43 @@ IndependentTables TabulateIndependent(const ReflectStudyResult& r) {
   return t;
 }
 
+PlotOutcome WriteLearningCurves(const ReflectStudyResult& r, const std::filesystem::path& out) {
+  CsvTable csv({"run", "weight_kg", "episode", "tc", "episode_failed", "failures_so_far"});
+  std::ostringstream blocks;
+  std::string tc_plots, failure_plots;
+  for (int run = 0; run < r.settings.runs; ++run) {
+    for (std::size_t w = 0; w < r.settings.weights.size(); ++w) {
+      const LearningCheck& c = r.learning_checks[run][w];
+      long long failures = 0, counted = 0;
+      if (run == 0) blocks << "$w" << w << " << EOD\n";
+      for (const learning::TcCheck& h : c.curve.checks) {
+        while (counted < h.episode) failures += c.curve.episode_failed[counted++];
+        const bool failed = c.curve.episode_failed[h.episode - 1] != 0;
+        csv.AddRow({std::to_string(run), FormatDouble(c.weight_kg), std::to_string(h.episode),
+                    std::isfinite(h.tc) ? FormatDouble(h.tc) : "inf", failed ? "1" : "0", std::to_string(failures)});
+        // A crash (TC = inf) is drawn at 1e4, above every finite TC of the task (<= about 510).
+        if (run == 0) blocks << h.episode << " " << FormatDouble(std::isfinite(h.tc) ? std::max(h.tc, 1e-4) : 1e4) << " " << failures << "\n";
+      }
+      if (run == 0) {
+        blocks << "EOD\n";
+        const std::string name = GnuplotString(FormatFixed(c.weight_kg, 2) + " kg");
+        tc_plots += (tc_plots.empty() ? "" : ", ") + std::string("$w") + std::to_string(w) + " u 1:2 w steps t " + name;
+        failure_plots += (failure_plots.empty() ? "" : ", ") + std::string("$w") + std::to_string(w) + " u 1:3 w steps t " + name;
+      }
+    }
+  }
+  csv.Write(out / "learning.csv");
+  const double th = r.settings.reflection.termination.tc_threshold;
+  std::ostringstream gp;
+  gp << "set terminal pngcairo size 1100,450 noenhanced\nset output " << GnuplotPath(out / "learning_curves.png") << "\n"
+     << blocks.str() << "set multiplot layout 1,2\nset grid\nset key top right\nset logscale x\n"
+     << "set title 'greedy TC while learning from the designed policy (run 0; a crash at 1e4)'\n"
+     << "set xlabel 'learning episode'\nset ylabel 'TC'\nset logscale y\nplot " << tc_plots << ", " << th
+     << " w l dt 2 lw 2 t 'TC_th'\nunset logscale y\nset title 'failed learning episodes so far (run 0)'\n"
+     << "set ylabel 'failures'\nset key bottom right\nplot " << failure_plots << "\nunset multiplot\n";
+  return DrawPlot(gp.str(), out / "learning_curves.png");
+}
+
 PlotOutcome WriteAlpha(const IndependentTables& t, const ReflectStudySettings& s, const std::filesystem::path& out) {
   CsvTable alpha({"weight_kg", "alpha_loose_mean", "alpha_loose_sd", "alpha_strict_mean", "alpha_strict_sd",
                   "episode_max_loose_th", "episode_max_loose_th2", "episode_max_strict_th",

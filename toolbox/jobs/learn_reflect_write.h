@@ -66,6 +66,10 @@ IndependentTables TabulateIndependent(const ReflectStudyResult& result);
 /// alpha.csv, then alpha.png (Figures 2.3, 2.4), in `out_dir`.
 PlotOutcome WriteAlpha(const IndependentTables& tables, const ReflectStudySettings& settings,
                        const std::filesystem::path& out_dir);
+/// learning.csv (every learning check: run, weight, episode, TC, whether that
+/// episode failed, failures so far), then learning_curves.png (run 0: the
+/// greedy TC and the failures so far against the episode, per weight).
+PlotOutcome WriteLearningCurves(const ReflectStudyResult& result, const std::filesystem::path& out_dir);
 /// termination.csv (Table 2.3) in `out_dir`.
 void WriteTermination(const IndependentTables& tables, const std::filesystem::path& out_dir);
 
