@@ -51,7 +51,7 @@ struct TaskOutcome {
   std::array<double, 3> end_effector_m = {0.0, 0.0, 0.0};  // p_e (world frame)
   std::array<double, 3> position_m = {0.0, 0.0, 0.0};      // p
   std::array<double, 3> attitude_rad = {0.0, 0.0, 0.0};    // Ω = (φ, θ, ψ)
-  double settling_time_s = 0.0;  // t_s; the task's duration when it never settled
+  double settling_time_s = 0.0;  // t_s (s), e.g. learning::SettlingMeter::GradedTime (A17)
   bool settled = false;
   bool crashed = false;       // the execution failed physically (a crash ends the task)
   double performance = 0.0;   // the task's own score, higher is better (reports only)
