@@ -9,6 +9,7 @@
 #include <string>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "tests/common/cli_run.h"
 #include "tests/common/test_files.h"
@@ -37,7 +38,7 @@ TEST(LearnReflectCommand, WritesTheTablesAndIsIdenticalForAnyThreadCount) {
   const auto r2 = Sera(std::string("learn reflect --study all") + kTiny + "--threads 2 --out " + two.string());
   ASSERT_EQ(r2.exit_code, 0) << r2.output;
   for (const char* f : {"alpha.csv", "termination.csv", "costs.csv", "link1.csv", "performance.csv", "retune.csv",
-                        "results.json"}) {
+                        "results.json", "learning.csv", "claims.csv"}) {
     ASSERT_TRUE(std::filesystem::exists(one / f)) << f;
     EXPECT_EQ(ReadText(one / f), ReadText(two / f)) << f;
   }
@@ -50,13 +51,36 @@ TEST(LearnReflectCommand, WritesTheTablesAndIsIdenticalForAnyThreadCount) {
   EXPECT_NE(ReadText(one / "costs.csv").find("always_episodes_mean"), std::string::npos);
 }
 
+// The TC survey and alpha against failure: their files, identical for any thread count.
+TEST(LearnReflectCommand, SurveyAndRocAreIdenticalForAnyThreadCount) {
+  for (const std::string study : {"tc-survey", "alpha-roc"}) {
+    const auto one = ReflectTempDir(study + "1"), two = ReflectTempDir(study + "2");
+    const std::string args = "learn reflect --study " + study +
+                             " --flights 6 --runs 2 --episode-scale 0.0005 --duration 11 --out ";
+    const auto r1 = Sera(args + one.string() + " --threads 1");
+    ASSERT_EQ(r1.exit_code, 0) << r1.output;
+    const auto r2 = Sera(args + two.string() + " --threads 2");
+    ASSERT_EQ(r2.exit_code, 0) << r2.output;
+    for (const char* f : {"tc_survey.csv", "alpha_roc.csv", "alpha_samples.csv"}) {
+      if (!std::filesystem::exists(one / f)) continue;  // the other study's file
+      EXPECT_EQ(ReadText(one / f), ReadText(two / f)) << study << " " << f;
+    }
+    EXPECT_TRUE(std::filesystem::exists(one / (study == "tc-survey" ? "tc_survey.csv" : "alpha_roc.csv"))) << study;
+  }
+}
+
 TEST(LearnReflectCommand, SituationsThatAreNotNewCostNothing) {
   const auto dir = ReflectTempDir("notnew");
   // alpha_th 1: nothing is ever new, so no episode and no failure anywhere.
   const auto r = Sera(std::string("learn reflect --study mission --alpha-th 1") + kTiny + "--out " + dir.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  const std::string json = ReadText(dir / "results.json");
-  EXPECT_EQ(json.find("\"status\": \"finished\""), std::string::npos);
+  // Every self-reflective change keeps its policy (always-RL learns and may finish).
+  const nlohmann::json json = nlohmann::json::parse(ReadText(dir / "results.json"));
+  ASSERT_FALSE(json["mission"]["changes"].empty());
+  for (const auto& change : json["mission"]["changes"]) {
+    EXPECT_EQ(change["reflective"]["status"], "not-new");
+    EXPECT_EQ(change["reflective"]["episodes"], 0);
+  }
   std::ifstream csv(dir / "costs.csv");
   std::string header, row;
   std::getline(csv, header);
@@ -86,6 +110,15 @@ TEST(LearnReflectCommand, BadInputNamesTheOption) {
   ExpectBadOption("--weights -0.1 0.2", "--weights");
   ExpectBadOption("--levels 0.2 0.1", "--levels");
   ExpectBadOption("--episode-scale 0", "--episode-scale");
+  ExpectBadOption("--episode-scale -0.5", "--episode-scale");
+  ExpectBadOption("--episode-scale nan", "--episode-scale");
+  ExpectBadOption("--runs 0", "--runs");
+  ExpectBadOption("--weights 0.1 -0.2", "--weights");
+  ExpectBadOption("--levels -0.1 0.1", "--levels");
+  ExpectBadOption("--settle-ramp -1", "--settle-ramp");
+  const auto survey = Sera("learn reflect --study tc-survey --flights 0 --out " + ReflectTempDir("bad").string());
+  EXPECT_EQ(survey.exit_code, 2) << survey.output;
+  EXPECT_NE(survey.output.find("--flights"), std::string::npos) << survey.output;
   ExpectBadOption("--c1 -1", "--c1");
   ExpectBadOption("--normalisation n3", "--normalisation");
   ExpectBadOption("--tc-check-every 0", "--tc-check-every");

@@ -131,8 +131,13 @@ MissionChangeRow TabulateMissionChange(const ReflectStudyResult& r, int c) {
     const learning::ReflectionReport& y = r.mission_always[run][c].report;
     row.alpha.push_back(x.alpha);
     row.new_runs += x.new_situation;
+    // A kept policy counts as finished only when its own flight meets TC_th
+    // (the seed reports TC := 0 there, L187, but the kept flight can crash).
+    const double th = s.reflection.termination.tc_threshold;
     row.finished += x.status == learning::ReflectionStatus::kFinished ||
-                    x.status == learning::ReflectionStatus::kNotNew;
+                    (x.status == learning::ReflectionStatus::kNotNew && x.tc_before <= th);
+    row.reflective_deployed_failures += x.deployed.outcome.crashed;
+    row.always_deployed_failures += y.deployed.outcome.crashed;
     row.always_failures.push_back(static_cast<double>(y.failures));
     row.always_episodes.push_back(static_cast<double>(y.episodes));
     row.reflective_failures.push_back(static_cast<double>(x.failures));
@@ -182,6 +187,30 @@ std::string Link1PlotScript(const ReflectStudyResult& r, const std::string& line
   return gl.str();
 }
 
+std::vector<LearningRow> TabulateLearning(const ReflectStudyResult& r) {
+  const ReflectStudySettings& s = r.settings;
+  const double th = s.reflection.termination.tc_threshold;
+  std::vector<LearningRow> rows;
+  for (std::size_t w = 0; w < s.weights.size(); ++w) {
+    LearningRow row;
+    row.weight_kg = s.weights[w];
+    for (int run = 0; run < s.runs; ++run) {
+      const LearningCheck& c = r.learning_checks[run][w];
+      row.settled_fraction.push_back(c.settled_fraction);
+      row.final_tc.push_back(c.curve.checks.empty() ? 0.0 : c.curve.checks.back().tc);
+      for (const learning::TcCheck& h : c.curve.checks) {
+        if (2 * h.episode <= c.curve.episodes) continue;  // the second half, as SettledFraction
+        ++row.checks;
+        row.settled_checks += h.tc <= th;
+      }
+    }
+    row.fixed_true_tc = r.fixed_true_tc[w];
+    row.fixed_designed_tc = r.fixed_designed_tc[w];
+    rows.push_back(row);
+  }
+  return rows;
+}
+
 nlohmann::json IndependentJson(const ReflectStudyResult& r) {
   const ReflectStudySettings& s = r.settings;
   const int runs = s.runs, nw = static_cast<int>(s.weights.size());
@@ -208,7 +237,31 @@ nlohmann::json IndependentJson(const ReflectStudyResult& r) {
       monitor.push_back(m);
     }
   }
-  return {{"monitor", monitor}, {"table_2_3", table}};
+  nlohmann::json checks = nlohmann::json::array();
+  for (int run = 0; run < runs; ++run) {
+    for (int w = 0; w < nw; ++w) {
+      const LearningCheck& c = r.learning_checks[run][w];
+      nlohmann::json episodes = nlohmann::json::array(), tc = nlohmann::json::array();
+      for (const learning::TcCheck& h : c.curve.checks) {
+        episodes.push_back(h.episode);
+        tc.push_back(Number(h.tc));
+      }
+      long long failures = 0;
+      for (char f : c.curve.episode_failed) failures += f;
+      checks.push_back({{"run", run}, {"weight_kg", c.weight_kg}, {"alpha", c.alpha}, {"budget", c.budget},
+                        {"failures", failures}, {"settled_fraction", c.settled_fraction}, {"episode", episodes},
+                        {"tc", tc}});
+    }
+  }
+  nlohmann::json settled = nlohmann::json::array();
+  for (const LearningRow& row : TabulateLearning(r)) {
+    settled.push_back({{"weight_kg", row.weight_kg}, {"per_run", row.settled_fraction},
+                       {"mean", Stat(row.settled_fraction).mean}, {"sd", Stat(row.settled_fraction).sd},
+                       {"pooled", row.checks ? static_cast<double>(row.settled_checks) / row.checks : 0.0},
+                       {"checks", row.checks}, {"fixed_true_payload_tc", Number(row.fixed_true_tc)},
+                       {"fixed_designed_payload_tc", Number(row.fixed_designed_tc)}});
+  }
+  return {{"monitor", monitor}, {"table_2_3", table}, {"settled_fraction", settled}, {"learning_checks", checks}};
 }
 
 nlohmann::json MissionJson(const ReflectStudyResult& r) {
@@ -233,7 +286,20 @@ nlohmann::json MissionJson(const ReflectStudyResult& r) {
       }
     }
   }
-  return {{"changes", rows}, {"retest", retest}};
+  // Deployed (or kept) policies whose flight failed, per change, summed over the runs.
+  nlohmann::json deployed_reflective = nlohmann::json::array(), deployed_always = nlohmann::json::array();
+  for (int c = 0; c < changes; ++c) {
+    int a = 0, b = 0;
+    for (int run = 0; run < s.runs; ++run) {
+      a += r.mission_reflective[run][c].report.deployed.outcome.crashed;
+      b += r.mission_always[run][c].report.deployed.outcome.crashed;
+    }
+    deployed_reflective.push_back(a);
+    deployed_always.push_back(b);
+  }
+  return {{"changes", rows},
+          {"retest", retest},
+          {"deployed_failures", {{"reflective", deployed_reflective}, {"always", deployed_always}}}};
 }
 
 nlohmann::json MaxPayloadJson(const ReflectStudyResult& r) {
@@ -281,7 +347,45 @@ IndependentTables TabulateIndependent(const ReflectStudyResult& r) {
   for (std::size_t v = 0; v < variants.size(); ++v) {
     for (int w = 0; w < nw; ++w) t.termination.push_back(TabulateTermination(r, variants[v], r.table23[v], w));
   }
+  t.learning = TabulateLearning(r);
   return t;
+}
+
+PlotOutcome WriteLearningCurves(const ReflectStudyResult& r, const std::filesystem::path& out) {
+  CsvTable csv({"run", "weight_kg", "episode", "tc", "episode_failed", "failures_so_far"});
+  std::ostringstream blocks;
+  std::string tc_plots, failure_plots;
+  for (int run = 0; run < r.settings.runs; ++run) {
+    for (std::size_t w = 0; w < r.settings.weights.size(); ++w) {
+      const LearningCheck& c = r.learning_checks[run][w];
+      long long failures = 0, counted = 0;
+      if (run == 0) blocks << "$w" << w << " << EOD\n";
+      for (const learning::TcCheck& h : c.curve.checks) {
+        while (counted < h.episode) failures += c.curve.episode_failed[counted++];
+        const bool failed = c.curve.episode_failed[h.episode - 1] != 0;
+        csv.AddRow({std::to_string(run), FormatDouble(c.weight_kg), std::to_string(h.episode),
+                    std::isfinite(h.tc) ? FormatDouble(h.tc) : "inf", failed ? "1" : "0", std::to_string(failures)});
+        // A crash (TC = inf) is drawn at 1e4, above every finite TC of the task (<= about 510).
+        if (run == 0) blocks << h.episode << " " << FormatDouble(std::isfinite(h.tc) ? std::max(h.tc, 1e-4) : 1e4) << " " << failures << "\n";
+      }
+      if (run == 0) {
+        blocks << "EOD\n";
+        const std::string name = GnuplotString(FormatFixed(c.weight_kg, 2) + " kg");
+        tc_plots += (tc_plots.empty() ? "" : ", ") + std::string("$w") + std::to_string(w) + " u 1:2 w steps t " + name;
+        failure_plots += (failure_plots.empty() ? "" : ", ") + std::string("$w") + std::to_string(w) + " u 1:3 w steps t " + name;
+      }
+    }
+  }
+  csv.Write(out / "learning.csv");
+  const double th = r.settings.reflection.termination.tc_threshold;
+  std::ostringstream gp;
+  gp << "set terminal pngcairo size 1100,450 noenhanced\nset output " << GnuplotPath(out / "learning_curves.png") << "\n"
+     << blocks.str() << "set multiplot layout 1,2\nset grid\nset key top right\nset logscale x\n"
+     << "set title 'greedy TC while learning from the designed policy (run 0; a crash at 1e4)'\n"
+     << "set xlabel 'learning episode'\nset ylabel 'TC'\nset logscale y\nplot " << tc_plots << ", " << th
+     << " w l dt 2 lw 2 t 'TC_th'\nunset logscale y\nset title 'failed learning episodes so far (run 0)'\n"
+     << "set ylabel 'failures'\nset key bottom right\nplot " << failure_plots << "\nunset multiplot\n";
+  return DrawPlot(gp.str(), out / "learning_curves.png");
 }
 
 PlotOutcome WriteAlpha(const IndependentTables& t, const ReflectStudySettings& s, const std::filesystem::path& out) {
@@ -338,7 +442,8 @@ PlotOutcome WriteCosts(const MissionTables& t, const std::filesystem::path& out)
   CsvTable costs({"from_kg", "to_kg", "alpha_mean", "new_runs", "always_failures_mean", "always_failures_sd",
                   "always_episodes_mean", "always_episodes_sd", "reflective_failures_mean",
                   "reflective_failures_sd", "reflective_episodes_mean", "reflective_episodes_sd",
-                  "reflective_tc_mean", "always_tc_mean", "reflective_finished", "performance_before_mean",
+                  "reflective_tc_mean", "always_tc_mean", "reflective_finished", "reflective_deployed_failures",
+                  "always_deployed_failures", "performance_before_mean",
                   "performance_after_mean", "always_performance_mean"});
   std::string bars;
   for (const MissionChangeRow& c : t.changes) {
@@ -349,6 +454,7 @@ PlotOutcome WriteCosts(const MissionTables& t, const std::filesystem::path& out)
                   FormatDouble(Stat(c.reflective_failures).sd), FormatDouble(Stat(c.reflective_episodes).mean),
                   FormatDouble(Stat(c.reflective_episodes).sd), FormatDouble(Stat(c.reflective_tc).mean),
                   FormatDouble(Stat(c.always_tc).mean), std::to_string(c.finished),
+                  std::to_string(c.reflective_deployed_failures), std::to_string(c.always_deployed_failures),
                   FormatDouble(Stat(c.performance_before).mean), FormatDouble(Stat(c.performance_after).mean),
                   FormatDouble(Stat(c.always_performance).mean)});
     bars += "\"" + FormatFixed(c.from_kg, 2) + "-" + FormatFixed(c.to_kg, 2) + "\" " +

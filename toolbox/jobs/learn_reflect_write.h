@@ -45,15 +45,31 @@ struct TerminationRow {
   int finished = 0, stable = 0, unstable = 0, not_new = 0;
 };
 
+/// Does the learner learn the task at one payload (issue 23, item 1): the
+/// share of greedy checks in the second half of each run's budget with
+/// TC <= TC_th, per run, beside the fixed feed-forward baselines.
+struct LearningRow {
+  double weight_kg = 0.0;
+  std::vector<double> settled_fraction;  ///< per run
+  std::vector<double> final_tc;          ///< per run, the last check's TC
+  int checks = 0, settled_checks = 0;    ///< pooled over runs (second halves)
+  double fixed_true_tc = 0.0, fixed_designed_tc = 0.0;
+};
+
 struct IndependentTables {
   std::vector<AlphaRow> alpha;               ///< per payload
   std::vector<TerminationRow> termination;  ///< per variant, per payload
+  std::vector<LearningRow> learning;         ///< per payload
 };
 
 IndependentTables TabulateIndependent(const ReflectStudyResult& result);
 /// alpha.csv, then alpha.png (Figures 2.3, 2.4), in `out_dir`.
 PlotOutcome WriteAlpha(const IndependentTables& tables, const ReflectStudySettings& settings,
                        const std::filesystem::path& out_dir);
+/// learning.csv (every learning check: run, weight, episode, TC, whether that
+/// episode failed, failures so far), then learning_curves.png (run 0: the
+/// greedy TC and the failures so far against the episode, per weight).
+PlotOutcome WriteLearningCurves(const ReflectStudyResult& result, const std::filesystem::path& out_dir);
 /// termination.csv (Table 2.3) in `out_dir`.
 void WriteTermination(const IndependentTables& tables, const std::filesystem::path& out_dir);
 
@@ -65,7 +81,11 @@ struct MissionChangeRow {
   std::vector<double> reflective_failures, reflective_episodes, reflective_tc;
   std::vector<double> performance_before, performance_after;  ///< of the self-reflective policy
   int new_runs = 0;
-  int finished = 0;  ///< reflections that finished or found nothing new
+  /// Runs whose self-reflective policy finished the task: a finished
+  /// reflection, or a kept policy whose own flight meets TC_th.
+  int finished = 0;
+  /// Runs whose deployed (or kept) policy's flight failed, per strategy.
+  int reflective_deployed_failures = 0, always_deployed_failures = 0;
 };
 
 /// §2.6.6 at one payload: α of the policy adapted at retest_after_kg, per run that reached it.
