@@ -109,9 +109,10 @@ TEST(ManeuversConfig, WithoutScenariosOrNoiseTheCasesAreThoseOfBefore) {
   ASSERT_EQ(cases.size(), 1u);
   EXPECT_EQ(cases[0].name, "nominal");
   EXPECT_FALSE(cases[0].simulator.scenario().perturbed());
-  // The resolved default writes none of the new keys.
+  // The resolved default writes none of the new keys (the MPC's
+  // disturbance_time_constant_s is another key).
   const std::string yaml = ResolvedConfigYaml(c);
-  for (const char* key : {"disturbance", "sensor_noise", "payload_events", "scenarios", "noise_"})
+  for (const char* key : {"disturbance:", "sensor_noise:", "payload_events:", "scenarios:", "noise_"})
     EXPECT_EQ(yaml.find(key), std::string::npos) << key;
 }
 
