@@ -175,6 +175,18 @@ TEST(CompareMpc, TunedWeightsDoNotDependOnTheThreadCount) {
   EXPECT_EQ(one.details["goals"], two.details["goals"]);
 }
 
+TEST(CompareMpc, ATunedMpcIsASeededMethodAndEachSeedTunesAfresh) {
+  SimulationConfig c = ShortDefault(0.6);
+  EXPECT_FALSE(IsSeededMethod("mpc", c));  // manual weights: one flight, nothing drawn
+  c.mpc.tune = true;
+  EXPECT_TRUE(IsSeededMethod("mpc", c));
+  CompareContext first{c, "", 13, 2, false}, again{c, "", 13, 1, false}, second{c, "", 13, 2, false};
+  first.seed = 7, again.seed = 7, second.seed = 8;
+  const MethodOutcome a = RunMpcMethod(first), b = RunMpcMethod(again), other = RunMpcMethod(second);
+  EXPECT_EQ(a.details["weights"], b.details["weights"]);  // the seed decides, not the threads
+  EXPECT_NE(a.details["weights"], other.details["weights"]);
+}
+
 TEST(CompareMpc, ABudgetBelowTheTunedMinimumIsRefusedNamingIt) {
   SimulationConfig c = ShortDefault(0.4);
   c.mpc.tune = true;

@@ -121,7 +121,7 @@ SimulationConfig CompareConfig(const CompareArgs& a) {
   if (a.threads < 0 || a.threads > 4096) throw std::invalid_argument("--threads: expected 0..4096");
   if (a.seeds < 1 || a.seeds > kMaxCompareSeeds)
     throw std::invalid_argument("--seeds: expected 1.." + std::to_string(kMaxCompareSeeds) +
-                                " runs of every seeded method (nsga2, nlopt, ipopt), got " + std::to_string(a.seeds));
+                                " runs of every seeded method (nsga2, nlopt, ipopt; mpc with mpc.tune), got " + std::to_string(a.seeds));
   PrintInertiaWarning(ValidateSimulationConfig(config), std::cerr);
   return config;
 }
@@ -146,7 +146,7 @@ void PrintBudget(const CompareArgs& a, const SimulationConfig& config, const std
               << "\n";
 }
 
-// Every method's runs: a seeded one (nsga2, nlopt, ipopt) at seeds
+// Every method's runs: a seeded one (nsga2, nlopt, ipopt, mpc with mpc.tune) at seeds
 // tuning.seed + 0 .. K - 1, one after another (each seed its own generator,
 // so the runs do not depend on the threads), the others once.
 std::vector<MethodOutcome> RunEveryMethod(const CompareArgs& a, const std::vector<std::string>& methods,
@@ -154,7 +154,7 @@ std::vector<MethodOutcome> RunEveryMethod(const CompareArgs& a, const std::vecto
   std::vector<MethodOutcome> runs;
   const std::uint64_t base = context.config.tuning.nsga2.seed;
   for (const auto& m : methods) {
-    const bool seeded = IsSeededMethod(m) && !(m == "nsga2" && !a.front_dir.empty());
+    const bool seeded = IsSeededMethod(m, context.config) && !(m == "nsga2" && !a.front_dir.empty());
     for (int k = 0; k < (seeded ? a.seeds : 1); ++k) {
       context.seed = base + static_cast<std::uint64_t>(k);
       if (!a.quiet) std::cerr << "sera compare: " << m << (seeded ? " seed " + std::to_string(base + k) : "") << "...\n";
@@ -233,7 +233,7 @@ void AddCompareCommand(CLI::App& app) {
   cmd->add_option("--payload", a->payload_kg, "payload, plant only (kg)")->check(NonNegative());
   cmd->add_option("--budget", a->budget, "simulations for each method, every flight counted; NSGA-II's population x generations is fitted to it (600)");
   cmd->add_option("--seeds", a->seeds,
-                  "runs of every seeded method (nsga2, nlopt, ipopt) at seeds tuning.seed + 0..K-1, for the verdict (1)");
+                  "runs of every seeded method (nsga2, nlopt, ipopt; mpc with mpc.tune) at seeds tuning.seed + 0..K-1, for the verdict (1)");
   cmd->add_option("--threads", a->threads, "OpenMP threads (0: all cores); results do not depend on it");
   cmd->add_flag("--fronts", a->fronts, "also trace the epsilon-constraint fronts of NLopt and Ipopt beside NSGA-II's");
   cmd->add_flag("--quiet", a->quiet, "no progress on stderr");

@@ -187,7 +187,9 @@ MethodOutcome RunNsga2(const CompareContext& c) {
 
 }  // namespace
 
-bool IsSeededMethod(const std::string& name) { return name == "nsga2" || name == "nlopt" || name == "ipopt"; }
+bool IsSeededMethod(const std::string& name, const SimulationConfig& config) {
+  return name == "nsga2" || name == "nlopt" || name == "ipopt" || (name == "mpc" && config.mpc.tune);
+}
 
 std::shared_ptr<const tuning::PidTuningProblem> CompareProblem(const SimulationConfig& config) {
   return SharedTuningProblem(config);
@@ -243,7 +245,7 @@ MethodOutcome RunMethod(const std::string& name, const CompareContext& c) {
     o = RunGradientTuner(name, c);
   }
   // A --front folder's knee was tuned once, elsewhere: no seed of its own.
-  if (IsSeededMethod(name) && !(name == "nsga2" && !c.front_dir.empty())) {
+  if (IsSeededMethod(name, c.config) && !(name == "nsga2" && !c.front_dir.empty())) {
     o.seeded = true;
     o.seed = c.RunSeed();
   }

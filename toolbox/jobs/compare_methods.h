@@ -75,8 +75,9 @@ struct MethodOutcome {
   std::vector<solvers::Solution> final_front;
 };
 
-/// True for the methods whose runs depend on a seed (nsga2, nlopt, ipopt).
-bool IsSeededMethod(const std::string& name);
+/// True for the methods whose runs depend on a seed: nsga2, nlopt, ipopt, and
+/// mpc when mpc.tune (its weights tuned by NSGA-II).
+bool IsSeededMethod(const std::string& name, const SimulationConfig& config);
 /// The tuning problem every method is scored on: `sera tune`'s
 /// (MakeTuningProblem), on the heap (it is not movable).
 std::shared_ptr<const tuning::PidTuningProblem> CompareProblem(const SimulationConfig& config);

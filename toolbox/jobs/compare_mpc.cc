@@ -65,6 +65,7 @@ TunedMpc TuneMpcWeights(const CompareContext& c, const tuning::PidTuningProblem&
   const tuning::MpcTuningProblem problem(goals, c.config.mpc.options, c.config.mpc.tune_decades);
   solvers::Nsga2Options options = c.config.tuning.nsga2;
   options.initial_population = problem.configured();  // one individual: the configured weights
+  options.seed = c.RunSeed();  // a seeded method: --seeds K tunes it K times
   const Nsga2BudgetFit fit = FitMpcTuning(c, options, goals.num_plants());
   Nsga2RunSpec spec;  // no checkpoint, no folder: compare writes the outcome
   spec.options = options;
