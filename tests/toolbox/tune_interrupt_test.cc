@@ -48,46 +48,47 @@ std::vector<std::string> Resumed(std::vector<std::string> args) {
   return args;
 }
 
-TEST(TuneInterrupt, KilledAmongAGenerationsFlightsResumesToTheUninterruptedFront) {
-  const fs::path dir = FreshTuneDir("kill");
-  const auto reference = RunSeraLogged(TuneRun(dir / "whole", dir / "whole.ckpt"), dir / "whole.log");
-  ASSERT_EQ(reference.exit_code, 0) << reference.output;
+// The uninterrupted run, then the same run sent `signal_number` among the
+// flights after generation 6; checks the checkpoint the signal left, then
+// resumes it to the end and compares the fronts. Returns the wait status of
+// the interrupted run and the generation its checkpoint kept.
+struct Interrupted {
+  int status = 0;
+  int kept = -1;
+};
 
+Interrupted InterruptAndResume(const fs::path& dir, int signal_number) {
+  Interrupted result;
+  const auto reference = RunSeraLogged(TuneRun(dir / "whole", dir / "whole.ckpt"), dir / "whole.log");
+  EXPECT_EQ(reference.exit_code, 0) << reference.output;
   const fs::path checkpoint = dir / "run.ckpt";
   const auto run = TuneRun(dir / "run", checkpoint);
-  const int status = InterruptAt(run, checkpoint, dir / "first.log", 6, SIGKILL);
-  ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL) << "the run ended before it was killed";
-  // What the kill left is a whole checkpoint of a finished generation.
-  const int kept = sera::toolbox::ReadNsga2Checkpoint(checkpoint).state.generation;
-  EXPECT_GE(kept, 6);
-  EXPECT_LT(kept, kTuneGenerations);
-  EXPECT_FALSE(fs::exists(dir / "run" / "pareto.csv"));
-
+  result.status = InterruptAt(run, checkpoint, dir / "first.log", 6, signal_number);
+  // What the signal left is a whole checkpoint of a finished generation.
+  result.kept = sera::toolbox::ReadNsga2Checkpoint(checkpoint).state.generation;
+  EXPECT_GE(result.kept, 6);
+  EXPECT_LT(result.kept, kTuneGenerations);
+  if (signal_number == SIGKILL) EXPECT_FALSE(fs::exists(dir / "run" / "pareto.csv"));  // killed before any results
   const auto finished = RunSeraLogged(Resumed(run), dir / "second.log");
-  ASSERT_EQ(finished.exit_code, 0) << finished.output;
+  EXPECT_EQ(finished.exit_code, 0) << finished.output;
   EXPECT_EQ(ReadText(dir / "run" / "pareto.csv"), ReadText(dir / "whole" / "pareto.csv"));
   const auto summary = nlohmann::json::parse(ReadText(dir / "run" / "summary.json"));
-  EXPECT_EQ(summary["resumed_from_generation"], kept);
+  EXPECT_EQ(summary["resumed_from_generation"], result.kept);
+  return result;
+}
+
+TEST(TuneInterrupt, KilledAmongAGenerationsFlightsResumesToTheUninterruptedFront) {
+  const fs::path dir = FreshTuneDir("kill");
+  const Interrupted r = InterruptAndResume(dir, SIGKILL);
+  EXPECT_TRUE(WIFSIGNALED(r.status) && WTERMSIG(r.status) == SIGKILL) << "the run ended before it was killed";
   fs::remove_all(dir);
 }
 
 TEST(TuneInterrupt, SigintAmongAGenerationsFlightsStopsWithAResumableCheckpoint) {
   const fs::path dir = FreshTuneDir("sigint");
-  const auto reference = RunSeraLogged(TuneRun(dir / "whole", dir / "whole.ckpt"), dir / "whole.log");
-  ASSERT_EQ(reference.exit_code, 0) << reference.output;
-
-  const fs::path checkpoint = dir / "run.ckpt";
-  const auto run = TuneRun(dir / "run", checkpoint);
-  const int status = InterruptAt(run, checkpoint, dir / "first.log", 6, SIGINT);
-  ASSERT_TRUE(WIFEXITED(status)) << ReadText(dir / "first.log");
-  EXPECT_EQ(WEXITSTATUS(status), 128 + SIGINT) << ReadText(dir / "first.log");
-  const int kept = sera::toolbox::ReadNsga2Checkpoint(checkpoint).state.generation;
-  EXPECT_GE(kept, 6);
-  EXPECT_LT(kept, kTuneGenerations);
-
-  const auto finished = RunSeraLogged(Resumed(run), dir / "second.log");
-  ASSERT_EQ(finished.exit_code, 0) << finished.output;
-  EXPECT_EQ(ReadText(dir / "run" / "pareto.csv"), ReadText(dir / "whole" / "pareto.csv"));
+  const Interrupted r = InterruptAndResume(dir, SIGINT);
+  ASSERT_TRUE(WIFEXITED(r.status)) << ReadText(dir / "first.log");
+  EXPECT_EQ(WEXITSTATUS(r.status), 128 + SIGINT) << ReadText(dir / "first.log");
   fs::remove_all(dir);
 }
 
