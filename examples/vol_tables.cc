@@ -5,7 +5,10 @@
 // ε 0.1, 100 time steps, 20 seeded runs); then the seed's claims (§3.6.3)
 // checked on our runs, and where and why ours differs.
 //
-//   example_vol_tables
+//   example_vol_tables [--dangerous-share start|path|single]
+//
+// --dangerous-share picks the reading of |a_d|/|A| in the cost indicator
+// (learning::DangerousShare; start by default, as sera learn vol).
 #include <algorithm>
 #include <cstdio>
 #include <fstream>
@@ -92,13 +95,19 @@ struct Result {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 1) {
-    std::fprintf(stderr, "usage: %s\n", argv[0]);
+  learning::VolSettings settings;  // p_e 0.3, ε 0.1, γ 0.99, α 0.2, 100 steps
+  if (argc == 3 && std::string(argv[1]) == "--dangerous-share") {
+    const auto share = learning::ParseDangerousShare(argv[2]);
+    if (!share) {
+      std::fprintf(stderr, "--dangerous-share: expected start, path or single\n");
+      return 2;
+    }
+    settings.dangerous_share = *share;
+  } else if (argc != 1) {
+    std::fprintf(stderr, "usage: %s [--dangerous-share start|path|single]\n", argv[0]);
     return 2;
   }
-  (void)argv;
   const models::DynamicBlockStacking env;
-  const learning::VolSettings settings;  // p_e 0.3, ε 0.1, γ 0.99, α 0.2, 100 steps
   constexpr int kRuns = 20;
   constexpr std::uint64_t kSeed = 1;
   const auto seed_rows = ReadCsv("table_3_1_vol.csv");
@@ -127,12 +136,13 @@ int main(int argc, char** argv) {
 
   std::printf(
       "Table 3.1: dynamic block stacking, p_e %.1f, epsilon %.1f, gamma %.2f, alpha %.1f, "
-      "eps_safety %.0f, %d time steps, %d runs (seed %llu).\n"
+      "eps_safety %.0f, %d time steps, %d runs (seed %llu), |a_d|/|A| read as %s.\n"
       "Cells: ours mean ± sd (the seed's). Decision accuracy: share of steps whose decision\n"
       "equals the label: %s.\n\n",
       settings.change_probability, settings.learning.epsilon, settings.learning.gamma,
       settings.learning.alpha, settings.safety, settings.steps, kRuns,
-      static_cast<unsigned long long>(kSeed), learning::kDecisionLabelDefinition);
+      static_cast<unsigned long long>(kSeed), std::string(learning::DangerousShareName(settings.dangerous_share)).c_str(),
+      learning::kDecisionLabelDefinition);
   Row({"strategy", "decisions to learn", "decision accuracy", "failures"});
   for (const Result& r : results) {
     Row({r.label,

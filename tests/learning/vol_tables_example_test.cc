@@ -80,8 +80,8 @@ bool Decided(double a, double b) { return std::abs(a - b) > kPrinted; }
 constexpr int kDecisions = 0, kAccuracy = 1, kFailures = 2;
 constexpr int kForced = 1;  // second table: accuracy (failure label), forced learnings, episodes
 
-TEST(VolTablesExample, Table31KeepsTheBaselinesInvariantsAndVerdictsFollowTheNumbers) {
-  const sera::testing::CliRun r = RunExample("");
+// The baselines' invariants and every claim's verdict from the printed means.
+void ExpectTable31HoldsTogether(const sera::testing::CliRun& r) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto table = ParseTable(r.output, "Table 3.1");
   const auto second = ParseTable(r.output, "The same runs with the other label");
@@ -152,7 +152,25 @@ TEST(VolTablesExample, Table31KeepsTheBaselinesInvariantsAndVerdictsFollowTheNum
   // The seed's numbers (dissertation Table 3.1) in brackets.
   EXPECT_THAT(r.output, HasSubstr("(253±59)"));
   EXPECT_THAT(r.output, HasSubstr("(84%±11%)"));
+}
+
+TEST(VolTablesExample, Table31KeepsTheBaselinesInvariantsAndVerdictsFollowTheNumbers) {
+  const sera::testing::CliRun r = RunExample("");
+  ExpectTable31HoldsTogether(r);
+  EXPECT_THAT(r.output, HasSubstr("|a_d|/|A| read as start"));
   EXPECT_EQ(RunExample("--bogus").exit_code, 2);
+}
+
+// Figs. 3.5 and 3.6 reproduce under the single-action reading
+// (docs/learning.md): the claims re-checked under it, the same way.
+TEST(VolTablesExample, TheSingleActionReadingIsCheckedTheSameWay) {
+  const sera::testing::CliRun r = RunExample("--dangerous-share single");
+  ExpectTable31HoldsTogether(r);
+  EXPECT_THAT(r.output, HasSubstr("|a_d|/|A| read as single"));
+  EXPECT_THAT(r.output, HasSubstr("(|a_d|/|A| = 0.25,"));
+  const sera::testing::CliRun bad = RunExample("--dangerous-share everything");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_THAT(bad.output, HasSubstr("--dangerous-share: expected start, path or single"));
 }
 
 }  // namespace
