@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "sera/tuning/cascaded_pid_controller.h"
+#include "tests/tuning/hover_scenario.h"
 
 namespace sera::tuning {
 namespace {
@@ -72,14 +73,7 @@ TEST(ClosedLoopSimulator, AbsurdGainsDivergeWithFiniteMetrics) {
 }
 
 TEST(ClosedLoopSimulator, ControllerHoldsAHover) {
-  Scenario s = Scenario::Seed(3);
-  s.duration_s = 4.0;
-  s.initial_q.setZero();
-  s.initial_q[2] = 1.0;
-  s.initial_q.tail(3) = s.joint_reference_rad;
-  s.position_reference[0] = {0.0, 0.0, 0.0, 0.0};
-  s.position_reference[1] = {0.0, 0.0, 0.0, 0.0};
-  s.position_reference[2] = {1.0, 0.0, 0.0, 0.0};
+  const Scenario s = test_fixtures::HoverScenario(4.0);
   const SimulationResult r = Fly("set4", {}, s);
   ASSERT_EQ(r.status, SimulationStatus::kCompleted);
   const Eigen::VectorXd last = r.trajectory.q.row(r.trajectory.size() - 1);

@@ -53,6 +53,13 @@ std::vector<Eigen::VectorXd> GainPanel(int links, int random_sets) {
   return panel;
 }
 
+// The panel as the columns of a batch, as the tuner hands a generation over.
+Eigen::MatrixXd PanelColumns(const std::vector<Eigen::VectorXd>& panel) {
+  Eigen::MatrixXd x(panel.front().size(), static_cast<Eigen::Index>(panel.size()));
+  for (size_t i = 0; i < panel.size(); ++i) x.col(static_cast<Eigen::Index>(i)) = panel[i];
+  return x;
+}
+
 void ExpectLanesEqualAlone(const Case& c, const std::vector<Eigen::VectorXd>& panel, int lanes, bool record) {
   LaneFlights flier(c.simulator, lanes, record);
   const std::vector<SimulationResult> flown = flier.Fly(static_cast<int>(panel.size()), [&](int i) {
@@ -170,8 +177,7 @@ TEST(LaneFlights, SupportsOnlyAdaptiveEmbeddedPairsWithoutActuatorLag) {
 TEST(LaneFlights, TheTuningBatchGivesTheSameObjectivesWithLanesAndWithout) {
   PidTuningProblem problem = test_fixtures::MakeProblem(4.0);
   const std::vector<Eigen::VectorXd> panel = GainPanel(3, 13);
-  Eigen::MatrixXd x(panel.front().size(), panel.size());
-  for (size_t i = 0; i < panel.size(); ++i) x.col(i) = panel[i];
+  const Eigen::MatrixXd x = PanelColumns(panel);
   ASSERT_GT(problem.lanes(), 0);
   Eigen::MatrixXd f_lanes, g_lanes, f_alone, g_alone;
   std::vector<std::uint8_t> ok_lanes, ok_alone;
@@ -190,8 +196,7 @@ TEST(LaneFlights, ThePoolGivesOneAtATimesResultsForAnyLaneAndThreadCount) {
   // thread: bit-identical results in 1, 5 and 16 lanes on 1 and 2 threads.
   PidTuningProblem problem = test_fixtures::MakeProblem(4.0);
   const std::vector<Eigen::VectorXd> panel = GainPanel(3, 21);
-  Eigen::MatrixXd x(panel.front().size(), panel.size());
-  for (size_t i = 0; i < panel.size(); ++i) x.col(i) = panel[i];
+  const Eigen::MatrixXd x = PanelColumns(panel);
   problem.set_lanes(0);
   const std::vector<SimulationResult> alone = problem.SimulateBatch(x, 1, false);
   const long diverged = std::count_if(alone.begin(), alone.end(),

@@ -154,7 +154,7 @@ std::vector<MethodOutcome> RunEveryMethod(const CompareArgs& a, const std::vecto
   std::vector<MethodOutcome> runs;
   const std::uint64_t base = context.config.tuning.nsga2.seed;
   for (const auto& m : methods) {
-    const bool seeded = IsSeededMethod(m, context.config) && !(m == "nsga2" && !a.front_dir.empty());
+    const bool seeded = RunsPerSeed(m, context);
     for (int k = 0; k < (seeded ? a.seeds : 1); ++k) {
       context.seed = base + static_cast<std::uint64_t>(k);
       if (!a.quiet) std::cerr << "sera compare: " << m << (seeded ? " seed " + std::to_string(base + k) : "") << "...\n";

@@ -191,6 +191,11 @@ bool IsSeededMethod(const std::string& name, const SimulationConfig& config) {
   return name == "nsga2" || name == "nlopt" || name == "ipopt" || (name == "mpc" && config.mpc.tune);
 }
 
+bool RunsPerSeed(const std::string& name, const CompareContext& c) {
+  // A --front folder's knee was tuned once, elsewhere: no seed of its own.
+  return IsSeededMethod(name, c.config) && !(name == "nsga2" && !c.front_dir.empty());
+}
+
 std::shared_ptr<const tuning::PidTuningProblem> CompareProblem(const SimulationConfig& config) {
   return SharedTuningProblem(config);
 }
@@ -244,8 +249,7 @@ MethodOutcome RunMethod(const std::string& name, const CompareContext& c) {
   } else if (!known) {
     o = RunGradientTuner(name, c);
   }
-  // A --front folder's knee was tuned once, elsewhere: no seed of its own.
-  if (IsSeededMethod(name, c.config) && !(name == "nsga2" && !c.front_dir.empty())) {
+  if (RunsPerSeed(name, c)) {
     o.seeded = true;
     o.seed = c.RunSeed();
   }

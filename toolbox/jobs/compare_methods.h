@@ -78,6 +78,9 @@ struct MethodOutcome {
 /// True for the methods whose runs depend on a seed: nsga2, nlopt, ipopt, and
 /// mpc when mpc.tune (its weights tuned by NSGA-II).
 bool IsSeededMethod(const std::string& name, const SimulationConfig& config);
+/// Whether `sera compare --seeds K` runs the method K times in this context:
+/// a seeded method, unless it is nsga2 taken from a --front folder.
+bool RunsPerSeed(const std::string& name, const CompareContext& c);
 /// The tuning problem every method is scored on: `sera tune`'s
 /// (MakeTuningProblem), on the heap (it is not movable).
 std::shared_ptr<const tuning::PidTuningProblem> CompareProblem(const SimulationConfig& config);
