@@ -5,10 +5,10 @@
 // ε 0.1, 100 time steps, 20 seeded runs); then the seed's claims (§3.6.3)
 // checked on our runs, and where and why ours differs.
 //
-//   example_vol_tables [--dangerous-share start|path|single]
+//   example_vol_tables [--dangerous-share single|start|path]
 //
 // --dangerous-share picks the reading of |a_d|/|A| in the cost indicator
-// (learning::DangerousShare; start by default, as sera learn vol).
+// (learning::DangerousShare; single by default, as sera learn vol).
 #include <algorithm>
 #include <cstdio>
 #include <fstream>
@@ -99,12 +99,12 @@ int main(int argc, char** argv) {
   if (argc == 3 && std::string(argv[1]) == "--dangerous-share") {
     const auto share = learning::ParseDangerousShare(argv[2]);
     if (!share) {
-      std::fprintf(stderr, "--dangerous-share: expected start, path or single\n");
+      std::fprintf(stderr, "--dangerous-share: expected single, start or path\n");
       return 2;
     }
     settings.dangerous_share = *share;
   } else if (argc != 1) {
-    std::fprintf(stderr, "usage: %s [--dangerous-share start|path|single]\n", argv[0]);
+    std::fprintf(stderr, "usage: %s [--dangerous-share single|start|path]\n", argv[0]);
     return 2;
   }
   const models::DynamicBlockStacking env;

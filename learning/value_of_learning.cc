@@ -110,13 +110,32 @@ Indicators ComputeIndicators(const IndicatorInputs& inputs) {
   return out;
 }
 
-bool DecideToLearn(double gain, double cost, double safety) { return gain + cost >= safety; }
+std::string_view NetGainRuleName(NetGainRule rule) {
+  return rule == NetGainRule::kAbove ? "above" : "at-least";
+}
 
-int BestLearningTime(std::span<const double> net_gains, double safety) {
+std::optional<NetGainRule> ParseNetGainRule(std::string_view name) {
+  for (NetGainRule r : {NetGainRule::kAtLeast, NetGainRule::kAbove}) {
+    if (name == NetGainRuleName(r)) return r;
+  }
+  return std::nullopt;
+}
+
+namespace {
+bool PassesSafety(double net, double safety, NetGainRule rule) {
+  return rule == NetGainRule::kAbove ? net > safety : net >= safety;
+}
+}  // namespace
+
+bool DecideToLearn(double gain, double cost, double safety, NetGainRule rule) {
+  return PassesSafety(gain + cost, safety, rule);
+}
+
+int BestLearningTime(std::span<const double> net_gains, double safety, NetGainRule rule) {
   int best = -1;
   for (std::size_t t = 0; t < net_gains.size(); ++t) {
     const double v = net_gains[t];
-    if (!(v >= safety)) continue;
+    if (!PassesSafety(v, safety, rule)) continue;
     if (best < 0 || v > net_gains[static_cast<std::size_t>(best)]) best = static_cast<int>(t);
   }
   return best;

@@ -78,12 +78,27 @@ struct Indicators {
 };
 Indicators ComputeIndicators(const IndicatorInputs& inputs);
 
-// Eq. (3.5) at one moment: learn when I_G + I_C >= ε_safety.
-bool DecideToLearn(double gain, double cost, double safety);
+// The seed states the decision two ways: eq. (3.5) learns when
+// I_G + I_C >= ε ("∀ I_G^t + I_C^t ≥ ϵ"), its conclusion "if the net gain is
+// greater than a threshold". They differ only on a tie, and Figure 3.6 has
+// one: under the single-action reading, at ε = 0.8 the cost 0.25·0.8 equals
+// the gain 0.2, and the figure stops learning there (docs/learning.md).
+enum class NetGainRule {
+  kAtLeast,  // eq. (3.5): I_G + I_C >= ε_safety
+  kAbove,    // the conclusion and Figure 3.6: I_G + I_C > ε_safety (VolSettings' default)
+};
+// "at-least", "above".
+std::string_view NetGainRuleName(NetGainRule rule);
+std::optional<NetGainRule> ParseNetGainRule(std::string_view name);
+
+// Eq. (3.5) at one moment: learn when I_G + I_C >= ε_safety (> under kAbove).
+bool DecideToLearn(double gain, double cost, double safety, NetGainRule rule = NetGainRule::kAtLeast);
 
 // Eq. (3.5) over a time window: t = argmax_t I_G^t + I_C^t among the moments
-// with I_G^t + I_C^t >= ε_safety (the first on ties); -1 if there is none.
-int BestLearningTime(std::span<const double> net_gains, double safety);
+// with I_G^t + I_C^t >= ε_safety (> under kAbove; the first on ties); -1 if
+// there is none.
+int BestLearningTime(std::span<const double> net_gains, double safety,
+                     NetGainRule rule = NetGainRule::kAtLeast);
 
 // The failure check of §3.5.5: learning is forced when VOL decided not to
 // learn and the current policy then failed. (When VOL decided to learn, the
@@ -116,14 +131,15 @@ double OptimalReturn(const models::DiscreteEnvironment& env, double gamma);
 // needs a slope of about 1/4, where the start state's share is 3/4.
 enum class DangerousShare {
   // |a_d(s)| / |A(s)| at the start state s (3/4 for the blocks: three of the
-  // four first picks fail). The default.
+  // four first picks fail).
   kStartState,
   // Pooled over the states the greedy policy visits from s:
   // Σ_k |a_d(s_k)| / Σ_k |A(s_k)|, the chance that an exploratory pick along
   // the policy's path is dangerous (3/10 for the blocks: 3 of 4 + 3 + 2 + 1).
   kPolicyPath,
   // One dangerous action: 1/|A(s)| when some action at s fails, else 0
-  // (1/4 for the blocks).
+  // (1/4 for the blocks). The default: the reading that reproduces Figures
+  // 3.5 and 3.6 (docs/learning.md).
   kSingleAction,
 };
 // "start", "path", "single".

@@ -281,7 +281,7 @@ VolRun RunVolWithModel(const models::ChangingEnvironment& env, VolStrategy strat
       st.decided = false;
     } else {
       st.decided = DecideToLearn(st.indicators.Gain(*form), st.indicators.Cost(*form),
-                                 settings.safety);  // eq. (3.5)
+                                 settings.safety, settings.net_gain_rule);  // eq. (3.5)
     }
 
     // 4. Learn, or act and let the failure check (§3.5.5) force learning.
@@ -326,7 +326,7 @@ VolRun RunVolWithModel(const models::ChangingEnvironment& env, VolStrategy strat
     std::vector<double> net;
     net.reserve(run.steps.size());
     for (const VolStep& st : run.steps) net.push_back(st.indicators.Net(*form));
-    run.best_learning_step = BestLearningTime(net, settings.safety);
+    run.best_learning_step = BestLearningTime(net, settings.safety, settings.net_gain_rule);
   }
   return run;
 }

@@ -75,7 +75,10 @@ struct VolSettings {
   // time step, 0 (no change) or the change m in 1..M, for scripted timelines.
   std::vector<int> scripted_changes;
   // How |a_d|/|A| of the cost indicator is read (value_of_learning.h).
-  DangerousShare dangerous_share = DangerousShare::kStartState;
+  DangerousShare dangerous_share = DangerousShare::kSingleAction;
+  // How a tie of the net gain with ε_safety is decided (value_of_learning.h):
+  // strictly above by default, as the seed's conclusion and Figure 3.6.
+  NetGainRule net_gain_rule = NetGainRule::kAbove;
 
   // False with a reason naming the field and its range.
   bool IsValid(std::string* why) const;

@@ -111,6 +111,21 @@ TEST(BestLearningTime, IsTheFirstMaximumAboveTheThreshold) {
   EXPECT_EQ(BestLearningTime(std::vector<double>{}, 0.0), -1);
 }
 
+// The seed's conclusion ("greater than a threshold") against eq. (3.5)'s ">=":
+// they part only on a tie.
+TEST(NetGainRule, AboveDoesNotLearnOnATieAndAgreesElsewhere) {
+  EXPECT_FALSE(DecideToLearn(0.2, -0.2, 0.0, NetGainRule::kAbove));
+  EXPECT_TRUE(DecideToLearn(0.2, -0.19, 0.0, NetGainRule::kAbove));
+  EXPECT_FALSE(DecideToLearn(0.2, -0.21, 0.0, NetGainRule::kAbove));
+  const std::vector<double> net = {0.0, -0.1, 0.0};
+  EXPECT_EQ(BestLearningTime(net, 0.0, NetGainRule::kAtLeast), 0);
+  EXPECT_EQ(BestLearningTime(net, 0.0, NetGainRule::kAbove), -1);
+  for (NetGainRule r : {NetGainRule::kAtLeast, NetGainRule::kAbove}) {
+    EXPECT_EQ(ParseNetGainRule(NetGainRuleName(r)), r);
+  }
+  EXPECT_FALSE(ParseNetGainRule("greater").has_value());
+}
+
 TEST(FailureCheck, ForcesLearningOnlyAfterAFailureWithoutLearning) {
   EXPECT_TRUE(FailureCheckForcesLearning(false, true));
   EXPECT_FALSE(FailureCheckForcesLearning(false, false));

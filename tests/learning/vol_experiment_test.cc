@@ -33,8 +33,10 @@ class FixedChangeModel final : public EnvironmentChangeModel {
 // Ten steps: A and B swap at step 2 (the policy's first pick falls), then at
 // step 5 the blocks at positions 3 and 4 swap (the policy stacks A-B-D-C,
 // 0.8 instead of 1, without a failure).
+// The hand-derived costs below read |a_d|/|A| at the start state (3/4).
 VolSettings Scripted() {
   VolSettings s;
+  s.dangerous_share = DangerousShare::kStartState;
   s.steps = 10;
   s.scripted_changes = {0, 0, 1, 0, 0, 6, 0, 0, 0, 0};
   return s;

@@ -154,23 +154,26 @@ void ExpectTable31HoldsTogether(const sera::testing::CliRun& r) {
   EXPECT_THAT(r.output, HasSubstr("(84%±11%)"));
 }
 
+// The default reading is single, the one under which Figs. 3.5 and 3.6
+// reproduce (docs/learning.md): 1 of the 4 first picks counted dangerous.
 TEST(VolTablesExample, Table31KeepsTheBaselinesInvariantsAndVerdictsFollowTheNumbers) {
   const sera::testing::CliRun r = RunExample("");
   ExpectTable31HoldsTogether(r);
-  EXPECT_THAT(r.output, HasSubstr("|a_d|/|A| read as start"));
+  EXPECT_THAT(r.output, HasSubstr("|a_d|/|A| read as single"));
+  EXPECT_THAT(r.output, HasSubstr("(|a_d|/|A| = 0.25,"));
   EXPECT_EQ(RunExample("--bogus").exit_code, 2);
 }
 
-// Figs. 3.5 and 3.6 reproduce under the single-action reading
-// (docs/learning.md): the claims re-checked under it, the same way.
-TEST(VolTablesExample, TheSingleActionReadingIsCheckedTheSameWay) {
-  const sera::testing::CliRun r = RunExample("--dangerous-share single");
+// The former default, the start state's share (3 of 4 first picks fail),
+// re-checked the same way.
+TEST(VolTablesExample, TheStartStateReadingIsCheckedTheSameWay) {
+  const sera::testing::CliRun r = RunExample("--dangerous-share start");
   ExpectTable31HoldsTogether(r);
-  EXPECT_THAT(r.output, HasSubstr("|a_d|/|A| read as single"));
-  EXPECT_THAT(r.output, HasSubstr("(|a_d|/|A| = 0.25,"));
+  EXPECT_THAT(r.output, HasSubstr("|a_d|/|A| read as start"));
+  EXPECT_THAT(r.output, HasSubstr("(|a_d|/|A| = 0.75,"));
   const sera::testing::CliRun bad = RunExample("--dangerous-share everything");
   EXPECT_EQ(bad.exit_code, 2);
-  EXPECT_THAT(bad.output, HasSubstr("--dangerous-share: expected start, path or single"));
+  EXPECT_THAT(bad.output, HasSubstr("--dangerous-share: expected single, start or path"));
 }
 
 }  // namespace

@@ -144,6 +144,24 @@ TEST(LearnVolSweep, WritesFigures35And36) {
   EXPECT_TRUE(std::filesystem::exists(out / "sweep_epsilon.png"));
 }
 
+// Figure 3.6 (p_e 0.1): the optimistic strategy learns for ε 0 … 0.7 and
+// stops at 0.8, where the single-action cost 0.25·0.8 ties the gain 0.2.
+// The default (strictly above ε_safety, the seed's conclusion) stops there;
+// eq. (3.5)'s ">=" learns on the tie.
+TEST(LearnVolSweep, TheDefaultReproducesFigure36AndEq35LearnsOnItsTie) {
+  const sera::testing::CliRun seed_reading = Sera("learn vol-sweep --runs 1 --out " + VolTempDir("fig36").string());
+  ASSERT_EQ(seed_reading.exit_code, 0) << seed_reading.output;
+  const std::string fig36 = seed_reading.output.substr(seed_reading.output.find("Figure 3.6"));
+  EXPECT_THAT(fig36, HasSubstr("optimistic cost         0.000 -0.025 -0.050 -0.075 -0.100 -0.125 -0.150 -0.175 -0.200"));
+  EXPECT_THAT(fig36, HasSubstr("optimistic decision      1.00   1.00   1.00   1.00   1.00   1.00   1.00   1.00   0.00   0.00   0.00"));
+  const sera::testing::CliRun eq35 =
+      Sera("learn vol-sweep --runs 1 --net-gain-rule at-least --out " + VolTempDir("fig36eq").string());
+  ASSERT_EQ(eq35.exit_code, 0) << eq35.output;
+  EXPECT_THAT(eq35.output.substr(eq35.output.find("Figure 3.6")),
+              HasSubstr("optimistic decision      1.00   1.00   1.00   1.00   1.00   1.00   1.00   1.00   1.00   0.00   0.00"));
+  EXPECT_EQ(Sera("learn vol-sweep --runs 1 --net-gain-rule greater --out " + VolTempDir("fig36bad").string()).exit_code, 2);
+}
+
 // The estimator takes K from --replays and decides nothing: the decision
 // options are refused there, never accepted and ignored.
 TEST(LearnVolEstimate, RefusesOptionsThatWouldDoNothing) {

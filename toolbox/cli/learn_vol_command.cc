@@ -35,7 +35,8 @@ struct VolCommonArgs {
   int converge_window = 10;
   int max_learning_episodes = 5000;
   std::string relearn = "warm";
-  std::string dangerous_share = "start";  // |a_d|/|A| reading (issue 11, item 7)
+  std::string dangerous_share = "single";  // |a_d|/|A| reading (issue 11 item 7, issue 23 item 8)
+  std::string net_gain_rule = "above";  // a tie of I_G + I_C with eps_safety
   int nn_replay = 4;
   int nn_hidden = 4;
   int nn_samples = 256;
@@ -99,9 +100,14 @@ void AddVolCommonOptions(CLI::App* cmd, VolCommonArgs& a, const std::string& eps
       ->check(Within(0.0, 1e9, Bound::kOpen));
   if (!decides) return;
   cmd->add_option("--dangerous-share", a.dangerous_share,
-                  "|a_d|/|A| of the cost indicator: start (share at the start state, default), path "
-                  "(pooled over the states the greedy policy visits), single (one dangerous action)")
+                  "|a_d|/|A| of the cost indicator: single (one dangerous action, default: it "
+                  "reproduces Figures 3.5 and 3.6), start (share at the start state), path (pooled "
+                  "over the states the greedy policy visits)")
       ->check(CLI::IsMember({"start", "path", "single"}));
+  cmd->add_option("--net-gain-rule", a.net_gain_rule,
+                  "when I_G + I_C equals eps_safety: above does not learn, as the seed's conclusion "
+                  "(\"greater than a threshold\") and Figure 3.6 (default); at-least learns, as eq. (3.5)")
+      ->check(CLI::IsMember({"at-least", "above"}));
   cmd->add_option("--epsilon", a.epsilon, epsilon_help)->check(Within(0.0, 1.0));
   cmd->add_option("--safety", a.safety, "eps_safety of eq. (3.5) (default 0)")
       ->check(Within(-1e6, 1e6));
@@ -158,6 +164,7 @@ learning::VolSettings SettingsFrom(const VolCommonArgs& a) {
   s.max_learning_episodes = a.max_learning_episodes;
   s.relearn_from_scratch = a.relearn == "fresh";
   s.dangerous_share = *learning::ParseDangerousShare(a.dangerous_share);
+  s.net_gain_rule = *learning::ParseNetGainRule(a.net_gain_rule);
   s.nn.replay = a.nn_replay;
   s.nn.hidden = a.nn_hidden;
   s.nn.simulated_samples = a.nn_samples;
@@ -189,7 +196,10 @@ void PrintVolHeader(const VolArgs& a, const learning::VolSettings& settings) {
             << "\n"
             << "  Q-learning gamma " << settings.learning.gamma << ", alpha "
             << settings.learning.alpha << ", epsilon " << settings.learning.epsilon
-            << "; eps_safety " << settings.safety << "; a learning phase ends after "
+            << "; eps_safety " << settings.safety << " (learn when I_G + I_C is "
+            << (settings.net_gain_rule == learning::NetGainRule::kAbove ? "above" : "at least")
+            << " it; |a_d|/|A| " << learning::DangerousShareName(settings.dangerous_share)
+            << " reading); a learning phase ends after "
             << settings.converge_window << " consecutive converged episodes (at most "
             << settings.max_learning_episodes << "), "
             << (settings.relearn_from_scratch ? "each from an empty Q-table"
@@ -263,7 +273,9 @@ void PrintVolSweepHeader(const VolSweep& sweep) {
   const VolSweepSettings& s = sweep.settings;
   std::cout << "sera learn vol-sweep: dynamic block stacking, p_e known (seed §3.6.1), the "
                "policy learned in the initial environment by "
-            << s.runs << " seeded runs (seed " << s.seed << "), eps_safety " << s.vol.safety << "\n"
+            << s.runs << " seeded runs (seed " << s.seed << "), eps_safety " << s.vol.safety
+            << " (learn when the net gain is "
+            << (s.vol.net_gain_rule == learning::NetGainRule::kAbove ? "above" : "at least") << " it)\n"
             << "  per run: |a_d|/|A| = " << FormatFixed(sweep.inputs.front().dangerous_fraction, 3)
             << " (" << learning::DangerousShareName(s.vol.dangerous_share)
             << " reading); per change m: R_new, R_old, delta =";

@@ -90,6 +90,8 @@ nlohmann::json SettingsJson(const VolComparisonSettings& c) {
           {"gamma", s.learning.gamma},
           {"epsilon", s.learning.epsilon},
           {"safety", s.safety},
+          {"net_gain_rule", learning::NetGainRuleName(s.net_gain_rule)},
+          {"dangerous_share", learning::DangerousShareName(s.dangerous_share)},
           {"converge_window", s.converge_window},
           {"max_learning_episodes", s.max_learning_episodes},
           {"max_steps_per_episode", s.max_steps_per_episode},

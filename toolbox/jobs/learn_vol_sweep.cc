@@ -14,7 +14,7 @@ namespace {
 using learning::VolForm;
 
 VolSweepPoint Evaluate(std::vector<learning::IndicatorInputs> inputs, double pe, double epsilon, VolForm form,
-                       double safety) {
+                       const learning::VolSettings& vol) {
   VolSweepPoint p{pe, epsilon, form, {}, {}, 0.0};
   std::vector<double> gains, costs;
   int learn = 0;
@@ -25,7 +25,7 @@ VolSweepPoint Evaluate(std::vector<learning::IndicatorInputs> inputs, double pe,
     const double c = learning::LearningCost(in, form);
     gains.push_back(g);
     costs.push_back(c);
-    learn += learning::DecideToLearn(g, c, safety) ? 1 : 0;
+    learn += learning::DecideToLearn(g, c, vol.safety, vol.net_gain_rule) ? 1 : 0;
   }
   p.gain = learning::Summarize(gains);
   p.cost = learning::Summarize(costs);
@@ -40,7 +40,7 @@ std::vector<VolSweepPoint> Sweep(const VolSweep& sweep, VolSweepAxis axis) {
   for (VolForm f : learning::kAllVolForms) {
     for (double x : VolSweepGrid()) {
       points.push_back(Evaluate(sweep.inputs, against_pe ? x : s.pe, against_pe ? s.vol.learning.epsilon : x, f,
-                                s.vol.safety));
+                                s.vol));
     }
   }
   return points;
