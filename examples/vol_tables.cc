@@ -184,7 +184,8 @@ int main(int argc, char** argv) {
   auto threshold = [&](double slope) {
     char b[64];
     if (slope > 0.0) {
-      std::snprintf(b, sizeof b, "when p_e >= %.4f", explore / slope);
+      const bool strict = settings.net_gain_rule == learning::NetGainRule::kAbove;
+      std::snprintf(b, sizeof b, "when p_e %s %.4f", strict ? ">" : ">=", explore / slope);
     } else {
       std::snprintf(b, sizeof b, "never (slope %.2f <= 0)", slope);
     }

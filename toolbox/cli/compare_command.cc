@@ -194,7 +194,7 @@ void RunCompare(const CompareArgs& a) {
   const RunFolder folder = ClaimRunFolder(a.out, "compare", "--out", ExistingOutputFor(a.overwrite));  // before any work: no result lost
   const std::filesystem::path& dir = folder.path();
   if (!a.front_dir.empty()) CheckFrontMatches(config, a.front_dir);
-  CompareContext context{config, a.front_dir, a.budget, a.threads, !a.quiet};
+  CompareContext context{config, a.front_dir, a.budget, a.threads, !a.quiet, std::nullopt};
   PrintBudget(a, config, methods);
   const std::vector<MethodOutcome> runs = RunEveryMethod(a, methods, context);
   const std::vector<MethodOutcome> outcomes = FirstRuns(runs);
