@@ -163,6 +163,38 @@ TEST_F(StudyCaseGains, SimulateRunFliesACaseKneeFromTheCommandLine) {
   EXPECT_EQ(Sera("simulate --run " + dir.string() + " --row knee --out " + fly).exit_code, 2);
 }
 
+// sera select takes a case folder as it takes a tune folder: it chooses among
+// front.csv's rows by result.json's objectives and writes a config that
+// flies the chosen gains on the case's own config.
+TEST_F(StudyCaseGains, SelectChoosesFromACaseFolderAndItsChoiceFlies) {
+  const fs::path dir = CaseDir("nlopt");
+  const FrontTable front = ReadFrontTable((dir / "front.csv").string());
+  const nlohmann::json result = nlohmann::json::parse(ReadWholeFile(dir / "result.json"));
+  const std::string first = result["objectives"][0].get<std::string>();
+  // The least first objective, found here by hand.
+  int least = 0;
+  for (int r = 1; r < front.num_rows(); ++r)
+    if (*front.Number(r, first) < *front.Number(least, first)) least = r;
+  const std::string chosen = (*out_ / "case_selected.yaml").string();
+  sera::testing::CliRun run = Sera("select --run " + dir.string() + " --minimise " + first + " --out " + chosen);
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_THAT(run.output, HasSubstr("row " + std::to_string(least) + " ("));
+  const std::string fly = (*out_ / "case_selected_flight").string();
+  run = Sera("simulate --config " + chosen + " --out " + fly);
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const nlohmann::json metrics = nlohmann::json::parse(ReadWholeFile(fs::path(fly) / "metrics.json"));
+  const double stored = *front.Number(least, first);
+  EXPECT_NEAR(metrics["goals"][first].get<double>(), stored, 1e-9 * std::max(1.0, std::abs(stored)));
+  // A requirement on a column front.csv does not hold is refused, naming it.
+  run = Sera("select --run " + dir.string() + " --require 'min_altitude_m>=0.5' --out " + chosen + ".2");
+  EXPECT_EQ(run.exit_code, 2) << run.output;
+  EXPECT_THAT(run.output, HasSubstr("min_altitude_m"));
+  // An MPC case keeps no gains to choose from.
+  run = Sera("select --run " + CaseDir("mpc").string() + " --out " + chosen + ".3");
+  EXPECT_EQ(run.exit_code, 2) << run.output;
+  EXPECT_THAT(run.output, HasSubstr("no gain columns"));
+}
+
 TEST_F(StudyCaseGains, CaseWithoutGainsOrChangedOrUnfinishedExitsTwoNamingTheFile) {
   sera::testing::CliRun run = Sera("simulate --run " + CaseDir("mpc").string());
   EXPECT_EQ(run.exit_code, 2) << run.output;

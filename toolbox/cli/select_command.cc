@@ -12,6 +12,7 @@
 #include "sera/toolbox/cli/cli_checks.h"
 #include "sera/toolbox/cli/commands.h"
 #include "sera/toolbox/jobs/front_selection.h"
+#include "sera/toolbox/jobs/study_case_front.h"
 #include "sera/toolbox/config/resolved_config.h"
 #include "sera/toolbox/io/run_folder.h"
 #include "sera/toolbox/config/simulation_config.h"
@@ -63,16 +64,34 @@ void PrintRowFeasibility(const FrontTable& front, int row, const SimulationConfi
   }
 }
 
+// What a --run folder offers to choose from: a tune folder's pareto.csv with
+// summary.json's objectives, or a study case's front.csv with result.json's.
+struct SelectSource {
+  FrontTable front;
+  std::vector<std::string> objectives;
+  std::filesystem::path config_path;
+};
+
+SelectSource ReadSelectSource(const std::filesystem::path& dir, bool accept_modified) {
+  if (IsStudyCaseFolder(dir)) {
+    CaseFront c = ReadCaseFront(dir, accept_modified, std::cerr);
+    return {std::move(c.front), std::move(c.objectives), c.config_path};
+  }
+  if (!std::filesystem::exists(dir / "config.yaml"))
+    throw std::invalid_argument("--run: '" + (dir / "config.yaml").string() +
+                                "' does not exist (expected a sera tune folder or a study's case folder)");
+  CheckRunFolderDigests(dir, accept_modified, "--accept-modified", std::cerr);
+  return {ReadFrontTable((dir / "pareto.csv").string()), ObjectiveColumns(dir), dir / "config.yaml"};
+}
+
 void RunSelect(const SelectArgs& a) {
   if (!a.minimise.empty() && a.knee) throw std::invalid_argument("--minimise and --knee: choose one");
   const std::filesystem::path dir = a.run_dir;
-  if (!std::filesystem::exists(dir / "config.yaml"))
-    throw std::invalid_argument("--run: '" + (dir / "config.yaml").string() + "' does not exist (expected a sera tune folder)");
-  CheckRunFolderDigests(dir, a.accept_modified, "--accept-modified", std::cerr);
-  const FrontTable front = ReadFrontTable((dir / "pareto.csv").string());
+  const SelectSource source = ReadSelectSource(dir, a.accept_modified);
+  const FrontTable& front = source.front;
+  const std::vector<std::string>& objectives = source.objectives;
   std::vector<Requirement> requirements;
   for (const auto& text : a.requirements) requirements.push_back(ParseRequirement(text));
-  const std::vector<std::string> objectives = ObjectiveColumns(dir);
   const FrontSelection s = SelectFrontRow(front, requirements, a.minimise, objectives);
   if (s.unrankable_rows > 0)
     std::cerr << "warning: " << s.unrankable_rows << " flying row(s) of " << front.path
@@ -88,7 +107,7 @@ void RunSelect(const SelectArgs& a) {
     }
     throw std::runtime_error(why.str());
   }
-  SimulationConfig config = LoadResolvedConfig((dir / "config.yaml").string());
+  SimulationConfig config = LoadResolvedConfig(source.config_path.string());
   config.gains = tuning::PidGains::FromVector(front.Gains(config.plant.num_links()).col(s.row));
   config.gains_name = "config";
   config.controller = ControllerType::kCascadedPid;
@@ -110,7 +129,7 @@ void RunSelect(const SelectArgs& a) {
 void AddSelectCommand(CLI::App& app) {
   auto a = std::make_shared<SelectArgs>();
   CLI::App* cmd = app.add_subcommand("select", "Choose a front row of a sera tune folder by requirements");
-  cmd->add_option("--run", a->run_dir, "a sera tune output folder")->required();
+  cmd->add_option("--run", a->run_dir, "a sera tune output folder or a study's case folder (runs/STUDY/cases/ID)")->required();
   cmd->add_option("--require", a->requirements, "COLUMN<=VALUE (or >=, <, >) on pareto.csv columns; repeatable");
   cmd->add_option("--minimise", a->minimise, "among the rows that qualify, the least value of this column")
       ->check(NonEmpty());

@@ -15,6 +15,7 @@
 #include "sera/toolbox/io/simulation_report.h"
 #include "sera/toolbox/io/solver_json.h"
 #include "sera/toolbox/io/tuning_plots.h"
+#include "sera/toolbox/jobs/study_case_front.h"
 
 namespace sera::toolbox {
 namespace {
@@ -77,22 +78,6 @@ Flight FlightFromRun(const FlightRequest& a, std::ostream& warnings) {
   return f;
 }
 
-// The files of a case folder against the digests its result.json records.
-void CheckCaseDigests(const std::filesystem::path& dir, const nlohmann::json& digests, bool accept,
-                      std::ostream& warnings) {
-  for (const char* name : {"config.yaml", "front.csv"}) {
-    const std::filesystem::path file = dir / name;
-    std::string why;
-    if (!digests.contains(name) || !digests[name].is_string()) why = "result.json records no digest of it";
-    else if (!std::filesystem::exists(file)) why = "it does not exist";
-    else if (FileDigest(ReadWholeFile(file)) != digests[name].get<std::string>())
-      why = "it was changed after sera wrote it (its digest differs from result.json's)";
-    if (why.empty()) continue;
-    if (!accept) throw std::invalid_argument("--run: '" + file.string() + "': " + why + "; pass --accept-modified to use it anyway");
-    warnings << "warning: --run: '" << file.string() << "': " << why << " (used as it is: --accept-modified)\n";
-  }
-}
-
 // --row of a case's front: a number, or knee / A / B of its objectives (the
 // knee as study.csv's: solvers::KneePointIndex; A and B: least first and
 // second objective).
@@ -107,48 +92,16 @@ int ResolveCaseRow(const FrontTable& front, const std::vector<std::string>& obje
   return static_cast<int>(best);
 }
 
-// A finished case's result.json, its files checked against the digests it records.
-nlohmann::json CheckedCaseResult(const std::filesystem::path& dir, bool accept_modified, std::ostream& warnings) {
-  if (!std::filesystem::exists(dir / "done"))
-    throw std::invalid_argument("--run: '" + dir.string() +
-                                "' is a study case that has not finished (no 'done'); run or --resume its study first");
-  const nlohmann::json result = ReadJsonFile(dir / "result.json");
-  if (!result.is_object() || !result.contains("digests") || !result["digests"].is_object())
-    throw std::invalid_argument("--run: '" + (dir / "result.json").string() +
-                                "' records no digests: the case was written by an older sera, whose front.csv keeps no "
-                                "gains; move the case folder away and --resume its study to rerun it");
-  CheckCaseDigests(dir, result["digests"], accept_modified, warnings);
-  return result;
-}
-
-// The objectives' names of a case that keeps gains; throws for one that keeps none.
-std::vector<std::string> CaseObjectives(const std::filesystem::path& dir, const nlohmann::json& result) {
-  const nlohmann::json gains = result.value("gains", nlohmann::json::array());
-  if (!gains.is_array() || gains.empty())
-    throw std::invalid_argument("--run: '" + (dir / "front.csv").string() + "' has no gain columns: case '" +
-                                dir.filename().string() +
-                                "' keeps no PID gains (an MPC case, or a failed one), so it has nothing to fly");
-  const nlohmann::json objectives = result.value("objectives", nlohmann::json::array());
-  if (!objectives.is_array() || !std::all_of(objectives.begin(), objectives.end(), [](const auto& o) { return o.is_string(); }))
-    throw std::invalid_argument("--run: '" + (dir / "result.json").string() + "': 'objectives' is not a list of names");
-  return objectives.get<std::vector<std::string>>();
-}
-
 // A row of a study case's front.csv on the case's config.yaml (its resolved
 // configuration), as a tune folder's pareto.csv row.
 Flight FlightFromCase(const FlightRequest& a, std::ostream& warnings) {
-  const std::filesystem::path dir = a.run_dir;
-  const nlohmann::json result = CheckedCaseResult(dir, a.accept_modified, warnings);
   RefuseArmOptions(a);
-  const std::vector<std::string> objectives = CaseObjectives(dir, result);
+  CaseFront c = ReadCaseFront(a.run_dir, a.accept_modified, warnings);
   Flight f;
   f.from_run = true;
-  f.config = LoadResolvedConfig((dir / "config.yaml").string());
-  f.front = ReadFrontTable((dir / "front.csv").string());
-  if (f.front->num_rows() == 0)
-    throw std::invalid_argument("--run: '" + f.front->path +
-                                "' has no rows: the case kept no point that flies and meets every hard goal");
-  f.row = ResolveCaseRow(*f.front, objectives, a.row.value_or("0"));
+  f.config = LoadResolvedConfig(c.config_path.string());
+  f.row = ResolveCaseRow(c.front, c.objectives, a.row.value_or("0"));
+  f.front = std::move(c.front);
   UseFrontRow(f, a.run_dir);
   return f;
 }
@@ -208,9 +161,7 @@ Flight ResolveFlight(const FlightRequest& a, std::ostream& warnings) {
   if (!a.run_dir.empty() && (!a.config_path.empty() || !a.gains.empty()))
     throw std::invalid_argument("--run: flies a row of a tune folder with its own config.yaml; drop --config and --gains");
   Flight f;
-  const bool study_case = !a.run_dir.empty() && std::filesystem::exists(std::filesystem::path(a.run_dir) / "case.json") &&
-                          !std::filesystem::exists(std::filesystem::path(a.run_dir) / "pareto.csv");
-  if (study_case) f = FlightFromCase(a, warnings);
+  if (!a.run_dir.empty() && IsStudyCaseFolder(a.run_dir)) f = FlightFromCase(a, warnings);
   else if (!a.run_dir.empty()) f = FlightFromRun(a, warnings);
   else f.config = a.config_path.empty() ? DefaultSimulationConfig() : LoadSimulationConfig(a.config_path);
   f.plants = std::max<int>(1, f.config.tuning.plants.size());
