@@ -61,10 +61,11 @@ void BM_RetuneEpisode(benchmark::State& state) {
 }
 BENCHMARK(BM_RetuneEpisode)->Unit(benchmark::kSecond)->Iterations(2);
 
-void DefaultStudy(benchmark::State& state, double scale, int threads) {
+void DefaultStudy(benchmark::State& state, double scale, int threads, int runs = 1) {
   toolbox::ReflectStudySettings s;
   s.episode_scale = scale;
   s.threads = threads;
+  s.runs = runs;
   for (auto _ : state) {
     const toolbox::ReflectStudyResult r = toolbox::RunReflectStudy(s, {true, true, true}, {});
     benchmark::DoNotOptimize(r.max_payload_kg.data());
@@ -74,6 +75,14 @@ void BM_DefaultStudyScale001OneThread(benchmark::State& state) { DefaultStudy(st
 BENCHMARK(BM_DefaultStudyScale001OneThread)->Unit(benchmark::kSecond)->Iterations(1);
 void BM_DefaultStudyScale005TwoThreads(benchmark::State& state) { DefaultStudy(state, 0.05, 2); }
 BENCHMARK(BM_DefaultStudyScale005TwoThreads)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+// Issue 23 item 7's size: 10 runs at episode scale 0.1 (the target: within
+// 10 minutes on 2 cores), and one run at the seed's full budgets. The
+// re-tuning learner of `sera learn reflect --study all` is not included
+// (BM_RetuneEpisode times one of its tunings).
+void BM_StudyTenRunsScale01TwoThreads(benchmark::State& state) { DefaultStudy(state, 0.1, 2, 10); }
+BENCHMARK(BM_StudyTenRunsScale01TwoThreads)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+void BM_StudyFullScaleOneRunTwoThreads(benchmark::State& state) { DefaultStudy(state, 1.0, 2, 1); }
+BENCHMARK(BM_StudyFullScaleOneRunTwoThreads)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 
 }  // namespace
 
