@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <cstdio>
 #include <sstream>
 
 #include "sera/learning/statistics.h"
@@ -128,7 +129,7 @@ PlotOutcome WriteLearningBands(const ReflectStudyResult& r, const std::filesyste
   const double th = s.reflection.termination.tc_threshold;
   const double crash = CrashLevel(all, 10.0 * th), low = FloorLevel(all, 0.1 * th);
   std::ostringstream gp;
-  gp << PlotsHead(png, 1500, 520);
+  gp << PlotsHead(png, 1500, 560);
   std::string tc_plots, share_plots, failure_plots;
   for (std::size_t w = 0; w < s.weights.size(); ++w) {
     gp << "$b" << w << " << EOD\n";
@@ -146,9 +147,7 @@ PlotOutcome WriteLearningBands(const ReflectStudyResult& r, const std::filesyste
     const std::string sep = w ? ", " : "";
     tc_plots += sep + d + " u 1:3:4 w filledcurves fs transparent solid 0.15 noborder" + lt + " notitle, " + d +
                 " u 1:2 w l lw 2" + lt + " t " + name;
-    share_plots += sep + d + " u 1:5 w l lw 2" + lt + " t " + GnuplotString(FormatFixed(s.weights[w], 2) + " kg settled") +
-                   ", " + d + " u 1:6 w l dt 2 lw 2" + lt + " t " +
-                   GnuplotString(FormatFixed(s.weights[w], 2) + " kg crashed");
+    share_plots += sep + d + " u 1:5 w l lw 2" + lt + " t " + name + ", " + d + " u 1:6 w l dt 2 lw 2" + lt + " notitle";
     failure_plots += sep + d + " u 1:($7-$8):($7+$8) w filledcurves fs transparent solid 0.15 noborder" + lt +
                      " notitle, " + d + " u 1:7 w l lw 2" + lt + " t " + name;
   }
@@ -156,14 +155,16 @@ PlotOutcome WriteLearningBands(const ReflectStudyResult& r, const std::filesyste
   gp << "set multiplot layout 1,3 title " << GnuplotString(
             "learning from the " + FormatFixed(s.designed_payload_kg, 2) + " kg policy with the (2.6) budget, no TC stop: " +
             runs + " runs (the curves hold no episode return)")
-     << "\nset grid\nset logscale x\nset xlabel 'learning episode'\nset key top left\n"
+     << "\nset grid\nset logscale x\nset autoscale xfix\nset xlabel 'learning episode'\n"
+     << "set key outside below horizontal maxrows 3\nset bmargin 8\n"
      << "set title " << GnuplotString("greedy TC: median, band 25-75 % of runs (crash drawn at " + FormatDouble(crash) + ")")
      << "\nset logscale y\nset ylabel 'TC (2.7)'\nset yrange [" << FormatDouble(low) << ":" << FormatDouble(crash * 3.0)
      << "]\nplot " << tc_plots << ", " << FormatDouble(th) << " w l dt 2 lw 2 lc rgb 'black' t 'TC_th', "
      << FormatDouble(crash) << " w l lw 1 lc rgb 'red' t 'crash (TC = inf)'\n"
      << "unset logscale y\nset yrange [-0.02:1.02]\nset ylabel 'share of runs'\n"
-     << "set title 'greedy check settles (TC <= TC_th, solid) or crashes (dashed)'\nset key center left\n"
-     << "plot " << share_plots << "\nset autoscale y\nset yrange [0:*]\nset key top left\n"
+     << "set title 'greedy check settles (TC <= TC_th) or crashes'\n"
+     << "plot " << share_plots << ", 1/0 w l lw 2 lc rgb 'black' t 'settles', 1/0 w l dt 2 lw 2 lc rgb 'black' "
+     << "t 'crashes'\nset autoscale y\nset yrange [0:*]\n"
      << "set title 'failed learning episodes so far: mean, band ± sd'\nset ylabel 'failures'\nplot " << failure_plots
      << "\nunset multiplot\n";
   return DrawPlot(gp.str(), png);
@@ -217,22 +218,27 @@ PlotOutcome WriteAlphaRuns(const ReflectStudyResult& r, const std::filesystem::p
     means << FormatDouble(s.weights[w]) << " " << FormatDouble(l.mean) << " " << FormatDouble(t.mean) << "\n";
   }
   const double th = s.reflection.necessity.alpha_threshold, th2 = s.aggressive_alpha_threshold;
-  const std::string spread = largest_sd == 0.0 ? "sd 0 at every payload: the runs' points coincide"
-                                               : "largest sd over the runs " + FormatFixed(largest_sd, 3);
+  char sd_text[32];
+  std::snprintf(sd_text, sizeof(sd_text), "%.2g", largest_sd);
+  // Below 1e-9 the spread is rounding: the runs flew the same flight.
+  const std::string spread = largest_sd < 1e-9 ? "sd < 1e-9 at every payload: the runs' points coincide"
+                                               : "sd over the runs at most " + std::string(sd_text);
   std::ostringstream gp;
   gp << PlotsHead(png, 1000, 600) << "$p << EOD\n" << points.str() << "EOD\n$m << EOD\n" << means.str() << "EOD\n"
      << "set title " << GnuplotString("necessity degree of the " + FormatFixed(s.designed_payload_kg, 2) +
-                                      " kg policy, every run (Fig. 2.3): " + std::to_string(s.runs) + " runs, " +
-                                      spread)
+                                      " kg policy at each payload, every run (Fig. 2.3)\n" +
+                                      std::to_string(s.runs) + " runs; " + spread)
      << "\nset xlabel 'payload (kg)'\nset ylabel 'alpha (2.1)'\nset yrange [-0.02:1.1]\nset grid\n"
      << "set key outside right top vertical\nset offsets " << FormatDouble(0.5 * gap) << "," << FormatDouble(0.5 * gap)
-     << ",0,0\nplot $p u 1:2 w p pt 6 ps 1.2 lc rgb '#c0392b' t "
-     << GnuplotString("runs, dCQ_e " + FormatDouble(s.reflection.necessity.cog_change_e_m) + " m")
+     << ",0,0\n"
+     // The crash marks first, so that the runs' points stay visible on top of them.
+     << "plot $p u 1:($5 > 0 ? $2 : 1/0) w p pt 2 ps 1.8 lw 1.5 lc rgb 'red' t 'monitored flight crashed', "
+     << "$p u 3:($5 > 0 ? $4 : 1/0) w p pt 2 ps 1.8 lw 1.5 lc rgb 'red' notitle, "
+     << "$p u 1:2 w p pt 6 ps 1.2 lc rgb '#c0392b' t "
+     << GnuplotString("runs, loose dCQ_e " + FormatDouble(s.reflection.necessity.cog_change_e_m) + " m")
      << ", $p u 3:4 w p pt 4 ps 1.2 lc rgb '#2471a3' t "
-     << GnuplotString("runs, dCQ_e " + FormatDouble(s.strict_cog_change_e_m) + " m")
-     << ", $m u 1:2 w l lw 2 lc rgb '#c0392b' t 'mean', $m u 1:3 w l lw 2 lc rgb '#2471a3' t 'mean', "
-     << "$p u 1:($5 > 0 ? $2 : 1/0) w p pt 2 ps 2 lw 2 lc rgb 'red' t 'monitored flight crashed', "
-     << "$p u 3:($5 > 0 ? $4 : 1/0) w p pt 2 ps 2 lw 2 lc rgb 'red' notitle, "
+     << GnuplotString("runs, strict dCQ_e " + FormatDouble(s.strict_cog_change_e_m) + " m")
+     << ", $m u 1:2 w l lw 2 lc rgb '#c0392b' t 'mean, loose', $m u 1:3 w l lw 2 lc rgb '#2471a3' t 'mean, strict', "
      << FormatDouble(th) << " w l dt 2 lw 2 lc rgb 'black' t " << GnuplotString("alpha_th " + FormatDouble(th)) << ", "
      << FormatDouble(th2) << " w l dt 3 lw 2 lc rgb 'gray40' t "
      << GnuplotString("aggressive " + FormatDouble(th2)) << "\n";
@@ -319,28 +325,27 @@ PlotOutcome WriteMissionTimeline(const ReflectStudyResult& r, const std::filesys
     }
     return p;
   };
-  const std::string crashed_marks =
-      "$s u 1:($7 > 0 ? @Y : 1/0) w p pt 2 ps 2.2 lw 2.5 lc rgb 'red' t 'deployed policy crashed', "
-      "$a u 1:($7 > 0 ? @Y : 1/0) w p pt 2 ps 2.2 lw 2.5 lc rgb 'red' notitle";
-  auto with_y = [&](std::string text, const std::string& y) {
-    for (std::size_t at = text.find("@Y"); at != std::string::npos; at = text.find("@Y")) text.replace(at, 2, y);
-    return text;
+  // Drawn before the runs' marks, so that a crashed run's decision stays visible on top.
+  auto crash_marks = [](const std::string& y, bool titled) {
+    const std::string mark = " u 1:($7 > 0 ? " + y + " : 1/0) w p pt 2 ps 2.4 lw 2 lc rgb 'red' ";
+    return "$s" + mark + (titled ? "t 'deployed (or kept) policy crashed'" : "notitle") + ", $a" + mark + "notitle";
   };
   std::ostringstream gp;
-  gp << PlotsHead(png, 1200, 1500) << "$s << EOD\n" << data[0].str() << "EOD\n$a << EOD\n" << data[1].str()
+  gp << PlotsHead(png, 1200, 1400) << "$s << EOD\n" << data[0].str() << "EOD\n$a << EOD\n" << data[1].str()
      << "EOD\n$w << EOD\n" << payload.str() << "EOD\n"
-     << "set multiplot layout 5,1 margins 0.08,0.76,0.04,0.95 spacing 0,0.035 title "
+     << "set multiplot layout 5,1 margins 0.08,0.74,0.04,0.95 spacing 0,0.035 title "
      << GnuplotString("the mission, " + std::to_string(s.runs) +
                       " runs (Figs. 2.5-2.6, Table 2.4): self-reflective left of each change (circles), always "
                       "re-learning right (triangles), one mark per run")
      << "\nset grid\nset xrange [0.5:" << changes + 0.5 << "]\n"
-     << "set key outside right top vertical\nset xtics 1\nset format x ''\n"
+     << "set key outside right top vertical samplen 2\nset xtics 1\nset format x ''\n"
      << "set title 'payload carried'\nset ylabel 'payload (kg)'\nset yrange [" << FormatDouble(s.weights[0] * 0.8)
      << ":" << FormatDouble(s.weights[changes] * 1.1) << "]\nplot $w u 1:2 w steps lw 3 lc rgb 'black' notitle\n"
      << "set title 'necessity degree of the incoming policy, and the decision'\nset ylabel 'alpha (2.1)'\n"
-     << "set yrange [-0.05:1.1]\nplot " << by_status("$s", "$2", 7, true) << ", " << by_status("$a", "$2", 9, false)
-     << ", " << FormatDouble(s.reflection.necessity.alpha_threshold)
-     << " w l dt 2 lw 2 lc rgb 'black' t 'alpha_th', " << with_y(crashed_marks, "$2") << "\n"
+     << "set yrange [-0.05:1.1]\nplot " << crash_marks("$2", true) << ", " << by_status("$s", "$2", 7, true)
+     << ", " << by_status("$a", "$2", 9, false) << ", " << FormatDouble(s.reflection.necessity.alpha_threshold)
+     << " w l dt 2 lw 2 lc rgb 'black' t 'alpha_th', 1/0 w p pt 7 ps 1.3 lc rgb 'black' t 'self-reflective', "
+     << "1/0 w p pt 9 ps 1.3 lc rgb 'black' t 'always re-learning'\n"
      << "set title 'learning episodes per change'\nset ylabel 'episodes'\nset yrange [0:*]\nplot "
      << by_status("$s", "$4", 7, false) << ", " << by_status("$a", "$4", 9, false) << "\n"
      << "set title 'failed learning episodes per change'\nset ylabel 'failures'\nplot "
@@ -349,8 +354,8 @@ PlotOutcome WriteMissionTimeline(const ReflectStudyResult& r, const std::filesys
                                       "(Fig. 2.6); a crash in red")
      << "\nset ylabel 'performance'\nset logscale y\nset yrange [" << FormatDouble(perf_low) << ":"
      << FormatDouble(perf_top) << "]\nset xtics (" << tics.str() << ")\nset xlabel 'change of payload (kg)'\nplot "
-     << by_status("$s", "$6", 7, false) << ", " << by_status("$a", "$6", 9, false) << ", "
-     << with_y(crashed_marks, "$6") << "\nunset multiplot\n";
+     << crash_marks("$6", false) << ", " << by_status("$s", "$6", 7, false) << ", "
+     << by_status("$a", "$6", 9, false) << "\nunset multiplot\n";
   return DrawPlot(gp.str(), png);
 }
 
