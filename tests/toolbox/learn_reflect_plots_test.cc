@@ -195,6 +195,29 @@ TEST(ReflectPlots, EveryPictureIsDrawn) {
   ExpectDrawn(FreshDir("reflect_plots_drawn"));
 }
 
+// Nothing finite on a log axis: TC_th 0, every greedy check crashed, every
+// deployed performance 0. The axes still have a range and the pictures draw.
+TEST(ReflectPlots, EveryCheckCrashedStillDraws) {
+  if (!GnuplotInstalled()) GTEST_SKIP() << "gnuplot not installed";
+  ReflectStudyResult r = HandStudy();
+  r.settings.reflection.termination.tc_threshold = 0.0;
+  for (auto& run : r.learning_checks) {
+    for (LearningCheck& c : run) {
+      for (learning::TcCheck& h : c.curve.checks) h.tc = kInf;
+    }
+  }
+  for (auto* mission : {&r.mission_reflective, &r.mission_always}) {
+    for (auto& run : *mission) {
+      for (ReflectCase& c : run) c.report.deployed.outcome.performance = 0.0;
+    }
+  }
+  const std::filesystem::path out = FreshDir("reflect_plots_all_crashed");
+  for (const PlotOutcome& p : {WriteLearningBands(r, out), WriteMissionTimeline(r, out)}) {
+    EXPECT_TRUE(p.drawn) << p.png << ": " << p.why_not;
+  }
+  EXPECT_EQ(Lines(ReadText(out / "learning_bands.csv"))[1], "0.1,2,2,inf,inf,inf,0,2,0.5,0.7071067811865476");
+}
+
 // An out folder with quotes, a statement separator, shell and gnuplot command
 // substitution, a newline, and '|' and '<' (gnuplot's pipes when a file name
 // begins with them), given relative so that it begins with '|'.

@@ -2,10 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <map>
-#include <cstdio>
 #include <sstream>
+#include <utility>
 
 #include "sera/learning/statistics.h"
 #include "sera/toolbox/io/csv_table.h"
@@ -30,20 +31,20 @@ double PlotsQuantile(const std::vector<double>& v, double p) {
   return v[lo] + f * (v[lo + 1] - v[lo]);
 }
 
-// A decade just above every finite value (at least 10 × `floor_value`): where a
-// crash (TC = inf) is drawn on a log axis.
-double CrashLevel(const std::vector<double>& values, double floor_value) {
-  double top = floor_value;
+// The decade above every finite value and above `at_least`: where a crash
+// (TC = inf) is drawn on a log axis, or the top of one.
+double DecadeAbove(const std::vector<double>& values, double at_least) {
+  double top = std::max(at_least, 1e-12);  // TC_th may be 0
   for (double v : values) {
     if (std::isfinite(v)) top = std::max(top, v);
   }
   return std::pow(10.0, std::floor(std::log10(top)) + 1.0);
 }
 
-// The lowest decade at or below every positive finite value, at most `cap`;
-// a TC of 0 is drawn there.
-double FloorLevel(const std::vector<double>& values, double cap) {
-  double low = cap;
+// The decade at or below every positive finite value and `cap`: the bottom
+// of a log axis, where a value of 0 is drawn.
+double DecadeBelow(const std::vector<double>& values, double cap) {
+  double low = cap > 0.0 ? cap : 1.0;
   for (double v : values) {
     if (std::isfinite(v) && v > 0.0) low = std::min(low, v);
   }
@@ -127,7 +128,8 @@ PlotOutcome WriteLearningBands(const ReflectStudyResult& r, const std::filesyste
 
   const ReflectStudySettings& s = r.settings;
   const double th = s.reflection.termination.tc_threshold;
-  const double crash = CrashLevel(all, 10.0 * th), low = FloorLevel(all, 0.1 * th);
+  const double low = DecadeBelow(all, th > 0.0 ? 0.1 * th : 1.0);
+  const double crash = DecadeAbove(all, std::max(10.0 * th, 10.0 * low));
   std::ostringstream gp;
   gp << PlotsHead(png, 1500, 560);
   std::string tc_plots, share_plots, failure_plots;
@@ -294,7 +296,7 @@ PlotOutcome WriteMissionTimeline(const ReflectStudyResult& r, const std::filesys
   const int changes = static_cast<int>(s.weights.size()) - 1;
   std::vector<double> performance;
   for (const MissionTimelineRow& m : rows) performance.push_back(m.deployed_performance);
-  const double perf_low = FloorLevel(performance, 1.0), perf_top = CrashLevel(performance, 0.1);
+  const double perf_low = DecadeBelow(performance, 1.0), perf_top = DecadeAbove(performance, 10.0 * perf_low);
   // Per row: x, alpha, status code (0 keep, 1 finished, 2 stable, 3 unstable),
   // episodes, failures, performance on the log axis, crashed.
   std::ostringstream data[2];
