@@ -223,13 +223,14 @@ PlotOutcome WriteAlphaRuns(const ReflectStudyResult& r, const std::filesystem::p
   char sd_text[32];
   std::snprintf(sd_text, sizeof(sd_text), "%.2g", largest_sd);
   // Below 1e-9 the spread is rounding: the runs flew the same flight.
-  const std::string spread = largest_sd < 1e-9 ? "sd < 1e-9 at every payload: the runs' points coincide"
-                                               : "sd over the runs at most " + std::string(sd_text);
+  const std::string spread = s.runs == 1           ? "one run, no spread"
+                             : largest_sd < 1e-9 ? "sd < 1e-9 at every payload: the runs' points coincide"
+                                                 : "sd over the runs at most " + std::string(sd_text);
   std::ostringstream gp;
   gp << PlotsHead(png, 1000, 600) << "$p << EOD\n" << points.str() << "EOD\n$m << EOD\n" << means.str() << "EOD\n"
      << "set title " << GnuplotString("necessity degree of the " + FormatFixed(s.designed_payload_kg, 2) +
                                       " kg policy at each payload, every run (Fig. 2.3)\n" +
-                                      std::to_string(s.runs) + " runs; " + spread)
+                                      std::to_string(s.runs) + (s.runs == 1 ? " run; " : " runs; ") + spread)
      << "\nset xlabel 'payload (kg)'\nset ylabel 'alpha (2.1)'\nset yrange [-0.02:1.1]\nset grid\n"
      << "set key outside right top vertical\nset offsets " << FormatDouble(0.5 * gap) << "," << FormatDouble(0.5 * gap)
      << ",0,0\n"
@@ -340,7 +341,7 @@ PlotOutcome WriteMissionTimeline(const ReflectStudyResult& r, const std::filesys
                       " runs (Figs. 2.5-2.6, Table 2.4): self-reflective left of each change (circles), always "
                       "re-learning right (triangles), one mark per run")
      << "\nset grid\nset xrange [0.5:" << changes + 0.5 << "]\n"
-     << "set key outside right top vertical samplen 2\nset xtics 1\nset format x ''\n"
+     << "set key outside right top vertical samplen 3\nset xtics 1\nset format x ''\n"
      << "set title 'payload carried'\nset ylabel 'payload (kg)'\nset yrange [" << FormatDouble(s.weights[0] * 0.8)
      << ":" << FormatDouble(s.weights[changes] * 1.1) << "]\nplot $w u 1:2 w steps lw 3 lc rgb 'black' notitle\n"
      << "set title 'necessity degree of the incoming policy, and the decision'\nset ylabel 'alpha (2.1)'\n"
