@@ -63,7 +63,7 @@ std::vector<toolbox::RetuneTimeline> RetuneTable(const toolbox::ReflectStudySett
   s.reflection = study.reflection;
   s.reflection.episode_max_init = 2;
   s.reflection.necessity.cog_change_e_m = 0.01;  // the floor tolerance (docs/learning.md)
-  s.always_tunings = 2;
+  s.tunings_per_change = 2;
   s.design_tunings = 3;
   s.seed = study.seed;
   s.threads = study.threads;

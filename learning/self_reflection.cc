@@ -23,6 +23,10 @@ bool SelfReflectionSettings::IsValid(std::string* why) const {
     if (why) *why = "b: expected [0, 1e6], got " + std::to_string(b);
     return false;
   }
+  if (episode_max_fixed < 0) {
+    if (why) *why = "episode_max_fixed: expected >= 0, got " + std::to_string(episode_max_fixed);
+    return false;
+  }
   if (tc_check_every < 1) {
     if (why) *why = "tc_check_every: expected >= 1, got " + std::to_string(tc_check_every);
     return false;
@@ -30,15 +34,21 @@ bool SelfReflectionSettings::IsValid(std::string* why) const {
   return true;
 }
 
-ReflectionReport SelfReflect(ReflectiveLearner& learner, const SelfReflectionSettings& settings,
-                             Rng& rng) {
+namespace {
+
+// Figure 2.1; `every_change_new` treats every situation as new (α is still
+// read and reported).
+ReflectionReport Reflect(ReflectiveLearner& learner, const SelfReflectionSettings& settings, Rng& rng,
+                         bool every_change_new) {
   Validate(settings);
   const TerminationParameters& tp = settings.termination;
   ReflectionReport report;
   report.monitored = learner.ExecuteGreedy();
+  report.monitoring_flights = 1;
+  report.monitoring_failures = report.monitored.outcome.crashed ? 1 : 0;
   report.alpha = NecessityDegree(report.monitored.reading, settings.necessity);
   report.tc_before = TerminationCriterion(report.monitored.outcome, tp);
-  report.new_situation = IsNewSituation(report.alpha, settings.necessity.alpha_threshold);
+  report.new_situation = every_change_new || IsNewSituation(report.alpha, settings.necessity.alpha_threshold);
   report.episode_max = MaxEpisodes(report.alpha, settings.episode_max_init, settings.b,
                                    settings.necessity.alpha_threshold);
   if (!report.new_situation) {
@@ -47,6 +57,7 @@ ReflectionReport SelfReflect(ReflectiveLearner& learner, const SelfReflectionSet
     report.tc = 0.0;
     return report;
   }
+  if (settings.episode_max_fixed > 0) report.episode_max = settings.episode_max_fixed;
 
   // The policy before learning is the first candidate for deployment.
   learner.SavePolicy();
@@ -61,6 +72,8 @@ ReflectionReport SelfReflect(ReflectiveLearner& learner, const SelfReflectionSet
     const bool converged = learner.Converged();
     if (e % settings.tc_check_every == 0 || e == report.episode_max || converged) {
       TaskExecution run = learner.ExecuteGreedy();
+      ++report.monitoring_flights;
+      if (run.outcome.crashed) ++report.monitoring_failures;
       const double tc = TerminationCriterion(run.outcome, tp);
       report.tc_history.push_back({e, tc});
       if (tc < best_tc) {
@@ -85,6 +98,16 @@ ReflectionReport SelfReflect(ReflectiveLearner& learner, const SelfReflectionSet
   report.deployed = best;
   report.status = finished ? ReflectionStatus::kFinished : ClassifyTermination(best_tc, tp);
   return report;
+}
+
+}  // namespace
+
+ReflectionReport SelfReflect(ReflectiveLearner& learner, const SelfReflectionSettings& settings, Rng& rng) {
+  return Reflect(learner, settings, rng, /*every_change_new=*/false);
+}
+
+ReflectionReport RelearnUntilTc(ReflectiveLearner& learner, const SelfReflectionSettings& settings, Rng& rng) {
+  return Reflect(learner, settings, rng, /*every_change_new=*/true);
 }
 
 ReflectionReport AlwaysRelearn(ReflectiveLearner& learner, const SelfReflectionSettings& settings,
@@ -115,6 +138,27 @@ ReflectionReport AlwaysRelearn(ReflectiveLearner& learner, const SelfReflectionS
   report.tc_history.push_back({report.episodes, report.tc});
   report.status = ClassifyTermination(report.tc, tp);
   return report;
+}
+
+MissionCost& MissionCost::operator+=(const MissionCost& o) {
+  episodes += o.episodes;
+  learning_failures += o.learning_failures;
+  monitoring_flights += o.monitoring_flights;
+  monitoring_failures += o.monitoring_failures;
+  deployed_flights += o.deployed_flights;
+  deployed_failures += o.deployed_failures;
+  return *this;
+}
+
+MissionCost CostOf(const ReflectionReport& report) {
+  MissionCost c;
+  c.episodes = report.episodes;
+  c.learning_failures = report.failures;
+  c.monitoring_flights = report.monitoring_flights;
+  c.monitoring_failures = report.monitoring_failures;
+  c.deployed_flights = 1;
+  c.deployed_failures = report.deployed.outcome.crashed ? 1 : 0;
+  return c;
 }
 
 }  // namespace sera::learning

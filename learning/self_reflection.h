@@ -73,6 +73,10 @@ struct SelfReflectionSettings {
   // Re-learning starts from the current policy (false, "re-seek", A15) or
   // from scratch.
   bool relearn_fresh = false;
+  // > 0: every new situation gets exactly this many episodes instead of
+  // (2.6)'s budget (the re-tuning learner gives both of its strategies one
+  // budget rule this way). 0: (2.6). >= 0.
+  long long episode_max_fixed = 0;
 
   // False with a reason naming the field and its range.
   bool IsValid(std::string* why) const;
@@ -100,7 +104,38 @@ struct ReflectionReport {
   TaskExecution monitored;  // the execution α was read from
   TaskExecution deployed;   // the deployed policy's execution (the monitored one when not new)
   std::vector<TcCheck> tc_history;
+  // Flights of the real vehicle besides the learning episodes (issue 23,
+  // item 3): the monitoring flight α is read from and every TC check's
+  // greedy flight (TC (2.7) is read from a flight of the task), and how
+  // many of them failed. AlwaysRelearn flies none: it reads no α and
+  // checks no TC (its monitored execution is computed for reports only).
+  long long monitoring_flights = 0;
+  long long monitoring_failures = 0;
 };
+
+// What one change of a mission costs on the real vehicle, in flights and
+// failures (issue 23, item 3): learning episodes, monitoring flights (the
+// α flight and the TC checks) and the deployed policy's flight of the task
+// after the change (one per change, whichever strategy: a policy kept
+// without reflection is flown too, and a crash there counts against the
+// strategy). Sums over changes with +=.
+//
+//   learning::MissionCost total;
+//   for (const learning::ReflectionReport& r : reports) total += learning::CostOf(r);
+//   long long crashes = total.failures();
+struct MissionCost {
+  long long episodes = 0, learning_failures = 0;
+  long long monitoring_flights = 0, monitoring_failures = 0;
+  long long deployed_flights = 0, deployed_failures = 0;
+
+  long long flights() const { return episodes + monitoring_flights + deployed_flights; }
+  long long failures() const { return learning_failures + monitoring_failures + deployed_failures; }
+  MissionCost& operator+=(const MissionCost& other);
+};
+
+// The cost of one change: the report's episodes, failures and monitoring
+// flights, and one deployed flight that failed when report.deployed crashed.
+MissionCost CostOf(const ReflectionReport& report);
 
 // The strategy of Figure 2.1 on a learner already placed in the situation.
 // The deployed policy is the lowest-TC one seen, the policy before learning
@@ -108,6 +143,13 @@ struct ReflectionReport {
 // std::invalid_argument for invalid settings.
 ReflectionReport SelfReflect(ReflectiveLearner& learner, const SelfReflectionSettings& settings,
                              Rng& rng);
+
+// Always re-learning under the self-reflective rule: SelfReflect as if
+// every situation were new (α is read and reported, the budget is (2.6) or
+// episode_max_fixed, TC is checked and ends learning at TC <= TC_th, the
+// lowest-TC policy seen is deployed). The re-tuning study's always-re-tune
+// strategy, so that both of its strategies follow one budget rule.
+ReflectionReport RelearnUntilTc(ReflectiveLearner& learner, const SelfReflectionSettings& settings, Rng& rng);
 
 // The baseline of Table 2.4: re-learn at every change until the learner has
 // converged or `episode_cap` episodes (30000 in the seed), with no monitor

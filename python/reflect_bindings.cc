@@ -17,6 +17,7 @@
 #include "keyword_arg.h"
 #include "sera/learning/necessity_degree.h"
 #include "sera/learning/termination_criterion.h"
+#include "sera/toolbox/jobs/reflect_alpha_roc.h"
 #include "sera/toolbox/jobs/reflect_study.h"
 
 namespace py = pybind11;
@@ -116,7 +117,10 @@ py::dict Reflect(const ReflectArgs& a) {
     throw std::invalid_argument("study: expected independent, mission, max-payload or all, got " + a.study);
   if (a.relearn && *a.relearn != "warm" && *a.relearn != "fresh")
     throw std::invalid_argument("relearn: expected warm or fresh, got " + *a.relearn);
-  toolbox::ReflectStudySettings s;  // Table 2.2 defaults, as the command's
+  toolbox::ReflectStudySettings s;  // Table 2.2 defaults, then the command's measured thresholds
+  const toolbox::NecessityThresholds measured = toolbox::MeasuredThresholds();
+  s.reflection.necessity.cog_change_e_m = measured.cog_change_e_m;
+  s.reflection.necessity.alpha_threshold = measured.alpha_threshold;
   SetIf(a.weights, s.weights);
   SetIf(a.levels, s.task.levels);
   SetIf(a.designed_payload, s.designed_payload_kg);

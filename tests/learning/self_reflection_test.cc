@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <vector>
 
@@ -44,6 +45,9 @@ class ScriptedLearner final : public ReflectiveLearner {
     run.outcome.settling_time_s = 5.0;
     run.outcome.settled = true;
     run.outcome.performance = static_cast<double>(policy_);
+    // An infinite entry scripts a flight that fails (TC = ∞).
+    run.outcome.crashed = std::isinf(tc);
+    if (run.outcome.crashed) run.outcome.position_m = {0.0, 0.0, 0.3};
     return run;
   }
   bool Converged() const override { return converge_after_ > 0 && since_begin_ >= converge_after_; }
@@ -244,6 +248,88 @@ TEST(AlwaysRelearn, StopsAtTheCap) {
   EXPECT_EQ(r.episodes, 25);
   EXPECT_FALSE(r.converged);
   EXPECT_EQ(r.status, ReflectionStatus::kUnstable);
+}
+
+constexpr double kCrash = std::numeric_limits<double>::infinity();
+
+// Issue 23, item 3: every flight of a change is a cost.
+TEST(MissionCost, AKeptPolicyThatCrashesIsADeployedFailure) {
+  ScriptedLearner learner(kOldSituation, {kCrash});  // α = 0.05: kept, and its flight fails
+  Rng rng(1);
+  const ReflectionReport r = SelfReflect(learner, Small(), rng);
+  ASSERT_FALSE(r.new_situation);
+  const MissionCost c = CostOf(r);
+  EXPECT_EQ(c.episodes, 0);
+  EXPECT_EQ(c.learning_failures, 0);
+  EXPECT_EQ(c.monitoring_flights, 1);   // the flight α was read from
+  EXPECT_EQ(c.monitoring_failures, 1);  // ... crashed
+  EXPECT_EQ(c.deployed_flights, 1);
+  EXPECT_EQ(c.deployed_failures, 1);    // and the kept policy flies the task and crashes
+  EXPECT_EQ(c.flights(), 2);
+  EXPECT_EQ(c.failures(), 2);
+}
+
+TEST(MissionCost, AReflectionCountsEveryTcFlightAndItsFailures) {
+  // Monitor TC 9; after episode 1 TC 5, after 2 a crash, after 3 TC 0.5 <= 0.7.
+  ScriptedLearner learner(kNewSituation, {9.0, 5.0, kCrash, 0.5}, /*fail_every=*/2);
+  Rng rng(1);
+  const ReflectionReport r = SelfReflect(learner, Small(), rng);
+  ASSERT_EQ(r.status, ReflectionStatus::kFinished);
+  const MissionCost c = CostOf(r);
+  EXPECT_EQ(c.episodes, 3);
+  EXPECT_EQ(c.learning_failures, 1);    // episode 2
+  EXPECT_EQ(c.monitoring_flights, 4);   // the monitor and three TC checks
+  EXPECT_EQ(c.monitoring_failures, 1);  // the check after episode 2
+  EXPECT_EQ(c.deployed_failures, 0);
+  EXPECT_EQ(c.flights(), 3 + 4 + 1);
+  EXPECT_EQ(c.failures(), 2);
+  EXPECT_EQ(learner.executions, 4);     // every counted monitoring flight was flown
+}
+
+TEST(MissionCost, AlwaysRelearningFliesNoMonitorButItsDeployedPolicy) {
+  ScriptedLearner learner(kOldSituation, {0.5, 0.5, 0.5, kCrash}, /*fail_every=*/0, /*converge_after=*/3);
+  Rng rng(1);
+  const ReflectionReport r = AlwaysRelearn(learner, Small(), 100, rng);
+  const MissionCost c = CostOf(r);
+  EXPECT_EQ(c.episodes, 3);
+  EXPECT_EQ(c.monitoring_flights, 0);
+  EXPECT_EQ(c.deployed_failures, 1);  // the converged policy crashes
+  EXPECT_EQ(c.failures(), 1);
+}
+
+TEST(MissionCost, SumsOverChanges) {
+  MissionCost a{1, 2, 3, 4, 1, 0}, b{10, 20, 30, 40, 1, 1};
+  a += b;
+  EXPECT_EQ(a.episodes, 11);
+  EXPECT_EQ(a.learning_failures, 22);
+  EXPECT_EQ(a.monitoring_flights, 33);
+  EXPECT_EQ(a.monitoring_failures, 44);
+  EXPECT_EQ(a.deployed_flights, 2);
+  EXPECT_EQ(a.deployed_failures, 1);
+  EXPECT_EQ(a.flights(), 11 + 33 + 2);
+  EXPECT_EQ(a.failures(), 22 + 44 + 1);
+}
+
+TEST(RelearnUntilTc, LearnsWhereSelfReflectionWouldKeep) {
+  ScriptedLearner learner(kOldSituation, {9.0, 0.5});
+  Rng rng(1);
+  const ReflectionReport r = RelearnUntilTc(learner, Small(), rng);
+  EXPECT_TRUE(r.new_situation);
+  EXPECT_LT(r.alpha, Small().necessity.alpha_threshold);  // α is still read
+  EXPECT_EQ(r.episodes, 1);
+  EXPECT_EQ(r.status, ReflectionStatus::kFinished);
+}
+
+TEST(SelfReflect, AFixedBudgetReplacesTheMaximumEpisodes) {
+  SelfReflectionSettings s = Small();  // (2.6) at α = 1 gives 30
+  s.episode_max_fixed = 3;
+  ScriptedLearner learner(kNewSituation, {9.0});  // never meets TC_th
+  Rng rng(1);
+  const ReflectionReport r = SelfReflect(learner, s, rng);
+  EXPECT_EQ(r.episode_max, 3);
+  EXPECT_EQ(r.episodes, 3);
+  s.episode_max_fixed = -1;
+  EXPECT_THROW(SelfReflect(learner, s, rng), std::invalid_argument);
 }
 
 }  // namespace

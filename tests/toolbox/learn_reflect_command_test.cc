@@ -29,7 +29,7 @@ std::filesystem::path ReflectTempDir(const std::string& name) {
 
 const char* kTiny =
     " --episode-scale 0.0005 --always-cap 30000 --weights 0.1 0.2 --duration 3 --runs 2 --retune-population 4"
-    " --retune-generations 1 --retune-design 1 --retune-always 1 --retune-episode-max-init 1 --retune-timeline 0.1 0.2 ";
+    " --retune-generations 1 --retune-design 1 --retune-tunings 1 --retune-timeline 0.1 0.2 ";
 
 TEST(LearnReflectCommand, WritesTheTablesAndIsIdenticalForAnyThreadCount) {
   const auto one = ReflectTempDir("t1"), two = ReflectTempDir("t2");

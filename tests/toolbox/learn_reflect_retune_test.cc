@@ -98,7 +98,7 @@ TEST(RetuneStudy, IsIdenticalForOneAndTwoThreads) {
   s.retune = Tiny();
   s.timeline = {0.1, 0.25};
   s.design_tunings = 1;
-  s.always_tunings = 1;
+  s.tunings_per_change = 1;
   s.reflection.episode_max_init = 1;
   s.threads = 1;
   const std::vector<RetuneTimeline> one = RunRetuneStudy(s, RetuneTempDir("threads1"));

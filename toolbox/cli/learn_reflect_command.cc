@@ -53,8 +53,13 @@ struct ReflectArgs {
   std::string de_reading = "progress";
   std::string normalisation = "relative";
   std::vector<double> a = {1, 1, 1, 1};
-  double phi_e_deg = 60, theta_e_deg = 60, dcq_e = 0.15, dcq_e_strict = 0.05, de_e = 0.01;
-  double alpha_th = 0.5, alpha_th_aggressive = 0.3, b = 2.0;
+  double phi_e_deg = 60, theta_e_deg = 60, dcq_e_strict = 0.05, de_e = 0.01;
+  // The strategy's ΔC_Qe and α_th: --thresholds names a pair (measured, the
+  // ROC's choice on separate runs, or seed, Table 2.2); --dcq-e and
+  // --alpha-th, when given, win over it.
+  std::string thresholds = "measured";
+  std::optional<double> dcq_e, alpha_th;
+  double alpha_th_aggressive = 0.3, b = 2.0;
   double c1 = 80, c2 = 20, tc_th = 0.7, tc_th_max = 0.95, ts_ref = 10.0;
   std::string tc_time = "one-sided";
   std::vector<double> beta = {10000, 800, 50};
@@ -75,8 +80,7 @@ struct ReflectArgs {
   std::uint64_t seed = 1;
   int threads = 0;
   // Re-tuning as the learner (study retune).
-  int retune_population = 16, retune_generations = 2, retune_design = 3, retune_always = 2;
-  long long retune_episode_max_init = 2;
+  int retune_population = 16, retune_generations = 2, retune_design = 3, retune_tunings = 2;
   std::vector<double> retune_timeline = {0.1, 0.15, 0.2, 0.25, 0.3, 0.1};
   double retune_margin = 0.2;
   double retune_dcq_e = 0.01;
@@ -113,9 +117,10 @@ void ApplyReflectionArgs(const ReflectArgs& a, learning::SelfReflectionSettings&
   for (int i = 0; i < 4; ++i) n.a[i] = a.a[i];
   n.phi_e_rad = a.phi_e_deg * kDeg;
   n.theta_e_rad = a.theta_e_deg * kDeg;
-  n.cog_change_e_m = a.dcq_e;
+  const NecessityThresholds pair = a.thresholds == "seed" ? SeedThresholds() : MeasuredThresholds();
+  n.cog_change_e_m = a.dcq_e.value_or(pair.cog_change_e_m);
   n.end_effector_change_e_m = a.de_e;
-  n.alpha_threshold = a.alpha_th;
+  n.alpha_threshold = a.alpha_th.value_or(pair.alpha_threshold);
   n.normalisation = learning::ParseNecessityNormalisation(a.normalisation, "--normalisation");
   learning::TerminationParameters& t = r.termination;
   t.c1 = a.c1;
@@ -165,10 +170,22 @@ std::string MeanSdText(const std::vector<double>& v, int digits) {
 
 double Mean(const std::vector<double>& v) { return learning::Summarize(v).mean; }
 
+// "mean ± sd" of one cost field over runs.
+std::string CostText(const std::vector<learning::MissionCost>& runs, CostField field) {
+  return MeanSdText(CostPerRun(runs, field), 1);
+}
+
+int DeployedCrashes(const std::vector<learning::MissionCost>& runs) {
+  int n = 0;
+  for (const learning::MissionCost& c : runs) n += static_cast<int>(c.deployed_failures);
+  return n;
+}
+
+
 void PrintAlphaTable(const IndependentTables& t, const ReflectStudySettings& s) {
-  const double th = s.reflection.necessity.alpha_threshold, th2 = s.aggressive_alpha_threshold;
-  std::cout << "\nFigure 2.3/2.4: alpha against the " << s.designed_payload_kg << " kg policy (dCQ_e "
-            << s.reflection.necessity.cog_change_e_m << " | " << s.strict_cog_change_e_m
+  const double th = s.figure_alpha_threshold, th2 = s.aggressive_alpha_threshold;
+  std::cout << "\nFigure 2.3/2.4 (at the seed's thresholds): alpha against the " << s.designed_payload_kg << " kg policy (dCQ_e "
+            << s.figure_cog_change_e_m << " | " << s.strict_cog_change_e_m
             << "), episode_max (alpha_th " << th << " | " << th2 << ")\n";
   std::cout << "  weight  alpha(loose)     alpha(strict)    emax l/" << th << "  l/" << th2 << "  s/" << th
             << "  s/" << th2 << "  perf\n";
@@ -185,12 +202,15 @@ void PrintAlphaTable(const IndependentTables& t, const ReflectStudySettings& s) 
 
 void PrintTerminationTable(const IndependentTables& t, const ReflectStudySettings& s) {
   std::cout << "\nTable 2.3: reflections from the " << s.designed_payload_kg << " kg policy\n"
-            << "  c1,c2   TC_th  weight  alpha   emax    episodes        failures   TC              status (fin/stab/unst/not-new)\n";
+            << "  c1,c2   TC_th  weight  alpha   emax    episodes        failures   TC              status (fin/stab/unst/not-new)"
+               "  monitoring (fail)   deployed crashed\n";
   for (const TerminationRow& row : t.termination) {
-    std::printf("  %2.0f,%2.0f   %.2f   %5.2f   %.3f  %6.0f  %-14s  %-9s  %-14s  %d/%d/%d/%d\n", row.variant.c1,
-                row.variant.c2, row.variant.tc_threshold, row.weight_kg, Mean(row.alpha), Mean(row.episode_max),
-                MeanSdText(row.episodes, 1).c_str(), MeanSdText(row.failures, 1).c_str(),
-                MeanSdText(row.tc, 3).c_str(), row.finished, row.stable, row.unstable, row.not_new);
+    std::printf("  %2.0f,%2.0f   %.2f   %5.2f   %.3f  %6.0f  %-14s  %-9s  %-14s  %d/%d/%d/%d              %-9s (%s)  %d/%zu\n",
+                row.variant.c1, row.variant.c2, row.variant.tc_threshold, row.weight_kg, Mean(row.alpha),
+                Mean(row.episode_max), MeanSdText(row.episodes, 1).c_str(), MeanSdText(row.failures, 1).c_str(),
+                MeanSdText(row.tc, 3).c_str(), row.finished, row.stable, row.unstable, row.not_new,
+                CostText(row.cost, CostField::kMonitoringFlights).c_str(),
+                CostText(row.cost, CostField::kMonitoringFailures).c_str(), DeployedCrashes(row.cost), row.cost.size());
   }
 }
 
@@ -223,19 +243,31 @@ void ReportIndependent(const ReflectStudyResult& r, const std::filesystem::path&
   std::cout << "wrote " << (out / "termination.csv").string() << "\n";
 }
 
+void PrintCostLine(const char* change, const char* strategy, const std::string& alpha,
+                   const std::vector<learning::MissionCost>& runs) {
+  std::printf("  %-11s %-15s %-6s %-13s %-11s %-11s %-10s %3d/%-3zu  %-13s %s\n", change, strategy, alpha.c_str(),
+              CostText(runs, CostField::kEpisodes).c_str(), CostText(runs, CostField::kLearningFailures).c_str(),
+              CostText(runs, CostField::kMonitoringFlights).c_str(),
+              CostText(runs, CostField::kMonitoringFailures).c_str(), DeployedCrashes(runs), runs.size(),
+              CostText(runs, CostField::kFlights).c_str(), CostText(runs, CostField::kFailures).c_str());
+}
+
+// Table 2.4 with every flight of the mission (issue 23, item 3).
 void PrintMissionTable(const MissionTables& t) {
-  std::cout << "\nTable 2.4: the mission, self-reflective against always re-learning\n"
-            << "  change       alpha   always: failures  episodes      reflective: failures  episodes     TC(refl)  perf before->after\n";
+  std::cout << "\nTable 2.4: the mission, self-reflective against always re-learning; every flight counted "
+               "(mean ± sd over runs; deployed: runs whose deployed policy crashed after the change)\n"
+            << "  change      strategy        alpha  episodes      learn fail  monitoring  mon fail   deployed "
+               "flights       failures\n";
   for (const MissionChangeRow& c : t.changes) {
-    std::printf("  %.2f->%.2f   %.3f           %-14s %-14s              %-12s %-12s  %-8s  %.4f -> %.4f\n",
-                c.from_kg, c.to_kg, Mean(c.alpha), MeanSdText(c.always_failures, 1).c_str(),
-                MeanSdText(c.always_episodes, 1).c_str(), MeanSdText(c.reflective_failures, 1).c_str(),
-                MeanSdText(c.reflective_episodes, 1).c_str(), MeanSdText(c.reflective_tc, 3).c_str(),
-                Mean(c.performance_before), Mean(c.performance_after));
+    char change[32];
+    std::snprintf(change, sizeof change, "%.2f->%.2f", c.from_kg, c.to_kg);
+    PrintCostLine(change, "always RL", "", c.always_cost);
+    PrintCostLine("", "self-reflective", FormatFixed(Mean(c.alpha), 3), c.reflective_cost);
+    std::printf("  %-11s %-15s TC(refl) %s, perf before -> after %.4f -> %.4f\n", "", "",
+                MeanSdText(c.reflective_tc, 3).c_str(), Mean(c.performance_before), Mean(c.performance_after));
   }
-  std::printf("  total                       %-14s %-14s              %-12s %-12s\n",
-              MeanSdText(t.total_always_failures, 1).c_str(), MeanSdText(t.total_always_episodes, 1).c_str(),
-              MeanSdText(t.total_reflective_failures, 1).c_str(), MeanSdText(t.total_reflective_episodes, 1).c_str());
+  PrintCostLine("total", "always RL", "", t.total_always_cost);
+  PrintCostLine("", "self-reflective", "", t.total_reflective_cost);
 }
 
 void PrintRetest(const MissionTables& t, const ReflectStudySettings& s) {
@@ -276,6 +308,12 @@ void PrintMaxPayload(const ReflectStudyResult& r) {
               << learning::ReflectionStatusName(last.report.status) << ", TC " << Fixed(last.report.tc, 3) << ")";
   }
   std::cout << "\n";
+  const std::vector<learning::MissionCost> cost = MaxPayloadCosts(r);
+  std::cout << "  search costs per run: episodes " << CostText(cost, CostField::kEpisodes) << ", learning failures "
+            << CostText(cost, CostField::kLearningFailures) << ", monitoring flights "
+            << CostText(cost, CostField::kMonitoringFlights) << " (" << CostText(cost, CostField::kMonitoringFailures)
+            << " failed), deployed policies crashed " << CostText(cost, CostField::kDeployedFailures) << "; flights "
+            << CostText(cost, CostField::kFlights) << ", failures " << CostText(cost, CostField::kFailures) << "\n";
 }
 
 RetuneStudySettings RetuneSettingsFrom(const ReflectStudySettings& s, const ReflectArgs& a) {
@@ -284,7 +322,6 @@ RetuneStudySettings RetuneSettingsFrom(const ReflectStudySettings& s, const Refl
   r.retune.population = a.retune_population;
   r.retune.generations = a.retune_generations;
   r.reflection = s.reflection;
-  r.reflection.episode_max_init = a.retune_episode_max_init;
   if (!(a.retune_dcq_e > 0.0 && std::isfinite(a.retune_dcq_e))) {
     throw std::invalid_argument("--retune-dcq-e: expected > 0 m, got " + std::to_string(a.retune_dcq_e));
   }
@@ -298,7 +335,7 @@ RetuneStudySettings RetuneSettingsFrom(const ReflectStudySettings& s, const Refl
   }
   r.timeline = a.retune_timeline;
   r.design_tunings = a.retune_design;
-  r.always_tunings = a.retune_always;
+  r.tunings_per_change = a.retune_tunings;
   r.seed = a.seed;
   r.threads = a.threads;
   r.Validate();
@@ -313,35 +350,60 @@ std::string PerformanceText(const learning::TaskExecution& e) {
   return e.outcome.crashed ? "failed" : Fixed(e.outcome.performance, 4);
 }
 
-void PrintRetune(const std::vector<RetuneTimeline>& lines, const RetuneVerdict& verdict) {
+// One strategy's cells at a change: tunings, simulations, failures of every
+// kind (failed tunings, monitoring flights, the deployed flight), whether the
+// deployed gains crashed, TC and performance.
+std::string RetuneCells(const RetuneChange& x, bool kept_tc) {
+  const learning::MissionCost c = learning::CostOf(x.report);
+  char cells[160];
+  std::snprintf(cells, sizeof cells, "%7lld %5lld %4lld %-5s %-7s %-7s", x.report.episodes, x.simulations, c.failures(),
+                c.deployed_failures ? "yes" : "no",
+                Fixed(kept_tc ? DeployedTc(x.report) : x.report.tc, 3).c_str(),
+                PerformanceText(x.report.deployed).c_str());
+  return cells;
+}
+
+learning::MissionCost RetuneTotal(const RetuneTimeline& line) {
+  learning::MissionCost total;
+  for (const RetuneChange& c : line.changes) total += learning::CostOf(c.report);
+  return total;
+}
+
+void PrintRetune(const std::vector<RetuneTimeline>& lines, const RetuneVerdict& verdict, int tunings_per_change) {
   const RetuneTimeline& refl = lines[0];
   const RetuneTimeline& always = lines[1];
   const RetuneTimeline& never = lines[2];
   std::cout << "\nRe-tuning as the learner (NSGA-II, warm-started from the current front), designed at "
             << Fixed(refl.changes.empty() ? 0.0 : refl.changes[0].from_kg, 2) << " kg in "
-            << refl.design_simulations << " simulations; alpha_th " << Fixed(refl.alpha_threshold, 3) << "\n"
-            << "  change       alpha   self-reflective: tunings sims  TC      perf    | always: tunings sims  TC      perf    "
-               "| never: TC      perf\n";
+            << refl.design_simulations << " simulations; alpha_th " << Fixed(refl.alpha_threshold, 3)
+            << "; both re-tuners: at most " << tunings_per_change
+            << " tunings per change, a TC flight after each, stop at TC <= TC_th\n"
+            << "  change       alpha       self-reflective: tunings sims fail crash TC      perf    "
+               "| always: tunings sims fail crash TC      perf    | never: crash TC      perf\n";
   for (std::size_t c = 0; c < refl.changes.size(); ++c) {
     const RetuneChange& x = refl.changes[c];
     const RetuneChange& y = always.changes[c];
     const RetuneChange& z = never.changes[c];
-    std::printf("  %.2f->%.2f   %.3f   %-3s %7lld %5lld  %-7s %-7s | %7lld %5lld  %-7s %-7s | %-7s %s\n", x.from_kg,
-                x.to_kg, x.report.alpha, x.report.new_situation ? "new" : "", x.report.episodes, x.simulations,
-                Fixed(DeployedTc(x.report), 3).c_str(), PerformanceText(x.report.deployed).c_str(), y.report.episodes,
-                y.simulations, Fixed(y.report.tc, 3).c_str(), PerformanceText(y.report.deployed).c_str(),
-                Fixed(z.report.tc, 3).c_str(), PerformanceText(z.report.deployed).c_str());
+    std::printf("  %.2f->%.2f   %.3f %-3s  %s | %s | %-5s %-7s %s\n", x.from_kg, x.to_kg, x.report.alpha,
+                x.report.new_situation ? "new" : "", RetuneCells(x, true).c_str(), RetuneCells(y, false).c_str(),
+                z.report.deployed.outcome.crashed ? "yes" : "no", Fixed(z.report.tc, 3).c_str(),
+                PerformanceText(z.report.deployed).c_str());
   }
-  std::printf("  total simulations: self-reflective %lld, always %lld, never %lld (design %lld not included)\n",
-              refl.simulations(), always.simulations(), never.simulations(), refl.design_simulations);
+  const learning::MissionCost tr = RetuneTotal(refl), ta = RetuneTotal(always), tn = RetuneTotal(never);
+  std::printf("  total: self-reflective %lld tunings, %lld simulations, %lld failures, %lld deployed crashed | always "
+              "%lld tunings, %lld simulations, %lld failures, %lld deployed crashed | never %lld simulations, %lld "
+              "deployed crashed (design %lld simulations not included)\n",
+              tr.episodes, refl.simulations(), tr.failures(), tr.deployed_failures, ta.episodes, always.simulations(),
+              ta.failures(), ta.deployed_failures, never.simulations(), tn.deployed_failures, refl.design_simulations);
   std::printf("  self-reflective performance >= (1 - %.2f) x always's after every change where always's gains "
               "fly the task: %s (%d changes where always's gains fail too)\n",
               verdict.margin, verdict.within ? "yes" : "no", verdict.both_failed);
 }
 
-RetuneVerdict ReportRetune(const std::vector<RetuneTimeline>& lines, double margin, const std::filesystem::path& out) {
+RetuneVerdict ReportRetune(const std::vector<RetuneTimeline>& lines, double margin, int tunings_per_change,
+                           const std::filesystem::path& out) {
   const RetuneVerdict verdict = JudgeRetune(lines, margin);
-  PrintRetune(lines, verdict);
+  PrintRetune(lines, verdict, tunings_per_change);
   WriteRetuneCsv(lines, out);
   std::cout << "wrote " << (out / "retune.csv").string() << "\n";
   return verdict;
@@ -352,8 +414,9 @@ nlohmann::json SettingsJson(const ReflectStudySettings& s, const ReflectArgs& a)
           {"designed_payload_kg", s.designed_payload_kg}, {"duration_s", s.task.duration_s},
           {"decision_period_samples", s.task.decision_period_samples}, {"de_reading", a.de_reading},
           {"normalisation", a.normalisation}, {"a", a.a}, {"phi_e_deg", a.phi_e_deg},
-          {"theta_e_deg", a.theta_e_deg}, {"dcq_e", a.dcq_e}, {"dcq_e_strict", a.dcq_e_strict}, {"de_e", a.de_e},
-          {"alpha_th", a.alpha_th}, {"alpha_th_aggressive", a.alpha_th_aggressive}, {"b", a.b}, {"c1", a.c1},
+          {"theta_e_deg", a.theta_e_deg}, {"thresholds", a.thresholds},
+          {"dcq_e", s.reflection.necessity.cog_change_e_m}, {"dcq_e_strict", a.dcq_e_strict}, {"de_e", a.de_e},
+          {"alpha_th", s.reflection.necessity.alpha_threshold}, {"alpha_th_aggressive", a.alpha_th_aggressive}, {"b", a.b}, {"c1", a.c1},
           {"c2", a.c2}, {"tc_th", a.tc_th}, {"tc_th_max", a.tc_th_max}, {"ts_ref", a.ts_ref},
           {"tc_time", a.tc_time}, {"beta", a.beta}, {"floor_tolerance_m", a.floor_tolerance},
           {"settle_band_m", a.settle_band}, {"settle_ramp", a.settle_ramp}, {"gamma", a.gamma}, {"epsilon", a.epsilon}, {"ridge", a.ridge},
@@ -471,11 +534,17 @@ void RunReflect(const ReflectArgs& a) {
               << MeanSdText(std::vector<double>(r.pretrain_episodes.begin(), r.pretrain_episodes.end()), 1)
               << " episodes\n";
   }
+  if (studies.independent || studies.mission || studies.max_payload) {
+    std::cout << "the strategy's thresholds: dCQ_e " << FormatDouble(s.reflection.necessity.cog_change_e_m)
+              << " m, alpha_th " << FormatDouble(s.reflection.necessity.alpha_threshold) << " ("
+              << (a.dcq_e || a.alpha_th ? "given" : a.thresholds == "seed" ? "Table 2.2" : "measured: --study alpha-roc on seed 101")
+              << ")\n";
+  }
   if (studies.independent) ReportIndependent(r, out);
   if (studies.mission) ReportMission(r, out);
   if (studies.max_payload) PrintMaxPayload(r);
   std::optional<RetuneVerdict> verdict;
-  if (retune) verdict = ReportRetune(retuned, a.retune_margin, out);
+  if (retune) verdict = ReportRetune(retuned, a.retune_margin, a.retune_tunings, out);
   WriteReflectResults(SettingsJson(s, a), r, studies, retuned, verdict, out);
   std::cout << "wrote " << (out / "results.json").string() << "\n";
   const std::vector<Claim> claims = ReflectClaims(r, studies, retune ? &retuned : nullptr);
@@ -518,10 +587,14 @@ void AddNecessityOptions(CLI::App* cmd, ReflectArgs& a) {
   cmd->add_option("--a", a.a, "importance weights a1..a4 of (2.1) (default 1 1 1 1)");
   cmd->add_option("--phi-e-deg", a.phi_e_deg, "critical roll (deg, default 60)");
   cmd->add_option("--theta-e-deg", a.theta_e_deg, "critical pitch (deg, default 60)");
-  cmd->add_option("--dcq-e", a.dcq_e, "critical CoG change (m, default 0.15)");
+  cmd->add_option("--thresholds", a.thresholds,
+                  "the strategy's dCQ_e and alpha_th: measured (default; chosen by --study alpha-roc on seed 101, "
+                  "docs/learning.md) or seed (Table 2.2: 0.15 m, 0.5); --dcq-e and --alpha-th win over it")
+      ->check(CLI::IsMember({"measured", "seed"}));
+  cmd->add_option("--dcq-e", a.dcq_e, "critical CoG change (m; default from --thresholds)");
   cmd->add_option("--dcq-e-strict", a.dcq_e_strict, "the strict critical CoG change of Fig. 2.3 (m, default 0.05)");
   cmd->add_option("--de-e", a.de_e, "least effective end-effector change (m, default 0.01)");
-  cmd->add_option("--alpha-th", a.alpha_th, "new-situation threshold (default 0.5)");
+  cmd->add_option("--alpha-th", a.alpha_th, "new-situation threshold (default from --thresholds)");
   cmd->add_option("--alpha-th-aggressive", a.alpha_th_aggressive, "second threshold of Fig. 2.4 (default 0.3)");
   cmd->add_option("--b", a.b, "b of (2.6) (default 2)");
 }
@@ -573,9 +646,9 @@ void AddRetuneOptions(CLI::App* cmd, ReflectArgs& a) {
   cmd->add_option("--retune-population", a.retune_population, "NSGA-II population of one re-tuning (default 16)");
   cmd->add_option("--retune-generations", a.retune_generations,
                   "NSGA-II generations of one re-tuning, the re-tuner's episode (default 2)");
-  cmd->add_option("--retune-episode-max-init", a.retune_episode_max_init,
-                  "episode_max^init of (2.6) in re-tunings (default 2)");
-  cmd->add_option("--retune-always", a.retune_always, "re-tunings of always re-tuning at every change (default 2)");
+  cmd->add_option("--retune-tunings", a.retune_tunings,
+                  "both re-tuning strategies: at most this many re-tunings per change, each followed by a TC "
+                  "flight, stopping at TC <= TC_th (default 2)");
   cmd->add_option("--retune-design", a.retune_design, "re-tunings at the first payload before the timeline (default 3)");
   cmd->add_option("--retune-timeline", a.retune_timeline, "payload timeline (kg, default 0.1 0.15 0.2 0.25 0.3 0.1)");
   cmd->add_option("--retune-dcq-e", a.retune_dcq_e,

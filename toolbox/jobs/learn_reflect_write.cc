@@ -16,6 +16,12 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 
 learning::MeanSd Stat(const std::vector<double>& v) { return learning::Summarize(v); }
 
+double SumRuns(const std::vector<double>& v) {
+  double sum = 0.0;
+  for (double x : v) sum += x;
+  return sum;
+}
+
 // JSON has no infinity: a crashed execution's TC is written as null.
 nlohmann::json Number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
@@ -56,13 +62,13 @@ nlohmann::json CaseJson(const ReflectCase& c) {
 
 AlphaRow TabulateAlpha(const ReflectStudyResult& r, int w) {
   const ReflectStudySettings& s = r.settings;
-  const double th = s.reflection.necessity.alpha_threshold, th2 = s.aggressive_alpha_threshold;
+  const double th = s.figure_alpha_threshold, th2 = s.aggressive_alpha_threshold;
   const long long init = s.ScaledEpisodeMaxInit();
   AlphaRow row;
   row.weight_kg = s.weights[w];
   for (int run = 0; run < s.runs; ++run) {
     const learning::TaskExecution& e = r.monitor[run][w];
-    row.loose.push_back(AlphaWith(s, e.reading, s.reflection.necessity.cog_change_e_m));
+    row.loose.push_back(AlphaWith(s, e.reading, s.figure_cog_change_e_m));
     row.strict.push_back(AlphaWith(s, e.reading, s.strict_cog_change_e_m));
     row.performance.push_back(e.outcome.performance);
     row.failed_runs += e.outcome.crashed;
@@ -94,13 +100,14 @@ TerminationRow TabulateTermination(const ReflectStudyResult& r, const Terminatio
     row.stable += c.status == ReflectionStatus::kStable;
     row.unstable += c.status == ReflectionStatus::kUnstable;
     row.not_new += c.status == ReflectionStatus::kNotNew;
+    row.cost.push_back(learning::CostOf(c));
   }
   return row;
 }
 
 std::string AlphaPlotScript(const IndependentTables& t, const ReflectStudySettings& s,
                             const std::filesystem::path& png) {
-  const double th = s.reflection.necessity.alpha_threshold, th2 = s.aggressive_alpha_threshold;
+  const double th = s.figure_alpha_threshold, th2 = s.aggressive_alpha_threshold;
   std::string blocks;
   for (const AlphaRow& a : t.alpha) {
     blocks += FormatDouble(a.weight_kg) + " " + FormatDouble(Stat(a.loose).mean) + " " +
@@ -147,6 +154,8 @@ MissionChangeRow TabulateMissionChange(const ReflectStudyResult& r, int c) {
     row.performance_before.push_back(x.monitored.outcome.performance);
     row.performance_after.push_back(x.deployed.outcome.performance);
     row.always_performance.push_back(y.deployed.outcome.performance);
+    row.reflective_cost.push_back(learning::CostOf(x));
+    row.always_cost.push_back(learning::CostOf(y));
   }
   return row;
 }
@@ -232,7 +241,8 @@ nlohmann::json IndependentJson(const ReflectStudyResult& r) {
       nlohmann::json m = ExecutionJson(r.monitor[run][w]);
       m["run"] = run;
       m["weight_kg"] = s.weights[w];
-      m["alpha_loose"] = AlphaWith(s, r.monitor[run][w].reading, s.reflection.necessity.cog_change_e_m);
+      m["alpha_loose"] = AlphaWith(s, r.monitor[run][w].reading, s.figure_cog_change_e_m);
+      m["alpha"] = learning::NecessityDegree(r.monitor[run][w].reading, s.reflection.necessity);
       m["alpha_strict"] = AlphaWith(s, r.monitor[run][w].reading, s.strict_cog_change_e_m);
       monitor.push_back(m);
     }
@@ -297,9 +307,19 @@ nlohmann::json MissionJson(const ReflectStudyResult& r) {
     deployed_reflective.push_back(a);
     deployed_always.push_back(b);
   }
+  // Every flight's cost per change and in total, mean ± sd over runs (issue 23, item 3).
+  const MissionTables tables = TabulateMission(r);
+  nlohmann::json per_change = nlohmann::json::array();
+  for (const MissionChangeRow& c : tables.changes) {
+    per_change.push_back({{"from_kg", c.from_kg}, {"to_kg", c.to_kg}, {"reflective", CostJson(c.reflective_cost)},
+                          {"always", CostJson(c.always_cost)}});
+  }
   return {{"changes", rows},
           {"retest", retest},
-          {"deployed_failures", {{"reflective", deployed_reflective}, {"always", deployed_always}}}};
+          {"deployed_failures", {{"reflective", deployed_reflective}, {"always", deployed_always}}},
+          {"costs", {{"per_change", per_change},
+                     {"total", {{"reflective", CostJson(tables.total_reflective_cost)},
+                                {"always", CostJson(tables.total_always_cost)}}}}}};
 }
 
 nlohmann::json MaxPayloadJson(const ReflectStudyResult& r) {
@@ -307,7 +327,7 @@ nlohmann::json MaxPayloadJson(const ReflectStudyResult& r) {
   for (const std::vector<ReflectCase>& run : r.max_payload_search) {
     for (const ReflectCase& c : run) search.push_back(CaseJson(c));
   }
-  return {{"max_payload_kg", r.max_payload_kg}, {"search", search}};
+  return {{"max_payload_kg", r.max_payload_kg}, {"search", search}, {"costs", CostJson(MaxPayloadCosts(r))}};
 }
 
 nlohmann::json RetuneJson(const std::vector<RetuneTimeline>& lines, const RetuneVerdict& verdict) {
@@ -323,7 +343,10 @@ nlohmann::json RetuneJson(const std::vector<RetuneTimeline>& lines, const Retune
                          {"simulations", ch.simulations},
                          {"tc", Number(ch.report.tc)},
                          {"status", std::string(learning::ReflectionStatusName(ch.report.status))},
-                         {"deployed", ExecutionJson(ch.report.deployed)}};
+                         {"deployed", ExecutionJson(ch.report.deployed)},
+                         {"monitoring_flights", ch.report.monitoring_flights},
+                         {"failures", learning::CostOf(ch.report).failures()},
+                         {"deployed_failed", ch.report.deployed.outcome.crashed}};
     }
     rows.push_back(row);
   }
@@ -405,14 +428,21 @@ PlotOutcome WriteAlpha(const IndependentTables& t, const ReflectStudySettings& s
 
 void WriteTermination(const IndependentTables& t, const std::filesystem::path& out) {
   CsvTable term({"c1", "c2", "tc_th", "weight_kg", "alpha_mean", "new_runs", "episode_max_mean", "episodes_mean",
-                 "episodes_sd", "failures_mean", "tc_mean", "tc_sd", "finished", "stable", "unstable", "not_new"});
+                 "episodes_sd", "failures_mean", "tc_mean", "tc_sd", "finished", "stable", "unstable", "not_new",
+                 "monitoring_flights_mean", "monitoring_failures_mean", "deployed_failures", "flights_mean",
+                 "failures_mean_all"});
   for (const TerminationRow& row : t.termination) {
     term.AddRow({FormatDouble(row.variant.c1), FormatDouble(row.variant.c2), FormatDouble(row.variant.tc_threshold),
                  FormatDouble(row.weight_kg), FormatDouble(Stat(row.alpha).mean), std::to_string(row.new_runs),
                  FormatDouble(Stat(row.episode_max).mean), FormatDouble(Stat(row.episodes).mean),
                  FormatDouble(Stat(row.episodes).sd), FormatDouble(Stat(row.failures).mean),
                  FormatDouble(Stat(row.tc).mean), FormatDouble(Stat(row.tc).sd), std::to_string(row.finished),
-                 std::to_string(row.stable), std::to_string(row.unstable), std::to_string(row.not_new)});
+                 std::to_string(row.stable), std::to_string(row.unstable), std::to_string(row.not_new),
+                 FormatDouble(Stat(CostPerRun(row.cost, CostField::kMonitoringFlights)).mean),
+                 FormatDouble(Stat(CostPerRun(row.cost, CostField::kMonitoringFailures)).mean),
+                 FormatDouble(SumRuns(CostPerRun(row.cost, CostField::kDeployedFailures))),
+                 FormatDouble(Stat(CostPerRun(row.cost, CostField::kFlights)).mean),
+                 FormatDouble(Stat(CostPerRun(row.cost, CostField::kFailures)).mean)});
   }
   term.Write(out / "termination.csv");
 }
@@ -433,44 +463,126 @@ MissionTables TabulateMission(const ReflectStudyResult& r) {
       t.total_reflective_failures[run] += row.reflective_failures[run];
       t.total_reflective_episodes[run] += row.reflective_episodes[run];
     }
+    AddCosts(t.total_reflective_cost, row.reflective_cost);
+    AddCosts(t.total_always_cost, row.always_cost);
   }
   t.retest = TabulateRetest(r);
   return t;
 }
 
+namespace {
+
+// One bar group of costs.png: a strategy's mean costs at one change.
+std::string CostBars(double x, const std::vector<learning::MissionCost>& runs) {
+  auto mean = [&](CostField f) { return Stat(CostPerRun(runs, f)).mean; };
+  const double episodes = mean(CostField::kEpisodes), monitoring = mean(CostField::kMonitoringFlights);
+  const double learn_fail = mean(CostField::kLearningFailures), monitor_fail = mean(CostField::kMonitoringFailures);
+  const double deployed = SumRuns(CostPerRun(runs, CostField::kDeployedFailures));
+  // x, stacked flights (episodes, + monitoring, + deployed), stacked failures
+  // (learning, + monitoring, + deployed), runs whose deployed policy crashed.
+  std::ostringstream row;
+  row << FormatDouble(x) << " " << FormatDouble(episodes) << " " << FormatDouble(episodes + monitoring) << " "
+      << FormatDouble(mean(CostField::kFlights)) << " " << FormatDouble(learn_fail) << " "
+      << FormatDouble(learn_fail + monitor_fail) << " " << FormatDouble(mean(CostField::kFailures)) << " "
+      << FormatDouble(deployed) << "\n";
+  return row.str();
+}
+
+std::string CostsPlotScript(const MissionTables& t, const std::filesystem::path& png) {
+  std::string always, reflective, tics;
+  int runs = 0;
+  for (std::size_t c = 0; c < t.changes.size(); ++c) {
+    const MissionChangeRow& row = t.changes[c];
+    const std::string name = FormatFixed(row.from_kg, 2) + "-" + FormatFixed(row.to_kg, 2);
+    always += CostBars(3.0 * c, row.always_cost);
+    reflective += CostBars(3.0 * c + 1.0, row.reflective_cost);
+    tics += (tics.empty() ? "" : ", ") + GnuplotString(name) + " " + FormatDouble(3.0 * c + 0.5);
+    runs = static_cast<int>(row.reflective_cost.size());
+  }
+  std::ostringstream gp;
+  gp << "set terminal pngcairo size 1500,480 noenhanced\nset output " << GnuplotPath(png) << "\n"
+     << "$a << EOD\n" << always << "EOD\n$r << EOD\n" << reflective << "EOD\n"
+     << "set multiplot layout 1,3\nset style fill solid 0.85 border -1\nset boxwidth 0.9\nset grid y\n"
+     << "set key top left\nset xtics (" << tics << ")\nset xrange [-1:" << 3 * static_cast<int>(t.changes.size()) - 1 << "]\n"
+     << "set yrange [0:*]\nset xlabel 'change (kg); left bar always RL, right bar self-reflective'\n"
+     << "set title 'flights per change (mean over runs)'\n"
+     << "plot $a u 1:4 w boxes lc rgb '#d62728' t 'deployed flight', $a u 1:3 w boxes lc rgb '#ff7f0e' t 'monitoring', "
+        "$a u 1:2 w boxes lc rgb '#1f77b4' t 'learning episodes', $r u 1:4 w boxes lc rgb '#d62728' notitle, "
+        "$r u 1:3 w boxes lc rgb '#ff7f0e' notitle, $r u 1:2 w boxes lc rgb '#1f77b4' notitle\n"
+     << "set title 'failures per change (mean over runs)'\n"
+     << "plot $a u 1:7 w boxes lc rgb '#d62728' t 'deployed policy crashed', $a u 1:6 w boxes lc rgb '#ff7f0e' "
+        "t 'monitoring', $a u 1:5 w boxes lc rgb '#1f77b4' t 'learning', $r u 1:7 w boxes lc rgb '#d62728' notitle, "
+        "$r u 1:6 w boxes lc rgb '#ff7f0e' notitle, $r u 1:5 w boxes lc rgb '#1f77b4' notitle\n"
+     << "set title 'runs whose deployed policy crashed after the change (of " << runs << ")'\n"
+     << "set yrange [0:" << std::max(runs, 1) << "]\n"
+     << "plot $a u 1:8 w boxes lc rgb '#7f7f7f' t 'always RL', $r u 1:8 w boxes lc rgb '#d62728' t 'self-reflective', "
+        "$a u 1:8:8 w labels offset 0,0.7 notitle, $r u 1:8:8 w labels offset 0,0.7 notitle\nunset multiplot\n";
+  return gp.str();
+}
+
+std::vector<std::string> CostRow(const std::string& from, const std::string& to, std::vector<std::string> head,
+                                 const std::vector<learning::MissionCost>& always,
+                                 const std::vector<learning::MissionCost>& reflective) {
+  std::vector<std::string> row = {from, to};
+  row.insert(row.end(), head.begin(), head.end());
+  for (const std::vector<learning::MissionCost>* runs : {&always, &reflective}) {
+    const std::vector<std::string> cells = CostCsvCells(*runs);
+    row.insert(row.end(), cells.begin(), cells.end());
+  }
+  return row;
+}
+
+}  // namespace
+
 PlotOutcome WriteCosts(const MissionTables& t, const std::filesystem::path& out) {
-  CsvTable costs({"from_kg", "to_kg", "alpha_mean", "new_runs", "always_failures_mean", "always_failures_sd",
-                  "always_episodes_mean", "always_episodes_sd", "reflective_failures_mean",
-                  "reflective_failures_sd", "reflective_episodes_mean", "reflective_episodes_sd",
-                  "reflective_tc_mean", "always_tc_mean", "reflective_finished", "reflective_deployed_failures",
-                  "always_deployed_failures", "performance_before_mean",
-                  "performance_after_mean", "always_performance_mean"});
-  std::string bars;
+  std::vector<std::string> header = {"from_kg", "to_kg", "alpha_mean", "new_runs", "always_failures_mean",
+                                     "always_failures_sd", "always_episodes_mean", "always_episodes_sd",
+                                     "reflective_failures_mean", "reflective_failures_sd", "reflective_episodes_mean",
+                                     "reflective_episodes_sd", "reflective_tc_mean", "always_tc_mean",
+                                     "reflective_finished", "reflective_deployed_failures", "always_deployed_failures",
+                                     "performance_before_mean", "performance_after_mean", "always_performance_mean"};
+  // Every flight (issue 23, item 3): the columns above keep their places.
+  for (const char* prefix : {"always", "reflective"}) {
+    const std::vector<std::string> h = CostCsvHeader(std::string(prefix) + "_all");
+    header.insert(header.end(), h.begin(), h.end());
+  }
+  CsvTable costs(header);
   for (const MissionChangeRow& c : t.changes) {
-    costs.AddRow({FormatDouble(c.from_kg), FormatDouble(c.to_kg), FormatDouble(Stat(c.alpha).mean),
-                  std::to_string(c.new_runs), FormatDouble(Stat(c.always_failures).mean),
-                  FormatDouble(Stat(c.always_failures).sd), FormatDouble(Stat(c.always_episodes).mean),
-                  FormatDouble(Stat(c.always_episodes).sd), FormatDouble(Stat(c.reflective_failures).mean),
-                  FormatDouble(Stat(c.reflective_failures).sd), FormatDouble(Stat(c.reflective_episodes).mean),
-                  FormatDouble(Stat(c.reflective_episodes).sd), FormatDouble(Stat(c.reflective_tc).mean),
-                  FormatDouble(Stat(c.always_tc).mean), std::to_string(c.finished),
-                  std::to_string(c.reflective_deployed_failures), std::to_string(c.always_deployed_failures),
-                  FormatDouble(Stat(c.performance_before).mean), FormatDouble(Stat(c.performance_after).mean),
-                  FormatDouble(Stat(c.always_performance).mean)});
-    bars += "\"" + FormatFixed(c.from_kg, 2) + "-" + FormatFixed(c.to_kg, 2) + "\" " +
-            FormatDouble(Stat(c.always_episodes).mean) + " " + FormatDouble(Stat(c.reflective_episodes).mean) + " " +
-            FormatDouble(Stat(c.always_failures).mean) + " " + FormatDouble(Stat(c.reflective_failures).mean) + "\n";
+    costs.AddRow(CostRow(FormatDouble(c.from_kg), FormatDouble(c.to_kg),
+                         {FormatDouble(Stat(c.alpha).mean), std::to_string(c.new_runs),
+                          FormatDouble(Stat(c.always_failures).mean), FormatDouble(Stat(c.always_failures).sd),
+                          FormatDouble(Stat(c.always_episodes).mean), FormatDouble(Stat(c.always_episodes).sd),
+                          FormatDouble(Stat(c.reflective_failures).mean), FormatDouble(Stat(c.reflective_failures).sd),
+                          FormatDouble(Stat(c.reflective_episodes).mean), FormatDouble(Stat(c.reflective_episodes).sd),
+                          FormatDouble(Stat(c.reflective_tc).mean), FormatDouble(Stat(c.always_tc).mean),
+                          std::to_string(c.finished), std::to_string(c.reflective_deployed_failures),
+                          std::to_string(c.always_deployed_failures), FormatDouble(Stat(c.performance_before).mean),
+                          FormatDouble(Stat(c.performance_after).mean), FormatDouble(Stat(c.always_performance).mean)},
+                         c.always_cost, c.reflective_cost));
+  }
+  if (!t.changes.empty()) {
+    // The mission's totals: the seed's columns summed per run, then every flight.
+    int refl_deployed = 0, always_deployed = 0, finished = 0;
+    for (const MissionChangeRow& c : t.changes) {
+      refl_deployed += c.reflective_deployed_failures;
+      always_deployed += c.always_deployed_failures;
+      finished += c.finished;
+    }
+    std::vector<std::string> head = {"", "",
+                                     FormatDouble(Stat(t.total_always_failures).mean),
+                                     FormatDouble(Stat(t.total_always_failures).sd),
+                                     FormatDouble(Stat(t.total_always_episodes).mean),
+                                     FormatDouble(Stat(t.total_always_episodes).sd),
+                                     FormatDouble(Stat(t.total_reflective_failures).mean),
+                                     FormatDouble(Stat(t.total_reflective_failures).sd),
+                                     FormatDouble(Stat(t.total_reflective_episodes).mean),
+                                     FormatDouble(Stat(t.total_reflective_episodes).sd), "", "",
+                                     std::to_string(finished), std::to_string(refl_deployed),
+                                     std::to_string(always_deployed), "", "", ""};
+    costs.AddRow(CostRow("total", "total", head, t.total_always_cost, t.total_reflective_cost));
   }
   costs.Write(out / "costs.csv");
-  std::ostringstream gp;
-  gp << "set terminal pngcairo size 1100,450 noenhanced\nset output " << GnuplotPath(out / "costs.png") << "\n"
-     << "$d << EOD\n" << bars << "EOD\nset multiplot layout 1,2\nset style data histograms\n"
-     << "set style fill solid 0.8\nset grid y\nset key below horizontal\n"
-     << "set title 'learning episodes per change (Table 2.4)'\n"
-     << "plot $d u 2:xtic(1) t 'always RL', '' u 3 t 'self-reflective'\n"
-     << "set title 'failures per change (Table 2.4)'\n"
-     << "plot $d u 4:xtic(1) t 'always RL', '' u 5 t 'self-reflective'\nunset multiplot\n";
-  return DrawPlot(gp.str(), out / "costs.png");
+  return DrawPlot(CostsPlotScript(t, out / "costs.png"), out / "costs.png");
 }
 
 PlotOutcome WriteLink1(const ReflectStudyResult& r, const std::filesystem::path& out) {
@@ -510,6 +622,16 @@ void WriteRetest(const MissionTables& t, const std::filesystem::path& out) {
   rt.Write(out / "retest.csv");
 }
 
+std::vector<learning::MissionCost> MaxPayloadCosts(const ReflectStudyResult& r) {
+  std::vector<learning::MissionCost> out;
+  for (const std::vector<ReflectCase>& run : r.max_payload_search) {
+    learning::MissionCost sum;
+    for (const ReflectCase& c : run) sum += learning::CostOf(c.report);
+    out.push_back(sum);
+  }
+  return out;
+}
+
 double DeployedTc(const learning::ReflectionReport& r) { return r.new_situation ? r.tc : r.tc_before; }
 
 RetuneVerdict JudgeRetune(const std::vector<RetuneTimeline>& lines, double margin) {
@@ -531,7 +653,8 @@ RetuneVerdict JudgeRetune(const std::vector<RetuneTimeline>& lines, double margi
 void WriteRetuneCsv(const std::vector<RetuneTimeline>& lines, const std::filesystem::path& out) {
   CsvTable csv({"from_kg", "to_kg", "alpha", "new", "reflective_tunings", "reflective_simulations", "reflective_tc",
                 "reflective_performance", "reflective_status", "always_tunings", "always_simulations", "always_tc",
-                "always_performance", "never_tc", "never_performance"});
+                "always_performance", "never_tc", "never_performance", "reflective_failures",
+                "reflective_deployed_failed", "always_failures", "always_deployed_failed", "never_deployed_failed"});
   for (std::size_t c = 0; c < lines[0].changes.size(); ++c) {
     const RetuneChange& x = lines[0].changes[c];
     const RetuneChange& y = lines[1].changes[c];
@@ -541,7 +664,10 @@ void WriteRetuneCsv(const std::vector<RetuneTimeline>& lines, const std::filesys
                 FormatDouble(DeployedTc(x.report)), FormatDouble(Flown(x.report.deployed)),
                 std::string(learning::ReflectionStatusName(x.report.status)), std::to_string(y.report.episodes),
                 std::to_string(y.simulations), FormatDouble(y.report.tc), FormatDouble(Flown(y.report.deployed)),
-                FormatDouble(z.report.tc), FormatDouble(Flown(z.report.deployed))});
+                FormatDouble(z.report.tc), FormatDouble(Flown(z.report.deployed)),
+                std::to_string(learning::CostOf(x.report).failures()), x.report.deployed.outcome.crashed ? "1" : "0",
+                std::to_string(learning::CostOf(y.report).failures()), y.report.deployed.outcome.crashed ? "1" : "0",
+                z.report.deployed.outcome.crashed ? "1" : "0"});
   }
   csv.Write(out / "retune.csv");
 }

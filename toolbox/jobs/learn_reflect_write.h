@@ -20,6 +20,7 @@
 
 #include "sera/learning/statistics.h"
 #include "sera/toolbox/jobs/plot_outcome.h"
+#include "sera/toolbox/jobs/reflect_costs.h"
 #include "sera/toolbox/jobs/reflect_retune.h"
 #include "sera/toolbox/jobs/reflect_study.h"
 
@@ -43,6 +44,7 @@ struct TerminationRow {
   std::vector<double> alpha, episode_max, episodes, failures, tc;
   int new_runs = 0;
   int finished = 0, stable = 0, unstable = 0, not_new = 0;
+  std::vector<learning::MissionCost> cost;  ///< per run: every flight of the reflection
 };
 
 /// Does the learner learn the task at one payload (issue 23, item 1): the
@@ -86,6 +88,8 @@ struct MissionChangeRow {
   int finished = 0;
   /// Runs whose deployed (or kept) policy's flight failed, per strategy.
   int reflective_deployed_failures = 0, always_deployed_failures = 0;
+  /// Per run, every flight of the change (issue 23, item 3), per strategy.
+  std::vector<learning::MissionCost> reflective_cost, always_cost;
 };
 
 /// §2.6.6 at one payload: α of the policy adapted at retest_after_kg, per run that reached it.
@@ -100,11 +104,15 @@ struct MissionTables {
   /// Per run, summed over the changes.
   std::vector<double> total_always_failures, total_always_episodes;
   std::vector<double> total_reflective_failures, total_reflective_episodes;
+  /// Per run, every flight of the mission, per strategy.
+  std::vector<learning::MissionCost> total_reflective_cost, total_always_cost;
   std::vector<RetestRow> retest;  ///< empty when run 0 never reached retest_after_kg
 };
 
 MissionTables TabulateMission(const ReflectStudyResult& result);
-/// costs.csv, then costs.png (Table 2.4), in `out_dir`.
+/// costs.csv (a row per change, then "total": every flight's cost per
+/// strategy, mean and sd over runs), then costs.png (Table 2.4: flights,
+/// failures by kind, and runs whose deployed policy crashed), in `out_dir`.
 PlotOutcome WriteCosts(const MissionTables& tables, const std::filesystem::path& out_dir);
 /// link1.csv, performance.csv, then link1.png (Figures 2.5, 2.6, run 0), in `out_dir`.
 PlotOutcome WriteLink1(const ReflectStudyResult& result, const std::filesystem::path& out_dir);
@@ -123,6 +131,9 @@ struct RetuneVerdict {
 RetuneVerdict JudgeRetune(const std::vector<RetuneTimeline>& timelines, double margin);
 /// retune.csv in `out_dir`.
 void WriteRetuneCsv(const std::vector<RetuneTimeline>& timelines, const std::filesystem::path& out_dir);
+
+/// Per run, the summed cost of every reflection of the max-payload search.
+std::vector<learning::MissionCost> MaxPayloadCosts(const ReflectStudyResult& result);
 
 /// TC of the deployed gains: the kept gains' own TC when the change was not
 /// new (the seed reports 0 there, L187; a kept gain set can still fail).

@@ -146,4 +146,20 @@ AlphaRocResult RunAlphaRoc(const AlphaRocSettings& settings) {
   return r;
 }
 
+NecessityThresholds SeedThresholds() { return {0.15, 0.5}; }
+
+AlphaRocSettings MeasuredThresholdsRoc() {
+  AlphaRocSettings s;
+  s.seed = 101;
+  s.pretrain_episodes = 1000;  // 10000 x --episode-scale 0.1
+  s.runs = 10;
+  s.calibration_runs = 5;
+  return s;
+}
+
+NecessityThresholds MeasuredThresholds() {
+  // MEASURED-PLACEHOLDER
+  return {0.01, 0.2};
+}
+
 }  // namespace sera::toolbox

@@ -79,4 +79,26 @@ Confusion ConfusionOf(const std::vector<AlphaSample>& samples, const learning::N
 
 AlphaRocResult RunAlphaRoc(const AlphaRocSettings& settings);
 
+// A (ΔC_Qe, α_th) pair of (2.1).
+struct NecessityThresholds {
+  double cog_change_e_m = 0.0;   // m
+  double alpha_threshold = 0.0;  // [0, 1]
+};
+
+// Table 2.2's pair, ΔC_Qe 0.15 m and α_th 0.5 (`--thresholds seed`).
+NecessityThresholds SeedThresholds();
+
+// The ROC that chose MeasuredThresholds (issue 23, item 3): the defaults
+// above with seed 101 and each policy's budget 1000 episodes, i.e.
+// `sera learn reflect --study alpha-roc --runs 10 --episode-scale 0.1 --seed 101`.
+// The reported study uses seed 1, so none of these flights is one of its
+// flights; the choice reads calibration runs 0-4 only.
+AlphaRocSettings MeasuredThresholdsRoc();
+
+// `--thresholds measured`, the default of `sera learn reflect`: the pair
+// RunAlphaRoc(MeasuredThresholdsRoc()) chooses (its `chosen`), written here
+// as numbers so that a run does not re-measure it; a test re-runs the ROC
+// and compares (tests/toolbox/reflect_alpha_roc_test.cc).
+NecessityThresholds MeasuredThresholds();
+
 }  // namespace sera::toolbox

@@ -69,7 +69,7 @@ void AlphaClaims(const ReflectStudyResult& r, std::vector<Claim>& out) {
   for (int w = 0; w < nw; ++w) {
     std::vector<double> l, t;
     for (int run = 0; run < s.runs; ++run) {
-      l.push_back(AlphaWith(s, r.monitor[run][w].reading, s.reflection.necessity.cog_change_e_m));
+      l.push_back(AlphaWith(s, r.monitor[run][w].reading, s.figure_cog_change_e_m));
       t.push_back(AlphaWith(s, r.monitor[run][w].reading, s.strict_cog_change_e_m));
     }
     loose[w] = MeanOf(l);
@@ -88,8 +88,9 @@ void AlphaClaims(const ReflectStudyResult& r, std::vector<Claim>& out) {
   out.push_back(Judged("L1", "issue 23: the learned policy settles (TC <= TC_th) in >= 90 % of greedy checks after "
                        "learning at every weight", ClaimRule::kWithin, settled, {0.9, 1.0},
                        "per weight: settled share of the checks in the second half of each run's budget, pooled"));
-  const double th = s.reflection.necessity.alpha_threshold, th2 = s.aggressive_alpha_threshold;
-  const double dl = s.reflection.necessity.cog_change_e_m, ds = s.strict_cog_change_e_m;
+  // Claims 3a-3c name the seed's thresholds: read at Figure 2.3's pair.
+  const double th = s.figure_alpha_threshold, th2 = s.aggressive_alpha_threshold;
+  const double dl = s.figure_cog_change_e_m, ds = s.strict_cog_change_e_m;
   out.push_back(Judged("3a", "loose dCQ_e, alpha_th 0.5: exactly {0.25, 0.3} kg are new", ClaimRule::kSetEquals,
                        NewWeights(r, dl, th), {0.25, 0.3}, "weights new in more than half of the runs"));
   out.push_back(Judged("3b", "loose dCQ_e, alpha_th 0.3: {0.2, 0.25, 0.3} kg are new", ClaimRule::kSetEquals,
@@ -225,18 +226,24 @@ void PerformanceClaims(const ReflectStudyResult& r, const ReflectStudies& studie
 void MissionClaims(const ReflectStudyResult& r, std::vector<Claim>& out) {
   const ReflectStudySettings& s = r.settings;
   const int changes = static_cast<int>(s.weights.size()) - 1;
-  std::vector<double> kept_cost, af(changes), ae(changes), rf(changes), re(changes), rate;
+  // af, ae, rf, re: mean failures and flights of every kind per change, always-RL and SR.
+  std::vector<double> kept_cost, af(changes), ae(changes), rf(changes), re(changes), rate, learn_af(changes);
   std::vector<double> sr_both, ar_both, deployed_failed;
   for (int c = 0; c < changes; ++c) {
-    std::vector<double> a1, a2, b1, b2;
+    std::vector<double> a1, a2, b1, b2, ep_always, fail_always;
     for (int run = 0; run < s.runs; ++run) {
       const learning::ReflectionReport& x = r.mission_reflective[run][c].report;
       const learning::ReflectionReport& y = r.mission_always[run][c].report;
       if (!x.new_situation) kept_cost.push_back(static_cast<double>(x.episodes + x.failures));
-      a1.push_back(static_cast<double>(y.failures));
-      a2.push_back(static_cast<double>(y.episodes));
-      b1.push_back(static_cast<double>(x.failures));
-      b2.push_back(static_cast<double>(x.episodes));
+      // Every flight of the change is a cost (issue 23, item 3): learning
+      // episodes, monitoring flights and the deployed flight, and their failures.
+      const learning::MissionCost cx = learning::CostOf(x), cy = learning::CostOf(y);
+      a1.push_back(static_cast<double>(cy.failures()));
+      a2.push_back(static_cast<double>(cy.flights()));
+      b1.push_back(static_cast<double>(cx.failures()));
+      b2.push_back(static_cast<double>(cx.flights()));
+      ep_always.push_back(static_cast<double>(y.episodes));
+      fail_always.push_back(static_cast<double>(y.failures));
       if (x.new_situation) {
         sr_both.push_back(static_cast<double>(x.episodes));
         ar_both.push_back(static_cast<double>(y.episodes));
@@ -244,23 +251,26 @@ void MissionClaims(const ReflectStudyResult& r, std::vector<Claim>& out) {
       deployed_failed.push_back(x.deployed.outcome.crashed ? 1.0 : 0.0);
     }
     af[c] = MeanOf(a1), ae[c] = MeanOf(a2), rf[c] = MeanOf(b1), re[c] = MeanOf(b2);
-    rate.push_back(ae[c] > 0 ? af[c] / ae[c] : 0.0);
+    learn_af[c] = MeanOf(fail_always);
+    const double episodes = MeanOf(ep_always);
+    rate.push_back(episodes > 0 ? learn_af[c] / episodes : 0.0);
   }
   out.push_back(ByConstruction("17", "the self-reflective method spends 0 episodes and 0 failures where alpha <= alpha_th",
                                ClaimRule::kAtMost, kept_cost, {0.0}, "episodes + failures of every not-new change"));
   std::vector<double> lhs = rf, rhs = af;
   lhs.insert(lhs.end(), re.begin(), re.end());
   rhs.insert(rhs.end(), ae.begin(), ae.end());
-  out.push_back(Judged("18", "self-reflective failures and episodes <= always-RL at every change", ClaimRule::kAtMost,
-                       lhs, rhs, "per change mean SR failures, then SR episodes (lhs) against always-RL's (rhs)"));
-  out.push_back(Judged("18b", "... and fewer failures and episodes in total", ClaimRule::kBelow,
+  out.push_back(Judged("18", "self-reflective failures and flights <= always-RL at every change (every flight: "
+                       "learning, monitoring, deployed)", ClaimRule::kAtMost, lhs, rhs,
+                       "per change mean SR failures, then SR flights (lhs) against always-RL's (rhs)"));
+  out.push_back(Judged("18b", "... and fewer failures and flights in total", ClaimRule::kBelow,
                        {SumOf(rf), SumOf(re)}, {SumOf(af), SumOf(ae)},
-                       "total mean failures, episodes: SR (lhs), always-RL (rhs)"));
+                       "total mean failures, flights (every kind): SR (lhs), always-RL (rhs)"));
   out.push_back(sr_both.empty() ? NotChecked("19", "where both re-learn the self-reflective method uses fewer episodes", "the self-reflective method never re-learned")
                                 : Judged("19", "where both re-learn the self-reflective method uses fewer episodes", ClaimRule::kBelow,
                                          sr_both, ar_both, "episodes per (run, change) where SR re-learned: SR (lhs), always-RL (rhs)"));
-  Claim c20 = Judged("20", "always-RL failures grow along the timeline", ClaimRule::kIncreasing, af, {},
-                     "mean always-RL failures per change");
+  Claim c20 = Judged("20", "always-RL failures grow along the timeline", ClaimRule::kIncreasing, learn_af, {},
+                     "mean always-RL learning failures per change");
   out.push_back(c20);
   out.push_back(Judged("21", "failures per learning episode are 16-18 % (within 14-20 %)", ClaimRule::kWithin, rate,
                        {0.14, 0.20}, "always-RL failures / episodes per change (means)"));
@@ -275,16 +285,18 @@ void RetestClaims(const ReflectStudyResult& r, std::vector<Claim>& out) {
   const int w2 = WeightIndex(s, 0.2), w3 = WeightIndex(s, 0.3);
   std::vector<int> counts(s.weights.size(), 0);
   int runs = 0;
+  // §2.6.6 states these at the seed's thresholds (ΔC_Qe 0.15 m, α_th 0.5):
+  // the readings are the mission's, α is read at Figure 2.3's pair.
+  auto alpha = [&](int run, std::size_t w) { return AlphaWith(s, r.retest[run][w].reading, s.figure_cog_change_e_m); };
   for (int run = 0; run < s.runs; ++run) {
     if (r.retest[run].size() != s.weights.size()) continue;
     ++runs;
     for (std::size_t w = 0; w < s.weights.size(); ++w) {
-      counts[w] += learning::IsNewSituation(learning::NecessityDegree(r.retest[run][w].reading, s.reflection.necessity),
-                                            s.reflection.necessity.alpha_threshold);
+      counts[w] += learning::IsNewSituation(alpha(run, w), s.figure_alpha_threshold);
     }
     if (w2 >= 0 && w3 >= 0) {
-      a2.push_back(learning::NecessityDegree(r.retest[run][w2].reading, s.reflection.necessity));
-      a3.push_back(learning::NecessityDegree(r.retest[run][w3].reading, s.reflection.necessity));
+      a2.push_back(alpha(run, w2));
+      a3.push_back(alpha(run, w3));
     }
   }
   if (runs == 0) {

@@ -142,8 +142,8 @@ void RetuneStudySettings::Validate() const {
   if (design_tunings < 1 || design_tunings > 10000) {
     throw std::invalid_argument(FieldGot("--retune-design", "1..10000 tunings", design_tunings));
   }
-  if (always_tunings < 1 || always_tunings > 10000) {
-    throw std::invalid_argument(FieldGot("--retune-always", "1..10000 tunings", always_tunings));
+  if (tunings_per_change < 1 || tunings_per_change > 10000) {
+    throw std::invalid_argument(FieldGot("--retune-tunings", "1..10000 tunings per change", tunings_per_change));
   }
   if (threads < 0) throw std::invalid_argument(FieldGot("--threads", ">= 0", threads));
 }
@@ -168,6 +168,7 @@ std::vector<RetuneTimeline> RunRetuneStudy(const RetuneStudySettings& settings,
     boundary.end_effector_change_m = probe.ExecuteGreedy().reading.end_effector_change_m;
     rs.necessity.alpha_threshold = learning::NecessityDegree(boundary, rs.necessity);
   }
+  rs.episode_max_fixed = settings.tunings_per_change;  // the same budget rule for both strategies
   rs.termination.position_ref_m = {0.0, 0.0, 0.3};
   const Eigen::Vector3d p_er = TaskEndEffectorReference();
   for (int a = 0; a < 3; ++a) rs.termination.end_effector_ref_m[a] = p_er[a];
@@ -180,7 +181,8 @@ std::vector<RetuneTimeline> RunRetuneStudy(const RetuneStudySettings& settings,
       line.design_simulations = design.simulations();
       RetuningLearner learner(settings.retune, settings.timeline[0], work_dir / names[k]);
       learner.SetPolicy(design.gains(), design.front_csv());
-      learning::Rng rng(learning::StreamSeed(settings.seed, 1 + k));
+      // Both re-tuning strategies draw the same stream (issue 23, item 4).
+      learning::Rng rng(learning::StreamSeed(settings.seed, 1));
       line.start = learner.ExecuteGreedy();
       for (std::size_t c = 1; c < settings.timeline.size(); ++c) {
         learner.SetPayload(settings.timeline[c]);
@@ -191,7 +193,7 @@ std::vector<RetuneTimeline> RunRetuneStudy(const RetuneStudySettings& settings,
         if (k == 0) {
           change.report = learning::SelfReflect(learner, rs, rng);
         } else if (k == 1) {
-          change.report = learning::AlwaysRelearn(learner, rs, settings.always_tunings, rng);
+          change.report = learning::RelearnUntilTc(learner, rs, rng);
         } else {
           // Never re-tune: the monitored execution is the deployed one.
           change.report.monitored = change.report.deployed = learner.ExecuteGreedy();

@@ -8,8 +8,8 @@
 // payload task (toolbox/jobs/reflect_task.h, one feed-forward level 0: the
 // controller's model does not know the payload), so α and TC read exactly
 // what they read for the AVI learner. SelfReflect then re-tunes only when α
-// says the payload change is new, for at most (2.6) tunings; AlwaysRelearn
-// re-tunes a fixed number of tunings at every change.
+// says the payload change is new; always re-tuning re-tunes at every
+// change; both under one budget rule (RetuneStudySettings::tunings_per_change).
 //
 //   toolbox::RetuneSettings s;
 //   toolbox::RetuningLearner learner(s, 0.1, "runs/reflect-1/retune/reflective");
@@ -101,10 +101,16 @@ struct RetuneTimeline {
 
 struct RetuneStudySettings {
   RetuneSettings retune;
-  learning::SelfReflectionSettings reflection;  // episode_max_init in tunings (before (2.6))
+  learning::SelfReflectionSettings reflection;  // α, TC; its budget is replaced by tunings_per_change
   std::vector<double> timeline = {0.1, 0.15, 0.2, 0.25, 0.3, 0.1};  // kg, at least 2, each in [0, 10]
   int design_tunings = 3;  // tunings at timeline[0] before the timeline, >= 1
-  int always_tunings = 3;  // tunings of always re-tuning at every change, >= 1
+  // One budget rule for both re-tuning strategies (issue 23, item 4): at a
+  // change each flies the current gains once (the monitor), then at most
+  // this many tunings, each followed by a TC flight, stopping at the first
+  // TC <= TC_th and deploying the lowest-TC gains seen. Self-reflective
+  // re-tuning skips the tunings where α <= α_th; always re-tuning never
+  // does. >= 1.
+  int tunings_per_change = 2;
   // α_th := α of level flight (φ = θ = 0) with ΔC_Q at its critical value
   // ΔC_Qe and the designed gains' own ΔE at timeline[0]: a change is new
   // once the CoG change reaches ΔC_Qe. False: reflection.necessity's α_th.

@@ -88,6 +88,8 @@ std::uint64_t CaseStream(int run, int study, int index) {
 
 }  // namespace
 
+std::uint64_t MissionStream(int run) { return CaseStream(run, 5, 0); }
+
 std::vector<TerminationVariant> Table23Variants() { return {{80, 20, 0.7}, {80, 20, 0.6}, {20, 80, 0.7}}; }
 
 long long ReflectStudySettings::ScaledEpisodeMaxInit() const {
@@ -121,6 +123,12 @@ void ReflectStudySettings::Validate() const {
   if (always_relearn_cap < 1) throw std::invalid_argument(FieldGot("--always-cap", ">= 1", always_relearn_cap));
   if (!(strict_cog_change_e_m > 0.0 && std::isfinite(strict_cog_change_e_m))) {
     throw std::invalid_argument(FieldGot("--dcq-e-strict", "> 0 m", strict_cog_change_e_m));
+  }
+  if (!(figure_cog_change_e_m > 0.0 && std::isfinite(figure_cog_change_e_m))) {
+    throw std::invalid_argument(FieldGot("figure_cog_change_e_m", "> 0 m", figure_cog_change_e_m));
+  }
+  if (!(figure_alpha_threshold >= 0.0 && figure_alpha_threshold <= 1.0)) {
+    throw std::invalid_argument(FieldGot("figure_alpha_threshold", "[0, 1]", figure_alpha_threshold));
   }
   if (!(aggressive_alpha_threshold >= 0.0 && aggressive_alpha_threshold <= 1.0)) {
     throw std::invalid_argument(FieldGot("--alpha-th-aggressive", "[0, 1]", aggressive_alpha_threshold));
@@ -269,7 +277,10 @@ ReflectStudyResult RunReflectStudy(const ReflectStudySettings& settings, const R
       (reflective ? reflective_jobs : always_jobs).push_back([&, run, reflective, changes, retest_index] {
         PayloadReflectionTask task(settings.task, settings.weights[0]);
         task.SetPolicy(designed[run]);
-        learning::Rng rng(learning::StreamSeed(settings.seed, CaseStream(run, reflective ? 5 : 6, 0)));
+        // Both strategies draw the same stream in a run (issue 23, item 4):
+        // the same task, learner, designed policy and random draws, so that
+        // where both learn from the same policy their first episodes agree.
+        learning::Rng rng(learning::StreamSeed(settings.seed, MissionStream(run)));
         const learning::SelfReflectionSettings rs = CaseSettings(settings, task);
         if (reflective) result.mission_start[run] = task.ExecuteGreedy(run == 0 ? &result.mission_series[0] : nullptr);
         for (int c = 0; c < changes; ++c) {

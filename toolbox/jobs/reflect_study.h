@@ -35,6 +35,12 @@ struct ReflectStudySettings {
   // Table 2.2; episode_max_init is the seed's 10000 before episode_scale.
   learning::SelfReflectionSettings reflection;
   double strict_cog_change_e_m = 0.05;  // the blue line of Figure 2.3 (L247)
+  // The red line of Figure 2.3 and the conservative threshold of Figures
+  // 2.3-2.4 (Table 2.2: 0.15 m, 0.5). Figures 2.3-2.4 and the claims that
+  // name the seed's thresholds (1-6, 22, 23) are read at these, whatever
+  // thresholds the strategy itself uses (reflection.necessity).
+  double figure_cog_change_e_m = 0.15;
+  double figure_alpha_threshold = 0.5;
   double aggressive_alpha_threshold = 0.3;  // the second threshold of Figure 2.3 (L245)
   double designed_payload_kg = 0.1;  // the MDP is designed for this payload (L195)
   std::vector<double> weights = {0.1, 0.15, 0.2, 0.25, 0.3};  // kg, strictly increasing, >= 0
@@ -131,6 +137,10 @@ using ReflectProgress = std::function<void(const std::string&, int, int)>;
 // Runs the selected studies. Throws std::invalid_argument for invalid settings.
 ReflectStudyResult RunReflectStudy(const ReflectStudySettings& settings, const ReflectStudies& studies,
                                    const ReflectProgress& progress);
+
+// The stream id (learning::StreamSeed(seed, id)) both mission strategies of
+// run `run` draw from: self-reflective and always-RL get the same one.
+std::uint64_t MissionStream(int run);
 
 // The flight of a fixed feed-forward at `level_kg` (no learning) at `payload_kg`.
 learning::TaskExecution FixedLevelFlight(const ReflectTaskSettings& task, double payload_kg, double level_kg);
