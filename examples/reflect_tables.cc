@@ -63,7 +63,7 @@ std::vector<toolbox::RetuneTimeline> RetuneTable(const toolbox::ReflectStudySett
   s.reflection = study.reflection;
   s.reflection.episode_max_init = 2;
   s.reflection.necessity.cog_change_e_m = 0.01;  // the floor tolerance (docs/learning.md)
-  s.tunings_per_change = 2;
+  s.tunings_per_change = 3;
   s.design_tunings = 3;
   s.seed = study.seed;
   s.threads = study.threads;
@@ -137,10 +137,11 @@ int main(int argc, char** argv) {
   s.max_payload_limit_kg = 0.4;
   const toolbox::ReflectStudyResult r = toolbox::RunReflectStudy(s, {true, true, true}, {});
   const int runs = s.runs, nw = static_cast<int>(s.weights.size());
-  const double th = s.reflection.necessity.alpha_threshold;
   std::printf("Seed ch. 2 on our plant: gains %s, payload feed-forward levels 0..0.4 kg, episode scale %g "
-              "(episode_max_init %lld), %d seeded runs\n",
-              s.task.gains.c_str(), s.episode_scale, s.ScaledEpisodeMaxInit(), runs);
+              "(episode_max_init %lld), %d seeded runs; Table 2.2's thresholds (dCQ_e %g m, alpha_th %g), as the "
+              "seed ran (`sera learn reflect` defaults to the measured pair, --thresholds)\n",
+              s.task.gains.c_str(), s.episode_scale, s.ScaledEpisodeMaxInit(), runs,
+              s.reflection.necessity.cog_change_e_m, s.reflection.necessity.alpha_threshold);
 
   // Figure 2.3.
   const auto seed_alpha = ReadCsv("section_2_6_necessity_degree.csv");
@@ -150,7 +151,7 @@ int main(int argc, char** argv) {
   for (int w = 0; w < nw; ++w) {
     std::vector<double> l, t, q;
     for (int run = 0; run < runs; ++run) {
-      l.push_back(toolbox::AlphaWith(s, r.monitor[run][w].reading, s.reflection.necessity.cog_change_e_m));
+      l.push_back(toolbox::AlphaWith(s, r.monitor[run][w].reading, s.figure_cog_change_e_m));
       t.push_back(toolbox::AlphaWith(s, r.monitor[run][w].reading, s.strict_cog_change_e_m));
       if (r.retest[run].size() == static_cast<std::size_t>(nw)) {
         q.push_back(learning::NecessityDegree(r.retest[run][w].reading, s.reflection.necessity));
@@ -228,6 +229,22 @@ int main(int argc, char** argv) {
   }
   std::printf("  total       %8.1f  %8.1f          %8.1f  %8.1f                 %ld/%ld  %ld/%ld\n", sum(af),
               sum(ae), sum(rf), sum(re), seed_af, seed_ae, seed_rf, seed_re);
+  // Every flight of the mission (issue 23, item 3): learning, monitoring and
+  // the deployed policy's flight after each change, summed over changes.
+  learning::MissionCost all_always, all_reflective;
+  for (int run = 0; run < runs; ++run) {
+    for (int c = 0; c < nw - 1; ++c) {
+      all_always += learning::CostOf(r.mission_always[run][c].report);
+      all_reflective += learning::CostOf(r.mission_reflective[run][c].report);
+    }
+  }
+  std::printf("  every flight (mean of runs): always-RL %.1f flights, %.1f failures, %.1f deployed crashes; "
+              "self-reflective %.1f flights, %.1f failures, %.1f deployed crashes\n",
+              static_cast<double>(all_always.flights()) / runs, static_cast<double>(all_always.failures()) / runs,
+              static_cast<double>(all_always.deployed_failures) / runs,
+              static_cast<double>(all_reflective.flights()) / runs,
+              static_cast<double>(all_reflective.failures()) / runs,
+              static_cast<double>(all_reflective.deployed_failures) / runs);
 
   const std::vector<toolbox::RetuneTimeline> lines = RetuneTable(s);
   // Every claim with its verdict and the numbers it was computed from

@@ -80,7 +80,7 @@ struct ReflectArgs {
   std::uint64_t seed = 1;
   int threads = 0;
   // Re-tuning as the learner (study retune).
-  int retune_population = 16, retune_generations = 2, retune_design = 3, retune_tunings = 2;
+  int retune_population = 16, retune_generations = 2, retune_design = 3, retune_tunings = 3;
   std::vector<double> retune_timeline = {0.1, 0.15, 0.2, 0.25, 0.3, 0.1};
   double retune_margin = 0.2;
   double retune_dcq_e = 0.01;
@@ -181,6 +181,13 @@ int DeployedCrashes(const std::vector<learning::MissionCost>& runs) {
   return n;
 }
 
+// "crashed/flown" deployed flights over the runs (one per change and run).
+std::string DeployedText(const std::vector<learning::MissionCost>& runs) {
+  long long flown = 0;
+  for (const learning::MissionCost& c : runs) flown += c.deployed_flights;
+  return std::to_string(DeployedCrashes(runs)) + "/" + std::to_string(flown);
+}
+
 
 void PrintAlphaTable(const IndependentTables& t, const ReflectStudySettings& s) {
   const double th = s.figure_alpha_threshold, th2 = s.aggressive_alpha_threshold;
@@ -245,19 +252,19 @@ void ReportIndependent(const ReflectStudyResult& r, const std::filesystem::path&
 
 void PrintCostLine(const char* change, const char* strategy, const std::string& alpha,
                    const std::vector<learning::MissionCost>& runs) {
-  std::printf("  %-11s %-15s %-6s %-13s %-11s %-11s %-10s %3d/%-3zu  %-13s %s\n", change, strategy, alpha.c_str(),
+  std::printf("  %-11s %-15s %-6s %-13s %-11s %-11s %-10s %-8s  %-13s %s\n", change, strategy, alpha.c_str(),
               CostText(runs, CostField::kEpisodes).c_str(), CostText(runs, CostField::kLearningFailures).c_str(),
               CostText(runs, CostField::kMonitoringFlights).c_str(),
-              CostText(runs, CostField::kMonitoringFailures).c_str(), DeployedCrashes(runs), runs.size(),
+              CostText(runs, CostField::kMonitoringFailures).c_str(), DeployedText(runs).c_str(),
               CostText(runs, CostField::kFlights).c_str(), CostText(runs, CostField::kFailures).c_str());
 }
 
 // Table 2.4 with every flight of the mission (issue 23, item 3).
 void PrintMissionTable(const MissionTables& t) {
   std::cout << "\nTable 2.4: the mission, self-reflective against always re-learning; every flight counted "
-               "(mean ± sd over runs; deployed: runs whose deployed policy crashed after the change)\n"
+               "(mean ± sd over runs; deployed: crashed/flown flights of the deployed policy after each change, over the runs)\n"
             << "  change      strategy        alpha  episodes      learn fail  monitoring  mon fail   deployed "
-               "flights       failures\n";
+               "  flights       failures\n";
   for (const MissionChangeRow& c : t.changes) {
     char change[32];
     std::snprintf(change, sizeof change, "%.2f->%.2f", c.from_kg, c.to_kg);
@@ -648,7 +655,7 @@ void AddRetuneOptions(CLI::App* cmd, ReflectArgs& a) {
                   "NSGA-II generations of one re-tuning, the re-tuner's episode (default 2)");
   cmd->add_option("--retune-tunings", a.retune_tunings,
                   "both re-tuning strategies: at most this many re-tunings per change, each followed by a TC "
-                  "flight, stopping at TC <= TC_th (default 2)");
+                  "flight, stopping at TC <= TC_th (default 3)");
   cmd->add_option("--retune-design", a.retune_design, "re-tunings at the first payload before the timeline (default 3)");
   cmd->add_option("--retune-timeline", a.retune_timeline, "payload timeline (kg, default 0.1 0.15 0.2 0.25 0.3 0.1)");
   cmd->add_option("--retune-dcq-e", a.retune_dcq_e,

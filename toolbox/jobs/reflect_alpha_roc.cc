@@ -158,7 +158,14 @@ AlphaRocSettings MeasuredThresholdsRoc() {
 }
 
 NecessityThresholds MeasuredThresholds() {
-  // MEASURED-PLACEHOLDER
+  // `sera learn reflect --study alpha-roc --runs 10 --episode-scale 0.1 --seed 101`
+  // (2026-12-24, branch h16-missions) printed:
+  //   chosen on the calibration runs  dCQ_e 0.01 alpha_th 0.2  fails: predicted 1290, missed 80 |
+  //                                   succeeds: false alarm 0, kept 70 (TPR 0.942, FPR 0.000)
+  //   chosen, on the held-out runs    the same counts
+  //   seed defaults, held-out runs    dCQ_e 0.15 alpha_th 0.5  predicted 795, missed 575 (TPR 0.580)
+  // (2740 of 2880 flights fail). The test MeasuredThresholds.AreWhatTheRocChoosesOnItsSeparateSeed
+  // re-runs the choice.
   return {0.01, 0.2};
 }
 

@@ -109,8 +109,10 @@ struct RetuneStudySettings {
   // this many tunings, each followed by a TC flight, stopping at the first
   // TC <= TC_th and deploying the lowest-TC gains seen. Self-reflective
   // re-tuning skips the tunings where α <= α_th; always re-tuning never
-  // does. >= 1.
-  int tunings_per_change = 2;
+  // does. >= 1. 3 is the most the self-reflective re-tuner had under (2.6)
+  // before the rule was shared; at 2 both strategies' gains failed at 4 of
+  // 5 changes (docs/learning.md).
+  int tunings_per_change = 3;
   // α_th := α of level flight (φ = θ = 0) with ΔC_Q at its critical value
   // ΔC_Qe and the designed gains' own ΔE at timeline[0]: a change is new
   // once the CoG change reaches ΔC_Qe. False: reflection.necessity's α_th.
