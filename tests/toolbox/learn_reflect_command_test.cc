@@ -93,6 +93,20 @@ TEST(LearnReflectCommand, SituationsThatAreNotNewCostNothing) {
   ASSERT_GE(v.size(), 12u);
   EXPECT_EQ(v[8], "0");
   EXPECT_EQ(v[10], "0");
+  // ... but every kept change still flies the monitor and the kept policy (issue 23, item 3).
+  std::stringstream names(header);
+  std::vector<std::string> h;
+  while (std::getline(names, cell, ',')) h.push_back(cell);
+  ASSERT_EQ(h.size(), v.size());
+  auto at = [&](const std::string& column) {
+    for (std::size_t i = 0; i < h.size(); ++i) {
+      if (h[i] == column) return v[i];
+    }
+    return std::string("missing");
+  };
+  EXPECT_EQ(at("reflective_all_monitoring_flights_mean"), "1");
+  EXPECT_EQ(at("reflective_all_flights_mean"), "2");
+  EXPECT_EQ(at("reflective_all_episodes_mean"), "0");
 }
 
 void ExpectBadOption(const std::string& args, const std::string& option) {
@@ -131,6 +145,8 @@ TEST(LearnReflectCommand, BadInputNamesTheOption) {
   ExpectBadOption("--retune-timeline 0.1 -0.2", "--retune-timeline");
   ExpectBadOption("--retune-margin 2", "--retune-margin");
   ExpectBadOption("--retune-dcq-e 0", "--retune-dcq-e");
+  ExpectBadOption("--thresholds paper", "--thresholds");
+  ExpectBadOption("--retune-tunings 0", "--retune-tunings");
 }
 
 }  // namespace

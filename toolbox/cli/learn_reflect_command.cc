@@ -252,7 +252,7 @@ void ReportIndependent(const ReflectStudyResult& r, const std::filesystem::path&
 
 void PrintCostLine(const char* change, const char* strategy, const std::string& alpha,
                    const std::vector<learning::MissionCost>& runs) {
-  std::printf("  %-11s %-15s %-6s %-13s %-11s %-11s %-10s %-8s  %-13s %s\n", change, strategy, alpha.c_str(),
+  std::printf("  %-11s %-15s %-6s %-13s %-11s %-11s %-10s  %-8s  %-13s %s\n", change, strategy, alpha.c_str(),
               CostText(runs, CostField::kEpisodes).c_str(), CostText(runs, CostField::kLearningFailures).c_str(),
               CostText(runs, CostField::kMonitoringFlights).c_str(),
               CostText(runs, CostField::kMonitoringFailures).c_str(), DeployedText(runs).c_str(),
