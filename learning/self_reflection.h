@@ -17,6 +17,7 @@
 //   learning::Rng rng(learning::StreamSeed(seed, case_index));
 //   learning::ReflectionReport r = learning::SelfReflect(learner, s, rng);
 //   if (r.status == learning::ReflectionStatus::kFinished) { /* r.tc <= TC_th */ }
+//   learning::MissionCost cost = learning::CostOf(r);  // every flight: episodes, monitor, TC checks, deployed
 
 #include <string>
 #include <vector>
