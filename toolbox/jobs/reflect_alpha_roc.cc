@@ -146,4 +146,27 @@ AlphaRocResult RunAlphaRoc(const AlphaRocSettings& settings) {
   return r;
 }
 
+NecessityThresholds SeedThresholds() { return {0.15, 0.5}; }
+
+AlphaRocSettings MeasuredThresholdsRoc() {
+  AlphaRocSettings s;
+  s.seed = 101;
+  s.pretrain_episodes = 1000;  // 10000 x --episode-scale 0.1
+  s.runs = 10;
+  s.calibration_runs = 5;
+  return s;
+}
+
+NecessityThresholds MeasuredThresholds() {
+  // `sera learn reflect --study alpha-roc --runs 10 --episode-scale 0.1 --seed 101`
+  // (2026-12-24, branch h16-missions) printed:
+  //   chosen on the calibration runs  dCQ_e 0.01 alpha_th 0.2  fails: predicted 1290, missed 80 |
+  //                                   succeeds: false alarm 0, kept 70 (TPR 0.942, FPR 0.000)
+  //   chosen, on the held-out runs    the same counts
+  //   seed defaults, held-out runs    dCQ_e 0.15 alpha_th 0.5  predicted 795, missed 575 (TPR 0.580)
+  // (2740 of 2880 flights fail). The test MeasuredThresholds.AreWhatTheRocChoosesOnItsSeparateSeed
+  // re-runs the choice.
+  return {0.01, 0.2};
+}
+
 }  // namespace sera::toolbox
