@@ -26,6 +26,7 @@
 #include "sera/toolbox/io/learn_report.h"
 #include "sera/toolbox/io/progress.h"
 #include "sera/toolbox/io/run_folder.h"
+#include "sera/toolbox/jobs/learn_reflect_plots.h"
 #include "sera/toolbox/jobs/learn_reflect_write.h"
 #include "sera/toolbox/jobs/reflect_claims.h"
 #include "sera/toolbox/jobs/reflect_retune.h"
@@ -241,10 +242,16 @@ void ReportIndependent(const ReflectStudyResult& r, const std::filesystem::path&
   const PlotOutcome curves = WriteLearningCurves(r, out);
   std::cout << "wrote " << (out / "learning.csv").string() << "\n";
   PrintPlot(curves);
+  const PlotOutcome bands = WriteLearningBands(r, out);  // every run (learn_reflect_plots.h)
+  std::cout << "wrote " << (out / "learning_bands.csv").string() << "\n";
+  PrintPlot(bands);
   PrintAlphaTable(t, r.settings);
   const PlotOutcome alpha = WriteAlpha(t, r.settings, out);
   std::cout << "wrote " << (out / "alpha.csv").string() << "\n";
   PrintPlot(alpha);
+  const PlotOutcome alpha_runs = WriteAlphaRuns(r, out);
+  std::cout << "wrote " << (out / "alpha_runs.csv").string() << "\n";
+  PrintPlot(alpha_runs);
   PrintTerminationTable(t, r.settings);
   WriteTermination(t, out);
   std::cout << "wrote " << (out / "termination.csv").string() << "\n";
@@ -295,6 +302,9 @@ void ReportMission(const ReflectStudyResult& r, const std::filesystem::path& out
   const PlotOutcome link1 = WriteLink1(r, out);
   std::cout << "wrote " << (out / "link1.csv").string() << "\n";
   PrintPlot(link1);
+  const PlotOutcome timeline = WriteMissionTimeline(r, out);
+  std::cout << "wrote " << (out / "mission_timeline.csv").string() << "\n";
+  PrintPlot(timeline);
   PrintRetest(t, r.settings);
   WriteRetest(t, out);
 }

@@ -238,13 +238,14 @@ PlotOutcome WriteAlphaRuns(const ReflectStudyResult& r, const std::filesystem::p
      << "plot $p u 1:($5 > 0 ? $2 : 1/0) w p pt 2 ps 1.8 lw 1.5 lc rgb 'red' t 'monitored flight crashed', "
      << "$p u 3:($5 > 0 ? $4 : 1/0) w p pt 2 ps 1.8 lw 1.5 lc rgb 'red' notitle, "
      << "$p u 1:2 w p pt 6 ps 1.2 lc rgb '#c0392b' t "
-     << GnuplotString("runs, loose dCQ_e " + FormatDouble(s.reflection.necessity.cog_change_e_m) + " m")
+     << GnuplotString("runs, the strategy's dCQ_e " + FormatDouble(s.reflection.necessity.cog_change_e_m) + " m")
      << ", $p u 3:4 w p pt 4 ps 1.2 lc rgb '#2471a3' t "
-     << GnuplotString("runs, strict dCQ_e " + FormatDouble(s.strict_cog_change_e_m) + " m")
-     << ", $m u 1:2 w l lw 2 lc rgb '#c0392b' t 'mean, loose', $m u 1:3 w l lw 2 lc rgb '#2471a3' t 'mean, strict', "
+     << GnuplotString("runs, Fig. 2.3's strict dCQ_e " + FormatDouble(s.strict_cog_change_e_m) + " m")
+     << ", $m u 1:2 w l lw 2 lc rgb '#c0392b' t " << GnuplotString("mean, the strategy's") << ", $m u 1:3 w l lw 2 lc rgb '#2471a3' t "
+     << GnuplotString("mean, Fig. 2.3's strict") << ", "
      << FormatDouble(th) << " w l dt 2 lw 2 lc rgb 'black' t " << GnuplotString("alpha_th " + FormatDouble(th)) << ", "
      << FormatDouble(th2) << " w l dt 3 lw 2 lc rgb 'gray40' t "
-     << GnuplotString("aggressive " + FormatDouble(th2)) << "\n";
+     << GnuplotString("Fig. 2.3's aggressive alpha_th " + FormatDouble(th2)) << "\n";
   return DrawPlot(gp.str(), png);
 }
 

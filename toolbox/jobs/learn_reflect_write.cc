@@ -8,7 +8,6 @@
 #include "sera/toolbox/io/gnuplot.h"
 #include "sera/toolbox/io/learn_report.h"
 #include "sera/toolbox/io/solver_json.h"
-#include "sera/toolbox/jobs/learn_reflect_plots.h"
 
 namespace sera::toolbox {
 namespace {
@@ -409,9 +408,6 @@ PlotOutcome WriteLearningCurves(const ReflectStudyResult& r, const std::filesyst
      << "set xlabel 'learning episode'\nset ylabel 'TC'\nset logscale y\nplot " << tc_plots << ", " << th
      << " w l dt 2 lw 2 t 'TC_th'\nunset logscale y\nset title 'failed learning episodes so far (run 0)'\n"
      << "set ylabel 'failures'\nset key bottom right\nplot " << failure_plots << "\nunset multiplot\n";
-  // Every run: learning_bands.csv/.png, alpha_runs.csv/.png (learn_reflect_plots.h).
-  WriteLearningBands(r, out);
-  WriteAlphaRuns(r, out);
   return DrawPlot(gp.str(), out / "learning_curves.png");
 }
 
@@ -613,7 +609,6 @@ PlotOutcome WriteLink1(const ReflectStudyResult& r, const std::filesystem::path&
     points << FormatDouble(s.weights[w]) << " " << FormatDouble(p) << "\n";
   }
   perf.Write(out / "performance.csv");
-  WriteMissionTimeline(r, out);  // mission_timeline.csv/.png, every run (learn_reflect_plots.h)
   return DrawPlot(Link1PlotScript(r, lines.str(), points.str(), out / "link1.png"), out / "link1.png");
 }
 
