@@ -14,7 +14,9 @@ LearningCurve LearnAndCheck(ReflectiveLearner& learner, const TerminationParamet
   LearningCurve c;
   learner.BeginLearning();
   for (long long e = 1; e <= episodes; ++e) {
-    c.episode_failed.push_back(learner.RunEpisode(rng).failed ? 1 : 0);
+    const EpisodeResult episode = learner.RunEpisode(rng);
+    c.episode_failed.push_back(episode.failed ? 1 : 0);
+    c.episode_return.push_back(episode.episode_return);
     c.episodes = e;
     if (e % check_every == 0 || e == episodes) {
       c.checks.push_back({e, TerminationCriterion(learner.ExecuteGreedy().outcome, termination)});

@@ -19,6 +19,7 @@ namespace sera::learning {
 struct LearningCurve {
   std::vector<TcCheck> checks;       // greedy TC after episodes check_every, 2 check_every, ...
   std::vector<char> episode_failed;  // per learning episode
+  std::vector<double> episode_return;  // per learning episode (EpisodeResult::episode_return)
   long long episodes = 0;
 };
 

@@ -19,6 +19,7 @@
 //   if (r.status == learning::ReflectionStatus::kFinished) { /* r.tc <= TC_th */ }
 //   learning::MissionCost cost = learning::CostOf(r);  // every flight: episodes, monitor, TC checks, deployed
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -37,6 +38,9 @@ struct TaskExecution {
 // One learning episode.
 struct EpisodeResult {
   bool failed = false;  // the episode ended in a failure (Table 2.4 counts these)
+  // The undiscounted sum of the episode's rewards; NaN for a learner that
+  // does not report one.
+  double episode_return = std::numeric_limits<double>::quiet_NaN();
 };
 
 // A learner the strategy can drive. The situation (payload, arm, ...) is set

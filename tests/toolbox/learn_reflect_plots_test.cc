@@ -32,9 +32,12 @@ std::vector<std::string> Lines(const std::string& text) {
   return lines;
 }
 
+// An episode's return here is -100 for a failed episode, else -(its index):
+// numbers the test can follow by hand.
 learning::LearningCurve Curve(std::vector<char> failed, std::vector<learning::TcCheck> checks) {
   learning::LearningCurve c;
   c.episodes = static_cast<long long>(failed.size());
+  for (std::size_t e = 0; e < failed.size(); ++e) c.episode_return.push_back(failed[e] ? -100.0 : -static_cast<double>(e + 1));
   c.episode_failed = std::move(failed);
   c.checks = std::move(checks);
   return c;
@@ -105,15 +108,19 @@ TEST(LearningBands, CsvHoldsTheQuartilesSharesAndFailuresOverRuns) {
   WriteLearningBands(HandStudy(), out);
   const std::vector<std::string> lines = Lines(ReadText(out / "learning_bands.csv"));
   const std::vector<std::string> expected = {
-      "weight_kg,episode,runs,tc_median,tc_q25,tc_q75,settled_runs,crashed_runs,failures_mean,failures_sd",
-      // TC {0.5, 0.9}: median 0.7, quartiles 0.6, 0.8; 0.5 settles; failures {1, 0}.
-      "0.1,2,2,0.7,0.6,0.8,1,0,0.5,0.7071067811865476",
-      // TC {0.3, inf}: every quantile above the first order statistic is a crash; failures {2, 0}.
-      "0.1,4,2,inf,inf,inf,1,1,1,1.4142135623730951",
-      // Only run 1's budget reaches episode 6.
-      "0.1,6,1,0.2,0.2,0.2,1,0,2,0",
-      "0.2,2,2,2,1.5,2.5,0,0,1.5,0.7071067811865476",
-      "0.3,1,2,0.1,0.1,0.1,2,0,0,0",
+      "weight_kg,episode,runs,tc_median,tc_q25,tc_q75,settled_runs,crashed_runs,failures_mean,failures_sd,"
+      "return_median,return_q25,return_q75",
+      // TC {0.5, 0.9}: median 0.7, quartiles 0.6, 0.8; 0.5 settles; failures {1, 0};
+      // episode 2's returns {-2, -2} (neither run failed it).
+      "0.1,2,2,0.7,0.6,0.8,1,0,0.5,0.7071067811865476,-2,-2,-2",
+      // TC {0.3, inf}: every quantile above the first order statistic is a crash; failures {2, 0};
+      // returns {-4, -4}.
+      "0.1,4,2,inf,inf,inf,1,1,1,1.4142135623730951,-4,-4,-4",
+      // Only run 1's budget reaches episode 6, which failed: return -100.
+      "0.1,6,1,0.2,0.2,0.2,1,0,2,0,-100,-100,-100",
+      // Episode 2 failed in both runs: {-100, -100}.
+      "0.2,2,2,2,1.5,2.5,0,0,1.5,0.7071067811865476,-100,-100,-100",
+      "0.3,1,2,0.1,0.1,0.1,2,0,0,0,-1,-1,-1",
   };
   EXPECT_EQ(lines, expected);
 }
@@ -215,7 +222,7 @@ TEST(ReflectPlots, EveryCheckCrashedStillDraws) {
   for (const PlotOutcome& p : {WriteLearningBands(r, out), WriteMissionTimeline(r, out)}) {
     EXPECT_TRUE(p.drawn) << p.png << ": " << p.why_not;
   }
-  EXPECT_EQ(Lines(ReadText(out / "learning_bands.csv"))[1], "0.1,2,2,inf,inf,inf,0,2,0.5,0.7071067811865476");
+  EXPECT_EQ(Lines(ReadText(out / "learning_bands.csv"))[1], "0.1,2,2,inf,inf,inf,0,2,0.5,0.7071067811865476,-2,-2,-2");
 }
 
 // An out folder with quotes, a statement separator, shell and gnuplot command

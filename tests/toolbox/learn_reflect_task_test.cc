@@ -207,7 +207,11 @@ TEST(PayloadReflectionTask, ReplayedLearningFlightsLearnWhatFlownOnesDo) {
   PayloadReflectionTask replayed(s, 0.15), flown(flown_settings, 0.15);
   learning::Rng r1(learning::StreamSeed(3, 1)), r2(learning::StreamSeed(3, 1));
   for (int e = 0; e < 30; ++e) {
-    EXPECT_EQ(replayed.RunEpisode(r1).failed, flown.RunEpisode(r2).failed) << e;
+    const learning::EpisodeResult a = replayed.RunEpisode(r1), b = flown.RunEpisode(r2);
+    EXPECT_EQ(a.failed, b.failed) << e;
+    // The episode's return (learning curves) is the same whether replayed or flown.
+    EXPECT_TRUE(std::isfinite(a.episode_return)) << e;
+    EXPECT_EQ(a.episode_return, b.episode_return) << e;
   }
   EXPECT_EQ(replayed.policy(), flown.policy());
   EXPECT_GE(replayed.episode_reuses(), 30 - static_cast<long long>(s.levels.size()));

@@ -74,8 +74,11 @@ std::vector<LearningBandRow> TabulateLearningBands(const ReflectStudyResult& r) 
   std::vector<LearningBandRow> rows;
   if (r.learning_checks.empty()) return rows;
   for (std::size_t w = 0; w < s.weights.size(); ++w) {
-    // episode -> (TC, failures so far) of every run with a check there.
-    std::map<long long, std::vector<std::pair<double, double>>> at;
+    // episode -> (TC, failures so far, that episode's return) of every run with a check there.
+    struct AtCheck {
+      double tc, failures, episode_return;
+    };
+    std::map<long long, std::vector<AtCheck>> at;
     for (int run = 0; run < s.runs; ++run) {
       const learning::LearningCurve& c = r.learning_checks[run][w].curve;
       long long failures = 0, counted = 0;
@@ -83,7 +86,9 @@ std::vector<LearningBandRow> TabulateLearningBands(const ReflectStudyResult& r) 
         while (counted < h.episode && counted < static_cast<long long>(c.episode_failed.size())) {
           failures += c.episode_failed[counted++];
         }
-        at[h.episode].push_back({h.tc, static_cast<double>(failures)});
+        const bool has_return = h.episode >= 1 && h.episode <= static_cast<long long>(c.episode_return.size());
+        at[h.episode].push_back({h.tc, static_cast<double>(failures),
+                                 has_return ? c.episode_return[h.episode - 1] : std::nan("")});
       }
     }
     for (const auto& [episode, runs] : at) {
@@ -91,17 +96,22 @@ std::vector<LearningBandRow> TabulateLearningBands(const ReflectStudyResult& r) 
       row.weight_kg = s.weights[w];
       row.episode = episode;
       row.runs = static_cast<int>(runs.size());
-      std::vector<double> tc, failures;
-      for (const auto& [t, f] : runs) {
-        tc.push_back(t);
-        failures.push_back(f);
-        row.settled += t <= th;
-        row.crashed += std::isinf(t);
+      std::vector<double> tc, failures, returns;
+      for (const AtCheck& a : runs) {
+        tc.push_back(a.tc);
+        failures.push_back(a.failures);
+        if (std::isfinite(a.episode_return)) returns.push_back(a.episode_return);
+        row.settled += a.tc <= th;
+        row.crashed += std::isinf(a.tc);
       }
       std::sort(tc.begin(), tc.end());
       row.tc_median = PlotsQuantile(tc, 0.5);
       row.tc_q25 = PlotsQuantile(tc, 0.25);
       row.tc_q75 = PlotsQuantile(tc, 0.75);
+      std::sort(returns.begin(), returns.end());
+      row.return_median = returns.empty() ? std::nan("") : PlotsQuantile(returns, 0.5);
+      row.return_q25 = returns.empty() ? std::nan("") : PlotsQuantile(returns, 0.25);
+      row.return_q75 = returns.empty() ? std::nan("") : PlotsQuantile(returns, 0.75);
       const learning::MeanSd f = learning::Summarize(failures);
       row.failures_mean = f.mean;
       row.failures_sd = f.sd;
@@ -115,12 +125,13 @@ PlotOutcome WriteLearningBands(const ReflectStudyResult& r, const std::filesyste
   const std::filesystem::path png = out / "learning_bands.png";
   const std::vector<LearningBandRow> rows = TabulateLearningBands(r);
   CsvTable csv({"weight_kg", "episode", "runs", "tc_median", "tc_q25", "tc_q75", "settled_runs", "crashed_runs",
-                "failures_mean", "failures_sd"});
+                "failures_mean", "failures_sd", "return_median", "return_q25", "return_q75"});
   std::vector<double> all;
   for (const LearningBandRow& b : rows) {
     csv.AddRow({FormatDouble(b.weight_kg), std::to_string(b.episode), std::to_string(b.runs), FormatDouble(b.tc_median),
                 FormatDouble(b.tc_q25), FormatDouble(b.tc_q75), std::to_string(b.settled), std::to_string(b.crashed),
-                FormatDouble(b.failures_mean), FormatDouble(b.failures_sd)});
+                FormatDouble(b.failures_mean), FormatDouble(b.failures_sd), FormatDouble(b.return_median),
+                FormatDouble(b.return_q25), FormatDouble(b.return_q75)});
     all.insert(all.end(), {b.tc_median, b.tc_q25, b.tc_q75});
   }
   csv.Write(out / "learning_bands.csv");
@@ -131,8 +142,8 @@ PlotOutcome WriteLearningBands(const ReflectStudyResult& r, const std::filesyste
   const double low = DecadeBelow(all, th > 0.0 ? 0.1 * th : 1.0);
   const double crash = DecadeAbove(all, std::max(10.0 * th, 10.0 * low));
   std::ostringstream gp;
-  gp << PlotsHead(png, 1500, 560);
-  std::string tc_plots, share_plots, failure_plots;
+  gp << PlotsHead(png, 1500, 1000);
+  std::string tc_plots, share_plots, failure_plots, return_plots;
   for (std::size_t w = 0; w < s.weights.size(); ++w) {
     gp << "$b" << w << " << EOD\n";
     for (const LearningBandRow& b : rows) {
@@ -141,7 +152,8 @@ PlotOutcome WriteLearningBands(const ReflectStudyResult& r, const std::filesyste
          << FormatDouble(OnLogAxis(b.tc_q25, low, crash)) << " " << FormatDouble(OnLogAxis(b.tc_q75, low, crash))
          << " " << FormatDouble(static_cast<double>(b.settled) / b.runs) << " "
          << FormatDouble(static_cast<double>(b.crashed) / b.runs) << " " << FormatDouble(b.failures_mean) << " "
-         << FormatDouble(b.failures_sd) << "\n";
+         << FormatDouble(b.failures_sd) << " " << FormatDouble(b.return_median) << " " << FormatDouble(b.return_q25)
+         << " " << FormatDouble(b.return_q75) << "\n";
     }
     gp << "EOD\n";
     const std::string d = "$b" + std::to_string(w), lt = " lt " + std::to_string(w + 1);
@@ -152,11 +164,15 @@ PlotOutcome WriteLearningBands(const ReflectStudyResult& r, const std::filesyste
     share_plots += sep + d + " u 1:5 w l lw 2" + lt + " t " + name + ", " + d + " u 1:6 w l dt 2 lw 2" + lt + " notitle";
     failure_plots += sep + d + " u 1:($7-$8):($7+$8) w filledcurves fs transparent solid 0.15 noborder" + lt +
                      " notitle, " + d + " u 1:7 w l lw 2" + lt + " t " + name;
+    // The rewards are penalties (r(s) <= 0), a failure's about 10^5 times a
+    // good flight's: -return on a log axis shows both.
+    return_plots += sep + d + " u 1:(-$11):(-$10) w filledcurves fs transparent solid 0.15 noborder" + lt +
+                    " notitle, " + d + " u 1:(-$9) w l lw 2" + lt + " t " + name;
   }
   const std::string runs = std::to_string(s.runs);
-  gp << "set multiplot layout 1,3 title " << GnuplotString(
+  gp << "set multiplot layout 2,2 title " << GnuplotString(
             "learning from the " + FormatFixed(s.designed_payload_kg, 2) + " kg policy with the (2.6) budget, no TC stop: " +
-            runs + " runs (the curves hold no episode return)")
+            runs + " runs")
      << "\nset grid\nset logscale x\nset autoscale xfix\nset xlabel 'learning episode'\n"
      << "set key outside below horizontal maxrows 3\nset bmargin 8\n"
      << "set title " << GnuplotString("greedy TC: median, band 25-75 % of runs (crash drawn at " + FormatDouble(crash) + ")")
@@ -168,7 +184,9 @@ PlotOutcome WriteLearningBands(const ReflectStudyResult& r, const std::filesyste
      << "plot " << share_plots << ", 1/0 w l lw 2 lc rgb 'black' t 'settles', 1/0 w l dt 2 lw 2 lc rgb 'black' "
      << "t 'crashes'\nset autoscale y\nset yrange [0:*]\n"
      << "set title 'failed learning episodes so far: mean, band ± sd'\nset ylabel 'failures'\nplot " << failure_plots
-     << "\nunset multiplot\n";
+     << "\nset autoscale y\nset logscale y\n"
+     << "set title 'minus the return of the learning episode (sum of r(s) <= 0): median, band 25-75 % of runs'\n"
+     << "set ylabel '-(episode return)'\nplot " << return_plots << "\nunset multiplot\n";
   return DrawPlot(gp.str(), png);
 }
 

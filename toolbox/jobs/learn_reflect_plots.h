@@ -49,6 +49,9 @@ struct LearningBandRow {
   int crashed = 0;  ///< runs whose greedy flight crashed (TC = inf)
   /// Failed learning episodes up to and including `episode`, over the runs.
   double failures_mean = 0.0, failures_sd = 0.0;
+  /// The return of learning episode `episode` (the sum of its rewards) over
+  /// the runs that report one: median and quartiles; NaN when none does.
+  double return_median = 0.0, return_q25 = 0.0, return_q75 = 0.0;
 };
 
 /// Per payload (the study's weights), the checks in increasing episode order.

@@ -105,6 +105,13 @@ struct PayloadReflectionTask::Flight {
 
 namespace {
 
+// The undiscounted return of a learning flight: the sum of what it taught.
+double ReturnOf(const std::vector<ObservedTransition>& observed) {
+  double sum = 0.0;
+  for (const ObservedTransition& t : observed) sum += t.reward;
+  return sum;
+}
+
 // One sample of the task relative to its goal, from the measured state.
 learning::PayloadTaskState TaskState(const models::AerialManipulator<double>& geometry, const Eigen::VectorXd& q,
                                      const Eigen::VectorXd& qd, const Eigen::Vector3d& p_r,
@@ -435,7 +442,10 @@ std::vector<double> PayloadReflectionTask::InitialFeatures() const {
 }
 
 learning::EpisodeResult PayloadReflectionTask::RunEpisode(learning::Rng& rng) {
-  if (!SingleDecision()) return {Fly(&rng, /*learn=*/true, nullptr).failed};
+  if (!SingleDecision()) {
+    const Flight flight = Fly(&rng, /*learn=*/true, nullptr);
+    return {flight.failed, ReturnOf(flight.observed)};
+  }
   // The one decision, drawn exactly as the flight's controller would draw it at k = 0.
   const int a = avi_.Act(InitialFeatures(), rng);
   EpisodeMemo& memo = episode_memo_[a];
@@ -443,12 +453,12 @@ learning::EpisodeResult PayloadReflectionTask::RunEpisode(learning::Rng& rng) {
     for (const ObservedTransition& t : memo.observed) avi_.Observe(t.features, t.action, t.reward, t.next_features, t.end);
     avi_.EndEpisode();
     ++episode_reuses_;
-    return {memo.failed};
+    return {memo.failed, ReturnOf(memo.observed)};
   }
   const std::vector<int> schedule = {a};
   Flight flight = Fly(nullptr, /*learn=*/true, nullptr, &schedule);
   memo = {true, flight.failed, std::move(flight.observed)};
-  return {memo.failed};
+  return {memo.failed, ReturnOf(memo.observed)};
 }
 
 learning::TaskExecution PayloadReflectionTask::ExecuteGreedy() { return ExecuteGreedy(nullptr); }
