@@ -81,7 +81,7 @@ struct ReflectArgs {
   std::uint64_t seed = 1;
   int threads = 0;
   // Re-tuning as the learner (study retune).
-  int retune_population = 16, retune_generations = 2, retune_design = 3, retune_tunings = 3;
+  int retune_population = 40, retune_generations = 15, retune_design = 3, retune_tunings = 3;
   std::vector<double> retune_timeline = {0.1, 0.15, 0.2, 0.25, 0.3, 0.1};
   double retune_margin = 0.2;
   double retune_dcq_e = 0.01;
@@ -660,9 +660,9 @@ void AddLearnerOptions(CLI::App* cmd, ReflectArgs& a) {
 
 // Re-tuning as the learner (study retune).
 void AddRetuneOptions(CLI::App* cmd, ReflectArgs& a) {
-  cmd->add_option("--retune-population", a.retune_population, "NSGA-II population of one re-tuning (default 16)");
+  cmd->add_option("--retune-population", a.retune_population, "NSGA-II population of one re-tuning (default 40)");
   cmd->add_option("--retune-generations", a.retune_generations,
-                  "NSGA-II generations of one re-tuning, the re-tuner's episode (default 2)");
+                  "NSGA-II generations of one re-tuning, the re-tuner's episode (default 15)");
   cmd->add_option("--retune-tunings", a.retune_tunings,
                   "both re-tuning strategies: at most this many re-tunings per change, each followed by a TC "
                   "flight, stopping at TC <= TC_th (default 3)");

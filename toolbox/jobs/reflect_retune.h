@@ -31,8 +31,13 @@ namespace sera::toolbox {
 
 struct RetuneSettings {
   ReflectTaskSettings task;  // the flight, the references and the starting gains (task.gains)
-  int population = 16;       // NSGA-II population of one tuning, 4..100000
-  int generations = 2;       // NSGA-II generations of one tuning (one "episode"), >= 1
+  // One tuning of 40 x 16 = 640 flights (plus the warm start): at 16 x 3
+  // (about 55) the tuned gains crashed at the changes to 0.20, 0.25 and
+  // 0.30 kg for both re-tuning strategies, at 24 x 13 one still did; at
+  // 40 x 16 none did on seeds 1 and 2 (`sera learn reflect --study retune`,
+  // docs/learning.md).
+  int population = 40;       // NSGA-II population of one tuning, 4..100000
+  int generations = 15;      // NSGA-II generations of one tuning (one "episode"), >= 1
   // Throws std::invalid_argument naming the option (--retune-population, ...).
   void Validate() const;
 };
