@@ -214,10 +214,17 @@ TEST(VolSettings, InvalidSettingsAreRejectedByName) {
 
 TEST(InitialPolicyIndicatorInputs, TheLearnedPolicyGivesTheHandComputedInputs) {
   const models::DynamicBlockStacking env;
+  // Three of the four first picks fail: 3/4 read at the start state, 1/4
+  // (one dangerous action of four) under the default single reading.
+  VolSettings start;
+  start.dangerous_share = DangerousShare::kStartState;
+  for (const IndicatorInputs& in : InitialPolicyIndicatorInputs(env, start, 3, 1)) {
+    EXPECT_DOUBLE_EQ(in.dangerous_fraction, 0.75);
+  }
   const auto inputs = InitialPolicyIndicatorInputs(env, VolSettings{}, 3, 1);
   ASSERT_EQ(inputs.size(), 3u);
   for (const IndicatorInputs& in : inputs) {
-    EXPECT_DOUBLE_EQ(in.dangerous_fraction, 0.75);
+    EXPECT_DOUBLE_EQ(in.dangerous_fraction, 0.25);
     EXPECT_DOUBLE_EQ(in.reward_old_unchanged, 1.0);  // the learned policy is optimal
     ASSERT_EQ(in.changes.size(), 6u);
     for (int m = 0; m < 3; ++m) {
