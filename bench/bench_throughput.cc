@@ -17,6 +17,10 @@
 // from one run on a quiet machine.
 //
 // Usage: bench_throughput [repeats=3] [population=120] [rk4_steps=4] [seed=1]
+//        bench_throughput --pool-only [repeats=3] [population=120] [seed=1]
+// --pool-only flies the 1-thread pool alone, `repeats` times, and prints its
+// median wall time and the arithmetic limit measured in the same run (for a
+// profiler: nothing else runs).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -141,6 +145,35 @@ double LaneRightHandSideNs(const toolbox::SimulationConfig& config, int lanes) {
          lanes;
 }
 
+// --pool-only: the 1-thread pool `repeats` times, then its lane use and the
+// arithmetic limit (as main's arithmetic_limit), as one JSON object.
+int PoolOnly(int repeats, int population, std::uint64_t seed) {
+  const toolbox::SimulationConfig config = toolbox::DefaultSimulationConfig();
+  tuning::PidTuningProblem problem = toolbox::MakeTuningProblem(config);
+  const Eigen::MatrixXd x = Population(config, problem, population, seed);
+  const int lanes = problem.lanes();
+  std::vector<double> wall;
+  std::vector<tuning::SimulationResult> runs;
+  for (int r = 0; r < repeats; ++r) wall.push_back(Seconds([&] { runs = problem.SimulateBatch(x, 1, false); }));
+  tuning::LaneFlights flier(problem.plant(0).simulator, lanes, false);
+  flier.Fly(population, [&](int i) {
+    return std::make_unique<tuning::CascadedPidController>(tuning::PidGains::FromVector(x.col(i)),
+                                                           config.nominal_model, config.controller_options);
+  });
+  const double ns = LaneRightHandSideNs(config, lanes);
+  const double limit_s = 1e-9 * ns * double(flier.usage().running);
+  const double median = Median(wall);
+  nlohmann::json out = {{"load_average", LoadAverage()},
+                        {"pool_1_thread_median_wall_s", median},
+                        {"wall_s", wall},
+                        {"completed_flights", Completed(runs)},
+                        {"right_hand_side_ns_per_state", ns},
+                        {"limit_s", limit_s},
+                        {"limit_over_pool_1_thread", median / limit_s}};
+  std::cout << out.dump(2) << "\n";
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -149,6 +182,9 @@ int main(int argc, char** argv) {
     return 0;
   }
   auto arg = [&](int i, long fallback, long lo, long hi) { return bench::Argument(argc, argv, i, fallback, lo, hi); };
+  if (argc > 1 && std::string(argv[1]) == "--pool-only") return PoolOnly(static_cast<int>(arg(2, 3, 1, 1000)),
+                                                                         static_cast<int>(arg(3, 120, 2, 10000)),
+                                                                         static_cast<std::uint64_t>(arg(4, 1, 0, 1L << 40)));
   const int repeats = static_cast<int>(arg(1, 3, 1, 100));
   const int population = static_cast<int>(arg(2, 120, 2, 10000));
   const int rk4_steps = static_cast<int>(arg(3, 4, 1, 1000));

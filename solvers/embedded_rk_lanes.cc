@@ -30,19 +30,18 @@ EmbeddedRkLanes::EmbeddedRkLanes(const EmbeddedRkOptions& options, int lanes, in
   const size_t values = static_cast<size_t>(n_) * lanes;
   for (int s = 0; s < tableau_->stages; ++s) k_[s].assign(values, 0.0);
   for (auto* v : {&x_, &point_, &f_, &error_sum_}) v->assign(values, 0.0);
-  coefficient_.assign(6 * static_cast<size_t>(lanes), 0.0);
-  present_.assign(6 * static_cast<size_t>(lanes), 0);
-  error_terms_.assign(lanes, 0);
-  error_starts_.assign(lanes, 0);
-  error_weight_.assign(lanes, 0.0);
+  stage_lane_.assign(lanes, 0);
   group_terms_.assign((lanes + 7) / 8, 0);
+  group_stages_.assign((lanes + 7) / 8, 0);
   error_norm_sums_.assign(lanes, 0.0);
-  for (int s = 0; s < 7; ++s)
+  for (int s = 0; s < 8; ++s) {
     for (int j = 0; j < 6; ++j) {
       const bool term = s < tableau_->stages && j < s && tableau_->a[s][j] != 0.0;
-      stage_terms_[s][j] = term ? -1 : 0;
-      stage_a_[s][j] = term ? tableau_->a[s][j] : 0.0;
+      term_present_[j][s] = term ? -1 : 0;
+      term_a_[j][s] = term ? tableau_->a[s][j] : 0.0;
     }
+    error_e_[s] = s < tableau_->stages ? tableau_->e[s] : 0.0;
+  }
 }
 
 void EmbeddedRkLanes::Reset(int lane) { h_next_.at(lane) = 0.0; }
@@ -94,22 +93,44 @@ namespace {
 typedef double Lanes8 __attribute__((vector_size(64)));
 typedef long long Mask8 __attribute__((vector_size(64)));
 
-// point = x + c_0 k_0 + c_1 k_1 + ... per lane, adding only the terms present
-// in that lane's stage (present[j * L + l]), one after another; eight lanes
-// at a time stay in a vector register across the terms (GCC vector
-// extension: one zmm with AVX-512, narrower registers elsewhere), up to the
-// last term any of the eight has (terms[g] for group g).
+// table[s[l]] for each of eight lanes, s in 0..7 (one vpermpd with AVX-512):
+// a lane's stage picks its coefficient from the tableau's column. (By
+// reference: a 64-byte vector passed by value changes the ABI.)
+template <typename V, typename E>
+inline void Lookup(const E* table, const Mask8& s, V* out) {
+  V t;
+  std::memcpy(&t, table, sizeof t);
+#if defined(__GNUC__) && !defined(__clang__)
+  *out = __builtin_shuffle(t, s);
+#else
+  for (int i = 0; i < 8; ++i) (*out)[i] = t[s[i] & 7];
+#endif
+}
+
+// point = x + (h a_s0) k_0 + (h a_s1) k_1 + ... per lane at its stage s
+// (stage[l], 0 for f(x) and for lanes not running), adding only the terms
+// present in stage s (present[j][s]), one after another, in
+// EmbeddedRkIntegrator::TrialStep's order; the coefficients h a_sj are formed
+// here from the tableau's columns a[j][s]. Eight lanes at a time stay in a
+// vector register across the terms (GCC vector extension: one zmm with
+// AVX-512, narrower registers elsewhere), up to the last term any of the
+// eight has (terms[g] for group g).
 SERA_LANE_LOOP void StagePoints(int n, int L, int count, const double* x, const double* const* k,
-                                const double* coefficient, const long long* present, const int* terms,
-                                double* point) {
+                                const long long* stage, const double* h, const double (*a)[8],
+                                const long long (*present)[8], const int* terms, double* point) {
   const int L8 = std::min(L - L % 8, (count + 7) / 8 * 8);  // whole groups of eight up to count
   for (int l = 0; l < L8; l += 8) {
     const int used = terms[l / 8];
-    Lanes8 c[6];
+    Mask8 s;
+    Lanes8 step, c[6];
     Mask8 m[6];
+    std::memcpy(&s, stage + l, sizeof s);
+    std::memcpy(&step, h + l, sizeof step);
     for (int j = 0; j < used; ++j) {
-      std::memcpy(&m[j], present + j * L + l, sizeof m[j]);
-      std::memcpy(&c[j], coefficient + j * L + l, sizeof c[j]);
+      Lanes8 a_j;
+      Lookup(present[j], s, &m[j]);
+      Lookup(a[j], s, &a_j);
+      c[j] = step * a_j;
     }
     for (int i = 0; i < n; ++i) {
       Lanes8 v, kj;
@@ -121,74 +142,89 @@ SERA_LANE_LOOP void StagePoints(int n, int L, int count, const double* x, const 
       std::memcpy(point + i * L + l, &v, sizeof v);
     }
   }
-  for (int i = 0; i < n; ++i) {
-    for (int l = L8; l < count; ++l) {
+  for (int l = L8; l < count; ++l) {
+    const long long s = stage[l];
+    for (int i = 0; i < n; ++i) {
       double v = x[i * L + l];
       for (int j = 0; j < 6; ++j)
-        if (present[j * L + l]) v += coefficient[j * L + l] * k[j][i * L + l];
+        if (present[j][s]) v += (h[l] * a[j][s]) * k[j][i * L + l];
       point[i * L + l] = v;
     }
   }
 }
 
-// The error sum e_i = sum_j e_j k_j,i grown by the stage just stored, in the
-// scalar integrator's order: (0 + e_0 k_0) + e_1 k_1 at stage 1, e += e_s k_s
-// after; only in the lanes that store a stage >= 1 (terms[l]).
-SERA_LANE_LOOP void GrowErrorSums(int n, int L, int count, double e0, const double* k0, const double* f,
-                                  const long long* terms, const long long* starts, const double* weight,
-                                  double* error_sum) {
-  const int L8 = std::min(L - L % 8, (count + 7) / 8 * 8);
-  for (int l = 0; l < L8; l += 8) {
-    Mask8 term, start;
-    Lanes8 w;
-    std::memcpy(&term, terms + l, sizeof term);
-    std::memcpy(&start, starts + l, sizeof start);
-    std::memcpy(&w, weight + l, sizeof w);
-    for (int i = 0; i < n; ++i) {
-      Lanes8 v, first, fi, sum;
-      std::memcpy(&fi, f + i * L + l, sizeof fi);
-      std::memcpy(&first, k0 + i * L + l, sizeof first);
-      std::memcpy(&sum, error_sum + i * L + l, sizeof sum);
-      first = 0.0 + e0 * first;
-      v = (start ? first : sum) + w * fi;
-      sum = term ? v : sum;
-      std::memcpy(error_sum + i * L + l, &sum, sizeof sum);
-    }
-  }
-  for (int i = 0; i < n; ++i)
-    for (int l = L8; l < count; ++l) {
-      if (!terms[l]) continue;
-      const double base = starts[l] ? 0.0 + e0 * k0[i * L + l] : error_sum[i * L + l];
-      error_sum[i * L + l] = base + weight[l] * f[i * L + l];
-    }
-}
-
-// The scaled error sums of a trial step, sum_i (h e_i / (atol + rtol
-// max(|x_i|, |x_new,i|)))^2, for every lane up to count, in the scalar
+// What a tick's derivatives do, in one pass over the values: k_s = f in each
+// lane that evaluated its stage s (stage[l], -1 for lanes that store
+// nothing: not running, or f failed); the error sum e_i = sum_j e_j k_j,i
+// grown by it in the scalar integrator's order, (0 + e_0 k_0) + e_1 k_1 at
+// stage 1, e += e_s k_s after; and, where a lane of the group ends its trial
+// step (stage last), the scaled error's sum of squares
+// sum_i (h e_i / (atol + rtol max(|x_i|, |x_new,i|)))^2, in the scalar
 // integrator's order per lane (only the lanes that end a trial step use
-// theirs); eight lanes at a time, the rest one by one.
-SERA_LANE_LOOP void ErrorNormSums(int n, int L, int count, double atol, double rtol, const double* x,
-                                  const double* point, const double* error_sum, const double* h, double* sums) {
+// theirs). stages_in[g]: bit s set where a lane of group g stores stage s.
+// Eight lanes at a time, the rest one by one.
+SERA_LANE_LOOP void StoreStages(int n, int L, int count, int last, const long long* stage, const int* stages_in,
+                                const double* e, const double* f, double* const* k, double atol, double rtol,
+                                const double* x, const double* point, const double* h, double* error_sum,
+                                double* sums) {
   const int L8 = std::min(L - L % 8, (count + 7) / 8 * 8);
   const Mask8 magnitude = {0x7fffffffffffffffLL, 0x7fffffffffffffffLL, 0x7fffffffffffffffLL, 0x7fffffffffffffffLL,
                            0x7fffffffffffffffLL, 0x7fffffffffffffffLL, 0x7fffffffffffffffLL, 0x7fffffffffffffffLL};
+  const double e0 = e[0];
   for (int l = 0; l < L8; l += 8) {
-    Lanes8 step, sum = {};
+    const int bits = stages_in[l / 8];
+    if (bits == 0) continue;
+    Mask8 s;
+    std::memcpy(&s, stage + l, sizeof s);
+    Mask8 in[7];
+    for (int j = 0; j <= last; ++j) in[j] = s == j;
+    const Mask8 term = s >= 1, start = s == 1;
+    Lanes8 w;
+    Lookup(e, s & 7, &w);
+    const bool ends = (bits >> last) & 1;
+    Lanes8 step, norm = {};
     std::memcpy(&step, h + l, sizeof step);
     for (int i = 0; i < n; ++i) {
-      Lanes8 xi, pi, ei;
-      std::memcpy(&xi, x + i * L + l, sizeof xi);
-      std::memcpy(&pi, point + i * L + l, sizeof pi);
-      std::memcpy(&ei, error_sum + i * L + l, sizeof ei);
-      const Lanes8 ax = (Lanes8)((Mask8)xi & magnitude), ap = (Lanes8)((Mask8)pi & magnitude);  // fabs
-      const Lanes8 larger = ax < ap ? ap : ax;  // std::max(ax, ap)
-      const Lanes8 scale = atol + rtol * larger;
-      const Lanes8 r = step * ei / scale;
-      sum += r * r;
+      Lanes8 fi, first, sum;
+      std::memcpy(&fi, f + i * L + l, sizeof fi);
+      for (int j = 0; j <= last; ++j) {
+        if (!((bits >> j) & 1)) continue;
+        Lanes8 kj;
+        std::memcpy(&kj, k[j] + i * L + l, sizeof kj);
+        kj = in[j] ? fi : kj;
+        std::memcpy(k[j] + i * L + l, &kj, sizeof kj);
+      }
+      std::memcpy(&first, k[0] + i * L + l, sizeof first);
+      std::memcpy(&sum, error_sum + i * L + l, sizeof sum);
+      first = 0.0 + e0 * first;
+      const Lanes8 v = (start ? first : sum) + w * fi;
+      sum = term ? v : sum;
+      std::memcpy(error_sum + i * L + l, &sum, sizeof sum);
+      if (ends) {
+        Lanes8 xi, pi;
+        std::memcpy(&xi, x + i * L + l, sizeof xi);
+        std::memcpy(&pi, point + i * L + l, sizeof pi);
+        const Lanes8 ax = (Lanes8)((Mask8)xi & magnitude), ap = (Lanes8)((Mask8)pi & magnitude);  // fabs
+        const Lanes8 larger = ax < ap ? ap : ax;  // std::max(ax, ap)
+        const Lanes8 scale = atol + rtol * larger;
+        const Lanes8 r = step * sum / scale;
+        norm += r * r;
+      }
     }
-    std::memcpy(sums + l, &sum, sizeof sum);
+    if (ends) std::memcpy(sums + l, &norm, sizeof norm);
   }
   for (int l = L8; l < count; ++l) {
+    const long long s = stage[l];
+    if (s < 0) continue;
+    for (int i = 0; i < n; ++i) {
+      const double fi = f[i * L + l];
+      k[s][i * L + l] = fi;
+      if (s >= 1) {
+        const double base = s == 1 ? 0.0 + e0 * k[0][i * L + l] : error_sum[i * L + l];
+        error_sum[i * L + l] = base + e[s] * fi;
+      }
+    }
+    if (s != last) continue;
     double sum = 0.0;
     for (int i = 0; i < n; ++i) {
       const double scale = atol + rtol * std::max(std::abs(x[i * L + l]), std::abs(point[i * L + l]));
@@ -224,21 +260,18 @@ void EmbeddedRkLanes::Begin(int l, double t0, double t1, const double* x_l) {
 // x + sum_j (h a_sj) k_j in EmbeddedRkIntegrator::TrialStep's order.
 void EmbeddedRkLanes::StageInputs(int count) {
   const auto& tab = *tableau_;
-  const int L = lanes_;
+  const int L = lanes_, limit = std::min(L, (count + 7) / 8 * 8);
   for (int g = 0; g < (count + 7) / 8; ++g) group_terms_[g] = 0;
-  for (int l = 0; l < count; ++l) {  // from per-stage tables: no branch on the stage
+  for (int l = 0; l < limit; ++l) {  // lanes past count are not running: stage 0, x itself
     const int s = running_[l] ? stage_[l] : 0;
+    stage_lane_[l] = s;
     group_terms_[l / 8] = std::max(group_terms_[l / 8], std::min(s, 6));  // stage s has terms j < s
-    const double h = h_step_[l];
-    for (int j = 0; j < 6; ++j) {
-      present_[j * L + l] = stage_terms_[s][j];
-      coefficient_[j * L + l] = h * stage_a_[s][j];  // h a_sj where the term is present
-    }
-    stage_time_[l] = t_[l] + tab.c[s] * h;
+    stage_time_[l] = t_[l] + tab.c[s] * h_step_[l];
   }
   const double* k[6];
   for (int j = 0; j < 6; ++j) k[j] = k_[std::min(j, tab.stages - 1)].data();
-  StagePoints(n_, L, count, x_.data(), k, coefficient_.data(), present_.data(), group_terms_.data(), point_.data());
+  StagePoints(n_, L, count, x_.data(), k, stage_lane_.data(), h_step_.data(), term_a_, term_present_,
+              group_terms_.data(), point_.data());
 }
 
 void EmbeddedRkLanes::Tick(LaneOdeSystem& system) {
@@ -256,30 +289,22 @@ void EmbeddedRkLanes::Tick(LaneOdeSystem& system) {
 }
 
 // k_s = f for each running lane at its stage s, the error sum e_i = sum_j
-// e_j k_j,i grown in j order as the scalar integrator sums it, and the
-// lane's next move.
+// e_j k_j,i grown in j order as the scalar integrator sums it, the error
+// norm of each trial step that ends, and the lane's next move.
 void EmbeddedRkLanes::StoreDerivatives(int count) {
   const auto& tab = *tableau_;
-  const int L = lanes_, last = tab.stages - 1;
-  // k_s = f in each lane that evaluated stage s, and the error sum's term.
-  for (int l = 0; l < count; ++l) {
+  const int L = lanes_, last = tab.stages - 1, limit = std::min(L, (count + 7) / 8 * 8);
+  for (int g = 0; g < (count + 7) / 8; ++g) group_stages_[g] = 0;
+  for (int l = 0; l < limit; ++l) {
     const bool stores = running_[l] && ok_[l];
-    const int s = stage_[l];
-    if (stores) {
-      double* ks = k_[s].data();
-      for (int i = 0; i < n_; ++i) ks[i * L + l] = f_[i * L + l];
-    }
-    error_terms_[l] = stores && s >= 1 ? -1 : 0;
-    error_starts_[l] = s == 1 ? -1 : 0;
-    error_weight_[l] = tab.e[s];
+    stage_lane_[l] = stores ? stage_[l] : -1;
+    if (stores) group_stages_[l / 8] |= 1 << stage_[l];
   }
-  GrowErrorSums(n_, L, count, tab.e[0], k_[0].data(), f_.data(), error_terms_.data(), error_starts_.data(),
-                error_weight_.data(), error_sum_.data());
-  bool any_ends = false;
-  for (int l = 0; l < count; ++l) any_ends = any_ends || (running_[l] && ok_[l] && stage_[l] == last);
-  if (any_ends)
-    ErrorNormSums(n_, L, count, options_.absolute_tolerance, options_.relative_tolerance, x_.data(), point_.data(),
-                  error_sum_.data(), h_step_.data(), error_norm_sums_.data());
+  double* k[7];
+  for (int s = 0; s <= last; ++s) k[s] = k_[s].data();
+  StoreStages(n_, L, count, last, stage_lane_.data(), group_stages_.data(), error_e_, f_.data(), k,
+              options_.absolute_tolerance, options_.relative_tolerance, x_.data(), point_.data(), h_step_.data(),
+              error_sum_.data(), error_norm_sums_.data());
   for (int l = 0; l < count; ++l) {
     if (!running_[l]) continue;
     ++evaluations_[l];
@@ -316,7 +341,7 @@ void EmbeddedRkLanes::ProposeStep(int l) {
 // EmbeddedRkIntegrator::Integrate's step-size control.
 void EmbeddedRkLanes::EndTrialStep(int l) {
   const int L = lanes_, last = tableau_->stages - 1;
-  const double err = embedded_rk::FiniteError(std::sqrt(error_norm_sums_[l] / n_));  // ErrorNormSums
+  const double err = embedded_rk::FiniteError(std::sqrt(error_norm_sums_[l] / n_));  // StoreStages
   const double factor = embedded_rk::StepFactor(err, exponent_);
   if (err > 1.0) {
     h_[l] = embedded_rk::StepAfterReject(h_step_[l], factor);

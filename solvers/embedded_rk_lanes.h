@@ -112,19 +112,18 @@ class EmbeddedRkLanes {
   // Per value and lane: state, stage derivatives, the stage point, the
   // derivative just evaluated, the error sum e_i = sum_j e_j k_j so far.
   std::vector<double> x_, k_[7], point_, f_, error_sum_;
-  // Per term j < 6 and lane: the pending stage's coefficient h a_sj and
-  // whether that term is in it.
-  std::vector<double> coefficient_;
-  std::vector<long long> present_;
-  // Per stage s and term j: whether stage s has term j (-1, else 0), a_sj.
-  long long stage_terms_[7][6];
-  double stage_a_[7][6];
-  // Per lane: whether it grows its error sum this tick, whether from the
-  // start (stage 1), with which weight e_s.
-  std::vector<long long> error_terms_, error_starts_;
-  std::vector<double> error_weight_;
-  // Per group of eight lanes: the stage-point terms its lanes use this tick.
-  std::vector<int> group_terms_;
+  // Per lane, this tick: the stage it evaluates (0 where not running) while
+  // the stage points are formed, then the stage it stores (-1: none).
+  std::vector<long long> stage_lane_;
+  // Per term j < 6 and stage s < 8 (the tableau's columns, for a lookup by
+  // each lane's stage): whether stage s has term j (-1, else 0), a_sj; and
+  // the error weights e_s.
+  long long term_present_[6][8];
+  double term_a_[6][8];
+  double error_e_[8];
+  // Per group of eight lanes: the stage-point terms its lanes use this tick;
+  // the stages its lanes store (bit s).
+  std::vector<int> group_terms_, group_stages_;
   // Per lane: the scaled error's sum of squares of the trial step it ends this tick.
   std::vector<double> error_norm_sums_;
   double exponent_;

@@ -11,16 +11,18 @@ namespace sera::tuning {
 // Not anonymous: LaneFlights::Lanes (declared in the header) holds a PlantLanes.
 namespace lane_flights_detail {
 
-// ok[l] = 1 where lane l's n values of a and of b are all finite. v * 0 is 0
-// for a finite v and NaN otherwise, so one sum per lane tells, in a loop
-// that vectorises (compiled for AVX-512F and AVX2 beside the baseline).
+// ok[l] = 1 where lane l's na values of a and nb values of b are all finite.
+// v * 0 is 0 for a finite v and NaN otherwise, so one sum per lane tells, in
+// a loop that vectorises (compiled for AVX-512F and AVX2 beside the baseline).
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
 __attribute__((target_clones("avx512f", "avx2", "default")))
 #endif
-void FiniteLanes(int n, int lanes, int count, const double* a, const double* b, std::uint8_t* ok) {
+void FiniteLanes(int na, int nb, int lanes, int count, const double* a, const double* b, std::uint8_t* ok) {
   double nonfinite[64] = {};
-  for (int i = 0; i < n; ++i)
-    for (int l = 0; l < count; ++l) nonfinite[l] += a[i * lanes + l] * 0.0 + b[i * lanes + l] * 0.0;
+  for (int i = 0; i < na; ++i)
+    for (int l = 0; l < count; ++l) nonfinite[l] += a[i * lanes + l] * 0.0;
+  for (int i = 0; i < nb; ++i)
+    for (int l = 0; l < count; ++l) nonfinite[l] += b[i * lanes + l] * 0.0;
   for (int l = 0; l < count; ++l) ok[l] = nonfinite[l] == 0.0 ? 1 : 0;
 }
 
@@ -50,7 +52,8 @@ class PlantLanes final : public solvers::LaneOdeSystem {
     for (int i = 0; i < dofs_; ++i) std::copy_n(x + half + i * lanes_, count, x_dot + i * lanes_);
     dynamics_.AccelerationLanes(x, x + half, w_.data(), x_dot + half, lanes_, count,
                                 external_.empty() ? nullptr : external_.data());
-    FiniteLanes(2 * dofs_, lanes_, count, x, x_dot, ok);
+    // x' = [q', q'']: its first half is x's second half, checked with x.
+    FiniteLanes(2 * dofs_, dofs_, lanes_, count, x, x_dot + half, ok);
   }
 
  private:

@@ -4,8 +4,10 @@
 // leaves the others untouched, inactive lanes are not touched at all.
 #include "sera/solvers/embedded_rk_lanes.h"
 
+#include <array>
 #include <cmath>
 #include <limits>
+#include <random>
 #include <tuple>
 #include <vector>
 
@@ -65,14 +67,16 @@ struct LaneRun {
 constexpr int kIntervals = 60;
 constexpr double kSample = 0.02;
 
-// Every lane from (2, 0) over kIntervals samples; lane l's interval is
-// shifted by l * 0.1 s (the lanes need not share times).
-LaneRun FlyLanes(const std::vector<VanDerPol>& f, const EmbeddedRkOptions& o, std::vector<std::uint8_t> active) {
+// Every lane from (2, 0) (or start[l]) over kIntervals samples; lane l's
+// interval is shifted by l * 0.1 s (the lanes need not share times).
+LaneRun FlyLanes(const std::vector<VanDerPol>& f, const EmbeddedRkOptions& o, std::vector<std::uint8_t> active,
+                 const std::vector<std::array<double, 2>>& start = {}) {
   const int L = static_cast<int>(f.size());
   VanDerPolLanes system(f);
   EmbeddedRkLanes lanes(o, L, 2);
   std::vector<double> x(2 * L), t0(L), t1(L);
   for (int l = 0; l < L; ++l) x[l] = 2.0, x[L + l] = 0.0;
+  for (int l = 0; l < static_cast<int>(start.size()); ++l) x[l] = start[l][0], x[L + l] = start[l][1];
   std::vector<IntegrationStatus> status(L, IntegrationStatus::kSuccess);
   LaneRun run;
   for (int k = 0; k < kIntervals; ++k) {
@@ -87,12 +91,14 @@ LaneRun FlyLanes(const std::vector<VanDerPol>& f, const EmbeddedRkOptions& o, st
   return run;
 }
 
-// The same lane alone through EmbeddedRkIntegrator; stops at its first failure.
-void ExpectLaneEqualsAlone(const LaneRun& run, int lane, int lanes, VanDerPol f, const EmbeddedRkOptions& o) {
+// The same lane alone through EmbeddedRkIntegrator from (2, 0) (or start);
+// stops at its first failure.
+void ExpectLaneEqualsAlone(const LaneRun& run, int lane, int lanes, VanDerPol f, const EmbeddedRkOptions& o,
+                           std::array<double, 2> start = {2.0, 0.0}) {
   OneVanDerPol system(f);
   EmbeddedRkIntegrator alone(o);
   Eigen::VectorXd x(2);
-  x << 2.0, 0.0;
+  x << start[0], start[1];
   for (int k = 0; k < kIntervals; ++k) {
     const double t0 = 0.1 * lane + k * kSample, t1 = 0.1 * lane + (k + 1) * kSample;
     const IntegrationStatus status = alone.Integrate(system, t0, t1, x);
@@ -117,6 +123,34 @@ TEST(EmbeddedRkLanes, EachLaneIsBitIdenticalToIntegratingItAlone) {
     const EmbeddedRkOptions o{.method = method, .relative_tolerance = 1e-8, .absolute_tolerance = 1e-10};
     const LaneRun run = FlyLanes(f, o, std::vector<std::uint8_t>(f.size(), 1));
     for (int l = 0; l < static_cast<int>(f.size()); ++l) ExpectLaneEqualsAlone(run, l, static_cast<int>(f.size()), f[l], o);
+  }
+}
+
+TEST(EmbeddedRkLanes, RandomLanesWithDivergingAndNonFiniteOnesAreEachBitIdenticalToIntegratingAlone) {
+  // 21 lanes (two vectorised groups of eight and a remainder of five) from
+  // random states with random stiffness, so their stages drift apart; lane 4
+  // starts non-finite, lanes 9 and 19 overflow to inf (their f fails), lane
+  // 13's f fails below a floor, and lane 6 is not active. Every other lane
+  // must be as if alone, and the others must not notice them.
+  constexpr int L = 21;
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> mu(0.05, 50.0), state(-2.5, 2.5);
+  std::vector<VanDerPol> f(L);
+  std::vector<std::array<double, 2>> start(L);
+  for (int l = 0; l < L; ++l) f[l].mu = mu(rng), start[l] = {state(rng), state(rng)};
+  start[4][1] = std::numeric_limits<double>::quiet_NaN();
+  for (int l : {9, 19}) f[l].mu = 1e3, start[l] = {1e100, 0.0};
+  f[13].floor = start[13][0] - 0.05;
+  std::vector<std::uint8_t> active(L, 1);
+  active[6] = 0;
+  for (EmbeddedRkMethod method : {EmbeddedRkMethod::kDormandPrince54, EmbeddedRkMethod::kBogackiShampine32}) {
+    const EmbeddedRkOptions o{.method = method, .relative_tolerance = 1e-8, .absolute_tolerance = 1e-10};
+    const LaneRun run = FlyLanes(f, o, active, start);
+    EXPECT_EQ(run.status[0][4], IntegrationStatus::kNonFinite);
+    for (int l : {9, 19}) EXPECT_EQ(run.status[0][l], IntegrationStatus::kDerivativeFailed) << "lane " << l;
+    EXPECT_EQ(run.evaluations[6], 0);
+    for (int l = 0; l < L; ++l)
+      if (active[l]) ExpectLaneEqualsAlone(run, l, L, f[l], o, start[l]);
   }
 }
 
