@@ -153,48 +153,39 @@ SERA_LANE_LOOP void StagePoints(int n, int L, int count, const double* x, const 
   }
 }
 
-// What a tick's derivatives do, in one pass over the values: k_s = f in each
-// lane that evaluated its stage s (stage[l], -1 for lanes that store
-// nothing: not running, or f failed); the error sum e_i = sum_j e_j k_j,i
-// grown by it in the scalar integrator's order, (0 + e_0 k_0) + e_1 k_1 at
-// stage 1, e += e_s k_s after; and, where a lane of the group ends its trial
-// step (stage last), the scaled error's sum of squares
-// sum_i (h e_i / (atol + rtol max(|x_i|, |x_new,i|)))^2, in the scalar
-// integrator's order per lane (only the lanes that end a trial step use
-// theirs). stages_in[g]: bit s set where a lane of group g stores stage s.
-// Eight lanes at a time, the rest one by one.
-SERA_LANE_LOOP void StoreStages(int n, int L, int count, int last, const long long* stage, const int* stages_in,
-                                const double* e, const double* f, double* const* k, double atol, double rtol,
-                                const double* x, const double* point, const double* h, double* error_sum,
-                                double* sums) {
+// The error sums and norms of a tick's derivatives, in one pass over the
+// values: the error sum e_i = sum_j e_j k_j,i grown by the stage just
+// stored, in the scalar integrator's order, (0 + e_0 k_0) + e_1 k_1 at stage
+// 1, e += e_s k_s after, in each lane that stored its stage s (stage[l], -1
+// for lanes that store nothing: not running, or f failed); and where a lane
+// of the group ends its trial step (stage last; bit last of ends_in[g] for
+// group g) the scaled error's sum of squares sums[l] = sum_i (h e_i / (atol
+// + rtol max(|x_i|, |x_new,i|)))^2, in the scalar integrator's order per
+// lane (only the lanes that end a trial step use theirs). Eight lanes at a
+// time, the rest one by one.
+SERA_LANE_LOOP void ErrorSums(int n, int L, int count, int last, const long long* stage, const int* stages_in,
+                              const double* e, const double* f, const double* k0, double atol, double rtol,
+                              const double* x, const double* point, const double* h, double* error_sum,
+                              double* sums) {
   const int L8 = std::min(L - L % 8, (count + 7) / 8 * 8);
   const Mask8 magnitude = {0x7fffffffffffffffLL, 0x7fffffffffffffffLL, 0x7fffffffffffffffLL, 0x7fffffffffffffffLL,
                            0x7fffffffffffffffLL, 0x7fffffffffffffffLL, 0x7fffffffffffffffLL, 0x7fffffffffffffffLL};
   const double e0 = e[0];
   for (int l = 0; l < L8; l += 8) {
     const int bits = stages_in[l / 8];
-    if (bits == 0) continue;
+    if ((bits & ~1) == 0) continue;  // no lane grows its error sum
     Mask8 s;
     std::memcpy(&s, stage + l, sizeof s);
-    Mask8 in[7];
-    for (int j = 0; j <= last; ++j) in[j] = s == j;
     const Mask8 term = s >= 1, start = s == 1;
     Lanes8 w;
     Lookup(e, s & 7, &w);
-    const bool ends = (bits >> last) & 1;
     Lanes8 step, norm = {};
     std::memcpy(&step, h + l, sizeof step);
+    const bool ends = (bits >> last) & 1;
     for (int i = 0; i < n; ++i) {
       Lanes8 fi, first, sum;
       std::memcpy(&fi, f + i * L + l, sizeof fi);
-      for (int j = 0; j <= last; ++j) {
-        if (!((bits >> j) & 1)) continue;
-        Lanes8 kj;
-        std::memcpy(&kj, k[j] + i * L + l, sizeof kj);
-        kj = in[j] ? fi : kj;
-        std::memcpy(k[j] + i * L + l, &kj, sizeof kj);
-      }
-      std::memcpy(&first, k[0] + i * L + l, sizeof first);
+      std::memcpy(&first, k0 + i * L + l, sizeof first);
       std::memcpy(&sum, error_sum + i * L + l, sizeof sum);
       first = 0.0 + e0 * first;
       const Lanes8 v = (start ? first : sum) + w * fi;
@@ -215,14 +206,10 @@ SERA_LANE_LOOP void StoreStages(int n, int L, int count, int last, const long lo
   }
   for (int l = L8; l < count; ++l) {
     const long long s = stage[l];
-    if (s < 0) continue;
+    if (s < 1) continue;
     for (int i = 0; i < n; ++i) {
-      const double fi = f[i * L + l];
-      k[s][i * L + l] = fi;
-      if (s >= 1) {
-        const double base = s == 1 ? 0.0 + e0 * k[0][i * L + l] : error_sum[i * L + l];
-        error_sum[i * L + l] = base + e[s] * fi;
-      }
+      const double base = s == 1 ? 0.0 + e0 * k0[i * L + l] : error_sum[i * L + l];
+      error_sum[i * L + l] = base + e[s] * f[i * L + l];
     }
     if (s != last) continue;
     double sum = 0.0;
@@ -295,16 +282,18 @@ void EmbeddedRkLanes::StoreDerivatives(int count) {
   const auto& tab = *tableau_;
   const int L = lanes_, last = tab.stages - 1, limit = std::min(L, (count + 7) / 8 * 8);
   for (int g = 0; g < (count + 7) / 8; ++g) group_stages_[g] = 0;
-  for (int l = 0; l < limit; ++l) {
+  for (int l = 0; l < limit; ++l) {  // k_s = f lane by lane: only the one stage each lane stores
     const bool stores = running_[l] && ok_[l];
-    stage_lane_[l] = stores ? stage_[l] : -1;
-    if (stores) group_stages_[l / 8] |= 1 << stage_[l];
+    const int s = stage_[l];
+    stage_lane_[l] = stores ? s : -1;
+    if (!stores) continue;
+    group_stages_[l / 8] |= 1 << s;
+    double* ks = k_[s].data();
+    for (int i = 0; i < n_; ++i) ks[i * L + l] = f_[i * L + l];
   }
-  double* k[7];
-  for (int s = 0; s <= last; ++s) k[s] = k_[s].data();
-  StoreStages(n_, L, count, last, stage_lane_.data(), group_stages_.data(), error_e_, f_.data(), k,
-              options_.absolute_tolerance, options_.relative_tolerance, x_.data(), point_.data(), h_step_.data(),
-              error_sum_.data(), error_norm_sums_.data());
+  ErrorSums(n_, L, count, last, stage_lane_.data(), group_stages_.data(), error_e_, f_.data(), k_[0].data(),
+            options_.absolute_tolerance, options_.relative_tolerance, x_.data(), point_.data(), h_step_.data(),
+            error_sum_.data(), error_norm_sums_.data());
   for (int l = 0; l < count; ++l) {
     if (!running_[l]) continue;
     ++evaluations_[l];
@@ -340,8 +329,7 @@ void EmbeddedRkLanes::ProposeStep(int l) {
 // Lane l's trial step is complete (point_ holds x_new, FSAL): error, then
 // EmbeddedRkIntegrator::Integrate's step-size control.
 void EmbeddedRkLanes::EndTrialStep(int l) {
-  const int L = lanes_, last = tableau_->stages - 1;
-  const double err = embedded_rk::FiniteError(std::sqrt(error_norm_sums_[l] / n_));  // StoreStages
+  const double err = embedded_rk::FiniteError(std::sqrt(error_norm_sums_[l] / n_));  // ErrorSums
   const double factor = embedded_rk::StepFactor(err, exponent_);
   if (err > 1.0) {
     h_[l] = embedded_rk::StepAfterReject(h_step_[l], factor);
@@ -355,6 +343,7 @@ void EmbeddedRkLanes::EndTrialStep(int l) {
     return;
   }
   t_[l] = to_end_[l] ? t1_[l] : t_[l] + h_step_[l];
+  const int L = lanes_, last = tableau_->stages - 1;
   bool finite = true;
   for (int i = 0; i < n_; ++i) {
     x_[i * L + l] = point_[i * L + l];

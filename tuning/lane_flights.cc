@@ -1,6 +1,8 @@
 #include "sera/tuning/lane_flights.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 
 #include "sera/models/fixed_link_dynamics.h"
@@ -18,12 +20,27 @@ namespace lane_flights_detail {
 __attribute__((target_clones("avx512f", "avx2", "default")))
 #endif
 void FiniteLanes(int na, int nb, int lanes, int count, const double* a, const double* b, std::uint8_t* ok) {
-  double nonfinite[64] = {};
-  for (int i = 0; i < na; ++i)
-    for (int l = 0; l < count; ++l) nonfinite[l] += a[i * lanes + l] * 0.0;
-  for (int i = 0; i < nb; ++i)
-    for (int l = 0; l < count; ++l) nonfinite[l] += b[i * lanes + l] * 0.0;
-  for (int l = 0; l < count; ++l) ok[l] = nonfinite[l] == 0.0 ? 1 : 0;
+  typedef double Lanes8 __attribute__((vector_size(64)));
+  // Whole groups of eight up to count, each summed in a register.
+  const int l8 = std::min(lanes - lanes % 8, (count + 7) / 8 * 8);
+  for (int l = 0; l < l8; l += 8) {
+    Lanes8 sum = {}, v;
+    for (int i = 0; i < na; ++i) {
+      std::memcpy(&v, a + i * lanes + l, sizeof v);
+      sum += v * 0.0;
+    }
+    for (int i = 0; i < nb; ++i) {
+      std::memcpy(&v, b + i * lanes + l, sizeof v);
+      sum += v * 0.0;
+    }
+    for (int j = 0; j < 8 && l + j < count; ++j) ok[l + j] = sum[j] == 0.0 ? 1 : 0;
+  }
+  for (int l = l8; l < count; ++l) {
+    double sum = 0.0;
+    for (int i = 0; i < na; ++i) sum += a[i * lanes + l] * 0.0;
+    for (int i = 0; i < nb; ++i) sum += b[i * lanes + l] * 0.0;
+    ok[l] = sum == 0.0 ? 1 : 0;
+  }
 }
 
 // The plant without actuator lag for all lanes: x = [q, q'], x' = [q', q''],
