@@ -36,6 +36,7 @@
 #include "bench/bench_common.h"
 #include "sera/models/aerial_manipulator.h"
 #include "sera/models/fixed_link_dynamics.h"
+#include "sera/solvers/embedded_rk_lanes.h"
 #include "sera/solvers/random_stream.h"
 #include "sera/toolbox/config/simulation_config.h"
 #include "sera/toolbox/jobs/tune_case.h"
@@ -130,10 +131,11 @@ long DerivativeEvaluations(const std::vector<tuning::SimulationResult>& runs) {
 // Nanoseconds per state of the bare right-hand side in `lanes` SIMD lanes
 // (FixedLinkDynamics::AccelerationLanes, all lanes running) at states near
 // the default's initial hover: the arithmetic a flight cannot do without.
+// Its arrays start on cache lines, as the pool's (solvers::LaneValues).
 double LaneRightHandSideNs(const toolbox::SimulationConfig& config, int lanes) {
   const models::FixedLinkDynamics dynamics(config.plant);
   const int dofs = static_cast<int>(config.scenario.initial_q.size()), inputs = dofs - 2;
-  std::vector<double> q(dofs * lanes), qd(dofs * lanes, 0.1), w(inputs * lanes, 0.0), qdd(dofs * lanes);
+  solvers::LaneValues q(dofs * lanes), qd(dofs * lanes, 0.1), w(inputs * lanes, 0.0), qdd(dofs * lanes);
   for (int i = 0; i < dofs; ++i)
     for (int l = 0; l < lanes; ++l) q[i * lanes + l] = config.scenario.initial_q[i] + 1e-3 * l;
   for (int l = 0; l < lanes; ++l) w[l] = config.plant.total_mass_kg() * config.plant.gravity_mps2;  // f_z of hover

@@ -59,7 +59,7 @@ void EmbeddedRkLanes::MoveLane(int from, int to) {
   last_error_[to] = std::move(last_error_[from]);
   last_error_[from].clear();
   const int L = lanes_;
-  auto move_values = [&](std::vector<double>& v) {
+  auto move_values = [&](LaneValues& v) {
     for (int i = 0; i < n_; ++i) v[i * L + to] = v[i * L + from];
   };
   for (auto* v : {&x_, &point_, &f_, &error_sum_}) move_values(*v);

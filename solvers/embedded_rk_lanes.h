@@ -13,13 +13,32 @@
 //   EmbeddedRkLanes dp({.relative_tolerance = 1e-8}, 8, system.Dimension());
 //   dp.Integrate(system, t0, t1, x, active, status);   // per-lane arrays
 
+#include <cstddef>
 #include <cstdint>
+#include <new>
 #include <string>
 #include <vector>
 
 #include "sera/solvers/embedded_rk_integrator.h"
 
 namespace sera::solvers {
+
+/// An allocator whose blocks start on a 64-byte boundary (a cache line, one
+/// AVX-512 register): lane arrays with a stride that is a multiple of eight
+/// lanes then load and store eight lanes without splitting a line.
+template <typename T>
+struct CacheLineAllocator {
+  using value_type = T;
+  CacheLineAllocator() = default;
+  template <typename U>
+  CacheLineAllocator(const CacheLineAllocator<U>&) {}
+  T* allocate(std::size_t n) { return static_cast<T*>(::operator new(n * sizeof(T), std::align_val_t{64})); }
+  void deallocate(T* p, std::size_t) { ::operator delete(p, std::align_val_t{64}); }
+  template <typename U>
+  bool operator==(const CacheLineAllocator<U>&) const { return true; }
+};
+/// Lane values on cache lines (see CacheLineAllocator).
+using LaneValues = std::vector<double, CacheLineAllocator<double>>;
 
 /// x' = f(t, x) for Lanes() systems of one dimension, side by side.
 class LaneOdeSystem {
@@ -103,7 +122,7 @@ class EmbeddedRkLanes {
   std::string name_;
   // Per lane: interval, step, stage (0: f(x) pending, 1..stages-1: that
   // stage of the trial step pending).
-  std::vector<double> t_, t0_, t1_, h_, h_step_, h_next_, stage_time_;
+  LaneValues t_, t0_, t1_, h_, h_step_, h_next_, stage_time_;
   std::vector<int> stage_;
   std::vector<std::uint8_t> running_, to_end_, rejected_last_, ok_;
   std::vector<long> steps_, evaluations_;
@@ -111,7 +130,7 @@ class EmbeddedRkLanes {
   std::vector<std::string> last_error_;
   // Per value and lane: state, stage derivatives, the stage point, the
   // derivative just evaluated, the error sum e_i = sum_j e_j k_j so far.
-  std::vector<double> x_, k_[7], point_, f_, error_sum_;
+  LaneValues x_, k_[7], point_, f_, error_sum_;
   // Per lane, this tick: the stage it evaluates (0 where not running) while
   // the stage points are formed, then the stage it stores (-1: none).
   std::vector<long long> stage_lane_;
@@ -125,7 +144,7 @@ class EmbeddedRkLanes {
   // the stages its lanes store (bit s).
   std::vector<int> group_terms_, group_stages_;
   // Per lane: the scaled error's sum of squares of the trial step it ends this tick.
-  std::vector<double> error_norm_sums_;
+  LaneValues error_norm_sums_;
   double exponent_;
   long ticks_ = 0, lanes_evaluated_ = 0, lanes_running_ = 0;
 };

@@ -76,8 +76,8 @@ class PlantLanes final : public solvers::LaneOdeSystem {
  private:
   models::FixedLinkDynamics dynamics_;
   int dofs_, lanes_;
-  std::vector<double> w_;         // 4 + n inputs per lane
-  std::vector<double> external_;  // 6 per lane when disturbed, else empty
+  solvers::LaneValues w_;         // 4 + n inputs per lane
+  solvers::LaneValues external_;  // 6 per lane when disturbed, else empty
 };
 
 solvers::EmbeddedRkOptions LaneOptions(const ClosedLoopSimulator& simulator) {
