@@ -282,14 +282,18 @@ void EmbeddedRkLanes::StoreDerivatives(int count) {
   const auto& tab = *tableau_;
   const int L = lanes_, last = tab.stages - 1, limit = std::min(L, (count + 7) / 8 * 8);
   for (int g = 0; g < (count + 7) / 8; ++g) group_stages_[g] = 0;
-  for (int l = 0; l < limit; ++l) {  // k_s = f lane by lane: only the one stage each lane stores
+  // k_s = f lane by lane: only the one stage each lane stores. Not k_last:
+  // no stage point uses it, and EndTrialStep takes the FSAL k_0 from f.
+  const double* __restrict f = f_.data();
+  for (int l = 0; l < limit; ++l) {
     const bool stores = running_[l] && ok_[l];
     const int s = stage_[l];
     stage_lane_[l] = stores ? s : -1;
     if (!stores) continue;
     group_stages_[l / 8] |= 1 << s;
-    double* ks = k_[s].data();
-    for (int i = 0; i < n_; ++i) ks[i * L + l] = f_[i * L + l];
+    if (s == last) continue;
+    double* __restrict ks = k_[s].data();
+    for (int i = 0; i < n_; ++i) ks[i * L + l] = f[i * L + l];
   }
   ErrorSums(n_, L, count, last, stage_lane_.data(), group_stages_.data(), error_e_, f_.data(), k_[0].data(),
             options_.absolute_tolerance, options_.relative_tolerance, x_.data(), point_.data(), h_step_.data(),
@@ -343,12 +347,16 @@ void EmbeddedRkLanes::EndTrialStep(int l) {
     return;
   }
   t_[l] = to_end_[l] ? t1_[l] : t_[l] + h_step_[l];
-  const int L = lanes_, last = tableau_->stages - 1;
+  const int L = lanes_;
   bool finite = true;
+  const double* __restrict point = point_.data();
+  const double* __restrict f = f_.data();  // k_last, this tick's f (not stored)
+  double* __restrict x = x_.data();
+  double* __restrict k0 = k_[0].data();
   for (int i = 0; i < n_; ++i) {
-    x_[i * L + l] = point_[i * L + l];
-    k_[0][i * L + l] = k_[last][i * L + l];
-    finite = finite && std::isfinite(x_[i * L + l]);
+    x[i * L + l] = point[i * L + l];
+    k0[i * L + l] = f[i * L + l];
+    finite = finite && std::isfinite(point[i * L + l]);
   }
   h_[l] = embedded_rk::StepAfterAccept(h_step_[l], h_[l], factor, rejected_last_[l], to_end_[l]);
   rejected_last_[l] = 0;

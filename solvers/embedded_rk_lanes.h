@@ -128,7 +128,8 @@ class EmbeddedRkLanes {
   std::vector<long> steps_, evaluations_;
   std::vector<IntegrationStatus> status_;
   std::vector<std::string> last_error_;
-  // Per value and lane: state, stage derivatives, the stage point, the
+  // Per value and lane: state, stage derivatives (all but the last, which
+  // is f of the tick that ends the trial step), the stage point, the
   // derivative just evaluated, the error sum e_i = sum_j e_j k_j so far.
   LaneValues x_, k_[7], point_, f_, error_sum_;
   // Per lane, this tick: the stage it evaluates (0 where not running) while
