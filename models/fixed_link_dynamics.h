@@ -78,10 +78,6 @@ class FixedLinkDynamics {
   std::span<const ArmPoint> points() const { return {points_.data(), static_cast<size_t>(num_points_)}; }
 
  private:
-  template <int N>
-  void InverseDynamicsN(const double* q, const double* qd, const double* qdd, double* force,
-                        EulerSinCos* euler) const;
-
   AerialManipulatorParameters parameters_;
   int num_links_;
   std::array<ArmPoint, kMaxLinks + 1> points_;  // link CoGs, then the payload if any

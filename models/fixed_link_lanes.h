@@ -19,6 +19,15 @@ using Kernel = void (*)(const AerialManipulatorParameters& parameters, const Arm
 
 /// Sines and cosines of n values, in batches.
 using SinCos = void (*)(const double* x, double* s, double* c, int n);
+/// One state's q'' (FixedLinkDynamics::Acceleration) and inverse dynamics
+/// (FixedLinkDynamics::InverseDynamics), scalar code compiled with the set's
+/// flags (wider registers for the same IEEE operations, no contraction).
+using ScalarAcceleration = void (*)(const AerialManipulatorParameters& parameters, const ArmPoint* points,
+                                    int num_points, const double* q, const double* qd, const double* w, double* qdd,
+                                    const double* external);
+using ScalarInverseDynamics = void (*)(const AerialManipulatorParameters& parameters, const ArmPoint* points,
+                                       int num_points, const double* q, const double* qd, const double* qdd,
+                                       double* force, FixedLinkDynamics::EulerSinCos* euler);
 
 struct InstructionSet {
   const char* name;  ///< "sse2", "avx2", "avx512f" (xsimd's names)
@@ -27,6 +36,9 @@ struct InstructionSet {
   /// The kernel's sine and cosine; the scalar path uses Widest()'s, so that
   /// it rounds as the lanes do whichever set runs.
   SinCos sincos;
+  /// The scalar path, Widest()'s: bit-identical in every set (tested).
+  ScalarAcceleration acceleration;
+  ScalarInverseDynamics inverse_dynamics;
 };
 
 /// The build's baseline (SSE2 on x86-64, xsimd's default elsewhere).

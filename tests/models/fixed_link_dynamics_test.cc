@@ -119,6 +119,67 @@ TEST(FixedLinkDynamics, LanesAreBitIdenticalToTheScalarPathInEveryInstructionSet
   }
 }
 
+TEST(FixedLinkDynamics, TheScalarPathIsBitIdenticalInEveryInstructionSet) {
+  // The scalar q'' and inverse dynamics run compiled for the widest set; the
+  // baseline's build of the same code must give the same bits, with and
+  // without an external wrench, and a non-finite state must stay non-finite
+  // in the same places.
+  std::mt19937_64 rng(29);
+  std::uniform_real_distribution<double> angle(-1.2, 1.2), rate(-3.0, 3.0), input(-5.0, 5.0);
+  const std::vector<lanes::InstructionSet> sets = lanes::Available();
+  const lanes::InstructionSet baseline = lanes::Baseline();
+  for (int n = 1; n <= kMaxLinks; ++n) {
+    AerialManipulatorParameters p = AerialManipulatorParameters::Seed();
+    p.links.resize(n);
+    p.links.back().length_m *= 1.3;
+    p.payload_kg = n % 2 ? 0.2 : 0.0;
+    const FixedLinkDynamics dynamics(p);
+    const ArmPoint* points = dynamics.points().data();
+    const int num_points = static_cast<int>(dynamics.points().size());
+    const int d = 6 + n, m = 4 + n;
+    for (int trial = 0; trial < 20; ++trial) {
+      std::vector<double> q(d), qd(d), w(m), a(d), external(6);
+      for (auto& v : q) v = angle(rng);
+      for (auto& v : qd) v = rate(rng);
+      for (auto& v : w) v = input(rng);
+      for (auto& v : a) v = input(rng);
+      for (auto& v : external) v = input(rng);
+      w[0] += 30.0;
+      if (trial == 7) q[4] = std::numeric_limits<double>::quiet_NaN();
+      if (trial == 8) qd[6] = std::numeric_limits<double>::infinity();
+      std::vector<double> ref(d), ref_ext(d), ref_force(d), got(d), got_ext(d), got_force(d);
+      FixedLinkDynamics::EulerSinCos ref_euler{}, got_euler{};
+      baseline.acceleration(p, points, num_points, q.data(), qd.data(), w.data(), ref.data(), nullptr);
+      baseline.acceleration(p, points, num_points, q.data(), qd.data(), w.data(), ref_ext.data(), external.data());
+      baseline.inverse_dynamics(p, points, num_points, q.data(), qd.data(), a.data(), ref_force.data(), &ref_euler);
+      for (const lanes::InstructionSet& set : sets) {
+        set.acceleration(p, points, num_points, q.data(), qd.data(), w.data(), got.data(), nullptr);
+        set.acceleration(p, points, num_points, q.data(), qd.data(), w.data(), got_ext.data(), external.data());
+        set.inverse_dynamics(p, points, num_points, q.data(), qd.data(), a.data(), got_force.data(), &got_euler);
+        for (int i = 0; i < d; ++i) {
+          // NaN != NaN: compare the bits' meaning, finite values with ==.
+          const auto same = [](double x, double y) { return x == y || (std::isnan(x) && std::isnan(y)); };
+          ASSERT_TRUE(same(got[i], ref[i])) << set.name << ", " << n << " links, trial " << trial << ", q''" << i;
+          ASSERT_TRUE(same(got_ext[i], ref_ext[i])) << set.name << ", " << n << " links, trial " << trial;
+          ASSERT_TRUE(same(got_force[i], ref_force[i])) << set.name << ", " << n << " links, trial " << trial;
+        }
+        for (int i = 0; i < 3; ++i) {
+          ASSERT_TRUE(got_euler.sin[i] == ref_euler.sin[i] || std::isnan(ref_euler.sin[i])) << set.name;
+          ASSERT_TRUE(got_euler.cos[i] == ref_euler.cos[i] || std::isnan(ref_euler.cos[i])) << set.name;
+        }
+      }
+      // The public entry points are the widest set's.
+      std::vector<double> public_qdd(d), public_force(d);
+      dynamics.Acceleration(q.data(), qd.data(), w.data(), public_qdd.data());
+      dynamics.InverseDynamics(q.data(), qd.data(), a.data(), public_force.data());
+      for (int i = 0; i < d; ++i) {
+        if (!std::isnan(ref[i])) ASSERT_EQ(public_qdd[i], ref[i]);
+        if (!std::isnan(ref_force[i])) ASSERT_EQ(public_force[i], ref_force[i]);
+      }
+    }
+  }
+}
+
 // An external generalised force: a world force F on the position coordinates
 // and a body torque tau mapped to the Euler coordinates by Q^T, checked
 // against the generic model's dense M, C q', G (q'' = M^-1 (B w - C q' - G +
