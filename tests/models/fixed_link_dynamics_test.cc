@@ -173,8 +173,12 @@ TEST(FixedLinkDynamics, TheScalarPathIsBitIdenticalInEveryInstructionSet) {
       dynamics.Acceleration(q.data(), qd.data(), w.data(), public_qdd.data());
       dynamics.InverseDynamics(q.data(), qd.data(), a.data(), public_force.data());
       for (int i = 0; i < d; ++i) {
-        if (!std::isnan(ref[i])) ASSERT_EQ(public_qdd[i], ref[i]);
-        if (!std::isnan(ref_force[i])) ASSERT_EQ(public_force[i], ref_force[i]);
+        if (!std::isnan(ref[i])) {
+          ASSERT_EQ(public_qdd[i], ref[i]);
+        }
+        if (!std::isnan(ref_force[i])) {
+          ASSERT_EQ(public_force[i], ref_force[i]);
+        }
       }
     }
   }
