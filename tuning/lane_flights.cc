@@ -1,6 +1,8 @@
 #include "sera/tuning/lane_flights.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 
 #include "sera/models/fixed_link_dynamics.h"
@@ -11,17 +13,34 @@ namespace sera::tuning {
 // Not anonymous: LaneFlights::Lanes (declared in the header) holds a PlantLanes.
 namespace lane_flights_detail {
 
-// ok[l] = 1 where lane l's n values of a and of b are all finite. v * 0 is 0
-// for a finite v and NaN otherwise, so one sum per lane tells, in a loop
-// that vectorises (compiled for AVX-512F and AVX2 beside the baseline).
+// ok[l] = 1 where lane l's na values of a and nb values of b are all finite.
+// v * 0 is 0 for a finite v and NaN otherwise, so one sum per lane tells, in
+// a loop that vectorises (compiled for AVX-512F and AVX2 beside the baseline).
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
 __attribute__((target_clones("avx512f", "avx2", "default")))
 #endif
-void FiniteLanes(int n, int lanes, int count, const double* a, const double* b, std::uint8_t* ok) {
-  double nonfinite[64] = {};
-  for (int i = 0; i < n; ++i)
-    for (int l = 0; l < count; ++l) nonfinite[l] += a[i * lanes + l] * 0.0 + b[i * lanes + l] * 0.0;
-  for (int l = 0; l < count; ++l) ok[l] = nonfinite[l] == 0.0 ? 1 : 0;
+void FiniteLanes(int na, int nb, int lanes, int count, const double* a, const double* b, std::uint8_t* ok) {
+  typedef double Lanes8 __attribute__((vector_size(64)));
+  // Whole groups of eight up to count, each summed in a register.
+  const int l8 = std::min(lanes - lanes % 8, (count + 7) / 8 * 8);
+  for (int l = 0; l < l8; l += 8) {
+    Lanes8 sum = {}, v;
+    for (int i = 0; i < na; ++i) {
+      std::memcpy(&v, a + i * lanes + l, sizeof v);
+      sum += v * 0.0;
+    }
+    for (int i = 0; i < nb; ++i) {
+      std::memcpy(&v, b + i * lanes + l, sizeof v);
+      sum += v * 0.0;
+    }
+    for (int j = 0; j < 8 && l + j < count; ++j) ok[l + j] = sum[j] == 0.0 ? 1 : 0;
+  }
+  for (int l = l8; l < count; ++l) {
+    double sum = 0.0;
+    for (int i = 0; i < na; ++i) sum += a[i * lanes + l] * 0.0;
+    for (int i = 0; i < nb; ++i) sum += b[i * lanes + l] * 0.0;
+    ok[l] = sum == 0.0 ? 1 : 0;
+  }
 }
 
 // The plant without actuator lag for all lanes: x = [q, q'], x' = [q', q''],
@@ -50,14 +69,15 @@ class PlantLanes final : public solvers::LaneOdeSystem {
     for (int i = 0; i < dofs_; ++i) std::copy_n(x + half + i * lanes_, count, x_dot + i * lanes_);
     dynamics_.AccelerationLanes(x, x + half, w_.data(), x_dot + half, lanes_, count,
                                 external_.empty() ? nullptr : external_.data());
-    FiniteLanes(2 * dofs_, lanes_, count, x, x_dot, ok);
+    // x' = [q', q'']: its first half is x's second half, checked with x.
+    FiniteLanes(2 * dofs_, dofs_, lanes_, count, x, x_dot + half, ok);
   }
 
  private:
   models::FixedLinkDynamics dynamics_;
   int dofs_, lanes_;
-  std::vector<double> w_;         // 4 + n inputs per lane
-  std::vector<double> external_;  // 6 per lane when disturbed, else empty
+  solvers::LaneValues w_;         // 4 + n inputs per lane
+  solvers::LaneValues external_;  // 6 per lane when disturbed, else empty
 };
 
 solvers::EmbeddedRkOptions LaneOptions(const ClosedLoopSimulator& simulator) {
