@@ -68,7 +68,9 @@ Interrupted InterruptAndResume(const fs::path& dir, int signal_number) {
   result.kept = sera::toolbox::ReadNsga2Checkpoint(checkpoint).state.generation;
   EXPECT_GE(result.kept, 6);
   EXPECT_LT(result.kept, kTuneGenerations);
-  if (signal_number == SIGKILL) EXPECT_FALSE(fs::exists(dir / "run" / "pareto.csv"));  // killed before any results
+  if (signal_number == SIGKILL) {
+    EXPECT_FALSE(fs::exists(dir / "run" / "pareto.csv"));  // killed before any results
+  }
   const auto finished = RunSeraLogged(Resumed(run), dir / "second.log");
   EXPECT_EQ(finished.exit_code, 0) << finished.output;
   EXPECT_EQ(ReadText(dir / "run" / "pareto.csv"), ReadText(dir / "whole" / "pareto.csv"));

@@ -95,7 +95,7 @@ CaseOutcome RunSweep(const StudyMethod& m, const StudyCase& c, int threads) {
 
 CaseOutcome RunMpcCase(const StudyCase& c, int threads) {
   const auto start = Clock::now();
-  CompareContext context{c.config, "", 1, threads, false};
+  CompareContext context{c.config, "", 1, threads, false, std::nullopt};
   const MethodOutcome mpc = RunMethod("mpc", context);
   const tuning::PidTuningProblem problem = MakeTuningProblem(c.config);
   CaseOutcome o;
