@@ -101,7 +101,8 @@ struct ReflectArgs {
   std::optional<std::vector<double>> weights, levels;
   std::optional<double> designed_payload, duration, episode_scale, alpha_th, tc_th, max_payload_step,
       max_payload_limit;
-  std::optional<std::string> gains, relearn;
+  std::optional<std::string> gains, relearn, thresholds;
+  std::optional<double> dcq_e;
   std::optional<long long> episode_max_init, always_cap;
   int runs = 1;
   std::uint64_t seed = 1;
@@ -117,10 +118,16 @@ py::dict Reflect(const ReflectArgs& a) {
     throw std::invalid_argument("study: expected independent, mission, max-payload or all, got " + a.study);
   if (a.relearn && *a.relearn != "warm" && *a.relearn != "fresh")
     throw std::invalid_argument("relearn: expected warm or fresh, got " + *a.relearn);
-  toolbox::ReflectStudySettings s;  // Table 2.2 defaults, then the command's measured thresholds
-  const toolbox::NecessityThresholds measured = toolbox::MeasuredThresholds();
-  s.reflection.necessity.cog_change_e_m = measured.cog_change_e_m;
-  s.reflection.necessity.alpha_threshold = measured.alpha_threshold;
+  const std::string thresholds = a.thresholds.value_or("measured");
+  if (thresholds != "measured" && thresholds != "seed")
+    throw std::invalid_argument("thresholds: expected measured or seed, got " + thresholds);
+  toolbox::ReflectStudySettings s;  // Table 2.2 defaults, then (unless "seed") the command's measured thresholds
+  if (thresholds == "measured") {
+    const toolbox::NecessityThresholds measured = toolbox::MeasuredThresholds();
+    s.reflection.necessity.cog_change_e_m = measured.cog_change_e_m;
+    s.reflection.necessity.alpha_threshold = measured.alpha_threshold;
+  }
+  SetIf(a.dcq_e, s.reflection.necessity.cog_change_e_m);
   SetIf(a.weights, s.weights);
   SetIf(a.levels, s.task.levels);
   SetIf(a.designed_payload, s.designed_payload_kg);
@@ -188,6 +195,7 @@ void BindReflect(py::module_& learn) {
          Keyword<std::optional<std::vector<double>>, "levels"> levels,
          Keyword<std::optional<double>, "designed_payload"> designed_payload,
          Keyword<std::optional<double>, "duration"> duration, Keyword<std::optional<double>, "episode_scale"> episode_scale,
+         Keyword<std::optional<std::string>, "thresholds"> thresholds, Keyword<std::optional<double>, "dcq_e"> dcq_e,
          Keyword<std::optional<double>, "alpha_th"> alpha_th, Keyword<std::optional<double>, "tc_th"> tc_th,
          Keyword<std::optional<std::string>, "gains"> gains, Keyword<std::optional<std::string>, "relearn"> relearn,
          Keyword<std::optional<long long>, "episode_max_init"> episode_max_init,
@@ -202,6 +210,8 @@ void BindReflect(py::module_& learn) {
         a.designed_payload = designed_payload.value;
         a.duration = duration.value;
         a.episode_scale = episode_scale.value;
+        a.thresholds = thresholds.value;
+        a.dcq_e = dcq_e.value;
         a.alpha_th = alpha_th.value;
         a.tc_th = tc_th.value;
         a.gains = gains.value;
@@ -217,7 +227,8 @@ void BindReflect(py::module_& learn) {
       },
       py::arg("study") = "all", py::kw_only(), py::arg("weights") = py::none(), py::arg("levels") = py::none(),
       py::arg("designed_payload") = py::none(), py::arg("duration") = py::none(),
-      py::arg("episode_scale") = py::none(), py::arg("alpha_th") = py::none(), py::arg("tc_th") = py::none(),
+      py::arg("episode_scale") = py::none(), py::arg("thresholds") = py::none(), py::arg("dcq_e") = py::none(),
+      py::arg("alpha_th") = py::none(), py::arg("tc_th") = py::none(),
       py::arg("gains") = py::none(), py::arg("relearn") = py::none(), py::arg("episode_max_init") = py::none(),
       py::arg("always_cap") = py::none(), py::arg("max_payload_step") = py::none(),
       py::arg("max_payload_limit") = py::none(), py::arg("runs") = 1, py::arg("seed") = 1, py::arg("threads") = 0,
@@ -228,7 +239,9 @@ Table 2.2's values).
 study: independent, mission, max-payload or all. weights (kg, strictly
 increasing), levels (the MDP's feed-forward levels, kg), designed_payload (kg),
 duration (s), episode_scale ((0, 1], multiplies every episode budget),
-alpha_th, tc_th, gains (the execution layer's set), relearn (warm or fresh),
+thresholds (measured, the default: dCQ_e 0.01 m and alpha_th 0.2 from the
+alpha-ROC; seed: Table 2.2's 0.15 m and 0.5), dcq_e (m) and alpha_th (each
+wins over thresholds), tc_th, gains (the execution layer's set), relearn (warm or fresh),
 episode_max_init, always_cap, max_payload_step, max_payload_limit (kg), runs,
 seed, threads (0: all cores; results do not depend on it). A bad value raises
 ValueError naming the command's option (--weights, --alpha-th, ...).

@@ -65,6 +65,23 @@ def test_independent_and_max_payload_studies():
     assert searched == sorted(searched) and all(w <= 0.3 + 1e-12 for w in searched)
 
 
+def test_thresholds_follow_the_command(tmp_path, run_cli, read_json):
+    # seed: Table 2.2's pair, as `--thresholds seed`; dcq_e and alpha_th win over either.
+    cli = run_cli("learn", "reflect", "--study", "mission", *TINY_CLI, "--thresholds", "seed", "--out", tmp_path)
+    assert cli.returncode == 0, cli.stderr
+    js = read_json(tmp_path / "results.json")
+    r = sera.learn.reflect("mission", thresholds="seed", **TINY)
+    assert js["settings"]["dcq_e"] == 0.15 and js["settings"]["alpha_th"] == 0.5
+    for run in range(2):
+        same_case(r["mission"]["reflective"][run][0], js["mission"]["changes"][run]["reflective"])
+    explicit = sera.learn.reflect("mission", thresholds="seed", dcq_e=0.01, alpha_th=0.2, **TINY)
+    measured = sera.learn.reflect("mission", **TINY)
+    for run in range(2):
+        assert explicit["mission"]["reflective"][run][0]["alpha"] == measured["mission"]["reflective"][run][0]["alpha"]
+    with pytest.raises(ValueError, match="thresholds"):
+        sera.learn.reflect("mission", thresholds="paper", **TINY)
+
+
 def test_bad_input_names_the_option():
     for kwargs, field in ((dict(alpha_th=1.5), "alpha-th"), (dict(weights=[0.2, 0.1]), "weights"),
                           (dict(episode_scale=0.0), "episode-scale"), (dict(gains="nosuchset"), "gains"),
