@@ -50,7 +50,9 @@ TEST(TcSurvey, SeededFlightsDoNotDependOnTheThreadCount) {
     EXPECT_TRUE(a.tc == b.tc || (std::isinf(a.tc) && std::isinf(b.tc))) << i;
     EXPECT_EQ(a.good, b.good);
     // The label never calls a failed flight good, whatever its TC.
-    if (a.execution.outcome.crashed) EXPECT_FALSE(a.good);
+    if (a.execution.outcome.crashed) {
+      EXPECT_FALSE(a.good);
+    }
     EXPECT_EQ(a.candidate_tc.size(), s.bands_m.size() * s.ramps.size());
   }
   s.flights = 0;
