@@ -118,15 +118,10 @@ py::dict Reflect(const ReflectArgs& a) {
     throw std::invalid_argument("study: expected independent, mission, max-payload or all, got " + a.study);
   if (a.relearn && *a.relearn != "warm" && *a.relearn != "fresh")
     throw std::invalid_argument("relearn: expected warm or fresh, got " + *a.relearn);
-  const std::string thresholds = a.thresholds.value_or("measured");
-  if (thresholds != "measured" && thresholds != "seed")
-    throw std::invalid_argument("thresholds: expected measured or seed, got " + thresholds);
-  toolbox::ReflectStudySettings s;  // Table 2.2 defaults, then (unless "seed") the command's measured thresholds
-  if (thresholds == "measured") {
-    const toolbox::NecessityThresholds measured = toolbox::MeasuredThresholds();
-    s.reflection.necessity.cog_change_e_m = measured.cog_change_e_m;
-    s.reflection.necessity.alpha_threshold = measured.alpha_threshold;
-  }
+  toolbox::ReflectStudySettings s;  // Table 2.2 defaults, then the thresholds named as the command names them
+  const toolbox::NecessityThresholds pair = toolbox::NamedThresholds(a.thresholds.value_or("measured"), "thresholds");
+  s.reflection.necessity.cog_change_e_m = pair.cog_change_e_m;
+  s.reflection.necessity.alpha_threshold = pair.alpha_threshold;
   SetIf(a.dcq_e, s.reflection.necessity.cog_change_e_m);
   SetIf(a.weights, s.weights);
   SetIf(a.levels, s.task.levels);

@@ -184,9 +184,12 @@ TEST(MeasuredThresholds, AreWhatTheRocChoosesOnItsSeparateSeed) {
   const NecessityThresholds m = MeasuredThresholds();
   EXPECT_DOUBLE_EQ(r.chosen.cog_change_e_m, m.cog_change_e_m);
   EXPECT_DOUBLE_EQ(r.chosen.alpha_threshold, m.alpha_threshold);
-  const NecessityThresholds seed = SeedThresholds();
-  EXPECT_DOUBLE_EQ(seed.cog_change_e_m, learning::NecessityDegreeParameters{}.cog_change_e_m);
-  EXPECT_DOUBLE_EQ(seed.alpha_threshold, learning::NecessityDegreeParameters{}.alpha_threshold);
+  // Table 2.2 of the seed: ΔC_Qe 0.15 m, α_th 0.5.
+  const NecessityThresholds seed = NamedThresholds("seed", "--thresholds");
+  EXPECT_DOUBLE_EQ(seed.cog_change_e_m, 0.15);
+  EXPECT_DOUBLE_EQ(seed.alpha_threshold, 0.5);
+  EXPECT_DOUBLE_EQ(NamedThresholds("measured", "--thresholds").alpha_threshold, m.alpha_threshold);
+  EXPECT_THROW(NamedThresholds("paper", "--thresholds"), std::invalid_argument);
 }
 
 }  // namespace

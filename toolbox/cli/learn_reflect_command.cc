@@ -118,7 +118,7 @@ void ApplyReflectionArgs(const ReflectArgs& a, learning::SelfReflectionSettings&
   for (int i = 0; i < 4; ++i) n.a[i] = a.a[i];
   n.phi_e_rad = a.phi_e_deg * kDeg;
   n.theta_e_rad = a.theta_e_deg * kDeg;
-  const NecessityThresholds pair = a.thresholds == "seed" ? SeedThresholds() : MeasuredThresholds();
+  const NecessityThresholds pair = NamedThresholds(a.thresholds, "--thresholds");
   n.cog_change_e_m = a.dcq_e.value_or(pair.cog_change_e_m);
   n.end_effector_change_e_m = a.de_e;
   n.alpha_threshold = a.alpha_th.value_or(pair.alpha_threshold);

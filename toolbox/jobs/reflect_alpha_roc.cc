@@ -146,7 +146,16 @@ AlphaRocResult RunAlphaRoc(const AlphaRocSettings& settings) {
   return r;
 }
 
-NecessityThresholds SeedThresholds() { return {0.15, 0.5}; }
+NecessityThresholds SeedThresholds() {
+  const learning::NecessityDegreeParameters table_2_2;
+  return {table_2_2.cog_change_e_m, table_2_2.alpha_threshold};
+}
+
+NecessityThresholds NamedThresholds(const std::string& name, const std::string& option) {
+  if (name == "measured") return MeasuredThresholds();
+  if (name == "seed") return SeedThresholds();
+  throw std::invalid_argument(option + ": expected measured or seed, got '" + name + "'");
+}
 
 AlphaRocSettings MeasuredThresholdsRoc() {
   AlphaRocSettings s;

@@ -17,6 +17,7 @@
 //   toolbox::AlphaRocResult r = toolbox::RunAlphaRoc(s);
 //   toolbox::Confusion held_out = r.chosen_held_out;
 
+#include <string>
 #include <cstdint>
 #include <vector>
 
@@ -100,5 +101,10 @@ AlphaRocSettings MeasuredThresholdsRoc();
 // as numbers so that a run does not re-measure it; a test re-runs the ROC
 // and compares (tests/toolbox/reflect_alpha_roc_test.cc).
 NecessityThresholds MeasuredThresholds();
+
+// The pair `--thresholds NAME` names: "measured" (MeasuredThresholds) or
+// "seed" (SeedThresholds). Throws std::invalid_argument naming `option` for
+// any other name.
+NecessityThresholds NamedThresholds(const std::string& name, const std::string& option);
 
 }  // namespace sera::toolbox

@@ -5,52 +5,49 @@
 
 namespace sera::toolbox {
 
+namespace {
+
+// One row per field, in column order: its name and how a cost holds it.
+struct CostColumn {
+  CostField field;
+  const char* name;
+  long long (*value)(const learning::MissionCost&);
+};
+
+const std::vector<CostColumn>& CostColumns() {
+  using C = learning::MissionCost;
+  static const std::vector<CostColumn> kColumns = {
+      {CostField::kEpisodes, "episodes", [](const C& c) { return c.episodes; }},
+      {CostField::kLearningFailures, "learning_failures", [](const C& c) { return c.learning_failures; }},
+      {CostField::kMonitoringFlights, "monitoring_flights", [](const C& c) { return c.monitoring_flights; }},
+      {CostField::kMonitoringFailures, "monitoring_failures", [](const C& c) { return c.monitoring_failures; }},
+      {CostField::kDeployedFailures, "deployed_failures", [](const C& c) { return c.deployed_failures; }},
+      {CostField::kFlights, "flights", [](const C& c) { return c.flights(); }},
+      {CostField::kFailures, "failures", [](const C& c) { return c.failures(); }}};
+  return kColumns;
+}
+
+const CostColumn& ColumnOf(CostField field) {
+  for (const CostColumn& c : CostColumns())
+    if (c.field == field) return c;
+  return CostColumns().front();  // unreachable: every field has a row
+}
+
+}  // namespace
+
 const std::vector<CostField>& CostFields() {
-  static const std::vector<CostField> kAll = {CostField::kEpisodes,           CostField::kLearningFailures,
-                                              CostField::kMonitoringFlights,  CostField::kMonitoringFailures,
-                                              CostField::kDeployedFailures,   CostField::kFlights,
-                                              CostField::kFailures};
+  static const std::vector<CostField> kAll = [] {
+    std::vector<CostField> all;
+    for (const CostColumn& c : CostColumns()) all.push_back(c.field);
+    return all;
+  }();
   return kAll;
 }
 
-std::string CostFieldName(CostField field) {
-  switch (field) {
-    case CostField::kEpisodes:
-      return "episodes";
-    case CostField::kLearningFailures:
-      return "learning_failures";
-    case CostField::kMonitoringFlights:
-      return "monitoring_flights";
-    case CostField::kMonitoringFailures:
-      return "monitoring_failures";
-    case CostField::kDeployedFailures:
-      return "deployed_failures";
-    case CostField::kFlights:
-      return "flights";
-    case CostField::kFailures:
-      return "failures";
-  }
-  return "?";
-}
+std::string CostFieldName(CostField field) { return ColumnOf(field).name; }
 
 double CostValue(const learning::MissionCost& c, CostField field) {
-  switch (field) {
-    case CostField::kEpisodes:
-      return static_cast<double>(c.episodes);
-    case CostField::kLearningFailures:
-      return static_cast<double>(c.learning_failures);
-    case CostField::kMonitoringFlights:
-      return static_cast<double>(c.monitoring_flights);
-    case CostField::kMonitoringFailures:
-      return static_cast<double>(c.monitoring_failures);
-    case CostField::kDeployedFailures:
-      return static_cast<double>(c.deployed_failures);
-    case CostField::kFlights:
-      return static_cast<double>(c.flights());
-    case CostField::kFailures:
-      return static_cast<double>(c.failures());
-  }
-  return 0.0;
+  return static_cast<double>(ColumnOf(field).value(c));
 }
 
 std::vector<double> CostPerRun(const std::vector<learning::MissionCost>& runs, CostField field) {

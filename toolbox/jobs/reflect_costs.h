@@ -6,7 +6,7 @@
 // cells and JSON, for Table 2.4, Table 2.3 and the max-payload search.
 //
 //   std::vector<learning::MissionCost> runs = ...;        // one per run
-//   double crashes = Stat(CostPerRun(runs, CostField::kDeployedFailures)).mean;
+//   double crashes = learning::Summarize(CostPerRun(runs, CostField::kDeployedFailures)).mean;
 //   nlohmann::json j = CostJson(runs);                     // {"episodes": {"mean", "sd", "per_run"}, ...}
 
 #include <string>
@@ -37,7 +37,7 @@ double CostValue(const learning::MissionCost& cost, CostField field);
 
 // The field over runs, in run order.
 std::vector<double> CostPerRun(const std::vector<learning::MissionCost>& runs, CostField field);
-// Element-wise sum (per run) of several changes; `a` empty starts the sum.
+// Element-wise sum (per run) of several changes; an empty `sum` starts it.
 void AddCosts(std::vector<learning::MissionCost>& sum, const std::vector<learning::MissionCost>& runs);
 
 // "<prefix>_<field>_mean", "<prefix>_<field>_sd" for every field.
