@@ -201,8 +201,8 @@ int main(int argc, char** argv) {
   out["notes"] = {
       {"lanes", "0: one at a time; else the SIMD lanes per thread"},
       {"lane_use", "pool_1_thread's lane evaluations: offered = ticks x lanes, evaluated = handed to the right-hand "
-                   "side (up to the last running lane), running = used by a flight; running_of_offered is the share "
-                   "that did work"},
+                   "side (up to the last lane doing work), running = used by a flight, waiting = a flight's lane waiting "
+                   "for its stage's phase (the lanes move in step); running_of_offered is the share that did work"},
       {"arithmetic_limit", "the pool_1_thread lane evaluations (lane_use.running) at the bare right-hand side's "
                            "cost in as many lanes, measured in this run: the most flights per second per core "
                            "an integrator with free stages, controller and metrics could reach"},
@@ -260,6 +260,7 @@ int main(int argc, char** argv) {
                                              {"offered", u.offered},
                                              {"evaluated", u.evaluated},
                                              {"running", u.running},
+                                             {"waiting", u.waiting},
                                              {"running_of_offered", double(u.running) / u.offered}};
     // The arithmetic limit: the pool's lane evaluations at the bare right-hand
     // side's cost, nothing else (no integrator, controller or metrics).

@@ -28,20 +28,13 @@ EmbeddedRkLanes::EmbeddedRkLanes(const EmbeddedRkOptions& options, int lanes, in
   status_.assign(lanes, IntegrationStatus::kSuccess);
   last_error_.assign(lanes, std::string());
   const size_t values = static_cast<size_t>(n_) * lanes;
-  for (int s = 0; s < tableau_->stages; ++s) k_[s].assign(values, 0.0);
+  for (int s = 0; s < tableau_->stages - 1; ++s) k_[s].assign(values, 0.0);  // not the last stage's
   for (auto* v : {&x_, &point_, &f_, &error_sum_}) v->assign(values, 0.0);
-  stage_lane_.assign(lanes, 0);
-  group_terms_.assign((lanes + 7) / 8, 0);
-  group_stages_.assign((lanes + 7) / 8, 0);
+  evaluates_.assign(lanes, 0);
   error_norm_sums_.assign(lanes, 0.0);
-  for (int s = 0; s < 8; ++s) {
-    for (int j = 0; j < 6; ++j) {
-      const bool term = s < tableau_->stages && j < s && tableau_->a[s][j] != 0.0;
-      term_present_[j][s] = term ? -1 : 0;
-      term_a_[j][s] = term ? tableau_->a[s][j] : 0.0;
-    }
-    error_e_[s] = s < tableau_->stages ? tableau_->e[s] : 0.0;
-  }
+  for (int st = 1; st < tableau_->stages; ++st)
+    for (int j = 0; j < st; ++j)
+      if (tableau_->a[st][j] != 0.0) terms_[st].push_back(j);  // TrialStep's terms, in its order
 }
 
 void EmbeddedRkLanes::Reset(int lane) { h_next_.at(lane) = 0.0; }
@@ -63,7 +56,7 @@ void EmbeddedRkLanes::MoveLane(int from, int to) {
     for (int i = 0; i < n_; ++i) v[i * L + to] = v[i * L + from];
   };
   for (auto* v : {&x_, &point_, &f_, &error_sum_}) move_values(*v);
-  for (int s = 0; s < tableau_->stages; ++s) move_values(k_[s]);
+  for (int s = 0; s < tableau_->stages - 1; ++s) move_values(k_[s]);
   running_[from] = 0;
 }
 
@@ -93,105 +86,65 @@ namespace {
 typedef double Lanes8 __attribute__((vector_size(64)));
 typedef long long Mask8 __attribute__((vector_size(64)));
 
-// table[s[l]] for each of eight lanes, s in 0..7 (one vpermpd with AVX-512):
-// a lane's stage picks its coefficient from the tableau's column. (By
-// reference: a 64-byte vector passed by value changes the ABI.)
-template <typename V, typename E>
-inline void Lookup(const E* table, const Mask8& s, V* out) {
-  V t;
-  std::memcpy(&t, table, sizeof t);
-#if defined(__GNUC__) && !defined(__clang__)
-  *out = __builtin_shuffle(t, s);
-#else
-  for (int i = 0; i < 8; ++i) (*out)[i] = t[s[i] & 7];
-#endif
-}
-
-// point = x + (h a_s0) k_0 + (h a_s1) k_1 + ... per lane at its stage s
-// (stage[l], 0 for f(x) and for lanes not running), adding only the terms
-// present in stage s (present[j][s]), one after another, in
-// EmbeddedRkIntegrator::TrialStep's order; the coefficients h a_sj are formed
-// here from the tableau's columns a[j][s]. Eight lanes at a time stay in a
-// vector register across the terms (GCC vector extension: one zmm with
-// AVX-512, narrower registers elsewhere), up to the last term any of the
-// eight has (terms[g] for group g).
-SERA_LANE_LOOP void StagePoints(int n, int L, int count, const double* x, const double* const* k,
-                                const long long* stage, const double* h, const double (*a)[8],
-                                const long long (*present)[8], const int* terms, double* point) {
+// point = x + (h a_s0) k_0 + (h a_s1) k_1 + ... over stage s's terms (k[t],
+// a[t] for t < terms, in EmbeddedRkIntegrator::TrialStep's order, which
+// skips a_sj = 0) in every lane up to count, the coefficient h a_sj formed
+// per lane from its own step h. Eight lanes at a time stay in a vector
+// register across the terms (GCC vector extension: one zmm with AVX-512,
+// narrower registers elsewhere), the rest one by one.
+SERA_LANE_LOOP void StagePoints(int n, int L, int count, const double* x, const double* const* k, const double* a,
+                                int terms, const double* h, double* point) {
   const int L8 = std::min(L - L % 8, (count + 7) / 8 * 8);  // whole groups of eight up to count
   for (int l = 0; l < L8; l += 8) {
-    const int used = terms[l / 8];
-    Mask8 s;
     Lanes8 step, c[6];
-    Mask8 m[6];
-    std::memcpy(&s, stage + l, sizeof s);
     std::memcpy(&step, h + l, sizeof step);
-    for (int j = 0; j < used; ++j) {
-      Lanes8 a_j;
-      Lookup(present[j], s, &m[j]);
-      Lookup(a[j], s, &a_j);
-      c[j] = step * a_j;
-    }
+    for (int t = 0; t < terms; ++t) c[t] = step * a[t];
     for (int i = 0; i < n; ++i) {
       Lanes8 v, kj;
       std::memcpy(&v, x + i * L + l, sizeof v);
-      for (int j = 0; j < used; ++j) {
-        std::memcpy(&kj, k[j] + i * L + l, sizeof kj);
-        v = m[j] ? v + c[j] * kj : v;
+      for (int t = 0; t < terms; ++t) {
+        std::memcpy(&kj, k[t] + i * L + l, sizeof kj);
+        v = v + c[t] * kj;
       }
       std::memcpy(point + i * L + l, &v, sizeof v);
     }
   }
-  for (int l = L8; l < count; ++l) {
-    const long long s = stage[l];
+  for (int l = L8; l < count; ++l)
     for (int i = 0; i < n; ++i) {
       double v = x[i * L + l];
-      for (int j = 0; j < 6; ++j)
-        if (present[j][s]) v += (h[l] * a[j][s]) * k[j][i * L + l];
+      for (int t = 0; t < terms; ++t) v += (h[l] * a[t]) * k[t][i * L + l];
       point[i * L + l] = v;
     }
-  }
 }
 
-// The error sums and norms of a tick's derivatives, in one pass over the
-// values: the error sum e_i = sum_j e_j k_j,i grown by the stage just
-// stored, in the scalar integrator's order, (0 + e_0 k_0) + e_1 k_1 at stage
-// 1, e += e_s k_s after, in each lane that stored its stage s (stage[l], -1
-// for lanes that store nothing: not running, or f failed); and where a lane
-// of the group ends its trial step (stage last; bit last of ends_in[g] for
-// group g) the scaled error's sum of squares sums[l] = sum_i (h e_i / (atol
-// + rtol max(|x_i|, |x_new,i|)))^2, in the scalar integrator's order per
-// lane (only the lanes that end a trial step use theirs). Eight lanes at a
-// time, the rest one by one.
-SERA_LANE_LOOP void ErrorSums(int n, int L, int count, int last, const long long* stage, const int* stages_in,
-                              const double* e, const double* f, const double* k0, double atol, double rtol,
-                              const double* x, const double* point, const double* h, double* error_sum,
-                              double* sums) {
+// The error sums of stage s's derivatives f in every lane up to count: the
+// error sum e_i = sum_j e_j k_j,i grown in the scalar integrator's order,
+// (0 + e_0 k_0) + e_1 k_1 at stage 1, e += e_s k_s after; at the last stage
+// also the scaled error's sum of squares sums[l] = sum_i (h e_i / (atol +
+// rtol max(|x_i|, |x_new,i|)))^2, x_new the last stage point, in the scalar
+// integrator's order per lane. Eight lanes at a time, the rest one by one.
+SERA_LANE_LOOP void ErrorSums(int n, int L, int count, int s, bool last, double e0, double es, const double* f,
+                              const double* k0, double atol, double rtol, const double* x, const double* point,
+                              const double* h, double* error_sum, double* sums) {
   const int L8 = std::min(L - L % 8, (count + 7) / 8 * 8);
   const Mask8 magnitude = {0x7fffffffffffffffLL, 0x7fffffffffffffffLL, 0x7fffffffffffffffLL, 0x7fffffffffffffffLL,
                            0x7fffffffffffffffLL, 0x7fffffffffffffffLL, 0x7fffffffffffffffLL, 0x7fffffffffffffffLL};
-  const double e0 = e[0];
   for (int l = 0; l < L8; l += 8) {
-    const int bits = stages_in[l / 8];
-    if ((bits & ~1) == 0) continue;  // no lane grows its error sum
-    Mask8 s;
-    std::memcpy(&s, stage + l, sizeof s);
-    const Mask8 term = s >= 1, start = s == 1;
-    Lanes8 w;
-    Lookup(e, s & 7, &w);
     Lanes8 step, norm = {};
     std::memcpy(&step, h + l, sizeof step);
-    const bool ends = (bits >> last) & 1;
     for (int i = 0; i < n; ++i) {
-      Lanes8 fi, first, sum;
+      Lanes8 fi, sum;
       std::memcpy(&fi, f + i * L + l, sizeof fi);
-      std::memcpy(&first, k0 + i * L + l, sizeof first);
-      std::memcpy(&sum, error_sum + i * L + l, sizeof sum);
-      first = 0.0 + e0 * first;
-      const Lanes8 v = (start ? first : sum) + w * fi;
-      sum = term ? v : sum;
+      if (s == 1) {
+        Lanes8 first;
+        std::memcpy(&first, k0 + i * L + l, sizeof first);
+        sum = (0.0 + e0 * first) + es * fi;
+      } else {
+        std::memcpy(&sum, error_sum + i * L + l, sizeof sum);
+        sum = sum + es * fi;
+      }
       std::memcpy(error_sum + i * L + l, &sum, sizeof sum);
-      if (ends) {
+      if (last) {
         Lanes8 xi, pi;
         std::memcpy(&xi, x + i * L + l, sizeof xi);
         std::memcpy(&pi, point + i * L + l, sizeof pi);
@@ -202,16 +155,14 @@ SERA_LANE_LOOP void ErrorSums(int n, int L, int count, int last, const long long
         norm += r * r;
       }
     }
-    if (ends) std::memcpy(sums + l, &norm, sizeof norm);
+    if (last) std::memcpy(sums + l, &norm, sizeof norm);
   }
   for (int l = L8; l < count; ++l) {
-    const long long s = stage[l];
-    if (s < 1) continue;
     for (int i = 0; i < n; ++i) {
       const double base = s == 1 ? 0.0 + e0 * k0[i * L + l] : error_sum[i * L + l];
-      error_sum[i * L + l] = base + e[s] * f[i * L + l];
+      error_sum[i * L + l] = base + es * f[i * L + l];
     }
-    if (s != last) continue;
+    if (!last) continue;
     double sum = 0.0;
     for (int i = 0; i < n; ++i) {
       const double scale = atol + rtol * std::max(std::abs(x[i * L + l]), std::abs(point[i * L + l]));
@@ -220,6 +171,25 @@ SERA_LANE_LOOP void ErrorSums(int n, int L, int count, int last, const long long
     }
     sums[l] = sum;
   }
+}
+
+// to = from in the lanes up to count where take[l] (-1), else to as it was.
+SERA_LANE_LOOP void CopyWhere(int n, int L, int count, const long long* take, const double* from, double* to) {
+  const int L8 = std::min(L - L % 8, (count + 7) / 8 * 8);
+  for (int l = 0; l < L8; l += 8) {
+    Mask8 m;
+    std::memcpy(&m, take + l, sizeof m);
+    for (int i = 0; i < n; ++i) {
+      Lanes8 a, b;
+      std::memcpy(&a, from + i * L + l, sizeof a);
+      std::memcpy(&b, to + i * L + l, sizeof b);
+      b = m ? a : b;
+      std::memcpy(to + i * L + l, &b, sizeof b);
+    }
+  }
+  for (int l = L8; l < count; ++l)
+    if (take[l])
+      for (int i = 0; i < n; ++i) to[i * L + l] = from[i * L + l];
 }
 
 }  // namespace
@@ -243,73 +213,77 @@ void EmbeddedRkLanes::Begin(int l, double t0, double t1, const double* x_l) {
   if (!finite) Fail(l, IntegrationStatus::kNonFinite);
 }
 
-// Each lane's point for its pending stage: x for f(x) (stage 0), else
-// x + sum_j (h a_sj) k_j in EmbeddedRkIntegrator::TrialStep's order.
-void EmbeddedRkLanes::StageInputs(int count) {
+// The phase's stage times t + c_s h in the lanes up to count, and for s > 0
+// the stage points x + sum_j (h a_sj) k_j (phase 0 evaluates f at x itself).
+void EmbeddedRkLanes::StageInputs(int phase, int count) {
   const auto& tab = *tableau_;
   const int L = lanes_, limit = std::min(L, (count + 7) / 8 * 8);
-  for (int g = 0; g < (count + 7) / 8; ++g) group_terms_[g] = 0;
-  for (int l = 0; l < limit; ++l) {  // lanes past count are not running: stage 0, x itself
-    const int s = running_[l] ? stage_[l] : 0;
-    stage_lane_[l] = s;
-    group_terms_[l / 8] = std::max(group_terms_[l / 8], std::min(s, 6));  // stage s has terms j < s
-    stage_time_[l] = t_[l] + tab.c[s] * h_step_[l];
-  }
+  const double c = tab.c[phase];
+  for (int l = 0; l < limit; ++l) stage_time_[l] = t_[l] + c * h_step_[l];
+  if (phase == 0) return;
+  const std::vector<int>& terms = terms_[phase];
   const double* k[6];
-  for (int j = 0; j < 6; ++j) k[j] = k_[std::min(j, tab.stages - 1)].data();
-  StagePoints(n_, L, count, x_.data(), k, stage_lane_.data(), h_step_.data(), term_a_, term_present_,
-              group_terms_.data(), point_.data());
+  double a[6];
+  for (size_t t = 0; t < terms.size(); ++t) k[t] = k_[terms[t]].data(), a[t] = tab.a[phase][terms[t]];
+  StagePoints(n_, L, count, x_.data(), k, a, static_cast<int>(terms.size()), h_step_.data(), point_.data());
 }
 
 void EmbeddedRkLanes::Tick(LaneOdeSystem& system) {
   if (system.Dimension() != n_ || system.Lanes() != lanes_)
     throw std::invalid_argument("embedded rk lanes: the system's dimension or lanes differ from the integrator's");
-  int count = 0, running = 0;  // lanes up to the last running one; running among them
-  for (int l = 0; l < lanes_; ++l)
-    if (running_[l]) count = l + 1, ++running;
   ++ticks_;
+  // The first phase from phase_ on that a running lane waits for, and the
+  // lanes up to the last one that evaluates it.
+  const int stages = tableau_->stages;
+  int phase = phase_, count = 0;
+  for (int d = 0; d < stages && count == 0; ++d) {
+    phase = (phase_ + d) % stages;
+    for (int l = 0; l < lanes_; ++l) {
+      evaluates_[l] = running_[l] && stage_[l] == phase ? -1 : 0;
+      if (evaluates_[l]) count = l + 1;
+    }
+  }
+  if (count == 0) return;  // no lane runs
+  for (int l = 0; l < count; ++l) {
+    lanes_running_ += evaluates_[l] ? 1 : 0;
+    lanes_waiting_ += !evaluates_[l] && running_[l] ? 1 : 0;
+  }
   lanes_evaluated_ += count;
-  lanes_running_ += running;
-  StageInputs(count);
-  system.DerivativeOfFirst(count, stage_time_.data(), point_.data(), f_.data(), ok_.data());
-  StoreDerivatives(count);
+  StageInputs(phase, count);
+  // f goes straight into k_s; phase 0's (k_0 only where the lane evaluates:
+  // a lane waiting for stage 1 keeps its k_0) and the last stage's into f_.
+  const int last = tableau_->stages - 1;
+  double* f = phase > 0 && phase < last ? k_[phase].data() : f_.data();
+  system.DerivativeOfFirst(count, stage_time_.data(), phase == 0 ? x_.data() : point_.data(), f, ok_.data());
+  StoreDerivatives(phase, count);
+  phase_ = (phase + 1) % stages;
 }
 
-// k_s = f for each running lane at its stage s, the error sum e_i = sum_j
-// e_j k_j,i grown in j order as the scalar integrator sums it, the error
-// norm of each trial step that ends, and the lane's next move.
-void EmbeddedRkLanes::StoreDerivatives(int count) {
+// After the phase's f: k_0 = f where the phase is 0, else the error sums
+// grown (and the error norms of the trial steps that end), then each
+// evaluating lane's next move.
+void EmbeddedRkLanes::StoreDerivatives(int phase, int count) {
   const auto& tab = *tableau_;
-  const int L = lanes_, last = tab.stages - 1, limit = std::min(L, (count + 7) / 8 * 8);
-  for (int g = 0; g < (count + 7) / 8; ++g) group_stages_[g] = 0;
-  // k_s = f lane by lane: only the one stage each lane stores. Not k_last:
-  // no stage point uses it, and EndTrialStep takes the FSAL k_0 from f.
-  const double* __restrict f = f_.data();
-  for (int l = 0; l < limit; ++l) {
-    const bool stores = running_[l] && ok_[l];
-    const int s = stage_[l];
-    stage_lane_[l] = stores ? s : -1;
-    if (!stores) continue;
-    group_stages_[l / 8] |= 1 << s;
-    if (s == last) continue;
-    double* __restrict ks = k_[s].data();
-    for (int i = 0; i < n_; ++i) ks[i * L + l] = f[i * L + l];
+  const int L = lanes_, last = tab.stages - 1;
+  if (phase == 0) {
+    CopyWhere(n_, L, count, evaluates_.data(), f_.data(), k_[0].data());
+  } else {
+    const double* f = phase < last ? k_[phase].data() : f_.data();
+    ErrorSums(n_, L, count, phase, phase == last, tab.e[0], tab.e[phase], f, k_[0].data(),
+              options_.absolute_tolerance, options_.relative_tolerance, x_.data(), point_.data(), h_step_.data(),
+              error_sum_.data(), error_norm_sums_.data());
   }
-  ErrorSums(n_, L, count, last, stage_lane_.data(), group_stages_.data(), error_e_, f_.data(), k_[0].data(),
-            options_.absolute_tolerance, options_.relative_tolerance, x_.data(), point_.data(), h_step_.data(),
-            error_sum_.data(), error_norm_sums_.data());
   for (int l = 0; l < count; ++l) {
-    if (!running_[l]) continue;
+    if (!evaluates_[l]) continue;
     ++evaluations_[l];
     if (!ok_[l]) {
       Fail(l, IntegrationStatus::kDerivativeFailed);
       continue;
     }
-    const int s = stage_[l];
-    if (s == 0) {  // f(x) of the interval's start
+    if (phase == 0) {  // f(x) of the interval's start
       ProposeStep(l);
-    } else if (s < last) {
-      stage_[l] = s + 1;
+    } else if (phase < last) {
+      stage_[l] = phase + 1;
     } else {
       EndTrialStep(l);
     }

@@ -7,8 +7,16 @@
 // the lane system's derivative is bit-identical to the single one. The stages
 // of all lanes are evaluated together, one call of the lane system per stage
 // (where SIMD pays); a lane that has reached its interval's end, failed or is
-// not active is masked: it rides along at step 0 and its values are ignored,
-// so a diverged lane never touches the others.
+// not active is masked: it rides along and its values are ignored, so a
+// diverged lane never touches the others.
+//
+// The lanes move in step: each tick evaluates one stage s (the phase) in
+// every lane that waits for it, so a stage point is x plus exactly stage s's
+// terms, and f goes straight into k_s. A lane that starts an interval waits
+// for phase 0 (f(x)); one that starts another trial step (FSAL, or after a
+// rejection) waits for phase 1 while phase 0 runs for the others. Phases no
+// running lane waits for are skipped. Waiting changes when a lane's stages
+// are evaluated, never what they compute.
 //
 //   EmbeddedRkLanes dp({.relative_tolerance = 1e-8}, 8, system.Dimension());
 //   dp.Integrate(system, t0, t1, x, active, status);   // per-lane arrays
@@ -76,8 +84,9 @@ class EmbeddedRkLanes {
   /// Lane l starts integrating [t0, t1] from x_l (n values); a non-finite
   /// x_l ends it at once with kNonFinite.
   void Begin(int l, double t0, double t1, const double* x_l);
-  /// One derivative evaluation for every running lane, each at its own
-  /// stage; a lane may finish its interval (or fail) in it.
+  /// One derivative evaluation, of the next phase's stage, for every running
+  /// lane that waits for that stage; a lane may finish its interval (or
+  /// fail) in it.
   void Tick(LaneOdeSystem& system);
   /// Whether lane l is integrating an interval.
   bool running(int l) const { return running_[l] != 0; }
@@ -100,18 +109,20 @@ class EmbeddedRkLanes {
   /// Tick() calls so far: ticks() * lanes() lane evaluations were paid for,
   /// the sum of derivative_evaluations of them did work.
   long ticks() const { return ticks_; }
-  /// Over all ticks: lanes handed to the system (up to the last running
-  /// one) and lanes running (doing work) among them.
+  /// Over all ticks: lanes handed to the system (up to the last one doing
+  /// work), lanes doing work (evaluating their stage) among them, and lanes
+  /// integrating an interval but waiting for their stage's phase among them.
   long lanes_evaluated() const { return lanes_evaluated_; }
   long lanes_running() const { return lanes_running_; }
+  long lanes_waiting() const { return lanes_waiting_; }
   /// The message of lane l's last kSolverFailed, empty otherwise.
   const std::string& last_error(int lane) const { return last_error_[lane]; }
   /// As EmbeddedRkIntegrator::Name() for the same options.
   const std::string& Name() const { return name_; }
 
  private:
-  void StageInputs(int count);
-  void StoreDerivatives(int count);
+  void StageInputs(int phase, int count);
+  void StoreDerivatives(int phase, int count);
   void ProposeStep(int l);
   void EndTrialStep(int l);
   void Fail(int l, IntegrationStatus why);
@@ -120,34 +131,28 @@ class EmbeddedRkLanes {
   const EmbeddedRkIntegrator::Tableau* tableau_;
   int lanes_, n_;
   std::string name_;
-  // Per lane: interval, step, stage (0: f(x) pending, 1..stages-1: that
-  // stage of the trial step pending).
+  // Per lane: interval, step, stage it waits for (0: f(x) of the interval's
+  // start, 1..stages-1: that stage of the trial step).
   LaneValues t_, t0_, t1_, h_, h_step_, h_next_, stage_time_;
   std::vector<int> stage_;
   std::vector<std::uint8_t> running_, to_end_, rejected_last_, ok_;
+  // Per lane, this tick: -1 where it evaluates the phase's stage, else 0.
+  std::vector<long long> evaluates_;
   std::vector<long> steps_, evaluations_;
   std::vector<IntegrationStatus> status_;
   std::vector<std::string> last_error_;
-  // Per value and lane: state, stage derivatives (all but the last, which
-  // is f of the tick that ends the trial step), the stage point, the
-  // derivative just evaluated, the error sum e_i = sum_j e_j k_j so far.
+  // Per value and lane: state, stage derivatives k_0..k_{stages-2} (the last
+  // stage's is f of the tick that ends the trial step, never stored), the
+  // stage point, f of phases 0 and last, the error sum e_i = sum_j e_j k_j so
+  // far.
   LaneValues x_, k_[7], point_, f_, error_sum_;
-  // Per lane, this tick: the stage it evaluates (0 where not running) while
-  // the stage points are formed, then the stage it stores (-1: none).
-  std::vector<long long> stage_lane_;
-  // Per term j < 6 and stage s < 8 (the tableau's columns, for a lookup by
-  // each lane's stage): whether stage s has term j (-1, else 0), a_sj; and
-  // the error weights e_s.
-  long long term_present_[6][8];
-  double term_a_[6][8];
-  double error_e_[8];
-  // Per group of eight lanes: the stage-point terms its lanes use this tick;
-  // the stages its lanes store (bit s).
-  std::vector<int> group_terms_, group_stages_;
+  // Per stage s: its terms j < s with a_sj != 0, in order.
+  std::vector<int> terms_[7];
   // Per lane: the scaled error's sum of squares of the trial step it ends this tick.
   LaneValues error_norm_sums_;
   double exponent_;
-  long ticks_ = 0, lanes_evaluated_ = 0, lanes_running_ = 0;
+  int phase_ = 0;  // the stage the next tick evaluates, unless no running lane waits for it
+  long ticks_ = 0, lanes_evaluated_ = 0, lanes_running_ = 0, lanes_waiting_ = 0;
 };
 
 }  // namespace sera::solvers

@@ -121,7 +121,8 @@ int LaneFlights::DefaultLanes() { return 2 * models::FixedLinkDynamics::LaneWidt
 
 LaneFlights::Usage LaneFlights::usage() const {
   const solvers::EmbeddedRkLanes& i = lanes_->integrator;
-  return {i.ticks(), i.ticks() * static_cast<long>(lanes_->slots.size()), i.lanes_evaluated(), i.lanes_running()};
+  return {i.ticks(), i.ticks() * static_cast<long>(lanes_->slots.size()), i.lanes_evaluated(), i.lanes_running(),
+          i.lanes_waiting()};
 }
 
 LaneFlights::LaneFlights(const ClosedLoopSimulator& simulator, int lanes, bool record_trajectory)

@@ -67,6 +67,7 @@ class LaneFlights {
     long offered = 0;    ///< ticks x lanes
     long evaluated = 0;  ///< lanes handed to the right-hand side
     long running = 0;    ///< of those, lanes whose flight used the result
+    long waiting = 0;    ///< of those, lanes whose flight waits for its stage's phase
   };
   Usage usage() const;
 

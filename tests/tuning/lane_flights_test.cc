@@ -100,8 +100,10 @@ TEST(LaneFlights, TheTailOfThePoolIsPackedIntoTheFirstLanes) {
   const LaneFlights::Usage u = flier.usage();
   EXPECT_EQ(u.running, used);
   EXPECT_EQ(u.offered, u.ticks * 16);
-  // Packed: every lane up to the last running one is running, on every tick.
-  EXPECT_EQ(u.evaluated, u.running);
+  // Packed: every lane up to the last evaluating one holds a flight, on
+  // every tick (it evaluates, or waits for its stage's phase).
+  EXPECT_EQ(u.evaluated, u.running + u.waiting);
+  EXPECT_GT(u.waiting, 0);
   EXPECT_LT(u.evaluated, u.offered);
 }
 
