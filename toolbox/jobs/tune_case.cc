@@ -526,24 +526,33 @@ void ScoreLinearStability(TuneCaseResult& result) {
   }
 }
 
+namespace {
+
+// Every front row flown on the built-in held-out maneuvers (sera validate's).
+void CheckHeldOut(const SimulationConfig& config, const TuneCaseSettings& settings, TuneCaseResult& result) {
+  const std::vector<tuning::Scenario> held_out = HeldOutScenarios(config);
+  Eigen::MatrixXd gains(result.front.front().gains.size(), static_cast<Eigen::Index>(result.front.size()));
+  std::vector<int> rows;
+  for (size_t k = 0; k < result.front.size(); ++k) {
+    gains.col(static_cast<Eigen::Index>(k)) = result.front[k].gains;
+    rows.push_back(static_cast<int>(k));
+  }
+  const ValidationResult v = ValidateFront(config, gains, rows, held_out, settings.threads);
+  result.held_out_holding_up = v.rows_holding_up;
+  result.held_out_rows = static_cast<int>(rows.size());
+  result.held_out_scenarios = static_cast<int>(held_out.size());
+}
+
+}  // namespace
+
 TuneCaseResult TuneCase(const SimulationConfig& config, const TuneCaseSettings& settings, const std::string& out) {
   TuneCaseResult result = PrepareTuneCase(config, settings);
   Nsga2Run run(TuneRunSpec(config, settings, result, out));  // checkpoint and folder claimed before the run
   ComputeTuneCase(settings, run, result);
-  if (settings.validate_held_out && !result.front.empty() && !(settings.stop_requested && settings.stop_requested->load())) {
-    const std::vector<tuning::Scenario> held_out = HeldOutScenarios(config);
-    Eigen::MatrixXd gains(result.front.front().gains.size(), static_cast<Eigen::Index>(result.front.size()));
-    std::vector<int> rows;
-    for (size_t k = 0; k < result.front.size(); ++k) {
-      gains.col(static_cast<Eigen::Index>(k)) = result.front[k].gains;
-      rows.push_back(static_cast<int>(k));
-    }
-    const ValidationResult v = ValidateFront(config, gains, rows, held_out, settings.threads);
-    result.held_out_holding_up = v.rows_holding_up;
-    result.held_out_rows = static_cast<int>(rows.size());
-    result.held_out_scenarios = static_cast<int>(held_out.size());
-  }
-  if (!(settings.stop_requested && settings.stop_requested->load())) ScoreLinearStability(result);
+  const bool stopped = settings.stop_requested && settings.stop_requested->load();
+  if (settings.validate_held_out && !result.front.empty() && !stopped)
+    result.held_out_wall_time_s = WallSeconds([&] { CheckHeldOut(config, settings, result); });
+  if (!stopped) result.linear_stability_wall_time_s = WallSeconds([&] { ScoreLinearStability(result); });
   WriteTuneCase(config, result);
   result.checkpoint_error = run.CheckpointError();
   return result;

@@ -73,11 +73,14 @@ struct TuneCaseResult {
   std::shared_ptr<const tuning::PidTuningProblem> problem;
   solvers::Nsga2Options nsga2;  ///< the options NSGA-II ran with (warm start and reference included)
   int threads = 0;
-  /// Wall time (s) of this session's serial parts beside the solver's: the
-  /// reference and manual sets' flights before it, the front's re-flight
-  /// after it (summary.json's wall_time_breakdown_s).
+  /// Wall time (s) of this session's parts beside the solver's: the
+  /// reference and manual sets' flights before it; the front's re-flight,
+  /// the held-out check and the linearised stability of the front after it
+  /// (summary.json's wall_time_breakdown_s).
   double reference_flights_wall_time_s = 0.0;
   double front_flights_wall_time_s = 0.0;
+  double held_out_wall_time_s = 0.0;
+  double linear_stability_wall_time_s = 0.0;
   std::optional<int> resumed_from_generation;
   solvers::Summary summary;
   std::vector<ScoredGains> front;   ///< the final non-dominated set, as NSGA-II returns it

@@ -203,8 +203,11 @@ nlohmann::json SummaryJson(const SimulationConfig& config, const TuneCaseResult&
       {"nsga2_selection_sorting_variation", selection_s},
       {"nsga2_observers_progress_checkpoints", summary.observer_wall_time_s},
       {"front_reflight", result.front_flights_wall_time_s},
+      {"held_out_check", result.held_out_wall_time_s},
+      {"linear_stability", result.linear_stability_wall_time_s},
       {"note", "this session: the three nsga2_ parts add up to wall_time_s (the solver's time); the flights before "
-               "and after the run are outside it; writing the files and drawing the plots come after summary.json"}};
+               "and after the run, the held-out check and the front's linearised stability are outside it; "
+               "writing the files and drawing the plots come after summary.json"}};
   json["front_size"] = result.front.size();
   json["front_rows_meeting_hard_goals"] = std::count_if(result.front.begin(), result.front.end(),
                                                         [](const ScoredGains& s) { return s.meets_hard_goals(); });
