@@ -200,6 +200,7 @@ bool ClosedLoopStepper::BeginInterval() {
     return false;
   }
   applied_ = plant_.SetCommand(command_.w);
+  piece_start_ = t;
   Record(t);
   if (k_ == samples_) Finish(StepStatus::kCompleted, t, "");
   return !finished();
@@ -208,24 +209,39 @@ bool ClosedLoopStepper::BeginInterval() {
 void ClosedLoopStepper::EndInterval(const double* x, int stride, solvers::IntegrationStatus status,
                                     const std::string& integrator, const std::string& message) {
   for (Eigen::Index i = 0; i < x_.size(); ++i) x_[i] = x[i * stride];
-  if (status != solvers::IntegrationStatus::kSuccess) IntegrationFailed(status, time(), integrator, message);
+  if (status != solvers::IntegrationStatus::kSuccess) IntegrationFailed(status, piece_start_, integrator, message);
   ++k_;
+}
+
+double ClosedLoopStepper::PieceEnd() {
+  const double t1 = interval_end();
+  while (next_payload_ < payload_changes_.size() && payload_changes_[next_payload_].time_s < t1) {
+    const PayloadChange& change = payload_changes_[next_payload_];
+    if (change.time_s > piece_start_) return change.time_s;
+    plant_.SetPayload(change.payload_kg);  // due at the piece's start: nothing to integrate before it
+    ++next_payload_;
+  }
+  return t1;
+}
+
+void ClosedLoopStepper::ApplyPieceEvent() {
+  const PayloadChange& change = payload_changes_[next_payload_++];
+  plant_.SetPayload(change.payload_kg);
+  piece_start_ = change.time_s;
+}
+
+void ClosedLoopStepper::EndPiece(const double* x, int stride) {
+  for (Eigen::Index i = 0; i < x_.size(); ++i) x_[i] = x[i * stride];
+  ApplyPieceEvent();
 }
 
 void ClosedLoopStepper::IntegrateInterval() {
   // Payload events inside [t_k, t_k+1) split the interval at their times.
-  const double t1 = (k_ + 1) * ts_;
-  double t0 = time();
-  bool ok = true;
-  while (ok && next_payload_ < payload_changes_.size() && payload_changes_[next_payload_].time_s < t1) {
-    const PayloadChange& change = payload_changes_[next_payload_++];
-    if (change.time_s > t0) ok = Integrate(t0, change.time_s);
-    if (ok) {
-      plant_.SetPayload(change.payload_kg);
-      t0 = std::max(t0, change.time_s);
-    }
+  for (;;) {
+    const double end = PieceEnd();
+    if (!Integrate(piece_start_, end) || end >= interval_end()) break;
+    ApplyPieceEvent();
   }
-  if (ok) Integrate(t0, t1);
   ++k_;
 }
 

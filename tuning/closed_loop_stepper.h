@@ -86,10 +86,21 @@ class ClosedLoopStepper {
   /// with applied_input() held. EndInterval takes the state the integration
   /// reached (dimension state().size(), element i at x[i * stride]) and how
   /// it ended (a failure finishes the flight with its message), and moves to
-  /// sample k + 1. Payload events need Step (they split the interval).
+  /// sample k + 1.
   bool BeginInterval();
   void EndInterval(const double* x, int stride, solvers::IntegrationStatus status, const std::string& integrator,
                    const std::string& message);
+  /// Payload events split [t_k, t_k+1) into pieces, integrated one after
+  /// another as Step does: after BeginInterval, integrate [piece_start(),
+  /// PieceEnd()) from state() (PieceEnd first applies the events due at the
+  /// piece's start). A piece that ends before interval_end() ends at an
+  /// event: when it succeeds, EndPiece takes its state and applies the event,
+  /// and the next piece follows; the last piece, or one that fails, goes to
+  /// EndInterval.
+  double piece_start() const { return piece_start_; }
+  double interval_end() const { return (k_ + 1) * ts_; }
+  double PieceEnd();
+  void EndPiece(const double* x, int stride);
 
   StepStatus status() const { return status_; }
   bool finished() const { return status_ != StepStatus::kRunning; }
@@ -120,8 +131,10 @@ class ClosedLoopStepper {
     std::function<void(Controller&)> change;
   };
   void Finish(StepStatus status, double t, const std::string& reason);
-  // Step's second half: integrates [t_k, t_k+1) here, payload events included.
+  // Step's second half: integrates [t_k, t_k+1) here, piece by piece.
   void IntegrateInterval();
+  // The event that ends the piece: applied, and the next piece starts at it.
+  void ApplyPieceEvent();
   bool Integrate(double t0, double t1);
   // Stops the flight for an integration from t0 that did not succeed.
   void IntegrationFailed(solvers::IntegrationStatus status, double t0, const std::string& integrator,
@@ -153,6 +166,7 @@ class ClosedLoopStepper {
   std::vector<PayloadChange> payload_changes_;      // sorted by time
   std::vector<ControllerChange> controller_changes_;  // sorted by time
   std::size_t next_payload_ = 0, next_controller_ = 0;
+  double piece_start_ = 0.0;  // where the interval's next piece starts
   long derivative_evaluations_at_reset_ = 0;
   std::chrono::steady_clock::time_point reset_at_;
   Trajectory trajectory_;

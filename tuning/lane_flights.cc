@@ -44,22 +44,39 @@ void FiniteLanes(int na, int nb, int lanes, int count, const double* a, const do
 }
 
 // The plant without actuator lag for all lanes: x = [q, q'], x' = [q', q''],
-// each lane with its own held input; f fails where PlantDynamics::Derivative
-// would (a non-finite state or derivative).
+// each lane with its own held input and its own payload (a flight's payload
+// events change it); f fails where PlantDynamics::Derivative would (a
+// non-finite state or derivative).
 class PlantLanes final : public solvers::LaneOdeSystem {
  public:
   // disturbed: every lane carries an external wrench (the scenario's
-  // disturbance), 6 values per lane; else none is passed at all.
-  PlantLanes(const models::AerialManipulatorParameters& plant, int lanes, bool disturbed)
-      : dynamics_(plant),
+  // disturbance), 6 values per lane; else none is passed at all. payloads:
+  // those the lanes will carry besides the plant's own (its scenario's
+  // events), built here so that no flight builds one.
+  PlantLanes(const models::AerialManipulatorParameters& plant, int lanes, bool disturbed,
+             const std::vector<double>& payloads)
+      : plant_(plant),
         dofs_(plant.dofs()),
         lanes_(lanes),
         w_(static_cast<size_t>(plant.num_inputs()) * lanes),
-        external_(disturbed ? static_cast<size_t>(6) * lanes : 0) {}
+        external_(disturbed ? static_cast<size_t>(6) * lanes : 0),
+        plant_of_lane_(lanes, 0) {
+    PlantFor(plant.payload_kg);
+    for (double kg : payloads) PlantFor(kg);
+  }
   int Dimension() const override { return 2 * dofs_; }
   int Lanes() const override { return lanes_; }
   double* inputs() { return w_.data(); }
   double* external() { return external_.empty() ? nullptr : external_.data(); }
+  /// Lane l carries payload_kg from its next derivative on.
+  void SetPayload(int l, double payload_kg) { plant_of_lane_[l] = PlantFor(payload_kg); }
+  /// Lane `from`'s input, wrench and payload move to lane `to`.
+  void MoveLane(int from, int to) {
+    for (int i = 0; i < plant_.num_inputs(); ++i) w_[i * lanes_ + to] = w_[i * lanes_ + from];
+    if (!external_.empty())
+      for (int i = 0; i < 6; ++i) external_[i * lanes_ + to] = external_[i * lanes_ + from];
+    plant_of_lane_[to] = plant_of_lane_[from];
+  }
 
   void Derivative(const double* t, const double* x, double* x_dot, std::uint8_t* ok) override {
     DerivativeOfFirst(lanes_, t, x, x_dot, ok);
@@ -67,18 +84,56 @@ class PlantLanes final : public solvers::LaneOdeSystem {
   void DerivativeOfFirst(int count, const double*, const double* x, double* x_dot, std::uint8_t* ok) override {
     const size_t half = static_cast<size_t>(dofs_) * lanes_;
     for (int i = 0; i < dofs_; ++i) std::copy_n(x + half + i * lanes_, count, x_dot + i * lanes_);
-    dynamics_.AccelerationLanes(x, x + half, w_.data(), x_dot + half, lanes_, count,
-                                external_.empty() ? nullptr : external_.data());
+    Accelerations(count, x, x + half, x_dot + half);
     // x' = [q', q'']: its first half is x's second half, checked with x.
     FiniteLanes(2 * dofs_, dofs_, lanes_, count, x, x_dot + half, ok);
   }
 
  private:
-  models::FixedLinkDynamics dynamics_;
+  // The dynamics of a payload, built once per value.
+  int PlantFor(double payload_kg) {
+    for (size_t k = 0; k < payloads_.size(); ++k)
+      if (payloads_[k] == payload_kg) return static_cast<int>(k);
+    models::AerialManipulatorParameters p = plant_;
+    p.payload_kg = payload_kg;  // as PlantDynamics::SetPayload builds it
+    payloads_.push_back(payload_kg);
+    dynamics_.emplace_back(p);
+    if (dynamics_.size() == 2) other_qdd_.resize(static_cast<size_t>(dofs_) * lanes_);
+    return static_cast<int>(payloads_.size()) - 1;
+  }
+  // q'' of lanes [0, count): one pass where they all carry one payload; else
+  // one per payload present, each lane taking its own payload's.
+  void Accelerations(int count, const double* q, const double* qd, double* qdd) {
+    const double* external = external_.empty() ? nullptr : external_.data();
+    const int first = plant_of_lane_[0];
+    dynamics_[first].AccelerationLanes(q, qd, w_.data(), qdd, lanes_, count, external);
+    for (size_t k = 0; k < dynamics_.size(); ++k) {
+      if (static_cast<int>(k) == first ||
+          std::none_of(plant_of_lane_.begin(), plant_of_lane_.begin() + count, [&](int p) { return p == int(k); }))
+        continue;
+      dynamics_[k].AccelerationLanes(q, qd, w_.data(), other_qdd_.data(), lanes_, count, external);
+      for (int l = 0; l < count; ++l)
+        if (plant_of_lane_[l] == static_cast<int>(k))
+          for (int i = 0; i < dofs_; ++i) qdd[i * lanes_ + l] = other_qdd_[i * lanes_ + l];
+    }
+  }
+
+  models::AerialManipulatorParameters plant_;
   int dofs_, lanes_;
   solvers::LaneValues w_;         // 4 + n inputs per lane
   solvers::LaneValues external_;  // 6 per lane when disturbed, else empty
+  std::vector<double> payloads_;  // per plant: its payload
+  std::vector<models::FixedLinkDynamics> dynamics_;
+  std::vector<int> plant_of_lane_;
+  solvers::LaneValues other_qdd_;  // q'' of another payload's lanes
 };
+
+// The payloads a scenario's events give its flights.
+std::vector<double> EventPayloads(const ClosedLoopSimulator& simulator) {
+  std::vector<double> kg;
+  for (const PayloadEvent& e : simulator.scenario().payload_events) kg.push_back(e.payload_kg);
+  return kg;
+}
 
 solvers::EmbeddedRkOptions LaneOptions(const ClosedLoopSimulator& simulator) {
   solvers::EmbeddedRkOptions o = simulator.options().embedded_rk;
@@ -89,6 +144,7 @@ solvers::EmbeddedRkOptions LaneOptions(const ClosedLoopSimulator& simulator) {
 
 }  // namespace lane_flights_detail
 
+using lane_flights_detail::EventPayloads;
 using lane_flights_detail::LaneOptions;
 using lane_flights_detail::PlantLanes;
 
@@ -98,9 +154,10 @@ struct LaneFlights::Lanes {
     std::unique_ptr<Controller> controller;
     std::unique_ptr<ClosedLoopStepper> stepper;
     long evaluations_at_start = 0;
+    bool piece_ends_at_event = false;  // the piece integrating ends at a payload event
   };
   Lanes(const ClosedLoopSimulator& simulator, int lanes)
-      : plant(simulator.plant(), lanes, simulator.scenario().disturbance.active()),
+      : plant(simulator.plant(), lanes, simulator.scenario().disturbance.active(), EventPayloads(simulator)),
         integrator(LaneOptions(simulator), lanes, plant.Dimension()),
         slots(lanes) {}
   PlantLanes plant;
@@ -111,10 +168,7 @@ struct LaneFlights::Lanes {
 bool LaneFlights::Supports(const ClosedLoopSimulator& simulator) {
   const SimulationOptions& o = simulator.options();
   const bool embedded = o.integrator == IntegratorKind::kDp54 || o.integrator == IntegratorKind::kBs32;
-  // Payload events split an interval and change one lane's plant: those
-  // flights fly one at a time.
-  return embedded && o.embedded_rk.fixed_steps_per_interval == 0 && !simulator.plant_options().actuator_lag.enabled() &&
-         simulator.scenario().payload_events.empty();
+  return embedded && o.embedded_rk.fixed_steps_per_interval == 0 && !simulator.plant_options().actuator_lag.enabled();
 }
 
 int LaneFlights::DefaultLanes() { return 2 * models::FixedLinkDynamics::LaneWidth(); }
@@ -150,7 +204,6 @@ void LaneFlights::FlyPool(const std::function<int()>& next_flight, const Control
   Lanes& z = *lanes_;
   const int L = static_cast<int>(z.slots.size());
   const int inputs = simulator_.plant().num_inputs();
-  const double ts = simulator_.scenario().sample_time_s;
   bool drained = false;
   auto assign = [&](int l) {  // lane l takes the next waiting flight, if any
     Lanes::Slot& slot = z.slots[l];
@@ -179,6 +232,18 @@ void LaneFlights::FlyPool(const std::function<int()>& next_flight, const Control
     z.slots[l].stepper->EndInterval(z.integrator.states() + l, L, z.integrator.status(l), z.integrator.Name(),
                                     z.integrator.last_error(l));
   };
+  // Lane l starts integrating its interval's next piece from x_l (the whole
+  // interval unless a payload event splits it) with the piece's payload;
+  // false where the integrator ended it at once (a non-finite state).
+  auto begin_piece = [&](int l, const double* x_l) {
+    Lanes::Slot& slot = z.slots[l];
+    ClosedLoopStepper& s = *slot.stepper;
+    const double end = s.PieceEnd();
+    slot.piece_ends_at_event = end < s.interval_end();
+    z.plant.SetPayload(l, s.plant().payload_kg());
+    z.integrator.Begin(l, s.piece_start(), end, x_l);
+    return z.integrator.running(l);
+  };
   // Lane l's flight measures, controls and records its next sample and
   // starts integrating the interval after it; a lane whose flight has ended
   // takes the next waiting flight.
@@ -194,10 +259,21 @@ void LaneFlights::FlyPool(const std::function<int()>& next_flight, const Control
       for (int i = 0; i < inputs; ++i) z.plant.inputs()[i * L + l] = s.applied_input()[i];
       if (double* external = z.plant.external())
         for (int i = 0; i < 6; ++i) external[i * L + l] = s.plant().disturbance()[i];
-      z.integrator.Begin(l, s.time(), (s.sample_index() + 1) * ts, s.state().data());
-      if (z.integrator.running(l)) return;
+      if (begin_piece(l, s.state().data())) return;
       end_interval(l);
     }
+  };
+  // Lane l's integrator has stopped: a piece that reached its payload event
+  // hands over to the next piece (the event applied); otherwise the interval
+  // ends and the lane launches its next one.
+  auto piece_done = [&](int l) {
+    Lanes::Slot& slot = z.slots[l];
+    while (slot.piece_ends_at_event && z.integrator.status(l) == solvers::IntegrationStatus::kSuccess) {
+      slot.stepper->EndPiece(z.integrator.states() + l, L);
+      if (begin_piece(l, slot.stepper->state().data())) return;
+    }
+    end_interval(l);
+    launch(l);
   };
   // Once the pool is empty, flights move down into the lanes that freed, so
   // the running lanes stay at the front and the integrator evaluates only the
@@ -209,9 +285,7 @@ void LaneFlights::FlyPool(const std::function<int()>& next_flight, const Control
       while (free < from && z.slots[free].flight >= 0) ++free;
       if (free == from) break;
       z.integrator.MoveLane(from, free);
-      for (int i = 0; i < inputs; ++i) z.plant.inputs()[i * L + free] = z.plant.inputs()[i * L + from];
-      if (double* external = z.plant.external())
-        for (int i = 0; i < 6; ++i) external[i * L + free] = external[i * L + from];
+      z.plant.MoveLane(from, free);
       z.slots[free] = std::move(z.slots[from]);
       z.slots[from] = Lanes::Slot{};
     }
@@ -225,11 +299,8 @@ void LaneFlights::FlyPool(const std::function<int()>& next_flight, const Control
   while (z.integrator.any_running()) {
     if (drained) pack();  // every lane with a flight is running here
     z.integrator.Tick(z.plant);
-    for (int l = 0; l < L; ++l) {
-      if (z.slots[l].flight < 0 || z.integrator.running(l)) continue;
-      end_interval(l);
-      launch(l);
-    }
+    for (int l = 0; l < L; ++l)
+      if (z.slots[l].flight >= 0 && !z.integrator.running(l)) piece_done(l);
   }
 }
 

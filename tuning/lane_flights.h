@@ -14,9 +14,12 @@
 // batch, nor on the thread count of whoever calls.
 //
 // Supported: the embedded pairs (dp54, bs32) with error control and a plant
-// without actuator lag, no payload events (the scenario's included); otherwise
-// Supports() is false and callers fly one at a time. A scenario's disturbance
-// (held per interval) and sensor noise fly in lanes, bit-identical too.
+// without actuator lag; otherwise Supports() is false and callers fly one at
+// a time. A scenario's disturbance (held per interval), sensor noise and
+// payload events fly in lanes, bit-identical too: each lane carries its own
+// flight's payload, an event splits the lane's interval at its time as Step
+// does, and a tick whose lanes carry several payloads evaluates q'' once per
+// payload present.
 //
 //   if (LaneFlights::Supports(simulator)) {
 //     LaneFlights lanes(simulator, LaneFlights::DefaultLanes(), false);

@@ -271,9 +271,8 @@ std::vector<SimulationResult> PidTuningProblem::SimulateBatch(const Eigen::Matri
   const int plants = num_plants();
   const int threads = num_threads > 0 ? num_threads : omp_get_max_threads();
   std::vector<SimulationResult> runs(static_cast<size_t>(count) * plants);
-  // The cases that fly in lanes share the lane pool; the others (payload
-  // events, actuator lag, other integrators, or lanes() == 0) fly one at a
-  // time. Each flight's result is the same either way.
+  // The cases that fly in lanes share the lane pool; the others (actuator
+  // lag, other integrators, or lanes() == 0) fly one at a time. Each flight's result is the same either way.
   std::vector<int> in_lanes, single;
   for (int p = 0; p < plants; ++p) (FliesInLanes(p) ? in_lanes : single).push_back(p);
   if (!in_lanes.empty()) SimulatePool(x, threads, keep_trajectories, in_lanes, &runs);

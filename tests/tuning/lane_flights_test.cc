@@ -84,6 +84,26 @@ TEST(LaneFlights, EveryFlightIsBitIdenticalToFlyingItAlone) {
   ExpectLanesEqualAlone(seed, GainPanel(3, 21), LaneFlights::DefaultLanes(), false);
 }
 
+TEST(LaneFlights, PayloadEventsSplitALanesIntervalAsFlyingAloneDoes) {
+  // Events between samples, on a sample, two in one interval, a drop to no
+  // payload (one point mass fewer) and a pick-up from a payload carried at
+  // the start: each lane carries its own flight's payload, and flights that
+  // end early refill lanes, so ticks mix lanes before and after the events.
+  for (double start_kg : {0.0, 0.1}) {
+    Case c = MakeCase(3, start_kg, 5.0);
+    Scenario s = c.simulator.scenario();
+    s.payload_events = {{1.003, 0.08}, {2.0, 0.12}, {2.0004, 0.05}, {3.4567, 0.0}, {4.21, 0.15}};
+    const ClosedLoopSimulator with_events(c.params, c.simulator.plant_options(), s, c.simulator.options());
+    const Case events{c.params, with_events};
+    ASSERT_TRUE(LaneFlights::Supports(events.simulator));
+    SCOPED_TRACE("payload at the start " + std::to_string(start_kg) + " kg");
+    for (int lanes : {1, 5, LaneFlights::DefaultLanes()}) {
+      SCOPED_TRACE(std::to_string(lanes) + " lanes");
+      ExpectLanesEqualAlone(events, GainPanel(3, 21), lanes, lanes == 5);
+    }
+  }
+}
+
 TEST(LaneFlights, TheTailOfThePoolIsPackedIntoTheFirstLanes) {
   // 24 flights of different lengths (most diverge) in 16 lanes: once the
   // pool is empty, flights move down into freed lanes and the right-hand

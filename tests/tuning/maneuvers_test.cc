@@ -46,7 +46,7 @@ Scenario Maneuver(int which) {
     s.disturbance.gust_force_std_n = {0.3, 0.3, 0.1};
     s.sensor_noise.position_m = 0.005;
     s.sensor_noise.attitude_rad = 0.005;
-  } else if (which == 2) {  // a payload picked up at 1 s (flies one at a time)
+  } else if (which == 2) {  // a payload picked up at 1 s
     s.name = "pick-up";
     s.payload_events = {{1.0, 0.1}};
     s.sensor_noise.joints_rad = 0.002;
@@ -145,7 +145,7 @@ TEST(Maneuvers, AScenariosPayloadEventsAreTheSteppersOwn) {
   Scenario without = with;
   without.payload_events.clear();
   const ClosedLoopSimulator a(p, {}, with, {}), b(p, {}, without, {});
-  EXPECT_FALSE(LaneFlights::Supports(a));
+  EXPECT_TRUE(LaneFlights::Supports(a));  // payload events fly in lanes too
   EXPECT_TRUE(LaneFlights::Supports(b));
   CascadedPidController pa(PidGains::Named("set4", 3), p, {}), pb(PidGains::Named("set4", 3), p, {});
   const SimulationResult scheduled_by_scenario = a.Run(pa, true);
