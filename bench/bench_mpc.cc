@@ -80,7 +80,7 @@ nlohmann::json DefaultCaseVariants(const std::string& which) {
     c.mpc.options.offset_free = v.offset_free;
     const auto t0 = Clock::now();
     const std::clock_t cpu0 = std::clock();
-    const toolbox::MethodOutcome o = toolbox::RunMpcMethod({c, "", 1, 1, false});
+    const toolbox::MethodOutcome o = toolbox::RunMpcMethod({c, "", 1, 1, false, std::nullopt});
     const double cpu = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
     const double wall = Seconds(t0, Clock::now());
     const auto& m = o.result.metrics;

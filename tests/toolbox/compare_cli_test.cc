@@ -525,7 +525,9 @@ TEST(SeraCompare, SeedsRunEverySeededMethodAndGiveAVerdict) {
       ASSERT_FALSE(r["missed"].empty()) << r.dump();
       for (const auto& m : r["missed"]) {
         EXPECT_FALSE(m["text"].get<std::string>().empty()) << r.dump();
-        if (m["normalised"].is_number()) EXPECT_GT(m["normalised"].get<double>(), 1.0) << r.dump();
+        if (m["normalised"].is_number()) {
+          EXPECT_GT(m["normalised"].get<double>(), 1.0) << r.dump();
+        }
       }
       EXPECT_EQ(r["hypervolume"], 0.0) << r.dump();
     }

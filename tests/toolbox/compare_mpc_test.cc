@@ -112,7 +112,7 @@ TEST(CompareMpc, RotorForcesStayInThePidsBand) {
   ASSERT_TRUE(c.controller_options.rotor_band.has_value());
   const double f_max = c.controller_options.rotor_band->max_n;
   EXPECT_EQ(f_max, 8.54858);
-  const MethodOutcome o = RunMpcMethod({c, "", 1, 1, false});
+  const MethodOutcome o = RunMpcMethod({c, "", 1, 1, false, std::nullopt});
   ASSERT_EQ(o.result.status, tuning::SimulationStatus::kCompleted) << o.result.divergence_reason;
   const tuning::Trajectory& t = o.result.trajectory;
   EXPECT_GE(t.rotor_forces.minCoeff(), 0.0);
@@ -133,7 +133,7 @@ TEST(CompareMpc, ASolveForcedOverTheSampleTimeIsFlagged) {
   // takes tenths of a millisecond), and every QP is capped on top.
   c.mpc.options.relinearise_rad = 0.0;
   c.mpc.options.max_solve_s = 1e-12;
-  const MethodOutcome o = RunMpcMethod({c, "", 1, 1, false});
+  const MethodOutcome o = RunMpcMethod({c, "", 1, 1, false, std::nullopt});
   const nlohmann::json& rt = o.details["real_time"];
   ASSERT_GT(rt["solves"].get<int>(), 0);
   EXPECT_EQ(rt["solves_over_sample_time"], rt["solves"]);
@@ -142,7 +142,7 @@ TEST(CompareMpc, ASolveForcedOverTheSampleTimeIsFlagged) {
   ASSERT_TRUE(o.mpc_solve_ms.has_value());
   EXPECT_EQ(o.mpc_solve_ms->over_sample_time, o.mpc_solve_ms->solves);
   // At the configured 20 ms the same machine keeps real time on this hover.
-  const MethodOutcome normal = RunMpcMethod({ShortDefault(0.4), "", 1, 1, false});
+  const MethodOutcome normal = RunMpcMethod({ShortDefault(0.4), "", 1, 1, false, std::nullopt});
   EXPECT_EQ(normal.details["real_time"]["capped_solves"], 0);
 }
 
@@ -150,7 +150,7 @@ TEST(CompareMpc, TuningStaysWithinTheBudgetCountedAtTheProblem) {
   SimulationConfig c = ShortDefault(1.0);
   c.mpc.tune = true;
   const int budget = 13;  // 4 x (2 generations + 1) = 12 evaluations, and the flight
-  const MethodOutcome o = RunMpcMethod({c, "", budget, 2, false});
+  const MethodOutcome o = RunMpcMethod({c, "", budget, 2, false, std::nullopt});
   EXPECT_LE(o.simulations_spent, budget);
   EXPECT_EQ(o.simulations_spent, o.details["simulations"]["total"].get<std::int64_t>());
   EXPECT_EQ(o.details["simulations"]["tuner"].get<std::int64_t>(),
@@ -169,8 +169,8 @@ TEST(CompareMpc, TuningStaysWithinTheBudgetCountedAtTheProblem) {
 TEST(CompareMpc, TunedWeightsDoNotDependOnTheThreadCount) {
   SimulationConfig c = ShortDefault(0.6);
   c.mpc.tune = true;
-  const MethodOutcome one = RunMpcMethod({c, "", 13, 1, false});
-  const MethodOutcome two = RunMpcMethod({c, "", 13, 2, false});
+  const MethodOutcome one = RunMpcMethod({c, "", 13, 1, false, std::nullopt});
+  const MethodOutcome two = RunMpcMethod({c, "", 13, 2, false, std::nullopt});
   EXPECT_EQ(one.details["weights"], two.details["weights"]);
   EXPECT_EQ(one.details["goals"], two.details["goals"]);
 }
@@ -180,7 +180,8 @@ TEST(CompareMpc, ATunedMpcIsASeededMethodAndEachSeedTunesAfresh) {
   EXPECT_FALSE(IsSeededMethod("mpc", c));  // manual weights: one flight, nothing drawn
   c.mpc.tune = true;
   EXPECT_TRUE(IsSeededMethod("mpc", c));
-  CompareContext first{c, "", 13, 2, false}, again{c, "", 13, 1, false}, second{c, "", 13, 2, false};
+  CompareContext first{c, "", 13, 2, false, std::nullopt}, again{c, "", 13, 1, false, std::nullopt},
+      second{c, "", 13, 2, false, std::nullopt};
   first.seed = 7, again.seed = 7, second.seed = 8;
   const MethodOutcome a = RunMpcMethod(first), b = RunMpcMethod(again), other = RunMpcMethod(second);
   EXPECT_EQ(a.details["weights"], b.details["weights"]);  // the seed decides, not the threads
@@ -192,7 +193,7 @@ TEST(CompareMpc, ABudgetBelowTheTunedMinimumIsRefusedNamingIt) {
   c.mpc.tune = true;
   EXPECT_EQ(MpcMinimumBudget(c).simulations, 5);
   try {
-    RunMpcMethod({c, "", 4, 1, false});
+    RunMpcMethod({c, "", 4, 1, false, std::nullopt});
     FAIL() << "a budget of 4 cannot tune";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("--budget: mpc (mpc.tune: true) needs at least 5 simulations"),
