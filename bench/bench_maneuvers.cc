@@ -1,7 +1,7 @@
 // A multi-scenario tuning's workload (issue 21): one generation of
 // examples/configs/maneuvers.yaml (6 maneuvers, so 6 flight cases per gain
-// set; the pick-up flies one at a time because its payload event splits a
-// sample, the others in SIMD lanes), its generation-0 population flown
+// set, all in SIMD lanes, the pick-up's payload event splitting its lane's
+// sample interval), its generation-0 population flown
 //   - as the tuner flies a generation (PidTuningProblem::SimulateBatch) on 1
 //     and 2 threads: wall time and flights per second;
 //   - case by case in lanes on 1 thread (LaneFlights::FlyPool): the lanes'

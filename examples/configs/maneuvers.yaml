@@ -24,9 +24,9 @@
 #
 # The goals are the default ones (tracking and smoothness soft; overshoot,
 # settling, tracking start, position deviation, tilt, rotor band hard).
-# A payload pick-up scenario flies one candidate at a time (its payload event
-# splits a sample interval); the others fly in SIMD lanes. The front does not
-# depend on the thread or lane count.
+# Every maneuver flies in SIMD lanes, the pick-up too (its payload event
+# splits the lane's sample interval, as flying alone does). The front does
+# not depend on the thread or lane count.
 tuning:
   population: 60
   generations: 50
