@@ -549,11 +549,14 @@ TuneCaseResult TuneCase(const SimulationConfig& config, const TuneCaseSettings& 
   TuneCaseResult result = PrepareTuneCase(config, settings);
   Nsga2Run run(TuneRunSpec(config, settings, result, out));  // checkpoint and folder claimed before the run
   ComputeTuneCase(settings, run, result);
+  // The plots need only the front: gnuplot draws them while the held-out
+  // check flies (a separate process, so it takes a core the flights leave).
+  std::future<void> plots = DrawTunePlotsInBackground(result);
   const bool stopped = settings.stop_requested && settings.stop_requested->load();
   if (settings.validate_held_out && !result.front.empty() && !stopped)
     result.held_out_wall_time_s = WallSeconds([&] { CheckHeldOut(config, settings, result); });
   if (!stopped) result.linear_stability_wall_time_s = WallSeconds([&] { ScoreLinearStability(result); });
-  WriteTuneCase(config, result);
+  WriteTuneCase(config, result, &plots);
   result.checkpoint_error = run.CheckpointError();
   return result;
 }

@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <future>
 #include <memory>
 #include <optional>
 #include <string>
@@ -167,8 +168,15 @@ inline constexpr int kStabilityCases = 8;
 /// Sets every front row's spectral_radius (sera analyze's linearisation).
 void ScoreLinearStability(TuneCaseResult& result);
 /// Step 4: writes config.yaml, pareto.csv, summary.json and the plots into
-/// result.out_dir; records in result whether the plots were drawn.
-void WriteTuneCase(const SimulationConfig& config, TuneCaseResult& result);
+/// result.out_dir; records in result whether the plots were drawn. With
+/// plots from DrawTunePlotsInBackground, it waits for those instead of
+/// drawing them.
+void WriteTuneCase(const SimulationConfig& config, TuneCaseResult& result, std::future<void>* plots = nullptr);
+/// The plots of a computed case (pareto.png, responses.png) drawn on another
+/// thread: they need only what step 3 computed, so TuneCase draws them while
+/// it flies the held-out check. The task reads the front and writes only
+/// result.plotted and result.plot_note; `result` must outlive it.
+std::future<void> DrawTunePlotsInBackground(TuneCaseResult& result);
 
 /// The warm-start individuals of a configuration's tuning.initial_population
 /// (a gains CSV such as a pareto.csv, or a comma list of set names), as

@@ -207,7 +207,7 @@ nlohmann::json SummaryJson(const SimulationConfig& config, const TuneCaseResult&
       {"linear_stability", result.linear_stability_wall_time_s},
       {"note", "this session: the three nsga2_ parts add up to wall_time_s (the solver's time); the flights before "
                "and after the run, the held-out check and the front's linearised stability are outside it; "
-               "writing the files and drawing the plots come after summary.json"}};
+               "writing the files comes after summary.json; the plots are drawn beside the held-out check"}};
   json["front_size"] = result.front.size();
   json["front_rows_meeting_hard_goals"] = std::count_if(result.front.begin(), result.front.end(),
                                                         [](const ScoredGains& s) { return s.meets_hard_goals(); });
@@ -279,7 +279,11 @@ void WriteTunePlots(TuneCaseResult& result) {
 
 }  // namespace
 
-void WriteTuneCase(const SimulationConfig& config, TuneCaseResult& result) {
+std::future<void> DrawTunePlotsInBackground(TuneCaseResult& result) {
+  return std::async(std::launch::async, [&result] { WriteTunePlots(result); });
+}
+
+void WriteTuneCase(const SimulationConfig& config, TuneCaseResult& result, std::future<void>* plots) {
   const std::string config_yaml = ResolvedConfigYaml(config);
   ReplaceFileAtomically(result.out_dir / "config.yaml", config_yaml);
   CsvTable table(ParetoColumns(*result.problem));
@@ -287,7 +291,11 @@ void WriteTuneCase(const SimulationConfig& config, TuneCaseResult& result) {
   const std::string pareto_csv = table.ToString();
   ReplaceFileAtomically(result.out_dir / "pareto.csv", pareto_csv);
   WriteJsonFile(result.out_dir / "summary.json", SummaryJson(config, result, config_yaml, pareto_csv));
-  WriteTunePlots(result);
+  if (plots != nullptr && plots->valid()) {
+    plots->get();
+  } else {
+    WriteTunePlots(result);
+  }
 }
 
 }  // namespace sera::toolbox
