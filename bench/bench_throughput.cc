@@ -36,6 +36,7 @@
 #include "bench/bench_common.h"
 #include "sera/models/aerial_manipulator.h"
 #include "sera/models/fixed_link_dynamics.h"
+#include "sera/models/fixed_link_lanes.h"
 #include "sera/solvers/embedded_rk_lanes.h"
 #include "sera/solvers/random_stream.h"
 #include "sera/toolbox/config/simulation_config.h"
@@ -147,6 +148,33 @@ double LaneRightHandSideNs(const toolbox::SimulationConfig& config, int lanes) {
          lanes;
 }
 
+// Nanoseconds per call of each instruction set's right-hand-side kernel
+// (models::lanes::Available(), bit-identical to each other) over the first
+// `count` of 16 lanes, count 1, 2, 4, 8, 16, at the same states: what a tick
+// with few lanes costs in a batch of each width (a batch is paid whole).
+nlohmann::json KernelNsPerCall(const toolbox::SimulationConfig& config) {
+  constexpr int kLanes = 16;
+  const models::FixedLinkDynamics dynamics(config.plant);
+  const int dofs = static_cast<int>(config.scenario.initial_q.size()), inputs = dofs - 2;
+  solvers::LaneValues q(dofs * kLanes), qd(dofs * kLanes, 0.1), w(inputs * kLanes, 0.0), qdd(dofs * kLanes);
+  for (int i = 0; i < dofs; ++i)
+    for (int l = 0; l < kLanes; ++l) q[i * kLanes + l] = config.scenario.initial_q[i] + 1e-3 * l;
+  for (int l = 0; l < kLanes; ++l) w[l] = config.plant.total_mass_kg() * config.plant.gravity_mps2;
+  const auto points = dynamics.points();
+  nlohmann::json out;
+  for (const models::lanes::InstructionSet& set : models::lanes::Available()) {
+    nlohmann::json per_count;
+    for (int count : {1, 2, 4, 8, 16})
+      per_count[std::to_string(count)] = NanosecondsPer(20000, [&](int) {
+        q[0] += 1e-12;
+        set.kernel(config.plant, points.data(), static_cast<int>(points.size()), q.data(), qd.data(), w.data(),
+                   qdd.data(), kLanes, count, nullptr);
+      });
+    out[set.name] = {{"batch_width", set.width}, {"ns_per_call_by_lanes", per_count}};
+  }
+  return out;
+}
+
 // --pool-only: the 1-thread pool `repeats` times, then its lane use and the
 // arithmetic limit (as main's arithmetic_limit), as one JSON object.
 int PoolOnly(int repeats, int population, std::uint64_t seed) {
@@ -206,6 +234,8 @@ int main(int argc, char** argv) {
       {"arithmetic_limit", "the pool_1_thread lane evaluations (lane_use.running) at the bare right-hand side's "
                            "cost in as many lanes, measured in this run: the most flights per second per core "
                            "an integrator with free stages, controller and metrics could reach"},
+      {"right_hand_side_kernels", "each instruction set's kernel (bit-identical to the others), ns per call over the "
+                                  "first 1, 2, 4, 8 or 16 of 16 lanes: a batch is paid whole"},
       {"ratios", "quotients of median wall times in this run (a speed-up), not of flights per second per core"},
       {"independent_rk4_1_thread.completed_flights",
        "may differ from sera's count: the reference stops a flight only for tilt, position and non-finite states, "
@@ -272,6 +302,7 @@ int main(int argc, char** argv) {
                                    {"seconds", limit_s},
                                    {"flights_per_s_per_core", population / limit_s},
                                    {"limit_over_pool_1_thread", population / limit_s / measured}};
+    results["right_hand_side_kernels"] = KernelNsPerCall(config);
   }
   // The independent reference.
   {
