@@ -8,6 +8,7 @@
 //   EXPECT_THAT(sera::testing::ReadText(dir / "report.md"), HasSubstr("..."));
 
 #include <cstdlib>
+#include <stdlib.h>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -23,6 +24,19 @@ inline std::filesystem::path FreshDir(const std::string& name) {
   const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) / name;
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
+  return dir;
+}
+
+/// A folder of the temporary tree for this test process alone, made once
+/// (mkdtemp). A name made of the process id is not enough: ids are reused,
+/// and an earlier test process's runs left under it would be refused by the
+/// output rule.
+inline const std::string& ProcessDir() {
+  static const std::string dir = [] {
+    std::string pattern = ::testing::TempDir() + "/sera_test_XXXXXX";
+    if (::mkdtemp(pattern.data()) == nullptr) ADD_FAILURE() << "mkdtemp " << pattern << " failed";
+    return pattern;
+  }();
   return dir;
 }
 

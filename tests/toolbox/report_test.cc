@@ -29,7 +29,7 @@ using sera::testing::SeraArgv;
 const std::string kEvil = "ev'il\" ; $(touch pwned) | <b>x</b> & </script><script>alert(1)</script>";
 
 std::string ReportScratch(const std::string& name) {
-  return ::testing::TempDir() + "/sera" + std::to_string(::getpid()) + "_report_" + name;
+  return sera::testing::ProcessDir() + "/report_" + name;
 }
 
 void WriteText(const std::filesystem::path& path, const std::string& text) { std::ofstream(path) << text; }

@@ -27,7 +27,7 @@ using sera::testing::ReadText;
 // A scratch path of this process: suites running at once (two checkouts, a
 // developer beside CI) never share a run folder or its lock.
 std::string Scratch(const std::string& name) {
-  return ::testing::TempDir() + "/sera" + std::to_string(::getpid()) + "_" + name;
+  return sera::testing::ProcessDir() + "/" + name;
 }
 
 using sera::testing::CliRun;

@@ -25,7 +25,7 @@ using sera::testing::ReadText;
 using sera::testing::Sera;
 
 std::string ValidateScratch(const std::string& name) {
-  return ::testing::TempDir() + "/sera" + std::to_string(::getpid()) + "_" + name;
+  return sera::testing::ProcessDir() + "/" + name;
 }
 
 // Two short maneuvers, one with a gust and noise, 3 realisations, a small NSGA-II.
