@@ -17,7 +17,7 @@
 // from one run on a quiet machine.
 //
 // Usage: bench_throughput [repeats=3] [population=120] [rk4_steps=4] [seed=1]
-//        bench_throughput --pool-only [repeats=3] [population=120] [seed=1]
+//        bench_throughput --pool-only [repeats=3] [population=120] [seed=1] [lanes=0: the default]
 // --pool-only flies the 1-thread pool alone, `repeats` times, and prints its
 // median wall time and the arithmetic limit measured in the same run (for a
 // profiler: nothing else runs).
@@ -177,10 +177,11 @@ nlohmann::json KernelNsPerCall(const toolbox::SimulationConfig& config) {
 
 // --pool-only: the 1-thread pool `repeats` times, then its lane use and the
 // arithmetic limit (as main's arithmetic_limit), as one JSON object.
-int PoolOnly(int repeats, int population, std::uint64_t seed) {
+int PoolOnly(int repeats, int population, std::uint64_t seed, int lanes_asked) {
   const toolbox::SimulationConfig config = toolbox::DefaultSimulationConfig();
   tuning::PidTuningProblem problem = toolbox::MakeTuningProblem(config);
   const Eigen::MatrixXd x = Population(config, problem, population, seed);
+  if (lanes_asked > 0) problem.set_lanes(lanes_asked);
   const int lanes = problem.lanes();
   std::vector<double> wall;
   std::vector<tuning::SimulationResult> runs;
@@ -208,13 +209,15 @@ int PoolOnly(int repeats, int population, std::uint64_t seed) {
 
 int main(int argc, char** argv) {
   if (argc > 1 && std::string(argv[1]) == "--help") {
-    std::cout << "usage: bench_throughput [repeats=3] [population=120] [rk4_steps=4] [seed=1]\n";
+    std::cout << "usage: bench_throughput [repeats=3] [population=120] [rk4_steps=4] [seed=1]\n"
+                 "       bench_throughput --pool-only [repeats=3] [population=120] [seed=1] [lanes=0: the default]\n";
     return 0;
   }
   auto arg = [&](int i, long fallback, long lo, long hi) { return bench::Argument(argc, argv, i, fallback, lo, hi); };
   if (argc > 1 && std::string(argv[1]) == "--pool-only") return PoolOnly(static_cast<int>(arg(2, 3, 1, 1000)),
                                                                          static_cast<int>(arg(3, 120, 2, 10000)),
-                                                                         static_cast<std::uint64_t>(arg(4, 1, 0, 1L << 40)));
+                                                                         static_cast<std::uint64_t>(arg(4, 1, 0, 1L << 40)),
+                                                                         static_cast<int>(arg(5, 0, 0, 64)));
   const int repeats = static_cast<int>(arg(1, 3, 1, 100));
   const int population = static_cast<int>(arg(2, 120, 2, 10000));
   const int rk4_steps = static_cast<int>(arg(3, 4, 1, 1000));

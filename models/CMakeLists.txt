@@ -10,21 +10,25 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
   set(sera_lanes_x86 1)
 else()
   list(REMOVE_ITEM sera_models_sources ${CMAKE_CURRENT_SOURCE_DIR}/fixed_link_lanes_avx2.cc
-       ${CMAKE_CURRENT_SOURCE_DIR}/fixed_link_lanes_avx512.cc)
+       ${CMAKE_CURRENT_SOURCE_DIR}/fixed_link_lanes_avx512.cc ${CMAKE_CURRENT_SOURCE_DIR}/fixed_link_torque_lanes_avx2.cc
+       ${CMAKE_CURRENT_SOURCE_DIR}/fixed_link_torque_lanes_avx512.cc)
 endif()
 add_library(sera_models ${sera_models_sources})
-sera_library(sera_models models PRIVATE_HEADERS fixed_link_terms-inl.h fixed_link_lanes.h)
+sera_library(sera_models models PRIVATE_HEADERS fixed_link_terms-inl.h fixed_link_lanes.h yaw_range.h)
 target_link_libraries(sera_models PUBLIC Eigen3::Eigen)
 # xsimd (header-only, default include path) is used by the right-hand side's
 # translation units only: not part of the installed interface.
 target_compile_definitions(sera_models PRIVATE SERA_LANES_X86=${sera_lanes_x86})
 # No FMA contraction anywhere in the right-hand side, so that every lane is
 # bit-identical to the scalar path whatever flags a user adds.
-set_source_files_properties(fixed_link_dynamics.cc fixed_link_lanes_baseline.cc
-  PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+# The allocation's feasibility test has a second form beside YawRange
+# (yaw_range.h) that must decide alike whatever flags a user adds.
+set_source_files_properties(fixed_link_dynamics.cc fixed_link_lanes_baseline.cc fixed_link_torque_lanes_baseline.cc
+  control_allocation.cc PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
 if(sera_lanes_x86)
-  set_source_files_properties(fixed_link_lanes_avx2.cc PROPERTIES COMPILE_OPTIONS "-mavx2;-ffp-contract=off")
+  set_source_files_properties(fixed_link_lanes_avx2.cc fixed_link_torque_lanes_avx2.cc
+    PROPERTIES COMPILE_OPTIONS "-mavx2;-ffp-contract=off")
   # GCC 12 warns inside its own AVX-512 intrinsics (_mm512_undefined_pd).
-  set_source_files_properties(fixed_link_lanes_avx512.cc PROPERTIES COMPILE_OPTIONS
+  set_source_files_properties(fixed_link_lanes_avx512.cc fixed_link_torque_lanes_avx512.cc PROPERTIES COMPILE_OPTIONS
     "-mavx512f;-mfma;-ffp-contract=off;-Wno-uninitialized;-Wno-maybe-uninitialized")
 endif()

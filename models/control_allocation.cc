@@ -5,23 +5,11 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "sera/models/yaw_range.h"
+
 namespace sera::models {
-namespace {
+namespace allocation {
 
-// The allocation's parts, per rotor: f = t + s a_i + k y_i must lie in [lo, hi].
-struct Parts {
-  Eigen::Vector4d a, y;
-  double t0, lo, hi;
-};
-
-struct Interval {
-  double lo = 0.0, hi = 1.0;
-  bool empty() const { return lo > hi; }
-};
-
-// The yaw fractions k in [0, 1] for which some collective t fits the box at
-// roll/pitch fraction s: for every pair of rotors i, j,
-// (lo - s a_i - k y_i) <= (hi - s a_j - k y_j).
 Interval YawRange(const Parts& p, double s) {
   Interval k;
   for (int i = 0; i < 4; ++i) {
@@ -35,6 +23,42 @@ Interval YawRange(const Parts& p, double s) {
   }
   return k;
 }
+
+YawPairs::YawPairs(const Parts& p) : width_(p.hi - p.lo) {
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) {
+      if (i == j) continue;  // d = 0, rhs = hi - lo >= 0: never empties the range
+      const double d = p.y[j] - p.y[i], c = p.a[i] - p.a[j];
+      if (d > 0.0) {
+        upper_[uppers_++] = {d, c};
+      } else if (d < 0.0) {
+        lower_[lowers_++] = {d, c};
+      } else {
+        level_[levels_++] = c;  // d = 0 (or NaN): YawRange's last branch
+      }
+    }
+}
+
+// Each pair's quotient as YawRange forms it, (hi - lo) + s c over d; the
+// range is the least quotient over d > 0 down to the largest over d < 0 (a
+// NaN quotient ignored, as std::min and std::max ignore it there), which do
+// not depend on the order the pairs come in.
+bool YawPairs::Empty(double s) const {
+  for (int n = 0; n < levels_; ++n)
+    if (width_ + s * level_[n] < 0.0) return true;
+  double hi = 1.0, lo = 0.0;
+  for (int n = 0; n < uppers_; ++n) hi = std::min(hi, (width_ + s * upper_[n].c) / upper_[n].d);
+  for (int n = 0; n < lowers_; ++n) lo = std::max(lo, (width_ + s * lower_[n].c) / lower_[n].d);
+  return lo > hi;
+}
+
+}  // namespace allocation
+
+namespace {
+using allocation::Interval;
+using allocation::Parts;
+using allocation::YawPairs;
+using allocation::YawRange;
 
 // Lowest and highest collective over the yaw fractions in k: L(k) =
 // max_i(lo - s a_i - k y_i) is convex and U(k) = min_i(hi - ...) concave,
@@ -128,10 +152,13 @@ Allocation ControlAllocator::Priority(const Eigen::Vector4d& w, const Eigen::Vec
   // s: bisection on the convex feasible set, which holds s = 0 (k = 0).
   double s = 1.0;
   if (YawRange(p, 1.0).empty()) {
+    const YawPairs pairs(p);
     double feasible = 0.0, infeasible = 1.0;
     for (int it = 0; it < 60; ++it) {
       const double mid = 0.5 * (feasible + infeasible);
-      (YawRange(p, mid).empty() ? infeasible : feasible) = mid;
+      // Adjacent doubles: every iteration left would find mid again.
+      if (mid == feasible || mid == infeasible) break;
+      (pairs.Empty(mid) ? infeasible : feasible) = mid;
     }
     s = feasible;
   }

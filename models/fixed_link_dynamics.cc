@@ -61,4 +61,24 @@ void FixedLinkDynamics::InverseDynamics(const double* q, const double* qd, const
   lanes::Widest().inverse_dynamics(parameters_, points_.data(), num_points_, q, qd, qdd, force, euler);
 }
 
+void FixedLinkDynamics::InverseDynamicsLanes(const double* q, const double* qd, const double* qdd, double* force,
+                                             double* euler_sin, double* euler_cos, int lanes, int count) const {
+  lanes::Widest().inverse_dynamics_lanes(parameters_, points_.data(), num_points_, q, qd, qdd, force, euler_sin,
+                                         euler_cos, lanes, std::min(count, lanes));
+}
+
+bool FixedLinkDynamics::SameModel(const FixedLinkDynamics& other) const {
+  const AerialManipulatorParameters &a = parameters_, &b = other.parameters_;
+  if (a.body_mass_kg != b.body_mass_kg || a.body_inertia_diag_kgm2 != b.body_inertia_diag_kgm2 ||
+      a.rotor_arm_length_m != b.rotor_arm_length_m || a.thrust_factor != b.thrust_factor ||
+      a.drag_factor != b.drag_factor || a.payload_kg != b.payload_kg || a.gravity_mps2 != b.gravity_mps2 ||
+      a.links.size() != b.links.size())
+    return false;
+  for (size_t i = 0; i < a.links.size(); ++i)
+    if (a.links[i].length_m != b.links[i].length_m || a.links[i].mass_kg != b.links[i].mass_kg ||
+        a.links[i].inertia_diag_kgm2 != b.links[i].inertia_diag_kgm2)
+      return false;
+  return true;  // the points follow from the parameters
+}
+
 }  // namespace sera::models

@@ -73,6 +73,16 @@ class FixedLinkDynamics {
   };
   void InverseDynamics(const double* q, const double* qd, const double* qdd, double* force,
                        EulerSinCos* euler) const;
+  /// InverseDynamics for `lanes` states side by side (the layout of
+  /// AccelerationLanes), lanes [0, count) only, rounded up to whole batches:
+  /// bit-identical lane by lane to InverseDynamics. euler_sin and euler_cos
+  /// (3 values per lane in the same layout) take the Euler angles' sines and
+  /// cosines, or are both null.
+  void InverseDynamicsLanes(const double* q, const double* qd, const double* qdd, double* force, double* euler_sin,
+                            double* euler_cos, int lanes, int count) const;
+  /// Whether `other` computes exactly what this does: the same parameters,
+  /// compared value for value (so both give the same bits).
+  bool SameModel(const FixedLinkDynamics& other) const;
   const AerialManipulatorParameters& parameters() const { return parameters_; }
   /// The arm's point masses (link CoGs, then the payload if any).
   std::span<const ArmPoint> points() const { return {points_.data(), static_cast<size_t>(num_points_)}; }

@@ -29,6 +29,13 @@ using ScalarInverseDynamics = void (*)(const AerialManipulatorParameters& parame
                                        int num_points, const double* q, const double* qd, const double* qdd,
                                        double* force, FixedLinkDynamics::EulerSinCos* euler);
 
+/// InverseDynamics for lanes [0, count) of `lanes`, in the layout of Kernel;
+/// euler_sin, euler_cos: 3 values per lane (the Euler angles' sines and
+/// cosines the terms took), or both null.
+using InverseDynamicsLanes = void (*)(const AerialManipulatorParameters& parameters, const ArmPoint* points,
+                                      int num_points, const double* q, const double* qd, const double* qdd,
+                                      double* force, double* euler_sin, double* euler_cos, int lanes, int count);
+
 struct InstructionSet {
   const char* name;  ///< "sse2", "avx2", "avx512f" (xsimd's names)
   int width;         ///< doubles per batch
@@ -39,7 +46,20 @@ struct InstructionSet {
   /// The scalar path, Widest()'s: bit-identical in every set (tested).
   ScalarAcceleration acceleration;
   ScalarInverseDynamics inverse_dynamics;
+  /// The inverse dynamics in lanes, bit-identical lane by lane to the scalar one.
+  InverseDynamicsLanes inverse_dynamics_lanes;
 };
+
+/// Each set's InverseDynamicsLanes (fixed_link_torque_lanes_<isa>.cc).
+void InverseDynamicsLanesBaseline(const AerialManipulatorParameters& parameters, const ArmPoint* points,
+                                  int num_points, const double* q, const double* qd, const double* qdd, double* force,
+                                  double* euler_sin, double* euler_cos, int lanes, int count);
+void InverseDynamicsLanesAvx2(const AerialManipulatorParameters& parameters, const ArmPoint* points, int num_points,
+                              const double* q, const double* qd, const double* qdd, double* force, double* euler_sin,
+                              double* euler_cos, int lanes, int count);
+void InverseDynamicsLanesAvx512(const AerialManipulatorParameters& parameters, const ArmPoint* points,
+                                int num_points, const double* q, const double* qd, const double* qdd, double* force,
+                                double* euler_sin, double* euler_cos, int lanes, int count);
 
 /// The build's baseline (SSE2 on x86-64, xsimd's default elsewhere).
 InstructionSet Baseline();

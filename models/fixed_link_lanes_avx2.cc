@@ -7,7 +7,7 @@ namespace sera::models::lanes {
 
 InstructionSet Avx2() {
   return {xsimd::default_arch::name(), static_cast<int>(xsimd::batch<double>::size), &AccelerationLanesKernel,
-          &SinCosValues, &AccelerationKernel, &InverseDynamicsKernel};
+          &SinCosValues, &AccelerationKernel, &InverseDynamicsKernel, &InverseDynamicsLanesAvx2};
 }
 
 }  // namespace sera::models::lanes

@@ -8,7 +8,7 @@ namespace sera::models::lanes {
 
 InstructionSet Avx512() {
   return {xsimd::default_arch::name(), static_cast<int>(xsimd::batch<double>::size), &AccelerationLanesKernel,
-          &SinCosValues, &AccelerationKernel, &InverseDynamicsKernel};
+          &SinCosValues, &AccelerationKernel, &InverseDynamicsKernel, &InverseDynamicsLanesAvx512};
 }
 
 }  // namespace sera::models::lanes

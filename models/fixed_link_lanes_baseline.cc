@@ -12,7 +12,7 @@ InstructionSet Avx512();  // fixed_link_lanes_avx512.cc, compiled with -mavx512f
 
 InstructionSet Baseline() {
   return {xsimd::default_arch::name(), static_cast<int>(xsimd::batch<double>::size), &AccelerationLanesKernel,
-          &SinCosValues, &AccelerationKernel, &InverseDynamicsKernel};
+          &SinCosValues, &AccelerationKernel, &InverseDynamicsKernel, &InverseDynamicsLanesBaseline};
 }
 
 std::vector<InstructionSet> Available() {

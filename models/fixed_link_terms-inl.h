@@ -410,38 +410,73 @@ void ForLinkCount(int n, F&& f) {
 }
 
 // force = M q'' + C q' + G, with M's blocks as in Accelerate (see
-// FixedLinkDynamics::InverseDynamics); euler: null, or the Euler angles'
-// sines and cosines the terms took.
-template <int N>
-void InverseDynamicsOf(const AerialManipulatorParameters& par, const ArmPoint* points, int num_points, const double* q,
-                       const double* qd, const double* qdd, double* force, FixedLinkDynamics::EulerSinCos* euler) {
+// FixedLinkDynamics::InverseDynamics); euler_sin, euler_cos: null, or where
+// the Euler angles' sines and cosines the terms took go (3 values each).
+template <typename T, int N>
+void InverseDynamicsOf(const AerialManipulatorParameters& par, const ArmPoint* points, int num_points, const T* q,
+                       const T* qd, const T* qdd, T* force, T* euler_sin, T* euler_cos) {
   constexpr int D = 3 + N;
-  Blocks<double, N> blocks;
-  ComputeBlocks<double, N>(par, q, qd, points, num_points, blocks);
-  const Terms<double, N>& t = blocks.t;
+  Blocks<T, N> blocks;
+  ComputeBlocks<T, N>(par, q, qd, points, num_points, blocks);
+  const Terms<T, N>& t = blocks.t;
   const auto& cm = blocks.cm;
   const auto& b = blocks.b;
   // Body-frame translational acceleration R^T p'' and the rest x.
-  const Vec3T<double> p_body{t.rot[0][0] * qdd[0] + t.rot[1][0] * qdd[1] + t.rot[2][0] * qdd[2],
-                    t.rot[0][1] * qdd[0] + t.rot[1][1] * qdd[1] + t.rot[2][1] * qdd[2],
-                    t.rot[0][2] * qdd[0] + t.rot[1][2] * qdd[1] + t.rot[2][2] * qdd[2]};
-  const double* x = qdd + 3;
-  Vec3T<double> translational = t.mass_total * p_body + t.h_v;  // body frame, then R
-  for (int i = 0; i < D; ++i) translational = translational + x[i] * Vec3T<double>{cm[0][i], cm[1][i], cm[2][i]};
+  const Vec3T<T> p_body{t.rot[0][0] * qdd[0] + t.rot[1][0] * qdd[1] + t.rot[2][0] * qdd[2],
+                        t.rot[0][1] * qdd[0] + t.rot[1][1] * qdd[1] + t.rot[2][1] * qdd[2],
+                        t.rot[0][2] * qdd[0] + t.rot[1][2] * qdd[1] + t.rot[2][2] * qdd[2]};
+  const T* x = qdd + 3;
+  Vec3T<T> translational = t.mass_total * p_body + t.h_v;  // body frame, then R
+  for (int i = 0; i < D; ++i) translational = translational + x[i] * Vec3T<T>{cm[0][i], cm[1][i], cm[2][i]};
   for (int i = 0; i < 3; ++i)
     force[i] = t.rot[i][0] * translational.x + t.rot[i][1] * translational.y + t.rot[i][2] * translational.z;
   force[2] += t.mass_total * par.gravity_mps2;
-  if (euler) {
-    for (int i = 0; i < 3; ++i) euler->sin[i] = t.euler_sin[i], euler->cos[i] = t.euler_cos[i];
+  if (euler_sin) {
+    for (int i = 0; i < 3; ++i) euler_sin[i] = t.euler_sin[i], euler_cos[i] = t.euler_cos[i];
   }
-  const Vec3T<double> angular = t.h_w + t.g_w;
-  double rest[D];
+  const Vec3T<T> angular = t.h_w + t.g_w;
+  T rest[D];
   for (int j = 0; j < 3; ++j) rest[j] = t.qm[0][j] * angular.x + t.qm[1][j] * angular.y + t.qm[2][j] * angular.z;
   for (int k = 0; k < N; ++k) rest[3 + k] = t.h_eta[k] + t.g_eta[k];
   for (int i = 0; i < D; ++i) {
-    double sum = rest[i] + cm[0][i] * p_body.x + cm[1][i] * p_body.y + cm[2][i] * p_body.z;
+    T sum = rest[i] + cm[0][i] * p_body.x + cm[1][i] * p_body.y + cm[2][i] * p_body.z;
     for (int j = 0; j < D; ++j) sum += b[i][j] * x[j];
     force[3 + i] = sum;
+  }
+}
+
+// InverseDynamicsOf for lanes [0, count) of `lanes` side by side (the layout
+// of AccelerateLanes; euler_sin and euler_cos: 3 values per lane, or null),
+// whole batches, then the rest one by one.
+template <typename Batch, int N>
+void InverseDynamicsLanes(const AerialManipulatorParameters& par, const ArmPoint* points, int num_points,
+                          const double* q, const double* qd, const double* qdd, double* force, double* euler_sin,
+                          double* euler_cos, int lanes, int count) {
+  constexpr int kBatch = static_cast<int>(Batch::size);
+  constexpr int D = kBaseDofs + N;
+  int l = 0;
+  for (; l + kBatch <= lanes && l < count; l += kBatch) {
+    Batch bq[D], bqd[D], bqdd[D], bforce[D], bsin[3], bcos[3];
+    for (int i = 0; i < D; ++i) {
+      bq[i] = Batch::load_unaligned(q + i * lanes + l);
+      bqd[i] = Batch::load_unaligned(qd + i * lanes + l);
+      bqdd[i] = Batch::load_unaligned(qdd + i * lanes + l);
+    }
+    InverseDynamicsOf<Batch, N>(par, points, num_points, bq, bqd, bqdd, bforce, bsin, bcos);
+    for (int i = 0; i < D; ++i) bforce[i].store_unaligned(force + i * lanes + l);
+    if (euler_sin)
+      for (int i = 0; i < 3; ++i) {
+        bsin[i].store_unaligned(euler_sin + i * lanes + l);
+        bcos[i].store_unaligned(euler_cos + i * lanes + l);
+      }
+  }
+  for (; l < lanes && l < count; ++l) {
+    double sq[D], sqd[D], sqdd[D], sforce[D], ssin[3], scos[3];
+    for (int i = 0; i < D; ++i) sq[i] = q[i * lanes + l], sqd[i] = qd[i * lanes + l], sqdd[i] = qdd[i * lanes + l];
+    InverseDynamicsOf<double, N>(par, points, num_points, sq, sqd, sqdd, sforce, ssin, scos);
+    for (int i = 0; i < D; ++i) force[i * lanes + l] = sforce[i];
+    if (euler_sin)
+      for (int i = 0; i < 3; ++i) euler_sin[i * lanes + l] = ssin[i], euler_cos[i * lanes + l] = scos[i];
   }
 }
 
@@ -458,7 +493,11 @@ inline void InverseDynamicsKernel(const AerialManipulatorParameters& par, const 
                                   const double* q, const double* qd, const double* qdd, double* force,
                                   FixedLinkDynamics::EulerSinCos* euler) {
   ForLinkCount(par.num_links(),
-               [&](auto n) { InverseDynamicsOf<decltype(n)::value>(par, points, num_points, q, qd, qdd, force, euler); });
+               [&](auto n) {
+                 InverseDynamicsOf<double, decltype(n)::value>(par, points, num_points, q, qd, qdd, force,
+                                                               euler ? euler->sin : nullptr,
+                                                               euler ? euler->cos : nullptr);
+               });
 }
 
 // The lane kernel of this translation unit's instruction set.
@@ -468,6 +507,15 @@ inline void AccelerationLanesKernel(const AerialManipulatorParameters& par, cons
   ForLinkCount(par.num_links(), [&](auto n) {
     AccelerateLanes<xsimd::batch<double>, decltype(n)::value>(par, points, num_points, q, qd, w, qdd, lanes, count,
                                                               external);
+  });
+}
+
+inline void InverseDynamicsLanesKernel(const AerialManipulatorParameters& par, const ArmPoint* points,
+                                       int num_points, const double* q, const double* qd, const double* qdd,
+                                       double* force, double* euler_sin, double* euler_cos, int lanes, int count) {
+  ForLinkCount(par.num_links(), [&](auto n) {
+    InverseDynamicsLanes<xsimd::batch<double>, decltype(n)::value>(par, points, num_points, q, qd, qdd, force,
+                                                                   euler_sin, euler_cos, lanes, count);
   });
 }
 

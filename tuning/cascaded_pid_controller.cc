@@ -93,6 +93,12 @@ void CascadedPidController::UpdateInto(const ControllerInput& in, ControlCommand
   InnerLoops(in, tilt, sigma.data(), command);
 }
 
+void CascadedPidController::BeginUpdate(const ControllerInput& in, double* desired_acceleration,
+                                        ControlCommand* command) {
+  const Eigen::Vector2d tilt = PositionLoop(in, desired_acceleration);
+  AttitudeAndJointLoops(in, tilt, desired_acceleration, command);
+}
+
 Eigen::Vector2d CascadedPidController::UpdateWithTilt(const ControllerInput& in, const Eigen::Vector2d& tilt,
                                                       ControlCommand* command) {
   VectorQ<double> sigma(models::kBaseDofs + model_.num_links());
@@ -151,6 +157,16 @@ Eigen::Vector2d CascadedPidController::PositionLoop(const ControllerInput& in, d
 
 void CascadedPidController::InnerLoops(const ControllerInput& in, const Eigen::Vector2d& tilt, double* sigma,
                                        ControlCommand* command) {
+  AttitudeAndJointLoops(in, tilt, sigma, command);
+  // Computed torque (5.22) with the nominal model.
+  Eigen::Matrix<double, models::kMaxDofs, 1> force;
+  models::FixedLinkDynamics::EulerSinCos euler;
+  model_.InverseDynamics(in.q.data(), in.qd.data(), sigma, force.data(), &euler);
+  FinishUpdate(force.data(), euler, command);
+}
+
+void CascadedPidController::AttitudeAndJointLoops(const ControllerInput& in, const Eigen::Vector2d& tilt,
+                                                  double* sigma, ControlCommand* command) {
   const int n = model_.num_links();
   const double ts = in.sample_time_s;
   const ReferenceSample& ref = in.reference;
@@ -178,11 +194,16 @@ void CascadedPidController::InnerLoops(const ControllerInput& in, const Eigen::V
     sigma[6 + i] = k.kp * e + k.ki * Integrate(6 + i, e, ts) + k.kd * e_rate;
   }
 
-  // Computed torque (5.22) with the nominal model, then the least-squares fit
-  // of the available inputs.
+  command->attitude_reference = attitude_ref;
+}
+
+void CascadedPidController::FinishUpdate(const double* force_data, const models::FixedLinkDynamics::EulerSinCos& euler,
+                                         ControlCommand* command) {
+  const int n = model_.num_links();
+  // The least-squares fit of the available inputs to the computed torque,
+  // in the types InnerLoops always had (so the arithmetic is the same).
   Eigen::Matrix<double, models::kMaxDofs, 1> force;
-  models::FixedLinkDynamics::EulerSinCos euler;
-  model_.InverseDynamics(in.q.data(), in.qd.data(), sigma, force.data(), &euler);
+  for (int i = 0; i < models::kBaseDofs + n; ++i) force[i] = force_data[i];
   // w: f_z = (R e_z) . F_p, tau = F_eta, and mu from Q^T mu = F_Omega, solved
   // in closed form (Q^T is [1 0 0; 0 cf -sf; -st sf ct cf ct], det = cos theta),
   // with the sines and cosines the inverse dynamics took.
@@ -198,7 +219,6 @@ void CascadedPidController::InnerLoops(const ControllerInput& in, const Eigen::V
   w[2] = cf * f1 + sf * r2 / ct;
   w[3] = -sf * f1 + cf * r2 / ct;
   w.tail(n) = force.segment(6, n);
-  command->attitude_reference = attitude_ref;
   Allocate(command);
 }
 

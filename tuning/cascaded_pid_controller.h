@@ -68,6 +68,11 @@ class CascadedPidController final : public Controller {
   ControlCommand Update(const ControllerInput& input) override;
   void UpdateInto(const ControllerInput& input, ControlCommand* command) override;
   std::string Name() const override { return "cascaded-pid"; }
+  /// The nominal model: the update is split at its computed torque (5.22).
+  const models::FixedLinkDynamics* ComputedTorqueModel() const override { return &model_; }
+  void BeginUpdate(const ControllerInput& input, double* desired_acceleration, ControlCommand* command) override;
+  void FinishUpdate(const double* force, const models::FixedLinkDynamics::EulerSinCos& euler,
+                    ControlCommand* command) override;
 
   /// New gains from the next sample on; integrals and the previous tilt
   /// references are kept. Throws std::invalid_argument (as the constructor)
@@ -104,6 +109,9 @@ class CascadedPidController final : public Controller {
   Eigen::Vector2d PositionLoop(const ControllerInput& input, double* sigma);
   // Attitude and joint loops following `tilt`, computed torque, allocation.
   void InnerLoops(const ControllerInput& input, const Eigen::Vector2d& tilt, double* sigma, ControlCommand* command);
+  // InnerLoops up to the computed torque: sigma[3..], the attitude reference.
+  void AttitudeAndJointLoops(const ControllerInput& input, const Eigen::Vector2d& tilt, double* sigma,
+                             ControlCommand* command);
 
   PidGains gains_;
   models::FixedLinkDynamics model_;  // the nominal model (computed torque)

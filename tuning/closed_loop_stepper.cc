@@ -44,6 +44,7 @@ ClosedLoopStepper::ClosedLoopStepper(const ClosedLoopSimulator& simulator, Contr
       noisy_(simulator.scenario().sensor_noise.active()) {
   q_.resize(dofs_);
   qd_.resize(dofs_);
+  desired_acceleration_.assign(dofs_, 0.0);
   applied_ = Eigen::VectorXd::Zero(inputs_);
   reference_row_.resize(dofs_);
   command_.w = Eigen::VectorXd::Zero(inputs_);
@@ -160,7 +161,10 @@ StepStatus ClosedLoopStepper::Step() {
   return status_;
 }
 
-bool ClosedLoopStepper::BeginInterval() {
+bool ClosedLoopStepper::BeginInterval() { return BeginSample(false) && EndSample(nullptr, nullptr); }
+
+bool ClosedLoopStepper::BeginSample(bool hand_over_inverse_dynamics) {
+  awaits_forces_ = false;
   if (finished()) return false;
   const double t = time();
   const DivergenceLimits& lim = simulator_.options().divergence;
@@ -189,12 +193,25 @@ bool ClosedLoopStepper::BeginInterval() {
     disturbance_.Sample(k_, t, wrench_);
     plant_.SetDisturbance(wrench_);
   }
-  if (noisy_) {
-    noise_.Apply(q_, qd_, &q_measured_, &qd_measured_);
-    controller_.UpdateInto({k_, t, ts_, q_measured_, qd_measured_, reference_}, &command_);
+  if (noisy_) noise_.Apply(q_, qd_, &q_measured_, &qd_measured_);
+  const ControllerInput input{k_, t, ts_, measured_q(), measured_qd(), reference_};
+  awaits_forces_ = hand_over_inverse_dynamics && controller_.ComputedTorqueModel() != nullptr;
+  if (awaits_forces_) {
+    controller_.BeginUpdate(input, desired_acceleration_.data(), &command_);
   } else {
-    controller_.UpdateInto({k_, t, ts_, q_, qd_, reference_}, &command_);
+    controller_.UpdateInto(input, &command_);
   }
+  return true;
+}
+
+bool ClosedLoopStepper::EndSample(const double* force, const models::FixedLinkDynamics::EulerSinCos* euler) {
+  if (awaits_forces_) {
+    if (force == nullptr || euler == nullptr)
+      throw std::invalid_argument("closed loop: EndSample needs the forces BeginSample asked for");
+    awaits_forces_ = false;
+    controller_.FinishUpdate(force, *euler, &command_);
+  }
+  const double t = time();
   if (command_.w.size() != inputs_ || !command_.w.allFinite()) {
     Finish(StepStatus::kDiverged, t, "controller produced a non-finite input");
     return false;

@@ -88,6 +88,24 @@ class ClosedLoopStepper {
   /// it ended (a failure finishes the flight with its message), and moves to
   /// sample k + 1.
   bool BeginInterval();
+  /// BeginInterval in two halves around the controller's inverse dynamics,
+  /// for a caller that computes many flights' together (LaneFlights).
+  /// BeginSample measures and checks sample k (false: the flight has ended)
+  /// and updates the controller; with hand_over_inverse_dynamics and a
+  /// controller with a ComputedTorqueModel(), only up to its inverse
+  /// dynamics: then awaits_forces(), and the caller hands EndSample the
+  /// forces and Euler sines and cosines of ComputedTorqueModel()'s
+  /// InverseDynamics(measured_q(), measured_qd(), desired_acceleration()).
+  /// EndSample ends the sample (the controller's update, the command's
+  /// checks, the record) and returns what BeginInterval returns; forces
+  /// are ignored unless awaited. BeginInterval is BeginSample(false), then
+  /// EndSample(nullptr, nullptr).
+  bool BeginSample(bool hand_over_inverse_dynamics);
+  bool awaits_forces() const { return awaits_forces_; }
+  const Eigen::VectorXd& measured_q() const { return noisy_ ? q_measured_ : q_; }
+  const Eigen::VectorXd& measured_qd() const { return noisy_ ? qd_measured_ : qd_; }
+  const double* desired_acceleration() const { return desired_acceleration_.data(); }
+  bool EndSample(const double* force, const models::FixedLinkDynamics::EulerSinCos* euler);
   void EndInterval(const double* x, int stride, solvers::IntegrationStatus status, const std::string& integrator,
                    const std::string& message);
   /// Payload events split [t_k, t_k+1) into pieces, integrated one after
@@ -163,6 +181,8 @@ class ClosedLoopStepper {
   bool disturbed_, noisy_;
   double wrench_[6] = {};
   Eigen::VectorXd q_measured_, qd_measured_;
+  std::vector<double> desired_acceleration_;  // q''_d of a split controller update
+  bool awaits_forces_ = false;
   std::vector<PayloadChange> payload_changes_;      // sorted by time
   std::vector<ControllerChange> controller_changes_;  // sorted by time
   std::size_t next_payload_ = 0, next_controller_ = 0;

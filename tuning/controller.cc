@@ -1,6 +1,16 @@
 #include "sera/tuning/controller.h"
 
+#include <stdexcept>
+
 namespace sera::tuning {
+
+void Controller::BeginUpdate(const ControllerInput&, double*, ControlCommand*) {
+  throw std::logic_error("controller " + Name() + ": its update is not split at the inverse dynamics");
+}
+
+void Controller::FinishUpdate(const double*, const models::FixedLinkDynamics::EulerSinCos&, ControlCommand*) {
+  throw std::logic_error("controller " + Name() + ": its update is not split at the inverse dynamics");
+}
 
 ControlCommand ZeroInputController::Update(const ControllerInput& input) {
   ControlCommand command;

@@ -14,6 +14,7 @@
 
 #include <Eigen/Core>
 
+#include "sera/models/fixed_link_dynamics.h"
 #include "sera/tuning/scenario.h"
 
 namespace sera::tuning {
@@ -53,6 +54,23 @@ class Controller {
     *command = Update(input);
   }
   virtual std::string Name() const = 0;
+
+  // Computed torque handed out: a controller whose update ends in force =
+  // M q''_d + C q' + G of a FixedLinkDynamics model may let its caller
+  // compute that step, so that a caller flying many flights (LaneFlights)
+  // computes the inverse dynamics of all those at their sample together, in
+  // SIMD lanes. UpdateInto must equal, bit for bit, BeginUpdate, then
+  // model.InverseDynamics(input.q, input.qd, q''_d, force, &euler), then
+  // FinishUpdate; the model must stay the same between the two halves.
+  /// The model of the computed torque, or null when the update is not split (the default).
+  virtual const models::FixedLinkDynamics* ComputedTorqueModel() const { return nullptr; }
+  /// The update up to the inverse dynamics: q''_d (6 + n values) into
+  /// desired_acceleration; command may be written (not its w).
+  virtual void BeginUpdate(const ControllerInput& input, double* desired_acceleration, ControlCommand* command);
+  /// The rest of the update, from the generalised forces (6 + n) and the
+  /// Euler angles' sines and cosines the inverse dynamics took.
+  virtual void FinishUpdate(const double* force, const models::FixedLinkDynamics::EulerSinCos& euler,
+                            ControlCommand* command);
 };
 
 /// w = 0 at every sample: free flight and fall.

@@ -128,6 +128,76 @@ class PlantLanes final : public solvers::LaneOdeSystem {
   solvers::LaneValues other_qdd_;  // q'' of another payload's lanes
 };
 
+// The computed torque of the lanes whose controllers reached their sample on
+// one tick (ClosedLoopStepper::BeginSample handed it out), in SIMD lanes:
+// those whose model is the first one's are gathered side by side and go
+// through one FixedLinkDynamics::InverseDynamicsLanes (bit-identical to each
+// flight's own InverseDynamics); any other model computes its lane alone.
+class TorqueLanes {
+ public:
+  TorqueLanes(int dofs, int lanes)
+      : dofs_(dofs),
+        lanes_(lanes),
+        q_(static_cast<size_t>(dofs) * lanes),
+        qd_(q_.size()),
+        qdd_(q_.size()),
+        force_(q_.size()),
+        sin_(static_cast<size_t>(3) * lanes),
+        cos_(sin_.size()),
+        column_(lanes, -1) {}
+
+  /// Computes the forces of the steppers awaiting them (at most lanes of them).
+  void Compute(const std::vector<ClosedLoopStepper*>& steppers, const std::vector<const models::FixedLinkDynamics*>& models) {
+    const models::FixedLinkDynamics* shared = models.empty() ? nullptr : models.front();
+    int count = 0;
+    for (size_t k = 0; k < steppers.size(); ++k) {
+      column_[k] = -1;
+      if (models[k] != shared && !shared->SameModel(*models[k])) {
+        Alone(k, *steppers[k], *models[k]);
+        continue;
+      }
+      const ClosedLoopStepper& s = *steppers[k];
+      for (int i = 0; i < dofs_; ++i) {
+        q_[i * lanes_ + count] = s.measured_q()[i];
+        qd_[i * lanes_ + count] = s.measured_qd()[i];
+        qdd_[i * lanes_ + count] = s.desired_acceleration()[i];
+      }
+      column_[k] = count++;
+    }
+    if (count > 0)
+      shared->InverseDynamicsLanes(q_.data(), qd_.data(), qdd_.data(), force_.data(), sin_.data(), cos_.data(), lanes_,
+                                   count);
+  }
+  /// Stepper k's forces (dofs values) and Euler sines and cosines.
+  const double* force(size_t k) {
+    const int c = column_[k];
+    if (c < 0) return alone_force_[k].data();
+    for (int i = 0; i < dofs_; ++i) out_[i] = force_[i * lanes_ + c];
+    return out_;
+  }
+  models::FixedLinkDynamics::EulerSinCos euler(size_t k) const {
+    const int c = column_[k];
+    if (c < 0) return alone_euler_[k];
+    models::FixedLinkDynamics::EulerSinCos e;
+    for (int i = 0; i < 3; ++i) e.sin[i] = sin_[i * lanes_ + c], e.cos[i] = cos_[i * lanes_ + c];
+    return e;
+  }
+
+ private:
+  void Alone(size_t k, const ClosedLoopStepper& s, const models::FixedLinkDynamics& model) {
+    if (alone_force_.size() <= k) alone_force_.resize(lanes_), alone_euler_.resize(lanes_);
+    alone_force_[k].resize(dofs_);
+    model.InverseDynamics(s.measured_q().data(), s.measured_qd().data(), s.desired_acceleration(),
+                          alone_force_[k].data(), &alone_euler_[k]);
+  }
+  int dofs_, lanes_;
+  solvers::LaneValues q_, qd_, qdd_, force_, sin_, cos_;
+  std::vector<int> column_;  // per stepper: its lane in the arrays, -1 when computed alone
+  double out_[models::kMaxDofs] = {};
+  std::vector<std::vector<double>> alone_force_;
+  std::vector<models::FixedLinkDynamics::EulerSinCos> alone_euler_;
+};
+
 // The payloads a scenario's events give its flights.
 std::vector<double> EventPayloads(const ClosedLoopSimulator& simulator) {
   std::vector<double> kg;
@@ -147,6 +217,7 @@ solvers::EmbeddedRkOptions LaneOptions(const ClosedLoopSimulator& simulator) {
 using lane_flights_detail::EventPayloads;
 using lane_flights_detail::LaneOptions;
 using lane_flights_detail::PlantLanes;
+using lane_flights_detail::TorqueLanes;
 
 struct LaneFlights::Lanes {
   struct Slot {
@@ -159,10 +230,12 @@ struct LaneFlights::Lanes {
   Lanes(const ClosedLoopSimulator& simulator, int lanes)
       : plant(simulator.plant(), lanes, simulator.scenario().disturbance.active(), EventPayloads(simulator)),
         integrator(LaneOptions(simulator), lanes, plant.Dimension()),
-        slots(lanes) {}
+        slots(lanes),
+        torque(simulator.plant().dofs(), lanes) {}
   PlantLanes plant;
   solvers::EmbeddedRkLanes integrator;
   std::vector<Slot> slots;
+  TorqueLanes torque;
 };
 
 bool LaneFlights::Supports(const ClosedLoopSimulator& simulator) {
@@ -244,28 +317,74 @@ void LaneFlights::FlyPool(const std::function<int()>& next_flight, const Control
     z.integrator.Begin(l, s.piece_start(), end, x_l);
     return z.integrator.running(l);
   };
-  // Lane l's flight measures, controls and records its next sample and
-  // starts integrating the interval after it; a lane whose flight has ended
-  // takes the next waiting flight.
-  auto launch = [&](int l) {
+  // Lane l's flight integrates the interval after its sample; false where
+  // the integrator ended it at once (the lane then ends it and is at its
+  // next sample).
+  auto start_interval = [&](int l) {
+    const ClosedLoopStepper& s = *z.slots[l].stepper;
+    for (int i = 0; i < inputs; ++i) z.plant.inputs()[i * L + l] = s.applied_input()[i];
+    if (double* external = z.plant.external())
+      for (int i = 0; i < 6; ++i) external[i * L + l] = s.plant().disturbance()[i];
+    if (begin_piece(l, s.state().data())) return true;
+    end_interval(l);
+    return false;
+  };
+  // Lane l's flight measures and checks its next sample and updates its
+  // controller up to the inverse dynamics; a lane whose flight has ended
+  // takes the next waiting flight. False: the lane is empty.
+  auto begin_sample = [&](int l) {
     Lanes::Slot& slot = z.slots[l];
-    for (;;) {
-      while (slot.flight >= 0 && !slot.stepper->BeginInterval()) {
-        harvest(l);
-        assign(l);
+    while (slot.flight >= 0 && !slot.stepper->BeginSample(true)) {
+      harvest(l);
+      assign(l);
+    }
+    return slot.flight >= 0;
+  };
+  // Lane l's sample ends (its controller's update done, recorded) and its
+  // interval starts; true where the lane is at a sample again (a new flight,
+  // or an interval the integrator ended at once).
+  auto end_sample = [&](int l, const double* force, const models::FixedLinkDynamics::EulerSinCos* euler) {
+    Lanes::Slot& slot = z.slots[l];
+    if (!slot.stepper->EndSample(force, euler)) {
+      harvest(l);
+      assign(l);
+      return true;
+    }
+    return !start_interval(l);
+  };
+  // The lanes at a sample launch their next intervals: their controllers
+  // run up to the inverse dynamics one by one, the inverse dynamics of all of
+  // them together (TorqueLanes), then the rest of each; a lane that is at a
+  // sample again goes round once more.
+  std::vector<int> again, batch;
+  std::vector<ClosedLoopStepper*> steppers;
+  std::vector<const models::FixedLinkDynamics*> models;
+  auto launch = [&](std::vector<int>& lanes) {
+    while (!lanes.empty()) {
+      again.clear(), batch.clear(), steppers.clear(), models.clear();
+      for (int l : lanes) {
+        if (!begin_sample(l)) continue;
+        ClosedLoopStepper& s = *z.slots[l].stepper;
+        if (s.awaits_forces()) {
+          batch.push_back(l);
+          steppers.push_back(&s);
+          models.push_back(z.slots[l].controller->ComputedTorqueModel());
+        } else if (end_sample(l, nullptr, nullptr)) {
+          again.push_back(l);
+        }
       }
-      if (slot.flight < 0) return;
-      const ClosedLoopStepper& s = *slot.stepper;
-      for (int i = 0; i < inputs; ++i) z.plant.inputs()[i * L + l] = s.applied_input()[i];
-      if (double* external = z.plant.external())
-        for (int i = 0; i < 6; ++i) external[i * L + l] = s.plant().disturbance()[i];
-      if (begin_piece(l, s.state().data())) return;
-      end_interval(l);
+      z.torque.Compute(steppers, models);
+      for (size_t k = 0; k < batch.size(); ++k) {
+        const models::FixedLinkDynamics::EulerSinCos euler = z.torque.euler(k);
+        if (end_sample(batch[k], z.torque.force(k), &euler)) again.push_back(batch[k]);
+      }
+      lanes.swap(again);
     }
   };
   // Lane l's integrator has stopped: a piece that reached its payload event
   // hands over to the next piece (the event applied); otherwise the interval
-  // ends and the lane launches its next one.
+  // ends and the lane is at its next sample.
+  std::vector<int> at_sample;
   auto piece_done = [&](int l) {
     Lanes::Slot& slot = z.slots[l];
     while (slot.piece_ends_at_event && z.integrator.status(l) == solvers::IntegrationStatus::kSuccess) {
@@ -273,7 +392,7 @@ void LaneFlights::FlyPool(const std::function<int()>& next_flight, const Control
       if (begin_piece(l, slot.stepper->state().data())) return;
     }
     end_interval(l);
-    launch(l);
+    at_sample.push_back(l);
   };
   // Once the pool is empty, flights move down into the lanes that freed, so
   // the running lanes stay at the front and the integrator evaluates only the
@@ -294,13 +413,15 @@ void LaneFlights::FlyPool(const std::function<int()>& next_flight, const Control
   // its next sample at once instead of waiting for the slowest lane.
   for (int l = 0; l < L; ++l) {
     assign(l);
-    launch(l);
+    at_sample.push_back(l);
   }
+  launch(at_sample);
   while (z.integrator.any_running()) {
     if (drained) pack();  // every lane with a flight is running here
     z.integrator.Tick(z.plant);
     for (int l = 0; l < L; ++l)
       if (z.slots[l].flight >= 0 && !z.integrator.running(l)) piece_done(l);
+    launch(at_sample);
   }
 }
 

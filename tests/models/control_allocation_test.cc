@@ -5,7 +5,11 @@
 // and invariants on random demands.
 #include "sera/models/control_allocation.h"
 
+#include <cmath>
+#include <limits>
 #include <random>
+
+#include "sera/models/yaw_range.h"
 
 #include <gtest/gtest.h>
 
@@ -94,6 +98,58 @@ TEST(ControlAllocation, RandomDemandsStayInTheBandAndKeepTheirPriorities) {
       EXPECT_LE(std::abs(produced[3]), std::abs(w[3]) + 1e-12);
     }
   }
+}
+
+// The bisection's feasibility test (YawPairs) decides exactly as the scalar
+// YawRange on random demands, on degenerate ones (no yaw, no roll or pitch,
+// equal rotors) and on non-finite parts, at random fractions and at those a
+// bisection visits; and the priority allocation's s is the one a plain
+// 60-step bisection on YawRange gives, bit for bit.
+TEST(ControlAllocation, TheBisectionsFeasibilityTestDecidesAsYawRange) {
+  const RotorMixing mixing(kArmM, kMomentM);
+  std::mt19937_64 rng(41);
+  std::uniform_real_distribution<double> fz(0.0, 60.0), mu(-3.0, 3.0), yaw(-0.5, 0.5), unit(0.0, 1.0);
+  const double inf = std::numeric_limits<double>::infinity(), nan = std::numeric_limits<double>::quiet_NaN();
+  int empty = 0, decisions = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    Eigen::Vector4d w(fz(rng), mu(rng), mu(rng), yaw(rng));
+    if (trial % 7 == 1) w[3] = 0.0;             // every y_i = 0
+    if (trial % 7 == 2) w[1] = w[2] = 0.0;      // every a_i = 0
+    if (trial % 7 == 3) w[2] = 0.0, w[3] = w[1] * 0.01;
+    allocation::Parts p;
+    p.a = mixing.RotorForces(Eigen::Vector4d(0.0, w[1], w[2], 0.0));
+    p.y = mixing.RotorForces(Eigen::Vector4d(0.0, 0.0, 0.0, w[3]));
+    p.t0 = 0.25 * w[0];
+    p.lo = 0.0;
+    p.hi = trial % 5 == 0 ? 2.0 : 10.0;
+    if (trial == 11) p.a[2] = inf;
+    if (trial == 12) p.y[1] = -inf;
+    if (trial == 13) p.a[0] = nan;
+    if (trial == 14) p.y[3] = nan;
+    const allocation::YawPairs pairs(p);
+    double feasible = 0.0, infeasible = 1.0;
+    for (int k = 0; k < 80; ++k) {
+      const double s = k < 20 ? unit(rng) : 0.5 * (feasible + infeasible);
+      const bool scalar = allocation::YawRange(p, s).empty();
+      ASSERT_EQ(pairs.Empty(s), scalar) << "trial " << trial << ", s " << s;
+      if (k >= 20) (scalar ? infeasible : feasible) = s;
+      empty += scalar ? 1 : 0;
+      ++decisions;
+    }
+    // The allocator's s against a plain bisection (only where it bisects).
+    if (trial % 7 == 0 && allocation::YawRange(p, 1.0).empty() && std::isfinite(p.a.sum() + p.y.sum())) {
+      const ControlAllocator allocator(mixing, {p.lo, p.hi}, AllocationMode::kPriority);
+      double f = 0.0, i = 1.0;
+      for (int it = 0; it < 60; ++it) {
+        const double mid = 0.5 * (f + i);
+        (allocation::YawRange(p, mid).empty() ? i : f) = mid;
+      }
+      ASSERT_EQ(allocator.Allocate(w).roll_pitch_fraction, f) << "trial " << trial;
+    }
+  }
+  // Both answers occur often enough for the comparison to mean something.
+  EXPECT_GT(empty, decisions / 10);
+  EXPECT_LT(empty, decisions - decisions / 10);
 }
 
 TEST(ControlAllocation, NamesAndBandAreChecked) {

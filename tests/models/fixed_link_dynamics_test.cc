@@ -119,6 +119,78 @@ TEST(FixedLinkDynamics, LanesAreBitIdenticalToTheScalarPathInEveryInstructionSet
   }
 }
 
+// The inverse dynamics in lanes (the computed-torque controllers of many
+// flights at their sample together) against the scalar path, lane by lane, in
+// every instruction set, for 19 lanes (whole batches and a remainder) and for
+// the first `count` only, with a payload and 1..6 links; a lane that is not
+// among the first count is left as it was.
+TEST(FixedLinkDynamics, InverseDynamicsInLanesIsBitIdenticalToTheScalarPath) {
+  std::mt19937_64 rng(31);
+  std::uniform_real_distribution<double> angle(-1.2, 1.2), rate(-3.0, 3.0), acceleration(-5.0, 5.0);
+  constexpr int kLanes = 19;
+  constexpr double kUntouched = 12345.0;
+  for (int n = 1; n <= kMaxLinks; ++n) {
+    AerialManipulatorParameters p = AerialManipulatorParameters::Seed();
+    p.links.resize(n);
+    p.links.front().mass_kg *= 1.7;
+    p.payload_kg = 0.3;
+    const FixedLinkDynamics dynamics(p);
+    const int d = 6 + n;
+    std::vector<double> q(d * kLanes), qd(d * kLanes), qdd(d * kLanes);
+    for (auto& v : q) v = angle(rng);
+    for (auto& v : qd) v = rate(rng);
+    for (auto& v : qdd) v = acceleration(rng);
+    for (const lanes::InstructionSet& set : lanes::Available()) {
+      for (int count : {1, 5, 8, 16, kLanes}) {
+        std::vector<double> force(d * kLanes, kUntouched), s(3 * kLanes, kUntouched), c(3 * kLanes, kUntouched);
+        set.inverse_dynamics_lanes(p, dynamics.points().data(), static_cast<int>(dynamics.points().size()), q.data(),
+                                   qd.data(), qdd.data(), force.data(), s.data(), c.data(), kLanes, count);
+        const int whole = (kLanes / set.width) * set.width;
+        const int evaluated = count <= whole ? (count + set.width - 1) / set.width * set.width : count;
+        for (int l = 0; l < kLanes; ++l) {
+          std::vector<double> q1(d), qd1(d), qdd1(d), force1(d);
+          for (int i = 0; i < d; ++i) q1[i] = q[i * kLanes + l], qd1[i] = qd[i * kLanes + l], qdd1[i] = qdd[i * kLanes + l];
+          FixedLinkDynamics::EulerSinCos euler{};
+          dynamics.InverseDynamics(q1.data(), qd1.data(), qdd1.data(), force1.data(), &euler);
+          const bool done = l < evaluated;
+          for (int i = 0; i < d; ++i)
+            ASSERT_EQ(force[i * kLanes + l], done ? force1[i] : kUntouched)
+                << set.name << ", " << n << " links, count " << count << ", lane " << l << ", force " << i;
+          for (int i = 0; i < 3; ++i) {
+            ASSERT_EQ(s[i * kLanes + l], done ? euler.sin[i] : kUntouched) << set.name << ", lane " << l;
+            ASSERT_EQ(c[i * kLanes + l], done ? euler.cos[i] : kUntouched) << set.name << ", lane " << l;
+          }
+        }
+      }
+    }
+    // The public entry point is the widest set's, and the Euler angles are optional.
+    std::vector<double> force(d * kLanes), force_only(d * kLanes), s(3 * kLanes), c(3 * kLanes);
+    dynamics.InverseDynamicsLanes(q.data(), qd.data(), qdd.data(), force.data(), s.data(), c.data(), kLanes, kLanes);
+    dynamics.InverseDynamicsLanes(q.data(), qd.data(), qdd.data(), force_only.data(), nullptr, nullptr, kLanes, kLanes);
+    EXPECT_EQ(force, force_only);
+  }
+}
+
+// SameModel tells apart any change that changes the dynamics' bits.
+TEST(FixedLinkDynamics, SameModelComparesEveryParameter) {
+  const AerialManipulatorParameters base = AerialManipulatorParameters::Seed();
+  const FixedLinkDynamics reference(base);
+  EXPECT_TRUE(reference.SameModel(FixedLinkDynamics(base)));
+  std::vector<AerialManipulatorParameters> changed(8, base);
+  changed[0].body_mass_kg += 1e-12;
+  changed[1].body_inertia_diag_kgm2[2] *= 1.01;
+  changed[2].payload_kg = 0.05;
+  changed[3].gravity_mps2 = 9.80665;
+  changed[4].links[1].length_m *= 1.1;
+  changed[5].links[2].mass_kg *= 0.9;
+  changed[6].links[0].inertia_diag_kgm2[1] *= 1.1;
+  changed[7].links.pop_back();
+  for (size_t k = 0; k < changed.size(); ++k) {
+    EXPECT_FALSE(reference.SameModel(FixedLinkDynamics(changed[k]))) << "change " << k;
+    EXPECT_FALSE(FixedLinkDynamics(changed[k]).SameModel(reference)) << "change " << k;
+  }
+}
+
 TEST(FixedLinkDynamics, TheScalarPathIsBitIdenticalInEveryInstructionSet) {
   // The scalar q'' and inverse dynamics run compiled for the widest set; the
   // baseline's build of the same code must give the same bits, with and
