@@ -84,6 +84,50 @@ TEST(LaneFlights, EveryFlightIsBitIdenticalToFlyingItAlone) {
   ExpectLanesEqualAlone(seed, GainPanel(3, 21), LaneFlights::DefaultLanes(), false);
 }
 
+// The controllers at their sample on one tick share one inverse dynamics in
+// lanes when their nominal models are the same; a lane whose controller has
+// another model (here every third flight's nominal payload, and one flight's
+// link mass) computes its own, and a controller that does not hand its
+// inverse dynamics out (ZeroInputController) updates whole. Every flight is
+// still the one flown alone, in 1, 5 and 16 lanes.
+class NoSplitPid final : public Controller {  // the cascaded PID, updated whole
+ public:
+  NoSplitPid(const PidGains& g, const AerialManipulatorParameters& m) : pid_(g, m, {}) {}
+  void Reset() override { pid_.Reset(); }
+  ControlCommand Update(const ControllerInput& in) override { return pid_.Update(in); }
+  void UpdateInto(const ControllerInput& in, ControlCommand* c) override { pid_.UpdateInto(in, c); }
+  std::string Name() const override { return "no-split"; }
+
+ private:
+  CascadedPidController pid_;
+};
+
+TEST(LaneFlights, ControllersWithOtherModelsOrNoSplitFlyAsAlone) {
+  const Case c = MakeCase(3, 0.0, 5.0);
+  const std::vector<Eigen::VectorXd> panel = GainPanel(3, 21);
+  auto nominal = [&](int i) {
+    AerialManipulatorParameters m = c.params;
+    if (i % 3 == 1) m.payload_kg = 0.05;
+    if (i == 4) m.links[1].mass_kg *= 1.2;
+    return m;
+  };
+  auto make = [&](int i) -> std::unique_ptr<Controller> {
+    if (i % 7 == 5) return std::make_unique<NoSplitPid>(PidGains::FromVector(panel[i]), nominal(i));
+    if (i == 9) return std::make_unique<ZeroInputController>(3);
+    return std::make_unique<CascadedPidController>(PidGains::FromVector(panel[i]), nominal(i), CascadedPidOptions{});
+  };
+  for (int lanes : {1, 5, LaneFlights::DefaultLanes()}) {
+    SCOPED_TRACE(std::to_string(lanes) + " lanes");
+    LaneFlights flier(c.simulator, lanes, false);
+    const std::vector<SimulationResult> flown = flier.Fly(static_cast<int>(panel.size()), make);
+    for (size_t i = 0; i < panel.size(); ++i) {
+      SCOPED_TRACE("flight " + std::to_string(i));
+      std::unique_ptr<Controller> alone = make(static_cast<int>(i));
+      ExpectSameResult(flown[i], c.simulator.Run(*alone, false));
+    }
+  }
+}
+
 TEST(LaneFlights, PayloadEventsSplitALanesIntervalAsFlyingAloneDoes) {
   // Events between samples, on a sample, two in one interval, a drop to no
   // payload (one point mass fewer) and a pick-up from a payload carried at
