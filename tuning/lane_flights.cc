@@ -271,7 +271,7 @@ std::vector<SimulationResult> LaneFlights::Fly(int count, const ControllerFactor
 }
 
 void LaneFlights::FlyPool(const std::function<int()>& next_flight, const ControllerFactory& make_controller,
-                          std::vector<SimulationResult>* results_out) {
+                          std::vector<SimulationResult>* results_out, const std::function<void(int)>& done) {
   std::vector<SimulationResult>& results = *results_out;
   const int count = static_cast<int>(results.size());
   Lanes& z = *lanes_;
@@ -299,6 +299,7 @@ void LaneFlights::FlyPool(const std::function<int()>& next_flight, const Control
     SimulationResult& r = results[slot.flight];
     r = slot.stepper->Result();
     r.derivative_evaluations = z.integrator.derivative_evaluations(l) - slot.evaluations_at_start;
+    if (done) done(slot.flight);
   };
   // Lane l's flight ends the interval the integrator has just finished.
   auto end_interval = [&](int l) {

@@ -58,8 +58,10 @@ class LaneFlights {
   /// all fliers; -1 or beyond the count when none is left) and writes its
   /// result to (*results)[flight], which the caller sized. So no lane waits
   /// for another thread's share, and the tail is one flight long.
+  /// done(flight), when given, is called (from this thread) once flight's
+  /// result is written.
   void FlyPool(const std::function<int()>& next_flight, const ControllerFactory& make_controller,
-               std::vector<SimulationResult>* results);
+               std::vector<SimulationResult>* results, const std::function<void(int)>& done = nullptr);
 
   /// Work of the right-hand side so far, in lane evaluations: once the pool
   /// is empty, flights move down into freed lanes and only lanes up to the

@@ -11,6 +11,7 @@
 #include <omp.h>
 
 #include <atomic>
+#include <thread>
 
 #include "sera/models/fixed_link_dynamics.h"
 #include "sera/tuning/lane_flights.h"
@@ -307,6 +308,19 @@ int PidTuningProblem::LanesPerThread(int flights, int threads) const {
   return std::min(lanes_, std::max(width, share - share % width));
 }
 
+void PidTuningProblem::FlyShare(const Eigen::MatrixXd& x, int lanes, bool keep_trajectories,
+                                const std::vector<int>& cases, std::vector<std::atomic<int>>& next,
+                                std::vector<std::vector<SimulationResult>>& flown,
+                                const std::function<void(int)>& done) const {
+  for (size_t c = 0; c < cases.size(); ++c) {
+    const int plant = cases[c];
+    LaneFlights flier(plants_[plant].simulator, lanes, keep_trajectories);
+    flier.FlyPool([&] { return StopRequested() ? -1 : next[c].fetch_add(1); },
+                  [&](int i) -> std::unique_ptr<Controller> { return MakeController(x.col(i), plant); },
+                  &flown[c], done);
+  }
+}
+
 void PidTuningProblem::SimulatePool(const Eigen::MatrixXd& x, int threads, bool keep_trajectories,
                                     const std::vector<int>& cases, std::vector<SimulationResult>* runs) const {
   // One pool per plant, drained plant after plant by every thread's lanes:
@@ -324,13 +338,7 @@ void PidTuningProblem::SimulatePool(const Eigen::MatrixXd& x, int threads, bool 
   {
     const int me = omp_get_thread_num();
     try {
-      for (int c = 0; c < plants; ++c) {
-        const int plant = cases[c];
-        LaneFlights flier(plants_[plant].simulator, lanes, keep_trajectories);
-        flier.FlyPool([&] { return StopRequested() ? -1 : next[c].fetch_add(1); },
-                      [&](int i) -> std::unique_ptr<Controller> { return MakeController(x.col(i), plant); },
-                      &flown[c]);
-      }
+      FlyShare(x, lanes, keep_trajectories, cases, next, flown, nullptr);
     } catch (...) {
       errors[me] = std::current_exception();
       for (auto& n : next) n.store(count);  // the others stop taking flights
@@ -343,10 +351,73 @@ void PidTuningProblem::SimulatePool(const Eigen::MatrixXd& x, int threads, bool 
     for (int k = 0; k < count; ++k) (*runs)[static_cast<size_t>(k) * all + cases[c]] = std::move(flown[c][k]);
 }
 
+std::vector<GoalEvaluation> PidTuningProblem::EvaluateGoalsInPool(const Eigen::MatrixXd& x, int threads,
+                                                                  bool keep_trajectories) const {
+  const int count = static_cast<int>(x.cols());
+  const int plants = num_plants();
+  std::vector<int> cases(plants);
+  for (int p = 0; p < plants; ++p) cases[p] = p;
+  const int lanes = LanesPerThread(count, threads);
+  std::vector<std::vector<SimulationResult>> flown(plants, std::vector<SimulationResult>(count));
+  std::vector<std::atomic<int>> next(plants), flights_done(count);
+  std::vector<std::atomic<bool>> scored(count);
+  for (auto& n : next) n.store(0);
+  for (int k = 0; k < count; ++k) flights_done[k].store(0), scored[k].store(false);
+  std::atomic<int> flying(threads);
+  std::vector<GoalEvaluation> evaluations(count);
+  std::vector<std::exception_ptr> errors(threads);
+  // Gain set k, once its flights are all done: its runs combined, its loop goals scored.
+  auto score = [&](int k) {
+    std::vector<SimulationResult> mine;
+    for (int p = 0; p < plants; ++p) mine.push_back(std::move(flown[p][k]));
+    evaluations[k] = Combine(std::move(mine));
+    ScoreLoopGoals(x.col(k), &evaluations[k]);
+  };
+#pragma omp parallel num_threads(threads) if (threads != 1)
+  {
+    const int me = omp_get_thread_num();
+    try {
+      FlyShare(x, lanes, keep_trajectories, cases, next, flown, [&](int k) { flights_done[k].fetch_add(1); });
+    } catch (...) {
+      errors[me] = std::current_exception();
+      for (auto& n : next) n.store(count);  // the others stop taking flights
+    }
+    flying.fetch_sub(1);
+    // Score what is done, claiming each gain set once; wait for the flights
+    // still in other threads' lanes, until no thread flies (a stopped or
+    // failed pool leaves some never done).
+    try {
+      for (;;) {
+        const bool pool_over = flying.load() == 0;  // before the scan: then every done flight is seen
+        bool waiting = false;
+        for (int k = 0; k < count; ++k) {
+          if (scored[k].load()) continue;
+          if (flights_done[k].load() < plants) {
+            waiting = true;
+            continue;
+          }
+          if (!scored[k].exchange(true)) score(k);
+        }
+        if (!waiting || pool_over) break;
+        std::this_thread::yield();
+      }
+    } catch (...) {
+      if (!errors[me]) errors[me] = std::current_exception();
+    }
+  }
+  for (const auto& error : errors)
+    if (error) std::rethrow_exception(error);
+  if (StopRequested()) throw solvers::EvaluationStopped();
+  return evaluations;
+}
+
 std::vector<GoalEvaluation> PidTuningProblem::EvaluateGoalsBatch(const Eigen::MatrixXd& x, int num_threads,
                                                                  bool keep_trajectories) const {
   const int count = static_cast<int>(x.cols());
   const int plants = num_plants();
+  bool all_in_lanes = true;
+  for (int p = 0; p < plants; ++p) all_in_lanes = all_in_lanes && FliesInLanes(p);
+  if (all_in_lanes) return EvaluateGoalsInPool(x, num_threads > 0 ? num_threads : omp_get_max_threads(), keep_trajectories);
   std::vector<SimulationResult> runs = SimulateBatch(x, num_threads, keep_trajectories);
   std::vector<GoalEvaluation> evaluations;
   for (int k = 0; k < count; ++k) {

@@ -29,6 +29,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -190,6 +191,16 @@ class PidTuningProblem final : public solvers::Problem {
   // SimulateBatch in SIMD lanes: every thread's lanes fed from one pool per plant.
   void SimulatePool(const Eigen::MatrixXd& x, int threads, bool keep_trajectories, const std::vector<int>& cases,
                     std::vector<SimulationResult>* runs) const;
+  // One thread's share of the pool: it flies the cases' flights from next[c]
+  // into flown[c] until none is left, calling done(k) after flight k.
+  void FlyShare(const Eigen::MatrixXd& x, int lanes, bool keep_trajectories, const std::vector<int>& cases,
+                std::vector<std::atomic<int>>& next, std::vector<std::vector<SimulationResult>>& flown,
+                const std::function<void(int)>& done) const;
+  // EvaluateGoalsBatch where every plant flies in lanes: each thread flies its
+  // share of the pool, then combines and scores (loop goals too) the gain sets
+  // whose flights are all done, so that a thread whose lanes empty first
+  // scores while the others end their flights.
+  std::vector<GoalEvaluation> EvaluateGoalsInPool(const Eigen::MatrixXd& x, int threads, bool keep_trajectories) const;
   // The controller of one evaluation on plant case `plant`.
   std::unique_ptr<CascadedPidController> MakeController(const Eigen::VectorXd& gains, int plant) const;
 

@@ -256,6 +256,52 @@ TEST(LaneFlights, TheTuningBatchGivesTheSameObjectivesWithLanesAndWithout) {
   EXPECT_THROW(problem.set_lanes(65), std::invalid_argument);
 }
 
+// The goals of a batch scored as its flights end (EvaluateGoalsInPool: the
+// pool, then each thread combining and scoring the gain sets whose flights
+// are done, loop goals too) equal those of one-at-a-time flights scored
+// after the batch: two plants, a hard poles goal and a margin goal, in 1, 5
+// and 16 lanes on 1 and 2 threads.
+TEST(LaneFlights, GoalsScoredAsFlightsEndAreThoseScoredAfterTheBatch) {
+  const Case light = MakeCase(3, 0.0, 4.0), heavy = MakeCase(3, 0.15, 4.0);
+  PidTuningOptions options;
+  options.goals = SeedGoals(false);
+  TuningGoal poles;
+  poles.type = GoalType::kPoles;
+  poles.hard = true;
+  poles.max_spectral_radius = 0.9999;
+  TuningGoal margins;
+  margins.type = GoalType::kMargins;
+  margins.hard = true;
+  margins.gain_margin_db = 3.0;
+  margins.phase_margin_rad = 0.35;
+  options.goals.push_back(poles);
+  options.goals.push_back(margins);
+  std::vector<PlantCase> plants = {{"light", light.simulator, light.params}, {"heavy", heavy.simulator, light.params}};
+  PidTuningProblem problem(plants, {}, options);
+  const Eigen::MatrixXd x = PanelColumns(GainPanel(3, 21));
+  problem.set_lanes(0);
+  const std::vector<GoalEvaluation> after = problem.EvaluateGoalsBatch(x, 1, false);
+  int scored = 0;
+  for (const GoalEvaluation& e : after) scored += e.diverged ? 0 : 1;
+  EXPECT_GT(scored, 2);  // some gain sets have their loop goals scored
+  for (const int lanes : {1, 5, 16})
+    for (const int threads : {1, 2}) {
+      SCOPED_TRACE(std::to_string(lanes) + " lanes, " + std::to_string(threads) + " threads");
+      problem.set_lanes(lanes);
+      const std::vector<GoalEvaluation> pooled = problem.EvaluateGoalsBatch(x, threads, false);
+      ASSERT_EQ(pooled.size(), after.size());
+      for (size_t k = 0; k < after.size(); ++k) {
+        SCOPED_TRACE("gain set " + std::to_string(k));
+        EXPECT_EQ(pooled[k].diverged, after[k].diverged);
+        EXPECT_TRUE(pooled[k].goal_values == after[k].goal_values) << pooled[k].goal_values.transpose() << "\n"
+                                                                    << after[k].goal_values.transpose();
+        EXPECT_EQ(pooled[k].worst_plant, after[k].worst_plant);
+        ASSERT_EQ(pooled[k].runs.size(), 2u);
+        for (int p = 0; p < 2; ++p) ExpectSameResult(pooled[k].runs[p], after[k].runs[p]);
+      }
+    }
+}
+
 TEST(LaneFlights, ThePoolGivesOneAtATimesResultsForAnyLaneAndThreadCount) {
   // One generation's pool: sets 4-6 and random sets (most diverge), flown
   // from one queue by every thread's lanes, against each flown alone on one
