@@ -1,11 +1,13 @@
 #include "sera/toolbox/io/gnuplot.h"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <vector>
 
@@ -115,10 +117,23 @@ std::string GnuplotDataLabel(std::string_view text) {
 }
 
 bool GnuplotAvailable() {
+  // Looked up on PATH as execvp looks (an empty entry is the current folder;
+  // no PATH, its default), without starting gnuplot: a start costs a plot's
+  // worth of CPU beside the run's last flights. A gnuplot found that does not
+  // run is RunGnuplot's failure, with its status.
   static const bool available = [] {
-    std::string ignored;
-    const int status = RunWithoutShell({"gnuplot", "--version"}, &ignored);
-    return status >= 0 && WIFEXITED(status) && WEXITSTATUS(status) == 0;
+    const char* path = std::getenv("PATH");
+    const std::string dirs = path != nullptr ? path : "/bin:/usr/bin";
+    std::size_t start = 0;
+    for (;;) {
+      const std::size_t colon = dirs.find(':', start);
+      const std::string dir = dirs.substr(start, colon == std::string::npos ? std::string::npos : colon - start);
+      const std::string file = (dir.empty() ? std::string(".") : dir) + "/gnuplot";
+      struct stat st {};
+      if (::stat(file.c_str(), &st) == 0 && S_ISREG(st.st_mode) && ::access(file.c_str(), X_OK) == 0) return true;
+      if (colon == std::string::npos) return false;
+      start = colon + 1;
+    }
   }();
   return available;
 }

@@ -46,7 +46,7 @@ std::string GnuplotPath(const std::filesystem::path& path);
 /// the label would otherwise end a field or a line early).
 std::string GnuplotDataLabel(std::string_view text);
 
-/// Whether `gnuplot` can be run (looked up once on PATH).
+/// Whether an executable `gnuplot` is on PATH (looked up once, not started).
 bool GnuplotAvailable();
 
 /// Runs gnuplot on `script` (written next to `png` as <png stem>.gp) without a
