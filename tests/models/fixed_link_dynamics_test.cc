@@ -200,11 +200,14 @@ TEST(FixedLinkDynamics, TheScalarPathIsBitIdenticalInEveryInstructionSet) {
   std::uniform_real_distribution<double> angle(-1.2, 1.2), rate(-3.0, 3.0), input(-5.0, 5.0);
   const std::vector<lanes::InstructionSet> sets = lanes::Available();
   const lanes::InstructionSet baseline = lanes::Baseline();
-  for (int n = 1; n <= kMaxLinks; ++n) {
+  // Every link count with and without a payload: forcing the terms' helpers
+  // inline once changed the AVX-512 build's bits for 2 links with a payload.
+  for (int variant = 0; variant < 2 * kMaxLinks; ++variant) {
+    const int n = 1 + variant / 2;
     AerialManipulatorParameters p = AerialManipulatorParameters::Seed();
     p.links.resize(n);
     p.links.back().length_m *= 1.3;
-    p.payload_kg = n % 2 ? 0.2 : 0.0;
+    p.payload_kg = variant % 2 ? 0.2 : 0.0;
     const FixedLinkDynamics dynamics(p);
     const ArmPoint* points = dynamics.points().data();
     const int num_points = static_cast<int>(dynamics.points().size());
