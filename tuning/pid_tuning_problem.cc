@@ -11,6 +11,7 @@
 #include <omp.h>
 
 #include <atomic>
+#include <chrono>
 #include <thread>
 
 #include "sera/models/fixed_link_dynamics.h"
@@ -387,7 +388,7 @@ std::vector<GoalEvaluation> PidTuningProblem::EvaluateGoalsInPool(const Eigen::M
     // still in other threads' lanes, until no thread flies (a stopped or
     // failed pool leaves some never done).
     try {
-      for (;;) {
+      for (int idle = 0;; ++idle) {
         const bool pool_over = flying.load() == 0;  // before the scan: then every done flight is seen
         bool waiting = false;
         for (int k = 0; k < count; ++k) {
@@ -399,7 +400,13 @@ std::vector<GoalEvaluation> PidTuningProblem::EvaluateGoalsInPool(const Eigen::M
           if (!scored[k].exchange(true)) score(k);
         }
         if (!waiting || pool_over) break;
-        std::this_thread::yield();
+        // A flight takes milliseconds: after a few rounds, nap instead of
+        // spinning, so that a shared core (gnuplot, another job) gets the time.
+        if (idle < 64) {
+          std::this_thread::yield();
+        } else {
+          std::this_thread::sleep_for(std::chrono::microseconds(50));
+        }
       }
     } catch (...) {
       if (!errors[me]) errors[me] = std::current_exception();
