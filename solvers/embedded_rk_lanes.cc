@@ -31,6 +31,7 @@ EmbeddedRkLanes::EmbeddedRkLanes(const EmbeddedRkOptions& options, int lanes, in
   for (int s = 0; s < tableau_->stages - 1; ++s) k_[s].assign(values, 0.0);  // not the last stage's
   for (auto* v : {&x_, &point_, &f_, &error_sum_}) v->assign(values, 0.0);
   evaluates_.assign(lanes, 0);
+  evaluating_.reserve(lanes);
   error_norm_sums_.assign(lanes, 0.0);
   for (int st = 1; st < tableau_->stages; ++st)
     for (int j = 0; j < st; ++j)
@@ -244,17 +245,28 @@ void EmbeddedRkLanes::Tick(LaneOdeSystem& system) {
     }
   }
   if (count == 0) return;  // no lane runs
+  evaluating_.clear();
   for (int l = 0; l < count; ++l) {
-    lanes_running_ += evaluates_[l] ? 1 : 0;
+    if (evaluates_[l]) evaluating_.push_back(l);
     lanes_waiting_ += !evaluates_[l] && running_[l] ? 1 : 0;
   }
+  lanes_running_ += static_cast<long>(evaluating_.size());
   lanes_evaluated_ += count;
   StageInputs(phase, count);
   // f goes straight into k_s; phase 0's (k_0 only where the lane evaluates:
   // a lane waiting for stage 1 keeps its k_0) and the last stage's into f_.
   const int last = tableau_->stages - 1;
   double* f = phase > 0 && phase < last ? k_[phase].data() : f_.data();
-  system.DerivativeOfFirst(count, stage_time_.data(), phase == 0 ? x_.data() : point_.data(), f, ok_.data());
+  // Phase 0's f (of the lanes starting an interval, while the others wait
+  // for phase 1) is used by its evaluating lanes alone, so the system may
+  // evaluate just those; a later stage goes into k_s of every lane up to
+  // count (all of them evaluate it: only phase 0 is waited through).
+  if (phase == 0) {
+    system.DerivativeOfLanes(evaluating_.data(), static_cast<int>(evaluating_.size()), count, stage_time_.data(),
+                             x_.data(), f, ok_.data());
+  } else {
+    system.DerivativeOfFirst(count, stage_time_.data(), point_.data(), f, ok_.data());
+  }
   StoreDerivatives(phase, count);
   phase_ = (phase + 1) % stages;
 }

@@ -63,6 +63,14 @@ class LaneOdeSystem {
     (void)count;
     Derivative(t, x, x_dot, ok);
   }
+  /// The same where only the n lanes `which` (increasing, all below count)
+  /// need f and ok; a system may evaluate them side by side in fewer
+  /// batches than lanes [0, count) take. By default DerivativeOfFirst(count).
+  virtual void DerivativeOfLanes(const int* which, int n, int count, const double* t, const double* x, double* x_dot,
+                                 std::uint8_t* ok) {
+    (void)which, (void)n;
+    DerivativeOfFirst(count, t, x, x_dot, ok);
+  }
 };
 
 class EmbeddedRkLanes {
@@ -136,8 +144,10 @@ class EmbeddedRkLanes {
   LaneValues t_, t0_, t1_, h_, h_step_, h_next_, stage_time_;
   std::vector<int> stage_;
   std::vector<std::uint8_t> running_, to_end_, rejected_last_, ok_;
-  // Per lane, this tick: -1 where it evaluates the phase's stage, else 0.
+  // Per lane, this tick: -1 where it evaluates the phase's stage, else 0;
+  // and the lanes that do, in order.
   std::vector<long long> evaluates_;
+  std::vector<int> evaluating_;
   std::vector<long> steps_, evaluations_;
   std::vector<IntegrationStatus> status_;
   std::vector<std::string> last_error_;

@@ -82,11 +82,39 @@ class PlantLanes final : public solvers::LaneOdeSystem {
     DerivativeOfFirst(lanes_, t, x, x_dot, ok);
   }
   void DerivativeOfFirst(int count, const double*, const double* x, double* x_dot, std::uint8_t* ok) override {
-    const size_t half = static_cast<size_t>(dofs_) * lanes_;
-    for (int i = 0; i < dofs_; ++i) std::copy_n(x + half + i * lanes_, count, x_dot + i * lanes_);
-    Accelerations(count, x, x + half, x_dot + half);
-    // x' = [q', q'']: its first half is x's second half, checked with x.
-    FiniteLanes(2 * dofs_, dofs_, lanes_, count, x, x_dot + half, ok);
+    Evaluate(count, x, x_dot, ok, w_.data(), external(), plant_of_lane_.data());
+  }
+  // Where the lanes asked for fit in fewer batches than the first count
+  // lanes do (a tick whose few lanes start an interval), they are gathered
+  // side by side, evaluated, and their f and ok put back.
+  void DerivativeOfLanes(const int* which, int n, int count, const double* t, const double* x, double* x_dot,
+                         std::uint8_t* ok) override {
+    const int width = models::FixedLinkDynamics::LaneWidth();
+    if ((n + width - 1) / width >= (count + width - 1) / width) return DerivativeOfFirst(count, t, x, x_dot, ok);
+    const int L = lanes_, inputs = plant_.num_inputs();
+    if (gathered_x_.empty()) {
+      gathered_x_.resize(static_cast<size_t>(2 * dofs_) * L);
+      gathered_x_dot_.resize(gathered_x_.size());
+      gathered_w_.resize(w_.size());
+      gathered_external_.resize(external_.size());
+      gathered_plant_.resize(L);
+      gathered_ok_.resize(L);
+    }
+    for (int j = 0; j < n; ++j) {
+      const int l = which[j];
+      for (int i = 0; i < 2 * dofs_; ++i) gathered_x_[i * L + j] = x[i * L + l];
+      for (int i = 0; i < inputs; ++i) gathered_w_[i * L + j] = w_[i * L + l];
+      if (!external_.empty())
+        for (int i = 0; i < 6; ++i) gathered_external_[i * L + j] = external_[i * L + l];
+      gathered_plant_[j] = plant_of_lane_[l];
+    }
+    Evaluate(n, gathered_x_.data(), gathered_x_dot_.data(), gathered_ok_.data(), gathered_w_.data(),
+             external_.empty() ? nullptr : gathered_external_.data(), gathered_plant_.data());
+    for (int j = 0; j < n; ++j) {
+      const int l = which[j];
+      for (int i = 0; i < 2 * dofs_; ++i) x_dot[i * L + l] = gathered_x_dot_[i * L + j];
+      ok[l] = gathered_ok_[j];
+    }
   }
 
  private:
@@ -101,19 +129,29 @@ class PlantLanes final : public solvers::LaneOdeSystem {
     if (dynamics_.size() == 2) other_qdd_.resize(static_cast<size_t>(dofs_) * lanes_);
     return static_cast<int>(payloads_.size()) - 1;
   }
+  // x' = [q', q''] of lanes [0, count) of x, with these inputs, wrenches and
+  // payloads per lane; ok where x and x' are finite.
+  void Evaluate(int count, const double* x, double* x_dot, std::uint8_t* ok, const double* w, const double* external,
+                const int* plant_of_lane) {
+    const size_t half = static_cast<size_t>(dofs_) * lanes_;
+    for (int i = 0; i < dofs_; ++i) std::copy_n(x + half + i * lanes_, count, x_dot + i * lanes_);
+    Accelerations(count, x, x + half, x_dot + half, w, external, plant_of_lane);
+    // x' = [q', q'']: its first half is x's second half, checked with x.
+    FiniteLanes(2 * dofs_, dofs_, lanes_, count, x, x_dot + half, ok);
+  }
   // q'' of lanes [0, count): one pass where they all carry one payload; else
   // one per payload present, each lane taking its own payload's.
-  void Accelerations(int count, const double* q, const double* qd, double* qdd) {
-    const double* external = external_.empty() ? nullptr : external_.data();
-    const int first = plant_of_lane_[0];
-    dynamics_[first].AccelerationLanes(q, qd, w_.data(), qdd, lanes_, count, external);
+  void Accelerations(int count, const double* q, const double* qd, double* qdd, const double* w,
+                     const double* external, const int* plant_of_lane) {
+    const int first = plant_of_lane[0];
+    dynamics_[first].AccelerationLanes(q, qd, w, qdd, lanes_, count, external);
     for (size_t k = 0; k < dynamics_.size(); ++k) {
       if (static_cast<int>(k) == first ||
-          std::none_of(plant_of_lane_.begin(), plant_of_lane_.begin() + count, [&](int p) { return p == int(k); }))
+          std::none_of(plant_of_lane, plant_of_lane + count, [&](int p) { return p == int(k); }))
         continue;
-      dynamics_[k].AccelerationLanes(q, qd, w_.data(), other_qdd_.data(), lanes_, count, external);
+      dynamics_[k].AccelerationLanes(q, qd, w, other_qdd_.data(), lanes_, count, external);
       for (int l = 0; l < count; ++l)
-        if (plant_of_lane_[l] == static_cast<int>(k))
+        if (plant_of_lane[l] == static_cast<int>(k))
           for (int i = 0; i < dofs_; ++i) qdd[i * lanes_ + l] = other_qdd_[i * lanes_ + l];
     }
   }
@@ -126,6 +164,10 @@ class PlantLanes final : public solvers::LaneOdeSystem {
   std::vector<models::FixedLinkDynamics> dynamics_;
   std::vector<int> plant_of_lane_;
   solvers::LaneValues other_qdd_;  // q'' of another payload's lanes
+  // DerivativeOfLanes' lanes side by side (sized at its first gather).
+  solvers::LaneValues gathered_x_, gathered_x_dot_, gathered_w_, gathered_external_;
+  std::vector<int> gathered_plant_;
+  std::vector<std::uint8_t> gathered_ok_;
 };
 
 // The computed torque of the lanes whose controllers reached their sample on
