@@ -1,15 +1,15 @@
-// The inverse dynamics in lanes in AVX-512F (compiled with -mavx512f -mfma) and
-// -ffp-contract=off (models/CMakeLists.txt). A translation unit of its own:
-// beside the right-hand side's kernel, GCC would call the terms' helpers out
-// of line from both, and the right-hand side would be about 5 % slower.
+// The inverse dynamics in lanes in AVX-512F (-mavx512f -mfma), without FMA contraction
+// (models/CMakeLists.txt). A translation unit of its own: beside the
+// right-hand side's kernel, GCC calls the terms' helpers out of line from
+// both, and the right-hand side is about 5 % slower.
 #include "sera/models/fixed_link_lanes.h"
 #include "sera/models/fixed_link_terms-inl.h"
 
 namespace sera::models::lanes {
 
-void InverseDynamicsLanesAvx512(const AerialManipulatorParameters& parameters, const ArmPoint* points, int num_points, const double* q,
-         const double* qd, const double* qdd, double* force, double* euler_sin, double* euler_cos, int lanes,
-         int count) {
+void InverseDynamicsLanesAvx512(const AerialManipulatorParameters& parameters, const ArmPoint* points, int num_points,
+                                const double* q, const double* qd, const double* qdd, double* force, double* euler_sin,
+                                double* euler_cos, int lanes, int count) {
   InverseDynamicsLanesKernel(parameters, points, num_points, q, qd, qdd, force, euler_sin, euler_cos, lanes, count);
 }
 

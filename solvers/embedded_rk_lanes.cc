@@ -253,14 +253,14 @@ void EmbeddedRkLanes::Tick(LaneOdeSystem& system) {
   lanes_running_ += static_cast<long>(evaluating_.size());
   lanes_evaluated_ += count;
   StageInputs(phase, count);
-  // f goes straight into k_s; phase 0's (k_0 only where the lane evaluates:
-  // a lane waiting for stage 1 keeps its k_0) and the last stage's into f_.
+  // f goes straight into k_s; phase 0's and the last stage's into f_. Phase
+  // 0 is the only one waited through (the lanes starting an interval
+  // evaluate f(x) while the others wait for phase 1), and its f is used by
+  // its evaluating lanes alone (a waiting lane keeps its k_0), so the system
+  // may evaluate just those; a later stage goes into k_s of every lane up to
+  // count, all of which evaluate it.
   const int last = tableau_->stages - 1;
   double* f = phase > 0 && phase < last ? k_[phase].data() : f_.data();
-  // Phase 0's f (of the lanes starting an interval, while the others wait
-  // for phase 1) is used by its evaluating lanes alone, so the system may
-  // evaluate just those; a later stage goes into k_s of every lane up to
-  // count (all of them evaluate it: only phase 0 is waited through).
   if (phase == 0) {
     system.DerivativeOfLanes(evaluating_.data(), static_cast<int>(evaluating_.size()), count, stage_time_.data(),
                              x_.data(), f, ok_.data());

@@ -189,13 +189,15 @@ class TorqueLanes {
         column_(lanes, -1) {}
 
   /// Computes the forces of the steppers awaiting them (at most lanes of them).
-  void Compute(const std::vector<ClosedLoopStepper*>& steppers, const std::vector<const models::FixedLinkDynamics*>& models) {
-    const models::FixedLinkDynamics* shared = models.empty() ? nullptr : models.front();
+  void Compute(const std::vector<ClosedLoopStepper*>& steppers) {
+    if (steppers.empty()) return;
+    const models::FixedLinkDynamics* shared = ModelOf(*steppers.front());
     int count = 0;
     for (size_t k = 0; k < steppers.size(); ++k) {
       column_[k] = -1;
-      if (models[k] != shared && !shared->SameModel(*models[k])) {
-        Alone(k, *steppers[k], *models[k]);
+      const models::FixedLinkDynamics* model = ModelOf(*steppers[k]);
+      if (model != shared && !shared->SameModel(*model)) {
+        Alone(k, *steppers[k], *model);
         continue;
       }
       const ClosedLoopStepper& s = *steppers[k];
@@ -226,6 +228,7 @@ class TorqueLanes {
   }
 
  private:
+  static const models::FixedLinkDynamics* ModelOf(ClosedLoopStepper& s) { return s.controller().ComputedTorqueModel(); }
   void Alone(size_t k, const ClosedLoopStepper& s, const models::FixedLinkDynamics& model) {
     if (alone_force_.size() <= k) alone_force_.resize(lanes_), alone_euler_.resize(lanes_);
     alone_force_[k].resize(dofs_);
@@ -401,22 +404,20 @@ void LaneFlights::FlyPool(const std::function<int()>& next_flight, const Control
   // sample again goes round once more.
   std::vector<int> again, batch;
   std::vector<ClosedLoopStepper*> steppers;
-  std::vector<const models::FixedLinkDynamics*> models;
   auto launch = [&](std::vector<int>& lanes) {
     while (!lanes.empty()) {
-      again.clear(), batch.clear(), steppers.clear(), models.clear();
+      again.clear(), batch.clear(), steppers.clear();
       for (int l : lanes) {
         if (!begin_sample(l)) continue;
         ClosedLoopStepper& s = *z.slots[l].stepper;
         if (s.awaits_forces()) {
           batch.push_back(l);
           steppers.push_back(&s);
-          models.push_back(z.slots[l].controller->ComputedTorqueModel());
         } else if (end_sample(l, nullptr, nullptr)) {
           again.push_back(l);
         }
       }
-      z.torque.Compute(steppers, models);
+      z.torque.Compute(steppers);
       for (size_t k = 0; k < batch.size(); ++k) {
         const models::FixedLinkDynamics::EulerSinCos euler = z.torque.euler(k);
         if (end_sample(batch[k], z.torque.force(k), &euler)) again.push_back(batch[k]);

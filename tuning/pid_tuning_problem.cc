@@ -309,47 +309,54 @@ int PidTuningProblem::LanesPerThread(int flights, int threads) const {
   return std::min(lanes_, std::max(width, share - share % width));
 }
 
-void PidTuningProblem::FlyShare(const Eigen::MatrixXd& x, int lanes, bool keep_trajectories,
-                                const std::vector<int>& cases, std::vector<std::atomic<int>>& next,
-                                std::vector<std::vector<SimulationResult>>& flown,
-                                const std::function<void(int)>& done) const {
-  for (size_t c = 0; c < cases.size(); ++c) {
-    const int plant = cases[c];
-    LaneFlights flier(plants_[plant].simulator, lanes, keep_trajectories);
-    flier.FlyPool([&] { return StopRequested() ? -1 : next[c].fetch_add(1); },
-                  [&](int i) -> std::unique_ptr<Controller> { return MakeController(x.col(i), plant); },
-                  &flown[c], done);
-  }
-}
-
-void PidTuningProblem::SimulatePool(const Eigen::MatrixXd& x, int threads, bool keep_trajectories,
-                                    const std::vector<int>& cases, std::vector<SimulationResult>* runs) const {
+void PidTuningProblem::FlyPoolOnThreads(const Eigen::MatrixXd& x, int threads, bool keep_trajectories,
+                                        const std::vector<int>& cases,
+                                        std::vector<std::vector<SimulationResult>>* flown,
+                                        const std::function<void(int)>& done,
+                                        const std::function<void(const std::atomic<int>&)>& then) const {
   // One pool per plant, drained plant after plant by every thread's lanes:
   // a lane that frees takes the next waiting flight, whichever thread it
   // belongs to. Every flight's result is the same in any lane and batch
   // (bit-identical to one at a time), so the schedule changes timing only.
   const int count = static_cast<int>(x.cols());
-  const int plants = static_cast<int>(cases.size());
   const int lanes = LanesPerThread(count, threads);
-  std::vector<std::vector<SimulationResult>> flown(plants, std::vector<SimulationResult>(count));
-  std::vector<std::atomic<int>> next(plants);
+  flown->assign(cases.size(), std::vector<SimulationResult>(count));
+  std::vector<std::atomic<int>> next(cases.size());
   for (auto& n : next) n.store(0);
+  std::atomic<int> flying(threads);
   std::vector<std::exception_ptr> errors(threads);
 #pragma omp parallel num_threads(threads) if (threads != 1)
   {
     const int me = omp_get_thread_num();
     try {
-      FlyShare(x, lanes, keep_trajectories, cases, next, flown, nullptr);
+      for (size_t c = 0; c < cases.size(); ++c) {
+        LaneFlights flier(plants_[cases[c]].simulator, lanes, keep_trajectories);
+        flier.FlyPool([&] { return StopRequested() ? -1 : next[c].fetch_add(1); },
+                      [&](int i) -> std::unique_ptr<Controller> { return MakeController(x.col(i), cases[c]); },
+                      &(*flown)[c], done);
+      }
     } catch (...) {
       errors[me] = std::current_exception();
       for (auto& n : next) n.store(count);  // the others stop taking flights
     }
+    flying.fetch_sub(1);
+    try {
+      if (then) then(flying);
+    } catch (...) {
+      if (!errors[me]) errors[me] = std::current_exception();
+    }
   }
   for (const auto& error : errors)
     if (error) std::rethrow_exception(error);
+}
+
+void PidTuningProblem::SimulatePool(const Eigen::MatrixXd& x, int threads, bool keep_trajectories,
+                                    const std::vector<int>& cases, std::vector<SimulationResult>* runs) const {
+  std::vector<std::vector<SimulationResult>> flown;
+  FlyPoolOnThreads(x, threads, keep_trajectories, cases, &flown, nullptr, nullptr);
   const size_t all = static_cast<size_t>(num_plants());
-  for (int c = 0; c < plants; ++c)
-    for (int k = 0; k < count; ++k) (*runs)[static_cast<size_t>(k) * all + cases[c]] = std::move(flown[c][k]);
+  for (size_t c = 0; c < cases.size(); ++c)
+    for (size_t k = 0; k < flown[c].size(); ++k) (*runs)[k * all + cases[c]] = std::move(flown[c][k]);
 }
 
 std::vector<GoalEvaluation> PidTuningProblem::EvaluateGoalsInPool(const Eigen::MatrixXd& x, int threads,
@@ -358,15 +365,11 @@ std::vector<GoalEvaluation> PidTuningProblem::EvaluateGoalsInPool(const Eigen::M
   const int plants = num_plants();
   std::vector<int> cases(plants);
   for (int p = 0; p < plants; ++p) cases[p] = p;
-  const int lanes = LanesPerThread(count, threads);
-  std::vector<std::vector<SimulationResult>> flown(plants, std::vector<SimulationResult>(count));
-  std::vector<std::atomic<int>> next(plants), flights_done(count);
+  std::vector<std::vector<SimulationResult>> flown;
+  std::vector<std::atomic<int>> flights_done(count);
   std::vector<std::atomic<bool>> scored(count);
-  for (auto& n : next) n.store(0);
   for (int k = 0; k < count; ++k) flights_done[k].store(0), scored[k].store(false);
-  std::atomic<int> flying(threads);
   std::vector<GoalEvaluation> evaluations(count);
-  std::vector<std::exception_ptr> errors(threads);
   // Gain set k, once its flights are all done: its runs combined, its loop goals scored.
   auto score = [&](int k) {
     std::vector<SimulationResult> mine;
@@ -374,46 +377,33 @@ std::vector<GoalEvaluation> PidTuningProblem::EvaluateGoalsInPool(const Eigen::M
     evaluations[k] = Combine(std::move(mine));
     ScoreLoopGoals(x.col(k), &evaluations[k]);
   };
-#pragma omp parallel num_threads(threads) if (threads != 1)
-  {
-    const int me = omp_get_thread_num();
-    try {
-      FlyShare(x, lanes, keep_trajectories, cases, next, flown, [&](int k) { flights_done[k].fetch_add(1); });
-    } catch (...) {
-      errors[me] = std::current_exception();
-      for (auto& n : next) n.store(count);  // the others stop taking flights
-    }
-    flying.fetch_sub(1);
-    // Score what is done, claiming each gain set once; wait for the flights
-    // still in other threads' lanes, until no thread flies (a stopped or
-    // failed pool leaves some never done).
-    try {
-      for (int idle = 0;; ++idle) {
-        const bool pool_over = flying.load() == 0;  // before the scan: then every done flight is seen
-        bool waiting = false;
-        for (int k = 0; k < count; ++k) {
-          if (scored[k].load()) continue;
-          if (flights_done[k].load() < plants) {
-            waiting = true;
-            continue;
-          }
-          if (!scored[k].exchange(true)) score(k);
-        }
-        if (!waiting || pool_over) break;
-        // A flight takes milliseconds: after a few rounds, nap instead of
-        // spinning, so that a shared core (gnuplot, another job) gets the time.
-        if (idle < 64) {
-          std::this_thread::yield();
-        } else {
-          std::this_thread::sleep_for(std::chrono::microseconds(50));
+  // After its share: score what is done, claiming each gain set once; wait
+  // for the flights still in other threads' lanes, until no thread flies (a
+  // stopped or failed pool leaves some never done).
+  auto score_what_is_done = [&](const std::atomic<int>& flying) {
+    for (int idle = 0;; ++idle) {
+      const bool pool_over = flying.load() == 0;  // before the scan: then every done flight is seen
+      bool waiting = false;
+      for (int k = 0; k < count; ++k) {
+        if (scored[k].load()) continue;
+        if (flights_done[k].load() < plants) {
+          waiting = true;
+        } else if (!scored[k].exchange(true)) {
+          score(k);
         }
       }
-    } catch (...) {
-      if (!errors[me]) errors[me] = std::current_exception();
+      if (!waiting || pool_over) return;
+      // A flight takes milliseconds: after a few rounds, nap instead of
+      // spinning, so that a shared core (gnuplot, another job) gets the time.
+      if (idle < 64) {
+        std::this_thread::yield();
+      } else {
+        std::this_thread::sleep_for(std::chrono::microseconds(50));
+      }
     }
-  }
-  for (const auto& error : errors)
-    if (error) std::rethrow_exception(error);
+  };
+  FlyPoolOnThreads(x, threads, keep_trajectories, cases, &flown, [&](int k) { flights_done[k].fetch_add(1); },
+                   score_what_is_done);
   if (StopRequested()) throw solvers::EvaluationStopped();
   return evaluations;
 }
@@ -424,7 +414,8 @@ std::vector<GoalEvaluation> PidTuningProblem::EvaluateGoalsBatch(const Eigen::Ma
   const int plants = num_plants();
   bool all_in_lanes = true;
   for (int p = 0; p < plants; ++p) all_in_lanes = all_in_lanes && FliesInLanes(p);
-  if (all_in_lanes) return EvaluateGoalsInPool(x, num_threads > 0 ? num_threads : omp_get_max_threads(), keep_trajectories);
+  const int threads = num_threads > 0 ? num_threads : omp_get_max_threads();
+  if (all_in_lanes) return EvaluateGoalsInPool(x, threads, keep_trajectories);
   std::vector<SimulationResult> runs = SimulateBatch(x, num_threads, keep_trajectories);
   std::vector<GoalEvaluation> evaluations;
   for (int k = 0; k < count; ++k) {
@@ -433,7 +424,6 @@ std::vector<GoalEvaluation> PidTuningProblem::EvaluateGoalsBatch(const Eigen::Ma
     evaluations.push_back(Combine(std::move(mine)));
   }
   if (!analysers_.empty()) {
-    const int threads = num_threads > 0 ? num_threads : omp_get_max_threads();
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads) if (threads != 1)
     for (int k = 0; k < count; ++k) ScoreLoopGoals(x.col(k), &evaluations[k]);
   }

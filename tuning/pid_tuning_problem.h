@@ -191,11 +191,13 @@ class PidTuningProblem final : public solvers::Problem {
   // SimulateBatch in SIMD lanes: every thread's lanes fed from one pool per plant.
   void SimulatePool(const Eigen::MatrixXd& x, int threads, bool keep_trajectories, const std::vector<int>& cases,
                     std::vector<SimulationResult>* runs) const;
-  // One thread's share of the pool: it flies the cases' flights from next[c]
-  // into flown[c] until none is left, calling done(k) after flight k.
-  void FlyShare(const Eigen::MatrixXd& x, int lanes, bool keep_trajectories, const std::vector<int>& cases,
-                std::vector<std::atomic<int>>& next, std::vector<std::vector<SimulationResult>>& flown,
-                const std::function<void(int)>& done) const;
+  // Every thread flies its share of the cases' pools into (*flown)[c][k]
+  // (done(k) after flight k, from the thread that flew it), then runs
+  // then(flying), flying the count of threads still flying; the first
+  // exception is rethrown once every thread has ended.
+  void FlyPoolOnThreads(const Eigen::MatrixXd& x, int threads, bool keep_trajectories, const std::vector<int>& cases,
+                        std::vector<std::vector<SimulationResult>>* flown, const std::function<void(int)>& done,
+                        const std::function<void(const std::atomic<int>&)>& then) const;
   // EvaluateGoalsBatch where every plant flies in lanes: each thread flies its
   // share of the pool, then combines and scores (loop goals too) the gain sets
   // whose flights are all done, so that a thread whose lanes empty first
