@@ -127,7 +127,7 @@ IntegrationStatus EmbeddedRkIntegrator::Integrate(OdeSystem& system, double t0, 
     return x.allFinite() ? IntegrationStatus::kSuccess : IntegrationStatus::kNonFinite;
   }
 
-  const double exponent = -1.0 / (tab.embedded_order + 1);
+  const embedded_rk::StepFactor factors(-1.0 / (tab.embedded_order + 1));
   double t = t0;
   double h = h_next_ > 0.0 ? h_next_ : t1 - t0;
   bool rejected_last = false;
@@ -144,17 +144,16 @@ IntegrationStatus EmbeddedRkIntegrator::Integrate(OdeSystem& system, double t0, 
     if (err < 0.0) return IntegrationStatus::kDerivativeFailed;
     err = embedded_rk::FiniteError(err);
     last_error_estimate_ = err;
-    const double factor = embedded_rk::StepFactor(err, exponent);
     if (err <= 1.0) {
       ++accepted_;
       t = to_end ? t1 : t + h_step;
       x.swap(x_new_);
       std::swap(k_[0], k_[last]);
-      h = embedded_rk::StepAfterAccept(h_step, h, factor, rejected_last, to_end);
+      h = embedded_rk::StepAfterAccept(h_step, h, factors.Accepted(err, rejected_last), to_end);
       rejected_last = false;
     } else {
       ++rejected_;
-      h = embedded_rk::StepAfterReject(h_step, factor);
+      h = embedded_rk::StepAfterReject(h_step, factors.Rejected(err));
       rejected_last = true;
       if (embedded_rk::StepUnderflows(h, t)) {
         last_error_ = embedded_rk::StepUnderflowMessage(t);

@@ -10,7 +10,10 @@
 namespace sera::solvers {
 
 EmbeddedRkLanes::EmbeddedRkLanes(const EmbeddedRkOptions& options, int lanes, int dimension)
-    : options_(options), lanes_(lanes), n_(dimension) {
+    : options_(options),
+      lanes_(lanes),
+      n_(dimension),
+      factors_(-1.0 / (EmbeddedRkIntegrator::TableauOf(options.method).embedded_order + 1)) {
   std::string why;
   if (!options_.IsValid(&why)) throw std::invalid_argument(why);
   if (options_.fixed_steps_per_interval != 0)
@@ -19,7 +22,6 @@ EmbeddedRkLanes::EmbeddedRkLanes(const EmbeddedRkOptions& options, int lanes, in
   if (dimension < 1) throw std::invalid_argument("embedded rk lanes: expected dimension >= 1");
   tableau_ = &EmbeddedRkIntegrator::TableauOf(options_.method);
   name_ = EmbeddedRkIntegrator(options_).Name();
-  exponent_ = -1.0 / (tableau_->embedded_order + 1);
   for (auto* v : {&t_, &t0_, &t1_, &h_, &h_step_, &h_next_, &stage_time_}) v->assign(lanes, 0.0);
   stage_.assign(lanes, 0);
   for (auto* v : {&running_, &to_end_, &rejected_last_, &ok_}) v->assign(lanes, 0);
@@ -33,6 +35,7 @@ EmbeddedRkLanes::EmbeddedRkLanes(const EmbeddedRkOptions& options, int lanes, in
   evaluates_.assign(lanes, 0);
   evaluating_.reserve(lanes);
   error_norm_sums_.assign(lanes, 0.0);
+
   for (int st = 1; st < tableau_->stages; ++st)
     for (int j = 0; j < st; ++j)
       if (tableau_->a[st][j] != 0.0) terms_[st].push_back(j);  // TrialStep's terms, in its order
@@ -320,9 +323,8 @@ void EmbeddedRkLanes::ProposeStep(int l) {
 // EmbeddedRkIntegrator::Integrate's step-size control.
 void EmbeddedRkLanes::EndTrialStep(int l) {
   const double err = embedded_rk::FiniteError(std::sqrt(error_norm_sums_[l] / n_));  // ErrorSums
-  const double factor = embedded_rk::StepFactor(err, exponent_);
   if (err > 1.0) {
-    h_[l] = embedded_rk::StepAfterReject(h_step_[l], factor);
+    h_[l] = embedded_rk::StepAfterReject(h_step_[l], factors_.Rejected(err));
     rejected_last_[l] = 1;
     if (embedded_rk::StepUnderflows(h_[l], t_[l])) {
       last_error_[l] = embedded_rk::StepUnderflowMessage(t_[l]);
@@ -344,7 +346,7 @@ void EmbeddedRkLanes::EndTrialStep(int l) {
     k0[i * L + l] = f[i * L + l];
     finite = finite && std::isfinite(point[i * L + l]);
   }
-  h_[l] = embedded_rk::StepAfterAccept(h_step_[l], h_[l], factor, rejected_last_[l], to_end_[l]);
+  h_[l] = embedded_rk::StepAfterAccept(h_step_[l], h_[l], factors_.Accepted(err, rejected_last_[l]), to_end_[l]);
   rejected_last_[l] = 0;
   if (t_[l] < t1_[l]) {
     ProposeStep(l);

@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "sera/solvers/embedded_rk_integrator.h"
+#include "sera/solvers/embedded_rk_step_control.h"
 
 namespace sera::solvers {
 
@@ -160,7 +161,7 @@ class EmbeddedRkLanes {
   std::vector<int> terms_[7];
   // Per lane: the scaled error's sum of squares of the trial step it ends this tick.
   LaneValues error_norm_sums_;
-  double exponent_;
+  embedded_rk::StepFactor factors_;
   int phase_ = 0;  // the stage the next tick evaluates, unless no running lane waits for it
   long ticks_ = 0, lanes_evaluated_ = 0, lanes_running_ = 0, lanes_waiting_ = 0;
 };

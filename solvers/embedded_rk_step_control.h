@@ -5,9 +5,9 @@
 // integrator does. err is the scaled RMS error of a trial step (accepted when
 // <= 1), h_step the step tried, h the proposal it was cut from.
 //
-//   const double factor = embedded_rk::StepFactor(err, exponent);
-//   h = err <= 1 ? embedded_rk::StepAfterAccept(h_step, h, factor, rejected_last, to_end)
-//                : embedded_rk::StepAfterReject(h_step, factor);
+//   const embedded_rk::StepFactor factors(exponent);
+//   h = err <= 1 ? embedded_rk::StepAfterAccept(h_step, h, factors.Accepted(err, rejected_last), to_end)
+//                : embedded_rk::StepAfterReject(h_step, factors.Rejected(err));
 
 #include <algorithm>
 #include <cmath>
@@ -18,18 +18,48 @@ namespace sera::solvers::embedded_rk {
 
 /// The error with an overflowed stage (non-finite) made a hard rejection.
 inline double FiniteError(double err) { return std::isfinite(err) ? err : 1e10; }
-/// 0.9 err^exponent, exponent = -1 / (embedded order + 1).
-inline double StepFactor(double err, double exponent) { return 0.9 * std::pow(err, exponent); }
+/// The step-size factor 0.9 err^exponent (exponent = -1 / (embedded order +
+/// 1) < 0) within the bounds the controls below allow. It falls as err
+/// grows, so beyond the error at which it crosses a bound the bound is the
+/// answer and no pow is needed (the errors are found once, 1e-6 beyond the
+/// crossing: the factor there passes the bound by about 2e-7 of it, far
+/// above pow's rounding).
+class StepFactor {
+ public:
+  explicit StepFactor(double exponent)
+      : exponent_(exponent),
+        err_growth_(Crossing(5.0) * (1.0 - 1e-6)),
+        err_no_growth_(Crossing(1.0) * (1.0 - 1e-6)),
+        err_least_(Crossing(0.2) * (1.0 + 1e-6)) {}
+  /// After an accepted step (err <= 1): within [0.2, 5], or [0.2, 1] right
+  /// after a rejection (no growth).
+  double Accepted(double err, bool rejected_last) const {
+    const double most = rejected_last ? 1.0 : 5.0;
+    if (err <= (rejected_last ? err_no_growth_ : err_growth_)) return most;
+    return std::clamp(Unbounded(err), 0.2, most);
+  }
+  /// After a rejected step (err > 1): within [0.2, 0.9].
+  double Rejected(double err) const {
+    if (err >= err_least_) return 0.2;
+    return std::clamp(Unbounded(err), 0.2, 0.9);
+  }
+  double Unbounded(double err) const { return 0.9 * std::pow(err, exponent_); }
+
+ private:
+  // The error at which the unbounded factor equals `factor`.
+  double Crossing(double factor) const { return std::pow(factor / 0.9, 1.0 / exponent_); }
+  double exponent_, err_growth_, err_no_growth_, err_least_;
+};
 /// Within 5 % of the interval's end: stretch to it rather than leave a sliver.
 inline bool StretchesToEnd(double h, double remaining) { return 1.05 * h >= remaining; }
-/// The next proposal after an accepted step: within [0.2, 5] h_step (no
-/// growth right after a rejection), never below h when the step was stretched.
-inline double StepAfterAccept(double h_step, double h, double factor, bool rejected_last, bool to_end) {
-  const double h_new = h_step * std::clamp(factor, 0.2, rejected_last ? 1.0 : 5.0);
+/// The next proposal after an accepted step, `factor` from
+/// StepFactor::Accepted; never below h when the step was stretched.
+inline double StepAfterAccept(double h_step, double h, double factor, bool to_end) {
+  const double h_new = h_step * factor;
   return to_end ? std::max(h_new, h) : h_new;
 }
-/// The retry after a rejected step: within [0.2, 0.9] h_step.
-inline double StepAfterReject(double h_step, double factor) { return h_step * std::clamp(factor, 0.2, 0.9); }
+/// The retry after a rejected step, `factor` from StepFactor::Rejected.
+inline double StepAfterReject(double h_step, double factor) { return h_step * factor; }
 /// Whether a step size h at time t is too small to make progress.
 inline bool StepUnderflows(double h, double t) { return h < 1e-14 * std::max(1.0, std::abs(t)); }
 

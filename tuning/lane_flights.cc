@@ -134,7 +134,9 @@ class PlantLanes final : public solvers::LaneOdeSystem {
   void Evaluate(int count, const double* x, double* x_dot, std::uint8_t* ok, const double* w, const double* external,
                 const int* plant_of_lane) {
     const size_t half = static_cast<size_t>(dofs_) * lanes_;
-    for (int i = 0; i < dofs_; ++i) std::copy_n(x + half + i * lanes_, count, x_dot + i * lanes_);
+    // One copy of every lane's q' (not a call per row): the lanes past count
+    // are not integrating this stage.
+    std::memcpy(x_dot, x + half, half * sizeof(double));
     Accelerations(count, x, x + half, x_dot + half, w, external, plant_of_lane);
     // x' = [q', q'']: its first half is x's second half, checked with x.
     FiniteLanes(2 * dofs_, dofs_, lanes_, count, x, x_dot + half, ok);
