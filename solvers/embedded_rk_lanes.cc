@@ -34,6 +34,7 @@ EmbeddedRkLanes::EmbeddedRkLanes(const EmbeddedRkOptions& options, int lanes, in
   for (auto* v : {&x_, &point_, &f_, &error_sum_}) v->assign(values, 0.0);
   evaluates_.assign(lanes, 0);
   evaluating_.reserve(lanes);
+  stopped_.reserve(lanes);
   error_norm_sums_.assign(lanes, 0.0);
 
   for (int st = 1; st < tableau_->stages; ++st)
@@ -73,6 +74,7 @@ bool EmbeddedRkLanes::any_running() const {
 void EmbeddedRkLanes::Fail(int l, IntegrationStatus why) {
   status_[l] = why;
   running_[l] = 0;
+  stopped_.push_back(l);
 }
 
 namespace {
@@ -214,7 +216,7 @@ void EmbeddedRkLanes::Begin(int l, double t0, double t1, const double* x_l) {
   stage_[l] = 0;
   running_[l] = 1;
   status_[l] = IntegrationStatus::kSuccess;
-  if (!finite) Fail(l, IntegrationStatus::kNonFinite);
+  if (!finite) status_[l] = IntegrationStatus::kNonFinite, running_[l] = 0;  // ended at once, not by a Tick
 }
 
 // The phase's stage times t + c_s h in the lanes up to count, and for s > 0
@@ -236,6 +238,7 @@ void EmbeddedRkLanes::Tick(LaneOdeSystem& system) {
   if (system.Dimension() != n_ || system.Lanes() != lanes_)
     throw std::invalid_argument("embedded rk lanes: the system's dimension or lanes differ from the integrator's");
   ++ticks_;
+  stopped_.clear();
   // The first phase from phase_ on that a running lane waits for, and the
   // lanes up to the last one that evaluates it.
   const int stages = tableau_->stages;
@@ -355,6 +358,7 @@ void EmbeddedRkLanes::EndTrialStep(int l) {
   h_next_[l] = h_[l];
   status_[l] = finite ? IntegrationStatus::kSuccess : IntegrationStatus::kNonFinite;
   running_[l] = 0;
+  stopped_.push_back(l);
 }
 
 void EmbeddedRkLanes::Integrate(LaneOdeSystem& system, const double* t0, const double* t1, double* x,

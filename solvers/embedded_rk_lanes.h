@@ -99,6 +99,9 @@ class EmbeddedRkLanes {
   void Tick(LaneOdeSystem& system);
   /// Whether lane l is integrating an interval.
   bool running(int l) const { return running_[l] != 0; }
+  /// The lanes that stopped running (finished their interval or failed) in
+  /// the last Tick, in increasing order.
+  const std::vector<int>& stopped() const { return stopped_; }
   /// Whether any lane is.
   bool any_running() const;
   /// Lane l's status and state (n values at [i * lanes + l]) once it is not running.
@@ -148,7 +151,7 @@ class EmbeddedRkLanes {
   // Per lane, this tick: -1 where it evaluates the phase's stage, else 0;
   // and the lanes that do, in order.
   std::vector<long long> evaluates_;
-  std::vector<int> evaluating_;
+  std::vector<int> evaluating_, stopped_;
   std::vector<long> steps_, evaluations_;
   std::vector<IntegrationStatus> status_;
   std::vector<std::string> last_error_;

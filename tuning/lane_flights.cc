@@ -465,8 +465,7 @@ void LaneFlights::FlyPool(const std::function<int()>& next_flight, const Control
   while (z.integrator.any_running()) {
     if (drained) pack();  // every lane with a flight is running here
     z.integrator.Tick(z.plant);
-    for (int l = 0; l < L; ++l)
-      if (z.slots[l].flight >= 0 && !z.integrator.running(l)) piece_done(l);
+    for (int l : z.integrator.stopped()) piece_done(l);
     launch(at_sample);
   }
 }
