@@ -36,14 +36,10 @@ nlohmann::json LaneUse(const tuning::PidTuningProblem& problem, const Eigen::Mat
     if (!tuning::LaneFlights::Supports(c.simulator)) continue;
     ++cases;
     tuning::LaneFlights flier(c.simulator, problem.lanes(), false);
-    int next = 0;
-    std::vector<tuning::SimulationResult> results(static_cast<size_t>(x.cols()));
-    flier.FlyPool([&] { return next < x.cols() ? next++ : -1; },
-                  [&](int i) -> std::unique_ptr<tuning::Controller> {
-                    return std::make_unique<tuning::CascadedPidController>(
-                        tuning::PidGains::FromVector(x.col(i)), c.nominal_model, problem.controller_options());
-                  },
-                  &results);
+    flier.Fly(static_cast<int>(x.cols()), [&](int i) -> std::unique_ptr<tuning::Controller> {
+      return std::make_unique<tuning::CascadedPidController>(tuning::PidGains::FromVector(x.col(i)), c.nominal_model,
+                                                             problem.controller_options());
+    });
     const tuning::LaneFlights::Usage u = flier.usage();
     total.ticks += u.ticks, total.offered += u.offered, total.evaluated += u.evaluated, total.running += u.running;
   }

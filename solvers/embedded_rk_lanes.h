@@ -109,6 +109,11 @@ class EmbeddedRkLanes {
   const double* states() const { return x_.data(); }
   /// Lane l forgets its step-size memory (a new flight in that lane).
   void Reset(int lane);
+  /// Lane l's step-size memory: the step its next interval starts with (0:
+  /// none, the whole interval is tried first); set it to carry a system's
+  /// integration over from another lane or integrator.
+  double step_memory(int lane) const { return h_next_[lane]; }
+  void SetStepMemory(int lane, double h) { h_next_[lane] = h; }
   /// Lane `from`'s whole integration (state, stages, step, memory, counts)
   /// moves to lane `to`, which must not be running; `from` then is not. The
   /// arithmetic is lane by lane, so the move changes no result; it lets a

@@ -1,8 +1,12 @@
 #include "sera/tuning/lane_flights.h"
 
 #include <algorithm>
+#include <atomic>
+#include <climits>
 #include <cmath>
 #include <cstring>
+#include <mutex>
+#include <optional>
 #include <stdexcept>
 
 #include "sera/models/fixed_link_dynamics.h"
@@ -193,12 +197,17 @@ class TorqueLanes {
   /// Computes the forces of the steppers awaiting them (at most lanes of them).
   void Compute(const std::vector<ClosedLoopStepper*>& steppers) {
     if (steppers.empty()) return;
-    const models::FixedLinkDynamics* shared = ModelOf(*steppers.front());
+    // A copy of the first model, kept while the models stay the same: the
+    // kernel reads its parameters throughout, and a flight that has just
+    // taken its lane back from the pool has them out of cache.
+    const models::FixedLinkDynamics* first = ModelOf(*steppers.front());
+    if (!shared_ || !shared_->SameModel(*first)) shared_.emplace(*first);
+    const models::FixedLinkDynamics* shared = &*shared_;
     int count = 0;
     for (size_t k = 0; k < steppers.size(); ++k) {
       column_[k] = -1;
       const models::FixedLinkDynamics* model = ModelOf(*steppers[k]);
-      if (model != shared && !shared->SameModel(*model)) {
+      if (!shared->SameModel(*model)) {
         Alone(k, *steppers[k], *model);
         continue;
       }
@@ -238,6 +247,7 @@ class TorqueLanes {
                           alone_force_[k].data(), &alone_euler_[k]);
   }
   int dofs_, lanes_;
+  std::optional<models::FixedLinkDynamics> shared_;
   solvers::LaneValues q_, qd_, qdd_, force_, sin_, cos_;
   std::vector<int> column_;  // per stepper: its lane in the arrays, -1 when computed alone
   double out_[models::kMaxDofs] = {};
@@ -272,6 +282,7 @@ struct LaneFlights::Lanes {
     std::unique_ptr<Controller> controller;
     std::unique_ptr<ClosedLoopStepper> stepper;
     long evaluations_at_start = 0;
+    int samples_at_start = 0;  // the sample the flight took this lane at
     bool piece_ends_at_event = false;  // the piece integrating ends at a payload event
   };
   Lanes(const ClosedLoopSimulator& simulator, int lanes)
@@ -310,36 +321,153 @@ LaneFlights::LaneFlights(const ClosedLoopSimulator& simulator, int lanes, bool r
 
 LaneFlights::~LaneFlights() = default;
 
+// A flight set aside at a sample, with what it carries from lane to lane.
+struct ParkedFlight {
+  int flight = -1;
+  int slice = 0;  // of its samples, the one it parked at the start of
+  std::unique_ptr<Controller> controller;
+  std::unique_ptr<ClosedLoopStepper> stepper;
+  long evaluations = 0;      // derivative evaluations so far
+  double step_memory = 0.0;  // the integrator's step for its next interval
+};
+
+struct LaneFlights::Pool::State {
+  int count = 0;
+  std::function<bool()> stop;
+  std::atomic<int> next{0};
+  std::atomic<bool> closed{false};
+  std::atomic<int> fliers{0};
+  std::mutex mutex;
+  std::vector<std::vector<ParkedFlight>> parked;  // per flier, under mutex
+  std::atomic<int> lowest_parked{INT_MAX};         // the least slice among parked, INT_MAX: none
+  std::atomic<long> parks{0}, moves{0};
+
+  bool Open() const { return !closed.load() && !(stop && stop()); }
+  bool NewLeft() const { return next.load() < count && Open(); }
+  // Whether a flight that has flown fewer than `slice` slices waits.
+  bool WaitsBelow(int slice) const { return NewLeft() || (lowest_parked.load() < slice && Open()); }
+  bool AnyWaiting() const { return NewLeft() || (lowest_parked.load() < INT_MAX && Open()); }
+  // A flier's index, for the flights it parks.
+  int Join() {
+    const int me = fliers.fetch_add(1);
+    std::lock_guard<std::mutex> lock(mutex);
+    if (static_cast<int>(parked.size()) <= me) parked.resize(me + 1);
+    return me;
+  }
+  // The next new flight, -1 when none is left.
+  int TakeNew() {
+    if (!Open()) return -1;
+    const int f = next.fetch_add(1);
+    return f < count ? f : -1;
+  }
+  // A parked flight that has flown least, one flier `me` parked itself where
+  // it has one such (its controller and stepper are still in this core's
+  // caches), else the first parked of another flier's.
+  bool TakeParked(int me, ParkedFlight* out) {
+    if (!Open()) return false;
+    std::lock_guard<std::mutex> lock(mutex);
+    const int lowest = lowest_parked.load();
+    if (lowest == INT_MAX) return false;
+    for (int f : {me, -1})
+      for (size_t h = 0; h < parked.size(); ++h) {
+        if (f >= 0 && static_cast<int>(h) != f) continue;
+        std::vector<ParkedFlight>& list = parked[h];
+        for (size_t k = 0; k < list.size(); ++k) {
+          if (list[k].slice != lowest) continue;
+          *out = std::move(list[k]);
+          list.erase(list.begin() + static_cast<std::ptrdiff_t>(k));
+          UpdateLowest();
+          if (static_cast<int>(h) != me) moves.fetch_add(1);
+          return true;
+        }
+      }
+    return false;
+  }
+  void Park(int me, ParkedFlight&& f) {
+    std::lock_guard<std::mutex> lock(mutex);
+    parked[me].push_back(std::move(f));
+    UpdateLowest();
+    parks.fetch_add(1);
+  }
+  void UpdateLowest() {  // under mutex
+    int lowest = INT_MAX;
+    for (const auto& list : parked)
+      for (const ParkedFlight& f : list) lowest = std::min(lowest, f.slice);
+    lowest_parked.store(lowest);
+  }
+};
+
+LaneFlights::Pool::Pool(int count, std::function<bool()> stop) : state_(std::make_unique<State>()) {
+  if (count < 0) throw std::invalid_argument("lane flights: a pool needs count >= 0");
+  state_->count = count;
+  state_->stop = std::move(stop);
+}
+LaneFlights::Pool::~Pool() = default;
+void LaneFlights::Pool::Close() { state_->closed.store(true); }
+int LaneFlights::Pool::count() const { return state_->count; }
+long LaneFlights::Pool::parks() const { return state_->parks.load(); }
+long LaneFlights::Pool::moves() const { return state_->moves.load(); }
+
 std::vector<SimulationResult> LaneFlights::Fly(int count, const ControllerFactory& make_controller) {
   std::vector<SimulationResult> results(count);
-  int next = 0;
-  FlyPool([&] { return next < count ? next++ : -1; }, make_controller, &results);
+  Pool pool(count);
+  FlyPool(pool, make_controller, &results);
   return results;
 }
 
-void LaneFlights::FlyPool(const std::function<int()>& next_flight, const ControllerFactory& make_controller,
+void LaneFlights::FlyPool(Pool& shared, const ControllerFactory& make_controller,
                           std::vector<SimulationResult>* results_out, const std::function<void(int)>& done) {
   std::vector<SimulationResult>& results = *results_out;
-  const int count = static_cast<int>(results.size());
+  Pool::State& pool = *shared.state_;
+  if (static_cast<int>(results.size()) != pool.count)
+    throw std::invalid_argument("lane flights: results must be sized to the pool's count");
   Lanes& z = *lanes_;
   const int L = static_cast<int>(z.slots.size());
   const int inputs = simulator_.plant().num_inputs();
+  const int samples = simulator_.scenario().num_samples();
+  const int slice = std::max(1, (samples + kSlices - 1) / kSlices);
+  const int me = pool.Join();
   bool drained = false;
-  auto assign = [&](int l) {  // lane l takes the next waiting flight, if any
+  auto assign = [&](int l) {  // lane l takes the waiting flight that has flown least, if any
     Lanes::Slot& slot = z.slots[l];
     slot.stepper.reset();
     slot.controller.reset();
     slot.flight = -1;
-    const int flight = next_flight();
-    if (flight < 0 || flight >= count) {
-      drained = true;  // the pool hands out each flight once: none will follow
-      return;
+    ParkedFlight parked;
+    if (const int flight = pool.TakeNew(); flight >= 0) {
+      slot.flight = flight;
+      slot.controller = make_controller(slot.flight);
+      slot.stepper = std::make_unique<ClosedLoopStepper>(simulator_, *slot.controller, record_);
+      z.integrator.Reset(l);
+      slot.evaluations_at_start = z.integrator.derivative_evaluations(l);
+      slot.samples_at_start = 0;
+    } else if (pool.TakeParked(me, &parked)) {
+      slot.flight = parked.flight;
+      slot.controller = std::move(parked.controller);
+      slot.stepper = std::move(parked.stepper);
+      z.integrator.SetStepMemory(l, parked.step_memory);
+      slot.evaluations_at_start = z.integrator.derivative_evaluations(l) - parked.evaluations;
+      slot.samples_at_start = slot.stepper->sample_index();
+    } else {
+      drained = true;  // until another lane parks a flight
     }
-    slot.flight = flight;
-    slot.controller = make_controller(slot.flight);
-    slot.stepper = std::make_unique<ClosedLoopStepper>(simulator_, *slot.controller, record_);
-    z.integrator.Reset(l);
-    slot.evaluations_at_start = z.integrator.derivative_evaluations(l);
+  };
+  // Lane l's flight, at a sample, has flown a slice more since it took the
+  // lane while a flight that has flown less waits: it gives the lane up.
+  auto gives_way = [&](const Lanes::Slot& slot) {
+    const int k = slot.stepper->sample_index();
+    return k > slot.samples_at_start && k % slice == 0 && k < samples && pool.WaitsBelow(k / slice);
+  };
+  auto park = [&](int l) {
+    Lanes::Slot& slot = z.slots[l];
+    ParkedFlight p;
+    p.flight = slot.flight;
+    p.slice = slot.stepper->sample_index() / slice;
+    p.evaluations = z.integrator.derivative_evaluations(l) - slot.evaluations_at_start;
+    p.step_memory = z.integrator.step_memory(l);
+    p.controller = std::move(slot.controller);
+    p.stepper = std::move(slot.stepper);
+    pool.Park(me, std::move(p));
   };
   auto harvest = [&](int l) {
     Lanes::Slot& slot = z.slots[l];
@@ -382,11 +510,17 @@ void LaneFlights::FlyPool(const std::function<int()>& next_flight, const Control
   // takes the next waiting flight. False: the lane is empty.
   auto begin_sample = [&](int l) {
     Lanes::Slot& slot = z.slots[l];
-    while (slot.flight >= 0 && !slot.stepper->BeginSample(true)) {
-      harvest(l);
+    while (slot.flight >= 0) {
+      if (gives_way(slot)) {
+        park(l);
+      } else if (slot.stepper->BeginSample(true)) {
+        return true;
+      } else {
+        harvest(l);
+      }
       assign(l);
     }
-    return slot.flight >= 0;
+    return false;
   };
   // Lane l's sample ends (its controller's update done, recorded) and its
   // interval starts; true where the lane is at a sample again (a new flight,
@@ -455,14 +589,27 @@ void LaneFlights::FlyPool(const std::function<int()>& next_flight, const Control
       z.slots[from] = Lanes::Slot{};
     }
   };
+  // The empty lanes take the flights waiting (another lane may have parked
+  // one since they emptied).
+  auto refill = [&] {
+    drained = false;
+    for (int l = 0; l < L; ++l) {
+      if (z.slots[l].flight >= 0) continue;
+      assign(l);
+      if (z.slots[l].flight >= 0) at_sample.push_back(l);
+    }
+    launch(at_sample);
+  };
   // Each lane runs on its own schedule: one that ends its interval controls
   // its next sample at once instead of waiting for the slowest lane.
-  for (int l = 0; l < L; ++l) {
-    assign(l);
-    at_sample.push_back(l);
-  }
-  launch(at_sample);
-  while (z.integrator.any_running()) {
+  refill();
+  for (;;) {
+    if (drained && pool.AnyWaiting()) refill();
+    if (!z.integrator.any_running()) {
+      if (!pool.AnyWaiting()) break;
+      refill();
+      continue;
+    }
     if (drained) pack();  // every lane with a flight is running here
     z.integrator.Tick(z.plant);
     for (int l : z.integrator.stopped()) piece_done(l);

@@ -49,19 +49,51 @@ class LaneFlights {
   LaneFlights(const ClosedLoopSimulator& simulator, int lanes, bool record_trajectory);
   ~LaneFlights();
 
+  /// The flights of one closed loop shared by several fliers (one per
+  /// thread, each with that loop's simulator), thread-safe: flights
+  /// 0..count-1 are handed out once each, in order, and a flight set aside
+  /// part-way (parked at a sample, with its controller, stepper and
+  /// step-size memory) waits here until a lane of any flier takes it up again.
+  class Pool {
+   public:
+    /// stop, when given, is asked before each flight is handed out (true:
+    /// none is, from then on; those in lanes finish, parked ones stay parked).
+    explicit Pool(int count, std::function<bool()> stop = nullptr);
+    ~Pool();
+    /// Hands out nothing more (a flier failed).
+    void Close();
+    int count() const;
+    /// Times a flight was parked so far, and times a flier took up a flight
+    /// another flier had parked.
+    long parks() const;
+    long moves() const;
+
+   private:
+    friend class LaneFlights;
+    struct State;
+    std::unique_ptr<State> state_;
+  };
+
   /// Flies flights 0..count-1, flight i with make_controller(i) (called from
   /// this thread, when a lane takes the flight); result i is flight i's.
   /// An exception from a controller propagates.
   std::vector<SimulationResult> Fly(int count, const ControllerFactory& make_controller);
-  /// One pool shared by several fliers (one per thread): whenever a lane is
-  /// free it takes the flight next_flight() returns (each index once over
-  /// all fliers; -1 or beyond the count when none is left) and writes its
-  /// result to (*results)[flight], which the caller sized. So no lane waits
-  /// for another thread's share, and the tail is one flight long.
+  /// Flies the pool's flights with the other fliers of the pool: whenever a
+  /// lane is free it takes the waiting flight that has flown least, and
+  /// writes a flight's result to (*results)[flight], which the caller sized
+  /// to the pool's count. So no lane waits for another thread's share.
+  /// Flights take turns: a flight reaching the end of a slice of its samples
+  /// (one of kSlices) is parked whenever a flight that has flown fewer slices
+  /// waits, and the lane takes that one. So the flights that last (and the
+  /// flights of every thread) advance together, and the pool's tail, where
+  /// lanes empty one by one, is one slice long, not one flight. Where and
+  /// when a flight flies changes none of its results (bit-identical).
   /// done(flight), when given, is called (from this thread) once flight's
   /// result is written.
-  void FlyPool(const std::function<int()>& next_flight, const ControllerFactory& make_controller,
-               std::vector<SimulationResult>* results, const std::function<void(int)>& done = nullptr);
+  void FlyPool(Pool& pool, const ControllerFactory& make_controller, std::vector<SimulationResult>* results,
+               const std::function<void(int)>& done = nullptr);
+  /// The slices of a flight's samples in FlyPool's turns.
+  static constexpr int kSlices = 16;
 
   /// Work of the right-hand side so far, in lane evaluations: once the pool
   /// is empty, flights move down into freed lanes and only lanes up to the

@@ -321,8 +321,9 @@ void PidTuningProblem::FlyPoolOnThreads(const Eigen::MatrixXd& x, int threads, b
   const int count = static_cast<int>(x.cols());
   const int lanes = LanesPerThread(count, threads);
   flown->assign(cases.size(), std::vector<SimulationResult>(count));
-  std::vector<std::atomic<int>> next(cases.size());
-  for (auto& n : next) n.store(0);
+  std::vector<std::unique_ptr<LaneFlights::Pool>> pools;
+  for (size_t c = 0; c < cases.size(); ++c)
+    pools.push_back(std::make_unique<LaneFlights::Pool>(count, [this] { return StopRequested(); }));
   std::atomic<int> flying(threads);
   std::vector<std::exception_ptr> errors(threads);
 #pragma omp parallel num_threads(threads) if (threads != 1)
@@ -331,13 +332,13 @@ void PidTuningProblem::FlyPoolOnThreads(const Eigen::MatrixXd& x, int threads, b
     try {
       for (size_t c = 0; c < cases.size(); ++c) {
         LaneFlights flier(plants_[cases[c]].simulator, lanes, keep_trajectories);
-        flier.FlyPool([&] { return StopRequested() ? -1 : next[c].fetch_add(1); },
+        flier.FlyPool(*pools[c],
                       [&](int i) -> std::unique_ptr<Controller> { return MakeController(x.col(i), cases[c]); },
                       &(*flown)[c], done);
       }
     } catch (...) {
       errors[me] = std::current_exception();
-      for (auto& n : next) n.store(count);  // the others stop taking flights
+      for (auto& p : pools) p->Close();  // the others stop taking flights
     }
     flying.fetch_sub(1);
     try {

@@ -9,7 +9,9 @@
 #include "sera/tuning/lane_flights.h"
 
 #include <algorithm>
+#include <atomic>
 #include <random>
+#include <thread>
 
 #include <gtest/gtest.h>
 
@@ -169,6 +171,97 @@ TEST(LaneFlights, TheTailOfThePoolIsPackedIntoTheFirstLanes) {
   EXPECT_EQ(u.evaluated, u.running + u.waiting);
   EXPECT_GT(u.waiting, 0);
   EXPECT_LT(u.evaluated, u.offered);
+}
+
+// Flights take turns in a pool shared by fliers on several threads: parked
+// at a slice's end while a flight that has flown less waits, taken up again
+// by whichever flier's lane frees, each flight still bit-identical to flying
+// it alone (its step-size memory and derivative count carried along).
+TEST(LaneFlights, FlightsTakingTurnsAcrossThreadsAreBitIdenticalToFlyingAlone) {
+  const Case c = MakeCase(3, 0.0, 4.0);
+  const std::vector<Eigen::VectorXd> panel = GainPanel(3, 45);
+  std::vector<SimulationResult> alone;
+  for (const Eigen::VectorXd& g : panel) {
+    CascadedPidController pid(PidGains::FromVector(g), c.params, {});
+    alone.push_back(c.simulator.Run(pid, false));
+  }
+  long moves = 0;
+  for (const int fliers : {1, 2, 3}) {
+    for (const int lanes : {1, 3, 8}) {
+      LaneFlights::Pool pool(static_cast<int>(panel.size()));
+      std::vector<SimulationResult> flown(panel.size());
+      auto fly = [&] {
+        LaneFlights flier(c.simulator, lanes, false);
+        flier.FlyPool(pool,
+                      [&](int i) {
+                        return std::make_unique<CascadedPidController>(PidGains::FromVector(panel[i]), c.params,
+                                                                       CascadedPidOptions{});
+                      },
+                      &flown);
+      };
+      std::vector<std::thread> threads;
+      for (int t = 0; t < fliers; ++t) threads.emplace_back(fly);
+      for (std::thread& t : threads) t.join();
+      SCOPED_TRACE(std::to_string(fliers) + " fliers, " + std::to_string(lanes) + " lanes");
+      EXPECT_GT(pool.parks(), 0);  // 48 flights in at most 24 lanes: the lasting ones take turns
+      moves += pool.moves();
+      for (size_t i = 0; i < panel.size(); ++i) {
+        SCOPED_TRACE("flight " + std::to_string(i));
+        ExpectSameResult(flown[i], alone[i]);
+      }
+    }
+  }
+  RecordProperty("flights_moved_between_fliers", static_cast<int>(moves));
+}
+
+// Turns shorten the tail: 5 flights that all complete in 4 lanes would,
+// flown each to its end, leave 3 lanes idle for a whole flight (at most 5
+// of 8 flights' worth of lane evaluations used). Taking turns by slices,
+// the fifth flight's slices are spread over the lanes.
+TEST(LaneFlights, FlightsTakingTurnsLeaveLanesIdleForAboutOneSlice) {
+  const Case c = MakeCase(3, 0.0, 4.0);
+  const Eigen::VectorXd set4 = PidGains::Named("set4", 3).ToVector();
+  std::vector<Eigen::VectorXd> panel;
+  for (int i = 0; i < 5; ++i) panel.push_back(set4 * (1.0 + 0.01 * i));
+  LaneFlights flier(c.simulator, 4, false);
+  const std::vector<SimulationResult> flown = flier.Fly(5, [&](int i) {
+    return std::make_unique<CascadedPidController>(PidGains::FromVector(panel[i]), c.params, CascadedPidOptions{});
+  });
+  for (const SimulationResult& r : flown) ASSERT_EQ(r.status, SimulationStatus::kCompleted);
+  const LaneFlights::Usage u = flier.usage();
+  // Running lanes over the lanes of the ticks' batches (phase 0's waits aside).
+  const double used = static_cast<double>(u.running) / static_cast<double>(u.offered - u.waiting);
+  EXPECT_GT(used, 0.85) << u.running << " of " << u.offered;
+}
+
+// A stopped pool hands out nothing more, neither new flights nor parked
+// ones: the fliers return, the flights in lanes finish (as flown alone), the
+// others keep their empty results.
+TEST(LaneFlights, AStoppedPoolLeavesItsWaitingFlightsUnflown) {
+  const Case c = MakeCase(3, 0.0, 4.0);
+  const std::vector<Eigen::VectorXd> panel = GainPanel(3, 45);
+  std::atomic<int> handed_out{0};
+  LaneFlights::Pool pool(static_cast<int>(panel.size()), [&] { return handed_out.load() >= 20; });
+  std::vector<SimulationResult> flown(panel.size());
+  LaneFlights flier(c.simulator, 4, false);
+  flier.FlyPool(pool,
+                [&](int i) {
+                  handed_out.fetch_add(1);
+                  return std::make_unique<CascadedPidController>(PidGains::FromVector(panel[i]), c.params,
+                                                                 CascadedPidOptions{});
+                },
+                &flown);
+  int finished = 0;
+  for (size_t i = 0; i < panel.size(); ++i) {
+    if (flown[i].samples_completed == 0) continue;  // never finished (the result as constructed)
+    CascadedPidController pid(PidGains::FromVector(panel[i]), c.params, {});
+    SCOPED_TRACE("flight " + std::to_string(i));
+    ExpectSameResult(flown[i], c.simulator.Run(pid, false));
+    ++finished;
+  }
+  EXPECT_EQ(handed_out.load(), 20);
+  EXPECT_GT(finished, 0);
+  EXPECT_LT(finished, 20);  // the parked ones stay unflown
 }
 
 TEST(LaneFlights, BitIdenticalWithPayloadOneLinkRotorLimitsAndTrajectories) {
