@@ -93,7 +93,7 @@ class LaneFlights {
   void FlyPool(Pool& pool, const ControllerFactory& make_controller, std::vector<SimulationResult>* results,
                const std::function<void(int)>& done = nullptr);
   /// The slices of a flight's samples in FlyPool's turns.
-  static constexpr int kSlices = 16;
+  static constexpr int kSlices = 8;
 
   /// Work of the right-hand side so far, in lane evaluations: once the pool
   /// is empty, flights move down into freed lanes and only lanes up to the
