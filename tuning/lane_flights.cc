@@ -5,7 +5,6 @@
 #include <climits>
 #include <cmath>
 #include <cstring>
-#include <mutex>
 #include <optional>
 #include <stdexcept>
 
@@ -336,65 +335,47 @@ struct LaneFlights::Pool::State {
   std::function<bool()> stop;
   std::atomic<int> next{0};
   std::atomic<bool> closed{false};
-  std::atomic<int> fliers{0};
-  std::mutex mutex;
-  std::vector<std::vector<ParkedFlight>> parked;  // per flier, under mutex
-  std::atomic<int> lowest_parked{INT_MAX};         // the least slice among parked, INT_MAX: none
-  std::atomic<long> parks{0}, moves{0};
+  std::atomic<long> parks{0};
 
   bool Open() const { return !closed.load() && !(stop && stop()); }
   bool NewLeft() const { return next.load() < count && Open(); }
-  // Whether a flight that has flown fewer than `slice` slices waits.
-  bool WaitsBelow(int slice) const { return NewLeft() || (lowest_parked.load() < slice && Open()); }
-  bool AnyWaiting() const { return NewLeft() || (lowest_parked.load() < INT_MAX && Open()); }
-  // A flier's index, for the flights it parks.
-  int Join() {
-    const int me = fliers.fetch_add(1);
-    std::lock_guard<std::mutex> lock(mutex);
-    if (static_cast<int>(parked.size()) <= me) parked.resize(me + 1);
-    return me;
-  }
   // The next new flight, -1 when none is left.
   int TakeNew() {
     if (!Open()) return -1;
     const int f = next.fetch_add(1);
     return f < count ? f : -1;
   }
-  // A parked flight that has flown least, one flier `me` parked itself where
-  // it has one such (its controller and stepper are still in this core's
-  // caches), else the first parked of another flier's.
-  bool TakeParked(int me, ParkedFlight* out) {
-    if (!Open()) return false;
-    std::lock_guard<std::mutex> lock(mutex);
-    const int lowest = lowest_parked.load();
-    if (lowest == INT_MAX) return false;
-    for (int f : {me, -1})
-      for (size_t h = 0; h < parked.size(); ++h) {
-        if (f >= 0 && static_cast<int>(h) != f) continue;
-        std::vector<ParkedFlight>& list = parked[h];
-        for (size_t k = 0; k < list.size(); ++k) {
-          if (list[k].slice != lowest) continue;
-          *out = std::move(list[k]);
-          list.erase(list.begin() + static_cast<std::ptrdiff_t>(k));
-          UpdateLowest();
-          if (static_cast<int>(h) != me) moves.fetch_add(1);
-          return true;
-        }
-      }
-    return false;
+};
+
+// One flier's parked flights. They stay with the flier that parked them:
+// their controllers and steppers stay in that core's caches (taken up by
+// another core, every one of a flight's first samples missed them), and
+// the threads still end together, since each takes new flights from the
+// pool as fast as its lanes free.
+class ParkedFlights {
+ public:
+  bool empty() const { return parked_.empty(); }
+  // The least slice flown among them, INT_MAX when none is parked.
+  int lowest() const { return lowest_; }
+  void Park(ParkedFlight&& f) {
+    lowest_ = std::min(lowest_, f.slice);
+    parked_.push_back(std::move(f));
   }
-  void Park(int me, ParkedFlight&& f) {
-    std::lock_guard<std::mutex> lock(mutex);
-    parked[me].push_back(std::move(f));
-    UpdateLowest();
-    parks.fetch_add(1);
+  // The first parked of those that have flown least.
+  ParkedFlight TakeLowest() {
+    size_t best = 0;
+    for (size_t k = 1; k < parked_.size(); ++k)
+      if (parked_[k].slice < parked_[best].slice) best = k;
+    ParkedFlight f = std::move(parked_[best]);
+    parked_.erase(parked_.begin() + static_cast<std::ptrdiff_t>(best));
+    lowest_ = INT_MAX;
+    for (const ParkedFlight& p : parked_) lowest_ = std::min(lowest_, p.slice);
+    return f;
   }
-  void UpdateLowest() {  // under mutex
-    int lowest = INT_MAX;
-    for (const auto& list : parked)
-      for (const ParkedFlight& f : list) lowest = std::min(lowest, f.slice);
-    lowest_parked.store(lowest);
-  }
+
+ private:
+  std::vector<ParkedFlight> parked_;
+  int lowest_ = INT_MAX;
 };
 
 LaneFlights::Pool::Pool(int count, std::function<bool()> stop) : state_(std::make_unique<State>()) {
@@ -406,7 +387,6 @@ LaneFlights::Pool::~Pool() = default;
 void LaneFlights::Pool::Close() { state_->closed.store(true); }
 int LaneFlights::Pool::count() const { return state_->count; }
 long LaneFlights::Pool::parks() const { return state_->parks.load(); }
-long LaneFlights::Pool::moves() const { return state_->moves.load(); }
 
 std::vector<SimulationResult> LaneFlights::Fly(int count, const ControllerFactory& make_controller) {
   std::vector<SimulationResult> results(count);
@@ -426,14 +406,17 @@ void LaneFlights::FlyPool(Pool& shared, const ControllerFactory& make_controller
   const int inputs = simulator_.plant().num_inputs();
   const int samples = simulator_.scenario().num_samples();
   const int slice = std::max(1, (samples + kSlices - 1) / kSlices);
-  const int me = pool.Join();
+  ParkedFlights parked;
+  // Whether a flight that has flown fewer than `slice` slices waits (a stopped
+  // or closed pool hands none out, parked ones included).
+  auto waits_below = [&](int slice) { return pool.NewLeft() || (parked.lowest() < slice && pool.Open()); };
+  auto any_waiting = [&] { return waits_below(INT_MAX); };
   bool drained = false;
   auto assign = [&](int l) {  // lane l takes the waiting flight that has flown least, if any
     Lanes::Slot& slot = z.slots[l];
     slot.stepper.reset();
     slot.controller.reset();
     slot.flight = -1;
-    ParkedFlight parked;
     if (const int flight = pool.TakeNew(); flight >= 0) {
       slot.flight = flight;
       slot.controller = make_controller(slot.flight);
@@ -441,12 +424,13 @@ void LaneFlights::FlyPool(Pool& shared, const ControllerFactory& make_controller
       z.integrator.Reset(l);
       slot.evaluations_at_start = z.integrator.derivative_evaluations(l);
       slot.samples_at_start = 0;
-    } else if (pool.TakeParked(me, &parked)) {
-      slot.flight = parked.flight;
-      slot.controller = std::move(parked.controller);
-      slot.stepper = std::move(parked.stepper);
-      z.integrator.SetStepMemory(l, parked.step_memory);
-      slot.evaluations_at_start = z.integrator.derivative_evaluations(l) - parked.evaluations;
+    } else if (!parked.empty() && pool.Open()) {
+      ParkedFlight p = parked.TakeLowest();
+      slot.flight = p.flight;
+      slot.controller = std::move(p.controller);
+      slot.stepper = std::move(p.stepper);
+      z.integrator.SetStepMemory(l, p.step_memory);
+      slot.evaluations_at_start = z.integrator.derivative_evaluations(l) - p.evaluations;
       slot.samples_at_start = slot.stepper->sample_index();
     } else {
       drained = true;  // until another lane parks a flight
@@ -456,7 +440,7 @@ void LaneFlights::FlyPool(Pool& shared, const ControllerFactory& make_controller
   // lane while a flight that has flown less waits: it gives the lane up.
   auto gives_way = [&](const Lanes::Slot& slot) {
     const int k = slot.stepper->sample_index();
-    return k > slot.samples_at_start && k % slice == 0 && k < samples && pool.WaitsBelow(k / slice);
+    return k > slot.samples_at_start && k % slice == 0 && k < samples && waits_below(k / slice);
   };
   auto park = [&](int l) {
     Lanes::Slot& slot = z.slots[l];
@@ -467,7 +451,8 @@ void LaneFlights::FlyPool(Pool& shared, const ControllerFactory& make_controller
     p.step_memory = z.integrator.step_memory(l);
     p.controller = std::move(slot.controller);
     p.stepper = std::move(slot.stepper);
-    pool.Park(me, std::move(p));
+    parked.Park(std::move(p));
+    pool.parks.fetch_add(1);
   };
   auto harvest = [&](int l) {
     Lanes::Slot& slot = z.slots[l];
@@ -604,9 +589,9 @@ void LaneFlights::FlyPool(Pool& shared, const ControllerFactory& make_controller
   // its next sample at once instead of waiting for the slowest lane.
   refill();
   for (;;) {
-    if (drained && pool.AnyWaiting()) refill();
+    if (drained && any_waiting()) refill();
     if (!z.integrator.any_running()) {
-      if (!pool.AnyWaiting()) break;
+      if (!any_waiting()) break;
       refill();
       continue;
     }

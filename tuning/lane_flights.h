@@ -51,9 +51,7 @@ class LaneFlights {
 
   /// The flights of one closed loop shared by several fliers (one per
   /// thread, each with that loop's simulator), thread-safe: flights
-  /// 0..count-1 are handed out once each, in order, and a flight set aside
-  /// part-way (parked at a sample, with its controller, stepper and
-  /// step-size memory) waits here until a lane of any flier takes it up again.
+  /// 0..count-1 are handed out once each, in order.
   class Pool {
    public:
     /// stop, when given, is asked before each flight is handed out (true:
@@ -63,10 +61,8 @@ class LaneFlights {
     /// Hands out nothing more (a flier failed).
     void Close();
     int count() const;
-    /// Times a flight was parked so far, and times a flier took up a flight
-    /// another flier had parked.
+    /// Times a flier parked a flight so far (see FlyPool).
     long parks() const;
-    long moves() const;
 
    private:
     friend class LaneFlights;
@@ -79,15 +75,18 @@ class LaneFlights {
   /// An exception from a controller propagates.
   std::vector<SimulationResult> Fly(int count, const ControllerFactory& make_controller);
   /// Flies the pool's flights with the other fliers of the pool: whenever a
-  /// lane is free it takes the waiting flight that has flown least, and
-  /// writes a flight's result to (*results)[flight], which the caller sized
-  /// to the pool's count. So no lane waits for another thread's share.
-  /// Flights take turns: a flight reaching the end of a slice of its samples
-  /// (one of kSlices) is parked whenever a flight that has flown fewer slices
-  /// waits, and the lane takes that one. So the flights that last (and the
-  /// flights of every thread) advance together, and the pool's tail, where
-  /// lanes empty one by one, is one slice long, not one flight. Where and
-  /// when a flight flies changes none of its results (bit-identical).
+  /// lane is free it takes the waiting flight that has flown least (a new
+  /// one while the pool has any), and writes a flight's result to
+  /// (*results)[flight], which the caller sized to the pool's count. So no
+  /// lane waits for another thread's share. The flights a flier took take
+  /// turns in its lanes: a flight reaching the end of a slice of its samples
+  /// (one of kSlices) is parked, with its controller, stepper and step-size
+  /// memory, whenever a flight that has flown fewer slices waits, and the
+  /// lane takes that one. So the flights that last advance together, and
+  /// the tail, where lanes empty one by one, is about one slice long, not one
+  /// flight. Where and when a flight flies changes none of its results
+  /// (bit-identical). A stopped pool hands out nothing more, so a flier's
+  /// parked flights then stay unflown.
   /// done(flight), when given, is called (from this thread) once flight's
   /// result is written.
   void FlyPool(Pool& pool, const ControllerFactory& make_controller, std::vector<SimulationResult>* results,

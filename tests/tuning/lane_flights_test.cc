@@ -173,11 +173,12 @@ TEST(LaneFlights, TheTailOfThePoolIsPackedIntoTheFirstLanes) {
   EXPECT_LT(u.evaluated, u.offered);
 }
 
-// Flights take turns in a pool shared by fliers on several threads: parked
-// at a slice's end while a flight that has flown less waits, taken up again
-// by whichever flier's lane frees, each flight still bit-identical to flying
-// it alone (its step-size memory and derivative count carried along).
-TEST(LaneFlights, FlightsTakingTurnsAcrossThreadsAreBitIdenticalToFlyingAlone) {
+// Flights take turns in the lanes of fliers on several threads sharing one
+// pool: parked at a slice's end while a flight that has flown less waits,
+// taken up again in whichever of the flier's lanes frees, each flight still
+// bit-identical to flying it alone (its step-size memory and derivative
+// count carried along).
+TEST(LaneFlights, FlightsTakingTurnsOnSeveralThreadsAreBitIdenticalToFlyingAlone) {
   const Case c = MakeCase(3, 0.0, 4.0);
   const std::vector<Eigen::VectorXd> panel = GainPanel(3, 45);
   std::vector<SimulationResult> alone;
@@ -185,7 +186,6 @@ TEST(LaneFlights, FlightsTakingTurnsAcrossThreadsAreBitIdenticalToFlyingAlone) {
     CascadedPidController pid(PidGains::FromVector(g), c.params, {});
     alone.push_back(c.simulator.Run(pid, false));
   }
-  long moves = 0;
   for (const int fliers : {1, 2, 3}) {
     for (const int lanes : {1, 3, 8}) {
       LaneFlights::Pool pool(static_cast<int>(panel.size()));
@@ -204,14 +204,12 @@ TEST(LaneFlights, FlightsTakingTurnsAcrossThreadsAreBitIdenticalToFlyingAlone) {
       for (std::thread& t : threads) t.join();
       SCOPED_TRACE(std::to_string(fliers) + " fliers, " + std::to_string(lanes) + " lanes");
       EXPECT_GT(pool.parks(), 0);  // 48 flights in at most 24 lanes: the lasting ones take turns
-      moves += pool.moves();
       for (size_t i = 0; i < panel.size(); ++i) {
         SCOPED_TRACE("flight " + std::to_string(i));
         ExpectSameResult(flown[i], alone[i]);
       }
     }
   }
-  RecordProperty("flights_moved_between_fliers", static_cast<int>(moves));
 }
 
 // Turns shorten the tail: 5 flights that all complete in 4 lanes would,
