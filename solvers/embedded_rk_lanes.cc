@@ -339,7 +339,6 @@ void EmbeddedRkLanes::EndTrialStep(int l) {
   }
   t_[l] = to_end_[l] ? t1_[l] : t_[l] + h_step_[l];
   const int L = lanes_;
-  bool finite = true;
   const double* __restrict point = point_.data();
   const double* __restrict f = f_.data();  // k_last, this tick's f (not stored)
   double* __restrict x = x_.data();
@@ -347,7 +346,6 @@ void EmbeddedRkLanes::EndTrialStep(int l) {
   for (int i = 0; i < n_; ++i) {
     x[i * L + l] = point[i * L + l];
     k0[i * L + l] = f[i * L + l];
-    finite = finite && std::isfinite(point[i * L + l]);
   }
   h_[l] = embedded_rk::StepAfterAccept(h_step_[l], h_[l], factors_.Accepted(err, rejected_last_[l]), to_end_[l]);
   rejected_last_[l] = 0;
@@ -355,6 +353,9 @@ void EmbeddedRkLanes::EndTrialStep(int l) {
     ProposeStep(l);
     return;
   }
+  // As the scalar integrator, only the interval's end state is checked.
+  bool finite = true;
+  for (int i = 0; i < n_; ++i) finite = finite && std::isfinite(x[i * L + l]);
   h_next_[l] = h_[l];
   status_[l] = finite ? IntegrationStatus::kSuccess : IntegrationStatus::kNonFinite;
   running_[l] = 0;

@@ -154,6 +154,61 @@ TEST(EmbeddedRkLanes, RandomLanesWithDivergingAndNonFiniteOnesAreEachBitIdentica
   }
 }
 
+// x' = c whatever x is (a system that never checks its state): a lane whose
+// state overflows to inf within an interval while every f stays finite ends
+// that interval kNonFinite, after the same steps as the scalar integrator,
+// which looks at the state once, at the interval's end; the lane beside it
+// is untouched.
+class Drift final : public OdeSystem {
+ public:
+  explicit Drift(double c) : c_(c) {}
+  int Dimension() const override { return 1; }
+  bool Derivative(double, const Eigen::VectorXd&, Eigen::VectorXd& x_dot) override {
+    x_dot[0] = c_;
+    return true;
+  }
+
+ private:
+  double c_;
+};
+class DriftLanes final : public LaneOdeSystem {
+ public:
+  explicit DriftLanes(std::vector<double> c) : c_(std::move(c)) {}
+  int Dimension() const override { return 1; }
+  int Lanes() const override { return static_cast<int>(c_.size()); }
+  void Derivative(const double*, const double*, double* x_dot, std::uint8_t* ok) override {
+    for (size_t l = 0; l < c_.size(); ++l) x_dot[l] = c_[l], ok[l] = 1;
+  }
+
+ private:
+  std::vector<double> c_;
+};
+
+TEST(EmbeddedRkLanes, AStateThatOverflowsWithinAnIntervalEndsItNonFinite) {
+  const std::vector<double> c = {1e308, 1.0};
+  const EmbeddedRkOptions o{.relative_tolerance = 1e-8, .absolute_tolerance = 1e-10};
+  DriftLanes system(c);
+  EmbeddedRkLanes lanes(o, 2, 1);
+  std::vector<double> x = {1.5e308, 0.0};
+  const std::vector<std::uint8_t> active = {1, 1};
+  std::vector<IntegrationStatus> status(2);
+  const double t0[2] = {0.0, 0.0}, t1[2] = {1.0, 1.0};
+  lanes.Integrate(system, t0, t1, x.data(), active.data(), status.data());
+  for (int l = 0; l < 2; ++l) {
+    Drift one(c[l]);
+    EmbeddedRkIntegrator alone(o);
+    Eigen::VectorXd xl(1);
+    xl << (l == 0 ? 1.5e308 : 0.0);
+    const IntegrationStatus expected = alone.Integrate(one, 0.0, 1.0, xl);
+    EXPECT_EQ(status[l], expected) << "lane " << l;
+    EXPECT_EQ(lanes.derivative_evaluations(l), alone.derivative_evaluations()) << "lane " << l;
+    if (expected == IntegrationStatus::kSuccess) EXPECT_EQ(x[l], xl[0]);
+  }
+  EXPECT_EQ(status[0], IntegrationStatus::kNonFinite);
+  EXPECT_EQ(status[1], IntegrationStatus::kSuccess);
+  EXPECT_NEAR(x[1], 1.0, 1e-12);
+}
+
 TEST(EmbeddedRkLanes, AFailingLaneLeavesTheOthersUntouched) {
   // Lane 1's f fails once x0 falls below 1.9, within the run; lane 3 is not
   // active at all.
