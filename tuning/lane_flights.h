@@ -9,7 +9,8 @@
 //
 // Every flight's result is bit-identical to ClosedLoopSimulator::Run with the
 // same controller (the same arithmetic, lane by lane; tested), except
-// wall_time_s, which counts the time the flight spent in its lane. So
+// wall_time_s, which counts the time from the flight's first sample in a
+// lane to its last (time parked while other flights took turns included). So
 // results depend neither on the lane count, nor on which flights share a
 // batch, nor on the thread count of whoever calls.
 //
