@@ -407,9 +407,9 @@ void LaneFlights::FlyPool(Pool& shared, const ControllerFactory& make_controller
   const int samples = simulator_.scenario().num_samples();
   const int slice = std::max(1, (samples + kSlices - 1) / kSlices);
   ParkedFlights parked;
-  // Whether a flight that has flown fewer than `slice` slices waits (a stopped
-  // or closed pool hands none out, parked ones included).
-  auto waits_below = [&](int slice) { return pool.NewLeft() || (parked.lowest() < slice && pool.Open()); };
+  // Whether a flight that has flown fewer than `slices` slices waits (a
+  // stopped or closed pool hands none out, parked ones included).
+  auto waits_below = [&](int slices) { return pool.NewLeft() || (parked.lowest() < slices && pool.Open()); };
   auto any_waiting = [&] { return waits_below(INT_MAX); };
   bool drained = false;
   auto assign = [&](int l) {  // lane l takes the waiting flight that has flown least, if any
