@@ -43,9 +43,9 @@ class StepFactor {
     if (err >= err_least_) return 0.2;
     return std::clamp(Unbounded(err), 0.2, 0.9);
   }
-  double Unbounded(double err) const { return 0.9 * std::pow(err, exponent_); }
 
  private:
+  double Unbounded(double err) const { return 0.9 * std::pow(err, exponent_); }
   // The error at which the unbounded factor equals `factor`.
   double Crossing(double factor) const { return std::pow(factor / 0.9, 1.0 / exponent_); }
   double exponent_, err_growth_, err_no_growth_, err_least_;

@@ -206,7 +206,7 @@ class TorqueLanes {
     for (size_t k = 0; k < steppers.size(); ++k) {
       column_[k] = -1;
       const models::FixedLinkDynamics* model = ModelOf(*steppers[k]);
-      if (!shared->SameModel(*model)) {
+      if (model != first && !shared->SameModel(*model)) {
         Alone(k, *steppers[k], *model);
         continue;
       }
@@ -395,211 +395,238 @@ std::vector<SimulationResult> LaneFlights::Fly(int count, const ControllerFactor
   return results;
 }
 
-void LaneFlights::FlyPool(Pool& shared, const ControllerFactory& make_controller,
-                          std::vector<SimulationResult>* results_out, const std::function<void(int)>& done) {
-  std::vector<SimulationResult>& results = *results_out;
-  Pool::State& pool = *shared.state_;
-  if (static_cast<int>(results.size()) != pool.count)
-    throw std::invalid_argument("lane flights: results must be sized to the pool's count");
-  Lanes& z = *lanes_;
-  const int L = static_cast<int>(z.slots.size());
-  const int inputs = simulator_.plant().num_inputs();
-  const int samples = simulator_.scenario().num_samples();
-  const int slice = std::max(1, (samples + kSlices - 1) / kSlices);
-  ParkedFlights parked;
+// One FlyPool call: a flier's lanes flying a pool's flights, each lane on
+// its own schedule (one that ends its interval controls its next sample at
+// once instead of waiting for the slowest lane), the flights taking turns.
+class LaneFlights::PoolRun {
+ public:
+  PoolRun(LaneFlights& flier, Pool::State& pool, const ControllerFactory& make_controller,
+          std::vector<SimulationResult>& results, const std::function<void(int)>& done)
+      : simulator_(flier.simulator_),
+        record_(flier.record_),
+        z_(*flier.lanes_),
+        pool_(pool),
+        make_controller_(make_controller),
+        results_(results),
+        done_(done),
+        L_(static_cast<int>(z_.slots.size())),
+        inputs_(simulator_.plant().num_inputs()),
+        samples_(simulator_.scenario().num_samples()),
+        slice_(std::max(1, (samples_ + kSlices - 1) / kSlices)) {}
+
+  void Fly() {
+    Refill();
+    for (;;) {
+      if (drained_ && AnyWaiting()) Refill();
+      if (!z_.integrator.any_running()) {
+        if (!AnyWaiting()) break;
+        Refill();
+        continue;
+      }
+      if (drained_) Pack();  // every lane with a flight is running here
+      z_.integrator.Tick(z_.plant);
+      for (int l : z_.integrator.stopped()) PieceDone(l);
+      Launch(at_sample_);
+    }
+  }
+
+ private:
   // Whether a flight that has flown fewer than `slices` slices waits (a
   // stopped or closed pool hands none out, parked ones included).
-  auto waits_below = [&](int slices) { return pool.NewLeft() || (parked.lowest() < slices && pool.Open()); };
-  auto any_waiting = [&] { return waits_below(INT_MAX); };
-  bool drained = false;
-  auto assign = [&](int l) {  // lane l takes the waiting flight that has flown least, if any
-    Lanes::Slot& slot = z.slots[l];
+  bool WaitsBelow(int slices) const { return pool_.NewLeft() || (parked_.lowest() < slices && pool_.Open()); }
+  bool AnyWaiting() const { return WaitsBelow(INT_MAX); }
+
+  // Lane l takes the waiting flight that has flown least, if any.
+  void Assign(int l) {
+    Lanes::Slot& slot = z_.slots[l];
     slot.stepper.reset();
     slot.controller.reset();
     slot.flight = -1;
-    if (const int flight = pool.TakeNew(); flight >= 0) {
+    if (const int flight = pool_.TakeNew(); flight >= 0) {
       slot.flight = flight;
-      slot.controller = make_controller(slot.flight);
+      slot.controller = make_controller_(slot.flight);
       slot.stepper = std::make_unique<ClosedLoopStepper>(simulator_, *slot.controller, record_);
-      z.integrator.Reset(l);
-      slot.evaluations_at_start = z.integrator.derivative_evaluations(l);
+      z_.integrator.Reset(l);
+      slot.evaluations_at_start = z_.integrator.derivative_evaluations(l);
       slot.samples_at_start = 0;
-    } else if (!parked.empty() && pool.Open()) {
-      ParkedFlight p = parked.TakeLowest();
+    } else if (!parked_.empty() && pool_.Open()) {
+      ParkedFlight p = parked_.TakeLowest();
       slot.flight = p.flight;
       slot.controller = std::move(p.controller);
       slot.stepper = std::move(p.stepper);
-      z.integrator.SetStepMemory(l, p.step_memory);
-      slot.evaluations_at_start = z.integrator.derivative_evaluations(l) - p.evaluations;
+      z_.integrator.SetStepMemory(l, p.step_memory);
+      slot.evaluations_at_start = z_.integrator.derivative_evaluations(l) - p.evaluations;
       slot.samples_at_start = slot.stepper->sample_index();
     } else {
-      drained = true;  // until another lane parks a flight
+      drained_ = true;  // until another lane parks a flight
     }
-  };
-  // Lane l's flight, at a sample, has flown a slice more since it took the
+  }
+  // The slot's flight, at a sample, has flown a slice more since it took the
   // lane while a flight that has flown less waits: it gives the lane up.
-  auto gives_way = [&](const Lanes::Slot& slot) {
+  bool GivesWay(const Lanes::Slot& slot) const {
     const int k = slot.stepper->sample_index();
-    return k > slot.samples_at_start && k % slice == 0 && k < samples && waits_below(k / slice);
-  };
-  auto park = [&](int l) {
-    Lanes::Slot& slot = z.slots[l];
+    return k > slot.samples_at_start && k % slice_ == 0 && k < samples_ && WaitsBelow(k / slice_);
+  }
+  void Park(int l) {
+    Lanes::Slot& slot = z_.slots[l];
     ParkedFlight p;
     p.flight = slot.flight;
-    p.slice = slot.stepper->sample_index() / slice;
-    p.evaluations = z.integrator.derivative_evaluations(l) - slot.evaluations_at_start;
-    p.step_memory = z.integrator.step_memory(l);
+    p.slice = slot.stepper->sample_index() / slice_;
+    p.evaluations = z_.integrator.derivative_evaluations(l) - slot.evaluations_at_start;
+    p.step_memory = z_.integrator.step_memory(l);
     p.controller = std::move(slot.controller);
     p.stepper = std::move(slot.stepper);
-    parked.Park(std::move(p));
-    pool.parks.fetch_add(1);
-  };
-  auto harvest = [&](int l) {
-    Lanes::Slot& slot = z.slots[l];
-    SimulationResult& r = results[slot.flight];
+    parked_.Park(std::move(p));
+    pool_.parks.fetch_add(1);
+  }
+  void Harvest(int l) {
+    Lanes::Slot& slot = z_.slots[l];
+    SimulationResult& r = results_[slot.flight];
     r = slot.stepper->Result();
-    r.derivative_evaluations = z.integrator.derivative_evaluations(l) - slot.evaluations_at_start;
-    if (done) done(slot.flight);
-  };
+    r.derivative_evaluations = z_.integrator.derivative_evaluations(l) - slot.evaluations_at_start;
+    if (done_) done_(slot.flight);
+  }
   // Lane l's flight ends the interval the integrator has just finished.
-  auto end_interval = [&](int l) {
-    z.slots[l].stepper->EndInterval(z.integrator.states() + l, L, z.integrator.status(l), z.integrator.Name(),
-                                    z.integrator.last_error(l));
-  };
+  void EndInterval(int l) {
+    z_.slots[l].stepper->EndInterval(z_.integrator.states() + l, L_, z_.integrator.status(l), z_.integrator.Name(),
+                                     z_.integrator.last_error(l));
+  }
   // Lane l starts integrating its interval's next piece from x_l (the whole
   // interval unless a payload event splits it) with the piece's payload;
   // false where the integrator ended it at once (a non-finite state).
-  auto begin_piece = [&](int l, const double* x_l) {
-    Lanes::Slot& slot = z.slots[l];
+  bool BeginPiece(int l, const double* x_l) {
+    Lanes::Slot& slot = z_.slots[l];
     ClosedLoopStepper& s = *slot.stepper;
     const double end = s.PieceEnd();
     slot.piece_ends_at_event = end < s.interval_end();
-    z.plant.SetPayload(l, s.plant().payload_kg());
-    z.integrator.Begin(l, s.piece_start(), end, x_l);
-    return z.integrator.running(l);
-  };
+    z_.plant.SetPayload(l, s.plant().payload_kg());
+    z_.integrator.Begin(l, s.piece_start(), end, x_l);
+    return z_.integrator.running(l);
+  }
   // Lane l's flight integrates the interval after its sample; false where
   // the integrator ended it at once (the lane then ends it and is at its
   // next sample).
-  auto start_interval = [&](int l) {
-    const ClosedLoopStepper& s = *z.slots[l].stepper;
-    for (int i = 0; i < inputs; ++i) z.plant.inputs()[i * L + l] = s.applied_input()[i];
-    if (double* external = z.plant.external())
-      for (int i = 0; i < 6; ++i) external[i * L + l] = s.plant().disturbance()[i];
-    if (begin_piece(l, s.state().data())) return true;
-    end_interval(l);
+  bool StartInterval(int l) {
+    const ClosedLoopStepper& s = *z_.slots[l].stepper;
+    for (int i = 0; i < inputs_; ++i) z_.plant.inputs()[i * L_ + l] = s.applied_input()[i];
+    if (double* external = z_.plant.external())
+      for (int i = 0; i < 6; ++i) external[i * L_ + l] = s.plant().disturbance()[i];
+    if (BeginPiece(l, s.state().data())) return true;
+    EndInterval(l);
     return false;
-  };
+  }
   // Lane l's flight measures and checks its next sample and updates its
-  // controller up to the inverse dynamics; a lane whose flight has ended
-  // takes the next waiting flight. False: the lane is empty.
-  auto begin_sample = [&](int l) {
-    Lanes::Slot& slot = z.slots[l];
+  // controller up to the inverse dynamics; a lane whose flight has ended or
+  // given way takes the next waiting flight. False: the lane is empty.
+  bool BeginSample(int l) {
+    Lanes::Slot& slot = z_.slots[l];
     while (slot.flight >= 0) {
-      if (gives_way(slot)) {
-        park(l);
+      if (GivesWay(slot)) {
+        Park(l);
       } else if (slot.stepper->BeginSample(true)) {
         return true;
       } else {
-        harvest(l);
+        Harvest(l);
       }
-      assign(l);
+      Assign(l);
     }
     return false;
-  };
+  }
   // Lane l's sample ends (its controller's update done, recorded) and its
   // interval starts; true where the lane is at a sample again (a new flight,
   // or an interval the integrator ended at once).
-  auto end_sample = [&](int l, const double* force, const models::FixedLinkDynamics::EulerSinCos* euler) {
-    Lanes::Slot& slot = z.slots[l];
+  bool EndSample(int l, const double* force, const models::FixedLinkDynamics::EulerSinCos* euler) {
+    Lanes::Slot& slot = z_.slots[l];
     if (!slot.stepper->EndSample(force, euler)) {
-      harvest(l);
-      assign(l);
+      Harvest(l);
+      Assign(l);
       return true;
     }
-    return !start_interval(l);
-  };
+    return !StartInterval(l);
+  }
   // The lanes at a sample launch their next intervals: their controllers
   // run up to the inverse dynamics one by one, the inverse dynamics of all of
   // them together (TorqueLanes), then the rest of each; a lane that is at a
   // sample again goes round once more.
-  std::vector<int> again, batch;
-  std::vector<ClosedLoopStepper*> steppers;
-  auto launch = [&](std::vector<int>& lanes) {
+  void Launch(std::vector<int>& lanes) {
     while (!lanes.empty()) {
-      again.clear(), batch.clear(), steppers.clear();
+      again_.clear(), batch_.clear(), steppers_.clear();
       for (int l : lanes) {
-        if (!begin_sample(l)) continue;
-        ClosedLoopStepper& s = *z.slots[l].stepper;
+        if (!BeginSample(l)) continue;
+        ClosedLoopStepper& s = *z_.slots[l].stepper;
         if (s.awaits_forces()) {
-          batch.push_back(l);
-          steppers.push_back(&s);
-        } else if (end_sample(l, nullptr, nullptr)) {
-          again.push_back(l);
+          batch_.push_back(l);
+          steppers_.push_back(&s);
+        } else if (EndSample(l, nullptr, nullptr)) {
+          again_.push_back(l);
         }
       }
-      z.torque.Compute(steppers);
-      for (size_t k = 0; k < batch.size(); ++k) {
-        const models::FixedLinkDynamics::EulerSinCos euler = z.torque.euler(k);
-        if (end_sample(batch[k], z.torque.force(k), &euler)) again.push_back(batch[k]);
+      z_.torque.Compute(steppers_);
+      for (size_t k = 0; k < batch_.size(); ++k) {
+        const models::FixedLinkDynamics::EulerSinCos euler = z_.torque.euler(k);
+        if (EndSample(batch_[k], z_.torque.force(k), &euler)) again_.push_back(batch_[k]);
       }
-      lanes.swap(again);
+      lanes.swap(again_);
     }
-  };
+  }
   // Lane l's integrator has stopped: a piece that reached its payload event
   // hands over to the next piece (the event applied); otherwise the interval
   // ends and the lane is at its next sample.
-  std::vector<int> at_sample;
-  auto piece_done = [&](int l) {
-    Lanes::Slot& slot = z.slots[l];
-    while (slot.piece_ends_at_event && z.integrator.status(l) == solvers::IntegrationStatus::kSuccess) {
-      slot.stepper->EndPiece(z.integrator.states() + l, L);
-      if (begin_piece(l, slot.stepper->state().data())) return;
+  void PieceDone(int l) {
+    Lanes::Slot& slot = z_.slots[l];
+    while (slot.piece_ends_at_event && z_.integrator.status(l) == solvers::IntegrationStatus::kSuccess) {
+      slot.stepper->EndPiece(z_.integrator.states() + l, L_);
+      if (BeginPiece(l, slot.stepper->state().data())) return;
     }
-    end_interval(l);
-    at_sample.push_back(l);
-  };
+    EndInterval(l);
+    at_sample_.push_back(l);
+  }
   // Once the pool is empty, flights move down into the lanes that freed, so
   // the running lanes stay at the front and the integrator evaluates only the
   // batches that hold one (the tail of a generation costs what it flies).
-  auto pack = [&] {
+  void Pack() {
     int free = 0;
-    for (int from = L - 1; from > free; --from) {
-      if (z.slots[from].flight < 0) continue;
-      while (free < from && z.slots[free].flight >= 0) ++free;
+    for (int from = L_ - 1; from > free; --from) {
+      if (z_.slots[from].flight < 0) continue;
+      while (free < from && z_.slots[free].flight >= 0) ++free;
       if (free == from) break;
-      z.integrator.MoveLane(from, free);
-      z.plant.MoveLane(from, free);
-      z.slots[free] = std::move(z.slots[from]);
-      z.slots[from] = Lanes::Slot{};
+      z_.integrator.MoveLane(from, free);
+      z_.plant.MoveLane(from, free);
+      z_.slots[free] = std::move(z_.slots[from]);
+      z_.slots[from] = Lanes::Slot{};
     }
-  };
-  // The empty lanes take the flights waiting (another lane may have parked
-  // one since they emptied).
-  auto refill = [&] {
-    drained = false;
-    for (int l = 0; l < L; ++l) {
-      if (z.slots[l].flight >= 0) continue;
-      assign(l);
-      if (z.slots[l].flight >= 0) at_sample.push_back(l);
-    }
-    launch(at_sample);
-  };
-  // Each lane runs on its own schedule: one that ends its interval controls
-  // its next sample at once instead of waiting for the slowest lane.
-  refill();
-  for (;;) {
-    if (drained && any_waiting()) refill();
-    if (!z.integrator.any_running()) {
-      if (!any_waiting()) break;
-      refill();
-      continue;
-    }
-    if (drained) pack();  // every lane with a flight is running here
-    z.integrator.Tick(z.plant);
-    for (int l : z.integrator.stopped()) piece_done(l);
-    launch(at_sample);
   }
+  // The empty lanes take the flights waiting (another lane may have parked
+  // one since they emptied), and launch.
+  void Refill() {
+    drained_ = false;
+    for (int l = 0; l < L_; ++l) {
+      if (z_.slots[l].flight >= 0) continue;
+      Assign(l);
+      if (z_.slots[l].flight >= 0) at_sample_.push_back(l);
+    }
+    Launch(at_sample_);
+  }
+
+  const ClosedLoopSimulator& simulator_;
+  const bool record_;
+  Lanes& z_;
+  Pool::State& pool_;
+  const ControllerFactory& make_controller_;
+  std::vector<SimulationResult>& results_;
+  const std::function<void(int)>& done_;
+  const int L_, inputs_, samples_, slice_;  // lanes, plant inputs, samples a flight, samples a slice
+  ParkedFlights parked_;
+  bool drained_ = false;
+  std::vector<int> at_sample_, again_, batch_;
+  std::vector<ClosedLoopStepper*> steppers_;
+};
+
+void LaneFlights::FlyPool(Pool& shared, const ControllerFactory& make_controller,
+                          std::vector<SimulationResult>* results, const std::function<void(int)>& done) {
+  if (static_cast<int>(results->size()) != shared.state_->count)
+    throw std::invalid_argument("lane flights: results must be sized to the pool's count");
+  PoolRun(*this, *shared.state_, make_controller, *results, done).Fly();
 }
 
 }  // namespace sera::tuning

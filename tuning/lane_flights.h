@@ -110,6 +110,7 @@ class LaneFlights {
 
  private:
   struct Lanes;
+  class PoolRun;  // one FlyPool call's state and steps
   const ClosedLoopSimulator& simulator_;
   bool record_;
   std::unique_ptr<Lanes> lanes_;

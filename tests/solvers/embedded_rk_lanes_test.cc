@@ -202,7 +202,9 @@ TEST(EmbeddedRkLanes, AStateThatOverflowsWithinAnIntervalEndsItNonFinite) {
     const IntegrationStatus expected = alone.Integrate(one, 0.0, 1.0, xl);
     EXPECT_EQ(status[l], expected) << "lane " << l;
     EXPECT_EQ(lanes.derivative_evaluations(l), alone.derivative_evaluations()) << "lane " << l;
-    if (expected == IntegrationStatus::kSuccess) EXPECT_EQ(x[l], xl[0]);
+    if (expected == IntegrationStatus::kSuccess) {
+      EXPECT_EQ(x[l], xl[0]);
+    }
   }
   EXPECT_EQ(status[0], IntegrationStatus::kNonFinite);
   EXPECT_EQ(status[1], IntegrationStatus::kSuccess);
