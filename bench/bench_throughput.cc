@@ -172,6 +172,15 @@ nlohmann::json KernelNsPerCall(const toolbox::SimulationConfig& config) {
       });
     out[set.name] = {{"batch_width", set.width}, {"ns_per_call_by_lanes", per_count}};
   }
+  // One state through the scalar path (what a phase-0 lane evaluated alone
+  // would cost), at lane 0's state.
+  std::vector<double> q1(dofs), qd1(dofs, 0.1), w1(inputs, 0.0), qdd1(dofs);
+  for (int i = 0; i < dofs; ++i) q1[i] = q[i * kLanes];
+  w1[0] = w[0];
+  out["scalar_ns_per_state"] = NanosecondsPer(20000, [&](int) {
+    q1[0] += 1e-12;
+    dynamics.Acceleration(q1.data(), qd1.data(), w1.data(), qdd1.data());
+  });
   return out;
 }
 
@@ -238,7 +247,8 @@ int main(int argc, char** argv) {
                            "cost in as many lanes, measured in this run: the most flights per second per core "
                            "an integrator with free stages, controller and metrics could reach"},
       {"right_hand_side_kernels", "each instruction set's kernel (bit-identical to the others), ns per call over the "
-                                  "first 1, 2, 4, 8 or 16 of 16 lanes: a batch is paid whole"},
+                                  "first 1, 2, 4, 8 or 16 of 16 lanes: a batch is paid whole; scalar_ns_per_state: one state "
+                                  "through the scalar path (FixedLinkDynamics::Acceleration, bit-identical)"},
       {"ratios", "quotients of median wall times in this run (a speed-up), not of flights per second per core"},
       {"independent_rk4_1_thread.completed_flights",
        "may differ from sera's count: the reference stops a flight only for tilt, position and non-finite states, "
