@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstring>
 #include <stdexcept>
 
 #include "sera/models/yaw_range.h"
@@ -51,71 +50,6 @@ bool YawPairs::Empty(double s) const {
   for (int n = 0; n < uppers_; ++n) hi = std::min(hi, (width_ + s * upper_[n].c) / upper_[n].d);
   for (int n = 0; n < lowers_; ++n) lo = std::max(lo, (width_ + s * lower_[n].c) / lower_[n].d);
   return lo > hi;
-}
-
-namespace {
-
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-#define SERA_ALLOCATION_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
-#else
-#define SERA_ALLOCATION_CLONES
-#endif
-
-typedef double Fractions8 __attribute__((vector_size(64)));
-typedef long long Decisions8 __attribute__((vector_size(64)));
-
-// YawPairs::Empty at the eight fractions s[0..7] at once (one per vector
-// element): the same operations as Empty per element (no contraction in this
-// file), the quotients' least and largest kept as std::min and std::max keep
-// them (a NaN quotient ignored); empty[l] = -1 where s[l] is empty, else 0.
-SERA_ALLOCATION_CLONES void EmptyAt(const double* s8, double width, const double* level, int levels,
-                                    const double* upper_d, const double* upper_c, int uppers, const double* lower_d,
-                                    const double* lower_c, int lowers, long long* empty8) {
-  Fractions8 s;
-  std::memcpy(&s, s8, sizeof s);
-  Decisions8 empty = {};
-  for (int n = 0; n < levels; ++n) empty |= (Decisions8)((width + s * level[n]) < 0.0);
-  const Fractions8 zero = {};
-  Fractions8 hi = zero + 1.0, lo = zero;  // as Empty starts
-  for (int n = 0; n < uppers; ++n) {
-    const Fractions8 q = (width + s * upper_c[n]) / upper_d[n];
-    hi = q < hi ? q : hi;  // std::min(hi, q)
-  }
-  for (int n = 0; n < lowers; ++n) {
-    const Fractions8 q = (width + s * lower_c[n]) / lower_d[n];
-    lo = lo < q ? q : lo;  // std::max(lo, q)
-  }
-  empty |= (Decisions8)(lo > hi);
-  std::memcpy(empty8, &empty, sizeof empty);
-}
-
-}  // namespace
-
-double YawPairs::LargestFeasible() const {
-  double upper_d[12], upper_c[12], lower_d[12], lower_c[12];
-  for (int n = 0; n < uppers_; ++n) upper_d[n] = upper_[n].d, upper_c[n] = upper_[n].c;
-  for (int n = 0; n < lowers_; ++n) lower_d[n] = lower_[n].d, lower_c[n] = lower_[n].c;
-  double feasible = 0.0, infeasible = 1.0;
-  int halvings = 0;
-  for (;;) {
-    // The next three halvings' midpoints as a heap: node k halves [lo_k,
-    // hi_k]; node 2k follows an empty midpoint (hi = mid), 2k + 1 a feasible one.
-    double lo[8], hi[8], mid[8];
-    long long empty[8];
-    lo[1] = feasible, hi[1] = infeasible;
-    for (int k = 1; k < 8; ++k) {
-      mid[k] = 0.5 * (lo[k] + hi[k]);
-      if (k < 4) lo[2 * k] = lo[k], hi[2 * k] = mid[k], lo[2 * k + 1] = mid[k], hi[2 * k + 1] = hi[k];
-    }
-    mid[0] = mid[1];  // a spare element
-    EmptyAt(mid, width_, level_, levels_, upper_d, upper_c, uppers_, lower_d, lower_c, lowers_, empty);
-    for (int level = 0, k = 1; level < 3; ++level) {
-      if (halvings == 60 || mid[k] == feasible || mid[k] == infeasible) return feasible;
-      ++halvings;
-      (empty[k] ? infeasible : feasible) = mid[k];
-      k = 2 * k + (empty[k] ? 0 : 1);
-    }
-  }
 }
 
 }  // namespace allocation
@@ -218,7 +152,15 @@ Allocation ControlAllocator::Priority(const Eigen::Vector4d& w, const Eigen::Vec
   // s: bisection on the convex feasible set, which holds s = 0 (k = 0).
   double s = 1.0;
   if (YawRange(p, 1.0).empty()) {
-    s = YawPairs(p).LargestFeasible();
+    const YawPairs pairs(p);
+    double feasible = 0.0, infeasible = 1.0;
+    for (int it = 0; it < 60; ++it) {
+      const double mid = 0.5 * (feasible + infeasible);
+      // Adjacent doubles: every iteration left would find mid again.
+      if (mid == feasible || mid == infeasible) break;
+      (pairs.Empty(mid) ? infeasible : feasible) = mid;
+    }
+    s = feasible;
   }
   const Interval k_range = YawRange(p, s);
   const Interval t_range = CollectiveRange(p, s, k_range);

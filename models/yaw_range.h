@@ -35,13 +35,6 @@ class YawPairs {
   explicit YawPairs(const Parts& p);
   /// YawRange(p, s).empty(), bit for bit the same decision.
   bool Empty(double s) const;
-  /// The bisection on s in [0, 1] that ControlAllocator::Priority runs: s =
-  /// 0 is feasible, s = 1 not; 60 halvings, or fewer where the midpoint
-  /// meets an end (adjacent doubles). Returns the last feasible midpoint,
-  /// the same double a halving at a time with Empty gives; it asks Empty's
-  /// question at the next three halvings' seven midpoints at once (SIMD), so
-  /// one evaluation takes three halvings.
-  double LargestFeasible() const;
 
  private:
   // Ordered pairs (i, j), i != j: d = y_j - y_i, c = a_i - a_j.

@@ -152,49 +152,6 @@ TEST(ControlAllocation, TheBisectionsFeasibilityTestDecidesAsYawRange) {
   EXPECT_LT(empty, decisions - decisions / 10);
 }
 
-// The bisection three halvings at a time (YawPairs::LargestFeasible, Empty
-// at seven midpoints at once) ends on the same double as a halving at a time
-// with Empty, on random, degenerate and non-finite parts and narrow bands,
-// and it halves often enough to meet the end where the midpoint meets an end.
-TEST(ControlAllocation, TheBisectionThreeHalvingsAtATimeEndsWhereOneAtATimeDoes) {
-  const RotorMixing mixing(kArmM, kMomentM);
-  std::mt19937_64 rng(47);
-  std::uniform_real_distribution<double> fz(0.0, 60.0), mu(-3.0, 3.0), yaw(-0.5, 0.5);
-  const double inf = std::numeric_limits<double>::infinity(), nan = std::numeric_limits<double>::quiet_NaN();
-  int bisected = 0, short_of_60 = 0;
-  for (int trial = 0; trial < 4000; ++trial) {
-    Eigen::Vector4d w(fz(rng), mu(rng), mu(rng), yaw(rng));
-    if (trial % 7 == 1) w[3] = 0.0;
-    if (trial % 7 == 2) w[1] = w[2] = 0.0;
-    if (trial % 7 == 3) w[2] = 0.0, w[3] = w[1] * 0.01;
-    if (trial % 11 == 4) w *= 1e-3;  // a small s*: the bisection runs all 60 halvings
-    allocation::Parts p;
-    p.a = mixing.RotorForces(Eigen::Vector4d(0.0, w[1], w[2], 0.0));
-    p.y = mixing.RotorForces(Eigen::Vector4d(0.0, 0.0, 0.0, w[3]));
-    p.t0 = 0.25 * w[0];
-    p.lo = trial % 3 == 0 ? 1.0 : 0.0;
-    p.hi = trial % 5 == 0 ? 2.0 : (trial % 13 == 0 ? 1.0 + 1e-9 : 10.0);
-    if (trial == 11) p.a[2] = inf;
-    if (trial == 12) p.y[1] = -inf;
-    if (trial == 13) p.a[0] = nan;
-    if (trial == 14) p.y[3] = nan;
-    const allocation::YawPairs pairs(p);
-    double f = 0.0, i = 1.0;
-    int halvings = 0;
-    for (; halvings < 60; ++halvings) {
-      const double mid = 0.5 * (f + i);
-      if (mid == f || mid == i) break;
-      (pairs.Empty(mid) ? i : f) = mid;
-    }
-    ASSERT_EQ(pairs.LargestFeasible(), f) << "trial " << trial;
-    bisected += f > 0.0 && f < 1.0 ? 1 : 0;
-    short_of_60 += halvings < 60 ? 1 : 0;
-  }
-  EXPECT_GT(bisected, 1000);   // a fraction strictly inside (0, 1) often
-  EXPECT_GT(short_of_60, 100);        // both ends of the loop are met:
-  EXPECT_GT(4000 - short_of_60, 40);  // adjacent doubles, and all 60 halvings
-}
-
 TEST(ControlAllocation, NamesAndBandAreChecked) {
   EXPECT_EQ(ParseAllocationMode("priority", "controller.allocation"), AllocationMode::kPriority);
   EXPECT_EQ(ParseAllocationMode("clip", "controller.allocation"), AllocationMode::kClip);
