@@ -242,7 +242,9 @@ int main(int argc, char** argv) {
       {"lanes", "0: one at a time; else the SIMD lanes per thread"},
       {"lane_use", "pool_1_thread's lane evaluations: offered = ticks x lanes, evaluated = handed to the right-hand "
                    "side (up to the last lane doing work), running = used by a flight, waiting = a flight's lane waiting "
-                   "for its stage's phase (the lanes move in step); running_of_offered is the share that did work"},
+                   "for its stage's phase (the lanes move in step); running_of_offered is the share that did work; "
+                   "phase0_ticks: the ticks that evaluate f(x) of the lanes starting an interval while the others "
+                   "wait, with phase0_running_per_tick lanes each"},
       {"arithmetic_limit", "the pool_1_thread lane evaluations (lane_use.running) at the bare right-hand side's "
                            "cost in as many lanes, measured in this run: the most flights per second per core "
                            "an integrator with free stages, controller and metrics could reach"},
@@ -304,7 +306,9 @@ int main(int argc, char** argv) {
                                              {"evaluated", u.evaluated},
                                              {"running", u.running},
                                              {"waiting", u.waiting},
-                                             {"running_of_offered", double(u.running) / u.offered}};
+                                             {"running_of_offered", double(u.running) / u.offered},
+                                             {"phase0_ticks", u.phase0_ticks},
+                                             {"phase0_running_per_tick", double(u.phase0_running) / u.phase0_ticks}};
     // The arithmetic limit: the pool's lane evaluations at the bare right-hand
     // side's cost, nothing else (no integrator, controller or metrics).
     const double ns = LaneRightHandSideNs(config, lanes);

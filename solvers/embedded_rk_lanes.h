@@ -132,6 +132,10 @@ class EmbeddedRkLanes {
   long lanes_evaluated() const { return lanes_evaluated_; }
   long lanes_running() const { return lanes_running_; }
   long lanes_waiting() const { return lanes_waiting_; }
+  /// Of those, the ticks of phase 0 (f(x) of the lanes starting an interval,
+  /// while the others wait) and the lanes that evaluated in them.
+  long phase0_ticks() const { return phase0_ticks_; }
+  long phase0_lanes_running() const { return phase0_running_; }
   /// The message of lane l's last kSolverFailed, empty otherwise.
   const std::string& last_error(int lane) const { return last_error_[lane]; }
   /// As EmbeddedRkIntegrator::Name() for the same options.
@@ -172,6 +176,7 @@ class EmbeddedRkLanes {
   embedded_rk::StepFactor factors_;
   int phase_ = 0;  // the stage the next tick evaluates, unless no running lane waits for it
   long ticks_ = 0, lanes_evaluated_ = 0, lanes_running_ = 0, lanes_waiting_ = 0;
+  long phase0_ticks_ = 0, phase0_running_ = 0;
 };
 
 }  // namespace sera::solvers

@@ -305,8 +305,15 @@ int LaneFlights::DefaultLanes() { return 2 * models::FixedLinkDynamics::LaneWidt
 
 LaneFlights::Usage LaneFlights::usage() const {
   const solvers::EmbeddedRkLanes& i = lanes_->integrator;
-  return {i.ticks(), i.ticks() * static_cast<long>(lanes_->slots.size()), i.lanes_evaluated(), i.lanes_running(),
-          i.lanes_waiting()};
+  Usage u;
+  u.ticks = i.ticks();
+  u.offered = i.ticks() * static_cast<long>(lanes_->slots.size());
+  u.evaluated = i.lanes_evaluated();
+  u.running = i.lanes_running();
+  u.waiting = i.lanes_waiting();
+  u.phase0_ticks = i.phase0_ticks();
+  u.phase0_running = i.phase0_lanes_running();
+  return u;
 }
 
 LaneFlights::LaneFlights(const ClosedLoopSimulator& simulator, int lanes, bool record_trajectory)

@@ -105,6 +105,8 @@ class LaneFlights {
     long evaluated = 0;  ///< lanes handed to the right-hand side
     long running = 0;    ///< of those, lanes whose flight used the result
     long waiting = 0;    ///< of those, lanes whose flight waits for its stage's phase
+    long phase0_ticks = 0;    ///< of the ticks, those of phase 0 (the intervals' first f)
+    long phase0_running = 0;  ///< lanes whose flight used them
   };
   Usage usage() const;
 

@@ -171,6 +171,26 @@ TEST(LaneFlights, TheTailOfThePoolIsPackedIntoTheFirstLanes) {
   EXPECT_EQ(u.evaluated, u.running + u.waiting);
   EXPECT_GT(u.waiting, 0);
   EXPECT_LT(u.evaluated, u.offered);
+  // Phase 0 is f(x) at each interval's start: some of the ticks, with at
+  // least one lane each, and one lane evaluation per interval begun. A
+  // completed flight of K + 1 samples begins K intervals; flown alone in
+  // one lane, each of them is a phase-0 tick of its own.
+  EXPECT_GT(u.phase0_ticks, 0);
+  EXPECT_LT(u.phase0_ticks, u.ticks);
+  EXPECT_GE(u.phase0_running, u.phase0_ticks);
+  EXPECT_LT(u.phase0_running, u.running);
+  int completed = -1;
+  for (size_t i = 0; i < flown.size() && completed < 0; ++i)
+    if (flown[i].status == SimulationStatus::kCompleted) completed = static_cast<int>(i);
+  ASSERT_GE(completed, 0);
+  LaneFlights alone(seed.simulator, 1, false);
+  const std::vector<SimulationResult> one = alone.Fly(1, [&](int) {
+    return std::make_unique<CascadedPidController>(PidGains::FromVector(panel[completed]), seed.params,
+                                                   CascadedPidOptions{});
+  });
+  ASSERT_EQ(one[0].status, SimulationStatus::kCompleted);
+  EXPECT_EQ(alone.usage().phase0_running, one[0].samples_completed - 1);
+  EXPECT_EQ(alone.usage().phase0_ticks, alone.usage().phase0_running);
 }
 
 // Flights take turns in the lanes of fliers on several threads sharing one
