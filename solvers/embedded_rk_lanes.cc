@@ -257,7 +257,10 @@ void EmbeddedRkLanes::Tick(LaneOdeSystem& system) {
     lanes_waiting_ += !evaluates_[l] && running_[l] ? 1 : 0;
   }
   lanes_running_ += static_cast<long>(evaluating_.size());
-  if (phase == 0) ++phase0_ticks_, phase0_running_ += static_cast<long>(evaluating_.size());
+  if (phase == 0) {
+    ++phase0_ticks_;
+    phase0_running_ += static_cast<long>(evaluating_.size());
+  }
   lanes_evaluated_ += count;
   StageInputs(phase, count);
   // f goes straight into k_s; phase 0's and the last stage's into f_. Phase
