@@ -261,4 +261,24 @@ TEST(SeraValidate, BadInputExitsWithTwoNamingTheField) {
   }
 }
 
+// A base whose sample time does not divide the held-out hovers' 20 s (0.03
+// s, 30 s flights: 19.98 s hovers): the tune writes its front and checks it on
+// all six held-out maneuvers, and sera validate flies them too. Before the
+// hovers kept whole samples, the tune flew its generations and then exited 2
+// over a "scenario.duration_s: 20 s" no one wrote, without pareto.csv.
+TEST(SeraValidate, ASampleTimeThatDoesNotDivideTwentySecondsIsFlownAndWritten) {
+  const std::string config = ValidateScratch("dt003.yaml"), run = ValidateScratch("dt003_run");
+  std::ofstream(config) << "scenario:\n  sample_time_s: 0.03\n  duration_s: 30\n"
+                           "tuning:\n  population: 8\n  generations: 1\n";
+  const CliRun t = Sera("tune --config " + config + " --quiet --threads 2 --out " + run);
+  ASSERT_EQ(t.exit_code, 0) << t.output;
+  EXPECT_TRUE(std::filesystem::exists(run + "/pareto.csv"));
+  EXPECT_TRUE(std::filesystem::exists(run + "/summary.json"));
+  EXPECT_NE(t.output.find("built-in held-out maneuvers"), std::string::npos) << t.output;
+  const std::string out = ValidateScratch("dt003_validate");
+  const CliRun v = Sera("validate --run " + run + " --rows knee --out " + out);
+  ASSERT_EQ(v.exit_code, 0) << v.output;
+  EXPECT_EQ(CountLines(ReadText(out + "/validation.csv")) - 1, 6);
+}
+
 }  // namespace

@@ -1,6 +1,7 @@
 #include "sera/toolbox/jobs/validate_front.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
@@ -21,10 +22,21 @@ namespace {
 
 using models::kDeg;
 
-// Hover at (0, 0, 1) m with the arm at its reference, every reference constant.
-tuning::Scenario HeldOutHover(const tuning::Scenario& base, double duration_s) {
+// The hovers' length: the base's, at most 20 s, in whole samples of the
+// base's sample time (20 s is not a whole number of 0.03 s samples: 19.98 s).
+double HoverDuration(const tuning::Scenario& base) {
+  constexpr double kLongest = 20.0;
+  if (base.duration_s <= kLongest) return base.duration_s;
+  return std::floor(kLongest / base.sample_time_s + 1e-9) * base.sample_time_s;
+}
+
+// Hover at (0, 0, 1) m with the arm at its reference, every reference
+// constant, HoverDuration long; the base's payload events after its end are
+// not flown.
+tuning::Scenario HeldOutHover(const tuning::Scenario& base) {
   tuning::Scenario s = base;
-  s.duration_s = duration_s;
+  s.duration_s = HoverDuration(base);
+  std::erase_if(s.payload_events, [&](const tuning::PayloadEvent& e) { return e.time_s > s.duration_s; });
   s.approach_s = 0.0;
   s.initial_q.setZero();
   s.initial_q[2] = 1.0;
@@ -55,7 +67,7 @@ std::vector<tuning::Scenario> HeldOutScenarios(const SimulationConfig& config) {
   const double duration = base.duration_s;
   std::vector<tuning::Scenario> set;
   {  // A diagonal step from hover at 1 m to (-0.5, 1, 0.8) m.
-    tuning::Scenario s = HeldOutHover(base, std::min(duration, 20.0));
+    tuning::Scenario s = HeldOutHover(base);
     s.name = "diagonal step";
     s.approach_s = std::min(base.approach_s, s.duration_s);  // through the base's approach, if any
     s.position_reference[0].offset = -0.5;
@@ -78,7 +90,7 @@ std::vector<tuning::Scenario> HeldOutScenarios(const SimulationConfig& config) {
     set.push_back(s);
   }
   {  // Hover under a 0.3 N sideways push from 5 s on.
-    tuning::Scenario s = HeldOutHover(base, std::min(duration, 20.0));
+    tuning::Scenario s = HeldOutHover(base);
     s.name = "sideways push";
     s.disturbance.type = tuning::DisturbanceType::kStep;
     s.disturbance.force_n = {0.0, 0.3, 0.0};

@@ -53,7 +53,10 @@ struct ValidationResult {
 /// 0.4 rad/s with a 45 deg yaw reference, hover under a 0.3 N sideways push
 /// from 5 s, the circle with a 0.05 kg pick-up at 5 s, and the circle
 /// under sensor noise (5 mm, 0.2 deg, 0.02 m/s, 1 deg/s). Each over the
-/// configuration's base scenario.
+/// configuration's base scenario; the step and the push from hover last at
+/// most 20 s, in whole samples of the base's sample time, without the base's
+/// payload events after that. Every one passes Scenario::Validate wherever
+/// the base does.
 std::vector<tuning::Scenario> HeldOutScenarios(const SimulationConfig& config);
 
 /// The noise seed of a validation: derived from the run's tuning.noise_seed
