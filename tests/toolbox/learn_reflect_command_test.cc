@@ -116,6 +116,18 @@ void ExpectBadOption(const std::string& args, const std::string& option) {
   EXPECT_NE(r.output.find(option), std::string::npos) << args << "\n" << r.output;
 }
 
+// A duration that is not a whole number of the task's 0.02 s samples is
+// refused before any flight, naming --duration and the lengths nearby.
+TEST(LearnReflectCommand, ADurationOfPartSamplesIsRefusedBeforeAnyFlight) {
+  const auto r = Sera("learn reflect --study independent --episode-scale 0.0005 --duration 15.01 --out " +
+                      ReflectTempDir("part_samples").string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--duration: 15.01 s is not a whole number of samples of 0.02 s"), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("use 15 or 15.02"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("pre-training"), std::string::npos) << r.output;
+}
+
 TEST(LearnReflectCommand, BadInputNamesTheOption) {
   ExpectBadOption("--alpha-th 1.5", "--alpha-th");
   ExpectBadOption("--alpha-th -0.1", "--alpha-th");

@@ -62,6 +62,13 @@ void ReflectTaskSettings::Validate() const {
   if (!(duration_s > 0.0 && duration_s <= 3600.0)) {
     throw std::invalid_argument(FieldGot("--duration", "(0, 3600] s", duration_s));
   }
+  try {  // whole samples, checked before any flight
+    TaskScenario(duration_s).Validate(kTaskLinks);
+  } catch (const std::invalid_argument& e) {
+    // The task's scenario names its own field; the user wrote --duration.
+    const std::string field = "scenario.duration_s", what = e.what();
+    throw std::invalid_argument(what.rfind(field, 0) == 0 ? "--duration" + what.substr(field.size()) : what);
+  }
   if (decision_period_samples < 0 || decision_period_samples > 100000) {
     throw std::invalid_argument(FieldGot("--decision-period", "0..100000 samples (0: one decision per task)",
                                          decision_period_samples));
