@@ -216,7 +216,10 @@ void EmbeddedRkLanes::Begin(int l, double t0, double t1, const double* x_l) {
   stage_[l] = 0;
   running_[l] = 1;
   status_[l] = IntegrationStatus::kSuccess;
-  if (!finite) status_[l] = IntegrationStatus::kNonFinite, running_[l] = 0;  // ended at once, not by a Tick
+  if (!finite) {  // ended at once, not by a Tick (so not in stopped())
+    status_[l] = IntegrationStatus::kNonFinite;
+    running_[l] = 0;
+  }
 }
 
 // The phase's stage times t + c_s h in the lanes up to count, and for s > 0
