@@ -201,7 +201,8 @@ int PoolOnly(int repeats, int population, std::uint64_t seed, int lanes_asked) {
                                                            config.nominal_model, config.controller_options);
   });
   const double ns = LaneRightHandSideNs(config, lanes);
-  const double limit_s = 1e-9 * ns * double(flier.usage().running);
+  const tuning::LaneFlights::Usage u = flier.usage();
+  const double limit_s = 1e-9 * ns * double(u.running + u.given_starts);
   const double median = Median(wall);
   nlohmann::json out = {{"load_average", LoadAverage()},
                         {"pool_1_thread_median_wall_s", median},
@@ -209,6 +210,10 @@ int PoolOnly(int repeats, int population, std::uint64_t seed, int lanes_asked) {
                         {"completed_flights", Completed(runs)},
                         {"right_hand_side_ns_per_state", ns},
                         {"limit_s", limit_s},
+                        {"lane_evaluations", u.running + u.given_starts},
+                        {"given_starts", u.given_starts},
+                        {"phase0_ticks", u.phase0_ticks},
+                        {"ticks", u.ticks},
                         {"limit_over_pool_1_thread", median / limit_s}};
   std::cout << out.dump(2) << "\n";
   return 0;

@@ -63,9 +63,22 @@ void FixedLinkDynamics::InverseDynamics(const double* q, const double* qd, const
 
 void FixedLinkDynamics::InverseDynamicsLanes(const double* q, const double* qd, const double* qdd, double* force,
                                              double* euler_sin, double* euler_cos, int lanes, int count) const {
-  lanes::Widest().inverse_dynamics_lanes(parameters_, points_.data(), num_points_, q, qd, qdd, force, euler_sin,
-                                         euler_cos, lanes, std::min(count, lanes));
+  InverseDynamicsLanes(q, qd, qdd, force, euler_sin, euler_cos, lanes, count, nullptr);
 }
+
+void FixedLinkDynamics::InverseDynamicsLanes(const double* q, const double* qd, const double* qdd, double* force,
+                                             double* euler_sin, double* euler_cos, int lanes, int count,
+                                             double* kept) const {
+  lanes::Widest().inverse_dynamics_lanes(parameters_, points_.data(), num_points_, q, qd, qdd, force, euler_sin,
+                                         euler_cos, lanes, std::min(count, lanes), kept);
+}
+
+void FixedLinkDynamics::AccelerationFromKept(const double* kept, const double* w, double* qdd, int lanes, int count,
+                                             const double* external) const {
+  lanes::Widest().acceleration_kept_lanes(parameters_, kept, w, qdd, lanes, std::min(count, lanes), external);
+}
+
+int FixedLinkDynamics::KeptValuesPerLane() const { return lanes::KeptValuesPerLane(num_links_); }
 
 bool FixedLinkDynamics::SameModel(const FixedLinkDynamics& other) const {
   const AerialManipulatorParameters &a = parameters_, &b = other.parameters_;

@@ -80,6 +80,21 @@ class FixedLinkDynamics {
   /// cosines, or are both null.
   void InverseDynamicsLanes(const double* q, const double* qd, const double* qdd, double* force, double* euler_sin,
                             double* euler_cos, int lanes, int count) const;
+  /// The same, keeping each lane's terms of M, C q' and G at its (q, q') in
+  /// `kept` (KeptValuesPerLane() x lanes values): AccelerationFromKept then
+  /// gives q'' at those states for any input without forming them again
+  /// (the computed-torque controller's state is the plant's when it
+  /// measures exactly, so its inverse dynamics and the plant's f(x) at the
+  /// sample share them).
+  void InverseDynamicsLanes(const double* q, const double* qd, const double* qdd, double* force, double* euler_sin,
+                            double* euler_cos, int lanes, int count, double* kept) const;
+  /// AccelerationLanes(q, qd, w, qdd, lanes, count, external) at the (q, q')
+  /// of the lanes whose terms InverseDynamicsLanes kept, bit-identical to it
+  /// lane by lane.
+  void AccelerationFromKept(const double* kept, const double* w, double* qdd, int lanes, int count,
+                            const double* external) const;
+  /// The values per lane that InverseDynamicsLanes keeps.
+  int KeptValuesPerLane() const;
   /// Whether `other` computes exactly what this does: the same parameters,
   /// compared value for value (so both give the same bits).
   bool SameModel(const FixedLinkDynamics& other) const;

@@ -31,10 +31,19 @@ using ScalarInverseDynamics = void (*)(const AerialManipulatorParameters& parame
 
 /// InverseDynamics for lanes [0, count) of `lanes`, in the layout of Kernel;
 /// euler_sin, euler_cos: 3 values per lane (the Euler angles' sines and
-/// cosines the terms took), or both null.
+/// cosines the terms took), or both null; kept: null, or KeptValuesPerLane x
+/// lanes values that take each lane's terms of M, C q' and G for
+/// AccelerationKeptLanes.
 using InverseDynamicsLanes = void (*)(const AerialManipulatorParameters& parameters, const ArmPoint* points,
                                       int num_points, const double* q, const double* qd, const double* qdd,
-                                      double* force, double* euler_sin, double* euler_cos, int lanes, int count);
+                                      double* force, double* euler_sin, double* euler_cos, int lanes, int count,
+                                      double* kept);
+/// Kernel's q'' at the states whose terms InverseDynamicsLanes kept (lanes
+/// [0, count)), with inputs w and external (or null): bit-identical to Kernel there.
+using AccelerationKeptLanes = void (*)(const AerialManipulatorParameters& parameters, const double* kept,
+                                       const double* w, double* qdd, int lanes, int count, const double* external);
+/// The values per lane InverseDynamicsLanes keeps for an arm of num_links links.
+int KeptValuesPerLane(int num_links);
 
 struct InstructionSet {
   const char* name;  ///< "sse2", "avx2", "avx512f" (xsimd's names)
@@ -48,18 +57,25 @@ struct InstructionSet {
   ScalarInverseDynamics inverse_dynamics;
   /// The inverse dynamics in lanes, bit-identical lane by lane to the scalar one.
   InverseDynamicsLanes inverse_dynamics_lanes;
+  AccelerationKeptLanes acceleration_kept_lanes;
 };
 
-/// Each set's InverseDynamicsLanes (fixed_link_torque_lanes_<isa>.cc).
-void InverseDynamicsLanesBaseline(const AerialManipulatorParameters& parameters, const ArmPoint* points,
-                                  int num_points, const double* q, const double* qd, const double* qdd, double* force,
-                                  double* euler_sin, double* euler_cos, int lanes, int count);
+/// Each set's InverseDynamicsLanes and AccelerationKeptLanes (fixed_link_torque_lanes_<isa>.cc).
+void InverseDynamicsLanesBaseline(const AerialManipulatorParameters& parameters, const ArmPoint* points, int num_points,
+    const double* q, const double* qd, const double* qdd, double* force, double* euler_sin, double* euler_cos, int lanes,
+    int count, double* kept);
+void AccelerationKeptLanesBaseline(const AerialManipulatorParameters& parameters, const double* kept, const double* w,
+    double* qdd, int lanes, int count, const double* external);
 void InverseDynamicsLanesAvx2(const AerialManipulatorParameters& parameters, const ArmPoint* points, int num_points,
-                              const double* q, const double* qd, const double* qdd, double* force, double* euler_sin,
-                              double* euler_cos, int lanes, int count);
-void InverseDynamicsLanesAvx512(const AerialManipulatorParameters& parameters, const ArmPoint* points,
-                                int num_points, const double* q, const double* qd, const double* qdd, double* force,
-                                double* euler_sin, double* euler_cos, int lanes, int count);
+    const double* q, const double* qd, const double* qdd, double* force, double* euler_sin, double* euler_cos, int lanes,
+    int count, double* kept);
+void AccelerationKeptLanesAvx2(const AerialManipulatorParameters& parameters, const double* kept, const double* w,
+    double* qdd, int lanes, int count, const double* external);
+void InverseDynamicsLanesAvx512(const AerialManipulatorParameters& parameters, const ArmPoint* points, int num_points,
+    const double* q, const double* qd, const double* qdd, double* force, double* euler_sin, double* euler_cos, int lanes,
+    int count, double* kept);
+void AccelerationKeptLanesAvx512(const AerialManipulatorParameters& parameters, const double* kept, const double* w,
+    double* qdd, int lanes, int count, const double* external);
 
 /// The build's baseline (SSE2 on x86-64, xsimd's default elsewhere).
 InstructionSet Baseline();

@@ -7,7 +7,8 @@ namespace sera::models::lanes {
 
 InstructionSet Avx2() {
   return {xsimd::default_arch::name(), static_cast<int>(xsimd::batch<double>::size), &AccelerationLanesKernel,
-          &SinCosValues, &AccelerationKernel, &InverseDynamicsKernel, &InverseDynamicsLanesAvx2};
+          &SinCosValues, &AccelerationKernel, &InverseDynamicsKernel, &InverseDynamicsLanesAvx2,
+          &AccelerationKeptLanesAvx2};
 }
 
 }  // namespace sera::models::lanes

@@ -8,7 +8,8 @@ namespace sera::models::lanes {
 
 InstructionSet Avx512() {
   return {xsimd::default_arch::name(), static_cast<int>(xsimd::batch<double>::size), &AccelerationLanesKernel,
-          &SinCosValues, &AccelerationKernel, &InverseDynamicsKernel, &InverseDynamicsLanesAvx512};
+          &SinCosValues, &AccelerationKernel, &InverseDynamicsKernel, &InverseDynamicsLanesAvx512,
+          &AccelerationKeptLanesAvx512};
 }
 
 }  // namespace sera::models::lanes

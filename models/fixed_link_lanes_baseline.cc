@@ -12,7 +12,8 @@ InstructionSet Avx512();  // fixed_link_lanes_avx512.cc, compiled with -mavx512f
 
 InstructionSet Baseline() {
   return {xsimd::default_arch::name(), static_cast<int>(xsimd::batch<double>::size), &AccelerationLanesKernel,
-          &SinCosValues, &AccelerationKernel, &InverseDynamicsKernel, &InverseDynamicsLanesBaseline};
+          &SinCosValues, &AccelerationKernel, &InverseDynamicsKernel, &InverseDynamicsLanesBaseline,
+          &AccelerationKeptLanesBaseline};
 }
 
 std::vector<InstructionSet> Available() {
@@ -24,6 +25,12 @@ std::vector<InstructionSet> Available() {
   if (__builtin_cpu_supports("avx512f")) sets.push_back(Avx512());
 #endif
   return sets;
+}
+
+int KeptValuesPerLane(int num_links) {
+  int values = 0;
+  ForLinkCount(num_links, [&](auto n) { values = kKeptPerLane<decltype(n)::value>; });
+  return values;
 }
 
 const InstructionSet& Widest() {

@@ -13,6 +13,7 @@
 // the same xsimd batch function (SinCos below).
 
 #include <cmath>
+#include <cstring>
 #include <type_traits>
 
 #include <xsimd/xsimd.hpp>
@@ -275,10 +276,11 @@ void RotationalBlock(const Terms<T, N>& t, T b[3 + N][3 + N]) {
     for (int l = 0; l < N; ++l) b[3 + k][3 + l] = t.eta_eta[k][l];
 }
 
-// Solves the symmetric positive definite a x = b in place (Cholesky).
+// The Cholesky factor of the symmetric positive definite a, in its lower
+// triangle, and the inverse of its diagonal; CholeskySubstitute then solves
+// a x = b in place.
 template <typename T, int D>
-void CholeskySolve(T a[D][D], T b[D]) {
-  T inverse_diagonal[D];
+void CholeskyFactor(T a[D][D], T inverse_diagonal[D]) {
   for (int j = 0; j < D; ++j) {
     T diagonal = a[j][j];
     for (int k = 0; k < j; ++k) diagonal -= a[j][k] * a[j][k];
@@ -289,6 +291,9 @@ void CholeskySolve(T a[D][D], T b[D]) {
       a[i][j] = sum * inverse_diagonal[j];
     }
   }
+}
+template <typename T, int D>
+void CholeskySubstitute(const T a[D][D], const T inverse_diagonal[D], T b[D]) {
   for (int i = 0; i < D; ++i) {
     for (int k = 0; k < i; ++k) b[i] -= a[i][k] * b[k];
     b[i] *= inverse_diagonal[i];
@@ -325,19 +330,35 @@ void ComputeBlocks(const AerialManipulatorParameters& par, const T* q, const T* 
 // coordinates as Q^T tau (Q^T is the transpose of the angular-rate map
 // omega_body = Q Omega'). Null adds nothing, not even a zero, so a flight
 // without a disturbance rounds exactly as before.
+//
+// FactorBlocks forms everything of it that does not depend on the input (the
+// Schur complement, factored), AccelerateFactored the rest: both for blocks
+// formed once and kept (AccelerateKeptLanes).
 template <typename T, int N>
-void Accelerate(const AerialManipulatorParameters& par, const ArmPoint* points, int num_points, const T* q, const T* qd,
-                const T* input, T* qdd, const T* external = nullptr) {
+struct FactoredBlocks {
+  Blocks<T, N> blocks;  // b: the Schur complement's Cholesky factor (lower triangle)
+  T inverse_diagonal[3 + N];
+};
+
+template <typename T, int N>
+void FactorBlocks(FactoredBlocks<T, N>& f) {
   constexpr int D = 3 + N;
-  Blocks<T, N> blocks;
-  ComputeBlocks<T, N>(par, q, qd, points, num_points, blocks);
-  const Terms<T, N>& t = blocks.t;
-  const auto& cm = blocks.cm;
-  auto& schur = blocks.b;
-  const T inverse_mass = 1.0 / t.mass_total;
+  const auto& cm = f.blocks.cm;
+  auto& schur = f.blocks.b;
+  const T inverse_mass = 1.0 / f.blocks.t.mass_total;
   for (int i = 0; i < D; ++i)
     for (int j = 0; j <= i; ++j)
       schur[i][j] -= inverse_mass * (cm[0][i] * cm[0][j] + cm[1][i] * cm[1][j] + cm[2][i] * cm[2][j]);
+  CholeskyFactor<T, D>(schur, f.inverse_diagonal);
+}
+
+template <typename T, int N>
+void AccelerateFactored(const AerialManipulatorParameters& par, const FactoredBlocks<T, N>& f, const T* input, T* qdd,
+                        const T* external) {
+  constexpr int D = 3 + N;
+  const Terms<T, N>& t = f.blocks.t;
+  const auto& cm = f.blocks.cm;
+  const T inverse_mass = 1.0 / t.mass_total;
   // R^T b_1 = f e_z - h_v - m_total R^T g e_z (body frame).
   const double g = par.gravity_mps2;
   const Vec3T<T> gravity_body{t.rot[2][0] * g, t.rot[2][1] * g, t.rot[2][2] * g};
@@ -355,7 +376,7 @@ void Accelerate(const AerialManipulatorParameters& par, const ArmPoint* points, 
   for (int j = 0; j < 3; ++j) x[j] = t.qm[0][j] * moment.x + t.qm[1][j] * moment.y + t.qm[2][j] * moment.z;
   for (int k = 0; k < N; ++k) x[3 + k] = input[4 + k] - t.h_eta[k] - t.g_eta[k];
   for (int i = 0; i < D; ++i) x[i] -= inverse_mass * (cm[0][i] * b1.x + cm[1][i] * b1.y + cm[2][i] * b1.z);
-  CholeskySolve<T, D>(schur, x);
+  CholeskySubstitute<T, D>(f.blocks.b, f.inverse_diagonal, x);
   Vec3T<T> body = b1;
   for (int i = 0; i < D; ++i) body = body - x[i] * Vec3T<T>{cm[0][i], cm[1][i], cm[2][i]};
   body = inverse_mass * body;
@@ -363,6 +384,32 @@ void Accelerate(const AerialManipulatorParameters& par, const ArmPoint* points, 
   for (int i = 0; i < D; ++i) qdd[3 + i] = x[i];
 }
 
+template <typename T, int N>
+void Accelerate(const AerialManipulatorParameters& par, const ArmPoint* points, int num_points, const T* q, const T* qd,
+                const T* input, T* qdd, const T* external = nullptr) {
+  FactoredBlocks<T, N> f;
+  ComputeBlocks<T, N>(par, q, qd, points, num_points, f.blocks);
+  FactorBlocks<T, N>(f);
+  AccelerateFactored<T, N>(par, f, input, qdd, external);
+}
+
+// Kept blocks: lane l's FactoredBlocks<double, N> at kept + l *
+// kKeptPerLane<N>, so a batch of lanes l.. l + B - 1 keeps its
+// FactoredBlocks<Batch, N> there whole (all their members are T, so a
+// batch's struct is B lanes' structs in size).
+template <int N>
+constexpr int kKeptPerLane = static_cast<int>(sizeof(FactoredBlocks<double, N>) / sizeof(double));
+
+template <typename T, int N>
+void KeepBlocks(const FactoredBlocks<T, N>& f, double* kept, int l) {
+  static_assert(std::is_trivially_copyable_v<FactoredBlocks<T, N>> &&
+                sizeof(FactoredBlocks<T, N>) == sizeof(T) / sizeof(double) * sizeof(FactoredBlocks<double, N>));
+  std::memcpy(kept + static_cast<size_t>(l) * kKeptPerLane<N>, &f, sizeof f);
+}
+template <typename T, int N>
+void TakeBlocks(const double* kept, int l, FactoredBlocks<T, N>& f) {
+  std::memcpy(static_cast<void*>(&f), kept + static_cast<size_t>(l) * kKeptPerLane<N>, sizeof f);
+}
 
 // Lanes: states side by side (lane l of value i at [i * lanes + l]), a batch
 // of Batch::size lanes at a time through the same arithmetic, the rest one by
@@ -413,11 +460,9 @@ void ForLinkCount(int n, F&& f) {
 // FixedLinkDynamics::InverseDynamics); euler_sin, euler_cos: null, or where
 // the Euler angles' sines and cosines the terms took go (3 values each).
 template <typename T, int N>
-void InverseDynamicsOf(const AerialManipulatorParameters& par, const ArmPoint* points, int num_points, const T* q,
-                       const T* qd, const T* qdd, T* force, T* euler_sin, T* euler_cos) {
+void InverseDynamicsWith(const AerialManipulatorParameters& par, const Blocks<T, N>& blocks, const T* qdd, T* force,
+                         T* euler_sin, T* euler_cos) {
   constexpr int D = 3 + N;
-  Blocks<T, N> blocks;
-  ComputeBlocks<T, N>(par, q, qd, points, num_points, blocks);
   const Terms<T, N>& t = blocks.t;
   const auto& cm = blocks.cm;
   const auto& b = blocks.b;
@@ -445,13 +490,22 @@ void InverseDynamicsOf(const AerialManipulatorParameters& par, const ArmPoint* p
   }
 }
 
+template <typename T, int N>
+void InverseDynamicsOf(const AerialManipulatorParameters& par, const ArmPoint* points, int num_points, const T* q,
+                       const T* qd, const T* qdd, T* force, T* euler_sin, T* euler_cos) {
+  Blocks<T, N> blocks;
+  ComputeBlocks<T, N>(par, q, qd, points, num_points, blocks);
+  InverseDynamicsWith<T, N>(par, blocks, qdd, force, euler_sin, euler_cos);
+}
+
 // InverseDynamicsOf for lanes [0, count) of `lanes` side by side (the layout
 // of AccelerateLanes; euler_sin and euler_cos: 3 values per lane, or null),
-// whole batches, then the rest one by one.
+// whole batches, then the rest one by one. kept: null, or where each lane's
+// blocks go (KeepBlocks) for AccelerateKeptLanes.
 template <typename Batch, int N>
 void InverseDynamicsLanes(const AerialManipulatorParameters& par, const ArmPoint* points, int num_points,
                           const double* q, const double* qd, const double* qdd, double* force, double* euler_sin,
-                          double* euler_cos, int lanes, int count) {
+                          double* euler_cos, int lanes, int count, double* kept) {
   constexpr int kBatch = static_cast<int>(Batch::size);
   constexpr int D = kBaseDofs + N;
   int l = 0;
@@ -462,7 +516,10 @@ void InverseDynamicsLanes(const AerialManipulatorParameters& par, const ArmPoint
       bqd[i] = Batch::load_unaligned(qd + i * lanes + l);
       bqdd[i] = Batch::load_unaligned(qdd + i * lanes + l);
     }
-    InverseDynamicsOf<Batch, N>(par, points, num_points, bq, bqd, bqdd, bforce, bsin, bcos);
+    FactoredBlocks<Batch, N> f;
+    ComputeBlocks<Batch, N>(par, bq, bqd, points, num_points, f.blocks);
+    InverseDynamicsWith<Batch, N>(par, f.blocks, bqdd, bforce, bsin, bcos);
+    if (kept) FactorBlocks<Batch, N>(f), KeepBlocks<Batch, N>(f, kept, l);
     for (int i = 0; i < D; ++i) bforce[i].store_unaligned(force + i * lanes + l);
     if (euler_sin)
       for (int i = 0; i < 3; ++i) {
@@ -473,10 +530,44 @@ void InverseDynamicsLanes(const AerialManipulatorParameters& par, const ArmPoint
   for (; l < lanes && l < count; ++l) {
     double sq[D], sqd[D], sqdd[D], sforce[D], ssin[3], scos[3];
     for (int i = 0; i < D; ++i) sq[i] = q[i * lanes + l], sqd[i] = qd[i * lanes + l], sqdd[i] = qdd[i * lanes + l];
-    InverseDynamicsOf<double, N>(par, points, num_points, sq, sqd, sqdd, sforce, ssin, scos);
+    FactoredBlocks<double, N> f;
+    ComputeBlocks<double, N>(par, sq, sqd, points, num_points, f.blocks);
+    InverseDynamicsWith<double, N>(par, f.blocks, sqdd, sforce, ssin, scos);
+    if (kept) FactorBlocks<double, N>(f), KeepBlocks<double, N>(f, kept, l);
     for (int i = 0; i < D; ++i) force[i * lanes + l] = sforce[i];
     if (euler_sin)
       for (int i = 0; i < 3; ++i) euler_sin[i * lanes + l] = ssin[i], euler_cos[i * lanes + l] = scos[i];
+  }
+}
+
+// AccelerateLanes at the states whose blocks InverseDynamicsLanes kept, with
+// inputs w (and external, or null) in the same layout: the same arithmetic
+// after the blocks, so bit-identical lane by lane to AccelerateLanes there.
+template <typename Batch, int N>
+void AccelerateKeptLanes(const AerialManipulatorParameters& par, const double* kept, const double* input, double* qdd,
+                         int lanes, int count, const double* external) {
+  constexpr int kBatch = static_cast<int>(Batch::size);
+  constexpr int D = kBaseDofs + N, W = 4 + N;
+  int l = 0;
+  for (; l + kBatch <= lanes && l < count; l += kBatch) {
+    Batch bw[W], bqdd[D], bext[6];
+    for (int i = 0; i < W; ++i) bw[i] = Batch::load_unaligned(input + i * lanes + l);
+    if (external)
+      for (int i = 0; i < 6; ++i) bext[i] = Batch::load_unaligned(external + i * lanes + l);
+    FactoredBlocks<Batch, N> f;
+    TakeBlocks<Batch, N>(kept, l, f);
+    AccelerateFactored<Batch, N>(par, f, bw, bqdd, external ? bext : nullptr);
+    for (int i = 0; i < D; ++i) bqdd[i].store_unaligned(qdd + i * lanes + l);
+  }
+  for (; l < lanes && l < count; ++l) {
+    double sw[W], sqdd[D], sext[6];
+    for (int i = 0; i < W; ++i) sw[i] = input[i * lanes + l];
+    if (external)
+      for (int i = 0; i < 6; ++i) sext[i] = external[i * lanes + l];
+    FactoredBlocks<double, N> f;
+    TakeBlocks<double, N>(kept, l, f);
+    AccelerateFactored<double, N>(par, f, sw, sqdd, external ? sext : nullptr);
+    for (int i = 0; i < D; ++i) qdd[i * lanes + l] = sqdd[i];
   }
 }
 
@@ -512,10 +603,18 @@ inline void AccelerationLanesKernel(const AerialManipulatorParameters& par, cons
 
 inline void InverseDynamicsLanesKernel(const AerialManipulatorParameters& par, const ArmPoint* points,
                                        int num_points, const double* q, const double* qd, const double* qdd,
-                                       double* force, double* euler_sin, double* euler_cos, int lanes, int count) {
+                                       double* force, double* euler_sin, double* euler_cos, int lanes, int count,
+                                       double* kept) {
   ForLinkCount(par.num_links(), [&](auto n) {
     InverseDynamicsLanes<xsimd::batch<double>, decltype(n)::value>(par, points, num_points, q, qd, qdd, force,
-                                                                   euler_sin, euler_cos, lanes, count);
+                                                                   euler_sin, euler_cos, lanes, count, kept);
+  });
+}
+
+inline void AccelerationKeptLanesKernel(const AerialManipulatorParameters& par, const double* kept, const double* w,
+                                        double* qdd, int lanes, int count, const double* external) {
+  ForLinkCount(par.num_links(), [&](auto n) {
+    AccelerateKeptLanes<xsimd::batch<double>, decltype(n)::value>(par, kept, w, qdd, lanes, count, external);
   });
 }
 

@@ -237,6 +237,18 @@ void EmbeddedRkLanes::StageInputs(int phase, int count) {
   StagePoints(n_, L, count, x_.data(), k, a, static_cast<int>(terms.size()), h_step_.data(), point_.data());
 }
 
+bool EmbeddedRkLanes::GiveStartDerivative(int l, const double* f_l) {
+  if (l < 0 || l >= lanes_ || !running_[l] || stage_[l] != 0) return false;
+  for (int i = 0; i < n_; ++i)
+    if (!std::isfinite(f_l[i])) return false;
+  const int L = lanes_;
+  for (int i = 0; i < n_; ++i) k_[0][i * L + l] = f_l[i];
+  ++evaluations_[l];
+  ++start_derivatives_given_;
+  ProposeStep(l);  // the first of the interval: within any step budget (>= 1)
+  return true;
+}
+
 void EmbeddedRkLanes::Tick(LaneOdeSystem& system) {
   if (system.Dimension() != n_ || system.Lanes() != lanes_)
     throw std::invalid_argument("embedded rk lanes: the system's dimension or lanes differ from the integrator's");

@@ -93,6 +93,15 @@ class EmbeddedRkLanes {
   /// Lane l starts integrating [t0, t1] from x_l (n values); a non-finite
   /// x_l ends it at once with kNonFinite.
   void Begin(int l, double t0, double t1, const double* x_l);
+  /// Lane l, which Begin has just started, takes f(x_l) of its start from
+  /// the caller instead of waiting for phase 0: f_l (n values, finite) must
+  /// be what the system would give there, bit for bit (a caller that has
+  /// formed most of it already, such as a controller's inverse dynamics at
+  /// the same state). It counts as one derivative evaluation of the lane,
+  /// and the lane's first trial step is proposed at once. False, with
+  /// nothing changed, where the lane is not waiting for phase 0 or f_l is
+  /// not finite: it then waits for phase 0 as before.
+  bool GiveStartDerivative(int l, const double* f_l);
   /// One derivative evaluation, of the next phase's stage, for every running
   /// lane that waits for that stage; a lane may finish its interval (or
   /// fail) in it.
@@ -136,6 +145,9 @@ class EmbeddedRkLanes {
   /// while the others wait) and the lanes that evaluated in them.
   long phase0_ticks() const { return phase0_ticks_; }
   long phase0_lanes_running() const { return phase0_running_; }
+  /// Outside the ticks: the f(x) of an interval's start given by the caller
+  /// (GiveStartDerivative), one per lane that took it.
+  long start_derivatives_given() const { return start_derivatives_given_; }
   /// The message of lane l's last kSolverFailed, empty otherwise.
   const std::string& last_error(int lane) const { return last_error_[lane]; }
   /// As EmbeddedRkIntegrator::Name() for the same options.
@@ -176,7 +188,7 @@ class EmbeddedRkLanes {
   embedded_rk::StepFactor factors_;
   int phase_ = 0;  // the stage the next tick evaluates, unless no running lane waits for it
   long ticks_ = 0, lanes_evaluated_ = 0, lanes_running_ = 0, lanes_waiting_ = 0;
-  long phase0_ticks_ = 0, phase0_running_ = 0;
+  long phase0_ticks_ = 0, phase0_running_ = 0, start_derivatives_given_ = 0;
 };
 
 }  // namespace sera::solvers

@@ -73,6 +73,10 @@ class PlantLanes final : public solvers::LaneOdeSystem {
   double* external() { return external_.empty() ? nullptr : external_.data(); }
   /// Lane l carries payload_kg from its next derivative on.
   void SetPayload(int l, double payload_kg) { plant_of_lane_[l] = PlantFor(payload_kg); }
+  /// The plant lane l evaluates (its payload's), and its index among them.
+  int PlantOfLane(int l) const { return plant_of_lane_[l]; }
+  const models::FixedLinkDynamics& Dynamics(int plant) const { return dynamics_[plant]; }
+  int NumPlants() const { return static_cast<int>(dynamics_.size()); }
   /// Lane `from`'s input, wrench and payload move to lane `to`.
   void MoveLane(int from, int to) {
     for (int i = 0; i < plant_.num_inputs(); ++i) w_[i * lanes_ + to] = w_[i * lanes_ + from];
@@ -180,18 +184,30 @@ class PlantLanes final : public solvers::LaneOdeSystem {
 // those whose model is the first one's are gathered side by side and go
 // through one FixedLinkDynamics::InverseDynamicsLanes (bit-identical to each
 // flight's own InverseDynamics); any other model computes its lane alone.
+//
+// A controller that measures its plant's state exactly, with the plant's own
+// model, forms at its sample the very terms of M, C q' and G that the
+// plant's f(x) at the interval's start needs: those are kept, and once the
+// rest of the update has set the inputs, StartDerivatives gives the
+// integrator that f from them (bit for bit what its phase 0 would evaluate),
+// so the lane skips phase 0.
 class TorqueLanes {
  public:
-  TorqueLanes(int dofs, int lanes)
+  TorqueLanes(int dofs, int lanes, int inputs)
       : dofs_(dofs),
         lanes_(lanes),
+        inputs_(inputs),
         q_(static_cast<size_t>(dofs) * lanes),
         qd_(q_.size()),
         qdd_(q_.size()),
         force_(q_.size()),
         sin_(static_cast<size_t>(3) * lanes),
         cos_(sin_.size()),
-        column_(lanes, -1) {}
+        w_(static_cast<size_t>(inputs) * lanes),
+        external_(static_cast<size_t>(6) * lanes),
+        plant_qdd_(q_.size()),
+        column_(lanes, -1),
+        exact_(lanes, 0) {}
 
   /// Computes the forces of the steppers awaiting them (at most lanes of them).
   void Compute(const std::vector<ClosedLoopStepper*>& steppers) {
@@ -200,11 +216,17 @@ class TorqueLanes {
     // kernel reads its parameters throughout, and a flight that has just
     // taken its lane back from the pool has them out of cache.
     const models::FixedLinkDynamics* first = ModelOf(*steppers.front());
-    if (!shared_ || !shared_->SameModel(*first)) shared_.emplace(*first);
+    if (!shared_ || !shared_->SameModel(*first)) {
+      shared_.emplace(*first);
+      plant_is_shared_.clear();
+      if (kept_.empty()) kept_.resize(static_cast<size_t>(shared_->KeptValuesPerLane()) * lanes_);
+    }
     const models::FixedLinkDynamics* shared = &*shared_;
     int count = 0;
+    bool any_exact = false;
     for (size_t k = 0; k < steppers.size(); ++k) {
       column_[k] = -1;
+      exact_[k] = 0;
       const models::FixedLinkDynamics* model = ModelOf(*steppers[k]);
       if (model != first && !shared->SameModel(*model)) {
         Alone(k, *steppers[k], *model);
@@ -216,11 +238,13 @@ class TorqueLanes {
         qd_[i * lanes_ + count] = s.measured_qd()[i];
         qdd_[i * lanes_ + count] = s.desired_acceleration()[i];
       }
+      exact_[k] = MeasuresExactly(s);
+      any_exact = any_exact || exact_[k];
       column_[k] = count++;
     }
     if (count > 0)
       shared->InverseDynamicsLanes(q_.data(), qd_.data(), qdd_.data(), force_.data(), sin_.data(), cos_.data(), lanes_,
-                                   count);
+                                   count, any_exact ? kept_.data() : nullptr);
   }
   /// Stepper k's forces (dofs values) and Euler sines and cosines.
   const double* force(size_t k) {
@@ -236,19 +260,67 @@ class TorqueLanes {
     for (int i = 0; i < 3; ++i) e.sin[i] = sin_[i * lanes_ + c], e.cos[i] = cos_[i * lanes_ + c];
     return e;
   }
+  /// Steppers `which` of the last Compute have just started their intervals
+  /// in `lanes` (one each): those whose terms were kept and whose lane's
+  /// plant is the shared model get their f(x) from the kept terms and the
+  /// plant's inputs; the others wait for phase 0.
+  void StartDerivatives(const std::vector<ClosedLoopStepper*>& steppers, const std::vector<size_t>& which,
+                        const std::vector<int>& lanes, PlantLanes& plant, solvers::EmbeddedRkLanes& integrator) {
+    const int L = lanes_;
+    const double* external = plant.external();
+    int count = 0;
+    started_.clear();
+    for (size_t j = 0; j < which.size(); ++j) {
+      const size_t k = which[j];
+      const int c = column_[k], l = lanes[j];
+      if (c < 0 || !exact_[k] || !PlantIsShared(plant, plant.PlantOfLane(l))) continue;
+      for (int i = 0; i < inputs_; ++i) w_[i * L + c] = plant.inputs()[i * L + l];
+      if (external)
+        for (int i = 0; i < 6; ++i) external_[i * L + c] = external[i * L + l];
+      started_.push_back({k, l});
+      count = std::max(count, c + 1);
+    }
+    if (started_.empty()) return;
+    shared_->AccelerationFromKept(kept_.data(), w_.data(), plant_qdd_.data(), L, count,
+                                  external ? external_.data() : nullptr);
+    double f[2 * models::kMaxDofs];
+    for (const auto& [k, l] : started_) {
+      const double* x = steppers[k]->state().data();
+      for (int i = 0; i < dofs_; ++i) f[i] = x[dofs_ + i], f[dofs_ + i] = plant_qdd_[i * L + column_[k]];
+      integrator.GiveStartDerivative(l, f);  // refused (non-finite): the lane waits for phase 0
+    }
+  }
 
  private:
   static const models::FixedLinkDynamics* ModelOf(ClosedLoopStepper& s) { return s.controller().ComputedTorqueModel(); }
+  // The controller's measurement is its plant's state, bit for bit.
+  bool MeasuresExactly(const ClosedLoopStepper& s) const {
+    const size_t bytes = static_cast<size_t>(dofs_) * sizeof(double);
+    const double* x = s.state().data();
+    return std::memcmp(x, s.measured_q().data(), bytes) == 0 && std::memcmp(x + dofs_, s.measured_qd().data(), bytes) == 0;
+  }
+  // Whether the plant's dynamics are the shared model's (cached per plant
+  // while the shared model stays).
+  bool PlantIsShared(const PlantLanes& plant, int p) {
+    if (plant_is_shared_.size() < static_cast<size_t>(plant.NumPlants())) plant_is_shared_.resize(plant.NumPlants(), -1);
+    if (plant_is_shared_[p] < 0) plant_is_shared_[p] = plant.Dynamics(p).SameModel(*shared_) ? 1 : 0;
+    return plant_is_shared_[p] == 1;
+  }
   void Alone(size_t k, const ClosedLoopStepper& s, const models::FixedLinkDynamics& model) {
     if (alone_force_.size() <= k) alone_force_.resize(lanes_), alone_euler_.resize(lanes_);
     alone_force_[k].resize(dofs_);
     model.InverseDynamics(s.measured_q().data(), s.measured_qd().data(), s.desired_acceleration(),
                           alone_force_[k].data(), &alone_euler_[k]);
   }
-  int dofs_, lanes_;
+  int dofs_, lanes_, inputs_;
   std::optional<models::FixedLinkDynamics> shared_;
   solvers::LaneValues q_, qd_, qdd_, force_, sin_, cos_;
+  // StartDerivatives' inputs, wrenches and q'' by column, and the kept terms.
+  solvers::LaneValues w_, external_, plant_qdd_, kept_;
   std::vector<int> column_;  // per stepper: its lane in the arrays, -1 when computed alone
+  std::vector<std::uint8_t> exact_;  // per stepper: its terms are its plant's (kept)
+  std::vector<signed char> plant_is_shared_;  // per plant: 1 its dynamics are shared_'s, 0 not, -1 unknown
+  std::vector<std::pair<size_t, int>> started_;  // (stepper, lane) given f
   double out_[models::kMaxDofs] = {};
   std::vector<std::vector<double>> alone_force_;
   std::vector<models::FixedLinkDynamics::EulerSinCos> alone_euler_;
@@ -288,7 +360,7 @@ struct LaneFlights::Lanes {
       : plant(simulator.plant(), lanes, simulator.scenario().disturbance.active(), EventPayloads(simulator)),
         integrator(LaneOptions(simulator), lanes, plant.Dimension()),
         slots(lanes),
-        torque(simulator.plant().dofs(), lanes) {}
+        torque(simulator.plant().dofs(), lanes, simulator.plant().num_inputs()) {}
   PlantLanes plant;
   solvers::EmbeddedRkLanes integrator;
   std::vector<Slot> slots;
@@ -313,6 +385,7 @@ LaneFlights::Usage LaneFlights::usage() const {
   u.waiting = i.lanes_waiting();
   u.phase0_ticks = i.phase0_ticks();
   u.phase0_running = i.phase0_lanes_running();
+  u.given_starts = i.start_derivatives_given();
   return u;
 }
 
@@ -569,10 +642,16 @@ class LaneFlights::PoolRun {
         }
       }
       z_.torque.Compute(steppers_);
+      started_.clear(), started_lanes_.clear();
       for (size_t k = 0; k < batch_.size(); ++k) {
         const models::FixedLinkDynamics::EulerSinCos euler = z_.torque.euler(k);
-        if (EndSample(batch_[k], z_.torque.force(k), &euler)) again_.push_back(batch_[k]);
+        if (EndSample(batch_[k], z_.torque.force(k), &euler)) {
+          again_.push_back(batch_[k]);
+        } else {
+          started_.push_back(k), started_lanes_.push_back(batch_[k]);
+        }
       }
+      z_.torque.StartDerivatives(steppers_, started_, started_lanes_, z_.plant, z_.integrator);
       lanes.swap(again_);
     }
   }
@@ -625,7 +704,8 @@ class LaneFlights::PoolRun {
   const int L_, inputs_, samples_, slice_;  // lanes, plant inputs, samples a flight, samples a slice
   ParkedFlights parked_;
   bool drained_ = false;
-  std::vector<int> at_sample_, again_, batch_;
+  std::vector<int> at_sample_, again_, batch_, started_lanes_;
+  std::vector<size_t> started_;  // of batch_, those whose interval started (in started_lanes_)
   std::vector<ClosedLoopStepper*> steppers_;
 };
 

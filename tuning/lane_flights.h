@@ -107,6 +107,9 @@ class LaneFlights {
     long waiting = 0;    ///< of those, lanes whose flight waits for its stage's phase
     long phase0_ticks = 0;    ///< of the ticks, those of phase 0 (the intervals' first f)
     long phase0_running = 0;  ///< lanes whose flight used them
+    /// Outside the ticks: intervals' first f formed from their controllers'
+    /// kept terms (EmbeddedRkLanes::GiveStartDerivative), one lane each.
+    long given_starts = 0;
   };
   Usage usage() const;
 

@@ -144,7 +144,7 @@ TEST(FixedLinkDynamics, InverseDynamicsInLanesIsBitIdenticalToTheScalarPath) {
       for (int count : {1, 5, 8, 16, kLanes}) {
         std::vector<double> force(d * kLanes, kUntouched), s(3 * kLanes, kUntouched), c(3 * kLanes, kUntouched);
         set.inverse_dynamics_lanes(p, dynamics.points().data(), static_cast<int>(dynamics.points().size()), q.data(),
-                                   qd.data(), qdd.data(), force.data(), s.data(), c.data(), kLanes, count);
+                                   qd.data(), qdd.data(), force.data(), s.data(), c.data(), kLanes, count, nullptr);
         const int whole = (kLanes / set.width) * set.width;
         const int evaluated = count <= whole ? (count + set.width - 1) / set.width * set.width : count;
         for (int l = 0; l < kLanes; ++l) {
@@ -168,6 +168,70 @@ TEST(FixedLinkDynamics, InverseDynamicsInLanesIsBitIdenticalToTheScalarPath) {
     dynamics.InverseDynamicsLanes(q.data(), qd.data(), qdd.data(), force.data(), s.data(), c.data(), kLanes, kLanes);
     dynamics.InverseDynamicsLanes(q.data(), qd.data(), qdd.data(), force_only.data(), nullptr, nullptr, kLanes, kLanes);
     EXPECT_EQ(force, force_only);
+  }
+}
+
+// q'' from the terms the inverse dynamics kept (the controllers' sample and
+// the plant's f(x) there share them) against the right-hand side's own lane
+// kernel at the same states, in every instruction set, 1..6 links with a
+// payload, 19 lanes (whole batches and a remainder), the first `count` only,
+// with and without an external wrench: bit for bit, and no lane past count
+// written. Both kernels come from fixed_link_terms-inl.h, so this guards
+// against the split into blocks changing an operation, not the model (the
+// tests above check the model).
+TEST(FixedLinkDynamics, AccelerationFromKeptTermsIsBitIdenticalToTheLaneKernel) {
+  std::mt19937_64 rng(37);
+  std::uniform_real_distribution<double> angle(-1.2, 1.2), rate(-3.0, 3.0), value(-5.0, 5.0);
+  constexpr int kLanes = 19;
+  constexpr double kUntouched = 12345.0;
+  for (int n = 1; n <= kMaxLinks; ++n) {
+    AerialManipulatorParameters p = AerialManipulatorParameters::Seed();
+    p.links.resize(n);
+    p.payload_kg = 0.2;
+    const FixedLinkDynamics dynamics(p);
+    const int d = 6 + n, m = 4 + n;
+    std::vector<double> q(d * kLanes), qd(d * kLanes), sigma(d * kLanes), w(m * kLanes), external(6 * kLanes);
+    for (auto& v : q) v = angle(rng);
+    for (auto& v : qd) v = rate(rng);
+    for (auto& v : sigma) v = value(rng);
+    for (auto& v : w) v = value(rng);
+    for (auto& v : external) v = value(rng);
+    for (int l = 0; l < kLanes; ++l) w[l] += 30.0;
+    const int points = static_cast<int>(dynamics.points().size());
+    for (const lanes::InstructionSet& set : lanes::Available()) {
+      for (int count : {1, 5, 8, 16, kLanes}) {
+        for (const double* wrench : std::vector<const double*>{nullptr, external.data()}) {
+          std::vector<double> kept(static_cast<size_t>(dynamics.KeptValuesPerLane()) * kLanes), force(d * kLanes);
+          set.inverse_dynamics_lanes(p, dynamics.points().data(), points, q.data(), qd.data(), sigma.data(),
+                                     force.data(), nullptr, nullptr, kLanes, count, kept.data());
+          std::vector<double> from_kept(d * kLanes, kUntouched), direct(d * kLanes, kUntouched);
+          set.acceleration_kept_lanes(p, kept.data(), w.data(), from_kept.data(), kLanes, count, wrench);
+          set.kernel(p, dynamics.points().data(), points, q.data(), qd.data(), w.data(), direct.data(), kLanes, count,
+                     wrench);
+          for (int l = 0; l < kLanes; ++l)
+            for (int i = 0; i < d; ++i)
+              ASSERT_EQ(from_kept[i * kLanes + l], direct[i * kLanes + l])
+                  << set.name << ", " << n << " links, count " << count << ", lane " << l << ", q''" << i
+                  << (wrench ? ", external" : "");
+          // Lanes past the batches that hold the first count stay as they were.
+          const int whole = (kLanes / set.width) * set.width;
+          const int evaluated = count <= whole ? (count + set.width - 1) / set.width * set.width : count;
+          for (int l = evaluated; l < kLanes; ++l)
+            for (int i = 0; i < d; ++i) ASSERT_EQ(from_kept[i * kLanes + l], kUntouched) << set.name << ", lane " << l;
+        }
+      }
+    }
+    // The public entry points are the widest set's; the kept inverse
+    // dynamics' forces are those of the plain one.
+    std::vector<double> kept(static_cast<size_t>(dynamics.KeptValuesPerLane()) * kLanes), force(d * kLanes),
+        plain(d * kLanes), from_kept(d * kLanes), direct(d * kLanes);
+    dynamics.InverseDynamicsLanes(q.data(), qd.data(), sigma.data(), force.data(), nullptr, nullptr, kLanes, kLanes,
+                                  kept.data());
+    dynamics.InverseDynamicsLanes(q.data(), qd.data(), sigma.data(), plain.data(), nullptr, nullptr, kLanes, kLanes);
+    EXPECT_EQ(force, plain);
+    dynamics.AccelerationFromKept(kept.data(), w.data(), from_kept.data(), kLanes, kLanes, nullptr);
+    dynamics.AccelerationLanes(q.data(), qd.data(), w.data(), direct.data(), kLanes);
+    EXPECT_EQ(from_kept, direct) << n << " links";
   }
 }
 

@@ -291,6 +291,56 @@ TEST(EmbeddedRkLanes, AMovedLaneCarriesOnBitForBitAndOnlyLanesUpToTheLastRunning
   }
 }
 
+// A lane that is given f(x) of each interval's start (GiveStartDerivative)
+// instead of waiting for phase 0 integrates bit for bit as the scalar
+// integrator, with the same derivative count, and needs fewer ticks; a lane
+// past phase 0 or a non-finite f is refused and changes nothing.
+TEST(EmbeddedRkLanes, AGivenStartDerivativeIsTheSystemsOwnAndSavesTheTick) {
+  constexpr int L = 4, kSamples = 25;
+  const std::vector<VanDerPol> f = {{0.5}, {8.0}, {2.0}, {30.0}};
+  VanDerPolLanes system(f);
+  const EmbeddedRkOptions o{.relative_tolerance = 1e-8, .absolute_tolerance = 1e-10};
+  EmbeddedRkLanes given(o, L, 2), waited(o, L, 2);
+  std::vector<Eigen::VectorXd> alone_x(L, Eigen::Vector2d(2.0, 0.0));
+  std::vector<EmbeddedRkIntegrator> alone(L, EmbeddedRkIntegrator(o));
+  std::vector<double> xg(2 * L), xw(2 * L);
+  for (int l = 0; l < L; ++l) xg[l] = xw[l] = 2.0, xg[L + l] = xw[L + l] = 0.0;
+  for (int k = 0; k < kSamples; ++k) {
+    for (int l = 0; l < L; ++l) {
+      const double xl[2] = {xg[l], xg[L + l]}, xlw[2] = {xw[l], xw[L + l]};
+      given.Begin(l, k * kSample, (k + 1) * kSample, xl);
+      waited.Begin(l, k * kSample, (k + 1) * kSample, xlw);
+      double start_f[2];
+      ASSERT_TRUE(f[l](xl, start_f));
+      const double not_finite[2] = {start_f[0], std::numeric_limits<double>::quiet_NaN()};
+      EXPECT_FALSE(given.GiveStartDerivative(l, not_finite));
+      ASSERT_TRUE(given.GiveStartDerivative(l, start_f)) << "lane " << l << ", sample " << k;
+      EXPECT_FALSE(given.GiveStartDerivative(l, start_f)) << "the lane is past phase 0";
+    }
+    while (given.any_running()) given.Tick(system);
+    while (waited.any_running()) waited.Tick(system);
+    for (int l = 0; l < L; ++l) {
+      OneVanDerPol one(f[l]);
+      ASSERT_EQ(alone[l].Integrate(one, k * kSample, (k + 1) * kSample, alone_x[l]), IntegrationStatus::kSuccess);
+      ASSERT_EQ(given.status(l), IntegrationStatus::kSuccess);
+      xg[l] = given.states()[l], xg[L + l] = given.states()[L + l];
+      xw[l] = waited.states()[l], xw[L + l] = waited.states()[L + l];
+      ASSERT_EQ(xg[l], alone_x[l][0]) << "lane " << l << ", sample " << k;
+      ASSERT_EQ(xg[L + l], alone_x[l][1]) << "lane " << l << ", sample " << k;
+    }
+  }
+  for (int l = 0; l < L; ++l) {
+    EXPECT_EQ(given.derivative_evaluations(l), alone[l].derivative_evaluations()) << "lane " << l;
+    EXPECT_EQ(given.derivative_evaluations(l), waited.derivative_evaluations(l)) << "lane " << l;
+  }
+  EXPECT_EQ(given.start_derivatives_given(), L * kSamples);
+  EXPECT_EQ(waited.start_derivatives_given(), 0);
+  EXPECT_EQ(given.phase0_ticks(), 0);
+  EXPECT_EQ(waited.phase0_ticks(), kSamples);  // all lanes start together here
+  EXPECT_EQ(given.ticks(), waited.ticks() - kSamples);
+  EXPECT_EQ(given.lanes_running() + given.start_derivatives_given(), waited.lanes_running());
+}
+
 TEST(EmbeddedRkLanes, RejectsFixedStepsAndBadSizes) {
   EXPECT_THROW(EmbeddedRkLanes({.fixed_steps_per_interval = 4}, 4, 2), std::invalid_argument);
   EXPECT_THROW(EmbeddedRkLanes({}, 0, 2), std::invalid_argument);

@@ -154,7 +154,7 @@ TEST(LaneFlights, TheTailOfThePoolIsPackedIntoTheFirstLanes) {
   // 24 flights of different lengths (most diverge) in 16 lanes: once the
   // pool is empty, flights move down into freed lanes and the right-hand
   // side is evaluated only up to the last running lane; every evaluation a
-  // flight used is counted once.
+  // flight used is counted once, in a tick or given at an interval's start.
   const Case seed = MakeCase(3, 0.0, 6.0);
   const std::vector<Eigen::VectorXd> panel = GainPanel(3, 21);
   LaneFlights flier(seed.simulator, 16, false);
@@ -164,33 +164,45 @@ TEST(LaneFlights, TheTailOfThePoolIsPackedIntoTheFirstLanes) {
   long used = 0;
   for (const SimulationResult& r : flown) used += r.derivative_evaluations;
   const LaneFlights::Usage u = flier.usage();
-  EXPECT_EQ(u.running, used);
+  EXPECT_EQ(u.running + u.given_starts, used);
   EXPECT_EQ(u.offered, u.ticks * 16);
   // Packed: every lane up to the last evaluating one holds a flight, on
   // every tick (it evaluates, or waits for its stage's phase).
   EXPECT_EQ(u.evaluated, u.running + u.waiting);
-  EXPECT_GT(u.waiting, 0);
   EXPECT_LT(u.evaluated, u.offered);
-  // Phase 0 is f(x) at each interval's start: some of the ticks, with at
-  // least one lane each, and one lane evaluation per interval begun. A
-  // completed flight of K + 1 samples begins K intervals; flown alone in
-  // one lane, each of them is a phase-0 tick of its own.
-  EXPECT_GT(u.phase0_ticks, 0);
-  EXPECT_LT(u.phase0_ticks, u.ticks);
-  EXPECT_GE(u.phase0_running, u.phase0_ticks);
-  EXPECT_LT(u.phase0_running, u.running);
+  // The controllers measure exactly with the plant's own model, so every
+  // interval's f(x) is formed from their terms and no tick is phase 0's.
+  EXPECT_EQ(u.phase0_ticks, 0);
+  EXPECT_GT(u.given_starts, 0);
   int completed = -1;
   for (size_t i = 0; i < flown.size() && completed < 0; ++i)
     if (flown[i].status == SimulationStatus::kCompleted) completed = static_cast<int>(i);
   ASSERT_GE(completed, 0);
-  LaneFlights alone(seed.simulator, 1, false);
-  const std::vector<SimulationResult> one = alone.Fly(1, [&](int) {
-    return std::make_unique<CascadedPidController>(PidGains::FromVector(panel[completed]), seed.params,
-                                                   CascadedPidOptions{});
-  });
-  ASSERT_EQ(one[0].status, SimulationStatus::kCompleted);
-  EXPECT_EQ(alone.usage().phase0_running, one[0].samples_completed - 1);
-  EXPECT_EQ(alone.usage().phase0_ticks, alone.usage().phase0_running);
+  // A completed flight of K + 1 samples begins K intervals. Flown alone in
+  // one lane: K starts given; with sensor noise (the controller's state is
+  // not the plant's) none, and each is a phase-0 tick of its own instead.
+  Scenario noisy_scenario = seed.simulator.scenario();
+  noisy_scenario.sensor_noise.position_m = 1e-4;
+  const ClosedLoopSimulator noisy(seed.params, seed.simulator.plant_options(), noisy_scenario,
+                                  seed.simulator.options());
+  for (const ClosedLoopSimulator* simulator : {&seed.simulator, &noisy}) {
+    const bool exact = simulator == &seed.simulator;
+    SCOPED_TRACE(exact ? "exact measurement" : "sensor noise");
+    LaneFlights alone(*simulator, 1, false);
+    const std::vector<SimulationResult> one = alone.Fly(1, [&](int) {
+      return std::make_unique<CascadedPidController>(PidGains::FromVector(panel[completed]), seed.params,
+                                                     CascadedPidOptions{});
+    });
+    ASSERT_EQ(one[0].status, SimulationStatus::kCompleted);
+    const LaneFlights::Usage a = alone.usage();
+    EXPECT_EQ(a.given_starts, exact ? one[0].samples_completed - 1 : 0);
+    EXPECT_EQ(a.phase0_running, exact ? 0 : one[0].samples_completed - 1);
+    EXPECT_EQ(a.phase0_ticks, a.phase0_running);
+    EXPECT_EQ(a.running + a.given_starts, one[0].derivative_evaluations);
+    // Sensor noise aside, the same flight: noise of 0.1 mm changes its
+    // numbers, not its count of samples.
+    EXPECT_EQ(one[0].samples_completed, flown[completed].samples_completed);
+  }
 }
 
 // Flights take turns in the lanes of fliers on several threads sharing one
