@@ -249,8 +249,9 @@ int main(int argc, char** argv) {
                    "side (up to the last lane doing work), running = used by a flight, waiting = a flight's lane waiting "
                    "for its stage's phase (the lanes move in step); running_of_offered is the share that did work; "
                    "phase0_ticks: the ticks that evaluate f(x) of the lanes starting an interval while the others "
-                   "wait, with phase0_running_per_tick lanes each"},
-      {"arithmetic_limit", "the pool_1_thread lane evaluations (lane_use.running) at the bare right-hand side's "
+                   "wait, with phase0_running_per_tick lanes each; given_starts: the intervals' f(x) formed instead "
+                   "from their controllers' kept terms, outside the ticks (exact measurement, the plant's model)"},
+      {"arithmetic_limit", "the pool_1_thread lane evaluations (lane_use.running + given_starts) at the bare right-hand side's "
                            "cost in as many lanes, measured in this run: the most flights per second per core "
                            "an integrator with free stages, controller and metrics could reach"},
       {"right_hand_side_kernels", "each instruction set's kernel (bit-identical to the others), ns per call over the "
@@ -313,14 +314,19 @@ int main(int argc, char** argv) {
                                              {"waiting", u.waiting},
                                              {"running_of_offered", double(u.running) / u.offered},
                                              {"phase0_ticks", u.phase0_ticks},
-                                             {"phase0_running_per_tick", double(u.phase0_running) / u.phase0_ticks}};
+                                             {"phase0_running_per_tick",
+                                              u.phase0_ticks > 0 ? double(u.phase0_running) / u.phase0_ticks : 0.0},
+                                             {"given_starts", u.given_starts}};
     // The arithmetic limit: the pool's lane evaluations at the bare right-hand
     // side's cost, nothing else (no integrator, controller or metrics).
+    // Every evaluation a flight needs, in a tick or given at an interval's
+    // start (those cost the pool less than a whole right-hand side).
+    const long needed = u.running + u.given_starts;
     const double ns = LaneRightHandSideNs(config, lanes);
-    const double limit_s = 1e-9 * ns * double(u.running);
+    const double limit_s = 1e-9 * ns * double(needed);
     const double measured = results["pool_1_thread"]["flights_per_s_per_core"].get<double>();
     results["arithmetic_limit"] = {{"right_hand_side_ns_per_state", ns},
-                                   {"lane_evaluations", u.running},
+                                   {"lane_evaluations", needed},
                                    {"seconds", limit_s},
                                    {"flights_per_s_per_core", population / limit_s},
                                    {"limit_over_pool_1_thread", population / limit_s / measured}};

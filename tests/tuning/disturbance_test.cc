@@ -293,8 +293,10 @@ TEST(SensorNoise, RefusesNegativeOrNonFiniteStandardDeviations) {
   EXPECT_THROW(n.Validate("scenario.sensor_noise"), std::invalid_argument);
 }
 
-// Lanes and one at a time agree bit for bit with a gust, a sinusoid, a step
-// and sensor noise, for flights that diverge and flights that complete.
+// Lanes and one at a time agree bit for bit with a gust, a sinusoid, a step,
+// with and without sensor noise, for flights that diverge and flights that
+// complete. Without noise the intervals' first f comes from the controllers'
+// kept terms with the wrench added (given starts); with it, from phase 0.
 TEST(Disturbance, LaneFlightsAreBitIdenticalToOneAtATimeWithDisturbanceAndNoise) {
   const AerialManipulatorParameters p = AerialManipulatorParameters::Seed();
   std::vector<Eigen::VectorXd> panel;
@@ -306,7 +308,8 @@ TEST(Disturbance, LaneFlightsAreBitIdenticalToOneAtATimeWithDisturbanceAndNoise)
     for (auto& v : g) v = gain(rng);
     panel.push_back(g);
   }
-  for (DisturbanceType type : {DisturbanceType::kStep, DisturbanceType::kSinusoid, DisturbanceType::kGust}) {
+  for (DisturbanceType type : {DisturbanceType::kStep, DisturbanceType::kSinusoid, DisturbanceType::kGust})
+  for (bool noisy : {true, false}) {
     Scenario s = Scenario::Seed(3);
     s.duration_s = 4.0;
     s.disturbance.type = type;
@@ -316,9 +319,11 @@ TEST(Disturbance, LaneFlightsAreBitIdenticalToOneAtATimeWithDisturbanceAndNoise)
     s.disturbance.frequency_rad_s = 3.0;
     s.disturbance.gust_force_std_n = {0.3, 0.3, 0.1};
     s.disturbance.gust_torque_std_nm = {0.01, 0.01, 0.01};
-    s.sensor_noise.position_m = 0.005;
-    s.sensor_noise.attitude_rad = 0.01;
-    s.sensor_noise.joint_rates_rad_s = 0.05;
+    if (noisy) {
+      s.sensor_noise.position_m = 0.005;
+      s.sensor_noise.attitude_rad = 0.01;
+      s.sensor_noise.joint_rates_rad_s = 0.05;
+    }
     s.seed = 77;
     const ClosedLoopSimulator sim(p, {}, s, {});
     ASSERT_TRUE(LaneFlights::Supports(sim));
@@ -330,10 +335,13 @@ TEST(Disturbance, LaneFlightsAreBitIdenticalToOneAtATimeWithDisturbanceAndNoise)
       int diverged = 0;
       for (size_t i = 0; i < panel.size(); ++i) {
         CascadedPidController alone(PidGains::FromVector(panel[i]), p, {});
-        SCOPED_TRACE(std::string(ToString(type)) + ", " + std::to_string(lanes) + " lanes, flight " + std::to_string(i));
+        SCOPED_TRACE(std::string(ToString(type)) + (noisy ? ", noisy, " : ", ") + std::to_string(lanes) +
+                     " lanes, flight " + std::to_string(i));
         ExpectSameResult(flown[i], sim.Run(alone, true));
         diverged += flown[i].status != SimulationStatus::kCompleted;
       }
+      if (noisy) EXPECT_EQ(flier.usage().given_starts, 0);
+      else EXPECT_GT(flier.usage().given_starts, 0);
       EXPECT_GT(diverged, 0);
       EXPECT_LT(diverged, static_cast<int>(panel.size()));
     }
