@@ -132,7 +132,9 @@ long DerivativeEvaluations(const std::vector<tuning::SimulationResult>& runs) {
 // Nanoseconds per state of the bare right-hand side in `lanes` SIMD lanes
 // (FixedLinkDynamics::AccelerationLanes, all lanes running) at states near
 // the default's initial hover: the arithmetic a flight cannot do without.
-// Its arrays start on cache lines, as the pool's (solvers::LaneValues).
+// Its arrays start on cache lines, as the pool's (solvers::LaneValues). The
+// median of 5 timed loops: one loop that an interrupt lands in reads 25 %
+// high (seen once: 51.6 ns against 39.6–40.5).
 double LaneRightHandSideNs(const toolbox::SimulationConfig& config, int lanes) {
   const models::FixedLinkDynamics dynamics(config.plant);
   const int dofs = static_cast<int>(config.scenario.initial_q.size()), inputs = dofs - 2;
@@ -141,11 +143,14 @@ double LaneRightHandSideNs(const toolbox::SimulationConfig& config, int lanes) {
     for (int l = 0; l < lanes; ++l) q[i * lanes + l] = config.scenario.initial_q[i] + 1e-3 * l;
   for (int l = 0; l < lanes; ++l) w[l] = config.plant.total_mass_kg() * config.plant.gravity_mps2;  // f_z of hover
   const int calls = 200000 / lanes;
-  return NanosecondsPer(calls, [&](int) {
-           q[0] += 1e-12;
-           dynamics.AccelerationLanes(q.data(), qd.data(), w.data(), qdd.data(), lanes);
-         }) /
-         lanes;
+  std::vector<double> ns;
+  for (int r = 0; r < 5; ++r)
+    ns.push_back(NanosecondsPer(calls, [&](int) {
+                   q[0] += 1e-12;
+                   dynamics.AccelerationLanes(q.data(), qd.data(), w.data(), qdd.data(), lanes);
+                 }) /
+                 lanes);
+  return Median(ns);
 }
 
 // Nanoseconds per call of each instruction set's right-hand-side kernel
