@@ -219,7 +219,7 @@ class TorqueLanes {
     if (!shared_ || !shared_->SameModel(*first)) {
       shared_.emplace(*first);
       plant_is_shared_.clear();
-      if (kept_.empty()) kept_.resize(static_cast<size_t>(shared_->KeptValuesPerLane()) * lanes_);
+      kept_.resize(std::max(kept_.size(), static_cast<size_t>(shared_->KeptValuesPerLane()) * lanes_));
     }
     const models::FixedLinkDynamics* shared = &*shared_;
     int count = 0;
@@ -297,7 +297,8 @@ class TorqueLanes {
   bool MeasuresExactly(const ClosedLoopStepper& s) const {
     const size_t bytes = static_cast<size_t>(dofs_) * sizeof(double);
     const double* x = s.state().data();
-    return std::memcmp(x, s.measured_q().data(), bytes) == 0 && std::memcmp(x + dofs_, s.measured_qd().data(), bytes) == 0;
+    return std::memcmp(x, s.measured_q().data(), bytes) == 0 &&
+           std::memcmp(x + dofs_, s.measured_qd().data(), bytes) == 0;
   }
   // Whether the plant's dynamics are the shared model's (cached per plant
   // while the shared model stays).
