@@ -260,19 +260,18 @@ class TorqueLanes {
     for (int i = 0; i < 3; ++i) e.sin[i] = sin_[i * lanes_ + c], e.cos[i] = cos_[i * lanes_ + c];
     return e;
   }
-  /// Steppers `which` of the last Compute have just started their intervals
-  /// in `lanes` (one each): those whose terms were kept and whose lane's
-  /// plant is the shared model get their f(x) from the kept terms and the
-  /// plant's inputs; the others wait for phase 0.
-  void StartDerivatives(const std::vector<ClosedLoopStepper*>& steppers, const std::vector<size_t>& which,
-                        const std::vector<int>& lanes, PlantLanes& plant, solvers::EmbeddedRkLanes& integrator) {
+  /// Steppers `which` of the last Compute, stepper k flying in lane
+  /// lane_of[k], have just started their intervals: those whose terms were
+  /// kept and whose lane's plant is the shared model get their f(x) from the
+  /// kept terms and the plant's inputs; the others wait for phase 0.
+  void StartDerivatives(const std::vector<ClosedLoopStepper*>& steppers, const std::vector<int>& lane_of,
+                        const std::vector<size_t>& which, PlantLanes& plant, solvers::EmbeddedRkLanes& integrator) {
     const int L = lanes_;
     const double* external = plant.external();
     int count = 0;
     started_.clear();
-    for (size_t j = 0; j < which.size(); ++j) {
-      const size_t k = which[j];
-      const int c = column_[k], l = lanes[j];
+    for (const size_t k : which) {
+      const int c = column_[k], l = lane_of[k];
       if (c < 0 || !exact_[k] || !PlantIsShared(plant, plant.PlantOfLane(l))) continue;
       for (int i = 0; i < inputs_; ++i) w_[i * L + c] = plant.inputs()[i * L + l];
       if (external)
@@ -643,16 +642,16 @@ class LaneFlights::PoolRun {
         }
       }
       z_.torque.Compute(steppers_);
-      started_.clear(), started_lanes_.clear();
+      started_.clear();
       for (size_t k = 0; k < batch_.size(); ++k) {
         const models::FixedLinkDynamics::EulerSinCos euler = z_.torque.euler(k);
         if (EndSample(batch_[k], z_.torque.force(k), &euler)) {
           again_.push_back(batch_[k]);
         } else {
-          started_.push_back(k), started_lanes_.push_back(batch_[k]);
+          started_.push_back(k);
         }
       }
-      z_.torque.StartDerivatives(steppers_, started_, started_lanes_, z_.plant, z_.integrator);
+      z_.torque.StartDerivatives(steppers_, batch_, started_, z_.plant, z_.integrator);
       lanes.swap(again_);
     }
   }
@@ -705,8 +704,8 @@ class LaneFlights::PoolRun {
   const int L_, inputs_, samples_, slice_;  // lanes, plant inputs, samples a flight, samples a slice
   ParkedFlights parked_;
   bool drained_ = false;
-  std::vector<int> at_sample_, again_, batch_, started_lanes_;
-  std::vector<size_t> started_;  // of batch_, those whose interval started (in started_lanes_)
+  std::vector<int> at_sample_, again_, batch_;
+  std::vector<size_t> started_;  // of batch_, those whose interval started
   std::vector<ClosedLoopStepper*> steppers_;
 };
 
