@@ -27,6 +27,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <string>
 #include <thread>
 #include <vector>
@@ -153,6 +154,20 @@ double LaneRightHandSideNs(const toolbox::SimulationConfig& config, int lanes) {
   return Median(ns);
 }
 
+// LaneRightHandSideNs in 2, 3 and 4 batches of the widest set, and the
+// cheapest of them: the strictest limit, whatever count the pool flies in.
+nlohmann::json RightHandSideNsByLanes(const toolbox::SimulationConfig& config, double* cheapest) {
+  nlohmann::json out;
+  *cheapest = std::numeric_limits<double>::infinity();
+  for (int batches : {2, 3, 4}) {
+    const int lanes = batches * models::FixedLinkDynamics::LaneWidth();
+    const double ns = LaneRightHandSideNs(config, lanes);
+    out[std::to_string(lanes)] = ns;
+    *cheapest = std::min(*cheapest, ns);
+  }
+  return out;
+}
+
 // Nanoseconds per call of each instruction set's right-hand-side kernel
 // (models::lanes::Available(), bit-identical to each other) over the first
 // `count` of 16 lanes, count 1, 2, 4, 8, 16, at the same states: what a tick
@@ -196,7 +211,7 @@ int PoolOnly(int repeats, int population, std::uint64_t seed, int lanes_asked) {
   tuning::PidTuningProblem problem = toolbox::MakeTuningProblem(config);
   const Eigen::MatrixXd x = Population(config, problem, population, seed);
   if (lanes_asked > 0) problem.set_lanes(lanes_asked);
-  const int lanes = problem.lanes();
+  const int lanes = problem.LanesPerThread(population, 1);  // the pool's
   std::vector<double> wall;
   std::vector<tuning::SimulationResult> runs;
   for (int r = 0; r < repeats; ++r) wall.push_back(Seconds([&] { runs = problem.SimulateBatch(x, 1, false); }));
@@ -208,18 +223,23 @@ int PoolOnly(int repeats, int population, std::uint64_t seed, int lanes_asked) {
   const double ns = LaneRightHandSideNs(config, lanes);
   const tuning::LaneFlights::Usage u = flier.usage();
   const double limit_s = 1e-9 * ns * double(u.running + u.given_starts);
+  double cheapest_ns = 0.0;
+  const nlohmann::json by_lanes = RightHandSideNsByLanes(config, &cheapest_ns);
   const double median = Median(wall);
   nlohmann::json out = {{"load_average", LoadAverage()},
                         {"pool_1_thread_median_wall_s", median},
                         {"wall_s", wall},
                         {"completed_flights", Completed(runs)},
+                        {"lanes", lanes},
                         {"right_hand_side_ns_per_state", ns},
                         {"limit_s", limit_s},
                         {"lane_evaluations", u.running + u.given_starts},
                         {"given_starts", u.given_starts},
                         {"phase0_ticks", u.phase0_ticks},
                         {"ticks", u.ticks},
-                        {"limit_over_pool_1_thread", median / limit_s}};
+                        {"limit_over_pool_1_thread", median / limit_s},
+                        {"right_hand_side_ns_per_state_by_lanes", by_lanes},
+                        {"limit_over_pool_1_thread_cheapest_lanes", median / limit_s * ns / cheapest_ns}};
   std::cout << out.dump(2) << "\n";
   return 0;
 }
@@ -258,7 +278,8 @@ int main(int argc, char** argv) {
                    "from their controllers' kept terms, outside the ticks (exact measurement, the plant's model)"},
       {"arithmetic_limit", "the pool_1_thread lane evaluations (lane_use.running + given_starts) at the bare right-hand side's "
                            "cost in as many lanes, measured in this run: the most flights per second per core "
-                           "an integrator with free stages, controller and metrics could reach"},
+                           "an integrator with free stages, controller and metrics could reach; "
+                           "limit_over_pool_1_thread_cheapest_lanes takes the cheapest cost of 2, 3 or 4 batches instead"},
       {"right_hand_side_kernels", "each instruction set's kernel (bit-identical to the others), ns per call over the "
                                   "first 1, 2, 4, 8 or 16 of 16 lanes: a batch is paid whole; scalar_ns_per_state: one state "
                                   "through the scalar path (FixedLinkDynamics::Acceleration, bit-identical)"},
@@ -269,15 +290,15 @@ int main(int argc, char** argv) {
   const toolbox::SimulationConfig config = toolbox::DefaultSimulationConfig();
   tuning::PidTuningProblem problem = toolbox::MakeTuningProblem(config);
   const Eigen::MatrixXd x = Population(config, problem, population, seed);
-  const int lanes = problem.lanes();
+  const int lanes = problem.LanesPerThread(population, 1);  // the 1-thread pool's (the default count)
 
   struct Mode {
     std::string name;
     int threads;
-    int lanes;
+    int lanes;  // -1: the default, as a tune flies (PidTuningProblem::LanesPerThread)
   };
   const std::vector<Mode> modes = {
-      {"one_at_a_time_1_thread", 1, 0}, {"pool_1_thread", 1, lanes}, {"pool_2_threads", 2, lanes}};
+      {"one_at_a_time_1_thread", 1, 0}, {"pool_1_thread", 1, -1}, {"pool_2_threads", 2, -1}};
   nlohmann::json results;
   std::vector<double> medians;
   int completed = -1;
@@ -294,7 +315,7 @@ int main(int argc, char** argv) {
     }
     completed = Completed(runs);
     results[m.name] = {{"threads", m.threads},
-                       {"lanes", m.lanes},
+                       {"lanes", m.lanes < 0 ? problem.LanesPerThread(population, m.threads) : m.lanes},
                        {"wall_s", wall},
                        {"median_wall_s", median},
                        {"flights_per_s", population / median},
@@ -330,7 +351,13 @@ int main(int argc, char** argv) {
     const double ns = LaneRightHandSideNs(config, lanes);
     const double limit_s = 1e-9 * ns * double(needed);
     const double measured = results["pool_1_thread"]["flights_per_s_per_core"].get<double>();
-    results["arithmetic_limit"] = {{"right_hand_side_ns_per_state", ns},
+    double cheapest_ns = 0.0;
+    const nlohmann::json by_lanes = RightHandSideNsByLanes(config, &cheapest_ns);
+    results["arithmetic_limit"] = {{"lanes", lanes},
+                                   {"right_hand_side_ns_per_state", ns},
+                                   {"right_hand_side_ns_per_state_by_lanes", by_lanes},
+                                   {"limit_over_pool_1_thread_cheapest_lanes",
+                                    population / limit_s / measured * ns / cheapest_ns},
                                    {"lane_evaluations", needed},
                                    {"seconds", limit_s},
                                    {"flights_per_s_per_core", population / limit_s},

@@ -40,6 +40,10 @@ EmbeddedRkLanes::EmbeddedRkLanes(const EmbeddedRkOptions& options, int lanes, in
   for (int st = 1; st < tableau_->stages; ++st)
     for (int j = 0; j < st; ++j)
       if (tableau_->a[st][j] != 0.0) terms_[st].push_back(j);  // TrialStep's terms, in its order
+  for (int st = 1; st < tableau_->stages; ++st)
+    if (terms_[st].empty() || terms_[st].size() > 6)  // StagePoints' range
+      throw std::logic_error("embedded rk lanes: stage " + std::to_string(st) + " has " +
+                             std::to_string(terms_[st].size()) + " terms, expected 1..6");
 }
 
 void EmbeddedRkLanes::Reset(int lane) { h_next_.at(lane) = 0.0; }
@@ -92,23 +96,26 @@ namespace {
 typedef double Lanes8 __attribute__((vector_size(64)));
 typedef long long Mask8 __attribute__((vector_size(64)));
 
-// point = x + (h a_s0) k_0 + (h a_s1) k_1 + ... over stage s's terms (k[t],
-// a[t] for t < terms, in EmbeddedRkIntegrator::TrialStep's order, which
-// skips a_sj = 0) in every lane up to count, the coefficient h a_sj formed
-// per lane from its own step h. Eight lanes at a time stay in a vector
-// register across the terms (GCC vector extension: one zmm with AVX-512,
-// narrower registers elsewhere), the rest one by one.
-SERA_LANE_LOOP void StagePoints(int n, int L, int count, const double* x, const double* const* k, const double* a,
-                                int terms, const double* h, double* point) {
+// point = x + (h a_s0) k_0 + (h a_s1) k_1 + ... over stage s's Terms terms
+// (k[t], a[t] for t < Terms, in EmbeddedRkIntegrator::TrialStep's order,
+// which skips a_sj = 0) in every lane up to count, the coefficient h a_sj
+// formed per lane from its own step h. Eight lanes at a time stay in a
+// vector register across the terms (GCC vector extension: one zmm with
+// AVX-512, narrower registers elsewhere), the rest one by one. Terms is a
+// constant, so the loop over the terms unrolls without a test per term.
+template <int Terms>
+inline __attribute__((always_inline)) void StagePointsOf(int n, int L, int count, const double* x,
+                                                         const double* const* k, const double* a, const double* h,
+                                                         double* point) {
   const int L8 = std::min(L - L % 8, (count + 7) / 8 * 8);  // whole groups of eight up to count
   for (int l = 0; l < L8; l += 8) {
-    Lanes8 step, c[6];
+    Lanes8 step, c[Terms];
     std::memcpy(&step, h + l, sizeof step);
-    for (int t = 0; t < terms; ++t) c[t] = step * a[t];
+    for (int t = 0; t < Terms; ++t) c[t] = step * a[t];
     for (int i = 0; i < n; ++i) {
       Lanes8 v, kj;
       std::memcpy(&v, x + i * L + l, sizeof v);
-      for (int t = 0; t < terms; ++t) {
+      for (int t = 0; t < Terms; ++t) {
         std::memcpy(&kj, k[t] + i * L + l, sizeof kj);
         v = v + c[t] * kj;
       }
@@ -118,9 +125,22 @@ SERA_LANE_LOOP void StagePoints(int n, int L, int count, const double* x, const 
   for (int l = L8; l < count; ++l)
     for (int i = 0; i < n; ++i) {
       double v = x[i * L + l];
-      for (int t = 0; t < terms; ++t) v += (h[l] * a[t]) * k[t][i * L + l];
+      for (int t = 0; t < Terms; ++t) v += (h[l] * a[t]) * k[t][i * L + l];
       point[i * L + l] = v;
     }
+}
+
+// StagePointsOf for 1..6 terms (the constructor checks that every stage has that many).
+SERA_LANE_LOOP void StagePoints(int n, int L, int count, const double* x, const double* const* k, const double* a,
+                                int terms, const double* h, double* point) {
+  switch (terms) {
+    case 1: return StagePointsOf<1>(n, L, count, x, k, a, h, point);
+    case 2: return StagePointsOf<2>(n, L, count, x, k, a, h, point);
+    case 3: return StagePointsOf<3>(n, L, count, x, k, a, h, point);
+    case 4: return StagePointsOf<4>(n, L, count, x, k, a, h, point);
+    case 5: return StagePointsOf<5>(n, L, count, x, k, a, h, point);
+    case 6: return StagePointsOf<6>(n, L, count, x, k, a, h, point);
+  }
 }
 
 // The error sums of stage s's derivatives f in every lane up to count: the

@@ -85,14 +85,17 @@ PidTuningProblem::PidTuningProblem(std::vector<PlantCase> plants, CascadedPidOpt
 }
 
 void PidTuningProblem::set_lanes(int lanes) {
-  if (lanes < 0 || lanes > 64) throw std::invalid_argument("lanes: expected 0..64, got " + std::to_string(lanes));
-  lanes_ = lanes;
+  if (lanes < -1 || lanes > 64)
+    throw std::invalid_argument("lanes: expected 0..64 (or -1, the default), got " + std::to_string(lanes));
+  lanes_ = lanes < 0 ? LaneFlights::DefaultLanes() : lanes;
+  lanes_chosen_ = lanes >= 0;
 }
 
 void PidTuningProblem::Initialise() {
   if (plants_.empty()) throw std::invalid_argument("tuning.plants: expected at least one plant");
   const int lanes = plants_.front().simulator.options().lanes;
   lanes_ = lanes < 0 ? LaneFlights::DefaultLanes() : lanes;
+  lanes_chosen_ = lanes >= 0;
   const int links = plants_.front().simulator.plant().num_links();
   for (const PlantCase& p : plants_) {
     if (p.simulator.plant().num_links() != links || p.nominal_model.num_links() != links)
@@ -306,7 +309,9 @@ int PidTuningProblem::LanesPerThread(int flights, int threads) const {
   // scalar code), and never more than lanes().
   const int width = models::FixedLinkDynamics::LaneWidth();
   const int share = (flights + threads - 1) / std::max(1, threads);
-  return std::min(lanes_, std::max(width, share - share % width));
+  const bool grows = !lanes_chosen_ && lanes_ > 0 && share >= kFlightsPerLaneToGrow * (lanes_ + width);
+  const int most = grows ? lanes_ + width : lanes_;
+  return std::min(most, std::max(width, share - share % width));
 }
 
 void PidTuningProblem::FlyPoolOnThreads(const Eigen::MatrixXd& x, int threads, bool keep_trajectories,

@@ -144,12 +144,20 @@ class PidTuningProblem final : public solvers::Problem {
   /// LaneFlights::DefaultLanes(); 0 flies one at a time (the cross-check;
   /// the results are the same).
   int lanes() const { return lanes_; }
-  /// Throws std::invalid_argument outside 0..64.
+  /// 0..64: the user's count (LanesPerThread never grows it); -1: the
+  /// default again. Throws std::invalid_argument otherwise.
   void set_lanes(int lanes);
   /// The lanes each thread flies a pool of `flights` in: lanes(), or fewer
   /// (whole SIMD batches, at least one) when the pool is too small to give
-  /// every thread lanes() flights.
+  /// every thread lanes() flights. With the default count, a share of at
+  /// least kFlightsPerLaneToGrow flights per lane of one batch more flies in
+  /// that many: a tick's fixed work is then spread over more lanes, and
+  /// the share is large enough that the longer tail costs less.
   int LanesPerThread(int flights, int threads) const;
+  /// Measured with the default tune (AVX-512, 16 lanes against 24): 30
+  /// flights a thread ran 1-2 % slower in 24 lanes, 45 alike, 60 1-2 %
+  /// faster (docs/speed.md).
+  static constexpr int kFlightsPerLaneToGrow = 2;
   /// Combines per-plant runs into goal values (worst case; with noise
   /// realisations and whole blocks of them, the statistic per block first)
   /// and divergence; loop goals (margins, poles) stay 0 there:
@@ -215,6 +223,7 @@ class PidTuningProblem final : public solvers::Problem {
   GoalContext context_;
   Eigen::VectorXd lower_, upper_;
   int lanes_;
+  bool lanes_chosen_ = false;  // by the config or set_lanes, not the default
   mutable std::atomic<std::int64_t> diverged_{0};
 };
 

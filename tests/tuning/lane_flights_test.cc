@@ -465,5 +465,22 @@ TEST(LaneFlights, ASmallPoolIsSharedBetweenThreadsInWholeBatches) {
   EXPECT_EQ(problem.LanesPerThread(100, 2), 5);  // the user's count is the most
 }
 
+TEST(LaneFlights, TheDefaultLaneCountGrowsByABatchForALargeShare) {
+  PidTuningProblem problem = test_fixtures::MakeProblem(1.0);
+  problem.set_lanes(-1);
+  const int w = models::FixedLinkDynamics::LaneWidth(), lanes = LaneFlights::DefaultLanes();
+  ASSERT_EQ(problem.lanes(), lanes);
+  const int grow = PidTuningProblem::kFlightsPerLaneToGrow * (lanes + w);  // the share from which it grows
+  EXPECT_EQ(problem.LanesPerThread(2 * grow, 2), lanes + w);
+  EXPECT_EQ(problem.LanesPerThread(grow, 1), lanes + w);
+  EXPECT_EQ(problem.LanesPerThread(grow - 1, 1), lanes);
+  EXPECT_EQ(problem.LanesPerThread(2 * (grow - 1), 2), lanes);
+  EXPECT_EQ(problem.LanesPerThread(1000 * w, 1), lanes + w);  // one batch more, never two
+  problem.set_lanes(lanes);  // the same count, chosen: never grown
+  EXPECT_EQ(problem.LanesPerThread(1000 * w, 1), lanes);
+  EXPECT_THROW(problem.set_lanes(-2), std::invalid_argument);
+  EXPECT_THROW(problem.set_lanes(65), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace sera::tuning
