@@ -41,7 +41,7 @@ using xsimd::sqrt;
 // batch on reductions that agree element by element, so a value's sine never
 // depends on its batch neighbours. Exact for |x| < pi (x - 0).
 template <class A>
-inline void SinCos(const xsimd::batch<double, A>& x, xsimd::batch<double, A>& s, xsimd::batch<double, A>& c) {
+inline __attribute__((always_inline)) void SinCos(const xsimd::batch<double, A>& x, xsimd::batch<double, A>& s, xsimd::batch<double, A>& c) {
   using B = xsimd::batch<double, A>;
   const B turns = xsimd::nearbyint(x * B(0.15915494309189535));  // 1 / (2 pi)
   const auto sc = xsimd::sincos(x - turns * B(6.283185307179586));

@@ -244,8 +244,8 @@ void AddTuneCommand(CLI::App& app) {
       ->check(NonNegative());
   cmd->add_option("--threads", a->threads, "OpenMP threads (0: all cores; results do not depend on it)");
   cmd->add_option("--lanes", a->lanes,
-                  "flights side by side in SIMD lanes (default: two batches of this CPU's widest set; 0: one at a "
-                  "time; results do not depend on it)")
+                  "flights side by side in SIMD lanes (default: two batches of this CPU's widest set, three from 2 "
+                  "flights a lane per thread; 0: one at a time; results do not depend on it)")
       ->check(CLI::Range(0, 64));
   cmd->add_option("--seed", a->seed, "seed of every random choice (1)")->check(SeedValue());
   cmd->add_option("--checkpoint", a->checkpoint, "write the whole state here after each generation");
