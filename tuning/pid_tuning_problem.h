@@ -156,7 +156,7 @@ class PidTuningProblem final : public solvers::Problem {
   int LanesPerThread(int flights, int threads) const;
   /// Measured with the default tune (AVX-512, 16 lanes against 24): 30
   /// flights a thread ran 1-2 % slower in 24 lanes, 45 alike, 60 1-2 %
-  /// faster (docs/speed.md).
+  /// faster, 120 (several maneuvers) 0-4 % (docs/speed.md, eighth round).
   static constexpr int kFlightsPerLaneToGrow = 2;
   /// Combines per-plant runs into goal values (worst case; with noise
   /// realisations and whole blocks of them, the statistic per block first)
