@@ -17,10 +17,11 @@
 // from one run on a quiet machine.
 //
 // Usage: bench_throughput [repeats=3] [population=120] [rk4_steps=4] [seed=1]
-//        bench_throughput --pool-only [repeats=3] [population=120] [seed=1] [lanes=0: the default]
-// --pool-only flies the 1-thread pool alone, `repeats` times, and prints its
-// median wall time and the arithmetic limit measured in the same run (for a
-// profiler: nothing else runs).
+//        bench_throughput --pool-only [repeats=3] [population=120] [seed=1] [lanes=0: the default] [threads=1]
+// --pool-only flies the pool alone (on 1 thread unless told), `repeats`
+// times, and prints its median wall time and the arithmetic limit measured
+// in the same run (for a profiler: nothing else runs; the limit / pool
+// ratio is that of 1 thread).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -204,17 +205,19 @@ nlohmann::json KernelNsPerCall(const toolbox::SimulationConfig& config) {
   return out;
 }
 
-// --pool-only: the 1-thread pool `repeats` times, then its lane use and the
-// arithmetic limit (as main's arithmetic_limit), as one JSON object.
-int PoolOnly(int repeats, int population, std::uint64_t seed, int lanes_asked) {
+// --pool-only: the pool on `threads` threads `repeats` times, then the lane
+// use of one flier and the arithmetic limit (as main's arithmetic_limit), as
+// one JSON object.
+int PoolOnly(int repeats, int population, std::uint64_t seed, int lanes_asked, int threads) {
   const toolbox::SimulationConfig config = toolbox::DefaultSimulationConfig();
   tuning::PidTuningProblem problem = toolbox::MakeTuningProblem(config);
   const Eigen::MatrixXd x = Population(config, problem, population, seed);
   if (lanes_asked > 0) problem.set_lanes(lanes_asked);
-  const int lanes = problem.LanesPerThread(population, 1);  // the pool's
+  const int lanes = problem.LanesPerThread(population, 1);  // the 1-thread pool's
   std::vector<double> wall;
   std::vector<tuning::SimulationResult> runs;
-  for (int r = 0; r < repeats; ++r) wall.push_back(Seconds([&] { runs = problem.SimulateBatch(x, 1, false); }));
+  for (int r = 0; r < repeats; ++r)
+    wall.push_back(Seconds([&] { runs = problem.SimulateBatch(x, threads, false); }));
   tuning::LaneFlights flier(problem.plant(0).simulator, lanes, false);
   flier.Fly(population, [&](int i) {
     return std::make_unique<tuning::CascadedPidController>(tuning::PidGains::FromVector(x.col(i)),
@@ -227,7 +230,9 @@ int PoolOnly(int repeats, int population, std::uint64_t seed, int lanes_asked) {
   const nlohmann::json by_lanes = RightHandSideNsByLanes(config, &cheapest_ns);
   const double median = Median(wall);
   nlohmann::json out = {{"load_average", LoadAverage()},
-                        {"pool_1_thread_median_wall_s", median},
+                        {"threads", threads},
+                        {"lanes_per_thread", problem.LanesPerThread(population, threads)},
+                        {"pool_median_wall_s", median},
                         {"wall_s", wall},
                         {"completed_flights", Completed(runs)},
                         {"lanes", lanes},
@@ -237,9 +242,12 @@ int PoolOnly(int repeats, int population, std::uint64_t seed, int lanes_asked) {
                         {"given_starts", u.given_starts},
                         {"phase0_ticks", u.phase0_ticks},
                         {"ticks", u.ticks},
-                        {"limit_over_pool_1_thread", median / limit_s},
-                        {"right_hand_side_ns_per_state_by_lanes", by_lanes},
-                        {"limit_over_pool_1_thread_cheapest_lanes", median / limit_s * ns / cheapest_ns}};
+                        {"right_hand_side_ns_per_state_by_lanes", by_lanes}};
+  if (threads == 1) {  // the limit is one core's
+    out["pool_1_thread_median_wall_s"] = median;
+    out["limit_over_pool_1_thread"] = median / limit_s;
+    out["limit_over_pool_1_thread_cheapest_lanes"] = median / limit_s * ns / cheapest_ns;
+  }
   std::cout << out.dump(2) << "\n";
   return 0;
 }
@@ -249,14 +257,16 @@ int PoolOnly(int repeats, int population, std::uint64_t seed, int lanes_asked) {
 int main(int argc, char** argv) {
   if (argc > 1 && std::string(argv[1]) == "--help") {
     std::cout << "usage: bench_throughput [repeats=3] [population=120] [rk4_steps=4] [seed=1]\n"
-                 "       bench_throughput --pool-only [repeats=3] [population=120] [seed=1] [lanes=0: the default]\n";
+                 "       bench_throughput --pool-only [repeats=3] [population=120] [seed=1] [lanes=0: the default] "
+                 "[threads=1]\n";
     return 0;
   }
   auto arg = [&](int i, long fallback, long lo, long hi) { return bench::Argument(argc, argv, i, fallback, lo, hi); };
   if (argc > 1 && std::string(argv[1]) == "--pool-only") return PoolOnly(static_cast<int>(arg(2, 3, 1, 1000)),
                                                                          static_cast<int>(arg(3, 120, 2, 10000)),
                                                                          static_cast<std::uint64_t>(arg(4, 1, 0, 1L << 40)),
-                                                                         static_cast<int>(arg(5, 0, 0, 64)));
+                                                                         static_cast<int>(arg(5, 0, 0, 64)),
+                                                                         static_cast<int>(arg(6, 1, 1, 64)));
   const int repeats = static_cast<int>(arg(1, 3, 1, 100));
   const int population = static_cast<int>(arg(2, 120, 2, 10000));
   const int rk4_steps = static_cast<int>(arg(3, 4, 1, 1000));
