@@ -39,9 +39,12 @@ using xsimd::sqrt;
 // The angle is first wrapped to [-pi, pi] elementwise: xsimd picks its range
 // reduction by the largest value in a batch, and a wrapped angle keeps every
 // batch on reductions that agree element by element, so a value's sine never
-// depends on its batch neighbours. Exact for |x| < pi (x - 0).
+// depends on its batch neighbours. Exact for |x| < pi (x - 0). Always
+// inlined: called out of line, the bare right-hand side took 45.7 ns a
+// state against 44.0 (docs/speed.md, eighth round).
 template <class A>
-inline __attribute__((always_inline)) void SinCos(const xsimd::batch<double, A>& x, xsimd::batch<double, A>& s, xsimd::batch<double, A>& c) {
+inline __attribute__((always_inline)) void SinCos(const xsimd::batch<double, A>& x, xsimd::batch<double, A>& s,
+                                                  xsimd::batch<double, A>& c) {
   using B = xsimd::batch<double, A>;
   const B turns = xsimd::nearbyint(x * B(0.15915494309189535));  // 1 / (2 pi)
   const auto sc = xsimd::sincos(x - turns * B(6.283185307179586));
