@@ -480,6 +480,18 @@ TEST(LaneFlights, TheDefaultLaneCountGrowsByABatchForALargeShare) {
   EXPECT_EQ(problem.LanesPerThread(1000 * w, 1), lanes);
   EXPECT_THROW(problem.set_lanes(-2), std::invalid_argument);
   EXPECT_THROW(problem.set_lanes(65), std::invalid_argument);
+  // Chosen in the simulation options (the config's simulation.lanes, the
+  // command line's --lanes): never grown either.
+  Scenario scenario = Scenario::Seed(3);
+  scenario.duration_s = 1.0;
+  SimulationOptions options;
+  options.lanes = lanes;
+  const auto params = models::AerialManipulatorParameters::Seed();
+  const PidTuningProblem chosen(ClosedLoopSimulator(params, {}, scenario, options), params, {}, {});
+  EXPECT_EQ(chosen.LanesPerThread(1000 * w, 1), lanes);
+  options.lanes = -1;
+  const PidTuningProblem by_default(ClosedLoopSimulator(params, {}, scenario, options), params, {}, {});
+  EXPECT_EQ(by_default.LanesPerThread(1000 * w, 1), lanes + w);
 }
 
 }  // namespace
