@@ -624,4 +624,20 @@ inline void AccelerationKeptLanesKernel(const AerialManipulatorParameters& par, 
 }  // namespace
 }  // namespace sera::models
 
+// One instruction set's InverseDynamicsLanes<Isa> and AccelerationKeptLanes<Isa>
+// (declared in fixed_link_lanes.h), for its fixed_link_torque_lanes_<isa>.cc.
+#define SERA_DEFINE_TORQUE_LANES(Isa)                                                                                  \
+  namespace sera::models::lanes {                                                                                      \
+  void InverseDynamicsLanes##Isa(const AerialManipulatorParameters& parameters, const ArmPoint* points,                \
+                                 int num_points, const double* q, const double* qd, const double* qdd, double* force, \
+                                 double* euler_sin, double* euler_cos, int lanes, int count, double* kept) {          \
+    InverseDynamicsLanesKernel(parameters, points, num_points, q, qd, qdd, force, euler_sin, euler_cos, lanes, count,  \
+                               kept);                                                                                  \
+  }                                                                                                                    \
+  void AccelerationKeptLanes##Isa(const AerialManipulatorParameters& parameters, const double* kept, const double* w, \
+                                  double* qdd, int lanes, int count, const double* external) {                         \
+    AccelerationKeptLanesKernel(parameters, kept, w, qdd, lanes, count, external);                                     \
+  }                                                                                                                    \
+  }
+
 #pragma GCC diagnostic pop

@@ -16,6 +16,14 @@
 namespace sera::models {
 namespace {
 
+// The lanes a kernel over the first `count` of `lanes` writes, batches of
+// `width`: whole batches up to count, then, past the last whole batch, the
+// lanes one by one (so up to count).
+int EvaluatedLanes(int count, int lanes, int width) {
+  const int whole = (lanes / width) * width;  // lanes in whole batches
+  return count <= whole ? (count + width - 1) / width * width : count;
+}
+
 TEST(FixedLinkDynamics, EqualsTheGenericAccelerationForOneToSixLinks) {
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> angle(-1.2, 1.2), rate(-3.0, 3.0), input(-5.0, 5.0);
@@ -145,8 +153,7 @@ TEST(FixedLinkDynamics, InverseDynamicsInLanesIsBitIdenticalToTheScalarPath) {
         std::vector<double> force(d * kLanes, kUntouched), s(3 * kLanes, kUntouched), c(3 * kLanes, kUntouched);
         set.inverse_dynamics_lanes(p, dynamics.points().data(), static_cast<int>(dynamics.points().size()), q.data(),
                                    qd.data(), qdd.data(), force.data(), s.data(), c.data(), kLanes, count, nullptr);
-        const int whole = (kLanes / set.width) * set.width;
-        const int evaluated = count <= whole ? (count + set.width - 1) / set.width * set.width : count;
+        const int evaluated = EvaluatedLanes(count, kLanes, set.width);
         for (int l = 0; l < kLanes; ++l) {
           std::vector<double> q1(d), qd1(d), qdd1(d), force1(d);
           for (int i = 0; i < d; ++i) q1[i] = q[i * kLanes + l], qd1[i] = qd[i * kLanes + l], qdd1[i] = qdd[i * kLanes + l];
@@ -214,8 +221,7 @@ TEST(FixedLinkDynamics, AccelerationFromKeptTermsIsBitIdenticalToTheLaneKernel) 
                   << set.name << ", " << n << " links, count " << count << ", lane " << l << ", q''" << i
                   << (wrench ? ", external" : "");
           // Lanes past the batches that hold the first count stay as they were.
-          const int whole = (kLanes / set.width) * set.width;
-          const int evaluated = count <= whole ? (count + set.width - 1) / set.width * set.width : count;
+          const int evaluated = EvaluatedLanes(count, kLanes, set.width);
           for (int l = evaluated; l < kLanes; ++l)
             for (int i = 0; i < d; ++i) ASSERT_EQ(from_kept[i * kLanes + l], kUntouched) << set.name << ", lane " << l;
         }
@@ -408,8 +414,7 @@ TEST(FixedLinkDynamics, TheFirstLanesOnlyAreEvaluatedInWholeBatches) {
     constexpr double kUntouched = 12345.0;
     std::vector<double> first(d * kLanes, kUntouched);
     dynamics.AccelerationLanes(q.data(), qd.data(), w.data(), first.data(), kLanes, count);
-    const int batches = (kLanes / width) * width;  // lanes in whole batches
-    const int evaluated = count <= batches ? (count + width - 1) / width * width : count;
+    const int evaluated = EvaluatedLanes(count, kLanes, width);
     for (int l = 0; l < kLanes; ++l)
       for (int i = 0; i < d; ++i)
         ASSERT_EQ(first[i * kLanes + l], l < evaluated ? all[i * kLanes + l] : kUntouched)
