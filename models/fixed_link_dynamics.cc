@@ -45,8 +45,10 @@ void FixedLinkDynamics::AccelerationLanes(const double* q, const double* qd, con
 
 void FixedLinkDynamics::AccelerationLanes(const double* q, const double* qd, const double* w, double* qdd, int lanes,
                                           int count, const double* external) const {
-  lanes::Widest().kernel(parameters_, points_.data(), num_points_, q, qd, w, qdd, lanes, std::min(count, lanes),
-                         external);
+  lanes::ByTail(lanes, std::min(count, lanes), [&](const lanes::InstructionSet& set, int first, int n) {
+    set.kernel(parameters_, points_.data(), num_points_, q + first, qd + first, w + first, qdd + first, lanes, n,
+               external ? external + first : nullptr);
+  });
 }
 
 const char* FixedLinkDynamics::LaneInstructionSet() { return lanes::Widest().name; }
@@ -69,13 +71,19 @@ void FixedLinkDynamics::InverseDynamicsLanes(const double* q, const double* qd, 
 void FixedLinkDynamics::InverseDynamicsLanes(const double* q, const double* qd, const double* qdd, double* force,
                                              double* euler_sin, double* euler_cos, int lanes, int count,
                                              double* kept) const {
-  lanes::Widest().inverse_dynamics_lanes(parameters_, points_.data(), num_points_, q, qd, qdd, force, euler_sin,
-                                         euler_cos, lanes, std::min(count, lanes), kept);
+  lanes::ByTail(lanes, std::min(count, lanes), [&](const lanes::InstructionSet& set, int first, int n) {
+    set.inverse_dynamics_lanes(parameters_, points_.data(), num_points_, q + first, qd + first, qdd + first,
+                               force + first, euler_sin ? euler_sin + first : nullptr,
+                               euler_cos ? euler_cos + first : nullptr, lanes, n, kept ? kept + first : nullptr);
+  });
 }
 
 void FixedLinkDynamics::AccelerationFromKept(const double* kept, const double* w, double* qdd, int lanes, int count,
                                              const double* external) const {
-  lanes::Widest().acceleration_kept_lanes(parameters_, kept, w, qdd, lanes, std::min(count, lanes), external);
+  lanes::ByTail(lanes, std::min(count, lanes), [&](const lanes::InstructionSet& set, int first, int n) {
+    set.acceleration_kept_lanes(parameters_, kept + first, w + first, qdd + first, lanes, n,
+                                external ? external + first : nullptr);
+  });
 }
 
 int FixedLinkDynamics::KeptValuesPerLane() const { return lanes::KeptValuesPerLane(num_links_); }

@@ -51,7 +51,10 @@ class FixedLinkDynamics {
   void AccelerationLanes(const double* q, const double* qd, const double* w, double* qdd, int lanes) const;
   /// The same for lanes [0, count) of `lanes` only (the layout's stride is
   /// still `lanes`), rounded up to whole batches; the rest of qdd is left as
-  /// it is.
+  /// it is. Lanes past the last whole batch of LaneInstructionSet() may go
+  /// through a narrower set's batch (AVX2 beside AVX-512F, where it fits
+  /// within `lanes`): one lane costs less there, and every set gives the
+  /// same bits.
   void AccelerationLanes(const double* q, const double* qd, const double* w, double* qdd, int lanes, int count) const;
   /// The same with external generalised forces (null: none), 6 values per
   /// lane in the same layout, bit-identical lane by lane to the scalar
@@ -75,7 +78,8 @@ class FixedLinkDynamics {
                        EulerSinCos* euler) const;
   /// InverseDynamics for `lanes` states side by side (the layout of
   /// AccelerationLanes), lanes [0, count) only, rounded up to whole batches:
-  /// bit-identical lane by lane to InverseDynamics. euler_sin and euler_cos
+  /// bit-identical lane by lane to InverseDynamics (its last lanes may go
+  /// through a narrower set, as AccelerationLanes'). euler_sin and euler_cos
   /// (3 values per lane in the same layout) take the Euler angles' sines and
   /// cosines, or are both null.
   void InverseDynamicsLanes(const double* q, const double* qd, const double* qdd, double* force, double* euler_sin,

@@ -83,5 +83,25 @@ InstructionSet Baseline();
 std::vector<InstructionSet> Available();
 /// The widest of Available(), chosen once.
 const InstructionSet& Widest();
+/// The set for the lanes past Widest()'s last whole batch when they fit in
+/// one batch of it (at most half of Widest()'s): AVX2 beside AVX-512F, whose
+/// one-batch calls cost about 15-30 % less for the right-hand side, the
+/// inverse dynamics and q'' from kept terms (bench_throughput --kernels);
+/// null elsewhere (SSE2 is no cheaper than AVX2 for the right-hand side).
+const InstructionSet* Tail();
+/// Calls run(set, first, n) for lanes [0, count) of `lanes` (count <=
+/// lanes): Widest() over its whole batches, then the rest in Tail() where
+/// it has one and its batch stays within `lanes`, else all in Widest(). A
+/// kernel called with pointers moved to `first` and the stride `lanes`
+/// then touches lanes [first, first + n) rounded up to its batch.
+template <typename Run>
+void ByTail(int lanes, int count, Run&& run) {
+  const InstructionSet& wide = Widest();
+  const InstructionSet* tail = Tail();
+  const int rest = count % wide.width, whole = count - rest;
+  if (tail == nullptr || rest == 0 || rest > tail->width || whole + tail->width > lanes) return run(wide, 0, count);
+  if (whole > 0) run(wide, 0, whole);
+  run(*tail, whole, rest);
+}
 
 }  // namespace sera::models::lanes

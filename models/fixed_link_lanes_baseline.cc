@@ -1,6 +1,10 @@
 // The lane kernel at the build's baseline instruction set, and the run-time
 // choice among the kernels.
 #include "sera/models/fixed_link_lanes.h"
+
+#include <optional>
+#include <string>
+
 #include "sera/models/fixed_link_terms-inl.h"
 
 namespace sera::models::lanes {
@@ -36,6 +40,15 @@ int KeptValuesPerLane(int num_links) {
 const InstructionSet& Widest() {
   static const InstructionSet widest = Available().back();
   return widest;
+}
+
+const InstructionSet* Tail() {
+  static const std::optional<InstructionSet> tail = []() -> std::optional<InstructionSet> {
+    const std::vector<InstructionSet> sets = Available();
+    if (sets.size() < 2 || std::string(sets.back().name) != "avx512f") return std::nullopt;
+    return sets[sets.size() - 2];  // avx2
+  }();
+  return tail ? &*tail : nullptr;
 }
 
 }  // namespace sera::models::lanes

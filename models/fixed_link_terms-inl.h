@@ -396,22 +396,34 @@ void Accelerate(const AerialManipulatorParameters& par, const ArmPoint* points, 
   AccelerateFactored<T, N>(par, f, input, qdd, external);
 }
 
-// Kept blocks: lane l's FactoredBlocks<double, N> at kept + l *
-// kKeptPerLane<N>, so a batch of lanes l.. l + B - 1 keeps its
-// FactoredBlocks<Batch, N> there whole (all their members are T, so a
-// batch's struct is B lanes' structs in size).
+// Kept blocks: value m of lane l's FactoredBlocks<double, N> at kept[m *
+// lanes + l], the lanes' own layout (a batch's struct is B lanes' structs
+// in size, member by member), so that a batch of any width, or one lane,
+// takes what a batch of any other width kept.
 template <int N>
 constexpr int kKeptPerLane = static_cast<int>(sizeof(FactoredBlocks<double, N>) / sizeof(double));
 
 template <typename T, int N>
-void KeepBlocks(const FactoredBlocks<T, N>& f, double* kept, int l) {
+void KeepBlocks(const FactoredBlocks<T, N>& f, double* kept, int lanes, int l) {
   static_assert(std::is_trivially_copyable_v<FactoredBlocks<T, N>> &&
                 sizeof(FactoredBlocks<T, N>) == sizeof(T) / sizeof(double) * sizeof(FactoredBlocks<double, N>));
-  std::memcpy(kept + static_cast<size_t>(l) * kKeptPerLane<N>, &f, sizeof f);
+  const char* bytes = reinterpret_cast<const char*>(&f);
+  for (int m = 0; m < kKeptPerLane<N>; ++m) {
+    T v;
+    std::memcpy(static_cast<void*>(&v), bytes + m * sizeof(T), sizeof v);
+    if constexpr (std::is_same_v<T, double>) kept[m * lanes + l] = v;
+    else v.store_unaligned(kept + m * lanes + l);
+  }
 }
 template <typename T, int N>
-void TakeBlocks(const double* kept, int l, FactoredBlocks<T, N>& f) {
-  std::memcpy(static_cast<void*>(&f), kept + static_cast<size_t>(l) * kKeptPerLane<N>, sizeof f);
+void TakeBlocks(const double* kept, int lanes, int l, FactoredBlocks<T, N>& f) {
+  char* bytes = reinterpret_cast<char*>(&f);
+  for (int m = 0; m < kKeptPerLane<N>; ++m) {
+    T v;
+    if constexpr (std::is_same_v<T, double>) v = kept[m * lanes + l];
+    else v = T::load_unaligned(kept + m * lanes + l);
+    std::memcpy(bytes + m * sizeof(T), static_cast<const void*>(&v), sizeof v);
+  }
 }
 
 // Lanes: states side by side (lane l of value i at [i * lanes + l]), a batch
@@ -522,7 +534,7 @@ void InverseDynamicsLanes(const AerialManipulatorParameters& par, const ArmPoint
     FactoredBlocks<Batch, N> f;
     ComputeBlocks<Batch, N>(par, bq, bqd, points, num_points, f.blocks);
     InverseDynamicsWith<Batch, N>(par, f.blocks, bqdd, bforce, bsin, bcos);
-    if (kept) FactorBlocks<Batch, N>(f), KeepBlocks<Batch, N>(f, kept, l);
+    if (kept) FactorBlocks<Batch, N>(f), KeepBlocks<Batch, N>(f, kept, lanes, l);
     for (int i = 0; i < D; ++i) bforce[i].store_unaligned(force + i * lanes + l);
     if (euler_sin)
       for (int i = 0; i < 3; ++i) {
@@ -536,7 +548,7 @@ void InverseDynamicsLanes(const AerialManipulatorParameters& par, const ArmPoint
     FactoredBlocks<double, N> f;
     ComputeBlocks<double, N>(par, sq, sqd, points, num_points, f.blocks);
     InverseDynamicsWith<double, N>(par, f.blocks, sqdd, sforce, ssin, scos);
-    if (kept) FactorBlocks<double, N>(f), KeepBlocks<double, N>(f, kept, l);
+    if (kept) FactorBlocks<double, N>(f), KeepBlocks<double, N>(f, kept, lanes, l);
     for (int i = 0; i < D; ++i) force[i * lanes + l] = sforce[i];
     if (euler_sin)
       for (int i = 0; i < 3; ++i) euler_sin[i * lanes + l] = ssin[i], euler_cos[i * lanes + l] = scos[i];
@@ -558,7 +570,7 @@ void AccelerateKeptLanes(const AerialManipulatorParameters& par, const double* k
     if (external)
       for (int i = 0; i < 6; ++i) bext[i] = Batch::load_unaligned(external + i * lanes + l);
     FactoredBlocks<Batch, N> f;
-    TakeBlocks<Batch, N>(kept, l, f);
+    TakeBlocks<Batch, N>(kept, lanes, l, f);
     AccelerateFactored<Batch, N>(par, f, bw, bqdd, external ? bext : nullptr);
     for (int i = 0; i < D; ++i) bqdd[i].store_unaligned(qdd + i * lanes + l);
   }
@@ -568,7 +580,7 @@ void AccelerateKeptLanes(const AerialManipulatorParameters& par, const double* k
     if (external)
       for (int i = 0; i < 6; ++i) sext[i] = external[i * lanes + l];
     FactoredBlocks<double, N> f;
-    TakeBlocks<double, N>(kept, l, f);
+    TakeBlocks<double, N>(kept, lanes, l, f);
     AccelerateFactored<double, N>(par, f, sw, sqdd, external ? sext : nullptr);
     for (int i = 0; i < D; ++i) qdd[i * lanes + l] = sqdd[i];
   }

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -22,6 +23,17 @@ namespace {
 int EvaluatedLanes(int count, int lanes, int width) {
   const int whole = (lanes / width) * width;  // lanes in whole batches
   return count <= whole ? (count + width - 1) / width * width : count;
+}
+
+// The lanes FixedLinkDynamics' entry points write for the first `count` of
+// `lanes`: the widest set's batches, except that lanes past its last whole
+// batch that fit one batch of lanes::Tail() (and that batch within `lanes`)
+// go through it (fixed_link_lanes.h).
+int EvaluatedLanesOfEntryPoints(int count, int lanes) {
+  const int width = FixedLinkDynamics::LaneWidth(), rest = count % width, whole = count - rest;
+  const lanes::InstructionSet* tail = lanes::Tail();
+  if (tail && rest > 0 && rest <= tail->width && whole + tail->width <= lanes) return whole + tail->width;
+  return EvaluatedLanes(count, lanes, width);
 }
 
 TEST(FixedLinkDynamics, EqualsTheGenericAccelerationForOneToSixLinks) {
@@ -414,11 +426,75 @@ TEST(FixedLinkDynamics, TheFirstLanesOnlyAreEvaluatedInWholeBatches) {
     constexpr double kUntouched = 12345.0;
     std::vector<double> first(d * kLanes, kUntouched);
     dynamics.AccelerationLanes(q.data(), qd.data(), w.data(), first.data(), kLanes, count);
-    const int evaluated = EvaluatedLanes(count, kLanes, width);
+    const int evaluated = EvaluatedLanesOfEntryPoints(count, kLanes);
     for (int l = 0; l < kLanes; ++l)
       for (int i = 0; i < d; ++i)
         ASSERT_EQ(first[i * kLanes + l], l < evaluated ? all[i * kLanes + l] : kUntouched)
             << "count " << count << ", lane " << l << ", q''" << i;
+  }
+}
+
+// Where AVX-512F runs, the lanes past its last whole batch that fit one AVX2
+// batch go through AVX2 (cheaper for one batch): 17 of 21 lanes write 20,
+// 9 write 12, 21 write all (5 past the batches: AVX-512F's lanes one by one).
+TEST(FixedLinkDynamics, TheLastLanesTakeAnAvx2BatchBesideAvx512) {
+  if (std::string(FixedLinkDynamics::LaneInstructionSet()) != "avx512f") GTEST_SKIP() << "no AVX-512F here";
+  ASSERT_NE(lanes::Tail(), nullptr);
+  EXPECT_STREQ(lanes::Tail()->name, "avx2");
+  EXPECT_EQ(EvaluatedLanesOfEntryPoints(17, 21), 20);
+  EXPECT_EQ(EvaluatedLanesOfEntryPoints(9, 21), 12);
+  EXPECT_EQ(EvaluatedLanesOfEntryPoints(21, 21), 21);
+  EXPECT_EQ(EvaluatedLanesOfEntryPoints(20, 22), 20);  // 16 + 4: the AVX2 batch ends at lane 20
+  EXPECT_EQ(EvaluatedLanesOfEntryPoints(18, 19), 18);  // 16 + 4 would pass lane 19: AVX-512F's lanes one by one
+}
+
+// The entry points, whatever sets their lanes go through, give each lane the
+// scalar path's bits for every count of 24 and of 21 lanes: q'', the inverse
+// dynamics, and q'' from kept terms taken with a smaller count than they
+// were kept with (so kept by one split of sets and taken by another).
+TEST(FixedLinkDynamics, EveryCountOfTheEntryPointsIsBitIdenticalToTheScalarPath) {
+  std::mt19937_64 rng(41);
+  std::uniform_real_distribution<double> angle(-1.2, 1.2), rate(-3.0, 3.0), value(-5.0, 5.0);
+  AerialManipulatorParameters p = AerialManipulatorParameters::Seed();
+  p.payload_kg = 0.2;
+  const FixedLinkDynamics dynamics(p);
+  const int d = 9, m = 7;
+  for (int lanes : {24, 21}) {
+    std::vector<double> q(d * lanes), qd(d * lanes), sigma(d * lanes), w(m * lanes);
+    for (auto& v : q) v = angle(rng);
+    for (auto& v : qd) v = rate(rng);
+    for (auto& v : sigma) v = value(rng);
+    for (auto& v : w) v = value(rng);
+    for (int l = 0; l < lanes; ++l) w[l] += 30.0;
+    // Each lane alone.
+    std::vector<double> qdd1(d * lanes), force1(d * lanes);
+    for (int l = 0; l < lanes; ++l) {
+      double ql[9], qdl[9], sl[9], wl[7], a[9], f[9];
+      for (int i = 0; i < d; ++i) ql[i] = q[i * lanes + l], qdl[i] = qd[i * lanes + l], sl[i] = sigma[i * lanes + l];
+      for (int i = 0; i < m; ++i) wl[i] = w[i * lanes + l];
+      dynamics.Acceleration(ql, qdl, wl, a);
+      dynamics.InverseDynamics(ql, qdl, sl, f);
+      for (int i = 0; i < d; ++i) qdd1[i * lanes + l] = a[i], force1[i * lanes + l] = f[i];
+    }
+    for (int count = 1; count <= lanes; ++count) {
+      std::vector<double> qdd(d * lanes), force(d * lanes), kept(dynamics.KeptValuesPerLane() * lanes);
+      dynamics.AccelerationLanes(q.data(), qd.data(), w.data(), qdd.data(), lanes, count);
+      dynamics.InverseDynamicsLanes(q.data(), qd.data(), sigma.data(), force.data(), nullptr, nullptr, lanes, count,
+                                    kept.data());
+      for (int l = 0; l < count; ++l)
+        for (int i = 0; i < d; ++i) {
+          ASSERT_EQ(qdd[i * lanes + l], qdd1[i * lanes + l]) << lanes << " lanes, count " << count << ", lane " << l;
+          ASSERT_EQ(force[i * lanes + l], force1[i * lanes + l]) << lanes << " lanes, count " << count << ", lane " << l;
+        }
+      for (int taken : {1, (count + 1) / 2, count}) {
+        std::vector<double> from_kept(d * lanes);
+        dynamics.AccelerationFromKept(kept.data(), w.data(), from_kept.data(), lanes, taken, nullptr);
+        for (int l = 0; l < taken; ++l)
+          for (int i = 0; i < d; ++i)
+            ASSERT_EQ(from_kept[i * lanes + l], qdd1[i * lanes + l])
+                << lanes << " lanes, kept with " << count << ", taken with " << taken << ", lane " << l;
+      }
+    }
   }
 }
 
