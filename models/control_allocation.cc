@@ -30,12 +30,13 @@ YawPairs::YawPairs(const Parts& p) : width_(p.hi - p.lo) {
       if (i == j) continue;  // d = 0, rhs = hi - lo >= 0: never empties the range
       const double d = p.y[j] - p.y[i], c = p.a[i] - p.a[j];
       if (d > 0.0) {
-        upper_[uppers_++] = {d, c};
+        upper_[uppers_++] = {d, c, 1.0 / d};
       } else if (d < 0.0) {
-        lower_[lowers_++] = {d, c};
+        lower_[lowers_++] = {d, c, 1.0 / d};
       } else {
         level_[levels_++] = c;  // d = 0 (or NaN): YawRange's last branch
       }
+      if (d != 0.0 && !(std::abs(d) >= 1e-300 && std::abs(d) <= 1e300)) reciprocals_ = false;
     }
 }
 
@@ -43,7 +44,30 @@ YawPairs::YawPairs(const Parts& p) : width_(p.hi - p.lo) {
 // range is the least quotient over d > 0 down to the largest over d < 0 (a
 // NaN quotient ignored, as std::min and std::max ignore it there), which do
 // not depend on the order the pairs come in.
+//
+// With the reciprocals, a quotient q' = fl((width + s c) r) and YawRange's q
+// = fl((width + s c) / d) differ by at most 3 roundings, |q' - q| <= 3.4e-16
+// |q| (r normal: |d| within [1e-300, 1e300]); so the least of them (and the
+// largest) moves by at most that much of itself, and clamped to [.., 1]
+// (to [0, ..]) by at most 1e-15 of the larger of 1 and its value. Ends that
+// differ by more than both bounds decide as YawRange's would. A NaN quotient
+// is NaN both ways (ignored both ways); an infinite end makes the bound
+// infinite (the divisions decide).
 bool YawPairs::Empty(double s) const {
+  for (int n = 0; n < levels_; ++n)
+    if (width_ + s * level_[n] < 0.0) return true;
+  if (reciprocals_) {
+    double hi = 1.0, lo = 0.0;
+    for (int n = 0; n < uppers_; ++n) hi = std::min(hi, (width_ + s * upper_[n].c) * upper_[n].r);
+    for (int n = 0; n < lowers_; ++n) lo = std::max(lo, (width_ + s * lower_[n].c) * lower_[n].r);
+    const double bound = 1e-15 * (std::max(1.0, std::abs(hi)) + std::max(1.0, std::abs(lo)));
+    // Decided as lo > hi unless within the bound (rare: no branch on the answer itself).
+    if (std::abs(lo - hi) > bound) return lo > hi;
+  }
+  return EmptyByDivision(s);
+}
+
+bool YawPairs::EmptyByDivision(double s) const {
   for (int n = 0; n < levels_; ++n)
     if (width_ + s * level_[n] < 0.0) return true;
   double hi = 1.0, lo = 0.0;
@@ -158,7 +182,10 @@ Allocation ControlAllocator::Priority(const Eigen::Vector4d& w, const Eigen::Vec
       const double mid = 0.5 * (feasible + infeasible);
       // Adjacent doubles: every iteration left would find mid again.
       if (mid == feasible || mid == infeasible) break;
-      (pairs.Empty(mid) ? infeasible : feasible) = mid;
+      // Selected, not branched on: the answer is as likely either way.
+      const bool empty = pairs.Empty(mid);
+      infeasible = empty ? mid : infeasible;
+      feasible = empty ? feasible : mid;
     }
     s = feasible;
   }

@@ -33,17 +33,23 @@ Interval YawRange(const Parts& p, double s);
 class YawPairs {
  public:
   explicit YawPairs(const Parts& p);
-  /// YawRange(p, s).empty(), bit for bit the same decision.
+  /// YawRange(p, s).empty(), bit for bit the same decision: first from
+  /// each pair's reciprocal 1 / d (products, not divisions), and where the
+  /// range's ends lie within those products' rounding bound of each other
+  /// (a bisection's last few steps) from the divisions.
   bool Empty(double s) const;
+  /// The same decision from the divisions alone.
+  bool EmptyByDivision(double s) const;
 
  private:
-  // Ordered pairs (i, j), i != j: d = y_j - y_i, c = a_i - a_j.
+  // Ordered pairs (i, j), i != j: d = y_j - y_i, c = a_i - a_j, r = 1 / d.
   struct Pair {
-    double d, c;
+    double d, c, r;
   };
   Pair upper_[12], lower_[12];  // d > 0 bounds k above, d < 0 below
   double level_[12];            // c of the pairs with d = 0 (or NaN)
   int uppers_ = 0, lowers_ = 0, levels_ = 0;
+  bool reciprocals_ = true;  // every |d| within [1e-300, 1e300]
   double width_;  // hi - lo
 };
 

@@ -104,7 +104,9 @@ TEST(ControlAllocation, RandomDemandsStayInTheBandAndKeepTheirPriorities) {
 // YawRange on random demands, on degenerate ones (no yaw, no roll or pitch,
 // equal rotors) and on non-finite parts, at random fractions and at those a
 // bisection visits; and the priority allocation's s is the one a plain
-// 60-step bisection on YawRange gives, bit for bit.
+// 60-step bisection on YawRange gives, bit for bit. Near where a bisection
+// ends (within a few ulps) YawPairs' products cannot decide and its
+// divisions do; a subnormal or huge yaw difference takes the divisions only.
 TEST(ControlAllocation, TheBisectionsFeasibilityTestDecidesAsYawRange) {
   const RotorMixing mixing(kArmM, kMomentM);
   std::mt19937_64 rng(41);
@@ -126,16 +128,25 @@ TEST(ControlAllocation, TheBisectionsFeasibilityTestDecidesAsYawRange) {
     if (trial == 12) p.y[1] = -inf;
     if (trial == 13) p.a[0] = nan;
     if (trial == 14) p.y[3] = nan;
+    if (trial == 15) p.y[0] = 1e-310, p.y[1] = p.y[2] = p.y[3] = 0.0;  // a subnormal d: no reciprocal
+    if (trial == 16) p.y[2] = 1e303;                                   // a huge d: no reciprocal
     const allocation::YawPairs pairs(p);
     double feasible = 0.0, infeasible = 1.0;
     for (int k = 0; k < 80; ++k) {
       const double s = k < 20 ? unit(rng) : 0.5 * (feasible + infeasible);
       const bool scalar = allocation::YawRange(p, s).empty();
       ASSERT_EQ(pairs.Empty(s), scalar) << "trial " << trial << ", s " << s;
+      ASSERT_EQ(pairs.EmptyByDivision(s), scalar) << "trial " << trial << ", s " << s;
       if (k >= 20) (scalar ? infeasible : feasible) = s;
       empty += scalar ? 1 : 0;
       ++decisions;
     }
+    // Within a few ulps of where the bisection ended (the products' bound
+    // cannot decide there: the divisions do).
+    double above = feasible, below = feasible;
+    for (int k = 0; k < 6; ++k, above = std::nextafter(above, 2.0), below = std::nextafter(below, -1.0))
+      for (double at : {above, below})
+        ASSERT_EQ(pairs.Empty(at), allocation::YawRange(p, at).empty()) << "trial " << trial << ", s " << at;
     // The allocator's s against a plain bisection (only where it bisects).
     if (trial % 7 == 0 && allocation::YawRange(p, 1.0).empty() && std::isfinite(p.a.sum() + p.y.sum())) {
       const ControlAllocator allocator(mixing, {p.lo, p.hi}, AllocationMode::kPriority);
@@ -150,6 +161,36 @@ TEST(ControlAllocation, TheBisectionsFeasibilityTestDecidesAsYawRange) {
   // Both answers occur often enough for the comparison to mean something.
   EXPECT_GT(empty, decisions / 10);
   EXPECT_LT(empty, decisions - decisions / 10);
+}
+
+// Near the end of a bisection the products YawPairs tries first can decide
+// otherwise than the divisions (about 1 % of parts, found on random ones:
+// a test with products alone fails here); YawPairs' bound leaves those
+// decisions to its divisions. Random parts (any a, y), the bisection's end
+// and 8 ulps either side of it.
+TEST(ControlAllocation, TheBisectionsFeasibilityTestDecidesAsYawRangeWithinUlpsOfTheBoundary) {
+  std::mt19937_64 rng(43);
+  std::uniform_real_distribution<double> part(-3.0, 3.0), band(1.0, 10.0);
+  int bisected = 0;
+  for (int trial = 0; trial < 5000; ++trial) {
+    allocation::Parts p;
+    for (int i = 0; i < 4; ++i) p.a[i] = part(rng), p.y[i] = part(rng);
+    p.t0 = 0.0, p.lo = 0.0, p.hi = band(rng);
+    if (!allocation::YawRange(p, 1.0).empty() || allocation::YawRange(p, 0.0).empty()) continue;
+    ++bisected;
+    const allocation::YawPairs pairs(p);
+    double feasible = 0.0, infeasible = 1.0;
+    for (int it = 0; it < 60; ++it) {
+      const double mid = 0.5 * (feasible + infeasible);
+      if (mid == feasible || mid == infeasible) break;
+      (allocation::YawRange(p, mid).empty() ? infeasible : feasible) = mid;
+    }
+    double at = feasible;
+    for (int k = 0; k < 8; ++k) at = std::nextafter(at, -1.0);
+    for (int k = 0; k <= 16; ++k, at = std::nextafter(at, 2.0))
+      ASSERT_EQ(pairs.Empty(at), allocation::YawRange(p, at).empty()) << "trial " << trial << ", s " << at;
+  }
+  EXPECT_GT(bisected, 1000);
 }
 
 TEST(ControlAllocation, NamesAndBandAreChecked) {
