@@ -276,21 +276,23 @@ void EmbeddedRkLanes::Tick(LaneOdeSystem& system) {
   stopped_.clear();
   // The first phase from phase_ on that a running lane waits for, and the
   // lanes up to the last one that evaluates it.
+  // One pass a phase: its lanes, and the running lanes up to its last one.
   const int stages = tableau_->stages;
-  int phase = phase_, count = 0;
-  for (int d = 0; d < stages && count == 0; ++d) {
+  int phase = phase_, running_to_last = 0;
+  evaluating_.clear();
+  for (int d = 0; d < stages && evaluating_.empty(); ++d) {
     phase = (phase_ + d) % stages;
+    int running = 0;
     for (int l = 0; l < lanes_; ++l) {
-      evaluates_[l] = running_[l] && stage_[l] == phase ? -1 : 0;
-      if (evaluates_[l]) count = l + 1;
+      const bool evaluates = running_[l] && stage_[l] == phase;
+      evaluates_[l] = evaluates ? -1 : 0;
+      running += running_[l];
+      if (evaluates) evaluating_.push_back(l), running_to_last = running;
     }
   }
-  if (count == 0) return;  // no lane runs
-  evaluating_.clear();
-  for (int l = 0; l < count; ++l) {
-    if (evaluates_[l]) evaluating_.push_back(l);
-    lanes_waiting_ += !evaluates_[l] && running_[l] ? 1 : 0;
-  }
+  if (evaluating_.empty()) return;  // no lane runs
+  const int count = evaluating_.back() + 1;
+  lanes_waiting_ += running_to_last - static_cast<long>(evaluating_.size());
   lanes_running_ += static_cast<long>(evaluating_.size());
   if (phase == 0) {
     ++phase0_ticks_;

@@ -26,17 +26,30 @@ void FiniteLanes(int na, int nb, int lanes, int count, const double* a, const do
   typedef double Lanes8 __attribute__((vector_size(64)));
   // Whole groups of eight up to count, each summed in a register.
   const int l8 = std::min(lanes - lanes % 8, (count + 7) / 8 * 8);
+  typedef long long Mask8 __attribute__((vector_size(64)));
   for (int l = 0; l < l8; l += 8) {
-    Lanes8 sum = {}, v;
-    for (int i = 0; i < na; ++i) {
+    // Three sums (a's rows in two, b's), so the adds do not wait on one
+    // another; a sum of zeros is zero in any order, a NaN stays NaN.
+    Lanes8 even = {}, odd = {}, other = {}, v, u;
+    int i = 0;
+    for (; i + 1 < na; i += 2) {
       std::memcpy(&v, a + i * lanes + l, sizeof v);
-      sum += v * 0.0;
+      std::memcpy(&u, a + (i + 1) * lanes + l, sizeof u);
+      even += v * 0.0;
+      odd += u * 0.0;
     }
-    for (int i = 0; i < nb; ++i) {
-      std::memcpy(&v, b + i * lanes + l, sizeof v);
-      sum += v * 0.0;
+    for (; i < na; ++i) {
+      std::memcpy(&v, a + i * lanes + l, sizeof v);
+      even += v * 0.0;
     }
-    for (int j = 0; j < 8 && l + j < count; ++j) ok[l + j] = sum[j] == 0.0 ? 1 : 0;
+    for (int k = 0; k < nb; ++k) {
+      std::memcpy(&v, b + k * lanes + l, sizeof v);
+      other += v * 0.0;
+    }
+    const Mask8 finite = (even + odd) + other == 0.0;  // -1 where finite
+    std::uint8_t flags[8];
+    for (int j = 0; j < 8; ++j) flags[j] = static_cast<std::uint8_t>(finite[j] & 1);
+    std::memcpy(ok + l, flags, static_cast<size_t>(std::min(8, count - l)));
   }
   for (int l = l8; l < count; ++l) {
     double sum = 0.0;
