@@ -205,6 +205,60 @@ nlohmann::json KernelNsPerCall(const toolbox::SimulationConfig& config) {
   return out;
 }
 
+// Nanoseconds per call of each instruction set's inverse dynamics in lanes
+// and of its q'' from the kept terms, over the first count of 16 lanes
+// (count 1, 2, 4, 8, 16): the controllers' sample hands them the few lanes
+// that reach a sample on one tick.
+nlohmann::json TorqueKernelNsPerCall(const toolbox::SimulationConfig& config) {
+  constexpr int kLanes = 16;
+  const models::FixedLinkDynamics dynamics(config.plant);
+  const int dofs = static_cast<int>(config.scenario.initial_q.size()), inputs = dofs - 2;
+  solvers::LaneValues q(dofs * kLanes), qd(dofs * kLanes, 0.1), qdd(dofs * kLanes, 0.5), force(dofs * kLanes),
+      sn(3 * kLanes), cs(3 * kLanes), w(inputs * kLanes, 0.0), kept(dynamics.KeptValuesPerLane() * kLanes);
+  for (int i = 0; i < dofs; ++i)
+    for (int l = 0; l < kLanes; ++l) q[i * kLanes + l] = config.scenario.initial_q[i] + 1e-3 * l;
+  for (int l = 0; l < kLanes; ++l) w[l] = config.plant.total_mass_kg() * config.plant.gravity_mps2;
+  const auto points = dynamics.points();
+  nlohmann::json out;
+  for (const models::lanes::InstructionSet& set : models::lanes::Available()) {
+    nlohmann::json inverse, from_kept;
+    for (int count : {1, 2, 4, 8, 16}) {
+      inverse[std::to_string(count)] = NanosecondsPer(20000, [&](int) {
+        q[0] += 1e-12;
+        set.inverse_dynamics_lanes(config.plant, points.data(), static_cast<int>(points.size()), q.data(), qd.data(),
+                                   qdd.data(), force.data(), sn.data(), cs.data(), kLanes, count, kept.data());
+      });
+      from_kept[std::to_string(count)] = NanosecondsPer(20000, [&](int) {
+        w[0] += 1e-12;
+        set.acceleration_kept_lanes(config.plant, kept.data(), w.data(), qdd.data(), kLanes, count, nullptr);
+      });
+    }
+    out[set.name] = {{"batch_width", set.width},
+                     {"inverse_dynamics_ns_per_call_by_lanes", inverse},
+                     {"acceleration_kept_ns_per_call_by_lanes", from_kept}};
+  }
+  return out;
+}
+
+// The limit / pool ratio measured in pairs: each of `repeats` 1-thread pool
+// runs is followed at once by the bare right-hand side's cost in its lanes,
+// and the ratio taken within the pair. On a machine whose speed drifts
+// (this one's bare right-hand side has read 33 to 61 ns within an hour) the
+// pair sees one speed; the median of the pairs' ratios is the figure.
+nlohmann::json PairedLimitRatios(const toolbox::SimulationConfig& config, tuning::PidTuningProblem& problem,
+                                 const Eigen::MatrixXd& x, int lanes, long evaluations, int repeats) {
+  std::vector<double> ratios, wall, ns;
+  for (int r = 0; r < repeats; ++r) {
+    wall.push_back(Seconds([&] { problem.SimulateBatch(x, 1, false); }));
+    ns.push_back(LaneRightHandSideNs(config, lanes));
+    ratios.push_back(wall.back() / (1e-9 * ns.back() * double(evaluations)));
+  }
+  return {{"pool_1_thread_wall_s", wall},
+          {"right_hand_side_ns_per_state", ns},
+          {"limit_over_pool_1_thread", ratios},
+          {"median_limit_over_pool_1_thread", Median(ratios)}};
+}
+
 // --pool-only: the pool on `threads` threads `repeats` times, then the lane
 // use of one flier and the arithmetic limit (as main's arithmetic_limit), as
 // one JSON object.
@@ -242,11 +296,14 @@ int PoolOnly(int repeats, int population, std::uint64_t seed, int lanes_asked, i
                         {"given_starts", u.given_starts},
                         {"phase0_ticks", u.phase0_ticks},
                         {"ticks", u.ticks},
+                        {"lanes_handed", u.evaluated},
+                        {"lanes_waiting", u.waiting},
                         {"right_hand_side_ns_per_state_by_lanes", by_lanes}};
   if (threads == 1) {  // the limit is one core's
     out["pool_1_thread_median_wall_s"] = median;
     out["limit_over_pool_1_thread"] = median / limit_s;
     out["limit_over_pool_1_thread_cheapest_lanes"] = median / limit_s * ns / cheapest_ns;
+    out["paired"] = PairedLimitRatios(config, problem, x, lanes, u.running + u.given_starts, repeats);
   }
   std::cout << out.dump(2) << "\n";
   return 0;
@@ -258,7 +315,16 @@ int main(int argc, char** argv) {
   if (argc > 1 && std::string(argv[1]) == "--help") {
     std::cout << "usage: bench_throughput [repeats=3] [population=120] [rk4_steps=4] [seed=1]\n"
                  "       bench_throughput --pool-only [repeats=3] [population=120] [seed=1] [lanes=0: the default] "
-                 "[threads=1]\n";
+                 "[threads=1]\n"
+                 "       bench_throughput --kernels\n";
+    return 0;
+  }
+  if (argc > 1 && std::string(argv[1]) == "--kernels") {  // the kernels' costs per call alone
+    const toolbox::SimulationConfig config = toolbox::DefaultSimulationConfig();
+    const nlohmann::json out = {{"load_average", LoadAverage()},
+                                {"right_hand_side_kernels", KernelNsPerCall(config)},
+                                {"torque_kernels", TorqueKernelNsPerCall(config)}};
+    std::cout << out.dump(2) << "\n";
     return 0;
   }
   auto arg = [&](int i, long fallback, long lo, long hi) { return bench::Argument(argc, argv, i, fallback, lo, hi); };
@@ -289,7 +355,12 @@ int main(int argc, char** argv) {
       {"arithmetic_limit", "the pool_1_thread lane evaluations (lane_use.running + given_starts) at the bare right-hand side's "
                            "cost in as many lanes, measured in this run: the most flights per second per core "
                            "an integrator with free stages, controller and metrics could reach; "
-                           "limit_over_pool_1_thread_cheapest_lanes takes the cheapest cost of 2, 3 or 4 batches instead"},
+                           "limit_over_pool_1_thread_cheapest_lanes takes the cheapest cost of 2, 3 or 4 batches instead; "
+                           "paired: each of `repeats` 1-thread pool runs followed at once by the right-hand side's cost, "
+                           "the ratio taken within each pair (one machine speed per pair), and their median"},
+      {"torque_kernels", "each instruction set's inverse dynamics in lanes and q'' from its kept terms, ns per call over "
+                         "the first 1, 2, 4, 8 or 16 of 16 lanes (a controllers' sample hands them the few lanes at a "
+                         "sample on one tick)"},
       {"right_hand_side_kernels", "each instruction set's kernel (bit-identical to the others), ns per call over the "
                                   "first 1, 2, 4, 8 or 16 of 16 lanes: a batch is paid whole; scalar_ns_per_state: one state "
                                   "through the scalar path (FixedLinkDynamics::Acceleration, bit-identical)"},
@@ -372,7 +443,10 @@ int main(int argc, char** argv) {
                                    {"seconds", limit_s},
                                    {"flights_per_s_per_core", population / limit_s},
                                    {"limit_over_pool_1_thread", population / limit_s / measured}};
+    problem.set_lanes(-1);  // the default, as pool_1_thread flew
+    results["arithmetic_limit"]["paired"] = PairedLimitRatios(config, problem, x, lanes, needed, repeats);
     results["right_hand_side_kernels"] = KernelNsPerCall(config);
+    results["torque_kernels"] = TorqueKernelNsPerCall(config);
   }
   // The independent reference.
   {
