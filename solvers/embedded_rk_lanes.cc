@@ -242,13 +242,15 @@ void EmbeddedRkLanes::Begin(int l, double t0, double t1, const double* x_l) {
   }
 }
 
-// The phase's stage times t + c_s h in the lanes up to count, and for s > 0
-// the stage points x + sum_j (h a_sj) k_j (phase 0 evaluates f at x itself).
-void EmbeddedRkLanes::StageInputs(int phase, int count) {
+// The phase's stage times t + c_s h in the lanes up to count (unless the
+// system is autonomous), and for s > 0 the stage points x + sum_j (h a_sj)
+// k_j (phase 0 evaluates f at x itself).
+void EmbeddedRkLanes::StageInputs(int phase, int count, bool times) {
   const auto& tab = *tableau_;
   const int L = lanes_, limit = std::min(L, (count + 7) / 8 * 8);
   const double c = tab.c[phase];
-  for (int l = 0; l < limit; ++l) stage_time_[l] = t_[l] + c * h_step_[l];
+  if (times)
+    for (int l = 0; l < limit; ++l) stage_time_[l] = t_[l] + c * h_step_[l];
   if (phase == 0) return;
   const std::vector<int>& terms = terms_[phase];
   const double* k[6];
@@ -299,7 +301,9 @@ void EmbeddedRkLanes::Tick(LaneOdeSystem& system) {
     phase0_running_ += static_cast<long>(evaluating_.size());
   }
   lanes_evaluated_ += count;
-  StageInputs(phase, count);
+  const bool times = !system.Autonomous();
+  StageInputs(phase, count, times);
+  const double* t = times ? stage_time_.data() : nullptr;
   // f goes straight into k_s; phase 0's and the last stage's into f_. Phase
   // 0 is the only one waited through (the lanes starting an interval
   // evaluate f(x) while the others wait for phase 1), and its f is used by
@@ -309,10 +313,10 @@ void EmbeddedRkLanes::Tick(LaneOdeSystem& system) {
   const int last = tableau_->stages - 1;
   double* f = phase > 0 && phase < last ? k_[phase].data() : f_.data();
   if (phase == 0) {
-    system.DerivativeOfLanes(evaluating_.data(), static_cast<int>(evaluating_.size()), count, stage_time_.data(),
-                             x_.data(), f, ok_.data());
+    system.DerivativeOfLanes(evaluating_.data(), static_cast<int>(evaluating_.size()), count, t, x_.data(), f,
+                             ok_.data());
   } else {
-    system.DerivativeOfFirst(count, stage_time_.data(), point_.data(), f, ok_.data());
+    system.DerivativeOfFirst(count, t, point_.data(), f, ok_.data());
   }
   StoreDerivatives(phase, count);
   phase_ = (phase + 1) % stages;

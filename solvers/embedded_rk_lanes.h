@@ -55,6 +55,9 @@ class LaneOdeSystem {
   virtual ~LaneOdeSystem() = default;
   virtual int Dimension() const = 0;
   virtual int Lanes() const = 0;
+  /// Whether f does not depend on t: the integrator then forms no stage
+  /// times and passes t = null to the calls below.
+  virtual bool Autonomous() const { return false; }
   /// Writes f(t[l], x_l) for every lane; ok[l] = 0 where lane l's f cannot
   /// be evaluated (non-finite state or derivative), else 1.
   virtual void Derivative(const double* t, const double* x, double* x_dot, std::uint8_t* ok) = 0;
@@ -154,7 +157,7 @@ class EmbeddedRkLanes {
   const std::string& Name() const { return name_; }
 
  private:
-  void StageInputs(int phase, int count);
+  void StageInputs(int phase, int count, bool times);
   void StoreDerivatives(int phase, int count);
   void ProposeStep(int l);
   void EndTrialStep(int l);

@@ -82,6 +82,8 @@ class PlantLanes final : public solvers::LaneOdeSystem {
   }
   int Dimension() const override { return 2 * dofs_; }
   int Lanes() const override { return lanes_; }
+  // The inputs and wrench are held over an interval: f is a function of x.
+  bool Autonomous() const override { return true; }
   double* inputs() { return w_.data(); }
   double* external() { return external_.empty() ? nullptr : external_.data(); }
   /// Lane l carries payload_kg from its next derivative on.

@@ -211,6 +211,87 @@ TEST(EmbeddedRkLanes, AStateThatOverflowsWithinAnIntervalEndsItNonFinite) {
   EXPECT_NEAR(x[1], 1.0, 1e-12);
 }
 
+// A forced oscillator, x0' = x1, x1' = -x0 + sin(w t): f depends on t, so
+// the lanes' stage times t + c_s h must be the scalar integrator's (lane l
+// forced at its own frequency, its intervals shifted by 0.1 l s). The same
+// system declared autonomous is handed no times at all.
+struct Forced {
+  double w = 1.0;
+  void operator()(double t, const double* x, double* x_dot) const {
+    x_dot[0] = x[1];
+    x_dot[1] = -x[0] + std::sin(w * t);
+  }
+};
+class OneForced final : public OdeSystem {
+ public:
+  explicit OneForced(Forced f) : f_(f) {}
+  int Dimension() const override { return 2; }
+  bool Derivative(double t, const Eigen::VectorXd& x, Eigen::VectorXd& x_dot) override {
+    f_(t, x.data(), x_dot.data());
+    return x.allFinite() && x_dot.allFinite();
+  }
+
+ private:
+  Forced f_;
+};
+class ForcedLanes final : public LaneOdeSystem {
+ public:
+  ForcedLanes(std::vector<Forced> f, bool claims_autonomous) : f_(std::move(f)), claims_(claims_autonomous) {}
+  int Dimension() const override { return 2; }
+  int Lanes() const override { return static_cast<int>(f_.size()); }
+  bool Autonomous() const override { return claims_; }
+  void Derivative(const double* t, const double* x, double* x_dot, std::uint8_t* ok) override {
+    const int L = Lanes();
+    times_seen_ = times_seen_ || t != nullptr;
+    for (int l = 0; l < L; ++l) {
+      double xl[2] = {x[l], x[L + l]}, dl[2];
+      f_[l](t ? t[l] : 0.0, xl, dl);
+      x_dot[l] = dl[0], x_dot[L + l] = dl[1];
+      ok[l] = std::isfinite(dl[0]) && std::isfinite(dl[1]) ? 1 : 0;
+    }
+  }
+  bool times_seen() const { return times_seen_; }
+
+ private:
+  std::vector<Forced> f_;
+  bool claims_, times_seen_ = false;
+};
+
+TEST(EmbeddedRkLanes, ATimeDependentSystemSeesTheScalarIntegratorsStageTimes) {
+  const std::vector<Forced> f = {{1.0}, {7.0}, {30.0}, {0.3}, {12.0}};
+  const int L = static_cast<int>(f.size());
+  const EmbeddedRkOptions o{.relative_tolerance = 1e-8, .absolute_tolerance = 1e-10};
+  for (bool claims_autonomous : {false, true}) {
+    ForcedLanes system(f, claims_autonomous);
+    EmbeddedRkLanes lanes(o, L, 2);
+    std::vector<double> x(2 * L, 0.0), t0(L), t1(L);
+    const std::vector<std::uint8_t> active(L, 1);
+    std::vector<IntegrationStatus> status(L);
+    std::vector<OneForced> alone_systems;
+    std::vector<EmbeddedRkIntegrator> alone;
+    std::vector<Eigen::VectorXd> alone_x(L, Eigen::VectorXd::Zero(2));
+    for (int l = 0; l < L; ++l) alone_systems.emplace_back(f[l]), alone.emplace_back(o);
+    bool differs = false;  // whether t mattered: the claim of autonomy changes a result
+    for (int k = 0; k < 40; ++k) {
+      for (int l = 0; l < L; ++l) t0[l] = 0.1 * l + k * kSample, t1[l] = t0[l] + kSample;
+      lanes.Integrate(system, t0.data(), t1.data(), x.data(), active.data(), status.data());
+      for (int l = 0; l < L; ++l) {
+        ASSERT_EQ(alone[l].Integrate(alone_systems[l], t0[l], t1[l], alone_x[l]), IntegrationStatus::kSuccess);
+        if (claims_autonomous) {
+          differs = differs || x[l] != alone_x[l][0];
+          continue;
+        }
+        ASSERT_EQ(x[l], alone_x[l][0]) << "lane " << l << ", interval " << k;
+        ASSERT_EQ(x[L + l], alone_x[l][1]) << "lane " << l << ", interval " << k;
+      }
+    }
+    EXPECT_EQ(system.times_seen(), !claims_autonomous);
+    if (claims_autonomous) {
+      EXPECT_TRUE(differs);
+    }
+  }
+}
+
 TEST(EmbeddedRkLanes, AFailingLaneLeavesTheOthersUntouched) {
   // Lane 1's f fails once x0 falls below 1.9, within the run; lane 3 is not
   // active at all.
