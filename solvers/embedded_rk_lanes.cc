@@ -31,7 +31,7 @@ EmbeddedRkLanes::EmbeddedRkLanes(const EmbeddedRkOptions& options, int lanes, in
   last_error_.assign(lanes, std::string());
   const size_t values = static_cast<size_t>(n_) * lanes;
   for (int s = 0; s < tableau_->stages - 1; ++s) k_[s].assign(values, 0.0);  // not the last stage's
-  for (auto* v : {&x_, &point_, &f_, &error_sum_}) v->assign(values, 0.0);
+  for (auto* v : {&x_, &point_, &f_}) v->assign(values, 0.0);
   evaluates_.assign(lanes, 0);
   evaluating_.reserve(lanes);
   stopped_.reserve(lanes);
@@ -64,7 +64,7 @@ void EmbeddedRkLanes::MoveLane(int from, int to) {
   auto move_values = [&](LaneValues& v) {
     for (int i = 0; i < n_; ++i) v[i * L + to] = v[i * L + from];
   };
-  for (auto* v : {&x_, &point_, &f_, &error_sum_}) move_values(*v);
+  for (auto* v : {&x_, &point_, &f_}) move_values(*v);
   for (int s = 0; s < tableau_->stages - 1; ++s) move_values(k_[s]);
   running_[from] = 0;
 }
@@ -143,15 +143,15 @@ SERA_LANE_LOOP void StagePoints(int n, int L, int count, const double* x, const 
   }
 }
 
-// The error sums of stage s's derivatives f in every lane up to count: the
-// error sum e_i = sum_j e_j k_j,i grown in the scalar integrator's order,
-// (0 + e_0 k_0) + e_1 k_1 at stage 1, e += e_s k_s after; at the last stage
-// also the scaled error's sum of squares sums[l] = sum_i (h e_i / (atol +
-// rtol max(|x_i|, |x_new,i|)))^2, x_new the last stage point, in the scalar
-// integrator's order per lane. Eight lanes at a time, the rest one by one.
-SERA_LANE_LOOP void ErrorSums(int n, int L, int count, int s, bool last, double e0, double es, const double* f,
-                              const double* k0, double atol, double rtol, const double* x, const double* point,
-                              const double* h, double* error_sum, double* sums) {
+// The scaled error's sum of squares of every lane up to count at its last
+// stage, sums[l] = sum_i (h e_i / (atol + rtol max(|x_i|, |x_new,i|)))^2,
+// x_new the last stage point, from the error e_i = sum_j e_j k_j,i formed
+// as the scalar integrator forms it ((0 + e_0 k_0) + e_1 k_1 + ..., every j
+// in order; k[j] for j < stages, the last stage's f last), all at once here
+// rather than stage by stage. Eight lanes at a time, the rest one by one.
+SERA_LANE_LOOP void ErrorNorms(int n, int L, int count, int stages, const double* e, const double* const* k,
+                               double atol, double rtol, const double* x, const double* point, const double* h,
+                               double* sums) {
   const int L8 = std::min(L - L % 8, (count + 7) / 8 * 8);
   const Mask8 magnitude = {0x7fffffffffffffffLL, 0x7fffffffffffffffLL, 0x7fffffffffffffffLL, 0x7fffffffffffffffLL,
                            0x7fffffffffffffffLL, 0x7fffffffffffffffLL, 0x7fffffffffffffffLL, 0x7fffffffffffffffLL};
@@ -159,40 +159,29 @@ SERA_LANE_LOOP void ErrorSums(int n, int L, int count, int s, bool last, double 
     Lanes8 step, norm = {};
     std::memcpy(&step, h + l, sizeof step);
     for (int i = 0; i < n; ++i) {
-      Lanes8 fi, sum;
-      std::memcpy(&fi, f + i * L + l, sizeof fi);
-      if (s == 1) {
-        Lanes8 first;
-        std::memcpy(&first, k0 + i * L + l, sizeof first);
-        sum = (0.0 + e0 * first) + es * fi;
-      } else {
-        std::memcpy(&sum, error_sum + i * L + l, sizeof sum);
-        sum = sum + es * fi;
+      Lanes8 sum = {}, kj;  // 0.0 + e_0 k_0 + ...
+      for (int j = 0; j < stages; ++j) {
+        std::memcpy(&kj, k[j] + i * L + l, sizeof kj);
+        sum = sum + e[j] * kj;
       }
-      std::memcpy(error_sum + i * L + l, &sum, sizeof sum);
-      if (last) {
-        Lanes8 xi, pi;
-        std::memcpy(&xi, x + i * L + l, sizeof xi);
-        std::memcpy(&pi, point + i * L + l, sizeof pi);
-        const Lanes8 ax = (Lanes8)((Mask8)xi & magnitude), ap = (Lanes8)((Mask8)pi & magnitude);  // fabs
-        const Lanes8 larger = ax < ap ? ap : ax;  // std::max(ax, ap)
-        const Lanes8 scale = atol + rtol * larger;
-        const Lanes8 r = step * sum / scale;
-        norm += r * r;
-      }
+      Lanes8 xi, pi;
+      std::memcpy(&xi, x + i * L + l, sizeof xi);
+      std::memcpy(&pi, point + i * L + l, sizeof pi);
+      const Lanes8 ax = (Lanes8)((Mask8)xi & magnitude), ap = (Lanes8)((Mask8)pi & magnitude);  // fabs
+      const Lanes8 larger = ax < ap ? ap : ax;  // std::max(ax, ap)
+      const Lanes8 scale = atol + rtol * larger;
+      const Lanes8 r = step * sum / scale;
+      norm += r * r;
     }
-    if (last) std::memcpy(sums + l, &norm, sizeof norm);
+    std::memcpy(sums + l, &norm, sizeof norm);
   }
   for (int l = L8; l < count; ++l) {
-    for (int i = 0; i < n; ++i) {
-      const double base = s == 1 ? 0.0 + e0 * k0[i * L + l] : error_sum[i * L + l];
-      error_sum[i * L + l] = base + es * f[i * L + l];
-    }
-    if (!last) continue;
     double sum = 0.0;
     for (int i = 0; i < n; ++i) {
+      double ei = 0.0;
+      for (int j = 0; j < stages; ++j) ei += e[j] * k[j][i * L + l];
       const double scale = atol + rtol * std::max(std::abs(x[i * L + l]), std::abs(point[i * L + l]));
-      const double r = h[l] * error_sum[i * L + l] / scale;
+      const double r = h[l] * ei / scale;
       sum += r * r;
     }
     sums[l] = sum;
@@ -322,19 +311,19 @@ void EmbeddedRkLanes::Tick(LaneOdeSystem& system) {
   phase_ = (phase + 1) % stages;
 }
 
-// After the phase's f: k_0 = f where the phase is 0, else the error sums
-// grown (and the error norms of the trial steps that end), then each
-// evaluating lane's next move.
+// After the phase's f: k_0 = f where the phase is 0, the error norms of the
+// trial steps that end at the last, then each evaluating lane's next move.
 void EmbeddedRkLanes::StoreDerivatives(int phase, int count) {
   const auto& tab = *tableau_;
   const int L = lanes_, last = tab.stages - 1;
   if (phase == 0) {
     CopyWhere(n_, L, count, evaluates_.data(), f_.data(), k_[0].data());
-  } else {
-    const double* f = phase < last ? k_[phase].data() : f_.data();
-    ErrorSums(n_, L, count, phase, phase == last, tab.e[0], tab.e[phase], f, k_[0].data(),
-              options_.absolute_tolerance, options_.relative_tolerance, x_.data(), point_.data(), h_step_.data(),
-              error_sum_.data(), error_norm_sums_.data());
+  } else if (phase == last) {
+    const double* k[7];
+    for (int j = 0; j < last; ++j) k[j] = k_[j].data();
+    k[last] = f_.data();
+    ErrorNorms(n_, L, count, tab.stages, tab.e, k, options_.absolute_tolerance, options_.relative_tolerance,
+               x_.data(), point_.data(), h_step_.data(), error_norm_sums_.data());
   }
   for (int l = 0; l < count; ++l) {
     if (!evaluates_[l]) continue;
@@ -370,7 +359,7 @@ void EmbeddedRkLanes::ProposeStep(int l) {
 // Lane l's trial step is complete (point_ holds x_new, FSAL): error, then
 // EmbeddedRkIntegrator::Integrate's step-size control.
 void EmbeddedRkLanes::EndTrialStep(int l) {
-  const double err = embedded_rk::FiniteError(std::sqrt(error_norm_sums_[l] / n_));  // ErrorSums
+  const double err = embedded_rk::FiniteError(std::sqrt(error_norm_sums_[l] / n_));  // ErrorNorms
   if (err > 1.0) {
     h_[l] = embedded_rk::StepAfterReject(h_step_[l], factors_.Rejected(err));
     rejected_last_[l] = 1;

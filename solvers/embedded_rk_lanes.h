@@ -181,9 +181,8 @@ class EmbeddedRkLanes {
   std::vector<std::string> last_error_;
   // Per value and lane: state, stage derivatives k_0..k_{stages-2} (the last
   // stage's is f of the tick that ends the trial step, never stored), the
-  // stage point, f of phases 0 and last, the error sum e_i = sum_j e_j k_j so
-  // far.
-  LaneValues x_, k_[7], point_, f_, error_sum_;
+  // stage point, f of phases 0 and last.
+  LaneValues x_, k_[7], point_, f_;
   // Per stage s: its terms j < s with a_sj != 0, in order.
   std::vector<int> terms_[7];
   // Per lane: the scaled error's sum of squares of the trial step it ends this tick.
