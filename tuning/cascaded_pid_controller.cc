@@ -34,7 +34,14 @@ bool CascadedPidOptions::IsValid(std::string* why) const {
 CascadedPidController::CascadedPidController(const PidGains& gains,
                                              const models::AerialManipulatorParameters& nominal,
                                              const CascadedPidOptions& options)
-    : gains_(gains), model_(nominal), options_(options) {
+    : CascadedPidController(gains, std::make_shared<const models::FixedLinkDynamics>(nominal), options) {}
+
+CascadedPidController::CascadedPidController(const PidGains& gains,
+                                             std::shared_ptr<const models::FixedLinkDynamics> nominal_model,
+                                             const CascadedPidOptions& options)
+    : gains_(gains), model_(std::move(nominal_model)), options_(options) {
+  if (!model_) throw std::invalid_argument("controller: expected a nominal model, got none");
+  const models::AerialManipulatorParameters& nominal = model_->parameters();
   if (gains_.num_links() != nominal.num_links()) {
     throw std::invalid_argument("gains: expected " + std::to_string(3 * nominal.dofs()) +
                                 " gains for a " + std::to_string(nominal.num_links()) +
@@ -50,9 +57,9 @@ CascadedPidController::CascadedPidController(const PidGains& gains,
 }
 
 void CascadedPidController::SetGains(const PidGains& gains) {
-  if (gains.num_links() != model_.num_links()) {
-    throw std::invalid_argument("gains: expected " + std::to_string(3 * (models::kBaseDofs + model_.num_links())) + " gains for a " +
-                                std::to_string(model_.num_links()) + "-link arm, got " +
+  if (gains.num_links() != model_->num_links()) {
+    throw std::invalid_argument("gains: expected " + std::to_string(3 * (models::kBaseDofs + model_->num_links())) + " gains for a " +
+                                std::to_string(model_->num_links()) + "-link arm, got " +
                                 std::to_string(3 * gains.num_variables()));
   }
   gains.Validate();
@@ -62,9 +69,9 @@ void CascadedPidController::SetGains(const PidGains& gains) {
 void CascadedPidController::SetNominalPayload(double payload_kg) {
   if (!(std::isfinite(payload_kg) && payload_kg >= 0.0))
     throw std::invalid_argument("nominal payload_kg: expected >= 0, got " + std::to_string(payload_kg));
-  models::AerialManipulatorParameters p = model_.parameters();
+  models::AerialManipulatorParameters p = model_->parameters();
   p.payload_kg = payload_kg;
-  model_ = models::FixedLinkDynamics(p);
+  model_ = std::make_shared<const models::FixedLinkDynamics>(p);
 }
 
 void CascadedPidController::Reset() {
@@ -88,7 +95,7 @@ ControlCommand CascadedPidController::Update(const ControllerInput& in) {
 }
 
 void CascadedPidController::UpdateInto(const ControllerInput& in, ControlCommand* command) {
-  VectorQ<double> sigma(models::kBaseDofs + model_.num_links());
+  VectorQ<double> sigma(models::kBaseDofs + model_->num_links());
   const Eigen::Vector2d tilt = PositionLoop(in, sigma.data());
   InnerLoops(in, tilt, sigma.data(), command);
 }
@@ -101,7 +108,7 @@ void CascadedPidController::BeginUpdate(const ControllerInput& in, double* desir
 
 Eigen::Vector2d CascadedPidController::UpdateWithTilt(const ControllerInput& in, const Eigen::Vector2d& tilt,
                                                       ControlCommand* command) {
-  VectorQ<double> sigma(models::kBaseDofs + model_.num_links());
+  VectorQ<double> sigma(models::kBaseDofs + model_->num_links());
   const Eigen::Vector2d asked = PositionLoop(in, sigma.data());
   InnerLoops(in, tilt, sigma.data(), command);
   return asked;
@@ -123,7 +130,7 @@ void CascadedPidController::SetLinearState(const Eigen::VectorXd& z) {
 }
 
 Eigen::Vector2d CascadedPidController::PositionLoop(const ControllerInput& in, double* sigma) {
-  const double g = model_.parameters().gravity_mps2;
+  const double g = model_->parameters().gravity_mps2;
   const double ts = in.sample_time_s;
   if (!(ts > 0.0)) throw std::invalid_argument("controller input: sample_time_s must be > 0");
   const ReferenceSample& ref = in.reference;
@@ -161,13 +168,13 @@ void CascadedPidController::InnerLoops(const ControllerInput& in, const Eigen::V
   // Computed torque (5.22) with the nominal model.
   Eigen::Matrix<double, models::kMaxDofs, 1> force;
   models::FixedLinkDynamics::EulerSinCos euler;
-  model_.InverseDynamics(in.q.data(), in.qd.data(), sigma, force.data(), &euler);
+  model_->InverseDynamics(in.q.data(), in.qd.data(), sigma, force.data(), &euler);
   FinishUpdate(force.data(), euler, command);
 }
 
 void CascadedPidController::AttitudeAndJointLoops(const ControllerInput& in, const Eigen::Vector2d& tilt,
                                                   double* sigma, ControlCommand* command) {
-  const int n = model_.num_links();
+  const int n = model_->num_links();
   const double ts = in.sample_time_s;
   const ReferenceSample& ref = in.reference;
   const Eigen::Vector2d tilt_rate =
@@ -199,7 +206,7 @@ void CascadedPidController::AttitudeAndJointLoops(const ControllerInput& in, con
 
 void CascadedPidController::FinishUpdate(const double* force_data, const models::FixedLinkDynamics::EulerSinCos& euler,
                                          ControlCommand* command) {
-  const int n = model_.num_links();
+  const int n = model_->num_links();
   // The least-squares fit of the available inputs to the computed torque,
   // in the types InnerLoops always had (so the arithmetic is the same).
   Eigen::Matrix<double, models::kMaxDofs, 1> force;

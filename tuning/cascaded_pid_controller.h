@@ -32,6 +32,7 @@
 //   ... fly a while, then the arm picks up 0.2 kg and the controller is told:
 //   pid.SetNominalPayload(0.2);
 
+#include <memory>
 #include <optional>
 
 #include "sera/models/aerial_manipulator.h"
@@ -63,13 +64,19 @@ class CascadedPidController final : public Controller {
   CascadedPidController(const PidGains& gains,
                         const models::AerialManipulatorParameters& nominal_model,
                         const CascadedPidOptions& options);
+  /// The same with a nominal model shared by many controllers (a tuning's
+  /// flights of one plant): lanes flying them compute their torques in one
+  /// batch without comparing the models (LaneFlights). Throws
+  /// std::invalid_argument for a null model too.
+  CascadedPidController(const PidGains& gains, std::shared_ptr<const models::FixedLinkDynamics> nominal_model,
+                        const CascadedPidOptions& options);
 
   void Reset() override;
   ControlCommand Update(const ControllerInput& input) override;
   void UpdateInto(const ControllerInput& input, ControlCommand* command) override;
   std::string Name() const override { return "cascaded-pid"; }
   /// The nominal model: the update is split at its computed torque (5.22).
-  const models::FixedLinkDynamics* ComputedTorqueModel() const override { return &model_; }
+  const models::FixedLinkDynamics* ComputedTorqueModel() const override { return model_.get(); }
   void BeginUpdate(const ControllerInput& input, double* desired_acceleration, ControlCommand* command) override;
   void FinishUpdate(const double* force, const models::FixedLinkDynamics::EulerSinCos& euler,
                     ControlCommand* command) override;
@@ -83,7 +90,7 @@ class CascadedPidController final : public Controller {
   /// non-finite mass and then leaves the controller unchanged.
   void SetNominalPayload(double payload_kg);
   const PidGains& gains() const { return gains_; }
-  const models::AerialManipulatorParameters& nominal_model() const { return model_.parameters(); }
+  const models::AerialManipulatorParameters& nominal_model() const { return model_->parameters(); }
   /// Integral of each loop's error (m s or rad s), in PidGains variable order.
   const Eigen::VectorXd& integrals() const { return integral_; }
   /// Whether the last sample's allocation saturated (false without a band).
@@ -114,7 +121,9 @@ class CascadedPidController final : public Controller {
                              ControlCommand* command);
 
   PidGains gains_;
-  models::FixedLinkDynamics model_;  // the nominal model (computed torque)
+  // The nominal model (computed torque), never changed in place (a new
+  // payload makes a new one), so controllers may share it.
+  std::shared_ptr<const models::FixedLinkDynamics> model_;
   CascadedPidOptions options_;
   Eigen::VectorXd integral_;
   Eigen::Vector2d previous_tilt_reference_ = Eigen::Vector2d::Zero();

@@ -101,6 +101,7 @@ void PidTuningProblem::Initialise() {
     if (p.simulator.plant().num_links() != links || p.nominal_model.num_links() != links)
       throw std::invalid_argument("tuning.plants: plant '" + p.name + "' has another number of links than the first (" +
                                   std::to_string(links) + ")");
+    nominal_dynamics_.push_back(std::make_shared<const models::FixedLinkDynamics>(p.nominal_model));
   }
   const int realisations = options_.noise_realisations;
   if (realisations < 1 || realisations > kMaxNoiseRealisations)
@@ -187,7 +188,7 @@ SimulationResult PidTuningProblem::Simulate(const Eigen::VectorXd& gains, int pl
 
 std::unique_ptr<CascadedPidController> PidTuningProblem::MakeController(const Eigen::VectorXd& gains,
                                                                        int plant) const {
-  return std::make_unique<CascadedPidController>(PidGains::FromVector(gains), plants_.at(plant).nominal_model,
+  return std::make_unique<CascadedPidController>(PidGains::FromVector(gains), nominal_dynamics_.at(plant),
                                                  controller_options_);
 }
 

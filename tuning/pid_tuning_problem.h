@@ -215,6 +215,9 @@ class PidTuningProblem final : public solvers::Problem {
   std::unique_ptr<CascadedPidController> MakeController(const Eigen::VectorXd& gains, int plant) const;
 
   std::vector<PlantCase> plants_;
+  // Per plant: its nominal model, built once and shared by every controller
+  // made for it (MakeController).
+  std::vector<std::shared_ptr<const models::FixedLinkDynamics>> nominal_dynamics_;
   std::vector<ClosedLoopAnalyser> analysers_;  // per plant, when a goal is a loop goal
   CascadedPidOptions controller_options_;
   PidTuningOptions options_;

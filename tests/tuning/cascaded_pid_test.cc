@@ -6,6 +6,7 @@
 #include "sera/tuning/cascaded_pid_controller.h"
 
 #include <cmath>
+#include <memory>
 #include <numbers>
 
 #include <gtest/gtest.h>
@@ -41,6 +42,29 @@ struct Sample {
     return pid.Update({k, k * ts, ts, q, qd, reference});
   }
 };
+
+// Controllers built on one shared nominal model compute with that very
+// object and fly exactly as those built from its parameters; a new payload
+// on one gives it a model of its own and leaves the others' alone.
+TEST(CascadedPid, ASharedNominalModelIsUsedAsIsAndNeverChangedInPlace) {
+  const AerialManipulatorParameters seed = AerialManipulatorParameters::Seed();
+  const auto shared = std::make_shared<const models::FixedLinkDynamics>(seed);
+  const PidGains gains = Only(2, {4.0, 0.5, 4.0});
+  CascadedPidController a(gains, shared, {}), b(gains, shared, {}), own(gains, seed, {});
+  EXPECT_EQ(a.ComputedTorqueModel(), shared.get());
+  EXPECT_EQ(b.ComputedTorqueModel(), shared.get());
+  EXPECT_NE(own.ComputedTorqueModel(), shared.get());
+  Sample s;
+  s.q[2] = -0.2;
+  const ControlCommand ca = s.Fly(a, 0.02), cown = s.Fly(own, 0.02);
+  EXPECT_EQ(ca.w, cown.w);
+  a.SetNominalPayload(0.3);
+  EXPECT_NE(a.ComputedTorqueModel(), shared.get());
+  EXPECT_EQ(shared->parameters().payload_kg, seed.payload_kg);
+  EXPECT_EQ(b.ComputedTorqueModel(), shared.get());
+  EXPECT_THROW(CascadedPidController(gains, std::shared_ptr<const models::FixedLinkDynamics>(), {}),
+               std::invalid_argument);
+}
 
 TEST(CascadedPid, IntegralIsClampedAndUnwindsAtOnce) {
   CascadedPidOptions options;
