@@ -36,6 +36,8 @@ EmbeddedRkLanes::EmbeddedRkLanes(const EmbeddedRkOptions& options, int lanes, in
   evaluating_.reserve(lanes);
   stopped_.reserve(lanes);
   error_norm_sums_.assign(lanes, 0.0);
+  error_.assign(lanes, 0.0);
+  accepts_.assign(lanes, 0);
 
   for (int st = 1; st < tableau_->stages; ++st)
     for (int j = 0; j < st; ++j)
@@ -324,6 +326,7 @@ void EmbeddedRkLanes::StoreDerivatives(int phase, int count) {
     k[last] = f_.data();
     ErrorNorms(n_, L, count, tab.stages, tab.e, k, options_.absolute_tolerance, options_.relative_tolerance,
                x_.data(), point_.data(), h_step_.data(), error_norm_sums_.data());
+    AcceptSteps(count);
   }
   for (int l = 0; l < count; ++l) {
     if (!evaluates_[l]) continue;
@@ -342,6 +345,41 @@ void EmbeddedRkLanes::StoreDerivatives(int phase, int count) {
   }
 }
 
+// Each lane's trial-step error, and x = x_new, k_0 = f (FSAL) for the lanes
+// that accept it. Where most lanes accept (a tick of lanes in step), the
+// arrays trade places (x_ with point_, k_0 with f_: no copy) and the other
+// lanes take their x and k_0 back one by one; else the accepting lanes copy
+// theirs in, one by one. Either way every lane ends with the same values.
+void EmbeddedRkLanes::AcceptSteps(int count) {
+  const int L = lanes_;
+  int accepting = 0;
+  for (int l = 0; l < L; ++l) {
+    accepts_[l] = 0;
+    if (l >= count || !evaluates_[l] || !ok_[l]) continue;
+    error_[l] = embedded_rk::FiniteError(std::sqrt(error_norm_sums_[l] / n_));
+    accepts_[l] = error_[l] <= 1.0 ? 1 : 0;
+    accepting += accepts_[l];
+  }
+  auto take = [&](LaneValues& to, const LaneValues& from, int l) {
+    for (int i = 0; i < n_; ++i) to[i * L + l] = from[i * L + l];
+  };
+  if (2 * accepting > L) {
+    std::swap(x_, point_);
+    std::swap(k_[0], f_);
+    for (int l = 0; l < L; ++l) {
+      if (accepts_[l]) continue;
+      take(x_, point_, l);  // a lane not stepping keeps its state (a stopped one its result)
+      if (running_[l]) take(k_[0], f_, l);
+    }
+  } else {
+    for (int l = 0; l < L; ++l) {
+      if (!accepts_[l]) continue;
+      take(x_, point_, l);
+      take(k_[0], f_, l);
+    }
+  }
+}
+
 // The next trial step of lane l, as EmbeddedRkIntegrator::Integrate's loop
 // starts one: the step budget, then a step cut to the interval's end.
 void EmbeddedRkLanes::ProposeStep(int l) {
@@ -356,11 +394,12 @@ void EmbeddedRkLanes::ProposeStep(int l) {
   stage_[l] = 1;
 }
 
-// Lane l's trial step is complete (point_ holds x_new, FSAL): error, then
-// EmbeddedRkIntegrator::Integrate's step-size control.
+// Lane l's trial step is complete (AcceptSteps has its error, and x_new and
+// k_0 = f in place where it accepts): EmbeddedRkIntegrator::Integrate's
+// step-size control.
 void EmbeddedRkLanes::EndTrialStep(int l) {
-  const double err = embedded_rk::FiniteError(std::sqrt(error_norm_sums_[l] / n_));  // ErrorNorms
-  if (err > 1.0) {
+  const double err = error_[l];  // AcceptSteps
+  if (!accepts_[l]) {
     h_[l] = embedded_rk::StepAfterReject(h_step_[l], factors_.Rejected(err));
     rejected_last_[l] = 1;
     if (embedded_rk::StepUnderflows(h_[l], t_[l])) {
@@ -371,16 +410,9 @@ void EmbeddedRkLanes::EndTrialStep(int l) {
     ProposeStep(l);
     return;
   }
-  t_[l] = to_end_[l] ? t1_[l] : t_[l] + h_step_[l];
+  t_[l] = to_end_[l] ? t1_[l] : t_[l] + h_step_[l];  // x and k_0 hold x_new and f (AcceptSteps)
   const int L = lanes_;
-  const double* __restrict point = point_.data();
-  const double* __restrict f = f_.data();  // k_last, this tick's f (not stored)
-  double* __restrict x = x_.data();
-  double* __restrict k0 = k_[0].data();
-  for (int i = 0; i < n_; ++i) {
-    x[i * L + l] = point[i * L + l];
-    k0[i * L + l] = f[i * L + l];
-  }
+  const double* x = x_.data();
   h_[l] = embedded_rk::StepAfterAccept(h_step_[l], h_[l], factors_.Accepted(err, rejected_last_[l]), to_end_[l]);
   rejected_last_[l] = 0;
   if (t_[l] < t1_[l]) {

@@ -159,6 +159,9 @@ class EmbeddedRkLanes {
  private:
   void StageInputs(int phase, int count, bool times);
   void StoreDerivatives(int phase, int count);
+  // At the last phase: which lanes accept their trial step, and x_new, k_0 =
+  // f put in place for them (AcceptInPlace).
+  void AcceptSteps(int count);
   void ProposeStep(int l);
   void EndTrialStep(int l);
   void Fail(int l, IntegrationStatus why);
@@ -187,6 +190,10 @@ class EmbeddedRkLanes {
   std::vector<int> terms_[7];
   // Per lane: the scaled error's sum of squares of the trial step it ends this tick.
   LaneValues error_norm_sums_;
+  // Per lane, at the last phase: its trial step's error (ErrorNorms), and
+  // whether it accepts it (x and k_0 then already hold x_new and f).
+  LaneValues error_;
+  std::vector<std::uint8_t> accepts_;
   embedded_rk::StepFactor factors_;
   int phase_ = 0;  // the stage the next tick evaluates, unless no running lane waits for it
   long ticks_ = 0, lanes_evaluated_ = 0, lanes_running_ = 0, lanes_waiting_ = 0;
