@@ -36,7 +36,7 @@ EmbeddedRkLanes::EmbeddedRkLanes(const EmbeddedRkOptions& options, int lanes, in
   evaluating_.reserve(lanes);
   stopped_.reserve(lanes);
   error_norm_sums_.assign(lanes, 0.0);
-  error_.assign(lanes, 0.0);
+  factor_.assign(lanes, 0.0);
   accepts_.assign(lanes, 0);
 
   for (int st = 1; st < tableau_->stages; ++st)
@@ -345,8 +345,8 @@ void EmbeddedRkLanes::StoreDerivatives(int phase, int count) {
   }
 }
 
-// Each lane's trial-step error, and x = x_new, k_0 = f (FSAL) for the lanes
-// that accept it. Where most lanes accept (a tick of lanes in step), the
+// Each lane's trial-step error and step-size factor, and x = x_new, k_0 = f
+// (FSAL) for the lanes that accept it. Where most lanes accept (a tick of lanes in step), the
 // arrays trade places (x_ with point_, k_0 with f_: no copy) and the other
 // lanes take their x and k_0 back one by one; else the accepting lanes copy
 // theirs in, one by one. Either way every lane ends with the same values.
@@ -356,9 +356,12 @@ void EmbeddedRkLanes::AcceptSteps(int count) {
   for (int l = 0; l < L; ++l) {
     accepts_[l] = 0;
     if (l >= count || !evaluates_[l] || !ok_[l]) continue;
-    error_[l] = embedded_rk::FiniteError(std::sqrt(error_norm_sums_[l] / n_));
-    accepts_[l] = error_[l] <= 1.0 ? 1 : 0;
+    const double err = embedded_rk::FiniteError(std::sqrt(error_norm_sums_[l] / n_));
+    accepts_[l] = err <= 1.0 ? 1 : 0;
     accepting += accepts_[l];
+    // The step-size factor (its pow) here, in one loop over the lanes, not
+    // between each lane's other work.
+    factor_[l] = accepts_[l] ? factors_.Accepted(err, rejected_last_[l]) : factors_.Rejected(err);
   }
   auto take = [&](LaneValues& to, const LaneValues& from, int l) {
     for (int i = 0; i < n_; ++i) to[i * L + l] = from[i * L + l];
@@ -394,13 +397,12 @@ void EmbeddedRkLanes::ProposeStep(int l) {
   stage_[l] = 1;
 }
 
-// Lane l's trial step is complete (AcceptSteps has its error, and x_new and
-// k_0 = f in place where it accepts): EmbeddedRkIntegrator::Integrate's
-// step-size control.
+// Lane l's trial step is complete (AcceptSteps has decided it, formed its
+// step-size factor, and put x_new and k_0 = f in place where it accepts):
+// EmbeddedRkIntegrator::Integrate's step-size control.
 void EmbeddedRkLanes::EndTrialStep(int l) {
-  const double err = error_[l];  // AcceptSteps
   if (!accepts_[l]) {
-    h_[l] = embedded_rk::StepAfterReject(h_step_[l], factors_.Rejected(err));
+    h_[l] = embedded_rk::StepAfterReject(h_step_[l], factor_[l]);
     rejected_last_[l] = 1;
     if (embedded_rk::StepUnderflows(h_[l], t_[l])) {
       last_error_[l] = embedded_rk::StepUnderflowMessage(t_[l]);
@@ -413,7 +415,7 @@ void EmbeddedRkLanes::EndTrialStep(int l) {
   t_[l] = to_end_[l] ? t1_[l] : t_[l] + h_step_[l];  // x and k_0 hold x_new and f (AcceptSteps)
   const int L = lanes_;
   const double* x = x_.data();
-  h_[l] = embedded_rk::StepAfterAccept(h_step_[l], h_[l], factors_.Accepted(err, rejected_last_[l]), to_end_[l]);
+  h_[l] = embedded_rk::StepAfterAccept(h_step_[l], h_[l], factor_[l], to_end_[l]);
   rejected_last_[l] = 0;
   if (t_[l] < t1_[l]) {
     ProposeStep(l);

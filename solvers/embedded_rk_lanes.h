@@ -190,9 +190,9 @@ class EmbeddedRkLanes {
   std::vector<int> terms_[7];
   // Per lane: the scaled error's sum of squares of the trial step it ends this tick.
   LaneValues error_norm_sums_;
-  // Per lane, at the last phase: its trial step's error (ErrorNorms), and
-  // whether it accepts it (x and k_0 then already hold x_new and f).
-  LaneValues error_;
+  // Per lane, at the last phase: its trial step's step-size factor, and
+  // whether it accepts the step (x and k_0 then already hold x_new and f).
+  LaneValues factor_;
   std::vector<std::uint8_t> accepts_;
   embedded_rk::StepFactor factors_;
   int phase_ = 0;  // the stage the next tick evaluates, unless no running lane waits for it
