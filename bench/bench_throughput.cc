@@ -131,6 +131,23 @@ long DerivativeEvaluations(const std::vector<tuning::SimulationResult>& runs) {
   return sum;
 }
 
+// `lanes` states near the default's start, side by side: q = q_0 + 1e-3 l,
+// q' = 0.1, the inputs zero but the collective at hover.
+struct LaneStates {
+  int dofs, inputs;
+  solvers::LaneValues q, qd, w;
+};
+LaneStates HoverLanes(const toolbox::SimulationConfig& config, int lanes) {
+  LaneStates s;
+  s.dofs = static_cast<int>(config.scenario.initial_q.size());
+  s.inputs = s.dofs - 2;
+  s.q.assign(s.dofs * lanes, 0.0), s.qd.assign(s.dofs * lanes, 0.1), s.w.assign(s.inputs * lanes, 0.0);
+  for (int i = 0; i < s.dofs; ++i)
+    for (int l = 0; l < lanes; ++l) s.q[i * lanes + l] = config.scenario.initial_q[i] + 1e-3 * l;
+  for (int l = 0; l < lanes; ++l) s.w[l] = config.plant.total_mass_kg() * config.plant.gravity_mps2;  // f_z of hover
+  return s;
+}
+
 // Nanoseconds per state of the bare right-hand side in `lanes` SIMD lanes
 // (FixedLinkDynamics::AccelerationLanes, all lanes running) at states near
 // the default's initial hover: the arithmetic a flight cannot do without.
@@ -139,11 +156,8 @@ long DerivativeEvaluations(const std::vector<tuning::SimulationResult>& runs) {
 // high (seen once: 51.6 ns against 39.6–40.5).
 double LaneRightHandSideNs(const toolbox::SimulationConfig& config, int lanes) {
   const models::FixedLinkDynamics dynamics(config.plant);
-  const int dofs = static_cast<int>(config.scenario.initial_q.size()), inputs = dofs - 2;
-  solvers::LaneValues q(dofs * lanes), qd(dofs * lanes, 0.1), w(inputs * lanes, 0.0), qdd(dofs * lanes);
-  for (int i = 0; i < dofs; ++i)
-    for (int l = 0; l < lanes; ++l) q[i * lanes + l] = config.scenario.initial_q[i] + 1e-3 * l;
-  for (int l = 0; l < lanes; ++l) w[l] = config.plant.total_mass_kg() * config.plant.gravity_mps2;  // f_z of hover
+  LaneStates s = HoverLanes(config, lanes);
+  solvers::LaneValues &q = s.q, &qd = s.qd, &w = s.w, qdd(s.dofs * lanes);
   const int calls = 200000 / lanes;
   std::vector<double> ns;
   for (int r = 0; r < 5; ++r)
@@ -176,11 +190,9 @@ nlohmann::json RightHandSideNsByLanes(const toolbox::SimulationConfig& config, d
 nlohmann::json KernelNsPerCall(const toolbox::SimulationConfig& config) {
   constexpr int kLanes = 16;
   const models::FixedLinkDynamics dynamics(config.plant);
-  const int dofs = static_cast<int>(config.scenario.initial_q.size()), inputs = dofs - 2;
-  solvers::LaneValues q(dofs * kLanes), qd(dofs * kLanes, 0.1), w(inputs * kLanes, 0.0), qdd(dofs * kLanes);
-  for (int i = 0; i < dofs; ++i)
-    for (int l = 0; l < kLanes; ++l) q[i * kLanes + l] = config.scenario.initial_q[i] + 1e-3 * l;
-  for (int l = 0; l < kLanes; ++l) w[l] = config.plant.total_mass_kg() * config.plant.gravity_mps2;
+  LaneStates s = HoverLanes(config, kLanes);
+  const int dofs = s.dofs, inputs = s.inputs;
+  solvers::LaneValues &q = s.q, &qd = s.qd, &w = s.w, qdd(dofs * kLanes);
   const auto points = dynamics.points();
   nlohmann::json out;
   for (const models::lanes::InstructionSet& set : models::lanes::Available()) {
@@ -212,12 +224,10 @@ nlohmann::json KernelNsPerCall(const toolbox::SimulationConfig& config) {
 nlohmann::json TorqueKernelNsPerCall(const toolbox::SimulationConfig& config) {
   constexpr int kLanes = 16;
   const models::FixedLinkDynamics dynamics(config.plant);
-  const int dofs = static_cast<int>(config.scenario.initial_q.size()), inputs = dofs - 2;
-  solvers::LaneValues q(dofs * kLanes), qd(dofs * kLanes, 0.1), qdd(dofs * kLanes, 0.5), force(dofs * kLanes),
-      sn(3 * kLanes), cs(3 * kLanes), w(inputs * kLanes, 0.0), kept(dynamics.KeptValuesPerLane() * kLanes);
-  for (int i = 0; i < dofs; ++i)
-    for (int l = 0; l < kLanes; ++l) q[i * kLanes + l] = config.scenario.initial_q[i] + 1e-3 * l;
-  for (int l = 0; l < kLanes; ++l) w[l] = config.plant.total_mass_kg() * config.plant.gravity_mps2;
+  LaneStates s = HoverLanes(config, kLanes);
+  const int dofs = s.dofs;
+  solvers::LaneValues &q = s.q, &qd = s.qd, &w = s.w, qdd(dofs * kLanes, 0.5), force(dofs * kLanes),
+                      sn(3 * kLanes), cs(3 * kLanes), kept(dynamics.KeptValuesPerLane() * kLanes);
   const auto points = dynamics.points();
   nlohmann::json out;
   for (const models::lanes::InstructionSet& set : models::lanes::Available()) {
