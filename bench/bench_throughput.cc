@@ -365,12 +365,13 @@ int main(int argc, char** argv) {
       {"arithmetic_limit", "the pool_1_thread lane evaluations (lane_use.running + given_starts) at the bare right-hand side's "
                            "cost in as many lanes, measured in this run: the most flights per second per core "
                            "an integrator with free stages, controller and metrics could reach; "
-                           "limit_over_pool_1_thread_cheapest_lanes takes the cheapest cost of 2, 3 or 4 batches instead; "
-                           "paired: each of `repeats` 1-thread pool runs followed at once by the right-hand side's cost, "
-                           "the ratio taken within each pair (one machine speed per pair), and their median"},
-      {"torque_kernels", "each instruction set's inverse dynamics in lanes and q'' from its kept terms, ns per call over "
-                         "the first 1, 2, 4, 8 or 16 of 16 lanes (a controllers' sample hands them the few lanes at a "
-                         "sample on one tick)"},
+                           "limit_over_pool_1_thread_cheapest_lanes takes the cheapest cost of 2, 3 or 4 "
+                           "batches instead; paired: each of `repeats` 1-thread pool runs followed at once by the "
+                           "right-hand side's cost, the ratio taken within each pair (one machine speed per pair), "
+                           "and their median"},
+      {"torque_kernels", "each instruction set's inverse dynamics in lanes and q'' from its kept terms, ns per "
+                         "call over the first 1, 2, 4, 8 or 16 of 16 lanes (a controllers' sample hands them the "
+                         "few lanes at a sample on one tick)"},
       {"right_hand_side_kernels", "each instruction set's kernel (bit-identical to the others), ns per call over the "
                                   "first 1, 2, 4, 8 or 16 of 16 lanes: a batch is paid whole; scalar_ns_per_state: one state "
                                   "through the scalar path (FixedLinkDynamics::Acceleration, bit-identical)"},

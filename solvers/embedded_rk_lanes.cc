@@ -267,9 +267,8 @@ void EmbeddedRkLanes::Tick(LaneOdeSystem& system) {
     throw std::invalid_argument("embedded rk lanes: the system's dimension or lanes differ from the integrator's");
   ++ticks_;
   stopped_.clear();
-  // The first phase from phase_ on that a running lane waits for, and the
-  // lanes up to the last one that evaluates it.
-  // One pass a phase: its lanes, and the running lanes up to its last one.
+  // The first phase from phase_ on that a running lane waits for: one pass
+  // a phase finds its lanes and counts the running lanes up to its last one.
   const int stages = tableau_->stages;
   int phase = phase_, running_to_last = 0;
   evaluating_.clear();
@@ -346,10 +345,11 @@ void EmbeddedRkLanes::StoreDerivatives(int phase, int count) {
 }
 
 // Each lane's trial-step error and step-size factor, and x = x_new, k_0 = f
-// (FSAL) for the lanes that accept it. Where most lanes accept (a tick of lanes in step), the
-// arrays trade places (x_ with point_, k_0 with f_: no copy) and the other
-// lanes take their x and k_0 back one by one; else the accepting lanes copy
-// theirs in, one by one. Either way every lane ends with the same values.
+// (FSAL) for the lanes that accept it. Where most lanes accept (a tick of
+// lanes in step), the arrays trade places (x_ with point_, k_0 with f_: no
+// copy) and the other lanes take their x and k_0 back one by one; else the
+// accepting lanes copy theirs in, one by one. Either way every lane ends
+// with the same values.
 void EmbeddedRkLanes::AcceptSteps(int count) {
   const int L = lanes_;
   int accepting = 0;
