@@ -18,10 +18,15 @@
 //
 // Usage: bench_throughput [repeats=3] [population=120] [rk4_steps=4] [seed=1]
 //        bench_throughput --pool-only [repeats=3] [population=120] [seed=1] [lanes=0: the default] [threads=1]
+//        bench_throughput --kernels
 // --pool-only flies the pool alone (on 1 thread unless told), `repeats`
 // times, and prints its median wall time and the arithmetic limit measured
-// in the same run (for a profiler: nothing else runs; the limit / pool
-// ratio is that of 1 thread).
+// in the same run (for a profiler: nothing else runs meanwhile; the limit /
+// pool ratio is that of 1 thread). On 1 thread it then flies the pool
+// `repeats` times more, each run followed by the right-hand side's cost
+// (`paired`): kept apart from the first runs, so that those stay the
+// pool's alone. --kernels prints each instruction set's kernel costs per
+// call by lane count.
 #include <algorithm>
 #include <chrono>
 #include <cmath>

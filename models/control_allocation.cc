@@ -54,8 +54,7 @@ YawPairs::YawPairs(const Parts& p) : width_(p.hi - p.lo) {
 // is NaN both ways (ignored both ways); an infinite end makes the bound
 // infinite (the divisions decide).
 bool YawPairs::Empty(double s) const {
-  for (int n = 0; n < levels_; ++n)
-    if (width_ + s * level_[n] < 0.0) return true;
+  if (LevelEmpties(s)) return true;
   if (reciprocals_) {
     double hi = 1.0, lo = 0.0;
     for (int n = 0; n < uppers_; ++n) hi = std::min(hi, (width_ + s * upper_[n].c) * upper_[n].r);
@@ -64,12 +63,18 @@ bool YawPairs::Empty(double s) const {
     // Decided as lo > hi unless within the bound (rare: no branch on the answer itself).
     if (std::abs(lo - hi) > bound) return lo > hi;
   }
-  return EmptyByDivision(s);
+  return DividedEmpty(s);
 }
 
-bool YawPairs::EmptyByDivision(double s) const {
+bool YawPairs::EmptyByDivision(double s) const { return LevelEmpties(s) || DividedEmpty(s); }
+
+bool YawPairs::LevelEmpties(double s) const {
   for (int n = 0; n < levels_; ++n)
     if (width_ + s * level_[n] < 0.0) return true;
+  return false;
+}
+
+bool YawPairs::DividedEmpty(double s) const {
   double hi = 1.0, lo = 0.0;
   for (int n = 0; n < uppers_; ++n) hi = std::min(hi, (width_ + s * upper_[n].c) / upper_[n].d);
   for (int n = 0; n < lowers_; ++n) lo = std::max(lo, (width_ + s * lower_[n].c) / lower_[n].d);

@@ -44,9 +44,10 @@ const InstructionSet& Widest() {
 
 const InstructionSet* Tail() {
   static const std::optional<InstructionSet> tail = []() -> std::optional<InstructionSet> {
-    const std::vector<InstructionSet> sets = Available();
-    if (sets.size() < 2 || std::string(sets.back().name) != "avx512f") return std::nullopt;
-    return sets[sets.size() - 2];  // avx2
+    if (std::string(Widest().name) != "avx512f") return std::nullopt;
+    for (const InstructionSet& set : Available())
+      if (std::string(set.name) == "avx2") return set;
+    return std::nullopt;
   }();
   return tail ? &*tail : nullptr;
 }

@@ -50,6 +50,9 @@ class YawPairs {
   double level_[12];            // c of the pairs with d = 0 (or NaN)
   int uppers_ = 0, lowers_ = 0, levels_ = 0;
   bool reciprocals_ = true;  // every |d| within [1e-300, 1e300]
+  // A pair with d = 0 empties the range at s; the range from the divisions is empty.
+  bool LevelEmpties(double s) const;
+  bool DividedEmpty(double s) const;
   double width_;  // hi - lo
 };
 
