@@ -2,9 +2,9 @@
 
 #include <algorithm>
 #include <atomic>
-#include <climits>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <optional>
 #include <stdexcept>
 
@@ -418,7 +418,7 @@ LaneFlights::~LaneFlights() = default;
 // A flight set aside at a sample, with what it carries from lane to lane.
 struct ParkedFlight {
   int flight = -1;
-  int slice = 0;  // of its samples, the one it parked at the start of
+  double work_left = 0.0;  // its lane evaluations still to come, estimated (PoolRun::WorkLeft)
   std::unique_ptr<Controller> controller;
   std::unique_ptr<ClosedLoopStepper> stepper;
   long evaluations = 0;      // derivative evaluations so far
@@ -450,27 +450,27 @@ struct LaneFlights::Pool::State {
 class ParkedFlights {
  public:
   bool empty() const { return parked_.empty(); }
-  // The least slice flown among them, INT_MAX when none is parked.
-  int lowest() const { return lowest_; }
+  // The most work left of any of them, -1 when none is parked.
+  double most_left() const { return most_left_; }
   void Park(ParkedFlight&& f) {
-    lowest_ = std::min(lowest_, f.slice);
+    most_left_ = std::max(most_left_, f.work_left);
     parked_.push_back(std::move(f));
   }
-  // The first parked of those that have flown least.
-  ParkedFlight TakeLowest() {
+  // The first parked of those with the most work left.
+  ParkedFlight TakeMostLeft() {
     size_t best = 0;
     for (size_t k = 1; k < parked_.size(); ++k)
-      if (parked_[k].slice < parked_[best].slice) best = k;
+      if (parked_[k].work_left > parked_[best].work_left) best = k;
     ParkedFlight f = std::move(parked_[best]);
     parked_.erase(parked_.begin() + static_cast<std::ptrdiff_t>(best));
-    lowest_ = INT_MAX;
-    for (const ParkedFlight& p : parked_) lowest_ = std::min(lowest_, p.slice);
+    most_left_ = -1.0;
+    for (const ParkedFlight& p : parked_) most_left_ = std::max(most_left_, p.work_left);
     return f;
   }
 
  private:
   std::vector<ParkedFlight> parked_;
-  int lowest_ = INT_MAX;
+  double most_left_ = -1.0;
 };
 
 LaneFlights::Pool::Pool(int count, std::function<bool()> stop) : state_(std::make_unique<State>()) {
@@ -526,26 +526,43 @@ class LaneFlights::PoolRun {
   }
 
  private:
-  // Whether a flight that has flown fewer than `slices` slices waits (a
-  // stopped or closed pool hands none out, parked ones included).
-  bool WaitsBelow(int slices) const { return pool_.NewLeft() || (parked_.lowest() < slices && pool_.Open()); }
-  bool AnyWaiting() const { return WaitsBelow(INT_MAX); }
+  // Whether a flight waits (a stopped or closed pool hands none out, parked
+  // ones included).
+  bool ParkedWaiting() const { return !parked_.empty() && pool_.Open(); }
+  bool AnyWaiting() const { return pool_.NewLeft() || ParkedWaiting(); }
+  // Lane l's flight's evaluations per sample so far (0 before its first).
+  double Rate(int l) const {
+    const Lanes::Slot& slot = z_.slots[l];
+    const int k = slot.stepper->sample_index();
+    const long flown = z_.integrator.derivative_evaluations(l) - slot.evaluations_at_start;
+    return k > 0 ? static_cast<double>(flown) / k : 0.0;
+  }
+  // Its lane evaluations still to come, estimated: its samples left at its rate so far.
+  double WorkLeft(int l) const { return Rate(l) * (samples_ - z_.slots[l].stepper->sample_index()); }
+  // A new flight's, at the mean evaluations per sample of the flights
+  // measured so far (infinite before any: new flights go first).
+  double NewWorkLeft() const {
+    return rates_ > 0 ? rate_sum_ / static_cast<double>(rates_) * samples_ : std::numeric_limits<double>::infinity();
+  }
 
-  // Lane l takes the waiting flight that has flown least, if any.
+  // Lane l takes the waiting flight with the most work left, if any: a new
+  // one unless a parked one has more.
   void Assign(int l) {
     Lanes::Slot& slot = z_.slots[l];
     slot.stepper.reset();
     slot.controller.reset();
     slot.flight = -1;
-    if (const int flight = pool_.TakeNew(); flight >= 0) {
+    const bool parked = ParkedWaiting();
+    const int flight = !parked || NewWorkLeft() >= parked_.most_left() ? pool_.TakeNew() : -1;
+    if (flight >= 0) {
       slot.flight = flight;
       slot.controller = make_controller_(slot.flight);
       slot.stepper = std::make_unique<ClosedLoopStepper>(simulator_, *slot.controller, record_);
       z_.integrator.Reset(l);
       slot.evaluations_at_start = z_.integrator.derivative_evaluations(l);
       slot.samples_at_start = 0;
-    } else if (!parked_.empty() && pool_.Open()) {
-      ParkedFlight p = parked_.TakeLowest();
+    } else if (parked) {
+      ParkedFlight p = parked_.TakeMostLeft();
       slot.flight = p.flight;
       slot.controller = std::move(p.controller);
       slot.stepper = std::move(p.stepper);
@@ -556,17 +573,24 @@ class LaneFlights::PoolRun {
       drained_ = true;  // until another lane parks a flight
     }
   }
-  // The slot's flight, at a sample, has flown a slice more since it took the
-  // lane while a flight that has flown less waits: it gives the lane up.
-  bool GivesWay(const Lanes::Slot& slot) const {
+  // Lane l's flight, at a sample, has flown a slice more since it took the
+  // lane while a flight with more work left waits: it gives the lane up. So
+  // the flights that last advance together, and a slow one (many
+  // evaluations per sample) keeps its lane while faster ones take turns.
+  bool GivesWay(int l) {
+    const Lanes::Slot& slot = z_.slots[l];
     const int k = slot.stepper->sample_index();
-    return k > slot.samples_at_start && k % slice_ == 0 && k < samples_ && WaitsBelow(k / slice_);
+    if (k <= slot.samples_at_start || k % slice_ != 0 || k >= samples_) return false;
+    const double left = WorkLeft(l);
+    rate_sum_ += Rate(l);
+    ++rates_;
+    return (pool_.NewLeft() && NewWorkLeft() > left) || (ParkedWaiting() && parked_.most_left() > left);
   }
   void Park(int l) {
     Lanes::Slot& slot = z_.slots[l];
     ParkedFlight p;
     p.flight = slot.flight;
-    p.slice = slot.stepper->sample_index() / slice_;
+    p.work_left = WorkLeft(l);
     p.evaluations = z_.integrator.derivative_evaluations(l) - slot.evaluations_at_start;
     p.step_memory = z_.integrator.step_memory(l);
     p.controller = std::move(slot.controller);
@@ -616,7 +640,7 @@ class LaneFlights::PoolRun {
   bool BeginSample(int l) {
     Lanes::Slot& slot = z_.slots[l];
     while (slot.flight >= 0) {
-      if (GivesWay(slot)) {
+      if (GivesWay(l)) {
         Park(l);
       } else if (slot.stepper->BeginSample(true)) {
         return true;
@@ -718,6 +742,8 @@ class LaneFlights::PoolRun {
   const std::function<void(int)>& done_;
   const int L_, inputs_, samples_, slice_;  // lanes, plant inputs, samples a flight, samples a slice
   ParkedFlights parked_;
+  double rate_sum_ = 0.0;  // evaluations per sample of the flights measured at slice ends
+  long rates_ = 0;
   bool drained_ = false;
   std::vector<int> at_sample_, again_, batch_;
   std::vector<size_t> started_;  // of batch_, those whose interval started

@@ -76,18 +76,21 @@ class LaneFlights {
   /// An exception from a controller propagates.
   std::vector<SimulationResult> Fly(int count, const ControllerFactory& make_controller);
   /// Flies the pool's flights with the other fliers of the pool: whenever a
-  /// lane is free it takes the waiting flight that has flown least (a new
-  /// one while the pool has any), and writes a flight's result to
-  /// (*results)[flight], which the caller sized to the pool's count. So no
-  /// lane waits for another thread's share. The flights a flier took take
-  /// turns in its lanes: a flight reaching the end of a slice of its samples
-  /// (one of kSlices) is parked, with its controller, stepper and step-size
-  /// memory, whenever a flight that has flown fewer slices waits, and the
-  /// lane takes that one. So the flights that last advance together, and
-  /// the tail, where lanes empty one by one, is about one slice long, not one
-  /// flight. Where and when a flight flies changes none of its results
-  /// (bit-identical). A stopped pool hands out nothing more, so a flier's
-  /// parked flights then stay unflown.
+  /// lane is free it takes the waiting flight with the most work left, and
+  /// writes a flight's result to (*results)[flight], which the caller sized
+  /// to the pool's count. So no lane waits for another thread's share. A
+  /// flight's work left is its samples left at its evaluations per sample so
+  /// far; a new flight's, a whole flight at the mean of those measured (new
+  /// flights go first until one is). The flights a flier took take turns in
+  /// its lanes: a flight reaching the end of a slice of its samples (one of
+  /// kSlices) is parked, with its controller, stepper and step-size memory,
+  /// whenever a flight with more work left waits, and the lane takes that
+  /// one. So the flights that last advance together, a slow one (many
+  /// evaluations per sample) keeps its lane, and the tail, where lanes empty
+  /// one by one, is about one slice long, not one flight (the longest
+  /// flight itself bounds it from below). Where and when a flight flies
+  /// changes none of its results (bit-identical). A stopped pool hands out
+  /// nothing more, so a flier's parked flights then stay unflown.
   /// done(flight), when given, is called (from this thread) once flight's
   /// result is written.
   void FlyPool(Pool& pool, const ControllerFactory& make_controller, std::vector<SimulationResult>* results,

@@ -264,6 +264,37 @@ TEST(LaneFlights, FlightsTakingTurnsLeaveLanesIdleForAboutOneSlice) {
   EXPECT_GT(used, 0.85) << u.running << " of " << u.offered;
 }
 
+// The flights with the most work left go first. 48 flights of 8 s (sets
+// 4-6 and random sets, most diverging) in 16 lanes: the longest flight
+// bounds the pool's ticks (the others' work would take far fewer). Its
+// work left, estimated from its evaluations per sample, keeps its lane at
+// its slices' ends, so the pool ends within 5 % of its evaluations.
+// Taking turns by slices flown instead, it gave way to new flights and
+// the pool took 12 % more ticks than it (8,946 against 7,954).
+TEST(LaneFlights, TheFlightWithTheMostWorkLeftKeepsItsLane) {
+  const Case c = MakeCase(3, 0.0, 8.0);
+  const std::vector<Eigen::VectorXd> panel = GainPanel(3, 45);
+  std::vector<SimulationResult> alone;
+  long longest = 0;
+  for (const Eigen::VectorXd& g : panel) {
+    CascadedPidController pid(PidGains::FromVector(g), c.params, {});
+    alone.push_back(c.simulator.Run(pid, false));
+    longest = std::max(longest, alone.back().derivative_evaluations);
+  }
+  const int lanes = 16;
+  LaneFlights flier(c.simulator, lanes, false);
+  const std::vector<SimulationResult> flown = flier.Fly(static_cast<int>(panel.size()), [&](int i) {
+    return std::make_unique<CascadedPidController>(PidGains::FromVector(panel[i]), c.params, CascadedPidOptions{});
+  });
+  for (size_t i = 0; i < panel.size(); ++i) {
+    SCOPED_TRACE("flight " + std::to_string(i));
+    ExpectSameResult(flown[i], alone[i]);
+  }
+  const LaneFlights::Usage u = flier.usage();
+  ASSERT_LT(u.running / lanes, longest * 3 / 4);  // the longest flight, not the work, bounds the ticks
+  EXPECT_LE(u.ticks, longest + longest / 20) << "the longest flight: " << longest << " evaluations";
+}
+
 // A stopped pool hands out nothing more, neither new flights nor parked
 // ones: the fliers return, the flights in lanes finish (as flown alone), the
 // others keep their empty results.
