@@ -19,6 +19,7 @@
 // Usage: bench_throughput [repeats=3] [population=120] [rk4_steps=4] [seed=1]
 //        bench_throughput --pool-only [repeats=3] [population=120] [seed=1] [lanes=0: the default] [threads=1]
 //        bench_throughput --kernels
+//        bench_throughput --critical-path [repeats=3] [threads=2] [front.csv]
 // --pool-only flies the pool alone (on 1 thread unless told), `repeats`
 // times, and prints its median wall time and the arithmetic limit measured
 // in the same run (for a profiler: nothing else runs meanwhile; the limit /
@@ -26,7 +27,10 @@
 // `repeats` times more, each run followed by the right-hand side's cost
 // (`paired`): kept apart from the first runs, so that those stay the
 // pool's alone. --kernels prints each instruction set's kernel costs per
-// call by lane count.
+// call by lane count. --critical-path sets a population's work per lane
+// beside its longest flight (the generation-0 population, or the gains of a
+// front's rows such as a `sera tune` pareto.csv) and times its pool on 1
+// and `threads` threads.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -47,6 +51,7 @@
 #include "sera/solvers/embedded_rk_lanes.h"
 #include "sera/solvers/random_stream.h"
 #include "sera/toolbox/config/simulation_config.h"
+#include "sera/toolbox/io/front_table.h"
 #include "sera/toolbox/jobs/tune_case.h"
 #include "sera/tuning/cascaded_pid_controller.h"
 #include "sera/tuning/lane_flights.h"
@@ -324,6 +329,47 @@ int PoolOnly(int repeats, int population, std::uint64_t seed, int lanes_asked, i
   return 0;
 }
 
+// What bounds a generation's pool: its flights' lane evaluations (from the
+// one-at-a-time results, which the pool reproduces bit for bit) against the
+// longest flight's. One flight is one lane's sequence of ticks, so a pool of
+// T threads x L lanes takes at least max(work / (T L), longest) ticks; where
+// the longest flight is the larger, more threads cannot shorten it. Flies
+// the pool on 1 and `threads` threads (`repeats` times each, alternating)
+// and reports the ticks' bounds beside the wall times.
+int CriticalPath(int repeats, int threads, const std::string& front_csv) {
+  const toolbox::SimulationConfig config = toolbox::DefaultSimulationConfig();
+  tuning::PidTuningProblem problem = toolbox::MakeTuningProblem(config);
+  const Eigen::MatrixXd x = front_csv.empty() ? Population(config, problem, 120, 1)
+                                              : toolbox::ReadFrontTable(front_csv).Gains(config.plant.num_links());
+  const int count = static_cast<int>(x.cols());
+  const std::vector<tuning::SimulationResult> runs = problem.SimulateBatch(x, 1, false);
+  long work = 0, longest = 0;
+  for (const tuning::SimulationResult& r : runs) work += r.derivative_evaluations, longest = std::max(longest, r.derivative_evaluations);
+  nlohmann::json by_threads;
+  std::vector<double> wall[2];
+  for (int r = 0; r < repeats; ++r)
+    for (int k = 0; k < 2; ++k) wall[k].push_back(Seconds([&] { problem.SimulateBatch(x, k ? threads : 1, false); }));
+  for (int k = 0; k < 2; ++k) {
+    const int t = k ? threads : 1, lanes = problem.LanesPerThread(count, t);
+    const double work_ticks = static_cast<double>(work) / (t * lanes);
+    by_threads[std::to_string(t)] = {{"lanes_per_thread", lanes},
+                                     {"work_per_lane", work_ticks},
+                                     {"longest_over_work_per_lane", static_cast<double>(longest) / work_ticks},
+                                     {"pool_wall_s", wall[k]},
+                                     {"pool_median_wall_s", Median(wall[k])}};
+  }
+  const nlohmann::json out = {{"load_average", LoadAverage()},
+                              {"population", front_csv.empty() ? "the default's generation 0 (120 gain sets)" : front_csv},
+                              {"flights", count},
+                              {"completed_flights", Completed(runs)},
+                              {"lane_evaluations", work},
+                              {"longest_flight_evaluations", longest},
+                              {"threads", by_threads},
+                              {"scaling", Median(wall[0]) / Median(wall[1])}};
+  std::cout << out.dump(2) << "\n";
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -331,7 +377,8 @@ int main(int argc, char** argv) {
     std::cout << "usage: bench_throughput [repeats=3] [population=120] [rk4_steps=4] [seed=1]\n"
                  "       bench_throughput --pool-only [repeats=3] [population=120] [seed=1] [lanes=0: the default] "
                  "[threads=1]\n"
-                 "       bench_throughput --kernels\n";
+                 "       bench_throughput --kernels\n"
+                 "       bench_throughput --critical-path [repeats=3] [threads=2] [front.csv: its rows' gains]\n";
     return 0;
   }
   if (argc > 1 && std::string(argv[1]) == "--kernels") {  // the kernels' costs per call alone
@@ -343,6 +390,8 @@ int main(int argc, char** argv) {
     return 0;
   }
   auto arg = [&](int i, long fallback, long lo, long hi) { return bench::Argument(argc, argv, i, fallback, lo, hi); };
+  if (argc > 1 && std::string(argv[1]) == "--critical-path")
+    return CriticalPath(static_cast<int>(arg(2, 3, 1, 100)), static_cast<int>(arg(3, 2, 2, 64)), argc > 4 ? argv[4] : "");
   if (argc > 1 && std::string(argv[1]) == "--pool-only") return PoolOnly(static_cast<int>(arg(2, 3, 1, 1000)),
                                                                          static_cast<int>(arg(3, 120, 2, 10000)),
                                                                          static_cast<std::uint64_t>(arg(4, 1, 0, 1L << 40)),
