@@ -6,7 +6,8 @@ foreach(folder solvers models tuning learning toolbox)
     continue()
   endif()
   set(target sera_${folder}_tests)
-  add_executable(${target} ${test_sources})
+  # Each test process's temporary files in a folder of its own, removed at its end.
+  add_executable(${target} ${test_sources} ${CMAKE_CURRENT_SOURCE_DIR}/common/private_temp_dir.cc)
   target_link_libraries(${target} PRIVATE sera_toolbox GTest::gtest GTest::gtest_main GTest::gmock)
   # Shared fixtures are included as "tests/<folder>/...".
   target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR})
