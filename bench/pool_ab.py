@@ -8,22 +8,17 @@ A benchmark, not a test: quote ratios measured in one run.
 
   bench/pool_ab.py --rounds 8 /tmp/base/bench_throughput build/release/bench/bench_throughput
 """
-import argparse
 import json
 import os
 import statistics
 import subprocess
 import sys
 
-
-def load_average():
-    with open("/proc/loadavg") as f:
-        return f.read().split()[:3]
+from bench_script import builds_parser, load_average
 
 
 def main():
-    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("binaries", nargs="+")
+    p = builds_parser(__doc__)
     p.add_argument("--rounds", type=int, default=8)
     p.add_argument("--repeats", type=int, default=3, help="pool runs per call (--pool-only REPEATS)")
     a = p.parse_args()

@@ -10,7 +10,6 @@ repeat (so a machine whose speed drifts slows both alike) and adds the
 medians per thread count and the scaling, the first count's median over the
 last's.
 """
-import argparse
 import json
 import os
 import statistics
@@ -19,15 +18,11 @@ import sys
 import tempfile
 import time
 
-
-def load_average():
-    with open("/proc/loadavg") as f:
-        return f.read().split()[:3]
+from bench_script import builds_parser, load_average
 
 
 def main():
-    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("binaries", nargs="+")
+    p = builds_parser(__doc__)
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--threads", default="2", help="a thread count, or several separated by commas (1,2)")
     p.add_argument("--config", default=None)

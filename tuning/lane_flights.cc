@@ -581,8 +581,8 @@ class LaneFlights::PoolRun {
     const Lanes::Slot& slot = z_.slots[l];
     const int k = slot.stepper->sample_index();
     if (k <= slot.samples_at_start || k % slice_ != 0 || k >= samples_) return false;
-    const double left = WorkLeft(l);
-    rate_sum_ += Rate(l);
+    const double rate = Rate(l), left = rate * (samples_ - k);  // WorkLeft(l)
+    rate_sum_ += rate;
     ++rates_;
     return (pool_.NewLeft() && NewWorkLeft() > left) || (ParkedWaiting() && parked_.most_left() > left);
   }
