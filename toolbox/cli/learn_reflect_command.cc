@@ -23,6 +23,7 @@
 #include "sera/learning/statistics.h"
 #include "sera/toolbox/cli/cli_checks.h"
 #include "sera/toolbox/cli/learn_commands.h"
+#include "sera/toolbox/io/csv_table.h"
 #include "sera/toolbox/io/learn_report.h"
 #include "sera/toolbox/io/progress.h"
 #include "sera/toolbox/io/run_folder.h"
