@@ -158,18 +158,37 @@ ClosedLoopAnalyser PidTuningProblem::MakeAnalyser(int plant) const {
 
 void PidTuningProblem::ScoreLoopGoals(const Eigen::VectorXd& gains, GoalEvaluation* e) const {
   if (analysers_.empty() || e->diverged) return;
+  ApplyLoopScores(LoopScores(gains), e);
+}
+
+PidTuningProblem::LoopScoreList PidTuningProblem::LoopScores(const Eigen::VectorXd& gains) const {
   const bool margins = std::any_of(goals_.begin(), goals_.end(), [](const TuningGoal& g) { return NeedsMargins(g); });
+  std::vector<Eigen::VectorXd> scores;
   for (const ClosedLoopAnalyser& analyser : analysers_) {
     std::vector<PointAnalysis> points;
     try {
       points = analyser.Analyse(PidGains::FromVector(gains), margins ? MarginDetail::kDisk : MarginDetail::kNone);
     } catch (const std::exception&) {  // an eigenvalue iteration that failed: the goal is unmeasured
-      for (size_t i = 0; i < goals_.size(); ++i)
-        if (IsLoopGoal(goals_[i].type)) e->goal_values[i] = kUnmeasuredGoalValue;
-      return;
+      return std::nullopt;
     }
+    Eigen::VectorXd v = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(goals_.size()));
     for (size_t i = 0; i < goals_.size(); ++i)
-      if (IsLoopGoal(goals_[i].type)) e->goal_values[i] = std::max(e->goal_values[i], LoopGoalValue(goals_[i], points));
+      if (IsLoopGoal(goals_[i].type)) v[static_cast<Eigen::Index>(i)] = LoopGoalValue(goals_[i], points);
+    scores.push_back(std::move(v));
+  }
+  return scores;
+}
+
+void PidTuningProblem::ApplyLoopScores(const LoopScoreList& scores, GoalEvaluation* e) const {
+  if (analysers_.empty() || e->diverged) return;
+  for (size_t i = 0; i < goals_.size(); ++i) {
+    if (!IsLoopGoal(goals_[i].type)) continue;
+    if (!scores) {
+      e->goal_values[i] = kUnmeasuredGoalValue;
+      continue;
+    }
+    for (const Eigen::VectorXd& v : *scores)  // the worst over plants, in their order
+      e->goal_values[i] = std::max(e->goal_values[i], v[static_cast<Eigen::Index>(i)]);
   }
 }
 
@@ -366,6 +385,63 @@ void PidTuningProblem::SimulatePool(const Eigen::MatrixXd& x, int threads, bool 
     for (size_t k = 0; k < flown[c].size(); ++k) (*runs)[k * all + cases[c]] = std::move(flown[c][k]);
 }
 
+namespace {
+
+// The loop goals of a batch's gain sets, formed by whichever thread gets to
+// them first: a thread whose share of the flights is done forms those of
+// gain sets still flying (FormOne), so that they are ready when the
+// flights end; a gain set whose flights end first has its scores formed
+// when it is scored (Get). Each is formed once, by LoopScores, so the
+// values are the same whoever forms them, and when.
+class LoopScoresAhead {
+ public:
+  LoopScoresAhead(const PidTuningProblem& problem, const Eigen::MatrixXd& x)
+      : problem_(problem), x_(x), state_(static_cast<size_t>(x.cols())), scores_(static_cast<size_t>(x.cols())) {
+    for (auto& s : state_) s.store(kNone);
+  }
+  // Forms the scores of the first gain set not yet claimed whose flights
+  // are not all done; false when there is none (or no loop goal).
+  bool FormOne(const std::vector<std::atomic<int>>& flights_done, int plants) {
+    if (!problem_.HasLoopGoals()) return false;
+    for (size_t k = 0; k < state_.size(); ++k) {
+      if (flights_done[k].load() >= plants) continue;  // scored with its flights
+      int expected = kNone;
+      if (!state_[k].compare_exchange_strong(expected, kForming)) continue;
+      Form(k);
+      return true;
+    }
+    return false;
+  }
+  // Gain set k's scores: formed here unless another thread has (or is forming them).
+  const PidTuningProblem::LoopScoreList& Get(int k) {
+    int expected = kNone;
+    if (state_[k].compare_exchange_strong(expected, kForming)) Form(k);
+    while (state_[k].load() != kFormed) {
+      if (state_[k].load() == kNone) return Get(k);  // the other thread failed: form them here
+      std::this_thread::yield();
+    }
+    return scores_[k];
+  }
+
+ private:
+  static constexpr int kNone = 0, kForming = 1, kFormed = 2;
+  void Form(size_t k) {
+    try {
+      scores_[k] = problem_.LoopScores(x_.col(static_cast<Eigen::Index>(k)));
+    } catch (...) {
+      state_[k].store(kNone);
+      throw;
+    }
+    state_[k].store(kFormed);
+  }
+  const PidTuningProblem& problem_;
+  const Eigen::MatrixXd& x_;
+  std::vector<std::atomic<int>> state_;
+  std::vector<PidTuningProblem::LoopScoreList> scores_;
+};
+
+}  // namespace
+
 std::vector<GoalEvaluation> PidTuningProblem::EvaluateGoalsInPool(const Eigen::MatrixXd& x, int threads,
                                                                   bool keep_trajectories) const {
   const int count = static_cast<int>(x.cols());
@@ -377,16 +453,18 @@ std::vector<GoalEvaluation> PidTuningProblem::EvaluateGoalsInPool(const Eigen::M
   std::vector<std::atomic<bool>> scored(count);
   for (int k = 0; k < count; ++k) flights_done[k].store(0), scored[k].store(false);
   std::vector<GoalEvaluation> evaluations(count);
+  LoopScoresAhead ahead(*this, x);
   // Gain set k, once its flights are all done: its runs combined, its loop goals scored.
   auto score = [&](int k) {
     std::vector<SimulationResult> mine;
     for (int p = 0; p < plants; ++p) mine.push_back(std::move(flown[p][k]));
     evaluations[k] = Combine(std::move(mine));
-    ScoreLoopGoals(x.col(k), &evaluations[k]);
+    if (HasLoopGoals() && !evaluations[k].diverged) ApplyLoopScores(ahead.Get(k), &evaluations[k]);
   };
-  // After its share: score what is done, claiming each gain set once; wait
-  // for the flights still in other threads' lanes, until no thread flies (a
-  // stopped or failed pool leaves some never done).
+  // After its share: score what is done, claiming each gain set once; while
+  // flights are still in other threads' lanes, form the loop goals of the
+  // gain sets still flying (they need the gains alone), then wait, until no
+  // thread flies (a stopped or failed pool leaves some never done).
   auto score_what_is_done = [&](const std::atomic<int>& flying) {
     for (int idle = 0;; ++idle) {
       const bool pool_over = flying.load() == 0;  // before the scan: then every done flight is seen
@@ -400,6 +478,11 @@ std::vector<GoalEvaluation> PidTuningProblem::EvaluateGoalsInPool(const Eigen::M
         }
       }
       if (!waiting || pool_over) return;
+      if (ahead.FormOne(flights_done, plants)) {
+        loop_scores_ahead_.fetch_add(1);
+        idle = 0;
+        continue;
+      }
       // A flight takes milliseconds: after a few rounds, nap instead of
       // spinning, so that a shared core (gnuplot, another job) gets the time.
       if (idle < 64) {

@@ -31,6 +31,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -167,6 +168,18 @@ class PidTuningProblem final : public solvers::Problem {
   /// worst over plants) into e->goal_values; nothing when the evaluation
   /// diverged or there are no loop goals.
   void ScoreLoopGoals(const Eigen::VectorXd& gains, GoalEvaluation* e) const;
+  /// The loop goals' values of `gains` alone, per plant's analyser in order
+  /// (values per goal, the others 0); nullopt where an analysis failed (the
+  /// loop goals are then unmeasured). A function of the gains, not of any
+  /// flight: ScoreLoopGoals is ApplyLoopScores(LoopScores(gains)), and
+  /// EvaluateGoalsBatch's threads form it while the flights still fly.
+  using LoopScoreList = std::optional<std::vector<Eigen::VectorXd>>;
+  LoopScoreList LoopScores(const Eigen::VectorXd& gains) const;
+  /// Folds them into e->goal_values as ScoreLoopGoals does (nothing where
+  /// e diverged or there are no loop goals).
+  void ApplyLoopScores(const LoopScoreList& scores, GoalEvaluation* e) const;
+  /// Whether any goal is a loop goal.
+  bool HasLoopGoals() const { return !analysers_.empty(); }
   /// The linearised loop of plant case `plant` (sera analyze's); throws
   /// std::invalid_argument where it cannot be linearised (actuator lag).
   ClosedLoopAnalyser MakeAnalyser(int plant) const;
@@ -189,6 +202,10 @@ class PidTuningProblem final : public solvers::Problem {
   const PlantCase& plant(int i) const { return plants_.at(i); }
   /// Evaluations whose simulation diverged on some plant since construction (thread-safe).
   std::int64_t diverged_evaluations() const { return diverged_.load(); }
+  /// Gain sets whose loop goals a thread formed while their flights still
+  /// flew (EvaluateGoalsBatch, 2 threads or more), so far: a statistic of
+  /// the schedule; no value depends on it.
+  std::int64_t loop_scores_formed_ahead() const { return loop_scores_ahead_.load(); }
   const ClosedLoopSimulator& simulator() const { return plants_.front().simulator; }
   const CascadedPidOptions& controller_options() const { return controller_options_; }
 
@@ -208,8 +225,9 @@ class PidTuningProblem final : public solvers::Problem {
                         const std::function<void(const std::atomic<int>&)>& then) const;
   // EvaluateGoalsBatch where every plant flies in lanes: each thread flies its
   // share of the pool, then combines and scores (loop goals too) the gain sets
-  // whose flights are all done, so that a thread whose lanes empty first
-  // scores while the others end their flights.
+  // whose flights are all done, and forms the loop goals of those still
+  // flying, so that a thread whose lanes empty first works while the others
+  // end their flights.
   std::vector<GoalEvaluation> EvaluateGoalsInPool(const Eigen::MatrixXd& x, int threads, bool keep_trajectories) const;
   // The controller of one evaluation on plant case `plant`.
   std::unique_ptr<CascadedPidController> MakeController(const Eigen::VectorXd& gains, int plant) const;
@@ -228,6 +246,7 @@ class PidTuningProblem final : public solvers::Problem {
   int lanes_;
   bool lanes_chosen_ = false;  // by the config or set_lanes, not the default
   mutable std::atomic<std::int64_t> diverged_{0};
+  mutable std::atomic<std::int64_t> loop_scores_ahead_{0};
 };
 
 }  // namespace sera::tuning

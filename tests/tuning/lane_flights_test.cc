@@ -410,6 +410,18 @@ TEST(LaneFlights, TheTuningBatchGivesTheSameObjectivesWithLanesAndWithout) {
   EXPECT_THROW(problem.set_lanes(65), std::invalid_argument);
 }
 
+// The seed's goals and a hard poles goal (spectral radius at most 0.9999).
+PidTuningOptions SeedGoalsWithPoles() {
+  PidTuningOptions options;
+  options.goals = SeedGoals(false);
+  TuningGoal poles;
+  poles.type = GoalType::kPoles;
+  poles.hard = true;
+  poles.max_spectral_radius = 0.9999;
+  options.goals.push_back(poles);
+  return options;
+}
+
 // The goals of a batch scored as its flights end (EvaluateGoalsInPool: the
 // pool, then each thread combining and scoring the gain sets whose flights
 // are done, loop goals too) equal those of one-at-a-time flights scored
@@ -417,18 +429,12 @@ TEST(LaneFlights, TheTuningBatchGivesTheSameObjectivesWithLanesAndWithout) {
 // and 16 lanes on 1 and 2 threads.
 TEST(LaneFlights, GoalsScoredAsFlightsEndAreThoseScoredAfterTheBatch) {
   const Case light = MakeCase(3, 0.0, 4.0), heavy = MakeCase(3, 0.15, 4.0);
-  PidTuningOptions options;
-  options.goals = SeedGoals(false);
-  TuningGoal poles;
-  poles.type = GoalType::kPoles;
-  poles.hard = true;
-  poles.max_spectral_radius = 0.9999;
+  PidTuningOptions options = SeedGoalsWithPoles();
   TuningGoal margins;
   margins.type = GoalType::kMargins;
   margins.hard = true;
   margins.gain_margin_db = 3.0;
   margins.phase_margin_rad = 0.35;
-  options.goals.push_back(poles);
   options.goals.push_back(margins);
   std::vector<PlantCase> plants = {{"light", light.simulator, light.params}, {"heavy", heavy.simulator, light.params}};
   PidTuningProblem problem(plants, {}, options);
@@ -454,6 +460,43 @@ TEST(LaneFlights, GoalsScoredAsFlightsEndAreThoseScoredAfterTheBatch) {
         for (int p = 0; p < 2; ++p) ExpectSameResult(pooled[k].runs[p], after[k].runs[p]);
       }
     }
+}
+
+// A thread whose flights are done forms the loop goals of the gain sets
+// still flying in another thread's lanes (they need the gains alone): one
+// gain set that flies on for 12 s while the others diverge at once, in one
+// lane per thread on two threads. The goals equal those scored after the
+// batch, and the loop goals were formed ahead. (Whether the second thread
+// runs while the first flies is the scheduler's: under load it may not, so
+// the batch is flown until it has, at most 40 times.)
+TEST(LaneFlights, LoopGoalsFormedWhileTheirFlightsFlyAreThoseScoredAfter) {
+  const Case light = MakeCase(3, 0.0, 12.0);
+  const PidTuningOptions options = SeedGoalsWithPoles();
+  std::vector<PlantCase> plants = {{"light", light.simulator, light.params}};
+  PidTuningProblem problem(plants, {}, options);
+  const Eigen::MatrixXd panel = PanelColumns(GainPanel(3, 21));
+  problem.set_lanes(0);
+  const std::vector<GoalEvaluation> alone = problem.EvaluateGoalsBatch(panel, 1, false);
+  std::vector<Eigen::Index> columns;  // the first that completes, then three that diverge
+  for (size_t k = 0; k < alone.size() && columns.empty(); ++k)
+    if (!alone[k].diverged) columns.push_back(static_cast<Eigen::Index>(k));
+  for (size_t k = 0; k < alone.size() && columns.size() < 4; ++k)
+    if (alone[k].diverged) columns.push_back(static_cast<Eigen::Index>(k));
+  ASSERT_EQ(columns.size(), 4u);
+  Eigen::MatrixXd x(panel.rows(), 4);
+  for (int j = 0; j < 4; ++j) x.col(j) = panel.col(columns[j]);
+  problem.set_lanes(1);
+  ASSERT_EQ(problem.loop_scores_formed_ahead(), 0);
+  for (int repeat = 0; repeat < 40 && problem.loop_scores_formed_ahead() == 0; ++repeat) {
+    const std::vector<GoalEvaluation> pooled = problem.EvaluateGoalsBatch(x, 2, false);
+    for (int j = 0; j < 4; ++j) {
+      const GoalEvaluation& a = alone[static_cast<size_t>(columns[j])];
+      EXPECT_EQ(pooled[j].diverged, a.diverged);
+      EXPECT_TRUE(pooled[j].goal_values == a.goal_values) << pooled[j].goal_values.transpose() << "\n"
+                                                          << a.goal_values.transpose();
+    }
+  }
+  EXPECT_GT(problem.loop_scores_formed_ahead(), 0);
 }
 
 TEST(LaneFlights, ThePoolGivesOneAtATimesResultsForAnyLaneAndThreadCount) {
