@@ -26,6 +26,7 @@
 #include <chrono>
 #include <iostream>
 #include <mutex>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -222,6 +223,10 @@ nlohmann::json ReplayAll(const toolbox::SimulationConfig& config, const tuning::
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc > 1 && std::string(argv[1]) == "--help") {
+    std::cout << "usage: bench_generations [threads=2] [repeats=3]\n";
+    return 0;
+  }
   const int threads = static_cast<int>(bench::Argument(argc, argv, 1, 2, 2, 64));
   const int repeats = static_cast<int>(bench::Argument(argc, argv, 2, 3, 1, 20));
   const toolbox::SimulationConfig config = toolbox::DefaultSimulationConfig();
