@@ -110,6 +110,10 @@ inline __attribute__((always_inline)) void StagePointsOf(int n, int L, int count
                                                          const double* const* k, const double* a, const double* h,
                                                          double* point) {
   const int L8 = std::min(L - L % 8, (count + 7) / 8 * 8);  // whole groups of eight up to count
+  // The terms' arrays in locals: the stores to point could alias k's
+  // entries, so the compiler would load each pointer again for every row.
+  const double* kt[Terms];
+  for (int t = 0; t < Terms; ++t) kt[t] = k[t];
   for (int l = 0; l < L8; l += 8) {
     Lanes8 step, c[Terms];
     std::memcpy(&step, h + l, sizeof step);
@@ -118,7 +122,7 @@ inline __attribute__((always_inline)) void StagePointsOf(int n, int L, int count
       Lanes8 v, kj;
       std::memcpy(&v, x + i * L + l, sizeof v);
       for (int t = 0; t < Terms; ++t) {
-        std::memcpy(&kj, k[t] + i * L + l, sizeof kj);
+        std::memcpy(&kj, kt[t] + i * L + l, sizeof kj);
         v = v + c[t] * kj;
       }
       std::memcpy(point + i * L + l, &v, sizeof v);
@@ -127,7 +131,7 @@ inline __attribute__((always_inline)) void StagePointsOf(int n, int L, int count
   for (int l = L8; l < count; ++l)
     for (int i = 0; i < n; ++i) {
       double v = x[i * L + l];
-      for (int t = 0; t < Terms; ++t) v += (h[l] * a[t]) * k[t][i * L + l];
+      for (int t = 0; t < Terms; ++t) v += (h[l] * a[t]) * kt[t][i * L + l];
       point[i * L + l] = v;
     }
 }
@@ -157,13 +161,15 @@ SERA_LANE_LOOP void ErrorNorms(int n, int L, int count, int stages, const double
   const int L8 = std::min(L - L % 8, (count + 7) / 8 * 8);
   const Mask8 magnitude = {0x7fffffffffffffffLL, 0x7fffffffffffffffLL, 0x7fffffffffffffffLL, 0x7fffffffffffffffLL,
                            0x7fffffffffffffffLL, 0x7fffffffffffffffLL, 0x7fffffffffffffffLL, 0x7fffffffffffffffLL};
+  const double* ks[7];  // in locals, as StagePointsOf's
+  for (int j = 0; j < stages; ++j) ks[j] = k[j];
   for (int l = 0; l < L8; l += 8) {
     Lanes8 step, norm = {};
     std::memcpy(&step, h + l, sizeof step);
     for (int i = 0; i < n; ++i) {
       Lanes8 sum = {}, kj;  // 0.0 + e_0 k_0 + ...
       for (int j = 0; j < stages; ++j) {
-        std::memcpy(&kj, k[j] + i * L + l, sizeof kj);
+        std::memcpy(&kj, ks[j] + i * L + l, sizeof kj);
         sum = sum + e[j] * kj;
       }
       Lanes8 xi, pi;
