@@ -80,13 +80,14 @@ class RecordedProblem final : public solvers::Problem {
 
 // One replay of a batch on `threads` fliers: each flier's end, in seconds
 // from the start, in increasing order (the last is the batch's wall time),
-// and the fliers' ticks together.
+// the fliers' ticks together, and the flights' lane evaluations (all of
+// them, the longest flight's; the same in every replay, bit-identical).
 struct Flown {
   std::vector<double> ends;
-  long ticks = 0;
+  long ticks = 0, work = 0, longest = 0;
 };
 Flown FlyOnThreads(const toolbox::SimulationConfig& config, const tuning::PidTuningProblem& problem,
-                                 const Eigen::MatrixXd& x, int threads, int lanes) {
+                   const Eigen::MatrixXd& x, int threads, int lanes) {
   const int count = static_cast<int>(x.cols());
   tuning::LaneFlights::Pool pool(count);
   std::vector<tuning::SimulationResult> results(count);
@@ -107,7 +108,10 @@ Flown FlyOnThreads(const toolbox::SimulationConfig& config, const tuning::PidTun
   fly(0, t0);
   for (std::thread& t : others) t.join();
   std::sort(ends.begin(), ends.end());
-  return {ends, ticks.load()};
+  Flown flown{ends, ticks.load()};
+  for (const tuning::SimulationResult& r : results)
+    flown.work += r.derivative_evaluations, flown.longest = std::max(flown.longest, r.derivative_evaluations);
+  return flown;
 }
 
 struct Generation {
@@ -121,12 +125,12 @@ struct Generation {
 Generation Replay(const toolbox::SimulationConfig& config, const tuning::PidTuningProblem& problem,
                   const Eigen::MatrixXd& x, int threads, int repeats) {
   Generation g;
-  for (const tuning::SimulationResult& r : problem.SimulateBatch(x, 1, false))
-    g.work += r.derivative_evaluations, g.longest = std::max(g.longest, r.derivative_evaluations);
   const int count = static_cast<int>(x.cols());
   const int lanes_1 = problem.LanesPerThread(count, 1), lanes_t = problem.LanesPerThread(count, threads);
   for (int r = 0; r < repeats; ++r) {
-    g.one.push_back(FlyOnThreads(config, problem, x, 1, lanes_1).ends.back());
+    const Flown one = FlyOnThreads(config, problem, x, 1, lanes_1);
+    g.one.push_back(one.ends.back());
+    g.work = one.work, g.longest = one.longest;
     const Flown fewer = FlyOnThreads(config, problem, x, 1, lanes_t);
     g.one_in_fewer.push_back(fewer.ends.back());
     const Flown flown = FlyOnThreads(config, problem, x, threads, lanes_t);
