@@ -89,6 +89,8 @@ class Problem {
   /// When it is set mid-batch, EvaluateBatch throws EvaluationStopped and
   /// the batch's results are discarded.
   void SetStopFlag(const std::atomic<bool>* flag) const { stop_flag_.store(flag, std::memory_order_relaxed); }
+  /// The flag set, for a problem that hands its batches on to another.
+  const std::atomic<bool>* StopFlag() const { return stop_flag_.load(std::memory_order_relaxed); }
   bool StopRequested() const {
     const std::atomic<bool>* flag = stop_flag_.load(std::memory_order_relaxed);
     return flag != nullptr && flag->load(std::memory_order_relaxed);

@@ -522,16 +522,23 @@ std::vector<GoalEvaluation> PidTuningProblem::EvaluateGoalsBatch(const Eigen::Ma
 
 void PidTuningProblem::EvaluateBatch(const Eigen::MatrixXd& x, int num_threads, Eigen::MatrixXd* f,
                                      Eigen::MatrixXd* g, std::vector<std::uint8_t>* ok) const {
+  std::vector<GoalEvaluation> evaluations;
+  EvaluateBatch(x, num_threads, f, g, ok, &evaluations);
+}
+
+void PidTuningProblem::EvaluateBatch(const Eigen::MatrixXd& x, int num_threads, Eigen::MatrixXd* f,
+                                     Eigen::MatrixXd* g, std::vector<std::uint8_t>* ok,
+                                     std::vector<GoalEvaluation>* evaluations) const {
   const int count = static_cast<int>(x.cols());
   f->resize(NumObjectives(), count);
   g->resize(NumInequalityConstraints(), count);
   ok->assign(count, 0);
-  const std::vector<GoalEvaluation> evaluations = EvaluateGoalsBatch(x, num_threads, false);
+  *evaluations = EvaluateGoalsBatch(x, num_threads, false);
   for (int k = 0; k < count; ++k) {
-    if (evaluations[k].diverged) ++diverged_;
+    if ((*evaluations)[k].diverged) ++diverged_;
     auto fk = f->col(k);
     auto gk = g->col(k);
-    Score(evaluations[k], fk, gk);
+    Score((*evaluations)[k], fk, gk);
     (*ok)[k] = fk.allFinite() && gk.allFinite() ? 1 : 0;
   }
 }

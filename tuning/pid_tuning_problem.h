@@ -124,6 +124,10 @@ class PidTuningProblem final : public solvers::Problem {
   /// not depend on num_threads.
   void EvaluateBatch(const Eigen::MatrixXd& x, int num_threads, Eigen::MatrixXd* f, Eigen::MatrixXd* g,
                      std::vector<std::uint8_t>* ok) const override;
+  /// The same, handing back each column's evaluation (without trajectories)
+  /// in *evaluations, so that a caller need not fly it again for its metrics.
+  void EvaluateBatch(const Eigen::MatrixXd& x, int num_threads, Eigen::MatrixXd* f, Eigen::MatrixXd* g,
+                     std::vector<std::uint8_t>* ok, std::vector<GoalEvaluation>* evaluations) const;
 
   /// The simulation of plant case `plant` behind one evaluation (for reports).
   SimulationResult Simulate(const Eigen::VectorXd& gains, int plant = 0) const;

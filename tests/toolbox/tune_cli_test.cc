@@ -74,7 +74,7 @@ TEST(SeraTune, WritesFrontSummaryAndPlots) {
   const auto& spent = summary["wall_time_breakdown_s"];
   EXPECT_GT(spent["nsga2_evaluations"].get<double>(), 0.0);
   EXPECT_GT(spent["reference_and_manual_set_flights"].get<double>(), 0.0);
-  EXPECT_GT(spent["front_reflight"].get<double>(), 0.0);
+  EXPECT_GT(spent["front_rows_and_knee_flight"].get<double>(), 0.0);
   EXPECT_LE(spent["nsga2_evaluations"].get<double>() + spent["nsga2_observers_progress_checkpoints"].get<double>(),
             summary["wall_time_s"].get<double>());
   EXPECT_GE(spent["nsga2_selection_sorting_variation"].get<double>(), 0.0);
@@ -105,11 +105,32 @@ TEST(SeraTune, SummaryRecordsEveryLinkOfTheArm) {
   EXPECT_EQ(plant["link_masses_kg"], nlohmann::json({0.1, 0.12, 0.14}));
 }
 
+// summary.json without what depends on the machine or the thread count: the
+// timings and the thread count itself.
+nlohmann::json WithoutTimings(nlohmann::json json) {
+  if (json.is_array()) {
+    for (auto& v : json) v = WithoutTimings(v);
+  } else if (json.is_object()) {
+    nlohmann::json kept = nlohmann::json::object();
+    for (auto& [key, value] : json.items()) {
+      const bool timing = key.find("wall_time") != std::string::npos || key == "threads" || key == "num_threads";
+      if (!timing) kept[key] = WithoutTimings(value);
+    }
+    return kept;
+  }
+  return json;
+}
+
 TEST(SeraTune, FrontIsIdenticalForOneAndTwoThreads) {
   const std::string one = Scratch("tune_t1"), two = Scratch("tune_t2");
   ASSERT_EQ(Sera("tune --config " + ShortConfig() + " --quiet --threads 1 --seed 7 --out " + one).exit_code, 0);
   ASSERT_EQ(Sera("tune --config " + ShortConfig() + " --quiet --threads 2 --seed 7 --out " + two).exit_code, 0);
   EXPECT_EQ(ReadText(one + "/pareto.csv"), ReadText(two + "/pareto.csv"));
+  // The rest of the summary too: the front's linearised stability, the
+  // held-out check and the named sets are flown or analysed on every thread.
+  const nlohmann::json summary_one = WithoutTimings(nlohmann::json::parse(ReadText(one + "/summary.json")));
+  ASSERT_TRUE(summary_one.contains("front_rows_meeting_hard_goals"));
+  EXPECT_EQ(summary_one, WithoutTimings(nlohmann::json::parse(ReadText(two + "/summary.json"))));
   const std::string other = Scratch("tune_s8");
   ASSERT_EQ(Sera("tune --config " + ShortConfig() + " --quiet --threads 2 --seed 8 --out " + other).exit_code, 0);
   EXPECT_NE(ReadText(one + "/pareto.csv"), ReadText(other + "/pareto.csv"));

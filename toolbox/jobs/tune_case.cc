@@ -3,6 +3,7 @@
 #include "sera/tuning/closed_loop_analysis.h"
 
 #include "sera/toolbox/jobs/validate_front.h"
+#include "sera/toolbox/jobs/remembered_evaluations.h"
 
 #include <algorithm>
 #include <chrono>
@@ -398,16 +399,26 @@ Nsga2RunSpec TuneRunSpec(const SimulationConfig& config, const TuneCaseSettings&
 
 namespace {
 
-// Every front row re-flown for its metrics (a front is at most one
-// population), without trajectories: only the knee's are drawn (FlyKnee).
-void FlyFront(const TuneCaseSettings& settings, TuneCaseResult& result) {
+// Every front row scored from its evaluation in the run (without
+// trajectories: only the knee's are drawn, FlyKnee). Rows this session did
+// not evaluate, a resumed run's first population, are flown again: the
+// same flights, so the same values.
+void ScoreFront(const TuneCaseSettings& settings, const RememberedEvaluations& remembered, TuneCaseResult& result) {
   const tuning::PidTuningProblem& problem = *result.problem;
   const std::vector<solvers::Solution>& solutions = result.summary.solutions;
-  Eigen::MatrixXd x(problem.NumVariables(), solutions.size());
-  for (size_t k = 0; k < solutions.size(); ++k) x.col(k) = solutions[k].x;
-  std::vector<tuning::GoalEvaluation> flown = problem.EvaluateGoalsBatch(x, settings.threads, false);
-  for (size_t k = 0; k < flown.size(); ++k)
-    result.front.push_back(Scored(problem, "row " + std::to_string(k), x.col(k), std::move(flown[k])));
+  std::vector<size_t> missing;
+  for (size_t k = 0; k < solutions.size(); ++k)
+    if (!remembered.Find(solutions[k].x)) missing.push_back(k);
+  Eigen::MatrixXd x(problem.NumVariables(), static_cast<Eigen::Index>(missing.size()));
+  for (size_t j = 0; j < missing.size(); ++j) x.col(static_cast<Eigen::Index>(j)) = solutions[missing[j]].x;
+  std::vector<tuning::GoalEvaluation> flown;
+  if (!missing.empty()) flown = problem.EvaluateGoalsBatch(x, settings.threads, false);
+  result.front_rows_flown_again = static_cast<int>(missing.size());
+  for (size_t k = 0, j = 0; k < solutions.size(); ++k) {
+    const tuning::GoalEvaluation* kept = remembered.Find(solutions[k].x);
+    tuning::GoalEvaluation e = kept ? *kept : std::move(flown[j++]);
+    result.front.push_back(Scored(problem, "row " + std::to_string(k), solutions[k].x, std::move(e)));
+  }
 }
 
 // The knee once more, with its trajectories, for responses.png (the same
@@ -487,13 +498,15 @@ TuneCaseResult PrepareTuneCase(const SimulationConfig& config, const TuneCaseSet
 void ComputeTuneCase(const TuneCaseSettings& settings, Nsga2Run& run, TuneCaseResult& result) {
   std::vector<solvers::Nsga2Observer*> observers;
   if (settings.make_observers) observers = settings.make_observers(*result.problem);
-  result.summary = run.Solve(*result.problem, observers);
+  RememberedEvaluations remembered(*result.problem);
+  observers.push_back(&remembered);
+  result.summary = run.Solve(remembered, observers);
   // Constraint 0 is divergence: NSGA-II's count of g_0 > 0 travels in the
   // checkpoint, so a resumed run reports what an uninterrupted one would.
   const auto& violating = result.summary.violating_evaluations;
   result.diverged_evaluations = violating.empty() ? result.problem->diverged_evaluations() : violating[0];
   result.front_flights_wall_time_s = WallSeconds([&] {
-    FlyFront(settings, result);
+    ScoreFront(settings, remembered, result);
     ChoosePoints(result);
     FlyKnee(result);
   });
@@ -505,7 +518,7 @@ void ComputeTuneCase(const TuneCaseSettings& settings, Nsga2Run& run, TuneCaseRe
   result.out_dir = run.out_dir();
 }
 
-void ScoreLinearStability(TuneCaseResult& result) {
+void ScoreLinearStability(TuneCaseResult& result, int threads) {
   const tuning::PidTuningProblem& problem = *result.problem;
   std::vector<tuning::ClosedLoopAnalyser> analysers;
   try {
@@ -513,7 +526,12 @@ void ScoreLinearStability(TuneCaseResult& result) {
   } catch (const std::invalid_argument&) {
     return;  // actuator lag: not in the linear model, stability unknown
   }
-  for (ScoredGains& s : result.front) {
+  // Row by row on every thread: each row's value is its own (the analysers
+  // are const and shared, as the loop goals' are during a tune).
+  const int rows = static_cast<int>(result.front.size());
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads) if (threads != 1)
+  for (int k = 0; k < rows; ++k) {
+    ScoredGains& s = result.front[k];
     double rho = 0.0;
     try {
       for (const tuning::ClosedLoopAnalyser& a : analysers)
@@ -555,7 +573,8 @@ TuneCaseResult TuneCase(const SimulationConfig& config, const TuneCaseSettings& 
   const bool stopped = settings.stop_requested && settings.stop_requested->load();
   if (settings.validate_held_out && !result.front.empty() && !stopped)
     result.held_out_wall_time_s = WallSeconds([&] { CheckHeldOut(config, settings, result); });
-  if (!stopped) result.linear_stability_wall_time_s = WallSeconds([&] { ScoreLinearStability(result); });
+  if (!stopped)
+    result.linear_stability_wall_time_s = WallSeconds([&] { ScoreLinearStability(result, result.threads); });
   WriteTuneCase(config, result, &plots);
   result.checkpoint_error = run.CheckpointError();
   return result;

@@ -75,8 +75,9 @@ struct TuneCaseResult {
   solvers::Nsga2Options nsga2;  ///< the options NSGA-II ran with (warm start and reference included)
   int threads = 0;
   /// Wall time (s) of this session's parts beside the solver's: the
-  /// reference and manual sets' flights before it; the front's re-flight,
-  /// the held-out check and the linearised stability of the front after it
+  /// reference and manual sets' flights before it; the front's rows scored
+  /// (from the run's flights) and the knee flown with its trajectories, the
+  /// held-out check and the linearised stability of the front after it
   /// (summary.json's wall_time_breakdown_s).
   double reference_flights_wall_time_s = 0.0;
   double front_flights_wall_time_s = 0.0;
@@ -120,6 +121,9 @@ struct TuneCaseResult {
   /// every hard goal on every built-in held-out maneuver, of held_out_rows,
   /// over held_out_scenarios scenarios; -1 when not validated.
   int held_out_holding_up = -1;
+  /// Front rows whose flights the run had not kept, flown again after it
+  /// for their metrics: 0 unless resumed (its first population's rows).
+  int front_rows_flown_again = 0;
   int held_out_rows = 0;
   int held_out_scenarios = 0;
   /// Not empty when a checkpoint write failed (the results were written all the same).
@@ -160,13 +164,14 @@ solvers::Nsga2Options TuneNsga2Options(const SimulationConfig& config, int threa
 /// folder `out` with prefix "tune"); constructing the Nsga2Run claims both.
 Nsga2RunSpec TuneRunSpec(const SimulationConfig& config, const TuneCaseSettings& settings,
                          const TuneCaseResult& prepared, const std::string& out);
-/// Step 3: runs NSGA-II, re-flies the front, picks A, B and the knee and
+/// Step 3: runs NSGA-II, scores the front, picks A, B and the knee and
 /// describes the rows; writes nothing but the run's checkpoint.
 void ComputeTuneCase(const TuneCaseSettings& settings, Nsga2Run& run, TuneCaseResult& result);
 /// The flight cases whose linearised loop ScoreLinearStability analyses.
 inline constexpr int kStabilityCases = 8;
-/// Sets every front row's spectral_radius (sera analyze's linearisation).
-void ScoreLinearStability(TuneCaseResult& result);
+/// Sets every front row's spectral_radius (sera analyze's linearisation),
+/// rows shared among `threads` (the values do not depend on it).
+void ScoreLinearStability(TuneCaseResult& result, int threads);
 /// Step 4: writes config.yaml, pareto.csv, summary.json and the plots into
 /// result.out_dir; records in result whether the plots were drawn. With
 /// plots from DrawTunePlotsInBackground, it waits for those instead of

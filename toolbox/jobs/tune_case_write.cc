@@ -202,7 +202,7 @@ nlohmann::json SummaryJson(const SimulationConfig& config, const TuneCaseResult&
       {"nsga2_evaluations", summary.evaluation_wall_time_s},
       {"nsga2_selection_sorting_variation", selection_s},
       {"nsga2_observers_progress_checkpoints", summary.observer_wall_time_s},
-      {"front_reflight", result.front_flights_wall_time_s},
+      {"front_rows_and_knee_flight", result.front_flights_wall_time_s},
       {"held_out_check", result.held_out_wall_time_s},
       {"linear_stability", result.linear_stability_wall_time_s},
       {"note", "this session: the three nsga2_ parts add up to wall_time_s (the solver's time); the flights before "
@@ -215,6 +215,12 @@ nlohmann::json SummaryJson(const SimulationConfig& config, const TuneCaseResult&
   for (size_t k = 0; k < result.front.size(); ++k)
     if (result.front[k].linearly_unstable()) unstable.push_back(k);
   json["linearised_unstable_rows"] = unstable;
+  json["held_out"] = nlohmann::json(nullptr);  // not flown (a study's case, a stopped run, an empty front)
+  if (result.held_out_holding_up >= 0)
+    json["held_out"] = {{"rows_meeting_every_hard_goal_on_all", result.held_out_holding_up},
+                        {"rows", result.held_out_rows},
+                        {"maneuvers", result.held_out_scenarios},
+                        {"detail", "sera validate --run <this folder> flies them again and writes each row's goals"}};
   json["points_chosen_among"] = result.chosen_among_feasible ? "rows meeting every hard goal" : "rows that fly (none meets every hard goal)";
   json["hypervolume_reference_point"] = VectorJson(result.hypervolume_reference);
   json["hypervolume_reference_rule"] = result.hypervolume_reference_rule;
