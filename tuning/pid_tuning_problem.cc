@@ -334,36 +334,43 @@ int PidTuningProblem::LanesPerThread(int flights, int threads) const {
   return std::min(most, std::max(width, share - share % width));
 }
 
-void PidTuningProblem::FlyPoolOnThreads(const Eigen::MatrixXd& x, int threads, bool keep_trajectories,
-                                        const std::vector<int>& cases,
-                                        std::vector<std::vector<SimulationResult>>* flown,
-                                        const std::function<void(int)>& done,
-                                        const std::function<void(const std::atomic<int>&)>& then) const {
-  // One pool per plant, drained plant after plant by every thread's lanes:
-  // a lane that frees takes the next waiting flight, whichever thread it
-  // belongs to. Every flight's result is the same in any lane and batch
-  // (bit-identical to one at a time), so the schedule changes timing only.
-  const int count = static_cast<int>(x.cols());
-  const int lanes = LanesPerThread(count, threads);
-  flown->assign(cases.size(), std::vector<SimulationResult>(count));
-  std::vector<std::unique_ptr<LaneFlights::Pool>> pools;
-  for (size_t c = 0; c < cases.size(); ++c)
-    pools.push_back(std::make_unique<LaneFlights::Pool>(count, [this] { return StopRequested(); }));
+void PidTuningProblem::FlySharesOnThreads(const std::vector<PoolShare>& shares, int threads, int lanes,
+                                          bool keep_trajectories,
+                                          const std::function<void(const std::atomic<int>&)>& then) {
+  // One pool per share's case, drained share after share and case after
+  // case by every thread's lanes: a lane that frees takes the next waiting
+  // flight, whichever thread it belongs to, and a thread whose pool is empty
+  // goes on to the next. Every flight's result is the same in any lane and
+  // batch (bit-identical to one at a time), so the schedule changes timing only.
+  std::vector<std::vector<std::unique_ptr<LaneFlights::Pool>>> pools(shares.size());
+  for (size_t s = 0; s < shares.size(); ++s) {
+    const PidTuningProblem* problem = shares[s].problem;
+    shares[s].flown->assign(shares[s].cases.size(), std::vector<SimulationResult>(shares[s].x->cols()));
+    for (size_t c = 0; c < shares[s].cases.size(); ++c)
+      pools[s].push_back(std::make_unique<LaneFlights::Pool>(static_cast<int>(shares[s].x->cols()),
+                                                             [problem] { return problem->StopRequested(); }));
+  }
   std::atomic<int> flying(threads);
   std::vector<std::exception_ptr> errors(threads);
 #pragma omp parallel num_threads(threads) if (threads != 1)
   {
     const int me = omp_get_thread_num();
     try {
-      for (size_t c = 0; c < cases.size(); ++c) {
-        LaneFlights flier(plants_[cases[c]].simulator, lanes, keep_trajectories);
-        flier.FlyPool(*pools[c],
-                      [&](int i) -> std::unique_ptr<Controller> { return MakeController(x.col(i), cases[c]); },
-                      &(*flown)[c], done);
+      for (size_t s = 0; s < shares.size(); ++s) {
+        const PoolShare& share = shares[s];
+        for (size_t c = 0; c < share.cases.size(); ++c) {
+          const int plant = share.cases[c];
+          LaneFlights flier(share.problem->plants_[plant].simulator, lanes, keep_trajectories);
+          flier.FlyPool(
+              *pools[s][c],
+              [&](int i) -> std::unique_ptr<Controller> { return share.problem->MakeController(share.x->col(i), plant); },
+              &(*share.flown)[c], share.done);
+        }
       }
     } catch (...) {
       errors[me] = std::current_exception();
-      for (auto& p : pools) p->Close();  // the others stop taking flights
+      for (auto& share_pools : pools)
+        for (auto& p : share_pools) p->Close();  // the others stop taking flights
     }
     flying.fetch_sub(1);
     try {
@@ -379,7 +386,8 @@ void PidTuningProblem::FlyPoolOnThreads(const Eigen::MatrixXd& x, int threads, b
 void PidTuningProblem::SimulatePool(const Eigen::MatrixXd& x, int threads, bool keep_trajectories,
                                     const std::vector<int>& cases, std::vector<SimulationResult>* runs) const {
   std::vector<std::vector<SimulationResult>> flown;
-  FlyPoolOnThreads(x, threads, keep_trajectories, cases, &flown, nullptr, nullptr);
+  FlySharesOnThreads({{this, &x, cases, &flown, nullptr}}, threads, LanesPerThread(static_cast<int>(x.cols()), threads),
+                     keep_trajectories, nullptr);
   const size_t all = static_cast<size_t>(num_plants());
   for (size_t c = 0; c < cases.size(); ++c)
     for (size_t k = 0; k < flown[c].size(); ++k) (*runs)[k * all + cases[c]] = std::move(flown[c][k]);
@@ -440,46 +448,79 @@ class LoopScoresAhead {
   std::vector<PidTuningProblem::LoopScoreList> scores_;
 };
 
+// One problem's gain sets in a pool: their flights' results per plant, and
+// each gain set, once its flights are all done, combined and its loop goals
+// scored, by whichever thread claims it first.
+class PoolScores {
+ public:
+  PoolScores(const PidTuningProblem& problem, const Eigen::MatrixXd& x)
+      : problem_(problem), flights_done_(static_cast<size_t>(x.cols())), scored_(static_cast<size_t>(x.cols())),
+        evaluations_(static_cast<size_t>(x.cols())), ahead_(problem, x) {
+    for (size_t k = 0; k < scored_.size(); ++k) flights_done_[k].store(0), scored_[k].store(false);
+  }
+  std::vector<std::vector<SimulationResult>>* flown() { return &flown_; }
+  void FlightDone(int k) { flights_done_[k].fetch_add(1); }
+  // Scores every gain set whose flights are done and no thread has claimed;
+  // whether some gain set still waits for its flights.
+  bool ScoreWhatIsDone() {
+    bool waiting = false;
+    for (size_t k = 0; k < scored_.size(); ++k) {
+      if (scored_[k].load()) continue;
+      if (flights_done_[k].load() < problem_.num_plants()) {
+        waiting = true;
+      } else if (!scored_[k].exchange(true)) {
+        Score(static_cast<int>(k));
+      }
+    }
+    return waiting;
+  }
+  // The loop goals of one gain set still flying (they need the gains alone);
+  // false when there is none left to form.
+  bool FormOneAhead() { return ahead_.FormOne(flights_done_, problem_.num_plants()); }
+  std::vector<GoalEvaluation> Take() { return std::move(evaluations_); }
+
+ private:
+  void Score(int k) {
+    std::vector<SimulationResult> mine;
+    for (auto& plant : flown_) mine.push_back(std::move(plant[k]));
+    evaluations_[k] = problem_.Combine(std::move(mine));
+    if (problem_.HasLoopGoals() && !evaluations_[k].diverged) problem_.ApplyLoopScores(ahead_.Get(k), &evaluations_[k]);
+  }
+  const PidTuningProblem& problem_;
+  std::vector<std::vector<SimulationResult>> flown_;
+  std::vector<std::atomic<int>> flights_done_;
+  std::vector<std::atomic<bool>> scored_;
+  std::vector<GoalEvaluation> evaluations_;
+  LoopScoresAhead ahead_;
+};
+
 }  // namespace
 
-std::vector<GoalEvaluation> PidTuningProblem::EvaluateGoalsInPool(const Eigen::MatrixXd& x, int threads,
-                                                                  bool keep_trajectories) const {
-  const int count = static_cast<int>(x.cols());
-  const int plants = num_plants();
-  std::vector<int> cases(plants);
-  for (int p = 0; p < plants; ++p) cases[p] = p;
-  std::vector<std::vector<SimulationResult>> flown;
-  std::vector<std::atomic<int>> flights_done(count);
-  std::vector<std::atomic<bool>> scored(count);
-  for (int k = 0; k < count; ++k) flights_done[k].store(0), scored[k].store(false);
-  std::vector<GoalEvaluation> evaluations(count);
-  LoopScoresAhead ahead(*this, x);
-  // Gain set k, once its flights are all done: its runs combined, its loop goals scored.
-  auto score = [&](int k) {
-    std::vector<SimulationResult> mine;
-    for (int p = 0; p < plants; ++p) mine.push_back(std::move(flown[p][k]));
-    evaluations[k] = Combine(std::move(mine));
-    if (HasLoopGoals() && !evaluations[k].diverged) ApplyLoopScores(ahead.Get(k), &evaluations[k]);
-  };
-  // After its share: score what is done, claiming each gain set once; while
-  // flights are still in other threads' lanes, form the loop goals of the
-  // gain sets still flying (they need the gains alone), then wait, until no
-  // thread flies (a stopped or failed pool leaves some never done).
+std::vector<std::vector<GoalEvaluation>> PidTuningProblem::EvaluateGoalsInOnePool(
+    const std::vector<const PidTuningProblem*>& problems, const Eigen::MatrixXd& x, int threads,
+    bool keep_trajectories) {
+  std::vector<std::unique_ptr<PoolScores>> scores;
+  std::vector<PoolShare> shares;
+  for (const PidTuningProblem* problem : problems) {
+    scores.push_back(std::make_unique<PoolScores>(*problem, x));
+    std::vector<int> cases(problem->num_plants());
+    for (int p = 0; p < problem->num_plants(); ++p) cases[p] = p;
+    PoolScores* mine = scores.back().get();
+    shares.push_back({problem, &x, cases, mine->flown(), [mine](int k) { mine->FlightDone(k); }});
+  }
+  // After its shares: score what is done; while flights are still in other
+  // threads' lanes, form the loop goals of the gain sets still flying, then
+  // wait, until no thread flies (a stopped or failed pool leaves some never done).
   auto score_what_is_done = [&](const std::atomic<int>& flying) {
     for (int idle = 0;; ++idle) {
       const bool pool_over = flying.load() == 0;  // before the scan: then every done flight is seen
       bool waiting = false;
-      for (int k = 0; k < count; ++k) {
-        if (scored[k].load()) continue;
-        if (flights_done[k].load() < plants) {
-          waiting = true;
-        } else if (!scored[k].exchange(true)) {
-          score(k);
-        }
-      }
+      for (auto& s : scores) waiting = s->ScoreWhatIsDone() || waiting;
       if (!waiting || pool_over) return;
-      if (ahead.FormOne(flights_done, plants)) {
-        loop_scores_ahead_.fetch_add(1);
+      bool formed = false;
+      for (size_t i = 0; i < scores.size() && !formed; ++i)
+        if (scores[i]->FormOneAhead()) formed = true, problems[i]->loop_scores_ahead_.fetch_add(1);
+      if (formed) {
         idle = 0;
         continue;
       }
@@ -492,9 +533,25 @@ std::vector<GoalEvaluation> PidTuningProblem::EvaluateGoalsInPool(const Eigen::M
       }
     }
   };
-  FlyPoolOnThreads(x, threads, keep_trajectories, cases, &flown, [&](int k) { flights_done[k].fetch_add(1); },
-                   score_what_is_done);
-  if (StopRequested()) throw solvers::EvaluationStopped();
+  const int lanes = problems.front()->LanesPerThread(static_cast<int>(x.cols()), threads);
+  FlySharesOnThreads(shares, threads, lanes, keep_trajectories, score_what_is_done);
+  std::vector<std::vector<GoalEvaluation>> evaluations;
+  for (size_t i = 0; i < problems.size(); ++i) {
+    if (problems[i]->StopRequested()) throw solvers::EvaluationStopped();
+    evaluations.push_back(scores[i]->Take());
+  }
+  return evaluations;
+}
+
+std::vector<std::vector<GoalEvaluation>> PidTuningProblem::EvaluateGoalsOfEach(
+    const std::vector<const PidTuningProblem*>& problems, const Eigen::MatrixXd& x, int num_threads) {
+  bool all_in_lanes = true;
+  for (const PidTuningProblem* problem : problems)
+    for (int p = 0; p < problem->num_plants(); ++p) all_in_lanes = all_in_lanes && problem->FliesInLanes(p);
+  const int threads = num_threads > 0 ? num_threads : omp_get_max_threads();
+  if (all_in_lanes && !problems.empty()) return EvaluateGoalsInOnePool(problems, x, threads, false);
+  std::vector<std::vector<GoalEvaluation>> evaluations;
+  for (const PidTuningProblem* problem : problems) evaluations.push_back(problem->EvaluateGoalsBatch(x, threads, false));
   return evaluations;
 }
 
@@ -505,7 +562,7 @@ std::vector<GoalEvaluation> PidTuningProblem::EvaluateGoalsBatch(const Eigen::Ma
   bool all_in_lanes = true;
   for (int p = 0; p < plants; ++p) all_in_lanes = all_in_lanes && FliesInLanes(p);
   const int threads = num_threads > 0 ? num_threads : omp_get_max_threads();
-  if (all_in_lanes) return EvaluateGoalsInPool(x, threads, keep_trajectories);
+  if (all_in_lanes) return std::move(EvaluateGoalsInOnePool({this}, x, threads, keep_trajectories).front());
   std::vector<SimulationResult> runs = SimulateBatch(x, num_threads, keep_trajectories);
   std::vector<GoalEvaluation> evaluations;
   for (int k = 0; k < count; ++k) {

@@ -140,6 +140,12 @@ class PidTuningProblem final : public solvers::Problem {
   /// keep_trajectories the runs keep their metrics only.
   std::vector<GoalEvaluation> EvaluateGoalsBatch(const Eigen::MatrixXd& x, int num_threads,
                                                  bool keep_trajectories) const;
+  /// problems[i]->EvaluateGoalsBatch(x, num_threads, false) for every i, the
+  /// same values, flown by one team of threads: a thread whose share of one
+  /// problem's flights is handed out goes on to the next problem's, so no
+  /// thread waits at each problem's end (sera validate's scenarios).
+  static std::vector<std::vector<GoalEvaluation>> EvaluateGoalsOfEach(
+      const std::vector<const PidTuningProblem*>& problems, const Eigen::MatrixXd& x, int num_threads);
   /// Flies every (gain set, plant) pair in one parallel loop, result
   /// [k * num_plants() + p]; in SIMD lanes (LaneFlights) where the plants
   /// support it and lanes() > 0, else one at a time, with the same results.
@@ -220,19 +226,29 @@ class PidTuningProblem final : public solvers::Problem {
   // SimulateBatch in SIMD lanes: every thread's lanes fed from one pool per plant.
   void SimulatePool(const Eigen::MatrixXd& x, int threads, bool keep_trajectories, const std::vector<int>& cases,
                     std::vector<SimulationResult>* runs) const;
-  // Every thread flies its share of the cases' pools into (*flown)[c][k]
-  // (done(k) after flight k, from the thread that flew it), then runs
-  // then(flying), flying the count of threads still flying; the first
-  // exception is rethrown once every thread has ended.
-  void FlyPoolOnThreads(const Eigen::MatrixXd& x, int threads, bool keep_trajectories, const std::vector<int>& cases,
-                        std::vector<std::vector<SimulationResult>>* flown, const std::function<void(int)>& done,
-                        const std::function<void(const std::atomic<int>&)>& then) const;
-  // EvaluateGoalsBatch where every plant flies in lanes: each thread flies its
-  // share of the pool, then combines and scores (loop goals too) the gain sets
-  // whose flights are all done, and forms the loop goals of those still
-  // flying, so that a thread whose lanes empty first works while the others
-  // end their flights.
-  std::vector<GoalEvaluation> EvaluateGoalsInPool(const Eigen::MatrixXd& x, int threads, bool keep_trajectories) const;
+  // One share of a team's pools: `problem`'s cases at the gain sets x,
+  // flight k of case c into (*flown)[c][k], done(k) after it (from the
+  // thread that flew it).
+  struct PoolShare {
+    const PidTuningProblem* problem;
+    const Eigen::MatrixXd* x;
+    std::vector<int> cases;
+    std::vector<std::vector<SimulationResult>>* flown;
+    std::function<void(int)> done;
+  };
+  // Every thread flies its part of each share's pools, in `lanes` lanes,
+  // share after share, then runs then(flying), flying the count of threads
+  // still flying; the first exception is rethrown once every thread has ended.
+  static void FlySharesOnThreads(const std::vector<PoolShare>& shares, int threads, int lanes, bool keep_trajectories,
+                                 const std::function<void(const std::atomic<int>&)>& then);
+  // EvaluateGoalsBatch of each problem, where every plant flies in lanes, as
+  // one team: each thread flies its part of the pools, then combines and
+  // scores (loop goals too) the gain sets whose flights are all done, and
+  // forms the loop goals of those still flying, so that a thread whose lanes
+  // empty first works while the others end their flights.
+  static std::vector<std::vector<GoalEvaluation>> EvaluateGoalsInOnePool(
+      const std::vector<const PidTuningProblem*>& problems, const Eigen::MatrixXd& x, int threads,
+      bool keep_trajectories);
   // The controller of one evaluation on plant case `plant`.
   std::unique_ptr<CascadedPidController> MakeController(const Eigen::VectorXd& gains, int plant) const;
 

@@ -422,7 +422,7 @@ PidTuningOptions SeedGoalsWithPoles() {
   return options;
 }
 
-// The goals of a batch scored as its flights end (EvaluateGoalsInPool: the
+// The goals of a batch scored as its flights end (EvaluateGoalsInOnePool: the
 // pool, then each thread combining and scoring the gain sets whose flights
 // are done, loop goals too) equal those of one-at-a-time flights scored
 // after the batch: two plants, a hard poles goal and a margin goal, in 1, 5
@@ -458,6 +458,44 @@ TEST(LaneFlights, GoalsScoredAsFlightsEndAreThoseScoredAfterTheBatch) {
         EXPECT_EQ(pooled[k].worst_plant, after[k].worst_plant);
         ASSERT_EQ(pooled[k].runs.size(), 2u);
         for (int p = 0; p < 2; ++p) ExpectSameResult(pooled[k].runs[p], after[k].runs[p]);
+      }
+    }
+}
+
+// Several problems' batches flown by one team (EvaluateGoalsOfEach, as sera
+// validate flies its scenarios) give each problem's own batch goals: three
+// problems of other plants and durations, one of two plant cases, a hard
+// poles goal, in 5 and 16 lanes on 1 and 2 threads.
+TEST(LaneFlights, ProblemsFlownByOneTeamGiveEachProblemsOwnGoals) {
+  const Case light = MakeCase(3, 0.0, 4.0), heavy = MakeCase(3, 0.15, 3.0), longer = MakeCase(3, 0.05, 6.0);
+  const PidTuningOptions options = SeedGoalsWithPoles();
+  PidTuningProblem a({{"light", light.simulator, light.params}}, {}, options);
+  PidTuningProblem b({{"heavy", heavy.simulator, light.params}, {"light", light.simulator, light.params}}, {}, options);
+  PidTuningProblem c({{"longer", longer.simulator, light.params}}, {}, options);
+  const std::vector<PidTuningProblem*> problems = {&a, &b, &c};
+  const Eigen::MatrixXd x = PanelColumns(GainPanel(3, 21));
+  std::vector<std::vector<GoalEvaluation>> alone;
+  for (PidTuningProblem* p : problems) {
+    p->set_lanes(0);
+    alone.push_back(p->EvaluateGoalsBatch(x, 1, false));
+  }
+  EXPECT_FALSE(alone[0][0].goal_values == alone[2][0].goal_values);  // the problems' goals differ
+  for (const int lanes : {5, 16})
+    for (const int threads : {1, 2}) {
+      SCOPED_TRACE(std::to_string(lanes) + " lanes, " + std::to_string(threads) + " threads");
+      for (PidTuningProblem* p : problems) p->set_lanes(lanes);
+      const std::vector<std::vector<GoalEvaluation>> team =
+          PidTuningProblem::EvaluateGoalsOfEach({&a, &b, &c}, x, threads);
+      ASSERT_EQ(team.size(), 3u);
+      for (size_t i = 0; i < 3; ++i) {
+        ASSERT_EQ(team[i].size(), alone[i].size());
+        for (size_t k = 0; k < alone[i].size(); ++k) {
+          SCOPED_TRACE("problem " + std::to_string(i) + ", gain set " + std::to_string(k));
+          EXPECT_EQ(team[i][k].diverged, alone[i][k].diverged);
+          EXPECT_TRUE(team[i][k].goal_values == alone[i][k].goal_values);
+          ASSERT_EQ(team[i][k].runs.size(), alone[i][k].runs.size());
+          for (size_t p = 0; p < alone[i][k].runs.size(); ++p) ExpectSameResult(team[i][k].runs[p], alone[i][k].runs[p]);
+        }
       }
     }
 }

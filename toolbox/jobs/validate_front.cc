@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 
@@ -191,30 +192,35 @@ ValidationResult ValidateFront(const SimulationConfig& config, const Eigen::Matr
   }
   std::vector<int> holds(rows.size(), 1);
   v.cells.resize(rows.size() * scenarios.size());
+  // The run's plants and noise settings on each scenario alone, with held-out
+  // seeds; every scenario's flights flown by one team of threads.
+  std::vector<std::shared_ptr<const tuning::PidTuningProblem>> problems;
+  std::vector<const tuning::PidTuningProblem*> flown_by;
   for (size_t s = 0; s < scenarios.size(); ++s) {
     v.scenario_names.push_back(scenarios[s].name.empty() ? "scenario " + std::to_string(s) : scenarios[s].name);
-    // The run's plants and noise settings on this scenario alone, with held-out seeds.
     SimulationConfig c = config;
     c.tuning.scenarios = {scenarios[s]};
     c.tuning.scenarios.front().name = v.scenario_names.back();
     c.tuning.noise_seed = HeldOutNoiseSeed(config.tuning.noise_seed);
-    const tuning::PidTuningProblem problem = MakeTuningProblem(c);
-    if (s == 0) {
-      for (const auto& g : problem.goals()) {
-        v.goal_names.push_back(g.Name());
-        v.goal_hard.push_back(g.hard);
-      }
-    }
-    const std::vector<tuning::GoalEvaluation> evaluations = problem.EvaluateGoalsBatch(x, threads, false);
+    problems.push_back(SharedTuningProblem(c));
+    flown_by.push_back(problems.back().get());
+  }
+  for (const auto& g : problems.front()->goals()) {
+    v.goal_names.push_back(g.Name());
+    v.goal_hard.push_back(g.hard);
+  }
+  const std::vector<std::vector<tuning::GoalEvaluation>> flown =
+      tuning::PidTuningProblem::EvaluateGoalsOfEach(flown_by, x, threads);
+  for (size_t s = 0; s < scenarios.size(); ++s) {
     for (size_t k = 0; k < rows.size(); ++k) {
-      const tuning::GoalEvaluation& e = evaluations[k];
+      const tuning::GoalEvaluation& e = flown[s][k];
       ValidationCell& cell = v.cells[k * scenarios.size() + s];
       cell.row = rows[k];
       cell.scenario = static_cast<int>(s);
       cell.goal_values = e.goal_values;
       cell.diverged = e.diverged;
       bool meets = !e.diverged;
-      for (int j : problem.constraint_goals()) meets = meets && e.goal_values[j] <= 1.0;
+      for (int j : problems[s]->constraint_goals()) meets = meets && e.goal_values[j] <= 1.0;
       cell.meets_hard_goals = meets;
       cell.within_rotor_limits = !e.diverged && WorstMetrics(e.runs).within_rotor_limits.value_or(false);
       if (!meets) holds[k] = 0;
