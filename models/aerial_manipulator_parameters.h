@@ -29,6 +29,8 @@ struct ArmLink {
   double length_m = 0.1;                                      ///< L_i (m)
   double mass_kg = 0.1;                                       ///< m_i (kg)
   Eigen::Vector3d inertia_diag_kgm2{0.0025, 0.0025, 0.0075};  ///< about its CoG (kg m^2)
+
+  bool operator==(const ArmLink&) const = default;
 };
 
 struct AerialManipulatorParameters {
@@ -50,6 +52,9 @@ struct AerialManipulatorParameters {
   double total_mass_kg() const;
   /// c = gamma_d / gamma_t of (5.18) (m).
   double drag_thrust_ratio() const { return drag_factor / thrust_factor; }
+
+  /// Every field equal (a new field takes part by itself).
+  bool operator==(const AerialManipulatorParameters&) const = default;
 
   /// Throws std::invalid_argument naming the first field outside its range.
   void Validate() const;

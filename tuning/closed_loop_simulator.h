@@ -116,6 +116,10 @@ class ClosedLoopSimulator {
   /// A copy whose scenario has another seed (its gust and noise streams; the
   /// reference table is shared): one noise realisation of this flight.
   ClosedLoopSimulator WithSeed(std::uint64_t seed) const;
+  /// Whether this and other are copies of one constructed simulator, its
+  /// seed perhaps changed (WithSeed): then they differ in their noise and
+  /// gust streams alone.
+  bool CopiesOfOne(const ClosedLoopSimulator& other) const { return references_ == other.references_; }
 
  private:
   models::AerialManipulatorParameters plant_;

@@ -147,7 +147,23 @@ void PidTuningProblem::Initialise() {
   // Fail now, not in a worker thread, when a nominal model is wrong.
   for (const PlantCase& p : plants_) CascadedPidController probe(PidGains::FromVector(lower_), p.nominal_model, controller_options_);
   if (std::any_of(goals_.begin(), goals_.end(), [](const TuningGoal& g) { return IsLoopGoal(g.type); }))
-    for (int p = 0; p < num_plants(); ++p) analysers_.push_back(MakeAnalyser(p));
+    MakeLoopAnalysers();
+}
+
+void PidTuningProblem::MakeLoopAnalysers() {
+  // Noise realisations of one case (copies of its simulator under other
+  // seeds, the same controller model) have one linearised loop: the
+  // analysis reads neither noise nor gusts. So each is analysed once; the
+  // worst over plants is the same.
+  for (int p = 0; p < num_plants(); ++p) {
+    const PlantCase& mine = plants_[p];
+    const bool shared = std::any_of(analysed_plants_.begin(), analysed_plants_.end(), [&](int q) {
+      return mine.simulator.CopiesOfOne(plants_[q].simulator) && mine.nominal_model == plants_[q].nominal_model;
+    });
+    if (shared) continue;
+    analysers_.push_back(MakeAnalyser(p));
+    analysed_plants_.push_back(p);
+  }
 }
 
 ClosedLoopAnalyser PidTuningProblem::MakeAnalyser(int plant) const {
@@ -193,10 +209,10 @@ void PidTuningProblem::ApplyLoopScores(const LoopScoreList& scores, GoalEvaluati
 }
 
 std::string PidTuningProblem::DescribeLoopGoalMiss(const Eigen::VectorXd& gains, int goal) const {
-  for (size_t p = 0; p < analysers_.size(); ++p) {
+  for (size_t a = 0; a < analysers_.size(); ++a) {
     const std::string miss =
-        DescribeLoopMiss(goals_.at(goal), analysers_[p].Analyse(PidGains::FromVector(gains), MarginDetail::kDisk));
-    if (!miss.empty()) return analysers_.size() > 1 ? miss + " on " + plants_[p].name : miss;
+        DescribeLoopMiss(goals_.at(goal), analysers_[a].Analyse(PidGains::FromVector(gains), MarginDetail::kDisk));
+    if (!miss.empty()) return num_plants() > 1 ? miss + " on " + plants_[analysed_plants_[a]].name : miss;
   }
   return "";
 }

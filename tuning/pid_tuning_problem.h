@@ -178,7 +178,8 @@ class PidTuningProblem final : public solvers::Problem {
   /// worst over plants) into e->goal_values; nothing when the evaluation
   /// diverged or there are no loop goals.
   void ScoreLoopGoals(const Eigen::VectorXd& gains, GoalEvaluation* e) const;
-  /// The loop goals' values of `gains` alone, per plant's analyser in order
+  /// The loop goals' values of `gains` alone, per analyser in order (one per
+  /// plant case, noise realisations of a case sharing one)
   /// (values per goal, the others 0); nullopt where an analysis failed (the
   /// loop goals are then unmeasured). A function of the gains, not of any
   /// flight: ScoreLoopGoals is ApplyLoopScores(LoopScores(gains)), and
@@ -221,6 +222,7 @@ class PidTuningProblem final : public solvers::Problem {
 
  private:
   void Initialise();
+  void MakeLoopAnalysers();
   // Whether plant case p flies in lanes (lanes() > 0 and LaneFlights supports it).
   bool FliesInLanes(int plant) const;
   // SimulateBatch in SIMD lanes: every thread's lanes fed from one pool per plant.
@@ -256,7 +258,11 @@ class PidTuningProblem final : public solvers::Problem {
   // Per plant: its nominal model, built once and shared by every controller
   // made for it (MakeController).
   std::vector<std::shared_ptr<const models::FixedLinkDynamics>> nominal_dynamics_;
-  std::vector<ClosedLoopAnalyser> analysers_;  // per plant, when a goal is a loop goal
+  // When a goal is a loop goal: one analyser per plant case but for noise
+  // realisations, which share their case's (MakeLoopAnalysers); the plant
+  // each was made for.
+  std::vector<ClosedLoopAnalyser> analysers_;
+  std::vector<int> analysed_plants_;
   CascadedPidOptions controller_options_;
   PidTuningOptions options_;
   std::vector<TuningGoal> goals_;

@@ -26,6 +26,7 @@ namespace {
 
 using models::AerialManipulatorParameters;
 using test_fixtures::ExpectSameResult;
+using test_fixtures::SeedGoalsWithPoles;
 
 struct Case {
   AerialManipulatorParameters params;
@@ -408,18 +409,6 @@ TEST(LaneFlights, TheTuningBatchGivesTheSameObjectivesWithLanesAndWithout) {
   EXPECT_TRUE(g_lanes == g_alone);
   EXPECT_EQ(ok_lanes, ok_alone);
   EXPECT_THROW(problem.set_lanes(65), std::invalid_argument);
-}
-
-// The seed's goals and a hard poles goal (spectral radius at most 0.9999).
-PidTuningOptions SeedGoalsWithPoles() {
-  PidTuningOptions options;
-  options.goals = SeedGoals(false);
-  TuningGoal poles;
-  poles.type = GoalType::kPoles;
-  poles.hard = true;
-  poles.max_spectral_radius = 0.9999;
-  options.goals.push_back(poles);
-  return options;
 }
 
 // The goals of a batch scored as its flights end (EvaluateGoalsInOnePool: the

@@ -16,6 +16,7 @@
 #include "sera/tuning/pid_gains.h"
 #include "sera/tuning/pid_tuning_problem.h"
 #include "tests/tuning/expect_same_results.h"
+#include "tests/tuning/seed_tuning_problem.h"
 
 namespace sera::tuning {
 namespace {
@@ -112,6 +113,44 @@ TEST(Maneuvers, EachGoalIsTheStatisticOverRealisationsThenTheWorstOverManeuvers)
   const PidTuningProblem problem(ManeuverCases(kRealisations, false), {}, o);
   const Eigen::VectorXd gains = PidGains::Named("set6", 3).ToVector();
   EXPECT_EQ(problem.EvaluateGoals(gains).goal_values, problem.EvaluateGoals(gains).goal_values);
+}
+
+// The loop goals of noise realisations, which share one linearised loop,
+// are analysed once per case: 2 maneuvers x 3 realisations give 2 analyses,
+// and the goals (and a miss in words) equal those of a problem whose
+// realisations are simulators built one by one (each analysed).
+TEST(Maneuvers, RealisationsOfACaseShareItsLoopAnalysis) {
+  constexpr int kRealisations = 3;
+  PidTuningOptions o = test_fixtures::SeedGoalsWithPoles();
+  o.noise_realisations = kRealisations;
+  const PidTuningProblem shared(ManeuverCases(kRealisations, false), {}, o);
+  const AerialManipulatorParameters p = AerialManipulatorParameters::Seed();
+  std::vector<PlantCase> one_by_one;
+  for (int s = 0; s < 2; ++s)
+    for (int r = 0; r < kRealisations; ++r) {
+      Scenario scenario = Maneuver(s);
+      scenario.seed = 1000 + 10 * s + r;  // ManeuverCases' seeds
+      one_by_one.push_back({"case", ClosedLoopSimulator(p, {}, scenario, {}), p});
+    }
+  const PidTuningProblem each(one_by_one, {}, o);
+  const Eigen::MatrixXd x = Candidates();
+  ASSERT_TRUE(shared.LoopScores(x.col(0)).has_value());
+  EXPECT_EQ(shared.LoopScores(x.col(0))->size(), 2u);
+  EXPECT_EQ(each.LoopScores(x.col(0))->size(), 6u);
+  const std::vector<GoalEvaluation> a = shared.EvaluateGoalsBatch(x, 2, false), b = each.EvaluateGoalsBatch(x, 1, false);
+  const int goal = static_cast<int>(o.goals.size()) - 1;
+  int measured = 0;
+  for (Eigen::Index k = 0; k < x.cols(); ++k) {
+    EXPECT_EQ(a[k].diverged, b[k].diverged) << k;
+    EXPECT_TRUE(a[k].goal_values == b[k].goal_values) << k;
+    if (!a[k].diverged) ++measured;
+    EXPECT_EQ(shared.DescribeLoopGoalMiss(x.col(k), goal), each.DescribeLoopGoalMiss(x.col(k), goal)) << k;
+  }
+  EXPECT_GE(measured, 4);
+  // A controller model of another plant is another loop, even on the same simulator.
+  std::vector<PlantCase> other_model = ManeuverCases(kRealisations, false);
+  other_model[1].nominal_model.payload_kg = 0.05;
+  EXPECT_EQ(PidTuningProblem(other_model, {}, o).LoopScores(x.col(0))->size(), 3u);
 }
 
 TEST(Maneuvers, TheBatchIsTheSameOnOneAndTwoThreadsInLanesAndOneAtATime) {
