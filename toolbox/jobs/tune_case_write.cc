@@ -205,9 +205,10 @@ nlohmann::json SummaryJson(const SimulationConfig& config, const TuneCaseResult&
       {"front_rows_and_knee_flight", result.front_flights_wall_time_s},
       {"held_out_check", result.held_out_wall_time_s},
       {"linear_stability", result.linear_stability_wall_time_s},
-      {"note", "this session: the three nsga2_ parts add up to wall_time_s (the solver's time); the flights before "
-               "and after the run, the held-out check and the front's linearised stability are outside it; "
-               "writing the files comes after summary.json; the plots are drawn beside the held-out check"}};
+      {"note", "this invocation's times (a resumed run's earlier sessions are not in them): the three nsga2_ parts "
+               "add up to wall_time_s (the solver's time); the flights before and after the run, the held-out "
+               "check and the front's linearised stability are outside it; writing the files comes after "
+               "summary.json; the plots are drawn beside the held-out check"}};
   json["front_size"] = result.front.size();
   json["front_rows_meeting_hard_goals"] = std::count_if(result.front.begin(), result.front.end(),
                                                         [](const ScoredGains& s) { return s.meets_hard_goals(); });
