@@ -35,6 +35,7 @@
 #include "bench/bench_common.h"
 #include "bench/lane_rhs.h"
 #include "sera/solvers/nsga2.h"
+#include "sera/solvers/wrapped_problem.h"
 #include "sera/toolbox/config/simulation_config.h"
 #include "sera/toolbox/jobs/tune_case.h"
 #include "sera/tuning/cascaded_pid_controller.h"
@@ -49,21 +50,13 @@ namespace {
 double Since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 // The tuning problem as NSGA-II sees it, keeping each batch and its wall time.
-class RecordedProblem final : public solvers::Problem {
+class RecordedProblem final : public solvers::WrappedProblem {
  public:
-  explicit RecordedProblem(const solvers::Problem& inner) : inner_(inner) {}
-  std::string Name() const override { return inner_.Name(); }
-  int NumObjectives() const override { return inner_.NumObjectives(); }
-  int NumInequalityConstraints() const override { return inner_.NumInequalityConstraints(); }
-  Eigen::VectorXd LowerBounds() const override { return inner_.LowerBounds(); }
-  Eigen::VectorXd UpperBounds() const override { return inner_.UpperBounds(); }
-  bool Evaluate(solvers::ConstVectorRef x, solvers::VectorRef f, solvers::VectorRef g) const override {
-    return inner_.Evaluate(x, f, g);
-  }
+  using WrappedProblem::WrappedProblem;
   void EvaluateBatch(const Eigen::MatrixXd& x, int num_threads, Eigen::MatrixXd* f, Eigen::MatrixXd* g,
                      std::vector<std::uint8_t>* ok) const override {
     const auto t0 = Clock::now();
-    inner_.EvaluateBatch(x, num_threads, f, g, ok);
+    WrappedProblem::EvaluateBatch(x, num_threads, f, g, ok);
     const std::lock_guard<std::mutex> lock(mutex_);
     batches_.push_back(x);
     wall_s_.push_back(Since(t0));
@@ -72,7 +65,6 @@ class RecordedProblem final : public solvers::Problem {
   const std::vector<double>& wall_s() const { return wall_s_; }
 
  private:
-  const solvers::Problem& inner_;
   mutable std::mutex mutex_;
   mutable std::vector<Eigen::MatrixXd> batches_;
   mutable std::vector<double> wall_s_;

@@ -150,20 +150,25 @@ void PidTuningProblem::Initialise() {
     MakeLoopAnalysers();
 }
 
-void PidTuningProblem::MakeLoopAnalysers() {
+std::vector<int> PidTuningProblem::DistinctLoopCases() const {
   // Noise realisations of one case (copies of its simulator under other
   // seeds, the same controller model) have one linearised loop: the
-  // analysis reads neither noise nor gusts. So each is analysed once; the
-  // worst over plants is the same.
+  // analysis reads neither noise nor gusts.
+  std::vector<int> distinct;
   for (int p = 0; p < num_plants(); ++p) {
     const PlantCase& mine = plants_[p];
-    const bool shared = std::any_of(analysed_plants_.begin(), analysed_plants_.end(), [&](int q) {
+    const bool realisation = std::any_of(distinct.begin(), distinct.end(), [&](int q) {
       return mine.simulator.CopiesOfOne(plants_[q].simulator) && mine.nominal_model == plants_[q].nominal_model;
     });
-    if (shared) continue;
-    analysers_.push_back(MakeAnalyser(p));
-    analysed_plants_.push_back(p);
+    if (!realisation) distinct.push_back(p);
   }
+  return distinct;
+}
+
+void PidTuningProblem::MakeLoopAnalysers() {
+  // Each distinct loop analysed once; the worst over plants is the same.
+  analysed_plants_ = DistinctLoopCases();
+  for (const int p : analysed_plants_) analysers_.push_back(MakeAnalyser(p));
 }
 
 ClosedLoopAnalyser PidTuningProblem::MakeAnalyser(int plant) const {
@@ -377,10 +382,10 @@ void PidTuningProblem::FlySharesOnThreads(const std::vector<PoolShare>& shares, 
         for (size_t c = 0; c < share.cases.size(); ++c) {
           const int plant = share.cases[c];
           LaneFlights flier(share.problem->plants_[plant].simulator, lanes, keep_trajectories);
-          flier.FlyPool(
-              *pools[s][c],
-              [&](int i) -> std::unique_ptr<Controller> { return share.problem->MakeController(share.x->col(i), plant); },
-              &(*share.flown)[c], share.done);
+          auto make_controller = [&](int i) -> std::unique_ptr<Controller> {
+            return share.problem->MakeController(share.x->col(i), plant);
+          };
+          flier.FlyPool(*pools[s][c], make_controller, &(*share.flown)[c], share.done);
         }
       }
     } catch (...) {

@@ -191,6 +191,11 @@ class PidTuningProblem final : public solvers::Problem {
   void ApplyLoopScores(const LoopScoreList& scores, GoalEvaluation* e) const;
   /// Whether any goal is a loop goal.
   bool HasLoopGoals() const { return !analysers_.empty(); }
+  /// The plant cases whose linearised loops may differ, in order: every
+  /// case but the noise realisations of an earlier one (copies of its
+  /// simulator under other seeds with the same controller model), whose
+  /// loop is that one's.
+  std::vector<int> DistinctLoopCases() const;
   /// The linearised loop of plant case `plant` (sera analyze's); throws
   /// std::invalid_argument where it cannot be linearised (actuator lag).
   ClosedLoopAnalyser MakeAnalyser(int plant) const;

@@ -13,25 +13,16 @@
 
 #include "sera/solvers/single_objective_problems.h"
 #include "sera/solvers/solver.h"
+#include "sera/solvers/wrapped_problem.h"
 
 namespace sera::solvers::fixtures {
 
 /// A problem seen through the plain Problem interface only: no Gradient, so
 /// gradient-based solvers must difference it.
-class WithoutGradient final : public Problem {
+class WithoutGradient final : public WrappedProblem {
  public:
-  explicit WithoutGradient(const Problem& inner) : inner_(inner) {}
-  std::string Name() const override { return inner_.Name() + "_fd"; }
-  int NumObjectives() const override { return inner_.NumObjectives(); }
-  int NumInequalityConstraints() const override { return inner_.NumInequalityConstraints(); }
-  Eigen::VectorXd LowerBounds() const override { return inner_.LowerBounds(); }
-  Eigen::VectorXd UpperBounds() const override { return inner_.UpperBounds(); }
-  bool Evaluate(ConstVectorRef x, VectorRef f, VectorRef g) const override {
-    return inner_.Evaluate(x, f, g);
-  }
-
- private:
-  const Problem& inner_;
+  using WrappedProblem::WrappedProblem;
+  std::string Name() const override { return inner().Name() + "_fd"; }
 };
 
 /// x in [-2, 2] with g0 = 1 - x <= 0 and g1 = x <= 0: no feasible point.

@@ -22,6 +22,7 @@
 
 #include "sera/solvers/nsga2.h"
 #include "sera/solvers/problem.h"
+#include "sera/solvers/wrapped_problem.h"
 #include "sera/toolbox/config/simulation_config.h"
 #include "sera/tuning/scalarized_tuning_problem.h"
 
@@ -32,16 +33,11 @@ namespace sera::toolbox {
 /// evaluation flies (one per plant case). The count is taken at the problem,
 /// not from the solver's own report. A stop request is checked before each
 /// batch, not inside it (the inner problem polls no flag of its own).
-class CountedProblem final : public solvers::Problem {
+class CountedProblem final : public solvers::WrappedProblem {
  public:
   /// `inner` is not owned and must outlive this; simulations_per_evaluation >= 1.
   CountedProblem(const solvers::Problem& inner, int simulations_per_evaluation);
 
-  std::string Name() const override { return inner_.Name(); }
-  int NumObjectives() const override { return inner_.NumObjectives(); }
-  int NumInequalityConstraints() const override { return inner_.NumInequalityConstraints(); }
-  Eigen::VectorXd LowerBounds() const override { return inner_.LowerBounds(); }
-  Eigen::VectorXd UpperBounds() const override { return inner_.UpperBounds(); }
   bool Evaluate(solvers::ConstVectorRef x, solvers::VectorRef f, solvers::VectorRef g) const override;
   void EvaluateBatch(const Eigen::MatrixXd& x, int num_threads, Eigen::MatrixXd* f, Eigen::MatrixXd* g,
                      std::vector<std::uint8_t>* ok) const override;
@@ -50,7 +46,6 @@ class CountedProblem final : public solvers::Problem {
   std::int64_t simulations() const { return simulations_.load(); }
 
  private:
-  const solvers::Problem& inner_;
   int simulations_per_evaluation_;
   mutable std::atomic<std::int64_t> simulations_{0};
 };

@@ -261,7 +261,7 @@ MethodOutcome RunMethod(const std::string& name, const CompareContext& c) {
 // reflect_retune.cc and reflect_task.cc (each with its own kLinks) in one unit.
 
 CountedProblem::CountedProblem(const solvers::Problem& inner, int simulations_per_evaluation)
-    : inner_(inner), simulations_per_evaluation_(simulations_per_evaluation) {
+    : WrappedProblem(inner), simulations_per_evaluation_(simulations_per_evaluation) {
   if (simulations_per_evaluation < 1)
     throw std::invalid_argument("CountedProblem: expected simulations_per_evaluation >= 1, got " +
                                 std::to_string(simulations_per_evaluation));
@@ -269,14 +269,14 @@ CountedProblem::CountedProblem(const solvers::Problem& inner, int simulations_pe
 
 bool CountedProblem::Evaluate(solvers::ConstVectorRef x, solvers::VectorRef f, solvers::VectorRef g) const {
   simulations_ += simulations_per_evaluation_;
-  return inner_.Evaluate(x, f, g);
+  return inner().Evaluate(x, f, g);
 }
 
 void CountedProblem::EvaluateBatch(const Eigen::MatrixXd& x, int num_threads, Eigen::MatrixXd* f, Eigen::MatrixXd* g,
                                    std::vector<std::uint8_t>* ok) const {
   if (StopRequested()) throw solvers::EvaluationStopped();
   simulations_ += static_cast<std::int64_t>(x.cols()) * simulations_per_evaluation_;
-  inner_.EvaluateBatch(x, num_threads, f, g, ok);
+  inner().EvaluateBatch(x, num_threads, f, g, ok);
 }
 
 namespace {

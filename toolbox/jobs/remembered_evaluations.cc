@@ -4,18 +4,9 @@
 
 namespace sera::toolbox {
 
-bool RememberedEvaluations::Evaluate(solvers::ConstVectorRef x, solvers::VectorRef f, solvers::VectorRef g) const {
-  return problem_.Evaluate(x, f, g);
-}
-
 void RememberedEvaluations::EvaluateBatch(const Eigen::MatrixXd& x, int num_threads, Eigen::MatrixXd* f,
                                           Eigen::MatrixXd* g, std::vector<std::uint8_t>* ok) const {
-  // The solver set the stop flag on this problem; the flights poll the inner one's.
-  struct FlagScope {
-    const solvers::Problem& inner;
-    ~FlagScope() { inner.SetStopFlag(nullptr); }
-  } scope{problem_};
-  problem_.SetStopFlag(StopFlag());
+  const PassStopFlag pass(*this);
   std::vector<tuning::GoalEvaluation> evaluations;
   problem_.EvaluateBatch(x, num_threads, f, g, ok, &evaluations);
   for (Eigen::Index k = 0; k < x.cols(); ++k) kept_[Key(x.col(k))] = std::move(evaluations[k]);

@@ -15,22 +15,17 @@
 #include <Eigen/Core>
 
 #include "sera/solvers/nsga2.h"
-#include "sera/solvers/problem.h"
+#include "sera/solvers/wrapped_problem.h"
 #include "sera/tuning/pid_tuning_problem.h"
 
 namespace sera::toolbox {
 
-class RememberedEvaluations final : public solvers::Problem, public solvers::Nsga2Observer {
+class RememberedEvaluations final : public solvers::WrappedProblem, public solvers::Nsga2Observer {
  public:
   /// problem must outlive this.
-  explicit RememberedEvaluations(const tuning::PidTuningProblem& problem) : problem_(problem) {}
+  explicit RememberedEvaluations(const tuning::PidTuningProblem& problem)
+      : WrappedProblem(problem), problem_(problem) {}
 
-  std::string Name() const override { return problem_.Name(); }
-  int NumObjectives() const override { return problem_.NumObjectives(); }
-  int NumInequalityConstraints() const override { return problem_.NumInequalityConstraints(); }
-  Eigen::VectorXd LowerBounds() const override { return problem_.LowerBounds(); }
-  Eigen::VectorXd UpperBounds() const override { return problem_.UpperBounds(); }
-  bool Evaluate(solvers::ConstVectorRef x, solvers::VectorRef f, solvers::VectorRef g) const override;
   /// The problem's EvaluateBatch (the same f, g and ok, under this one's
   /// stop flag), keeping each column's evaluation.
   void EvaluateBatch(const Eigen::MatrixXd& x, int num_threads, Eigen::MatrixXd* f, Eigen::MatrixXd* g,

@@ -406,17 +406,19 @@ namespace {
 void ScoreFront(const TuneCaseSettings& settings, const RememberedEvaluations& remembered, TuneCaseResult& result) {
   const tuning::PidTuningProblem& problem = *result.problem;
   const std::vector<solvers::Solution>& solutions = result.summary.solutions;
+  std::vector<const tuning::GoalEvaluation*> kept(solutions.size());
   std::vector<size_t> missing;
-  for (size_t k = 0; k < solutions.size(); ++k)
-    if (!remembered.Find(solutions[k].x)) missing.push_back(k);
+  for (size_t k = 0; k < solutions.size(); ++k) {
+    kept[k] = remembered.Find(solutions[k].x);
+    if (!kept[k]) missing.push_back(k);
+  }
   Eigen::MatrixXd x(problem.NumVariables(), static_cast<Eigen::Index>(missing.size()));
   for (size_t j = 0; j < missing.size(); ++j) x.col(static_cast<Eigen::Index>(j)) = solutions[missing[j]].x;
   std::vector<tuning::GoalEvaluation> flown;
   if (!missing.empty()) flown = problem.EvaluateGoalsBatch(x, settings.threads, false);
   result.front_rows_flown_again = static_cast<int>(missing.size());
   for (size_t k = 0, j = 0; k < solutions.size(); ++k) {
-    const tuning::GoalEvaluation* kept = remembered.Find(solutions[k].x);
-    tuning::GoalEvaluation e = kept ? *kept : std::move(flown[j++]);
+    tuning::GoalEvaluation e = kept[k] ? *kept[k] : std::move(flown[j++]);
     result.front.push_back(Scored(problem, "row " + std::to_string(k), solutions[k].x, std::move(e)));
   }
 }
@@ -522,7 +524,9 @@ void ScoreLinearStability(TuneCaseResult& result, int threads) {
   const tuning::PidTuningProblem& problem = *result.problem;
   std::vector<tuning::ClosedLoopAnalyser> analysers;
   try {
-    for (int p = 0; p < std::min(problem.num_plants(), kStabilityCases); ++p) analysers.push_back(problem.MakeAnalyser(p));
+    // A noise realisation's loop is its case's: each distinct one once.
+    for (const int p : problem.DistinctLoopCases())
+      if (p < kStabilityCases) analysers.push_back(problem.MakeAnalyser(p));
   } catch (const std::invalid_argument&) {
     return;  // actuator lag: not in the linear model, stability unknown
   }
