@@ -1,10 +1,14 @@
 // The built-in held-out maneuvers (HeldOutScenarios) are valid scenarios for
 // any base scenario that is: the hovers last at most 20 s in whole samples of
 // the base's sample time, and keep only the base's payload events inside them.
+// CountRowsHoldingUp counts what ValidateFront counts, flying a row only
+// until its first miss.
 #include "sera/toolbox/jobs/validate_front.h"
 
 #include <cmath>
+#include <random>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -52,6 +56,63 @@ TEST(HeldOutScenarios, AreValidAtEverySampleTimeAndLength) {
     }
   }
   EXPECT_GT(shortened, 10);
+}
+
+// Gain sets around the default's, each gain scaled by a factor in [0.3, 3]
+// (seeded): on the first four built-in maneuvers some hold up on all, some
+// miss one, some several.
+Eigen::MatrixXd ScatteredGains(const SimulationConfig& c, int count) {
+  const Eigen::VectorXd g = c.gains.ToVector();
+  Eigen::MatrixXd x(g.size(), count);
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> log_factor(std::log(0.3), std::log(3.0));
+  for (int k = 0; k < count; ++k)
+    for (Eigen::Index i = 0; i < g.size(); ++i) x(i, k) = g[i] * std::exp(log_factor(rng));
+  return x;
+}
+
+// The (row, scenario) pairs a check that drops a row at its first miss
+// flies, in the given scenario order, read from the full validation.
+int PairsUntilFirstMiss(const ValidationResult& v, const std::vector<int>& order) {
+  int pairs = 0;
+  for (size_t k = 0; k < v.rows.size(); ++k) {
+    for (int s : order) {
+      ++pairs;
+      if (!v.cell(static_cast<int>(k), s).meets_hard_goals) break;
+    }
+  }
+  return pairs;
+}
+
+TEST(CountRowsHoldingUp, CountsWhatValidateFrontCountsFlyingOnlyRowsStillHolding) {
+  SimulationConfig c = DefaultSimulationConfig();
+  c.scenario.duration_s = 6.0;
+  const int n = 40;
+  const Eigen::MatrixXd x = ScatteredGains(c, n);
+  std::vector<int> rows(n);
+  for (int k = 0; k < n; ++k) rows[k] = k;
+  const std::vector<tuning::Scenario> all = HeldOutScenarios(c);
+  const std::vector<tuning::Scenario> four(all.begin(), all.begin() + 4);  // step, eight, circle, push
+  const ValidationResult v = ValidateFront(c, x, rows, four, 2);
+  ASSERT_GT(v.rows_holding_up, 0);
+  ASSERT_LT(v.rows_holding_up, n);
+  for (const std::vector<int>& order : {std::vector<int>{0, 1, 2, 3}, std::vector<int>{3, 2, 1, 0}}) {
+    std::vector<tuning::Scenario> ordered;
+    for (int s : order) ordered.push_back(four[s]);
+    const int pairs = PairsUntilFirstMiss(v, order);
+    ASSERT_LT(pairs, n * 4) << "some row misses before the last scenario";
+    for (int threads : {1, 2}) {
+      SCOPED_TRACE("order from " + std::to_string(order.front()) + ", " + std::to_string(threads) + " threads");
+      const HoldingUp counted = CountRowsHoldingUp(c, x, ordered, threads);
+      EXPECT_EQ(counted.rows, v.rows_holding_up);
+      EXPECT_EQ(counted.pairs_flown, pairs);
+    }
+  }
+  // On the whole built-in set (the pick-up and the noise are missed by every one of these).
+  const ValidationResult whole = ValidateFront(c, x, rows, all, 2);
+  const HoldingUp counted = CountRowsHoldingUp(c, x, all, 2);
+  EXPECT_EQ(counted.rows, whole.rows_holding_up);
+  EXPECT_EQ(counted.pairs_flown, PairsUntilFirstMiss(whole, {0, 1, 2, 3, 4, 5}));
 }
 
 }  // namespace

@@ -108,7 +108,17 @@ TEST(SeraValidate, FliesEveryRowOnEveryHeldOutScenario) {
   for (const char* name : {"diagonal step", "figure eight", "yawed circle 0.4", "sideways push", "pick-up 0.05 kg",
                            "noisy circle"})
     EXPECT_NE(csv.find(name), std::string::npos) << name;
-  EXPECT_NE(r.output.find("rows meet every hard goal on all 6 held-out scenarios"), std::string::npos) << r.output;
+  const size_t said = r.output.find(" rows meet every hard goal on all 6 held-out scenarios");
+  ASSERT_NE(said, std::string::npos) << r.output;
+  // The tune's own held-out check counted the same rows, flying each only
+  // until its first miss.
+  const size_t line = r.output.rfind('\n', said) + 1;
+  const int validated = std::stoi(r.output.substr(line, r.output.find(' ', line) - line));
+  const nlohmann::json held_out = nlohmann::json::parse(ReadText(ValidatedRun() + "/summary.json"))["held_out"];
+  EXPECT_EQ(held_out["rows_meeting_every_hard_goal_on_all"].get<int>(), validated) << r.output;
+  EXPECT_EQ(held_out["rows"].get<int>(), rows);
+  EXPECT_GE(held_out["row_maneuver_pairs_flown"].get<int>(), rows);
+  EXPECT_LE(held_out["row_maneuver_pairs_flown"].get<int>(), rows * 6);
   // The picture, where gnuplot runs (the run says when it skipped it).
   if (r.output.find("plot skipped") == std::string::npos) {
     EXPECT_GT(std::filesystem::file_size(out + "/validation.png"), 1000u) << r.output;

@@ -550,18 +550,19 @@ void ScoreLinearStability(TuneCaseResult& result, int threads) {
 
 namespace {
 
-// Every front row flown on the built-in held-out maneuvers (sera validate's).
+// How many front rows meet every hard goal on all the built-in held-out
+// maneuvers (sera validate's), flown from the end of the list: the noisy
+// circle and the pick-up are its most demanding, so a row that misses them
+// needs none of the others (the count is the same in any order).
 void CheckHeldOut(const SimulationConfig& config, const TuneCaseSettings& settings, TuneCaseResult& result) {
-  const std::vector<tuning::Scenario> held_out = HeldOutScenarios(config);
+  std::vector<tuning::Scenario> held_out = HeldOutScenarios(config);
+  std::reverse(held_out.begin(), held_out.end());
   Eigen::MatrixXd gains(result.front.front().gains.size(), static_cast<Eigen::Index>(result.front.size()));
-  std::vector<int> rows;
-  for (size_t k = 0; k < result.front.size(); ++k) {
-    gains.col(static_cast<Eigen::Index>(k)) = result.front[k].gains;
-    rows.push_back(static_cast<int>(k));
-  }
-  const ValidationResult v = ValidateFront(config, gains, rows, held_out, settings.threads);
-  result.held_out_holding_up = v.rows_holding_up;
-  result.held_out_rows = static_cast<int>(rows.size());
+  for (size_t k = 0; k < result.front.size(); ++k) gains.col(static_cast<Eigen::Index>(k)) = result.front[k].gains;
+  const HoldingUp counted = CountRowsHoldingUp(config, gains, held_out, settings.threads);
+  result.held_out_holding_up = counted.rows;
+  result.held_out_pairs_flown = counted.pairs_flown;
+  result.held_out_rows = static_cast<int>(result.front.size());
   result.held_out_scenarios = static_cast<int>(held_out.size());
 }
 

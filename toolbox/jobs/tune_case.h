@@ -41,9 +41,10 @@ struct TuneCaseSettings {
   std::string config_path;
   /// Not owned; set to true to stop after the current generation.
   const std::atomic<bool>* stop_requested = nullptr;
-  /// After tuning, fly every front row on the built-in held-out maneuvers
-  /// (HeldOutScenarios, validate_front.h) and count the rows that hold up
-  /// (TuneCaseResult::held_out_*); off by default (it costs a few flights per row).
+  /// After tuning, count the front rows that meet every hard goal on every
+  /// built-in held-out maneuver (HeldOutScenarios, CountRowsHoldingUp in
+  /// validate_front.h; TuneCaseResult::held_out_*); off by default (it
+  /// costs up to a few flights per row).
   bool validate_held_out = false;
   /// Called once the problem exists; returns observers (not owned, must
   /// outlive the call) that see every generation, e.g. a progress line.
@@ -126,6 +127,10 @@ struct TuneCaseResult {
   int front_rows_flown_again = 0;
   int held_out_rows = 0;
   int held_out_scenarios = 0;
+  /// (row, maneuver) pairs the held-out check flew, of held_out_rows x
+  /// held_out_scenarios: a row that misses a maneuver is not flown on the
+  /// rest (CountRowsHoldingUp).
+  int held_out_pairs_flown = 0;
   /// Not empty when a checkpoint write failed (the results were written all the same).
   std::string checkpoint_error;
 };

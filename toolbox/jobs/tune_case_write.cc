@@ -221,7 +221,9 @@ nlohmann::json SummaryJson(const SimulationConfig& config, const TuneCaseResult&
     json["held_out"] = {{"rows_meeting_every_hard_goal_on_all", result.held_out_holding_up},
                         {"rows", result.held_out_rows},
                         {"maneuvers", result.held_out_scenarios},
-                        {"detail", "sera validate --run <this folder> flies them again and writes each row's goals"}};
+                        {"row_maneuver_pairs_flown", result.held_out_pairs_flown},
+                        {"detail", "a row that misses a maneuver is not flown on the rest; sera validate --run <this "
+                                   "folder> flies every row on every maneuver and writes each row's goals"}};
   json["points_chosen_among"] = result.chosen_among_feasible ? "rows meeting every hard goal" : "rows that fly (none meets every hard goal)";
   json["hypervolume_reference_point"] = VectorJson(result.hypervolume_reference);
   json["hypervolume_reference_rule"] = result.hypervolume_reference_rule;

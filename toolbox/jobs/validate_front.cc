@@ -179,6 +179,31 @@ std::vector<int> ValidationRows(const std::string& rows, int num_rows, const std
   }
 }
 
+namespace {
+
+// The run's plants and noise settings on one scenario alone, with held-out seeds.
+std::shared_ptr<const tuning::PidTuningProblem> HeldOutProblem(const SimulationConfig& config,
+                                                               const tuning::Scenario& scenario,
+                                                               const std::string& name) {
+  SimulationConfig c = config;
+  c.tuning.scenarios = {scenario};
+  c.tuning.scenarios.front().name = name;
+  c.tuning.noise_seed = HeldOutNoiseSeed(config.tuning.noise_seed);
+  return SharedTuningProblem(c);
+}
+
+std::string ScenarioName(const std::vector<tuning::Scenario>& scenarios, size_t s) {
+  return scenarios[s].name.empty() ? "scenario " + std::to_string(s) : scenarios[s].name;
+}
+
+bool MeetsHardGoals(const tuning::PidTuningProblem& problem, const tuning::GoalEvaluation& e) {
+  bool meets = !e.diverged;
+  for (int j : problem.constraint_goals()) meets = meets && e.goal_values[j] <= 1.0;
+  return meets;
+}
+
+}  // namespace
+
 ValidationResult ValidateFront(const SimulationConfig& config, const Eigen::MatrixXd& gains, const std::vector<int>& rows,
                                const std::vector<tuning::Scenario>& scenarios, int threads) {
   if (scenarios.empty()) throw std::invalid_argument("validate: no scenarios to fly");
@@ -192,17 +217,12 @@ ValidationResult ValidateFront(const SimulationConfig& config, const Eigen::Matr
   }
   std::vector<int> holds(rows.size(), 1);
   v.cells.resize(rows.size() * scenarios.size());
-  // The run's plants and noise settings on each scenario alone, with held-out
-  // seeds; every scenario's flights flown by one team of threads.
+  // Every scenario's flights flown by one team of threads.
   std::vector<std::shared_ptr<const tuning::PidTuningProblem>> problems;
   std::vector<const tuning::PidTuningProblem*> flown_by;
   for (size_t s = 0; s < scenarios.size(); ++s) {
-    v.scenario_names.push_back(scenarios[s].name.empty() ? "scenario " + std::to_string(s) : scenarios[s].name);
-    SimulationConfig c = config;
-    c.tuning.scenarios = {scenarios[s]};
-    c.tuning.scenarios.front().name = v.scenario_names.back();
-    c.tuning.noise_seed = HeldOutNoiseSeed(config.tuning.noise_seed);
-    problems.push_back(SharedTuningProblem(c));
+    v.scenario_names.push_back(ScenarioName(scenarios, s));
+    problems.push_back(HeldOutProblem(config, scenarios[s], v.scenario_names.back()));
     flown_by.push_back(problems.back().get());
   }
   for (const auto& g : problems.front()->goals()) {
@@ -219,15 +239,36 @@ ValidationResult ValidateFront(const SimulationConfig& config, const Eigen::Matr
       cell.scenario = static_cast<int>(s);
       cell.goal_values = e.goal_values;
       cell.diverged = e.diverged;
-      bool meets = !e.diverged;
-      for (int j : problems[s]->constraint_goals()) meets = meets && e.goal_values[j] <= 1.0;
-      cell.meets_hard_goals = meets;
+      cell.meets_hard_goals = MeetsHardGoals(*problems[s], e);
       cell.within_rotor_limits = !e.diverged && WorstMetrics(e.runs).within_rotor_limits.value_or(false);
-      if (!meets) holds[k] = 0;
+      if (!cell.meets_hard_goals) holds[k] = 0;
     }
   }
   v.rows_holding_up = static_cast<int>(std::count(holds.begin(), holds.end(), 1));
   return v;
+}
+
+HoldingUp CountRowsHoldingUp(const SimulationConfig& config, const Eigen::MatrixXd& gains,
+                             const std::vector<tuning::Scenario>& scenarios, int threads) {
+  if (scenarios.empty()) throw std::invalid_argument("validate: no scenarios to fly");
+  std::vector<Eigen::Index> holding(static_cast<size_t>(gains.cols()));
+  for (Eigen::Index k = 0; k < gains.cols(); ++k) holding[static_cast<size_t>(k)] = k;
+  HoldingUp counted;
+  for (size_t s = 0; s < scenarios.size() && !holding.empty(); ++s) {
+    const auto problem = HeldOutProblem(config, scenarios[s], ScenarioName(scenarios, s));
+    Eigen::MatrixXd x(gains.rows(), static_cast<Eigen::Index>(holding.size()));
+    for (size_t i = 0; i < holding.size(); ++i) x.col(static_cast<Eigen::Index>(i)) = gains.col(holding[i]);
+    // Each column's goals are its own (seeded per scenario and realisation,
+    // never per column), so flying a subset changes none of them.
+    const std::vector<tuning::GoalEvaluation> flown = problem->EvaluateGoalsBatch(x, threads, false);
+    counted.pairs_flown += static_cast<int>(holding.size());
+    std::vector<Eigen::Index> still;
+    for (size_t i = 0; i < holding.size(); ++i)
+      if (MeetsHardGoals(*problem, flown[i])) still.push_back(holding[i]);
+    holding.swap(still);
+  }
+  counted.rows = static_cast<int>(holding.size());
+  return counted;
 }
 
 bool WriteValidation(const ValidationResult& v, const std::filesystem::path& out_dir, std::string* why) {

@@ -76,6 +76,20 @@ ValidationResult ValidateFront(const SimulationConfig& config, const Eigen::Matr
                                const std::vector<int>& rows, const std::vector<tuning::Scenario>& scenarios,
                                int threads);
 
+/// ValidateFront's rows_holding_up for every column of gains, without
+/// flying what cannot change it: the scenarios are flown one after another
+/// in the order given, each by the columns that have met every hard goal on
+/// those before (a column that misses one needs no other). So the
+/// scenarios likeliest to be missed first cost the fewest flights; the
+/// count is the same in any order and on any thread count. Throws as
+/// ValidateFront does.
+struct HoldingUp {
+  int rows = 0;         ///< columns meeting every hard goal on every scenario
+  int pairs_flown = 0;  ///< (column, scenario) pairs flown, of columns x scenarios
+};
+HoldingUp CountRowsHoldingUp(const SimulationConfig& config, const Eigen::MatrixXd& gains,
+                             const std::vector<tuning::Scenario>& scenarios, int threads);
+
 /// validation.csv (row, scenario, every goal's value, diverged,
 /// meets_hard_goals, within_rotor_limits) and validation.png (rows against
 /// scenarios, coloured by the worst hard goal) in out_dir; returns whether
