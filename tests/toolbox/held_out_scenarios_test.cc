@@ -71,17 +71,24 @@ Eigen::MatrixXd ScatteredGains(const SimulationConfig& c, int count) {
   return x;
 }
 
-// The (row, scenario) pairs a check that drops a row at its first miss
-// flies, in the given scenario order, read from the full validation.
-int PairsUntilFirstMiss(const ValidationResult& v, const std::vector<int>& order) {
-  int pairs = 0;
+// What a check that drops a row at its first miss flies, in the given
+// scenario order, read from the full validation: the (row, scenario) pairs,
+// and the rows dropped at each scenario up to the last one flown.
+HoldingUp UntilFirstMiss(const ValidationResult& v, const std::vector<int>& order) {
+  HoldingUp h;
+  std::vector<int> dropped(order.size(), 0);
   for (size_t k = 0; k < v.rows.size(); ++k) {
-    for (int s : order) {
-      ++pairs;
-      if (!v.cell(static_cast<int>(k), s).meets_hard_goals) break;
-    }
+    size_t i = 0;
+    while (i < order.size() && (++h.pairs_flown, v.cell(static_cast<int>(k), order[i]).meets_hard_goals)) ++i;
+    if (i < order.size()) ++dropped[i];
+    h.rows += i == order.size();
   }
-  return pairs;
+  int left = static_cast<int>(v.rows.size());
+  for (size_t i = 0; i < order.size() && left > 0; ++i) {
+    h.missed_first.emplace_back(v.scenario_names[order[i]], dropped[i]);
+    left -= dropped[i];
+  }
+  return h;
 }
 
 TEST(CountRowsHoldingUp, CountsWhatValidateFrontCountsFlyingOnlyRowsStillHolding) {
@@ -99,20 +106,26 @@ TEST(CountRowsHoldingUp, CountsWhatValidateFrontCountsFlyingOnlyRowsStillHolding
   for (const std::vector<int>& order : {std::vector<int>{0, 1, 2, 3}, std::vector<int>{3, 2, 1, 0}}) {
     std::vector<tuning::Scenario> ordered;
     for (int s : order) ordered.push_back(four[s]);
-    const int pairs = PairsUntilFirstMiss(v, order);
-    ASSERT_LT(pairs, n * 4) << "some row misses before the last scenario";
+    const HoldingUp expected = UntilFirstMiss(v, order);
+    ASSERT_EQ(expected.rows, v.rows_holding_up);
+    ASSERT_LT(expected.pairs_flown, n * 4) << "some row misses before the last scenario";
     for (int threads : {1, 2}) {
       SCOPED_TRACE("order from " + std::to_string(order.front()) + ", " + std::to_string(threads) + " threads");
       const HoldingUp counted = CountRowsHoldingUp(c, x, ordered, threads);
       EXPECT_EQ(counted.rows, v.rows_holding_up);
-      EXPECT_EQ(counted.pairs_flown, pairs);
+      EXPECT_EQ(counted.pairs_flown, expected.pairs_flown);
+      EXPECT_EQ(counted.missed_first, expected.missed_first);
     }
   }
-  // On the whole built-in set (the pick-up and the noise are missed by every one of these).
+  // On the whole built-in set (the pick-up and the noise are missed by every
+  // one of these, so the check stops before the last scenario in this order).
   const ValidationResult whole = ValidateFront(c, x, rows, all, 2);
   const HoldingUp counted = CountRowsHoldingUp(c, x, all, 2);
+  const HoldingUp expected = UntilFirstMiss(whole, {0, 1, 2, 3, 4, 5});
   EXPECT_EQ(counted.rows, whole.rows_holding_up);
-  EXPECT_EQ(counted.pairs_flown, PairsUntilFirstMiss(whole, {0, 1, 2, 3, 4, 5}));
+  EXPECT_EQ(counted.pairs_flown, expected.pairs_flown);
+  EXPECT_EQ(counted.missed_first, expected.missed_first);
+  EXPECT_EQ(counted.missed_first.size(), 5u);
 }
 
 }  // namespace

@@ -70,6 +70,14 @@ TEST(SeraManeuvers, NoisyMultiScenarioFrontIsTheSameOnAnyThreadAndLaneCount) {
   // The tune reports the held-out check in one line.
   EXPECT_NE(a.output.find("held out: "), std::string::npos) << a.output;
   EXPECT_NE(a.output.find("built-in held-out maneuvers"), std::string::npos) << a.output;
+  // ... and names where the rows that miss dropped out, as summary.json does.
+  const nlohmann::json held_out = nlohmann::json::parse(ReadText(one + "/summary.json"))["held_out"];
+  const std::string said = a.output.substr(a.output.find("held out: "));
+  for (const auto& m : held_out["missed_first"]) {
+    if (m["rows"].get<int>() == 0) continue;
+    EXPECT_NE(said.find(std::to_string(m["rows"].get<int>()) + " m"), std::string::npos) << said;
+    EXPECT_NE(said.find("the " + m["maneuver"].get<std::string>()), std::string::npos) << said;
+  }
 }
 
 // A small tuned run to validate (made once per process).
@@ -119,6 +127,9 @@ TEST(SeraValidate, FliesEveryRowOnEveryHeldOutScenario) {
   EXPECT_EQ(held_out["rows"].get<int>(), rows);
   EXPECT_GE(held_out["row_maneuver_pairs_flown"].get<int>(), rows);
   EXPECT_LE(held_out["row_maneuver_pairs_flown"].get<int>(), rows * 6);
+  int dropped = 0;
+  for (const auto& m : held_out["missed_first"]) dropped += m["rows"].get<int>();
+  EXPECT_EQ(dropped + validated, rows) << held_out.dump();
   // The picture, where gnuplot runs (the run says when it skipped it).
   if (r.output.find("plot skipped") == std::string::npos) {
     EXPECT_GT(std::filesystem::file_size(out + "/validation.png"), 1000u) << r.output;

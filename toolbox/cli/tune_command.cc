@@ -171,12 +171,25 @@ void PrintTuneResult(const SimulationConfig& config, const TuneCaseResult& r) {
   for (const std::string& w : r.warnings) std::fprintf(stderr, "sera tune: warning: %s\n", w.c_str());
 }
 
+// "; 40 miss the noisy circle, 10 more the pick-up 0.05 kg": the rows the
+// held-out check dropped at each maneuver, in the order it flew them.
+std::string HeldOutMisses(const TuneCaseResult& r) {
+  std::string text;
+  for (const auto& [maneuver, rows] : r.held_out_missed_first) {
+    if (rows == 0) continue;
+    const char* verb = !text.empty() ? " more the " : rows == 1 ? " misses the " : " miss the ";
+    text += (text.empty() ? "; " : ", ") + std::to_string(rows) + verb + maneuver;
+  }
+  return text;
+}
+
 void PrintWhatNext(const TuneCaseResult& r, const TuneArgs& a, bool interrupted, int generations) {
   PrintUnstableRows(r);
   if (r.held_out_holding_up >= 0)
-    std::printf("held out: %d of %d front rows meet every hard goal on all %d built-in held-out maneuvers "
-                "(sera validate --run %s)\n",
-                r.held_out_holding_up, r.held_out_rows, r.held_out_scenarios, ShellWord(r.out_dir).c_str());
+    std::printf("held out: %d of %d front rows meet every hard goal on all %d built-in held-out maneuvers%s "
+                "(sera validate --run %s shows each)\n",
+                r.held_out_holding_up, r.held_out_rows, r.held_out_scenarios, HeldOutMisses(r).c_str(),
+                ShellWord(r.out_dir).c_str());
   if (r.knee >= 0) std::printf("fly the knee with: sera simulate --run %s --row knee\n", ShellWord(r.out_dir).c_str());
   // The folder is named: without --out a resumed run would pick a new one.
   if (interrupted)

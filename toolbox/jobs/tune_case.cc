@@ -562,6 +562,7 @@ void CheckHeldOut(const SimulationConfig& config, const TuneCaseSettings& settin
   const HoldingUp counted = CountRowsHoldingUp(config, gains, held_out, settings.threads);
   result.held_out_holding_up = counted.rows;
   result.held_out_pairs_flown = counted.pairs_flown;
+  result.held_out_missed_first = counted.missed_first;
   result.held_out_rows = static_cast<int>(result.front.size());
   result.held_out_scenarios = static_cast<int>(held_out.size());
 }

@@ -131,6 +131,9 @@ struct TuneCaseResult {
   /// held_out_scenarios: a row that misses a maneuver is not flown on the
   /// rest (CountRowsHoldingUp).
   int held_out_pairs_flown = 0;
+  /// The held-out maneuvers in the order flown, each with the rows whose
+  /// first miss it was (HoldingUp::missed_first).
+  std::vector<std::pair<std::string, int>> held_out_missed_first;
   /// Not empty when a checkpoint write failed (the results were written all the same).
   std::string checkpoint_error;
 };

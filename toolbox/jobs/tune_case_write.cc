@@ -217,13 +217,19 @@ nlohmann::json SummaryJson(const SimulationConfig& config, const TuneCaseResult&
     if (result.front[k].linearly_unstable()) unstable.push_back(k);
   json["linearised_unstable_rows"] = unstable;
   json["held_out"] = nlohmann::json(nullptr);  // not flown (a study's case, a stopped run, an empty front)
-  if (result.held_out_holding_up >= 0)
+  if (result.held_out_holding_up >= 0) {
+    nlohmann::json missed = nlohmann::json::array();
+    for (const auto& [maneuver, rows] : result.held_out_missed_first)
+      missed.push_back({{"maneuver", maneuver}, {"rows", rows}});
     json["held_out"] = {{"rows_meeting_every_hard_goal_on_all", result.held_out_holding_up},
                         {"rows", result.held_out_rows},
                         {"maneuvers", result.held_out_scenarios},
                         {"row_maneuver_pairs_flown", result.held_out_pairs_flown},
-                        {"detail", "a row that misses a maneuver is not flown on the rest; sera validate --run <this "
-                                   "folder> flies every row on every maneuver and writes each row's goals"}};
+                        {"missed_first", missed},
+                        {"detail", "the maneuvers are flown in missed_first's order, a row until its first miss; "
+                                   "sera validate --run <this folder> flies every row on every maneuver and writes "
+                                   "each row's goals"}};
+  }
   json["points_chosen_among"] = result.chosen_among_feasible ? "rows meeting every hard goal" : "rows that fly (none meets every hard goal)";
   json["hypervolume_reference_point"] = VectorJson(result.hypervolume_reference);
   json["hypervolume_reference_rule"] = result.hypervolume_reference_rule;

@@ -265,6 +265,7 @@ HoldingUp CountRowsHoldingUp(const SimulationConfig& config, const Eigen::Matrix
     std::vector<Eigen::Index> still;
     for (size_t i = 0; i < holding.size(); ++i)
       if (MeetsHardGoals(*problem, flown[i])) still.push_back(holding[i]);
+    counted.missed_first.emplace_back(ScenarioName(scenarios, s), static_cast<int>(holding.size() - still.size()));
     holding.swap(still);
   }
   counted.rows = static_cast<int>(holding.size());

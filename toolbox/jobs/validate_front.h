@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -86,6 +87,9 @@ ValidationResult ValidateFront(const SimulationConfig& config, const Eigen::Matr
 struct HoldingUp {
   int rows = 0;         ///< columns meeting every hard goal on every scenario
   int pairs_flown = 0;  ///< (column, scenario) pairs flown, of columns x scenarios
+  /// Each scenario flown, in order, with the columns whose first miss it
+  /// was (0 included; those after the last column dropped are not flown).
+  std::vector<std::pair<std::string, int>> missed_first;
 };
 HoldingUp CountRowsHoldingUp(const SimulationConfig& config, const Eigen::MatrixXd& gains,
                              const std::vector<tuning::Scenario>& scenarios, int threads);
