@@ -1,8 +1,11 @@
 // RememberedEvaluations: NSGA-II's own evaluations kept for the front, the
-// same values as flying the front again, and only the population's kept.
+// same values as flying the front again, and only the population's kept; a
+// resumed run flies again the front rows it did not evaluate.
 #include "sera/toolbox/jobs/remembered_evaluations.h"
 
 #include <filesystem>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -78,6 +81,36 @@ TEST(RememberedEvaluations, TheFrontIsScoredFromTheRunsFlights) {
   for (size_t k = 0; k < r.front.size(); ++k) x.col(static_cast<Eigen::Index>(k)) = r.front[k].gains;
   const std::vector<tuning::GoalEvaluation> flown = r.problem->EvaluateGoalsBatch(x, 1, false);
   for (size_t k = 0; k < r.front.size(); ++k) ExpectSameEvaluation(r.front[k].evaluation, flown[k]);
+}
+
+// The seed's two objectives, no hard goals: a front of several rows.
+SimulationConfig SeedObjectives() {
+  return ParseSimulationConfig(
+      "scenario:\n  duration_s: 3\ntuning:\n  population: 12\n  generations: 3\n  objectives: g1,g2\n", "seed objectives");
+}
+
+TEST(RememberedEvaluations, AResumedRunFliesAgainTheRowsItDidNotEvaluate) {
+  const std::string dir = ::testing::TempDir() + "/remembered_resume";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  TuneCaseSettings settings;
+  settings.threads = 2;
+  settings.checkpoint = dir + "/run.ckpt";
+  const TuneCaseResult whole = TuneCase(SeedObjectives(), settings, dir + "/run");
+  ASSERT_GT(whole.front.size(), 1u);
+  EXPECT_EQ(whole.front_rows_flown_again, 0);
+  // Resumed from its last checkpoint, the run has no generation left: this
+  // session evaluated none of the front, so every row is flown again, and
+  // scores as it did.
+  settings.resume = true;
+  const TuneCaseResult resumed = TuneCase(SeedObjectives(), settings, dir + "/run");
+  ASSERT_EQ(resumed.front.size(), whole.front.size());
+  EXPECT_EQ(resumed.front_rows_flown_again, static_cast<int>(resumed.front.size()));
+  for (size_t k = 0; k < resumed.front.size(); ++k) {
+    SCOPED_TRACE("row " + std::to_string(k));
+    EXPECT_EQ(resumed.front[k].gains, whole.front[k].gains);
+    ExpectSameEvaluation(resumed.front[k].evaluation, whole.front[k].evaluation);
+  }
 }
 
 }  // namespace
