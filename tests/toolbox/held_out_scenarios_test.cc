@@ -78,10 +78,13 @@ HoldingUp UntilFirstMiss(const ValidationResult& v, const std::vector<int>& orde
   HoldingUp h;
   std::vector<int> dropped(order.size(), 0);
   for (size_t k = 0; k < v.rows.size(); ++k) {
-    size_t i = 0;
-    while (i < order.size() && (++h.pairs_flown, v.cell(static_cast<int>(k), order[i]).meets_hard_goals)) ++i;
-    if (i < order.size()) ++dropped[i];
-    h.rows += i == order.size();
+    bool holds = true;
+    for (size_t i = 0; i < order.size() && holds; ++i) {
+      ++h.pairs_flown;
+      holds = v.cell(static_cast<int>(k), order[i]).meets_hard_goals;
+      if (!holds) ++dropped[i];
+    }
+    h.rows += holds;
   }
   int left = static_cast<int>(v.rows.size());
   for (size_t i = 0; i < order.size() && left > 0; ++i) {

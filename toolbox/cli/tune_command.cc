@@ -173,9 +173,9 @@ void PrintTuneResult(const SimulationConfig& config, const TuneCaseResult& r) {
 
 // "; 40 miss the noisy circle, 10 more the pick-up 0.05 kg": the rows the
 // held-out check dropped at each maneuver, in the order it flew them.
-std::string HeldOutMisses(const TuneCaseResult& r) {
+std::string HeldOutMisses(const HoldingUp& h) {
   std::string text;
-  for (const auto& [maneuver, rows] : r.held_out_missed_first) {
+  for (const auto& [maneuver, rows] : h.missed_first) {
     if (rows == 0) continue;
     const char* verb = !text.empty() ? " more the " : rows == 1 ? " misses the " : " miss the ";
     text += (text.empty() ? "; " : ", ") + std::to_string(rows) + verb + maneuver;
@@ -185,10 +185,10 @@ std::string HeldOutMisses(const TuneCaseResult& r) {
 
 void PrintWhatNext(const TuneCaseResult& r, const TuneArgs& a, bool interrupted, int generations) {
   PrintUnstableRows(r);
-  if (r.held_out_holding_up >= 0)
+  if (r.held_out)
     std::printf("held out: %d of %d front rows meet every hard goal on all %d built-in held-out maneuvers%s "
                 "(sera validate --run %s shows each)\n",
-                r.held_out_holding_up, r.held_out_rows, r.held_out_scenarios, HeldOutMisses(r).c_str(),
+                r.held_out->rows, r.held_out->columns, r.held_out->scenarios, HeldOutMisses(*r.held_out).c_str(),
                 ShellWord(r.out_dir).c_str());
   if (r.knee >= 0) std::printf("fly the knee with: sera simulate --run %s --row knee\n", ShellWord(r.out_dir).c_str());
   // The folder is named: without --out a resumed run would pick a new one.

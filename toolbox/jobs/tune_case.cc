@@ -559,12 +559,7 @@ void CheckHeldOut(const SimulationConfig& config, const TuneCaseSettings& settin
   std::reverse(held_out.begin(), held_out.end());
   Eigen::MatrixXd gains(result.front.front().gains.size(), static_cast<Eigen::Index>(result.front.size()));
   for (size_t k = 0; k < result.front.size(); ++k) gains.col(static_cast<Eigen::Index>(k)) = result.front[k].gains;
-  const HoldingUp counted = CountRowsHoldingUp(config, gains, held_out, settings.threads);
-  result.held_out_holding_up = counted.rows;
-  result.held_out_pairs_flown = counted.pairs_flown;
-  result.held_out_missed_first = counted.missed_first;
-  result.held_out_rows = static_cast<int>(result.front.size());
-  result.held_out_scenarios = static_cast<int>(held_out.size());
+  result.held_out = CountRowsHoldingUp(config, gains, held_out, settings.threads);
 }
 
 }  // namespace

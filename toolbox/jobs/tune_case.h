@@ -27,6 +27,7 @@
 #include "sera/solvers/nsga2.h"
 #include "sera/toolbox/config/simulation_config.h"
 #include "sera/toolbox/jobs/nsga2_run.h"
+#include "sera/toolbox/jobs/validate_front.h"
 #include "sera/tuning/pid_tuning_problem.h"
 #include "sera/tuning/scalarized_tuning_problem.h"
 
@@ -43,7 +44,7 @@ struct TuneCaseSettings {
   const std::atomic<bool>* stop_requested = nullptr;
   /// After tuning, count the front rows that meet every hard goal on every
   /// built-in held-out maneuver (HeldOutScenarios, CountRowsHoldingUp in
-  /// validate_front.h; TuneCaseResult::held_out_*); off by default (it
+  /// validate_front.h; TuneCaseResult::held_out); off by default (it
   /// costs up to a few flights per row).
   bool validate_held_out = false;
   /// Called once the problem exists; returns observers (not owned, must
@@ -118,22 +119,13 @@ struct TuneCaseResult {
   bool plotted = false;
   std::string plot_note;
   std::vector<std::string> objective_names;
-  /// With TuneCaseSettings::validate_held_out: the front rows that meet
-  /// every hard goal on every built-in held-out maneuver, of held_out_rows,
-  /// over held_out_scenarios scenarios; -1 when not validated.
-  int held_out_holding_up = -1;
+  /// With TuneCaseSettings::validate_held_out: how many front rows meet
+  /// every hard goal on every built-in held-out maneuver, and what the check
+  /// flew to count them (CountRowsHoldingUp); empty when not validated.
+  std::optional<HoldingUp> held_out;
   /// Front rows whose flights the run had not kept, flown again after it
   /// for their metrics: 0 unless resumed (its first population's rows).
   int front_rows_flown_again = 0;
-  int held_out_rows = 0;
-  int held_out_scenarios = 0;
-  /// (row, maneuver) pairs the held-out check flew, of held_out_rows x
-  /// held_out_scenarios: a row that misses a maneuver is not flown on the
-  /// rest (CountRowsHoldingUp).
-  int held_out_pairs_flown = 0;
-  /// The held-out maneuvers in the order flown, each with the rows whose
-  /// first miss it was (HoldingUp::missed_first).
-  std::vector<std::pair<std::string, int>> held_out_missed_first;
   /// Not empty when a checkpoint write failed (the results were written all the same).
   std::string checkpoint_error;
 };

@@ -217,14 +217,13 @@ nlohmann::json SummaryJson(const SimulationConfig& config, const TuneCaseResult&
     if (result.front[k].linearly_unstable()) unstable.push_back(k);
   json["linearised_unstable_rows"] = unstable;
   json["held_out"] = nlohmann::json(nullptr);  // not flown (a study's case, a stopped run, an empty front)
-  if (result.held_out_holding_up >= 0) {
+  if (const std::optional<HoldingUp>& h = result.held_out) {
     nlohmann::json missed = nlohmann::json::array();
-    for (const auto& [maneuver, rows] : result.held_out_missed_first)
-      missed.push_back({{"maneuver", maneuver}, {"rows", rows}});
-    json["held_out"] = {{"rows_meeting_every_hard_goal_on_all", result.held_out_holding_up},
-                        {"rows", result.held_out_rows},
-                        {"maneuvers", result.held_out_scenarios},
-                        {"row_maneuver_pairs_flown", result.held_out_pairs_flown},
+    for (const auto& [maneuver, rows] : h->missed_first) missed.push_back({{"maneuver", maneuver}, {"rows", rows}});
+    json["held_out"] = {{"rows_meeting_every_hard_goal_on_all", h->rows},
+                        {"rows", h->columns},
+                        {"maneuvers", h->scenarios},
+                        {"row_maneuver_pairs_flown", h->pairs_flown},
                         {"missed_first", missed},
                         {"detail", "the maneuvers are flown in missed_first's order, a row until its first miss; "
                                    "sera validate --run <this folder> flies every row on every maneuver and writes "

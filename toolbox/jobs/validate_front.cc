@@ -254,6 +254,8 @@ HoldingUp CountRowsHoldingUp(const SimulationConfig& config, const Eigen::Matrix
   std::vector<Eigen::Index> holding(static_cast<size_t>(gains.cols()));
   for (Eigen::Index k = 0; k < gains.cols(); ++k) holding[static_cast<size_t>(k)] = k;
   HoldingUp counted;
+  counted.columns = static_cast<int>(gains.cols());
+  counted.scenarios = static_cast<int>(scenarios.size());
   for (size_t s = 0; s < scenarios.size() && !holding.empty(); ++s) {
     const auto problem = HeldOutProblem(config, scenarios[s], ScenarioName(scenarios, s));
     Eigen::MatrixXd x(gains.rows(), static_cast<Eigen::Index>(holding.size()));

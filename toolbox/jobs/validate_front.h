@@ -85,6 +85,8 @@ ValidationResult ValidateFront(const SimulationConfig& config, const Eigen::Matr
 /// count is the same in any order and on any thread count. Throws as
 /// ValidateFront does.
 struct HoldingUp {
+  int columns = 0;      ///< columns of gains given
+  int scenarios = 0;    ///< scenarios given
   int rows = 0;         ///< columns meeting every hard goal on every scenario
   int pairs_flown = 0;  ///< (column, scenario) pairs flown, of columns x scenarios
   /// Each scenario flown, in order, with the columns whose first miss it
