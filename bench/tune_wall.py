@@ -8,7 +8,15 @@ Prints JSON. A benchmark, not a test: quote ratios measured in one run.
 --threads 1,2 runs every binary at each thread count in turn within each
 repeat (so a machine whose speed drifts slows both alike) and adds the
 medians per thread count and the scaling, the first count's median over the
-last's.
+last's, with the median of each repeat's own ratio beside it (the thread
+counts' order alternates from one repeat to the next, so that drift within a
+repeat slows neither count alone).
+
+--probe build/release/bench/bench_throughput times the same fixed pool of
+flights (`--pool-only 3`, one thread) pinned on each CPU alone and on all
+CPUs at once, before the runs, after every repeat and at the end: a virtual
+machine's CPUs change speed from minute to minute, and the probe says how
+fast each was while the runs ran.
 """
 import json
 import os
@@ -26,6 +34,7 @@ def main():
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--threads", default="2", help="a thread count, or several separated by commas (1,2)")
     p.add_argument("--config", default=None)
+    p.add_argument("--probe", default=None, help="bench_throughput, to time a fixed pool pinned on each CPU")
     a = p.parse_args()
     if a.repeats < 1:
         p.error("--repeats: expected >= 1")
@@ -37,10 +46,12 @@ def main():
         p.error(f"--threads: expected counts >= 0 (0: all cores), got {a.threads!r}")
     out = {"load_average_at_start": load_average(), "threads": threads[0] if len(threads) == 1 else threads,
            "config": a.config or "embedded default", "cpus": os.cpu_count(), "runs": {b: [] for b in a.binaries}}
+    if a.probe:
+        out["probes"] = [probe_cpus(a.probe)]
     with tempfile.TemporaryDirectory() as tmp:
         for r in range(a.repeats):
             for i, b in enumerate(a.binaries):
-                for t in threads:
+                for t in (threads if r % 2 == 0 else threads[::-1]):
                     folder = os.path.join(tmp, f"run{i}_{r}_{t}")
                     cmd = [b, "tune", "--quiet", "--threads", str(t), "--out", folder]
                     if a.config:
@@ -50,10 +61,16 @@ def main():
                     wall = time.perf_counter() - t0
                     with open(os.path.join(folder, "summary.json")) as f:
                         s = json.load(f)
-                    run = {"process_wall_s": wall, "solver_wall_s": s["wall_time_s"], "evaluations": s["evaluations"]}
+                    run = {"process_wall_s": wall, "solver_wall_s": s["wall_time_s"], "evaluations": s["evaluations"],
+                           "repeat": r}
+                    waited = s.get("wall_time_breakdown_s", {}).get("nsga2_threads_waiting_thread_s")
+                    if waited is not None:
+                        run["nsga2_threads_waiting_thread_s"] = waited
                     if len(threads) > 1:
                         run["threads"] = t
                     out["runs"][b].append(run)
+            if a.probe:
+                out["probes"].append(probe_cpus(a.probe))
 
     def median(v, key, t=None):
         return statistics.median(x[key] for x in v if t is None or x["threads"] == t)
@@ -65,9 +82,41 @@ def main():
             out["median_" + key] = {b: {str(t): median(v, key, t) for t in threads} for b, v in out["runs"].items()}
         out["scaling"] = {b: {key: median(v, key, threads[0]) / median(v, key, threads[-1])
                               for key in ("process_wall_s", "solver_wall_s")} for b, v in out["runs"].items()}
+        out["median_scaling_within_a_repeat"] = {b: {key: paired_scaling(v, key, threads[0], threads[-1])
+                                                     for key in ("process_wall_s", "solver_wall_s")}
+                                                 for b, v in out["runs"].items()}
     out["load_average_at_end"] = load_average()
     json.dump(out, sys.stdout, indent=2)
     print()
+
+
+def paired_scaling(runs, key, first, last):
+    """The median over repeats of the first thread count's time over the last's in the same repeat."""
+    ratios = []
+    for r in sorted({x["repeat"] for x in runs}):
+        mine = {x["threads"]: x[key] for x in runs if x["repeat"] == r}
+        ratios.append(mine[first] / mine[last])
+    return statistics.median(ratios)
+
+
+def probe_cpus(probe):
+    """The probe's pool time (s) pinned on each CPU alone, then on every CPU at once."""
+    cpus = sorted(os.sched_getaffinity(0))
+
+    def start(cpu):
+        return subprocess.Popen([probe, "--pool-only", "3"], stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
+                                preexec_fn=lambda: os.sched_setaffinity(0, {cpu}))
+
+    def pool_s(process):
+        text = process.communicate()[0].decode()
+        if process.returncode != 0:
+            raise SystemExit(f"--probe: {probe} failed with exit status {process.returncode}")
+        return json.loads(text[text.find("{"):])["pool_1_thread_median_wall_s"]
+
+    alone = {str(c): pool_s(start(c)) for c in cpus}
+    together = [start(c) for c in cpus]
+    return {"pool_s_alone": alone, "pool_s_together": {str(c): pool_s(p) for c, p in zip(cpus, together)},
+            "load_average": load_average()}
 
 
 if __name__ == "__main__":

@@ -547,11 +547,15 @@ std::vector<std::vector<GoalEvaluation>> PidTuningProblem::EvaluateGoalsInOnePoo
       }
       // A flight takes milliseconds: after a few rounds, nap instead of
       // spinning, so that a shared core (gnuplot, another job) gets the time.
+      const auto start = std::chrono::steady_clock::now();
       if (idle < 64) {
         std::this_thread::yield();
       } else {
         std::this_thread::sleep_for(std::chrono::microseconds(50));
       }
+      const auto waited = std::chrono::steady_clock::now() - start;
+      problems.front()->pool_waiting_ns_.fetch_add(
+          std::chrono::duration_cast<std::chrono::nanoseconds>(waited).count());
     }
   };
   const int lanes = problems.front()->LanesPerThread(static_cast<int>(x.cols()), threads);

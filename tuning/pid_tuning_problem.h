@@ -222,6 +222,11 @@ class PidTuningProblem final : public solvers::Problem {
   /// flew (EvaluateGoalsBatch, 2 threads or more), so far: a statistic of
   /// the schedule; no value depends on it.
   std::int64_t loop_scores_formed_ahead() const { return loop_scores_ahead_.load(); }
+  /// Thread-seconds that threads of the pool spent waiting, so far: their
+  /// flights done and no gain set left to score or whose loop goals to form,
+  /// while other threads' lanes still flew (a statistic of the schedule,
+  /// summed over threads; in a team of problems, counted on the first).
+  double pool_seconds_waiting() const { return 1e-9 * static_cast<double>(pool_waiting_ns_.load()); }
   const ClosedLoopSimulator& simulator() const { return plants_.front().simulator; }
   const CascadedPidOptions& controller_options() const { return controller_options_; }
 
@@ -278,6 +283,7 @@ class PidTuningProblem final : public solvers::Problem {
   bool lanes_chosen_ = false;  // by the config or set_lanes, not the default
   mutable std::atomic<std::int64_t> diverged_{0};
   mutable std::atomic<std::int64_t> loop_scores_ahead_{0};
+  mutable std::atomic<std::int64_t> pool_waiting_ns_{0};
 };
 
 }  // namespace sera::tuning

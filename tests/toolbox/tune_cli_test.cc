@@ -78,6 +78,7 @@ TEST(SeraTune, WritesFrontSummaryAndPlots) {
   EXPECT_LE(spent["nsga2_evaluations"].get<double>() + spent["nsga2_observers_progress_checkpoints"].get<double>(),
             summary["wall_time_s"].get<double>());
   EXPECT_GE(spent["nsga2_selection_sorting_variation"].get<double>(), 0.0);
+  EXPECT_EQ(spent["nsga2_threads_waiting_thread_s"].get<double>(), 0.0);  // one thread waits for no other
   EXPECT_TRUE(summary["manual_set1"]["metrics"]["status"].is_string());
   EXPECT_TRUE(summary["knee"]["feasibility"]["within_rotor_limits"].is_boolean());
   EXPECT_TRUE(summary["knee"]["hard_goals_missed"].is_array());

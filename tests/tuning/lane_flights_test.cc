@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <random>
 #include <thread>
 
@@ -524,6 +525,40 @@ TEST(LaneFlights, LoopGoalsFormedWhileTheirFlightsFlyAreThoseScoredAfter) {
     }
   }
   EXPECT_GT(problem.loop_scores_formed_ahead(), 0);
+}
+
+// The pool's waiting time: a thread whose flights are done waits for the
+// other's (a flight that completes beside three that diverge early, one lane
+// per thread, no loop goal to form meanwhile); on one thread nothing waits.
+// The wait fits in the threads' wall time. (Whether the second thread runs
+// beside the first is the scheduler's, so the batch is flown until a wait
+// is seen, at most 40 times.)
+TEST(LaneFlights, ThePoolCountsTheTimeAThreadWaitsForAnother) {
+  const Case light = MakeCase(3, 0.0, 12.0);
+  std::vector<PlantCase> plants = {{"light", light.simulator, light.params}};
+  PidTuningProblem problem(plants, {}, {});
+  const Eigen::MatrixXd panel = PanelColumns(GainPanel(3, 21));
+  problem.set_lanes(0);
+  const std::vector<GoalEvaluation> alone = problem.EvaluateGoalsBatch(panel, 1, false);
+  std::vector<Eigen::Index> columns;  // the first that completes, then three that diverge
+  for (size_t k = 0; k < alone.size() && columns.empty(); ++k)
+    if (!alone[k].diverged) columns.push_back(static_cast<Eigen::Index>(k));
+  for (size_t k = 0; k < alone.size() && columns.size() < 4; ++k)
+    if (alone[k].diverged) columns.push_back(static_cast<Eigen::Index>(k));
+  ASSERT_EQ(columns.size(), 4u);
+  Eigen::MatrixXd x(panel.rows(), 4);
+  for (int j = 0; j < 4; ++j) x.col(j) = panel.col(columns[j]);
+  problem.set_lanes(1);
+  problem.EvaluateGoalsBatch(x, 1, false);
+  EXPECT_EQ(problem.pool_seconds_waiting(), 0.0);
+  double wall_s = 0.0;  // of the two-thread batches
+  for (int repeat = 0; repeat < 40 && problem.pool_seconds_waiting() == 0.0; ++repeat) {
+    const auto start = std::chrono::steady_clock::now();
+    problem.EvaluateGoalsBatch(x, 2, false);
+    wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    EXPECT_LE(problem.pool_seconds_waiting(), 2.0 * wall_s);
+  }
+  EXPECT_GT(problem.pool_seconds_waiting(), 0.0);
 }
 
 TEST(LaneFlights, ThePoolGivesOneAtATimesResultsForAnyLaneAndThreadCount) {

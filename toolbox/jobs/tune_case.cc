@@ -502,7 +502,9 @@ void ComputeTuneCase(const TuneCaseSettings& settings, Nsga2Run& run, TuneCaseRe
   if (settings.make_observers) observers = settings.make_observers(*result.problem);
   RememberedEvaluations remembered(*result.problem);
   observers.push_back(&remembered);
+  const double waited_before = result.problem->pool_seconds_waiting();
   result.summary = run.Solve(remembered, observers);
+  result.nsga2_threads_waiting_s = result.problem->pool_seconds_waiting() - waited_before;
   // Constraint 0 is divergence: NSGA-II's count of g_0 > 0 travels in the
   // checkpoint, so a resumed run reports what an uninterrupted one would.
   const auto& violating = result.summary.violating_evaluations;

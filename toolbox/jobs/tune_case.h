@@ -85,6 +85,9 @@ struct TuneCaseResult {
   double front_flights_wall_time_s = 0.0;
   double held_out_wall_time_s = 0.0;
   double linear_stability_wall_time_s = 0.0;
+  /// Thread-seconds the pool's threads waited during NSGA-II (their flights
+  /// done while another thread's still flew; PidTuningProblem::pool_seconds_waiting).
+  double nsga2_threads_waiting_s = 0.0;
   std::optional<int> resumed_from_generation;
   solvers::Summary summary;
   std::vector<ScoredGains> front;   ///< the final non-dominated set, as NSGA-II returns it
