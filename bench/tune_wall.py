@@ -5,6 +5,10 @@ Prints JSON. A benchmark, not a test: quote ratios measured in one run.
 
   bench/tune_wall.py --repeats 3 --threads 2 build/release/sera /tmp/base/sera > bench/results/x.json
 
+A build may carry options of its own for `sera tune`, split as a shell
+would but never run through one: 'build/release/sera --lanes 16' beside
+build/release/sera compares a lane count with the tune's own choice.
+
 --threads 1,2 runs every binary at each thread count in turn within each
 repeat (so a machine whose speed drifts slows both alike) and adds the
 medians per thread count and the scaling, the first count's median over the
@@ -20,6 +24,7 @@ fast each was while the runs ran.
 """
 import json
 import os
+import shlex
 import statistics
 import subprocess
 import sys
@@ -53,7 +58,8 @@ def main():
             for i, b in enumerate(a.binaries):
                 for t in (threads if r % 2 == 0 else threads[::-1]):
                     folder = os.path.join(tmp, f"run{i}_{r}_{t}")
-                    cmd = [b, "tune", "--quiet", "--threads", str(t), "--out", folder]
+                    build = shlex.split(b)
+                    cmd = [build[0], "tune", "--quiet", "--threads", str(t), "--out", folder] + build[1:]
                     if a.config:
                         cmd[2:2] = ["--config", a.config]
                     t0 = time.perf_counter()
