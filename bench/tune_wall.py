@@ -12,13 +12,13 @@ build/release/sera compares a lane count with the tune's own choice.
 --threads 1,2 runs every binary at each thread count in turn within each
 repeat (so a machine whose speed drifts slows both alike) and adds the
 medians per thread count and the scaling, the first count's median over the
-last's, with the median of each repeat's own ratio beside it (the thread
-counts' order alternates from one repeat to the next, so that drift within a
-repeat slows neither count alone).
+last's, with the median of each repeat's own ratio beside it. The runs'
+order (builds and thread counts) reverses from one repeat to the next, so
+that drift within a repeat favours none of them.
 
 --probe build/release/bench/bench_throughput times the same fixed pool of
 flights (`--pool-only 3`, one thread) pinned on each CPU alone and on all
-CPUs at once, before the runs, after every repeat and at the end: a virtual
+CPUs at once, before the runs and after every repeat: a virtual
 machine's CPUs change speed from minute to minute, and the probe says how
 fast each was while the runs ran.
 """
@@ -31,6 +31,7 @@ import sys
 import tempfile
 import time
 
+WAITED = "threads_waiting_in_nsga2_evaluations_thread_s"
 from bench_script import builds_parser, load_average
 
 
@@ -49,32 +50,42 @@ def main():
         p.error(f"--threads: expected a count or counts separated by commas (1,2), got {a.threads!r}")
     if not threads or any(t < 0 for t in threads):
         p.error(f"--threads: expected counts >= 0 (0: all cores), got {a.threads!r}")
+    if len(set(threads)) != len(threads):
+        p.error(f"--threads: expected each count once, got {a.threads!r}")
+    builds = {b: shlex.split(b) for b in a.binaries}
+    for b, argv in builds.items():
+        if not argv:
+            p.error(f"build: expected a binary, got {b!r}")
+        if any(o.split("=")[0] in ("--threads", "--out", "--config") for o in argv[1:]):
+            p.error(f"build {b!r}: --threads, --out and --config are the script's own options")
+    if a.probe and not os.access(a.probe, os.X_OK):
+        p.error(f"--probe: {a.probe!r} is not an executable file")
     out = {"load_average_at_start": load_average(), "threads": threads[0] if len(threads) == 1 else threads,
            "config": a.config or "embedded default", "cpus": os.cpu_count(), "runs": {b: [] for b in a.binaries}}
     if a.probe:
         out["probes"] = [probe_cpus(a.probe)]
     with tempfile.TemporaryDirectory() as tmp:
+        order = [(i, b, t) for i, b in enumerate(a.binaries) for t in threads]
         for r in range(a.repeats):
-            for i, b in enumerate(a.binaries):
-                for t in (threads if r % 2 == 0 else threads[::-1]):
-                    folder = os.path.join(tmp, f"run{i}_{r}_{t}")
-                    build = shlex.split(b)
-                    cmd = [build[0], "tune", "--quiet", "--threads", str(t), "--out", folder] + build[1:]
-                    if a.config:
-                        cmd[2:2] = ["--config", a.config]
-                    t0 = time.perf_counter()
-                    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
-                    wall = time.perf_counter() - t0
-                    with open(os.path.join(folder, "summary.json")) as f:
-                        s = json.load(f)
-                    run = {"process_wall_s": wall, "solver_wall_s": s["wall_time_s"], "evaluations": s["evaluations"],
-                           "repeat": r}
-                    waited = s.get("wall_time_breakdown_s", {}).get("nsga2_threads_waiting_thread_s")
-                    if waited is not None:
-                        run["nsga2_threads_waiting_thread_s"] = waited
-                    if len(threads) > 1:
-                        run["threads"] = t
-                    out["runs"][b].append(run)
+            for i, b, t in (order if r % 2 == 0 else order[::-1]):
+                folder = os.path.join(tmp, f"run{i}_{r}_{t}")
+                build = builds[b]
+                cmd = [build[0], "tune", "--quiet", "--threads", str(t), "--out", folder] + build[1:]
+                if a.config:
+                    cmd[2:2] = ["--config", a.config]
+                t0 = time.perf_counter()
+                subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+                wall = time.perf_counter() - t0
+                with open(os.path.join(folder, "summary.json")) as f:
+                    s = json.load(f)
+                run = {"process_wall_s": wall, "solver_wall_s": s["wall_time_s"], "evaluations": s["evaluations"],
+                       "repeat": r}
+                for part in (WAITED, "held_out_check"):
+                    if part in s.get("wall_time_breakdown_s", {}):
+                        run[part] = s["wall_time_breakdown_s"][part]
+                if len(threads) > 1:
+                    run["threads"] = t
+                out["runs"][b].append(run)
             if a.probe:
                 out["probes"].append(probe_cpus(a.probe))
 
@@ -117,12 +128,21 @@ def probe_cpus(probe):
         text = process.communicate()[0].decode()
         if process.returncode != 0:
             raise SystemExit(f"--probe: {probe} failed with exit status {process.returncode}")
+        if "{" not in text:
+            raise SystemExit(f"--probe: {probe} printed no JSON")
         return json.loads(text[text.find("{"):])["pool_1_thread_median_wall_s"]
 
     alone = {str(c): pool_s(start(c)) for c in cpus}
-    together = [start(c) for c in cpus]
-    return {"pool_s_alone": alone, "pool_s_together": {str(c): pool_s(p) for c, p in zip(cpus, together)},
-            "load_average": load_average()}
+    together = []
+    try:
+        together = [start(c) for c in cpus]
+        pinned = {str(c): pool_s(p) for c, p in zip(cpus, together)}
+    finally:
+        for process in together:  # none left running when one failed
+            if process.poll() is None:
+                process.kill()
+                process.wait()
+    return {"pool_s_alone": alone, "pool_s_together": pinned, "load_average": load_average()}
 
 
 if __name__ == "__main__":

@@ -533,11 +533,15 @@ std::vector<std::vector<GoalEvaluation>> PidTuningProblem::EvaluateGoalsInOnePoo
   // threads' lanes, form the loop goals of the gain sets still flying, then
   // wait, until no thread flies (a stopped or failed pool leaves some never done).
   auto score_what_is_done = [&](const std::atomic<int>& flying) {
+    std::chrono::nanoseconds waited(0);
     for (int idle = 0;; ++idle) {
       const bool pool_over = flying.load() == 0;  // before the scan: then every done flight is seen
       bool waiting = false;
       for (auto& s : scores) waiting = s->ScoreWhatIsDone() || waiting;
-      if (!waiting || pool_over) return;
+      if (!waiting || pool_over) {
+        problems.front()->pool_waiting_ns_.fetch_add(waited.count(), std::memory_order_relaxed);
+        return;
+      }
       bool formed = false;
       for (size_t i = 0; i < scores.size() && !formed; ++i)
         if (scores[i]->FormOneAhead()) formed = true, problems[i]->loop_scores_ahead_.fetch_add(1);
@@ -553,9 +557,7 @@ std::vector<std::vector<GoalEvaluation>> PidTuningProblem::EvaluateGoalsInOnePoo
       } else {
         std::this_thread::sleep_for(std::chrono::microseconds(50));
       }
-      const auto waited = std::chrono::steady_clock::now() - start;
-      problems.front()->pool_waiting_ns_.fetch_add(
-          std::chrono::duration_cast<std::chrono::nanoseconds>(waited).count());
+      waited += std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - start);
     }
   };
   const int lanes = problems.front()->LanesPerThread(static_cast<int>(x.cols()), threads);

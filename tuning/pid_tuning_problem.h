@@ -224,8 +224,10 @@ class PidTuningProblem final : public solvers::Problem {
   std::int64_t loop_scores_formed_ahead() const { return loop_scores_ahead_.load(); }
   /// Thread-seconds that threads of the pool spent waiting, so far: their
   /// flights done and no gain set left to score or whose loop goals to form,
-  /// while other threads' lanes still flew (a statistic of the schedule,
-  /// summed over threads; in a team of problems, counted on the first).
+  /// yielding or napping while other threads' lanes still flew (a statistic
+  /// of the schedule, summed over threads; in a team of problems, counted on
+  /// the first). Not in it: a wait for loop goals another thread is forming,
+  /// and the threads' join at the batch's end.
   double pool_seconds_waiting() const { return 1e-9 * static_cast<double>(pool_waiting_ns_.load()); }
   const ClosedLoopSimulator& simulator() const { return plants_.front().simulator; }
   const CascadedPidOptions& controller_options() const { return controller_options_; }

@@ -78,7 +78,7 @@ TEST(SeraTune, WritesFrontSummaryAndPlots) {
   EXPECT_LE(spent["nsga2_evaluations"].get<double>() + spent["nsga2_observers_progress_checkpoints"].get<double>(),
             summary["wall_time_s"].get<double>());
   EXPECT_GE(spent["nsga2_selection_sorting_variation"].get<double>(), 0.0);
-  EXPECT_EQ(spent["nsga2_threads_waiting_thread_s"].get<double>(), 0.0);  // one thread waits for no other
+  EXPECT_EQ(spent["threads_waiting_in_nsga2_evaluations_thread_s"].get<double>(), 0.0);  // one thread: no other
   EXPECT_TRUE(summary["manual_set1"]["metrics"]["status"].is_string());
   EXPECT_TRUE(summary["knee"]["feasibility"]["within_rotor_limits"].is_boolean());
   EXPECT_TRUE(summary["knee"]["hard_goals_missed"].is_array());
@@ -131,7 +131,13 @@ TEST(SeraTune, FrontIsIdenticalForOneAndTwoThreads) {
   // held-out check and the named sets are flown or analysed on every thread.
   const nlohmann::json summary_one = WithoutTimings(nlohmann::json::parse(ReadText(one + "/summary.json")));
   ASSERT_TRUE(summary_one.contains("front_rows_meeting_hard_goals"));
-  EXPECT_EQ(summary_one, WithoutTimings(nlohmann::json::parse(ReadText(two + "/summary.json"))));
+  const nlohmann::json summary_two = nlohmann::json::parse(ReadText(two + "/summary.json"));
+  EXPECT_EQ(summary_one, WithoutTimings(summary_two));
+  // Two threads' wait is part of their evaluations' time (thread-seconds of two threads).
+  const auto& spent = summary_two["wall_time_breakdown_s"];
+  const double waited = spent["threads_waiting_in_nsga2_evaluations_thread_s"].get<double>();
+  EXPECT_GE(waited, 0.0);
+  EXPECT_LE(waited, 2.0 * spent["nsga2_evaluations"].get<double>());
   const std::string other = Scratch("tune_s8");
   ASSERT_EQ(Sera("tune --config " + ShortConfig() + " --quiet --threads 2 --seed 8 --out " + other).exit_code, 0);
   EXPECT_NE(ReadText(one + "/pareto.csv"), ReadText(other + "/pareto.csv"));

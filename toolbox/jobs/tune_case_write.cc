@@ -202,16 +202,16 @@ nlohmann::json SummaryJson(const SimulationConfig& config, const TuneCaseResult&
       {"nsga2_evaluations", summary.evaluation_wall_time_s},
       {"nsga2_selection_sorting_variation", selection_s},
       {"nsga2_observers_progress_checkpoints", summary.observer_wall_time_s},
-      {"nsga2_threads_waiting_thread_s", result.nsga2_threads_waiting_s},
+      {"threads_waiting_in_nsga2_evaluations_thread_s", result.nsga2_threads_waiting_s},
       {"front_rows_and_knee_flight", result.front_flights_wall_time_s},
       {"held_out_check", result.held_out_wall_time_s},
       {"linear_stability", result.linear_stability_wall_time_s},
       {"note", "this invocation's times (a resumed run's earlier sessions are not in them): the three nsga2_ parts "
                "add up to wall_time_s (the solver's time); the flights before and after the run, the held-out "
                "check and the front's linearised stability are outside it; writing the files comes after "
-               "summary.json; the plots are drawn beside the held-out check; nsga2_threads_waiting_thread_s "
-               "is inside nsga2_evaluations, summed over threads: the time threads whose flights were done "
-               "waited for another thread's (0 on one thread)"}};
+               "summary.json; the plots are drawn beside the held-out check; "
+               "threads_waiting_in_nsga2_evaluations_thread_s is part of nsga2_evaluations, summed over "
+               "threads: the time threads whose flights were done waited for another thread's (0 on one thread)"}};
   json["front_size"] = result.front.size();
   json["front_rows_meeting_hard_goals"] = std::count_if(result.front.begin(), result.front.end(),
                                                         [](const ScoredGains& s) { return s.meets_hard_goals(); });
