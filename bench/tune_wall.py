@@ -31,8 +31,9 @@ import sys
 import tempfile
 import time
 
-WAITED = "threads_waiting_in_nsga2_evaluations_thread_s"
 from bench_script import builds_parser, load_average
+
+WAITED = "threads_waiting_in_nsga2_evaluations_thread_s"  # summary.json's wall_time_breakdown_s
 
 
 def main():

@@ -490,6 +490,17 @@ TEST(LaneFlights, ProblemsFlownByOneTeamGiveEachProblemsOwnGoals) {
     }
 }
 
+// Of a panel's evaluations flown alone: the first gain set that completes,
+// then three that diverge (fewer where the panel has fewer).
+std::vector<Eigen::Index> OneCompletingThreeDiverging(const std::vector<GoalEvaluation>& alone) {
+  std::vector<Eigen::Index> columns;
+  for (size_t k = 0; k < alone.size() && columns.empty(); ++k)
+    if (!alone[k].diverged) columns.push_back(static_cast<Eigen::Index>(k));
+  for (size_t k = 0; k < alone.size() && !columns.empty() && columns.size() < 4; ++k)
+    if (alone[k].diverged) columns.push_back(static_cast<Eigen::Index>(k));
+  return columns;
+}
+
 // A thread whose flights are done forms the loop goals of the gain sets
 // still flying in another thread's lanes (they need the gains alone): one
 // gain set that flies on for 12 s while the others diverge at once, in one
@@ -505,14 +516,9 @@ TEST(LaneFlights, LoopGoalsFormedWhileTheirFlightsFlyAreThoseScoredAfter) {
   const Eigen::MatrixXd panel = PanelColumns(GainPanel(3, 21));
   problem.set_lanes(0);
   const std::vector<GoalEvaluation> alone = problem.EvaluateGoalsBatch(panel, 1, false);
-  std::vector<Eigen::Index> columns;  // the first that completes, then three that diverge
-  for (size_t k = 0; k < alone.size() && columns.empty(); ++k)
-    if (!alone[k].diverged) columns.push_back(static_cast<Eigen::Index>(k));
-  for (size_t k = 0; k < alone.size() && columns.size() < 4; ++k)
-    if (alone[k].diverged) columns.push_back(static_cast<Eigen::Index>(k));
+  const std::vector<Eigen::Index> columns = OneCompletingThreeDiverging(alone);
   ASSERT_EQ(columns.size(), 4u);
-  Eigen::MatrixXd x(panel.rows(), 4);
-  for (int j = 0; j < 4; ++j) x.col(j) = panel.col(columns[j]);
+  const Eigen::MatrixXd x = panel(Eigen::all, columns);
   problem.set_lanes(1);
   ASSERT_EQ(problem.loop_scores_formed_ahead(), 0);
   for (int repeat = 0; repeat < 40 && problem.loop_scores_formed_ahead() == 0; ++repeat) {
@@ -540,14 +546,9 @@ TEST(LaneFlights, ThePoolCountsTheTimeAThreadWaitsForAnother) {
   const Eigen::MatrixXd panel = PanelColumns(GainPanel(3, 21));
   problem.set_lanes(0);
   const std::vector<GoalEvaluation> alone = problem.EvaluateGoalsBatch(panel, 1, false);
-  std::vector<Eigen::Index> columns;  // the first that completes, then three that diverge
-  for (size_t k = 0; k < alone.size() && columns.empty(); ++k)
-    if (!alone[k].diverged) columns.push_back(static_cast<Eigen::Index>(k));
-  for (size_t k = 0; k < alone.size() && columns.size() < 4; ++k)
-    if (alone[k].diverged) columns.push_back(static_cast<Eigen::Index>(k));
+  const std::vector<Eigen::Index> columns = OneCompletingThreeDiverging(alone);
   ASSERT_EQ(columns.size(), 4u);
-  Eigen::MatrixXd x(panel.rows(), 4);
-  for (int j = 0; j < 4; ++j) x.col(j) = panel.col(columns[j]);
+  const Eigen::MatrixXd x = panel(Eigen::all, columns);
   problem.set_lanes(1);
   problem.EvaluateGoalsBatch(x, 1, false);
   EXPECT_EQ(problem.pool_seconds_waiting(), 0.0);
