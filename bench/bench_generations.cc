@@ -11,12 +11,18 @@
 //     last flights (the generation's barrier: NSGA-II needs every result).
 // So scaling = T x (1-thread time / busy) x (busy / (T x wall)): the first
 // factor is what the flights cost on T threads against one, the second the
-// fliers' use of the generation's wall time. The first splits into fewer
-// lanes per thread (one thread in the T-thread pool's lanes per thread) and
-// each flier's own tail (its share of the flights leaves its lanes part
-// filled sooner: the fliers' ticks together against one thread's in the
-// same lanes). The bare right-hand side alone and on T threads at once
-// shows what the cores cost each other without any flight. Beside them,
+// fliers' use of the generation's wall time. The first splits into three:
+//   - fewer lanes per thread: one thread in the T-thread pool's lanes per
+//     thread, alone;
+//   - the cores' cost to each other: T threads each flying the whole batch
+//     in its own pool at once (whole_batch_on_each_thread), against one
+//     alone in the same lanes;
+//   - each flier's own tail: its share of the flights leaves its lanes part
+//     filled sooner (busy against whole_batch_on_each_thread, both with
+//     every core flying; the fliers' ticks together against one thread's in
+//     the same lanes count it without a clock).
+// The bare right-hand side alone and on T threads at once shows what the
+// cores cost each other in the kernel alone, without any flight. Beside them,
 // per generation, the ticks' bound: the flights' lane evaluations over the
 // lanes against the longest flight's (one flight is one lane's ticks).
 //
@@ -106,12 +112,40 @@ Flown FlyOnThreads(const toolbox::SimulationConfig& config, const tuning::PidTun
   return flown;
 }
 
+// work(t) on threads t = 0..threads-1, all started together (this thread is 0).
+template <typename Work>
+void OnThreadsAtOnce(int threads, Work&& work) {
+  std::atomic<int> ready{0};
+  auto run = [&](int me) {
+    ready.fetch_add(1);
+    while (ready.load() < threads) std::this_thread::yield();
+    work(me);
+  };
+  std::vector<std::thread> others;
+  for (int t = 1; t < threads; ++t) others.emplace_back(run, t);
+  run(0);
+  for (std::thread& t : others) t.join();
+}
+
+// Each of `threads` threads flies the whole batch in its own pool and lanes,
+// all at once: the mean of their wall times (the flights' cost when every
+// core flies, with one flier's tail each).
+double FlyWholeOnEachThread(const toolbox::SimulationConfig& config, const tuning::PidTuningProblem& problem,
+                            const Eigen::MatrixXd& x, int threads, int lanes) {
+  std::vector<double> wall(threads);
+  OnThreadsAtOnce(threads, [&](int me) { wall[me] = FlyOnThreads(config, problem, x, 1, lanes).ends.back(); });
+  double sum = 0.0;
+  for (double w : wall) sum += w;
+  return sum / threads;
+}
+
 struct Generation {
   long work = 0, longest = 0;  // lane evaluations: all flights', the longest flight's
   long ticks_one_in_fewer = 0, ticks = 0;  // of the last repeat: 1 thread in the T-thread lanes; T threads
   // Per repeat: 1-thread wall, in its own lanes and in the T-thread pool's
-  // count per thread; T-thread wall and core-seconds busy.
-  std::vector<double> one, one_in_fewer, wall, busy;
+  // count per thread; the mean wall of T threads each flying the whole
+  // batch at once in those lanes; T-thread wall and core-seconds busy.
+  std::vector<double> one, one_in_fewer, whole_on_each, wall, busy;
 };
 
 Generation Replay(const toolbox::SimulationConfig& config, const tuning::PidTuningProblem& problem,
@@ -125,6 +159,7 @@ Generation Replay(const toolbox::SimulationConfig& config, const tuning::PidTuni
     g.work = one.work, g.longest = one.longest;
     const Flown fewer = FlyOnThreads(config, problem, x, 1, lanes_t);
     g.one_in_fewer.push_back(fewer.ends.back());
+    g.whole_on_each.push_back(FlyWholeOnEachThread(config, problem, x, threads, lanes_t));
     const Flown flown = FlyOnThreads(config, problem, x, threads, lanes_t);
     const std::vector<double>& ends = flown.ends;
     g.ticks_one_in_fewer = fewer.ticks, g.ticks = flown.ticks;
@@ -146,16 +181,7 @@ nlohmann::json RightHandSideAloneAndTogether(const toolbox::SimulationConfig& co
   for (int r = 0; r < repeats; ++r) {
     alone.push_back(bench::LaneRightHandSideNs(config, lanes));
     std::vector<double> ns(threads);
-    std::atomic<int> ready{0};
-    auto measure = [&](int me) {
-      ready.fetch_add(1);
-      while (ready.load() < threads) std::this_thread::yield();  // all start together
-      ns[me] = bench::LaneRightHandSideNs(config, lanes);
-    };
-    std::vector<std::thread> others;
-    for (int t = 1; t < threads; ++t) others.emplace_back(measure, t);
-    measure(0);
-    for (std::thread& t : others) t.join();
+    OnThreadsAtOnce(threads, [&](int me) { ns[me] = bench::LaneRightHandSideNs(config, lanes); });
     double sum = 0.0;
     for (double v : ns) sum += v;
     together.push_back(sum / threads);
@@ -172,7 +198,7 @@ nlohmann::json RightHandSideAloneAndTogether(const toolbox::SimulationConfig& co
 nlohmann::json ReplayAll(const toolbox::SimulationConfig& config, const tuning::PidTuningProblem& problem,
                          const RecordedProblem& recorded, int threads, int repeats) {
   nlohmann::json per;
-  double one = 0.0, fewer = 0.0, wall = 0.0, busy = 0.0;
+  double one = 0.0, fewer = 0.0, whole = 0.0, wall = 0.0, busy = 0.0;
   long ticks_work = 0, ticks_bound = 0, ticks_one_in_fewer = 0, ticks_threads = 0;
   for (size_t b = 0; b < recorded.batches().size(); ++b) {
     const Eigen::MatrixXd& x = recorded.batches()[b];
@@ -183,7 +209,8 @@ nlohmann::json ReplayAll(const toolbox::SimulationConfig& config, const tuning::
     ticks_one_in_fewer += g.ticks_one_in_fewer, ticks_threads += g.ticks;
     const double o = bench::Median(g.one), v = bench::Median(g.one_in_fewer);
     const double w = bench::Median(g.wall), u = bench::Median(g.busy);
-    one += o, fewer += v, wall += w, busy += u;
+    const double e = bench::Median(g.whole_on_each);
+    one += o, fewer += v, whole += e, wall += w, busy += u;
     per["flights"].push_back(count);
     per["lane_evaluations"].push_back(g.work);
     per["longest_flight_evaluations"].push_back(g.longest);
@@ -191,6 +218,7 @@ nlohmann::json ReplayAll(const toolbox::SimulationConfig& config, const tuning::
     per["tune_batch_wall_s"].push_back(recorded.wall_s()[b]);
     per["replay_1_thread_s"].push_back(o);
     per["replay_1_thread_in_fewer_lanes_s"].push_back(v);
+    per["replay_whole_batch_on_each_thread_s"].push_back(e);
     per["replay_wall_s"].push_back(w);
     per["replay_busy_core_s"].push_back(u);
   }
@@ -203,6 +231,9 @@ nlohmann::json ReplayAll(const toolbox::SimulationConfig& config, const tuning::
             {"one_thread_over_busy", one / busy},
             {"one_thread_over_one_thread_in_fewer_lanes", one / fewer},
             {"one_thread_in_fewer_lanes_over_busy", fewer / busy},
+            {"whole_batch_on_each_thread_s", whole},
+            {"one_thread_in_fewer_lanes_over_whole_batch_on_each_thread", fewer / whole},
+            {"whole_batch_on_each_thread_over_busy", whole / busy},
             {"busy_over_threads_x_wall", busy / (threads * wall)},
             {"idle_at_generation_end_fraction", 1.0 - busy / (threads * wall)}}},
           {"ticks",
@@ -248,8 +279,11 @@ int main(int argc, char** argv) {
               {"tune_batches_wall_s", batches_s},
               {"right_hand_side", RightHandSideAloneAndTogether(config, lanes, threads, repeats)},
               {"note", "medians over the repeats per generation, summed; scaling = threads x one_thread_over_busy x "
-                       "busy_over_threads_x_wall. The replay flies each batch as SimulateBatch's lane pool does, "
-                       "without the tune's scoring of loop goals."}});
+                       "busy_over_threads_x_wall, and one_thread_over_busy = one_thread_over_one_thread_in_fewer_lanes "
+                       "(fewer lanes per thread) x one_thread_in_fewer_lanes_over_whole_batch_on_each_thread (what "
+                       "the cores cost each other: every thread flying the whole batch at once) x "
+                       "whole_batch_on_each_thread_over_busy (each flier's own tail). The replay flies each batch as "
+                       "SimulateBatch's lane pool does, without the tune's scoring of loop goals."}});
   std::cout << out.dump(2) << "\n";
   return 0;
 }

@@ -20,7 +20,10 @@ that drift within a repeat favours none of them.
 flights (`--pool-only 3`, one thread) pinned on each CPU alone and on all
 CPUs at once, before the runs and after every repeat: a virtual
 machine's CPUs change speed from minute to minute, and the probe says how
-fast each was while the runs ran.
+fast each was while the runs ran. With several thread counts it adds the
+scaling over the repeats whose two probes (before and after) read every CPU,
+alone and together, within --agree of one another (slowest over fastest,
+1.25 unless told): the repeats that ran while the CPUs kept one speed.
 """
 import json
 import os
@@ -42,9 +45,13 @@ def main():
     p.add_argument("--threads", default="2", help="a thread count, or several separated by commas (1,2)")
     p.add_argument("--config", default=None)
     p.add_argument("--probe", default=None, help="bench_throughput, to time a fixed pool pinned on each CPU")
+    p.add_argument("--agree", type=float, default=1.25,
+                   help="with --probe: the probes' slowest over fastest reading for a repeat whose CPUs agreed")
     a = p.parse_args()
     if a.repeats < 1:
         p.error("--repeats: expected >= 1")
+    if not 1.0 <= a.agree <= 10.0:
+        p.error(f"--agree: expected 1 to 10 (slowest over fastest probe reading), got {a.agree}")
     try:
         threads = [int(t) for t in a.threads.split(",")]
     except ValueError:
@@ -103,6 +110,8 @@ def main():
         out["median_scaling_within_a_repeat"] = {b: {key: paired_scaling(v, key, threads[0], threads[-1])
                                                      for key in ("process_wall_s", "solver_wall_s")}
                                                  for b, v in out["runs"].items()}
+        if a.probe:
+            out["scaling_where_the_cpus_agreed"] = agreed_scaling(out, threads[0], threads[-1], a.agree)
     out["load_average_at_end"] = load_average()
     json.dump(out, sys.stdout, indent=2)
     print()
@@ -115,6 +124,24 @@ def paired_scaling(runs, key, first, last):
         mine = {x["threads"]: x[key] for x in runs if x["repeat"] == r}
         ratios.append(mine[first] / mine[last])
     return statistics.median(ratios)
+
+
+def probe_spread(before, after):
+    """The slowest over the fastest of two probes' readings (every CPU, alone and together)."""
+    readings = [s for p in (before, after) for key in ("pool_s_alone", "pool_s_together") for s in p[key].values()]
+    return max(readings) / min(readings)
+
+
+def agreed_scaling(out, first, last, agree):
+    """Per build, the repeats whose bracketing probes agreed within `agree`, and their paired scaling's median."""
+    spreads = [probe_spread(out["probes"][r], out["probes"][r + 1]) for r in range(len(out["probes"]) - 1)]
+    kept = [r for r, s in enumerate(spreads) if s <= agree]
+    result = {"agree": agree, "probe_spread_per_repeat": spreads, "repeats": kept}
+    for b, v in out["runs"].items():
+        runs = [x for x in v if x["repeat"] in kept]
+        result[b] = {key: paired_scaling(runs, key, first, last) if runs else None
+                     for key in ("process_wall_s", "solver_wall_s")}
+    return result
 
 
 def probe_cpus(probe):
