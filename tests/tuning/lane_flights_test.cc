@@ -501,6 +501,27 @@ std::vector<Eigen::Index> OneCompletingThreeDiverging(const std::vector<GoalEval
   return columns;
 }
 
+// One gain set that flies on for 12 s beside three that diverge at once (of
+// GainPanel(3, 21), scored one at a time in alone), for a problem set to one
+// lane per thread: a thread whose flights are done has the others' to wait
+// for. columns has fewer than 4 entries (and x none) where the panel lacks them.
+struct OneFlyingOnBesideThreeDiverging {
+  explicit OneFlyingOnBesideThreeDiverging(const PidTuningOptions& options)
+      : light(MakeCase(3, 0.0, 12.0)), problem({{"light", light.simulator, light.params}}, {}, options) {
+    const Eigen::MatrixXd panel = PanelColumns(GainPanel(3, 21));
+    problem.set_lanes(0);
+    alone = problem.EvaluateGoalsBatch(panel, 1, false);
+    columns = OneCompletingThreeDiverging(alone);
+    if (columns.size() == 4) x = panel(Eigen::all, columns);
+    problem.set_lanes(1);
+  }
+  Case light;
+  PidTuningProblem problem;
+  std::vector<GoalEvaluation> alone;
+  std::vector<Eigen::Index> columns;
+  Eigen::MatrixXd x;
+};
+
 // A thread whose flights are done forms the loop goals of the gain sets
 // still flying in another thread's lanes (they need the gains alone): one
 // gain set that flies on for 12 s while the others diverge at once, in one
@@ -509,17 +530,12 @@ std::vector<Eigen::Index> OneCompletingThreeDiverging(const std::vector<GoalEval
 // runs while the first flies is the scheduler's: under load it may not, so
 // the batch is flown until it has, at most 40 times.)
 TEST(LaneFlights, LoopGoalsFormedWhileTheirFlightsFlyAreThoseScoredAfter) {
-  const Case light = MakeCase(3, 0.0, 12.0);
-  const PidTuningOptions options = SeedGoalsWithPoles();
-  std::vector<PlantCase> plants = {{"light", light.simulator, light.params}};
-  PidTuningProblem problem(plants, {}, options);
-  const Eigen::MatrixXd panel = PanelColumns(GainPanel(3, 21));
-  problem.set_lanes(0);
-  const std::vector<GoalEvaluation> alone = problem.EvaluateGoalsBatch(panel, 1, false);
-  const std::vector<Eigen::Index> columns = OneCompletingThreeDiverging(alone);
+  OneFlyingOnBesideThreeDiverging batch(SeedGoalsWithPoles());
+  PidTuningProblem& problem = batch.problem;
+  const std::vector<GoalEvaluation>& alone = batch.alone;
+  const std::vector<Eigen::Index>& columns = batch.columns;
+  const Eigen::MatrixXd& x = batch.x;
   ASSERT_EQ(columns.size(), 4u);
-  const Eigen::MatrixXd x = panel(Eigen::all, columns);
-  problem.set_lanes(1);
   ASSERT_EQ(problem.loop_scores_formed_ahead(), 0);
   for (int repeat = 0; repeat < 40 && problem.loop_scores_formed_ahead() == 0; ++repeat) {
     const std::vector<GoalEvaluation> pooled = problem.EvaluateGoalsBatch(x, 2, false);
@@ -540,16 +556,10 @@ TEST(LaneFlights, LoopGoalsFormedWhileTheirFlightsFlyAreThoseScoredAfter) {
 // beside the first is the scheduler's, so the batch is flown until a wait
 // is seen, at most 40 times.)
 TEST(LaneFlights, ThePoolCountsTheTimeAThreadWaitsForAnother) {
-  const Case light = MakeCase(3, 0.0, 12.0);
-  std::vector<PlantCase> plants = {{"light", light.simulator, light.params}};
-  PidTuningProblem problem(plants, {}, {});
-  const Eigen::MatrixXd panel = PanelColumns(GainPanel(3, 21));
-  problem.set_lanes(0);
-  const std::vector<GoalEvaluation> alone = problem.EvaluateGoalsBatch(panel, 1, false);
-  const std::vector<Eigen::Index> columns = OneCompletingThreeDiverging(alone);
-  ASSERT_EQ(columns.size(), 4u);
-  const Eigen::MatrixXd x = panel(Eigen::all, columns);
-  problem.set_lanes(1);
+  OneFlyingOnBesideThreeDiverging batch({});
+  PidTuningProblem& problem = batch.problem;
+  const Eigen::MatrixXd& x = batch.x;
+  ASSERT_EQ(batch.columns.size(), 4u);
   problem.EvaluateGoalsBatch(x, 1, false);
   EXPECT_EQ(problem.pool_seconds_waiting(), 0.0);
   double wall_s = 0.0;  // of the two-thread batches
