@@ -1,6 +1,7 @@
 // `sera simulate` end to end: exit codes, outputs, errors.
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <cstdlib>
@@ -97,6 +98,42 @@ TEST(SeraSimulate, DefaultRunHasNoWarningAndWritesItsFiles) {
   for (const char* key : {"settling_time_s", "tracking_starts_s", "max_position_deviation_m",
                           "max_attitude_deviation_deg", "g1", "g2", "wall_time_s"})
     EXPECT_TRUE(metrics.contains(key)) << key;
+}
+
+// The default flight tracks to within 0.1 mm for most of its 32 s: its
+// position error panel (log scale) must reach below the smallest error it
+// draws, or the curve sinks under the axis and the flight looks cut short.
+TEST(SeraSimulate, PositionErrorAxisShowsTheWholeErrorCurve) {
+  if (std::system("command -v gnuplot > /dev/null 2>&1") != 0) GTEST_SKIP() << "gnuplot not installed";
+  const std::string out = ::testing::TempDir() + "/simulate_error_axis_" + std::to_string(::getpid());
+  std::filesystem::remove_all(out);
+  const CliRun run = Sera("simulate --out " + out);
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  std::ifstream gp(out + "/responses.gp");
+  ASSERT_TRUE(gp) << run.output;
+  std::string line;
+  while (std::getline(gp, line) && line != "$r0 << EOD") {
+  }
+  double smallest = 1.0;  // column 2 of each sample: |p_ref - p| (m)
+  int samples = 0;
+  while (std::getline(gp, line) && line != "EOD") {
+    std::istringstream row(line);
+    double t = 0.0, error = 0.0;
+    row >> t >> error;
+    if (error > 0.0) smallest = std::min(smallest, error);
+    ++samples;
+  }
+  ASSERT_EQ(samples, 1601);
+  ASSERT_LT(smallest, 1e-4);  // the case this guards: below the old fixed floor
+  while (std::getline(gp, line) && line.find("set title 'position error") == std::string::npos) {
+  }
+  while (std::getline(gp, line) && line.rfind("set yrange [", 0) != 0) {
+  }
+  ASSERT_EQ(line.rfind("set yrange [", 0), 0u) << "no y range after the position error title";
+  const double floor = std::stod(line.substr(std::string("set yrange [").size()));
+  EXPECT_LE(floor, smallest) << line;
+  EXPECT_GT(floor, smallest / 10.0) << line;  // a decade, not an empty axis
+  std::filesystem::remove_all(out);
 }
 
 // The rates are the integrator's q', not a difference of the logged q: over

@@ -13,10 +13,24 @@ namespace sera::toolbox {
 namespace {
 using models::kRadToDeg;
 
-
 void Begin(std::ostringstream& script, const std::filesystem::path& png, int width, int height) {
   script << "set terminal pngcairo size " << width << "," << height << " font ',10'\nset output "
          << GnuplotPath(png) << "\n";
+}
+
+// The position error axis's lower end (log scale): the decade at or below the
+// smallest error drawn, so that a flight tracking to within 0.1 mm stays on
+// the picture instead of sinking under its floor; never below 1e-7 m.
+double ErrorAxisFloor(const std::vector<std::pair<std::string, const tuning::SimulationResult*>>& responses) {
+  double smallest = 1e-4;
+  for (const auto& response : responses) {
+    const tuning::Trajectory& tr = response.second->trajectory;
+    for (int k = 0; k < tr.size(); ++k) {
+      const double error = (tr.reference.row(k).head<3>() - tr.q.row(k).head<3>()).norm();
+      if (error > 0.0) smallest = std::min(smallest, error);
+    }
+  }
+  return std::pow(10.0, std::floor(std::log10(std::max(smallest, 1e-7))));
 }
 
 }  // namespace
@@ -153,6 +167,7 @@ bool WriteResponsesPlot(const std::filesystem::path& png,
     data << "EOD\n";
   }
   const int panels = 2 + links;  // error, z, joints (left); path (right)
+  const double error_floor = ErrorAxisFloor(responses);
   std::ostringstream s;
   Begin(s, png, 1500, std::max(700, 230 * panels));
   s << data.str() << "set multiplot\nset grid\nset key top right\n";
@@ -163,9 +178,9 @@ bool WriteResponsesPlot(const std::filesystem::path& png,
       s << (b ? ", " : "") << "$r" << b << " using 1:" << column << " with lines lw 2 title " << GnuplotString(responses[b].first);
   };
   s << "set origin 0," << 1 - h << "\nset size 0.62," << h << "\nset title 'position error |p_{ref} - p|'\n"
-    << "set xlabel 't (s)'\nset ylabel 'm'\nset logscale y\nset yrange [0.0001:*]\nplot ";
+    << "set xlabel 't (s)'\nset ylabel 'm'\nset logscale y\nset format y '10^{%L}'\nset yrange [" << error_floor << ":*]\nplot ";
   curves(2, "m");
-  s << ", 0.1 with lines dt 3 lc rgb 'black' title '0.1 m'\nunset logscale y\n";
+  s << ", 0.1 with lines dt 3 lc rgb 'black' title '0.1 m'\nunset logscale y\nset format y '% h'\n";
   s << "set origin 0," << 1 - 2 * h << "\nset size 0.62," << h << "\nset title 'altitude z'\nset ylabel 'z (m)'\nset autoscale y\nplot ";
   curves(3, "m");
   s << ", $r0 using 1:4 with lines dt 2 lw 2 lc rgb 'black' title 'reference'\n";
