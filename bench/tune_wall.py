@@ -16,6 +16,11 @@ last's, with the median of each repeat's own ratio beside it. The runs'
 order (builds and thread counts) reverses from one repeat to the next, so
 that drift within a repeat favours none of them.
 
+Each run's CPU time (user + system, gnuplot's included) and the cores it
+kept busy (CPU time over wall) are recorded; with several thread counts,
+scaling_if_every_core_were_busy is the first count's median wall over the
+last count's median CPU time per core: what the work done allows at most.
+
 --probe build/release/bench/bench_throughput times the same fixed pool of
 flights (`--pool-only 3`, one thread) pinned on each CPU alone and on all
 CPUs at once, before the runs and after every repeat: a virtual
@@ -81,13 +86,11 @@ def main():
                 cmd = [build[0], "tune", "--quiet", "--threads", str(t), "--out", folder] + build[1:]
                 if a.config:
                     cmd[2:2] = ["--config", a.config]
-                t0 = time.perf_counter()
-                subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
-                wall = time.perf_counter() - t0
+                wall, cpu = timed_run(cmd)
                 with open(os.path.join(folder, "summary.json")) as f:
                     s = json.load(f)
-                run = {"process_wall_s": wall, "solver_wall_s": s["wall_time_s"], "evaluations": s["evaluations"],
-                       "repeat": r}
+                run = {"process_wall_s": wall, "process_cpu_s": cpu, "cores_busy": cpu / wall,
+                       "solver_wall_s": s["wall_time_s"], "evaluations": s["evaluations"], "repeat": r}
                 for part in (WAITED, "held_out_check"):
                     if part in s.get("wall_time_breakdown_s", {}):
                         run[part] = s["wall_time_breakdown_s"][part]
@@ -110,11 +113,38 @@ def main():
         out["median_scaling_within_a_repeat"] = {b: {key: paired_scaling(v, key, threads[0], threads[-1])
                                                      for key in ("process_wall_s", "solver_wall_s")}
                                                  for b, v in out["runs"].items()}
+        out["scaling_if_every_core_were_busy"] = {b: cpu_bound_scaling(v, threads[0], threads[-1])
+                                                  for b, v in out["runs"].items()}
         if a.probe:
             out["scaling_where_the_cpus_agreed"] = agreed_scaling(out, threads[0], threads[-1], a.agree)
     out["load_average_at_end"] = load_average()
     json.dump(out, sys.stdout, indent=2)
     print()
+
+
+def timed_run(cmd):
+    """Runs cmd; its wall time and the CPU time (user + system, s) of it and the children it waited for."""
+    t0 = time.perf_counter()
+    process = subprocess.Popen(cmd, stdout=subprocess.DEVNULL)
+    _, status, usage = os.wait4(process.pid, 0)
+    wall = time.perf_counter() - t0
+    process.returncode = os.waitstatus_to_exitcode(status)
+    if process.returncode != 0:
+        raise subprocess.CalledProcessError(process.returncode, cmd)
+    return wall, usage.ru_utime + usage.ru_stime
+
+
+def cpu_bound_scaling(runs, first, last):
+    """The scaling if the last thread count's run kept every core it may use busy: the first count's median
+    wall over the last's median CPU time per core (its cores: the count, or every CPU for 0), beside the
+    cores the last count's runs kept busy (CPU time over wall, median)."""
+    cores = min(last or os.cpu_count(), os.cpu_count())
+    cpu_last = statistics.median(x["process_cpu_s"] for x in runs if x["threads"] == last)
+    wall_first = statistics.median(x["process_wall_s"] for x in runs if x["threads"] == first)
+    busy = statistics.median(x["cores_busy"] for x in runs if x["threads"] == last)
+    return {"cores": cores, "cores_busy_median": busy, "process_wall_s": wall_first / (cpu_last / cores),
+            "cpu_s_last_over_first": cpu_last / statistics.median(x["process_cpu_s"] for x in runs
+                                                                 if x["threads"] == first)}
 
 
 def paired_scaling(runs, key, first, last):
