@@ -80,6 +80,11 @@ TEST(SeraSimulate, DefaultRunHasNoWarningAndWritesItsFiles) {
   ASSERT_EQ(run.exit_code, 0) << run.output;
   EXPECT_EQ(Warnings(run.output), 0u) << run.output;
   EXPECT_NE(run.output.find("(within the rotor band)"), std::string::npos) << run.output;
+  EXPECT_EQ(run.output.find("nothing written"), std::string::npos) << run.output;
+  // Without --out it writes nothing, and says so and how.
+  const CliRun bare = Sera("simulate");
+  ASSERT_EQ(bare.exit_code, 0) << bare.output;
+  EXPECT_NE(bare.output.find("nothing written (--out DIR writes"), std::string::npos) << bare.output;
   std::ifstream csv(out + "/trajectory.csv");
   std::string header;
   std::getline(csv, header);

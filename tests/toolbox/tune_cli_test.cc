@@ -91,6 +91,61 @@ TEST(SeraTune, WritesFrontSummaryAndPlots) {
   EXPECT_EQ(fly.exit_code, 0) << fly.output;
 }
 
+// The commands sera prints for a user to copy name sera as it was started
+// (here the build's path, not a bare "sera" that is on no PATH), and run as
+// printed; the "wrote" line names every file the folder holds.
+TEST(SeraTune, PrintedCommandsRunAsPrintedAndTheFileListIsWhole) {
+  const std::string out = Scratch("tune_printed");
+  std::filesystem::remove_all(out);
+  const CliRun run = Sera("tune --config " + ShortConfig() + " --threads 1 --out " + out);
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const std::string fly = "fly the knee with: ";
+  const size_t at = run.output.find(fly);
+  ASSERT_NE(at, std::string::npos) << run.output;
+  const std::string command = run.output.substr(at + fly.size(), run.output.find('\n', at) - at - fly.size());
+  EXPECT_EQ(command, std::string(SERA_BINARY) + " simulate --run " + out + " --row knee");
+  const CliRun flown = sera::testing::RunShell(command);
+  EXPECT_EQ(flown.exit_code, 0) << command << "\n" << flown.output;
+  EXPECT_NE(run.output.find("(" + std::string(SERA_BINARY) + " validate --run " + out + " shows each)"),
+            std::string::npos)
+      << run.output;
+  const std::string wrote = "wrote " + out + "/{";
+  const size_t list = run.output.find(wrote);
+  ASSERT_NE(list, std::string::npos) << run.output;
+  std::istringstream names(run.output.substr(list + wrote.size(), run.output.find('}', list) - list - wrote.size()));
+  std::vector<std::string> listed;
+  for (std::string name; std::getline(names, name, ',');) listed.push_back(name);
+  std::vector<std::string> held;
+  for (const auto& entry : std::filesystem::directory_iterator(out)) held.push_back(entry.path().filename().string());
+  std::sort(listed.begin(), listed.end());
+  std::sort(held.begin(), held.end());
+  EXPECT_EQ(listed, held);
+}
+
+// A bad option and a refused folder are said before any work is announced.
+TEST(SeraTune, RefusesBeforeItCountsItsFlights) {
+  CliRun run = Sera("tune --threads -1 --out " + Scratch("tune_threads_bad"));
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.output.find("sera tune: error: --threads: expected an integer in [0, 4096]"), std::string::npos)
+      << run.output;
+  EXPECT_EQ(run.output.find("flights to fly"), std::string::npos) << run.output;
+  EXPECT_FALSE(std::filesystem::exists(Scratch("tune_threads_bad")));
+  const std::string taken = Scratch("tune_taken");
+  std::filesystem::create_directories(taken);
+  std::ofstream(taken + "/mine.txt") << "keep\n";
+  run = Sera("tune --config " + ShortConfig() + " --out " + taken);
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.output.find("--overwrite"), std::string::npos) << run.output;
+  EXPECT_EQ(run.output.find("flights to fly"), std::string::npos) << run.output;
+  EXPECT_EQ(ReadText(taken + "/mine.txt"), "keep\n");
+  // CLI11's own errors in sera's form, with where to look.
+  run = Sera("tune --generations abc");
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_EQ(run.output.rfind("sera tune: error: ", 0), 0u) << run.output;
+  EXPECT_NE(run.output.find("--generations"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("sera tune --help"), std::string::npos) << run.output;
+}
+
 // An arm of unequal links is recorded link by link, not as its first link.
 TEST(SeraTune, SummaryRecordsEveryLinkOfTheArm) {
   const std::string config = Scratch("tune_links.yaml"), out = Scratch("tune_links");
@@ -383,12 +438,64 @@ void ExpectKneeFliesTheScenario(const std::string& out, const CliRun& run) {
 
 // The seed's own case (Table 5.1, §5.5, Table 5.2 settings, the default
 // goals). This is the full default run.
+// responses.png of the default tune: set 1 diverges (summary.json says when)
+// and its key says so; the flights that completed set the altitude axis,
+// so the knee is not squeezed into a line by set 1 falling to -10 m.
+void ExpectResponsesFitTheCompletedFlights(const std::string& out) {
+  const auto summary = nlohmann::json::parse(std::ifstream(out + "/summary.json"));
+  ASSERT_EQ(summary["manual_set1"]["metrics"]["status"], "diverged");
+  char when[64];
+  std::snprintf(when, sizeof when, "'set 1 (diverged at %.1f s)'",
+                summary["manual_set1"]["metrics"]["diverged_at_s"].get<double>());
+  const std::string gp = ReadText(out + "/responses.gp");
+  EXPECT_NE(gp.find(when), std::string::npos) << when;
+  // Set 1 is the third block ($r2); column 3 is z.
+  std::istringstream lines(gp.substr(gp.find("$r2 << EOD\n") + 11));
+  double set1_lowest_z = 1e9;
+  for (std::string line; std::getline(lines, line) && line != "EOD";) {
+    std::istringstream row(line);
+    double t = 0.0, error = 0.0, z = 0.0;
+    row >> t >> error >> z;
+    set1_lowest_z = std::min(set1_lowest_z, z);
+  }
+  const size_t title = gp.find("set title 'altitude z'");
+  ASSERT_NE(title, std::string::npos);
+  const size_t range = gp.find("set yrange [", title);
+  ASSERT_NE(range, std::string::npos);
+  const double lo = std::stod(gp.substr(range + 12));
+  const double hi = std::stod(gp.substr(gp.find(':', range) + 1));
+  EXPECT_GT(lo, 0.5) << gp.substr(range, 40);  // the knee and set 4 hover at 1 m after the 3 m start
+  EXPECT_LT(hi, 3.5) << gp.substr(range, 40);
+  EXPECT_LT(set1_lowest_z, lo);  // set 1 leaves the window instead of setting it
+}
+
+// pareto.png of the default tune: a marked set is filled where summary.json
+// says it meets every hard goal and hollow where it misses one, as the
+// front's points are (gnuplot: point type 13 the filled diamond, 12 hollow).
+void ExpectMarkersFilledByTheirHardGoals(const std::string& out) {
+  const auto summary = nlohmann::json::parse(std::ifstream(out + "/summary.json"));
+  const std::string gp = ReadText(out + "/pareto.gp");
+  auto point_type = [&](const std::string& title) {
+    const size_t at = gp.find("title '" + title + "'");
+    const size_t pt = gp.rfind(" pt ", at);
+    return at == std::string::npos || pt == std::string::npos ? -1 : std::stoi(gp.substr(pt + 4));
+  };
+  ASSERT_TRUE(summary["config_gains"]["meets_hard_goals"].get<bool>());
+  EXPECT_EQ(point_type("config gains (start)"), 13);
+  ASSERT_FALSE(summary["manual_set4"]["meets_hard_goals"].get<bool>());
+  EXPECT_EQ(point_type("manual set4"), 12);
+  ASSERT_TRUE(summary["knee"]["meets_hard_goals"].get<bool>());
+  EXPECT_EQ(point_type("knee"), 5);  // the filled square
+}
+
 TEST(SeraTune, DefaultCaseKneeMeetsEveryHardGoal) {
   const std::string out = Scratch("tune_default");
   std::filesystem::remove_all(out);
   const CliRun run = Sera("tune --quiet --threads 0 --out " + out);
   ASSERT_EQ(run.exit_code, 0) << run.output;
   ExpectKneeFliesTheScenario(out, run);
+  ExpectResponsesFitTheCompletedFlights(out);
+  ExpectMarkersFilledByTheirHardGoals(out);
 }
 
 // The shipped two-link example with its 0.2 kg payload, full run.

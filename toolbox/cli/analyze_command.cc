@@ -29,7 +29,7 @@ void RunAnalyze(const AnalyzeArgs& a) {
   if (!folder) return;
   std::string why;
   const bool plotted = WriteAnalysis(result, folder->path(), &why);
-  std::cout << "wrote " << a.out_dir << "/analysis.json, loops/" << (plotted ? ", analysis.png" : "") << "\n";
+  std::cout << "wrote " << a.out_dir << "/analysis.json, loops/" << (plotted ? ", analysis.png, analysis.gp" : "") << "\n";
   if (!plotted) std::cout << "plot skipped: " << why << "\n";
 }
 

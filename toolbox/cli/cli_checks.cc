@@ -58,6 +58,19 @@ std::string ShellWord(const std::string& text) {
   return quoted + "'";
 }
 
+namespace {
+std::string& Invoked() {
+  static std::string invoked = "sera";
+  return invoked;
+}
+}  // namespace
+
+void SetInvokedAs(const char* argv0) {
+  if (argv0 != nullptr && *argv0 != '\0') Invoked() = ShellWord(argv0);
+}
+
+const std::string& InvokedAs() { return Invoked(); }
+
 CLI::Validator NonEmpty() {
   return CLI::Validator(
       [](std::string& input) -> std::string { return input.empty() ? "expected a value, got an empty string" : ""; },

@@ -40,6 +40,12 @@ void AddOutputOptions(CLI::App* cmd, std::string* out, bool* overwrite, const st
 /// words as they are, anything else in single quotes ('\'' for a quote).
 std::string ShellWord(const std::string& text);
 
+/// How the user started sera, as one shell word: argv[0] as given ("sera"
+/// from PATH, "build/release/sera" from a checkout), so that the commands
+/// sera prints to copy run as printed. "sera" until SetInvokedAs.
+void SetInvokedAs(const char* argv0);
+const std::string& InvokedAs();
+
 /// A seed: decimal digits only, 0 .. 18446744073709551615 (no sign: "-1"
 /// would otherwise wrap around).
 CLI::Validator SeedValue();

@@ -215,7 +215,7 @@ void RunCompare(const CompareArgs& a) {
   std::string why;
   const bool plotted = WriteComparePlots(dir, outcomes, links, *problem, &why);
   if (!plotted) std::cout << "plots skipped: " << why << "\n";
-  std::cout << "wrote " << dir.string() << "/{compare.csv,compare.json" << (plotted ? ",links.png,trajectory.png,bars.png" : "")
+  std::cout << "wrote " << dir.string() << "/{compare.csv,compare.json" << (plotted ? ",links.png,trajectory.png,bars.png,links.gp,trajectory.gp,bars.gp" : "")
             << (a.fronts && plotted ? ",fronts.png" : "") << "}\n";
 }
 

@@ -15,6 +15,7 @@
 #include <CLI/CLI.hpp>
 
 #include "sera/version.h"
+#include "sera/toolbox/cli/cli_checks.h"
 #include "sera/toolbox/cli/commands.h"
 #include "sera/toolbox/io/interrupt.h"
 
@@ -66,13 +67,21 @@ int main(int argc, char** argv) {
   sera::toolbox::AddValidateCommand(app);
   sera::toolbox::AddReportCommand(app);
 
+  sera::toolbox::SetInvokedAs(argc > 0 ? argv[0] : nullptr);
   if (!CheckSubcommandNames(app, argc, argv)) return 2;
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     // --help and --version arrive here as "errors" with exit code 0.
-    const int code = app.exit(e);
-    return code == 0 ? 0 : 2;
+    if (e.get_exit_code() == 0) return app.exit(e);
+    // The others in sera's own form: "sera tune: error: ..." (exit 2).
+    std::string where = "sera";
+    for (const CLI::App* level = &app; !level->get_subcommands().empty();) {
+      level = level->get_subcommands().front();
+      where += " " + level->get_name();
+    }
+    std::cerr << where << ": error: " << e.what() << " (" << where << " --help lists the options)\n";
+    return 2;
   } catch (const std::invalid_argument& e) {
     std::cerr << "sera: error: " << e.what() << "\n";
     return 2;

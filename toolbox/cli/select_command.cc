@@ -121,7 +121,7 @@ void RunSelect(const SelectArgs& a) {
   for (const auto& c : objectives) std::cout << "  " << c << " = " << front.Cell(s.row, c) << "\n";
   for (const auto& r : requirements) std::cout << "  " << r.column << " = " << front.Cell(s.row, r.column) << "  (" << r.text << ")\n";
   PrintRowFeasibility(front, s.row, config);
-  std::cout << "wrote " << out.string() << "; fly it with: sera simulate --config " << ShellWord(out.string()) << "\n";
+  std::cout << "wrote " << out.string() << "; fly it with: " << InvokedAs() << " simulate --config " << ShellWord(out.string()) << "\n";
 }
 
 }  // namespace

@@ -69,8 +69,10 @@ void RunSimulate(const SimulateArgs& a) {
   if (folder) {
     std::string why;
     const bool plotted = WriteFlight(flight, result, folder->path(), &why);
-    std::cout << "wrote " << a.out_dir << "/trajectory.csv, metrics.json" << (plotted ? ", responses.png" : "") << "\n";
+    std::cout << "wrote " << a.out_dir << "/trajectory.csv, metrics.json" << (plotted ? ", responses.png, responses.gp" : "") << "\n";
     if (!plotted) std::cout << "plot skipped: " << why << "\n";
+  } else {
+    std::cout << "nothing written (--out DIR writes trajectory.csv, metrics.json and responses.png)\n";
   }
   if (result.result.status == tuning::SimulationStatus::kDiverged)
     std::cout << "note: the closed loop diverged; metrics cover the samples before it\n";

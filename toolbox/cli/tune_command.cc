@@ -187,10 +187,11 @@ void PrintWhatNext(const TuneCaseResult& r, const TuneArgs& a, bool interrupted,
   PrintUnstableRows(r);
   if (r.held_out)
     std::printf("held out: %d of %d front rows meet every hard goal on all %d built-in held-out maneuvers%s "
-                "(sera validate --run %s shows each)\n",
+                "(%s validate --run %s shows each)\n",
                 r.held_out->rows, r.held_out->columns, r.held_out->scenarios, HeldOutMisses(*r.held_out).c_str(),
-                ShellWord(r.out_dir).c_str());
-  if (r.knee >= 0) std::printf("fly the knee with: sera simulate --run %s --row knee\n", ShellWord(r.out_dir).c_str());
+                InvokedAs().c_str(), ShellWord(r.out_dir).c_str());
+  if (r.knee >= 0)
+    std::printf("fly the knee with: %s simulate --run %s --row knee\n", InvokedAs().c_str(), ShellWord(r.out_dir).c_str());
   // The folder is named: without --out a resumed run would pick a new one.
   if (interrupted)
     std::printf("interrupted after generation %d of %d%s\n", r.summary.iterations, generations,
@@ -200,15 +201,16 @@ void PrintWhatNext(const TuneCaseResult& r, const TuneArgs& a, bool interrupted,
                                            .c_str());
   if (!r.plotted) std::printf("plots skipped: %s\n", r.plot_note.c_str());
   std::printf("wrote %s/{config.yaml,pareto.csv,summary.json%s}\n", r.out_dir.c_str(),
-              r.plotted ? ",pareto.png,responses.png" : "");
+              r.plotted ? ",pareto.png,responses.png,pareto.gp,responses.gp" : "");
   std::fflush(stdout);
 }
 
 void RunTune(const TuneArgs& a) {
   const SimulationConfig config = TuneConfig(a);
   const TuningSettings& t = config.tuning;
-  if (!a.quiet) PrintFlightCount(t, a.resume);
   TuneCaseSettings settings;
+  // Once the folder is claimed: a refused --out says so without a count first.
+  if (!a.quiet) settings.started = [&] { PrintFlightCount(t, a.resume); };
   settings.threads = a.threads.value_or(0);
   settings.checkpoint = a.checkpoint;
   settings.resume = a.resume;
@@ -255,7 +257,8 @@ void AddTuneCommand(CLI::App& app) {
   cmd->add_option("--link-mass", a->link_mass_kg, "every link's mass (kg)")->check(Positive());
   cmd->add_option("--payload", a->payload_kg, "payload at the end effector, plant only (kg)")
       ->check(NonNegative());
-  cmd->add_option("--threads", a->threads, "OpenMP threads (0: all cores; results do not depend on it)");
+  cmd->add_option("--threads", a->threads, "OpenMP threads (0: all cores; results do not depend on it)")
+      ->check(IntegerWithin(0, 4096));
   cmd->add_option("--lanes", a->lanes,
                   "flights side by side in SIMD lanes (default: two batches of this CPU's widest set, three from 2 "
                   "flights a lane per thread; 0: one at a time; results do not depend on it)")

@@ -3,6 +3,7 @@
 // built-in set, or a scenarios file) and prints, per row and scenario,
 // whether every hard goal holds; writes validation.csv and validation.png.
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <optional>
@@ -32,10 +33,14 @@ struct ValidateArgs {
 };
 
 // Three significant digits, for the table (validation.csv keeps every digit).
+// A missed goal's value (> 1: times its limit) in 3 significant digits, more
+// where those would round it down to the limit ("x1.0003", not "x1").
 std::string ShortNumber(double v) {
   char b[32];
-  std::snprintf(b, sizeof b, "%.3g", v);
-  return b;
+  for (int digits = 3;; ++digits) {
+    std::snprintf(b, sizeof b, "%.*g", digits, v);
+    if (!(v > 1.0) || std::strtod(b, nullptr) > 1.0 || digits == 9) return b;
+  }
 }
 
 // One line per row: the scenarios it passes, and for the others the hard goals it misses.
@@ -80,7 +85,7 @@ void RunValidate(const ValidateArgs& a) {
   PrintValidation(v);
   std::string why;
   const bool plotted = WriteValidation(v, folder.path(), &why);
-  std::cout << "wrote " << folder.path().string() << "/validation.csv" << (plotted ? ", validation.png" : "") << "\n";
+  std::cout << "wrote " << folder.path().string() << "/validation.csv" << (plotted ? ", validation.png, validation.gp" : "") << "\n";
   if (!plotted) std::cout << "plot skipped: " << why << "\n";
 }
 

@@ -14,7 +14,7 @@ std::string LoopBlocks(const tuning::ClosedLoopModel& model) {
   std::ostringstream s;
   s.precision(8);
   tuning::MarginOptions grid;
-  grid.grid_points = 300;
+  grid.grid_points = 1000;  // the Nyquist curves turn fast near -1: a smooth line there
   const std::vector<double> w = tuning::FrequencyGrid(model.sample_time_s, grid);
   for (size_t i = 0; i < model.loops.size(); ++i) {
     const tuning::FrequencyResponse response(model.loops[i].loop);
@@ -57,7 +57,8 @@ bool PlotAnalysis(const tuning::ClosedLoopModel& model, const tuning::PointAnaly
     << "set multiplot layout 2,2 title " << GnuplotString("loop transfers L at hover, each loop broken in turn (" +
                                                             model.point + "); closed-loop poles")
     << "\nset linetype 9 lc rgb '#8c564b'\nset linetype 10 lc rgb '#17becf'\n"  // 9 loops: no colour twice
-    << "set grid\nset key outside right top\nset logscale x\nset xlabel 'frequency (rad/s)'\n"
+    << "set grid\nset key outside right top\nset logscale x\nset autoscale xfix\n"
+    << "set xlabel 'frequency (rad/s)'\n"  // the grid's own ends: up to the Nyquist frequency pi / T_s
     << "set ylabel '|L| (dB)'\nset title 'Bode magnitude (0 dB: gain crossover)'\n"
     << PlotAll(model, 1, 2, ", 0 with lines dt 2 lc 'black' notitle")
     << "set ylabel 'phase of L (deg)'\nset title 'Bode phase (-180 deg + 360 k: phase crossover)'\n"

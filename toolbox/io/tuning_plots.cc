@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <future>
+#include <limits>
 #include <numbers>
 #include <sstream>
 
@@ -31,6 +32,34 @@ double ErrorAxisFloor(const std::vector<std::pair<std::string, const tuning::Sim
     }
   }
   return std::pow(10.0, std::floor(std::log10(std::max(smallest, 1e-7))));
+}
+
+// The smallest and largest of the values added, as a gnuplot range with a
+// tenth of the span (at least `least`) either side.
+struct AxisRange {
+  double lo = std::numeric_limits<double>::infinity(), hi = -std::numeric_limits<double>::infinity();
+  void Add(double v) {
+    if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+  }
+  std::string Padded(double least) const {
+    if (!(lo <= hi)) return "[*:*]";
+    const double pad = 0.1 * std::max(hi - lo, least);
+    std::ostringstream range;
+    range << "[" << lo - pad << ":" << hi + pad << "]";
+    return range.str();
+  }
+};
+
+// " (diverged at 10.9 s)" after a response's name when its flight ended early.
+std::string EndOfFlight(const tuning::SimulationResult& r) {
+  if (r.status == tuning::SimulationStatus::kCompleted) return "";
+  std::ostringstream end;
+  end.setf(std::ios::fixed);
+  end.precision(1);
+  end << " (" << (r.status == tuning::SimulationStatus::kDiverged ? "diverged" : "integrator failed");
+  if (r.diverged_at_s) end << " at " << *r.diverged_at_s << " s";
+  end << ")";
+  return end.str();
 }
 
 }  // namespace
@@ -74,10 +103,17 @@ bool WriteTuningPlots(const TuningPlotInput& in, std::string* why) {
     const char* label_offset = "offset 1.2,0.8 left";
   };
   std::vector<Marker> markers;
-  if (in.point_a >= 0) markers.push_back({"A (least " + name(0) + ")", 9, "#c03020", &in.front[in.point_a]});
-  if (in.point_b >= 0 && m > 1) markers.push_back({"B (least " + name(1) + ")", 11, "#208020", &in.front[in.point_b]});
-  if (in.knee >= 0) markers.push_back({"knee", 5, "#000000", &in.front[in.knee], "offset -1.2,-0.8 right"});
-  const int manual_types[] = {13, 15, 3, 1};
+  // Filled where the set meets every hard goal, hollow where it misses one,
+  // as the front's points (gnuplot's point type n+1 is type n filled).
+  auto shape = [](int hollow, bool meets) { return meets ? hollow + 1 : hollow; };
+  auto row_meets = [&](int k) { return static_cast<bool>(in.front_feasible[k]); };
+  if (in.point_a >= 0)
+    markers.push_back({"A (least " + name(0) + ")", shape(8, row_meets(in.point_a)), "#c03020", &in.front[in.point_a]});
+  if (in.point_b >= 0 && m > 1)
+    markers.push_back({"B (least " + name(1) + ")", shape(10, row_meets(in.point_b)), "#208020", &in.front[in.point_b]});
+  if (in.knee >= 0)
+    markers.push_back({"knee", shape(4, row_meets(in.knee)), "#000000", &in.front[in.knee], "offset -1.2,-0.8 right"});
+  const int manual_types[] = {12, 14, 3, 1};  // diamond, pentagon (hollow); asterisk, plus (no fill)
   std::vector<std::string> not_drawn;
   for (size_t i = 0; i < in.marks.size(); ++i) {
     if (!in.marks[i].flies) {
@@ -85,9 +121,12 @@ bool WriteTuningPlots(const TuningPlotInput& in, std::string* why) {
       continue;
     }
     if (in.marks[i].label == "config gains")  // the gains the run started from
-      markers.push_back({"config gains (start)", 12, "#8000a0", &in.marks[i].objectives});
+      markers.push_back({"config gains (start)", shape(12, in.marks[i].meets_hard_goals), "#8000a0", &in.marks[i].objectives});
     else
-      markers.push_back({"manual " + in.marks[i].label, manual_types[i % 4], "#806000", &in.marks[i].objectives});
+      markers.push_back({"manual " + in.marks[i].label,
+                         manual_types[i % 4] >= 12 ? shape(manual_types[i % 4], in.marks[i].meets_hard_goals)
+                                                   : manual_types[i % 4],
+                         "#806000", &in.marks[i].objectives});
   }
   for (size_t i = 0; i < markers.size(); ++i) {
     s << "$mark" << i << " << EOD\n";
@@ -142,11 +181,21 @@ bool WriteResponsesPlot(const std::filesystem::path& png,
   }
   const tuning::Trajectory& first = responses.front().second->trajectory;
   const int links = static_cast<int>(first.q.cols()) - 6;
+  // The flights that completed set the axes (a diverging one leaves the
+  // window, its key saying when it diverged); all of them when none did.
+  const bool any_completed = std::any_of(responses.begin(), responses.end(), [](const auto& r) {
+    return r.second->status == tuning::SimulationStatus::kCompleted;
+  });
+  std::vector<std::string> label;
   // Each block: t |e_p| z z_ref x y eta_1..n eta_ref_1..n (deg).
   std::ostringstream data;
   std::vector<double> spread(links, 5.0);  // deg either side of the target
+  AxisRange z_axis, x_axis, y_axis;
   for (size_t b = 0; b < responses.size(); ++b) {
-    const tuning::Trajectory& tr = responses[b].second->trajectory;
+    const tuning::SimulationResult& r = *responses[b].second;
+    label.push_back(responses[b].first + EndOfFlight(r));
+    const bool sets_axes = r.status == tuning::SimulationStatus::kCompleted || !any_completed;
+    const tuning::Trajectory& tr = r.trajectory;
     data << "$r" << b << " << EOD\n";
     for (int k = 0; k < tr.size(); ++k) {
       const double error = (tr.reference.row(k).head<3>() - tr.q.row(k).head<3>()).norm();
@@ -159,6 +208,10 @@ bool WriteResponsesPlot(const std::filesystem::path& png,
                                          : Eigen::Vector4d(tr.rotor_forces.row(k).transpose());
       data << " " << f.minCoeff() << " " << f.maxCoeff();
       data << "\n";
+      if (!sets_axes) continue;
+      z_axis.Add(tr.q(k, 2)), z_axis.Add(tr.reference(k, 2));
+      x_axis.Add(tr.q(k, 0)), x_axis.Add(tr.reference(k, 0));
+      y_axis.Add(tr.q(k, 1)), y_axis.Add(tr.reference(k, 1));
       // Axes centred on the target, wide enough for what happens after the first 5 s.
       if (tr.t[k] >= 5.0)
         for (int i = 0; i < links; ++i)
@@ -170,18 +223,22 @@ bool WriteResponsesPlot(const std::filesystem::path& png,
   const double error_floor = ErrorAxisFloor(responses);
   std::ostringstream s;
   Begin(s, png, 1500, std::max(700, 230 * panels));
-  s << data.str() << "set multiplot\nset grid\nset key top right\n";
+  // One key, above the first panel in a row (the colours are the same in
+  // every panel): no label over a curve, no curve hidden under a key.
+  s << data.str() << "set multiplot\nset grid\nset key above horizontal maxcols 8\n";
   const double h = 1.0 / panels;
   auto curves = [&](int column, const char* unit) {
     (void)unit;
     for (size_t b = 0; b < responses.size(); ++b)
-      s << (b ? ", " : "") << "$r" << b << " using 1:" << column << " with lines lw 2 title " << GnuplotString(responses[b].first);
+      s << (b ? ", " : "") << "$r" << b << " using 1:" << column << " with lines lw 2 title " << GnuplotString(label[b]);
   };
   s << "set origin 0," << 1 - h << "\nset size 0.62," << h << "\nset title 'position error |p_{ref} - p|'\n"
     << "set xlabel 't (s)'\nset ylabel 'm'\nset logscale y\nset format y '10^{%L}'\nset yrange [" << error_floor << ":*]\nplot ";
   curves(2, "m");
-  s << ", 0.1 with lines dt 3 lc rgb 'black' title '0.1 m'\nunset logscale y\nset format y '% h'\n";
-  s << "set origin 0," << 1 - 2 * h << "\nset size 0.62," << h << "\nset title 'altitude z'\nset ylabel 'z (m)'\nset autoscale y\nplot ";
+  // The references' dashes, named here for the panels below (no point drawn).
+  s << ", 0.1 with lines dt 3 lc rgb 'black' title '0.1 m', 1/0 with lines dt 2 lw 2 lc rgb 'black' title "
+       "'reference'\nunset logscale y\nset format y '% h'\nunset key\n";
+  s << "set origin 0," << 1 - 2 * h << "\nset size 0.62," << h << "\nset title 'altitude z'\nset ylabel 'z (m)'\nset yrange " << z_axis.Padded(0.2) << "\nplot ";
   curves(3, "m");
   s << ", $r0 using 1:4 with lines dt 2 lw 2 lc rgb 'black' title 'reference'\n";
   for (int i = 0; i < links; ++i) {
@@ -195,7 +252,8 @@ bool WriteResponsesPlot(const std::filesystem::path& png,
   // Right: the demanded rotor forces (lowest and highest of the four at each
   // sample) against the band, then the path.
   const int fmin = 9 + 2 * links, fmax = 10 + 2 * links;
-  s << "set origin 0.62,0.62\nset size 0.38,0.36\nset title 'demanded rotor forces (lowest, highest of 4)'\n"
+  s << "set origin 0.62,0.62\nset size 0.38,0.36\nset key above horizontal maxcols 2\n"
+    << "set title 'demanded rotor forces (lowest, highest of 4)'\n"
     << "set xlabel 't (s)'\nset ylabel 'N'\n";
   // The band with half its width either side: a diverging response leaves
   // the window instead of squeezing the others into a line.
@@ -217,15 +275,16 @@ bool WriteResponsesPlot(const std::filesystem::path& png,
   // The first response (the knee) drawn last, on top of the others.
   for (size_t b = responses.size(); b-- > 0;)
     s << (b + 1 < responses.size() ? ", " : "") << "$r" << b << " using 1:" << fmin << ":" << fmax
-      << " with filledcurves fs transparent solid 0.3 lc " << b + 1 << " title " << GnuplotString(responses[b].first);
+      << " with filledcurves fs transparent solid 0.3 lc " << b + 1 << " title " << GnuplotString(label[b]);
   if (band)
     s << ", " << band->first << " with lines dt 3 lw 2 lc rgb 'red' title 'rotor band', " << band->second
       << " with lines dt 3 lw 2 lc rgb 'red' notitle";
   s << "\n";
-  s << "set origin 0.62,0.0\nset size 0.38,0.6\nset size ratio -1\nset autoscale xy\n"
+  s << "unset key\nset origin 0.62,0.0\nset size 0.38,0.6\nset size ratio -1\nset xrange " << x_axis.Padded(0.2)
+    << "\nset yrange " << y_axis.Padded(0.2) << "\n"
     << "set title 'x-y path'\nset xlabel 'x (m)'\nset ylabel 'y (m)'\nplot ";
   for (size_t b = 0; b < responses.size(); ++b)
-    s << (b ? ", " : "") << "$r" << b << " using 5:6 with lines lw 2 title " << GnuplotString(responses[b].first);
+    s << (b ? ", " : "") << "$r" << b << " using 5:6 with lines lw 2 title " << GnuplotString(label[b]);
   s << ", $r0 using 7:8 with lines dt 2 lw 2 lc rgb 'black' title 'reference'\nunset multiplot\n";
   return RunGnuplot(s.str(), png, why);
 }

@@ -25,6 +25,7 @@ struct TuningPlotMark {
   std::string label;
   Eigen::VectorXd objectives;
   bool flies = true;  ///< a diverged set is listed in the key, not drawn
+  bool meets_hard_goals = false;  ///< drawn filled, else hollow (as the front's points)
 };
 
 struct TuningPlotInput {

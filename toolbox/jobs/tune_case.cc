@@ -569,6 +569,7 @@ void CheckHeldOut(const SimulationConfig& config, const TuneCaseSettings& settin
 TuneCaseResult TuneCase(const SimulationConfig& config, const TuneCaseSettings& settings, const std::string& out) {
   TuneCaseResult result = PrepareTuneCase(config, settings);
   Nsga2Run run(TuneRunSpec(config, settings, result, out));  // checkpoint and folder claimed before the run
+  if (settings.started) settings.started();
   ComputeTuneCase(settings, run, result);
   // The plots need only the front: gnuplot draws them while the held-out
   // check flies (a separate process, so it takes a core the flights leave).

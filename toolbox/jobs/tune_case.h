@@ -50,6 +50,9 @@ struct TuneCaseSettings {
   /// Called once the problem exists; returns observers (not owned, must
   /// outlive the call) that see every generation, e.g. a progress line.
   std::function<std::vector<solvers::Nsga2Observer*>(const tuning::PidTuningProblem&)> make_observers;
+  /// When given, called once the output folder and checkpoint are claimed,
+  /// before the first flight (a command's "flights to fly" line).
+  std::function<void()> started;
 };
 
 /// A gain set scored the way the tuner scores it.

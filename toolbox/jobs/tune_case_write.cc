@@ -277,9 +277,11 @@ void WriteTunePlots(TuneCaseResult& result) {
   plot.point_b = result.point_b;
   plot.knee = result.knee;
   // Every manual set: those that fly are drawn, the others named as diverged.
-  for (const ScoredGains& s : result.manual) plot.marks.push_back({s.name, s.objectives, s.flies()});
+  for (const ScoredGains& s : result.manual)
+    plot.marks.push_back({s.name, s.objectives, s.flies(), s.meets_hard_goals()});
   if (result.config_gains)
-    plot.marks.push_back({"config gains", result.config_gains->objectives, result.config_gains->flies()});
+    plot.marks.push_back({"config gains", result.config_gains->objectives, result.config_gains->flies(),
+                          result.config_gains->meets_hard_goals()});
   if (result.knee >= 0) plot.responses.push_back({"knee", &result.front[result.knee].evaluation.runs[0]});
   plot.responses.push_back({"set 4", &result.manual[0].evaluation.runs[0]});
   plot.responses.push_back({"set 1", &result.manual[3].evaluation.runs[0]});
