@@ -133,6 +133,11 @@ TEST(SeraValidate, FliesEveryRowOnEveryHeldOutScenario) {
   // The picture, where gnuplot runs (the run says when it skipped it).
   if (r.output.find("plot skipped") == std::string::npos) {
     EXPECT_GT(std::filesystem::file_size(out + "/validation.png"), 1000u) << r.output;
+    // The knee is named beside its row number on the row axis.
+    const int knee = nlohmann::json::parse(ReadText(ValidatedRun() + "/summary.json"))["knee"]["front_row"].get<int>();
+    const std::string gp = ReadText(out + "/validation.gp");
+    EXPECT_NE(gp.find("'" + std::to_string(knee) + " ("), std::string::npos) << gp.substr(gp.find("set ytics"), 300);
+    EXPECT_NE(gp.find("knee)' " ), std::string::npos) << gp.substr(gp.find("set ytics"), 300);
   }
   // The same run validated on 1 thread: the same file.
   const std::string again = ValidateScratch("validate_all_t1");

@@ -81,7 +81,8 @@ void RunValidate(const ValidateArgs& a) {
   const std::vector<tuning::Scenario> scenarios =
       a.scenarios_path.empty() ? HeldOutScenarios(config) : LoadScenarioFile(a.scenarios_path, config);
   const RunFolder folder = ClaimRunFolder(a.out, "validate", "--out", ExistingOutputFor(a.overwrite));
-  const ValidationResult v = ValidateFront(config, front.Gains(config.plant.num_links()), rows, scenarios, a.threads);
+  ValidationResult v = ValidateFront(config, front.Gains(config.plant.num_links()), rows, scenarios, a.threads);
+  v.row_names = NamedRows(dir);
   PrintValidation(v);
   std::string why;
   const bool plotted = WriteValidation(v, folder.path(), &why);

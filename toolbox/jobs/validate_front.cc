@@ -157,6 +157,21 @@ int ValidationRow(const std::string& rows, int num_rows, const std::filesystem::
 
 }  // namespace
 
+std::map<int, std::string> NamedRows(const std::filesystem::path& run_dir) {
+  std::map<int, std::string> names;
+  const auto path = run_dir / "summary.json";
+  if (!std::filesystem::exists(path)) return names;
+  const nlohmann::json summary = ReadJsonFile(path);
+  for (const auto& [name, key] : {std::pair{"A", "point_a"}, std::pair{"B", "point_b"}, std::pair{"knee", "knee"}}) {
+    if (!summary.contains(key) || !summary[key].is_object() || !summary[key].contains("front_row") ||
+        !summary[key]["front_row"].is_number_integer())
+      continue;
+    std::string& named = names[summary[key]["front_row"].get<int>()];
+    named += (named.empty() ? "" : ", ") + std::string(name);
+  }
+  return names;
+}
+
 std::vector<int> ValidationRows(const std::string& rows, int num_rows, const std::filesystem::path& run_dir) {
   if (num_rows <= 0) throw std::invalid_argument("--rows: the run's pareto.csv has no rows");
   if (rows == "all") {
@@ -322,8 +337,11 @@ bool WriteValidation(const ValidationResult& v, const std::filesystem::path& out
   for (size_t s = 0; s < v.scenario_names.size(); ++s)
     script << (s ? ", " : "") << GnuplotString(v.scenario_names[s]) << " " << s;
   script << ") rotate by -20\nset ytics (";
-  for (size_t k = 0; k < v.rows.size(); ++k)
-    script << (k ? ", " : "") << GnuplotString(std::to_string(v.rows[k])) << " " << k;
+  for (size_t k = 0; k < v.rows.size(); ++k) {
+    const auto named = v.row_names.find(v.rows[k]);
+    const std::string tic = std::to_string(v.rows[k]) + (named != v.row_names.end() ? " (" + named->second + ")" : "");
+    script << (k ? ", " : "") << GnuplotString(tic) << " " << k;
+  }
   // Filled boxes, not `with image`: an image needs two rows and two columns.
   // Each cell is labelled with its value while the rows leave room for text,
   // so a miss by 31 times reads apart from one by 3 (the colours stop at 3).

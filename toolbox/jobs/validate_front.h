@@ -15,6 +15,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <string>
 #include <utility>
 #include <vector>
@@ -44,6 +45,9 @@ struct ValidationResult {
   std::vector<ValidationCell> cells;        ///< row-major: rows x scenarios
   /// Rows that meet every hard goal on every held-out scenario.
   int rows_holding_up = 0;
+  /// Front rows the run names ("knee", "A", "B"), shown beside their numbers
+  /// in the picture; empty for none (NamedRows fills it).
+  std::map<int, std::string> row_names;
   const ValidationCell& cell(int row_index, int scenario) const {
     return cells.at(static_cast<size_t>(row_index) * scenario_names.size() + scenario);
   }
@@ -69,6 +73,10 @@ std::uint64_t HeldOutNoiseSeed(std::uint64_t noise_seed);
 /// in the order given. Throws std::invalid_argument naming --rows (and the
 /// row count) for an unknown entry, and for a row named twice.
 std::vector<int> ValidationRows(const std::string& rows, int num_rows, const std::filesystem::path& run_dir);
+
+/// The run's knee, A and B by front row (summary.json's front_row of each,
+/// "A, knee" where two are one row); empty where the folder names none.
+std::map<int, std::string> NamedRows(const std::filesystem::path& run_dir);
 
 /// Flies gains.col(k) for every k in rows on every scenario (all at once,
 /// results independent of `threads`; 0: all cores). Throws
