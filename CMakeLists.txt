@@ -88,6 +88,9 @@ function(sera_library target folder)
     list(APPEND exclude PATTERN ${header} EXCLUDE)
   endforeach()
   add_library(sera::${folder} ALIAS ${target})
+  # The headers are C++20: a consumer that links the target compiles as C++20
+  # (its own default may be C++17) without a line of its own.
+  target_compile_features(${target} PUBLIC cxx_std_20)
   target_include_directories(${target} PUBLIC
     $<BUILD_INTERFACE:${SERA_INCLUDE_ROOT}>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

@@ -13,6 +13,7 @@ function(sera_toolbox_layer layer)
   set(target sera_toolbox_${layer})
   add_library(${target} ${sources})
   add_library(sera::toolbox_${layer} ALIAS ${target})
+  target_compile_features(${target} PUBLIC cxx_std_20)  # as sera_library's: C++20 headers
   target_include_directories(${target} PUBLIC
     $<BUILD_INTERFACE:${SERA_INCLUDE_ROOT}>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

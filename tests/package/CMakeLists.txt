@@ -6,8 +6,8 @@
 # builds and runs its programs.
 cmake_minimum_required(VERSION 3.25)
 project(sera_consumer LANGUAGES CXX)
-set(CMAKE_CXX_STANDARD 20)
-set(CMAKE_CXX_STANDARD_REQUIRED ON)
+# No CMAKE_CXX_STANDARD here, as in a user's project: the imported targets
+# must bring C++20 themselves (cxx_std_20), or the sources below fail to compile.
 
 find_package(sera 0.1 REQUIRED)
 foreach(target solvers models tuning learning toolbox sera)

@@ -10,7 +10,9 @@
 //   request.row = "knee";
 //   const Flight flight = ResolveFlight(request, std::cerr);
 //   const FlightResult r = FlyFlight(flight);
-//   WriteFlight(flight, r, "runs/knee");
+//   std::filesystem::create_directories("runs/knee");  // WriteFlight writes into it
+//   std::string why;
+//   if (!WriteFlight(flight, r, "runs/knee", &why)) std::cerr << "plot skipped: " << why << "\n";
 
 #include <filesystem>
 #include <iosfwd>
@@ -77,7 +79,8 @@ Flight ResolveFlight(const FlightRequest& request, std::ostream& warnings);
 /// Flies it and scores its goals; writes nothing.
 FlightResult FlyFlight(const Flight& flight);
 
-/// trajectory.csv, metrics.json and responses.png in `out_dir`; returns
+/// trajectory.csv, metrics.json and responses.png in `out_dir`, a folder
+/// that exists (`sera simulate` claims it first: run_folder.h); returns
 /// whether the plot was drawn, and why not in `why`.
 bool WriteFlight(const Flight& flight, const FlightResult& result, const std::filesystem::path& out_dir,
                  std::string* why);
