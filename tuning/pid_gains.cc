@@ -85,8 +85,8 @@ Eigen::VectorXd PidGains::ToVector() const {
 
 PidGains PidGains::FromVector(const Eigen::VectorXd& v) {
   if (v.size() % 3 != 0 || v.size() < 21) {
-    throw std::invalid_argument("gains: expected 3 (6 + n) values for an arm of n >= 1 links, got " +
-                                std::to_string(v.size()));
+    throw std::invalid_argument("gains: expected 3 x (6 + n) values for an arm of n >= 1 links (21, 24, 27, ...; "
+                                "27 for the default's 3 links), got " + std::to_string(v.size()));
   }
   std::vector<PidTriple> triples(v.size() / 3);
   for (size_t i = 0; i < triples.size(); ++i) triples[i] = {v[3 * i], v[3 * i + 1], v[3 * i + 2]};
