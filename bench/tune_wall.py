@@ -138,7 +138,8 @@ def cpu_bound_scaling(runs, first, last):
     """The scaling if the last thread count's run kept every core it may use busy: the first count's median
     wall over the last's median CPU time per core (its cores: the count, or every CPU for 0), beside the
     cores the last count's runs kept busy (CPU time over wall, median)."""
-    cores = min(last or os.cpu_count(), os.cpu_count())
+    cpus = len(os.sched_getaffinity(0))  # the CPUs OpenMP may use here (taskset, cpusets)
+    cores = min(last or cpus, cpus)
     cpu_last = statistics.median(x["process_cpu_s"] for x in runs if x["threads"] == last)
     wall_first = statistics.median(x["process_wall_s"] for x in runs if x["threads"] == first)
     busy = statistics.median(x["cores_busy"] for x in runs if x["threads"] == last)

@@ -449,8 +449,11 @@ void ExpectResponsesFitTheCompletedFlights(const std::string& out) {
                 summary["manual_set1"]["metrics"]["diverged_at_s"].get<double>());
   const std::string gp = ReadText(out + "/responses.gp");
   EXPECT_NE(gp.find(when), std::string::npos) << when;
-  // Set 1 is the third block ($r2); column 3 is z.
-  std::istringstream lines(gp.substr(gp.find("$r2 << EOD\n") + 11));
+  // Set 1 is the third block ($r2: the knee, set 4, set 1); column 3 is z.
+  ASSERT_GE(summary["knee"]["front_row"].get<int>(), 0);
+  const size_t block = gp.find("$r2 << EOD\n");
+  ASSERT_NE(block, std::string::npos);
+  std::istringstream lines(gp.substr(block + 11));
   double set1_lowest_z = 1e9;
   for (std::string line; std::getline(lines, line) && line != "EOD";) {
     std::istringstream row(line);

@@ -136,8 +136,16 @@ TEST(SeraValidate, FliesEveryRowOnEveryHeldOutScenario) {
     // The knee is named beside its row number on the row axis.
     const int knee = nlohmann::json::parse(ReadText(ValidatedRun() + "/summary.json"))["knee"]["front_row"].get<int>();
     const std::string gp = ReadText(out + "/validation.gp");
-    EXPECT_NE(gp.find("'" + std::to_string(knee) + " ("), std::string::npos) << gp.substr(gp.find("set ytics"), 300);
-    EXPECT_NE(gp.find("knee)' " ), std::string::npos) << gp.substr(gp.find("set ytics"), 300);
+    const size_t tics = gp.find("set ytics (");
+    ASSERT_NE(tics, std::string::npos) << gp;
+    // Every row is flown in order, so the knee's tic sits at its own row number.
+    const std::string tic = "'" + std::to_string(knee) + " (";
+    const size_t at = gp.find(tic, tics);
+    ASSERT_NE(at, std::string::npos) << gp.substr(tics, 300);
+    const size_t close = gp.find('\'', at + 1);
+    const std::string label = gp.substr(at + 1, close - at - 1);
+    EXPECT_NE(label.find("knee"), std::string::npos) << label;
+    EXPECT_EQ(std::stoi(gp.substr(close + 1)), knee) << gp.substr(at, 40);
   }
   // The same run validated on 1 thread: the same file.
   const std::string again = ValidateScratch("validate_all_t1");

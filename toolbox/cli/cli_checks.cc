@@ -66,7 +66,10 @@ std::string& Invoked() {
 }  // namespace
 
 void SetInvokedAs(const char* argv0) {
-  if (argv0 != nullptr && *argv0 != '\0') Invoked() = ShellWord(argv0);
+  if (argv0 == nullptr || *argv0 == '\0') return;
+  // The first word of a command: one with '=' would read as an assignment.
+  const std::string word = argv0;
+  Invoked() = word.find('=') == std::string::npos ? ShellWord(word) : "'" + word + "'";
 }
 
 const std::string& InvokedAs() { return Invoked(); }

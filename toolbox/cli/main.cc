@@ -47,6 +47,19 @@ bool CheckSubcommandNames(CLI::App& app, int argc, char** argv) {
   return true;
 }
 
+// The subcommands parsed, as typed after sera: " tune", " learn vol" (or "").
+std::string Below(const CLI::App& app) {
+  std::string below;
+  for (const CLI::App* level = &app; !level->get_subcommands().empty();) {
+    level = level->get_subcommands().front();
+    below += " " + level->get_name();
+  }
+  return below;
+}
+
+// Who speaks in an error line: "sera tune", or "sera" before any subcommand.
+std::string Where(const CLI::App& app) { return "sera" + Below(app); }
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -75,15 +88,11 @@ int main(int argc, char** argv) {
     // --help and --version arrive here as "errors" with exit code 0.
     if (e.get_exit_code() == 0) return app.exit(e);
     // The others in sera's own form: "sera tune: error: ..." (exit 2).
-    std::string where = "sera";
-    for (const CLI::App* level = &app; !level->get_subcommands().empty();) {
-      level = level->get_subcommands().front();
-      where += " " + level->get_name();
-    }
-    std::cerr << where << ": error: " << e.what() << " (" << where << " --help lists the options)\n";
+    std::cerr << Where(app) << ": error: " << e.what() << " (" << sera::toolbox::InvokedAs() << Below(app)
+              << " --help lists the options)\n";
     return 2;
   } catch (const std::invalid_argument& e) {
-    std::cerr << "sera: error: " << e.what() << "\n";
+    std::cerr << Where(app) << ": error: " << e.what() << "\n";
     return 2;
   } catch (const std::exception& e) {
     const int interrupted = sera::toolbox::InterruptedExitStatus();

@@ -67,9 +67,9 @@ void PrintStability(const TuneCaseResult& r, const ScoredGains& s, int row) {
     return;
   }
   std::printf("      linearised loop UNSTABLE: spectral radius %.6f, grows %s; it meets the goals on this task "
-              "only; sera analyze --run %s --row %d\n",
+              "only; %s analyze --run %s --row %d\n",
               rho, rho > 1.0 ? ("x2 every " + Rounded3(ts * std::log(2.0) / std::log(rho)) + " s").c_str() : "not",
-              ShellWord(r.out_dir).c_str(), row);
+              InvokedAs().c_str(), ShellWord(r.out_dir).c_str(), row);
 }
 
 // How many front rows are unstable as linearised, and the remedy.

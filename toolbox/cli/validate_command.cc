@@ -32,9 +32,9 @@ struct ValidateArgs {
   std::string statistic;
 };
 
-// Three significant digits, for the table (validation.csv keeps every digit).
-// A missed goal's value (> 1: times its limit) in 3 significant digits, more
-// where those would round it down to the limit ("x1.0003", not "x1").
+// For the table (validation.csv keeps every digit): a missed goal's value
+// (> 1: times its limit) in 3 significant digits, more where those would
+// round it down to the limit ("x1.0003", not "x1").
 std::string ShortNumber(double v) {
   char b[32];
   for (int digits = 3;; ++digits) {

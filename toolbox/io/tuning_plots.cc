@@ -44,6 +44,7 @@ struct AxisRange {
   std::string Padded(double least) const {
     if (!(lo <= hi)) return "[*:*]";
     const double pad = 0.1 * std::max(hi - lo, least);
+    if (!std::isfinite(lo - pad) || !std::isfinite(hi + pad)) return "[*:*]";
     std::ostringstream range;
     range << "[" << lo - pad << ":" << hi + pad << "]";
     return range.str();

@@ -51,7 +51,8 @@ struct TuneCaseSettings {
   /// outlive the call) that see every generation, e.g. a progress line.
   std::function<std::vector<solvers::Nsga2Observer*>(const tuning::PidTuningProblem&)> make_observers;
   /// When given, called once the output folder and checkpoint are claimed,
-  /// before the first flight (a command's "flights to fly" line).
+  /// before NSGA-II's flights (a command's "flights to fly" line); the
+  /// reference and manual sets' few flights come before the claim.
   std::function<void()> started;
 };
 
