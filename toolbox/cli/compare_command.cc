@@ -215,8 +215,15 @@ void RunCompare(const CompareArgs& a) {
   std::string why;
   const bool plotted = WriteComparePlots(dir, outcomes, links, *problem, &why);
   if (!plotted) std::cout << "plots skipped: " << why << "\n";
-  std::cout << "wrote " << dir.string() << "/{compare.csv,compare.json" << (plotted ? ",links.png,trajectory.png,bars.png,links.gp,trajectory.gp,bars.gp" : "")
-            << (a.fronts && plotted ? ",fronts.png" : "") << "}\n";
+  // The fronts' picture has its own outcome (WriteFrontsPlot), and its data
+  // file is written either way.
+  const bool fronts_drawn = fronts && fronts->json.value("plot", "") == "fronts.png";
+  std::cout << "wrote " << dir.string() << "/{compare.csv,compare.json" << (plotted ? ",links.png,trajectory.png,bars.png" : "")
+            << (fronts_drawn ? ",fronts.png" : "") << "}, the pictures' .gp scripts and *_plot.dat data"
+            << (std::any_of(runs.begin(), runs.end(), [](const MethodOutcome& o) { return !o.final_front.empty(); })
+                    ? ", and NSGA-II's front per seed (nsga2_front_seed<N>.csv)"
+                    : "")
+            << "\n";
 }
 
 }  // namespace

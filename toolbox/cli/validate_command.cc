@@ -86,7 +86,7 @@ void RunValidate(const ValidateArgs& a) {
   PrintValidation(v);
   std::string why;
   const bool plotted = WriteValidation(v, folder.path(), &why);
-  std::cout << "wrote " << folder.path().string() << "/validation.csv" << (plotted ? ", validation.png, validation.gp" : "") << "\n";
+  std::cout << "wrote " << folder.path().string() << "/validation.csv, validation.dat" << (plotted ? ", validation.png, validation.gp" : "") << "\n";
   if (!plotted) std::cout << "plot skipped: " << why << "\n";
 }
 
