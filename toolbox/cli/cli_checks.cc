@@ -49,27 +49,32 @@ CLI::Validator IntegerWithin(long long low, long long high) {
       "in " + range);
 }
 
-std::string ShellWord(const std::string& text) {
-  const bool plain = !text.empty() && text.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
-                                                             "0123456789_./-+=:,@%") == std::string::npos;
-  if (plain) return text;
+namespace {
+// `text` in single quotes, where a shell takes every byte as it is ('\'' for a quote).
+std::string SingleQuoted(const std::string& text) {
   std::string quoted = "'";
   for (const char c : text) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
   return quoted + "'";
 }
 
-namespace {
+// How sera was started (SetInvokedAs).
 std::string& Invoked() {
   static std::string invoked = "sera";
   return invoked;
 }
 }  // namespace
 
+std::string ShellWord(const std::string& text) {
+  const bool plain = !text.empty() && text.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                                             "0123456789_./-+=:,@%") == std::string::npos;
+  return plain ? text : SingleQuoted(text);
+}
+
 void SetInvokedAs(const char* argv0) {
   if (argv0 == nullptr || *argv0 == '\0') return;
   // The first word of a command: one with '=' would read as an assignment.
   const std::string word = argv0;
-  Invoked() = word.find('=') == std::string::npos ? ShellWord(word) : "'" + word + "'";
+  Invoked() = word.find('=') == std::string::npos ? ShellWord(word) : SingleQuoted(word);
 }
 
 const std::string& InvokedAs() { return Invoked(); }

@@ -20,18 +20,10 @@ void Begin(std::ostringstream& script, const std::filesystem::path& png, int wid
 }
 
 // The position error axis's lower end (log scale): the decade at or below the
-// smallest error drawn, so that a flight tracking to within 0.1 mm stays on
-// the picture instead of sinking under its floor; never below 1e-7 m.
-double ErrorAxisFloor(const std::vector<std::pair<std::string, const tuning::SimulationResult*>>& responses) {
-  double smallest = 1e-4;
-  for (const auto& response : responses) {
-    const tuning::Trajectory& tr = response.second->trajectory;
-    for (int k = 0; k < tr.size(); ++k) {
-      const double error = (tr.reference.row(k).head<3>() - tr.q.row(k).head<3>()).norm();
-      if (error > 0.0) smallest = std::min(smallest, error);
-    }
-  }
-  return std::pow(10.0, std::floor(std::log10(std::max(smallest, 1e-7))));
+// smallest error drawn (1e-4 m at most), so that a flight tracking to within
+// 0.1 mm stays on the picture instead of sinking under its floor; never below 1e-7 m.
+double ErrorAxisFloor(double smallest_error) {
+  return std::pow(10.0, std::floor(std::log10(std::clamp(smallest_error, 1e-7, 1e-4))));
 }
 
 // The smallest and largest of the values added, as a gnuplot range with a
@@ -114,20 +106,27 @@ bool WriteTuningPlots(const TuningPlotInput& in, std::string* why) {
     markers.push_back({"B (least " + name(1) + ")", shape(10, row_meets(in.point_b)), "#208020", &in.front[in.point_b]});
   if (in.knee >= 0)
     markers.push_back({"knee", shape(4, row_meets(in.knee)), "#000000", &in.front[in.knee], "offset -1.2,-0.8 right"});
-  const int manual_types[] = {12, 14, 3, 1};  // diamond, pentagon (hollow); asterisk, plus (no fill)
+  // The manual sets' shapes: diamond and pentagon (hollow, filled by shape),
+  // then an asterisk and a plus, which have no filled form.
+  struct ManualShape {
+    int point_type;
+    bool fillable;
+  };
+  const ManualShape manual_shapes[] = {{12, true}, {14, true}, {3, false}, {1, false}};
   std::vector<std::string> not_drawn;
   for (size_t i = 0; i < in.marks.size(); ++i) {
     if (!in.marks[i].flies) {
       not_drawn.push_back(in.marks[i].label);
       continue;
     }
-    if (in.marks[i].label == "config gains")  // the gains the run started from
-      markers.push_back({"config gains (start)", shape(12, in.marks[i].meets_hard_goals), "#8000a0", &in.marks[i].objectives});
-    else
-      markers.push_back({"manual " + in.marks[i].label,
-                         manual_types[i % 4] >= 12 ? shape(manual_types[i % 4], in.marks[i].meets_hard_goals)
-                                                   : manual_types[i % 4],
-                         "#806000", &in.marks[i].objectives});
+    const bool meets = in.marks[i].meets_hard_goals;
+    if (in.marks[i].label == "config gains") {  // the gains the run started from
+      markers.push_back({"config gains (start)", shape(12, meets), "#8000a0", &in.marks[i].objectives});
+      continue;
+    }
+    const ManualShape& manual = manual_shapes[i % 4];
+    markers.push_back({"manual " + in.marks[i].label, manual.fillable ? shape(manual.point_type, meets) : manual.point_type,
+                       "#806000", &in.marks[i].objectives});
   }
   for (size_t i = 0; i < markers.size(); ++i) {
     s << "$mark" << i << " << EOD\n";
@@ -192,6 +191,7 @@ bool WriteResponsesPlot(const std::filesystem::path& png,
   std::ostringstream data;
   std::vector<double> spread(links, 5.0);  // deg either side of the target
   AxisRange z_axis, x_axis, y_axis;
+  double smallest_error = 1e-4;  // of every response: the error axis's floor
   for (size_t b = 0; b < responses.size(); ++b) {
     const tuning::SimulationResult& r = *responses[b].second;
     label.push_back(responses[b].first + EndOfFlight(r));
@@ -200,6 +200,7 @@ bool WriteResponsesPlot(const std::filesystem::path& png,
     data << "$r" << b << " << EOD\n";
     for (int k = 0; k < tr.size(); ++k) {
       const double error = (tr.reference.row(k).head<3>() - tr.q.row(k).head<3>()).norm();
+      if (error > 0.0) smallest_error = std::min(smallest_error, error);
       data << tr.t[k] << " " << error << " " << tr.q(k, 2) << " " << tr.reference(k, 2) << " " << tr.q(k, 0) << " "
            << tr.q(k, 1) << " " << tr.reference(k, 0) << " " << tr.reference(k, 1);
       for (int i = 0; i < links; ++i) data << " " << tr.q(k, 6 + i) * kRadToDeg;
@@ -221,33 +222,32 @@ bool WriteResponsesPlot(const std::filesystem::path& png,
     data << "EOD\n";
   }
   const int panels = 2 + links;  // error, z, joints (left); path (right)
-  const double error_floor = ErrorAxisFloor(responses);
+  const double error_floor = ErrorAxisFloor(smallest_error);
   std::ostringstream s;
   Begin(s, png, 1500, std::max(700, 230 * panels));
   // One key, above the first panel in a row (the colours are the same in
   // every panel): no label over a curve, no curve hidden under a key.
   s << data.str() << "set multiplot\nset grid\nset key above horizontal maxcols 8\n";
   const double h = 1.0 / panels;
-  auto curves = [&](int column, const char* unit) {
-    (void)unit;
+  auto curves = [&](int column) {
     for (size_t b = 0; b < responses.size(); ++b)
       s << (b ? ", " : "") << "$r" << b << " using 1:" << column << " with lines lw 2 title " << GnuplotString(label[b]);
   };
   s << "set origin 0," << 1 - h << "\nset size 0.62," << h << "\nset title 'position error |p_{ref} - p|'\n"
     << "set xlabel 't (s)'\nset ylabel 'm'\nset logscale y\nset format y '10^{%L}'\nset yrange [" << error_floor << ":*]\nplot ";
-  curves(2, "m");
+  curves(2);
   // The references' dashes, named here for the panels below (no point drawn).
   s << ", 0.1 with lines dt 3 lc rgb 'black' title '0.1 m', 1/0 with lines dt 2 lw 2 lc rgb 'black' title "
        "'reference'\nunset logscale y\nset format y '% h'\nunset key\n";
   s << "set origin 0," << 1 - 2 * h << "\nset size 0.62," << h << "\nset title 'altitude z'\nset ylabel 'z (m)'\nset yrange " << z_axis.Padded(0.2) << "\nplot ";
-  curves(3, "m");
+  curves(3);
   s << ", $r0 using 1:4 with lines dt 2 lw 2 lc rgb 'black' title 'reference'\n";
   for (int i = 0; i < links; ++i) {
     const double target = first.reference(first.size() - 1, 6 + i) * kRadToDeg;
     s << "set origin 0," << 1 - (3 + i) * h << "\nset size 0.62," << h << "\nset title 'joint " << i + 1
       << " (axis: target +- " << std::lround(spread[i]) << " deg)'\nset ylabel 'eta_" << i + 1 << " (deg)'\nset yrange ["
       << target - spread[i] << ":" << target + spread[i] << "]\nplot ";
-    curves(9 + i, "deg");
+    curves(9 + i);
     s << ", $r0 using 1:" << 9 + links + i << " with lines dt 2 lw 2 lc rgb 'black' title 'reference'\n";
   }
   // Right: the demanded rotor forces (lowest and highest of the four at each

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -127,18 +128,27 @@ std::uint64_t HeldOutNoiseSeed(std::uint64_t noise_seed) {
 
 namespace {
 
+// The rows a tune folder names, and their summary.json keys.
+constexpr std::pair<const char*, const char*> kNamedRows[] = {{"knee", "knee"}, {"A", "point_a"}, {"B", "point_b"}};
+
+// summary[key]["front_row"], where the summary has one.
+std::optional<int> FrontRowOf(const nlohmann::json& summary, const char* key) {
+  if (!summary.contains(key) || !summary[key].is_object() || !summary[key].contains("front_row") ||
+      !summary[key]["front_row"].is_number_integer())
+    return std::nullopt;
+  return summary[key]["front_row"].get<int>();
+}
+
 // One entry of --rows: knee, A, B (from summary.json) or a row number.
 int ValidationRow(const std::string& rows, int num_rows, const std::filesystem::path& run_dir) {
-  const char* keys[][2] = {{"knee", "knee"}, {"A", "point_a"}, {"B", "point_b"}};
-  for (const auto& [name, key] : keys) {
+  for (const auto& [name, key] : kNamedRows) {
     if (rows != name) continue;
     const auto path = run_dir / "summary.json";
     if (!std::filesystem::exists(path)) throw std::invalid_argument("--rows " + rows + ": '" + path.string() + "' does not exist");
-    const nlohmann::json summary = ReadJsonFile(path);
-    if (!summary.contains(key) || !summary[key].is_object() || !summary[key].contains("front_row") ||
-        !summary[key]["front_row"].is_number_integer())
+    const std::optional<int> named = FrontRowOf(ReadJsonFile(path), key);
+    if (!named)
       throw std::invalid_argument("--rows " + rows + ": " + path.string() + " has no " + key + " row (no front row flies)");
-    const int row = summary[key]["front_row"].get<int>();
+    const int row = *named;
     if (row < 0 || row >= num_rows)
       throw std::invalid_argument("--rows " + rows + ": " + path.string() + " names row " + std::to_string(row) +
                                   ", outside the front's 0.." + std::to_string(num_rows - 1));
@@ -162,11 +172,10 @@ std::map<int, std::string> NamedRows(const std::filesystem::path& run_dir) {
   const auto path = run_dir / "summary.json";
   if (!std::filesystem::exists(path)) return names;
   const nlohmann::json summary = ReadJsonFile(path);
-  for (const auto& [name, key] : {std::pair{"A", "point_a"}, std::pair{"B", "point_b"}, std::pair{"knee", "knee"}}) {
-    if (!summary.contains(key) || !summary[key].is_object() || !summary[key].contains("front_row") ||
-        !summary[key]["front_row"].is_number_integer())
-      continue;
-    std::string& named = names[summary[key]["front_row"].get<int>()];
+  for (const auto& [name, key] : kNamedRows) {
+    const std::optional<int> row = FrontRowOf(summary, key);
+    if (!row) continue;
+    std::string& named = names[*row];
     named += (named.empty() ? "" : ", ") + std::string(name);
   }
   return names;
