@@ -38,6 +38,7 @@ const char* ToString(SimulationStatus status) {
     case SimulationStatus::kCompleted: return "completed";
     case SimulationStatus::kDiverged: return "diverged";
     case SimulationStatus::kIntegratorFailed: return "integrator_failed";
+    case SimulationStatus::kStopped: return "stopped";
   }
   return "unknown";
 }

@@ -76,13 +76,16 @@ struct SimulationOptions {
   bool IsValid(std::string* why) const;
 };
 
-enum class SimulationStatus { kCompleted, kDiverged, kIntegratorFailed };
-/// "completed", "diverged", "integrator_failed".
+/// kStopped: its caller ended the flight early (LaneFlights::FlyPool's
+/// ends_early, once the flight's verdict was known); its metrics are those
+/// of the samples flown.
+enum class SimulationStatus { kCompleted, kDiverged, kIntegratorFailed, kStopped };
+/// "completed", "diverged", "integrator_failed", "stopped".
 const char* ToString(SimulationStatus status);
 
 struct SimulationResult {
   SimulationStatus status = SimulationStatus::kCompleted;
-  std::optional<double> diverged_at_s;  ///< when diverged or the integrator failed (s)
+  std::optional<double> diverged_at_s;  ///< when diverged, the integrator failed or it was stopped (s)
   /// Why the run stopped early; for kIntegratorFailed the integrator's message.
   std::string divergence_reason;
   int samples_completed = 0;  ///< samples k recorded (K + 1 when completed)

@@ -114,6 +114,10 @@ void ClosedLoopStepper::Finish(StepStatus status, double t, const std::string& r
   reason_ = reason;
 }
 
+void ClosedLoopStepper::Stop(const std::string& reason) {
+  if (!finished()) Finish(StepStatus::kStopped, time(), reason);
+}
+
 bool ClosedLoopStepper::Integrate(double t0, double t1) {
   try {
     const auto status = integrator_->Integrate(plant_, t0, t1, x_);
@@ -275,6 +279,7 @@ SimulationResult ClosedLoopStepper::Result() const {
     case StepStatus::kCompleted: r.status = SimulationStatus::kCompleted; break;
     case StepStatus::kDiverged: r.status = SimulationStatus::kDiverged; break;
     case StepStatus::kIntegratorFailed: r.status = SimulationStatus::kIntegratorFailed; break;
+    case StepStatus::kStopped: r.status = SimulationStatus::kStopped; break;
   }
   r.diverged_at_s = finished_at_s_;
   r.divergence_reason = reason_;

@@ -46,7 +46,7 @@
 
 namespace sera::tuning {
 
-enum class StepStatus { kRunning, kCompleted, kDiverged, kIntegratorFailed };
+enum class StepStatus { kRunning, kCompleted, kDiverged, kIntegratorFailed, kStopped };
 
 class ClosedLoopStepper {
  public:
@@ -78,6 +78,12 @@ class ClosedLoopStepper {
   StepStatus Step();
   /// Steps until finished; returns the final status.
   StepStatus RunToEnd();
+  /// Ends a running flight before sample sample_index() (status kStopped,
+  /// reason as given): its result is that of the samples flown so far.
+  void Stop(const std::string& reason);
+  /// The metrics of the samples recorded so far (Result().metrics, without
+  /// copying a trajectory).
+  Metrics MetricsSoFar() const { return metrics_.Result(); }
 
   /// Step in two halves, for a caller that integrates the interval itself
   /// (LaneFlights, which flies many steppers' intervals in one lane
@@ -135,6 +141,7 @@ class ClosedLoopStepper {
   const Eigen::VectorXd& applied_input() const { return applied_; }
   const PlantDynamics& plant() const { return plant_; }
   Controller& controller() { return controller_; }
+  const Controller& controller() const { return controller_; }
   /// The result so far (final once finished()); copies the trajectory.
   /// wall_time_s: since the last Reset.
   SimulationResult Result() const;

@@ -496,7 +496,7 @@ std::vector<SimulationResult> LaneFlights::Fly(int count, const ControllerFactor
 class LaneFlights::PoolRun {
  public:
   PoolRun(LaneFlights& flier, Pool::State& pool, const ControllerFactory& make_controller,
-          std::vector<SimulationResult>& results, const std::function<void(int)>& done)
+          std::vector<SimulationResult>& results, const std::function<void(int)>& done, const EndsEarly& ends_early)
       : simulator_(flier.simulator_),
         record_(flier.record_),
         z_(*flier.lanes_),
@@ -504,6 +504,7 @@ class LaneFlights::PoolRun {
         make_controller_(make_controller),
         results_(results),
         done_(done),
+        ends_early_(ends_early),
         L_(static_cast<int>(z_.slots.size())),
         inputs_(simulator_.plant().num_inputs()),
         samples_(simulator_.scenario().num_samples()),
@@ -586,6 +587,12 @@ class LaneFlights::PoolRun {
     ++rates_;
     return (pool_.NewLeft() && NewWorkLeft() > left) || (ParkedWaiting() && parked_.most_left() > left);
   }
+  // Lane l's flight is at a slice's end and its caller ends it there.
+  bool EndsHere(int l) const {
+    const ClosedLoopStepper& s = *z_.slots[l].stepper;
+    const int k = s.sample_index();
+    return ends_early_ && !s.finished() && k > 0 && k < samples_ && k % slice_ == 0 && ends_early_(s);
+  }
   void Park(int l) {
     Lanes::Slot& slot = z_.slots[l];
     ParkedFlight p;
@@ -640,7 +647,10 @@ class LaneFlights::PoolRun {
   bool BeginSample(int l) {
     Lanes::Slot& slot = z_.slots[l];
     while (slot.flight >= 0) {
-      if (GivesWay(l)) {
+      if (EndsHere(l)) {
+        slot.stepper->Stop("ended early by its caller");
+        Harvest(l);
+      } else if (GivesWay(l)) {
         Park(l);
       } else if (slot.stepper->BeginSample(true)) {
         return true;
@@ -740,6 +750,7 @@ class LaneFlights::PoolRun {
   const ControllerFactory& make_controller_;
   std::vector<SimulationResult>& results_;
   const std::function<void(int)>& done_;
+  const EndsEarly& ends_early_;
   const int L_, inputs_, samples_, slice_;  // lanes, plant inputs, samples a flight, samples a slice
   ParkedFlights parked_;
   double rate_sum_ = 0.0;  // evaluations per sample of the flights measured at slice ends
@@ -751,10 +762,11 @@ class LaneFlights::PoolRun {
 };
 
 void LaneFlights::FlyPool(Pool& shared, const ControllerFactory& make_controller,
-                          std::vector<SimulationResult>* results, const std::function<void(int)>& done) {
+                          std::vector<SimulationResult>* results, const std::function<void(int)>& done,
+                          const EndsEarly& ends_early) {
   if (static_cast<int>(results->size()) != shared.state_->count)
     throw std::invalid_argument("lane flights: results must be sized to the pool's count");
-  PoolRun(*this, *shared.state_, make_controller, *results, done).Fly();
+  PoolRun(*this, *shared.state_, make_controller, *results, done, ends_early).Fly();
 }
 
 }  // namespace sera::tuning

@@ -35,6 +35,8 @@
 
 namespace sera::tuning {
 
+class ClosedLoopStepper;
+
 class LaneFlights {
  public:
   using ControllerFactory = std::function<std::unique_ptr<Controller>(int flight)>;
@@ -92,9 +94,14 @@ class LaneFlights {
   /// changes none of its results (bit-identical). A stopped pool hands out
   /// nothing more, so a flier's parked flights then stay unflown.
   /// done(flight), when given, is called (from this thread) once flight's
-  /// result is written.
+  /// result is written. ends_early, when given, is asked at each slice's
+  /// end (samples k of a flight with k a multiple of the slice, 0 < k < K,
+  /// the same for every flight whatever its lane or turn): true ends the
+  /// flight there (ClosedLoopStepper::Stop, status kStopped), so a caller
+  /// that knows a flight's verdict from its first samples saves the rest.
+  using EndsEarly = std::function<bool(const ClosedLoopStepper&)>;
   void FlyPool(Pool& pool, const ControllerFactory& make_controller, std::vector<SimulationResult>* results,
-               const std::function<void(int)>& done = nullptr);
+               const std::function<void(int)>& done = nullptr, const EndsEarly& ends_early = nullptr);
   /// The slices of a flight's samples in FlyPool's turns.
   static constexpr int kSlices = 8;
 

@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "sera/models/fixed_link_dynamics.h"
+#include "sera/tuning/closed_loop_stepper.h"
 #include "sera/tuning/lane_flights.h"
 
 namespace sera::tuning {
@@ -385,7 +386,7 @@ void PidTuningProblem::FlySharesOnThreads(const std::vector<PoolShare>& shares, 
           auto make_controller = [&](int i) -> std::unique_ptr<Controller> {
             return share.problem->MakeController(share.x->col(i), plant);
           };
-          flier.FlyPool(*pools[s][c], make_controller, &(*share.flown)[c], share.done);
+          flier.FlyPool(*pools[s][c], make_controller, &(*share.flown)[c], share.done, share.ends_early);
         }
       }
     } catch (...) {
@@ -519,7 +520,7 @@ class PoolScores {
 
 std::vector<std::vector<GoalEvaluation>> PidTuningProblem::EvaluateGoalsInOnePool(
     const std::vector<const PidTuningProblem*>& problems, const Eigen::MatrixXd& x, int threads,
-    bool keep_trajectories) {
+    bool keep_trajectories, bool verdicts_only) {
   std::vector<std::unique_ptr<PoolScores>> scores;
   std::vector<PoolShare> shares;
   for (const PidTuningProblem* problem : problems) {
@@ -527,7 +528,8 @@ std::vector<std::vector<GoalEvaluation>> PidTuningProblem::EvaluateGoalsInOnePoo
     std::vector<int> cases(problem->num_plants());
     for (int p = 0; p < problem->num_plants(); ++p) cases[p] = p;
     PoolScores* mine = scores.back().get();
-    shares.push_back({problem, &x, cases, mine->flown(), [mine](int k) { mine->FlightDone(k); }});
+    shares.push_back({problem, &x, cases, mine->flown(), [mine](int k) { mine->FlightDone(k); },
+                      verdicts_only ? problem->EndsAtCertainMiss() : nullptr});
   }
   // After its shares: score what is done; while flights are still in other
   // threads' lanes, form the loop goals of the gain sets still flying, then
@@ -602,6 +604,39 @@ std::vector<GoalEvaluation> PidTuningProblem::EvaluateGoalsBatch(const Eigen::Ma
     for (int k = 0; k < count; ++k) ScoreLoopGoals(x.col(k), &evaluations[k]);
   }
   return evaluations;
+}
+
+LaneFlights::EndsEarly PidTuningProblem::EndsAtCertainMiss() const {
+  const bool worst_of_realisations =
+      options_.noise_realisations == 1 || options_.noise_statistic == NoiseStatistic::kMax;
+  if (!worst_of_realisations || hard_.empty()) return nullptr;
+  return [this](const ClosedLoopStepper& flight) {
+    const Metrics m = flight.MetricsSoFar();
+    return std::any_of(hard_.begin(), hard_.end(), [&](int j) {
+      return MissedForCertain(goals_[j], m, flight.num_samples(), context_);
+    });
+  };
+}
+
+bool PidTuningProblem::MeetsHardGoals(const GoalEvaluation& e) const {
+  if (e.diverged) return false;
+  return std::all_of(hard_.begin(), hard_.end(), [&](int j) { return e.goal_values[j] <= 1.0; });
+}
+
+PidTuningProblem::HardGoalVerdicts PidTuningProblem::MeetHardGoalsBatch(const Eigen::MatrixXd& x,
+                                                                        int num_threads) const {
+  bool all_in_lanes = true;
+  for (int p = 0; p < num_plants(); ++p) all_in_lanes = all_in_lanes && FliesInLanes(p);
+  const int threads = num_threads > 0 ? num_threads : omp_get_max_threads();
+  const std::vector<GoalEvaluation> evaluations =
+      all_in_lanes ? std::move(EvaluateGoalsInOnePool({this}, x, threads, false, true).front())
+                   : EvaluateGoalsBatch(x, threads, false);
+  HardGoalVerdicts v;
+  for (const GoalEvaluation& e : evaluations) {
+    v.meets.push_back(MeetsHardGoals(e));
+    for (const SimulationResult& r : e.runs) v.flights_ended_early += r.status == SimulationStatus::kStopped ? 1 : 0;
+  }
+  return v;
 }
 
 void PidTuningProblem::EvaluateBatch(const Eigen::MatrixXd& x, int num_threads, Eigen::MatrixXd* f,

@@ -40,6 +40,7 @@
 #include "sera/tuning/cascaded_pid_controller.h"
 #include "sera/tuning/closed_loop_analysis.h"
 #include "sera/tuning/closed_loop_simulator.h"
+#include "sera/tuning/lane_flights.h"
 #include "sera/tuning/tuning_goals.h"
 
 namespace sera::tuning {
@@ -146,6 +147,20 @@ class PidTuningProblem final : public solvers::Problem {
   /// thread waits at each problem's end (sera validate's scenarios).
   static std::vector<std::vector<GoalEvaluation>> EvaluateGoalsOfEach(
       const std::vector<const PidTuningProblem*>& problems, const Eigen::MatrixXd& x, int num_threads);
+  /// Whether each column of x meets every hard goal on every plant case
+  /// (MeetsHardGoals of its EvaluateGoalsBatch evaluation, the same verdict
+  /// for any thread and lane count), and how many of the flights ended early.
+  /// Where each flight's miss is the column's (one realisation per case,
+  /// or the max statistic), a flight in lanes ends at the first slice end
+  /// at which a hard goal is missed for certain (MissedForCertain): its
+  /// column misses whatever the rest of the flight would do.
+  struct HardGoalVerdicts {
+    std::vector<bool> meets;
+    int flights_ended_early = 0;
+  };
+  HardGoalVerdicts MeetHardGoalsBatch(const Eigen::MatrixXd& x, int num_threads) const;
+  /// Not diverged (no flight short of its end) and every hard goal at most 1.
+  bool MeetsHardGoals(const GoalEvaluation& e) const;
   /// Flies every (gain set, plant) pair in one parallel loop, result
   /// [k * num_plants() + p]; in SIMD lanes (LaneFlights) where the plants
   /// support it and lanes() > 0, else one at a time, with the same results.
@@ -249,6 +264,7 @@ class PidTuningProblem final : public solvers::Problem {
     std::vector<int> cases;
     std::vector<std::vector<SimulationResult>>* flown;
     std::function<void(int)> done;
+    LaneFlights::EndsEarly ends_early = nullptr;
   };
   // Every thread flies its part of each share's pools, in `lanes` lanes,
   // share after share, then runs then(flying), flying the count of threads
@@ -260,9 +276,15 @@ class PidTuningProblem final : public solvers::Problem {
   // scores (loop goals too) the gain sets whose flights are all done, and
   // forms the loop goals of those still flying, so that a thread whose lanes
   // empty first works while the others end their flights.
+  // verdicts_only: each flight ends as soon as its verdict is known
+  // (EndsAtCertainMiss; the evaluations then serve MeetsHardGoals alone).
   static std::vector<std::vector<GoalEvaluation>> EvaluateGoalsInOnePool(
       const std::vector<const PidTuningProblem*>& problems, const Eigen::MatrixXd& x, int threads,
-      bool keep_trajectories);
+      bool keep_trajectories, bool verdicts_only = false);
+  // True at a flight's sample where a hard goal is missed for certain; null
+  // where one flight's miss need not be its column's (the mean or p90 of
+  // several realisations) or no goal is hard.
+  LaneFlights::EndsEarly EndsAtCertainMiss() const;
   // The controller of one evaluation on plant case `plant`.
   std::unique_ptr<CascadedPidController> MakeController(const Eigen::VectorXd& gains, int plant) const;
 

@@ -235,6 +235,50 @@ bool IsLoopGoal(GoalType type) { return type == GoalType::kMargins || type == Go
 
 namespace {
 
+// A per-link time goal (settling) past its limit on one of its links: settled
+// after the limit (it can only settle later), or still outside its band at a
+// sample past it.
+bool SettlesTooLate(const TuningGoal& goal, const Metrics& m) {
+  const int links = static_cast<int>(m.settling_time_s.size());
+  for (int i = goal.link > 0 ? goal.link - 1 : 0; i < (goal.link > 0 ? goal.link : links) && i < links; ++i) {
+    const std::optional<double>& settled = m.settling_time_s[i];
+    if (settled ? *settled > goal.limit : m.last_time_s > goal.limit) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+bool MissedForCertain(const TuningGoal& goal, const Metrics& so_far, int samples, const GoalContext& context) {
+  if (!so_far.min_altitude_m) return false;  // no sample yet: nothing is measured
+  switch (goal.type) {
+    case GoalType::kMaxTilt:
+    case GoalType::kRotorForces:
+    case GoalType::kMinAltitude:
+    case GoalType::kOvershoot:
+    case GoalType::kG1:
+    case GoalType::kG2: return GoalValue(goal, so_far, context) > 1.0;
+    case GoalType::kTracking:
+    case GoalType::kSmoothness: {  // the sums so far over all K terms: the rest only adds
+      Metrics whole = so_far;
+      whole.summed_samples = samples;
+      return so_far.summed_samples > 0 && GoalValue(goal, whole, context) > 1.0;
+    }
+    case GoalType::kMaxPositionDeviation:
+      return so_far.max_position_deviation_m && GoalValue(goal, so_far, context) > 1.0;
+    case GoalType::kTrackingStart:
+      return so_far.tracking_starts_s ? *so_far.tracking_starts_s > goal.limit : so_far.last_time_s > goal.limit;
+    case GoalType::kSettlingTime: return SettlesTooLate(goal, so_far);
+    case GoalType::kSaturationTime:
+      return so_far.saturation_time_s > goal.limit * samples * context.sample_time_s;
+    case GoalType::kMargins:
+    case GoalType::kPoles: return false;
+  }
+  return false;
+}
+
+namespace {
+
 // The worst link of a per-link goal that never settled, or -1.
 int UnsettledLink(const TuningGoal& goal, const Metrics& m) {
   const int links = static_cast<int>(m.settling_time_s.size());

@@ -53,6 +53,7 @@ enum class GoalType {
 /// margins and poles (tuning/loop_goals.h); GoalValue refuses them.
 bool IsLoopGoal(GoalType type);
 
+
 /// YAML names: tracking, smoothness, g1, g2, overshoot, settling_time,
 /// max_position_deviation, tracking_start, max_tilt, rotor_forces,
 /// saturation_time, min_altitude, margins, poles.
@@ -141,6 +142,19 @@ double SmoothnessValue(const Metrics& metrics, const NormalisationScales& scales
 /// The normalised value v of a goal on one run (v <= 1: met). Runs that
 /// diverged must be handled by the caller (their metrics cover part of the run).
 double GoalValue(const TuningGoal& goal, const Metrics& metrics, const GoalContext& context);
+
+/// Whether a run whose first samples gave so_far misses the goal (GoalValue
+/// > 1) whatever its later samples do, when it runs to its end (samples
+/// intervals K: its sums then have K terms, its last sample is at K
+/// sample_time_s). True only where the rest cannot bring the value back:
+/// largest and smallest values over the samples (tilt, rotor forces,
+/// altitude, overshoot, position deviation once tracking), sums over them
+/// (g1, g2, and tracking and smoothness over all K terms), the time
+/// saturated over the whole run, and a settling or tracking time already
+/// past its limit (or a link still outside its band, or tracking not yet
+/// begun, past it). Before the first sample, and for loop goals: false. A
+/// run that ends early (diverged) is a miss anyway.
+bool MissedForCertain(const TuningGoal& goal, const Metrics& so_far, int samples, const GoalContext& context);
 
 /// A hard goal's miss in words with its measured value and bound, e.g.
 /// "max_position_deviation 0.231 m > 0.1 m"; empty when met (v <= 1).

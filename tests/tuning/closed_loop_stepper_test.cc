@@ -200,6 +200,30 @@ TEST(ClosedLoopStepper, ResetStartsTheSameFlightAgain) {
   EXPECT_NE(g1_with_events, run.metrics.g1);
 }
 
+TEST(ClosedLoopStepper, AStoppedFlightEndsWhereItIsWithTheMetricsOfItsSamplesSoFar) {
+  const auto params = AerialManipulatorParameters::Seed();
+  const ClosedLoopSimulator sim(params, {}, Short(2.0), {});
+  CascadedPidController pid(PidGains::Named("set4", 3), params, {});
+  ClosedLoopStepper loop(sim, pid, false);
+  for (int k = 0; k < 25; ++k) ASSERT_EQ(loop.Step(), StepStatus::kRunning);
+  const Metrics before = loop.MetricsSoFar();
+  loop.Stop("enough");
+  EXPECT_TRUE(loop.finished());
+  EXPECT_EQ(loop.Step(), StepStatus::kStopped);  // nothing more is flown
+  const SimulationResult r = loop.Result();
+  EXPECT_EQ(r.status, SimulationStatus::kStopped);
+  EXPECT_STREQ(ToString(r.status), "stopped");
+  EXPECT_EQ(r.divergence_reason, "enough");
+  EXPECT_EQ(r.samples_completed, 25);
+  EXPECT_EQ(r.diverged_at_s, 25 * sim.scenario().sample_time_s);
+  ExpectSameMetrics(r.metrics, before);
+  // A finished flight stays as it ended.
+  ClosedLoopStepper whole(sim, pid, false);
+  whole.RunToEnd();
+  whole.Stop("too late");
+  EXPECT_EQ(whole.Result().status, SimulationStatus::kCompleted);
+}
+
 TEST(ClosedLoopStepper, MetricsOnlineEqualTheOfflineOnes) {
   const auto params = AerialManipulatorParameters::Seed();
   PlantOptions limited;  // with rotor limits, demanded and applied forces differ

@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <map>
 #include <random>
 #include <thread>
 
@@ -18,6 +19,7 @@
 
 #include "sera/models/fixed_link_dynamics.h"
 #include "sera/tuning/cascaded_pid_controller.h"
+#include "sera/tuning/closed_loop_stepper.h"
 #include "sera/tuning/pid_gains.h"
 #include "tests/tuning/expect_same_results.h"
 #include "tests/tuning/seed_tuning_problem.h"
@@ -360,6 +362,58 @@ TEST(LaneFlights, ADivergingFlightLeavesItsNeighboursUntouched) {
     SCOPED_TRACE("flight " + std::to_string(i));
     ExpectSameResult(mixed[i], clean[i]);
   }
+}
+
+TEST(LaneFlights, AFlightItsCallerEndsStopsAtASliceEndAndLeavesTheOthersAsFlownAlone) {
+  const Case c = MakeCase(3, 0.0, 4.0);
+  // Each manual set twice (odd and even), then random sets, most diverging.
+  std::vector<Eigen::VectorXd> panel;
+  for (const Eigen::VectorXd& g : GainPanel(3, 7)) {
+    panel.push_back(g);
+    if (panel.size() <= 6) panel.push_back(g);
+  }
+  const int samples = c.simulator.scenario().num_samples();
+  const int slice = (samples + LaneFlights::kSlices - 1) / LaneFlights::kSlices;
+  // The flight each controller flies (a freed one's address may come again).
+  std::map<const Controller*, int> flight_of;
+  std::vector<int> asked_at;  // the samples the caller was asked at
+  LaneFlights flier(c.simulator, 4, false);
+  std::vector<SimulationResult> flown(panel.size());
+  LaneFlights::Pool pool(static_cast<int>(panel.size()));
+  auto make = [&](int i) -> std::unique_ptr<Controller> {
+    auto pid = std::make_unique<CascadedPidController>(PidGains::FromVector(panel[i]), c.params, CascadedPidOptions{});
+    flight_of[pid.get()] = i;
+    return pid;
+  };
+  flier.FlyPool(pool, make, &flown, nullptr, [&](const ClosedLoopStepper& s) {
+    asked_at.push_back(s.sample_index());
+    return flight_of.at(&s.controller()) % 2 == 1;  // the odd flights end
+  });
+  for (int k : asked_at) {
+    EXPECT_EQ(k % slice, 0);
+    EXPECT_GT(k, 0);
+    EXPECT_LT(k, samples);
+  }
+  int stopped = 0;
+  for (size_t i = 0; i < panel.size(); ++i) {
+    SCOPED_TRACE("flight " + std::to_string(i));
+    CascadedPidController alone(PidGains::FromVector(panel[i]), c.params, {});
+    ClosedLoopStepper expected(c.simulator, alone, false);
+    // An ended flight: flown alone to its first slice end, then stopped there.
+    if (i % 2 == 1) {
+      while (!expected.finished() && expected.sample_index() < slice) expected.Step();
+      expected.Stop("ended early by its caller");
+    } else {
+      expected.RunToEnd();
+    }
+    ExpectSameResult(flown[i], expected.Result());
+    if (flown[i].status == SimulationStatus::kStopped) {
+      ++stopped;
+      EXPECT_EQ(flown[i].samples_completed, slice);
+      EXPECT_EQ(flown[i].diverged_at_s, slice * c.simulator.scenario().sample_time_s);
+    }
+  }
+  EXPECT_GE(stopped, 3) << "the manual sets last past their first slice";
 }
 
 TEST(LaneFlights, AnIntegratorThatGivesUpIsItsOwnStatusWithTheScalarMessage) {

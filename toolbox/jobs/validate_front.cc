@@ -220,12 +220,6 @@ std::string ScenarioName(const std::vector<tuning::Scenario>& scenarios, size_t 
   return scenarios[s].name.empty() ? "scenario " + std::to_string(s) : scenarios[s].name;
 }
 
-bool MeetsHardGoals(const tuning::PidTuningProblem& problem, const tuning::GoalEvaluation& e) {
-  bool meets = !e.diverged;
-  for (int j : problem.constraint_goals()) meets = meets && e.goal_values[j] <= 1.0;
-  return meets;
-}
-
 }  // namespace
 
 ValidationResult ValidateFront(const SimulationConfig& config, const Eigen::MatrixXd& gains, const std::vector<int>& rows,
@@ -263,7 +257,7 @@ ValidationResult ValidateFront(const SimulationConfig& config, const Eigen::Matr
       cell.scenario = static_cast<int>(s);
       cell.goal_values = e.goal_values;
       cell.diverged = e.diverged;
-      cell.meets_hard_goals = MeetsHardGoals(*problems[s], e);
+      cell.meets_hard_goals = problems[s]->MeetsHardGoals(e);
       cell.within_rotor_limits = !e.diverged && WorstMetrics(e.runs).within_rotor_limits.value_or(false);
       if (!cell.meets_hard_goals) holds[k] = 0;
     }
@@ -285,12 +279,14 @@ HoldingUp CountRowsHoldingUp(const SimulationConfig& config, const Eigen::Matrix
     Eigen::MatrixXd x(gains.rows(), static_cast<Eigen::Index>(holding.size()));
     for (size_t i = 0; i < holding.size(); ++i) x.col(static_cast<Eigen::Index>(i)) = gains.col(holding[i]);
     // Each column's goals are its own (seeded per scenario and realisation,
-    // never per column), so flying a subset changes none of them.
-    const std::vector<tuning::GoalEvaluation> flown = problem->EvaluateGoalsBatch(x, threads, false);
+    // never per column), so flying a subset changes none of them; only the
+    // verdict is kept, so a flight ends once its miss is certain.
+    const tuning::PidTuningProblem::HardGoalVerdicts flown = problem->MeetHardGoalsBatch(x, threads);
     counted.pairs_flown += static_cast<int>(holding.size());
+    counted.flights_ended_early += flown.flights_ended_early;
     std::vector<Eigen::Index> still;
     for (size_t i = 0; i < holding.size(); ++i)
-      if (MeetsHardGoals(*problem, flown[i])) still.push_back(holding[i]);
+      if (flown.meets[i]) still.push_back(holding[i]);
     counted.missed_first.emplace_back(ScenarioName(scenarios, s), static_cast<int>(holding.size() - still.size()));
     holding.swap(still);
   }

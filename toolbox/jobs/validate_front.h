@@ -97,6 +97,9 @@ struct HoldingUp {
   int scenarios = 0;    ///< scenarios given
   int rows = 0;         ///< columns meeting every hard goal on every scenario
   int pairs_flown = 0;  ///< (column, scenario) pairs flown, of columns x scenarios
+  /// Flights ended once a hard goal was missed for certain
+  /// (PidTuningProblem::MeetHardGoalsBatch): their rows' misses.
+  int flights_ended_early = 0;
   /// Each scenario flown, in order, with the columns whose first miss it
   /// was (0 included; those after the last column dropped are not flown).
   std::vector<std::pair<std::string, int>> missed_first;
