@@ -168,6 +168,17 @@ const std::vector<Case>& Cases() {
       {"TunePopulationTooSmall", "tune --population 2", 2, "--population"},
       {"TuneObjectivesUnknown", "tune --objectives g3", 2, "--objectives"},
       {"TuneThreadsNegative", "tune --threads -1 --population 8 --generations 0", 2, "--threads"},
+      // A value of the wrong type names its option and what it takes, not CLI11's "Could not convert".
+      {"TuneGenerationsNotAnInteger", "tune --generations abc", 2, "--generations: expected an integer, got 'abc'"},
+      {"SimulatePlantNotAnInteger", "simulate --plant 1.5", 2, "--plant: expected"},
+      // Every command's --threads is bounded where it is parsed, as tune's.
+      {"CompareThreadsHuge", "compare --threads 1e9", 2, "--threads: expected an integer in [0, 4096], got '1e9'"},
+      {"ReflectThreadsHuge", "learn reflect --threads 99999", 2, "--threads: expected an integer in [0, 4096]"},
+      {"OptimizeThreadsHuge", "optimize --problem zdt1 --threads 99999", 2,
+       "--threads: expected an integer in [0, 4096]"},
+      {"StudyThreadsNotAnInteger", "study @/study_million.yaml --threads x", 2,
+       "--threads: expected an integer in [0, 4096], got 'x'"},
+      {"LearnVolThreadsHuge", "learn vol --threads 5000", 2, "--threads: expected an integer in [0, 4096], got '5000'"},
       {"SimulateUnknownIntegrator", "simulate --integrator euler", 2, "euler"},
       // --- YAML configuration
       {"YamlDuplicateKey", "simulate --config @/dup.yaml", 2, "key 'duration_s' given twice"},

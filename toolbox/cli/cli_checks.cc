@@ -49,6 +49,8 @@ CLI::Validator IntegerWithin(long long low, long long high) {
       "in " + range);
 }
 
+CLI::Validator ThreadCount() { return IntegerWithin(0, kMaxThreads); }
+
 namespace {
 // `text` in single quotes, where a shell takes every byte as it is ('\'' for a quote).
 std::string SingleQuoted(const std::string& text) {

@@ -20,6 +20,10 @@ enum class Bound { kClosed, kOpen };
 CLI::Validator Within(double low, double high, Bound lower = Bound::kClosed);
 /// An integer in [low, high], written in decimal digits.
 CLI::Validator IntegerWithin(long long low, long long high);
+/// The most threads any command's --threads takes (0: all cores).
+inline constexpr int kMaxThreads = 4096;
+/// --threads of every command: an integer in [0, kMaxThreads].
+CLI::Validator ThreadCount();
 /// A finite number > 0.
 CLI::Validator Positive();
 /// A finite number >= 0.

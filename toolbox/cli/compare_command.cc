@@ -241,7 +241,8 @@ void AddCompareCommand(CLI::App& app) {
   cmd->add_option("--budget", a->budget, "simulations for each method, every flight counted; NSGA-II's population x generations is fitted to it (600)");
   cmd->add_option("--seeds", a->seeds,
                   "runs of every seeded method (nsga2, nlopt, ipopt; mpc with mpc.tune) at seeds tuning.seed + 0..K-1, for the verdict (1)");
-  cmd->add_option("--threads", a->threads, "OpenMP threads (0: all cores); results do not depend on it");
+  cmd->add_option("--threads", a->threads, "OpenMP threads (0: all cores); results do not depend on it")
+      ->check(ThreadCount());
   cmd->add_flag("--fronts", a->fronts, "also trace the epsilon-constraint fronts of NLopt and Ipopt beside NSGA-II's");
   cmd->add_flag("--quiet", a->quiet, "no progress on stderr");
   AddOutputOptions(cmd, &a->out, &a->overwrite, "output folder (runs/compare-<timestamp>)");

@@ -35,7 +35,7 @@ void AddCommonOptions(CLI::App* cmd, LearnCommonArgs& a, bool with_env) {
       ->check(CLI::IsMember({"fail", "stay"}))
       ->each([&a](const std::string&) { a.boundary_given = true; });
   cmd->add_option("--threads", a.threads, "OpenMP threads across runs (default: all cores)")
-      ->check(IntegerWithin(0, 1024));
+      ->check(ThreadCount());
 }
 
 void CheckBoundaryApplies(const LearnCommonArgs& a, const LearnEnvironment& e) {

@@ -656,7 +656,7 @@ void AddLearnerOptions(CLI::App* cmd, ReflectArgs& a) {
   cmd->add_option("--max-payload-limit", a.max_payload_limit, "heaviest payload searched (kg, default 0.5)");
   cmd->add_option("--runs", a.runs, "seeded runs (default 1)");
   cmd->add_option("--seed", a.seed, "seed; run r, case c use stream (r, c) (default 1)")->check(SeedValue());
-  cmd->add_option("--threads", a.threads, "OpenMP threads across cases (default: all cores)");
+  cmd->add_option("--threads", a.threads, "OpenMP threads across cases (default: all cores)")->check(ThreadCount());
 }
 
 // Re-tuning as the learner (study retune).

@@ -78,7 +78,7 @@ void AddVolCommonOptions(CLI::App* cmd, VolCommonArgs& a, const std::string& eps
       ->check(IntegerWithin(1, 100000));
   cmd->add_option("--seed", a.seed, "seed of the experiment; run i uses stream i (default 1)")->check(SeedValue());
   cmd->add_option("--threads", a.threads, "OpenMP threads across runs (default: all cores)")
-      ->check(IntegerWithin(0, 1024));
+      ->check(ThreadCount());
   // vol-estimate (no epsilon) takes its K values from --replays and decides
   // nothing, so --nn-replay and --dangerous-share would do nothing there.
   const bool decides = !epsilon_help.empty();

@@ -60,6 +60,34 @@ std::string Below(const CLI::App& app) {
 // Who speaks in an error line: "sera tune", or "sera" before any subcommand.
 std::string Where(const CLI::App& app) { return "sera" + Below(app); }
 
+// The deepest subcommand parsed (app itself before any).
+const CLI::App& Deepest(const CLI::App& app) {
+  const CLI::App* level = &app;
+  while (!level->get_subcommands().empty()) level = level->get_subcommands().front();
+  return *level;
+}
+
+// CLI11's "Could not convert: --generations = abc" as what the option
+// takes: "--generations: expected an integer, got 'abc'" (its bounds, where
+// a check knows them, follow). Other errors as CLI11 words them.
+std::string Worded(const CLI::App& app, const CLI::ParseError& e) {
+  const std::string message = e.what(), prefix = "Could not convert: ";
+  const size_t eq = message.find(" = ");
+  if (message.rfind(prefix, 0) != 0 || eq == std::string::npos) return message;
+  const std::string name = message.substr(prefix.size(), eq - prefix.size()), value = message.substr(eq + 3);
+  const CLI::Option* option = Deepest(app).get_option_no_throw(name);
+  if (option == nullptr) return message;
+  const std::string type = option->get_type_name();
+  const std::string base = type.substr(0, type.find_first_of(": "));
+  const std::string what = base == "INT"    ? "an integer"
+                           : base == "UINT" ? "a non-negative integer"
+                           : base == "FLOAT" ? "a number"
+                                             : "a value of type " + base;
+  const size_t bounds = type.find(':');
+  return name + ": expected " + what + (bounds == std::string::npos ? "" : " " + type.substr(bounds + 1)) +
+         ", got '" + value + "'";
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -88,7 +116,7 @@ int main(int argc, char** argv) {
     // --help and --version arrive here as "errors" with exit code 0.
     if (e.get_exit_code() == 0) return app.exit(e);
     // The others in sera's own form: "sera tune: error: ..." (exit 2).
-    std::cerr << Where(app) << ": error: " << e.what() << " (" << sera::toolbox::InvokedAs() << Below(app)
+    std::cerr << Where(app) << ": error: " << Worded(app, e) << " (" << sera::toolbox::InvokedAs() << Below(app)
               << " --help lists the options)\n";
     return 2;
   } catch (const std::invalid_argument& e) {

@@ -75,7 +75,8 @@ void AddOptimizeCommand(CLI::App& app) {
   command->add_option("--seed", args->seed, "seed of every random choice")->capture_default_str()->check(SeedValue());
   command->add_option("--threads", args->threads,
                       "OpenMP threads for evaluation, 0 = all cores (results do not depend on it)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(ThreadCount());
   command->add_option("--checkpoint", args->checkpoint,
                       "write the full solver state to FILE after every generation (atomically)");
   command->add_flag("--resume", args->resume, "continue from --checkpoint FILE (same problem and settings)");

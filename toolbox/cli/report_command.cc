@@ -61,7 +61,7 @@ void AddReportCommand(CLI::App& app) {
   cmd->add_flag("--accept-modified", a->accept_modified,
                 "report a tune folder whose config.yaml or pareto.csv changed after sera tune wrote them (warns)");
   cmd->add_option("--threads", a->threads, "threads for re-flying a tune's front (0: all cores)")
-      ->check(IntegerWithin(0, 1024));
+      ->check(ThreadCount());
   cmd->add_option("--samples", a->samples, "points kept per response curve (default 200)")->check(IntegerWithin(10, 100000));
   cmd->add_flag("--quiet", a->quiet, "print nothing on success");
   cmd->callback([a]() { RunReportCommand(*a); });

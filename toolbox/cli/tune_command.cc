@@ -258,7 +258,7 @@ void AddTuneCommand(CLI::App& app) {
   cmd->add_option("--payload", a->payload_kg, "payload at the end effector, plant only (kg)")
       ->check(NonNegative());
   cmd->add_option("--threads", a->threads, "OpenMP threads (0: all cores; results do not depend on it)")
-      ->check(IntegerWithin(0, 4096));
+      ->check(ThreadCount());
   cmd->add_option("--lanes", a->lanes,
                   "flights side by side in SIMD lanes (default: two batches of this CPU's widest set, three from 2 "
                   "flights a lane per thread; 0: one at a time; results do not depend on it)")

@@ -101,7 +101,7 @@ void AddValidateCommand(CLI::App& app) {
       ->check(CLI::ExistingFile);
   cmd->add_option("--rows", a->rows, "all (default), or a comma list of knee, A, B and row numbers K of the run's pareto.csv (knee,A,12)")->check(NonEmpty());
   cmd->add_option("--threads", a->threads, "OpenMP threads (0: all cores; results do not depend on it)")
-      ->check(IntegerWithin(0, 4096));
+      ->check(ThreadCount());
   cmd->add_option("--noise-realisations", a->realisations,
                   "noise realisations per scenario (1..100; default: the run's tuning.noise_realisations)")
       ->check(IntegerWithin(1, tuning::kMaxNoiseRealisations));
