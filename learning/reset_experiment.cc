@@ -192,6 +192,8 @@ std::vector<RunCounts> RunResetMethodRepeated(const models::DiscreteEnvironment&
         "to the start (a maze); " +
         env.name() + " cannot");
   }
+  if (threads < 0 || threads > 4096)
+    throw std::invalid_argument("threads: expected 0..4096 (0: all cores), got " + std::to_string(threads));
   std::vector<RunCounts> results(static_cast<std::size_t>(runs));
   std::exception_ptr error;
   const int team = threads > 0 ? threads : omp_get_max_threads();

@@ -118,3 +118,15 @@ def test_type_errors_name_the_keyword():
         sera.learn.vol(change_probability="high")
     with pytest.raises(TypeError, match=r"max_steps: expected Optional\[int\], got str"):
         sera.learn.reset(max_steps="many")
+
+
+def test_thread_counts_are_bounded():
+    # Each would otherwise ask OpenMP for that many threads.
+    with pytest.raises(ValueError, match=r"threads: expected 0\.\.4096"):
+        sera.learn.reset(env="maze4", runs=1, threads=100000)
+    with pytest.raises(ValueError, match=r"threads: expected 0\.\.4096"):
+        sera.learn.vol(runs=1, steps=5, threads=5000)
+    with pytest.raises(ValueError, match=r"--threads: expected 0\.\.4096"):
+        sera.learn.reflect(runs=1, threads=99999)
+    with pytest.raises(ValueError, match=r"--threads: expected 0\.\.4096"):
+        sera.tune(threads=5000)

@@ -79,7 +79,8 @@ void AlphaRocSettings::Validate() const {
   if (calibration_runs < 1 || calibration_runs >= runs) {
     throw std::invalid_argument(FieldGot("--roc-calibration-runs", "1..runs - 1", calibration_runs));
   }
-  if (threads < 0) throw std::invalid_argument(FieldGot("--threads", ">= 0", threads));
+  if (threads < 0 || threads > 4096)
+    throw std::invalid_argument(FieldGot("--threads", "0..4096 (0: all cores)", threads));
 }
 
 std::vector<double> AlphaThresholdGrid() {

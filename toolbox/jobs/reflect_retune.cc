@@ -145,7 +145,8 @@ void RetuneStudySettings::Validate() const {
   if (tunings_per_change < 1 || tunings_per_change > 10000) {
     throw std::invalid_argument(FieldGot("--retune-tunings", "1..10000 tunings per change", tunings_per_change));
   }
-  if (threads < 0) throw std::invalid_argument(FieldGot("--threads", ">= 0", threads));
+  if (threads < 0 || threads > 4096)
+    throw std::invalid_argument(FieldGot("--threads", "0..4096 (0: all cores)", threads));
 }
 
 std::vector<RetuneTimeline> RunRetuneStudy(const RetuneStudySettings& settings,

@@ -118,7 +118,8 @@ void TcSurveySettings::Validate() const {
   for (double r : ramps) {
     if (!(r >= 0.0 && std::isfinite(r))) throw std::invalid_argument(FieldGot("survey ramps", ">= 0", r));
   }
-  if (threads < 0) throw std::invalid_argument(FieldGot("--threads", ">= 0", threads));
+  if (threads < 0 || threads > 4096)
+    throw std::invalid_argument(FieldGot("--threads", "0..4096 (0: all cores)", threads));
 }
 
 TcSurveyResult RunTcSurvey(const TcSurveySettings& settings) {
