@@ -12,6 +12,7 @@
 #include "sera/learning/self_recoverable_learner.h"
 #include "sera/models/block_stacking.h"
 #include "sera/models/maze.h"
+#include "sera/solvers/thread_count.h"
 
 namespace sera::learning {
 namespace {
@@ -192,8 +193,7 @@ std::vector<RunCounts> RunResetMethodRepeated(const models::DiscreteEnvironment&
         "to the start (a maze); " +
         env.name() + " cannot");
   }
-  if (threads < 0 || threads > 4096)
-    throw std::invalid_argument("threads: expected 0..4096 (0: all cores), got " + std::to_string(threads));
+  if (!solvers::ValidThreadCount(threads)) throw std::invalid_argument(solvers::ThreadCountError("threads", threads));
   std::vector<RunCounts> results(static_cast<std::size_t>(runs));
   std::exception_ptr error;
   const int team = threads > 0 ? threads : omp_get_max_threads();

@@ -9,6 +9,7 @@
 #include "sera/learning/random.h"
 #include "sera/learning/run_loop.h"
 #include "sera/learning/self_recoverable_learner.h"
+#include "sera/solvers/thread_count.h"
 
 namespace sera::learning {
 namespace {
@@ -74,8 +75,7 @@ int ShortestOrThrow(const models::ChangingEnvironment& env) {
 
 template <class Body>
 void ParallelRuns(int runs, int threads, Body&& body) {
-  if (threads < 0 || threads > 4096)
-    throw std::invalid_argument("threads: expected 0..4096 (0: all cores), got " + std::to_string(threads));
+  if (!solvers::ValidThreadCount(threads)) throw std::invalid_argument(solvers::ThreadCountError("threads", threads));
   std::exception_ptr error;
   const int team = threads > 0 ? threads : omp_get_max_threads();
 #pragma omp parallel for schedule(dynamic, 1) num_threads(team)

@@ -1,4 +1,5 @@
 #include "sera/solvers/gradient_problem.h"
+#include "sera/solvers/thread_count.h"
 
 #include <cmath>
 #include <limits>
@@ -35,8 +36,8 @@ bool FiniteDifferenceOptions::IsValid(std::string* why) const {
   std::ostringstream out;
   if (!(relative_step > 0.0 && relative_step <= 0.1)) {
     out << "finite_difference.relative_step: expected a value in (0, 0.1], got " << relative_step;
-  } else if (num_threads < 0 || num_threads > 4096) {
-    out << "finite_difference.num_threads: expected a value in [0, 4096] (0 = OpenMP's default), got "
+  } else if (!ValidThreadCount(num_threads)) {
+    out << "finite_difference.num_threads: expected a value in [0, " << kMaxThreads << "] (0 = OpenMP's default), got "
         << num_threads;
   }
   if (out.str().empty()) return true;

@@ -15,6 +15,7 @@
 #include "sera/solvers/indicators.h"
 #include "sera/solvers/random_stream.h"
 #include "sera/solvers/variation.h"
+#include "sera/solvers/thread_count.h"
 
 namespace sera::solvers {
 namespace {
@@ -277,8 +278,9 @@ bool Nsga2Options::IsValid(std::string* why) const {
     message = RangeMessage("crossover_eta", "a number in [0, 1000]", crossover_eta);
   } else if (!InRange(mutation_eta, 0.0, 1000.0)) {
     message = RangeMessage("mutation_eta", "a number in [0, 1000]", mutation_eta);
-  } else if (!InRange(num_threads, 0, 4096)) {
-    message = RangeMessage("num_threads", "an integer in [0, 4096] (0: all cores)", num_threads);
+  } else if (!ValidThreadCount(num_threads)) {
+    message = RangeMessage("num_threads", "an integer in [0, " + std::to_string(kMaxThreads) + "] (0: all cores)",
+                           num_threads);
   } else if (!hypervolume_reference.allFinite()) {
     message = "hypervolume_reference: expected finite values";
   } else {

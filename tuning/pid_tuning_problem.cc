@@ -312,6 +312,12 @@ bool PidTuningProblem::FliesInLanes(int plant) const {
   return lanes_ > 0 && LaneFlights::Supports(plants_[plant].simulator);
 }
 
+bool PidTuningProblem::AllFlyInLanes() const {
+  for (int p = 0; p < num_plants(); ++p)
+    if (!FliesInLanes(p)) return false;
+  return true;
+}
+
 std::vector<SimulationResult> PidTuningProblem::SimulateBatch(const Eigen::MatrixXd& x, int num_threads,
                                                               bool keep_trajectories) const {
   const int count = static_cast<int>(x.cols());
@@ -574,9 +580,8 @@ std::vector<std::vector<GoalEvaluation>> PidTuningProblem::EvaluateGoalsInOnePoo
 
 std::vector<std::vector<GoalEvaluation>> PidTuningProblem::EvaluateGoalsOfEach(
     const std::vector<const PidTuningProblem*>& problems, const Eigen::MatrixXd& x, int num_threads) {
-  bool all_in_lanes = true;
-  for (const PidTuningProblem* problem : problems)
-    for (int p = 0; p < problem->num_plants(); ++p) all_in_lanes = all_in_lanes && problem->FliesInLanes(p);
+  const bool all_in_lanes =
+      std::all_of(problems.begin(), problems.end(), [](const PidTuningProblem* p) { return p->AllFlyInLanes(); });
   const int threads = num_threads > 0 ? num_threads : omp_get_max_threads();
   if (all_in_lanes && !problems.empty()) return EvaluateGoalsInOnePool(problems, x, threads, false);
   std::vector<std::vector<GoalEvaluation>> evaluations;
@@ -588,10 +593,8 @@ std::vector<GoalEvaluation> PidTuningProblem::EvaluateGoalsBatch(const Eigen::Ma
                                                                  bool keep_trajectories) const {
   const int count = static_cast<int>(x.cols());
   const int plants = num_plants();
-  bool all_in_lanes = true;
-  for (int p = 0; p < plants; ++p) all_in_lanes = all_in_lanes && FliesInLanes(p);
   const int threads = num_threads > 0 ? num_threads : omp_get_max_threads();
-  if (all_in_lanes) return std::move(EvaluateGoalsInOnePool({this}, x, threads, keep_trajectories).front());
+  if (AllFlyInLanes()) return std::move(EvaluateGoalsInOnePool({this}, x, threads, keep_trajectories).front());
   std::vector<SimulationResult> runs = SimulateBatch(x, num_threads, keep_trajectories);
   std::vector<GoalEvaluation> evaluations;
   for (int k = 0; k < count; ++k) {
@@ -625,11 +628,9 @@ bool PidTuningProblem::MeetsHardGoals(const GoalEvaluation& e) const {
 
 PidTuningProblem::HardGoalVerdicts PidTuningProblem::MeetHardGoalsBatch(const Eigen::MatrixXd& x,
                                                                         int num_threads) const {
-  bool all_in_lanes = true;
-  for (int p = 0; p < num_plants(); ++p) all_in_lanes = all_in_lanes && FliesInLanes(p);
   const int threads = num_threads > 0 ? num_threads : omp_get_max_threads();
   const std::vector<GoalEvaluation> evaluations =
-      all_in_lanes ? std::move(EvaluateGoalsInOnePool({this}, x, threads, false, true).front())
+      AllFlyInLanes() ? std::move(EvaluateGoalsInOnePool({this}, x, threads, false, true).front())
                    : EvaluateGoalsBatch(x, threads, false);
   HardGoalVerdicts v;
   for (const GoalEvaluation& e : evaluations) {

@@ -252,6 +252,8 @@ class PidTuningProblem final : public solvers::Problem {
   void MakeLoopAnalysers();
   // Whether plant case p flies in lanes (lanes() > 0 and LaneFlights supports it).
   bool FliesInLanes(int plant) const;
+  // Whether every plant case does (then a batch flies as one pool).
+  bool AllFlyInLanes() const;
   // SimulateBatch in SIMD lanes: every thread's lanes fed from one pool per plant.
   void SimulatePool(const Eigen::MatrixXd& x, int threads, bool keep_trajectories, const std::vector<int>& cases,
                     std::vector<SimulationResult>* runs) const;

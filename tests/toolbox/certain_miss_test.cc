@@ -5,9 +5,7 @@
 // every goal said to be missed at some sample is missed by the whole
 // flight, and the verdicts with flights ended early are those of the whole
 // flights, for 1 and 2 threads and 5 and the default lanes.
-#include <cmath>
 #include <map>
-#include <random>
 #include <string>
 #include <vector>
 
@@ -19,21 +17,14 @@
 #include "sera/tuning/closed_loop_stepper.h"
 #include "sera/tuning/pid_gains.h"
 #include "sera/tuning/pid_tuning_problem.h"
+#include "tests/toolbox/scattered_gains.h"
 
 namespace sera::toolbox {
 namespace {
 
-// Gain sets around the default's, each gain scaled by a factor in [0.3, 3]
-// (seeded): some meet every hard goal on a maneuver, most miss one or more.
+// The default's gains, then gain sets scattered around them.
 Eigen::MatrixXd ScatteredGains(const SimulationConfig& c, int count, std::uint64_t seed) {
-  const Eigen::VectorXd g = c.gains.ToVector();
-  Eigen::MatrixXd x(g.size(), count);
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> log_factor(std::log(0.3), std::log(3.0));
-  x.col(0) = g;
-  for (int k = 1; k < count; ++k)
-    for (Eigen::Index i = 0; i < g.size(); ++i) x(i, k) = g[i] * std::exp(log_factor(rng));
-  return x;
+  return test_fixtures::ScatteredGains(c, count, seed, true);
 }
 
 // The default config flying one maneuver.

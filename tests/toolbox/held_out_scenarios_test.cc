@@ -6,13 +6,13 @@
 #include "sera/toolbox/jobs/validate_front.h"
 
 #include <cmath>
-#include <random>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 
 #include "sera/toolbox/config/simulation_config.h"
+#include "tests/toolbox/scattered_gains.h"
 
 namespace sera::toolbox {
 namespace {
@@ -58,18 +58,7 @@ TEST(HeldOutScenarios, AreValidAtEverySampleTimeAndLength) {
   EXPECT_GT(shortened, 10);
 }
 
-// Gain sets around the default's, each gain scaled by a factor in [0.3, 3]
-// (seeded): on the first four built-in maneuvers some hold up on all, some
-// miss one, some several.
-Eigen::MatrixXd ScatteredGains(const SimulationConfig& c, int count) {
-  const Eigen::VectorXd g = c.gains.ToVector();
-  Eigen::MatrixXd x(g.size(), count);
-  std::mt19937_64 rng(7);
-  std::uniform_real_distribution<double> log_factor(std::log(0.3), std::log(3.0));
-  for (int k = 0; k < count; ++k)
-    for (Eigen::Index i = 0; i < g.size(); ++i) x(i, k) = g[i] * std::exp(log_factor(rng));
-  return x;
-}
+using test_fixtures::ScatteredGains;
 
 // What a check that drops a row at its first miss flies, in the given
 // scenario order, read from the full validation: the (row, scenario) pairs,
@@ -98,7 +87,8 @@ TEST(CountRowsHoldingUp, CountsWhatValidateFrontCountsFlyingOnlyRowsStillHolding
   SimulationConfig c = DefaultSimulationConfig();
   c.scenario.duration_s = 6.0;
   const int n = 40;
-  const Eigen::MatrixXd x = ScatteredGains(c, n);
+  // On the first four built-in maneuvers some hold up on all, some miss one, some several.
+  const Eigen::MatrixXd x = ScatteredGains(c, n, 7);
   std::vector<int> rows(n);
   for (int k = 0; k < n; ++k) rows[k] = k;
   const std::vector<tuning::Scenario> all = HeldOutScenarios(c);

@@ -1,4 +1,5 @@
 #include "sera/toolbox/cli/cli_checks.h"
+#include "sera/solvers/thread_count.h"
 
 #include <charconv>
 #include <cmath>
@@ -49,7 +50,7 @@ CLI::Validator IntegerWithin(long long low, long long high) {
       "in " + range);
 }
 
-CLI::Validator ThreadCount() { return IntegerWithin(0, kMaxThreads); }
+CLI::Validator ThreadCount() { return IntegerWithin(0, solvers::kMaxThreads); }
 
 namespace {
 // `text` in single quotes, where a shell takes every byte as it is ('\'' for a quote).

@@ -20,9 +20,7 @@ enum class Bound { kClosed, kOpen };
 CLI::Validator Within(double low, double high, Bound lower = Bound::kClosed);
 /// An integer in [low, high], written in decimal digits.
 CLI::Validator IntegerWithin(long long low, long long high);
-/// The most threads any command's --threads takes (0: all cores).
-inline constexpr int kMaxThreads = 4096;
-/// --threads of every command: an integer in [0, kMaxThreads].
+/// --threads of every command: an integer in [0, solvers::kMaxThreads].
 CLI::Validator ThreadCount();
 /// A finite number > 0.
 CLI::Validator Positive();

@@ -7,6 +7,7 @@
 #include "sera/solvers/indicators.h"
 #include "sera/toolbox/io/csv_table.h"
 #include "sera/toolbox/io/solver_json.h"
+#include "sera/solvers/thread_count.h"
 
 namespace sera::toolbox {
 namespace {
@@ -57,7 +58,7 @@ Eigen::MatrixXd Objectives(const std::vector<solvers::Solution>& solutions, int 
 OptimizeJob::OptimizeJob(const OptimizeSettings& settings) : settings_(settings), problem_(MakeProblem(settings.problem)) {
   CheckRange("--population", settings.population, 4, 1000000);
   CheckRange("--generations", settings.generations, 0, 10000000);
-  CheckRange("--threads", settings.threads, 0, 4096);
+  CheckRange("--threads", settings.threads, 0, solvers::kMaxThreads);
   Nsga2RunSpec spec;
   spec.options = DebOptions(settings, *problem_);
   spec.fingerprint = {{"command", "optimize"},

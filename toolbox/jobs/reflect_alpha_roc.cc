@@ -10,6 +10,7 @@
 #include "sera/learning/necessity_degree.h"
 #include "sera/learning/random.h"
 #include "sera/models/field_error.h"
+#include "sera/solvers/thread_count.h"
 
 namespace sera::toolbox {
 namespace {
@@ -79,8 +80,7 @@ void AlphaRocSettings::Validate() const {
   if (calibration_runs < 1 || calibration_runs >= runs) {
     throw std::invalid_argument(FieldGot("--roc-calibration-runs", "1..runs - 1", calibration_runs));
   }
-  if (threads < 0 || threads > 4096)
-    throw std::invalid_argument(FieldGot("--threads", "0..4096 (0: all cores)", threads));
+  if (!solvers::ValidThreadCount(threads)) throw std::invalid_argument(solvers::ThreadCountError("--threads", threads));
 }
 
 std::vector<double> AlphaThresholdGrid() {

@@ -13,6 +13,7 @@
 #include "sera/toolbox/jobs/tune_case.h"
 #include "sera/tuning/pid_gains.h"
 #include "sera/tuning/tuning_goals.h"
+#include "sera/solvers/thread_count.h"
 
 namespace sera::toolbox {
 namespace {
@@ -145,8 +146,7 @@ void RetuneStudySettings::Validate() const {
   if (tunings_per_change < 1 || tunings_per_change > 10000) {
     throw std::invalid_argument(FieldGot("--retune-tunings", "1..10000 tunings per change", tunings_per_change));
   }
-  if (threads < 0 || threads > 4096)
-    throw std::invalid_argument(FieldGot("--threads", "0..4096 (0: all cores)", threads));
+  if (!solvers::ValidThreadCount(threads)) throw std::invalid_argument(solvers::ThreadCountError("--threads", threads));
 }
 
 std::vector<RetuneTimeline> RunRetuneStudy(const RetuneStudySettings& settings,

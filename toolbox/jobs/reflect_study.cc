@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "sera/learning/random.h"
+#include "sera/solvers/thread_count.h"
 
 namespace sera::toolbox {
 namespace {
@@ -143,8 +144,7 @@ void ReflectStudySettings::Validate() const {
     throw std::invalid_argument(FieldGot("--max-payload-limit", "[0, 10] kg", max_payload_limit_kg));
   }
   if (runs < 1 || runs > 10000) throw std::invalid_argument(FieldGot("--runs", "1..10000", runs));
-  if (threads < 0 || threads > 4096)
-    throw std::invalid_argument(FieldGot("--threads", "0..4096 (0: all cores)", threads));
+  if (!solvers::ValidThreadCount(threads)) throw std::invalid_argument(solvers::ThreadCountError("--threads", threads));
 }
 
 double AlphaWith(const ReflectStudySettings& s, const learning::SituationReading& reading,

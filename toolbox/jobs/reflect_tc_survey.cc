@@ -13,6 +13,7 @@
 #include "sera/learning/random.h"
 #include "sera/learning/settling_time.h"
 #include "sera/models/field_error.h"
+#include "sera/solvers/thread_count.h"
 
 namespace sera::toolbox {
 namespace {
@@ -118,8 +119,7 @@ void TcSurveySettings::Validate() const {
   for (double r : ramps) {
     if (!(r >= 0.0 && std::isfinite(r))) throw std::invalid_argument(FieldGot("survey ramps", ">= 0", r));
   }
-  if (threads < 0 || threads > 4096)
-    throw std::invalid_argument(FieldGot("--threads", "0..4096 (0: all cores)", threads));
+  if (!solvers::ValidThreadCount(threads)) throw std::invalid_argument(solvers::ThreadCountError("--threads", threads));
 }
 
 TcSurveyResult RunTcSurvey(const TcSurveySettings& settings) {

@@ -22,6 +22,7 @@
 #include "sera/toolbox/config/tuning_fingerprint.h"
 #include "sera/toolbox/io/simulation_report.h"
 #include "sera/toolbox/io/solver_json.h"
+#include "sera/solvers/thread_count.h"
 
 namespace sera::toolbox {
 namespace {
@@ -302,8 +303,8 @@ void ApplyTuneOverrides(SimulationConfig& config, const TuneOverrides& o, const 
 namespace {
 
 void CheckTuneCase(const SimulationConfig& config, const TuneCaseSettings& settings) {
-  if (settings.threads < 0 || settings.threads > 4096)
-    throw std::invalid_argument("--threads: expected 0..4096 (0: all cores)");
+  if (!solvers::ValidThreadCount(settings.threads))
+    throw std::invalid_argument(solvers::ThreadCountError("--threads", settings.threads));
   if (config.controller != ControllerType::kCascadedPid)
     throw std::invalid_argument("controller.type: sera tune tunes the cascaded PID; 'none' has no gains");
 }

@@ -231,8 +231,9 @@ nlohmann::json SummaryJson(const SimulationConfig& config, const TuneCaseResult&
                         {"missed_first", missed},
                         {"detail", "the maneuvers are flown in missed_first's order, a row until its first miss, "
                                    "a flight until a hard goal is missed whatever the rest of it does (a largest or "
-                                   "smallest value, a sum, a settling time already past its limit); sera validate --run <this folder> flies every row on every maneuver "
-                                   "whole and writes each row's goals"}};
+                                   "smallest value, a sum, a settling time already past its limit); sera validate "
+                                   "--run <this folder> flies every row on every maneuver whole and writes each "
+                                   "row's goals"}};
   }
   json["points_chosen_among"] = result.chosen_among_feasible ? "rows meeting every hard goal" : "rows that fly (none meets every hard goal)";
   json["hypervolume_reference_point"] = VectorJson(result.hypervolume_reference);

@@ -1,4 +1,5 @@
 #include "sera/toolbox/study/study_session.h"
+#include "sera/solvers/thread_count.h"
 
 #include <cstdio>
 #include <stdexcept>
@@ -10,8 +11,8 @@ std::filesystem::path StudyFolder(const StudyArgs& args, const Study& study) {
 }
 
 void ValidateStudyArgs(const StudyArgs& args) {
-  if (args.threads < 0 || args.threads > 4096)
-    throw std::invalid_argument("--threads: expected 0..4096 (0: all cores), got " + std::to_string(args.threads));
+  if (!solvers::ValidThreadCount(args.threads))
+    throw std::invalid_argument(solvers::ThreadCountError("--threads", args.threads));
 }
 
 std::string FormatDuration(double s) {
