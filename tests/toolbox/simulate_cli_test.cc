@@ -105,20 +105,51 @@ TEST(SeraSimulate, DefaultRunHasNoWarningAndWritesItsFiles) {
     EXPECT_TRUE(metrics.contains(key)) << key;
 }
 
+// responses.gp of `sera simulate --out` (the default flight), read from
+// just after the first data block's header; empty when none was written.
+std::string FirstResponsesBlock(const std::string& name) {
+  const std::string out = ::testing::TempDir() + "/" + name + "_" + std::to_string(::getpid());
+  std::filesystem::remove_all(out);
+  const CliRun run = Sera("simulate --out " + out);
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+  std::ifstream gp(out + "/responses.gp");
+  std::stringstream text;
+  text << gp.rdbuf();
+  std::filesystem::remove_all(out);
+  const std::string script = text.str();
+  const size_t block = script.find("$r0 << EOD\n");
+  return block == std::string::npos ? "" : script.substr(block + 11);
+}
+
+// responses.gp's data blocks hold each value as printf's %g writes it (six
+// significant digits, the form std::ostream gives a double): every field,
+// read back and written again with %g, is the same text.
+TEST(SeraSimulate, ResponsesDataAreSixSignificantDigits) {
+  if (std::system("command -v gnuplot > /dev/null 2>&1") != 0) GTEST_SKIP() << "gnuplot not installed";
+  std::istringstream gp(FirstResponsesBlock("simulate_data_digits"));
+  int fields = 0, longest = 0;
+  for (std::string line; std::getline(gp, line) && line != "EOD";) {
+    ASSERT_FALSE(line.empty());
+    ASSERT_NE(line.back(), ' ') << line;
+    std::istringstream row(line);
+    for (std::string field; row >> field; ++fields) {
+      char again[32];
+      std::snprintf(again, sizeof again, "%g", std::stod(field));
+      ASSERT_EQ(field, again) << line;
+      longest = std::max(longest, static_cast<int>(field.size()));
+    }
+  }
+  EXPECT_GT(fields, 1000);
+  EXPECT_GE(longest, 8);  // e.g. -0.123456 or 1.23457e-05: six digits kept, not fewer
+}
+
 // The default flight tracks to within 0.1 mm for most of its 32 s: its
 // position error panel (log scale) must reach below the smallest error it
 // draws, or the curve sinks under the axis and the flight looks cut short.
 TEST(SeraSimulate, PositionErrorAxisShowsTheWholeErrorCurve) {
   if (std::system("command -v gnuplot > /dev/null 2>&1") != 0) GTEST_SKIP() << "gnuplot not installed";
-  const std::string out = ::testing::TempDir() + "/simulate_error_axis_" + std::to_string(::getpid());
-  std::filesystem::remove_all(out);
-  const CliRun run = Sera("simulate --out " + out);
-  ASSERT_EQ(run.exit_code, 0) << run.output;
-  std::ifstream gp(out + "/responses.gp");
-  ASSERT_TRUE(gp) << run.output;
+  std::istringstream gp(FirstResponsesBlock("simulate_error_axis"));
   std::string line;
-  while (std::getline(gp, line) && line != "$r0 << EOD") {
-  }
   double smallest = 1.0;  // column 2 of each sample: |p_ref - p| (m)
   int samples = 0;
   while (std::getline(gp, line) && line != "EOD") {
@@ -138,7 +169,6 @@ TEST(SeraSimulate, PositionErrorAxisShowsTheWholeErrorCurve) {
   const double floor = std::stod(line.substr(std::string("set yrange [").size()));
   EXPECT_LE(floor, smallest) << line;
   EXPECT_GT(floor, smallest / 10.0) << line;  // a decade, not an empty axis
-  std::filesystem::remove_all(out);
 }
 
 // The rates are the integrator's q', not a difference of the logged q: over

@@ -15,7 +15,10 @@
 //   std::string why;
 //   if (!RunGnuplot(script.str(), out / "front.png", &why)) std::cout << "plot skipped: " << why << "\n";
 
+#include <sys/types.h>
+
 #include <filesystem>
+#include <mutex>
 #include <string>
 #include <string_view>
 
@@ -55,5 +58,48 @@ bool GnuplotAvailable();
 /// error output. Warnings that gnuplot prints while it succeeds are returned
 /// in *why too (empty when it said nothing).
 bool RunGnuplot(const std::string& script, const std::filesystem::path& png, std::string* why);
+
+/// One gnuplot process started ahead of the plots it will draw, so that its
+/// start (the program, its libraries, cairo's fonts: about 0.04 s of a cold
+/// gnuplot's 0.14 s on responses.png) overlaps the work before them instead
+/// of adding to the end of a run. It reads its commands from a socket and
+/// runs in a process group of its own (a Ctrl-C at the terminal reaches sera,
+/// which still draws its plots, not gnuplot).
+///
+/// Draw is RunGnuplot through this process, with the same pictures byte for
+/// byte: the script is written next to png as <stem>.gp, then gnuplot gets
+/// `reset session` (its defaults, as a gnuplot of its own starts from) and
+/// `load` of that file (GnuplotPath: never a command), and the output is
+/// closed. A failing command fails the draw with gnuplot's error output, and
+/// the process goes on to the next. Without gnuplot, or once the process
+/// has ended, Draw runs RunGnuplot. Thread-safe: draws take turns.
+///
+///   GnuplotSession gnuplot;  // starts now
+///   ...                      // the work before the plots
+///   gnuplot.Draw(script, out / "front.png", &why);
+class GnuplotSession {
+ public:
+  GnuplotSession();
+  ~GnuplotSession();  ///< ends gnuplot's input and waits for it
+  GnuplotSession(const GnuplotSession&) = delete;
+  GnuplotSession& operator=(const GnuplotSession&) = delete;
+
+  bool Draw(const std::string& script, const std::filesystem::path& png, std::string* why);
+  /// Whether the process is up (false without gnuplot, or once it ended).
+  bool running() const;
+
+ private:
+  std::string Done();  // the commands that end a draw: output closed, then this draw's marker line
+  bool Send(const std::string& commands);
+  bool Await(long answer, std::string* output, long* errors);  // false: the process ended first
+  bool Answer(const std::string& commands, std::string* output, long* errors);
+  void End();
+
+  mutable std::mutex mutex_;
+  pid_t pid_ = -1;
+  int in_ = -1, err_ = -1;  // gnuplot's stdin (a socket) and stderr (a pipe)
+  std::string marker_, unread_;
+  long sent_ = 0, awaited_ = 0;  // answers asked for, and read
+};
 
 }  // namespace sera::toolbox

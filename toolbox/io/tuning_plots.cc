@@ -2,6 +2,8 @@
 
 #include "sera/models/angles.h"
 #include <algorithm>
+#include <charconv>
+#include <initializer_list>
 #include <cmath>
 #include <future>
 #include <limits>
@@ -22,6 +24,17 @@ void Begin(std::ostringstream& script, const std::filesystem::path& png, int wid
 // The position error axis's lower end (log scale): the decade at or below the
 // smallest error drawn (1e-4 m at most), so that a flight tracking to within
 // 0.1 mm stays on the picture instead of sinking under its floor; never below 1e-7 m.
+// Each value and a space, as `std::ostream << double` writes it (%g, six
+// digits) at a fraction of its cost: the data blocks hold some 10^5 values.
+void AppendFields(std::string& line, std::initializer_list<double> values) {
+  for (const double v : values) {
+    char field[32];
+    const std::to_chars_result r = std::to_chars(field, field + sizeof field, v, std::chars_format::general, 6);
+    line.append(field, r.ptr);
+    line += ' ';
+  }
+}
+
 double ErrorAxisFloor(double smallest_error) {
   return std::pow(10.0, std::floor(std::log10(std::clamp(smallest_error, 1e-7, 1e-4))));
 }
@@ -57,7 +70,7 @@ std::string EndOfFlight(const tuning::SimulationResult& r) {
 
 }  // namespace
 
-bool WriteTuningPlots(const TuningPlotInput& in, std::string* why) {
+bool WriteTuningPlots(const TuningPlotInput& in, std::string* why, GnuplotSession* gnuplot) {
   if (!GnuplotAvailable()) {
     if (why) *why = "gnuplot is not installed (apt-get install gnuplot-nox)";
     return false;
@@ -149,13 +162,14 @@ bool WriteTuningPlots(const TuningPlotInput& in, std::string* why) {
     s << ", $mark" << i << " using 1:2:(" << GnuplotString(markers[i].label) << ") with labels " << markers[i].label_offset << " notitle";
   }
   s << "\n";
-  // The two pictures are drawn by two gnuplot processes at once (the last
-  // serial part of a tune); each reports its own failure.
+  // The responses' script is written while the front is drawn (the last
+  // serial part of a tune); each picture reports its own failure.
   std::string responses_why;
   auto responses = std::async(std::launch::async, [&] {
-    return WriteResponsesPlot(in.out_dir / "responses.png", in.responses, &responses_why, in.rotor_band);
+    return WriteResponsesPlot(in.out_dir / "responses.png", in.responses, &responses_why, in.rotor_band, gnuplot);
   });
-  const bool front_drawn = RunGnuplot(s.str(), in.out_dir / "pareto.png", why);
+  const bool front_drawn =
+      gnuplot != nullptr ? gnuplot->Draw(s.str(), in.out_dir / "pareto.png", why) : RunGnuplot(s.str(), in.out_dir / "pareto.png", why);
   const bool responses_drawn = responses.get();
   if (!front_drawn) return false;
   if (why) *why = responses_why.empty() ? *why : (why->empty() ? responses_why : *why + "; " + responses_why);
@@ -164,7 +178,7 @@ bool WriteTuningPlots(const TuningPlotInput& in, std::string* why) {
 
 bool WriteResponsesPlot(const std::filesystem::path& png,
                         const std::vector<std::pair<std::string, const tuning::SimulationResult*>>& responses,
-                        std::string* why, std::optional<std::pair<double, double>> band) {
+                        std::string* why, std::optional<std::pair<double, double>> band, GnuplotSession* gnuplot) {
   if (!GnuplotAvailable()) {
     if (why) *why = "gnuplot is not installed (apt-get install gnuplot-nox)";
     return false;
@@ -188,7 +202,7 @@ bool WriteResponsesPlot(const std::filesystem::path& png,
   });
   std::vector<std::string> label;
   // Each block: t |e_p| z z_ref x y eta_1..n eta_ref_1..n (deg).
-  std::ostringstream data;
+  std::string data;
   std::vector<double> spread(links, 5.0);  // deg either side of the target
   AxisRange z_axis, x_axis, y_axis;
   double smallest_error = 1e-4;  // of every response: the error axis's floor
@@ -197,19 +211,19 @@ bool WriteResponsesPlot(const std::filesystem::path& png,
     label.push_back(responses[b].first + EndOfFlight(r));
     const bool sets_axes = r.status == tuning::SimulationStatus::kCompleted || !any_completed;
     const tuning::Trajectory& tr = r.trajectory;
-    data << "$r" << b << " << EOD\n";
+    data += "$r" + std::to_string(b) + " << EOD\n";
     for (int k = 0; k < tr.size(); ++k) {
       const double error = (tr.reference.row(k).head<3>() - tr.q.row(k).head<3>()).norm();
       if (error > 0.0) smallest_error = std::min(smallest_error, error);
-      data << tr.t[k] << " " << error << " " << tr.q(k, 2) << " " << tr.reference(k, 2) << " " << tr.q(k, 0) << " "
-           << tr.q(k, 1) << " " << tr.reference(k, 0) << " " << tr.reference(k, 1);
-      for (int i = 0; i < links; ++i) data << " " << tr.q(k, 6 + i) * kRadToDeg;
-      for (int i = 0; i < links; ++i) data << " " << tr.reference(k, 6 + i) * kRadToDeg;
+      AppendFields(data, {tr.t[k], error, tr.q(k, 2), tr.reference(k, 2), tr.q(k, 0), tr.q(k, 1), tr.reference(k, 0),
+                          tr.reference(k, 1)});
+      for (int i = 0; i < links; ++i) AppendFields(data, {tr.q(k, 6 + i) * kRadToDeg});
+      for (int i = 0; i < links; ++i) AppendFields(data, {tr.reference(k, 6 + i) * kRadToDeg});
       const bool demanded = tr.demanded_rotor_forces.rows() == tr.size();
       const Eigen::Vector4d f = demanded ? Eigen::Vector4d(tr.demanded_rotor_forces.row(k).transpose())
                                          : Eigen::Vector4d(tr.rotor_forces.row(k).transpose());
-      data << " " << f.minCoeff() << " " << f.maxCoeff();
-      data << "\n";
+      AppendFields(data, {f.minCoeff(), f.maxCoeff()});
+      data.back() = '\n';
       if (!sets_axes) continue;
       z_axis.Add(tr.q(k, 2)), z_axis.Add(tr.reference(k, 2));
       x_axis.Add(tr.q(k, 0)), x_axis.Add(tr.reference(k, 0));
@@ -219,7 +233,7 @@ bool WriteResponsesPlot(const std::filesystem::path& png,
         for (int i = 0; i < links; ++i)
           spread[i] = std::min(90.0, std::max(spread[i], 1.2 * std::abs(tr.q(k, 6 + i) - tr.reference(k, 6 + i)) * kRadToDeg));
     }
-    data << "EOD\n";
+    data += "EOD\n";
   }
   const int panels = 2 + links;  // error, z, joints (left); path (right)
   const double error_floor = ErrorAxisFloor(smallest_error);
@@ -227,7 +241,7 @@ bool WriteResponsesPlot(const std::filesystem::path& png,
   Begin(s, png, 1500, std::max(700, 230 * panels));
   // One key, above the first panel in a row (the colours are the same in
   // every panel): no label over a curve, no curve hidden under a key.
-  s << data.str() << "set multiplot\nset grid\nset key above horizontal maxcols 8\n";
+  s << data << "set multiplot\nset grid\nset key above horizontal maxcols 8\n";
   const double h = 1.0 / panels;
   auto curves = [&](int column) {
     for (size_t b = 0; b < responses.size(); ++b)
@@ -287,7 +301,7 @@ bool WriteResponsesPlot(const std::filesystem::path& png,
   for (size_t b = 0; b < responses.size(); ++b)
     s << (b ? ", " : "") << "$r" << b << " using 5:6 with lines lw 2 title " << GnuplotString(label[b]);
   s << ", $r0 using 7:8 with lines dt 2 lw 2 lc rgb 'black' title 'reference'\nunset multiplot\n";
-  return RunGnuplot(s.str(), png, why);
+  return gnuplot != nullptr ? gnuplot->Draw(s.str(), png, why) : RunGnuplot(s.str(), png, why);
 }
 
 }  // namespace sera::toolbox

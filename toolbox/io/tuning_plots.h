@@ -21,6 +21,8 @@
 
 namespace sera::toolbox {
 
+class GnuplotSession;
+
 struct TuningPlotMark {
   std::string label;
   Eigen::VectorXd objectives;
@@ -42,12 +44,15 @@ struct TuningPlotInput {
 
 /// Writes both PNGs; false (with *why) when gnuplot is missing or fails, or
 /// the folder's path holds characters a gnuplot string cannot carry safely.
-bool WriteTuningPlots(const TuningPlotInput& input, std::string* why);
+/// With `gnuplot`, both are drawn by that process (started earlier, see
+/// GnuplotSession); else each by a gnuplot of its own.
+bool WriteTuningPlots(const TuningPlotInput& input, std::string* why, GnuplotSession* gnuplot = nullptr);
 
 /// responses.png alone (also used by `sera simulate --out`): position
 /// error, altitude, joints, the demanded rotor forces against band, the path.
 bool WriteResponsesPlot(const std::filesystem::path& png,
                         const std::vector<std::pair<std::string, const tuning::SimulationResult*>>& responses,
-                        std::string* why, std::optional<std::pair<double, double>> band = std::nullopt);
+                        std::string* why, std::optional<std::pair<double, double>> band = std::nullopt,
+                        GnuplotSession* gnuplot = nullptr);
 
 }  // namespace sera::toolbox

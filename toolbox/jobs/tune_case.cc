@@ -19,6 +19,7 @@
 #include "sera/solvers/indicators.h"
 #include "sera/toolbox/io/csv_table.h"
 #include "sera/toolbox/io/front_table.h"
+#include "sera/toolbox/io/gnuplot.h"
 #include "sera/toolbox/config/tuning_fingerprint.h"
 #include "sera/toolbox/io/simulation_report.h"
 #include "sera/toolbox/io/solver_json.h"
@@ -557,27 +558,32 @@ namespace {
 // maneuvers (sera validate's), flown from the end of the list: the noisy
 // circle and the pick-up are its most demanding, so a row that misses them
 // needs none of the others (the count is the same in any order).
-void CheckHeldOut(const SimulationConfig& config, const TuneCaseSettings& settings, TuneCaseResult& result) {
+void CheckHeldOut(const SimulationConfig& config, int threads, TuneCaseResult& result) {
   std::vector<tuning::Scenario> held_out = HeldOutScenarios(config);
   std::reverse(held_out.begin(), held_out.end());
   Eigen::MatrixXd gains(result.front.front().gains.size(), static_cast<Eigen::Index>(result.front.size()));
   for (size_t k = 0; k < result.front.size(); ++k) gains.col(static_cast<Eigen::Index>(k)) = result.front[k].gains;
-  result.held_out = CountRowsHoldingUp(config, gains, held_out, settings.threads);
+  result.held_out = CountRowsHoldingUp(config, gains, held_out, threads);
 }
 
 }  // namespace
 
 TuneCaseResult TuneCase(const SimulationConfig& config, const TuneCaseSettings& settings, const std::string& out) {
+  // gnuplot starts now, so that its start is not at the end of the run.
+  GnuplotSession gnuplot;
   TuneCaseResult result = PrepareTuneCase(config, settings);
   Nsga2Run run(TuneRunSpec(config, settings, result, out));  // checkpoint and folder claimed before the run
   if (settings.started) settings.started();
   ComputeTuneCase(settings, run, result);
   // The plots need only the front: gnuplot draws them while the held-out
-  // check flies (a separate process, so it takes a core the flights leave).
-  std::future<void> plots = DrawTunePlotsInBackground(result);
+  // check flies, on a core the check leaves it (the check's few short
+  // flights gain less from a second thread than gnuplot from a core of its
+  // own: 0.03 s of the default tune on two; its count is the same on any).
+  std::future<void> plots = DrawTunePlotsInBackground(result, &gnuplot);
+  const int held_out_threads = gnuplot.running() ? std::max(1, result.threads - 1) : result.threads;
   const bool stopped = settings.stop_requested && settings.stop_requested->load();
   if (settings.validate_held_out && !result.front.empty() && !stopped)
-    result.held_out_wall_time_s = WallSeconds([&] { CheckHeldOut(config, settings, result); });
+    result.held_out_wall_time_s = WallSeconds([&] { CheckHeldOut(config, held_out_threads, result); });
   if (!stopped)
     result.linear_stability_wall_time_s = WallSeconds([&] { ScoreLinearStability(result, result.threads); });
   WriteTuneCase(config, result, &plots);

@@ -33,6 +33,8 @@
 
 namespace sera::toolbox {
 
+class GnuplotSession;
+
 struct TuneCaseSettings {
   int threads = 0;  ///< OpenMP threads (0: all cores); results do not depend on it
   std::string checkpoint;  ///< write the NSGA-II state here after each generation; empty: none
@@ -187,8 +189,9 @@ void WriteTuneCase(const SimulationConfig& config, TuneCaseResult& result, std::
 /// The plots of a computed case (pareto.png, responses.png) drawn on another
 /// thread: they need only what step 3 computed, so TuneCase draws them while
 /// it flies the held-out check. The task reads the front and writes only
-/// result.plotted and result.plot_note; `result` must outlive it.
-std::future<void> DrawTunePlotsInBackground(TuneCaseResult& result);
+/// result.plotted and result.plot_note; `result` must outlive it, and
+/// `gnuplot` (which draws them when given, else a gnuplot each) too.
+std::future<void> DrawTunePlotsInBackground(TuneCaseResult& result, GnuplotSession* gnuplot = nullptr);
 
 /// The warm-start individuals of a configuration's tuning.initial_population
 /// (a gains CSV such as a pareto.csv, or a comma list of set names), as

@@ -209,7 +209,7 @@ nlohmann::json SummaryJson(const SimulationConfig& config, const TuneCaseResult&
       {"note", "this invocation's times (a resumed run's earlier sessions are not in them): the three nsga2_ parts "
                "add up to wall_time_s (the solver's time); the flights before and after the run, the held-out "
                "check and the front's linearised stability are outside it; writing the files comes after "
-               "summary.json; the plots are drawn beside the held-out check; "
+               "summary.json; the plots are drawn beside the held-out check, which leaves gnuplot one of the threads; "
                "threads_waiting_in_nsga2_evaluations_thread_s is part of nsga2_evaluations, summed over "
                "threads: the time threads whose flights were done waited for another thread's (0 on one thread)"}};
   json["front_size"] = result.front.size();
@@ -266,7 +266,7 @@ nlohmann::json SummaryJson(const SimulationConfig& config, const TuneCaseResult&
 }
 
 // pareto.png and responses.png; a note instead when no row flies.
-void WriteTunePlots(TuneCaseResult& result) {
+void WriteTunePlots(TuneCaseResult& result, GnuplotSession* gnuplot) {
   const tuning::PidTuningProblem& problem = *result.problem;
   TuningPlotInput plot;
   plot.out_dir = result.out_dir;
@@ -295,14 +295,14 @@ void WriteTunePlots(TuneCaseResult& result) {
     result.plot_note = "no front row flies (every evaluation diverged), so there is no front to draw";
     ReplaceFileAtomically(result.out_dir / "plots_skipped.txt", result.plot_note + "\n");
   } else {
-    result.plotted = WriteTuningPlots(plot, &result.plot_note);
+    result.plotted = WriteTuningPlots(plot, &result.plot_note, gnuplot);
   }
 }
 
 }  // namespace
 
-std::future<void> DrawTunePlotsInBackground(TuneCaseResult& result) {
-  return std::async(std::launch::async, [&result] { WriteTunePlots(result); });
+std::future<void> DrawTunePlotsInBackground(TuneCaseResult& result, GnuplotSession* gnuplot) {
+  return std::async(std::launch::async, [&result, gnuplot] { WriteTunePlots(result, gnuplot); });
 }
 
 void WriteTuneCase(const SimulationConfig& config, TuneCaseResult& result, std::future<void>* plots) {
@@ -316,7 +316,7 @@ void WriteTuneCase(const SimulationConfig& config, TuneCaseResult& result, std::
   if (plots != nullptr && plots->valid()) {
     plots->get();
   } else {
-    WriteTunePlots(result);
+    WriteTunePlots(result, nullptr);
   }
 }
 
