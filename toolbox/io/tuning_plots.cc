@@ -154,10 +154,20 @@ bool WriteTuningPlots(const TuningPlotInput& in, std::string* why, GnuplotSessio
   s << "plot ";
   const char* colour = three ? "palette" : "rgb '#3060a0'";
   const char* using_cols = three ? "1:2:3" : "1:2";
-  s << "$feasible using " << using_cols << " with points pt 7 ps 1.1 lc " << colour << " title 'front: meets every hard goal', "
-    << "$other using " << using_cols << " with points pt 6 ps 1.1 lc " << colour << " title 'front: misses a hard goal'";
-  for (size_t i = 0; i < markers.size(); ++i) {
-    s << ", $mark" << i << " using 1:2 with points pt " << markers[i].point_type << " ps 2.2 lc rgb '"
+  // An empty block is left out of the plot (gnuplot would warn of it
+  // whenever the script runs): a front that meets every hard goal has no
+  // hollow points. The knee's marker keeps the list non-empty.
+  const char* separator = "";
+  if (!feasible.str().empty()) {
+    s << "$feasible using " << using_cols << " with points pt 7 ps 1.1 lc " << colour << " title 'front: meets every hard goal'";
+    separator = ", ";
+  }
+  if (!other.str().empty()) {
+    s << separator << "$other using " << using_cols << " with points pt 6 ps 1.1 lc " << colour << " title 'front: misses a hard goal'";
+    separator = ", ";
+  }
+  for (size_t i = 0; i < markers.size(); ++i, separator = ", ") {
+    s << separator << "$mark" << i << " using 1:2 with points pt " << markers[i].point_type << " ps 2.2 lc rgb '"
       << markers[i].colour << "' title " << GnuplotString(markers[i].label);
     s << ", $mark" << i << " using 1:2:(" << GnuplotString(markers[i].label) << ") with labels " << markers[i].label_offset << " notitle";
   }
