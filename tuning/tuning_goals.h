@@ -53,7 +53,6 @@ enum class GoalType {
 /// margins and poles (tuning/loop_goals.h); GoalValue refuses them.
 bool IsLoopGoal(GoalType type);
 
-
 /// YAML names: tracking, smoothness, g1, g2, overshoot, settling_time,
 /// max_position_deviation, tracking_start, max_tilt, rotor_forces,
 /// saturation_time, min_altitude, margins, poles.

@@ -21,7 +21,6 @@
 #include "sera/toolbox/config/simulation_config.h"
 #include "sera/toolbox/io/simulation_report.h"
 #include "sera/toolbox/study/compare_verdict.h"
-#include "sera/solvers/thread_count.h"
 
 namespace sera::toolbox {
 namespace {
@@ -119,7 +118,6 @@ SimulationConfig CompareConfig(const CompareArgs& a) {
   ApplyArmOverrides(config, a.link_length_m, a.link_mass_kg, a.payload_kg);
   if (a.budget < 1 || a.budget > 1000000)
     throw std::invalid_argument("--budget: expected 1..1000000 simulations, got " + std::to_string(a.budget));
-  if (!solvers::ValidThreadCount(a.threads)) throw std::invalid_argument(solvers::ThreadCountError("--threads", a.threads));
   if (a.seeds < 1 || a.seeds > kMaxCompareSeeds)
     throw std::invalid_argument("--seeds: expected 1.." + std::to_string(kMaxCompareSeeds) +
                                 " runs of every seeded method (nsga2, nlopt, ipopt; mpc with mpc.tune), got " + std::to_string(a.seeds));
